@@ -1,0 +1,61 @@
+# Small helpers shared by every part of the tree, so each CMakeLists reads as a list of
+# what it builds.
+
+# Warnings for the project's own code (not for third-party headers, which are SYSTEM).
+function(sotvsa_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
+    -Wnon-virtual-dtor)
+  if(SOTVSA_NATIVE)
+    target_compile_options(${target} PRIVATE -march=native)
+  endif()
+endfunction()
+
+# sotvsa_add_library(name SOURCES ... [LIBS ...] [INCLUDE dir]) : a shared library of
+# plain C++ (the math layer of a family, or the kernel).
+function(sotvsa_add_library name)
+  cmake_parse_arguments(A "" "INCLUDE" "SOURCES;LIBS" ${ARGN})
+  add_library(${name} SHARED ${A_SOURCES})
+  sotvsa_warnings(${name})
+  if(A_INCLUDE)
+    target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${A_INCLUDE}>
+      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/sotvsa>)
+  endif()
+  target_link_libraries(${name} PUBLIC ${A_LIBS})
+  set_target_properties(${name} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+endfunction()
+
+# sotvsa_add_test(name SOURCES ... [LIBS ...]) : one GoogleTest program, registered
+# with CTest test by test. Working directory is the source root so tests find
+# ../shared and scripts/ the same way from any build dir.
+function(sotvsa_add_test name)
+  if(NOT SOTVSA_BUILD_TESTS)
+    return()
+  endif()
+  cmake_parse_arguments(A "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  sotvsa_warnings(${name})
+  target_link_libraries(${name} PRIVATE ${A_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    SOTVSA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SOTVSA_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    SOTVSA_PLUGIN_BUILD_DIR="${SOTVSA_PLUGIN_BUILD_DIR}")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  include(GoogleTest)
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${A_LABELS}")
+endfunction()
+
+# sotvsa_add_benchmark(name SOURCES ... [LIBS ...]) : one Google Benchmark program
+# (not a test: speed is measured, not asserted).
+function(sotvsa_add_benchmark name)
+  if(NOT SOTVSA_BUILD_BENCHMARKS)
+    return()
+  endif()
+  cmake_parse_arguments(A "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  sotvsa_warnings(${name})
+  target_link_libraries(${name} PRIVATE ${A_LIBS} benchmark::benchmark benchmark::benchmark_main)
+  target_compile_definitions(${name} PRIVATE SOTVSA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SOTVSA_PLUGIN_BUILD_DIR="${SOTVSA_PLUGIN_BUILD_DIR}")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+endfunction()

@@ -1,0 +1,1 @@
+# Install rules and the exported CMake package (filled in with the kernel).
