@@ -1,1 +1,32 @@
-# filled in by the kernel
+# The kernel: the signal graph, plugins, tracer and scheduler (libsotvsa_kernel, no Lua),
+# and the Lua shell on top of it (libsotvsa_lua + the `sotvsa` program).
+configure_file(include/sotvsa/kernel/version.hpp.in
+  ${PROJECT_BINARY_DIR}/include/sotvsa/kernel/version.hpp @ONLY)
+
+add_library(sotvsa_kernel SHARED
+  src/error.cpp
+  src/value.cpp
+  src/signal.cpp
+  src/entity.cpp
+  src/graph.cpp
+  src/scheduler.cpp
+  src/introspection.cpp
+  src/factory.cpp
+  src/plugin.cpp
+  src/tracer.cpp)
+add_library(sotvsa::kernel ALIAS sotvsa_kernel)
+sotvsa_warnings(sotvsa_kernel)
+target_include_directories(sotvsa_kernel PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(sotvsa_kernel PUBLIC Eigen3::Eigen Threads::Threads PRIVATE ${CMAKE_DL_LIBS})
+target_compile_definitions(sotvsa_kernel PRIVATE
+  SOTVSA_PLUGIN_BUILD_DIR_DEFAULT="${SOTVSA_PLUGIN_BUILD_DIR}"
+  SOTVSA_PLUGIN_INSTALL_DIR_DEFAULT="${CMAKE_INSTALL_PREFIX}/${SOTVSA_PLUGIN_INSTALL_DIR}")
+set_target_properties(sotvsa_kernel PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+  EXPORT_NAME kernel)
+
+add_subdirectory(shell)

@@ -1,0 +1,7 @@
+# The "std" plugin: generic entities every scenario needs (constants, vector math,
+# unit delays, reference generators of time).
+sotvsa_add_plugin(std SOURCES
+  plugin.cpp
+  vector_math.cpp
+  delays.cpp
+  generators.cpp)

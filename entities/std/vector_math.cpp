@@ -1,0 +1,146 @@
+// Pure vector functions of their inputs: Constant, Sum, Gain, Selection, Concatenation.
+// None is time-dependent: when nothing upstream changes, a tick costs a check.
+#include "std_entities.hpp"
+
+#include "sotvsa/kernel/entity.hpp"
+#include "sotvsa/kernel/error.hpp"
+
+namespace sotvsa::std_entities {
+namespace {
+
+using Eigen::VectorXd;
+
+[[noreturn]] void size_mismatch(const SignalBase& a, Eigen::Index na, const SignalBase& b, Eigen::Index nb) {
+  throw Error("sizes differ: " + a.path() + " has " + std::to_string(na) + " elements, " + b.path() + " has " +
+                  std::to_string(nb),
+              a.entity().name(), "plug vectors of the same size (set the entity's size parameter to catch it when plugging)");
+}
+
+// Entities whose signals share one vector size: `size` (-1: any) is checked when plugging.
+class SizedEntity : public Entity {
+protected:
+  SizedEntity(Graph& g, std::string name, std::string cls, std::string doc) : Entity(g, std::move(name), std::move(cls), std::move(doc)) {
+    add_parameter("size", size_, "vector size of the inputs and output, checked when plugging (-1: any)",
+                  [](const std::int64_t& n) {
+                    if (n < -1) throw Error("size must be -1 (any) or >= 0", "size");
+                  },
+                  [this] { apply_size(); });
+  }
+  virtual void apply_size() {
+    for (const auto& s : signals()) s->set_shape({size_ < 0 ? -1 : size_, size_ < 0 ? -1 : 1});
+  }
+  std::int64_t size_ = -1;
+};
+
+class Constant final : public Entity {
+public:
+  Constant(Graph& g, std::string name) : Entity(g, std::move(name), "Constant", "a constant vector") {
+    add_parameter("value", value_, "the vector", {}, [this] { out_.set_shape({value_.size(), 1}); });
+    out_.depends_on({});
+    out_.set_shape({1, 1});
+  }
+
+private:
+  VectorXd value_ = VectorXd::Zero(1);
+  Output<VectorXd>& out_ = add_output<VectorXd>("out", "the value", [this](VectorXd& out, Tick) { out = value_; });
+};
+
+class Sum final : public SizedEntity {
+public:
+  Sum(Graph& g, std::string name) : SizedEntity(g, std::move(name), "Sum", "out = a + b (or a - b with sign = -1)") {
+    add_parameter("sign", sign_, "coefficient of b: out = a + sign * b");
+  }
+
+private:
+  double sign_ = 1.0;
+  Input<VectorXd>& a_ = add_input<VectorXd>("a", "first term");
+  Input<VectorXd>& b_ = add_input<VectorXd>("b", "second term");
+  Output<VectorXd>& out_ = add_output<VectorXd>("out", "a + sign * b", [this](VectorXd& out, Tick t) {
+    const VectorXd& a = a_(t);
+    const VectorXd& b = b_(t);
+    if (a.size() != b.size()) size_mismatch(a_, a.size(), b_, b.size());
+    out = a + sign_ * b;
+  });
+};
+
+class Gain final : public Entity {
+public:
+  Gain(Graph& g, std::string name) : Entity(g, std::move(name), "Gain", "out = k * u, or matrix * u when a matrix is set") {
+    add_parameter("k", k_, "scalar gain (used while no matrix is set)");
+    add_parameter("matrix", matrix_, "matrix gain (0x0: use k)", {}, [this] {
+      if (matrix_.size() == 0) return;
+      u_.set_shape({matrix_.cols(), 1});
+      out_.set_shape({matrix_.rows(), 1});
+    });
+  }
+
+private:
+  double k_ = 1.0;
+  Eigen::MatrixXd matrix_;
+  Input<VectorXd>& u_ = add_input<VectorXd>("u", "input");
+  Output<VectorXd>& out_ = add_output<VectorXd>("out", "k * u or matrix * u", [this](VectorXd& out, Tick t) {
+    const VectorXd& u = u_(t);
+    if (matrix_.size() == 0) {
+      out = k_ * u;
+      return;
+    }
+    if (u.size() != matrix_.cols())
+      throw Error("gain matrix has " + std::to_string(matrix_.cols()) + " columns but " + u_.path() + " has " +
+                      std::to_string(u.size()) + " elements",
+                  name(), "set a matrix whose column count is the input size");
+    out.noalias() = matrix_ * u;
+  });
+};
+
+class Selection final : public Entity {
+public:
+  Selection(Graph& g, std::string name)
+      : Entity(g, std::move(name), "Selection", "out = u[start .. start + length - 1] (0-based)") {
+    add_parameter("start", start_, "first element (0-based)", [](const std::int64_t& s) {
+      if (s < 0) throw Error("start must be >= 0", "Selection.start");
+    });
+    add_parameter("length", length_, "number of elements", [](const std::int64_t& n) {
+      if (n < 0) throw Error("length must be >= 0", "Selection.length");
+    }, [this] { out_.set_shape({length_, 1}); });
+    out_.set_shape({length_, 1});
+  }
+
+private:
+  std::int64_t start_ = 0, length_ = 1;
+  Input<VectorXd>& u_ = add_input<VectorXd>("u", "input vector");
+  Output<VectorXd>& out_ = add_output<VectorXd>("out", "the selected elements", [this](VectorXd& out, Tick t) {
+    const VectorXd& u = u_(t);
+    if (start_ + length_ > u.size())
+      throw Error("cannot select elements " + std::to_string(start_) + ".." + std::to_string(start_ + length_ - 1) +
+                      " of " + u_.path() + ", which has " + std::to_string(u.size()),
+                  name(), "lower start or length");
+    out = u.segment(start_, length_);
+  });
+};
+
+class Concatenation final : public Entity {
+public:
+  Concatenation(Graph& g, std::string name) : Entity(g, std::move(name), "Concatenation", "out = [a; b]") {}
+
+private:
+  Input<VectorXd>& a_ = add_input<VectorXd>("a", "upper part");
+  Input<VectorXd>& b_ = add_input<VectorXd>("b", "lower part");
+  Output<VectorXd>& out_ = add_output<VectorXd>("out", "[a; b]", [this](VectorXd& out, Tick t) {
+    const VectorXd& a = a_(t);
+    const VectorXd& b = b_(t);
+    out.resize(a.size() + b.size());  // no-op once the sizes are settled
+    out << a, b;
+  });
+};
+
+}  // namespace
+
+void register_vector_math(EntityFactory& factory) {
+  factory.add<Constant>("Constant", "a constant vector (parameter value)");
+  factory.add<Sum>("Sum", "out = a + sign * b");
+  factory.add<Gain>("Gain", "out = k * u or matrix * u");
+  factory.add<Selection>("Selection", "out = a segment of u");
+  factory.add<Concatenation>("Concatenation", "out = [a; b]");
+}
+
+}  // namespace sotvsa::std_entities

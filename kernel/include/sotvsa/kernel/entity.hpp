@@ -1,0 +1,156 @@
+// Entity: a named node of the graph that owns signals, parameters and commands.
+//
+// A concrete entity declares everything in its constructor (configuration may allocate
+// and throw) and then only computes (running allocates nothing, throws nothing):
+//
+//   class Gain : public Entity {
+//    public:
+//     Gain(Graph& g, std::string name) : Entity(g, std::move(name), "Gain") {
+//       add_parameter("k", k_, "gain");
+//     }
+//    private:
+//     double k_ = 1.0;
+//     Input<Eigen::VectorXd>& u_ = add_input<Eigen::VectorXd>("u", "input");
+//     Output<Eigen::VectorXd>& y_ = add_output<Eigen::VectorXd>("y", "k u",
+//         [this](Eigen::VectorXd& y, Tick t) { y = k_ * u_(t); });
+//   };
+//
+// An entity with discrete state (an integrator, a simulator) overrides sample() and
+// commit(): after the sinks of tick t are evaluated, the graph calls sample(t) on every
+// stateful entity (read inputs at t, compute the next state) and then commit(t) (make it
+// current). Its state outputs depend on no input, so feedback loops through them are not
+// cycles: this is the explicit unit delay.
+#pragma once
+
+#include "sotvsa/kernel/command.hpp"
+#include "sotvsa/kernel/error.hpp"
+#include "sotvsa/kernel/signal.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace sotvsa {
+
+class Entity {
+public:
+  Entity(Graph& graph, std::string name, std::string class_name, std::string doc = {});
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+  virtual ~Entity();
+
+  const std::string& name() const { return name_; }
+  const std::string& class_name() const { return class_name_; }
+  const std::string& doc() const { return doc_; }
+  Graph& graph() const { return *graph_; }
+
+  // Signals, parameters and commands, in declaration order.
+  const std::vector<std::unique_ptr<SignalBase>>& signals() const { return signals_; }
+  SignalBase* find_signal(const std::string& name) const;
+  SignalBase& signal(const std::string& name) const;  // throws, listing the known names
+  const std::vector<Parameter>& parameters() const { return parameters_; }
+  const Parameter* find_parameter(const std::string& name) const;
+  const std::vector<Command>& commands() const { return commands_; }
+  const Command* find_command(const std::string& name) const;
+
+  Value get_parameter(const std::string& name) const;
+  void set_parameter(const std::string& name, const Value& value);
+  std::optional<Value> call(const std::string& command, const std::vector<Value>& args);
+
+  // Discrete state update, see the header comment. Called only when stateful().
+  bool stateful() const { return stateful_; }
+  virtual void sample(Tick) {}
+  virtual void commit(Tick) {}
+  // Called before a run starts (validate wiring, allocate what the run needs).
+  virtual void prepare() {}
+  // Called when a run ends (flush files, publish what is pending).
+  virtual void finish_run() {}
+  // Another entity's signal is about to disappear: drop any pointer to it.
+  virtual void forget_signal(const SignalBase&) {}
+
+  // Parameter changes bump this; outputs recompute when it moved.
+  const std::uint64_t& parameter_serial() const { return param_serial_; }
+  // Profiling: exclusive compute time spent in this entity's signals.
+  std::int64_t profile_ns() const { return profile_ns_; }
+  std::int64_t profile_computes() const { return profile_computes_; }
+  void reset_profile() { profile_ns_ = profile_computes_ = 0; }
+
+protected:
+  template <class T, class Fn>
+  Output<T>& add_output(std::string name, std::string doc, Fn&& compute) {
+    auto s = std::make_unique<Output<T>>(*this, checked_new_name(name), std::move(doc),
+                                         std::forward<Fn>(compute));
+    auto& ref = *s;
+    register_signal(std::move(s));
+    return ref;
+  }
+  template <class T>
+  Input<T>& add_input(std::string name, std::string doc) {
+    auto s = std::make_unique<Input<T>>(*this, checked_new_name(name), std::move(doc));
+    auto& ref = *s;
+    register_signal(std::move(s));
+    return ref;
+  }
+
+  // A parameter bound to a member. `check` may throw Error to refuse a value;
+  // `changed` runs after a successful set (e.g. resize buffers).
+  template <class T>
+  void add_parameter(std::string name, T& storage, std::string doc,
+                     std::type_identity_t<std::function<void(const T&)>> check = {},
+                     std::function<void()> changed = {});
+
+  void add_command(std::string name, std::string doc, std::vector<Argument> args, Command::Fn fn);
+
+  // Mark this entity as having discrete state (sample/commit are then called each tick).
+  void set_stateful() { stateful_ = true; }
+  // Note that the entity's outputs must recompute (internal state changed outside a tick).
+  void touch_parameters();
+
+private:
+  friend class OutputBase;
+  friend class Graph;
+  std::string checked_new_name(const std::string& name) const;
+  void register_signal(std::unique_ptr<SignalBase> signal);
+  void add_parameter_erased(Parameter parameter);
+
+  Graph* graph_;
+  std::string name_, class_name_, doc_;
+  std::vector<std::unique_ptr<SignalBase>> signals_;
+  std::vector<Parameter> parameters_;
+  std::vector<Command> commands_;
+  std::uint64_t param_serial_ = 1;
+  bool stateful_ = false;
+  std::int64_t profile_ns_ = 0, profile_computes_ = 0;
+};
+
+namespace detail {
+bool convert_value(const Value& from, ValueType to, Value& out);
+[[noreturn]] void throw_parameter_type(const Entity& e, const std::string& name, ValueType expected,
+                                       const Value& given);
+}  // namespace detail
+
+template <class T>
+void Entity::add_parameter(std::string name, T& storage, std::string doc,
+                           std::type_identity_t<std::function<void(const T&)>> check, std::function<void()> changed) {
+  using Stored = std::conditional_t<std::is_same_v<T, int>, std::int64_t, T>;
+  static_assert(!std::is_same_v<T, int>, "use std::int64_t for integer parameters");
+  Parameter p;
+  p.name = name;
+  p.type = TypeOf<Stored>::value;
+  p.doc = std::move(doc);
+  p.get = [&storage] { return Value(storage); };
+  p.set = [this, &storage, name, check = std::move(check), changed = std::move(changed)](const Value& v) {
+    Value converted;
+    if (!detail::convert_value(v, TypeOf<Stored>::value, converted))
+      detail::throw_parameter_type(*this, name, TypeOf<Stored>::value, v);
+    const auto& typed = std::get<Stored>(converted);
+    if (check) check(typed);
+    storage = typed;
+    if (changed) changed();
+  };
+  add_parameter_erased(std::move(p));
+}
+
+}  // namespace sotvsa

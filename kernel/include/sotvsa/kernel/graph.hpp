@@ -1,0 +1,139 @@
+// Graph: owns entities, the clock and the wiring, and runs the ticks.
+//
+// No singletons: a test can build several graphs side by side. Time is an integer tick
+// at the base rate (dt seconds per tick, 1e-4 by default: 10 kHz).
+//
+// A tick t evaluates the registered sinks in registration order (the stack-of-tasks
+// "periodic call"), then lets every stateful entity sample(t) and commit(t) (see
+// entity.hpp). Wiring is checked when it is made: types, sizes, and cycles (the message
+// holds the cycle's path).
+//
+// Threading: a graph is used by one thread at a time. While a background run is going
+// (start()/stop(), for the shell in real time), other threads go through
+// between_ticks(fn), which runs fn on the ticking thread between two ticks and waits.
+#pragma once
+
+#include "sotvsa/kernel/entity.hpp"
+#include "sotvsa/kernel/scheduler.hpp"
+
+#include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace sotvsa {
+
+struct BetweenTicksJob;
+
+class Graph {
+public:
+  explicit Graph(double dt = 1e-4);
+  Graph(const Graph&) = delete;
+  Graph& operator=(const Graph&) = delete;
+  ~Graph();
+
+  // ---- clock ------------------------------------------------------------------------
+  double dt() const { return dt_; }
+  void set_dt(double dt);
+  Tick now() const { return now_; }
+  double time() const { return static_cast<double>(now_) * dt_; }
+  Tick ticks_for(double seconds) const;  // rounded to the nearest tick
+
+  // ---- entities ---------------------------------------------------------------------
+  // Create by class name through the shared factory (after load_plugin for plugin classes).
+  Entity& create(const std::string& class_name, const std::string& name);
+  // Create a C++ type directly: add<Sum>("s").
+  template <class E, class... Args>
+  E& add(const std::string& name, Args&&... args) {
+    check_new_entity_name(name);
+    auto e = std::make_unique<E>(*this, name, std::forward<Args>(args)...);
+    E& ref = *e;
+    adopt(std::move(e));
+    return ref;
+  }
+  void remove(const std::string& name);
+  Entity* find(const std::string& name) const;
+  Entity& entity(const std::string& name) const;  // throws, listing the known names
+  std::vector<Entity*> entities() const;          // in creation order
+
+  // "entity.signal" -> the signal (throws with what exists).
+  SignalBase& signal(const std::string& path) const;
+
+  // ---- wiring -----------------------------------------------------------------------
+  void plug(SignalBase& from, SignalBase& to);
+  void plug(const std::string& from, const std::string& to) { plug(signal(from), signal(to)); }
+  void unplug(SignalBase& input);
+  void set_constant(SignalBase& input, const Value& value);
+  // Any change that can invalidate cached "up to date" answers.
+  void touch() { ++epoch_; }
+  const std::uint64_t& epoch() const { return epoch_; }
+  std::uint64_t* serial_counter() { return &serial_counter_; }
+
+  // ---- ticking ----------------------------------------------------------------------
+  void add_sink(SignalBase& signal);
+  void remove_sink(SignalBase& signal);
+  const std::vector<SignalBase*>& sinks() const { return sinks_; }
+
+  // Check that everything a run will evaluate is wired, and let entities prepare.
+  void prepare();
+  // Run n ticks on this thread, as fast as possible or paced in real time.
+  RunStats run(Tick n, const RunOptions& options = {});
+  // One tick (as run(1) without the statistics).
+  void step();
+
+  // Background run (the shell's real-time mode). stop() waits for the thread.
+  void start(Tick n, const RunOptions& options);
+  void stop();
+  bool running() const { return running_.load(); }
+  // True inside a real-time run: consumers of full rings drop instead of waiting.
+  bool realtime_run() const { return realtime_run_; }
+  RunStats last_run_stats() const;
+  // Run fn between two ticks of a background run and wait; run it now if not running.
+  void between_ticks(const std::function<void()>& fn);
+
+  // ---- introspection ----------------------------------------------------------------
+  std::string to_dot() const;  // Graphviz: entities, plugs, dependencies inside entities
+  void set_profiling(bool on) { profiling_ = on; }
+  bool profiling() const { return profiling_; }
+  std::string profile_report() const;
+  void reset_profile();
+
+private:
+  friend class OutputBase;
+  void check_new_entity_name(const std::string& name) const;
+  void adopt(std::unique_ptr<Entity> entity);
+  void check_no_cycle(OutputBase& from, InputBase& to) const;
+  void tick_once();
+  void drain_between_ticks();
+  RunStats run_loop(Tick n, const RunOptions& options, const std::atomic<bool>* stop_flag);
+
+  double dt_;
+  Tick now_ = 0;
+  std::uint64_t epoch_ = 1;
+  std::uint64_t serial_counter_ = 0;
+  std::vector<std::unique_ptr<Entity>> entities_;
+  std::map<std::string, Entity*> by_name_;
+  std::vector<SignalBase*> sinks_;
+  std::vector<Entity*> stateful_;
+
+  bool realtime_run_ = false;
+  bool profiling_ = false;
+  std::int64_t profile_child_ns_ = 0;  // exclusive-time bookkeeping while profiling
+
+  // background run
+  std::thread runner_;
+  std::atomic<bool> running_{false};
+  std::atomic<bool> stop_requested_{false};
+  std::atomic<bool> pending_{false};
+  mutable std::mutex jobs_mutex_;
+  std::condition_variable jobs_done_;
+  std::vector<BetweenTicksJob*> jobs_;
+  RunStats last_stats_;
+};
+
+}  // namespace sotvsa

@@ -1,0 +1,61 @@
+// Runtime plugins: shared libraries that register entity classes when loaded.
+//
+// A plugin is one .so that defines, with SOTVSA_PLUGIN, the C symbol
+// `sotvsa_plugin_info`. The loader finds `<name>.so` on the search path
+// (SOTVSA_PLUGIN_PATH, then the build and install plugin folders), checks that the
+// plugin was built against this kernel's ABI and registers its classes. Plugins are
+// never unloaded: entity code must outlive every entity.
+//
+//   SOTVSA_PLUGIN("myplugin", "what it provides") {
+//     factory.add<MyEntity>("MyEntity", "what it does");
+//   }
+#pragma once
+
+#include "sotvsa/kernel/factory.hpp"
+#include "sotvsa/kernel/version.hpp"
+
+#include <string>
+#include <vector>
+
+namespace sotvsa {
+
+struct PluginInfo {
+  int abi;                     // SOTVSA_KERNEL_ABI the plugin was built against
+  const char* kernel_version;  // SOTVSA_VERSION_STRING the plugin was built against
+  const char* name;
+  const char* description;
+  void (*register_classes)(EntityFactory& factory);
+};
+
+struct LoadedPlugin {
+  std::string name, path, description;
+};
+
+class PluginLoader {
+public:
+  static PluginLoader& instance();
+
+  // SOTVSA_PLUGIN_PATH entries, then the compiled-in build and install folders.
+  std::vector<std::string> search_path() const;
+  // Load by name ("vsa") or by path ("./my.so"). Loading twice is a no-op.
+  const LoadedPlugin& load(const std::string& name_or_path);
+  const std::vector<LoadedPlugin>& loaded() const { return loaded_; }
+  // Where `name` would be loaded from, or "" if nowhere.
+  std::string locate(const std::string& name) const;
+
+private:
+  PluginLoader() = default;
+  std::vector<LoadedPlugin> loaded_;
+};
+
+}  // namespace sotvsa
+
+#define SOTVSA_PLUGIN(NAME, DESCRIPTION)                                                        \
+  static void sotvsa_plugin_register_(::sotvsa::EntityFactory& factory);                       \
+  extern "C" __attribute__((visibility("default"))) const ::sotvsa::PluginInfo*                \
+  sotvsa_plugin_info() {                                                                        \
+    static const ::sotvsa::PluginInfo info{SOTVSA_KERNEL_ABI, SOTVSA_VERSION_STRING, NAME, DESCRIPTION, \
+                                           &sotvsa_plugin_register_};                           \
+    return &info;                                                                               \
+  }                                                                                             \
+  static void sotvsa_plugin_register_([[maybe_unused]] ::sotvsa::EntityFactory& factory)

@@ -1,0 +1,258 @@
+// Signals: the typed, time-stamped values that connect entities.
+//
+// The one idea: an output signal caches its value together with the tick and a change
+// serial, and recomputes only when something it depends on changed. Reading s(t):
+//  - returns the cache at once when s was already checked at tick t in the current
+//    graph epoch (the epoch advances on any rewiring or parameter change);
+//  - otherwise refreshes its dependencies (the inputs of its entity that it declared, by
+//    default all of them) and recomputes only if one of their serials advanced, if one
+//    of its entity's parameters changed, if it was never computed, or if it is
+//    time-dependent and t is a new tick (or a new period, for a rate-limited signal).
+// Each signal is thus checked at most once per tick: the cost of a tick is linear in the
+// number of signals, never a re-walk of every path.
+//
+// A compute function writes into the existing value (`void(T& out, Tick t)`), so a
+// steady-state tick allocates nothing. It reads only its entity's inputs, which is why
+// "what it reads" and "what it depends on" are the same list.
+#pragma once
+
+#include "sotvsa/kernel/value.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace sotvsa {
+
+class Entity;
+class Graph;
+class InputBase;
+
+// Flatten a value into doubles; returns its full flat size (writes at most max).
+inline Eigen::Index flatten_into(double v, double* out, Eigen::Index max) {
+  if (max > 0) out[0] = v;
+  return 1;
+}
+inline Eigen::Index flatten_into(std::int64_t v, double* out, Eigen::Index max) {
+  return flatten_into(static_cast<double>(v), out, max);
+}
+inline Eigen::Index flatten_into(bool v, double* out, Eigen::Index max) { return flatten_into(v ? 1.0 : 0.0, out, max); }
+template <class Derived>
+Eigen::Index flatten_into(const Eigen::DenseBase<Derived>& m, double* out, Eigen::Index max) {
+  const Eigen::Index n = m.size();
+  const Eigen::Index k = n < max ? n : max;
+  for (Eigen::Index i = 0; i < k; ++i) out[i] = m.derived().coeff(i % m.rows(), i / m.rows());
+  return n;
+}
+inline Eigen::Index flatten_into(const std::string&, double*, Eigen::Index) { return 0; }
+
+inline constexpr Tick kNever = std::numeric_limits<Tick>::min();
+
+class SignalBase {
+public:
+  SignalBase(Entity& owner, std::string name, ValueType type, std::string doc);
+  SignalBase(const SignalBase&) = delete;
+  SignalBase& operator=(const SignalBase&) = delete;
+  virtual ~SignalBase() = default;
+
+  const std::string& name() const { return name_; }
+  Entity& entity() const { return *owner_; }
+  std::string path() const;  // "entity.signal"
+  ValueType type() const { return type_; }
+  const std::string& doc() const { return doc_; }
+
+  // The shape promised at wiring time (-1: not fixed); plug() compares shapes.
+  Shape shape() const { return shape_; }
+  void set_shape(Shape shape) { shape_ = shape; }
+  std::string describe_type() const { return describe(type_, shape_); }  // "vector[36]"
+
+  virtual bool is_input() const = 0;
+  // The value at tick t, for the edges of the kernel (shell, commands). Allocates.
+  virtual Value value_at(Tick t) = 0;
+  // The value at tick t flattened into doubles (column-major), without allocating:
+  // writes at most `max` doubles and returns how many the value has.
+  virtual Eigen::Index write_flat(Tick t, double* out, Eigen::Index max) = 0;
+
+protected:
+  Entity* owner_;
+  std::string name_;
+  ValueType type_;
+  std::string doc_;
+  Shape shape_;
+};
+
+class OutputBase : public SignalBase {
+public:
+  OutputBase(Entity& owner, std::string name, ValueType type, std::string doc);
+
+  bool is_input() const final { return false; }
+
+  // Bring the cached value up to date for tick t. The fast path is the cache hit.
+  void refresh(Tick t) {
+    if (checked_tick_ == t && checked_epoch_ == *epoch_) return;
+    refresh_slow(t);
+  }
+  // A fresh graph-wide number each time the value is recomputed (drawn from one counter,
+  // so two different values never share a serial); readers compare it with what they saw.
+  std::uint64_t serial() const { return serial_; }
+  Tick computed_tick() const { return computed_tick_; }
+  bool ever_computed() const { return serial_valid_; }
+
+  // A time-dependent signal recomputes at every new tick (generators, states, clocks).
+  void set_time_dependent(bool yes) { time_dependent_ = yes; }
+  bool time_dependent() const { return time_dependent_; }
+  // Period in ticks: the value is held between multiples of it (zero-order hold).
+  void set_period(Tick period);
+  Tick period() const { return period_; }
+
+  // Narrow the dependencies to these inputs of the same entity (default: all inputs).
+  // An empty list makes a source: a generator, or a state output read through a unit
+  // delay (its value at t comes from inputs at t-1), which is how feedback is wired.
+  void depends_on(std::vector<InputBase*> inputs);
+  std::vector<InputBase*> dependencies() const;
+
+  // Forget the cache: the next read recomputes.
+  void invalidate() { serial_valid_ = false; checked_tick_ = kNever; }
+
+protected:
+  virtual void compute(Tick t) = 0;
+
+private:
+  friend class Entity;
+  friend class Graph;
+  void refresh_slow(Tick t);
+  void resolve_default_dependencies();
+
+  struct Dependency {
+    InputBase* input;
+    std::uint64_t seen_serial;
+  };
+  std::vector<Dependency> deps_;
+  bool deps_declared_ = false;
+  bool serial_valid_ = false;  // false: never computed or invalidated
+
+  const std::uint64_t* epoch_;         // the graph's wiring/parameter epoch
+  std::uint64_t* serial_counter_;      // the graph's serial counter
+  const std::uint64_t* param_serial_;  // the entity's parameter serial
+  std::uint64_t seen_param_serial_ = 0;
+  std::uint64_t checked_epoch_ = 0;
+  Tick checked_tick_ = kNever;
+  Tick computed_tick_ = kNever;
+  std::uint64_t serial_ = 0;
+  Tick period_ = 1;
+  bool time_dependent_ = false;
+  bool evaluating_ = false;
+};
+
+template <class T>
+class Output final : public OutputBase {
+public:
+  using ComputeFn = std::function<void(T&, Tick)>;
+
+  Output(Entity& owner, std::string name, std::string doc, ComputeFn fn)
+      : OutputBase(owner, std::move(name), TypeOf<T>::value, std::move(doc)), fn_(std::move(fn)) {}
+
+  const T& operator()(Tick t) {
+    refresh(t);
+    return value_;
+  }
+  // The cached value without any check (for the entity that owns it).
+  const T& cached() const { return value_; }
+  Value value_at(Tick t) override { return Value((*this)(t)); }
+  Eigen::Index write_flat(Tick t, double* out, Eigen::Index max) override {
+    return flatten_into((*this)(t), out, max);
+  }
+
+protected:
+  void compute(Tick t) override { fn_(value_, t); }
+
+private:
+  ComputeFn fn_;
+  T value_{};
+};
+
+class InputBase : public SignalBase {
+public:
+  InputBase(Entity& owner, std::string name, ValueType type, std::string doc);
+
+  bool is_input() const final { return true; }
+
+  OutputBase* source() const { return source_; }
+  bool plugged() const { return source_ != nullptr; }
+  bool has_constant() const { return has_constant_; }
+  bool ready() const { return source_ != nullptr || has_constant_; }
+
+  // What a dependent output compares: the source's serial, or the constant's.
+  std::uint64_t serial() const { return source_ ? source_->serial() : constant_serial_; }
+  void refresh(Tick t) {
+    if (source_) source_->refresh(t);
+    else if (!has_constant_) throw_unplugged();
+  }
+
+  // Set a constant from a dynamic value (type and size checked). Unplugs if plugged.
+  virtual void set_constant(const Value& value) = 0;
+  // The constant, or the source's value at t, as a dynamic value.
+  Value value_at(Tick t) override = 0;
+
+  [[noreturn]] void throw_unplugged() const;
+
+protected:
+  friend class Graph;
+  OutputBase* source_ = nullptr;
+  bool has_constant_ = false;
+  std::uint64_t constant_serial_ = 0;
+  void bump_constant();
+};
+
+template <class T>
+class Input final : public InputBase {
+public:
+  Input(Entity& owner, std::string name, std::string doc)
+      : InputBase(owner, std::move(name), TypeOf<T>::value, std::move(doc)) {}
+
+  const T& operator()(Tick t) {
+    if (source_) return static_cast<Output<T>*>(source_)->operator()(t);
+    if (!has_constant_) throw_unplugged();
+    return constant_;
+  }
+
+  void set_constant(const T& value) {
+    check_constant_shape(shape_of_value(value));
+    constant_ = value;
+    bump_constant();
+  }
+  void set_constant(const Value& value) override;
+  Value value_at(Tick t) override { return Value((*this)(t)); }
+  Eigen::Index write_flat(Tick t, double* out, Eigen::Index max) override {
+    return flatten_into((*this)(t), out, max);
+  }
+
+private:
+  void check_constant_shape(Shape shape) const;
+  T constant_{};
+};
+
+// ---- implementation of the templates ------------------------------------------------
+
+namespace detail {
+void check_shape_for_constant(const SignalBase& input, Shape given);
+[[noreturn]] void throw_constant_type(const SignalBase& input, const Value& value);
+// int -> double and double-with-integral-value -> int are accepted; numbers -> vector[1].
+bool convert_value(const Value& from, ValueType to, Value& out);
+}  // namespace detail
+
+template <class T>
+void Input<T>::check_constant_shape(Shape shape) const {
+  detail::check_shape_for_constant(*this, shape);
+}
+
+template <class T>
+void Input<T>::set_constant(const Value& value) {
+  Value converted;
+  if (!detail::convert_value(value, TypeOf<T>::value, converted)) detail::throw_constant_type(*this, value);
+  set_constant(std::get<T>(converted));
+}
+
+}  // namespace sotvsa

@@ -1,0 +1,132 @@
+#include "sotvsa/kernel/entity.hpp"
+
+#include "sotvsa/kernel/graph.hpp"
+
+namespace sotvsa {
+
+namespace {
+template <class Items, class Name>
+std::string list_names(const Items& items, Name name) {
+  std::string s;
+  for (const auto& item : items) s += (s.empty() ? "" : ", ") + name(item);
+  return s.empty() ? "(none)" : s;
+}
+}  // namespace
+
+Entity::Entity(Graph& graph, std::string name, std::string class_name, std::string doc)
+    : graph_(&graph), name_(std::move(name)), class_name_(std::move(class_name)), doc_(std::move(doc)) {}
+
+Entity::~Entity() = default;
+
+SignalBase* Entity::find_signal(const std::string& name) const {
+  for (const auto& s : signals_)
+    if (s->name() == name) return s.get();
+  return nullptr;
+}
+
+SignalBase& Entity::signal(const std::string& name) const {
+  if (SignalBase* s = find_signal(name)) return *s;
+  throw Error(class_name_ + " '" + name_ + "' has no signal '" + name + "'", name_ + "." + name,
+              "its signals are: " + list_names(signals_, [](const auto& s) { return s->name(); }));
+}
+
+const Parameter* Entity::find_parameter(const std::string& name) const {
+  for (const auto& p : parameters_)
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+const Command* Entity::find_command(const std::string& name) const {
+  for (const auto& c : commands_)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+Value Entity::get_parameter(const std::string& name) const {
+  const Parameter* p = find_parameter(name);
+  if (!p)
+    throw Error(class_name_ + " '" + name_ + "' has no parameter '" + name + "'", name_,
+                "its parameters are: " + list_names(parameters_, [](const auto& q) { return q.name; }));
+  return p->get();
+}
+
+void Entity::set_parameter(const std::string& name, const Value& value) {
+  const Parameter* p = find_parameter(name);
+  if (!p)
+    throw Error(class_name_ + " '" + name_ + "' has no parameter '" + name + "'", name_,
+                "its parameters are: " + list_names(parameters_, [](const auto& q) { return q.name; }));
+  p->set(value);
+  touch_parameters();
+}
+
+void Entity::touch_parameters() {
+  ++param_serial_;
+  graph_->touch();
+}
+
+std::optional<Value> Entity::call(const std::string& command, const std::vector<Value>& args) {
+  const Command* c = find_command(command);
+  if (!c)
+    throw Error(class_name_ + " '" + name_ + "' has no command '" + command + "'", name_,
+                "its commands are: " + list_names(commands_, [](const auto& k) { return k.name; }));
+  const std::string where = name_ + ":" + c->signature();
+  if (args.size() != c->args.size())
+    throw Error(command + " takes " + std::to_string(c->args.size()) + " argument(s), got " +
+                    std::to_string(args.size()),
+                where, "see help(" + name_ + ")");
+  std::vector<Value> converted(args.size());
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (!detail::convert_value(args[i], c->args[i].type, converted[i]))
+      throw Error("argument " + std::to_string(i + 1) + " '" + c->args[i].name + "' of " + command + " must be a " +
+                      type_name(c->args[i].type) + ", got a " + type_name(type_of(args[i])),
+                  where, c->args[i].doc);
+  }
+  return c->fn(converted);
+}
+
+std::string Entity::checked_new_name(const std::string& name) const {
+  if (name.empty()) throw Error("a signal name cannot be empty", name_);
+  if (find_signal(name)) throw Error("signal '" + name + "' is declared twice", name_ + "." + name);
+  return name;
+}
+
+void Entity::register_signal(std::unique_ptr<SignalBase> signal) {
+  if (signal->is_input()) {
+    auto* in = static_cast<InputBase*>(signal.get());
+    for (auto& s : signals_)
+      if (!s->is_input()) {
+        auto* out = static_cast<OutputBase*>(s.get());
+        if (!out->deps_declared_) out->deps_.push_back({in, 0});
+      }
+  }
+  signals_.push_back(std::move(signal));
+  if (!signals_.back()->is_input()) static_cast<OutputBase*>(signals_.back().get())->resolve_default_dependencies();
+  graph_->touch();
+}
+
+void Entity::add_parameter_erased(Parameter parameter) {
+  if (find_parameter(parameter.name)) throw Error("parameter '" + parameter.name + "' is declared twice", name_);
+  parameters_.push_back(std::move(parameter));
+}
+
+void Entity::add_command(std::string name, std::string doc, std::vector<Argument> args, Command::Fn fn) {
+  if (find_command(name)) throw Error("command '" + name + "' is declared twice", name_);
+  commands_.push_back(Command{std::move(name), std::move(doc), std::move(args), std::move(fn)});
+}
+
+std::string Command::signature() const {
+  std::string s = name + "(";
+  for (std::size_t i = 0; i < args.size(); ++i)
+    s += (i ? ", " : "") + args[i].name + ": " + type_name(args[i].type);
+  return s + ")";
+}
+
+namespace detail {
+void throw_parameter_type(const Entity& e, const std::string& name, ValueType expected, const Value& given) {
+  throw Error("parameter '" + name + "' of " + e.name() + " is a " + type_name(expected) + ", got a " +
+                  describe(type_of(given), shape_of(given)),
+              e.name() + "." + name, std::string("give a ") + type_name(expected));
+}
+}  // namespace detail
+
+}  // namespace sotvsa

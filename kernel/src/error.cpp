@@ -1,0 +1,17 @@
+#include "sotvsa/kernel/error.hpp"
+
+namespace sotvsa {
+namespace {
+std::string compose(const std::string& what, const std::string& where, const std::string& hint) {
+  std::string s = what;
+  if (!where.empty()) s += " (at " + where + ")";
+  if (!hint.empty()) s += ". " + hint;
+  return s;
+}
+}  // namespace
+
+Error::Error(std::string what, std::string where, std::string hint)
+    : std::runtime_error(compose(what, where, hint)), what_(std::move(what)), where_(std::move(where)),
+      hint_(std::move(hint)) {}
+
+}  // namespace sotvsa

@@ -1,0 +1,74 @@
+// Graphviz export and the per-entity profile.
+#include "sotvsa/kernel/graph.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+
+namespace sotvsa {
+
+namespace {
+std::string node_id(const SignalBase& s) {
+  std::string id = "\"";
+  id += s.path();
+  id += '"';
+  return id;
+}
+}  // namespace
+
+std::string Graph::to_dot() const {
+  std::ostringstream os;
+  os << "digraph sotvsa {\n  rankdir=LR;\n  node [shape=box, fontsize=10];\n";
+  for (const auto& e : entities_) {
+    os << "  subgraph \"cluster_" << e->name() << "\" {\n    label=\"" << e->name() << " : " << e->class_name()
+       << "\";\n";
+    for (const auto& s : e->signals()) {
+      const bool sink = std::find(sinks_.begin(), sinks_.end(), s.get()) != sinks_.end();
+      os << "    " << node_id(*s) << " [label=\"" << s->name() << "\\n" << s->describe_type() << "\""
+         << (s->is_input() ? ", shape=ellipse" : "") << (sink ? ", style=bold" : "") << "];\n";
+    }
+    // dependencies inside the entity
+    for (const auto& s : e->signals()) {
+      if (s->is_input()) continue;
+      for (const InputBase* in : static_cast<const OutputBase&>(*s).dependencies())
+        os << "    " << node_id(*in) << " -> " << node_id(*s) << " [style=dashed, arrowsize=0.5];\n";
+    }
+    os << "  }\n";
+  }
+  for (const auto& e : entities_)
+    for (const auto& s : e->signals()) {
+      if (!s->is_input()) continue;
+      const auto& in = static_cast<const InputBase&>(*s);
+      if (in.source()) os << "  " << node_id(*in.source()) << " -> " << node_id(in) << ";\n";
+      else if (in.has_constant())
+        os << "  \"const " << in.path() << "\" [shape=plaintext, label=\"const\"];\n  \"const " << in.path()
+           << "\" -> " << node_id(in) << ";\n";
+    }
+  os << "}\n";
+  return os.str();
+}
+
+std::string Graph::profile_report() const {
+  std::vector<const Entity*> sorted;
+  for (const auto& e : entities_) sorted.push_back(e.get());
+  std::sort(sorted.begin(), sorted.end(), [](auto* a, auto* b) { return a->profile_ns() > b->profile_ns(); });
+  std::ostringstream os;
+  std::int64_t total = 0;
+  for (auto* e : sorted) total += e->profile_ns();
+  char line[256];
+  std::snprintf(line, sizeof line, "%-24s %-18s %12s %10s %7s\n", "entity", "class", "computes", "us total", "share");
+  os << line;
+  for (auto* e : sorted) {
+    std::snprintf(line, sizeof line, "%-24s %-18s %12lld %10.1f %6.1f%%\n", e->name().c_str(),
+                  e->class_name().c_str(), static_cast<long long>(e->profile_computes()), e->profile_ns() / 1e3,
+                  total ? 100.0 * static_cast<double>(e->profile_ns()) / static_cast<double>(total) : 0.0);
+    os << line;
+  }
+  return os.str();
+}
+
+void Graph::reset_profile() {
+  for (auto& e : entities_) e->reset_profile();
+}
+
+}  // namespace sotvsa

@@ -1,0 +1,169 @@
+// The run loop: as fast as possible, or paced in real time, with measurements that
+// allocate nothing; and the background run with its between-ticks job queue.
+#include "sotvsa/kernel/graph.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <exception>
+
+namespace sotvsa {
+
+void LatencyHistogram::add(double us) {
+  ++count;
+  sum_us += us;
+  if (us > max_us) max_us = us;
+  const auto bin = static_cast<long>(us * 10.0);
+  if (bin < 0) bins[0] += 1;
+  else if (bin >= kBins) ++overflow;
+  else bins[static_cast<std::size_t>(bin)] += 1;
+}
+
+double LatencyHistogram::percentile(double p) const {
+  if (count == 0) return 0.0;
+  const auto target = static_cast<std::uint64_t>(std::ceil(p / 100.0 * static_cast<double>(count)));
+  std::uint64_t seen = 0;
+  for (int i = 0; i < kBins; ++i) {
+    seen += bins[static_cast<std::size_t>(i)];
+    if (seen >= target) return (i + 1) / 10.0;
+  }
+  return max_us;
+}
+
+std::string RunStats::summary() const {
+  char buf[512];
+  int n = std::snprintf(buf, sizeof buf, "%lld ticks in %.3f s; tick compute mean %.2f us, p99 %.1f us, max %.1f us",
+                        static_cast<long long>(ticks), wall_s, compute.mean(), compute.percentile(99), compute.max_us);
+  if (realtime && n > 0 && n < static_cast<int>(sizeof buf))
+    std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n),
+                  "; jitter mean %.1f us, p99 %.1f us, max %.1f us; %llu deadline misses", jitter.mean(),
+                  jitter.percentile(99), jitter.max_us, static_cast<unsigned long long>(deadline_misses));
+  return buf;
+}
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double micros(Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); }
+
+void sleep_until(Clock::time_point deadline, double spin_us) {
+  const auto spin_from = deadline - std::chrono::nanoseconds(static_cast<std::int64_t>(spin_us * 1e3));
+  if (Clock::now() < spin_from) {
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(spin_from.time_since_epoch()).count();
+    timespec ts{static_cast<time_t>(ns / 1000000000), static_cast<long>(ns % 1000000000)};
+    // steady_clock is CLOCK_MONOTONIC on Linux with libstdc++.
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+  }
+  while (Clock::now() < deadline) {
+  }
+}
+}  // namespace
+
+RunStats Graph::run(Tick n, const RunOptions& options) {
+  if (running()) throw Error("the graph is already running in the background", "graph", "stop() it first");
+  prepare();
+  return run_loop(n, options, nullptr);
+}
+
+RunStats Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>* stop_flag) {
+  RunStats stats;
+  stats.realtime = options.realtime;
+  realtime_run_ = options.realtime;
+  const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(dt_ * 1e9)));
+  const auto start = Clock::now();
+  auto deadline = start;
+  for (Tick i = 0; i < n; ++i) {
+    if (stop_flag && stop_flag->load(std::memory_order_relaxed)) break;
+    if (options.realtime) {
+      sleep_until(deadline, options.spin_us);
+      stats.jitter.add(micros(Clock::now() - deadline));
+    }
+    const auto t0 = Clock::now();
+    tick_once();
+    const auto t1 = Clock::now();
+    stats.compute.add(micros(t1 - t0));
+    ++stats.ticks;
+    if (options.realtime) {
+      deadline += period;
+      if (t1 > deadline) ++stats.deadline_misses;
+    }
+    if (pending_.load(std::memory_order_acquire)) drain_between_ticks();
+    if (options.progress && options.progress_every > 0 && (i + 1) % options.progress_every == 0)
+      options.progress(i + 1, n);
+  }
+  stats.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  realtime_run_ = false;
+  for (auto& e : entities_) e->finish_run();
+  return stats;
+}
+
+// ---- background run -------------------------------------------------------------------------
+
+struct BetweenTicksJob {
+  const std::function<void()>* fn;
+  bool done = false;
+  std::exception_ptr error;
+
+  void run() {
+    try {
+      (*fn)();
+    } catch (...) {
+      error = std::current_exception();
+    }
+    done = true;
+  }
+};
+
+void Graph::start(Tick n, const RunOptions& options) {
+  if (running()) throw Error("the graph is already running", "graph", "stop() it first");
+  if (runner_.joinable()) runner_.join();
+  prepare();
+  stop_requested_ = false;
+  running_ = true;
+  runner_ = std::thread([this, n, options] {
+    RunStats stats = run_loop(n, options, &stop_requested_);
+    std::lock_guard<std::mutex> lock(jobs_mutex_);
+    last_stats_ = stats;
+    running_ = false;
+    // Jobs queued while the loop was ending run now, still on this thread.
+    for (auto* job : jobs_) job->run();
+    jobs_.clear();
+    pending_ = false;
+    jobs_done_.notify_all();
+  });
+}
+
+void Graph::stop() {
+  stop_requested_ = true;
+  if (runner_.joinable()) runner_.join();
+}
+
+RunStats Graph::last_run_stats() const {
+  std::lock_guard<std::mutex> lock(jobs_mutex_);
+  return last_stats_;
+}
+
+void Graph::between_ticks(const std::function<void()>& fn) {
+  std::unique_lock<std::mutex> lock(jobs_mutex_);
+  if (!running_ || std::this_thread::get_id() == runner_.get_id()) {
+    lock.unlock();
+    fn();
+    return;
+  }
+  BetweenTicksJob job{&fn, false, nullptr};
+  jobs_.push_back(&job);
+  pending_.store(true, std::memory_order_release);
+  jobs_done_.wait(lock, [&] { return job.done; });
+  if (job.error) std::rethrow_exception(job.error);
+}
+
+void Graph::drain_between_ticks() {
+  std::lock_guard<std::mutex> lock(jobs_mutex_);
+  for (auto* job : jobs_) job->run();
+  jobs_.clear();
+  pending_.store(false, std::memory_order_release);
+  jobs_done_.notify_all();
+}
+
+}  // namespace sotvsa

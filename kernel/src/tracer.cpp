@@ -1,0 +1,193 @@
+#include "sotvsa/kernel/tracer.hpp"
+
+#include "sotvsa/kernel/graph.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace sotvsa {
+
+Tracer::Tracer(Graph& graph, std::string name)
+    : Entity(graph, std::move(name), "Tracer", "records signals each tick and writes them to a CSV file") {
+  set_stateful();
+  add_parameter("decimation", decimation_, "record one tick in every `decimation` ticks",
+                [](const std::int64_t& d) {
+                  if (d < 1) throw Error("decimation must be >= 1", "Tracer.decimation");
+                });
+  add_parameter("capacity", capacity_, "rows buffered between the tick and the writer thread",
+                [](const std::int64_t& c) {
+                  if (c < 16) throw Error("capacity must be >= 16 rows", "Tracer.capacity");
+                });
+  add_command("record", "record a signal, given as 'entity.signal'", {{"signal", ValueType::String, "entity.signal"}},
+              [this](const std::vector<Value>& a) -> std::optional<Value> {
+                record(this->graph().signal(std::get<std::string>(a[0])));
+                return std::nullopt;
+              });
+  add_command("open", "start writing to a CSV file (columns: tick, time, then the recorded signals)",
+              {{"path", ValueType::String, "file to write"}}, [this](const std::vector<Value>& a) -> std::optional<Value> {
+                open(std::get<std::string>(a[0]));
+                return std::nullopt;
+              });
+  add_command("close", "write what is pending and close the file", {}, [this](const std::vector<Value>&) {
+    close();
+    return std::optional<Value>{};
+  });
+  add_command("flush", "wait until every recorded row is in the file", {}, [this](const std::vector<Value>&) {
+    flush();
+    return std::optional<Value>{};
+  });
+  add_command("dropped", "rows dropped because the writer fell behind (real-time runs only)", {},
+              [this](const std::vector<Value>&) { return std::optional<Value>(static_cast<std::int64_t>(dropped())); });
+  add_command("rows", "rows written so far", {}, [this](const std::vector<Value>&) {
+    return std::optional<Value>(static_cast<std::int64_t>(rows_written()));
+  });
+}
+
+Tracer::~Tracer() { close(); }
+
+void Tracer::record(SignalBase& signal) {
+  if (ring_ready_)
+    throw Error("cannot add " + signal.path() + " to tracer " + name() + " after recording started", name(),
+                "close() it, record() the signals, then open() a new file");
+  for (const auto& c : columns_)
+    if (c.signal == &signal) return;
+  columns_.push_back({&signal, -1});
+}
+
+void Tracer::open(const std::string& path) {
+  close();
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f)
+    throw Error("cannot open '" + path + "' for writing: " + std::strerror(errno), name(),
+                "check that the folder exists and is writable");
+  file_ = f;
+  path_ = path;
+  ring_ready_ = false;
+  rows_written_ = rows_pushed_ = dropped_ = 0;
+  stop_writer_ = false;
+  writer_ = std::thread([this] { writer_loop(); });
+}
+
+void Tracer::close() {
+  if (writer_.joinable()) {
+    stop_writer_ = true;
+    writer_.join();
+  }
+  if (file_) {
+    std::fclose(file_);
+    file_ = nullptr;
+  }
+  ring_ready_ = false;
+}
+
+void Tracer::flush() {
+  if (!file_) return;
+  while (rows_written_.load() < rows_pushed_.load()) std::this_thread::sleep_for(std::chrono::microseconds(200));
+  // The writer thread owns the FILE while running; stdio locks it, so this is safe.
+  std::fflush(file_);
+}
+
+void Tracer::prepare() {
+  for (const auto& c : columns_)
+    if (c.signal && c.signal->is_input() && !static_cast<InputBase*>(c.signal)->ready())
+      static_cast<InputBase*>(c.signal)->throw_unplugged();
+}
+
+void Tracer::allocate_ring(Tick t) {
+  std::size_t width = 2;
+  for (auto& c : columns_) {
+    c.width = c.signal ? c.signal->write_flat(t, nullptr, 0) : 0;
+    width += static_cast<std::size_t>(c.width);
+  }
+  ring_.reset(static_cast<std::size_t>(capacity_), width);
+  write_header();
+  ring_ready_ = true;
+}
+
+void Tracer::write_header() {
+  std::string header = "tick,time";
+  for (const auto& c : columns_) {
+    const std::string p = c.signal->path();
+    if (c.width == 1 && c.signal->type() != ValueType::Vector) header += "," + p;
+    else
+      for (Eigen::Index i = 0; i < c.width; ++i) header += "," + p + "[" + std::to_string(i) + "]";
+  }
+  header += "\n";
+  std::fputs(header.c_str(), file_);
+}
+
+void Tracer::sample(Tick t) {
+  if (!file_ || columns_.empty() || t % decimation_ != 0) return;
+  if (!ring_ready_) allocate_ring(t);  // first sample: the warm-up allocation
+  double* row = ring_.slot();
+  while (!row) {
+    if (graph().realtime_run()) {
+      dropped_.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    std::this_thread::yield();  // fast run: wait for the writer rather than lose data
+    row = ring_.slot();
+  }
+  row[0] = static_cast<double>(t);
+  row[1] = static_cast<double>(t) * graph().dt();
+  std::size_t offset = 2;
+  for (const auto& c : columns_) {
+    if (c.signal) {
+      const Eigen::Index n = c.signal->write_flat(t, row + offset, c.width);
+      for (Eigen::Index i = n; i < c.width; ++i) row[offset + static_cast<std::size_t>(i)] = std::nan("");
+    } else {
+      for (Eigen::Index i = 0; i < c.width; ++i)
+        row[offset + static_cast<std::size_t>(i)] = std::numeric_limits<double>::quiet_NaN();
+    }
+    offset += static_cast<std::size_t>(c.width);
+  }
+  ring_.publish();
+  rows_pushed_.fetch_add(1, std::memory_order_release);
+}
+
+void Tracer::forget_signal(const SignalBase& signal) {
+  for (auto& c : columns_)
+    if (c.signal == &signal) c.signal = nullptr;  // its columns become NaN, the layout stays
+  if (!ring_ready_)
+    columns_.erase(std::remove_if(columns_.begin(), columns_.end(), [](const Column& c) { return !c.signal; }),
+                   columns_.end());
+}
+
+void Tracer::write_row(const double* row) {
+  const std::size_t width = ring_.width();
+  line_.resize(width * 26 + 2);
+  char* p = line_.data();
+  char* end = line_.data() + line_.size();
+  for (std::size_t i = 0; i < width; ++i) {
+    if (i) *p++ = ',';
+    if (i == 0) p = std::to_chars(p, end, static_cast<long long>(row[0])).ptr;
+    else p = std::to_chars(p, end, row[i]).ptr;
+  }
+  *p++ = '\n';
+  std::fwrite(line_.data(), 1, static_cast<std::size_t>(p - line_.data()), file_);
+}
+
+void Tracer::writer_loop() {
+  for (;;) {
+    bool wrote = false;
+    while (const double* row = ring_.front()) {
+      write_row(row);
+      ring_.release();
+      rows_written_.fetch_add(1, std::memory_order_release);
+      wrote = true;
+    }
+    if (stop_writer_.load()) {
+      if (!ring_.front()) break;
+      continue;
+    }
+    if (!wrote) std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  std::fflush(file_);
+}
+
+}  // namespace sotvsa
