@@ -1,0 +1,14 @@
+# vsa entity family. The math layer (actuator models, plant, DDP, MPC) is plain C++ on
+# Eigen; the kernel entities that wrap it come later in this folder.
+sotvsa_add_library(sotvsa_vsa_math
+  SOURCES
+    math/actuator_model.cpp
+    math/awas_model.cpp
+    math/maccepa_model.cpp
+    math/actuator_plant.cpp
+    math/vsa_problem.cpp
+    math/vsa_mpc.cpp
+    math/joint_loop.cpp
+    math/tracking_metrics.cpp
+  LIBS Eigen3::Eigen
+  INCLUDE ${PROJECT_SOURCE_DIR}/entities)

@@ -1,0 +1,94 @@
+#include "vsa/math/actuator_plant.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sotvsa::vsa {
+
+bool integrate_motor(double& position, double& rate, double accel, double h, double rate_max) {
+  bool saturated = false;
+  if (std::abs(rate) > rate_max) {  // entered over the limit (set_state): clip first
+    rate = std::clamp(rate, -rate_max, rate_max);
+    saturated = true;
+  }
+  const double target = rate + accel * h;
+  if (std::abs(target) <= rate_max) {
+    position += rate * h + 0.5 * accel * h * h;
+    rate = target;
+    return saturated;
+  }
+  // Accelerate until the limit, then cruise at it.
+  const double limit = target > 0 ? rate_max : -rate_max;
+  const double t_switch = (limit - rate) / accel;  // in [0, h): accel != 0 here
+  position += rate * t_switch + 0.5 * accel * t_switch * t_switch + limit * (h - t_switch);
+  rate = limit;
+  return true;
+}
+
+ActuatorPlant::ActuatorPlant(const ActuatorModel& model, double dt, int substeps, LinkParameters link)
+    : model_(&model), dt_(dt), substeps_(substeps < 1 ? 1 : substeps), link_(link) {
+  reset(0.0, 0.5 * (model.limits().x2_min + model.limits().x2_max), 0.0);
+}
+
+void ActuatorPlant::reset(double x1, double x2, double q) {
+  state_ = PlantState{};
+  state_.q = q;
+  state_.theta1 = x1 + q;
+  state_.x2 = std::isfinite(x2) ? x2 : 0.0;
+  refresh_output(0.0);
+}
+
+void ActuatorPlant::set_state(const PlantState& state) {
+  state_ = state;
+  refresh_output(0.0);
+}
+
+const PlantOutput& ActuatorPlant::step(const Eigen::Vector2d& motor_accel, double external_torque) {
+  const ActuatorLimits& lim = model_->limits();
+  bool saturated = false;
+  double a1 = std::isfinite(motor_accel[0]) ? motor_accel[0] : 0.0;
+  double a2 = std::isfinite(motor_accel[1]) ? motor_accel[1] : 0.0;
+  if (!std::isfinite(external_torque)) external_torque = 0.0;
+  if (std::abs(a1) > lim.x1_accel_max) { a1 = std::clamp(a1, -lim.x1_accel_max, lim.x1_accel_max); saturated = true; }
+  if (std::abs(a2) > lim.x2_accel_max) { a2 = std::clamp(a2, -lim.x2_accel_max, lim.x2_accel_max); saturated = true; }
+
+  const double h = dt_ / substeps_;
+  bool end_stop = false;
+  SpringMaps maps;
+  for (int i = 0; i < substeps_; ++i) {
+    saturated |= integrate_motor(state_.theta1, state_.theta1_rate, a1, h, lim.x1_rate_max);
+    saturated |= integrate_motor(state_.x2, state_.x2_rate, a2, h, lim.x2_rate_max);
+    if (state_.x2 < lim.x2_min || state_.x2 > lim.x2_max) {
+      state_.x2 = std::clamp(state_.x2, lim.x2_min, lim.x2_max);
+      state_.x2_rate = 0.0;
+      end_stop = true;
+    }
+    // Symplectic Euler: velocity from the torque at the new motor positions, then
+    // position from the new velocity.
+    model_->evaluate(state_.theta1 - state_.q, state_.x2, maps, MapOrder::kValue);
+    const double q_accel = (maps.torque - link_.damping * state_.q_rate + external_torque) / link_.inertia;
+    state_.q_rate += h * q_accel;
+    state_.q += h * state_.q_rate;
+  }
+  refresh_output(external_torque);
+  output_.motor_saturated = saturated;
+  output_.limit_violated = output_.limit_violated || end_stop;
+  return output_;
+}
+
+void ActuatorPlant::refresh_output(double external_torque) {
+  const ActuatorLimits& lim = model_->limits();
+  const double x1 = state_.theta1 - state_.q;
+  SpringMaps maps;
+  model_->evaluate(x1, state_.x2, maps, MapOrder::kValue);
+  output_.spring_state << x1, state_.x2, state_.theta1_rate - state_.q_rate, state_.x2_rate;
+  output_.torque = maps.torque;
+  output_.stiffness = maps.stiffness;
+  output_.q = state_.q;
+  output_.q_rate = state_.q_rate;
+  output_.q_accel = (maps.torque - link_.damping * state_.q_rate + external_torque) / link_.inertia;
+  output_.motor_saturated = false;
+  output_.limit_violated = x1 < lim.x1_min || x1 > lim.x1_max;
+}
+
+}  // namespace sotvsa::vsa

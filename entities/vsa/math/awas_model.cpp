@@ -1,0 +1,54 @@
+#include "vsa/math/awas_model.hpp"
+
+#include <array>
+#include <cmath>
+#include <stdexcept>
+
+namespace sotvsa::vsa {
+
+namespace {
+constexpr std::array<ParameterInfo, 1> kInfo{{
+    {"k", "stiffness of each of the two springs [N/m]"},
+}};
+}  // namespace
+
+AwasModel::AwasModel() {
+  limits_.x1_min = -0.25;
+  limits_.x1_max = 0.25;
+  limits_.x2_min = 0.02;
+  limits_.x2_max = 0.10;
+  limits_.x1_rate_max = 6.0;
+  limits_.x2_rate_max = 0.1;
+  // [proposal] acceleration loop bandwidth of the motors (not in the publications).
+  limits_.x1_accel_max = 2000.0;
+  limits_.x2_accel_max = 20.0;
+}
+
+std::span<const ParameterInfo> AwasModel::model_parameter_info() const { return kInfo; }
+
+double* AwasModel::model_parameter(int index) { return index == 0 ? &k_ : nullptr; }
+
+void AwasModel::check_parameters() const {
+  if (!(k_ > 0)) throw std::invalid_argument("AwAS.k must be > 0");
+  if (!(limits_.x2_min > 0)) throw std::invalid_argument("AwAS.x2_min (lever r) must be > 0");
+}
+
+void AwasModel::evaluate(double x1, double x2, SpringMaps& m, MapOrder order) const {
+  const double s = std::sin(2.0 * x1);
+  const double c = std::cos(2.0 * x1);
+  const double r = x2;
+  const double kr2 = k_ * r * r;
+  m.torque = kr2 * s;
+  m.stiffness = 2.0 * kr2 * c;
+  if (order == MapOrder::kValue) return;
+  // d/d phi and d/d r of tau and K.
+  m.torque_gradient << m.stiffness, 2.0 * k_ * r * s;
+  m.stiffness_gradient << -4.0 * kr2 * s, 4.0 * k_ * r * c;
+  if (order == MapOrder::kGradient) return;
+  m.torque_hessian << -4.0 * kr2 * s, 4.0 * k_ * r * c,
+                      4.0 * k_ * r * c, 2.0 * k_ * s;
+  m.stiffness_hessian << -8.0 * kr2 * c, -8.0 * k_ * r * s,
+                         -8.0 * k_ * r * s, 4.0 * k_ * c;
+}
+
+}  // namespace sotvsa::vsa

@@ -1,0 +1,380 @@
+// A fixed-size Differential Dynamic Programming solver (paper §III-B).
+//
+// One idea: DDP is Newton's method on the control sequence, organised in time. Around
+// the current trajectory (xs, us) the backward pass builds, knot by knot from the end, a
+// quadratic model of the cost-to-go V(x) and the local LQR law du = k + K dx; the
+// forward pass rolls the law out with a step alpha and keeps it only if the true cost
+// falls enough (Armijo) and stays finite (a rollout that crosses a barrier costs +inf and
+// is rejected). Levenberg-Marquardt regularisation mu I on Quu is the fallback when Quu is
+// not positive definite or the line search fails; it shrinks again after good steps.
+//
+// The solver knows the problem only through a small static interface (models separate
+// from solvers, as in Crocoddyl, but by template: a 4 x 2 problem at 10 kHz cannot afford
+// indirection per knot). Problem must provide:
+//
+//   static constexpr int nx, nu, max_horizon;
+//   static constexpr bool constant_dynamics;   // fx, fu the same at every knot
+//   struct KnotData;                           // what a cost evaluation caches for its
+//                                              // derivatives (Crocoddyl's Data)
+//   State  dynamics(int t, const State& x, const Control& u) const;
+//   void   dynamics_derivatives(int t, const State& x, const Control& u,
+//                               StateMatrix& fx, InputMatrix& fu) const;
+//   double running_cost(int t, const State& x, const Control& u, KnotData& d) const;
+//   void   running_cost_derivatives(int t, const State& x, const Control& u,
+//                                   const KnotData& d, CostDerivatives& out) const;
+//   double terminal_cost(const State& x, KnotData& d) const;
+//   void   terminal_cost_derivatives(const State& x, const KnotData& d,
+//                                    CostDerivatives& out) const;   // lx, lxx only
+//
+// Costs return +inf for an infeasible point. Everything is fixed-size and stored in the
+// solver: solve() allocates nothing and throws nothing.
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace sotvsa::vsa {
+
+template <int NX, int NU>
+struct CostDerivatives {
+  Eigen::Matrix<double, NX, 1> lx;
+  Eigen::Matrix<double, NU, 1> lu;
+  Eigen::Matrix<double, NX, NX> lxx;
+  Eigen::Matrix<double, NU, NU> luu;
+  Eigen::Matrix<double, NU, NX> lux;
+};
+
+struct DdpSettings {
+  int max_iterations = 50;          // the paper's cap
+  // Converged when the expected decrease of a full step is below this [cost units].
+  double expected_decrease_tolerance = 1e-9;
+  double armijo = 0.1;              // accept if actual >= armijo * expected decrease
+  int max_line_search_steps = 10;   // alpha = 1, 1/2, ... 1/2^9
+  double regularisation_min = 1e-9; // below this mu snaps to 0 (pure Gauss-Newton)
+  double regularisation_max = 1e9;  // above this the solve gives up
+  double regularisation_factor = 10.0;
+};
+
+enum class DdpStatus {
+  kConverged,          // expected decrease below tolerance
+  kIterationCap,       // stopped at max_iterations, still improving
+  kNoDescent,          // line search and regularisation found no better point; the
+                       // returned trajectory is the last accepted one (feasible)
+  kInfeasibleStart,    // even the initial rollout was infinite: nothing usable
+  kNonFinite,          // a NaN appeared (bad input): nothing usable
+};
+
+struct DdpStatistics {
+  int iterations = 0;              // accepted or attempted iterations
+  double initial_cost = 0.0;
+  double cost = 0.0;
+  double expected_decrease = 0.0;  // of the last backward pass, full step
+  double gradient_norm = 0.0;      // max_t |Qu_t|_inf of the last backward pass
+  double regularisation = 0.0;
+  double solve_time_us = 0.0;
+  DdpStatus status = DdpStatus::kConverged;
+  bool usable() const { return status != DdpStatus::kInfeasibleStart && status != DdpStatus::kNonFinite; }
+};
+
+template <class Problem>
+class DdpSolver {
+ public:
+  static constexpr int nx = Problem::nx;
+  static constexpr int nu = Problem::nu;
+  static constexpr int max_horizon = Problem::max_horizon;
+  static constexpr int kMaxRecordedCosts = 256;
+
+  using State = Eigen::Matrix<double, nx, 1>;
+  using Control = Eigen::Matrix<double, nu, 1>;
+  using StateMatrix = Eigen::Matrix<double, nx, nx>;
+  using InputMatrix = Eigen::Matrix<double, nx, nu>;
+  using Gain = Eigen::Matrix<double, nu, nx>;
+  using KnotData = typename Problem::KnotData;
+  using Derivatives = CostDerivatives<nx, nu>;
+
+  explicit DdpSolver(const Problem& problem, int horizon = max_horizon)
+      : problem_(&problem) {
+    set_horizon(horizon);
+    for (auto& traj : trajectories_) for (auto& u : traj.us) u.setZero();
+    for (auto& k : k_) k.setZero();
+    for (auto& K : K_) K.setZero();
+  }
+
+  // Horizon T (number of controls), 1 <= T <= max_horizon; clamped.
+  void set_horizon(int horizon) { horizon_ = std::clamp(horizon, 1, max_horizon); }
+  int horizon() const { return horizon_; }
+  DdpSettings& settings() { return settings_; }
+  const DdpSettings& settings() const { return settings_; }
+
+  // Initial guess of the controls (e.g. zeros before the first solve).
+  void set_controls(const Control& u) { for (auto& ui : current().us) ui = u; }
+  void set_control(int t, const Control& u) { current().us[t] = u; }
+
+  // Warm start for the next tick of an MPC: drop u0, repeat the last control, and shift
+  // the gains with them (the gains are not used by solve() but keep their meaning).
+  void shift() {
+    auto& us = current().us;
+    for (int t = 0; t + 1 < horizon_; ++t) {
+      us[t] = us[t + 1];
+      k_[t] = k_[t + 1];
+      K_[t] = K_[t + 1];
+    }
+  }
+
+  // Solve from x0 with the stored controls as initial guess.
+  const DdpStatistics& solve(const State& x0) {
+    const auto start = std::chrono::steady_clock::now();
+    stats_ = DdpStatistics{};
+    recorded_costs_ = 0;
+    mu_ = 0.0;
+    if (start_solve(x0)) {
+      while (stats_.iterations < settings_.max_iterations) {
+        if (!iterate()) break;
+      }
+      if (stats_.status == DdpStatus::kConverged && stats_.iterations >= settings_.max_iterations &&
+          !converged_) {
+        stats_.status = DdpStatus::kIterationCap;
+      }
+    }
+    stats_.cost = cost_;
+    stats_.regularisation = mu_;
+    stats_.solve_time_us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+    return stats_;
+  }
+
+  // The two halves of solve(), public for benchmarks and tests that time or inspect one
+  // iteration. start_solve() rolls out the stored controls from x0; iterate() does one
+  // backward pass and one line search and returns false when the solve should stop
+  // (converged, or no descent found).
+  bool start_solve(const State& x0) {
+    converged_ = false;
+    current().xs[0] = x0;
+    if (!x0.allFinite()) {
+      stats_.status = DdpStatus::kNonFinite;
+      return false;
+    }
+    if constexpr (Problem::constant_dynamics) {
+      // Once per solve, not per knot: the problem's dt may have been reconfigured.
+      problem_->dynamics_derivatives(0, x0, current().us[0], fx_[0], fu_[0]);
+    }
+    cost_ = rollout_open_loop(current());
+    if (!std::isfinite(cost_)) {
+      // The shifted guess may run into a limit that moved; zero controls are the
+      // problem-independent second guess.
+      for (int t = 0; t < horizon_; ++t) current().us[t].setZero();
+      cost_ = rollout_open_loop(current());
+    }
+    stats_.initial_cost = cost_;
+    record_cost(cost_);
+    if (std::isnan(cost_)) {
+      stats_.status = DdpStatus::kNonFinite;
+      return false;
+    }
+    if (!std::isfinite(cost_)) {
+      stats_.status = DdpStatus::kInfeasibleStart;
+      return false;
+    }
+    stats_.status = DdpStatus::kConverged;
+    return true;
+  }
+
+  bool iterate() {
+    compute_derivatives();
+    // Backward pass, with Levenberg-Marquardt increases until Quu is positive definite.
+    while (!backward_pass()) {
+      if (!increase_regularisation()) {
+        stats_.status = DdpStatus::kNoDescent;
+        return false;
+      }
+    }
+    ++stats_.iterations;
+    stats_.expected_decrease = -(dv1_ + dv2_);
+    if (stats_.expected_decrease < settings_.expected_decrease_tolerance) {
+      converged_ = true;
+      stats_.status = DdpStatus::kConverged;
+      return false;
+    }
+    double alpha = 1.0;
+    for (int step = 0; step < settings_.max_line_search_steps; ++step, alpha *= 0.5) {
+      const double trial_cost = rollout_closed_loop(alpha);
+      const double expected = -(alpha * dv1_ + alpha * alpha * dv2_);
+      if (std::isfinite(trial_cost) && cost_ - trial_cost >= settings_.armijo * expected) {
+        accept_trial(trial_cost);
+        decrease_regularisation();
+        return true;
+      }
+    }
+    // No step along this model decreased the cost: trust it less and try again next
+    // iteration, or give up if mu has already grown out of range.
+    if (!increase_regularisation()) {
+      stats_.status = DdpStatus::kNoDescent;
+      return false;
+    }
+    return true;
+  }
+
+  // Results of the last solve.
+  const DdpStatistics& statistics() const { return stats_; }
+  double cost() const { return cost_; }
+  const State& state(int t) const { return current().xs[t]; }
+  const Control& control(int t) const { return current().us[t]; }
+  const Gain& feedback_gain(int t) const { return K_[t]; }
+  const Control& feedforward(int t) const { return k_[t]; }
+  const KnotData& knot_data(int t) const { return current().data[t]; }
+  // Cost after the initial rollout and after each accepted iteration.
+  int recorded_costs() const { return recorded_costs_; }
+  double recorded_cost(int i) const { return costs_[i]; }
+
+ private:
+  // Two trajectories: the current one and the line-search trial; accepting a trial
+  // flips the index instead of copying.
+  struct Trajectory {
+    std::array<State, max_horizon + 1> xs{};
+    std::array<Control, max_horizon> us{};
+    std::array<KnotData, max_horizon + 1> data{};
+  };
+
+  double rollout_open_loop(Trajectory& traj) const {
+    auto& xs = traj.xs;
+    auto& us = traj.us;
+    auto& data = traj.data;
+    double total = 0.0;
+    for (int t = 0; t < horizon_; ++t) {
+      total += problem_->running_cost(t, xs[t], us[t], data[t]);
+      if (!(total < std::numeric_limits<double>::infinity())) return total;
+      xs[t + 1] = problem_->dynamics(t, xs[t], us[t]);
+    }
+    return total + problem_->terminal_cost(xs[horizon_], data[horizon_]);
+  }
+
+  // u = u_bar + alpha k + K (x - x_bar), into the trial buffers. Stops at the first
+  // infinite (or NaN) cost: the rest of the rollout cannot save it.
+  double rollout_closed_loop(double alpha) {
+    const Trajectory& cur = current();
+    Trajectory& tr = trial();
+    double total = 0.0;
+    tr.xs[0] = cur.xs[0];
+    for (int t = 0; t < horizon_; ++t) {
+      tr.us[t].noalias() = cur.us[t] + alpha * k_[t];
+      tr.us[t].noalias() += K_[t] * (tr.xs[t] - cur.xs[t]);
+      total += problem_->running_cost(t, tr.xs[t], tr.us[t], tr.data[t]);
+      if (!(total < std::numeric_limits<double>::infinity())) return std::numeric_limits<double>::infinity();
+      tr.xs[t + 1] = problem_->dynamics(t, tr.xs[t], tr.us[t]);
+    }
+    total += problem_->terminal_cost(tr.xs[horizon_], tr.data[horizon_]);
+    return total < std::numeric_limits<double>::infinity() ? total : std::numeric_limits<double>::infinity();
+  }
+
+  void accept_trial(double trial_cost) {
+    current_ = 1 - current_;
+    cost_ = trial_cost;
+    record_cost(cost_);
+  }
+
+  void compute_derivatives() {
+    const Trajectory& cur = current();
+    for (int t = 0; t < horizon_; ++t) {
+      problem_->running_cost_derivatives(t, cur.xs[t], cur.us[t], cur.data[t], derivatives_[t]);
+      if constexpr (!Problem::constant_dynamics) {
+        problem_->dynamics_derivatives(t, cur.xs[t], cur.us[t], fx_[t], fu_[t]);
+      }
+    }
+    problem_->terminal_cost_derivatives(cur.xs[horizon_], cur.data[horizon_], derivatives_[horizon_]);
+  }
+
+  const StateMatrix& fx(int t) const {
+    if constexpr (Problem::constant_dynamics) { (void)t; return fx_[0]; } else { return fx_[t]; }
+  }
+  const InputMatrix& fu(int t) const {
+    if constexpr (Problem::constant_dynamics) { (void)t; return fu_[0]; } else { return fu_[t]; }
+  }
+
+  // Riccati recursion of the local LQR (Gauss-Newton: the problem's lxx is what it is;
+  // no second-order dynamics terms, the VSA model is linear anyway). Returns false if
+  // some Quu + mu I is not positive definite.
+  bool backward_pass() {
+    Eigen::Matrix<double, nx, 1> vx = derivatives_[horizon_].lx;
+    StateMatrix vxx = derivatives_[horizon_].lxx;
+    dv1_ = 0.0;
+    dv2_ = 0.0;
+    double gradient = 0.0;
+    for (int t = horizon_ - 1; t >= 0; --t) {
+      const Derivatives& d = derivatives_[t];
+      const StateMatrix& A = fx(t);
+      const InputMatrix& B = fu(t);
+      const Eigen::Matrix<double, nx, nx> vxx_a = vxx * A;
+      const Eigen::Matrix<double, nx, nu> vxx_b = vxx * B;
+      const Eigen::Matrix<double, nx, 1> qx = d.lx + A.transpose() * vx;
+      const Control qu = d.lu + B.transpose() * vx;
+      const StateMatrix qxx = d.lxx + A.transpose() * vxx_a;
+      const Eigen::Matrix<double, nu, nu> quu = d.luu + B.transpose() * vxx_b;
+      const Gain qux = d.lux + B.transpose() * vxx_a;
+      Eigen::Matrix<double, nu, nu> quu_reg = quu;
+      quu_reg.diagonal().array() += mu_;
+      const Eigen::LLT<Eigen::Matrix<double, nu, nu>> llt(quu_reg);
+      if (llt.info() != Eigen::Success) return false;
+      k_[t] = -llt.solve(qu);
+      K_[t] = -llt.solve(qux);
+      if (!k_[t].allFinite() || !K_[t].allFinite()) return false;
+      const Control& k = k_[t];
+      const Gain& K = K_[t];
+      // Value update with the unregularised Quu (Tassa, Erez, Todorov 2012): exact for the
+      // step actually taken, even when mu > 0.
+      const Eigen::Matrix<double, nu, nx> quu_K = quu * K;
+      vx = qx + K.transpose() * (quu * k + qu) + qux.transpose() * k;
+      vxx = qxx + K.transpose() * quu_K + K.transpose() * qux + qux.transpose() * K;
+      vxx = 0.5 * (vxx + vxx.transpose()).eval();
+      dv1_ += k.dot(qu);
+      dv2_ += 0.5 * k.dot(quu * k);
+      gradient = std::max(gradient, qu.template lpNorm<Eigen::Infinity>());
+    }
+    stats_.gradient_norm = gradient;
+    return true;
+  }
+
+  bool increase_regularisation() {
+    mu_ = std::max(mu_ * settings_.regularisation_factor, settings_.regularisation_min * settings_.regularisation_factor);
+    return mu_ <= settings_.regularisation_max;
+  }
+  void decrease_regularisation() {
+    mu_ /= settings_.regularisation_factor;
+    if (mu_ < settings_.regularisation_min) mu_ = 0.0;
+  }
+
+  void record_cost(double c) {
+    if (recorded_costs_ < kMaxRecordedCosts) costs_[recorded_costs_++] = c;
+  }
+
+  const Problem* problem_;
+  DdpSettings settings_;
+  int horizon_ = max_horizon;
+
+  std::array<Trajectory, 2> trajectories_{};
+  int current_ = 0;
+  Trajectory& current() { return trajectories_[current_]; }
+  const Trajectory& current() const { return trajectories_[current_]; }
+  Trajectory& trial() { return trajectories_[1 - current_]; }
+  std::array<Derivatives, max_horizon + 1> derivatives_{};
+  std::array<Control, max_horizon> k_{};
+  std::array<Gain, max_horizon> K_{};
+  static constexpr int kDynamicsSlots = Problem::constant_dynamics ? 1 : max_horizon;
+  std::array<StateMatrix, kDynamicsSlots> fx_{};
+  std::array<InputMatrix, kDynamicsSlots> fu_{};
+
+  double cost_ = 0.0;
+  double mu_ = 0.0;
+  double dv1_ = 0.0, dv2_ = 0.0;
+  bool converged_ = false;
+  DdpStatistics stats_;
+  std::array<double, kMaxRecordedCosts> costs_{};
+  int recorded_costs_ = 0;
+};
+
+}  // namespace sotvsa::vsa

@@ -1,0 +1,161 @@
+#include "vsa/math/vsa_mpc.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace sotvsa::vsa {
+
+VsaCostWeights default_weights(const ActuatorModel& model, double bandwidth) {
+  VsaCostWeights w;
+  const ActuatorLimits& l = model.limits();
+  const double x2_nom = std::isfinite(l.x2_min + l.x2_max) ? 0.5 * (l.x2_min + l.x2_max) : 0.0;
+  SpringMaps maps;
+  model.evaluate(0.0, x2_nom, maps, MapOrder::kGradient);
+  const double k0 = maps.stiffness;
+  const double b4 = bandwidth * bandwidth * bandwidth * bandwidth;
+  w.control[0] = w.torque * k0 * k0 / b4;
+  // d tau / d x2 at a tenth of the deflection range: the x2 lever on the torque.
+  const double x1_probe = std::isfinite(l.x1_max) ? 0.1 * l.x1_max : 0.0;
+  model.evaluate(x1_probe, x2_nom, maps, MapOrder::kGradient);
+  const double g2 = std::abs(maps.torque_gradient[1]);
+  w.control[1] = g2 > 0 ? w.torque * g2 * g2 / b4 : w.control[0];
+  return w;
+}
+
+VsaMpc::VsaMpc(const ActuatorModel& model) : VsaMpc(model, [&] {
+  VsaMpcSettings s;
+  s.weights = default_weights(model);
+  return s;
+}()) {}
+
+VsaMpc::VsaMpc(const ActuatorModel& model, const VsaMpcSettings& settings)
+    : model_(&model), settings_(settings), problem_(model, settings.dt), solver_(problem_, settings.horizon) {
+  configure(settings);
+}
+
+void VsaMpc::configure(const VsaMpcSettings& s) {
+  if (s.horizon < 1 || s.horizon > VsaProblem::max_horizon) {
+    throw std::invalid_argument("VsaMpc: horizon " + std::to_string(s.horizon) + " outside [1, " +
+                                std::to_string(VsaProblem::max_horizon) + "]");
+  }
+  if (!(s.dt > 0)) throw std::invalid_argument("VsaMpc: dt must be > 0");
+  if (s.max_iterations < 1) throw std::invalid_argument("VsaMpc: max_iterations must be >= 1");
+  const VsaCostWeights& w = s.weights;
+  if (!(w.torque >= 0 && w.terminal_torque >= 0 && w.stiffness >= 0 && w.terminal_stiffness >= 0 &&
+        w.control.minCoeff() > 0 && w.velocity.minCoeff() >= 0 && w.nominal_x2 >= 0 && w.barrier >= 0 &&
+        w.barrier_margin > 0 && w.barrier_margin < 0.5 && w.accel_barrier_margin > 0 &&
+        w.accel_barrier_margin < 0.5)) {
+    throw std::invalid_argument(
+        "VsaMpc: weights must be >= 0, control weights > 0, barrier margins in (0, 0.5)");
+  }
+  settings_ = s;
+  problem_.set_dt(s.dt);
+  problem_.set_weights(s.weights);
+  const ActuatorLimits& l = model_->limits();
+  double nominal = s.nominal_x2;
+  if (!std::isfinite(nominal)) nominal = std::isfinite(l.x2_min + l.x2_max) ? 0.5 * (l.x2_min + l.x2_max) : 0.0;
+  problem_.set_nominal_x2(nominal);
+  solver_.set_horizon(s.horizon);
+  solver_.settings().max_iterations = s.max_iterations;
+  solver_.settings().expected_decrease_tolerance = s.expected_decrease_tolerance;
+  reset();
+}
+
+void VsaMpc::reset() {
+  solver_.set_controls(Eigen::Vector2d::Zero());
+  warm_ = false;
+  safe_plan_length_ = 0;
+  safe_plan_next_ = 0;
+  output_ = VsaMpcOutput{};
+}
+
+void VsaMpc::set_bounds_for(const VsaMpcInput& in) {
+  VsaBounds b = problem_.bounds_from_model();
+  // theta1' = x1' + q' must stay within the motor's rate limit.
+  b.state_min[2] -= in.link_rate;
+  b.state_max[2] -= in.link_rate;
+  bool relaxed = false;
+  const double fraction = settings_.weights.barrier_margin;
+  for (int i = 0; i < 4; ++i) {
+    const double range = problem_.bounds_from_model().state_max[i] - problem_.bounds_from_model().state_min[i];
+    if (!std::isfinite(range)) continue;
+    const double half_eps = 0.5 * fraction * range;
+    // At or past a bound: the barrier would be infinite at the very first knot.
+    if (in.state[i] <= b.state_min[i] + 0.01 * half_eps) {
+      b.state_min[i] = in.state[i] - half_eps;
+      relaxed = true;
+    }
+    if (in.state[i] >= b.state_max[i] - 0.01 * half_eps) {
+      b.state_max[i] = in.state[i] + half_eps;
+      relaxed = true;
+    }
+  }
+  problem_.set_bounds(b);
+  output_.bounds_relaxed = relaxed;
+}
+
+const VsaMpcOutput& VsaMpc::step(const VsaMpcInput& in) {
+  const bool inputs_finite = in.state.allFinite() && std::isfinite(in.torque_ref) &&
+                             std::isfinite(in.link_rate) && std::isfinite(in.link_accel);
+  if (!inputs_finite) {
+    output_.reason = MpcFault::kNonFiniteInput;
+    apply_safe_command(in.state, in.state.allFinite(), std::isfinite(in.link_accel) ? in.link_accel : 0.0);
+    return output_;
+  }
+  const bool free_stiffness = !std::isfinite(in.stiffness_ref);
+  VsaCostWeights w = settings_.weights;
+  if (free_stiffness) {
+    w.stiffness = 0.0;
+    w.terminal_stiffness = 0.0;
+  }
+  problem_.set_weights(w);
+  problem_.set_reference(in.torque_ref, free_stiffness ? 0.0 : in.stiffness_ref);
+  set_bounds_for(in);
+
+  if (warm_) solver_.shift();
+  const DdpStatistics& stats = solver_.solve(in.state);
+  output_.stats = stats;
+  const Eigen::Vector2d u0 = solver_.control(0);
+  if (!stats.usable() || !u0.allFinite()) {
+    output_.reason = MpcFault::kSolverFailed;
+    solver_.set_controls(Eigen::Vector2d::Zero());
+    warm_ = false;
+    apply_safe_command(in.state, true, in.link_accel);
+    return output_;
+  }
+  warm_ = true;
+  output_.control = u0;
+  output_.motor_accel = Eigen::Vector2d(u0[0] + in.link_accel, u0[1]);
+  output_.predicted_torque = solver_.knot_data(1).maps.torque;
+  output_.predicted_stiffness = solver_.knot_data(1).maps.stiffness;
+  output_.fault = false;
+  output_.reason = MpcFault::kNone;
+  output_.consecutive_faults = 0;
+  // Keep the rest of this plan as the fallback for the next ticks.
+  safe_plan_length_ = settings_.horizon;
+  for (int t = 0; t < safe_plan_length_; ++t) safe_plan_[t] = solver_.control(t);
+  safe_plan_next_ = 1;
+  return output_;
+}
+
+void VsaMpc::apply_safe_command(const Eigen::Vector4d& state, bool state_known, double link_accel) {
+  output_.fault = true;
+  ++output_.consecutive_faults;
+  Eigen::Vector2d u = Eigen::Vector2d::Zero();
+  if (safe_plan_next_ < safe_plan_length_) {
+    u = safe_plan_[safe_plan_next_++];
+  } else if (state_known) {
+    // Brake both motors to rest at a quarter of their acceleration limits.
+    const ActuatorLimits& l = model_->limits();
+    const Eigen::Vector2d a_max(0.25 * l.x1_accel_max, 0.25 * l.x2_accel_max);
+    for (int i = 0; i < 2; ++i) {
+      u[i] = std::clamp(-state[2 + i] / settings_.dt, -a_max[i], a_max[i]);
+    }
+  }
+  output_.control = u;
+  output_.motor_accel = Eigen::Vector2d(u[0] + link_accel, u[1]);
+}
+
+}  // namespace sotvsa::vsa

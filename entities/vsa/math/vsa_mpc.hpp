@@ -1,0 +1,116 @@
+// The per-joint MPC of the paper's joint stage (§IV): every tick, a warm-started DDP on
+// the VsaProblem from the measured spring state; the first control sample is applied.
+//
+// One idea: configure once (may allocate, may throw), then step() per tick, which
+// allocates nothing, throws nothing and never outputs NaN. A non-finite input or an
+// unusable solve raises `fault` and outputs a safe command instead: the next sample of
+// the last good plan while one remains (it was feasible when computed), then braking of
+// both motors to rest at a quarter of their acceleration limits.
+//
+// Design choices a caller should know (docs: entities/vsa/math/README.md):
+// * Free stiffness (stiffness_ref NaN) sets w_K = 0. Torque-only tracking has a
+//   one-dimensional family of optimal states (the iso-torque curve), along which the
+//   closed loop would drift into a limit. Two terms remove it: a weak pull of x2 toward a
+//   nominal value (unique minimum, so asymptotically stable along the curve) and a small
+//   x2 velocity penalty (damping). Both are small against the torque term, so the
+//   stiffness still moves during fast transients (Fig. 8); between them it relaxes back.
+// * The link moving changes x1 = theta1 - q. The MPC predicts x1'' = u1 and the motor is
+//   commanded theta1'' = u1 + q''_ff, where q''_ff is a link-acceleration estimate from
+//   the input (the plant's last measured q'', or the whole-body stage's prediction).
+//   So the link is a disturbance only through the error of that estimate.
+// * The motor-rate limit is on theta1' = x1' + q', so the x1' bounds of each solve are
+//   shifted by -q'. A measured state at or past a bound would make every rollout
+//   infinite: that bound is relaxed to half a barrier margin beyond the state for this
+//   solve and `bounds_relaxed` is set.
+#pragma once
+
+#include "vsa/math/actuator_model.hpp"
+#include "vsa/math/vsa_problem.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <limits>
+
+namespace sotvsa::vsa {
+
+struct VsaMpcSettings {
+  int horizon = 25;                 // samples (2.5 ms at 10 kHz)
+  int max_iterations = 50;          // DDP cap per tick (paper)
+  double dt = 1e-4;                 // [s]
+  double expected_decrease_tolerance = 1e-9;
+  VsaCostWeights weights;           // see default_weights()
+  double nominal_x2 = std::numeric_limits<double>::quiet_NaN();  // NaN: mid-range
+};
+
+// Weights scaled to the actuator: the torque term's curvature along x1 is w_tau K0^2
+// (K0 the stiffness at the nominal point), and the control weight is chosen so that the
+// equivalent double-integrator LQR has the natural frequency `bandwidth` [rad/s]:
+// q1 = w_tau K0^2 / bandwidth^4. The same for x2 with d tau / d x2 at 10 % of the range.
+VsaCostWeights default_weights(const ActuatorModel& model, double bandwidth = 1000.0);
+
+struct VsaMpcInput {
+  Eigen::Vector4d state = Eigen::Vector4d::Zero();  // measured (x1, x2, x1', x2')
+  double torque_ref = 0.0;                          // tau* [N m]
+  double stiffness_ref = std::numeric_limits<double>::quiet_NaN();  // K*; NaN = free
+  double link_rate = 0.0;                           // q' [rad/s]
+  double link_accel = 0.0;                          // q''_ff [rad/s^2], 0 = none
+};
+
+enum class MpcFault : std::uint8_t {
+  kNone = 0,
+  kNonFiniteInput,   // state, torque_ref or link terms not finite
+  kSolverFailed,     // DDP returned no usable trajectory
+};
+
+struct VsaMpcOutput {
+  Eigen::Vector2d control = Eigen::Vector2d::Zero();      // (x1'', x2'') applied
+  Eigen::Vector2d motor_accel = Eigen::Vector2d::Zero();  // (theta1'', x2'') to the motors
+  double predicted_torque = 0.0;      // tau at the next sample
+  double predicted_stiffness = 0.0;   // K at the next sample
+  DdpStatistics stats;
+  bool fault = false;
+  MpcFault reason = MpcFault::kNone;
+  int consecutive_faults = 0;
+  bool bounds_relaxed = false;
+};
+
+class VsaMpc {
+ public:
+  explicit VsaMpc(const ActuatorModel& model, const VsaMpcSettings& settings);
+  explicit VsaMpc(const ActuatorModel& model);
+
+  // Throws std::invalid_argument for a horizon outside [1, 32], dt <= 0, negative weights.
+  void configure(const VsaMpcSettings& settings);
+  const VsaMpcSettings& settings() const { return settings_; }
+
+  // Forget the warm start (next solve starts from zero controls).
+  void reset();
+
+  // One tick. Allocation-free, exception-free, finite output.
+  const VsaMpcOutput& step(const VsaMpcInput& input);
+
+  const VsaMpcOutput& output() const { return output_; }
+  const VsaDdpSolver& solver() const { return solver_; }
+  const VsaProblem& problem() const { return problem_; }
+  // Predicted trajectory of the last good solve (t = 0 .. horizon).
+  double predicted_torque(int t) const { return solver_.knot_data(t).maps.torque; }
+  double predicted_stiffness(int t) const { return solver_.knot_data(t).maps.stiffness; }
+
+ private:
+  void apply_safe_command(const Eigen::Vector4d& state, bool state_known, double link_accel);
+  void set_bounds_for(const VsaMpcInput& input);
+
+  const ActuatorModel* model_;
+  VsaMpcSettings settings_;
+  VsaProblem problem_;
+  VsaDdpSolver solver_;
+  VsaMpcOutput output_;
+  std::array<Eigen::Vector2d, VsaProblem::max_horizon> safe_plan_{};
+  int safe_plan_length_ = 0;
+  int safe_plan_next_ = 0;
+  bool warm_ = false;
+};
+
+}  // namespace sotvsa::vsa

@@ -1,0 +1,120 @@
+// The joint-stage optimal-control problem of one VSA (paper §IV-B/C), in the form the
+// DdpSolver expects.
+//
+// One idea: with x = (x1, x2, x1', x2') and u = (x1'', x2'') the prediction model is an
+// exact double integrator, x+ = A x + B u with constant A, B; every nonlinearity of the
+// actuator sits in the cost, through tau(x1, x2) and K(x1, x2). So fx, fu are computed
+// once, and each knot costs one model evaluation, whose values and gradients are cached
+// in KnotData by the rollout and reused by the derivatives (no second evaluation).
+//
+// Running cost (terminal: the same state terms with terminal weights, no control):
+//   w_tau (tau - tau*)^2 + w_K (K - K*)^2                       tracking (w_K = 0: free)
+//   + q1 u1^2 + q2 u2^2                                         control effort
+//   + v1 x1'^2 + v2 x2'^2 + n (x2 - x2_nominal)^2               regularisation (see mpc)
+//   + w_b sum_i b(x_i; limits) + w_b sum_j b(u_j; accel limits) barrier (barrier.hpp)
+// Hessians are Gauss-Newton by default (2 w grad tau grad tau^T, always PSD); the full
+// Newton Hessian (adding the residual times the model's second derivatives) is an option.
+#pragma once
+
+#include "vsa/math/actuator_model.hpp"
+#include "vsa/math/ddp_solver.hpp"
+
+#include <Eigen/Core>
+
+namespace sotvsa::vsa {
+
+struct VsaCostWeights {
+  double torque = 1.0;               // w_tau [1/(N m)^2]
+  double terminal_torque = 10.0;     // w_T
+  double stiffness = 0.0;            // w_K [1/(N m/rad)^2]; 0 = free stiffness
+  double terminal_stiffness = 0.0;
+  Eigen::Vector2d control{1e-7, 1e-5};     // q1 [1/(rad/s^2)^2], q2 [1/(m/s^2)^2]
+  Eigen::Vector2d velocity{0.0, 0.0};      // v1 [1/(rad/s)^2], v2 [1/(m/s)^2]
+  double nominal_x2 = 0.0;           // n [1/m^2], pull toward x2_nominal
+  double barrier = 1.0;              // w_b
+  double barrier_margin = 0.05;      // eps as a fraction of each range (limits) ...
+  double accel_barrier_margin = 0.2; // ... and of each acceleration range
+  bool gauss_newton = true;          // false: full Newton Hessian of the tracking terms
+};
+
+// Box bounds of x and u used by the barrier for one solve (the MPC may move them).
+struct VsaBounds {
+  Eigen::Vector4d state_min, state_max;
+  Eigen::Vector2d control_min, control_max;
+};
+
+class VsaProblem {
+ public:
+  static constexpr int nx = 4;
+  static constexpr int nu = 2;
+  static constexpr int max_horizon = 32;
+  static constexpr bool constant_dynamics = true;
+
+  using State = Eigen::Matrix<double, nx, 1>;
+  using Control = Eigen::Matrix<double, nu, 1>;
+  using StateMatrix = Eigen::Matrix<double, nx, nx>;
+  using InputMatrix = Eigen::Matrix<double, nx, nu>;
+
+  struct KnotData {
+    SpringMaps maps;
+  };
+
+  VsaProblem(const ActuatorModel& model, double dt);
+
+  // Configuration (may be called between solves; allocates nothing).
+  void set_dt(double dt) { dt_ = dt; }
+  double dt() const { return dt_; }
+  void set_weights(const VsaCostWeights& w);
+  const VsaCostWeights& weights() const { return weights_; }
+  // Bounds from the model's limits (the default).
+  VsaBounds bounds_from_model() const;
+  void set_bounds(const VsaBounds& bounds);
+  const VsaBounds& bounds() const { return bounds_; }
+  const ActuatorModel& model() const { return *model_; }
+
+  // References for the whole horizon (the paper: tau_t* = tau_T*).
+  void set_reference(double torque, double stiffness) {
+    torque_ref_ = torque;
+    stiffness_ref_ = stiffness;
+  }
+  void set_nominal_x2(double x2) { nominal_x2_ = x2; }
+  double nominal_x2() const { return nominal_x2_; }
+
+  // DdpSolver interface.
+  State dynamics(int, const State& x, const Control& u) const {
+    State next;
+    next.head<2>() = x.head<2>() + dt_ * x.tail<2>() + (0.5 * dt_ * dt_) * u;
+    next.tail<2>() = x.tail<2>() + dt_ * u;
+    return next;
+  }
+  void dynamics_derivatives(int, const State&, const Control&, StateMatrix& fx, InputMatrix& fu) const;
+  double running_cost(int t, const State& x, const Control& u, KnotData& d) const;
+  void running_cost_derivatives(int t, const State& x, const Control& u, const KnotData& d,
+                                CostDerivatives<nx, nu>& out) const;
+  double terminal_cost(const State& x, KnotData& d) const;
+  void terminal_cost_derivatives(const State& x, const KnotData& d, CostDerivatives<nx, nu>& out) const;
+
+ private:
+  double state_cost(const State& x, KnotData& d, double w_tau, double w_k) const;
+  void state_derivatives(const State& x, const KnotData& d, double w_tau, double w_k,
+                         CostDerivatives<nx, nu>& out) const;
+  void update_margins();
+
+  const ActuatorModel* model_;
+  double dt_;
+  VsaCostWeights weights_;
+  VsaBounds bounds_;
+  Eigen::Vector4d state_eps_;
+  Eigen::Vector2d control_eps_;
+  double torque_ref_ = 0.0;
+  double stiffness_ref_ = 0.0;
+  double nominal_x2_ = 0.0;
+  MapOrder rollout_order_ = MapOrder::kGradient;
+};
+
+using VsaDdpSolver = DdpSolver<VsaProblem>;
+
+// The 4 x 2 instantiation is compiled once, in vsa_problem.cpp.
+extern template class DdpSolver<VsaProblem>;
+
+}  // namespace sotvsa::vsa

@@ -1,0 +1,3 @@
+# Tests of the vsa math layer: models, plant, DDP, MPC, closed-loop scenarios.
+sotvsa_add_test(test_vsa_models SOURCES test_vsa_models.cpp LIBS sotvsa_vsa_math)
+sotvsa_add_test(test_vsa_ddp SOURCES test_vsa_ddp.cpp LIBS sotvsa_vsa_math)
