@@ -1,0 +1,739 @@
+// The Lua API. Each function parses its Lua arguments on the Lua thread, does its graph
+// work inside Graph::between_ticks (so it is safe while a background run is ticking),
+// then pushes its results. Proxies hold names, not pointers: a deleted entity gives a
+// clear "no entity named" error instead of a dangling pointer.
+#include "lua_api.hpp"
+
+#include "lua_guard.hpp"
+#include "lua_help.hpp"
+#include "lua_values.hpp"
+
+#include "sotvsa/kernel/graph.hpp"
+#include "sotvsa/kernel/plugin.hpp"
+#include "sotvsa/kernel/tracer.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+
+namespace sotvsa::lua {
+
+namespace {
+
+constexpr const char* kEntityMeta = "sotvsa.entity";
+constexpr const char* kSignalMeta = "sotvsa.signal";
+constexpr std::size_t kNameMax = 128;
+
+struct EntityRef {
+  char entity[kNameMax];
+};
+struct SignalRef {
+  char entity[kNameMax];
+  char signal[kNameMax];
+};
+
+Graph& graph_of(lua_State* L) {
+  lua_getfield(L, LUA_REGISTRYINDEX, "sotvsa.graph");
+  auto* g = static_cast<Graph*>(lua_touserdata(L, -1));
+  lua_pop(L, 1);
+  return *g;
+}
+
+void copy_name(char* dst, const std::string& src) {
+  if (src.size() >= kNameMax) throw Error("name '" + src + "' is too long (max 127 characters)");
+  std::memcpy(dst, src.c_str(), src.size() + 1);
+}
+
+void push_entity(lua_State* L, const std::string& name) {
+  auto* ref = static_cast<EntityRef*>(lua_newuserdatauv(L, sizeof(EntityRef), 0));
+  copy_name(ref->entity, name);
+  luaL_setmetatable(L, kEntityMeta);
+}
+
+void push_signal(lua_State* L, const SignalBase& s) {
+  auto* ref = static_cast<SignalRef*>(lua_newuserdatauv(L, sizeof(SignalRef), 0));
+  copy_name(ref->entity, s.entity().name());
+  copy_name(ref->signal, s.name());
+  luaL_setmetatable(L, kSignalMeta);
+}
+
+EntityRef* as_entity(lua_State* L, int i) { return static_cast<EntityRef*>(luaL_testudata(L, i, kEntityMeta)); }
+SignalRef* as_signal(lua_State* L, int i) { return static_cast<SignalRef*>(luaL_testudata(L, i, kSignalMeta)); }
+
+std::string arg_string(lua_State* L, int i, const char* fn, const char* what) {
+  if (lua_type(L, i) != LUA_TSTRING)
+    throw Error(std::string(fn) + ": argument " + std::to_string(i) + " (" + what + ") must be a string, got a " +
+                lua_type_word(L, i));
+  return lua_tostring(L, i);
+}
+
+// An entity given as a proxy or a name.
+std::string entity_name_arg(lua_State* L, int i, const char* fn) {
+  if (EntityRef* e = as_entity(L, i)) return e->entity;
+  if (lua_type(L, i) == LUA_TSTRING) return lua_tostring(L, i);
+  throw Error(std::string(fn) + ": argument " + std::to_string(i) + " must be an entity or its name, got a " +
+              lua_type_word(L, i));
+}
+
+// A signal given as a proxy or as "entity.signal"; returns the path.
+std::string signal_path_arg(lua_State* L, int i, const char* fn) {
+  if (SignalRef* s = as_signal(L, i)) return std::string(s->entity) + "." + s->signal;
+  if (lua_type(L, i) == LUA_TSTRING) return lua_tostring(L, i);
+  throw Error(std::string(fn) + ": argument " + std::to_string(i) + " must be a signal (e.g. knee.tau) or its path "
+              "\"knee.tau\", got a " + lua_type_word(L, i));
+}
+
+Tick tick_arg(lua_State* L, int i, Tick fallback, const char* fn) {
+  if (lua_isnoneornil(L, i)) return fallback;
+  if (!lua_isinteger(L, i)) {
+    if (lua_type(L, i) == LUA_TNUMBER) {
+      const double d = lua_tonumber(L, i);
+      if (d == std::floor(d)) return static_cast<Tick>(d);
+    }
+    throw Error(std::string(fn) + ": the tick must be an integer, got a " + std::string(lua_type_word(L, i)));
+  }
+  return static_cast<Tick>(lua_tointeger(L, i));
+}
+
+// Run `fn` between ticks (or now when the graph is idle).
+template <class Fn>
+void graph_job(Graph& g, Fn&& fn) {
+  g.between_ticks(std::function<void()>(std::forward<Fn>(fn)));
+}
+
+// ---- plugins and classes ---------------------------------------------------------------
+
+int l_load_plugin(lua_State* L) {
+  const std::string name = arg_string(L, 1, "load_plugin", "plugin name or path");
+  const LoadedPlugin& p = PluginLoader::instance().load(name);
+  lua_createtable(L, 0, 3);
+  lua_pushstring(L, p.name.c_str());
+  lua_setfield(L, -2, "name");
+  lua_pushstring(L, p.path.c_str());
+  lua_setfield(L, -2, "path");
+  lua_pushstring(L, p.description.c_str());
+  lua_setfield(L, -2, "description");
+  return 1;
+}
+
+int l_plugins(lua_State* L) {
+  const auto& loaded = PluginLoader::instance().loaded();
+  lua_createtable(L, static_cast<int>(loaded.size()), 0);
+  for (std::size_t i = 0; i < loaded.size(); ++i) {
+    lua_pushstring(L, loaded[i].name.c_str());
+    lua_seti(L, -2, static_cast<lua_Integer>(i + 1));
+  }
+  return 1;
+}
+
+int l_classes(lua_State* L) {
+  const auto classes = EntityFactory::instance().classes();
+  lua_createtable(L, static_cast<int>(classes.size()), 0);
+  for (std::size_t i = 0; i < classes.size(); ++i) {
+    lua_pushstring(L, classes[i]->name.c_str());
+    lua_seti(L, -2, static_cast<lua_Integer>(i + 1));
+  }
+  return 1;
+}
+
+// ---- entities ---------------------------------------------------------------------------
+
+void set_parameters_from_table(lua_State* L, int table, Graph& g, const std::string& entity) {
+  std::vector<std::pair<std::string, Value>> params;
+  lua_pushnil(L);
+  while (lua_next(L, table) != 0) {
+    if (lua_type(L, -2) != LUA_TSTRING) {
+      lua_pop(L, 2);
+      throw Error("new: the parameter table must map names to values, e.g. {k = 2}");
+    }
+    std::string key = lua_tostring(L, -2);
+    params.emplace_back(key, to_value(L, -1, ("parameter " + key).c_str()));
+    lua_pop(L, 1);
+  }
+  graph_job(g, [&] {
+    Entity& e = g.entity(entity);
+    for (const auto& [key, value] : params) {
+      if (e.find_parameter(key)) e.set_parameter(key, value);
+      else if (SignalBase* s = e.find_signal(key); s && s->is_input()) g.set_constant(*s, value);
+      else e.set_parameter(key, value);  // throws: lists the parameters
+    }
+  });
+}
+
+int l_new(lua_State* L) {
+  const std::string cls = arg_string(L, 1, "new", "entity class");
+  const std::string name = arg_string(L, 2, "new", "instance name");
+  if (name.size() >= kNameMax) throw Error("new: the name '" + name + "' is too long");
+  Graph& g = graph_of(L);
+  graph_job(g, [&] { g.create(cls, name); });
+  if (lua_type(L, 3) == LUA_TTABLE) {
+    try {
+      set_parameters_from_table(L, 3, g, name);
+    } catch (...) {
+      graph_job(g, [&] { g.remove(name); });  // do not leave a half-configured entity
+      throw;
+    }
+  } else if (!lua_isnoneornil(L, 3)) {
+    throw Error("new: argument 3 must be a table of parameters, e.g. {k = 2}, got a " +
+                std::string(lua_type_word(L, 3)));
+  }
+  push_entity(L, name);
+  return 1;
+}
+
+int l_get(lua_State* L) {
+  const std::string name = entity_name_arg(L, 1, "get");
+  Graph& g = graph_of(L);
+  graph_job(g, [&] { g.entity(name); });
+  push_entity(L, name);
+  return 1;
+}
+
+int l_delete(lua_State* L) {
+  const std::string name = entity_name_arg(L, 1, "delete");
+  Graph& g = graph_of(L);
+  graph_job(g, [&] { g.remove(name); });
+  return 0;
+}
+
+int l_entities(lua_State* L) {
+  Graph& g = graph_of(L);
+  std::vector<std::string> names;
+  graph_job(g, [&] {
+    for (Entity* e : g.entities()) names.push_back(e->name());
+  });
+  lua_createtable(L, static_cast<int>(names.size()), 0);
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    lua_pushstring(L, names[i].c_str());
+    lua_seti(L, -2, static_cast<lua_Integer>(i + 1));
+  }
+  return 1;
+}
+
+// E.name -> the entity proxy
+int l_entities_index(lua_State* L) {
+  const std::string name = arg_string(L, 2, "E", "entity name");
+  Graph& g = graph_of(L);
+  bool found = false;
+  graph_job(g, [&] { found = g.find(name) != nullptr; });
+  if (!found) {
+    lua_pushnil(L);
+    return 1;
+  }
+  push_entity(L, name);
+  return 1;
+}
+
+// ---- wiring -----------------------------------------------------------------------------
+
+int l_plug(lua_State* L) {
+  const std::string from = signal_path_arg(L, 1, "plug");
+  const std::string to = signal_path_arg(L, 2, "plug");
+  Graph& g = graph_of(L);
+  graph_job(g, [&] { g.plug(from, to); });
+  return 0;
+}
+
+int l_unplug(lua_State* L) {
+  const std::string in = signal_path_arg(L, 1, "unplug");
+  Graph& g = graph_of(L);
+  graph_job(g, [&] { g.unplug(g.signal(in)); });
+  return 0;
+}
+
+int l_set(lua_State* L) {
+  const std::string in = signal_path_arg(L, 1, "set");
+  const Value v = to_value(L, 2, "set: the value");
+  Graph& g = graph_of(L);
+  graph_job(g, [&] { g.set_constant(g.signal(in), v); });
+  return 0;
+}
+
+int l_sink(lua_State* L) {
+  Graph& g = graph_of(L);
+  for (int i = 1; i <= lua_gettop(L); ++i) {
+    const std::string path = signal_path_arg(L, i, "sink");
+    graph_job(g, [&] { g.add_sink(g.signal(path)); });
+  }
+  return 0;
+}
+
+int l_unsink(lua_State* L) {
+  const std::string path = signal_path_arg(L, 1, "unsink");
+  Graph& g = graph_of(L);
+  graph_job(g, [&] { g.remove_sink(g.signal(path)); });
+  return 0;
+}
+
+// ---- running ----------------------------------------------------------------------------
+
+struct RunRequest {
+  Tick ticks = 0;
+  RunOptions options;
+  bool progress = false;
+};
+
+double number_field(lua_State* L, int table, const char* key, double fallback, bool* present = nullptr) {
+  lua_getfield(L, table, key);
+  double v = fallback;
+  const int type = lua_type(L, -1);
+  if (type == LUA_TNUMBER) v = lua_tonumber(L, -1);
+  else if (type != LUA_TNIL) {
+    lua_pop(L, 1);
+    throw Error(std::string("the field '") + key + "' must be a number");
+  }
+  if (present) *present = type == LUA_TNUMBER;
+  lua_pop(L, 1);
+  return v;
+}
+
+bool bool_field(lua_State* L, int table, const char* key, bool fallback) {
+  lua_getfield(L, table, key);
+  bool v = fallback;
+  if (lua_type(L, -1) == LUA_TBOOLEAN) v = lua_toboolean(L, -1);
+  else if (!lua_isnil(L, -1)) {
+    lua_pop(L, 1);
+    throw Error(std::string("the field '") + key + "' must be true or false");
+  }
+  lua_pop(L, 1);
+  return v;
+}
+
+RunRequest run_request(lua_State* L, const char* fn, Graph& g) {
+  RunRequest r;
+  if (lua_type(L, 1) == LUA_TNUMBER) {  // run(n)
+    r.ticks = tick_arg(L, 1, 0, fn);
+    return r;
+  }
+  if (lua_type(L, 1) != LUA_TTABLE)
+    throw Error(std::string(fn) + " takes a number of ticks or a table, e.g. " + fn + "{seconds = 0.5}");
+  bool has_ticks = false, has_seconds = false;
+  const double ticks = number_field(L, 1, "ticks", 0, &has_ticks);
+  const double seconds = number_field(L, 1, "seconds", 0, &has_seconds);
+  if (has_ticks == has_seconds)
+    throw Error(std::string(fn) + " needs exactly one of ticks = N or seconds = S");
+  r.ticks = has_ticks ? static_cast<Tick>(ticks) : g.ticks_for(seconds);
+  if (r.ticks < 0) throw Error(std::string(fn) + ": cannot run a negative number of ticks");
+  r.options.realtime = bool_field(L, 1, "realtime", false);
+  r.options.spin_us = number_field(L, 1, "spin_us", r.options.spin_us);
+  r.progress = bool_field(L, 1, "progress", true) && isatty(STDERR_FILENO) && r.ticks >= 20000;
+  return r;
+}
+
+void push_stats(lua_State* L, const RunStats& s) {
+  lua_createtable(L, 0, 10);
+  auto set = [L](const char* k, double v) {
+    lua_pushnumber(L, v);
+    lua_setfield(L, -2, k);
+  };
+  lua_pushinteger(L, s.ticks);
+  lua_setfield(L, -2, "ticks");
+  set("wall_s", s.wall_s);
+  set("compute_mean_us", s.compute.mean());
+  set("compute_p99_us", s.compute.percentile(99));
+  set("compute_max_us", s.compute.max_us);
+  if (s.realtime) {
+    set("jitter_mean_us", s.jitter.mean());
+    set("jitter_p99_us", s.jitter.percentile(99));
+    set("jitter_max_us", s.jitter.max_us);
+    lua_pushinteger(L, static_cast<lua_Integer>(s.deadline_misses));
+    lua_setfield(L, -2, "deadline_misses");
+  }
+  lua_pushstring(L, s.summary().c_str());
+  lua_setfield(L, -2, "summary");
+}
+
+int l_run(lua_State* L) {
+  Graph& g = graph_of(L);
+  RunRequest r = run_request(L, "run", g);
+  if (r.progress) {
+    r.options.progress_every = std::max<Tick>(1, r.ticks / 100);
+    r.options.progress = [](Tick done, Tick total) {
+      const int width = 40;
+      const int filled = static_cast<int>(width * done / std::max<Tick>(total, 1));
+      std::fprintf(stderr, "\r[%.*s%*s] %3d%%", filled, "########################################", width - filled, "",
+                   static_cast<int>(100 * done / std::max<Tick>(total, 1)));
+      if (done == total) std::fputc('\n', stderr);
+      std::fflush(stderr);
+    };
+  }
+  const RunStats stats = g.run(r.ticks, r.options);
+  push_stats(L, stats);
+  return 1;
+}
+
+int l_start(lua_State* L) {
+  Graph& g = graph_of(L);
+  RunRequest r = run_request(L, "start", g);
+  if (lua_type(L, 1) == LUA_TTABLE) {
+    lua_getfield(L, 1, "realtime");
+    if (lua_isnil(L, -1)) r.options.realtime = true;  // start{} defaults to real time
+    lua_pop(L, 1);
+  }
+  g.start(r.ticks, r.options);
+  return 0;
+}
+
+int l_stop(lua_State* L) {
+  Graph& g = graph_of(L);
+  g.stop();
+  push_stats(L, g.last_run_stats());
+  return 1;
+}
+
+int l_wait(lua_State* L) {
+  Graph& g = graph_of(L);
+  while (g.running()) usleep(1000);
+  g.stop();  // joins the finished thread
+  push_stats(L, g.last_run_stats());
+  return 1;
+}
+
+int l_running(lua_State* L) {
+  lua_pushboolean(L, graph_of(L).running());
+  return 1;
+}
+
+int l_now(lua_State* L) {
+  Graph& g = graph_of(L);
+  Tick t = 0;
+  graph_job(g, [&] { t = g.now(); });
+  lua_pushinteger(L, t);
+  return 1;
+}
+
+int l_time(lua_State* L) {
+  Graph& g = graph_of(L);
+  double t = 0;
+  graph_job(g, [&] { t = g.time(); });
+  lua_pushnumber(L, t);
+  return 1;
+}
+
+int l_dt(lua_State* L) {
+  Graph& g = graph_of(L);
+  if (!lua_isnoneornil(L, 1)) {
+    if (lua_type(L, 1) != LUA_TNUMBER) throw Error("dt: the base period must be a number of seconds");
+    g.set_dt(lua_tonumber(L, 1));
+  }
+  lua_pushnumber(L, g.dt());
+  return 1;
+}
+
+// ---- tracing, export, profiling ----------------------------------------------------------
+
+// trace{"a.out", b.y, file = "out.csv", name = "tracer", decimation = 1}
+int l_trace(lua_State* L) {
+  if (lua_type(L, 1) != LUA_TTABLE)
+    throw Error("trace takes a table: trace{knee.tau, \"knee.K\", file = \"knee.csv\"}");
+  Graph& g = graph_of(L);
+  std::vector<std::string> paths;
+  for (lua_Integer i = 1; i <= luaL_len(L, 1); ++i) {
+    lua_geti(L, 1, i);
+    paths.push_back(signal_path_arg(L, lua_gettop(L), "trace"));
+    lua_pop(L, 1);
+  }
+  lua_getfield(L, 1, "file");
+  if (lua_type(L, -1) != LUA_TSTRING) throw Error("trace: give the CSV file, e.g. file = \"out.csv\"");
+  const std::string file = lua_tostring(L, -1);
+  lua_pop(L, 1);
+  lua_getfield(L, 1, "name");
+  const std::string name = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : "tracer";
+  lua_pop(L, 1);
+  const auto decimation = static_cast<std::int64_t>(number_field(L, 1, "decimation", 1));
+  graph_job(g, [&] {
+    Tracer* tracer = dynamic_cast<Tracer*>(g.find(name));
+    if (!tracer) tracer = &g.add<Tracer>(name);
+    tracer->close();
+    tracer->set_parameter("decimation", Value(decimation));
+    for (const auto& p : paths) tracer->record(g.signal(p));
+    tracer->open(file);
+  });
+  push_entity(L, name);
+  return 1;
+}
+
+int l_dot(lua_State* L) {
+  Graph& g = graph_of(L);
+  std::string dot;
+  graph_job(g, [&] { dot = g.to_dot(); });
+  if (lua_type(L, 1) == LUA_TSTRING) {
+    const std::string path = lua_tostring(L, 1);
+    const auto ext = path.substr(path.find_last_of('.') + 1);
+    const bool render = ext == "png" || ext == "svg" || ext == "pdf";
+    const std::string dot_path = render ? path + ".dot" : path;
+    std::ofstream(dot_path) << dot;
+    if (render) {
+      const std::string cmd = "dot -T" + ext + " '" + dot_path + "' -o '" + path + "'";
+      if (std::system(cmd.c_str()) != 0)
+        throw Error("dot: could not render " + path + " (is graphviz installed?); the graph is in " + dot_path);
+    }
+  }
+  lua_pushstring(L, dot.c_str());
+  return 1;
+}
+
+int l_profile(lua_State* L) {
+  Graph& g = graph_of(L);
+  if (lua_type(L, 1) == LUA_TBOOLEAN) {
+    const bool on = lua_toboolean(L, 1);
+    graph_job(g, [&] {
+      g.reset_profile();
+      g.set_profiling(on);
+    });
+    return 0;
+  }
+  std::string report;
+  graph_job(g, [&] { report = g.profile_report(); });
+  lua_pushstring(L, report.c_str());
+  return 1;
+}
+
+int l_help(lua_State* L) {
+  Graph& g = graph_of(L);
+  std::string text;
+  if (lua_isnoneornil(L, 1)) text = general_help();
+  else if (EntityRef* e = as_entity(L, 1)) graph_job(g, [&] { text = entity_help(g.entity(e->entity)); });
+  else if (SignalRef* s = as_signal(L, 1))
+    graph_job(g, [&] { text = signal_help(g.entity(s->entity).signal(s->signal)); });
+  else if (lua_type(L, 1) == LUA_TSTRING) {
+    const std::string what = lua_tostring(L, 1);
+    graph_job(g, [&] { text = name_help(g, what); });
+  } else if (lua_type(L, 1) == LUA_TFUNCTION) {
+    text = general_help();
+  } else {
+    throw Error("help: give an entity, a signal, a class name or nothing");
+  }
+  std::fputs(text.c_str(), stdout);
+  std::fflush(stdout);
+  return 0;
+}
+
+// ---- entity proxy ------------------------------------------------------------------------
+
+int l_command_call(lua_State* L) {
+  const std::string entity = lua_tostring(L, lua_upvalueindex(1));
+  const std::string command = lua_tostring(L, lua_upvalueindex(2));
+  int first = 1;
+  if (EntityRef* self = as_entity(L, 1); self && entity == self->entity) first = 2;  // e:cmd(...)
+  std::vector<Value> args;
+  for (int i = first; i <= lua_gettop(L); ++i)
+    args.push_back(to_value(L, i, (entity + ":" + command + " argument " + std::to_string(i - first + 1)).c_str()));
+  Graph& g = graph_of(L);
+  std::optional<Value> result;
+  graph_job(g, [&] { result = g.entity(entity).call(command, args); });
+  if (!result) return 0;
+  push_value(L, *result);
+  return 1;
+}
+
+int l_entity_index(lua_State* L) {
+  const std::string entity = static_cast<EntityRef*>(luaL_checkudata(L, 1, kEntityMeta))->entity;
+  const std::string key = arg_string(L, 2, "entity field", "name");
+  Graph& g = graph_of(L);
+  enum class Kind { Signal, Parameter, Command, Name, Class, None } kind = Kind::None;
+  Value param;
+  const SignalBase* signal = nullptr;
+  std::string text;
+  graph_job(g, [&] {
+    Entity& e = g.entity(entity);
+    if ((signal = e.find_signal(key))) kind = Kind::Signal;
+    else if (e.find_parameter(key)) {
+      kind = Kind::Parameter;
+      param = e.get_parameter(key);
+    } else if (e.find_command(key)) kind = Kind::Command;
+    else if (key == "name") kind = Kind::Name;
+    else if (key == "class") {
+      kind = Kind::Class;
+      text = e.class_name();
+    } else {
+      std::string all;
+      for (const auto& s : e.signals()) all += " " + s->name();
+      for (const auto& p : e.parameters()) all += " " + p.name;
+      for (const auto& c : e.commands()) all += " " + c.name;
+      throw Error(e.class_name() + " '" + entity + "' has no signal, parameter or command '" + key + "'", entity,
+                  "it has:" + all);
+    }
+  });
+  switch (kind) {
+    case Kind::Signal: push_signal(L, *signal); break;
+    case Kind::Parameter: push_value(L, param); break;
+    case Kind::Command:
+      lua_pushstring(L, entity.c_str());
+      lua_pushstring(L, key.c_str());
+      lua_pushcclosure(L, guarded<l_command_call>, 2);
+      break;
+    case Kind::Name: lua_pushstring(L, entity.c_str()); break;
+    case Kind::Class: lua_pushstring(L, text.c_str()); break;
+    case Kind::None: lua_pushnil(L); break;
+  }
+  return 1;
+}
+
+// e.param = v sets a parameter; e.input = v sets an input's constant.
+int l_entity_newindex(lua_State* L) {
+  const std::string entity = static_cast<EntityRef*>(luaL_checkudata(L, 1, kEntityMeta))->entity;
+  const std::string key = arg_string(L, 2, "entity field", "name");
+  if (SignalRef* s = as_signal(L, 3)) {  // e.input = other.output: a plug
+    const std::string from = std::string(s->entity) + "." + s->signal;
+    Graph& g = graph_of(L);
+    graph_job(g, [&] { g.plug(g.signal(from), g.entity(entity).signal(key)); });
+    return 0;
+  }
+  const Value v = to_value(L, 3, (entity + "." + key).c_str());
+  Graph& g = graph_of(L);
+  graph_job(g, [&] {
+    Entity& e = g.entity(entity);
+    if (e.find_parameter(key)) e.set_parameter(key, v);
+    else if (SignalBase* sig = e.find_signal(key)) g.set_constant(*sig, v);
+    else e.set_parameter(key, v);  // throws, listing the parameters
+  });
+  return 0;
+}
+
+int l_entity_tostring(lua_State* L) {
+  const std::string entity = static_cast<EntityRef*>(luaL_checkudata(L, 1, kEntityMeta))->entity;
+  Graph& g = graph_of(L);
+  std::string text;
+  graph_job(g, [&] {
+    Entity* e = g.find(entity);
+    text = e ? e->class_name() + " '" + entity + "'" : "deleted entity '" + entity + "'";
+  });
+  lua_pushstring(L, text.c_str());
+  return 1;
+}
+
+int l_entity_eq(lua_State* L) {
+  EntityRef* a = as_entity(L, 1);
+  EntityRef* b = as_entity(L, 2);
+  lua_pushboolean(L, a && b && std::strcmp(a->entity, b->entity) == 0);
+  return 1;
+}
+
+// ---- signal proxy -------------------------------------------------------------------------
+
+// s(t): the value at tick t (default: now)
+int l_signal_call(lua_State* L) {
+  auto* ref = static_cast<SignalRef*>(luaL_checkudata(L, 1, kSignalMeta));
+  const std::string entity = ref->entity, name = ref->signal;
+  Graph& g = graph_of(L);
+  const bool has_tick = !lua_isnoneornil(L, 2);
+  const Tick requested = tick_arg(L, 2, 0, (entity + "." + name).c_str());
+  Value v;
+  graph_job(g, [&] { v = g.entity(entity).signal(name).value_at(has_tick ? requested : g.now()); });
+  push_value(L, v);
+  return 1;
+}
+
+int l_signal_index(lua_State* L) {
+  auto* ref = static_cast<SignalRef*>(luaL_checkudata(L, 1, kSignalMeta));
+  const std::string entity = ref->entity, name = ref->signal;
+  const std::string key = arg_string(L, 2, "signal field", "name");
+  Graph& g = graph_of(L);
+  std::string text;
+  Value v;
+  bool is_value = false, is_bool = false, flag = false;
+  graph_job(g, [&] {
+    SignalBase& s = g.entity(entity).signal(name);
+    if (key == "value") {
+      v = s.value_at(g.now());
+      is_value = true;
+    } else if (key == "type") text = s.describe_type();
+    else if (key == "path") text = s.path();
+    else if (key == "doc") text = s.doc();
+    else if (key == "is_input") {
+      is_bool = true;
+      flag = s.is_input();
+    } else if (key == "source") {
+      if (s.is_input() && static_cast<InputBase&>(s).source()) text = static_cast<InputBase&>(s).source()->path();
+    } else
+      throw Error("a signal has the fields value, type, path, doc, is_input and source, not '" + key + "'",
+                  s.path(), "call it to read its value at a tick: " + s.path() + "(t)");
+  });
+  if (is_value) push_value(L, v);
+  else if (is_bool) lua_pushboolean(L, flag);
+  else if (key == "source" && text.empty()) lua_pushnil(L);
+  else lua_pushstring(L, text.c_str());
+  return 1;
+}
+
+int l_signal_tostring(lua_State* L) {
+  auto* ref = static_cast<SignalRef*>(luaL_checkudata(L, 1, kSignalMeta));
+  const std::string entity = ref->entity, name = ref->signal;
+  Graph& g = graph_of(L);
+  std::string text;
+  graph_job(g, [&] {
+    SignalBase& s = g.entity(entity).signal(name);
+    text = std::string(s.is_input() ? "input " : "output ") + s.path() + " (" + s.describe_type() + ")";
+  });
+  lua_pushstring(L, text.c_str());
+  return 1;
+}
+
+int l_quit(lua_State* L) {
+  lua_pushboolean(L, 1);
+  lua_setfield(L, LUA_REGISTRYINDEX, "sotvsa.quit");
+  return 0;
+}
+
+const luaL_Reg kApi[] = {
+    {"load_plugin", guarded<l_load_plugin>}, {"plugins", guarded<l_plugins>},
+    {"classes", guarded<l_classes>},         {"new", guarded<l_new>},
+    {"get", guarded<l_get>},                 {"delete", guarded<l_delete>},
+    {"entities", guarded<l_entities>},       {"plug", guarded<l_plug>},
+    {"unplug", guarded<l_unplug>},           {"set", guarded<l_set>},
+    {"sink", guarded<l_sink>},               {"unsink", guarded<l_unsink>},
+    {"run", guarded<l_run>},                 {"start", guarded<l_start>},
+    {"stop", guarded<l_stop>},               {"wait", guarded<l_wait>},
+    {"running", guarded<l_running>},         {"now", guarded<l_now>},
+    {"time", guarded<l_time>},               {"dt", guarded<l_dt>},
+    {"trace", guarded<l_trace>},             {"dot", guarded<l_dot>},
+    {"profile", guarded<l_profile>},         {"help", guarded<l_help>},
+    {"quit", guarded<l_quit>},               {nullptr, nullptr}};
+
+const char* const kNames[] = {"load_plugin", "plugins", "classes", "new", "get", "delete", "entities", "plug",
+                              "unplug", "set", "sink", "unsink", "run", "start", "stop", "wait", "running", "now",
+                              "time", "dt", "trace", "dot", "profile", "help", "quit", "E", nullptr};
+
+}  // namespace
+
+const char* const* api_names() { return kNames; }
+
+void open_api(lua_State* L, Graph& graph) {
+  lua_pushlightuserdata(L, &graph);
+  lua_setfield(L, LUA_REGISTRYINDEX, "sotvsa.graph");
+
+  luaL_newmetatable(L, kEntityMeta);
+  const luaL_Reg entity_meta[] = {{"__index", guarded<l_entity_index>},
+                                  {"__newindex", guarded<l_entity_newindex>},
+                                  {"__tostring", guarded<l_entity_tostring>},
+                                  {"__eq", guarded<l_entity_eq>},
+                                  {nullptr, nullptr}};
+  luaL_setfuncs(L, entity_meta, 0);
+  lua_pop(L, 1);
+
+  luaL_newmetatable(L, kSignalMeta);
+  const luaL_Reg signal_meta[] = {{"__call", guarded<l_signal_call>},
+                                  {"__index", guarded<l_signal_index>},
+                                  {"__tostring", guarded<l_signal_tostring>},
+                                  {nullptr, nullptr}};
+  luaL_setfuncs(L, signal_meta, 0);
+  lua_pop(L, 1);
+
+  lua_pushglobaltable(L);
+  luaL_setfuncs(L, kApi, 0);
+  lua_pop(L, 1);
+
+  // E.knee: the entity named knee
+  lua_newtable(L);
+  lua_newtable(L);
+  lua_pushcfunction(L, guarded<l_entities_index>);
+  lua_setfield(L, -2, "__index");
+  lua_setmetatable(L, -2);
+  lua_setglobal(L, "E");
+}
+
+}  // namespace sotvsa::lua

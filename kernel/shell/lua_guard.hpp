@@ -1,0 +1,36 @@
+// Lua is built as C: a Lua error is a longjmp, and a C++ exception must never cross a
+// Lua frame. Every C function given to Lua is wrapped by `guarded`, which turns a C++
+// exception into a Lua error carrying the caller's file:line, after the exception and
+// every C++ object of the call are gone.
+#pragma once
+
+#include <lua.hpp>
+
+#include <exception>
+#include <string>
+
+namespace sotvsa::lua {
+
+inline void push_error_message(lua_State* L, const char* message) {
+  luaL_where(L, 1);  // "file.lua:12: " of the calling Lua code
+  lua_pushstring(L, message);
+  lua_concat(L, 2);
+}
+
+template <lua_CFunction F>
+int guarded(lua_State* L) {
+  {
+    std::string message;
+    try {
+      return F(L);
+    } catch (const std::exception& e) {
+      message = e.what();
+    } catch (...) {
+      message = "unknown C++ exception";
+    }
+    push_error_message(L, message.c_str());
+  }
+  return lua_error(L);
+}
+
+}  // namespace sotvsa::lua

@@ -1,0 +1,46 @@
+// The Lua shell: Lua 5.4 bound to one Graph.
+//
+// The binding is the only place where Lua meets the kernel. Every API call is run
+// through Graph::between_ticks, so while the graph runs in the background (real time)
+// a change made from the shell is applied between two ticks; no Lua ever runs inside
+// a tick. C++ errors become Lua errors carrying the Lua file and line; the graph keeps
+// its state, and the REPL keeps going.
+#pragma once
+
+#include <string>
+#include <vector>
+
+struct lua_State;
+
+namespace sotvsa {
+
+class Graph;
+
+class LuaShell {
+public:
+  explicit LuaShell(Graph& graph);
+  ~LuaShell();
+  LuaShell(const LuaShell&) = delete;
+  LuaShell& operator=(const LuaShell&) = delete;
+
+  // Each returns true on success; on error prints the message to stderr.
+  bool run_file(const std::string& path, const std::vector<std::string>& args);
+  bool run_chunk(const std::string& code, const std::string& chunk_name = "=(command line)");
+  // Interactive loop (readline on a terminal, plain lines otherwise). Returns at EOF or quit().
+  void repl();
+
+  // Completion candidates for a word being typed: entity names, API functions, class
+  // names, Lua globals; after "e." or "e:" the signals, parameters and commands of e.
+  std::vector<std::string> completions(const std::string& word) const;
+
+  lua_State* state() const { return L_; }
+  Graph& graph() const { return graph_; }
+
+private:
+  // Runs the function on top of the stack with a traceback handler; prints errors.
+  bool call_protected(int nargs, int nresults);
+  Graph& graph_;
+  lua_State* L_;
+};
+
+}  // namespace sotvsa
