@@ -34,6 +34,7 @@ public:
   const std::string& path() const { return path_; }
 
   void prepare() override;
+  void finish_run() override { flush(); }  // a run's rows are in the file when it returns
   void sample(Tick t) override;
   void forget_signal(const SignalBase& signal) override;
 
