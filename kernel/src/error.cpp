@@ -3,9 +3,10 @@
 namespace sotvsa {
 namespace {
 std::string compose(const std::string& what, const std::string& where, const std::string& hint) {
+  // append(), not operator+: g++ 12 warns falsely (-Wrestrict) on "literal" + string.
   std::string s = what;
-  if (!where.empty()) s += " (at " + where + ")";
-  if (!hint.empty()) s += ". " + hint;
+  if (!where.empty()) s.append(" (at ").append(where).append(")");
+  if (!hint.empty()) s.append(". ").append(hint);
   return s;
 }
 }  // namespace
