@@ -5,6 +5,11 @@
 function(sotvsa_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
     -Wnon-virtual-dtor)
+  # g++ 12 reports false -Wrestrict warnings inside <string> for "literal" + std::string
+  # (GCC bug 105651, fixed in 13); they are not about our code.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
   if(SOTVSA_NATIVE)
     target_compile_options(${target} PRIVATE -march=native)
   endif()
