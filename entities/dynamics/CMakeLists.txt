@@ -1,0 +1,25 @@
+# Robot dynamics: the math layer (rigid-body algorithms on Eigen, URDF models through
+# urdfdom), without kernel dependency. The entity wrapper will sit beside it.
+find_package(urdfdom REQUIRED)          # Debian 12: liburdfdom-dev 3.0.1, CMake config
+find_library(SOTVSA_TINYXML_LIBRARY tinyxml REQUIRED)  # urdfdom's XML parser (its API uses it)
+
+sotvsa_add_library(sotvsa_dynamics_math
+  SOURCES
+    math/model.cpp
+    math/data.cpp
+    math/urdf.cpp
+    math/configuration.cpp
+    math/kinematics.cpp
+    math/jacobian.cpp
+    math/rnea.cpp
+    math/crba.cpp
+    math/cholesky.cpp
+    math/aba.cpp
+    math/center_of_mass.cpp
+    math/centroidal.cpp
+    math/energy.cpp
+  LIBS Eigen3::Eigen
+  INCLUDE ${PROJECT_SOURCE_DIR}/entities)
+target_link_libraries(sotvsa_dynamics_math PRIVATE urdfdom::urdfdom_model
+  ${SOTVSA_TINYXML_LIBRARY} ${console_bridge_LIBRARIES})
+target_include_directories(sotvsa_dynamics_math SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})

@@ -1,0 +1,147 @@
+#include "dynamics/math/model.hpp"
+
+#include <limits>
+#include <stdexcept>
+
+namespace sotvsa::dynamics {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+template <class V>
+void append(V& vec, int n, double value) {
+  const auto old = vec.size();
+  vec.conservativeResize(old + n);
+  vec.tail(n).setConstant(value);
+}
+}  // namespace
+
+Model::Model() {
+  Body world;
+  world.name = "universe";
+  world.joint_name = "universe";
+  world.type = JointType::root;
+  bodies.push_back(world);
+  frames.push_back(Frame{"universe", 0, Transform::identity()});
+  finalize();
+}
+
+int Model::frame_id(const std::string& frame_name) const {
+  for (int i = 0; i < nframes(); ++i)
+    if (frames[i].name == frame_name) return i;
+  throw std::out_of_range("model '" + name + "' has no frame named '" + frame_name + "'");
+}
+
+bool Model::has_frame(const std::string& frame_name) const {
+  for (const auto& f : frames)
+    if (f.name == frame_name) return true;
+  return false;
+}
+
+int Model::body_id(const std::string& body_name) const {
+  for (int i = 0; i < nbodies(); ++i)
+    if (bodies[i].name == body_name) return i;
+  throw std::out_of_range("model '" + name + "' has no body named '" + body_name + "'");
+}
+
+int Model::add_frame(const std::string& frame_name, const std::string& parent_frame,
+                     const Transform& placement) {
+  if (has_frame(frame_name))
+    throw std::invalid_argument("model '" + name + "' already has a frame named '" +
+                                frame_name + "'");
+  const Frame& parent = frames[frame_id(parent_frame)];
+  frames.push_back(Frame{frame_name, parent.body, parent.placement * placement});
+  return nframes() - 1;
+}
+
+int Model::add_body(int parent, JointType type, const Transform& placement,
+                    const Inertia& inertia, const std::string& body_name,
+                    const std::string& joint_name) {
+  if (parent < 0 || parent >= nbodies())
+    throw std::invalid_argument("add_body '" + body_name + "': no parent body " +
+                                std::to_string(parent));
+  if (type == JointType::root)
+    throw std::invalid_argument("add_body '" + body_name + "': a body needs a joint");
+  if (type == JointType::free_flyer && (parent != 0 || nbodies() != 1))
+    throw std::invalid_argument("add_body '" + body_name +
+                                "': a free flyer must be the first body, on the world");
+  Body b;
+  b.name = body_name;
+  b.joint_name = joint_name;
+  b.type = type;
+  b.parent = parent;
+  b.placement = placement;
+  b.inertia = inertia;
+  b.idx_q = nq;
+  b.idx_v = nv;
+  b.nq = type == JointType::free_flyer ? 7 : 1;
+  b.nv = type == JointType::free_flyer ? 6 : 1;
+  nq += b.nq;
+  nv += b.nv;
+  if (type == JointType::free_flyer) {
+    append(lower_position, 7, -kInf);
+    append(upper_position, 7, kInf);
+    // The quaternion is within [-1, 1] whatever the limits say; clamp leaves it alone.
+  } else {
+    append(lower_position, 1, -kInf);
+    append(upper_position, 1, kInf);
+  }
+  append(velocity_limit, b.nv, kInf);
+  append(effort_limit, b.nv, kInf);
+  bodies.push_back(b);
+  frames.push_back(Frame{body_name, nbodies() - 1, Transform::identity()});
+  finalize();
+  return nbodies() - 1;
+}
+
+std::vector<std::string> Model::joint_names() const {
+  std::vector<std::string> names;
+  for (int i = 1; i < nbodies(); ++i) names.push_back(bodies[i].joint_name);
+  return names;
+}
+
+void Model::finalize() {
+  const int nb = nbodies();
+  subtree_end.assign(nb, 0);
+  for (int i = nb - 1; i >= 0; --i) {
+    if (i > 0 && bodies[i].parent >= i)
+      throw std::invalid_argument("model '" + name + "': body '" + bodies[i].name +
+                                  "' comes before its parent (bodies must be in "
+                                  "depth-first order)");
+    subtree_end[i] = std::max(subtree_end[i], i + 1);
+    if (i > 0) {
+      auto& pe = subtree_end[bodies[i].parent];
+      pe = std::max(pe, subtree_end[i]);
+    }
+  }
+  // Depth-first (pre)order: every body between a parent and its child descends from
+  // that parent, so subtrees are contiguous ranges.
+  for (int i = 1; i < nb; ++i) {
+    const int p = bodies[i].parent;
+    for (int k = p + 1; k < i; ++k) {
+      int a = k;
+      while (a > p) a = bodies[a].parent;
+      if (a != p)
+        throw std::invalid_argument("model '" + name + "': body '" + bodies[i].name +
+                                    "' breaks the depth-first order of the bodies");
+    }
+  }
+  parent_dof.assign(nv, -1);
+  dof_body.assign(nv, 0);
+  support_dofs.assign(nb, {});
+  total_mass = 0.0;
+  for (int i = 1; i < nb; ++i) {
+    const Body& b = bodies[i];
+    const Body& parent = bodies[b.parent];
+    const int last_parent_dof = b.parent == 0 ? -1 : parent.idx_v + parent.nv - 1;
+    for (int k = 0; k < b.nv; ++k) {
+      parent_dof[b.idx_v + k] = k == 0 ? last_parent_dof : b.idx_v + k - 1;
+      dof_body[b.idx_v + k] = i;
+    }
+    support_dofs[i] = support_dofs[b.parent];
+    for (int k = 0; k < b.nv; ++k) support_dofs[i].push_back(b.idx_v + k);
+    total_mass += b.inertia.m;
+  }
+}
+
+}  // namespace sotvsa::dynamics

@@ -1,0 +1,121 @@
+// The constant description of a kinematic tree: bodies, joints, frames, limits.
+//
+// One idea: a Model is built once (from a URDF, or by hand in tests) and never changes;
+// every algorithm reads it and writes into a separate, preallocated Data (data.hpp), so
+// one Model can serve several Data (threads, simulators) and no algorithm allocates.
+//
+// Structure and conventions
+//  - Bodies are numbered 0..nbodies-1 in depth-first order; body 0 is the fixed world
+//    ("universe"), so parent[i] < i for every i >= 1 and the subtree of body i is the
+//    contiguous range [i, subtree_end[i]).
+//  - Each body i >= 1 is moved by one joint with respect to its parent: a free flyer
+//    (only as the root, nq 7, nv 6), a revolute joint (URDF revolute and continuous: nq 1,
+//    the angle) or a prismatic joint (nq 1). Fixed URDF joints do not become bodies: the
+//    child link is merged into its parent body and kept as a Frame.
+//  - Every revolute or prismatic joint turns or slides about the z axis of its body frame.
+//    The loader rotates each body frame so that the URDF axis becomes z (the one idea
+//    that makes the joint transform a cheap rotation about z); the URDF link frame is kept
+//    as a Frame of the same name, so users never see the internal body frames.
+//  - Free flyer: q = (x, y, z, qx, qy, qz, qw) (position of the root link frame in the
+//    world, unit quaternion in x y z w order, as Pinocchio and Eigen's coeffs()); v = (v, w)
+//    the root's spatial velocity in the root frame (linear first, then angular), i.e. the
+//    linear velocity of the root origin and the angular velocity, both in root axes.
+//  - Velocities, accelerations and torques are ordered as the bodies; the free flyer, if
+//    any, is first (q[0..7), v[0..6)).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "dynamics/math/spatial.hpp"
+
+namespace sotvsa::dynamics {
+
+enum class JointType { root, free_flyer, revolute, prismatic };
+
+// One moving body and the joint that moves it with respect to its parent body.
+struct Body {
+  std::string name;         // the URDF link whose frame moves with this body
+  std::string joint_name;   // the URDF joint (or "root_joint" for the free flyer)
+  JointType type = JointType::root;
+  int parent = -1;          // parent body; -1 only for body 0 (the world)
+  int idx_q = 0, nq = 0;    // configuration slice q[idx_q, idx_q + nq)
+  int idx_v = 0, nv = 0;    // velocity slice v[idx_v, idx_v + nv)
+  // Joint frame at q = 0 in the parent body frame: parentMbody(q) = placement * joint(q).
+  Transform placement;
+  Inertia inertia;          // in this body's frame (merged fixed children included)
+};
+
+// A named frame rigidly attached to a body: URDF links (moving or merged), or frames a
+// user adds (contact points).
+struct Frame {
+  std::string name;
+  int body = 0;
+  Transform placement;  // bodyMframe
+};
+
+enum class ReferenceFrame {
+  local,                // the frame's own axes and origin
+  local_world_aligned,  // the frame's origin, the world's axes
+};
+
+class Model {
+public:
+  Model();  // the world alone (body 0 and its frame "universe")
+
+  std::string name;
+  int nq = 0;
+  int nv = 0;
+  bool has_free_flyer = false;
+  std::vector<Body> bodies;          // [0] is the world
+  std::vector<Frame> frames;
+  std::vector<int> subtree_end;      // subtree of body i = [i, subtree_end[i])
+  // Velocity-index tree: parent_dof[k] is the dof that supports dof k (-1 at the root).
+  // The dofs of one body form a chain (the free flyer's 6 dofs are a dense block).
+  std::vector<int> parent_dof;
+  std::vector<int> dof_body;         // body moved by dof k
+  // For each body, the dofs on its path to the root (ascending); the nonzero columns of
+  // its Jacobian.
+  std::vector<std::vector<int>> support_dofs;
+
+  Eigen::VectorXd lower_position, upper_position;  // nq; +-inf where unlimited
+  Eigen::VectorXd velocity_limit, effort_limit;    // nv; +inf where unknown
+  Vector3 gravity{0.0, 0.0, -9.81};
+  double total_mass = 0.0;  // of the moving bodies
+
+  // Links whose inertia the loader treated as a placeholder and set to zero (see urdf.hpp).
+  std::vector<std::string> dropped_inertias;
+
+  int nbodies() const { return static_cast<int>(bodies.size()); }
+  int nframes() const { return static_cast<int>(frames.size()); }
+
+  // Index of a frame or body by name; throws std::out_of_range naming it (configuration).
+  int frame_id(const std::string& name) const;
+  int body_id(const std::string& name) const;
+  bool has_frame(const std::string& name) const;
+  // Adds a frame at bodyMframe = parentframeMframe composed with the parent frame's
+  // placement; returns its index. Configuration time only (Data built before it will not
+  // know the new frame).
+  int add_frame(const std::string& name, const std::string& parent_frame,
+                const Transform& placement);
+
+  // Appends a body moved by a joint of the given type (about / along z for revolute and
+  // prismatic; free_flyer only as the first body, child of the world). Bodies must come in
+  // depth-first order. Limits default to unlimited. Also adds a frame named after the
+  // body. Returns the body index. For loaders and hand-built models (tests).
+  int add_body(int parent, JointType type, const Transform& placement,
+               const Inertia& inertia, const std::string& name,
+               const std::string& joint_name);
+
+  // Names of the moving joints in velocity order, one per body >= 1.
+  std::vector<std::string> joint_names() const;
+
+  // Recomputes the derived index tables (subtree_end, parent_dof, support_dofs, masses)
+  // from bodies; the builders call it once. Throws std::invalid_argument if the bodies
+  // are not in depth-first order.
+  void finalize();
+};
+
+}  // namespace sotvsa::dynamics

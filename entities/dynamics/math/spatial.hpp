@@ -1,0 +1,239 @@
+// Spatial algebra for rigid-body dynamics (Featherstone, "Rigid Body Dynamics Algorithms",
+// 2008, ch. 2), written for speed: every quantity is a pair of fixed-size 3-vectors or a
+// (rotation, translation) pair, and transforms act on them directly. No 6x6 matrix is
+// ever built for a transform.
+//
+// Conventions used throughout the library (the same as Pinocchio's):
+//  - A Motion (twist, spatial velocity or acceleration) is (linear, angular) = (v, w),
+//    the linear part being the velocity of the body point at the frame origin.
+//  - A Force (wrench, momentum) is (linear, angular) = (f, n), n the moment about the
+//    frame origin.
+//  - A Transform aMb = (R, p) maps coordinates in frame b to frame a: x_a = R x_b + p.
+//    R's columns are b's axes seen in a, p is b's origin seen in a.
+//    act(m) expresses in a a motion given in b; act_inv does the converse.
+//  - Inertia = (mass m, first moment h = m c, rotational inertia I about the frame
+//    origin), all in the frame's coordinates. This form adds linearly (a composite body is
+//    the sum of its parts' inertias expressed in one frame) and moves between frames
+//    without division.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace sotvsa::dynamics {
+
+using Vector3 = Eigen::Vector3d;
+using Matrix3 = Eigen::Matrix3d;
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+// [a]x : the matrix of the cross product a x (.).
+inline Matrix3 skew(const Vector3& a) {
+  Matrix3 s;
+  s << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
+  return s;
+}
+
+// A spatial motion vector (twist, spatial velocity or acceleration).
+struct Motion {
+  Vector3 lin = Vector3::Zero();
+  Vector3 ang = Vector3::Zero();
+
+  static Motion zero() { return {}; }
+  Vector6 vector() const {
+    Vector6 m;
+    m << lin, ang;
+    return m;
+  }
+  static Motion from(const Vector6& m) { return {m.head<3>(), m.tail<3>()}; }
+
+  Motion operator+(const Motion& o) const { return {lin + o.lin, ang + o.ang}; }
+  Motion operator-(const Motion& o) const { return {lin - o.lin, ang - o.ang}; }
+  Motion operator*(double s) const { return {lin * s, ang * s}; }
+  Motion& operator+=(const Motion& o) {
+    lin += o.lin;
+    ang += o.ang;
+    return *this;
+  }
+  // Motion cross motion: (this) x m, the derivative of m carried by a frame moving with
+  // velocity (this).
+  Motion cross(const Motion& m) const {
+    return {ang.cross(m.lin) + lin.cross(m.ang), ang.cross(m.ang)};
+  }
+};
+
+// A spatial force vector (wrench or momentum).
+struct Force {
+  Vector3 lin = Vector3::Zero();
+  Vector3 ang = Vector3::Zero();
+
+  static Force zero() { return {}; }
+  Vector6 vector() const {
+    Vector6 f;
+    f << lin, ang;
+    return f;
+  }
+  static Force from(const Vector6& f) { return {f.head<3>(), f.tail<3>()}; }
+
+  Force operator+(const Force& o) const { return {lin + o.lin, ang + o.ang}; }
+  Force operator-(const Force& o) const { return {lin - o.lin, ang - o.ang}; }
+  Force& operator+=(const Force& o) {
+    lin += o.lin;
+    ang += o.ang;
+    return *this;
+  }
+  Force& operator-=(const Force& o) {
+    lin -= o.lin;
+    ang -= o.ang;
+    return *this;
+  }
+  // Power: the dual pairing <f, m>.
+  double dot(const Motion& m) const { return lin.dot(m.lin) + ang.dot(m.ang); }
+};
+
+// Motion cross force: v x* f, the derivative of f carried by a frame moving with v.
+inline Force cross_force(const Motion& v, const Force& f) {
+  return {v.ang.cross(f.lin), v.ang.cross(f.ang) + v.lin.cross(f.lin)};
+}
+
+// A rigid transform aMb = (R, p); see the conventions above.
+struct Transform {
+  Matrix3 R = Matrix3::Identity();
+  Vector3 p = Vector3::Zero();
+
+  static Transform identity() { return {}; }
+  Transform operator*(const Transform& b) const { return {R * b.R, R * b.p + p}; }
+  Transform inverse() const { return {R.transpose(), -(R.transpose() * p)}; }
+  // inverse() * b without forming the inverse.
+  Transform inverse_times(const Transform& b) const {
+    return {R.transpose() * b.R, R.transpose() * (b.p - p)};
+  }
+  Vector3 act_point(const Vector3& x) const { return R * x + p; }
+  Vector3 act_inv_point(const Vector3& x) const { return R.transpose() * (x - p); }
+
+  Motion act(const Motion& m) const {
+    const Vector3 w = R * m.ang;
+    return {R * m.lin + p.cross(w), w};
+  }
+  Motion act_inv(const Motion& m) const {
+    return {R.transpose() * (m.lin - p.cross(m.ang)), R.transpose() * m.ang};
+  }
+  Force act(const Force& f) const {
+    const Vector3 fl = R * f.lin;
+    return {fl, R * f.ang + p.cross(fl)};
+  }
+  Force act_inv(const Force& f) const {
+    return {R.transpose() * f.lin, R.transpose() * (f.ang - p.cross(f.lin))};
+  }
+  Eigen::Matrix4d homogeneous() const {
+    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+    T.topLeftCorner<3, 3>() = R;
+    T.topRightCorner<3, 1>() = p;
+    return T;
+  }
+  // The 6x6 matrix of act() on motions; for tests and callers that need it, never used
+  // inside the algorithms.
+  Matrix6 action_matrix() const {
+    Matrix6 X = Matrix6::Zero();
+    X.topLeftCorner<3, 3>() = R;
+    X.topRightCorner<3, 3>() = skew(p) * R;
+    X.bottomRightCorner<3, 3>() = R;
+    return X;
+  }
+};
+
+// Rotation about the z axis by angle q, given its cosine and sine.
+inline Matrix3 rot_z(double c, double s) {
+  Matrix3 r;
+  r << c, -s, 0, s, c, 0, 0, 0, 1;
+  return r;
+}
+
+// Spatial inertia of a rigid body (or of a composite of bodies) in some frame.
+struct Inertia {
+  double m = 0.0;
+  Vector3 h = Vector3::Zero();   // m * c, c the centre of mass
+  Matrix3 I = Matrix3::Zero();   // rotational inertia about the frame origin
+
+  static Inertia zero() { return {}; }
+  // From mass, centre of mass c and rotational inertia about the centre of mass Ic.
+  static Inertia from_com(double mass, const Vector3& c, const Matrix3& Ic) {
+    const Matrix3 sc = skew(c);
+    return {mass, mass * c, Ic - mass * sc * sc};
+  }
+  Vector3 com() const { return m > 0.0 ? Vector3(h / m) : Vector3::Zero(); }
+  Matrix3 inertia_about_com() const {
+    if (m <= 0.0) return I;
+    const Matrix3 sc = skew(h / m);
+    return I + m * sc * sc;
+  }
+
+  Inertia& operator+=(const Inertia& o) {
+    m += o.m;
+    h += o.h;
+    I += o.I;
+    return *this;
+  }
+  Inertia operator+(const Inertia& o) const {
+    Inertia r = *this;
+    r += o;
+    return r;
+  }
+
+  // Momentum of the body moving with twist v: f = m v - h x w, n = I w + h x v.
+  Force operator*(const Motion& v) const {
+    return {m * v.lin - h.cross(v.ang), I * v.ang + h.cross(v.lin)};
+  }
+  // Kinetic energy 1/2 v' I v.
+  double kinetic_energy(const Motion& v) const { return 0.5 * ((*this) * v).dot(v); }
+
+  // This inertia (given in frame b) expressed in frame a, for aMb = X.
+  // Derivation: I_c is rotated, then moved from the centre of mass to a's origin:
+  //   I_a = R I_b R' + m([Rc]x^2 - [Rc + p]x^2)  with m c = h; the bracket expands to
+  //   -([Rh]x[p]x + [p]x[Rh]x + m [p]x^2), which needs no division by m.
+  Inertia transformed(const Transform& X) const {
+    const Vector3 Rh = X.R * h;
+    const Matrix3 sp = skew(X.p);
+    const Matrix3 sRh = skew(Rh);
+    Inertia r;
+    r.m = m;
+    r.h = Rh + m * X.p;
+    r.I = X.R * I * X.R.transpose() - (sRh * sp + sp * sRh + m * sp * sp);
+    return r;
+  }
+
+  // The 6x6 matrix mapping a motion (lin, ang) to the momentum (lin, ang).
+  Matrix6 matrix() const {
+    Matrix6 M;
+    const Matrix3 sh = skew(h);
+    M.topLeftCorner<3, 3>() = m * Matrix3::Identity();
+    M.topRightCorner<3, 3>() = -sh;
+    M.bottomLeftCorner<3, 3>() = sh;
+    M.bottomRightCorner<3, 3>() = I;
+    return M;
+  }
+};
+
+// A 6x6 spatial inertia (articulated-body inertia) expressed in a child frame, moved to
+// the parent frame: Ia_parent = X^-T Ia_child X^-1 for X = parentMchild. Done blockwise
+// (rotate the four 3x3 blocks, then shift by p with cross products), about a third of
+// the cost of two dense 6x6 products.
+inline Matrix6 inertia6_to_parent(const Transform& X, const Matrix6& Ia) {
+  const Matrix3& R = X.R;
+  const Matrix3 A = R * Ia.topLeftCorner<3, 3>() * R.transpose();
+  const Matrix3 B = R * Ia.topRightCorner<3, 3>() * R.transpose();
+  const Matrix3 C = R * Ia.bottomRightCorner<3, 3>() * R.transpose();
+  const Matrix3 P = skew(X.p);
+  // With motions (v, w) at the parent origin, the child-origin motion is (v - P w, w);
+  // forces come back with n += P f. Hence
+  //   [A, B - A P; P A + B', C - B' P + P (B - A P)].
+  const Matrix3 B2 = B - A * P;
+  Matrix6 out;
+  out.topLeftCorner<3, 3>() = A;
+  out.topRightCorner<3, 3>() = B2;
+  out.bottomLeftCorner<3, 3>() = B2.transpose();
+  out.bottomRightCorner<3, 3>() = C - B.transpose() * P + P * B2;
+  return out;
+}
+
+}  // namespace sotvsa::dynamics

@@ -1,0 +1,343 @@
+#include "dynamics/math/urdf.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <console_bridge/console.h>
+#include <tinyxml.h>
+#include <urdf_parser/urdf_parser.h>
+
+namespace sotvsa::dynamics {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPlaceholderMass = 1e-4;   // kg
+constexpr double kInertiaRelTol = 1e-6;
+
+// Collects urdfdom's console_bridge messages instead of printing them, so that its
+// complaints end up in our exception text.
+class MessageCollector : public console_bridge::OutputHandler {
+public:
+  MessageCollector() { console_bridge::useOutputHandler(this); }
+  ~MessageCollector() override { console_bridge::restorePreviousOutputHandler(); }
+  MessageCollector(const MessageCollector&) = delete;
+  MessageCollector& operator=(const MessageCollector&) = delete;
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) {
+      if (!text_.empty()) text_ += "; ";
+      text_ += text;
+    }
+  }
+  const std::string& text() const { return text_; }
+
+private:
+  std::string text_;
+};
+
+[[noreturn]] void fail(const std::string& source, const std::string& what) {
+  throw UrdfError("URDF " + source + ": " + what);
+}
+
+std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+struct XmlJoint {
+  std::string name, type, parent, child;
+};
+
+// The tree structure, read straight from the XML in file order, checked before urdfdom
+// sees it (urdfdom's own errors for these cases are terse or, for a loop below a valid
+// root, missing).
+struct Structure {
+  std::vector<std::string> links;
+  std::vector<XmlJoint> joints;
+  std::string root;
+  std::map<std::string, std::vector<int>> children;  // link -> joint indices, file order
+};
+
+Structure read_structure(const std::string& xml, const std::string& source) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error())
+    fail(source, std::string("is not valid XML (") + doc.ErrorDesc() + " at line " +
+                     std::to_string(doc.ErrorRow()) + ")");
+  const TiXmlElement* robot = doc.RootElement();
+  if (!robot) fail(source, "is empty");
+  if (std::string(robot->Value()) != "robot")
+    fail(source, "is not a URDF: its root element is <" + std::string(robot->Value()) +
+                     ">, not <robot>");
+  Structure s;
+  for (const TiXmlElement* l = robot->FirstChildElement("link"); l;
+       l = l->NextSiblingElement("link")) {
+    const char* n = l->Attribute("name");
+    if (!n) fail(source, "a <link> has no name");
+    s.links.emplace_back(n);
+  }
+  if (s.links.empty()) fail(source, "has no <link>: there is no root link");
+  std::map<std::string, int> parent_joint;
+  auto known = [&](const std::string& l) {
+    for (const auto& x : s.links)
+      if (x == l) return true;
+    return false;
+  };
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j;
+       j = j->NextSiblingElement("joint")) {
+    XmlJoint xj;
+    const char* n = j->Attribute("name");
+    const char* t = j->Attribute("type");
+    const TiXmlElement* p = j->FirstChildElement("parent");
+    const TiXmlElement* c = j->FirstChildElement("child");
+    xj.name = n ? n : "";
+    xj.type = t ? t : "";
+    if (!p || !p->Attribute("link") || !c || !c->Attribute("link"))
+      fail(source, "joint " + quoted(xj.name) + " lacks a <parent link> or <child link>");
+    xj.parent = p->Attribute("link");
+    xj.child = c->Attribute("link");
+    if (!known(xj.parent))
+      fail(source, "joint " + quoted(xj.name) + " names parent link " + quoted(xj.parent) +
+                       ", which is not defined");
+    if (!known(xj.child))
+      fail(source, "joint " + quoted(xj.name) + " names child link " + quoted(xj.child) +
+                       ", which is not defined");
+    const int idx = static_cast<int>(s.joints.size());
+    if (auto it = parent_joint.find(xj.child); it != parent_joint.end())
+      fail(source, "link " + quoted(xj.child) + " is the child of two joints, " +
+                       quoted(s.joints[it->second].name) + " and " + quoted(xj.name) +
+                       ": the joints form a loop, and a URDF must be a tree");
+    parent_joint[xj.child] = idx;
+    s.children[xj.parent].push_back(idx);
+    s.joints.push_back(xj);
+  }
+  std::vector<std::string> roots;
+  for (const auto& l : s.links)
+    if (!parent_joint.count(l)) roots.push_back(l);
+  if (roots.empty())
+    fail(source, "has no root link: every link is the child of a joint, so the joints "
+                 "form a loop (for instance through link " + quoted(s.links.front()) + ")");
+  if (roots.size() > 1) {
+    std::string names;
+    for (const auto& r : roots) names += (names.empty() ? "" : ", ") + quoted(r);
+    fail(source, "has " + std::to_string(roots.size()) + " root links (" + names +
+                     "): a URDF must be one tree");
+  }
+  s.root = roots.front();
+  // With one root and one parent per link, a link not reached from the root lies on a loop.
+  std::map<std::string, bool> reached;
+  std::function<void(const std::string&)> reach = [&](const std::string& l) {
+    reached[l] = true;
+    for (int j : s.children[l]) reach(s.joints[j].child);
+  };
+  reach(s.root);
+  for (const auto& l : s.links)
+    if (!reached.count(l))
+      fail(source, "link " + quoted(l) + " is not connected to the root link " +
+                       quoted(s.root) + ": its joints form a loop");
+  return s;
+}
+
+Transform to_transform(const urdf::Pose& pose) {
+  const Eigen::Quaterniond r(pose.rotation.w, pose.rotation.x, pose.rotation.y,
+                             pose.rotation.z);
+  return {r.normalized().toRotationMatrix(),
+          Vector3(pose.position.x, pose.position.y, pose.position.z)};
+}
+
+// The link's inertia in its own frame, checked; zero for a link without <inertial> or a
+// placeholder (recorded in dropped).
+Inertia link_inertia(const urdf::Link& link, const std::string& source,
+                     std::vector<std::string>& dropped) {
+  if (!link.inertial) return Inertia::zero();
+  const urdf::Inertial& in = *link.inertial;
+  const std::string where = "link " + quoted(link.name);
+  if (!std::isfinite(in.mass)) fail(source, where + " has a non-finite mass");
+  if (in.mass < 0.0) {
+    std::ostringstream os;
+    os << where << " has a negative mass (" << in.mass << " kg)";
+    fail(source, os.str());
+  }
+  Matrix3 Ii;
+  Ii << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  if (!Ii.allFinite()) fail(source, where + " has a non-finite inertia");
+  const Eigen::SelfAdjointEigenSolver<Matrix3> eig(Ii);
+  const Vector3 pm = eig.eigenvalues();  // ascending
+  const double tol = kInertiaRelTol * std::max(Ii.trace(), 0.0) + 1e-15;
+  std::string problem;
+  {
+    std::ostringstream os;
+    if (pm[0] < -tol)
+      os << "has a rotational inertia that is not positive semi-definite (principal moments "
+         << pm[0] << ", " << pm[1] << ", " << pm[2] << " kg m^2)";
+    else if (pm[0] + pm[1] < pm[2] - tol)
+      os << "has principal moments of inertia that violate the triangle inequality ("
+         << pm[0] << " + " << pm[1] << " < " << pm[2] << " kg m^2): no rigid body has them";
+    problem = os.str();
+  }
+  if (!problem.empty()) {
+    if (in.mass < kPlaceholderMass) {
+      dropped.push_back(link.name);
+      return Inertia::zero();
+    }
+    fail(source, where + " " + problem);
+  }
+  const Transform X = to_transform(in.origin);
+  // Inertia in the link frame: rotate the inertial frame's tensor, place its CoM.
+  return Inertia::from_com(in.mass, X.p, X.R * Ii * X.R.transpose());
+}
+
+// A rotation taking z onto the unit axis a.
+Matrix3 align_z_to(const Vector3& a) {
+  if ((a - Vector3::UnitZ()).norm() < 1e-12) return Matrix3::Identity();
+  if ((a + Vector3::UnitZ()).norm() < 1e-12) return Vector3(1, -1, -1).asDiagonal();
+  return Eigen::Quaterniond::FromTwoVectors(Vector3::UnitZ(), a).toRotationMatrix();
+}
+
+class Builder {
+public:
+  Builder(const Structure& s, const urdf::ModelInterface& u, const std::string& source,
+          Model& m)
+      : s_(s), u_(u), source_(source), m_(m) {}
+
+  void build(RootJoint root) {
+    int body = 0;
+    Transform link_in_body;
+    if (root == RootJoint::free_flyer) {
+      body = m_.add_body(0, JointType::free_flyer, Transform::identity(), Inertia::zero(),
+                         s_.root, "root_joint");
+    }
+    visit(s_.root, body, link_in_body, /*is_body_link=*/root == RootJoint::free_flyer);
+    m_.finalize();
+  }
+
+private:
+  void visit(const std::string& link_name, int body, const Transform& bMl, bool is_body_link) {
+    const auto link = u_.getLink(link_name);
+    if (!is_body_link) {
+      if (m_.has_frame(link_name))
+        fail(source_, "link name " + quoted(link_name) + " is used twice");
+      m_.frames.push_back(Frame{link_name, body, bMl});
+    }
+    const Inertia I = link_inertia(*link, source_, m_.dropped_inertias);
+    if (body != 0) m_.bodies[body].inertia += I.transformed(bMl);
+    const auto it = s_.children.find(link_name);
+    if (it == s_.children.end()) return;
+    for (const int j : it->second) {
+      const XmlJoint& xj = s_.joints[j];
+      const auto joint = u_.getJoint(xj.name);
+      const Transform origin = bMl * to_transform(joint->parent_to_joint_origin_transform);
+      if (joint->type == urdf::Joint::FIXED) {
+        visit(xj.child, body, origin, false);
+        continue;
+      }
+      JointType type;
+      switch (joint->type) {
+        case urdf::Joint::REVOLUTE:
+        case urdf::Joint::CONTINUOUS: type = JointType::revolute; break;
+        case urdf::Joint::PRISMATIC: type = JointType::prismatic; break;
+        default:
+          fail(source_, "joint " + quoted(xj.name) + " has type " + quoted(xj.type) +
+                            ", which is not supported (revolute, continuous, prismatic, "
+                            "fixed)");
+      }
+      Vector3 axis(joint->axis.x, joint->axis.y, joint->axis.z);
+      if (axis.norm() < 1e-9) fail(source_, "joint " + quoted(xj.name) + " has a zero axis");
+      axis.normalize();
+      const Matrix3 Ra = align_z_to(axis);
+      const int child = m_.add_body(body, type, origin * Transform{Ra, Vector3::Zero()},
+                                    Inertia::zero(), xj.child, xj.name);
+      // The link frame seen from the (aligned) body frame.
+      const Transform lMb_inv{Ra.transpose(), Vector3::Zero()};
+      m_.frames.back().placement = lMb_inv;
+      const Body& b = m_.bodies[child];
+      if (joint->limits) {
+        if (joint->type != urdf::Joint::CONTINUOUS) {
+          m_.lower_position[b.idx_q] = joint->limits->lower;
+          m_.upper_position[b.idx_q] = joint->limits->upper;
+        }
+        if (joint->limits->velocity > 0) m_.velocity_limit[b.idx_v] = joint->limits->velocity;
+        if (joint->limits->effort > 0) m_.effort_limit[b.idx_v] = joint->limits->effort;
+      }
+      visit(xj.child, child, lMb_inv, true);
+    }
+  }
+
+  const Structure& s_;
+  const urdf::ModelInterface& u_;
+  const std::string& source_;
+  Model& m_;
+};
+
+}  // namespace
+
+Model load_urdf_string(const std::string& xml, RootJoint root, const std::string& source) {
+  const Structure s = read_structure(xml, source);
+  urdf::ModelInterfaceSharedPtr u;
+  {
+    MessageCollector messages;
+    u = urdf::parseURDF(xml);
+    if (!u) fail(source, "urdfdom rejected it: " + messages.text());
+  }
+  Model m;
+  m.name = u->getName();
+  Builder(s, *u, source, m).build(root);
+  return m;
+}
+
+Model load_urdf(const std::string& path, RootJoint root) {
+  std::ifstream in(path);
+  if (!in) fail(quoted(path), "cannot be opened (missing file or no read permission)");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  return load_urdf_string(buf.str(), root, quoted(path));
+}
+
+Eigen::VectorXd load_urdf_posture(const std::string& path, const Model& model,
+                                  const std::string& posture) {
+  const std::string source = quoted(path);
+  TiXmlDocument doc;
+  if (!doc.LoadFile(path.c_str())) fail(source, "cannot be read as XML");
+  const TiXmlElement* robot = doc.RootElement();
+  if (!robot || std::string(robot->Value()) != "robot") fail(source, "is not a URDF");
+  const TiXmlElement* found = nullptr;
+  for (const TiXmlElement* p = robot->FirstChildElement("sotvsa_posture"); p;
+       p = p->NextSiblingElement("sotvsa_posture"))
+    if (p->Attribute("name") && posture == p->Attribute("name")) found = p;
+  if (!found) fail(source, "has no <sotvsa_posture name=" + quoted(posture) + ">");
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(model.nq);
+  for (int i = 1; i < model.nbodies(); ++i)
+    if (model.bodies[i].type == JointType::free_flyer) {
+      const int iq = model.bodies[i].idx_q;
+      q[iq + 6] = 1.0;
+      if (const char* xyz = found->Attribute("root_xyz")) {
+        std::istringstream is(xyz);
+        is >> q[iq] >> q[iq + 1] >> q[iq + 2];
+        if (!is) fail(source, "posture " + quoted(posture) + ": bad root_xyz");
+      }
+    }
+  for (const TiXmlElement* j = found->FirstChildElement("joint"); j;
+       j = j->NextSiblingElement("joint")) {
+    const char* name = j->Attribute("name");
+    double value = 0.0;
+    if (!name || j->QueryDoubleAttribute("value", &value) != TIXML_SUCCESS)
+      fail(source, "posture " + quoted(posture) + ": a <joint> lacks a name or a value");
+    int iq = -1;
+    for (int i = 1; i < model.nbodies(); ++i)
+      if (model.bodies[i].joint_name == name && model.bodies[i].nq == 1)
+        iq = model.bodies[i].idx_q;
+    if (iq < 0)
+      fail(source, "posture " + quoted(posture) + " names joint " + quoted(name) +
+                       ", which the model has not");
+    if (value < model.lower_position[iq] || value > model.upper_position[iq])
+      fail(source, "posture " + quoted(posture) + ": joint " + quoted(name) +
+                       " is outside its limits");
+    q[iq] = value;
+  }
+  return q;
+}
+
+}  // namespace sotvsa::dynamics
