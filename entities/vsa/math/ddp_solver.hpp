@@ -52,8 +52,10 @@ struct CostDerivatives {
 
 struct DdpSettings {
   int max_iterations = 50;          // the paper's cap
-  // Converged when the expected decrease of a full step is below this [cost units].
+  // Converged when the expected decrease of a full step is below
+  // expected_decrease_tolerance + relative_tolerance * cost [cost units].
   double expected_decrease_tolerance = 1e-9;
+  double relative_tolerance = 0.0;
   double armijo = 0.1;              // accept if actual >= armijo * expected decrease
   int max_line_search_steps = 10;   // alpha = 1, 1/2, ... 1/2^9
   double regularisation_min = 1e-9; // below this mu snaps to 0 (pure Gauss-Newton)
@@ -77,6 +79,8 @@ struct DdpStatistics {
   double expected_decrease = 0.0;  // of the last backward pass, full step
   double gradient_norm = 0.0;      // max_t |Qu_t|_inf of the last backward pass
   double regularisation = 0.0;
+  double last_step = 0.0;          // line-search step alpha of the last accepted iteration
+  int line_search_trials = 0;      // rollouts tried by all line searches of the solve
   double solve_time_us = 0.0;
   DdpStatus status = DdpStatus::kConverged;
   bool usable() const { return status != DdpStatus::kInfeasibleStart && status != DdpStatus::kNonFinite; }
@@ -196,7 +200,7 @@ class DdpSolver {
     }
     ++stats_.iterations;
     stats_.expected_decrease = -(dv1_ + dv2_);
-    if (stats_.expected_decrease < settings_.expected_decrease_tolerance) {
+    if (stats_.expected_decrease < settings_.expected_decrease_tolerance + settings_.relative_tolerance * cost_) {
       converged_ = true;
       stats_.status = DdpStatus::kConverged;
       return false;
@@ -204,9 +208,11 @@ class DdpSolver {
     double alpha = 1.0;
     for (int step = 0; step < settings_.max_line_search_steps; ++step, alpha *= 0.5) {
       const double trial_cost = rollout_closed_loop(alpha);
+      ++stats_.line_search_trials;
       const double expected = -(alpha * dv1_ + alpha * alpha * dv2_);
       if (std::isfinite(trial_cost) && cost_ - trial_cost >= settings_.armijo * expected) {
         accept_trial(trial_cost);
+        stats_.last_step = alpha;
         decrease_regularisation();
         return true;
       }
@@ -296,40 +302,117 @@ class DdpSolver {
     if constexpr (Problem::constant_dynamics) { (void)t; return fu_[0]; } else { return fu_[t]; }
   }
 
+  // Does the problem declare its dynamics an exact double integrator
+  // x = (p, v), p+ = p + h v + h^2/2 u, v+ = v + h u (nx = 2 nu)? Then the products with
+  // A and B reduce to a few nu x nu block operations (see propagate()).
+  static constexpr bool kDoubleIntegrator = [] {
+    if constexpr (requires { Problem::double_integrator; }) {
+      return Problem::double_integrator && nx == 2 * nu && Problem::constant_dynamics;
+    } else {
+      return false;
+    }
+  }();
+  using Block = Eigen::Matrix<double, nu, nu>;
+
+  // Q = l + V o f: the quadratic model of the cost-to-go at knot t, seen from (x, u).
+  void propagate(int t, const Derivatives& d, const Eigen::Matrix<double, nx, 1>& vx,
+                 const StateMatrix& vxx, Eigen::Matrix<double, nx, 1>& qx, Control& qu,
+                 StateMatrix& qxx, Block& quu, Gain& qux) const {
+    if constexpr (kDoubleIntegrator) {
+      // A = [I hI; 0 I], B = [cI; hI], c = h^2/2, V = [P R; R^T S], Vx = [a; b]:
+      //   A^T Vx    = [a; h a + b]                   B^T Vx = c a + h b
+      //   A^T V A   = [P, hP + R; hP + R^T, h^2 P + h (R + R^T) + S]
+      //   B^T V B   = c^2 P + c h (R + R^T) + h^2 S
+      //   B^T V A   = [cP + h R^T, c h P + c R + h^2 R^T + h S]
+      const double h = fu(t)(nu, 0);
+      const double c = fu(t)(0, 0);
+      const auto a = vx.template head<nu>();
+      const auto b = vx.template tail<nu>();
+      const Block P = vxx.template topLeftCorner<nu, nu>();
+      const Block R = vxx.template topRightCorner<nu, nu>();
+      const Block S = vxx.template bottomRightCorner<nu, nu>();
+      const Block Rt = R.transpose();
+      qx.template head<nu>() = d.lx.template head<nu>() + a;
+      qx.template tail<nu>() = d.lx.template tail<nu>() + h * a + b;
+      qu = d.lu + c * a + h * b;
+      const Block hP_R = h * P + R;
+      qxx.template topLeftCorner<nu, nu>() = d.lxx.template topLeftCorner<nu, nu>() + P;
+      qxx.template topRightCorner<nu, nu>() = d.lxx.template topRightCorner<nu, nu>() + hP_R;
+      qxx.template bottomLeftCorner<nu, nu>() = d.lxx.template bottomLeftCorner<nu, nu>() + hP_R.transpose();
+      qxx.template bottomRightCorner<nu, nu>() =
+          d.lxx.template bottomRightCorner<nu, nu>() + (h * h) * P + h * (R + Rt) + S;
+      quu = d.luu + (c * c) * P + (c * h) * (R + Rt) + (h * h) * S;
+      const Block cP_hRt = c * P + h * Rt;
+      qux.template leftCols<nu>() = d.lux.template leftCols<nu>() + cP_hRt;
+      qux.template rightCols<nu>() = d.lux.template rightCols<nu>() + h * cP_hRt + c * R + h * S;
+    } else {
+      const StateMatrix& A = fx(t);
+      const InputMatrix& B = fu(t);
+      const StateMatrix vxx_a = vxx * A;
+      const InputMatrix vxx_b = vxx * B;
+      qx.noalias() = d.lx + A.transpose() * vx;
+      qu.noalias() = d.lu + B.transpose() * vx;
+      qxx.noalias() = d.lxx + A.transpose() * vxx_a;
+      quu.noalias() = d.luu + B.transpose() * vxx_b;
+      qux.noalias() = d.lux + B.transpose() * vxx_a;
+    }
+  }
+
+  // k = -M^-1 qu, K = -M^-1 qux for M = Quu + mu I; false if M is not positive definite.
+  // nu = 2 in closed form (Sylvester's criterion and the adjugate): Eigen's LLT solve on
+  // a 2 x nx right-hand side goes through its blocked triangular solver, which costs more
+  // than the whole rest of a knot.
+  static bool solve_gains(const Block& m, const Control& qu, const Gain& qux, Control& k, Gain& K) {
+    if constexpr (nu == 2) {
+      const double det = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
+      if (!(m(0, 0) > 0.0) || !(det > 1e-300)) return false;
+      const double inv_det = 1.0 / det;
+      Block inv;
+      inv << m(1, 1) * inv_det, -m(0, 1) * inv_det, -m(1, 0) * inv_det, m(0, 0) * inv_det;
+      k.noalias() = -inv * qu;
+      K.noalias() = -inv * qux;
+    } else {
+      const Eigen::LLT<Block> llt(m);
+      if (llt.info() != Eigen::Success) return false;
+      const Block inv = llt.solve(Block::Identity());
+      k.noalias() = -inv * qu;
+      K.noalias() = -inv * qux;
+    }
+    return k.allFinite() && K.allFinite();
+  }
+
   // Riccati recursion of the local LQR (Gauss-Newton: the problem's lxx is what it is;
-  // no second-order dynamics terms, the VSA model is linear anyway). Returns false if
-  // some Quu + mu I is not positive definite.
+  // no second-order dynamics terms). Returns false if some Quu + mu I is not positive
+  // definite.
   bool backward_pass() {
     Eigen::Matrix<double, nx, 1> vx = derivatives_[horizon_].lx;
     StateMatrix vxx = derivatives_[horizon_].lxx;
     dv1_ = 0.0;
     dv2_ = 0.0;
     double gradient = 0.0;
+    Eigen::Matrix<double, nx, 1> qx;
+    Control qu;
+    StateMatrix qxx;
+    Block quu;
+    Gain qux;
     for (int t = horizon_ - 1; t >= 0; --t) {
-      const Derivatives& d = derivatives_[t];
-      const StateMatrix& A = fx(t);
-      const InputMatrix& B = fu(t);
-      const Eigen::Matrix<double, nx, nx> vxx_a = vxx * A;
-      const Eigen::Matrix<double, nx, nu> vxx_b = vxx * B;
-      const Eigen::Matrix<double, nx, 1> qx = d.lx + A.transpose() * vx;
-      const Control qu = d.lu + B.transpose() * vx;
-      const StateMatrix qxx = d.lxx + A.transpose() * vxx_a;
-      const Eigen::Matrix<double, nu, nu> quu = d.luu + B.transpose() * vxx_b;
-      const Gain qux = d.lux + B.transpose() * vxx_a;
-      Eigen::Matrix<double, nu, nu> quu_reg = quu;
+      propagate(t, derivatives_[t], vx, vxx, qx, qu, qxx, quu, qux);
+      Block quu_reg = quu;
       quu_reg.diagonal().array() += mu_;
-      const Eigen::LLT<Eigen::Matrix<double, nu, nu>> llt(quu_reg);
-      if (llt.info() != Eigen::Success) return false;
-      k_[t] = -llt.solve(qu);
-      K_[t] = -llt.solve(qux);
-      if (!k_[t].allFinite() || !K_[t].allFinite()) return false;
+      if (!solve_gains(quu_reg, qu, qux, k_[t], K_[t])) return false;
       const Control& k = k_[t];
       const Gain& K = K_[t];
-      // Value update with the unregularised Quu (Tassa, Erez, Todorov 2012): exact for the
-      // step actually taken, even when mu > 0.
-      const Eigen::Matrix<double, nu, nx> quu_K = quu * K;
-      vx = qx + K.transpose() * (quu * k + qu) + qux.transpose() * k;
-      vxx = qxx + K.transpose() * quu_K + K.transpose() * qux + qux.transpose() * K;
+      if (mu_ == 0.0) {
+        // Quu K = -Qux, so the general update below collapses to this.
+        vx.noalias() = qx + qux.transpose() * k;
+        vxx.noalias() = qxx + qux.transpose() * K;
+      } else {
+        // Value update with the unregularised Quu (Tassa, Erez, Todorov 2012): exact for
+        // the step actually taken, even when mu > 0.
+        const Gain quu_K = quu * K;
+        vx.noalias() = qx + K.transpose() * (quu * k + qu) + qux.transpose() * k;
+        vxx.noalias() = qxx + K.transpose() * quu_K + K.transpose() * qux + qux.transpose() * K;
+      }
       vxx = 0.5 * (vxx + vxx.transpose()).eval();
       dv1_ += k.dot(qu);
       dv2_ += 0.5 * k.dot(quu * k);

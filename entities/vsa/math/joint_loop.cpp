@@ -12,11 +12,13 @@ void JointLoop::reset(double x1, double x2) {
   sample_ = JointSample{};
 }
 
-const JointSample& JointLoop::step(double torque_ref, double stiffness_ref, double external_torque) {
+const JointSample& JointLoop::step(double torque_ref, double stiffness_ref, double external_torque,
+                                  double torque_ref_rate) {
   const PlantOutput& measured = plant_.output();
   VsaMpcInput in;
   in.state = measured.spring_state;
   in.torque_ref = torque_ref;
+  in.torque_ref_rate = torque_ref_rate;
   in.stiffness_ref = stiffness_ref;
   in.link_rate = measured.q_rate;
   in.link_accel = feedforward_ ? measured.q_accel : 0.0;

@@ -41,7 +41,7 @@ class JointLoop {
   // One tick: the MPC solves from the plant's current output, the plant integrates.
   const JointSample& step(double torque_ref,
                           double stiffness_ref = std::numeric_limits<double>::quiet_NaN(),
-                          double external_torque = 0.0);
+                          double external_torque = 0.0, double torque_ref_rate = 0.0);
 
   VsaMpc& mpc() { return mpc_; }
   const VsaMpc& mpc() const { return mpc_; }

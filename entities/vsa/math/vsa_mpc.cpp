@@ -60,6 +60,7 @@ void VsaMpc::configure(const VsaMpcSettings& s) {
   solver_.set_horizon(s.horizon);
   solver_.settings().max_iterations = s.max_iterations;
   solver_.settings().expected_decrease_tolerance = s.expected_decrease_tolerance;
+  solver_.settings().relative_tolerance = s.relative_tolerance;
   reset();
 }
 
@@ -97,7 +98,7 @@ void VsaMpc::set_bounds_for(const VsaMpcInput& in) {
 }
 
 const VsaMpcOutput& VsaMpc::step(const VsaMpcInput& in) {
-  const bool inputs_finite = in.state.allFinite() && std::isfinite(in.torque_ref) &&
+  const bool inputs_finite = in.state.allFinite() && std::isfinite(in.torque_ref) && std::isfinite(in.torque_ref_rate) &&
                              std::isfinite(in.link_rate) && std::isfinite(in.link_accel);
   if (!inputs_finite) {
     output_.reason = MpcFault::kNonFiniteInput;
@@ -111,7 +112,8 @@ const VsaMpcOutput& VsaMpc::step(const VsaMpcInput& in) {
     w.terminal_stiffness = 0.0;
   }
   problem_.set_weights(w);
-  problem_.set_reference(in.torque_ref, free_stiffness ? 0.0 : in.stiffness_ref);
+  problem_.set_reference(in.torque_ref, free_stiffness ? 0.0 : in.stiffness_ref, in.torque_ref_rate,
+                         settings_.horizon);
   set_bounds_for(in);
 
   if (warm_) solver_.shift();

@@ -39,7 +39,10 @@ struct VsaMpcSettings {
   int horizon = 25;                 // samples (2.5 ms at 10 kHz)
   int max_iterations = 50;          // DDP cap per tick (paper)
   double dt = 1e-4;                 // [s]
-  double expected_decrease_tolerance = 1e-9;
+  // Stop when a full step would gain less than 1e-7 + 1e-3 * cost: tracking is the same
+  // as with a tight tolerance (test_vsa_scenarios checks it) at ~2 iterations per tick.
+  double expected_decrease_tolerance = 1e-7;
+  double relative_tolerance = 1e-3;
   VsaCostWeights weights;           // see default_weights()
   double nominal_x2 = std::numeric_limits<double>::quiet_NaN();  // NaN: mid-range
 };
@@ -53,6 +56,7 @@ VsaCostWeights default_weights(const ActuatorModel& model, double bandwidth = 10
 struct VsaMpcInput {
   Eigen::Vector4d state = Eigen::Vector4d::Zero();  // measured (x1, x2, x1', x2')
   double torque_ref = 0.0;                          // tau* [N m]
+  double torque_ref_rate = 0.0;                     // d tau*/dt over the horizon [N m/s]
   double stiffness_ref = std::numeric_limits<double>::quiet_NaN();  // K*; NaN = free
   double link_rate = 0.0;                           // q' [rad/s]
   double link_accel = 0.0;                          // q''_ff [rad/s^2], 0 = none

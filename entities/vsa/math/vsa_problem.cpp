@@ -67,14 +67,14 @@ void VsaProblem::dynamics_derivatives(int, const State&, const Control&, StateMa
   fu.bottomRows<2>() = dt_ * Eigen::Matrix2d::Identity();
 }
 
-double VsaProblem::state_cost(const State& x, KnotData& d, double w_tau, double w_k) const {
+double VsaProblem::state_cost(int t, const State& x, KnotData& d, double w_tau, double w_k) const {
   double barrier = 0.0;
   for (int i = 0; i < 4; ++i) {
     barrier += box_barrier(x[i], bounds_.state_min[i], bounds_.state_max[i], state_eps_[i]).value;
   }
   if (!(barrier < kInf)) return kInf;  // also catches NaN
   model_->evaluate(x[0], x[1], d.maps, rollout_order_);
-  const double e_tau = d.maps.torque - torque_ref_;
+  const double e_tau = d.maps.torque - torque_ref(t);
   const double e_k = d.maps.stiffness - stiffness_ref_;
   const double dx2 = x[1] - nominal_x2_;
   return w_tau * e_tau * e_tau + w_k * e_k * e_k + weights_.velocity[0] * x[2] * x[2] +
@@ -82,10 +82,10 @@ double VsaProblem::state_cost(const State& x, KnotData& d, double w_tau, double 
          weights_.barrier * barrier;
 }
 
-void VsaProblem::state_derivatives(const State& x, const KnotData& d, double w_tau, double w_k,
+void VsaProblem::state_derivatives(int t, const State& x, const KnotData& d, double w_tau, double w_k,
                                    CostDerivatives<nx, nu>& out) const {
   const SpringMaps& m = d.maps;
-  const double e_tau = m.torque - torque_ref_;
+  const double e_tau = m.torque - torque_ref(t);
   const double e_k = m.stiffness - stiffness_ref_;
   out.lx.head<2>() = (2.0 * w_tau * e_tau) * m.torque_gradient;
   out.lxx.topLeftCorner<2, 2>().noalias() = (2.0 * w_tau) * m.torque_gradient * m.torque_gradient.transpose();
@@ -112,8 +112,8 @@ void VsaProblem::state_derivatives(const State& x, const KnotData& d, double w_t
   }
 }
 
-double VsaProblem::running_cost(int, const State& x, const Control& u, KnotData& d) const {
-  double cost = state_cost(x, d, weights_.torque, weights_.stiffness);
+double VsaProblem::running_cost(int t, const State& x, const Control& u, KnotData& d) const {
+  double cost = state_cost(t, x, d, weights_.torque, weights_.stiffness);
   if (!(cost < kInf)) return kInf;
   double barrier = 0.0;
   for (int j = 0; j < 2; ++j) {
@@ -123,9 +123,9 @@ double VsaProblem::running_cost(int, const State& x, const Control& u, KnotData&
   return cost < kInf ? cost : kInf;
 }
 
-void VsaProblem::running_cost_derivatives(int, const State& x, const Control& u, const KnotData& d,
+void VsaProblem::running_cost_derivatives(int t, const State& x, const Control& u, const KnotData& d,
                                           CostDerivatives<nx, nu>& out) const {
-  state_derivatives(x, d, weights_.torque, weights_.stiffness, out);
+  state_derivatives(t, x, d, weights_.torque, weights_.stiffness, out);
   out.lu = 2.0 * weights_.control.cwiseProduct(u);
   out.luu.setZero();
   out.luu.diagonal() = 2.0 * weights_.control;
@@ -138,12 +138,12 @@ void VsaProblem::running_cost_derivatives(int, const State& x, const Control& u,
 }
 
 double VsaProblem::terminal_cost(const State& x, KnotData& d) const {
-  return state_cost(x, d, weights_.terminal_torque, weights_.terminal_stiffness);
+  return state_cost(terminal_index_, x, d, weights_.terminal_torque, weights_.terminal_stiffness);
 }
 
 void VsaProblem::terminal_cost_derivatives(const State& x, const KnotData& d,
                                            CostDerivatives<nx, nu>& out) const {
-  state_derivatives(x, d, weights_.terminal_torque, weights_.terminal_stiffness, out);
+  state_derivatives(terminal_index_, x, d, weights_.terminal_torque, weights_.terminal_stiffness, out);
 }
 
 }  // namespace sotvsa::vsa

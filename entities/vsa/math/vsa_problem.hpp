@@ -49,6 +49,7 @@ class VsaProblem {
   static constexpr int nu = 2;
   static constexpr int max_horizon = 32;
   static constexpr bool constant_dynamics = true;
+  static constexpr bool double_integrator = true;  // lets DdpSolver use block formulas
 
   using State = Eigen::Matrix<double, nx, 1>;
   using Control = Eigen::Matrix<double, nu, 1>;
@@ -72,10 +73,14 @@ class VsaProblem {
   const VsaBounds& bounds() const { return bounds_; }
   const ActuatorModel& model() const { return *model_; }
 
-  // References for the whole horizon (the paper: tau_t* = tau_T*).
-  void set_reference(double torque, double stiffness) {
+  // References over the horizon: tau*_t = torque + torque_rate * t * dt (the paper:
+  // tau_t* = tau_T*, i.e. rate 0; a known rate removes the lag of a ramp), K*_t constant.
+  // `horizon` is the index of the terminal knot.
+  void set_reference(double torque, double stiffness, double torque_rate = 0.0, int horizon = 0) {
     torque_ref_ = torque;
     stiffness_ref_ = stiffness;
+    torque_ref_step_ = torque_rate * dt_;
+    terminal_index_ = horizon;
   }
   void set_nominal_x2(double x2) { nominal_x2_ = x2; }
   double nominal_x2() const { return nominal_x2_; }
@@ -95,9 +100,10 @@ class VsaProblem {
   void terminal_cost_derivatives(const State& x, const KnotData& d, CostDerivatives<nx, nu>& out) const;
 
  private:
-  double state_cost(const State& x, KnotData& d, double w_tau, double w_k) const;
-  void state_derivatives(const State& x, const KnotData& d, double w_tau, double w_k,
+  double state_cost(int t, const State& x, KnotData& d, double w_tau, double w_k) const;
+  void state_derivatives(int t, const State& x, const KnotData& d, double w_tau, double w_k,
                          CostDerivatives<nx, nu>& out) const;
+  double torque_ref(int t) const { return torque_ref_ + torque_ref_step_ * t; }
   void update_margins();
 
   const ActuatorModel* model_;
@@ -108,6 +114,8 @@ class VsaProblem {
   Eigen::Vector2d control_eps_;
   double torque_ref_ = 0.0;
   double stiffness_ref_ = 0.0;
+  double torque_ref_step_ = 0.0;
+  int terminal_index_ = 0;
   double nominal_x2_ = 0.0;
   MapOrder rollout_order_ = MapOrder::kGradient;
 };

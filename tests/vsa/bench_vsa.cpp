@@ -1,0 +1,106 @@
+// Speed of the joint stage: one DDP iteration, one warm-started MPC tick, and one 10 kHz
+// tick of a bank of 30 joints (MPC + plant each), for AwAS and MACCEPA.
+//
+// Run: /work/build-vsa/bench/bench_vsa --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// One DDP iteration = BM_SolveColdOneIteration - BM_SolveColdRolloutOnly (both start
+// from the same cold guess on a 10 N m step, the hardest common case).
+#include "vsa/math/awas_model.hpp"
+#include "vsa/math/joint_loop.hpp"
+#include "vsa/math/maccepa_model.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+using namespace sotvsa::vsa;
+
+namespace {
+
+const ActuatorModel& model_for(int which) {
+  static const AwasModel awas;
+  static const MaccepaModel maccepa;
+  return which == 0 ? static_cast<const ActuatorModel&>(awas) : static_cast<const ActuatorModel&>(maccepa);
+}
+
+VsaMpcSettings settings_for(const ActuatorModel& model) {
+  VsaMpcSettings s;
+  s.weights = default_weights(model);
+  return s;
+}
+
+double mid_x2(const ActuatorModel& m) { return 0.5 * (m.limits().x2_min + m.limits().x2_max); }
+
+void BM_SolveColdRolloutOnly(benchmark::State& state) {
+  const ActuatorModel& model = model_for(static_cast<int>(state.range(0)));
+  VsaProblem problem(model, 1e-4);
+  problem.set_weights(default_weights(model));
+  problem.set_reference(10.0, 0.0);
+  VsaDdpSolver solver(problem, 25);
+  const Eigen::Vector4d x0(0.0, mid_x2(model), 0.0, 0.0);
+  for (auto _ : state) {
+    solver.set_controls(Eigen::Vector2d::Zero());
+    benchmark::DoNotOptimize(solver.start_solve(x0));
+  }
+}
+
+void BM_SolveColdOneIteration(benchmark::State& state) {
+  const ActuatorModel& model = model_for(static_cast<int>(state.range(0)));
+  VsaProblem problem(model, 1e-4);
+  problem.set_weights(default_weights(model));
+  problem.set_reference(10.0, 0.0);
+  VsaDdpSolver solver(problem, 25);
+  const Eigen::Vector4d x0(0.0, mid_x2(model), 0.0, 0.0);
+  for (auto _ : state) {
+    solver.set_controls(Eigen::Vector2d::Zero());
+    solver.start_solve(x0);
+    benchmark::DoNotOptimize(solver.iterate());
+  }
+}
+
+// Warm-started ticks of one MPC following a smooth reference (the A.1 polynomial) with
+// its plant: time per tick of the MPC alone is reported by the solver's own clock too.
+void BM_MpcWarmTick(benchmark::State& state) {
+  const ActuatorModel& model = model_for(static_cast<int>(state.range(0)));
+  JointLoop loop(model, settings_for(model));
+  loop.reset(0.0, mid_x2(model));
+  long tick = 0;
+  double iterations = 0;
+  for (auto _ : state) {
+    const double s = static_cast<double>(tick % 1000) / 1000.0;
+    const JointSample& out = loop.step(100.0 * (s - 3 * s * s + 2 * s * s * s));
+    iterations += out.iterations;
+    ++tick;
+  }
+  state.counters["iterations_per_tick"] = iterations / static_cast<double>(tick);
+}
+
+// 30 joints, half AwAS half MACCEPA, each following a sine of its own amplitude and
+// phase, sampled at 200 Hz and held (as the whole-body stage would feed them).
+void BM_Bank30Tick(benchmark::State& state) {
+  std::vector<std::unique_ptr<JointLoop>> bank;
+  for (int j = 0; j < 30; ++j) {
+    const ActuatorModel& model = model_for(j % 2);
+    bank.push_back(std::make_unique<JointLoop>(model, settings_for(model)));
+    bank.back()->reset(0.0, mid_x2(model));
+  }
+  long tick = 0;
+  double iterations = 0;
+  for (auto _ : state) {
+    const double t_held = static_cast<double>((tick / 50) * 50) * 1e-4;
+    for (int j = 0; j < 30; ++j) {
+      const double ref = (3.0 + 0.25 * j) * std::sin(2 * M_PI * 2.0 * t_held + 0.2 * j);
+      iterations += bank[j]->step(ref).iterations;
+    }
+    ++tick;
+  }
+  state.counters["iterations_per_joint_tick"] = iterations / (30.0 * static_cast<double>(tick));
+}
+
+}  // namespace
+
+BENCHMARK(BM_SolveColdRolloutOnly)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SolveColdOneIteration)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MpcWarmTick)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Bank30Tick)->Unit(benchmark::kMicrosecond);
