@@ -66,10 +66,14 @@ public:
 
 private:
   double shape(double s) const override {
-    if (s < start_) return 0.0;
-    const double phase = std::fmod(s - start_, period_) / period_;
-    // a tiny tolerance so that a pulse edge that falls on a tick is not lost to rounding
-    return phase < duty_ - 1e-12 ? 1.0 : 0.0;
+    // Position in periods since start. t * dt is rounded, so an edge that falls on a
+    // tick can come out a hair early (fmod then gave a phase of ~1: the rising edge was
+    // late by one tick). Edges within 1e-9 period of the position count as reached.
+    constexpr double kEdge = 1e-9;
+    const double x = (s - start_) / period_;
+    if (x < -kEdge) return 0.0;
+    const double phase = x - std::floor(x + kEdge);  // in [-kEdge, 1 - kEdge)
+    return phase < duty_ - kEdge ? 1.0 : 0.0;
   }
   double start_ = 0.0, period_ = 0.02, duty_ = 0.5;
 };
@@ -103,7 +107,8 @@ public:
 
 private:
   double shape(double s) const override {
-    const double tau = std::clamp(s, start_, stop_) - start_;
+    // std::clamp is undefined for stop < start (they are set one at a time): hold at start.
+    const double tau = std::clamp(s, start_, std::max(start_, stop_)) - start_;
     double v = 0.0;
     for (Eigen::Index i = coefficients_.size() - 1; i >= 0; --i) v = v * tau + coefficients_[i];  // Horner
     return v;

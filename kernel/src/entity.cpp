@@ -70,10 +70,18 @@ std::optional<Value> Entity::call(const std::string& command, const std::vector<
     throw Error(class_name_ + " '" + name_ + "' has no command '" + command + "'", name_,
                 "its commands are: " + list_names(commands_, [](const auto& k) { return k.name; }));
   const std::string where = name_ + ":" + c->signature();
-  if (args.size() != c->args.size())
-    throw Error(command + " takes " + std::to_string(c->args.size()) + " argument(s), got " +
-                    std::to_string(args.size()),
-                where, "see help(" + name_ + ")");
+  if (args.size() != c->args.size()) {
+    // Name the arguments, so the message says what to add or remove, not only a count.
+    std::string detail;
+    if (args.size() < c->args.size()) {
+      detail = ": missing ";
+      for (std::size_t i = args.size(); i < c->args.size(); ++i) detail += (i > args.size() ? ", " : "") + c->args[i].name;
+    }
+    const std::size_t n = c->args.size();
+    throw Error(command + " takes " + std::to_string(n) + (n == 1 ? " argument" : " arguments") + ", got " +
+                    std::to_string(args.size()) + detail,
+                where, "call it as " + c->signature() + "; see help(" + name_ + ")");
+  }
   std::vector<Value> converted(args.size());
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (!detail::convert_value(args[i], c->args[i].type, converted[i]))
@@ -122,6 +130,12 @@ std::string Command::signature() const {
 }
 
 namespace detail {
+void throw_parameter_refused(const Entity& e, const std::string& name, const Value& given, const Error& why) {
+  const std::string where = e.name() + "." + name;
+  throw Error("cannot set " + where + " to " + to_string(given) + ": " + why.what_part(), where,
+              why.hint_part().empty() ? "it keeps its value; see help(" + e.name() + ")" : why.hint_part());
+}
+
 void throw_parameter_type(const Entity& e, const std::string& name, ValueType expected, const Value& given) {
   throw Error("parameter '" + name + "' of " + e.name() + " is a " + type_name(expected) + ", got a " +
                   describe(type_of(given), shape_of(given)),

@@ -35,6 +35,11 @@ void Graph::set_dt(double dt) {
                 "e.g. 1e-4 for a 10 kHz base rate");
   if (running()) throw Error("cannot change dt while the graph runs", "graph", "stop() first");
   dt_ = dt;
+  // Any compute may read dt (a generator's time t * dt, an integrator's step): values
+  // cached for the old dt are wrong even at the same tick, so forget them all.
+  for (auto& e : entities_)
+    for (auto& s : e->signals_)
+      if (!s->is_input()) static_cast<OutputBase*>(s.get())->invalidate();
   touch();
 }
 

@@ -99,6 +99,10 @@ void Tracer::prepare() {
 }
 
 void Tracer::allocate_ring(Tick t) {
+  // A signal deleted while an earlier file was recording left a null column: a new
+  // file's layout is fixed here, so drop it (write_header would dereference it).
+  columns_.erase(std::remove_if(columns_.begin(), columns_.end(), [](const Column& c) { return !c.signal; }),
+                 columns_.end());
   std::size_t width = 2;
   for (auto& c : columns_) {
     c.width = c.signal ? c.signal->write_flat(t, nullptr, 0) : 0;

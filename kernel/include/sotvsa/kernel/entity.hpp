@@ -129,6 +129,10 @@ namespace detail {
 bool convert_value(const Value& from, ValueType to, Value& out);
 [[noreturn]] void throw_parameter_type(const Entity& e, const std::string& name, ValueType expected,
                                        const Value& given);
+// A validator refused a value: rethrow its reason with the instance's entity.parameter
+// and the refused value (validators are written per class and do not know either).
+[[noreturn]] void throw_parameter_refused(const Entity& e, const std::string& name, const Value& given,
+                                          const Error& why);
 }  // namespace detail
 
 template <class T>
@@ -146,7 +150,13 @@ void Entity::add_parameter(std::string name, T& storage, std::string doc,
     if (!detail::convert_value(v, TypeOf<Stored>::value, converted))
       detail::throw_parameter_type(*this, name, TypeOf<Stored>::value, v);
     const auto& typed = std::get<Stored>(converted);
-    if (check) check(typed);
+    if (check) {
+      try {
+        check(typed);
+      } catch (const Error& why) {
+        detail::throw_parameter_refused(*this, name, converted, why);
+      }
+    }
     storage = typed;
     if (changed) changed();
   };

@@ -1,0 +1,315 @@
+// Entities: commands and parameters (typed, checked, documented), the std plugin's
+// generators against closed forms, and its vector math.
+#include "test_entities.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+using namespace sotvsa;
+using namespace sotvsa::test;
+using Eigen::VectorXd;
+using testing::HasSubstr;
+
+namespace {
+template <class Fn>
+std::string error_of(Fn&& fn) {
+  try {
+    fn();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no sotvsa::Error thrown";
+  return "";
+}
+Value vector(std::initializer_list<double> xs) {
+  VectorXd v(static_cast<Eigen::Index>(xs.size()));
+  Eigen::Index i = 0;
+  for (double x : xs) v[i++] = x;
+  return v;
+}
+}  // namespace
+
+class Entities : public testing::Test {
+protected:
+  void SetUp() override { load_std(); }
+};
+
+// ---- commands ---------------------------------------------------------------------------
+
+TEST_F(Entities, CommandWithTooFewArgumentsNamesTheMissingOnes) {
+  Graph g;
+  Entity& p = g.create("Polynomial", "p");
+  const std::string msg = error_of([&] { p.call("cubic", {Value(0.0), Value(1.0)}); });
+  EXPECT_THAT(msg, HasSubstr("cubic takes 4 arguments, got 2"));
+  EXPECT_THAT(msg, HasSubstr("missing t0, t1"));
+  EXPECT_THAT(msg, HasSubstr("cubic(from: double, to: double, t0: double, t1: double)"));
+}
+
+TEST_F(Entities, CommandWithTooManyArgumentsSaysHowMany) {
+  Graph g;
+  Entity& i = g.create("Integrator", "i");
+  EXPECT_THAT(error_of([&] { i.call("reset", {Value(1.0)}); }), HasSubstr("reset takes 0 arguments, got 1"));
+}
+
+TEST_F(Entities, CommandArgumentOfTheWrongTypeIsNamed) {
+  Graph g;
+  Entity& p = g.create("Polynomial", "p");
+  const std::string msg =
+      error_of([&] { p.call("cubic", {Value(0.0), Value(std::string("one")), Value(0.0), Value(1.0)}); });
+  EXPECT_THAT(msg, HasSubstr("argument 2 'to' of cubic must be a double, got a string"));
+}
+
+TEST_F(Entities, CommandArgumentsConvertIntegersToDoubles) {
+  Graph g(1e-3);
+  Entity& p = g.create("Polynomial", "p");
+  p.call("cubic", {Value(std::int64_t{0}), Value(std::int64_t{2}), Value(0.0), Value(std::int64_t{1})});
+  EXPECT_DOUBLE_EQ(vec(g, "p.out", 1000)[0], 2.0);
+}
+
+TEST_F(Entities, CommandCheckOfItsOwnRefusesBadValues) {
+  Graph g;
+  Entity& p = g.create("Polynomial", "p");
+  EXPECT_THAT(error_of([&] { p.call("cubic", {Value(0.0), Value(1.0), Value(2.0), Value(1.0)}); }),
+              HasSubstr("t1 must be greater than t0"));
+}
+
+TEST_F(Entities, UnknownCommandListsTheCommands) {
+  Graph g;
+  Entity& t = g.create("Tracer", "tr");
+  const std::string msg = error_of([&] { t.call("opne", {}); });
+  EXPECT_THAT(msg, HasSubstr("Tracer 'tr' has no command 'opne'"));
+  EXPECT_THAT(msg, HasSubstr("record, open, close"));
+}
+
+TEST_F(Entities, CommandsAreDocumentedWithTheirSignature) {
+  Graph g;
+  Entity& p = g.create("Polynomial", "p");
+  const Command* c = p.find_command("cubic");
+  ASSERT_NE(c, nullptr);
+  EXPECT_FALSE(c->doc.empty());
+  for (const auto& a : c->args) EXPECT_FALSE(a.doc.empty()) << a.name;
+}
+
+// ---- parameters -------------------------------------------------------------------------
+
+TEST_F(Entities, ParameterValidatorRefusesABadValueWithAClearMessage) {
+  Graph g;
+  Entity& p = g.create("PulseTrain", "p");
+  try {
+    p.set_parameter("duty", Value(1.5));
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("duty must be in [0, 1]"));
+    EXPECT_THAT(e.what(), HasSubstr("1.5"));          // the refused value
+    EXPECT_EQ(e.where_part(), "p.duty");              // the instance, not just the class
+  }
+  EXPECT_EQ(std::get<double>(p.get_parameter("duty")), 0.5);  // unchanged
+}
+
+TEST_F(Entities, ParameterValidatorOfATestEntityRefusesOutOfRange) {
+  Graph g;
+  auto& s = g.add<Scale>("s");
+  EXPECT_THAT(error_of([&] { s.set_parameter("gain", Value(1e9)); }), HasSubstr("gain must be within"));
+  EXPECT_EQ(s.gain, 1.0);
+}
+
+TEST_F(Entities, ParameterOfTheWrongTypeIsRefusedInWords) {
+  Graph g;
+  Entity& s = g.create("Sine", "s");
+  EXPECT_THAT(error_of([&] { s.set_parameter("frequency", Value(std::string("fast"))); }),
+              HasSubstr("parameter 'frequency' of s is a double, got a string"));
+}
+
+TEST_F(Entities, IntegerParameterAcceptsAnIntegralDoubleButNotAFraction) {
+  Graph g;
+  Entity& s = g.create("Selection", "s");
+  s.set_parameter("length", Value(3.0));
+  EXPECT_EQ(std::get<std::int64_t>(s.get_parameter("length")), 3);
+  EXPECT_THAT(error_of([&] { s.set_parameter("length", Value(2.5)); }), HasSubstr("is a int, got a double"));
+}
+
+TEST_F(Entities, UnknownParameterListsTheParameters) {
+  Graph g;
+  Entity& s = g.create("Sine", "s");
+  const std::string msg = error_of([&] { s.set_parameter("freq", Value(1.0)); });
+  EXPECT_THAT(msg, HasSubstr("Sine 's' has no parameter 'freq'"));
+  EXPECT_THAT(msg, HasSubstr("frequency"));
+}
+
+TEST_F(Entities, SizeParameterFixesTheShapeCheckedWhenPlugging) {
+  Graph g;
+  Entity& sine = g.create("Sine", "sine");
+  Entity& sum = g.create("Sum", "sum");
+  sine.set_parameter("size", Value(std::int64_t{2}));
+  sum.set_parameter("size", Value(std::int64_t{3}));
+  EXPECT_THAT(error_of([&] { g.plug("sine.out", "sum.a"); }),
+              HasSubstr("cannot plug sine.out (vector[2]) into sum.a (vector[3])"));
+}
+
+// ---- generators -------------------------------------------------------------------------
+
+TEST_F(Entities, StepIsOffsetBeforeStartAndOffsetPlusAmplitudeFromStart) {
+  Graph g(1e-4);
+  Entity& s = g.create("Step", "s");
+  s.set_parameter("start", Value(0.25));
+  s.set_parameter("offset", Value(1.0));
+  s.set_parameter("amplitude", Value(2.0));
+  for (Tick t = 0; t < 5000; ++t) ASSERT_EQ(vec(g, "s.out", t)[0], t >= 2500 ? 3.0 : 1.0) << "t = " << t;
+}
+
+TEST_F(Entities, StepOnAnyTickRisesExactlyAtThatTick) {
+  // start = k / 10^4 s (what a user types: 0.0001, ..., 1.2345, ...) for every k up to
+  // 20000 at 10 kHz: the tick's time k * dt is rounded differently from k / 10^4, and
+  // the step must still rise at tick k, not k + 1.
+  Graph g(1e-4);
+  Entity& s = g.create("Step", "s");
+  int late = 0, early = 0;
+  for (Tick k = 1; k <= 20000; ++k) {
+    s.set_parameter("start", Value(static_cast<double>(k) / 1e4));
+    if (vec(g, "s.out", k)[0] != 1.0) ++late;
+    if (vec(g, "s.out", k - 1)[0] != 0.0) ++early;
+  }
+  EXPECT_EQ(late, 0);
+  EXPECT_EQ(early, 0);
+}
+
+TEST_F(Entities, PulseTrainMatchesItsClosedFormAtEveryTick) {
+  // start 0.01 s, period 0.02 s, duty 0.25, at 10 kHz: high for 50 ticks out of every 200,
+  // from tick 100 on. Every edge falls exactly on a tick.
+  Graph g(1e-4);
+  Entity& p = g.create("PulseTrain", "p");
+  p.set_parameter("start", Value(0.01));
+  p.set_parameter("period", Value(0.02));
+  p.set_parameter("duty", Value(0.25));
+  int mismatches = 0;
+  for (Tick t = 0; t < 20000; ++t) {
+    const double want = t >= 100 && (t - 100) % 200 < 50 ? 1.0 : 0.0;
+    if (vec(g, "p.out", t)[0] != want && ++mismatches <= 5) ADD_FAILURE() << "t = " << t << ": want " << want;
+  }
+  EXPECT_EQ(mismatches, 0);
+}
+
+TEST_F(Entities, PolynomialCubicHasItsEndpointsAndZeroEndSlopes) {
+  const double dt = 1e-3;
+  Graph g(dt);
+  Entity& p = g.create("Polynomial", "p");
+  p.call("cubic", {Value(1.0), Value(3.0), Value(0.1), Value(0.5)});
+  auto at = [&](Tick t) { return vec(g, "p.out", t)[0]; };
+  EXPECT_DOUBLE_EQ(at(100), 1.0);
+  EXPECT_DOUBLE_EQ(at(500), 3.0);
+  EXPECT_DOUBLE_EQ(at(0), 1.0);     // held before t0
+  EXPECT_DOUBLE_EQ(at(900), 3.0);   // held after t1
+  EXPECT_NEAR(at(300), 2.0, 1e-12);  // symmetric: the midpoint is the mean
+  // slopes: one-sided differences are O(dt) at a zero-slope end, vs 2/0.4 = 5 on average
+  EXPECT_LT(std::abs(at(101) - at(100)) / dt, 0.05);
+  EXPECT_LT(std::abs(at(500) - at(499)) / dt, 0.05);
+  for (Tick t = 100; t <= 500; ++t) {
+    const double tau = static_cast<double>(t) * dt - 0.1, T = 0.4;
+    ASSERT_NEAR(at(t), 1.0 + 2.0 * (3 * tau * tau / (T * T) - 2 * tau * tau * tau / (T * T * T)), 1e-12) << t;
+  }
+}
+
+TEST_F(Entities, PolynomialCoefficientsAreAscendingPowersOfTimeSinceStart) {
+  const double dt = 0.01;
+  Graph g(dt);
+  Entity& p = g.create("Polynomial", "p");
+  p.set_parameter("coefficients", vector({1.0, 2.0, 3.0}));
+  p.set_parameter("start", Value(0.5));
+  p.set_parameter("stop", Value(1.5));
+  for (Tick t = 50; t <= 150; ++t) {
+    const double s = static_cast<double>(t) * dt - 0.5;
+    ASSERT_NEAR(vec(g, "p.out", t)[0], 1 + 2 * s + 3 * s * s, 1e-12) << t;
+  }
+  EXPECT_NEAR(vec(g, "p.out", 400)[0], 6.0, 1e-12);
+}
+
+TEST_F(Entities, SineMatchesItsClosedFormOnEveryElement) {
+  const double dt = 1e-4;
+  Graph g(dt);
+  Entity& s = g.create("Sine", "s");
+  s.set_parameter("frequency", Value(5.0));
+  s.set_parameter("phase", Value(0.3));
+  s.set_parameter("amplitude", Value(2.0));
+  s.set_parameter("offset", Value(1.0));
+  s.set_parameter("size", Value(std::int64_t{3}));
+  for (Tick t = 0; t < 4000; t += 7) {
+    const double want = 1.0 + 2.0 * std::sin(2 * std::numbers::pi * 5.0 * static_cast<double>(t) * dt + 0.3);
+    const VectorXd& v = vec(g, "s.out", t);
+    ASSERT_EQ(v.size(), 3);
+    for (int i = 0; i < 3; ++i) ASSERT_NEAR(v[i], want, 1e-12) << t;
+  }
+}
+
+TEST_F(Entities, GeneratorsAreTimeDependentSources) {
+  Graph g;
+  for (const char* cls : {"Step", "PulseTrain", "Polynomial", "Sine"}) {
+    Entity& e = g.create(cls, std::string("g") + cls);
+    auto& out = static_cast<OutputBase&>(e.signal("out"));
+    EXPECT_TRUE(out.time_dependent()) << cls;
+    EXPECT_TRUE(out.dependencies().empty()) << cls;
+  }
+}
+
+// ---- vector math ------------------------------------------------------------------------
+
+TEST_F(Entities, SumAddsOrSubtracts) {
+  Graph g;
+  Entity& s = g.create("Sum", "s");
+  g.set_constant(g.signal("s.a"), vector({1, 2}));
+  g.set_constant(g.signal("s.b"), vector({10, 20}));
+  EXPECT_EQ(vec(g, "s.out", 0), Eigen::Vector2d(11, 22));
+  s.set_parameter("sign", Value(-1.0));
+  EXPECT_EQ(vec(g, "s.out", 0), Eigen::Vector2d(-9, -18));
+}
+
+TEST_F(Entities, SumOfDifferentSizesNamesBothInputs) {
+  Graph g;
+  g.create("Sum", "s");
+  g.set_constant(g.signal("s.a"), vector({1, 2}));
+  g.set_constant(g.signal("s.b"), vector({1, 2, 3}));
+  EXPECT_THAT(error_of([&] { vec(g, "s.out", 0); }), HasSubstr("s.a has 2 elements, s.b has 3"));
+}
+
+TEST_F(Entities, GainScalarAndMatrix) {
+  Graph g;
+  Entity& k = g.create("Gain", "k");
+  g.set_constant(g.signal("k.u"), vector({1, 2}));
+  k.set_parameter("k", Value(3.0));
+  EXPECT_EQ(vec(g, "k.out", 0), Eigen::Vector2d(3, 6));
+  Eigen::MatrixXd m(3, 2);
+  m << 1, 0, 0, 1, 1, 1;
+  k.set_parameter("matrix", Value(m));
+  EXPECT_EQ(vec(g, "k.out", 0), Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(g.signal("k.u").describe_type(), "vector[2]");
+  EXPECT_EQ(g.signal("k.out").describe_type(), "vector[3]");
+}
+
+TEST_F(Entities, SelectionTakesASegment) {
+  Graph g;
+  Entity& s = g.create("Selection", "s");
+  s.set_parameter("start", Value(std::int64_t{1}));
+  s.set_parameter("length", Value(std::int64_t{2}));
+  g.set_constant(g.signal("s.u"), vector({5, 6, 7, 8}));
+  EXPECT_EQ(vec(g, "s.out", 0), Eigen::Vector2d(6, 7));
+  s.set_parameter("start", Value(std::int64_t{3}));
+  EXPECT_THAT(error_of([&] { vec(g, "s.out", 0); }), HasSubstr("cannot select elements 3..4 of s.u, which has 4"));
+}
+
+TEST_F(Entities, ConcatenationStacks) {
+  Graph g;
+  g.create("Concatenation", "c");
+  g.set_constant(g.signal("c.a"), vector({1}));
+  g.set_constant(g.signal("c.b"), vector({2, 3}));
+  EXPECT_EQ(vec(g, "c.out", 0), Eigen::Vector3d(1, 2, 3));
+}
+
+TEST_F(Entities, ConstantHoldsItsValueAndItsShape) {
+  Graph g;
+  Entity& c = g.create("Constant", "c");
+  c.set_parameter("value", vector({4, 5}));
+  EXPECT_EQ(vec(g, "c.out", 0), Eigen::Vector2d(4, 5));
+  EXPECT_EQ(g.signal("c.out").describe_type(), "vector[2]");
+}

@@ -1,0 +1,144 @@
+// Runtime plugins: found by name on the search path, checked, registered once; and
+// errors that say which problem it was and where the loader looked.
+//
+// The loader and the factory are process-wide, so each test holds whatever order the
+// tests run in (ctest runs them one process each; the binary alone runs them all).
+#include "test_entities.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+using namespace sotvsa;
+using namespace sotvsa::test;
+using testing::HasSubstr;
+
+namespace {
+template <class Fn>
+std::string error_of(Fn&& fn) {
+  try {
+    fn();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no sotvsa::Error thrown";
+  return "";
+}
+const std::string kTestDir = KT_PLUGIN_DIR;
+const std::string kStdDir = SOTVSA_PLUGIN_BUILD_DIR;
+
+// The same folder or file, however it is spelled ("lib/../plugins" vs "plugins").
+std::string canonical(const std::string& path) { return std::filesystem::weakly_canonical(path).string(); }
+
+// Sets SOTVSA_PLUGIN_PATH for the duration of a test.
+struct PluginPath {
+  explicit PluginPath(const std::string& value) { ::setenv("SOTVSA_PLUGIN_PATH", value.c_str(), 1); }
+  ~PluginPath() { ::unsetenv("SOTVSA_PLUGIN_PATH"); }
+};
+}  // namespace
+
+TEST(Plugins, StdLoadsByNameFromTheBuildFolder) {
+  const LoadedPlugin& p = PluginLoader::instance().load("std");
+  EXPECT_EQ(p.name, "std");
+  EXPECT_EQ(canonical(p.path), canonical(kStdDir + "/std.so"));
+  const EntityClass* sum = EntityFactory::instance().find("Sum");
+  ASSERT_NE(sum, nullptr);
+  EXPECT_EQ(sum->plugin, "std");
+  Graph g;
+  EXPECT_EQ(g.create("Sum", "s").class_name(), "Sum");
+}
+
+TEST(Plugins, LoadingTwiceIsANoOp) {
+  auto& loader = PluginLoader::instance();
+  loader.load("std");
+  const auto n_loaded = loader.loaded().size();
+  const auto n_classes = EntityFactory::instance().classes().size();
+  EXPECT_NO_THROW(loader.load("std"));
+  EXPECT_NO_THROW(loader.load(kStdDir + "/std.so"));  // the same plugin by its path
+  EXPECT_EQ(loader.loaded().size(), n_loaded);
+  EXPECT_EQ(EntityFactory::instance().classes().size(), n_classes);
+}
+
+TEST(Plugins, UnknownNameSaysItWasNotFoundAndListsWhereItLooked) {
+  PluginPath env(kTestDir + ":/nonexistent/folder");
+  const std::string msg = error_of([] { PluginLoader::instance().load("no_such_plugin"); });
+  EXPECT_THAT(msg, HasSubstr("plugin 'no_such_plugin' not found"));
+  EXPECT_THAT(msg, HasSubstr("no_such_plugin.so"));
+  EXPECT_THAT(msg, HasSubstr(kTestDir));
+  EXPECT_THAT(msg, HasSubstr("/nonexistent/folder"));
+  for (const auto& dir : PluginLoader::instance().search_path()) EXPECT_THAT(msg, HasSubstr(dir));
+  EXPECT_THAT(msg, HasSubstr("SOTVSA_PLUGIN_PATH"));
+}
+
+TEST(Plugins, SharedLibraryWithoutTheSymbolIsNotAPlugin) {
+  const std::string path = kTestDir + "/kt_notplugin.so";
+  const std::string msg = error_of([&] { PluginLoader::instance().load(path); });
+  EXPECT_THAT(msg, HasSubstr("'" + path + "' is not a sotvsa plugin"));
+  EXPECT_THAT(msg, HasSubstr("sotvsa_plugin_info"));
+}
+
+TEST(Plugins, FileThatIsNotASharedLibrarySaysItCannotBeLoaded) {
+  const std::string path = testing::TempDir() + "/kt_text.so";
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  std::fputs("not an ELF file\n", f);
+  std::fclose(f);
+  const std::string msg = error_of([&] { PluginLoader::instance().load(path); });
+  EXPECT_THAT(msg, HasSubstr("cannot load '" + path + "'"));
+  std::remove(path.c_str());
+}
+
+TEST(Plugins, PluginBuiltAgainstAnotherKernelAbiIsRefusedNamingBoth) {
+  PluginPath env(kTestDir);
+  const std::string msg = error_of([] { PluginLoader::instance().load("kt_badabi"); });
+  EXPECT_THAT(msg, HasSubstr("was built against kernel ABI 999"));
+  EXPECT_THAT(msg, HasSubstr("this kernel has ABI " + std::to_string(SOTVSA_KERNEL_ABI)));
+  EXPECT_THAT(msg, HasSubstr("rebuild the plugin"));
+  for (const auto& p : PluginLoader::instance().loaded()) EXPECT_NE(p.name, "kt_badabi");
+}
+
+TEST(Plugins, SotvsaPluginPathIsHonoured) {
+  {
+    PluginPath env("/nonexistent:" + kTestDir);
+    EXPECT_EQ(PluginLoader::instance().locate("kt_good"), kTestDir + "/kt_good.so");
+    const LoadedPlugin& p = PluginLoader::instance().load("kt_good");
+    EXPECT_EQ(p.path, kTestDir + "/kt_good.so");
+    EXPECT_EQ(p.description, "test plugin: one class, KtAnswer");
+  }
+  EXPECT_EQ(PluginLoader::instance().locate("kt_good"), "");  // not on the default path
+  Graph g;
+  Entity& e = g.create("KtAnswer", "a");
+  EXPECT_EQ(EntityFactory::instance().get("KtAnswer").plugin, "kt_good");
+  EXPECT_EQ(output<double>(g, "a.out")(0), 42.0);
+  (void)e;
+}
+
+TEST(Plugins, SearchPathPutsTheEnvironmentFirst) {
+  PluginPath env("/a:/b");
+  const auto dirs = PluginLoader::instance().search_path();
+  ASSERT_GE(dirs.size(), 3u);
+  EXPECT_EQ(dirs[0], "/a");
+  EXPECT_EQ(dirs[1], "/b");
+  EXPECT_EQ(canonical(dirs[2]), canonical(kStdDir));  // then the build tree's plugins
+}
+
+TEST(Plugins, UnknownClassSuggestsLoadingAPluginAndListsKnownClasses) {
+  Graph g;
+  const std::string msg = error_of([&] { g.create("NoSuchClass", "x"); });
+  EXPECT_THAT(msg, HasSubstr("unknown entity class 'NoSuchClass'"));
+  EXPECT_THAT(msg, HasSubstr("Tracer"));  // built in, always known
+  EXPECT_THAT(msg, HasSubstr("load_plugin"));
+  EXPECT_EQ(g.find("x"), nullptr);
+}
+
+TEST(Plugins, RegisteringAClassNameTwiceNamesBothPlugins) {
+  PluginLoader::instance().load("std");
+  const std::string msg = error_of([] {
+    EntityFactory::instance().add(EntityClass{"Sum", "again", "other", nullptr});
+  });
+  EXPECT_THAT(msg, HasSubstr("entity class 'Sum' is registered twice"));
+  EXPECT_THAT(msg, HasSubstr("plugin 'std'"));
+}

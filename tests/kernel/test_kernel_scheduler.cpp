@@ -1,0 +1,303 @@
+// Scheduler and introspection: run(n), sink order, real-time pacing and its statistics,
+// the background run with between-ticks changes, Graphviz export, profiling.
+#include "test_entities.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+using namespace sotvsa;
+using namespace sotvsa::test;
+using testing::HasSubstr;
+
+namespace {
+// Records, at each tick, the value of its input (preallocated: no allocation in the tick).
+class Recorder final : public Entity {
+public:
+  Recorder(Graph& g, std::string name) : Entity(g, std::move(name), "Recorder", "records u per tick") {
+    set_stateful();
+    seen.assign(100000, -1.0);
+  }
+  void sample(Tick t) override {
+    if (t < static_cast<Tick>(seen.size())) seen[static_cast<std::size_t>(t)] = u(t);
+  }
+  std::vector<double> seen;
+  Input<double>& u = add_input<double>("u", "recorded");
+};
+}  // namespace
+
+TEST(Scheduler, RunAdvancesNowByN) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  g.add_sink(src.out);
+  EXPECT_EQ(g.now(), 0);
+  const RunStats st = g.run(25);
+  EXPECT_EQ(g.now(), 25);
+  EXPECT_EQ(st.ticks, 25);
+  g.run(5);
+  EXPECT_EQ(g.now(), 30);
+  EXPECT_EQ(src.computes, 30);
+  EXPECT_EQ(src.out.computed_tick(), 29);
+}
+
+TEST(Scheduler, StepIsOneTick) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  g.add_sink(src.out);
+  g.step();
+  g.step();
+  EXPECT_EQ(g.now(), 2);
+  EXPECT_EQ(src.computes, 2);
+}
+
+TEST(Scheduler, SinksAreEvaluatedInRegistrationOrder) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  int counter = 0;
+  Scale* s[3];
+  for (int i = 0; i < 3; ++i) {
+    s[i] = &g.add<Scale>("s" + std::to_string(i));
+    s[i]->order_counter = &counter;
+    g.plug(src.out, s[i]->u);
+  }
+  // registered in the order 2, 0, 1 (not creation order)
+  g.add_sink(s[2]->out);
+  g.add_sink(s[0]->out);
+  g.add_sink(s[1]->out);
+  g.add_sink(s[2]->out);  // a second registration is ignored
+  EXPECT_EQ(g.sinks().size(), 3u);
+  g.run(1);
+  EXPECT_EQ(s[2]->order, 1);
+  EXPECT_EQ(s[0]->order, 2);
+  EXPECT_EQ(s[1]->order, 3);
+  g.run(1);
+  EXPECT_EQ(s[2]->order, 4);
+  EXPECT_EQ(s[0]->order, 5);
+  EXPECT_EQ(s[1]->order, 6);
+}
+
+TEST(Scheduler, RemovedSinkIsNoLongerEvaluated) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  g.add_sink(src.out);
+  g.run(3);
+  g.remove_sink(src.out);
+  g.run(3);
+  EXPECT_EQ(src.computes, 3);
+}
+
+TEST(Scheduler, StatefulEntitySamplesTheTickItWasRunAt) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  auto& rec = g.add<Recorder>("rec");
+  g.plug(src.out, rec.u);
+  g.run(50);
+  for (Tick t = 0; t < 50; ++t) EXPECT_EQ(rec.seen[static_cast<std::size_t>(t)], static_cast<double>(t));
+  EXPECT_EQ(rec.seen[50], -1.0);
+}
+
+TEST(Scheduler, FastRunMeasuresComputeTimeButNotJitter) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  g.add_sink(src.out);
+  const RunStats st = g.run(1000);
+  EXPECT_FALSE(st.realtime);
+  EXPECT_EQ(st.compute.count, 1000u);
+  EXPECT_EQ(st.jitter.count, 0u);
+  EXPECT_EQ(st.deadline_misses, 0u);
+  EXPECT_THAT(st.summary(), HasSubstr("1000 ticks"));
+}
+
+TEST(Scheduler, RealTimeRunTakesAboutTheRightWallTimeAndReportsJitter) {
+  // 2000 ticks at 1 kHz: about 2 s of wall time. Loose bounds: this checks pacing, not
+  // speed, on a shared machine.
+  Graph g(1e-3);
+  auto& src = g.add<TickSource>("src");
+  g.add_sink(src.out);
+  RunOptions opt;
+  opt.realtime = true;
+  const auto t0 = std::chrono::steady_clock::now();
+  const RunStats st = g.run(2000, opt);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_GT(wall, 1.5);
+  EXPECT_LT(wall, 4.0);
+  EXPECT_GT(st.wall_s, 1.5);
+  EXPECT_LT(st.wall_s, 4.0);
+  EXPECT_TRUE(st.realtime);
+  EXPECT_EQ(st.ticks, 2000);
+  EXPECT_EQ(st.jitter.count, 2000u);
+  EXPECT_GE(st.jitter.max_us, st.jitter.mean());
+  EXPECT_GE(st.jitter.percentile(99), 0.0);
+  EXPECT_LE(st.deadline_misses, 2000u);
+  EXPECT_THAT(st.summary(), HasSubstr("jitter mean"));
+  EXPECT_THAT(st.summary(), HasSubstr("deadline misses"));
+  std::printf("real-time run: %s\n", st.summary().c_str());
+}
+
+TEST(Scheduler, RealTimeRunCountsDeadlineMisses) {
+  // Each tick computes for 3 ms at a 1 ms period: every tick misses its deadline.
+  Graph g(1e-3);
+  auto& src = g.add<TickSource>("src");
+  auto& slow = g.add<Scale>("slow");
+  slow.spin_us = 3000;
+  g.plug(src.out, slow.u);
+  g.add_sink(slow.out);
+  RunOptions opt;
+  opt.realtime = true;
+  const RunStats st = g.run(20, opt);
+  EXPECT_EQ(st.deadline_misses, 20u);
+}
+
+TEST(Scheduler, LatencyHistogramPercentiles) {
+  LatencyHistogram h;
+  for (int i = 1; i <= 100; ++i) h.add(i);  // 1 .. 100 us
+  EXPECT_EQ(h.count, 100u);
+  EXPECT_DOUBLE_EQ(h.mean(), 50.5);
+  EXPECT_NEAR(h.percentile(50), 50.0, 0.11);
+  EXPECT_NEAR(h.percentile(99), 99.0, 0.11);
+  EXPECT_EQ(h.max_us, 100.0);
+  h.add(5000);
+  EXPECT_EQ(h.overflow, 1u);
+}
+
+TEST(Scheduler, BackgroundRunAppliesAChangeBetweenTicks) {
+  Graph g(1e-4);
+  auto& s = g.add<Scale>("s");
+  s.u.set_constant(1.0);
+  auto& rec = g.add<Recorder>("rec");
+  g.plug(s.out, rec.u);
+  RunOptions opt;
+  opt.realtime = true;  // 10 kHz for 1 s: long enough to change something mid-run
+  g.start(10000, opt);
+  EXPECT_TRUE(g.running());
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  Tick changed_at = -1;
+  g.between_ticks([&] {
+    changed_at = g.now();
+    s.set_parameter("gain", 2.0);
+  });
+  EXPECT_GT(changed_at, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  g.stop();
+  EXPECT_FALSE(g.running());
+  const Tick end = g.now();
+  ASSERT_GT(end, changed_at);
+  ASSERT_LT(end, 10000);  // stop() ended the run early
+  // every tick before the change saw the old gain, every tick from it the new one
+  for (Tick t = 0; t < end; ++t)
+    ASSERT_EQ(rec.seen[static_cast<std::size_t>(t)], t < changed_at ? 1.0 : 2.0) << "t = " << t;
+  EXPECT_EQ(g.last_run_stats().ticks, end);
+}
+
+TEST(Scheduler, BetweenTicksRunsAtOnceWhenNotRunning) {
+  Graph g;
+  bool ran = false;
+  g.between_ticks([&] { ran = true; });
+  EXPECT_TRUE(ran);
+}
+
+TEST(Scheduler, BetweenTicksPassesErrorsBackToTheCaller) {
+  Graph g(1e-4);
+  auto& src = g.add<TickSource>("src");
+  g.add_sink(src.out);
+  RunOptions opt;
+  opt.realtime = true;
+  g.start(5000, opt);
+  EXPECT_THROW(g.between_ticks([&] { g.entity("nope"); }), Error);
+  EXPECT_TRUE(g.running());  // the run goes on
+  g.stop();
+}
+
+TEST(Scheduler, BackgroundRunThatEndsByItselfLeavesTheGraphUsable) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  g.add_sink(src.out);
+  g.start(100, {});
+  while (g.running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_EQ(g.now(), 100);
+  g.run(10);  // a foreground run after a finished background one
+  EXPECT_EQ(g.now(), 110);
+}
+
+TEST(Scheduler, StartingTwiceIsRefused) {
+  Graph g(1e-3);
+  auto& src = g.add<TickSource>("src");
+  g.add_sink(src.out);
+  RunOptions opt;
+  opt.realtime = true;
+  g.start(1000, opt);
+  EXPECT_THROW(g.start(10, opt), Error);
+  EXPECT_THROW(g.run(10), Error);
+  g.stop();
+}
+
+TEST(Scheduler, ProgressIsReportedEveryNTicks) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  g.add_sink(src.out);
+  std::vector<Tick> calls;
+  RunOptions opt;
+  opt.progress_every = 25;
+  opt.progress = [&](Tick done, Tick total) {
+    calls.push_back(done);
+    EXPECT_EQ(total, 100);
+  };
+  g.run(100, opt);
+  EXPECT_THAT(calls, testing::ElementsAre(25, 50, 75, 100));
+}
+
+TEST(Introspection, GraphvizExportHoldsEntitiesPlugsAndDependencies) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  auto& a = g.add<Add>("a");
+  g.plug(src.out, a.a);
+  a.b.set_constant(1.0);
+  g.add_sink(a.out);
+  const std::string dot = g.to_dot();
+  EXPECT_THAT(dot, HasSubstr("digraph"));
+  EXPECT_THAT(dot, HasSubstr("cluster_src"));
+  EXPECT_THAT(dot, HasSubstr("label=\"a : Add\""));
+  EXPECT_THAT(dot, HasSubstr("\"src.out\" -> \"a.a\";"));                      // the plug
+  EXPECT_THAT(dot, HasSubstr("\"a.a\" -> \"a.out\" [style=dashed"));           // a dependency
+  EXPECT_THAT(dot, HasSubstr("\"a.b\" -> \"a.out\" [style=dashed"));
+  EXPECT_THAT(dot, HasSubstr("\"const a.b\" -> \"a.b\""));                     // the constant
+  EXPECT_THAT(dot, testing::Not(HasSubstr("\"src.out\" -> \"a.b\"")));
+}
+
+TEST(Introspection, ProfilingAttributesExclusiveTimeToEachEntity) {
+  // up spins 600 us per compute and feeds down, which spins 200 us: down's time must not
+  // include up's (exclusive time), and each is charged for its own computes.
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  auto& up = g.add<Scale>("up");
+  auto& down = g.add<Scale>("down");
+  up.spin_us = 600;
+  down.spin_us = 200;
+  g.plug(src.out, up.u);
+  g.plug(up.out, down.u);
+  g.add_sink(down.out);
+  g.set_profiling(true);
+  g.run(20);
+  g.set_profiling(false);
+  EXPECT_EQ(up.profile_computes(), 20);
+  EXPECT_EQ(down.profile_computes(), 20);
+  EXPECT_GE(up.profile_ns(), 20 * 600'000);
+  EXPECT_GE(down.profile_ns(), 20 * 200'000);
+  EXPECT_LT(down.profile_ns(), up.profile_ns() / 2);  // inclusive would be > up's
+  const std::string report = g.profile_report();
+  EXPECT_THAT(report, HasSubstr("up"));
+  EXPECT_LT(report.find("up "), report.find("down "));  // sorted by time, largest first
+  g.reset_profile();
+  EXPECT_EQ(up.profile_ns(), 0);
+}
+
+TEST(Introspection, ProfilingOffChargesNothing) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  g.add_sink(src.out);
+  g.run(10);
+  EXPECT_EQ(src.profile_computes(), 0);
+}

@@ -1,0 +1,247 @@
+// Laziness and memoisation: when a signal recomputes and when a read costs only a check.
+#include "test_entities.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+
+using namespace sotvsa;
+using namespace sotvsa::test;
+
+TEST(Laziness, PureSignalWithUnchangedInputComputesOnceOverManyTicks) {
+  Graph g;
+  auto& s = g.add<Scale>("s");
+  s.gain = 3.0;
+  s.u.set_constant(2.0);
+  for (Tick t = 0; t < 100; ++t) EXPECT_EQ(s.out(t), 6.0);
+  EXPECT_EQ(s.computes, 1);
+}
+
+TEST(Laziness, PureSignalRecomputesWhenItsUpstreamSerialAdvances) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  auto& s = g.add<Scale>("s");
+  g.plug(src.out, s.u);
+  for (Tick t = 0; t < 10; ++t) EXPECT_EQ(s.out(t), static_cast<double>(t));
+  EXPECT_EQ(src.computes, 10);
+  EXPECT_EQ(s.computes, 10);
+}
+
+TEST(Laziness, PureSignalDownstreamOfAnUnchangedPureSignalDoesNotRecompute) {
+  Graph g;
+  auto& a = g.add<Scale>("a");
+  auto& b = g.add<Scale>("b");
+  a.u.set_constant(1.0);
+  g.plug(a.out, b.u);
+  const auto serial0 = (b.out(0), b.out.serial());
+  for (Tick t = 1; t < 50; ++t) b.out(t);
+  EXPECT_EQ(a.computes, 1);
+  EXPECT_EQ(b.computes, 1);
+  EXPECT_EQ(b.out.serial(), serial0);
+}
+
+TEST(Laziness, SecondReadAtTheSameTickDoesNotRecompute) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  auto& s = g.add<Scale>("s");
+  g.plug(src.out, s.u);
+  s.out(7);
+  const auto serial = s.out.serial();
+  s.out(7);
+  src.out(7);
+  EXPECT_EQ(src.computes, 1);
+  EXPECT_EQ(s.computes, 1);
+  EXPECT_EQ(s.out.serial(), serial);
+}
+
+TEST(Laziness, TimeDependentSignalRecomputesAtEachNewTick) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  src.scale = 0.5;
+  for (Tick t = 0; t < 10; ++t) EXPECT_EQ(src.out(t), 0.5 * static_cast<double>(t));
+  EXPECT_EQ(src.computes, 10);
+}
+
+TEST(Laziness, SerialsAreUniqueAcrossSignalsOfAGraph) {
+  Graph g;
+  auto& a = g.add<TickSource>("a");
+  auto& b = g.add<TickSource>("b");
+  a.out(0);
+  b.out(0);
+  EXPECT_NE(a.out.serial(), b.out.serial());
+  const auto before = a.out.serial();
+  a.out(1);
+  EXPECT_GT(a.out.serial(), before);
+}
+
+// The lattice: a source, then `layers` layers of 2 Add nodes, each summing both nodes
+// of the layer before (layer 0 sums the source with itself).
+struct Lattice {
+  static constexpr int kLayers = 20;
+  Graph g;
+  TickSource* src = nullptr;
+  std::array<std::array<Add*, 2>, kLayers> node{};
+  explicit Lattice(int layers = kLayers) {
+    src = &g.add<TickSource>("src");
+    for (int l = 0; l < layers; ++l)
+      for (int k = 0; k < 2; ++k) {
+        Add& n = g.add<Add>("n" + std::to_string(l) + "_" + std::to_string(k));
+        node[l][k] = &n;
+        if (l == 0) {
+          g.plug(src->out, n.a);
+          g.plug(src->out, n.b);
+        } else {
+          g.plug(node[l - 1][0]->out, n.a);
+          g.plug(node[l - 1][1]->out, n.b);
+        }
+      }
+  }
+};
+
+TEST(Laziness, DiamondLatticeEvaluatesEachNodeOncePerTick) {
+  Lattice lat;
+  Add& top = *lat.node[Lattice::kLayers - 1][0];
+  for (Tick t = 0; t < 5; ++t) {
+    // each node of layer l is 2^(l+1) t: the value proves every path was summed
+    EXPECT_EQ(top.out(t), std::ldexp(static_cast<double>(t), Lattice::kLayers));
+    lat.node[Lattice::kLayers - 1][1]->out(t);  // the other top node shares the whole lattice
+  }
+  EXPECT_EQ(lat.src->computes, 5);
+  for (const auto& layer : lat.node)
+    for (Add* n : layer) EXPECT_EQ(n->computes, 5) << n->name();
+}
+
+TEST(Laziness, UnchangedLatticeCostsNoComputeOnANewTick) {
+  Graph g;
+  auto& c = g.add<Scale>("c");  // a pure source: constant input
+  c.u.set_constant(1.0);
+  Add* prev[2] = {nullptr, nullptr};
+  for (int l = 0; l < 20; ++l) {
+    Add* cur[2];
+    for (int k = 0; k < 2; ++k) {
+      cur[k] = &g.add<Add>("n" + std::to_string(l) + "_" + std::to_string(k));
+      g.plug(l ? prev[0]->out : c.out, cur[k]->a);
+      g.plug(l ? prev[1]->out : c.out, cur[k]->b);
+    }
+    prev[0] = cur[0];
+    prev[1] = cur[1];
+  }
+  EXPECT_EQ(prev[0]->out(0), std::ldexp(1.0, 20));
+  for (Tick t = 1; t < 100; ++t) prev[0]->out(t);
+  EXPECT_EQ(prev[0]->computes, 1);
+  EXPECT_EQ(c.computes, 1);
+}
+
+TEST(Laziness, SettingAParameterRecomputesAtTheSameTick) {
+  Graph g;
+  auto& s = g.add<Scale>("s");
+  s.u.set_constant(2.0);
+  EXPECT_EQ(s.out(3), 2.0);
+  s.set_parameter("gain", 5.0);
+  EXPECT_EQ(s.out(3), 10.0);
+  EXPECT_EQ(s.computes, 2);
+}
+
+TEST(Laziness, SettingAParameterRecomputesDownstreamToo) {
+  Graph g;
+  auto& a = g.add<Scale>("a");
+  auto& b = g.add<Scale>("b");
+  a.u.set_constant(2.0);
+  g.plug(a.out, b.u);
+  EXPECT_EQ(b.out(3), 2.0);
+  a.set_parameter("gain", 4.0);
+  EXPECT_EQ(b.out(3), 8.0);
+  EXPECT_EQ(b.computes, 2);
+}
+
+TEST(Laziness, SettingAConstantRecomputesAtTheSameTick) {
+  Graph g;
+  auto& s = g.add<Scale>("s");
+  s.u.set_constant(2.0);
+  EXPECT_EQ(s.out(3), 2.0);
+  g.set_constant(s.u, Value(7.0));
+  EXPECT_EQ(s.out(3), 7.0);
+  EXPECT_EQ(s.computes, 2);
+}
+
+TEST(Laziness, SettingAConstantToTheSameValueStillCountsAsAChange) {
+  // Serials count computations, not value changes: the kernel never compares values.
+  Graph g;
+  auto& s = g.add<Scale>("s");
+  s.u.set_constant(2.0);
+  s.out(0);
+  s.u.set_constant(2.0);
+  s.out(0);
+  EXPECT_EQ(s.computes, 2);
+}
+
+TEST(Laziness, InvalidateForcesARecompute) {
+  Graph g;
+  auto& s = g.add<Scale>("s");
+  s.u.set_constant(1.0);
+  s.out(0);
+  s.out.invalidate();
+  s.out(0);
+  EXPECT_EQ(s.computes, 2);
+}
+
+TEST(Laziness, IntConstantConvertsToADoubleInput) {
+  Graph g;
+  auto& s = g.add<Scale>("s");
+  g.set_constant(s.u, Value(std::int64_t{4}));
+  EXPECT_EQ(s.out(0), 4.0);
+}
+
+TEST(Laziness, RereadingAfterRewiringSeesTheNewSource) {
+  Graph g;
+  auto& a = g.add<Scale>("a");
+  auto& b = g.add<Scale>("b");
+  auto& s = g.add<Scale>("s");
+  a.u.set_constant(1.0);
+  b.u.set_constant(2.0);
+  g.plug(a.out, s.u);
+  EXPECT_EQ(s.out(0), 1.0);
+  g.plug(b.out, s.u);
+  EXPECT_EQ(s.out(0), 2.0);
+}
+
+TEST(Graphs, TwoGraphsSideBySideAreIndependent) {
+  Graph g1(1e-3), g2(1e-4);
+  auto& a = g1.add<TickSource>("src");
+  auto& b = g2.add<TickSource>("src");  // same name in another graph: allowed
+  a.scale = 1.0;
+  b.scale = 2.0;
+  g1.add_sink(a.out);
+  g1.run(10);
+  EXPECT_EQ(g1.now(), 10);
+  EXPECT_EQ(g2.now(), 0);
+  EXPECT_EQ(b.out(3), 6.0);
+  EXPECT_DOUBLE_EQ(g1.time(), 10 * 1e-3);
+}
+
+TEST(Graphs, DuplicateEntityNameIsRefusedWithTheExistingClass) {
+  Graph g;
+  g.add<TickSource>("x");
+  try {
+    g.add<Scale>("x");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), testing::HasSubstr("'x' already exists (TickSource)"));
+  }
+}
+
+TEST(Graphs, ChangingDtRecomputesTimeDependentSignalsAtTheSameTick) {
+  // A generator's value at tick t depends on dt (t * dt seconds); reading it again at
+  // the same tick after set_dt must not return the value for the old dt.
+  Graph g(1.0);
+  auto& src = g.add<TickSource>("src");
+  auto& s = g.add<Scale>("s");
+  g.plug(src.out, s.u);
+  s.out(5);
+  const int before = src.computes;
+  g.set_dt(0.5);
+  s.out(5);
+  EXPECT_EQ(src.computes, before + 1);
+}

@@ -1,0 +1,216 @@
+// Tracer: the CSV it writes (header and exact values, read back), nothing dropped in a
+// fast run with a small ring, decimation, and signals deleted while recorded.
+#include "test_entities.hpp"
+
+#include "sotvsa/kernel/tracer.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+using namespace sotvsa;
+using namespace sotvsa::test;
+using testing::HasSubstr;
+
+namespace {
+// A file in /tmp unique to this process and test, removed at the end of the test.
+struct TempCsv {
+  std::string path;
+  TempCsv() {
+    const auto* info = testing::UnitTest::GetInstance()->current_test_info();
+    path = "/tmp/sotvsa_kt_" + std::to_string(::getpid()) + "_" + info->name() + ".csv";
+  }
+  ~TempCsv() { std::remove(path.c_str()); }
+};
+
+struct Csv {
+  std::string header;
+  std::vector<std::vector<std::string>> rows;
+};
+Csv read_csv(const std::string& path) {
+  Csv csv;
+  std::ifstream in(path);
+  std::getline(in, csv.header);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    csv.rows.push_back(std::move(cells));
+  }
+  return csv;
+}
+double num(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
+}  // namespace
+
+TEST(Tracer, WritesAHeaderAndTheExactValuesOfEachTick) {
+  TempCsv file;
+  Graph g(1e-3);
+  auto& src = g.add<TickSource>("src");
+  src.scale = 0.1;  // values with no short decimal form: the CSV must round-trip them
+  g.add<VecClock>("v", 2);
+  auto& tr = g.add<Tracer>("tr");
+  tr.record(src.out);
+  tr.call("record", {Value(std::string("v.out"))});
+  tr.open(file.path);
+  g.run(100);
+  tr.close();
+  EXPECT_EQ(tr.rows_written(), 100u);
+  const Csv csv = read_csv(file.path);
+  EXPECT_EQ(csv.header, "tick,time,src.out,v.out[0],v.out[1]");
+  ASSERT_EQ(csv.rows.size(), 100u);
+  for (Tick t = 0; t < 100; ++t) {
+    const auto& r = csv.rows[static_cast<std::size_t>(t)];
+    ASSERT_EQ(r.size(), 5u);
+    EXPECT_EQ(r[0], std::to_string(t));
+    EXPECT_EQ(num(r[1]), static_cast<double>(t) * 1e-3);
+    EXPECT_EQ(num(r[2]), 0.1 * static_cast<double>(t));
+    EXPECT_EQ(num(r[3]), static_cast<double>(t));
+    EXPECT_EQ(num(r[4]), 2.0 * static_cast<double>(t));
+  }
+}
+
+TEST(Tracer, ForcesTheEvaluationOfWhatItRecords) {
+  TempCsv file;
+  Graph g;
+  auto& src = g.add<TickSource>("src");  // not a sink: only the tracer reads it
+  auto& tr = g.add<Tracer>("tr");
+  tr.record(src.out);
+  tr.open(file.path);
+  g.run(10);
+  EXPECT_EQ(src.computes, 10);
+}
+
+TEST(Tracer, FastRunWithASmallRingDropsNothing) {
+  TempCsv file;
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  auto& tr = g.add<Tracer>("tr");
+  tr.set_parameter("capacity", Value(std::int64_t{64}));  // the tick waits for the writer
+  tr.record(src.out);
+  tr.open(file.path);
+  g.run(100000);
+  tr.flush();
+  EXPECT_EQ(tr.rows_written(), 100000u);
+  EXPECT_EQ(tr.dropped(), 0u);
+  tr.close();
+  const Csv csv = read_csv(file.path);
+  ASSERT_EQ(csv.rows.size(), 100000u);
+  for (std::size_t i = 0; i < csv.rows.size(); ++i)
+    if (csv.rows[i][0] != std::to_string(i) || num(csv.rows[i][2]) != static_cast<double>(i))
+      FAIL() << "row " << i << " is tick " << csv.rows[i][0];
+}
+
+TEST(Tracer, DecimationRecordsOneTickInN) {
+  TempCsv file;
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  auto& tr = g.add<Tracer>("tr");
+  tr.set_parameter("decimation", Value(std::int64_t{10}));
+  tr.record(src.out);
+  tr.open(file.path);
+  g.run(1000);
+  tr.close();
+  const Csv csv = read_csv(file.path);
+  ASSERT_EQ(csv.rows.size(), 100u);
+  for (std::size_t i = 0; i < csv.rows.size(); ++i) EXPECT_EQ(csv.rows[i][0], std::to_string(10 * i));
+}
+
+TEST(Tracer, BadDecimationIsRefused) {
+  Graph g;
+  auto& tr = g.add<Tracer>("tr");
+  try {
+    tr.set_parameter("decimation", Value(std::int64_t{0}));
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("decimation must be >= 1"));
+  }
+}
+
+TEST(Tracer, DeletingARecordedEntityWhileRecordingLeavesNaNColumns) {
+  TempCsv file;
+  Graph g;
+  auto& a = g.add<TickSource>("a");
+  g.add<TickSource>("b");
+  auto& tr = g.add<Tracer>("tr");
+  tr.record(a.out);
+  tr.record(g.signal("b.out"));
+  tr.open(file.path);
+  g.run(5);
+  g.remove("b");  // the tracer must drop its pointer, not read freed memory
+  g.run(5);
+  tr.close();
+  const Csv csv = read_csv(file.path);
+  EXPECT_EQ(csv.header, "tick,time,a.out,b.out");  // the layout stays
+  ASSERT_EQ(csv.rows.size(), 10u);
+  EXPECT_EQ(num(csv.rows[4][3]), 4.0);
+  for (std::size_t i = 5; i < 10; ++i) {
+    EXPECT_EQ(num(csv.rows[i][2]), static_cast<double>(i));
+    EXPECT_TRUE(std::isnan(num(csv.rows[i][3]))) << csv.rows[i][3];
+  }
+}
+
+TEST(Tracer, ReopeningAfterARecordedEntityWasDeletedDropsItsColumns) {
+  TempCsv first, second;
+  second.path += "2";
+  Graph g;
+  auto& a = g.add<TickSource>("a");
+  g.add<TickSource>("b");
+  auto& tr = g.add<Tracer>("tr");
+  tr.record(a.out);
+  tr.record(g.signal("b.out"));
+  tr.open(first.path);
+  g.run(2);
+  g.remove("b");
+  tr.open(second.path);  // a new file: its header is written at the next tick
+  g.run(2);
+  tr.close();
+  const Csv csv = read_csv(second.path);
+  EXPECT_EQ(csv.header, "tick,time,a.out");
+  ASSERT_EQ(csv.rows.size(), 2u);
+  EXPECT_EQ(csv.rows[0][0], "2");
+  std::remove(second.path.c_str());
+}
+
+TEST(Tracer, RecordingAfterTheFirstSampleIsRefused) {
+  TempCsv file;
+  Graph g;
+  auto& a = g.add<TickSource>("a");
+  auto& b = g.add<TickSource>("b");
+  auto& tr = g.add<Tracer>("tr");
+  tr.record(a.out);
+  tr.open(file.path);
+  g.run(1);
+  try {
+    tr.record(b.out);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("cannot add b.out to tracer tr after recording started"));
+  }
+}
+
+TEST(Tracer, OpeningAFileInAMissingFolderSaysWhy) {
+  Graph g;
+  auto& tr = g.add<Tracer>("tr");
+  try {
+    tr.open("/nonexistent_dir_kt/x.csv");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("cannot open '/nonexistent_dir_kt/x.csv' for writing"));
+  }
+}
+
+TEST(Tracer, RecordedUnpluggedInputIsAnErrorBeforeTheRun) {
+  TempCsv file;
+  Graph g;
+  auto& s = g.add<Scale>("s");
+  auto& tr = g.add<Tracer>("tr");
+  tr.record(s.u);
+  tr.open(file.path);
+  EXPECT_THROW(g.run(1), Error);
+  EXPECT_EQ(g.now(), 0);
+}
