@@ -1,5 +1,7 @@
 #include "vsa/math/awas_model.hpp"
 
+#include "vsa/math/fast_trig.hpp"
+
 #include <array>
 #include <cmath>
 #include <stdexcept>
@@ -34,8 +36,8 @@ void AwasModel::check_parameters() const {
 }
 
 void AwasModel::evaluate(double x1, double x2, SpringMaps& m, MapOrder order) const {
-  const double s = std::sin(2.0 * x1);
-  const double c = std::cos(2.0 * x1);
+  double s, c;
+  small_angle_sincos(2.0 * x1, s, c);
   const double r = x2;
   const double kr2 = k_ * r * r;
   m.torque = kr2 * s;

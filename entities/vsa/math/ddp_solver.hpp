@@ -56,6 +56,8 @@ struct DdpSettings {
   // expected_decrease_tolerance + relative_tolerance * cost [cost units].
   double expected_decrease_tolerance = 1e-9;
   double relative_tolerance = 0.0;
+  // Also converged when a full step (alpha = 1) gained less than that tolerance.
+  bool stop_on_small_full_step = false;
   double armijo = 0.1;              // accept if actual >= armijo * expected decrease
   int max_line_search_steps = 10;   // alpha = 1, 1/2, ... 1/2^9
   double regularisation_min = 1e-9; // below this mu snaps to 0 (pure Gauss-Newton)
@@ -211,9 +213,18 @@ class DdpSolver {
       ++stats_.line_search_trials;
       const double expected = -(alpha * dv1_ + alpha * alpha * dv2_);
       if (std::isfinite(trial_cost) && cost_ - trial_cost >= settings_.armijo * expected) {
+        const double gained = cost_ - trial_cost;
         accept_trial(trial_cost);
         stats_.last_step = alpha;
         decrease_regularisation();
+        // A full Newton step that gained less than the tolerance: the next backward pass
+        // would only confirm convergence, so save it (half the cost of a warm MPC tick).
+        if (settings_.stop_on_small_full_step && alpha == 1.0 &&
+            gained < settings_.expected_decrease_tolerance + settings_.relative_tolerance * cost_) {
+          converged_ = true;
+          stats_.status = DdpStatus::kConverged;
+          return false;
+        }
         return true;
       }
     }
@@ -403,17 +414,25 @@ class DdpSolver {
       const Control& k = k_[t];
       const Gain& K = K_[t];
       if (mu_ == 0.0) {
-        // Quu K = -Qux, so the general update below collapses to this.
+        // Quu K = -Qux, so the general update below collapses to Qxx + Qux^T K, which is
+        // symmetric (= Qxx - Qux^T Quu^-1 Qux): compute one triangle and mirror it.
         vx.noalias() = qx + qux.transpose() * k;
-        vxx.noalias() = qxx + qux.transpose() * K;
+        for (int i = 0; i < nx; ++i) {
+          for (int j = i; j < nx; ++j) {
+            double v = qxx(i, j);
+            for (int r = 0; r < nu; ++r) v += qux(r, i) * K(r, j);
+            vxx(i, j) = v;
+            vxx(j, i) = v;
+          }
+        }
       } else {
         // Value update with the unregularised Quu (Tassa, Erez, Todorov 2012): exact for
         // the step actually taken, even when mu > 0.
         const Gain quu_K = quu * K;
         vx.noalias() = qx + K.transpose() * (quu * k + qu) + qux.transpose() * k;
         vxx.noalias() = qxx + K.transpose() * quu_K + K.transpose() * qux + qux.transpose() * K;
+        vxx = 0.5 * (vxx + vxx.transpose()).eval();
       }
-      vxx = 0.5 * (vxx + vxx.transpose()).eval();
       dv1_ += k.dot(qu);
       dv2_ += 0.5 * k.dot(quu * k);
       gradient = std::max(gradient, qu.template lpNorm<Eigen::Infinity>());

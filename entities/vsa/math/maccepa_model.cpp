@@ -1,5 +1,7 @@
 #include "vsa/math/maccepa_model.hpp"
 
+#include "vsa/math/fast_trig.hpp"
+
 #include <array>
 #include <cmath>
 #include <stdexcept>
@@ -43,8 +45,8 @@ void MaccepaModel::check_parameters() const {
 }
 
 void MaccepaModel::evaluate(double x1, double x2, SpringMaps& m, MapOrder order) const {
-  const double s = std::sin(x1);
-  const double c = std::cos(x1);
+  double s, c;
+  small_angle_sincos(x1, s, c);
   const double g = b_ * c_;
   const double kg = k_ * g;
   const double beta = x2 - (c_ - b_);

@@ -21,6 +21,21 @@ VsaCostWeights default_weights(const ActuatorModel& model, double bandwidth) {
   model.evaluate(x1_probe, x2_nom, maps, MapOrder::kGradient);
   const double g2 = std::abs(maps.torque_gradient[1]);
   w.control[1] = g2 > 0 ? w.torque * g2 * g2 / b4 : w.control[0];
+  // Regularisation (see vsa_mpc.hpp). Each is sized against the torque term, in the
+  // units of a torque error it is worth:
+  // * a torque-rate error of K0 times the x1 rate limit costs like a 1.9 N m error:
+  //   damping of the torque error, which a 2.5 ms horizon cannot see the end of (without
+  //   it MACCEPA overshoots 10 % on 10 N m pulses and more as the link speeds up). On
+  //   the rate error, not on x1' itself, so that a previewed ramp is not slowed down;
+  // * x2' at its rate limit costs like a 0.03 N m error (1e-3 / rate^2): stops the
+  //   coasting along the iso-torque curve;
+  // * x2 a full range from nominal costs like a 2.5 N m error (6.4 / range^2): the weak
+  //   pull that makes the free-stiffness equilibrium unique.
+  w.torque_rate = 3.6 / (k0 * k0 * l.x1_rate_max * l.x1_rate_max);
+  w.velocity[0] = 0.0;
+  w.velocity[1] = 1e-3 / (l.x2_rate_max * l.x2_rate_max);
+  const double range = l.x2_max - l.x2_min;
+  w.nominal_x2 = std::isfinite(range) ? 6.4 / (range * range) : 1.0;
   return w;
 }
 
@@ -44,7 +59,7 @@ void VsaMpc::configure(const VsaMpcSettings& s) {
   if (s.max_iterations < 1) throw std::invalid_argument("VsaMpc: max_iterations must be >= 1");
   const VsaCostWeights& w = s.weights;
   if (!(w.torque >= 0 && w.terminal_torque >= 0 && w.stiffness >= 0 && w.terminal_stiffness >= 0 &&
-        w.control.minCoeff() > 0 && w.velocity.minCoeff() >= 0 && w.nominal_x2 >= 0 && w.barrier >= 0 &&
+        w.control.minCoeff() > 0 && w.velocity.minCoeff() >= 0 && w.torque_rate >= 0 && w.nominal_x2 >= 0 && w.barrier >= 0 &&
         w.barrier_margin > 0 && w.barrier_margin < 0.5 && w.accel_barrier_margin > 0 &&
         w.accel_barrier_margin < 0.5)) {
     throw std::invalid_argument(
@@ -61,6 +76,7 @@ void VsaMpc::configure(const VsaMpcSettings& s) {
   solver_.settings().max_iterations = s.max_iterations;
   solver_.settings().expected_decrease_tolerance = s.expected_decrease_tolerance;
   solver_.settings().relative_tolerance = s.relative_tolerance;
+  solver_.settings().stop_on_small_full_step = true;
   reset();
 }
 

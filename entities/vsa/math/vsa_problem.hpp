@@ -10,10 +10,13 @@
 // Running cost (terminal: the same state terms with terminal weights, no control):
 //   w_tau (tau - tau*)^2 + w_K (K - K*)^2                       tracking (w_K = 0: free)
 //   + q1 u1^2 + q2 u2^2                                         control effort
+//   + w_r (grad tau . (x1', x2') - dtau*/dt)^2                  torque-rate error (damping)
 //   + v1 x1'^2 + v2 x2'^2 + n (x2 - x2_nominal)^2               regularisation (see mpc)
 //   + w_b sum_i b(x_i; limits) + w_b sum_j b(u_j; accel limits) barrier (barrier.hpp)
 // Hessians are Gauss-Newton by default (2 w grad tau grad tau^T, always PSD); the full
 // Newton Hessian (adding the residual times the model's second derivatives) is an option.
+// The torque-rate residual's Jacobian keeps only its velocity part (grad tau); the
+// neglected d(grad tau)/dx . x' is second order in the deflection rate.
 #pragma once
 
 #include "vsa/math/actuator_model.hpp"
@@ -30,6 +33,7 @@ struct VsaCostWeights {
   double terminal_stiffness = 0.0;
   Eigen::Vector2d control{1e-7, 1e-5};     // q1 [1/(rad/s^2)^2], q2 [1/(m/s^2)^2]
   Eigen::Vector2d velocity{0.0, 0.0};      // v1 [1/(rad/s)^2], v2 [1/(m/s)^2]
+  double torque_rate = 0.0;          // w_r [1/(N m/s)^2] on (dtau/dt - dtau*/dt)^2
   double nominal_x2 = 0.0;           // n [1/m^2], pull toward x2_nominal
   double barrier = 1.0;              // w_b
   double barrier_margin = 0.05;      // eps as a fraction of each range (limits) ...
@@ -104,6 +108,7 @@ class VsaProblem {
   void state_derivatives(int t, const State& x, const KnotData& d, double w_tau, double w_k,
                          CostDerivatives<nx, nu>& out) const;
   double torque_ref(int t) const { return torque_ref_ + torque_ref_step_ * t; }
+  double torque_ref_rate() const { return torque_ref_step_ / dt_; }
   void update_margins();
 
   const ActuatorModel* model_;
@@ -112,6 +117,10 @@ class VsaProblem {
   VsaBounds bounds_;
   Eigen::Vector4d state_eps_;
   Eigen::Vector2d control_eps_;
+  // Where the barrier is exactly 0: [min + eps, max - eps]. Inside (the common case) a
+  // knot skips the barrier entirely.
+  Eigen::Vector4d state_free_min_, state_free_max_;
+  Eigen::Vector2d control_free_min_, control_free_max_;
   double torque_ref_ = 0.0;
   double stiffness_ref_ = 0.0;
   double torque_ref_step_ = 0.0;
