@@ -10,15 +10,16 @@
 namespace sotvsa::dynamics {
 
 using detail::joint_motion;
-using detail::joint_transform;
 
 const Eigen::VectorXd& aba(const Model& model, Data& data, const ConstVec& q,
                            const ConstVec& v, const ConstVec& tau) {
   const int nb = model.nbodies();
   // Pass 1: velocities, bias accelerations, rigid inertias.
+  detail::joint_sincos(model, q.data(), data);
   for (int i = 1; i < nb; ++i) {
     const Body& b = model.bodies[i];
-    const Transform& X = data.liMi[i] = joint_transform(b, q.data() + b.idx_q);
+    detail::update_local_placement(model, data, i, q.data());
+    const Transform& X = data.liMi[i];
     const Motion vj = joint_motion(b, v.data() + b.idx_v);
     if (b.parent == 0) {
       data.v[i] = vj;

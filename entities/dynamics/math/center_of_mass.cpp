@@ -40,10 +40,10 @@ const Vector3& center_of_mass(const Model& model, Data& data, const ConstVec& q,
 
 const Matrix3x& jacobian_center_of_mass(const Model& model, Data& data, const ConstVec& q) {
   const int nb = model.nbodies();
+  detail::joint_sincos(model, q.data(), data);
   for (int i = 1; i < nb; ++i) {
     const Body& b = model.bodies[i];
-    data.liMi[i] = detail::joint_transform(b, q.data() + b.idx_q);
-    data.oMi[i] = b.parent == 0 ? data.liMi[i] : data.oMi[b.parent] * data.liMi[i];
+    detail::update_placement(model, data, i, q.data());
     data.com_sub[i] = data.oMi[i].R * b.inertia.h + b.inertia.m * data.oMi[i].p;
     data.mass_sub[i] = b.inertia.m;
   }

@@ -7,10 +7,10 @@ namespace sotvsa::dynamics {
 const Matrix6x& centroidal_momentum_matrix(const Model& model, Data& data, const ConstVec& q,
                                            const ConstVec& v) {
   const int nb = model.nbodies();
+  detail::joint_sincos(model, q.data(), data);
   for (int i = 1; i < nb; ++i) {
     const Body& b = model.bodies[i];
-    data.liMi[i] = detail::joint_transform(b, q.data() + b.idx_q);
-    data.oMi[i] = b.parent == 0 ? data.liMi[i] : data.oMi[b.parent] * data.liMi[i];
+    detail::update_placement(model, data, i, q.data());
     detail::world_motion_subspace(b, data.oMi[i], data.J);
     data.oYcrb[i] = b.inertia.transformed(data.oMi[i]);
   }

@@ -6,28 +6,31 @@ namespace sotvsa::dynamics {
 
 const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q) {
   const int nb = model.nbodies();
+  detail::joint_sincos(model, q.data(), data);
   for (int i = 1; i < nb; ++i) {
     const Body& b = model.bodies[i];
-    data.liMi[i] = detail::joint_transform(b, q.data() + b.idx_q);
-    data.oMi[i] = b.parent == 0 ? data.liMi[i] : data.oMi[b.parent] * data.liMi[i];
+    detail::update_placement(model, data, i, q.data());
     detail::world_motion_subspace(b, data.oMi[i], data.J);
     data.oYcrb[i] = b.inertia.transformed(data.oMi[i]);
   }
+  const int* anc_all = model.dof_ancestors.data();
+  const int* begin = model.dof_ancestors_begin.data();
   for (int i = nb - 1; i >= 1; --i) {
     const Body& b = model.bodies[i];
     const Inertia& Ic = data.oYcrb[i];
-    const auto& support = model.support_dofs[i];
     for (int k = b.idx_v; k < b.idx_v + b.nv; ++k) {
-      const Motion s{data.J.col(k).head<3>(), data.J.col(k).tail<3>()};
-      const Force F = Ic * s;
-      Vector6 F6;
-      F6 << F.lin, F.ang;
-      // Ancestors' dofs (and this body's own dofs up to k): M_jk = oS_j' F_k.
-      for (const int j : support) {
-        if (j > k) break;
-        const double m = data.J.col(j).dot(F6);
-        data.M(j, k) = m;
-        data.M(k, j) = m;
+      const auto s = data.J.col(k);
+      const Vector3 sl = s.head<3>(), sa = s.tail<3>();
+      Vector6 F;
+      F.head<3>() = Ic.m * sl - Ic.h.cross(sa);
+      F.tail<3>() = Ic.I * sa + Ic.h.cross(sl);
+      data.M(k, k) = s.dot(F);
+      // Every dof supporting k (its ancestors): M_jk = oS_j' F_k.
+      for (int m = begin[k]; m < begin[k + 1]; ++m) {
+        const int j = anc_all[m];
+        const double mjk = data.J.col(j).dot(F);
+        data.M(j, k) = mjk;
+        data.M(k, j) = mjk;
       }
     }
     if (b.parent != 0) data.oYcrb[b.parent] += Ic;

@@ -5,6 +5,8 @@ namespace sotvsa::dynamics {
 Data::Data(const Model& model) {
   const auto nb = static_cast<std::size_t>(model.nbodies());
   const int nv = model.nv;
+  sin_q.assign(nb, 0.0);
+  cos_q.assign(nb, 1.0);
   liMi.assign(nb, Transform::identity());
   oMi.assign(nb, Transform::identity());
   v.assign(nb, Motion::zero());

@@ -28,6 +28,7 @@ struct Data {
   explicit Data(const Model& model);
 
   // --- per body (index as Model::bodies) ---
+  std::vector<double> sin_q, cos_q;  // of each revolute joint's angle
   std::vector<Transform> liMi;  // parentMbody(q)
   std::vector<Transform> oMi;   // worldMbody(q)
   std::vector<Motion> v;        // spatial velocity, body frame

@@ -5,10 +5,10 @@
 namespace sotvsa::dynamics {
 
 const Matrix6x& compute_joint_jacobians(const Model& model, Data& data, const ConstVec& q) {
+  detail::joint_sincos(model, q.data(), data);
   for (int i = 1; i < model.nbodies(); ++i) {
     const Body& b = model.bodies[i];
-    data.liMi[i] = detail::joint_transform(b, q.data() + b.idx_q);
-    data.oMi[i] = b.parent == 0 ? data.liMi[i] : data.oMi[b.parent] * data.liMi[i];
+    detail::update_placement(model, data, i, q.data());
     detail::world_motion_subspace(b, data.oMi[i], data.J);
   }
   return data.J;

@@ -11,40 +11,72 @@
 
 #include <Eigen/Core>
 
+#include "dynamics/math/data.hpp"
 #include "dynamics/math/model.hpp"
+#include "dynamics/math/sincos.hpp"
 #include "dynamics/math/spatial.hpp"
 
 namespace sotvsa::dynamics::detail {
 
-// parentMbody(q) for body b, reading b.nq values from q.
-inline Transform joint_transform(const Body& b, const double* q) {
-  Transform X;
-  switch (b.type) {
-    case JointType::revolute: {
-      const double c = std::cos(q[0]), s = std::sin(q[0]);
-      const Matrix3& R = b.placement.R;
-      X.R.col(0) = c * R.col(0) + s * R.col(1);
-      X.R.col(1) = c * R.col(1) - s * R.col(0);
-      X.R.col(2) = R.col(2);
-      X.p = b.placement.p;
-      break;
-    }
-    case JointType::prismatic:
-      X.R = b.placement.R;
-      X.p = b.placement.p + q[0] * b.placement.R.col(2);
-      break;
-    case JointType::free_flyer: {
-      // q = (x, y, z, qx, qy, qz, qw); the quaternion is normalised here so that a
-      // slightly drifted q still gives a rotation.
-      const Eigen::Quaterniond quat(q[6], q[3], q[4], q[5]);
-      const Transform J{quat.normalized().toRotationMatrix(), Vector3(q[0], q[1], q[2])};
-      X = b.placement * J;
-      break;
-    }
-    case JointType::root:
-      break;
+// sin and cos of every revolute joint angle, into data.sin_q / cos_q (per body). Done in
+// a pass of its own, before the kinematic chain, because these evaluations are independent
+// of one another and overlap in the CPU, while inside the chain each would wait on the
+// previous body's placement.
+inline void joint_sincos(const Model& model, const double* q, Data& data) {
+  for (int i = 1; i < model.nbodies(); ++i) {
+    const Body& b = model.bodies[i];
+    if (b.type == JointType::revolute) sincos_fast(q[b.idx_q], data.sin_q[i], data.cos_q[i]);
   }
-  return X;
+}
+
+// Writes X = parentMbody(q) for body i (after joint_sincos), reading b.nq values from q.
+inline void joint_transform(const Model& model, const Data& data, int i, const double* q,
+                            Transform& X) {
+  const Body& b = model.bodies[i];
+  const Matrix3& R = b.placement.R;
+  if (b.type == JointType::revolute) [[likely]] {
+    const double c = data.cos_q[i], s = data.sin_q[i];
+    X.R.col(0) = c * R.col(0) + s * R.col(1);
+    X.R.col(1) = c * R.col(1) - s * R.col(0);
+    X.R.col(2) = R.col(2);
+    X.p = b.placement.p;
+    return;
+  }
+  const double* qi = q + b.idx_q;
+  if (b.type == JointType::prismatic) {
+    X.R = R;
+    X.p = b.placement.p + qi[0] * R.col(2);
+  } else if (b.type == JointType::free_flyer) {
+    // q = (x, y, z, qx, qy, qz, qw); the quaternion is normalised here so that a
+    // slightly drifted q still gives a rotation.
+    const Eigen::Quaterniond quat(qi[6], qi[3], qi[4], qi[5]);
+    const Matrix3 Rq = quat.normalized().toRotationMatrix();
+    X.R.noalias() = R * Rq;
+    X.p = R * Vector3(qi[0], qi[1], qi[2]) + b.placement.p;
+  } else {
+    X = Transform::identity();
+  }
+}
+
+// liMi and oMi of body i (after joint_sincos; the parent's oMi must be up to date).
+inline void update_placement(const Model& model, Data& data, int i, const double* q) {
+  Transform& X = data.liMi[i];
+  joint_transform(model, data, i, q, X);
+  const int p = model.bodies[i].parent;
+  Transform& oM = data.oMi[i];
+  if (p == 0) {
+    oM = X;
+  } else {
+    const Transform& oMp = data.oMi[p];
+    oM.R.noalias() = oMp.R * X.R;
+    oM.p.noalias() = oMp.R * X.p;
+    oM.p += oMp.p;
+  }
+}
+
+// liMi only (algorithms in body frames that never need oMi).
+inline void update_local_placement(const Model& model, Data& data, int i, const double* q) {
+  joint_transform(model, data, i, q, data.liMi[i]);
 }
 
 // S * qd for body b (a motion in the body frame).

@@ -5,22 +5,19 @@
 namespace sotvsa::dynamics {
 
 using detail::joint_motion;
-using detail::joint_transform;
 
 void forward_kinematics(const Model& model, Data& data, const ConstVec& q) {
-  for (int i = 1; i < model.nbodies(); ++i) {
-    const Body& b = model.bodies[i];
-    data.liMi[i] = joint_transform(b, q.data() + b.idx_q);
-    data.oMi[i] = b.parent == 0 ? data.liMi[i] : data.oMi[b.parent] * data.liMi[i];
-  }
+  detail::joint_sincos(model, q.data(), data);
+  for (int i = 1; i < model.nbodies(); ++i) detail::update_placement(model, data, i, q.data());
 }
 
 void forward_kinematics(const Model& model, Data& data, const ConstVec& q,
                         const ConstVec& v) {
+  detail::joint_sincos(model, q.data(), data);
   for (int i = 1; i < model.nbodies(); ++i) {
     const Body& b = model.bodies[i];
-    const Transform& X = data.liMi[i] = joint_transform(b, q.data() + b.idx_q);
-    data.oMi[i] = b.parent == 0 ? X : data.oMi[b.parent] * X;
+    detail::update_placement(model, data, i, q.data());
+    const Transform& X = data.liMi[i];
     data.v[i] = joint_motion(b, v.data() + b.idx_v);
     if (b.parent != 0) data.v[i] += X.act_inv(data.v[b.parent]);
   }
@@ -28,10 +25,11 @@ void forward_kinematics(const Model& model, Data& data, const ConstVec& q,
 
 void forward_kinematics(const Model& model, Data& data, const ConstVec& q,
                         const ConstVec& v, const ConstVec& a) {
+  detail::joint_sincos(model, q.data(), data);
   for (int i = 1; i < model.nbodies(); ++i) {
     const Body& b = model.bodies[i];
-    const Transform& X = data.liMi[i] = joint_transform(b, q.data() + b.idx_q);
-    data.oMi[i] = b.parent == 0 ? X : data.oMi[b.parent] * X;
+    detail::update_placement(model, data, i, q.data());
+    const Transform& X = data.liMi[i];
     const Motion vj = joint_motion(b, v.data() + b.idx_v);
     data.v[i] = vj;
     data.a[i] = joint_motion(b, a.data() + b.idx_v);

@@ -1,5 +1,6 @@
 #include "dynamics/math/model.hpp"
 
+#include <algorithm>
 #include <limits>
 #include <stdexcept>
 
@@ -142,6 +143,15 @@ void Model::finalize() {
     for (int k = 0; k < b.nv; ++k) support_dofs[i].push_back(b.idx_v + k);
     total_mass += b.inertia.m;
   }
+  dof_ancestors.clear();
+  dof_ancestors_begin.assign(nv + 1, 0);
+  for (int k = 0; k < nv; ++k) {
+    dof_ancestors_begin[k] = static_cast<int>(dof_ancestors.size());
+    const auto first = dof_ancestors.size();
+    for (int i = parent_dof[k]; i >= 0; i = parent_dof[i]) dof_ancestors.push_back(i);
+    std::reverse(dof_ancestors.begin() + static_cast<long>(first), dof_ancestors.end());
+  }
+  dof_ancestors_begin[nv] = static_cast<int>(dof_ancestors.size());
 }
 
 }  // namespace sotvsa::dynamics

@@ -76,6 +76,12 @@ public:
   // The dofs of one body form a chain (the free flyer's 6 dofs are a dense block).
   std::vector<int> parent_dof;
   std::vector<int> dof_body;         // body moved by dof k
+  // The ancestors of dof k (the parent_dof chain), ascending, as a flat list:
+  // dof_ancestors[dof_ancestors_begin[k] .. dof_ancestors_begin[k + 1]). The ancestors of
+  // an ancestor i of k are the entries of k's list before i: loops over a chain read an
+  // array instead of chasing parent links (which costs a load latency per step).
+  std::vector<int> dof_ancestors;
+  std::vector<int> dof_ancestors_begin;
   // For each body, the dofs on its path to the root (ascending); the nonzero columns of
   // its Jacobian.
   std::vector<std::vector<int>> support_dofs;

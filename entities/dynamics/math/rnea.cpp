@@ -5,7 +5,6 @@
 namespace sotvsa::dynamics {
 
 using detail::joint_motion;
-using detail::joint_transform;
 
 namespace {
 
@@ -29,9 +28,11 @@ template <bool with_acc>
 void forward_pass(const Model& model, Data& data, const ConstVec& q, const ConstVec& v,
                   const double* a) {
   const Motion minus_g{-model.gravity, Vector3::Zero()};
+  detail::joint_sincos(model, q.data(), data);
   for (int i = 1; i < model.nbodies(); ++i) {
     const Body& b = model.bodies[i];
-    const Transform& X = data.liMi[i] = joint_transform(b, q.data() + b.idx_q);
+    detail::update_local_placement(model, data, i, q.data());
+    const Transform& X = data.liMi[i];
     const Motion vj = joint_motion(b, v.data() + b.idx_v);
     Motion& vi = data.v[i];
     Motion& ai = data.a_gf[i];
@@ -67,9 +68,11 @@ const Eigen::VectorXd& nonlinear_effects(const Model& model, Data& data, const C
 const Eigen::VectorXd& generalized_gravity(const Model& model, Data& data,
                                            const ConstVec& q) {
   const Motion minus_g{-model.gravity, Vector3::Zero()};
+  detail::joint_sincos(model, q.data(), data);
   for (int i = 1; i < model.nbodies(); ++i) {
     const Body& b = model.bodies[i];
-    const Transform& X = data.liMi[i] = joint_transform(b, q.data() + b.idx_q);
+    detail::update_local_placement(model, data, i, q.data());
+    const Transform& X = data.liMi[i];
     // Only the linear part of a_gf is nonzero when nothing moves: -g seen in the body.
     Motion& ai = data.a_gf[i];
     ai = X.act_inv(b.parent == 0 ? minus_g : data.a_gf[b.parent]);

@@ -187,18 +187,22 @@ struct Inertia {
   // Kinetic energy 1/2 v' I v.
   double kinetic_energy(const Motion& v) const { return 0.5 * ((*this) * v).dot(v); }
 
-  // This inertia (given in frame b) expressed in frame a, for aMb = X.
+  // This inertia (given in frame b) expressed in frame a, for aMb = X = (R, p).
   // Derivation: I_c is rotated, then moved from the centre of mass to a's origin:
   //   I_a = R I_b R' + m([Rc]x^2 - [Rc + p]x^2)  with m c = h; the bracket expands to
-  //   -([Rh]x[p]x + [p]x[Rh]x + m [p]x^2), which needs no division by m.
+  //   -([Rh]x[p]x + [p]x[Rh]x + m [p]x^2), which needs no division by m, and with
+  //   [a]x[b]x = b a' - (a.b) Id it is  -(p Rh' + Rh p' + m p p' - (2 Rh.p + m p.p) Id).
   Inertia transformed(const Transform& X) const {
     const Vector3 Rh = X.R * h;
-    const Matrix3 sp = skew(X.p);
-    const Matrix3 sRh = skew(Rh);
+    const Vector3& p = X.p;
     Inertia r;
     r.m = m;
-    r.h = Rh + m * X.p;
-    r.I = X.R * I * X.R.transpose() - (sRh * sp + sp * sRh + m * sp * sp);
+    r.h = Rh + m * p;
+    const Matrix3 RI = X.R * I;
+    r.I.noalias() = RI * X.R.transpose();
+    const Vector3 w = Rh + 0.5 * m * p;  // p Rh' + Rh p' + m p p' = p w' + w p'
+    r.I.noalias() -= p * w.transpose() + w * p.transpose();
+    r.I.diagonal().array() += 2.0 * Rh.dot(p) + m * p.squaredNorm();
     return r;
   }
 

@@ -1,0 +1,54 @@
+// sin and cos of one angle together, fast and accurate to about one ulp, for the joint
+// transforms (every revolute joint needs both, every call of every algorithm).
+//
+// One idea: glibc's sincos is correctly rounded for any argument but costs ~25 ns here,
+// more than half of forward kinematics. Joint angles are small (|q| < a few hundred rad),
+// so a short Cody-Waite reduction to r in [-pi/4, pi/4] (n = round(2x/pi), r = x - n pi/2
+// with pi/2 split in three parts so that n * part is exact) and two Taylor polynomials
+// are enough: the truncation error of the series at |r| = pi/4 is below 1e-19 (sin, to
+// r^17) and 3e-18 (cos, to r^16), far under the double rounding of ~1e-16.
+// The quadrant n mod 4 then picks (sin, cos) = (s, c), (c, -s), (-s, -c) or (-c, s).
+// Beyond |x| = 1e5 (where the reduction would lose digits) it falls back on std::sin/cos.
+#pragma once
+
+#include <cmath>
+
+namespace sotvsa::dynamics {
+
+inline void sincos_fast(double x, double& s, double& c) {
+  if (!(std::abs(x) < 1e5)) {  // also catches NaN
+    s = std::sin(x);
+    c = std::cos(x);
+    return;
+  }
+  // pi/2 = P1 + P2 + P3 (to 1e-37), P1 and P2 with 32-bit mantissas so that n * P1 and
+  // n * P2 are exact for |n| < 2^21.
+  constexpr double kTwoOverPi = 0.63661977236758134308;
+  constexpr double P1 = 1.5707963267341256e+00;
+  constexpr double P2 = 6.077100506303966e-11;
+  constexpr double P3 = 2.0222662487959506e-21;
+  // Round to nearest by adding and removing 1.5 * 2^52 (baseline x86-64 has no rounding
+  // instruction, and nearbyint would be a library call).
+  constexpr double kRound = 6755399441055744.0;
+  const double n = (x * kTwoOverPi + kRound) - kRound;
+  const double r = ((x - n * P1) - n * P2) - n * P3;
+  const double r2 = r * r;
+  // sin r = r (1 - r^2/3! + r^4/5! - ...), to r^17; cos r = 1 - r^2/2! + ..., to r^16.
+  const double sp =
+      1.0 + r2 * (-1.0 / 6 + r2 * (1.0 / 120 + r2 * (-1.0 / 5040 + r2 * (1.0 / 362880 +
+      r2 * (-1.0 / 39916800 + r2 * (1.0 / 6227020800.0 + r2 * (-1.0 / 1307674368000.0 +
+      r2 * (1.0 / 355687428096000.0))))))));
+  const double cp =
+      1.0 + r2 * (-0.5 + r2 * (1.0 / 24 + r2 * (-1.0 / 720 + r2 * (1.0 / 40320 +
+      r2 * (-1.0 / 3628800 + r2 * (1.0 / 479001600 + r2 * (-1.0 / 87178291200.0 +
+      r2 * (1.0 / 20922789888000.0))))))));
+  const double sr = r * sp;
+  switch (static_cast<long>(n) & 3) {
+    case 0: s = sr; c = cp; break;
+    case 1: s = cp; c = -sr; break;
+    case 2: s = -sr; c = -cp; break;
+    default: s = -cp; c = sr; break;
+  }
+}
+
+}  // namespace sotvsa::dynamics
