@@ -1,5 +1,11 @@
 # One folder of tests per module, mirroring the source tree.
-foreach(module IN ITEMS kernel std plugins dynamics vsa tasks sot compliance simulation lcm scenarios)
+# SOTVSA_SKIP_TEST_MODULES (a ;-list, e.g. "package;dynamics") leaves modules out of a
+# build, for a quick local iteration; CI builds them all.
+set(SOTVSA_SKIP_TEST_MODULES "" CACHE STRING "test modules not to build")
+foreach(module IN ITEMS kernel shell package std plugins dynamics vsa tasks sot compliance simulation lcm scenarios)
+  if(module IN_LIST SOTVSA_SKIP_TEST_MODULES)
+    continue()
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -8,12 +8,6 @@
 
 #include <cstdlib>
 
-#ifndef SOTVSA_PLUGIN_BUILD_DIR_DEFAULT
-#define SOTVSA_PLUGIN_BUILD_DIR_DEFAULT ""
-#endif
-#ifndef SOTVSA_PLUGIN_INSTALL_DIR_DEFAULT
-#define SOTVSA_PLUGIN_INSTALL_DIR_DEFAULT ""
-#endif
 
 namespace sotvsa {
 
@@ -21,6 +15,15 @@ namespace {
 bool is_file(const std::string& path) {
   struct stat st{};
   return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+// The folder of libsotvsa_kernel.so itself: plugins are found relative to it, so a
+// build tree and any install prefix work without compiled-in paths.
+std::string kernel_library_dir() {
+  Dl_info info{};
+  if (::dladdr(reinterpret_cast<void*>(&kernel_library_dir), &info) == 0 || !info.dli_fname) return "";
+  std::string path = info.dli_fname;
+  const auto slash = path.find_last_of('/');
+  return slash == std::string::npos ? "." : path.substr(0, slash);
 }
 std::string joined(const std::vector<std::string>& items) {
   std::string s;
@@ -47,8 +50,11 @@ std::vector<std::string> PluginLoader::search_path() const {
       start = colon + 1;
     }
   }
-  for (const char* d : {SOTVSA_PLUGIN_BUILD_DIR_DEFAULT, SOTVSA_PLUGIN_INSTALL_DIR_DEFAULT})
-    if (*d) dirs.emplace_back(d);
+  const std::string lib = kernel_library_dir();
+  if (!lib.empty()) {
+    for (const std::string& dir : {lib + "/sotvsa/plugins", lib + "/../plugins"})  // install, build tree
+      if (struct stat st{}; ::stat(dir.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) dirs.push_back(dir);
+  }
   return dirs;
 }
 

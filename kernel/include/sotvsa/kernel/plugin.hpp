@@ -2,7 +2,8 @@
 //
 // A plugin is one .so that defines, with SOTVSA_PLUGIN, the C symbol
 // `sotvsa_plugin_info`. The loader finds `<name>.so` on the search path
-// (SOTVSA_PLUGIN_PATH, then the build and install plugin folders), checks that the
+// (SOTVSA_PLUGIN_PATH, then <libdir>/sotvsa/plugins next to the installed kernel library,
+// then the build tree's plugins/ folder), checks that the
 // plugin was built against this kernel's ABI and registers its classes. Plugins are
 // never unloaded: entity code must outlive every entity.
 //
@@ -35,7 +36,7 @@ class PluginLoader {
 public:
   static PluginLoader& instance();
 
-  // SOTVSA_PLUGIN_PATH entries, then the compiled-in build and install folders.
+  // SOTVSA_PLUGIN_PATH entries, then the plugin folders found next to libsotvsa_kernel.so.
   std::vector<std::string> search_path() const;
   // Load by name ("vsa") or by path ("./my.so"). Loading twice is a no-op.
   const LoadedPlugin& load(const std::string& name_or_path);

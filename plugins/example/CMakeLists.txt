@@ -1,0 +1,10 @@
+# A plugin built the way a user outside this tree builds one:
+#   cmake -S plugins/example -B build-example -Dsotvsa_DIR=<prefix>/lib/cmake/sotvsa
+#   cmake --build build-example
+#   SOTVSA_PLUGIN_PATH=build-example sotvsa -e 'load_plugin("example")'
+cmake_minimum_required(VERSION 3.22)
+project(sotvsa_example_plugin LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+
+find_package(sotvsa 0.1 REQUIRED)
+sotvsa_add_plugin(example SOURCES example.cpp)

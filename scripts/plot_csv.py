@@ -1,0 +1,48 @@
+#!/usr/bin/python3
+"""Plot columns of a tracer CSV file into a PNG.
+
+usage: plot_csv.py trace.csv out.png "title" panel [panel ...]
+  a panel is a comma-separated list of column names, with an optional label after '=',
+  e.g.  "ref.out[0],filter.x[0]=torque [N m]"
+Uses Debian's python3-matplotlib (run with /usr/bin/python3).
+"""
+import csv
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def main(argv):
+    if len(argv) < 5:
+        print(__doc__, file=sys.stderr)
+        return 2
+    path, out, title, panels = argv[1], argv[2], argv[3], argv[4:]
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header, data = rows[0], rows[1:]
+    col = {name: i for i, name in enumerate(header)}
+    time = [float(r[col["time"]]) for r in data]
+    fig, axes = plt.subplots(len(panels), 1, sharex=True, figsize=(8, 2.6 * len(panels)), squeeze=False)
+    for ax, panel in zip(axes[:, 0], panels):
+        names, _, ylabel = panel.partition("=")
+        for name in names.split(","):
+            if name not in col:
+                print(f"plot_csv: no column '{name}' in {path}; columns: {', '.join(header)}", file=sys.stderr)
+                return 1
+            ax.plot(time, [float(r[col[name]]) for r in data], label=name)
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# usage: out_of_tree_plugin.sh <build dir> <source dir>
+set -euo pipefail
+build="$1"; src="$2"
+scratch="$(mktemp -d)"
+trap 'rm -rf "$scratch"' EXIT
+cmake --install "$build" --prefix "$scratch/prefix" > "$scratch/install.log"
+cmake -S "$src/plugins/example" -B "$scratch/example" -DCMAKE_BUILD_TYPE=Release \
+  -Dsotvsa_DIR="$scratch/prefix/lib/cmake/sotvsa" > "$scratch/configure.log"
+cmake --build "$scratch/example" > "$scratch/build.log"
+test -f "$scratch/example/example.so"
+# The installed shell finds its installed std plugin and, through SOTVSA_PLUGIN_PATH, ours.
+out="$(SOTVSA_PLUGIN_PATH="$scratch/example" "$scratch/prefix/bin/sotvsa" -e '
+  load_plugin("std"); load_plugin("example")
+  local c = new("Constant", "c", {value = {0.5, -0.05, -1}})
+  local d = new("Deadband", "d", {width = 0.1})
+  plug(c.out, d.u)
+  local v = d.out(0)
+  print(string.format("deadband %.3f %.3f %.3f", v[1], v[2], v[3]))')"
+echo "$out"
+[ "$out" = "deadband 0.400 0.000 -0.900" ] || { echo "unexpected output from the installed shell"; exit 1; }
+echo "out-of-tree plugin: OK"

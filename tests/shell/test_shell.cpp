@@ -1,0 +1,160 @@
+// The shell as a user meets it: commands typed on stdin, a script with arguments, -e,
+// errors that leave the shell running, and Tab completion on a pseudo-terminal.
+#include <gtest/gtest.h>
+
+#include <pty.h>
+#include <poll.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+namespace {
+
+const std::string kShell = std::string(SOTVSA_BINARY_DIR) + "/bin/sotvsa";
+
+struct Result {
+  std::string out;  // stdout and stderr together
+  int status;
+};
+
+// Runs the shell with `args`, feeding `input` on stdin.
+Result run_shell(const std::string& args, const std::string& input) {
+  const std::string in_path = ::testing::TempDir() + "sotvsa_stdin.txt";
+  std::ofstream(in_path) << input;
+  const std::string cmd = kShell + " " + args + " < " + in_path + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+  const int status = pclose(p);
+  return {out, WIFEXITED(status) ? WEXITSTATUS(status) : -1};
+}
+
+TEST(Shell, EvaluatesExpressionsTypedOnStdin) {
+  const Result r = run_shell("", "load_plugin('std')\n"
+                                 "c = new('Constant', 'c', {value = {1, 2}})\n"
+                                 "g = new('Gain', 'g', {k = 3})\n"
+                                 "plug(c.out, g.u)\n"
+                                 "g.out(0)\n"
+                                 "1 + 1\n");
+  EXPECT_NE(r.out.find("[3, 6]"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\n2\n"), std::string::npos) << r.out;
+  EXPECT_EQ(r.status, 0);
+}
+
+TEST(Shell, AnErrorPrintsItsLineAndTheShellGoesOn) {
+  const Result r = run_shell("", "load_plugin('std')\n"
+                                 "g = new('Gain', 'g')\n"
+                                 "g.k = 'fast'\n"
+                                 "g.k = 4\n"
+                                 "g.k\n");
+  EXPECT_NE(r.out.find("parameter 'k' of g is a double, got a string"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\n4.0\n"), std::string::npos) << r.out;  // the next commands still ran
+}
+
+TEST(Shell, ContinuesAMultiLineStatement) {
+  const Result r = run_shell("", "for i = 1, 3 do\nprint('line', i)\nend\n");
+  EXPECT_NE(r.out.find("line\t3"), std::string::npos) << r.out;
+}
+
+TEST(Shell, ACommandWithAWrongArgumentNamesIt) {
+  const Result r = run_shell("", "load_plugin('std')\n"
+                                 "p = new('Polynomial', 'p')\n"
+                                 "p:cubic(0, 1, 'soon', 1)\n");
+  EXPECT_NE(r.out.find("argument 3 't0' of cubic must be a double, got a string"), std::string::npos) << r.out;
+}
+
+TEST(Shell, ReadingAnUnpluggedInputSaysWhatToDo) {
+  const Result r = run_shell("", "load_plugin('std')\ng = new('Gain', 'g')\ng.out(0)\n");
+  EXPECT_NE(r.out.find("input g.u (vector) is neither plugged nor set to a constant"), std::string::npos) << r.out;
+}
+
+TEST(Shell, RunsAChunkAndAScriptWithArguments) {
+  const std::string script = ::testing::TempDir() + "sotvsa_args.lua";
+  std::ofstream(script) << "print('args', arg[1], arg[2], select('#', ...))\n";
+  const Result r = run_shell("-e \"print('chunk first')\" " + script + " a b", "");
+  EXPECT_NE(r.out.find("chunk first"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("args\ta\tb\t2"), std::string::npos) << r.out;
+  EXPECT_EQ(r.status, 0);
+}
+
+TEST(Shell, AFailingScriptExitsNonZero) {
+  const Result r = run_shell("-e \"error('boom')\"", "");
+  EXPECT_NE(r.out.find("boom"), std::string::npos);
+  EXPECT_EQ(r.status, 1);
+}
+
+TEST(Shell, ChangesDuringABackgroundRunApplyBetweenTicks) {
+  // An integrator of a constant rate runs in the background; the rate is changed from
+  // the shell while it runs. The state keeps integrating, so it ends above what the
+  // first rate alone would give, and every call returned.
+  const Result r = run_shell("", "load_plugin('std')\n"
+                                 "i = new('Integrator', 'i')\n"
+                                 "i.u = 1\n"
+                                 "sink(i.x)\n"
+                                 "start{seconds = 0.3, realtime = true}\n"
+                                 "running()\n"
+                                 "os.execute('sleep 0.1')\n"
+                                 "i.u = 100\n"
+                                 "s = wait()\n"
+                                 "print('ticks', s.ticks, 'x', i.x(now())[1] > 1.0)\n");
+  EXPECT_NE(r.out.find("true"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ticks\t3000\tx\ttrue"), std::string::npos) << r.out;
+}
+
+TEST(Shell, HelpDescribesAnEntity) {
+  const Result r = run_shell("", "load_plugin('std')\ns = new('Sine', 's')\nhelp(s)\n");
+  EXPECT_NE(r.out.find("Sine 's'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("frequency (double) = 1"), std::string::npos) << r.out;
+}
+
+// Tab completion needs a terminal: run the shell on a pseudo-terminal and type.
+std::string read_for(int fd, std::chrono::milliseconds how_long, const std::string& until = {}) {
+  std::string out;
+  const auto end = std::chrono::steady_clock::now() + how_long;
+  while (std::chrono::steady_clock::now() < end) {
+    pollfd p{fd, POLLIN, 0};
+    if (poll(&p, 1, 20) > 0) {
+      char buf[1024];
+      const ssize_t n = read(fd, buf, sizeof buf);
+      if (n <= 0) break;
+      out.append(buf, static_cast<std::size_t>(n));
+      if (!until.empty() && out.find(until) != std::string::npos) break;
+    }
+  }
+  return out;
+}
+
+TEST(Shell, TabCompletesEntityMembersOnATerminal) {
+  int master = -1;
+  const pid_t pid = forkpty(&master, nullptr, nullptr, nullptr);
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    setenv("HOME", ::testing::TempDir().c_str(), 1);  // history file in a scratch folder
+    setenv("TERM", "dumb", 1);
+    execl(kShell.c_str(), kShell.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  read_for(master, std::chrono::milliseconds(3000), "> ");
+  const std::string setup = "load_plugin('std'); sine = new('Sine', 'sine', {frequency = 7})\n";
+  ASSERT_GT(write(master, setup.data(), setup.size()), 0);
+  read_for(master, std::chrono::milliseconds(3000), "> ");
+  const std::string typed = "sine.freq\t";  // Tab: completes to sine.frequency
+  ASSERT_GT(write(master, typed.data(), typed.size()), 0);
+  std::string out = read_for(master, std::chrono::milliseconds(500));
+  ASSERT_GT(write(master, "\n", 1), 0);
+  out += read_for(master, std::chrono::milliseconds(3000), "7.0");
+  EXPECT_NE(out.find("sine.frequency"), std::string::npos) << out;  // the completed word, echoed
+  EXPECT_NE(out.find("7.0"), std::string::npos) << out;             // and its value
+  ASSERT_GT(write(master, "\x04", 1), 0);  // Ctrl-D
+  int status = 0;
+  waitpid(pid, &status, 0);
+  close(master);
+}
+
+}  // namespace
