@@ -21,7 +21,8 @@ OutputBase::OutputBase(Entity& owner, std::string name, ValueType type, std::str
     : SignalBase(owner, std::move(name), type, std::move(doc)),
       epoch_(&owner.graph().epoch()),
       serial_counter_(owner.graph().serial_counter()),
-      param_serial_(&owner.parameter_serial()) {}
+      param_serial_(&owner.parameter_serial()),
+      profiling_(&owner.graph().profiling_) {}
 
 void OutputBase::set_period(Tick period) {
   if (period < 1)
@@ -56,56 +57,121 @@ void OutputBase::resolve_default_dependencies() {
     if (s->is_input()) deps_.push_back({static_cast<InputBase*>(s.get()), 0});
 }
 
+void OutputBase::invalidate() {
+  serial_valid_ = false;
+  checked_tick_ = kNever;
+  owner_->graph().touch();
+}
+
+void OutputBase::resolve_sources() {
+  for (auto& d : deps_) {
+    InputBase* in = d.input;
+    if (in->source_) {
+      d.source = in->source_;
+      d.serial = &in->source_->serial_;
+    } else if (in->has_constant_) {
+      d.source = nullptr;
+      d.serial = &in->constant_serial_;
+    } else {
+      in->throw_unplugged();
+    }
+  }
+}
+
+// The slow path of refresh(t), taken once per signal per tick (or per epoch). In order:
+//  1. nothing upstream depends on time and nothing was rewired, set or invalidated since
+//     this signal was last checked (same epoch): the value cannot have changed, and the
+//     check is O(1), without visiting the dependencies (the "unchanged" tick);
+//  2. a rated signal inside a period already computed holds its value;
+//  3. otherwise refresh the dependencies at te and recompute if a serial moved.
+// Within one epoch the wiring, the parameters and every signal's time sensitivity are
+// fixed, so a check in the same epoch as the last one skips re-deriving them: that is the
+// hot path of a tick where time-dependent sources changed.
 void OutputBase::refresh_slow(Tick t) {
-  if (evaluating_)
-    throw Error("evaluation loop: " + path() + " was read again while it was being computed", path(),
-                "a compute function must not read its own entity's outputs through the graph; "
-                "break feedback with a unit delay (a stateful entity)");
+  if (evaluating_) throw_evaluation_loop();
+  const std::uint64_t epoch = *epoch_;
+  const bool same_epoch = checked_epoch_ == epoch;
+  if (same_epoch && !time_sensitive_ && serial_valid_) {
+    checked_tick_ = t;
+    return;
+  }
   const Tick te = period_ > 1 ? t - ((t % period_) + period_) % period_ : t;
-  const bool params_moved = seen_param_serial_ != *param_serial_;
+  // Entity::touch_parameters() advances the epoch too: parameters only move with it.
+  const bool params_moved = !same_epoch && seen_param_serial_ != *param_serial_;
 
   // Zero-order hold: inside a period that was already computed, keep the value.
   if (period_ > 1 && serial_valid_ && computed_tick_ == te && !params_moved) {
+    time_sensitive_ = true;
     checked_tick_ = t;
-    checked_epoch_ = *epoch_;
+    checked_epoch_ = epoch;
     return;
   }
 
-  struct Guard {
-    bool& flag;
-    ~Guard() { flag = false; }
-  } guard{evaluating_};
+  if (!same_epoch) resolve_sources();
   evaluating_ = true;
-
   bool need = !serial_valid_ || params_moved || (time_dependent_ && computed_tick_ != te);
-  for (auto& d : deps_) {
-    d.input->refresh(te);
-    if (d.input->serial() != d.seen_serial) need = true;
-  }
-  if (need) {
-    Graph& g = owner_->graph();
-    if (g.profiling_) {
-      using Clock = std::chrono::steady_clock;
-      const auto start = Clock::now();
-      const std::int64_t saved_child = g.profile_child_ns_;
-      g.profile_child_ns_ = 0;
-      compute(te);
-      const std::int64_t elapsed =
-          std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count();
-      owner_->profile_ns_ += elapsed - g.profile_child_ns_;
-      owner_->profile_computes_ += 1;
-      g.profile_child_ns_ = saved_child + elapsed;
+  try {
+    if (same_epoch) {
+      for (auto& d : deps_) {
+        if (d.source) d.source->refresh(te);
+        const std::uint64_t serial = *d.serial;
+        if (serial != d.seen_serial) {
+          need = true;
+          d.seen_serial = serial;  // if the compute throws, the catch below invalidates
+        }
+      }
     } else {
-      compute(te);
+      bool sensitive = time_dependent_ || period_ > 1;
+      for (auto& d : deps_) {
+        if (d.source) {
+          d.source->refresh(te);
+          sensitive |= d.source->time_sensitive_;
+        }
+        const std::uint64_t serial = *d.serial;
+        if (serial != d.seen_serial) {
+          need = true;
+          d.seen_serial = serial;
+        }
+      }
+      time_sensitive_ = sensitive;  // trusted only once checked_epoch_ is this epoch
     }
-    for (auto& d : deps_) d.seen_serial = d.input->serial();
-    seen_param_serial_ = *param_serial_;
-    computed_tick_ = te;
-    serial_ = ++*serial_counter_;
-    serial_valid_ = true;
+    if (need) {
+      if (*profiling_) compute_profiled(te);
+      else compute(te);
+      seen_param_serial_ = *param_serial_;
+      computed_tick_ = te;
+      serial_ = ++*serial_counter_;
+      serial_valid_ = true;
+    }
+  } catch (...) {
+    evaluating_ = false;
+    serial_valid_ = false;  // the seen serials may be ahead of the value: recompute next time
+    throw;
   }
+  evaluating_ = false;
   checked_tick_ = t;
-  checked_epoch_ = *epoch_;
+  checked_epoch_ = epoch;
+}
+
+// Exclusive time: what the nested computes (charged to their own entities) took is
+// taken out of this one. Out of line, so the unprofiled path keeps a small frame.
+void OutputBase::compute_profiled(Tick t) {
+  Graph& g = owner_->graph();
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  const std::int64_t saved_child = g.profile_child_ns_;
+  g.profile_child_ns_ = 0;
+  compute(t);
+  const std::int64_t elapsed = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count();
+  owner_->profile_ns_ += elapsed - g.profile_child_ns_;
+  owner_->profile_computes_ += 1;
+  g.profile_child_ns_ = saved_child + elapsed;
+}
+
+void OutputBase::throw_evaluation_loop() const {
+  throw Error("evaluation loop: " + path() + " was read again while it was being computed", path(),
+              "a compute function must not read its own entity's outputs through the graph; "
+              "break feedback with a unit delay (a stateful entity)");
 }
 
 // ---- inputs -----------------------------------------------------------------------------

@@ -245,3 +245,97 @@ TEST(Graphs, ChangingDtRecomputesTimeDependentSignalsAtTheSameTick) {
   s.out(5);
   EXPECT_EQ(src.computes, before + 1);
 }
+
+// The "unchanged tick" shortcut: a signal with nothing time-dependent upstream answers
+// a new tick in O(1) without visiting its dependencies. These check it never hides a
+// change that did not come from time.
+namespace {
+struct Chain {  // c -> s1 -> s2 -> s3 (pure)
+  Graph g;
+  Scale& c = g.add<Scale>("c");
+  Scale& s1 = g.add<Scale>("s1");
+  Scale& s2 = g.add<Scale>("s2");
+  Scale& s3 = g.add<Scale>("s3");
+  Chain() {
+    c.u.set_constant(1.0);
+    g.plug(c.out, s1.u);
+    g.plug(s1.out, s2.u);
+    g.plug(s2.out, s3.u);
+    s3.out(0);
+    s3.out(1);
+  }
+};
+}  // namespace
+
+TEST(UnchangedTick, ConstantSetAtTheRootIsSeenAtTheLeafOnTheNextTick) {
+  Chain ch;
+  ch.c.u.set_constant(5.0);
+  EXPECT_EQ(ch.s3.out(2), 5.0);
+  EXPECT_EQ(ch.s3.computes, 2);
+}
+
+TEST(UnchangedTick, ParameterSetAtTheRootIsSeenAtTheLeafOnTheNextTick) {
+  Chain ch;
+  ch.s1.set_parameter("gain", 3.0);
+  EXPECT_EQ(ch.s3.out(2), 3.0);
+}
+
+TEST(UnchangedTick, InvalidatingAnUpstreamSignalRecomputesDownstream) {
+  Chain ch;
+  ch.c.gain = 4.0;  // written behind the kernel's back...
+  ch.c.out.invalidate();  // ...and announced
+  EXPECT_EQ(ch.s3.out(2), 4.0);
+}
+
+TEST(UnchangedTick, MakingAnUpstreamSignalTimeDependentIsFollowed) {
+  Chain ch;
+  ch.c.out.set_time_dependent(true);
+  ch.s3.out(2);
+  ch.s3.out(3);
+  EXPECT_EQ(ch.c.computes, 3);  // t = 0 (first), 2 (invalidated), 3 (time-dependent)
+}
+
+TEST(UnchangedTick, PluggingATimeDependentSourceInMakesTheChainFollowTime) {
+  Chain ch;
+  auto& src = ch.g.add<TickSource>("src");
+  ch.g.plug(src.out, ch.s1.u);
+  EXPECT_EQ(ch.s3.out(7), 7.0);
+  EXPECT_EQ(ch.s3.out(8), 8.0);
+  ch.g.unplug(ch.s1.u);
+  ch.s1.u.set_constant(2.0);  // and back to a constant: the chain stops following time
+  EXPECT_EQ(ch.s3.out(9), 2.0);
+  const int n = ch.s3.computes;
+  ch.s3.out(10);
+  EXPECT_EQ(ch.s3.computes, n);
+  EXPECT_FALSE(ch.s3.out.time_sensitive());
+}
+
+TEST(UnchangedTick, RatedSignalUpstreamStillUpdatesAtItsPeriod) {
+  Graph g;
+  auto& c = g.add<Scale>("c");
+  auto& leaf = g.add<Scale>("leaf");
+  c.u.set_constant(1.0);
+  g.plug(c.out, leaf.u);
+  auto& src = g.add<TickSource>("src");
+  auto& slow = g.add<Scale>("slow");
+  slow.out.set_period(10);
+  g.plug(src.out, slow.u);
+  g.plug(slow.out, leaf.u);
+  for (Tick t = 0; t < 30; ++t) ASSERT_EQ(leaf.out(t), static_cast<double>(t - t % 10));
+  EXPECT_TRUE(leaf.out.time_sensitive());
+}
+
+TEST(UnchangedTick, ErrorInAComputeDoesNotLeaveAStaleValueBehind) {
+  // Reading throws once (unplugged); after replugging, the value is computed, not the
+  // cache of before the error.
+  Graph g;
+  auto& a = g.add<Scale>("a");
+  auto& b = g.add<Scale>("b");
+  a.u.set_constant(1.0);
+  g.plug(a.out, b.u);
+  EXPECT_EQ(b.out(0), 1.0);
+  g.unplug(a.u);
+  EXPECT_THROW(b.out(1), Error);
+  a.u.set_constant(6.0);
+  EXPECT_EQ(b.out(2), 6.0);
+}

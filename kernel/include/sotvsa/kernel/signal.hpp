@@ -101,7 +101,12 @@ public:
   bool ever_computed() const { return serial_valid_; }
 
   // A time-dependent signal recomputes at every new tick (generators, states, clocks).
-  void set_time_dependent(bool yes) { time_dependent_ = yes; }
+  // Changing it invalidates the cache (downstream signals memoise whether they depend on
+  // time, see refresh_slow).
+  void set_time_dependent(bool yes) {
+    time_dependent_ = yes;
+    invalidate();
+  }
   bool time_dependent() const { return time_dependent_; }
   // Period in ticks: the value is held between multiples of it (zero-order hold).
   void set_period(Tick period);
@@ -113,8 +118,13 @@ public:
   void depends_on(std::vector<InputBase*> inputs);
   std::vector<InputBase*> dependencies() const;
 
-  // Forget the cache: the next read recomputes.
-  void invalidate() { serial_valid_ = false; checked_tick_ = kNever; }
+  // Forget the cache: the next read recomputes. Advances the graph's epoch, so that
+  // signals downstream check again too.
+  void invalidate();
+  // Whether this signal's value can change from one tick to the next without any wiring,
+  // constant or parameter change: it is time-dependent or rated, or something upstream
+  // is. Known for the current epoch once the signal has been read in it.
+  bool time_sensitive() const { return time_sensitive_; }
 
 protected:
   virtual void compute(Tick t) = 0;
@@ -123,12 +133,19 @@ private:
   friend class Entity;
   friend class Graph;
   void refresh_slow(Tick t);
+  void compute_profiled(Tick t);
+  [[noreturn]] void throw_evaluation_loop() const;
   void resolve_default_dependencies();
 
   struct Dependency {
     InputBase* input;
     std::uint64_t seen_serial;
+    // Resolved once per epoch (wiring only changes with the epoch): the input's source
+    // (null for a constant) and the serial to compare, one load instead of a walk.
+    OutputBase* source = nullptr;
+    const std::uint64_t* serial = nullptr;
   };
+  void resolve_sources();
   std::vector<Dependency> deps_;
   bool deps_declared_ = false;
   bool serial_valid_ = false;  // false: never computed or invalidated
@@ -136,6 +153,7 @@ private:
   const std::uint64_t* epoch_;         // the graph's wiring/parameter epoch
   std::uint64_t* serial_counter_;      // the graph's serial counter
   const std::uint64_t* param_serial_;  // the entity's parameter serial
+  const bool* profiling_;              // the graph's profiling switch
   std::uint64_t seen_param_serial_ = 0;
   std::uint64_t checked_epoch_ = 0;
   Tick checked_tick_ = kNever;
@@ -143,6 +161,7 @@ private:
   std::uint64_t serial_ = 0;
   Tick period_ = 1;
   bool time_dependent_ = false;
+  bool time_sensitive_ = true;  // until the first check proves otherwise
   bool evaluating_ = false;
 };
 
@@ -200,6 +219,7 @@ public:
 
 protected:
   friend class Graph;
+  friend class OutputBase;  // resolves its dependencies' sources once per epoch
   OutputBase* source_ = nullptr;
   bool has_constant_ = false;
   std::uint64_t constant_serial_ = 0;
