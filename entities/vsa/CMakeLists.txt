@@ -12,3 +12,6 @@ sotvsa_add_library(sotvsa_vsa_math
     math/tracking_metrics.cpp
   LIBS Eigen3::Eigen
   INCLUDE ${PROJECT_SOURCE_DIR}/entities)
+
+# The kernel entities (the vsa plugin) over the math layer.
+add_subdirectory(entity)

@@ -1,0 +1,8 @@
+# The vsa plugin: thin entities over the math layer (../math).
+sotvsa_add_plugin(vsa SOURCES
+  plugin.cpp
+  actuator_choice.cpp
+  vsa_simulator_entity.cpp
+  vsa_mpc_entity.cpp
+  tracking_metrics_entity.cpp
+  LIBS sotvsa_vsa_math)

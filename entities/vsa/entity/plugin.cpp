@@ -1,0 +1,10 @@
+#include "vsa_entities.hpp"
+
+#include "sotvsa/kernel/plugin.hpp"
+
+SOTVSA_PLUGIN("vsa", "variable-stiffness joints: VsaMpc (per-joint DDP MPC), VsaSimulator (AwAS, MACCEPA, SEA "
+                     "with a link), TorqueMetrics") {
+  sotvsa::vsa::register_simulator(factory);
+  sotvsa::vsa::register_mpc(factory);
+  sotvsa::vsa::register_metrics(factory);
+}

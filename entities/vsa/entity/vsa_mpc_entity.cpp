@@ -1,0 +1,175 @@
+// VsaMpc: the per-joint nonlinear MPC of the joint stage (paper §IV), as an entity
+// wrapping vsa::VsaMpc. One warm-started DDP solve per tick, on demand: the `motor_accel`
+// output runs it; the other outputs read that same solve.
+//
+// Inputs: the measured spring state x (from the simulator or the robot), the torque
+// reference tau_ref, optionally a stiffness reference K_ref (NaN, the default, means
+// "free stiffness": w_K = 0), the link rate dq and a link-acceleration feed-forward ddq
+// (0 by default). A non-finite input or a failed solve holds a safe command and raises
+// `fault`; the outputs are never NaN.
+#include "vsa_entities.hpp"
+
+#include "actuator_choice.hpp"
+
+#include "vsa/math/vsa_mpc.hpp"
+
+#include "sotvsa/kernel/entity.hpp"
+#include "sotvsa/kernel/graph.hpp"
+
+#include <cmath>
+#include <memory>
+
+namespace sotvsa::vsa {
+namespace {
+
+using Eigen::VectorXd;
+
+void set_scalar(VectorXd& v, double x) { v.setConstant(1, x); }
+double first(const VectorXd& v, double fallback) { return v.size() >= 1 ? v[0] : fallback; }
+
+class VsaMpcEntity final : public Entity {
+public:
+  VsaMpcEntity(Graph& g, std::string name)
+      : Entity(g, std::move(name), "VsaMpc",
+               "per-joint nonlinear MPC: warm-started DDP on the spring state, tracks tau_ref (and K_ref)") {
+    add_parameter("model", model_name_, "actuator the MPC predicts: \"AwAS\", \"MACCEPA\" or \"SEA\"", {},
+                  [this] { rebuild(); });
+    add_parameter("horizon", horizon_, "prediction horizon [samples] (paper: 25 = 2.5 ms)",
+                  [](const std::int64_t& n) {
+                    if (n < 1 || n > VsaProblem::max_horizon)
+                      throw Error("horizon must be in [1, " + std::to_string(VsaProblem::max_horizon) + "]",
+                                  "VsaMpc.horizon");
+                  }, [this] { configure(); });
+    add_parameter("max_iterations", max_iterations_, "DDP iterations per tick at most (paper: 50)",
+                  [](const std::int64_t& n) {
+                    if (n < 1) throw Error("max_iterations must be >= 1", "VsaMpc.max_iterations");
+                  }, [this] { configure(); });
+    add_parameter("bandwidth", bandwidth_, "closed-loop bandwidth the default weights are sized for [rad/s]",
+                  [](const double& b) {
+                    if (!(b > 0)) throw Error("bandwidth must be > 0", "VsaMpc.bandwidth");
+                  }, [this] { configure(); });
+    add_parameter("w_K", stiffness_weight_,
+                  "stiffness-error weight when K_ref is finite (NaN: 10 / K0^2, a 10 % error costs ~0.3 N m)", {},
+                  [this] { configure(); });
+    add_parameter("feedforward", feedforward_, "add the ddq input to the motor-1 command (link motion)");
+    add_command("reset", "forget the warm start", {}, [this](const std::vector<Value>&) {
+      mpc_->reset();
+      touch_parameters();
+      return std::optional<Value>{};
+    });
+    add_command("model_parameter", "set a parameter of the predicted actuator (e.g. \"k\")",
+                {{"name", ValueType::String, "parameter name"}, {"value", ValueType::Double, "value"}},
+                [this](const std::vector<Value>& a) -> std::optional<Value> {
+                  set_model_parameter(*model_, this->name(), std::get<std::string>(a[0]), std::get<double>(a[1]));
+                  configure();
+                  return std::nullopt;
+                });
+    x_.set_shape({4, 1});
+    for (auto* in : {&tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_}) in->set_shape({1, 1});
+    K_ref_.set_constant(VectorXd::Constant(1, std::nan("")));
+    dq_.set_constant(VectorXd::Zero(1));
+    ddq_.set_constant(VectorXd::Zero(1));
+    tau_ref_rate_.set_constant(VectorXd::Zero(1));
+    motor_accel_.set_shape({2, 1});
+    control_.set_shape({2, 1});
+    for (auto* o : {&tau_pred_, &K_pred_, &iterations_, &cost_, &solve_us_}) o->set_shape({1, 1});
+    rebuild();
+  }
+
+private:
+  void rebuild() {
+    model_ = make_actuator_model(model_name_);
+    mpc_ = std::make_unique<VsaMpc>(*model_);
+    configure();
+  }
+  void configure() {
+    VsaMpcSettings s;
+    s.horizon = static_cast<int>(horizon_);
+    s.max_iterations = static_cast<int>(max_iterations_);
+    s.dt = graph().dt();
+    s.weights = default_weights(*model_, bandwidth_);
+    const auto& l = model_->limits();
+    const double k0 = model_->stiffness(0.0, 0.5 * (l.x2_min + l.x2_max));
+    w_K_ = std::isnan(stiffness_weight_) ? 10.0 / (k0 * k0) : stiffness_weight_;
+    settings_ = s;
+    apply_stiffness_mode(false);
+    touch_parameters();
+  }
+  // Stiffness weights follow whether K_ref is given (finite) at this tick. Reconfiguring
+  // the solver when the mode flips is cheap (no allocation: sizes do not change).
+  void apply_stiffness_mode(bool with_stiffness) {
+    settings_.weights.stiffness = with_stiffness ? w_K_ : 0.0;
+    settings_.weights.terminal_stiffness = with_stiffness ? 10.0 * w_K_ : 0.0;
+    mpc_->configure(settings_);
+    stiffness_mode_ = with_stiffness;
+  }
+  void prepare() override {
+    if (settings_.dt != graph().dt()) configure();
+  }
+
+  void solve(Tick t) {
+    VsaMpcInput in;
+    const VectorXd& x = x_(t);
+    if (x.size() == 4) in.state = x;
+    else in.state.setConstant(std::nan(""));  // reported as a non-finite input
+    in.torque_ref = first(tau_ref_(t), std::nan(""));
+    in.torque_ref_rate = first(tau_ref_rate_(t), 0.0);
+    in.stiffness_ref = first(K_ref_(t), std::nan(""));
+    in.link_rate = first(dq_(t), 0.0);
+    in.link_accel = feedforward_ ? first(ddq_(t), 0.0) : 0.0;
+    const bool with_stiffness = std::isfinite(in.stiffness_ref);
+    if (with_stiffness != stiffness_mode_) apply_stiffness_mode(with_stiffness);
+    mpc_->step(in);
+  }
+  const VsaMpcOutput& result(Tick t) {
+    motor_accel_(t);  // runs the solve once per tick
+    return mpc_->output();
+  }
+
+  std::string model_name_ = "AwAS";
+  std::int64_t horizon_ = 25, max_iterations_ = 50;
+  double bandwidth_ = 1000.0;
+  double stiffness_weight_ = std::nan("");
+  double w_K_ = 0.0;
+  bool feedforward_ = true;
+  bool stiffness_mode_ = false;
+  VsaMpcSettings settings_;
+  std::unique_ptr<ActuatorModel> model_;
+  std::unique_ptr<VsaMpc> mpc_;
+
+  Input<VectorXd>& x_ = add_input<VectorXd>("x", "measured spring state (x1, x2, x1', x2')");
+  Input<VectorXd>& tau_ref_ = add_input<VectorXd>("tau_ref", "torque reference tau* [N m]");
+  Input<VectorXd>& K_ref_ = add_input<VectorXd>("K_ref", "stiffness reference K* [N m/rad]; NaN: free stiffness");
+  Input<VectorXd>& dq_ = add_input<VectorXd>("dq", "link velocity q' [rad/s] (shifts the motor-rate bounds)");
+  Input<VectorXd>& ddq_ = add_input<VectorXd>("ddq", "link acceleration feed-forward q'' [rad/s^2]");
+  Input<VectorXd>& tau_ref_rate_ = add_input<VectorXd>("tau_ref_rate", "d tau*/dt previewed over the horizon [N m/s]");
+  Output<VectorXd>& motor_accel_ = add_output<VectorXd>("motor_accel", "motor acceleration commands (theta1'', x2'')",
+                                                        [this](VectorXd& v, Tick t) {
+                                                          solve(t);
+                                                          v = mpc_->output().motor_accel;
+                                                        });
+  Output<VectorXd>& control_ = add_output<VectorXd>("control", "first control sample (x1'', x2'')",
+                                                    [this](VectorXd& v, Tick t) { v = result(t).control; });
+  Output<VectorXd>& tau_pred_ = add_output<VectorXd>("tau_pred", "predicted torque at the next sample [N m]",
+                                                     [this](VectorXd& v, Tick t) { set_scalar(v, result(t).predicted_torque); });
+  Output<VectorXd>& K_pred_ = add_output<VectorXd>("K_pred", "predicted stiffness at the next sample [N m/rad]",
+                                                   [this](VectorXd& v, Tick t) { set_scalar(v, result(t).predicted_stiffness); });
+  Output<VectorXd>& iterations_ = add_output<VectorXd>("iterations", "DDP iterations this tick", [this](VectorXd& v, Tick t) {
+    set_scalar(v, result(t).stats.iterations);
+  });
+  Output<VectorXd>& cost_ = add_output<VectorXd>("cost", "cost of the solution",
+                                                 [this](VectorXd& v, Tick t) { set_scalar(v, result(t).stats.cost); });
+  Output<VectorXd>& solve_us_ = add_output<VectorXd>("solve_us", "solve time this tick [us]", [this](VectorXd& v, Tick t) {
+    set_scalar(v, result(t).stats.solve_time_us);
+  });
+  Output<bool>& fault_ = add_output<bool>("fault", "true: non-finite input or failed solve, a safe command is held",
+                                          [this](bool& b, Tick t) { b = result(t).fault; });
+};
+
+}  // namespace
+
+void register_mpc(EntityFactory& factory) {
+  factory.add<VsaMpcEntity>("VsaMpc", "per-joint DDP-based MPC for a VSA (paper §IV)");
+}
+
+}  // namespace sotvsa::vsa

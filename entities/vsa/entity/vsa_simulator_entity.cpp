@@ -1,0 +1,163 @@
+// VsaSimulator: one simulated VSA joint (two motors behind acceleration loops, the spring,
+// and a link), as a stateful entity wrapping ActuatorPlant.
+//
+// Its outputs are its state (they depend on no input), so the loop MPC -> simulator ->
+// MPC is not a cycle: at tick t the outputs show the plant after tick t-1; in the sample
+// phase the simulator reads the motor commands of tick t, and in the commit phase it
+// integrates one tick.
+#include "vsa_entities.hpp"
+
+#include "actuator_choice.hpp"
+
+#include "vsa/math/actuator_plant.hpp"
+
+#include "sotvsa/kernel/entity.hpp"
+#include "sotvsa/kernel/graph.hpp"
+
+#include <cmath>
+#include <memory>
+
+namespace sotvsa::vsa {
+namespace {
+
+using Eigen::VectorXd;
+
+VectorXd scalar(double v) { return VectorXd::Constant(1, v); }  // configuration only: allocates
+// In compute functions: same size every tick, so no allocation after the first.
+void set_scalar(VectorXd& v, double x) { v.setConstant(1, x); }
+
+class VsaSimulator final : public Entity {
+public:
+  VsaSimulator(Graph& g, std::string name)
+      : Entity(g, std::move(name), "VsaSimulator",
+               "a simulated VSA joint: motors (acceleration commands through rate and acceleration limits), "
+               "spring, and a link I q'' = tau - b q' + tau_ext") {
+    set_stateful();
+    add_parameter("model", model_name_, "actuator: \"AwAS\", \"MACCEPA\" or \"SEA\"", {}, [this] { rebuild(); });
+    add_parameter("inertia", link_.inertia, "link inertia I [kg m^2]", [](const double& v) {
+      if (!(v > 0)) throw Error("inertia must be > 0", "VsaSimulator.inertia");
+    }, [this] { plant_->set_link(link_); });
+    add_parameter("damping", link_.damping, "link viscous damping b [N m s/rad]", [](const double& v) {
+      if (!(v >= 0)) throw Error("damping must be >= 0", "VsaSimulator.damping");
+    }, [this] { plant_->set_link(link_); });
+    add_parameter("substeps", substeps_, "integration sub-steps per tick", [](const std::int64_t& n) {
+      if (n < 1 || n > 1000) throw Error("substeps must be in [1, 1000]", "VsaSimulator.substeps");
+    }, [this] { plant_->set_substeps(static_cast<int>(substeps_)); });
+    add_parameter("x1", x1_0_, "initial spring deflection x1 [rad] (applied by reset)");
+    add_parameter("x2", x2_0_, "initial stiffness coordinate x2 [m] (NaN: mid-range; applied by reset)");
+    add_command("reset", "put the joint at rest at (x1, x2), link at q = 0", {}, [this](const std::vector<Value>&) {
+      reset();
+      return std::optional<Value>{};
+    });
+    add_command("model_parameter", "set an actuator parameter (e.g. \"k\", \"x1_max\"), then reset",
+                {{"name", ValueType::String, "parameter name"}, {"value", ValueType::Double, "value"}},
+                [this](const std::vector<Value>& a) -> std::optional<Value> {
+                  set_model_parameter(*model_, this->name(), std::get<std::string>(a[0]), std::get<double>(a[1]));
+                  reset();
+                  return std::nullopt;
+                });
+    add_command("rest_at_torque", "choose the initial x1 so that the spring gives `torque` at the initial x2, then reset",
+                {{"torque", ValueType::Double, "[N m], within what x1's range can give"}},
+                [this](const std::vector<Value>& a) -> std::optional<Value> {
+                  x1_0_ = deflection_for(std::get<double>(a[0]));
+                  reset();
+                  return Value(x1_0_);
+                });
+    for (SignalBase* s : std::initializer_list<SignalBase*>{&x_, &tau_, &K_, &q_, &dq_, &ddq_, &motors_,
+                                                             &saturated_, &limit_violated_}) {
+      auto* out = static_cast<OutputBase*>(s);
+      out->depends_on({});
+      out->set_time_dependent(true);
+    }
+    x_.set_shape({4, 1});
+    motors_.set_shape({4, 1});
+    for (auto* s : {&tau_, &K_, &q_, &dq_, &ddq_}) s->set_shape({1, 1});
+    motor_accel_.set_shape({2, 1});
+    tau_ext_.set_shape({1, 1});
+    tau_ext_.set_constant(scalar(0.0));
+    rebuild();
+  }
+
+  void sample(Tick t) override {
+    const VectorXd& u = motor_accel_(t);
+    command_ = u.size() == 2 ? Eigen::Vector2d(u[0], u[1]) : Eigen::Vector2d::Zero();
+    const VectorXd& e = tau_ext_(t);
+    external_ = e.size() >= 1 ? e[0] : 0.0;
+  }
+  void commit(Tick) override { plant_->step(command_, external_); }
+
+private:
+  void rebuild() {
+    model_ = make_actuator_model(model_name_);
+    plant_ = std::make_unique<ActuatorPlant>(*model_, graph().dt(), static_cast<int>(substeps_), link_);
+    reset();
+  }
+  void reset() {
+    const auto& l = model_->limits();
+    const double x2 = std::isnan(x2_0_) ? 0.5 * (l.x2_min + l.x2_max) : x2_0_;
+    plant_->reset(x1_0_, x2, 0.0);
+    touch_parameters();
+  }
+  void prepare() override {
+    if (std::abs(plant_->dt() - graph().dt()) > 1e-15) {  // dt changed since configuration
+      plant_ = std::make_unique<ActuatorPlant>(*model_, graph().dt(), static_cast<int>(substeps_), link_);
+      reset();
+    }
+  }
+  // Bisection on tau(x1) over x1's range (tau is monotone in x1 for these actuators).
+  double deflection_for(double torque) const {
+    const auto& l = model_->limits();
+    const double x2 = std::isnan(x2_0_) ? 0.5 * (l.x2_min + l.x2_max) : x2_0_;
+    double lo = l.x1_min, hi = l.x1_max;
+    if (!(model_->torque(lo, x2) <= torque && torque <= model_->torque(hi, x2)))
+      throw Error("the spring cannot give " + std::to_string(torque) + " N m at x2 = " + std::to_string(x2), name(),
+                  "ask for a torque within the actuator's range at that stiffness");
+    for (int i = 0; i < 100; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (model_->torque(mid, x2) < torque ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  }
+  const PlantOutput& out() const { return plant_->output(); }
+
+  std::string model_name_ = "AwAS";
+  std::unique_ptr<ActuatorModel> model_;
+  std::unique_ptr<ActuatorPlant> plant_;
+  LinkParameters link_;
+  std::int64_t substeps_ = 4;
+  double x1_0_ = 0.0, x2_0_ = std::nan("");
+  Eigen::Vector2d command_ = Eigen::Vector2d::Zero();
+  double external_ = 0.0;
+
+  Input<VectorXd>& motor_accel_ = add_input<VectorXd>("motor_accel", "motor acceleration references (theta1'', x2'')");
+  Input<VectorXd>& tau_ext_ = add_input<VectorXd>("tau_ext", "external torque on the link [N m] (default 0)");
+  Output<VectorXd>& x_ = add_output<VectorXd>("x", "spring state (x1, x2, x1', x2')", [this](VectorXd& v, Tick) {
+    v = out().spring_state;
+  });
+  Output<VectorXd>& tau_ = add_output<VectorXd>("tau", "output torque [N m]",
+                                                [this](VectorXd& v, Tick) { set_scalar(v, out().torque); });
+  Output<VectorXd>& K_ = add_output<VectorXd>("K", "output stiffness [N m/rad]",
+                                              [this](VectorXd& v, Tick) { set_scalar(v, out().stiffness); });
+  Output<VectorXd>& q_ = add_output<VectorXd>("q", "link position [rad]", [this](VectorXd& v, Tick) { set_scalar(v, out().q); });
+  Output<VectorXd>& dq_ = add_output<VectorXd>("dq", "link velocity [rad/s]",
+                                               [this](VectorXd& v, Tick) { set_scalar(v, out().q_rate); });
+  Output<VectorXd>& ddq_ = add_output<VectorXd>("ddq", "link acceleration [rad/s^2]",
+                                                [this](VectorXd& v, Tick) { set_scalar(v, out().q_accel); });
+  Output<VectorXd>& motors_ = add_output<VectorXd>("motors", "(theta1, theta1', x2, x2') of the motors", [this](VectorXd& v, Tick) {
+    const PlantState& s = plant_->state();
+    v.resize(4);
+    v << s.theta1, s.theta1_rate, s.x2, s.x2_rate;
+  });
+  Output<bool>& saturated_ = add_output<bool>("saturated", "a motor limit clipped the command last tick",
+                                              [this](bool& b, Tick) { b = out().motor_saturated; });
+  Output<bool>& limit_violated_ = add_output<bool>("limit_violated", "x1 outside its limits or x2 on an end stop",
+                                                   [this](bool& b, Tick) { b = out().limit_violated; });
+};
+
+}  // namespace
+
+void register_simulator(EntityFactory& factory) {
+  factory.add<VsaSimulator>("VsaSimulator", "simulated VSA joint (AwAS, MACCEPA or SEA) with a link");
+}
+
+}  // namespace sotvsa::vsa
