@@ -104,6 +104,31 @@ void graph_job(Graph& g, Fn&& fn) {
   g.between_ticks(std::function<void()>(std::forward<Fn>(fn)));
 }
 
+// A list of names that prints as "a, b, c" (classes(), entities(), plugins()).
+int l_names_tostring(lua_State* L) {
+  std::string s;
+  for (lua_Integer i = 1; i <= luaL_len(L, 1); ++i) {
+    lua_geti(L, 1, i);
+    if (const char* n = lua_tostring(L, -1)) s += (s.empty() ? "" : ", ") + std::string(n);
+    lua_pop(L, 1);
+  }
+  lua_pushstring(L, s.c_str());
+  return 1;
+}
+
+void push_names(lua_State* L, const std::vector<std::string>& names) {
+  lua_createtable(L, static_cast<int>(names.size()), 0);
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    lua_pushstring(L, names[i].c_str());
+    lua_seti(L, -2, static_cast<lua_Integer>(i + 1));
+  }
+  if (luaL_newmetatable(L, "sotvsa.names")) {
+    lua_pushcfunction(L, guarded<l_names_tostring>);
+    lua_setfield(L, -2, "__tostring");
+  }
+  lua_setmetatable(L, -2);
+}
+
 // ---- plugins and classes ---------------------------------------------------------------
 
 int l_load_plugin(lua_State* L) {
@@ -120,22 +145,16 @@ int l_load_plugin(lua_State* L) {
 }
 
 int l_plugins(lua_State* L) {
-  const auto& loaded = PluginLoader::instance().loaded();
-  lua_createtable(L, static_cast<int>(loaded.size()), 0);
-  for (std::size_t i = 0; i < loaded.size(); ++i) {
-    lua_pushstring(L, loaded[i].name.c_str());
-    lua_seti(L, -2, static_cast<lua_Integer>(i + 1));
-  }
+  std::vector<std::string> names;
+  for (const auto& p : PluginLoader::instance().loaded()) names.push_back(p.name);
+  push_names(L, names);
   return 1;
 }
 
 int l_classes(lua_State* L) {
-  const auto classes = EntityFactory::instance().classes();
-  lua_createtable(L, static_cast<int>(classes.size()), 0);
-  for (std::size_t i = 0; i < classes.size(); ++i) {
-    lua_pushstring(L, classes[i]->name.c_str());
-    lua_seti(L, -2, static_cast<lua_Integer>(i + 1));
-  }
+  std::vector<std::string> names;
+  for (const EntityClass* c : EntityFactory::instance().classes()) names.push_back(c->name);
+  push_names(L, names);
   return 1;
 }
 
@@ -205,11 +224,7 @@ int l_entities(lua_State* L) {
   graph_job(g, [&] {
     for (Entity* e : g.entities()) names.push_back(e->name());
   });
-  lua_createtable(L, static_cast<int>(names.size()), 0);
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    lua_pushstring(L, names[i].c_str());
-    lua_seti(L, -2, static_cast<lua_Integer>(i + 1));
-  }
+  push_names(L, names);
   return 1;
 }
 
