@@ -27,6 +27,8 @@ function(sotvsa_add_library name)
   endif()
   target_link_libraries(${name} PUBLIC ${A_LIBS})
   set_target_properties(${name} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+  # Installed beside the kernel, so installed plugins that link it find it.
+  install(TARGETS ${name} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endfunction()
 
 # sotvsa_add_test(name SOURCES ... [LIBS ...]) : one GoogleTest program, registered

@@ -18,5 +18,7 @@ function(sotvsa_add_plugin name)
   endif()
   if(DEFINED SOTVSA_PLUGIN_INSTALL_DIR AND PROJECT_NAME STREQUAL "sotvsa")
     install(TARGETS ${target} LIBRARY DESTINATION ${SOTVSA_PLUGIN_INSTALL_DIR})
+    # plugins live in <libdir>/sotvsa/plugins; the libraries they link in <libdir>
+    set_target_properties(${target} PROPERTIES INSTALL_RPATH "$ORIGIN/../..")
   endif()
 endfunction()
