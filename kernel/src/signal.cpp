@@ -137,7 +137,7 @@ void OutputBase::refresh_slow(Tick t) {
     }
     if (need) {
       if (*profiling_) compute_profiled(te);
-      else compute(te);
+      else run_compute(te);
       seen_param_serial_ = *param_serial_;
       computed_tick_ = te;
       serial_ = ++*serial_counter_;
@@ -161,7 +161,7 @@ void OutputBase::compute_profiled(Tick t) {
   const auto start = Clock::now();
   const std::int64_t saved_child = g.profile_child_ns_;
   g.profile_child_ns_ = 0;
-  compute(t);
+  run_compute(t);
   const std::int64_t elapsed = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count();
   owner_->profile_ns_ += elapsed - g.profile_child_ns_;
   owner_->profile_computes_ += 1;

@@ -22,6 +22,7 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace sotvsa {
@@ -146,23 +147,38 @@ private:
     const std::uint64_t* serial = nullptr;
   };
   void resolve_sources();
-  std::vector<Dependency> deps_;
-  bool deps_declared_ = false;
-  bool serial_valid_ = false;  // false: never computed or invalidated
+  // The compute, called directly when the Output was built from a callable of known type
+  // (one indirect call instead of a virtual call plus std::function's).
+  void run_compute(Tick t) {
+    if (invoke_) invoke_(*this, t);
+    else compute(t);
+  }
 
-  const std::uint64_t* epoch_;         // the graph's wiring/parameter epoch
+  // Hot fields first, together: refresh(t) reads the first three at every read, and a
+  // check reads the next ones (cache lines are the cost of a tick, not instructions).
+  Tick checked_tick_ = kNever;
+  std::uint64_t checked_epoch_ = 0;
+  const std::uint64_t* epoch_;  // the graph's wiring/parameter epoch
+  std::uint64_t serial_ = 0;
+  bool time_sensitive_ = true;  // until the first check proves otherwise
+  bool serial_valid_ = false;   // false: never computed or invalidated
+  bool evaluating_ = false;
+  bool time_dependent_ = false;
+  Tick period_ = 1;
+  Tick computed_tick_ = kNever;
+  std::vector<Dependency> deps_;
   std::uint64_t* serial_counter_;      // the graph's serial counter
   const std::uint64_t* param_serial_;  // the entity's parameter serial
   const bool* profiling_;              // the graph's profiling switch
   std::uint64_t seen_param_serial_ = 0;
-  std::uint64_t checked_epoch_ = 0;
-  Tick checked_tick_ = kNever;
-  Tick computed_tick_ = kNever;
-  std::uint64_t serial_ = 0;
-  Tick period_ = 1;
-  bool time_dependent_ = false;
-  bool time_sensitive_ = true;  // until the first check proves otherwise
-  bool evaluating_ = false;
+  bool deps_declared_ = false;
+
+protected:
+  using Invoker = void (*)(OutputBase&, Tick);
+  void set_invoker(Invoker invoke) { invoke_ = invoke; }
+
+private:
+  Invoker invoke_ = nullptr;
 };
 
 template <class T>
@@ -172,6 +188,16 @@ public:
 
   Output(Entity& owner, std::string name, std::string doc, ComputeFn fn)
       : OutputBase(owner, std::move(name), TypeOf<T>::value, std::move(doc)), fn_(std::move(fn)) {}
+  // A callable of known type (a lambda, as add_output passes): kept in the same
+  // std::function, but called directly through a pointer to it.
+  template <class Fn>
+    requires(!std::is_same_v<std::decay_t<Fn>, ComputeFn> && std::is_invocable_v<std::decay_t<Fn>&, T&, Tick>)
+  Output(Entity& owner, std::string name, std::string doc, Fn&& fn)
+      : OutputBase(owner, std::move(name), TypeOf<T>::value, std::move(doc)), fn_(std::forward<Fn>(fn)) {
+    using F = std::decay_t<Fn>;
+    direct_ = fn_.template target<F>();  // fn_ never moves: Outputs are not copyable or movable
+    if (direct_) set_invoker(&Output::invoke_direct<F>);
+  }
 
   const T& operator()(Tick t) {
     refresh(t);
@@ -188,8 +214,14 @@ protected:
   void compute(Tick t) override { fn_(value_, t); }
 
 private:
+  template <class F>
+  static void invoke_direct(OutputBase& base, Tick t) {
+    auto& self = static_cast<Output&>(base);
+    (*static_cast<F*>(self.direct_))(self.value_, t);
+  }
+  T value_{};  // first: next to the hot fields of OutputBase
   ComputeFn fn_;
-  T value_{};
+  void* direct_ = nullptr;  // the callable inside fn_, when its type was known
 };
 
 class InputBase : public SignalBase {
