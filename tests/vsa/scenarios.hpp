@@ -19,6 +19,7 @@ struct Scenario {
   std::function<double(double)> torque_ref;     // tau*(t)
   std::function<double(double)> torque_rate;    // d tau*/dt, or empty (= 0, the paper)
   std::function<double(double)> external;       // tau_ext(t), or empty
+  std::function<double(double, double)> environment;  // tau_env(q, q'), or empty
   double stiffness_ref = std::numeric_limits<double>::quiet_NaN();  // NaN: free
   double initial_x1 = 0.0;                      // spring deflection at t = 0 (at rest)
 };
@@ -98,7 +99,8 @@ inline Trace run_scenario(JointLoop& loop, const Scenario& s, double x2_start) {
     const double t = i * dt;
     const double ref = s.torque_ref(t);
     const double rate = s.torque_rate ? s.torque_rate(t) : 0.0;
-    const double ext = s.external ? s.external(t) : 0.0;
+    double ext = s.external ? s.external(t) : 0.0;
+    if (s.environment) ext += s.environment(loop.plant().output().q, loop.plant().output().q_rate);
     const JointSample& out = loop.step(ref, s.stiffness_ref, ext, rate);
     tr.time.push_back(t + dt);
     tr.reference.push_back(s.torque_ref(t + dt));

@@ -23,6 +23,8 @@
 //   void   running_cost_derivatives(int t, const State& x, const Control& u,
 //                                   const KnotData& d, CostDerivatives& out) const;
 //   double terminal_cost(const State& x, KnotData& d) const;
+//   (optional) Control fallback_control(int t, const State& x) const;  // a safe law,
+//                                              // rolled out when the guesses are infinite
 //   void   terminal_cost_derivatives(const State& x, const KnotData& d,
 //                                    CostDerivatives& out) const;   // lx, lxx only
 //
@@ -56,7 +58,11 @@ struct DdpSettings {
   // expected_decrease_tolerance + relative_tolerance * cost [cost units].
   double expected_decrease_tolerance = 1e-9;
   double relative_tolerance = 0.0;
-  // Also converged when a full step (alpha = 1) gained less than that tolerance.
+  // Also converged when the Newton step is below the control resolution:
+  // max_t max_i |k_t,i| / control_scale_i < step_tolerance (0 = off). Unlike a cost
+  // tolerance this does not depend on how large an unreachable reference makes the cost.
+  double step_tolerance = 0.0;
+  // Also converged when a full step (alpha = 1) gained less than the cost tolerance.
   bool stop_on_small_full_step = false;
   double armijo = 0.1;              // accept if actual >= armijo * expected decrease
   int max_line_search_steps = 10;   // alpha = 1, 1/2, ... 1/2^9
@@ -80,6 +86,7 @@ struct DdpStatistics {
   double cost = 0.0;
   double expected_decrease = 0.0;  // of the last backward pass, full step
   double gradient_norm = 0.0;      // max_t |Qu_t|_inf of the last backward pass
+  double step_norm = 0.0;          // max_t max_i |k_t,i| / control_scale_i, last pass
   double regularisation = 0.0;
   double last_step = 0.0;          // line-search step alpha of the last accepted iteration
   int line_search_trials = 0;      // rollouts tried by all line searches of the solve
@@ -111,6 +118,9 @@ class DdpSolver {
     for (auto& k : k_) k.setZero();
     for (auto& K : K_) K.setZero();
   }
+
+  // Typical magnitude of each control, for step_tolerance (e.g. the actuator limits).
+  void set_control_scale(const Control& scale) { inverse_control_scale_ = scale.cwiseInverse(); }
 
   // Horizon T (number of controls), 1 <= T <= max_horizon; clamped.
   void set_horizon(int horizon) { horizon_ = std::clamp(horizon, 1, max_horizon); }
@@ -177,6 +187,10 @@ class DdpSolver {
       for (int t = 0; t < horizon_; ++t) current().us[t].setZero();
       cost_ = rollout_open_loop(current());
     }
+    if constexpr (requires(const Problem& p, const State& x) { p.fallback_control(0, x); }) {
+      // Third guess, from the problem: a closed-loop safe law (e.g. braking).
+      if (!std::isfinite(cost_)) cost_ = rollout_fallback(current());
+    }
     stats_.initial_cost = cost_;
     record_cost(cost_);
     if (std::isnan(cost_)) {
@@ -202,7 +216,8 @@ class DdpSolver {
     }
     ++stats_.iterations;
     stats_.expected_decrease = -(dv1_ + dv2_);
-    if (stats_.expected_decrease < settings_.expected_decrease_tolerance + settings_.relative_tolerance * cost_) {
+    if (stats_.expected_decrease < settings_.expected_decrease_tolerance + settings_.relative_tolerance * cost_ ||
+        stats_.step_norm < settings_.step_tolerance) {
       converged_ = true;
       stats_.status = DdpStatus::kConverged;
       return false;
@@ -269,6 +284,17 @@ class DdpSolver {
       xs[t + 1] = problem_->dynamics(t, xs[t], us[t]);
     }
     return total + problem_->terminal_cost(xs[horizon_], data[horizon_]);
+  }
+
+  double rollout_fallback(Trajectory& traj) const {
+    double total = 0.0;
+    for (int t = 0; t < horizon_; ++t) {
+      traj.us[t] = problem_->fallback_control(t, traj.xs[t]);
+      total += problem_->running_cost(t, traj.xs[t], traj.us[t], traj.data[t]);
+      if (!(total < std::numeric_limits<double>::infinity())) return total;
+      traj.xs[t + 1] = problem_->dynamics(t, traj.xs[t], traj.us[t]);
+    }
+    return total + problem_->terminal_cost(traj.xs[horizon_], traj.data[horizon_]);
   }
 
   // u = u_bar + alpha k + K (x - x_bar), into the trial buffers. Stops at the first
@@ -400,7 +426,7 @@ class DdpSolver {
     StateMatrix vxx = derivatives_[horizon_].lxx;
     dv1_ = 0.0;
     dv2_ = 0.0;
-    double gradient = 0.0;
+    double gradient = 0.0, step = 0.0;
     Eigen::Matrix<double, nx, 1> qx;
     Control qu;
     StateMatrix qxx;
@@ -436,8 +462,10 @@ class DdpSolver {
       dv1_ += k.dot(qu);
       dv2_ += 0.5 * k.dot(quu * k);
       gradient = std::max(gradient, qu.template lpNorm<Eigen::Infinity>());
+      step = std::max(step, k.cwiseProduct(inverse_control_scale_).template lpNorm<Eigen::Infinity>());
     }
     stats_.gradient_norm = gradient;
+    stats_.step_norm = step;
     return true;
   }
 
@@ -470,6 +498,7 @@ class DdpSolver {
   std::array<StateMatrix, kDynamicsSlots> fx_{};
   std::array<InputMatrix, kDynamicsSlots> fu_{};
 
+  Control inverse_control_scale_ = Control::Ones();
   double cost_ = 0.0;
   double mu_ = 0.0;
   double dv1_ = 0.0, dv2_ = 0.0;

@@ -76,7 +76,8 @@ void VsaMpc::configure(const VsaMpcSettings& s) {
   solver_.settings().max_iterations = s.max_iterations;
   solver_.settings().expected_decrease_tolerance = s.expected_decrease_tolerance;
   solver_.settings().relative_tolerance = s.relative_tolerance;
-  solver_.settings().stop_on_small_full_step = true;
+  solver_.settings().step_tolerance = s.step_tolerance;
+  solver_.set_control_scale(Eigen::Vector2d(model_->limits().x1_accel_max, model_->limits().x2_accel_max));
   reset();
 }
 
@@ -89,24 +90,52 @@ void VsaMpc::reset() {
 }
 
 void VsaMpc::set_bounds_for(const VsaMpcInput& in) {
-  VsaBounds b = problem_.bounds_from_model();
+  const VsaBounds nominal = problem_.bounds_from_model();
+  VsaBounds b = nominal;
   // theta1' = x1' + q' must stay within the motor's rate limit.
   b.state_min[2] -= in.link_rate;
   b.state_max[2] -= in.link_rate;
   bool relaxed = false;
   const double fraction = settings_.weights.barrier_margin;
+  // Where a coordinate is bound to go whatever the control: for a position, its
+  // stopping point when braked now at `a`; for a rate, the rate itself.
+  const auto reach = [&](int i, const Eigen::Vector2d& a, double& up, double& down) {
+    up = down = in.state[i];
+    if (i < 2 && a[i] > 0.0) {
+      const double v = in.state[2 + i];
+      if (v > 0) up += v * v / (2.0 * a[i]);
+      if (v < 0) down -= v * v / (2.0 * a[i]);
+    }
+  };
   for (int i = 0; i < 4; ++i) {
-    const double range = problem_.bounds_from_model().state_max[i] - problem_.bounds_from_model().state_min[i];
+    const double range = nominal.state_max[i] - nominal.state_min[i];
     if (!std::isfinite(range)) continue;
-    const double half_eps = 0.5 * fraction * range;
-    // At or past a bound: the barrier would be infinite at the very first knot.
-    if (in.state[i] <= b.state_min[i] + 0.01 * half_eps) {
-      b.state_min[i] = in.state[i] - half_eps;
+    const double tiny = 0.05 * fraction * range;
+    // State barrier: past (or at) a bound even when braking as hard as the fallback law
+    // does, every rollout would be infinite: move the bound just beyond that reach, for
+    // this solve only. The barrier is then steep right there and pushes back; as the
+    // state returns the bound follows it back, never outward.
+    double up, down;
+    reach(i, problem_.fallback_accel(), up, down);
+    if (down <= b.state_min[i]) {
+      b.state_min[i] = down - tiny;
       relaxed = true;
     }
-    if (in.state[i] >= b.state_max[i] - 0.01 * half_eps) {
-      b.state_max[i] = in.state[i] + half_eps;
+    if (up >= b.state_max[i]) {
+      b.state_max[i] = up + tiny;
       relaxed = true;
+    }
+    // Terminal braking barrier: the same at its own (gentler) deceleration.
+    if (i < 2) {
+      reach(i, problem_.braking_accel(), up, down);
+      if (down <= b.stop_min[i]) {
+        b.stop_min[i] = down - tiny;
+        relaxed = true;
+      }
+      if (up >= b.stop_max[i]) {
+        b.stop_max[i] = up + tiny;
+        relaxed = true;
+      }
     }
   }
   problem_.set_bounds(b);

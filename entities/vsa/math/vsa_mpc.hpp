@@ -39,10 +39,12 @@ struct VsaMpcSettings {
   int horizon = 25;                 // samples (2.5 ms at 10 kHz)
   int max_iterations = 50;          // DDP cap per tick (paper)
   double dt = 1e-4;                 // [s]
-  // Stop when a full step would gain less than 1e-7 + 1e-3 * cost: tracking is the same
-  // as with a tight tolerance (test_vsa_scenarios checks it) at ~2 iterations per tick.
-  double expected_decrease_tolerance = 1e-7;
-  double relative_tolerance = 1e-3;
+  // Stop when the Newton step is below 1e-3 of the acceleration limits (2 rad/s^2 on
+  // motor 1), or when a full step would gain less than 1e-9: tracking is the same as
+  // with a tight tolerance (test_vsa_mpc's Budget test checks it).
+  double step_tolerance = 1e-3;
+  double expected_decrease_tolerance = 1e-9;
+  double relative_tolerance = 0.0;
   VsaCostWeights weights;           // see default_weights()
   double nominal_x2 = std::numeric_limits<double>::quiet_NaN();  // NaN: mid-range
 };

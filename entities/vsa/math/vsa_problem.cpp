@@ -32,6 +32,8 @@ VsaBounds VsaProblem::bounds_from_model() const {
   b.state_max << l.x1_max, l.x2_max, l.x1_rate_max, l.x2_rate_max;
   b.control_min << -l.x1_accel_max, -l.x2_accel_max;
   b.control_max << l.x1_accel_max, l.x2_accel_max;
+  b.stop_min << l.x1_min, l.x2_min;
+  b.stop_max << l.x1_max, l.x2_max;
   return b;
 }
 
@@ -59,6 +61,12 @@ void VsaProblem::update_margins() {
     control_eps_[i] = margin(nominal.control_min[i], nominal.control_max[i], weights_.accel_barrier_margin);
     control_free_min_[i] = bounds_.control_min[i] + control_eps_[i];
     control_free_max_[i] = bounds_.control_max[i] - control_eps_[i];
+    // Braking at the edge of the acceleration barrier's free zone: the plan must be able
+    // to stop without even touching that barrier, which leaves the rest of the
+    // acceleration range (0.4 a_max by default) to absorb what the prediction misses
+    // (the link's motion, the one-tick-late feed-forward).
+    braking_accel_[i] = std::isfinite(nominal.control_max[i]) ? nominal.control_max[i] - control_eps_[i] : 0.0;
+    fallback_accel_[i] = std::isfinite(nominal.control_max[i]) ? 0.95 * nominal.control_max[i] : 0.0;
   }
 }
 
@@ -176,13 +184,54 @@ void VsaProblem::running_cost_derivatives(int t, const State& x, const Control& 
   out.lux.setZero();
 }
 
+double VsaProblem::braking_barrier(const State& x, Eigen::Vector4d* gradient, Eigen::Matrix4d* hessian) const {
+  double total = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    const double a = braking_accel_[i];
+    if (!(a > 0.0)) continue;
+    const double v = x[2 + i];
+    const double v_up = v > 0.0 ? v : 0.0, v_down = v < 0.0 ? -v : 0.0;
+    // Where the coordinate stops if braked now at `a`, moving up or down.
+    const double stop_up = x[i] + v_up * v_up / (2.0 * a);
+    const double stop_down = x[i] - v_down * v_down / (2.0 * a);
+    for (int side = 0; side < 2; ++side) {
+      const bool up = side == 0;
+      const double stop = up ? stop_up : stop_down;
+      if (up ? stop < bounds_.stop_max[i] - state_eps_[i] : stop > bounds_.stop_min[i] + state_eps_[i]) continue;
+      const double bound = up ? bounds_.stop_max[i] : bounds_.stop_min[i];
+      if (!std::isfinite(bound)) continue;
+      const BarrierValue b = barrier_of_distance(up ? bound - stop : stop - bound, state_eps_[i]);
+      total += b.value;
+      if (gradient == nullptr || !std::isfinite(b.value)) continue;
+      // d stop / d (x_i, v_i) = (1, |v| / a) on the moving side; Gauss-Newton Hessian.
+      const double slope = up ? -b.first : b.first;  // d b / d stop
+      const double jv = (up ? v_up : -v_down) / a;
+      (*gradient)[i] += slope;
+      (*gradient)[2 + i] += slope * jv;
+      (*hessian)(i, i) += b.second;
+      (*hessian)(i, 2 + i) += b.second * jv;
+      (*hessian)(2 + i, i) += b.second * jv;
+      (*hessian)(2 + i, 2 + i) += b.second * jv * jv;
+    }
+  }
+  return total;
+}
+
 double VsaProblem::terminal_cost(const State& x, KnotData& d) const {
-  return state_cost(terminal_index_, x, d, weights_.terminal_torque, weights_.terminal_stiffness);
+  const double cost = state_cost(terminal_index_, x, d, weights_.terminal_torque, weights_.terminal_stiffness);
+  if (!(cost < kInf)) return kInf;
+  const double braking = braking_barrier(x, nullptr, nullptr);
+  return braking < kInf ? cost + weights_.barrier * braking : kInf;
 }
 
 void VsaProblem::terminal_cost_derivatives(const State& x, const KnotData& d,
                                            CostDerivatives<nx, nu>& out) const {
   state_derivatives(terminal_index_, x, d, weights_.terminal_torque, weights_.terminal_stiffness, out);
+  Eigen::Vector4d g = Eigen::Vector4d::Zero();
+  Eigen::Matrix4d h = Eigen::Matrix4d::Zero();
+  braking_barrier(x, &g, &h);
+  out.lx += weights_.barrier * g;
+  out.lxx += weights_.barrier * h;
 }
 
 }  // namespace sotvsa::vsa

@@ -7,12 +7,18 @@
 // once, and each knot costs one model evaluation, whose values and gradients are cached
 // in KnotData by the rollout and reused by the derivatives (no second evaluation).
 //
-// Running cost (terminal: the same state terms with terminal weights, no control):
+// Running cost (terminal: the same state terms with terminal weights, no control, plus
+// the braking barrier below):
 //   w_tau (tau - tau*)^2 + w_K (K - K*)^2                       tracking (w_K = 0: free)
 //   + q1 u1^2 + q2 u2^2                                         control effort
 //   + w_r (grad tau . (x1', x2') - dtau*/dt)^2                  torque-rate error (damping)
 //   + v1 x1'^2 + v2 x2'^2 + n (x2 - x2_nominal)^2               regularisation (see mpc)
 //   + w_b sum_i b(x_i; limits) + w_b sum_j b(u_j; accel limits) barrier (barrier.hpp)
+// Braking barrier (terminal only): the barrier of the point where x1 (and x2) would stop
+// if braked from the terminal state at the acceleration limit less the acceleration
+// barrier's margin (1200 rad/s^2 for motor 1 by default). The horizon (2.5 ms) is shorter than the motor's
+// stopping time at full speed (6 rad/s / 2000 rad/s^2 = 3 ms): without this, a plan can
+// end at full speed just inside a limit that it can no longer avoid.
 // Hessians are Gauss-Newton by default (2 w grad tau grad tau^T, always PSD); the full
 // Newton Hessian (adding the residual times the model's second derivatives) is an option.
 // The torque-rate residual's Jacobian keeps only its velocity part (grad tau); the
@@ -45,6 +51,9 @@ struct VsaCostWeights {
 struct VsaBounds {
   Eigen::Vector4d state_min, state_max;
   Eigen::Vector2d control_min, control_max;
+  // Bounds of the terminal braking barrier's stopping points of (x1, x2): the position
+  // limits, unless the measured state cannot honour even those (see VsaMpc).
+  Eigen::Vector2d stop_min, stop_max;
 };
 
 class VsaProblem {
@@ -87,6 +96,8 @@ class VsaProblem {
     terminal_index_ = horizon;
   }
   void set_nominal_x2(double x2) { nominal_x2_ = x2; }
+  // The deceleration the braking barrier assumes for x1, x2 [rad/s^2, m/s^2].
+  const Eigen::Vector2d& braking_accel() const { return braking_accel_; }
   double nominal_x2() const { return nominal_x2_; }
 
   // DdpSolver interface.
@@ -97,6 +108,20 @@ class VsaProblem {
     return next;
   }
   void dynamics_derivatives(int, const State&, const Control&, StateMatrix& fx, InputMatrix& fu) const;
+  // The guess that is feasible whenever the MPC's bound relaxation made the measured
+  // state's reach admissible.
+  // Braking both rates to zero at fallback_accel() (95 % of the limits: the hardest the
+  // acceleration barrier allows).
+  Control fallback_control(int, const State& x) const {
+    Control u;
+    for (int i = 0; i < 2; ++i) {
+      const double a = fallback_accel_[i];
+      const double stop = -x[2 + i] / dt_;
+      u[i] = stop > a ? a : (stop < -a ? -a : stop);
+    }
+    return u;
+  }
+  const Eigen::Vector2d& fallback_accel() const { return fallback_accel_; }
   double running_cost(int t, const State& x, const Control& u, KnotData& d) const;
   void running_cost_derivatives(int t, const State& x, const Control& u, const KnotData& d,
                                 CostDerivatives<nx, nu>& out) const;
@@ -108,6 +133,8 @@ class VsaProblem {
   void state_derivatives(int t, const State& x, const KnotData& d, double w_tau, double w_k,
                          CostDerivatives<nx, nu>& out) const;
   double torque_ref(int t) const { return torque_ref_ + torque_ref_step_ * t; }
+  // Barrier of the stopping points; adds its gradient and Gauss-Newton Hessian if given.
+  double braking_barrier(const State& x, Eigen::Vector4d* gradient, Eigen::Matrix4d* hessian) const;
   double torque_ref_rate() const { return torque_ref_step_ / dt_; }
   void update_margins();
 
@@ -121,6 +148,8 @@ class VsaProblem {
   // knot skips the barrier entirely.
   Eigen::Vector4d state_free_min_, state_free_max_;
   Eigen::Vector2d control_free_min_, control_free_max_;
+  Eigen::Vector2d braking_accel_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2d fallback_accel_ = Eigen::Vector2d::Zero();
   double torque_ref_ = 0.0;
   double stiffness_ref_ = 0.0;
   double torque_ref_step_ = 0.0;

@@ -1,0 +1,209 @@
+// VsaMpc as a component: faults never give NaN, limits hold under aggressive references,
+// free stiffness stays bounded over a long run, and the per-tick budget does not cost
+// tracking quality.
+#include "scenarios.hpp"
+
+#include "vsa/math/awas_model.hpp"
+#include "vsa/math/maccepa_model.hpp"
+#include "vsa/math/sea_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+using namespace sotvsa::vsa;
+using namespace sotvsa::vsa::test;
+
+TEST(VsaMpc, ANonFiniteInputRaisesTheFaultAndOutputsAFiniteCommand) {
+  AwasModel model;
+  VsaMpc mpc(model);
+  VsaMpcInput in;
+  in.state << 0.0, 0.06, 0.0, 0.0;
+  in.torque_ref = 10.0;
+  mpc.step(in);
+  EXPECT_FALSE(mpc.output().fault);
+  const Eigen::Vector2d planned_next = mpc.solver().control(1);
+  in.torque_ref = std::nan("");
+  const VsaMpcOutput& out = mpc.step(in);
+  EXPECT_TRUE(out.fault);
+  EXPECT_EQ(out.reason, MpcFault::kNonFiniteInput);
+  EXPECT_TRUE(out.control.allFinite());
+  EXPECT_TRUE(out.motor_accel.allFinite());
+  // The safe command is the next sample of the last good plan.
+  EXPECT_NEAR((out.control - planned_next).norm(), 0.0, 1e-12);
+  in.torque_ref = 10.0;
+  EXPECT_FALSE(mpc.step(in).fault);  // recovers on the next good input
+}
+
+TEST(VsaMpc, ANonFiniteStateWithNoPlanLeftBrakesWithFiniteCommands) {
+  AwasModel model;
+  VsaMpc mpc(model);
+  VsaMpcInput in;
+  in.state << 0.0, 0.06, std::nan(""), 0.0;
+  for (int i = 0; i < 40; ++i) {
+    const VsaMpcOutput& out = mpc.step(in);
+    EXPECT_TRUE(out.fault);
+    EXPECT_TRUE(out.control.allFinite());
+  }
+}
+
+TEST(VsaMpc, ConfigurationRejectsBadSettingsWithAClearMessage) {
+  AwasModel model;
+  VsaMpc mpc(model);
+  VsaMpcSettings s = mpc.settings();
+  s.horizon = 100;
+  try {
+    mpc.configure(s);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("horizon"), std::string::npos);
+  }
+  s = mpc.settings();
+  s.weights.control[0] = 0.0;
+  EXPECT_THROW(mpc.configure(s), std::invalid_argument);
+}
+
+// Aggressive references against an environment (the link pushes on a 2000 N m/rad
+// spring with 300 N m s/rad damping, so that large torques can be held: on the free
+// link they would accelerate it past the motor's rate limit; the damping keeps the
+// link's own speed, ~ 600 N m / 300 = 2 rad/s, below the motor's 6 rad/s so that the
+// motor can always keep the deflection in bounds): a +-300 N m square wave
+// at 5 Hz on AwAS (capacity k r^2 sin(2 phi_max) = 479 N m at full stiffness r = 0.1 m,
+// 172 N m at the nominal r = 0.06 m) and +-200 N m on MACCEPA (142 N m at P = 0.1 m and
+// the deflection limit, 262 N m at P = 0.2 m), plus a 20 N m sinusoidal disturbance.
+// Both references exceed what the actuator can give within the stiffness motor's rate,
+// so the MPC is driven into its deflection and rate limits: the barrier must keep every
+// limit, the loop must stay finite, and no tick may fault.
+class AggressiveReferences : public ::testing::TestWithParam<int> {};
+
+TEST_P(AggressiveReferences, LimitsAreNeverCrossed) {
+  AwasModel awas;
+  MaccepaModel maccepa;
+  const ActuatorModel& model = GetParam() == 0 ? static_cast<const ActuatorModel&>(awas) : maccepa;
+  const double amplitude = GetParam() == 0 ? 300.0 : 200.0;
+  JointLoop loop(model, default_settings(model));
+  Scenario s;
+  s.duration = 0.3;
+  s.torque_ref = [&](double t) { return std::fmod(t, 0.2) < 0.1 ? amplitude : -amplitude; };
+  s.environment = [](double q, double q_rate) { return -2000.0 * q - 300.0 * q_rate; };
+  s.external = [](double t) { return 20.0 * std::sin(300 * t); };
+  const Trace tr = run_scenario(loop, s, nominal_x2(model));
+  const ActuatorLimits& l = model.limits();
+  double worst_x1 = 0, worst_x2_margin = 1, worst_rate = 0;
+  for (std::size_t i = 0; i < tr.x1.size(); ++i) {
+    worst_x1 = std::max(worst_x1, std::abs(tr.x1[i]) / l.x1_max);
+    worst_x2_margin = std::min({worst_x2_margin, tr.x2[i] - l.x2_min, l.x2_max - tr.x2[i]});
+    worst_rate = std::max(worst_rate, std::abs(tr.x2_rate[i]) / l.x2_rate_max);
+  }
+  std::printf("         %s: max |x1|/limit %.3f, min x2 margin %.4f m, max |x2'|/limit %.3f, faults %ld\n",
+              std::string(model.name()).c_str(), worst_x1, worst_x2_margin, worst_rate,
+              std::count(tr.faults.begin(), tr.faults.end(), true));
+  EXPECT_FALSE(tr.non_finite);
+  EXPECT_FALSE(tr.limit_violated);
+  EXPECT_LT(worst_x1, 1.0);
+  EXPECT_GT(worst_x2_margin, 0.0);
+  EXPECT_LE(worst_rate, 1.0);
+  EXPECT_EQ(std::count(tr.faults.begin(), tr.faults.end(), true), 0);
+  EXPECT_GT(worst_x1, 0.5) << "the references were not aggressive enough to test the barrier";
+}
+
+INSTANTIATE_TEST_SUITE_P(BothActuators, AggressiveReferences, ::testing::Values(0, 1),
+                         [](const auto& param_info) { return param_info.param == 0 ? "AwAS" : "MACCEPA"; });
+
+// The iso-torque trap (docs/actuators.md): with free stiffness, torque-only tracking has
+// a curve of equally good states. Over 1 s of zero-mean pulses (+-10 N m, so the link
+// does not run away) the stiffness coordinate must stay out of the barrier zones and end
+// near its nominal value.
+class FreeStiffness : public ::testing::TestWithParam<int> {};
+
+TEST_P(FreeStiffness, StaysBoundedOverALongRun) {
+  AwasModel awas;
+  MaccepaModel maccepa;
+  const ActuatorModel& model = GetParam() == 0 ? static_cast<const ActuatorModel&>(awas) : maccepa;
+  JointLoop loop(model, default_settings(model));
+  Scenario s;
+  s.duration = 1.0;
+  s.torque_ref = [](double t) {
+    const double phase = std::fmod(t, 0.08);
+    return phase < 0.02 ? 10.0 : (phase < 0.04 ? 0.0 : (phase < 0.06 ? -10.0 : 0.0));
+  };
+  const Trace tr = run_scenario(loop, s, nominal_x2(model));
+  const ActuatorLimits& l = model.limits();
+  const double eps = default_settings(model).weights.barrier_margin * (l.x2_max - l.x2_min);
+  const auto [lo, hi] = std::minmax_element(tr.x2.begin(), tr.x2.end());
+  std::printf("         %s: x2 in [%.4f, %.4f] over 1 s (limits [%.3f, %.3f], nominal %.3f), final %.4f\n",
+              std::string(model.name()).c_str(), *lo, *hi, l.x2_min, l.x2_max, nominal_x2(model), tr.x2.back());
+  EXPECT_GT(*lo, l.x2_min + eps);
+  EXPECT_LT(*hi, l.x2_max - eps);
+  EXPECT_NEAR(tr.x2.back(), nominal_x2(model), 0.1 * (l.x2_max - l.x2_min));
+  EXPECT_FALSE(tr.limit_violated);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothActuators, FreeStiffness, ::testing::Values(0, 1),
+                         [](const auto& param_info) { return param_info.param == 0 ? "AwAS" : "MACCEPA"; });
+
+// Without the regularisation (no x2 velocity penalty, no nominal pull) the same run
+// drifts: the test above is not passing by accident.
+TEST(FreeStiffness, WithoutRegularisationAwasDriftsAlongTheIsoTorqueCurve) {
+  AwasModel model;
+  VsaMpcSettings s = default_settings(model);
+  s.weights.velocity[1] = 0.0;
+  s.weights.nominal_x2 = 0.0;
+  JointLoop loop(model, s);
+  Scenario sc = pulse_scenario(0.3);
+  const Trace tr = run_scenario(loop, sc, nominal_x2(model));
+  const auto [lo, hi] = std::minmax_element(tr.x2.begin(), tr.x2.end());
+  std::printf("         unregularised AwAS: x2 in [%.4f, %.4f] over 0.3 s\n", *lo, *hi);
+  EXPECT_GT(*hi - *lo, 0.01);  // more than 12 % of the range, against < 3 % regularised
+}
+
+// The per-tick budget (defaults: stop when the Newton step is below 1e-3 of the
+// acceleration limits, cap 50) tracks as well as an unconstrained solve (cap 1000, cost
+// tolerance 1e-14, no step tolerance) on the pulse train, the hardest case.
+class Budget : public ::testing::TestWithParam<int> {};
+
+TEST_P(Budget, TrackingEqualsTheUnconstrainedBudgetSolve) {
+  AwasModel awas;
+  MaccepaModel maccepa;
+  const ActuatorModel& model = GetParam() == 0 ? static_cast<const ActuatorModel&>(awas) : maccepa;
+  VsaMpcSettings tight = default_settings(model);
+  tight.max_iterations = 1000;
+  tight.expected_decrease_tolerance = 1e-14;
+  tight.relative_tolerance = 0.0;
+  tight.step_tolerance = 0.0;
+  JointLoop fast_loop(model, default_settings(model)), tight_loop(model, tight);
+  const Trace fast = run_scenario(fast_loop, pulse_scenario(), nominal_x2(model));
+  const Trace slow = run_scenario(tight_loop, pulse_scenario(), nominal_x2(model));
+  const ErrorMetrics ef = error_metrics(fast.time, fast.reference, fast.torque, 0, 1);
+  const ErrorMetrics es = error_metrics(slow.time, slow.reference, slow.torque, 0, 1);
+  const SolverMetrics sf = solver_metrics(fast.iterations, fast.solve_us, fast.faults);
+  const SolverMetrics ss = solver_metrics(slow.iterations, slow.solve_us, slow.faults);
+  double worst = 0;
+  for (std::size_t i = 0; i < fast.torque.size(); ++i) worst = std::max(worst, std::abs(fast.torque[i] - slow.torque[i]));
+  std::printf("BUDGET | %-7s | default: rms %.4f, %.2f it/tick (max %d) | unconstrained: rms %.4f, %.2f it/tick "
+              "(max %d) | max |tau difference| %.4f N m\n",
+              std::string(model.name()).c_str(), ef.rms, sf.mean_iterations, sf.max_iterations, es.rms,
+              ss.mean_iterations, ss.max_iterations, worst);
+  EXPECT_LT(std::abs(ef.rms - es.rms), 0.01 * es.rms);  // RMS within 1 %
+  EXPECT_LT(worst, 0.1);                                // and sample by sample within 1 % of a pulse
+}
+
+INSTANTIATE_TEST_SUITE_P(BothActuators, Budget, ::testing::Values(0, 1),
+                         [](const auto& param_info) { return param_info.param == 0 ? "AwAS" : "MACCEPA"; });
+
+TEST(VsaMpc, ASeriesElasticActuatorWorksThroughTheSameInterface) {
+  SeaModel model;
+  JointLoop loop(model, default_settings(model));
+  const std::vector<StepMetrics> steps = [&] {
+    const Trace tr = run_scenario(loop, pulse_scenario(0.044), 0.0);
+    return step_metrics(tr.time, tr.reference, tr.torque, 1.0);
+  }();
+  ASSERT_EQ(steps.size(), 2u);
+  for (const auto& st : steps) {
+    EXPECT_GT(st.rise_time, 0.0);
+    EXPECT_LT(st.settle_error, 0.1);
+  }
+}
