@@ -1,0 +1,172 @@
+#include "streams.hpp"
+
+#include "sotvsa/kernel/entity.hpp"
+#include "sotvsa/kernel/error.hpp"
+
+#include "sotvsa/joint_references_t.hpp"
+#include "sotvsa/joint_state_t.hpp"
+#include "sotvsa/matrix_t.hpp"
+#include "sotvsa/vector_t.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace sotvsa::lcm {
+
+Stream::Stream(std::string channel, std::vector<SignalBase*> signals)
+    : channel_(std::move(channel)), signals_(std::move(signals)) {}
+
+void Stream::forget(const SignalBase& signal) {
+  for (auto& s : signals_)
+    if (s == &signal) s = nullptr;
+}
+
+void Stream::layout(Tick t) {
+  widths_.assign(signals_.size(), 0);
+  width_ = 0;
+  for (std::size_t i = 0; i < signals_.size(); ++i) {
+    if (signals_[i]) widths_[i] = signals_[i]->write_flat(t, nullptr, 0);
+    width_ += static_cast<std::size_t>(widths_[i]);
+  }
+}
+
+void Stream::sample(Tick t, double* row) const {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = 0; i < signals_.size(); ++i) {
+    const Eigen::Index w = widths_[i];
+    // A value that changed size since layout() is cut or padded with NaN, never
+    // written past its columns.
+    const Eigen::Index n = signals_[i] ? signals_[i]->write_flat(t, row, w) : 0;
+    for (Eigen::Index k = std::min(n, w); k < w; ++k) row[k] = nan;
+    row += w;
+  }
+}
+
+namespace {
+
+void copy_doubles(const double* from, std::size_t n, std::vector<double>& to) {
+  to.resize(n);  // same size every time after the first: no allocation
+  std::copy(from, from + n, to.begin());
+}
+
+class VectorStream final : public Stream {
+public:
+  VectorStream(SignalBase& s, std::string channel) : Stream(std::move(channel), {&s}) { msg_.name = s.path(); }
+  const std::vector<std::uint8_t>& encode(const double* row, Tick tick, std::int64_t utime) override {
+    msg_.utime = utime;
+    msg_.tick = tick;
+    msg_.n = static_cast<std::int32_t>(width_);
+    copy_doubles(row, width_, msg_.data);
+    return encoded(msg_);
+  }
+
+private:
+  sotvsa::vector_t msg_{};
+};
+
+class MatrixStream final : public Stream {
+public:
+  MatrixStream(SignalBase& s, std::string channel) : Stream(std::move(channel), {&s}) { msg_.name = s.path(); }
+  void layout(Tick t) override {
+    Stream::layout(t);
+    const Value v = signals_[0] ? signals_[0]->value_at(t) : Value(Eigen::MatrixXd());
+    const Eigen::MatrixXd& m = std::get<Eigen::MatrixXd>(v);
+    msg_.rows = static_cast<std::int32_t>(m.rows());
+    msg_.cols = static_cast<std::int32_t>(m.cols());
+  }
+  const std::vector<std::uint8_t>& encode(const double* row, Tick tick, std::int64_t utime) override {
+    msg_.utime = utime;
+    msg_.tick = tick;
+    msg_.n = static_cast<std::int32_t>(width_);
+    copy_doubles(row, width_, msg_.data);
+    return encoded(msg_);
+  }
+
+private:
+  sotvsa::matrix_t msg_{};
+};
+
+// Per-joint streams: every signal is a vector with one element per joint.
+class JointStream : public Stream {
+public:
+  using Stream::Stream;
+  void layout(Tick t) override {
+    Stream::layout(t);
+    joints_ = widths_.empty() ? 0 : widths_[0];
+    for (std::size_t i = 0; i < signals_.size(); ++i) {
+      if (!signals_[i]) continue;
+      if (signals_[i]->type() != ValueType::Vector || widths_[i] != joints_)
+        throw Error("channel " + channel_ + ": " + signals_[i]->path() + " is " + signals_[i]->describe_type() +
+                        " but a per-joint message needs vectors of " + std::to_string(joints_) + " elements (the size of " +
+                        (signals_[0] ? signals_[0]->path() : std::string("the first signal")) + ")",
+                    signals_[i]->path(), "publish vectors with one element per joint");
+    }
+  }
+
+protected:
+  Eigen::Index joints_ = 0;
+};
+
+class JointReferencesStream final : public JointStream {
+public:
+  using JointStream::JointStream;
+  const std::vector<std::uint8_t>& encode(const double* row, Tick tick, std::int64_t utime) override {
+    const auto n = static_cast<std::size_t>(joints_);
+    msg_.utime = utime;
+    msg_.tick = tick;
+    msg_.n = static_cast<std::int32_t>(n);
+    copy_doubles(row, n, msg_.tau_ref);
+    copy_doubles(row + n, n, msg_.stiffness_ref);
+    return encoded(msg_);
+  }
+
+private:
+  sotvsa::joint_references_t msg_{};
+};
+
+class JointStateStream final : public JointStream {
+public:
+  using JointStream::JointStream;
+  const std::vector<std::uint8_t>& encode(const double* row, Tick tick, std::int64_t utime) override {
+    const auto n = static_cast<std::size_t>(joints_);
+    msg_.utime = utime;
+    msg_.tick = tick;
+    msg_.n = static_cast<std::int32_t>(n);
+    copy_doubles(row, n, msg_.q);
+    copy_doubles(row + n, n, msg_.dq);
+    copy_doubles(row + 2 * n, n, msg_.tau);
+    copy_doubles(row + 3 * n, n, msg_.stiffness);
+    return encoded(msg_);
+  }
+
+private:
+  sotvsa::joint_state_t msg_{};
+};
+
+}  // namespace
+
+std::unique_ptr<Stream> make_value_stream(SignalBase& signal, std::string channel) {
+  switch (signal.type()) {
+    case ValueType::Double:
+    case ValueType::Int:
+    case ValueType::Bool:
+    case ValueType::Vector: return std::make_unique<VectorStream>(signal, std::move(channel));
+    case ValueType::Matrix: return std::make_unique<MatrixStream>(signal, std::move(channel));
+    case ValueType::String: break;
+  }
+  throw Error("cannot publish " + signal.path() + ": a string signal has no LCM message", signal.path(),
+              "publish numbers, vectors or matrices");
+}
+
+std::unique_ptr<Stream> make_joint_references_stream(SignalBase& tau_ref, SignalBase& stiffness_ref,
+                                                     std::string channel) {
+  return std::make_unique<JointReferencesStream>(std::move(channel), std::vector<SignalBase*>{&tau_ref, &stiffness_ref});
+}
+
+std::unique_ptr<Stream> make_joint_state_stream(SignalBase& q, SignalBase& dq, SignalBase& tau, SignalBase& stiffness,
+                                                std::string channel) {
+  return std::make_unique<JointStateStream>(std::move(channel), std::vector<SignalBase*>{&q, &dq, &tau, &stiffness});
+}
+
+}  // namespace sotvsa::lcm

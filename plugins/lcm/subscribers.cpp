@@ -1,0 +1,207 @@
+// The subscriber classes, one per message type: each decodes its type into the flat
+// payload of SubscriberBase and slices the payload into its outputs.
+#include "lcm_entities.hpp"
+
+#include "subscriber.hpp"
+
+#include "sotvsa/kernel/error.hpp"
+
+#include "sotvsa/joint_references_t.hpp"
+#include "sotvsa/joint_state_t.hpp"
+#include "sotvsa/matrix_t.hpp"
+#include "sotvsa/vector_t.hpp"
+
+#include <algorithm>
+
+namespace sotvsa::lcm {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+void check_positive(const std::string& where, std::int64_t n) {
+  if (n < 1) throw Error(where + " must be >= 1", where);
+}
+
+// Decode with lcm-gen's decoder (the lengths were checked by well_formed()).
+template <class Msg>
+bool decode_into(Msg& msg, const void* data, std::uint32_t size, std::string& why) {
+  if (msg.decode(data, 0, static_cast<int>(size)) < 0) {
+    why = std::string("malformed ") + Msg::getTypeName() + " (the decoder refused it)";
+    return false;
+  }
+  return true;
+}
+
+std::string size_mismatch(const char* what, std::int64_t got, std::int64_t want) {
+  return std::string(what) + " " + std::to_string(got) + " where " + std::to_string(want) + " is declared";
+}
+
+class LcmSubscriber final : public SubscriberBase {
+public:
+  LcmSubscriber(Graph& g, std::string name)
+      : SubscriberBase(g, std::move(name), "LcmSubscriber",
+                       "feeds an LCM channel of sotvsa.vector_t into `out`, validated, with a watchdog",
+                       MessageKind::Vector) {
+    add_parameter("size", size_, "elements of the vector (messages of another size are rejected)",
+                  [](const std::int64_t& n) { check_positive("LcmSubscriber.size", n); },
+                  [this] { configuration_changed(); });
+    make_source(out_);
+    configuration_changed();
+  }
+
+private:
+  std::size_t payload_width() const override { return static_cast<std::size_t>(size_); }
+  void update_shapes() override { out_.set_shape({size_, 1}); }
+  bool decode(const void* data, std::uint32_t size, double* out, std::int64_t& tick, std::string& why) override {
+    if (!decode_into(msg_, data, size, why)) return false;
+    if (msg_.n != size_) {
+      why = size_mismatch("a vector of", msg_.n, size_);
+      return false;
+    }
+    std::copy(msg_.data.begin(), msg_.data.end(), out);
+    tick = msg_.tick;
+    return true;
+  }
+
+  std::int64_t size_ = 1;
+  sotvsa::vector_t msg_{};
+  Output<VectorXd>& out_ = add_output<VectorXd>("out", "the received vector (`safe` while timed out)",
+                                                [this](VectorXd& v, Tick t) {
+                                                  v = Eigen::Map<const VectorXd>(payload(t), size_);
+                                                });
+};
+
+class LcmMatrixSubscriber final : public SubscriberBase {
+public:
+  LcmMatrixSubscriber(Graph& g, std::string name)
+      : SubscriberBase(g, std::move(name), "LcmMatrixSubscriber",
+                       "feeds an LCM channel of sotvsa.matrix_t into `out`, validated, with a watchdog",
+                       MessageKind::Matrix) {
+    add_parameter("rows", rows_, "rows of the matrix", [](const std::int64_t& n) { check_positive("rows", n); },
+                  [this] { configuration_changed(); });
+    add_parameter("cols", cols_, "columns of the matrix", [](const std::int64_t& n) { check_positive("cols", n); },
+                  [this] { configuration_changed(); });
+    make_source(out_);
+    configuration_changed();
+  }
+
+private:
+  std::size_t payload_width() const override { return static_cast<std::size_t>(rows_ * cols_); }
+  void update_shapes() override { out_.set_shape({rows_, cols_}); }
+  bool decode(const void* data, std::uint32_t size, double* out, std::int64_t& tick, std::string& why) override {
+    if (!decode_into(msg_, data, size, why)) return false;
+    if (msg_.rows != rows_ || msg_.cols != cols_) {
+      why = "a " + std::to_string(msg_.rows) + "x" + std::to_string(msg_.cols) + " matrix where " +
+            std::to_string(rows_) + "x" + std::to_string(cols_) + " is declared";
+      return false;
+    }
+    std::copy(msg_.data.begin(), msg_.data.end(), out);  // both column-major
+    tick = msg_.tick;
+    return true;
+  }
+
+  std::int64_t rows_ = 1, cols_ = 1;
+  sotvsa::matrix_t msg_{};
+  Output<MatrixXd>& out_ = add_output<MatrixXd>("out", "the received matrix (`safe` while timed out)",
+                                                [this](MatrixXd& m, Tick t) {
+                                                  m = Eigen::Map<const MatrixXd>(payload(t), rows_, cols_);
+                                                });
+};
+
+// Per-joint messages: `joints` elements per field, fields back to back in the payload.
+class JointSubscriber : public SubscriberBase {
+protected:
+  JointSubscriber(Graph& g, std::string name, std::string cls, std::string doc, MessageKind kind, int fields)
+      : SubscriberBase(g, std::move(name), std::move(cls), std::move(doc), kind), fields_(fields) {
+    add_parameter("joints", joints_, "number of joints (messages for another number are rejected)",
+                  [](const std::int64_t& n) { check_positive("joints", n); }, [this] { configuration_changed(); });
+  }
+  std::size_t payload_width() const override { return static_cast<std::size_t>(joints_ * fields_); }
+  bool check_joints(std::int32_t n, std::string& why) const {
+    if (n == joints_) return true;
+    why = size_mismatch("a message for", n, joints_) + " joints";
+    return false;
+  }
+  // An output that is field `k` of the payload.
+  Output<VectorXd>& field_output(const std::string& name, const std::string& doc, int k) {
+    auto& o = add_output<VectorXd>(name, doc, [this, k](VectorXd& v, Tick t) {
+      v = Eigen::Map<const VectorXd>(payload(t) + k * joints_, joints_);
+    });
+    make_source(o);
+    return o;
+  }
+  std::int64_t joints_ = 1;
+  const int fields_;
+};
+
+class LcmJointReferencesSubscriber final : public JointSubscriber {
+public:
+  LcmJointReferencesSubscriber(Graph& g, std::string name)
+      : JointSubscriber(g, std::move(name), "LcmJointReferencesSubscriber",
+                        "feeds sotvsa.joint_references_t into tau_ref and stiffness_ref (safe, bounds: tau_ref then "
+                        "stiffness_ref)",
+                        MessageKind::JointReferences, 2) {
+    configuration_changed();
+  }
+
+private:
+  void update_shapes() override {
+    tau_ref_.set_shape({joints_, 1});
+    stiffness_ref_.set_shape({joints_, 1});
+  }
+  bool decode(const void* data, std::uint32_t size, double* out, std::int64_t& tick, std::string& why) override {
+    if (!decode_into(msg_, data, size, why) || !check_joints(msg_.n, why)) return false;
+    out = std::copy(msg_.tau_ref.begin(), msg_.tau_ref.end(), out);
+    std::copy(msg_.stiffness_ref.begin(), msg_.stiffness_ref.end(), out);
+    tick = msg_.tick;
+    return true;
+  }
+
+  sotvsa::joint_references_t msg_{};
+  Output<VectorXd>& tau_ref_ = field_output("tau_ref", "torque references [N m]", 0);
+  Output<VectorXd>& stiffness_ref_ = field_output("stiffness_ref", "stiffness references [N m/rad]", 1);
+};
+
+class LcmJointStateSubscriber final : public JointSubscriber {
+public:
+  LcmJointStateSubscriber(Graph& g, std::string name)
+      : JointSubscriber(g, std::move(name), "LcmJointStateSubscriber",
+                        "feeds sotvsa.joint_state_t into q, dq, tau and stiffness (safe, bounds: q, dq, tau, "
+                        "stiffness back to back)",
+                        MessageKind::JointState, 4) {
+    configuration_changed();
+  }
+
+private:
+  void update_shapes() override {
+    for (auto* o : {&q_, &dq_, &tau_, &stiffness_}) o->set_shape({joints_, 1});
+  }
+  bool decode(const void* data, std::uint32_t size, double* out, std::int64_t& tick, std::string& why) override {
+    if (!decode_into(msg_, data, size, why) || !check_joints(msg_.n, why)) return false;
+    out = std::copy(msg_.q.begin(), msg_.q.end(), out);
+    out = std::copy(msg_.dq.begin(), msg_.dq.end(), out);
+    out = std::copy(msg_.tau.begin(), msg_.tau.end(), out);
+    std::copy(msg_.stiffness.begin(), msg_.stiffness.end(), out);
+    tick = msg_.tick;
+    return true;
+  }
+
+  sotvsa::joint_state_t msg_{};
+  Output<VectorXd>& q_ = field_output("q", "joint positions [rad]", 0);
+  Output<VectorXd>& dq_ = field_output("dq", "joint velocities [rad/s]", 1);
+  Output<VectorXd>& tau_ = field_output("tau", "delivered torques [N m]", 2);
+  Output<VectorXd>& stiffness_ = field_output("stiffness", "current stiffnesses [N m/rad]", 3);
+};
+
+}  // namespace
+
+void register_subscribers(EntityFactory& factory) {
+  factory.add<LcmSubscriber>("LcmSubscriber", "an LCM channel of vectors into a signal (validated, watchdog)");
+  factory.add<LcmMatrixSubscriber>("LcmMatrixSubscriber", "an LCM channel of matrices into a signal");
+  factory.add<LcmJointReferencesSubscriber>("LcmJointReferencesSubscriber",
+                                            "joint references (tau_ref, stiffness_ref) from LCM");
+  factory.add<LcmJointStateSubscriber>("LcmJointStateSubscriber", "joint state (q, dq, tau, stiffness) from LCM");
+}
+
+}  // namespace sotvsa::lcm
