@@ -99,7 +99,7 @@ private:
     dropped_ = 0;
   }
 
-  std::int64_t capacity_ = 1'000'000;
+  std::int64_t capacity_ = 200'000;  // 20 s at 10 kHz
   std::int64_t dropped_ = 0;
   std::vector<double> time_, ref_, out_, solve_;
   std::vector<int> iters_;

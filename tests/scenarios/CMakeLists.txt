@@ -1,0 +1,15 @@
+# Scenario-level tests: graphs of plugin entities against the math they wrap, and the
+# real-time property of whole joint-stage graphs.
+sotvsa_add_test(test_joint_stage_graph SOURCES test_joint_stage_graph.cpp LIBS sotvsa_kernel sotvsa_vsa_math)
+add_dependencies(test_joint_stage_graph sotvsa_plugin_std sotvsa_plugin_vsa)
+sotvsa_add_test(test_joint_stage_allocation SOURCES test_joint_stage_allocation.cpp joint_stage_bank.cpp
+  LIBS sotvsa_kernel)
+add_dependencies(test_joint_stage_allocation sotvsa_plugin_std sotvsa_plugin_vsa)
+sotvsa_add_benchmark(bench_joint_stage SOURCES bench_joint_stage.cpp joint_stage_bank.cpp LIBS sotvsa_kernel)
+if(TARGET bench_joint_stage)
+  add_dependencies(bench_joint_stage sotvsa_plugin_std sotvsa_plugin_vsa)
+endif()
+
+add_test(NAME scenarios.single_actuator_script
+  COMMAND $<TARGET_FILE:sotvsa> scripts/vsa/single_actuator.lua ${PROJECT_BINARY_DIR}/test-out
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
