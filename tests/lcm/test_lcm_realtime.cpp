@@ -1,0 +1,193 @@
+// The per-tick path of every lcm entity allocates nothing and locks nothing after
+// warm-up: a graph with a publisher (vector, matrix, joint references, joint state and
+// status streams), a logger, the four subscribers fed by the publisher and a log player
+// ticks 10,000 times while this thread's allocations (global operator new) and mutex /
+// rwlock acquisitions (pthread_*lock, interposed) are counted. The writer, player and
+// receive threads are not counted: they are the non-real-time side by design.
+#include "lcm_test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <pthread.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <mutex>
+#include <new>
+
+namespace {
+thread_local bool t_counting = false;
+std::atomic<long> g_allocations{0}, g_locks{0};
+
+void* counted_alloc(std::size_t n) {
+  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* counted_alloc_aligned(std::size_t n, std::align_val_t al) {
+  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const auto a = static_cast<std::size_t>(al);
+  if (void* p = std::aligned_alloc(a, (n + a - 1) / a * a)) return p;
+  throw std::bad_alloc();
+}
+
+struct Counter {
+  long a0 = g_allocations.load(), l0 = g_locks.load();
+  Counter() { t_counting = true; }
+  ~Counter() { t_counting = false; }
+  long allocations() const { return g_allocations.load() - a0; }
+  long locks() const { return g_locks.load() - l0; }
+};
+}  // namespace
+
+void* operator new(std::size_t n) { return counted_alloc(n); }
+void* operator new[](std::size_t n) { return counted_alloc(n); }
+void* operator new(std::size_t n, std::align_val_t al) { return counted_alloc_aligned(n, al); }
+void* operator new[](std::size_t n, std::align_val_t al) { return counted_alloc_aligned(n, al); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(n ? n : 1);
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+// Locks: the executable's definitions win over libc's for every caller in the process
+// (std::mutex's inline code, libstdc++, glib); they count and forward to glibc's
+// internal names (compatibility symbols, bound by version since they are not default).
+extern "C" {
+int real_mutex_lock(pthread_mutex_t* m);
+int real_rwlock_rdlock(pthread_rwlock_t* l);
+int real_rwlock_wrlock(pthread_rwlock_t* l);
+__asm__(".symver real_mutex_lock, __pthread_mutex_lock@GLIBC_2.2.5");
+__asm__(".symver real_rwlock_rdlock, __pthread_rwlock_rdlock@GLIBC_2.2.5");
+__asm__(".symver real_rwlock_wrlock, __pthread_rwlock_wrlock@GLIBC_2.2.5");
+int pthread_mutex_lock(pthread_mutex_t* m) {
+  if (t_counting) g_locks.fetch_add(1, std::memory_order_relaxed);
+  return real_mutex_lock(m);
+}
+int pthread_rwlock_rdlock(pthread_rwlock_t* l) {
+  if (t_counting) g_locks.fetch_add(1, std::memory_order_relaxed);
+  return real_rwlock_rdlock(l);
+}
+int pthread_rwlock_wrlock(pthread_rwlock_t* l) {
+  if (t_counting) g_locks.fetch_add(1, std::memory_order_relaxed);
+  return real_rwlock_wrlock(l);
+}
+}
+
+using namespace sotvsa;
+using namespace sotvsa::lcm;
+using namespace sotvsa::lcm::test;
+
+TEST(RealTime, TheCountersSeeAnAllocationAndALock) {
+  std::mutex m;
+  Counter c;
+  auto* p = new std::vector<double>(10);
+  { std::lock_guard<std::mutex> lock(m); }
+  const long a = c.allocations(), l = c.locks();
+  delete p;
+  EXPECT_GE(a, 1);
+  EXPECT_GE(l, 1);
+}
+
+namespace {
+void streams(Entity& e, const std::string& verb, const std::string& prefix) {
+  e.call(verb, {Value(std::string("sine.out")), Value(prefix + "VEC")});
+  e.call(verb, {Value(std::string("src.m")), Value(prefix + "MAT")});
+  e.call(verb + "_joint_references", {Value(std::string("src.a")), Value(std::string("src.b")), Value(prefix + "REF")});
+  e.call(verb + "_joint_state", {Value(std::string("src.a")), Value(std::string("src.b")), Value(std::string("src.c")),
+                                 Value(std::string("src.d")), Value(prefix + "STATE")});
+  e.call(verb + "_status", {Value(prefix + "STATUS")});
+}
+}  // namespace
+
+TEST(RealTime, TenThousandTicksOfEveryLcmEntityAllocateAndLockNothing) {
+  register_classes();
+  const std::string log_path = temp_path("rt", ".lcmlog");
+  {  // a log for the player to replay
+    Graph g0;
+    g0.add<PatternSource>("src");
+    g0.create("Sine", "sine").set_parameter("size", Value(std::int64_t{4}));
+    Entity& logger = g0.create("LcmLogger", "logger");
+    streams(logger, "record", "RTP_");
+    logger.call("open", {Value(log_path)});
+    g0.run(11000);
+  }
+  Graph g;
+  g.add<PatternSource>("src");
+  g.create("Sine", "sine").set_parameter("size", Value(std::int64_t{4}));
+  Entity& pub = g.create("LcmPublisher", "pub");
+  pub.set_parameter("url", Value(std::string("memq://")));
+  pub.set_parameter("status_divisor", Value(std::int64_t{100}));
+  streams(pub, "publish", "RTL_");
+  Entity& logger = g.create("LcmLogger", "logger");
+  streams(logger, "record", "RTL_");
+  const std::string log2 = temp_path("rt2", ".lcmlog");
+  logger.call("open", {Value(log2)});
+  Entity& player = g.create("LcmLogPlayer", "player");
+  player.set_parameter("file", Value(log_path));
+  player.set_parameter("url", Value(std::string("memq://")));
+  struct Sub {
+    const char* cls;
+    const char* name;
+    const char* channel;
+    std::vector<std::pair<const char*, std::int64_t>> sizes;
+    std::vector<const char*> outputs;
+  };
+  const std::vector<Sub> subs = {
+      {"LcmSubscriber", "vec", "RTL_VEC", {{"size", 4}}, {"out"}},
+      {"LcmMatrixSubscriber", "mat", "RTL_MAT", {{"rows", 2}, {"cols", 3}}, {"out"}},
+      {"LcmJointReferencesSubscriber", "ref", "RTL_REF", {{"joints", 4}}, {"tau_ref", "stiffness_ref"}},
+      {"LcmJointStateSubscriber", "st", "RTL_STATE", {{"joints", 4}}, {"q", "dq", "tau", "stiffness"}},
+      {"LcmJointStateSubscriber", "replayed", "RTP_STATE", {{"joints", 4}}, {"q"}}};
+  for (const Sub& s : subs) {
+    Entity& e = g.create(s.cls, s.name);
+    e.set_parameter("url", Value(std::string("memq://")));
+    e.set_parameter("channel", Value(std::string(s.channel)));
+    e.set_parameter("timeout", Value(std::int64_t{50}));
+    for (const auto& [k, v] : s.sizes) e.set_parameter(k, Value(v));
+    for (const char* o : s.outputs) g.add_sink(g.signal(std::string(s.name) + "." + o));
+    for (const char* o : {"timed_out", "age", "source_tick", "rejected"})
+      g.add_sink(g.signal(std::string(s.name) + "." + o));
+  }
+  g.add_sink(g.signal("pub.drops"));
+
+  g.prepare();
+  for (int i = 0; i < 100; ++i) g.step();  // warm-up: first computes size the outputs
+  ASSERT_TRUE(wait_for([&] { return command_int(g.entity("st"), "accepted") > 0; }));
+  long allocations = 0, locks = 0;
+  {
+    Counter c;
+    for (int i = 0; i < 10000; ++i) {
+      g.step();
+      // Let messages arrive while ticking, so that the tick takes new values from the
+      // triple buffers (and the watchdog does not simply sit tripped).
+      if (i % 100 == 0) {
+        t_counting = false;
+        std::this_thread::sleep_for(std::chrono::microseconds(300));
+        t_counting = true;
+      }
+    }
+    allocations = c.allocations();
+    locks = c.locks();
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(locks, 0);
+  g.run(0);  // flush
+  EXPECT_EQ(command_int(pub, "sent"), 4 * 10100 + 101);
+  EXPECT_EQ(command_int(logger, "sent"), 4 * 10100 + 11);  // its status every 1000 ticks
+  // Every logged event due by the last tick was replayed (4 streams every tick, status
+  // every 1000 ticks, over the 10,100 ticks of this graph).
+  EXPECT_EQ(command_int(player, "played"), 4 * 10100 + 11);
+  // The subscribers took many fresh values during the counted ticks.
+  for (const Sub& s : subs) EXPECT_GT(command_int(g.entity(s.name), "accepted"), 1000) << s.name;
+  std::remove(log_path.c_str());
+  std::remove(log2.c_str());
+}
