@@ -23,3 +23,11 @@ sotvsa_add_library(sotvsa_dynamics_math
 target_link_libraries(sotvsa_dynamics_math PRIVATE urdfdom::urdfdom_model
   ${SOTVSA_TINYXML_LIBRARY} ${console_bridge_LIBRARIES})
 target_include_directories(sotvsa_dynamics_math SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
+# The algorithms call small inline helpers (spatial algebra, joint transforms) from
+# several files; in a shared library, g++ would otherwise route calls to any that it did
+# not inline through the PLT (semantic interposition) and refuse to inline across them.
+target_compile_options(sotvsa_dynamics_math PRIVATE -fno-semantic-interposition
+  -fvisibility-inlines-hidden)
+
+# The kernel entity (the dynamics plugin) over the math layer.
+add_subdirectory(entity)

@@ -1,0 +1,224 @@
+// RobotDynamics: a robot model (URDF) and its rigid-body algorithms as signals.
+//
+// Inputs q, v, dv (configuration, velocity, acceleration; v and dv default to 0, q to
+// the neutral configuration). Outputs M, b, g, tau = RNEA(q, v, dv), the centre of mass,
+// its Jacobian and drift, the centroidal momentum matrix, momentum and drift, and the
+// energies; each declares only the inputs it reads, so a change of v does not recompute
+// M. `add_frame(name)` adds the signals <name>_placement (4x4), <name>_J (6 x nv, world
+// axes at the frame origin) and <name>_dJv (6) for one frame; all frame signals share one
+// kinematics pass (forward kinematics + joint Jacobians) per new q.
+//
+// Two Data workspaces: one for the frame kinematics pass, one for the algorithms that run
+// their own passes, so the lazy order in which signals are read never mixes them.
+#include "dynamics_entities.hpp"
+
+#include "dynamics/math/center_of_mass.hpp"
+#include "dynamics/math/centroidal.hpp"
+#include "dynamics/math/configuration.hpp"
+#include "dynamics/math/crba.hpp"
+#include "dynamics/math/data.hpp"
+#include "dynamics/math/energy.hpp"
+#include "dynamics/math/jacobian.hpp"
+#include "dynamics/math/kinematics.hpp"
+#include "dynamics/math/model.hpp"
+#include "dynamics/math/rnea.hpp"
+#include "dynamics/math/urdf.hpp"
+
+#include "sotvsa/kernel/entity.hpp"
+#include "sotvsa/kernel/graph.hpp"
+
+#include <memory>
+
+namespace sotvsa::dynamics {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+class RobotDynamics final : public Entity {
+public:
+  RobotDynamics(Graph& g, std::string name)
+      : Entity(g, std::move(name), "RobotDynamics",
+               "a URDF robot model and its rigid-body dynamics (M, b, g, RNEA, CoM, centroidal momentum)") {
+    add_parameter("free_flyer", free_flyer_, "floating base: q = (x, y, z, qx, qy, qz, qw, joints), v = (v, w, joints)");
+    add_parameter("urdf", urdf_, "URDF file to load (setting it loads the model; a bad file keeps the old one)",
+                  [this](const std::string& path) { load(path); });
+    add_command("add_frame", "add <frame>_placement, <frame>_J and <frame>_dJv signals for a frame of the model",
+                {{"frame", ValueType::String, "a URDF link or frame name"}},
+                [this](const std::vector<Value>& a) -> std::optional<Value> {
+                  add_frame_signals(std::get<std::string>(a[0]));
+                  return std::nullopt;
+                });
+    add_command("frames", "names of the model's frames", {}, [this](const std::vector<Value>&) -> std::optional<Value> {
+      std::string all;
+      for (const auto& f : model().frames) all += (all.empty() ? "" : " ") + f.name;
+      return Value(all);
+    });
+    add_command("nq", "size of q", {}, [this](const std::vector<Value>&) {
+      return std::optional<Value>(static_cast<std::int64_t>(model().nq));
+    });
+    add_command("nv", "size of v", {}, [this](const std::vector<Value>&) {
+      return std::optional<Value>(static_cast<std::int64_t>(model().nv));
+    });
+    add_command("mass", "total mass [kg]", {}, [this](const std::vector<Value>&) {
+      double m = 0;
+      for (const auto& b : model().bodies) m += b.inertia.m;
+      return std::optional<Value>(m);
+    });
+    M_.depends_on({&q_});
+    g_.depends_on({&q_});
+    b_.depends_on({&q_, &v_});
+    com_.depends_on({&q_});
+    Jcom_.depends_on({&q_});
+    com_drift_.depends_on({&q_, &v_});
+    Ag_.depends_on({&q_});
+    hg_.depends_on({&q_, &v_});
+    dAg_v_.depends_on({&q_, &v_});
+    kinematics_.depends_on({&q_});
+    T_.depends_on({&q_, &v_});
+    V_.depends_on({&q_});
+  }
+
+private:
+  const Model& model() const {
+    if (!model_) throw Error("no robot model loaded", name(), "set " + name() + ".urdf = \"path/to/robot.urdf\" first");
+    return *model_;
+  }
+  Data& dyn() {
+    model();
+    return *data_;
+  }
+
+  void load(const std::string& path) {
+    Model m = [&] {
+      try {
+        return load_urdf(path, free_flyer_ ? RootJoint::free_flyer : RootJoint::fixed);
+      } catch (const std::exception& e) {
+        throw Error(e.what(), name() + ".urdf", "check the file; the previous model (if any) is kept");
+      }
+    }();
+    if (model_ && (m.nq != model_->nq || m.nv != model_->nv) && !frame_outputs_.empty())
+      throw Error("the new model has other sizes than the one the frame signals were made for", name() + ".urdf",
+                  "create a new RobotDynamics entity for another robot");
+    model_ = std::make_unique<Model>(std::move(m));
+    data_ = std::make_unique<Data>(*model_);
+    kin_ = std::make_unique<Data>(*model_);
+    const Eigen::Index nq = model_->nq, nv = model_->nv;
+    q_.set_shape({nq, 1});
+    v_.set_shape({nv, 1});
+    dv_.set_shape({nv, 1});
+    q_.set_constant(neutral(*model_));
+    v_.set_constant(VectorXd::Zero(nv));
+    dv_.set_constant(VectorXd::Zero(nv));
+    M_.set_shape({nv, nv});
+    for (auto* s : {&b_, &g_, &tau_}) s->set_shape({nv, 1});
+    com_.set_shape({3, 1});
+    com_drift_.set_shape({3, 1});
+    Jcom_.set_shape({3, nv});
+    Ag_.set_shape({6, nv});
+    hg_.set_shape({6, 1});
+    dAg_v_.set_shape({6, 1});
+  }
+
+  void add_frame_signals(const std::string& frame) {
+    const Model& m = model();
+    if (!m.has_frame(frame))
+      throw Error("the model has no frame '" + frame + "'", name() + ":add_frame", "see " + name() + ":frames()");
+    const int id = m.frame_id(frame);
+    auto& placement = add_output<MatrixXd>(frame + "_placement", "4x4 pose of " + frame + " in the world",
+                                           [this, id](MatrixXd& out, Tick t) {
+                                             kinematics_(t);
+                                             const Transform& T = kin_->oMf[static_cast<std::size_t>(id)];
+                                             out.setIdentity(4, 4);
+                                             out.topLeftCorner<3, 3>() = T.R;
+                                             out.topRightCorner<3, 1>() = T.p;
+                                           });
+    auto& jacobian = add_output<MatrixXd>(frame + "_J", "6 x nv Jacobian of " + frame + " (linear; angular), world axes",
+                                          [this, id](MatrixXd& out, Tick t) {
+                                            kinematics_(t);
+                                            out.setZero(6, model_->nv);
+                                            frame_jacobian(*model_, *kin_, id, ReferenceFrame::local_world_aligned, out);
+                                          });
+    auto& drift = add_output<VectorXd>(frame + "_dJv", "dJ/dt v of " + frame + " (linear; angular), world axes",
+                                       [this, id](VectorXd& out, Tick t) {
+                                         const Motion a = frame_jacobian_drift(*model_, *kin_, q_(t), v_(t), id,
+                                                                               ReferenceFrame::local_world_aligned);
+                                         out.resize(6);
+                                         out << a.lin, a.ang;
+                                       });
+    placement.depends_on({&q_});
+    jacobian.depends_on({&q_});
+    drift.depends_on({&q_, &v_});
+    placement.set_shape({4, 4});
+    jacobian.set_shape({6, m.nv});
+    drift.set_shape({6, 1});
+    frame_outputs_.push_back(&placement);
+  }
+
+  std::string urdf_;
+  bool free_flyer_ = true;
+  std::unique_ptr<Model> model_;
+  std::unique_ptr<Data> data_, kin_;
+  std::vector<OutputBase*> frame_outputs_;
+
+  Input<VectorXd>& q_ = add_input<VectorXd>("q", "configuration");
+  Input<VectorXd>& v_ = add_input<VectorXd>("v", "velocity (default 0)");
+  Input<VectorXd>& dv_ = add_input<VectorXd>("dv", "acceleration (default 0), for tau");
+  // The shared kinematics pass of the frame signals (its value: a count of passes).
+  Output<std::int64_t>& kinematics_ = add_output<std::int64_t>(
+      "kinematics", "forward kinematics and joint Jacobians at q (shared by the frame signals)",
+      [this](std::int64_t& passes, Tick t) {
+        compute_joint_jacobians(model(), *kin_, q_(t));
+        update_frame_placements(*model_, *kin_);
+        ++passes;
+      });
+  Output<MatrixXd>& M_ = add_output<MatrixXd>("M", "joint-space inertia matrix (CRBA)", [this](MatrixXd& out, Tick t) {
+    out = crba(model(), dyn(), q_(t));
+  });
+  Output<VectorXd>& b_ = add_output<VectorXd>("b", "nonlinear effects C(q, v) v + g(q)", [this](VectorXd& out, Tick t) {
+    out = nonlinear_effects(model(), dyn(), q_(t), v_(t));
+  });
+  Output<VectorXd>& g_ = add_output<VectorXd>("g", "generalized gravity g(q)", [this](VectorXd& out, Tick t) {
+    out = generalized_gravity(model(), dyn(), q_(t));
+  });
+  Output<VectorXd>& tau_ = add_output<VectorXd>("tau", "inverse dynamics M dv + b (RNEA)", [this](VectorXd& out, Tick t) {
+    out = rnea(model(), dyn(), q_(t), v_(t), dv_(t));
+  });
+  Output<VectorXd>& com_ = add_output<VectorXd>("com", "centre of mass in the world", [this](VectorXd& out, Tick t) {
+    out = center_of_mass(model(), dyn(), q_(t));
+  });
+  Output<MatrixXd>& Jcom_ = add_output<MatrixXd>("Jcom", "3 x nv Jacobian of the centre of mass", [this](MatrixXd& out, Tick t) {
+    out = jacobian_center_of_mass(model(), dyn(), q_(t));
+  });
+  Output<VectorXd>& com_drift_ = add_output<VectorXd>("com_drift", "dJcom/dt v", [this](VectorXd& out, Tick t) {
+    out = center_of_mass_drift(model(), dyn(), q_(t), v_(t));
+  });
+  Output<MatrixXd>& Ag_ = add_output<MatrixXd>("Ag", "6 x nv centroidal momentum matrix (linear; angular)",
+                                               [this](MatrixXd& out, Tick t) {
+                                                 out = centroidal_momentum_matrix(model(), dyn(), q_(t), v_(t));
+                                               });
+  Output<VectorXd>& hg_ = add_output<VectorXd>("hg", "centroidal momentum Ag v (linear; angular)", [this](VectorXd& out, Tick t) {
+    centroidal_momentum_matrix(model(), dyn(), q_(t), v_(t));
+    out.resize(6);
+    out << data_->hg.lin, data_->hg.ang;
+  });
+  Output<VectorXd>& dAg_v_ = add_output<VectorXd>("dAg_v", "centroidal momentum drift dAg/dt v", [this](VectorXd& out, Tick t) {
+    const Force& f = centroidal_momentum_drift(model(), dyn(), q_(t), v_(t));
+    out.resize(6);
+    out << f.lin, f.ang;
+  });
+  Output<double>& T_ = add_output<double>("kinetic_energy", "1/2 v' M v [J]", [this](double& out, Tick t) {
+    out = kinetic_energy(model(), dyn(), q_(t), v_(t));
+  });
+  Output<double>& V_ = add_output<double>("potential_energy", "gravity potential energy [J]", [this](double& out, Tick t) {
+    out = potential_energy(model(), dyn(), q_(t));
+  });
+};
+
+}  // namespace
+
+void register_robot_dynamics(EntityFactory& factory) {
+  factory.add<RobotDynamics>("RobotDynamics", "robot model (URDF) and rigid-body dynamics signals");
+}
+
+}  // namespace sotvsa::dynamics
