@@ -13,3 +13,6 @@ endif()
 add_test(NAME scenarios.single_actuator_script
   COMMAND $<TARGET_FILE:sotvsa> scripts/vsa/single_actuator.lua ${PROJECT_BINARY_DIR}/test-out
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+sotvsa_add_test(test_robot_dynamics_entity SOURCES test_robot_dynamics_entity.cpp LIBS sotvsa_kernel sotvsa_dynamics_math)
+add_dependencies(test_robot_dynamics_entity sotvsa_plugin_dynamics)

@@ -1,0 +1,114 @@
+// The RobotDynamics entity against the math it wraps, and its laziness: only what is
+// read is computed, and a signal recomputes only when the inputs it declares change.
+#include "sotvsa/kernel/graph.hpp"
+#include "sotvsa/kernel/plugin.hpp"
+
+#include "dynamics/math/crba.hpp"
+#include "dynamics/math/data.hpp"
+#include "dynamics/math/rnea.hpp"
+#include "dynamics/math/urdf.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using sotvsa::Value;
+
+const std::string kUrdf = std::string(SOTVSA_SOURCE_DIR) + "/scripts/models/hrp2_vsa.urdf";
+
+struct Robot {
+  sotvsa::Graph g;
+  sotvsa::Entity* e = nullptr;
+  Robot() {
+    sotvsa::PluginLoader::instance().load("dynamics");
+    e = &g.create("RobotDynamics", "robot");
+    e->set_parameter("urdf", Value(kUrdf));
+  }
+  template <class T>
+  T read(const std::string& s, sotvsa::Tick t) {
+    return std::get<T>(g.signal("robot." + s).value_at(t));
+  }
+  std::uint64_t serial(const std::string& s) { return static_cast<sotvsa::OutputBase&>(g.signal("robot." + s)).serial(); }
+};
+
+VectorXd some_configuration(const sotvsa::dynamics::Model& m, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  VectorXd q(m.nq);
+  for (int i = 0; i < m.nq; ++i) q[i] = u(rng);
+  q.segment<4>(3).normalize();  // free-flyer quaternion
+  return q;
+}
+
+TEST(RobotDynamicsEntity, OutputsEqualTheMathLayer) {
+  Robot r;
+  const auto model = sotvsa::dynamics::load_urdf(kUrdf);
+  sotvsa::dynamics::Data data(model);
+  const VectorXd q = some_configuration(model, 1);
+  const VectorXd v = VectorXd::LinSpaced(model.nv, -1, 1);
+  const VectorXd a = VectorXd::LinSpaced(model.nv, 2, -2);
+  r.g.set_constant(r.g.signal("robot.q"), Value(q));
+  r.g.set_constant(r.g.signal("robot.v"), Value(v));
+  r.g.set_constant(r.g.signal("robot.dv"), Value(a));
+  const MatrixXd M = sotvsa::dynamics::crba(model, data, q);
+  const VectorXd tau = sotvsa::dynamics::rnea(model, data, q, v, a);
+  EXPECT_LT((r.read<MatrixXd>("M", 0) - M).norm(), 1e-12);
+  EXPECT_LT((r.read<VectorXd>("tau", 0) - tau).norm(), 1e-9);
+  // and the identity RNEA = M a + b holds through the signals
+  EXPECT_LT((r.read<MatrixXd>("M", 0) * a + r.read<VectorXd>("b", 0) - r.read<VectorXd>("tau", 0)).norm(), 1e-9);
+}
+
+TEST(RobotDynamicsEntity, AVelocityChangeDoesNotRecomputeTheInertiaMatrix) {
+  Robot r;
+  r.read<MatrixXd>("M", 0);
+  r.read<VectorXd>("b", 0);
+  const auto m0 = r.serial("M"), b0 = r.serial("b");
+  r.g.set_constant(r.g.signal("robot.v"), Value(VectorXd(VectorXd::Ones(36))));
+  r.read<MatrixXd>("M", 1);
+  r.read<VectorXd>("b", 1);
+  EXPECT_EQ(r.serial("M"), m0) << "M depends on q only";
+  EXPECT_NE(r.serial("b"), b0) << "b depends on v";
+}
+
+TEST(RobotDynamicsEntity, FrameSignalsShareOneKinematicsPassPerConfiguration) {
+  Robot r;
+  r.e->call("add_frame", {Value(std::string("r_sole"))});
+  r.e->call("add_frame", {Value(std::string("l_sole"))});
+  r.read<MatrixXd>("r_sole_J", 0);
+  r.read<MatrixXd>("l_sole_J", 0);
+  r.read<MatrixXd>("r_sole_placement", 0);
+  EXPECT_EQ(r.read<std::int64_t>("kinematics", 0), 1) << "one pass for three frame signals";
+  const MatrixXd P = r.read<MatrixXd>("r_sole_placement", 0);
+  const MatrixXd Pl = r.read<MatrixXd>("l_sole_placement", 0);
+  EXPECT_NEAR(P(1, 3), -Pl(1, 3), 1e-12) << "the feet are symmetric in the neutral posture";
+  EXPECT_LT(P(2, 3), -0.5) << "the sole is below the waist";
+}
+
+TEST(RobotDynamicsEntity, ABadUrdfIsRefusedAndTheModelKept) {
+  Robot r;
+  try {
+    r.e->set_parameter("urdf", Value(std::string("/nonexistent/robot.urdf")));
+    FAIL();
+  } catch (const sotvsa::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/robot.urdf"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(std::get<std::string>(r.e->get_parameter("urdf")), kUrdf);
+  EXPECT_EQ(r.read<MatrixXd>("M", 0).rows(), 36);
+}
+
+TEST(RobotDynamicsEntity, AnUnknownFrameNamesTheCommandToListThem) {
+  Robot r;
+  try {
+    r.e->call("add_frame", {Value(std::string("r_foot_typo"))});
+    FAIL();
+  } catch (const sotvsa::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no frame 'r_foot_typo'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("robot:frames()"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
