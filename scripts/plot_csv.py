@@ -24,7 +24,9 @@ def main(argv):
         rows = list(csv.reader(f))
     header, data = rows[0], rows[1:]
     col = {name: i for i, name in enumerate(header)}
-    time = [float(r[col["time"]]) for r in data]
+    # time since the start of the trace: scenarios run one after another in one graph
+    t0 = float(data[0][col["time"]]) if data else 0.0
+    time = [float(r[col["time"]]) - t0 for r in data]
     fig, axes = plt.subplots(len(panels), 1, sharex=True, figsize=(8, 2.6 * len(panels)), squeeze=False)
     for ax, panel in zip(axes[:, 0], panels):
         names, _, ylabel = panel.partition("=")
@@ -36,7 +38,7 @@ def main(argv):
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize=8)
-    axes[-1, 0].set_xlabel("time [s]")
+    axes[-1, 0].set_xlabel(f"time since the start of the trace [s] (started at {t0:g} s)")
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
