@@ -338,6 +338,11 @@ RunRequest run_request(lua_State* L, const char* fn, Graph& g) {
   return r;
 }
 
+int l_stats_tostring(lua_State* L) {
+  lua_getfield(L, 1, "summary");
+  return 1;
+}
+
 void push_stats(lua_State* L, const RunStats& s) {
   lua_createtable(L, 0, 10);
   auto set = [L](const char* k, double v) {
@@ -359,6 +364,11 @@ void push_stats(lua_State* L, const RunStats& s) {
   }
   lua_pushstring(L, s.summary().c_str());
   lua_setfield(L, -2, "summary");
+  if (luaL_newmetatable(L, "sotvsa.stats")) {  // prints as its summary
+    lua_pushcfunction(L, guarded<l_stats_tostring>);
+    lua_setfield(L, -2, "__tostring");
+  }
+  lua_setmetatable(L, -2);
 }
 
 int l_run(lua_State* L) {
