@@ -34,6 +34,10 @@ install_missing() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
+# ccache keyed on paths relative to the checkout, so a fresh clone (CI) reuses the cache
+# of earlier builds of the same sources.
+export CCACHE_BASEDIR="$here" CCACHE_NOHASHDIR=true
+
 build() {
   echo "== configuring and building in $build_dir ($jobs jobs)"
   # shellcheck disable=SC2086
