@@ -59,8 +59,8 @@ void BM_SolveColdOneIteration(benchmark::State& state) {
   }
 }
 
-// Warm-started ticks of one MPC following a smooth reference (the A.1 polynomial) with
-// its plant: time per tick of the MPC alone is reported by the solver's own clock too.
+// Warm-started ticks of one MPC following a smooth reference (the A.1 polynomial, its
+// slope previewed) with its plant: one benchmark iteration = one 10 kHz tick.
 void BM_MpcWarmTick(benchmark::State& state) {
   const ActuatorModel& model = model_for(static_cast<int>(state.range(0)));
   JointLoop loop(model, settings_for(model));
@@ -69,7 +69,8 @@ void BM_MpcWarmTick(benchmark::State& state) {
   double iterations = 0;
   for (auto _ : state) {
     const double s = static_cast<double>(tick % 1000) / 1000.0;
-    const JointSample& out = loop.step(100.0 * (s - 3 * s * s + 2 * s * s * s));
+    const JointSample& out = loop.step(100.0 * (s - 3 * s * s + 2 * s * s * s), NAN, 0.0,
+                                       1000.0 * (1 - 6 * s + 6 * s * s));
     iterations += out.iterations;
     ++tick;
   }

@@ -274,3 +274,37 @@ TEST(DdpSolver, ANanInitialStateIsReportedNotPropagated) {
   EXPECT_EQ(stats.status, DdpStatus::kNonFinite);
   EXPECT_FALSE(stats.usable());
 }
+
+// The VSA problem takes the solver's scalar 4 x 2 double-integrator backward pass; it
+// must give the same gains as the generic Eigen-block pass (and so as the dense one,
+// which the LQR tests check).
+#include "vsa/math/awas_model.hpp"
+#include "vsa/math/vsa_problem.hpp"
+
+TEST(DdpSolver, ScalarDoubleIntegratorPassEqualsTheGenericPass) {
+  AwasModel model;
+  VsaProblem problem(model, 1e-4);
+  VsaCostWeights w;
+  w.velocity << 0.01, 0.1;
+  w.torque_rate = 1e-7;
+  w.nominal_x2 = 100.0;
+  problem.set_weights(w);
+  problem.set_reference(12.0, 0.0, 500.0, 25);
+  VsaDdpSolver fast(problem, 25), generic(problem, 25);
+  generic.set_generic_backward_pass(true);
+  for (auto* s : {&fast, &generic}) {
+    s->settings().max_iterations = 1;
+    s->set_controls(Eigen::Vector2d(100.0, 1.0));
+  }
+  const Eigen::Vector4d x0(0.01, 0.05, 0.3, 0.01);
+  fast.solve(x0);
+  generic.solve(x0);
+  for (int t = 0; t < 25; ++t) {
+    const double scale = generic.feedback_gain(t).cwiseAbs().maxCoeff();
+    EXPECT_LT((fast.feedback_gain(t) - generic.feedback_gain(t)).cwiseAbs().maxCoeff(), 1e-10 * scale) << t;
+    EXPECT_LT((fast.feedforward(t) - generic.feedforward(t)).cwiseAbs().maxCoeff(),
+              1e-10 * (generic.feedforward(t).cwiseAbs().maxCoeff() + 1e-12)) << t;
+  }
+  EXPECT_NEAR(fast.statistics().expected_decrease, generic.statistics().expected_decrease,
+              1e-10 * std::abs(generic.statistics().expected_decrease));
+}

@@ -174,6 +174,7 @@ TEST_P(Budget, TrackingEqualsTheUnconstrainedBudgetSolve) {
   tight.expected_decrease_tolerance = 1e-14;
   tight.relative_tolerance = 0.0;
   tight.step_tolerance = 0.0;
+  tight.model_agreement_tolerance = 0.0;
   JointLoop fast_loop(model, default_settings(model)), tight_loop(model, tight);
   const Trace fast = run_scenario(fast_loop, pulse_scenario(), nominal_x2(model));
   const Trace slow = run_scenario(tight_loop, pulse_scenario(), nominal_x2(model));

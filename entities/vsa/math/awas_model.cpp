@@ -44,8 +44,10 @@ void AwasModel::evaluate(double x1, double x2, SpringMaps& m, MapOrder order) co
   m.stiffness = 2.0 * kr2 * c;
   if (order == MapOrder::kValue) return;
   // d/d phi and d/d r of tau and K.
-  m.torque_gradient << m.stiffness, 2.0 * k_ * r * s;
-  m.stiffness_gradient << -4.0 * kr2 * s, 4.0 * k_ * r * c;
+  m.torque_gradient[0] = m.stiffness;
+  m.torque_gradient[1] = 2.0 * k_ * r * s;
+  m.stiffness_gradient[0] = -4.0 * kr2 * s;
+  m.stiffness_gradient[1] = 4.0 * k_ * r * c;
   if (order == MapOrder::kGradient) return;
   m.torque_hessian << -4.0 * kr2 * s, 4.0 * k_ * r * c,
                       4.0 * k_ * r * c, 2.0 * k_ * s;

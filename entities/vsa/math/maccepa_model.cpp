@@ -65,8 +65,10 @@ void MaccepaModel::evaluate(double x1, double x2, SpringMaps& m, MapOrder order)
   m.stiffness = kg * (c + beta * w1);
   if (order == MapOrder::kValue) return;
   const double tau_aa = kg * (-s + beta * w2);
-  m.torque_gradient << m.stiffness, kg * w;
-  m.stiffness_gradient << tau_aa, kg * w1;
+  m.torque_gradient[0] = m.stiffness;
+  m.torque_gradient[1] = kg * w;
+  m.stiffness_gradient[0] = tau_aa;
+  m.stiffness_gradient[1] = kg * w1;
   if (order == MapOrder::kGradient) return;
   const double inv_l7 = inv_l5 * inv_l * inv_l;
   const double u3 = g * s * inv_l3 + 9.0 * g * g * s * c * inv_l5 - 15.0 * g * g * g * s * s * s * inv_l7;

@@ -77,6 +77,7 @@ void VsaMpc::configure(const VsaMpcSettings& s) {
   solver_.settings().expected_decrease_tolerance = s.expected_decrease_tolerance;
   solver_.settings().relative_tolerance = s.relative_tolerance;
   solver_.settings().step_tolerance = s.step_tolerance;
+  solver_.settings().model_agreement_tolerance = s.model_agreement_tolerance;
   solver_.set_control_scale(Eigen::Vector2d(model_->limits().x1_accel_max, model_->limits().x2_accel_max));
   reset();
 }

@@ -45,6 +45,8 @@ struct VsaMpcSettings {
   double step_tolerance = 1e-3;
   double expected_decrease_tolerance = 1e-9;
   double relative_tolerance = 0.0;
+  // Stop after a full step whose decrease matched the model within 1 % (DdpSettings).
+  double model_agreement_tolerance = 0.01;
   VsaCostWeights weights;           // see default_weights()
   double nominal_x2 = std::numeric_limits<double>::quiet_NaN();  // NaN: mid-range
 };
