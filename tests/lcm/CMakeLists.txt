@@ -18,3 +18,16 @@ lcm_test(test_lcm_publisher_rate)
 lcm_test(test_lcm_subscriber_validation)
 lcm_test(test_lcm_watchdog)
 lcm_test(test_lcm_realtime)
+
+# The Lua helpers (scripts/lcm/lcm.lua) through the real shell and the real plugin.
+if(SOTVSA_BUILD_TESTS AND TARGET sotvsa)
+  add_test(NAME lcm_lua_helpers COMMAND $<TARGET_FILE:sotvsa> tests/lcm/test_lcm_lua.lua
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(lcm_lua_helpers PROPERTIES LABELS lcm TIMEOUT 120)
+endif()
+
+sotvsa_add_benchmark(bench_lcm SOURCES bench_lcm.cpp LIBS sotvsa_lcm_core)
+if(TARGET bench_lcm)
+  target_include_directories(bench_lcm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_dependencies(bench_lcm sotvsa_plugin_std)
+endif()
