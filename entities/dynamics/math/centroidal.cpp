@@ -27,7 +27,7 @@ const Matrix6x& centroidal_momentum_matrix(const Model& model, Data& data, const
     for (int k = b.idx_v; k < b.idx_v + b.nv; ++k) {
       const Motion s{data.J.col(k).head<3>(), data.J.col(k).tail<3>()};
       const Force F = data.oYcrb[i] * s;
-      data.Ag.col(k) << F.lin, F.ang - c.cross(F.lin);
+      detail::set_column(data.Ag, k, F.lin, F.ang - c.cross(F.lin));
     }
   }
   const Vector6 hg = data.Ag * v;

@@ -9,7 +9,7 @@ bool factorize_mass_matrix(const Model& model, Data& data) {
   const int nv = model.nv;
   const int* anc_all = model.dof_ancestors.data();
   const int* begin = model.dof_ancestors_begin.data();
-  Eigen::MatrixXd& H = data.L;
+  auto& H = data.L;
   // Only the sparse lower triangle is read and written; copy it.
   for (int k = 0; k < nv; ++k) {
     H(k, k) = data.M(k, k);
@@ -21,12 +21,14 @@ bool factorize_mass_matrix(const Model& model, Data& data) {
     const int* anc = anc_all + begin[k];
     const int d = begin[k + 1] - begin[k];
     // i from k's parent up to the root; H_kj for j above i is still unscaled here.
+    double* Hk = H.row(k).data();
     for (int m = d - 1; m >= 0; --m) {
       const int i = anc[m];
-      const double a = H(k, i) / hkk;
-      H(i, i) -= a * H(k, i);
-      for (int n = 0; n < m; ++n) H(i, anc[n]) -= a * H(k, anc[n]);
-      H(k, i) = a;
+      double* Hi = H.row(i).data();
+      const double a = Hk[i] / hkk;
+      Hi[i] -= a * Hk[i];
+      for (int n = 0; n < m; ++n) Hi[anc[n]] -= a * Hk[anc[n]];
+      Hk[i] = a;
     }
     data.D[k] = hkk;
   }
@@ -37,7 +39,7 @@ void solve_mass_matrix(const Model& model, const Data& data, Eigen::Ref<Eigen::V
   const int nv = model.nv;
   const int* anc_all = model.dof_ancestors.data();
   const int* begin = model.dof_ancestors_begin.data();
-  const Eigen::MatrixXd& L = data.L;
+  const auto& L = data.L;
   // L' y = x: from the leaves up, each dof's value is final once its descendants are done.
   for (int i = nv - 1; i >= 0; --i) {
     const double xi = x[i];
@@ -63,7 +65,7 @@ void multiply_mass_matrix(const Model& model, const Data& data,
   const int nv = model.nv;
   const int* anc_all = model.dof_ancestors.data();
   const int* begin = model.dof_ancestors_begin.data();
-  const Eigen::MatrixXd& L = data.L;
+  const auto& L = data.L;
   // y = L x.
   for (int i = 0; i < nv; ++i) {
     double s = x[i];

@@ -19,16 +19,19 @@ const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q) {
     const Body& b = model.bodies[i];
     const Inertia& Ic = data.oYcrb[i];
     for (int k = b.idx_v; k < b.idx_v + b.nv; ++k) {
-      const auto s = data.J.col(k);
-      const Vector3 sl = s.head<3>(), sa = s.tail<3>();
-      Vector6 F;
-      F.head<3>() = Ic.m * sl - Ic.h.cross(sa);
-      F.tail<3>() = Ic.I * sa + Ic.h.cross(sl);
-      data.M(k, k) = s.dot(F);
+      // F_k = oIc_k oS_k, kept as two 3-vectors (a 6-vector assembled from two halves
+      // on the stack stalls the loads that read it back).
+      const double* s = data.J.col(k).data();
+      const Vector3 sl(s[0], s[1], s[2]), sa(s[3], s[4], s[5]);
+      const Vector3 Fl = Ic.m * sl - Ic.h.cross(sa);
+      const Vector3 Fa = Ic.I * sa + Ic.h.cross(sl);
+      data.M(k, k) = sl.dot(Fl) + sa.dot(Fa);
       // Every dof supporting k (its ancestors): M_jk = oS_j' F_k.
       for (int m = begin[k]; m < begin[k + 1]; ++m) {
         const int j = anc_all[m];
-        const double mjk = data.J.col(j).dot(F);
+        const double* sj = data.J.col(j).data();
+        const double mjk = sj[0] * Fl[0] + sj[1] * Fl[1] + sj[2] * Fl[2] + sj[3] * Fa[0] +
+                           sj[4] * Fa[1] + sj[5] * Fa[2];
         data.M(j, k) = mjk;
         data.M(k, j) = mjk;
       }

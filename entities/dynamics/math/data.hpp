@@ -52,7 +52,9 @@ struct Data {
   Matrix6x J;                   // world-frame motion subspace, column per dof
   Matrix6x dJ;                  // its time derivative (frame drift helpers)
   Eigen::MatrixXd M;            // joint-space inertia, symmetric (both triangles filled)
-  Eigen::MatrixXd L;            // LTDL factor of M: unit lower, below-diagonal entries
+  // LTDL factor of M: unit lower, below-diagonal entries (row-major: the factorisation
+  // walks rows along ancestor chains, mostly consecutive indices).
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> L;
   Eigen::VectorXd D;            //   and diagonal, M = L' diag(D) L
   Eigen::VectorXd tau;          // RNEA output
   Eigen::VectorXd nle;          // b(q, v) = C(q, v) v + g(q)

@@ -25,10 +25,10 @@ void copy_frame_columns(const Model& model, Data& data, int frame, ReferenceFram
     const Motion s{data.J.col(k).head<3>(), data.J.col(k).tail<3>()};
     if (ref == ReferenceFrame::local) {
       const Motion m = oMf.act_inv(s);
-      J.col(k) << m.lin, m.ang;
+      detail::set_column(J, k, m.lin, m.ang);
     } else {
       // Velocity of the frame origin: v_o + w x p.
-      J.col(k) << s.lin + s.ang.cross(oMf.p), s.ang;
+      detail::set_column(J, k, s.lin + s.ang.cross(oMf.p), s.ang);
     }
   }
 }

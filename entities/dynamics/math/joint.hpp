@@ -102,6 +102,15 @@ inline double joint_force(const Body& b, const Force& f) {
 // Index into a 6-vector (lin, ang) of the single dof of a 1-dof body.
 inline int joint_axis_index(const Body& b) { return b.type == JointType::revolute ? 5 : 2; }
 
+// Column k of a 6-row matrix from its linear and angular halves. (Not a comma
+// initializer: with -march=native, g++ 12 warns -Warray-bounds inside Eigen's AVX code for
+// those.)
+template <class MatrixType>
+inline void set_column(MatrixType& J, int k, const Vector3& lin, const Vector3& ang) {
+  J.col(k).template head<3>() = lin;
+  J.col(k).template tail<3>() = ang;
+}
+
 // World-frame motion subspace columns of body b: oS = oMi * S, written into the b.nv
 // columns starting at J's column b.idx_v.
 template <class MatrixType>
@@ -111,16 +120,16 @@ inline void world_motion_subspace(const Body& b, const Transform& oMi, MatrixTyp
   switch (b.type) {
     case JointType::revolute: {
       const Vector3 z = R.col(2);
-      J.col(b.idx_v) << p.cross(z), z;
+      set_column(J, b.idx_v, p.cross(z), z);
       break;
     }
     case JointType::prismatic:
-      J.col(b.idx_v) << R.col(2), Vector3::Zero();
+      set_column(J, b.idx_v, R.col(2), Vector3::Zero());
       break;
     case JointType::free_flyer:
       for (int k = 0; k < 3; ++k) {
-        J.col(b.idx_v + k) << R.col(k), Vector3::Zero();
-        J.col(b.idx_v + 3 + k) << p.cross(R.col(k)), R.col(k);
+        set_column(J, b.idx_v + k, R.col(k), Vector3::Zero());
+        set_column(J, b.idx_v + 3 + k, p.cross(R.col(k)), R.col(k));
       }
       break;
     case JointType::root: break;

@@ -42,7 +42,8 @@ struct Motion {
   static Motion zero() { return {}; }
   Vector6 vector() const {
     Vector6 m;
-    m << lin, ang;
+    m.head<3>() = lin;
+    m.tail<3>() = ang;
     return m;
   }
   static Motion from(const Vector6& m) { return {m.head<3>(), m.tail<3>()}; }
@@ -70,7 +71,8 @@ struct Force {
   static Force zero() { return {}; }
   Vector6 vector() const {
     Vector6 f;
-    f << lin, ang;
+    f.head<3>() = lin;
+    f.tail<3>() = ang;
     return f;
   }
   static Force from(const Vector6& f) { return {f.head<3>(), f.tail<3>()}; }
