@@ -2,6 +2,7 @@
 // allocate nothing; and the background run with its between-ticks job queue.
 #include "sotvsa/kernel/graph.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -26,7 +27,7 @@ double LatencyHistogram::percentile(double p) const {
   std::uint64_t seen = 0;
   for (int i = 0; i < kBins; ++i) {
     seen += bins[static_cast<std::size_t>(i)];
-    if (seen >= target) return (i + 1) / 10.0;
+    if (seen >= target) return std::min((i + 1) / 10.0, max_us);  // bin edge, never past the max
   }
   return max_us;
 }
@@ -70,6 +71,10 @@ RunStats Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bo
   RunStats stats;
   stats.realtime = options.realtime;
   realtime_run_ = options.realtime;
+  struct ResetRealtime {  // also when a tick throws: later fast runs must not drop rows
+    bool& flag;
+    ~ResetRealtime() { flag = false; }
+  } reset_realtime{realtime_run_};
   const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(dt_ * 1e9)));
   const auto start = Clock::now();
   auto deadline = start;
@@ -121,10 +126,25 @@ void Graph::start(Tick n, const RunOptions& options) {
   prepare();
   stop_requested_ = false;
   running_ = true;
+  {
+    std::lock_guard<std::mutex> lock(jobs_mutex_);
+    last_error_.clear();
+  }
   runner_ = std::thread([this, n, options] {
-    RunStats stats = run_loop(n, options, &stop_requested_);
+    // An exception leaving a thread's function calls std::terminate: a tick that throws
+    // (an entity's check) would kill the whole shell. Catch it, end the run, keep it.
+    RunStats stats;
+    std::string error;
+    try {
+      stats = run_loop(n, options, &stop_requested_);
+    } catch (const std::exception& e) {
+      error = e.what();
+    } catch (...) {
+      error = "unknown exception in a tick";
+    }
     std::lock_guard<std::mutex> lock(jobs_mutex_);
     last_stats_ = stats;
+    last_error_ = error;
     running_ = false;
     // Jobs queued while the loop was ending run now, still on this thread.
     for (auto* job : jobs_) job->run();
@@ -142,6 +162,11 @@ void Graph::stop() {
 RunStats Graph::last_run_stats() const {
   std::lock_guard<std::mutex> lock(jobs_mutex_);
   return last_stats_;
+}
+
+std::string Graph::last_run_error() const {
+  std::lock_guard<std::mutex> lock(jobs_mutex_);
+  return last_error_;
 }
 
 void Graph::between_ticks(const std::function<void()>& fn) {

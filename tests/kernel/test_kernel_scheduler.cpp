@@ -27,7 +27,53 @@ public:
   std::vector<double> seen;
   Input<double>& u = add_input<double>("u", "recorded");
 };
+
+// A time-dependent source whose compute throws at tick `at` (an entity's run-time check).
+class ThrowsAt final : public Entity {
+public:
+  ThrowsAt(Graph& g, std::string name) : Entity(g, std::move(name), "ThrowsAt", "throws at tick `at`") {
+    out.depends_on({});
+    out.set_time_dependent(true);
+  }
+  Tick at = -1;
+  Output<double>& out = add_output<double>("out", "t", [this](double& y, Tick t) {
+    if (t == at) throw Error("boom at tick " + std::to_string(t), path_of_out());
+    y = static_cast<double>(t);
+  });
+
+private:
+  std::string path_of_out() const { return name() + ".out"; }
+};
 }  // namespace
+
+TEST(Scheduler, BackgroundRunWhoseTickThrowsStopsAndKeepsTheError) {
+  Graph g;
+  auto& bad = g.add<ThrowsAt>("bad");
+  bad.at = 5;
+  g.add_sink(bad.out);
+  g.start(100, {});  // before the fix: std::terminate from the runner thread
+  while (g.running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_EQ(g.now(), 5);
+  EXPECT_THAT(g.last_run_error(), HasSubstr("boom at tick 5"));
+  bad.at = -1;
+  g.run(3);  // the graph is still usable
+  EXPECT_EQ(g.now(), 8);
+  g.start(2, {});
+  g.stop();
+  EXPECT_EQ(g.last_run_error(), "");  // a new run starts with no error
+}
+
+TEST(Scheduler, ForegroundRunWhoseTickThrowsPropagatesTheError) {
+  Graph g(1e-4);
+  auto& bad = g.add<ThrowsAt>("bad");
+  bad.at = 3;
+  g.add_sink(bad.out);
+  RunOptions opt;
+  opt.realtime = true;
+  EXPECT_THROW(g.run(10, opt), Error);
+  EXPECT_EQ(g.now(), 3);
+  EXPECT_FALSE(g.realtime_run());  // not left in real-time mode (tracers would drop rows)
+}
 
 TEST(Scheduler, RunAdvancesNowByN) {
   Graph g;
@@ -268,25 +314,26 @@ TEST(Introspection, GraphvizExportHoldsEntitiesPlugsAndDependencies) {
 }
 
 TEST(Introspection, ProfilingAttributesExclusiveTimeToEachEntity) {
-  // up spins 600 us per compute and feeds down, which spins 200 us: down's time must not
-  // include up's (exclusive time), and each is charged for its own computes.
+  // up spins 5 ms per compute and feeds down, which spins 0.2 ms: down's time must not
+  // include up's (exclusive time), and each is charged for its own computes. The spins
+  // are wall time, so a preemption inside one inflates it: the gap is wide for that.
   Graph g;
   auto& src = g.add<TickSource>("src");
   auto& up = g.add<Scale>("up");
   auto& down = g.add<Scale>("down");
-  up.spin_us = 600;
+  up.spin_us = 5000;
   down.spin_us = 200;
   g.plug(src.out, up.u);
   g.plug(up.out, down.u);
   g.add_sink(down.out);
   g.set_profiling(true);
-  g.run(20);
+  g.run(10);
   g.set_profiling(false);
-  EXPECT_EQ(up.profile_computes(), 20);
-  EXPECT_EQ(down.profile_computes(), 20);
-  EXPECT_GE(up.profile_ns(), 20 * 600'000);
-  EXPECT_GE(down.profile_ns(), 20 * 200'000);
-  EXPECT_LT(down.profile_ns(), up.profile_ns() / 2);  // inclusive would be > up's
+  EXPECT_EQ(up.profile_computes(), 10);
+  EXPECT_EQ(down.profile_computes(), 10);
+  EXPECT_GE(up.profile_ns(), 10 * 5'000'000);
+  EXPECT_GE(down.profile_ns(), 10 * 200'000);
+  EXPECT_LT(down.profile_ns(), up.profile_ns() / 2);  // inclusive time would exceed up's
   const std::string report = g.profile_report();
   EXPECT_THAT(report, HasSubstr("up"));
   EXPECT_LT(report.find("up "), report.find("down "));  // sorted by time, largest first

@@ -93,6 +93,9 @@ public:
   // True inside a real-time run: consumers of full rings drop instead of waiting.
   bool realtime_run() const { return realtime_run_; }
   RunStats last_run_stats() const;
+  // Why the last background run stopped early on an error ("" if it did not): a tick
+  // that throws ends the run, the graph stays usable.
+  std::string last_run_error() const;
   // Run fn between two ticks of a background run and wait; run it now if not running.
   void between_ticks(const std::function<void()>& fn);
 
@@ -134,6 +137,7 @@ private:
   std::condition_variable jobs_done_;
   std::vector<BetweenTicksJob*> jobs_;
   RunStats last_stats_;
+  std::string last_error_;
 };
 
 }  // namespace sotvsa
