@@ -44,7 +44,7 @@ SubscriberBase::SubscriberBase(Graph& g, std::string name, std::string class_nam
     make_source(*o);
 }
 
-SubscriberBase::~SubscriberBase() { subscription_.reset(); }  // the handler uses members
+SubscriberBase::~SubscriberBase() { stop_receiving(); }  // (the final classes did already)
 
 void SubscriberBase::make_source(OutputBase& out) {
   out.depends_on({});

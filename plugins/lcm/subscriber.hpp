@@ -57,6 +57,10 @@ protected:
   // Call from the outputs' constructors: no input dependencies, recompute every tick.
   void make_source(OutputBase& out);
   void subscribe();  // (re)subscribe with the current parameters
+  // Unsubscribe and wait until the handler is not running. Every final class calls it
+  // first thing in its destructor: the receive thread calls decode(), which is gone
+  // once the derived part is destroyed.
+  void stop_receiving() { subscription_.reset(); }
   // A parameter that shapes the payload changed: drop the subscription (the next run
   // subscribes again) and hold the safe value at the new width. Derived classes call
   // it from their size parameters and at the end of their constructor.

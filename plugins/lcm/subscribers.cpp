@@ -50,6 +50,8 @@ public:
     configuration_changed();
   }
 
+  ~LcmSubscriber() override { stop_receiving(); }
+
 private:
   std::size_t payload_width() const override { return static_cast<std::size_t>(size_); }
   void update_shapes() override { out_.set_shape({size_, 1}); }
@@ -85,6 +87,8 @@ public:
     make_source(out_);
     configuration_changed();
   }
+
+  ~LcmMatrixSubscriber() override { stop_receiving(); }
 
 private:
   std::size_t payload_width() const override { return static_cast<std::size_t>(rows_ * cols_); }
@@ -145,6 +149,8 @@ public:
     configuration_changed();
   }
 
+  ~LcmJointReferencesSubscriber() override { stop_receiving(); }
+
 private:
   void update_shapes() override {
     tau_ref_.set_shape({joints_, 1});
@@ -172,6 +178,8 @@ public:
                         MessageKind::JointState, 4) {
     configuration_changed();
   }
+
+  ~LcmJointStateSubscriber() override { stop_receiving(); }
 
 private:
   void update_shapes() override {
