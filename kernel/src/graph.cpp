@@ -126,6 +126,11 @@ void Graph::plug(SignalBase& from, SignalBase& to) {
   if (!to.is_input())
     throw Error("cannot plug into " + to.path() + ": it is an output", to.path(),
                 "plug(output, input) goes from an output to an input");
+  // Signals of another graph would dangle when that graph goes, and do not share this
+  // graph's clock, epoch or serials.
+  if (&from.entity().graph() != this || &to.entity().graph() != this)
+    throw Error("cannot plug " + from.path() + " into " + to.path() + ": they are not both in this graph", to.path(),
+                "entities of two graphs cannot be wired together");
   if (from.type() != to.type())
     throw Error("cannot plug " + from.path() + " (" + from.describe_type() + ") into " + to.path() + " (" +
                     to.describe_type() + "): the types differ",

@@ -113,7 +113,10 @@ void OutputBase::refresh_slow(Tick t) {
   try {
     if (same_epoch) {
       for (auto& d : deps_) {
-        if (d.source) d.source->refresh(te);
+        // refresh(te) inlined with the epoch already in hand: a source is in the same
+        // graph (Graph::plug checks it), so it shares this epoch.
+        if (OutputBase* src = d.source; src && (src->checked_tick_ != te || src->checked_epoch_ != epoch))
+          src->refresh_slow(te);
         const std::uint64_t serial = *d.serial;
         if (serial != d.seen_serial) {
           need = true;

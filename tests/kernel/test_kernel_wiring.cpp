@@ -268,3 +268,12 @@ TEST(Names, EntityNameWithAPunctuationCharacterIsRefused) {
   Graph g;
   EXPECT_THAT(error_of([&] { g.add<Scale>("a.b"); }), HasSubstr("has a character other than letters"));
 }
+
+TEST(Wiring, PluggingAcrossTwoGraphsIsRefused) {
+  Graph g1, g2;
+  auto& a = g1.add<TickSource>("a");
+  auto& b = g2.add<Scale>("b");
+  EXPECT_THAT(error_of([&] { g1.plug(a.out, b.u); }), HasSubstr("they are not both in this graph"));
+  EXPECT_THAT(error_of([&] { g2.plug(a.out, b.u); }), HasSubstr("they are not both in this graph"));
+  EXPECT_FALSE(b.u.plugged());
+}
