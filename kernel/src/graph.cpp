@@ -4,6 +4,7 @@
 #include "sotvsa/kernel/factory.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <functional>
 #include <set>
@@ -49,6 +50,9 @@ Tick Graph::ticks_for(double seconds) const { return static_cast<Tick>(std::llro
 
 void Graph::check_new_entity_name(const std::string& name) const {
   if (name.empty()) throw Error("an entity name cannot be empty", "graph");
+  if (std::isdigit(static_cast<unsigned char>(name[0])))
+    throw Error("entity name '" + name + "' starts with a digit", "graph",
+                "names are used as Lua identifiers and in signal paths 'entity.signal'");
   for (char c : name)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_'))
       throw Error("entity name '" + name + "' has a character other than letters, digits and _", "graph",

@@ -156,6 +156,9 @@ void Graph::start(Tick n, const RunOptions& options) {
 
 void Graph::stop() {
   stop_requested_ = true;
+  // Called from the ticking thread itself (a between_ticks job, a progress callback):
+  // the flag ends the run after this tick; joining our own thread would throw.
+  if (std::this_thread::get_id() == runner_.get_id()) return;
   if (runner_.joinable()) runner_.join();
 }
 

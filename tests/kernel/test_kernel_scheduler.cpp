@@ -238,6 +238,22 @@ TEST(Scheduler, BackgroundRunAppliesAChangeBetweenTicks) {
   EXPECT_EQ(g.last_run_stats().ticks, end);
 }
 
+TEST(Scheduler, StopFromBetweenTicksEndsTheRun) {
+  // A shell command run between ticks may stop the run: it must not join its own thread.
+  Graph g(1e-4);
+  auto& src = g.add<TickSource>("src");
+  g.add_sink(src.out);
+  RunOptions opt;
+  opt.realtime = true;
+  g.start(100000, opt);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  g.between_ticks([&] { g.stop(); });
+  for (int i = 0; i < 2000 && g.running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_FALSE(g.running());
+  EXPECT_LT(g.now(), 100000);
+  g.stop();  // joins the finished thread
+}
+
 TEST(Scheduler, BetweenTicksRunsAtOnceWhenNotRunning) {
   Graph g;
   bool ran = false;

@@ -277,3 +277,9 @@ TEST(Wiring, PluggingAcrossTwoGraphsIsRefused) {
   EXPECT_THAT(error_of([&] { g2.plug(a.out, b.u); }), HasSubstr("they are not both in this graph"));
   EXPECT_FALSE(b.u.plugged());
 }
+
+TEST(Names, EntityNameStartingWithADigitIsRefused) {
+  Graph g;
+  EXPECT_THAT(error_of([&] { g.add<Scale>("1st"); }), HasSubstr("starts with a digit"));
+  EXPECT_NO_THROW(g.add<Scale>("s1"));
+}
