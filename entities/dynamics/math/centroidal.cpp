@@ -8,9 +8,11 @@ const Matrix6x& centroidal_momentum_matrix(const Model& model, Data& data, const
                                            const ConstVec& v) {
   const int nb = model.nbodies();
   detail::joint_sincos(model, q.data(), data);
+  // The placements form a chain; what follows from them is independent per body and
+  // runs in a loop of its own, where the CPU overlaps the bodies.
+  for (int i = 1; i < nb; ++i) detail::update_placement(model, data, i, q.data());
   for (int i = 1; i < nb; ++i) {
     const Body& b = model.bodies[i];
-    detail::update_placement(model, data, i, q.data());
     detail::world_motion_subspace(b, data.oMi[i], data.J);
     data.oYcrb[i] = b.inertia.transformed(data.oMi[i]);
   }

@@ -7,14 +7,21 @@ namespace sotvsa::dynamics {
 const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q) {
   const int nb = model.nbodies();
   detail::joint_sincos(model, q.data(), data);
+  // The placements form a chain; what follows from them is independent per body and
+  // runs in a loop of its own, where the CPU overlaps the bodies.
+  for (int i = 1; i < nb; ++i) detail::update_placement(model, data, i, q.data());
   for (int i = 1; i < nb; ++i) {
     const Body& b = model.bodies[i];
-    detail::update_placement(model, data, i, q.data());
     detail::world_motion_subspace(b, data.oMi[i], data.J);
     data.oYcrb[i] = b.inertia.transformed(data.oMi[i]);
   }
   const int* anc_all = model.dof_ancestors.data();
   const int* begin = model.dof_ancestors_begin.data();
+  // With a free flyer, its 6 dofs support every other dof and their 6 entries of a column
+  // are the column's force expressed in the root frame, M_{0:6,k} = (R'F_lin,
+  // R'(F_ang - p x F_lin)) for oM1 = (R, p): cheaper than six dot products.
+  const bool ff = model.has_free_flyer;
+  const Transform& oM1 = data.oMi[ff ? 1 : 0];
   for (int i = nb - 1; i >= 1; --i) {
     const Body& b = model.bodies[i];
     const Inertia& Ic = data.oYcrb[i];
@@ -26,8 +33,18 @@ const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q) {
       const Vector3 Fl = Ic.m * sl - Ic.h.cross(sa);
       const Vector3 Fa = Ic.I * sa + Ic.h.cross(sl);
       data.M(k, k) = sl.dot(Fl) + sa.dot(Fa);
-      // Every dof supporting k (its ancestors): M_jk = oS_j' F_k.
-      for (int m = begin[k]; m < begin[k + 1]; ++m) {
+      int first = begin[k];
+      if (ff && i > 1 && begin[k + 1] - first >= 6 && anc_all[first] == 0) {
+        const Vector3 fl = oM1.R.transpose() * Fl;
+        const Vector3 fa = oM1.R.transpose() * (Fa - oM1.p.cross(Fl));
+        for (int j = 0; j < 3; ++j) {
+          data.M(j, k) = data.M(k, j) = fl[j];
+          data.M(j + 3, k) = data.M(k, j + 3) = fa[j];
+        }
+        first += 6;
+      }
+      // Every other dof supporting k (its ancestors): M_jk = oS_j' F_k.
+      for (int m = first; m < begin[k + 1]; ++m) {
         const int j = anc_all[m];
         const double* sj = data.J.col(j).data();
         const double mjk = sj[0] * Fl[0] + sj[1] * Fl[1] + sj[2] * Fl[2] + sj[3] * Fa[0] +

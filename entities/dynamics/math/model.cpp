@@ -77,6 +77,7 @@ int Model::add_body(int parent, JointType type, const Transform& placement,
   b.idx_v = nv;
   b.nq = type == JointType::free_flyer ? 7 : 1;
   b.nv = type == JointType::free_flyer ? 6 : 1;
+  if (type == JointType::free_flyer) has_free_flyer = true;
   nq += b.nq;
   nv += b.nv;
   if (type == JointType::free_flyer) {

@@ -201,10 +201,14 @@ struct Inertia {
     r.m = m;
     r.h = Rh + m * p;
     const Matrix3 RI = X.R * I;
-    r.I.noalias() = RI * X.R.transpose();
     const Vector3 w = Rh + 0.5 * m * p;  // p Rh' + Rh p' + m p p' = p w' + w p'
-    r.I.noalias() -= p * w.transpose() + w * p.transpose();
-    r.I.diagonal().array() += 2.0 * Rh.dot(p) + m * p.squaredNorm();
+    const double d = 2.0 * Rh.dot(p) + m * p.squaredNorm();
+    // Symmetric: compute the six distinct entries of R I R' - (p w' + w p') + d Id.
+    for (int a = 0; a < 3; ++a)
+      for (int b = a; b < 3; ++b) {
+        const double v = RI.row(a).dot(X.R.row(b)) - (p[a] * w[b] + w[a] * p[b]);
+        r.I(a, b) = r.I(b, a) = a == b ? v + d : v;
+      }
     return r;
   }
 
