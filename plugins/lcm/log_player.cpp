@@ -51,6 +51,7 @@ public:
       stop_player();
       next_ = 0;
       played_ = 0;
+      released_.store(kNever);
       return std::optional<Value>{};
     });
   }
@@ -61,8 +62,7 @@ public:
       throw Error("LcmLogPlayer '" + name() + "' has no file", name() + ".file", "set its `file` parameter");
     if (loaded_file_ != file_) load();
     if (!bus_) bus_ = LcmBus::open(resolve_url(url_));
-    released_.store(kNever);
-    start_player();
+    start_player();  // goes on from where the last run left (rewind() starts again)
   }
   void sample(Tick t) override { released_.store(t, std::memory_order_release); }
   void finish_run() override {
@@ -102,6 +102,7 @@ private:
     loaded_file_ = file_;
     next_ = 0;
     played_ = 0;
+    released_.store(kNever);
   }
 
   void start_player() {
