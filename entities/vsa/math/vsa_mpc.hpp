@@ -45,8 +45,12 @@ struct VsaMpcSettings {
   double step_tolerance = 1e-3;
   double expected_decrease_tolerance = 1e-9;
   double relative_tolerance = 0.0;
-  // Stop after a full step whose decrease matched the model within 1 % (DdpSettings).
-  double model_agreement_tolerance = 0.01;
+  // Stop after a full step whose decrease matched the model within 5 % (DdpSettings):
+  // the Budget test shows the same tracking as an unconstrained solve (2e-3 N m apart).
+  // 20 % would save another 25 % of the iterations with the same tracking, but then the
+  // aggressive-reference test crosses the deflection limit (plans near the barrier are
+  // left less converged): keep it tight where limits matter.
+  double model_agreement_tolerance = 0.05;
   VsaCostWeights weights;           // see default_weights()
   double nominal_x2 = std::numeric_limits<double>::quiet_NaN();  // NaN: mid-range
 };
