@@ -31,3 +31,12 @@ if(TARGET bench_lcm)
   target_include_directories(bench_lcm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_dependencies(bench_lcm sotvsa_plugin_std)
 endif()
+
+# Multicast in a private network namespace: needs root, the shell and the vsa plugin.
+lcm_test(test_lcm_two_process)
+if(TARGET test_lcm_two_process)
+  add_dependencies(test_lcm_two_process sotvsa sotvsa_plugin_lcm)
+  if(TARGET sotvsa_plugin_vsa)
+    add_dependencies(test_lcm_two_process sotvsa_plugin_vsa)
+  endif()
+endif()
