@@ -1,3 +1,4 @@
+// The lcm plugin: load_plugin("lcm") registers the streaming entities.
 #include "lcm_entities.hpp"
 
 #include "sotvsa/kernel/plugin.hpp"

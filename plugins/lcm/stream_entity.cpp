@@ -50,7 +50,8 @@ StreamEntity::StreamEntity(Graph& g, std::string name, std::string class_name, s
   add_parameter("writer_sleep_us", writer_sleep_us_, "how long the writer thread sleeps when the ring is empty [us]",
                 [where](const std::int64_t& us) {
                   if (us < 0) throw Error("writer_sleep_us must be >= 0", where + ".writer_sleep_us");
-                });
+                },
+                [this] { writer_sleep_.store(writer_sleep_us_); });
 
   add_command(verb, verb + " a signal on a channel (double/int/bool/vector: sotvsa.vector_t, matrix: sotvsa.matrix_t)",
               {{"signal", ValueType::String, "entity.signal"}, {"channel", ValueType::String, "LCM channel"}},
@@ -138,7 +139,6 @@ void StreamEntity::forget_signal(const SignalBase& signal) {
 }
 
 void StreamEntity::prepare() {
-  dt_ = graph().dt();
   run_t0_ = kNever;
   open_sink();
   relayout(graph().now());  // sizes may have changed since the last run
@@ -146,6 +146,7 @@ void StreamEntity::prepare() {
 
 void StreamEntity::relayout(Tick t) {
   stop_writer();
+  dt_ = graph().dt();  // the writer reads it: set while it is stopped
   std::size_t width = kHeader;
   for (auto& s : streams_) {
     s->layout(t);
@@ -233,7 +234,7 @@ void StreamEntity::writer_loop() {
       if (!ring_.front()) break;
       continue;
     }
-    if (!wrote) std::this_thread::sleep_for(std::chrono::microseconds(writer_sleep_us_));
+    if (!wrote) std::this_thread::sleep_for(std::chrono::microseconds(writer_sleep_.load(std::memory_order_relaxed)));
   }
 }
 

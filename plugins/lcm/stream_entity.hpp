@@ -73,6 +73,7 @@ private:
   std::string overflow_ = "auto";
   bool drop_always_ = false;
   std::int64_t writer_sleep_us_ = 100;
+  std::atomic<std::int64_t> writer_sleep_{100};  // the writer's copy (set between ticks, read by the writer)
 
   RowRing ring_;
   std::size_t ring_width_ = 0;
