@@ -94,9 +94,14 @@ bool LuaShell::call_protected(int nargs, int nresults) {
 
 bool LuaShell::run_file(const std::string& path, const std::vector<std::string>& args) {
   // arg table as the standalone lua does: arg[0] = script, arg[1..] = arguments
-  lua_createtable(L_, static_cast<int>(args.size()), 1);
+  lua_createtable(L_, static_cast<int>(args.size()), 2);
   lua_pushstring(L_, path.c_str());
   lua_seti(L_, -2, 0);
+  // arg[-1]: this program, so a script can run others in fresh processes
+  char exe[4096];
+  const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  lua_pushstring(L_, n > 0 ? std::string(exe, static_cast<std::size_t>(n)).c_str() : "sotvsa");
+  lua_seti(L_, -2, -1);
   for (std::size_t i = 0; i < args.size(); ++i) {
     lua_pushstring(L_, args[i].c_str());
     lua_seti(L_, -2, static_cast<lua_Integer>(i + 1));

@@ -10,9 +10,11 @@ if(TARGET bench_joint_stage)
   add_dependencies(bench_joint_stage sotvsa_plugin_std sotvsa_plugin_vsa)
 endif()
 
-add_test(NAME scenarios.single_actuator_script
-  COMMAND $<TARGET_FILE:sotvsa> scripts/vsa/single_actuator.lua ${PROJECT_BINARY_DIR}/test-out
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
 sotvsa_add_test(test_robot_dynamics_entity SOURCES test_robot_dynamics_entity.cpp LIBS sotvsa_kernel sotvsa_dynamics_math)
 add_dependencies(test_robot_dynamics_entity sotvsa_plugin_dynamics)
+
+# The README's main job itself (scripts/bootstrap.sh demo runs it).
+add_test(NAME scenarios.main_job
+  COMMAND $<TARGET_FILE:sotvsa> scripts/main.lua ${PROJECT_BINARY_DIR}/test-out-main
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
