@@ -14,9 +14,15 @@ out="$(mkdir -p "${1:?usage: spy_screenshot.sh OUT_DIR}" && cd "$1" && pwd)"
 export SOTVSA="${SOTVSA:-$here/build/bin/sotvsa}"
 export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0"
 export OUT="$out"
-for tool in xvfb-run import xdotool java; do
+for tool in xvfb-run xauth import xdotool java; do
   command -v "$tool" > /dev/null || { echo "skipped: $tool is not installed" >&2; exit 77; }
 done
+# A headless JRE cannot open lcm-spy's window.
+java_home="$(dirname "$(dirname "$(readlink -f "$(command -v java)")")")"
+if [ ! -e "$java_home/lib/libawt_xawt.so" ]; then
+  echo "skipped: the Java runtime at $java_home is headless (install openjdk-17-jre)" >&2
+  exit 77
+fi
 
 source "$here/scripts/lcm/netns.sh"
 netns_create || exit 77
@@ -48,6 +54,8 @@ ip netns exec "$NETNS" xvfb-run -a -s "-screen 0 1280x900x24" bash -c '
   fi
   kill "$spy" "$demo" 2> /dev/null
   wait 2> /dev/null
-  true
+  if [ -z "$win" ]; then echo "lcm-spy opened no window; see $OUT/lcm_spy.log" >&2; exit 1; fi
 '
+rc=$?
 ls -l "$out"/lcm_spy_*.png
+exit $rc
