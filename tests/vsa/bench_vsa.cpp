@@ -2,14 +2,16 @@
 // tick of a bank of 30 joints (MPC + plant each), for AwAS and MACCEPA.
 //
 // Run: /work/build-vsa/bench/bench_vsa --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
-// One DDP iteration = BM_SolveColdOneIteration - BM_SolveColdRolloutOnly (both start
-// from the same cold guess on a 10 N m step, the hardest common case).
+// One DDP iteration: the slope of BM_DdpIterationsWarm over its cap (1, 2, 3). The cold
+// benchmarks show the first iteration from zero controls on a 10 N m step, where the
+// line search needs several rollouts.
 #include "vsa/math/awas_model.hpp"
 #include "vsa/math/joint_loop.hpp"
 #include "vsa/math/maccepa_model.hpp"
 
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -57,6 +59,37 @@ void BM_SolveColdOneIteration(benchmark::State& state) {
     solver.start_solve(x0);
     benchmark::DoNotOptimize(solver.iterate());
   }
+  // One derivative pass, one backward pass and this many rollouts of the line search.
+  state.counters["line_search_rollouts"] = benchmark::Counter(solver.statistics().line_search_trials);
+}
+
+// DDP iterations from a warm start: solved to convergence for tau* = 10 N m, then the
+// reference moves to 10.5 N m and the solve is capped at range(1) iterations with no
+// stopping test, from the same stored guess each time. The cost of one iteration is the
+// slope between caps 1, 2 and 3 (each: derivatives, backward pass, one rollout for
+// alpha = 1, which is accepted here); the intercept is the initial rollout.
+void BM_DdpIterationsWarm(benchmark::State& state) {
+  const ActuatorModel& model = model_for(static_cast<int>(state.range(0)));
+  VsaProblem problem(model, 1e-4);
+  problem.set_weights(default_weights(model));
+  problem.set_reference(10.0, 0.0);
+  VsaDdpSolver solver(problem, 25);
+  solver.settings().max_iterations = 200;
+  solver.settings().expected_decrease_tolerance = 1e-14;
+  const Eigen::Vector4d x0(0.0, mid_x2(model), 0.0, 0.0);
+  solver.solve(x0);
+  std::array<Eigen::Vector2d, 25> guess;
+  for (int t = 0; t < 25; ++t) guess[t] = solver.control(t);
+  problem.set_reference(10.5, 0.0);
+  solver.settings().max_iterations = static_cast<int>(state.range(1));
+  solver.settings().expected_decrease_tolerance = -1.0;  // never "converged": time every iteration
+  double rollouts = 0;
+  for (auto _ : state) {
+    for (int t = 0; t < 25; ++t) solver.set_control(t, guess[t]);
+    benchmark::DoNotOptimize(solver.solve(x0).cost);
+    rollouts += solver.statistics().line_search_trials;
+  }
+  state.counters["rollouts_per_solve"] = benchmark::Counter(rollouts / static_cast<double>(state.iterations()));
 }
 
 // Warm-started ticks of one MPC following a smooth reference (the A.1 polynomial, its
@@ -103,5 +136,6 @@ void BM_Bank30Tick(benchmark::State& state) {
 
 BENCHMARK(BM_SolveColdRolloutOnly)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SolveColdOneIteration)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DdpIterationsWarm)->ArgsProduct({{0, 1}, {1, 2, 3}})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcWarmTick)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Bank30Tick)->Unit(benchmark::kMicrosecond);

@@ -481,88 +481,63 @@ class DdpSolver {
   }
 
   // The backward pass of the 4 x 2 double integrator (the VSA problem) without
-  // regularisation, written out in scalars: the same equations as propagate() and the
-  // mu = 0 value update above, with the symmetry of V and Q used entry by entry. Eigen's
-  // 2 x 2 blocks of 4 x 4 matrices cost about twice as many instructions here; this
-  // pass is most of an MPC tick. test_vsa_ddp checks it against the generic path.
+  // regularisation: the same equations as propagate() and the mu = 0 value update
+  // above, on 2 x 2 blocks kept in registers across knots instead of blocks of 4 x 4
+  // matrices (this pass is most of an MPC tick). test_vsa_ddp checks it against the
+  // generic path.
   bool backward_pass_double_integrator_2(Eigen::Matrix<double, nx, 1>& vx, StateMatrix& vxx) {
+    using M2 = Eigen::Matrix2d;
+    using V2 = Eigen::Vector2d;
     const double h = fu(0)(2, 0), c = fu(0)(0, 0);
-    const double hh = h * h, cc = c * c, ch = c * h;
     double gradient = 0.0, step = 0.0;
-    const double s0 = inverse_control_scale_[0], s1 = inverse_control_scale_[1];
+    // V = [P R; R^T S], Vx = [a; b], held as 2 x 2 blocks so that Eigen's SSE2 packets
+    // (two doubles) do the arithmetic column by column.
+    M2 P = vxx.template topLeftCorner<2, 2>(), R = vxx.template topRightCorner<2, 2>(),
+       S = vxx.template bottomRightCorner<2, 2>();
+    V2 a = vx.template head<2>(), b = vx.template tail<2>();
     for (int t = horizon_ - 1; t >= 0; --t) {
       const Derivatives& d = derivatives_[t];
-      // V = [P R; R^T S], Vx = [a; b].
-      const double p11 = vxx(0, 0), p12 = vxx(0, 1), p22 = vxx(1, 1);
-      const double r11 = vxx(0, 2), r12 = vxx(0, 3), r21 = vxx(1, 2), r22 = vxx(1, 3);
-      const double s11 = vxx(2, 2), s12 = vxx(2, 3), s22 = vxx(3, 3);
-      const double a1 = vx[0], a2 = vx[1], b1 = vx[2], b2 = vx[3];
-      // Qx, Qu.
-      const double qx0 = d.lx[0] + a1, qx1 = d.lx[1] + a2;
-      const double qx2 = d.lx[2] + h * a1 + b1, qx3 = d.lx[3] + h * a2 + b2;
-      const double qu0 = d.lu[0] + c * a1 + h * b1, qu1 = d.lu[1] + c * a2 + h * b2;
-      // Qxx (upper triangle): TL = P, TR = hP + R, BR = h^2 P + h (R + R^T) + S.
-      const double t11 = h * p11 + r11, t12 = h * p12 + r12, t21 = h * p12 + r21, t22 = h * p22 + r22;
-      double q00 = d.lxx(0, 0) + p11, q01 = d.lxx(0, 1) + p12, q11 = d.lxx(1, 1) + p22;
-      double q02 = d.lxx(0, 2) + t11, q03 = d.lxx(0, 3) + t12, q12 = d.lxx(1, 2) + t21, q13 = d.lxx(1, 3) + t22;
-      double q22 = d.lxx(2, 2) + hh * p11 + 2 * h * r11 + s11;
-      double q23 = d.lxx(2, 3) + hh * p12 + h * (r12 + r21) + s12;
-      double q33 = d.lxx(3, 3) + hh * p22 + 2 * h * r22 + s22;
-      // Quu = luu + c^2 P + c h (R + R^T) + h^2 S.
-      const double m00 = d.luu(0, 0) + cc * p11 + 2 * ch * r11 + hh * s11;
-      const double m01 = d.luu(0, 1) + cc * p12 + ch * (r12 + r21) + hh * s12;
-      const double m11 = d.luu(1, 1) + cc * p22 + 2 * ch * r22 + hh * s22;
-      // Qux = [cP + h R^T, h (cP + h R^T) + c R + h S] + lux.
-      const double l00 = c * p11 + h * r11, l01 = c * p12 + h * r21;
-      const double l10 = c * p12 + h * r12, l11 = c * p22 + h * r22;
-      const double u00 = d.lux(0, 0) + l00, u01 = d.lux(0, 1) + l01;
-      const double u10 = d.lux(1, 0) + l10, u11 = d.lux(1, 1) + l11;
-      const double u02 = d.lux(0, 2) + h * l00 + c * r11 + h * s11;
-      const double u03 = d.lux(0, 3) + h * l01 + c * r12 + h * s12;
-      const double u12 = d.lux(1, 2) + h * l10 + c * r21 + h * s12;
-      const double u13 = d.lux(1, 3) + h * l11 + c * r22 + h * s22;
-      // Gains from the inverse of Quu (Sylvester: m00 > 0, det > 0).
-      const double det = m00 * m11 - m01 * m01;
-      if (!(m00 > 0.0) || !(det > 1e-300)) return false;
-      const double inv = 1.0 / det;
-      const double i00 = m11 * inv, i01 = -m01 * inv, i11 = m00 * inv;
-      const double k0 = -(i00 * qu0 + i01 * qu1), k1 = -(i01 * qu0 + i11 * qu1);
-      Gain& K = K_[t];
-      K(0, 0) = -(i00 * u00 + i01 * u10);
-      K(0, 1) = -(i00 * u01 + i01 * u11);
-      K(0, 2) = -(i00 * u02 + i01 * u12);
-      K(0, 3) = -(i00 * u03 + i01 * u13);
-      K(1, 0) = -(i01 * u00 + i11 * u10);
-      K(1, 1) = -(i01 * u01 + i11 * u11);
-      K(1, 2) = -(i01 * u02 + i11 * u12);
-      K(1, 3) = -(i01 * u03 + i11 * u13);
-      k_[t] << k0, k1;
-      if (!std::isfinite(k0 + k1) || !K.allFinite()) return false;
-      // V <- Qxx + Qux^T K (symmetric), Vx <- Qx + Qux^T k.
-      vx[0] = qx0 + u00 * k0 + u10 * k1;
-      vx[1] = qx1 + u01 * k0 + u11 * k1;
-      vx[2] = qx2 + u02 * k0 + u12 * k1;
-      vx[3] = qx3 + u03 * k0 + u13 * k1;
-      q00 += u00 * K(0, 0) + u10 * K(1, 0);
-      q01 += u00 * K(0, 1) + u10 * K(1, 1);
-      q02 += u00 * K(0, 2) + u10 * K(1, 2);
-      q03 += u00 * K(0, 3) + u10 * K(1, 3);
-      q11 += u01 * K(0, 1) + u11 * K(1, 1);
-      q12 += u01 * K(0, 2) + u11 * K(1, 2);
-      q13 += u01 * K(0, 3) + u11 * K(1, 3);
-      q22 += u02 * K(0, 2) + u12 * K(1, 2);
-      q23 += u02 * K(0, 3) + u12 * K(1, 3);
-      q33 += u03 * K(0, 3) + u13 * K(1, 3);
-      vxx(0, 0) = q00; vxx(0, 1) = q01; vxx(0, 2) = q02; vxx(0, 3) = q03;
-      vxx(1, 0) = q01; vxx(1, 1) = q11; vxx(1, 2) = q12; vxx(1, 3) = q13;
-      vxx(2, 0) = q02; vxx(2, 1) = q12; vxx(2, 2) = q22; vxx(2, 3) = q23;
-      vxx(3, 0) = q03; vxx(3, 1) = q13; vxx(3, 2) = q23; vxx(3, 3) = q33;
-      // Expected decrease: k^T Qu and k^T Quu k / 2.
-      dv1_ += k0 * qu0 + k1 * qu1;
-      dv2_ += 0.5 * (k0 * (m00 * k0 + m01 * k1) + k1 * (m01 * k0 + m11 * k1));
-      gradient = std::max(gradient, std::max(std::abs(qu0), std::abs(qu1)));
-      step = std::max(step, std::max(std::abs(k0) * s0, std::abs(k1) * s1));
+      const M2 Rt = R.transpose();
+      // Q blocks (see propagate()).
+      const V2 qx_p = d.lx.template head<2>() + a;
+      const V2 qx_v = d.lx.template tail<2>() + h * a + b;
+      const V2 qu = d.lu + c * a + h * b;
+      const M2 hP_R = h * P + R;
+      const M2 q_pp = d.lxx.template topLeftCorner<2, 2>() + P;
+      const M2 q_pv = d.lxx.template topRightCorner<2, 2>() + hP_R;
+      const M2 q_vv = d.lxx.template bottomRightCorner<2, 2>() + h * (hP_R + Rt) + S;
+      const M2 cP_hRt = c * P + h * Rt;
+      const M2 quu = d.luu + c * cP_hRt + h * (c * R + h * S);
+      const M2 qux_p = d.lux.template leftCols<2>() + cP_hRt;
+      const M2 qux_v = d.lux.template rightCols<2>() + h * cP_hRt + c * R + h * S;
+      // Closed-form inverse (Sylvester: quu(0,0) > 0, det > 0).
+      const double det = quu(0, 0) * quu(1, 1) - quu(0, 1) * quu(1, 0);
+      if (!(quu(0, 0) > 0.0) || !(det > 1e-300)) return false;
+      M2 inv;
+      inv << quu(1, 1), -quu(0, 1), -quu(1, 0), quu(0, 0);
+      inv *= -1.0 / det;  // -Quu^-1
+      const V2 k = inv * qu;
+      const M2 K_p = inv * qux_p, K_v = inv * qux_v;
+      if (!std::isfinite(k.sum()) || !std::isfinite(K_p.sum() + K_v.sum())) return false;
+      k_[t] = k;
+      K_[t].template leftCols<2>() = K_p;
+      K_[t].template rightCols<2>() = K_v;
+      // V <- Qxx + Qux^T K, Vx <- Qx + Qux^T k.
+      a = qx_p + qux_p.transpose() * k;
+      b = qx_v + qux_v.transpose() * k;
+      P = q_pp + qux_p.transpose() * K_p;
+      R = q_pv + qux_p.transpose() * K_v;
+      S = q_vv + qux_v.transpose() * K_v;
+      dv1_ += k.dot(qu);
+      dv2_ += 0.5 * k.dot(quu * k);
+      gradient = std::max(gradient, qu.cwiseAbs().maxCoeff());
+      step = std::max(step, k.cwiseProduct(inverse_control_scale_).cwiseAbs().maxCoeff());
     }
+    vx << a, b;
+    vxx.template topLeftCorner<2, 2>() = P;
+    vxx.template topRightCorner<2, 2>() = R;
+    vxx.template bottomLeftCorner<2, 2>() = R.transpose();
+    vxx.template bottomRightCorner<2, 2>() = S;
     stats_.gradient_norm = gradient;
     stats_.step_norm = step;
     return true;

@@ -92,6 +92,9 @@ class VsaMpc {
  public:
   explicit VsaMpc(const ActuatorModel& model, const VsaMpcSettings& settings);
   explicit VsaMpc(const ActuatorModel& model);
+  // The solver points into this object's problem: a copy would solve the original's.
+  VsaMpc(const VsaMpc&) = delete;
+  VsaMpc& operator=(const VsaMpc&) = delete;
 
   // Throws std::invalid_argument for a horizon outside [1, 32], dt <= 0, negative weights.
   void configure(const VsaMpcSettings& settings);
