@@ -283,6 +283,34 @@ int l_unsink(lua_State* L) {
   return 0;
 }
 
+// period(entity or output, ticks): update every `ticks` base ticks, hold in between
+// (zero-order hold), e.g. period(sot, 50) runs a whole-body stage at 200 Hz under 10 kHz.
+int l_period(lua_State* L) {
+  Graph& g = graph_of(L);
+  const Tick n = tick_arg(L, 2, 0, "period");
+  std::vector<std::string> paths;
+  if (as_signal(L, 1) || lua_type(L, 1) == LUA_TSTRING) {
+    const std::string path = signal_path_arg(L, 1, "period");
+    if (path.find('.') != std::string::npos) paths.push_back(path);
+    else paths.push_back(path + ".*");  // an entity name
+  } else {
+    paths.push_back(entity_name_arg(L, 1, "period") + ".*");
+  }
+  graph_job(g, [&] {
+    for (const auto& p : paths) {
+      if (p.size() > 2 && p.compare(p.size() - 2, 2, ".*") == 0) {
+        for (const auto& s : g.entity(p.substr(0, p.size() - 2)).signals())
+          if (!s->is_input()) static_cast<OutputBase&>(*s).set_period(n);
+      } else {
+        SignalBase& s = g.signal(p);
+        if (s.is_input()) throw Error("period applies to outputs; " + p + " is an input", p);
+        static_cast<OutputBase&>(s).set_period(n);
+      }
+    }
+  });
+  return 0;
+}
+
 // ---- running ----------------------------------------------------------------------------
 
 struct RunRequest {
@@ -711,6 +739,7 @@ const luaL_Reg kApi[] = {
     {"entities", guarded<l_entities>},       {"plug", guarded<l_plug>},
     {"unplug", guarded<l_unplug>},           {"set", guarded<l_set>},
     {"sink", guarded<l_sink>},               {"unsink", guarded<l_unsink>},
+    {"period", guarded<l_period>},
     {"run", guarded<l_run>},                 {"start", guarded<l_start>},
     {"stop", guarded<l_stop>},               {"wait", guarded<l_wait>},
     {"running", guarded<l_running>},         {"now", guarded<l_now>},
@@ -720,7 +749,7 @@ const luaL_Reg kApi[] = {
     {"quit", guarded<l_quit>},               {nullptr, nullptr}};
 
 const char* const kNames[] = {"load_plugin", "plugins", "classes", "new", "get", "delete", "entities", "plug",
-                              "unplug", "set", "sink", "unsink", "run", "start", "stop", "wait", "running", "now",
+                              "unplug", "set", "sink", "unsink", "period", "run", "start", "stop", "wait", "running", "now",
                               "time", "dt", "trace", "dot", "profile", "help", "quit", "E", nullptr};
 
 }  // namespace

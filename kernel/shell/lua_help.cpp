@@ -23,6 +23,7 @@ const std::map<std::string, std::string>& function_docs() {
       {"set", "set(input, value)  make an input a constant (also entity.input = value)"},
       {"sink", "sink(signal, ...)  evaluate these signals at every tick, in this order"},
       {"unsink", "unsink(signal)  stop evaluating a sink"},
+      {"period", "period(entity or output, n)  update every n base ticks and hold in between (zero-order hold)"},
       {"run", "run{seconds = s | ticks = n [, realtime = true]}  run here and return statistics"},
       {"start", "start{seconds = s | ticks = n [, realtime = false]}  run in the background (real time by "
                 "default); the shell stays usable and its changes apply between ticks"},

@@ -107,6 +107,15 @@ TEST(Shell, ChangesDuringABackgroundRunApplyBetweenTicks) {
   EXPECT_NE(r.out.find("ticks\t3000\tx\ttrue"), std::string::npos) << r.out;
 }
 
+TEST(Shell, APeriodHoldsAnOutputBetweenItsUpdates) {
+  // A sine sampled every 50 ticks (200 Hz under 10 kHz): tick 149 shows the value of 100.
+  const Result r = run_shell("", "load_plugin('std')\n"
+                                 "s = new('Sine', 's', {frequency = 3})\n"
+                                 "period(s, 50)\n"
+                                 "print('held', s.out(149)[1] == s.out(100)[1], s.out(150)[1] ~= s.out(100)[1])\n");
+  EXPECT_NE(r.out.find("held\ttrue\ttrue"), std::string::npos) << r.out;
+}
+
 TEST(Shell, HelpDescribesAnEntity) {
   const Result r = run_shell("", "load_plugin('std')\ns = new('Sine', 's')\nhelp(s)\n");
   EXPECT_NE(r.out.find("Sine 's'"), std::string::npos) << r.out;
