@@ -39,7 +39,7 @@ StreamEntity::StreamEntity(Graph& g, std::string name, std::string class_name, s
                 [where](const std::int64_t& c) {
                   if (c < 16) throw Error("capacity must be >= 16 rows", where + ".capacity");
                 },
-                [this] { layout_ready_ = false; });
+                [this] { reconfigured(); });
   add_parameter("overflow", overflow_,
                 "when the ring is full: \"auto\" drops in real-time runs and waits in fast runs, \"drop\" always drops",
                 [where](const std::string& s) {
