@@ -27,14 +27,21 @@ using namespace sotvsa::vsa::test;
 namespace {
 
 void print_metrics(const char* scenario, const ActuatorModel& model, const Trace& tr, double rise,
-                   double overshoot, double recovery) {
+                   double overshoot, double recovery, double settle = 0.0) {
   const ErrorMetrics e = error_metrics(tr.time, tr.reference, tr.torque, 0.0, 1e9);
   const SolverMetrics s = solver_metrics(tr.iterations, tr.solve_us, tr.faults);
   std::printf(
-      "METRICS | %-22s | %-7s | rise %6.2f ms | overshoot %5.1f %% | rms %.3f | peak %.3f | recovery %6.2f ms | "
-      "it/tick %.2f (max %d) | solve %.1f us (max %.0f) | faults %d\n",
-      scenario, std::string(model.name()).c_str(), rise * 1e3, overshoot * 100, e.rms, e.peak, recovery * 1e3,
-      s.mean_iterations, s.max_iterations, s.mean_solve_us, s.max_solve_us, s.faults);
+      "METRICS | %-24s | %-7s | rise %5.2f ms | overshoot %4.1f %% | settled err %.4f | rms %.3f | peak %.3f | "
+      "recovery %5.2f ms | it/tick %.2f (max %d) | solve median %.1f us, mean %.1f, max %.0f | faults %d\n",
+      scenario, std::string(model.name()).c_str(), rise * 1e3, overshoot * 100, settle, e.rms, e.peak,
+      recovery * 1e3, s.mean_iterations, s.max_iterations, s.median_solve_us, s.mean_solve_us, s.max_solve_us,
+      s.faults);
+}
+
+double worst_settle(const std::vector<StepMetrics>& steps) {
+  double w = 0;
+  for (const auto& s : steps) w = std::max(w, s.settle_error);
+  return w;
 }
 
 struct PulseResult {
@@ -68,7 +75,7 @@ double worst_overshoot(const std::vector<StepMetrics>& steps) {
 TEST(ScenarioA2, AwasReaches97PercentOfEachPulseNearTheMotorLimitAndSettles) {
   AwasModel model;
   const PulseResult r = run_pulses(model, default_settings(model));
-  print_metrics("A.2 pulse train", model, r.trace, worst_rise(r.steps), worst_overshoot(r.steps), 0);
+  print_metrics("A.2 pulse train", model, r.trace, worst_rise(r.steps), worst_overshoot(r.steps), 0, worst_settle(r.steps));
   ASSERT_EQ(r.steps.size(), 6u);
   ASSERT_FALSE(r.trace.non_finite);
   EXPECT_FALSE(r.trace.limit_violated);
@@ -87,7 +94,7 @@ TEST(ScenarioA2, AwasReaches97PercentOfEachPulseNearTheMotorLimitAndSettles) {
 TEST(ScenarioA2, MaccepaConvergesToEachPulse) {
   MaccepaModel model;
   const PulseResult r = run_pulses(model, default_settings(model));
-  print_metrics("A.2 pulse train", model, r.trace, worst_rise(r.steps), worst_overshoot(r.steps), 0);
+  print_metrics("A.2 pulse train", model, r.trace, worst_rise(r.steps), worst_overshoot(r.steps), 0, worst_settle(r.steps));
   ASSERT_EQ(r.steps.size(), 6u);
   ASSERT_FALSE(r.trace.non_finite);
   EXPECT_FALSE(r.trace.limit_violated);
@@ -171,7 +178,10 @@ TEST_P(ScenarioA3, StaticDisturbanceIsRejected) {
   const double recovery = recovery_time(tr.time, tr.reference, tr.torque, 0.03, 0.1);
   const ErrorMetrics after = error_metrics(tr.time, tr.reference, tr.torque, 0.03, 1.0);
   print_metrics(feedforward ? "A.3 disturbance (ff)" : "A.3 disturbance (no ff)", model, tr, 0, 0, recovery);
-  std::printf("         peak deviation after the disturbance %.4f N m\n", after.peak);
+  // For the report: how long to come back within 2 mN m (the 0.1 N m band is never left).
+  const double fine_recovery = recovery_time(tr.time, tr.reference, tr.torque, 0.03, 0.002);
+  std::printf("         peak deviation after the disturbance %.4f N m; back within 2 mN m after %.2f ms\n",
+              after.peak, fine_recovery * 1e3);
   ASSERT_FALSE(tr.non_finite);
   EXPECT_FALSE(tr.limit_violated);
   EXPECT_GE(recovery, 0.0) << "never recovered";
@@ -201,9 +211,9 @@ TEST(ScenarioFig8, FreeStiffnessMovesTheStiffnessAtEachPulseConstantStiffnessHol
   const PulseResult free_run = run_pulses(model, default_settings(model));
   const PulseResult fixed_run = run_pulses(model, fixed, k_ref);
   print_metrics("Fig.8 free stiffness", model, free_run.trace, worst_rise(free_run.steps),
-                worst_overshoot(free_run.steps), 0);
+                worst_overshoot(free_run.steps), 0, worst_settle(free_run.steps));
   print_metrics("Fig.8 constant stiffness", model, fixed_run.trace, worst_rise(fixed_run.steps),
-                worst_overshoot(fixed_run.steps), 0);
+                worst_overshoot(fixed_run.steps), 0, worst_settle(fixed_run.steps));
   const auto [fmin, fmax] = std::minmax_element(free_run.trace.stiffness.begin(), free_run.trace.stiffness.end());
   const auto [cmin, cmax] = std::minmax_element(fixed_run.trace.stiffness.begin(), fixed_run.trace.stiffness.end());
   std::printf("         stiffness range free [%.1f, %.1f], constant [%.1f, %.1f], K* %.1f\n", *fmin, *fmax, *cmin,

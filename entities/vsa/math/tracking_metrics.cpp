@@ -84,6 +84,9 @@ SolverMetrics solver_metrics(const std::vector<int>& iterations, const std::vect
   }
   m.mean_iterations = it_sum / static_cast<double>(iterations.size());
   m.mean_solve_us = us_sum / static_cast<double>(iterations.size());
+  std::vector<double> sorted = solve_us;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+  m.median_solve_us = sorted[sorted.size() / 2];
   return m;
 }
 

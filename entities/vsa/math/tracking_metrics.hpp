@@ -28,6 +28,7 @@ struct SolverMetrics {
   double mean_iterations = 0.0;
   int max_iterations = 0;
   double mean_solve_us = 0.0;
+  double median_solve_us = 0.0;  // robust to the odd tick the OS preempts
   double max_solve_us = 0.0;
   int faults = 0;
 };
