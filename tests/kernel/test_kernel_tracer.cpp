@@ -74,6 +74,44 @@ TEST(Tracer, WritesAHeaderAndTheExactValuesOfEachTick) {
   }
 }
 
+namespace {
+// Outputs of the other value types: int t, bool (t odd), matrix [[t, 2t], [3t, 4t]].
+class Typed final : public Entity {
+public:
+  Typed(Graph& g, std::string name) : Entity(g, std::move(name), "Typed", "one output per type") {
+    for (OutputBase* o : {static_cast<OutputBase*>(&i), static_cast<OutputBase*>(&b), static_cast<OutputBase*>(&m)}) {
+      o->depends_on({});
+      o->set_time_dependent(true);
+    }
+  }
+  Output<std::int64_t>& i = add_output<std::int64_t>("i", "t", [](std::int64_t& y, Tick t) { y = t; });
+  Output<bool>& b = add_output<bool>("b", "t odd", [](bool& y, Tick t) { y = t % 2 == 1; });
+  Output<Eigen::MatrixXd>& m = add_output<Eigen::MatrixXd>("m", "t [[1, 2], [3, 4]]", [](Eigen::MatrixXd& y, Tick t) {
+    y.resize(2, 2);
+    y << 1, 2, 3, 4;
+    y *= static_cast<double>(t);
+  });
+};
+}  // namespace
+
+TEST(Tracer, WritesIntBoolAndMatrixSignalsColumnMajor) {
+  TempCsv file;
+  Graph g;
+  auto& e = g.add<Typed>("e");
+  auto& tr = g.add<Tracer>("tr");
+  tr.record(e.i);
+  tr.record(e.b);
+  tr.record(e.m);
+  tr.open(file.path);
+  g.run(3);
+  tr.close();
+  const Csv csv = read_csv(file.path);
+  EXPECT_EQ(csv.header, "tick,time,e.i,e.b,e.m[0],e.m[1],e.m[2],e.m[3]");
+  ASSERT_EQ(csv.rows.size(), 3u);
+  EXPECT_THAT(csv.rows[2], testing::ElementsAre("2", testing::_, "2", "0", "2", "6", "4", "8"));
+  EXPECT_THAT(csv.rows[1], testing::ElementsAre("1", testing::_, "1", "1", "1", "3", "2", "4"));
+}
+
 TEST(Tracer, ForcesTheEvaluationOfWhatItRecords) {
   TempCsv file;
   Graph g;
