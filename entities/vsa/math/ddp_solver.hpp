@@ -533,7 +533,8 @@ class DdpSolver {
       gradient = std::max(gradient, qu.cwiseAbs().maxCoeff());
       step = std::max(step, k.cwiseProduct(inverse_control_scale_).cwiseAbs().maxCoeff());
     }
-    vx << a, b;
+    vx.template head<2>() = a;
+    vx.template tail<2>() = b;
     vxx.template topLeftCorner<2, 2>() = P;
     vxx.template topRightCorner<2, 2>() = R;
     vxx.template bottomLeftCorner<2, 2>() = R.transpose();
