@@ -186,6 +186,19 @@ TEST(UrdfModel, RevoluteJointAboutATiltedAxisRotatesTheLinkFrameAboutThatAxis) {
   EXPECT_LT((M.R - expected).norm(), 1e-15);
 }
 
+TEST(UrdfModel, AddedFrameIsPlacedRelativeToItsParentFrame) {
+  Model m = load_urdf(humanoid_path());
+  const Transform offset{Matrix3::Identity(), Vector3(0.05, 0.0, 0.0)};
+  const int f = m.add_frame("r_toe", "r_sole", offset);
+  Data d(m);
+  forward_kinematics(m, d, neutral(m));
+  update_frame_placements(m, d);
+  const Transform expected = d.oMf[m.frame_id("r_sole")] * offset;
+  EXPECT_LT((d.oMf[f].p - expected.p).norm(), 1e-15);
+  EXPECT_THROW(m.add_frame("r_toe", "r_sole", offset), std::invalid_argument);
+  EXPECT_THROW(m.add_frame("x", "no_such_frame", offset), std::out_of_range);
+}
+
 TEST(UrdfModel, IcubHasAFreeFlyerAnd32JointsAndItsPlaceholderBaseInertiaIsDropped) {
   if (!std::filesystem::exists(icub_path())) GTEST_SKIP() << icub_path() << " absent: skipped";
   const Model m = load_urdf(icub_path());

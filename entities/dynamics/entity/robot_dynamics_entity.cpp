@@ -40,7 +40,10 @@ public:
   RobotDynamics(Graph& g, std::string name)
       : Entity(g, std::move(name), "RobotDynamics",
                "a URDF robot model and its rigid-body dynamics (M, b, g, RNEA, CoM, centroidal momentum)") {
-    add_parameter("free_flyer", free_flyer_, "floating base: q = (x, y, z, qx, qy, qz, qw, joints), v = (v, w, joints)");
+    add_parameter("free_flyer", free_flyer_, "floating base: q = (x, y, z, qx, qy, qz, qw, joints), v = (v, w, joints)",
+                  {}, [this] {
+                    if (!urdf_.empty()) load(urdf_);  // the same robot with the other root
+                  });
     add_parameter("urdf", urdf_, "URDF file to load (setting it loads the model; a bad file keeps the old one)",
                   [this](const std::string& path) { load(path); });
     add_command("add_frame", "add <frame>_placement, <frame>_J and <frame>_dJv signals for a frame of the model",
@@ -107,9 +110,23 @@ private:
     q_.set_shape({nq, 1});
     v_.set_shape({nv, 1});
     dv_.set_shape({nv, 1});
-    q_.set_constant(neutral(*model_));
-    v_.set_constant(VectorXd::Zero(nv));
-    dv_.set_constant(VectorXd::Zero(nv));
+    // Defaults only where nothing is plugged: reloading must not cut the wiring. A plug
+    // of the wrong size for the new model is undone with a message.
+    std::string misfit;
+    auto defaults = [&](InputBase& in, const VectorXd& value) {
+      if (in.plugged() && in.source()->shape().known() && !(in.source()->shape() == in.shape())) {
+        misfit += " " + in.source()->path() + " (" + in.source()->describe_type() + ") -> " + in.path() + " (" +
+                  in.describe_type() + ");";
+        graph().unplug(in);
+      }
+      if (!in.plugged()) in.set_constant(Value(value));
+    };
+    defaults(q_, neutral(*model_));
+    defaults(v_, VectorXd::Zero(nv));
+    defaults(dv_, VectorXd::Zero(nv));
+    if (!misfit.empty())
+      throw Error("the model is loaded, but these plugs no longer fit its sizes and were undone:" + misfit,
+                  name() + ".urdf", "plug sources of the new sizes");
     M_.set_shape({nv, nv});
     for (auto* s : {&b_, &g_, &tau_}) s->set_shape({nv, 1});
     com_.set_shape({3, 1});
