@@ -23,10 +23,13 @@
 //   void   running_cost_derivatives(int t, const State& x, const Control& u,
 //                                   const KnotData& d, CostDerivatives& out) const;
 //   double terminal_cost(const State& x, KnotData& d) const;
-//   (optional) Control fallback_control(int t, const State& x) const;  // a safe law,
-//                                              // rolled out when the guesses are infinite
 //   void   terminal_cost_derivatives(const State& x, const KnotData& d,
 //                                    CostDerivatives& out) const;   // lx, lxx only
+//   (optional) Control fallback_control(int t, const State& x) const;  // a safe law,
+//                                              // rolled out when the guesses are infinite
+//   (optional) static constexpr bool double_integrator;  // x = (p, v), nx = 2 nu,
+//                                              // p+ = p + h v + h^2/2 u, v+ = v + h u:
+//                                              // block formulas replace A, B products
 //
 // Costs return +inf for an infeasible point. Everything is fixed-size and stored in the
 // solver: solve() allocates nothing and throws nothing.
