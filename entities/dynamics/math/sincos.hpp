@@ -8,10 +8,13 @@
 // are enough: the truncation error of the series at |r| = pi/4 is below 1e-19 (sin, to
 // r^17) and 3e-18 (cos, to r^16), far under the double rounding of ~1e-16.
 // The quadrant n mod 4 then picks (sin, cos) = (s, c), (c, -s), (-s, -c) or (-c, s).
+
 // Beyond |x| = 1e5 (where the reduction would lose digits) it falls back on std::sin/cos.
 #pragma once
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 namespace sotvsa::dynamics {
 
@@ -30,7 +33,11 @@ inline void sincos_fast(double x, double& s, double& c) {
   // Round to nearest by adding and removing 1.5 * 2^52 (baseline x86-64 has no rounding
   // instruction, and nearbyint would be a library call).
   constexpr double kRound = 6755399441055744.0;
-  const double n = (x * kTwoOverPi + kRound) - kRound;
+  const double t = x * kTwoOverPi + kRound;
+  const double n = t - kRound;
+  // The low mantissa bits of t hold n in two's complement, so n mod 4 is read from them
+  // without a conversion.
+  const std::uint64_t k = std::bit_cast<std::uint64_t>(t) & 3;
   const double r = ((x - n * P1) - n * P2) - n * P3;
   const double r2 = r * r;
   // sin r = r (1 - r^2/3! + r^4/5! - ...), to r^17; cos r = 1 - r^2/2! + ..., to r^16.
@@ -43,12 +50,14 @@ inline void sincos_fast(double x, double& s, double& c) {
       r2 * (-1.0 / 3628800 + r2 * (1.0 / 479001600 + r2 * (-1.0 / 87178291200.0 +
       r2 * (1.0 / 20922789888000.0))))))));
   const double sr = r * sp;
-  switch (static_cast<long>(n) & 3) {
-    case 0: s = sr; c = cp; break;
-    case 1: s = cp; c = -sr; break;
-    case 2: s = -sr; c = -cp; break;
-    default: s = -cp; c = sr; break;
-  }
+  // Quadrant k: (sin, cos) = (sr, cp), (cp, -sr), (-sr, -cp), (-cp, sr). Selected with bit
+  // operations, not a branch: random angles would mispredict a switch most of the time.
+  const std::uint64_t swap = 0 - (k & 1);  // all ones for odd quadrants
+  const std::uint64_t bs = std::bit_cast<std::uint64_t>(sr), bc = std::bit_cast<std::uint64_t>(cp);
+  const std::uint64_t s_bits = ((bs & ~swap) | (bc & swap)) ^ ((k & 2) << 62);
+  const std::uint64_t c_bits = ((bc & ~swap) | (bs & swap)) ^ (((k + 1) & 2) << 62);
+  s = std::bit_cast<double>(s_bits);
+  c = std::bit_cast<double>(c_bits);
 }
 
 }  // namespace sotvsa::dynamics
