@@ -47,8 +47,9 @@ const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q) {
       for (int m = first; m < begin[k + 1]; ++m) {
         const int j = anc_all[m];
         const double* sj = data.J.col(j).data();
-        const double mjk = sj[0] * Fl[0] + sj[1] * Fl[1] + sj[2] * Fl[2] + sj[3] * Fa[0] +
-                           sj[4] * Fa[1] + sj[5] * Fa[2];
+        // Summed as a tree: three short chains instead of one of six dependent adds.
+        const double mjk = (sj[0] * Fl[0] + sj[1] * Fl[1]) + (sj[2] * Fl[2] + sj[3] * Fa[0]) +
+                           (sj[4] * Fa[1] + sj[5] * Fa[2]);
         data.M(j, k) = mjk;
         data.M(k, j) = mjk;
       }
