@@ -1,9 +1,10 @@
 # Tests of the vsa math layer: models, plant, DDP, MPC, closed-loop scenarios.
-sotvsa_add_test(test_vsa_models SOURCES test_vsa_models.cpp LIBS sotvsa_vsa_math)
-sotvsa_add_test(test_vsa_ddp SOURCES test_vsa_ddp.cpp LIBS sotvsa_vsa_math)
+# Run them with: ctest --test-dir <build> -L vsa  (GoogleTest names carry no "vsa").
+sotvsa_add_test(test_vsa_models SOURCES test_vsa_models.cpp LIBS sotvsa_vsa_math LABELS vsa)
+sotvsa_add_test(test_vsa_ddp SOURCES test_vsa_ddp.cpp LIBS sotvsa_vsa_math LABELS vsa)
 sotvsa_add_benchmark(bench_vsa SOURCES bench_vsa.cpp LIBS sotvsa_vsa_math)
-sotvsa_add_test(test_vsa_scenarios SOURCES test_vsa_scenarios.cpp LIBS sotvsa_vsa_math)
-sotvsa_add_test(test_vsa_stability SOURCES test_vsa_stability.cpp LIBS sotvsa_vsa_math)
-sotvsa_add_test(test_vsa_realtime SOURCES test_vsa_realtime.cpp LIBS sotvsa_vsa_math)
-sotvsa_add_test(test_vsa_mpc SOURCES test_vsa_mpc.cpp LIBS sotvsa_vsa_math)
-sotvsa_add_test(test_vsa_plant SOURCES test_vsa_plant.cpp LIBS sotvsa_vsa_math)
+sotvsa_add_test(test_vsa_scenarios SOURCES test_vsa_scenarios.cpp LIBS sotvsa_vsa_math LABELS vsa)
+sotvsa_add_test(test_vsa_stability SOURCES test_vsa_stability.cpp LIBS sotvsa_vsa_math LABELS vsa)
+sotvsa_add_test(test_vsa_realtime SOURCES test_vsa_realtime.cpp LIBS sotvsa_vsa_math LABELS vsa)
+sotvsa_add_test(test_vsa_mpc SOURCES test_vsa_mpc.cpp LIBS sotvsa_vsa_math LABELS vsa)
+sotvsa_add_test(test_vsa_plant SOURCES test_vsa_plant.cpp LIBS sotvsa_vsa_math LABELS vsa)
