@@ -47,9 +47,12 @@ function(sotvsa_add_test name)
     SOTVSA_BINARY_DIR="${PROJECT_BINARY_DIR}"
     SOTVSA_PLUGIN_BUILD_DIR="${SOTVSA_PLUGIN_BUILD_DIR}")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  # Tests are named <module>.<Suite>.<Test> and labelled <module> (the folder under
+  # tests/), so `ctest -R vsa` and `ctest -L vsa` both select a module.
+  get_filename_component(module ${CMAKE_CURRENT_SOURCE_DIR} NAME)
   include(GoogleTest)
-  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${A_LABELS}")
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TEST_PREFIX "${module}."
+    DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${module};${A_LABELS}")
 endfunction()
 
 # sotvsa_add_benchmark(name SOURCES ... [LIBS ...]) : one Google Benchmark program

@@ -17,8 +17,8 @@ packages=(
   build-essential cmake pkg-config ccache git
   libeigen3-dev libboost-dev liblua5.4-dev libreadline-dev liburdfdom-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  liblcm-dev liblcm-java liblcm-bin libglib2.0-dev default-jdk-headless libjchart2d-java
-  graphviz python3-matplotlib xvfb iproute2
+  liblcm-dev liblcm-java liblcm-bin libglib2.0-dev default-jdk-headless openjdk-17-jre libjchart2d-java
+  graphviz python3-matplotlib xvfb xauth imagemagick xdotool iproute2
 )
 
 install_missing() {
@@ -29,7 +29,10 @@ install_missing() {
   [ ${#missing[@]} -eq 0 ] && return 0
   echo "== installing: ${missing[*]}"
   local sudo=""
-  [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo > /dev/null || { echo "run as root, or install sudo, to install: ${missing[*]}" >&2; exit 1; }
+    sudo="sudo"
+  fi
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }

@@ -14,6 +14,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -131,6 +133,14 @@ void push_names(lua_State* L, const std::vector<std::string>& names) {
 
 // ---- plugins and classes ---------------------------------------------------------------
 
+int l_plugin_tostring(lua_State* L) {
+  lua_getfield(L, 1, "name");
+  lua_getfield(L, 1, "path");
+  lua_getfield(L, 1, "description");
+  lua_pushfstring(L, "plugin %s (%s): %s", lua_tostring(L, -3), lua_tostring(L, -2), lua_tostring(L, -1));
+  return 1;
+}
+
 int l_load_plugin(lua_State* L) {
   const std::string name = arg_string(L, 1, "load_plugin", "plugin name or path");
   const LoadedPlugin& p = PluginLoader::instance().load(name);
@@ -141,6 +151,11 @@ int l_load_plugin(lua_State* L) {
   lua_setfield(L, -2, "path");
   lua_pushstring(L, p.description.c_str());
   lua_setfield(L, -2, "description");
+  if (luaL_newmetatable(L, "sotvsa.plugin")) {
+    lua_pushcfunction(L, guarded<l_plugin_tostring>);
+    lua_setfield(L, -2, "__tostring");
+  }
+  lua_setmetatable(L, -2);
   return 1;
 }
 
@@ -174,6 +189,15 @@ void set_parameters_from_table(lua_State* L, int table, Graph& g, const std::str
   }
   graph_job(g, [&] {
     Entity& e = g.entity(entity);
+    // A Lua table has no order: apply parameters in the order the entity declares them
+    // (e.g. free_flyer before urdf), then input constants.
+    auto rank = [&](const std::string& key) {
+      const auto& ps = e.parameters();
+      for (std::size_t i = 0; i < ps.size(); ++i)
+        if (ps[i].name == key) return i;
+      return ps.size();
+    };
+    std::stable_sort(params.begin(), params.end(), [&](const auto& a, const auto& b) { return rank(a.first) < rank(b.first); });
     for (const auto& [key, value] : params) {
       if (e.find_parameter(key)) e.set_parameter(key, value);
       else if (SignalBase* s = e.find_signal(key); s && s->is_input()) g.set_constant(*s, value);
@@ -430,9 +454,18 @@ int l_start(lua_State* L) {
   return 0;
 }
 
+// A background run that ended on an error makes stop() and wait() raise it.
+void check_background_error(Graph& g) {
+  const std::string error = g.last_run_error();
+  if (!error.empty())
+    throw Error("the background run stopped on an error at tick " + std::to_string(g.now()) + ": " + error, "run",
+                "fix the cause and start{} again; the graph and its recorded data are kept");
+}
+
 int l_stop(lua_State* L) {
   Graph& g = graph_of(L);
   g.stop();
+  check_background_error(g);
   push_stats(L, g.last_run_stats());
   return 1;
 }
@@ -441,6 +474,7 @@ int l_wait(lua_State* L) {
   Graph& g = graph_of(L);
   while (g.running()) usleep(1000);
   g.stop();  // joins the finished thread
+  check_background_error(g);
   push_stats(L, g.last_run_stats());
   return 1;
 }
@@ -494,13 +528,24 @@ int l_trace(lua_State* L) {
   const std::string file = lua_tostring(L, -1);
   lua_pop(L, 1);
   lua_getfield(L, 1, "name");
-  const std::string name = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : "tracer";
+  // default: one tracer per file, named after it ("out/knee.csv" -> trace_knee)
+  std::string name;
+  if (lua_type(L, -1) == LUA_TSTRING) name = lua_tostring(L, -1);
+  else {
+    std::string stem = file.substr(file.find_last_of('/') + 1);
+    stem = stem.substr(0, stem.find('.'));
+    name = "trace_";
+    for (char c : stem) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  }
   lua_pop(L, 1);
   const auto decimation = static_cast<std::int64_t>(number_field(L, 1, "decimation", 1));
   graph_job(g, [&] {
-    Tracer* tracer = dynamic_cast<Tracer*>(g.find(name));
-    if (!tracer) tracer = &g.add<Tracer>(name);
-    tracer->close();
+    for (const auto& p : paths) g.signal(p);  // every path is checked before anything changes
+    Entity* existing = g.find(name);
+    if (existing && !dynamic_cast<Tracer*>(existing))
+      throw Error("'" + name + "' is a " + existing->class_name() + ", not a tracer", "trace", "give another name = ...");
+    if (existing) g.remove(name);  // a new trace with this name: new columns, new file
+    Tracer* tracer = &g.add<Tracer>(name);
     tracer->set_parameter("decimation", Value(decimation));
     for (const auto& p : paths) tracer->record(g.signal(p));
     tracer->open(file);
@@ -518,7 +563,10 @@ int l_dot(lua_State* L) {
     const auto ext = path.substr(path.find_last_of('.') + 1);
     const bool render = ext == "png" || ext == "svg" || ext == "pdf";
     const std::string dot_path = render ? path + ".dot" : path;
-    std::ofstream(dot_path) << dot;
+    std::ofstream file(dot_path);
+    file << dot;
+    file.close();
+    if (!file) throw Error("dot: cannot write " + dot_path, "dot", "check that the folder exists and is writable");
     if (render) {
       const std::string cmd = "dot -T" + ext + " '" + dot_path + "' -o '" + path + "'";
       if (std::system(cmd.c_str()) != 0)

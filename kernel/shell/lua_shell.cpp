@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -42,7 +43,43 @@ bool incomplete(lua_State* L, int status) {
   return m.size() >= 5 && m.compare(m.size() - 5, 5, "<eof>") == 0;
 }
 
+// Calls the function at index 1 and prints what it returns, tab-separated.
+int run_and_print(lua_State* L) {
+  lua_call(L, 0, LUA_MULTRET);
+  const int n = lua_gettop(L);
+  for (int i = 1; i <= n; ++i) {
+    std::fputs(luaL_tolstring(L, i, nullptr), stdout);
+    lua_pop(L, 1);
+    std::fputs(i < n ? "\t" : "\n", stdout);
+  }
+  std::fflush(stdout);
+  return 0;
+}
+
 LuaShell* completion_shell = nullptr;
+
+// Ctrl-C: stop the run in progress (foreground or background) after its current tick,
+// and interrupt the Lua code being run (as the standalone lua does, through a hook).
+// A second Ctrl-C before the shell is back at its prompt kills the process.
+Graph* interrupt_graph = nullptr;
+lua_State* interrupt_lua = nullptr;
+volatile std::sig_atomic_t interrupts = 0;
+
+void interrupt_hook(lua_State* L, lua_Debug*) {
+  lua_sethook(L, nullptr, 0, 0);
+  luaL_error(L, "interrupted");
+}
+
+void on_interrupt(int) {
+  interrupts = interrupts + 1;
+  if (interrupts >= 2) {
+    std::signal(SIGINT, SIG_DFL);
+    std::raise(SIGINT);
+    return;
+  }
+  if (interrupt_graph) interrupt_graph->request_stop();
+  if (interrupt_lua) lua_sethook(interrupt_lua, interrupt_hook, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
+}
 
 char* completion_generator(const char* text, int state) {
   static std::vector<std::string> matches;
@@ -78,6 +115,17 @@ LuaShell::~LuaShell() {
 }
 
 bool LuaShell::call_protected(int nargs, int nresults) {
+  interrupts = 0;
+  interrupt_graph = &graph_;
+  interrupt_lua = L_;
+  std::signal(SIGINT, on_interrupt);
+  struct Disarm {
+    lua_State* L;
+    ~Disarm() {
+      interrupt_lua = nullptr;  // a Ctrl-C at the prompt only stops a background run
+      lua_sethook(L, nullptr, 0, 0);
+    }
+  } disarm{L_};
   const int base = lua_gettop(L_) - nargs;
   lua_pushcfunction(L_, traceback);
   lua_insert(L_, base);
@@ -90,6 +138,16 @@ bool LuaShell::call_protected(int nargs, int nresults) {
     return false;
   }
   return true;
+}
+
+void LuaShell::report_background_failure() {
+  if (graph_.running()) return;
+  const std::string error = graph_.last_run_error();
+  if (error.empty() || error == reported_error_) return;
+  reported_error_ = error;
+  std::fprintf(stderr, "the background run stopped on an error at tick %lld: %s\n",
+               static_cast<long long>(graph_.now()), error.c_str());
+  std::fflush(stderr);
 }
 
 bool LuaShell::run_file(const std::string& path, const std::vector<std::string>& args) {
@@ -141,10 +199,13 @@ std::vector<std::string> LuaShell::completions(const std::string& word) const {
     const std::string prefix = word.substr(0, sep + 1);
     std::string entity_name = head;
     // a Lua global holding an entity proxy: use its name
-    lua_getglobal(L_, head.c_str());
+    // raw access: completion runs outside any protected call, so no metamethod may run
+    lua_pushglobaltable(L_);
+    lua_pushlstring(L_, head.data(), head.size());
+    lua_rawget(L_, -2);
     if (lua_type(L_, -1) == LUA_TUSERDATA && luaL_testudata(L_, -1, "sotvsa.entity"))
       entity_name = static_cast<const char*>(lua_touserdata(L_, -1));
-    lua_pop(L_, 1);
+    lua_pop(L_, 2);
     if (head == "E") {
       for (Entity* e : entities) offer("E." + e->name());
       return {out.begin(), out.end()};
@@ -206,13 +267,19 @@ void LuaShell::repl() {
     if (status != LUA_OK) {
       lua_pop(L_, 1);
       status = luaL_loadbuffer(L_, chunk.data(), chunk.size(), "=stdin");
+      bool abandoned = false;
       while (incomplete(L_, status)) {
-        lua_pop(L_, 1);
         std::string more;
-        if (!read_line(">> ", more)) break;
+        if (!read_line(">> ", more)) {  // EOF inside a statement: drop it
+          lua_pop(L_, 1);
+          abandoned = true;
+          break;
+        }
+        lua_pop(L_, 1);
         chunk += "\n" + more;
         status = luaL_loadbuffer(L_, chunk.data(), chunk.size(), "=stdin");
       }
+      if (abandoned) break;
     }
     if (tty) {
       add_history(chunk.c_str());
@@ -224,16 +291,12 @@ void LuaShell::repl() {
       lua_pop(L_, 1);
       continue;
     }
-    const int top = lua_gettop(L_) - 1;
-    if (!call_protected(0, LUA_MULTRET)) continue;
-    const int n = lua_gettop(L_) - top;
-    for (int i = 1; i <= n; ++i) {
-      std::fputs(luaL_tolstring(L_, top + i, nullptr), stdout);
-      lua_pop(L_, 1);
-      std::fputs(i < n ? "\t" : "\n", stdout);
-    }
-    std::fflush(stdout);
-    lua_settop(L_, top);
+    // Run the chunk and print its results inside one protected call: a __tostring that
+    // raises (e.g. a proxy of a deleted entity) is then an ordinary error.
+    lua_pushcfunction(L_, run_and_print);
+    lua_insert(L_, -2);
+    call_protected(1, 0);
+    report_background_failure();
   }
   if (tty) std::printf("\n");
 }

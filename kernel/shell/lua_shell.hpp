@@ -39,7 +39,10 @@ public:
 private:
   // Runs the function on top of the stack with a traceback handler; prints errors.
   bool call_protected(int nargs, int nresults);
+  // Between two commands: say once that a background run ended on an error.
+  void report_background_failure();
   Graph& graph_;
+  std::string reported_error_;
   lua_State* L_;
 };
 

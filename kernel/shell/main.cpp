@@ -66,5 +66,9 @@ int main(int argc, char** argv) {
     shell.repl();
     return 0;
   }
+  if (graph.running()) {  // a script that ended with start{}: let the run finish
+    std::fprintf(stderr, "sotvsa: waiting for the background run to end (Ctrl-C stops it)\n");
+    ok = shell.run_chunk("wait()", "=(end of script)") && ok;
+  }
   return ok ? 0 : 1;
 }

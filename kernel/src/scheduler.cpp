@@ -64,17 +64,28 @@ void sleep_until(Clock::time_point deadline, double spin_us) {
 RunStats Graph::run(Tick n, const RunOptions& options) {
   if (running()) throw Error("the graph is already running in the background", "graph", "stop() it first");
   prepare();
-  return run_loop(n, options, nullptr);
+  stop_requested_ = false;  // request_stop() (e.g. Ctrl-C in the shell) ends this run
+  RunStats stats;
+  run_loop(n, options, &stop_requested_, stats);
+  return stats;
 }
 
-RunStats Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>* stop_flag) {
-  RunStats stats;
+void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>* stop_flag, RunStats& stats) {
+  stats = RunStats{};
   stats.realtime = options.realtime;
   realtime_run_ = options.realtime;
   struct ResetRealtime {  // also when a tick throws: later fast runs must not drop rows
     bool& flag;
     ~ResetRealtime() { flag = false; }
   } reset_realtime{realtime_run_};
+  // However the run ends (done, stopped, or a tick that throws), every entity finishes
+  // it: tracers flush, so what was recorded is in the file.
+  struct FinishRun {
+    std::vector<std::unique_ptr<Entity>>& entities;
+    ~FinishRun() {
+      for (auto& e : entities) e->finish_run();
+    }
+  } finish_run{entities_};
   const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(dt_ * 1e9)));
   const auto start = Clock::now();
   auto deadline = start;
@@ -85,22 +96,33 @@ RunStats Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bo
       stats.jitter.add(micros(Clock::now() - deadline));
     }
     const auto t0 = Clock::now();
-    tick_once();
+    try {
+      tick_once();
+    } catch (const Error& e) {
+      stats.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+      throw Error("at tick " + std::to_string(now_) + ": " + e.what_part(), e.where_part(), e.hint_part());
+    } catch (const std::exception& e) {
+      stats.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+      throw Error("at tick " + std::to_string(now_) + ": " + e.what(), "graph",
+                  "an entity threw while computing; the graph stopped before this tick's state update");
+    }
     const auto t1 = Clock::now();
     stats.compute.add(micros(t1 - t0));
     ++stats.ticks;
     if (options.realtime) {
       deadline += period;
-      if (t1 > deadline) ++stats.deadline_misses;
+      if (t1 > deadline) {
+        ++stats.deadline_misses;
+        // More than a period late (a slow shell job, a stall): start again from now
+        // rather than run the missed ticks back to back (a burst of commands).
+        if (t1 - deadline > period) deadline = t1;
+      }
     }
     if (pending_.load(std::memory_order_acquire)) drain_between_ticks();
     if (options.progress && options.progress_every > 0 && (i + 1) % options.progress_every == 0)
       options.progress(i + 1, n);
   }
   stats.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
-  realtime_run_ = false;
-  for (auto& e : entities_) e->finish_run();
-  return stats;
 }
 
 // ---- background run -------------------------------------------------------------------------
@@ -133,10 +155,10 @@ void Graph::start(Tick n, const RunOptions& options) {
   runner_ = std::thread([this, n, options] {
     // An exception leaving a thread's function calls std::terminate: a tick that throws
     // (an entity's check) would kill the whole shell. Catch it, end the run, keep it.
-    RunStats stats;
+    RunStats stats;  // kept up to the failing tick when a tick throws
     std::string error;
     try {
-      stats = run_loop(n, options, &stop_requested_);
+      run_loop(n, options, &stop_requested_, stats);
     } catch (const std::exception& e) {
       error = e.what();
     } catch (...) {

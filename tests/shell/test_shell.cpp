@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <csignal>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -160,10 +161,22 @@ TEST(Shell, TabCompletesEntityMembersOnATerminal) {
   out += read_for(master, std::chrono::milliseconds(3000), "7.0");
   EXPECT_NE(out.find("sine.frequency"), std::string::npos) << out;  // the completed word, echoed
   EXPECT_NE(out.find("7.0"), std::string::npos) << out;             // and its value
-  ASSERT_GT(write(master, "\x04", 1), 0);  // Ctrl-D
+  const std::string quit = "quit()\n";
+  ASSERT_GT(write(master, quit.data(), quit.size()), 0);
+  // Never hang the suite on a shell that did not leave: wait 5 s, then kill it.
   int status = 0;
-  waitpid(pid, &status, 0);
+  bool exited = false;
+  for (int i = 0; i < 500 && !exited; ++i) {
+    read_for(master, std::chrono::milliseconds(10));  // drain the terminal
+    exited = waitpid(pid, &status, WNOHANG) == pid;
+    if (!exited) usleep(10000);  // read_for returns at once once the terminal is closed
+  }
+  if (!exited) {
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+  }
   close(master);
+  EXPECT_TRUE(exited) << "the shell did not leave on quit()";
 }
 
 }  // namespace

@@ -22,6 +22,7 @@ public:
     add_parameter("capacity", capacity_, "samples kept (preallocated before the run)", [](const std::int64_t& c) {
       if (c < 1) throw Error("capacity must be >= 1", "TorqueMetrics.capacity");
     });
+    for (auto* in : {&ref_in_, &out_in_, &iterations_, &solve_us_}) in->set_shape({1, 1});
     iterations_.set_constant(VectorXd::Zero(1));
     solve_us_.set_constant(VectorXd::Zero(1));
     fault_.set_constant(false);

@@ -49,11 +49,15 @@ public:
                     if (!(b > 0)) throw Error("bandwidth must be > 0", "VsaMpc.bandwidth");
                   }, [this] { configure(); });
     add_parameter("w_K", stiffness_weight_,
-                  "stiffness-error weight when K_ref is finite (NaN: 10 / K0^2, a 10 % error costs ~0.3 N m)", {},
+                  "stiffness-error weight when K_ref is finite (NaN: 10 / K0^2, a 10 % error costs ~0.3 N m)",
+                  [](const double& w) {
+                    if (!(std::isnan(w) || w >= 0)) throw Error("w_K must be >= 0 (or NaN for the default)", "VsaMpc.w_K");
+                  },
                   [this] { configure(); });
     add_parameter("feedforward", feedforward_, "add the ddq input to the motor-1 command (link motion)");
     add_command("reset", "forget the warm start", {}, [this](const std::vector<Value>&) {
       mpc_->reset();
+      last_solved_ = kNever;
       touch_parameters();
       return std::optional<Value>{};
     });
@@ -77,9 +81,12 @@ public:
   }
 
 private:
+  // Both built before either replaces the old pair: a failure keeps the old MPC whole.
   void rebuild() {
-    model_ = make_actuator_model(model_name_);
-    mpc_ = std::make_unique<VsaMpc>(*model_);
+    auto model = make_actuator_model(model_name_);
+    auto mpc = std::make_unique<VsaMpc>(*model);
+    model_ = std::move(model);
+    mpc_ = std::move(mpc);
     configure();
   }
   void configure() {
@@ -107,7 +114,16 @@ private:
     if (settings_.dt != graph().dt()) configure();
   }
 
+  // One solve per tick, forward in time only: the warm start and the safe plan are state,
+  // so a read at an earlier tick (from the shell) returns the last solution, and a read
+  // ahead of the graph's clock is refused (its measured state does not exist yet).
   void solve(Tick t) {
+    if (t > graph().now())
+      throw Error("the MPC can solve only up to the current tick " + std::to_string(graph().now()) +
+                      ", not at tick " + std::to_string(t),
+                  name(), "run to that tick first");
+    if (t <= last_solved_) return;
+    last_solved_ = t;
     VsaMpcInput in;
     const VectorXd& x = x_(t);
     if (x.size() == 4) in.state = x;
@@ -133,6 +149,7 @@ private:
   double w_K_ = 0.0;
   bool feedforward_ = true;
   bool stiffness_mode_ = false;
+  Tick last_solved_ = kNever;
   VsaMpcSettings settings_;
   std::unique_ptr<ActuatorModel> model_;
   std::unique_ptr<VsaMpc> mpc_;

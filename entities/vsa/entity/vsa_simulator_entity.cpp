@@ -87,9 +87,12 @@ public:
   void commit(Tick) override { plant_->step(command_, external_); }
 
 private:
+  // Both built before either replaces the old pair: a failure keeps the old joint whole.
   void rebuild() {
-    model_ = make_actuator_model(model_name_);
-    plant_ = std::make_unique<ActuatorPlant>(*model_, graph().dt(), static_cast<int>(substeps_), link_);
+    auto model = make_actuator_model(model_name_);
+    auto plant = std::make_unique<ActuatorPlant>(*model, graph().dt(), static_cast<int>(substeps_), link_);
+    model_ = std::move(model);
+    plant_ = std::move(plant);
     reset();
   }
   void reset() {
@@ -119,6 +122,14 @@ private:
     return 0.5 * (lo + hi);
   }
   const PlantOutput& out() const { return plant_->output(); }
+  // The state is the plant after tick now() - 1: reading it at a later tick would label
+  // it with a time it has not reached.
+  void check_not_ahead(Tick t) const {
+    if (t > graph().now())
+      throw Error("the simulator is at tick " + std::to_string(graph().now()) + "; its state at tick " +
+                      std::to_string(t) + " is not computed yet",
+                  name(), "run to that tick first, e.g. run{ticks = " + std::to_string(t - graph().now()) + "}");
+  }
 
   std::string model_name_ = "AwAS";
   std::unique_ptr<ActuatorModel> model_;
@@ -131,27 +142,40 @@ private:
 
   Input<VectorXd>& motor_accel_ = add_input<VectorXd>("motor_accel", "motor acceleration references (theta1'', x2'')");
   Input<VectorXd>& tau_ext_ = add_input<VectorXd>("tau_ext", "external torque on the link [N m] (default 0)");
-  Output<VectorXd>& x_ = add_output<VectorXd>("x", "spring state (x1, x2, x1', x2')", [this](VectorXd& v, Tick) {
+  Output<VectorXd>& x_ = add_output<VectorXd>("x", "spring state (x1, x2, x1', x2')", [this](VectorXd& v, Tick t) {
+    check_not_ahead(t);
     v = out().spring_state;
   });
   Output<VectorXd>& tau_ = add_output<VectorXd>("tau", "output torque [N m]",
-                                                [this](VectorXd& v, Tick) { set_scalar(v, out().torque); });
+                                                [this](VectorXd& v, Tick t) {
+    check_not_ahead(t); set_scalar(v, out().torque); });
   Output<VectorXd>& K_ = add_output<VectorXd>("K", "output stiffness [N m/rad]",
-                                              [this](VectorXd& v, Tick) { set_scalar(v, out().stiffness); });
-  Output<VectorXd>& q_ = add_output<VectorXd>("q", "link position [rad]", [this](VectorXd& v, Tick) { set_scalar(v, out().q); });
+                                              [this](VectorXd& v, Tick t) {
+    check_not_ahead(t); set_scalar(v, out().stiffness); });
+  Output<VectorXd>& q_ = add_output<VectorXd>("q", "link position [rad]", [this](VectorXd& v, Tick t) {
+    check_not_ahead(t); set_scalar(v, out().q); });
   Output<VectorXd>& dq_ = add_output<VectorXd>("dq", "link velocity [rad/s]",
-                                               [this](VectorXd& v, Tick) { set_scalar(v, out().q_rate); });
+                                               [this](VectorXd& v, Tick t) {
+    check_not_ahead(t); set_scalar(v, out().q_rate); });
   Output<VectorXd>& ddq_ = add_output<VectorXd>("ddq", "link acceleration [rad/s^2]",
-                                                [this](VectorXd& v, Tick) { set_scalar(v, out().q_accel); });
-  Output<VectorXd>& motors_ = add_output<VectorXd>("motors", "(theta1, theta1', x2, x2') of the motors", [this](VectorXd& v, Tick) {
+                                                [this](VectorXd& v, Tick t) {
+    check_not_ahead(t); set_scalar(v, out().q_accel); });
+  Output<VectorXd>& motors_ = add_output<VectorXd>("motors", "(theta1, theta1', x2, x2') of the motors", [this](VectorXd& v, Tick t) {
+    check_not_ahead(t);
     const PlantState& s = plant_->state();
     v.resize(4);
     v << s.theta1, s.theta1_rate, s.x2, s.x2_rate;
   });
   Output<bool>& saturated_ = add_output<bool>("saturated", "a motor limit clipped the command last tick",
-                                              [this](bool& b, Tick) { b = out().motor_saturated; });
+                                              [this](bool& b, Tick t) {
+    check_not_ahead(t);
+    b = out().motor_saturated;
+  });
   Output<bool>& limit_violated_ = add_output<bool>("limit_violated", "x1 outside its limits or x2 on an end stop",
-                                                   [this](bool& b, Tick) { b = out().limit_violated; });
+                                                   [this](bool& b, Tick t) {
+    check_not_ahead(t);
+    b = out().limit_violated;
+  });
 };
 
 }  // namespace

@@ -157,8 +157,17 @@ void Entity::add_parameter(std::string name, T& storage, std::string doc,
         detail::throw_parameter_refused(*this, name, converted, why);
       }
     }
+    // A `changed` that refuses (e.g. a model that fails to build) leaves the old value.
+    Stored old = storage;
     storage = typed;
-    if (changed) changed();
+    if (changed) {
+      try {
+        changed();
+      } catch (...) {
+        storage = std::move(old);
+        throw;
+      }
+    }
   };
   add_parameter_erased(std::move(p));
 }

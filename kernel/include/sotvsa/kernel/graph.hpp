@@ -89,6 +89,9 @@ public:
   // Background run (the shell's real-time mode). stop() waits for the thread.
   void start(Tick n, const RunOptions& options);
   void stop();
+  // Ask the current run (foreground or background) to end after its current tick.
+  // Only stores an atomic flag: safe from a signal handler (Ctrl-C in the shell).
+  void request_stop() { stop_requested_.store(true); }
   bool running() const { return running_.load(); }
   // True inside a real-time run: consumers of full rings drop instead of waiting.
   bool realtime_run() const { return realtime_run_; }
@@ -113,7 +116,7 @@ private:
   void check_no_cycle(OutputBase& from, InputBase& to) const;
   void tick_once();
   void drain_between_ticks();
-  RunStats run_loop(Tick n, const RunOptions& options, const std::atomic<bool>* stop_flag);
+  void run_loop(Tick n, const RunOptions& options, const std::atomic<bool>* stop_flag, RunStats& stats);
 
   double dt_;
   Tick now_ = 0;
