@@ -70,7 +70,14 @@ void Tracer::open(const std::string& path) {
   ring_ready_ = false;
   rows_written_ = rows_pushed_ = dropped_ = 0;
   stop_writer_ = false;
-  writer_ = std::thread([this] { writer_loop(); });
+  // Size the ring and write the header now, outside any tick, when the recorded signals
+  // can be evaluated; otherwise (e.g. not wired yet) the first sample does it.
+  if (!columns_.empty()) {
+    try {
+      allocate_ring(graph().now());
+    } catch (const Error&) {
+    }
+  }
 }
 
 void Tracer::close() {
@@ -111,6 +118,8 @@ void Tracer::allocate_ring(Tick t) {
   ring_.reset(static_cast<std::size_t>(capacity_), width);
   write_header();
   ring_ready_ = true;
+  // The writer starts only once the ring exists: it never reads a ring being reset.
+  if (!writer_.joinable()) writer_ = std::thread([this] { writer_loop(); });
 }
 
 void Tracer::write_header() {
