@@ -1,10 +1,6 @@
 // No heap allocation after the model is loaded: every algorithm runs in the Data built
-// beforehand. This program replaces the global operator new to count allocations while a
-// flag is set around the calls (noinline keeps g++ from pairing an inlined free with a
-// new-expression and warning -Wmismatched-new-delete).
-#include <atomic>
-#include <cstdlib>
-#include <new>
+// beforehand. tests/support's AllocationCounter (it replaces this program's global
+// operator new) counts what this thread allocates around the calls.
 
 #include <gtest/gtest.h>
 
@@ -20,32 +16,8 @@
 #include "dynamics/math/rnea.hpp"
 #include "robots.hpp"
 
-namespace {
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-}  // namespace
+#include "allocation_counter.hpp"
 
-[[gnu::noinline]] void* operator new(std::size_t n) {
-  if (counting) ++allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void* operator new[](std::size_t n) { return operator new(n); }
-[[gnu::noinline]] void* operator new(std::size_t n, std::align_val_t al) {
-  if (counting) ++allocations;
-  const std::size_t a = static_cast<std::size_t>(al);
-  if (void* p = std::aligned_alloc(a, (n + a - 1) / a * a)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void* operator new[](std::size_t n, std::align_val_t al) { return operator new(n, al); }
-[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete[](void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 namespace sotvsa::dynamics::test {
 namespace {
@@ -54,12 +26,11 @@ using AllocationOn = RobotTest;
 SOTVSA_ON_ROBOTS(AllocationOn);
 
 TEST_P(AllocationOn, CountingWorks) {
-  allocations = 0;
-  counting = true;
+  sotvsa::test::AllocationCounter counter;
   auto* p = new Eigen::VectorXd(10);
-  counting = false;
+  const long n = counter.count();
   delete p;
-  EXPECT_GE(allocations.load(), 1);
+  EXPECT_GE(n, 1);
 }
 
 TEST_P(AllocationOn, NoAlgorithmAllocatesAfterTheModelIsLoaded) {
@@ -70,8 +41,7 @@ TEST_P(AllocationOn, NoAlgorithmAllocatesAfterTheModelIsLoaded) {
   Eigen::VectorXd q1(m.nq), dv(m.nv), y(m.nv);
   const int frame = m.frame_id("r_sole");
   Mi.setRandom();
-  allocations = 0;
-  counting = true;
+  sotvsa::test::AllocationCounter counter;
   forward_kinematics(m, d, q);
   forward_kinematics(m, d, q, v);
   forward_kinematics(m, d, q, v, a);
@@ -106,8 +76,7 @@ TEST_P(AllocationOn, NoAlgorithmAllocatesAfterTheModelIsLoaded) {
   difference(m, q, q1, dv);
   clamp_to_limits(m, q1);
   normalize(m, q1);
-  counting = false;
-  EXPECT_EQ(allocations.load(), 0);
+  EXPECT_EQ(counter.count(), 0);
 }
 
 }  // namespace

@@ -21,7 +21,7 @@ kt_test_module(kt_notplugin plugins/kt_notplugin.cpp)
 
 # kt_test(name source [std]) : one test program; `std` when it loads the std plugin.
 function(kt_test name source)
-  sotvsa_add_test(${name} SOURCES ${source} LIBS sotvsa_kernel GTest::gmock LABELS kernel)
+  sotvsa_add_test(${name} SOURCES ${source} LIBS sotvsa_kernel sotvsa_test_support GTest::gmock LABELS kernel)
   if(TARGET ${name})
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(${name} PRIVATE KT_PLUGIN_DIR="${KT_PLUGIN_DIR}")

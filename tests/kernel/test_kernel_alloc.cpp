@@ -1,65 +1,22 @@
 // A configured graph ticks without allocating: generators, vector math, an Integrator
 // feedback loop and a Tracer writing a CSV file, 10,000 ticks after a 100-tick warm-up.
 //
-// Global operator new/delete are replaced and count the allocations made on this
-// thread while a thread_local flag is set; the tracer's writer thread is not counted
-// (it formats lines and writes the file outside the tick).
+// tests/support's AllocationCounter counts the allocations made on this thread only; the
+// tracer's writer thread is not counted (it formats lines and writes the file outside
+// the tick).
+#include "allocation_counter.hpp"
 #include "test_entities.hpp"
 
 #include "sotvsa/kernel/tracer.hpp"
 
 #include <gtest/gtest.h>
 
-#include <atomic>
+#include <optional>
 #include <cstdio>
 #include <cstdlib>
 #include <new>
 #include <unistd.h>
 
-namespace {
-thread_local bool t_counting = false;
-std::atomic<long> g_allocations{0};
-
-void* counted_alloc(std::size_t n) {
-  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* counted_alloc_aligned(std::size_t n, std::align_val_t al) {
-  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const auto a = static_cast<std::size_t>(al);
-  if (void* p = std::aligned_alloc(a, (n + a - 1) / a * a)) return p;
-  throw std::bad_alloc();
-}
-
-// Counts the allocations made on this thread between construction and count().
-struct AllocationCounter {
-  long start;
-  AllocationCounter() : start(g_allocations.load()) { t_counting = true; }
-  ~AllocationCounter() { t_counting = false; }
-  long count() {
-    t_counting = false;
-    return g_allocations.load() - start;
-  }
-};
-}  // namespace
-
-void* operator new(std::size_t n) { return counted_alloc(n); }
-void* operator new[](std::size_t n) { return counted_alloc(n); }
-void* operator new(std::size_t n, std::align_val_t al) { return counted_alloc_aligned(n, al); }
-void* operator new[](std::size_t n, std::align_val_t al) { return counted_alloc_aligned(n, al); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n ? n : 1);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 using namespace sotvsa;
 using namespace sotvsa::test;
@@ -173,16 +130,12 @@ TEST(Allocation, TheTicksOfARunAllocateNothing) {
   cg.g.run(100);  // warm-up
   RunOptions opt;
   opt.progress_every = 1;
-  long start = 0;
+  std::optional<AllocationCounter> counter;  // on the stack: starting it allocates nothing
   opt.progress = [&](Tick done, Tick) {
-    if (done == 1) {
-      start = g_allocations.load();
-      t_counting = true;
-    }
+    if (done == 1) counter.emplace();
   };
   const RunStats st = cg.g.run(10001, opt);
-  t_counting = false;
-  const long n = g_allocations.load() - start;
-  EXPECT_EQ(n, 0);
+  ASSERT_TRUE(counter.has_value());
+  EXPECT_EQ(counter->count(), 0);
   EXPECT_EQ(st.ticks, 10001);
 }

@@ -3,7 +3,7 @@
 sotvsa_add_test(test_joint_stage_graph SOURCES test_joint_stage_graph.cpp LIBS sotvsa_kernel sotvsa_vsa_math)
 add_dependencies(test_joint_stage_graph sotvsa_plugin_std sotvsa_plugin_vsa)
 sotvsa_add_test(test_joint_stage_allocation SOURCES test_joint_stage_allocation.cpp joint_stage_bank.cpp
-  LIBS sotvsa_kernel)
+  LIBS sotvsa_kernel sotvsa_test_support)
 add_dependencies(test_joint_stage_allocation sotvsa_plugin_std sotvsa_plugin_vsa)
 sotvsa_add_benchmark(bench_joint_stage SOURCES bench_joint_stage.cpp joint_stage_bank.cpp LIBS sotvsa_kernel)
 if(TARGET bench_joint_stage)

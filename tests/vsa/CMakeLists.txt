@@ -5,6 +5,6 @@ sotvsa_add_test(test_vsa_ddp SOURCES test_vsa_ddp.cpp LIBS sotvsa_vsa_math LABEL
 sotvsa_add_benchmark(bench_vsa SOURCES bench_vsa.cpp LIBS sotvsa_vsa_math)
 sotvsa_add_test(test_vsa_scenarios SOURCES test_vsa_scenarios.cpp LIBS sotvsa_vsa_math LABELS vsa)
 sotvsa_add_test(test_vsa_stability SOURCES test_vsa_stability.cpp LIBS sotvsa_vsa_math LABELS vsa)
-sotvsa_add_test(test_vsa_realtime SOURCES test_vsa_realtime.cpp LIBS sotvsa_vsa_math LABELS vsa)
+sotvsa_add_test(test_vsa_realtime SOURCES test_vsa_realtime.cpp LIBS sotvsa_vsa_math sotvsa_test_support LABELS vsa)
 sotvsa_add_test(test_vsa_mpc SOURCES test_vsa_mpc.cpp LIBS sotvsa_vsa_math LABELS vsa)
 sotvsa_add_test(test_vsa_plant SOURCES test_vsa_plant.cpp LIBS sotvsa_vsa_math LABELS vsa)
