@@ -85,8 +85,8 @@ std::optional<Value> Entity::call(const std::string& command, const std::vector<
   std::vector<Value> converted(args.size());
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (!detail::convert_value(args[i], c->args[i].type, converted[i]))
-      throw Error("argument " + std::to_string(i + 1) + " '" + c->args[i].name + "' of " + command + " must be a " +
-                      type_name(c->args[i].type) + ", got a " + type_name(type_of(args[i])),
+      throw Error("argument " + std::to_string(i + 1) + " '" + c->args[i].name + "' of " + command + " must be " +
+                      a_type(c->args[i].type) + ", got " + a_type(type_of(args[i])),
                   where, c->args[i].doc);
   }
   return c->fn(converted);
@@ -137,9 +137,9 @@ void throw_parameter_refused(const Entity& e, const std::string& name, const Val
 }
 
 void throw_parameter_type(const Entity& e, const std::string& name, ValueType expected, const Value& given) {
-  throw Error("parameter '" + name + "' of " + e.name() + " is a " + type_name(expected) + ", got a " +
-                  describe(type_of(given), shape_of(given)),
-              e.name() + "." + name, std::string("give a ") + type_name(expected));
+  throw Error("parameter '" + name + "' of " + e.name() + " is " + a_type(expected) + ", got " +
+                  (type_of(given) == ValueType::Int ? "an " : "a ") + describe(type_of(given), shape_of(given)),
+              e.name() + "." + name, "give " + a_type(expected));
 }
 }  // namespace detail
 

@@ -206,9 +206,10 @@ void check_shape_for_constant(const SignalBase& input, Shape given) {
 }
 
 void throw_constant_type(const SignalBase& input, const Value& value) {
-  throw Error("cannot set " + input.path() + " (" + input.describe_type() + ") to a " +
-                  describe(type_of(value), shape_of(value)) + " value",
-              input.path(), std::string("give a ") + type_name(input.type()));
+  throw Error("cannot set " + input.path() + " (" + input.describe_type() + ") to " +
+                  (type_of(value) == ValueType::Int ? "an " : "a ") + describe(type_of(value), shape_of(value)) +
+                  " value",
+              input.path(), "give " + a_type(input.type()));
 }
 
 }  // namespace detail

@@ -18,6 +18,10 @@ const char* type_name(ValueType type) {
   return "?";
 }
 
+std::string a_type(ValueType type) {
+  return std::string(type == ValueType::Int ? "an " : "a ") + type_name(type);
+}
+
 ValueType type_of(const Value& value) {
   return std::visit([](const auto& v) { return TypeOf<std::decay_t<decltype(v)>>::value; }, value);
 }

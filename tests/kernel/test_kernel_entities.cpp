@@ -128,7 +128,7 @@ TEST_F(Entities, IntegerParameterAcceptsAnIntegralDoubleButNotAFraction) {
   Entity& s = g.create("Selection", "s");
   s.set_parameter("length", Value(3.0));
   EXPECT_EQ(std::get<std::int64_t>(s.get_parameter("length")), 3);
-  EXPECT_THAT(error_of([&] { s.set_parameter("length", Value(2.5)); }), HasSubstr("is a int, got a double"));
+  EXPECT_THAT(error_of([&] { s.set_parameter("length", Value(2.5)); }), HasSubstr("is an int, got a double"));
 }
 
 TEST_F(Entities, UnknownParameterListsTheParameters) {

@@ -15,6 +15,7 @@
 #include "sotvsa/kernel/factory.hpp"
 #include "sotvsa/kernel/version.hpp"
 
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -40,13 +41,13 @@ public:
   std::vector<std::string> search_path() const;
   // Load by name ("vsa") or by path ("./my.so"). Loading twice is a no-op.
   const LoadedPlugin& load(const std::string& name_or_path);
-  const std::vector<LoadedPlugin>& loaded() const { return loaded_; }
+  const std::deque<LoadedPlugin>& loaded() const { return loaded_; }
   // Where `name` would be loaded from, or "" if nowhere.
   std::string locate(const std::string& name) const;
 
 private:
   PluginLoader() = default;
-  std::vector<LoadedPlugin> loaded_;
+  std::deque<LoadedPlugin> loaded_;  // a deque: references from load() stay valid
 };
 
 }  // namespace sotvsa

@@ -28,6 +28,8 @@ template <> struct TypeOf<std::string> { static constexpr ValueType value = Valu
 
 // "double", "int", "bool", "vector", "matrix", "string".
 const char* type_name(ValueType type);
+// "a double", "an int": for messages.
+std::string a_type(ValueType type);
 ValueType type_of(const Value& value);
 
 // A shape is what the size checks compare: rows x cols, -1 where not fixed.
