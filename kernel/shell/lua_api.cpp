@@ -109,8 +109,8 @@ void graph_job(Graph& g, Fn&& fn) {
 // A list of names that prints as "a, b, c" (classes(), entities(), plugins()).
 int l_names_tostring(lua_State* L) {
   std::string s;
-  for (lua_Integer i = 1; i <= luaL_len(L, 1); ++i) {
-    lua_geti(L, 1, i);
+  for (lua_Integer i = 1; i <= static_cast<lua_Integer>(lua_rawlen(L, 1)); ++i) {
+    lua_rawgeti(L, 1, i);
     if (const char* n = lua_tostring(L, -1)) s += (s.empty() ? "" : ", ") + std::string(n);
     lua_pop(L, 1);
   }
@@ -134,9 +134,9 @@ void push_names(lua_State* L, const std::vector<std::string>& names) {
 // ---- plugins and classes ---------------------------------------------------------------
 
 int l_plugin_tostring(lua_State* L) {
-  lua_getfield(L, 1, "name");
-  lua_getfield(L, 1, "path");
-  lua_getfield(L, 1, "description");
+  raw_field(L, 1, "name");
+  raw_field(L, 1, "path");
+  raw_field(L, 1, "description");
   lua_pushfstring(L, "plugin %s (%s): %s", lua_tostring(L, -3), lua_tostring(L, -2), lua_tostring(L, -1));
   return 1;
 }
@@ -344,7 +344,7 @@ struct RunRequest {
 };
 
 double number_field(lua_State* L, int table, const char* key, double fallback, bool* present = nullptr) {
-  lua_getfield(L, table, key);
+  raw_field(L, table, key);
   double v = fallback;
   const int type = lua_type(L, -1);
   if (type == LUA_TNUMBER) v = lua_tonumber(L, -1);
@@ -358,7 +358,7 @@ double number_field(lua_State* L, int table, const char* key, double fallback, b
 }
 
 bool bool_field(lua_State* L, int table, const char* key, bool fallback) {
-  lua_getfield(L, table, key);
+  raw_field(L, table, key);
   bool v = fallback;
   if (lua_type(L, -1) == LUA_TBOOLEAN) v = lua_toboolean(L, -1);
   else if (!lua_isnil(L, -1)) {
@@ -391,7 +391,7 @@ RunRequest run_request(lua_State* L, const char* fn, Graph& g) {
 }
 
 int l_stats_tostring(lua_State* L) {
-  lua_getfield(L, 1, "summary");
+  raw_field(L, 1, "summary");
   return 1;
 }
 
@@ -446,7 +446,7 @@ int l_start(lua_State* L) {
   Graph& g = graph_of(L);
   RunRequest r = run_request(L, "start", g);
   if (lua_type(L, 1) == LUA_TTABLE) {
-    lua_getfield(L, 1, "realtime");
+    raw_field(L, 1, "realtime");
     if (lua_isnil(L, -1)) r.options.realtime = true;  // start{} defaults to real time
     lua_pop(L, 1);
   }
@@ -518,16 +518,16 @@ int l_trace(lua_State* L) {
     throw Error("trace takes a table: trace{knee.tau, \"knee.K\", file = \"knee.csv\"}");
   Graph& g = graph_of(L);
   std::vector<std::string> paths;
-  for (lua_Integer i = 1; i <= luaL_len(L, 1); ++i) {
-    lua_geti(L, 1, i);
+  for (lua_Integer i = 1; i <= static_cast<lua_Integer>(lua_rawlen(L, 1)); ++i) {
+    lua_rawgeti(L, 1, i);
     paths.push_back(signal_path_arg(L, lua_gettop(L), "trace"));
     lua_pop(L, 1);
   }
-  lua_getfield(L, 1, "file");
+  raw_field(L, 1, "file");
   if (lua_type(L, -1) != LUA_TSTRING) throw Error("trace: give the CSV file, e.g. file = \"out.csv\"");
   const std::string file = lua_tostring(L, -1);
   lua_pop(L, 1);
-  lua_getfield(L, 1, "name");
+  raw_field(L, 1, "name");
   // default: one tracer per file, named after it ("out/knee.csv" -> trace_knee)
   std::string name;
   if (lua_type(L, -1) == LUA_TSTRING) name = lua_tostring(L, -1);

@@ -17,6 +17,14 @@ inline void push_error_message(lua_State* L, const char* message) {
   lua_concat(L, 2);
 }
 
+// t[key] without metamethods: reading a user's table never runs (raising) Lua code while
+// C++ objects are alive. Pushes the value.
+inline void raw_field(lua_State* L, int table, const char* key) {
+  table = lua_absindex(L, table);
+  lua_pushstring(L, key);
+  lua_rawget(L, table);
+}
+
 template <lua_CFunction F>
 int guarded(lua_State* L) {
   {

@@ -14,10 +14,10 @@ const char* lua_type_word(lua_State* L, int index) { return lua_typename(L, lua_
 namespace {
 
 bool read_number_array(lua_State* L, int index, std::vector<double>& out) {
-  const lua_Integer n = luaL_len(L, index);
+  const lua_Integer n = static_cast<lua_Integer>(lua_rawlen(L, index));
   out.resize(static_cast<std::size_t>(n));
   for (lua_Integer i = 1; i <= n; ++i) {
-    lua_geti(L, index, i);
+    lua_rawgeti(L, index, i);
     const bool ok = lua_type(L, -1) == LUA_TNUMBER;
     if (ok) out[static_cast<std::size_t>(i - 1)] = lua_tonumber(L, -1);
     lua_pop(L, 1);
@@ -52,9 +52,9 @@ Value to_value(lua_State* L, int index, const char* what) {
     case LUA_TBOOLEAN: return Value(static_cast<bool>(lua_toboolean(L, index)));
     case LUA_TSTRING: return Value(std::string(lua_tostring(L, index)));
     case LUA_TTABLE: {
-      const lua_Integer n = luaL_len(L, index);
+      const lua_Integer n = static_cast<lua_Integer>(lua_rawlen(L, index));
       if (n == 0) return Value(Eigen::VectorXd(0));
-      lua_geti(L, index, 1);
+      lua_rawgeti(L, index, 1);
       const bool rows = lua_type(L, -1) == LUA_TTABLE;
       lua_pop(L, 1);
       if (!rows) {
@@ -66,7 +66,7 @@ Value to_value(lua_State* L, int index, const char* what) {
       Eigen::MatrixXd m;
       std::vector<double> row;
       for (lua_Integer i = 1; i <= n; ++i) {
-        lua_geti(L, index, i);
+        lua_rawgeti(L, index, i);
         const bool ok = lua_type(L, -1) == LUA_TTABLE && read_number_array(L, lua_gettop(L), row);
         lua_pop(L, 1);
         if (!ok) throw Error(std::string(what) + ": a matrix must be a table of rows of numbers, e.g. {{1, 0}, {0, 1}}");
