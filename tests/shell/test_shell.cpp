@@ -25,7 +25,8 @@ struct Result {
 
 // Runs the shell with `args`, feeding `input` on stdin.
 Result run_shell(const std::string& args, const std::string& input) {
-  const std::string in_path = ::testing::TempDir() + "sotvsa_stdin.txt";
+  // One file per test process: ctest runs the tests of this program in parallel.
+  const std::string in_path = ::testing::TempDir() + "sotvsa_stdin_" + std::to_string(getpid()) + ".txt";
   std::ofstream(in_path) << input;
   const std::string cmd = kShell + " " + args + " < " + in_path + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
@@ -76,7 +77,7 @@ TEST(Shell, ReadingAnUnpluggedInputSaysWhatToDo) {
 }
 
 TEST(Shell, RunsAChunkAndAScriptWithArguments) {
-  const std::string script = ::testing::TempDir() + "sotvsa_args.lua";
+  const std::string script = ::testing::TempDir() + "sotvsa_args_" + std::to_string(getpid()) + ".lua";
   std::ofstream(script) << "print('args', arg[1], arg[2], select('#', ...))\n";
   const Result r = run_shell("-e \"print('chunk first')\" " + script + " a b", "");
   EXPECT_NE(r.out.find("chunk first"), std::string::npos) << r.out;
