@@ -50,14 +50,20 @@ void copy_doubles(const double* from, std::size_t n, std::vector<double>& to) {
   std::copy(from, from + n, to.begin());
 }
 
+// vector_t and matrix_t share their header (utime, tick) and their flat data array.
+template <class Message, class Width>
+void fill_array_message(Message& msg, const double* row, Width width, Tick tick, std::int64_t utime) {
+  msg.utime = utime;
+  msg.tick = tick;
+  msg.n = static_cast<std::int32_t>(width);
+  copy_doubles(row, width, msg.data);
+}
+
 class VectorStream final : public Stream {
 public:
   VectorStream(SignalBase& s, std::string channel) : Stream(std::move(channel), {&s}) { msg_.name = s.path(); }
   const std::vector<std::uint8_t>& encode(const double* row, Tick tick, std::int64_t utime) override {
-    msg_.utime = utime;
-    msg_.tick = tick;
-    msg_.n = static_cast<std::int32_t>(width_);
-    copy_doubles(row, width_, msg_.data);
+    fill_array_message(msg_, row, width_, tick, utime);
     return encoded(msg_);
   }
 
@@ -76,10 +82,7 @@ public:
     msg_.cols = static_cast<std::int32_t>(m.cols());
   }
   const std::vector<std::uint8_t>& encode(const double* row, Tick tick, std::int64_t utime) override {
-    msg_.utime = utime;
-    msg_.tick = tick;
-    msg_.n = static_cast<std::int32_t>(width_);
-    copy_doubles(row, width_, msg_.data);
+    fill_array_message(msg_, row, width_, tick, utime);
     return encoded(msg_);
   }
 

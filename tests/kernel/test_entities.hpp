@@ -7,6 +7,8 @@
 #include "sotvsa/kernel/graph.hpp"
 #include "sotvsa/kernel/plugin.hpp"
 
+#include <gtest/gtest.h>
+
 #include <chrono>
 #include <string>
 
@@ -107,5 +109,17 @@ inline const Eigen::VectorXd& vec(Graph& g, const std::string& path, Tick t) {
 }
 
 inline void load_std() { PluginLoader::instance().load("std"); }
+
+// The message of the Error that fn throws ("" and a test failure if it throws none).
+template <class Fn>
+std::string error_of(Fn&& fn) {
+  try {
+    fn();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no sotvsa::Error thrown";
+  return "";
+}
 
 }  // namespace sotvsa::test

@@ -14,16 +14,6 @@ using Eigen::VectorXd;
 using testing::HasSubstr;
 
 namespace {
-template <class Fn>
-std::string error_of(Fn&& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no sotvsa::Error thrown";
-  return "";
-}
 Value vector(std::initializer_list<double> xs) {
   VectorXd v(static_cast<Eigen::Index>(xs.size()));
   Eigen::Index i = 0;

@@ -17,16 +17,6 @@ using namespace sotvsa::test;
 using testing::HasSubstr;
 
 namespace {
-template <class Fn>
-std::string error_of(Fn&& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no sotvsa::Error thrown";
-  return "";
-}
 const std::string kTestDir = KT_PLUGIN_DIR;
 const std::string kStdDir = SOTVSA_PLUGIN_BUILD_DIR;
 

@@ -9,20 +9,6 @@ using namespace sotvsa;
 using namespace sotvsa::test;
 using testing::HasSubstr;
 
-namespace {
-// The message of the Error that fn throws ("" and a failure if it throws none).
-template <class Fn>
-std::string error_of(Fn&& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no sotvsa::Error thrown";
-  return "";
-}
-}  // namespace
-
 TEST(Wiring, TypeMismatchNamesBothEndsAndBothTypesInWords) {
   Graph g;
   auto& src = g.add<TickSource>("src");

@@ -3,6 +3,7 @@
 #include "sotvsa/kernel/graph.hpp"
 #include "sotvsa/kernel/plugin.hpp"
 
+#include "dynamics/math/centroidal.hpp"
 #include "dynamics/math/crba.hpp"
 #include "dynamics/math/data.hpp"
 #include "dynamics/math/rnea.hpp"
@@ -58,6 +59,12 @@ TEST(RobotDynamicsEntity, OutputsEqualTheMathLayer) {
   const VectorXd tau = sotvsa::dynamics::rnea(model, data, q, v, a);
   EXPECT_LT((r.read<MatrixXd>("M", 0) - M).norm(), 1e-12);
   EXPECT_LT((r.read<VectorXd>("tau", 0) - tau).norm(), 1e-9);
+  // centroidal momentum: the math layer's hg (its own pass with this v)
+  sotvsa::dynamics::centroidal_momentum_matrix(model, data, q, v);
+  VectorXd hg(6);
+  hg << data.hg.lin, data.hg.ang;
+  EXPECT_LT((r.read<VectorXd>("hg", 0) - hg).norm(), 1e-9 * (1 + hg.norm()));
+  EXPECT_LT((r.read<MatrixXd>("Ag", 0) - data.Ag).norm(), 1e-9 * (1 + data.Ag.norm()));
   // and the identity RNEA = M a + b holds through the signals
   EXPECT_LT((r.read<MatrixXd>("M", 0) * a + r.read<VectorXd>("b", 0) - r.read<VectorXd>("tau", 0)).norm(), 1e-9);
 }
@@ -66,11 +73,14 @@ TEST(RobotDynamicsEntity, AVelocityChangeDoesNotRecomputeTheInertiaMatrix) {
   Robot r;
   r.read<MatrixXd>("M", 0);
   r.read<VectorXd>("b", 0);
-  const auto m0 = r.serial("M"), b0 = r.serial("b");
+  r.read<VectorXd>("hg", 0);
+  const auto m0 = r.serial("M"), b0 = r.serial("b"), ag0 = r.serial("Ag");
   r.g.set_constant(r.g.signal("robot.v"), Value(VectorXd(VectorXd::Ones(36))));
   r.read<MatrixXd>("M", 1);
   r.read<VectorXd>("b", 1);
+  r.read<VectorXd>("hg", 1);
   EXPECT_EQ(r.serial("M"), m0) << "M depends on q only";
+  EXPECT_EQ(r.serial("Ag"), ag0) << "Ag depends on q only; hg = Ag v reuses it";
   EXPECT_NE(r.serial("b"), b0) << "b depends on v";
 }
 

@@ -38,6 +38,31 @@ TEST(VsaMpc, ANonFiniteInputRaisesTheFaultAndOutputsAFiniteCommand) {
   EXPECT_FALSE(mpc.step(in).fault);  // recovers on the next good input
 }
 
+TEST(VsaMpc, ChangingTheStiffnessWeightsKeepsTheWarmStart) {
+  // Two identical MPCs on identical inputs; one has its stiffness weights set (to the same
+  // free-stiffness zeros) between two ticks. Keeping the warm start, it stays bitwise
+  // equal to the twin; a reconfiguration would restart it from zero controls.
+  AwasModel model;
+  VsaMpc a(model), b(model);
+  VsaMpcInput in;
+  in.state << 0.0, 0.06, 0.0, 0.0;
+  in.torque_ref = 10.0;
+  for (int i = 0; i < 5; ++i) {
+    a.step(in);
+    b.step(in);
+  }
+  b.set_stiffness_weights(0.0, 0.0);
+  const Eigen::Vector2d ua = a.step(in).control;
+  const Eigen::Vector2d ub = b.step(in).control;
+  EXPECT_EQ(ua, ub);
+  // The comparison is sensitive: after reset() (what a reconfiguration does) the next
+  // control is no longer the twin's.
+  b.reset();
+  const Eigen::Vector2d ua2 = a.step(in).control;
+  const Eigen::Vector2d ub2 = b.step(in).control;
+  EXPECT_NE(ua2, ub2);
+}
+
 TEST(VsaMpc, ANonFiniteStateWithNoPlanLeftBrakesWithFiniteCommands) {
   AwasModel model;
   VsaMpc mpc(model);

@@ -106,6 +106,7 @@ private:
     model_ = std::make_unique<Model>(std::move(m));
     data_ = std::make_unique<Data>(*model_);
     kin_ = std::make_unique<Data>(*model_);
+    zero_v_ = VectorXd::Zero(model_->nv);
     const Eigen::Index nq = model_->nq, nv = model_->nv;
     q_.set_shape({nq, 1});
     v_.set_shape({nv, 1});
@@ -176,6 +177,7 @@ private:
   bool free_flyer_ = true;
   std::unique_ptr<Model> model_;
   std::unique_ptr<Data> data_, kin_;
+  VectorXd zero_v_;  // nv zeros, for algorithms whose result does not depend on v
   std::vector<OutputBase*> frame_outputs_;
 
   Input<VectorXd>& q_ = add_input<VectorXd>("q", "configuration");
@@ -212,12 +214,12 @@ private:
   });
   Output<MatrixXd>& Ag_ = add_output<MatrixXd>("Ag", "6 x nv centroidal momentum matrix (linear; angular)",
                                                [this](MatrixXd& out, Tick t) {
-                                                 out = centroidal_momentum_matrix(model(), dyn(), q_(t), v_(t));
+                                                 // Ag does not depend on v: pass zeros, read only q
+                                                 out = centroidal_momentum_matrix(model(), dyn(), q_(t), zero_v_);
                                                });
+  // Ag v from the cached Ag: no second pass over the tree when both are read.
   Output<VectorXd>& hg_ = add_output<VectorXd>("hg", "centroidal momentum Ag v (linear; angular)", [this](VectorXd& out, Tick t) {
-    centroidal_momentum_matrix(model(), dyn(), q_(t), v_(t));
-    out.resize(6);
-    out << data_->hg.lin, data_->hg.ang;
+    out.noalias() = Ag_(t) * v_(t);
   });
   Output<VectorXd>& dAg_v_ = add_output<VectorXd>("dAg_v", "centroidal momentum drift dAg/dt v", [this](VectorXd& out, Tick t) {
     const Force& f = centroidal_momentum_drift(model(), dyn(), q_(t), v_(t));

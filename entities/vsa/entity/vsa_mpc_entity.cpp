@@ -98,20 +98,19 @@ private:
     const auto& l = model_->limits();
     const double k0 = model_->stiffness(0.0, 0.5 * (l.x2_min + l.x2_max));
     w_K_ = std::isnan(stiffness_weight_) ? 10.0 / (k0 * k0) : stiffness_weight_;
-    settings_ = s;
-    apply_stiffness_mode(false);
+    mpc_->configure(s);  // free stiffness until a finite K_ref arrives
+    stiffness_mode_ = false;
+    last_solved_ = kNever;
     touch_parameters();
   }
-  // Stiffness weights follow whether K_ref is given (finite) at this tick. Reconfiguring
-  // the solver when the mode flips is cheap (no allocation: sizes do not change).
+  // Stiffness weights follow whether K_ref is given (finite) at this tick; the switch
+  // keeps the warm start (VsaMpc::set_stiffness_weights).
   void apply_stiffness_mode(bool with_stiffness) {
-    settings_.weights.stiffness = with_stiffness ? w_K_ : 0.0;
-    settings_.weights.terminal_stiffness = with_stiffness ? 10.0 * w_K_ : 0.0;
-    mpc_->configure(settings_);
+    mpc_->set_stiffness_weights(with_stiffness ? w_K_ : 0.0, with_stiffness ? 10.0 * w_K_ : 0.0);
     stiffness_mode_ = with_stiffness;
   }
   void prepare() override {
-    if (settings_.dt != graph().dt()) configure();
+    if (mpc_->settings().dt != graph().dt()) configure();
   }
 
   // One solve per tick, forward in time only: the warm start and the safe plan are state,
@@ -150,7 +149,6 @@ private:
   bool feedforward_ = true;
   bool stiffness_mode_ = false;
   Tick last_solved_ = kNever;
-  VsaMpcSettings settings_;
   std::unique_ptr<ActuatorModel> model_;
   std::unique_ptr<VsaMpc> mpc_;
 

@@ -50,6 +50,12 @@ VsaMpc::VsaMpc(const ActuatorModel& model, const VsaMpcSettings& settings)
   configure(settings);
 }
 
+void VsaMpc::set_stiffness_weights(double running, double terminal) {
+  settings_.weights.stiffness = running > 0 && std::isfinite(running) ? running : 0.0;
+  settings_.weights.terminal_stiffness = terminal > 0 && std::isfinite(terminal) ? terminal : 0.0;
+  problem_.set_weights(settings_.weights);
+}
+
 void VsaMpc::configure(const VsaMpcSettings& s) {
   if (s.horizon < 1 || s.horizon > VsaProblem::max_horizon) {
     throw std::invalid_argument("VsaMpc: horizon " + std::to_string(s.horizon) + " outside [1, " +

@@ -103,6 +103,11 @@ class VsaMpc {
   // Forget the warm start (next solve starts from zero controls).
   void reset();
 
+  // Change the stiffness-tracking weights between two ticks (a stiffness reference that
+  // appears or disappears) without reconfiguring: the warm start and the safe plan are
+  // kept. Allocation- and exception-free; negative or non-finite weights count as 0.
+  void set_stiffness_weights(double running, double terminal);
+
   // One tick. Allocation-free, exception-free, finite output.
   const VsaMpcOutput& step(const VsaMpcInput& input);
 
