@@ -1,0 +1,114 @@
+#include "compliance/math/box_qp.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sotvsa::compliance {
+
+const char* describe(QpStatus status) {
+  switch (status) {
+    case QpStatus::optimal: return "optimal";
+    case QpStatus::iteration_limit: return "active set: iteration limit reached (the feasible iterate is kept)";
+    case QpStatus::not_positive_definite: return "active set: the Hessian is not positive definite";
+  }
+  return "?";
+}
+
+BoxQp::BoxQp(int n)
+    : n_(n), active_(static_cast<std::size_t>(n), 0), Ht_(n, n), Et_(n, n), W_(n, n), S_(n, n), c_(n), p_(n), t_(n),
+      nu_(n), z_(n), llt_H_(n), llt_S_(n) {}
+
+QpStatus BoxQp::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
+                      const Eigen::VectorXd& hi, const Eigen::Ref<const Eigen::MatrixXd>& E, Eigen::VectorXd& x) noexcept {
+  const Eigen::Index ne = E.cols();
+  std::fill(active_.begin(), active_.end(), 0);
+  // Scales for the tolerances: a step is zero below 1e-9 of the box; a multiplier is
+  // "of the wrong sign" only beyond rounding of the gradient.
+  const double box = std::max((hi - lo).cwiseAbs().maxCoeff(), 1e-300);
+  const double step_tol = 1e-9 * box;
+  const int max_iterations = 10 * n_ + 20;
+  for (iterations_ = 0; iterations_ < max_iterations; ++iterations_) {
+    c_.noalias() = H * x;
+    c_ -= g;  // gradient at x
+    const double grad_scale = 1e-11 * (c_.cwiseAbs().maxCoeff() + g.cwiseAbs().maxCoeff() + 1e-300);
+    // H~: H with the fixed variables' rows/columns replaced by identity; c~ = c there 0.
+    Ht_ = H;
+    for (int i = 0; i < n_; ++i)
+      if (active_[static_cast<std::size_t>(i)] != 0) {
+        Ht_.row(i).setZero();
+        Ht_.col(i).setZero();
+        Ht_(i, i) = 1;
+        c_[i] = 0;
+      }
+    llt_H_.compute(Ht_);
+    if (llt_H_.info() != Eigen::Success) return QpStatus::not_positive_definite;
+    // Step p = -H~^{-1}(c~ + E~ nu) with E~^T p = 0 (E~: E with the fixed rows zero).
+    t_ = c_;
+    llt_H_.solveInPlace(t_);
+    if (ne > 0) {
+      auto Et = Et_.leftCols(ne);
+      Et = E;
+      for (int i = 0; i < n_; ++i)
+        if (active_[static_cast<std::size_t>(i)] != 0) Et.row(i).setZero();
+      auto W = W_.leftCols(ne);
+      W = Et;
+      llt_H_.solveInPlace(W);
+      // The Schur complement, padded with identity to a fixed n x n (no reallocation).
+      S_.setIdentity();
+      S_.topLeftCorner(ne, ne).noalias() = Et.transpose() * W;
+      nu_.setZero();
+      nu_.head(ne).noalias() = -(Et.transpose() * t_);
+      llt_S_.compute(S_);
+      if (llt_S_.info() != Eigen::Success) return QpStatus::not_positive_definite;
+      llt_S_.solveInPlace(nu_);
+      p_ = -t_;
+      p_.noalias() -= W * nu_.head(ne);
+    } else {
+      p_ = -t_;
+    }
+    for (int i = 0; i < n_; ++i)
+      if (active_[static_cast<std::size_t>(i)] != 0) p_[i] = 0;
+
+    if (p_.cwiseAbs().maxCoeff() <= step_tol) {
+      // At the subproblem's optimum: bound multipliers z = H x - g + E nu on W.
+      z_.noalias() = H * x;
+      z_ -= g;
+      if (ne > 0) z_.noalias() += E * nu_.head(ne);
+      int worst = -1;
+      double worst_value = -grad_scale;
+      for (int i = 0; i < n_; ++i) {
+        const int a = active_[static_cast<std::size_t>(i)];
+        if (a == 0) continue;
+        const double mu = a < 0 ? z_[i] : -z_[i];  // >= 0 when the bound holds x back
+        if (mu < worst_value) {
+          worst_value = mu;
+          worst = i;
+        }
+      }
+      if (worst < 0) return QpStatus::optimal;
+      active_[static_cast<std::size_t>(worst)] = 0;
+      continue;
+    }
+    // Ratio test: the first bound the step meets.
+    double alpha = 1;
+    int blocking = -1, side = 0;
+    for (int i = 0; i < n_; ++i) {
+      if (active_[static_cast<std::size_t>(i)] != 0) continue;
+      if (p_[i] < -step_tol * 1e-3) {
+        const double a = std::max(0.0, (lo[i] - x[i]) / p_[i]);
+        if (a < alpha) alpha = a, blocking = i, side = -1;
+      } else if (p_[i] > step_tol * 1e-3) {
+        const double a = std::max(0.0, (hi[i] - x[i]) / p_[i]);
+        if (a < alpha) alpha = a, blocking = i, side = 1;
+      }
+    }
+    x.noalias() += alpha * p_;
+    if (blocking >= 0) {
+      active_[static_cast<std::size_t>(blocking)] = side;
+      x[blocking] = side < 0 ? lo[blocking] : hi[blocking];
+    }
+  }
+  return QpStatus::iteration_limit;
+}
+
+}  // namespace sotvsa::compliance

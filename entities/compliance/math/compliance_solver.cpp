@@ -1,0 +1,146 @@
+#include "compliance/math/compliance_solver.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace sotvsa::compliance {
+
+const char* describe(ComplianceStatus status) {
+  switch (status) {
+    case ComplianceStatus::ok: return "ok";
+    case ComplianceStatus::not_optimal:
+      return "an active-set QP reached its iteration limit: its feasible iterate is used (not proven optimal)";
+    case ComplianceStatus::not_finite_input: return "a non-finite input (support Jacobian, task Jacobian or reference): Gamma held";
+    case ComplianceStatus::under_constrained_support:
+      return "under-constrained support: rank(S Z) < nz, the locked robot can still move and its compliance is "
+             "unbounded; Gamma held (give a flat foot: 6 support rows)";
+    case ComplianceStatus::solver_failed: return "the bounded LS failed (Hessian not positive definite): Gamma held";
+    case ComplianceStatus::not_finite_result: return "the solution is not finite: Gamma held";
+  }
+  return "?";
+}
+
+namespace {
+std::vector<int> level_rows(const std::vector<TaskVech>& tasks) {
+  std::vector<int> rows;
+  for (const auto& t : tasks) rows.push_back(t.rows());
+  return rows;
+}
+}  // namespace
+
+ComplianceSolver::ComplianceSolver(int nv, int na, int ns, std::vector<TaskVech> tasks, ComplianceSettings settings)
+    : nv_(nv), na_(na), ns_(ns), tasks_(std::move(tasks)), settings_(settings), lifting_(nv, na, ns),
+      single_support_(nv, na, nv - na), hierarchy_(na, level_rows(tasks_), settings.rank_tolerance),
+      cascade_(na, settings.regularization), lm_(nv, na, tasks_, settings.lm) {
+  if (tasks_.empty()) throw std::invalid_argument("the compliance solver needs at least one task");
+  if (!(settings.damping >= 0)) throw std::invalid_argument("damping must be >= 0");
+  for (const auto& t : tasks_) {
+    lifted_.emplace_back(Eigen::MatrixXd::Zero(t.m(), na));
+    weighted_.emplace_back(Eigen::MatrixXd::Zero(t.m(), na));
+    achieved_.emplace_back(Eigen::MatrixXd::Zero(t.m(), t.m()));
+    Cv_.emplace_back(Eigen::MatrixXd::Zero(t.rows(), na));
+    v_.emplace_back(Eigen::VectorXd::Zero(t.rows()));
+  }
+  single_support_jacobian_.setZero(nv - na, nv);
+  zeros_.setZero(na);
+  infinite_.setConstant(na, std::numeric_limits<double>::infinity());
+  set_stiffness_range(Eigen::VectorXd::Constant(na, 1.0), Eigen::VectorXd::Constant(na, 1e6));
+  set_reference(0.5 * (lo_ + hi_));
+  Gamma_ = Gamma_ref_;
+  candidate_ = Gamma_ref_;
+}
+
+void ComplianceSolver::set_bounds(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+  if (lo.size() != na_ || hi.size() != na_)
+    throw std::invalid_argument("compliance bounds need " + std::to_string(na_) + " entries each, got " +
+                                std::to_string(lo.size()) + " and " + std::to_string(hi.size()));
+  for (int j = 0; j < na_; ++j)
+    if (!(lo[j] >= 0 && lo[j] <= hi[j] && std::isfinite(hi[j])))
+      throw std::invalid_argument("compliance bounds of joint " + std::to_string(j) + " must satisfy 0 <= min <= max < inf, got [" +
+                                  std::to_string(lo[j]) + ", " + std::to_string(hi[j]) + "]");
+  lo_ = lo;
+  hi_ = hi;
+}
+
+void ComplianceSolver::set_stiffness_range(const Eigen::VectorXd& K_min, const Eigen::VectorXd& K_max) {
+  if (K_min.size() != na_ || K_max.size() != na_)
+    throw std::invalid_argument("stiffness ranges need " + std::to_string(na_) + " entries each, got " +
+                                std::to_string(K_min.size()) + " and " + std::to_string(K_max.size()));
+  for (int j = 0; j < na_; ++j)
+    if (!(K_min[j] > 0 && K_min[j] <= K_max[j]))
+      throw std::invalid_argument("stiffness range of joint " + std::to_string(j) + " must satisfy 0 < K_min <= K_max, got [" +
+                                  std::to_string(K_min[j]) + ", " + std::to_string(K_max[j]) + "]");
+  set_bounds(K_max.cwiseInverse(), K_min.cwiseInverse());  // K_max = inf: a joint that can lock
+}
+
+void ComplianceSolver::set_reference(const Eigen::VectorXd& Gamma_ref) {
+  if (Gamma_ref.size() != na_)
+    throw std::invalid_argument("Gamma_ref needs " + std::to_string(na_) + " entries, got " + std::to_string(Gamma_ref.size()));
+  if (!Gamma_ref.allFinite()) throw std::invalid_argument("Gamma_ref must be finite");
+  Gamma_ref_ = Gamma_ref;
+}
+
+void ComplianceSolver::build_levels(const std::vector<const Eigen::MatrixXd*>& gamma_ref) noexcept {
+  for (std::size_t k = 0; k < tasks_.size(); ++k) {
+    tasks_[k].build_rows(lifted_[k], Cv_[k]);
+    tasks_[k].build_target(*gamma_ref[k], v_[k]);
+  }
+}
+
+bool ComplianceSolver::solve_linear(Eigen::VectorXd& Gamma) noexcept {
+  hierarchy_.analyse(Cv_);
+  if (!settings_.bounded) {
+    hierarchy_.solve(Cv_, v_, Gamma_ref_, settings_.damping, Gamma);
+    return true;
+  }
+  const QpStatus s = cascade_.solve(hierarchy_, Cv_, v_, lo_, hi_, Gamma_ref_, Gamma);
+  if (s == QpStatus::not_positive_definite) return false;
+  if (s == QpStatus::iteration_limit) status_ = ComplianceStatus::not_optimal;
+  return true;
+}
+
+ComplianceStatus ComplianceSolver::solve(const Eigen::MatrixXd& JS, const std::vector<const Eigen::MatrixXd*>& J,
+                                         const std::vector<const Eigen::MatrixXd*>& gamma_ref) noexcept {
+  status_ = ComplianceStatus::ok;
+  if (J.size() != tasks_.size() || gamma_ref.size() != tasks_.size()) return fail(ComplianceStatus::not_finite_input);
+  for (std::size_t k = 0; k < tasks_.size(); ++k)
+    if (!J[k]->allFinite() || !gamma_ref[k]->allFinite()) return fail(ComplianceStatus::not_finite_input);
+  const SupportKind kind = lifting_.compute(JS);
+  if (kind == SupportKind::not_finite) return fail(ComplianceStatus::not_finite_input);
+  if (kind == SupportKind::under_constrained) return fail(ComplianceStatus::under_constrained_support);
+
+  if (kind == SupportKind::isostatic) {
+    for (std::size_t k = 0; k < tasks_.size(); ++k) lifting_.lift(*J[k], lifted_[k]);
+    build_levels(gamma_ref);
+    if (!solve_linear(candidate_)) return fail(ComplianceStatus::solver_failed);
+  } else {  // hyperstatic: LM from the solution on the first foot alone
+    const int nb = nv_ - na_;
+    bool started = false;
+    if (nb > 0) {
+      single_support_jacobian_ = JS.topRows(nb);
+      if (single_support_.compute(single_support_jacobian_) == SupportKind::isostatic) {
+        for (std::size_t k = 0; k < tasks_.size(); ++k) single_support_.lift(*J[k], lifted_[k]);
+        build_levels(gamma_ref);
+        started = solve_linear(candidate_);
+      }
+    }
+    if (!started) {
+      candidate_ = Gamma_ref_.cwiseMax(lo_).cwiseMin(hi_);
+      for (std::size_t k = 0; k < tasks_.size(); ++k) tasks_[k].build_target(*gamma_ref[k], v_[k]);
+    }
+    lm_converged_ = lm_.solve(lifting_, J, v_, settings_.bounded ? lo_ : zeros_,
+                              settings_.bounded ? hi_ : infinite_, candidate_);
+    for (std::size_t k = 0; k < tasks_.size(); ++k) lifting_.lift(*J[k], lifted_[k]);  // C(Gamma)
+  }
+  if (!candidate_.allFinite()) return fail(ComplianceStatus::not_finite_result);
+  Gamma_ = candidate_;
+  for (std::size_t k = 0; k < tasks_.size(); ++k) {
+    weighted_[k] = lifted_[k] * Gamma_.asDiagonal();
+    achieved_[k].noalias() = weighted_[k] * lifted_[k].transpose();
+  }
+  return status_;
+}
+
+}  // namespace sotvsa::compliance

@@ -1,0 +1,112 @@
+// Operational-space inverse compliance (paper sec. II-C, corrected in compliance.md): from
+// task-space compliance references gamma_k* in priority order, the joint compliances
+// Gamma (na) of a robot standing on rigid supports; K = 1/Gamma is what the joint MPCs track.
+//
+// What it is for: the whole-body stage of the two-stage controller. Each tick:
+//   1. the support lifting J_{k|S} = J_k Z (S Z)^{-1} (support_lifting.hpp), refused if
+//      the support is under-constrained;
+//   2. each task's rows Cv_k and target v_k = vech_w(T_k gamma_k* T_k) (task_vech.hpp);
+//   3. isostatic: the strict hierarchy, with the box [1/K_max, 1/K_min] as a cascade of
+//      QPs (bounded_cascade.hpp) or without bounds in the null-space form
+//      (null_space_hierarchy.hpp); hyperstatic (two feet): Levenberg-Marquardt on the
+//      stacked levels (hyperstatic_lm.hpp) started from the one-foot solution;
+//   4. the achieved gamma_k = J_{k|S} D_Gamma J_{k|S}^T (or C D C^T), for logging and the
+//      MPC references.
+//
+// The one idea: compliance, not stiffness, is the unknown, because it is linear in the
+// task compliance and finite for a rigid joint; everything else is small dense LS.
+//
+// Model/Data: the sizes (nv, na, ns, the tasks) are fixed at construction, which throws
+// std::invalid_argument on bad sizes; solve() writes into preallocated storage, throws
+// nothing and, if it cannot produce a finite answer, keeps the previous Gamma and says why.
+#pragma once
+
+#include "compliance/math/bounded_cascade.hpp"
+#include "compliance/math/hyperstatic_lm.hpp"
+#include "compliance/math/null_space_hierarchy.hpp"
+#include "compliance/math/support_lifting.hpp"
+#include "compliance/math/task_vech.hpp"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace sotvsa::compliance {
+
+struct ComplianceSettings {
+  bool bounded = true;           // the box [Gamma_min, Gamma_max]; false: plain hierarchy
+  double damping = 0;            // unbounded hierarchy only: lambda on every level's step
+  double rank_tolerance = 1e-8;  // absolute, times ||Cv_k||_2 (sec. 10, step 4)
+  double regularization = 1e-8;  // bounded: eps_k = regularization ||Cv_k||_2^2
+  LmSettings lm;                 // hyperstatic support
+};
+
+enum class ComplianceStatus {
+  ok,
+  not_optimal,  // a QP hit its iteration limit: the (feasible, improved) iterate is used
+  not_finite_input,
+  under_constrained_support,
+  solver_failed,
+  not_finite_result
+};
+const char* describe(ComplianceStatus status);
+
+class ComplianceSolver {
+public:
+  // nv velocities (nv - na unactuated), na joints, ns support rows, tasks in priority
+  // order (highest first). Bounds default to K in [1, 1e6] N m/rad, Gamma_ref to the
+  // middle of the compliance range.
+  ComplianceSolver(int nv, int na, int ns, std::vector<TaskVech> tasks, ComplianceSettings settings = {});
+
+  int nv() const { return nv_; }
+  int na() const { return na_; }
+  int ns() const { return ns_; }
+  int tasks() const { return static_cast<int>(tasks_.size()); }
+  const TaskVech& task(int k) const { return tasks_[static_cast<std::size_t>(k)]; }
+  const ComplianceSettings& settings() const { return settings_; }
+
+  // Throw std::invalid_argument on sizes or values (0 <= min <= max, max may be +inf
+  // only without bounds; Gamma_ref finite).
+  void set_bounds(const Eigen::VectorXd& Gamma_min, const Eigen::VectorXd& Gamma_max);
+  void set_reference(const Eigen::VectorXd& Gamma_ref);
+  // The stiffness range of the VSAs: Gamma in [1/K_max, 1/K_min].
+  void set_stiffness_range(const Eigen::VectorXd& K_min, const Eigen::VectorXd& K_max);
+  const Eigen::VectorXd& lower_bound() const { return lo_; }
+  const Eigen::VectorXd& upper_bound() const { return hi_; }
+  const Eigen::VectorXd& reference() const { return Gamma_ref_; }
+
+  // J_S: ns x nv; J[k]: m_k x nv; gamma_ref[k]: m_k x m_k (symmetrised). Allocates
+  // nothing in steady state (see null_space_hierarchy.hpp for the one exception).
+  ComplianceStatus solve(const Eigen::MatrixXd& support_jacobian, const std::vector<const Eigen::MatrixXd*>& J,
+                         const std::vector<const Eigen::MatrixXd*>& gamma_ref) noexcept;
+
+  const Eigen::VectorXd& compliance() const { return Gamma_; }  // the last good Gamma
+  const Eigen::MatrixXd& achieved(int k) const { return achieved_[static_cast<std::size_t>(k)]; }
+  const Eigen::MatrixXd& lifted_jacobian(int k) const { return lifted_[static_cast<std::size_t>(k)]; }
+  SupportKind support_kind() const { return lifting_.kind(); }
+  ComplianceStatus status() const { return status_; }
+  const NullSpaceHierarchy& hierarchy() const { return hierarchy_; }
+  bool hyperstatic_converged() const { return lm_converged_; }
+  int hyperstatic_iterations() const { return lm_.iterations(); }
+
+private:
+  ComplianceStatus fail(ComplianceStatus s) noexcept { return status_ = s; }
+  void build_levels(const std::vector<const Eigen::MatrixXd*>& gamma_ref) noexcept;
+  bool solve_linear(Eigen::VectorXd& Gamma) noexcept;
+
+  int nv_, na_, ns_;
+  std::vector<TaskVech> tasks_;
+  ComplianceSettings settings_;
+  SupportLifting lifting_, single_support_;
+  NullSpaceHierarchy hierarchy_;
+  BoundedCascade cascade_;
+  HyperstaticLm lm_;
+  Eigen::VectorXd lo_, hi_, Gamma_ref_, Gamma_, candidate_, zeros_, infinite_;
+  std::vector<Eigen::MatrixXd> lifted_, Cv_, achieved_, weighted_;
+  std::vector<Eigen::VectorXd> v_;
+  Eigen::MatrixXd single_support_jacobian_;
+  ComplianceStatus status_ = ComplianceStatus::ok;
+  bool lm_converged_ = true;
+};
+
+}  // namespace sotvsa::compliance

@@ -1,0 +1,98 @@
+#include "compliance/math/hyperstatic_lm.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sotvsa::compliance {
+
+namespace {
+// Compliances stay above this in double support (K finite): rad/(N m), i.e. 1e12 N m/rad.
+constexpr double kCompliancefloor = 1e-12;
+}  // namespace
+
+HyperstaticLm::HyperstaticLm(int nv, int na, const std::vector<TaskVech>& tasks, LmSettings settings)
+    : na_(na), settings_(settings), tasks_(tasks), llt_(na) {
+  (void)nv;
+  int rows = 0;
+  for (const auto& t : tasks_) {
+    C_.emplace_back(t.m(), na);
+    Cv_.emplace_back(t.rows(), na);
+    rows += t.rows();
+  }
+  Jr_.setZero(rows, na);
+  Jr_best_.setZero(rows, na);
+  A_.setZero(na, na);
+  r_.setZero(rows);
+  r_best_.setZero(rows);
+  step_.setZero(na);
+  trial_.setZero(na);
+  floor_lo_.setZero(na);
+}
+
+double HyperstaticLm::evaluate(SupportLifting& lifting, const std::vector<const Eigen::MatrixXd*>& J,
+                               const std::vector<Eigen::VectorXd>& v, const Eigen::VectorXd& Gamma) noexcept {
+  lifting.set_hyperstatic_compliance(Gamma);
+  Eigen::Index row = 0;
+  for (std::size_t k = 0; k < tasks_.size(); ++k) {
+    lifting.lift(*J[k], C_[k]);
+    tasks_[k].build_rows(C_[k], Cv_[k]);
+    const Eigen::Index n = Cv_[k].rows();
+    Jr_.middleRows(row, n) = Cv_[k];
+    r_.segment(row, n).noalias() = Cv_[k] * Gamma;
+    r_.segment(row, n) -= v[k];
+    row += n;
+  }
+  return 0.5 * r_.squaredNorm();
+}
+
+bool HyperstaticLm::solve(SupportLifting& lifting, const std::vector<const Eigen::MatrixXd*>& J,
+                          const std::vector<Eigen::VectorXd>& v, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
+                          Eigen::VectorXd& Gamma) noexcept {
+  floor_lo_ = lo.cwiseMax(kCompliancefloor);
+  Gamma = Gamma.cwiseMax(floor_lo_).cwiseMin(hi);
+  cost_ = evaluate(lifting, J, v, Gamma);
+  double mu = -1;
+  bool converged = false;
+  for (iterations_ = 0; iterations_ < settings_.max_iterations; ++iterations_) {
+    A_.noalias() = Jr_.transpose() * Jr_;
+    const double scale = A_.diagonal().maxCoeff() + 1e-300;
+    if (mu < 0) mu = settings_.initial_damping * scale;
+    step_.noalias() = -(Jr_.transpose() * r_);
+    Jr_best_ = Jr_;
+    r_best_ = r_;
+    bool accepted = false;
+    while (!accepted) {
+      A_.noalias() = Jr_best_.transpose() * Jr_best_;
+      A_.diagonal().array() += mu;
+      llt_.compute(A_);
+      trial_ = step_;
+      llt_.solveInPlace(trial_);
+      trial_ += Gamma;
+      trial_ = trial_.cwiseMax(floor_lo_).cwiseMin(hi);
+      const double moved = (trial_ - Gamma).cwiseAbs().maxCoeff();
+      if (moved <= settings_.step_tolerance * Gamma.cwiseAbs().maxCoeff()) {
+        converged = true;
+        break;
+      }
+      const double trial_cost = evaluate(lifting, J, v, trial_);
+      if (trial_cost < cost_) {
+        Gamma = trial_;
+        cost_ = trial_cost;
+        mu = std::max(mu / 3, 1e-300);
+        accepted = true;
+      } else {
+        mu *= 4;
+        if (mu > 1e16 * scale) {
+          converged = true;  // no descent left: a (box-)stationary point
+          break;
+        }
+      }
+    }
+    if (converged) break;
+  }
+  // Leave the lifting (and the caller's view of C) at the solution.
+  cost_ = evaluate(lifting, J, v, Gamma);
+  return converged;
+}
+
+}  // namespace sotvsa::compliance

@@ -1,0 +1,79 @@
+// Strict hierarchy of compliance least squares in the null-space-basis form (compliance.md
+// sec. 4, the recommended implementation), without bounds.
+//
+// What it is for: levels k = 1..p, each min ||Cv_k Gamma - v_k|| (task_vech.hpp), level k
+// only in the freedom the higher levels left. The result is the lexicographic optimum,
+// the closest to the start Gamma_0 (0, or a nominal compliance) in the 2-norm.
+//
+// The one idea: keep an orthonormal basis Z_{k-1} of what is still free instead of a
+// projector, and solve each level in its coordinates:
+//     X = Cv_k Z_{k-1};  y = X^{+,lambda} (v_k - Cv_k Gamma);  Gamma += Z_{k-1} y;
+//     Z_k = Z_{k-1} null(X)
+// The null space comes from the UNdamped SVD of X, with the ABSOLUTE rank threshold
+// 1e-8 ||Cv_k||_2 (relative to the unprojected level): a threshold relative to X would
+// invert rounding noise once the higher levels have used the freedom up (the doc's first
+// attempt blew up to 1e17). Damping acts on y only, so a damped level never leaks into
+// the levels above it (Z-form leak 1e-12 against 7e-2 for a damped projector).
+//
+// The same pass yields an orthonormal basis of the row space of the stacked levels
+// [Cv_1; ...; Cv_k] (the columns Z_{k-1} V_range): the equality rows E that the bounded
+// cascade keeps fixed (bounded_cascade.hpp).
+//
+// Model/Data: sizes fixed at construction. analyse() and solve() allocate only when a
+// level's rank changes from the previous call (its SVD is then resized); for a fixed task
+// set at generic configurations the ranks do not change, and the per-tick path allocates
+// nothing (tests/compliance/test_compliance_allocation.cpp).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/SVD>
+
+#include <vector>
+
+namespace sotvsa::compliance {
+
+class NullSpaceHierarchy {
+public:
+  // na unknowns; level_rows[k] = rows of Cv_k. Throws std::invalid_argument.
+  NullSpaceHierarchy(int na, const std::vector<int>& level_rows, double rank_tolerance = 1e-8);
+
+  int na() const { return na_; }
+  int levels() const { return static_cast<int>(levels_.size()); }
+
+  // The SVDs, ranks, null-space and row-space bases of the levels (Cv[k]: rows_k x na).
+  void analyse(const std::vector<Eigen::MatrixXd>& Cv) noexcept;
+  // After analyse(): Gamma = Gamma0 + the hierarchy's steps; damping lambda (>= 0) on
+  // every level's step (units of Cv's singular values).
+  void solve(const std::vector<Eigen::MatrixXd>& Cv, const std::vector<Eigen::VectorXd>& v,
+             const Eigen::VectorXd& Gamma0, double damping, Eigen::VectorXd& Gamma) noexcept;
+
+  // ||Cv_k||_2, the scale of level k's rank threshold.
+  double level_norm(int k) const { return levels_[static_cast<std::size_t>(k)].norm; }
+  int rank(int k) const { return levels_[static_cast<std::size_t>(k)].rank; }
+  // Free dimension left after level k (na - sum of the ranks up to k).
+  int freedom_after(int k) const { return static_cast<int>(levels_[static_cast<std::size_t>(k)].Z.cols()); }
+  // Orthonormal basis of what is free after level k (na x freedom_after(k)).
+  const Eigen::MatrixXd& null_basis(int k) const { return levels_[static_cast<std::size_t>(k)].Z; }
+  // Orthonormal basis (columns) of the row space of [Cv_1; ...; Cv_k]: the first
+  // row_space_end(k) columns of row_space().
+  const Eigen::MatrixXd& row_space() const { return row_space_; }
+  int row_space_end(int k) const { return levels_[static_cast<std::size_t>(k)].row_space_end; }
+
+private:
+  struct Level {
+    Eigen::JacobiSVD<Eigen::MatrixXd> norm_svd;  // values only: ||Cv_k||_2
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd;       // of X = Cv_k Z_{k-1}
+    Eigen::MatrixXd X, Z;                        // Z = Z_k
+    Eigen::VectorXd residual, w, y;
+    int rows = 0, rank = 0, row_space_end = 0;
+    double norm = 0, threshold = 0;
+  };
+  const Eigen::MatrixXd& basis_before(std::size_t k) const { return k == 0 ? identity_ : levels_[k - 1].Z; }
+
+  int na_;
+  double rank_tolerance_;
+  std::vector<Level> levels_;
+  Eigen::MatrixXd identity_, row_space_;
+};
+
+}  // namespace sotvsa::compliance

@@ -1,0 +1,18 @@
+# Tests of the compliance family: the math layer against independent references
+# (compliance_references.hpp) and the ComplianceSolver entity in a graph.
+set(COMPLIANCE_MATH_TESTS worked_example random bounded hyperstatic allocation setup hrp2)
+foreach(t ${COMPLIANCE_MATH_TESTS})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_compliance_${t}.cpp)
+    sotvsa_add_test(test_compliance_${t} SOURCES test_compliance_${t}.cpp LIBS sotvsa_compliance_math sotvsa_test_support)
+  endif()
+endforeach()
+if(TARGET test_compliance_hrp2)
+  target_link_libraries(test_compliance_hrp2 PRIVATE sotvsa_dynamics_math)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_compliance_entity.cpp)
+  sotvsa_add_test(test_compliance_entity SOURCES test_compliance_entity.cpp LIBS sotvsa_kernel sotvsa_compliance_math)
+  add_dependencies(test_compliance_entity sotvsa_plugin_compliance)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_compliance.cpp)
+  sotvsa_add_benchmark(bench_compliance SOURCES bench_compliance.cpp LIBS sotvsa_compliance_math)
+endif()
