@@ -1,0 +1,16 @@
+# sot entity family: the whole-body torque stage. The math layer (contact-consistent
+# dynamics, the strict torque hierarchy, task references) is plain C++ on Eigen; the
+# kernel entities that wrap it are in entity/.
+sotvsa_add_library(sotvsa_sot_math
+  SOURCES
+    math/jacobi_svd.cpp
+    math/contact_dynamics.cpp
+    math/torque_hierarchy.cpp
+    math/whole_body_inverse_dynamics.cpp
+    math/task_reference.cpp
+  LIBS Eigen3::Eigen
+  INCLUDE ${PROJECT_SOURCE_DIR}/entities)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/entity/CMakeLists.txt)
+  add_subdirectory(entity)
+endif()
