@@ -1,0 +1,163 @@
+// Friction, unilaterality and the stiff-contact stability of the step, on a block whose
+// answers are known in closed form: a 10 kg box (0.4 x 0.4 x 0.2 m) on its four bottom
+// corners, pushed horizontally at its base (so that the push does not tip it).
+//  - Below mu m g it sticks: it moves only by the anchor springs' deflection F / (4 k_t).
+//  - Above, it slides with the Coulomb acceleration (F - mu m g) / m.
+//  - Pulled up harder than its weight, it leaves the ground: the ground never pulls.
+//  - With a contact stiffness far beyond what an explicit step tolerates at 10 kHz, the
+//    (linearly implicit) step still lands it and brings it to rest.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "dynamics/math/urdf.hpp"
+#include "simulation/math/whole_body_simulator.hpp"
+
+namespace sotvsa::simulation {
+namespace {
+
+constexpr double kMass = 10.0, kG = 9.81;
+
+const char* kBlock = R"(<robot name="block">
+  <link name="block">
+    <inertial><mass value="10"/><origin xyz="0 0 0.1"/>
+      <inertia ixx="0.166666667" ixy="0" ixz="0" iyy="0.166666667" iyz="0" izz="0.266666667"/></inertial>
+  </link>
+  <joint name="bottom_joint" type="fixed"><parent link="block"/><child link="bottom"/><origin xyz="0 0 0"/></joint>
+  <link name="bottom"/>
+  <joint name="fl" type="fixed"><parent link="bottom"/><child link="bottom_front_left"/><origin xyz="0.2 0.2 0"/></joint>
+  <link name="bottom_front_left"/>
+  <joint name="fr" type="fixed"><parent link="bottom"/><child link="bottom_front_right"/><origin xyz="0.2 -0.2 0"/></joint>
+  <link name="bottom_front_right"/>
+  <joint name="bl" type="fixed"><parent link="bottom"/><child link="bottom_back_left"/><origin xyz="-0.2 0.2 0"/></joint>
+  <link name="bottom_back_left"/>
+  <joint name="br" type="fixed"><parent link="bottom"/><child link="bottom_back_right"/><origin xyz="-0.2 -0.2 0"/></joint>
+  <link name="bottom_back_right"/>
+</robot>)";
+
+WholeBodySimulator block(GroundContactParameters contact = {}) {
+  dynamics::Model m = dynamics::load_urdf_string(kBlock, dynamics::RootJoint::free_flyer, "block");
+  auto feet = sole_corner_feet(m, {"bottom"});
+  SimulatorSettings s;
+  s.contact = contact;
+  s.wrench_frame = "bottom";
+  return WholeBodySimulator(std::move(m), std::move(feet), s);
+}
+
+// The block at rest at its static penetration m g / (4 k).
+void rest(WholeBodySimulator& sim) {
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(7);
+  q[2] = -kMass * kG / (4 * sim.settings().contact.stiffness);
+  q[6] = 1;
+  sim.set_state(q, Eigen::VectorXd::Zero(6));
+  const Eigen::VectorXd none(0);
+  for (int s = 0; s < 1000; ++s) sim.step(none);  // 0.1 s: anchors set, transients gone
+}
+
+Vector6d push(double fx, double fz = 0) {
+  Vector6d w = Vector6d::Zero();
+  w[0] = fx;
+  w[2] = fz;
+  return w;
+}
+
+TEST(Friction, BelowTheFrictionLimitTheBlockSticks) {
+  WholeBodySimulator sim = block();
+  rest(sim);
+  const GroundContactParameters& c = sim.settings().contact;
+  const double force = 0.5 * c.friction * kMass * kG;
+  const double x0 = sim.q()[0];
+  const Eigen::VectorXd none(0);
+  for (int s = 0; s < 5000; ++s) sim.step(none, push(force));  // 0.5 s
+  const double moved = sim.q()[0] - x0;
+  const double elastic = force / (4 * c.tangential_stiffness);
+  std::printf("    F = 0.5 mu m g = %.2f N: moved %.4e m, the springs' deflection F / (4 k_t) = %.4e m\n", force,
+              moved, elastic);
+  for (int i = 0; i < sim.npoints(); ++i) EXPECT_EQ(sim.point_mode(i), ContactMode::stick);
+  EXPECT_NEAR(moved, elastic, 0.01 * elastic);
+  EXPECT_LT(std::abs(sim.v()[0]), 1e-6);
+  EXPECT_NEAR(sim.foot_wrench(0)[0], -force, 1e-3 * force) << "the ground holds the push";
+}
+
+TEST(Friction, AboveTheFrictionLimitTheBlockSlidesWithTheCoulombAcceleration) {
+  WholeBodySimulator sim = block();
+  rest(sim);
+  const GroundContactParameters& c = sim.settings().contact;
+  const double force = 1.5 * c.friction * kMass * kG;
+  const Eigen::VectorXd none(0);
+  for (int s = 0; s < 1000; ++s) sim.step(none, push(force));  // 0.1 s: breaking loose
+  const double v1 = sim.monitors().com_velocity.x();
+  for (int s = 0; s < 3000; ++s) sim.step(none, push(force));  // 0.3 s of sliding
+  const double v2 = sim.monitors().com_velocity.x();
+  const double a = (v2 - v1) / 0.3, expected = (force - c.friction * kMass * kG) / kMass;
+  std::printf("    F = 1.5 mu m g = %.2f N: acceleration %.5f m/s^2, Coulomb (F - mu m g) / m = %.5f m/s^2\n", force,
+              a, expected);
+  for (int i = 0; i < sim.npoints(); ++i) EXPECT_EQ(sim.point_mode(i), ContactMode::slip);
+  // Sliding, the friction is mu times the normal force, which carries m g exactly once
+  // the block is at vertical rest: the only error is the O(h) of the step.
+  EXPECT_NEAR(a, expected, 1e-3 * expected);
+  EXPECT_NEAR(-sim.foot_wrench(0)[0], c.friction * sim.foot_wrench(0)[2], 1e-6 * kMass * kG);
+}
+
+TEST(Friction, TheGroundNeverPullsABlockThatIsLiftedOff) {
+  WholeBodySimulator sim = block();
+  rest(sim);
+  const Eigen::VectorXd none(0);
+  double min_fz = 1e300;
+  int airborne_step = -1;
+  for (int s = 0; s < 500; ++s) {
+    sim.step(none, push(0, 2 * kMass * kG));  // twice its weight, upward
+    for (int i = 0; i < sim.npoints(); ++i) min_fz = std::min(min_fz, sim.point_force(i).z());
+    if (airborne_step < 0 && !sim.foot_in_contact(0)) airborne_step = s;
+  }
+  std::printf("    smallest normal force %.3e N; airborne after %d steps\n", min_fz, airborne_step);
+  EXPECT_GE(min_fz, 0.0);
+  ASSERT_GE(airborne_step, 0);
+  EXPECT_EQ(sim.foot_wrench(0), Vector6d::Zero());
+  // Free of the ground: 2 m g up, m g down.
+  const double t = 0.05 - airborne_step * 1e-4;
+  EXPECT_GT(sim.monitors().com_velocity.z(), 0.9 * kG * t);
+}
+
+TEST(Friction, AContactFarTooStiffForAnExplicitStepStillComesToRest) {
+  // k = 1e9 N/m per corner: the vertical mode alone has omega h = sqrt(4 k / m) h = 2,
+  // the limit of an explicit (symplectic Euler) step; 1e10 is 3.2 times beyond it. The
+  // linearly implicit step is stable for any stiffness: dropped from 1 cm, the block
+  // must come to rest at its static penetration m g / (4 k).
+  for (const double k : {1e9, 1e10}) {
+    GroundContactParameters c;
+    c.stiffness = k;
+    c.tangential_stiffness = k;
+    WholeBodySimulator sim = block(c);
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(7);
+    q[2] = 0.01;
+    q[6] = 1;
+    sim.set_state(q, Eigen::VectorXd::Zero(6));
+    const Eigen::VectorXd none(0);
+    for (int s = 0; s < 5000; ++s) sim.step(none);
+    ASSERT_EQ(sim.status(), SimulationStatus::ok) << k;
+    const double expected = kMass * kG / (4 * k);
+    std::printf("    k = %.0e N/m (omega h = %.1f): penetration %.4e m, m g / (4 k) = %.4e m, |v| %.1e\n", k,
+                std::sqrt(4 * k / kMass) * 1e-4, -sim.q()[2], expected, sim.v().norm());
+    EXPECT_NEAR(-sim.q()[2], expected, 1e-3 * expected);
+    EXPECT_LT(sim.v().norm(), 1e-6);
+  }
+}
+
+TEST(Friction, ANonFiniteTorqueStopsTheSimulationWithAStatusNotAnException) {
+  WholeBodySimulator sim = block();
+  rest(sim);
+  const Eigen::VectorXd q_before = sim.q();
+  Vector6d w = push(std::nan(""));
+  const Eigen::VectorXd none(0);
+  sim.step(none, w);
+  EXPECT_EQ(sim.status(), SimulationStatus::diverged);
+  EXPECT_EQ(sim.q(), q_before) << "the last good state is kept";
+  sim.step(none);  // and further steps do nothing
+  EXPECT_EQ(sim.q(), q_before);
+  sim.set_state(q_before, Eigen::VectorXd::Zero(6));
+  EXPECT_EQ(sim.status(), SimulationStatus::ok);
+}
+
+}  // namespace
+}  // namespace sotvsa::simulation
