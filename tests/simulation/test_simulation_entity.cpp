@@ -141,5 +141,34 @@ TEST(WholeBodySimulatorEntity, ABadUrdfIsRefusedAndTheRobotKept) {
   }
 }
 
+TEST(WholeBodySimulatorEntity, TorquesOfTheWrongSizeAreAnErrorNamingTheInput) {
+  sotvsa::PluginLoader::instance().load("simulation");
+  sotvsa::Graph g;
+  auto& robot = g.create("WholeBodySimulator", "robot");
+  robot.set_parameter("urdf", Value(humanoid_path()));
+  g.add_sink(g.signal("robot.q"));
+  try {
+    g.set_constant(g.signal("robot.tau"), Value(VectorXd(VectorXd::Zero(3))));
+    g.run(1);
+    FAIL() << "3 torques for 30 joints must be refused";
+  } catch (const sotvsa::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("robot.tau"), std::string::npos) << e.what();
+  }
+}
+
+TEST(WholeBodySimulatorEntity, ResetAndDropHeightPutTheRobotInItsPosture) {
+  sotvsa::PluginLoader::instance().load("simulation");
+  sotvsa::Graph g;
+  auto& robot = g.create("WholeBodySimulator", "robot");
+  robot.set_parameter("urdf", Value(humanoid_path()));
+  const double z0 = half_sitting(humanoid_model())[2];
+  EXPECT_NEAR(std::get<VectorXd>(g.signal("robot.q").value_at(0))[2], z0, 1e-12);
+  robot.set_parameter("drop_height", Value(0.05));  // resets the loaded robot
+  EXPECT_NEAR(std::get<VectorXd>(g.signal("robot.q").value_at(0))[2], z0 + 0.05, 1e-12);
+  const VectorXd v = std::get<VectorXd>(g.signal("robot.v").value_at(0));
+  EXPECT_EQ(v, VectorXd::Zero(36));
+  EXPECT_EQ(std::get<VectorXd>(g.signal("robot.contacts").value_at(0)), VectorXd::Zero(8));
+}
+
 }  // namespace
 }  // namespace sotvsa::simulation::test

@@ -6,6 +6,7 @@
 //  - Pulled up harder than its weight, it leaves the ground: the ground never pulls.
 //  - With a contact stiffness far beyond what an explicit step tolerates at 10 kHz, the
 //    (linearly implicit) step still lands it and brings it to rest.
+//  - A step of n substeps is n steps of dt / n, reporting their mean force.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -157,6 +158,36 @@ TEST(Friction, ANonFiniteTorqueStopsTheSimulationWithAStatusNotAnException) {
   EXPECT_EQ(sim.q(), q_before);
   sim.set_state(q_before, Eigen::VectorXd::Zero(6));
   EXPECT_EQ(sim.status(), SimulationStatus::ok);
+}
+
+TEST(Friction, AStepOfSubstepsIsStepsOfTheShorterTime) {
+  dynamics::Model m = dynamics::load_urdf_string(kBlock, dynamics::RootJoint::free_flyer, "block");
+  SimulatorSettings coarse, fine;
+  coarse.dt = 1e-4;
+  coarse.substeps = 4;
+  fine.dt = 2.5e-5;
+  WholeBodySimulator a(m, sole_corner_feet(m, {"bottom"}), coarse), b(m, sole_corner_feet(m, {"bottom"}), fine);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(7), v = Eigen::VectorXd::Zero(6);
+  q[2] = 0.002;
+  q[3] = 0.05;  // tilted: the corners land one after the other
+  q[6] = 1;
+  v[0] = 0.3;   // and sliding
+  a.set_state(q, v);
+  b.set_state(q, v);
+  const Eigen::VectorXd none(0);
+  double worst_force = 0;
+  for (int s = 0; s < 1000; ++s) {
+    a.step(none);
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 4; ++k) {
+      b.step(none);
+      mean += b.point_force(0) / 4;
+    }
+    worst_force = std::max(worst_force, (a.point_force(0) - mean).norm());
+  }
+  EXPECT_LT((a.q() - b.q()).lpNorm<Eigen::Infinity>(), 1e-13);
+  EXPECT_LT((a.v() - b.v()).lpNorm<Eigen::Infinity>(), 1e-11);
+  EXPECT_LT(worst_force, 1e-9 * kMass * kG);
 }
 
 }  // namespace

@@ -30,9 +30,18 @@ public:
                "corners (Hunt-Crossley normal, stick-slip friction), stepped at the graph's dt") {
     set_stateful();
     add_parameter("soles", soles_, "sole frames, space separated; each needs <sole>_front_left/_front_right/"
-                  "_back_left/_back_right corner frames (set before urdf)");
-    add_parameter("posture", posture_, "the URDF posture that reset() starts from");
-    add_parameter("drop_height", drop_height_, "reset() puts the posture this high above its root height [m]");
+                  "_back_left/_back_right corner frames (reloads the robot if one is loaded)",
+                  {}, [this] {
+                    if (sim_) load(urdf_);
+                  });
+    add_parameter("posture", posture_, "the URDF posture that reset() starts from (reloads the robot if one is loaded)",
+                  {}, [this] {
+                    if (sim_) load(urdf_);
+                  });
+    add_parameter("drop_height", drop_height_, "reset() puts the posture this high above its root height [m] "
+                  "(setting it resets a loaded robot)", {}, [this] {
+                    if (sim_) reset();
+                  });
     add_parameter("urdf", urdf_, "URDF file (setting it loads the robot and resets it; a bad file keeps the old one)",
                   [this](const std::string& path) { load(path); });
     auto contact_parameter = [this](const char* pname, double& field, const char* doc) {
@@ -81,13 +90,18 @@ public:
 
   void sample(Tick t) override {
     if (!sim_) return;
-    tau_buffer_ = tau_(t);  // same size every tick: no allocation after the first
+    const VectorXd& tau = tau_(t);
+    if (tau.size() != sim_->na())  // a constant of the wrong size (a plug's size is checked when plugged)
+      throw Error("tau has " + std::to_string(tau.size()) + " elements, the robot has " +
+                      std::to_string(sim_->na()) + " joints",
+                  name() + ".tau", "give one torque per actuated joint, in the URDF's joint order");
+    tau_buffer_ = tau;  // same size every tick: no allocation
     const VectorXd& w = wrench_(t);
     wrench_buffer_ = w.size() == 6 ? Vector6d(w) : Vector6d::Zero();
   }
   void commit(Tick) override {
     if (!sim_) return;
-    if (tau_buffer_.size() == sim_->na()) sim_->step(tau_buffer_, wrench_buffer_);
+    sim_->step(tau_buffer_, wrench_buffer_);
     ++state_serial_;
   }
 
