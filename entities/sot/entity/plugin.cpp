@@ -1,0 +1,9 @@
+#include "sot_entities.hpp"
+
+#include "sotvsa/kernel/plugin.hpp"
+
+SOTVSA_PLUGIN("sot", "whole-body torque stage: SotTorqueSolver (contact-consistent inverse dynamics, strict task "
+                     "hierarchy), TaskFeature (PD desired task accelerations)") {
+  sotvsa::sot::register_torque_solver(factory);
+  sotvsa::sot::register_task_feature(factory);
+}

@@ -1,0 +1,9 @@
+// Registration functions of the sot plugin, one per entity file.
+#pragma once
+
+#include "sotvsa/kernel/factory.hpp"
+
+namespace sotvsa::sot {
+void register_torque_solver(EntityFactory& factory);
+void register_task_feature(EntityFactory& factory);
+}  // namespace sotvsa::sot

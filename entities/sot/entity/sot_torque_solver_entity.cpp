@@ -1,0 +1,269 @@
+// SotTorqueSolver: the whole-body torque stage as an entity, wrapping
+// sot::WholeBodyInverseDynamics (contact-consistent dynamics + strict task hierarchy).
+//
+// Configuration (allocates): set `nv` (and `free_flyer`: na = nv - 6, or nv for a fixed
+// base), then call add_contact(name, rows) for each rigid support and add_task(name, rows)
+// for each task in priority order (first = highest). A contact makes inputs <name>_J
+// (rows x nv) and <name>_drift (rows, Jdot qd; default 0), stacked in the order added; a
+// task makes <name>_J, <name>_drift (default 0), <name>_ddx_ref (the desired task
+// acceleration, default 0), the parameter <name>_damping and the outputs <name>_ddx
+// (achieved) and <name>_residual (|ddx_ref - ddx|).
+// Running (allocates nothing): inputs M and b (as RobotDynamics outputs them); outputs tau
+// (na), qdd (nv), f (the stacked contact forces ON the robot) and fault. One solve per
+// tick, run by whichever output is read first. A solve that fails (M not positive
+// definite, a non-finite input) keeps the last good outputs and raises `fault`.
+#include "sot_entities.hpp"
+
+#include "sot/math/whole_body_inverse_dynamics.hpp"
+
+#include "sotvsa/kernel/entity.hpp"
+#include "sotvsa/kernel/graph.hpp"
+
+#include <deque>
+#include <memory>
+
+namespace sotvsa::sot {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+std::string size_text(Eigen::Index rows, Eigen::Index cols) { return std::to_string(rows) + " x " + std::to_string(cols); }
+
+class SotTorqueSolver final : public Entity {
+public:
+  SotTorqueSolver(Graph& g, std::string name)
+      : Entity(g, std::move(name), "SotTorqueSolver",
+               "whole-body torques from a strict hierarchy of acceleration tasks on rigid supports") {
+    add_parameter("nv", nv_, "number of velocities (set it first; RobotDynamics:nv())",
+                  [this](const std::int64_t& n) {
+                    if (n < 1) throw Error("nv must be >= 1", "SotTorqueSolver.nv");
+                    if (!contacts_.empty() || !tasks_.empty())
+                      throw Error("nv cannot change once contacts or tasks exist", "SotTorqueSolver.nv",
+                                  "create a new SotTorqueSolver for another robot");
+                  },
+                  [this] { configure(); });
+    add_parameter("free_flyer", free_flyer_, "floating base: the first 6 velocities are not actuated (na = nv - 6)",
+                  [this](const bool&) {
+                    if (!contacts_.empty() || !tasks_.empty())
+                      throw Error("free_flyer cannot change once contacts or tasks exist", "SotTorqueSolver.free_flyer");
+                  },
+                  [this] { configure(); });
+    add_parameter("metric", metric_,
+                  "which torque realises the task accelerations: \"moore_penrose\" (min |tau|) or "
+                  "\"support_consistent\" (min tau' Phi tau: no internal torques)",
+                  [](const std::string& m) {
+                    if (m != "moore_penrose" && m != "support_consistent")
+                      throw Error("metric must be \"moore_penrose\" or \"support_consistent\"", "SotTorqueSolver.metric");
+                  },
+                  [this] { configure(); });
+    add_parameter("rank_threshold", rank_threshold_,
+                  "singular values of a projected task below this times |G_i| count as zero (absolute per task)",
+                  [](const double& e) {
+                    if (!(e >= 0)) throw Error("rank_threshold must be >= 0", "SotTorqueSolver.rank_threshold");
+                  },
+                  [this] { configure(); });
+    add_command("add_contact", "add a rigid support: inputs <name>_J (rows x nv) and <name>_drift (rows)",
+                {{"name", ValueType::String, "support name (e.g. \"r_sole\")"},
+                 {"rows", ValueType::Int, "constraint rows (6 for a flat foot)"}},
+                [this](const std::vector<Value>& a) -> std::optional<Value> {
+                  add_contact(std::get<std::string>(a[0]), std::get<std::int64_t>(a[1]));
+                  return std::nullopt;
+                });
+    add_command("add_task", "add a task below the others: inputs <name>_J, <name>_drift, <name>_ddx_ref, "
+                            "parameter <name>_damping, outputs <name>_ddx, <name>_residual",
+                {{"name", ValueType::String, "task name (e.g. \"com\")"},
+                 {"rows", ValueType::Int, "task dimension"}},
+                [this](const std::vector<Value>& a) -> std::optional<Value> {
+                  add_task(std::get<std::string>(a[0]), std::get<std::int64_t>(a[1]));
+                  return std::nullopt;
+                });
+    add_command("tasks", "the task names in priority order", {}, [this](const std::vector<Value>&) {
+      std::string all;
+      for (const auto& t : tasks_) all += (all.empty() ? "" : " ") + t.name;
+      return std::optional<Value>(all);
+    });
+    fault_.set_shape({1, 1});
+  }
+
+private:
+  struct Contact {
+    std::string name;
+    Eigen::Index rows, offset;
+    Input<MatrixXd>* J;
+    Input<VectorXd>* drift;
+  };
+  struct Task {
+    std::string name;
+    Eigen::Index rows;
+    Input<MatrixXd>* J;
+    Input<VectorXd>* drift;
+    Input<VectorXd>* ddx_ref;
+    double damping = 0.0;
+  };
+
+  Eigen::Index na() const { return free_flyer_ ? nv_ - 6 : nv_; }
+
+  void require_nv(const std::string& where) const {
+    if (nv_ < 1) throw Error("nv is not set", name() + ":" + where, "set " + name() + ".nv = robot:nv() first");
+    if (na() < 1) throw Error("nv = " + std::to_string(nv_) + " leaves no actuated joint", name() + ".nv");
+  }
+  void check_new_name(const std::string& n, const std::string& where) const {
+    if (n.empty()) throw Error("a name cannot be empty", name() + ":" + where);
+    for (const auto& c : contacts_)
+      if (c.name == n) throw Error("'" + n + "' is already a contact", name() + ":" + where);
+    for (const auto& t : tasks_)
+      if (t.name == n) throw Error("'" + n + "' is already a task", name() + ":" + where);
+  }
+
+  void add_contact(const std::string& n, std::int64_t rows) {
+    require_nv("add_contact");
+    check_new_name(n, "add_contact");
+    if (rows < 1) throw Error("a contact needs >= 1 row, got " + std::to_string(rows), name() + ":add_contact");
+    Contact c{n, rows, contact_rows_, nullptr, nullptr};
+    c.J = &add_input<MatrixXd>(n + "_J", "Jacobian of support " + n + " (" + size_text(rows, nv_) + ")");
+    c.drift = &add_input<VectorXd>(n + "_drift", "Jdot qd of support " + n + " (default 0)");
+    c.J->set_shape({rows, nv_});
+    c.drift->set_shape({rows, 1});
+    c.drift->set_constant(VectorXd(VectorXd::Zero(rows)));
+    contacts_.push_back(c);
+    contact_rows_ += rows;
+    configure();
+  }
+
+  void add_task(const std::string& n, std::int64_t rows) {
+    require_nv("add_task");
+    check_new_name(n, "add_task");
+    if (rows < 1) throw Error("a task needs >= 1 row, got " + std::to_string(rows), name() + ":add_task");
+    tasks_.push_back(Task{n, rows, nullptr, nullptr, nullptr});
+    Task& t = tasks_.back();  // a deque: references stay valid as tasks are added
+    t.J = &add_input<MatrixXd>(n + "_J", "Jacobian of task " + n + " (" + size_text(rows, nv_) + ")");
+    t.drift = &add_input<VectorXd>(n + "_drift", "Jdot qd of task " + n + " (default 0)");
+    t.ddx_ref = &add_input<VectorXd>(n + "_ddx_ref", "desired acceleration of task " + n + " (default 0)");
+    t.J->set_shape({rows, nv_});
+    for (auto* in : {t.drift, t.ddx_ref}) {
+      in->set_shape({rows, 1});
+      in->set_constant(VectorXd(VectorXd::Zero(rows)));
+    }
+    add_parameter(n + "_damping", t.damping, "damping lambda of task " + n + " (0: none; units of its singular values)",
+                  [](const double& l) {
+                    if (!(l >= 0)) throw Error("damping must be >= 0", "SotTorqueSolver damping");
+                  });
+    const std::size_t i = tasks_.size() - 1;
+    auto& ddx = add_output<VectorXd>(n + "_ddx", "achieved acceleration of task " + n, [this, i](VectorXd& out, Tick tk) {
+      solve_(tk);
+      out = math_->task_acceleration(static_cast<int>(i));
+    });
+    auto& residual = add_output<double>(n + "_residual", "|ddx_ref - ddx| of task " + n, [this, i](double& out, Tick tk) {
+      solve_(tk);
+      out = math_->residual_norm(static_cast<int>(i));
+    });
+    ddx.set_shape({rows, 1});
+    (void)residual;
+    configure();
+  }
+
+  // Builds the math layer for the current sizes (configuration: may allocate and throw).
+  void configure() {
+    if (nv_ < 1 || na() < 1) {
+      math_.reset();
+      return;
+    }
+    HierarchySettings hs;
+    hs.metric = metric_ == "support_consistent" ? Metric::support_consistent : Metric::moore_penrose;
+    hs.rank_threshold = rank_threshold_;
+    std::vector<int> sizes;
+    for (const auto& t : tasks_) sizes.push_back(static_cast<int>(t.rows));
+    try {
+      math_ = std::make_unique<WholeBodyInverseDynamics>(static_cast<int>(nv_), static_cast<int>(na()),
+                                                         static_cast<int>(contact_rows_), sizes, hs);
+    } catch (const std::invalid_argument& e) {
+      throw Error(e.what(), name());
+    }
+    Js_.setZero(contact_rows_, nv_);
+    as_.setZero(contact_rows_);
+    M_.set_shape({nv_, nv_});
+    b_.set_shape({nv_, 1});
+    tau_.set_shape({na(), 1});
+    qdd_.set_shape({nv_, 1});
+    f_.set_shape({contact_rows_, 1});
+    touch_parameters();
+  }
+
+  // A size that does not fit is a wiring error (a source whose size is not known when
+  // plugged): say which signal, what it should be and what it is.
+  template <class T>
+  const T& checked(Input<T>& in, Tick t, Eigen::Index rows, Eigen::Index cols) {
+    const T& value = in(t);
+    if (value.rows() != rows || value.cols() != cols)
+      throw Error(in.path() + " is " + size_text(value.rows(), value.cols()) + ", expected " + size_text(rows, cols),
+                  in.path() + " at tick " + std::to_string(t), "plug a signal of the expected size");
+    return value;
+  }
+
+  void solve(Tick t) {
+    if (!math_) require_nv("solve");
+    const MatrixXd& M = checked(M_, t, nv_, nv_);
+    const VectorXd& b = checked(b_, t, nv_, 1);
+    for (const auto& c : contacts_) {
+      Js_.middleRows(c.offset, c.rows) = checked(*c.J, t, c.rows, nv_);
+      as_.segment(c.offset, c.rows) = checked(*c.drift, t, c.rows, 1);
+    }
+    for (std::size_t i = 0; i < tasks_.size(); ++i) {
+      const Task& task = tasks_[i];
+      AccelerationTask& m = math_->task(static_cast<int>(i));
+      m.J = checked(*task.J, t, task.rows, nv_);
+      m.drift = checked(*task.drift, t, task.rows, 1);
+      m.ddx_ref = checked(*task.ddx_ref, t, task.rows, 1);
+      math_->set_damping(static_cast<int>(i), task.damping);
+    }
+    fault_value_ = !math_->solve(M, b, Js_, as_);
+  }
+
+  std::int64_t nv_ = 0;
+  bool free_flyer_ = true;
+  std::string metric_ = "moore_penrose";
+  double rank_threshold_ = HierarchySettings{}.rank_threshold;
+  std::deque<Contact> contacts_;
+  std::deque<Task> tasks_;
+  Eigen::Index contact_rows_ = 0;
+  std::unique_ptr<WholeBodyInverseDynamics> math_;
+  MatrixXd Js_;
+  VectorXd as_;
+  bool fault_value_ = false;
+
+  Input<MatrixXd>& M_ = add_input<MatrixXd>("M", "joint-space inertia matrix (nv x nv, RobotDynamics.M)");
+  Input<VectorXd>& b_ = add_input<VectorXd>("b", "nonlinear effects C(q, v) v + g(q) (nv, RobotDynamics.b)");
+  // The one solve of a tick (its value: how many solves ran); every output reads it.
+  Output<std::int64_t>& solve_ = add_output<std::int64_t>("solve", "runs the solve (count of solves)",
+                                                          [this](std::int64_t& n, Tick t) {
+                                                            solve(t);
+                                                            ++n;
+                                                          });
+  Output<VectorXd>& tau_ = add_output<VectorXd>("tau", "joint torques (na)", [this](VectorXd& out, Tick t) {
+    solve_(t);
+    out = math_->tau();
+  });
+  Output<VectorXd>& qdd_ = add_output<VectorXd>("qdd", "predicted acceleration (nv)", [this](VectorXd& out, Tick t) {
+    solve_(t);
+    out = math_->qdd();
+  });
+  Output<VectorXd>& f_ = add_output<VectorXd>("f", "predicted contact forces on the robot, stacked (world axes)",
+                                              [this](VectorXd& out, Tick t) {
+                                                solve_(t);
+                                                out = math_->contact_force();
+                                              });
+  Output<bool>& fault_ = add_output<bool>("fault", "the last solve failed (outputs hold the last good values)",
+                                          [this](bool& out, Tick t) {
+                                            solve_(t);
+                                            out = fault_value_;
+                                          });
+};
+
+}  // namespace
+
+void register_torque_solver(EntityFactory& factory) {
+  factory.add<SotTorqueSolver>("SotTorqueSolver", "whole-body torques from a strict hierarchy of acceleration tasks");
+}
+
+}  // namespace sotvsa::sot

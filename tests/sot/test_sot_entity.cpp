@@ -1,0 +1,189 @@
+// The SotTorqueSolver and TaskFeature entities in a graph with RobotDynamics on the
+// HRP-2-sized model: the torque through the signals equals the math layer's for the same
+// robot state and tasks; wiring of the wrong size is refused with both ends and sizes
+// named; a failing solve holds a finite torque and raises `fault`; a running graph whose
+// references change every tick allocates nothing.
+#include "hrp2_standing.hpp"
+#include "random_systems.hpp"
+
+#include "allocation_counter.hpp"
+
+#include "sotvsa/kernel/graph.hpp"
+#include "sotvsa/kernel/plugin.hpp"
+
+#include <gtest/gtest.h>
+
+namespace sotvsa::sot::test {
+namespace {
+
+using sotvsa::Value;
+
+struct Graph {
+  Hrp2Standing robot;  // the same state, through the math layer
+  sotvsa::Graph g;
+  sotvsa::Entity *dyn = nullptr, *sot = nullptr, *chest = nullptr;
+  Eigen::Matrix3d R_ref;
+
+  Graph() {
+    sotvsa::PluginLoader::instance().load("dynamics");
+    sotvsa::PluginLoader::instance().load("sot");
+    std::mt19937 rng(7);
+    robot.v = random_vector(robot.nv, rng, 0.2);
+    robot.update();
+    R_ref = exp_so3(Eigen::Vector3d(0.0, 0.05, 0.02)) * robot.R_chest;
+
+    dyn = &g.create("RobotDynamics", "robot");
+    dyn->set_parameter("urdf", Value(hrp2_path()));
+    g.set_constant(g.signal("robot.q"), Value(robot.q));
+    g.set_constant(g.signal("robot.v"), Value(robot.v));
+    for (const char* f : {"r_sole", "l_sole", "chest"}) dyn->call("add_frame", {Value(std::string(f))});
+
+    sot = &g.create("SotTorqueSolver", "sot");
+    sot->set_parameter("nv", Value(std::int64_t{robot.nv}));
+    for (const char* f : {"r_sole", "l_sole"}) {
+      sot->call("add_contact", {Value(std::string(f)), Value(std::int64_t{6})});
+      g.plug(std::string("robot.") + f + "_J", std::string("sot.") + f + "_J");
+      g.plug(std::string("robot.") + f + "_dJv", std::string("sot.") + f + "_drift");
+    }
+    sot->call("add_task", {Value(std::string("com")), Value(std::int64_t{3})});
+    sot->call("add_task", {Value(std::string("chest")), Value(std::int64_t{3})});
+    sot->call("add_task", {Value(std::string("posture")), Value(std::int64_t{robot.na})});
+    g.plug("robot.M", "sot.M");
+    g.plug("robot.b", "sot.b");
+    g.plug("robot.Jcom", "sot.com_J");
+    g.plug("robot.com_drift", "sot.com_drift");
+    g.set_constant(g.signal("sot.com_ddx_ref"), Value(Eigen::VectorXd(Eigen::Vector3d(0.2, -0.1, 0.5))));
+
+    chest = &g.create("TaskFeature", "chest");
+    chest->set_parameter("kind", Value(std::string("orientation")));
+    chest->set_parameter("kp", Value(100.0));
+    chest->set_parameter("kd", Value(20.0));
+    g.plug("robot.chest_J", "chest.J");
+    g.plug("robot.chest_dJv", "chest.drift");
+    g.plug("robot.chest_placement", "chest.placement");
+    g.set_constant(g.signal("chest.dq"), Value(robot.v));
+    Eigen::MatrixXd T_ref = Eigen::MatrixXd::Identity(4, 4);
+    T_ref.topLeftCorner<3, 3>() = R_ref;
+    g.set_constant(g.signal("chest.placement_ref"), Value(T_ref));
+    g.plug("chest.task_J", "sot.chest_J");
+    g.plug("chest.task_drift", "sot.chest_drift");
+    g.plug("chest.ddx_ref", "sot.chest_ddx_ref");
+
+    g.set_constant(g.signal("sot.posture_J"), Value(robot.Jposture));
+    const Eigen::VectorXd posture_ref = 25.0 * (robot.q_ref.tail(robot.na) - robot.q.tail(robot.na)) - 10.0 * robot.v.tail(robot.na);
+    g.set_constant(g.signal("sot.posture_ddx_ref"), Value(posture_ref));
+  }
+  template <class T>
+  T read(const std::string& s, sotvsa::Tick t = 0) {
+    return std::get<T>(g.signal(s).value_at(t));
+  }
+};
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SotTorqueSolverEntity, TheTorqueEqualsTheMathLayerForTheSameState) {
+  Graph gr;
+  WholeBodyInverseDynamics id(gr.robot.nv, gr.robot.na, 12, {3, 3, gr.robot.na});
+  gr.robot.fill_tasks(id, Eigen::Vector3d(0.2, -0.1, 0.5), gr.R_ref);
+  ASSERT_TRUE(id.solve(gr.robot.M, gr.robot.b, gr.robot.Js, gr.robot.as));
+  const Eigen::VectorXd tau = gr.read<Eigen::VectorXd>("sot.tau");
+  ASSERT_EQ(tau.size(), gr.robot.na);
+  EXPECT_LT((tau - id.tau()).norm(), 1e-10 * (1 + id.tau().norm()));
+  EXPECT_LT((gr.read<Eigen::VectorXd>("sot.qdd") - id.qdd()).norm(), 1e-10 * (1 + id.qdd().norm()));
+  EXPECT_LT((gr.read<Eigen::VectorXd>("sot.f") - id.contact_force()).norm(), 1e-10 * (1 + id.contact_force().norm()));
+  EXPECT_LT((gr.read<Eigen::VectorXd>("sot.com_ddx") - Eigen::Vector3d(0.2, -0.1, 0.5)).norm(), 1e-9);
+  EXPECT_LT(gr.read<double>("sot.chest_residual"), 1e-9);
+  EXPECT_NEAR(gr.read<double>("sot.posture_residual"), id.residual_norm(2), 1e-9 * (1 + id.residual_norm(2)));
+  EXPECT_FALSE(gr.read<bool>("sot.fault"));
+  EXPECT_EQ(std::get<std::string>(*gr.sot->call("tasks", {})), "com chest posture");
+}
+
+TEST(SotTorqueSolverEntity, DampingAndMetricAreParametersThatTakeEffectAtOnce) {
+  Graph gr;
+  const Eigen::VectorXd tau0 = gr.read<Eigen::VectorXd>("sot.tau");
+  gr.sot->set_parameter("posture_damping", Value(1.0));
+  const Eigen::VectorXd tau1 = gr.read<Eigen::VectorXd>("sot.tau");
+  EXPECT_GT((tau1 - tau0).norm(), 1e-6);
+  EXPECT_LT((gr.read<Eigen::VectorXd>("sot.com_ddx") - Eigen::Vector3d(0.2, -0.1, 0.5)).norm(), 1e-9);
+  gr.sot->set_parameter("metric", Value(std::string("support_consistent")));
+  EXPECT_LT((gr.read<Eigen::VectorXd>("sot.com_ddx") - Eigen::Vector3d(0.2, -0.1, 0.5)).norm(), 1e-9);
+  EXPECT_NE(error_of([&] { gr.sot->set_parameter("metric", Value(std::string("nearest"))); }).find("moore_penrose"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { gr.sot->set_parameter("posture_damping", Value(-1.0)); }).find(">= 0"), std::string::npos);
+}
+
+TEST(SotTorqueSolverEntity, WiringOfTheWrongSizeSaysWhichSignalAndBothSizes) {
+  Graph gr;
+  const std::string plug = error_of([&] { gr.g.plug("robot.r_sole_J", "sot.com_J"); });
+  EXPECT_NE(plug.find("robot.r_sole_J"), std::string::npos) << plug;
+  EXPECT_NE(plug.find("sot.com_J"), std::string::npos) << plug;
+  EXPECT_NE(plug.find("6x36"), std::string::npos) << plug;
+  EXPECT_NE(plug.find("3x36"), std::string::npos) << plug;
+  const std::string constant =
+      error_of([&] { gr.g.set_constant(gr.g.signal("sot.com_ddx_ref"), Value(Eigen::VectorXd(Eigen::VectorXd::Zero(4)))); });
+  EXPECT_NE(constant.find("sot.com_ddx_ref"), std::string::npos) << constant;
+  // a source whose size is known only when it runs: the check at the solve names it
+  gr.chest->set_parameter("kind", Value(std::string("frame")));  // 6 rows into a 3-row task
+  const std::string tick = error_of([&] { gr.read<Eigen::VectorXd>("sot.tau", 1); });
+  EXPECT_NE(tick.find("sot.chest_J is 6 x 36, expected 3 x 36"), std::string::npos) << tick;
+}
+
+TEST(SotTorqueSolverEntity, ConfigurationErrorsSayWhatToDo) {
+  sotvsa::PluginLoader::instance().load("sot");
+  sotvsa::Graph g;
+  auto& s = g.create("SotTorqueSolver", "sot");
+  EXPECT_NE(error_of([&] { s.call("add_task", {Value(std::string("com")), Value(std::int64_t{3})}); }).find("nv is not set"),
+            std::string::npos);
+  s.set_parameter("nv", Value(std::int64_t{36}));
+  s.call("add_task", {Value(std::string("com")), Value(std::int64_t{3})});
+  EXPECT_NE(error_of([&] { s.call("add_task", {Value(std::string("com")), Value(std::int64_t{3})}); }).find("already a task"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { s.call("add_task", {Value(std::string("x")), Value(std::int64_t{0})}); }).find(">= 1 row, got 0"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { s.set_parameter("nv", Value(std::int64_t{30})); }).find("cannot change"), std::string::npos);
+}
+
+TEST(SotTorqueSolverEntity, AFailingSolveHoldsTheLastTorqueAndRaisesFault) {
+  Graph gr;
+  const Eigen::VectorXd good = gr.read<Eigen::VectorXd>("sot.tau");
+  Eigen::MatrixXd bad = gr.robot.M;
+  bad(0, 0) = -1.0;  // not positive definite
+  gr.g.set_constant(gr.g.signal("sot.M"), Value(bad));
+  EXPECT_TRUE(gr.read<bool>("sot.fault"));
+  EXPECT_EQ(gr.read<Eigen::VectorXd>("sot.tau"), good);
+}
+
+TEST(SotTorqueSolverEntity, ARunningGraphWithChangingReferencesAllocatesNothing) {
+  Graph gr;
+  sotvsa::PluginLoader::instance().load("std");
+  // the CoM reference moves every tick: a Sine on z, concatenated under a constant (x, y)
+  auto& sine = gr.g.create("Sine", "wave");
+  sine.set_parameter("frequency", Value(5.0));
+  gr.g.create("Concatenation", "com_ref");
+  gr.g.set_constant(gr.g.signal("com_ref.a"), Value(Eigen::VectorXd(Eigen::Vector2d(0.1, 0.0))));
+  gr.g.plug("wave.out", "com_ref.b");
+  gr.g.plug("com_ref.out", "sot.com_ddx_ref");
+  gr.g.add_sink(gr.g.signal("sot.tau"));
+  gr.g.add_sink(gr.g.signal("sot.com_residual"));
+  gr.g.run(20);  // warm-up: first solves size the outputs
+  const std::int64_t before = gr.read<std::int64_t>("sot.solve", gr.g.now() - 1);
+  long allocations = 0;
+  {
+    sotvsa::test::AllocationCounter counter;
+    for (int i = 0; i < 200; ++i) gr.g.step();
+    allocations = counter.count();
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_GE(gr.read<std::int64_t>("sot.solve", gr.g.now() - 1) - before, 200);  // it did solve every tick
+  EXPECT_LT(gr.read<double>("sot.com_residual", gr.g.now() - 1), 1e-9);
+}
+
+}  // namespace
+}  // namespace sotvsa::sot::test
