@@ -141,9 +141,11 @@ inline VectorXd enumerate_box_qp(const MatrixXd& H, const VectorXd& g, const Vec
       r[a] = g[free[a]] - Hx[free[a]];
     }
     if (ne > 0) r.tail(ne) = c - E.transpose() * x;
-    Eigen::CompleteOrthogonalDecomposition<MatrixXd> cod(K);
-    const VectorXd sol = cod.solve(r);
-    for (int a = 0; a < nf; ++a) x[free[a]] = sol[a];
+    if (nf + ne > 0) {  // (a vertex of the box has nothing to solve)
+      Eigen::CompleteOrthogonalDecomposition<MatrixXd> cod(K);
+      const VectorXd sol = cod.solve(r);
+      for (int a = 0; a < nf; ++a) x[free[a]] = sol[a];
+    }
     if (ne > 0 && (E.transpose() * x - c).norm() > 1e-10 * (1 + c.norm())) continue;  // face misses the equalities
     bool inside = true;
     for (int i = 0; i < n; ++i) inside = inside && x[i] >= lo[i] - 1e-14 && x[i] <= hi[i] + 1e-14;

@@ -22,11 +22,17 @@ QpStatus BoxQp::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const 
                       const Eigen::VectorXd& hi, const Eigen::Ref<const Eigen::MatrixXd>& E, Eigen::VectorXd& x) noexcept {
   const Eigen::Index ne = E.cols();
   std::fill(active_.begin(), active_.end(), 0);
-  // Scales for the tolerances: a step is zero below 1e-9 of the box; a multiplier is
+  // Scales for the tolerances: a step is zero below 1e-13 of the box (small, so that the
+  // cascade's proximal passes can refine a level to rounding; the rounding noise of a
+  // step after a full one is handled by at_working_set_minimum below); a multiplier is
   // "of the wrong sign" only beyond rounding of the gradient.
   const double box = std::max((hi - lo).cwiseAbs().maxCoeff(), 1e-300);
-  const double step_tol = 1e-9 * box;
+  const double step_tol = 1e-13 * box;
   const int max_iterations = 10 * n_ + 20;
+  // After a full, unblocked step x is the minimiser on the current working set: the next
+  // computed step is rounding noise (cond(H~) can reach 1/regularization), so it is taken
+  // as zero and only the multipliers are checked.
+  bool at_working_set_minimum = false;
   for (iterations_ = 0; iterations_ < max_iterations; ++iterations_) {
     c_.noalias() = H * x;
     c_ -= g;  // gradient at x
@@ -63,13 +69,31 @@ QpStatus BoxQp::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const 
       llt_S_.solveInPlace(nu_);
       p_ = -t_;
       p_.noalias() -= W * nu_.head(ne);
+      // The Schur complement carries cond(H~) into E~^T p; project p back onto
+      // ker E~^T (orthogonally, in the free coordinates) so that the equalities do not
+      // drift and no dependent bound looks "moved" by rounding.
+      S_.setIdentity();
+      S_.topLeftCorner(ne, ne).noalias() = Et.transpose() * Et;
+      llt_S_.compute(S_);
+      if (llt_S_.info() != Eigen::Success) return QpStatus::not_positive_definite;
+      nu_.setZero();
+      nu_.head(ne).noalias() = Et.transpose() * p_;
+      llt_S_.solveInPlace(nu_);
+      p_.noalias() -= Et * nu_.head(ne);
+      // the multipliers of E, again (used when p = 0): S nu = -E~^T H~^{-1} c~
+      S_.setIdentity();
+      S_.topLeftCorner(ne, ne).noalias() = Et.transpose() * W;
+      llt_S_.compute(S_);
+      nu_.setZero();
+      nu_.head(ne).noalias() = -(Et.transpose() * t_);
+      llt_S_.solveInPlace(nu_);
     } else {
       p_ = -t_;
     }
     for (int i = 0; i < n_; ++i)
       if (active_[static_cast<std::size_t>(i)] != 0) p_[i] = 0;
 
-    if (p_.cwiseAbs().maxCoeff() <= step_tol) {
+    if (at_working_set_minimum || p_.cwiseAbs().maxCoeff() <= step_tol) {
       // At the subproblem's optimum: bound multipliers z = H x - g + E nu on W.
       z_.noalias() = H * x;
       z_ -= g;
@@ -87,6 +111,7 @@ QpStatus BoxQp::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const 
       }
       if (worst < 0) return QpStatus::optimal;
       active_[static_cast<std::size_t>(worst)] = 0;
+      at_working_set_minimum = false;
       continue;
     }
     // Ratio test: the first bound the step meets.
@@ -94,10 +119,10 @@ QpStatus BoxQp::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const 
     int blocking = -1, side = 0;
     for (int i = 0; i < n_; ++i) {
       if (active_[static_cast<std::size_t>(i)] != 0) continue;
-      if (p_[i] < -step_tol * 1e-3) {
+      if (p_[i] < -step_tol * 1e-2) {
         const double a = std::max(0.0, (lo[i] - x[i]) / p_[i]);
         if (a < alpha) alpha = a, blocking = i, side = -1;
-      } else if (p_[i] > step_tol * 1e-3) {
+      } else if (p_[i] > step_tol * 1e-2) {
         const double a = std::max(0.0, (hi[i] - x[i]) / p_[i]);
         if (a < alpha) alpha = a, blocking = i, side = 1;
       }
@@ -106,6 +131,8 @@ QpStatus BoxQp::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const 
     if (blocking >= 0) {
       active_[static_cast<std::size_t>(blocking)] = side;
       x[blocking] = side < 0 ? lo[blocking] : hi[blocking];
+    } else {
+      at_working_set_minimum = true;
     }
   }
   return QpStatus::iteration_limit;
