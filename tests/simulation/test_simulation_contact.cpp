@@ -87,13 +87,26 @@ TEST(GroundContact, BeyondTheConeThePointSlipsWithMuTimesTheNormalForce) {
   EXPECT_NEAR(r.force.head<2>().norm(), p.friction * fn, 1e-9);
   EXPECT_LT(r.force.x(), 0.0) << "friction pulls the point back toward its anchor";
   EXPECT_EQ(r.stiffness.head<2>(), Vector2d::Zero());
-  // The anchor slides so that the spring alone gives the slip force.
-  slide_anchor(p, x.head<2>(), r.force.head<2>(), anchor);
+  // The anchor is dragged to the cone's radius: the spring alone gives the slip force.
+  drag_anchor(p, x.head<2>(), r.force.z(), anchor);
   const Vector2d spring = -p.tangential_stiffness * (x.head<2>() - anchor.position);
   EXPECT_NEAR((spring - r.force.head<2>()).norm(), 0.0, 1e-9);
   // ... and the next evaluation at rest there is at the edge of the cone: it sticks.
   r = evaluate_ground_contact(p, x, Vector3d::Zero(), anchor);
   EXPECT_EQ(r.mode, ContactMode::stick);
+}
+
+TEST(GroundContact, DraggingTheAnchorNeverStretchesTheSpring) {
+  // A slip caused by the damping term (a fast point, a relaxed spring) leaves the anchor
+  // where it is: the stretch, and the energy stored in it, only come from motion.
+  GroundContactParameters p;
+  ContactAnchor anchor{Vector2d(0, 0), true};
+  const double fn = 100;  // radius mu f_n / k_t = 0.4 mm
+  drag_anchor(p, Vector2d(1e-4, 0), fn, anchor);
+  EXPECT_EQ(anchor.position, Vector2d(0, 0));
+  drag_anchor(p, Vector2d(1e-3, 0), fn, anchor);
+  EXPECT_NEAR(anchor.position.x(), 1e-3 - p.friction * fn / p.tangential_stiffness, 1e-15);
+  EXPECT_EQ(anchor.position.y(), 0.0);
 }
 
 TEST(GroundContact, BadParametersAreRefused) {

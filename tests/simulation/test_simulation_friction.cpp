@@ -7,6 +7,7 @@
 //  - With a contact stiffness far beyond what an explicit step tolerates at 10 kHz, the
 //    (linearly implicit) step still lands it and brings it to rest.
 //  - A step of n substeps is n steps of dt / n, reporting their mean force.
+//  - The ground is passive: T + U + the contact springs' energy never grows.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -158,6 +159,42 @@ TEST(Friction, ANonFiniteTorqueStopsTheSimulationWithAStatusNotAnException) {
   EXPECT_EQ(sim.q(), q_before);
   sim.set_state(q_before, Eigen::VectorXd::Zero(6));
   EXPECT_EQ(sim.status(), SimulationStatus::ok);
+}
+
+TEST(Friction, TheGroundIsPassive) {
+  // Dropped tilted, spinning and sliding, so that the corners land one by one, slip,
+  // stick and bounce: no step may add energy (kinetic + potential + the elastic energy of
+  // the normal and anchor springs), with or without the contact's damping.
+  for (const double damping : {1.0, 0.0}) {
+    GroundContactParameters c;
+    c.dissipation *= damping;
+    c.tangential_damping *= damping;
+    WholeBodySimulator sim = block(c);
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(7), v = Eigen::VectorXd::Zero(6);
+    q[2] = 0.021;  // the low corners 1 mm above the ground
+    q[3] = 0.05;   // tilted about x by 0.1 rad
+    q[6] = 1;
+    v[0] = 0.5;
+    v[5] = 2.0;
+    sim.set_state(q, v);
+    auto energy = [&] {
+      const SimulationMonitors& m = sim.monitors();
+      return m.total_energy() + m.contact_energy;
+    };
+    const double e0 = energy();
+    double previous = e0, worst_gain = 0;
+    const Eigen::VectorXd none(0);
+    for (int s = 0; s < 5000; ++s) {
+      sim.step(none);
+      const double e = energy();
+      worst_gain = std::max(worst_gain, e - previous);
+      previous = e;
+    }
+    std::printf("    contact damping %s: energy %.4f J -> %.4f J, largest gain in a step %.1e J\n",
+                damping > 0 ? "on " : "off", e0, previous, worst_gain);
+    EXPECT_LT(worst_gain, 1e-9);
+    EXPECT_LT(previous, e0);
+  }
 }
 
 TEST(Friction, AStepOfSubstepsIsStepsOfTheShorterTime) {

@@ -7,6 +7,7 @@
 // damped, so the run lasts 3 s (30000 steps, about half a second of CPU).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "humanoid.hpp"
@@ -171,6 +172,43 @@ TEST(Standing, TheGroundOnlyPushesAndFrictionStaysInTheCone) {
   // Sticking points are held in the cone exactly; slipping ones take mu times the normal
   // force at the start of the step, which the implicit step changes by O(h).
   EXPECT_LE(r.worst_cone_ratio, 1.0 + 1e-3);
+}
+
+// The whole-body jump's landing (robot.md: a 0.10 m jump leaves and lands at 1.40 m/s),
+// with the legs held stiff by the same PD: the simulation stays finite, the ground only
+// pushes, the robot ends standing, and the impulse of the reported ground forces is the
+// momentum the robot lost (the forces reported are those the step applied).
+TEST(Standing, TheJumpsLandingAtOnePointFourMetresPerSecondIsAbsorbed) {
+  WholeBodySimulator sim = humanoid_simulator();
+  const Eigen::VectorXd q0 = half_sitting(sim.model());
+  Eigen::VectorXd q = q0, v = Eigen::VectorXd::Zero(sim.nv());
+  q[2] += 1e-4;  // just above the ground
+  v[2] = -std::sqrt(2 * kG * 0.10);
+  sim.set_state(q, v);
+  JointPd pd(sim, q0);
+  Eigen::VectorXd jq(sim.na()), jv(sim.na()), tau(sim.na());
+  const double mass = sim.model().total_mass, h = sim.settings().dt;
+  const double vz0 = sim.monitors().com_velocity.z();
+  double impulse = 0, peak = 0, min_fz = 1e300;
+  for (int s = 0; s < 20000; ++s) {  // 2 s
+    pd.torques(sim, jq, jv, tau);
+    sim.step(tau);
+    const double fz = sim.foot_wrench(0)[2] + sim.foot_wrench(1)[2];
+    impulse += (fz - mass * kG) * h;
+    peak = std::max(peak, fz);
+    for (int i = 0; i < sim.npoints(); ++i)
+      if (sim.point_mode(i) != ContactMode::separated) min_fz = std::min(min_fz, sim.point_force(i).z());
+  }
+  ASSERT_EQ(sim.status(), SimulationStatus::ok);
+  const double dp = mass * (sim.monitors().com_velocity.z() - vz0);
+  std::printf("    peak ground force %.0f N (%.0f x the weight: stiff legs), impulse %.4f N s, m dv_com %.4f N s\n", peak,
+              peak / (mass * kG), impulse, dp);
+  EXPECT_GE(min_fz, 0.0);
+  EXPECT_NEAR(sim.q()[2], q0[2], 0.02) << "standing after the landing";
+  EXPECT_LT(sim.v().lpNorm<Eigen::Infinity>(), 0.05);
+  // First order in h like the free-flight momentum (5.5e-3 kg m/s there): 1e-3 of the
+  // 81 N s that the landing takes out.
+  EXPECT_NEAR(impulse, dp, 1e-3 * std::abs(dp));
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "simulation/math/ground_contact.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -35,9 +36,12 @@ void set_slip(const GroundContactParameters& params, double normal_force,
   response.damping.head<2>().setZero();
 }
 
-void slide_anchor(const GroundContactParameters& params, const Eigen::Vector2d& p_xy,
-                  const Eigen::Vector2d& f_t, ContactAnchor& anchor) {
-  anchor.position = p_xy + f_t / params.tangential_stiffness;
+void drag_anchor(const GroundContactParameters& params, const Eigen::Vector2d& p_xy, double normal_force,
+                 ContactAnchor& anchor) {
+  const double radius = params.friction * std::max(normal_force, 0.0) / params.tangential_stiffness;
+  const Eigen::Vector2d stretch = p_xy - anchor.position;
+  const double norm = stretch.norm();
+  if (norm > radius) anchor.position = p_xy - stretch * (radius / norm);
   anchor.set = true;
 }
 
@@ -50,13 +54,16 @@ ContactResponse evaluate_ground_contact(const GroundContactParameters& params,
     anchor.set = false;  // airborne: the next touchdown starts a fresh spring
     return r;
   }
-  if (!anchor.set) {
+  const double delta_rate = -pdot.z();
+  const double factor = 1.0 + params.dissipation * delta_rate;
+  if (!(factor > 0)) {  // touching but leaving faster than 1/d: no force, no grip
+    anchor.set = false;
+    return r;
+  }
+  if (!anchor.set) {  // (re)touchdown: the tangential spring starts relaxed here
     anchor.position = p.head<2>();
     anchor.set = true;
   }
-  const double delta_rate = -pdot.z();
-  const double factor = 1.0 + params.dissipation * delta_rate;
-  if (!(factor > 0)) return r;  // touching but leaving faster than 1/d: no force at all
   const double fn = params.stiffness * delta * factor;
   r.force.z() = fn;
   // d f_z / d z = -k (1 + d delta'),  d f_z / d z' = -k d delta

@@ -5,8 +5,8 @@
 //   normal (Hunt-Crossley, exponent 1):   f_n = max(0, k delta (1 + d delta'))
 //   tangential (stick-slip anchor spring): f_t = -k_t (p_xy - a) - c_t p'_xy,
 //     limited to the friction cone |f_t| <= mu f_n: beyond it the point slips, the force
-//     is mu f_n along the trial direction, and the anchor a slides so that the spring
-//     alone gives that force.
+//     is mu f_n along the trial direction, and the anchor a is dragged behind the point
+//     so that the spring's stretch stays within the cone (drag_anchor).
 // The anchor is where the point touched down (or where it last stopped sliding); it is
 // the state that makes static friction hold a standing robot exactly still (a regularised
 // Coulomb law f_t = -mu f_n tanh(p'/eps) creeps under any tangential load).
@@ -57,7 +57,8 @@ struct ContactResponse {
 };
 
 // The law at position p and velocity pdot (world). Sets the anchor at touchdown (the first
-// state with a positive penetration) and clears it when the point is above the ground.
+// state that pushes) and clears it when the point pushes no more (above the ground, or
+// leaving it faster than 1/d).
 ContactResponse evaluate_ground_contact(const GroundContactParameters& params,
                                         const Eigen::Vector3d& p, const Eigen::Vector3d& pdot,
                                         ContactAnchor& anchor);
@@ -71,9 +72,12 @@ double hunt_crossley_normal_force(const GroundContactParameters& params, double 
 void set_slip(const GroundContactParameters& params, double normal_force,
               const Eigen::Vector2d& direction, ContactResponse& response);
 
-// After a slipping step to the tangential position p_xy with tangential force f_t: the
-// anchor the spring would need to give f_t by itself, a = p_xy + f_t / k_t.
-void slide_anchor(const GroundContactParameters& params, const Eigen::Vector2d& p_xy,
-                  const Eigen::Vector2d& f_t, ContactAnchor& anchor);
+// After a slipping step to the tangential position p_xy under the normal force f_n: the
+// anchor is dragged along just enough that the spring's stretch |p_xy - a| does not exceed
+// mu f_n / k_t (the spring alone then holds at most the cone's force). It never moves the
+// anchor further than that: setting the spring to the whole slip force when the slip came
+// from the damping term would store elastic energy that no work put in (a spurious recoil).
+void drag_anchor(const GroundContactParameters& params, const Eigen::Vector2d& p_xy, double normal_force,
+                 ContactAnchor& anchor);
 
 }  // namespace sotvsa::simulation

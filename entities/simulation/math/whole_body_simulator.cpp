@@ -239,7 +239,7 @@ void WholeBodySimulator::substep(const ConstVec& tau, const Vector6d& wrench, do
   dynamics::integrate(model_, q_, dq_, q_);
   for (Point& p : points_)
     if (p.mode == ContactMode::slip)
-      slide_anchor(settings_.contact, (p.position + h * p.velocity_next).head<2>(), p.force.head<2>(), p.anchor);
+      drag_anchor(settings_.contact, (p.position + h * p.velocity_next).head<2>(), p.force.z(), p.anchor);
   time_ += h;
 }
 
@@ -291,6 +291,7 @@ bool WholeBodySimulator::settle_modes() {
     if (fn < 0.0) {  // the linearised law would pull the point down: it leaves the ground
       pt.mode = ContactMode::separated;
       pt.law = ContactResponse{};
+      pt.anchor.set = false;  // it lets go: a later touchdown grips afresh
       changed = true;
       continue;
     }
@@ -346,6 +347,7 @@ const SimulationMonitors& WholeBodySimulator::monitors() {
   const GroundContactParameters& c = settings_.contact;
   m.contact_energy = 0.0;
   for (const Point& p : points_) {
+    if (p.mode == ContactMode::separated) continue;  // a point that does not push stores nothing
     const Vector3d x = dynamics::update_frame_placement(model_, monitor_, p.frame).p;
     const double delta = c.ground_height - x.z();
     if (delta <= 0) continue;

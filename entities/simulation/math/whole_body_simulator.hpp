@@ -73,7 +73,9 @@ struct SimulationMonitors {
   Eigen::Vector3d angular_momentum = Eigen::Vector3d::Zero();  // about the CoM, world axes
   double kinetic_energy = 0.0;
   double potential_energy = 0.0;  // - sum m_i g . c_i
-  double contact_energy = 0.0;    // elastic energy in the normal and anchor springs
+  // Elastic energy in the normal (k delta^2 / 2) and anchor springs of the points that
+  // pushed in the last step, at the current state.
+  double contact_energy = 0.0;
   double total_energy() const { return kinetic_energy + potential_energy; }
 };
 
