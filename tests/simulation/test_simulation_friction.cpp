@@ -123,24 +123,36 @@ TEST(Friction, TheGroundNeverPullsABlockThatIsLiftedOff) {
 
 TEST(Friction, AContactFarTooStiffForAnExplicitStepStillComesToRest) {
   // k = 1e9 N/m per corner: the vertical mode alone has omega h = sqrt(4 k / m) h = 2,
-  // the limit of an explicit (symplectic Euler) step; 1e10 is 3.2 times beyond it. The
-  // linearly implicit step is stable for any stiffness: dropped from 1 cm, the block
-  // must come to rest at its static penetration m g / (4 k).
-  for (const double k : {1e9, 1e10}) {
+  // the limit of an explicit (symplectic Euler) step; 1e10 is 3.2 times beyond it. And a
+  // damping far beyond an explicit step's limit c h / m < 2: c_t = 1e6 N s/m per corner
+  // gives 4 c_t h / m = 40, d = 1000 s/m a normal damping k d delta at rest of 2.5e4 N s/m
+  // per corner (4 c h / m = 1). The linearly implicit step is stable for any stiffness
+  // and damping: dropped from 1 cm, the block must come to rest at m g / (4 k).
+  // (The heavily damped case is overdamped: it creeps to rest with the time constant
+  // d delta = 0.12 s, so it runs 2 s instead of 0.5 s.)
+  struct Case {
+    double k, d, c_t;
+    int steps;
+  };
+  for (const Case& cs : {Case{1e9, 30, 2e3, 5000}, Case{1e10, 30, 2e3, 5000}, Case{2e5, 1000, 1e6, 20000}}) {
     GroundContactParameters c;
-    c.stiffness = k;
-    c.tangential_stiffness = k;
+    c.stiffness = cs.k;
+    c.tangential_stiffness = cs.k;
+    c.dissipation = cs.d;
+    c.tangential_damping = cs.c_t;
     WholeBodySimulator sim = block(c);
     Eigen::VectorXd q = Eigen::VectorXd::Zero(7);
     q[2] = 0.01;
     q[6] = 1;
     sim.set_state(q, Eigen::VectorXd::Zero(6));
     const Eigen::VectorXd none(0);
-    for (int s = 0; s < 5000; ++s) sim.step(none);
-    ASSERT_EQ(sim.status(), SimulationStatus::ok) << k;
-    const double expected = kMass * kG / (4 * k);
-    std::printf("    k = %.0e N/m (omega h = %.1f): penetration %.4e m, m g / (4 k) = %.4e m, |v| %.1e\n", k,
-                std::sqrt(4 * k / kMass) * 1e-4, -sim.q()[2], expected, sim.v().norm());
+    for (int s = 0; s < cs.steps; ++s) sim.step(none);
+    ASSERT_EQ(sim.status(), SimulationStatus::ok) << cs.k;
+    const double expected = kMass * kG / (4 * cs.k);
+    std::printf("    k %.0e N/m (omega h %.2g), d %.0f s/m, c_t %.0e N s/m (4 c_t h / m %.2f): penetration %.4e m, "
+                "m g / (4 k) %.4e m, |v| %.1e\n",
+                cs.k, std::sqrt(4 * cs.k / kMass) * 1e-4, cs.d, cs.c_t, 4 * cs.c_t * 1e-4 / kMass, -sim.q()[2],
+                expected, sim.v().norm());
     EXPECT_NEAR(-sim.q()[2], expected, 1e-3 * expected);
     EXPECT_LT(sim.v().norm(), 1e-6);
   }
