@@ -168,6 +168,12 @@ TEST(WholeBodySimulatorEntity, ResetAndDropHeightPutTheRobotInItsPosture) {
   const VectorXd v = std::get<VectorXd>(g.signal("robot.v").value_at(0));
   EXPECT_EQ(v, VectorXd::Zero(36));
   EXPECT_EQ(std::get<VectorXd>(g.signal("robot.contacts").value_at(0)), VectorXd::Zero(8));
+  // set_state moves the robot and what is monitored from it (the CoM) at once.
+  const VectorXd com = std::get<VectorXd>(g.signal("robot.com").value_at(0));
+  VectorXd q = std::get<VectorXd>(g.signal("robot.q").value_at(0));
+  q[0] += 0.5;
+  robot.call("set_state", {Value(q), Value(v)});
+  EXPECT_NEAR(std::get<VectorXd>(g.signal("robot.com").value_at(0))[0], com[0] + 0.5, 1e-12);
 }
 
 }  // namespace

@@ -69,6 +69,7 @@ public:
                   } catch (const std::invalid_argument& e) {
                     throw Error(e.what(), this->name() + ".set_state", "give vectors of the model's sizes");
                   }
+                  ++state_serial_;
                   touch_parameters();
                   return std::nullopt;
                 });
