@@ -26,7 +26,11 @@ QpStatus BoxQp::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const 
   // cascade's proximal passes can refine a level to rounding; the rounding noise of a
   // step after a full one is handled by at_working_set_minimum below); a multiplier is
   // "of the wrong sign" only beyond rounding of the gradient.
-  const double box = std::max((hi - lo).cwiseAbs().maxCoeff(), 1e-300);
+  double box = 1e-300;  // the widest finite bound interval (or |x| + 1 where unbounded)
+  for (int i = 0; i < n_; ++i) {
+    const double w = hi[i] - lo[i];
+    box = std::max(box, std::isfinite(w) ? w : std::abs(x[i]) + 1);
+  }
   const double step_tol = 1e-13 * box;
   const int max_iterations = 10 * n_ + 20;
   // After a full, unblocked step x is the minimiser on the current working set: the next

@@ -50,6 +50,7 @@ ComplianceSolver::ComplianceSolver(int nv, int na, int ns, std::vector<TaskVech>
   set_reference(0.5 * (lo_ + hi_));
   Gamma_ = Gamma_ref_;
   candidate_ = Gamma_ref_;
+  second_ = Gamma_ref_;
 }
 
 void ComplianceSolver::set_bounds(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
@@ -130,8 +131,20 @@ ComplianceStatus ComplianceSolver::solve(const Eigen::MatrixXd& JS, const std::v
       candidate_ = Gamma_ref_.cwiseMax(lo_).cwiseMin(hi_);
       for (std::size_t k = 0; k < tasks_.size(); ++k) tasks_[k].build_target(*gamma_ref[k], v_[k]);
     }
-    lm_converged_ = lm_.solve(lifting_, J, v_, settings_.bounded ? lo_ : zeros_,
-                              settings_.bounded ? hi_ : infinite_, candidate_);
+    const Eigen::VectorXd& lo = settings_.bounded ? lo_ : zeros_;
+    const Eigen::VectorXd& hi = settings_.bounded ? hi_ : infinite_;
+    lm_converged_ = lm_.solve(lifting_, J, v_, lo, hi, candidate_);
+    if (settings_.second_start && started) {
+      const double first_cost = lm_.cost();
+      second_ = Gamma_ref_.cwiseMax(lo_).cwiseMin(hi_);
+      const bool converged = lm_.solve(lifting_, J, v_, lo, hi, second_);
+      if (lm_.cost() < first_cost) {
+        candidate_ = second_;
+        lm_converged_ = converged;
+      } else {
+        lifting_.set_hyperstatic_compliance(candidate_);
+      }
+    }
     for (std::size_t k = 0; k < tasks_.size(); ++k) lifting_.lift(*J[k], lifted_[k]);  // C(Gamma)
   }
   if (!candidate_.allFinite()) return fail(ComplianceStatus::not_finite_result);

@@ -39,6 +39,9 @@ struct ComplianceSettings {
   double rank_tolerance = 1e-8;  // absolute, times ||Cv_k||_2 (sec. 10, step 4)
   double regularization = 1e-8;  // bounded: eps_k = regularization ||Cv_k||_2^2
   LmSettings lm;                 // hyperstatic support
+  // Hyperstatic: also run LM from Gamma_ref (clipped) and keep the lower cost; the
+  // problem is not convex and one start can end in a local minimum on a bound.
+  bool second_start = true;
 };
 
 enum class ComplianceStatus {
@@ -101,7 +104,7 @@ private:
   NullSpaceHierarchy hierarchy_;
   BoundedCascade cascade_;
   HyperstaticLm lm_;
-  Eigen::VectorXd lo_, hi_, Gamma_ref_, Gamma_, candidate_, zeros_, infinite_;
+  Eigen::VectorXd lo_, hi_, Gamma_ref_, Gamma_, candidate_, second_, zeros_, infinite_;
   std::vector<Eigen::MatrixXd> lifted_, Cv_, achieved_, weighted_;
   std::vector<Eigen::VectorXd> v_;
   Eigen::MatrixXd single_support_jacobian_;

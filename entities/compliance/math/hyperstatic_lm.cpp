@@ -11,7 +11,7 @@ constexpr double kCompliancefloor = 1e-12;
 }  // namespace
 
 HyperstaticLm::HyperstaticLm(int nv, int na, const std::vector<TaskVech>& tasks, LmSettings settings)
-    : na_(na), settings_(settings), tasks_(tasks), llt_(na) {
+    : na_(na), settings_(settings), tasks_(tasks), qp_(na), g_(na) {
   (void)nv;
   int rows = 0;
   for (const auto& t : tasks_) {
@@ -23,7 +23,7 @@ HyperstaticLm::HyperstaticLm(int nv, int na, const std::vector<TaskVech>& tasks,
   Jr_best_.setZero(rows, na);
   A_.setZero(na, na);
   r_.setZero(rows);
-  r_best_.setZero(rows);
+  no_equalities_.resize(na, 0);
   step_.setZero(na);
   trial_.setZero(na);
   floor_lo_.setZero(na);
@@ -57,18 +57,18 @@ bool HyperstaticLm::solve(SupportLifting& lifting, const std::vector<const Eigen
     A_.noalias() = Jr_.transpose() * Jr_;
     const double scale = A_.diagonal().maxCoeff() + 1e-300;
     if (mu < 0) mu = settings_.initial_damping * scale;
-    step_.noalias() = -(Jr_.transpose() * r_);
+    // The linearised LS in x = Gamma + d: min 1/2 ||Jr (x - Gamma) + r||^2 + mu/2 ||x - Gamma||^2
+    // over the box, i.e. H = A + mu I, g = A Gamma - Jr^T r + mu Gamma.
+    step_.noalias() = A_ * Gamma;
+    step_.noalias() -= Jr_.transpose() * r_;
     Jr_best_ = Jr_;
-    r_best_ = r_;
     bool accepted = false;
     while (!accepted) {
       A_.noalias() = Jr_best_.transpose() * Jr_best_;
       A_.diagonal().array() += mu;
-      llt_.compute(A_);
-      trial_ = step_;
-      llt_.solveInPlace(trial_);
-      trial_ += Gamma;
-      trial_ = trial_.cwiseMax(floor_lo_).cwiseMin(hi);
+      g_ = step_ + mu * Gamma;
+      trial_ = Gamma;
+      qp_.solve(A_, g_, floor_lo_, hi, no_equalities_, trial_);
       const double moved = (trial_ - Gamma).cwiseAbs().maxCoeff();
       if (moved <= settings_.step_tolerance * Gamma.cwiseAbs().maxCoeff()) {
         converged = true;

@@ -9,7 +9,8 @@
 // The one idea: gamma is homogeneous of degree 1 in Gamma and d gamma / d Gamma_j =
 // c_j c_j^T (c_j column j of C(Gamma)). So the Jacobian of the vectorised residual
 // r(Gamma) = Cv(C(Gamma)) Gamma - v is Cv(C(Gamma)) itself: each LM step is the damped
-// LS of the linear theory, rebuilt at the current Gamma, then clipped to the box. Start it
+// LS of the linear theory, rebuilt at the current Gamma, solved inside the box (the box QP
+// of box_qp.hpp, rather than clipping the free step, which stalls at the bounds). Start it
 // from the single-support solution (one foot), which is close.
 //
 // The levels are stacked into one LS here (soft priorities): strict priorities in double
@@ -17,6 +18,7 @@
 // raised to a tiny positive floor if it is 0.
 #pragma once
 
+#include "compliance/math/box_qp.hpp"
 #include "compliance/math/support_lifting.hpp"
 #include "compliance/math/task_vech.hpp"
 
@@ -28,7 +30,7 @@
 namespace sotvsa::compliance {
 
 struct LmSettings {
-  int max_iterations = 50;
+  int max_iterations = 100;
   double step_tolerance = 1e-13;  // relative to max(Gamma)
   double initial_damping = 1e-3;  // relative to the largest diagonal of Jr^T Jr
 };
@@ -56,9 +58,10 @@ private:
   LmSettings settings_;
   std::vector<TaskVech> tasks_;
   std::vector<Eigen::MatrixXd> C_, Cv_;
-  Eigen::MatrixXd Jr_, A_, Jr_best_;
-  Eigen::VectorXd r_, r_best_, step_, trial_, floor_lo_;
-  Eigen::LLT<Eigen::MatrixXd> llt_;
+  Eigen::MatrixXd Jr_, A_, Jr_best_, no_equalities_;
+  Eigen::VectorXd r_, step_, trial_, floor_lo_;
+  BoxQp qp_;
+  Eigen::VectorXd g_;
   int iterations_ = 0;
   double cost_ = 0;
 };
