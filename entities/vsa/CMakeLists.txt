@@ -12,6 +12,11 @@ sotvsa_add_library(sotvsa_vsa_math
     math/tracking_metrics.cpp
   LIBS Eigen3::Eigen
   INCLUDE ${PROJECT_SOURCE_DIR}/entities)
+# The MPC's knot functions call each other across files of this library; without this,
+# g++ must route those calls through the PLT (semantic interposition) and may not inline
+# them, which costs a call per knot and per cost term.
+target_compile_options(sotvsa_vsa_math PRIVATE -fno-semantic-interposition
+  -fvisibility-inlines-hidden)
 
 # The kernel entities (the vsa plugin) over the math layer.
 add_subdirectory(entity)

@@ -308,3 +308,85 @@ TEST(DdpSolver, ScalarDoubleIntegratorPassEqualsTheGenericPass) {
   EXPECT_NEAR(fast.statistics().expected_decrease, generic.statistics().expected_decrease,
               1e-10 * std::abs(generic.statistics().expected_decrease));
 }
+
+// Warm start from the shifted plan (the MPC's tick): the first step is taken at the
+// previous solution, shifted, from a new x0 that it did not start from.
+namespace {
+
+// The LQ problem with the costs "from knot data" that let the solver predict the first
+// step's cost (its knot data are empty: the cost is a closed form).
+struct LqProblemWithPrediction : LqProblem {
+  double running_cost_from_data(int t, const State& x, const Control& u, const KnotData&) const {
+    KnotData d;
+    return running_cost(t, x, u, d);
+  }
+  double terminal_cost_from_data(const State& x, const KnotData&) const {
+    KnotData d;
+    return terminal_cost(x, d);
+  }
+};
+
+}  // namespace
+
+TEST(DdpSolver, FromAShiftedPlanOneStepIsExactOnALinearQuadraticProblem) {
+  LqProblemWithPrediction problem;
+  const int T = 15;
+  DdpSolver<LqProblemWithPrediction> solver(problem, T);
+  solver.settings().model_agreement_tolerance = 0.05;  // as the MPC sets it
+  ASSERT_EQ(solver.solve(Eigen::Vector3d(1.0, -0.5, 0.3)).status, DdpStatus::kConverged);
+  solver.shift();
+  // Not where the shifted plan starts: a defect of about 0.2 in each coordinate.
+  const Eigen::Vector3d x0(0.4, 0.3, -0.2);
+  const DdpStatistics& stats = solver.solve(x0);
+  ASSERT_EQ(stats.status, DdpStatus::kConverged);
+  EXPECT_TRUE(stats.from_shifted);
+  // The quadratic model is the problem: its prediction, defect included, is the cost.
+  EXPECT_NEAR(stats.predicted_cost, stats.cost, 1e-10 * std::abs(stats.cost));
+  // So the full step lands on the optimum and is recognised as converged at once.
+  EXPECT_EQ(stats.iterations, 1);
+  const Eigen::VectorXd expected = dense_optimum(problem, x0, T);
+  for (int t = 0; t < T; ++t) {
+    EXPECT_NEAR(solver.control(t)[0], expected[2 * t], 1e-9) << "t=" << t;
+    EXPECT_NEAR(solver.control(t)[1], expected[2 * t + 1], 1e-9) << "t=" << t;
+  }
+}
+
+TEST(DdpSolver, FromAShiftedPlanANonlinearSolveReachesTheSameOptimumAsAFreshOne) {
+  NonlinearProblem problem;
+  const int T = 40;
+  DdpSolver<NonlinearProblem> warm(problem, T), fresh(problem, T);
+  for (auto* s : {&warm, &fresh}) {
+    s->settings().max_iterations = 200;
+    s->settings().expected_decrease_tolerance = 1e-13;
+  }
+  ASSERT_EQ(warm.solve(Eigen::Vector2d(0.0, 0.0)).status, DdpStatus::kConverged);
+  warm.shift();
+  const Eigen::Vector2d x0 = warm.state(0) + Eigen::Vector2d(0.05, -0.1);  // a disturbance
+  const DdpStatistics& ws = warm.solve(x0);
+  ASSERT_EQ(ws.status, DdpStatus::kConverged);
+  EXPECT_TRUE(ws.from_shifted);
+  // No prediction without the *_from_data costs; the iterations after the first step
+  // are the usual ones, so the costs they record still decrease monotonically.
+  EXPECT_TRUE(std::isnan(ws.predicted_cost));
+  for (int i = 1; i < warm.recorded_costs(); ++i) EXPECT_LT(warm.recorded_cost(i), warm.recorded_cost(i - 1));
+  fresh.set_controls(Eigen::Matrix<double, 1, 1>(0.0));
+  ASSERT_EQ(fresh.solve(x0).status, DdpStatus::kConverged);
+  EXPECT_FALSE(fresh.statistics().from_shifted);
+  EXPECT_NEAR(ws.cost, fresh.statistics().cost, 1e-8 * fresh.statistics().cost);
+  for (int t = 0; t < T; ++t) EXPECT_NEAR(warm.control(t)[0], fresh.control(t)[0], 1e-3) << "t=" << t;
+}
+
+TEST(DdpSolver, AShiftedPlanIsNotUsedAfterANewGuessOrWhenSwitchedOff) {
+  LqProblemWithPrediction problem;
+  DdpSolver<LqProblemWithPrediction> solver(problem, 10);
+  solver.solve(Eigen::Vector3d(1.0, 0.0, 0.0));
+  solver.shift();
+  solver.set_controls(Eigen::Vector2d::Zero());  // the caller's guess replaces the plan
+  EXPECT_FALSE(solver.solve(Eigen::Vector3d(0.5, 0.0, 0.0)).from_shifted);
+  solver.shift();
+  solver.settings().linearise_at_shifted_trajectory = false;
+  EXPECT_FALSE(solver.solve(Eigen::Vector3d(0.5, 0.1, 0.0)).from_shifted);
+  solver.settings().linearise_at_shifted_trajectory = true;
+  solver.shift();
+  EXPECT_TRUE(solver.solve(Eigen::Vector3d(0.5, 0.1, 0.0)).from_shifted);
+}

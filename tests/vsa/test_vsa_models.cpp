@@ -2,12 +2,15 @@
 // published closed forms, and parameters by name.
 #include "vsa/math/awas_model.hpp"
 #include "vsa/math/barrier.hpp"
+#include "vsa/math/fast_trig.hpp"
 #include "vsa/math/maccepa_model.hpp"
 #include "vsa/math/sea_model.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <vector>
@@ -153,4 +156,24 @@ TEST(Barrier, IsZeroBeyondMarginInfiniteAtLimitAndTwiceDifferentiable) {
     EXPECT_NEAR(b.second, fd2, 1e-5 * (std::abs(fd2) + 1));
     EXPECT_GE(b.second, 0.0);  // convex
   }
+}
+
+// The models' polynomial sin/cos against libm over the whole range it claims (|x| <=
+// pi/4), and the libm fallback beyond it. The Taylor remainder there is below 5e-17,
+// so what is left is rounding: a few ulp of 1.
+TEST(SmallAngleSincos, MatchesLibmToAFewUlpAndFallsBackOutsideItsRange) {
+  double worst = 0.0;
+  for (int i = -100000; i <= 100000; ++i) {
+    const double x = 0.78539816339744831 * i / 100000.0;
+    double s, c;
+    sotvsa::vsa::small_angle_sincos(x, s, c);
+    worst = std::max({worst, std::abs(s - std::sin(x)), std::abs(c - std::cos(x))});
+  }
+  EXPECT_LT(worst, 4.0 * std::numeric_limits<double>::epsilon()) << worst;
+  double s, c;
+  sotvsa::vsa::small_angle_sincos(2.5, s, c);
+  EXPECT_EQ(s, std::sin(2.5));
+  EXPECT_EQ(c, std::cos(2.5));
+  sotvsa::vsa::small_angle_sincos(std::nan(""), s, c);
+  EXPECT_TRUE(std::isnan(s) && std::isnan(c));
 }

@@ -22,6 +22,7 @@
 //   double running_cost(int t, const State& x, const Control& u, KnotData& d) const;
 //   void   running_cost_derivatives(int t, const State& x, const Control& u,
 //                                   const KnotData& d, CostDerivatives& out) const;
+//                                              // writes every field of out
 //   double terminal_cost(const State& x, KnotData& d) const;
 //   void   terminal_cost_derivatives(const State& x, const KnotData& d,
 //                                    CostDerivatives& out) const;   // lx, lxx only
@@ -77,6 +78,11 @@ struct DdpSettings {
   double regularisation_min = 1e-9; // below this mu snaps to 0 (pure Gauss-Newton)
   double regularisation_max = 1e9;  // above this the solve gives up
   double regularisation_factor = 10.0;
+  // Warm start after shift(): take the first step from the previous solution, shifted
+  // (its states and cached knot data), instead of first re-simulating the shifted
+  // controls from the new x0. See solve_from_shifted(). Off: every solve starts with a
+  // rollout of the stored controls.
+  bool linearise_at_shifted_trajectory = true;
 };
 
 enum class DdpStatus {
@@ -98,6 +104,9 @@ struct DdpStatistics {
   double regularisation = 0.0;
   double last_step = 0.0;          // line-search step alpha of the last accepted iteration
   int line_search_trials = 0;      // rollouts tried by all line searches of the solve
+  bool from_shifted = false;       // the first step was taken from the shifted plan
+  double predicted_cost = std::numeric_limits<double>::quiet_NaN();  // ... and the cost its
+                                   // quadratic model predicted for it (NaN: no prediction)
   double solve_time_us = 0.0;
   DdpStatus status = DdpStatus::kConverged;
   bool usable() const { return status != DdpStatus::kInfeasibleStart && status != DdpStatus::kNonFinite; }
@@ -137,18 +146,41 @@ class DdpSolver {
   const DdpSettings& settings() const { return settings_; }
 
   // Initial guess of the controls (e.g. zeros before the first solve).
-  void set_controls(const Control& u) { for (auto& ui : current().us) ui = u; }
-  void set_control(int t, const Control& u) { current().us[t] = u; }
+  void set_controls(const Control& u) {
+    for (auto& ui : current().us) ui = u;
+    trajectory_valid_ = shifted_ = false;
+  }
+  void set_control(int t, const Control& u) {
+    current().us[t] = u;
+    trajectory_valid_ = shifted_ = false;
+  }
 
   // Warm start for the next tick of an MPC: drop u0, repeat the last control, and shift
-  // the gains with them (the gains are not used by solve() but keep their meaning).
+  // the gains with them. After a usable solve, the states and knot data shift too and the
+  // new last knot is predicted with the repeated control: the next solve() can then take
+  // its first step from this trajectory (settings().linearise_at_shifted_trajectory).
   void shift() {
-    auto& us = current().us;
+    Trajectory& cur = current();
     for (int t = 0; t + 1 < horizon_; ++t) {
-      us[t] = us[t + 1];
+      cur.us[t] = cur.us[t + 1];
       k_[t] = k_[t + 1];
       K_[t] = K_[t + 1];
     }
+    shifted_ = false;
+    if (!trajectory_valid_) return;
+    for (int t = 0; t < horizon_; ++t) {
+      cur.xs[t] = cur.xs[t + 1];
+      cur.data[t] = cur.data[t + 1];
+    }
+    const int last = horizon_ - 1;
+    // Knot `last` held terminal data; it is a running knot now. (Knot data depend only on
+    // (x, u), not on references or weights: see the Problem contract above.)
+    const double running = problem_->running_cost(last, cur.xs[last], cur.us[last], cur.data[last]);
+    cur.xs[horizon_] = problem_->dynamics(last, cur.xs[last], cur.us[last]);
+    const double terminal = problem_->terminal_cost(cur.xs[horizon_], cur.data[horizon_]);
+    // A new last knot past a bound has no usable data (its cost stopped before the
+    // model): the next solve starts from a rollout instead.
+    shifted_ = std::isfinite(running + terminal);
   }
 
   // Solve from x0 with the stored controls as initial guess.
@@ -157,8 +189,10 @@ class DdpSolver {
     stats_ = DdpStatistics{};
     recorded_costs_ = 0;
     mu_ = 0.0;
-    if (start_solve(x0)) {
-      while (stats_.iterations < settings_.max_iterations) {
+    const bool from_shifted = shifted_ && settings_.linearise_at_shifted_trajectory;
+    shifted_ = false;
+    if ((from_shifted && solve_from_shifted(x0)) || start_solve(x0)) {
+      while (stats_.iterations < settings_.max_iterations && !converged_) {
         if (!iterate()) break;
       }
       if (stats_.status == DdpStatus::kConverged && stats_.iterations >= settings_.max_iterations &&
@@ -179,6 +213,10 @@ class DdpSolver {
   // (converged, or no descent found).
   bool start_solve(const State& x0) {
     converged_ = false;
+    stats_ = DdpStatistics{};
+    recorded_costs_ = 0;
+    mu_ = 0.0;
+    trajectory_valid_ = false;
     current().xs[0] = x0;
     if (!x0.allFinite()) {
       stats_.status = DdpStatus::kNonFinite;
@@ -210,11 +248,77 @@ class DdpSolver {
       return false;
     }
     stats_.status = DdpStatus::kConverged;
+    trajectory_valid_ = true;
     return true;
   }
 
+  // The first step of a warm-started solve, taken from the shifted previous solution
+  // (x_bar, u_bar) instead of from a fresh rollout of its controls: its knot data are
+  // already there, so the backward pass needs no model evaluation, and the forward pass
+  // starts from the measured x0, u = u_bar + alpha k + K (x - x_bar), which is DDP's
+  // forward pass with an initial defect x0 - x_bar_0. This is the real-time iteration of
+  // nonlinear MPC (Diehl et al.): one Gauss-Newton step on a linearisation that is one
+  // tick old. There is no cost of (x_bar, u_bar) from x0 to compare with, so a step is
+  // accepted when its rollout is finite (alpha = 1, 1/2, 1/4); the usual iterations
+  // (with Armijo) then continue from it until converged or at the cap. Returns false,
+  // leaving the stored controls untouched, when no such step exists (an indefinite Quu,
+  // or every trial crossing a barrier): solve() then starts over from a rollout.
+  bool solve_from_shifted(const State& x0) {
+    converged_ = false;
+    if (!x0.allFinite()) return false;
+    if constexpr (Problem::constant_dynamics) {
+      problem_->dynamics_derivatives(0, x0, current().us[0], fx_[0], fu_[0]);
+    }
+    problem_->terminal_cost_derivatives(current().xs[horizon_], current().data[horizon_], derivatives_[horizon_]);
+    running_derivatives_ready_ = false;
+    if (!backward_pass()) return false;
+    // What the quadratic model predicts for the full step from x0: the cost of the
+    // shifted trajectory (from its knot data, under the current references), the
+    // expected change dv1 + dv2, and the value function's expansion in the initial
+    // defect. Without the problem's *_from_data costs there is no prediction.
+    double predicted = std::numeric_limits<double>::quiet_NaN();
+    if constexpr (requires(const Problem& p, const State& x, const Control& u, const KnotData& d) {
+                    p.running_cost_from_data(0, x, u, d);
+                    p.terminal_cost_from_data(x, d);
+                  }) {
+      const Trajectory& cur = current();
+      double baseline = problem_->terminal_cost_from_data(cur.xs[horizon_], cur.data[horizon_]);
+      for (int t = 0; t < horizon_; ++t) baseline += problem_->running_cost_from_data(t, cur.xs[t], cur.us[t], cur.data[t]);
+      const State defect = x0 - cur.xs[0];
+      predicted = baseline + dv1_ + dv2_ + vx0_.dot(defect) + 0.5 * defect.dot(vxx0_ * defect);
+    }
+    double alpha = 1.0;
+    for (int step = 0; step < 3; ++step, alpha *= 0.5) {
+      const double trial_cost = rollout_closed_loop(alpha, x0);
+      ++stats_.line_search_trials;
+      if (!std::isfinite(trial_cost)) continue;
+      accept_trial(trial_cost);
+      trajectory_valid_ = true;
+      stats_.from_shifted = true;
+      stats_.predicted_cost = alpha == 1.0 ? predicted : std::numeric_limits<double>::quiet_NaN();
+      stats_.initial_cost = trial_cost;
+      stats_.status = DdpStatus::kConverged;
+      stats_.iterations = 1;
+      stats_.last_step = alpha;
+      stats_.expected_decrease = -(alpha * dv1_ + alpha * alpha * dv2_);
+      // Converged as in iterate(): a small step, or a full step that landed where the
+      // model said (the common warm-started tick, which then costs one backward pass and
+      // one rollout).
+      const bool small = stats_.expected_decrease < settings_.expected_decrease_tolerance +
+                                                        settings_.relative_tolerance * cost_ ||
+                         stats_.step_norm < settings_.step_tolerance;
+      const bool model_exact = settings_.model_agreement_tolerance > 0.0 && std::isfinite(predicted) &&
+                               std::abs(trial_cost - predicted) <=
+                                   settings_.model_agreement_tolerance * stats_.expected_decrease;
+      converged_ = alpha == 1.0 && (small || model_exact);
+      return true;
+    }
+    return false;
+  }
+
   bool iterate() {
-    compute_derivatives();
+    problem_->terminal_cost_derivatives(current().xs[horizon_], current().data[horizon_], derivatives_[horizon_]);
+    running_derivatives_ready_ = false;
     // Backward pass, with Levenberg-Marquardt increases until Quu is positive definite.
     while (!backward_pass()) {
       if (!increase_regularisation()) {
@@ -310,11 +414,12 @@ class DdpSolver {
 
   // u = u_bar + alpha k + K (x - x_bar), into the trial buffers. Stops at the first
   // infinite (or NaN) cost: the rest of the rollout cannot save it.
-  double rollout_closed_loop(double alpha) {
+  double rollout_closed_loop(double alpha) { return rollout_closed_loop(alpha, current().xs[0]); }
+  double rollout_closed_loop(double alpha, const State& x0) {
     const Trajectory& cur = current();
     Trajectory& tr = trial();
     double total = 0.0;
-    tr.xs[0] = cur.xs[0];
+    tr.xs[0] = x0;
     for (int t = 0; t < horizon_; ++t) {
       tr.us[t].noalias() = cur.us[t] + alpha * k_[t];
       tr.us[t].noalias() += K_[t] * (tr.xs[t] - cur.xs[t]);
@@ -332,7 +437,12 @@ class DdpSolver {
     record_cost(cost_);
   }
 
-  void compute_derivatives() {
+  // The running-cost (and, if not constant, dynamics) derivatives of the current
+  // trajectory, once per iteration, for the generic backward pass. (The 4 x 2 pass
+  // computes each knot's derivatives where it uses them.)
+  void compute_running_derivatives() {
+    if (running_derivatives_ready_) return;
+    running_derivatives_ready_ = true;
     const Trajectory& cur = current();
     for (int t = 0; t < horizon_; ++t) {
       problem_->running_cost_derivatives(t, cur.xs[t], cur.us[t], cur.data[t], derivatives_[t]);
@@ -340,7 +450,6 @@ class DdpSolver {
         problem_->dynamics_derivatives(t, cur.xs[t], cur.us[t], fx_[t], fu_[t]);
       }
     }
-    problem_->terminal_cost_derivatives(cur.xs[horizon_], cur.data[horizon_], derivatives_[horizon_]);
   }
 
   const StateMatrix& fx(int t) const {
@@ -444,8 +553,13 @@ class DdpSolver {
     Block quu;
     Gain qux;
     if constexpr (kDoubleIntegrator && nu == 2) {
-      if (mu_ == 0.0 && !force_generic_) return backward_pass_double_integrator_2(vx, vxx);
+      if (mu_ == 0.0 && !force_generic_) {
+        vx0_ = vx;  // in: the terminal cost's expansion; out: V at the first knot
+        vxx0_ = vxx;
+        return backward_pass_double_integrator_2(vx0_, vxx0_);
+      }
     }
+    compute_running_derivatives();
     for (int t = horizon_ - 1; t >= 0; --t) {
       propagate(t, derivatives_[t], vx, vxx, qx, qu, qxx, quu, qux);
       Block quu_reg = quu;
@@ -480,68 +594,98 @@ class DdpSolver {
     }
     stats_.gradient_norm = gradient;
     stats_.step_norm = step;
+    vx0_ = vx;
+    vxx0_ = vxx;
     return true;
   }
 
   // The backward pass of the 4 x 2 double integrator (the VSA problem) without
-  // regularisation: the same equations as propagate() and the mu = 0 value update
-  // above, on 2 x 2 blocks kept in registers across knots instead of blocks of 4 x 4
-  // matrices (this pass is most of an MPC tick). test_vsa_ddp checks it against the
-  // generic path.
+  // regularisation: the equations of propagate() and of the mu = 0 value update above,
+  // written out on scalars. V = [P R; R^T S] (P, S symmetric) and Vx = (a, b) live in
+  // 13 registers across knots; symmetry is used throughout, and Quu K = -Qux gives
+  // dv2 = -k.qu / 2 for free. This pass is the largest part of an MPC iteration:
+  // Eigen's 2 x 2 blocks spent most of their time shuffling transposes. test_vsa_ddp
+  // checks it against the generic path (and so against a dense LQR).
   bool backward_pass_double_integrator_2(Eigen::Matrix<double, nx, 1>& vx, StateMatrix& vxx) {
-    using M2 = Eigen::Matrix2d;
-    using V2 = Eigen::Vector2d;
     const double h = fu(0)(2, 0), c = fu(0)(0, 0);
-    double gradient = 0.0, step = 0.0;
-    // V = [P R; R^T S], Vx = [a; b], held as 2 x 2 blocks so that Eigen's SSE2 packets
-    // (two doubles) do the arithmetic column by column.
-    M2 P = vxx.template topLeftCorner<2, 2>(), R = vxx.template topRightCorner<2, 2>(),
-       S = vxx.template bottomRightCorner<2, 2>();
-    V2 a = vx.template head<2>(), b = vx.template tail<2>();
+    const double cc = c * c, ch = c * h, hh = h * h;
+    const double scale0 = inverse_control_scale_[0], scale1 = inverse_control_scale_[1];
+    double p00 = vxx(0, 0), p01 = vxx(0, 1), p11 = vxx(1, 1);
+    double r00 = vxx(0, 2), r01 = vxx(0, 3), r10 = vxx(1, 2), r11 = vxx(1, 3);
+    double s00 = vxx(2, 2), s01 = vxx(2, 3), s11 = vxx(3, 3);
+    double a0 = vx[0], a1 = vx[1], b0 = vx[2], b1 = vx[3];
+    double dv1 = 0.0, gradient = 0.0, step = 0.0;
+    const Trajectory& cur = current();
     for (int t = horizon_ - 1; t >= 0; --t) {
-      const Derivatives& d = derivatives_[t];
-      const M2 Rt = R.transpose();
-      // Q blocks (see propagate()).
-      const V2 qx_p = d.lx.template head<2>() + a;
-      const V2 qx_v = d.lx.template tail<2>() + h * a + b;
-      const V2 qu = d.lu + c * a + h * b;
-      const M2 hP_R = h * P + R;
-      const M2 q_pp = d.lxx.template topLeftCorner<2, 2>() + P;
-      const M2 q_pv = d.lxx.template topRightCorner<2, 2>() + hP_R;
-      const M2 q_vv = d.lxx.template bottomRightCorner<2, 2>() + h * (hP_R + Rt) + S;
-      const M2 cP_hRt = c * P + h * Rt;
-      const M2 quu = d.luu + c * cP_hRt + h * (c * R + h * S);
-      const M2 qux_p = d.lux.template leftCols<2>() + cP_hRt;
-      const M2 qux_v = d.lux.template rightCols<2>() + h * cP_hRt + c * R + h * S;
-      // Closed-form inverse (Sylvester: quu(0,0) > 0, det > 0).
-      const double det = quu(0, 0) * quu(1, 1) - quu(0, 1) * quu(1, 0);
-      if (!(quu(0, 0) > 0.0) || !(det > 1e-300)) return false;
-      M2 inv;
-      inv << quu(1, 1), -quu(0, 1), -quu(1, 0), quu(0, 0);
-      inv *= -1.0 / det;  // -Quu^-1
-      const V2 k = inv * qu;
-      const M2 K_p = inv * qux_p, K_v = inv * qux_v;
-      if (!std::isfinite(k.sum()) || !std::isfinite(K_p.sum() + K_v.sum())) return false;
-      k_[t] = k;
-      K_[t].template leftCols<2>() = K_p;
-      K_[t].template rightCols<2>() = K_v;
-      // V <- Qxx + Qux^T K, Vx <- Qx + Qux^T k.
-      a = qx_p + qux_p.transpose() * k;
-      b = qx_v + qux_v.transpose() * k;
-      P = q_pp + qux_p.transpose() * K_p;
-      R = q_pv + qux_p.transpose() * K_v;
-      S = q_vv + qux_v.transpose() * K_v;
-      dv1_ += k.dot(qu);
-      dv2_ += 0.5 * k.dot(quu * k);
-      gradient = std::max(gradient, qu.cwiseAbs().maxCoeff());
-      step = std::max(step, k.cwiseProduct(inverse_control_scale_).cwiseAbs().maxCoeff());
+      // This knot's cost derivatives, computed here rather than in a pass of their own:
+      // they do not depend on V, so the CPU overlaps them with the Riccati chain of the
+      // previous knot (which is latency-bound), and nothing is stored.
+      Derivatives d;
+      problem_->running_cost_derivatives(t, cur.xs[t], cur.us[t], cur.data[t], d);
+      const auto& L = d.lxx;
+      const auto& N = d.lux;
+      // Quu = luu + B^T V B (symmetric).
+      const double rs00 = 2.0 * r00, rs01 = r01 + r10, rs11 = 2.0 * r11;
+      const double u00 = d.luu(0, 0) + cc * p00 + ch * rs00 + hh * s00;
+      const double u01 = 0.5 * (d.luu(0, 1) + d.luu(1, 0)) + cc * p01 + ch * rs01 + hh * s01;
+      const double u11 = d.luu(1, 1) + cc * p11 + ch * rs11 + hh * s11;
+      // Qux = lux + B^T V A = [Qup Quv]: Qup = cP + hR^T, Quv = h Qup + cR + hS.
+      const double up00 = N(0, 0) + c * p00 + h * r00, up01 = N(0, 1) + c * p01 + h * r10;
+      const double up10 = N(1, 0) + c * p01 + h * r01, up11 = N(1, 1) + c * p11 + h * r11;
+      const double uv00 = N(0, 2) + h * (up00 - N(0, 0)) + c * r00 + h * s00;
+      const double uv01 = N(0, 3) + h * (up01 - N(0, 1)) + c * r01 + h * s01;
+      const double uv10 = N(1, 2) + h * (up10 - N(1, 0)) + c * r10 + h * s01;
+      const double uv11 = N(1, 3) + h * (up11 - N(1, 1)) + c * r11 + h * s11;
+      // qu, and -Quu^-1 in closed form (Sylvester: u00 > 0, det > 0).
+      const double qu0 = d.lu[0] + c * a0 + h * b0, qu1 = d.lu[1] + c * a1 + h * b1;
+      const double det = u00 * u11 - u01 * u01;
+      if (!(u00 > 0.0) || !(det > 1e-300)) return false;
+      const double n = -1.0 / det;
+      const double m00 = u11 * n, m01 = -u01 * n, m11 = u00 * n;
+      const double k0 = m00 * qu0 + m01 * qu1, k1 = m01 * qu0 + m11 * qu1;
+      const double kp00 = m00 * up00 + m01 * up10, kp01 = m00 * up01 + m01 * up11;
+      const double kp10 = m01 * up00 + m11 * up10, kp11 = m01 * up01 + m11 * up11;
+      const double kv00 = m00 * uv00 + m01 * uv10, kv01 = m00 * uv01 + m01 * uv11;
+      const double kv10 = m01 * uv00 + m11 * uv10, kv11 = m01 * uv01 + m11 * uv11;
+      k_[t] << k0, k1;
+      K_[t] << kp00, kp01, kv00, kv01, kp10, kp11, kv10, kv11;
+      const double kq = k0 * qu0 + k1 * qu1;
+      dv1 += kq;
+      gradient = std::max(gradient, std::max(std::abs(qu0), std::abs(qu1)));
+      step = std::max(step, std::max(std::abs(k0) * scale0, std::abs(k1) * scale1));
+      // Vx <- Qx + Qux^T k with Qx = lx + A^T Vx = (lp + a, lv + h a + b).
+      const double qp0 = d.lx[0] + a0, qp1 = d.lx[1] + a1;
+      const double qv0 = d.lx[2] + h * a0 + b0, qv1 = d.lx[3] + h * a1 + b1;
+      a0 = qp0 + up00 * k0 + up10 * k1;
+      a1 = qp1 + up01 * k0 + up11 * k1;
+      b0 = qv0 + uv00 * k0 + uv10 * k1;
+      b1 = qv1 + uv01 * k0 + uv11 * k1;
+      // V <- Qxx + Qux^T K with Qxx = lxx + A^T V A (A = [I hI; 0 I]).
+      const double n00 = L(0, 0) + p00 + up00 * kp00 + up10 * kp10;
+      const double n01 = 0.5 * (L(0, 1) + L(1, 0)) + p01 + up00 * kp01 + up10 * kp11;
+      const double n11 = L(1, 1) + p11 + up01 * kp01 + up11 * kp11;
+      const double q00 = L(0, 2) + h * p00 + r00 + up00 * kv00 + up10 * kv10;
+      const double q01 = L(0, 3) + h * p01 + r01 + up00 * kv01 + up10 * kv11;
+      const double q10 = L(1, 2) + h * p01 + r10 + up01 * kv00 + up11 * kv10;
+      const double q11 = L(1, 3) + h * p11 + r11 + up01 * kv01 + up11 * kv11;
+      const double w00 = L(2, 2) + hh * p00 + h * rs00 + s00 + uv00 * kv00 + uv10 * kv10;
+      const double w01 = 0.5 * (L(2, 3) + L(3, 2)) + hh * p01 + h * rs01 + s01 + uv00 * kv01 + uv10 * kv11;
+      const double w11 = L(3, 3) + hh * p11 + h * rs11 + s11 + uv01 * kv01 + uv11 * kv11;
+      p00 = n00, p01 = n01, p11 = n11;
+      r00 = q00, r01 = q01, r10 = q10, r11 = q11;
+      s00 = w00, s01 = w01, s11 = w11;
     }
-    vx.template head<2>() = a;
-    vx.template tail<2>() = b;
-    vxx.template topLeftCorner<2, 2>() = P;
-    vxx.template topRightCorner<2, 2>() = R;
-    vxx.template bottomLeftCorner<2, 2>() = R.transpose();
-    vxx.template bottomRightCorner<2, 2>() = S;
+    // A non-finite gain anywhere propagates into V and Vx through the updates above.
+    if (!std::isfinite(dv1 + a0 + a1 + b0 + b1 + p00 + p01 + p11 + r00 + r01 + r10 + r11 + s00 + s01 + s11)) {
+      return false;
+    }
+    dv1_ = dv1;
+    dv2_ = -0.5 * dv1;  // k^T Quu k = -k.qu, summed over the knots
+    vx << a0, a1, b0, b1;
+    vxx << p00, p01, r00, r01,
+           p01, p11, r10, r11,
+           r00, r10, s00, s01,
+           r01, r11, s01, s11;
     stats_.gradient_norm = gradient;
     stats_.step_norm = step;
     return true;
@@ -554,6 +698,9 @@ class DdpSolver {
 
  private:
   bool force_generic_ = false;
+  bool running_derivatives_ready_ = false;
+  bool trajectory_valid_ = false;  // current() holds a feasible rollout with its knot data
+  bool shifted_ = false;           // ... shifted by shift() since the last solve
 
   bool increase_regularisation() {
     mu_ = std::max(mu_ * settings_.regularisation_factor, settings_.regularisation_min * settings_.regularisation_factor);
@@ -588,6 +735,10 @@ class DdpSolver {
   double cost_ = 0.0;
   double mu_ = 0.0;
   double dv1_ = 0.0, dv2_ = 0.0;
+  // Gradient and Hessian of the value function at the first knot, after the last
+  // backward pass (for the cost predicted from a shifted trajectory).
+  Eigen::Matrix<double, nx, 1> vx0_ = Eigen::Matrix<double, nx, 1>::Zero();
+  StateMatrix vxx0_ = StateMatrix::Zero();
   bool converged_ = false;
   DdpStatistics stats_;
   std::array<double, kMaxRecordedCosts> costs_{};

@@ -84,6 +84,7 @@ void VsaMpc::configure(const VsaMpcSettings& s) {
   solver_.settings().relative_tolerance = s.relative_tolerance;
   solver_.settings().step_tolerance = s.step_tolerance;
   solver_.settings().model_agreement_tolerance = s.model_agreement_tolerance;
+  solver_.settings().linearise_at_shifted_trajectory = s.linearise_at_shifted_trajectory;
   solver_.set_control_scale(Eigen::Vector2d(model_->limits().x1_accel_max, model_->limits().x2_accel_max));
   reset();
 }

@@ -51,6 +51,8 @@ struct VsaMpcSettings {
   // aggressive-reference test crosses the deflection limit (plans near the barrier are
   // left less converged): keep it tight where limits matter.
   double model_agreement_tolerance = 0.05;
+  // First step of each tick from the previous plan, shifted (DdpSettings).
+  bool linearise_at_shifted_trajectory = true;
   VsaCostWeights weights;           // see default_weights()
   double nominal_x2 = std::numeric_limits<double>::quiet_NaN();  // NaN: mid-range
 };

@@ -79,25 +79,35 @@ void VsaProblem::dynamics_derivatives(int, const State&, const Control&, StateMa
   fu.bottomRows<2>() = dt_ * Eigen::Matrix2d::Identity();
 }
 
-double VsaProblem::state_cost(int t, const State& x, KnotData& d, double w_tau, double w_k) const {
+double VsaProblem::state_barrier(const State& x) const {
   double barrier = 0.0;
   for (int i = 0; i < 4; ++i) {
     if (x[i] > state_free_min_[i] && x[i] < state_free_max_[i]) continue;
     barrier += box_barrier(x[i], bounds_.state_min[i], bounds_.state_max[i], state_eps_[i]).value;
   }
+  return barrier;
+}
+
+double VsaProblem::state_cost(int t, const State& x, KnotData& d, double w_tau, double w_k) const {
+  const double barrier = state_barrier(x);
   if (!(barrier < kInf)) return kInf;  // also catches NaN
   model_->evaluate(x[0], x[1], d.maps, rollout_order_);
-  const double e_tau = d.maps.torque - torque_ref(t);
+  return state_cost_from_maps(t, x, d.maps, barrier, w_tau, w_k);
+}
+
+double VsaProblem::state_cost_from_maps(int t, const State& x, const SpringMaps& m, double barrier, double w_tau,
+                                        double w_k) const {
+  const double e_tau = m.torque - torque_ref(t);
   const double dx2 = x[1] - nominal_x2_;
   double cost = w_tau * e_tau * e_tau + weights_.velocity[0] * x[2] * x[2] +
                 weights_.velocity[1] * x[3] * x[3] + weights_.nominal_x2 * dx2 * dx2 +
                 weights_.barrier * barrier;
   if (w_k != 0.0) {
-    const double e_k = d.maps.stiffness - stiffness_ref_;
+    const double e_k = m.stiffness - stiffness_ref_;
     cost += w_k * e_k * e_k;
   }
   if (weights_.torque_rate != 0.0) {
-    const double e_rate = d.maps.torque_gradient.dot(x.tail<2>()) - torque_ref_rate();
+    const double e_rate = m.torque_gradient.dot(x.tail<2>()) - torque_ref_rate();
     cost += weights_.torque_rate * e_rate * e_rate;
   }
   return cost;
@@ -154,16 +164,27 @@ void VsaProblem::state_derivatives(int t, const State& x, const KnotData& d, dou
   }
 }
 
-double VsaProblem::running_cost(int t, const State& x, const Control& u, KnotData& d) const {
-  double cost = state_cost(t, x, d, weights_.torque, weights_.stiffness);
-  if (!(cost < kInf)) return kInf;
+double VsaProblem::control_cost(const Control& u) const {
   double barrier = 0.0;
   for (int j = 0; j < 2; ++j) {
     if (u[j] > control_free_min_[j] && u[j] < control_free_max_[j]) continue;
     barrier += box_barrier(u[j], bounds_.control_min[j], bounds_.control_max[j], control_eps_[j]).value;
   }
-  cost += weights_.control[0] * u[0] * u[0] + weights_.control[1] * u[1] * u[1] + weights_.barrier * barrier;
-  return cost < kInf ? cost : kInf;
+  return weights_.control[0] * u[0] * u[0] + weights_.control[1] * u[1] * u[1] + weights_.barrier * barrier;
+}
+
+double VsaProblem::running_cost(int t, const State& x, const Control& u, KnotData& d) const {
+  const double cost = state_cost(t, x, d, weights_.torque, weights_.stiffness);
+  if (!(cost < kInf)) return kInf;
+  const double total = cost + control_cost(u);
+  return total < kInf ? total : kInf;
+}
+
+double VsaProblem::running_cost_from_data(int t, const State& x, const Control& u, const KnotData& d) const {
+  const double barrier = state_barrier(x);
+  if (!(barrier < kInf)) return kInf;
+  const double total = state_cost_from_maps(t, x, d.maps, barrier, weights_.torque, weights_.stiffness) + control_cost(u);
+  return total < kInf ? total : kInf;
 }
 
 void VsaProblem::running_cost_derivatives(int t, const State& x, const Control& u, const KnotData& d,
@@ -215,6 +236,15 @@ double VsaProblem::braking_barrier(const State& x, Eigen::Vector4d* gradient, Ei
     }
   }
   return total;
+}
+
+double VsaProblem::terminal_cost_from_data(const State& x, const KnotData& d) const {
+  const double barrier = state_barrier(x);
+  if (!(barrier < kInf)) return kInf;
+  const double cost =
+      state_cost_from_maps(terminal_index_, x, d.maps, barrier, weights_.terminal_torque, weights_.terminal_stiffness);
+  const double braking = braking_barrier(x, nullptr, nullptr);
+  return braking < kInf ? cost + weights_.barrier * braking : kInf;
 }
 
 double VsaProblem::terminal_cost(const State& x, KnotData& d) const {

@@ -127,9 +127,17 @@ class VsaProblem {
                                 CostDerivatives<nx, nu>& out) const;
   double terminal_cost(const State& x, KnotData& d) const;
   void terminal_cost_derivatives(const State& x, const KnotData& d, CostDerivatives<nx, nu>& out) const;
+  // The same costs from knot data that already hold the model at x (a shifted plan):
+  // no model evaluation. +inf past a bound.
+  double running_cost_from_data(int t, const State& x, const Control& u, const KnotData& d) const;
+  double terminal_cost_from_data(const State& x, const KnotData& d) const;
 
  private:
   double state_cost(int t, const State& x, KnotData& d, double w_tau, double w_k) const;
+  double state_barrier(const State& x) const;
+  double state_cost_from_maps(int t, const State& x, const SpringMaps& m, double barrier, double w_tau,
+                              double w_k) const;
+  double control_cost(const Control& u) const;
   void state_derivatives(int t, const State& x, const KnotData& d, double w_tau, double w_k,
                          CostDerivatives<nx, nu>& out) const;
   double torque_ref(int t) const { return torque_ref_ + torque_ref_step_ * t; }
