@@ -19,3 +19,4 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_sot_entity.cpp AND TARGET sotvsa_plug
     add_dependencies(test_sot_entity sotvsa_plugin_sot sotvsa_plugin_dynamics sotvsa_plugin_std)
   endif()
 endif()
+sotvsa_add_benchmark(bench_sot SOURCES bench_sot.cpp LIBS sotvsa_sot_math sotvsa_dynamics_math)

@@ -1,7 +1,5 @@
 #include "sot/math/contact_dynamics.hpp"
 
-#include "sot/math/jacobi_svd.hpp"
-
 #include <stdexcept>
 #include <string>
 
@@ -19,9 +17,7 @@ ContactDynamics::ContactDynamics(int nv, int na, int contact_rows)
   AinvST_.setZero(nv, na);
   Ainv_b_.setZero(nv);
   M_.setZero(nc_, nc_);
-  XV_.setZero(nc_, nc_);
-  V_.setZero(nc_, nc_);
-  sigma_.setZero(nc_);
+  eig_ = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(nc_);
   Lambda_.setZero(nc_, nc_);
   c_.setZero(nc_);
   B_.setZero(nv, na);
@@ -52,14 +48,16 @@ bool ContactDynamics::compute(const Eigen::Ref<const Eigen::MatrixXd>& A, const 
     // Lambda_S = M^+ from the eigen-decomposition of the symmetric PSD M: the same path
     // for full-rank supports and for redundant ones (corner points), with a rank
     // threshold relative to the largest eigenvalue.
-    XV_ = M_;
-    one_sided_jacobi_svd(XV_, V_, sigma_);
-    const double smax = sigma_.maxCoeff();
+    eig_.compute(M_);
+    if (eig_.info() != Eigen::Success) return false;
+    const auto& lambda = eig_.eigenvalues();  // ascending
+    const auto& V = eig_.eigenvectors();
+    const double lmax = lambda(nc_ - 1);
     Lambda_.setZero();
     for (int k = 0; k < nc_; ++k) {
-      if (!(sigma_(k) > 1e-10 * smax)) continue;
+      if (!(lambda(k) > 1e-10 * lmax)) continue;
       ++rank_;
-      Lambda_.noalias() += (1.0 / sigma_(k)) * V_.col(k) * V_.col(k).transpose();
+      Lambda_.noalias() += (1.0 / lambda(k)) * V.col(k) * V.col(k).transpose();
     }
     c_.noalias() = J_S * Ainv_b_;
     c_ -= a_S;

@@ -20,6 +20,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 
 namespace sotvsa::sot {
 
@@ -60,8 +61,9 @@ private:
   Eigen::MatrixXd AinvST_;   // A^-1 S^T
   Eigen::VectorXd Ainv_b_;   // A^-1 b
   Eigen::MatrixXd M_;        // J_S A^-1 J_S^T
-  Eigen::MatrixXd XV_, V_;   // its Jacobi SVD (eigen-decomposition: M is symmetric PSD)
-  Eigen::VectorXd sigma_;
+  // Its eigen-decomposition (M is symmetric PSD; a fixed size, so the solver's storage
+  // is allocated once here).
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_;
   Eigen::MatrixXd Lambda_;
   Eigen::VectorXd c_;        // J_S A^-1 b - a_S
   Eigen::MatrixXd B_, F_, Phi_;

@@ -1,5 +1,7 @@
 #include "sot/math/jacobi_svd.hpp"
 
+#include <Eigen/Jacobi>
+
 #include <cmath>
 #include <limits>
 
@@ -32,16 +34,10 @@ int one_sided_jacobi_svd(Eigen::Ref<Eigen::MatrixXd> XV, Eigen::Ref<Eigen::Matri
         const double t = std::copysign(1.0, zeta) / (std::abs(zeta) + std::sqrt(1.0 + zeta * zeta));
         const double c = 1.0 / std::sqrt(1.0 + t * t);
         const double s = c * t;
-        for (Eigen::Index k = 0; k < XV.rows(); ++k) {
-          const double xp = XV(k, p), xq = XV(k, q);
-          XV(k, p) = c * xp - s * xq;
-          XV(k, q) = s * xp + c * xq;
-        }
-        for (Eigen::Index k = 0; k < n; ++k) {
-          const double vp = V(k, p), vq = V(k, q);
-          V(k, p) = c * vp - s * vq;
-          V(k, q) = s * vp + c * vq;
-        }
+        // x_p <- c x_p - s x_q, x_q <- s x_p + c x_q (Eigen's plane rotation, vectorised)
+        const Eigen::JacobiRotation<double> rotation(c, s);
+        XV.applyOnTheRight(p, q, rotation);
+        V.applyOnTheRight(p, q, rotation);
       }
     }
     if (!rotated) break;

@@ -2,6 +2,8 @@
 
 #include "sot/math/jacobi_svd.hpp"
 
+#include <Eigen/Householder>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -42,9 +44,12 @@ TorqueHierarchy::TorqueHierarchy(int na, const std::vector<int>& task_sizes, Hie
   t_.setZero(na);
   tau_.setZero(na);
   Zy_.setZero(na);
-  PV_.setZero(na, na);
-  Pphi_.setZero(na, na);
-  psigma_.setZero(na);
+  XT_.setZero(na, m_max);
+  Vm_.setZero(m_max, m_max);
+  range_.setZero(na, m_max);
+  householder_tau_.setZero(m_max);
+  work_.setZero(std::max(na, m_max));  // Householder workspace: rows or columns of what it reflects
+  phi_eig_ = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(na);
 }
 
 // tau = T t with t unweighted: T = I (Moore-Penrose), L^-T (W = L L'), V_r S_r^-1/2 (Phi).
@@ -62,19 +67,89 @@ bool TorqueHierarchy::change_of_variables() {
       llt_.matrixU().solveInPlace(T_);  // U = L', so T = L^-T
       return true;
     case Metric::support_consistent: {
-      Pphi_ = W_;
-      one_sided_jacobi_svd(Pphi_, PV_, psigma_);  // Phi V = V diag(s): s the eigenvalues
-      const double smax = psigma_.maxCoeff();
+      phi_eig_.compute(W_);
+      if (phi_eig_.info() != Eigen::Success) return false;
+      const auto& s = phi_eig_.eigenvalues();  // ascending
+      const double smax = s(na_ - 1);
       if (!(smax > 0)) return false;
       nt_ = 0;
       for (int k = 0; k < na_; ++k) {
-        if (!(psigma_(k) > settings_.metric_rank_threshold * smax)) continue;
-        T_.col(nt_++) = PV_.col(k) / std::sqrt(psigma_(k));
+        if (!(s(k) > settings_.metric_rank_threshold * smax)) continue;
+        T_.col(nt_++) = phi_eig_.eigenvectors().col(k) / std::sqrt(s(k));
       }
       return true;
     }
   }
   return false;
+}
+
+// X = G_i T Z with at least as many rows as columns: Jacobi on X itself, its n_z right
+// singular vectors are V; the null columns of V map Z to the next basis.
+int TorqueHierarchy::solve_tall(TaskLevel& level, double threshold, Eigen::Index m) {
+  auto Z = Z_.topLeftCorner(nt_, nz_);
+  auto XV = XV_.topLeftCorner(m, nz_);
+  auto V = V_.topLeftCorner(nz_, nz_);
+  auto sigma = sigma_.head(nz_);
+  const auto r = r_.head(m);
+  XV.noalias() = GT_.topLeftCorner(m, nt_) * Z;
+  one_sided_jacobi_svd(XV, V, sigma);
+  // y = sum over the kept directions v_k s_k/(s_k^2 + l^2) u_k' r, with XV.col(k) = u_k s_k.
+  auto y = y_.head(nz_);
+  y.setZero();
+  const double l2 = level.damping * level.damping;
+  int nnull = 0;
+  for (int k = 0; k < nz_; ++k) {
+    if (sigma(k) > threshold) {
+      ++level.rank;
+      y += (XV.col(k).dot(r) / (sigma(k) * sigma(k) + l2)) * V.col(k);
+    } else {
+      Vnull_.col(nnull++).head(nz_) = V.col(k);
+    }
+  }
+  if (nnull > 0) Znext_.topLeftCorner(nt_, nnull).noalias() = Z * Vnull_.topLeftCorner(nz_, nnull);
+  return nnull;
+}
+
+// X = G_i T Z wider than tall (a small task with much freedom left, the usual case): Jacobi
+// on X^T (n_z x m) needs m(m-1)/2 rotations per sweep instead of n_z(n_z-1)/2. X^T Vm =
+// [w_1 .. w_m] with |w_k| = s_k gives X = Vm diag(s) (w/s)^T: the right singular vectors
+// are w_k / s_k. The next basis is Z times the orthogonal complement of the kept ones,
+// from their Householder QR (Z Q, dropping the first columns: no n_z x n_z matrix).
+int TorqueHierarchy::solve_wide(TaskLevel& level, double threshold, Eigen::Index m) {
+  auto Z = Z_.topLeftCorner(nt_, nz_);
+  auto XT = XT_.topLeftCorner(nz_, m);
+  auto Vm = Vm_.topLeftCorner(m, m);
+  auto sigma = sigma_.head(m);
+  const auto r = r_.head(m);
+  XT.noalias() = Z.transpose() * GT_.topLeftCorner(m, nt_).transpose();
+  one_sided_jacobi_svd(XT, Vm, sigma);
+  auto y = y_.head(nz_);
+  y.setZero();
+  const double l2 = level.damping * level.damping;
+  int rank = 0;
+  for (int k = 0; k < m; ++k) {
+    if (!(sigma(k) > threshold)) continue;
+    // v_k s_k/(s_k^2 + l^2) u_k' r with v_k = w_k / s_k and u_k = Vm.col(k)
+    y += (Vm.col(k).dot(r) / (sigma(k) * sigma(k) + l2)) * XT.col(k);
+    range_.col(rank++).head(nz_) = XT.col(k) / sigma(k);
+  }
+  level.rank = rank;
+  auto next = Znext_.topLeftCorner(nt_, nz_);
+  next = Z;
+  for (int j = 0; j < rank; ++j) {
+    auto column = range_.col(j).segment(j, nz_ - j);
+    double tau = 0, beta = 0;
+    column.makeHouseholderInPlace(tau, beta);
+    const auto essential = range_.col(j).segment(j + 1, nz_ - j - 1);
+    if (j + 1 < rank)
+      range_.block(j, j + 1, nz_ - j, rank - j - 1).applyHouseholderOnTheLeft(essential, tau, work_.data());
+    next.rightCols(nz_ - j).applyHouseholderOnTheRight(essential, tau, work_.data());
+  }
+  // Z Q = [Z Q_range, Z Q_null]: keep the last n_z - rank columns, moved to the front
+  // (ascending, so a column is read before it is overwritten).
+  const int nnull = static_cast<int>(nz_) - rank;
+  for (int c = 0; c < nnull; ++c) next.col(c) = next.col(c + rank);
+  return nnull;
 }
 
 bool TorqueHierarchy::solve() {
@@ -98,32 +173,13 @@ bool TorqueHierarchy::solve() {
     auto GT = GT_.topLeftCorner(m, nt_);
     GT.noalias() = level.G * T;
     const double threshold = settings_.rank_threshold * GT.norm();
-    auto Z = Z_.topLeftCorner(nt_, nz_);
     auto r = r_.head(m);
     r = level.ddx_ref - level.mu;
     r.noalias() -= level.G * tau_;
-    auto XV = XV_.topLeftCorner(m, nz_);
-    auto V = V_.topLeftCorner(nz_, nz_);
-    auto sigma = sigma_.head(nz_);
-    XV.noalias() = GT * Z;
-    one_sided_jacobi_svd(XV, V, sigma);
-    // y = sum over the kept directions v_k s_k/(s_k^2 + l^2) u_k' r, with XV.col(k) = u_k s_k.
-    auto y = y_.head(nz_);
-    y.setZero();
-    const double l2 = level.damping * level.damping;
-    int nnull = 0;
-    for (int k = 0; k < nz_; ++k) {
-      if (sigma(k) > threshold) {
-        ++level.rank;
-        y += (XV.col(k).dot(r) / (sigma(k) * sigma(k) + l2)) * V.col(k);
-      } else {
-        Vnull_.col(nnull++).head(nz_) = V.col(k);
-      }
-    }
+    const int nnull = m < nz_ ? solve_wide(level, threshold, m) : solve_tall(level, threshold, m);
     auto Zy = Zy_.head(nt_);
-    Zy.noalias() = Z * y;
+    Zy.noalias() = Z_.topLeftCorner(nt_, nz_) * y_.head(nz_);
     tau_.noalias() += T * Zy;
-    if (nnull > 0) Znext_.topLeftCorner(nt_, nnull).noalias() = Z * Vnull_.topLeftCorner(nz_, nnull);
     Z_.swap(Znext_);  // same-size buffers: swaps pointers, allocates nothing
     nz_ = nnull;
   }

@@ -30,6 +30,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 
 #include <vector>
 
@@ -88,6 +89,9 @@ public:
 
 private:
   bool change_of_variables();
+  // One level's update y and rank, and the next basis into Znext_ (returns its columns).
+  int solve_tall(TaskLevel& level, double threshold, Eigen::Index m);
+  int solve_wide(TaskLevel& level, double threshold, Eigen::Index m);
 
   int na_;
   HierarchySettings settings_;
@@ -100,10 +104,12 @@ private:
   Eigen::MatrixXd Z_, Znext_;   // nt x nz bases (buffers nt x na)
   Eigen::MatrixXd GT_;          // G_i T (m_max x na)
   Eigen::MatrixXd XV_, V_;      // Jacobi SVD of G_i T Z (m_max x na, na x na)
+  Eigen::MatrixXd XT_, Vm_;     // wide levels: Jacobi SVD of (G_i T Z)^T (na x m_max, m_max x m_max)
+  Eigen::MatrixXd range_;       // wide levels: kept right singular vectors, then their Householder QR
+  Eigen::VectorXd householder_tau_, work_;
   Eigen::MatrixXd Vnull_;       // null columns of V, contiguous
   Eigen::VectorXd sigma_, r_, y_, t_, tau_, Zy_;
-  Eigen::MatrixXd PV_, Pphi_;   // eigen-decomposition of Phi (na x na)
-  Eigen::VectorXd psigma_;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> phi_eig_;  // of Phi (fixed size na)
 };
 
 }  // namespace sotvsa::sot
