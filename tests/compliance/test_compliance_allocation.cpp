@@ -1,0 +1,71 @@
+// The per-tick solve allocates nothing once its sizes have settled: measured with the
+// allocation counter of tests/support around solves on new data of the same structure
+// (na = 30, one foot; bounded, unbounded and double support).
+#include "compliance_references.hpp"
+
+#include "compliance/math/compliance_solver.hpp"
+
+#include "allocation_counter.hpp"
+
+#include <gtest/gtest.h>
+
+namespace {
+
+using namespace compliance_test;
+using namespace sotvsa::compliance;
+
+struct Humanoid {
+  static constexpr int na = 30, nv = 36;
+  int ns;
+  std::vector<MatrixXd> J, targets;
+  MatrixXd JS;
+  Humanoid(int ns_, std::mt19937& rng) : ns(ns_) {
+    JS = random_matrix(ns, nv, rng);
+    for (int m : {6, 6, 3}) {
+      J.push_back(random_matrix(m, nv, rng));
+      targets.push_back(random_psd(m, rng, 0.05));
+    }
+  }
+  // New data, same structure (as from one tick to the next).
+  void perturb(std::mt19937& rng) {
+    JS += random_matrix(ns, nv, rng, 1e-2);
+    for (auto& j : J) j += random_matrix(j.rows(), nv, rng, 1e-2);
+  }
+  std::vector<const MatrixXd*> Js() const { return {&J[0], &J[1], &J[2]}; }
+  std::vector<const MatrixXd*> gammas() const { return {&targets[0], &targets[1], &targets[2]}; }
+};
+
+long allocations_of_a_steady_solve(int ns, bool bounded) {
+  std::mt19937 rng(41);
+  Humanoid robot(ns, rng);
+  ComplianceSettings s;
+  s.bounded = bounded;
+  ComplianceSolver solver(Humanoid::nv, Humanoid::na, ns, {TaskVech(6, six_d_scaling(0.2), MatrixXd::Ones(6, 6)), TaskVech(6), TaskVech(3)}, s);
+  solver.set_bounds(VectorXd::Constant(Humanoid::na, 1e-4), VectorXd::Constant(Humanoid::na, 1e-1));
+  const auto J = robot.Js(), g = robot.gammas();
+  solver.solve(robot.JS, J, g);  // the first solve settles the ranks' sizes
+  long worst = 0;
+  for (int tick = 0; tick < 5; ++tick) {
+    robot.perturb(rng);
+    sotvsa::test::AllocationCounter counter;
+    const ComplianceStatus status = solver.solve(robot.JS, J, g);
+    worst = std::max(worst, counter.count());
+    EXPECT_TRUE(status == ComplianceStatus::ok || status == ComplianceStatus::not_optimal) << describe(status);
+  }
+  return worst;
+}
+
+TEST(Allocation, BoundedSolveOnOneFootAllocatesNothing) { EXPECT_EQ(allocations_of_a_steady_solve(6, true), 0); }
+TEST(Allocation, UnboundedSolveOnOneFootAllocatesNothing) { EXPECT_EQ(allocations_of_a_steady_solve(6, false), 0); }
+TEST(Allocation, DoubleSupportSolveAllocatesNothing) { EXPECT_EQ(allocations_of_a_steady_solve(12, true), 0); }
+
+}  // namespace
+
+namespace {
+// The counter does see this library's allocations (so the zeros above mean something).
+TEST(Allocation, TheCounterSeesASetup) {
+  sotvsa::test::AllocationCounter counter;
+  sotvsa::compliance::ComplianceSolver solver(12, 6, 6, {sotvsa::compliance::TaskVech(3)});
+  EXPECT_GT(counter.count(), 0);
+}
+}  // namespace
