@@ -20,3 +20,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_sot_entity.cpp AND TARGET sotvsa_plug
   endif()
 endif()
 sotvsa_add_benchmark(bench_sot SOURCES bench_sot.cpp LIBS sotvsa_sot_math sotvsa_dynamics_math)
+
+# The same stage assembled from Lua through the real shell and the real plugins.
+if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot)
+  add_test(NAME sot.Lua.WholeBodyGraphFromTheShell COMMAND $<TARGET_FILE:sotvsa> tests/sot/test_sot_lua.lua
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(sot.Lua.WholeBodyGraphFromTheShell PROPERTIES LABELS sot TIMEOUT 120)
+endif()
