@@ -1,0 +1,2 @@
+# The compliance plugin: the ComplianceSolver entity over the math layer (../math).
+sotvsa_add_plugin(compliance SOURCES plugin.cpp compliance_solver_entity.cpp LIBS sotvsa_compliance_math)

@@ -1,0 +1,265 @@
+// ComplianceSolver: operational-space inverse compliance as an entity wrapping
+// compliance::ComplianceSolver (see ../math/compliance_solver.hpp for the math).
+//
+// Configure, then run. Parameters na, nv (0: na + 6, a free flyer) and ns (support rows:
+// 6 for one flat foot, 12 for two, 0 for a fixed base) fix the sizes; then
+// add_task(name, size), in priority order (highest first), adds the inputs
+//   <name>_J          task Jacobian (size x nv), the same point and axes as the reference
+//   <name>_gamma_ref  task compliance reference: size x size, or its vech (upper triangle
+//                     column by column) as a column of size (size+1)/2 entries
+// and the output <name>_gamma (the compliance achieved, size x size). Inputs support_J
+// (ns x nv) and the outputs Gamma (na), K = 1/Gamma (na: what the joint MPCs' K_ref take)
+// and fault. One solve per tick, run by whichever output is read first.
+//
+// A 6-D task is scaled by T = diag(I3, L I3), L = length_scale, so that its entries are
+// commensurable (compliance.md sec. 7); set_task_weights(name, W) sets element-wise weights
+// (0: don't care). A size mismatch of an input is an error that names the signal and both
+// sizes; a non-finite input or an under-constrained support raises `fault`, keeps the last
+// good Gamma, and `diagnosis()` says why.
+#include "compliance_entities.hpp"
+
+#include "compliance/math/compliance_solver.hpp"
+#include "compliance/math/task_vech.hpp"
+
+#include "sotvsa/kernel/entity.hpp"
+#include "sotvsa/kernel/graph.hpp"
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace sotvsa::compliance {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+std::string shape_text(Eigen::Index r, Eigen::Index c) { return std::to_string(r) + "x" + std::to_string(c); }
+
+class ComplianceSolverEntity final : public Entity {
+public:
+  ComplianceSolverEntity(Graph& g, std::string name)
+      : Entity(g, std::move(name), "ComplianceSolver",
+               "joint compliances Gamma (and K = 1/Gamma) from task compliance references in priority order") {
+    const auto sizes_fixed = [this](const std::int64_t&) {
+      if (!tasks_.empty())
+        throw Error("the sizes are fixed once tasks exist", this->name(), "create a new ComplianceSolver for other sizes");
+    };
+    add_parameter("na", na_, "actuated joints", [sizes_fixed](const std::int64_t& n) {
+      sizes_fixed(n);
+      if (n < 1) throw Error("na must be >= 1");
+    }, [this] { configure(); });
+    add_parameter("nv", nv_, "velocity dimension (0: na + 6, a free flyer)", [sizes_fixed](const std::int64_t& n) {
+      sizes_fixed(n);
+      if (n < 0) throw Error("nv must be >= 0");
+    }, [this] { configure(); });
+    add_parameter("ns", ns_, "support rows of support_J (6: one flat foot, 12: two, 0: fixed base)",
+                  [sizes_fixed](const std::int64_t& n) {
+                    sizes_fixed(n);
+                    if (n < 0) throw Error("ns must be >= 0");
+                  }, [this] { configure(); });
+    add_parameter("bounded", bounded_, "keep Gamma in [1/K_max, 1/K_min] (cascade of box QPs); false: plain hierarchy",
+                  {}, [this] { configure(); });
+    add_parameter("damping", damping_, "unbounded hierarchy: damping of every level's step (>= 0)",
+                  [](const double& d) {
+                    if (!(d >= 0)) throw Error("damping must be >= 0");
+                  }, [this] { configure(); });
+    add_parameter("length_scale", length_scale_, "L of the 6-D task scaling diag(I3, L I3) [m] (sole length: 0.2)",
+                  [](const double& l) {
+                    if (!(l > 0)) throw Error("length_scale must be > 0");
+                  }, [this] { configure(); });
+    add_parameter("K_min", K_min_, "lowest joint stiffness [N m/rad]: one value or na values", {},
+                  [this] { configure(); });
+    add_parameter("K_max", K_max_, "highest joint stiffness [N m/rad]: one value or na values", {},
+                  [this] { configure(); });
+    add_parameter("Gamma_ref", Gamma_ref_,
+                  "compliance the free directions stay near [rad/(N m)]: one value, na values, or none (mid-range)", {},
+                  [this] { configure(); });
+    add_command("add_task", "add a task (lowest priority so far): inputs <name>_J, <name>_gamma_ref; output <name>_gamma",
+                {{"name", ValueType::String, "task name"}, {"size", ValueType::Int, "task dimension m (6 for a foot)"}},
+                [this](const std::vector<Value>& a) -> std::optional<Value> {
+                  add_task(std::get<std::string>(a[0]), std::get<std::int64_t>(a[1]));
+                  return std::nullopt;
+                });
+    add_command("set_task_weights", "element-wise weights of a task's compliance entries (m x m, symmetric, >= 0; 0: don't care)",
+                {{"name", ValueType::String, "task name"}, {"weights", ValueType::Matrix, "m x m weights"}},
+                [this](const std::vector<Value>& a) -> std::optional<Value> {
+                  Task& t = task(std::get<std::string>(a[0]));
+                  const MatrixXd& w = std::get<MatrixXd>(a[1]);
+                  if (w.rows() != t.m || w.cols() != t.m)
+                    throw Error("weights of task '" + t.name + "' are " + shape_text(t.m, t.m) + ", got " +
+                                    shape_text(w.rows(), w.cols()),
+                                this->name() + ":set_task_weights");
+                  const MatrixXd old = t.weights;
+                  t.weights = w;
+                  try {
+                    configure();
+                  } catch (...) {
+                    t.weights = old;
+                    throw;
+                  }
+                  return std::nullopt;
+                });
+    add_command("diagnosis", "what the last solve said (ok, or why Gamma is held)", {},
+                [this](const std::vector<Value>&) -> std::optional<Value> {
+                  return Value(std::string(solver_ ? describe(solver_->status()) : "not configured: set na, add tasks"));
+                });
+    Gamma_.set_shape({-1, 1});
+  }
+
+private:
+  struct Task {
+    std::string name;
+    std::int64_t m;
+    MatrixXd weights;
+    Input<MatrixXd>* J = nullptr;
+    Input<MatrixXd>* gamma_ref = nullptr;
+    Output<MatrixXd>* gamma = nullptr;
+    MatrixXd reference;  // m x m, the input as a matrix
+  };
+
+  std::int64_t nv() const { return nv_ > 0 ? nv_ : na_ + 6; }
+
+  Task& task(const std::string& name) {
+    for (auto& t : tasks_)
+      if (t->name == name) return *t;
+    throw Error("no task '" + name + "'", this->name(), "add_task(\"" + name + "\", size) first");
+  }
+
+  void add_task(const std::string& name, std::int64_t m) {
+    if (na_ < 1) throw Error("set na (and nv, ns) before adding tasks", this->name() + ":add_task");
+    if (m < 1 || m > 64) throw Error("a task's size must be in [1, 64], got " + std::to_string(m), this->name() + ":add_task");
+    for (const auto& t : tasks_)
+      if (t->name == name) throw Error("a task '" + name + "' exists", this->name() + ":add_task");
+    auto t = std::make_unique<Task>();
+    t->name = name;
+    t->m = m;
+    t->weights = MatrixXd::Ones(m, m);
+    t->reference = MatrixXd::Zero(m, m);
+    t->J = &add_input<MatrixXd>(name + "_J", "Jacobian of task " + name + " (" + std::to_string(m) + " x nv)");
+    t->gamma_ref = &add_input<MatrixXd>(name + "_gamma_ref", "compliance reference of task " + name + " (" +
+                                                                 std::to_string(m) + "x" + std::to_string(m) + " or its vech)");
+    t->J->set_shape({m, nv()});
+    const std::size_t index = tasks_.size();
+    t->gamma = &add_output<MatrixXd>(name + "_gamma", "compliance achieved for task " + name + " (m x m)",
+                                     [this, index](MatrixXd& out, Tick tick) {
+                                       Gamma_(tick);
+                                       out = solver_->achieved(static_cast<int>(index));
+                                     });
+    t->gamma->set_shape({m, m});
+    tasks_.push_back(std::move(t));
+    configure();  // the bounds and reference are already valid, so this does not throw
+  }
+
+  // (Re)build the math solver from the parameters: sizes, tasks, bounds, reference.
+  void configure() {
+    const std::int64_t nvv = nv();
+    support_J_.set_shape({ns_, nvv});
+    for (auto& t : tasks_) t->J->set_shape({t->m, nvv});
+    const auto per_joint = [this](const VectorXd& v, const std::string& what) -> VectorXd {
+      if (v.size() == 1) return VectorXd::Constant(na_, v[0]);
+      if (v.size() == na_) return v;
+      throw Error(what + " has " + std::to_string(v.size()) + " entries, give 1 or na = " + std::to_string(na_), name() + "." + what);
+    };
+    if (na_ >= 1) {  // refuse bad per-joint values at once, even before any task exists
+      per_joint(K_min_, "K_min");
+      per_joint(K_max_, "K_max");
+      if (Gamma_ref_.size() != 0) per_joint(Gamma_ref_, "Gamma_ref");
+      if (nvv < na_) throw Error("nv (" + std::to_string(nvv) + ") must be >= na (" + std::to_string(na_) + ")", name() + ".nv");
+    }
+    if (na_ < 1 || tasks_.empty()) {
+      solver_.reset();
+      touch_parameters();
+      return;
+    }
+    try {
+      std::vector<TaskVech> vech;
+      for (const auto& t : tasks_) {
+        const VectorXd scale = t->m == 6 ? six_d_scaling(length_scale_) : VectorXd::Ones(t->m);
+        vech.emplace_back(static_cast<int>(t->m), scale, t->weights);
+      }
+      ComplianceSettings s;
+      s.bounded = bounded_;
+      s.damping = damping_;
+      auto solver = std::make_unique<ComplianceSolver>(static_cast<int>(nvv), static_cast<int>(na_), static_cast<int>(ns_),
+                                                       std::move(vech), s);
+      solver->set_stiffness_range(per_joint(K_min_, "K_min"), per_joint(K_max_, "K_max"));
+      if (Gamma_ref_.size() == 0) solver->set_reference(0.5 * (solver->lower_bound() + solver->upper_bound()));
+      else solver->set_reference(per_joint(Gamma_ref_, "Gamma_ref"));
+      solver_ = std::move(solver);
+    } catch (const std::invalid_argument& e) {
+      throw Error(e.what(), name(), "check the parameters");
+    }
+    J_ptrs_.assign(tasks_.size(), nullptr);
+    ref_ptrs_.assign(tasks_.size(), nullptr);
+    Gamma_.set_shape({na_, 1});
+    K_.set_shape({na_, 1});
+    touch_parameters();
+  }
+
+  // The input's value must have the size its signal promised; say which and what.
+  void check_size(const SignalBase& s, const MatrixXd& value, Eigen::Index rows, Eigen::Index cols) const {
+    if (value.rows() != rows || value.cols() != cols)
+      throw Error(s.path() + " is " + shape_text(value.rows(), value.cols()) + ", it must be " + shape_text(rows, cols),
+                  s.path(), "plug or set a value of that size");
+  }
+
+  void solve(VectorXd& out, Tick t) {
+    if (!solver_) throw Error("not configured", name(), "set " + name() + ".na and add_task(name, size) first");
+    const MatrixXd& JS = support_J_(t);
+    check_size(support_J_, JS, ns_, nv());
+    for (std::size_t k = 0; k < tasks_.size(); ++k) {
+      Task& task = *tasks_[k];
+      const MatrixXd& J = (*task.J)(t);
+      check_size(*task.J, J, task.m, nv());
+      const MatrixXd& g = (*task.gamma_ref)(t);
+      const Eigen::Index m = task.m, n_vech = m * (m + 1) / 2;
+      if (g.rows() == m && g.cols() == m) {
+        task.reference = g;
+      } else if (g.rows() == n_vech && g.cols() == 1) {
+        Eigen::Index r = 0;
+        for (Eigen::Index b = 0; b < m; ++b)
+          for (Eigen::Index a = 0; a <= b; ++a) task.reference(a, b) = task.reference(b, a) = g(r++, 0);
+      } else {
+        throw Error(task.gamma_ref->path() + " is " + shape_text(g.rows(), g.cols()) + ", it must be " + shape_text(m, m) +
+                        " or its vech (" + shape_text(n_vech, 1) + ")",
+                    task.gamma_ref->path(), "plug or set a value of that size");
+      }
+      J_ptrs_[k] = &J;
+      ref_ptrs_[k] = &task.reference;
+    }
+    const ComplianceStatus s = solver_->solve(JS, J_ptrs_, ref_ptrs_);
+    fault_value_ = !(s == ComplianceStatus::ok || s == ComplianceStatus::not_optimal);
+    out = solver_->compliance();  // the last good one when the solve failed
+  }
+
+  std::int64_t na_ = 0, nv_ = 0, ns_ = 6;
+  bool bounded_ = true;
+  double damping_ = 0, length_scale_ = 0.2;
+  VectorXd K_min_ = VectorXd::Constant(1, 1.0), K_max_ = VectorXd::Constant(1, 1e6), Gamma_ref_;
+  std::vector<std::unique_ptr<Task>> tasks_;
+  std::unique_ptr<ComplianceSolver> solver_;
+  std::vector<const MatrixXd*> J_ptrs_, ref_ptrs_;
+  bool fault_value_ = false;
+
+  Input<MatrixXd>& support_J_ = add_input<MatrixXd>("support_J", "stacked support Jacobian J_S (ns x nv)");
+  Output<VectorXd>& Gamma_ = add_output<VectorXd>("Gamma", "joint compliances [rad/(N m)] (na)",
+                                                  [this](VectorXd& out, Tick t) { solve(out, t); });
+  Output<VectorXd>& K_ = add_output<VectorXd>("K", "joint stiffnesses 1/Gamma [N m/rad] (na), for the MPCs' K_ref",
+                                              [this](VectorXd& out, Tick t) { out = Gamma_(t).cwiseInverse(); });
+  Output<bool>& fault_ = add_output<bool>("fault", "true: the last solve failed and Gamma is held (see diagnosis())",
+                                          [this](bool& out, Tick t) {
+                                            Gamma_(t);
+                                            out = fault_value_;
+                                          });
+};
+
+}  // namespace
+
+void register_compliance_solver(EntityFactory& factory) {
+  factory.add<ComplianceSolverEntity>("ComplianceSolver",
+                                      "joint compliances and stiffnesses from task compliance references (paper sec. II-C)");
+}
+
+}  // namespace sotvsa::compliance

@@ -1,0 +1,131 @@
+// The ComplianceSolver entity in a graph: its outputs equal the math layer's on the
+// planar leg of compliance.md sec. 8 (case (c)), K = 1/Gamma reaches another entity
+// through a plug, a vech reference equals the matrix one, and size mismatches and an
+// under-constrained support are reported with the signal's name.
+#include "compliance_references.hpp"
+
+#include "compliance/math/compliance_solver.hpp"
+
+#include "sotvsa/kernel/graph.hpp"
+#include "sotvsa/kernel/plugin.hpp"
+
+#include <gtest/gtest.h>
+
+namespace {
+
+using namespace compliance_test;
+using sotvsa::Value;
+
+struct Leg {
+  sotvsa::Graph g;
+  sotvsa::Entity* e = nullptr;
+  VectorXd q = PlanarLeg::posture();
+  MatrixXd J = PlanarLeg::task_jacobian(q), JS = PlanarLeg::support_jacobian(q), Jz = J.row(1);
+  MatrixXd gamma_star = Eigen::Vector3d(0, 1.0 / 2000, 1.0 / 40000).asDiagonal();
+  MatrixXd gamma_zz = MatrixXd::Constant(1, 1, 5e-4);
+  Leg() {
+    sotvsa::PluginLoader::instance().load("compliance");
+    e = &g.create("ComplianceSolver", "compliance");
+    e->set_parameter("na", Value(std::int64_t{3}));
+    e->set_parameter("nv", Value(std::int64_t{6}));
+    e->set_parameter("ns", Value(std::int64_t{3}));
+    e->set_parameter("K_min", Value(10.0));   // Gamma <= 1e-1
+    e->set_parameter("K_max", Value(1e5));    // Gamma >= 1e-5
+    e->set_parameter("Gamma_ref", Value(1e-3));
+    e->call("add_task", {Value(std::string("z")), Value(std::int64_t{1})});
+    e->call("add_task", {Value(std::string("trunk")), Value(std::int64_t{3})});
+    set("support_J", JS);
+    set("z_J", Jz);
+    set("z_gamma_ref", gamma_zz);
+    set("trunk_J", J);
+    set("trunk_gamma_ref", gamma_star);
+  }
+  void set(const std::string& s, const MatrixXd& m) { g.set_constant(g.signal("compliance." + s), Value(m)); }
+  template <class T>
+  T read(const std::string& s, sotvsa::Tick t) {
+    return std::get<T>(g.signal("compliance." + s).value_at(t));
+  }
+};
+
+TEST(ComplianceSolverEntity, OutputsEqualTheMathLayer) {
+  Leg leg;
+  using namespace sotvsa::compliance;
+  ComplianceSolver math(6, 3, 3, {TaskVech(1), TaskVech(3)});
+  math.set_bounds(VectorXd::Constant(3, 1e-5), VectorXd::Constant(3, 1e-1));
+  math.set_reference(VectorXd::Constant(3, 1e-3));
+  ASSERT_EQ(math.solve(leg.JS, {&leg.Jz, &leg.J}, {&leg.gamma_zz, &leg.gamma_star}), ComplianceStatus::ok);
+  const VectorXd Gamma = leg.read<VectorXd>("Gamma", 0);
+  EXPECT_LT((Gamma - math.compliance()).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_NEAR(Gamma[1], 2.0607e-2, 0.00005e-2) << "the worked example's soft knee";
+  EXPECT_LT((leg.read<VectorXd>("K", 0) - Gamma.cwiseInverse()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((leg.read<MatrixXd>("trunk_gamma", 0) - math.achieved(1)).norm(), 1e-15);
+  EXPECT_NEAR(leg.read<MatrixXd>("z_gamma", 0)(0, 0), 5e-4, 1e-13);
+  EXPECT_FALSE(leg.read<bool>("fault", 0));
+  EXPECT_EQ(std::get<std::string>(*leg.e->call("diagnosis", {})), "ok");
+}
+
+TEST(ComplianceSolverEntity, StiffnessFeedsAnotherEntityThroughAPlug) {
+  Leg leg;
+  sotvsa::PluginLoader::instance().load("std");
+  auto& gain = leg.g.create("Gain", "half");
+  gain.set_parameter("k", Value(0.5));
+  leg.g.plug("compliance.K", "half.u");
+  const VectorXd K = leg.read<VectorXd>("K", 0);
+  const VectorXd half = std::get<VectorXd>(leg.g.signal("half.out").value_at(0));
+  EXPECT_LT((half - 0.5 * K).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_NEAR(K[1], 1 / 2.0607e-2, 0.01);
+}
+
+TEST(ComplianceSolverEntity, AVechReferenceEqualsTheMatrix) {
+  Leg leg;
+  const VectorXd first = leg.read<VectorXd>("Gamma", 0);
+  // the upper triangle column by column: (0,0), (0,1), (1,1), (0,2), (1,2), (2,2)
+  VectorXd vech(6);
+  vech << 0, 0, 1.0 / 2000, 0, 0, 1.0 / 40000;
+  leg.g.set_constant(leg.g.signal("compliance.trunk_gamma_ref"), Value(vech));
+  EXPECT_LT((leg.read<VectorXd>("Gamma", 1) - first).cwiseAbs().maxCoeff(), 1e-18);
+}
+
+TEST(ComplianceSolverEntity, SizeMismatchesNameTheSignalAndTheSizes) {
+  Leg leg;
+  try {
+    leg.set("trunk_J", MatrixXd::Zero(2, 6));
+    FAIL();
+  } catch (const sotvsa::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("compliance.trunk_J"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("3x6"), std::string::npos) << e.what();
+  }
+  leg.set("trunk_gamma_ref", MatrixXd::Zero(2, 2));
+  try {
+    leg.read<VectorXd>("Gamma", 0);
+    FAIL();
+  } catch (const sotvsa::Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("compliance.trunk_gamma_ref is 2x2, it must be 3x3 or its vech (6x1)"), std::string::npos) << what;
+  }
+  try {
+    leg.e->set_parameter("K_min", Value(VectorXd(VectorXd::Ones(2))));
+    FAIL();
+  } catch (const sotvsa::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("K_min has 2 entries, give 1 or na = 3"), std::string::npos) << e.what();
+  }
+  try {
+    leg.e->set_parameter("na", Value(std::int64_t{4}));
+    FAIL();
+  } catch (const sotvsa::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("sizes are fixed once tasks exist"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ComplianceSolverEntity, AnUnderConstrainedSupportRaisesFaultAndHoldsGamma) {
+  Leg leg;
+  const VectorXd good = leg.read<VectorXd>("Gamma", 0);
+  MatrixXd line = leg.JS;
+  line.row(2).setZero();  // the sole may rotate: the locked leg can still move
+  leg.set("support_J", line);
+  EXPECT_TRUE(leg.read<bool>("fault", 1));
+  EXPECT_EQ(leg.read<VectorXd>("Gamma", 1), good);
+  EXPECT_NE(std::get<std::string>(*leg.e->call("diagnosis", {})).find("under-constrained"), std::string::npos);
+}
+
+}  // namespace
