@@ -185,5 +185,61 @@ TEST(SotTorqueSolverEntity, ARunningGraphWithChangingReferencesAllocatesNothing)
   EXPECT_LT(gr.read<double>("sot.com_residual", gr.g.now() - 1), 1e-9);
 }
 
+TEST(TaskFeatureEntity, AVectorFeatureGivesThePdAccelerationAndPassesItsJacobianThrough) {
+  sotvsa::PluginLoader::instance().load("sot");
+  sotvsa::Graph g;
+  auto& f = g.create("TaskFeature", "f");
+  f.set_parameter("kp", Value(50.0));
+  f.set_parameter("kd", Value(7.0));
+  std::mt19937 rng(3);
+  const Eigen::MatrixXd J = random_matrix(4, 8, rng);
+  const Eigen::VectorXd drift = random_vector(4, rng), dq = random_vector(8, rng), p = random_vector(4, rng),
+                        p_ref = random_vector(4, rng), v_ref = random_vector(4, rng), a_ref = random_vector(4, rng);
+  g.set_constant(g.signal("f.J"), Value(J));
+  g.set_constant(g.signal("f.drift"), Value(drift));
+  g.set_constant(g.signal("f.dq"), Value(dq));
+  g.set_constant(g.signal("f.p"), Value(p));
+  g.set_constant(g.signal("f.p_ref"), Value(p_ref));
+  g.set_constant(g.signal("f.v_ref"), Value(v_ref));
+  g.set_constant(g.signal("f.a_ref"), Value(a_ref));
+  auto read = [&](const std::string& s) { return g.signal(s).value_at(0); };
+  const Eigen::VectorXd expected = a_ref + 50.0 * (p_ref - p) + 7.0 * (v_ref - J * dq);
+  EXPECT_LT((std::get<Eigen::VectorXd>(read("f.ddx_ref")) - expected).norm(), 1e-12 * (1 + expected.norm()));
+  EXPECT_EQ(std::get<Eigen::MatrixXd>(read("f.task_J")), J);
+  EXPECT_EQ(std::get<Eigen::VectorXd>(read("f.task_drift")), drift);
+  // v_ref and a_ref are optional: empty means zero
+  g.set_constant(g.signal("f.v_ref"), Value(Eigen::VectorXd()));
+  g.set_constant(g.signal("f.a_ref"), Value(Eigen::VectorXd()));
+  const Eigen::VectorXd pd = 50.0 * (p_ref - p) - 7.0 * J * dq;
+  EXPECT_LT((std::get<Eigen::VectorXd>(read("f.ddx_ref")) - pd).norm(), 1e-12 * (1 + pd.norm()));
+  // a measurement of the wrong size is named with both sizes
+  g.set_constant(g.signal("f.p"), Value(Eigen::VectorXd(Eigen::VectorXd::Zero(2))));
+  const std::string e = error_of([&] { read("f.ddx_ref"); });
+  EXPECT_NE(e.find("f.p has 2 rows, expected 4"), std::string::npos) << e;
+}
+
+TEST(TaskFeatureEntity, APositionFeatureUsesTheLinearRowsAndThePlacements) {
+  sotvsa::PluginLoader::instance().load("sot");
+  sotvsa::Graph g;
+  auto& f = g.create("TaskFeature", "f");
+  f.set_parameter("kind", Value(std::string("position")));
+  std::mt19937 rng(4);
+  const Eigen::MatrixXd J = random_matrix(6, 8, rng);
+  const Eigen::VectorXd drift = random_vector(6, rng), dq = random_vector(8, rng);
+  Eigen::MatrixXd T = Eigen::MatrixXd::Identity(4, 4), T_ref = Eigen::MatrixXd::Identity(4, 4);
+  T.topLeftCorner<3, 3>() = exp_so3(Eigen::Vector3d(0.3, 0.1, -0.2));
+  T.topRightCorner<3, 1>() = Eigen::Vector3d(0.1, 0.2, 0.3);
+  T_ref.topRightCorner<3, 1>() = Eigen::Vector3d(0.0, 0.25, 0.5);
+  g.set_constant(g.signal("f.J"), Value(J));
+  g.set_constant(g.signal("f.drift"), Value(drift));
+  g.set_constant(g.signal("f.dq"), Value(dq));
+  g.set_constant(g.signal("f.placement"), Value(T));
+  g.set_constant(g.signal("f.placement_ref"), Value(T_ref));
+  const Eigen::VectorXd expected = 100.0 * Eigen::Vector3d(-0.1, 0.05, 0.2) - 20.0 * J.topRows(3) * dq;
+  EXPECT_LT((std::get<Eigen::VectorXd>(g.signal("f.ddx_ref").value_at(0)) - expected).norm(), 1e-12 * (1 + expected.norm()));
+  EXPECT_EQ(std::get<Eigen::MatrixXd>(g.signal("f.task_J").value_at(0)), Eigen::MatrixXd(J.topRows(3)));
+  EXPECT_EQ(std::get<Eigen::VectorXd>(g.signal("f.task_drift").value_at(0)), Eigen::VectorXd(drift.head(3)));
+}
+
 }  // namespace
 }  // namespace sotvsa::sot::test

@@ -85,7 +85,11 @@ private:
       if (p_ref.size() != m) size_error(p_ref_, p_ref.size(), m, t);
       error_ = p_ref - p;
     } else {
-      const Eigen::Matrix4d T = placement_(t), T_ref = placement_ref_(t);
+      const MatrixXd& P = placement_(t);
+      const MatrixXd& P_ref = placement_ref_(t);
+      if (P.rows() != 4 || P.cols() != 4) size_error(placement_, P.rows(), 4, t);
+      if (P_ref.rows() != 4 || P_ref.cols() != 4) size_error(placement_ref_, P_ref.rows(), 4, t);
+      const Eigen::Matrix4d T = P, T_ref = P_ref;
       const Eigen::Matrix<double, 6, 1> e = frame_error(T_ref, T);
       error_ = e.segment(r0, m);
     }
