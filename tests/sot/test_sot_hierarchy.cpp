@@ -176,6 +176,29 @@ TEST(TorqueHierarchy, LevelsWhoseFreedomIsUsedUpOnlyReportTheirResidual) {
   EXPECT_EQ(sc->hierarchy().level(1).rank, 0);
 }
 
+// A lower task that repeats a higher one with another reference has no freedom: its
+// projection is rounding noise (~1e-16 |G|), which the absolute threshold drops. A
+// threshold relative to the projected matrix would invert that noise (|tau| ~ 1e16).
+TEST(TorqueHierarchy, TheAbsoluteThresholdDoesNotInvertTheNoiseOfARepeatedTask) {
+  double worst = 0;
+  for (Support sup : kSupports) {
+    std::mt19937 rng(6000 + static_cast<int>(sup));
+    Problem p = random_problem(sup, rng);
+    p.J[1] = p.J[0].topRows(3);
+    p.a[1] = p.a[0].head(3);
+    p.e[1] = p.e[0].head(3) + VectorXd::Ones(3);
+    Options one;
+    one.levels = 1;
+    const auto first = solve(p, one);
+    Options two;
+    two.levels = 2;
+    const auto both = solve(p, two);
+    EXPECT_EQ(both->hierarchy().level(1).rank, 0);
+    worst = std::max(worst, (both->tau() - first->tau()).norm() / (1 + first->tau().norm()));
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
 // Fixed base, no support: B = A^-1, and with the metric Phi = A^-1 the hierarchy's first
 // level is Khatib's operational-space control tau = J' Lambda (e* - Jdot qd + J A^-1 b).
 TEST(TorqueHierarchy, FixedBaseWithTheSupportConsistentMetricIsKhatibsOperationalSpaceControl) {
