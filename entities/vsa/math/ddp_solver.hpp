@@ -258,11 +258,12 @@ class DdpSolver {
   // starts from the measured x0, u = u_bar + alpha k + K (x - x_bar), which is DDP's
   // forward pass with an initial defect x0 - x_bar_0. This is the real-time iteration of
   // nonlinear MPC (Diehl et al.): one Gauss-Newton step on a linearisation that is one
-  // tick old. There is no cost of (x_bar, u_bar) from x0 to compare with, so a step is
-  // accepted when its rollout is finite (alpha = 1, 1/2, 1/4); the usual iterations
-  // (with Armijo) then continue from it until converged or at the cap. Returns false,
-  // leaving the stored controls untouched, when no such step exists (an indefinite Quu,
-  // or every trial crossing a barrier): solve() then starts over from a rollout.
+  // tick old. The full step is kept if its rollout is finite and, when the problem can
+  // price the shifted plan from its knot data, decreases the cost enough (below); the
+  // usual iterations then continue from it until converged or at the cap. Returns
+  // false, leaving the stored controls untouched, when the step is not kept (an
+  // indefinite Quu, a barrier crossed, too little decrease): solve() then starts over
+  // from a rollout of the shifted controls, as without this option.
   bool solve_from_shifted(const State& x0) {
     converged_ = false;
     if (!x0.allFinite()) return false;
@@ -287,33 +288,35 @@ class DdpSolver {
       const State defect = x0 - cur.xs[0];
       predicted = baseline + dv1_ + dv2_ + vx0_.dot(defect) + 0.5 * defect.dot(vxx0_ * defect);
     }
-    double alpha = 1.0;
-    for (int step = 0; step < 3; ++step, alpha *= 0.5) {
-      const double trial_cost = rollout_closed_loop(alpha, x0);
-      ++stats_.line_search_trials;
-      if (!std::isfinite(trial_cost)) continue;
-      accept_trial(trial_cost);
-      trajectory_valid_ = true;
-      stats_.from_shifted = true;
-      stats_.predicted_cost = alpha == 1.0 ? predicted : std::numeric_limits<double>::quiet_NaN();
-      stats_.initial_cost = trial_cost;
-      stats_.status = DdpStatus::kConverged;
-      stats_.iterations = 1;
-      stats_.last_step = alpha;
-      stats_.expected_decrease = -(alpha * dv1_ + alpha * alpha * dv2_);
-      // Converged as in iterate(): a small step, or a full step that landed where the
-      // model said (the common warm-started tick, which then costs one backward pass and
-      // one rollout).
-      const bool small = stats_.expected_decrease < settings_.expected_decrease_tolerance +
-                                                        settings_.relative_tolerance * cost_ ||
-                         stats_.step_norm < settings_.step_tolerance;
-      const bool model_exact = settings_.model_agreement_tolerance > 0.0 && std::isfinite(predicted) &&
-                               std::abs(trial_cost - predicted) <=
-                                   settings_.model_agreement_tolerance * stats_.expected_decrease;
-      converged_ = alpha == 1.0 && (small || model_exact);
-      return true;
+    // One full step. With a prediction it must also pass the Armijo test against the
+    // old plan's predicted cost from x0 (predicted + expected decrease): a one-tick-old
+    // linearisation near a barrier can be poor, and a step accepted without a decrease
+    // test would start the iterations from a worse point than the shifted controls.
+    const double trial_cost = rollout_closed_loop(1.0, x0);
+    ++stats_.line_search_trials;
+    const double expected = -(dv1_ + dv2_);
+    if (!std::isfinite(trial_cost) ||
+        (std::isfinite(predicted) && trial_cost > predicted + (1.0 - settings_.armijo) * expected)) {
+      return false;
     }
-    return false;
+    accept_trial(trial_cost);
+    trajectory_valid_ = true;
+    stats_.from_shifted = true;
+    stats_.predicted_cost = predicted;
+    stats_.initial_cost = trial_cost;
+    stats_.status = DdpStatus::kConverged;
+    stats_.iterations = 1;
+    stats_.last_step = 1.0;
+    stats_.expected_decrease = expected;
+    // Converged as in iterate(): a small step, or a full step that landed where the
+    // model said (the common warm-started tick, which then costs one backward pass and
+    // one rollout).
+    const bool small = expected < settings_.expected_decrease_tolerance + settings_.relative_tolerance * cost_ ||
+                       stats_.step_norm < settings_.step_tolerance;
+    const bool model_exact = settings_.model_agreement_tolerance > 0.0 && std::isfinite(predicted) &&
+                             std::abs(trial_cost - predicted) <= settings_.model_agreement_tolerance * expected;
+    converged_ = small || model_exact;
+    return true;
   }
 
   bool iterate() {
