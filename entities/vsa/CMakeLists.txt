@@ -6,6 +6,7 @@ sotvsa_add_library(sotvsa_vsa_math
     math/awas_model.cpp
     math/maccepa_model.cpp
     math/actuator_plant.cpp
+    math/actuator_array.cpp
     math/vsa_problem.cpp
     math/vsa_mpc.cpp
     math/joint_loop.cpp

@@ -5,4 +5,5 @@ sotvsa_add_plugin(vsa SOURCES
   vsa_simulator_entity.cpp
   vsa_mpc_entity.cpp
   tracking_metrics_entity.cpp
+  vsa_actuator_array_entity.cpp
   LIBS sotvsa_vsa_math)

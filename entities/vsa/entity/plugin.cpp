@@ -3,8 +3,9 @@
 #include "sotvsa/kernel/plugin.hpp"
 
 SOTVSA_PLUGIN("vsa", "variable-stiffness joints: VsaMpc (per-joint DDP MPC), VsaSimulator (AwAS, MACCEPA, SEA "
-                     "with a link), TorqueMetrics") {
+                     "with a link), VsaActuatorArray (the VSAs of a whole-body robot), TorqueMetrics") {
   sotvsa::vsa::register_simulator(factory);
   sotvsa::vsa::register_mpc(factory);
   sotvsa::vsa::register_metrics(factory);
+  sotvsa::vsa::register_actuator_array(factory);
 }

@@ -7,4 +7,5 @@ namespace sotvsa::vsa {
 void register_simulator(EntityFactory& factory);
 void register_mpc(EntityFactory& factory);
 void register_metrics(EntityFactory& factory);
+void register_actuator_array(EntityFactory& factory);
 }  // namespace sotvsa::vsa
