@@ -650,10 +650,13 @@ class DdpSolver {
       const double kp10 = m01 * up00 + m11 * up10, kp11 = m01 * up01 + m11 * up11;
       const double kv00 = m00 * uv00 + m01 * uv10, kv01 = m00 * uv01 + m01 * uv11;
       const double kv10 = m01 * uv00 + m11 * uv10, kv11 = m01 * uv01 + m11 * uv11;
-      k_[t] << k0, k1;
-      K_[t] << kp00, kp01, kv00, kv01, kp10, kp11, kv10, kv11;
-      const double kq = k0 * qu0 + k1 * qu1;
-      dv1 += kq;
+      Control& k = k_[t];
+      k[0] = k0;
+      k[1] = k1;
+      Gain& K = K_[t];
+      K(0, 0) = kp00, K(0, 1) = kp01, K(0, 2) = kv00, K(0, 3) = kv01;
+      K(1, 0) = kp10, K(1, 1) = kp11, K(1, 2) = kv10, K(1, 3) = kv11;
+      dv1 += k0 * qu0 + k1 * qu1;
       gradient = std::max(gradient, std::max(std::abs(qu0), std::abs(qu1)));
       step = std::max(step, std::max(std::abs(k0) * scale0, std::abs(k1) * scale1));
       // Vx <- Qx + Qux^T k with Qx = lx + A^T Vx = (lp + a, lv + h a + b).

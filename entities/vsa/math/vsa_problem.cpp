@@ -9,6 +9,9 @@ namespace sotvsa::vsa {
 
 template class DdpSolver<VsaProblem>;
 
+// The knot functions below are called 25 times per rollout and per backward pass; the
+// small helpers are forced inline into them (g++ would otherwise call each separately).
+
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -79,7 +82,7 @@ void VsaProblem::dynamics_derivatives(int, const State&, const Control&, StateMa
   fu.bottomRows<2>() = dt_ * Eigen::Matrix2d::Identity();
 }
 
-double VsaProblem::state_barrier(const State& x) const {
+[[gnu::always_inline]] inline double VsaProblem::state_barrier(const State& x) const {
   double barrier = 0.0;
   for (int i = 0; i < 4; ++i) {
     if (x[i] > state_free_min_[i] && x[i] < state_free_max_[i]) continue;
@@ -88,14 +91,14 @@ double VsaProblem::state_barrier(const State& x) const {
   return barrier;
 }
 
-double VsaProblem::state_cost(int t, const State& x, KnotData& d, double w_tau, double w_k) const {
+[[gnu::always_inline]] inline double VsaProblem::state_cost(int t, const State& x, KnotData& d, double w_tau, double w_k) const {
   const double barrier = state_barrier(x);
   if (!(barrier < kInf)) return kInf;  // also catches NaN
   model_->evaluate(x[0], x[1], d.maps, rollout_order_);
   return state_cost_from_maps(t, x, d.maps, barrier, w_tau, w_k);
 }
 
-double VsaProblem::state_cost_from_maps(int t, const State& x, const SpringMaps& m, double barrier, double w_tau,
+[[gnu::always_inline]] inline double VsaProblem::state_cost_from_maps(int t, const State& x, const SpringMaps& m, double barrier, double w_tau,
                                         double w_k) const {
   const double e_tau = m.torque - torque_ref(t);
   const double dx2 = x[1] - nominal_x2_;
@@ -113,7 +116,7 @@ double VsaProblem::state_cost_from_maps(int t, const State& x, const SpringMaps&
   return cost;
 }
 
-void VsaProblem::state_derivatives(int t, const State& x, const KnotData& d, double w_tau, double w_k,
+[[gnu::always_inline]] inline void VsaProblem::state_derivatives(int t, const State& x, const KnotData& d, double w_tau, double w_k,
                                    CostDerivatives<nx, nu>& out) const {
   const SpringMaps& m = d.maps;
   const double g_tau = 2.0 * w_tau * (m.torque - torque_ref(t));
@@ -164,7 +167,7 @@ void VsaProblem::state_derivatives(int t, const State& x, const KnotData& d, dou
   }
 }
 
-double VsaProblem::control_cost(const Control& u) const {
+[[gnu::always_inline]] inline double VsaProblem::control_cost(const Control& u) const {
   double barrier = 0.0;
   for (int j = 0; j < 2; ++j) {
     if (u[j] > control_free_min_[j] && u[j] < control_free_max_[j]) continue;
