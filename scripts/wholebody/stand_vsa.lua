@@ -1,0 +1,191 @@
+-- The HRP-2-sized humanoid standing on 30 variable-stiffness actuators: the whole-body
+-- simulator's joints are the links of a VsaActuatorArray, each joint's motors driven by
+-- its own VsaMpc tracking a joint PD around half-sitting.
+--
+--   robot.joint_q, joint_v --> PD (Constant, Sum, Gain) --> tau_ref --Selection i--> mpc_i.tau_ref
+--   robot.joint_q, joint_v --> vsa.x_i, dq_i, ddq_i --> mpc_i --> vsa.motor_accel_i
+--   vsa.tau --> robot.tau
+--
+-- The robot's outputs are its state, the unit delay that makes the loop legal; the
+-- array's outputs are its motors and the robot's joint state at the same tick.
+--
+-- Two phases: (1) 1 s on ideal torque sources under a stiff, well-damped PD (the
+-- simulation tests' gains) to settle the stance; (2) the VSAs take over, their springs
+-- put at rest at the PD's torques of that instant (rest_at_torque), so the switch is an
+-- equilibrium, and the damping is lowered to at most 0.5 of critical for each joint's own
+-- inertia (the stiff PD's leg damping, up to ~1500 N m s/rad, rings with the VSA torque
+-- lag: see tests/vsa/test_vsa_actuator_array.cpp). Then 1 s on the VSAs, traced.
+--
+--   sotvsa scripts/wholebody/stand_vsa.lua [out_dir] [seconds]
+-- writes <out_dir>/stand_vsa.csv and stand_vsa.png, prints tracking metrics, and errors
+-- out (non-zero exit) if the robot does not stand or an MPC faults.
+local out = arg and arg[1] or "out"
+local seconds = tonumber(arg and arg[2]) or 1.0
+os.execute("mkdir -p " .. out)
+dt(1e-4)
+
+load_plugin("std")
+load_plugin("simulation")
+load_plugin("dynamics")
+load_plugin("vsa")
+
+local urdf = "scripts/models/hrp2_vsa.urdf"
+-- The URDF's actuated joints, in order (scripts/models/hrp2_vsa.urdf).
+local joints = {}
+for _, side in ipairs({"r", "l"}) do
+  for _, j in ipairs({"hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll"}) do
+    joints[#joints + 1] = side .. "_" .. j
+  end
+end
+for _, j in ipairs({"chest_yaw", "chest_pitch", "head_yaw", "head_pitch"}) do joints[#joints + 1] = j end
+for _, side in ipairs({"r", "l"}) do
+  for _, j in ipairs({"shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "wrist_yaw", "wrist_pitch", "hand"}) do
+    joints[#joints + 1] = side .. "_" .. j
+  end
+end
+local n = #joints
+
+-- The paper's assignment (§V-B): AwAS on the hips, MACCEPA on the knees; AwAS elsewhere.
+local function actuator(name) return name:find("knee") and "MACCEPA" or "AwAS" end
+
+local robot = new("WholeBodySimulator", "robot")
+robot.urdf = urdf
+local q_half = robot.q(now())
+
+-- Joint gains (as tests/simulation/humanoid.hpp's JointPd), from the joint-space inertia
+-- at half-sitting: stiffness by joint class; settling damping max(80, 0.1 M_jj / h) on
+-- legs and chest, 0.7 of critical elsewhere; the VSA phase's damping at most 0.5 of
+-- critical.
+local model = new("RobotDynamics", "model", {urdf = urdf})
+set(model.q, q_half)
+local M = model.M(now())
+local kp, kd_settle, kd_vsa, q_ref = {}, {}, {}, {}
+for a, name in ipairs(joints) do
+  local m_jj = M[6 + a][6 + a]
+  local gain = 3000
+  if name:find("head") then gain = 100 end
+  if name:find("shoulder") or name:find("elbow") then gain = 300 end
+  if name:find("wrist") or name:find("hand") then gain = 30 end
+  kp[a] = gain
+  kd_settle[a] = gain == 3000 and math.max(80, 0.1 * m_jj / dt()) or 2 * 0.7 * math.sqrt(gain * m_jj)
+  kd_vsa[a] = math.min(kd_settle[a], 2 * 0.5 * math.sqrt(gain * m_jj))
+  q_ref[a] = q_half[7 + a]
+end
+delete(model)
+local function diagonal(d)
+  local m = {}
+  for i = 1, #d do
+    m[i] = {}
+    for j = 1, #d do m[i][j] = (i == j) and d[i] or 0 end
+  end
+  return m
+end
+local function negated(v)
+  local r = {}
+  for i = 1, #v do r[i] = -v[i] end
+  return r
+end
+
+-- tau_ref = Kp (q_ref - q) - Kd q'
+local ref = new("Constant", "q_ref", {value = q_ref})
+local err = new("Sum", "error", {sign = -1})
+local kp_gain = new("Gain", "kp", {matrix = diagonal(kp)})
+local kd_gain = new("Gain", "kd", {matrix = diagonal(negated(kd_settle))})
+local tau_ref = new("Sum", "tau_ref")
+plug(ref.out, err.a)
+plug(robot.joint_q, err.b)
+plug(err.out, kp_gain.u)
+plug(robot.joint_v, kd_gain.u)
+plug(kp_gain.out, tau_ref.a)
+plug(kd_gain.out, tau_ref.b)
+
+-- Phase 1: settle on torque sources.
+plug(tau_ref.out, robot.tau)
+sink(robot.q)
+run{seconds = 1.0}
+local t_switch = now()
+print(string.format("settled on torque sources: waist z %.5f m", robot.q(t_switch)[3]))
+
+-- Phase 2: the VSAs between the PD and the robot.
+kd_gain.matrix = diagonal(negated(kd_vsa))
+local models = {}
+for a, name in ipairs(joints) do models[a] = actuator(name) end
+local vsa = new("VsaActuatorArray", "vsa", {models = table.concat(models, " ")})
+plug(robot.joint_q, vsa.joint_q)
+plug(robot.joint_v, vsa.joint_v)
+vsa:rest_at_torque(tau_ref.out(t_switch))
+unplug(robot.tau)
+plug(vsa.tau, robot.tau)
+
+local mpcs, metrics = {}, {}
+for a = 1, n do
+  local i = a - 1  -- the array's joints are 0-based, as Selection's start
+  local sel_ref = new("Selection", "tau_ref_" .. i, {start = i, length = 1})
+  local sel_tau = new("Selection", "tau_" .. i, {start = i, length = 1})
+  plug(tau_ref.out, sel_ref.u)
+  plug(vsa.tau, sel_tau.u)
+  local mpc = new("VsaMpc", "mpc_" .. i, {model = models[a]})
+  plug(sel_ref.out, mpc.tau_ref)
+  plug(vsa["x_" .. i], mpc.x)
+  plug(vsa["dq_" .. i], mpc.dq)
+  plug(vsa["ddq_" .. i], mpc.ddq)
+  plug(mpc.motor_accel, vsa["motor_accel_" .. i])
+  sink(mpc.motor_accel)
+  local m = new("TorqueMetrics", "metrics_" .. i, {capacity = math.floor(seconds / dt()) + 10})
+  plug(sel_ref.out, m.ref)
+  plug(sel_tau.out, m.out)
+  plug(mpc.iterations, m.iterations)
+  plug(mpc.solve_us, m.solve_us)
+  plug(mpc.fault, m.fault)
+  mpcs[a], metrics[a] = mpc, m
+end
+
+local csv, png = out .. "/stand_vsa.csv", out .. "/stand_vsa.png"
+local tracer = trace{name = "trace_stand", file = csv, decimation = 10, robot.q, tau_ref.out, vsa.tau, vsa.stiffness,
+                     robot.foot_wrenches}
+local z0 = robot.q(now())[3]
+local stats = run{seconds = seconds}
+tracer:close()
+
+-- Metrics: torque tracking per joint, solver statistics, the stance.
+local t0, t1 = t_switch * dt(), now() * dt()
+local sum_sq, worst, worst_rms, faults, iterations = 0, 1, -1, 0, 0
+for a = 1, n do
+  local e = metrics[a]:errors(t0, t1)
+  local s = metrics[a]:solver()
+  sum_sq = sum_sq + e[1] ^ 2
+  if e[1] > worst_rms then worst, worst_rms = a, e[1] end
+  faults = faults + s[5]
+  iterations = iterations + s[1] / n
+end
+local z = robot.q(now())[3]
+local w = robot.foot_wrenches(now())
+print(string.format("on VSAs for %.2f s: waist z %.5f -> %.5f m; feet carry %.1f N", seconds, z0, z, w[3] + w[9]))
+print(string.format("torque tracking: RMS %.4f N m over all joints; worst %s RMS %.4f N m; MPC iterations %.2f per tick, " ..
+                    "faults %d; %.0f us per tick", math.sqrt(sum_sq / n), joints[worst], worst_rms, iterations, faults,
+                    stats.compute_mean_us))
+for _, a in ipairs({3, 4, 5, 14}) do
+  local e = metrics[a]:errors(t0, t1)
+  print(string.format("  %-14s %-8s tau_ref %7.2f N m  RMS error %.4f  peak %.4f N m  K %.0f N m/rad", joints[a],
+                      models[a], tau_ref.out(now())[a], e[1], e[2], vsa.stiffness(now())[a]))
+end
+
+-- Plot: waist height, four joints' torque vs reference, their stiffnesses.
+local function cols(fmt, list)
+  local c = {}
+  for _, a in ipairs(list) do c[#c + 1] = string.format(fmt, a - 1) end
+  return table.concat(c, ",")
+end
+local shown = {3, 4, 5, 14}  -- r_hip_pitch, r_knee, r_ankle_pitch, chest_pitch
+local torques = {}
+for _, a in ipairs(shown) do
+  torques[#torques + 1] = string.format("'tau_ref.out[%d],vsa.tau[%d]=%s torque [N m]'", a - 1, a - 1, joints[a])
+end
+os.execute(string.format("/usr/bin/python3 scripts/plot_csv.py %s %s 'HRP-2-sized humanoid standing on 30 VSAs' " ..
+                         "'robot.q[2]=waist z [m]' %s '%s=stiffness [N m/rad]' > /dev/null", csv, png,
+                         table.concat(torques, " "), cols("vsa.stiffness[%d]", shown)))
+print("wrote " .. csv .. " and " .. png)
+
+assert(not robot.diverged(now()), "the simulation diverged")
+assert(math.abs(z - z0) < 2e-3, string.format("the waist moved %.4f m: the robot did not stand", z - z0))
+assert(faults == 0, faults .. " MPC faults")
