@@ -35,7 +35,8 @@ QpStatus BoundedCascade::solve(const NullSpaceHierarchy& h, const std::vector<Ei
     g0_.noalias() = Cv[k].transpose() * v[k];
     for (int pass = 0; pass <= proximal_iterations_; ++pass) {
       g_ = g0_ + eps * Gamma;  // anchored at the last iterate
-      record(qp_.solve(H_, g_, lo, hi, h.row_space().leftCols(fixed), Gamma));
+      // later passes: the same constraints, so the last working set is a good guess
+      record(qp_.solve(H_, g_, lo, hi, h.row_space().leftCols(fixed), Gamma, pass > 0));
     }
     fixed = h.row_space_end(k);
   }

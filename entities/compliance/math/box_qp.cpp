@@ -19,9 +19,17 @@ BoxQp::BoxQp(int n)
       nu_(n), z_(n), llt_H_(n), llt_S_(n) {}
 
 QpStatus BoxQp::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
-                      const Eigen::VectorXd& hi, const Eigen::Ref<const Eigen::MatrixXd>& E, Eigen::VectorXd& x) noexcept {
+                      const Eigen::VectorXd& hi, const Eigen::Ref<const Eigen::MatrixXd>& E, Eigen::VectorXd& x,
+                      bool keep_working_set) noexcept {
   const Eigen::Index ne = E.cols();
-  std::fill(active_.begin(), active_.end(), 0);
+  if (keep_working_set) {  // only the bounds x is still exactly on
+    for (int i = 0; i < n_; ++i) {
+      int& a = active_[static_cast<std::size_t>(i)];
+      if ((a < 0 && x[i] != lo[i]) || (a > 0 && x[i] != hi[i])) a = 0;
+    }
+  } else {
+    std::fill(active_.begin(), active_.end(), 0);
+  }
   // Scales for the tolerances: a step is zero below 1e-13 of the box (small, so that the
   // cascade's proximal passes can refine a level to rounding; the rounding noise of a
   // step after a full one is handled by at_working_set_minimum below); a multiplier is

@@ -37,8 +37,11 @@ public:
 
   // x: in, a feasible start (inside the box; it fixes E^T x); out, the optimum. E has n
   // rows and ne <= n orthonormal columns (an n x 0 block for none). Allocates nothing.
+  // keep_working_set: start from the previous solve's final working set (the same E, and
+  // x still on those bounds), e.g. to re-solve a problem whose g moved a little.
   QpStatus solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
-                 const Eigen::VectorXd& hi, const Eigen::Ref<const Eigen::MatrixXd>& E, Eigen::VectorXd& x) noexcept;
+                 const Eigen::VectorXd& hi, const Eigen::Ref<const Eigen::MatrixXd>& E, Eigen::VectorXd& x,
+                 bool keep_working_set = false) noexcept;
 
   int iterations() const { return iterations_; }
   // -1 at the lower bound, +1 at the upper, 0 free (the final working set).

@@ -68,7 +68,7 @@ bool HyperstaticLm::solve(SupportLifting& lifting, const std::vector<const Eigen
       A_.diagonal().array() += mu;
       g_ = step_ + mu * Gamma;
       trial_ = Gamma;
-      qp_.solve(A_, g_, floor_lo_, hi, no_equalities_, trial_);
+      qp_.solve(A_, g_, floor_lo_, hi, no_equalities_, trial_, iterations_ > 0);
       const double moved = (trial_ - Gamma).cwiseAbs().maxCoeff();
       if (moved <= settings_.step_tolerance * Gamma.cwiseAbs().maxCoeff()) {
         converged = true;
@@ -76,10 +76,14 @@ bool HyperstaticLm::solve(SupportLifting& lifting, const std::vector<const Eigen
       }
       const double trial_cost = evaluate(lifting, J, v, trial_);
       if (trial_cost < cost_) {
+        // a decrease below settings_.cost_tolerance of the cost: converged (the target
+        // may be unreachable, and the last digits are not worth iterations)
+        if (cost_ - trial_cost <= settings_.cost_tolerance * cost_) converged = true;
         Gamma = trial_;
         cost_ = trial_cost;
         mu = std::max(mu / 3, 1e-300);
         accepted = true;
+        if (converged) break;
       } else {
         mu *= 4;
         if (mu > 1e16 * scale) {

@@ -33,6 +33,7 @@ struct LmSettings {
   int max_iterations = 100;
   double step_tolerance = 1e-13;  // relative to max(Gamma)
   double initial_damping = 1e-3;  // relative to the largest diagonal of Jr^T Jr
+  double cost_tolerance = 1e-12;  // stop when an accepted step lowers the cost by less (relative)
 };
 
 class HyperstaticLm {

@@ -1,6 +1,7 @@
 #include "compliance/math/null_space_hierarchy.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -19,7 +20,8 @@ NullSpaceHierarchy::NullSpaceHierarchy(int na, const std::vector<int>& level_row
     if (r < 1) throw std::invalid_argument("level " + std::to_string(k) + " has " + std::to_string(r) + " rows");
     Level& l = levels_[k];
     l.rows = r;
-    l.norm_svd = Eigen::JacobiSVD<Eigen::MatrixXd>(r, na);
+    l.gram.setZero(r, r);
+    l.gram_eigen = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(r);
     // Sized for a level that sees all the freedom; resized if the higher levels take some.
     l.X.setZero(r, na);
     l.svd = Eigen::JacobiSVD<Eigen::MatrixXd>(r, na, Eigen::ComputeThinU | Eigen::ComputeFullV);
@@ -36,8 +38,9 @@ void NullSpaceHierarchy::analyse(const std::vector<Eigen::MatrixXd>& Cv) noexcep
     Level& l = levels_[k];
     const Eigen::MatrixXd& Zp = basis_before(k);
     const Eigen::Index n = Zp.cols();
-    l.norm_svd.compute(Cv[k]);
-    l.norm = l.norm_svd.singularValues()[0];
+    l.gram.noalias() = Cv[k] * Cv[k].transpose();
+    l.gram_eigen.compute(l.gram, Eigen::EigenvaluesOnly);
+    l.norm = std::sqrt(std::max(0.0, l.gram_eigen.eigenvalues()[l.rows - 1]));
     l.threshold = rank_tolerance_ * l.norm;
     if (n == 0) {
       l.rank = 0;

@@ -26,6 +26,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
 #include <vector>
@@ -61,7 +62,10 @@ public:
 
 private:
   struct Level {
-    Eigen::JacobiSVD<Eigen::MatrixXd> norm_svd;  // values only: ||Cv_k||_2
+    // ||Cv_k||_2 = sqrt(lambda_max(Cv_k Cv_k^T)): the largest eigenvalue is accurate to
+    // rounding even though the small ones of the Gram matrix are not (only it is used)
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> gram_eigen;
+    Eigen::MatrixXd gram;
     Eigen::JacobiSVD<Eigen::MatrixXd> svd;       // of X = Cv_k Z_{k-1}
     Eigen::MatrixXd X, Z;                        // Z = Z_k
     Eigen::VectorXd residual, w, y;

@@ -1,5 +1,7 @@
 #include "compliance/math/support_lifting.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -22,7 +24,10 @@ namespace {
 // (a redundant 4-point foot). H = S Z has singular values in [0, 1] (Z is orthonormal),
 // so its test is absolute.
 constexpr double kSupportRankTolerance = 1e-10;
-constexpr double kLiftRankTolerance = 1e-9;
+// sigma_min(H) is found as sqrt(1 - sigma_max(Z_b)^2), resolved to ~1e-8 (the
+// subtraction loses what is below 1e-16 in sigma^2): an under-constrained support gives
+// sigma = 0 exactly in theory, rounding-level in practice, far below this.
+constexpr double kLiftRankTolerance = 1e-6;
 }  // namespace
 
 SupportLifting::SupportLifting(int nv, int na, int ns) : nv_(nv), na_(na), ns_(ns) {
@@ -37,7 +42,8 @@ SupportLifting::SupportLifting(int nv, int na, int ns) : nv_(nv), na_(na), ns_(n
   H_inverse_.setZero(na, na);
   L_.setZero(nv, na);
   lu_H_ = Eigen::PartialPivLU<Eigen::MatrixXd>(na);
-  svd_H_ = Eigen::JacobiSVD<Eigen::MatrixXd>(na, na);
+  Zb_.setZero(nv - na, na);
+  if (nv > na) svd_Zb_ = Eigen::JacobiSVD<Eigen::MatrixXd>(nv - na, na);
 }
 
 SupportKind SupportLifting::compute(const Eigen::MatrixXd& JS) noexcept {
@@ -62,8 +68,17 @@ SupportKind SupportLifting::compute(const Eigen::MatrixXd& JS) noexcept {
   }
   if (H_.cols() != nz) H_.resize(na_, nz);
   H_ = Z_.bottomRows(na_);
-  svd_H_.compute(H_);
-  sigma_min_H_ = nz > 0 ? svd_H_.singularValues()[nz - 1] : 0.0;
+  if (nz == 0) {
+    sigma_min_H_ = 0;
+  } else if (nv_ == na_) {
+    sigma_min_H_ = 1;  // H = Z, orthonormal
+  } else {
+    if (Zb_.cols() != nz) Zb_.resize(nv_ - na_, nz);
+    Zb_ = Z_.topRows(nv_ - na_);
+    svd_Zb_.compute(Zb_);
+    const double s = svd_Zb_.singularValues()[0];
+    sigma_min_H_ = std::sqrt(std::max(0.0, 1 - s * s));
+  }
   if (nz == 0 || !(sigma_min_H_ > kLiftRankTolerance)) return kind_ = SupportKind::under_constrained;
   if (nz < na_) return kind_ = SupportKind::hyperstatic;
   lu_H_.compute(H_);

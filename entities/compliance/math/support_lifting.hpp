@@ -67,7 +67,10 @@ private:
   int nv_, na_, ns_;
   SupportKind kind_ = SupportKind::under_constrained;
   Eigen::JacobiSVD<Eigen::MatrixXd> svd_JS_;  // of J_S: its right null space is Z
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd_H_;   // values only: the rank of S Z
+  // values only, of the base rows Z_b of Z: since Z^T Z = Z_b^T Z_b + H^T H = I,
+  // sigma_min(H)^2 = 1 - sigma_max(Z_b)^2, from a 6 x nz SVD instead of na x nz
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd_Zb_;
+  Eigen::MatrixXd Zb_;
   Eigen::MatrixXd Z_, H_, H_inverse_, L_;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu_H_;
   double sigma_min_H_ = 0;
