@@ -426,6 +426,84 @@ TEST(VsaActuatorArrayEntity, TheHumanoidStandsOnThirtyVsasTrackingAJointPd) {
   EXPECT_EQ(limit_ticks, 0);
 }
 
+TEST(VsaActuatorArrayEntity, TheGraphIsTheMathLoopSpringThenRobotThenMotors) {
+  // The order the header promises: at tick t the robot integrates under
+  // tau(theta1(t) - q(t), x2(t)) while the motors integrate the commands of tick t. The
+  // C++ loop written that way and the graph agree to rounding, from rest at torque,
+  // under constant motor commands (no MPC: the springs alone hold the robot for 50 ms).
+  WholeBodySimulator sim = simulation::test::humanoid_simulator();
+  const VectorXd q_half = simulation::test::half_sitting(sim.model());
+  sim.set_state(q_half, VectorXd::Zero(sim.nv()));
+  const int na = sim.na();
+  const dynamics::Model& m = sim.model();
+  std::string models;
+  std::vector<std::unique_ptr<ActuatorModel>> owned;
+  for (int a = 0; a < na; ++a) {
+    const std::string name = actuator_for(m.bodies[m.dof_body[sim.actuated_dofs()[a]]].joint_name);
+    models += name + " ";
+    if (name == "MACCEPA") owned.push_back(std::make_unique<MaccepaModel>());
+    else owned.push_back(std::make_unique<AwasModel>());
+  }
+  ActuatorArray array(std::move(owned), 1e-4);
+  VectorXd jq(na), jv(na), u(2 * na), tau_rest(na);
+  for (int a = 0; a < na; ++a) {
+    tau_rest[a] = 2.0 * std::sin(a);  // any torques within reach
+    u[2 * a] = 50.0 * std::cos(3.0 * a);
+    u[2 * a + 1] = 0.5 * std::sin(5.0 * a);
+  }
+  sim.joint_positions(jq);
+  array.rest_at_torque(tau_rest, jq);
+
+  sotvsa::PluginLoader::instance().load("simulation");
+  sotvsa::PluginLoader::instance().load("vsa");
+  sotvsa::Graph g;
+  g.create("WholeBodySimulator", "robot").set_parameter("urdf", Value(simulation::test::humanoid_path()));
+  auto& vsa = g.create("VsaActuatorArray", "vsa");
+  vsa.set_parameter("models", Value(models));
+  g.plug("robot.joint_q", "vsa.joint_q");
+  g.plug("robot.joint_v", "vsa.joint_v");
+  g.plug("vsa.tau", "robot.tau");
+  vsa.call("rest_at_torque", {Value(tau_rest)});
+  for (int a = 0; a < na; ++a)
+    g.set_constant(g.signal("vsa.motor_accel_" + std::to_string(a)), Value(VectorXd(u.segment<2>(2 * a))));
+  g.add_sink(g.signal("robot.q"));
+  g.add_sink(g.signal("vsa.tau"));
+  double worst_tau = 0.0;
+  for (int k = 0; k < 500; ++k) {
+    sim.joint_positions(jq);
+    sim.joint_velocities(jv);
+    array.evaluate(jq, jv);
+    worst_tau = std::max(worst_tau,
+                         (std::get<VectorXd>(g.signal("vsa.tau").value_at(g.now())) - array.torque()).lpNorm<Eigen::Infinity>());
+    sim.step(array.torque());
+    array.step(u);
+    g.step();
+  }
+  const VectorXd q = std::get<VectorXd>(g.signal("robot.q").value_at(g.now()));
+  std::printf("    graph vs C++ loop over 50 ms: |q - q_cpp| %.1e, |tau - tau_cpp| %.1e N m; the robot moved %.1e\n",
+              (q - sim.q()).lpNorm<Eigen::Infinity>(), worst_tau, (sim.q() - q_half).lpNorm<Eigen::Infinity>());
+  EXPECT_GT((sim.q() - q_half).lpNorm<Eigen::Infinity>(), 1e-4) << "the commands must move the robot";
+  EXPECT_LT((q - sim.q()).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_LT(worst_tau, 1e-9);
+}
+
+TEST(VsaActuatorArrayEntity, ASteadyTickOfTheWholeLoopAllocatesNothing) {
+  WholeBodySimulator sim = simulation::test::humanoid_simulator();
+  const VectorXd q_half = simulation::test::half_sitting(sim.model());
+  const JointPd pd = vsa_joint_pd(sim, q_half);
+  VsaStandingGraph graph(sim, pd, q_half, VectorXd::Zero(sim.nv()), VectorXd::Zero(sim.na()));
+  graph.g.add_sink(graph.g.signal("vsa.x"));
+  graph.g.add_sink(graph.g.signal("vsa.stiffness"));
+  graph.g.run(200);  // warm-up: first computations size the outputs
+  long n = 0;
+  {
+    sotvsa::test::AllocationCounter counter;
+    for (int i = 0; i < 200; ++i) graph.g.step();
+    n = counter.count();
+  }
+  EXPECT_EQ(n, 0);
+}
+
 TEST(VsaActuatorArrayEntity, ItsSignalsAreSizedByTheModelsAndBadSettingsAreRefused) {
   sotvsa::PluginLoader::instance().load("vsa");
   sotvsa::Graph g;

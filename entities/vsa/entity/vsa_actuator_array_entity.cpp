@@ -14,7 +14,10 @@
 // joint_v, never on motor_accel; the commands are read in the sample phase and move the
 // motors in the commit phase, next to the simulator's own step. The robot thus
 // integrates tick t -> t+1 under tau(theta1(t) - q(t), x2(t)), explicit in the spring
-// (stable while sqrt(K / I) dt << 2; 0.1 for K = 2000 N m/rad on a 0.02 kg m^2 link).
+// (symplectic Euler for the spring on the link: stable while sqrt(K / I) dt < 2; the
+// lightest link of the HRP-2-sized model, a hand, M_jj = 4.3e-4 kg m^2, on AwAS at its
+// stiffest, 2000 N m/rad, gives 0.21). tests/vsa/test_vsa_actuator_array.cpp checks
+// that the graph is exactly this loop written in C++.
 //
 // Wiring, chosen for loops over 30 MPCs in Lua: one input and one set of outputs per
 // joint i (0-based, the robot's joint order, as Selection's `start`), created when
