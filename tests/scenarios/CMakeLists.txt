@@ -5,7 +5,7 @@ add_dependencies(test_joint_stage_graph sotvsa_plugin_std sotvsa_plugin_vsa)
 sotvsa_add_test(test_joint_stage_allocation SOURCES test_joint_stage_allocation.cpp joint_stage_bank.cpp
   LIBS sotvsa_kernel sotvsa_test_support)
 add_dependencies(test_joint_stage_allocation sotvsa_plugin_std sotvsa_plugin_vsa)
-sotvsa_add_benchmark(bench_joint_stage SOURCES bench_joint_stage.cpp joint_stage_bank.cpp LIBS sotvsa_kernel)
+sotvsa_add_benchmark(bench_joint_stage SOURCES bench_joint_stage.cpp joint_stage_bank.cpp LIBS sotvsa_kernel sotvsa_vsa_math)
 if(TARGET bench_joint_stage)
   add_dependencies(bench_joint_stage sotvsa_plugin_std sotvsa_plugin_vsa)
 endif()
