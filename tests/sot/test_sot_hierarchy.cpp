@@ -52,6 +52,7 @@ struct Options {
   Metric metric = Metric::moore_penrose;
   int levels = -1;  // all
   std::vector<double> damping;
+  std::vector<std::pair<double, double>> variable_damping;  // (lambda_max, threshold) per level
   MatrixXd W;
   double rank_threshold = HierarchySettings{}.rank_threshold;
 };
@@ -70,6 +71,7 @@ std::unique_ptr<WholeBodyInverseDynamics> solve(const Problem& p, const Options&
     id->task(i).drift = p.a[k];
     id->task(i).ddx_ref = p.e[k];
     if (k < o.damping.size()) id->set_damping(i, o.damping[k]);
+    if (k < o.variable_damping.size()) id->set_variable_damping(i, o.variable_damping[k].first, o.variable_damping[k].second);
   }
   if (o.W.size()) id->weight() = o.W;
   EXPECT_TRUE(id->solve(p.sys.A, p.sys.b, p.sys.Js, p.sys.as));
@@ -273,6 +275,53 @@ TEST(TorqueHierarchy, ADampedLevelIsBoundedAndLeavesTheHigherLevelExact) {
   EXPECT_LT(worst_ref, 1e-9);
   std::printf("damped level: |tau undamped| / |tau damped| >= %.2e, level 1 change %.2e, vs damped LS %.2e\n",
               smallest_ratio, worst_top, worst_ref);
+}
+
+// Variable damping (doc sec. 6): nothing away from singularities; near one, the damped
+// least-squares step with lambda^2 = (1 - (s_min/eps_s)^2) lambda_max^2, s_min from an
+// independent SVD of G_2 N (N an orthonormal basis of ker G_1).
+TEST(TorqueHierarchy, VariableDampingActsOnlyNearASingularity) {
+  double worst_far = 0, worst_near = 0;
+  for (Support sup : kSupports) {
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      std::mt19937 rng(7000 + seed);
+      Problem p = random_problem(sup, rng);
+      p.J.resize(2);
+      p.a.resize(2);
+      p.e.resize(2);
+      p.J[1].row(0) = random_matrix(1, p.sys.nv, rng);  // well conditioned
+      Options plain;
+      const auto raw = solve(p, plain);
+      Options var;
+      var.variable_damping = {{0, 0}, {1e-2, 1e-4}};
+      const auto far = solve(p, var);
+      EXPECT_EQ(far->hierarchy().level(1).applied_damping, 0.0);
+      worst_far = std::max(worst_far, (far->tau() - raw->tau()).norm() / (1 + raw->tau().norm()));
+
+      p.J[1].row(0) = p.J[0].row(0) + 1e-7 * random_matrix(1, p.sys.nv, rng);  // near singular
+      var.rank_threshold = 1e-10;
+      const auto near = solve(p, var);
+      Options top;
+      top.levels = 1;
+      const auto first = solve(p, top);
+      const TaskLevel& l2 = near->hierarchy().level(1);
+      const MatrixXd G1 = near->hierarchy().level(0).G;
+      Eigen::JacobiSVD<MatrixXd> svd1(G1, Eigen::ComputeFullV);
+      const MatrixXd N = svd1.matrixV().rightCols(G1.cols() - svd1.rank());
+      const MatrixXd X = l2.G * N;
+      const double smin = Eigen::JacobiSVD<MatrixXd>(X).singularValues().minCoeff();
+      ASSERT_LT(smin, 1e-4);
+      const double lambda2 = (1 - (smin / 1e-4) * (smin / 1e-4)) * 1e-4;
+      EXPECT_NEAR(l2.applied_damping, std::sqrt(lambda2), 1e-6 * std::sqrt(lambda2));
+      const VectorXd r2 = p.e[1] - (l2.mu + l2.G * first->tau());
+      const VectorXd y = (X.transpose() * X + lambda2 * MatrixXd::Identity(X.cols(), X.cols())).ldlt().solve(X.transpose() * r2);
+      const VectorXd expected = first->tau() + N * y;
+      worst_near = std::max(worst_near, (near->tau() - expected).norm() / (1 + expected.norm()));
+    }
+  }
+  EXPECT_LT(worst_far, 1e-14);
+  EXPECT_LT(worst_near, 1e-9);
+  std::printf("variable damping: away from singularities %.1e, near one vs damped LS %.1e\n", worst_far, worst_near);
 }
 
 // Levels 2 and 3 damped (and rank deficient): level 1 is exactly what it is alone, and

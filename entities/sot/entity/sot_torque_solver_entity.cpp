@@ -6,7 +6,8 @@
 // for each task in priority order (first = highest). A contact makes inputs <name>_J
 // (rows x nv) and <name>_drift (rows, Jdot qd; default 0), stacked in the order added; a
 // task makes <name>_J, <name>_drift (default 0), <name>_ddx_ref (the desired task
-// acceleration, default 0), the parameter <name>_damping and the outputs <name>_ddx
+// acceleration, default 0), the parameters <name>_damping (fixed) and <name>_damping_max,
+// <name>_damping_threshold (variable, near singularities) and the outputs <name>_ddx
 // (achieved) and <name>_residual (|ddx_ref - ddx|).
 // Running (allocates nothing): inputs M and b (as RobotDynamics outputs them); outputs tau
 // (na), qdd (nv), f (the stacked contact forces ON the robot) and fault. One solve per
@@ -100,6 +101,7 @@ private:
     Input<VectorXd>* drift;
     Input<VectorXd>* ddx_ref;
     double damping = 0.0;
+    double damping_max = 0.0, damping_threshold = 0.0;
   };
 
   Eigen::Index na() const { return free_flyer_ ? nv_ - 6 : nv_; }
@@ -148,6 +150,16 @@ private:
     add_parameter(n + "_damping", t.damping, "damping lambda of task " + n + " (0: none; units of its singular values)",
                   [](const double& l) {
                     if (!(l >= 0)) throw Error("damping must be >= 0", "SotTorqueSolver damping");
+                  });
+    add_parameter(n + "_damping_max", t.damping_max,
+                  "variable damping of task " + n + ": lambda at a singularity (with " + n + "_damping_threshold)",
+                  [](const double& l) {
+                    if (!(l >= 0)) throw Error("damping_max must be >= 0", "SotTorqueSolver damping_max");
+                  });
+    add_parameter(n + "_damping_threshold", t.damping_threshold,
+                  "variable damping of task " + n + " starts when its smallest singular value is below this (0: off)",
+                  [](const double& e) {
+                    if (!(e >= 0)) throw Error("damping_threshold must be >= 0", "SotTorqueSolver damping_threshold");
                   });
     const std::size_t i = tasks_.size() - 1;
     auto& ddx = add_output<VectorXd>(n + "_ddx", "achieved acceleration of task " + n, [this, i](VectorXd& out, Tick tk) {
@@ -216,6 +228,7 @@ private:
       m.drift = checked(*task.drift, t, task.rows, 1);
       m.ddx_ref = checked(*task.ddx_ref, t, task.rows, 1);
       math_->set_damping(static_cast<int>(i), task.damping);
+      math_->set_variable_damping(static_cast<int>(i), task.damping_max, task.damping_threshold);
     }
     fault_value_ = !math_->solve(M, b, Js_, as_);
   }

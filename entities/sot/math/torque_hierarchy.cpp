@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -83,6 +84,22 @@ bool TorqueHierarchy::change_of_variables() {
   return false;
 }
 
+double TorqueHierarchy::damping_squared(TaskLevel& level, const Eigen::Ref<const Eigen::VectorXd>& sigma,
+                                        double threshold) {
+  double l2 = level.damping * level.damping;
+  if (level.damping_threshold > 0 && level.damping_max > 0) {
+    double smin = std::numeric_limits<double>::infinity();
+    for (Eigen::Index k = 0; k < sigma.size(); ++k)
+      if (sigma(k) > threshold) smin = std::min(smin, sigma(k));
+    if (smin < level.damping_threshold) {
+      const double ratio = smin / level.damping_threshold;
+      l2 += (1.0 - ratio * ratio) * level.damping_max * level.damping_max;
+    }
+  }
+  level.applied_damping = std::sqrt(l2);
+  return l2;
+}
+
 // X = G_i T Z with at least as many rows as columns: Jacobi on X itself, its n_z right
 // singular vectors are V; the null columns of V map Z to the next basis.
 int TorqueHierarchy::solve_tall(TaskLevel& level, double threshold, Eigen::Index m) {
@@ -96,7 +113,7 @@ int TorqueHierarchy::solve_tall(TaskLevel& level, double threshold, Eigen::Index
   // y = sum over the kept directions v_k s_k/(s_k^2 + l^2) u_k' r, with XV.col(k) = u_k s_k.
   auto y = y_.head(nz_);
   y.setZero();
-  const double l2 = level.damping * level.damping;
+  const double l2 = damping_squared(level, sigma, threshold);
   int nnull = 0;
   for (int k = 0; k < nz_; ++k) {
     if (sigma(k) > threshold) {
@@ -125,7 +142,7 @@ int TorqueHierarchy::solve_wide(TaskLevel& level, double threshold, Eigen::Index
   one_sided_jacobi_svd(XT, Vm, sigma);
   auto y = y_.head(nz_);
   y.setZero();
-  const double l2 = level.damping * level.damping;
+  const double l2 = damping_squared(level, sigma, threshold);
   int rank = 0;
   for (int k = 0; k < m; ++k) {
     if (!(sigma(k) > threshold)) continue;
@@ -169,6 +186,7 @@ bool TorqueHierarchy::solve() {
   for (auto& level : levels_) {
     const auto m = level.G.rows();
     level.rank = 0;
+    level.applied_damping = 0;
     if (nz_ == 0) continue;  // no freedom left: the level only reports its residual
     auto GT = GT_.topLeftCorner(m, nt_);
     GT.noalias() = level.G * T;

@@ -59,10 +59,16 @@ struct TaskLevel {
   Eigen::VectorXd mu;       // m
   Eigen::VectorXd ddx_ref;  // m, e* (desired task acceleration)
   double damping = 0.0;     // lambda of this level (units of G's singular values)
+  // Variable damping (doc sec. 6), added to `damping`: lambda_v^2 = (1 - (s_min/eps_s)^2)
+  // damping_max^2 when the smallest kept singular value s_min is below eps_s = damping_threshold
+  // (0: off), so a level is damped only as it nears a singularity.
+  double damping_max = 0.0;
+  double damping_threshold = 0.0;
   // --- results ---
   Eigen::VectorXd ddx;      // achieved G tau + mu with the final tau
   double residual_norm = 0; // |ddx_ref - ddx|
   int rank = 0;             // rank this level used (0 when the freedom was exhausted)
+  double applied_damping = 0; // lambda actually used (fixed and variable)
 };
 
 class TorqueHierarchy {
@@ -92,6 +98,7 @@ private:
   // One level's update y and rank, and the next basis into Znext_ (returns its columns).
   int solve_tall(TaskLevel& level, double threshold, Eigen::Index m);
   int solve_wide(TaskLevel& level, double threshold, Eigen::Index m);
+  static double damping_squared(TaskLevel& level, const Eigen::Ref<const Eigen::VectorXd>& sigma, double threshold);
 
   int na_;
   HierarchySettings settings_;

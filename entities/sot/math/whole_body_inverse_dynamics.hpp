@@ -44,6 +44,11 @@ public:
   const AccelerationTask& task(int i) const { return tasks_[static_cast<std::size_t>(i)]; }
   // Damping of level i (0: none); takes effect at the next solve.
   void set_damping(int i, double lambda) { hierarchy_.level(i).damping = lambda; }
+  // Variable damping of level i near singularities (TaskLevel::damping_max, _threshold).
+  void set_variable_damping(int i, double lambda_max, double singular_threshold) {
+    hierarchy_.level(i).damping_max = lambda_max;
+    hierarchy_.level(i).damping_threshold = singular_threshold;
+  }
   // W for Metric::weighted (na x na, SPD); ignored by the other metrics.
   Eigen::MatrixXd& weight() { return weight_; }
 
