@@ -535,5 +535,21 @@ TEST(VsaActuatorArrayEntity, ItsSignalsAreSizedByTheModelsAndBadSettingsAreRefus
   EXPECT_NEAR(std::get<VectorXd>(g.signal("vsa.x_2").value_at(0))[0], 6.0 / 600.0, 1e-12) << "SEA: x1 = tau / k";
 }
 
+TEST(VsaActuatorArrayEntity, TheMotorsFollowTheGraphsDt) {
+  // One tick of a constant acceleration a from rest moves motor 1 by a dt^2 / 2: with
+  // the graph's dt changed after configuration, the array steps with the new dt.
+  sotvsa::PluginLoader::instance().load("vsa");
+  sotvsa::Graph g;
+  auto& array = g.create("VsaActuatorArray", "vsa");
+  array.set_parameter("models", Value(std::string("SEA")));
+  g.set_dt(2e-4);
+  g.set_constant(g.signal("vsa.motor_accel_0"), Value(VectorXd(Eigen::Vector2d(100.0, 0.0))));
+  g.add_sink(g.signal("vsa.x"));
+  g.run(1);
+  const VectorXd x = std::get<VectorXd>(g.signal("vsa.x").value_at(g.now()));
+  EXPECT_NEAR(x[0], 0.5 * 100.0 * 2e-4 * 2e-4, 1e-15);
+  EXPECT_NEAR(x[2], 100.0 * 2e-4, 1e-15);
+}
+
 }  // namespace
 }  // namespace sotvsa::vsa

@@ -120,6 +120,9 @@ public:
   }
 
 private:
+  void prepare() override {  // dt changed since configuration: same motors, new tick
+    if (array_ && std::abs(array_->dt() - graph().dt()) > 1e-15) array_->set_dt(graph().dt());
+  }
   ActuatorArray& array() const {
     if (!array_) throw Error("no joints yet", name(), "set " + name() + ".models = \"AwAS MACCEPA ...\" first");
     return *array_;

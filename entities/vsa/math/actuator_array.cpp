@@ -25,6 +25,11 @@ ActuatorArray::ActuatorArray(std::vector<std::unique_ptr<ActuatorModel>> models,
   for (int i = 0; i < n; ++i) reset(i, 0.0, nominal_x2(i), 0.0);
 }
 
+void ActuatorArray::set_dt(double dt) {
+  if (!(dt > 0)) throw std::invalid_argument("ActuatorArray: dt must be > 0");
+  dt_ = dt;
+}
+
 double ActuatorArray::nominal_x2(int i) const {
   const ActuatorLimits& l = model(i).limits();
   const double mid = 0.5 * (l.x2_min + l.x2_max);

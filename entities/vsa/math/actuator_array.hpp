@@ -58,6 +58,9 @@ class ActuatorArray {
 
   int size() const { return static_cast<int>(models_.size()); }
   double dt() const { return dt_; }
+  // A new tick length (the graph's dt changed); the motor states are kept. Throws
+  // std::invalid_argument if dt <= 0.
+  void set_dt(double dt);
   int substeps() const { return substeps_; }
   const ActuatorModel& model(int i) const { return *models_[static_cast<std::size_t>(i)]; }
   // For setting a model parameter; the caller resets the joint afterwards.
@@ -71,8 +74,8 @@ class ActuatorArray {
   void reset(int i, double x1, double x2, double q);
   void set_motor_state(int i, const MotorState& s);
   // The deflection giving `torque` at stiffness coordinate x2, by bisection over x1's
-  // range (tau is increasing in x1 over it for AwAS, MACCEPA and SEA); NaN if the range
-  // cannot give that torque.
+  // range: tau is continuous and increasing in x1 there (AwAS, MACCEPA, SEA), so the
+  // torques at the two limits bracket every reachable torque; NaN if they do not.
   double deflection_for(int i, double torque, double x2) const;
   // "Rest at torque": every joint's motors at rest, at its current x2, with the
   // deflection that gives torque[i] at link position q[i], so a standing robot starts in
