@@ -6,6 +6,7 @@ local sotvsa = arg[-1] or "sotvsa"
 local scenarios = {
   "scripts/demo_filter.lua",            -- the kernel at work: a filter as a feedback loop
   "scripts/vsa/single_actuator.lua",    -- the paper's §V-A experiments, AwAS and MACCEPA
+  "scripts/wholebody/balance.lua",      -- both stages on the humanoid: a push rejected on 30 VSAs
 }
 os.execute("mkdir -p " .. out .. " && rm -f " .. out .. "/vsa_metrics.csv")
 local failed = {}

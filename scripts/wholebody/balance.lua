@@ -1,0 +1,208 @@
+-- The paper's two-stage controller closing the loop on the HRP-2-sized humanoid: the
+-- whole-body stage (SotTorqueSolver: contact-consistent inverse dynamics with a strict
+-- hierarchy, at 1 kHz) computes the joint torques that hold the centre of mass, the
+-- chest orientation and the posture; the joint stage (one VsaMpc per joint, 10 kHz)
+-- makes 30 simulated VSAs (VsaActuatorArray) produce them on the whole-body simulator;
+-- a lateral push on the waist is rejected.
+--
+--   simulator q, v --> RobotDynamics --> TaskFeatures --> SotTorqueSolver (1 kHz)
+--        ^                                                   | tau (30)
+--        |                                                   v
+--   VsaActuatorArray.tau <-- 30 x VsaMpc (10 kHz) <-- Selection i
+--
+-- Phases: 1 s settling on ideal torque sources (the joint PD of stand_vsa.lua); the VSAs
+-- take over at rest at the whole-body stage's torques (rest_at_torque); `push` seconds
+-- later a `force` N push along y on the waist for 0.1 s; the run ends `seconds` after the
+-- switch.
+--
+--   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force]
+-- writes <out_dir>/balance.csv and balance.png, prints the stance, the CoM excursion and
+-- the torque tracking, and fails (non-zero exit) if the robot falls or an MPC faults.
+local out = arg and arg[1] or "out"
+local seconds = tonumber(arg and arg[2]) or 1.0
+local force = tonumber(arg and arg[3]) or 40.0
+local push_at = 0.3
+os.execute("mkdir -p " .. out)
+dt(1e-4)
+
+load_plugin("std")
+load_plugin("simulation")
+load_plugin("dynamics")
+load_plugin("sot")
+load_plugin("vsa")
+
+local hrp2 = dofile("scripts/wholebody/hrp2.lua")
+local joints, n = hrp2.joints, #hrp2.joints
+
+local robot = new("WholeBodySimulator", "robot")
+robot.urdf = hrp2.urdf
+local q_half = robot.q(now())
+
+-- Phase 1: a joint PD on torque sources lands and settles the robot.
+local model = new("RobotDynamics", "model", {urdf = hrp2.urdf})
+for _, f in ipairs{"r_sole", "l_sole", "chest"} do model:add_frame(f) end
+set(model.q, q_half)
+local kp, kd_settle = hrp2.gains(model.M(now()), dt())
+local q_ref = {}
+for a = 1, n do q_ref[a] = q_half[7 + a] end
+local ref = new("Constant", "q_ref", {value = q_ref})
+local err = new("Sum", "error", {sign = -1})
+local kp_gain = new("Gain", "kp", {matrix = hrp2.diagonal(kp)})
+local kd_gain = new("Gain", "kd", {matrix = hrp2.diagonal(hrp2.negated(kd_settle))})
+local pd = new("Sum", "pd")
+plug(ref.out, err.a)
+plug(robot.joint_q, err.b)
+plug(err.out, kp_gain.u)
+plug(robot.joint_v, kd_gain.u)
+plug(kp_gain.out, pd.a)
+plug(kd_gain.out, pd.b)
+plug(pd.out, robot.tau)
+sink(robot.q)
+run{seconds = 1.0}
+print(string.format("settled on torque sources: waist z %.5f m", robot.q(now())[3]))
+
+-- The whole-body stage: the model follows the simulator; both soles are rigid supports.
+plug(robot.q, model.q)
+plug(robot.v, model.v)
+local nv = model:nv()
+local sot = new("SotTorqueSolver", "sot", {nv = nv, metric = "support_consistent"})
+plug(model.M, sot.M)
+plug(model.b, sot.b)
+for _, f in ipairs{"r_sole", "l_sole"} do
+  sot:add_contact(f, 6)
+  plug(model[f .. "_J"], sot[f .. "_J"])
+  plug(model[f .. "_dJv"], sot[f .. "_drift"])
+end
+-- 1: the centre of mass held where it settled.
+local com = new("TaskFeature", "com", {kind = "vector", kp = 100, kd = 20})
+plug(model.Jcom, com.J)
+plug(model.com_drift, com.drift)
+plug(robot.v, com.dq)
+plug(model.com, com.p)
+com.p_ref = model.com(now())
+sot:add_task("com", 3)
+plug(com.task_J, sot.com_J)
+plug(com.task_drift, sot.com_drift)
+plug(com.ddx_ref, sot.com_ddx_ref)
+-- 2: the chest upright as it settled.
+local chest = new("TaskFeature", "chest", {kind = "orientation", kp = 100, kd = 20})
+plug(model.chest_J, chest.J)
+plug(model.chest_dJv, chest.drift)
+plug(robot.v, chest.dq)
+plug(model.chest_placement, chest.placement)
+chest.placement_ref = model.chest_placement(now())
+sot:add_task("chest", 3)
+plug(chest.task_J, sot.chest_J)
+plug(chest.task_drift, sot.chest_drift)
+plug(chest.ddx_ref, sot.chest_ddx_ref)
+-- 3: half-sitting, in what the higher tasks leave free.
+local S = {}
+for i = 1, n do
+  S[i] = {}
+  for j = 1, nv do S[i][j] = (j == i + 6) and 1 or 0 end
+end
+local posture = new("TaskFeature", "posture", {kind = "vector", kp = 100, kd = 20})
+posture.J = S
+local zeros = {}
+for a = 1, n do zeros[a] = 0 end
+posture.drift = zeros  -- a constant Jacobian has no drift
+plug(robot.v, posture.dq)
+plug(robot.joint_q, posture.p)
+posture.p_ref = q_ref
+sot:add_task("posture", n)
+plug(posture.task_J, sot.posture_J)
+plug(posture.ddx_ref, sot.posture_ddx_ref)
+sot.posture_damping = 0.01
+period(sot, 10)  -- the whole-body stage at 1 kHz, held in between
+
+-- Phase 2: the VSAs between the whole-body stage and the robot.
+local models = {}
+for a, name in ipairs(joints) do models[a] = hrp2.actuator(name) end
+local vsa = new("VsaActuatorArray", "vsa", {models = table.concat(models, " ")})
+plug(robot.joint_q, vsa.joint_q)
+plug(robot.joint_v, vsa.joint_v)
+local t_switch = now()
+vsa:rest_at_torque(sot.tau(t_switch))
+unplug(robot.tau)
+plug(vsa.tau, robot.tau)
+local metrics = {}
+for a = 1, n do
+  local i = a - 1  -- the array's joints are 0-based, as Selection's start
+  local sel_ref = new("Selection", "tau_ref_" .. i, {start = i, length = 1})
+  local sel_tau = new("Selection", "tau_" .. i, {start = i, length = 1})
+  plug(sot.tau, sel_ref.u)
+  plug(vsa.tau, sel_tau.u)
+  local mpc = new("VsaMpc", "mpc_" .. i, {model = models[a]})
+  plug(sel_ref.out, mpc.tau_ref)
+  plug(vsa["x_" .. i], mpc.x)
+  plug(vsa["dq_" .. i], mpc.dq)
+  plug(vsa["ddq_" .. i], mpc.ddq)
+  plug(mpc.motor_accel, vsa["motor_accel_" .. i])
+  sink(mpc.motor_accel)
+  local m = new("TorqueMetrics", "metrics_" .. i, {capacity = math.floor(seconds / dt()) + 10})
+  plug(sel_ref.out, m.ref)
+  plug(sel_tau.out, m.out)
+  plug(mpc.iterations, m.iterations)
+  plug(mpc.solve_us, m.solve_us)
+  plug(mpc.fault, m.fault)
+  metrics[a] = m
+end
+sink(sot.fault)
+
+local csv, png = out .. "/balance.csv", out .. "/balance.png"
+local tracer = trace{name = "trace_balance", file = csv, decimation = 10, robot.com, com.error, sot.tau, vsa.tau,
+                     vsa.stiffness, robot.foot_wrenches, robot.wrench}
+local com0 = robot.com(now())
+local function run_for(s) return run{seconds = s} end
+local stats = {run_for(push_at)}
+set(robot.wrench, {0, force, 0, 0, 0, 0})
+stats[#stats + 1] = run_for(0.1)
+set(robot.wrench, {0, 0, 0, 0, 0, 0})
+local com_pushed = robot.com(now())
+stats[#stats + 1] = run_for(seconds - push_at - 0.1)
+tracer:close()
+
+-- What happened: the CoM's excursion and return, the stance, the torque tracking.
+local t0, t1 = t_switch * dt(), now() * dt()
+local sum_sq, worst, worst_rms, faults, iterations = 0, 1, -1, 0, 0
+for a = 1, n do
+  local e = metrics[a]:errors(t0, t1)
+  local s = metrics[a]:solver()
+  sum_sq = sum_sq + e[1] ^ 2
+  if e[1] > worst_rms then worst, worst_rms = a, e[1] end
+  faults = faults + s[5]
+  iterations = iterations + s[1] / n
+end
+local com1 = robot.com(now())
+local w = robot.foot_wrenches(now())
+local compute = 0
+for _, s in ipairs(stats) do compute = compute + s.compute_mean_us / #stats end
+print(string.format("push %.0f N for 0.1 s at %.2f s: the CoM %.4f m aside at its end; after %.2f s: CoM at " ..
+                    "(%.4f, %.4f, %.4f) m from where it started; feet carry %.1f N", force, push_at,
+                    com_pushed[2] - com0[2], seconds, com1[1] - com0[1], com1[2] - com0[2], com1[3] - com0[3],
+                    w[3] + w[9]))
+print(string.format("torque tracking: RMS %.4f N m over all joints; worst %s RMS %.4f N m; MPC iterations %.2f per " ..
+                    "tick, faults %d; %.0f us per tick", math.sqrt(sum_sq / n), joints[worst], worst_rms, iterations,
+                    faults, compute))
+
+os.execute(string.format("/usr/bin/python3 scripts/plot_csv.py %s %s 'Two-stage control: a %.0f N push on 30 VSAs' " ..
+                         "'robot.com[1]=CoM y [m]' 'robot.wrench[1]=push [N]' " ..
+                         "'sot.tau[3],vsa.tau[3]=r_knee torque [N m]' 'sot.tau[2],vsa.tau[2]=r_hip_pitch torque [N m]' " ..
+                         "'vsa.stiffness[2],vsa.stiffness[3]=stiffness [N m/rad]' > /dev/null", csv, png, force))
+print("wrote " .. csv .. " and " .. png)
+
+assert(not robot.diverged(now()), "the simulation diverged")
+assert(math.abs(com1[3] - com0[3]) < 0.01, string.format("the CoM dropped %.4f m: the robot did not stand", com0[3] - com1[3]))
+assert(faults == 0, faults .. " MPC faults")
+-- The push moved the robot (a 4 N s impulse on 58 kg is 7 cm/s: millimetres in 0.1 s),
+-- and the CoM task brought it back: kp = 100, kd = 20 is critically damped at 10 rad/s,
+-- which alone leaves under 2 % of the excursion 0.6 s later; the bound, 25 %, leaves room
+-- for the posture task (lower priority, the same gains in what is left free) and the
+-- actuators' lag.
+if force ~= 0 and seconds - push_at - 0.1 >= 0.5 then
+  assert(math.abs(com_pushed[2] - com0[2]) > 1e-3, "the push did not move the CoM")
+  for i = 1, 3 do
+    assert(math.abs(com1[i] - com0[i]) < 0.25 * math.abs(com_pushed[2] - com0[2]),
+           string.format("the CoM did not return (axis %d: %.4f m)", i, com1[i] - com0[i]))
+  end
+end
