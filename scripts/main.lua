@@ -3,17 +3,21 @@
 --   sotvsa scripts/main.lua [out_dir]
 local out = arg and arg[1] or "out"
 local sotvsa = arg[-1] or "sotvsa"
+-- Each: the script, and what follows the output directory on its command line.
 local scenarios = {
-  "scripts/demo_filter.lua",            -- the kernel at work: a filter as a feedback loop
-  "scripts/vsa/single_actuator.lua",    -- the paper's §V-A experiments, AwAS and MACCEPA
-  "scripts/wholebody/balance.lua",      -- both stages on the humanoid: a push rejected on 30 VSAs
+  {"scripts/demo_filter.lua"},           -- the kernel at work: a filter as a feedback loop
+  {"scripts/vsa/single_actuator.lua"},   -- the paper's §V-A experiments, AwAS and MACCEPA
+  -- both stages on the humanoid, torques and stiffnesses: a 40 N push on 30 VSAs
+  {"scripts/wholebody/balance.lua", "1.0", "40", "compliance"},
 }
 os.execute("mkdir -p " .. out .. " && rm -f " .. out .. "/vsa_metrics.csv")
 local failed = {}
 for _, s in ipairs(scenarios) do
-  print("== " .. s)
-  local ok = os.execute(string.format("%q %q %q", sotvsa, s, out))
-  if not ok then failed[#failed + 1] = s end
+  print("== " .. table.concat(s, " "))
+  local command = string.format("%q %q %q", sotvsa, s[1], out)
+  for i = 2, #s do command = command .. string.format(" %q", s[i]) end
+  local ok = os.execute(command)
+  if not ok then failed[#failed + 1] = s[1] end
 end
 print("plots and traces in " .. out .. "/")
 if #failed > 0 then error("failed: " .. table.concat(failed, ", ")) end

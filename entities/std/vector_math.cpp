@@ -1,4 +1,5 @@
-// Pure vector functions of their inputs: Constant, Sum, Gain, Selection, Concatenation.
+// Pure vector functions of their inputs: Constant, Sum, Gain, Selection, Concatenation,
+// and RowStack, its matrix counterpart (stacked Jacobians).
 // None is time-dependent: when nothing upstream changes, a tick costs a check.
 #include "std_entities.hpp"
 
@@ -133,6 +134,29 @@ private:
   });
 };
 
+// [A; B] for matrices with the same number of columns: stacked Jacobians (two soles as
+// one support, SotTorqueSolver-style, for entities that take one matrix).
+class RowStack final : public Entity {
+public:
+  RowStack(Graph& g, std::string name) : Entity(g, std::move(name), "RowStack", "out = [a; b] (matrices, same columns)") {}
+
+private:
+  Input<Eigen::MatrixXd>& a_ = add_input<Eigen::MatrixXd>("a", "upper rows");
+  Input<Eigen::MatrixXd>& b_ = add_input<Eigen::MatrixXd>("b", "lower rows");
+  Output<Eigen::MatrixXd>& out_ = add_output<Eigen::MatrixXd>("out", "[a; b]", [this](Eigen::MatrixXd& out, Tick t) {
+    const Eigen::MatrixXd& a = a_(t);
+    const Eigen::MatrixXd& b = b_(t);
+    if (a.cols() != b.cols()) {
+      throw Error("column counts differ: " + a_.path() + " is " + std::to_string(a.rows()) + " x " +
+                      std::to_string(a.cols()) + ", " + b_.path() + " is " + std::to_string(b.rows()) + " x " +
+                      std::to_string(b.cols()),
+                  name(), "stack matrices with the same number of columns");
+    }
+    out.resize(a.rows() + b.rows(), a.cols());  // no-op once the sizes are settled
+    out << a, b;
+  });
+};
+
 }  // namespace
 
 void register_vector_math(EntityFactory& factory) {
@@ -141,6 +165,7 @@ void register_vector_math(EntityFactory& factory) {
   factory.add<Gain>("Gain", "out = k * u or matrix * u");
   factory.add<Selection>("Selection", "out = a segment of u");
   factory.add<Concatenation>("Concatenation", "out = [a; b]");
+  factory.add<RowStack>("RowStack", "out = [a; b] for matrices with the same columns");
 }
 
 }  // namespace sotvsa::std_entities

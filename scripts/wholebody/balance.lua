@@ -15,12 +15,19 @@
 -- later a `force` N push along y on the waist for 0.1 s; the run ends `seconds` after the
 -- switch.
 --
---   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force]
+-- With `compliance` (4th argument), the inverse-compliance stage (ComplianceSolver, at
+-- 200 Hz) also runs: both soles as support, the waist's compliance reference soft along z
+-- (1/k_z) and stiff otherwise, each joint's stiffness bounded by its actuator's range; its
+-- K = 1/Gamma goes to the MPCs' K_ref, so the springs track stiffness and torque.
+--
+--   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance]
 -- writes <out_dir>/balance.csv and balance.png, prints the stance, the CoM excursion and
 -- the torque tracking, and fails (non-zero exit) if the robot falls or an MPC faults.
 local out = arg and arg[1] or "out"
 local seconds = tonumber(arg and arg[2]) or 1.0
 local force = tonumber(arg and arg[3]) or 40.0
+local with_compliance = arg and arg[4] == "compliance"
+local k_z = 20000.0  -- the waist's vertical stiffness reference [N/m]
 local push_at = 0.3
 os.execute("mkdir -p " .. out)
 dt(1e-4)
@@ -29,6 +36,7 @@ load_plugin("std")
 load_plugin("simulation")
 load_plugin("dynamics")
 load_plugin("sot")
+load_plugin("compliance")
 load_plugin("vsa")
 
 local hrp2 = dofile("scripts/wholebody/hrp2.lua")
@@ -40,7 +48,7 @@ local q_half = robot.q(now())
 
 -- Phase 1: a joint PD on torque sources lands and settles the robot.
 local model = new("RobotDynamics", "model", {urdf = hrp2.urdf})
-for _, f in ipairs{"r_sole", "l_sole", "chest"} do model:add_frame(f) end
+for _, f in ipairs{"r_sole", "l_sole", "chest", "waist"} do model:add_frame(f) end
 set(model.q, q_half)
 local kp, kd_settle = hrp2.gains(model.M(now()), dt())
 local q_ref = {}
@@ -149,9 +157,43 @@ for a = 1, n do
 end
 sink(sot.fault)
 
+-- The inverse-compliance stage: joint stiffnesses for a waist soft along z.
+local compliance
+if with_compliance then
+  -- Stiffness ranges at zero deflection (docs/actuators.md): AwAS 80-2000, MACCEPA 23-470 N m/rad.
+  local k_min, k_max = {}, {}
+  for a = 1, n do
+    local maccepa = models[a] == "MACCEPA"
+    k_min[a], k_max[a] = maccepa and 23 or 80, maccepa and 470 or 2000
+  end
+  compliance = new("ComplianceSolver", "compliance", {na = n, ns = 12, bounded = true, K_min = k_min, K_max = k_max})
+  local support = new("RowStack", "support_J")
+  plug(model.r_sole_J, support.a)
+  plug(model.l_sole_J, support.b)
+  plug(support.out, compliance.support_J)
+  compliance:add_task("waist", 6)
+  plug(model.waist_J, compliance.waist_J)
+  local gamma = {}
+  for i = 1, 6 do
+    gamma[i] = {}
+    for j = 1, 6 do gamma[i][j] = 0 end
+  end
+  gamma[3][3] = 1 / k_z
+  compliance.waist_gamma_ref = gamma
+  period(compliance, 50)
+  for a = 1, n do
+    local sel = new("Selection", "K_ref_" .. (a - 1), {start = a - 1, length = 1})
+    plug(compliance.K, sel.u)
+    plug(sel.out, E["mpc_" .. (a - 1)].K_ref)
+  end
+  sink(compliance.fault)
+end
+
 local csv, png = out .. "/balance.csv", out .. "/balance.png"
-local tracer = trace{name = "trace_balance", file = csv, decimation = 10, robot.com, com.error, sot.tau, vsa.tau,
-                     vsa.stiffness, robot.foot_wrenches, robot.wrench}
+local traced = {name = "trace_balance", file = csv, decimation = 10, robot.com, com.error, sot.tau, vsa.tau,
+                vsa.stiffness, robot.foot_wrenches, robot.wrench}
+if compliance then traced[#traced + 1] = compliance.K end
+local tracer = trace(traced)
 local com0 = robot.com(now())
 local function run_for(s) return run{seconds = s} end
 local stats = {run_for(push_at)}
@@ -185,10 +227,20 @@ print(string.format("torque tracking: RMS %.4f N m over all joints; worst %s RMS
                     "tick, faults %d; %.0f us per tick", math.sqrt(sum_sq / n), joints[worst], worst_rms, iterations,
                     faults, compute))
 
+if compliance then
+  local K, Kd = compliance.K(now()), vsa.stiffness(now())
+  local worst_k = 0
+  for a = 1, n do worst_k = math.max(worst_k, math.abs(Kd[a] - K[a]) / K[a]) end
+  print(string.format("inverse compliance: K* r_hip_pitch %.0f, r_knee %.0f, r_ankle_pitch %.0f N m/rad; the springs " ..
+                      "within %.1f %% of K* (worst joint); fault %s", K[3], K[4], K[5], 100 * worst_k,
+                      tostring(compliance.fault(now()))))
+end
+local stiffness_plot = compliance and "'compliance.K[2],vsa.stiffness[2],compliance.K[3],vsa.stiffness[3]=K* and K [N m/rad]'"
+                       or "'vsa.stiffness[2],vsa.stiffness[3]=stiffness [N m/rad]'"
 os.execute(string.format("/usr/bin/python3 scripts/plot_csv.py %s %s 'Two-stage control: a %.0f N push on 30 VSAs' " ..
                          "'robot.com[1]=CoM y [m]' 'robot.wrench[1]=push [N]' " ..
                          "'sot.tau[3],vsa.tau[3]=r_knee torque [N m]' 'sot.tau[2],vsa.tau[2]=r_hip_pitch torque [N m]' " ..
-                         "'vsa.stiffness[2],vsa.stiffness[3]=stiffness [N m/rad]' > /dev/null", csv, png, force))
+                         "%s > /dev/null", csv, png, force, stiffness_plot))
 print("wrote " .. csv .. " and " .. png)
 
 assert(not robot.diverged(now()), "the simulation diverged")

@@ -296,6 +296,21 @@ TEST_F(Entities, ConcatenationStacks) {
   EXPECT_EQ(vec(g, "c.out", 0), Eigen::Vector3d(1, 2, 3));
 }
 
+TEST_F(Entities, RowStackStacksMatricesAndRefusesDifferentColumnCounts) {
+  Graph g;
+  g.create("RowStack", "s");
+  Eigen::MatrixXd a(1, 3), b(2, 3), expected(3, 3);
+  a << 1, 2, 3;
+  b << 4, 5, 6, 7, 8, 9;
+  expected << 1, 2, 3, 4, 5, 6, 7, 8, 9;
+  g.set_constant(g.signal("s.a"), Value(a));
+  g.set_constant(g.signal("s.b"), Value(b));
+  EXPECT_EQ(output<Eigen::MatrixXd>(g, "s.out")(0), expected);
+  g.set_constant(g.signal("s.b"), Value(Eigen::MatrixXd(Eigen::MatrixXd::Ones(2, 2))));
+  EXPECT_THAT(error_of([&] { output<Eigen::MatrixXd>(g, "s.out")(1); }),
+              HasSubstr("column counts differ: s.a is 1 x 3, s.b is 2 x 2"));
+}
+
 TEST_F(Entities, ConstantHoldsItsValueAndItsShape) {
   Graph g;
   Entity& c = g.create("Constant", "c");
