@@ -47,7 +47,6 @@ ComplianceSolver::ComplianceSolver(int nv, int na, int ns, std::vector<TaskVech>
   zeros_.setZero(na);
   infinite_.setConstant(na, std::numeric_limits<double>::infinity());
   set_stiffness_range(Eigen::VectorXd::Constant(na, 1.0), Eigen::VectorXd::Constant(na, 1e6));
-  set_reference(0.5 * (lo_ + hi_));
   Gamma_ = Gamma_ref_;
   candidate_ = Gamma_ref_;
   second_ = Gamma_ref_;
@@ -63,6 +62,7 @@ void ComplianceSolver::set_bounds(const Eigen::VectorXd& lo, const Eigen::Vector
                                   std::to_string(lo[j]) + ", " + std::to_string(hi[j]) + "]");
   lo_ = lo;
   hi_ = hi;
+  if (reference_is_default_) Gamma_ref_ = 0.5 * (lo_ + hi_);  // mid-range follows the bounds until set
 }
 
 void ComplianceSolver::set_stiffness_range(const Eigen::VectorXd& K_min, const Eigen::VectorXd& K_max) {
@@ -81,6 +81,7 @@ void ComplianceSolver::set_reference(const Eigen::VectorXd& Gamma_ref) {
     throw std::invalid_argument("Gamma_ref needs " + std::to_string(na_) + " entries, got " + std::to_string(Gamma_ref.size()));
   if (!Gamma_ref.allFinite()) throw std::invalid_argument("Gamma_ref must be finite");
   Gamma_ref_ = Gamma_ref;
+  reference_is_default_ = false;
 }
 
 void ComplianceSolver::build_levels(const std::vector<const Eigen::MatrixXd*>& gamma_ref) noexcept {

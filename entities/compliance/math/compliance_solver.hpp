@@ -58,7 +58,7 @@ class ComplianceSolver {
 public:
   // nv velocities (nv - na unactuated), na joints, ns support rows, tasks in priority
   // order (highest first). Bounds default to K in [1, 1e6] N m/rad, Gamma_ref to the
-  // middle of the compliance range.
+  // middle of the compliance range (it follows the bounds until set_reference()).
   ComplianceSolver(int nv, int na, int ns, std::vector<TaskVech> tasks, ComplianceSettings settings = {});
 
   int nv() const { return nv_; }
@@ -110,6 +110,7 @@ private:
   Eigen::MatrixXd single_support_jacobian_;
   ComplianceStatus status_ = ComplianceStatus::ok;
   bool lm_converged_ = true;
+  bool reference_is_default_ = true;  // Gamma_ref = mid-range of the bounds, until set
 };
 
 }  // namespace sotvsa::compliance
