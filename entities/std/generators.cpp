@@ -1,6 +1,6 @@
-// Reference generators of time: Step, PulseTrain, Polynomial (segment), Sine.
-// Each output is time-dependent, a vector of `size` equal elements:
-//   out(t) = offset + amplitude * shape(t * dt)
+// Reference generators of time: Step, PulseTrain, Polynomial (segment), Sine, each a
+// vector of `size` equal elements, out(t) = offset + amplitude * shape(t * dt); and
+// HermiteSegment, a vector trajectory with its velocity and acceleration (task references).
 #include "std_entities.hpp"
 
 #include "sotvsa/kernel/entity.hpp"
@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 namespace sotvsa::std_entities {
 namespace {
@@ -129,6 +130,94 @@ private:
   double frequency_ = 1.0, phase_ = 0.0;
 };
 
+// A cubic Hermite segment of vectors: p(t) from (p0, v0) at t0 to (p1, v1) at t1, with
+// v = dp/dt and a = dv/dt, for a task's p_ref, v_ref, a_ref (a CoM crouch, a thrust that
+// ends at the take-off velocity). Before t0 the outputs are (p0, v0, 0), after t1
+// (p1, v1, 0): the ends are held, so segments chain by re-setting them between runs.
+// With s = (t - t0) / T, T = t1 - t0:
+//   p = h00 p0 + h10 T v0 + h01 p1 + h11 T v1,
+//   h00 = 2s^3 - 3s^2 + 1, h10 = s^3 - 2s^2 + s, h01 = -2s^3 + 3s^2, h11 = s^3 - s^2.
+class HermiteSegment final : public Entity {
+public:
+  HermiteSegment(Graph& g, std::string name)
+      : Entity(g, std::move(name), "HermiteSegment",
+               "a cubic from (p0, v0) at t0 to (p1, v1) at t1, with velocity and acceleration; ends held") {
+    add_parameter("p0", p0_, "start point");
+    add_parameter("v0", v0_, "start velocity (empty: 0)");
+    add_parameter("p1", p1_, "end point");
+    add_parameter("v1", v1_, "end velocity (empty: 0)");
+    add_parameter("t0", t0_, "start time [s]");
+    add_parameter("t1", t1_, "end time [s], > t0");
+    add_command("segment", "set the whole segment at once: p0, v0, p1, v1 (vectors; v empty = 0), t0, t1 [s]",
+                {{"p0", ValueType::Vector, "start point"},
+                 {"v0", ValueType::Vector, "start velocity"},
+                 {"p1", ValueType::Vector, "end point"},
+                 {"v1", ValueType::Vector, "end velocity"},
+                 {"t0", ValueType::Double, "start [s]"},
+                 {"t1", ValueType::Double, "end [s], > t0"}},
+                [this](const std::vector<Value>& a) -> std::optional<Value> {
+                  p0_ = std::get<VectorXd>(a[0]);
+                  v0_ = std::get<VectorXd>(a[1]);
+                  p1_ = std::get<VectorXd>(a[2]);
+                  v1_ = std::get<VectorXd>(a[3]);
+                  t0_ = std::get<double>(a[4]);
+                  t1_ = std::get<double>(a[5]);
+                  check();
+                  touch_parameters();
+                  return std::nullopt;
+                });
+    for (Output<VectorXd>* o : {&p_, &v_, &a_}) {
+      o->depends_on({});
+      o->set_time_dependent(true);
+    }
+  }
+
+private:
+  // Parameters are set one at a time, so consistency is checked where they are used.
+  void check() const {
+    const Eigen::Index n = p0_.size();
+    if (p1_.size() != n || (v0_.size() != 0 && v0_.size() != n) || (v1_.size() != 0 && v1_.size() != n)) {
+      throw Error("sizes differ: p0 " + std::to_string(n) + ", v0 " + std::to_string(v0_.size()) + ", p1 " +
+                      std::to_string(p1_.size()) + ", v1 " + std::to_string(v1_.size()),
+                  name(), "give p0 and p1 the same size, and v0, v1 that size or empty");
+    }
+    if (!(t1_ > t0_)) throw Error("t1 must be greater than t0", name());
+  }
+  // Writes p, v, a at tick t (all three outputs are computed together).
+  void evaluate(Tick t, VectorXd& p, VectorXd& v, VectorXd& acc) const {
+    check();
+    const Eigen::Index n = p0_.size();
+    const double T = t1_ - t0_;
+    const double s = std::clamp((static_cast<double>(t) * graph().dt() - t0_) / T, 0.0, 1.0);
+    const bool inside = s > 0.0 && s < 1.0;
+    const double s2 = s * s, s3 = s2 * s;
+    const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
+    const double d00 = (6 * s2 - 6 * s) / T, d10 = 3 * s2 - 4 * s + 1, d01 = (-6 * s2 + 6 * s) / T, d11 = 3 * s2 - 2 * s;
+    const double e00 = (12 * s - 6) / (T * T), e10 = (6 * s - 4) / T, e01 = (-12 * s + 6) / (T * T), e11 = (6 * s - 2) / T;
+    p.resize(n);  // no-op once the size is settled
+    v.resize(n);
+    acc.resize(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double v0 = v0_.size() ? v0_[i] : 0.0, v1 = v1_.size() ? v1_[i] : 0.0;
+      p[i] = h00 * p0_[i] + h10 * T * v0 + h01 * p1_[i] + h11 * T * v1;
+      v[i] = d00 * p0_[i] + d10 * v0 + d01 * p1_[i] + d11 * v1;
+      acc[i] = inside ? e00 * p0_[i] + e10 * v0 + e01 * p1_[i] + e11 * v1 : 0.0;
+    }
+  }
+  VectorXd p0_ = VectorXd::Zero(1), v0_, p1_ = VectorXd::Zero(1), v1_;
+  double t0_ = 0.0, t1_ = 1.0;
+  VectorXd scratch_v_, scratch_a_, scratch_p_;
+  Output<VectorXd>& p_ = add_output<VectorXd>("p", "position", [this](VectorXd& out, Tick t) {
+    evaluate(t, out, scratch_v_, scratch_a_);
+  });
+  Output<VectorXd>& v_ = add_output<VectorXd>("v", "velocity dp/dt", [this](VectorXd& out, Tick t) {
+    evaluate(t, scratch_p_, out, scratch_a_);
+  });
+  Output<VectorXd>& a_ = add_output<VectorXd>("a", "acceleration dv/dt (0 outside the segment)", [this](VectorXd& out, Tick t) {
+    evaluate(t, scratch_p_, scratch_v_, out);
+  });
+};
+
 }  // namespace
 
 void register_generators(EntityFactory& factory) {
@@ -136,6 +225,7 @@ void register_generators(EntityFactory& factory) {
   factory.add<PulseTrain>("PulseTrain", "pulse train of time");
   factory.add<Polynomial>("Polynomial", "polynomial segment of time");
   factory.add<Sine>("Sine", "sine of time");
+  factory.add<HermiteSegment>("HermiteSegment", "cubic Hermite segment of vectors, with velocity and acceleration");
 }
 
 }  // namespace sotvsa::std_entities

@@ -311,6 +311,42 @@ TEST_F(Entities, RowStackStacksMatricesAndRefusesDifferentColumnCounts) {
               HasSubstr("column counts differ: s.a is 1 x 3, s.b is 2 x 2"));
 }
 
+// The Hermite segment meets its end conditions, its v and a are the derivatives of p
+// (central differences over one tick), and it holds its ends outside [t0, t1].
+TEST_F(Entities, HermiteSegmentMeetsItsEndsAndItsOutputsAreDerivatives) {
+  Graph g;  // dt 1e-4
+  Entity& h = g.create("HermiteSegment", "h");
+  const Eigen::Vector2d p0(0.8, -0.1), v0(0.0, 0.5), p1(0.65, 0.2), v1(1.4, 0.0);
+  h.call("segment", {Value(VectorXd(p0)), Value(VectorXd(v0)), Value(VectorXd(p1)), Value(VectorXd(v1)), Value(0.1),
+                     Value(0.3)});
+  const auto p = [&](Tick t) { return VectorXd(vec(g, "h.p", t)); };
+  const auto v = [&](Tick t) { return VectorXd(vec(g, "h.v", t)); };
+  const auto a = [&](Tick t) { return VectorXd(vec(g, "h.a", t)); };
+  EXPECT_LT((p(1000) - p0).norm(), 1e-12);
+  EXPECT_LT((v(1000) - v0).norm(), 1e-12);
+  EXPECT_LT((p(3000) - p1).norm(), 1e-12);
+  EXPECT_LT((v(3000) - v1).norm(), 1e-12);
+  for (Tick t : {1200, 1777, 2500, 2950}) {
+    // p is a cubic: the central difference of p errs by dt^2/6 times its third
+    // derivative (here below 1e-7), that of v (a quadratic) not at all.
+    EXPECT_LT(((p(t + 1) - p(t - 1)) / 2e-4 - v(t)).norm(), 1e-6) << t;
+    EXPECT_LT(((v(t + 1) - v(t - 1)) / 2e-4 - a(t)).norm(), 1e-6) << t;
+  }
+  EXPECT_LT((p(500) - p0).norm(), 1e-12);   // before: held at the start
+  EXPECT_LT((p(4000) - p1).norm(), 1e-12);  // after: held at the end
+  EXPECT_EQ(a(4000).norm(), 0.0);
+  EXPECT_THAT(error_of([&] {
+                h.call("segment", {Value(VectorXd(p0)), Value(VectorXd()), Value(VectorXd(Eigen::Vector3d::Zero())),
+                                   Value(VectorXd()), Value(0.0), Value(1.0)});
+              }),
+              HasSubstr("sizes differ: p0 2, v0 0, p1 3"));
+  EXPECT_THAT(error_of([&] {
+                h.call("segment", {Value(VectorXd(p0)), Value(VectorXd()), Value(VectorXd(p1)), Value(VectorXd()),
+                                   Value(1.0), Value(1.0)});
+              }),
+              HasSubstr("t1 must be greater than t0"));
+}
+
 TEST_F(Entities, ConstantHoldsItsValueAndItsShape) {
   Graph g;
   Entity& c = g.create("Constant", "c");
