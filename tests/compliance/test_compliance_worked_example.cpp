@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 namespace {
 
 using namespace compliance_test;
@@ -68,7 +70,7 @@ TEST(WorkedExample, DirectModelMatchesNonlinearStatics) {
     const MatrixXd nonlinear = PlanarLeg::nonlinear_compliance(Gamma, 0.01);
     const double err = (linear - nonlinear).cwiseAbs().maxCoeff();
     EXPECT_LT(err, 5e-12) << "Gamma = " << Gamma.transpose() << "\n" << nonlinear;
-    RecordProperty("nonlinear_statics_error_" + std::to_string(Gamma[2] == 0), std::to_string(err));
+    std::printf("[measured] nonlinear statics vs J_|S D J_|S' (absolute, Gamma_ankle = %g): %.3g\n", Gamma[2], err);
   }
 }
 
@@ -143,10 +145,13 @@ TEST(WorkedExample, BoundedHierarchyGivesTheSoftKnee) {
   EXPECT_NEAR(solver.achieved(0)(0, 0), 5e-4, 1e-13) << "level 1 is exact";
   EXPECT_NEAR(solver.achieved(1)(0, 0), 9.2e-3, 0.05e-3) << "the price: x compliance";
   EXPECT_NEAR(solver.achieved(1)(2, 2), 2.06e-2, 0.005e-2) << "and pitch compliance";
-  // The nonlinear statics agree with the achieved compliance (largest entry 2.06e-2, so
-  // the O(h^2 Gamma^3) truncation is ~1e-9 at h = 0.01: 1e-8 with margin; doc: 1.2e-10).
+  // The nonlinear statics agree with the achieved compliance. The knee is 10x softer than
+  // in (a), so the O(h^2 Gamma^3) truncation grows ~1e3: h = 1e-3 N keeps it ~1e-12, and
+  // rounding eps |e| / h ~ 3e-13; 1e-10 bounds both (doc: 1.2e-10).
   const MatrixXd nonlinear = PlanarLeg::nonlinear_compliance(Eigen::Vector3d(G), 1e-3);
-  EXPECT_LT((nonlinear - solver.achieved(1)).cwiseAbs().maxCoeff(), 1e-10);
+  const double err = (nonlinear - solver.achieved(1)).cwiseAbs().maxCoeff();
+  std::printf("[measured] (c) nonlinear statics vs achieved (absolute): %.3g\n", err);
+  EXPECT_LT(err, 1e-10);
 }
 
 TEST(WorkedExample, UnboundedHierarchyGivesNegativeHipAndAnkle) {
