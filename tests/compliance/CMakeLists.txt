@@ -16,3 +16,9 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_compliance.cpp)
   sotvsa_add_benchmark(bench_compliance SOURCES bench_compliance.cpp LIBS sotvsa_compliance_math)
 endif()
+# The README's Lua use, through the shell (needs the dynamics and compliance plugins).
+if(TARGET sotvsa)
+  add_test(NAME compliance.lua_from_the_shell COMMAND $<TARGET_FILE:sotvsa> tests/compliance/compliance_from_lua.lua
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(compliance.lua_from_the_shell PROPERTIES LABELS compliance)
+endif()
