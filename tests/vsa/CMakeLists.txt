@@ -9,3 +9,13 @@ sotvsa_add_test(test_vsa_realtime SOURCES test_vsa_realtime.cpp LIBS sotvsa_vsa_
 sotvsa_add_test(test_vsa_mpc SOURCES test_vsa_mpc.cpp LIBS sotvsa_vsa_math LABELS vsa)
 sotvsa_add_test(test_vsa_plant SOURCES test_vsa_plant.cpp LIBS sotvsa_vsa_math LABELS vsa)
 sotvsa_add_test(test_vsa_actuator_array SOURCES test_vsa_actuator_array.cpp LIBS sotvsa_kernel sotvsa_vsa_math sotvsa_simulation_math sotvsa_dynamics_math sotvsa_test_support LABELS vsa)
+if(TARGET test_vsa_actuator_array)
+  add_dependencies(test_vsa_actuator_array sotvsa_plugin_std sotvsa_plugin_simulation sotvsa_plugin_vsa)
+endif()
+# The humanoid standing on 30 VSAs, assembled through the shell (scripts/wholebody/).
+if(SOTVSA_BUILD_TESTS AND TARGET sotvsa)
+  add_test(NAME vsa.LuaShell.HumanoidStandsOnVsas
+    COMMAND $<TARGET_FILE:sotvsa> scripts/wholebody/stand_vsa.lua ${PROJECT_BINARY_DIR}/test-out-stand 0.2
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(vsa.LuaShell.HumanoidStandsOnVsas PROPERTIES LABELS vsa TIMEOUT 300)
+endif()
