@@ -29,62 +29,22 @@ load_plugin("simulation")
 load_plugin("dynamics")
 load_plugin("vsa")
 
-local urdf = "scripts/models/hrp2_vsa.urdf"
--- The URDF's actuated joints, in order (scripts/models/hrp2_vsa.urdf).
-local joints = {}
-for _, side in ipairs({"r", "l"}) do
-  for _, j in ipairs({"hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll"}) do
-    joints[#joints + 1] = side .. "_" .. j
-  end
-end
-for _, j in ipairs({"chest_yaw", "chest_pitch", "head_yaw", "head_pitch"}) do joints[#joints + 1] = j end
-for _, side in ipairs({"r", "l"}) do
-  for _, j in ipairs({"shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "wrist_yaw", "wrist_pitch", "hand"}) do
-    joints[#joints + 1] = side .. "_" .. j
-  end
-end
+local hrp2 = dofile("scripts/wholebody/hrp2.lua")
+local urdf, joints, actuator = hrp2.urdf, hrp2.joints, hrp2.actuator
+local diagonal, negated = hrp2.diagonal, hrp2.negated
 local n = #joints
-
--- The paper's assignment (§V-B): AwAS on the hips, MACCEPA on the knees; AwAS elsewhere.
-local function actuator(name) return name:find("knee") and "MACCEPA" or "AwAS" end
 
 local robot = new("WholeBodySimulator", "robot")
 robot.urdf = urdf
 local q_half = robot.q(now())
 
--- Joint gains (as tests/simulation/humanoid.hpp's JointPd), from the joint-space inertia
--- at half-sitting: stiffness by joint class; settling damping max(80, 0.1 M_jj / h) on
--- legs and chest, 0.7 of critical elsewhere; the VSA phase's damping at most 0.5 of
--- critical.
+-- Joint gains from the joint-space inertia at half-sitting (hrp2.gains).
 local model = new("RobotDynamics", "model", {urdf = urdf})
 set(model.q, q_half)
-local M = model.M(now())
-local kp, kd_settle, kd_vsa, q_ref = {}, {}, {}, {}
-for a, name in ipairs(joints) do
-  local m_jj = M[6 + a][6 + a]
-  local gain = 3000
-  if name:find("head") then gain = 100 end
-  if name:find("shoulder") or name:find("elbow") then gain = 300 end
-  if name:find("wrist") or name:find("hand") then gain = 30 end
-  kp[a] = gain
-  kd_settle[a] = gain == 3000 and math.max(80, 0.1 * m_jj / dt()) or 2 * 0.7 * math.sqrt(gain * m_jj)
-  kd_vsa[a] = math.min(kd_settle[a], 2 * 0.5 * math.sqrt(gain * m_jj))
-  q_ref[a] = q_half[7 + a]
-end
+local kp, kd_settle, kd_vsa = hrp2.gains(model.M(now()), dt())
+local q_ref = {}
+for a = 1, n do q_ref[a] = q_half[7 + a] end
 delete(model)
-local function diagonal(d)
-  local m = {}
-  for i = 1, #d do
-    m[i] = {}
-    for j = 1, #d do m[i][j] = (i == j) and d[i] or 0 end
-  end
-  return m
-end
-local function negated(v)
-  local r = {}
-  for i = 1, #v do r[i] = -v[i] end
-  return r
-end
 
 -- tau_ref = Kp (q_ref - q) - Kd q'
 local ref = new("Constant", "q_ref", {value = q_ref})
