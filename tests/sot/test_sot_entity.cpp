@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 namespace sotvsa::sot::test {
 namespace {
 
@@ -117,6 +119,62 @@ TEST(SotTorqueSolverEntity, DampingAndMetricAreParametersThatTakeEffectAtOnce) {
   EXPECT_NE(error_of([&] { gr.sot->set_parameter("metric", Value(std::string("nearest"))); }).find("moore_penrose"),
             std::string::npos);
   EXPECT_NE(error_of([&] { gr.sot->set_parameter("posture_damping", Value(-1.0)); }).find(">= 0"), std::string::npos);
+}
+
+// <contact>_active = false releases a support (a jump's flight, one foot lifted): the
+// entity's torque is then the math layer's with only the remaining supports (one foot:
+// 6 rows; none: a free-floating robot), the released rows of f are 0, and switching it
+// back on gives the double-support torque again.
+TEST(SotTorqueSolverEntity, AReleasedContactConstrainsNothingAndCanBeRestored) {
+  Graph gr;
+  const Eigen::VectorXd both = gr.read<Eigen::VectorXd>("sot.tau");
+  EXPECT_TRUE(std::get<bool>(gr.sot->get_parameter("l_sole_active")));
+  gr.sot->set_parameter("l_sole_active", Value(false));
+  {
+    WholeBodyInverseDynamics id(gr.robot.nv, gr.robot.na, 6, {3, 3, gr.robot.na});
+    gr.robot.fill_tasks(id, Eigen::Vector3d(0.2, -0.1, 0.5), gr.R_ref);
+    ASSERT_TRUE(id.solve(gr.robot.M, gr.robot.b, gr.robot.Js.topRows(6), gr.robot.as.head(6)));
+    const Eigen::VectorXd tau = gr.read<Eigen::VectorXd>("sot.tau");
+    const Eigen::VectorXd f = gr.read<Eigen::VectorXd>("sot.f");
+    EXPECT_LT((tau - id.tau()).norm(), 1e-9 * (1 + id.tau().norm())) << (tau - id.tau()).norm();
+    EXPECT_LT((f.head(6) - id.contact_force()).norm(), 1e-9 * (1 + id.contact_force().norm()));
+    EXPECT_EQ(f.tail(6).norm(), 0.0);
+    EXPECT_GT((tau - both).norm(), 1e-3);
+    EXPECT_LT((gr.read<Eigen::VectorXd>("sot.com_ddx") - Eigen::Vector3d(0.2, -0.1, 0.5)).norm(), 1e-8);
+  }
+  gr.sot->set_parameter("r_sole_active", Value(false));
+  {
+    WholeBodyInverseDynamics id(gr.robot.nv, gr.robot.na, 0, {3, 3, gr.robot.na});
+    gr.robot.fill_tasks(id, Eigen::Vector3d(0.2, -0.1, 0.5), gr.R_ref);
+    ASSERT_TRUE(id.solve(gr.robot.M, gr.robot.b, Eigen::MatrixXd(0, gr.robot.nv), Eigen::VectorXd(0)));
+    EXPECT_EQ(gr.read<Eigen::VectorXd>("sot.f").norm(), 0.0);
+    EXPECT_FALSE(gr.read<bool>("sot.fault"));
+    // In flight no torque moves the CoM: G = Jcom B is rounding noise, which the absolute
+    // rank threshold (relative to |G| itself) inverts into an absurd torque.
+    std::printf("no support, CoM task kept: |G_com| = %.1e, |tau| = %.1e N m\n",
+                (gr.robot.Jcom * id.contact().B()).norm(), gr.read<Eigen::VectorXd>("sot.tau").norm());
+  }
+  // ... and should be dropped: with com_active = false the torque is the hierarchy of the
+  // chest and posture tasks alone, and the CoM acceleration is gravity's.
+  gr.sot->set_parameter("com_active", Value(false));
+  {
+    WholeBodyInverseDynamics id(gr.robot.nv, gr.robot.na, 0, {3, gr.robot.na});
+    WholeBodyInverseDynamics full(gr.robot.nv, gr.robot.na, 0, {3, 3, gr.robot.na});
+    gr.robot.fill_tasks(full, Eigen::Vector3d::Zero(), gr.R_ref);
+    for (int i = 0; i < 2; ++i) id.task(i) = full.task(i + 1);
+    ASSERT_TRUE(id.solve(gr.robot.M, gr.robot.b, Eigen::MatrixXd(0, gr.robot.nv), Eigen::VectorXd(0)));
+    const Eigen::VectorXd tau = gr.read<Eigen::VectorXd>("sot.tau");
+    EXPECT_LT((tau - id.tau()).norm(), 1e-9 * (1 + id.tau().norm())) << (tau - id.tau()).norm();
+    EXPECT_LT(tau.norm(), 1e4);
+    const Eigen::VectorXd qdd = gr.read<Eigen::VectorXd>("sot.qdd");
+    EXPECT_LT((gr.robot.Jcom * qdd + gr.robot.com_drift - Eigen::Vector3d(0, 0, -9.81)).norm(), 1e-6);
+  }
+  gr.sot->set_parameter("com_active", Value(true));
+  gr.sot->set_parameter("r_sole_active", Value(true));
+  gr.sot->set_parameter("l_sole_active", Value(true));
+  EXPECT_LT((gr.read<Eigen::VectorXd>("sot.tau") - both).norm(), 1e-12 * (1 + both.norm()));
+  EXPECT_NE(error_of([&] { gr.sot->set_parameter("l_sole_active", Value(std::string("no"))); }).find("l_sole_active"),
+            std::string::npos);
 }
 
 TEST(SotTorqueSolverEntity, WiringOfTheWrongSizeSaysWhichSignalAndBothSizes) {

@@ -4,11 +4,16 @@
 // Configuration (allocates): set `nv` (and `free_flyer`: na = nv - 6, or nv for a fixed
 // base), then call add_contact(name, rows) for each rigid support and add_task(name, rows)
 // for each task in priority order (first = highest). A contact makes inputs <name>_J
-// (rows x nv) and <name>_drift (rows, Jdot qd; default 0), stacked in the order added; a
+// (rows x nv) and <name>_drift (rows, Jdot qd; default 0), stacked in the order added, and
+// the parameter <name>_active (default true: a support that leaves the ground, as a foot in
+// a jump's flight, is switched off with <name>_active = false; its rows of J_S and drift
+// are then zero, so it constrains nothing and its force in f is 0; the sizes stay); a
 // task makes <name>_J, <name>_drift (default 0), <name>_ddx_ref (the desired task
 // acceleration, default 0), the parameters <name>_damping (fixed) and <name>_damping_max,
 // <name>_damping_threshold (variable, near singularities) and the outputs <name>_ddx
-// (achieved) and <name>_residual (|ddx_ref - ddx|).
+// (achieved) and <name>_residual (|ddx_ref - ddx|), and <name>_active (default true; false
+// drops the task: its J is taken as 0, so it uses no freedom and adds no torque, as the
+// CoM task must in flight, where no torque moves the CoM and G = J B is rounding noise).
 // Running (allocates nothing): inputs M and b (as RobotDynamics outputs them); outputs tau
 // (na), qdd (nv), f (the stacked contact forces ON the robot) and fault. One solve per
 // tick, run by whichever output is read first. A solve that fails (M not positive
@@ -93,6 +98,7 @@ private:
     Eigen::Index rows, offset;
     Input<MatrixXd>* J;
     Input<VectorXd>* drift;
+    bool active = true;
   };
   struct Task {
     std::string name;
@@ -102,6 +108,7 @@ private:
     Input<VectorXd>* ddx_ref;
     double damping = 0.0;
     double damping_max = 0.0, damping_threshold = 0.0;
+    bool active = true;
   };
 
   Eigen::Index na() const { return free_flyer_ ? nv_ - 6 : nv_; }
@@ -129,6 +136,8 @@ private:
     c.drift->set_shape({rows, 1});
     c.drift->set_constant(VectorXd(VectorXd::Zero(rows)));
     contacts_.push_back(c);
+    add_parameter(n + "_active", contacts_.back().active,
+                  "support " + n + " holds (true) or is released (false: its rows constrain nothing, its force is 0)");
     contact_rows_ += rows;
     configure();
   }
@@ -161,6 +170,8 @@ private:
                   [](const double& e) {
                     if (!(e >= 0)) throw Error("damping_threshold must be >= 0", "SotTorqueSolver damping_threshold");
                   });
+    add_parameter(n + "_active", t.active,
+                  "task " + n + " is solved (true) or dropped (false: no freedom used, no torque added)");
     const std::size_t i = tasks_.size() - 1;
     auto& ddx = add_output<VectorXd>(n + "_ddx", "achieved acceleration of task " + n, [this, i](VectorXd& out, Tick tk) {
       solve_(tk);
@@ -218,8 +229,15 @@ private:
     const MatrixXd& M = checked(M_, t, nv_, nv_);
     const VectorXd& b = checked(b_, t, nv_, 1);
     for (const auto& c : contacts_) {
-      Js_.middleRows(c.offset, c.rows) = checked(*c.J, t, c.rows, nv_);
-      as_.segment(c.offset, c.rows) = checked(*c.drift, t, c.rows, 1);
+      const MatrixXd& J = checked(*c.J, t, c.rows, nv_);
+      const VectorXd& drift = checked(*c.drift, t, c.rows, 1);
+      if (c.active) {
+        Js_.middleRows(c.offset, c.rows) = J;
+        as_.segment(c.offset, c.rows) = drift;
+      } else {  // released: zero rows, which the pseudo-inverse of J_S A^-1 J_S^T ignores
+        Js_.middleRows(c.offset, c.rows).setZero();
+        as_.segment(c.offset, c.rows).setZero();
+      }
     }
     for (std::size_t i = 0; i < tasks_.size(); ++i) {
       const Task& task = tasks_[i];
@@ -227,6 +245,10 @@ private:
       m.J = checked(*task.J, t, task.rows, nv_);
       m.drift = checked(*task.drift, t, task.rows, 1);
       m.ddx_ref = checked(*task.ddx_ref, t, task.rows, 1);
+      if (!task.active) {  // G = 0 exactly: rank 0 at any threshold, the level changes nothing
+        m.J.setZero();
+        m.drift.setZero();
+      }
       math_->set_damping(static_cast<int>(i), task.damping);
       math_->set_variable_damping(static_cast<int>(i), task.damping_max, task.damping_threshold);
     }
