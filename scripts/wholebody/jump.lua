@@ -1,0 +1,447 @@
+-- The paper's whole-body experiment (Geoffroy et al., ECC 2014, sec. V-B): the HRP-2-sized
+-- humanoid jumps on site. Phases after de Lasa et al. 2010 (docs/robot.md):
+--   settle   joint PD on torque sources (as balance.lua), then the whole-body stage standing
+--   crouch   the CoM down by (stroke - rise), a HermiteSegment at rest at both ends
+--   thrust   the CoM up by `stroke` in 2 stroke / v_to s, ending at the take-off speed
+--            v_to = sqrt(2 g height) (constant 6.5 m/s^2 for 0.10 m and 0.15 m); the chest
+--            orientation held (no rotation of the trunk: the angular momentum stays small)
+--   flight   both supports released (SotTorqueSolver's <contact>_active) and the CoM task
+--            dropped (no torque moves the CoM in flight); the feet kept flat (orientation
+--            tasks), the legs brought to the landing posture (half-sitting) by the posture
+--            task; ends at the first ground contact (robot.contacts)
+--   landing  supports back; the CoM from its touchdown state (position, velocity) to
+--            standing at rest by a HermiteSegment; with `compliance`, the inverse-compliance
+--            stage makes the soles soft (the paper's gamma*_foot, docs/compliance.md sec. 7)
+--            and its K* goes to the MPCs' K_ref
+--   stand    the robot at rest.
+--
+--   simulator q, v --> RobotDynamics --> TaskFeatures --> SotTorqueSolver (1 kHz) --> tau (30)
+--   tau --> robot.tau directly (actuators=ideal), or --> 30 x VsaMpc (10 kHz) --> VsaActuatorArray
+--   --> robot.tau (actuators=vsa: MACCEPA knees, AwAS elsewhere, hrp2.lua)
+--
+--   sotvsa scripts/wholebody/jump.lua [out_dir] [key=value ...] [compliance]
+--     actuators=ideal|vsa (ideal)   height=0.10 (jump height target, m: v_to = sqrt(2 g h))
+--     stroke=0.15 (thrust stroke, m)  rise=0.02 (take-off CoM above standing, m)
+--     compliance (landing compliance; with vsa its K* drives the MPCs' K_ref)
+-- writes <out_dir>/jump.csv (1 kHz), jump_force.csv (10 kHz: ground force, contacts) and
+-- jump.png; prints the metrics; exits non-zero if there was no flight (every corner off
+-- the ground for > 0.1 s), if the robot does not end standing, or on an MPC fault.
+local out = arg and arg[1] or "out"
+local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = 0.02, compliance = false, land = 0.6,
+             flight_chest = 0, flight_feet = 1}
+for i = 2, (arg and #arg or 0) do
+  local k, v = arg[i]:match("^([%w_]+)=(.+)$")
+  if k then
+    assert(opt[k] ~= nil, "unknown option " .. k)
+    opt[k] = tonumber(v) or v
+  elseif arg[i] == "compliance" then
+    opt.compliance = true
+  else
+    error("unknown argument " .. arg[i] .. " (give key=value or compliance)")
+  end
+end
+local with_vsa = opt.actuators == "vsa"
+os.execute("mkdir -p " .. out)
+dt(1e-4)
+local g0 = 9.81
+
+load_plugin("std")
+load_plugin("simulation")
+load_plugin("dynamics")
+load_plugin("sot")
+load_plugin("compliance")
+load_plugin("vsa")
+
+local hrp2 = dofile("scripts/wholebody/hrp2.lua")
+local joints, n = hrp2.joints, #hrp2.joints
+local function index_of(name)
+  for a, j in ipairs(joints) do if j == name then return a end end
+end
+
+local robot = new("WholeBodySimulator", "robot")
+robot.urdf = hrp2.urdf
+local q_half = robot.q(now())
+
+-- Settle: a joint PD on torque sources lands and settles the robot (balance.lua).
+local model = new("RobotDynamics", "model", {urdf = hrp2.urdf})
+for _, f in ipairs{"r_sole", "l_sole", "chest", "waist"} do model:add_frame(f) end
+set(model.q, q_half)
+local kp, kd_settle = hrp2.gains(model.M(now()), dt())
+local q_ref = {}
+for a = 1, n do q_ref[a] = q_half[7 + a] end
+local ref = new("Constant", "q_ref", {value = q_ref})
+local err = new("Sum", "error", {sign = -1})
+local kp_gain = new("Gain", "kp", {matrix = hrp2.diagonal(kp)})
+local kd_gain = new("Gain", "kd", {matrix = hrp2.diagonal(hrp2.negated(kd_settle))})
+local pd = new("Sum", "pd")
+plug(ref.out, err.a)
+plug(robot.joint_q, err.b)
+plug(err.out, kp_gain.u)
+plug(robot.joint_v, kd_gain.u)
+plug(kp_gain.out, pd.a)
+plug(kd_gain.out, pd.b)
+plug(pd.out, robot.tau)
+sink(robot.q)
+run{seconds = 1.0}
+
+-- The whole-body stage: contacts r_sole, l_sole; tasks com > momentum > chest > r_foot > l_foot > posture.
+plug(robot.q, model.q)
+plug(robot.v, model.v)
+local nv = model:nv()
+local mass = model:mass()
+local sot = new("SotTorqueSolver", "sot", {nv = nv, metric = "support_consistent"})
+plug(model.M, sot.M)
+plug(model.b, sot.b)
+for _, f in ipairs{"r_sole", "l_sole"} do
+  sot:add_contact(f, 6)
+  plug(model[f .. "_J"], sot[f .. "_J"])
+  plug(model[f .. "_dJv"], sot[f .. "_drift"])
+end
+local function feature(name, kind, k, d)
+  local t = new("TaskFeature", name, {kind = kind, kp = k, kd = d})
+  plug(robot.v, t.dq)
+  return t
+end
+local function add_task(t, name, rows)
+  sot:add_task(name, rows)
+  plug(t.task_J, sot[name .. "_J"])
+  plug(t.task_drift, sot[name .. "_drift"])
+  plug(t.ddx_ref, sot[name .. "_ddx_ref"])
+end
+-- 1: the CoM along a HermiteSegment (p, v, a into p_ref, v_ref, a_ref).
+local com = feature("com", "vector", 100, 20)
+plug(model.Jcom, com.J)
+plug(model.com_drift, com.drift)
+plug(model.com, com.p)
+local com_path = new("HermiteSegment", "com_path")
+local com_stand = model.com(now())
+com_path:segment(com_stand, {}, com_stand, {}, 0, 1)
+plug(com_path.p, com.p_ref)
+plug(com_path.v, com.v_ref)
+plug(com_path.a, com.a_ref)
+add_task(com, "com", 3)
+-- 2: the centroidal momentum: its angular part held at zero (de Lasa et al.), a damping
+-- ddx_ref = -kd h of h = Ag v; its linear rows (m Jcom) are already fixed by the CoM task,
+-- so their projection is rounding noise below the rank threshold and they add nothing.
+local momentum = feature("momentum", "vector", 0, 20)
+plug(model.Ag, momentum.J)
+plug(model.dAg_v, momentum.drift)
+momentum.p = {0, 0, 0, 0, 0, 0}
+momentum.p_ref = {0, 0, 0, 0, 0, 0}
+add_task(momentum, "momentum", 6)
+-- 3: the chest upright as it settled.
+local chest = feature("chest", "orientation", 100, 20)
+plug(model.chest_J, chest.J)
+plug(model.chest_dJv, chest.drift)
+plug(model.chest_placement, chest.placement)
+chest.placement_ref = model.chest_placement(now())
+add_task(chest, "chest", 3)
+-- 4, 5: the feet flat as they stand (flight only: on the ground the supports hold them).
+local flat = {}
+for _, f in ipairs{"r_sole", "l_sole"} do
+  local name = f:sub(1, 1) .. "_foot"
+  local t = feature(name, "orientation", 400, 40)
+  plug(model[f .. "_J"], t.J)
+  plug(model[f .. "_dJv"], t.drift)
+  plug(model[f .. "_placement"], t.placement)
+  t.placement_ref = model[f .. "_placement"](now())
+  add_task(t, name, 3)
+  sot[name .. "_active"] = false
+  flat[#flat + 1] = name
+end
+-- 6: half-sitting, in what the higher tasks leave free.
+local S = {}
+for i = 1, n do
+  S[i] = {}
+  for j = 1, nv do S[i][j] = (j == i + 6) and 1 or 0 end
+end
+local posture = feature("posture", "vector", 100, 20)
+posture.J = S
+local zeros = {}
+for a = 1, n do zeros[a] = 0 end
+posture.drift = zeros
+plug(robot.joint_q, posture.p)
+posture.p_ref = q_ref
+sot:add_task("posture", n)
+plug(posture.task_J, sot.posture_J)
+plug(posture.ddx_ref, sot.posture_ddx_ref)
+sot.posture_damping = 0.01
+period(sot, 10)  -- the whole-body stage at 1 kHz, held in between
+sink(sot.fault)
+
+-- The actuators: the torques straight into the robot, or 30 VSAs through their MPCs.
+local models, metrics, vsa = {}, {}, nil
+local t_switch = now()
+local tau_actual
+if with_vsa then
+  for a, name in ipairs(joints) do models[a] = hrp2.actuator(name) end
+  vsa = new("VsaActuatorArray", "vsa", {models = table.concat(models, " ")})
+  plug(robot.joint_q, vsa.joint_q)
+  plug(robot.joint_v, vsa.joint_v)
+  vsa:rest_at_torque(sot.tau(t_switch))
+  unplug(robot.tau)
+  plug(vsa.tau, robot.tau)
+  for a = 1, n do
+    local i = a - 1
+    local sel_ref = new("Selection", "tau_ref_" .. i, {start = i, length = 1})
+    local sel_tau = new("Selection", "tau_" .. i, {start = i, length = 1})
+    plug(sot.tau, sel_ref.u)
+    plug(vsa.tau, sel_tau.u)
+    local mpc = new("VsaMpc", "mpc_" .. i, {model = models[a]})
+    plug(sel_ref.out, mpc.tau_ref)
+    plug(vsa["x_" .. i], mpc.x)
+    plug(vsa["dq_" .. i], mpc.dq)
+    plug(vsa["ddq_" .. i], mpc.ddq)
+    plug(mpc.motor_accel, vsa["motor_accel_" .. i])
+    sink(mpc.motor_accel)
+    local m = new("TorqueMetrics", "metrics_" .. i, {capacity = 60000})
+    plug(sel_ref.out, m.ref)
+    plug(sel_tau.out, m.out)
+    plug(mpc.iterations, m.iterations)
+    plug(mpc.solve_us, m.solve_us)
+    plug(mpc.fault, m.fault)
+    metrics[a] = m
+  end
+  tau_actual = vsa.tau
+else
+  unplug(robot.tau)
+  plug(sot.tau, robot.tau)
+  tau_actual = robot.tau
+end
+
+-- The inverse-compliance stage (landing): soft soles, K* to the MPCs.
+local compliance
+if opt.compliance then
+  local k_min, k_max = {}, {}
+  for a = 1, n do
+    local maccepa = hrp2.actuator(joints[a]) == "MACCEPA"
+    k_min[a], k_max[a] = maccepa and 23 or 80, maccepa and 470 or 2000
+  end
+  compliance = new("ComplianceSolver", "compliance", {na = n, ns = 6, bounded = true, K_min = k_min, K_max = k_max})
+  -- gamma*_foot at the sole centre, foot axes (docs/compliance.md sec. 7): soft along z
+  -- (1/2000 m/N), 1/40000 rad/(N m) in the two lateral rotations, stiff otherwise.
+  local gamma = {}
+  for i = 1, 6 do
+    gamma[i] = {}
+    for j = 1, 6 do gamma[i][j] = 0 end
+  end
+  gamma[3][3], gamma[4][4], gamma[5][5] = 1 / 2000, 1 / 40000, 1 / 40000
+  plug(model.waist_J, compliance.support_J)
+  for _, f in ipairs{"r_sole", "l_sole"} do
+    compliance:add_task(f, 6)
+    plug(model[f .. "_J"], compliance[f .. "_J"])
+    compliance[f .. "_gamma_ref"] = gamma
+  end
+  period(compliance, 50)
+  sink(compliance.fault)
+end
+
+-- Traces: 1 kHz for the plot, 10 kHz for the ground force.
+local csv, force_csv, png = out .. "/jump.csv", out .. "/jump_force.csv", out .. "/jump.png"
+local traced = {name = "trace_jump", file = csv, decimation = 10, robot.com, robot.com_velocity, com_path.p,
+                sot.tau, tau_actual, robot.foot_wrenches, robot.contacts, robot.joint_q, robot.momentum,
+                model.chest_placement, model.r_sole_placement}
+if vsa then traced[#traced + 1] = vsa.stiffness end
+if compliance then traced[#traced + 1] = compliance.K end
+local tracer = trace(traced)
+local force_tracer = trace{name = "trace_force", file = force_csv, decimation = 1, robot.foot_wrenches, robot.contacts}
+
+-- Running a phase in 1 ms steps, keeping what the metrics need.
+local phase_at = {}
+local m = {com_max = -1e9, com_min = 1e9, clear = -1e9, airborne_max = 0, airborne_from = nil, sot_faults = 0}
+local function sole_z()
+  local r, l = model.r_sole_placement(now()), model.l_sole_placement(now())
+  return math.min(r[3][4], l[3][4])
+end
+local sole0 = sole_z()
+local function step(seconds, stop)
+  local ticks = math.floor(seconds / dt() + 0.5)
+  local done = 0
+  while done < ticks do
+    local k = math.min(10, ticks - done)
+    run{ticks = k}
+    done = done + k
+    local t = now() * dt()
+    local c = robot.com(now())[3]
+    m.com_max, m.com_min = math.max(m.com_max, c), math.min(m.com_min, c)
+    local contacts = 0
+    for _, x in ipairs(robot.contacts(now())) do contacts = contacts + x end
+    if contacts == 0 then
+      m.airborne_from = m.airborne_from or t
+      m.airborne_max = math.max(m.airborne_max, t - m.airborne_from)
+      m.clear = math.max(m.clear, sole_z() - sole0)
+    else
+      m.airborne_from = nil
+    end
+    if sot.fault(now()) then m.sot_faults = m.sot_faults + 1 end
+    if robot.diverged(now()) then return "diverged" end
+    if stop and stop(contacts) then return "stopped" end
+  end
+  return "done"
+end
+local function phase(name) phase_at[#phase_at + 1] = {name, now() * dt()} end
+
+-- Stand on the whole-body stage.
+phase("stand")
+step(0.3)
+com_stand = robot.com(now())
+local z_stand = com_stand[3]
+
+-- Crouch: the CoM down to where the thrust starts.
+local v_to = math.sqrt(2 * g0 * opt.height)
+local z_low = z_stand + opt.rise - opt.stroke
+local function at(z) return {com_stand[1], com_stand[2], z} end
+local t = now() * dt()
+phase("crouch")
+com_path:segment(at(z_stand), {}, at(z_low), {}, t, t + 0.8)
+step(1.0)
+
+-- Thrust: from rest to (z_stand + rise, v_to) at constant acceleration v_to^2 / (2 stroke).
+local T_thrust = 2 * opt.stroke / v_to
+t = now() * dt()
+phase("thrust")
+com_path:segment(at(z_low), {}, at(z_stand + opt.rise), {0, 0, v_to}, t, t + T_thrust)
+step(T_thrust)
+local v_takeoff_cmd = robot.com_velocity(now())[3]
+
+-- Flight: no supports, no CoM task; feet flat, legs to the landing posture.
+phase("flight")
+local t_flight = now() * dt()
+sot.r_sole_active, sot.l_sole_active, sot.com_active, sot.momentum_active = false, false, false, false
+sot.chest_active = opt.flight_chest == 1
+for _, f in ipairs(flat) do sot[f .. "_active"] = opt.flight_feet == 1 end
+posture.kp, posture.kd = 400, 40
+local touchdown = step(0.8, function(contacts) return contacts > 0 and now() * dt() - t_flight > 0.05 end)
+local t_touch = now() * dt()
+
+-- Landing: supports back, the CoM from its touchdown state to standing at rest.
+phase("landing")
+sot.r_sole_active, sot.l_sole_active, sot.com_active, sot.chest_active = true, true, true, true
+sot.momentum_active = true
+for _, f in ipairs(flat) do sot[f .. "_active"] = false end
+posture.kp, posture.kd = 100, 20
+local c_td, v_td = robot.com(now()), robot.com_velocity(now())
+t = now() * dt()
+com_path:segment({com_stand[1], com_stand[2], c_td[3]}, {0, 0, v_td[3]}, at(z_stand), {}, t, t + opt.land)
+if compliance then
+  -- the joint stiffnesses of soft soles go to the MPCs during the landing
+  for a = 1, n do
+    local sel = new("Selection", "K_ref_" .. (a - 1), {start = a - 1, length = 1})
+    plug(compliance.K, sel.u)
+    if with_vsa then plug(sel.out, E["mpc_" .. (a - 1)].K_ref) end
+  end
+end
+local landing_min = 1e9
+m.com_min = 1e9
+step(opt.land + 0.2)
+landing_min = m.com_min
+phase("stand")
+step(0.6)
+tracer:close()
+force_tracer:close()
+
+-- Metrics from the 10 kHz force trace: vertical ground force, the take-off and touchdown.
+local function read_csv(path)
+  local f = assert(io.open(path))
+  local header = {}
+  for name in f:read("l"):gmatch("[^,]+") do header[#header + 1] = name end
+  local col = {}
+  for i, name in ipairs(header) do col[name] = i end
+  local rows = {}
+  for line in f:lines() do
+    local r = {}
+    for x in line:gmatch("[^,]+") do r[#r + 1] = tonumber(x) end
+    rows[#rows + 1] = r
+  end
+  f:close()
+  return col, rows
+end
+local col, rows = read_csv(force_csv)
+local fz_r, fz_l, tc = col["robot.foot_wrenches[2]"], col["robot.foot_wrenches[8]"], col["time"]
+local peak_thrust, peak_land, t_lift, t_land = 0, 0, nil, nil
+local t_thrust0 = phase_at[3][2]
+local airborne_start
+for _, r in ipairs(rows) do
+  local tt, fz = r[tc], r[fz_r] + r[fz_l]
+  local off = true
+  for c = 0, 7 do if r[col["robot.contacts[" .. c .. "]"]] ~= 0 then off = false end end
+  if tt >= t_thrust0 and tt < t_touch - 1e-9 and not t_lift then peak_thrust = math.max(peak_thrust, fz) end
+  if off and tt > t_thrust0 and not t_lift then t_lift = tt end
+  if t_lift and not off and not t_land then t_land = tt end
+  if t_land and tt < t_land + 0.3 then peak_land = math.max(peak_land, fz) end
+end
+local flight_time = (t_lift and t_land) and (t_land - t_lift) or 0
+
+-- The CoM at take-off, its highest point, the drop at landing, the end.
+local col1, rows1 = read_csv(csv)
+local v_lift, z_lift = 0, 0
+for _, r in ipairs(rows1) do
+  if t_lift and r[col1["time"]] <= t_lift + 1e-9 then
+    v_lift, z_lift = r[col1["robot.com_velocity[2]"]], r[col1["robot.com[2]"]]
+  end
+end
+local com_end = robot.com(now())
+local v_end = robot.com_velocity(now())
+local w = robot.foot_wrenches(now())
+
+print(string.format("jump (%s actuators%s): target %.3f m (take-off %.2f m/s over a %.3f m stroke in %.3f s)",
+                    opt.actuators, compliance and ", landing compliance" or "", opt.height, v_to, opt.stroke, T_thrust))
+print(string.format("  standing CoM %.4f m; crouched to %.4f m", z_stand, z_low))
+print(string.format("  take-off at %.3f s: CoM %.4f m rising %.3f m/s (%.3f m/s at the end of the thrust)",
+                    t_lift or -1, z_lift, v_lift, v_takeoff_cmd))
+print(string.format("  jump height: CoM max %.4f m above standing (%.4f m above take-off; ballistic from take-off " ..
+                    "%.4f m); foot clearance %.4f m", m.com_max - z_stand, m.com_max - z_lift, v_lift ^ 2 / (2 * g0),
+                    m.clear))
+print(string.format("  flight: %.3f s with every corner off the ground (longest stretch %.3f s); touchdown at %.3f s",
+                    flight_time, m.airborne_max, t_land or -1))
+print(string.format("  ground force: peak %.0f N in the thrust (%.2f m g), %.0f N at landing (%.2f m g)", peak_thrust,
+                    peak_thrust / (mass * g0), peak_land, peak_land / (mass * g0)))
+print(string.format("  landing: CoM down to %.4f m, %.4f m below standing; end CoM %.4f m (%.4f from standing), " ..
+                    "|v| %.4f m/s, feet carry %.1f N (m g %.1f N)", landing_min, z_stand - landing_min, com_end[3],
+                    com_end[3] - z_stand, math.sqrt(v_end[1] ^ 2 + v_end[2] ^ 2 + v_end[3] ^ 2), w[3] + w[9], mass * g0))
+local faults = 0
+if with_vsa then
+  local t0, t1 = t_switch * dt(), now() * dt()
+  local sum_sq, worst, worst_rms, iterations = 0, 1, -1, 0
+  for a = 1, n do
+    local e = metrics[a]:errors(t0, t1)
+    local s = metrics[a]:solver()
+    sum_sq = sum_sq + e[1] ^ 2
+    if e[1] > worst_rms then worst, worst_rms = a, e[1] end
+    faults = faults + s[5]
+    iterations = iterations + s[1] / n
+  end
+  print(string.format("  torque tracking: RMS %.3f N m over all joints; worst %s %.3f N m; MPC iterations %.2f per " ..
+                      "tick, faults %d", math.sqrt(sum_sq / n), joints[worst], worst_rms, iterations, faults))
+  for _, name in ipairs{"r_hip_pitch", "r_knee", "r_ankle_pitch"} do
+    local a = index_of(name)
+    local e = metrics[a]:errors(phase_at[3][2], phase_at[3][2] + T_thrust)
+    print(string.format("    %s: RMS %.3f N m over the whole run, %.3f N m in the thrust", name,
+                        metrics[a]:errors(t0, t1)[1], e[1]))
+  end
+end
+print(string.format("  whole-body stage faults: %d", m.sot_faults))
+local phases = {}
+for _, p in ipairs(phase_at) do phases[#phases + 1] = string.format("%s %.3f", p[1], p[2]) end
+print("  phases (s): " .. table.concat(phases, ", "))
+
+local rk, rh = index_of("r_knee") - 1, index_of("r_hip_pitch") - 1
+local tau_name = with_vsa and "vsa.tau" or "robot.tau"
+local stiff = vsa and string.format(" 'vsa.stiffness[%d],vsa.stiffness[%d]%s=stiffness r_hip_pitch, r_knee [N m/rad]'",
+                                    rh, rk, compliance and string.format(",compliance.K[%d],compliance.K[%d]", rh, rk) or "")
+                  or ""
+os.execute(string.format("/usr/bin/python3 scripts/plot_csv.py %s %s 'Vertical jump (%s actuators)' " ..
+                         "'robot.com[2],com_path.p[2]=CoM z [m]' " ..
+                         "'robot.foot_wrenches[2],robot.foot_wrenches[8]=vertical ground force r, l [N]' " ..
+                         "'sot.tau[%d],%s[%d]=r_knee torque ref, actual [N m]' " ..
+                         "'sot.tau[%d],%s[%d]=r_hip_pitch torque ref, actual [N m]'%s > /dev/null",
+                         csv, png, opt.actuators, rk, tau_name, rk, rh, tau_name, rh, stiff))
+print("wrote " .. csv .. ", " .. force_csv .. " and " .. png)
+
+assert(not robot.diverged(now()), "the simulation diverged")
+assert(m.airborne_max > 0.1, string.format("no flight phase: every corner off the ground for at most %.3f s",
+                                            m.airborne_max))
+assert(math.abs(com_end[3] - z_stand) < 0.02, string.format("the robot did not end standing (CoM %.4f m from standing)",
+                                                            com_end[3] - z_stand))
+assert(math.abs(w[3] + w[9] - mass * g0) < 0.05 * mass * g0, "the feet do not carry the robot at the end")
+assert(faults == 0, faults .. " MPC faults")
