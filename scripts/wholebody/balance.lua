@@ -53,17 +53,7 @@ set(model.q, q_half)
 local kp, kd_settle = hrp2.gains(model.M(now()), dt())
 local q_ref = {}
 for a = 1, n do q_ref[a] = q_half[7 + a] end
-local ref = new("Constant", "q_ref", {value = q_ref})
-local err = new("Sum", "error", {sign = -1})
-local kp_gain = new("Gain", "kp", {matrix = hrp2.diagonal(kp)})
-local kd_gain = new("Gain", "kd", {matrix = hrp2.diagonal(hrp2.negated(kd_settle))})
-local pd = new("Sum", "pd")
-plug(ref.out, err.a)
-plug(robot.joint_q, err.b)
-plug(err.out, kp_gain.u)
-plug(robot.joint_v, kd_gain.u)
-plug(kp_gain.out, pd.a)
-plug(kd_gain.out, pd.b)
+local pd = hrp2.joint_pd(robot, q_ref, kp, kd_settle)
 plug(pd.out, robot.tau)
 sink(robot.q)
 run{seconds = 1.0}
@@ -124,37 +114,9 @@ sot.posture_damping = 0.01
 period(sot, 10)  -- the whole-body stage at 1 kHz, held in between
 
 -- Phase 2: the VSAs between the whole-body stage and the robot.
-local models = {}
-for a, name in ipairs(joints) do models[a] = hrp2.actuator(name) end
-local vsa = new("VsaActuatorArray", "vsa", {models = table.concat(models, " ")})
-plug(robot.joint_q, vsa.joint_q)
-plug(robot.joint_v, vsa.joint_v)
 local t_switch = now()
-vsa:rest_at_torque(sot.tau(t_switch))
-unplug(robot.tau)
-plug(vsa.tau, robot.tau)
-local metrics = {}
-for a = 1, n do
-  local i = a - 1  -- the array's joints are 0-based, as Selection's start
-  local sel_ref = new("Selection", "tau_ref_" .. i, {start = i, length = 1})
-  local sel_tau = new("Selection", "tau_" .. i, {start = i, length = 1})
-  plug(sot.tau, sel_ref.u)
-  plug(vsa.tau, sel_tau.u)
-  local mpc = new("VsaMpc", "mpc_" .. i, {model = models[a]})
-  plug(sel_ref.out, mpc.tau_ref)
-  plug(vsa["x_" .. i], mpc.x)
-  plug(vsa["dq_" .. i], mpc.dq)
-  plug(vsa["ddq_" .. i], mpc.ddq)
-  plug(mpc.motor_accel, vsa["motor_accel_" .. i])
-  sink(mpc.motor_accel)
-  local m = new("TorqueMetrics", "metrics_" .. i, {capacity = math.floor(seconds / dt()) + 10})
-  plug(sel_ref.out, m.ref)
-  plug(sel_tau.out, m.out)
-  plug(mpc.iterations, m.iterations)
-  plug(mpc.solve_us, m.solve_us)
-  plug(mpc.fault, m.fault)
-  metrics[a] = m
-end
+local stage = hrp2.joint_stage(robot, sot.tau, seconds)
+local vsa, models = stage.vsa, stage.models
 sink(sot.fault)
 
 -- The inverse-compliance stage: joint stiffnesses for a waist soft along z.
@@ -206,15 +168,7 @@ tracer:close()
 
 -- What happened: the CoM's excursion and return, the stance, the torque tracking.
 local t0, t1 = t_switch * dt(), now() * dt()
-local sum_sq, worst, worst_rms, faults, iterations = 0, 1, -1, 0, 0
-for a = 1, n do
-  local e = metrics[a]:errors(t0, t1)
-  local s = metrics[a]:solver()
-  sum_sq = sum_sq + e[1] ^ 2
-  if e[1] > worst_rms then worst, worst_rms = a, e[1] end
-  faults = faults + s[5]
-  iterations = iterations + s[1] / n
-end
+local rms, worst, worst_rms, iterations, faults = hrp2.tracking(stage, t0, t1)
 local com1 = robot.com(now())
 local w = robot.foot_wrenches(now())
 local compute = 0
@@ -224,7 +178,7 @@ print(string.format("push %.0f N for 0.1 s at %.2f s: the CoM %.4f m aside at it
                     com_pushed[2] - com0[2], seconds, com1[1] - com0[1], com1[2] - com0[2], com1[3] - com0[3],
                     w[3] + w[9]))
 print(string.format("torque tracking: RMS %.4f N m over all joints; worst %s RMS %.4f N m; MPC iterations %.2f per " ..
-                    "tick, faults %d; %.0f us per tick", math.sqrt(sum_sq / n), joints[worst], worst_rms, iterations,
+                    "tick, faults %d; %.0f us per tick", rms, joints[worst], worst_rms, iterations,
                     faults, compute))
 
 if compliance then

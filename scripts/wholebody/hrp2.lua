@@ -4,6 +4,9 @@
 --
 --   local hrp2 = dofile("scripts/wholebody/hrp2.lua")
 --   hrp2.joints[a], hrp2.actuator(name), hrp2.gains(M, dt) -> kp, kd_settle, kd_vsa
+--   hrp2.joint_pd(robot, q_ref, kp, kd) -> pd (pd.out: tau = Kp (q_ref - q) - Kd q'; pd.kd)
+--   hrp2.joint_stage(robot, tau_ref, seconds) -> stage (30 VsaMpc + a VsaActuatorArray)
+--   hrp2.tracking(stage, t0, t1) -> RMS, worst joint and its RMS, iterations, faults
 local hrp2 = {urdf = "scripts/models/hrp2_vsa.urdf"}
 
 -- Actuated joints in order (legs, chest, head, arms), as the URDF and robot.md list them.
@@ -56,6 +59,80 @@ function hrp2.negated(v)
   local r = {}
   for i = 1, #v do r[i] = -v[i] end
   return r
+end
+
+-- A joint PD of std entities: pd.out = Kp (q_ref - q) - Kd q' from the robot's joint
+-- state (a WholeBodySimulator); pd.kd is the Gain whose matrix is -Kd.
+function hrp2.joint_pd(robot, q_ref, kp, kd)
+  local ref = new("Constant", "q_ref", {value = q_ref})
+  local err = new("Sum", "error", {sign = -1})
+  local kp_gain = new("Gain", "kp", {matrix = hrp2.diagonal(kp)})
+  local kd_gain = new("Gain", "kd", {matrix = hrp2.diagonal(hrp2.negated(kd))})
+  local pd = new("Sum", "pd")
+  plug(ref.out, err.a)
+  plug(robot.joint_q, err.b)
+  plug(err.out, kp_gain.u)
+  plug(robot.joint_v, kd_gain.u)
+  plug(kp_gain.out, pd.a)
+  plug(kd_gain.out, pd.b)
+  return {out = pd.out, kd = kd_gain}
+end
+
+-- The joint stage between a torque reference (a signal of 30) and the robot: a
+-- VsaActuatorArray on the robot's joints (its springs put at rest at the reference's
+-- current torques, so the switch is an equilibrium), one VsaMpc per joint tracking its
+-- element of tau_ref, and a TorqueMetrics per joint sized for `seconds`. Replaces
+-- whatever drove robot.tau.
+function hrp2.joint_stage(robot, tau_ref, seconds)
+  local n = #joints
+  local models = {}
+  for a, name in ipairs(joints) do models[a] = hrp2.actuator(name) end
+  local vsa = new("VsaActuatorArray", "vsa", {models = table.concat(models, " ")})
+  plug(robot.joint_q, vsa.joint_q)
+  plug(robot.joint_v, vsa.joint_v)
+  vsa:rest_at_torque(tau_ref(now()))
+  unplug(robot.tau)
+  plug(vsa.tau, robot.tau)
+  local stage = {vsa = vsa, models = models, mpcs = {}, metrics = {}, references = {}}
+  for a = 1, n do
+    local i = a - 1  -- the array's joints are 0-based, as Selection's start
+    local sel_ref = new("Selection", "tau_ref_" .. i, {start = i, length = 1})
+    local sel_tau = new("Selection", "tau_" .. i, {start = i, length = 1})
+    plug(tau_ref, sel_ref.u)
+    plug(vsa.tau, sel_tau.u)
+    local mpc = new("VsaMpc", "mpc_" .. i, {model = models[a]})
+    plug(sel_ref.out, mpc.tau_ref)
+    plug(vsa["x_" .. i], mpc.x)
+    plug(vsa["dq_" .. i], mpc.dq)
+    plug(vsa["ddq_" .. i], mpc.ddq)
+    plug(mpc.motor_accel, vsa["motor_accel_" .. i])
+    sink(mpc.motor_accel)
+    local m = new("TorqueMetrics", "metrics_" .. i, {capacity = math.floor(seconds / dt()) + 10})
+    plug(sel_ref.out, m.ref)
+    plug(sel_tau.out, m.out)
+    plug(mpc.iterations, m.iterations)
+    plug(mpc.solve_us, m.solve_us)
+    plug(mpc.fault, m.fault)
+    stage.mpcs[a], stage.metrics[a], stage.references[a] = mpc, m, sel_ref
+  end
+  return stage
+end
+
+-- Torque tracking of the joint stage over [t0, t1] s: RMS over the joints of each
+-- joint's RMS error, the worst joint (index) and its RMS, mean MPC iterations per tick,
+-- MPC faults.
+function hrp2.tracking(stage, t0, t1)
+  local n = #joints
+  local sum_sq, worst, worst_rms, faults, iterations = 0, 1, -1, 0, 0
+  for a = 1, n do
+    local e = stage.metrics[a]:errors(t0, t1)
+    local s = stage.metrics[a]:solver()
+    sum_sq = sum_sq + e[1] ^ 2
+    if e[1] > worst_rms then worst, worst_rms = a, e[1] end
+    faults = faults + s[5]
+    iterations = iterations + s[1] / n
+  end
+  return math.sqrt(sum_sq / n), worst, worst_rms, iterations, faults
 end
 
 return hrp2

@@ -47,17 +47,8 @@ for a = 1, n do q_ref[a] = q_half[7 + a] end
 delete(model)
 
 -- tau_ref = Kp (q_ref - q) - Kd q'
-local ref = new("Constant", "q_ref", {value = q_ref})
-local err = new("Sum", "error", {sign = -1})
-local kp_gain = new("Gain", "kp", {matrix = diagonal(kp)})
-local kd_gain = new("Gain", "kd", {matrix = diagonal(negated(kd_settle))})
-local tau_ref = new("Sum", "tau_ref")
-plug(ref.out, err.a)
-plug(robot.joint_q, err.b)
-plug(err.out, kp_gain.u)
-plug(robot.joint_v, kd_gain.u)
-plug(kp_gain.out, tau_ref.a)
-plug(kd_gain.out, tau_ref.b)
+local pd = hrp2.joint_pd(robot, q_ref, kp, kd_settle)
+local tau_ref = {out = pd.out}
 
 -- Phase 1: settle on torque sources.
 plug(tau_ref.out, robot.tau)
@@ -67,38 +58,9 @@ local t_switch = now()
 print(string.format("settled on torque sources: waist z %.5f m", robot.q(t_switch)[3]))
 
 -- Phase 2: the VSAs between the PD and the robot.
-kd_gain.matrix = diagonal(negated(kd_vsa))
-local models = {}
-for a, name in ipairs(joints) do models[a] = actuator(name) end
-local vsa = new("VsaActuatorArray", "vsa", {models = table.concat(models, " ")})
-plug(robot.joint_q, vsa.joint_q)
-plug(robot.joint_v, vsa.joint_v)
-vsa:rest_at_torque(tau_ref.out(t_switch))
-unplug(robot.tau)
-plug(vsa.tau, robot.tau)
-
-local mpcs, metrics = {}, {}
-for a = 1, n do
-  local i = a - 1  -- the array's joints are 0-based, as Selection's start
-  local sel_ref = new("Selection", "tau_ref_" .. i, {start = i, length = 1})
-  local sel_tau = new("Selection", "tau_" .. i, {start = i, length = 1})
-  plug(tau_ref.out, sel_ref.u)
-  plug(vsa.tau, sel_tau.u)
-  local mpc = new("VsaMpc", "mpc_" .. i, {model = models[a]})
-  plug(sel_ref.out, mpc.tau_ref)
-  plug(vsa["x_" .. i], mpc.x)
-  plug(vsa["dq_" .. i], mpc.dq)
-  plug(vsa["ddq_" .. i], mpc.ddq)
-  plug(mpc.motor_accel, vsa["motor_accel_" .. i])
-  sink(mpc.motor_accel)
-  local m = new("TorqueMetrics", "metrics_" .. i, {capacity = math.floor(seconds / dt()) + 10})
-  plug(sel_ref.out, m.ref)
-  plug(sel_tau.out, m.out)
-  plug(mpc.iterations, m.iterations)
-  plug(mpc.solve_us, m.solve_us)
-  plug(mpc.fault, m.fault)
-  mpcs[a], metrics[a] = mpc, m
-end
+pd.kd.matrix = diagonal(negated(kd_vsa))
+local stage = hrp2.joint_stage(robot, pd.out, seconds)
+local vsa, models, metrics = stage.vsa, stage.models, stage.metrics
 
 local csv, png = out .. "/stand_vsa.csv", out .. "/stand_vsa.png"
 local tracer = trace{name = "trace_stand", file = csv, decimation = 10, robot.q, tau_ref.out, vsa.tau, vsa.stiffness,
@@ -109,20 +71,12 @@ tracer:close()
 
 -- Metrics: torque tracking per joint, solver statistics, the stance.
 local t0, t1 = t_switch * dt(), now() * dt()
-local sum_sq, worst, worst_rms, faults, iterations = 0, 1, -1, 0, 0
-for a = 1, n do
-  local e = metrics[a]:errors(t0, t1)
-  local s = metrics[a]:solver()
-  sum_sq = sum_sq + e[1] ^ 2
-  if e[1] > worst_rms then worst, worst_rms = a, e[1] end
-  faults = faults + s[5]
-  iterations = iterations + s[1] / n
-end
+local rms, worst, worst_rms, iterations, faults = hrp2.tracking(stage, t0, t1)
 local z = robot.q(now())[3]
 local w = robot.foot_wrenches(now())
 print(string.format("on VSAs for %.2f s: waist z %.5f -> %.5f m; feet carry %.1f N", seconds, z0, z, w[3] + w[9]))
 print(string.format("torque tracking: RMS %.4f N m over all joints; worst %s RMS %.4f N m; MPC iterations %.2f per tick, " ..
-                    "faults %d; %.0f us per tick", math.sqrt(sum_sq / n), joints[worst], worst_rms, iterations, faults,
+                    "faults %d; %.0f us per tick", rms, joints[worst], worst_rms, iterations, faults,
                     stats.compute_mean_us))
 for _, a in ipairs({3, 4, 5, 14}) do
   local e = metrics[a]:errors(t0, t1)
@@ -139,7 +93,7 @@ end
 local shown = {3, 4, 5, 14}  -- r_hip_pitch, r_knee, r_ankle_pitch, chest_pitch
 local torques = {}
 for _, a in ipairs(shown) do
-  torques[#torques + 1] = string.format("'tau_ref.out[%d],vsa.tau[%d]=%s torque [N m]'", a - 1, a - 1, joints[a])
+  torques[#torques + 1] = string.format("'pd.out[%d],vsa.tau[%d]=%s torque [N m]'", a - 1, a - 1, joints[a])
 end
 os.execute(string.format("/usr/bin/python3 scripts/plot_csv.py %s %s 'HRP-2-sized humanoid standing on 30 VSAs' " ..
                          "'robot.q[2]=waist z [m]' %s '%s=stiffness [N m/rad]' > /dev/null", csv, png,
