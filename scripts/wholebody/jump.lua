@@ -311,6 +311,15 @@ sot.r_sole_active, sot.l_sole_active, sot.com_active, sot.momentum_active = fals
 sot.chest_active = opt.flight_chest == 1
 for _, f in ipairs(flat) do sot[f .. "_active"] = opt.flight_feet == 1 end
 posture.kp, posture.kd = 400, 40
+if compliance and with_vsa then
+  -- the legs made soft for the landing: the joint stiffnesses of soft soles (K*) go to the
+  -- MPCs from the flight on, so the springs are soft when the feet touch down
+  for a = 1, n do
+    local sel = new("Selection", "K_ref_" .. (a - 1), {start = a - 1, length = 1})
+    plug(compliance.K, sel.u)
+    plug(sel.out, E["mpc_" .. (a - 1)].K_ref)
+  end
+end
 local touchdown = step(0.8, function(contacts) return contacts > 0 and now() * dt() - t_flight > 0.05 end)
 local t_touch = now() * dt()
 
@@ -323,14 +332,6 @@ posture.kp, posture.kd = 100, 20
 local c_td, v_td = robot.com(now()), robot.com_velocity(now())
 t = now() * dt()
 com_path:segment({com_stand[1], com_stand[2], c_td[3]}, {0, 0, v_td[3]}, at(z_stand), {}, t, t + opt.land)
-if compliance then
-  -- the joint stiffnesses of soft soles go to the MPCs during the landing
-  for a = 1, n do
-    local sel = new("Selection", "K_ref_" .. (a - 1), {start = a - 1, length = 1})
-    plug(compliance.K, sel.u)
-    if with_vsa then plug(sel.out, E["mpc_" .. (a - 1)].K_ref) end
-  end
-end
 local landing_min = 1e9
 m.com_min = 1e9
 step(opt.land + 0.2)
@@ -360,15 +361,23 @@ local col, rows = read_csv(force_csv)
 local fz_r, fz_l, tc = col["robot.foot_wrenches[2]"], col["robot.foot_wrenches[8]"], col["time"]
 local peak_thrust, peak_land, t_lift, t_land = 0, 0, nil, nil
 local t_thrust0 = phase_at[3][2]
-local airborne_start
+-- the flight: the longest stretch after the thrust starts with every corner off the ground
+local run_from, best = nil, 0
 for _, r in ipairs(rows) do
-  local tt, fz = r[tc], r[fz_r] + r[fz_l]
+  local tt = r[tc]
   local off = true
   for c = 0, 7 do if r[col["robot.contacts[" .. c .. "]"]] ~= 0 then off = false end end
-  if tt >= t_thrust0 and tt < t_touch - 1e-9 and not t_lift then peak_thrust = math.max(peak_thrust, fz) end
-  if off and tt > t_thrust0 and not t_lift then t_lift = tt end
-  if t_lift and not off and not t_land then t_land = tt end
-  if t_land and tt < t_land + 0.3 then peak_land = math.max(peak_land, fz) end
+  if tt >= t_thrust0 and off then
+    run_from = run_from or tt
+    if tt - run_from > best then best, t_lift, t_land = tt - run_from, run_from, tt + dt() end
+  else
+    run_from = nil
+  end
+end
+for _, r in ipairs(rows) do
+  local tt, fz = r[tc], r[fz_r] + r[fz_l]
+  if t_lift and tt >= t_thrust0 and tt < t_lift then peak_thrust = math.max(peak_thrust, fz) end
+  if t_land and tt >= t_land and tt < t_land + 0.3 then peak_land = math.max(peak_land, fz) end
 end
 local flight_time = (t_lift and t_land) and (t_land - t_lift) or 0
 
