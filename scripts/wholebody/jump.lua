@@ -217,20 +217,31 @@ if opt.compliance then
     local maccepa = hrp2.actuator(joints[a]) == "MACCEPA"
     k_min[a], k_max[a] = maccepa and 23 or 80, maccepa and 470 or 2000
   end
-  compliance = new("ComplianceSolver", "compliance", {na = n, ns = 6, bounded = true, K_min = k_min, K_max = k_max})
-  -- gamma*_foot at the sole centre, foot axes (docs/compliance.md sec. 7): soft along z
-  -- (1/2000 m/N), 1/40000 rad/(N m) in the two lateral rotations, stiff otherwise.
-  local gamma = {}
+  compliance = new("ComplianceSolver", "compliance", {na = n, ns = 6, bounded = true, K_min = k_min, K_max = k_max,
+                                                     length_scale = 0.2})
+  -- gamma*_foot at the sole centre (docs/compliance.md sec. 7; world axes = the foot's up to
+  -- the yaw, the soles are level): 1/2000 m/N along z, 1/40000 rad/(N m) in the two lateral
+  -- rotations, stiff (0) otherwise. Each sole's compliance is taken relative to the waist
+  -- (the support of this stage): the leg's own compliance, what meets the ground at touchdown.
+  -- The full reference cannot be met within the actuators' ranges (the rotations would need
+  -- joints stiffer than K_max) and, as one task, its stiff entries dominate and every joint
+  -- goes to K_max; so the soft direction comes first (a task weighted on the z entry only),
+  -- the whole reference second, in what is left.
+  local gamma, W = {}, {}
   for i = 1, 6 do
-    gamma[i] = {}
-    for j = 1, 6 do gamma[i][j] = 0 end
+    gamma[i], W[i] = {}, {}
+    for j = 1, 6 do gamma[i][j], W[i][j] = 0, 0 end
   end
   gamma[3][3], gamma[4][4], gamma[5][5] = 1 / 2000, 1 / 40000, 1 / 40000
+  W[3][3] = 1
   plug(model.waist_J, compliance.support_J)
-  for _, f in ipairs{"r_sole", "l_sole"} do
-    compliance:add_task(f, 6)
-    plug(model[f .. "_J"], compliance[f .. "_J"])
-    compliance[f .. "_gamma_ref"] = gamma
+  for _, level in ipairs{"_soft", ""} do
+    for _, f in ipairs{"r_sole", "l_sole"} do
+      compliance:add_task(f .. level, 6)
+      plug(model[f .. "_J"], compliance[f .. level .. "_J"])
+      compliance[f .. level .. "_gamma_ref"] = gamma
+      if level == "_soft" then compliance:set_task_weights(f .. level, W) end
+    end
   end
   period(compliance, 50)
   sink(compliance.fault)
@@ -274,6 +285,7 @@ local function step(seconds, stop)
       m.airborne_from = nil
     end
     if sot.fault(now()) then m.sot_faults = m.sot_faults + 1 end
+    if m.track_k then m.k_land_min = math.min(m.k_land_min or 1e9, vsa.stiffness(now())[index_of("r_knee")]) end
     if robot.diverged(now()) then return "diverged" end
     if stop and stop(contacts) then return "stopped" end
   end
@@ -322,6 +334,10 @@ if compliance and with_vsa then
 end
 local touchdown = step(0.8, function(contacts) return contacts > 0 and now() * dt() - t_flight > 0.05 end)
 local t_touch = now() * dt()
+if vsa then
+  m.k_touch = vsa.stiffness(now())[index_of("r_knee")]
+  m.track_k = true
+end
 
 -- Landing: supports back, the CoM from its touchdown state to standing at rest.
 phase("landing")
@@ -336,6 +352,13 @@ local landing_min = 1e9
 m.com_min = 1e9
 step(opt.land + 0.2)
 landing_min = m.com_min
+m.track_k = false
+if compliance and with_vsa then
+  for a = 1, n do  -- standing: the stiffness free again (K_ref NaN, the MPC's default)
+    unplug(E["mpc_" .. (a - 1)].K_ref)
+    set(E["mpc_" .. (a - 1)].K_ref, {0 / 0})
+  end
+end
 phase("stand")
 step(0.6)
 tracer:close()
@@ -374,10 +397,20 @@ for _, r in ipairs(rows) do
     run_from = nil
   end
 end
+-- the landing's force also as its 20 ms moving average: the 10 kHz peak is the impact of
+-- the feet (the mass below the ankle springs on the ground's 2e5 N/m corners), the
+-- average what decelerates the body
+local window, sum, queue, peak_land_avg = math.floor(0.02 / dt() + 0.5), 0, {}, 0
 for _, r in ipairs(rows) do
   local tt, fz = r[tc], r[fz_r] + r[fz_l]
   if t_lift and tt >= t_thrust0 and tt < t_lift then peak_thrust = math.max(peak_thrust, fz) end
-  if t_land and tt >= t_land and tt < t_land + 0.3 then peak_land = math.max(peak_land, fz) end
+  if t_land and tt >= t_land and tt < t_land + 0.3 then
+    peak_land = math.max(peak_land, fz)
+    queue[#queue + 1] = fz
+    sum = sum + fz
+    if #queue > window then sum = sum - queue[#queue - window] end
+    if #queue >= window then peak_land_avg = math.max(peak_land_avg, sum / window) end
+  end
 end
 local flight_time = (t_lift and t_land) and (t_land - t_lift) or 0
 
@@ -403,8 +436,9 @@ print(string.format("  jump height: CoM max %.4f m above standing (%.4f m above 
                     m.clear))
 print(string.format("  flight: %.3f s with every corner off the ground (longest stretch %.3f s); touchdown at %.3f s",
                     flight_time, m.airborne_max, t_land or -1))
-print(string.format("  ground force: peak %.0f N in the thrust (%.2f m g), %.0f N at landing (%.2f m g)", peak_thrust,
-                    peak_thrust / (mass * g0), peak_land, peak_land / (mass * g0)))
+print(string.format("  ground force: peak %.0f N in the thrust (%.2f m g), %.0f N at landing (%.2f m g; %.0f N = %.2f m g " ..
+                    "averaged over 20 ms)", peak_thrust, peak_thrust / (mass * g0), peak_land, peak_land / (mass * g0),
+                    peak_land_avg, peak_land_avg / (mass * g0)))
 print(string.format("  landing: CoM down to %.4f m, %.4f m below standing; end CoM %.4f m (%.4f from standing), " ..
                     "|v| %.4f m/s, feet carry %.1f N (m g %.1f N)", landing_min, z_stand - landing_min, com_end[3],
                     com_end[3] - z_stand, math.sqrt(v_end[1] ^ 2 + v_end[2] ^ 2 + v_end[3] ^ 2), w[3] + w[9], mass * g0))
@@ -427,6 +461,22 @@ if with_vsa then
     local e = metrics[a]:errors(phase_at[3][2], phase_at[3][2] + T_thrust)
     print(string.format("    %s: RMS %.3f N m over the whole run, %.3f N m in the thrust", name,
                         metrics[a]:errors(t0, t1)[1], e[1]))
+  end
+end
+if compliance then
+  local K = compliance.K(now())
+  local g = compliance.r_sole_gamma(now())
+  local parts = {}
+  for _, name in ipairs{"r_hip_pitch", "r_knee", "r_ankle_pitch", "r_hip_roll", "r_ankle_roll"} do
+    parts[#parts + 1] = string.format("%s %.0f", name, K[index_of(name)])
+  end
+  print(string.format("  landing compliance: K* %s N m/rad; r_sole compliance z %.2e m/N (ref 5.0e-4), " ..
+                      "rx %.2e ry %.2e rad/(N m) (ref 2.5e-5); fault %s", table.concat(parts, ", "), g[3][3], g[4][4],
+                      g[5][5], tostring(compliance.fault(now()))))
+  if with_vsa then
+    local kn = index_of("r_knee")
+    print(string.format("  r_knee spring stiffness: %.0f N m/rad at touchdown (K* %.0f), lowest %.0f in the landing",
+                        m.k_touch or -1, K[kn], m.k_land_min or -1))
   end
 end
 print(string.format("  whole-body stage faults: %d", m.sot_faults))

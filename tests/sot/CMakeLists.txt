@@ -27,3 +27,18 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(sot.Lua.WholeBodyGraphFromTheShell PROPERTIES LABELS sot TIMEOUT 120)
 endif()
+
+# The paper's whole-body jump (scripts/wholebody/jump.lua), which fails unless there is a
+# flight (every sole corner off the ground for > 0.1 s) and the robot ends standing: on
+# ideal torque sources (~5 s), and on the 30 VSAs with the landing compliance (~25 s).
+if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_vsa
+   AND TARGET sotvsa_plugin_simulation AND TARGET sotvsa_plugin_compliance)
+  add_test(NAME sot.Lua.JumpOnIdealTorqueSourcesFliesAndLandsStanding
+    COMMAND $<TARGET_FILE:sotvsa> scripts/wholebody/jump.lua ${CMAKE_CURRENT_BINARY_DIR}/jump_ideal
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  add_test(NAME sot.Lua.JumpOnVsasWithLandingComplianceFliesAndLandsStanding
+    COMMAND $<TARGET_FILE:sotvsa> scripts/wholebody/jump.lua ${CMAKE_CURRENT_BINARY_DIR}/jump_vsa actuators=vsa compliance
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(sot.Lua.JumpOnIdealTorqueSourcesFliesAndLandsStanding
+    sot.Lua.JumpOnVsasWithLandingComplianceFliesAndLandsStanding PROPERTIES LABELS sot TIMEOUT 120)
+endif()
