@@ -21,13 +21,17 @@
 --
 --   sotvsa scripts/wholebody/jump.lua [out_dir] [key=value ...] [compliance]
 --     actuators=ideal|vsa (ideal)   height=0.10 (jump height target, m: v_to = sqrt(2 g h))
---     stroke=0.15 (thrust stroke, m)  rise=0.02 (take-off CoM above standing, m)
+--     stroke=0.15 (thrust stroke, m)  rise=-0.03 (take-off CoM above standing, m: below it, with the
+--     knees still bent, the legs extend slower for the same CoM speed: knee 9.8 rad/s at
+--     take-off instead of 15.2 for rise=0.02, against the motors' 6 rad/s)
 --     compliance (landing compliance; with vsa its K* drives the MPCs' K_ref)
+--     flight_chest=0|1 (chest orientation task in flight, 0)  flight_feet=0|1 (feet flat, 1)
+--     land=0.6 (duration of the landing's CoM segment, s)
 -- writes <out_dir>/jump.csv (1 kHz), jump_force.csv (10 kHz: ground force, contacts) and
 -- jump.png; prints the metrics; exits non-zero if there was no flight (every corner off
 -- the ground for > 0.1 s), if the robot does not end standing, or on an MPC fault.
 local out = arg and arg[1] or "out"
-local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = 0.02, compliance = false, land = 0.6,
+local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6,
              flight_chest = 0, flight_feet = 1}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
@@ -285,6 +289,12 @@ local function step(seconds, stop)
       m.airborne_from = nil
     end
     if sot.fault(now()) then m.sot_faults = m.sot_faults + 1 end
+    if m.track_rates then
+      local v = robot.joint_v(now())
+      for _, name in ipairs(m.rate_joints) do
+        m.rates[name] = math.max(m.rates[name] or 0, math.abs(v[index_of(name)]))
+      end
+    end
     if m.track_k then m.k_land_min = math.min(m.k_land_min or 1e9, vsa.stiffness(now())[index_of("r_knee")]) end
     if robot.diverged(now()) then return "diverged" end
     if stop and stop(contacts) then return "stopped" end
@@ -312,9 +322,11 @@ step(1.0)
 local T_thrust = 2 * opt.stroke / v_to
 t = now() * dt()
 phase("thrust")
+m.track_rates, m.rate_joints, m.rates = true, {"r_hip_pitch", "r_knee", "r_ankle_pitch"}, {}
 com_path:segment(at(z_low), {}, at(z_stand + opt.rise), {0, 0, v_to}, t, t + T_thrust)
 step(T_thrust)
 local v_takeoff_cmd = robot.com_velocity(now())[3]
+m.track_rates = false
 
 -- Flight: no supports, no CoM task; feet flat, legs to the landing posture.
 phase("flight")
@@ -431,6 +443,10 @@ print(string.format("jump (%s actuators%s): target %.3f m (take-off %.2f m/s ove
 print(string.format("  standing CoM %.4f m; crouched to %.4f m", z_stand, z_low))
 print(string.format("  take-off at %.3f s: CoM %.4f m rising %.3f m/s (%.3f m/s at the end of the thrust)",
                     t_lift or -1, z_lift, v_lift, v_takeoff_cmd))
+local rate_text = {}
+for _, name in ipairs(m.rate_joints) do rate_text[#rate_text + 1] = string.format("%s %.1f", name, m.rates[name]) end
+print(string.format("  thrust: highest link rates %s rad/s (the VSA motors' limit: 6 rad/s, docs/actuators.md)",
+                    table.concat(rate_text, ", ")))
 print(string.format("  jump height: CoM max %.4f m above standing (%.4f m above take-off; ballistic from take-off " ..
                     "%.4f m); foot clearance %.4f m", m.com_max - z_stand, m.com_max - z_lift, v_lift ^ 2 / (2 * g0),
                     m.clear))
