@@ -434,6 +434,33 @@ for _, r in ipairs(rows1) do
     v_lift, z_lift = r[col1["robot.com_velocity[2]"]], r[col1["robot.com[2]"]]
   end
 end
+-- The torques at the impact (the paper's Fig. 6): the largest reference and output in the
+-- 50 ms after touchdown, and the output's delay (the lag, in 1 ms steps up to 40 ms, that
+-- best aligns the output with the reference over the landing's first 0.2 s).
+local function impact(a)
+  local ref_col, out_col = col1[string.format("sot.tau[%d]", a - 1)],
+                           col1[string.format("%s[%d]", with_vsa and "vsa.tau" or "robot.tau", a - 1)]
+  local ref_v, out_v, first = {}, {}, nil
+  for i, r in ipairs(rows1) do
+    local tt = r[col1["time"]]
+    if t_land and tt >= t_land and tt < t_land + 0.25 then
+      first = first or i
+      ref_v[#ref_v + 1], out_v[#out_v + 1] = r[ref_col], r[out_col]
+    end
+  end
+  local peak_ref, peak_out = 0, 0
+  for i = 1, math.min(50, #ref_v) do
+    if math.abs(ref_v[i]) > math.abs(peak_ref) then peak_ref = ref_v[i] end
+    if math.abs(out_v[i]) > math.abs(peak_out) then peak_out = out_v[i] end
+  end
+  local best_lag, best_err = 0, math.huge
+  for lag = 0, 40 do
+    local e = 0
+    for i = 1, math.min(200, #ref_v - lag) do e = e + (out_v[i + lag] - ref_v[i]) ^ 2 end
+    if e < best_err then best_lag, best_err = lag, e end
+  end
+  return peak_ref, peak_out, best_lag * 10 * dt()
+end
 local com_end = robot.com(now())
 local v_end = robot.com_velocity(now())
 local w = robot.foot_wrenches(now())
@@ -458,6 +485,14 @@ print(string.format("  ground force: peak %.0f N in the thrust (%.2f m g), %.0f 
 print(string.format("  landing: CoM down to %.4f m, %.4f m below standing; end CoM %.4f m (%.4f from standing), " ..
                     "|v| %.4f m/s, feet carry %.1f N (m g %.1f N)", landing_min, z_stand - landing_min, com_end[3],
                     com_end[3] - z_stand, math.sqrt(v_end[1] ^ 2 + v_end[2] ^ 2 + v_end[3] ^ 2), w[3] + w[9], mass * g0))
+for _, name in ipairs{"r_hip_pitch", "r_knee"} do
+  local r_peak, o_peak, delay = impact(index_of(name))
+  print(string.format("  impact torque %s: reference %.1f N m, output %.1f N m (%.0f %%), delay %.0f ms", name, r_peak,
+                      o_peak, 100 * o_peak / r_peak, 1000 * delay))
+end
+local standing = not robot.diverged(now()) and math.abs(com_end[3] - z_stand) < 0.02 and
+                 math.abs(w[3] + w[9] - mass * g0) < 0.05 * mass * g0
+print(string.format("  ends standing: %s", standing and "yes" or "no"))
 local faults = 0
 if with_vsa then
   local t0, t1 = t_switch * dt(), now() * dt()
