@@ -27,11 +27,12 @@
 --     compliance (landing compliance; with vsa its K* drives the MPCs' K_ref)
 --     flight_chest=0|1 (chest orientation task in flight, 0)  flight_feet=0|1 (feet flat, 1)
 --     land=0.6 (duration of the landing's CoM segment, s)
+--     onset=0 (s: > 0 ramps the thrust's acceleration up from 0 over that time first)
 -- writes <out_dir>/jump.csv (1 kHz), jump_force.csv (10 kHz: ground force, contacts) and
 -- jump.png; prints the metrics; exits non-zero if there was no flight (every corner off
 -- the ground for > 0.1 s), if the robot does not end standing, or on an MPC fault.
 local out = arg and arg[1] or "out"
-local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6,
+local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6, onset = 0,
              flight_chest = 0, flight_feet = 1}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
@@ -323,8 +324,24 @@ local T_thrust = 2 * opt.stroke / v_to
 t = now() * dt()
 phase("thrust")
 m.track_rates, m.rate_joints, m.rates = true, {"r_hip_pitch", "r_knee", "r_ankle_pitch"}, {}
-com_path:segment(at(z_low), {}, at(z_stand + opt.rise), {0, 0, v_to}, t, t + T_thrust)
-step(T_thrust)
+if opt.onset > 0 then
+  -- the acceleration ramped from 0 to a = v_to^2 / (2 stroke) over `onset` s (a cubic from
+  -- rest with d = v T / 3 and v = a T / 2 starts at zero acceleration and ends at a), so the
+  -- springs are not asked for a torque step; then the constant-acceleration thrust
+  local a = v_to ^ 2 / (2 * opt.stroke)
+  local v_on = a * opt.onset / 2
+  local z_on = z_low + v_on * opt.onset / 3
+  com_path:segment(at(z_low), {}, at(z_on), {0, 0, v_on}, t, t + opt.onset)
+  step(opt.onset)
+  t = now() * dt()
+  T_thrust = 2 * (z_stand + opt.rise - z_on) / (v_on + v_to)
+  com_path:segment(at(z_on), {0, 0, v_on}, at(z_stand + opt.rise), {0, 0, v_to}, t, t + T_thrust)
+  T_thrust = T_thrust + opt.onset
+  step(T_thrust - opt.onset)
+else
+  com_path:segment(at(z_low), {}, at(z_stand + opt.rise), {0, 0, v_to}, t, t + T_thrust)
+  step(T_thrust)
+end
 local v_takeoff_cmd = robot.com_velocity(now())[3]
 m.track_rates = false
 
