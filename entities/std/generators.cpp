@@ -132,8 +132,10 @@ private:
 
 // A cubic Hermite segment of vectors: p(t) from (p0, v0) at t0 to (p1, v1) at t1, with
 // v = dp/dt and a = dv/dt, for a task's p_ref, v_ref, a_ref (a CoM crouch, a thrust that
-// ends at the take-off velocity). Before t0 the outputs are (p0, v0, 0), after t1
-// (p1, v1, 0): the ends are held, so segments chain by re-setting them between runs.
+// ends at the take-off velocity). Outside [t0, t1] it continues at its end velocity,
+// (p0 + v0 (t - t0), v0, 0) before and (p1 + v1 (t - t1), v1, 0) after, so that v stays
+// dp/dt (a held p with v1 != 0 would make a PD on (p, v) fight itself); with zero end
+// velocities the ends are simply held. Segments chain by re-setting them between runs.
 // With s = (t - t0) / T, T = t1 - t0:
 //   p = h00 p0 + h10 T v0 + h01 p1 + h11 T v1,
 //   h00 = 2s^3 - 3s^2 + 1, h10 = s^3 - 2s^2 + s, h01 = -2s^3 + 3s^2, h11 = s^3 - s^2.
@@ -156,13 +158,15 @@ public:
                  {"t0", ValueType::Double, "start [s]"},
                  {"t1", ValueType::Double, "end [s], > t0"}},
                 [this](const std::vector<Value>& a) -> std::optional<Value> {
+                  // Checked before anything changes: a refused segment keeps the old one.
+                  check(std::get<VectorXd>(a[0]), std::get<VectorXd>(a[1]), std::get<VectorXd>(a[2]),
+                        std::get<VectorXd>(a[3]), std::get<double>(a[4]), std::get<double>(a[5]));
                   p0_ = std::get<VectorXd>(a[0]);
                   v0_ = std::get<VectorXd>(a[1]);
                   p1_ = std::get<VectorXd>(a[2]);
                   v1_ = std::get<VectorXd>(a[3]);
                   t0_ = std::get<double>(a[4]);
                   t1_ = std::get<double>(a[5]);
-                  check();
                   touch_parameters();
                   return std::nullopt;
                 });
@@ -173,23 +177,29 @@ public:
   }
 
 private:
-  // Parameters are set one at a time, so consistency is checked where they are used.
-  void check() const {
-    const Eigen::Index n = p0_.size();
-    if (p1_.size() != n || (v0_.size() != 0 && v0_.size() != n) || (v1_.size() != 0 && v1_.size() != n)) {
-      throw Error("sizes differ: p0 " + std::to_string(n) + ", v0 " + std::to_string(v0_.size()) + ", p1 " +
-                      std::to_string(p1_.size()) + ", v1 " + std::to_string(v1_.size()),
-                  name(), "give p0 and p1 the same size, and v0, v1 that size or empty");
+  // The command checks a whole segment before taking it; parameters set one at a time
+  // (p0, then p1, ...) are checked where they are used, on the next read.
+  void check(const VectorXd& p0, const VectorXd& v0, const VectorXd& p1, const VectorXd& v1, double t0,
+             double t1) const {
+    const Eigen::Index n = p0.size();
+    if (p1.size() != n || (v0.size() != 0 && v0.size() != n) || (v1.size() != 0 && v1.size() != n)) {
+      throw Error("sizes differ: p0 " + std::to_string(n) + ", v0 " + std::to_string(v0.size()) + ", p1 " +
+                      std::to_string(p1.size()) + ", v1 " + std::to_string(v1.size()),
+                  name(), "give p0 and p1 the same size, and v0, v1 that size or empty (or use segment())");
     }
-    if (!(t1_ > t0_)) throw Error("t1 must be greater than t0", name());
+    if (!(t1 > t0)) throw Error("t1 must be greater than t0", name());
   }
+  void check() const { check(p0_, v0_, p1_, v1_, t0_, t1_); }
   // Writes p, v, a at tick t (all three outputs are computed together).
   void evaluate(Tick t, VectorXd& p, VectorXd& v, VectorXd& acc) const {
     check();
     const Eigen::Index n = p0_.size();
     const double T = t1_ - t0_;
-    const double s = std::clamp((static_cast<double>(t) * graph().dt() - t0_) / T, 0.0, 1.0);
-    const bool inside = s > 0.0 && s < 1.0;
+    const double time = static_cast<double>(t) * graph().dt();
+    const double s = std::clamp((time - t0_) / T, 0.0, 1.0);
+    // Beyond an end: the time past it, at which the end velocity carries p on.
+    const double beyond = time < t0_ ? time - t0_ : (time > t1_ ? time - t1_ : 0.0);
+    const bool inside = time >= t0_ && time <= t1_;
     const double s2 = s * s, s3 = s2 * s;
     const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
     const double d00 = (6 * s2 - 6 * s) / T, d10 = 3 * s2 - 4 * s + 1, d01 = (-6 * s2 + 6 * s) / T, d11 = 3 * s2 - 2 * s;
@@ -199,7 +209,7 @@ private:
     acc.resize(n);
     for (Eigen::Index i = 0; i < n; ++i) {
       const double v0 = v0_.size() ? v0_[i] : 0.0, v1 = v1_.size() ? v1_[i] : 0.0;
-      p[i] = h00 * p0_[i] + h10 * T * v0 + h01 * p1_[i] + h11 * T * v1;
+      p[i] = h00 * p0_[i] + h10 * T * v0 + h01 * p1_[i] + h11 * T * v1 + beyond * (time < t0_ ? v0 : v1);
       v[i] = d00 * p0_[i] + d10 * v0 + d01 * p1_[i] + d11 * v1;
       acc[i] = inside ? e00 * p0_[i] + e10 * v0 + e01 * p1_[i] + e11 * v1 : 0.0;
     }

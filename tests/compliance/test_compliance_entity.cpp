@@ -129,3 +129,22 @@ TEST(ComplianceSolverEntity, AnUnderConstrainedSupportRaisesFaultAndHoldsGamma) 
 }
 
 }  // namespace
+
+// Unbounded, case (c) of the worked example gives Gamma = (-0.0122, 0.0206, -0.0089):
+// the negative compliances are no stiffness, so K is NaN there (the MPC's free mode,
+// never a negative target), the knee's K is 1/Gamma, and fault and diagnosis() say so.
+TEST(ComplianceSolverEntity, ANonPositiveComplianceGivesNoStiffnessAndRaisesFault) {
+  Leg leg;
+  leg.e->set_parameter("bounded", Value(false));
+  const VectorXd Gamma = leg.read<VectorXd>("Gamma", 0);
+  ASSERT_LT(Gamma[0], 0.0);
+  ASSERT_GT(Gamma[1], 0.0);
+  ASSERT_LT(Gamma[2], 0.0);
+  const VectorXd K = leg.read<VectorXd>("K", 0);
+  EXPECT_TRUE(std::isnan(K[0]));
+  EXPECT_TRUE(std::isnan(K[2]));
+  EXPECT_NEAR(K[1], 1.0 / Gamma[1], 1e-12 * K[1]);
+  EXPECT_TRUE(leg.read<bool>("fault", 0));
+  const std::string diagnosis = std::get<std::string>(*leg.e->call("diagnosis", {}));
+  EXPECT_NE(diagnosis.find("joint 0 (0-based) has Gamma <= 0"), std::string::npos) << diagnosis;
+}

@@ -332,9 +332,12 @@ TEST_F(Entities, HermiteSegmentMeetsItsEndsAndItsOutputsAreDerivatives) {
     EXPECT_LT(((p(t + 1) - p(t - 1)) / 2e-4 - v(t)).norm(), 1e-6) << t;
     EXPECT_LT(((v(t + 1) - v(t - 1)) / 2e-4 - a(t)).norm(), 1e-6) << t;
   }
-  EXPECT_LT((p(500) - p0).norm(), 1e-12);   // before: held at the start
-  EXPECT_LT((p(4000) - p1).norm(), 1e-12);  // after: held at the end
+  // Outside: on at the end velocity (v = dp/dt still), no acceleration.
+  EXPECT_LT((p(500) - (p0 - 0.05 * v0)).norm(), 1e-12);
+  EXPECT_LT((p(4000) - (p1 + 0.1 * v1)).norm(), 1e-12);
+  EXPECT_LT((v(4000) - v1).norm(), 1e-12);
   EXPECT_EQ(a(4000).norm(), 0.0);
+  EXPECT_GT(a(1000).norm(), 0.0);  // at t0 itself the segment's acceleration, not 0
   EXPECT_THAT(error_of([&] {
                 h.call("segment", {Value(VectorXd(p0)), Value(VectorXd()), Value(VectorXd(Eigen::Vector3d::Zero())),
                                    Value(VectorXd()), Value(0.0), Value(1.0)});
@@ -345,6 +348,8 @@ TEST_F(Entities, HermiteSegmentMeetsItsEndsAndItsOutputsAreDerivatives) {
                                    Value(1.0), Value(1.0)});
               }),
               HasSubstr("t1 must be greater than t0"));
+  // The refused segments left the good one in place.
+  EXPECT_LT((p(3000) - p1).norm(), 1e-12);
 }
 
 TEST_F(Entities, ConstantHoldsItsValueAndItsShape) {

@@ -389,6 +389,16 @@ TEST(TorqueHierarchy, ANonFiniteInputFailsTheSolveAndKeepsTheLastTorque) {
   EXPECT_FALSE(id->solve(p.sys.A, p.sys.b, p.sys.Js, p.sys.as));
   EXPECT_EQ(id->tau(), good);
   EXPECT_TRUE(id->tau().allFinite());
+  // A NaN in a Jacobian too (it would otherwise make the level's rank threshold NaN, the
+  // level rank 0, and the solve "succeed" with the level silently dropped).
+  id->task(1).drift(0) = 0.0;
+  id->task(1).J(0, 0) = std::nan("");
+  EXPECT_FALSE(id->solve(p.sys.A, p.sys.b, p.sys.Js, p.sys.as));
+  EXPECT_EQ(id->tau(), good);
+  id->task(1).J(0, 0) = 0.0;
+  id->task(0).ddx_ref(0) = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(id->solve(p.sys.A, p.sys.b, p.sys.Js, p.sys.as));
+  EXPECT_EQ(id->tau(), good);
 }
 
 TEST(TorqueHierarchy, BadSizesAtSetupSayWhichAndHowBig) {

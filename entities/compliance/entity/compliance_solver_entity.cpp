@@ -25,6 +25,7 @@
 #include "sotvsa/kernel/graph.hpp"
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -103,7 +104,13 @@ public:
                 });
     add_command("diagnosis", "what the last solve said (ok, or why Gamma is held)", {},
                 [this](const std::vector<Value>&) -> std::optional<Value> {
-                  return Value(std::string(solver_ ? describe(solver_->status()) : "not configured: set na, add tasks"));
+                  if (!solver_) return Value(std::string("not configured: set na, add tasks"));
+                  std::string text = describe(solver_->status());
+                  if (unphysical_joint_ >= 0) {
+                    text += "; joint " + std::to_string(unphysical_joint_) +
+                            " (0-based) has Gamma <= 0, no stiffness: K is NaN there (free); use bounded = true";
+                  }
+                  return Value(text);
                 });
     Gamma_.set_shape({-1, 1});
   }
@@ -246,13 +253,30 @@ private:
   Input<MatrixXd>& support_J_ = add_input<MatrixXd>("support_J", "stacked support Jacobian J_S (ns x nv)");
   Output<VectorXd>& Gamma_ = add_output<VectorXd>("Gamma", "joint compliances [rad/(N m)] (na)",
                                                   [this](VectorXd& out, Tick t) { solve(out, t); });
-  Output<VectorXd>& K_ = add_output<VectorXd>("K", "joint stiffnesses 1/Gamma [N m/rad] (na), for the MPCs' K_ref",
-                                              [this](VectorXd& out, Tick t) { out = Gamma_(t).cwiseInverse(); });
-  Output<bool>& fault_ = add_output<bool>("fault", "true: the last solve failed and Gamma is held (see diagnosis())",
-                                          [this](bool& out, Tick t) {
-                                            Gamma_(t);
-                                            out = fault_value_;
-                                          });
+  // K = 1/Gamma where that is a stiffness. An unbounded solve can return Gamma <= 0 (no
+  // spring has a negative compliance) and Gamma = 0 with K_max = inf means "locked": a
+  // joint MPC would take a negative K as a target, and an infinite one as "free". Such a
+  // joint gets NaN (the MPC's free stiffness) and raises `fault`; diagnosis() names it.
+  Output<VectorXd>& K_ = add_output<VectorXd>(
+      "K", "joint stiffnesses 1/Gamma [N m/rad] (na), for the MPCs' K_ref; NaN (free) where Gamma <= 0",
+      [this](VectorXd& out, Tick t) {
+        const VectorXd& gamma = Gamma_(t);
+        out.resize(gamma.size());  // no-op once the size is settled
+        unphysical_joint_ = -1;
+        for (Eigen::Index j = 0; j < gamma.size(); ++j) {
+          const double k = 1.0 / gamma[j];
+          const bool stiffness = gamma[j] > 0.0 && std::isfinite(k);
+          out[j] = stiffness ? k : std::numeric_limits<double>::quiet_NaN();
+          if (!stiffness && unphysical_joint_ < 0) unphysical_joint_ = j;
+        }
+      });
+  Output<bool>& fault_ = add_output<bool>(
+      "fault", "true: the last solve failed and Gamma is held, or some Gamma <= 0 (see diagnosis())",
+      [this](bool& out, Tick t) {
+        K_(t);
+        out = fault_value_ || unphysical_joint_ >= 0;
+      });
+  Eigen::Index unphysical_joint_ = -1;  // the first joint whose Gamma is no stiffness, or -1
 };
 
 }  // namespace

@@ -98,6 +98,9 @@ public:
                   name() + ".tau", "give one torque per actuated joint, in the URDF's joint order");
     tau_buffer_ = tau;  // same size every tick: no allocation
     const VectorXd& w = wrench_(t);
+    if (w.size() != 0 && w.size() != 6)  // empty: the default, no wrench
+      throw Error("wrench has " + std::to_string(w.size()) + " elements, expected 6 (force, moment) or none",
+                  name() + ".wrench", "give (fx, fy, fz, nx, ny, nz) in world axes, or unplug it for none");
     wrench_buffer_ = w.size() == 6 ? Vector6d(w) : Vector6d::Zero();
   }
   void commit(Tick) override {
