@@ -9,6 +9,8 @@ local scenarios = {
   {"scripts/vsa/single_actuator.lua"},   -- the paper's §V-A experiments, AwAS and MACCEPA
   -- both stages on the humanoid, torques and stiffnesses: a 40 N push on 30 VSAs
   {"scripts/wholebody/balance.lua", "1.0", "40", "compliance"},
+  -- the paper's whole-body experiment: a vertical jump on 30 VSAs, compliant landing
+  {"scripts/wholebody/jump.lua", "actuators=vsa", "compliance"},
 }
 os.execute("mkdir -p " .. out .. " && rm -f " .. out .. "/vsa_metrics.csv")
 local failed = {}
