@@ -156,7 +156,8 @@ private:
       in->set_shape({rows, 1});
       in->set_constant(VectorXd(VectorXd::Zero(rows)));
     }
-    add_parameter(n + "_damping", t.damping, "damping lambda of task " + n + " (0: none; units of its singular values)",
+    add_parameter(n + "_damping", t.damping, "damping lambda of task " + n + " (0: none; units of the singular values of G T Z, T the "
+                  "metric's change of variables: G's own with moore_penrose, Phi^(1/2)-scaled with support_consistent)",
                   [](const double& l) {
                     if (!(l >= 0)) throw Error("damping must be >= 0", "SotTorqueSolver damping");
                   });
