@@ -106,6 +106,10 @@ public:
                 [this](const std::vector<Value>&) -> std::optional<Value> {
                   if (!solver_) return Value(std::string("not configured: set na, add tasks"));
                   std::string text = describe(solver_->status());
+                  if (!solver_->hyperstatic_converged()) {
+                    text += "; double support: Levenberg-Marquardt stopped at its iteration cap (the reference is "
+                            "not reachable, or converges slowly): Gamma is its best iterate";
+                  }
                   if (unphysical_joint_ >= 0) {
                     text += "; joint " + std::to_string(unphysical_joint_) +
                             " (0-based) has Gamma <= 0, no stiffness: K is NaN there (free); use bounded = true";
