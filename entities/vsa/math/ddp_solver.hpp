@@ -441,8 +441,8 @@ class DdpSolver {
   }
 
   // The running-cost (and, if not constant, dynamics) derivatives of the current
-  // trajectory, once per iteration, for the generic backward pass. (The 4 x 2 pass
-  // computes each knot's derivatives where it uses them.)
+  // trajectory, once per iteration (a backward pass retried with more regularisation
+  // reuses them).
   void compute_running_derivatives() {
     if (running_derivatives_ready_) return;
     running_derivatives_ready_ = true;
@@ -557,6 +557,7 @@ class DdpSolver {
     Gain qux;
     if constexpr (kDoubleIntegrator && nu == 2) {
       if (mu_ == 0.0 && !force_generic_) {
+        compute_running_derivatives();
         vx0_ = vx;  // in: the terminal cost's expansion; out: V at the first knot
         vxx0_ = vxx;
         return backward_pass_double_integrator_2(vx0_, vxx0_);
@@ -618,13 +619,10 @@ class DdpSolver {
     double s00 = vxx(2, 2), s01 = vxx(2, 3), s11 = vxx(3, 3);
     double a0 = vx[0], a1 = vx[1], b0 = vx[2], b1 = vx[3];
     double dv1 = 0.0, gradient = 0.0, step = 0.0;
-    const Trajectory& cur = current();
     for (int t = horizon_ - 1; t >= 0; --t) {
-      // This knot's cost derivatives, computed here rather than in a pass of their own:
-      // they do not depend on V, so the CPU overlaps them with the Riccati chain of the
-      // previous knot (which is latency-bound), and nothing is stored.
-      Derivatives d;
-      problem_->running_cost_derivatives(t, cur.xs[t], cur.us[t], cur.data[t], d);
+      // (Computing each knot's derivatives here instead, where they are used, measured
+      // 15 % slower per iteration: the loop then spills more than it overlaps.)
+      const Derivatives& d = derivatives_[t];
       const auto& L = d.lxx;
       const auto& N = d.lux;
       // Quu = luu + B^T V B (symmetric).
