@@ -1,7 +1,7 @@
 // Speed of the joint stage: one DDP iteration, one warm-started MPC tick, and one 10 kHz
 // tick of a bank of 30 joints (MPC + plant each), for AwAS and MACCEPA.
 //
-// Run: /work/build-vsa/bench/bench_vsa --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// Run: build/bench/bench_vsa --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // One DDP iteration: the slope of BM_DdpIterationsWarm over its cap (1, 2, 3). The cold
 // benchmarks show the first iteration from zero controls on a 10 N m step, where the
 // line search needs several rollouts.
