@@ -74,17 +74,7 @@ set(model.q, q_half)
 local kp, kd_settle = hrp2.gains(model.M(now()), dt())
 local q_ref = {}
 for a = 1, n do q_ref[a] = q_half[7 + a] end
-local ref = new("Constant", "q_ref", {value = q_ref})
-local err = new("Sum", "error", {sign = -1})
-local kp_gain = new("Gain", "kp", {matrix = hrp2.diagonal(kp)})
-local kd_gain = new("Gain", "kd", {matrix = hrp2.diagonal(hrp2.negated(kd_settle))})
-local pd = new("Sum", "pd")
-plug(ref.out, err.a)
-plug(robot.joint_q, err.b)
-plug(err.out, kp_gain.u)
-plug(robot.joint_v, kd_gain.u)
-plug(kp_gain.out, pd.a)
-plug(kd_gain.out, pd.b)
+local pd = hrp2.joint_pd(robot, q_ref, kp, kd_settle)
 plug(pd.out, robot.tau)
 sink(robot.q)
 run{seconds = 1.0}
@@ -175,38 +165,13 @@ period(sot, 10)  -- the whole-body stage at 1 kHz, held in between
 sink(sot.fault)
 
 -- The actuators: the torques straight into the robot, or 30 VSAs through their MPCs.
-local models, metrics, vsa = {}, {}, nil
+local models, metrics, vsa, joint_stage = {}, {}, nil, nil
 local t_switch = now()
 local tau_actual
 if with_vsa then
-  for a, name in ipairs(joints) do models[a] = hrp2.actuator(name) end
-  vsa = new("VsaActuatorArray", "vsa", {models = table.concat(models, " ")})
-  plug(robot.joint_q, vsa.joint_q)
-  plug(robot.joint_v, vsa.joint_v)
-  vsa:rest_at_torque(sot.tau(t_switch))
-  unplug(robot.tau)
-  plug(vsa.tau, robot.tau)
-  for a = 1, n do
-    local i = a - 1
-    local sel_ref = new("Selection", "tau_ref_" .. i, {start = i, length = 1})
-    local sel_tau = new("Selection", "tau_" .. i, {start = i, length = 1})
-    plug(sot.tau, sel_ref.u)
-    plug(vsa.tau, sel_tau.u)
-    local mpc = new("VsaMpc", "mpc_" .. i, {model = models[a]})
-    plug(sel_ref.out, mpc.tau_ref)
-    plug(vsa["x_" .. i], mpc.x)
-    plug(vsa["dq_" .. i], mpc.dq)
-    plug(vsa["ddq_" .. i], mpc.ddq)
-    plug(mpc.motor_accel, vsa["motor_accel_" .. i])
-    sink(mpc.motor_accel)
-    local m = new("TorqueMetrics", "metrics_" .. i, {capacity = 60000})
-    plug(sel_ref.out, m.ref)
-    plug(sel_tau.out, m.out)
-    plug(mpc.iterations, m.iterations)
-    plug(mpc.solve_us, m.solve_us)
-    plug(mpc.fault, m.fault)
-    metrics[a] = m
-  end
+  local stage = hrp2.joint_stage(robot, sot.tau, 6.0)
+  models, metrics, vsa = stage.models, stage.metrics, stage.vsa
+  joint_stage = stage
   tau_actual = vsa.tau
 else
   unplug(robot.tau)
@@ -513,17 +478,10 @@ print(string.format("  ends standing: %s", standing and "yes" or "no"))
 local faults = 0
 if with_vsa then
   local t0, t1 = t_switch * dt(), now() * dt()
-  local sum_sq, worst, worst_rms, iterations = 0, 1, -1, 0
-  for a = 1, n do
-    local e = metrics[a]:errors(t0, t1)
-    local s = metrics[a]:solver()
-    sum_sq = sum_sq + e[1] ^ 2
-    if e[1] > worst_rms then worst, worst_rms = a, e[1] end
-    faults = faults + s[5]
-    iterations = iterations + s[1] / n
-  end
+  local rms, worst, worst_rms, iterations
+  rms, worst, worst_rms, iterations, faults = hrp2.tracking(joint_stage, t0, t1)
   print(string.format("  torque tracking: RMS %.3f N m over all joints; worst %s %.3f N m; MPC iterations %.2f per " ..
-                      "tick, faults %d", math.sqrt(sum_sq / n), joints[worst], worst_rms, iterations, faults))
+                      "tick, faults %d", rms, joints[worst], worst_rms, iterations, faults))
   for _, name in ipairs{"r_hip_pitch", "r_knee", "r_ankle_pitch"} do
     local a = index_of(name)
     local e = metrics[a]:errors(phase_at[3][2], phase_at[3][2] + T_thrust)
