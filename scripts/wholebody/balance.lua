@@ -42,35 +42,13 @@ load_plugin("vsa")
 local hrp2 = dofile("scripts/wholebody/hrp2.lua")
 local joints, n = hrp2.joints, #hrp2.joints
 
-local robot = new("WholeBodySimulator", "robot")
-robot.urdf = hrp2.urdf
-local q_half = robot.q(now())
-
--- Phase 1: a joint PD on torque sources lands and settles the robot.
-local model = new("RobotDynamics", "model", {urdf = hrp2.urdf})
-for _, f in ipairs{"r_sole", "l_sole", "chest", "waist"} do model:add_frame(f) end
-set(model.q, q_half)
-local kp, kd_settle = hrp2.gains(model.M(now()), dt())
-local q_ref = {}
-for a = 1, n do q_ref[a] = q_half[7 + a] end
-local pd = hrp2.joint_pd(robot, q_ref, kp, kd_settle)
-plug(pd.out, robot.tau)
-sink(robot.q)
-run{seconds = 1.0}
+-- Settle: a joint PD on torque sources lands and settles the robot (hrp2.settle).
+local robot, model, q_ref = hrp2.settle{"r_sole", "l_sole", "chest", "waist"}
 print(string.format("settled on torque sources: waist z %.5f m", robot.q(now())[3]))
 
 -- The whole-body stage: the model follows the simulator; both soles are rigid supports.
-plug(robot.q, model.q)
-plug(robot.v, model.v)
 local nv = model:nv()
-local sot = new("SotTorqueSolver", "sot", {nv = nv, metric = "support_consistent"})
-plug(model.M, sot.M)
-plug(model.b, sot.b)
-for _, f in ipairs{"r_sole", "l_sole"} do
-  sot:add_contact(f, 6)
-  plug(model[f .. "_J"], sot[f .. "_J"])
-  plug(model[f .. "_dJv"], sot[f .. "_drift"])
-end
+local sot = hrp2.whole_body_stage(robot, model)
 -- 1: the centre of mass held where it settled.
 local com = new("TaskFeature", "com", {kind = "vector", kp = 100, kd = 20})
 plug(model.Jcom, com.J)

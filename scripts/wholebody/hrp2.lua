@@ -5,6 +5,8 @@
 --   local hrp2 = dofile("scripts/wholebody/hrp2.lua")
 --   hrp2.joints[a], hrp2.actuator(name), hrp2.gains(M, dt) -> kp, kd_settle, kd_vsa
 --   hrp2.joint_pd(robot, q_ref, kp, kd) -> pd (pd.out: tau = Kp (q_ref - q) - Kd q'; pd.kd)
+--   hrp2.settle(frames) -> robot, model, q_ref, pd (the robot landed on a joint PD, 1 s)
+--   hrp2.whole_body_stage(robot, model) -> sot (both soles as supports, model follows robot)
 --   hrp2.joint_stage(robot, tau_ref, seconds) -> stage (30 VsaMpc + a VsaActuatorArray)
 --   hrp2.tracking(stage, t0, t1) -> RMS, worst joint and its RMS, iterations, faults
 local hrp2 = {urdf = "scripts/models/hrp2_vsa.urdf"}
@@ -76,6 +78,43 @@ function hrp2.joint_pd(robot, q_ref, kp, kd)
   plug(kp_gain.out, pd.a)
   plug(kd_gain.out, pd.b)
   return {out = pd.out, kd = kd_gain}
+end
+
+-- The start of every whole-body scenario: the simulator (`robot`, in half-sitting), a
+-- RobotDynamics `model` with the given frames, and 1 s on ideal torque sources under a
+-- stiff, well-damped joint PD (kd_settle) that lands and settles the robot.
+function hrp2.settle(frames)
+  local robot = new("WholeBodySimulator", "robot")
+  robot.urdf = hrp2.urdf
+  local q_half = robot.q(now())
+  local model = new("RobotDynamics", "model", {urdf = hrp2.urdf})
+  for _, f in ipairs(frames) do model:add_frame(f) end
+  set(model.q, q_half)
+  local kp, kd_settle = hrp2.gains(model.M(now()), dt())
+  local q_ref = {}
+  for a = 1, #joints do q_ref[a] = q_half[7 + a] end
+  local pd = hrp2.joint_pd(robot, q_ref, kp, kd_settle)
+  plug(pd.out, robot.tau)
+  sink(robot.q)
+  run{seconds = 1.0}
+  return robot, model, q_ref, pd
+end
+
+-- The whole-body torque stage's base: the model follows the simulator, and a
+-- SotTorqueSolver (support-consistent metric) has both soles as rigid supports; tasks
+-- are the caller's.
+function hrp2.whole_body_stage(robot, model)
+  plug(robot.q, model.q)
+  plug(robot.v, model.v)
+  local sot = new("SotTorqueSolver", "sot", {nv = model:nv(), metric = "support_consistent"})
+  plug(model.M, sot.M)
+  plug(model.b, sot.b)
+  for _, f in ipairs{"r_sole", "l_sole"} do
+    sot:add_contact(f, 6)
+    plug(model[f .. "_J"], sot[f .. "_J"])
+    plug(model[f .. "_dJv"], sot[f .. "_drift"])
+  end
+  return sot
 end
 
 -- The joint stage between a torque reference (a signal of 30) and the robot: a

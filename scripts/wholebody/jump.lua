@@ -63,35 +63,13 @@ local function index_of(name)
   for a, j in ipairs(joints) do if j == name then return a end end
 end
 
-local robot = new("WholeBodySimulator", "robot")
-robot.urdf = hrp2.urdf
-local q_half = robot.q(now())
-
--- Settle: a joint PD on torque sources lands and settles the robot (balance.lua).
-local model = new("RobotDynamics", "model", {urdf = hrp2.urdf})
-for _, f in ipairs{"r_sole", "l_sole", "chest", "waist"} do model:add_frame(f) end
-set(model.q, q_half)
-local kp, kd_settle = hrp2.gains(model.M(now()), dt())
-local q_ref = {}
-for a = 1, n do q_ref[a] = q_half[7 + a] end
-local pd = hrp2.joint_pd(robot, q_ref, kp, kd_settle)
-plug(pd.out, robot.tau)
-sink(robot.q)
-run{seconds = 1.0}
+-- Settle: a joint PD on torque sources lands and settles the robot (hrp2.settle).
+local robot, model, q_ref = hrp2.settle{"r_sole", "l_sole", "chest", "waist"}
 
 -- The whole-body stage: contacts r_sole, l_sole; tasks com > momentum > chest > r_foot > l_foot > posture.
-plug(robot.q, model.q)
-plug(robot.v, model.v)
 local nv = model:nv()
 local mass = model:mass()
-local sot = new("SotTorqueSolver", "sot", {nv = nv, metric = "support_consistent"})
-plug(model.M, sot.M)
-plug(model.b, sot.b)
-for _, f in ipairs{"r_sole", "l_sole"} do
-  sot:add_contact(f, 6)
-  plug(model[f .. "_J"], sot[f .. "_J"])
-  plug(model[f .. "_dJv"], sot[f .. "_drift"])
-end
+local sot = hrp2.whole_body_stage(robot, model)
 local function feature(name, kind, k, d)
   local t = new("TaskFeature", name, {kind = kind, kp = k, kd = d})
   plug(robot.v, t.dq)
