@@ -385,6 +385,8 @@ TEST(TorqueHierarchy, ANonFiniteInputFailsTheSolveAndKeepsTheLastTorque) {
   const Problem p = random_problem(Support::one_foot, rng);
   auto id = solve(p);
   const VectorXd good = id->tau();
+  const VectorXd good_ddx = id->task_acceleration(1);
+  const double good_residual = id->residual_norm(1);
   id->task(1).drift(0) = std::nan("");
   EXPECT_FALSE(id->solve(p.sys.A, p.sys.b, p.sys.Js, p.sys.as));
   EXPECT_EQ(id->tau(), good);
@@ -399,6 +401,9 @@ TEST(TorqueHierarchy, ANonFiniteInputFailsTheSolveAndKeepsTheLastTorque) {
   id->task(0).ddx_ref(0) = std::numeric_limits<double>::infinity();
   EXPECT_FALSE(id->solve(p.sys.A, p.sys.b, p.sys.Js, p.sys.as));
   EXPECT_EQ(id->tau(), good);
+  // The task outputs still describe the held torque, not the failed attempt.
+  EXPECT_EQ(id->task_acceleration(1), good_ddx);
+  EXPECT_EQ(id->residual_norm(1), good_residual);
 }
 
 TEST(TorqueHierarchy, BadSizesAtSetupSayWhichAndHowBig) {

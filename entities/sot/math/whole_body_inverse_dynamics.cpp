@@ -14,6 +14,8 @@ WholeBodyInverseDynamics::WholeBodyInverseDynamics(int nv, int na, int contact_r
     t.drift.setZero(m);
     t.ddx_ref.setZero(m);
     tasks_.push_back(std::move(t));
+    held_ddx_.push_back(Eigen::VectorXd::Zero(m));
+    held_residual_.push_back(0.0);
   }
   weight_.setIdentity(na, na);
   tau_.setZero(na);
@@ -46,6 +48,10 @@ bool WholeBodyInverseDynamics::solve(const Eigen::Ref<const Eigen::MatrixXd>& A,
   tau_ = hierarchy_.tau();
   contact_.acceleration(tau_, qdd_);
   contact_.contact_force(tau_, f_);
+  for (int i = 0; i < tasks(); ++i) {
+    held_ddx_[static_cast<std::size_t>(i)] = hierarchy_.level(i).ddx;  // same size: no allocation
+    held_residual_[static_cast<std::size_t>(i)] = hierarchy_.level(i).residual_norm;
+  }
   return true;
 }
 

@@ -60,8 +60,10 @@ public:
   const Eigen::VectorXd& tau() const { return tau_; }
   const Eigen::VectorXd& qdd() const { return qdd_; }
   const Eigen::VectorXd& contact_force() const { return f_; }
-  const Eigen::VectorXd& task_acceleration(int i) const { return hierarchy_.level(i).ddx; }
-  double residual_norm(int i) const { return hierarchy_.level(i).residual_norm; }
+  // Task i's acceleration and residual under tau: those of the last good solve, so that
+  // after a failed one they still describe the torque that is held.
+  const Eigen::VectorXd& task_acceleration(int i) const { return held_ddx_[static_cast<std::size_t>(i)]; }
+  double residual_norm(int i) const { return held_residual_[static_cast<std::size_t>(i)]; }
   const ContactDynamics& contact() const { return contact_; }
   const TorqueHierarchy& hierarchy() const { return hierarchy_; }
 
@@ -71,6 +73,8 @@ private:
   std::vector<AccelerationTask> tasks_;
   Eigen::MatrixXd weight_;
   Eigen::VectorXd tau_, qdd_, f_;
+  std::vector<Eigen::VectorXd> held_ddx_;
+  std::vector<double> held_residual_;
 };
 
 }  // namespace sotvsa::sot
