@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
+
 #include <cstdio>
 
 namespace {
@@ -149,10 +151,15 @@ TEST(BoundedCascade, EachLevelIsOptimalUnderTheHigherOnes) {
     const double f1 = 0.5 * (l.Cv[0] * G1 - l.v[0]).squaredNorm(), e1 = best1 + 0.5 * l.v[0].squaredNorm();
     // relative to the objective's scale: the target's and the optimum's (either may be ~0)
     worst_level1 = std::max(worst_level1, std::abs(f1 - e1) / (0.5 * l.v[0].squaredNorm() + e1));
-    // level 2 with level 1's row space fixed at G1
-    NullSpaceHierarchy h(na, l.rows(1));
-    h.analyse({l.Cv[0]});
-    const MatrixXd E = h.row_space().leftCols(h.row_space_end(0));
+    // level 2 with level 1's row space fixed at G1; that row space from an SVD of Cv_1
+    // here, independently of the library's hierarchy
+    const Eigen::JacobiSVD<MatrixXd> svd(l.Cv[0], Eigen::ComputeFullV);
+    int rank = 0;
+    while (rank < svd.singularValues().size() &&
+           svd.singularValues()[rank] > 1e-10 * svd.singularValues()[0]) {
+      ++rank;
+    }
+    const MatrixXd E = svd.matrixV().leftCols(rank);
     const MatrixXd H2 = l.Cv[1].transpose() * l.Cv[1];
     double best2 = 0;
     enumerate_box_qp(H2, l.Cv[1].transpose() * l.v[1], lo, hi, E, G1, &best2);
