@@ -148,3 +148,43 @@ TEST(ComplianceSolverEntity, ANonPositiveComplianceGivesNoStiffnessAndRaisesFaul
   const std::string diagnosis = std::get<std::string>(*leg.e->call("diagnosis", {}));
   EXPECT_NE(diagnosis.find("joint 0 (0-based) has Gamma <= 0"), std::string::npos) << diagnosis;
 }
+
+// Double support on a random system whose references are not reachable: the
+// Levenberg-Marquardt stops at its iteration cap (as bench_compliance shows), and
+// diagnosis() says so (Gamma is its best iterate, not a fault); the math layer agrees.
+TEST(ComplianceSolverEntity, TheDiagnosisSaysWhenDoubleSupportStoppedAtItsCap) {
+  using namespace sotvsa::compliance;
+  constexpr int na = 30, nv = 36, ns = 12;
+  std::mt19937 rng(51);
+  const MatrixXd JS = random_matrix(ns, nv, rng);
+  // Three 3-D tasks (3-D: the entity applies no 6-D scaling, so the math below is the
+  // same problem), random PSD references: together not reachable.
+  std::vector<MatrixXd> J, target;
+  for (int k = 0; k < 3; ++k) {
+    J.push_back(random_matrix(3, nv, rng));
+    target.push_back(random_psd(3, rng, 0.05));
+  }
+  sotvsa::PluginLoader::instance().load("compliance");
+  sotvsa::Graph g;
+  sotvsa::Entity& e = g.create("ComplianceSolver", "c");
+  e.set_parameter("na", Value(std::int64_t{na}));
+  e.set_parameter("ns", Value(std::int64_t{ns}));
+  e.set_parameter("K_min", Value(10.0));
+  e.set_parameter("K_max", Value(1e4));
+  g.set_constant(g.signal("c.support_J"), Value(JS));
+  for (int k = 0; k < 3; ++k) {
+    const std::string name = "t" + std::to_string(k);
+    e.call("add_task", {Value(name), Value(std::int64_t{3})});
+    g.set_constant(g.signal("c." + name + "_J"), Value(J[k]));
+    g.set_constant(g.signal("c." + name + "_gamma_ref"), Value(target[k]));
+  }
+  std::get<VectorXd>(g.signal("c.Gamma").value_at(0));
+  ComplianceSolver math(nv, na, ns, {TaskVech(3), TaskVech(3), TaskVech(3)});
+  math.set_bounds(VectorXd::Constant(na, 1e-4), VectorXd::Constant(na, 1e-1));
+  math.solve(JS, {&J[0], &J[1], &J[2]}, {&target[0], &target[1], &target[2]});
+  const std::string diagnosis = std::get<std::string>(*e.call("diagnosis", {}));
+  const bool says_cap = diagnosis.find("Levenberg-Marquardt stopped at its iteration cap") != std::string::npos;
+  EXPECT_FALSE(math.hyperstatic_converged()) << "this case is meant to reach the cap";
+  EXPECT_EQ(says_cap, !math.hyperstatic_converged()) << diagnosis;
+  EXPECT_FALSE(std::get<bool>(g.signal("c.fault").value_at(0))) << "a best iterate is no fault";
+}
