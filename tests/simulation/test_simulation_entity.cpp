@@ -112,13 +112,7 @@ TEST(WholeBodySimulatorEntity, ASteadyTickAllocatesNothing) {
   graph.g.add_sink(graph.g.signal("robot.com"));
   graph.g.add_sink(graph.g.signal("robot.foot_wrenches"));
   graph.g.run(100);  // warm-up: first computations size the outputs
-  long n = 0;
-  {
-    sotvsa::test::AllocationCounter counter;
-    for (int i = 0; i < 1000; ++i) graph.g.step();
-    n = counter.count();
-  }
-  EXPECT_EQ(n, 0);
+  EXPECT_EQ(sotvsa::test::allocations_during([&] { for (int i = 0; i < 1000; ++i) graph.g.step(); }), 0);
 }
 
 TEST(WholeBodySimulatorEntity, ABadUrdfIsRefusedAndTheRobotKept) {

@@ -23,4 +23,13 @@ private:
   bool counting_ = true;
 };
 
+// The heap allocations fn() makes on this thread, e.g.
+//   EXPECT_EQ(allocations_during([&] { for (int i = 0; i < 1000; ++i) graph.step(); }), 0);
+template <class Fn>
+long allocations_during(Fn&& fn) {
+  AllocationCounter counter;
+  fn();
+  return counter.count();
+}
+
 }  // namespace sotvsa::test

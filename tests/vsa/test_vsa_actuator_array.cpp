@@ -495,13 +495,7 @@ TEST(VsaActuatorArrayEntity, ASteadyTickOfTheWholeLoopAllocatesNothing) {
   graph.g.add_sink(graph.g.signal("vsa.x"));
   graph.g.add_sink(graph.g.signal("vsa.stiffness"));
   graph.g.run(200);  // warm-up: first computations size the outputs
-  long n = 0;
-  {
-    sotvsa::test::AllocationCounter counter;
-    for (int i = 0; i < 200; ++i) graph.g.step();
-    n = counter.count();
-  }
-  EXPECT_EQ(n, 0);
+  EXPECT_EQ(sotvsa::test::allocations_during([&] { for (int i = 0; i < 200; ++i) graph.g.step(); }), 0);
 }
 
 TEST(VsaActuatorArrayEntity, ItsSignalsAreSizedByTheModelsAndBadSettingsAreRefused) {
