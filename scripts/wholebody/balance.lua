@@ -23,10 +23,21 @@
 --   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance]
 -- writes <out_dir>/balance.csv and balance.png, prints the stance, the CoM excursion and
 -- the torque tracking, and fails (non-zero exit) if the robot falls or an MPC faults.
+local usage = "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance]"
+local function number_arg(i, default, what)
+  if not (arg and arg[i]) then return default end
+  local v = tonumber(arg[i])
+  if not v then error(string.format("%s must be a number, got '%s'. %s", what, arg[i], usage), 0) end
+  return v
+end
 local out = arg and arg[1] or "out"
-local seconds = tonumber(arg and arg[2]) or 1.0
-local force = tonumber(arg and arg[3]) or 40.0
+local seconds = number_arg(2, 1.0, "seconds")
+local force = number_arg(3, 40.0, "force [N]")
+if arg and arg[4] and arg[4] ~= "compliance" then
+  error(string.format("the 4th argument can only be 'compliance', got '%s'. %s", arg[4], usage), 0)
+end
 local with_compliance = arg and arg[4] == "compliance"
+if seconds < 0.5 then error(string.format("seconds must be >= 0.5 (the push is at 0.3 s for 0.1 s), got %g", seconds), 0) end
 local k_z = 20000.0  -- the waist's vertical stiffness reference [N/m]
 local push_at = 0.3
 os.execute("mkdir -p " .. out)

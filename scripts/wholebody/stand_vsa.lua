@@ -20,7 +20,11 @@
 -- writes <out_dir>/stand_vsa.csv and stand_vsa.png, prints tracking metrics, and errors
 -- out (non-zero exit) if the robot does not stand or an MPC faults.
 local out = arg and arg[1] or "out"
-local seconds = tonumber(arg and arg[2]) or 1.0
+local seconds = 1.0
+if arg and arg[2] then
+  seconds = tonumber(arg[2]) or error(string.format("seconds must be a number, got '%s'. usage: sotvsa " ..
+                                                    "scripts/wholebody/stand_vsa.lua [out_dir] [seconds]", arg[2]), 0)
+end
 os.execute("mkdir -p " .. out)
 dt(1e-4)
 
