@@ -406,6 +406,25 @@ TEST(TorqueHierarchy, ANonFiniteInputFailsTheSolveAndKeepsTheLastTorque) {
   EXPECT_EQ(id->residual_norm(1), good_residual);
 }
 
+// The hierarchy itself refuses a non-finite level, also one past the last freedom (which
+// would only report its residual, so its NaN would never reach tau).
+TEST(TorqueHierarchy, ANonFiniteLevelFailsTheSolveEvenWithNoFreedomLeft) {
+  TorqueHierarchy h(3, {3, 2});
+  h.level(0).G = MatrixXd::Identity(3, 3);  // uses all three torques
+  h.level(0).mu.setZero();
+  h.level(0).ddx_ref = VectorXd::Ones(3);
+  h.level(1).G = MatrixXd::Ones(2, 3);
+  h.level(1).mu.setZero();
+  h.level(1).ddx_ref.setZero();
+  ASSERT_TRUE(h.solve());
+  EXPECT_EQ(h.free_dimension(), 0);
+  h.level(1).G(1, 2) = std::nan("");
+  EXPECT_FALSE(h.solve());
+  h.level(1).G(1, 2) = 1.0;
+  h.level(1).mu(0) = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(h.solve());
+}
+
 TEST(TorqueHierarchy, BadSizesAtSetupSayWhichAndHowBig) {
   auto message = [](auto&& make) -> std::string {
     try {

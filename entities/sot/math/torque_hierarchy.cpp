@@ -171,6 +171,12 @@ int TorqueHierarchy::solve_wide(TaskLevel& level, double threshold, Eigen::Index
 
 bool TorqueHierarchy::solve() {
   tau_.setZero();
+  // A non-finite level would not show in tau: a NaN in G makes its rank threshold NaN,
+  // so the level counts as rank 0 and gives its freedom to the levels below, and a level
+  // past the last freedom only reports. Refuse the solve instead.
+  for (const auto& level : levels_) {
+    if (!level.G.allFinite() || !level.mu.allFinite() || !level.ddx_ref.allFinite()) return false;
+  }
   const bool metric_ok = change_of_variables();
   if (!metric_ok) {
     for (auto& level : levels_) {

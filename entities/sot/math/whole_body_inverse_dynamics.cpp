@@ -30,9 +30,6 @@ bool WholeBodyInverseDynamics::solve(const Eigen::Ref<const Eigen::MatrixXd>& A,
   if (!contact_.compute(A, b, J_S, a_S)) return false;
   for (int i = 0; i < tasks(); ++i) {
     const AccelerationTask& t = task(i);
-    // A NaN in a task would make its rank threshold NaN: the level would silently count
-    // as rank 0 and give its freedom to the tasks below. Refuse the solve instead.
-    if (!t.J.allFinite() || !t.drift.allFinite() || !t.ddx_ref.allFinite()) return false;
     TaskLevel& level = hierarchy_.level(i);
     level.G.noalias() = t.J * contact_.B();
     level.mu = t.drift;
