@@ -170,6 +170,9 @@ public:
                   touch_parameters();
                   return std::nullopt;
                 });
+    // All four depend on time only; p, v and a take eval_'s result of the same tick.
+    eval_.depends_on({});
+    eval_.set_time_dependent(true);
     for (Output<VectorXd>* o : {&p_, &v_, &a_}) {
       o->depends_on({});
       o->set_time_dependent(true);
@@ -216,15 +219,24 @@ private:
   }
   VectorXd p0_ = VectorXd::Zero(1), v0_, p1_ = VectorXd::Zero(1), v1_;
   double t0_ = 0.0, t1_ = 1.0;
-  VectorXd scratch_v_, scratch_a_, scratch_p_;
+  VectorXd p_value_, v_value_, a_value_;
+  // One evaluation per tick computes all three outputs (a task reads p, v and a).
+  Output<std::int64_t>& eval_ = add_output<std::int64_t>("evaluate", "computes the outputs (count)",
+                                                         [this](std::int64_t& n, Tick t) {
+                                                           evaluate(t, p_value_, v_value_, a_value_);
+                                                           ++n;
+                                                         });
   Output<VectorXd>& p_ = add_output<VectorXd>("p", "position", [this](VectorXd& out, Tick t) {
-    evaluate(t, out, scratch_v_, scratch_a_);
+    eval_(t);
+    out = p_value_;
   });
   Output<VectorXd>& v_ = add_output<VectorXd>("v", "velocity dp/dt", [this](VectorXd& out, Tick t) {
-    evaluate(t, scratch_p_, out, scratch_a_);
+    eval_(t);
+    out = v_value_;
   });
   Output<VectorXd>& a_ = add_output<VectorXd>("a", "acceleration dv/dt (0 outside the segment)", [this](VectorXd& out, Tick t) {
-    evaluate(t, scratch_p_, scratch_v_, out);
+    eval_(t);
+    out = a_value_;
   });
 };
 

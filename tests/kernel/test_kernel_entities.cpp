@@ -350,6 +350,13 @@ TEST_F(Entities, HermiteSegmentMeetsItsEndsAndItsOutputsAreDerivatives) {
               HasSubstr("t1 must be greater than t0"));
   // The refused segments left the good one in place.
   EXPECT_LT((p(3000) - p1).norm(), 1e-12);
+  // One evaluation serves p, v and a of a tick.
+  auto& count = output<std::int64_t>(g, "h.evaluate");
+  const std::int64_t before = count(5000);
+  p(5001);
+  v(5001);
+  a(5001);
+  EXPECT_EQ(count(5001), before + 1);
 }
 
 TEST_F(Entities, ConstantHoldsItsValueAndItsShape) {
