@@ -22,20 +22,34 @@ namespace dyn = sotvsa::dynamics;
 
 const std::string kUrdf = std::string(SOTVSA_SOURCE_DIR) + "/scripts/models/hrp2_vsa.urdf";
 
+// HRP-2 in half-sitting: the right sole's Jacobian (the support), the left sole's (the
+// task), both (v, w) in world axes at the sole; the soles are level in half-sitting, so
+// this is the foot frame of sec. 7 up to the yaw, which the diagonal reference ignores.
+// gamma_foot is the paper's reference, diag(0, 0, 1/2000, 1/40000, 1/40000, 0).
+struct RightFootStance {
+  int nv = 0, na = 0;
+  MatrixXd JS, J, gamma_foot;
+  RightFootStance() {
+    const dyn::Model model = dyn::load_urdf(kUrdf);
+    dyn::Data data(model);
+    const VectorXd q = dyn::load_urdf_posture(kUrdf, model, "half_sitting");
+    dyn::compute_joint_jacobians(model, data, q);
+    nv = model.nv;
+    na = nv - 6;
+    JS = MatrixXd::Zero(6, nv);
+    J = MatrixXd::Zero(6, nv);
+    dyn::frame_jacobian(model, data, model.frame_id("r_sole"), dyn::ReferenceFrame::local_world_aligned, JS);
+    dyn::frame_jacobian(model, data, model.frame_id("l_sole"), dyn::ReferenceFrame::local_world_aligned, J);
+    VectorXd d(6);
+    d << 0, 0, 1.0 / 2000, 1.0 / 40000, 1.0 / 40000, 0;
+    gamma_foot = d.asDiagonal();
+  }
+};
+
 TEST(Hrp2, FootReferenceOnTheRightFoot) {
-  const dyn::Model model = dyn::load_urdf(kUrdf);
-  dyn::Data data(model);
-  const VectorXd q = dyn::load_urdf_posture(kUrdf, model, "half_sitting");
-  dyn::compute_joint_jacobians(model, data, q);
-  MatrixXd JS = MatrixXd::Zero(6, model.nv), J = MatrixXd::Zero(6, model.nv);
-  dyn::frame_jacobian(model, data, model.frame_id("r_sole"), dyn::ReferenceFrame::local_world_aligned, JS);
-  dyn::frame_jacobian(model, data, model.frame_id("l_sole"), dyn::ReferenceFrame::local_world_aligned, J);
-  const int nv = model.nv, na = nv - 6;
-  // (v, w) ordering, world axes at the sole: the soles are level in half-sitting, so this
-  // is the foot frame of sec. 7 up to the yaw, which the diagonal reference ignores.
-  VectorXd d(6);
-  d << 0, 0, 1.0 / 2000, 1.0 / 40000, 1.0 / 40000, 0;
-  const MatrixXd gamma_foot = d.asDiagonal();
+  const RightFootStance stance;
+  const int nv = stance.nv, na = stance.na;
+  const MatrixXd &JS = stance.JS, &J = stance.J, &gamma_foot = stance.gamma_foot;
 
   ComplianceSolver solver(nv, na, 6, {TaskVech(6, six_d_scaling(0.2), MatrixXd::Ones(6, 6))});
   solver.set_stiffness_range(VectorXd::Constant(na, 20.0), VectorXd::Constant(na, 2e4));
@@ -93,17 +107,9 @@ TEST(Hrp2, FootReferenceOnTheRightFoot) {
 // of 2.5e-5: the legs cannot give a soft z without rotating the sole), so what is checked
 // is strict priority: level 2 does not change level 1.
 TEST(Hrp2, SoftDirectionsFirst) {
-  const dyn::Model model = dyn::load_urdf(kUrdf);
-  dyn::Data data(model);
-  const VectorXd q = dyn::load_urdf_posture(kUrdf, model, "half_sitting");
-  dyn::compute_joint_jacobians(model, data, q);
-  MatrixXd JS = MatrixXd::Zero(6, model.nv), J = MatrixXd::Zero(6, model.nv);
-  dyn::frame_jacobian(model, data, model.frame_id("r_sole"), dyn::ReferenceFrame::local_world_aligned, JS);
-  dyn::frame_jacobian(model, data, model.frame_id("l_sole"), dyn::ReferenceFrame::local_world_aligned, J);
-  const int nv = model.nv, na = nv - 6;
-  VectorXd d(6);
-  d << 0, 0, 1.0 / 2000, 1.0 / 40000, 1.0 / 40000, 0;
-  const MatrixXd gamma_foot = d.asDiagonal();
+  const RightFootStance stance;
+  const int nv = stance.nv, na = stance.na;
+  const MatrixXd &JS = stance.JS, &J = stance.J, &gamma_foot = stance.gamma_foot;
   const MatrixXd J_soft = J.middleRows(2, 3), gamma_soft = gamma_foot.block(2, 2, 3, 3);
   ComplianceSolver solver(nv, na, 6,
                           {TaskVech(3, Eigen::Vector3d(1, 0.2, 0.2), MatrixXd::Ones(3, 3)),
