@@ -9,6 +9,7 @@ sotvsa_add_library(sotvsa_vsa_math
     math/actuator_array.cpp
     math/vsa_problem.cpp
     math/vsa_mpc.cpp
+    math/vsa_mpc_lanes.cpp
     math/joint_loop.cpp
     math/tracking_metrics.cpp
   LIBS Eigen3::Eigen
@@ -18,6 +19,24 @@ sotvsa_add_library(sotvsa_vsa_math
 # them, which costs a call per knot and per cost term.
 target_compile_options(sotvsa_vsa_math PRIVATE -fno-semantic-interposition
   -fvisibility-inlines-hidden)
+
+# The lockstep MPC kernel, compiled twice: for the baseline instruction set and for
+# AVX2 + FMA; VsaMpcLanes picks one at run time (__builtin_cpu_supports). The kernel
+# shares no inline code with the rest (math/lanes.hpp), and the AVX2 object comes last
+# in the link, so that for any inline function both happen to emit, the linker keeps the
+# baseline copy (GNU ld keeps the first COMDAT definition). -Wno-psabi: the lane types
+# are passed between the kernel's own inlined functions only, never across an ABI.
+foreach(isa baseline avx2)
+  add_library(sotvsa_vsa_lane_kernel_${isa} OBJECT math/vsa_lane_kernel.cpp)
+  sotvsa_warnings(sotvsa_vsa_lane_kernel_${isa})
+  target_include_directories(sotvsa_vsa_lane_kernel_${isa} PRIVATE ${PROJECT_SOURCE_DIR}/entities)
+  target_compile_definitions(sotvsa_vsa_lane_kernel_${isa} PRIVATE SOTVSA_LANE_ISA=${isa})
+  target_compile_options(sotvsa_vsa_lane_kernel_${isa} PRIVATE -Wno-psabi -fno-semantic-interposition)
+  set_target_properties(sotvsa_vsa_lane_kernel_${isa} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endforeach()
+target_compile_options(sotvsa_vsa_lane_kernel_avx2 PRIVATE -mavx2 -mfma)
+target_sources(sotvsa_vsa_math PRIVATE $<TARGET_OBJECTS:sotvsa_vsa_lane_kernel_baseline>
+  $<TARGET_OBJECTS:sotvsa_vsa_lane_kernel_avx2>)
 
 # The kernel entities (the vsa plugin) over the math layer.
 add_subdirectory(entity)

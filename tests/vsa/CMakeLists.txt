@@ -7,6 +7,7 @@ sotvsa_add_test(test_vsa_scenarios SOURCES test_vsa_scenarios.cpp LIBS sotvsa_vs
 sotvsa_add_test(test_vsa_stability SOURCES test_vsa_stability.cpp LIBS sotvsa_vsa_math LABELS vsa)
 sotvsa_add_test(test_vsa_realtime SOURCES test_vsa_realtime.cpp LIBS sotvsa_vsa_math sotvsa_test_support LABELS vsa)
 sotvsa_add_test(test_vsa_mpc SOURCES test_vsa_mpc.cpp LIBS sotvsa_vsa_math LABELS vsa)
+sotvsa_add_test(test_vsa_mpc_lanes SOURCES test_vsa_mpc_lanes.cpp LIBS sotvsa_vsa_math LABELS vsa)
 sotvsa_add_test(test_vsa_plant SOURCES test_vsa_plant.cpp LIBS sotvsa_vsa_math LABELS vsa)
 sotvsa_add_test(test_vsa_actuator_array SOURCES test_vsa_actuator_array.cpp LIBS sotvsa_kernel sotvsa_vsa_math sotvsa_simulation_math sotvsa_dynamics_math sotvsa_test_support LABELS vsa)
 if(TARGET test_vsa_actuator_array)

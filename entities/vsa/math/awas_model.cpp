@@ -1,6 +1,7 @@
 #include "vsa/math/awas_model.hpp"
 
 #include "vsa/math/fast_trig.hpp"
+#include "vsa/math/spring_laws.hpp"
 
 #include <array>
 #include <cmath>
@@ -38,17 +39,16 @@ void AwasModel::check_parameters() const {
 void AwasModel::evaluate(double x1, double x2, SpringMaps& m, MapOrder order) const {
   double s, c;
   small_angle_sincos(2.0 * x1, s, c);
-  const double r = x2;
-  const double kr2 = k_ * r * r;
-  m.torque = kr2 * s;
-  m.stiffness = 2.0 * kr2 * c;
+  SpringTerms<double> t;
+  awas_spring(k_, x2, s, c, t);
+  m.torque = t.torque;
+  m.stiffness = t.stiffness;
   if (order == MapOrder::kValue) return;
   // d/d phi and d/d r of tau and K.
-  m.torque_gradient[0] = m.stiffness;
-  m.torque_gradient[1] = 2.0 * k_ * r * s;
-  m.stiffness_gradient[0] = -4.0 * kr2 * s;
-  m.stiffness_gradient[1] = 4.0 * k_ * r * c;
+  m.torque_gradient << t.torque_dx1, t.torque_dx2;
+  m.stiffness_gradient << t.stiffness_dx1, t.stiffness_dx2;
   if (order == MapOrder::kGradient) return;
+  const double r = x2, kr2 = k_ * r * r;
   m.torque_hessian << -4.0 * kr2 * s, 4.0 * k_ * r * c,
                       4.0 * k_ * r * c, 2.0 * k_ * s;
   m.stiffness_hessian << -8.0 * kr2 * c, -8.0 * k_ * r * s,

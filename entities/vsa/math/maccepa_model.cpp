@@ -1,6 +1,7 @@
 #include "vsa/math/maccepa_model.hpp"
 
 #include "vsa/math/fast_trig.hpp"
+#include "vsa/math/spring_laws.hpp"
 
 #include <array>
 #include <cmath>
@@ -47,36 +48,24 @@ void MaccepaModel::check_parameters() const {
 void MaccepaModel::evaluate(double x1, double x2, SpringMaps& m, MapOrder order) const {
   double s, c;
   small_angle_sincos(x1, s, c);
-  const double g = b_ * c_;
-  const double kg = k_ * g;
-  const double beta = x2 - (c_ - b_);
-  const double inv_l = 1.0 / std::sqrt(b_ * b_ + c_ * c_ - 2.0 * g * c);
-  const double inv_l3 = inv_l * inv_l * inv_l;
-  // u = 1/L and its derivatives in a (dL/da = g s / L).
-  const double u = inv_l;
-  const double u1 = -g * s * inv_l3;
-  const double inv_l5 = inv_l3 * inv_l * inv_l;
-  const double u2 = -g * c * inv_l3 + 3.0 * g * g * s * s * inv_l5;
-  // w = s u and its derivatives.
-  const double w = s * u;
-  const double w1 = c * u + s * u1;
-  const double w2 = -s * u + 2.0 * c * u1 + s * u2;
-  m.torque = kg * (s + beta * w);
-  m.stiffness = kg * (c + beta * w1);
+  const double inv_l = 1.0 / std::sqrt(maccepa_length_squared(b_, c_, c));
+  MaccepaTerms<double> q;
+  SpringTerms<double> t;
+  maccepa_spring(k_, b_, c_, x2, s, c, inv_l, q, t);
+  m.torque = t.torque;
+  m.stiffness = t.stiffness;
   if (order == MapOrder::kValue) return;
-  const double tau_aa = kg * (-s + beta * w2);
-  m.torque_gradient[0] = m.stiffness;
-  m.torque_gradient[1] = kg * w;
-  m.stiffness_gradient[0] = tau_aa;
-  m.stiffness_gradient[1] = kg * w1;
+  m.torque_gradient << t.torque_dx1, t.torque_dx2;
+  m.stiffness_gradient << t.stiffness_dx1, t.stiffness_dx2;
   if (order == MapOrder::kGradient) return;
-  const double inv_l7 = inv_l5 * inv_l * inv_l;
-  const double u3 = g * s * inv_l3 + 9.0 * g * g * s * c * inv_l5 - 15.0 * g * g * g * s * s * s * inv_l7;
-  const double w3 = -c * u - 3.0 * s * u1 + 3.0 * c * u2 + s * u3;
-  m.torque_hessian << tau_aa, kg * w1,
-                      kg * w1, 0.0;
-  m.stiffness_hessian << kg * (-c + beta * w3), kg * w2,
-                         kg * w2, 0.0;
+  const double g = q.g, kg = q.kg;
+  const double inv_l7 = q.inv_l5 * inv_l * inv_l;
+  const double u3 = g * s * q.inv_l3 + 9.0 * g * g * s * c * q.inv_l5 - 15.0 * g * g * g * s * s * s * inv_l7;
+  const double w3 = -c * q.u - 3.0 * s * q.u1 + 3.0 * c * q.u2 + s * u3;
+  m.torque_hessian << t.stiffness_dx1, kg * q.w1,
+                      kg * q.w1, 0.0;
+  m.stiffness_hessian << kg * (-c + q.beta * w3), kg * q.w2,
+                         kg * q.w2, 0.0;
 }
 
 }  // namespace sotvsa::vsa

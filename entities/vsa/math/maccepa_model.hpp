@@ -23,6 +23,10 @@ class MaccepaModel final : public ActuatorModel {
   std::string_view name() const override { return "MACCEPA"; }
   void evaluate(double x1, double x2, SpringMaps& maps, MapOrder order) const override;
 
+  double spring_constant() const { return k_; }
+  double lever_length() const { return b_; }
+  double pin_distance() const { return c_; }
+
  protected:
   std::span<const ParameterInfo> model_parameter_info() const override;
   double* model_parameter(int index) override;

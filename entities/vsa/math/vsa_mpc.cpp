@@ -150,13 +150,13 @@ void VsaMpc::set_bounds_for(const VsaMpcInput& in) {
   output_.bounds_relaxed = relaxed;
 }
 
-const VsaMpcOutput& VsaMpc::step(const VsaMpcInput& in) {
+bool VsaMpc::prepare(const VsaMpcInput& in) {
   const bool inputs_finite = in.state.allFinite() && std::isfinite(in.torque_ref) && std::isfinite(in.torque_ref_rate) &&
                              std::isfinite(in.link_rate) && std::isfinite(in.link_accel);
   if (!inputs_finite) {
     output_.reason = MpcFault::kNonFiniteInput;
     apply_safe_command(in.state, in.state.allFinite(), std::isfinite(in.link_accel) ? in.link_accel : 0.0);
-    return output_;
+    return false;
   }
   const bool free_stiffness = !std::isfinite(in.stiffness_ref);
   VsaCostWeights w = settings_.weights;
@@ -168,30 +168,41 @@ const VsaMpcOutput& VsaMpc::step(const VsaMpcInput& in) {
   problem_.set_reference(in.torque_ref, free_stiffness ? 0.0 : in.stiffness_ref, in.torque_ref_rate,
                          settings_.horizon);
   set_bounds_for(in);
+  return true;
+}
 
-  if (warm_) solver_.shift();
-  const DdpStatistics& stats = solver_.solve(in.state);
+bool VsaMpc::finish(const VsaMpcInput& in, const DdpStatistics& stats, const Eigen::Vector2d* plan,
+                    double predicted_torque, double predicted_stiffness) {
   output_.stats = stats;
-  const Eigen::Vector2d u0 = solver_.control(0);
-  if (!stats.usable() || !u0.allFinite()) {
+  if (plan == nullptr || !stats.usable() || !plan[0].allFinite()) {
     output_.reason = MpcFault::kSolverFailed;
-    solver_.set_controls(Eigen::Vector2d::Zero());
     warm_ = false;
     apply_safe_command(in.state, true, in.link_accel);
-    return output_;
+    return false;
   }
   warm_ = true;
+  const Eigen::Vector2d& u0 = plan[0];
   output_.control = u0;
   output_.motor_accel = Eigen::Vector2d(u0[0] + in.link_accel, u0[1]);
-  output_.predicted_torque = solver_.knot_data(1).maps.torque;
-  output_.predicted_stiffness = solver_.knot_data(1).maps.stiffness;
+  output_.predicted_torque = predicted_torque;
+  output_.predicted_stiffness = predicted_stiffness;
   output_.fault = false;
   output_.reason = MpcFault::kNone;
   output_.consecutive_faults = 0;
   // Keep the rest of this plan as the fallback for the next ticks.
   safe_plan_length_ = settings_.horizon;
-  for (int t = 0; t < safe_plan_length_; ++t) safe_plan_[t] = solver_.control(t);
+  for (int t = 0; t < safe_plan_length_; ++t) safe_plan_[t] = plan[t];
   safe_plan_next_ = 1;
+  return true;
+}
+
+const VsaMpcOutput& VsaMpc::step(const VsaMpcInput& in) {
+  if (!prepare(in)) return output_;
+  if (warm_) solver_.shift();
+  const DdpStatistics& stats = solver_.solve(in.state);
+  const bool ok = finish(in, stats, &solver_.control(0), solver_.knot_data(1).maps.torque,
+                         solver_.knot_data(1).maps.stiffness);
+  if (!ok) solver_.set_controls(Eigen::Vector2d::Zero());
   return output_;
 }
 

@@ -113,6 +113,18 @@ class VsaMpc {
   // One tick. Allocation-free, exception-free, finite output.
   const VsaMpcOutput& step(const VsaMpcInput& input);
 
+  // The phases of step(), public for VsaMpcLanes, which solves several MPCs' problems in
+  // lockstep with its own solver. prepare() checks the input and sets this tick's
+  // references, weights and bounds on problem(); false: a non-finite input, and the safe
+  // command is already the output. finish() takes the solve's statistics and plan
+  // (`horizon` controls; nullptr if none) and returns false if it was unusable (the safe
+  // command is then the output, and the caller must drop its warm start).
+  bool prepare(const VsaMpcInput& input);
+  bool finish(const VsaMpcInput& input, const DdpStatistics& stats, const Eigen::Vector2d* plan,
+              double predicted_torque, double predicted_stiffness);
+  // A usable plan exists: the next solve is warm-started from it, shifted.
+  bool warm() const { return warm_; }
+
   const VsaMpcOutput& output() const { return output_; }
   const VsaDdpSolver& solver() const { return solver_; }
   const VsaProblem& problem() const { return problem_; }

@@ -56,19 +56,19 @@ void VsaProblem::update_margins() {
   // one solve, so that relaxing a bound moves the barrier without reshaping it.
   const VsaBounds nominal = bounds_from_model();
   for (int i = 0; i < 4; ++i) {
-    state_eps_[i] = margin(nominal.state_min[i], nominal.state_max[i], weights_.barrier_margin);
-    state_free_min_[i] = bounds_.state_min[i] + state_eps_[i];
-    state_free_max_[i] = bounds_.state_max[i] - state_eps_[i];
+    margins_.state_eps[i] = margin(nominal.state_min[i], nominal.state_max[i], weights_.barrier_margin);
+    margins_.state_free_min[i] = bounds_.state_min[i] + margins_.state_eps[i];
+    margins_.state_free_max[i] = bounds_.state_max[i] - margins_.state_eps[i];
   }
   for (int i = 0; i < 2; ++i) {
-    control_eps_[i] = margin(nominal.control_min[i], nominal.control_max[i], weights_.accel_barrier_margin);
-    control_free_min_[i] = bounds_.control_min[i] + control_eps_[i];
-    control_free_max_[i] = bounds_.control_max[i] - control_eps_[i];
+    margins_.control_eps[i] = margin(nominal.control_min[i], nominal.control_max[i], weights_.accel_barrier_margin);
+    margins_.control_free_min[i] = bounds_.control_min[i] + margins_.control_eps[i];
+    margins_.control_free_max[i] = bounds_.control_max[i] - margins_.control_eps[i];
     // Braking at the edge of the acceleration barrier's free zone: the plan must be able
     // to stop without even touching that barrier, which leaves the rest of the
     // acceleration range (0.4 a_max by default) to absorb what the prediction misses
     // (the link's motion, the one-tick-late feed-forward).
-    braking_accel_[i] = std::isfinite(nominal.control_max[i]) ? nominal.control_max[i] - control_eps_[i] : 0.0;
+    braking_accel_[i] = std::isfinite(nominal.control_max[i]) ? nominal.control_max[i] - margins_.control_eps[i] : 0.0;
     fallback_accel_[i] = std::isfinite(nominal.control_max[i]) ? 0.95 * nominal.control_max[i] : 0.0;
   }
 }
@@ -85,8 +85,8 @@ void VsaProblem::dynamics_derivatives(int, const State&, const Control&, StateMa
 [[gnu::always_inline]] inline double VsaProblem::state_barrier(const State& x) const {
   double barrier = 0.0;
   for (int i = 0; i < 4; ++i) {
-    if (x[i] > state_free_min_[i] && x[i] < state_free_max_[i]) continue;
-    barrier += box_barrier(x[i], bounds_.state_min[i], bounds_.state_max[i], state_eps_[i]).value;
+    if (x[i] > margins_.state_free_min[i] && x[i] < margins_.state_free_max[i]) continue;
+    barrier += box_barrier(x[i], bounds_.state_min[i], bounds_.state_max[i], margins_.state_eps[i]).value;
   }
   return barrier;
 }
@@ -160,8 +160,8 @@ void VsaProblem::dynamics_derivatives(int, const State&, const Control&, StateMa
     out.lxx(3, 3) += 2.0 * w * gx2 * gx2;
   }
   for (int i = 0; i < 4; ++i) {
-    if (x[i] > state_free_min_[i] && x[i] < state_free_max_[i]) continue;
-    const BarrierValue b = box_barrier(x[i], bounds_.state_min[i], bounds_.state_max[i], state_eps_[i]);
+    if (x[i] > margins_.state_free_min[i] && x[i] < margins_.state_free_max[i]) continue;
+    const BarrierValue b = box_barrier(x[i], bounds_.state_min[i], bounds_.state_max[i], margins_.state_eps[i]);
     out.lx[i] += weights_.barrier * b.first;
     out.lxx(i, i) += weights_.barrier * b.second;
   }
@@ -170,8 +170,8 @@ void VsaProblem::dynamics_derivatives(int, const State&, const Control&, StateMa
 [[gnu::always_inline]] inline double VsaProblem::control_cost(const Control& u) const {
   double barrier = 0.0;
   for (int j = 0; j < 2; ++j) {
-    if (u[j] > control_free_min_[j] && u[j] < control_free_max_[j]) continue;
-    barrier += box_barrier(u[j], bounds_.control_min[j], bounds_.control_max[j], control_eps_[j]).value;
+    if (u[j] > margins_.control_free_min[j] && u[j] < margins_.control_free_max[j]) continue;
+    barrier += box_barrier(u[j], bounds_.control_min[j], bounds_.control_max[j], margins_.control_eps[j]).value;
   }
   return weights_.control[0] * u[0] * u[0] + weights_.control[1] * u[1] * u[1] + weights_.barrier * barrier;
 }
@@ -200,8 +200,8 @@ void VsaProblem::running_cost_derivatives(int t, const State& x, const Control& 
   out.luu(1, 0) = 0.0;
   out.luu(1, 1) = 2.0 * weights_.control[1];
   for (int j = 0; j < 2; ++j) {
-    if (u[j] > control_free_min_[j] && u[j] < control_free_max_[j]) continue;
-    const BarrierValue b = box_barrier(u[j], bounds_.control_min[j], bounds_.control_max[j], control_eps_[j]);
+    if (u[j] > margins_.control_free_min[j] && u[j] < margins_.control_free_max[j]) continue;
+    const BarrierValue b = box_barrier(u[j], bounds_.control_min[j], bounds_.control_max[j], margins_.control_eps[j]);
     out.lu[j] += weights_.barrier * b.first;
     out.luu(j, j) += weights_.barrier * b.second;
   }
@@ -221,10 +221,10 @@ double VsaProblem::braking_barrier(const State& x, Eigen::Vector4d* gradient, Ei
     for (int side = 0; side < 2; ++side) {
       const bool up = side == 0;
       const double stop = up ? stop_up : stop_down;
-      if (up ? stop < bounds_.stop_max[i] - state_eps_[i] : stop > bounds_.stop_min[i] + state_eps_[i]) continue;
+      if (up ? stop < bounds_.stop_max[i] - margins_.state_eps[i] : stop > bounds_.stop_min[i] + margins_.state_eps[i]) continue;
       const double bound = up ? bounds_.stop_max[i] : bounds_.stop_min[i];
       if (!std::isfinite(bound)) continue;
-      const BarrierValue b = barrier_of_distance(up ? bound - stop : stop - bound, state_eps_[i]);
+      const BarrierValue b = barrier_of_distance(up ? bound - stop : stop - bound, margins_.state_eps[i]);
       total += b.value;
       if (gradient == nullptr || !std::isfinite(b.value)) continue;
       // d stop / d (x_i, v_i) = (1, |v| / a) on the moving side; Gauss-Newton Hessian.

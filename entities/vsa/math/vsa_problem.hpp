@@ -47,6 +47,14 @@ struct VsaCostWeights {
   bool gauss_newton = true;          // false: full Newton Hessian of the tracking terms
 };
 
+// The barrier's margins eps (from the model's ranges) and the zones where it is exactly
+// 0, [min + eps, max - eps] of the current bounds: inside (the common case) a knot skips
+// the barrier entirely.
+struct BarrierMargins {
+  Eigen::Vector4d state_eps, state_free_min, state_free_max;
+  Eigen::Vector2d control_eps, control_free_min, control_free_max;
+};
+
 // Box bounds of x and u used by the barrier for one solve (the MPC may move them).
 struct VsaBounds {
   Eigen::Vector4d state_min, state_max;
@@ -99,6 +107,12 @@ class VsaProblem {
   // The deceleration the braking barrier assumes for x1, x2 [rad/s^2, m/s^2].
   const Eigen::Vector2d& braking_accel() const { return braking_accel_; }
   double nominal_x2() const { return nominal_x2_; }
+  const BarrierMargins& margins() const { return margins_; }
+  // The references of the current solve (set_reference).
+  double torque_ref(int t) const { return torque_ref_ + torque_ref_step_ * t; }
+  double torque_ref_rate() const { return torque_ref_step_ / dt_; }
+  double stiffness_ref() const { return stiffness_ref_; }
+  int terminal_index() const { return terminal_index_; }
 
   // DdpSolver interface.
   State dynamics(int, const State& x, const Control& u) const {
@@ -140,22 +154,15 @@ class VsaProblem {
   double control_cost(const Control& u) const;
   void state_derivatives(int t, const State& x, const KnotData& d, double w_tau, double w_k,
                          CostDerivatives<nx, nu>& out) const;
-  double torque_ref(int t) const { return torque_ref_ + torque_ref_step_ * t; }
   // Barrier of the stopping points; adds its gradient and Gauss-Newton Hessian if given.
   double braking_barrier(const State& x, Eigen::Vector4d* gradient, Eigen::Matrix4d* hessian) const;
-  double torque_ref_rate() const { return torque_ref_step_ / dt_; }
   void update_margins();
 
   const ActuatorModel* model_;
   double dt_;
   VsaCostWeights weights_;
   VsaBounds bounds_;
-  Eigen::Vector4d state_eps_;
-  Eigen::Vector2d control_eps_;
-  // Where the barrier is exactly 0: [min + eps, max - eps]. Inside (the common case) a
-  // knot skips the barrier entirely.
-  Eigen::Vector4d state_free_min_, state_free_max_;
-  Eigen::Vector2d control_free_min_, control_free_max_;
+  BarrierMargins margins_;
   Eigen::Vector2d braking_accel_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d fallback_accel_ = Eigen::Vector2d::Zero();
   double torque_ref_ = 0.0;

@@ -1,0 +1,65 @@
+// Settings and statistics of a DDP solve: what DdpSolver (ddp_solver.hpp) and the
+// lockstep kernel (vsa_lane_kernel.hpp) share. Eigen-free (the kernel includes it).
+#pragma once
+
+#include <limits>
+
+namespace sotvsa::vsa {
+
+struct DdpSettings {
+  int max_iterations = 50;          // the paper's cap
+  // Converged when the expected decrease of a full step is below
+  // expected_decrease_tolerance + relative_tolerance * cost [cost units].
+  double expected_decrease_tolerance = 1e-9;
+  double relative_tolerance = 0.0;
+  // Also converged when the Newton step is below the control resolution:
+  // max_t max_i |k_t,i| / control_scale_i < step_tolerance (0 = off). Unlike a cost
+  // tolerance this does not depend on how large an unreachable reference makes the cost.
+  double step_tolerance = 0.0;
+  // Also converged when a full step (alpha = 1) gained less than the cost tolerance.
+  bool stop_on_small_full_step = false;
+  // Also converged after a full step whose actual decrease matched the quadratic model's
+  // prediction within this relative error (0 = off): the model was exact enough that the
+  // step landed on its minimum, so the confirming backward pass is skipped. This is the
+  // warm-started MPC's common case (one step per tick).
+  double model_agreement_tolerance = 0.0;
+  double armijo = 0.1;              // accept if actual >= armijo * expected decrease
+  int max_line_search_steps = 10;   // alpha = 1, 1/2, ... 1/2^9
+  double regularisation_min = 1e-9; // below this mu snaps to 0 (pure Gauss-Newton)
+  double regularisation_max = 1e9;  // above this the solve gives up
+  double regularisation_factor = 10.0;
+  // Warm start after shift(): take the first step from the previous solution, shifted
+  // (its states and cached knot data), instead of first re-simulating the shifted
+  // controls from the new x0. See solve_from_shifted(). Off: every solve starts with a
+  // rollout of the stored controls.
+  bool linearise_at_shifted_trajectory = true;
+};
+
+enum class DdpStatus {
+  kConverged,          // expected decrease below tolerance
+  kIterationCap,       // stopped at max_iterations, still improving
+  kNoDescent,          // line search and regularisation found no better point; the
+                       // returned trajectory is the last accepted one (feasible)
+  kInfeasibleStart,    // even the initial rollout was infinite: nothing usable
+  kNonFinite,          // a NaN appeared (bad input): nothing usable
+};
+
+struct DdpStatistics {
+  int iterations = 0;              // accepted or attempted iterations
+  double initial_cost = 0.0;
+  double cost = 0.0;
+  double expected_decrease = 0.0;  // of the last backward pass, full step
+  double gradient_norm = 0.0;      // max_t |Qu_t|_inf of the last backward pass
+  double step_norm = 0.0;          // max_t max_i |k_t,i| / control_scale_i, last pass
+  double regularisation = 0.0;
+  double last_step = 0.0;          // line-search step alpha of the last accepted iteration
+  int line_search_trials = 0;      // rollouts tried by all line searches of the solve
+  bool from_shifted = false;       // the first step was taken from the shifted plan
+  double predicted_cost = std::numeric_limits<double>::quiet_NaN();  // ... and the cost its
+                                   // quadratic model predicted for it (NaN: no prediction)
+  double solve_time_us = 0.0;
+  DdpStatus status = DdpStatus::kConverged;
+  bool usable() const { return status != DdpStatus::kInfeasibleStart && status != DdpStatus::kNonFinite; }
+};
+
+}  // namespace sotvsa::vsa

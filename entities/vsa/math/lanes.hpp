@@ -1,0 +1,58 @@
+// Four doubles processed as one value: the arithmetic of the lockstep MPC kernel
+// (vsa_lane_kernel.cpp), which solves four joints' problems with the same instructions.
+//
+// One idea: GCC's vector extension types behave like double for + - * / and comparisons,
+// element by element, and the compiler maps them to whatever the target has (one AVX
+// register, two SSE2 registers). So the kernel reads like the scalar code it mirrors;
+// a branch on a condition becomes select(mask, a, b) plus, where it saves work, a test
+// of any() / all() lanes.
+//
+// This header and the kernel must not include Eigen or other headers with inline
+// functions that the rest of the library also instantiates: the kernel is compiled once
+// per instruction set, and an out-of-line copy of a shared inline function could be
+// picked by the linker for every caller (see entities/vsa/CMakeLists.txt).
+#pragma once
+
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
+namespace sotvsa::vsa::lanes {
+
+inline constexpr int kWidth = 4;
+using Lanes = double __attribute__((vector_size(32)));
+// The type of a comparison of two Lanes: 64-bit integers, -1 where true, 0 where false.
+using Mask = decltype(Lanes{} < Lanes{});
+
+[[gnu::always_inline]] inline Lanes splat(double v) { return Lanes{v, v, v, v}; }
+[[gnu::always_inline]] inline Lanes select(Mask m, Lanes a, Lanes b) { return m ? a : b; }
+[[gnu::always_inline]] inline Lanes max(Lanes a, Lanes b) { return a > b ? a : b; }
+[[gnu::always_inline]] inline Lanes min(Lanes a, Lanes b) { return a < b ? a : b; }
+[[gnu::always_inline]] inline Lanes abs(Lanes a) { return a < 0.0 ? -a : a; }
+// Finite (not inf, not NaN): x - x is 0 exactly then, NaN otherwise.
+[[gnu::always_inline]] inline Mask finite(Lanes x) { return (x - x) == 0.0; }
+
+[[gnu::always_inline]] inline int bits(Mask m) {
+#if defined(__AVX__)
+  return _mm256_movemask_pd(reinterpret_cast<__m256d>(m));
+#else
+  return static_cast<int>((m[0] & 1) | (m[1] & 2) | (m[2] & 4) | (m[3] & 8));
+#endif
+}
+[[gnu::always_inline]] inline bool any(Mask m) { return bits(m) != 0; }
+[[gnu::always_inline]] inline bool all(Mask m) { return bits(m) == 0xF; }
+[[gnu::always_inline]] inline bool lane(Mask m, int i) { return m[i] != 0; }
+// The mask with lane i set where bit i of `b` is set.
+[[gnu::always_inline]] inline Mask mask_of_bits(int b) {
+  return Mask{-(b & 1), -((b >> 1) & 1), -((b >> 2) & 1), -((b >> 3) & 1)};
+}
+
+[[gnu::always_inline]] inline Lanes sqrt(Lanes x) {
+#if defined(__AVX__)
+  return reinterpret_cast<Lanes>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(x)));
+#else
+  return Lanes{__builtin_sqrt(x[0]), __builtin_sqrt(x[1]), __builtin_sqrt(x[2]), __builtin_sqrt(x[3])};
+#endif
+}
+
+}  // namespace sotvsa::vsa::lanes

@@ -1,0 +1,1039 @@
+// The lockstep MPC kernel (vsa_lane_kernel.hpp): DdpSolver<VsaProblem> on four lanes.
+//
+// Compiled once per instruction set: SOTVSA_LANE_ISA (baseline or avx2) names this
+// copy's namespace and factory. Each function below mirrors the scalar one named in its
+// comment; where the scalar code branches per joint, this code computes both sides for
+// all lanes and selects, and skips work only when no lane needs it (any()/all()).
+#include "vsa/math/vsa_lane_kernel.hpp"
+
+#include "vsa/math/fast_trig.hpp"
+#include "vsa/math/lanes.hpp"
+#include "vsa/math/spring_laws.hpp"
+
+#include <cmath>  // sin, cos (C functions; the kernel uses builtins for the rest)
+#include <time.h>
+
+#ifndef SOTVSA_LANE_ISA
+#error "SOTVSA_LANE_ISA must name the instruction set (baseline, avx2)"
+#endif
+#define SOTVSA_LANE_CAT2(a, b) a##b
+#define SOTVSA_LANE_CAT(a, b) SOTVSA_LANE_CAT2(a, b)
+
+namespace sotvsa::vsa::lane_kernel {
+namespace SOTVSA_LANE_ISA {
+namespace {
+
+using lanes::Lanes;
+using lanes::Mask;
+using lanes::splat;
+
+constexpr double kInf = __builtin_inf();
+#define SOTVSA_INLINE [[gnu::always_inline]] inline
+
+SOTVSA_INLINE Mask no_lanes() { return Mask{0, 0, 0, 0}; }
+
+// tau, K and their gradients at a knot (SpringMaps, Gauss-Newton order).
+struct Maps {
+  Lanes torque, stiffness, gt0, gt1, gk0, gk1;
+};
+struct Knot {
+  Lanes x[4];
+  Lanes u[2];
+  Maps m;
+};
+struct Trajectory {
+  Knot knot[kMaxHorizon + 1];
+};
+// Running-cost derivatives (CostDerivatives) with the VsaProblem's structure: lux = 0,
+// luu diagonal, lxx without position-velocity coupling.
+struct Running {
+  Lanes lx[4];
+  Lanes l00, l01, l11, l22, l23, l33;
+  Lanes lu[2], luu[2];
+};
+struct Terminal {
+  Lanes lx[4];
+  Lanes lxx[4][4];
+};
+
+// LaneProblem as lanes.
+struct Params {
+  Lanes law[3];
+  const void* model[kLanes];
+  Lanes w_tau, w_T, w_k, w_kT, q[2], v[2], w_r, n, x2nom, w_b;
+  Lanes tau_ref, tau_step, tau_rate, k_ref;
+  Lanes smin[4], smax[4], cmin[2], cmax[2], stop_min[2], stop_max[2];
+  Lanes seps[4], sfmin[4], sfmax[4], ceps[2], cfmin[2], cfmax[2];
+  Lanes brake[2], fallback[2], inv_scale[2];
+  Lanes x0[4];
+};
+
+struct Barrier {
+  Lanes value, first, second;
+};
+
+// barrier.hpp: b(d) = (eps - d)^3 / (eps^2 d) on (0, eps), 0 beyond, +inf at or past 0.
+SOTVSA_INLINE Barrier barrier_of_distance(Lanes d, Lanes eps) {
+  const Lanes gap = eps - d;
+  const Lanes inv_e2 = 1.0 / (eps * eps);
+  const Lanes inv_d = 1.0 / d;
+  const Mask far = d >= eps;
+  const Mask inside = d > 0.0;
+  const Mask formula = ~far & inside;
+  Barrier b;
+  b.value = formula ? gap * gap * gap * inv_e2 * inv_d : (far ? Lanes{} : splat(kInf));
+  b.first = formula ? -gap * gap * (eps + 2.0 * d) * inv_e2 * inv_d * inv_d : Lanes{};
+  b.second = formula ? 2.0 * (eps * eps * eps - d * d * d) * inv_e2 * inv_d * inv_d * inv_d : Lanes{};
+  return b;
+}
+
+// box_barrier: both sides; an infinite bound gives an infinite distance, hence 0.
+SOTVSA_INLINE Barrier box_barrier(Lanes s, Lanes lo, Lanes hi, Lanes eps) {
+  const Barrier a = barrier_of_distance(s - lo, eps);
+  const Barrier b = barrier_of_distance(hi - s, eps);
+  return Barrier{a.value + b.value, a.first - b.first, a.second + b.second};
+}
+
+SOTVSA_INLINE void sincos_lanes(Lanes x, Lanes& s, Lanes& c) {
+  sincos_series(x, s, c);
+  const Mask out = ~(lanes::abs(x) <= kSeriesRange);  // also NaN
+  if (lanes::any(out)) [[unlikely]] {
+    for (int l = 0; l < kLanes; ++l) {
+      if (!lanes::lane(out, l)) continue;
+      s[l] = std::sin(x[l]);
+      c[l] = std::cos(x[l]);
+    }
+  }
+}
+
+class Impl final : public Kernel {
+ public:
+  void configure(const KernelConfig& config) override {
+    config_ = config;
+    if (config_.horizon < 1) config_.horizon = 1;
+    if (config_.horizon > kMaxHorizon) config_.horizon = kMaxHorizon;
+    h_ = config_.dt;
+    c_ = 0.5 * config_.dt * config_.dt;
+    for (int l = 0; l < kLanes; ++l) reset(l);
+  }
+
+  void reset(int lane) override {
+    for (int t = 0; t <= kMaxHorizon; ++t) {
+      for (int j = 0; j < 2; ++j) cur_->knot[t].u[j][lane] = 0.0;
+    }
+    valid_ &= ~(1 << lane);
+  }
+
+  double torque(int lane, int t) const override { return cur_->knot[t].m.torque[lane]; }
+  double stiffness(int lane, int t) const override { return cur_->knot[t].m.stiffness[lane]; }
+
+  void solve(const LaneProblem* problems, int active, int warm, LaneResult* results) override {
+    timespec start;
+    clock_gettime(CLOCK_MONOTONIC, &start);
+    load(problems);
+    const int H = config_.horizon;
+    const DdpSettings& s = config_.settings;
+    // VsaMpc::step: shift the warm lanes (DdpSolver::shift).
+    const int shifted = shift(warm & active);
+    // DdpSolver::solve.
+    for (int l = 0; l < kLanes; ++l) {
+      if (!(active >> l & 1)) continue;
+      stats_[l] = DdpStatistics{};
+      mu_[l] = 0.0;
+      converged_[l] = false;
+    }
+    int running = 0;
+    int accepted = 0;
+    const int from_shifted = s.linearise_at_shifted_trajectory ? shifted : 0;
+    if (from_shifted != 0) {
+      accepted = solve_from_shifted(from_shifted);
+      for (int l = 0; l < kLanes; ++l) {
+        if ((accepted >> l & 1) && !converged_[l]) running |= 1 << l;
+      }
+    }
+    const int restart = active & ~accepted;
+    if (restart != 0) running |= start_solve(restart);
+    while (running != 0) {
+      for (int l = 0; l < kLanes; ++l) {
+        if ((running >> l & 1) && stats_[l].iterations >= s.max_iterations) running &= ~(1 << l);
+      }
+      if (running == 0) break;
+      running = iterate(running);
+    }
+    timespec end;
+    clock_gettime(CLOCK_MONOTONIC, &end);
+    const double us = 1e6 * static_cast<double>(end.tv_sec - start.tv_sec) + 1e-3 * static_cast<double>(end.tv_nsec - start.tv_nsec);
+    for (int l = 0; l < kLanes; ++l) {
+      if (!(active >> l & 1)) continue;
+      DdpStatistics& st = stats_[l];
+      if (st.status == DdpStatus::kConverged && st.iterations >= s.max_iterations && !converged_[l]) {
+        st.status = DdpStatus::kIterationCap;
+      }
+      st.cost = cost_[l];
+      st.regularisation = mu_[l];
+      st.solve_time_us = us;
+      LaneResult& r = results[l];
+      r.stats = st;
+      for (int t = 0; t < H; ++t) {
+        r.plan[t][0] = cur_->knot[t].u[0][l];
+        r.plan[t][1] = cur_->knot[t].u[1][l];
+      }
+      r.torque1 = cur_->knot[1].m.torque[l];
+      r.stiffness1 = cur_->knot[1].m.stiffness[l];
+    }
+  }
+
+ private:
+  void load(const LaneProblem* pr) {
+    Params& p = p_;
+    for (int l = 0; l < kLanes; ++l) {
+      const LaneProblem& q = pr[l];
+      for (int i = 0; i < 3; ++i) p.law[i][l] = q.law[i];
+      p.model[l] = q.model;
+      p.w_tau[l] = q.w_torque;
+      p.w_T[l] = q.w_terminal_torque;
+      p.w_k[l] = q.w_stiffness;
+      p.w_kT[l] = q.w_terminal_stiffness;
+      p.w_r[l] = q.w_torque_rate;
+      p.n[l] = q.w_nominal_x2;
+      p.x2nom[l] = q.nominal_x2;
+      p.w_b[l] = q.w_barrier;
+      p.tau_ref[l] = q.torque_ref;
+      p.tau_step[l] = q.torque_ref_step;
+      p.tau_rate[l] = q.torque_ref_rate;
+      p.k_ref[l] = q.stiffness_ref;
+      for (int i = 0; i < 4; ++i) {
+        p.smin[i][l] = q.state_min[i];
+        p.smax[i][l] = q.state_max[i];
+        p.seps[i][l] = q.state_eps[i];
+        p.sfmin[i][l] = q.state_free_min[i];
+        p.sfmax[i][l] = q.state_free_max[i];
+        p.x0[i][l] = q.x0[i];
+      }
+      for (int j = 0; j < 2; ++j) {
+        p.q[j][l] = q.w_control[j];
+        p.v[j][l] = q.w_velocity[j];
+        p.cmin[j][l] = q.control_min[j];
+        p.cmax[j][l] = q.control_max[j];
+        p.stop_min[j][l] = q.stop_min[j];
+        p.stop_max[j][l] = q.stop_max[j];
+        p.ceps[j][l] = q.control_eps[j];
+        p.cfmin[j][l] = q.control_free_min[j];
+        p.cfmax[j][l] = q.control_free_max[j];
+        p.brake[j][l] = q.braking_accel[j];
+        p.fallback[j][l] = q.fallback_accel[j];
+        p.inv_scale[j][l] = q.inverse_control_scale[j];
+      }
+    }
+  }
+
+  // ---- The problem (vsa_problem.cpp) ----
+
+  // ActuatorModel::evaluate at kGradient.
+  SOTVSA_INLINE void evaluate(Lanes x1, Lanes x2, Maps& m) const {
+    SpringTerms<Lanes> t;
+    switch (config_.law) {
+      case SpringLaw::kAwas: {
+        Lanes s, c;
+        sincos_lanes(2.0 * x1, s, c);
+        awas_spring(p_.law[0], x2, s, c, t);
+        break;
+      }
+      case SpringLaw::kMaccepa: {
+        Lanes s, c;
+        sincos_lanes(x1, s, c);
+        const Lanes inv_l = 1.0 / lanes::sqrt(maccepa_length_squared(p_.law[1], p_.law[2], c));
+        MaccepaTerms<Lanes> q;
+        maccepa_spring(p_.law[0], p_.law[1], p_.law[2], x2, s, c, inv_l, q, t);
+        break;
+      }
+      case SpringLaw::kCallback:
+      default: {
+        for (int l = 0; l < kLanes; ++l) {
+          double out[6];
+          config_.callback(p_.model[l], x1[l], x2[l], out);
+          t.torque[l] = out[0];
+          t.stiffness[l] = out[1];
+          t.torque_dx1[l] = out[2];
+          t.torque_dx2[l] = out[3];
+          t.stiffness_dx1[l] = out[4];
+          t.stiffness_dx2[l] = out[5];
+        }
+        break;
+      }
+    }
+    m.torque = t.torque;
+    m.stiffness = t.stiffness;
+    m.gt0 = t.torque_dx1;
+    m.gt1 = t.torque_dx2;
+    m.gk0 = t.stiffness_dx1;
+    m.gk1 = t.stiffness_dx2;
+  }
+
+  SOTVSA_INLINE Mask state_inside(const Lanes* x) const {
+    Mask in = (x[0] > p_.sfmin[0]) & (x[0] < p_.sfmax[0]);
+    for (int i = 1; i < 4; ++i) in &= (x[i] > p_.sfmin[i]) & (x[i] < p_.sfmax[i]);
+    return in;
+  }
+  SOTVSA_INLINE Mask control_inside(const Lanes* u) const {
+    return (u[0] > p_.cfmin[0]) & (u[0] < p_.cfmax[0]) & (u[1] > p_.cfmin[1]) & (u[1] < p_.cfmax[1]);
+  }
+
+  // VsaProblem::state_barrier.
+  SOTVSA_INLINE Lanes state_barrier(const Lanes* x) const {
+    if (lanes::all(state_inside(x))) [[likely]] return Lanes{};
+    Lanes total{};
+    for (int i = 0; i < 4; ++i) total += box_barrier(x[i], p_.smin[i], p_.smax[i], p_.seps[i]).value;
+    return total;
+  }
+
+  // VsaProblem::state_cost_from_maps (a zero weight adds an exact 0).
+  SOTVSA_INLINE Lanes state_cost_from_maps(int t, const Lanes* x, const Maps& m, Lanes barrier, Lanes w_tau,
+                                          Lanes w_k) const {
+    const Lanes e_tau = m.torque - (p_.tau_ref + p_.tau_step * static_cast<double>(t));
+    const Lanes dx2 = x[1] - p_.x2nom;
+    Lanes cost = w_tau * e_tau * e_tau + p_.v[0] * x[2] * x[2] + p_.v[1] * x[3] * x[3] + p_.n * dx2 * dx2 +
+                 p_.w_b * barrier;
+    const Lanes e_k = m.stiffness - p_.k_ref;
+    cost += w_k * e_k * e_k;
+    const Lanes e_rate = (m.gt0 * x[2] + m.gt1 * x[3]) - p_.tau_rate;
+    cost += p_.w_r * e_rate * e_rate;
+    return (barrier < kInf) ? cost : splat(kInf);
+  }
+
+  // VsaProblem::control_cost.
+  SOTVSA_INLINE Lanes control_cost(const Lanes* u) const {
+    Lanes barrier{};
+    if (!lanes::all(control_inside(u))) [[unlikely]] {
+      for (int j = 0; j < 2; ++j) barrier += box_barrier(u[j], p_.cmin[j], p_.cmax[j], p_.ceps[j]).value;
+    }
+    return p_.q[0] * u[0] * u[0] + p_.q[1] * u[1] * u[1] + p_.w_b * barrier;
+  }
+
+  SOTVSA_INLINE static Lanes finite_or_inf(Lanes v) { return (v < kInf) ? v : splat(kInf); }
+
+  // VsaProblem::running_cost (evaluates the model into the knot).
+  SOTVSA_INLINE Lanes running_cost(int t, Knot& k) const {
+    const Lanes barrier = state_barrier(k.x);
+    evaluate(k.x[0], k.x[1], k.m);
+    const Lanes state = state_cost_from_maps(t, k.x, k.m, barrier, p_.w_tau, p_.w_k);
+    return finite_or_inf(state + control_cost(k.u));
+  }
+  SOTVSA_INLINE Lanes running_cost_from_data(int t, const Knot& k) const {
+    const Lanes barrier = state_barrier(k.x);
+    return finite_or_inf(state_cost_from_maps(t, k.x, k.m, barrier, p_.w_tau, p_.w_k) + control_cost(k.u));
+  }
+
+  // VsaProblem::braking_barrier: value, and its gradient and Gauss-Newton Hessian
+  // (unweighted) added to d if given.
+  Lanes braking_barrier(const Lanes* x, Terminal* d) const {
+    Lanes total{};
+    for (int i = 0; i < 2; ++i) {
+      const Lanes a = p_.brake[i];
+      const Mask braking = a > 0.0;
+      if (!lanes::any(braking)) continue;
+      const Lanes v = x[2 + i];
+      const Lanes v_up = v > 0.0 ? v : Lanes{};
+      const Lanes v_down = v < 0.0 ? -v : Lanes{};
+      for (int side = 0; side < 2; ++side) {
+        const bool up = side == 0;
+        const Lanes stop = up ? x[i] + v_up * v_up / (2.0 * a) : x[i] - v_down * v_down / (2.0 * a);
+        const Mask near = braking & (up ? ~(stop < p_.stop_max[i] - p_.seps[i]) : ~(stop > p_.stop_min[i] + p_.seps[i]));
+        if (!lanes::any(near)) continue;
+        const Barrier b = barrier_of_distance(up ? p_.stop_max[i] - stop : stop - p_.stop_min[i], p_.seps[i]);
+        total += near ? b.value : Lanes{};
+        if (d == nullptr) continue;
+        const Mask use = near & lanes::finite(b.value);
+        const Lanes slope = up ? -b.first : b.first;
+        const Lanes jv = (up ? v_up : -v_down) / a;
+        d->lx[i] += use ? slope : Lanes{};
+        d->lx[2 + i] += use ? slope * jv : Lanes{};
+        d->lxx[i][i] += use ? b.second : Lanes{};
+        d->lxx[i][2 + i] += use ? b.second * jv : Lanes{};
+        d->lxx[2 + i][i] += use ? b.second * jv : Lanes{};
+        d->lxx[2 + i][2 + i] += use ? b.second * jv * jv : Lanes{};
+      }
+    }
+    return total;
+  }
+
+  // VsaProblem::terminal_cost (evaluates the model) and terminal_cost_from_data.
+  Lanes terminal_cost(Knot& k) const {
+    const Lanes barrier = state_barrier(k.x);
+    evaluate(k.x[0], k.x[1], k.m);
+    return terminal_from_maps(k, barrier);
+  }
+  Lanes terminal_cost_from_data(const Knot& k) const { return terminal_from_maps(k, state_barrier(k.x)); }
+  SOTVSA_INLINE Lanes terminal_from_maps(const Knot& k, Lanes barrier) const {
+    const Lanes cost = state_cost_from_maps(config_.horizon, k.x, k.m, barrier, p_.w_T, p_.w_kT);
+    const Lanes braking = braking_barrier(k.x, nullptr);
+    return ((cost < kInf) & (braking < kInf)) ? cost + p_.w_b * braking : splat(kInf);
+  }
+
+  // VsaProblem::state_derivatives (Gauss-Newton) into lx and the lxx entries given.
+  SOTVSA_INLINE void state_derivatives(int t, const Knot& k, Lanes w_tau, Lanes w_k, Lanes* lx, Lanes& h11,
+                                       Lanes& h12, Lanes& h22, Lanes& l22, Lanes& l23, Lanes& l33,
+                                       Lanes* diag) const {
+    const Maps& m = k.m;
+    const Lanes* x = k.x;
+    const Lanes g_tau = 2.0 * w_tau * (m.torque - (p_.tau_ref + p_.tau_step * static_cast<double>(t)));
+    const Lanes gx1 = m.gt0, gx2 = m.gt1;
+    h11 = 2.0 * w_tau * gx1 * gx1;
+    h12 = 2.0 * w_tau * gx1 * gx2;
+    h22 = 2.0 * w_tau * gx2 * gx2;
+    lx[0] = g_tau * gx1;
+    lx[1] = g_tau * gx2 + 2.0 * p_.n * (x[1] - p_.x2nom);
+    lx[2] = 2.0 * p_.v[0] * x[2];
+    lx[3] = 2.0 * p_.v[1] * x[3];
+    const Lanes g_k = 2.0 * w_k * (m.stiffness - p_.k_ref);
+    lx[0] += g_k * m.gk0;
+    lx[1] += g_k * m.gk1;
+    h11 += 2.0 * w_k * m.gk0 * m.gk0;
+    h12 += 2.0 * w_k * m.gk0 * m.gk1;
+    h22 += 2.0 * w_k * m.gk1 * m.gk1;
+    h22 += 2.0 * p_.n;
+    l22 = 2.0 * p_.v[0];
+    l33 = 2.0 * p_.v[1];
+    const Lanes w = p_.w_r;
+    const Lanes e_rate = gx1 * x[2] + gx2 * x[3] - p_.tau_rate;
+    lx[2] += 2.0 * w * e_rate * gx1;
+    lx[3] += 2.0 * w * e_rate * gx2;
+    l22 += 2.0 * w * gx1 * gx1;
+    l23 = 2.0 * w * gx1 * gx2;
+    l33 += 2.0 * w * gx2 * gx2;
+    for (int i = 0; i < 4; ++i) diag[i] = Lanes{};
+    if (!lanes::all(state_inside(x))) [[unlikely]] {
+      for (int i = 0; i < 4; ++i) {
+        const Barrier b = box_barrier(x[i], p_.smin[i], p_.smax[i], p_.seps[i]);
+        lx[i] += p_.w_b * b.first;
+        diag[i] = p_.w_b * b.second;
+      }
+    }
+  }
+
+  // VsaProblem::running_cost_derivatives.
+  SOTVSA_INLINE void running_derivatives(int t, const Knot& k, Running& d) const {
+    Lanes diag[4];
+    state_derivatives(t, k, p_.w_tau, p_.w_k, d.lx, d.l00, d.l01, d.l11, d.l22, d.l23, d.l33, diag);
+    d.l00 += diag[0];
+    d.l11 += diag[1];
+    d.l22 += diag[2];
+    d.l33 += diag[3];
+    for (int j = 0; j < 2; ++j) {
+      d.lu[j] = 2.0 * p_.q[j] * k.u[j];
+      d.luu[j] = 2.0 * p_.q[j];
+    }
+    if (!lanes::all(control_inside(k.u))) [[unlikely]] {
+      for (int j = 0; j < 2; ++j) {
+        const Barrier b = box_barrier(k.u[j], p_.cmin[j], p_.cmax[j], p_.ceps[j]);
+        d.lu[j] += p_.w_b * b.first;
+        d.luu[j] += p_.w_b * b.second;
+      }
+    }
+  }
+
+  // VsaProblem::terminal_cost_derivatives.
+  void terminal_derivatives(const Knot& k, Terminal& d) const {
+    Lanes h11, h12, h22, l22, l23, l33, diag[4];
+    state_derivatives(config_.horizon, k, p_.w_T, p_.w_kT, d.lx, h11, h12, h22, l22, l23, l33, diag);
+    for (auto& row : d.lxx) for (auto& e : row) e = Lanes{};
+    d.lxx[0][0] = h11 + diag[0];
+    d.lxx[0][1] = d.lxx[1][0] = h12;
+    d.lxx[1][1] = h22 + diag[1];
+    d.lxx[2][2] = l22 + diag[2];
+    d.lxx[2][3] = d.lxx[3][2] = l23;
+    d.lxx[3][3] = l33 + diag[3];
+    Terminal braking;
+    for (auto& g : braking.lx) g = Lanes{};
+    for (auto& row : braking.lxx) for (auto& e : row) e = Lanes{};
+    braking_barrier(k.x, &braking);
+    for (int i = 0; i < 4; ++i) {
+      d.lx[i] += p_.w_b * braking.lx[i];
+      for (int j = 0; j < 4; ++j) d.lxx[i][j] += p_.w_b * braking.lxx[i][j];
+    }
+  }
+
+  // ---- The solver (ddp_solver.hpp) ----
+
+  SOTVSA_INLINE void dynamics(const Knot& k, Knot& next) const {
+    for (int i = 0; i < 2; ++i) {
+      next.x[i] = k.x[i] + h_ * k.x[2 + i] + c_ * k.u[i];
+      next.x[2 + i] = k.x[2 + i] + h_ * k.u[i];
+    }
+  }
+
+  // Copy the trial into the current trajectory for the lanes of `mask`: a pointer swap
+  // when all four lanes take it.
+  void commit(int mask, Lanes trial_cost) {
+    if (mask == 0) return;
+    const Mask m = lanes::mask_of_bits(mask);
+    cost_ = m ? trial_cost : cost_;
+    if (mask == 0xF) {
+      Trajectory* t = cur_;
+      cur_ = trial_;
+      trial_ = t;
+      return;
+    }
+    const int H = config_.horizon;
+    for (int t = 0; t <= H; ++t) {
+      Knot& c = cur_->knot[t];
+      const Knot& n = trial_->knot[t];
+      for (int i = 0; i < 4; ++i) c.x[i] = m ? n.x[i] : c.x[i];
+      for (int j = 0; j < 2; ++j) c.u[j] = m ? n.u[j] : c.u[j];
+      c.m.torque = m ? n.m.torque : c.m.torque;
+      c.m.stiffness = m ? n.m.stiffness : c.m.stiffness;
+      c.m.gt0 = m ? n.m.gt0 : c.m.gt0;
+      c.m.gt1 = m ? n.m.gt1 : c.m.gt1;
+      c.m.gk0 = m ? n.m.gk0 : c.m.gk0;
+      c.m.gk1 = m ? n.m.gk1 : c.m.gk1;
+    }
+  }
+
+  // DdpSolver::shift for the lanes of `mask`; returns the lanes whose shifted plan can
+  // seed the first step (valid, and the new last knot finite).
+  int shift(int mask) {
+    if (mask == 0) return 0;
+    const int H = config_.horizon;
+    const Mask m = lanes::mask_of_bits(mask);
+    Trajectory& cur = *cur_;
+    for (int t = 0; t + 1 < H; ++t) {
+      for (int j = 0; j < 2; ++j) cur.knot[t].u[j] = m ? cur.knot[t + 1].u[j] : cur.knot[t].u[j];
+    }
+    const int valid = mask & valid_;
+    if (valid == 0) return 0;
+    const Mask v = lanes::mask_of_bits(valid);
+    for (int t = 0; t < H; ++t) {
+      Knot& k = cur.knot[t];
+      const Knot& n = cur.knot[t + 1];
+      for (int i = 0; i < 4; ++i) k.x[i] = v ? n.x[i] : k.x[i];
+      k.m.torque = v ? n.m.torque : k.m.torque;
+      k.m.stiffness = v ? n.m.stiffness : k.m.stiffness;
+      k.m.gt0 = v ? n.m.gt0 : k.m.gt0;
+      k.m.gt1 = v ? n.m.gt1 : k.m.gt1;
+      k.m.gk0 = v ? n.m.gk0 : k.m.gk0;
+      k.m.gk1 = v ? n.m.gk1 : k.m.gk1;
+    }
+    // The new last knot, for the valid lanes only (the others keep theirs).
+    const int last = H - 1;
+    Knot scratch_last = cur.knot[last];
+    Knot scratch_end = cur.knot[H];
+    const Lanes running = running_cost(last, scratch_last);
+    dynamics(scratch_last, scratch_end);
+    const Lanes terminal = terminal_cost(scratch_end);
+    Knot& k = cur.knot[last];
+    Knot& e = cur.knot[H];
+    k.m = select_maps(v, scratch_last.m, k.m);
+    for (int i = 0; i < 4; ++i) e.x[i] = v ? scratch_end.x[i] : e.x[i];
+    e.m = select_maps(v, scratch_end.m, e.m);
+    return valid & lanes::bits(lanes::finite(running + terminal));
+  }
+
+  SOTVSA_INLINE static Maps select_maps(Mask m, const Maps& a, const Maps& b) {
+    return Maps{m ? a.torque : b.torque, m ? a.stiffness : b.stiffness, m ? a.gt0 : b.gt0,
+                m ? a.gt1 : b.gt1,       m ? a.gk0 : b.gk0,             m ? a.gk1 : b.gk1};
+  }
+
+  // Open-loop rollouts into the trial (DdpSolver::rollout_open_loop / rollout_fallback):
+  // the current controls, zeros, or the problem's braking law.
+  enum class Guess { kCurrent, kZero, kFallback };
+  Lanes rollout_open(Guess guess) {
+    const int H = config_.horizon;
+    Trajectory& tr = *trial_;
+    const Trajectory& cur = *cur_;
+    for (int i = 0; i < 4; ++i) tr.knot[0].x[i] = p_.x0[i];
+    Lanes total{};
+    for (int t = 0; t < H; ++t) {
+      Knot& k = tr.knot[t];
+      for (int j = 0; j < 2; ++j) {
+        switch (guess) {
+          case Guess::kCurrent: k.u[j] = cur.knot[t].u[j]; break;
+          case Guess::kZero: k.u[j] = Lanes{}; break;
+          case Guess::kFallback: {
+            // VsaProblem::fallback_control: brake the rate to 0, within +-fallback.
+            const Lanes a = p_.fallback[j];
+            const Lanes stop = -k.x[2 + j] / h_;
+            k.u[j] = stop > a ? a : (stop < -a ? -a : stop);
+            break;
+          }
+        }
+      }
+      total += running_cost(t, k);
+      dynamics(k, tr.knot[t + 1]);
+    }
+    return total + terminal_cost(tr.knot[H]);
+  }
+
+  // DdpSolver::rollout_closed_loop: u = u_bar + alpha k + K (x - x_bar) from x0, into
+  // the trial; +inf where a lane's cost is not finite. Stops early once no lane of
+  // `lanes` can still be finite.
+  Lanes rollout_closed(double alpha, int lanes_of_interest) {
+    const int H = config_.horizon;
+    Trajectory& tr = *trial_;
+    const Trajectory& cur = *cur_;
+    const Mask interest = lanes::mask_of_bits(lanes_of_interest);
+    for (int i = 0; i < 4; ++i) tr.knot[0].x[i] = p_.x0[i];
+    Lanes total{};
+    for (int t = 0; t < H; ++t) {
+      Knot& k = tr.knot[t];
+      const Knot& b = cur.knot[t];
+      const Lanes dx0 = k.x[0] - b.x[0], dx1 = k.x[1] - b.x[1], dx2 = k.x[2] - b.x[2], dx3 = k.x[3] - b.x[3];
+      for (int j = 0; j < 2; ++j) {
+        const Lanes* K = gain_[t][j];
+        k.u[j] = (b.u[j] + alpha * ff_[t][j]) + (((K[0] * dx0 + K[1] * dx1) + K[2] * dx2) + K[3] * dx3);
+      }
+      total += running_cost(t, k);
+      if (!lanes::any(interest & (total < kInf))) [[unlikely]] return splat(kInf);
+      dynamics(k, tr.knot[t + 1]);
+    }
+    total += terminal_cost(tr.knot[H]);
+    return finite_or_inf(total);
+  }
+
+  void derivatives() {
+    const int H = config_.horizon;
+    terminal_derivatives(cur_->knot[H], terminal_);
+    for (int t = 0; t < H; ++t) running_derivatives(t, cur_->knot[t], running_[t]);
+  }
+
+  // DdpSolver::backward_pass_double_integrator_2 (mu = 0), with the running knots'
+  // zeros (lux, luu off-diagonal, lxx position-velocity block) dropped. Returns the
+  // lanes whose Quu stayed positive definite and whose pass stayed finite.
+  int backward_fast() {
+    const int H = config_.horizon;
+    const double h = h_, c = c_;
+    const double cc = c * c, ch = c * h, hh = h * h;
+    const Terminal& T = terminal_;
+    Lanes p00 = T.lxx[0][0], p01 = T.lxx[0][1], p11 = T.lxx[1][1];
+    Lanes r00 = T.lxx[0][2], r01 = T.lxx[0][3], r10 = T.lxx[1][2], r11 = T.lxx[1][3];
+    Lanes s00 = T.lxx[2][2], s01 = T.lxx[2][3], s11 = T.lxx[3][3];
+    Lanes a0 = T.lx[0], a1 = T.lx[1], b0 = T.lx[2], b1 = T.lx[3];
+    Lanes dv1{}, gradient{}, step{};
+    Mask ok = ~no_lanes();
+    const Lanes scale0 = p_.inv_scale[0], scale1 = p_.inv_scale[1];
+    for (int t = H - 1; t >= 0; --t) {
+      const Running& d = running_[t];
+      const Lanes rs00 = 2.0 * r00, rs01 = r01 + r10, rs11 = 2.0 * r11;
+      const Lanes u00 = d.luu[0] + cc * p00 + ch * rs00 + hh * s00;
+      const Lanes u01 = cc * p01 + ch * rs01 + hh * s01;
+      const Lanes u11 = d.luu[1] + cc * p11 + ch * rs11 + hh * s11;
+      const Lanes up00 = c * p00 + h * r00, up01 = c * p01 + h * r10;
+      const Lanes up10 = c * p01 + h * r01, up11 = c * p11 + h * r11;
+      const Lanes uv00 = h * up00 + c * r00 + h * s00;
+      const Lanes uv01 = h * up01 + c * r01 + h * s01;
+      const Lanes uv10 = h * up10 + c * r10 + h * s01;
+      const Lanes uv11 = h * up11 + c * r11 + h * s11;
+      const Lanes qu0 = d.lu[0] + c * a0 + h * b0, qu1 = d.lu[1] + c * a1 + h * b1;
+      const Lanes det = u00 * u11 - u01 * u01;
+      ok &= (u00 > 0.0) & (det > 1e-300);
+      const Lanes n = -1.0 / det;
+      const Lanes m00 = u11 * n, m01 = -u01 * n, m11 = u00 * n;
+      const Lanes k0 = m00 * qu0 + m01 * qu1, k1 = m01 * qu0 + m11 * qu1;
+      const Lanes kp00 = m00 * up00 + m01 * up10, kp01 = m00 * up01 + m01 * up11;
+      const Lanes kp10 = m01 * up00 + m11 * up10, kp11 = m01 * up01 + m11 * up11;
+      const Lanes kv00 = m00 * uv00 + m01 * uv10, kv01 = m00 * uv01 + m01 * uv11;
+      const Lanes kv10 = m01 * uv00 + m11 * uv10, kv11 = m01 * uv01 + m11 * uv11;
+      ff_[t][0] = k0;
+      ff_[t][1] = k1;
+      Lanes* K0 = gain_[t][0];
+      Lanes* K1 = gain_[t][1];
+      K0[0] = kp00, K0[1] = kp01, K0[2] = kv00, K0[3] = kv01;
+      K1[0] = kp10, K1[1] = kp11, K1[2] = kv10, K1[3] = kv11;
+      dv1 += k0 * qu0 + k1 * qu1;
+      gradient = lanes::max(gradient, lanes::max(lanes::abs(qu0), lanes::abs(qu1)));
+      step = lanes::max(step, lanes::max(lanes::abs(k0) * scale0, lanes::abs(k1) * scale1));
+      const Lanes qp0 = d.lx[0] + a0, qp1 = d.lx[1] + a1;
+      const Lanes qv0 = d.lx[2] + h * a0 + b0, qv1 = d.lx[3] + h * a1 + b1;
+      a0 = qp0 + up00 * k0 + up10 * k1;
+      a1 = qp1 + up01 * k0 + up11 * k1;
+      b0 = qv0 + uv00 * k0 + uv10 * k1;
+      b1 = qv1 + uv01 * k0 + uv11 * k1;
+      const Lanes n00 = d.l00 + p00 + up00 * kp00 + up10 * kp10;
+      const Lanes n01 = d.l01 + p01 + up00 * kp01 + up10 * kp11;
+      const Lanes n11 = d.l11 + p11 + up01 * kp01 + up11 * kp11;
+      const Lanes q00 = h * p00 + r00 + up00 * kv00 + up10 * kv10;
+      const Lanes q01 = h * p01 + r01 + up00 * kv01 + up10 * kv11;
+      const Lanes q10 = h * p01 + r10 + up01 * kv00 + up11 * kv10;
+      const Lanes q11 = h * p11 + r11 + up01 * kv01 + up11 * kv11;
+      const Lanes w00 = d.l22 + hh * p00 + h * rs00 + s00 + uv00 * kv00 + uv10 * kv10;
+      const Lanes w01 = d.l23 + hh * p01 + h * rs01 + s01 + uv00 * kv01 + uv10 * kv11;
+      const Lanes w11 = d.l33 + hh * p11 + h * rs11 + s11 + uv01 * kv01 + uv11 * kv11;
+      p00 = n00, p01 = n01, p11 = n11;
+      r00 = q00, r01 = q01, r10 = q10, r11 = q11;
+      s00 = w00, s01 = w01, s11 = w11;
+    }
+    ok &= lanes::finite(dv1 + a0 + a1 + b0 + b1 + p00 + p01 + p11 + r00 + r01 + r10 + r11 + s00 + s01 + s11);
+    dv1_ = dv1;
+    dv2_ = -0.5 * dv1;
+    vx0_[0] = a0, vx0_[1] = a1, vx0_[2] = b0, vx0_[3] = b1;
+    const Lanes v[4][4] = {{p00, p01, r00, r01}, {p01, p11, r10, r11}, {r00, r10, s00, s01}, {r01, r11, s01, s11}};
+    for (int i = 0; i < 4; ++i) for (int j = 0; j < 4; ++j) vxx0_[i][j] = v[i][j];
+    gradient_ = gradient;
+    step_ = step;
+    return lanes::bits(ok);
+  }
+
+  // DdpSolver::backward_pass's generic branch (mu > 0 on some lane): Quu + mu I for the
+  // gains, the unregularised Quu in the value update (Tassa, Erez, Todorov 2012). Rare
+  // (a failed line search or an indefinite Quu), so written plainly with A and B.
+  int backward_regularised() {
+    const int H = config_.horizon;
+    const double h = h_, c = c_;
+    // A = [I hI; 0 I], B = [cI; hI].
+    double A[4][4] = {{1, 0, h, 0}, {0, 1, 0, h}, {0, 0, 1, 0}, {0, 0, 0, 1}};
+    double B[4][2] = {{c, 0}, {0, c}, {h, 0}, {0, h}};
+    Lanes mu;
+    for (int l = 0; l < kLanes; ++l) mu[l] = mu_[l];
+    Lanes vx[4], vxx[4][4];
+    for (int i = 0; i < 4; ++i) {
+      vx[i] = terminal_.lx[i];
+      for (int j = 0; j < 4; ++j) vxx[i][j] = terminal_.lxx[i][j];
+    }
+    Lanes dv1{}, dv2{}, gradient{}, step{};
+    Mask ok = ~no_lanes();
+    for (int t = H - 1; t >= 0; --t) {
+      const Running& d = running_[t];
+      const Lanes lxx[4][4] = {{d.l00, d.l01, Lanes{}, Lanes{}},
+                               {d.l01, d.l11, Lanes{}, Lanes{}},
+                               {Lanes{}, Lanes{}, d.l22, d.l23},
+                               {Lanes{}, Lanes{}, d.l23, d.l33}};
+      // VA = V A, VB = V B.
+      Lanes va[4][4], vb[4][2];
+      for (int i = 0; i < 4; ++i) {
+        for (int j = 0; j < 4; ++j) {
+          Lanes sum{};
+          for (int r = 0; r < 4; ++r) if (A[r][j] != 0.0) sum += vxx[i][r] * A[r][j];
+          va[i][j] = sum;
+        }
+        for (int j = 0; j < 2; ++j) {
+          Lanes sum{};
+          for (int r = 0; r < 4; ++r) if (B[r][j] != 0.0) sum += vxx[i][r] * B[r][j];
+          vb[i][j] = sum;
+        }
+      }
+      Lanes qx[4], qu[2], qxx[4][4], quu[2][2], qux[2][4];
+      for (int i = 0; i < 4; ++i) {
+        Lanes sum = d.lx[i];
+        for (int r = 0; r < 4; ++r) if (A[r][i] != 0.0) sum += A[r][i] * vx[r];
+        qx[i] = sum;
+        for (int j = 0; j < 4; ++j) {
+          Lanes s = lxx[i][j];
+          for (int r = 0; r < 4; ++r) if (A[r][i] != 0.0) s += A[r][i] * va[r][j];
+          qxx[i][j] = s;
+        }
+      }
+      for (int a = 0; a < 2; ++a) {
+        Lanes sum = d.lu[a];
+        for (int r = 0; r < 4; ++r) if (B[r][a] != 0.0) sum += B[r][a] * vx[r];
+        qu[a] = sum;
+        for (int b = 0; b < 2; ++b) {
+          Lanes s = a == b ? d.luu[a] : Lanes{};
+          for (int r = 0; r < 4; ++r) if (B[r][a] != 0.0) s += B[r][a] * vb[r][b];
+          quu[a][b] = s;
+        }
+        for (int j = 0; j < 4; ++j) {
+          Lanes s{};
+          for (int r = 0; r < 4; ++r) if (B[r][a] != 0.0) s += B[r][a] * va[r][j];
+          qux[a][j] = s;
+        }
+      }
+      const Lanes m00 = quu[0][0] + mu, m11 = quu[1][1] + mu, m01 = quu[0][1], m10 = quu[1][0];
+      const Lanes det = m00 * m11 - m01 * m10;
+      ok &= (m00 > 0.0) & (det > 1e-300);
+      const Lanes inv_det = 1.0 / det;
+      const Lanes i00 = m11 * inv_det, i01 = -m01 * inv_det, i10 = -m10 * inv_det, i11 = m00 * inv_det;
+      Lanes k[2], K[2][4];
+      k[0] = -(i00 * qu[0] + i01 * qu[1]);
+      k[1] = -(i10 * qu[0] + i11 * qu[1]);
+      for (int j = 0; j < 4; ++j) {
+        K[0][j] = -(i00 * qux[0][j] + i01 * qux[1][j]);
+        K[1][j] = -(i10 * qux[0][j] + i11 * qux[1][j]);
+      }
+      ff_[t][0] = k[0];
+      ff_[t][1] = k[1];
+      for (int a = 0; a < 2; ++a) for (int j = 0; j < 4; ++j) gain_[t][a][j] = K[a][j];
+      // vx = qx + K^T (Quu k + qu) + Qux^T k; vxx = Qxx + K^T Quu K + K^T Qux + Qux^T K.
+      Lanes g[2], quu_k[2][4];
+      for (int a = 0; a < 2; ++a) {
+        g[a] = quu[a][0] * k[0] + quu[a][1] * k[1] + qu[a];
+        for (int j = 0; j < 4; ++j) quu_k[a][j] = quu[a][0] * K[0][j] + quu[a][1] * K[1][j];
+      }
+      for (int i = 0; i < 4; ++i) {
+        vx[i] = qx[i] + K[0][i] * g[0] + K[1][i] * g[1] + qux[0][i] * k[0] + qux[1][i] * k[1];
+      }
+      for (int i = 0; i < 4; ++i) {
+        for (int j = 0; j < 4; ++j) {
+          Lanes s = qxx[i][j];
+          for (int a = 0; a < 2; ++a) s += K[a][i] * quu_k[a][j] + K[a][i] * qux[a][j] + qux[a][i] * K[a][j];
+          vxx[i][j] = s;
+        }
+      }
+      for (int i = 0; i < 4; ++i) {
+        for (int j = i + 1; j < 4; ++j) {
+          const Lanes sym = 0.5 * (vxx[i][j] + vxx[j][i]);
+          vxx[i][j] = vxx[j][i] = sym;
+        }
+      }
+      dv1 += k[0] * qu[0] + k[1] * qu[1];
+      dv2 += 0.5 * (k[0] * (quu[0][0] * k[0] + quu[0][1] * k[1]) + k[1] * (quu[1][0] * k[0] + quu[1][1] * k[1]));
+      gradient = lanes::max(gradient, lanes::max(lanes::abs(qu[0]), lanes::abs(qu[1])));
+      step = lanes::max(step, lanes::max(lanes::abs(k[0]) * p_.inv_scale[0], lanes::abs(k[1]) * p_.inv_scale[1]));
+      for (int j = 0; j < 4; ++j) ok &= lanes::finite(K[0][j] + K[1][j]);
+      ok &= lanes::finite(k[0] + k[1]);
+    }
+    dv1_ = dv1;
+    dv2_ = dv2;
+    for (int i = 0; i < 4; ++i) {
+      vx0_[i] = vx[i];
+      for (int j = 0; j < 4; ++j) vxx0_[i][j] = vxx[i][j];
+    }
+    gradient_ = gradient;
+    step_ = step;
+    return lanes::bits(ok);
+  }
+
+  // DdpSolver::backward_pass: the fast pass where mu = 0, the regularised one where a
+  // lane of interest has mu > 0; when both occur, each lane takes its own (the scalar
+  // solver's choice, so the lanes stay its exact transcription).
+  int backward_pass(int lanes_of_interest) {
+    int regularised = 0;
+    for (int l = 0; l < kLanes; ++l) {
+      if (mu_[l] != 0.0) regularised |= 1 << l;
+    }
+    if ((regularised & lanes_of_interest) == 0) return backward_fast();
+    const int ok_regularised = backward_regularised();
+    if ((~regularised & lanes_of_interest & 0xF) == 0) return ok_regularised;
+    // Keep the regularised lanes' results aside, run the fast pass, merge.
+    const int H = config_.horizon;
+    for (int t = 0; t < H; ++t) {
+      for (int a = 0; a < 2; ++a) {
+        ff_aside_[t][a] = ff_[t][a];
+        for (int j = 0; j < 4; ++j) gain_aside_[t][a][j] = gain_[t][a][j];
+      }
+    }
+    const Lanes dv1 = dv1_, dv2 = dv2_, gradient = gradient_, step = step_;
+    Lanes vx0[4], vxx0[4][4];
+    for (int i = 0; i < 4; ++i) {
+      vx0[i] = vx0_[i];
+      for (int j = 0; j < 4; ++j) vxx0[i][j] = vxx0_[i][j];
+    }
+    const int ok_fast = backward_fast();
+    const Mask m = lanes::mask_of_bits(regularised);
+    for (int t = 0; t < H; ++t) {
+      for (int a = 0; a < 2; ++a) {
+        ff_[t][a] = m ? ff_aside_[t][a] : ff_[t][a];
+        for (int j = 0; j < 4; ++j) gain_[t][a][j] = m ? gain_aside_[t][a][j] : gain_[t][a][j];
+      }
+    }
+    dv1_ = m ? dv1 : dv1_;
+    dv2_ = m ? dv2 : dv2_;
+    gradient_ = m ? gradient : gradient_;
+    step_ = m ? step : step_;
+    for (int i = 0; i < 4; ++i) {
+      vx0_[i] = m ? vx0[i] : vx0_[i];
+      for (int j = 0; j < 4; ++j) vxx0_[i][j] = m ? vxx0[i][j] : vxx0_[i][j];
+    }
+    return (ok_regularised & regularised) | (ok_fast & ~regularised);
+  }
+
+  bool increase_regularisation(int l) {
+    const DdpSettings& s = config_.settings;
+    const double grown = mu_[l] * s.regularisation_factor;
+    const double floor = s.regularisation_min * s.regularisation_factor;
+    mu_[l] = grown > floor ? grown : floor;
+    return mu_[l] <= s.regularisation_max;
+  }
+  void decrease_regularisation(int l) {
+    const DdpSettings& s = config_.settings;
+    mu_[l] /= s.regularisation_factor;
+    if (mu_[l] < s.regularisation_min) mu_[l] = 0.0;
+  }
+
+  // DdpSolver::solve_from_shifted for the lanes of `mask`; returns the lanes that kept
+  // the step (the others start over from a rollout).
+  int solve_from_shifted(int mask) {
+    const DdpSettings& s = config_.settings;
+    const int H = config_.horizon;
+    derivatives();
+    const int ok = backward_pass(mask) & mask;
+    if (ok == 0) return 0;
+    const Trajectory& cur = *cur_;
+    Lanes baseline = terminal_cost_from_data(cur.knot[H]);
+    for (int t = 0; t < H; ++t) baseline += running_cost_from_data(t, cur.knot[t]);
+    Lanes defect[4];
+    for (int i = 0; i < 4; ++i) defect[i] = p_.x0[i] - cur.knot[0].x[i];
+    Lanes linear{}, quadratic{};
+    for (int i = 0; i < 4; ++i) {
+      linear += vx0_[i] * defect[i];
+      Lanes row{};
+      for (int j = 0; j < 4; ++j) row += vxx0_[i][j] * defect[j];
+      quadratic += defect[i] * row;
+    }
+    const Lanes predicted = baseline + dv1_ + dv2_ + linear + 0.5 * quadratic;
+    const Lanes trial = rollout_closed(1.0, ok);
+    const Lanes expected = -(dv1_ + dv2_);
+    const Mask reject = ~lanes::finite(trial) | (lanes::finite(predicted) & (trial > predicted + (1.0 - s.armijo) * expected));
+    const int accepted = ok & ~lanes::bits(reject);
+    for (int l = 0; l < kLanes; ++l) {
+      if (ok >> l & 1) ++stats_[l].line_search_trials;
+    }
+    commit(accepted, trial);
+    valid_ |= accepted;
+    for (int l = 0; l < kLanes; ++l) {
+      if (!(accepted >> l & 1)) continue;
+      DdpStatistics& st = stats_[l];
+      st.from_shifted = true;
+      st.predicted_cost = predicted[l];
+      st.initial_cost = trial[l];
+      st.status = DdpStatus::kConverged;
+      st.iterations = 1;
+      st.last_step = 1.0;
+      st.expected_decrease = expected[l];
+      st.gradient_norm = gradient_[l];
+      st.step_norm = step_[l];
+      const bool small = expected[l] < s.expected_decrease_tolerance + s.relative_tolerance * cost_[l] ||
+                         step_[l] < s.step_tolerance;
+      const bool model_exact = s.model_agreement_tolerance > 0.0 && __builtin_isfinite(predicted[l]) &&
+                               __builtin_fabs(trial[l] - predicted[l]) <= s.model_agreement_tolerance * expected[l];
+      converged_[l] = small || model_exact;
+    }
+    return accepted;
+  }
+
+  // DdpSolver::start_solve for the lanes of `mask`; returns those with a finite start.
+  int start_solve(int mask) {
+    for (int l = 0; l < kLanes; ++l) {
+      if (!(mask >> l & 1)) continue;
+      stats_[l] = DdpStatistics{};
+      mu_[l] = 0.0;
+      converged_[l] = false;
+    }
+    valid_ &= ~mask;
+    Lanes cost = rollout_open(Guess::kCurrent);
+    commit(mask, cost);
+    int infinite = mask & ~lanes::bits(cost_ < kInf);
+    if (infinite != 0) {
+      // The shifted guess may run into a limit that moved: zero controls, then the
+      // braking law.
+      commit(infinite, rollout_open(Guess::kZero));
+      infinite &= ~lanes::bits(cost_ < kInf);
+      if (infinite != 0) {
+        commit(infinite, rollout_open(Guess::kFallback));
+        infinite &= ~lanes::bits(cost_ < kInf);
+      }
+    }
+    const int started = mask & ~infinite;
+    for (int l = 0; l < kLanes; ++l) {
+      if (!(mask >> l & 1)) continue;
+      DdpStatistics& st = stats_[l];
+      st.initial_cost = cost_[l];
+      st.status = __builtin_isnan(cost_[l]) ? DdpStatus::kNonFinite
+                  : (started >> l & 1) ? DdpStatus::kConverged
+                                       : DdpStatus::kInfeasibleStart;
+    }
+    valid_ |= started;
+    return started;
+  }
+
+  // DdpSolver::iterate for the lanes of `mask`; returns the lanes that go on.
+  int iterate(int mask) {
+    const DdpSettings& s = config_.settings;
+    derivatives();
+    // Backward pass, with Levenberg-Marquardt increases for the lanes whose Quu is not
+    // positive definite.
+    int pending = mask, passed = 0;
+    while (pending != 0) {
+      const int ok = backward_pass(pending) & pending;
+      passed |= ok;
+      pending &= ~ok;
+      for (int l = 0; l < kLanes; ++l) {
+        if (!(pending >> l & 1)) continue;
+        if (!increase_regularisation(l)) {
+          stats_[l].status = DdpStatus::kNoDescent;
+          pending &= ~(1 << l);
+        }
+      }
+    }
+    // (The last pass ran with every lane's final mu; a lane that passed earlier with the
+    // same mu recomputed the same gains, by the same pass.)
+    int search = 0;
+    const Lanes expected_full = -(dv1_ + dv2_);
+    for (int l = 0; l < kLanes; ++l) {
+      if (!(passed >> l & 1)) continue;
+      DdpStatistics& st = stats_[l];
+      ++st.iterations;
+      st.expected_decrease = expected_full[l];
+      st.gradient_norm = gradient_[l];
+      st.step_norm = step_[l];
+      if (st.expected_decrease < s.expected_decrease_tolerance + s.relative_tolerance * cost_[l] ||
+          st.step_norm < s.step_tolerance) {
+        converged_[l] = true;
+        st.status = DdpStatus::kConverged;
+        continue;
+      }
+      search |= 1 << l;
+    }
+    int go_on = search;
+    double alpha = 1.0;
+    for (int step = 0; step < s.max_line_search_steps && search != 0; ++step, alpha *= 0.5) {
+      const Lanes trial = rollout_closed(alpha, search);
+      const Lanes expected = -(alpha * dv1_ + alpha * alpha * dv2_);
+      const Lanes gained = cost_ - trial;
+      const int accepted = search & lanes::bits(lanes::finite(trial) & (gained >= s.armijo * expected));
+      for (int l = 0; l < kLanes; ++l) {
+        if (search >> l & 1) ++stats_[l].line_search_trials;
+      }
+      if (accepted == 0) continue;
+      commit(accepted, trial);
+      search &= ~accepted;
+      for (int l = 0; l < kLanes; ++l) {
+        if (!(accepted >> l & 1)) continue;
+        stats_[l].last_step = alpha;
+        decrease_regularisation(l);
+        const bool small = s.stop_on_small_full_step &&
+                           gained[l] < s.expected_decrease_tolerance + s.relative_tolerance * cost_[l];
+        const bool model_exact = s.model_agreement_tolerance > 0.0 &&
+                                 __builtin_fabs(gained[l] - expected[l]) <= s.model_agreement_tolerance * expected[l];
+        if (alpha == 1.0 && (small || model_exact)) {
+          converged_[l] = true;
+          stats_[l].status = DdpStatus::kConverged;
+          go_on &= ~(1 << l);
+        }
+      }
+    }
+    // No step along this model decreased the cost: more regularisation next iteration.
+    for (int l = 0; l < kLanes; ++l) {
+      if (!(search >> l & 1)) continue;
+      if (!increase_regularisation(l)) {
+        stats_[l].status = DdpStatus::kNoDescent;
+        go_on &= ~(1 << l);
+      }
+    }
+    return go_on;
+  }
+
+  KernelConfig config_;
+  double h_ = 1e-4, c_ = 0.5e-8;
+  Params p_{};
+  Trajectory trajectories_[2]{};
+  Trajectory* cur_ = &trajectories_[0];
+  Trajectory* trial_ = &trajectories_[1];
+  Running running_[kMaxHorizon]{};
+  Terminal terminal_{};
+  Lanes ff_[kMaxHorizon][2]{};
+  Lanes gain_[kMaxHorizon][2][4]{};
+  Lanes ff_aside_[kMaxHorizon][2]{};
+  Lanes gain_aside_[kMaxHorizon][2][4]{};
+  Lanes cost_{}, dv1_{}, dv2_{}, gradient_{}, step_{};
+  Lanes vx0_[4]{}, vxx0_[4][4]{};
+  int valid_ = 0;
+  double mu_[kLanes] = {};
+  bool converged_[kLanes] = {};
+  DdpStatistics stats_[kLanes]{};
+};
+
+}  // namespace
+}  // namespace SOTVSA_LANE_ISA
+
+Kernel* SOTVSA_LANE_CAT(new_kernel_, SOTVSA_LANE_ISA)() { return new SOTVSA_LANE_ISA::Impl(); }
+
+}  // namespace sotvsa::vsa::lane_kernel
