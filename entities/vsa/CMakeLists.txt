@@ -10,6 +10,7 @@ sotvsa_add_library(sotvsa_vsa_math
     math/vsa_problem.cpp
     math/vsa_mpc.cpp
     math/vsa_mpc_lanes.cpp
+    math/vsa_mpc_bank.cpp
     math/joint_loop.cpp
     math/tracking_metrics.cpp
   LIBS Eigen3::Eigen

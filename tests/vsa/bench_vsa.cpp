@@ -8,6 +8,7 @@
 #include "vsa/math/awas_model.hpp"
 #include "vsa/math/joint_loop.hpp"
 #include "vsa/math/maccepa_model.hpp"
+#include "vsa/math/vsa_mpc_bank.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -132,6 +133,64 @@ void BM_Bank30Tick(benchmark::State& state) {
   state.counters["iterations_per_joint_tick"] = iterations / (30.0 * static_cast<double>(tick));
 }
 
+// The same 30 joints as BM_Bank30Tick, their MPCs in a VsaMpcBank; each plant is
+// stepped with its joint's command. range(0), the bank: 0 = lockstep lanes with the best
+// kernel for this CPU (8 groups: 4 + 4 + 4 + 3 of each actuator), 1 = lanes with the
+// baseline kernel, 2 = one scalar VsaMpc per joint. range(1), the references: 0 = the
+// 200 Hz samples held, as BM_Bank30Tick (a step at every sample: ~20 iterations then);
+// 1 = the same samples with a first-order hold, i.e. extrapolated from the last two
+// samples with their slope previewed (torque_ref_rate), what a joint stage fed at
+// 200 Hz can do without adding delay.
+void BM_Bank30TickBank(benchmark::State& state) {
+  std::vector<const ActuatorModel*> models;
+  std::vector<VsaMpcSettings> settings;
+  std::vector<std::unique_ptr<ActuatorPlant>> plants;
+  for (int j = 0; j < 30; ++j) {
+    const ActuatorModel& model = model_for(j % 2);
+    models.push_back(&model);
+    settings.push_back(settings_for(model));
+    plants.push_back(std::make_unique<ActuatorPlant>(model, 1e-4));
+    plants.back()->reset(0.0, mid_x2(model));
+  }
+  const LaneInstructionSet isa[3] = {LaneInstructionSet::kBest, LaneInstructionSet::kBaseline,
+                                     LaneInstructionSet::kScalar};
+  VsaMpcBank bank(models, settings, isa[state.range(0)]);
+  const bool first_order_hold = state.range(1) == 1;
+  std::vector<VsaMpcInput> inputs(30);
+  long tick = 0;
+  double iterations = 0;
+  const double period = 50 * 1e-4;  // 200 Hz
+  for (auto _ : state) {
+    const long sample = tick / 50;
+    const double t_held = static_cast<double>(sample) * period;
+    const double since = static_cast<double>(tick - sample * 50) * 1e-4;
+    for (int j = 0; j < 30; ++j) {
+      const PlantOutput& y = plants[j]->output();
+      VsaMpcInput& in = inputs[j];
+      in.state = y.spring_state;
+      in.link_rate = y.q_rate;
+      in.link_accel = y.q_accel;
+      const auto ref = [&](double t) { return (3.0 + 0.25 * j) * std::sin(2 * M_PI * 2.0 * t + 0.2 * j); };
+      const double now_sample = ref(t_held);
+      if (first_order_hold) {
+        const double slope = (now_sample - ref(t_held - period)) / period;
+        in.torque_ref = now_sample + slope * since;
+        in.torque_ref_rate = slope;
+      } else {
+        in.torque_ref = now_sample;
+      }
+    }
+    bank.step(inputs);
+    for (int j = 0; j < 30; ++j) {
+      iterations += bank.output(j).stats.iterations;
+      plants[j]->step(bank.output(j).motor_accel, 0.0);
+    }
+    ++tick;
+  }
+  state.counters["iterations_per_joint_tick"] = iterations / (30.0 * static_cast<double>(tick));
+  state.SetLabel(bank.instruction_set());
+}
+
 }  // namespace
 
 BENCHMARK(BM_SolveColdRolloutOnly)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
@@ -139,3 +198,4 @@ BENCHMARK(BM_SolveColdOneIteration)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecon
 BENCHMARK(BM_DdpIterationsWarm)->ArgsProduct({{0, 1}, {1, 2, 3}})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcWarmTick)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Bank30Tick)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Bank30TickBank)->ArgsProduct({{0, 1, 2}, {0, 1}})->Unit(benchmark::kMicrosecond);

@@ -1,4 +1,4 @@
-// Four doubles processed as one value: the arithmetic of the lockstep MPC kernel
+// Several doubles (kWidth) processed as one value: the arithmetic of the lockstep MPC kernel
 // (vsa_lane_kernel.cpp), which solves four joints' problems with the same instructions.
 //
 // One idea: GCC's vector extension types behave like double for + - * / and comparisons,
@@ -17,14 +17,21 @@
 #include <immintrin.h>
 #endif
 
+#ifndef SOTVSA_LANE_WIDTH
+#define SOTVSA_LANE_WIDTH 4
+#endif
+
 namespace sotvsa::vsa::lanes {
 
-inline constexpr int kWidth = 4;
-using Lanes = double __attribute__((vector_size(32)));
+// Lanes per vector: 4, one AVX register. (8, two registers per value, measured 4.5x
+// slower: g++ 12 spills and splits those vectors poorly.)
+inline constexpr int kWidth = SOTVSA_LANE_WIDTH;
+inline constexpr int kAllLanes = (1 << kWidth) - 1;
+using Lanes = double __attribute__((vector_size(8 * kWidth)));
 // The type of a comparison of two Lanes: 64-bit integers, -1 where true, 0 where false.
 using Mask = decltype(Lanes{} < Lanes{});
 
-[[gnu::always_inline]] inline Lanes splat(double v) { return Lanes{v, v, v, v}; }
+[[gnu::always_inline]] inline Lanes splat(double v) { return Lanes{} + v; }
 [[gnu::always_inline]] inline Lanes select(Mask m, Lanes a, Lanes b) { return m ? a : b; }
 [[gnu::always_inline]] inline Lanes max(Lanes a, Lanes b) { return a > b ? a : b; }
 [[gnu::always_inline]] inline Lanes min(Lanes a, Lanes b) { return a < b ? a : b; }
@@ -32,26 +39,36 @@ using Mask = decltype(Lanes{} < Lanes{});
 // Finite (not inf, not NaN): x - x is 0 exactly then, NaN otherwise.
 [[gnu::always_inline]] inline Mask finite(Lanes x) { return (x - x) == 0.0; }
 
+// Bit i set where lane i is true.
 [[gnu::always_inline]] inline int bits(Mask m) {
-#if defined(__AVX__)
+#if defined(__AVX__) && SOTVSA_LANE_WIDTH == 4
   return _mm256_movemask_pd(reinterpret_cast<__m256d>(m));
-#else
-  return static_cast<int>((m[0] & 1) | (m[1] & 2) | (m[2] & 4) | (m[3] & 8));
+#elif defined(__AVX__) && SOTVSA_LANE_WIDTH == 8
+  const auto lo = __builtin_shufflevector(m, m, 0, 1, 2, 3);
+  const auto hi = __builtin_shufflevector(m, m, 4, 5, 6, 7);
+  return _mm256_movemask_pd(reinterpret_cast<__m256d>(lo)) | (_mm256_movemask_pd(reinterpret_cast<__m256d>(hi)) << 4);
 #endif
+  int b = 0;
+  for (int i = 0; i < kWidth; ++i) b |= static_cast<int>(m[i] & 1) << i;
+  return b;
 }
 [[gnu::always_inline]] inline bool any(Mask m) { return bits(m) != 0; }
-[[gnu::always_inline]] inline bool all(Mask m) { return bits(m) == 0xF; }
+[[gnu::always_inline]] inline bool all(Mask m) { return bits(m) == kAllLanes; }
 [[gnu::always_inline]] inline bool lane(Mask m, int i) { return m[i] != 0; }
 // The mask with lane i set where bit i of `b` is set.
 [[gnu::always_inline]] inline Mask mask_of_bits(int b) {
-  return Mask{-(b & 1), -((b >> 1) & 1), -((b >> 2) & 1), -((b >> 3) & 1)};
+  Mask m{};
+  for (int i = 0; i < kWidth; ++i) m[i] = -static_cast<long long>((b >> i) & 1);
+  return m;
 }
 
 [[gnu::always_inline]] inline Lanes sqrt(Lanes x) {
-#if defined(__AVX__)
+#if defined(__AVX__) && SOTVSA_LANE_WIDTH == 4
   return reinterpret_cast<Lanes>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(x)));
 #else
-  return Lanes{__builtin_sqrt(x[0]), __builtin_sqrt(x[1]), __builtin_sqrt(x[2]), __builtin_sqrt(x[3])};
+  Lanes r{};
+  for (int i = 0; i < kWidth; ++i) r[i] = __builtin_sqrt(x[i]);
+  return r;
 #endif
 }
 

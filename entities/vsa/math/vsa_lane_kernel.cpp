@@ -30,7 +30,8 @@ using lanes::splat;
 constexpr double kInf = __builtin_inf();
 #define SOTVSA_INLINE [[gnu::always_inline]] inline
 
-SOTVSA_INLINE Mask no_lanes() { return Mask{0, 0, 0, 0}; }
+SOTVSA_INLINE Mask no_lanes() { return Mask{}; }
+static_assert(lanes::kWidth == kLanes);
 
 // tau, K and their gradients at a knot (SpringMaps, Gauss-Newton order).
 struct Maps {
@@ -468,7 +469,7 @@ class Impl final : public Kernel {
     if (mask == 0) return;
     const Mask m = lanes::mask_of_bits(mask);
     cost_ = m ? trial_cost : cost_;
-    if (mask == 0xF) {
+    if (mask == lanes::kAllLanes) {
       Trajectory* t = cur_;
       cur_ = trial_;
       trial_ = t;
@@ -589,6 +590,10 @@ class Impl final : public Kernel {
     return finite_or_inf(total);
   }
 
+  // DdpSolver::compute_running_derivatives and the terminal ones, once per iteration (a
+  // backward pass retried with more regularisation reuses them). (Computing them inside
+  // the fast backward pass instead, where they could fill the slots its recursion leaves
+  // idle, measured the same.)
   void derivatives() {
     const int H = config_.horizon;
     terminal_derivatives(cur_->knot[H], terminal_);
@@ -801,7 +806,7 @@ class Impl final : public Kernel {
     }
     if ((regularised & lanes_of_interest) == 0) return backward_fast();
     const int ok_regularised = backward_regularised();
-    if ((~regularised & lanes_of_interest & 0xF) == 0) return ok_regularised;
+    if ((~regularised & lanes_of_interest & lanes::kAllLanes) == 0) return ok_regularised;
     // Keep the regularised lanes' results aside, run the fast pass, merge.
     const int H = config_.horizon;
     for (int t = 0; t < H; ++t) {

@@ -20,7 +20,10 @@
 
 namespace sotvsa::vsa::lane_kernel {
 
-inline constexpr int kLanes = 4;
+#ifndef SOTVSA_LANE_WIDTH
+#define SOTVSA_LANE_WIDTH 4
+#endif
+inline constexpr int kLanes = SOTVSA_LANE_WIDTH;
 inline constexpr int kMaxHorizon = 32;  // VsaProblem::max_horizon
 
 // Which spring law the lanes share. kCallback: a model the kernel has no law for,

@@ -84,6 +84,7 @@ VsaMpcLanes::VsaMpcLanes(std::span<const ActuatorModel* const> models, std::span
     mpcs_[l] = std::make_unique<VsaMpc>(*models[l], settings[l]);  // validates the settings
     models_[l] = models[l];
   }
+  if (isa == LaneInstructionSet::kScalar) throw std::invalid_argument("VsaMpcLanes: kScalar is for VsaMpcBank");
   avx2_ = isa == LaneInstructionSet::kBest && cpu_has_avx2_fma();
   kernel_.reset(avx2_ ? lane_kernel::new_kernel_avx2() : lane_kernel::new_kernel_baseline());
   lane_kernel::KernelConfig config;

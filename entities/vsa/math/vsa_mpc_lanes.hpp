@@ -15,6 +15,7 @@
 // whole robot's joints.
 #pragma once
 
+#include "vsa/math/vsa_lane_kernel.hpp"
 #include "vsa/math/vsa_mpc.hpp"
 
 #include <array>
@@ -23,20 +24,13 @@
 
 namespace sotvsa::vsa {
 
-namespace lane_kernel {
-class Kernel;
-enum class SpringLaw;
-struct LaneProblem;
-struct LaneResult;
-}  // namespace lane_kernel
-
 // Which compiled copy of the kernel to run: the best this CPU supports, or the baseline
-// (tests compare both against the scalar MPC).
-enum class LaneInstructionSet { kBest, kBaseline };
+// (tests compare both against the scalar MPC). For VsaMpcBank also: no lanes at all.
+enum class LaneInstructionSet { kBest, kBaseline, kScalar };
 
 class VsaMpcLanes {
  public:
-  static constexpr int kWidth = 4;
+  static constexpr int kWidth = lane_kernel::kLanes;
 
   // One lane per (model, settings) pair, 1 to 4 of them. Throws std::invalid_argument if
   // the sizes are wrong, a pair cannot share the group (can_share_lanes with lane 0), or

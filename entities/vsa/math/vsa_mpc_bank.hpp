@@ -1,0 +1,61 @@
+// The MPCs of a whole robot's VSA joints, grouped four by four into lockstep solves.
+//
+// One idea: the joints are independent problems, so the bank is only bookkeeping: it
+// puts each joint into the first group of VsaMpcLanes it can share (same spring law,
+// horizon, dt and DDP settings), up to four per group, in joint order; a joint that no
+// group can take (full-Newton Hessians) gets a plain VsaMpc. Each joint's output is what
+// its own VsaMpc::step would give (test_vsa_mpc_lanes).
+//
+// Lanes are used where they pay: with the AVX2 kernel (kBest on a CPU that has it, 1.7x
+// faster than scalar MPCs on bench_vsa's 30-joint bank). The baseline kernel handles
+// a 4-wide vector as two SSE2 halves with twice the register pressure and is slower
+// than the scalar MPC, so kBest on an older CPU gives every joint a scalar VsaMpc;
+// kBaseline forces it (tests), kScalar forces scalar MPCs (comparisons).
+#pragma once
+
+#include "vsa/math/vsa_mpc_lanes.hpp"
+
+#include <memory>
+#include <span>
+#include <vector>
+
+namespace sotvsa::vsa {
+
+class VsaMpcBank {
+ public:
+  // One joint per (model, settings); throws std::invalid_argument for mismatched sizes,
+  // a null model or settings VsaMpc refuses. The models must outlive the bank.
+  VsaMpcBank(std::span<const ActuatorModel* const> models, std::span<const VsaMpcSettings> settings,
+             LaneInstructionSet isa = LaneInstructionSet::kBest);
+  ~VsaMpcBank();
+
+  int size() const { return static_cast<int>(slots_.size()); }
+  int lane_groups() const { return static_cast<int>(groups_.size()); }
+  int scalar_joints() const { return static_cast<int>(scalar_.size()); }
+  const char* instruction_set() const;
+
+  // One tick of every joint: inputs.size() == size() (a shorter span ticks the joints it
+  // covers). Allocation-free, exception-free.
+  void step(std::span<const VsaMpcInput> inputs);
+  const VsaMpcOutput& output(int joint) const;
+
+  void reset();
+  void set_stiffness_weights(int joint, double running, double terminal);
+
+ private:
+  struct Slot {
+    int group;  // index into groups_, or -1: scalar_[lane]
+    int lane;
+  };
+  struct Group {
+    std::unique_ptr<VsaMpcLanes> lanes;
+    std::vector<int> joints;
+    std::array<VsaMpcInput, VsaMpcLanes::kWidth> inputs{};
+  };
+  std::vector<Slot> slots_;
+  std::vector<Group> groups_;
+  std::vector<std::unique_ptr<VsaMpc>> scalar_;
+  std::vector<int> scalar_joints_;
+};
+
+}  // namespace sotvsa::vsa
