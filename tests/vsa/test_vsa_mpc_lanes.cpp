@@ -11,7 +11,7 @@
 #include "vsa/math/awas_model.hpp"
 #include "vsa/math/maccepa_model.hpp"
 #include "vsa/math/sea_model.hpp"
-#include "vsa/math/vsa_mpc_lanes.hpp"
+#include "vsa/math/vsa_mpc_bank.hpp"
 
 #include <gtest/gtest.h>
 
@@ -204,4 +204,49 @@ TEST(VsaMpcLanes, RefusesJointsThatCannotShareLanesWithAClearMessage) {
   horizons[1].horizon = 20;
   EXPECT_FALSE(VsaMpcLanes::can_share_lanes(m.awas[0], horizons[0], m.awas[1], horizons[1]));
   EXPECT_THROW(VsaMpcLanes(two, horizons), std::invalid_argument);
+}
+
+TEST(VsaMpcBank, GroupsJointsByLawAndEachJointIsItsScalarMpc) {
+  // 11 joints in the robot's order, three laws and one full-Newton joint (which cannot
+  // share lanes): 7 AwAS -> groups of 4 + 3, 2 MACCEPA -> 1 group, 1 SEA -> 1 group.
+  Models m;
+  std::vector<const ActuatorModel*> models = {&m.awas[0],    &m.maccepa[0], &m.awas[1], &m.sea[0],
+                                              &m.awas[2],    &m.awas[3],    &m.maccepa[1], &m.awas[0],
+                                              &m.awas[1],    &m.awas[2],    &m.maccepa[2]};
+  const int n = static_cast<int>(models.size());
+  std::vector<VsaMpcSettings> settings(n);
+  for (int j = 0; j < n; ++j) settings[j].weights = default_weights(*models[j]);
+  settings[10].weights.gauss_newton = false;
+  VsaMpcBank bank(models, settings, LaneInstructionSet::kBaseline);
+  EXPECT_EQ(bank.lane_groups(), 4);
+  EXPECT_EQ(bank.scalar_joints(), 1);
+  std::vector<std::unique_ptr<VsaMpc>> scalar;
+  std::vector<std::unique_ptr<ActuatorPlant>> plants;
+  for (int j = 0; j < n; ++j) {
+    scalar.push_back(std::make_unique<VsaMpc>(*models[j], settings[j]));
+    plants.push_back(std::make_unique<ActuatorPlant>(*models[j], 1e-4));
+    const ActuatorLimits& l = models[j]->limits();
+    plants[j]->reset(0.0, std::isfinite(l.x2_min + l.x2_max) ? 0.5 * (l.x2_min + l.x2_max) : 0.0);
+  }
+  std::vector<VsaMpcInput> inputs(n);
+  double worst = 0.0;
+  for (int tick = 0; tick < 600; ++tick) {
+    for (int j = 0; j < n; ++j) {
+      const PlantOutput& y = plants[j]->output();
+      inputs[j].state = y.spring_state;
+      inputs[j].link_rate = y.q_rate;
+      inputs[j].link_accel = y.q_accel;
+      inputs[j].torque_ref = ((tick + 29 * j) % 200 < 100 ? 6.0 : -2.0) * (models[j] == &m.sea[0] ? 0.5 : 1.0);
+    }
+    bank.step(inputs);
+    for (int j = 0; j < n; ++j) {
+      const VsaMpcOutput& s = scalar[j]->step(inputs[j]);
+      const ActuatorLimits& l = models[j]->limits();
+      worst = std::max(worst, (s.control - bank.output(j).control).cwiseQuotient(
+                                  Eigen::Vector2d(l.x1_accel_max, l.x2_accel_max)).lpNorm<Eigen::Infinity>());
+      ASSERT_EQ(s.fault, bank.output(j).fault) << "joint " << j << " tick " << tick;
+      plants[j]->step(s.motor_accel, 0.0);
+    }
+  }
+  EXPECT_LT(worst, 1e-9);
 }

@@ -5,11 +5,13 @@
 #include "vsa/math/awas_model.hpp"
 #include "vsa/math/joint_loop.hpp"
 #include "vsa/math/maccepa_model.hpp"
+#include "vsa/math/vsa_mpc_bank.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <new>
+#include <vector>
 
 
 using namespace sotvsa::vsa;
@@ -39,4 +41,35 @@ TEST(RealTime, ClosedLoopTicksAllocateNothing) {
     m.step(i == 2000 ? std::nan("") : ref);  // a fault path too
   }
   EXPECT_EQ(counter.count(), 0) << "heap allocations during 6000 MPC ticks";
+}
+
+TEST(RealTime, BankTicksAllocateNothing) {
+  // The lockstep bank (lane groups, and a scalar joint: full-Newton Hessians cannot
+  // share lanes) through pulses, a stiffness reference and a NaN input.
+  AwasModel awas;
+  MaccepaModel maccepa;
+  std::vector<const ActuatorModel*> models = {&awas, &awas, &maccepa, &awas, &maccepa, &awas};
+  std::vector<VsaMpcSettings> settings(models.size());
+  for (std::size_t j = 0; j < models.size(); ++j) settings[j].weights = default_weights(*models[j]);
+  settings[5].weights.gauss_newton = false;
+  VsaMpcBank bank(models, settings);
+  std::vector<ActuatorPlant> plants;
+  for (const ActuatorModel* m : models) plants.emplace_back(*m, 1e-4);
+  std::vector<VsaMpcInput> inputs(models.size());
+  EXPECT_EQ(bank.scalar_joints(), 1);
+  sotvsa::test::AllocationCounter counter;
+  for (int i = 0; i < 2000; ++i) {
+    const double ref = (std::fmod(i * 1e-4, 0.02) < 0.01) ? 10.0 : -5.0;
+    for (std::size_t j = 0; j < models.size(); ++j) {
+      const PlantOutput& y = plants[j].output();
+      inputs[j].state = y.spring_state;
+      inputs[j].link_rate = y.q_rate;
+      inputs[j].link_accel = y.q_accel;
+      inputs[j].torque_ref = (j == 2 && i == 1000) ? std::nan("") : ref;
+      inputs[j].stiffness_ref = (j == 1 && i > 1000) ? 700.0 : std::nan("");
+    }
+    bank.step(inputs);
+    for (std::size_t j = 0; j < models.size(); ++j) plants[j].step(bank.output(static_cast<int>(j)).motor_accel, 0.0);
+  }
+  EXPECT_EQ(counter.count(), 0) << "heap allocations during 2000 bank ticks";
 }
