@@ -191,11 +191,50 @@ void BM_Bank30TickBank(benchmark::State& state) {
   state.SetLabel(bank.instruction_set());
 }
 
+// One lockstep group of 4 joints of one actuator following the A.1 polynomial (its
+// slope previewed), each lane a quarter period apart, with their plants: the lanes'
+// counterpart of BM_MpcWarmTick (one benchmark iteration = one tick of 4 joints).
+void BM_LanesWarmTick(benchmark::State& state) {
+  const ActuatorModel& model = model_for(static_cast<int>(state.range(0)));
+  std::vector<const ActuatorModel*> models(4, &model);
+  std::vector<VsaMpcSettings> settings(4, settings_for(model));
+  VsaMpcLanes lanes(models, settings);
+  std::vector<ActuatorPlant> plants(4, ActuatorPlant(model, 1e-4));
+  for (auto& p : plants) p.reset(0.0, mid_x2(model));
+  std::vector<VsaMpcInput> inputs(4);
+  long tick = 0;
+  double iterations = 0, passes = 0, rollouts = 0;
+  for (auto _ : state) {
+    for (int l = 0; l < 4; ++l) {
+      const double s = static_cast<double>((tick + 250 * l) % 1000) / 1000.0;
+      const PlantOutput& y = plants[l].output();
+      inputs[l].state = y.spring_state;
+      inputs[l].link_rate = y.q_rate;
+      inputs[l].link_accel = y.q_accel;
+      inputs[l].torque_ref = 100.0 * (s - 3 * s * s + 2 * s * s * s);
+      inputs[l].torque_ref_rate = 1000.0 * (1 - 6 * s + 6 * s * s);
+    }
+    lanes.step(inputs);
+    passes += lanes.group_work().backward_passes;
+    rollouts += lanes.group_work().rollouts;
+    for (int l = 0; l < 4; ++l) {
+      iterations += lanes.output(l).stats.iterations;
+      plants[l].step(lanes.output(l).motor_accel, 0.0);
+    }
+    ++tick;
+  }
+  state.counters["iterations_per_lane_tick"] = iterations / (4.0 * static_cast<double>(tick));
+  state.counters["group_passes_per_tick"] = passes / static_cast<double>(tick);
+  state.counters["group_rollouts_per_tick"] = rollouts / static_cast<double>(tick);
+  state.SetLabel(lanes.instruction_set());
+}
+
 }  // namespace
 
 BENCHMARK(BM_SolveColdRolloutOnly)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SolveColdOneIteration)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DdpIterationsWarm)->ArgsProduct({{0, 1}, {1, 2, 3}})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcWarmTick)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LanesWarmTick)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Bank30Tick)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Bank30TickBank)->ArgsProduct({{0, 1, 2}, {0, 1}})->Unit(benchmark::kMicrosecond);

@@ -83,6 +83,11 @@ VsaMpcSettings converged_settings(const ActuatorModel& model) {
   s.max_iterations = 500;
   s.expected_decrease_tolerance = 1e-16;
   s.relative_tolerance = 0.0;
+  // Converged means converged here: no early stop on a small step or an exact model
+  // (the MPC's defaults stop where the applied control no longer changes, which is too
+  // coarse for finite differences of the policy).
+  s.step_tolerance = 0.0;
+  s.model_agreement_tolerance = 0.0;
   return s;
 }
 

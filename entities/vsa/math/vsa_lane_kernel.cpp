@@ -65,6 +65,7 @@ struct Params {
   Lanes tau_ref, tau_step, tau_rate, k_ref;
   Lanes smin[4], smax[4], cmin[2], cmax[2], stop_min[2], stop_max[2];
   Lanes seps[4], sfmin[4], sfmax[4], ceps[2], cfmin[2], cfmax[2];
+  Lanes sie2[4], cie2[2];  // 1 / eps^2
   Lanes brake[2], fallback[2], inv_scale[2];
   Lanes x0[4];
 };
@@ -73,10 +74,10 @@ struct Barrier {
   Lanes value, first, second;
 };
 
-// barrier.hpp: b(d) = (eps - d)^3 / (eps^2 d) on (0, eps), 0 beyond, +inf at or past 0.
-SOTVSA_INLINE Barrier barrier_of_distance(Lanes d, Lanes eps) {
+// barrier.hpp: b(d) = (eps - d)^3 / (eps^2 d) on (0, eps), 0 beyond, +inf at or past 0;
+// inv_e2 = 1 / eps^2 (precomputed per tick).
+SOTVSA_INLINE Barrier barrier_of_distance(Lanes d, Lanes eps, Lanes inv_e2) {
   const Lanes gap = eps - d;
-  const Lanes inv_e2 = 1.0 / (eps * eps);
   const Lanes inv_d = 1.0 / d;
   const Mask far = d >= eps;
   const Mask inside = d > 0.0;
@@ -88,10 +89,14 @@ SOTVSA_INLINE Barrier barrier_of_distance(Lanes d, Lanes eps) {
   return b;
 }
 
-// box_barrier: both sides; an infinite bound gives an infinite distance, hence 0.
-SOTVSA_INLINE Barrier box_barrier(Lanes s, Lanes lo, Lanes hi, Lanes eps) {
-  const Barrier a = barrier_of_distance(s - lo, eps);
-  const Barrier b = barrier_of_distance(hi - s, eps);
+// box_barrier: both sides, each computed only if some lane is within eps of it (below
+// free_lo or above free_hi; a side no lane is near is exactly 0, as in the scalar code).
+// An infinite bound has an infinite free zone: never computed.
+SOTVSA_INLINE Barrier box_barrier(Lanes s, Lanes lo, Lanes hi, Lanes eps, Lanes inv_e2, Lanes free_lo,
+                                  Lanes free_hi) {
+  Barrier a{}, b{};
+  if (lanes::any(~(s > free_lo))) a = barrier_of_distance(s - lo, eps, inv_e2);
+  if (lanes::any(~(s < free_hi))) b = barrier_of_distance(hi - s, eps, inv_e2);
   return Barrier{a.value + b.value, a.first - b.first, a.second + b.second};
 }
 
@@ -125,6 +130,7 @@ class Impl final : public Kernel {
     valid_ &= ~(1 << lane);
   }
 
+  const KernelWork& work() const override { return work_; }
   double torque(int lane, int t) const override { return cur_->knot[t].m.torque[lane]; }
   double stiffness(int lane, int t) const override { return cur_->knot[t].m.stiffness[lane]; }
 
@@ -132,6 +138,7 @@ class Impl final : public Kernel {
     timespec start;
     clock_gettime(CLOCK_MONOTONIC, &start);
     load(problems);
+    work_ = KernelWork{};
     const int H = config_.horizon;
     const DdpSettings& s = config_.settings;
     // VsaMpc::step: shift the warm lanes (DdpSolver::shift).
@@ -226,6 +233,8 @@ class Impl final : public Kernel {
         p.inv_scale[j][l] = q.inverse_control_scale[j];
       }
     }
+    for (int i = 0; i < 4; ++i) p.sie2[i] = 1.0 / (p.seps[i] * p.seps[i]);
+    for (int j = 0; j < 2; ++j) p.cie2[j] = 1.0 / (p.ceps[j] * p.ceps[j]);
   }
 
   // ---- The problem (vsa_problem.cpp) ----
@@ -280,11 +289,18 @@ class Impl final : public Kernel {
     return (u[0] > p_.cfmin[0]) & (u[0] < p_.cfmax[0]) & (u[1] > p_.cfmin[1]) & (u[1] < p_.cfmax[1]);
   }
 
+  SOTVSA_INLINE Barrier state_box_barrier(const Lanes* x, int i) const {
+    return box_barrier(x[i], p_.smin[i], p_.smax[i], p_.seps[i], p_.sie2[i], p_.sfmin[i], p_.sfmax[i]);
+  }
+  SOTVSA_INLINE Barrier control_box_barrier(const Lanes* u, int j) const {
+    return box_barrier(u[j], p_.cmin[j], p_.cmax[j], p_.ceps[j], p_.cie2[j], p_.cfmin[j], p_.cfmax[j]);
+  }
+
   // VsaProblem::state_barrier.
   SOTVSA_INLINE Lanes state_barrier(const Lanes* x) const {
     if (lanes::all(state_inside(x))) [[likely]] return Lanes{};
     Lanes total{};
-    for (int i = 0; i < 4; ++i) total += box_barrier(x[i], p_.smin[i], p_.smax[i], p_.seps[i]).value;
+    for (int i = 0; i < 4; ++i) total += state_box_barrier(x, i).value;
     return total;
   }
 
@@ -306,7 +322,7 @@ class Impl final : public Kernel {
   SOTVSA_INLINE Lanes control_cost(const Lanes* u) const {
     Lanes barrier{};
     if (!lanes::all(control_inside(u))) [[unlikely]] {
-      for (int j = 0; j < 2; ++j) barrier += box_barrier(u[j], p_.cmin[j], p_.cmax[j], p_.ceps[j]).value;
+      for (int j = 0; j < 2; ++j) barrier += control_box_barrier(u, j).value;
     }
     return p_.q[0] * u[0] * u[0] + p_.q[1] * u[1] * u[1] + p_.w_b * barrier;
   }
@@ -341,7 +357,7 @@ class Impl final : public Kernel {
         const Lanes stop = up ? x[i] + v_up * v_up / (2.0 * a) : x[i] - v_down * v_down / (2.0 * a);
         const Mask near = braking & (up ? ~(stop < p_.stop_max[i] - p_.seps[i]) : ~(stop > p_.stop_min[i] + p_.seps[i]));
         if (!lanes::any(near)) continue;
-        const Barrier b = barrier_of_distance(up ? p_.stop_max[i] - stop : stop - p_.stop_min[i], p_.seps[i]);
+        const Barrier b = barrier_of_distance(up ? p_.stop_max[i] - stop : stop - p_.stop_min[i], p_.seps[i], p_.sie2[i]);
         total += near ? b.value : Lanes{};
         if (d == nullptr) continue;
         const Mask use = near & lanes::finite(b.value);
@@ -405,7 +421,7 @@ class Impl final : public Kernel {
     for (int i = 0; i < 4; ++i) diag[i] = Lanes{};
     if (!lanes::all(state_inside(x))) [[unlikely]] {
       for (int i = 0; i < 4; ++i) {
-        const Barrier b = box_barrier(x[i], p_.smin[i], p_.smax[i], p_.seps[i]);
+        const Barrier b = state_box_barrier(x, i);
         lx[i] += p_.w_b * b.first;
         diag[i] = p_.w_b * b.second;
       }
@@ -426,7 +442,7 @@ class Impl final : public Kernel {
     }
     if (!lanes::all(control_inside(k.u))) [[unlikely]] {
       for (int j = 0; j < 2; ++j) {
-        const Barrier b = box_barrier(k.u[j], p_.cmin[j], p_.cmax[j], p_.ceps[j]);
+        const Barrier b = control_box_barrier(k.u, j);
         d.lu[j] += p_.w_b * b.first;
         d.luu[j] += p_.w_b * b.second;
       }
@@ -538,11 +554,11 @@ class Impl final : public Kernel {
   // the current controls, zeros, or the problem's braking law.
   enum class Guess { kCurrent, kZero, kFallback };
   Lanes rollout_open(Guess guess) {
+    ++work_.rollouts;
     const int H = config_.horizon;
     Trajectory& tr = *trial_;
     const Trajectory& cur = *cur_;
     for (int i = 0; i < 4; ++i) tr.knot[0].x[i] = p_.x0[i];
-    Lanes total{};
     for (int t = 0; t < H; ++t) {
       Knot& k = tr.knot[t];
       for (int j = 0; j < 2; ++j) {
@@ -558,22 +574,24 @@ class Impl final : public Kernel {
           }
         }
       }
-      total += running_cost(t, k);
       dynamics(k, tr.knot[t + 1]);
     }
-    return total + terminal_cost(tr.knot[H]);
+    return trajectory_cost(tr);  // the states first, then the costs: see rollout_closed
   }
 
   // DdpSolver::rollout_closed_loop: u = u_bar + alpha k + K (x - x_bar) from x0, into
-  // the trial; +inf where a lane's cost is not finite. Stops early once no lane of
-  // `lanes` can still be finite.
-  Lanes rollout_closed(double alpha, int lanes_of_interest) {
+  // the trial; +inf where a lane's cost is not finite. In two passes: the states and
+  // controls first (the dynamics are linear: a short recursion), then the costs, which
+  // are independent across knots, so that the knots' long model evaluations (sin/cos,
+  // sqrt, division) are not interleaved with the recursion (measured 3 % faster on the
+  // bank). Unlike the scalar rollout it does not stop at the first infinite cost; the
+  // result is the same.
+  Lanes rollout_closed(double alpha) {
+    ++work_.rollouts;
     const int H = config_.horizon;
     Trajectory& tr = *trial_;
     const Trajectory& cur = *cur_;
-    const Mask interest = lanes::mask_of_bits(lanes_of_interest);
     for (int i = 0; i < 4; ++i) tr.knot[0].x[i] = p_.x0[i];
-    Lanes total{};
     for (int t = 0; t < H; ++t) {
       Knot& k = tr.knot[t];
       const Knot& b = cur.knot[t];
@@ -582,12 +600,19 @@ class Impl final : public Kernel {
         const Lanes* K = gain_[t][j];
         k.u[j] = (b.u[j] + alpha * ff_[t][j]) + (((K[0] * dx0 + K[1] * dx1) + K[2] * dx2) + K[3] * dx3);
       }
-      total += running_cost(t, k);
-      if (!lanes::any(interest & (total < kInf))) [[unlikely]] return splat(kInf);
       dynamics(k, tr.knot[t + 1]);
     }
-    total += terminal_cost(tr.knot[H]);
-    return finite_or_inf(total);
+    return finite_or_inf(trajectory_cost(tr));
+  }
+
+  // The running costs of a trajectory whose states and controls are set (evaluating
+  // the model into its knots) plus the terminal cost, summed in the scalar solver's
+  // order (the sum is the only chain across knots here, one add each).
+  Lanes trajectory_cost(Trajectory& tr) const {
+    const int H = config_.horizon;
+    Lanes total{};
+    for (int t = 0; t < H; ++t) total += running_cost(t, tr.knot[t]);
+    return total + terminal_cost(tr.knot[H]);
   }
 
   // DdpSolver::compute_running_derivatives and the terminal ones, once per iteration (a
@@ -604,6 +629,7 @@ class Impl final : public Kernel {
   // zeros (lux, luu off-diagonal, lxx position-velocity block) dropped. Returns the
   // lanes whose Quu stayed positive definite and whose pass stayed finite.
   int backward_fast() {
+    ++work_.backward_passes;
     const int H = config_.horizon;
     const double h = h_, c = c_;
     const double cc = c * c, ch = c * h, hh = h * h;
@@ -681,6 +707,7 @@ class Impl final : public Kernel {
   // gains, the unregularised Quu in the value update (Tassa, Erez, Todorov 2012). Rare
   // (a failed line search or an indefinite Quu), so written plainly with A and B.
   int backward_regularised() {
+    ++work_.backward_passes;
     const int H = config_.horizon;
     const double h = h_, c = c_;
     // A = [I hI; 0 I], B = [cI; hI].
@@ -874,7 +901,7 @@ class Impl final : public Kernel {
       quadratic += defect[i] * row;
     }
     const Lanes predicted = baseline + dv1_ + dv2_ + linear + 0.5 * quadratic;
-    const Lanes trial = rollout_closed(1.0, ok);
+    const Lanes trial = rollout_closed(1.0);
     const Lanes expected = -(dv1_ + dv2_);
     const Mask reject = ~lanes::finite(trial) | (lanes::finite(predicted) & (trial > predicted + (1.0 - s.armijo) * expected));
     const int accepted = ok & ~lanes::bits(reject);
@@ -980,7 +1007,7 @@ class Impl final : public Kernel {
     int go_on = search;
     double alpha = 1.0;
     for (int step = 0; step < s.max_line_search_steps && search != 0; ++step, alpha *= 0.5) {
-      const Lanes trial = rollout_closed(alpha, search);
+      const Lanes trial = rollout_closed(alpha);
       const Lanes expected = -(alpha * dv1_ + alpha * alpha * dv2_);
       const Lanes gained = cost_ - trial;
       const int accepted = search & lanes::bits(lanes::finite(trial) & (gained >= s.armijo * expected));
@@ -1017,6 +1044,7 @@ class Impl final : public Kernel {
   }
 
   KernelConfig config_;
+  KernelWork work_;
   double h_ = 1e-4, c_ = 0.5e-8;
   Params p_{};
   Trajectory trajectories_[2]{};

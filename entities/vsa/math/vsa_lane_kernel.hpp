@@ -66,6 +66,13 @@ struct LaneResult {
   double torque1 = 0, stiffness1 = 0;  // tau and K predicted at knot 1
 };
 
+// What the last solve did for the whole group (the lanes ride along until the last one
+// stops): backward passes and rollouts, to compare with each lane's own statistics.
+struct KernelWork {
+  int backward_passes = 0;
+  int rollouts = 0;
+};
+
 class Kernel {
  public:
   virtual ~Kernel();
@@ -77,6 +84,7 @@ class Kernel {
   // problem's x0. Results of inactive lanes are untouched. Allocates nothing.
   // problems and results point to kLanes elements each.
   virtual void solve(const LaneProblem* problems, int active, int warm, LaneResult* results) = 0;
+  virtual const KernelWork& work() const = 0;
   // The last solve's predicted trajectory of one lane (t = 0 .. horizon).
   virtual double torque(int lane, int t) const = 0;
   virtual double stiffness(int lane, int t) const = 0;

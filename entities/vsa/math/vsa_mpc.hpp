@@ -39,10 +39,13 @@ struct VsaMpcSettings {
   int horizon = 25;                 // samples (2.5 ms at 10 kHz)
   int max_iterations = 50;          // DDP cap per tick (paper)
   double dt = 1e-4;                 // [s]
-  // Stop when the Newton step is below 1e-3 of the acceleration limits (2 rad/s^2 on
-  // motor 1), or when a full step would gain less than 1e-9: tracking is the same as
-  // with a tight tolerance (test_vsa_mpc's Budget test checks it).
-  double step_tolerance = 1e-3;
+  // Stop when the Newton step is below 1e-2 of the acceleration limits (20 rad/s^2 on
+  // motor 1, which moves x1 by 1e-7 rad in a tick: 7e-5 N m at AwAS's 720 N m/rad), or
+  // when a full step would gain less than 1e-9. The next tick goes on from the plan, so
+  // tracking is the same as with a tight tolerance (test_vsa_mpc's Budget test checks
+  // it; 1e-3 gave the same scenario metrics to the printed digits with 10-30 % more
+  // iterations, most of them creeping along an active acceleration barrier).
+  double step_tolerance = 1e-2;
   double expected_decrease_tolerance = 1e-9;
   double relative_tolerance = 0.0;
   // Stop after a full step whose decrease matched the model within 5 % (DdpSettings):

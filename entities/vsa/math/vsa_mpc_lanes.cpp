@@ -110,6 +110,8 @@ void VsaMpcLanes::set_stiffness_weights(int lane, double running, double termina
   mpcs_[lane]->set_stiffness_weights(running, terminal);
 }
 
+const lane_kernel::KernelWork& VsaMpcLanes::group_work() const { return kernel_->work(); }
+
 double VsaMpcLanes::predicted_torque(int lane, int t) const { return kernel_->torque(lane, t); }
 double VsaMpcLanes::predicted_stiffness(int lane, int t) const { return kernel_->stiffness(lane, t); }
 

@@ -63,6 +63,9 @@ class VsaMpcLanes {
   const VsaMpcOutput& output(int lane) const { return mpc(lane).output(); }
   // The lane's MPC (settings, problem); its own solver is not used.
   const VsaMpc& mpc(int lane) const { return *mpcs_[lane]; }
+  // The group's work in the last tick (backward passes, rollouts): the lanes' own
+  // statistics count their own iterations; the group runs until its last lane stops.
+  const lane_kernel::KernelWork& group_work() const;
   // The last good solve's predicted trajectory of a lane (t = 0 .. horizon).
   double predicted_torque(int lane, int t) const;
   double predicted_stiffness(int lane, int t) const;
