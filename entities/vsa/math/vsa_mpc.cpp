@@ -159,12 +159,16 @@ bool VsaMpc::prepare(const VsaMpcInput& in) {
     return false;
   }
   const bool free_stiffness = !std::isfinite(in.stiffness_ref);
-  VsaCostWeights w = settings_.weights;
-  if (free_stiffness) {
-    w.stiffness = 0.0;
-    w.terminal_stiffness = 0.0;
+  // The problem's weights are the settings' but for the stiffness pair, which follows
+  // the input: set them only when that changes (set_weights recomputes the margins).
+  const double w_k = free_stiffness ? 0.0 : settings_.weights.stiffness;
+  const double w_kt = free_stiffness ? 0.0 : settings_.weights.terminal_stiffness;
+  if (problem_.weights().stiffness != w_k || problem_.weights().terminal_stiffness != w_kt) {
+    VsaCostWeights w = settings_.weights;
+    w.stiffness = w_k;
+    w.terminal_stiffness = w_kt;
+    problem_.set_weights(w);
   }
-  problem_.set_weights(w);
   problem_.set_reference(in.torque_ref, free_stiffness ? 0.0 : in.stiffness_ref, in.torque_ref_rate,
                          settings_.horizon);
   set_bounds_for(in);
