@@ -1,14 +1,14 @@
 -- The paper's two-stage controller closing the loop on the HRP-2-sized humanoid: the
 -- whole-body stage (SotTorqueSolver: contact-consistent inverse dynamics with a strict
 -- hierarchy, at 1 kHz) computes the joint torques that hold the centre of mass, the
--- chest orientation and the posture; the joint stage (one VsaMpc per joint, 10 kHz)
--- makes 30 simulated VSAs (VsaActuatorArray) produce them on the whole-body simulator;
--- a lateral push on the waist is rejected.
+-- chest orientation and the posture; the joint stage (a VsaMpcBank: one MPC per joint,
+-- 10 kHz) makes 30 simulated VSAs (VsaActuatorArray) produce them on the whole-body
+-- simulator; a lateral push on the waist is rejected.
 --
 --   simulator q, v --> RobotDynamics --> TaskFeatures --> SotTorqueSolver (1 kHz)
 --        ^                                                   | tau (30)
 --        |                                                   v
---   VsaActuatorArray.tau <-- 30 x VsaMpc (10 kHz) <-- Selection i
+--   VsaActuatorArray.tau <-- VsaMpcBank (30 MPCs, 10 kHz) <-- tau
 --
 -- Phases: 1 s settling on ideal torque sources (the joint PD of stand_vsa.lua); the VSAs
 -- take over at rest at the whole-body stage's torques (rest_at_torque); `push` seconds
@@ -132,11 +132,7 @@ if with_compliance then
   gamma[3][3] = 1 / k_z
   compliance.waist_gamma_ref = gamma
   period(compliance, 50)
-  for a = 1, n do
-    local sel = new("Selection", "K_ref_" .. (a - 1), {start = a - 1, length = 1})
-    plug(compliance.K, sel.u)
-    plug(sel.out, E["mpc_" .. (a - 1)].K_ref)
-  end
+  plug(compliance.K, stage.bank.K_ref)
   sink(compliance.fault)
 end
 

@@ -7,7 +7,7 @@
 --   hrp2.joint_pd(robot, q_ref, kp, kd) -> pd (pd.out: tau = Kp (q_ref - q) - Kd q'; pd.kd)
 --   hrp2.settle(frames) -> robot, model, q_ref, pd (the robot landed on a joint PD, 1 s)
 --   hrp2.whole_body_stage(robot, model) -> sot (both soles as supports, model follows robot)
---   hrp2.joint_stage(robot, tau_ref, seconds) -> stage (30 VsaMpc + a VsaActuatorArray)
+--   hrp2.joint_stage(robot, tau_ref, seconds) -> stage (a VsaMpcBank + a VsaActuatorArray)
 --   hrp2.tracking(stage, t0, t1) -> RMS, worst joint and its RMS, iterations, faults
 local hrp2 = {urdf = "scripts/models/hrp2_vsa.urdf"}
 
@@ -119,9 +119,13 @@ end
 
 -- The joint stage between a torque reference (a signal of 30) and the robot: a
 -- VsaActuatorArray on the robot's joints (its springs put at rest at the reference's
--- current torques, so the switch is an equilibrium), one VsaMpc per joint tracking its
--- element of tau_ref, and a TorqueMetrics per joint sized for `seconds`. Replaces
--- whatever drove robot.tau.
+-- current torques, so the switch is an equilibrium), a VsaMpcBank (the 30 joints' MPCs,
+-- solved four at a time in lockstep) tracking tau_ref through the stacked signals, and a
+-- TorqueMetrics per joint sized for `seconds`. Replaces whatever drove robot.tau.
+-- Stiffness references go to stage.bank.K_ref (30; NaN, the default: free stiffness).
+--
+--   tau_ref --> bank.tau_ref;  vsa.x, robot.joint_v, vsa.ddq --> bank.x, dq, ddq
+--   bank.motor_accel --> vsa.motor_accel;  vsa.tau --> robot.tau
 function hrp2.joint_stage(robot, tau_ref, seconds)
   local n = #joints
   local models = {}
@@ -132,27 +136,27 @@ function hrp2.joint_stage(robot, tau_ref, seconds)
   vsa:rest_at_torque(tau_ref(now()))
   unplug(robot.tau)
   plug(vsa.tau, robot.tau)
-  local stage = {vsa = vsa, models = models, mpcs = {}, metrics = {}, references = {}}
+  local bank = new("VsaMpcBank", "bank", {models = table.concat(models, " ")})
+  plug(tau_ref, bank.tau_ref)
+  plug(vsa.x, bank.x)
+  plug(robot.joint_v, bank.dq)
+  plug(vsa.ddq, bank.ddq)
+  plug(bank.motor_accel, vsa.motor_accel)
+  sink(bank.motor_accel)
+  local stage = {vsa = vsa, bank = bank, models = models, metrics = {}, references = {}}
   for a = 1, n do
     local i = a - 1  -- the array's joints are 0-based, as Selection's start
     local sel_ref = new("Selection", "tau_ref_" .. i, {start = i, length = 1})
     local sel_tau = new("Selection", "tau_" .. i, {start = i, length = 1})
     plug(tau_ref, sel_ref.u)
     plug(vsa.tau, sel_tau.u)
-    local mpc = new("VsaMpc", "mpc_" .. i, {model = models[a]})
-    plug(sel_ref.out, mpc.tau_ref)
-    plug(vsa["x_" .. i], mpc.x)
-    plug(vsa["dq_" .. i], mpc.dq)
-    plug(vsa["ddq_" .. i], mpc.ddq)
-    plug(mpc.motor_accel, vsa["motor_accel_" .. i])
-    sink(mpc.motor_accel)
     local m = new("TorqueMetrics", "metrics_" .. i, {capacity = math.floor(seconds / dt()) + 10})
     plug(sel_ref.out, m.ref)
     plug(sel_tau.out, m.out)
-    plug(mpc.iterations, m.iterations)
-    plug(mpc.solve_us, m.solve_us)
-    plug(mpc.fault, m.fault)
-    stage.mpcs[a], stage.metrics[a], stage.references[a] = mpc, m, sel_ref
+    plug(bank["iterations_" .. i], m.iterations)
+    plug(bank.solve_us, m.solve_us)  -- the whole bank's time: the MPCs are solved together
+    plug(bank["fault_" .. i], m.fault)
+    stage.metrics[a], stage.references[a] = m, sel_ref
   end
   return stage
 end

@@ -16,7 +16,7 @@
 --   stand    the robot at rest.
 --
 --   simulator q, v --> RobotDynamics --> TaskFeatures --> SotTorqueSolver (1 kHz) --> tau (30)
---   tau --> robot.tau directly (actuators=ideal), or --> 30 x VsaMpc (10 kHz) --> VsaActuatorArray
+--   tau --> robot.tau directly (actuators=ideal), or --> VsaMpcBank (30 MPCs, 10 kHz) --> VsaActuatorArray
 --   --> robot.tau (actuators=vsa: MACCEPA knees, AwAS elsewhere, hrp2.lua)
 --
 --   sotvsa scripts/wholebody/jump.lua [out_dir] [key=value ...] [compliance]
@@ -298,11 +298,7 @@ posture.kp, posture.kd = 400, 40
 if compliance and with_vsa then
   -- the legs made soft for the landing: the joint stiffnesses of soft soles (K*) go to the
   -- MPCs from the flight on, so the springs are soft when the feet touch down
-  for a = 1, n do
-    local sel = new("Selection", "K_ref_" .. (a - 1), {start = a - 1, length = 1})
-    plug(compliance.K, sel.u)
-    plug(sel.out, E["mpc_" .. (a - 1)].K_ref)
-  end
+  plug(compliance.K, joint_stage.bank.K_ref)
 end
 local touchdown = step(0.8, function(contacts) return contacts > 0 and now() * dt() - t_flight > 0.05 end)
 local t_touch = now() * dt()
@@ -326,10 +322,10 @@ step(opt.land + 0.2)
 landing_min = m.com_min
 m.track_k = false
 if compliance and with_vsa then
-  for a = 1, n do  -- standing: the stiffness free again (K_ref NaN, the MPC's default)
-    unplug(E["mpc_" .. (a - 1)].K_ref)
-    set(E["mpc_" .. (a - 1)].K_ref, {0 / 0})
-  end
+  local free = {}  -- standing: the stiffness free again (K_ref NaN, the MPCs' default)
+  for a = 1, n do free[a] = 0 / 0 end
+  unplug(joint_stage.bank.K_ref)
+  set(joint_stage.bank.K_ref, free)
 end
 phase("stand")
 step(0.6)

@@ -1,9 +1,10 @@
 -- The HRP-2-sized humanoid standing on 30 variable-stiffness actuators: the whole-body
 -- simulator's joints are the links of a VsaActuatorArray, each joint's motors driven by
--- its own VsaMpc tracking a joint PD around half-sitting.
+-- its own MPC (one VsaMpcBank for the 30) tracking a joint PD around half-sitting.
 --
---   robot.joint_q, joint_v --> PD (Constant, Sum, Gain) --> tau_ref --Selection i--> mpc_i.tau_ref
---   robot.joint_q, joint_v --> vsa.x_i, dq_i, ddq_i --> mpc_i --> vsa.motor_accel_i
+--   robot.joint_q, joint_v --> PD (Constant, Sum, Gain) --> tau_ref --> bank.tau_ref
+--   robot.joint_q, joint_v --> vsa.x, vsa.ddq (and robot.joint_v) --> bank.x, ddq, dq --> bank.motor_accel
+--   --> vsa.motor_accel
 --   vsa.tau --> robot.tau
 --
 -- The robot's outputs are its state, the unit delay that makes the loop legal; the

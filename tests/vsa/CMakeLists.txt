@@ -13,6 +13,10 @@ sotvsa_add_test(test_vsa_actuator_array SOURCES test_vsa_actuator_array.cpp LIBS
 if(TARGET test_vsa_actuator_array)
   add_dependencies(test_vsa_actuator_array sotvsa_plugin_std sotvsa_plugin_simulation sotvsa_plugin_vsa)
 endif()
+sotvsa_add_test(test_vsa_mpc_bank_entity SOURCES test_vsa_mpc_bank_entity.cpp LIBS sotvsa_kernel sotvsa_vsa_math sotvsa_test_support LABELS vsa)
+if(TARGET test_vsa_mpc_bank_entity)
+  add_dependencies(test_vsa_mpc_bank_entity sotvsa_plugin_std sotvsa_plugin_vsa)
+endif()
 # The humanoid standing on 30 VSAs, assembled through the shell (scripts/wholebody/).
 if(SOTVSA_BUILD_TESTS AND TARGET sotvsa)
   add_test(NAME vsa.LuaShell.HumanoidStandsOnVsas

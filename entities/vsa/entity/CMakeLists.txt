@@ -4,6 +4,7 @@ sotvsa_add_plugin(vsa SOURCES
   actuator_choice.cpp
   vsa_simulator_entity.cpp
   vsa_mpc_entity.cpp
+  vsa_mpc_bank_entity.cpp
   tracking_metrics_entity.cpp
   vsa_actuator_array_entity.cpp
   LIBS sotvsa_vsa_math)

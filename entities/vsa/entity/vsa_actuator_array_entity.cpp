@@ -24,7 +24,10 @@
 // `models` is first set:
 //   motor_accel_<i> (2) in     x_<i> (4) out: (x1, x2, x1', x2') for mpc_i.x
 //   dq_<i> (1) out: q'_i for mpc_i.dq    ddq_<i> (1) out: (q'_i(t) - q'_i(t-1)) / dt, mpc_i.ddq
-// and, stacked for the robot and for traces: tau (N), stiffness (N), x (4N).
+// and, stacked for the robot, for traces and for one VsaMpcBank: tau (N), stiffness (N),
+// x (4N), ddq (N) out, and motor_accel (2N) in: (theta1'', x2'') per joint. While the
+// stacked motor_accel is plugged (or set to 2N values) it is used instead of the per-joint
+// ones; empty, its default, leaves them in use.
 #include "vsa_entities.hpp"
 
 #include "actuator_choice.hpp"
@@ -94,7 +97,8 @@ public:
                   after_reset();
                   return std::nullopt;
                 });
-    for (Output<VectorXd>* o : {&tau_, &stiffness_, &x_}) declare_state_output(*o);
+    for (Output<VectorXd>* o : {&tau_, &stiffness_, &x_, &ddq_}) declare_state_output(*o);
+    stacked_motor_accel_.set_constant(VectorXd());  // empty: not given (set before its size is declared)
     for (OutputBase* o : std::initializer_list<OutputBase*>{&fault_, &limit_violated_}) {
       o->depends_on({&joint_q_, &joint_v_});
       o->set_time_dependent(true);
@@ -104,10 +108,12 @@ public:
   void sample(Tick t) override {
     if (!array_) return;
     const int n = array_->size();
-    for (int i = 0; i < n; ++i) {
-      const VectorXd& u = (*motor_accel_[static_cast<std::size_t>(i)])(t);
-      command_[2 * i] = u.size() == 2 ? u[0] : std::nan("");  // flagged by the array, taken as 0
-      command_[2 * i + 1] = u.size() == 2 ? u[1] : std::nan("");
+    const VectorXd& u = stacked_motor_accel_(t);
+    if (stacked_motor_accel_.plugged() || u.size() != 0) {
+      if (u.size() == 2 * n) command_ = u;  // same size every tick: no allocation
+      else command_.setConstant(std::nan(""));  // flagged by the array, taken as 0
+    } else {
+      sample_joint_commands(t);
     }
     const VectorXd& v = joint_v_(t);
     if (v.size() == n) sampled_v_ = v;  // same size every tick: no allocation
@@ -120,6 +126,13 @@ public:
   }
 
 private:
+  void sample_joint_commands(Tick t) {
+    for (int i = 0; i < array_->size(); ++i) {
+      const VectorXd& u = (*motor_accel_[static_cast<std::size_t>(i)])(t);
+      command_[2 * i] = u.size() == 2 ? u[0] : std::nan("");  // flagged by the array, taken as 0
+      command_[2 * i + 1] = u.size() == 2 ? u[1] : std::nan("");
+    }
+  }
   void prepare() override {  // dt changed since configuration: same motors, new tick
     if (array_ && std::abs(array_->dt() - graph().dt()) > 1e-15) array_->set_dt(graph().dt());
   }
@@ -174,6 +187,8 @@ private:
     tau_.set_shape({n, 1});
     stiffness_.set_shape({n, 1});
     x_.set_shape({4 * n, 1});
+    ddq_.set_shape({n, 1});
+    stacked_motor_accel_.set_shape({2 * n, 1});
     for (int i = 0; i < n; ++i) {
       const std::string s = std::to_string(i);
       Input<VectorXd>& u = add_input<VectorXd>("motor_accel_" + s, "joint " + s + ": motor acceleration references "
@@ -199,13 +214,17 @@ private:
           "ddq_" + s, "joint " + s + ": link acceleration, backward difference of joint_v over the last tick [rad/s^2]",
           [this, i](VectorXd& v, Tick t) {
             check_not_ahead(t);
-            const VectorXd& jv = joint_v_(t);
-            const double a = jv.size() > i ? (jv[i] - previous_v_[i]) / graph().dt() : 0.0;
-            v.setConstant(1, std::isfinite(a) ? a : 0.0);
+            v.setConstant(1, link_accel(joint_v_(t), i));
           });
       ddq.set_shape({1, 1});
       declare_state_output(ddq);  // previous_v_ is state: time-dependent
     }
+  }
+
+  // Joint i's link acceleration over the last tick, 0 where it is unknown.
+  double link_accel(const VectorXd& joint_v, int i) const {
+    const double a = joint_v.size() > i ? (joint_v[i] - previous_v_[i]) / graph().dt() : 0.0;
+    return std::isfinite(a) ? a : 0.0;
   }
 
   void after_reset() {
@@ -261,6 +280,9 @@ private:
 
   Input<VectorXd>& joint_q_ = add_input<VectorXd>("joint_q", "the robot's joint positions q (N) [rad]");
   Input<VectorXd>& joint_v_ = add_input<VectorXd>("joint_v", "the robot's joint velocities q' (N) [rad/s]");
+  Input<VectorXd>& stacked_motor_accel_ = add_input<VectorXd>(
+      "motor_accel", "all motor acceleration references, (theta1'', x2'') per joint (2N), e.g. from a VsaMpcBank; "
+                     "while plugged (or set) it is used instead of the per-joint motor_accel_<i>; empty by default");
   Output<VectorXd>& tau_ = add_output<VectorXd>("tau", "spring torques tau(theta1 - q, x2) (N), for the robot's tau [N m]",
                                                 [this](VectorXd& v, Tick t) {
                                                   refresh(t);
@@ -276,6 +298,14 @@ private:
                                                 refresh(t);
                                                 v = array_->spring_state().reshaped();
                                               });
+  Output<VectorXd>& ddq_ = add_output<VectorXd>(
+      "ddq", "all link accelerations, backward differences of joint_v over the last tick (N) [rad/s^2], as ddq_<i>",
+      [this](VectorXd& v, Tick t) {
+        check_not_ahead(t);
+        const VectorXd& jv = joint_v_(t);
+        v.resize(array().size());
+        for (int i = 0; i < array().size(); ++i) v[i] = link_accel(jv, i);
+      });
   Output<bool>& fault_ = add_output<bool>("fault", "a non-finite command or joint state at the last tick (taken as 0 / "
                                           "the last outputs kept)", [this](bool& b, Tick t) {
     refresh(t);

@@ -6,6 +6,7 @@
 namespace sotvsa::vsa {
 void register_simulator(EntityFactory& factory);
 void register_mpc(EntityFactory& factory);
+void register_mpc_bank(EntityFactory& factory);
 void register_metrics(EntityFactory& factory);
 void register_actuator_array(EntityFactory& factory);
 }  // namespace sotvsa::vsa

@@ -1,0 +1,327 @@
+// VsaMpcBank: the joint stage of a whole robot, one entity for the MPCs of all its VSA
+// joints, wrapping vsa::VsaMpcBank (joints solved four at a time in SIMD lockstep; each
+// joint's output is what its own VsaMpc would give). It replaces N VsaMpc entities and
+// their Selections: the signals are stacked, in the robot's joint order, the layout of
+// VsaActuatorArray's stacked signals:
+//
+//   tau_ref (N) -------------------------> bank.tau_ref
+//   array.x (4N), robot.joint_v (N), array.ddq (N) --> bank.x, dq, ddq
+//   bank.motor_accel (2N) ----------------> array.motor_accel
+//
+// Inputs: x (x1, x2, x1', x2' per joint), tau_ref, K_ref (default NaN: free stiffness;
+// a finite element tracks that joint's stiffness, switched per joint as VsaMpc does),
+// dq, ddq (feed-forward, `feedforward`), tau_ref_rate (0 by default). Outputs: stacked
+// motor_accel (theta1'', x2'' per joint), tau_pred, K_pred, iterations, cost, faults
+// (1 where the joint's MPC holds a safe command), fault (any), solve_us (wall time of the
+// whole bank's tick); per joint i (0-based), created with the joints, iterations_<i> and
+// fault_<i>, for a per-joint TorqueMetrics.
+//
+// As VsaMpc: one solve per tick, forward in time only, run by motor_accel; every other
+// output reads that solve. Sizes are declared when `models` is first set, so a plug of
+// the wrong size is refused; a wrong size arriving anyway (from a source of unfixed
+// size) makes every joint's input non-finite for that tick: the MPCs fault and hold safe
+// commands, nothing throws and nothing allocates.
+#include "vsa_entities.hpp"
+
+#include "actuator_choice.hpp"
+
+#include "vsa/math/vsa_mpc_bank.hpp"
+
+#include "sotvsa/kernel/entity.hpp"
+#include "sotvsa/kernel/graph.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+namespace sotvsa::vsa {
+namespace {
+
+using Eigen::VectorXd;
+
+class VsaMpcBankEntity final : public Entity {
+public:
+  VsaMpcBankEntity(Graph& g, std::string name)
+      : Entity(g, std::move(name), "VsaMpcBank",
+               "the MPCs of a robot's VSA joints (VsaMpc each), solved four at a time in lockstep; stacked signals") {
+    add_parameter("models", models_,
+                  "one actuator per joint, space separated (\"AwAS\", \"MACCEPA\", \"SEA\"), in the robot's joint "
+                  "order; the first setting fixes the size and creates the per-joint signals",
+                  {}, [this] { rebuild(); });
+    add_parameter("horizon", horizon_, "prediction horizon [samples] (paper: 25 = 2.5 ms)",
+                  [](const std::int64_t& n) {
+                    if (n < 1 || n > VsaProblem::max_horizon)
+                      throw Error("horizon must be in [1, " + std::to_string(VsaProblem::max_horizon) + "]",
+                                  "VsaMpcBank.horizon");
+                  }, [this] { configure(); });
+    add_parameter("max_iterations", max_iterations_, "DDP iterations per tick at most (paper: 50)",
+                  [](const std::int64_t& n) {
+                    if (n < 1) throw Error("max_iterations must be >= 1", "VsaMpcBank.max_iterations");
+                  }, [this] { configure(); });
+    add_parameter("bandwidth", bandwidth_, "closed-loop bandwidth the default weights are sized for [rad/s]",
+                  [](const double& b) {
+                    if (!(b > 0)) throw Error("bandwidth must be > 0", "VsaMpcBank.bandwidth");
+                  }, [this] { configure(); });
+    add_parameter("w_K", stiffness_weight_,
+                  "stiffness-error weight where K_ref is finite (NaN: 10 / K0^2 per joint, a 10 % error costs ~0.3 N m)",
+                  [](const double& w) {
+                    if (!(std::isnan(w) || w >= 0))
+                      throw Error("w_K must be >= 0 (or NaN for the default)", "VsaMpcBank.w_K");
+                  },
+                  [this] { configure(); });
+    add_parameter("feedforward", feedforward_, "add the ddq input to the motor-1 commands (link motion)");
+    add_command("reset", "forget every joint's warm start", {}, [this](const std::vector<Value>&) {
+      bank().reset();
+      last_solved_ = kNever;
+      touch_parameters();
+      return std::optional<Value>{};
+    });
+    add_command("model_parameter", "set a parameter of joint i's predicted actuator (e.g. \"k\")",
+                {{"joint", ValueType::Int, "joint index (0-based)"},
+                 {"name", ValueType::String, "parameter name"},
+                 {"value", ValueType::Double, "value"}},
+                [this](const std::vector<Value>& a) -> std::optional<Value> {
+                  const std::int64_t i = std::get<std::int64_t>(a[0]);
+                  if (i < 0 || i >= size())
+                    throw Error("no joint " + std::to_string(i), this->name() + ".model_parameter",
+                                "give an index in [0, " + std::to_string(size() - 1) + "]");
+                  set_model_parameter(*models_owned_[static_cast<std::size_t>(i)], this->name(),
+                                      std::get<std::string>(a[1]), std::get<double>(a[2]));
+                  configure();
+                  return std::nullopt;
+                });
+    add_command("layout", "how the joints are solved: lane groups, scalar joints, instruction set", {},
+                [this](const std::vector<Value>&) -> std::optional<Value> {
+                  const VsaMpcBank& b = bank();
+                  return Value(std::to_string(b.size()) + " joints: " + std::to_string(b.lane_groups()) +
+                               " lane groups (" + b.instruction_set() + "), " + std::to_string(b.scalar_joints()) +
+                               " scalar");
+                });
+    solve_us_.set_shape({1, 1});
+  }
+
+private:
+  int size() const { return static_cast<int>(models_owned_.size()); }
+  VsaMpcBank& bank() const {
+    if (!bank_) throw Error("no joints yet", name(), "set " + name() + ".models = \"AwAS MACCEPA ...\" first");
+    return *bank_;
+  }
+
+  // Parse `models` and build the bank for them before replacing anything: a refused
+  // setting keeps the old models and bank whole. A later setting must keep N: signals
+  // cannot be removed while something may be plugged into them.
+  void rebuild() {
+    std::vector<std::unique_ptr<ActuatorModel>> models;
+    std::istringstream in(models_);
+    for (std::string w; in >> w;) models.push_back(make_actuator_model(w));
+    const int n = static_cast<int>(models.size());
+    if (n == 0) throw Error("no actuator model given", name() + ".models", "give one name per joint, e.g. \"AwAS AwAS\"");
+    if (bank_ && n != size())
+      throw Error("the bank has " + std::to_string(size()) + " joints, the new models " + std::to_string(n),
+                  name() + ".models", "keep the number of joints, or create a new VsaMpcBank");
+    Configured c = build_bank(models);
+    const bool first = !bank_;
+    install(std::move(c));  // the new bank points into `models`, whose objects stay put
+    models_owned_ = std::move(models);
+    if (first) create_joint_signals(n);
+  }
+  void configure() {
+    if (bank_) install(build_bank(models_owned_));
+  }
+
+  struct Configured {
+    std::unique_ptr<VsaMpcBank> bank;
+    std::vector<double> w_K;  // per joint, the stiffness weight where K_ref is finite
+  };
+  Configured build_bank(const std::vector<std::unique_ptr<ActuatorModel>>& models) const {
+    const std::size_t n = models.size();
+    std::vector<const ActuatorModel*> pointers(n);
+    std::vector<VsaMpcSettings> settings(n);
+    Configured c;
+    c.w_K.assign(n, 0.0);
+    for (std::size_t j = 0; j < n; ++j) {
+      const ActuatorModel& m = *models[j];
+      pointers[j] = &m;
+      VsaMpcSettings& s = settings[j];
+      s.horizon = static_cast<int>(horizon_);
+      s.max_iterations = static_cast<int>(max_iterations_);
+      s.dt = graph().dt();
+      s.weights = default_weights(m, bandwidth_);  // free stiffness until a finite K_ref arrives
+      const auto& l = m.limits();
+      const double k0 = m.stiffness(0.0, 0.5 * (l.x2_min + l.x2_max));
+      c.w_K[j] = std::isnan(stiffness_weight_) ? 10.0 / (k0 * k0) : stiffness_weight_;
+    }
+    try {
+      c.bank = std::make_unique<VsaMpcBank>(pointers, settings);
+    } catch (const std::invalid_argument& e) {
+      throw Error(e.what(), name(), "check the horizon, max_iterations and the models' parameters");
+    }
+    return c;
+  }
+  // The per-tick buffers are sized here, once per configuration.
+  void install(Configured c) {
+    bank_ = std::move(c.bank);
+    w_K_ = std::move(c.w_K);
+    dt_ = graph().dt();
+    stiffness_mode_.assign(w_K_.size(), 0);
+    inputs_.assign(w_K_.size(), VsaMpcInput{});
+    last_solved_ = kNever;
+    touch_parameters();
+  }
+
+  void create_joint_signals(int n) {
+    x_.set_shape({4 * n, 1});
+    for (auto* in : {&tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_}) in->set_shape({n, 1});
+    auto default_to = [](Input<VectorXd>& in, const VectorXd& v) {
+      if (!in.plugged()) in.set_constant(v);
+    };
+    default_to(K_ref_, VectorXd::Constant(n, std::nan("")));
+    default_to(dq_, VectorXd::Zero(n));
+    default_to(ddq_, VectorXd::Zero(n));
+    default_to(tau_ref_rate_, VectorXd::Zero(n));
+    motor_accel_.set_shape({2 * n, 1});
+    for (auto* o : {&tau_pred_, &K_pred_, &iterations_, &cost_, &faults_}) o->set_shape({n, 1});
+    for (int i = 0; i < n; ++i) {
+      const std::string s = std::to_string(i);
+      add_output<VectorXd>("iterations_" + s, "joint " + s + ": DDP iterations this tick", [this, i](VectorXd& v, Tick t) {
+        v.setConstant(1, result(t, i).stats.iterations);
+      }).set_shape({1, 1});
+      add_output<bool>("fault_" + s, "joint " + s + ": true while its MPC holds a safe command",
+                       [this, i](bool& b, Tick t) { b = result(t, i).fault; });
+    }
+  }
+
+  void prepare() override {
+    if (bank_ && dt_ != graph().dt()) configure();
+  }
+
+  // One solve per tick, forward in time only (as VsaMpc): the warm starts and safe plans
+  // are state, so a read at an earlier tick returns the last solution and a read ahead
+  // of the graph's clock is refused (its measured state does not exist yet).
+  void solve(Tick t) {
+    if (t > graph().now())
+      throw Error("the MPCs can solve only up to the current tick " + std::to_string(graph().now()) +
+                      ", not at tick " + std::to_string(t),
+                  name(), "run to that tick first");
+    VsaMpcBank& bank = this->bank();
+    if (t <= last_solved_) return;
+    last_solved_ = t;
+    const int n = size();
+    const VectorXd& x = x_(t);
+    const VectorXd& tau = tau_ref_(t);
+    const VectorXd& K = K_ref_(t);
+    const VectorXd& dq = dq_(t);
+    const VectorXd& ddq = ddq_(t);
+    const VectorXd& rate = tau_ref_rate_(t);
+    const bool sized = x.size() == 4 * n && tau.size() == n && K.size() == n && dq.size() == n && ddq.size() == n &&
+                       rate.size() == n;
+    for (int j = 0; j < n; ++j) {
+      VsaMpcInput& in = inputs_[static_cast<std::size_t>(j)];
+      if (!sized) {  // reported by every joint's MPC as a non-finite input
+        in.state.setConstant(std::nan(""));
+        in.torque_ref = std::nan("");
+        continue;
+      }
+      in.state = x.segment<4>(4 * j);
+      in.torque_ref = tau[j];
+      in.torque_ref_rate = rate[j];
+      in.stiffness_ref = K[j];
+      in.link_rate = dq[j];
+      in.link_accel = feedforward_ ? ddq[j] : 0.0;
+      // Stiffness weights follow whether K_ref is given for the joint at this tick; the
+      // switch keeps its warm start (VsaMpc::set_stiffness_weights).
+      const bool with_stiffness = std::isfinite(in.stiffness_ref);
+      if (with_stiffness != static_cast<bool>(stiffness_mode_[static_cast<std::size_t>(j)])) {
+        const double w = with_stiffness ? w_K_[static_cast<std::size_t>(j)] : 0.0;
+        bank.set_stiffness_weights(j, w, 10.0 * w);
+        stiffness_mode_[static_cast<std::size_t>(j)] = with_stiffness;
+      }
+    }
+    const auto start = std::chrono::steady_clock::now();
+    bank.step(inputs_);
+    solve_us_value_ = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+  }
+  // Runs this tick's solve once (through motor_accel's cache), for the other outputs.
+  void solved(Tick t) { motor_accel_(t); }
+  const VsaMpcOutput& result(Tick t, int j) {
+    solved(t);
+    return bank_->output(j);
+  }
+  template <class Fn>
+  void per_joint(VectorXd& v, Tick t, Fn&& value_of) {
+    solved(t);
+    v.resize(size());
+    for (int j = 0; j < size(); ++j) v[j] = value_of(bank_->output(j));
+  }
+
+  std::string models_;
+  std::int64_t horizon_ = 25, max_iterations_ = 50;
+  double bandwidth_ = 1000.0;
+  double stiffness_weight_ = std::nan("");
+  bool feedforward_ = true;
+  double dt_ = 0.0;
+  Tick last_solved_ = kNever;
+  double solve_us_value_ = 0.0;
+  std::vector<std::unique_ptr<ActuatorModel>> models_owned_;  // the bank points into them
+  std::unique_ptr<VsaMpcBank> bank_;
+  std::vector<VsaMpcInput> inputs_;
+  std::vector<double> w_K_;
+  std::vector<std::uint8_t> stiffness_mode_;  // per joint: stiffness weights on
+
+  Input<VectorXd>& x_ = add_input<VectorXd>("x", "measured spring states, (x1, x2, x1', x2') per joint (4N), e.g. "
+                                            "VsaActuatorArray.x");
+  Input<VectorXd>& tau_ref_ = add_input<VectorXd>("tau_ref", "torque references tau* (N) [N m]");
+  Input<VectorXd>& K_ref_ = add_input<VectorXd>("K_ref", "stiffness references K* (N) [N m/rad]; NaN (default): that "
+                                                "joint's stiffness is free");
+  Input<VectorXd>& dq_ = add_input<VectorXd>("dq", "link velocities q' (N) [rad/s] (shift the motor-rate bounds); "
+                                             "default 0");
+  Input<VectorXd>& ddq_ = add_input<VectorXd>("ddq", "link-acceleration feed-forward q'' (N) [rad/s^2], e.g. "
+                                              "VsaActuatorArray.ddq; default 0");
+  Input<VectorXd>& tau_ref_rate_ = add_input<VectorXd>("tau_ref_rate", "d tau*/dt previewed over the horizon (N) "
+                                                       "[N m/s]; default 0");
+  Output<VectorXd>& motor_accel_ = add_output<VectorXd>(
+      "motor_accel", "motor acceleration commands, (theta1'', x2'') per joint (2N), for VsaActuatorArray.motor_accel",
+      [this](VectorXd& v, Tick t) {
+        solve(t);
+        v.resize(2 * size());
+        for (int j = 0; j < size(); ++j) v.segment<2>(2 * j) = bank_->output(j).motor_accel;
+      });
+  Output<VectorXd>& tau_pred_ = add_output<VectorXd>("tau_pred", "predicted torques at the next sample (N) [N m]",
+                                                     [this](VectorXd& v, Tick t) {
+                                                       per_joint(v, t, [](const VsaMpcOutput& o) { return o.predicted_torque; });
+                                                     });
+  Output<VectorXd>& K_pred_ = add_output<VectorXd>("K_pred", "predicted stiffnesses at the next sample (N) [N m/rad]",
+                                                   [this](VectorXd& v, Tick t) {
+                                                     per_joint(v, t, [](const VsaMpcOutput& o) { return o.predicted_stiffness; });
+                                                   });
+  Output<VectorXd>& iterations_ = add_output<VectorXd>("iterations", "DDP iterations this tick (N)", [this](VectorXd& v, Tick t) {
+    per_joint(v, t, [](const VsaMpcOutput& o) { return static_cast<double>(o.stats.iterations); });
+  });
+  Output<VectorXd>& cost_ = add_output<VectorXd>("cost", "cost of each joint's solution (N)", [this](VectorXd& v, Tick t) {
+    per_joint(v, t, [](const VsaMpcOutput& o) { return o.stats.cost; });
+  });
+  Output<VectorXd>& solve_us_ = add_output<VectorXd>("solve_us", "wall time of the whole bank's solve this tick [us]",
+                                                     [this](VectorXd& v, Tick t) {
+                                                       solved(t);
+                                                       v.setConstant(1, solve_us_value_);
+                                                     });
+  Output<VectorXd>& faults_ = add_output<VectorXd>("faults", "1 where the joint's MPC holds a safe command (non-finite "
+                                                   "input or failed solve), else 0 (N)", [this](VectorXd& v, Tick t) {
+    per_joint(v, t, [](const VsaMpcOutput& o) { return o.fault ? 1.0 : 0.0; });
+  });
+  Output<bool>& fault_ = add_output<bool>("fault", "true: some joint's MPC holds a safe command", [this](bool& b, Tick t) {
+    solved(t);
+    b = false;
+    for (int j = 0; j < size(); ++j) b = b || bank_->output(j).fault;
+  });
+};
+
+}  // namespace
+
+void register_mpc_bank(EntityFactory& factory) {
+  factory.add<VsaMpcBankEntity>("VsaMpcBank", "the DDP-based MPCs of a robot's VSA joints, solved in SIMD lockstep");
+}
+
+}  // namespace sotvsa::vsa
