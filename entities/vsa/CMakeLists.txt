@@ -22,11 +22,12 @@ target_compile_options(sotvsa_vsa_math PRIVATE -fno-semantic-interposition
   -fvisibility-inlines-hidden)
 
 # The lockstep MPC kernel, compiled twice: for the baseline instruction set and for
-# AVX2 + FMA; VsaMpcLanes picks one at run time (__builtin_cpu_supports). The kernel
-# shares no inline code with the rest (math/lanes.hpp), and the AVX2 object comes last
-# in the link, so that for any inline function both happen to emit, the linker keeps the
-# baseline copy (GNU ld keeps the first COMDAT definition). -Wno-psabi: the lane types
-# are passed between the kernel's own inlined functions only, never across an ABI.
+# AVX2 + FMA; VsaMpcLanes picks one at run time (__builtin_cpu_supports). The AVX2 copy
+# turns AVX2 on with a pragma after the headers it shares with the rest of the library
+# (math/vsa_lane_kernel.cpp), and its own helpers have internal linkage (math/lanes.hpp):
+# no function the linker could merge with a baseline caller's is AVX2 code
+# (tests/vsa: vsa.LaneKernel.Avx2ObjectSharesNoAvx2Code). -Wno-psabi: the lane types are
+# passed between the kernel's own inlined functions only, never across an ABI.
 foreach(isa baseline avx2)
   add_library(sotvsa_vsa_lane_kernel_${isa} OBJECT math/vsa_lane_kernel.cpp)
   sotvsa_warnings(sotvsa_vsa_lane_kernel_${isa})
@@ -35,7 +36,7 @@ foreach(isa baseline avx2)
   target_compile_options(sotvsa_vsa_lane_kernel_${isa} PRIVATE -Wno-psabi -fno-semantic-interposition)
   set_target_properties(sotvsa_vsa_lane_kernel_${isa} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endforeach()
-target_compile_options(sotvsa_vsa_lane_kernel_avx2 PRIVATE -mavx2 -mfma)
+target_compile_definitions(sotvsa_vsa_lane_kernel_avx2 PRIVATE SOTVSA_LANE_AVX2=1)
 target_sources(sotvsa_vsa_math PRIVATE $<TARGET_OBJECTS:sotvsa_vsa_lane_kernel_baseline>
   $<TARGET_OBJECTS:sotvsa_vsa_lane_kernel_avx2>)
 

@@ -8,6 +8,16 @@ sotvsa_add_test(test_vsa_stability SOURCES test_vsa_stability.cpp LIBS sotvsa_vs
 sotvsa_add_test(test_vsa_realtime SOURCES test_vsa_realtime.cpp LIBS sotvsa_vsa_math sotvsa_test_support LABELS vsa)
 sotvsa_add_test(test_vsa_mpc SOURCES test_vsa_mpc.cpp LIBS sotvsa_vsa_math LABELS vsa)
 sotvsa_add_test(test_vsa_mpc_lanes SOURCES test_vsa_mpc_lanes.cpp LIBS sotvsa_vsa_math LABELS vsa)
+if(SOTVSA_BUILD_TESTS)
+  find_program(SOTVSA_NM nm)
+  find_program(SOTVSA_OBJDUMP objdump)
+  if(SOTVSA_NM AND SOTVSA_OBJDUMP)
+    add_test(NAME vsa.LaneKernel.Avx2ObjectSharesNoAvx2Code
+      COMMAND ${CMAKE_COMMAND} -DOBJECT=$<TARGET_OBJECTS:sotvsa_vsa_lane_kernel_avx2> -DNM=${SOTVSA_NM}
+              -DOBJDUMP=${SOTVSA_OBJDUMP} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_lane_kernel_symbols.cmake)
+    set_tests_properties(vsa.LaneKernel.Avx2ObjectSharesNoAvx2Code PROPERTIES LABELS vsa)
+  endif()
+endif()
 sotvsa_add_test(test_vsa_plant SOURCES test_vsa_plant.cpp LIBS sotvsa_vsa_math LABELS vsa)
 sotvsa_add_test(test_vsa_actuator_array SOURCES test_vsa_actuator_array.cpp LIBS sotvsa_kernel sotvsa_vsa_math sotvsa_simulation_math sotvsa_dynamics_math sotvsa_test_support LABELS vsa)
 if(TARGET test_vsa_actuator_array)

@@ -15,6 +15,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -26,42 +27,98 @@ using namespace sotvsa::vsa;
 namespace {
 
 struct Comparison {
-  double max_control_error = 0.0;  // max over ticks and lanes of |u_lane - u_scalar| / accel limit
-  double max_torque_error = 0.0;   // of the predicted torque [N m]
-  int ticks = 0;
+  double max_control_error = 0.0;  // max over ticks, lanes, both of control and motor_accel,
+                                   // of |lane - scalar| / accel limit
+  double max_torque_error = 0.0;   // of the predicted torque and stiffness [N m, N m/rad]
+  double max_cost_error = 0.0;     // relative
+  int lane_ticks = 0;
+  // Lane-ticks where a discrete outcome differs: iterations, line-search trials, status,
+  // from_shifted, fault, reason, consecutive faults, bounds_relaxed, regularisation > 0.
+  int discrete_mismatches = 0;
   int iteration_mismatches = 0;
-  int fault_mismatches = 0;
   int faults = 0;
   int lane_iterations = 0;
   // How often the rare paths ran (in the scalar reference), so that a test can show it
   // covered them: a regularised backward pass, a backtracked line search, a relaxed
-  // bound, a first step from the shifted plan that was refused.
-  int regularised = 0, backtracked = 0, relaxed = 0, shifted_refused = 0;
+  // bound, a first step from the shifted plan that was refused, the iteration cap.
+  int regularised = 0, backtracked = 0, relaxed = 0, shifted_refused = 0, capped = 0;
 };
 
-// A pulse train per lane (different amplitudes and phases), optionally a stiffness
-// reference on lane 1, optionally a non-finite input on lane 2 at `nan_tick`.
-Comparison compare(const std::vector<const ActuatorModel*>& models, LaneInstructionSet isa, int ticks,
-                   double amplitude, bool stiffness_on_lane1 = false, int nan_tick = -1,
-                   bool lane3_starts_at_limits = false) {
+// The inputs of one comparison run: a pulse train per lane (different amplitudes and
+// phases) and the options that drive the rare paths.
+struct Scenario {
+  int ticks = 1000;
+  double amplitude = 10.0;
+  bool stiffness_on_lane1 = false;  // lane 1 tracks a stiffness reference
+  int nan_lane = 2, nan_tick = -1;  // a NaN torque reference on one lane at one tick
+  bool lane3_starts_at_limits = false;
+  bool ramp_on_lane3 = false;       // lane 3 follows a previewed ramp (torque_ref_rate)
+  int reset_tick = -1;              // VsaMpcLanes::reset() and the scalar MPCs' reset()
+  int stiffness_weights_tick = -1;  // lane 0 gets stiffness weights at this tick
+  int max_iterations = 50, horizon = 25;
+  bool linearise_at_shifted_trajectory = true;
+};
+
+void account(Comparison& c, const VsaMpcOutput& s, const VsaMpcOutput& v, const ActuatorLimits& l, int tick) {
+  const Eigen::Vector2d scale(l.x1_accel_max, l.x2_accel_max);
+  c.max_control_error = std::max({c.max_control_error,
+                                  (s.control - v.control).cwiseQuotient(scale).lpNorm<Eigen::Infinity>(),
+                                  (s.motor_accel - v.motor_accel).cwiseQuotient(scale).lpNorm<Eigen::Infinity>()});
+  c.max_torque_error = std::max({c.max_torque_error, std::abs(s.predicted_torque - v.predicted_torque),
+                                 std::abs(s.predicted_stiffness - v.predicted_stiffness)});
+  if (!s.fault && !v.fault) {
+    c.max_cost_error = std::max(c.max_cost_error, std::abs(s.stats.cost - v.stats.cost) / std::max(1e-12, std::abs(s.stats.cost)));
+  }
+  const bool same = s.stats.iterations == v.stats.iterations &&
+                    s.stats.line_search_trials == v.stats.line_search_trials && s.stats.status == v.stats.status &&
+                    s.stats.from_shifted == v.stats.from_shifted && s.fault == v.fault && s.reason == v.reason &&
+                    s.consecutive_faults == v.consecutive_faults && s.bounds_relaxed == v.bounds_relaxed &&
+                    (s.stats.regularisation > 0) == (v.stats.regularisation > 0);
+  c.discrete_mismatches += !same;
+  c.iteration_mismatches += s.stats.iterations != v.stats.iterations;
+  c.faults += v.fault;
+  c.lane_iterations += v.stats.iterations;
+  c.regularised += s.stats.regularisation > 0.0;
+  c.backtracked += s.stats.line_search_trials > s.stats.iterations;
+  c.relaxed += s.bounds_relaxed;
+  c.shifted_refused += tick > 0 && !s.stats.from_shifted;
+  c.capped += s.stats.status == DdpStatus::kIterationCap;
+  ++c.lane_ticks;
+}
+
+// One scalar VsaMpc per joint closes the loop with its plant; the lanes get exactly the
+// inputs the scalar MPCs got, tick by tick.
+Comparison compare(const std::vector<const ActuatorModel*>& models, LaneInstructionSet isa, const Scenario& sc) {
   const int n = static_cast<int>(models.size());
   std::vector<VsaMpcSettings> settings(n);
   std::vector<std::unique_ptr<VsaMpc>> scalar;
   std::vector<std::unique_ptr<ActuatorPlant>> plants;
   for (int j = 0; j < n; ++j) {
     settings[j].weights = default_weights(*models[j]);
+    settings[j].max_iterations = sc.max_iterations;
+    settings[j].horizon = sc.horizon;
+    settings[j].linearise_at_shifted_trajectory = sc.linearise_at_shifted_trajectory;
     scalar.push_back(std::make_unique<VsaMpc>(*models[j], settings[j]));
     plants.push_back(std::make_unique<ActuatorPlant>(*models[j], settings[j].dt));
     const ActuatorLimits& l = models[j]->limits();
     const double x2 = std::isfinite(l.x2_min + l.x2_max) ? 0.5 * (l.x2_min + l.x2_max) : 0.0;
     plants[j]->reset(0.0, x2);
     // At both position limits: every bound of the first solves must be relaxed.
-    if (lane3_starts_at_limits && j == 3) plants[j]->reset(l.x1_max, l.x2_min);
+    if (sc.lane3_starts_at_limits && j == 3) plants[j]->reset(l.x1_max, l.x2_min);
   }
   VsaMpcLanes lanes(models, settings, isa);
   std::vector<VsaMpcInput> inputs(n);
   Comparison c;
-  for (int tick = 0; tick < ticks; ++tick) {
+  for (int tick = 0; tick < sc.ticks; ++tick) {
+    if (tick == sc.reset_tick) {
+      lanes.reset();
+      for (auto& m : scalar) m->reset();
+    }
+    if (tick == sc.stiffness_weights_tick) {
+      const double k0 = models[0]->stiffness(0.0, plants[0]->output().spring_state[1]);
+      lanes.set_stiffness_weights(0, 10.0 / (k0 * k0), 100.0 / (k0 * k0));
+      scalar[0]->set_stiffness_weights(10.0 / (k0 * k0), 100.0 / (k0 * k0));
+    }
     for (int j = 0; j < n; ++j) {
       const PlantOutput& y = plants[j]->output();
       VsaMpcInput& in = inputs[j];
@@ -70,40 +127,45 @@ Comparison compare(const std::vector<const ActuatorModel*>& models, LaneInstruct
       in.link_accel = y.q_accel;
       // 10 ms pulses, lane-dependent sign, size and phase: steps every few ms somewhere.
       const int phase = (tick + 37 * j) % 200;
-      in.torque_ref = (phase < 100 ? 1.0 : -0.3) * amplitude * (1.0 - 0.15 * j);
+      in.torque_ref = (phase < 100 ? 1.0 : -0.3) * sc.amplitude * (1.0 - 0.15 * j);
       in.torque_ref_rate = 0.0;
-      in.stiffness_ref = (stiffness_on_lane1 && j == 1) ? 1.2 * models[j]->stiffness(0.0, y.spring_state[1]) : NAN;
-      if (j == 2 && tick == nan_tick) in.torque_ref = NAN;
+      if (sc.ramp_on_lane3 && j == 3) {
+        // A triangle wave at 2000 N m/s, its slope previewed, as a first-order hold does.
+        const double t = (tick % 100) * 1e-4;
+        in.torque_ref_rate = (tick / 100) % 2 == 0 ? 2000.0 : -2000.0;
+        in.torque_ref = in.torque_ref_rate > 0 ? -5.0 + 2000.0 * t : 15.0 - 2000.0 * t;
+      }
+      const bool stiffness = sc.stiffness_on_lane1 ? j == 1 : (sc.stiffness_weights_tick >= 0 && j == 0);
+      in.stiffness_ref = stiffness ? 1.2 * models[j]->stiffness(0.0, y.spring_state[1]) : NAN;
+      if (j == sc.nan_lane && tick == sc.nan_tick) in.torque_ref = NAN;
     }
     lanes.step(inputs);
     for (int j = 0; j < n; ++j) {
       const VsaMpcOutput& s = scalar[j]->step(inputs[j]);
       const VsaMpcOutput& v = lanes.output(j);
-      const ActuatorLimits& l = models[j]->limits();
-      const double e = std::max(std::abs(s.control[0] - v.control[0]) / l.x1_accel_max,
-                                std::abs(s.control[1] - v.control[1]) / l.x2_accel_max);
-      c.max_control_error = std::max(c.max_control_error, e);
-      c.max_torque_error = std::max(c.max_torque_error, std::abs(s.predicted_torque - v.predicted_torque));
-      c.iteration_mismatches += s.stats.iterations != v.stats.iterations;
-      c.fault_mismatches += s.fault != v.fault;
-      c.faults += v.fault;
-      c.lane_iterations += v.stats.iterations;
-      c.regularised += s.stats.regularisation > 0.0;
-      c.backtracked += s.stats.line_search_trials > s.stats.iterations;
-      c.relaxed += s.bounds_relaxed;
-      c.shifted_refused += tick > 0 && !s.stats.from_shifted;
+      account(c, s, v, models[j]->limits(), tick);
       EXPECT_TRUE(v.control.allFinite() && v.motor_accel.allFinite());
       plants[j]->step(s.motor_accel, 0.0);
     }
-    ++c.ticks;
   }
-  std::printf("    %s, %d lanes, %d ticks: max |du|/limit %.2e, max predicted-torque error %.2e N m, "
-              "%d iteration mismatches, %.2f iterations per lane-tick; lane-ticks regularised %d, backtracked %d, "
-              "relaxed %d, shifted refused %d\n",
-              lanes.instruction_set(), n, ticks, c.max_control_error, c.max_torque_error, c.iteration_mismatches,
-              static_cast<double>(c.lane_iterations) / (n * ticks), c.regularised, c.backtracked, c.relaxed,
-              c.shifted_refused);
+  std::printf("    %s, %d lanes, %d ticks: max |du|/limit %.2e, max predicted-torque error %.2e, cost %.1e; "
+              "%d discrete mismatches (%d in iterations), %.2f iterations per lane-tick; lane-ticks "
+              "regularised %d, backtracked %d, relaxed %d, shifted refused %d, capped %d\n",
+              lanes.instruction_set(), n, sc.ticks, c.max_control_error, c.max_torque_error, c.max_cost_error,
+              c.discrete_mismatches, c.iteration_mismatches, static_cast<double>(c.lane_iterations) / c.lane_ticks,
+              c.regularised, c.backtracked, c.relaxed, c.shifted_refused, c.capped);
   return c;
+}
+
+// The baseline kernel does the scalar code's arithmetic, but for the regularised pass,
+// whose sums associate differently (Eigen's products there): after a Levenberg-Marquardt
+// step the gains differ by rounding amplified by Quu's conditioning (measured up to 2e-11
+// of the limits). Every discrete outcome must be the scalar MPC's.
+void expect_scalar_to_rounding(const Comparison& c) {
+  EXPECT_EQ(c.discrete_mismatches, 0);
+  EXPECT_LT(c.max_control_error, 1e-9);
+  EXPECT_LT(c.max_torque_error, 1e-9);
+  EXPECT_LT(c.max_cost_error, 1e-10);
 }
 
 struct Models {
@@ -128,59 +190,143 @@ struct Models {
 
 TEST(VsaMpcLanes, BaselineKernelEqualsTheScalarMpcToRounding) {
   Models m;
+  Scenario sc;
+  sc.ticks = 2000;
+  sc.stiffness_on_lane1 = true;
+  sc.ramp_on_lane3 = true;
   for (const auto& lanes : {m.awas_lanes(), m.maccepa_lanes()}) {
-    const Comparison c = compare(lanes, LaneInstructionSet::kBaseline, 2000, 10.0, true);
-    // Same arithmetic, same order but for a few Eigen reductions: rounding only.
-    EXPECT_LT(c.max_control_error, 1e-9);
-    EXPECT_LT(c.max_torque_error, 1e-9);
-    EXPECT_EQ(c.iteration_mismatches, 0);
-    EXPECT_EQ(c.fault_mismatches, 0);
+    const Comparison c = compare(lanes, LaneInstructionSet::kBaseline, sc);
+    expect_scalar_to_rounding(c);
+    EXPECT_GT(c.regularised, 0);
+    EXPECT_GT(c.backtracked, 0);
   }
 }
 
-TEST(VsaMpcLanes, BestKernelAgreesWithinTheSolverTolerance) {
+TEST(VsaMpcLanes, BestKernelAgreesWithTheScalarMpc) {
+  // The AVX2 kernel fuses multiply-adds, so its rounding differs and a stopping test at
+  // its threshold can flip now and then; the commands stay within 1e-6 of the limits
+  // (measured: 1e-13 to 3e-8).
   Models m;
+  Scenario sc;
+  sc.ticks = 2000;
+  sc.stiffness_on_lane1 = true;
+  sc.ramp_on_lane3 = true;
   for (const auto& lanes : {m.awas_lanes(), m.maccepa_lanes()}) {
-    const Comparison c = compare(lanes, LaneInstructionSet::kBest, 2000, 10.0, true);
-    // A flipped stopping test moves u by at most one Newton step below the step
-    // tolerance (1e-3 of the limit), and the next ticks converge back.
-    EXPECT_LT(c.max_control_error, 1e-3);
-    EXPECT_LT(c.iteration_mismatches, c.ticks * 4 / 100);
-    EXPECT_EQ(c.fault_mismatches, 0);
+    const Comparison c = compare(lanes, LaneInstructionSet::kBest, sc);
+    EXPECT_LT(c.max_control_error, 1e-6);
+    EXPECT_LE(c.discrete_mismatches, c.lane_ticks / 1000);
   }
 }
 
 TEST(VsaMpcLanes, AModelWithoutAVectorLawGoesThroughItsOwnEvaluate) {
   Models m;
-  const Comparison c = compare({&m.sea[0], &m.sea[1], &m.sea[2]}, LaneInstructionSet::kBaseline, 1000, 5.0);
-  EXPECT_LT(c.max_control_error, 1e-9);
-  EXPECT_EQ(c.iteration_mismatches, 0);
+  Scenario sc;
+  sc.amplitude = 5.0;
+  expect_scalar_to_rounding(compare({&m.sea[0], &m.sea[1], &m.sea[2]}, LaneInstructionSet::kBaseline, sc));
 }
 
 TEST(VsaMpcLanes, ANonFiniteInputFaultsOnlyItsLane) {
   Models m;
   // Lane 2 gets a NaN reference at tick 300: it faults there, as its scalar twin does,
   // and the other lanes' commands stay the scalar ones.
-  const Comparison c = compare(m.awas_lanes(), LaneInstructionSet::kBaseline, 600, 10.0, false, 300);
+  Scenario sc;
+  sc.ticks = 600;
+  sc.nan_tick = 300;
+  const Comparison c = compare(m.awas_lanes(), LaneInstructionSet::kBaseline, sc);
   EXPECT_EQ(c.faults, 1);
-  EXPECT_EQ(c.fault_mismatches, 0);
-  EXPECT_LT(c.max_control_error, 1e-9);
+  expect_scalar_to_rounding(c);
+}
+
+TEST(VsaMpcLanes, ANonFiniteInputOnTheFirstLaneAtTheFirstTick) {
+  // The start-up case (no valid sensor yet) on lane 0, for a vector law and for a model
+  // evaluated through its callback (whose lanes must all hold a model from the start).
+  Models m;
+  Scenario sc;
+  sc.ticks = 300;
+  sc.nan_lane = 0;
+  sc.nan_tick = 0;
+  for (const auto& lanes : {m.awas_lanes(), std::vector<const ActuatorModel*>{&m.sea[0], &m.sea[1], &m.sea[2]}}) {
+    const Comparison c = compare(lanes, LaneInstructionSet::kBaseline, sc);
+    EXPECT_EQ(c.faults, 1);
+    expect_scalar_to_rounding(c);
+  }
 }
 
 TEST(VsaMpcLanes, ATooHardReferenceHitsTheLimitsAsTheScalarMpcDoes) {
   // 40 N m pulses saturate the motors and drive plans onto the barriers, through the
-  // line search's backtracking and Levenberg-Marquardt; lane 3 starts at its position limits,
-// so its first solves need relaxed bounds.
+  // line search's backtracking and Levenberg-Marquardt; lane 3 starts at its position
+  // limits, so its first solves need relaxed bounds.
   Models m;
-  const Comparison c = compare(m.maccepa_lanes(), LaneInstructionSet::kBaseline, 1500, 40.0, false, -1, true);
-  EXPECT_LT(c.max_control_error, 1e-9);
-  EXPECT_EQ(c.iteration_mismatches, 0);
-  EXPECT_EQ(c.fault_mismatches, 0);
+  Scenario sc;
+  sc.ticks = 1500;
+  sc.amplitude = 40.0;
+  sc.lane3_starts_at_limits = true;
+  const Comparison c = compare(m.maccepa_lanes(), LaneInstructionSet::kBaseline, sc);
+  expect_scalar_to_rounding(c);
   // The paths this test is for did run.
   EXPECT_GT(c.regularised, 0);
   EXPECT_GT(c.backtracked, 0);
   EXPECT_GT(c.relaxed, 0);
   EXPECT_GT(c.shifted_refused, 0);
+}
+
+TEST(VsaMpcLanes, ResetStiffnessWeightsIterationCapAndOtherSettingsAsTheScalarMpc) {
+  Models m;
+  Scenario sc;
+  sc.ticks = 800;
+  sc.reset_tick = 400;
+  sc.stiffness_weights_tick = 200;
+  sc.max_iterations = 3;  // the cap is reached at every pulse edge
+  sc.horizon = 20;
+  const Comparison capped = compare(m.awas_lanes(), LaneInstructionSet::kBaseline, sc);
+  expect_scalar_to_rounding(capped);
+  EXPECT_GT(capped.capped, 0);
+  sc.max_iterations = 50;
+  sc.linearise_at_shifted_trajectory = false;
+  expect_scalar_to_rounding(compare(m.maccepa_lanes(), LaneInstructionSet::kBaseline, sc));
+}
+
+TEST(VsaMpcLanes, ALanesResultDoesNotDependOnTheOtherLanes) {
+  // Lane 0 gets the same inputs in two groups whose other lanes differ (gentle pulses,
+  // then 40 N m pulses that need regularisation and backtracking): its outputs must be
+  // bitwise the same.
+  Models m;
+  const std::vector<const ActuatorModel*> models = m.awas_lanes();
+  std::vector<VsaMpcSettings> settings(4);
+  for (int j = 0; j < 4; ++j) settings[j].weights = default_weights(*models[j]);
+  VsaMpcLanes gentle(models, settings, LaneInstructionSet::kBaseline);
+  VsaMpcLanes hard(models, settings, LaneInstructionSet::kBaseline);
+  ActuatorPlant plant(*models[0], 1e-4);
+  plant.reset(0.0, 0.06);
+  std::vector<ActuatorPlant> others(3, ActuatorPlant(*models[1], 1e-4));
+  for (auto& p : others) p.reset(0.0, 0.06);
+  std::vector<VsaMpcInput> a(4), b(4);
+  int differing = 0, regularised = 0;
+  for (int tick = 0; tick < 1000; ++tick) {
+    VsaMpcInput in;
+    in.state = plant.output().spring_state;
+    in.link_rate = plant.output().q_rate;
+    in.link_accel = plant.output().q_accel;
+    in.torque_ref = (tick % 200) < 100 ? 8.0 : -3.0;
+    a[0] = b[0] = in;
+    for (int j = 1; j < 4; ++j) {
+      const PlantOutput& y = others[j - 1].output();
+      a[j].state = b[j].state = y.spring_state;
+      a[j].link_rate = b[j].link_rate = y.q_rate;
+      a[j].torque_ref = 1.0;
+      b[j].torque_ref = ((tick + 31 * j) % 150) < 75 ? 40.0 : -40.0;
+    }
+    gentle.step(a);
+    hard.step(b);
+    const VsaMpcOutput& x = gentle.output(0);
+    const VsaMpcOutput& y = hard.output(0);
+    differing += !(x.control == y.control && x.stats.iterations == y.stats.iterations && x.stats.cost == y.stats.cost);
+    for (int j = 1; j < 4; ++j) regularised += hard.output(j).stats.regularisation > 0;
+    plant.step(x.motor_accel, 0.0);
+    for (int j = 1; j < 4; ++j) others[j - 1].step(hard.output(j).motor_accel, 0.0);
+  }
+  EXPECT_EQ(differing, 0);
+  EXPECT_GT(regularised, 0) << "the other lanes did not need regularisation: the test shows nothing";
 }
 
 TEST(VsaMpcLanes, RefusesJointsThatCannotShareLanesWithAClearMessage) {

@@ -5,6 +5,7 @@
 #include "vsa/math/awas_model.hpp"
 #include "vsa/math/joint_loop.hpp"
 #include "vsa/math/maccepa_model.hpp"
+#include "vsa/math/sea_model.hpp"
 #include "vsa/math/vsa_mpc_bank.hpp"
 
 #include <gtest/gtest.h>
@@ -48,11 +49,15 @@ TEST(RealTime, BankTicksAllocateNothing) {
   // share lanes) through pulses, a stiffness reference and a NaN input.
   AwasModel awas;
   MaccepaModel maccepa;
-  std::vector<const ActuatorModel*> models = {&awas, &awas, &maccepa, &awas, &maccepa, &awas};
+  SeaModel sea;
+  std::vector<const ActuatorModel*> models = {&awas, &awas, &maccepa, &awas, &maccepa, &awas, &sea};
   std::vector<VsaMpcSettings> settings(models.size());
   for (std::size_t j = 0; j < models.size(); ++j) settings[j].weights = default_weights(*models[j]);
   settings[5].weights.gauss_newton = false;
-  VsaMpcBank bank(models, settings);
+  // The baseline kernel, so that lanes are used on any CPU (kBest falls back to scalar
+  // MPCs without AVX2); the AVX2 kernel's path is the same code.
+  VsaMpcBank bank(models, settings, LaneInstructionSet::kBaseline);
+  EXPECT_EQ(bank.lane_groups(), 3);  // AwAS, MACCEPA, SEA (through its callback)
   std::vector<ActuatorPlant> plants;
   for (const ActuatorModel* m : models) plants.emplace_back(*m, 1e-4);
   std::vector<VsaMpcInput> inputs(models.size());

@@ -10,6 +10,9 @@
 #include <cmath>
 
 namespace sotvsa::vsa {
+// Internal linkage: the lockstep kernel instantiates these once per instruction set
+// (lanes.hpp).
+namespace {
 
 // The series alone, for |x| <= pi/4 (no range check): T is double or a lane type of the
 // lockstep kernel (lanes.hpp), which checks the range of its lanes itself.
@@ -40,4 +43,5 @@ inline void small_angle_sincos(double x, double& s, double& c) {
   sincos_series(x, s, c);
 }
 
+}  // namespace
 }  // namespace sotvsa::vsa

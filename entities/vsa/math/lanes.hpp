@@ -7,21 +7,24 @@
 // a branch on a condition becomes select(mask, a, b) plus, where it saves work, a test
 // of any() / all() lanes.
 //
-// This header and the kernel must not include Eigen or other headers with inline
-// functions that the rest of the library also instantiates: the kernel is compiled once
-// per instruction set, and an out-of-line copy of a shared inline function could be
-// picked by the linker for every caller (see entities/vsa/CMakeLists.txt).
+// Only the kernel includes this header, and everything here has internal linkage (the
+// unnamed namespace): the kernel is compiled once per instruction set into the same
+// library, so an external inline function here would exist in an AVX2 and a baseline
+// copy under one name, and the linker would pick one copy for every caller
+// (vsa_lane_kernel.cpp says how the kernel keeps shared headers out of the AVX2 code).
 #pragma once
 
-#if defined(__SSE2__)
 #include <immintrin.h>
-#endif
 
 #ifndef SOTVSA_LANE_WIDTH
 #define SOTVSA_LANE_WIDTH 4
 #endif
+#ifndef SOTVSA_LANE_AVX2  // 1 in the AVX2 copy of the kernel (entities/vsa/CMakeLists.txt)
+#define SOTVSA_LANE_AVX2 0
+#endif
 
 namespace sotvsa::vsa::lanes {
+namespace {
 
 // Lanes per vector: 4, one AVX register. (8, two registers per value, measured 4.5x
 // slower: g++ 12 spills and splits those vectors poorly.)
@@ -41,9 +44,9 @@ using Mask = decltype(Lanes{} < Lanes{});
 
 // Bit i set where lane i is true.
 [[gnu::always_inline]] inline int bits(Mask m) {
-#if defined(__AVX__) && SOTVSA_LANE_WIDTH == 4
+#if SOTVSA_LANE_AVX2 && SOTVSA_LANE_WIDTH == 4
   return _mm256_movemask_pd(reinterpret_cast<__m256d>(m));
-#elif defined(__AVX__) && SOTVSA_LANE_WIDTH == 8
+#elif SOTVSA_LANE_AVX2 && SOTVSA_LANE_WIDTH == 8
   const auto lo = __builtin_shufflevector(m, m, 0, 1, 2, 3);
   const auto hi = __builtin_shufflevector(m, m, 4, 5, 6, 7);
   return _mm256_movemask_pd(reinterpret_cast<__m256d>(lo)) | (_mm256_movemask_pd(reinterpret_cast<__m256d>(hi)) << 4);
@@ -63,7 +66,7 @@ using Mask = decltype(Lanes{} < Lanes{});
 }
 
 [[gnu::always_inline]] inline Lanes sqrt(Lanes x) {
-#if defined(__AVX__) && SOTVSA_LANE_WIDTH == 4
+#if SOTVSA_LANE_AVX2 && SOTVSA_LANE_WIDTH == 4
   return reinterpret_cast<Lanes>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(x)));
 #else
   Lanes r{};
@@ -72,4 +75,5 @@ using Mask = decltype(Lanes{} < Lanes{});
 #endif
 }
 
+}  // namespace
 }  // namespace sotvsa::vsa::lanes

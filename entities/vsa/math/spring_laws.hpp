@@ -7,6 +7,9 @@
 #pragma once
 
 namespace sotvsa::vsa {
+// Internal linkage: the lockstep kernel instantiates these once per instruction set
+// (lanes.hpp).
+namespace {
 
 // tau, K = d tau / d x1 and their gradients in (x1, x2): what a Gauss-Newton MPC needs.
 template <class T>
@@ -67,4 +70,5 @@ template <class T, class P>
   m.stiffness_dx2 = q.kg * q.w1;
 }
 
+}  // namespace
 }  // namespace sotvsa::vsa

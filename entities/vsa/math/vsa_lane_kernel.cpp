@@ -4,14 +4,24 @@
 // copy's namespace and factory. Each function below mirrors the scalar one named in its
 // comment; where the scalar code branches per joint, this code computes both sides for
 // all lanes and selects, and skips work only when no lane needs it (any()/all()).
+// The AVX2 copy is compiled without -mavx2: the headers shared with the rest of the
+// library come first, compiled for the baseline, so that any of their inline functions
+// this file emits out of line (at -O0, say) is baseline code; only what follows the
+// pragma, the kernel's own code and its internal-linkage helpers, targets AVX2 + FMA.
+// (test: vsa.LaneKernel.Avx2ObjectSharesNoAvx2Code)
 #include "vsa/math/vsa_lane_kernel.hpp"
+
+#include <cmath>  // sin, cos (C functions; the kernel uses builtins for the rest)
+#include <immintrin.h>
+#include <time.h>
+
+#if SOTVSA_LANE_AVX2
+#pragma GCC target("avx2,fma")
+#endif
 
 #include "vsa/math/fast_trig.hpp"
 #include "vsa/math/lanes.hpp"
 #include "vsa/math/spring_laws.hpp"
-
-#include <cmath>  // sin, cos (C functions; the kernel uses builtins for the rest)
-#include <time.h>
 
 #ifndef SOTVSA_LANE_ISA
 #error "SOTVSA_LANE_ISA must name the instruction set (baseline, avx2)"
@@ -89,14 +99,21 @@ SOTVSA_INLINE Barrier barrier_of_distance(Lanes d, Lanes eps, Lanes inv_e2) {
   return b;
 }
 
+SOTVSA_INLINE Barrier masked(Mask m, const Barrier& b) {
+  return Barrier{m ? b.value : Lanes{}, m ? b.first : Lanes{}, m ? b.second : Lanes{}};
+}
+
 // box_barrier: both sides, each computed only if some lane is within eps of it (below
 // free_lo or above free_hi; a side no lane is near is exactly 0, as in the scalar code).
 // An infinite bound has an infinite free zone: never computed.
 SOTVSA_INLINE Barrier box_barrier(Lanes s, Lanes lo, Lanes hi, Lanes eps, Lanes inv_e2, Lanes free_lo,
                                   Lanes free_hi) {
   Barrier a{}, b{};
-  if (lanes::any(~(s > free_lo))) a = barrier_of_distance(s - lo, eps, inv_e2);
-  if (lanes::any(~(s < free_hi))) b = barrier_of_distance(hi - s, eps, inv_e2);
+  const Mask near_lo = ~(s > free_lo), near_hi = ~(s < free_hi);
+  // Masked per lane too: a lane inside the free zone gets exactly 0, as in the scalar
+  // code, even where fl(s - lo) rounds one ulp below eps.
+  if (lanes::any(near_lo)) a = masked(near_lo, barrier_of_distance(s - lo, eps, inv_e2));
+  if (lanes::any(near_hi)) b = masked(near_hi, barrier_of_distance(hi - s, eps, inv_e2));
   return Barrier{a.value + b.value, a.first - b.first, a.second + b.second};
 }
 
@@ -114,6 +131,11 @@ SOTVSA_INLINE void sincos_lanes(Lanes x, Lanes& s, Lanes& c) {
 
 class Impl final : public Kernel {
  public:
+  // User-provided, so that they are defined here, after the target pragma: g++ gives an
+  // implicit constructor the command line's target, and then cannot move AVX2 vectors.
+  Impl() {}
+  ~Impl() override {}
+
   void configure(const KernelConfig& config) override {
     config_ = config;
     if (config_.horizon < 1) config_.horizon = 1;
@@ -311,10 +333,11 @@ class Impl final : public Kernel {
     const Lanes dx2 = x[1] - p_.x2nom;
     Lanes cost = w_tau * e_tau * e_tau + p_.v[0] * x[2] * x[2] + p_.v[1] * x[3] * x[3] + p_.n * dx2 * dx2 +
                  p_.w_b * barrier;
+    // A zero weight skips its term, as in the scalar code (0 * inf would be NaN).
     const Lanes e_k = m.stiffness - p_.k_ref;
-    cost += w_k * e_k * e_k;
+    cost += (w_k != 0.0) ? w_k * e_k * e_k : Lanes{};
     const Lanes e_rate = (m.gt0 * x[2] + m.gt1 * x[3]) - p_.tau_rate;
-    cost += p_.w_r * e_rate * e_rate;
+    cost += (p_.w_r != 0.0) ? p_.w_r * e_rate * e_rate : Lanes{};
     return (barrier < kInf) ? cost : splat(kInf);
   }
 
@@ -480,12 +503,12 @@ class Impl final : public Kernel {
   }
 
   // Copy the trial into the current trajectory for the lanes of `mask`: a pointer swap
-  // when all four lanes take it.
+  // when all the used lanes take it (padding lanes are don't-care).
   void commit(int mask, Lanes trial_cost) {
     if (mask == 0) return;
     const Mask m = lanes::mask_of_bits(mask);
     cost_ = m ? trial_cost : cost_;
-    if (mask == lanes::kAllLanes) {
+    if ((mask | config_.padding) == lanes::kAllLanes) {
       Trajectory* t = cur_;
       cur_ = trial_;
       trial_ = t;
@@ -974,7 +997,9 @@ class Impl final : public Kernel {
     // positive definite.
     int pending = mask, passed = 0;
     while (pending != 0) {
-      const int ok = backward_pass(pending) & pending;
+      // The lanes that passed already are of interest too: their gains are recomputed
+      // by the pass they used (backward_pass merges per lane), not by another one.
+      const int ok = backward_pass(pending | passed) & pending;
       passed |= ok;
       pending &= ~ok;
       for (int l = 0; l < kLanes; ++l) {
@@ -985,8 +1010,6 @@ class Impl final : public Kernel {
         }
       }
     }
-    // (The last pass ran with every lane's final mu; a lane that passed earlier with the
-    // same mu recomputed the same gains, by the same pass.)
     int search = 0;
     const Lanes expected_full = -(dv1_ + dv2_);
     for (int l = 0; l < kLanes; ++l) {

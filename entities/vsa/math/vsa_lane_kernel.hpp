@@ -24,6 +24,7 @@ namespace sotvsa::vsa::lane_kernel {
 #define SOTVSA_LANE_WIDTH 4
 #endif
 inline constexpr int kLanes = SOTVSA_LANE_WIDTH;
+inline constexpr int kAllLanes = (1 << kLanes) - 1;
 inline constexpr int kMaxHorizon = 32;  // VsaProblem::max_horizon
 
 // Which spring law the lanes share. kCallback: a model the kernel has no law for,
@@ -58,6 +59,9 @@ struct KernelConfig {
   int horizon = 25;
   double dt = 1e-4;
   DdpSettings settings;
+  // Lanes no joint uses (a group of fewer than kLanes): never active, their results
+  // unread, so a trial the used lanes all take may be committed by a pointer swap.
+  int padding = 0;
 };
 
 struct LaneResult {

@@ -4,6 +4,7 @@
 #include "vsa/math/maccepa_model.hpp"
 #include "vsa/math/vsa_lane_kernel.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -94,9 +95,22 @@ VsaMpcLanes::VsaMpcLanes(std::span<const ActuatorModel* const> models, std::span
   config.horizon = settings[0].horizon;
   config.dt = settings[0].dt;
   config.settings = mpcs_[0]->solver().settings();
+  config.padding = lane_kernel::kAllLanes & ~((1 << size_) - 1);
   kernel_->configure(config);
   problems_ = std::make_unique<std::array<lane_kernel::LaneProblem, kWidth>>();
   results_ = std::make_unique<std::array<lane_kernel::LaneResult, kWidth>>();
+  // Every lane holds a whole problem from the start (the kernel computes all lanes,
+  // masked or not; a callback lane must have its model): each joint's at rest at mid
+  // range, and the padding lanes lane 0's.
+  for (int l = 0; l < kWidth; ++l) {
+    const int from = l < size_ ? l : 0;
+    VsaMpcInput rest;
+    const ActuatorLimits& limits = models_[from]->limits();
+    rest.state[1] = std::isfinite(limits.x2_min + limits.x2_max) ? 0.5 * (limits.x2_min + limits.x2_max) : 0.0;
+    mpcs_[from]->prepare(rest);
+    fill_problem(from, rest, (*problems_)[l]);
+    mpcs_[from]->reset();
+  }
 }
 
 VsaMpcLanes::~VsaMpcLanes() = default;
@@ -145,7 +159,7 @@ void VsaMpcLanes::fill_problem(int lane, const VsaMpcInput& in, lane_kernel::Lan
   q.w_barrier = w.barrier;
   q.nominal_x2 = p.nominal_x2();
   q.torque_ref = p.torque_ref(0);
-  q.torque_ref_step = p.torque_ref(1) - p.torque_ref(0);
+  q.torque_ref_step = p.torque_ref_step();
   q.torque_ref_rate = p.torque_ref_rate();
   q.stiffness_ref = p.stiffness_ref();
   const VsaBounds& b = p.bounds();
@@ -181,15 +195,8 @@ void VsaMpcLanes::step(std::span<const VsaMpcInput> inputs) {
     if (mpcs_[l]->warm()) warm |= 1 << l;
   }
   if (active == 0) return;
-  // Unused lanes repeat the first active one, so that they take the same branches (a
-  // trial all four lanes accept is then committed by a pointer swap); their results are
-  // ignored.
-  const int first = __builtin_ctz(static_cast<unsigned>(active));
-  for (int l = size_; l < kWidth; ++l) {
-    problems[l] = problems[first];
-    active |= 1 << l;
-    if (warm >> first & 1) warm |= 1 << l;
-  }
+  // Padding lanes (a group of fewer than kWidth joints) are never active: they keep
+  // lane 0's problem from construction, only so that their arithmetic stays finite.
   kernel_->solve(problems.data(), active, warm, results.data());
   for (int l = 0; l < size_; ++l) {
     if (!(active >> l & 1)) continue;

@@ -66,7 +66,8 @@ class VsaMpcLanes {
   // The group's work in the last tick (backward passes, rollouts): the lanes' own
   // statistics count their own iterations; the group runs until its last lane stops.
   const lane_kernel::KernelWork& group_work() const;
-  // The last good solve's predicted trajectory of a lane (t = 0 .. horizon).
+  // The last solve's predicted trajectory of a lane (t = 0 .. horizon); after a failed
+  // solve, that of the fallback rollout (VsaMpc::predicted_torque differs there).
   double predicted_torque(int lane, int t) const;
   double predicted_stiffness(int lane, int t) const;
 

@@ -111,6 +111,7 @@ class VsaProblem {
   // The references of the current solve (set_reference).
   double torque_ref(int t) const { return torque_ref_ + torque_ref_step_ * t; }
   double torque_ref_rate() const { return torque_ref_step_ / dt_; }
+  double torque_ref_step() const { return torque_ref_step_; }  // per sample
   double stiffness_ref() const { return stiffness_ref_; }
   int terminal_index() const { return terminal_index_; }
 
