@@ -39,7 +39,6 @@
 
 #include <cmath>
 #include <memory>
-#include <sstream>
 
 namespace sotvsa::vsa {
 namespace {
@@ -151,14 +150,9 @@ private:
   // per-joint signals. A later setting must keep the number of joints: signals cannot be
   // removed while something may be plugged into them.
   void rebuild() {
-    std::vector<std::unique_ptr<ActuatorModel>> models;
-    std::istringstream in(models_);
-    for (std::string w; in >> w;) models.push_back(make_actuator_model(w));
+    std::vector<std::unique_ptr<ActuatorModel>> models =
+        make_actuator_models(models_, name(), "VsaActuatorArray", array_ ? array_->size() : 0);
     const int n = static_cast<int>(models.size());
-    if (n == 0) throw Error("no actuator model given", name() + ".models", "give one name per joint, e.g. \"AwAS AwAS\"");
-    if (array_ && n != array_->size())
-      throw Error("the array has " + std::to_string(array_->size()) + " joints, the new models " + std::to_string(n),
-                  name() + ".models", "keep the number of joints, or create a new VsaActuatorArray");
     std::unique_ptr<ActuatorArray> array;
     try {
       array = std::make_unique<ActuatorArray>(std::move(models), graph().dt());

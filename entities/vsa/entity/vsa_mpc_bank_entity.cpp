@@ -33,7 +33,6 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
-#include <sstream>
 #include <stdexcept>
 
 namespace sotvsa::vsa {
@@ -113,14 +112,8 @@ private:
   // setting keeps the old models and bank whole. A later setting must keep N: signals
   // cannot be removed while something may be plugged into them.
   void rebuild() {
-    std::vector<std::unique_ptr<ActuatorModel>> models;
-    std::istringstream in(models_);
-    for (std::string w; in >> w;) models.push_back(make_actuator_model(w));
+    std::vector<std::unique_ptr<ActuatorModel>> models = make_actuator_models(models_, name(), "VsaMpcBank", bank_ ? size() : 0);
     const int n = static_cast<int>(models.size());
-    if (n == 0) throw Error("no actuator model given", name() + ".models", "give one name per joint, e.g. \"AwAS AwAS\"");
-    if (bank_ && n != size())
-      throw Error("the bank has " + std::to_string(size()) + " joints, the new models " + std::to_string(n),
-                  name() + ".models", "keep the number of joints, or create a new VsaMpcBank");
     Configured c = build_bank(models);
     const bool first = !bank_;
     install(std::move(c));  // the new bank points into `models`, whose objects stay put
