@@ -1,11 +1,27 @@
 #include "vsa/math/vsa_mpc.hpp"
 
+#include "vsa/math/maccepa_model.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
 namespace sotvsa::vsa {
+
+namespace {
+// How much more than the generic rule below the default weights charge for the stiffness
+// motor's acceleration, per actuator, as measured on the paper's experiments. MACCEPA:
+// 10 (its pretension loop at 1000 / 10^(1/4) = 560 rad/s). With the generic rule the
+// MPC rides the pretension motor's acceleration barrier through every ramp, where the
+// barrier's flat onset makes the Newton steps creep (2 to 7 iterations a tick), for no
+// tracking gain: with 10 every metric of A.1, A.2, A.3 and the Budget comparison is the
+// same to the printed digits, with 1.13 instead of 1.86 iterations per tick on A.1 with
+// preview. AwAS keeps 1: its lever is worth 2 % of the RMS error on the pulse train.
+double stiffness_effort_scale(const ActuatorModel& model) {
+  return dynamic_cast<const MaccepaModel*>(&model) != nullptr ? 10.0 : 1.0;
+}
+}  // namespace
 
 VsaCostWeights default_weights(const ActuatorModel& model, double bandwidth) {
   VsaCostWeights w;
@@ -21,6 +37,7 @@ VsaCostWeights default_weights(const ActuatorModel& model, double bandwidth) {
   model.evaluate(x1_probe, x2_nom, maps, MapOrder::kGradient);
   const double g2 = std::abs(maps.torque_gradient[1]);
   w.control[1] = g2 > 0 ? w.torque * g2 * g2 / b4 : w.control[0];
+  w.control[1] *= stiffness_effort_scale(model);
   // Regularisation (see vsa_mpc.hpp). Each is sized against the torque term, in the
   // units of a torque error it is worth:
   // * a torque-rate error of K0 times the x1 rate limit costs like a 1.9 N m error:

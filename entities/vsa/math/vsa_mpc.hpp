@@ -63,7 +63,8 @@ struct VsaMpcSettings {
 // Weights scaled to the actuator: the torque term's curvature along x1 is w_tau K0^2
 // (K0 the stiffness at the nominal point), and the control weight is chosen so that the
 // equivalent double-integrator LQR has the natural frequency `bandwidth` [rad/s]:
-// q1 = w_tau K0^2 / bandwidth^4. The same for x2 with d tau / d x2 at 10 % of the range.
+// q1 = w_tau K0^2 / bandwidth^4. The same for x2 with d tau / d x2 at 10 % of the range,
+// times a measured per-actuator factor (10 for MACCEPA's pretension motor: vsa_mpc.cpp).
 VsaCostWeights default_weights(const ActuatorModel& model, double bandwidth = 1000.0);
 
 struct VsaMpcInput {
