@@ -180,6 +180,7 @@ void Graph::unplug(SignalBase& input) {
   auto& in = static_cast<InputBase&>(input);
   in.source_ = nullptr;
   in.has_constant_ = false;
+  if (in.has_default_) in.restore_default();  // the entity's default value again
   touch();
 }
 

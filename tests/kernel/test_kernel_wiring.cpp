@@ -182,6 +182,29 @@ TEST(Unplug, UnpluggedInputReadsAsUnplugged) {
   EXPECT_THAT(error_of([&] { s.out(1); }), HasSubstr("s.u"));
 }
 
+TEST(Unplug, AnInputWithADefaultReturnsToIt) {
+  // An entity's default (set_default) is what unplugging restores: a user who plugged a
+  // signal in and takes it out gets the entity's documented behaviour back, not an error.
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  auto& s = g.add<Scale>("s");
+  s.u.set_default(4.0);
+  EXPECT_TRUE(s.u.has_default());
+  EXPECT_EQ(s.out(0), 4.0);
+  g.plug(src.out, s.u);
+  EXPECT_EQ(s.out(1), 1.0);
+  g.unplug(s.u);
+  EXPECT_FALSE(s.u.plugged());
+  EXPECT_TRUE(s.u.has_constant());
+  EXPECT_EQ(s.out(2), 4.0);  // recomputed from the default, not the cached 1.0
+  // A constant set by the user replaces the value, not the default.
+  s.u.set_constant(7.0);
+  EXPECT_EQ(s.out(3), 7.0);
+  g.plug(src.out, s.u);
+  g.unplug(s.u);
+  EXPECT_EQ(s.out(4), 4.0);
+}
+
 TEST(Unplug, UnpluggingAnOutputIsRefused) {
   Graph g;
   auto& s = g.add<Scale>("s");

@@ -249,6 +249,29 @@ TEST(VsaMpcBankEntity, ANonFiniteReferenceFaultsItsJointOnlyAndAWrongSizeEveryJo
   EXPECT_TRUE(all_finite());
 }
 
+TEST(VsaMpcBankEntity, UnpluggingTheStackedCommandsReturnsTheArrayToItsPerJointInputs) {
+  // The stacked input's default (empty: not given) comes back on unplug, so the array
+  // runs on and reads the per-joint motor_accel_<i> again.
+  BankLoop loop;
+  Graph& g = loop.g;
+  g.run(20);
+  g.unplug(g.signal("vsa.motor_accel"));
+  g.set_constant(g.signal("vsa.motor_accel_1"), Value(VectorXd(VectorXd::Constant(2, 100.0))));
+  // theta1' = x1' + q' (x1' the spring state's third entry, q' the link rate).
+  const auto theta1_rates = [&] {
+    const VectorXd x = read<VectorXd>(g, "vsa.x");
+    const VectorXd v = read<VectorXd>(g, "v.out");
+    return Eigen::Vector2d(x[2] + v[0], x[4 + 2] + v[1]);
+  };
+  const Eigen::Vector2d before = theta1_rates();
+  g.run(10);  // no "neither plugged nor set" error
+  const Eigen::Vector2d after = theta1_rates();
+  // Joint 1's motor 1 at 100 rad/s^2 for 10 ticks of 0.1 ms: +0.1 rad/s. Joint 0 got its
+  // per-joint default, 0: its motor kept its rate.
+  EXPECT_NEAR(after[1] - before[1], 0.1, 1e-9);
+  EXPECT_NEAR(after[0] - before[0], 0.0, 1e-9);
+}
+
 TEST(VsaMpcBankEntity, ASteadyTickAllocatesNothing) {
   BankLoop loop;
   Graph& g = loop.g;

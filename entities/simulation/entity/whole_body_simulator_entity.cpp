@@ -86,7 +86,7 @@ public:
     for (auto* s : {&com_, &com_velocity_}) s->set_shape({3, 1});
     momentum_.set_shape({6, 1});
     wrench_.set_shape({6, 1});
-    wrench_.set_constant(VectorXd(VectorXd::Zero(6)));
+    wrench_.set_default(VectorXd(VectorXd::Zero(6)));
   }
 
   void sample(Tick t) override {
@@ -141,7 +141,7 @@ private:
     foot_wrenches_.set_shape({6 * nf, 1});
     cops_.set_shape({3 * nf, 1});
     tau_.set_shape({na, 1});
-    if (!tau_.plugged()) tau_.set_constant(VectorXd(VectorXd::Zero(na)));
+    if (!tau_.plugged()) tau_.set_default(VectorXd(VectorXd::Zero(na)));
     tau_buffer_.setZero(na);
     reset();
   }

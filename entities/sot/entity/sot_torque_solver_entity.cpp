@@ -134,7 +134,7 @@ private:
     c.drift = &add_input<VectorXd>(n + "_drift", "Jdot qd of support " + n + " (default 0)");
     c.J->set_shape({rows, nv_});
     c.drift->set_shape({rows, 1});
-    c.drift->set_constant(VectorXd(VectorXd::Zero(rows)));
+    c.drift->set_default(VectorXd(VectorXd::Zero(rows)));
     contacts_.push_back(c);
     add_parameter(n + "_active", contacts_.back().active,
                   "support " + n + " holds (true) or is released (false: its rows constrain nothing, its force is 0)");
@@ -154,7 +154,7 @@ private:
     t.J->set_shape({rows, nv_});
     for (auto* in : {t.drift, t.ddx_ref}) {
       in->set_shape({rows, 1});
-      in->set_constant(VectorXd(VectorXd::Zero(rows)));
+      in->set_default(VectorXd(VectorXd::Zero(rows)));
     }
     add_parameter(n + "_damping", t.damping, "damping lambda of task " + n + " (0: none; units of the singular values of G T Z, T the "
                   "metric's change of variables: G's own with moore_penrose, Phi^(1/2)-scaled with support_consistent)",

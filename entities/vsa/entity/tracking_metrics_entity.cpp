@@ -23,9 +23,9 @@ public:
       if (c < 1) throw Error("capacity must be >= 1", "TorqueMetrics.capacity");
     });
     for (auto* in : {&ref_in_, &out_in_, &iterations_, &solve_us_}) in->set_shape({1, 1});
-    iterations_.set_constant(VectorXd::Zero(1));
-    solve_us_.set_constant(VectorXd::Zero(1));
-    fault_.set_constant(false);
+    iterations_.set_default(VectorXd::Zero(1));
+    solve_us_.set_default(VectorXd::Zero(1));
+    fault_.set_default(false);
     add_command("clear", "forget what was recorded", {}, [this](const std::vector<Value>&) {
       clear();
       return std::optional<Value>{};

@@ -27,7 +27,7 @@
 // and, stacked for the robot, for traces and for one VsaMpcBank: tau (N), stiffness (N),
 // x (4N), ddq (N) out, and motor_accel (2N) in: (theta1'', x2'') per joint. While the
 // stacked motor_accel is plugged (or set to 2N values) it is used instead of the per-joint
-// ones; empty, its default, leaves them in use.
+// ones; empty, its default (back after an unplug), leaves them in use.
 #include "vsa_entities.hpp"
 
 #include "actuator_choice.hpp"
@@ -97,7 +97,7 @@ public:
                   return std::nullopt;
                 });
     for (Output<VectorXd>* o : {&tau_, &stiffness_, &x_, &ddq_}) declare_state_output(*o);
-    stacked_motor_accel_.set_constant(VectorXd());  // empty: not given (set before its size is declared)
+    stacked_motor_accel_.set_default(VectorXd());  // empty: not given (set before its size is declared)
     for (OutputBase* o : std::initializer_list<OutputBase*>{&fault_, &limit_violated_}) {
       o->depends_on({&joint_q_, &joint_v_});
       o->set_time_dependent(true);
@@ -176,8 +176,8 @@ private:
   void create_joint_signals(int n) {
     joint_q_.set_shape({n, 1});
     joint_v_.set_shape({n, 1});
-    if (!joint_q_.plugged()) joint_q_.set_constant(VectorXd(VectorXd::Zero(n)));
-    if (!joint_v_.plugged()) joint_v_.set_constant(VectorXd(VectorXd::Zero(n)));
+    if (!joint_q_.plugged()) joint_q_.set_default(VectorXd(VectorXd::Zero(n)));
+    if (!joint_v_.plugged()) joint_v_.set_default(VectorXd(VectorXd::Zero(n)));
     tau_.set_shape({n, 1});
     stiffness_.set_shape({n, 1});
     x_.set_shape({4 * n, 1});
@@ -188,7 +188,7 @@ private:
       Input<VectorXd>& u = add_input<VectorXd>("motor_accel_" + s, "joint " + s + ": motor acceleration references "
                                                "(theta1'', x2''), e.g. from a VsaMpc; default 0");
       u.set_shape({2, 1});
-      u.set_constant(VectorXd(VectorXd::Zero(2)));
+      u.set_default(VectorXd(VectorXd::Zero(2)));
       motor_accel_.push_back(&u);
       Output<VectorXd>& x = add_output<VectorXd>("x_" + s, "joint " + s + ": spring state (x1, x2, x1', x2')",
                                                  [this, i](VectorXd& v, Tick t) {

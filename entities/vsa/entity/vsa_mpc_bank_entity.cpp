@@ -168,7 +168,7 @@ private:
     x_.set_shape({4 * n, 1});
     for (auto* in : {&tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_}) in->set_shape({n, 1});
     auto default_to = [](Input<VectorXd>& in, const VectorXd& v) {
-      if (!in.plugged()) in.set_constant(v);
+      if (!in.plugged()) in.set_default(v);
     };
     default_to(K_ref_, VectorXd::Constant(n, std::nan("")));
     default_to(dq_, VectorXd::Zero(n));

@@ -70,10 +70,10 @@ public:
                 });
     x_.set_shape({4, 1});
     for (auto* in : {&tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_}) in->set_shape({1, 1});
-    K_ref_.set_constant(VectorXd::Constant(1, std::nan("")));
-    dq_.set_constant(VectorXd::Zero(1));
-    ddq_.set_constant(VectorXd::Zero(1));
-    tau_ref_rate_.set_constant(VectorXd::Zero(1));
+    K_ref_.set_default(VectorXd::Constant(1, std::nan("")));
+    dq_.set_default(VectorXd::Zero(1));
+    ddq_.set_default(VectorXd::Zero(1));
+    tau_ref_rate_.set_default(VectorXd::Zero(1));
     motor_accel_.set_shape({2, 1});
     control_.set_shape({2, 1});
     for (auto* o : {&tau_pred_, &K_pred_, &iterations_, &cost_, &solve_us_}) o->set_shape({1, 1});

@@ -74,7 +74,7 @@ public:
     for (auto* s : {&tau_, &K_, &q_, &dq_, &ddq_}) s->set_shape({1, 1});
     motor_accel_.set_shape({2, 1});
     tau_ext_.set_shape({1, 1});
-    tau_ext_.set_constant(scalar(0.0));
+    tau_ext_.set_default(scalar(0.0));
     rebuild();
   }
 

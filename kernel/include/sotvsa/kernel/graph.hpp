@@ -67,6 +67,8 @@ public:
   // ---- wiring -----------------------------------------------------------------------
   void plug(SignalBase& from, SignalBase& to);
   void plug(const std::string& from, const std::string& to) { plug(signal(from), signal(to)); }
+  // Unplug an input: it returns to its entity's default (Input::set_default) if it has
+  // one, else it is unset and reading it is an error until plugged or set.
   void unplug(SignalBase& input);
   void set_constant(SignalBase& input, const Value& value);
   // Any change that can invalidate cached "up to date" answers.

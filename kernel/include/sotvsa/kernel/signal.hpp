@@ -233,6 +233,8 @@ public:
   OutputBase* source() const { return source_; }
   bool plugged() const { return source_ != nullptr; }
   bool has_constant() const { return has_constant_; }
+  // An entity's default for this input (set_default): what unplugging restores.
+  bool has_default() const { return has_default_; }
   bool ready() const { return source_ != nullptr || has_constant_; }
 
   // What a dependent output compares: the source's serial, or the constant's.
@@ -252,8 +254,11 @@ public:
 protected:
   friend class Graph;
   friend class OutputBase;  // resolves its dependencies' sources once per epoch
+  // Graph::unplug: back to the default constant if the entity gave one, else unset.
+  virtual void restore_default() = 0;
   OutputBase* source_ = nullptr;
   bool has_constant_ = false;
+  bool has_default_ = false;
   std::uint64_t constant_serial_ = 0;
   void bump_constant();
 };
@@ -276,6 +281,13 @@ public:
     bump_constant();
   }
   void set_constant(const Value& value) override;
+  // The entity's default value: the constant now, and again whenever the input is
+  // unplugged (an unplugged input without a default is unset and reads as an error).
+  void set_default(const T& value) {
+    set_constant(value);
+    default_ = value;
+    has_default_ = true;
+  }
   Value value_at(Tick t) override { return Value((*this)(t)); }
   Eigen::Index write_flat(Tick t, double* out, Eigen::Index max) override {
     return flatten_into((*this)(t), out, max);
@@ -283,7 +295,12 @@ public:
 
 private:
   void check_constant_shape(Shape shape) const;
+  void restore_default() override {
+    constant_ = default_;
+    bump_constant();
+  }
   T constant_{};
+  T default_{};
 };
 
 // ---- implementation of the templates ------------------------------------------------
