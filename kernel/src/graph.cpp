@@ -78,6 +78,14 @@ void Graph::adopt(std::unique_ptr<Entity> entity) {
   touch();
 }
 
+// An input losing its source (unplug, or its source's entity deleted): back to its
+// entity's default value if it has one, else unset.
+void Graph::disconnect(InputBase& in) {
+  in.source_ = nullptr;
+  in.has_constant_ = false;
+  if (in.has_default_) in.restore_default();
+}
+
 void Graph::remove(const std::string& name) {
   Entity& victim = entity(name);
   for (auto& e : entities_) {
@@ -85,7 +93,7 @@ void Graph::remove(const std::string& name) {
     for (auto& s : e->signals_) {
       if (s->is_input()) {
         auto* in = static_cast<InputBase*>(s.get());
-        if (in->source_ && &in->source_->entity() == &victim) in->source_ = nullptr;
+        if (in->source_ && &in->source_->entity() == &victim) disconnect(*in);
       }
     }
     for (auto& s : victim.signals_) e->forget_signal(*s);
@@ -177,10 +185,7 @@ void Graph::check_no_cycle(OutputBase& from, InputBase& to) const {
 
 void Graph::unplug(SignalBase& input) {
   if (!input.is_input()) throw Error("cannot unplug " + input.path() + ": it is an output", input.path());
-  auto& in = static_cast<InputBase&>(input);
-  in.source_ = nullptr;
-  in.has_constant_ = false;
-  if (in.has_default_) in.restore_default();  // the entity's default value again
+  disconnect(static_cast<InputBase&>(input));
   touch();
 }
 

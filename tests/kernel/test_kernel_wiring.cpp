@@ -205,6 +205,17 @@ TEST(Unplug, AnInputWithADefaultReturnsToIt) {
   EXPECT_EQ(s.out(4), 4.0);
 }
 
+TEST(Unplug, DeletingTheSourceReturnsAnInputToItsDefault) {
+  Graph g;
+  g.add<TickSource>("src");
+  auto& s = g.add<Scale>("s");
+  s.u.set_default(4.0);
+  g.plug("src.out", "s.u");
+  EXPECT_EQ(s.out(1), 1.0);
+  g.remove("src");
+  EXPECT_EQ(s.out(2), 4.0);
+}
+
 TEST(Unplug, UnpluggingAnOutputIsRefused) {
   Graph g;
   auto& s = g.add<Scale>("s");

@@ -112,6 +112,7 @@ public:
   void reset_profile();
 
 private:
+  static void disconnect(InputBase& input);
   friend class OutputBase;
   void check_new_entity_name(const std::string& name) const;
   void adopt(std::unique_ptr<Entity> entity);
