@@ -66,6 +66,7 @@ std::string entity_help(const Entity& e) {
       if (in.source()) s += "  <- " + in.source()->path();
       else if (in.has_constant()) s += "  = constant";
       else s += "  (unplugged)";
+      if (!in.source() && in.has_default()) s += " (has a default, restored on unplug)";
     }
     s += "\n";
   }
@@ -89,6 +90,7 @@ std::string signal_help(const SignalBase& sig) {
     const auto& in = static_cast<const InputBase&>(sig);
     s += in.source() ? "  plugged to " + in.source()->path() + "\n"
                      : (in.has_constant() ? "  a constant\n" : "  unplugged: plug it or set a constant\n");
+    if (in.has_default()) s += "  has a default, which unplugging restores\n";
   } else {
     const auto& out = static_cast<const OutputBase&>(sig);
     s += "  depends on:";

@@ -205,6 +205,18 @@ TEST(Unplug, AnInputWithADefaultReturnsToIt) {
   EXPECT_EQ(s.out(4), 4.0);
 }
 
+TEST(Unplug, ADefaultSetWhilePluggedWaitsForTheUnplug) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  auto& s = g.add<Scale>("s");
+  g.plug(src.out, s.u);
+  s.u.set_default(4.0);  // recorded, the plug kept
+  EXPECT_TRUE(s.u.plugged());
+  EXPECT_EQ(s.out(1), 1.0);
+  g.unplug(s.u);
+  EXPECT_EQ(s.out(2), 4.0);
+}
+
 TEST(Unplug, DeletingTheSourceReturnsAnInputToItsDefault) {
   Graph g;
   g.add<TickSource>("src");

@@ -98,7 +98,7 @@ public:
                   name() + ".tau", "give one torque per actuated joint, in the URDF's joint order");
     tau_buffer_ = tau;  // same size every tick: no allocation
     const VectorXd& w = wrench_(t);
-    if (w.size() != 0 && w.size() != 6)  // empty: the default, no wrench
+    if (w.size() != 0 && w.size() != 6)  // empty also means no wrench (the default is 0)
       throw Error("wrench has " + std::to_string(w.size()) + " elements, expected 6 (force, moment) or none",
                   name() + ".wrench", "give (fx, fy, fz, nx, ny, nz) in world axes, or unplug it for none");
     wrench_buffer_ = w.size() == 6 ? Vector6d(w) : Vector6d::Zero();
@@ -141,7 +141,7 @@ private:
     foot_wrenches_.set_shape({6 * nf, 1});
     cops_.set_shape({3 * nf, 1});
     tau_.set_shape({na, 1});
-    if (!tau_.plugged()) tau_.set_default(VectorXd(VectorXd::Zero(na)));
+    if (!tau_.plugged()) tau_.set_constant(VectorXd(VectorXd::Zero(na)));  // a placeholder until plugged
     tau_buffer_.setZero(na);
     reset();
   }

@@ -39,9 +39,12 @@ public:
     add_parameter("kd", kd_, "damping gain [1/s]", [](const double& k) {
       if (!(k >= 0)) throw Error("kd must be >= 0", "TaskFeature.kd");
     });
-    for (auto* in : {&p_, &p_ref_, &v_ref_, &a_ref_}) in->set_default(VectorXd());
-    placement_.set_default(MatrixXd(MatrixXd::Identity(4, 4)));
-    placement_ref_.set_default(MatrixXd(MatrixXd::Identity(4, 4)));
+    // The measurement and the reference are placeholders until plugged; the reference's
+    // derivatives are optional (empty: zero), so they have defaults.
+    for (auto* in : {&p_, &p_ref_}) in->set_constant(VectorXd());
+    for (auto* in : {&v_ref_, &a_ref_}) in->set_default(VectorXd());
+    placement_.set_constant(MatrixXd(MatrixXd::Identity(4, 4)));
+    placement_ref_.set_constant(MatrixXd(MatrixXd::Identity(4, 4)));
     placement_.set_shape({4, 4});
     placement_ref_.set_shape({4, 4});
   }

@@ -176,8 +176,9 @@ private:
   void create_joint_signals(int n) {
     joint_q_.set_shape({n, 1});
     joint_v_.set_shape({n, 1});
-    if (!joint_q_.plugged()) joint_q_.set_default(VectorXd(VectorXd::Zero(n)));
-    if (!joint_v_.plugged()) joint_v_.set_default(VectorXd(VectorXd::Zero(n)));
+    // The robot's state: placeholders until plugged, not defaults (unplugged, they are unset).
+    if (!joint_q_.plugged()) joint_q_.set_constant(VectorXd(VectorXd::Zero(n)));
+    if (!joint_v_.plugged()) joint_v_.set_constant(VectorXd(VectorXd::Zero(n)));
     tau_.set_shape({n, 1});
     stiffness_.set_shape({n, 1});
     x_.set_shape({4 * n, 1});

@@ -167,13 +167,12 @@ private:
   void create_joint_signals(int n) {
     x_.set_shape({4 * n, 1});
     for (auto* in : {&tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_}) in->set_shape({n, 1});
-    auto default_to = [](Input<VectorXd>& in, const VectorXd& v) {
-      if (!in.plugged()) in.set_default(v);
-    };
-    default_to(K_ref_, VectorXd::Constant(n, std::nan("")));
-    default_to(dq_, VectorXd::Zero(n));
-    default_to(ddq_, VectorXd::Zero(n));
-    default_to(tau_ref_rate_, VectorXd::Zero(n));
+    // Defaults of the optional inputs (back on unplug); the measured link rate dq is a
+    // placeholder until plugged.
+    K_ref_.set_default(VectorXd::Constant(n, std::nan("")));
+    if (!dq_.plugged()) dq_.set_constant(VectorXd::Zero(n));
+    ddq_.set_default(VectorXd::Zero(n));
+    tau_ref_rate_.set_default(VectorXd::Zero(n));
     motor_accel_.set_shape({2 * n, 1});
     for (auto* o : {&tau_pred_, &K_pred_, &iterations_, &cost_, &faults_}) o->set_shape({n, 1});
     for (int i = 0; i < n; ++i) {

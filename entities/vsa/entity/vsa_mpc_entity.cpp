@@ -71,7 +71,7 @@ public:
     x_.set_shape({4, 1});
     for (auto* in : {&tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_}) in->set_shape({1, 1});
     K_ref_.set_default(VectorXd::Constant(1, std::nan("")));
-    dq_.set_default(VectorXd::Zero(1));
+    dq_.set_constant(VectorXd::Zero(1));  // a measurement: a placeholder, not a default
     ddq_.set_default(VectorXd::Zero(1));
     tau_ref_rate_.set_default(VectorXd::Zero(1));
     motor_accel_.set_shape({2, 1});

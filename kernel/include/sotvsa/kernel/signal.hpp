@@ -281,12 +281,17 @@ public:
     bump_constant();
   }
   void set_constant(const Value& value) override;
-  // The entity's default value: the constant now, and again whenever the input is
-  // unplugged (an unplugged input without a default is unset and reads as an error).
+  // The entity's default value for an optional input: the constant now unless the
+  // input is plugged, and again whenever it is unplugged (an input without a default is
+  // unset then and reads as an error). An entity that resizes the input sets it again.
   void set_default(const T& value) {
-    set_constant(value);
+    check_constant_shape(shape_of_value(value));
     default_ = value;
     has_default_ = true;
+    if (!source_) {
+      constant_ = value;
+      bump_constant();
+    }
   }
   Value value_at(Tick t) override { return Value((*this)(t)); }
   Eigen::Index write_flat(Tick t, double* out, Eigen::Index max) override {
@@ -296,9 +301,11 @@ public:
 private:
   void check_constant_shape(Shape shape) const;
   void restore_default() override {
+    if (!default_fits()) return;  // resized since (a stale default): unset rather than wrong
     constant_ = default_;
     bump_constant();
   }
+  bool default_fits() const;
   T constant_{};
   T default_{};
 };
@@ -315,6 +322,21 @@ bool convert_value(const Value& from, ValueType to, Value& out);
 template <class T>
 void Input<T>::check_constant_shape(Shape shape) const {
   detail::check_shape_for_constant(*this, shape);
+}
+
+template <class T>
+bool Input<T>::default_fits() const {
+  // An empty vector or matrix is how an entity says "not given" (e.g. before its size is
+  // known): it fits any declared size.
+  if constexpr (requires(const T& v) { v.size(); }) {
+    if (default_.size() == 0) return true;
+  }
+  try {
+    check_constant_shape(shape_of_value(default_));
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
 }
 
 template <class T>
