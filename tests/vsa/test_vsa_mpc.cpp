@@ -233,3 +233,60 @@ TEST(VsaMpc, ASeriesElasticActuatorWorksThroughTheSameInterface) {
     EXPECT_LT(st.settle_error, 0.1);
   }
 }
+
+// MACCEPA's default pretension-motor weight (10x the generic rule, vsa_mpc.cpp) must not
+// cost tracking against the generic rule, on the pulse train and on A.1 with preview,
+// and must save iterations: the reason it is the default.
+TEST(DefaultWeights, MaccepaPretensionWeightKeepsTheTrackingOfTheGenericRule) {
+  MaccepaModel model;
+  VsaMpcSettings generic = default_settings(model);
+  generic.weights.control[1] /= 10.0;
+  for (const bool pulses : {true, false}) {
+    const Scenario sc = pulses ? pulse_scenario() : polynomial_scenario(true);
+    JointLoop now_loop(model, default_settings(model)), generic_loop(model, generic);
+    const Trace now = run_scenario(now_loop, sc, nominal_x2(model));
+    const Trace old = run_scenario(generic_loop, sc, nominal_x2(model));
+    const double t1 = sc.duration;
+    const ErrorMetrics en = error_metrics(now.time, now.reference, now.torque, 0, t1);
+    const ErrorMetrics eo = error_metrics(old.time, old.reference, old.torque, 0, t1);
+    const SolverMetrics sn = solver_metrics(now.iterations, now.solve_us, now.faults);
+    const SolverMetrics so = solver_metrics(old.iterations, old.solve_us, old.faults);
+    std::printf("WEIGHTS | MACCEPA %s | pretension weight x10: rms %.4f, %.2f it/tick | generic: rms %.4f, %.2f "
+                "it/tick\n",
+                pulses ? "pulses" : "A.1+preview", en.rms, sn.mean_iterations, eo.rms, so.mean_iterations);
+    EXPECT_LT(en.rms, 1.005 * eo.rms);  // no worse than the generic rule, to 0.5 %
+    EXPECT_LT(sn.mean_iterations, so.mean_iterations);
+  }
+}
+
+// The MPC as deployed (default settings, warm-started, one solve per tick) brings a
+// perturbed spring back: the stability test's policy is solved to convergence, this one
+// is the loop as it runs.
+TEST(DefaultSettings, TheDeployedLoopRecoversFromASpringPerturbation) {
+  AwasModel awas;
+  MaccepaModel maccepa;
+  for (const ActuatorModel* model : {static_cast<const ActuatorModel*>(&awas), static_cast<const ActuatorModel*>(&maccepa)}) {
+    for (const double dx1 : {1e-5, 1e-3}) {
+      JointLoop loop(*model, default_settings(*model));
+      Scenario sc;
+      sc.duration = 0.2;
+      sc.torque_ref = [](double) { return 5.0; };
+      sc.external = [](double) { return -5.0; };  // the link balanced: an equilibrium to return to
+      // Start at the deflection that gives 5 N m at rest, plus dx1.
+      double lo = 0.0, hi = model->limits().x1_max;
+      for (int i = 0; i < 60; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (model->torque(mid, nominal_x2(*model)) < 5.0 ? lo : hi) = mid;
+      }
+      sc.initial_x1 = 0.5 * (lo + hi) + dx1;
+      const Trace tr = run_scenario(loop, sc, nominal_x2(*model));
+      const double first = std::abs(tr.torque.front() - 5.0);
+      double last = 0.0;
+      for (std::size_t i = tr.torque.size() / 2; i < tr.torque.size(); ++i) last = std::max(last, std::abs(tr.torque[i] - 5.0));
+      std::printf("DECAY | %-7s | dx1 %.0e rad: |tau error| %.2e N m at start, at most %.2e over the last 100 ms\n",
+                  std::string(model->name()).c_str(), dx1, first, last);
+      EXPECT_GT(first, 1e-3 * dx1 * model->stiffness(0.0, nominal_x2(*model)));  // the perturbation is there
+      EXPECT_LT(last, 1e-3 * first + 1e-9);                                       // and is gone
+    }
+  }
+}

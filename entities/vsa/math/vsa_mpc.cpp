@@ -15,9 +15,10 @@ namespace {
 // 10 (its pretension loop at 1000 / 10^(1/4) = 560 rad/s). With the generic rule the
 // MPC rides the pretension motor's acceleration barrier through every ramp, where the
 // barrier's flat onset makes the Newton steps creep (2 to 7 iterations a tick), for no
-// tracking gain: with 10 every metric of A.1, A.2, A.3 and the Budget comparison is the
-// same to the printed digits, with 1.13 instead of 1.86 iterations per tick on A.1 with
-// preview. AwAS keeps 1: its lever is worth 2 % of the RMS error on the pulse train.
+// tracking gain: with 10 the README's A.1, A.2, A.3 and Fig. 8 metrics are the same to
+// their digits (test_vsa_mpc DefaultWeights: pulse-train RMS 4.3812 vs 4.3813 N m, A.1
+// with preview 0.1897 vs 0.1896), with 1.13 instead of 1.86 iterations per tick on A.1
+// with preview. AwAS keeps 1: its lever is worth 2 % of the RMS error on the pulse train.
 double stiffness_effort_scale(const ActuatorModel& model) {
   return dynamic_cast<const MaccepaModel*>(&model) != nullptr ? 10.0 : 1.0;
 }
