@@ -3,6 +3,7 @@ sotvsa_add_plugin(vsa SOURCES
   plugin.cpp
   actuator_choice.cpp
   vsa_simulator_entity.cpp
+  mpc_tuning_entity.cpp
   vsa_mpc_entity.cpp
   vsa_mpc_bank_entity.cpp
   tracking_metrics_entity.cpp

@@ -24,6 +24,7 @@
 #include "vsa_entities.hpp"
 
 #include "actuator_choice.hpp"
+#include "mpc_tuning_entity.hpp"
 
 #include "vsa/math/vsa_mpc_bank.hpp"
 
@@ -40,37 +41,15 @@ namespace {
 
 using Eigen::VectorXd;
 
-class VsaMpcBankEntity final : public Entity {
+class VsaMpcBankEntity final : public MpcTuningEntity {
 public:
   VsaMpcBankEntity(Graph& g, std::string name)
-      : Entity(g, std::move(name), "VsaMpcBank",
+      : MpcTuningEntity(g, std::move(name), "VsaMpcBank",
                "the MPCs of a robot's VSA joints (VsaMpc each), solved four at a time in lockstep; stacked signals") {
     add_parameter("models", models_,
                   "one actuator per joint, space separated (\"AwAS\", \"MACCEPA\", \"SEA\"), in the robot's joint "
                   "order; the first setting fixes the size and creates the per-joint signals",
                   {}, [this] { rebuild(); });
-    add_parameter("horizon", horizon_, "prediction horizon [samples] (paper: 25 = 2.5 ms)",
-                  [](const std::int64_t& n) {
-                    if (n < 1 || n > VsaProblem::max_horizon)
-                      throw Error("horizon must be in [1, " + std::to_string(VsaProblem::max_horizon) + "]",
-                                  "VsaMpcBank.horizon");
-                  }, [this] { configure(); });
-    add_parameter("max_iterations", max_iterations_, "DDP iterations per tick at most (paper: 50)",
-                  [](const std::int64_t& n) {
-                    if (n < 1) throw Error("max_iterations must be >= 1", "VsaMpcBank.max_iterations");
-                  }, [this] { configure(); });
-    add_parameter("bandwidth", bandwidth_, "closed-loop bandwidth the default weights are sized for [rad/s]",
-                  [](const double& b) {
-                    if (!(b > 0)) throw Error("bandwidth must be > 0", "VsaMpcBank.bandwidth");
-                  }, [this] { configure(); });
-    add_parameter("w_K", stiffness_weight_,
-                  "stiffness-error weight where K_ref is finite (NaN: 10 / K0^2 per joint, a 10 % error costs ~0.3 N m)",
-                  [](const double& w) {
-                    if (!(std::isnan(w) || w >= 0))
-                      throw Error("w_K must be >= 0 (or NaN for the default)", "VsaMpcBank.w_K");
-                  },
-                  [this] { configure(); });
-    add_parameter("feedforward", feedforward_, "add the ddq input to the motor-1 commands (link motion)");
     add_command("reset", "forget every joint's warm start", {}, [this](const std::vector<Value>&) {
       bank().reset();
       last_solved_ = kNever;
@@ -120,7 +99,7 @@ private:
     models_owned_ = std::move(models);
     if (first) create_joint_signals(n);
   }
-  void configure() {
+  void configure() override {
     if (bank_) install(build_bank(models_owned_));
   }
 
@@ -137,14 +116,8 @@ private:
     for (std::size_t j = 0; j < n; ++j) {
       const ActuatorModel& m = *models[j];
       pointers[j] = &m;
-      VsaMpcSettings& s = settings[j];
-      s.horizon = static_cast<int>(horizon_);
-      s.max_iterations = static_cast<int>(max_iterations_);
-      s.dt = graph().dt();
-      s.weights = default_weights(m, bandwidth_);  // free stiffness until a finite K_ref arrives
-      const auto& l = m.limits();
-      const double k0 = m.stiffness(0.0, 0.5 * (l.x2_min + l.x2_max));
-      c.w_K[j] = std::isnan(stiffness_weight_) ? 10.0 / (k0 * k0) : stiffness_weight_;
+      settings[j] = settings_for(m);  // free stiffness until a finite K_ref arrives
+      c.w_K[j] = stiffness_weight_for(m);
     }
     try {
       c.bank = std::make_unique<VsaMpcBank>(pointers, settings);
@@ -249,10 +222,6 @@ private:
   }
 
   std::string models_;
-  std::int64_t horizon_ = 25, max_iterations_ = 50;
-  double bandwidth_ = 1000.0;
-  double stiffness_weight_ = std::nan("");
-  bool feedforward_ = true;
   double dt_ = 0.0;
   Tick last_solved_ = kNever;
   double solve_us_value_ = 0.0;

@@ -10,6 +10,7 @@
 #include "vsa_entities.hpp"
 
 #include "actuator_choice.hpp"
+#include "mpc_tuning_entity.hpp"
 
 #include "vsa/math/vsa_mpc.hpp"
 
@@ -27,34 +28,13 @@ using Eigen::VectorXd;
 void set_scalar(VectorXd& v, double x) { v.setConstant(1, x); }
 double first(const VectorXd& v, double fallback) { return v.size() >= 1 ? v[0] : fallback; }
 
-class VsaMpcEntity final : public Entity {
+class VsaMpcEntity final : public MpcTuningEntity {
 public:
   VsaMpcEntity(Graph& g, std::string name)
-      : Entity(g, std::move(name), "VsaMpc",
+      : MpcTuningEntity(g, std::move(name), "VsaMpc",
                "per-joint nonlinear MPC: warm-started DDP on the spring state, tracks tau_ref (and K_ref)") {
     add_parameter("model", model_name_, "actuator the MPC predicts: \"AwAS\", \"MACCEPA\" or \"SEA\"", {},
                   [this] { rebuild(); });
-    add_parameter("horizon", horizon_, "prediction horizon [samples] (paper: 25 = 2.5 ms)",
-                  [](const std::int64_t& n) {
-                    if (n < 1 || n > VsaProblem::max_horizon)
-                      throw Error("horizon must be in [1, " + std::to_string(VsaProblem::max_horizon) + "]",
-                                  "VsaMpc.horizon");
-                  }, [this] { configure(); });
-    add_parameter("max_iterations", max_iterations_, "DDP iterations per tick at most (paper: 50)",
-                  [](const std::int64_t& n) {
-                    if (n < 1) throw Error("max_iterations must be >= 1", "VsaMpc.max_iterations");
-                  }, [this] { configure(); });
-    add_parameter("bandwidth", bandwidth_, "closed-loop bandwidth the default weights are sized for [rad/s]",
-                  [](const double& b) {
-                    if (!(b > 0)) throw Error("bandwidth must be > 0", "VsaMpc.bandwidth");
-                  }, [this] { configure(); });
-    add_parameter("w_K", stiffness_weight_,
-                  "stiffness-error weight when K_ref is finite (NaN: 10 / K0^2, a 10 % error costs ~0.3 N m)",
-                  [](const double& w) {
-                    if (!(std::isnan(w) || w >= 0)) throw Error("w_K must be >= 0 (or NaN for the default)", "VsaMpc.w_K");
-                  },
-                  [this] { configure(); });
-    add_parameter("feedforward", feedforward_, "add the ddq input to the motor-1 command (link motion)");
     add_command("reset", "forget the warm start", {}, [this](const std::vector<Value>&) {
       mpc_->reset();
       last_solved_ = kNever;
@@ -89,16 +69,9 @@ private:
     mpc_ = std::move(mpc);
     configure();
   }
-  void configure() {
-    VsaMpcSettings s;
-    s.horizon = static_cast<int>(horizon_);
-    s.max_iterations = static_cast<int>(max_iterations_);
-    s.dt = graph().dt();
-    s.weights = default_weights(*model_, bandwidth_);
-    const auto& l = model_->limits();
-    const double k0 = model_->stiffness(0.0, 0.5 * (l.x2_min + l.x2_max));
-    w_K_ = std::isnan(stiffness_weight_) ? 10.0 / (k0 * k0) : stiffness_weight_;
-    mpc_->configure(s);  // free stiffness until a finite K_ref arrives
+  void configure() override {
+    w_K_ = stiffness_weight_for(*model_);
+    mpc_->configure(settings_for(*model_));  // free stiffness until a finite K_ref arrives
     stiffness_mode_ = false;
     last_solved_ = kNever;
     touch_parameters();
@@ -142,11 +115,7 @@ private:
   }
 
   std::string model_name_ = "AwAS";
-  std::int64_t horizon_ = 25, max_iterations_ = 50;
-  double bandwidth_ = 1000.0;
-  double stiffness_weight_ = std::nan("");
   double w_K_ = 0.0;
-  bool feedforward_ = true;
   bool stiffness_mode_ = false;
   Tick last_solved_ = kNever;
   std::unique_ptr<ActuatorModel> model_;

@@ -1,0 +1,50 @@
+#include "mpc_tuning_entity.hpp"
+
+#include "sotvsa/kernel/graph.hpp"
+
+#include <cmath>
+
+namespace sotvsa::vsa {
+
+MpcTuningEntity::MpcTuningEntity(Graph& g, std::string name, std::string class_name, std::string doc)
+    : Entity(g, std::move(name), class_name, std::move(doc)) {
+  const std::string where = class_name + ".";
+  add_parameter("horizon", horizon_, "prediction horizon [samples] (paper: 25 = 2.5 ms)",
+                [where](const std::int64_t& n) {
+                  if (n < 1 || n > VsaProblem::max_horizon)
+                    throw Error("horizon must be in [1, " + std::to_string(VsaProblem::max_horizon) + "]",
+                                where + "horizon");
+                }, [this] { configure(); });
+  add_parameter("max_iterations", max_iterations_, "DDP iterations per tick at most (paper: 50)",
+                [where](const std::int64_t& n) {
+                  if (n < 1) throw Error("max_iterations must be >= 1", where + "max_iterations");
+                }, [this] { configure(); });
+  add_parameter("bandwidth", bandwidth_, "closed-loop bandwidth the default weights are sized for [rad/s]",
+                [where](const double& b) {
+                  if (!(b > 0)) throw Error("bandwidth must be > 0", where + "bandwidth");
+                }, [this] { configure(); });
+  add_parameter("w_K", stiffness_weight_,
+                "stiffness-error weight where K_ref is finite (NaN: 10 / K0^2, a 10 % error costs ~0.3 N m)",
+                [where](const double& w) {
+                  if (!(std::isnan(w) || w >= 0)) throw Error("w_K must be >= 0 (or NaN for the default)", where + "w_K");
+                }, [this] { configure(); });
+  add_parameter("feedforward", feedforward_, "add the ddq input to the motor-1 commands (link motion)");
+}
+
+VsaMpcSettings MpcTuningEntity::settings_for(const ActuatorModel& model) const {
+  VsaMpcSettings s;
+  s.horizon = static_cast<int>(horizon_);
+  s.max_iterations = static_cast<int>(max_iterations_);
+  s.dt = graph().dt();
+  s.weights = default_weights(model, bandwidth_);
+  return s;
+}
+
+double MpcTuningEntity::stiffness_weight_for(const ActuatorModel& model) const {
+  if (!std::isnan(stiffness_weight_)) return stiffness_weight_;
+  const ActuatorLimits& l = model.limits();
+  const double k0 = model.stiffness(0.0, 0.5 * (l.x2_min + l.x2_max));
+  return 10.0 / (k0 * k0);
+}
+
+}  // namespace sotvsa::vsa

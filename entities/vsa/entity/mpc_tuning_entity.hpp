@@ -1,0 +1,36 @@
+// The tuning every MPC entity shares (VsaMpc, VsaMpcBank): the horizon, the iteration
+// cap, the bandwidth the default weights are sized for, the stiffness weight used where
+// K_ref is given, and the link-acceleration feed-forward. One place for their names,
+// checks and meaning; each entity rebuilds its solvers in configure().
+#pragma once
+
+#include "vsa/math/vsa_mpc.hpp"
+
+#include "sotvsa/kernel/entity.hpp"
+
+#include <cstdint>
+#include <limits>
+#include <string>
+
+namespace sotvsa::vsa {
+
+class MpcTuningEntity : public Entity {
+protected:
+  MpcTuningEntity(Graph& g, std::string name, std::string class_name, std::string doc);
+
+  // Called after any tuning parameter changed: rebuild the solvers with settings_for().
+  virtual void configure() = 0;
+  // One joint's MPC settings at the graph's dt (free stiffness: w_K = 0 until a finite
+  // K_ref arrives).
+  VsaMpcSettings settings_for(const ActuatorModel& model) const;
+  // The stiffness weight where K_ref is finite: w_K, or by default 10 / K0^2 (K0 the
+  // stiffness at the model's nominal point: a 10 % error costs like ~0.3 N m).
+  double stiffness_weight_for(const ActuatorModel& model) const;
+
+  std::int64_t horizon_ = 25, max_iterations_ = 50;
+  double bandwidth_ = 1000.0;
+  double stiffness_weight_ = std::numeric_limits<double>::quiet_NaN();
+  bool feedforward_ = true;
+};
+
+}  // namespace sotvsa::vsa
