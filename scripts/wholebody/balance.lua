@@ -58,48 +58,23 @@ local robot, model, q_ref = hrp2.settle{"r_sole", "l_sole", "chest", "waist"}
 print(string.format("settled on torque sources: waist z %.5f m", robot.q(now())[3]))
 
 -- The whole-body stage: the model follows the simulator; both soles are rigid supports.
-local nv = model:nv()
 local sot = hrp2.whole_body_stage(robot, model)
 -- 1: the centre of mass held where it settled.
-local com = new("TaskFeature", "com", {kind = "vector", kp = 100, kd = 20})
+local com = hrp2.feature(robot, "com", "vector", 100, 20)
 plug(model.Jcom, com.J)
 plug(model.com_drift, com.drift)
-plug(robot.v, com.dq)
 plug(model.com, com.p)
 com.p_ref = model.com(now())
-sot:add_task("com", 3)
-plug(com.task_J, sot.com_J)
-plug(com.task_drift, sot.com_drift)
-plug(com.ddx_ref, sot.com_ddx_ref)
+hrp2.add_task(sot, com, "com", 3)
 -- 2: the chest upright as it settled.
-local chest = new("TaskFeature", "chest", {kind = "orientation", kp = 100, kd = 20})
+local chest = hrp2.feature(robot, "chest", "orientation", 100, 20)
 plug(model.chest_J, chest.J)
 plug(model.chest_dJv, chest.drift)
-plug(robot.v, chest.dq)
 plug(model.chest_placement, chest.placement)
 chest.placement_ref = model.chest_placement(now())
-sot:add_task("chest", 3)
-plug(chest.task_J, sot.chest_J)
-plug(chest.task_drift, sot.chest_drift)
-plug(chest.ddx_ref, sot.chest_ddx_ref)
+hrp2.add_task(sot, chest, "chest", 3)
 -- 3: half-sitting, in what the higher tasks leave free.
-local S = {}
-for i = 1, n do
-  S[i] = {}
-  for j = 1, nv do S[i][j] = (j == i + 6) and 1 or 0 end
-end
-local posture = new("TaskFeature", "posture", {kind = "vector", kp = 100, kd = 20})
-posture.J = S
-local zeros = {}
-for a = 1, n do zeros[a] = 0 end
-posture.drift = zeros  -- a constant Jacobian has no drift
-plug(robot.v, posture.dq)
-plug(robot.joint_q, posture.p)
-posture.p_ref = q_ref
-sot:add_task("posture", n)
-plug(posture.task_J, sot.posture_J)
-plug(posture.ddx_ref, sot.posture_ddx_ref)
-sot.posture_damping = 0.01
+hrp2.posture_task(robot, model, sot, q_ref)
 period(sot, 10)  -- the whole-body stage at 1 kHz, held in between
 
 -- Phase 2: the VSAs between the whole-body stage and the robot.

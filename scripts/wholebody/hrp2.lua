@@ -7,6 +7,9 @@
 --   hrp2.joint_pd(robot, q_ref, kp, kd) -> pd (pd.out: tau = Kp (q_ref - q) - Kd q'; pd.kd)
 --   hrp2.settle(frames) -> robot, model, q_ref, pd (the robot landed on a joint PD, 1 s)
 --   hrp2.whole_body_stage(robot, model) -> sot (both soles as supports, model follows robot)
+--   hrp2.feature(robot, name, kind, kp, kd) -> a TaskFeature on the robot's velocity
+--   hrp2.add_task(sot, feature, name, rows) (J, drift, ddx_ref plugged into sot's task)
+--   hrp2.posture_task(robot, model, sot, q_ref) -> the joints toward q_ref, lowest level
 --   hrp2.joint_stage(robot, tau_ref, seconds) -> stage (a VsaMpcBank + a VsaActuatorArray)
 --   hrp2.tracking(stage, t0, t1) -> RMS, worst joint and its RMS, iterations, faults
 local hrp2 = {urdf = "scripts/models/hrp2_vsa.urdf"}
@@ -115,6 +118,43 @@ function hrp2.whole_body_stage(robot, model)
     plug(model[f .. "_dJv"], sot[f .. "_drift"])
   end
   return sot
+end
+
+-- A TaskFeature named `name` (kind "vector" or "orientation", PD gains kp, kd) reading
+-- the robot's velocity; the caller plugs its J, drift and measurement.
+function hrp2.feature(robot, name, kind, kp, kd)
+  local t = new("TaskFeature", name, {kind = kind, kp = kp, kd = kd})
+  plug(robot.v, t.dq)
+  return t
+end
+
+-- The feature's task as the SOT's next level `name` of `rows` rows.
+function hrp2.add_task(sot, t, name, rows)
+  sot:add_task(name, rows)
+  plug(t.task_J, sot[name .. "_J"])
+  plug(t.task_drift, sot[name .. "_drift"])
+  plug(t.ddx_ref, sot[name .. "_ddx_ref"])
+end
+
+-- The lowest level: every actuated joint toward q_ref (half-sitting), in what the higher
+-- tasks leave free, lightly damped (0.01) where they leave little.
+function hrp2.posture_task(robot, model, sot, q_ref)
+  local n, nv = #joints, model:nv()
+  local S = {}
+  for i = 1, n do
+    S[i] = {}
+    for j = 1, nv do S[i][j] = (j == i + 6) and 1 or 0 end
+  end
+  local posture = hrp2.feature(robot, "posture", "vector", 100, 20)
+  posture.J = S
+  local zeros = {}
+  for a = 1, n do zeros[a] = 0 end
+  posture.drift = zeros  -- a constant Jacobian has no drift
+  plug(robot.joint_q, posture.p)
+  posture.p_ref = q_ref
+  hrp2.add_task(sot, posture, "posture", n)
+  sot.posture_damping = 0.01
+  return posture
 end
 
 -- The joint stage between a torque reference (a signal of 30) and the robot: a

@@ -67,20 +67,10 @@ end
 local robot, model, q_ref = hrp2.settle{"r_sole", "l_sole", "chest", "waist"}
 
 -- The whole-body stage: contacts r_sole, l_sole; tasks com > momentum > chest > r_foot > l_foot > posture.
-local nv = model:nv()
 local mass = model:mass()
 local sot = hrp2.whole_body_stage(robot, model)
-local function feature(name, kind, k, d)
-  local t = new("TaskFeature", name, {kind = kind, kp = k, kd = d})
-  plug(robot.v, t.dq)
-  return t
-end
-local function add_task(t, name, rows)
-  sot:add_task(name, rows)
-  plug(t.task_J, sot[name .. "_J"])
-  plug(t.task_drift, sot[name .. "_drift"])
-  plug(t.ddx_ref, sot[name .. "_ddx_ref"])
-end
+local function feature(name, kind, k, d) return hrp2.feature(robot, name, kind, k, d) end
+local function add_task(t, name, rows) hrp2.add_task(sot, t, name, rows) end
 -- 1: the CoM along a HermiteSegment (p, v, a into p_ref, v_ref, a_ref).
 local com = feature("com", "vector", 100, 20)
 plug(model.Jcom, com.J)
@@ -123,22 +113,7 @@ for _, f in ipairs{"r_sole", "l_sole"} do
   flat[#flat + 1] = name
 end
 -- 6: half-sitting, in what the higher tasks leave free.
-local S = {}
-for i = 1, n do
-  S[i] = {}
-  for j = 1, nv do S[i][j] = (j == i + 6) and 1 or 0 end
-end
-local posture = feature("posture", "vector", 100, 20)
-posture.J = S
-local zeros = {}
-for a = 1, n do zeros[a] = 0 end
-posture.drift = zeros
-plug(robot.joint_q, posture.p)
-posture.p_ref = q_ref
-sot:add_task("posture", n)
-plug(posture.task_J, sot.posture_J)
-plug(posture.ddx_ref, sot.posture_ddx_ref)
-sot.posture_damping = 0.01
+local posture = hrp2.posture_task(robot, model, sot, q_ref)
 period(sot, 10)  -- the whole-body stage at 1 kHz, held in between
 sink(sot.fault)
 
