@@ -573,20 +573,35 @@ class Impl final : public Kernel {
                 m ? a.gt1 : b.gt1,       m ? a.gk0 : b.gk0,             m ? a.gk1 : b.gk1};
   }
 
-  // Open-loop rollouts into the trial (DdpSolver::rollout_open_loop / rollout_fallback):
-  // the current controls, zeros, or the problem's braking law.
-  enum class Guess { kCurrent, kZero, kFallback };
-  Lanes rollout_open(Guess guess) {
+  // A rollout into the trial from x0: `law(t, knot, current_knot)` sets the knot's
+  // controls, the dynamics give the next state. In two passes: the states and controls
+  // first (the dynamics are linear: a short recursion), then the costs, which are
+  // independent across knots, so that the knots' long model evaluations (sin/cos, sqrt,
+  // division) are not interleaved with the recursion (measured 3 % faster on the bank).
+  // Unlike the scalar rollouts it does not stop at the first infinite cost; the result
+  // is the same.
+  template <class Law>
+  SOTVSA_INLINE Lanes rollout(Law law) {
     ++work_.rollouts;
     const int H = config_.horizon;
     Trajectory& tr = *trial_;
     const Trajectory& cur = *cur_;
     for (int i = 0; i < 4; ++i) tr.knot[0].x[i] = p_.x0[i];
     for (int t = 0; t < H; ++t) {
-      Knot& k = tr.knot[t];
+      law(t, tr.knot[t], cur.knot[t]);
+      dynamics(tr.knot[t], tr.knot[t + 1]);
+    }
+    return trajectory_cost(tr);
+  }
+
+  // Open-loop rollouts (DdpSolver::rollout_open_loop / rollout_fallback): the current
+  // controls, zeros, or the problem's braking law.
+  enum class Guess { kCurrent, kZero, kFallback };
+  Lanes rollout_open(Guess guess) {
+    return rollout([&](int, Knot& k, const Knot& b) {
       for (int j = 0; j < 2; ++j) {
         switch (guess) {
-          case Guess::kCurrent: k.u[j] = cur.knot[t].u[j]; break;
+          case Guess::kCurrent: k.u[j] = b.u[j]; break;
           case Guess::kZero: k.u[j] = Lanes{}; break;
           case Guess::kFallback: {
             // VsaProblem::fallback_control: brake the rate to 0, within +-fallback.
@@ -597,35 +612,19 @@ class Impl final : public Kernel {
           }
         }
       }
-      dynamics(k, tr.knot[t + 1]);
-    }
-    return trajectory_cost(tr);  // the states first, then the costs: see rollout_closed
+    });
   }
 
-  // DdpSolver::rollout_closed_loop: u = u_bar + alpha k + K (x - x_bar) from x0, into
-  // the trial; +inf where a lane's cost is not finite. In two passes: the states and
-  // controls first (the dynamics are linear: a short recursion), then the costs, which
-  // are independent across knots, so that the knots' long model evaluations (sin/cos,
-  // sqrt, division) are not interleaved with the recursion (measured 3 % faster on the
-  // bank). Unlike the scalar rollout it does not stop at the first infinite cost; the
-  // result is the same.
+  // DdpSolver::rollout_closed_loop: u = u_bar + alpha k + K (x - x_bar); +inf where a
+  // lane's cost is not finite.
   Lanes rollout_closed(double alpha) {
-    ++work_.rollouts;
-    const int H = config_.horizon;
-    Trajectory& tr = *trial_;
-    const Trajectory& cur = *cur_;
-    for (int i = 0; i < 4; ++i) tr.knot[0].x[i] = p_.x0[i];
-    for (int t = 0; t < H; ++t) {
-      Knot& k = tr.knot[t];
-      const Knot& b = cur.knot[t];
+    return finite_or_inf(rollout([&](int t, Knot& k, const Knot& b) {
       const Lanes dx0 = k.x[0] - b.x[0], dx1 = k.x[1] - b.x[1], dx2 = k.x[2] - b.x[2], dx3 = k.x[3] - b.x[3];
       for (int j = 0; j < 2; ++j) {
         const Lanes* K = gain_[t][j];
         k.u[j] = (b.u[j] + alpha * ff_[t][j]) + (((K[0] * dx0 + K[1] * dx1) + K[2] * dx2) + K[3] * dx3);
       }
-      dynamics(k, tr.knot[t + 1]);
-    }
-    return finite_or_inf(trajectory_cost(tr));
+    }));
   }
 
   // The running costs of a trajectory whose states and controls are set (evaluating
