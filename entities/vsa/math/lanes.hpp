@@ -4,7 +4,7 @@
 // One idea: GCC's vector extension types behave like double for + - * / and comparisons,
 // element by element, and the compiler maps them to whatever the target has (one AVX
 // register, two SSE2 registers). So the kernel reads like the scalar code it mirrors;
-// a branch on a condition becomes select(mask, a, b) plus, where it saves work, a test
+// a branch on a condition becomes `mask ? a : b` lane by lane plus, where it saves work, a test
 // of any() / all() lanes.
 //
 // Only the kernel includes this header, and everything here has internal linkage (the
@@ -35,9 +35,7 @@ using Lanes = double __attribute__((vector_size(8 * kWidth)));
 using Mask = decltype(Lanes{} < Lanes{});
 
 [[gnu::always_inline]] inline Lanes splat(double v) { return Lanes{} + v; }
-[[gnu::always_inline]] inline Lanes select(Mask m, Lanes a, Lanes b) { return m ? a : b; }
 [[gnu::always_inline]] inline Lanes max(Lanes a, Lanes b) { return a > b ? a : b; }
-[[gnu::always_inline]] inline Lanes min(Lanes a, Lanes b) { return a < b ? a : b; }
 [[gnu::always_inline]] inline Lanes abs(Lanes a) { return a < 0.0 ? -a : a; }
 // Finite (not inf, not NaN): x - x is 0 exactly then, NaN otherwise.
 [[gnu::always_inline]] inline Mask finite(Lanes x) { return (x - x) == 0.0; }
