@@ -229,6 +229,63 @@ void BM_LanesWarmTick(benchmark::State& state) {
   state.SetLabel(lanes.instruction_set());
 }
 
+// BM_DdpIterationsWarm through the MPC, for one scalar VsaMpc and for a lockstep group
+// of 4 (range(0) = 0 / 1), per joint: each lane's plan solved to convergence for
+// tau* = 10 + 0.1 l N m seeds every benchmark iteration, whose tick moves the reference
+// to 10.5 + 0.1 l N m and runs exactly range(2) iterations (stopping tests off). The
+// slope of us_per_joint over range(2) is one DDP iteration of one joint; the intercept is
+// the seed's rollout and the MPC's per-tick logic. range(1): the model.
+void BM_MpcIterations(benchmark::State& state) {
+  const bool lockstep = state.range(0) == 1;
+  const ActuatorModel& model = model_for(static_cast<int>(state.range(1)));
+  const int joints = lockstep ? VsaMpcLanes::kWidth : 1;
+  std::vector<VsaMpcInput> inputs(joints);
+  std::vector<std::vector<Eigen::Vector2d>> plans(joints);
+  VsaMpcSettings prep = settings_for(model);
+  prep.max_iterations = 200;
+  prep.expected_decrease_tolerance = 1e-14;
+  prep.step_tolerance = 0.0;
+  prep.model_agreement_tolerance = 0.0;
+  for (int l = 0; l < joints; ++l) {
+    inputs[l].state = Eigen::Vector4d(0.0, mid_x2(model), 0.0, 0.0);
+    inputs[l].torque_ref = 10.0 + 0.1 * l;
+    VsaMpc mpc(model, prep);
+    mpc.step(inputs[l]);
+    for (int t = 0; t < prep.horizon; ++t) plans[l].push_back(mpc.solver().control(t));
+    inputs[l].torque_ref += 0.5;
+  }
+  VsaMpcSettings timed = prep;
+  timed.max_iterations = static_cast<int>(state.range(2));
+  timed.expected_decrease_tolerance = -1.0;  // never "converged": every iteration runs
+  std::vector<const ActuatorModel*> models(joints, &model);
+  std::vector<VsaMpcSettings> settings(joints, timed);
+  std::unique_ptr<VsaMpcLanes> lanes;
+  std::unique_ptr<VsaMpc> scalar;
+  if (lockstep) {
+    lanes = std::make_unique<VsaMpcLanes>(models, settings);
+  } else {
+    scalar = std::make_unique<VsaMpc>(model, timed);
+  }
+  double rollouts = 0;
+  long solves = 0;
+  for (auto _ : state) {
+    if (lockstep) {
+      for (int l = 0; l < joints; ++l) lanes->seed(l, plans[l]);
+      lanes->step(inputs);
+    } else {
+      scalar->seed(plans[0]);
+      scalar->step(inputs[0]);
+    }
+    for (int l = 0; l < joints; ++l) {
+      rollouts += (lockstep ? lanes->output(l) : scalar->output()).stats.line_search_trials;
+    }
+    ++solves;
+  }
+  state.counters["rollouts_per_solve"] = rollouts / (joints * static_cast<double>(solves));
+  state.counters["us_per_joint"] = benchmark::Counter(static_cast<double>(solves) * joints * 1e-6,
+                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 }  // namespace
 
 BENCHMARK(BM_SolveColdRolloutOnly)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
@@ -236,5 +293,6 @@ BENCHMARK(BM_SolveColdOneIteration)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecon
 BENCHMARK(BM_DdpIterationsWarm)->ArgsProduct({{0, 1}, {1, 2, 3}})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcWarmTick)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LanesWarmTick)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MpcIterations)->ArgsProduct({{0, 1}, {0, 1}, {1, 2, 3}})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Bank30Tick)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Bank30TickBank)->ArgsProduct({{0, 1, 2}, {0, 1}})->Unit(benchmark::kMicrosecond);

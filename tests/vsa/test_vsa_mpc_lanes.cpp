@@ -329,6 +329,59 @@ TEST(VsaMpcLanes, ALanesResultDoesNotDependOnTheOtherLanes) {
   EXPECT_GT(regularised, 0) << "the other lanes did not need regularisation: the test shows nothing";
 }
 
+TEST(VsaMpcLanes, ASeededPlanStartsTheNextSolveAsInTheScalarMpc) {
+  // Each lane's plan solved for tau* = 6 + l N m seeds the lanes and scalar MPCs that
+  // have run warm ticks elsewhere; their next tick, for 6.5 + l N m, must start from the
+  // seed (not from the shifted warm plan, not from zeros) and agree to rounding.
+  Models m;
+  const std::vector<const ActuatorModel*> models = m.awas_lanes();
+  std::vector<VsaMpcSettings> settings(4);
+  for (int l = 0; l < 4; ++l) settings[l].weights = default_weights(*models[l]);
+  VsaMpcLanes lanes(models, settings, LaneInstructionSet::kBaseline);
+  std::vector<std::unique_ptr<VsaMpc>> scalar;
+  std::vector<VsaMpcInput> in(4);
+  std::vector<std::vector<Eigen::Vector2d>> plans(4);
+  for (int l = 0; l < 4; ++l) {
+    scalar.push_back(std::make_unique<VsaMpc>(*models[l], settings[l]));
+    in[l].state = Eigen::Vector4d(0.0, 0.06, 0.0, 0.0);
+    in[l].torque_ref = 6.0 + l;
+    VsaMpc source(*models[l], settings[l]);
+    source.step(in[l]);
+    for (int t = 0; t < settings[l].horizon; ++t) plans[l].push_back(source.solver().control(t));
+  }
+  // Warm starts to be forgotten: a few ticks at another reference.
+  std::vector<VsaMpcInput> other = in;
+  for (auto& o : other) o.torque_ref = -2.0;
+  for (int tick = 0; tick < 3; ++tick) {
+    lanes.step(other);
+    for (int l = 0; l < 4; ++l) scalar[l]->step(other[l]);
+  }
+  for (int l = 0; l < 4; ++l) {
+    lanes.seed(l, plans[l]);
+    scalar[l]->seed(plans[l]);
+    in[l].torque_ref += 0.5;
+  }
+  lanes.step(in);
+  for (int l = 0; l < 4; ++l) {
+    const VsaMpcOutput& s = scalar[l]->step(in[l]);
+    const VsaMpcOutput& v = lanes.output(l);
+    EXPECT_FALSE(s.stats.from_shifted);
+    EXPECT_FALSE(v.stats.from_shifted);
+    EXPECT_EQ(v.stats.iterations, s.stats.iterations) << "lane " << l;
+    EXPECT_NEAR(v.stats.initial_cost, s.stats.initial_cost, 1e-12 * s.stats.initial_cost);
+    EXPECT_NEAR(v.control[0], s.control[0], 1e-9 * models[l]->limits().x1_accel_max);
+    EXPECT_NEAR(v.control[1], s.control[1], 1e-9 * models[l]->limits().x2_accel_max);
+    // The seed's rollout is the initial cost: below that of zero controls (the spring
+    // stays at rest, 6.5 + l N m from the reference at every knot; most of that error is
+    // unavoidable in 2.5 ms, so the seed saves 30-40 % of it), and the solve from the
+    // seed needs fewer iterations.
+    VsaMpc zero(*models[l], settings[l]);
+    const DdpStatistics from_zero = zero.step(in[l]).stats;
+    EXPECT_LT(s.stats.initial_cost, 0.8 * from_zero.initial_cost) << "lane " << l;
+    EXPECT_LT(s.stats.iterations, from_zero.iterations) << "lane " << l;
+  }
+}
+
 TEST(VsaMpcLanes, RefusesJointsThatCannotShareLanesWithAClearMessage) {
   Models m;
   std::vector<const ActuatorModel*> mixed = {&m.awas[0], &m.maccepa[0]};

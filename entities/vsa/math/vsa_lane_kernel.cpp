@@ -152,6 +152,13 @@ class Impl final : public Kernel {
     valid_ &= ~(1 << lane);
   }
 
+  void seed(int lane, const double (*plan)[2], int length) override {
+    reset(lane);
+    for (int t = 0; t < length && t < kMaxHorizon; ++t) {
+      for (int j = 0; j < 2; ++j) cur_->knot[t].u[j][lane] = plan[t][j];
+    }
+  }
+
   const KernelWork& work() const override { return work_; }
   double torque(int lane, int t) const override { return cur_->knot[t].m.torque[lane]; }
   double stiffness(int lane, int t) const override { return cur_->knot[t].m.stiffness[lane]; }

@@ -83,6 +83,9 @@ class Kernel {
   virtual void configure(const KernelConfig& config) = 0;
   // Forget a lane's warm start: zero controls, no valid trajectory.
   virtual void reset(int lane) = 0;
+  // reset(), then the lane's next solve starts from these controls (length <= horizon;
+  // the samples after them are zero).
+  virtual void seed(int lane, const double (*plan)[2], int length) = 0;
   // One MPC tick for the lanes whose bit is set in `active`: the warm ones (bit set in
   // `warm`) are first shifted by one sample, then every active lane is solved from its
   // problem's x0. Results of inactive lanes are untouched. Allocates nothing.

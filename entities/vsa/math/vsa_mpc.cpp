@@ -115,6 +115,12 @@ void VsaMpc::reset() {
   output_ = VsaMpcOutput{};
 }
 
+void VsaMpc::seed(std::span<const Eigen::Vector2d> plan) {
+  reset();
+  const int n = std::min(static_cast<int>(plan.size()), settings_.horizon);
+  for (int t = 0; t < n; ++t) solver_.set_control(t, plan[t]);
+}
+
 void VsaMpc::set_bounds_for(const VsaMpcInput& in) {
   const VsaBounds nominal = problem_.bounds_from_model();
   VsaBounds b = nominal;

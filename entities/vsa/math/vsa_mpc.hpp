@@ -32,6 +32,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <span>
 
 namespace sotvsa::vsa {
 
@@ -108,6 +109,10 @@ class VsaMpc {
 
   // Forget the warm start (next solve starts from zero controls).
   void reset();
+  // Forget the warm start and start the next solve from `plan` instead of zero controls
+  // (e.g. a planner's guess; the benchmarks time DDP iterations from a fixed guess).
+  // Samples past plan's end are zero; at most `horizon` are used.
+  void seed(std::span<const Eigen::Vector2d> plan);
 
   // Change the stiffness-tracking weights between two ticks (a stiffness reference that
   // appears or disappears) without reconfiguring: the warm start and the safe plan are

@@ -4,6 +4,7 @@
 #include "vsa/math/maccepa_model.hpp"
 #include "vsa/math/vsa_lane_kernel.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -118,6 +119,17 @@ VsaMpcLanes::~VsaMpcLanes() = default;
 void VsaMpcLanes::reset() {
   for (int l = 0; l < size_; ++l) mpcs_[l]->reset();
   for (int l = 0; l < kWidth; ++l) kernel_->reset(l);
+}
+
+void VsaMpcLanes::seed(int lane, std::span<const Eigen::Vector2d> plan) {
+  mpcs_[lane]->reset();
+  double controls[lane_kernel::kMaxHorizon][2];
+  const int n = std::min(static_cast<int>(plan.size()), mpcs_[lane]->settings().horizon);
+  for (int t = 0; t < n; ++t) {
+    controls[t][0] = plan[t][0];
+    controls[t][1] = plan[t][1];
+  }
+  kernel_->seed(lane, controls, n);
 }
 
 void VsaMpcLanes::set_stiffness_weights(int lane, double running, double terminal) {

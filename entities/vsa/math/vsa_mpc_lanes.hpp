@@ -54,6 +54,8 @@ class VsaMpcLanes {
   int size() const { return size_; }
   // Forget every lane's warm start.
   void reset();
+  // VsaMpc::seed for one lane.
+  void seed(int lane, std::span<const Eigen::Vector2d> plan);
   void set_stiffness_weights(int lane, double running, double terminal);
 
   // One tick of every lane: inputs.size() == size(). Allocation-free, exception-free;
