@@ -140,7 +140,8 @@ void BM_Bank30Tick(benchmark::State& state) {
 // 200 Hz samples held, as BM_Bank30Tick (a step at every sample: ~20 iterations then);
 // 1 = the same samples with a first-order hold, i.e. extrapolated from the last two
 // samples with their slope previewed (torque_ref_rate), what a joint stage fed at
-// 200 Hz can do without adding delay.
+// 200 Hz can do without adding delay; 2 = samples at 1 kHz held, what the whole-body
+// scripts feed (the SOT at 1 kHz, no slope).
 void BM_Bank30TickBank(benchmark::State& state) {
   std::vector<const ActuatorModel*> models;
   std::vector<VsaMpcSettings> settings;
@@ -156,14 +157,15 @@ void BM_Bank30TickBank(benchmark::State& state) {
                                      LaneInstructionSet::kScalar};
   VsaMpcBank bank(models, settings, isa[state.range(0)]);
   const bool first_order_hold = state.range(1) == 1;
+  const long ticks_per_sample = state.range(1) == 2 ? 10 : 50;  // 1 kHz or 200 Hz
   std::vector<VsaMpcInput> inputs(30);
   long tick = 0;
   double iterations = 0;
-  const double period = 50 * 1e-4;  // 200 Hz
+  const double period = static_cast<double>(ticks_per_sample) * 1e-4;
   for (auto _ : state) {
-    const long sample = tick / 50;
+    const long sample = tick / ticks_per_sample;
     const double t_held = static_cast<double>(sample) * period;
-    const double since = static_cast<double>(tick - sample * 50) * 1e-4;
+    const double since = static_cast<double>(tick - sample * ticks_per_sample) * 1e-4;
     for (int j = 0; j < 30; ++j) {
       const PlantOutput& y = plants[j]->output();
       VsaMpcInput& in = inputs[j];
@@ -295,4 +297,4 @@ BENCHMARK(BM_MpcWarmTick)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LanesWarmTick)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcIterations)->ArgsProduct({{0, 1}, {0, 1}, {1, 2, 3}})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Bank30Tick)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Bank30TickBank)->ArgsProduct({{0, 1, 2}, {0, 1}})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Bank30TickBank)->ArgsProduct({{0, 1, 2}, {0, 1, 2}})->Unit(benchmark::kMicrosecond);

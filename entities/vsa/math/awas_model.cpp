@@ -40,10 +40,11 @@ void AwasModel::evaluate(double x1, double x2, SpringMaps& m, MapOrder order) co
   double s, c;
   small_angle_sincos(2.0 * x1, s, c);
   SpringTerms<double> t;
-  awas_spring(k_, x2, s, c, t);
+  awas_torque_terms(k_, x2, s, c, t);
   m.torque = t.torque;
   m.stiffness = t.stiffness;
   if (order == MapOrder::kValue) return;
+  awas_stiffness_gradient(k_, x2, s, c, t);
   // d/d phi and d/d r of tau and K.
   m.torque_gradient << t.torque_dx1, t.torque_dx2;
   m.stiffness_gradient << t.stiffness_dx1, t.stiffness_dx2;

@@ -51,10 +51,11 @@ void MaccepaModel::evaluate(double x1, double x2, SpringMaps& m, MapOrder order)
   const double inv_l = 1.0 / std::sqrt(maccepa_length_squared(b_, c_, c));
   MaccepaTerms<double> q;
   SpringTerms<double> t;
-  maccepa_spring(k_, b_, c_, x2, s, c, inv_l, q, t);
+  maccepa_torque_terms(k_, b_, c_, x2, s, c, inv_l, q, t);
   m.torque = t.torque;
   m.stiffness = t.stiffness;
   if (order == MapOrder::kValue) return;
+  maccepa_stiffness_gradient(s, c, inv_l, q, t);
   m.torque_gradient << t.torque_dx1, t.torque_dx2;
   m.stiffness_gradient << t.stiffness_dx1, t.stiffness_dx2;
   if (order == MapOrder::kGradient) return;

@@ -72,6 +72,8 @@ struct Params {
   Lanes law[3];
   const void* model[kLanes];
   Lanes w_tau, w_T, w_k, w_kT, q[2], v[2], w_r, n, x2nom, w_b;
+  // Twice the weights: the derivatives' first factors, once per solve (load()).
+  Lanes tw_tau, tw_T, tw_k, tw_kT, tq[2], tv[2], tw_r, tn;
   Lanes tau_ref, tau_step, tau_rate, k_ref;
   Lanes smin[4], smax[4], cmin[2], cmax[2], stop_min[2], stop_max[2];
   Lanes seps[4], sfmin[4], sfmax[4], ceps[2], cfmin[2], cfmax[2];
@@ -264,18 +266,37 @@ class Impl final : public Kernel {
     }
     for (int i = 0; i < 4; ++i) p.sie2[i] = 1.0 / (p.seps[i] * p.seps[i]);
     for (int j = 0; j < 2; ++j) p.cie2[j] = 1.0 / (p.ceps[j] * p.ceps[j]);
+    p.tw_tau = 2.0 * p.w_tau;
+    p.tw_T = 2.0 * p.w_T;
+    p.tw_k = 2.0 * p.w_k;
+    p.tw_kT = 2.0 * p.w_kT;
+    p.tw_r = 2.0 * p.w_r;
+    p.tn = 2.0 * p.n;
+    for (int j = 0; j < 2; ++j) {
+      p.tq[j] = 2.0 * p.q[j];
+      p.tv[j] = 2.0 * p.v[j];
+    }
+    // Every lane, padding included (its arithmetic must stay that of a real problem).
+    stiffness_tracked_ = lanes::any((p.w_k != 0.0) | (p.w_kT != 0.0));
   }
 
   // ---- The problem (vsa_problem.cpp) ----
 
-  // ActuatorModel::evaluate at kGradient.
+  // ActuatorModel::evaluate at kGradient. The stiffness's gradient only where a lane
+  // tracks a stiffness (otherwise its weight is 0 and the gradient 0 is never used; for
+  // MACCEPA it is a third of the law's arithmetic).
   SOTVSA_INLINE void evaluate(Lanes x1, Lanes x2, Maps& m) const {
     SpringTerms<Lanes> t;
     switch (config_.law) {
       case SpringLaw::kAwas: {
         Lanes s, c;
         sincos_lanes(2.0 * x1, s, c);
-        awas_spring(p_.law[0], x2, s, c, t);
+        awas_torque_terms(p_.law[0], x2, s, c, t);
+        if (stiffness_tracked_) {
+          awas_stiffness_gradient(p_.law[0], x2, s, c, t);
+        } else {
+          t.stiffness_dx1 = t.stiffness_dx2 = Lanes{};
+        }
         break;
       }
       case SpringLaw::kMaccepa: {
@@ -283,7 +304,12 @@ class Impl final : public Kernel {
         sincos_lanes(x1, s, c);
         const Lanes inv_l = 1.0 / lanes::sqrt(maccepa_length_squared(p_.law[1], p_.law[2], c));
         MaccepaTerms<Lanes> q;
-        maccepa_spring(p_.law[0], p_.law[1], p_.law[2], x2, s, c, inv_l, q, t);
+        maccepa_torque_terms(p_.law[0], p_.law[1], p_.law[2], x2, s, c, inv_l, q, t);
+        if (stiffness_tracked_) {
+          maccepa_stiffness_gradient(s, c, inv_l, q, t);
+        } else {
+          t.stiffness_dx1 = t.stiffness_dx2 = Lanes{};
+        }
         break;
       }
       case SpringLaw::kCallback:
@@ -418,36 +444,42 @@ class Impl final : public Kernel {
   }
 
   // VsaProblem::state_derivatives (Gauss-Newton) into lx and the lxx entries given.
-  SOTVSA_INLINE void state_derivatives(int t, const Knot& k, Lanes w_tau, Lanes w_k, Lanes* lx, Lanes& h11,
+  // tw_tau, tw_k: twice the torque and stiffness weights (each product below is the
+  // scalar code's, whose first factor is 2.0 * w). The stiffness terms only where a
+  // lane tracks a stiffness: with w_K = 0 they add exact zeros, which the scalar code
+  // skips too.
+  SOTVSA_INLINE void state_derivatives(int t, const Knot& k, Lanes tw_tau, Lanes tw_k, Lanes* lx, Lanes& h11,
                                        Lanes& h12, Lanes& h22, Lanes& l22, Lanes& l23, Lanes& l33,
                                        Lanes* diag) const {
     const Maps& m = k.m;
     const Lanes* x = k.x;
-    const Lanes g_tau = 2.0 * w_tau * (m.torque - (p_.tau_ref + p_.tau_step * static_cast<double>(t)));
+    const Lanes g_tau = tw_tau * (m.torque - (p_.tau_ref + p_.tau_step * static_cast<double>(t)));
     const Lanes gx1 = m.gt0, gx2 = m.gt1;
-    h11 = 2.0 * w_tau * gx1 * gx1;
-    h12 = 2.0 * w_tau * gx1 * gx2;
-    h22 = 2.0 * w_tau * gx2 * gx2;
+    h11 = tw_tau * gx1 * gx1;
+    h12 = tw_tau * gx1 * gx2;
+    h22 = tw_tau * gx2 * gx2;
     lx[0] = g_tau * gx1;
-    lx[1] = g_tau * gx2 + 2.0 * p_.n * (x[1] - p_.x2nom);
-    lx[2] = 2.0 * p_.v[0] * x[2];
-    lx[3] = 2.0 * p_.v[1] * x[3];
-    const Lanes g_k = 2.0 * w_k * (m.stiffness - p_.k_ref);
-    lx[0] += g_k * m.gk0;
-    lx[1] += g_k * m.gk1;
-    h11 += 2.0 * w_k * m.gk0 * m.gk0;
-    h12 += 2.0 * w_k * m.gk0 * m.gk1;
-    h22 += 2.0 * w_k * m.gk1 * m.gk1;
-    h22 += 2.0 * p_.n;
-    l22 = 2.0 * p_.v[0];
-    l33 = 2.0 * p_.v[1];
-    const Lanes w = p_.w_r;
+    lx[1] = g_tau * gx2 + p_.tn * (x[1] - p_.x2nom);
+    lx[2] = p_.tv[0] * x[2];
+    lx[3] = p_.tv[1] * x[3];
+    if (stiffness_tracked_) {
+      const Lanes g_k = tw_k * (m.stiffness - p_.k_ref);
+      lx[0] += g_k * m.gk0;
+      lx[1] += g_k * m.gk1;
+      h11 += tw_k * m.gk0 * m.gk0;
+      h12 += tw_k * m.gk0 * m.gk1;
+      h22 += tw_k * m.gk1 * m.gk1;
+    }
+    h22 += p_.tn;
+    l22 = p_.tv[0];
+    l33 = p_.tv[1];
+    const Lanes tw = p_.tw_r;
     const Lanes e_rate = gx1 * x[2] + gx2 * x[3] - p_.tau_rate;
-    lx[2] += 2.0 * w * e_rate * gx1;
-    lx[3] += 2.0 * w * e_rate * gx2;
-    l22 += 2.0 * w * gx1 * gx1;
-    l23 = 2.0 * w * gx1 * gx2;
-    l33 += 2.0 * w * gx2 * gx2;
+    lx[2] += tw * e_rate * gx1;
+    lx[3] += tw * e_rate * gx2;
+    l22 += tw * gx1 * gx1;
+    l23 = tw * gx1 * gx2;
+    l33 += tw * gx2 * gx2;
     for (int i = 0; i < 4; ++i) diag[i] = Lanes{};
     if (!lanes::all(state_inside(x))) [[unlikely]] {
       for (int i = 0; i < 4; ++i) {
@@ -461,14 +493,14 @@ class Impl final : public Kernel {
   // VsaProblem::running_cost_derivatives.
   SOTVSA_INLINE void running_derivatives(int t, const Knot& k, Running& d) const {
     Lanes diag[4];
-    state_derivatives(t, k, p_.w_tau, p_.w_k, d.lx, d.l00, d.l01, d.l11, d.l22, d.l23, d.l33, diag);
+    state_derivatives(t, k, p_.tw_tau, p_.tw_k, d.lx, d.l00, d.l01, d.l11, d.l22, d.l23, d.l33, diag);
     d.l00 += diag[0];
     d.l11 += diag[1];
     d.l22 += diag[2];
     d.l33 += diag[3];
     for (int j = 0; j < 2; ++j) {
-      d.lu[j] = 2.0 * p_.q[j] * k.u[j];
-      d.luu[j] = 2.0 * p_.q[j];
+      d.lu[j] = p_.tq[j] * k.u[j];
+      d.luu[j] = p_.tq[j];
     }
     if (!lanes::all(control_inside(k.u))) [[unlikely]] {
       for (int j = 0; j < 2; ++j) {
@@ -482,7 +514,7 @@ class Impl final : public Kernel {
   // VsaProblem::terminal_cost_derivatives.
   void terminal_derivatives(const Knot& k, Terminal& d) const {
     Lanes h11, h12, h22, l22, l23, l33, diag[4];
-    state_derivatives(config_.horizon, k, p_.w_T, p_.w_kT, d.lx, h11, h12, h22, l22, l23, l33, diag);
+    state_derivatives(config_.horizon, k, p_.tw_T, p_.tw_kT, d.lx, h11, h12, h22, l22, l23, l33, diag);
     for (auto& row : d.lxx) for (auto& e : row) e = Lanes{};
     d.lxx[0][0] = h11 + diag[0];
     d.lxx[0][1] = d.lxx[1][0] = h12;
@@ -1088,6 +1120,7 @@ class Impl final : public Kernel {
   Lanes cost_{}, dv1_{}, dv2_{}, gradient_{}, step_{};
   Lanes vx0_[4]{}, vxx0_[4][4]{};
   int valid_ = 0;
+  bool stiffness_tracked_ = true;  // some lane has a stiffness weight (load())
   double mu_[kLanes] = {};
   bool converged_[kLanes] = {};
   DdpStatistics stats_[kLanes]{};
