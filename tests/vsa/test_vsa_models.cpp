@@ -121,6 +121,19 @@ TEST(ActuatorModel, InconsistentParameterIsRejectedAndLeavesTheModelUnchanged) {
   EXPECT_DOUBLE_EQ(model.limits().x1_min, -0.6);
 }
 
+TEST(ActuatorModel, ItsRevisionChangesWithEveryParameterChangeOnly) {
+  AwasModel a;
+  const AwasModel copy = a;
+  EXPECT_EQ(copy.revision(), a.revision());  // equal parameters
+  EXPECT_NE(AwasModel().revision(), a.revision());
+  const auto before = a.revision();
+  EXPECT_THROW(a.set_parameter("x1_min", 1.0), std::invalid_argument);  // min > max: refused
+  EXPECT_EQ(a.revision(), before);
+  a.set_parameter("x1_accel_max", 1000.0);
+  EXPECT_NE(a.revision(), before);
+  EXPECT_NE(a.revision(), copy.revision());
+}
+
 TEST(SeaModel, IsALinearSpringThroughTheSameInterface) {
   SeaModel model;
   model.set_parameter("k", 500.0);

@@ -75,6 +75,26 @@ TEST(VsaMpc, ANonFiniteStateWithNoPlanLeftBrakesWithFiniteCommands) {
   }
 }
 
+TEST(VsaMpc, AModelLimitChangedBetweenTicksIsUsedAtTheNextTick) {
+  // The barrier margins and braking deceleration are cached from the model's ranges;
+  // a limit set from Lua between two ticks must reach the next solve.
+  AwasModel model;
+  VsaMpc mpc(model);
+  VsaMpcInput in;
+  in.state = Eigen::Vector4d(0.0, 0.06, 0.0, 0.0);
+  in.torque_ref = 5.0;
+  mpc.step(in);
+  const double margin = default_weights(model).accel_barrier_margin;
+  EXPECT_DOUBLE_EQ(mpc.problem().braking_accel()[0], 2000.0 - margin * 4000.0);
+  model.set_parameter("x1_accel_max", 1000.0);
+  mpc.step(in);
+  EXPECT_DOUBLE_EQ(mpc.problem().margins().control_eps[0], margin * 2000.0);
+  EXPECT_DOUBLE_EQ(mpc.problem().braking_accel()[0], 1000.0 - margin * 2000.0);
+  EXPECT_DOUBLE_EQ(mpc.problem().bounds().control_max[0], 1000.0);
+  EXPECT_DOUBLE_EQ(mpc.problem().margins().control_free_max[0], 1000.0 - margin * 2000.0);
+  EXPECT_LE(std::abs(mpc.output().control[0]), 1000.0);
+}
+
 TEST(VsaMpc, ConfigurationRejectsBadSettingsWithAClearMessage) {
   AwasModel model;
   VsaMpc mpc(model);

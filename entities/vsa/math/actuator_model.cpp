@@ -1,6 +1,7 @@
 #include "vsa/math/actuator_model.hpp"
 
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 
@@ -64,6 +65,12 @@ void ActuatorModel::set_parameter(std::string_view name, double value) {
     *slot = previous;  // leave the model as it was: a bad Lua line must not break a run
     throw;
   }
+  revision_ = next_revision();
+}
+
+std::uint64_t ActuatorModel::next_revision() {
+  static std::atomic<std::uint64_t> counter{0};
+  return ++counter;
 }
 
 double ActuatorModel::parameter(std::string_view name) const {

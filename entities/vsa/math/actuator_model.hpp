@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <span>
 #include <string>
 #include <string_view>
@@ -65,6 +66,10 @@ class ActuatorModel {
   virtual void evaluate(double x1, double x2, SpringMaps& maps, MapOrder order) const = 0;
 
   const ActuatorLimits& limits() const { return limits_; }
+  // Changes whenever a parameter does (set_parameter): a cache of something derived
+  // from the parameters is valid while this is the same. Unique across models, and a
+  // copy carries its source's (equal revisions mean equal parameters).
+  std::uint64_t revision() const { return revision_; }
 
   // Set / read a parameter by name; limits are parameters too ("x1_min", ...). Throws
   // std::invalid_argument naming the model, the bad name and the valid names.
@@ -93,6 +98,9 @@ class ActuatorModel {
 
  private:
   double* find_parameter(std::string_view name) const;
+  static std::uint64_t next_revision();
+
+  std::uint64_t revision_ = next_revision();
 };
 
 }  // namespace sotvsa::vsa

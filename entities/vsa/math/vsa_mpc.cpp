@@ -122,7 +122,7 @@ void VsaMpc::seed(std::span<const Eigen::Vector2d> plan) {
 }
 
 void VsaMpc::set_bounds_for(const VsaMpcInput& in) {
-  const VsaBounds nominal = problem_.bounds_from_model();
+  const VsaBounds& nominal = problem_.nominal_bounds();
   VsaBounds b = nominal;
   // theta1' = x1' + q' must stay within the motor's rate limit.
   b.state_min[2] -= in.link_rate;

@@ -43,6 +43,7 @@ VsaBounds VsaProblem::bounds_from_model() const {
 void VsaProblem::set_weights(const VsaCostWeights& w) {
   weights_ = w;
   rollout_order_ = w.gauss_newton ? MapOrder::kGradient : MapOrder::kHessian;
+  refresh_nominal();  // the margin fractions may have changed
   update_margins();
 }
 
@@ -51,25 +52,36 @@ void VsaProblem::set_bounds(const VsaBounds& bounds) {
   update_margins();
 }
 
-void VsaProblem::update_margins() {
+void VsaProblem::refresh_nominal() {
   // The margins come from the model's ranges, not from the (possibly relaxed) bounds of
   // one solve, so that relaxing a bound moves the barrier without reshaping it.
-  const VsaBounds nominal = bounds_from_model();
+  nominal_ = bounds_from_model();
+  nominal_revision_ = model_->revision();
+  const VsaBounds& nominal = nominal_;
   for (int i = 0; i < 4; ++i) {
     margins_.state_eps[i] = margin(nominal.state_min[i], nominal.state_max[i], weights_.barrier_margin);
-    margins_.state_free_min[i] = bounds_.state_min[i] + margins_.state_eps[i];
-    margins_.state_free_max[i] = bounds_.state_max[i] - margins_.state_eps[i];
   }
   for (int i = 0; i < 2; ++i) {
     margins_.control_eps[i] = margin(nominal.control_min[i], nominal.control_max[i], weights_.accel_barrier_margin);
-    margins_.control_free_min[i] = bounds_.control_min[i] + margins_.control_eps[i];
-    margins_.control_free_max[i] = bounds_.control_max[i] - margins_.control_eps[i];
     // Braking at the edge of the acceleration barrier's free zone: the plan must be able
     // to stop without even touching that barrier, which leaves the rest of the
     // acceleration range (0.4 a_max by default) to absorb what the prediction misses
     // (the link's motion, the one-tick-late feed-forward).
     braking_accel_[i] = std::isfinite(nominal.control_max[i]) ? nominal.control_max[i] - margins_.control_eps[i] : 0.0;
     fallback_accel_[i] = std::isfinite(nominal.control_max[i]) ? 0.95 * nominal.control_max[i] : 0.0;
+  }
+}
+
+void VsaProblem::update_margins() {
+  // Per tick (set_bounds): only the free zones follow the bounds.
+  if (model_->revision() != nominal_revision_) refresh_nominal();
+  for (int i = 0; i < 4; ++i) {
+    margins_.state_free_min[i] = bounds_.state_min[i] + margins_.state_eps[i];
+    margins_.state_free_max[i] = bounds_.state_max[i] - margins_.state_eps[i];
+  }
+  for (int i = 0; i < 2; ++i) {
+    margins_.control_free_min[i] = bounds_.control_min[i] + margins_.control_eps[i];
+    margins_.control_free_max[i] = bounds_.control_max[i] - margins_.control_eps[i];
   }
 }
 

@@ -30,6 +30,8 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
+
 namespace sotvsa::vsa {
 
 struct VsaCostWeights {
@@ -90,6 +92,12 @@ class VsaProblem {
   const VsaCostWeights& weights() const { return weights_; }
   // Bounds from the model's limits (the default).
   VsaBounds bounds_from_model() const;
+  // The same, cached until the model's parameters change (ActuatorModel::revision):
+  // what the barrier margins are sized from.
+  const VsaBounds& nominal_bounds() {
+    if (model_->revision() != nominal_revision_) refresh_nominal();
+    return nominal_;
+  }
   void set_bounds(const VsaBounds& bounds);
   const VsaBounds& bounds() const { return bounds_; }
   const ActuatorModel& model() const { return *model_; }
@@ -157,6 +165,9 @@ class VsaProblem {
                          CostDerivatives<nx, nu>& out) const;
   // Barrier of the stopping points; adds its gradient and Gauss-Newton Hessian if given.
   double braking_barrier(const State& x, Eigen::Vector4d* gradient, Eigen::Matrix4d* hessian) const;
+  // The margins, braking and fallback accelerations from the model's ranges; then the
+  // free zones of the current bounds.
+  void refresh_nominal();
   void update_margins();
 
   const ActuatorModel* model_;
@@ -164,6 +175,8 @@ class VsaProblem {
   VsaCostWeights weights_;
   VsaBounds bounds_;
   BarrierMargins margins_;
+  VsaBounds nominal_;
+  std::uint64_t nominal_revision_ = 0;  // model revision nominal_ was computed at
   Eigen::Vector2d braking_accel_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d fallback_accel_ = Eigen::Vector2d::Zero();
   double torque_ref_ = 0.0;
