@@ -52,8 +52,18 @@ struct Knot {
   Lanes u[2];
   Maps m;
 };
+// The knots of a plan, t = 0 .. horizon, at knot[t]: a window that slides along its
+// storage, so that the MPC's shift by one sample is a pointer increment instead of a
+// copy of every knot (Impl::shift; both trajectories' windows move together). Not
+// copyable: knot points into the object's own storage.
+inline constexpr int kWindowSlack = kMaxHorizon;  // slides before the window is copied back
 struct Trajectory {
-  Knot knot[kMaxHorizon + 1];
+  Knot storage[kMaxHorizon + 1 + kWindowSlack];
+  Knot* knot = storage;
+  Trajectory() = default;
+  Trajectory(const Trajectory&) = delete;
+  Trajectory& operator=(const Trajectory&) = delete;
+  int offset() const { return static_cast<int>(knot - storage); }
 };
 // Running-cost derivatives (CostDerivatives) with the VsaProblem's structure: lux = 0,
 // luu diagonal, lxx without position-velocity coupling.
@@ -575,23 +585,40 @@ class Impl final : public Kernel {
     const int H = config_.horizon;
     const Mask m = lanes::mask_of_bits(mask);
     Trajectory& cur = *cur_;
-    for (int t = 0; t + 1 < H; ++t) {
-      for (int j = 0; j < 2; ++j) cur.knot[t].u[j] = m ? cur.knot[t + 1].u[j] : cur.knot[t].u[j];
-    }
     const int valid = mask & valid_;
-    if (valid == 0) return 0;
-    const Mask v = lanes::mask_of_bits(valid);
-    for (int t = 0; t < H; ++t) {
-      Knot& k = cur.knot[t];
-      const Knot& n = cur.knot[t + 1];
-      for (int i = 0; i < 4; ++i) k.x[i] = v ? n.x[i] : k.x[i];
-      k.m.torque = v ? n.m.torque : k.m.torque;
-      k.m.stiffness = v ? n.m.stiffness : k.m.stiffness;
-      k.m.gt0 = v ? n.m.gt0 : k.m.gt0;
-      k.m.gt1 = v ? n.m.gt1 : k.m.gt1;
-      k.m.gk0 = v ? n.m.gk0 : k.m.gk0;
-      k.m.gk1 = v ? n.m.gk1 : k.m.gk1;
+    if ((valid | config_.padding) == lanes::kAllLanes) {
+      // Every used lane shifts its whole plan: slide the window by one knot. Knot t is
+      // then the old knot t + 1 (states, controls, model data), as the copy below would
+      // make it, but for the control of the new last running knot, which repeats the
+      // old last control.
+      Lanes last_u[2] = {cur.knot[H - 1].u[0], cur.knot[H - 1].u[1]};
+      if (cur.offset() == kWindowSlack) {
+        for (int t = 0; t <= kMaxHorizon; ++t) cur.storage[t] = cur.knot[t];
+        cur.knot = cur.storage;
+      }
+      ++cur.knot;
+      trial_->knot = trial_->storage + cur.offset();
+      cur.knot[H - 1].u[0] = last_u[0];
+      cur.knot[H - 1].u[1] = last_u[1];
+    } else {
+      for (int t = 0; t + 1 < H; ++t) {
+        for (int j = 0; j < 2; ++j) cur.knot[t].u[j] = m ? cur.knot[t + 1].u[j] : cur.knot[t].u[j];
+      }
+      if (valid == 0) return 0;
+      const Mask v = lanes::mask_of_bits(valid);
+      for (int t = 0; t < H; ++t) {
+        Knot& k = cur.knot[t];
+        const Knot& n = cur.knot[t + 1];
+        for (int i = 0; i < 4; ++i) k.x[i] = v ? n.x[i] : k.x[i];
+        k.m.torque = v ? n.m.torque : k.m.torque;
+        k.m.stiffness = v ? n.m.stiffness : k.m.stiffness;
+        k.m.gt0 = v ? n.m.gt0 : k.m.gt0;
+        k.m.gt1 = v ? n.m.gt1 : k.m.gt1;
+        k.m.gk0 = v ? n.m.gk0 : k.m.gk0;
+        k.m.gk1 = v ? n.m.gk1 : k.m.gk1;
+      }
     }
+    const Mask v = lanes::mask_of_bits(valid);
     // The new last knot, for the valid lanes only (the others keep theirs).
     const int last = H - 1;
     Knot scratch_last = cur.knot[last];
