@@ -13,6 +13,7 @@
 #include <benchmark/benchmark.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -160,7 +161,7 @@ void BM_Bank30TickBank(benchmark::State& state) {
   const long ticks_per_sample = state.range(1) == 2 ? 10 : 50;  // 1 kHz or 200 Hz
   std::vector<VsaMpcInput> inputs(30);
   long tick = 0;
-  double iterations = 0;
+  double iterations = 0, passes = 0, mpc_seconds = 0;
   const double period = static_cast<double>(ticks_per_sample) * 1e-4;
   for (auto _ : state) {
     const long sample = tick / ticks_per_sample;
@@ -182,7 +183,10 @@ void BM_Bank30TickBank(benchmark::State& state) {
         in.torque_ref = now_sample;
       }
     }
+    const auto mpc_start = std::chrono::steady_clock::now();
     bank.step(inputs);
+    mpc_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - mpc_start).count();
+    passes += bank.group_work().backward_passes;
     for (int j = 0; j < 30; ++j) {
       iterations += bank.output(j).stats.iterations;
       plants[j]->step(bank.output(j).motor_accel, 0.0);
@@ -190,6 +194,12 @@ void BM_Bank30TickBank(benchmark::State& state) {
     ++tick;
   }
   state.counters["iterations_per_joint_tick"] = iterations / (30.0 * static_cast<double>(tick));
+  // The MPCs alone (the bank's step, without the 30 plants).
+  state.counters["mpc_us"] = 1e6 * mpc_seconds / static_cast<double>(tick);
+  // Lockstep waste: a group's backward passes per tick against its lanes' iterations.
+  if (bank.lane_groups() > 0) {
+    state.counters["group_passes_per_tick"] = passes / (bank.lane_groups() * static_cast<double>(tick));
+  }
   state.SetLabel(bank.instruction_set());
 }
 

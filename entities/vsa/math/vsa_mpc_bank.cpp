@@ -74,6 +74,15 @@ void VsaMpcBank::step(std::span<const VsaMpcInput> inputs) {
   }
 }
 
+lane_kernel::KernelWork VsaMpcBank::group_work() const {
+  lane_kernel::KernelWork total;
+  for (const Group& g : groups_) {
+    total.backward_passes += g.lanes->group_work().backward_passes;
+    total.rollouts += g.lanes->group_work().rollouts;
+  }
+  return total;
+}
+
 const VsaMpcOutput& VsaMpcBank::output(int joint) const {
   const Slot& s = slots_[joint];
   return s.group < 0 ? scalar_[s.lane]->output() : groups_[s.group].lanes->output(s.lane);

@@ -38,6 +38,9 @@ class VsaMpcBank {
   // covers). Allocation-free, exception-free.
   void step(std::span<const VsaMpcInput> inputs);
   const VsaMpcOutput& output(int joint) const;
+  // What the lockstep groups did in the last tick, summed over them (backward passes and
+  // rollouts of whole groups: a group runs until its last lane stops).
+  lane_kernel::KernelWork group_work() const;
 
   void reset();
   void set_stiffness_weights(int joint, double running, double terminal);
