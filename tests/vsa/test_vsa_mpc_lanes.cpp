@@ -57,6 +57,7 @@ struct Scenario {
   int stiffness_weights_tick = -1;  // lane 0 gets stiffness weights at this tick
   int max_iterations = 50, horizon = 25;
   bool linearise_at_shifted_trajectory = true;
+  bool x1_rate_weight_on_lane2 = false;  // a weight the defaults leave at 0
 };
 
 void account(Comparison& c, const VsaMpcOutput& s, const VsaMpcOutput& v, const ActuatorLimits& l, int tick) {
@@ -98,6 +99,10 @@ Comparison compare(const std::vector<const ActuatorModel*>& models, LaneInstruct
     settings[j].max_iterations = sc.max_iterations;
     settings[j].horizon = sc.horizon;
     settings[j].linearise_at_shifted_trajectory = sc.linearise_at_shifted_trajectory;
+    if (sc.x1_rate_weight_on_lane2 && j == 2) {
+      const ActuatorLimits& l = models[j]->limits();
+      settings[j].weights.velocity[0] = 1e-3 / (l.x1_rate_max * l.x1_rate_max);
+    }
     scalar.push_back(std::make_unique<VsaMpc>(*models[j], settings[j]));
     plants.push_back(std::make_unique<ActuatorPlant>(*models[j], settings[j].dt));
     const ActuatorLimits& l = models[j]->limits();
@@ -283,6 +288,7 @@ TEST(VsaMpcLanes, ResetStiffnessWeightsIterationCapAndOtherSettingsAsTheScalarMp
   EXPECT_GT(capped.capped, 0);
   sc.max_iterations = 50;
   sc.linearise_at_shifted_trajectory = false;
+  sc.x1_rate_weight_on_lane2 = true;
   expect_scalar_to_rounding(compare(m.maccepa_lanes(), LaneInstructionSet::kBaseline, sc));
 }
 

@@ -288,6 +288,7 @@ class Impl final : public Kernel {
     }
     // Every lane, padding included (its arithmetic must stay that of a real problem).
     stiffness_tracked_ = lanes::any((p.w_k != 0.0) | (p.w_kT != 0.0));
+    x1_rate_weighted_ = lanes::any(p.v[0] != 0.0);
   }
 
   // ---- The problem (vsa_problem.cpp) ----
@@ -374,11 +375,19 @@ class Impl final : public Kernel {
                                           Lanes w_k) const {
     const Lanes e_tau = m.torque - (p_.tau_ref + p_.tau_step * static_cast<double>(t));
     const Lanes dx2 = x[1] - p_.x2nom;
-    Lanes cost = w_tau * e_tau * e_tau + p_.v[0] * x[2] * x[2] + p_.v[1] * x[3] * x[3] + p_.n * dx2 * dx2 +
-                 p_.w_b * barrier;
+    // The scalar code's sum, in its order; a term whose weight is 0 in every lane (the
+    // x1-rate penalty by default, the stiffness error in free-stiffness mode) adds an
+    // exact 0 there and is skipped here.
+    Lanes cost = w_tau * e_tau * e_tau;
+    if (x1_rate_weighted_) cost += p_.v[0] * x[2] * x[2];
+    cost += p_.v[1] * x[3] * x[3];
+    cost += p_.n * dx2 * dx2;
+    cost += p_.w_b * barrier;
     // A zero weight skips its term, as in the scalar code (0 * inf would be NaN).
-    const Lanes e_k = m.stiffness - p_.k_ref;
-    cost += (w_k != 0.0) ? w_k * e_k * e_k : Lanes{};
+    if (stiffness_tracked_) {
+      const Lanes e_k = m.stiffness - p_.k_ref;
+      cost += (w_k != 0.0) ? w_k * e_k * e_k : Lanes{};
+    }
     const Lanes e_rate = (m.gt0 * x[2] + m.gt1 * x[3]) - p_.tau_rate;
     cost += (p_.w_r != 0.0) ? p_.w_r * e_rate * e_rate : Lanes{};
     return (barrier < kInf) ? cost : splat(kInf);
@@ -470,7 +479,7 @@ class Impl final : public Kernel {
     h22 = tw_tau * gx2 * gx2;
     lx[0] = g_tau * gx1;
     lx[1] = g_tau * gx2 + p_.tn * (x[1] - p_.x2nom);
-    lx[2] = p_.tv[0] * x[2];
+    lx[2] = x1_rate_weighted_ ? p_.tv[0] * x[2] : Lanes{};
     lx[3] = p_.tv[1] * x[3];
     if (stiffness_tracked_) {
       const Lanes g_k = tw_k * (m.stiffness - p_.k_ref);
@@ -1148,6 +1157,7 @@ class Impl final : public Kernel {
   Lanes vx0_[4]{}, vxx0_[4][4]{};
   int valid_ = 0;
   bool stiffness_tracked_ = true;  // some lane has a stiffness weight (load())
+  bool x1_rate_weighted_ = true;   // some lane penalises x1' (load())
   double mu_[kLanes] = {};
   bool converged_[kLanes] = {};
   DdpStatistics stats_[kLanes]{};
