@@ -136,7 +136,7 @@ TEST(VsaMpcBankEntity, TheGraphIsTheCppLoopOfAnArrayAndABank) {
 
   const int ticks = 500;
   double worst_u = 0.0, worst_pred = 0.0, worst_ddq = 0.0, peak_u = 0.0, sq_error = 0.0;
-  int faults = 0, iteration_mismatches = 0;
+  int faults = 0, iteration_mismatches = 0, group_passes = 0;
   for (long k = 0; k < ticks; ++k) {
     for (int j = 0; j < kJoints; ++j) {
       q[j] = sine(kQOffset, kQAmplitude, kQFrequency, 0.0, k);
@@ -160,6 +160,8 @@ TEST(VsaMpcBankEntity, TheGraphIsTheCppLoopOfAnArrayAndABank) {
     const VectorXd tau_pred = read<VectorXd>(g, "bank.tau_pred");
     const VectorXd ddq = read<VectorXd>(g, "vsa.ddq");
     const VectorXd iterations = read<VectorXd>(g, "bank.iterations");
+    iteration_mismatches += read<VectorXd>(g, "bank.group_passes")[0] != bank.group_work().backward_passes;
+    group_passes += bank.group_work().backward_passes;
     for (int j = 0; j < kJoints; ++j) {
       worst_pred = std::max(worst_pred, std::abs(tau_pred[j] - bank.output(j).predicted_torque));
       worst_ddq = std::max(worst_ddq, std::abs(ddq[j] - read<VectorXd>(g, "vsa.ddq_" + std::to_string(j))[0]));
@@ -183,6 +185,7 @@ TEST(VsaMpcBankEntity, TheGraphIsTheCppLoopOfAnArrayAndABank) {
   EXPECT_LT(worst_pred, 1e-12);
   EXPECT_LT(worst_ddq, 1e-12);
   EXPECT_EQ(iteration_mismatches, 0);
+  EXPECT_GE(group_passes, ticks);  // at least the first step of every tick in some group
   EXPECT_EQ(faults, 0);
 }
 
@@ -276,7 +279,7 @@ TEST(VsaMpcBankEntity, ASteadyTickAllocatesNothing) {
   BankLoop loop;
   Graph& g = loop.g;
   for (const char* s : {"bank.tau_pred", "bank.K_pred", "bank.iterations", "bank.cost", "bank.solve_us", "bank.faults",
-                        "bank.fault", "bank.iterations_3", "bank.fault_3", "vsa.tau"})
+                        "bank.fault", "bank.iterations_3", "bank.fault_3", "bank.group_passes", "vsa.tau"})
     g.add_sink(g.signal(s));
   g.run(200);  // warm-up: first computations size the outputs
   EXPECT_EQ(sotvsa::test::allocations_during([&] { for (int i = 0; i < 200; ++i) g.step(); }), 0);

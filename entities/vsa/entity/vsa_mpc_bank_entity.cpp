@@ -268,6 +268,13 @@ private:
                                                        solved(t);
                                                        v.setConstant(1, solve_us_value_);
                                                      });
+  Output<VectorXd>& group_passes_ = add_output<VectorXd>(
+      "group_passes", "backward passes of the lockstep groups this tick, summed (1): a group runs until its slowest "
+      "lane stops, so this over the groups' count against the lanes' iterations is the lockstep's waste",
+      [this](VectorXd& v, Tick t) {
+        solved(t);
+        v.setConstant(1, static_cast<double>(bank_->group_work().backward_passes));
+      });
   Output<VectorXd>& faults_ = add_output<VectorXd>("faults", "1 where the joint's MPC holds a safe command (non-finite "
                                                    "input or failed solve), else 0 (N)", [this](VectorXd& v, Tick t) {
     per_joint(v, t, [](const VsaMpcOutput& o) { return o.fault ? 1.0 : 0.0; });
