@@ -292,6 +292,25 @@ TEST(VsaMpcLanes, ResetStiffnessWeightsIterationCapAndOtherSettingsAsTheScalarMp
   expect_scalar_to_rounding(compare(m.maccepa_lanes(), LaneInstructionSet::kBaseline, sc));
 }
 
+TEST(VsaMpcLanes, TheShortestAndLongestHorizonsAsTheScalarMpc) {
+  // The knots' window slides one knot per tick and is copied back every 32 ticks: at
+  // horizon 32 (the storage's whole window) and 1 (no knot but the last), over enough
+  // ticks for many slides and copies, with a NaN tick on lane 1 so that partial groups
+  // take the per-lane shift in between.
+  Models m;
+  for (int horizon : {1, 32}) {
+    Scenario sc;
+    sc.ticks = 300;
+    sc.horizon = horizon;
+    sc.nan_lane = 1;
+    sc.nan_tick = 130;
+    const Comparison c = compare(m.awas_lanes(), LaneInstructionSet::kBaseline, sc);
+    SCOPED_TRACE(horizon);
+    expect_scalar_to_rounding(c);
+    EXPECT_GT(c.faults, 0);  // the NaN tick
+  }
+}
+
 TEST(VsaMpcLanes, ALanesResultDoesNotDependOnTheOtherLanes) {
   // Lane 0 gets the same inputs in two groups whose other lanes differ (gentle pulses,
   // then 40 N m pulses that need regularisation and backtracking): its outputs must be
