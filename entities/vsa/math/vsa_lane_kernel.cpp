@@ -578,12 +578,7 @@ class Impl final : public Kernel {
       const Knot& n = trial_->knot[t];
       for (int i = 0; i < 4; ++i) c.x[i] = m ? n.x[i] : c.x[i];
       for (int j = 0; j < 2; ++j) c.u[j] = m ? n.u[j] : c.u[j];
-      c.m.torque = m ? n.m.torque : c.m.torque;
-      c.m.stiffness = m ? n.m.stiffness : c.m.stiffness;
-      c.m.gt0 = m ? n.m.gt0 : c.m.gt0;
-      c.m.gt1 = m ? n.m.gt1 : c.m.gt1;
-      c.m.gk0 = m ? n.m.gk0 : c.m.gk0;
-      c.m.gk1 = m ? n.m.gk1 : c.m.gk1;
+      c.m = select_maps(m, n.m, c.m);
     }
   }
 
@@ -619,12 +614,7 @@ class Impl final : public Kernel {
         Knot& k = cur.knot[t];
         const Knot& n = cur.knot[t + 1];
         for (int i = 0; i < 4; ++i) k.x[i] = v ? n.x[i] : k.x[i];
-        k.m.torque = v ? n.m.torque : k.m.torque;
-        k.m.stiffness = v ? n.m.stiffness : k.m.stiffness;
-        k.m.gt0 = v ? n.m.gt0 : k.m.gt0;
-        k.m.gt1 = v ? n.m.gt1 : k.m.gt1;
-        k.m.gk0 = v ? n.m.gk0 : k.m.gk0;
-        k.m.gk1 = v ? n.m.gk1 : k.m.gk1;
+        k.m = select_maps(v, n.m, k.m);
       }
     }
     const Mask v = lanes::mask_of_bits(valid);
