@@ -93,6 +93,15 @@ TEST(VsaMpc, AModelLimitChangedBetweenTicksIsUsedAtTheNextTick) {
   EXPECT_DOUBLE_EQ(mpc.problem().bounds().control_max[0], 1000.0);
   EXPECT_DOUBLE_EQ(mpc.problem().margins().control_free_max[0], 1000.0 - margin * 2000.0);
   EXPECT_LE(std::abs(mpc.output().control[0]), 1000.0);
+  // New barrier margins in the weights resize the barriers too.
+  VsaMpcSettings s = mpc.settings();
+  s.weights.accel_barrier_margin = 0.3;
+  s.weights.barrier_margin = 0.1;
+  mpc.configure(s);
+  mpc.step(in);
+  EXPECT_DOUBLE_EQ(mpc.problem().margins().control_eps[0], 0.3 * 2000.0);
+  EXPECT_DOUBLE_EQ(mpc.problem().braking_accel()[0], 1000.0 - 0.3 * 2000.0);
+  EXPECT_DOUBLE_EQ(mpc.problem().margins().state_eps[0], 0.1 * (model.limits().x1_max - model.limits().x1_min));
 }
 
 TEST(VsaMpc, ConfigurationRejectsBadSettingsWithAClearMessage) {

@@ -42,6 +42,7 @@ struct Comparison {
   // covered them: a regularised backward pass, a backtracked line search, a relaxed
   // bound, a first step from the shifted plan that was refused, the iteration cap.
   int regularised = 0, backtracked = 0, relaxed = 0, shifted_refused = 0, capped = 0;
+  bool shifted_at_weights_tick = false;  // lane 0's scalar MPC took the shifted step then
 };
 
 // The inputs of one comparison run: a pulse train per lane (different amplitudes and
@@ -58,6 +59,8 @@ struct Scenario {
   int max_iterations = 50, horizon = 25;
   bool linearise_at_shifted_trajectory = true;
   bool x1_rate_weight_on_lane2 = false;  // a weight the defaults leave at 0
+  double stiffness_weight_scale = 1.0;   // of lane 0's weights at stiffness_weights_tick
+  bool terminal_stiffness_only = false;  // ... the running one left at 0
 };
 
 void account(Comparison& c, const VsaMpcOutput& s, const VsaMpcOutput& v, const ActuatorLimits& l, int tick) {
@@ -121,8 +124,10 @@ Comparison compare(const std::vector<const ActuatorModel*>& models, LaneInstruct
     }
     if (tick == sc.stiffness_weights_tick) {
       const double k0 = models[0]->stiffness(0.0, plants[0]->output().spring_state[1]);
-      lanes.set_stiffness_weights(0, 10.0 / (k0 * k0), 100.0 / (k0 * k0));
-      scalar[0]->set_stiffness_weights(10.0 / (k0 * k0), 100.0 / (k0 * k0));
+      const double running = sc.terminal_stiffness_only ? 0.0 : sc.stiffness_weight_scale * 10.0 / (k0 * k0);
+      const double terminal = sc.stiffness_weight_scale * 100.0 / (k0 * k0);
+      lanes.set_stiffness_weights(0, running, terminal);
+      scalar[0]->set_stiffness_weights(running, terminal);
     }
     for (int j = 0; j < n; ++j) {
       const PlantOutput& y = plants[j]->output();
@@ -149,6 +154,7 @@ Comparison compare(const std::vector<const ActuatorModel*>& models, LaneInstruct
       const VsaMpcOutput& s = scalar[j]->step(inputs[j]);
       const VsaMpcOutput& v = lanes.output(j);
       account(c, s, v, models[j]->limits(), tick);
+      if (j == 0 && tick == sc.stiffness_weights_tick) c.shifted_at_weights_tick = s.stats.from_shifted;
       EXPECT_TRUE(v.control.allFinite() && v.motor_accel.allFinite());
       plants[j]->step(s.motor_accel, 0.0);
     }
@@ -309,6 +315,85 @@ TEST(VsaMpcLanes, TheShortestAndLongestHorizonsAsTheScalarMpc) {
     expect_scalar_to_rounding(c);
     EXPECT_GT(c.faults, 0);  // the NaN tick
   }
+}
+
+TEST(VsaMpcLanes, AStiffnessWeightSwitchedOnMidRunAsTheScalarMpc) {
+  // From free stiffness, where no lane needs the stiffness's gradient and the kernel does
+  // not compute it, to modest stiffness weights on lane 0 (running and terminal, or
+  // terminal only): the warm start's first step at the switch uses the knots' gradients,
+  // which must be there, as in the scalar solver's knots.
+  Models m;
+  for (bool terminal_only : {false, true}) {
+    Scenario sc;
+    sc.ticks = 400;
+    sc.stiffness_weights_tick = 150;
+    sc.stiffness_weight_scale = 1e-3;
+    sc.terminal_stiffness_only = terminal_only;
+    SCOPED_TRACE(terminal_only ? "terminal weight only" : "running and terminal weights");
+    const Comparison c = compare(m.awas_lanes(), LaneInstructionSet::kBaseline, sc);
+    expect_scalar_to_rounding(c);
+    EXPECT_TRUE(c.shifted_at_weights_tick) << "the scalar MPC refused the shifted step at the switch: nothing tested";
+  }
+}
+
+TEST(VsaMpcLanes, AModelLimitChangedBetweenTicksAsTheScalarMpc) {
+  // The lanes read the models' limits every tick; so must the scalar MPC, whose step
+  // tolerance is relative to the acceleration limits.
+  Models m;
+  const std::vector<const ActuatorModel*> models = m.awas_lanes();
+  std::vector<VsaMpcSettings> settings(4);
+  std::vector<std::unique_ptr<VsaMpc>> scalar;
+  std::vector<ActuatorPlant> plants;
+  for (int j = 0; j < 4; ++j) {
+    settings[j].weights = default_weights(*models[j]);
+    scalar.push_back(std::make_unique<VsaMpc>(*models[j], settings[j]));
+    plants.emplace_back(*models[j], 1e-4);
+    plants.back().reset(0.0, 0.06);
+  }
+  VsaMpcLanes lanes(models, settings, LaneInstructionSet::kBaseline);
+  std::vector<VsaMpcInput> in(4);
+  Comparison c;
+  for (int tick = 0; tick < 600; ++tick) {
+    if (tick == 300) {
+      for (AwasModel& model : m.awas) {
+        model.set_parameter("x1_accel_max", 500.0);
+        model.set_parameter("x2_accel_max", 5.0);
+      }
+    }
+    for (int j = 0; j < 4; ++j) {
+      const PlantOutput& y = plants[j].output();
+      in[j].state = y.spring_state;
+      in[j].link_rate = y.q_rate;
+      in[j].link_accel = y.q_accel;
+      in[j].torque_ref = ((tick + 37 * j) % 200 < 100 ? 1.0 : -0.3) * 10.0 * (1.0 - 0.15 * j);
+    }
+    lanes.step(in);
+    for (int j = 0; j < 4; ++j) {
+      const VsaMpcOutput& s = scalar[j]->step(in[j]);
+      account(c, s, lanes.output(j), models[j]->limits(), tick);
+      plants[j].step(s.motor_accel, 0.0);
+    }
+  }
+  expect_scalar_to_rounding(c);
+  EXPECT_LE(std::abs(lanes.output(0).control[0]), 500.0);
+}
+
+TEST(VsaMpcLanes, GroupWorkIsNoneAfterATickThatSolvedNoLaneAndBadLanesAreRefused) {
+  Models m;
+  const std::vector<const ActuatorModel*> models = m.awas_lanes();
+  std::vector<VsaMpcSettings> settings(4);
+  for (int j = 0; j < 4; ++j) settings[j].weights = default_weights(*models[j]);
+  VsaMpcLanes lanes(models, settings, LaneInstructionSet::kBaseline);
+  std::vector<VsaMpcInput> in(4);
+  for (auto& i : in) i.torque_ref = 5.0;
+  lanes.step(in);
+  EXPECT_GT(lanes.group_work().backward_passes, 0);
+  for (auto& i : in) i.torque_ref = NAN;
+  lanes.step(in);
+  EXPECT_EQ(lanes.group_work().backward_passes, 0);
+  EXPECT_EQ(lanes.group_work().rollouts, 0);
+  EXPECT_THROW(lanes.seed(4, {}), std::out_of_range);
+  EXPECT_THROW(lanes.set_stiffness_weights(-1, 0.0, 0.0), std::out_of_range);
 }
 
 TEST(VsaMpcLanes, ALanesResultDoesNotDependOnTheOtherLanes) {

@@ -287,8 +287,16 @@ class Impl final : public Kernel {
       p.tv[j] = 2.0 * p.v[j];
     }
     // Every lane, padding included (its arithmetic must stay that of a real problem).
+    const bool was_tracked = stiffness_tracked_;
     stiffness_tracked_ = lanes::any((p.w_k != 0.0) | (p.w_kT != 0.0));
     x1_rate_weighted_ = lanes::any(p.v[0] != 0.0);
+    // The current plan's knots were evaluated without the stiffness gradient while no
+    // lane tracked a stiffness; the warm start's first step would use those zeros. Give
+    // them the gradient the scalar solver keeps: the same evaluation at the same points
+    // (the other maps come out bit for bit the same).
+    if (stiffness_tracked_ && !was_tracked) {
+      for (int t = 0; t <= config_.horizon; ++t) evaluate(cur_->knot[t].x[0], cur_->knot[t].x[1], cur_->knot[t].m);
+    }
   }
 
   // ---- The problem (vsa_problem.cpp) ----

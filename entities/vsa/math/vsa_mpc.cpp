@@ -103,8 +103,13 @@ void VsaMpc::configure(const VsaMpcSettings& s) {
   solver_.settings().step_tolerance = s.step_tolerance;
   solver_.settings().model_agreement_tolerance = s.model_agreement_tolerance;
   solver_.settings().linearise_at_shifted_trajectory = s.linearise_at_shifted_trajectory;
-  solver_.set_control_scale(Eigen::Vector2d(model_->limits().x1_accel_max, model_->limits().x2_accel_max));
+  set_control_scale();
   reset();
+}
+
+void VsaMpc::set_control_scale() {
+  solver_.set_control_scale(Eigen::Vector2d(model_->limits().x1_accel_max, model_->limits().x2_accel_max));
+  scale_revision_ = model_->revision();
 }
 
 void VsaMpc::reset() {
@@ -195,6 +200,9 @@ bool VsaMpc::prepare(const VsaMpcInput& in) {
   }
   problem_.set_reference(in.torque_ref, free_stiffness ? 0.0 : in.stiffness_ref, in.torque_ref_rate,
                          settings_.horizon);
+  // The step tolerance is relative to the acceleration limits, which a parameter change
+  // between ticks may have moved (as it moves the barriers: set_bounds_for).
+  if (model_->revision() != scale_revision_) set_control_scale();
   set_bounds_for(in);
   return true;
 }

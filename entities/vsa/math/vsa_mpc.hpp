@@ -144,6 +144,7 @@ class VsaMpc {
  private:
   void apply_safe_command(const Eigen::Vector4d& state, bool state_known, double link_accel);
   void set_bounds_for(const VsaMpcInput& input);
+  void set_control_scale();  // the solver's step scale: the model's acceleration limits
 
   const ActuatorModel* model_;
   VsaMpcSettings settings_;
@@ -154,6 +155,7 @@ class VsaMpc {
   int safe_plan_length_ = 0;
   int safe_plan_next_ = 0;
   bool warm_ = false;
+  std::uint64_t scale_revision_ = 0;  // model revision of the solver's control scale
 };
 
 }  // namespace sotvsa::vsa

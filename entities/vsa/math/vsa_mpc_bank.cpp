@@ -66,7 +66,7 @@ void VsaMpcBank::step(std::span<const VsaMpcInput> inputs) {
       if (j >= n) break;
       g.inputs[count++] = inputs[j];
     }
-    if (count > 0) g.lanes->step(std::span<const VsaMpcInput>(g.inputs.data(), count));
+    g.lanes->step(std::span<const VsaMpcInput>(g.inputs.data(), count));  // none: it says it solved nothing
   }
   for (int s = 0; s < static_cast<int>(scalar_.size()); ++s) {
     const int j = scalar_joints_[s];
@@ -94,6 +94,10 @@ void VsaMpcBank::reset() {
 }
 
 void VsaMpcBank::set_stiffness_weights(int joint, double running, double terminal) {
+  if (joint < 0 || joint >= size()) {
+    throw std::out_of_range("VsaMpcBank::set_stiffness_weights: joint " + std::to_string(joint) + " outside [0, " +
+                            std::to_string(size()) + ")");
+  }
   const Slot& s = slots_[joint];
   if (s.group < 0) {
     scalar_[s.lane]->set_stiffness_weights(running, terminal);

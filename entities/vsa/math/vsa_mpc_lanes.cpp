@@ -122,6 +122,7 @@ void VsaMpcLanes::reset() {
 }
 
 void VsaMpcLanes::seed(int lane, std::span<const Eigen::Vector2d> plan) {
+  check_lane(lane, "seed");
   mpcs_[lane]->reset();
   double controls[lane_kernel::kMaxHorizon][2];
   const int n = std::min(static_cast<int>(plan.size()), mpcs_[lane]->settings().horizon);
@@ -133,10 +134,21 @@ void VsaMpcLanes::seed(int lane, std::span<const Eigen::Vector2d> plan) {
 }
 
 void VsaMpcLanes::set_stiffness_weights(int lane, double running, double terminal) {
+  check_lane(lane, "set_stiffness_weights");
   mpcs_[lane]->set_stiffness_weights(running, terminal);
 }
 
-const lane_kernel::KernelWork& VsaMpcLanes::group_work() const { return kernel_->work(); }
+void VsaMpcLanes::check_lane(int lane, const char* what) const {
+  if (lane < 0 || lane >= size_) {
+    throw std::out_of_range(std::string("VsaMpcLanes::") + what + ": lane " + std::to_string(lane) +
+                            " outside [0, " + std::to_string(size_) + ")");
+  }
+}
+
+const lane_kernel::KernelWork& VsaMpcLanes::group_work() const {
+  static const lane_kernel::KernelWork kNone{};
+  return solved_ ? kernel_->work() : kNone;
+}
 
 double VsaMpcLanes::predicted_torque(int lane, int t) const { return kernel_->torque(lane, t); }
 double VsaMpcLanes::predicted_stiffness(int lane, int t) const { return kernel_->stiffness(lane, t); }
@@ -200,6 +212,7 @@ void VsaMpcLanes::step(std::span<const VsaMpcInput> inputs) {
   auto& problems = *problems_;
   auto& results = *results_;
   int active = 0, warm = 0;
+  solved_ = false;
   for (int l = 0; l < size_ && l < static_cast<int>(inputs.size()); ++l) {
     if (!mpcs_[l]->prepare(inputs[l])) continue;  // non-finite input: safe command is out
     fill_problem(l, inputs[l], problems[l]);
@@ -210,6 +223,7 @@ void VsaMpcLanes::step(std::span<const VsaMpcInput> inputs) {
   // Padding lanes (a group of fewer than kWidth joints) are never active: they keep
   // lane 0's problem from construction, only so that their arithmetic stays finite.
   kernel_->solve(problems.data(), active, warm, results.data());
+  solved_ = true;
   for (int l = 0; l < size_; ++l) {
     if (!(active >> l & 1)) continue;
     const lane_kernel::LaneResult& r = results[l];

@@ -54,7 +54,8 @@ class VsaMpcLanes {
   int size() const { return size_; }
   // Forget every lane's warm start.
   void reset();
-  // VsaMpc::seed for one lane.
+  // VsaMpc::seed for one lane. This and set_stiffness_weights throw std::out_of_range
+  // for a lane outside [0, size()).
   void seed(int lane, std::span<const Eigen::Vector2d> plan);
   void set_stiffness_weights(int lane, double running, double terminal);
 
@@ -67,6 +68,7 @@ class VsaMpcLanes {
   const VsaMpc& mpc(int lane) const { return *mpcs_[lane]; }
   // The group's work in the last tick (backward passes, rollouts): the lanes' own
   // statistics count their own iterations; the group runs until its last lane stops.
+  // None if the last tick solved no lane (every input non-finite).
   const lane_kernel::KernelWork& group_work() const;
   // The last solve's predicted trajectory of a lane (t = 0 .. horizon); after a failed
   // solve, that of the fallback rollout (VsaMpc::predicted_torque differs there).
@@ -75,6 +77,7 @@ class VsaMpcLanes {
 
  private:
   void fill_problem(int lane, const VsaMpcInput& input, lane_kernel::LaneProblem& problem) const;
+  void check_lane(int lane, const char* what) const;  // throws std::out_of_range
 
   int size_ = 0;
   std::array<std::unique_ptr<VsaMpc>, kWidth> mpcs_;
@@ -85,6 +88,7 @@ class VsaMpcLanes {
   std::array<const ActuatorModel*, kWidth> models_{};
   lane_kernel::SpringLaw law_{};
   bool avx2_ = false;
+  bool solved_ = false;  // the last step() ran the kernel (group_work is its work)
 };
 
 }  // namespace sotvsa::vsa
