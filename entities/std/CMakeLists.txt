@@ -4,4 +4,5 @@ sotvsa_add_plugin(std SOURCES
   plugin.cpp
   vector_math.cpp
   delays.cpp
+  holds.cpp
   generators.cpp)

@@ -3,8 +3,9 @@
 #include "sotvsa/kernel/plugin.hpp"
 
 SOTVSA_PLUGIN("std", "constants, sums, gains, selections, concatenations, unit delays, integrators, "
-                     "and reference generators (step, pulse train, polynomial segment, sine)") {
+                     "reference generators (step, pulse train, polynomial segment, sine), and a first-order hold") {
   sotvsa::std_entities::register_vector_math(factory);
   sotvsa::std_entities::register_delays(factory);
   sotvsa::std_entities::register_generators(factory);
+  sotvsa::std_entities::register_holds(factory);
 }

@@ -7,4 +7,5 @@ namespace sotvsa::std_entities {
 void register_vector_math(EntityFactory& factory);
 void register_delays(EntityFactory& factory);
 void register_generators(EntityFactory& factory);
+void register_holds(EntityFactory& factory);
 }  // namespace sotvsa::std_entities

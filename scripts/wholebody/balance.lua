@@ -19,11 +19,13 @@
 -- 200 Hz) also runs: both soles as support, the waist's compliance reference soft along z
 -- (1/k_z) and stiff otherwise, each joint's stiffness bounded by its actuator's range; its
 -- K = 1/Gamma goes to the MPCs' K_ref, so the springs track stiffness and torque.
+-- With `first_order`, the MPCs see the 1 kHz torques extrapolated with their last slope
+-- instead of held (hrp2.joint_stage's hold option).
 --
---   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance]
+--   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order]
 -- writes <out_dir>/balance.csv and balance.png, prints the stance, the CoM excursion and
 -- the torque tracking, and fails (non-zero exit) if the robot falls or an MPC faults.
-local usage = "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance]"
+local usage = "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order]"
 local function number_arg(i, default, what)
   if not (arg and arg[i]) then return default end
   local v = tonumber(arg[i])
@@ -33,10 +35,16 @@ end
 local out = arg and arg[1] or "out"
 local seconds = number_arg(2, 1.0, "seconds")
 local force = number_arg(3, 40.0, "force [N]")
-if arg and arg[4] and arg[4] ~= "compliance" then
-  error(string.format("the 4th argument can only be 'compliance', got '%s'. %s", arg[4], usage), 0)
+local with_compliance, hold = false, "zero_order"
+for i = 4, (arg and #arg or 0) do
+  if arg[i] == "compliance" then
+    with_compliance = true
+  elseif arg[i] == "first_order" then
+    hold = "first_order"
+  else
+    error(string.format("arguments after the 3rd can only be 'compliance' or 'first_order', got '%s'. %s", arg[i], usage), 0)
+  end
 end
-local with_compliance = arg and arg[4] == "compliance"
 if seconds < 0.5 then error(string.format("seconds must be >= 0.5 (the push is at 0.3 s for 0.1 s), got %g", seconds), 0) end
 local k_z = 20000.0  -- the waist's vertical stiffness reference [N/m]
 local push_at = 0.3
@@ -79,7 +87,7 @@ period(sot, 10)  -- the whole-body stage at 1 kHz, held in between
 
 -- Phase 2: the VSAs between the whole-body stage and the robot.
 local t_switch = now()
-local stage = hrp2.joint_stage(robot, sot.tau, seconds)
+local stage = hrp2.joint_stage(robot, sot.tau, seconds, {hold = hold})
 local vsa, models = stage.vsa, stage.models
 sink(sot.fault)
 

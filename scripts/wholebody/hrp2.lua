@@ -10,7 +10,7 @@
 --   hrp2.feature(robot, name, kind, kp, kd) -> a TaskFeature on the robot's velocity
 --   hrp2.add_task(sot, feature, name, rows) (J, drift, ddx_ref plugged into sot's task)
 --   hrp2.posture_task(robot, model, sot, q_ref) -> the joints toward q_ref, lowest level
---   hrp2.joint_stage(robot, tau_ref, seconds) -> stage (a VsaMpcBank + a VsaActuatorArray)
+--   hrp2.joint_stage(robot, tau_ref, seconds[, {hold = "first_order"}]) -> stage (a VsaMpcBank + a VsaActuatorArray)
 --   hrp2.tracking(stage, t0, t1) -> RMS, worst joint and its RMS, iterations, faults
 local hrp2 = {urdf = "scripts/models/hrp2_vsa.urdf"}
 
@@ -166,7 +166,17 @@ end
 --
 --   tau_ref --> bank.tau_ref;  vsa.x, robot.joint_v, vsa.ddq --> bank.x, dq, ddq
 --   bank.motor_accel --> vsa.motor_accel;  vsa.tau --> robot.tau
-function hrp2.joint_stage(robot, tau_ref, seconds)
+-- options (optional table): hold = "first_order" puts a FirstOrderHold between tau_ref
+-- and the bank (period: options.period ticks, default 10, the whole-body stage's;
+-- options.max_rate bounds its slope, default none): the MPCs then track the reference
+-- extrapolated with the slope of its last two samples, that slope previewed
+-- (bank.tau_ref_rate), instead of the held samples ("zero_order", the default).
+function hrp2.joint_stage(robot, tau_ref, seconds, options)
+  options = options or {}
+  local hold = options.hold or "zero_order"
+  if hold ~= "zero_order" and hold ~= "first_order" then
+    error("hrp2.joint_stage: hold must be 'zero_order' or 'first_order', got '" .. tostring(hold) .. "'", 2)
+  end
   local n = #joints
   local models = {}
   for a, name in ipairs(joints) do models[a] = hrp2.actuator(name) end
@@ -177,7 +187,14 @@ function hrp2.joint_stage(robot, tau_ref, seconds)
   unplug(robot.tau)
   plug(vsa.tau, robot.tau)
   local bank = new("VsaMpcBank", "bank", {models = table.concat(models, " ")})
-  plug(tau_ref, bank.tau_ref)
+  if hold == "first_order" then
+    local foh = new("FirstOrderHold", "tau_hold", {period = options.period or 10, max_rate = options.max_rate or math.huge})
+    plug(tau_ref, foh.u)
+    plug(foh.y, bank.tau_ref)
+    plug(foh.rate, bank.tau_ref_rate)
+  else
+    plug(tau_ref, bank.tau_ref)
+  end
   plug(vsa.x, bank.x)
   plug(robot.joint_v, bank.dq)
   plug(vsa.ddq, bank.ddq)

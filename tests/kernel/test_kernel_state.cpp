@@ -130,3 +130,52 @@ TEST_F(State, IntegratorInputOfTheWrongSizeIsReportedWithBothSizes) {
     EXPECT_THAT(e.what(), testing::HasSubstr("i.u has 3 elements but the state has 1"));
   }
 }
+
+// FirstOrderHold over a ramp sampled every 10 ticks (a Polynomial whose output has a
+// period): after its first two samples it reproduces the ramp exactly between samples
+// (the extrapolation of a straight line is the line), with its slope as the rate.
+TEST_F(State, FirstOrderHoldOfASampledRampIsTheRamp) {
+  const double dt = std::ldexp(1.0, -10);  // exact products with the slope below
+  Graph g(dt);
+  Entity& ramp = g.create("Polynomial", "ramp");
+  ramp.set_parameter("coefficients", Value(Eigen::VectorXd(Eigen::Vector2d(1.0, 4.0))));  // 1 + 4 s
+  ramp.set_parameter("stop", Value(1e9));
+  static_cast<OutputBase&>(g.signal("ramp.out")).set_period(10);
+  Entity& hold = g.create("FirstOrderHold", "hold");
+  hold.set_parameter("period", Value(std::int64_t{10}));
+  g.plug("ramp.out", "hold.u");
+  for (Tick t = 0; t < 100; ++t) {
+    const double y = vec(g, "hold.y", t)[0], rate = vec(g, "hold.rate", t)[0];
+    const double sampled = 1.0 + 4.0 * static_cast<double>(t - t % 10) * dt;
+    if (t < 10) {  // one sample so far: held, no slope
+      EXPECT_EQ(y, sampled) << "t = " << t;
+      EXPECT_EQ(rate, 0.0);
+    } else {
+      EXPECT_DOUBLE_EQ(y, 1.0 + 4.0 * static_cast<double>(t) * dt) << "t = " << t;
+      EXPECT_DOUBLE_EQ(rate, 4.0);
+    }
+    g.step();
+  }
+}
+
+TEST_F(State, FirstOrderHoldBoundsTheRateOfAJumpAndResetForgetsTheLastSample) {
+  Graph g(1e-3);
+  Entity& step = g.create("Step", "jump");
+  step.set_parameter("start", Value(0.0105));  // sampled at t = 20 (0.020 s)
+  step.set_parameter("amplitude", Value(5.0));
+  static_cast<OutputBase&>(g.signal("jump.out")).set_period(10);
+  Entity& hold = g.create("FirstOrderHold", "hold");
+  hold.set_parameter("period", Value(std::int64_t{10}));
+  hold.set_parameter("max_rate", Value(100.0));
+  g.plug("jump.out", "hold.u");
+  g.run(20);
+  // The 5 jump over one 10 ms period would be a rate of 500: bounded at 100.
+  EXPECT_DOUBLE_EQ(vec(g, "hold.rate", 20)[0], 100.0);
+  g.run(5);
+  EXPECT_DOUBLE_EQ(vec(g, "hold.y", 25)[0], 5.0 + 100.0 * 5 * 1e-3);
+  hold.call("reset", {});
+  EXPECT_EQ(vec(g, "hold.rate", 25)[0], 0.0);
+  EXPECT_EQ(vec(g, "hold.y", 25)[0], 5.0);
+  EXPECT_THROW(hold.set_parameter("period", Value(std::int64_t{0})), Error);
+  EXPECT_THROW(hold.set_parameter("max_rate", Value(0.0)), Error);
+}

@@ -39,6 +39,17 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET 
   add_test(NAME sot.Lua.JumpOnVsasWithLandingComplianceFliesAndLandsStanding
     COMMAND $<TARGET_FILE:sotvsa> scripts/wholebody/jump.lua ${CMAKE_CURRENT_BINARY_DIR}/jump_vsa actuators=vsa compliance
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  # The joint stage fed through a first-order hold (hrp2.joint_stage's hold option): the
+  # jump's contact switches are where extrapolating the torques' slope could hurt (~8 s),
+  # and balance.lua fails if the robot falls or an MPC faults (~4 s).
+  add_test(NAME sot.Lua.JumpOnVsasThroughAFirstOrderHoldFliesAndLandsStanding
+    COMMAND $<TARGET_FILE:sotvsa> scripts/wholebody/jump.lua ${CMAKE_CURRENT_BINARY_DIR}/jump_vsa_foh actuators=vsa hold=first_order
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  add_test(NAME sot.Lua.BalanceOnVsasThroughAFirstOrderHoldStands
+    COMMAND $<TARGET_FILE:sotvsa> scripts/wholebody/balance.lua ${CMAKE_CURRENT_BINARY_DIR}/balance_foh 1.0 40 first_order
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(sot.Lua.JumpOnIdealTorqueSourcesFliesAndLandsStanding
-    sot.Lua.JumpOnVsasWithLandingComplianceFliesAndLandsStanding PROPERTIES LABELS sot TIMEOUT 120)
+    sot.Lua.JumpOnVsasWithLandingComplianceFliesAndLandsStanding
+    sot.Lua.JumpOnVsasThroughAFirstOrderHoldFliesAndLandsStanding
+    sot.Lua.BalanceOnVsasThroughAFirstOrderHoldStands PROPERTIES LABELS sot TIMEOUT 120)
 endif()

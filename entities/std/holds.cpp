@@ -1,0 +1,102 @@
+// FirstOrderHold: a signal sampled every `period` ticks (an entity run at a lower rate,
+// `period(entity, n)`), extrapolated between its samples with the slope of the last two,
+// so that a faster stage downstream sees a ramp instead of a staircase and no delay:
+//     y(t) = u_k + rate (t - t_k) dt,   rate = (u_k - u_{k-1}) / (period dt),
+// with t_k the tick of the current sample u_k. Each element's |rate| is at most max_rate:
+// a jump (a torque step at a contact switch) would otherwise be extrapolated for a whole
+// period. The previous sample is state, taken in the sample/commit phases at the last
+// tick of each period.
+#include "std_entities.hpp"
+
+#include "sotvsa/kernel/entity.hpp"
+#include "sotvsa/kernel/error.hpp"
+#include "sotvsa/kernel/graph.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace sotvsa::std_entities {
+namespace {
+
+using Eigen::VectorXd;
+
+class FirstOrderHold final : public Entity {
+public:
+  FirstOrderHold(Graph& g, std::string name)
+      : Entity(g, std::move(name), "FirstOrderHold",
+               "y = u_k + rate (t - t_k) dt between the samples u_k of a signal sampled every `period` ticks; "
+               "rate = (u_k - u_k-1) / (period dt), |rate| <= max_rate") {
+    set_stateful();
+    add_parameter("period", period_, "ticks between the input's samples: the period of the entity it comes from",
+                  [](const std::int64_t& n) {
+                    if (n < 1) throw Error("period must be >= 1", "period");
+                  },
+                  [this] { restart(); });
+    add_parameter("max_rate", max_rate_, "largest |rate| of each element [its unit per second]; inf: none",
+                  [](const double& r) {
+                    if (!(r > 0)) throw Error("max_rate must be > 0 (inf: no bound)", "max_rate");
+                  });
+    add_command("reset", "forget the previous sample (the rate is 0 until the next one)", {},
+                [this](const std::vector<Value>&) {
+                  restart();
+                  return std::optional<Value>{};
+                });
+    // The state (the previous sample) changes between ticks: both outputs are recomputed
+    // every tick.
+    y_.set_time_dependent(true);
+    rate_.set_time_dependent(true);
+  }
+
+  void sample(Tick t) override {
+    closing_ = (t + 1) % period_ == 0;
+    if (closing_) next_ = u_(t);  // same size after the first period: no allocation
+  }
+  void commit(Tick) override {
+    if (!closing_) return;
+    previous_.swap(next_);
+    has_previous_ = true;
+  }
+
+private:
+  void restart() {
+    has_previous_ = false;
+    touch_parameters();
+  }
+  // The rate of the current sample u; 0 where there is no previous sample of its size
+  // or an element is not finite.
+  void compute_rate(const VectorXd& u, VectorXd& rate) const {
+    rate.setZero(u.size());
+    if (!has_previous_ || previous_.size() != u.size()) return;
+    const double inverse_span = 1.0 / (static_cast<double>(period_) * graph().dt());
+    for (Eigen::Index i = 0; i < u.size(); ++i) {
+      const double r = (u[i] - previous_[i]) * inverse_span;
+      rate[i] = std::isfinite(r) ? std::clamp(r, -max_rate_, max_rate_) : 0.0;
+    }
+  }
+
+  std::int64_t period_ = 10;
+  double max_rate_ = std::numeric_limits<double>::infinity();
+  VectorXd previous_, next_;
+  bool has_previous_ = false, closing_ = false;
+
+  Input<VectorXd>& u_ = add_input<VectorXd>("u", "the sampled signal (held between its samples)");
+  Output<VectorXd>& rate_ = add_output<VectorXd>("rate", "the slope between the last two samples [per second]",
+                                                 [this](VectorXd& rate, Tick t) { compute_rate(u_(t), rate); });
+  Output<VectorXd>& y_ = add_output<VectorXd>("y", "the signal extrapolated from its current sample",
+                                              [this](VectorXd& y, Tick t) {
+                                                const VectorXd& u = u_(t);
+                                                compute_rate(u, scratch_rate_);
+                                                const double since = static_cast<double>(t % period_) * graph().dt();
+                                                y = u + since * scratch_rate_;
+                                              });
+  VectorXd scratch_rate_;
+};
+
+}  // namespace
+
+void register_holds(EntityFactory& factory) {
+  factory.add<FirstOrderHold>("FirstOrderHold", "a sampled signal extrapolated with the slope of its last two samples");
+}
+
+}  // namespace sotvsa::std_entities
