@@ -179,6 +179,13 @@ void expect_scalar_to_rounding(const Comparison& c) {
   EXPECT_LT(c.max_cost_error, 1e-10);
 }
 
+// Each model's default settings (default_weights).
+std::vector<VsaMpcSettings> default_settings_for(const std::vector<const ActuatorModel*>& models) {
+  std::vector<VsaMpcSettings> settings(models.size());
+  for (std::size_t j = 0; j < models.size(); ++j) settings[j].weights = default_weights(*models[j]);
+  return settings;
+}
+
 struct Models {
   AwasModel awas[4];
   MaccepaModel maccepa[4];
@@ -381,8 +388,7 @@ TEST(VsaMpcLanes, AModelLimitChangedBetweenTicksAsTheScalarMpc) {
 TEST(VsaMpcLanes, GroupWorkIsNoneAfterATickThatSolvedNoLaneAndBadLanesAreRefused) {
   Models m;
   const std::vector<const ActuatorModel*> models = m.awas_lanes();
-  std::vector<VsaMpcSettings> settings(4);
-  for (int j = 0; j < 4; ++j) settings[j].weights = default_weights(*models[j]);
+  const std::vector<VsaMpcSettings> settings = default_settings_for(models);
   VsaMpcLanes lanes(models, settings, LaneInstructionSet::kBaseline);
   std::vector<VsaMpcInput> in(4);
   for (auto& i : in) i.torque_ref = 5.0;
@@ -402,8 +408,7 @@ TEST(VsaMpcLanes, ALanesResultDoesNotDependOnTheOtherLanes) {
   // bitwise the same.
   Models m;
   const std::vector<const ActuatorModel*> models = m.awas_lanes();
-  std::vector<VsaMpcSettings> settings(4);
-  for (int j = 0; j < 4; ++j) settings[j].weights = default_weights(*models[j]);
+  const std::vector<VsaMpcSettings> settings = default_settings_for(models);
   VsaMpcLanes gentle(models, settings, LaneInstructionSet::kBaseline);
   VsaMpcLanes hard(models, settings, LaneInstructionSet::kBaseline);
   ActuatorPlant plant(*models[0], 1e-4);
@@ -445,8 +450,7 @@ TEST(VsaMpcLanes, ASeededPlanStartsTheNextSolveAsInTheScalarMpc) {
   // seed (not from the shifted warm plan, not from zeros) and agree to rounding.
   Models m;
   const std::vector<const ActuatorModel*> models = m.awas_lanes();
-  std::vector<VsaMpcSettings> settings(4);
-  for (int l = 0; l < 4; ++l) settings[l].weights = default_weights(*models[l]);
+  const std::vector<VsaMpcSettings> settings = default_settings_for(models);
   VsaMpcLanes lanes(models, settings, LaneInstructionSet::kBaseline);
   std::vector<std::unique_ptr<VsaMpc>> scalar;
   std::vector<VsaMpcInput> in(4);
