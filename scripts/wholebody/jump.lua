@@ -29,13 +29,14 @@
 --     land=0.6 (duration of the landing's CoM segment, s)
 --     onset=0 (s: > 0 ramps the thrust's acceleration up from 0 over that time first)
 --     hold=zero_order|first_order (with vsa: how the MPCs see the 1 kHz torques, held or
---     extrapolated with their last slope; hrp2.joint_stage)
+--     extrapolated with their last slope; hrp2.joint_stage)  hold_max_rate=inf (N m/s: bound
+--     on that slope)
 -- writes <out_dir>/jump.csv (1 kHz), jump_force.csv (10 kHz: ground force, contacts) and
 -- jump.png; prints the metrics; exits non-zero if there was no flight (every corner off
 -- the ground for > 0.1 s), if the robot does not end standing, or on an MPC fault.
 local out = arg and arg[1] or "out"
 local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6, onset = 0,
-             flight_chest = 0, flight_feet = 1, hold = "zero_order"}
+             flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
   if k then
@@ -124,7 +125,7 @@ local models, metrics, vsa, joint_stage = {}, {}, nil, nil
 local t_switch = now()
 local tau_actual
 if with_vsa then
-  local stage = hrp2.joint_stage(robot, sot.tau, 6.0, {hold = opt.hold})
+  local stage = hrp2.joint_stage(robot, sot.tau, 6.0, {hold = opt.hold, max_rate = opt.hold_max_rate})
   models, metrics, vsa = stage.models, stage.metrics, stage.vsa
   joint_stage = stage
   tau_actual = vsa.tau
