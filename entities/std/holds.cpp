@@ -6,6 +6,12 @@
 // a jump (a torque step at a contact switch) would otherwise be extrapolated for a whole
 // period. The previous sample is state, taken in the sample/commit phases at the last
 // tick of each period.
+//
+// The samples must change at the multiples of the period, as a rated output's do: plug
+// `u` straight to the sampled output (`period` 0, the default, takes that output's
+// period; a different explicit period is refused when the graph is prepared). As for
+// UnitDelay, an output read at a tick that has already run sees the state of the ticks
+// after it.
 #include "std_entities.hpp"
 
 #include "sotvsa/kernel/entity.hpp"
@@ -28,9 +34,10 @@ public:
                "y = u_k + rate (t - t_k) dt between the samples u_k of a signal sampled every `period` ticks; "
                "rate = (u_k - u_k-1) / (period dt), |rate| <= max_rate") {
     set_stateful();
-    add_parameter("period", period_, "ticks between the input's samples: the period of the entity it comes from",
+    add_parameter("period", period_,
+                  "ticks between the input's samples; 0: the period of the output plugged into u (the default)",
                   [](const std::int64_t& n) {
-                    if (n < 1) throw Error("period must be >= 1", "period");
+                    if (n < 0) throw Error("period must be >= 0 (0: the source's period)", "period");
                   },
                   [this] { restart(); });
     add_parameter("max_rate", max_rate_, "largest |rate| of each element [its unit per second]; inf: none",
@@ -48,17 +55,31 @@ public:
     rate_.set_time_dependent(true);
   }
 
+  void prepare() override {
+    const OutputBase* source = u_.source();
+    if (period_ > 0 && source != nullptr && source->period() > 1 && source->period() != period_) {
+      throw Error(name() + ".period is " + std::to_string(period_) + " but " + u_.path() + " comes from " +
+                      source->path() + ", updated every " + std::to_string(source->period()) + " ticks",
+                  name(), "set period to 0 (the source's period) or to " + std::to_string(source->period()));
+    }
+  }
   void sample(Tick t) override {
-    closing_ = (t + 1) % period_ == 0;
+    closing_ = (t + 1) % period() == 0;
     if (closing_) next_ = u_(t);  // same size after the first period: no allocation
   }
   void commit(Tick) override {
     if (!closing_) return;
-    previous_.swap(next_);
+    previous_ = next_;  // a copy, not a swap: both keep their buffers (no allocation)
     has_previous_ = true;
   }
 
 private:
+  // The period in use: the parameter, or the source's when it is 0.
+  Tick period() const {
+    if (period_ > 0) return period_;
+    const OutputBase* source = u_.source();
+    return source != nullptr && source->period() > 1 ? source->period() : 1;
+  }
   void restart() {
     has_previous_ = false;
     touch_parameters();
@@ -68,14 +89,14 @@ private:
   void compute_rate(const VectorXd& u, VectorXd& rate) const {
     rate.setZero(u.size());
     if (!has_previous_ || previous_.size() != u.size()) return;
-    const double inverse_span = 1.0 / (static_cast<double>(period_) * graph().dt());
+    const double inverse_span = 1.0 / (static_cast<double>(period()) * graph().dt());
     for (Eigen::Index i = 0; i < u.size(); ++i) {
       const double r = (u[i] - previous_[i]) * inverse_span;
       rate[i] = std::isfinite(r) ? std::clamp(r, -max_rate_, max_rate_) : 0.0;
     }
   }
 
-  std::int64_t period_ = 10;
+  std::int64_t period_ = 0;
   double max_rate_ = std::numeric_limits<double>::infinity();
   VectorXd previous_, next_;
   bool has_previous_ = false, closing_ = false;
@@ -87,7 +108,7 @@ private:
                                               [this](VectorXd& y, Tick t) {
                                                 const VectorXd& u = u_(t);
                                                 compute_rate(u, scratch_rate_);
-                                                const double since = static_cast<double>(t % period_) * graph().dt();
+                                                const double since = static_cast<double>(t % period()) * graph().dt();
                                                 y = u + since * scratch_rate_;
                                               });
   VectorXd scratch_rate_;

@@ -167,7 +167,7 @@ end
 --   tau_ref --> bank.tau_ref;  vsa.x, robot.joint_v, vsa.ddq --> bank.x, dq, ddq
 --   bank.motor_accel --> vsa.motor_accel;  vsa.tau --> robot.tau
 -- options (optional table): hold = "first_order" puts a FirstOrderHold between tau_ref
--- and the bank (period: options.period ticks, default 10, the whole-body stage's;
+-- and the bank (period: options.period ticks, default 0: that of tau_ref, the whole-body stage's;
 -- options.max_rate bounds its slope, default none): the MPCs then track the reference
 -- extrapolated with the slope of its last two samples, that slope previewed
 -- (bank.tau_ref_rate), instead of the held samples ("zero_order", the default).
@@ -188,7 +188,7 @@ function hrp2.joint_stage(robot, tau_ref, seconds, options)
   plug(vsa.tau, robot.tau)
   local bank = new("VsaMpcBank", "bank", {models = table.concat(models, " ")})
   if hold == "first_order" then
-    local foh = new("FirstOrderHold", "tau_hold", {period = options.period or 10, max_rate = options.max_rate or math.huge})
+    local foh = new("FirstOrderHold", "tau_hold", {period = options.period or 0, max_rate = options.max_rate or math.huge})
     plug(tau_ref, foh.u)
     plug(foh.y, bank.tau_ref)
     plug(foh.rate, bank.tau_ref_rate)

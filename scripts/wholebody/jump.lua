@@ -41,12 +41,15 @@ for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
   if k then
     assert(opt[k] ~= nil, "unknown option " .. k)
-    opt[k] = tonumber(v) or v
+    opt[k] = (v == "inf" and math.huge) or tonumber(v) or v
   elseif arg[i] == "compliance" then
     opt.compliance = true
   else
     error("unknown argument " .. arg[i] .. " (give key=value or compliance)")
   end
+end
+if opt.hold ~= "zero_order" and opt.hold ~= "first_order" then
+  error("hold must be zero_order or first_order, got " .. tostring(opt.hold))
 end
 local with_vsa = opt.actuators == "vsa"
 os.execute("mkdir -p " .. out)

@@ -141,9 +141,9 @@ TEST_F(State, FirstOrderHoldOfASampledRampIsTheRamp) {
   ramp.set_parameter("coefficients", Value(Eigen::VectorXd(Eigen::Vector2d(1.0, 4.0))));  // 1 + 4 s
   ramp.set_parameter("stop", Value(1e9));
   static_cast<OutputBase&>(g.signal("ramp.out")).set_period(10);
-  Entity& hold = g.create("FirstOrderHold", "hold");
-  hold.set_parameter("period", Value(std::int64_t{10}));
+  g.create("FirstOrderHold", "hold");  // period 0: the source's, 10
   g.plug("ramp.out", "hold.u");
+  g.prepare();
   for (Tick t = 0; t < 100; ++t) {
     const double y = vec(g, "hold.y", t)[0], rate = vec(g, "hold.rate", t)[0];
     const double sampled = 1.0 + 4.0 * static_cast<double>(t - t % 10) * dt;
@@ -176,6 +176,53 @@ TEST_F(State, FirstOrderHoldBoundsTheRateOfAJumpAndResetForgetsTheLastSample) {
   hold.call("reset", {});
   EXPECT_EQ(vec(g, "hold.rate", 25)[0], 0.0);
   EXPECT_EQ(vec(g, "hold.y", 25)[0], 5.0);
-  EXPECT_THROW(hold.set_parameter("period", Value(std::int64_t{0})), Error);
+  EXPECT_THROW(hold.set_parameter("period", Value(std::int64_t{-1})), Error);
   EXPECT_THROW(hold.set_parameter("max_rate", Value(0.0)), Error);
+}
+
+TEST_F(State, FirstOrderHoldBoundsFallsAsRisesAndPassesNonFiniteAndResizedInputs) {
+  Graph g(1e-3);
+  Entity& c = g.create("Constant", "c");
+  c.set_parameter("value", Value(Eigen::VectorXd(Eigen::Vector2d(0.0, 0.0))));
+  static_cast<OutputBase&>(g.signal("c.out")).set_period(10);
+  Entity& hold = g.create("FirstOrderHold", "hold");
+  hold.set_parameter("max_rate", Value(100.0));
+  g.plug("c.out", "hold.u");
+  g.prepare();
+  g.run(10);  // the first sample (0, 0) is now the previous one
+  // A fall of 5 on element 0 and a NaN on element 1: the fall bounded at -100, the NaN
+  // passed through with no slope.
+  c.set_parameter("value", Value(Eigen::VectorXd(Eigen::Vector2d(-5.0, std::nan("")))));
+  g.run(3);
+  const VectorXd rate = vec(g, "hold.rate", 13), y = vec(g, "hold.y", 13);
+  EXPECT_DOUBLE_EQ(rate[0], -100.0);
+  EXPECT_EQ(rate[1], 0.0);
+  EXPECT_DOUBLE_EQ(y[0], -5.0 - 100.0 * 3e-3);
+  EXPECT_TRUE(std::isnan(y[1]));
+  // A new size: no slope until two samples of that size exist, then the slope again.
+  c.set_parameter("value", Value(Eigen::VectorXd(Eigen::Vector3d(1.0, 2.0, 3.0))));
+  g.run(7);  // t = 20: the first 3-element sample
+  EXPECT_EQ(vec(g, "hold.rate", 20), Eigen::Vector3d::Zero());
+  g.run(10);
+  c.set_parameter("value", Value(Eigen::VectorXd(Eigen::Vector3d(1.01, 2.0, 3.0))));
+  g.run(5);  // t = 35, in the period of the new sample: (1.01 - 1) / 10 ms = 1
+  EXPECT_NEAR(vec(g, "hold.rate", 35)[0], 1.0, 1e-12);
+}
+
+TEST_F(State, FirstOrderHoldRefusesAPeriodThatIsNotItsSources) {
+  Graph g(1e-3);
+  g.create("Sine", "s");
+  static_cast<OutputBase&>(g.signal("s.out")).set_period(5);
+  Entity& hold = g.create("FirstOrderHold", "hold");
+  hold.set_parameter("period", Value(std::int64_t{10}));
+  g.plug("s.out", "hold.u");
+  try {
+    g.prepare();
+    FAIL() << "expected a refusal";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), testing::HasSubstr("updated every 5 ticks"));
+    EXPECT_THAT(e.what(), testing::HasSubstr("set period to 0"));
+  }
+  hold.set_parameter("period", Value(std::int64_t{0}));
+  EXPECT_NO_THROW(g.prepare());
 }
