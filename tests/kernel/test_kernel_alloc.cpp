@@ -106,6 +106,18 @@ TEST(Allocation, CounterSeesAnAllocationOnThisThread) {
   EXPECT_GE(n, 2);
 }
 
+TEST(Allocation, CounterSeesEigenAndCAllocations) {
+  // Eigen takes its memory from malloc, not operator new: counted too.
+  AllocationCounter counter;
+  Eigen::VectorXd v(30);
+  v.setZero();
+  void* volatile c = std::malloc(8);  // volatile: the pair cannot be optimised away
+  const long n = counter.count();
+  std::free(c);
+  EXPECT_EQ(n, 2);
+  EXPECT_EQ(v.sum(), 0.0);
+}
+
 TEST(Allocation, TenThousandStepsOfAConfiguredGraphAllocateNothing) {
   ConfiguredGraph cg;
   cg.g.prepare();

@@ -1,9 +1,11 @@
 // Counting the heap allocations a piece of code makes, for the real-time tests.
 //
-// Linking sotvsa_test_support replaces the global operator new/delete of the test program
-// (plugins loaded at run time resolve to it too). Only allocations made by the thread
-// that holds an AllocationCounter, while it is counting, are counted: writer threads
-// (tracer, LCM) may allocate outside the tick without spoiling the count.
+// Linking sotvsa_test_support replaces the process's malloc family (forwarders to glibc's
+// own) and the global operator new/delete of the test program (plugins loaded at run time
+// resolve to them too), so every heap allocation is seen, Eigen's (which take malloc
+// directly) included. Only allocations made by the thread that holds an
+// AllocationCounter, while it is counting, are counted: writer threads (tracer, LCM) may
+// allocate outside the tick without spoiling the count.
 #pragma once
 
 namespace sotvsa::test {
@@ -15,11 +17,17 @@ public:
   AllocationCounter(const AllocationCounter&) = delete;
   AllocationCounter& operator=(const AllocationCounter&) = delete;
 
-  // Allocations on this thread since construction; stops counting.
+  // Heap allocations on this thread since construction; stops counting.
   long count();
+  // Only those made through operator new (the counter's older, weaker view: Eigen's are
+  // not among them). For the code whose Eigen allocations are known and not fixed yet:
+  // see the tests that use it.
+  long operator_new_count();
 
 private:
-  long start_;
+  void stop();
+  long start_, new_start_;
+  long end_ = 0, new_end_ = 0;
   bool counting_ = true;
 };
 
@@ -30,6 +38,14 @@ long allocations_during(Fn&& fn) {
   AllocationCounter counter;
   fn();
   return counter.count();
+}
+
+// The same through operator new only (AllocationCounter::operator_new_count).
+template <class Fn>
+long operator_new_allocations_during(Fn&& fn) {
+  AllocationCounter counter;
+  fn();
+  return counter.operator_new_count();
 }
 
 }  // namespace sotvsa::test
