@@ -66,14 +66,19 @@ struct Hrp2Standing {
     id.task(0).ddx_ref = com_dd;
     id.task(1).J = Jchest;
     id.task(1).drift = chest_drift;
-    const Eigen::Vector3d w = Jchest * v;
-    pd_acceleration(Eigen::VectorXd::Zero(3), orientation_error(R_ref, R_chest), Eigen::VectorXd::Zero(3), w, 100.0,
-                    20.0, id.task(1).ddx_ref);
+    // As a controller computes them, in storage of the right sizes (no temporaries: the
+    // allocation tests count this too).
+    const Eigen::Vector3d w = Jchest * v, zero3 = Eigen::Vector3d::Zero();
+    const Eigen::Vector3d chest_error = orientation_error(R_ref, R_chest);
+    pd_acceleration(zero3, chest_error, zero3, w, 100.0, 20.0, id.task(1).ddx_ref);
     id.task(2).J = Jposture;
     id.task(2).drift.setZero();
-    pd_acceleration(Eigen::VectorXd::Zero(na), q_ref.tail(na) - q.tail(na), Eigen::VectorXd::Zero(na), v.tail(na), 25.0,
-                    10.0, id.task(2).ddx_ref);
+    zeros_na_.setZero(na);
+    posture_error_ = q_ref.tail(na);
+    posture_error_ -= q.tail(na);
+    pd_acceleration(zeros_na_, posture_error_, zeros_na_, v.tail(na), 25.0, 10.0, id.task(2).ddx_ref);
   }
+  mutable Eigen::VectorXd zeros_na_, posture_error_;  // fill_tasks' scratch
 };
 
 }  // namespace sotvsa::sot::test

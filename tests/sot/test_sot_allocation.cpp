@@ -7,9 +7,11 @@
 // Known gap: these tests count operator new only. Eigen's SelfAdjointEigenSolver, used for
 // the support's pseudo-inverse (ContactDynamics) and the metric's change of variables
 // (TorqueHierarchy), allocates its tridiagonalisation workspace from malloc on every call,
-// so a solve makes a few heap allocations (printed below as "heap allocations"; the task
-// references' helpers of hrp2_standing.hpp add their own). An allocation-free symmetric
-// eigensolver would close it; the heap count is then to be asserted instead.
+// so a solve makes one heap allocation per eigen-decomposition: 1 (Moore-Penrose,
+// weighted) or 2 (support-consistent), printed below as "heap allocations". An
+// allocation-free symmetric eigensolver would close it; the heap count is then to be
+// asserted instead. (The project's Jacobi SVD on preallocated storage was tried in its
+// place: allocation-free, but the balance tick took ~10 % longer.)
 #include "hrp2_standing.hpp"
 #include "random_systems.hpp"
 
