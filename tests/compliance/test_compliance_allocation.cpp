@@ -51,10 +51,9 @@ long allocations_of_a_steady_solve(int ns, bool bounded) {
     robot.perturb(rng);
     sotvsa::test::AllocationCounter counter;
     const ComplianceStatus status = solver.solve(robot.JS, J, g);
-    // Known gap: operator new only. Eigen temporaries in the box QP (BoxQp::solve, under
-    // BoundedCascade and the double-support LM) and in SupportLifting::compute take heap
-    // memory from malloc on every solve; the heap count is printed, to be asserted once
-    // they are removed.
+    // Known gap: operator new only. SupportLifting::compute's Eigen JacobiSVDs take heap
+    // workspace from malloc on every solve (3 allocations); the heap count is printed, to
+    // be asserted once they work in preallocated storage.
     const long heap = counter.count();
     worst = std::max(worst, counter.operator_new_count());
     if (tick == 0) std::printf("    %ld heap allocations in one solve (ns %d, %s)\n", heap, ns, bounded ? "bounded" : "unbounded");

@@ -75,7 +75,8 @@ QpStatus BoxQp::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const 
       S_.setIdentity();
       S_.topLeftCorner(ne, ne).noalias() = Et.transpose() * W;
       nu_.setZero();
-      nu_.head(ne).noalias() = -(Et.transpose() * t_);
+      nu_.head(ne).noalias() = Et.transpose() * t_;  // then negated: a negated product would
+      nu_.head(ne) *= -1.0;                          // be evaluated into a heap temporary
       llt_S_.compute(S_);
       if (llt_S_.info() != Eigen::Success) return QpStatus::not_positive_definite;
       llt_S_.solveInPlace(nu_);
@@ -97,7 +98,8 @@ QpStatus BoxQp::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const 
       S_.topLeftCorner(ne, ne).noalias() = Et.transpose() * W;
       llt_S_.compute(S_);
       nu_.setZero();
-      nu_.head(ne).noalias() = -(Et.transpose() * t_);
+      nu_.head(ne).noalias() = Et.transpose() * t_;  // then negated: a negated product would
+      nu_.head(ne) *= -1.0;                          // be evaluated into a heap temporary
       llt_S_.solveInPlace(nu_);
     } else {
       p_ = -t_;
