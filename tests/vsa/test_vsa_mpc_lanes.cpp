@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <vector>
@@ -43,6 +44,7 @@ struct Comparison {
   // bound, a first step from the shifted plan that was refused, the iteration cap.
   int regularised = 0, backtracked = 0, relaxed = 0, shifted_refused = 0, capped = 0;
   bool shifted_at_weights_tick = false;  // lane 0's scalar MPC took the shifted step then
+  double max_control_ratio = 0.0;        // max |lane control| / its acceleration limit
 };
 
 // The inputs of one comparison run: a pulse train per lane (different amplitudes and
@@ -61,6 +63,7 @@ struct Scenario {
   bool x1_rate_weight_on_lane2 = false;  // a weight the defaults leave at 0
   double stiffness_weight_scale = 1.0;   // of lane 0's weights at stiffness_weights_tick
   bool terminal_stiffness_only = false;  // ... the running one left at 0
+  std::function<void(int tick)> before_tick;  // e.g. a model parameter changed mid-run
 };
 
 void account(Comparison& c, const VsaMpcOutput& s, const VsaMpcOutput& v, const ActuatorLimits& l, int tick) {
@@ -68,6 +71,7 @@ void account(Comparison& c, const VsaMpcOutput& s, const VsaMpcOutput& v, const 
   c.max_control_error = std::max({c.max_control_error,
                                   (s.control - v.control).cwiseQuotient(scale).lpNorm<Eigen::Infinity>(),
                                   (s.motor_accel - v.motor_accel).cwiseQuotient(scale).lpNorm<Eigen::Infinity>()});
+  c.max_control_ratio = std::max(c.max_control_ratio, v.control.cwiseQuotient(scale).lpNorm<Eigen::Infinity>());
   c.max_torque_error = std::max({c.max_torque_error, std::abs(s.predicted_torque - v.predicted_torque),
                                  std::abs(s.predicted_stiffness - v.predicted_stiffness)});
   if (!s.fault && !v.fault) {
@@ -118,6 +122,7 @@ Comparison compare(const std::vector<const ActuatorModel*>& models, LaneInstruct
   std::vector<VsaMpcInput> inputs(n);
   Comparison c;
   for (int tick = 0; tick < sc.ticks; ++tick) {
+    if (sc.before_tick) sc.before_tick(tick);
     if (tick == sc.reset_tick) {
       lanes.reset();
       for (auto& m : scalar) m->reset();
@@ -179,6 +184,15 @@ void expect_scalar_to_rounding(const Comparison& c) {
   EXPECT_LT(c.max_cost_error, 1e-10);
 }
 
+// Pulses on every lane, a stiffness reference on lane 1, a previewed ramp on lane 3.
+Scenario mixed_scenario() {
+  Scenario sc;
+  sc.ticks = 2000;
+  sc.stiffness_on_lane1 = true;
+  sc.ramp_on_lane3 = true;
+  return sc;
+}
+
 // Each model's default settings (default_weights).
 std::vector<VsaMpcSettings> default_settings_for(const std::vector<const ActuatorModel*>& models) {
   std::vector<VsaMpcSettings> settings(models.size());
@@ -208,10 +222,7 @@ struct Models {
 
 TEST(VsaMpcLanes, BaselineKernelEqualsTheScalarMpcToRounding) {
   Models m;
-  Scenario sc;
-  sc.ticks = 2000;
-  sc.stiffness_on_lane1 = true;
-  sc.ramp_on_lane3 = true;
+  const Scenario sc = mixed_scenario();
   for (const auto& lanes : {m.awas_lanes(), m.maccepa_lanes()}) {
     const Comparison c = compare(lanes, LaneInstructionSet::kBaseline, sc);
     expect_scalar_to_rounding(c);
@@ -225,10 +236,7 @@ TEST(VsaMpcLanes, BestKernelAgreesWithTheScalarMpc) {
   // its threshold can flip now and then; the commands stay within 1e-6 of the limits
   // (measured: 1e-13 to 3e-8).
   Models m;
-  Scenario sc;
-  sc.ticks = 2000;
-  sc.stiffness_on_lane1 = true;
-  sc.ramp_on_lane3 = true;
+  const Scenario sc = mixed_scenario();
   for (const auto& lanes : {m.awas_lanes(), m.maccepa_lanes()}) {
     const Comparison c = compare(lanes, LaneInstructionSet::kBest, sc);
     EXPECT_LT(c.max_control_error, 1e-6);
@@ -347,42 +355,18 @@ TEST(VsaMpcLanes, AModelLimitChangedBetweenTicksAsTheScalarMpc) {
   // The lanes read the models' limits every tick; so must the scalar MPC, whose step
   // tolerance is relative to the acceleration limits.
   Models m;
-  const std::vector<const ActuatorModel*> models = m.awas_lanes();
-  std::vector<VsaMpcSettings> settings(4);
-  std::vector<std::unique_ptr<VsaMpc>> scalar;
-  std::vector<ActuatorPlant> plants;
-  for (int j = 0; j < 4; ++j) {
-    settings[j].weights = default_weights(*models[j]);
-    scalar.push_back(std::make_unique<VsaMpc>(*models[j], settings[j]));
-    plants.emplace_back(*models[j], 1e-4);
-    plants.back().reset(0.0, 0.06);
-  }
-  VsaMpcLanes lanes(models, settings, LaneInstructionSet::kBaseline);
-  std::vector<VsaMpcInput> in(4);
-  Comparison c;
-  for (int tick = 0; tick < 600; ++tick) {
-    if (tick == 300) {
-      for (AwasModel& model : m.awas) {
-        model.set_parameter("x1_accel_max", 500.0);
-        model.set_parameter("x2_accel_max", 5.0);
-      }
+  Scenario sc;
+  sc.ticks = 600;
+  sc.before_tick = [&](int tick) {
+    if (tick != 300) return;
+    for (AwasModel& model : m.awas) {
+      model.set_parameter("x1_accel_max", 500.0);
+      model.set_parameter("x2_accel_max", 5.0);
     }
-    for (int j = 0; j < 4; ++j) {
-      const PlantOutput& y = plants[j].output();
-      in[j].state = y.spring_state;
-      in[j].link_rate = y.q_rate;
-      in[j].link_accel = y.q_accel;
-      in[j].torque_ref = ((tick + 37 * j) % 200 < 100 ? 1.0 : -0.3) * 10.0 * (1.0 - 0.15 * j);
-    }
-    lanes.step(in);
-    for (int j = 0; j < 4; ++j) {
-      const VsaMpcOutput& s = scalar[j]->step(in[j]);
-      account(c, s, lanes.output(j), models[j]->limits(), tick);
-      plants[j].step(s.motor_accel, 0.0);
-    }
-  }
+  };
+  const Comparison c = compare(m.awas_lanes(), LaneInstructionSet::kBaseline, sc);
   expect_scalar_to_rounding(c);
-  EXPECT_LE(std::abs(lanes.output(0).control[0]), 500.0);
+  EXPECT_LE(c.max_control_ratio, 1.0);  // within the limits in force, before and after
 }
 
 TEST(VsaMpcLanes, GroupWorkIsNoneAfterATickThatSolvedNoLaneAndBadLanesAreRefused) {
