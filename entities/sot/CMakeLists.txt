@@ -4,6 +4,7 @@
 sotvsa_add_library(sotvsa_sot_math
   SOURCES
     math/jacobi_svd.cpp
+    math/symmetric_eigen.cpp
     math/contact_dynamics.cpp
     math/torque_hierarchy.cpp
     math/whole_body_inverse_dynamics.cpp

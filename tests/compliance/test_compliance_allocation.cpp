@@ -49,14 +49,9 @@ long allocations_of_a_steady_solve(int ns, bool bounded) {
   long worst = 0;
   for (int tick = 0; tick < 5; ++tick) {
     robot.perturb(rng);
-    sotvsa::test::AllocationCounter counter;
-    const ComplianceStatus status = solver.solve(robot.JS, J, g);
-    // Known gap: operator new only. SupportLifting::compute's Eigen JacobiSVDs take heap
-    // workspace from malloc on every solve (3 allocations); the heap count is printed, to
-    // be asserted once they work in preallocated storage.
-    const long heap = counter.count();
-    worst = std::max(worst, counter.operator_new_count());
-    if (tick == 0) std::printf("    %ld heap allocations in one solve (ns %d, %s)\n", heap, ns, bounded ? "bounded" : "unbounded");
+    ComplianceStatus status{};
+    const long heap = sotvsa::test::allocations_during([&] { status = solver.solve(robot.JS, J, g); });
+    worst = std::max(worst, heap);
     EXPECT_TRUE(status == ComplianceStatus::ok || status == ComplianceStatus::not_optimal) << describe(status);
   }
   return worst;

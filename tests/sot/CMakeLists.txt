@@ -5,6 +5,10 @@ foreach(t contact_dynamics hierarchy task_reference)
     sotvsa_add_test(test_sot_${t} SOURCES test_sot_${t}.cpp LIBS sotvsa_sot_math)
   endif()
 endforeach()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_sot_symmetric_eigen.cpp)
+  sotvsa_add_test(test_sot_symmetric_eigen SOURCES test_sot_symmetric_eigen.cpp LIBS sotvsa_sot_math
+    sotvsa_test_support)
+endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_sot_allocation.cpp)
   sotvsa_add_test(test_sot_allocation SOURCES test_sot_allocation.cpp LIBS sotvsa_sot_math sotvsa_dynamics_math
     sotvsa_test_support)

@@ -2,16 +2,9 @@
 // (nv = 36, na = 30, two 6-D feet) with each metric and damped levels, on a random system
 // with redundant corner-point supports, and across a change of rank from one tick to the
 // next (the null-space bases change size: this is why the SVD works on preallocated blocks).
-// tests/support's AllocationCounter counts this thread's allocations.
-//
-// Known gap: these tests count operator new only. Eigen's SelfAdjointEigenSolver, used for
-// the support's pseudo-inverse (ContactDynamics) and the metric's change of variables
-// (TorqueHierarchy), allocates its tridiagonalisation workspace from malloc on every call,
-// so a solve makes one heap allocation per eigen-decomposition: 1 (Moore-Penrose,
-// weighted) or 2 (support-consistent), printed below as "heap allocations". An
-// allocation-free symmetric eigensolver would close it; the heap count is then to be
-// asserted instead. (The project's Jacobi SVD on preallocated storage was tried in its
-// place: allocation-free, but the balance tick took ~10 % longer.)
+// tests/support's AllocationCounter counts this thread's heap allocations, Eigen's
+// (through malloc) included: the eigen-decompositions go through SymmetricEigen because
+// Eigen's SelfAdjointEigenSolver allocates on every call.
 #include "hrp2_standing.hpp"
 #include "random_systems.hpp"
 
@@ -19,7 +12,6 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
 
 namespace sotvsa::sot::test {
 namespace {
@@ -44,7 +36,7 @@ TEST(SotAllocation, TheWholeBodySolveAllocatesNothingForEveryMetric) {
     id.set_damping(2, 0.1);
     const Eigen::Matrix3d R_ref = exp_so3(Eigen::Vector3d(0, 0.1, 0)) * robot.R_chest;
     robot.fill_tasks(id, Eigen::Vector3d(0.1, 0, 0.3), R_ref);
-    long allocations = 0, heap = 0;
+    long allocations = 0;
     {
       sotvsa::test::AllocationCounter counter;
       for (int k = 0; k < 5; ++k) {
@@ -52,11 +44,8 @@ TEST(SotAllocation, TheWholeBodySolveAllocatesNothingForEveryMetric) {
         // the task references of the next tick, as a controller computes them
         robot.fill_tasks(id, Eigen::Vector3d(0.1, 0, 0.3 + 0.01 * k), R_ref);
       }
-      heap = counter.count();
-      allocations = counter.operator_new_count();
+      allocations = counter.count();
     }
-    std::printf("    metric %d: %ld heap allocations in 5 solves (operator new: %ld)\n", static_cast<int>(metric), heap,
-                allocations);
     EXPECT_EQ(allocations, 0) << "metric " << static_cast<int>(metric);
   }
 }
@@ -75,7 +64,7 @@ TEST(SotAllocation, ARankChangeBetweenTicksAllocatesNothing) {
     id.task(2).ddx_ref.setOnes();
     ASSERT_TRUE(id.solve(s.A, s.b, s.Js, s.as));
     const int free_full_rank = id.hierarchy().free_dimension();
-    long allocations = 0, heap = 0;
+    long allocations = 0;
     int free_deficient = 0;
     {
       sotvsa::test::AllocationCounter counter;
@@ -86,11 +75,9 @@ TEST(SotAllocation, ARankChangeBetweenTicksAllocatesNothing) {
       id.task(0).J = J0;  // and back
       id.task(1).J = J1;
       EXPECT_TRUE(id.solve(s.A, s.b, s.Js, s.as));
-      heap = counter.count();
-      allocations = counter.operator_new_count();
+      allocations = counter.count();
     }
-    std::printf("    %ld heap allocations over the rank change (operator new: %ld)\n", heap, allocations);
-    EXPECT_EQ(allocations, 0);
+    EXPECT_EQ(allocations, 0) << "metric " << static_cast<int>(metric);
     EXPECT_EQ(id.hierarchy().level(0).rank, 4);
     EXPECT_EQ(free_deficient, free_full_rank);  // the lost ranks were taken by level 3
     EXPECT_LT(id.hierarchy().level(2).rank, 8);

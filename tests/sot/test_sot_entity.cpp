@@ -232,8 +232,7 @@ TEST(SotTorqueSolverEntity, ARunningGraphWithChangingReferencesAllocatesNothing)
   gr.g.add_sink(gr.g.signal("sot.com_residual"));
   gr.g.run(20);  // warm-up: first solves size the outputs
   const std::int64_t before = gr.read<std::int64_t>("sot.solve", gr.g.now() - 1);
-  // Operator new only: see test_sot_allocation.cpp for the eigensolver's heap allocations.
-  EXPECT_EQ(sotvsa::test::operator_new_allocations_during([&] { for (int i = 0; i < 200; ++i) gr.g.step(); }), 0);
+  EXPECT_EQ(sotvsa::test::allocations_during([&] { for (int i = 0; i < 200; ++i) gr.g.step(); }), 0);
   EXPECT_GE(gr.read<std::int64_t>("sot.solve", gr.g.now() - 1) - before, 200);  // it did solve every tick
   EXPECT_LT(gr.read<double>("sot.com_residual", gr.g.now() - 1), 1e-9);
 }

@@ -1,5 +1,8 @@
 #include "allocation_counter.hpp"
 
+#include <execinfo.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstddef>
 #include <cstdlib>
@@ -19,16 +22,42 @@ void __libc_free(void* p);
 }
 
 namespace {
-thread_local long t_allocations = 0;      // malloc and friends: every heap allocation
-thread_local long t_new_allocations = 0;  // operator new only
+thread_local long t_allocations = 0;  // malloc and friends: every heap allocation
 thread_local int t_counting = 0;
 
-inline void count_one() {
-  if (t_counting > 0) ++t_allocations;
+thread_local bool t_tracing = false;  // inside trace_one: its own allocations are not traced
+
+// SOTVSA_TRACE_ALLOCATIONS=1 prints a raw backtrace to stderr for every counted
+// allocation, to find the one a real-time test reports (pipe through c++filt; build with
+// -g and use addr2line for lines). Read once: getenv may not be called from malloc.
+bool tracing_requested() {
+  static const bool requested = [] {
+    const char* v = std::getenv("SOTVSA_TRACE_ALLOCATIONS");
+    return v && *v && *v != '0';
+  }();
+  return requested;
 }
 
+void trace_one() {
+  if (t_tracing) return;
+  t_tracing = true;
+  void* frames[24];
+  const int n = backtrace(frames, 24);
+  static const char header[] = "-- heap allocation while counting:\n";
+  [[maybe_unused]] ssize_t w = write(2, header, sizeof header - 1);
+  backtrace_symbols_fd(frames, n, 2);
+  t_tracing = false;
+}
+
+inline void count_one() {
+  if (t_counting > 0) {
+    ++t_allocations;
+    if (tracing_requested()) trace_one();
+  }
+}
+
+// operator new goes through the counted malloc family.
 void* allocate(std::size_t n, std::size_t align) {
-  if (t_counting > 0) ++t_new_allocations;
   void* p = align > alignof(std::max_align_t) ? std::aligned_alloc(align, (n + align - 1) / align * align)
                                               : std::malloc(n ? n : 1);
   if (!p) throw std::bad_alloc();
@@ -69,14 +98,8 @@ void* operator new(std::size_t n) { return allocate(n, 0); }
 void* operator new[](std::size_t n) { return allocate(n, 0); }
 void* operator new(std::size_t n, std::align_val_t a) { return allocate(n, static_cast<std::size_t>(a)); }
 void* operator new[](std::size_t n, std::align_val_t a) { return allocate(n, static_cast<std::size_t>(a)); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  if (t_counting > 0) ++t_new_allocations;
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  if (t_counting > 0) ++t_new_allocations;
-  return std::malloc(n ? n : 1);
-}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return std::malloc(n ? n : 1); }
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return std::malloc(n ? n : 1); }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
@@ -88,22 +111,20 @@ void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::f
 
 namespace sotvsa::test {
 
-AllocationCounter::AllocationCounter() : start_(t_allocations), new_start_(t_new_allocations) { ++t_counting; }
+AllocationCounter::AllocationCounter() : start_(t_allocations) {
+  tracing_requested();  // read the environment here, not first inside malloc
+  ++t_counting;
+}
 AllocationCounter::~AllocationCounter() { stop(); }
 void AllocationCounter::stop() {
   if (!counting_) return;
   --t_counting;
   counting_ = false;
   end_ = t_allocations;
-  new_end_ = t_new_allocations;
 }
 long AllocationCounter::count() {
   stop();
   return end_ - start_;
-}
-long AllocationCounter::operator_new_count() {
-  stop();
-  return new_end_ - new_start_;
 }
 
 }  // namespace sotvsa::test

@@ -6,6 +6,9 @@
 // directly) included. Only allocations made by the thread that holds an
 // AllocationCounter, while it is counting, are counted: writer threads (tracer, LCM) may
 // allocate outside the tick without spoiling the count.
+//
+// To find a counted allocation, run the test with SOTVSA_TRACE_ALLOCATIONS=1: each one
+// prints a backtrace to stderr (pipe it through c++filt).
 #pragma once
 
 namespace sotvsa::test {
@@ -19,15 +22,11 @@ public:
 
   // Heap allocations on this thread since construction; stops counting.
   long count();
-  // Only those made through operator new (the counter's older, weaker view: Eigen's are
-  // not among them). For the code whose Eigen allocations are known and not fixed yet:
-  // see the tests that use it.
-  long operator_new_count();
 
 private:
   void stop();
-  long start_, new_start_;
-  long end_ = 0, new_end_ = 0;
+  long start_;
+  long end_ = 0;
   bool counting_ = true;
 };
 
@@ -38,14 +37,6 @@ long allocations_during(Fn&& fn) {
   AllocationCounter counter;
   fn();
   return counter.count();
-}
-
-// The same through operator new only (AllocationCounter::operator_new_count).
-template <class Fn>
-long operator_new_allocations_during(Fn&& fn) {
-  AllocationCounter counter;
-  fn();
-  return counter.operator_new_count();
 }
 
 }  // namespace sotvsa::test

@@ -82,7 +82,9 @@ SupportKind SupportLifting::compute(const Eigen::MatrixXd& JS) noexcept {
   if (nz == 0 || !(sigma_min_H_ > kLiftRankTolerance)) return kind_ = SupportKind::under_constrained;
   if (nz < na_) return kind_ = SupportKind::hyperstatic;
   lu_H_.compute(H_);
-  H_inverse_ = lu_H_.inverse();
+  // Solved against the identity rather than lu_H_.inverse(): that expression holds a copy
+  // of the decomposition, three heap allocations per call.
+  H_inverse_ = lu_H_.solve(Eigen::MatrixXd::Identity(na_, na_));
   L_.noalias() = Z_ * H_inverse_;
   return kind_ = SupportKind::isostatic;
 }

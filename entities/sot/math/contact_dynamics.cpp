@@ -17,7 +17,7 @@ ContactDynamics::ContactDynamics(int nv, int na, int contact_rows)
   AinvST_.setZero(nv, na);
   Ainv_b_.setZero(nv);
   M_.setZero(nc_, nc_);
-  eig_ = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(nc_);
+  eig_.resize(nc_);
   Lambda_.setZero(nc_, nc_);
   c_.setZero(nc_);
   B_.setZero(nv, na);
@@ -48,8 +48,7 @@ bool ContactDynamics::compute(const Eigen::Ref<const Eigen::MatrixXd>& A, const 
     // Lambda_S = M^+ from the eigen-decomposition of the symmetric PSD M: the same path
     // for full-rank supports and for redundant ones (corner points), with a rank
     // threshold relative to the largest eigenvalue.
-    eig_.compute(M_);
-    if (eig_.info() != Eigen::Success) return false;
+    if (!eig_.compute(M_)) return false;
     const auto& lambda = eig_.eigenvalues();  // ascending
     const auto& V = eig_.eigenvectors();
     const double lmax = lambda(nc_ - 1);

@@ -20,7 +20,8 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
+
+#include "sot/math/symmetric_eigen.hpp"
 
 namespace sotvsa::sot {
 
@@ -61,9 +62,8 @@ private:
   Eigen::MatrixXd AinvST_;   // A^-1 S^T
   Eigen::VectorXd Ainv_b_;   // A^-1 b
   Eigen::MatrixXd M_;        // J_S A^-1 J_S^T
-  // Its eigen-decomposition (M is symmetric PSD; a fixed size, so the solver's storage
-  // is allocated once here).
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_;
+  // Its eigen-decomposition (M is symmetric PSD, of a fixed size: sized once here).
+  SymmetricEigen eig_;
   Eigen::MatrixXd Lambda_;
   Eigen::VectorXd c_;        // J_S A^-1 b - a_S
   Eigen::MatrixXd B_, F_, Phi_;

@@ -50,7 +50,7 @@ TorqueHierarchy::TorqueHierarchy(int na, const std::vector<int>& task_sizes, Hie
   range_.setZero(na, m_max);
   householder_tau_.setZero(m_max);
   work_.setZero(std::max(na, m_max));  // Householder workspace: rows or columns of what it reflects
-  phi_eig_ = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(na);
+  phi_eig_.resize(na);
 }
 
 // tau = T t with t unweighted: T = I (Moore-Penrose), L^-T (W = L L'), V_r S_r^-1/2 (Phi).
@@ -68,8 +68,7 @@ bool TorqueHierarchy::change_of_variables() {
       llt_.matrixU().solveInPlace(T_);  // U = L', so T = L^-T
       return true;
     case Metric::support_consistent: {
-      phi_eig_.compute(W_);
-      if (phi_eig_.info() != Eigen::Success) return false;
+      if (!phi_eig_.compute(W_)) return false;
       const auto& s = phi_eig_.eigenvalues();  // ascending
       const double smax = s(na_ - 1);
       if (!(smax > 0)) return false;

@@ -30,7 +30,8 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
+
+#include "sot/math/symmetric_eigen.hpp"
 
 #include <vector>
 
@@ -116,7 +117,7 @@ private:
   Eigen::VectorXd householder_tau_, work_;
   Eigen::MatrixXd Vnull_;       // null columns of V, contiguous
   Eigen::VectorXd sigma_, r_, y_, t_, tau_, Zy_;
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> phi_eig_;  // of Phi (fixed size na)
+  SymmetricEigen phi_eig_;  // of Phi (fixed size na)
 };
 
 }  // namespace sotvsa::sot
