@@ -18,3 +18,15 @@ add_dependencies(test_robot_dynamics_entity sotvsa_plugin_dynamics)
 add_test(NAME scenarios.main_job
   COMMAND $<TARGET_FILE:sotvsa> scripts/main.lua ${PROJECT_BINARY_DIR}/test-out-main
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# The whole two-stage controller as balance.lua builds it, stepped under the allocation
+# counter (needs the shell library and every plugin the script loads).
+if(TARGET sotvsa_lua AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_compliance
+   AND TARGET sotvsa_plugin_simulation AND TARGET sotvsa_plugin_vsa AND TARGET sotvsa_plugin_dynamics)
+  sotvsa_add_test(test_wholebody_allocation SOURCES test_wholebody_allocation.cpp
+    LIBS sotvsa_lua sotvsa_test_support)
+  if(TARGET test_wholebody_allocation)
+    add_dependencies(test_wholebody_allocation sotvsa_plugin_std sotvsa_plugin_simulation sotvsa_plugin_dynamics
+      sotvsa_plugin_sot sotvsa_plugin_compliance sotvsa_plugin_vsa)
+  endif()
+endif()
