@@ -195,6 +195,15 @@ void InputBase::bump_constant() {
   owner_->graph().touch();
 }
 
+void InputBase::check_read_shape(Shape given) const {
+  const Shape want = shape();
+  const bool fits = (want.rows < 0 || given.rows == want.rows) && (want.cols < 0 || given.cols == want.cols);
+  if (fits) return;
+  throw Error(source_->path() + " gives a " + describe(type(), given) + " but " + path() + " needs a " +
+                  describe_type(),
+              path(), "plug a source of the declared size (a Selection entity takes a part of a vector)");
+}
+
 namespace detail {
 
 void check_shape_for_constant(const SignalBase& input, Shape given) {

@@ -61,6 +61,29 @@ TEST(Allocation, BoundedSolveOnOneFootAllocatesNothing) { EXPECT_EQ(allocations_
 TEST(Allocation, UnboundedSolveOnOneFootAllocatesNothing) { EXPECT_EQ(allocations_of_a_steady_solve(6, false), 0); }
 TEST(Allocation, DoubleSupportSolveAllocatesNothing) { EXPECT_EQ(allocations_of_a_steady_solve(12, true), 0); }
 
+// A contact made or broken between two solves (the support's rank changes: two feet,
+// hyperstatic, then one foot's rows zeroed, isostatic, and back) allocates nothing, not
+// even the first time: the support's null-space storage is sized for every rank.
+TEST(Allocation, AContactMadeAndBrokenBetweenSolvesAllocatesNothing) {
+  std::mt19937 rng(43);
+  Humanoid robot(12, rng);
+  ComplianceSolver solver(Humanoid::nv, Humanoid::na, 12, {TaskVech(6, six_d_scaling(0.2), MatrixXd::Ones(6, 6)), TaskVech(6), TaskVech(3)});
+  solver.set_bounds(VectorXd::Constant(Humanoid::na, 1e-4), VectorXd::Constant(Humanoid::na, 1e-1));
+  const auto J = robot.Js(), g = robot.gammas();
+  MatrixXd one_foot = robot.JS;
+  one_foot.bottomRows(6).setZero();  // the second foot lifted: its rows are zero
+  ASSERT_EQ(solver.solve(robot.JS, J, g), ComplianceStatus::ok);  // sizes settle on two feet
+  for (int k = 0; k < 3; ++k) {
+    ComplianceStatus lifted{}, landed{};
+    EXPECT_EQ(sotvsa::test::allocations_during([&] { lifted = solver.solve(one_foot, J, g); }), 0) << "switch " << k;
+    EXPECT_TRUE(lifted == ComplianceStatus::ok || lifted == ComplianceStatus::not_optimal) << describe(lifted);
+    EXPECT_EQ(solver.support_kind(), SupportKind::isostatic);
+    EXPECT_EQ(sotvsa::test::allocations_during([&] { landed = solver.solve(robot.JS, J, g); }), 0) << "switch " << k;
+    EXPECT_TRUE(landed == ComplianceStatus::ok || landed == ComplianceStatus::not_optimal) << describe(landed);
+    EXPECT_EQ(solver.support_kind(), SupportKind::hyperstatic);
+  }
+}
+
 }  // namespace
 
 namespace {

@@ -38,6 +38,25 @@ TEST(Wiring, MatchingSizesPlug) {
   EXPECT_EQ(b.out(2), Eigen::Vector3d(2, 4, 6));
 }
 
+// A source whose size is not known when it is plugged (a pass-through of an unplugged
+// size) is checked when it is read: the reading entity never sees a vector of the wrong
+// size (an out-of-bounds read for an entity that trusts its declared shape), the error
+// names both ends and both sizes, and the graph works again once the wiring is fixed.
+TEST(Wiring, ASizeUnknownAtPlugTimeIsCheckedWhenRead) {
+  Graph g;
+  auto& a = g.add<VecClock>("a", 3);
+  auto& p = g.add<VecPass>("p");
+  auto& b = g.add<VecPass>("b");
+  b.u.set_shape({2, 1});
+  g.plug(p.out, b.u);  // p.out's size is not known yet: accepted
+  g.plug(a.out, p.u);
+  const std::string msg = error_of([&] { b.out(1); });
+  EXPECT_THAT(msg, HasSubstr("p.out gives a vector[3] but b.u needs a vector[2]"));
+  EXPECT_THAT(msg, HasSubstr("plug a source of the declared size"));
+  b.u.set_shape({3, 1});  // the fix: the reading side takes 3
+  EXPECT_EQ(b.out(2), Eigen::Vector3d(2, 4, 6));
+}
+
 TEST(Wiring, PluggingFromAnInputIsRefused) {
   Graph g;
   auto& a = g.add<Scale>("a");

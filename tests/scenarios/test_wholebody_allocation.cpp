@@ -13,39 +13,61 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
 namespace {
 
 struct Counted {
-  long allocations;
-  std::int64_t sot_solves;
-  bool robot_diverged;
+  long allocations = -1;
+  std::int64_t sot_solves = 0, compliance_solves = 0;
+  bool sot_fault = true, compliance_fault = false, robot_diverged = true;
 };
 
+template <class T>
+T read(sotvsa::Graph& graph, const std::string& signal) {
+  return std::get<T>(graph.signal(signal).value_at(graph.now() - 1));
+}
+
 Counted balance_then_count(const std::vector<std::string>& extra_args) {
+  // The script reads its helpers and models by paths relative to the source tree.
+  std::filesystem::current_path(SOTVSA_SOURCE_DIR);
+  const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string out = ::testing::TempDir() + "wholebody_allocation_" + test->name();
   sotvsa::Graph graph;
   sotvsa::LuaShell shell(graph);
-  std::vector<std::string> args{::testing::TempDir() + "wholebody_allocation", "0.5", "40"};
+  std::vector<std::string> args{out, "0.5", "40"};
   args.insert(args.end(), extra_args.begin(), extra_args.end());
-  EXPECT_TRUE(shell.run_file("scripts/wholebody/balance.lua", args)) << "the script failed (its error is above)";
-  const auto solves = [&] { return std::get<std::int64_t>(graph.signal("sot.solve").value_at(graph.now() - 1)); };
-  const std::int64_t solves_before = solves();
-  Counted c{};
+  Counted c;
+  if (!shell.run_file("scripts/wholebody/balance.lua", args)) {
+    ADD_FAILURE() << "scripts/wholebody/balance.lua failed (its error is above)";
+    return c;
+  }
+  // One tick first: the script's last reads at now() ran that tick's solves already.
+  graph.step();
+  const bool with_compliance = graph.find("compliance") != nullptr;
+  const std::int64_t sot_before = read<std::int64_t>(graph, "sot.solve");
+  const std::int64_t compliance_before = with_compliance ? read<std::int64_t>(graph, "compliance.solves") : 0;
   // 2000 ticks = 0.2 s: 200 whole-body solves, 40 compliance solves, 2000 MPC ticks.
   c.allocations = sotvsa::test::allocations_during([&] {
     for (int i = 0; i < 2000; ++i) graph.step();
   });
-  c.sot_solves = solves() - solves_before;
-  c.robot_diverged = std::get<bool>(graph.signal("robot.diverged").value_at(graph.now() - 1));
+  c.sot_solves = read<std::int64_t>(graph, "sot.solve") - sot_before;
+  c.sot_fault = read<bool>(graph, "sot.fault");
+  if (with_compliance) {
+    c.compliance_solves = read<std::int64_t>(graph, "compliance.solves") - compliance_before;
+    c.compliance_fault = read<bool>(graph, "compliance.fault");
+  }
+  c.robot_diverged = read<bool>(graph, "robot.diverged");
   return c;
 }
 
 TEST(WholeBodyGraph, TheBalanceControllerTicksWithoutAllocating) {
   const Counted c = balance_then_count({});
   EXPECT_EQ(c.allocations, 0) << "heap allocations in 2000 ticks (rerun with SOTVSA_TRACE_ALLOCATIONS=1)";
-  EXPECT_EQ(c.sot_solves, 200);  // the whole-body stage did run, at 1 kHz
+  EXPECT_EQ(c.sot_solves, 200);  // the whole-body stage did run, at 1 kHz, and did not fail
+  EXPECT_FALSE(c.sot_fault);
   EXPECT_FALSE(c.robot_diverged);
 }
 
@@ -53,6 +75,9 @@ TEST(WholeBodyGraph, WithTheComplianceStageTooItTicksWithoutAllocating) {
   const Counted c = balance_then_count({"compliance"});
   EXPECT_EQ(c.allocations, 0) << "heap allocations in 2000 ticks (rerun with SOTVSA_TRACE_ALLOCATIONS=1)";
   EXPECT_EQ(c.sot_solves, 200);
+  EXPECT_FALSE(c.sot_fault);
+  EXPECT_EQ(c.compliance_solves, 40);  // at 200 Hz, and it did not fail
+  EXPECT_FALSE(c.compliance_fault);
   EXPECT_FALSE(c.robot_diverged);
 }
 

@@ -187,10 +187,12 @@ TEST(SotTorqueSolverEntity, WiringOfTheWrongSizeSaysWhichSignalAndBothSizes) {
   const std::string constant =
       error_of([&] { gr.g.set_constant(gr.g.signal("sot.com_ddx_ref"), Value(Eigen::VectorXd(Eigen::VectorXd::Zero(4)))); });
   EXPECT_NE(constant.find("sot.com_ddx_ref"), std::string::npos) << constant;
-  // a source whose size is known only when it runs: the check at the solve names it
+  // a source whose size is known only when it runs: the kernel's check when the solve
+  // reads it names both ends and both sizes
   gr.chest->set_parameter("kind", Value(std::string("frame")));  // 6 rows into a 3-row task
   const std::string tick = error_of([&] { gr.read<Eigen::VectorXd>("sot.tau", 1); });
-  EXPECT_NE(tick.find("sot.chest_J is 6 x 36, expected 3 x 36"), std::string::npos) << tick;
+  EXPECT_NE(tick.find("chest.task_J gives a matrix[6x36] but sot.chest_J needs a matrix[3x36]"), std::string::npos)
+      << tick;
 }
 
 TEST(SotTorqueSolverEntity, ConfigurationErrorsSayWhatToDo) {

@@ -46,8 +46,11 @@ TEST(SymmetricEigen, EqualsEigensSolverOnRandomMatrices) {
     SymmetricEigen eig(n);
     ASSERT_TRUE(eig.compute(A)) << "n = " << n;
     expect_decomposes(A, eig);
+    // The same algorithm through the same routines: the same numbers (bitwise, measured
+    // with this compiler; asserted to rounding), eigenvectors included.
     const Eigen::SelfAdjointEigenSolver<MatrixXd> reference(A);
-    EXPECT_LE((eig.eigenvalues() - reference.eigenvalues()).cwiseAbs().maxCoeff(), 1e-12 * A.norm()) << "n = " << n;
+    EXPECT_LE((eig.eigenvalues() - reference.eigenvalues()).cwiseAbs().maxCoeff(), 1e-13 * A.norm()) << "n = " << n;
+    EXPECT_LE((eig.eigenvectors() - reference.eigenvectors()).cwiseAbs().maxCoeff(), 1e-12) << "n = " << n;
   }
 }
 
@@ -121,13 +124,17 @@ TEST(SymmetricEigen, RefusesNonFiniteEntriesAndWrongSizes) {
 
 TEST(SymmetricEigen, AllocatesNothingWhereEigensSolverDoes) {
   std::mt19937 rng(12);
+  // 60: past the 48 columns where Eigen applies Householder sequences by blocks.
+  for (int n : {2, 30, 60}) {
+    const MatrixXd A = random_symmetric(n, rng), B = random_symmetric(n, rng);
+    SymmetricEigen eig(n);
+    ASSERT_TRUE(eig.compute(A));
+    bool ok = false;
+    EXPECT_EQ(sotvsa::test::allocations_during([&] { ok = eig.compute(B); }), 0) << "n = " << n;
+    EXPECT_TRUE(ok);
+    expect_decomposes(B, eig);
+  }
   const MatrixXd A = random_symmetric(30, rng), B = random_symmetric(30, rng);
-  SymmetricEigen eig(30);
-  ASSERT_TRUE(eig.compute(A));
-  bool ok = false;
-  EXPECT_EQ(sotvsa::test::allocations_during([&] { ok = eig.compute(B); }), 0);
-  EXPECT_TRUE(ok);
-  expect_decomposes(B, eig);
   // Eigen's own solver, sized beforehand as ContactDynamics did: the counter sees it.
   Eigen::SelfAdjointEigenSolver<MatrixXd> eigen_solver(30);
   eigen_solver.compute(A);

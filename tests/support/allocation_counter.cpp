@@ -18,6 +18,8 @@ void* __libc_malloc(std::size_t n);
 void* __libc_calloc(std::size_t count, std::size_t n);
 void* __libc_realloc(void* p, std::size_t n);
 void* __libc_memalign(std::size_t align, std::size_t n);
+void* __libc_valloc(std::size_t n);
+void* __libc_pvalloc(std::size_t n);
 void __libc_free(void* p);
 }
 
@@ -50,7 +52,8 @@ void trace_one() {
 }
 
 inline void count_one() {
-  if (t_counting > 0) {
+  // Not what trace_one's own backtrace() allocates (its first call loads libgcc_s).
+  if (t_counting > 0 && !t_tracing) {
     ++t_allocations;
     if (tracing_requested()) trace_one();
   }
@@ -92,6 +95,14 @@ extern "C" int posix_memalign(void** out, std::size_t align, std::size_t n) {
   *out = p;
   return 0;
 }
+extern "C" void* valloc(std::size_t n) {
+  count_one();
+  return __libc_valloc(n);
+}
+extern "C" void* pvalloc(std::size_t n) {
+  count_one();
+  return __libc_pvalloc(n);
+}
 extern "C" void free(void* p) { __libc_free(p); }
 
 void* operator new(std::size_t n) { return allocate(n, 0); }
@@ -112,7 +123,15 @@ void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::f
 namespace sotvsa::test {
 
 AllocationCounter::AllocationCounter() : start_(t_allocations) {
-  tracing_requested();  // read the environment here, not first inside malloc
+  // Read the environment here, not first inside malloc, and make backtrace()'s first,
+  // allocating call (it loads libgcc_s) before counting starts.
+  if (tracing_requested()) {
+    static const bool primed = [] {
+      void* frame[1];
+      return backtrace(frame, 1) >= 0;
+    }();
+    (void)primed;
+  }
   ++t_counting;
 }
 AllocationCounter::~AllocationCounter() { stop(); }

@@ -24,6 +24,7 @@
 #include "sotvsa/kernel/entity.hpp"
 #include "sotvsa/kernel/graph.hpp"
 
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -218,6 +219,7 @@ private:
 
   void solve(VectorXd& out, Tick t) {
     if (!solver_) throw Error("not configured", name(), "set " + name() + ".na and add_task(name, size) first");
+    ++solves_;
     const MatrixXd& JS = support_J_(t);
     check_size(support_J_, JS, ns_, nv());
     for (std::size_t k = 0; k < tasks_.size(); ++k) {
@@ -281,6 +283,13 @@ private:
         out = fault_value_ || unphysical_joint_ >= 0;
       });
   Eigen::Index unphysical_joint_ = -1;  // the first joint whose Gamma is no stiffness, or -1
+  std::int64_t solves_ = 0;
+  Output<std::int64_t>& solve_count_ = add_output<std::int64_t>(
+      "solves", "how many solves ran (each update of Gamma is one; at the entity's period)",
+      [this](std::int64_t& n, Tick t) {
+        Gamma_(t);
+        n = solves_;
+      });
 };
 
 }  // namespace

@@ -36,14 +36,15 @@ SupportLifting::SupportLifting(int nv, int na, int ns) : nv_(nv), na_(na), ns_(n
     throw std::invalid_argument("nv (" + std::to_string(nv) + ") must be >= na (" + std::to_string(na) + ")");
   if (ns < 0) throw std::invalid_argument("ns (support rows) must be >= 0, got " + std::to_string(ns));
   if (ns > 0) svd_JS_ = Eigen::JacobiSVD<Eigen::MatrixXd>(ns, nv, Eigen::ComputeFullV);
-  // Typical sizes preallocated: isostatic nz = na; hyperstatic resizes once.
-  Z_.setZero(nv, na);
-  H_.setZero(na, na);
+  // Everything that depends on nz = dim ker J_S is sized for nz up to nv, once.
+  Z_store_.setZero(nv, nv);
   H_inverse_.setZero(na, na);
   L_.setZero(nv, na);
   lu_H_ = Eigen::PartialPivLU<Eigen::MatrixXd>(na);
-  Zb_.setZero(nv - na, na);
-  if (nv > na) svd_Zb_ = Eigen::JacobiSVD<Eigen::MatrixXd>(nv - na, na);
+  Zb_gram_.setZero(nv - na, nv - na);
+  if (nv > na) eig_Zb_gram_ = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(nv - na);
+  HtK_store_.setZero(nv, na);
+  M_store_.setZero(nv, nv);
 }
 
 SupportKind SupportLifting::compute(const Eigen::MatrixXd& JS) noexcept {
@@ -56,51 +57,49 @@ SupportKind SupportLifting::compute(const Eigen::MatrixXd& JS) noexcept {
     const double tol = kSupportRankTolerance * (s.size() ? s[0] : 0.0);
     while (rank < s.size() && s[rank] > tol) ++rank;
     nz = nv_ - rank;
-    if (Z_.cols() != nz) Z_.resize(nv_, nz);  // only when the contact set's rank changes
-    Z_ = svd_JS_.matrixV().rightCols(nz);
+    nz_ = nz;
+    Z_store_.leftCols(nz) = svd_JS_.matrixV().rightCols(nz);
   } else {
-    if (Z_.cols() != nz) Z_.resize(nv_, nz);
-    Z_.setIdentity();
+    nz_ = nz;
+    Z_store_.setIdentity();
   }
   if (nz > na_) {
     sigma_min_H_ = 0;
     return kind_ = SupportKind::under_constrained;
   }
-  if (H_.cols() != nz) H_.resize(na_, nz);
-  H_ = Z_.bottomRows(na_);
+  const auto Z = Z_store_.leftCols(nz);
   if (nz == 0) {
     sigma_min_H_ = 0;
   } else if (nv_ == na_) {
     sigma_min_H_ = 1;  // H = Z, orthonormal
   } else {
-    if (Zb_.cols() != nz) Zb_.resize(nv_ - na_, nz);
-    Zb_ = Z_.topRows(nv_ - na_);
-    svd_Zb_.compute(Zb_);
-    const double s = svd_Zb_.singularValues()[0];
-    sigma_min_H_ = std::sqrt(std::max(0.0, 1 - s * s));
+    const auto Zb = Z.topRows(nv_ - na_);
+    Zb_gram_.noalias() = Zb * Zb.transpose();
+    eig_Zb_gram_.compute(Zb_gram_, Eigen::EigenvaluesOnly);  // allocates nothing without vectors
+    const double s2 = eig_Zb_gram_.eigenvalues()[nv_ - na_ - 1];
+    sigma_min_H_ = std::sqrt(std::max(0.0, 1 - s2));
   }
   if (nz == 0 || !(sigma_min_H_ > kLiftRankTolerance)) return kind_ = SupportKind::under_constrained;
   if (nz < na_) return kind_ = SupportKind::hyperstatic;
-  lu_H_.compute(H_);
+  lu_H_.compute(H());
   // Solved against the identity rather than lu_H_.inverse(): that expression holds a copy
   // of the decomposition, three heap allocations per call.
   H_inverse_ = lu_H_.solve(Eigen::MatrixXd::Identity(na_, na_));
-  L_.noalias() = Z_ * H_inverse_;
+  L_.noalias() = Z * H_inverse_;
   return kind_ = SupportKind::isostatic;
 }
 
 void SupportLifting::set_hyperstatic_compliance(const Eigen::VectorXd& Gamma) noexcept {
-  const Eigen::Index nz = Z_.cols();
-  if (HtK_.rows() != nz) {  // once per contact set
-    HtK_.resize(nz, na_);
-    M_.resize(nz, nz);
-    llt_M_ = Eigen::LLT<Eigen::MatrixXd>(nz);
-  }
-  HtK_ = H_.transpose() * Gamma.cwiseInverse().asDiagonal();
-  M_.noalias() = HtK_ * H_;
-  llt_M_.compute(M_);
-  llt_M_.solveInPlace(HtK_);  // (H^T K H)^{-1} H^T K
-  L_.noalias() = Z_ * HtK_;
+  const Eigen::Index nz = nz_;
+  const auto H = Z_store_.block(nv_ - na_, 0, na_, nz);
+  auto HtK = HtK_store_.topRows(nz);
+  auto M = M_store_.topLeftCorner(nz, nz);
+  HtK = H.transpose() * Gamma.cwiseInverse().asDiagonal();
+  M.noalias() = HtK * H;
+  // In place on M's storage (an LLT of a Ref holds no matrix of its own).
+  Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(M);
+  llt.solveInPlace(HtK);  // (H^T K H)^{-1} H^T K
+  L_.noalias() = Z_store_.leftCols(nz) * HtK;
 }
 
 Eigen::MatrixXd lift_on_base_block(const Eigen::MatrixXd& J, const Eigen::MatrixXd& JS, int na) {

@@ -27,6 +27,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <Eigen/SVD>
@@ -49,9 +50,11 @@ public:
   // Z (a basis of ker J_S), H = S Z and the kind of support. J_S is ns x nv.
   SupportKind compute(const Eigen::MatrixXd& support_jacobian) noexcept;
   SupportKind kind() const { return kind_; }
-  int nz() const { return static_cast<int>(Z_.cols()); }
-  const Eigen::MatrixXd& Z() const { return Z_; }
-  const Eigen::MatrixXd& H() const { return H_; }
+  int nz() const { return static_cast<int>(nz_); }
+  // Views of storage sized for every rank (nz <= nv): a change of the support's rank
+  // between ticks (a contact made or broken) allocates nothing.
+  Eigen::Ref<const Eigen::MatrixXd> Z() const { return Z_store_.leftCols(nz_); }
+  Eigen::Ref<const Eigen::MatrixXd> H() const { return Z_store_.block(nv_ - na_, 0, na_, nz_); }
   double smallest_singular_value_of_H() const { return sigma_min_H_; }
 
   // The lifting L (nv x na) in use: Z H^{-1} after an isostatic compute(), or
@@ -67,16 +70,20 @@ private:
   int nv_, na_, ns_;
   SupportKind kind_ = SupportKind::under_constrained;
   Eigen::JacobiSVD<Eigen::MatrixXd> svd_JS_;  // of J_S: its right null space is Z
-  // values only, of the base rows Z_b of Z: since Z^T Z = Z_b^T Z_b + H^T H = I,
-  // sigma_min(H)^2 = 1 - sigma_max(Z_b)^2, from a 6 x nz SVD instead of na x nz
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd_Zb_;
-  Eigen::MatrixXd Zb_;
-  Eigen::MatrixXd Z_, H_, H_inverse_, L_;
+  // Z = Z_store_.leftCols(nz_) (nv x nv storage); H = S Z its last na rows, Z_b (the base
+  // rows) the first nv - na.
+  Eigen::MatrixXd Z_store_;
+  Eigen::Index nz_ = 0;
+  // Since Z^T Z = Z_b^T Z_b + H^T H = I, sigma_min(H)^2 = 1 - sigma_max(Z_b)^2 =
+  // 1 - lambda_max(Z_b Z_b^T): eigenvalues of a (nv - na) x (nv - na) Gram matrix, whose
+  // size does not depend on nz.
+  Eigen::MatrixXd Zb_gram_;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_Zb_gram_;
+  Eigen::MatrixXd H_inverse_, L_;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu_H_;
   double sigma_min_H_ = 0;
-  // hyperstatic workspace
-  Eigen::MatrixXd HtK_, M_;
-  Eigen::LLT<Eigen::MatrixXd> llt_M_;
+  // hyperstatic workspace, as storage for the largest nz: H^T K (nz x na), H^T K H (nz x nz)
+  Eigen::MatrixXd HtK_store_, M_store_;
 };
 
 // The one-foot shortcut: J_S = [J_Sb J_Sa] with J_Sb (6 x 6) invertible, then

@@ -23,7 +23,9 @@ public:
   // A's eigenvalues (ascending) and orthonormal eigenvectors (columns, same order). Only
   // A's lower triangle is read. Returns false when A has a non-finite entry or the QL
   // iteration did not converge (then the results are unspecified). A must be size() x
-  // size(); noexcept and allocation-free.
+  // size(); noexcept and allocation-free. (A plain matrix or a block binds to the Ref
+  // directly; an expression, e.g. B.transpose(), is evaluated into a temporary at the
+  // call site first.)
   bool compute(const Eigen::Ref<const Eigen::MatrixXd>& A) noexcept;
 
   const Eigen::VectorXd& eigenvalues() const { return eigenvalues_; }

@@ -140,6 +140,8 @@ private:
   void create_joint_signals(int n) {
     x_.set_shape({4 * n, 1});
     for (auto* in : {&tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_}) in->set_shape({n, 1});
+    // A value of another size faults every joint (solve()); the graph keeps running.
+    for (auto* in : {&x_, &tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_}) in->set_entity_checks_size(true);
     // Defaults of the optional inputs (back on unplug); the measured link rate dq is a
     // placeholder until plugged.
     K_ref_.set_default(VectorXd::Constant(n, std::nan("")));

@@ -50,6 +50,8 @@ public:
                 });
     x_.set_shape({4, 1});
     for (auto* in : {&tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_}) in->set_shape({1, 1});
+    // A value of another size is a non-finite input to the MPC (a fault); the graph keeps running.
+    for (auto* in : {&x_, &tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_}) in->set_entity_checks_size(true);
     K_ref_.set_default(VectorXd::Constant(1, std::nan("")));
     dq_.set_constant(VectorXd::Zero(1));  // a measurement: a placeholder, not a default
     ddq_.set_default(VectorXd::Zero(1));

@@ -250,6 +250,13 @@ public:
   Value value_at(Tick t) override = 0;
 
   [[noreturn]] void throw_unplugged() const;
+  // Throws a kernel Error (what, where, what to do) if a plugged source's value does not
+  // have this input's declared shape.
+  void check_read_shape(Shape given) const;
+  // For an entity that copes with a value of another size itself (e.g. as a fault that
+  // keeps the graph running): the kernel then checks the declared shape only at plug
+  // time, not when the value is read.
+  void set_entity_checks_size(bool on) { entity_checks_size_ = on; }
 
 protected:
   friend class Graph;
@@ -259,6 +266,7 @@ protected:
   OutputBase* source_ = nullptr;
   bool has_constant_ = false;
   bool has_default_ = false;
+  bool entity_checks_size_ = false;
   std::uint64_t constant_serial_ = 0;
   void bump_constant();
 };
@@ -270,7 +278,15 @@ public:
       : InputBase(owner, std::move(name), TypeOf<T>::value, std::move(doc)) {}
 
   const T& operator()(Tick t) {
-    if (source_) return static_cast<Output<T>*>(source_)->operator()(t);
+    if (source_) {
+      const T& value = static_cast<Output<T>*>(source_)->operator()(t);
+      // plug() compared the shapes it knew; a source whose size it could not know (a
+      // Sum of unplugged size, ...) is checked here, so that no entity reads past a
+      // vector that is too short.
+      if (shape_.known() && !entity_checks_size_ && !(source_->shape() == shape_)) [[unlikely]]
+        check_read_shape(shape_of_value(value));
+      return value;
+    }
     if (!has_constant_) throw_unplugged();
     return constant_;
   }
