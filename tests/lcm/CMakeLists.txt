@@ -18,6 +18,9 @@ lcm_test(test_lcm_publisher_rate)
 lcm_test(test_lcm_subscriber_validation)
 lcm_test(test_lcm_watchdog)
 lcm_test(test_lcm_realtime)
+if(TARGET test_lcm_realtime)
+  target_link_libraries(test_lcm_realtime PRIVATE sotvsa_test_support)
+endif()
 
 # The Lua helpers (scripts/lcm/lcm.lua) through the real shell and the real plugin.
 if(SOTVSA_BUILD_TESTS AND TARGET sotvsa)

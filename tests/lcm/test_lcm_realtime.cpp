@@ -1,10 +1,12 @@
 // The per-tick path of every lcm entity allocates nothing and locks nothing after
 // warm-up: a graph with a publisher (vector, matrix, joint references, joint state and
 // status streams), a logger, the four subscribers fed by the publisher and a log player
-// ticks 10,000 times while this thread's allocations (global operator new) and mutex /
+// ticks 10,000 times while this thread's heap allocations (malloc and operator new) and mutex /
 // rwlock acquisitions (pthread_*lock, interposed) are counted. The writer, player and
 // receive threads are not counted: they are the non-real-time side by design.
 #include "lcm_test_support.hpp"
+
+#include "allocation_counter.hpp"
 
 #include <gtest/gtest.h>
 
@@ -13,50 +15,22 @@
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <mutex>
-#include <new>
 
 namespace {
-thread_local bool t_counting = false;
-std::atomic<long> g_allocations{0}, g_locks{0};
-
-void* counted_alloc(std::size_t n) {
-  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* counted_alloc_aligned(std::size_t n, std::align_val_t al) {
-  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const auto a = static_cast<std::size_t>(al);
-  if (void* p = std::aligned_alloc(a, (n + a - 1) / a * a)) return p;
-  throw std::bad_alloc();
-}
+thread_local bool t_counting = false;  // locks; heap allocations: tests/support's counter
+std::atomic<long> g_locks{0};
 
 struct Counter {
-  long a0 = g_allocations.load(), l0 = g_locks.load();
+  sotvsa::test::AllocationCounter heap;  // every heap allocation of this thread (malloc counted)
+  long l0 = g_locks.load();
   Counter() { t_counting = true; }
   ~Counter() { t_counting = false; }
-  long allocations() const { return g_allocations.load() - a0; }
+  long allocations() { return heap.count(); }
   long locks() const { return g_locks.load() - l0; }
 };
 }  // namespace
-
-void* operator new(std::size_t n) { return counted_alloc(n); }
-void* operator new[](std::size_t n) { return counted_alloc(n); }
-void* operator new(std::size_t n, std::align_val_t al) { return counted_alloc_aligned(n, al); }
-void* operator new[](std::size_t n, std::align_val_t al) { return counted_alloc_aligned(n, al); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n ? n : 1);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 // Locks: the executable's definitions win over libc's for every caller in the process
 // (std::mutex's inline code, libstdc++, glib); they count and forward to glibc's
