@@ -239,6 +239,18 @@ void Graph::tick_once() {
     if (s->is_input()) static_cast<InputBase*>(s)->refresh(t);
     else static_cast<OutputBase*>(s)->refresh(t);
   }
+  if (stateful_size_checks_epoch_ != epoch_) {  // after a rewiring: rare, between ticks
+    stateful_size_checks_.clear();
+    for (Entity* e : stateful_)
+      for (auto& s : e->signals_)
+        if (s->is_input() && static_cast<InputBase&>(*s).size_checked_at_run_time())
+          stateful_size_checks_.push_back(static_cast<InputBase*>(s.get()));
+    stateful_size_checks_epoch_ = epoch_;
+  }
+  for (InputBase* in : stateful_size_checks_) {
+    in->source_->refresh(t);
+    in->check_read_shape(in->source_->value_shape());
+  }
   for (Entity* e : stateful_) e->sample(t);
   for (Entity* e : stateful_) e->commit(t);
   ++now_;

@@ -24,6 +24,12 @@ OutputBase::OutputBase(Entity& owner, std::string name, ValueType type, std::str
       param_serial_(&owner.parameter_serial()),
       profiling_(&owner.graph().profiling_) {}
 
+void SignalBase::set_shape(Shape shape) {
+  if (shape == shape_) return;
+  shape_ = shape;
+  owner_->graph().touch();
+}
+
 void OutputBase::set_period(Tick period) {
   if (period < 1)
     throw Error("period must be at least 1 tick, got " + std::to_string(period), path(),
@@ -69,7 +75,9 @@ void OutputBase::resolve_sources() {
     if (in->source_) {
       d.source = in->source_;
       d.serial = &in->source_->serial_;
+      d.check_shape = in->size_checked_at_run_time();
     } else if (in->has_constant_) {
+      d.check_shape = false;
       d.source = nullptr;
       d.serial = &in->constant_serial_;
     } else {
@@ -119,6 +127,9 @@ void OutputBase::refresh_slow(Tick t) {
           src->refresh_slow(te);
         const std::uint64_t serial = *d.serial;
         if (serial != d.seen_serial) {
+          // A new value from a source whose size plug() could not check: check it now,
+          // before the compute reads it (no entity reads past a too-short vector).
+          if (d.check_shape) [[unlikely]] d.input->check_read_shape(d.source->value_shape());
           need = true;
           d.seen_serial = serial;  // if the compute throws, the catch below invalidates
         }
@@ -132,6 +143,7 @@ void OutputBase::refresh_slow(Tick t) {
         }
         const std::uint64_t serial = *d.serial;
         if (serial != d.seen_serial) {
+          if (d.check_shape) [[unlikely]] d.input->check_read_shape(d.source->value_shape());
           need = true;
           d.seen_serial = serial;
         }
@@ -196,6 +208,7 @@ void InputBase::bump_constant() {
 }
 
 void InputBase::check_read_shape(Shape given) const {
+  if (entity_checks_size_) return;
   const Shape want = shape();
   const bool fits = (want.rows < 0 || given.rows == want.rows) && (want.cols < 0 || given.cols == want.cols);
   if (fits) return;

@@ -57,6 +57,37 @@ TEST(Wiring, ASizeUnknownAtPlugTimeIsCheckedWhenRead) {
   EXPECT_EQ(b.out(2), Eigen::Vector3d(2, 4, 6));
 }
 
+namespace {
+// A stateful entity whose state update reads a vector of a declared size.
+class VecRecorder final : public Entity {
+public:
+  VecRecorder(Graph& g, std::string name) : Entity(g, std::move(name), "VecRecorder", "records u's sum") {
+    set_stateful();
+    u.set_shape({2, 1});
+  }
+  void sample(Tick t) override { last = u(t)[0] + u(t)[1]; }
+  double last = 0;
+  Input<Eigen::VectorXd>& u = add_input<Eigen::VectorXd>("u", "recorded (2)");
+};
+}  // namespace
+
+// The same for a stateful entity's inputs, read by its state update (no output depends
+// on them): checked before the update, in the tick.
+TEST(Wiring, AStatefulEntitysInputOfUnknownSizeIsCheckedBeforeItsUpdate) {
+  Graph g;
+  auto& a = g.add<VecClock>("a", 1);
+  auto& p = g.add<VecPass>("p");
+  auto& r = g.add<VecRecorder>("r");
+  g.plug(p.out, r.u);
+  g.plug(a.out, p.u);
+  EXPECT_THAT(error_of([&] { g.step(); }), HasSubstr("p.out gives a vector[1] but r.u needs a vector[2]"));
+  auto& b = g.add<VecClock>("b", 2);
+  g.plug(b.out, p.u);  // the fix: a source of 2 values
+  g.step();
+  g.step();
+  EXPECT_EQ(r.last, 3.0 * static_cast<double>(g.now() - 1));  // t + 2 t
+}
+
 TEST(Wiring, PluggingFromAnInputIsRefused) {
   Graph g;
   auto& a = g.add<Scale>("a");

@@ -129,6 +129,10 @@ private:
   std::map<std::string, Entity*> by_name_;
   std::vector<SignalBase*> sinks_;
   std::vector<Entity*> stateful_;
+  // The stateful entities' inputs whose sizes plug() could not check
+  // (InputBase::size_checked_at_run_time), checked before sample(); per epoch.
+  std::vector<InputBase*> stateful_size_checks_;
+  std::uint64_t stateful_size_checks_epoch_ = 0;
 
   bool realtime_run_ = false;
   bool profiling_ = false;

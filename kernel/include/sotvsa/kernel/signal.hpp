@@ -66,7 +66,8 @@ public:
 
   // The shape promised at wiring time (-1: not fixed); plug() compares shapes.
   Shape shape() const { return shape_; }
-  void set_shape(Shape shape) { shape_ = shape; }
+  // A new shape advances the graph's epoch (the run-time size checks are decided per epoch).
+  void set_shape(Shape shape);
   std::string describe_type() const { return describe(type_, shape_); }  // "vector[36]"
 
   virtual bool is_input() const = 0;
@@ -86,6 +87,8 @@ protected:
 
 class OutputBase : public SignalBase {
 public:
+  // The shape of the value last computed (a run-time size check compares it).
+  virtual Shape value_shape() const = 0;
   OutputBase(Entity& owner, std::string name, ValueType type, std::string doc);
 
   bool is_input() const final { return false; }
@@ -141,6 +144,7 @@ private:
   struct Dependency {
     InputBase* input;
     std::uint64_t seen_serial;
+    bool check_shape = false;  // InputBase::size_checked_at_run_time, resolved per epoch
     // Resolved once per epoch (wiring only changes with the epoch): the input's source
     // (null for a constant) and the serial to compare, one load instead of a walk.
     OutputBase* source = nullptr;
@@ -205,6 +209,7 @@ public:
   }
   // The cached value without any check (for the entity that owns it).
   const T& cached() const { return value_; }
+  Shape value_shape() const override { return shape_of_value(value_); }
   Value value_at(Tick t) override { return Value((*this)(t)); }
   Eigen::Index write_flat(Tick t, double* out, Eigen::Index max) override {
     return flatten_into((*this)(t), out, max);
@@ -251,12 +256,19 @@ public:
 
   [[noreturn]] void throw_unplugged() const;
   // Throws a kernel Error (what, where, what to do) if a plugged source's value does not
-  // have this input's declared shape.
+  // have this input's declared shape (and the entity does not check sizes itself).
   void check_read_shape(Shape given) const;
   // For an entity that copes with a value of another size itself (e.g. as a fault that
   // keeps the graph running): the kernel then checks the declared shape only at plug
   // time, not when the value is read.
   void set_entity_checks_size(bool on) { entity_checks_size_ = on; }
+  // Whether the source's values must be checked against the declared shape: plug()
+  // could not (the source's size was not known), and the entity does not check itself.
+  // The check runs where the source's value changes (OutputBase::refresh_slow for an
+  // output's dependencies, Graph::tick_once for a stateful entity's inputs), not on reads.
+  bool size_checked_at_run_time() const {
+    return source_ && shape().known() && !entity_checks_size_ && !(source_->shape() == shape());
+  }
 
 protected:
   friend class Graph;
@@ -278,15 +290,7 @@ public:
       : InputBase(owner, std::move(name), TypeOf<T>::value, std::move(doc)) {}
 
   const T& operator()(Tick t) {
-    if (source_) {
-      const T& value = static_cast<Output<T>*>(source_)->operator()(t);
-      // plug() compared the shapes it knew; a source whose size it could not know (a
-      // Sum of unplugged size, ...) is checked here, so that no entity reads past a
-      // vector that is too short.
-      if (shape_.known() && !entity_checks_size_ && !(source_->shape() == shape_)) [[unlikely]]
-        check_read_shape(shape_of_value(value));
-      return value;
-    }
+    if (source_) return static_cast<Output<T>*>(source_)->operator()(t);
     if (!has_constant_) throw_unplugged();
     return constant_;
   }
