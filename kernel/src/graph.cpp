@@ -235,24 +235,31 @@ void Graph::prepare() {
 
 void Graph::tick_once() {
   const Tick t = now_;
-  for (SignalBase* s : sinks_) {
-    if (s->is_input()) static_cast<InputBase*>(s)->refresh(t);
-    else static_cast<OutputBase*>(s)->refresh(t);
+  if (tick_hooks_.before) tick_hooks_.before(tick_hooks_.context, t);
+  try {
+    for (SignalBase* s : sinks_) {
+      if (s->is_input()) static_cast<InputBase*>(s)->refresh(t);
+      else static_cast<OutputBase*>(s)->refresh(t);
+    }
+    if (stateful_size_checks_epoch_ != epoch_) {  // after a rewiring: rare, between ticks
+      stateful_size_checks_.clear();
+      for (Entity* e : stateful_)
+        for (auto& s : e->signals_)
+          if (s->is_input() && static_cast<InputBase&>(*s).size_checked_at_run_time())
+            stateful_size_checks_.push_back(static_cast<InputBase*>(s.get()));
+      stateful_size_checks_epoch_ = epoch_;
+    }
+    for (InputBase* in : stateful_size_checks_) {
+      in->source_->refresh(t);
+      in->check_read_shape(in->source_->value_shape());
+    }
+    for (Entity* e : stateful_) e->sample(t);
+    for (Entity* e : stateful_) e->commit(t);
+  } catch (...) {
+    if (tick_hooks_.after) tick_hooks_.after(tick_hooks_.context, t);
+    throw;
   }
-  if (stateful_size_checks_epoch_ != epoch_) {  // after a rewiring: rare, between ticks
-    stateful_size_checks_.clear();
-    for (Entity* e : stateful_)
-      for (auto& s : e->signals_)
-        if (s->is_input() && static_cast<InputBase&>(*s).size_checked_at_run_time())
-          stateful_size_checks_.push_back(static_cast<InputBase*>(s.get()));
-    stateful_size_checks_epoch_ = epoch_;
-  }
-  for (InputBase* in : stateful_size_checks_) {
-    in->source_->refresh(t);
-    in->check_read_shape(in->source_->value_shape());
-  }
-  for (Entity* e : stateful_) e->sample(t);
-  for (Entity* e : stateful_) e->commit(t);
+  if (tick_hooks_.after) tick_hooks_.after(tick_hooks_.context, t);
   ++now_;
 }
 

@@ -111,7 +111,10 @@ void OutputBase::refresh_slow(Tick t) {
   if (period_ > 1 && serial_valid_ && computed_tick_ == te && !params_moved) {
     time_sensitive_ = true;
     checked_tick_ = t;
-    checked_epoch_ = epoch;
+    // After a rewiring the held value stands until the period ends, but the sources are
+    // not resolved yet: leave the epoch unchecked, so that the next compute resolves them
+    // (it would otherwise read the old sources' serials, possibly of a deleted entity).
+    if (same_epoch) checked_epoch_ = epoch;
     return;
   }
 
@@ -141,9 +144,11 @@ void OutputBase::refresh_slow(Tick t) {
           d.source->refresh(te);
           sensitive |= d.source->time_sensitive_;
         }
+        // Once per epoch whether or not the value moved: the input's declared shape may
+        // be what changed (a new model's size), and the compute runs (params_moved).
+        if (d.check_shape) [[unlikely]] d.input->check_read_shape(d.source->value_shape());
         const std::uint64_t serial = *d.serial;
         if (serial != d.seen_serial) {
-          if (d.check_shape) [[unlikely]] d.input->check_read_shape(d.source->value_shape());
           need = true;
           d.seen_serial = serial;
         }

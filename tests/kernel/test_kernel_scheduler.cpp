@@ -8,6 +8,8 @@
 #include <atomic>
 #include <chrono>
 #include <thread>
+#include <utility>
+#include <vector>
 
 using namespace sotvsa;
 using namespace sotvsa::test;
@@ -87,6 +89,47 @@ TEST(Scheduler, RunAdvancesNowByN) {
   EXPECT_EQ(g.now(), 30);
   EXPECT_EQ(src.computes, 30);
   EXPECT_EQ(src.out.computed_tick(), 29);
+}
+
+// The tick hooks bracket every tick, of a run and of step(), with its tick number; the
+// `after` hook runs also when the tick throws; unset, nothing is called.
+TEST(Scheduler, TickHooksBracketEveryTickEvenOneThatThrows) {
+  struct Log {
+    std::vector<std::pair<char, Tick>> calls;
+    int computes_seen = 0;
+    TickSource* src = nullptr;
+  } log;
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  auto& bad = g.add<ThrowsAt>("bad");
+  log.src = &src;
+  bad.at = 4;
+  g.add_sink(src.out);
+  g.add_sink(bad.out);
+  log.calls.reserve(32);
+  Graph::TickHooks hooks;
+  hooks.context = &log;
+  hooks.before = [](void* c, Tick t) {
+    auto& l = *static_cast<Log*>(c);
+    l.calls.emplace_back('b', t);
+    l.computes_seen = l.src->computes;  // before: this tick's computes have not run
+  };
+  hooks.after = [](void* c, Tick t) {
+    auto& l = *static_cast<Log*>(c);
+    l.calls.emplace_back('a', t);
+    EXPECT_EQ(l.src->computes, l.computes_seen + 1) << "after tick " << t;
+  };
+  g.set_tick_hooks(hooks);
+  g.run(2);
+  g.step();
+  EXPECT_THROW(g.run(5), Error);  // tick 4 throws
+  const std::vector<std::pair<char, Tick>> expected = {{'b', 0}, {'a', 0}, {'b', 1}, {'a', 1}, {'b', 2}, {'a', 2},
+                                                       {'b', 3}, {'a', 3}, {'b', 4}, {'a', 4}};
+  EXPECT_EQ(log.calls, expected);
+  g.set_tick_hooks({});
+  bad.at = -1;
+  g.step();
+  EXPECT_EQ(log.calls.size(), expected.size());
 }
 
 TEST(Scheduler, StepIsOneTick) {

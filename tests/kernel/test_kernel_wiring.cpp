@@ -57,6 +57,37 @@ TEST(Wiring, ASizeUnknownAtPlugTimeIsCheckedWhenRead) {
   EXPECT_EQ(b.out(2), Eigen::Vector3d(2, 4, 6));
 }
 
+// The reading side's declared size changing (a new model of another size) is checked
+// against the source's current value even though the source did not recompute.
+TEST(Wiring, ADeclaredSizeChangedUnderAnUnchangedSourceIsChecked) {
+  Graph g;
+  auto& a = g.add<VecClock>("a", 3);
+  auto& p = g.add<VecPass>("p");
+  auto& b = g.add<VecPass>("b");
+  b.u.set_shape({3, 1});
+  g.plug(p.out, b.u);
+  g.plug(a.out, p.u);
+  EXPECT_EQ(b.out(1), Eigen::Vector3d(1, 2, 3));
+  b.u.set_shape({4, 1});
+  EXPECT_THAT(error_of([&] { b.out(1); }), HasSubstr("p.out gives a vector[3] but b.u needs a vector[4]"));
+}
+
+// A held output (period 4) re-plugged inside its period keeps its value to the end of
+// the period, then computes from the new source (it used to keep reading the old one).
+TEST(Wiring, AHeldOutputReadsItsNewSourceAfterARewiringInsideItsPeriod) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  auto& s = g.add<Scale>("s");
+  s.out.set_period(4);
+  g.set_constant(s.u, Value(5.0));
+  EXPECT_EQ(s.out(0), 5.0);
+  EXPECT_EQ(s.out(1), 5.0);
+  g.plug(src.out, s.u);
+  EXPECT_EQ(s.out(2), 5.0);  // held: the period began before the rewiring
+  EXPECT_EQ(s.out(4), 4.0);
+  EXPECT_EQ(s.out(8), 8.0);
+}
+
 namespace {
 // A stateful entity whose state update reads a vector of a declared size.
 class VecRecorder final : public Entity {

@@ -3,7 +3,10 @@
 // SOT torque solver at 1 kHz, optionally the compliance solver at 200 Hz, the 30-joint
 // MPC bank, the VSA array and the whole-body simulator at 10 kHz) allocates nothing on
 // the ticking thread once warm. The script runs its own scenario through the in-process
-// Lua shell; the graph it leaves is then stepped under the allocation counter.
+// Lua shell; the graph it leaves is then stepped under the allocation counter. And the
+// whole jump (scripts/wholebody/jump.lua on the VSAs with the landing compliance: crouch,
+// thrust, contacts released, flight, touchdown, contacts and the compliance stage back)
+// is counted tick by tick through the graph's tick hooks, while the script runs it.
 #include "allocation_counter.hpp"
 
 #include <sotvsa/kernel/graph.hpp>
@@ -14,6 +17,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -79,6 +83,56 @@ TEST(WholeBodyGraph, WithTheComplianceStageTooItTicksWithoutAllocating) {
   EXPECT_EQ(c.compliance_solves, 40);  // at 200 Hz, and it did not fail
   EXPECT_FALSE(c.compliance_fault);
   EXPECT_FALSE(c.robot_diverged);
+}
+
+// Every tick of the jump is counted, except the first ticks after the script creates
+// entities (their outputs are sized by their first computes): the contact and task
+// switches, the compliance stage switched on at touchdown, the rank changes of the
+// support are all counted.
+struct TickAllocations {
+  static constexpr sotvsa::Tick kWarmUpTicks = 100;  // 10 ms after the last entity created
+  sotvsa::Graph* graph = nullptr;
+  std::size_t entities = 0;
+  sotvsa::Tick created_at = 0;
+  std::optional<sotvsa::test::AllocationCounter> counter;
+  long allocations = 0, counted_ticks = 0;
+  sotvsa::Tick first_allocating_tick = -1;
+
+  static void before(void* self, sotvsa::Tick t) {
+    auto& c = *static_cast<TickAllocations*>(self);
+    if (c.graph->entity_count() != c.entities) {
+      c.entities = c.graph->entity_count();
+      c.created_at = t;
+    }
+    if (t - c.created_at >= kWarmUpTicks) c.counter.emplace();
+  }
+  static void after(void* self, sotvsa::Tick t) {
+    auto& c = *static_cast<TickAllocations*>(self);
+    if (!c.counter) return;
+    const long n = c.counter->count();
+    c.counter.reset();
+    c.allocations += n;
+    ++c.counted_ticks;
+    if (n > 0 && c.first_allocating_tick < 0) c.first_allocating_tick = t;
+  }
+};
+
+TEST(WholeBodyGraph, TheJumpOnVsasWithLandingComplianceAllocatesInNoTickAfterItsWarmUp) {
+  std::filesystem::current_path(SOTVSA_SOURCE_DIR);
+  sotvsa::Graph graph;
+  sotvsa::LuaShell shell(graph);
+  TickAllocations count;
+  count.graph = &graph;
+  graph.set_tick_hooks({&TickAllocations::before, &TickAllocations::after, &count});
+  const std::string out = ::testing::TempDir() + "wholebody_allocation_jump";
+  ASSERT_TRUE(shell.run_file("scripts/wholebody/jump.lua", {out, "actuators=vsa", "compliance"}))
+      << "the jump failed (its error is above)";
+  graph.set_tick_hooks({});
+  std::printf("[measured] %ld heap allocations in %ld counted ticks of the jump (first at tick %ld)\n",
+              count.allocations, count.counted_ticks, static_cast<long>(count.first_allocating_tick));
+  EXPECT_EQ(count.allocations, 0) << "first at tick " << count.first_allocating_tick
+                                  << " (rerun with SOTVSA_TRACE_ALLOCATIONS=1)";
+  EXPECT_GT(count.counted_ticks, 30000);  // the jump itself, from the crouch to standing again
 }
 
 }  // namespace

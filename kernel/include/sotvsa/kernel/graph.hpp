@@ -60,6 +60,7 @@ public:
   Entity* find(const std::string& name) const;
   Entity& entity(const std::string& name) const;  // throws, listing the known names
   std::vector<Entity*> entities() const;          // in creation order
+  std::size_t entity_count() const { return entities_.size(); }
 
   // "entity.signal" -> the signal (throws with what exists).
   SignalBase& signal(const std::string& path) const;
@@ -104,6 +105,17 @@ public:
   // Run fn between two ticks of a background run and wait; run it now if not running.
   void between_ticks(const std::function<void()>& fn);
 
+  // Instrumentation around every tick (count what a tick allocates, time it, watch it):
+  // `before` and `after` run on the ticking thread just before and just after tick t
+  // (`after` also when the tick throws). Plain functions and a context pointer: unset
+  // hooks cost a branch per tick. Set them between ticks (between_ticks while running).
+  struct TickHooks {
+    void (*before)(void* context, Tick t) = nullptr;
+    void (*after)(void* context, Tick t) = nullptr;
+    void* context = nullptr;
+  };
+  void set_tick_hooks(const TickHooks& hooks) { tick_hooks_ = hooks; }
+
   // ---- introspection ----------------------------------------------------------------
   std::string to_dot() const;  // Graphviz: entities, plugs, dependencies inside entities
   void set_profiling(bool on) { profiling_ = on; }
@@ -133,6 +145,7 @@ private:
   // (InputBase::size_checked_at_run_time), checked before sample(); per epoch.
   std::vector<InputBase*> stateful_size_checks_;
   std::uint64_t stateful_size_checks_epoch_ = 0;
+  TickHooks tick_hooks_;
 
   bool realtime_run_ = false;
   bool profiling_ = false;

@@ -13,7 +13,10 @@
 //
 // A compute function writes into the existing value (`void(T& out, Tick t)`), so a
 // steady-state tick allocates nothing. It reads only its entity's inputs, which is why
-// "what it reads" and "what it depends on" are the same list.
+// "what it reads" and "what it depends on" are the same list. The sizes of those inputs
+// are guaranteed (checked at plug time, or when an unchecked source's value changes);
+// an entity's own code that reads an input outside a compute or sample() (a command)
+// checks the size itself.
 #pragma once
 
 #include "sotvsa/kernel/value.hpp"
