@@ -265,4 +265,8 @@ void Graph::tick_once() {
 
 void Graph::step() { tick_once(); }
 
+void Graph::set_tick_hooks(const TickHooks& hooks) {
+  between_ticks([this, hooks] { tick_hooks_ = hooks; });
+}
+
 }  // namespace sotvsa

@@ -213,7 +213,9 @@ local function step(seconds, stop)
     else
       m.airborne_from = nil
     end
-    if sot.fault(now()) then m.sot_faults = m.sot_faults + 1 end
+    -- The last tick run (now() - 1): reading now() would run the next tick's whole-body
+    -- solve here, between ticks, instead of inside its tick.
+    if sot.fault(now() - 1) then m.sot_faults = m.sot_faults + 1 end
     if m.track_rates then
       local v = robot.joint_v(now())
       for _, name in ipairs(m.rate_joints) do

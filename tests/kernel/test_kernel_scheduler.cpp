@@ -109,12 +109,12 @@ TEST(Scheduler, TickHooksBracketEveryTickEvenOneThatThrows) {
   log.calls.reserve(32);
   Graph::TickHooks hooks;
   hooks.context = &log;
-  hooks.before = [](void* c, Tick t) {
+  hooks.before = [](void* c, Tick t) noexcept {
     auto& l = *static_cast<Log*>(c);
     l.calls.emplace_back('b', t);
     l.computes_seen = l.src->computes;  // before: this tick's computes have not run
   };
-  hooks.after = [](void* c, Tick t) {
+  hooks.after = [](void* c, Tick t) noexcept {
     auto& l = *static_cast<Log*>(c);
     l.calls.emplace_back('a', t);
     EXPECT_EQ(l.src->computes, l.computes_seen + 1) << "after tick " << t;
@@ -123,6 +123,7 @@ TEST(Scheduler, TickHooksBracketEveryTickEvenOneThatThrows) {
   g.run(2);
   g.step();
   EXPECT_THROW(g.run(5), Error);  // tick 4 throws
+  EXPECT_EQ(g.now(), 4);          // and does not count as run
   const std::vector<std::pair<char, Tick>> expected = {{'b', 0}, {'a', 0}, {'b', 1}, {'a', 1}, {'b', 2}, {'a', 2},
                                                        {'b', 3}, {'a', 3}, {'b', 4}, {'a', 4}};
   EXPECT_EQ(log.calls, expected);

@@ -42,14 +42,24 @@ TEST(Wiring, MatchingSizesPlug) {
 // size) is checked when it is read: the reading entity never sees a vector of the wrong
 // size (an out-of-bounds read for an entity that trusts its declared shape), the error
 // names both ends and both sizes, and the graph works again once the wiring is fixed.
-TEST(Wiring, ASizeUnknownAtPlugTimeIsCheckedWhenRead) {
+namespace {
+// a (3 values) -> p (a pass-through: its size is not known when plugged) -> b (declared).
+struct ChainThroughAPassThrough {
   Graph g;
-  auto& a = g.add<VecClock>("a", 3);
-  auto& p = g.add<VecPass>("p");
-  auto& b = g.add<VecPass>("b");
-  b.u.set_shape({2, 1});
-  g.plug(p.out, b.u);  // p.out's size is not known yet: accepted
-  g.plug(a.out, p.u);
+  VecClock& a = g.add<VecClock>("a", 3);
+  VecPass& p = g.add<VecPass>("p");
+  VecPass& b = g.add<VecPass>("b");
+  explicit ChainThroughAPassThrough(Eigen::Index declared) {
+    b.u.set_shape({declared, 1});
+    g.plug(p.out, b.u);  // p.out's size is not known yet: accepted
+    g.plug(a.out, p.u);
+  }
+};
+}  // namespace
+
+TEST(Wiring, ASizeUnknownAtPlugTimeIsCheckedWhenRead) {
+  ChainThroughAPassThrough chain(2);
+  auto& b = chain.b;
   const std::string msg = error_of([&] { b.out(1); });
   EXPECT_THAT(msg, HasSubstr("p.out gives a vector[3] but b.u needs a vector[2]"));
   EXPECT_THAT(msg, HasSubstr("plug a source of the declared size"));
@@ -60,13 +70,8 @@ TEST(Wiring, ASizeUnknownAtPlugTimeIsCheckedWhenRead) {
 // The reading side's declared size changing (a new model of another size) is checked
 // against the source's current value even though the source did not recompute.
 TEST(Wiring, ADeclaredSizeChangedUnderAnUnchangedSourceIsChecked) {
-  Graph g;
-  auto& a = g.add<VecClock>("a", 3);
-  auto& p = g.add<VecPass>("p");
-  auto& b = g.add<VecPass>("b");
-  b.u.set_shape({3, 1});
-  g.plug(p.out, b.u);
-  g.plug(a.out, p.u);
+  ChainThroughAPassThrough chain(3);
+  auto& b = chain.b;
   EXPECT_EQ(b.out(1), Eigen::Vector3d(1, 2, 3));
   b.u.set_shape({4, 1});
   EXPECT_THAT(error_of([&] { b.out(1); }), HasSubstr("p.out gives a vector[3] but b.u needs a vector[4]"));

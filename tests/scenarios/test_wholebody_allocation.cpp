@@ -87,26 +87,40 @@ TEST(WholeBodyGraph, WithTheComplianceStageTooItTicksWithoutAllocating) {
 
 // Every tick of the jump is counted, except the first ticks after the script creates
 // entities (their outputs are sized by their first computes): the contact and task
-// switches, the compliance stage switched on at touchdown, the rank changes of the
-// support are all counted.
+// switches and the compliance stage's stiffnesses plugged into the MPCs at take-off are
+// counted. So that no work escapes the count, the whole-body solves that ran inside the
+// counted ticks are counted too (a script reading a signal at now() would run the next
+// tick's solve between ticks, outside the hooks).
 struct TickAllocations {
   static constexpr sotvsa::Tick kWarmUpTicks = 100;  // 10 ms after the last entity created
   sotvsa::Graph* graph = nullptr;
   std::size_t entities = 0;
   sotvsa::Tick created_at = 0;
+  int warm_ups = 0;
+  const sotvsa::Output<std::int64_t>* sot_solve = nullptr;  // once the script made it
+  std::int64_t solves_before = 0, solves_in_counted_ticks = 0, solves_when_counting_began = -1;
   std::optional<sotvsa::test::AllocationCounter> counter;
   long allocations = 0, counted_ticks = 0;
   sotvsa::Tick first_allocating_tick = -1;
 
-  static void before(void* self, sotvsa::Tick t) {
+  static void before(void* self, sotvsa::Tick t) noexcept {
     auto& c = *static_cast<TickAllocations*>(self);
     if (c.graph->entity_count() != c.entities) {
       c.entities = c.graph->entity_count();
       c.created_at = t;
+      ++c.warm_ups;
+      if (sotvsa::Entity* sot = c.graph->find("sot"))
+        if (sotvsa::SignalBase* solve = sot->find_signal("solve"))
+          c.sot_solve = static_cast<const sotvsa::Output<std::int64_t>*>(solve);
     }
-    if (t - c.created_at >= kWarmUpTicks) c.counter.emplace();
+    if (t - c.created_at < kWarmUpTicks) return;
+    if (c.sot_solve) {
+      c.solves_before = c.sot_solve->cached();
+      if (c.solves_when_counting_began < 0) c.solves_when_counting_began = c.solves_before;
+    }
+    c.counter.emplace();
   }
-  static void after(void* self, sotvsa::Tick t) {
+  static void after(void* self, sotvsa::Tick t) noexcept {
     auto& c = *static_cast<TickAllocations*>(self);
     if (!c.counter) return;
     const long n = c.counter->count();
@@ -114,6 +128,7 @@ struct TickAllocations {
     c.allocations += n;
     ++c.counted_ticks;
     if (n > 0 && c.first_allocating_tick < 0) c.first_allocating_tick = t;
+    if (c.sot_solve) c.solves_in_counted_ticks += c.sot_solve->cached() - c.solves_before;
   }
 };
 
@@ -128,11 +143,20 @@ TEST(WholeBodyGraph, TheJumpOnVsasWithLandingComplianceAllocatesInNoTickAfterIts
   ASSERT_TRUE(shell.run_file("scripts/wholebody/jump.lua", {out, "actuators=vsa", "compliance"}))
       << "the jump failed (its error is above)";
   graph.set_tick_hooks({});
-  std::printf("[measured] %ld heap allocations in %ld counted ticks of the jump (first at tick %ld)\n",
-              count.allocations, count.counted_ticks, static_cast<long>(count.first_allocating_tick));
+  ASSERT_NE(count.sot_solve, nullptr);
+  const std::int64_t solves = count.sot_solve->cached() - count.solves_when_counting_began;
+  std::printf("[measured] %ld heap allocations in %ld counted ticks of the jump (first at tick %ld); %ld of the %ld "
+              "whole-body solves since counting began ran inside counted ticks; %d warm-ups\n",
+              count.allocations, count.counted_ticks, static_cast<long>(count.first_allocating_tick),
+              static_cast<long>(count.solves_in_counted_ticks), static_cast<long>(solves), count.warm_ups);
   EXPECT_EQ(count.allocations, 0) << "first at tick " << count.first_allocating_tick
                                   << " (rerun with SOTVSA_TRACE_ALLOCATIONS=1)";
-  EXPECT_GT(count.counted_ticks, 30000);  // the jump itself, from the crouch to standing again
+  // The script creates its entities twice (the settling stage, then the two stages): only
+  // those two warm-ups are exempt. The jump (stand, crouch, thrust, flight, landing,
+  // stand: > 3 s at 1 kHz) ran its solves inside counted ticks.
+  EXPECT_EQ(count.warm_ups, 2);
+  EXPECT_GT(solves, 3000);
+  EXPECT_EQ(count.solves_in_counted_ticks, solves);
 }
 
 }  // namespace

@@ -107,14 +107,15 @@ public:
 
   // Instrumentation around every tick (count what a tick allocates, time it, watch it):
   // `before` and `after` run on the ticking thread just before and just after tick t
-  // (`after` also when the tick throws). Plain functions and a context pointer: unset
-  // hooks cost a branch per tick. Set them between ticks (between_ticks while running).
+  // (`after` also when the tick throws), inside a run's timed compute. Plain noexcept
+  // functions and a context pointer: unset hooks cost two predicted branches per tick.
   struct TickHooks {
-    void (*before)(void* context, Tick t) = nullptr;
-    void (*after)(void* context, Tick t) = nullptr;
+    void (*before)(void* context, Tick t) noexcept = nullptr;
+    void (*after)(void* context, Tick t) noexcept = nullptr;
     void* context = nullptr;
   };
-  void set_tick_hooks(const TickHooks& hooks) { tick_hooks_ = hooks; }
+  // Applied between two ticks (through between_ticks while a background run ticks).
+  void set_tick_hooks(const TickHooks& hooks);
 
   // ---- introspection ----------------------------------------------------------------
   std::string to_dot() const;  // Graphviz: entities, plugs, dependencies inside entities
