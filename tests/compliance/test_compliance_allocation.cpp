@@ -84,6 +84,36 @@ TEST(Allocation, AContactMadeAndBrokenBetweenSolvesAllocatesNothing) {
   }
 }
 
+// A task that loses rank between two solves (a singular posture: here the first task's
+// Jacobian loses three rows, so every lower level sees more freedom) and regains it
+// allocates nothing either: each level keeps an SVD for every freedom it can see.
+TEST(Allocation, ATaskLosingAndRegainingRankBetweenSolvesAllocatesNothing) {
+  for (bool bounded : {false, true}) {
+    std::mt19937 rng(44);
+    Humanoid robot(6, rng);
+    ComplianceSettings s;
+    s.bounded = bounded;
+    ComplianceSolver solver(Humanoid::nv, Humanoid::na, 6, {TaskVech(6, six_d_scaling(0.2), MatrixXd::Ones(6, 6)), TaskVech(6), TaskVech(3)}, s);
+    solver.set_bounds(VectorXd::Constant(Humanoid::na, 1e-4), VectorXd::Constant(Humanoid::na, 1e-1));
+    const auto g = robot.gammas();
+    const MatrixXd full = robot.J[0];
+    MatrixXd singular = full;
+    singular.bottomRows(3).setZero();
+    const std::vector<const MatrixXd*> J_full = {&full, &robot.J[1], &robot.J[2]};
+    const std::vector<const MatrixXd*> J_singular = {&singular, &robot.J[1], &robot.J[2]};
+    ASSERT_TRUE(solver.solve(robot.JS, J_full, g) == ComplianceStatus::ok ||
+                solver.status() == ComplianceStatus::not_optimal);  // sizes settle at full rank
+    for (int k = 0; k < 3; ++k) {
+      for (const auto* J : {&J_singular, &J_full}) {
+        ComplianceStatus status{};
+        EXPECT_EQ(sotvsa::test::allocations_during([&] { status = solver.solve(robot.JS, *J, g); }), 0)
+            << (bounded ? "bounded" : "unbounded") << ", switch " << k << (J == &J_singular ? ", singular" : ", full");
+        EXPECT_TRUE(status == ComplianceStatus::ok || status == ComplianceStatus::not_optimal) << describe(status);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 namespace {

@@ -22,10 +22,14 @@ NullSpaceHierarchy::NullSpaceHierarchy(int na, const std::vector<int>& level_row
     l.rows = r;
     l.gram.setZero(r, r);
     l.gram_eigen = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(r);
-    // Sized for a level that sees all the freedom; resized if the higher levels take some.
-    l.X.setZero(r, na);
-    l.svd = Eigen::JacobiSVD<Eigen::MatrixXd>(r, na, Eigen::ComputeThinU | Eigen::ComputeFullV);
-    l.Z.setZero(na, na);
+    l.X_of_freedom.resize(static_cast<std::size_t>(na) + 1);  // [0] unused: no freedom, no SVD
+    l.svd_of_freedom.resize(static_cast<std::size_t>(na) + 1);
+    for (int n = 1; n <= na; ++n) {
+      l.X_of_freedom[static_cast<std::size_t>(n)].setZero(r, n);
+      l.svd_of_freedom[static_cast<std::size_t>(n)] =
+          Eigen::JacobiSVD<Eigen::MatrixXd>(r, n, Eigen::ComputeThinU | Eigen::ComputeFullV);
+    }
+    l.Z_store.setZero(na, na);
     l.residual.setZero(r);
     l.w.setZero(std::min(r, na));
     l.y.setZero(na);
@@ -36,34 +40,30 @@ void NullSpaceHierarchy::analyse(const std::vector<Eigen::MatrixXd>& Cv) noexcep
   int used = 0;
   for (std::size_t k = 0; k < levels_.size(); ++k) {
     Level& l = levels_[k];
-    const Eigen::MatrixXd& Zp = basis_before(k);
+    const Eigen::Ref<const Eigen::MatrixXd> Zp = basis_before(k);
     const Eigen::Index n = Zp.cols();
+    l.n = n;
     l.gram.noalias() = Cv[k] * Cv[k].transpose();
     l.gram_eigen.compute(l.gram, Eigen::EigenvaluesOnly);
     l.norm = std::sqrt(std::max(0.0, l.gram_eigen.eigenvalues()[l.rows - 1]));
     l.threshold = rank_tolerance_ * l.norm;
     if (n == 0) {
       l.rank = 0;
-      if (l.Z.cols() != 0) l.Z.resize(na_, 0);
+      l.free = 0;
       l.row_space_end = used;
       continue;
     }
-    if (l.X.cols() != n) {  // the freedom changed: resize this level once
-      l.X.resize(l.rows, n);
-      l.svd = Eigen::JacobiSVD<Eigen::MatrixXd>(l.rows, n, Eigen::ComputeThinU | Eigen::ComputeFullV);
-      l.w.resize(std::min<Eigen::Index>(l.rows, n));
-      l.y.resize(n);
-    }
-    l.X.noalias() = Cv[k] * Zp;
-    l.svd.compute(l.X, Eigen::ComputeThinU | Eigen::ComputeFullV);
-    const auto& s = l.svd.singularValues();
+    Eigen::MatrixXd& X = l.X_of_freedom[static_cast<std::size_t>(n)];
+    X.noalias() = Cv[k] * Zp;
+    auto& svd = l.svd_of_freedom[static_cast<std::size_t>(n)];
+    svd.compute(X, Eigen::ComputeThinU | Eigen::ComputeFullV);
+    const auto& s = svd.singularValues();
     int rank = 0;
     while (rank < s.size() && s[rank] > l.threshold) ++rank;
     l.rank = rank;
-    const Eigen::Index free = n - rank;
-    if (l.Z.cols() != free) l.Z.resize(na_, free);
-    l.Z.noalias() = Zp * l.svd.matrixV().rightCols(free);
-    if (rank > 0) row_space_.middleCols(used, rank).noalias() = Zp * l.svd.matrixV().leftCols(rank);
+    l.free = n - rank;
+    l.Z_store.leftCols(l.free).noalias() = Zp * svd.matrixV().rightCols(l.free);
+    if (rank > 0) row_space_.middleCols(used, rank).noalias() = Zp * svd.matrixV().leftCols(rank);
     used += rank;
     l.row_space_end = used;
   }
@@ -76,15 +76,17 @@ void NullSpaceHierarchy::solve(const std::vector<Eigen::MatrixXd>& Cv, const std
   for (std::size_t k = 0; k < levels_.size(); ++k) {
     Level& l = levels_[k];
     if (l.rank == 0) continue;
-    const Eigen::MatrixXd& Zp = basis_before(k);
+    const Eigen::Ref<const Eigen::MatrixXd> Zp = basis_before(k);
     l.residual = v[k];
     l.residual.noalias() -= Cv[k] * Gamma;
-    const auto& s = l.svd.singularValues();
+    const auto& svd = l.svd();
+    const auto& s = svd.singularValues();
     auto w = l.w.head(l.rank);
-    w.noalias() = l.svd.matrixU().leftCols(l.rank).transpose() * l.residual;
+    w.noalias() = svd.matrixU().leftCols(l.rank).transpose() * l.residual;
     for (int i = 0; i < l.rank; ++i) w[i] *= s[i] / (s[i] * s[i] + lambda2);  // = 1/s without damping
-    l.y.noalias() = l.svd.matrixV().leftCols(l.rank) * w;
-    Gamma.noalias() += Zp * l.y;
+    auto y = l.y.head(l.n);
+    y.noalias() = svd.matrixV().leftCols(l.rank) * w;
+    Gamma.noalias() += Zp * y;
   }
 }
 

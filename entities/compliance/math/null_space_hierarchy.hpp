@@ -19,10 +19,12 @@
 // [Cv_1; ...; Cv_k] (the columns Z_{k-1} V_range): the equality rows E that the bounded
 // cascade keeps fixed (bounded_cascade.hpp).
 //
-// Model/Data: sizes fixed at construction. analyse() and solve() allocate only when a
-// level's rank changes from the previous call (its SVD is then resized); for a fixed task
-// set at generic configurations the ranks do not change, and the per-tick path allocates
-// nothing (tests/compliance/test_compliance_allocation.cpp).
+// Model/Data: sizes fixed at construction, which allocates everything: analyse() and
+// solve() allocate nothing, even when a level's rank changes between calls (a singular
+// posture, a higher level losing rank). The freedom n a level sees can be anything from 1
+// to na, so each level keeps one SVD per n, sized at construction (for na = 30 and a 6-D
+// task, ~300 KB per level), and its bases live in na x na storage
+// (tests/compliance/test_compliance_allocation.cpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -52,9 +54,12 @@ public:
   double level_norm(int k) const { return levels_[static_cast<std::size_t>(k)].norm; }
   int rank(int k) const { return levels_[static_cast<std::size_t>(k)].rank; }
   // Free dimension left after level k (na - sum of the ranks up to k).
-  int freedom_after(int k) const { return static_cast<int>(levels_[static_cast<std::size_t>(k)].Z.cols()); }
+  int freedom_after(int k) const { return static_cast<int>(levels_[static_cast<std::size_t>(k)].free); }
   // Orthonormal basis of what is free after level k (na x freedom_after(k)).
-  const Eigen::MatrixXd& null_basis(int k) const { return levels_[static_cast<std::size_t>(k)].Z; }
+  Eigen::Ref<const Eigen::MatrixXd> null_basis(int k) const {
+    const Level& l = levels_[static_cast<std::size_t>(k)];
+    return l.Z_store.leftCols(l.free);
+  }
   // Orthonormal basis (columns) of the row space of [Cv_1; ...; Cv_k]: the first
   // row_space_end(k) columns of row_space().
   const Eigen::MatrixXd& row_space() const { return row_space_; }
@@ -66,13 +71,23 @@ private:
     // rounding even though the small ones of the Gram matrix are not (only it is used)
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> gram_eigen;
     Eigen::MatrixXd gram;
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd;       // of X = Cv_k Z_{k-1}
-    Eigen::MatrixXd X, Z;                        // Z = Z_k
+    // X_of_freedom[n] = Cv_k Z_{k-1} when Z_{k-1} has n columns, and svd_of_freedom[n]
+    // its SVD (JacobiSVD::compute takes a plain matrix: a block would be copied).
+    std::vector<Eigen::MatrixXd> X_of_freedom;
+    std::vector<Eigen::JacobiSVD<Eigen::MatrixXd>> svd_of_freedom;
+    Eigen::MatrixXd Z_store;                     // Z_k = Z_store.leftCols(free)
     Eigen::VectorXd residual, w, y;
     int rows = 0, rank = 0, row_space_end = 0;
+    Eigen::Index n = 0, free = 0;                // the freedom seen, and left
     double norm = 0, threshold = 0;
+    const Eigen::JacobiSVD<Eigen::MatrixXd>& svd() const { return svd_of_freedom[static_cast<std::size_t>(n)]; }
   };
-  const Eigen::MatrixXd& basis_before(std::size_t k) const { return k == 0 ? identity_ : levels_[k - 1].Z; }
+  // The freedom level k works in: all of it for the first level.
+  Eigen::Ref<const Eigen::MatrixXd> basis_before(std::size_t k) const {
+    if (k == 0) return identity_;
+    const Level& l = levels_[k - 1];
+    return l.Z_store.leftCols(l.free);
+  }
 
   int na_;
   double rank_tolerance_;
