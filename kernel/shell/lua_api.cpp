@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -88,13 +89,22 @@ std::string signal_path_arg(lua_State* L, int i, const char* fn) {
               "\"knee.tau\", got a " + lua_type_word(L, i));
 }
 
+// A whole number of ticks from a double: finite, integral and within +-2^62 (a cast of
+// inf, NaN or 1e19 to an integer is undefined), or an Error naming the value.
+Tick ticks_of_number(double d, const char* fn, const char* what) {
+  constexpr double kLimit = 4611686018427387904.0;  // 2^62
+  if (!(std::isfinite(d) && d == std::floor(d) && std::abs(d) <= kLimit)) {
+    char value[64];
+    std::snprintf(value, sizeof value, "%.17g", d);
+    throw Error(std::string(fn) + ": " + what + " must be a whole number of ticks (|n| <= 2^62), got " + value);
+  }
+  return static_cast<Tick>(d);
+}
+
 Tick tick_arg(lua_State* L, int i, Tick fallback, const char* fn) {
   if (lua_isnoneornil(L, i)) return fallback;
   if (!lua_isinteger(L, i)) {
-    if (lua_type(L, i) == LUA_TNUMBER) {
-      const double d = lua_tonumber(L, i);
-      if (d == std::floor(d)) return static_cast<Tick>(d);
-    }
+    if (lua_type(L, i) == LUA_TNUMBER) return ticks_of_number(lua_tonumber(L, i), fn, "the tick");
     throw Error(std::string(fn) + ": the tick must be an integer, got a " + std::string(lua_type_word(L, i)));
   }
   return static_cast<Tick>(lua_tointeger(L, i));
@@ -134,6 +144,7 @@ void push_names(lua_State* L, const std::vector<std::string>& names) {
 // ---- plugins and classes ---------------------------------------------------------------
 
 int l_plugin_tostring(lua_State* L) {
+  luaL_checktype(L, 1, LUA_TTABLE);  // a plain C function: the Lua error is safe here
   raw_field(L, 1, "name");
   raw_field(L, 1, "path");
   raw_field(L, 1, "description");
@@ -373,6 +384,7 @@ RunRequest run_request(lua_State* L, const char* fn, Graph& g) {
   RunRequest r;
   if (lua_type(L, 1) == LUA_TNUMBER) {  // run(n)
     r.ticks = tick_arg(L, 1, 0, fn);
+    if (r.ticks < 0) throw Error(std::string(fn) + ": cannot run a negative number of ticks (" + std::to_string(r.ticks) + ")");
     return r;
   }
   if (lua_type(L, 1) != LUA_TTABLE)
@@ -382,8 +394,10 @@ RunRequest run_request(lua_State* L, const char* fn, Graph& g) {
   const double seconds = number_field(L, 1, "seconds", 0, &has_seconds);
   if (has_ticks == has_seconds)
     throw Error(std::string(fn) + " needs exactly one of ticks = N or seconds = S");
-  r.ticks = has_ticks ? static_cast<Tick>(ticks) : g.ticks_for(seconds);
-  if (r.ticks < 0) throw Error(std::string(fn) + ": cannot run a negative number of ticks");
+  if (has_seconds && !(std::isfinite(seconds) && seconds >= 0 && std::abs(seconds / g.dt()) <= 4.6e18))
+    throw Error(std::string(fn) + ": seconds must be finite, >= 0 and at most 2^62 ticks, got " + std::to_string(seconds));
+  r.ticks = has_ticks ? ticks_of_number(ticks, fn, "ticks") : g.ticks_for(seconds);
+  if (r.ticks < 0) throw Error(std::string(fn) + ": cannot run a negative number of ticks (" + std::to_string(r.ticks) + ")");
   r.options.realtime = bool_field(L, 1, "realtime", false);
   r.options.spin_us = number_field(L, 1, "spin_us", r.options.spin_us);
   r.progress = bool_field(L, 1, "progress", true) && isatty(STDERR_FILENO) && r.ticks >= 20000;
@@ -391,6 +405,7 @@ RunRequest run_request(lua_State* L, const char* fn, Graph& g) {
 }
 
 int l_stats_tostring(lua_State* L) {
+  luaL_checktype(L, 1, LUA_TTABLE);  // a plain C function: the Lua error is safe here
   raw_field(L, 1, "summary");
   return 1;
 }
@@ -538,17 +553,33 @@ int l_trace(lua_State* L) {
     for (char c : stem) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
   }
   lua_pop(L, 1);
-  const auto decimation = static_cast<std::int64_t>(number_field(L, 1, "decimation", 1));
+  const Tick decimation = ticks_of_number(number_field(L, 1, "decimation", 1), "trace", "decimation");
+  if (decimation < 1) throw Error("trace: decimation must be at least 1 (every tick), got " + std::to_string(decimation));
+  // Everything that can be refused is checked before an existing tracer of this name is
+  // replaced: its recording is not lost to a bad argument.
+  const std::string folder = file.find('/') == std::string::npos ? "." : file.substr(0, file.find_last_of('/') + 1);
+  if (::access(folder.c_str(), W_OK) != 0 || (::access(file.c_str(), F_OK) == 0 && ::access(file.c_str(), W_OK) != 0))
+    throw Error("trace: cannot write " + file + " (" + std::strerror(errno) + ")", "trace",
+                "create the folder first, or give another file = ...");
   graph_job(g, [&] {
     for (const auto& p : paths) g.signal(p);  // every path is checked before anything changes
     Entity* existing = g.find(name);
     if (existing && !dynamic_cast<Tracer*>(existing))
       throw Error("'" + name + "' is a " + existing->class_name() + ", not a tracer", "trace", "give another name = ...");
+    for (Entity* e : g.entities())
+      if (auto* other = dynamic_cast<Tracer*>(e); other && other != existing && other->path() == file)
+        throw Error("tracer " + other->name() + " already writes " + file + " (two tracers would overwrite each other)",
+                    "trace", "give another file = ..., or name = \"" + other->name() + "\" to replace it");
     if (existing) g.remove(name);  // a new trace with this name: new columns, new file
     Tracer* tracer = &g.add<Tracer>(name);
-    tracer->set_parameter("decimation", Value(decimation));
-    for (const auto& p : paths) tracer->record(g.signal(p));
-    tracer->open(file);
+    try {
+      tracer->set_parameter("decimation", Value(std::int64_t{decimation}));
+      for (const auto& p : paths) tracer->record(g.signal(p));
+      tracer->open(file);
+    } catch (...) {
+      g.remove(name);  // no half-built tracer left behind
+      throw;
+    }
   });
   push_entity(L, name);
   return 1;

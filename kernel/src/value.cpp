@@ -95,7 +95,8 @@ bool convert_value(const Value& from, ValueType to, Value& out) {
     case ValueType::Int:
       if (have == ValueType::Double) {
         const double d = std::get<double>(from);
-        if (std::isfinite(d) && d == std::floor(d)) {
+        // Within +-2^62: a larger double has no exact int64 (the cast would be undefined).
+        if (std::isfinite(d) && d == std::floor(d) && std::abs(d) <= 4611686018427387904.0) {
           out = static_cast<std::int64_t>(d);
           return true;
         }

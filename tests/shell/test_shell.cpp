@@ -71,6 +71,54 @@ TEST(Shell, ACommandWithAWrongArgumentNamesIt) {
   EXPECT_NE(r.out.find("argument 3 't0' of cubic must be a double, got a string"), std::string::npos) << r.out;
 }
 
+// Numbers that are not whole tick counts (inf, NaN, fractions, negatives, beyond 2^62) are
+// refused with the value, instead of an undefined cast to an integer (run(1/0) used to
+// return at once; a shell metamethod given a number crashed).
+TEST(Shell, TickCountsThatAreNotWholeNumbersAreRefusedWithTheirValue) {
+  const Result r = run_shell("", "run(1/0)\n"
+                                 "run(-5)\n"
+                                 "run{ticks = 1.7}\n"
+                                 "run{seconds = 0/0}\n"
+                                 "period(1, 2^70)\n"
+                                 "getmetatable(run(1)).__tostring(5)\n"
+                                 "now()\n");
+  EXPECT_NE(r.out.find("run: the tick must be a whole number of ticks (|n| <= 2^62), got inf"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("run: cannot run a negative number of ticks (-5)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("run: ticks must be a whole number of ticks (|n| <= 2^62), got 1.7"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("run: seconds must be finite"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("period: the tick must be a whole number of ticks (|n| <= 2^62), got 1.18"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("bad argument #1 to '__tostring' (table expected, got number)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\n1\n"), std::string::npos) << r.out;  // only run(1) ran; the shell went on
+}
+
+// A trace{} that is refused (an unwritable file, a second tracer on the same file, a
+// fractional decimation) leaves the graph as it was: the existing tracer of that name
+// keeps recording, and no half-built tracer is left behind.
+TEST(Shell, ARefusedTraceKeepsTheExistingTracerAndLeavesNothingBehind) {
+  const std::string csv = ::testing::TempDir() + "shell_trace_kept_" + std::to_string(getpid()) + ".csv";
+  const Result r = run_shell("", "load_plugin('std')\n"
+                                 "s = new('Sine', 's')\n"
+                                 "sink(s.out)\n"
+                                 "trace{s.out, file = '" + csv + "', name = 'tk'}\n"
+                                 "run(3)\n"
+                                 "trace{s.out, file = '/nonexistent_dir/x.csv', name = 'tk'}\n"
+                                 "trace{s.out, file = '" + csv + "', name = 'other'}\n"
+                                 "trace{s.out, file = '" + csv + ".2', decimation = 2.5}\n"
+                                 "run(3)\n"
+                                 "tk:close()\n"
+                                 "print('entities: ' .. tostring(entities()))\n");
+  EXPECT_NE(r.out.find("trace: cannot write /nonexistent_dir/x.csv"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("tracer tk already writes"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("decimation must be a whole number of ticks"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("entities: s, tk\n"), std::string::npos) << r.out;
+  std::ifstream in(csv);
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  EXPECT_EQ(lines, 1 + 6) << "a header and the 6 ticks, both runs";
+}
+
 TEST(Shell, ReadingAnUnpluggedInputSaysWhatToDo) {
   const Result r = run_shell("", "load_plugin('std')\ng = new('Gain', 'g')\ng.out(0)\n");
   EXPECT_NE(r.out.find("input g.u (vector) is neither plugged nor set to a constant"), std::string::npos) << r.out;
