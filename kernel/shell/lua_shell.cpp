@@ -70,13 +70,16 @@ void interrupt_hook(lua_State* L, lua_Debug*) {
   luaL_error(L, "interrupted");
 }
 
-void on_interrupt(int) {
+void on_interrupt(int sig) {
   interrupts = interrupts + 1;
   if (interrupts >= 2) {
-    std::signal(SIGINT, SIG_DFL);
-    std::raise(SIGINT);
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
     return;
   }
+  // write() is async-signal-safe; the run stops and the tracers flush their files.
+  static const char note[] = "\n(stopping after this tick; interrupt again to kill at once, cutting trace files short)\n";
+  [[maybe_unused]] const ssize_t w = ::write(STDERR_FILENO, note, sizeof note - 1);
   if (interrupt_graph) interrupt_graph->request_stop();
   if (interrupt_lua) lua_sethook(interrupt_lua, interrupt_hook, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
 }
@@ -119,6 +122,7 @@ bool LuaShell::call_protected(int nargs, int nresults) {
   interrupt_graph = &graph_;
   interrupt_lua = L_;
   std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);  // `kill` stops the run cleanly too: recorded rows are kept
   struct Disarm {
     lua_State* L;
     ~Disarm() {

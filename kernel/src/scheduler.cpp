@@ -79,11 +79,33 @@ void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>*
     ~ResetRealtime() { flag = false; }
   } reset_realtime{realtime_run_};
   // However the run ends (done, stopped, or a tick that throws), every entity finishes
-  // it: tracers flush, so what was recorded is in the file.
+  // it: tracers flush, so what was recorded is in the file. A run that ends normally
+  // reports the first entity's failure to finish (a tracer's write error); one that ends
+  // on a tick's error keeps that error and prints the others.
   struct FinishRun {
     std::vector<std::unique_ptr<Entity>>& entities;
+    bool finished = false;
+    void finish() {
+      finished = true;
+      std::exception_ptr first;
+      for (auto& e : entities) {
+        try {
+          e->finish_run();
+        } catch (...) {
+          if (!first) first = std::current_exception();
+        }
+      }
+      if (first) std::rethrow_exception(first);
+    }
     ~FinishRun() {
-      for (auto& e : entities) e->finish_run();
+      if (finished) return;
+      for (auto& e : entities) {
+        try {
+          e->finish_run();
+        } catch (const std::exception& ex) {
+          std::fprintf(stderr, "%s\n", ex.what());
+        }
+      }
     }
   } finish_run{entities_};
   const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(dt_ * 1e9)));
@@ -123,6 +145,7 @@ void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>*
       options.progress(i + 1, n);
   }
   stats.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  finish_run.finish();
 }
 
 // ---- background run -------------------------------------------------------------------------

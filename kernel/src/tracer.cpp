@@ -48,7 +48,28 @@ Tracer::Tracer(Graph& graph, std::string name)
   });
 }
 
-Tracer::~Tracer() { close(); }
+Tracer::~Tracer() {
+  try {
+    close();
+  } catch (const Error& e) {  // a destructor must not throw: say it instead
+    std::fprintf(stderr, "%s\n", e.what());
+  }
+}
+
+void Tracer::note_write_error() {
+  int expected = 0;
+  const int e = errno != 0 ? errno : EIO;
+  if (write_errno_.compare_exchange_strong(expected, e)) rows_before_error_ = rows_written_.load();
+}
+
+void Tracer::throw_if_write_failed() {
+  const int e = write_errno_.load();
+  if (e == 0) return;
+  write_errno_ = 0;  // reported once
+  throw Error("writing " + path_ + " failed after " + std::to_string(rows_before_error_.load()) +
+                  " rows: " + std::strerror(e) + "; the rows after that are lost",
+              name(), "free space on that disk, or open() another file");
+}
 
 void Tracer::record(SignalBase& signal) {
   if (ring_ready_)
@@ -69,6 +90,7 @@ void Tracer::open(const std::string& path) {
   path_ = path;
   ring_ready_ = false;
   rows_written_ = rows_pushed_ = dropped_ = 0;
+  write_errno_ = 0;
   stop_writer_ = false;
   // Size the ring and write the header now, outside any tick, when the recorded signals
   // can be evaluated; otherwise (e.g. not wired yet) the first sample does it.
@@ -86,17 +108,21 @@ void Tracer::close() {
     writer_.join();
   }
   if (file_) {
-    std::fclose(file_);
+    errno = 0;
+    if (std::fclose(file_) != 0) note_write_error();
     file_ = nullptr;
   }
   ring_ready_ = false;
+  throw_if_write_failed();
 }
 
 void Tracer::flush() {
   if (!file_) return;
   while (rows_written_.load() < rows_pushed_.load()) std::this_thread::sleep_for(std::chrono::microseconds(200));
   // The writer thread owns the FILE while running; stdio locks it, so this is safe.
-  std::fflush(file_);
+  errno = 0;
+  if (std::fflush(file_) != 0) note_write_error();
+  throw_if_write_failed();
 }
 
 void Tracer::prepare() {
@@ -131,7 +157,8 @@ void Tracer::write_header() {
       for (Eigen::Index i = 0; i < c.width; ++i) header += "," + p + "[" + std::to_string(i) + "]";
   }
   header += "\n";
-  std::fputs(header.c_str(), file_);
+  errno = 0;
+  if (std::fputs(header.c_str(), file_) < 0) note_write_error();
 }
 
 void Tracer::sample(Tick t) {
@@ -182,7 +209,9 @@ void Tracer::write_row(const double* row) {
     else p = std::to_chars(p, end, row[i]).ptr;
   }
   *p++ = '\n';
-  std::fwrite(line_.data(), 1, static_cast<std::size_t>(p - line_.data()), file_);
+  const auto n = static_cast<std::size_t>(p - line_.data());
+  errno = 0;
+  if (std::fwrite(line_.data(), 1, n, file_) != n) note_write_error();
 }
 
 void Tracer::writer_loop() {
@@ -200,7 +229,8 @@ void Tracer::writer_loop() {
     }
     if (!wrote) std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
-  std::fflush(file_);
+  errno = 0;
+  if (std::fflush(file_) != 0) note_write_error();
 }
 
 }  // namespace sotvsa

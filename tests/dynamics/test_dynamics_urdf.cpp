@@ -97,6 +97,19 @@ TEST(UrdfErrors, NegativeMassNamesTheLink) {
                {"link 'arm'", "negative mass"});
 }
 
+// urdfdom reads an unparsable mass or inertia as no inertia at all: without the check
+// the link silently weighed nothing (found by a review).
+TEST(UrdfErrors, ANonFiniteMassOrInertiaNamesTheLinkAndTheValue) {
+  expect_error(robot(link("root") + inertial_link("arm", "nan", "1", "1", "1") + joint("j", "root", "arm", "revolute")),
+               {"link 'arm'", "<mass value=\"nan\">", "not a finite number"});
+  expect_error(robot(link("root") + inertial_link("arm", "1", "inf", "1", "1") + joint("j", "root", "arm", "revolute")),
+               {"link 'arm'", "<inertia ixx=\"inf\">", "not a finite number"});
+}
+
+TEST(UrdfErrors, ALinkNameUsedTwiceIsNamed) {
+  expect_error(robot(link("root") + link("root")), {"uses the link name 'root' twice"});
+}
+
 TEST(UrdfErrors, InertiaNotPositiveSemiDefiniteNamesTheLink) {
   expect_error(robot(link("root") + inertial_link("arm", "1", "0.1", "0.1", "-0.05") +
                      joint("j", "root", "arm", "revolute")),

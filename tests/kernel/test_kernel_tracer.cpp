@@ -7,6 +7,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cerrno>
+#include <cstring>
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -93,6 +96,28 @@ public:
   });
 };
 }  // namespace
+
+// A file that cannot take the rows (a full disk: /dev/full) is an error at the end of the
+// run that says what was lost and why, not a silently empty file; the graph stays usable.
+TEST(Tracer, AWriteFailureIsAnErrorThatSaysWhatWasLost) {
+  if (std::FILE* f = std::fopen("/dev/full", "w")) std::fclose(f);
+  else GTEST_SKIP() << "no /dev/full here";
+  Graph g(1e-3);
+  auto& src = g.add<TickSource>("src");
+  auto& tr = g.add<Tracer>("tr");
+  tr.record(src.out);
+  tr.open("/dev/full");
+  const std::string msg = error_of([&] { g.run(20000); });  // more than stdio's buffer
+  EXPECT_NE(msg.find("writing /dev/full failed after"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(std::strerror(ENOSPC)), std::string::npos) << msg;
+  EXPECT_NE(msg.find("the rows after that are lost"), std::string::npos) << msg;
+  // Reported once: the graph goes on (without the file).
+  TempCsv file;
+  tr.open(file.path);
+  g.run(10);
+  tr.close();
+  EXPECT_EQ(tr.rows_written(), 10u);
+}
 
 TEST(Tracer, WritesIntBoolAndMatrixSignalsColumnMajor) {
   TempCsv file;

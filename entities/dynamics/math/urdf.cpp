@@ -1,10 +1,12 @@
 #include "dynamics/math/urdf.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include <Eigen/Eigenvalues>
@@ -61,6 +63,26 @@ struct Structure {
   std::map<std::string, std::vector<int>> children;  // link -> joint indices, file order
 };
 
+// urdfdom turns a mass or inertia it cannot parse ("nan", "inf", "1e400") into no
+// inertia at all, silently; so the numbers of <inertial> are read here first.
+void check_inertial_numbers(const TiXmlElement& link, const char* name, const std::string& source) {
+  const TiXmlElement* inertial = link.FirstChildElement("inertial");
+  if (!inertial) return;
+  auto check = [&](const TiXmlElement* e, const char* element, const char* attribute) {
+    if (!e) return;
+    const char* text = e->Attribute(attribute);
+    if (!text) return;  // a missing attribute is urdfdom's to report
+    char* end = nullptr;
+    const double v = std::strtod(text, &end);
+    if (end == text || !std::isfinite(v))
+      fail(source, "link '" + std::string(name) + "': <" + element + " " + attribute + "=\"" + text +
+                       "\"> is not a finite number");
+  };
+  check(inertial->FirstChildElement("mass"), "mass", "value");
+  const TiXmlElement* inertia = inertial->FirstChildElement("inertia");
+  for (const char* a : {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}) check(inertia, "inertia", a);
+}
+
 Structure read_structure(const std::string& xml, const std::string& source) {
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
@@ -73,19 +95,18 @@ Structure read_structure(const std::string& xml, const std::string& source) {
     fail(source, "is not a URDF: its root element is <" + std::string(robot->Value()) +
                      ">, not <robot>");
   Structure s;
+  std::set<std::string> link_names;
   for (const TiXmlElement* l = robot->FirstChildElement("link"); l;
        l = l->NextSiblingElement("link")) {
     const char* n = l->Attribute("name");
     if (!n) fail(source, "a <link> has no name");
+    if (!link_names.insert(n).second) fail(source, "uses the link name '" + std::string(n) + "' twice");
+    check_inertial_numbers(*l, n, source);
     s.links.emplace_back(n);
   }
   if (s.links.empty()) fail(source, "has no <link>: there is no root link");
   std::map<std::string, int> parent_joint;
-  auto known = [&](const std::string& l) {
-    for (const auto& x : s.links)
-      if (x == l) return true;
-    return false;
-  };
+  auto known = [&](const std::string& l) { return link_names.count(l) > 0; };
   for (const TiXmlElement* j = robot->FirstChildElement("joint"); j;
        j = j->NextSiblingElement("joint")) {
     XmlJoint xj;

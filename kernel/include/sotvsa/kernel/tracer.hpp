@@ -26,6 +26,8 @@ public:
 
   void record(SignalBase& signal);
   void open(const std::string& path);  // starts the writer thread
+  // Both throw an Error if writing the file failed (disk full, quota, I/O error): what
+  // failed, after how many rows, and errno's reason; the rows after it are lost.
   void close();                        // drains, flushes, stops the writer
   void flush();                        // waits until every recorded row is written
 
@@ -43,6 +45,8 @@ private:
   void write_header();
   void write_row(const double* row);
   void allocate_ring(Tick t);
+  void note_write_error();              // the first failure only (writer thread or caller)
+  void throw_if_write_failed();
 
   struct Column {
     SignalBase* signal;
@@ -59,6 +63,8 @@ private:
   std::atomic<bool> stop_writer_{false};
   std::atomic<std::uint64_t> rows_written_{0}, rows_pushed_{0}, dropped_{0};
   std::vector<char> line_;  // writer-side formatting buffer
+  std::atomic<int> write_errno_{0};                 // 0: no write failed
+  std::atomic<std::uint64_t> rows_before_error_{0};
 };
 
 }  // namespace sotvsa
