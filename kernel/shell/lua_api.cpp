@@ -65,6 +65,18 @@ void push_signal(lua_State* L, const SignalBase& s) {
 
 EntityRef* as_entity(lua_State* L, int i) { return static_cast<EntityRef*>(luaL_testudata(L, i, kEntityMeta)); }
 SignalRef* as_signal(lua_State* L, int i) { return static_cast<SignalRef*>(luaL_testudata(L, i, kSignalMeta)); }
+// The proxy a metamethod was called on, or an Error (luaL_checkudata would raise a Lua
+// error, a longjmp over the C++ frames of the guarded call).
+EntityRef& self_entity(lua_State* L) {
+  if (EntityRef* e = as_entity(L, 1)) return *e;
+  throw Error("an entity's method was called on " + std::string(luaL_typename(L, 1)) + ", not an entity",
+              "shell", "call it on an entity, e.g. e:help() or e.signal");
+}
+SignalRef& self_signal(lua_State* L) {
+  if (SignalRef* s = as_signal(L, 1)) return *s;
+  throw Error("a signal's method was called on " + std::string(luaL_typename(L, 1)) + ", not a signal",
+              "shell", "call it on a signal, e.g. s.out(0)");
+}
 
 std::string arg_string(lua_State* L, int i, const char* fn, const char* what) {
   if (lua_type(L, i) != LUA_TSTRING)
@@ -663,7 +675,7 @@ int l_command_call(lua_State* L) {
 }
 
 int l_entity_index(lua_State* L) {
-  const std::string entity = static_cast<EntityRef*>(luaL_checkudata(L, 1, kEntityMeta))->entity;
+  const std::string entity = self_entity(L).entity;
   const std::string key = arg_string(L, 2, "entity field", "name");
   Graph& g = graph_of(L);
   enum class Kind { Signal, Parameter, Command, Name, Class, None } kind = Kind::None;
@@ -707,7 +719,7 @@ int l_entity_index(lua_State* L) {
 
 // e.param = v sets a parameter; e.input = v sets an input's constant.
 int l_entity_newindex(lua_State* L) {
-  const std::string entity = static_cast<EntityRef*>(luaL_checkudata(L, 1, kEntityMeta))->entity;
+  const std::string entity = self_entity(L).entity;
   const std::string key = arg_string(L, 2, "entity field", "name");
   if (SignalRef* s = as_signal(L, 3)) {  // e.input = other.output: a plug
     const std::string from = std::string(s->entity) + "." + s->signal;
@@ -727,7 +739,7 @@ int l_entity_newindex(lua_State* L) {
 }
 
 int l_entity_tostring(lua_State* L) {
-  const std::string entity = static_cast<EntityRef*>(luaL_checkudata(L, 1, kEntityMeta))->entity;
+  const std::string entity = self_entity(L).entity;
   Graph& g = graph_of(L);
   std::string text;
   graph_job(g, [&] {
@@ -749,7 +761,7 @@ int l_entity_eq(lua_State* L) {
 
 // s(t): the value at tick t (default: now)
 int l_signal_call(lua_State* L) {
-  auto* ref = static_cast<SignalRef*>(luaL_checkudata(L, 1, kSignalMeta));
+  auto* ref = &self_signal(L);
   const std::string entity = ref->entity, name = ref->signal;
   Graph& g = graph_of(L);
   const bool has_tick = !lua_isnoneornil(L, 2);
@@ -761,7 +773,7 @@ int l_signal_call(lua_State* L) {
 }
 
 int l_signal_index(lua_State* L) {
-  auto* ref = static_cast<SignalRef*>(luaL_checkudata(L, 1, kSignalMeta));
+  auto* ref = &self_signal(L);
   const std::string entity = ref->entity, name = ref->signal;
   const std::string key = arg_string(L, 2, "signal field", "name");
   Graph& g = graph_of(L);
@@ -793,7 +805,7 @@ int l_signal_index(lua_State* L) {
 }
 
 int l_signal_tostring(lua_State* L) {
-  auto* ref = static_cast<SignalRef*>(luaL_checkudata(L, 1, kSignalMeta));
+  auto* ref = &self_signal(L);
   const std::string entity = ref->entity, name = ref->signal;
   Graph& g = graph_of(L);
   std::string text;

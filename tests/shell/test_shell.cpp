@@ -93,6 +93,19 @@ TEST(Shell, TickCountsThatAreNotWholeNumbersAreRefusedWithTheirValue) {
   EXPECT_NE(r.out.find("\n1\n"), std::string::npos) << r.out;  // only run(1) ran; the shell went on
 }
 
+// A proxy's metamethod called on something else is a shell error, not a Lua error raised
+// over the C++ frames of the call.
+TEST(Shell, AProxysMetamethodCalledOnANumberSaysSo) {
+  const Result r = run_shell("", "load_plugin('std')\n"
+                                 "s = new('Sine', 's')\n"
+                                 "getmetatable(s).__index(5, 'x')\n"
+                                 "getmetatable(s.out).__call(5)\n"
+                                 "print('still here')\n");
+  EXPECT_NE(r.out.find("an entity's method was called on number, not an entity"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("a signal's method was called on number, not a signal"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("still here"), std::string::npos) << r.out;
+}
+
 // A trace{} that is refused (an unwritable file, a second tracer on the same file, a
 // fractional decimation) leaves the graph as it was: the existing tracer of that name
 // keeps recording, and no half-built tracer is left behind.
