@@ -106,6 +106,13 @@ TEST(UrdfErrors, ANonFiniteMassOrInertiaNamesTheLinkAndTheValue) {
                {"link 'arm'", "<inertia ixx=\"inf\">", "not a finite number"});
 }
 
+TEST(UrdfErrors, JointLimitsTheWrongWayRoundNameTheJoint) {
+  expect_error(robot(link("root") + link("arm") +
+                     "<joint name=\"j\" type=\"revolute\"><parent link=\"root\"/><child link=\"arm\"/>"
+                     "<axis xyz=\"0 0 1\"/><limit lower=\"1\" upper=\"-1\" effort=\"1\" velocity=\"1\"/></joint>"),
+               {"joint 'j'", "lower limit", "above its upper limit"});
+}
+
 TEST(UrdfErrors, ALinkNameUsedTwiceIsNamed) {
   expect_error(robot(link("root") + link("root")), {"uses the link name 'root' twice"});
 }

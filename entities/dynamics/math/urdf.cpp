@@ -277,6 +277,10 @@ private:
       const Body& b = m_.bodies[child];
       if (joint->limits) {
         if (joint->type != urdf::Joint::CONTINUOUS) {
+          if (joint->limits->lower > joint->limits->upper)
+            fail(source_, "joint " + quoted(xj.name) + " has its lower limit " + std::to_string(joint->limits->lower) +
+                              " above its upper limit " + std::to_string(joint->limits->upper) +
+                              " (swap them in <limit lower=... upper=...>)");
           m_.lower_position[b.idx_q] = joint->limits->lower;
           m_.upper_position[b.idx_q] = joint->limits->upper;
         }
