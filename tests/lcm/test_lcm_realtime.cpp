@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <memory>
 #include <mutex>
+#include <vector>
 
 namespace {
 thread_local bool t_counting = false;  // locks; heap allocations: tests/support's counter
@@ -136,21 +137,26 @@ TEST(RealTime, TenThousandTicksOfEveryLcmEntityAllocateAndLockNothing) {
   g.prepare();
   for (int i = 0; i < 100; ++i) g.step();  // warm-up: first computes size the outputs
   ASSERT_TRUE(wait_for([&] { return command_int(g.entity("st"), "accepted") > 0; }));
+  // 10,000 counted ticks in blocks of 100. After each block, outside the count, the test
+  // waits until every subscriber has taken one of the messages sent during that block:
+  // the ticks then read fresh values from the triple buffers (and the watchdogs do not
+  // sit tripped) however slowly the receive thread runs on a loaded machine.
   long allocations = 0, locks = 0;
-  {
-    Counter c;
-    for (int i = 0; i < 10000; ++i) {
-      g.step();
-      // Let messages arrive while ticking, so that the tick takes new values from the
-      // triple buffers (and the watchdog does not simply sit tripped).
-      if (i % 100 == 0) {
-        t_counting = false;
-        std::this_thread::sleep_for(std::chrono::microseconds(300));
-        t_counting = true;
-      }
+  std::vector<std::int64_t> accepted_before(subs.size()), at_block_start(subs.size());
+  for (std::size_t k = 0; k < subs.size(); ++k) accepted_before[k] = command_int(g.entity(subs[k].name), "accepted");
+  for (int block = 0; block < 100; ++block) {
+    for (std::size_t k = 0; k < subs.size(); ++k) at_block_start[k] = command_int(g.entity(subs[k].name), "accepted");
+    {
+      Counter c;
+      for (int i = 0; i < 100; ++i) g.step();
+      allocations += c.allocations();
+      locks += c.locks();
     }
-    allocations = c.allocations();
-    locks = c.locks();
+    for (std::size_t k = 0; k < subs.size(); ++k) {
+      Entity& e = g.entity(subs[k].name);
+      ASSERT_TRUE(wait_for([&] { return command_int(e, "accepted") > at_block_start[k]; }))
+          << subs[k].name << " took none of the messages of block " << block;
+    }
   }
   EXPECT_EQ(allocations, 0);
   EXPECT_EQ(locks, 0);
@@ -160,8 +166,9 @@ TEST(RealTime, TenThousandTicksOfEveryLcmEntityAllocateAndLockNothing) {
   // Every logged event due by the last tick was replayed (4 streams every tick, status
   // every 1000 ticks, over the 10,100 ticks of this graph).
   EXPECT_EQ(command_int(player, "played"), 4 * 10100 + 11);
-  // The subscribers took many fresh values during the counted ticks.
-  for (const Sub& s : subs) EXPECT_GT(command_int(g.entity(s.name), "accepted"), 1000) << s.name;
+  // The subscribers took a fresh value in every block of counted ticks (the waits above).
+  for (std::size_t k = 0; k < subs.size(); ++k)
+    EXPECT_GE(command_int(g.entity(subs[k].name), "accepted") - accepted_before[k], 100) << subs[k].name;
   std::remove(log_path.c_str());
   std::remove(log2.c_str());
 }
