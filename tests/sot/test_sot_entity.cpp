@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cstdio>
 
 namespace sotvsa::sot::test {
@@ -218,6 +220,18 @@ TEST(SotTorqueSolverEntity, AFailingSolveHoldsTheLastTorqueAndRaisesFault) {
   gr.g.set_constant(gr.g.signal("sot.M"), Value(bad));
   EXPECT_TRUE(gr.read<bool>("sot.fault"));
   EXPECT_EQ(gr.read<Eigen::VectorXd>("sot.tau"), good);
+  const auto diagnosis = [&] { return std::get<std::string>(*gr.sot->call("diagnosis", {})); };
+  EXPECT_NE(diagnosis().find("contact-consistent dynamics: M is not positive definite"), std::string::npos)
+      << diagnosis();
+  // A non-finite input is named; a good solve again says ok.
+  gr.g.set_constant(gr.g.signal("sot.M"), Value(gr.robot.M));
+  gr.g.set_constant(gr.g.signal("sot.com_ddx_ref"),
+                    Value(Eigen::VectorXd(Eigen::Vector3d(0, std::numeric_limits<double>::quiet_NaN(), 0))));
+  EXPECT_TRUE(gr.read<bool>("sot.fault"));
+  EXPECT_NE(diagnosis().find("sot.com_ddx_ref has a non-finite value"), std::string::npos) << diagnosis();
+  gr.g.set_constant(gr.g.signal("sot.com_ddx_ref"), Value(Eigen::VectorXd(Eigen::Vector3d::Zero())));
+  EXPECT_FALSE(gr.read<bool>("sot.fault"));
+  EXPECT_EQ(diagnosis(), "ok");
 }
 
 TEST(SotTorqueSolverEntity, ARunningGraphWithChangingReferencesAllocatesNothing) {

@@ -84,6 +84,8 @@ public:
                   add_task(std::get<std::string>(a[0]), std::get<std::int64_t>(a[1]));
                   return std::nullopt;
                 });
+    add_command("diagnosis", "why the last solve failed (\"ok\" if it did not)", {},
+                [this](const std::vector<Value>&) { return std::optional<Value>(diagnosis()); });
     add_command("tasks", "the task names in priority order", {}, [this](const std::vector<Value>&) {
       std::string all;
       for (const auto& t : tasks_) all += (all.empty() ? "" : " ") + t.name;
@@ -254,6 +256,40 @@ private:
       math_->set_variable_damping(static_cast<int>(i), task.damping_max, task.damping_threshold);
     }
     fault_value_ = !math_->solve(M, b, Js_, as_);
+    if (fault_value_) [[unlikely]] diagnose(t);
+    else bad_input_ = nullptr;
+  }
+
+  // After a failed solve: the first input with a non-finite value, if any (the values are
+  // cached at t: no recomputation). Allocates nothing; diagnosis() words it.
+  void diagnose(Tick t) {
+    bad_input_ = nullptr;
+    auto check = [&](auto& in) {
+      if (!bad_input_ && !in(t).allFinite()) bad_input_ = &in;
+    };
+    check(M_);
+    check(b_);
+    for (const auto& c : contacts_)
+      if (c.active) {
+        check(*c.J);
+        check(*c.drift);
+      }
+    for (const auto& task : tasks_)
+      if (task.active) {
+        check(*task.J);
+        check(*task.drift);
+        check(*task.ddx_ref);
+      }
+  }
+
+  std::string diagnosis() const {
+    if (!math_ || !fault_value_) return "ok";
+    if (bad_input_) return "the last solve failed: " + bad_input_->path() + " has a non-finite value";
+    if (math_->failure() == WholeBodyInverseDynamics::Failure::contact_dynamics)
+      return "the last solve failed in the contact-consistent dynamics: M is not positive definite, or the "
+             "supports' Jacobians make them non-finite; check M and the <contact>_J inputs";
+    return "the last solve failed in the task hierarchy (its metric is not positive definite, or a result is not "
+           "finite); check the tasks' Jacobians and references, and the metric";
   }
 
   std::int64_t nv_ = 0;
@@ -267,6 +303,7 @@ private:
   MatrixXd Js_;
   VectorXd as_;
   bool fault_value_ = false;
+  const InputBase* bad_input_ = nullptr;  // after a failed solve: the first non-finite input
 
   Input<MatrixXd>& M_ = add_input<MatrixXd>("M", "joint-space inertia matrix (nv x nv, RobotDynamics.M)");
   Input<VectorXd>& b_ = add_input<VectorXd>("b", "nonlinear effects C(q, v) v + g(q) (nv, RobotDynamics.b)");
@@ -289,7 +326,7 @@ private:
                                                 solve_(t);
                                                 out = math_->contact_force();
                                               });
-  Output<bool>& fault_ = add_output<bool>("fault", "the last solve failed (outputs hold the last good values)",
+  Output<bool>& fault_ = add_output<bool>("fault", "the last solve failed (outputs hold the last good values, zeros before the first; diagnosis() says why)",
                                           [this](bool& out, Tick t) {
                                             solve_(t);
                                             out = fault_value_;

@@ -27,6 +27,7 @@ bool WholeBodyInverseDynamics::solve(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                      const Eigen::Ref<const Eigen::VectorXd>& b,
                                      const Eigen::Ref<const Eigen::MatrixXd>& J_S,
                                      const Eigen::Ref<const Eigen::VectorXd>& a_S) {
+  failure_ = Failure::contact_dynamics;
   if (!contact_.compute(A, b, J_S, a_S)) return false;
   for (int i = 0; i < tasks(); ++i) {
     const AccelerationTask& t = task(i);
@@ -41,7 +42,9 @@ bool WholeBodyInverseDynamics::solve(const Eigen::Ref<const Eigen::MatrixXd>& A,
     case Metric::weighted: hierarchy_.metric() = weight_; break;
     case Metric::moore_penrose: break;
   }
+  failure_ = Failure::hierarchy;
   if (!hierarchy_.solve()) return false;
+  failure_ = Failure::none;
   tau_ = hierarchy_.tau();
   contact_.acceleration(tau_, qdd_);
   contact_.contact_force(tau_, f_);

@@ -56,6 +56,9 @@ public:
   // the last good tau, qdd and f, if A is not positive definite or a result is not finite.
   bool solve(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
              const Eigen::Ref<const Eigen::MatrixXd>& J_S, const Eigen::Ref<const Eigen::VectorXd>& a_S);
+  // Which stage the last solve failed in (none after a good one).
+  enum class Failure { none, contact_dynamics, hierarchy };
+  Failure failure() const { return failure_; }
 
   const Eigen::VectorXd& tau() const { return tau_; }
   const Eigen::VectorXd& qdd() const { return qdd_; }
@@ -68,6 +71,7 @@ public:
   const TorqueHierarchy& hierarchy() const { return hierarchy_; }
 
 private:
+  Failure failure_ = Failure::none;
   ContactDynamics contact_;
   TorqueHierarchy hierarchy_;
   std::vector<AccelerationTask> tasks_;
