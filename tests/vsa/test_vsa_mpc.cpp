@@ -30,12 +30,14 @@ TEST(VsaMpc, ANonFiniteInputRaisesTheFaultAndOutputsAFiniteCommand) {
   const VsaMpcOutput& out = mpc.step(in);
   EXPECT_TRUE(out.fault);
   EXPECT_EQ(out.reason, MpcFault::kNonFiniteInput);
+  EXPECT_NE(describe_fault(out).find("a non-finite input"), std::string::npos) << describe_fault(out);
   EXPECT_TRUE(out.control.allFinite());
   EXPECT_TRUE(out.motor_accel.allFinite());
   // The safe command is the next sample of the last good plan.
   EXPECT_NEAR((out.control - planned_next).norm(), 0.0, 1e-12);
   in.torque_ref = 10.0;
   EXPECT_FALSE(mpc.step(in).fault);  // recovers on the next good input
+  EXPECT_EQ(describe_fault(mpc.output()), "");
 }
 
 TEST(VsaMpc, ChangingTheStiffnessWeightsKeepsTheWarmStart) {

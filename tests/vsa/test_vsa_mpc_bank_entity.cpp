@@ -235,10 +235,14 @@ TEST(VsaMpcBankEntity, ANonFiniteReferenceFaultsItsJointOnlyAndAWrongSizeEveryJo
   EXPECT_FALSE(read<bool>(g, "bank.fault_1"));
   EXPECT_TRUE(all_finite());
   EXPECT_FALSE(read<bool>(g, "vsa.fault")) << "the array got finite commands";
+  const auto diagnosis = [&] { return std::get<std::string>(*g.entity("bank").call("diagnosis", {})); };
+  EXPECT_NE(diagnosis().find("joint 2: a non-finite input"), std::string::npos) << diagnosis();
+  EXPECT_EQ(diagnosis().find("joint 1"), std::string::npos) << diagnosis();  // only the faulted joint
   tau[2] = 4.0;  // a good reference again: the joint recovers
   g.set_constant(g.signal("bank.tau_ref"), Value(tau));
   g.run(5);
   EXPECT_FALSE(read<bool>(g, "bank.fault"));
+  EXPECT_EQ(diagnosis(), "ok");
 
   // A source of unfixed size (Gain with a scalar k) passes the plug check; its 3 elements
   // then reach a 5-joint bank at run time: every joint holds a safe command.

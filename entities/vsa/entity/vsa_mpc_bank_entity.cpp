@@ -50,6 +50,14 @@ public:
                   "one actuator per joint, space separated (\"AwAS\", \"MACCEPA\", \"SEA\"), in the robot's joint "
                   "order; the first setting fixes the size and creates the per-joint signals",
                   {}, [this] { rebuild(); });
+    add_command("diagnosis", "which joints' last solve faulted and why (\"ok\" if none did)", {},
+                [this](const std::vector<Value>&) {
+                  std::string all;
+                  for (int j = 0; bank_ && j < size(); ++j)
+                    if (const std::string why = describe_fault(bank_->output(j)); !why.empty())
+                      all += (all.empty() ? "" : "; ") + ("joint " + std::to_string(j) + ": " + why);
+                  return std::optional<Value>(all.empty() ? std::string("ok") : all);
+                });
     add_command("reset", "forget every joint's warm start", {}, [this](const std::vector<Value>&) {
       bank().reset();
       last_solved_ = kNever;

@@ -35,6 +35,11 @@ public:
                "per-joint nonlinear MPC: warm-started DDP on the spring state, tracks tau_ref (and K_ref)") {
     add_parameter("model", model_name_, "actuator the MPC predicts: \"AwAS\", \"MACCEPA\" or \"SEA\"", {},
                   [this] { rebuild(); });
+    add_command("diagnosis", "why the last solve faulted (\"ok\" if it did not)", {},
+                [this](const std::vector<Value>&) {
+                  const std::string why = describe_fault(mpc_->output());
+                  return std::optional<Value>(why.empty() ? std::string("ok") : why);
+                });
     add_command("reset", "forget the warm start", {}, [this](const std::vector<Value>&) {
       mpc_->reset();
       last_solved_ = kNever;

@@ -260,4 +260,22 @@ void VsaMpc::apply_safe_command(const Eigen::Vector4d& state, bool state_known, 
   output_.motor_accel = Eigen::Vector2d(u[0] + link_accel, u[1]);
 }
 
+std::string describe_fault(const VsaMpcOutput& o) {
+  if (!o.fault) return "";
+  const std::string held = " (" + std::to_string(o.consecutive_faults) +
+                           " tick(s) in a row; a safe command is applied: the rest of the last plan, or braking)";
+  switch (o.reason) {
+    case MpcFault::kNonFiniteInput:
+      return "a non-finite input: the measured spring state, tau_ref or the link terms" + held;
+    case MpcFault::kSolverFailed: {
+      const char* why = o.stats.status == DdpStatus::kInfeasibleStart ? "every start crossed a limit (infeasible)"
+                        : o.stats.status == DdpStatus::kNonFinite     ? "a non-finite value appeared in the solve"
+                                                                      : "no usable trajectory";
+      return std::string("the DDP solve failed: ") + why + held;
+    }
+    case MpcFault::kNone: break;
+  }
+  return "a fault" + held;
+}
+
 }  // namespace sotvsa::vsa

@@ -33,6 +33,7 @@
 #include <cstdint>
 #include <limits>
 #include <span>
+#include <string>
 
 namespace sotvsa::vsa {
 
@@ -94,6 +95,9 @@ struct VsaMpcOutput {
   int consecutive_faults = 0;
   bool bounds_relaxed = false;
 };
+
+// Why an output is a fault, in words ("" when it is not): for the entities' diagnosis().
+std::string describe_fault(const VsaMpcOutput& output);
 
 class VsaMpc {
  public:
