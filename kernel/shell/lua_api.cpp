@@ -101,16 +101,17 @@ std::string signal_path_arg(lua_State* L, int i, const char* fn) {
               "\"knee.tau\", got a " + lua_type_word(L, i));
 }
 
-// A whole number of ticks from a double: finite, integral and within +-2^62 (a cast of
-// inf, NaN or 1e19 to an integer is undefined), or an Error naming the value.
+// A whole number of ticks from a double, by the kernel's own conversion to an int
+// (finite, integral, within +-2^62: a cast of inf, NaN or 1e19 is undefined), or an
+// Error naming the value.
 Tick ticks_of_number(double d, const char* fn, const char* what) {
-  constexpr double kLimit = 4611686018427387904.0;  // 2^62
-  if (!(std::isfinite(d) && d == std::floor(d) && std::abs(d) <= kLimit)) {
+  Value whole;
+  if (!detail::convert_value(Value(d), ValueType::Int, whole)) {
     char value[64];
     std::snprintf(value, sizeof value, "%.17g", d);
     throw Error(std::string(fn) + ": " + what + " must be a whole number of ticks (|n| <= 2^62), got " + value);
   }
-  return static_cast<Tick>(d);
+  return std::get<std::int64_t>(whole);
 }
 
 Tick tick_arg(lua_State* L, int i, Tick fallback, const char* fn) {
@@ -406,9 +407,7 @@ RunRequest run_request(lua_State* L, const char* fn, Graph& g) {
   const double seconds = number_field(L, 1, "seconds", 0, &has_seconds);
   if (has_ticks == has_seconds)
     throw Error(std::string(fn) + " needs exactly one of ticks = N or seconds = S");
-  if (has_seconds && !(std::isfinite(seconds) && seconds >= 0 && std::abs(seconds / g.dt()) <= 4.6e18))
-    throw Error(std::string(fn) + ": seconds must be finite, >= 0 and at most 2^62 ticks, got " + std::to_string(seconds));
-  r.ticks = has_ticks ? ticks_of_number(ticks, fn, "ticks") : g.ticks_for(seconds);
+  r.ticks = has_ticks ? ticks_of_number(ticks, fn, "ticks") : ticks_of_number(std::round(seconds / g.dt()), fn, "seconds / dt");
   if (r.ticks < 0) throw Error(std::string(fn) + ": cannot run a negative number of ticks (" + std::to_string(r.ticks) + ")");
   r.options.realtime = bool_field(L, 1, "realtime", false);
   r.options.spin_us = number_field(L, 1, "spin_us", r.options.spin_us);

@@ -233,6 +233,24 @@ void Graph::prepare() {
   for (auto& e : entities_) e->prepare();
 }
 
+// A stateful entity's sample() reads inputs no output depends on, so refresh_slow does
+// not check their sizes: the inputs plug() could not check are listed once per epoch
+// (the list is rebuilt after a rewiring, within its capacity) and checked here.
+void Graph::check_stateful_input_sizes(Tick t) {
+  if (stateful_size_checks_epoch_ != epoch_) {
+    stateful_size_checks_.clear();
+    for (Entity* e : stateful_)
+      for (auto& s : e->signals_)
+        if (s->is_input() && static_cast<InputBase&>(*s).size_checked_at_run_time())
+          stateful_size_checks_.push_back(static_cast<InputBase*>(s.get()));
+    stateful_size_checks_epoch_ = epoch_;
+  }
+  for (InputBase* in : stateful_size_checks_) {
+    in->source_->refresh(t);
+    in->check_read_shape(in->source_->value_shape());
+  }
+}
+
 void Graph::tick_once() {
   const Tick t = now_;
   if (tick_hooks_.before) tick_hooks_.before(tick_hooks_.context, t);
@@ -241,18 +259,7 @@ void Graph::tick_once() {
       if (s->is_input()) static_cast<InputBase*>(s)->refresh(t);
       else static_cast<OutputBase*>(s)->refresh(t);
     }
-    if (stateful_size_checks_epoch_ != epoch_) {  // after a rewiring: rare, between ticks
-      stateful_size_checks_.clear();
-      for (Entity* e : stateful_)
-        for (auto& s : e->signals_)
-          if (s->is_input() && static_cast<InputBase&>(*s).size_checked_at_run_time())
-            stateful_size_checks_.push_back(static_cast<InputBase*>(s.get()));
-      stateful_size_checks_epoch_ = epoch_;
-    }
-    for (InputBase* in : stateful_size_checks_) {
-      in->source_->refresh(t);
-      in->check_read_shape(in->source_->value_shape());
-    }
+    check_stateful_input_sizes(t);
     for (Entity* e : stateful_) e->sample(t);
     for (Entity* e : stateful_) e->commit(t);
   } catch (...) {

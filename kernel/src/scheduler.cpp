@@ -85,23 +85,25 @@ void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>*
   struct FinishRun {
     std::vector<std::unique_ptr<Entity>>& entities;
     bool finished = false;
-    void finish() {
+    // Every entity finishes; the first failure is returned, the later ones printed.
+    std::exception_ptr finish() noexcept {
       finished = true;
       std::exception_ptr first;
       for (auto& e : entities) {
         try {
           e->finish_run();
-        } catch (...) {
-          if (!first) first = std::current_exception();
+        } catch (const std::exception& ex) {
+          if (first) std::fprintf(stderr, "%s\n", ex.what());
+          else first = std::current_exception();
         }
       }
-      if (first) std::rethrow_exception(first);
+      return first;
     }
     ~FinishRun() {
       if (finished) return;
-      for (auto& e : entities) {
+      if (const std::exception_ptr e = finish()) {  // the tick's error is the one thrown
         try {
-          e->finish_run();
+          std::rethrow_exception(e);
         } catch (const std::exception& ex) {
           std::fprintf(stderr, "%s\n", ex.what());
         }
@@ -145,7 +147,7 @@ void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>*
       options.progress(i + 1, n);
   }
   stats.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
-  finish_run.finish();
+  if (const std::exception_ptr e = finish_run.finish()) std::rethrow_exception(e);
 }
 
 // ---- background run -------------------------------------------------------------------------

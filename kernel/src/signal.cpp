@@ -213,7 +213,6 @@ void InputBase::bump_constant() {
 }
 
 void InputBase::check_read_shape(Shape given) const {
-  if (entity_checks_size_) return;
   const Shape want = shape();
   const bool fits = (want.rows < 0 || given.rows == want.rows) && (want.cols < 0 || given.cols == want.cols);
   if (fits) return;

@@ -56,6 +56,7 @@ Tracer::~Tracer() {
   }
 }
 
+// Called right after the failing stdio call, which set errno (EIO if it did not).
 void Tracer::note_write_error() {
   int expected = 0;
   const int e = errno != 0 ? errno : EIO;
@@ -108,7 +109,6 @@ void Tracer::close() {
     writer_.join();
   }
   if (file_) {
-    errno = 0;
     if (std::fclose(file_) != 0) note_write_error();
     file_ = nullptr;
   }
@@ -120,7 +120,6 @@ void Tracer::flush() {
   if (!file_) return;
   while (rows_written_.load() < rows_pushed_.load()) std::this_thread::sleep_for(std::chrono::microseconds(200));
   // The writer thread owns the FILE while running; stdio locks it, so this is safe.
-  errno = 0;
   if (std::fflush(file_) != 0) note_write_error();
   throw_if_write_failed();
 }
@@ -157,7 +156,6 @@ void Tracer::write_header() {
       for (Eigen::Index i = 0; i < c.width; ++i) header += "," + p + "[" + std::to_string(i) + "]";
   }
   header += "\n";
-  errno = 0;
   if (std::fputs(header.c_str(), file_) < 0) note_write_error();
 }
 
@@ -210,7 +208,6 @@ void Tracer::write_row(const double* row) {
   }
   *p++ = '\n';
   const auto n = static_cast<std::size_t>(p - line_.data());
-  errno = 0;
   if (std::fwrite(line_.data(), 1, n, file_) != n) note_write_error();
 }
 
@@ -229,7 +226,6 @@ void Tracer::writer_loop() {
     }
     if (!wrote) std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
-  errno = 0;
   if (std::fflush(file_) != 0) note_write_error();
 }
 

@@ -86,7 +86,10 @@ TEST(Shell, TickCountsThatAreNotWholeNumbersAreRefusedWithTheirValue) {
       << r.out;
   EXPECT_NE(r.out.find("run: cannot run a negative number of ticks (-5)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("run: ticks must be a whole number of ticks (|n| <= 2^62), got 1.7"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("run: seconds must be finite"), std::string::npos) << r.out;
+  // 0/0 prints as nan or -nan (its sign bit is the platform's)
+  EXPECT_NE(r.out.find("run: seconds / dt must be a whole number of ticks (|n| <= 2^62), got "), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("nan\n"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("period: the tick must be a whole number of ticks (|n| <= 2^62), got 1.18"), std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("bad argument #1 to '__tostring' (table expected, got number)"), std::string::npos) << r.out;

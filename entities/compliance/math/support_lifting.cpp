@@ -91,7 +91,7 @@ SupportKind SupportLifting::compute(const Eigen::MatrixXd& JS) noexcept {
 
 void SupportLifting::set_hyperstatic_compliance(const Eigen::VectorXd& Gamma) noexcept {
   const Eigen::Index nz = nz_;
-  const auto H = Z_store_.block(nv_ - na_, 0, na_, nz);
+  const Eigen::Ref<const Eigen::MatrixXd> H = this->H();
   auto HtK = HtK_store_.topRows(nz);
   auto M = M_store_.topLeftCorner(nz, nz);
   HtK = H.transpose() * Gamma.cwiseInverse().asDiagonal();
@@ -99,7 +99,7 @@ void SupportLifting::set_hyperstatic_compliance(const Eigen::VectorXd& Gamma) no
   // In place on M's storage (an LLT of a Ref holds no matrix of its own).
   Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(M);
   llt.solveInPlace(HtK);  // (H^T K H)^{-1} H^T K
-  L_.noalias() = Z_store_.leftCols(nz) * HtK;
+  L_.noalias() = Z() * HtK;
 }
 
 Eigen::MatrixXd lift_on_base_block(const Eigen::MatrixXd& J, const Eigen::MatrixXd& JS, int na) {

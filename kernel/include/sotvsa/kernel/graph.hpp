@@ -131,6 +131,7 @@ private:
   void adopt(std::unique_ptr<Entity> entity);
   void check_no_cycle(OutputBase& from, InputBase& to) const;
   void tick_once();
+  void check_stateful_input_sizes(Tick t);
   void drain_between_ticks();
   void run_loop(Tick n, const RunOptions& options, const std::atomic<bool>* stop_flag, RunStats& stats);
 

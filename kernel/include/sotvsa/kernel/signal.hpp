@@ -259,7 +259,7 @@ public:
 
   [[noreturn]] void throw_unplugged() const;
   // Throws a kernel Error (what, where, what to do) if a plugged source's value does not
-  // have this input's declared shape (and the entity does not check sizes itself).
+  // have this input's declared shape (called where size_checked_at_run_time()).
   void check_read_shape(Shape given) const;
   // For an entity that copes with a value of another size itself (e.g. as a fault that
   // keeps the graph running): the kernel then checks the declared shape only at plug
