@@ -163,9 +163,21 @@ void BM_Bank30TickBank(benchmark::State& state) {
   long tick = 0;
   double iterations = 0, passes = 0, mpc_seconds = 0;
   const double period = static_cast<double>(ticks_per_sample) * 1e-4;
+  // The references change once per sample (as from a whole-body stage at 200 Hz or
+  // 1 kHz): computed then, so the timed tick is the bank and the plants, not std::sin.
+  const auto ref = [](int j, double t) { return (3.0 + 0.25 * j) * std::sin(2 * M_PI * 2.0 * t + 0.2 * j); };
+  std::vector<double> sample_value(30), sample_slope(30);
+  long last_sample = -1;
   for (auto _ : state) {
     const long sample = tick / ticks_per_sample;
-    const double t_held = static_cast<double>(sample) * period;
+    if (sample != last_sample) {
+      const double t_held = static_cast<double>(sample) * period;
+      for (int j = 0; j < 30; ++j) {
+        sample_value[j] = ref(j, t_held);
+        sample_slope[j] = (sample_value[j] - ref(j, t_held - period)) / period;
+      }
+      last_sample = sample;
+    }
     const double since = static_cast<double>(tick - sample * ticks_per_sample) * 1e-4;
     for (int j = 0; j < 30; ++j) {
       const PlantOutput& y = plants[j]->output();
@@ -173,14 +185,11 @@ void BM_Bank30TickBank(benchmark::State& state) {
       in.state = y.spring_state;
       in.link_rate = y.q_rate;
       in.link_accel = y.q_accel;
-      const auto ref = [&](double t) { return (3.0 + 0.25 * j) * std::sin(2 * M_PI * 2.0 * t + 0.2 * j); };
-      const double now_sample = ref(t_held);
       if (first_order_hold) {
-        const double slope = (now_sample - ref(t_held - period)) / period;
-        in.torque_ref = now_sample + slope * since;
-        in.torque_ref_rate = slope;
+        in.torque_ref = sample_value[j] + sample_slope[j] * since;
+        in.torque_ref_rate = sample_slope[j];
       } else {
-        in.torque_ref = now_sample;
+        in.torque_ref = sample_value[j];
       }
     }
     const auto mpc_start = std::chrono::steady_clock::now();

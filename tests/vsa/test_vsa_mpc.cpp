@@ -321,3 +321,48 @@ TEST(DefaultSettings, TheDeployedLoopRecoversFromASpringPerturbation) {
     }
   }
 }
+
+// Bound relaxation (VsaMpc::set_bounds_for): when the measured state cannot stop within
+// a limit even braking at the fallback deceleration, that solve's bound moves just past
+// the state's reach. The tracking cost then pulls the plan into the slack; if the next
+// solve were given the slack again, the bound would ratchet outward tick after tick
+// (found with AwAS driven into its deflection limit: x1 reached 1.41 times its limit).
+// Property: on consecutive relaxed solves, a bound whose previous value the new reach
+// stays within does not move outward. The aggressive AwAS scenario relaxes x1's upper
+// bound and braking bound on many ticks.
+TEST(VsaMpc, ARelaxedBoundNeverMovesOutwardWhileTheStateStaysWithinIt) {
+  AwasModel model;
+  JointLoop loop(model, default_settings(model), 1);
+  loop.reset(0.0, nominal_x2(model));
+  const double x1_max = model.limits().x1_max;
+  double last_state_max = x1_max, last_stop_max = x1_max;
+  int relaxed_ticks = 0, checked = 0;
+  double worst_x1 = 0.0;
+  for (int i = 0; i < 3000; ++i) {
+    const double t = i * 1e-4;
+    const PlantOutput& y = loop.plant().output();
+    const double ext = 20.0 * std::sin(300 * t) - 2000.0 * y.q - 300.0 * y.q_rate;
+    const Eigen::Vector4d x = y.spring_state;
+    loop.step(std::fmod(t, 0.2) < 0.1 ? 300.0 : -300.0, NAN, ext, 0.0);
+    const VsaBounds& b = loop.mpc().problem().bounds();
+    const double v = std::max(x[2], 0.0);
+    const double reach = x[0] + v * v / (2.0 * loop.mpc().problem().fallback_accel()[0]);
+    const double stop = x[0] + v * v / (2.0 * loop.mpc().problem().braking_accel()[0]);
+    if (b.state_max[0] > x1_max || b.stop_max[0] > x1_max) ++relaxed_ticks;
+    if (last_state_max > x1_max && b.state_max[0] > x1_max && reach < last_state_max - 1e-3 * x1_max) {
+      EXPECT_LE(b.state_max[0], last_state_max) << "tick " << i;
+      ++checked;
+    }
+    if (last_stop_max > x1_max && b.stop_max[0] > x1_max && stop < last_stop_max - 1e-3 * x1_max) {
+      EXPECT_LE(b.stop_max[0], last_stop_max) << "tick " << i;
+      ++checked;
+    }
+    last_state_max = b.state_max[0];
+    last_stop_max = b.stop_max[0];
+    worst_x1 = std::max(worst_x1, std::abs(loop.plant().output().spring_state[0]));
+  }
+  std::printf("         relaxed on %d ticks, %d checked, max |x1| %.4f rad (limit %.2f)\n", relaxed_ticks, checked,
+              worst_x1, x1_max);
+  EXPECT_GT(checked, 10) << "the scenario no longer exercises the relaxation";
+  EXPECT_LT(worst_x1, x1_max);
+}

@@ -135,7 +135,7 @@ private:
   std::unique_ptr<ActuatorModel> model_;
   std::unique_ptr<ActuatorPlant> plant_;
   LinkParameters link_;
-  std::int64_t substeps_ = 4;
+  std::int64_t substeps_ = 1;
   double x1_0_ = 0.0, x2_0_ = std::nan("");
   Eigen::Vector2d command_ = Eigen::Vector2d::Zero();
   double external_ = 0.0;

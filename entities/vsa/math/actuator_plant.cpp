@@ -53,9 +53,22 @@ const PlantOutput& ActuatorPlant::step(const Eigen::Vector2d& motor_accel, doubl
   if (std::abs(a2) > lim.x2_accel_max) { a2 = std::clamp(a2, -lim.x2_accel_max, lim.x2_accel_max); saturated = true; }
 
   const double h = dt_ / substeps_;
+  const double inv_inertia = 1.0 / link_.inertia;
+  // Trapezoidal damping: v+ (1 + h b / 2I) = v + h/2 (a + (tau+ + tau_ext) / I).
+  const double damping_factor = 1.0 / (1.0 + 0.5 * h * link_.damping * inv_inertia);
   bool end_stop = false;
+  // The spring at the current state: the last evaluation, unless the model's
+  // parameters changed since.
+  if (model_->revision() != output_revision_) refresh_output(external_torque);
   SpringMaps maps;
+  maps.torque = output_.torque;
+  maps.stiffness = output_.stiffness;
   for (int i = 0; i < substeps_; ++i) {
+    // Velocity Verlet: the link moves under the acceleration at the start of the
+    // sub-step, the motors move exactly, and the velocity takes the mean of the
+    // accelerations at both ends. One spring evaluation per sub-step, second order.
+    const double q_accel = (maps.torque - link_.damping * state_.q_rate + external_torque) * inv_inertia;
+    state_.q += h * state_.q_rate + 0.5 * h * h * q_accel;
     saturated |= integrate_motor(state_.theta1, state_.theta1_rate, a1, h, lim.x1_rate_max);
     saturated |= integrate_motor(state_.x2, state_.x2_rate, a2, h, lim.x2_rate_max);
     if (state_.x2 < lim.x2_min || state_.x2 > lim.x2_max) {
@@ -63,24 +76,26 @@ const PlantOutput& ActuatorPlant::step(const Eigen::Vector2d& motor_accel, doubl
       state_.x2_rate = 0.0;
       end_stop = true;
     }
-    // Symplectic Euler: velocity from the torque at the new motor positions, then
-    // position from the new velocity.
     model_->evaluate(state_.theta1 - state_.q, state_.x2, maps, MapOrder::kValue);
-    const double q_accel = (maps.torque - link_.damping * state_.q_rate + external_torque) / link_.inertia;
-    state_.q_rate += h * q_accel;
-    state_.q += h * state_.q_rate;
+    state_.q_rate = (state_.q_rate + 0.5 * h * (q_accel + (maps.torque + external_torque) * inv_inertia)) *
+                    damping_factor;
   }
-  refresh_output(external_torque);
+  set_output(maps, external_torque);
   output_.motor_saturated = saturated;
   output_.limit_violated = output_.limit_violated || end_stop;
   return output_;
 }
 
 void ActuatorPlant::refresh_output(double external_torque) {
+  SpringMaps maps;
+  model_->evaluate(state_.theta1 - state_.q, state_.x2, maps, MapOrder::kValue);
+  set_output(maps, external_torque);
+}
+
+void ActuatorPlant::set_output(const SpringMaps& maps, double external_torque) {
+  output_revision_ = model_->revision();
   const ActuatorLimits& lim = model_->limits();
   const double x1 = state_.theta1 - state_.q;
-  SpringMaps maps;
-  model_->evaluate(x1, state_.x2, maps, MapOrder::kValue);
   output_.spring_state << x1, state_.x2, state_.theta1_rate - state_.q_rate, state_.x2_rate;
   output_.torque = maps.torque;
   output_.stiffness = maps.stiffness;

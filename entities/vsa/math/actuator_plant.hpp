@@ -7,11 +7,17 @@
 // exactly as the MPC's double-integrator model predicts, except for the link's own
 // motion x1 = theta1 - q. The link
 //     I_L q'' = tau(theta1 - q, x2) - b_L q' + tau_ext
-// is integrated by semi-implicit (symplectic) Euler over `substeps` sub-steps per tick:
-// its fastest mode is sqrt(K_max / I_L) (AwAS at r = 0.1 m: sqrt(2000 / 0.45) = 67 rad/s),
-// so omega h = 67 * 1e-4 / 4 = 1.7e-3 per sub-step: stable by a factor of ~1000 and
-// accurate to O((omega h)^2) in amplitude per period; RK4 would buy accuracy the
-// comparison with the paper does not need and complicate the limit handling.
+// is integrated by velocity Verlet over `substeps` sub-steps per tick (default 1, the
+// base rate): the link moves under the acceleration at the start of the sub-step, the
+// motors move exactly, the spring is evaluated once at the new state, and the velocity
+// takes the mean of both ends' accelerations (the damping term trapezoidally, solved in
+// closed form). One spring evaluation per sub-step, which is also the tick's output; the
+// scheme is second order and, undamped, symplectic. The fastest link mode is
+// sqrt(K_max / I_L) (AwAS at r = 0.1 m: sqrt(2000 / 0.45) = 67 rad/s), omega h = 6.7e-3
+// at 10 kHz: the paper's scenarios at 1 sub-step differ from 64 sub-steps by at most
+// 1.3e-5 N m of output torque (semi-implicit Euler at 4 sub-steps, the previous scheme,
+// by 6e-4). test_vsa_plant checks the closed-form damped oscillator, the order and the
+// energy.
 //
 // x2 has hard end stops (the ball screw / cable cannot go past them): position clamped,
 // velocity zeroed. x1 past its limit is flagged, not stopped (the spring law is still
@@ -21,6 +27,8 @@
 #include "vsa/math/actuator_model.hpp"
 
 #include <Eigen/Core>
+
+#include <cstdint>
 
 namespace sotvsa::vsa {
 
@@ -47,7 +55,7 @@ struct PlantOutput {
 
 class ActuatorPlant {
  public:
-  ActuatorPlant(const ActuatorModel& model, double dt, int substeps = 4,
+  ActuatorPlant(const ActuatorModel& model, double dt, int substeps = 1,
                 LinkParameters link = LinkParameters{});
 
   // Start at rest with the given spring configuration and link position.
@@ -67,7 +75,10 @@ class ActuatorPlant {
   void set_substeps(int n) { substeps_ = n < 1 ? 1 : n; }
 
  private:
+  // The outputs at the current state: evaluating the spring, or from an evaluation
+  // already made there.
   void refresh_output(double external_torque);
+  void set_output(const SpringMaps& maps, double external_torque);
 
   const ActuatorModel* model_;
   double dt_;
@@ -75,6 +86,7 @@ class ActuatorPlant {
   LinkParameters link_;
   PlantState state_;
   PlantOutput output_;
+  std::uint64_t output_revision_ = 0;  // the model's revision output_ was evaluated at
 };
 
 // Exact integration of a motor over h under constant acceleration a (already clipped),

@@ -31,7 +31,7 @@ struct JointSample {
 
 class JointLoop {
  public:
-  JointLoop(const ActuatorModel& model, const VsaMpcSettings& settings, int plant_substeps = 4,
+  JointLoop(const ActuatorModel& model, const VsaMpcSettings& settings, int plant_substeps = 1,
             LinkParameters link = LinkParameters{});
 
   // Plant at rest at (x1, x2), link at q = 0; MPC warm start cleared.

@@ -115,6 +115,8 @@ void VsaMpc::set_control_scale() {
 void VsaMpc::reset() {
   solver_.set_controls(Eigen::Vector2d::Zero());
   warm_ = false;
+  relaxation_ = {};
+  stop_relaxation_ = {};
   safe_plan_length_ = 0;
   safe_plan_next_ = 0;
   output_ = VsaMpcOutput{};
@@ -144,34 +146,50 @@ void VsaMpc::set_bounds_for(const VsaMpcInput& in) {
       if (v < 0) down -= v * v / (2.0 * a[i]);
     }
   };
+  // A bound the reach has got to or past: every rollout would be infinite, so it moves
+  // just beyond the reach for this solve (the barrier is then steep right there and
+  // pushes back). `need` is how far past the bound the reach is (>= 0), `excess` how far
+  // the bound moved at the last solve (0: it did not). The slack beyond the reach is
+  // `tiny`, but while the state stays within the last solve's bound the bound does not
+  // move outward: a plan that spent the slack (the tracking cost pulls into it) would
+  // otherwise be given it again at every tick, and the bound would ratchet outward by up
+  // to `tiny` per tick. As the state returns, the bound follows it back.
+  const auto relax = [&](double need, double tiny, double& excess) {
+    excess = excess > 0.0 ? std::max(need + 0.1 * tiny, std::min(excess, need + tiny)) : need + tiny;
+    relaxed = true;
+    return excess;
+  };
   for (int i = 0; i < 4; ++i) {
     const double range = nominal.state_max[i] - nominal.state_min[i];
     if (!std::isfinite(range)) continue;
     const double tiny = 0.05 * fraction * range;
-    // State barrier: past (or at) a bound even when braking as hard as the fallback law
-    // does, every rollout would be infinite: move the bound just beyond that reach, for
-    // this solve only. The barrier is then steep right there and pushes back; as the
-    // state returns the bound follows it back, never outward.
+    // State barrier: past (or at) a bound even when braking as hard as the fallback law.
     double up, down;
     reach(i, problem_.fallback_accel(), up, down);
+    Relaxation& r = relaxation_[i];
     if (down <= b.state_min[i]) {
-      b.state_min[i] = down - tiny;
-      relaxed = true;
+      b.state_min[i] -= relax(b.state_min[i] - down, tiny, r.below);
+    } else {
+      r.below = 0.0;
     }
     if (up >= b.state_max[i]) {
-      b.state_max[i] = up + tiny;
-      relaxed = true;
+      b.state_max[i] += relax(up - b.state_max[i], tiny, r.above);
+    } else {
+      r.above = 0.0;
     }
     // Terminal braking barrier: the same at its own (gentler) deceleration.
     if (i < 2) {
       reach(i, problem_.braking_accel(), up, down);
+      Relaxation& s = stop_relaxation_[i];
       if (down <= b.stop_min[i]) {
-        b.stop_min[i] = down - tiny;
-        relaxed = true;
+        b.stop_min[i] -= relax(b.stop_min[i] - down, tiny, s.below);
+      } else {
+        s.below = 0.0;
       }
       if (up >= b.stop_max[i]) {
-        b.stop_max[i] = up + tiny;
-        relaxed = true;
+        b.stop_max[i] += relax(up - b.stop_max[i], tiny, s.above);
+      } else {
+        s.above = 0.0;
       }
     }
   }

@@ -20,8 +20,9 @@
 //   So the link is a disturbance only through the error of that estimate.
 // * The motor-rate limit is on theta1' = x1' + q', so the x1' bounds of each solve are
 //   shifted by -q'. A measured state at or past a bound would make every rollout
-//   infinite: that bound is relaxed to half a barrier margin beyond the state for this
-//   solve and `bounds_relaxed` is set.
+//   infinite: that bound is relaxed to just beyond the state's reach (braking at the
+//   fallback deceleration) for this solve and `bounds_relaxed` is set; while relaxed it
+//   only moves back, never outward, unless the state overruns it.
 #pragma once
 
 #include "vsa/math/actuator_model.hpp"
@@ -159,6 +160,13 @@ class VsaMpc {
   int safe_plan_length_ = 0;
   int safe_plan_next_ = 0;
   bool warm_ = false;
+  // How far each bound was moved out at the last solve (set_bounds_for), per state
+  // coordinate and for the braking barrier's stopping points of x1, x2.
+  struct Relaxation {
+    double below = 0.0, above = 0.0;
+  };
+  std::array<Relaxation, 4> relaxation_{};
+  std::array<Relaxation, 2> stop_relaxation_{};
   std::uint64_t scale_revision_ = 0;  // model revision of the solver's control scale
 };
 
