@@ -142,7 +142,8 @@ void BM_Bank30Tick(benchmark::State& state) {
 // 1 = the same samples with a first-order hold, i.e. extrapolated from the last two
 // samples with their slope previewed (torque_ref_rate), what a joint stage fed at
 // 200 Hz can do without adding delay; 2 = samples at 1 kHz held, what the whole-body
-// scripts feed (the SOT at 1 kHz, no slope).
+// scripts feed (the SOT at 1 kHz, no slope); 3 = the 1 kHz samples with a first-order
+// hold (their `first_order` option).
 void BM_Bank30TickBank(benchmark::State& state) {
   std::vector<const ActuatorModel*> models;
   std::vector<VsaMpcSettings> settings;
@@ -157,8 +158,8 @@ void BM_Bank30TickBank(benchmark::State& state) {
   const LaneInstructionSet isa[3] = {LaneInstructionSet::kBest, LaneInstructionSet::kBaseline,
                                      LaneInstructionSet::kScalar};
   VsaMpcBank bank(models, settings, isa[state.range(0)]);
-  const bool first_order_hold = state.range(1) == 1;
-  const long ticks_per_sample = state.range(1) == 2 ? 10 : 50;  // 1 kHz or 200 Hz
+  const bool first_order_hold = state.range(1) == 1 || state.range(1) == 3;
+  const long ticks_per_sample = state.range(1) >= 2 ? 10 : 50;  // 1 kHz or 200 Hz
   std::vector<VsaMpcInput> inputs(30);
   long tick = 0;
   double iterations = 0, passes = 0, mpc_seconds = 0;
@@ -316,4 +317,4 @@ BENCHMARK(BM_MpcWarmTick)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LanesWarmTick)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcIterations)->ArgsProduct({{0, 1}, {0, 1}, {1, 2, 3}})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Bank30Tick)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Bank30TickBank)->ArgsProduct({{0, 1, 2}, {0, 1, 2}})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Bank30TickBank)->ArgsProduct({{0, 1, 2}, {0, 1, 2, 3}})->Unit(benchmark::kMicrosecond);
