@@ -3,8 +3,9 @@
 -- (x' = (r - x) / T), and a tracer records both; then the run is plotted.
 --
 --   sotvsa scripts/demo_filter.lua [out_dir]
+local os_util = dofile("scripts/os_util.lua")
 local out = arg and arg[1] or "out"
-os.execute("mkdir -p " .. out)
+os_util.mkdir(out)
 
 load_plugin("std")
 dt(1e-4)                                                  -- 10 kHz base rate
@@ -33,5 +34,5 @@ local stats = run{seconds = 0.3 - 300 * dt()}
 print(stats.summary)
 
 dot(out .. "/demo_filter.png")
-os.execute("/usr/bin/python3 scripts/plot_csv.py " .. out .. "/demo_filter.csv " .. out ..
-           "/demo_filter_plot.png 'pulse train through a first-order filter' 'ref.out[0],filter.x[0]=value'")
+os_util.plot(out .. "/demo_filter.csv", out .. "/demo_filter_plot.png", "pulse train through a first-order filter",
+             {"ref.out[0],filter.x[0]=value"})

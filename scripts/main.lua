@@ -12,13 +12,15 @@ local scenarios = {
   -- the paper's whole-body experiment: a vertical jump on 30 VSAs, compliant landing
   {"scripts/wholebody/jump.lua", "actuators=vsa", "compliance"},
 }
-os.execute("mkdir -p " .. out .. " && rm -f " .. out .. "/vsa_metrics.csv")
+local os_util = dofile("scripts/os_util.lua")
+os_util.mkdir(out)
+os.remove(out .. "/vsa_metrics.csv")
 local failed = {}
 for _, s in ipairs(scenarios) do
   print("== " .. table.concat(s, " "))
-  local command = string.format("%q %q %q", sotvsa, s[1], out)
-  for i = 2, #s do command = command .. string.format(" %q", s[i]) end
-  local ok = os.execute(command)
+  local words = {sotvsa, s[1], out}
+  for i = 2, #s do words[#words + 1] = s[i] end
+  local ok = os_util.run(words)
   if not ok then failed[#failed + 1] = s[1] end
 end
 print("plots and traces in " .. out .. "/")

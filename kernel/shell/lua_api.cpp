@@ -12,6 +12,8 @@
 #include "sotvsa/kernel/plugin.hpp"
 #include "sotvsa/kernel/tracer.hpp"
 
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -596,6 +598,21 @@ int l_trace(lua_State* L) {
   return 1;
 }
 
+// Run a program with these arguments, found on PATH, without a shell (a path may hold
+// any character); true if it exited with status 0.
+bool run_program(const std::vector<std::string>& words) {
+  std::vector<char*> argv;
+  for (const std::string& w : words) argv.push_back(const_cast<char*>(w.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawnp(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return false;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return false;
+  }
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
 int l_dot(lua_State* L) {
   Graph& g = graph_of(L);
   std::string dot;
@@ -609,11 +626,8 @@ int l_dot(lua_State* L) {
     file << dot;
     file.close();
     if (!file) throw Error("dot: cannot write " + dot_path, "dot", "check that the folder exists and is writable");
-    if (render) {
-      const std::string cmd = "dot -T" + ext + " '" + dot_path + "' -o '" + path + "'";
-      if (std::system(cmd.c_str()) != 0)
-        throw Error("dot: could not render " + path + " (is graphviz installed?); the graph is in " + dot_path);
-    }
+    if (render && !run_program({"dot", "-T" + ext, dot_path, "-o", path}))
+      throw Error("dot: could not render " + path + " (is graphviz installed?); the graph is in " + dot_path);
   }
   lua_pushstring(L, dot.c_str());
   return 1;

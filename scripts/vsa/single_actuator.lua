@@ -10,12 +10,13 @@
 --
 --   sotvsa scripts/vsa/single_actuator.lua [out_dir] [scenario ...]
 local joint = dofile("scripts/vsa/joint.lua")
+local os_util = dofile("scripts/os_util.lua")
 
 local out = arg and arg[1] or "out"
 local wanted = {}
 for i = 2, #(arg or {}) do wanted[arg[i]] = true end
 local all = next(wanted) == nil
-os.execute("mkdir -p " .. out)
+os_util.mkdir(out)
 dt(1e-4)
 
 local metrics_file = out .. "/vsa_metrics.csv"
@@ -37,9 +38,9 @@ local function plot(csv, png, title, joints)
     spring[#spring + 1] = j.sim.name .. ".x[0]"
     spring[#spring + 1] = j.sim.name .. ".x[1]"
   end
-  os.execute(string.format("/usr/bin/python3 scripts/plot_csv.py %s %s '%s' '%s=torque [N m]' '%s=stiffness [N m/rad]' " ..
-                           "'%s=spring x1 [rad], x2 [m]' > /dev/null", csv, png, title, table.concat(torque, ","),
-                           table.concat(stiffness, ","), table.concat(spring, ",")))
+  os_util.plot(csv, png, title, {table.concat(torque, ",") .. "=torque [N m]",
+                                 table.concat(stiffness, ",") .. "=stiffness [N m/rad]",
+                                 table.concat(spring, ",") .. "=spring x1 [rad], x2 [m]"})
 end
 
 -- Report one joint's run: t0 the scenario start, duration, optional disturbance time.

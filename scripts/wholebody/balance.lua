@@ -48,7 +48,8 @@ end
 if seconds < 0.5 then error(string.format("seconds must be >= 0.5 (the push is at 0.3 s for 0.1 s), got %g", seconds), 0) end
 local k_z = 20000.0  -- the waist's vertical stiffness reference [N/m]
 local push_at = 0.3
-os.execute("mkdir -p " .. out)
+local os_util = dofile("scripts/os_util.lua")
+os_util.mkdir(out)
 dt(1e-4)
 
 load_plugin("std")
@@ -157,12 +158,11 @@ if compliance then
                       "within %.1f %% of K* (worst joint); fault %s", K[3], K[4], K[5], 100 * worst_k,
                       tostring(compliance.fault(now()))))
 end
-local stiffness_plot = compliance and "'compliance.K[2],vsa.stiffness[2],compliance.K[3],vsa.stiffness[3]=K* and K [N m/rad]'"
-                       or "'vsa.stiffness[2],vsa.stiffness[3]=stiffness [N m/rad]'"
-os.execute(string.format("/usr/bin/python3 scripts/plot_csv.py %s %s 'Two-stage control: a %.0f N push on 30 VSAs' " ..
-                         "'robot.com[1]=CoM y [m]' 'robot.wrench[1]=push [N]' " ..
-                         "'sot.tau[3],vsa.tau[3]=r_knee torque [N m]' 'sot.tau[2],vsa.tau[2]=r_hip_pitch torque [N m]' " ..
-                         "%s > /dev/null", csv, png, force, stiffness_plot))
+local stiffness_plot = compliance and "compliance.K[2],vsa.stiffness[2],compliance.K[3],vsa.stiffness[3]=K* and K [N m/rad]"
+                       or "vsa.stiffness[2],vsa.stiffness[3]=stiffness [N m/rad]"
+os_util.plot(csv, png, string.format("Two-stage control: a %.0f N push on 30 VSAs", force),
+             {"robot.com[1]=CoM y [m]", "robot.wrench[1]=push [N]", "sot.tau[3],vsa.tau[3]=r_knee torque [N m]",
+              "sot.tau[2],vsa.tau[2]=r_hip_pitch torque [N m]", stiffness_plot})
 print("wrote " .. csv .. " and " .. png)
 
 assert(not robot.diverged(now()), "the simulation diverged")

@@ -52,7 +52,8 @@ if opt.hold ~= "zero_order" and opt.hold ~= "first_order" then
   error("hold must be zero_order or first_order, got " .. tostring(opt.hold))
 end
 local with_vsa = opt.actuators == "vsa"
-os.execute("mkdir -p " .. out)
+local os_util = dofile("scripts/os_util.lua")
+os_util.mkdir(out)
 dt(1e-4)
 local g0 = 9.81
 
@@ -469,15 +470,15 @@ print("  phases (s): " .. table.concat(phases, ", "))
 
 local rk, rh = index_of("r_knee") - 1, index_of("r_hip_pitch") - 1
 local tau_name = with_vsa and "vsa.tau" or "robot.tau"
-local stiff = vsa and string.format(" 'vsa.stiffness[%d],vsa.stiffness[%d]%s=stiffness r_hip_pitch, r_knee [N m/rad]'",
-                                    rh, rk, compliance and string.format(",compliance.K[%d],compliance.K[%d]", rh, rk) or "")
-                  or ""
-os.execute(string.format("/usr/bin/python3 scripts/plot_csv.py %s %s 'Vertical jump (%s actuators)' " ..
-                         "'robot.com[2],com_path.p[2]=CoM z [m]' " ..
-                         "'robot.foot_wrenches[2],robot.foot_wrenches[8]=vertical ground force r, l [N]' " ..
-                         "'sot.tau[%d],%s[%d]=r_knee torque ref, actual [N m]' " ..
-                         "'sot.tau[%d],%s[%d]=r_hip_pitch torque ref, actual [N m]'%s > /dev/null",
-                         csv, png, opt.actuators, rk, tau_name, rk, rh, tau_name, rh, stiff))
+local panels = {"robot.com[2],com_path.p[2]=CoM z [m]",
+                "robot.foot_wrenches[2],robot.foot_wrenches[8]=vertical ground force r, l [N]",
+                string.format("sot.tau[%d],%s[%d]=r_knee torque ref, actual [N m]", rk, tau_name, rk),
+                string.format("sot.tau[%d],%s[%d]=r_hip_pitch torque ref, actual [N m]", rh, tau_name, rh)}
+if vsa then
+  panels[#panels + 1] = string.format("vsa.stiffness[%d],vsa.stiffness[%d]%s=stiffness r_hip_pitch, r_knee [N m/rad]",
+                                      rh, rk, compliance and string.format(",compliance.K[%d],compliance.K[%d]", rh, rk) or "")
+end
+os_util.plot(csv, png, string.format("Vertical jump (%s actuators)", opt.actuators), panels)
 print("wrote " .. csv .. ", " .. force_csv .. " and " .. png)
 
 assert(not robot.diverged(now()), "the simulation diverged")

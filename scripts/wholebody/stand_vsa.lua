@@ -26,7 +26,8 @@ if arg and arg[2] then
   seconds = tonumber(arg[2]) or error(string.format("seconds must be a number, got '%s'. usage: sotvsa " ..
                                                     "scripts/wholebody/stand_vsa.lua [out_dir] [seconds]", arg[2]), 0)
 end
-os.execute("mkdir -p " .. out)
+local os_util = dofile("scripts/os_util.lua")
+os_util.mkdir(out)
 dt(1e-4)
 
 load_plugin("std")
@@ -98,11 +99,12 @@ end
 local shown = {3, 4, 5, 14}  -- r_hip_pitch, r_knee, r_ankle_pitch, chest_pitch
 local torques = {}
 for _, a in ipairs(shown) do
-  torques[#torques + 1] = string.format("'pd.out[%d],vsa.tau[%d]=%s torque [N m]'", a - 1, a - 1, joints[a])
+  torques[#torques + 1] = string.format("pd.out[%d],vsa.tau[%d]=%s torque [N m]", a - 1, a - 1, joints[a])
 end
-os.execute(string.format("/usr/bin/python3 scripts/plot_csv.py %s %s 'HRP-2-sized humanoid standing on 30 VSAs' " ..
-                         "'robot.q[2]=waist z [m]' %s '%s=stiffness [N m/rad]' > /dev/null", csv, png,
-                         table.concat(torques, " "), cols("vsa.stiffness[%d]", shown)))
+local panels = {"robot.q[2]=waist z [m]"}
+for _, t in ipairs(torques) do panels[#panels + 1] = t end
+panels[#panels + 1] = cols("vsa.stiffness[%d]", shown) .. "=stiffness [N m/rad]"
+os_util.plot(csv, png, "HRP-2-sized humanoid standing on 30 VSAs", panels)
 print("wrote " .. csv .. " and " .. png)
 
 assert(not robot.diverged(now()), "the simulation diverged")

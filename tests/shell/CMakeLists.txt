@@ -6,3 +6,11 @@ add_dependencies(test_shell sotvsa sotvsa_plugin_std)
 add_test(NAME shell.demo_filter_script
   COMMAND $<TARGET_FILE:sotvsa> scripts/demo_filter.lua ${PROJECT_BINARY_DIR}/test-out
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# An output directory with a space, a quote and a '$' in its name: the scripts quote
+# every path they hand to /bin/sh (scripts/os_util.lua), so the trace and the plot land
+# in that directory (before, the unquoted path ran as several words).
+add_test(NAME shell.scripts_quote_their_output_paths
+  COMMAND sh -c [=[rm -rf "$1" && "$0" scripts/demo_filter.lua "$1" && test -s "$1/demo_filter.csv" && test -s "$1/demo_filter_plot.png"]=]
+          $<TARGET_FILE:sotvsa> "${PROJECT_BINARY_DIR}/test out/it's $HOME"
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

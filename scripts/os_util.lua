@@ -1,0 +1,49 @@
+-- Shell commands from the scenario scripts, with every argument quoted for /bin/sh: an
+-- output directory may contain spaces, quotes or '$' (a path pasted into os.execute
+-- unquoted ran as several words). A failed command is reported with the command itself.
+--
+--   local os_util = dofile("scripts/os_util.lua")
+--   os_util.mkdir(out)                                  -- raises if it cannot
+--   os_util.plot(csv, png, title, {"a[0],b[0]=label"})  -- warns if the plot fails
+local os_util = {}
+
+-- s as one /bin/sh word: single quotes, each ' written as '\''.
+function os_util.quote(s)
+  return "'" .. tostring(s):gsub("'", [['\'']]) .. "'"
+end
+
+-- The words quoted and joined into one command line.
+function os_util.command(words)
+  local quoted = {}
+  for i, w in ipairs(words) do quoted[i] = os_util.quote(w) end
+  return table.concat(quoted, " ")
+end
+
+-- Run the words as a command; true if it exited with status 0.
+function os_util.run(words, suffix)
+  return os.execute(os_util.command(words) .. (suffix or "")) == true
+end
+
+-- Create a directory and its parents; an error that names it if that fails.
+function os_util.mkdir(path)
+  if not os_util.run({"mkdir", "-p", path}) then
+    error("cannot create the output directory " .. os_util.quote(path) ..
+          ": check that its parent is writable", 2)
+  end
+end
+
+-- Plot columns of a trace CSV into a PNG with scripts/plot_csv.py: one panel per entry of
+-- `panels`, "column,column,...=axis label". A failed plot is a warning, not an error: the
+-- trace and the metrics are already written.
+function os_util.plot(csv, png, title, panels)
+  local words = {"/usr/bin/python3", "scripts/plot_csv.py", csv, png, title}
+  for _, p in ipairs(panels) do words[#words + 1] = p end
+  if not os_util.run(words, " > /dev/null") then
+    io.stderr:write("warning: the plot " .. png .. " was not made (" .. os_util.command(words) ..
+                    " failed); the trace " .. csv .. " is complete\n")
+    return false
+  end
+  return true
+end
+
+return os_util
