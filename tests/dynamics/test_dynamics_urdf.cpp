@@ -1,5 +1,7 @@
 // URDF loading: what the models become (bodies, frames, limits, order), and the readable
 // error each kind of bad file gets.
+#include <pthread.h>
+
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -170,6 +172,70 @@ TEST(UrdfModel, FixedJointsMergeTheChildIntoItsParentAndKeepItAsAFrame) {
   const Frame& tool = m.frames[m.frame_id("tool")];
   EXPECT_EQ(tool.body, 1);
   EXPECT_NEAR(tool.placement.p.z(), 0.5, 1e-15);
+}
+
+// A long chain, alternately revolute and fixed joints (each fixed child a frame of its
+// own), loaded on a thread with a 256 KiB stack: the loader's tree walks must not recurse
+// once per link (a recursive walk took about 300 bytes of stack per link and crashed on a
+// 20 000-joint URDF; here 4000 links would need 1.2 MB). At q = 0 every link is 0.1 m above
+// its parent, so the tip frame is at z = 0.1 per joint.
+TEST(UrdfModel, ALongChainLoadsWithoutRecursingPerLink) {
+  constexpr int kLinks = 4000;
+  std::string xml;
+  for (int i = 0; i <= kLinks; ++i) xml += inertial_link("l" + std::to_string(i), "1", "0.01", "0.01", "0.01");
+  for (int i = 0; i < kLinks; ++i) {
+    const std::string type = i % 2 == 0 ? "revolute" : "fixed";
+    xml += "<joint name=\"j" + std::to_string(i) + "\" type=\"" + type + "\"><parent link=\"l" + std::to_string(i) +
+           "\"/><child link=\"l" + std::to_string(i + 1) + "\"/><origin xyz=\"0 0 0.1\"/><axis xyz=\"0 1 0\"/>" +
+           "<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>";
+  }
+  struct Job {
+    std::string xml;
+    Model model;
+    std::string error;
+  } job{robot(xml), {}, {}};
+  pthread_attr_t attr;
+  pthread_attr_init(&attr);
+  ASSERT_EQ(pthread_attr_setstacksize(&attr, 256 * 1024), 0);
+  pthread_t thread;
+  const auto run = [](void* p) -> void* {
+    auto* j = static_cast<Job*>(p);
+    try {
+      j->model = load_urdf_string(j->xml, RootJoint::fixed, "<chain>");
+    } catch (const std::exception& e) {
+      j->error = e.what();
+    }
+    return nullptr;
+  };
+  ASSERT_EQ(pthread_create(&thread, &attr, run, &job), 0);
+  pthread_join(thread, nullptr);
+  pthread_attr_destroy(&attr);
+  ASSERT_EQ(job.error, "");
+  const Model& m = job.model;
+  EXPECT_EQ(m.nv, kLinks / 2);
+  EXPECT_EQ(m.nbodies(), kLinks / 2 + 1);
+  Data d(m);
+  forward_kinematics(m, d, neutral(m));
+  update_frame_placements(m, d);
+  EXPECT_NEAR(d.oMf[m.frame_id("l" + std::to_string(kLinks))].p.z(), 0.1 * kLinks, 1e-9);
+  // The bodies are in depth-first order with their parents before them.
+  for (int i = 1; i < m.nbodies(); ++i) EXPECT_EQ(m.bodies[i].parent, i - 1);
+}
+
+// Which joints move no inertia: root (1 kg) -j1-> a (massless) -j2-> b (1 kg), and
+// root -j3-> c (massless leaf) -j4 (fixed)-> d (massless). j1 moves b through j2, so only
+// j3 (whose subtree, c with d merged in, has nothing) is listed. A kinematic model loads.
+TEST(UrdfModel, JointsThatMoveNoInertiaAreListed) {
+  const Model m = load_urdf_string(
+      robot(inertial_link("root", "1", "0.1", "0.1", "0.1") + link("a") + inertial_link("b", "1", "0.1", "0.1", "0.1") +
+            link("c") + link("d") + joint("j1", "root", "a", "revolute") + joint("j2", "a", "b", "revolute") +
+            joint("j3", "root", "c", "revolute") + joint("j4", "c", "d", "fixed")),
+      RootJoint::fixed);
+  EXPECT_EQ(m.joints_moving_no_inertia(), std::vector<std::string>{"j3"});
+  const Model arm = load_urdf_string(robot(link("root") + link("w") + joint("wheel", "root", "w", "continuous")),
+                                     RootJoint::fixed);
+  EXPECT_EQ(arm.joints_moving_no_inertia(), std::vector<std::string>{"wheel"});
+  EXPECT_TRUE(load_urdf(humanoid_path()).joints_moving_no_inertia().empty());
 }
 
 TEST(UrdfModel, ContinuousJointHasNoPositionLimits) {

@@ -241,3 +241,31 @@ TEST(Friction, AStepOfSubstepsIsStepsOfTheShorterTime) {
 
 }  // namespace
 }  // namespace sotvsa::simulation
+
+namespace sotvsa::simulation {
+namespace {
+
+// A joint carrying only massless links moves no inertia: M gets a zero column and the
+// articulated-body recursion would divide by zero, so the simulator refuses the model
+// and names the joint.
+TEST(SimulatorModel, AJointThatMovesNoInertiaIsRefusedByName) {
+  std::string urdf = kBlock;
+  urdf.insert(urdf.rfind("</robot>"),
+              "<joint name=\"flap_joint\" type=\"revolute\"><parent link=\"block\"/><child link=\"flap\"/>"
+              "<axis xyz=\"0 1 0\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>"
+              "<link name=\"flap\"/>");
+  dynamics::Model m = dynamics::load_urdf_string(urdf, dynamics::RootJoint::free_flyer, "block");
+  ASSERT_EQ(m.joints_moving_no_inertia(), std::vector<std::string>{"flap_joint"});
+  auto feet = sole_corner_feet(m, {"bottom"});
+  try {
+    WholeBodySimulator sim(std::move(m), std::move(feet), SimulatorSettings{});
+    FAIL() << "accepted a joint that moves no inertia";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'flap_joint'"), std::string::npos) << what;
+    EXPECT_NE(what.find("singular"), std::string::npos) << what;
+  }
+}
+
+}  // namespace
+}  // namespace sotvsa::simulation

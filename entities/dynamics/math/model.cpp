@@ -57,7 +57,7 @@ int Model::add_frame(const std::string& frame_name, const std::string& parent_fr
 
 int Model::add_body(int parent, JointType type, const Transform& placement,
                     const Inertia& inertia, const std::string& body_name,
-                    const std::string& joint_name) {
+                    const std::string& joint_name, bool refresh) {
   if (parent < 0 || parent >= nbodies())
     throw std::invalid_argument("add_body '" + body_name + "': no parent body " +
                                 std::to_string(parent));
@@ -92,13 +92,28 @@ int Model::add_body(int parent, JointType type, const Transform& placement,
   append(effort_limit, b.nv, kInf);
   bodies.push_back(b);
   frames.push_back(Frame{body_name, nbodies() - 1, Transform::identity()});
-  finalize();
+  if (refresh) finalize();
   return nbodies() - 1;
 }
 
 std::vector<std::string> Model::joint_names() const {
   std::vector<std::string> names;
   for (int i = 1; i < nbodies(); ++i) names.push_back(bodies[i].joint_name);
+  return names;
+}
+
+std::vector<std::string> Model::joints_moving_no_inertia() const {
+  // Subtrees are the ranges [i, subtree_end[i]) of the depth-first order: one backward
+  // sweep finds, for each body, the first body at or after it that carries inertia.
+  const int nb = nbodies();
+  std::vector<int> next_with_inertia(static_cast<std::size_t>(nb) + 1, nb);
+  for (int k = nb - 1; k >= 1; --k) {
+    const Inertia& I = bodies[k].inertia;
+    next_with_inertia[k] = I.m > 0.0 || I.I.cwiseAbs().maxCoeff() > 0.0 ? k : next_with_inertia[k + 1];
+  }
+  std::vector<std::string> names;
+  for (int i = 1; i < nb; ++i)
+    if (next_with_inertia[i] >= subtree_end[i]) names.push_back(bodies[i].joint_name);
   return names;
 }
 
@@ -117,16 +132,15 @@ void Model::finalize() {
     }
   }
   // Depth-first (pre)order: every body between a parent and its child descends from
-  // that parent, so subtrees are contiguous ranges.
+  // that parent, so subtrees are contiguous ranges. By induction over i it is enough that
+  // the body just before i is the parent or descends from it (O(depth) per body).
   for (int i = 1; i < nb; ++i) {
     const int p = bodies[i].parent;
-    for (int k = p + 1; k < i; ++k) {
-      int a = k;
-      while (a > p) a = bodies[a].parent;
-      if (a != p)
-        throw std::invalid_argument("model '" + name + "': body '" + bodies[i].name +
-                                    "' breaks the depth-first order of the bodies");
-    }
+    int a = i - 1;
+    while (a > p) a = bodies[a].parent;
+    if (a != p)
+      throw std::invalid_argument("model '" + name + "': body '" + bodies[i].name +
+                                  "' breaks the depth-first order of the bodies");
   }
   parent_dof.assign(nv, -1);
   dof_body.assign(nv, 0);

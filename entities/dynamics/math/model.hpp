@@ -110,13 +110,20 @@ public:
   // Appends a body moved by a joint of the given type (about / along z for revolute and
   // prismatic; free_flyer only as the first body, child of the world). Bodies must come in
   // depth-first order. Limits default to unlimited. Also adds a frame named after the
-  // body. Returns the body index. For loaders and hand-built models (tests).
+  // body. Returns the body index. For loaders and hand-built models (tests). With
+  // `refresh` false the derived tables are left stale and the caller calls finalize()
+  // after its last body (a loader: refreshing them per body is quadratic in the bodies).
   int add_body(int parent, JointType type, const Transform& placement,
                const Inertia& inertia, const std::string& name,
-               const std::string& joint_name);
+               const std::string& joint_name, bool refresh = true);
 
   // Names of the moving joints in velocity order, one per body >= 1.
   std::vector<std::string> joint_names() const;
+  // The joints that move no inertia: their body and every body below it have zero mass
+  // and rotational inertia (massless links, or placeholders the loader dropped). Each
+  // gives M a zero column at every configuration: fine for kinematics, singular for
+  // dynamics (a simulator refuses such a model).
+  std::vector<std::string> joints_moving_no_inertia() const;
 
   // Recomputes the derived index tables (subtree_end, parent_dof, support_dofs, masses)
   // from bodies; the builders call it once. Throws std::invalid_argument if the bodies

@@ -3,11 +3,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
-#include <functional>
 #include <limits>
 #include <map>
 #include <set>
 #include <sstream>
+#include <unordered_set>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -149,12 +149,15 @@ Structure read_structure(const std::string& xml, const std::string& source) {
   }
   s.root = roots.front();
   // With one root and one parent per link, a link not reached from the root lies on a loop.
+  // (An explicit stack: a recursive walk overflows on a long chain.)
   std::map<std::string, bool> reached;
-  std::function<void(const std::string&)> reach = [&](const std::string& l) {
+  std::vector<std::string> to_reach{s.root};
+  while (!to_reach.empty()) {
+    const std::string l = std::move(to_reach.back());
+    to_reach.pop_back();
     reached[l] = true;
-    for (int j : s.children[l]) reach(s.joints[j].child);
-  };
-  reach(s.root);
+    for (int j : s.children[l]) to_reach.push_back(s.joints[j].child);
+  }
   for (const auto& l : s.links)
     if (!reached.count(l))
       fail(source, "link " + quoted(l) + " is not connected to the root link " +
@@ -229,17 +232,41 @@ public:
     Transform link_in_body;
     if (root == RootJoint::free_flyer) {
       body = m_.add_body(0, JointType::free_flyer, Transform::identity(), Inertia::zero(),
-                         s_.root, "root_joint");
+                         s_.root, "root_joint", /*refresh=*/false);
+      link_frames_.insert(s_.root);
     }
-    visit(s_.root, body, link_in_body, /*is_body_link=*/root == RootJoint::free_flyer);
+    // Depth first, children in file order, with an explicit stack rather than recursion:
+    // a long chain (a 20 000-joint URDF) overflowed the call stack. A joint's item, when
+    // taken, pushes its child link's, which is taken next: a subtree is finished before
+    // the next sibling joint, so bodies are numbered as a recursive walk numbers them.
+    pending_.push_back(Item{-1, s_.root, body, link_in_body, root == RootJoint::free_flyer});
+    while (!pending_.empty()) {
+      const Item item = pending_.back();
+      pending_.pop_back();
+      if (item.joint < 0) {
+        visit_link(item.link, item.body, item.placement, item.is_body_link);
+      } else {
+        visit_joint(item.joint, item.body, item.placement);
+      }
+    }
     m_.finalize();
   }
 
 private:
-  void visit(const std::string& link_name, int body, const Transform& bMl, bool is_body_link) {
+  // What is left to walk: a link (joint < 0) to enter with its body and its placement in
+  // that body, or a joint of the link placed at `placement` in `body`.
+  struct Item {
+    int joint;
+    std::string link;
+    int body;
+    Transform placement;
+    bool is_body_link;
+  };
+
+  void visit_link(const std::string& link_name, int body, const Transform& bMl, bool is_body_link) {
     const auto link = u_.getLink(link_name);
     if (!is_body_link) {
-      if (m_.has_frame(link_name))
+      if (!link_frames_.insert(link_name).second)
         fail(source_, "link name " + quoted(link_name) + " is used twice");
       m_.frames.push_back(Frame{link_name, body, bMl});
     }
@@ -247,54 +274,61 @@ private:
     if (body != 0) m_.bodies[body].inertia += I.transformed(bMl);
     const auto it = s_.children.find(link_name);
     if (it == s_.children.end()) return;
-    for (const int j : it->second) {
-      const XmlJoint& xj = s_.joints[j];
-      const auto joint = u_.getJoint(xj.name);
-      const Transform origin = bMl * to_transform(joint->parent_to_joint_origin_transform);
-      if (joint->type == urdf::Joint::FIXED) {
-        visit(xj.child, body, origin, false);
-        continue;
-      }
-      JointType type;
-      switch (joint->type) {
-        case urdf::Joint::REVOLUTE:
-        case urdf::Joint::CONTINUOUS: type = JointType::revolute; break;
-        case urdf::Joint::PRISMATIC: type = JointType::prismatic; break;
-        default:
-          fail(source_, "joint " + quoted(xj.name) + " has type " + quoted(xj.type) +
-                            ", which is not supported (revolute, continuous, prismatic, "
-                            "fixed)");
-      }
-      Vector3 axis(joint->axis.x, joint->axis.y, joint->axis.z);
-      if (axis.norm() < 1e-9) fail(source_, "joint " + quoted(xj.name) + " has a zero axis");
-      axis.normalize();
-      const Matrix3 Ra = align_z_to(axis);
-      const int child = m_.add_body(body, type, origin * Transform{Ra, Vector3::Zero()},
-                                    Inertia::zero(), xj.child, xj.name);
-      // The link frame seen from the (aligned) body frame.
-      const Transform lMb_inv{Ra.transpose(), Vector3::Zero()};
-      m_.frames.back().placement = lMb_inv;
-      const Body& b = m_.bodies[child];
-      if (joint->limits) {
-        if (joint->type != urdf::Joint::CONTINUOUS) {
-          if (joint->limits->lower > joint->limits->upper)
-            fail(source_, "joint " + quoted(xj.name) + " has its lower limit " + std::to_string(joint->limits->lower) +
-                              " above its upper limit " + std::to_string(joint->limits->upper) +
-                              " (swap them in <limit lower=... upper=...>)");
-          m_.lower_position[b.idx_q] = joint->limits->lower;
-          m_.upper_position[b.idx_q] = joint->limits->upper;
-        }
-        if (joint->limits->velocity > 0) m_.velocity_limit[b.idx_v] = joint->limits->velocity;
-        if (joint->limits->effort > 0) m_.effort_limit[b.idx_v] = joint->limits->effort;
-      }
-      visit(xj.child, child, lMb_inv, true);
+    // Reversed onto the stack, so that they are taken in file order.
+    for (auto j = it->second.rbegin(); j != it->second.rend(); ++j) pending_.push_back(Item{*j, {}, body, bMl, false});
+  }
+
+  void visit_joint(int j, int body, const Transform& bMl) {
+    const XmlJoint& xj = s_.joints[j];
+    const auto joint = u_.getJoint(xj.name);
+    const Transform origin = bMl * to_transform(joint->parent_to_joint_origin_transform);
+    if (joint->type == urdf::Joint::FIXED) {
+      pending_.push_back(Item{-1, xj.child, body, origin, false});
+      return;
     }
+    JointType type;
+    switch (joint->type) {
+      case urdf::Joint::REVOLUTE:
+      case urdf::Joint::CONTINUOUS: type = JointType::revolute; break;
+      case urdf::Joint::PRISMATIC: type = JointType::prismatic; break;
+      default:
+        fail(source_, "joint " + quoted(xj.name) + " has type " + quoted(xj.type) +
+                          ", which is not supported (revolute, continuous, prismatic, "
+                          "fixed)");
+    }
+    Vector3 axis(joint->axis.x, joint->axis.y, joint->axis.z);
+    if (axis.norm() < 1e-9) fail(source_, "joint " + quoted(xj.name) + " has a zero axis");
+    axis.normalize();
+    const Matrix3 Ra = align_z_to(axis);
+    if (!link_frames_.insert(xj.child).second)
+      fail(source_, "link name " + quoted(xj.child) + " is used twice");
+    const int child = m_.add_body(body, type, origin * Transform{Ra, Vector3::Zero()},
+                                  Inertia::zero(), xj.child, xj.name, /*refresh=*/false);
+    // The link frame seen from the (aligned) body frame.
+    const Transform lMb_inv{Ra.transpose(), Vector3::Zero()};
+    m_.frames.back().placement = lMb_inv;
+    const Body& b = m_.bodies[child];
+    if (joint->limits) {
+      if (joint->type != urdf::Joint::CONTINUOUS) {
+        if (joint->limits->lower > joint->limits->upper)
+          fail(source_, "joint " + quoted(xj.name) + " has its lower limit " + std::to_string(joint->limits->lower) +
+                            " above its upper limit " + std::to_string(joint->limits->upper) +
+                            " (swap them in <limit lower=... upper=...>)");
+        m_.lower_position[b.idx_q] = joint->limits->lower;
+        m_.upper_position[b.idx_q] = joint->limits->upper;
+      }
+      if (joint->limits->velocity > 0) m_.velocity_limit[b.idx_v] = joint->limits->velocity;
+      if (joint->limits->effort > 0) m_.effort_limit[b.idx_v] = joint->limits->effort;
+    }
+    pending_.push_back(Item{-1, xj.child, child, lMb_inv, true});
   }
 
   const Structure& s_;
   const urdf::ModelInterface& u_;
   const std::string& source_;
   Model& m_;
+  std::vector<Item> pending_;
+  std::unordered_set<std::string> link_frames_;  // the frames made for links so far
 };
 
 }  // namespace

@@ -66,6 +66,14 @@ WholeBodySimulator::WholeBodySimulator(dynamics::Model model, std::vector<FootDe
       model_.bodies[1].type != dynamics::JointType::free_flyer)
     throw std::invalid_argument("simulator: model '" + model_.name +
                                 "' needs a free-flyer root (load it with RootJoint::free_flyer)");
+  if (const std::vector<std::string> idle = model_.joints_moving_no_inertia(); !idle.empty()) {
+    std::string names;
+    for (const std::string& n : idle) names += (names.empty() ? "'" : ", '") + n + "'";
+    throw std::invalid_argument("simulator: in model '" + model_.name + "' joint(s) " + names +
+                                " move no inertia (the links they carry have no mass and no rotational "
+                                "inertia, or only placeholders the loader dropped), so the mass matrix is "
+                                "singular: give those links an <inertial>, or make the joints fixed");
+  }
   for (int i = 1; i < model_.nbodies(); ++i) {
     const dynamics::Body& b = model_.bodies[i];
     if (b.type == dynamics::JointType::free_flyer) continue;
