@@ -171,6 +171,26 @@ TEST(Barrier, IsZeroBeyondMarginInfiniteAtLimitAndTwiceDifferentiable) {
   }
 }
 
+// The acceleration barrier's smooth part: c (x^2 + x^4 + x^6 + x^8) of x = (u - mid) / half.
+// Derivatives against finite differences, convex, and never flat away from the middle:
+// its curvature at x is at least 2 c / half^2 (the point of it, barrier.hpp).
+TEST(Barrier, TheSmoothPartIsConvexWithItsCurvatureNeverBelowItsMiddleValue) {
+  const double mid = 1.0, half = 20.0, c = 0.003;
+  const auto at = [&](double u) { return smooth_barrier_part(u, mid, 1.0 / half, c); };
+  EXPECT_EQ(at(mid).value, 0.0);
+  EXPECT_DOUBLE_EQ(at(mid + half).value, 4.0 * c);  // x = 1: four terms of 1
+  for (double x : {-0.95, -0.6, -0.3, 0.0, 0.2, 0.6, 0.9}) {
+    const double u = mid + x * half, h = 1e-6 * half;
+    const BarrierValue b = at(u);
+    EXPECT_NEAR(b.value, c * (x * x + std::pow(x, 4) + std::pow(x, 6) + std::pow(x, 8)), 1e-15);
+    const double fd1 = (at(u + h).value - at(u - h).value) / (2 * h);
+    const double fd2 = (at(u + h).first - at(u - h).first) / (2 * h);
+    EXPECT_NEAR(b.first, fd1, 1e-6 * (std::abs(fd1) + 1e-6)) << x;
+    EXPECT_NEAR(b.second, fd2, 1e-6 * (std::abs(fd2) + 1e-6)) << x;
+    EXPECT_GE(b.second, 2.0 * c / (half * half) * (1 - 1e-12)) << x;
+  }
+}
+
 // The models' polynomial sin/cos against libm over the whole range it claims (|x| <=
 // pi/4), and the libm fallback beyond it. The Taylor remainder there is below 5e-17,
 // so what is left is rounding: a few ulp of 1.

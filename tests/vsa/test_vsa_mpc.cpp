@@ -267,14 +267,17 @@ TEST(VsaMpc, ASeriesElasticActuatorWorksThroughTheSameInterface) {
 
 // MACCEPA's default pretension-motor weight (10x the generic rule, vsa_mpc.cpp) must not
 // cost tracking against the generic rule, on the pulse train and on A.1 with preview,
-// and must save iterations: the reason it is the default.
+// and must save iterations where it was chosen: with the acceleration barrier's C^2 part
+// alone (its smooth part, added later, removes the same creep; the next test).
 TEST(DefaultWeights, MaccepaPretensionWeightKeepsTheTrackingOfTheGenericRule) {
   MaccepaModel model;
-  VsaMpcSettings generic = default_settings(model);
+  VsaMpcSettings flat = default_settings(model);
+  flat.weights.accel_barrier_curvature.setZero();
+  VsaMpcSettings generic = flat;
   generic.weights.control[1] /= 10.0;
   for (const bool pulses : {true, false}) {
     const Scenario sc = pulses ? pulse_scenario() : polynomial_scenario(true);
-    JointLoop now_loop(model, default_settings(model)), generic_loop(model, generic);
+    JointLoop now_loop(model, flat), generic_loop(model, generic);
     const Trace now = run_scenario(now_loop, sc, nominal_x2(model));
     const Trace old = run_scenario(generic_loop, sc, nominal_x2(model));
     const double t1 = sc.duration;
@@ -287,6 +290,40 @@ TEST(DefaultWeights, MaccepaPretensionWeightKeepsTheTrackingOfTheGenericRule) {
                 pulses ? "pulses" : "A.1+preview", en.rms, sn.mean_iterations, eo.rms, so.mean_iterations);
     EXPECT_LT(en.rms, 1.005 * eo.rms);  // no worse than the generic rule, to 0.5 %
     EXPECT_LT(sn.mean_iterations, so.mean_iterations);
+  }
+}
+
+// The acceleration barrier's smooth part (barrier.hpp, on the stiffness motor by default)
+// against the C^2 barrier alone, on the pulse train and on A.1 (as the paper: no preview),
+// both actuators. Without it, a reference step or ramp that pulls the stiffness motor just
+// past its barrier's flat onset makes Newton creep: A.1 took 2.4-2.7 iterations per tick
+// and the pulse train hit the 50-iteration cap. With it: fewer iterations on average, a
+// lower worst tick, and the tracking within 2 % (the design's budget for the change:
+// measured +1.0 % on AwAS's pulses, where the free stiffness now moves 13 % instead of 2 %).
+TEST(AccelerationBarrier, ItsSmoothPartStopsNewtonCreepingAtTheOnsetAndKeepsTheTracking) {
+  AwasModel awas;
+  MaccepaModel maccepa;
+  for (const ActuatorModel* model : {static_cast<const ActuatorModel*>(&awas), static_cast<const ActuatorModel*>(&maccepa)}) {
+    VsaMpcSettings flat = default_settings(*model);
+    flat.weights.accel_barrier_curvature.setZero();
+    for (const bool pulses : {true, false}) {
+      const Scenario sc = pulses ? pulse_scenario() : polynomial_scenario(false);
+      JointLoop smooth_loop(*model, default_settings(*model)), flat_loop(*model, flat);
+      const Trace sm = run_scenario(smooth_loop, sc, nominal_x2(*model));
+      const Trace fl = run_scenario(flat_loop, sc, nominal_x2(*model));
+      const ErrorMetrics es = error_metrics(sm.time, sm.reference, sm.torque, 0, sc.duration);
+      const ErrorMetrics ef = error_metrics(fl.time, fl.reference, fl.torque, 0, sc.duration);
+      const SolverMetrics ss = solver_metrics(sm.iterations, sm.solve_us, sm.faults);
+      const SolverMetrics sf = solver_metrics(fl.iterations, fl.solve_us, fl.faults);
+      std::printf("ACCEL BARRIER | %-7s %-6s | smooth part: rms %.4f, %.2f it/tick (max %d) | C2 alone: rms %.4f, "
+                  "%.2f it/tick (max %d)\n",
+                  std::string(model->name()).c_str(), pulses ? "pulses" : "A.1", es.rms, ss.mean_iterations,
+                  ss.max_iterations, ef.rms, sf.mean_iterations, sf.max_iterations);
+      EXPECT_LT(ss.mean_iterations, sf.mean_iterations);
+      EXPECT_LT(ss.max_iterations, sf.max_iterations);
+      EXPECT_LT(es.rms, 1.02 * ef.rms);
+      EXPECT_EQ(ss.faults, 0);
+    }
   }
 }
 

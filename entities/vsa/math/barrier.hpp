@@ -56,4 +56,27 @@ inline BarrierValue box_barrier(double s, double lo, double hi, double eps) {
   return total;
 }
 
+// The smooth part of the acceleration barrier, derivatives with respect to u:
+//     s(u) = c (x^2 + x^4 + x^6 + x^8),   x = (u - mid) * inv_half
+// (the acceleration scaled to [-1, 1] over its range): the first four terms of
+// c x^2 / (1 - x^2), without its division (the lockstep kernel evaluates it at every knot
+// of every rollout). It adds to the C^2 barrier above, which keeps the +inf at the limits.
+//
+// Why (VsaProblem): the C^2 barrier is exactly flat where it starts, with zero value,
+// slope and curvature at eps from the limit. An optimal acceleration just past that onset
+// (a reference step pulling a motor into its barrier) then sits where the cost is locally
+// cubic, and Newton converges there only linearly, halving its step per iteration (up to
+// the iteration cap). This term is never flat: its curvature
+// c (2 + 12 x^2 + 30 x^4 + 56 x^6) inv_half^2 is positive everywhere and grows toward the
+// limits (12.8 c inv_half^2 at the default onset, |x| = 0.6), while its value stays small
+// (c x^2 near the middle).
+inline BarrierValue smooth_barrier_part(double u, double mid, double inv_half, double c) {
+  const double x = (u - mid) * inv_half, x2 = x * x;
+  BarrierValue b;
+  b.value = c * x2 * (1.0 + x2 * (1.0 + x2 * (1.0 + x2)));
+  b.first = c * x * (2.0 + x2 * (4.0 + x2 * (6.0 + 8.0 * x2))) * inv_half;
+  b.second = c * (2.0 + x2 * (12.0 + x2 * (30.0 + 56.0 * x2))) * inv_half * inv_half;
+  return b;
+}
+
 }  // namespace sotvsa::vsa

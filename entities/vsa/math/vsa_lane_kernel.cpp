@@ -88,6 +88,7 @@ struct Params {
   Lanes smin[4], smax[4], cmin[2], cmax[2], stop_min[2], stop_max[2];
   Lanes seps[4], sfmin[4], sfmax[4], ceps[2], cfmin[2], cfmax[2];
   Lanes sie2[4], cie2[2];  // 1 / eps^2
+  Lanes csm[2], cmid[2], cih[2];  // the acceleration barriers' smooth parts
   Lanes brake[2], fallback[2], inv_scale[2];
   Lanes x0[4];
 };
@@ -108,6 +109,16 @@ SOTVSA_INLINE Barrier barrier_of_distance(Lanes d, Lanes eps, Lanes inv_e2) {
   b.value = formula ? gap * gap * gap * inv_e2 * inv_d : (far ? Lanes{} : splat(kInf));
   b.first = formula ? -gap * gap * (eps + 2.0 * d) * inv_e2 * inv_d * inv_d : Lanes{};
   b.second = formula ? 2.0 * (eps * eps * eps - d * d * d) * inv_e2 * inv_d * inv_d * inv_d : Lanes{};
+  return b;
+}
+
+// barrier.hpp's smooth_barrier_part: c (x^2 + x^4 + x^6 + x^8), x = (u - mid) inv_half.
+SOTVSA_INLINE Barrier smooth_barrier_part(Lanes u, Lanes mid, Lanes inv_half, Lanes c) {
+  const Lanes x = (u - mid) * inv_half, x2 = x * x;
+  Barrier b;
+  b.value = c * x2 * (1.0 + x2 * (1.0 + x2 * (1.0 + x2)));
+  b.first = c * x * (2.0 + x2 * (4.0 + x2 * (6.0 + 8.0 * x2))) * inv_half;
+  b.second = c * (2.0 + x2 * (12.0 + x2 * (30.0 + 56.0 * x2))) * inv_half * inv_half;
   return b;
 }
 
@@ -272,6 +283,9 @@ class Impl final : public Kernel {
         p.brake[j][l] = q.braking_accel[j];
         p.fallback[j][l] = q.fallback_accel[j];
         p.inv_scale[j][l] = q.inverse_control_scale[j];
+        p.cmid[j][l] = q.control_mid[j];
+        p.cih[j][l] = q.control_inv_half[j];
+        p.csm[j][l] = q.control_smooth[j];
       }
     }
     for (int i = 0; i < 4; ++i) p.sie2[i] = 1.0 / (p.seps[i] * p.seps[i]);
@@ -290,6 +304,7 @@ class Impl final : public Kernel {
     const bool was_tracked = stiffness_tracked_;
     stiffness_tracked_ = lanes::any((p.w_k != 0.0) | (p.w_kT != 0.0));
     x1_rate_weighted_ = lanes::any(p.v[0] != 0.0);
+    for (int j = 0; j < 2; ++j) smooth_[j] = lanes::any(p.csm[j] != 0.0);
     // The current plan's knots were evaluated without the stiffness gradient while no
     // lane tracked a stiffness; the warm start's first step would use those zeros. Give
     // them the gradient the scalar solver keeps: the same evaluation at the same points
@@ -401,9 +416,17 @@ class Impl final : public Kernel {
     return (barrier < kInf) ? cost : splat(kInf);
   }
 
-  // VsaProblem::control_cost.
+  SOTVSA_INLINE Barrier control_smooth_barrier(const Lanes* u, int j) const {
+    return smooth_barrier_part(u[j], p_.cmid[j], p_.cih[j], p_.csm[j]);
+  }
+
+  // VsaProblem::control_cost (a lane whose c or inv_half is 0 adds exact zeros there,
+  // where the scalar code skips the term).
   SOTVSA_INLINE Lanes control_cost(const Lanes* u) const {
     Lanes barrier{};
+    for (int j = 0; j < 2; ++j) {
+      if (smooth_[j]) barrier += control_smooth_barrier(u, j).value;
+    }
     if (!lanes::all(control_inside(u))) [[unlikely]] {
       for (int j = 0; j < 2; ++j) barrier += control_box_barrier(u, j).value;
     }
@@ -528,6 +551,12 @@ class Impl final : public Kernel {
     for (int j = 0; j < 2; ++j) {
       d.lu[j] = p_.tq[j] * k.u[j];
       d.luu[j] = p_.tq[j];
+    }
+    for (int j = 0; j < 2; ++j) {
+      if (!smooth_[j]) continue;
+      const Barrier s = control_smooth_barrier(k.u, j);
+      d.lu[j] += p_.w_b * s.first;
+      d.luu[j] += p_.w_b * s.second;
     }
     if (!lanes::all(control_inside(k.u))) [[unlikely]] {
       for (int j = 0; j < 2; ++j) {
@@ -1156,6 +1185,7 @@ class Impl final : public Kernel {
   int valid_ = 0;
   bool stiffness_tracked_ = true;  // some lane has a stiffness weight (load())
   bool x1_rate_weighted_ = true;   // some lane penalises x1' (load())
+  bool smooth_[2] = {true, true};  // some lane has a smooth part on that control's barrier (load())
   double mu_[kLanes] = {};
   bool converged_[kLanes] = {};
   DdpStatistics stats_[kLanes]{};

@@ -48,6 +48,7 @@ struct LaneProblem {
   double stop_min[2] = {}, stop_max[2] = {};
   double state_eps[4] = {}, state_free_min[4] = {}, state_free_max[4] = {};
   double control_eps[2] = {}, control_free_min[2] = {}, control_free_max[2] = {};
+  double control_mid[2] = {}, control_inv_half[2] = {}, control_smooth[2] = {};  // smooth parts
   double braking_accel[2] = {}, fallback_accel[2] = {};
   double inverse_control_scale[2] = {1, 1};
   double x0[4] = {};

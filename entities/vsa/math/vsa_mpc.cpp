@@ -85,9 +85,10 @@ void VsaMpc::configure(const VsaMpcSettings& s) {
   if (!(w.torque >= 0 && w.terminal_torque >= 0 && w.stiffness >= 0 && w.terminal_stiffness >= 0 &&
         w.control.minCoeff() > 0 && w.velocity.minCoeff() >= 0 && w.torque_rate >= 0 && w.nominal_x2 >= 0 && w.barrier >= 0 &&
         w.barrier_margin > 0 && w.barrier_margin < 0.5 && w.accel_barrier_margin > 0 &&
-        w.accel_barrier_margin < 0.5)) {
+        w.accel_barrier_margin < 0.5 && w.accel_barrier_curvature.minCoeff() >= 0 && w.accel_barrier_curvature.allFinite())) {
     throw std::invalid_argument(
-        "VsaMpc: weights must be >= 0, control weights > 0, barrier margins in (0, 0.5)");
+        "VsaMpc: weights must be >= 0, control weights > 0, barrier margins in (0, 0.5), the acceleration "
+        "barrier's curvature finite and >= 0");
   }
   settings_ = s;
   problem_.set_dt(s.dt);

@@ -200,6 +200,9 @@ void VsaMpcLanes::fill_problem(int lane, const VsaMpcInput& in, lane_kernel::Lan
   copy(m.control_eps, q.control_eps);
   copy(m.control_free_min, q.control_free_min);
   copy(m.control_free_max, q.control_free_max);
+  copy(m.control_smooth, q.control_smooth);
+  copy(m.control_mid, q.control_mid);
+  copy(m.control_inv_half, q.control_inv_half);
   copy(p.braking_accel(), q.braking_accel);
   copy(p.fallback_accel(), q.fallback_accel);
   const ActuatorLimits& l = model.limits();

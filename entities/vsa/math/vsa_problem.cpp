@@ -82,6 +82,11 @@ void VsaProblem::update_margins() {
   for (int i = 0; i < 2; ++i) {
     margins_.control_free_min[i] = bounds_.control_min[i] + margins_.control_eps[i];
     margins_.control_free_max[i] = bounds_.control_max[i] - margins_.control_eps[i];
+    const double lo = bounds_.control_min[i], hi = bounds_.control_max[i];
+    const bool finite = std::isfinite(lo) && std::isfinite(hi) && hi > lo;
+    margins_.control_mid[i] = finite ? 0.5 * (lo + hi) : 0.0;
+    margins_.control_inv_half[i] = finite ? 2.0 / (hi - lo) : 0.0;
+    margins_.control_smooth[i] = finite ? weights_.accel_barrier_curvature[i] : 0.0;
   }
 }
 
@@ -181,6 +186,12 @@ void VsaProblem::dynamics_derivatives(int, const State&, const Control&, StateMa
 
 [[gnu::always_inline]] inline double VsaProblem::control_cost(const Control& u) const {
   double barrier = 0.0;
+  // The smooth parts first, then the C^2 barriers: the lockstep kernel's order.
+  for (int j = 0; j < 2; ++j) {
+    if (margins_.control_smooth[j] == 0.0) continue;
+    barrier += smooth_barrier_part(u[j], margins_.control_mid[j], margins_.control_inv_half[j],
+                                   margins_.control_smooth[j]).value;
+  }
   for (int j = 0; j < 2; ++j) {
     if (u[j] > margins_.control_free_min[j] && u[j] < margins_.control_free_max[j]) continue;
     barrier += box_barrier(u[j], bounds_.control_min[j], bounds_.control_max[j], margins_.control_eps[j]).value;
@@ -211,6 +222,13 @@ void VsaProblem::running_cost_derivatives(int t, const State& x, const Control& 
   out.luu(0, 1) = 0.0;
   out.luu(1, 0) = 0.0;
   out.luu(1, 1) = 2.0 * weights_.control[1];
+  for (int j = 0; j < 2; ++j) {
+    if (margins_.control_smooth[j] == 0.0) continue;
+    const BarrierValue s = smooth_barrier_part(u[j], margins_.control_mid[j], margins_.control_inv_half[j],
+                                               margins_.control_smooth[j]);
+    out.lu[j] += weights_.barrier * s.first;
+    out.luu(j, j) += weights_.barrier * s.second;
+  }
   for (int j = 0; j < 2; ++j) {
     if (u[j] > margins_.control_free_min[j] && u[j] < margins_.control_free_max[j]) continue;
     const BarrierValue b = box_barrier(u[j], bounds_.control_min[j], bounds_.control_max[j], margins_.control_eps[j]);

@@ -14,6 +14,7 @@
 //   + w_r (grad tau . (x1', x2') - dtau*/dt)^2                  torque-rate error (damping)
 //   + v1 x1'^2 + v2 x2'^2 + n (x2 - x2_nominal)^2               regularisation (see mpc)
 //   + w_b sum_i b(x_i; limits) + w_b sum_j b(u_j; accel limits) barrier (barrier.hpp)
+//   + w_b sum_j s(u_j; accel limits)                            its smooth part (ditto)
 // Braking barrier (terminal only): the barrier of the point where x1 (and x2) would stop
 // if braked from the terminal state at the acceleration limit less the acceleration
 // barrier's margin (1200 rad/s^2 for motor 1 by default). The horizon (2.5 ms) is shorter than the motor's
@@ -46,6 +47,13 @@ struct VsaCostWeights {
   double barrier = 1.0;              // w_b
   double barrier_margin = 0.05;      // eps as a fraction of each range (limits) ...
   double accel_barrier_margin = 0.2; // ... and of each acceleration range
+  // c of each acceleration barrier's smooth part (barrier.hpp, smooth_barrier_part), in
+  // barrier units: keeps the barrier's curvature nonzero where the C^2 barrier is flat,
+  // so that Newton does not creep at its onset. 0: the C^2 barrier alone. On the
+  // stiffness motor only by default: there the C^2 barrier's curvature scale 1/eps^2 is
+  // 80-800 times the effort weight's (AwAS 780, MACCEPA 78), on motor 1 8 times, and a
+  // smooth part on motor 1 changed no iteration count (entities/vsa/math/README.md).
+  Eigen::Vector2d accel_barrier_curvature{0.0, 0.003};
   bool gauss_newton = true;          // false: full Newton Hessian of the tracking terms
 };
 
@@ -55,6 +63,10 @@ struct VsaCostWeights {
 struct BarrierMargins {
   Eigen::Vector4d state_eps, state_free_min, state_free_max;
   Eigen::Vector2d control_eps, control_free_min, control_free_max;
+  // Centre and inverse half width of each control's range, for the smooth part of its
+  // barrier (inv_half = 0 where a bound is infinite: no smooth part).
+  Eigen::Vector2d control_mid, control_inv_half;
+  Eigen::Vector2d control_smooth;  // c of each control's smooth part (0: none)
 };
 
 // Box bounds of x and u used by the barrier for one solve (the MPC may move them).
