@@ -299,7 +299,7 @@ TEST(DefaultWeights, MaccepaPretensionWeightKeepsTheTrackingOfTheGenericRule) {
 // past its barrier's flat onset makes Newton creep: A.1 took 2.4-2.7 iterations per tick
 // and the pulse train hit the 50-iteration cap. With it: fewer iterations on average, a
 // lower worst tick, and the tracking within 2 % (the design's budget for the change:
-// measured +1.0 % on AwAS's pulses, where the free stiffness now moves 13 % instead of 2 %).
+// measured +1.0 % on AwAS's pulses, whose free stiffness now softens 13 % instead of 2 %).
 TEST(AccelerationBarrier, ItsSmoothPartStopsNewtonCreepingAtTheOnsetAndKeepsTheTracking) {
   AwasModel awas;
   MaccepaModel maccepa;
