@@ -10,6 +10,8 @@
 // rejects such a rollout.
 #pragma once
 
+#include "vsa/math/smooth_barrier.hpp"
+
 #include <limits>
 
 namespace sotvsa::vsa {
@@ -70,13 +72,13 @@ inline BarrierValue box_barrier(double s, double lo, double hi, double eps) {
 // c (2 + 12 x^2 + 30 x^4 + 56 x^6) inv_half^2 is positive everywhere and grows toward the
 // limits (12.8 c inv_half^2 at the default onset, |x| = 0.6), while its value stays small
 // (c x^2 near the middle).
+// (Internal linkage, as the smooth_barrier_terms it calls.)
+namespace {
 inline BarrierValue smooth_barrier_part(double u, double mid, double inv_half, double c) {
-  const double x = (u - mid) * inv_half, x2 = x * x;
   BarrierValue b;
-  b.value = c * x2 * (1.0 + x2 * (1.0 + x2 * (1.0 + x2)));
-  b.first = c * x * (2.0 + x2 * (4.0 + x2 * (6.0 + 8.0 * x2))) * inv_half;
-  b.second = c * (2.0 + x2 * (12.0 + x2 * (30.0 + 56.0 * x2))) * inv_half * inv_half;
+  smooth_barrier_terms(u, mid, inv_half, c, b.value, b.first, b.second);
   return b;
 }
+}  // namespace
 
 }  // namespace sotvsa::vsa

@@ -21,6 +21,7 @@
 
 #include "vsa/math/fast_trig.hpp"
 #include "vsa/math/lanes.hpp"
+#include "vsa/math/smooth_barrier.hpp"
 #include "vsa/math/spring_laws.hpp"
 
 #ifndef SOTVSA_LANE_ISA
@@ -112,13 +113,10 @@ SOTVSA_INLINE Barrier barrier_of_distance(Lanes d, Lanes eps, Lanes inv_e2) {
   return b;
 }
 
-// barrier.hpp's smooth_barrier_part: c (x^2 + x^4 + x^6 + x^8), x = (u - mid) inv_half.
+// barrier.hpp's smooth_barrier_part (smooth_barrier.hpp).
 SOTVSA_INLINE Barrier smooth_barrier_part(Lanes u, Lanes mid, Lanes inv_half, Lanes c) {
-  const Lanes x = (u - mid) * inv_half, x2 = x * x;
   Barrier b;
-  b.value = c * x2 * (1.0 + x2 * (1.0 + x2 * (1.0 + x2)));
-  b.first = c * x * (2.0 + x2 * (4.0 + x2 * (6.0 + 8.0 * x2))) * inv_half;
-  b.second = c * (2.0 + x2 * (12.0 + x2 * (30.0 + 56.0 * x2))) * inv_half * inv_half;
+  smooth_barrier_terms(u, mid, inv_half, c, b.value, b.first, b.second);
   return b;
 }
 
