@@ -54,7 +54,11 @@ double scalar(Graph& g, const std::string& path, Tick t) {
   return std::get<Eigen::VectorXd>(g.signal(path).value_at(t))[0];
 }
 
-void expect_same_loop(const std::string& model_name, const sotvsa::vsa::ActuatorModel& model) {
+// The graph's loop against JointLoop; a finite `curvature` is set as the MPC entity's
+// accel_curvature and as the JointLoop's stiffness-motor barrier curvature. Returns the
+// largest torque difference.
+double expect_same_loop(const std::string& model_name, const sotvsa::vsa::ActuatorModel& model,
+                        double curvature = std::nan("")) {
   Loop l;
   const double dist_start = 0.03;
   build(l, model_name, dist_start);
@@ -62,6 +66,10 @@ void expect_same_loop(const std::string& model_name, const sotvsa::vsa::Actuator
 
   sotvsa::vsa::VsaMpcSettings settings;
   settings.weights = sotvsa::vsa::default_weights(model);
+  if (std::isfinite(curvature)) {
+    l.mpc->set_parameter("accel_curvature", curvature);
+    settings.weights.accel_barrier_curvature[1] = curvature;
+  }
   sotvsa::vsa::JointLoop loop(model, settings);
   const auto& lim = model.limits();
   loop.reset(0.0, 0.5 * (lim.x2_min + lim.x2_max));
@@ -80,11 +88,35 @@ void expect_same_loop(const std::string& model_name, const sotvsa::vsa::Actuator
   }
   EXPECT_GT(max_torque, 9.0) << "the loop did not track the pulses at all";
   EXPECT_LT(worst, 1e-9) << model_name << ": the graph and JointLoop differ by " << worst << " N m";
+  return worst;
 }
 
 TEST(JointStageGraph, AwasLoopEqualsTheJointLoop) { expect_same_loop("AwAS", sotvsa::vsa::AwasModel{}); }
 
 TEST(JointStageGraph, MaccepaLoopEqualsTheJointLoop) { expect_same_loop("MACCEPA", sotvsa::vsa::MaccepaModel{}); }
+
+// accel_curvature reaches the MPC: the graph with it at 0 is the JointLoop with the C^2
+// acceleration barrier alone, and that loop is not the default one (the test would pass
+// if the parameter were ignored only if the two settings gave the same trace).
+TEST(JointStageGraph, TheAccelerationBarrierCurvatureParameterReachesTheMpc) {
+  const sotvsa::vsa::AwasModel model;
+  expect_same_loop("AwAS", model, 0.0);
+  sotvsa::vsa::VsaMpcSettings flat, smooth;
+  flat.weights = smooth.weights = sotvsa::vsa::default_weights(model);
+  flat.weights.accel_barrier_curvature[1] = 0.0;
+  sotvsa::vsa::JointLoop a(model, flat), b(model, smooth);
+  a.reset(0.0, 0.06);
+  b.reset(0.0, 0.06);
+  double apart = 0.0;
+  for (int t = 0; t < 1000; ++t) {
+    const double ref = (t >= 50 && (t - 50) % 400 < 200) ? 10.0 : 0.0;
+    apart = std::max(apart, std::abs(a.step(ref).torque - b.step(ref).torque));
+  }
+  EXPECT_GT(apart, 1e-4) << "the two settings give the same loop: the test could not tell";
+  Loop l;
+  build(l, "AwAS", 0.03);
+  EXPECT_THROW(l.mpc->set_parameter("accel_curvature", -1.0), sotvsa::Error);
+}
 
 TEST(JointStageGraph, AStiffnessReferenceMovesTheStiffnessAndFreeModeHoldsIt) {
   // At zero torque, free stiffness (the default K_ref = NaN) keeps the rest stiffness K0;

@@ -28,6 +28,13 @@ MpcTuningEntity::MpcTuningEntity(Graph& g, std::string name, std::string class_n
                 [where](const double& w) {
                   if (!(std::isnan(w) || w >= 0)) throw Error("w_K must be >= 0 (or NaN for the default)", where + "w_K");
                 }, [this] { configure(); });
+  add_parameter("accel_curvature", accel_curvature_,
+                "c of the smooth part of the stiffness motor's acceleration barrier (0: the C^2 barrier alone, "
+                "whose flat onset makes Newton creep; entities/vsa/math/README.md)",
+                [where](const double& c) {
+                  if (!(c >= 0 && std::isfinite(c)))
+                    throw Error("accel_curvature must be finite and >= 0", where + "accel_curvature");
+                }, [this] { configure(); });
   add_parameter("feedforward", feedforward_, "add the ddq input to the motor-1 commands (link motion)");
 }
 
@@ -37,6 +44,7 @@ VsaMpcSettings MpcTuningEntity::settings_for(const ActuatorModel& model) const {
   s.max_iterations = static_cast<int>(max_iterations_);
   s.dt = graph().dt();
   s.weights = default_weights(model, bandwidth_);
+  s.weights.accel_barrier_curvature[1] = accel_curvature_;
   return s;
 }
 

@@ -1,6 +1,7 @@
 // The tuning every MPC entity shares (VsaMpc, VsaMpcBank): the horizon, the iteration
 // cap, the bandwidth the default weights are sized for, the stiffness weight used where
-// K_ref is given, and the link-acceleration feed-forward. One place for their names,
+// K_ref is given, the stiffness motor's acceleration-barrier curvature, and the
+// link-acceleration feed-forward. One place for their names,
 // checks and meaning; each entity rebuilds its solvers in configure().
 #pragma once
 
@@ -30,6 +31,7 @@ protected:
   std::int64_t horizon_ = 25, max_iterations_ = 50;
   double bandwidth_ = 1000.0;
   double stiffness_weight_ = std::numeric_limits<double>::quiet_NaN();
+  double accel_curvature_ = VsaCostWeights{}.accel_barrier_curvature[1];
   bool feedforward_ = true;
 };
 
