@@ -26,7 +26,7 @@ end
 
 -- Create a directory and its parents; an error that names it if that fails.
 function os_util.mkdir(path)
-  if not os_util.run({"mkdir", "-p", path}) then
+  if not os_util.run({"mkdir", "-p", "--", path}) then
     error("cannot create the output directory " .. os_util.quote(path) ..
           ": check that its parent is writable", 2)
   end

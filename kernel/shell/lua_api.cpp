@@ -626,7 +626,9 @@ int l_dot(lua_State* L) {
     file << dot;
     file.close();
     if (!file) throw Error("dot: cannot write " + dot_path, "dot", "check that the folder exists and is writable");
-    if (render && !run_program({"dot", "-T" + ext, dot_path, "-o", path}))
+    // A relative path starting with '-' would read as an option to dot: "./" first.
+    const auto not_an_option = [](const std::string& p) { return p.starts_with('-') ? "./" + p : p; };
+    if (render && !run_program({"dot", "-T" + ext, not_an_option(dot_path), "-o" + not_an_option(path)}))
       throw Error("dot: could not render " + path + " (is graphviz installed?); the graph is in " + dot_path);
   }
   lua_pushstring(L, dot.c_str());

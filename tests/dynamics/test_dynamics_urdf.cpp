@@ -119,6 +119,16 @@ TEST(UrdfErrors, ALinkNameUsedTwiceIsNamed) {
   expect_error(robot(link("root") + link("root")), {"uses the link name 'root' twice"});
 }
 
+// "universe" is the world's frame: a link of that name would shadow it in frame lookups,
+// behind a fixed joint as behind a moving one.
+TEST(UrdfErrors, ALinkNamedAfterTheWorldFrameIsRefused) {
+  for (const std::string type : {"fixed", "revolute"}) {
+    expect_error(robot(inertial_link("root", "1", "0.1", "0.1", "0.1") + inertial_link("universe", "1", "0.1", "0.1", "0.1") +
+                       joint("j", "root", "universe", type)),
+                 {"link name 'universe' is used twice"});
+  }
+}
+
 TEST(UrdfErrors, InertiaNotPositiveSemiDefiniteNamesTheLink) {
   expect_error(robot(link("root") + inertial_link("arm", "1", "0.1", "0.1", "-0.05") +
                      joint("j", "root", "arm", "revolute")),
@@ -236,6 +246,19 @@ TEST(UrdfModel, JointsThatMoveNoInertiaAreListed) {
                                      RootJoint::fixed);
   EXPECT_EQ(arm.joints_moving_no_inertia(), std::vector<std::string>{"wheel"});
   EXPECT_TRUE(load_urdf(humanoid_path()).joints_moving_no_inertia().empty());
+  // A point mass on a revolute joint's axis has no inertia about it: listed; off the axis
+  // (0.1 m away) it has m r^2 = 0.01: not listed. Along a prismatic joint it moves its mass.
+  const auto point_mass_on = [&](const std::string& type, const std::string& xyz) {
+    const std::string point = "<link name=\"p\"><inertial><origin xyz=\"" + xyz +
+                              "\"/><mass value=\"1\"/><inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" "
+                              "iyz=\"0\" izz=\"0\"/></inertial></link>";
+    return load_urdf_string(robot(inertial_link("root", "1", "0.1", "0.1", "0.1") + point + joint("j", "root", "p", type)),
+                            RootJoint::fixed)
+        .joints_moving_no_inertia();
+  };
+  EXPECT_EQ(point_mass_on("revolute", "0 0 0.3"), std::vector<std::string>{"j"});  // on the z axis
+  EXPECT_TRUE(point_mass_on("revolute", "0.1 0 0").empty());
+  EXPECT_TRUE(point_mass_on("prismatic", "0 0 0.3").empty());
 }
 
 TEST(UrdfModel, ContinuousJointHasNoPositionLimits) {

@@ -11,6 +11,13 @@ add_test(NAME shell.demo_filter_script
 # every path they hand to /bin/sh (scripts/os_util.lua), so the trace and the plot land
 # in that directory (before, the unquoted path ran as several words).
 add_test(NAME shell.scripts_quote_their_output_paths
-  COMMAND sh -c [=[rm -rf "$1" && "$0" scripts/demo_filter.lua "$1" && test -s "$1/demo_filter.csv" && test -s "$1/demo_filter_plot.png"]=]
+  COMMAND sh -c [=[rm -rf "$1" && "$0" scripts/demo_filter.lua "$1" && test -s "$1/demo_filter.csv" && test -s "$1/demo_filter_plot.png" && test -s "$1/demo_filter.png"]=]
           $<TARGET_FILE:sotvsa> "${PROJECT_BINARY_DIR}/test out/it's $HOME"
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+# ... and a relative one that starts with '-' (mkdir and dot would read it as an option).
+# Run from the source tree (the scripts find their helpers there), so the directory is
+# made there and removed after.
+add_test(NAME shell.scripts_take_an_output_path_starting_with_a_dash
+  COMMAND sh -c [=[rm -rf ./-test-out && "$0" scripts/demo_filter.lua -test-out && test -s ./-test-out/demo_filter.csv && test -s ./-test-out/demo_filter.png && test -s ./-test-out/demo_filter_plot.png; ok=$?; rm -rf ./-test-out; exit $ok]=]
+          $<TARGET_FILE:sotvsa>
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

@@ -103,17 +103,29 @@ std::vector<std::string> Model::joint_names() const {
 }
 
 std::vector<std::string> Model::joints_moving_no_inertia() const {
-  // Subtrees are the ranges [i, subtree_end[i]) of the depth-first order: one backward
-  // sweep finds, for each body, the first body at or after it that carries inertia.
+  // Composite inertias at the neutral configuration (every joint at 0), each in its
+  // body's frame: a backward sweep adds each body's into its parent's through the joint
+  // placement. A joint moves its composite along S: a prismatic joint (along z) moves its
+  // mass, a revolute joint (about z through the frame origin) its inertia about that axis
+  // (I is about the frame origin), a free flyer its mass. Zero: M has a zero column. A
+  // mass may lie on a revolute axis only at this configuration and off it elsewhere
+  // (downstream joints moving it): the check is at the neutral configuration, where a
+  // simulation of the model would start from, not a proof for every configuration.
   const int nb = nbodies();
-  std::vector<int> next_with_inertia(static_cast<std::size_t>(nb) + 1, nb);
-  for (int k = nb - 1; k >= 1; --k) {
-    const Inertia& I = bodies[k].inertia;
-    next_with_inertia[k] = I.m > 0.0 || I.I.cwiseAbs().maxCoeff() > 0.0 ? k : next_with_inertia[k + 1];
+  std::vector<Inertia> composite(static_cast<std::size_t>(nb));
+  for (int i = 0; i < nb; ++i) composite[i] = bodies[i].inertia;
+  for (int i = nb - 1; i >= 1; --i) {
+    const int p = bodies[i].parent;
+    if (p > 0) composite[p] += composite[i].transformed(bodies[i].placement);
   }
   std::vector<std::string> names;
-  for (int i = 1; i < nb; ++i)
-    if (next_with_inertia[i] >= subtree_end[i]) names.push_back(bodies[i].joint_name);
+  for (int i = 1; i < nb; ++i) {
+    const Inertia& c = composite[i];
+    // Relative to the subtree's own scale (mass times a metre squared, and its tensor).
+    const double scale = c.m + c.I.cwiseAbs().maxCoeff();
+    const double moved = bodies[i].type == JointType::revolute ? c.I(2, 2) : c.m;
+    if (!(moved > 1e-12 * scale)) names.push_back(bodies[i].joint_name);
+  }
   return names;
 }
 

@@ -119,10 +119,11 @@ public:
 
   // Names of the moving joints in velocity order, one per body >= 1.
   std::vector<std::string> joint_names() const;
-  // The joints that move no inertia: their body and every body below it have zero mass
-  // and rotational inertia (massless links, or placeholders the loader dropped). Each
-  // gives M a zero column at every configuration: fine for kinematics, singular for
-  // dynamics (a simulator refuses such a model).
+  // The joints that move no inertia at the neutral configuration: a prismatic joint or
+  // free flyer whose subtree has no mass, a revolute joint whose subtree has no inertia
+  // about its axis (massless links, placeholders the loader dropped, point masses on the
+  // axis). Each gives M a zero column: fine for kinematics, singular for dynamics (a
+  // simulator refuses such a model).
   std::vector<std::string> joints_moving_no_inertia() const;
 
   // Recomputes the derived index tables (subtree_end, parent_dof, support_dofs, masses)

@@ -230,6 +230,7 @@ public:
   void build(RootJoint root) {
     int body = 0;
     Transform link_in_body;
+    for (const Frame& f : m_.frames) link_frames_.insert(f.name);  // the world, "universe"
     if (root == RootJoint::free_flyer) {
       body = m_.add_body(0, JointType::free_flyer, Transform::identity(), Inertia::zero(),
                          s_.root, "root_joint", /*refresh=*/false);
@@ -328,7 +329,7 @@ private:
   const std::string& source_;
   Model& m_;
   std::vector<Item> pending_;
-  std::unordered_set<std::string> link_frames_;  // the frames made for links so far
+  std::unordered_set<std::string> link_frames_;  // the frame names so far (a link must not reuse one)
 };
 
 }  // namespace

@@ -151,10 +151,12 @@ void VsaMpc::set_bounds_for(const VsaMpcInput& in) {
   // just beyond the reach for this solve (the barrier is then steep right there and
   // pushes back). `need` is how far past the bound the reach is (>= 0), `excess` how far
   // the bound moved at the last solve (0: it did not). The slack beyond the reach is
-  // `tiny`, but while the state stays within the last solve's bound the bound does not
-  // move outward: a plan that spent the slack (the tracking cost pulls into it) would
-  // otherwise be given it again at every tick, and the bound would ratchet outward by up
-  // to `tiny` per tick. As the state returns, the bound follows it back.
+  // `tiny`, but while the reach stays at least tiny / 10 inside the last solve's bound
+  // the bound does not move outward: a plan that spent the slack (the tracking cost pulls
+  // into it) would otherwise be given it again at every tick, and the bound would ratchet
+  // outward by up to `tiny` per tick (AggressiveReferences reproduces that: AwAS's x1 at
+  // 1.41 times its limit). Closer than tiny / 10, or past the bound, it moves out just
+  // enough to keep tiny / 10 of slack. As the state returns, the bound follows it back.
   const auto relax = [&](double need, double tiny, double& excess) {
     excess = excess > 0.0 ? std::max(need + 0.1 * tiny, std::min(excess, need + tiny)) : need + tiny;
     relaxed = true;
