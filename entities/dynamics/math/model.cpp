@@ -19,11 +19,11 @@ void append(V& vec, int n, double value) {
 
 Model::Model() {
   Body world;
-  world.name = "universe";
-  world.joint_name = "universe";
+  world.name = kWorldName;
+  world.joint_name = kWorldName;
   world.type = JointType::root;
   bodies.push_back(world);
-  frames.push_back(Frame{"universe", 0, Transform::identity()});
+  frames.push_back(Frame{kWorldName, 0, Transform::identity()});
   finalize();
 }
 

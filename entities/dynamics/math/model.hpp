@@ -61,9 +61,12 @@ enum class ReferenceFrame {
   local_world_aligned,  // the frame's origin, the world's axes
 };
 
+// The world's body and frame name.
+inline constexpr const char* kWorldName = "universe";
+
 class Model {
 public:
-  Model();  // the world alone (body 0 and its frame "universe")
+  Model();  // the world alone (body 0 and its frame kWorldName)
 
   std::string name;
   int nq = 0;

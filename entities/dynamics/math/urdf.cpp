@@ -7,7 +7,6 @@
 #include <map>
 #include <set>
 #include <sstream>
-#include <unordered_set>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -101,6 +100,10 @@ Structure read_structure(const std::string& xml, const std::string& source) {
     const char* n = l->Attribute("name");
     if (!n) fail(source, "a <link> has no name");
     if (!link_names.insert(n).second) fail(source, "uses the link name '" + std::string(n) + "' twice");
+    // Every frame is a link's or the world's: with the names unique and not the world's,
+    // no two frames share a name.
+    if (std::string(n) == kWorldName)
+      fail(source, "link name '" + std::string(n) + "' is used twice: it is the world frame's; rename the link");
     check_inertial_numbers(*l, n, source);
     s.links.emplace_back(n);
   }
@@ -230,11 +233,9 @@ public:
   void build(RootJoint root) {
     int body = 0;
     Transform link_in_body;
-    for (const Frame& f : m_.frames) link_frames_.insert(f.name);  // the world, "universe"
     if (root == RootJoint::free_flyer) {
       body = m_.add_body(0, JointType::free_flyer, Transform::identity(), Inertia::zero(),
                          s_.root, "root_joint", /*refresh=*/false);
-      link_frames_.insert(s_.root);
     }
     // Depth first, children in file order, with an explicit stack rather than recursion:
     // a long chain (a 20 000-joint URDF) overflowed the call stack. A joint's item, when
@@ -266,11 +267,7 @@ private:
 
   void visit_link(const std::string& link_name, int body, const Transform& bMl, bool is_body_link) {
     const auto link = u_.getLink(link_name);
-    if (!is_body_link) {
-      if (!link_frames_.insert(link_name).second)
-        fail(source_, "link name " + quoted(link_name) + " is used twice");
-      m_.frames.push_back(Frame{link_name, body, bMl});
-    }
+    if (!is_body_link) m_.frames.push_back(Frame{link_name, body, bMl});
     const Inertia I = link_inertia(*link, source_, m_.dropped_inertias);
     if (body != 0) m_.bodies[body].inertia += I.transformed(bMl);
     const auto it = s_.children.find(link_name);
@@ -301,8 +298,6 @@ private:
     if (axis.norm() < 1e-9) fail(source_, "joint " + quoted(xj.name) + " has a zero axis");
     axis.normalize();
     const Matrix3 Ra = align_z_to(axis);
-    if (!link_frames_.insert(xj.child).second)
-      fail(source_, "link name " + quoted(xj.child) + " is used twice");
     const int child = m_.add_body(body, type, origin * Transform{Ra, Vector3::Zero()},
                                   Inertia::zero(), xj.child, xj.name, /*refresh=*/false);
     // The link frame seen from the (aligned) body frame.
@@ -329,7 +324,6 @@ private:
   const std::string& source_;
   Model& m_;
   std::vector<Item> pending_;
-  std::unordered_set<std::string> link_frames_;  // the frame names so far (a link must not reuse one)
 };
 
 }  // namespace

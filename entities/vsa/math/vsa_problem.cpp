@@ -69,6 +69,12 @@ void VsaProblem::refresh_nominal() {
     // (the link's motion, the one-tick-late feed-forward).
     braking_accel_[i] = std::isfinite(nominal.control_max[i]) ? nominal.control_max[i] - margins_.control_eps[i] : 0.0;
     fallback_accel_[i] = std::isfinite(nominal.control_max[i]) ? 0.95 * nominal.control_max[i] : 0.0;
+    // The acceleration barrier's smooth part, over the model's acceleration range.
+    const double lo = nominal.control_min[i], hi = nominal.control_max[i];
+    const bool finite = std::isfinite(lo) && std::isfinite(hi) && hi > lo;
+    margins_.control_mid[i] = finite ? 0.5 * (lo + hi) : 0.0;
+    margins_.control_inv_half[i] = finite ? 2.0 / (hi - lo) : 0.0;
+    margins_.control_smooth[i] = finite ? weights_.accel_barrier_curvature[i] : 0.0;
   }
 }
 
@@ -82,11 +88,6 @@ void VsaProblem::update_margins() {
   for (int i = 0; i < 2; ++i) {
     margins_.control_free_min[i] = bounds_.control_min[i] + margins_.control_eps[i];
     margins_.control_free_max[i] = bounds_.control_max[i] - margins_.control_eps[i];
-    const double lo = bounds_.control_min[i], hi = bounds_.control_max[i];
-    const bool finite = std::isfinite(lo) && std::isfinite(hi) && hi > lo;
-    margins_.control_mid[i] = finite ? 0.5 * (lo + hi) : 0.0;
-    margins_.control_inv_half[i] = finite ? 2.0 / (hi - lo) : 0.0;
-    margins_.control_smooth[i] = finite ? weights_.accel_barrier_curvature[i] : 0.0;
   }
 }
 

@@ -63,8 +63,8 @@ struct VsaCostWeights {
 struct BarrierMargins {
   Eigen::Vector4d state_eps, state_free_min, state_free_max;
   Eigen::Vector2d control_eps, control_free_min, control_free_max;
-  // Centre and inverse half width of each control's range, for the smooth part of its
-  // barrier (inv_half = 0 where a bound is infinite: no smooth part).
+  // Centre and inverse half width of each control's range in the model, for the smooth
+  // part of its barrier (inv_half = 0 where a limit is infinite: no smooth part).
   Eigen::Vector2d control_mid, control_inv_half;
   Eigen::Vector2d control_smooth;  // c of each control's smooth part (0: none)
 };
