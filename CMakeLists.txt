@@ -36,6 +36,14 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4)
 
+# build_info.lua: compiler, flags and Eigen of this build, for the regression runs' goldens.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _build_type_upper)
+string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_build_type_upper}}" SOTVSA_BUILD_INFO_FLAGS)
+if(SOTVSA_NATIVE)
+  string(APPEND SOTVSA_BUILD_INFO_FLAGS " -march=native")
+endif()
+configure_file(cmake/build_info.lua.in ${PROJECT_BINARY_DIR}/build_info.lua @ONLY)
+
 # Where plugins live once installed, and where the build tree puts them.
 set(SOTVSA_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/sotvsa/plugins)
 set(SOTVSA_PLUGIN_BUILD_DIR ${CMAKE_BINARY_DIR}/plugins)

@@ -4,6 +4,7 @@
 --
 --   sotvsa scripts/demo_filter.lua [out_dir]
 local os_util = dofile("scripts/os_util.lua")
+local metrics = dofile("scripts/metrics.lua")
 local out = arg and arg[1] or "out"
 os_util.mkdir(out)
 
@@ -32,6 +33,13 @@ assert(math.abs(got - expected) < 1e-9, "the filter does not match its closed fo
 
 local stats = run{seconds = 0.3 - 300 * dt()}
 print(stats.summary)
+local record = metrics.new(out, "demo_filter")
+record:result("x_200_ticks_after_edge", got, "", "the filter 200 ticks after the first edge")
+record:result("closed_form_error", math.abs(got - expected), "", "against 10 (1 - (1 - dt/T)^200)")
+record:result("x_end", x.x(now())[1], "", "the filter at 0.3 s")
+record:result("ticks", stats.ticks, "", "ticks of the second run")
+record:timing("tick_us", stats.compute_mean_us, "us", "compute per tick")
+record:write()
 
 dot(out .. "/demo_filter.png")
 os_util.plot(out .. "/demo_filter.csv", out .. "/demo_filter_plot.png", "pulse train through a first-order filter",

@@ -14,7 +14,6 @@ local scenarios = {
 }
 local os_util = dofile("scripts/os_util.lua")
 os_util.mkdir(out)
-os.remove(out .. "/vsa_metrics.csv")
 local failed = {}
 for _, s in ipairs(scenarios) do
   print("== " .. table.concat(s, " "))

@@ -19,9 +19,15 @@ function os_util.command(words)
   return table.concat(quoted, " ")
 end
 
--- Run the words as a command; true if it exited with status 0.
+-- Run the words as a command; true if it exited with status 0. A command killed by
+-- SIGINT or SIGTERM (Ctrl-C reaches the whole foreground group) is an error: the user
+-- asked to stop, so the script stops instead of carrying on as if it had only failed.
 function os_util.run(words, suffix)
-  return os.execute(os_util.command(words) .. (suffix or "")) == true
+  local ok, how, code = os.execute(os_util.command(words) .. (suffix or ""))
+  if how == "signal" and (code == 2 or code == 15) then
+    error("interrupted: " .. os_util.command(words) .. " was stopped by signal " .. code, 2)
+  end
+  return ok == true
 end
 
 -- Create a directory and its parents; an error that names it if that fails.

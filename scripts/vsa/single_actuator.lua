@@ -5,30 +5,27 @@
 --   A2   10 N m pulse train
 --   A3   constant 5 N m reference, 5 N m static disturbance on the link at t = 30 ms
 --   Fig8 pulse train, free stiffness (w_K = 0) vs constant stiffness reference
--- Each writes out/vsa_<scenario>.csv and a plot out/vsa_<scenario>.png, prints its
--- metrics and appends them to out/vsa_metrics.csv.
+-- Each writes out/vsa_<scenario>.csv, a plot out/vsa_<scenario>.png and its figures in
+-- out/vsa_<scenario>.metrics.csv (scripts/metrics.lua), and prints them.
 --
---   sotvsa scripts/vsa/single_actuator.lua [out_dir] [scenario ...]
+--   sotvsa scripts/vsa/single_actuator.lua [out_dir] [scenario ...]   (all four if none)
 local joint = dofile("scripts/vsa/joint.lua")
 local os_util = dofile("scripts/os_util.lua")
+local metrics = dofile("scripts/metrics.lua")
 
 local out = arg and arg[1] or "out"
+local known = {A1 = true, A2 = true, A3 = true, Fig8 = true}
 local wanted = {}
-for i = 2, #(arg or {}) do wanted[arg[i]] = true end
+for i = 2, #(arg or {}) do
+  if not known[arg[i]] then
+    error(string.format("no scenario '%s': give some of A1 A2 A3 Fig8, or none for all four " ..
+                        "(sotvsa scripts/vsa/single_actuator.lua [out_dir] [scenario ...])", arg[i]), 0)
+  end
+  wanted[arg[i]] = true
+end
 local all = next(wanted) == nil
 os_util.mkdir(out)
 dt(1e-4)
-
-local metrics_file = out .. "/vsa_metrics.csv"
-do
-  local f = io.open(metrics_file, "r")
-  if not f then
-    f = io.open(metrics_file, "w")
-    f:write("scenario,actuator,stiffness,rise_97_worst_ms,overshoot_max_pct,rms_error,peak_error,recovery_ms," ..
-            "iterations_mean,iterations_max,solve_mean_us,solve_max_us,faults\n")
-  end
-  f:close()
-end
 
 local function plot(csv, png, title, joints)
   local torque, stiffness, spring = {"ref.out[0]"}, {}, {}
@@ -43,8 +40,9 @@ local function plot(csv, png, title, joints)
                                  table.concat(spring, ",") .. "=spring x1 [rad], x2 [m]"})
 end
 
--- Report one joint's run: t0 the scenario start, duration, optional disturbance time.
-local function report(scenario, j, label, t0, duration, t_dist)
+-- Report one joint's run into the scenario's metrics (m): t0 the scenario start,
+-- duration, optional disturbance time.
+local function report(record, scenario, j, label, t0, duration, t_dist)
   local m = j.metrics
   local steps = m:steps(1.0)
   local worst_rise, max_over = 0, 0
@@ -66,9 +64,20 @@ local function report(scenario, j, label, t0, duration, t_dist)
   }
   print(string.format("  %-5s %-8s %-9s rise97 %6s ms  overshoot %5s %%  rms %6s  peak %6s N m  recovery %6s ms  " ..
                       "iter %s/%s  solve %s/%s us  faults %s", table.unpack(row)))
-  local f = io.open(metrics_file, "a")
-  f:write(table.concat(row, ",") .. "\n")
-  f:close()
+  local function result(what, v, unit, text) record:result(j.name .. "." .. what, v, unit, text) end
+  if #steps > 0 then
+    result("rise_97_worst_ms", worst_rise * 1e3, "ms", "rise to 97 % of the step, worst pulse")
+    result("overshoot_max_pct", max_over * 100, "%", "overshoot, worst pulse")
+  end
+  result("rms_error", e[1], "N m", "RMS torque error over the run")
+  result("peak_error", e[2], "N m", "peak torque error over the run")
+  if t_dist then result("recovery_ms", rec and rec * 1e3, "ms", "back within 0.5 N m after the disturbance") end
+  result("iterations_mean", sol[1], "", "DDP iterations per tick, mean")
+  result("iterations_max", sol[2], "", "DDP iterations per tick, max")
+  result("faults", sol[5], "", "ticks with a safe command held")
+  result("K_end", j.sim.K(now())[1], "N m/rad", "spring stiffness at the end")
+  record:timing(j.name .. ".solve_mean_us", sol[3], "us", "MPC solve, mean")
+  record:timing(j.name .. ".solve_max_us", sol[4], "us", "MPC solve, max")
   return {rise = worst_rise, overshoot = max_over, rms = e[1], peak = e[2], recovery = rec, faults = sol[5],
           steps = steps}
 end
@@ -100,9 +109,11 @@ local function scenario(name, duration, make_ref, setup, variants)
   local tracer = trace{name = "trace_" .. name, file = csv, table.unpack(traced)}
   run{seconds = duration}
   results[name] = {}
+  local record = metrics.new(out, "vsa_" .. name)
   for _, j in ipairs(joints) do
-    results[name][j.name] = report(name, j, j.label, t0, duration, name == "A3" and t0 + 0.03 or nil)
+    results[name][j.name] = report(record, name, j, j.label, t0, duration, name == "A3" and t0 + 0.03 or nil)
   end
+  record:write()
   tracer:close()
   delete(tracer)
   plot(csv, string.format("%s/vsa_%s.png", out, name), "scenario " .. name, joints)

@@ -49,6 +49,7 @@ if seconds < 0.5 then error(string.format("seconds must be >= 0.5 (the push is a
 local k_z = 20000.0  -- the waist's vertical stiffness reference [N/m]
 local push_at = 0.3
 local os_util = dofile("scripts/os_util.lua")
+local metrics = dofile("scripts/metrics.lua")
 os_util.mkdir(out)
 dt(1e-4)
 
@@ -158,12 +159,37 @@ if compliance then
                       "within %.1f %% of K* (worst joint); fault %s", K[3], K[4], K[5], 100 * worst_k,
                       tostring(compliance.fault(now()))))
 end
+-- The figures, for the regression runs and docs/results.md.
+local record = metrics.new(out, "balance")
+record:result("com_push_mm", 1e3 * (com_pushed[2] - com0[2]), "mm", "CoM displacement along the push at its end")
+for i, axis in ipairs{"x", "y", "z"} do
+  record:result("com_end_" .. axis .. "_mm", 1e3 * (com1[i] - com0[i]), "mm", "CoM offset at the end of the run")
+end
+record:result("feet_force", w[3] + w[9], "N", "vertical force on the feet at the end")
+record:result("torque_rms", rms, "N m", "joint torque tracking: RMS over the joints")
+record:result("torque_worst_joint", worst, "", "the joint that tracks worst (1-based, hrp2.joints)")
+record:result("torque_worst_rms", worst_rms, "N m", "its RMS")
+record:result("mpc_iterations", iterations, "", "MPC iterations per joint and tick")
+record:result("mpc_faults", faults, "", "MPC faults")
+record:timing("tick_us", compute, "us", "compute per 10 kHz tick")
+if compliance then
+  local K, Kd = compliance.K(now()), vsa.stiffness(now())
+  local worst_k = 0
+  for a = 1, n do worst_k = math.max(worst_k, math.abs(Kd[a] - K[a]) / K[a]) end
+  record:result("K_ref_r_hip_pitch", K[3], "N m/rad", "K* at the end")
+  record:result("K_ref_r_knee", K[4], "N m/rad", "K* at the end")
+  record:result("K_ref_r_ankle_pitch", K[5], "N m/rad", "K* at the end")
+  record:result("K_worst_error_pct", 100 * worst_k, "%", "springs against K* at the end, worst joint")
+  record:result("compliance_fault", compliance.fault(now()), "", "the compliance stage's fault flag")
+end
+record:write()
+
 local stiffness_plot = compliance and "compliance.K[2],vsa.stiffness[2],compliance.K[3],vsa.stiffness[3]=K* and K [N m/rad]"
                        or "vsa.stiffness[2],vsa.stiffness[3]=stiffness [N m/rad]"
-os_util.plot(csv, png, string.format("Two-stage control: a %.0f N push on 30 VSAs", force),
+local plotted = os_util.plot(csv, png, string.format("Two-stage control: a %.0f N push on 30 VSAs", force),
              {"robot.com[1]=CoM y [m]", "robot.wrench[1]=push [N]", "sot.tau[3],vsa.tau[3]=r_knee torque [N m]",
               "sot.tau[2],vsa.tau[2]=r_hip_pitch torque [N m]", stiffness_plot})
-print("wrote " .. csv .. " and " .. png)
+print("wrote " .. csv .. (plotted and (" and " .. png) or " (no plot)"))
 
 assert(not robot.diverged(now()), "the simulation diverged")
 assert(math.abs(com1[3] - com0[3]) < 0.01, string.format("the CoM dropped %.4f m: the robot did not stand", com0[3] - com1[3]))

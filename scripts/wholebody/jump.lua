@@ -53,6 +53,7 @@ if opt.hold ~= "zero_order" and opt.hold ~= "first_order" then
 end
 local with_vsa = opt.actuators == "vsa"
 local os_util = dofile("scripts/os_util.lua")
+local figures = dofile("scripts/metrics.lua")
 os_util.mkdir(out)
 dt(1e-4)
 local g0 = 9.81
@@ -405,6 +406,31 @@ local com_end = robot.com(now())
 local v_end = robot.com_velocity(now())
 local w = robot.foot_wrenches(now())
 
+-- The figures, printed and recorded (scripts/metrics.lua) for the regression runs and
+-- docs/results.md.
+local record = figures.new(out, "jump")
+local function result(name, v, unit, text) record:result(name, v, unit, text) end
+result("z_stand", z_stand, "m", "standing CoM height")
+result("t_lift", t_lift, "s", "take-off time")
+result("z_lift", z_lift, "m", "CoM height at take-off")
+result("v_lift", v_lift, "m/s", "CoM vertical speed at take-off")
+result("v_thrust_end", v_takeoff_cmd, "m/s", "CoM vertical speed at the end of the thrust")
+for _, name in ipairs(m.rate_joints) do result("rate_" .. name, m.rates[name], "rad/s", "highest link rate in the thrust") end
+result("height_above_standing", m.com_max - z_stand, "m", "CoM max above standing")
+result("height_above_takeoff", m.com_max - z_lift, "m", "CoM max above take-off")
+result("foot_clearance", m.clear, "m", "highest sole above the ground")
+result("flight_time", flight_time, "s", "every corner off the ground")
+result("t_land", t_land, "s", "touchdown time")
+result("peak_thrust_force", peak_thrust, "N", "vertical ground force, peak in the thrust")
+result("peak_landing_force", peak_land, "N", "vertical ground force, peak at landing (10 kHz)")
+result("peak_landing_force_20ms", peak_land_avg, "N", "the same averaged over 20 ms")
+result("landing_drop", z_stand - landing_min, "m", "CoM below standing at landing")
+result("end_offset", com_end[3] - z_stand, "m", "CoM height at the end from standing")
+result("end_speed", math.sqrt(v_end[1] ^ 2 + v_end[2] ^ 2 + v_end[3] ^ 2), "m/s", "CoM speed at the end")
+result("end_feet_force", w[3] + w[9], "N", "vertical force on the feet at the end")
+result("sot_faults", m.sot_faults, "", "whole-body stage faults")
+for i, p in ipairs(phase_at) do result(string.format("phase_%d_%s", i, p[1]), p[2], "s", "phase start") end
+
 print(string.format("jump (%s actuators%s): target %.3f m (take-off %.2f m/s over a %.3f m stroke in %.3f s)",
                     opt.actuators, compliance and ", landing compliance" or "", opt.height, v_to, opt.stroke, T_thrust))
 print(string.format("  standing CoM %.4f m; crouched to %.4f m", z_stand, z_low))
@@ -427,12 +453,16 @@ print(string.format("  landing: CoM down to %.4f m, %.4f m below standing; end C
                     com_end[3] - z_stand, math.sqrt(v_end[1] ^ 2 + v_end[2] ^ 2 + v_end[3] ^ 2), w[3] + w[9], mass * g0))
 for _, name in ipairs{"r_hip_pitch", "r_knee"} do
   local r_peak, o_peak, delay = impact(index_of(name))
+  result("impact_ref_" .. name, r_peak, "N m", "largest torque reference in the 50 ms after touchdown")
+  result("impact_out_" .. name, o_peak, "N m", "largest torque output in the 50 ms after touchdown")
+  result("impact_delay_" .. name, delay, "s", "the output's lag behind the reference at landing")
   print(string.format("  impact torque %s: reference %.1f N m, output %.1f N m (%.0f %%), delay %.0f ms", name, r_peak,
                       o_peak, 100 * o_peak / r_peak, 1000 * delay))
 end
 local standing = not robot.diverged(now()) and math.abs(com_end[3] - z_stand) < 0.02 and
                  math.abs(w[3] + w[9] - mass * g0) < 0.05 * mass * g0
 print(string.format("  ends standing: %s", standing and "yes" or "no"))
+result("ends_standing", standing, "", "standing at the end")
 local faults = 0
 if with_vsa then
   local t0, t1 = t_switch * dt(), now() * dt()
@@ -440,11 +470,18 @@ if with_vsa then
   rms, worst, worst_rms, iterations, faults = hrp2.tracking(joint_stage, t0, t1)
   print(string.format("  torque tracking: RMS %.3f N m over all joints; worst %s %.3f N m; MPC iterations %.2f per " ..
                       "tick, faults %d", rms, joints[worst], worst_rms, iterations, faults))
+  result("torque_rms", rms, "N m", "joint torque tracking: RMS over the joints")
+  result("torque_worst_joint", worst, "", "the joint that tracks worst (1-based, hrp2.joints)")
+  result("torque_worst_rms", worst_rms, "N m", "its RMS")
+  result("mpc_iterations", iterations, "", "MPC iterations per joint and tick")
+  result("mpc_faults", faults, "", "MPC faults")
   for _, name in ipairs{"r_hip_pitch", "r_knee", "r_ankle_pitch"} do
     local a = index_of(name)
     local e = metrics[a]:errors(phase_at[3][2], phase_at[3][2] + T_thrust)
     print(string.format("    %s: RMS %.3f N m over the whole run, %.3f N m in the thrust", name,
                         metrics[a]:errors(t0, t1)[1], e[1]))
+    result("torque_rms_" .. name, metrics[a]:errors(t0, t1)[1], "N m", "RMS torque error over the run")
+    result("torque_rms_thrust_" .. name, e[1], "N m", "RMS torque error in the thrust")
   end
 end
 if compliance then
@@ -453,7 +490,12 @@ if compliance then
   local parts = {}
   for _, name in ipairs{"r_hip_pitch", "r_knee", "r_ankle_pitch", "r_hip_roll", "r_ankle_roll"} do
     parts[#parts + 1] = string.format("%s %.0f", name, K[index_of(name)])
+    result("K_ref_" .. name, K[index_of(name)], "N m/rad", "K* at the end")
   end
+  result("r_sole_compliance_z", g[3][3], "m/N", "achieved r_sole compliance along z (ref 5e-4)")
+  result("r_sole_compliance_rx", g[4][4], "rad/(N m)", "achieved r_sole compliance about x (ref 2.5e-5)")
+  result("r_sole_compliance_ry", g[5][5], "rad/(N m)", "achieved r_sole compliance about y (ref 2.5e-5)")
+  result("compliance_fault", compliance.fault(now()), "", "the compliance stage's fault flag")
   print(string.format("  landing compliance: K* %s N m/rad; r_sole compliance z %.2e m/N (ref 5.0e-4), " ..
                       "rx %.2e ry %.2e rad/(N m) (ref 2.5e-5); fault %s", table.concat(parts, ", "), g[3][3], g[4][4],
                       g[5][5], tostring(compliance.fault(now()))))
@@ -461,6 +503,8 @@ if compliance then
     local kn = index_of("r_knee")
     print(string.format("  r_knee spring stiffness: %.0f N m/rad at touchdown (K* %.0f), lowest %.0f in the landing",
                         m.k_touch or -1, K[kn], m.k_land_min or -1))
+    result("K_touchdown_r_knee", m.k_touch, "N m/rad", "r_knee spring stiffness at touchdown")
+    result("K_landing_min_r_knee", m.k_land_min, "N m/rad", "lowest r_knee spring stiffness in the landing")
   end
 end
 print(string.format("  whole-body stage faults: %d", m.sot_faults))
@@ -478,8 +522,9 @@ if vsa then
   panels[#panels + 1] = string.format("vsa.stiffness[%d],vsa.stiffness[%d]%s=stiffness r_hip_pitch, r_knee [N m/rad]",
                                       rh, rk, compliance and string.format(",compliance.K[%d],compliance.K[%d]", rh, rk) or "")
 end
-os_util.plot(csv, png, string.format("Vertical jump (%s actuators)", opt.actuators), panels)
-print("wrote " .. csv .. ", " .. force_csv .. " and " .. png)
+record:write()
+local plotted = os_util.plot(csv, png, string.format("Vertical jump (%s actuators)", opt.actuators), panels)
+print("wrote " .. csv .. ", " .. force_csv .. (plotted and (" and " .. png) or " (no plot)"))
 
 assert(not robot.diverged(now()), "the simulation diverged")
 assert(m.airborne_max > 0.1, string.format("no flight phase: every corner off the ground for at most %.3f s",

@@ -32,28 +32,7 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot)
   set_tests_properties(sot.Lua.WholeBodyGraphFromTheShell PROPERTIES LABELS sot TIMEOUT 120)
 endif()
 
-# The paper's whole-body jump (scripts/wholebody/jump.lua), which fails unless there is a
-# flight (every sole corner off the ground for > 0.1 s) and the robot ends standing: on
-# ideal torque sources (~5 s), and on the 30 VSAs with the landing compliance (~25 s).
-if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_vsa
-   AND TARGET sotvsa_plugin_simulation AND TARGET sotvsa_plugin_compliance)
-  add_test(NAME sot.Lua.JumpOnIdealTorqueSourcesFliesAndLandsStanding
-    COMMAND $<TARGET_FILE:sotvsa> scripts/wholebody/jump.lua ${CMAKE_CURRENT_BINARY_DIR}/jump_ideal
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  add_test(NAME sot.Lua.JumpOnVsasWithLandingComplianceFliesAndLandsStanding
-    COMMAND $<TARGET_FILE:sotvsa> scripts/wholebody/jump.lua ${CMAKE_CURRENT_BINARY_DIR}/jump_vsa actuators=vsa compliance
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  # The joint stage fed through a first-order hold (hrp2.joint_stage's hold option): the
-  # jump's contact switches are where extrapolating the torques' slope could hurt (~8 s),
-  # and balance.lua fails if the robot falls or an MPC faults (~4 s).
-  add_test(NAME sot.Lua.JumpOnVsasThroughAFirstOrderHoldFliesAndLandsStanding
-    COMMAND $<TARGET_FILE:sotvsa> scripts/wholebody/jump.lua ${CMAKE_CURRENT_BINARY_DIR}/jump_vsa_foh actuators=vsa hold=first_order
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  add_test(NAME sot.Lua.BalanceOnVsasThroughAFirstOrderHoldStands
-    COMMAND $<TARGET_FILE:sotvsa> scripts/wholebody/balance.lua ${CMAKE_CURRENT_BINARY_DIR}/balance_foh 1.0 40 first_order
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(sot.Lua.JumpOnIdealTorqueSourcesFliesAndLandsStanding
-    sot.Lua.JumpOnVsasWithLandingComplianceFliesAndLandsStanding
-    sot.Lua.JumpOnVsasThroughAFirstOrderHoldFliesAndLandsStanding
-    sot.Lua.BalanceOnVsasThroughAFirstOrderHoldStands PROPERTIES LABELS sot TIMEOUT 120)
-endif()
+# The whole-body scenarios (jump.lua on ideal torque sources, on VSAs, with landing
+# compliance, through a first-order hold; balance.lua) are the regression runs
+# regress.jump_* and regress.balance_* (tests/regress): the scripts' own checks (a flight,
+# a standing end, no MPC fault) and every figure and trace against its golden.

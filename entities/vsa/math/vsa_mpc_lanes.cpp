@@ -5,9 +5,12 @@
 #include "vsa/math/vsa_lane_kernel.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace sotvsa::vsa {
 
@@ -37,13 +40,29 @@ void evaluate_model(const void* model, double x1, double x2, double out[6]) {
   out[5] = m.stiffness_gradient[1];
 }
 
-bool cpu_has_avx2_fma() {
+bool cpu_has_avx2_fma_really() {
 #if defined(__x86_64__) || defined(__i386__)
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 #else
   return false;
 #endif
+}
+
+// SOTVSA_SIMD=baseline makes this machine dispatch as one without AVX2 would (the bank's
+// scalar MPCs): how the regression runs size their tolerances across machines, and how
+// a result from such a machine is reproduced here. Unset or "best": the CPU decides.
+bool cpu_has_avx2_fma() {
+  static const bool has = [] {
+    const char* env = std::getenv("SOTVSA_SIMD");
+    const std::string_view want = env ? env : "";
+    if (want == "baseline") return false;
+    if (!want.empty() && want != "best")
+      std::fprintf(stderr, "warning: SOTVSA_SIMD='%s' is neither 'baseline' nor 'best': using the best the CPU has\n",
+                   env);
+    return cpu_has_avx2_fma_really();
+  }();
+  return has;
 }
 
 bool same_solver_settings(const VsaMpcSettings& a, const VsaMpcSettings& b) {
