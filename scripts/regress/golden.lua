@@ -165,7 +165,7 @@ function golden.write_report(dir, summary, provenance)
             "<th>result</th></tr>\n")
     for _, r in ipairs(e.rows) do
       local cells = {}
-      for k = 2, 5 do cells[#cells + 1] = r[k] == nil and "-" or string.format("%.6g", r[k]) end
+      for k = 2, 5 do cells[#cells + 1] = r[k] == nil and "-" or (type(r[k]) == "string" and html_escape(r[k]) or string.format("%.6g", r[k])) end
       f:write(string.format("<tr><td>%s</td><td>%s</td><td>%s</td><td>%s</td><td>%s</td><td class=%s>%s%s</td></tr>\n",
                             html_escape(r[1]), cells[1], cells[2], cells[3], cells[4], r[6], r[6],
                             r[7] and (" " .. html_escape(r[7])) or ""))

@@ -7,6 +7,7 @@
 --   --fast          only the scenarios marked fast (what CI runs)
 --   --update        rewrite the goldens of the scenarios run, printing what moved
 --   --out DIR       where the runs write (default out/regress)
+--   --golden DIR    the goldens' directory (default tests/regress/golden)
 --   --plot          a report PNG for every scenario run, not only the failed ones
 --   --list          list the scenarios and exit
 --   --quiet         print only the rows that fail (and each scenario's summary)
@@ -19,7 +20,7 @@ local metrics = dofile("scripts/metrics.lua")
 local os_util = dofile("scripts/os_util.lua")
 local golden_io = dofile("scripts/regress/golden.lua")
 
-local usage = "usage: sotvsa scripts/regress/run.lua [--fast] [--update] [--out DIR] [--plot] [--list] [--quiet] " ..
+local usage = "usage: sotvsa scripts/regress/run.lua [--fast] [--update] [--out DIR] [--golden DIR] [--plot] [--list] [--quiet] " ..
               "[name ...]"
 local sotvsa = arg[-1] or "sotvsa"
 local opt = {out = "out/regress", names = {}}
@@ -32,15 +33,16 @@ do
     elseif a == "--plot" then opt.plot = true
     elseif a == "--list" then opt.list = true
     elseif a == "--quiet" then opt.quiet = true
-    elseif a == "--out" then
+    elseif a == "--out" or a == "--golden" then
       i = i + 1
-      opt.out = arg[i] or error("--out needs a directory. " .. usage, 0)
+      opt[a:sub(3)] = arg[i] or error(a .. " needs a directory. " .. usage, 0)
     elseif a:sub(1, 2) == "--" then error("unknown option " .. a .. ". " .. usage, 0)
     else opt.names[#opt.names + 1] = a end
     i = i + 1
   end
 end
 
+if opt.golden then golden_io.root = opt.golden end
 local all = dofile("scripts/regress/scenarios.lua")
 local selected = {}
 for _, s in ipairs(all) do
@@ -140,7 +142,9 @@ local function check(s, dir, gold)
           local r = compare.signal(tube, trace, column, compare.rule_for(s.signal_tolerances, column))
           local note = r.error or (not r.passed and r.worst_tick and
                                    string.format("outside the tube by %.3g at t = %.4f s", r.worst, r.worst_tick * 1e-4))
-          add(column .. " (max |diff|)", r.scale, nil, r.max_diff, r.tol, r.passed, note or nil)
+          -- a trace's row: its scale (the golden's largest |value|), the largest
+          -- |now - golden| on the grid, the tube's allowance
+          add(column, r.scale and string.format("|%.4g|", r.scale), "trace", r.max_diff, r.tol, r.passed, note or nil)
         end
       end
     end
@@ -214,7 +218,7 @@ for _, s in ipairs(selected) do
 end
 
 golden_io.write_report(report_dir, summary, provenance)
-if opt.update and not os_util.run({sotvsa, "scripts/regress/results.lua"}) then
+if opt.update and not opt.golden and not os_util.run({sotvsa, "scripts/regress/results.lua"}) then
   io.stderr:write("warning: docs/results.md was not rendered from the new goldens (scripts/regress/results.lua failed)\n")
   any_failed = true
 end

@@ -35,3 +35,10 @@ add_test(NAME regress.results_page_shows_the_goldens
   COMMAND $<TARGET_FILE:sotvsa> scripts/regress/results.lua --check
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(regress.results_page_shows_the_goldens PROPERTIES LABELS regress TIMEOUT 60)
+
+# The runner itself, end to end: a golden moved by 20 % fails, named in the table, with
+# the report's overlay; the intact golden passes.
+add_test(NAME regress.runner_fails_on_a_moved_golden
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/moved_golden.sh $<TARGET_FILE:sotvsa> ${CMAKE_CURRENT_BINARY_DIR}/moved_golden
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(regress.runner_fails_on_a_moved_golden PROPERTIES LABELS regress TIMEOUT 120)
