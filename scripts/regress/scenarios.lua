@@ -18,10 +18,13 @@
 --
 -- Tolerances. A run on the same binary, inputs and SIMD dispatch repeats its trace to
 -- the bit (ctest regress.runs_are_deterministic). Across machines the lockstep MPC kernel
--- differs: AVX2 with fused multiply-adds, or on a CPU without AVX2 the scalar MPCs (what
--- SOTVSA_SIMD=baseline forces). The tolerances below are sized from that measured
--- difference (docs/regression.md): a few times the largest difference seen, so that a
--- change of a few per cent in a figure or a trace fails.
+-- (AVX2 + FMA, or scalar MPCs without AVX2), glibc's libm variants and -march=native
+-- change the rounding: measured, every figure moved by at most 3e-9 of its value and
+-- every trace by less than the golden's 10-digit rounding (docs/regression.md). So the
+-- tolerances are not set by machine noise: 1e-3 of a figure or of a signal's scale (a
+-- change of 0.1 % fails, a million times the noise), and for what is discrete (iteration
+-- counts, a rise crossing 97 % on a tick, event times on the 10 kHz or the 1 ms grid) an
+-- absolute allowance of about one step.
 local single_actuator_signals = function(joints)
   local s = {"ref.out[0]"}
   for _, j in ipairs(joints) do
@@ -31,18 +34,17 @@ local single_actuator_signals = function(joints)
   return s
 end
 
--- Figures of a single-actuator run: torque errors are compared relative to their size;
--- counts of iterations and the worst pulse's rise are discrete (one more DDP iteration on
--- one tick, the rise crossing 97 % one tick later), so they get an absolute allowance.
+-- Figures of a single-actuator run: torque errors relative to their size; the iteration
+-- counts and the worst pulse's rise (0.1 ms ticks) are discrete.
 local vsa_metric_tolerances = {
-  default = {abs = 1e-6, rel = 0.01},
-  {"[%w_]+%.iterations_max", abs = 3, rel = 0},
-  {"[%w_]+%.iterations_mean", abs = 0.02, rel = 0},
-  {"[%w_]+%.rise_97_worst_ms", abs = 0.25, rel = 0},
-  {"[%w_]+%.overshoot_max_pct", abs = 0.2, rel = 0.02},
+  default = {abs = 1e-9, rel = 1e-3},
+  {"[%w_]+%.iterations_max", abs = 1, rel = 0},
+  {"[%w_]+%.iterations_mean", abs = 0.005, rel = 0},
+  {"[%w_]+%.rise_97_worst_ms", abs = 0.1, rel = 0},
+  {"[%w_]+%.overshoot_max_pct", abs = 0.01, rel = 1e-3},
   {"[%w_]+%.faults", abs = 0, rel = 0},
 }
-local vsa_signal_tolerances = {default = {abs = 1e-6, rel = 0.01}}
+local vsa_signal_tolerances = {default = {abs = 1e-9, rel = 1e-3}}
 
 local function single_actuator(s)
   return {
@@ -57,18 +59,19 @@ local function single_actuator(s)
 end
 
 -- The humanoid: positions and forces relative to their size; the CoM's millimetre
--- figures absolutely (they are differences of near-equal positions).
+-- figures also absolutely (the offsets at the end are differences of near-equal
+-- positions, 1e-4 mm: 2 micrometres is what matters).
 local wholebody_metric_tolerances = {
-  default = {abs = 1e-6, rel = 0.02},
-  {"com_.*_mm", abs = 0.05, rel = 0.05},
+  default = {abs = 1e-9, rel = 1e-3},
+  {"com_.*_mm", abs = 2e-3, rel = 1e-3},
   {"torque_worst_joint", abs = 0, rel = 0},
   {"mpc_faults", abs = 0, rel = 0},
   {"sot_faults", abs = 0, rel = 0},
   {"compliance_fault", abs = 0, rel = 0},
   {"ends_standing", abs = 0, rel = 0},
-  {"mpc_iterations", abs = 0.02, rel = 0},
+  {"mpc_iterations", abs = 0.005, rel = 0},
 }
-local wholebody_signal_tolerances = {default = {abs = 1e-6, rel = 0.02}}
+local wholebody_signal_tolerances = {default = {abs = 1e-9, rel = 1e-3}}
 local balance_signals = {"robot.com[1]", "robot.com[2]", "sot.tau[2]", "sot.tau[3]", "vsa.tau[2]", "vsa.tau[3]",
                          "vsa.tau[22]", "vsa.stiffness[2]", "vsa.stiffness[3]", "robot.foot_wrenches[2]",
                          "robot.foot_wrenches[8]"}
@@ -88,25 +91,25 @@ local function balance(s)
   }
 end
 
--- The jump: the events (take-off, touchdown) may move by a tick across machines, so the
--- traces get a 2 ms warp and the event times an absolute allowance; the landing's
--- 10 kHz force peak is a single sample of an impact and varies most.
+-- The jump: take-off and touchdown are read on the 10 kHz force trace (two ticks
+-- allowed), the phases switch on the script's 1 ms polls, the impact's delay is searched
+-- in 1 ms steps (one step allowed); the landing's 10 kHz force peak is one sample of an
+-- impact on the stiff ground (2 %); the end's offset and speed are near zero (absolute).
+-- The traces get a 2 ms warp: an event a tick or a poll later still passes.
 local jump_metric_tolerances = {
-  default = {abs = 1e-6, rel = 0.02},
-  {"t_lift", abs = 2e-3, rel = 0}, {"t_land", abs = 2e-3, rel = 0}, {"flight_time", abs = 2e-3, rel = 0},
-  {"phase_.*", abs = 2e-3, rel = 0},
-  {"impact_delay_.*", abs = 2e-3, rel = 0},
-  {"peak_landing_force", abs = 0, rel = 0.1},
-  {"end_offset", abs = 1e-3, rel = 0},
-  {"end_speed", abs = 1e-3, rel = 0},
-  {"foot_clearance", abs = 2e-3, rel = 0},
+  default = {abs = 1e-9, rel = 1e-3},
+  {"t_lift", abs = 2e-4, rel = 0}, {"t_land", abs = 2e-4, rel = 0}, {"flight_time", abs = 2e-4, rel = 0},
+  {"phase_.*", abs = 1e-3, rel = 0},
+  {"impact_delay_.*", abs = 1e-3, rel = 0},
+  {"peak_landing_force", abs = 0, rel = 0.02},
+  {"end_offset", abs = 1e-5, rel = 0},
+  {"end_speed", abs = 1e-5, rel = 0},
   {"torque_worst_joint", abs = 0, rel = 0},
   {"mpc_faults", abs = 0, rel = 0}, {"sot_faults", abs = 0, rel = 0},
   {"compliance_fault", abs = 0, rel = 0}, {"ends_standing", abs = 0, rel = 0},
-  {"mpc_iterations", abs = 0.02, rel = 0},
-  {"r_sole_compliance_.*", abs = 0, rel = 0.05},
+  {"mpc_iterations", abs = 0.005, rel = 0},
 }
-local jump_signal_tolerances = {default = {abs = 1e-6, rel = 0.02}}
+local jump_signal_tolerances = {default = {abs = 1e-9, rel = 1e-3}}
 local function jump(s)
   local command = {"scripts/wholebody/jump.lua", "$out"}
   for _, a in ipairs(s.args) do command[#command + 1] = a end
