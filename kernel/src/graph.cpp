@@ -4,6 +4,7 @@
 #include "sotvsa/kernel/factory.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cctype>
 #include <cmath>
 #include <functional>
@@ -260,14 +261,33 @@ void Graph::tick_once() {
       else static_cast<OutputBase*>(s)->refresh(t);
     }
     check_stateful_input_sizes(t);
-    for (Entity* e : stateful_) e->sample(t);
-    for (Entity* e : stateful_) e->commit(t);
+    if (profiling_) {
+      for (Entity* e : stateful_) profile_state_call(*e, t, &Entity::sample);
+      for (Entity* e : stateful_) profile_state_call(*e, t, &Entity::commit);
+    } else {
+      for (Entity* e : stateful_) e->sample(t);
+      for (Entity* e : stateful_) e->commit(t);
+    }
   } catch (...) {
     if (tick_hooks_.after) tick_hooks_.after(tick_hooks_.context, t);
     throw;
   }
   if (tick_hooks_.after) tick_hooks_.after(tick_hooks_.context, t);
   ++now_;
+}
+
+// sample() or commit() timed as an output's compute is (OutputBase::compute_profiled):
+// exclusive time, what it made other entities compute charged to them.
+void Graph::profile_state_call(Entity& e, Tick t, void (Entity::*call)(Tick)) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  const std::int64_t saved_child = profile_child_ns_;
+  profile_child_ns_ = 0;
+  (e.*call)(t);
+  const std::int64_t elapsed = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count();
+  e.profile_ns_ += elapsed - profile_child_ns_;
+  e.profile_state_calls_ += 1;
+  profile_child_ns_ = saved_child + elapsed;
 }
 
 void Graph::step() { tick_once(); }

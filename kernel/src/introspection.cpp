@@ -56,11 +56,13 @@ std::string Graph::profile_report() const {
   std::int64_t total = 0;
   for (auto* e : sorted) total += e->profile_ns();
   char line[256];
-  std::snprintf(line, sizeof line, "%-24s %-18s %12s %10s %7s\n", "entity", "class", "computes", "us total", "share");
+  std::snprintf(line, sizeof line, "%-24s %-18s %12s %13s %10s %7s\n", "entity", "class", "computes",
+                "sample/commit", "us total", "share");
   os << line;
   for (auto* e : sorted) {
-    std::snprintf(line, sizeof line, "%-24s %-18s %12lld %10.1f %6.1f%%\n", e->name().c_str(),
-                  e->class_name().c_str(), static_cast<long long>(e->profile_computes()), e->profile_ns() / 1e3,
+    std::snprintf(line, sizeof line, "%-24s %-18s %12lld %13lld %10.1f %6.1f%%\n", e->name().c_str(),
+                  e->class_name().c_str(), static_cast<long long>(e->profile_computes()),
+                  static_cast<long long>(e->profile_state_calls()), e->profile_ns() / 1e3,
                   total ? 100.0 * static_cast<double>(e->profile_ns()) / static_cast<double>(total) : 0.0);
     os << line;
   }

@@ -8,17 +8,29 @@
 #include <cstdio>
 #include <ctime>
 #include <exception>
+#include <limits>
+#include <string>
 
 namespace sotvsa {
+
+double LatencyHistogram::lower_edge(int i) {
+  if (i <= kFineBins) return i * (kFineEnd / kFineBins);
+  return kFineEnd * std::pow(kRatio, i - kFineBins);
+}
 
 void LatencyHistogram::add(double us) {
   ++count;
   sum_us += us;
   if (us > max_us) max_us = us;
-  const auto bin = static_cast<long>(us * 10.0);
-  if (bin < 0) bins[0] += 1;
-  else if (bin >= kBins) ++overflow;
-  else bins[static_cast<std::size_t>(bin)] += 1;
+  if (!(us >= 0.0)) {  // negative (a clock step) or NaN: the first bin
+    bins[0] += 1;
+  } else if (us < kFineEnd) {
+    bins[static_cast<std::size_t>(us * (kFineBins / kFineEnd))] += 1;
+  } else {
+    const auto coarse = static_cast<long>(std::log(us / kFineEnd) / std::log(kRatio));
+    if (coarse >= kCoarseBins) ++overflow;
+    else bins[static_cast<std::size_t>(kFineBins + coarse)] += 1;
+  }
 }
 
 double LatencyHistogram::percentile(double p) const {
@@ -27,19 +39,33 @@ double LatencyHistogram::percentile(double p) const {
   std::uint64_t seen = 0;
   for (int i = 0; i < kBins; ++i) {
     seen += bins[static_cast<std::size_t>(i)];
-    if (seen >= target) return std::min((i + 1) / 10.0, max_us);  // bin edge, never past the max
+    if (seen >= target) return std::min(lower_edge(i + 1), max_us);  // bin edge, never past the max
   }
-  return max_us;
+  return std::numeric_limits<double>::infinity();  // in the overflow: beyond what was binned
 }
 
+namespace {
+// A duration in µs for a summary: "> 10 s" where a percentile lies beyond the histogram.
+std::string us_text(double us) {
+  if (std::isinf(us)) return "> 10 s";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f us", us);
+  return b;
+}
+}  // namespace
+
 std::string RunStats::summary() const {
-  char buf[512];
-  int n = std::snprintf(buf, sizeof buf, "%lld ticks in %.3f s; tick compute mean %.2f us, p99 %.1f us, max %.1f us",
-                        static_cast<long long>(ticks), wall_s, compute.mean(), compute.percentile(99), compute.max_us);
+  char buf[640];
+  int n = std::snprintf(buf, sizeof buf, "%lld ticks in %.3f s; tick compute mean %.2f us, p99 %s, max %.1f us",
+                        static_cast<long long>(ticks), wall_s, compute.mean(), us_text(compute.percentile(99)).c_str(),
+                        compute.max_us);
   if (realtime && n > 0 && n < static_cast<int>(sizeof buf))
     std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n),
-                  "; jitter mean %.1f us, p99 %.1f us, max %.1f us; %llu deadline misses", jitter.mean(),
-                  jitter.percentile(99), jitter.max_us, static_cast<unsigned long long>(deadline_misses));
+                  "; jitter mean %.1f us, p99 %s, max %.1f us; %llu deadline misses (%llu late ticks, %llu compute "
+                  "overruns)",
+                  jitter.mean(), us_text(jitter.percentile(99)).c_str(), jitter.max_us,
+                  static_cast<unsigned long long>(deadline_misses), static_cast<unsigned long long>(late_ticks),
+                  static_cast<unsigned long long>(compute_overruns));
   return buf;
 }
 
@@ -73,6 +99,7 @@ RunStats Graph::run(Tick n, const RunOptions& options) {
 void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>* stop_flag, RunStats& stats) {
   stats = RunStats{};
   stats.realtime = options.realtime;
+  run_deadline_misses_ = 0;
   realtime_run_ = options.realtime;
   struct ResetRealtime {  // also when a tick throws: later fast runs must not drop rows
     bool& flag;
@@ -131,12 +158,19 @@ void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>*
                   "an entity threw while computing; the graph stopped before this tick's state update");
     }
     const auto t1 = Clock::now();
-    stats.compute.add(micros(t1 - t0));
+    const double compute_us = micros(t1 - t0);
+    if (compute_us > stats.compute.max_us) stats.worst_tick = now_ - 1;
+    stats.compute.add(compute_us);
     ++stats.ticks;
     if (options.realtime) {
       deadline += period;
       if (t1 > deadline) {
-        ++stats.deadline_misses;
+        // Every deadline that passed before this tick was done: this tick's, and those
+        // of the ticks that could not start in time.
+        stats.deadline_misses += 1 + static_cast<std::uint64_t>((t1 - deadline) / period);
+        ++stats.late_ticks;
+        if (t1 - t0 > period) ++stats.compute_overruns;
+        run_deadline_misses_ = stats.deadline_misses;
         // More than a period late (a slow shell job, a stall): start again from now
         // rather than run the missed ticks back to back (a burst of commands).
         if (t1 - deadline > period) deadline = t1;

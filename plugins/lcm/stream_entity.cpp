@@ -139,7 +139,6 @@ void StreamEntity::forget_signal(const SignalBase& signal) {
 }
 
 void StreamEntity::prepare() {
-  run_t0_ = kNever;
   open_sink();
   relayout(graph().now());  // sizes may have changed since the last run
 }
@@ -167,14 +166,9 @@ void StreamEntity::sample(Tick t) {
   const bool signals_due = !streams_.empty() && t % divisor_ == 0;
   const bool status_due = !status_channel_.empty() && t % status_divisor_ == 0;
   const std::int64_t now_ns = monotonic_ns();
-  if (graph().realtime_run()) {
-    if (run_t0_ == kNever) {
-      run_t0_ = t;
-      run_wall0_ns_ = now_ns;
-    } else if (static_cast<double>(now_ns - run_wall0_ns_) > static_cast<double>(t - run_t0_ + 1) * dt_ * 1e9) {
-      ++deadline_misses_;
-    }
-  }
+  // The scheduler's own count (the deadlines missed so far, a stall counted once per
+  // period it lasted); 0 in a run as fast as possible.
+  deadline_misses_ = static_cast<std::int64_t>(graph().realtime_run() ? graph().run_deadline_misses() : 0);
   if (!signals_due && !status_due) return;
   double* row = ring_.slot();
   while (!row) {

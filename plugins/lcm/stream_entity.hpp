@@ -80,10 +80,7 @@ private:
   bool layout_ready_ = false;
   double dt_ = 1e-4;
 
-  // Deadline misses as the tick sees them (real-time runs): tick t is late when its
-  // sample phase starts after run start + (t - t0 + 1) dt, the scheduler's own rule.
-  Tick run_t0_ = kNever;
-  std::int64_t run_wall0_ns_ = 0;
+  // The run's deadline misses so far (Graph::run_deadline_misses), for the status.
   std::int64_t deadline_misses_ = 0;
   // Writer-side status bookkeeping (rate over the last status period).
   double last_status_tick_ = -1, last_status_wall_ = 0;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <chrono>
 #include <thread>
 #include <utility>
@@ -228,7 +229,9 @@ TEST(Scheduler, RealTimeRunTakesAboutTheRightWallTimeAndReportsJitter) {
 }
 
 TEST(Scheduler, RealTimeRunCountsDeadlineMisses) {
-  // Each tick computes for 3 ms at a 1 ms period: every tick misses its deadline.
+  // Each tick computes for 3 ms at a 1 ms period: every tick ends late, by at least two
+  // periods past its deadline, so each misses at least three deadlines (its own and
+  // those of the two ticks that could not start), and its own compute overran.
   Graph g(1e-3);
   auto& src = g.add<TickSource>("src");
   auto& slow = g.add<Scale>("slow");
@@ -238,7 +241,64 @@ TEST(Scheduler, RealTimeRunCountsDeadlineMisses) {
   RunOptions opt;
   opt.realtime = true;
   const RunStats st = g.run(20, opt);
-  EXPECT_EQ(st.deadline_misses, 20u);
+  EXPECT_EQ(st.late_ticks, 20u);
+  EXPECT_EQ(st.compute_overruns, 20u);
+  EXPECT_GE(st.deadline_misses, 60u);  // more on a loaded machine, never fewer
+}
+
+TEST(Scheduler, AStallCountsEveryDeadlineItMissed) {
+  // One tick of fifty stalls 30.5 ms at a 1 ms period: the deadlines of that tick and of
+  // the thirty that could not start are missed (the old count said 1), and the stall is
+  // the worst tick, at the graph tick where it happened (a 30 ms preemption of another
+  // tick would be needed to take its place).
+  Graph g(1e-3);
+  auto& src = g.add<TickSource>("src");
+  auto& stall = g.add<Scale>("stall");
+  g.plug(src.out, stall.u);
+  g.add_sink(stall.out);
+  RunOptions opt;
+  opt.realtime = true;
+  opt.progress_every = 1;
+  // The spin is set between ticks: on for tick 20 only.
+  opt.progress = [&](Tick done, Tick) { stall.spin_us = done == 20 ? 30500.0 : 0.0; };
+  const Tick start = g.now();
+  const RunStats st = g.run(50, opt);
+  EXPECT_GE(st.deadline_misses, 31u);
+  EXPECT_GE(st.late_ticks, 1u);
+  EXPECT_GE(st.compute_overruns, 1u);
+  EXPECT_EQ(st.worst_tick, start + 20);
+  EXPECT_GE(st.compute.max_us, 30500.0);
+  // The stall is in the histogram at its size (1 % bins above 1 ms), not clipped.
+  EXPECT_GE(st.compute.percentile(100), 30500.0);
+  EXPECT_EQ(st.compute.overflow, 0u);
+}
+
+TEST(Scheduler, LatencyHistogramMeasuresLongTicksToOnePercent) {
+  LatencyHistogram h;
+  for (int i = 0; i < 99; ++i) h.add(10.0);
+  h.add(12345.0);  // one 12.3 ms tick
+  EXPECT_NEAR(h.percentile(100), 12345.0, 1e-9);  // the max bounds the last bin
+  LatencyHistogram g;
+  for (int i = 0; i < 100; ++i) g.add(2000.0 + 100.0 * i);  // 2 .. 11.9 ms
+  EXPECT_NEAR(g.percentile(50), 6900.0, 0.01 * 6900.0);
+  EXPECT_NEAR(g.percentile(99), 11800.0, 0.01 * 11800.0);
+  for (int i = 0; i < LatencyHistogram::kBins; ++i)
+    EXPECT_LT(LatencyHistogram::lower_edge(i), LatencyHistogram::lower_edge(i + 1)) << i;
+  EXPECT_GT(LatencyHistogram::lower_edge(LatencyHistogram::kBins), 1e7);  // 10 s
+  EXPECT_NEAR(LatencyHistogram::lower_edge(LatencyHistogram::kFineBins), 1000.0, 1e-12);  // continuous at 1 ms
+}
+
+TEST(Scheduler, APercentileInTheOverflowIsNotReportedAsAValue) {
+  LatencyHistogram h;
+  h.add(1.0);
+  h.add(2e7);  // 20 s: beyond the histogram
+  h.add(3e7);
+  EXPECT_EQ(h.overflow, 2u);
+  EXPECT_TRUE(std::isinf(h.percentile(99)));  // not the max, not a bin edge
+  EXPECT_NEAR(h.percentile(33), 1.0, 0.11);
+  RunStats st;
+  st.compute = h;
+  EXPECT_THAT(st.summary(), HasSubstr("p99 > 10 s"));
 }
 
 TEST(Scheduler, LatencyHistogramPercentiles) {
@@ -250,7 +310,7 @@ TEST(Scheduler, LatencyHistogramPercentiles) {
   EXPECT_NEAR(h.percentile(99), 99.0, 0.11);
   EXPECT_EQ(h.max_us, 100.0);
   h.add(5000);
-  EXPECT_EQ(h.overflow, 1u);
+  EXPECT_EQ(h.overflow, 0u);  // 5 ms is binned (1 % wide bins from 1 ms to 10 s)
 }
 
 TEST(Scheduler, BackgroundRunAppliesAChangeBetweenTicks) {
@@ -399,6 +459,47 @@ TEST(Introspection, ProfilingAttributesExclusiveTimeToEachEntity) {
   EXPECT_LT(report.find("up "), report.find("down "));  // sorted by time, largest first
   g.reset_profile();
   EXPECT_EQ(up.profile_ns(), 0);
+}
+
+namespace {
+// A stateful entity whose sample() and commit() each spin for a while (the work a
+// simulator step or a tracer does outside any output's compute).
+class SlowState final : public Entity {
+public:
+  SlowState(Graph& g, std::string name) : Entity(g, std::move(name), "SlowState", "spins in sample and commit") {
+    set_stateful();
+  }
+  static void spin(double us) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::nanoseconds(static_cast<long>(us * 1e3));
+    while (std::chrono::steady_clock::now() < until) {
+    }
+  }
+  void sample(Tick t) override {
+    u(t);  // reads its source: that compute is charged to the source, not here
+    spin(300);
+  }
+  void commit(Tick) override { spin(200); }
+  Input<double>& u = add_input<double>("u", "read in sample");
+};
+}  // namespace
+
+TEST(Introspection, ProfilingChargesSampleAndCommitToTheirEntity) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  auto& up = g.add<Scale>("up");
+  up.spin_us = 1000;
+  g.plug(src.out, up.u);
+  auto& state = g.add<SlowState>("state");
+  g.plug(up.out, state.u);
+  g.set_profiling(true);
+  g.run(10);
+  g.set_profiling(false);
+  EXPECT_EQ(state.profile_state_calls(), 20);  // a sample and a commit per tick
+  EXPECT_EQ(state.profile_computes(), 0);
+  EXPECT_GE(state.profile_ns(), 10 * 500'000);
+  EXPECT_LT(state.profile_ns(), up.profile_ns());  // up's 1 ms computes are not charged to state
+  EXPECT_EQ(up.profile_computes(), 10);
+  EXPECT_THAT(g.profile_report(), HasSubstr("sample/commit"));
 }
 
 TEST(Introspection, ProfilingOffChargesNothing) {

@@ -72,10 +72,12 @@ public:
 
   // Parameter changes bump this; outputs recompute when it moved.
   const std::uint64_t& parameter_serial() const { return param_serial_; }
-  // Profiling: exclusive compute time spent in this entity's signals.
+  // Profiling: exclusive time spent in this entity's signals' computes and in its
+  // sample() and commit() calls.
   std::int64_t profile_ns() const { return profile_ns_; }
   std::int64_t profile_computes() const { return profile_computes_; }
-  void reset_profile() { profile_ns_ = profile_computes_ = 0; }
+  std::int64_t profile_state_calls() const { return profile_state_calls_; }
+  void reset_profile() { profile_ns_ = profile_computes_ = profile_state_calls_ = 0; }
 
 protected:
   template <class T, class Fn>
@@ -122,7 +124,7 @@ private:
   std::vector<Command> commands_;
   std::uint64_t param_serial_ = 1;
   bool stateful_ = false;
-  std::int64_t profile_ns_ = 0, profile_computes_ = 0;
+  std::int64_t profile_ns_ = 0, profile_computes_ = 0, profile_state_calls_ = 0;
 };
 
 namespace detail {

@@ -98,6 +98,9 @@ public:
   bool running() const { return running_.load(); }
   // True inside a real-time run: consumers of full rings drop instead of waiting.
   bool realtime_run() const { return realtime_run_; }
+  // Inside a real-time run, the deadlines it has missed so far (RunStats::deadline_misses),
+  // for an entity that reports it while the run goes on (read on the ticking thread).
+  std::uint64_t run_deadline_misses() const { return run_deadline_misses_; }
   RunStats last_run_stats() const;
   // Why the last background run stopped early on an error ("" if it did not): a tick
   // that throws ends the run, the graph stays usable.
@@ -131,6 +134,7 @@ private:
   void adopt(std::unique_ptr<Entity> entity);
   void check_no_cycle(OutputBase& from, InputBase& to) const;
   void tick_once();
+  void profile_state_call(Entity& e, Tick t, void (Entity::*call)(Tick));
   void check_stateful_input_sizes(Tick t);
   void drain_between_ticks();
   void run_loop(Tick n, const RunOptions& options, const std::atomic<bool>* stop_flag, RunStats& stats);
@@ -150,6 +154,7 @@ private:
   TickHooks tick_hooks_;
 
   bool realtime_run_ = false;
+  std::uint64_t run_deadline_misses_ = 0;
   bool profiling_ = false;
   std::int64_t profile_child_ns_ = 0;  // exclusive-time bookkeeping while profiling
 

@@ -22,15 +22,25 @@ struct RunOptions {
   Tick progress_every = 0;
 };
 
-// Microsecond histogram with a 0.1 µs bin up to 1 ms, and an overflow count.
+// Microsecond histogram: 0.1 µs bins up to 1 ms, then bins 1 % wide up to 10 s (a stall
+// is measured, not clipped), and an overflow count beyond. Fixed storage: adding a value
+// allocates nothing.
 struct LatencyHistogram {
-  static constexpr int kBins = 10000;
+  static constexpr int kFineBins = 10000;     // [0, 1 ms) in 0.1 µs
+  static constexpr double kFineEnd = 1000.0;  // µs
+  static constexpr double kRatio = 1.01;      // width of a coarse bin, relative
+  static constexpr int kCoarseBins = 926;     // [1 ms, 10 s): 1000 * 1.01^926 > 1e7 µs
+  static constexpr int kBins = kFineBins + kCoarseBins;
   std::array<std::uint32_t, kBins> bins{};
   std::uint64_t count = 0, overflow = 0;
   double max_us = 0.0, sum_us = 0.0;
   void add(double us);
   double mean() const { return count ? sum_us / static_cast<double>(count) : 0.0; }
-  double percentile(double p) const;  // in µs, bin resolution
+  // In µs: the upper edge of the bin holding the p-th percentile (never past the max);
+  // +inf when it lies beyond the histogram's 10 s (not a value it measured).
+  double percentile(double p) const;
+  // Bin i's range [lower_edge(i), lower_edge(i + 1)) in µs.
+  static double lower_edge(int i);
 };
 
 struct RunStats {
@@ -38,9 +48,17 @@ struct RunStats {
   double wall_s = 0.0;
   LatencyHistogram compute;  // time spent in each tick
   LatencyHistogram jitter;   // real time only: wake-up lateness vs the deadline
-  std::uint64_t deadline_misses = 0;  // real time only: ticks that ended after their period
+  // Real time only. A deadline is the end of a tick's period. deadline_misses counts the
+  // deadlines that passed without their tick done: a tick that ends 5.5 periods late
+  // missed 6 (the schedule then restarts from that tick's end rather than run the missed
+  // ticks back to back). late_ticks counts the ticks that ended after their deadline;
+  // compute_overruns those whose own compute took longer than a period (the others were
+  // late because they started late: a late wake-up, a slow between-ticks job).
+  std::uint64_t deadline_misses = 0;
+  std::uint64_t late_ticks = 0;
+  std::uint64_t compute_overruns = 0;
+  Tick worst_tick = -1;  // the graph's tick whose compute took compute.max_us
   bool realtime = false;
   std::string summary() const;
 };
-
 }  // namespace sotvsa
