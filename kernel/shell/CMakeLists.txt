@@ -5,6 +5,7 @@ add_library(sotvsa_lua SHARED
   lua_values.cpp
   lua_help.cpp
   lua_api.cpp
+  line_reader.cpp
   lua_shell.cpp)
 add_library(sotvsa::lua ALIAS sotvsa_lua)
 sotvsa_warnings(sotvsa_lua)

@@ -854,13 +854,7 @@ const luaL_Reg kApi[] = {
     {"profile", guarded<l_profile>},         {"help", guarded<l_help>},
     {"quit", guarded<l_quit>},               {nullptr, nullptr}};
 
-const char* const kNames[] = {"load_plugin", "plugins", "classes", "new", "get", "delete", "entities", "plug",
-                              "unplug", "set", "sink", "unsink", "period", "run", "start", "stop", "wait", "running", "now",
-                              "time", "dt", "trace", "dot", "profile", "help", "quit", "E", nullptr};
-
 }  // namespace
-
-const char* const* api_names() { return kNames; }
 
 void open_api(lua_State* L, Graph& graph) {
   lua_pushlightuserdata(L, &graph);

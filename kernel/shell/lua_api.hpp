@@ -9,7 +9,5 @@ class Graph;
 class LuaShell;
 namespace lua {
 void open_api(lua_State* L, Graph& graph);
-// Names of the API's global functions (for completion and help).
-const char* const* api_names();
 }  // namespace lua
 }  // namespace sotvsa

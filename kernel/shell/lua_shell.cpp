@@ -1,16 +1,18 @@
 #include "lua_shell.hpp"
 
+#include "line_reader.hpp"
 #include "lua_api.hpp"
 
 #include "sotvsa/kernel/factory.hpp"
 #include "sotvsa/kernel/graph.hpp"
+#include "sotvsa/kernel/plugin.hpp"
 
 #include <lua.hpp>
-#include <readline/history.h>
-#include <readline/readline.h>
+#include <dirent.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -56,8 +58,6 @@ int run_and_print(lua_State* L) {
   return 0;
 }
 
-LuaShell* completion_shell = nullptr;
-
 // Ctrl-C: stop the run in progress (foreground or background) after its current tick,
 // and interrupt the Lua code being run (as the standalone lua does, through a hook).
 // A second Ctrl-C before the shell is back at its prompt kills the process.
@@ -82,27 +82,6 @@ void on_interrupt(int sig) {
   [[maybe_unused]] const ssize_t w = ::write(STDERR_FILENO, note, sizeof note - 1);
   if (interrupt_graph) interrupt_graph->request_stop();
   if (interrupt_lua) lua_sethook(interrupt_lua, interrupt_hook, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
-}
-
-char* completion_generator(const char* text, int state) {
-  static std::vector<std::string> matches;
-  static std::size_t next = 0;
-  if (state == 0) {
-    matches = completion_shell ? completion_shell->completions(text) : std::vector<std::string>{};
-    next = 0;
-  }
-  if (next >= matches.size()) return nullptr;
-  return strdup(matches[next++].c_str());
-}
-
-char** attempted_completion(const char* text, int, int) {
-  rl_attempted_completion_over = 1;  // no file-name fallback
-  return rl_completion_matches(text, completion_generator);
-}
-
-std::string history_file() {
-  const char* home = std::getenv("HOME");
-  return home ? std::string(home) + "/.sotvsa_history" : "";
 }
 
 }  // namespace
@@ -187,33 +166,76 @@ bool LuaShell::run_chunk(const std::string& code, const std::string& chunk_name)
   return call_protected(0, 0);
 }
 
-std::vector<std::string> LuaShell::completions(const std::string& word) const {
+namespace {
+// The function whose string argument is being typed: "load_plugin(\"st" -> load_plugin.
+std::string string_argument_of(const std::string& line_so_far, const std::string& word) {
+  const std::string before = line_so_far.substr(0, line_so_far.size() - std::min(word.size(), line_so_far.size()));
+  if (before.empty() || (before.back() != '"' && before.back() != '\'')) return "";
+  std::size_t end = before.size() - 1;
+  while (end > 0 && before[end - 1] == ' ') --end;
+  if (end == 0 || before[end - 1] != '(') return "";
+  std::size_t begin = end - 1;
+  while (begin > 0 && (std::isalnum(static_cast<unsigned char>(before[begin - 1])) || before[begin - 1] == '_')) --begin;
+  return before.substr(begin, end - 1 - begin);
+}
+
+// Plugin names load_plugin() finds: the *.so files of its search path that locate()
+// (the loader's own naming rule) resolves by name.
+std::vector<std::string> loadable_plugins() {
+  const PluginLoader& loader = PluginLoader::instance();
+  std::set<std::string> names;
+  for (const std::string& dir : loader.search_path()) {
+    DIR* d = ::opendir(dir.c_str());
+    if (!d) continue;
+    while (const dirent* entry = ::readdir(d)) {
+      const std::string file = entry->d_name;
+      if (file.size() > 3 && file.ends_with(".so") && !loader.locate(file.substr(0, file.size() - 3)).empty())
+        names.insert(file.substr(0, file.size() - 3));
+    }
+    ::closedir(d);
+  }
+  return {names.begin(), names.end()};
+}
+}  // namespace
+
+std::vector<std::string> LuaShell::completions(const std::string& word, const std::string& line_so_far) const {
   std::set<std::string> out;
   auto offer = [&](const std::string& candidate) {
     if (candidate.compare(0, word.size(), word) == 0) out.insert(candidate);
   };
+  if (const std::string fn = string_argument_of(line_so_far, word); !fn.empty()) {
+    if (fn == "load_plugin")
+      for (const std::string& p : loadable_plugins()) offer(p);
+    if (fn == "new")
+      for (const EntityClass* c : EntityFactory::instance().classes()) offer(c->name);
+    return {out.begin(), out.end()};
+  }
   const auto sep = word.find_last_of(".:");
-  std::vector<Entity*> entities;
-  graph_.between_ticks([&] { entities = graph_.entities(); });
   if (sep != std::string::npos) {
-    // "knee." or "knee:" (or E.knee.): members of that entity
-    std::string head = word.substr(0, sep);
-    if (head.rfind("E.", 0) == 0) head = head.substr(2);
+    // "knee." or "knee:" (knee a variable holding an entity), or "E.knee.": its members
+    const std::string head = word.substr(0, sep);
     const char kind = word[sep];
     const std::string prefix = word.substr(0, sep + 1);
-    std::string entity_name = head;
-    // a Lua global holding an entity proxy: use its name
-    // raw access: completion runs outside any protected call, so no metamethod may run
-    lua_pushglobaltable(L_);
-    lua_pushlstring(L_, head.data(), head.size());
-    lua_rawget(L_, -2);
-    if (lua_type(L_, -1) == LUA_TUSERDATA && luaL_testudata(L_, -1, "sotvsa.entity"))
-      entity_name = static_cast<const char*>(lua_touserdata(L_, -1));
-    lua_pop(L_, 2);
     if (head == "E") {
-      for (Entity* e : entities) offer("E." + e->name());
+      if (kind == '.')
+        graph_.between_ticks([&] {
+          for (Entity* e : graph_.entities()) offer("E." + e->name());
+        });
       return {out.begin(), out.end()};
     }
+    std::string entity_name;
+    if (head.rfind("E.", 0) == 0 && head.find('.', 2) == std::string::npos) {
+      entity_name = head.substr(2);
+    } else if (head.find_first_of(".:") == std::string::npos) {
+      // raw access: completion runs outside any protected call, so no metamethod may run
+      lua_pushglobaltable(L_);
+      lua_pushlstring(L_, head.data(), head.size());
+      lua_rawget(L_, -2);
+      if (lua_type(L_, -1) == LUA_TUSERDATA && luaL_testudata(L_, -1, "sotvsa.entity"))
+        entity_name = static_cast<const char*>(lua_touserdata(L_, -1));
+      lua_pop(L_, 2);
+    }
+    if (entity_name.empty()) return {};  // not an entity: nothing there would work
     graph_.between_ticks([&] {
       Entity* e = graph_.find(entity_name);
       if (!e) return;
@@ -226,10 +248,8 @@ std::vector<std::string> LuaShell::completions(const std::string& word) const {
     });
     return {out.begin(), out.end()};
   }
-  for (Entity* e : entities) offer(e->name());
-  for (const char* const* n = lua::api_names(); *n; ++n) offer(*n);
-  for (const EntityClass* c : EntityFactory::instance().classes()) offer(c->name);
-  // Lua globals (print, math, user variables)
+  // Lua globals: the API, print, math, the user's variables (an entity's name alone is
+  // not a variable: E.name reaches it)
   lua_pushglobaltable(L_);
   lua_pushnil(L_);
   while (lua_next(L_, -2) != 0) {
@@ -241,54 +261,51 @@ std::vector<std::string> LuaShell::completions(const std::string& word) const {
 }
 
 void LuaShell::repl() {
-  const bool tty = isatty(STDIN_FILENO);
-  const std::string hist = history_file();
-  if (tty) {
-    completion_shell = this;
-    rl_attempted_completion_function = attempted_completion;
-    rl_completer_word_break_characters = const_cast<char*>(" \t\n\"'`@$><=;|&{(,+-*/%^#~[]");
-    if (!hist.empty()) read_history(hist.c_str());
-    std::printf("sotvsa shell (Lua 5.4). help() for the API, Tab to complete, Ctrl-D to leave.\n");
-  }
-  auto read_line = [&](const char* prompt, std::string& line) -> bool {
-    if (tty) {
-      char* raw = readline(prompt);
-      if (!raw) return false;
-      line = raw;
-      std::free(raw);
-      return true;
-    }
-    return static_cast<bool>(std::getline(std::cin, line));
+  LineReader reader([this](const std::string& line_so_far, const std::string& word) {
+    return completions(word, line_so_far);
+  });
+  if (reader.terminal())
+    std::printf("sotvsa shell (Lua 5.4). help() for the API, Tab to complete, Ctrl-C clears the line, "
+                "Ctrl-D leaves.\n");
+  // Ctrl-C at a prompt also stops a background run (after its tick), as during a command.
+  auto interrupted = [this] {
+    if (!graph_.running()) return;
+    graph_.request_stop();
+    std::fprintf(stderr, "(stopping the background run after this tick)\n");
   };
   std::string line;
-  while (!quit_requested(L_) && read_line("> ", line)) {
+  while (!quit_requested(L_)) {
+    const LineReader::Status read = reader.read("> ", line);
+    if (read == LineReader::Status::End) break;
+    if (read == LineReader::Status::Interrupted) {
+      interrupted();
+      continue;
+    }
     if (line.empty()) continue;
     std::string chunk = line;
     // An expression prints its value ("knee.tau(10)"); otherwise a statement, perhaps on
     // several lines.
     std::string as_expr = "return " + chunk;
     int status = luaL_loadbuffer(L_, as_expr.data(), as_expr.size(), "=stdin");
+    LineReader::Status more_status = LineReader::Status::Line;
     if (status != LUA_OK) {
       lua_pop(L_, 1);
       status = luaL_loadbuffer(L_, chunk.data(), chunk.size(), "=stdin");
-      bool abandoned = false;
       while (incomplete(L_, status)) {
-        std::string more;
-        if (!read_line(">> ", more)) {  // EOF inside a statement: drop it
-          lua_pop(L_, 1);
-          abandoned = true;
-          break;
-        }
         lua_pop(L_, 1);
+        std::string more;
+        more_status = reader.read(">> ", more);
+        if (more_status != LineReader::Status::Line) break;  // Ctrl-C or EOF: the statement is dropped
         chunk += "\n" + more;
         status = luaL_loadbuffer(L_, chunk.data(), chunk.size(), "=stdin");
       }
-      if (abandoned) break;
     }
-    if (tty) {
-      add_history(chunk.c_str());
-      if (!hist.empty()) append_history(1, hist.c_str());
+    if (more_status == LineReader::Status::End) break;
+    if (more_status == LineReader::Status::Interrupted) {
+      interrupted();
+      continue;
     }
+    reader.remember(chunk);
     if (status != LUA_OK) {
       std::fprintf(stderr, "error: %s\n", lua_tostring(L_, -1));
       std::fflush(stderr);
@@ -302,7 +319,7 @@ void LuaShell::repl() {
     call_protected(1, 0);
     report_background_failure();
   }
-  if (tty) std::printf("\n");
+  if (reader.terminal()) std::printf("\n");
 }
 
 }  // namespace sotvsa

@@ -29,9 +29,12 @@ public:
   // Interactive loop (readline on a terminal, plain lines otherwise). Returns at EOF or quit().
   void repl();
 
-  // Completion candidates for a word being typed: entity names, API functions, class
-  // names, Lua globals; after "e." or "e:" the signals, parameters and commands of e.
-  std::vector<std::string> completions(const std::string& word) const;
+  // Completion candidates for a word being typed, only names that work where they are
+  // typed: Lua globals (the API, variables); after "e." or "e:" (e a variable holding an
+  // entity, or E.name) the signals, parameters and commands of e; after E. the entity
+  // names; inside load_plugin(" the plugins found, inside new(" the classes.
+  // `line_so_far` is the line up to the word.
+  std::vector<std::string> completions(const std::string& word, const std::string& line_so_far = {}) const;
 
   lua_State* state() const { return L_; }
   Graph& graph() const { return graph_; }

@@ -11,7 +11,9 @@
 #include <csignal>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 namespace {
@@ -188,7 +190,8 @@ TEST(Shell, HelpDescribesAnEntity) {
   EXPECT_NE(r.out.find("frequency (double) = 1"), std::string::npos) << r.out;
 }
 
-// Tab completion needs a terminal: run the shell on a pseudo-terminal and type.
+// The interactive shell needs a terminal: run it on a pseudo-terminal and type, as a
+// user does (Ctrl-C is the byte 0x03, which the terminal turns into SIGINT).
 std::string read_for(int fd, std::chrono::milliseconds how_long, const std::string& until = {}) {
   std::string out;
   const auto end = std::chrono::steady_clock::now() + how_long;
@@ -205,43 +208,157 @@ std::string read_for(int fd, std::chrono::milliseconds how_long, const std::stri
   return out;
 }
 
-TEST(Shell, TabCompletesEntityMembersOnATerminal) {
-  int master = -1;
-  const pid_t pid = forkpty(&master, nullptr, nullptr, nullptr);
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    setenv("HOME", ::testing::TempDir().c_str(), 1);  // history file in a scratch folder
-    setenv("TERM", "dumb", 1);
-    execl(kShell.c_str(), kShell.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
+// A scratch folder per test, for HOME (the history file) and traces.
+std::string scratch_dir(const std::string& what) {
+  std::string templ = ::testing::TempDir() + "sotvsa_" + what + "_XXXXXX";
+  const char* made = mkdtemp(templ.data());
+  return made ? std::string(made) : std::string();
+}
+
+class Terminal {
+public:
+  explicit Terminal(const std::string& home) {
+    pid_ = forkpty(&master_, nullptr, nullptr, nullptr);
+    if (pid_ == 0) {
+      setenv("HOME", home.c_str(), 1);
+      setenv("TERM", "dumb", 1);
+      execl(kShell.c_str(), kShell.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    seen_ = read_for(master_, std::chrono::milliseconds(5000), "> ");
   }
-  read_for(master, std::chrono::milliseconds(3000), "> ");
-  const std::string setup = "load_plugin('std'); sine = new('Sine', 'sine', {frequency = 7})\n";
-  ASSERT_GT(write(master, setup.data(), setup.size()), 0);
-  read_for(master, std::chrono::milliseconds(3000), "> ");
-  const std::string typed = "sine.freq\t";  // Tab: completes to sine.frequency
-  ASSERT_GT(write(master, typed.data(), typed.size()), 0);
-  std::string out = read_for(master, std::chrono::milliseconds(500));
-  ASSERT_GT(write(master, "\n", 1), 0);
-  out += read_for(master, std::chrono::milliseconds(3000), "7.0");
+  ~Terminal() {
+    if (pid_ > 0 && !exited_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, &status_, 0);
+    }
+    if (master_ >= 0) close(master_);
+  }
+  bool started() const { return pid_ > 0 && seen_.find("> ") != std::string::npos; }
+  void type(const std::string& keys) { ASSERT_EQ(write(master_, keys.data(), keys.size()), static_cast<ssize_t>(keys.size())); }
+  // What the terminal shows until `until` appears (or the time is up).
+  std::string read_until(const std::string& until, int ms = 5000) {
+    const std::string out = read_for(master_, std::chrono::milliseconds(ms), until);
+    seen_ += out;
+    return out;
+  }
+  std::string read_a_while(int ms) { return read_until({}, ms); }
+  const std::string& seen() const { return seen_; }
+  // quit() and the exit status, or -1 if it did not leave within 5 s or was killed.
+  int quit() {
+    type("quit()\n");
+    for (int i = 0; i < 500 && !exited_; ++i) {
+      seen_ += read_for(master_, std::chrono::milliseconds(10));  // drain the terminal
+      exited_ = waitpid(pid_, &status_, WNOHANG) == pid_;
+      if (!exited_) usleep(10000);  // read_for returns at once once the terminal is closed
+    }
+    if (!exited_) return -1;
+    return WIFEXITED(status_) ? WEXITSTATUS(status_) : -1;
+  }
+
+private:
+  pid_t pid_ = -1;
+  int master_ = -1;
+  int status_ = 0;
+  bool exited_ = false;
+  std::string seen_;
+};
+
+TEST(Shell, TabCompletesEntityMembersOnATerminal) {
+  Terminal term(::testing::TempDir());
+  ASSERT_TRUE(term.started()) << term.seen();
+  term.type("load_plugin('std'); sine = new('Sine', 'sine', {frequency = 7})\n");
+  term.read_until("> ");
+  term.type("sine.freq\t");  // Tab: completes to sine.frequency
+  std::string out = term.read_a_while(500);
+  term.type("\n");
+  out += term.read_until("7.0");
   EXPECT_NE(out.find("sine.frequency"), std::string::npos) << out;  // the completed word, echoed
   EXPECT_NE(out.find("7.0"), std::string::npos) << out;             // and its value
-  const std::string quit = "quit()\n";
-  ASSERT_GT(write(master, quit.data(), quit.size()), 0);
-  // Never hang the suite on a shell that did not leave: wait 5 s, then kill it.
-  int status = 0;
-  bool exited = false;
-  for (int i = 0; i < 500 && !exited; ++i) {
-    read_for(master, std::chrono::milliseconds(10));  // drain the terminal
-    exited = waitpid(pid, &status, WNOHANG) == pid;
-    if (!exited) usleep(10000);  // read_for returns at once once the terminal is closed
+  EXPECT_EQ(term.quit(), 0) << "the shell did not leave on quit(): " << term.seen();
+}
+
+// Completion offers only what works where it is typed: an entity whose name is no Lua
+// variable is reached as E.name (its bare name was offered, and `trace_run:close()`
+// failed); plugin names inside load_plugin(" (none were offered).
+TEST(Shell, CompletionOffersOnlyNamesThatWorkAndThePlugins) {
+  const std::string dir = scratch_dir("complete");
+  Terminal term(dir);
+  ASSERT_TRUE(term.started()) << term.seen();
+  term.type("load_plugin('std'); s = new('Sine', 's'); trace{s.out, file = '" + dir + "/run.csv'}\n");
+  term.read_until("> ");
+  term.type("trace_r\t");
+  std::string bare = term.read_a_while(500);
+  term.type("\x03");  // Ctrl-C: the line is dropped
+  term.read_until("^C\r\n> ");
+  term.type("E.trace_r\t");
+  std::string through_e = term.read_a_while(500);
+  term.type("\x03");
+  term.read_until("^C\r\n> ");
+  term.type("load_plugin(\"st\t");
+  std::string plugin = term.read_a_while(500);
+  term.type("\x03");
+  term.read_until("^C\r\n> ");
+  EXPECT_EQ(bare.find("trace_run"), std::string::npos) << bare;
+  EXPECT_NE(through_e.find("E.trace_run"), std::string::npos) << through_e;
+  EXPECT_NE(plugin.find("load_plugin(\"std"), std::string::npos) << plugin;
+  EXPECT_EQ(term.quit(), 0) << term.seen();
+}
+
+// Ctrl-C at the prompt clears the half-typed line, as bash and python do: the shell
+// neither dies (it died with status 130 on a fresh shell, and at the second Ctrl-C
+// after a command) nor glues the dropped text to the next line.
+TEST(Shell, CtrlCAtThePromptClearsTheLineAndNeverKillsTheShell) {
+  Terminal term(scratch_dir("ctrlc"));
+  ASSERT_TRUE(term.started()) << term.seen();
+  term.type("print('glued");
+  term.read_a_while(200);
+  term.type("\x03");
+  EXPECT_NE(term.read_until("^C\r\n> ").find("^C\r\n> "), std::string::npos) << term.seen();  // a fresh prompt
+  term.type("\x03");
+  term.read_until("^C\r\n> ");
+  term.type("\x03");  // a second and a third Ctrl-C at the prompt
+  term.read_until("^C\r\n> ");
+  term.type("print('after')\n");
+  const std::string after = term.read_until("after\r\n> ");
+  EXPECT_NE(after.find("\r\nafter\r\n"), std::string::npos) << term.seen();
+  EXPECT_EQ(after.find("glued"), std::string::npos) << after;
+  // In a statement of several lines, Ctrl-C drops the whole statement.
+  term.type("for i = 1, 2 do\n");
+  term.read_until(">> ");
+  term.type("\x03");
+  term.read_until("^C\r\n> ");
+  term.type("print('fresh')\n");
+  const std::string fresh = term.read_until("fresh\r\n> ");
+  EXPECT_NE(fresh.find("\r\nfresh\r\n"), std::string::npos) << term.seen();
+  EXPECT_EQ(fresh.find("error"), std::string::npos) << fresh;
+  EXPECT_EQ(term.quit(), 0) << term.seen();
+}
+
+// The history file is created when missing (it was written only if it existed); a home
+// that cannot hold it is a warning and the shell works.
+TEST(Shell, TheHistoryFileIsCreatedWhenMissing) {
+  const std::string home = scratch_dir("history");
+  {
+    Terminal term(home);
+    ASSERT_TRUE(term.started()) << term.seen();
+    term.type("print(40 + 2)\n");
+    term.read_until("42");
+    EXPECT_EQ(term.quit(), 0) << term.seen();
   }
-  if (!exited) {
-    kill(pid, SIGKILL);
-    waitpid(pid, &status, 0);
-  }
-  close(master);
-  EXPECT_TRUE(exited) << "the shell did not leave on quit()";
+  std::ifstream history(home + "/.sotvsa_history");
+  std::string all((std::istreambuf_iterator<char>(history)), std::istreambuf_iterator<char>());
+  EXPECT_NE(all.find("print(40 + 2)"), std::string::npos) << "history: '" << all << "'";
+}
+
+TEST(Shell, AnUnwritableHomeIsAWarningNotAFailure) {
+  Terminal term("/nonexistent_home_for_sotvsa");
+  ASSERT_TRUE(term.started()) << term.seen();
+  EXPECT_NE(term.seen().find("cannot write /nonexistent_home_for_sotvsa/.sotvsa_history"), std::string::npos)
+      << term.seen();
+  term.type("print(6 * 7)\n");
+  EXPECT_NE(term.read_until("42").find("42"), std::string::npos) << term.seen();
+  EXPECT_EQ(term.quit(), 0) << term.seen();
 }
 
 }  // namespace
