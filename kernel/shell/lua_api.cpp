@@ -467,7 +467,25 @@ int l_run(lua_State* L) {
   }
   const RunStats stats = g.run(r.ticks, r.options);
   push_stats(L, stats);
-  return 1;
+  // A foreground run ends early only when stopped (Ctrl-C, SIGTERM; an error throws).
+  if (stats.ticks == r.ticks) return 1;
+  // Interrupted: the error is the statistics, so what ran is not lost
+  // (pcall(run, ...) returns them; the shell prints their summary).
+  lua_pushinteger(L, r.ticks);
+  lua_setfield(L, -2, "requested");
+  lua_pushboolean(L, 1);
+  lua_setfield(L, -2, "interrupted");
+  luaL_where(L, 1);
+  const std::string where = lua_tostring(L, -1);
+  lua_pop(L, 1);
+  const std::string summary = where + "run interrupted at tick " + std::to_string(g.now()) + " after " +
+                              std::to_string(stats.ticks) + " of " + std::to_string(r.ticks) + " ticks: " +
+                              stats.summary() + " (the graph and its traces are kept; run again to go on)";
+  lua_pushstring(L, summary.c_str());
+  lua_setfield(L, -2, "summary");
+  // The interrupt's hook would raise again inside the error handler: this error is it.
+  lua_sethook(L, nullptr, 0, 0);
+  return kRaiseTop;
 }
 
 int l_start(lua_State* L) {

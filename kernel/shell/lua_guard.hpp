@@ -25,18 +25,23 @@ inline void raw_field(lua_State* L, int table, const char* key) {
   lua_rawget(L, table);
 }
 
+// What a guarded function returns to raise the value on top of the stack (e.g. a table
+// carrying what an interrupted run measured) as its Lua error, once its C++ frames are gone.
+constexpr int kRaiseTop = -1;
+
 template <lua_CFunction F>
 int guarded(lua_State* L) {
   {
     std::string message;
     try {
-      return F(L);
+      const int results = F(L);
+      if (results != kRaiseTop) return results;
     } catch (const std::exception& e) {
       message = e.what();
+      push_error_message(L, message.c_str());
     } catch (...) {
-      message = "unknown C++ exception";
+      push_error_message(L, "unknown C++ exception");
     }
-    push_error_message(L, message.c_str());
   }
   return lua_error(L);
 }

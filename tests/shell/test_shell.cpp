@@ -335,6 +335,25 @@ TEST(Shell, CtrlCAtThePromptClearsTheLineAndNeverKillsTheShell) {
   EXPECT_EQ(term.quit(), 0) << term.seen();
 }
 
+// Ctrl-C during run{} stops the run after its tick and the shell goes on; the error
+// carries what the run measured (it said only "interrupted").
+TEST(Shell, CtrlCDuringARunStopsItAndKeepsItsStatistics) {
+  Terminal term(scratch_dir("ctrlc_run"));
+  ASSERT_TRUE(term.started()) << term.seen();
+  term.type("load_plugin('std'); i = new('Integrator', 'i'); i.u = 1; sink(i.x)\n");
+  term.read_until("> ");
+  term.type("run{seconds = 1e5, progress = false}\n");
+  term.read_a_while(500);
+  term.type("\x03");
+  const std::string out = term.read_until("> ");
+  EXPECT_NE(out.find("run interrupted at tick "), std::string::npos) << out;
+  EXPECT_NE(out.find(" of 1000000000 ticks: "), std::string::npos) << out;
+  EXPECT_NE(out.find("tick compute mean"), std::string::npos) << out;
+  term.type("print('ran', now() > 0)\n");
+  EXPECT_NE(term.read_until("ran\ttrue").find("ran\ttrue"), std::string::npos) << term.seen();
+  EXPECT_EQ(term.quit(), 0) << term.seen();
+}
+
 // The history file is created when missing (it was written only if it existed); a home
 // that cannot hold it is a warning and the shell works.
 TEST(Shell, TheHistoryFileIsCreatedWhenMissing) {
