@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 namespace {
 
@@ -165,6 +166,71 @@ TEST(JointStageGraph, AWrongSizeStateIsRefusedWhenPlugged) {
     EXPECT_NE(std::string(e.what()).find("cannot plug sim.tau (vector[1]) into mpc.x (vector[4])"), std::string::npos)
         << e.what();
   }
+}
+
+// A source of unfixed size (a Gain with a scalar k) passes the plug check; a vector[3]
+// then reaching the vector[1] tau_ref is a fault whose diagnosis names the input and both
+// sizes (the MPC took the first element and said "ok").
+TEST(JointStageGraph, AWrongSizeArrivingAtRunTimeFaultsAndTheDiagnosisSaysWhy) {
+  Loop l;
+  build(l, "AwAS", 1.0);
+  Graph& g = l.graph;
+  auto& three = g.create("Sine", "three");
+  three.set_parameter("size", Value(std::int64_t{3}));
+  g.create("Gain", "pass");
+  g.plug("three.out", "pass.u");
+  g.plug("pass.out", "mpc.tau_ref");
+  g.add_sink(g.signal("mpc.fault"));
+  g.run(5);
+  EXPECT_TRUE(std::get<bool>(g.signal("mpc.fault").value_at(g.now())));
+  EXPECT_TRUE(std::get<Eigen::VectorXd>(g.signal("mpc.motor_accel").value_at(g.now())).allFinite());
+  const std::string why = std::get<std::string>(*l.mpc->call("diagnosis", {}));
+  EXPECT_NE(why.find("input mpc.tau_ref got a vector[3] from pass.out but needs a vector[1]"), std::string::npos) << why;
+  g.plug("ref.out", "mpc.tau_ref");  // the right size again: the fault clears
+  g.run(5);
+  EXPECT_FALSE(std::get<bool>(g.signal("mpc.fault").value_at(g.now())));
+  EXPECT_EQ(std::get<std::string>(*l.mpc->call("diagnosis", {})), "ok");
+}
+
+// A stiffness reference the actuator cannot reach is refused when set, naming the input,
+// the value and the range (K_ref = -100 was accepted and drove the spring to a bound);
+// NaN (free stiffness) and a reachable value are taken.
+TEST(JointStageGraph, AnUnreachableStiffnessReferenceIsRefusedWithItsRange) {
+  Loop l;
+  build(l, "AwAS", 1.0);
+  Graph& g = l.graph;
+  for (double bad : {-100.0, 0.0, 1e12, std::numeric_limits<double>::infinity()}) {
+    try {
+      g.set_constant(g.signal("mpc.K_ref"), Value(bad));
+      ADD_FAILURE() << "K_ref = " << bad << " was accepted";
+    } catch (const sotvsa::Error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("cannot set mpc.K_ref: joint 0 (AwAS) asks "), std::string::npos) << m;
+      EXPECT_NE(m.find("outside its range ["), std::string::npos) << m;
+      EXPECT_NE(m.find("or NaN for a free stiffness"), std::string::npos) << m;
+    }
+  }
+  g.set_constant(g.signal("mpc.K_ref"), Value(700.0));
+  g.set_constant(g.signal("mpc.K_ref"), Value(std::nan("")));
+}
+
+// bandwidth = math.huge was refused by the solver's settings with a message that named
+// neither the parameter nor the value.
+TEST(JointStageGraph, AnInfiniteBandwidthIsRefusedNamingTheParameterAndTheValue) {
+  Loop l;
+  build(l, "AwAS", 1.0);
+  try {
+    l.mpc->set_parameter("bandwidth", Value(std::numeric_limits<double>::infinity()));
+    FAIL() << "an infinite bandwidth was accepted";
+  } catch (const sotvsa::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot set mpc.bandwidth to inf: bandwidth must be finite and > 0"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(std::get<double>(l.mpc->get_parameter("bandwidth")), 1000.0) << "it keeps its value";
+  // the same class of hole in the simulator: an infinite inertia, damping or deflection
+  for (const char* p : {"inertia", "damping", "x1", "x2"})
+    EXPECT_THROW(l.sim->set_parameter(p, Value(std::numeric_limits<double>::infinity())), sotvsa::Error) << p;
 }
 
 TEST(JointStageGraph, AnUnknownActuatorModelIsRefusedWithTheChoices) {

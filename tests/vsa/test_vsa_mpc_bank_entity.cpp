@@ -254,6 +254,33 @@ TEST(VsaMpcBankEntity, ANonFiniteReferenceFaultsItsJointOnlyAndAWrongSizeEveryJo
   g.run(5);
   EXPECT_EQ(read<VectorXd>(g, "bank.faults"), VectorXd::Ones(kJoints));
   EXPECT_TRUE(all_finite());
+  // ... and the diagnosis names the input and both sizes (it said "a non-finite input").
+  EXPECT_NE(diagnosis().find("input bank.tau_ref got a vector[3] from short_ref.out but needs a vector[5]"),
+            std::string::npos)
+      << diagnosis();
+}
+
+// A stiffness reference a joint's actuator cannot reach is refused when set, naming the
+// joint, its model, the value and the range (-100, 0 and 1e12 were accepted; the joint's
+// torque went to 0); the old references stay.
+TEST(VsaMpcBankEntity, UnreachableStiffnessReferencesAreRefusedNamingEachJoint) {
+  BankLoop loop;
+  Graph& g = loop.g;
+  const VectorXd bad = (VectorXd(kJoints) << -100, NAN, 1e12, 0, 300).finished();
+  try {
+    g.set_constant(g.signal("bank.K_ref"), Value(bad));
+    FAIL() << "accepted";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("cannot set bank.K_ref: joint 0 (AwAS) asks -100 N m/rad, outside its range ["),
+              std::string::npos) << m;
+    EXPECT_NE(m.find("joint 2 (AwAS) asks 1e+12 N m/rad"), std::string::npos) << m;
+    EXPECT_NE(m.find("joint 3 (AwAS) asks 0 N m/rad"), std::string::npos) << m;
+    EXPECT_EQ(m.find("joint 1"), std::string::npos) << "NaN is a free stiffness: " << m;
+    EXPECT_EQ(m.find("joint 4"), std::string::npos) << "300 N m/rad is in MACCEPA's range: " << m;
+  }
+  const VectorXd kept = read<VectorXd>(g, "bank.K_ref");
+  EXPECT_EQ(kept[2], kStiffnessRef[2]) << "the refused references are not taken";
 }
 
 TEST(VsaMpcBankEntity, UnpluggingTheStackedCommandsReturnsTheArrayToItsPerJointInputs) {

@@ -2,6 +2,7 @@
 sotvsa_add_plugin(vsa SOURCES
   plugin.cpp
   actuator_choice.cpp
+  stiffness_reference.cpp
   vsa_simulator_entity.cpp
   mpc_tuning_entity.cpp
   vsa_mpc_entity.cpp

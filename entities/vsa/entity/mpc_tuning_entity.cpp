@@ -21,12 +21,13 @@ MpcTuningEntity::MpcTuningEntity(Graph& g, std::string name, std::string class_n
                 }, [this] { configure(); });
   add_parameter("bandwidth", bandwidth_, "closed-loop bandwidth the default weights are sized for [rad/s]",
                 [where](const double& b) {
-                  if (!(b > 0)) throw Error("bandwidth must be > 0", where + "bandwidth");
+                  if (!(b > 0 && std::isfinite(b))) throw Error("bandwidth must be finite and > 0", where + "bandwidth");
                 }, [this] { configure(); });
   add_parameter("w_K", stiffness_weight_,
                 "stiffness-error weight where K_ref is finite (NaN: 10 / K0^2, a 10 % error costs ~0.3 N m)",
                 [where](const double& w) {
-                  if (!(std::isnan(w) || w >= 0)) throw Error("w_K must be >= 0 (or NaN for the default)", where + "w_K");
+                  if (!(std::isnan(w) || (w >= 0 && std::isfinite(w))))
+                    throw Error("w_K must be finite and >= 0 (or NaN for the default)", where + "w_K");
                 }, [this] { configure(); });
   add_parameter("accel_curvature", accel_curvature_,
                 "c of the smooth part of the stiffness motor's acceleration barrier (0: the C^2 barrier alone, "
@@ -36,6 +37,26 @@ MpcTuningEntity::MpcTuningEntity(Graph& g, std::string name, std::string class_n
                     throw Error("accel_curvature must be finite and >= 0", where + "accel_curvature");
                 }, [this] { configure(); });
   add_parameter("feedforward", feedforward_, "add the ddq input to the motor-1 commands (link motion)");
+}
+
+bool MpcTuningEntity::inputs_sized(std::initializer_list<InputSize> inputs) {
+  wrong_input_ = nullptr;
+  for (const InputSize& in : inputs)
+    if (in.given != in.expected) {
+      wrong_input_ = &in.input;
+      wrong_given_ = in.given;
+      wrong_expected_ = in.expected;
+      return false;
+    }
+  return true;
+}
+
+std::string MpcTuningEntity::size_fault() const {
+  if (!wrong_input_) return "";
+  const std::string source = wrong_input_->source() ? wrong_input_->source()->path() : "its constant";
+  return "input " + wrong_input_->path() + " got a vector[" + std::to_string(wrong_given_) + "] from " + source +
+         " but needs a vector[" + std::to_string(wrong_expected_) +
+         "]: the MPC holds a safe command; plug an output of that size (a Selection picks elements)";
 }
 
 VsaMpcSettings MpcTuningEntity::settings_for(const ActuatorModel& model) const {

@@ -10,6 +10,7 @@
 #include "sotvsa/kernel/entity.hpp"
 
 #include <cstdint>
+#include <initializer_list>
 #include <limits>
 #include <string>
 
@@ -28,11 +29,28 @@ protected:
   // stiffness at the model's nominal point: a 10 % error costs like ~0.3 N m).
   double stiffness_weight_for(const ActuatorModel& model) const;
 
+  // An input whose value arrived with the wrong size (from a source of unfixed size: the
+  // entity checks sizes itself, so that a wrong one is a fault that keeps the graph
+  // running, not an exception in the tick).
+  struct InputSize {
+    const InputBase& input;
+    Eigen::Index given, expected;
+  };
+  // True when every input has its expected size; else remembers the first that does not
+  // for size_fault(). Allocates nothing: called every tick.
+  bool inputs_sized(std::initializer_list<InputSize> inputs);
+  // What diagnosis() says about the last solve's input sizes: "" when they fitted.
+  std::string size_fault() const;
+
   std::int64_t horizon_ = 25, max_iterations_ = 50;
   double bandwidth_ = 1000.0;
   double stiffness_weight_ = std::numeric_limits<double>::quiet_NaN();
   double accel_curvature_ = VsaCostWeights{}.accel_barrier_curvature[1];
   bool feedforward_ = true;
+
+private:
+  const InputBase* wrong_input_ = nullptr;
+  Eigen::Index wrong_given_ = 0, wrong_expected_ = 0;
 };
 
 }  // namespace sotvsa::vsa

@@ -25,6 +25,7 @@
 
 #include "actuator_choice.hpp"
 #include "mpc_tuning_entity.hpp"
+#include "stiffness_reference.hpp"
 
 #include "vsa/math/vsa_mpc_bank.hpp"
 
@@ -52,8 +53,8 @@ public:
                   {}, [this] { rebuild(); });
     add_command("diagnosis", "which joints' last solve faulted and why (\"ok\" if none did)", {},
                 [this](const std::vector<Value>&) {
-                  std::string all;
-                  for (int j = 0; bank_ && j < size(); ++j)
+                  std::string all = size_fault();
+                  for (int j = 0; bank_ && all.empty() && j < size(); ++j)
                     if (const std::string why = describe_fault(bank_->output(j)); !why.empty())
                       all += (all.empty() ? "" : "; ") + ("joint " + std::to_string(j) + ": " + why);
                   return std::optional<Value>(all.empty() ? std::string("ok") : all);
@@ -153,6 +154,11 @@ private:
     // Defaults of the optional inputs (back on unplug); the measured link rate dq is a
     // placeholder until plugged.
     K_ref_.set_default(VectorXd::Constant(n, std::nan("")));
+    K_ref_.check_constants([this](const VectorXd& K) {
+      std::vector<const ActuatorModel*> models;
+      for (const auto& m : models_owned_) models.push_back(m.get());
+      check_stiffness_references(K, models, K_ref_.path());
+    });
     if (!dq_.plugged()) dq_.set_constant(VectorXd::Zero(n));
     ddq_.set_default(VectorXd::Zero(n));
     tau_ref_rate_.set_default(VectorXd::Zero(n));
@@ -190,8 +196,8 @@ private:
     const VectorXd& dq = dq_(t);
     const VectorXd& ddq = ddq_(t);
     const VectorXd& rate = tau_ref_rate_(t);
-    const bool sized = x.size() == 4 * n && tau.size() == n && K.size() == n && dq.size() == n && ddq.size() == n &&
-                       rate.size() == n;
+    const bool sized = inputs_sized({{x_, x.size(), 4 * n}, {tau_ref_, tau.size(), n}, {K_ref_, K.size(), n},
+                                     {dq_, dq.size(), n}, {ddq_, ddq.size(), n}, {tau_ref_rate_, rate.size(), n}});
     for (int j = 0; j < n; ++j) {
       VsaMpcInput& in = inputs_[static_cast<std::size_t>(j)];
       if (!sized) {  // reported by every joint's MPC as a non-finite input

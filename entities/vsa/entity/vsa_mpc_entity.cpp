@@ -11,6 +11,7 @@
 
 #include "actuator_choice.hpp"
 #include "mpc_tuning_entity.hpp"
+#include "stiffness_reference.hpp"
 
 #include "vsa/math/vsa_mpc.hpp"
 
@@ -26,7 +27,6 @@ namespace {
 using Eigen::VectorXd;
 
 void set_scalar(VectorXd& v, double x) { v.setConstant(1, x); }
-double first(const VectorXd& v, double fallback) { return v.size() >= 1 ? v[0] : fallback; }
 
 class VsaMpcEntity final : public MpcTuningEntity {
 public:
@@ -37,7 +37,8 @@ public:
                   [this] { rebuild(); });
     add_command("diagnosis", "why the last solve faulted (\"ok\" if it did not)", {},
                 [this](const std::vector<Value>&) {
-                  const std::string why = describe_fault(mpc_->output());
+                  std::string why = size_fault();
+                  if (why.empty()) why = describe_fault(mpc_->output());
                   return std::optional<Value>(why.empty() ? std::string("ok") : why);
                 });
     add_command("reset", "forget the warm start", {}, [this](const std::vector<Value>&) {
@@ -58,6 +59,7 @@ public:
     // A value of another size is a non-finite input to the MPC (a fault); the graph keeps running.
     for (auto* in : {&x_, &tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_}) in->set_entity_checks_size(true);
     K_ref_.set_default(VectorXd::Constant(1, std::nan("")));
+    K_ref_.check_constants([this](const VectorXd& K) { check_stiffness_references(K, {model_.get()}, K_ref_.path()); });
     dq_.set_constant(VectorXd::Zero(1));  // a measurement: a placeholder, not a default
     ddq_.set_default(VectorXd::Zero(1));
     tau_ref_rate_.set_default(VectorXd::Zero(1));
@@ -105,13 +107,23 @@ private:
     last_solved_ = t;
     VsaMpcInput in;
     const VectorXd& x = x_(t);
-    if (x.size() == 4) in.state = x;
-    else in.state.setConstant(std::nan(""));  // reported as a non-finite input
-    in.torque_ref = first(tau_ref_(t), std::nan(""));
-    in.torque_ref_rate = first(tau_ref_rate_(t), 0.0);
-    in.stiffness_ref = first(K_ref_(t), std::nan(""));
-    in.link_rate = first(dq_(t), 0.0);
-    in.link_accel = feedforward_ ? first(ddq_(t), 0.0) : 0.0;
+    const VectorXd& tau = tau_ref_(t);
+    const VectorXd& rate = tau_ref_rate_(t);
+    const VectorXd& K = K_ref_(t);
+    const VectorXd& dq = dq_(t);
+    const VectorXd& ddq = ddq_(t);
+    if (!inputs_sized({{x_, x.size(), 4}, {tau_ref_, tau.size(), 1}, {tau_ref_rate_, rate.size(), 1},
+                       {K_ref_, K.size(), 1}, {dq_, dq.size(), 1}, {ddq_, ddq.size(), 1}})) {
+      in.state.setConstant(std::nan(""));  // a non-finite input to the MPC: it faults
+      in.torque_ref = std::nan("");
+    } else {
+      in.state = x;
+      in.torque_ref = tau[0];
+      in.torque_ref_rate = rate[0];
+      in.stiffness_ref = K[0];
+      in.link_rate = dq[0];
+      in.link_accel = feedforward_ ? ddq[0] : 0.0;
+    }
     const bool with_stiffness = std::isfinite(in.stiffness_ref);
     if (with_stiffness != stiffness_mode_) apply_stiffness_mode(with_stiffness);
     mpc_->step(in);

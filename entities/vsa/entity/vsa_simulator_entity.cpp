@@ -35,16 +35,21 @@ public:
     set_stateful();
     add_parameter("model", model_name_, "actuator: \"AwAS\", \"MACCEPA\" or \"SEA\"", {}, [this] { rebuild(); });
     add_parameter("inertia", link_.inertia, "link inertia I [kg m^2]", [](const double& v) {
-      if (!(v > 0)) throw Error("inertia must be > 0", "VsaSimulator.inertia");
+      if (!(v > 0 && std::isfinite(v))) throw Error("inertia must be finite and > 0", "VsaSimulator.inertia");
     }, [this] { plant_->set_link(link_); });
     add_parameter("damping", link_.damping, "link viscous damping b [N m s/rad]", [](const double& v) {
-      if (!(v >= 0)) throw Error("damping must be >= 0", "VsaSimulator.damping");
+      if (!(v >= 0 && std::isfinite(v))) throw Error("damping must be finite and >= 0", "VsaSimulator.damping");
     }, [this] { plant_->set_link(link_); });
     add_parameter("substeps", substeps_, "integration sub-steps per tick", [](const std::int64_t& n) {
       if (n < 1 || n > 1000) throw Error("substeps must be in [1, 1000]", "VsaSimulator.substeps");
     }, [this] { plant_->set_substeps(static_cast<int>(substeps_)); });
-    add_parameter("x1", x1_0_, "initial spring deflection x1 [rad] (applied by reset)");
-    add_parameter("x2", x2_0_, "initial stiffness coordinate x2 [m] (NaN: mid-range; applied by reset)");
+    add_parameter("x1", x1_0_, "initial spring deflection x1 [rad] (applied by reset)", [](const double& v) {
+      if (!std::isfinite(v)) throw Error("x1 must be finite", "VsaSimulator.x1");
+    });
+    add_parameter("x2", x2_0_, "initial stiffness coordinate x2 [m] (NaN: mid-range; applied by reset)",
+                  [](const double& v) {
+                    if (std::isinf(v)) throw Error("x2 must be finite (or NaN for mid-range)", "VsaSimulator.x2");
+                  });
     add_command("reset", "put the joint at rest at (x1, x2), link at q = 0", {}, [this](const std::vector<Value>&) {
       reset();
       return std::optional<Value>{};

@@ -300,9 +300,14 @@ public:
 
   void set_constant(const T& value) {
     check_constant_shape(shape_of_value(value));
+    if (constant_check_) constant_check_(value);
     constant_ = value;
     bump_constant();
   }
+  // An entity's check of the constants a user sets (a stiffness within its actuator's
+  // range): it throws an Error naming the input, the element, the value and the range.
+  // Plugged values are the entity's to check when it reads them.
+  void check_constants(std::function<void(const T&)> check) { constant_check_ = std::move(check); }
   void set_constant(const Value& value) override;
   // The entity's default value for an optional input: the constant now unless the
   // input is plugged, and again whenever it is unplugged (an input without a default is
@@ -331,6 +336,7 @@ private:
   bool default_fits() const;
   T constant_{};
   T default_{};
+  std::function<void(const T&)> constant_check_;
 };
 
 // ---- implementation of the templates ------------------------------------------------
