@@ -3,6 +3,8 @@
 // advances in the graph's sample/commit phases after each tick.
 #include "std_entities.hpp"
 
+#include "finite.hpp"
+
 #include "sotvsa/kernel/entity.hpp"
 #include "sotvsa/kernel/error.hpp"
 #include "sotvsa/kernel/graph.hpp"
@@ -17,7 +19,7 @@ protected:
   StateEntity(Graph& g, std::string name, std::string cls, std::string doc)
       : Entity(g, std::move(name), std::move(cls), std::move(doc)) {
     set_stateful();
-    add_parameter("initial", initial_, "state at the start (and after reset)", {}, [this] { reset(); });
+    add_parameter("initial", initial_, "state at the start (and after reset)", check_all_finite<VectorXd>, [this] { reset(); });
     add_command("reset", "set the state back to `initial`", {}, [this](const std::vector<Value>&) {
       reset();
       return std::optional<Value>{};

@@ -3,6 +3,8 @@
 // HermiteSegment, a vector trajectory with its velocity and acceleration (task references).
 #include "std_entities.hpp"
 
+#include "finite.hpp"
+
 #include "sotvsa/kernel/entity.hpp"
 #include "sotvsa/kernel/error.hpp"
 #include "sotvsa/kernel/graph.hpp"
@@ -24,8 +26,8 @@ protected:
     add_parameter("size", size_, "number of (equal) elements of out", [](const std::int64_t& n) {
       if (n < 1) throw Error("size must be >= 1", "size");
     }, [this] { out_.set_shape({size_, 1}); });
-    add_parameter("offset", offset_, "value added to the shape");
-    add_parameter("amplitude", amplitude_, "scale of the shape");
+    add_parameter("offset", offset_, "value added to the shape", check_finite);
+    add_parameter("amplitude", amplitude_, "scale of the shape", check_finite);
     out_.depends_on({});
     out_.set_time_dependent(true);
     out_.set_shape({1, 1});
@@ -44,7 +46,7 @@ private:
 class Step final : public Generator {
 public:
   Step(Graph& g, std::string name) : Generator(g, std::move(name), "Step", "0 before `start` s, 1 from then on") {
-    add_parameter("start", start_, "time of the step [s]");
+    add_parameter("start", start_, "time of the step [s] (inf: never)", check_not_nan);
   }
 
 private:
@@ -56,9 +58,9 @@ class PulseTrain final : public Generator {
 public:
   PulseTrain(Graph& g, std::string name)
       : Generator(g, std::move(name), "PulseTrain", "1 during the first `duty` fraction of each `period`, from `start`") {
-    add_parameter("start", start_, "time of the first pulse [s]");
+    add_parameter("start", start_, "time of the first pulse [s] (inf: never)", check_not_nan);
     add_parameter("period", period_, "pulse period [s]", [](const double& p) {
-      if (!(p > 0)) throw Error("period must be > 0 s", "PulseTrain.period");
+      if (!(p > 0 && std::isfinite(p))) throw Error("period must be finite and > 0 s", "PulseTrain.period");
     });
     add_parameter("duty", duty_, "fraction of the period at 1", [](const double& d) {
       if (!(d >= 0 && d <= 1)) throw Error("duty must be in [0, 1]", "PulseTrain.duty");
@@ -84,9 +86,10 @@ public:
   Polynomial(Graph& g, std::string name)
       : Generator(g, std::move(name), "Polynomial",
                   "sum c[i] (s - start)^i on [start, stop], held at its end values outside") {
-    add_parameter("coefficients", coefficients_, "c[0], c[1], ... (ascending powers of s - start)");
-    add_parameter("start", start_, "start of the segment [s]");
-    add_parameter("stop", stop_, "end of the segment [s]");
+    add_parameter("coefficients", coefficients_, "c[0], c[1], ... (ascending powers of s - start)",
+                  check_all_finite<VectorXd>);
+    add_parameter("start", start_, "start of the segment [s]", check_finite);
+    add_parameter("stop", stop_, "end of the segment [s]", check_finite);
     add_command("cubic", "set a smooth cubic from `from` to `to` over [t0, t1] with zero end slopes",
                 {{"from", ValueType::Double, "value at t0"},
                  {"to", ValueType::Double, "value at t1"},
@@ -96,6 +99,8 @@ public:
                   const double from = std::get<double>(a[0]), to = std::get<double>(a[1]);
                   const double t0 = std::get<double>(a[2]), t1 = std::get<double>(a[3]);
                   if (!(t1 > t0)) throw Error("t1 must be greater than t0", this->name() + ":cubic");
+                  if (!(std::isfinite(from) && std::isfinite(to) && std::isfinite(t0) && std::isfinite(t1)))
+                    throw Error("from, to, t0 and t1 must be finite numbers", this->name() + ":cubic");
                   const double T = t1 - t0, d = to - from;
                   coefficients_.resize(4);
                   coefficients_ << from, 0.0, 3.0 * d / (T * T), -2.0 * d / (T * T * T);
@@ -121,8 +126,8 @@ private:
 class Sine final : public Generator {
 public:
   Sine(Graph& g, std::string name) : Generator(g, std::move(name), "Sine", "sin(2 pi frequency s + phase)") {
-    add_parameter("frequency", frequency_, "[Hz]");
-    add_parameter("phase", phase_, "[rad]");
+    add_parameter("frequency", frequency_, "[Hz]", check_finite);
+    add_parameter("phase", phase_, "[rad]", check_finite);
   }
 
 private:
@@ -144,12 +149,12 @@ public:
   HermiteSegment(Graph& g, std::string name)
       : Entity(g, std::move(name), "HermiteSegment",
                "a cubic from (p0, v0) at t0 to (p1, v1) at t1, with velocity and acceleration; ends held") {
-    add_parameter("p0", p0_, "start point");
-    add_parameter("v0", v0_, "start velocity (empty: 0)");
-    add_parameter("p1", p1_, "end point");
-    add_parameter("v1", v1_, "end velocity (empty: 0)");
-    add_parameter("t0", t0_, "start time [s]");
-    add_parameter("t1", t1_, "end time [s], > t0");
+    add_parameter("p0", p0_, "start point", check_all_finite<VectorXd>);
+    add_parameter("v0", v0_, "start velocity (empty: 0)", check_all_finite<VectorXd>);
+    add_parameter("p1", p1_, "end point", check_all_finite<VectorXd>);
+    add_parameter("v1", v1_, "end velocity (empty: 0)", check_all_finite<VectorXd>);
+    add_parameter("t0", t0_, "start time [s]", check_finite);
+    add_parameter("t1", t1_, "end time [s], > t0", check_finite);
     add_command("segment", "set the whole segment at once: p0, v0, p1, v1 (vectors; v empty = 0), t0, t1 [s]",
                 {{"p0", ValueType::Vector, "start point"},
                  {"v0", ValueType::Vector, "start velocity"},
@@ -191,6 +196,8 @@ private:
                   name(), "give p0 and p1 the same size, and v0, v1 that size or empty (or use segment())");
     }
     if (!(t1 > t0)) throw Error("t1 must be greater than t0", name());
+    if (!(p0.allFinite() && v0.allFinite() && p1.allFinite() && v1.allFinite() && std::isfinite(t0) && std::isfinite(t1)))
+      throw Error("the segment must be finite numbers", name(), "give finite points, velocities and times");
   }
   void check() const { check(p0_, v0_, p1_, v1_, t0_, t1_); }
   // Writes p, v, a at tick t (all three outputs are computed together).

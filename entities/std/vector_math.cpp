@@ -3,6 +3,8 @@
 // None is time-dependent: when nothing upstream changes, a tick costs a check.
 #include "std_entities.hpp"
 
+#include "finite.hpp"
+
 #include "sotvsa/kernel/entity.hpp"
 #include "sotvsa/kernel/error.hpp"
 
@@ -49,7 +51,7 @@ private:
 class Sum final : public SizedEntity {
 public:
   Sum(Graph& g, std::string name) : SizedEntity(g, std::move(name), "Sum", "out = a + b (or a - b with sign = -1)") {
-    add_parameter("sign", sign_, "coefficient of b: out = a + sign * b");
+    add_parameter("sign", sign_, "coefficient of b: out = a + sign * b", check_finite);
   }
 
 private:
@@ -67,8 +69,8 @@ private:
 class Gain final : public Entity {
 public:
   Gain(Graph& g, std::string name) : Entity(g, std::move(name), "Gain", "out = k * u, or matrix * u when a matrix is set") {
-    add_parameter("k", k_, "scalar gain (used while no matrix is set)");
-    add_parameter("matrix", matrix_, "matrix gain (0x0: use k)", {}, [this] {
+    add_parameter("k", k_, "scalar gain (used while no matrix is set)", check_finite);
+    add_parameter("matrix", matrix_, "matrix gain (0x0: use k)", check_all_finite<Eigen::MatrixXd>, [this] {
       if (matrix_.size() == 0) return;
       u_.set_shape({matrix_.cols(), 1});
       out_.set_shape({matrix_.rows(), 1});

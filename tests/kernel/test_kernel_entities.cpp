@@ -6,6 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <utility>
+#include <vector>
 #include <numbers>
 
 using namespace sotvsa;
@@ -104,6 +107,41 @@ TEST_F(Entities, ParameterValidatorOfATestEntityRefusesOutOfRange) {
   auto& s = g.add<Scale>("s");
   EXPECT_THAT(error_of([&] { s.set_parameter("gain", Value(1e9)); }), HasSubstr("gain must be within"));
   EXPECT_EQ(s.gain, 1.0);
+}
+
+// Every std parameter whose NaN or infinity would turn the outputs into NaN is refused,
+// naming the parameter and the value (Sine.frequency = 0/0 was accepted: out was NaN);
+// the parameter keeps its value. A start time may be infinite (never), not NaN.
+TEST_F(Entities, StdParametersThatMustBeFiniteRefuseNanAndInfinity) {
+  Graph g;
+  const double nan = std::nan(""), inf = std::numeric_limits<double>::infinity();
+  const std::vector<std::pair<std::string, std::string>> finite = {
+      {"Sine", "frequency"}, {"Sine", "phase"},     {"Sine", "amplitude"},   {"Sine", "offset"},
+      {"Step", "amplitude"}, {"PulseTrain", "period"}, {"Polynomial", "start"}, {"Polynomial", "stop"},
+      {"Gain", "k"},         {"Sum", "sign"},       {"HermiteSegment", "t0"}, {"HermiteSegment", "t1"}};
+  int n = 0;
+  for (const auto& [cls, param] : finite) {
+    Entity& e = g.create(cls, "e" + std::to_string(n++));
+    const Value before = e.get_parameter(param);
+    for (double bad : {nan, inf, -inf}) {
+      const std::string msg = error_of([&] { e.set_parameter(param, Value(bad)); });
+      EXPECT_THAT(msg, HasSubstr("cannot set " + e.name() + "." + param + " to ")) << cls;
+      EXPECT_THAT(msg, HasSubstr("finite")) << cls << "." << param << ": " << msg;
+    }
+    EXPECT_EQ(to_string(e.get_parameter(param)), to_string(before)) << cls << "." << param << " kept its value";
+  }
+  for (const char* cls : {"Step", "PulseTrain"}) {
+    Entity& e = g.create(cls, "e" + std::to_string(n++));
+    EXPECT_THAT(error_of([&] { e.set_parameter("start", Value(nan)); }), HasSubstr("must be a number")) << cls;
+    e.set_parameter("start", Value(inf));  // never
+  }
+  Entity& p = g.create("Polynomial", "poly");
+  EXPECT_THAT(error_of([&] { p.set_parameter("coefficients", vector({1, nan})); }), HasSubstr("finite"));
+  Entity& gain = g.create("Gain", "gm");
+  EXPECT_THAT(error_of([&] { gain.set_parameter("matrix", Value(Eigen::MatrixXd(Eigen::MatrixXd::Constant(2, 2, inf)))); }),
+              HasSubstr("finite"));
+  Entity& i = g.create("Integrator", "integ");
+  EXPECT_THAT(error_of([&] { i.set_parameter("initial", vector({nan})); }), HasSubstr("finite"));
 }
 
 TEST_F(Entities, ParameterOfTheWrongTypeIsRefusedInWords) {

@@ -39,7 +39,11 @@ public:
                     if (sim_) load(urdf_);
                   });
     add_parameter("drop_height", drop_height_, "reset() puts the posture this high above its root height [m] "
-                  "(setting it resets a loaded robot)", {}, [this] {
+                  "(setting it resets a loaded robot)",
+                  [](const double& h) {
+                    if (!std::isfinite(h)) throw Error("drop_height must be finite", "drop_height");
+                  },
+                  [this] {
                     if (sim_) reset();
                   });
     add_parameter("urdf", urdf_, "URDF file (setting it loads the robot and resets it; a bad file keeps the old one)",
