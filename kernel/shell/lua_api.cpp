@@ -261,10 +261,63 @@ int l_get(lua_State* L) {
   return 1;
 }
 
+// Who reads an entity's signals: the inputs plugged to its outputs and the tracers
+// recording them (open ones write nan in those columns once it is gone).
+struct Readers {
+  std::vector<std::string> inputs;   // "vsa.motor_accel <- bank.motor_accel"
+  std::vector<std::string> traced;   // "trace_x records bank.tau_pred into x.csv"
+  bool any() const { return !inputs.empty() || !traced.empty(); }
+};
+
+Readers readers_of(const Graph& g, const Entity& victim) {
+  Readers r;
+  for (Entity* e : g.entities()) {
+    if (e == &victim) continue;
+    for (const auto& s : e->signals())
+      if (s->is_input())
+        if (const OutputBase* src = static_cast<const InputBase&>(*s).source(); src && &src->entity() == &victim)
+          r.inputs.push_back(s->path() + " <- " + src->path());
+    if (auto* t = dynamic_cast<const Tracer*>(e); t && t->recording())
+      for (const SignalBase* s : t->recorded())
+        if (&s->entity() == &victim) r.traced.push_back(t->name() + " records " + s->path() + " into " + t->path());
+  }
+  return r;
+}
+
+std::string joined(const std::vector<std::string>& items) {
+  std::string s;
+  for (const auto& i : items) s += (s.empty() ? "" : ", ") + i;
+  return s;
+}
+
+// delete(entity [, force]): during a background run, deleting an entity others read
+// from is refused (its readers fall back to their defaults mid-run: the bank's deletion
+// zeroed the motor commands) unless forced; otherwise what happens to them is said.
 int l_delete(lua_State* L) {
   const std::string name = entity_name_arg(L, 1, "delete");
+  const bool force = lua_toboolean(L, 2);
   Graph& g = graph_of(L);
-  graph_job(g, [&] { g.remove(name); });
+  Readers readers;
+  graph_job(g, [&] {
+    Entity& victim = g.entity(name);
+    readers = readers_of(g, victim);
+    if (readers.any() && g.running() && !force) {
+      std::string what;
+      if (!readers.inputs.empty())
+        what += "its outputs feed " + joined(readers.inputs) + " (they would fall back to their defaults, or be unset)";
+      if (!readers.traced.empty()) what += std::string(what.empty() ? "" : "; ") + joined(readers.traced);
+      throw Error("delete: cannot delete " + name + " while the graph runs: " + what, name,
+                  "stop() first, unplug those inputs, or delete(" + name + ", true) to delete it anyway");
+    }
+    g.remove(name);
+  });
+  if (!readers.traced.empty())
+    std::fprintf(stderr, "delete: %s was traced: %s; those columns are nan from now on\n", name.c_str(),
+                 joined(readers.traced).c_str());
+  if (!readers.inputs.empty() && g.running())
+    std::fprintf(stderr, "delete: %s fed %s; those inputs are back to their defaults (or unset)\n", name.c_str(),
+                 joined(readers.inputs).c_str());
+  std::fflush(stderr);
   return 0;
 }
 
@@ -585,6 +638,7 @@ int l_trace(lua_State* L) {
   }
   lua_pop(L, 1);
   const Tick decimation = ticks_of_number(number_field(L, 1, "decimation", 1), "trace", "decimation");
+  const bool replace = bool_field(L, 1, "replace", false);
   if (decimation < 1) throw Error("trace: decimation must be at least 1 (every tick), got " + std::to_string(decimation));
   // Everything that can be refused is checked before an existing tracer of this name is
   // replaced: its recording is not lost to a bad argument.
@@ -600,8 +654,17 @@ int l_trace(lua_State* L) {
     for (Entity* e : g.entities())
       if (auto* other = dynamic_cast<Tracer*>(e); other && other != existing && other->path() == file)
         throw Error("tracer " + other->name() + " already writes " + file + " (two tracers would overwrite each other)",
-                    "trace", "give another file = ..., or name = \"" + other->name() + "\" to replace it");
-    if (existing) g.remove(name);  // a new trace with this name: new columns, new file
+                    "trace", "give another file = ..., or name = \"" + other->name() + "\", replace = true to replace it");
+    if (existing && !replace) {
+      std::string recorded;
+      for (const SignalBase* sig : static_cast<Tracer*>(existing)->recorded())
+        recorded += (recorded.empty() ? "" : ", ") + sig->path();
+      throw Error("tracer " + name + " already records " + (recorded.empty() ? "nothing" : recorded) + " into " +
+                      static_cast<Tracer*>(existing)->path() + "; a second trace{} would replace it and lose its columns",
+                  "trace", "list every signal in one trace{...}, give another file = ... or name = ..., or "
+                  "replace = true to start " + file + " again with these signals only");
+    }
+    if (existing) g.remove(name);  // replace = true: new columns, new file
     Tracer* tracer = &g.add<Tracer>(name);
     try {
       tracer->set_parameter("decimation", Value(std::int64_t{decimation}));
@@ -631,26 +694,47 @@ bool run_program(const std::vector<std::string>& words) {
   return WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
+// What dot(path) can write: Graphviz text, or a picture rendered by the dot program.
+constexpr const char* kDotText[] = {"dot", "gv"};
+constexpr const char* kDotPictures[] = {"png", "svg", "pdf", "jpg", "jpeg", "gif", "ps"};
+
+// dot(): the graph's Graphviz text. dot(path): writes it (path.dot, .gv) or renders it
+// (path.png, .svg, ...), prints the path written and returns nothing: the text, 2282
+// lines for balance, is not the shell's to print.
 int l_dot(lua_State* L) {
   Graph& g = graph_of(L);
   std::string dot;
   graph_job(g, [&] { dot = g.to_dot(); });
-  if (lua_type(L, 1) == LUA_TSTRING) {
-    const std::string path = lua_tostring(L, 1);
-    const auto ext = path.substr(path.find_last_of('.') + 1);
-    const bool render = ext == "png" || ext == "svg" || ext == "pdf";
-    const std::string dot_path = render ? path + ".dot" : path;
-    std::ofstream file(dot_path);
-    file << dot;
-    file.close();
-    if (!file) throw Error("dot: cannot write " + dot_path, "dot", "check that the folder exists and is writable");
-    // A relative path starting with '-' would read as an option to dot: "./" first.
-    const auto not_an_option = [](const std::string& p) { return p.starts_with('-') ? "./" + p : p; };
-    if (render && !run_program({"dot", "-T" + ext, not_an_option(dot_path), "-o" + not_an_option(path)}))
-      throw Error("dot: could not render " + path + " (is graphviz installed?); the graph is in " + dot_path);
+  if (lua_isnoneornil(L, 1)) {
+    lua_pushstring(L, dot.c_str());
+    return 1;
   }
-  lua_pushstring(L, dot.c_str());
-  return 1;
+  const std::string path = arg_string(L, 1, "dot", "file to write");
+  const auto slash = path.find_last_of('/');
+  const auto point = path.find_last_of('.');
+  const std::string ext = point == std::string::npos || (slash != std::string::npos && point < slash) ? "" : path.substr(point + 1);
+  const auto in = [&](const auto& list) { return std::find(std::begin(list), std::end(list), ext) != std::end(list); };
+  const bool render = in(kDotPictures);
+  if (!render && !in(kDotText)) {
+    std::string known;
+    for (const char* e : kDotText) known += std::string(known.empty() ? "" : ", ") + "." + e;
+    for (const char* e : kDotPictures) known += std::string(", .") + e;
+    throw Error("dot: cannot tell what to write from " + (ext.empty() ? "a file with no extension" : "'." + ext + "'") +
+                    " (" + path + ")",
+                "dot", "end the file name with one of " + known);
+  }
+  const std::string dot_path = render ? path + ".dot" : path;
+  std::ofstream file(dot_path);
+  file << dot;
+  file.close();
+  if (!file) throw Error("dot: cannot write " + dot_path, "dot", "check that the folder exists and is writable");
+  // A relative path starting with '-' would read as an option to dot: "./" first.
+  const auto not_an_option = [](const std::string& p) { return p.starts_with('-') ? "./" + p : p; };
+  if (render && !run_program({"dot", "-T" + ext, not_an_option(dot_path), "-o" + not_an_option(path)}))
+    throw Error("dot: could not render " + path + " (is graphviz installed?); the graph is in " + dot_path);
+  std::printf("dot: wrote %s\n", path.c_str());
+  std::fflush(stdout);
+  return 0;
 }
 
 int l_profile(lua_State* L) {

@@ -16,7 +16,8 @@ const std::map<std::string, std::string>& function_docs() {
       {"classes", "classes()  names of the entity classes that new() can make"},
       {"new", "new(class, name [, {param = value, input = value}])  create an entity; returns it"},
       {"get", "get(name)  the entity called name (also E.name)"},
-      {"delete", "delete(entity or name)  remove an entity; what it fed becomes unplugged (back to its default)"},
+      {"delete", "delete(entity or name [, force])  remove an entity; what it fed becomes unplugged (back to its "
+                 "default); refused during a background run while others read it, unless forced"},
       {"entities", "entities()  names of all entities"},
       {"plug", "plug(output, input)  connect; types, sizes and cycles are checked (also input_entity.in = out)"},
       {"unplug", "unplug(input)  disconnect an input: it returns to its entity's default, if it has one"},
@@ -33,9 +34,11 @@ const std::map<std::string, std::string>& function_docs() {
       {"now", "now()  the current tick"},
       {"time", "time()  the current time in seconds (now() * dt())"},
       {"dt", "dt([seconds])  the base period; set it before running"},
-      {"trace", "trace{sig, \"e.sig\", ..., file = \"out.csv\" [, name = \"tracer\", decimation = 1]}  record "
-                "signals at each tick into a CSV file"},
-      {"dot", "dot([path])  the graph in Graphviz; path.png/.svg/.pdf renders it with dot"},
+      {"trace", "trace{sig, \"e.sig\", ..., file = \"out.csv\" [, name = \"tracer\", decimation = 1, replace = "
+                "false]}  record signals at each tick into a CSV file; a tracer of that name is replaced only if "
+                "replace = true"},
+      {"dot", "dot([path])  the graph in Graphviz: dot() returns the text; dot(\"g.png\") (.svg .pdf .jpg .gif .ps) "
+              "renders it, dot(\"g.dot\") (.gv) writes the text"},
       {"profile", "profile(true|false) turns per-entity timing on/off; profile() returns the report"},
       {"help", "help([entity | signal | \"name\"])  this help, or help about one thing"},
       {"quit", "quit()  leave the shell (also Ctrl-D)"},

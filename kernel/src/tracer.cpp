@@ -72,6 +72,13 @@ void Tracer::throw_if_write_failed() {
               name(), "free space on that disk, or open() another file");
 }
 
+std::vector<const SignalBase*> Tracer::recorded() const {
+  std::vector<const SignalBase*> out;
+  for (const auto& c : columns_)
+    if (c.signal) out.push_back(c.signal);
+  return out;
+}
+
 void Tracer::record(SignalBase& signal) {
   if (ring_ready_)
     throw Error("cannot add " + signal.path() + " to tracer " + name() + " after recording started", name(),

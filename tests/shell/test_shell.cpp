@@ -137,6 +137,77 @@ TEST(Shell, ARefusedTraceKeepsTheExistingTracerAndLeavesNothingBehind) {
   EXPECT_EQ(lines, 1 + 6) << "a header and the 6 ticks, both runs";
 }
 
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A second trace{} on the same file (the same default tracer name) replaced the first
+// without a word, and a column was lost: it is refused, the first tracer keeps
+// recording, and replace = true says the replacement is meant.
+TEST(Shell, ASecondTraceOnTheSameFileIsRefusedUnlessReplaceIsSaid) {
+  const std::string csv = ::testing::TempDir() + "shell_trace_twice_" + std::to_string(getpid()) + ".csv";
+  const Result r = run_shell("", "load_plugin('std')\n"
+                                 "s = new('Sine', 's'); c = new('Constant', 'c')\n"
+                                 "first = trace{s.out, file = '" + csv + "'}\n"
+                                 "trace{c.out, file = '" + csv + "'}\n"
+                                 "run(3)\n"
+                                 "first:close()\n"
+                                 "print('header', io.open('" + csv + "'):read('l'))\n"
+                                 "again = trace{c.out, file = '" + csv + "', replace = true}\n"
+                                 "run(2); again:close()\n"
+                                 "print('replaced', io.open('" + csv + "'):read('l'))\n");
+  EXPECT_NE(r.out.find("already records s.out into " + csv + "; a second trace{} would replace it and lose its columns"),
+            std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("header\ttick,time,s.out"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("replaced\ttick,time,c.out"), std::string::npos) << r.out;  // when asked
+}
+
+// Deleting an entity others read from during a background run was accepted without a
+// word (the MPC bank's deletion zeroed the motor commands): it is refused naming the
+// readers, the run goes on; forced, or when idle, it is done and said. A traced
+// entity's deletion says its columns are nan from now on.
+TEST(Shell, DeletingAnEntityOthersReadFromSaysWhatHappens) {
+  const std::string csv = ::testing::TempDir() + "shell_delete_traced_" + std::to_string(getpid()) + ".csv";
+  const Result r = run_shell("", "load_plugin('std')\n"
+                                 "c = new('Constant', 'c'); k = new('Gain', 'k'); i = new('Integrator', 'i')\n"
+                                 "plug(c.out, k.u); plug(k.out, i.u); sink(i.x)\n"
+                                 "start{seconds = 2, realtime = true}\n"
+                                 "delete(k)\n"
+                                 "print('still running', running())\n"
+                                 "stop()\n"
+                                 "trace{c.out, file = '" + csv + "'}\n"
+                                 "delete(c)\n"
+                                 "print('entities', entities())\n");
+  EXPECT_NE(r.out.find("delete: cannot delete k while the graph runs: its outputs feed i.u <- k.out"),
+            std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stop() first, unplug those inputs, or delete(k, true)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("still running\ttrue"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("delete: c was traced: trace_shell_delete_traced_"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("those columns are nan from now on"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("entities\tk, i, trace_shell_delete_traced_"), std::string::npos) << r.out;
+}
+
+// dot("g.jpg") wrote DOT text into a .jpg, and every dot() printed the whole DOT source
+// (2282 lines for balance): it renders a JPEG, says the path, and an unknown extension
+// is refused with the supported ones.
+TEST(Shell, DotRendersTheFormatItsExtensionNamesAndPrintsOnlyThePath) {
+  const std::string jpg = ::testing::TempDir() + "shell_dot_" + std::to_string(getpid()) + ".jpg";
+  const Result r = run_shell("", "load_plugin('std')\n"
+                                 "s = new('Sine', 's'); k = new('Gain', 'k'); plug(s.out, k.u)\n"
+                                 "dot('" + jpg + "')\n"
+                                 "dot('" + jpg + ".xyz')\n"
+                                 "print('text', dot():sub(1, 7))\n");
+  const std::string image = slurp(jpg);
+  ASSERT_GE(image.size(), 3u) << r.out;
+  EXPECT_EQ(image.substr(0, 3), std::string("\xFF\xD8\xFF")) << "not a JPEG";
+  EXPECT_NE(r.out.find("dot: wrote " + jpg + "\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cannot tell what to write from '.xyz'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(".png, .svg, .pdf, .jpg"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("digraph"), r.out.rfind("digraph")) << "the text printed only when asked: " << r.out;
+  EXPECT_NE(r.out.find("text\tdigraph"), std::string::npos) << r.out;
+}
+
 TEST(Shell, ReadingAnUnpluggedInputSaysWhatToDo) {
   const Result r = run_shell("", "load_plugin('std')\ng = new('Gain', 'g')\ng.out(0)\n");
   EXPECT_NE(r.out.find("input g.u (vector) is neither plugged nor set to a constant"), std::string::npos) << r.out;

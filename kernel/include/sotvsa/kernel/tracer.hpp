@@ -34,6 +34,9 @@ public:
   std::uint64_t rows_written() const { return rows_written_.load(); }
   std::uint64_t dropped() const { return dropped_.load(); }
   const std::string& path() const { return path_; }
+  // The recorded signals, in column order (a deleted one is gone from the list).
+  std::vector<const SignalBase*> recorded() const;
+  bool recording() const { return file_ != nullptr; }  // open() and not yet close()d
 
   void prepare() override;
   void finish_run() override { flush(); }  // a run's rows are in the file when it returns
