@@ -11,11 +11,52 @@
 local joint = dofile("scripts/vsa/joint.lua")
 
 local d = {}
+-- tau_max and K bound what a subscriber accepts from the other process: a message
+-- beyond them is rejected, counted and reported (last_rejection), never tracked (a
+-- 1e6 N m reference was). tau_max is this deployment's torque budget (the references
+-- reach 5 and 3 N m); K is the actuator's stiffness range, K(0, x2) over x2's range
+-- (VsaSimulator at x2_min and x2_max).
 d.joints = {
-  {name = "hip", model = "AwAS", from = 0, to = 5, t0 = 0.05, t1 = 0.15},
-  {name = "knee", model = "MACCEPA", from = 0, to = -3, t0 = 0.10, t1 = 0.20},
+  {name = "hip", model = "AwAS", from = 0, to = 5, t0 = 0.05, t1 = 0.15, tau_max = 50, K = {80, 2000}},
+  {name = "knee", model = "MACCEPA", from = 0, to = -3, t0 = 0.10, t1 = 0.20, tau_max = 50, K = {0, 470.6}},
 }
 d.channels = {references = "SOTVSA_JOINT_REFERENCES", state = "SOTVSA_JOINT_STATE"}
+
+-- Bounds of a subscriber, flattened as its message: for each field in order (a function
+-- of the joint giving {lower, upper}), every joint.
+local function bounds(fields)
+  local lower, upper = {}, {}
+  for _, field in ipairs(fields) do
+    for _, j in ipairs(d.joints) do
+      local b = field(j)
+      lower[#lower + 1], upper[#upper + 1] = b[1], b[2]
+    end
+  end
+  return lower, upper
+end
+
+-- The joint stage's subscriber of the references (tau_ref, then stiffness_ref), with its
+-- bounds and watchdog: after timeout ticks without an accepted message it holds `safe`.
+function d.subscribe_references(lcm, opts)
+  local lower, upper = bounds{function(j) return {-j.tau_max, j.tau_max} end, function(j) return j.K end}
+  local params = {type = "joint_references", joints = #d.joints, lower = lower, upper = upper}
+  for k, v in pairs(opts or {}) do params[k] = v end
+  return lcm.subscribe(d.channels.references, params)
+end
+
+-- The reference sender's subscriber of the measured state (q, dq, tau, stiffness): a
+-- measurement outside what the joints can do is a broken message.
+function d.subscribe_state(lcm, opts)
+  local lower, upper = bounds{
+    function() return {-math.pi, math.pi} end,             -- q [rad]
+    function() return {-100, 100} end,                     -- dq [rad/s]
+    function(j) return {-2 * j.tau_max, 2 * j.tau_max} end,  -- tau: a transient beyond the budget
+    function(j) return {0, 2 * j.K[2]} end,                -- stiffness: deflected springs stiffen
+  }
+  local params = {type = "joint_state", joints = #d.joints, lower = lower, upper = upper}
+  for k, v in pairs(opts or {}) do params[k] = v end
+  return lcm.subscribe(d.channels.state, params)
+end
 
 -- The stiffness of a joint at rest (mid-range x2), read from a simulator.
 local function rest_stiffness(model)

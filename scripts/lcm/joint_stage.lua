@@ -16,8 +16,7 @@ local safe = {}
 for i = 1, n do safe[i] = 0 end  -- no torque ...
 local _, rest = d.references()    -- ... at the rest stiffness (the generators are unused here)
 for i, k in ipairs(rest.value) do safe[n + i] = k end
-local refs = lcm.subscribe(d.channels.references, {type = "joint_references", joints = n, timeout = 500,
-                                                   safe = safe, name = "references"})
+local refs = d.subscribe_references(lcm, {timeout = 500, safe = safe, name = "references"})
 local st = d.joint_stage(refs.tau_ref, refs.stiffness_ref)
 local pub = lcm.publish_joint_state(st.q, st.dq, st.tau, st.stiffness, d.channels.state)
 lcm.status("SOTVSA_STATUS_JOINT_STAGE")
@@ -28,3 +27,4 @@ local stats = run{seconds = seconds, realtime = true}
 print("joint stage: " .. stats.summary)
 print(string.format("joint stage: references accepted %d, rejected %d; state sent %d, dropped %d",
                     refs:accepted(), refs.rejected(now() - 1), pub:sent(), pub:dropped()))
+if refs:last_rejection() ~= "" then print("joint stage: last rejected reference: " .. refs:last_rejection()) end

@@ -12,8 +12,7 @@ dt(1e-4)
 local tau_ref, stiffness_ref = d.references()
 local pub = lcm.publish_joint_references(tau_ref, stiffness_ref, d.channels.references)
 lcm.status("SOTVSA_STATUS_REFERENCES")
-local state = lcm.subscribe(d.channels.state, {type = "joint_state", joints = #d.joints, timeout = 200,
-                                               name = "state"})
+local state = d.subscribe_state(lcm, {timeout = 200, name = "state"})
 sink(state.tau)
 trace{tau_ref, state.tau, state.stiffness, state.source_tick, state.timed_out, file = csv}
 
@@ -21,3 +20,4 @@ local stats = run{seconds = seconds, realtime = true}
 print("references: " .. stats.summary)
 print(string.format("references: sent %d, dropped %d; state accepted %d, rejected %d", pub:sent(), pub:dropped(),
                     state:accepted(), state.rejected(now() - 1)))
+if state:last_rejection() ~= "" then print("references: last rejected state: " .. state:last_rejection()) end
