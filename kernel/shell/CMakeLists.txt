@@ -4,6 +4,7 @@ find_library(READLINE_LIBRARY readline REQUIRED)
 add_library(sotvsa_lua SHARED
   lua_values.cpp
   lua_help.cpp
+  graph_script.cpp
   lua_api.cpp
   line_reader.cpp
   lua_shell.cpp)

@@ -4,6 +4,7 @@
 // clear "no entity named" error instead of a dangling pointer.
 #include "lua_api.hpp"
 
+#include "graph_script.hpp"
 #include "lua_guard.hpp"
 #include "lua_help.hpp"
 #include "lua_values.hpp"
@@ -386,6 +387,17 @@ int l_unsink(lua_State* L) {
   return 0;
 }
 
+// sinks(): the paths of the signals evaluated every tick, in their order.
+int l_sinks(lua_State* L) {
+  Graph& g = graph_of(L);
+  std::vector<std::string> paths;
+  graph_job(g, [&] {
+    for (const SignalBase* sink : g.sinks()) paths.push_back(sink->path());
+  });
+  push_names(L, paths);
+  return 1;
+}
+
 // period(entity or output, ticks): update every `ticks` base ticks, hold in between
 // (zero-order hold), e.g. period(sot, 50) runs a whole-body stage at 200 Hz under 10 kHz.
 int l_period(lua_State* L) {
@@ -679,6 +691,37 @@ int l_trace(lua_State* L) {
   return 1;
 }
 
+// records(tracer): the paths it records, in column order.
+int l_records(lua_State* L) {
+  const std::string name = entity_name_arg(L, 1, "records");
+  Graph& g = graph_of(L);
+  std::vector<std::string> paths;
+  graph_job(g, [&] {
+    const auto* t = dynamic_cast<const Tracer*>(&g.entity(name));
+    if (!t) throw Error("records: " + name + " is a " + g.entity(name).class_name() + ", not a tracer", "records",
+                        "give a tracer, e.g. the entity trace{} returned");
+    for (const SignalBase* sig : t->recorded()) paths.push_back(sig->path());
+  });
+  push_names(L, paths);
+  return 1;
+}
+
+// save("graph.lua"): a script that rebuilds this graph (graph_script.hpp).
+int l_save(lua_State* L) {
+  const std::string path = arg_string(L, 1, "save", "file to write");
+  Graph& g = graph_of(L);
+  GraphScript script;
+  graph_job(g, [&] { script = graph_script(g); });
+  std::ofstream file(path);
+  file << script.text;
+  file.close();
+  if (!file) throw Error("save: cannot write " + path, "save", "check that the folder exists and is writable");
+  for (const std::string& w : script.warnings) std::fprintf(stderr, "save: %s\n", w.c_str());
+  std::printf("save: wrote %s (dofile it in a fresh shell to rebuild the graph)\n", path.c_str());
+  std::fflush(stdout);
+  return 0;
+}
+
 // Run a program with these arguments, found on PATH, without a shell (a path may hold
 // any character); true if it exited with status 0.
 bool run_program(const std::vector<std::string>& words) {
@@ -791,11 +834,52 @@ int l_command_call(lua_State* L) {
   return 1;
 }
 
+// e.signals: its signals by name, as proxies; prints as "in u (vector), out y (vector)".
+int l_signal_table_tostring(lua_State* L) {
+  if (lua_type(L, 1) != LUA_TTABLE) throw Error("a signal table's __tostring was called on a " + std::string(lua_type_word(L, 1)));
+  std::vector<std::string> paths;
+  lua_pushnil(L);
+  while (lua_next(L, 1) != 0) {
+    if (SignalRef* ref = as_signal(L, -1)) paths.push_back(std::string(ref->entity) + "." + ref->signal);
+    lua_pop(L, 1);
+  }
+  Graph& g = graph_of(L);
+  std::string listing;
+  graph_job(g, [&] {
+    // in declaration order, which the table (a hash) does not keep
+    if (paths.empty()) return;
+    const Entity& e = g.entity(paths.front().substr(0, paths.front().find('.')));
+    for (const auto& sig : e.signals())
+      if (std::find(paths.begin(), paths.end(), sig->path()) != paths.end())
+        listing += (listing.empty() ? "" : ", ") + std::string(sig->is_input() ? "in " : "out ") + sig->name() + " (" +
+                   sig->describe_type() + ")";
+  });
+  lua_pushstring(L, listing.c_str());
+  return 1;
+}
+
+void push_signal_table(lua_State* L, Graph& g, const std::string& entity) {
+  std::vector<const SignalBase*> signals;
+  graph_job(g, [&] {
+    for (const auto& sig : g.entity(entity).signals()) signals.push_back(sig.get());
+  });
+  lua_createtable(L, 0, static_cast<int>(signals.size()));
+  for (const SignalBase* sig : signals) {
+    push_signal(L, *sig);
+    lua_setfield(L, -2, sig->name().c_str());
+  }
+  if (luaL_newmetatable(L, "sotvsa.signals")) {
+    lua_pushcfunction(L, guarded<l_signal_table_tostring>);
+    lua_setfield(L, -2, "__tostring");
+  }
+  lua_setmetatable(L, -2);
+}
+
 int l_entity_index(lua_State* L) {
   const std::string entity = self_entity(L).entity;
   const std::string key = arg_string(L, 2, "entity field", "name");
   Graph& g = graph_of(L);
-  enum class Kind { Signal, Parameter, Command, Name, Class, None } kind = Kind::None;
+  enum class Kind { Signal, Parameter, Command, Name, Class, Signals, None } kind = Kind::None;
   Value param;
   const SignalBase* signal = nullptr;
   std::string text;
@@ -807,6 +891,7 @@ int l_entity_index(lua_State* L) {
       param = e.get_parameter(key);
     } else if (e.find_command(key)) kind = Kind::Command;
     else if (key == "name") kind = Kind::Name;
+    else if (key == "signals") kind = Kind::Signals;
     else if (key == "class") {
       kind = Kind::Class;
       text = e.class_name();
@@ -829,6 +914,7 @@ int l_entity_index(lua_State* L) {
       break;
     case Kind::Name: lua_pushstring(L, entity.c_str()); break;
     case Kind::Class: lua_pushstring(L, text.c_str()); break;
+    case Kind::Signals: push_signal_table(L, g, entity); break;
     case Kind::None: lua_pushnil(L); break;
   }
   return 1;
@@ -896,7 +982,8 @@ int l_signal_index(lua_State* L) {
   Graph& g = graph_of(L);
   std::string text;
   Value v;
-  bool is_value = false, is_bool = false, flag = false;
+  bool is_value = false, is_bool = false, flag = false, is_tick = false;
+  Tick tick = 0;
   graph_job(g, [&] {
     SignalBase& s = g.entity(entity).signal(name);
     if (key == "value") {
@@ -908,14 +995,19 @@ int l_signal_index(lua_State* L) {
     else if (key == "is_input") {
       is_bool = true;
       flag = s.is_input();
+    } else if (key == "tick") {  // when its value was last computed (an input: its source's)
+      const OutputBase* out = s.is_input() ? static_cast<InputBase&>(s).source() : &static_cast<OutputBase&>(s);
+      is_tick = out && out->ever_computed();
+      if (is_tick) tick = out->computed_tick();
     } else if (key == "source") {
       if (s.is_input() && static_cast<InputBase&>(s).source()) text = static_cast<InputBase&>(s).source()->path();
     } else
-      throw Error("a signal has the fields value, type, path, doc, is_input and source, not '" + key + "'",
+      throw Error("a signal has the fields value, type, path, doc, is_input, source and tick, not '" + key + "'",
                   s.path(), "call it to read its value at a tick: " + s.path() + "(t)");
   });
   if (is_value) push_value(L, v);
   else if (is_bool) lua_pushboolean(L, flag);
+  else if (key == "tick") is_tick ? lua_pushinteger(L, tick) : lua_pushnil(L);
   else if (key == "source" && text.empty()) lua_pushnil(L);
   else lua_pushstring(L, text.c_str());
   return 1;
@@ -947,6 +1039,8 @@ const luaL_Reg kApi[] = {
     {"entities", guarded<l_entities>},       {"plug", guarded<l_plug>},
     {"unplug", guarded<l_unplug>},           {"set", guarded<l_set>},
     {"sink", guarded<l_sink>},               {"unsink", guarded<l_unsink>},
+    {"sinks", guarded<l_sinks>},             {"records", guarded<l_records>},
+    {"save", guarded<l_save>},
     {"period", guarded<l_period>},
     {"run", guarded<l_run>},                 {"start", guarded<l_start>},
     {"stop", guarded<l_stop>},               {"wait", guarded<l_wait>},

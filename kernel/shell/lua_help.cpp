@@ -24,6 +24,10 @@ const std::map<std::string, std::string>& function_docs() {
       {"set", "set(input, value)  make an input a constant (also entity.input = value)"},
       {"sink", "sink(signal, ...)  evaluate these signals at every tick, in this order"},
       {"unsink", "unsink(signal)  stop evaluating a sink"},
+      {"sinks", "sinks()  the signals evaluated every tick, in order"},
+      {"records", "records(tracer)  the signals a tracer records, in column order"},
+      {"save", "save(\"graph.lua\")  write a script that rebuilds the graph: plugins, entities with their "
+               "parameters and constants, tracers, periods, plugs, sinks (dofile it in a fresh shell)"},
       {"period", "period(entity or output, n)  update every n base ticks and hold in between (zero-order hold)"},
       {"run", "run{seconds = s | ticks = n [, realtime = true]}  run here and return statistics"},
       {"start", "start{seconds = s | ticks = n [, realtime = false]}  run in the background (real time by "
@@ -50,9 +54,11 @@ const std::map<std::string, std::string>& function_docs() {
 std::string general_help() {
   std::string s =
       "sotvsa shell: Lua 5.4 with a signal graph. Entities have signals (e.sig), parameters (e.p = v) and\n"
-      "commands (e:cmd(args)); a signal read s(t) gives its value at tick t.\n\n";
+      "commands (e:cmd(args)); a signal read s(t) gives its value at tick t. e.signals is a table of its\n"
+      "signals; s.tick is the tick s was last computed at (nil: never).\n\n";
   for (const auto& [name, doc] : function_docs()) s += "  " + doc + "\n";
-  s += "\nTab completes entity, signal, parameter, command, class and function names.\n";
+  s += "\nTab completes variables and functions, an entity's members (e. e: E.name.), entity names after E.,\n"
+       "plugins inside load_plugin(\" and classes inside new(\". Ctrl-C clears the line or stops a run.\n";
   return s;
 }
 

@@ -5,6 +5,8 @@
 
 #include <lua.hpp>
 
+#include <cmath>
+#include <cstdio>
 #include <vector>
 
 namespace sotvsa::lua {
@@ -114,6 +116,61 @@ void push_value(lua_State* L, const Value& value) {
       break;
     }
   }
+}
+
+namespace {
+std::string number_literal(double d) {
+  if (std::isnan(d)) return "0/0";
+  if (std::isinf(d)) return d > 0 ? "math.huge" : "-math.huge";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", d);
+  std::string s = buf;
+  // a double stays a double in Lua (3.0, not the integer 3)
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string string_literal(const std::string& text) {
+  std::string s = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') s += '\\';
+    if (c == '\n') s += "\\n";
+    else if (static_cast<unsigned char>(c) < 32) {
+      char code[8];
+      std::snprintf(code, sizeof code, "\\%03u", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      s += code;  // three digits: a digit after it is not read as part of the escape
+    } else {
+      s += c;
+    }
+  }
+  return s + "\"";
+}
+}  // namespace
+
+std::string lua_literal(const Value& value) {
+  switch (type_of(value)) {
+    case ValueType::Double: return number_literal(std::get<double>(value));
+    case ValueType::Int: return std::to_string(std::get<std::int64_t>(value));
+    case ValueType::Bool: return std::get<bool>(value) ? "true" : "false";
+    case ValueType::String: return string_literal(std::get<std::string>(value));
+    case ValueType::Vector: {
+      const auto& v = std::get<Eigen::VectorXd>(value);
+      std::string s = "{";
+      for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + number_literal(v[i]);
+      return s + "}";
+    }
+    case ValueType::Matrix: {
+      const auto& m = std::get<Eigen::MatrixXd>(value);
+      std::string s = "{";
+      for (Eigen::Index i = 0; i < m.rows(); ++i) {
+        s += i ? ", {" : "{";
+        for (Eigen::Index j = 0; j < m.cols(); ++j) s += (j ? ", " : "") + number_literal(m(i, j));
+        s += "}";
+      }
+      return s + "}";
+    }
+  }
+  return "nil";
 }
 
 }  // namespace sotvsa::lua

@@ -137,6 +137,13 @@ TEST(Shell, ARefusedTraceKeepsTheExistingTracerAndLeavesNothingBehind) {
   EXPECT_EQ(lines, 1 + 6) << "a header and the 6 ticks, both runs";
 }
 
+// A scratch folder per test, for HOME (the history file) and traces.
+std::string scratch_dir(const std::string& what) {
+  std::string templ = ::testing::TempDir() + "sotvsa_" + what + "_XXXXXX";
+  const char* made = mkdtemp(templ.data());
+  return made ? std::string(made) : std::string();
+}
+
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -208,6 +215,65 @@ TEST(Shell, DotRendersTheFormatItsExtensionNamesAndPrintsOnlyThePath) {
   EXPECT_NE(r.out.find("text\tdigraph"), std::string::npos) << r.out;
 }
 
+// What dynamic-graph users expect: an entity's signals as a table, a signal's time stamp
+// (the tick it was last computed), the sinks, and what a tracer records.
+TEST(Shell, IntrospectionGivesSignalsTicksSinksAndWhatATracerRecords) {
+  const std::string csv = ::testing::TempDir() + "shell_records_" + std::to_string(getpid()) + ".csv";
+  const Result r = run_shell("", "load_plugin('std')\n"
+                                 "s = new('Sine', 's'); k = new('Gain', 'k'); plug(s.out, k.u)\n"
+                                 "n = 0; for name, sig in pairs(k.signals) do n = n + 1; assert(sig.path == 'k.' .. name) end\n"
+                                 "print('signals', n, k.signals)\n"
+                                 "print('before', k.out.tick)\n"
+                                 "k.out(5)\n"
+                                 "print('after', k.out.tick, k.u.tick, s.out.tick)\n"
+                                 "sink(k.out); sink(s.out)\n"
+                                 "t = trace{s.out, k.out, file = '" + csv + "'}\n"
+                                 "print('sinks', sinks())\n"
+                                 "print('records', records(t))\n");
+  EXPECT_NE(r.out.find("signals\t2\tin u (vector), out out (vector)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("before\tnil"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("after\t5\t5\t5"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("sinks\tk.out, s.out"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("records\ts.out, k.out"), std::string::npos) << r.out;
+}
+
+// save("g.lua") writes a script that rebuilds the graph: loaded into a fresh shell it
+// gives the same entities, parameters, constants, periods, plugs, sinks and tracers,
+// and the same values, bit for bit, after running the same ticks.
+TEST(Shell, ASavedGraphLoadedInAFreshShellIsTheSameGraph) {
+  const std::string dir = scratch_dir("save");
+  const std::string saved = dir + "/graph.lua";
+  // Everything a graph has, described the same way in both shells.
+  const std::string describe =
+      "for _, n in ipairs(entities()) do help(get(n)) end\n"
+      "print('sinks', sinks()); print('records', records(E.trace_loop))\n"
+      "stats = run(300)\n"
+      "print('held', E.s.out.tick)\n"  // 250: the period of 50 ticks came back with the script
+      "x, y = E.i.x(), E.q.out()\n"
+      "print(string.format('values %.17g %.17g %.17g %.17g', x[1], x[2], y[1], y[2]))\n";
+  const Result first = run_shell("", "load_plugin('std')\n"
+                                     "s = new('Sine', 's', {frequency = 5, amplitude = 2, size = 2, phase = 0.3})\n"
+                                     "k = new('Gain', 'k', {matrix = {{1, 0.5}, {0, 2}}})\n"
+                                     "e = new('Sum', 'e', {sign = -1})\n"
+                                     "i = new('Integrator', 'i', {initial = {0.5, -0.25}})\n"
+                                     "plug(s.out, k.u); plug(k.out, e.a); plug(i.x, e.b); plug(e.out, i.u)\n"
+                                     "c = new('Constant', 'c', {value = {1, 2}})\n"
+                                     "q = new('Sum', 'q'); plug(c.out, q.a); q.b = {0.1, 1/3}\n"
+                                     "period(s, 50)\n"
+                                     "sink(i.x); sink(q.out)\n"
+                                     "trace{i.x, s.out, file = '" + dir + "/loop.csv'}\n"
+                                     "save('" + saved + "')\n" + describe);
+  const Result second = run_shell("", "dofile('" + saved + "')\n" + describe);
+  ASSERT_NE(first.out.find("save: wrote " + saved), std::string::npos) << first.out;
+  const std::string from = first.out.substr(first.out.find('\n', first.out.find("save: wrote")) + 1);
+  EXPECT_NE(from.find("values "), std::string::npos) << first.out;
+  EXPECT_NE(from.find("<- k.out"), std::string::npos) << from;                 // the plugs are described
+  EXPECT_NE(from.find("sinks\ti.x, q.out"), std::string::npos) << from;
+  EXPECT_NE(from.find("held\t250"), std::string::npos) << from;
+  EXPECT_EQ(second.out, from) << "saved script:\n" << slurp(saved);
+  EXPECT_EQ(second.status, 0);
+}
+
 TEST(Shell, ReadingAnUnpluggedInputSaysWhatToDo) {
   const Result r = run_shell("", "load_plugin('std')\ng = new('Gain', 'g')\ng.out(0)\n");
   EXPECT_NE(r.out.find("input g.u (vector) is neither plugged nor set to a constant"), std::string::npos) << r.out;
@@ -277,13 +343,6 @@ std::string read_for(int fd, std::chrono::milliseconds how_long, const std::stri
     }
   }
   return out;
-}
-
-// A scratch folder per test, for HOME (the history file) and traces.
-std::string scratch_dir(const std::string& what) {
-  std::string templ = ::testing::TempDir() + "sotvsa_" + what + "_XXXXXX";
-  const char* made = mkdtemp(templ.data());
-  return made ? std::string(made) : std::string();
 }
 
 class Terminal {
