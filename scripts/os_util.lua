@@ -4,7 +4,8 @@
 --
 --   local os_util = dofile("scripts/os_util.lua")
 --   os_util.mkdir(out)                                  -- raises if it cannot
---   os_util.plot(csv, png, title, {"a[0],b[0]=label"})  -- warns if the plot fails
+--   if not os_util.plot(csv, png, title, {"a[0],b[0]=label"}) then ... end
+--                                      -- false (and why) if the PNG was not made
 local os_util = {}
 
 -- s as one /bin/sh word: single quotes, each ' written as '\''.
@@ -19,15 +20,19 @@ function os_util.command(words)
   return table.concat(quoted, " ")
 end
 
--- Run the words as a command; true if it exited with status 0. A command killed by
--- SIGINT or SIGTERM (Ctrl-C reaches the whole foreground group) is an error: the user
--- asked to stop, so the script stops instead of carrying on as if it had only failed.
+-- Run the words as a command; true if it exited with status 0, else false and how it
+-- ended ("exit status 1", "killed by signal 9"). A command killed by SIGINT or SIGTERM
+-- (Ctrl-C reaches the whole foreground group) is an error: the user asked to stop, so the
+-- script stops instead of carrying on as if it had only failed.
 function os_util.run(words, suffix)
   local ok, how, code = os.execute(os_util.command(words) .. (suffix or ""))
   if how == "signal" and (code == 2 or code == 15) then
     error("interrupted: " .. os_util.command(words) .. " was stopped by signal " .. code, 2)
   end
-  return ok == true
+  if ok == true then return true end
+  -- /bin/sh reports a child killed by signal n as exit status 128 + n
+  if how == "exit" and code > 128 then how, code = "signal", code - 128 end
+  return false, how == "signal" and ("killed by signal " .. tostring(code)) or ("exit status " .. tostring(code))
 end
 
 -- Create a directory and its parents; an error that names it if that fails.
@@ -39,15 +44,23 @@ function os_util.mkdir(path)
 end
 
 -- Plot columns of a trace CSV into a PNG with scripts/plot_csv.py: one panel per entry of
--- `panels`, "column,column,...=axis label". A failed plot is a warning, not an error: the
--- trace and the metrics are already written.
+-- `panels`, "column,column,...=axis label". Returns true if the PNG was made, else false
+-- and why, after a warning: the trace and the metrics are already written, so a caller
+-- decides whether a missing plot fails its run (and must not say it wrote the PNG).
 function os_util.plot(csv, png, title, panels)
   local words = {"/usr/bin/python3", "scripts/plot_csv.py", csv, png, title}
   for _, p in ipairs(panels) do words[#words + 1] = p end
-  if not os_util.run(words, " > /dev/null") then
-    io.stderr:write("warning: the plot " .. png .. " was not made (" .. os_util.command(words) ..
-                    " failed); the trace " .. csv .. " is complete\n")
-    return false
+  local ok, how = os_util.run(words, " > /dev/null")
+  if ok then  -- a plotter that exits 0 without the file is no success either
+    local f = io.open(png, "rb")
+    local size = f and f:seek("end") or 0
+    if f then f:close() end
+    if size == 0 then ok, how = false, "it exited 0 but wrote no " .. png end
+  end
+  if not ok then
+    local why = "the plot " .. png .. " was not made (" .. os_util.command(words) .. ": " .. how .. ")"
+    io.stderr:write("warning: " .. why .. "; the trace " .. csv .. " is complete\n")
+    return false, why
   end
   return true
 end

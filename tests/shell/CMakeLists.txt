@@ -21,3 +21,9 @@ add_test(NAME shell.scripts_take_an_output_path_starting_with_a_dash
   COMMAND sh -c [=[rm -rf ./-test-out && "$0" scripts/demo_filter.lua -test-out && test -s ./-test-out/demo_filter.csv && test -s ./-test-out/demo_filter.png && test -s ./-test-out/demo_filter_plot.png; ok=$?; rm -rf ./-test-out; exit $ok]=]
           $<TARGET_FILE:sotvsa>
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# os_util.plot returns whether the PNG was made, os_util.run how a command ended (an
+# interrupted one is a failure): the scenario scripts check both.
+add_test(NAME shell.os_util_reports_failed_commands_and_plots
+  COMMAND $<TARGET_FILE:sotvsa> tests/shell/test_os_util.lua ${PROJECT_BINARY_DIR}/test-out/os_util
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
