@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 namespace {
 
 using namespace compliance_test;
@@ -84,6 +86,20 @@ TEST(ComplianceSolverEntity, AVechReferenceEqualsTheMatrix) {
   vech << 0, 0, 1.0 / 2000, 0, 0, 1.0 / 40000;
   leg.g.set_constant(leg.g.signal("compliance.trunk_gamma_ref"), Value(vech));
   EXPECT_LT((leg.read<VectorXd>("Gamma", 1) - first).cwiseAbs().maxCoeff(), 1e-18);
+}
+
+// An infinite damping or length scale is refused, naming the parameter and the value.
+TEST(ComplianceSolverEntity, InfiniteTuningIsRefused) {
+  Leg leg;
+  for (const char* p : {"damping", "length_scale"}) {
+    try {
+      leg.e->set_parameter(p, Value(std::numeric_limits<double>::infinity()));
+      ADD_FAILURE() << p << " = inf was accepted";
+    } catch (const sotvsa::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("cannot set compliance.") + p + " to inf"), std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 TEST(ComplianceSolverEntity, SizeMismatchesNameTheSignalAndTheSizes) {

@@ -210,6 +210,11 @@ TEST(SotTorqueSolverEntity, ConfigurationErrorsSayWhatToDo) {
   EXPECT_NE(error_of([&] { s.call("add_task", {Value(std::string("x")), Value(std::int64_t{0})}); }).find(">= 1 row, got 0"),
             std::string::npos);
   EXPECT_NE(error_of([&] { s.set_parameter("nv", Value(std::int64_t{30})); }).find("cannot change"), std::string::npos);
+  // an infinite threshold or damping is refused, naming the parameter and the value
+  for (const char* p : {"rank_threshold", "com_damping", "com_damping_max", "com_damping_threshold"}) {
+    const std::string msg = error_of([&] { s.set_parameter(p, Value(std::numeric_limits<double>::infinity())); });
+    EXPECT_NE(msg.find(std::string("cannot set sot.") + p + " to inf"), std::string::npos) << msg;
+  }
 }
 
 TEST(SotTorqueSolverEntity, AFailingSolveHoldsTheLastTorqueAndRaisesFault) {

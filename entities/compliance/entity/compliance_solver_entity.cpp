@@ -24,8 +24,8 @@
 #include "sotvsa/kernel/entity.hpp"
 #include "sotvsa/kernel/graph.hpp"
 
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <string>
@@ -65,11 +65,11 @@ public:
                   {}, [this] { configure(); });
     add_parameter("damping", damping_, "unbounded hierarchy: damping of every level's step (>= 0)",
                   [](const double& d) {
-                    if (!(d >= 0)) throw Error("damping must be >= 0");
+                    if (!(d >= 0 && std::isfinite(d))) throw Error("damping must be finite and >= 0");
                   }, [this] { configure(); });
     add_parameter("length_scale", length_scale_, "L of the 6-D task scaling diag(I3, L I3) [m] (sole length: 0.2)",
                   [](const double& l) {
-                    if (!(l > 0)) throw Error("length_scale must be > 0");
+                    if (!(l > 0 && std::isfinite(l))) throw Error("length_scale must be finite and > 0");
                   }, [this] { configure(); });
     add_parameter("K_min", K_min_, "lowest joint stiffness [N m/rad]: one value or na values", {},
                   [this] { configure(); });

@@ -25,6 +25,7 @@
 #include "sotvsa/kernel/entity.hpp"
 #include "sotvsa/kernel/graph.hpp"
 
+#include <cmath>
 #include <deque>
 #include <memory>
 
@@ -66,7 +67,7 @@ public:
     add_parameter("rank_threshold", rank_threshold_,
                   "singular values of a projected task below this times |G_i| count as zero (absolute per task)",
                   [](const double& e) {
-                    if (!(e >= 0)) throw Error("rank_threshold must be >= 0", "SotTorqueSolver.rank_threshold");
+                    if (!(e >= 0 && std::isfinite(e))) throw Error("rank_threshold must be finite and >= 0", "SotTorqueSolver.rank_threshold");
                   },
                   [this] { configure(); });
     add_command("add_contact", "add a rigid support: inputs <name>_J (rows x nv) and <name>_drift (rows)",
@@ -161,17 +162,18 @@ private:
     add_parameter(n + "_damping", t.damping, "damping lambda of task " + n + " (0: none; units of the singular values of G T Z, T the "
                   "metric's change of variables: G's own with moore_penrose, Phi^(1/2)-scaled with support_consistent)",
                   [](const double& l) {
-                    if (!(l >= 0)) throw Error("damping must be >= 0", "SotTorqueSolver damping");
+                    if (!(l >= 0 && std::isfinite(l))) throw Error("damping must be finite and >= 0", "SotTorqueSolver damping");
                   });
     add_parameter(n + "_damping_max", t.damping_max,
                   "variable damping of task " + n + ": lambda at a singularity (with " + n + "_damping_threshold)",
                   [](const double& l) {
-                    if (!(l >= 0)) throw Error("damping_max must be >= 0", "SotTorqueSolver damping_max");
+                    if (!(l >= 0 && std::isfinite(l))) throw Error("damping_max must be finite and >= 0", "SotTorqueSolver damping_max");
                   });
     add_parameter(n + "_damping_threshold", t.damping_threshold,
                   "variable damping of task " + n + " starts when its smallest singular value is below this (0: off)",
                   [](const double& e) {
-                    if (!(e >= 0)) throw Error("damping_threshold must be >= 0", "SotTorqueSolver damping_threshold");
+                    if (!(e >= 0 && std::isfinite(e)))
+                      throw Error("damping_threshold must be finite and >= 0", "SotTorqueSolver damping_threshold");
                   });
     add_parameter(n + "_active", t.active,
                   "task " + n + " is solved (true) or dropped (false: no freedom used, no torque added)");
