@@ -516,6 +516,28 @@ void push_stats(lua_State* L, const RunStats& s) {
   lua_setmetatable(L, -2);
 }
 
+// A run stopped by Ctrl-C (or SIGTERM): the error is its statistics table, on top of
+// the stack, so what ran is not lost (pcall(run, ...) returns them; the shell prints
+// their summary). Returns kRaiseTop.
+int raise_interrupted(lua_State* L, Graph& g, Tick ran, const std::string& of_requested) {
+  lua_pushboolean(L, 1);
+  lua_setfield(L, -2, "interrupted");
+  raw_field(L, -1, "summary");
+  const std::string stats = lua_tostring(L, -1);
+  lua_pop(L, 1);
+  luaL_where(L, 1);
+  const std::string where = lua_tostring(L, -1);
+  lua_pop(L, 1);
+  const std::string summary = where + "run interrupted at tick " + std::to_string(g.now()) + " after " +
+                              std::to_string(ran) + of_requested + " ticks: " + stats +
+                              " (the graph and its traces are kept; run again to go on)";
+  lua_pushstring(L, summary.c_str());
+  lua_setfield(L, -2, "summary");
+  // The interrupt's hook would raise again inside the error handler: this error is it.
+  lua_sethook(L, nullptr, 0, 0);
+  return kRaiseTop;
+}
+
 int l_run(lua_State* L) {
   Graph& g = graph_of(L);
   RunRequest r = run_request(L, "run", g);
@@ -534,23 +556,7 @@ int l_run(lua_State* L) {
   push_stats(L, stats);
   // A foreground run ends early only when stopped (Ctrl-C, SIGTERM; an error throws).
   if (stats.ticks == r.ticks) return 1;
-  // Interrupted: the error is the statistics, so what ran is not lost
-  // (pcall(run, ...) returns them; the shell prints their summary).
-  lua_pushinteger(L, r.ticks);
-  lua_setfield(L, -2, "requested");
-  lua_pushboolean(L, 1);
-  lua_setfield(L, -2, "interrupted");
-  luaL_where(L, 1);
-  const std::string where = lua_tostring(L, -1);
-  lua_pop(L, 1);
-  const std::string summary = where + "run interrupted at tick " + std::to_string(g.now()) + " after " +
-                              std::to_string(stats.ticks) + " of " + std::to_string(r.ticks) + " ticks: " +
-                              stats.summary() + " (the graph and its traces are kept; run again to go on)";
-  lua_pushstring(L, summary.c_str());
-  lua_setfield(L, -2, "summary");
-  // The interrupt's hook would raise again inside the error handler: this error is it.
-  lua_sethook(L, nullptr, 0, 0);
-  return kRaiseTop;
+  return raise_interrupted(L, g, stats.ticks, " of " + std::to_string(r.ticks));
 }
 
 int l_start(lua_State* L) {
@@ -586,7 +592,11 @@ int l_wait(lua_State* L) {
   while (g.running()) usleep(1000);
   g.stop();  // joins the finished thread
   check_background_error(g);
-  push_stats(L, g.last_run_stats());
+  const RunStats stats = g.last_run_stats();
+  push_stats(L, stats);
+  // Ctrl-C while waiting stopped the run and armed the interrupt hook (the only hook the
+  // shell sets): raise the statistics as run{} does, instead of a bare "interrupted".
+  if (lua_gethook(L) != nullptr) return raise_interrupted(L, g, stats.ticks, "");
   return 1;
 }
 

@@ -479,6 +479,12 @@ TEST(Shell, CtrlCDuringARunStopsItAndKeepsItsStatistics) {
   EXPECT_NE(out.find("run interrupted at tick "), std::string::npos) << out;
   EXPECT_NE(out.find(" of 1000000000 ticks: "), std::string::npos) << out;
   EXPECT_NE(out.find("tick compute mean"), std::string::npos) << out;
+  term.type("start{seconds = 1e5, realtime = false}; wait()\n");  // a background run waited for
+  term.read_a_while(300);
+  term.type("\x03");
+  const std::string waited = term.read_until("> ");
+  EXPECT_NE(waited.find("run interrupted at tick "), std::string::npos) << waited;
+  EXPECT_NE(waited.find("tick compute mean"), std::string::npos) << waited;
   term.type("print('ran', now() > 0)\n");
   EXPECT_NE(term.read_until("ran\ttrue").find("ran\ttrue"), std::string::npos) << term.seen();
   EXPECT_EQ(term.quit(), 0) << term.seen();
