@@ -500,12 +500,41 @@ void push_stats(lua_State* L, const RunStats& s) {
   set("compute_mean_us", s.compute.mean());
   set("compute_p99_us", s.compute.percentile(99));
   set("compute_max_us", s.compute.max_us);
+  auto count = [&](const char* k, std::uint64_t v) {
+    lua_pushinteger(L, static_cast<lua_Integer>(v));
+    lua_setfield(L, -2, k);
+  };
+  // A histogram as the list of its non-empty bins, {lower_us, upper_us, count} each, and
+  // the ticks beyond its range (over 10 s) as `overflow`.
+  auto histogram = [&](const char* k, const LatencyHistogram& h) {
+    lua_newtable(L);
+    lua_Integer row = 0;
+    for (int i = 0; i < LatencyHistogram::kBins; ++i) {
+      if (h.bins[static_cast<std::size_t>(i)] == 0) continue;
+      lua_createtable(L, 3, 0);
+      lua_pushnumber(L, LatencyHistogram::lower_edge(i));
+      lua_rawseti(L, -2, 1);
+      lua_pushnumber(L, LatencyHistogram::lower_edge(i + 1));
+      lua_rawseti(L, -2, 2);
+      lua_pushinteger(L, static_cast<lua_Integer>(h.bins[static_cast<std::size_t>(i)]));
+      lua_rawseti(L, -2, 3);
+      lua_rawseti(L, -2, ++row);
+    }
+    lua_pushinteger(L, static_cast<lua_Integer>(h.overflow));
+    lua_setfield(L, -2, "overflow");
+    lua_setfield(L, -2, k);
+  };
+  histogram("compute_histogram", s.compute);
+  lua_pushinteger(L, static_cast<lua_Integer>(s.worst_tick));
+  lua_setfield(L, -2, "worst_tick");
   if (s.realtime) {
     set("jitter_mean_us", s.jitter.mean());
     set("jitter_p99_us", s.jitter.percentile(99));
     set("jitter_max_us", s.jitter.max_us);
-    lua_pushinteger(L, static_cast<lua_Integer>(s.deadline_misses));
-    lua_setfield(L, -2, "deadline_misses");
+    histogram("jitter_histogram", s.jitter);
+    count("deadline_misses", s.deadline_misses);
+    count("late_ticks", s.late_ticks);
+    count("compute_overruns", s.compute_overruns);
   }
   lua_pushstring(L, s.summary().c_str());
   lua_setfield(L, -2, "summary");

@@ -51,6 +51,20 @@ TEST(Shell, EvaluatesExpressionsTypedOnStdin) {
   EXPECT_EQ(r.status, 0);
 }
 
+TEST(Shell, ARunReturnsItsComputeHistogramAndWorstTick) {
+  // The histogram's bins hold every tick once; the worst tick is one of the run's.
+  const Result r = run_shell("", "load_plugin('std')\n"
+                                 "s = new('Sine', 's'); sink(s.out)\n"
+                                 "t0 = now(); st = run{ticks = 500}\n"
+                                 "n = 0; for _, b in ipairs(st.compute_histogram) do n = n + b[3]; "
+                                 "assert(b[1] < b[2]) end\n"
+                                 "print('binned', n + st.compute_histogram.overflow)\n"
+                                 "print('worst in run', st.worst_tick >= t0 and st.worst_tick < t0 + 500)\n");
+  EXPECT_NE(r.out.find("binned\t500"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("worst in run\ttrue"), std::string::npos) << r.out;
+  EXPECT_EQ(r.status, 0);
+}
+
 TEST(Shell, AnErrorPrintsItsLineAndTheShellGoesOn) {
   const Result r = run_shell("", "load_plugin('std')\n"
                                  "g = new('Gain', 'g')\n"
