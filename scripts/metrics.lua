@@ -30,15 +30,21 @@ function metrics.format(v)
   return string.format("%.17g", v)
 end
 
--- The inverse of format: a number, or nil for an empty field.
+-- The inverse of format: a number, or nil for an empty field, or nil and why.
 function metrics.parse(s)
   if s == nil or s == "" then return nil end
-  if s == "nan" then return 0 / 0 end
+  if s == "nan" or s == "-nan" then return 0 / 0 end
   if s == "inf" then return math.huge end
   if s == "-inf" then return -math.huge end
   local v = tonumber(s)
-  if v == nil then error("not a number: '" .. s .. "'", 2) end
+  if v == nil then return nil, "not a number: '" .. s .. "'" end
   return v
+end
+
+-- A trace's field (the tracer writes nan, inf as to_chars does): a number, NaN if empty
+-- or not a number.
+function metrics.parse_or_nan(s)
+  return metrics.parse(s) or (0 / 0)
 end
 
 local function add(self, kind, name, value, unit, description)
@@ -50,7 +56,7 @@ local function add(self, kind, name, value, unit, description)
     error("metric '" .. name .. "' must be a number, got " .. type(value), 3)
   end
   self.seen[name] = true
-  self.rows[#self.rows + 1] = {name, metrics.format(value), unit or "", kind, (description or ""):gsub(",", ";")}
+  self.rows[#self.rows + 1] = {name, metrics.format(value), unit or "", kind, ((description or ""):gsub(",", ";"))}
 end
 
 function metrics:result(name, value, unit, description) add(self, "result", name, value, unit, description) end
@@ -79,7 +85,12 @@ function metrics.read(path)
   for line in f:lines() do
     local fields = {}
     for x in (line .. ","):gmatch("([^,]*),") do fields[#fields + 1] = x end
-    local e = {name = fields[1], value = metrics.parse(fields[2]), text = fields[2], unit = fields[3],
+    local value, why = metrics.parse(fields[2])
+    if why then
+      f:close()
+      return nil, string.format("%s line %d (%s): %s", path, #list + 2, tostring(fields[1]), why)
+    end
+    local e = {name = fields[1], value = value, text = fields[2], unit = fields[3],
                kind = fields[4], description = fields[5] or ""}
     list[#list + 1] = e
     by_name[e.name] = e

@@ -1,8 +1,9 @@
 -- The goldens of the regression runs, in tests/regress/golden/<scenario>/:
 --   metrics.csv      the scenario's figures as the run wrote them (scripts/metrics.lua)
---   trace.csv        chosen signals every `every` ticks: tick, then per signal its value
---                    and, when the scenario allows a time warp, the tube's lo and hi
---                    (min and max over the ticks within `warp`, from the full-rate trace)
+--   trace.csv        chosen signals every `every` ticks: tick, then per signal its value,
+--                    its point tube (lo, hi: min and max within `warp` ticks) and its cell
+--                    tube (cell_lo, cell_hi: min and max over the grid point's cell
+--                    widened by `warp`), from the scenario's trace file
 --   provenance.txt   what made them: commit, compiler, flags, Eigen, the CPU and its SIMD
 --                    dispatch, the graph's layout, and the trace's every and warp
 -- and the report page. Used by scripts/regress/run.lua.
@@ -41,10 +42,19 @@ function golden.provenance(sotvsa, shell_out)
   return p
 end
 
--- The golden of scenario s, or nil when there is none.
+local kBounds = {"lo", "hi", "cell_lo", "cell_hi"}  -- a signal's columns after its value
+
+-- A traced value in the golden: ten significant digits (5e-11 relative, far below every
+-- tolerance) keep the goldens small; the metrics keep every digit.
+local function trace_number(v)
+  if v ~= v or v == math.huge or v == -math.huge then return metrics.format(v) end
+  return string.format("%.10g", v)
+end
+
+-- The golden of scenario s, or nil (and why) when there is none.
 function golden.read(s)
-  local list = metrics.read(golden.dir(s.name) .. "/metrics.csv")
-  if not list then return nil end
+  local list, why = metrics.read(golden.dir(s.name) .. "/metrics.csv")
+  if not list then return nil, why end
   local g = {metrics = list, tubes = {}}
   local f = io.open(golden.dir(s.name) .. "/provenance.txt")
   if f then
@@ -58,12 +68,15 @@ function golden.read(s)
   if t then
     local ti = t.index["tick"]
     for _, name in ipairs(t.columns) do
-      if name ~= "tick" and not name:match(":lo$") and not name:match(":hi$") then
-        local vi, li, hi = t.index[name], t.index[name .. ":lo"], t.index[name .. ":hi"]
-        local tube = {ticks = {}, value = {}, lo = {}, hi = {}}
+      if name ~= "tick" and not name:find(":", 1, true) then
+        local tube = {ticks = {}, value = {}}
+        for _, b in ipairs(kBounds) do tube[b] = {} end
         for k, r in ipairs(t.rows) do
-          tube.ticks[k], tube.value[k] = r[ti], r[vi]
-          tube.lo[k], tube.hi[k] = li and r[li] or r[vi], hi and r[hi] or r[vi]
+          tube.ticks[k], tube.value[k] = r[ti], r[t.index[name]]
+          for _, b in ipairs(kBounds) do
+            local bi = t.index[name .. ":" .. b]
+            tube[b][k] = bi and r[bi] or r[t.index[name]]
+          end
         end
         g.tubes[name] = tube
       end
@@ -72,68 +85,86 @@ function golden.read(s)
   return g
 end
 
--- A traced value in the golden: ten significant digits (5e-11 relative, far below every
--- tolerance) keep the goldens small; the metrics keep every digit.
-local function trace_number(v)
-  if v ~= v or v == math.huge or v == -math.huge then return metrics.format(v) end
-  return string.format("%.10g", v)
+local function read_file(path)
+  local f = io.open(path, "rb")
+  if not f then return nil end
+  local text = f:read("a")
+  f:close()
+  return text
 end
 
--- Write the golden of scenario s from its run in `dir`. Returns true, or false and why.
+local function write_file(path, text)
+  local f, why = io.open(path, "wb")
+  if not f then error("cannot write " .. path .. ": " .. tostring(why), 0) end
+  f:write(text)
+  f:close()
+end
+
+-- The result rows of a metrics file's text (timing rows and their values aside).
+local function results_only(text)
+  local kept = {}
+  for line in (text or ""):gmatch("[^\n]+") do
+    if not line:match("^[^,]*,[^,]*,[^,]*,timing,") then kept[#kept + 1] = line end
+  end
+  return table.concat(kept, "\n")
+end
+
+-- The golden trace's text for scenario s from its run's trace: per signal its value and
+-- its tube's bounds, on the grid. Returns the text, or nil and why.
+local function trace_text(s, dir)
+  local trace, err = compare.read_csv(dir .. "/" .. s.trace.file)
+  if not trace then return nil, err end
+  local tubes, header = {}, {"tick"}
+  for _, c in ipairs(s.trace.signals) do
+    local tube, e = compare.tube(trace, c, s.trace.every, s.trace.warp)
+    if not tube then return nil, s.trace.file .. ", " .. c .. ": " .. e end
+    tubes[#tubes + 1] = tube
+    header[#header + 1] = c
+    for _, b in ipairs(kBounds) do header[#header + 1] = c .. ":" .. b end
+  end
+  local lines = {table.concat(header, ",")}
+  for k = 1, #tubes[1].ticks do
+    local r = {string.format("%d", tubes[1].ticks[k])}
+    for _, tube in ipairs(tubes) do
+      r[#r + 1] = trace_number(tube.value[k])
+      for _, b in ipairs(kBounds) do r[#r + 1] = trace_number(tube[b][k]) end
+    end
+    lines[#lines + 1] = table.concat(r, ",")
+  end
+  return table.concat(lines, "\n") .. "\n"
+end
+
+-- Write the golden of scenario s from its run in `dir`. Returns "written", "unchanged"
+-- (every result and trace value the same as the golden's: nothing is rewritten, not even
+-- the timing rows or the provenance), or nil and why.
 function golden.write(s, dir, provenance)
   local list, why = metrics.read(dir .. "/" .. s.metrics)
-  if not list then return false, "the run wrote no metrics: " .. tostring(why) end
+  if not list then return nil, "the run wrote no readable metrics: " .. tostring(why) end
   local gdir = golden.dir(s.name)
+  local metrics_text = read_file(dir .. "/" .. s.metrics)
+  local trace
+  if s.trace then
+    local err
+    trace, err = trace_text(s, dir)
+    if not trace then return nil, err end
+  end
+  if results_only(read_file(gdir .. "/metrics.csv")) == results_only(metrics_text) and
+     read_file(golden.trace_path(s.name)) == trace then
+    return "unchanged"
+  end
   os_util.mkdir(gdir)
-  local src = assert(io.open(dir .. "/" .. s.metrics, "rb"))
-  local text = src:read("a")
-  src:close()
-  local dst = assert(io.open(gdir .. "/metrics.csv", "wb"))
-  dst:write(text)
-  dst:close()
+  write_file(gdir .. "/metrics.csv", metrics_text)
+  if trace then write_file(golden.trace_path(s.name), trace) else os.remove(golden.trace_path(s.name)) end
+  local p = {"# how this golden was made (scripts/regress/run.lua --update)",
+             "scenario: " .. s.name, "command: " .. table.concat(s.command, " ")}
+  for _, kv in ipairs(provenance) do p[#p + 1] = kv[1] .. ": " .. kv[2] end
+  p[#p + 1] = "layout: " .. (s.layout or "one thread at the base rate")
   if s.trace then
-    local trace, err = compare.read_csv(dir .. "/" .. s.trace.file)
-    if not trace then return false, err end
-    local tubes, header = {}, {"tick"}
-    for _, c in ipairs(s.trace.signals) do
-      local tube, e = compare.tube(trace, c, s.trace.every, s.trace.warp)
-      if not tube then return false, s.trace.file .. ": " .. e end
-      tubes[#tubes + 1] = tube
-      header[#header + 1] = c
-      if s.trace.warp > 0 then
-        header[#header + 1] = c .. ":lo"
-        header[#header + 1] = c .. ":hi"
-      end
-    end
-    local out = assert(io.open(golden.trace_path(s.name), "w"))
-    out:write(table.concat(header, ","), "\n")
-    for k = 1, #tubes[1].ticks do
-      local r = {string.format("%d", tubes[1].ticks[k])}
-      for _, tube in ipairs(tubes) do
-        r[#r + 1] = trace_number(tube.value[k])
-        if s.trace.warp > 0 then
-          r[#r + 1] = trace_number(tube.lo[k])
-          r[#r + 1] = trace_number(tube.hi[k])
-        end
-      end
-      out:write(table.concat(r, ","), "\n")
-    end
-    out:close()
-  else
-    os.remove(golden.trace_path(s.name))
+    p[#p + 1] = "trace_every: " .. s.trace.every
+    p[#p + 1] = "trace_warp: " .. s.trace.warp
   end
-  local pf = assert(io.open(gdir .. "/provenance.txt", "w"))
-  pf:write("# how this golden was made (scripts/regress/run.lua --update)\n")
-  pf:write("scenario: ", s.name, "\n")
-  pf:write("command: ", table.concat(s.command, " "), "\n")
-  for _, kv in ipairs(provenance) do pf:write(kv[1], ": ", kv[2], "\n") end
-  pf:write("layout: ", s.layout or "one thread at the base rate", "\n")
-  if s.trace then
-    pf:write("trace_every: ", s.trace.every, "\n")
-    pf:write("trace_warp: ", s.trace.warp, "\n")
-  end
-  pf:close()
-  return true
+  write_file(gdir .. "/provenance.txt", table.concat(p, "\n") .. "\n")
+  return "written"
 end
 
 local function html_escape(s)

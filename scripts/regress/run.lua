@@ -15,6 +15,18 @@
 -- Exit status 1 when any scenario fails: its script failed, a metric or a signal left
 -- its tolerance, or a golden is missing. The report (index.html and a PNG per failed
 -- scenario overlaying golden and now) is in <out>/report/.
+
+-- A usage error or a failed set: the message on stderr and exit status 1, no traceback.
+local function fail(message)
+  io.stderr:write("error: ", message, "\n")
+  os.exit(1)
+end
+
+-- Paths are the checkout's: run from its root (as the ctests do).
+if not io.open("scripts/regress/compare.lua") then
+  fail("run from the repository's root (scripts/regress/ is not here): cd to it, then " ..
+       "build/bin/sotvsa scripts/regress/run.lua")
+end
 local compare = dofile("scripts/regress/compare.lua")
 local metrics = dofile("scripts/metrics.lua")
 local os_util = dofile("scripts/os_util.lua")
@@ -35,8 +47,8 @@ do
     elseif a == "--quiet" then opt.quiet = true
     elseif a == "--out" or a == "--golden" then
       i = i + 1
-      opt[a:sub(3)] = arg[i] or error(a .. " needs a directory. " .. usage, 0)
-    elseif a:sub(1, 2) == "--" then error("unknown option " .. a .. ". " .. usage, 0)
+      opt[a:sub(3)] = arg[i] or fail(a .. " needs a directory. " .. usage)
+    elseif a:sub(1, 2) == "--" then fail("unknown option " .. a .. ". " .. usage)
     else opt.names[#opt.names + 1] = a end
     i = i + 1
   end
@@ -44,24 +56,35 @@ end
 
 if opt.golden then golden_io.root = opt.golden end
 local all = dofile("scripts/regress/scenarios.lua")
-local selected = {}
+local selected, matched = {}, {}
 for _, s in ipairs(all) do
   local wanted = #opt.names == 0
   for _, pattern in ipairs(opt.names) do
-    if s.name:match("^" .. pattern .. "$") then wanted = true end
+    if s.name:match("^" .. pattern .. "$") then wanted, matched[pattern] = true, true end
   end
   if wanted and (not opt.fast or s.fast) then selected[#selected + 1] = s end
 end
 if opt.list then
   for _, s in ipairs(all) do
-    print(string.format("%-24s %-5s %s", s.name, s.fast and "fast" or "", table.concat(s.command, " ")))
+    if not opt.fast or s.fast then
+      print(string.format("%-24s %-5s %s", s.name, s.fast and "fast" or "", table.concat(s.command, " ")))
+    end
   end
   return
 end
-if #selected == 0 then
-  local names = {}
-  for _, s in ipairs(all) do names[#names + 1] = s.name end
-  error("no scenario matches " .. table.concat(opt.names, " ") .. "; there are: " .. table.concat(names, " "), 0)
+local names = {}
+for _, s in ipairs(all) do names[#names + 1] = s.name end
+for _, pattern in ipairs(opt.names) do
+  if not matched[pattern] then
+    fail("no scenario matches '" .. pattern .. "'; there are: " .. table.concat(names, " ") .. " (--list)")
+  end
+end
+if #selected == 0 then fail("no fast scenario matches " .. table.concat(opt.names, " ")) end
+do  -- the runs' directories are deleted and rewritten: never where the goldens are
+  local out = opt.out:gsub("/+$", "")
+  if out == golden_io.root or out:sub(1, #golden_io.root + 1) == golden_io.root .. "/" or out == "." or out == "" then
+    fail("--out " .. opt.out .. " would overwrite the goldens or the checkout: give a directory of its own")
+  end
 end
 
 local function shell_out(command)
@@ -141,10 +164,11 @@ local function check(s, dir, gold)
         else
           local r = compare.signal(tube, trace, column, compare.rule_for(s.signal_tolerances, column))
           local note = r.error or (not r.passed and r.worst_tick and
-                                   string.format("outside the tube by %.3g at t = %.4f s", r.worst, r.worst_tick * 1e-4))
-          -- a trace's row: its scale (the golden's largest |value|), the largest
-          -- |now - golden| on the grid, the tube's allowance
-          add(column, r.scale and string.format("|%.4g|", r.scale), "trace", r.max_diff, r.tol, r.passed, note or nil)
+                                   string.format("outside the tube by %.3g at t = %.4f s (largest |now - golden| " ..
+                                                 "on the grid %.3g)", r.worst, r.worst_tick * 1e-4, r.max_diff))
+          -- a trace's row: its scale (compare.scale), the largest distance outside
+          -- the golden's tube (0 inside it), the tube's allowance
+          add(column, r.scale and string.format("~%.4g", r.scale), "trace", r.worst, r.tol, r.passed, note or nil)
         end
       end
     end
@@ -189,15 +213,21 @@ for _, s in ipairs(selected) do
     end
   end
   local old = golden_io.read(s)
-  if opt.update then
-    local ok, why = golden_io.write(s, dir, provenance)
-    if not ok then
+  if opt.update and not ran then
+    -- a failed run's figures and traces are not a reference
+    row(s.name, "golden", nil, nil, nil, nil, "FAIL  not updated: the script failed")
+  elseif opt.update then
+    if old then print(string.format("-- %s: what moved against the old golden", s.name)) end
+    local moved = old and check(s, dir, old) or {}
+    local how, why = golden_io.write(s, dir, provenance)
+    if not how then
       entry.failures[#entry.failures + 1] = why
       row(s.name, "golden", nil, nil, nil, nil, "FAIL  " .. why)
+    elseif how == "unchanged" then
+      print(string.format("-- %s: golden unchanged (every figure and trace value the same)", s.name))
     elseif old then
-      print(string.format("-- %s: what moved against the old golden", s.name))
-      local moved = check(s, dir, old)
-      print(string.format("-- %s: golden rewritten (%d items had moved beyond their tolerance)", s.name, #moved))
+      print(string.format("-- %s: golden rewritten (%d items beyond their tolerance; the rest within it)", s.name,
+                          #moved))
     else
       print(string.format("-- %s: golden written", s.name))
     end
@@ -225,4 +255,4 @@ end
 print(string.format("\n%d scenarios, %d failed; report: %s/index.html", #summary,
                     (function() local n = 0; for _, e in ipairs(summary) do if not e.passed then n = n + 1 end end; return n end)(),
                     report_dir))
-if any_failed then error("regression runs failed", 0) end
+if any_failed then fail("regression runs failed") end

@@ -51,7 +51,7 @@ local function single_actuator(s)
     name = s.name, fast = true,
     command = {"scripts/vsa/single_actuator.lua", "$out", s.run},
     metrics = "vsa_" .. s.run .. ".metrics.csv",
-    trace = {file = "vsa_" .. s.run .. ".csv", every = 5, warp = 1, signals = single_actuator_signals(s.joints)},
+    trace = {file = "vsa_" .. s.run .. ".csv", every = 10, warp = 1, signals = single_actuator_signals(s.joints)},
     metric_tolerances = vsa_metric_tolerances,
     signal_tolerances = vsa_signal_tolerances,
     layout = "one thread at the base rate (10 kHz)",
@@ -84,7 +84,7 @@ local function balance(s)
   for _, extra in ipairs(s.extra_signals or {}) do signals[#signals + 1] = extra end
   return {
     name = s.name, fast = true, command = command, metrics = "balance.metrics.csv",
-    trace = {file = "balance.csv", every = 50, warp = 10, signals = signals},
+    trace = {file = "balance.csv", every = 100, warp = 10, signals = signals},
     metric_tolerances = wholebody_metric_tolerances,
     signal_tolerances = wholebody_signal_tolerances,
     layout = wholebody_layout,
@@ -120,7 +120,7 @@ local function jump(s)
   if with_vsa then signals[#signals + 1] = "vsa.stiffness[3]" end
   return {
     name = s.name, fast = true, command = command, metrics = "jump.metrics.csv",
-    trace = {file = "jump.csv", every = 50, warp = 20, signals = signals},
+    trace = {file = "jump.csv", every = 100, warp = 20, signals = signals},
     metric_tolerances = jump_metric_tolerances,
     signal_tolerances = jump_signal_tolerances,
     layout = wholebody_layout,

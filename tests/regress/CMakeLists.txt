@@ -15,14 +15,21 @@ set_tests_properties(regress.compare_on_known_cases PROPERTIES LABELS regress TI
 # The scenario names, read from the file that declares them (one source).
 file(STRINGS ${PROJECT_SOURCE_DIR}/scripts/regress/scenarios.lua _lines REGEX "^  [a-z_]*[{(]?{?name = \"")
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scripts/regress/scenarios.lua)
+set(_names "")
 foreach(line IN LISTS _lines)
   string(REGEX MATCH "name = \"([A-Za-z0-9_]+)\"" _ "${line}")
   set(name ${CMAKE_MATCH_1})
+  list(APPEND _names ${name})
   add_test(NAME regress.${name}
     COMMAND $<TARGET_FILE:sotvsa> scripts/regress/run.lua --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/out/${name} ${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(regress.${name} PROPERTIES LABELS regress TIMEOUT 600)
 endforeach()
+
+add_test(NAME regress.every_fast_scenario_has_a_ctest
+  COMMAND $<TARGET_FILE:sotvsa> tests/regress/check_ctests.lua ${_names}
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(regress.every_fast_scenario_has_a_ctest PROPERTIES LABELS regress TIMEOUT 60)
 
 # Same binary, same inputs: the same bits (what lets a golden be exact on its machine).
 add_test(NAME regress.runs_are_deterministic

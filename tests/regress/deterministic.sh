@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Runs two scenarios twice each and requires bit-identical traces and figures: the
-# single-actuator pulse train (scalar MPCs) and the balance with the compliance stage
-# (robot dynamics, SOT, compliance, the lockstep MPC bank, the simulator).
+# Runs three scenarios twice each and requires bit-identical traces and figures: the
+# single-actuator pulse train (scalar MPCs), the balance with the compliance stage
+# (robot dynamics, SOT, compliance, the lockstep MPC bank, the simulator) and the jump
+# on VSAs with landing compliance (contacts made and broken, the phases' switches).
 #   deterministic.sh <sotvsa> <scratch_dir>
 set -euo pipefail
 sotvsa="$1"
@@ -33,8 +34,12 @@ same() {  # same <file>: identical in both runs
 for tag in first second; do
   run "$tag" scripts/vsa/single_actuator.lua A2
   run "$tag" scripts/wholebody/balance.lua 0.5 40 compliance
+  run "$tag" scripts/wholebody/jump.lua actuators=vsa compliance
 done
 same vsa_A2.csv
 same vsa_A2.metrics.csv
 same balance.csv
 same balance.metrics.csv
+same jump.csv
+same jump_force.csv
+same jump.metrics.csv

@@ -12,11 +12,12 @@ mkdir -p "$dir/intact" "$dir/moved"
 mkdir -p "$dir/intact/demo_filter" "$dir/moved/demo_filter"
 cp tests/regress/golden/demo_filter/* "$dir/intact/demo_filter/"
 cp tests/regress/golden/demo_filter/* "$dir/moved/demo_filter/"
-# x_end * 1.2 in the metrics; filter.x[0] (the 3rd column) * 1.2 in the trace.
+# x_end * 1.2 in the metrics; filter.x[0] (its value and tube columns) * 1.2 in the trace.
 awk -F, -v OFS=, '$1 == "x_end" { $2 = $2 * 1.2 } { print }' "$dir/intact/demo_filter/metrics.csv" \
   > "$dir/moved/demo_filter/metrics.csv"
-awk -F, -v OFS=, 'NR > 1 { $3 = sprintf("%.10g", $3 * 1.2) } { print }' "$dir/intact/demo_filter/trace.csv" \
-  > "$dir/moved/demo_filter/trace.csv"
+awk -F, -v OFS=, 'NR == 1 { for (i = 1; i <= NF; i++) scaled[i] = index($i, "filter.x[0]") == 1 }
+                  NR > 1 { for (i = 1; i <= NF; i++) if (scaled[i]) $i = sprintf("%.10g", $i * 1.2) } { print }' \
+  "$dir/intact/demo_filter/trace.csv" > "$dir/moved/demo_filter/trace.csv"
 
 "$sotvsa" scripts/regress/run.lua --golden "$dir/intact" --out "$dir/run_intact" demo_filter > "$dir/intact.log" 2>&1 \
   || { cat "$dir/intact.log"; echo "FAIL: the runner fails on its own golden"; exit 1; }
