@@ -22,6 +22,7 @@ import sys
 import tempfile
 import time
 
+NS_PER = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
@@ -59,12 +60,12 @@ def run_program(path, repetitions, filter_regex):
     for b in data["benchmarks"]:
         if b.get("run_type") != "iteration":
             continue
-        runs.setdefault(b["run_name"], []).append((b["real_time"], b["time_unit"]))
+        # every time in ns, whatever unit a benchmark chose to print in
+        runs.setdefault(b["run_name"], []).append(b["real_time"] * NS_PER[b["time_unit"]])
     figures = {}
-    for name, values in runs.items():
-        times = [v for v, _ in values]
+    for name, times in runs.items():
         figures[name] = {"median": statistics.median(times), "lo": min(times), "hi": max(times),
-                         "unit": values[0][1], "repetitions": len(times)}
+                         "unit": "ns", "repetitions": len(times)}
     return figures
 
 
@@ -98,6 +99,8 @@ def main(argv):
         if not old:
             print("%-70s %12s %10.4g%-2s %8s  new" % (name[:70], "-", fig["median"], fig["unit"], "-"))
             continue
+        to_ns = NS_PER.get(old.get("unit", "ns"), 1.0)  # a record in another unit
+        old = {"median": old["median"] * to_ns, "lo": old["lo"] * to_ns, "hi": old["hi"] * to_ns, "unit": "ns"}
         half_old = (old["hi"] - old["lo"]) / 2
         half_now = (fig["hi"] - fig["lo"]) / 2
         beyond = abs(fig["median"] - old["median"]) > half_old + half_now
