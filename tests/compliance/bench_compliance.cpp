@@ -2,15 +2,22 @@
 // one foot (bounded cascade or unbounded hierarchy) or two feet (LM). Speed is measured
 // here, never asserted in tests.
 #include "compliance_references.hpp"
+#include "hrp2_scenarios.hpp"
 
 #include "compliance/math/compliance_solver.hpp"
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <ctime>
+
 namespace {
 
 using namespace compliance_test;
 using namespace sotvsa::compliance;
+
+// 0: the settings as on main (Levenberg-Marquardt in double support).
+ComplianceSettings settings_of_variant(int) { return {}; }
 
 void solve(benchmark::State& state, int ns, bool bounded) {
   constexpr int na = 30, nv = 36;
@@ -39,5 +46,55 @@ void BM_TwoFeetBounded(benchmark::State& s) { solve(s, 12, true); }
 BENCHMARK(BM_OneFootBounded)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_OneFootUnbounded)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TwoFeetBounded)->Unit(benchmark::kMillisecond);
+
+
+// The two HRP-2 scenarios (hrp2_scenarios.hpp), each solve timed in thread CPU time (the
+// machine is shared): one benchmark iteration is the whole scenario from a new solver
+// (its first solve is cold, as in the run), and the counters are the median solve and the
+// scenario's slowest solve (median over the iterations of each pass's maximum).
+double thread_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+void scenario(benchmark::State& state, const Hrp2Scenario& sc) {
+  const ComplianceSettings settings = settings_of_variant(static_cast<int>(state.range(0)));
+  std::vector<double> all, worst;
+  for (auto _ : state) {
+    const auto solver = sc.make_solver(settings);
+    double pass_worst = 0;
+    for (int i = 0; i < sc.size(); ++i) {
+      const double t0 = thread_seconds();
+      benchmark::DoNotOptimize(sc.solve(*solver, i));
+      const double dt = thread_seconds() - t0;
+      benchmark::DoNotOptimize(solver->compliance().data());
+      all.push_back(dt);
+      pass_worst = std::max(pass_worst, dt);
+    }
+    worst.push_back(pass_worst);
+  }
+  state.counters["median_us"] = 1e6 * median(all);
+  state.counters["max_us"] = 1e6 * median(worst);
+  state.counters["solves"] = sc.size();
+}
+
+const Hrp2Scenario& balance() {
+  static const Hrp2Scenario s = balance_double_support();
+  return s;
+}
+const Hrp2Scenario& landing() {
+  static const Hrp2Scenario s = jump_landing();
+  return s;
+}
+void BM_Hrp2BalanceDoubleSupport(benchmark::State& s) { scenario(s, balance()); }
+void BM_Hrp2JumpLanding(benchmark::State& s) { scenario(s, landing()); }
+BENCHMARK(BM_Hrp2BalanceDoubleSupport)->ArgName("method")->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Hrp2JumpLanding)->ArgName("method")->Arg(0)->Unit(benchmark::kMillisecond);
 
 }  // namespace
