@@ -15,8 +15,9 @@ const char* describe(QpStatus status) {
 }
 
 BoxQp::BoxQp(int n)
-    : n_(n), active_(static_cast<std::size_t>(n), 0), Ht_(n, n), Et_(n, n), W_(n, n), S_(n, n), c_(n), p_(n), t_(n),
-      nu_(n), z_(n), llt_H_(n), llt_S_(n) {}
+    : n_(n), active_(static_cast<std::size_t>(n), 0), free_(static_cast<std::size_t>(n), 0),
+      separable_(static_cast<std::size_t>(n), 0), Hf_(n, n), Ef_(n, n), W_(n, n), S_(n, n), c_(n), p_(n), t_(n),
+      nu_(n), z_(n), pf_(n) {}
 
 QpStatus BoxQp::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
                       const Eigen::VectorXd& hi, const Eigen::Ref<const Eigen::MatrixXd>& E, Eigen::VectorXd& x,
@@ -30,6 +31,19 @@ QpStatus BoxQp::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const 
   } else {
     std::fill(active_.begin(), active_.end(), 0);
   }
+  // Separable variables: solved here, exactly, and never part of the working set's
+  // iterations (their bound, if any, is reported in active()).
+  for (int i = 0; i < n_; ++i) {
+    bool alone = H(i, i) > 0 && (ne == 0 || E.row(i).cwiseAbs().maxCoeff() == 0);
+    for (int j = 0; alone && j < n_; ++j) alone = j == i || (H(i, j) == 0 && H(j, i) == 0);
+    separable_[static_cast<std::size_t>(i)] = alone;
+    if (!alone) continue;
+    const double xi = g[i] / H(i, i);
+    int& a = active_[static_cast<std::size_t>(i)];
+    if (xi <= lo[i]) x[i] = lo[i], a = -1;
+    else if (xi >= hi[i]) x[i] = hi[i], a = 1;
+    else x[i] = xi, a = 0;
+  }
   // Scales for the tolerances: a step is zero below 1e-13 of the box (small, so that the
   // cascade's proximal passes can refine a level to rounding; the rounding noise of a
   // step after a full one is handled by at_working_set_minimum below); a multiplier is
@@ -42,73 +56,73 @@ QpStatus BoxQp::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const 
   const double step_tol = 1e-13 * box;
   const int max_iterations = 10 * n_ + 20;
   // After a full, unblocked step x is the minimiser on the current working set: the next
-  // computed step is rounding noise (cond(H~) can reach 1/regularization), so it is taken
-  // as zero and only the multipliers are checked.
+  // computed step is rounding noise (cond(H_FF) can reach 1/regularization), so it is
+  // taken as zero and only the multipliers are checked.
   bool at_working_set_minimum = false;
   for (iterations_ = 0; iterations_ < max_iterations; ++iterations_) {
     c_.noalias() = H * x;
     c_ -= g;  // gradient at x
     const double grad_scale = 1e-11 * (c_.cwiseAbs().maxCoeff() + g.cwiseAbs().maxCoeff() + 1e-300);
-    // H~: H with the fixed variables' rows/columns replaced by identity; c~ = c there 0.
-    Ht_ = H;
+    // The free set F: neither on a bound of the working set nor separable.
+    Eigen::Index nf = 0;
     for (int i = 0; i < n_; ++i)
-      if (active_[static_cast<std::size_t>(i)] != 0) {
-        Ht_.row(i).setZero();
-        Ht_.col(i).setZero();
-        Ht_(i, i) = 1;
-        c_[i] = 0;
+      if (active_[static_cast<std::size_t>(i)] == 0 && !separable_[static_cast<std::size_t>(i)])
+        free_[static_cast<std::size_t>(nf++)] = i;
+    p_.setZero();
+    if (ne > 0) nu_.head(ne).setZero();
+    if (nf > 0) {
+      auto Hf = Hf_.topLeftCorner(nf, nf);
+      auto t = t_.head(nf);
+      for (Eigen::Index b = 0; b < nf; ++b) {
+        const int jb = free_[static_cast<std::size_t>(b)];
+        for (Eigen::Index a = 0; a < nf; ++a) Hf(a, b) = H(free_[static_cast<std::size_t>(a)], jb);
+        t[b] = c_[jb];
       }
-    llt_H_.compute(Ht_);
-    if (llt_H_.info() != Eigen::Success) return QpStatus::not_positive_definite;
-    // Step p = -H~^{-1}(c~ + E~ nu) with E~^T p = 0 (E~: E with the fixed rows zero).
-    t_ = c_;
-    llt_H_.solveInPlace(t_);
-    if (ne > 0) {
-      auto Et = Et_.leftCols(ne);
-      Et = E;
-      for (int i = 0; i < n_; ++i)
-        if (active_[static_cast<std::size_t>(i)] != 0) Et.row(i).setZero();
-      auto W = W_.leftCols(ne);
-      W = Et;
-      llt_H_.solveInPlace(W);
-      // The Schur complement, padded with identity to a fixed n x n (no reallocation).
-      S_.setIdentity();
-      S_.topLeftCorner(ne, ne).noalias() = Et.transpose() * W;
-      nu_.setZero();
-      nu_.head(ne).noalias() = Et.transpose() * t_;  // then negated: a negated product would
-      nu_.head(ne) *= -1.0;                          // be evaluated into a heap temporary
-      llt_S_.compute(S_);
-      if (llt_S_.info() != Eigen::Success) return QpStatus::not_positive_definite;
-      llt_S_.solveInPlace(nu_);
-      p_ = -t_;
-      p_.noalias() -= W * nu_.head(ne);
-      // The Schur complement carries cond(H~) into E~^T p; project p back onto
-      // ker E~^T (orthogonally, in the free coordinates) so that the equalities do not
-      // drift and no dependent bound looks "moved" by rounding.
-      S_.setIdentity();
-      S_.topLeftCorner(ne, ne).noalias() = Et.transpose() * Et;
-      llt_S_.compute(S_);
-      if (llt_S_.info() != Eigen::Success) return QpStatus::not_positive_definite;
-      nu_.setZero();
-      nu_.head(ne).noalias() = Et.transpose() * p_;
-      llt_S_.solveInPlace(nu_);
-      p_.noalias() -= Et * nu_.head(ne);
-      // the multipliers of E, again (used when p = 0): S nu = -E~^T H~^{-1} c~
-      S_.setIdentity();
-      S_.topLeftCorner(ne, ne).noalias() = Et.transpose() * W;
-      llt_S_.compute(S_);
-      nu_.setZero();
-      nu_.head(ne).noalias() = Et.transpose() * t_;  // then negated: a negated product would
-      nu_.head(ne) *= -1.0;                          // be evaluated into a heap temporary
-      llt_S_.solveInPlace(nu_);
-    } else {
-      p_ = -t_;
+      // In place on Hf's storage (an LLT of a Ref holds no matrix of its own).
+      Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt_H(Hf);
+      if (llt_H.info() != Eigen::Success) return QpStatus::not_positive_definite;
+      // Step p_F = -H_FF^{-1}(c_F + E_F nu) with E_F^T p_F = 0.
+      llt_H.solveInPlace(t);
+      auto pf = pf_.head(nf);
+      if (ne > 0) {
+        auto Ef = Ef_.topLeftCorner(nf, ne);
+        for (Eigen::Index a = 0; a < nf; ++a) Ef.row(a) = E.row(free_[static_cast<std::size_t>(a)]);
+        auto W = W_.topLeftCorner(nf, ne);
+        W = Ef;
+        llt_H.solveInPlace(W);
+        auto S = S_.topLeftCorner(ne, ne);
+        auto nu = nu_.head(ne);
+        S.noalias() = Ef.transpose() * W;
+        nu.noalias() = Ef.transpose() * t;  // then negated: a negated product would
+        nu *= -1.0;                         // be evaluated into a heap temporary
+        {
+          Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt_S(S);
+          if (llt_S.info() != Eigen::Success) return QpStatus::not_positive_definite;
+          llt_S.solveInPlace(nu);
+        }
+        pf = -t;
+        pf.noalias() -= W * nu;
+        // The Schur complement carries cond(H_FF) into E_F^T p; project p back onto
+        // ker E_F^T (orthogonally, in the free coordinates) so that the equalities do
+        // not drift and no dependent bound looks "moved" by rounding.
+        auto nu2 = z_.head(ne);  // z_ is free until the multipliers below
+        S.noalias() = Ef.transpose() * Ef;
+        {
+          Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt_S(S);
+          if (llt_S.info() != Eigen::Success) return QpStatus::not_positive_definite;
+          nu2.noalias() = Ef.transpose() * pf;
+          llt_S.solveInPlace(nu2);
+        }
+        pf.noalias() -= Ef * nu2;
+      } else {
+        pf = -t;
+      }
+      for (Eigen::Index a = 0; a < nf; ++a) p_[free_[static_cast<std::size_t>(a)]] = pf[a];
     }
-    for (int i = 0; i < n_; ++i)
-      if (active_[static_cast<std::size_t>(i)] != 0) p_[i] = 0;
 
     if (at_working_set_minimum || p_.cwiseAbs().maxCoeff() <= step_tol) {
-      // At the subproblem's optimum: bound multipliers z = H x - g + E nu on W.
+      // At the subproblem's optimum: bound multipliers z = H x - g + E nu on W, with nu
+      // the multipliers of E (from the Schur complement: S nu = -E_F^T H_FF^{-1} c_F).
       z_.noalias() = H * x;
       z_ -= g;
       if (ne > 0) z_.noalias() += E * nu_.head(ne);
@@ -116,7 +130,7 @@ QpStatus BoxQp::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const 
       double worst_value = -grad_scale;
       for (int i = 0; i < n_; ++i) {
         const int a = active_[static_cast<std::size_t>(i)];
-        if (a == 0) continue;
+        if (a == 0 || separable_[static_cast<std::size_t>(i)]) continue;
         const double mu = a < 0 ? z_[i] : -z_[i];  // >= 0 when the bound holds x back
         if (mu < worst_value) {
           worst_value = mu;
@@ -131,8 +145,8 @@ QpStatus BoxQp::solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const 
     // Ratio test: the first bound the step meets.
     double alpha = 1;
     int blocking = -1, side = 0;
-    for (int i = 0; i < n_; ++i) {
-      if (active_[static_cast<std::size_t>(i)] != 0) continue;
+    for (Eigen::Index f = 0; f < nf; ++f) {
+      const int i = free_[static_cast<std::size_t>(f)];
       if (p_[i] < -step_tol * 1e-2) {
         const double a = std::max(0.0, (lo[i] - x[i]) / p_[i]);
         if (a < alpha) alpha = a, blocking = i, side = -1;

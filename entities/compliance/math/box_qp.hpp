@@ -10,9 +10,13 @@
 // The one idea: guess which bounds are active (the working set W), solve the equality-
 // constrained QP with them fixed, and move toward that solution until a bound blocks (add
 // it) or until there (check the multipliers of W; release the worst one). Each subproblem
-// keeps the same size: the fixed variables' rows and columns of H become identity rows,
-// so one LLT of n x n and one of the (padded) Schur complement E~^T H~^{-1} E~ per
-// iteration, all in preallocated storage.
+// is solved on the free variables only, gathered into the top-left corner of n x n
+// storage: one LLT of H_FF (nf x nf, in place) and one of the Schur complement
+// E_F^T H_FF^{-1} E_F per iteration, nothing allocated.
+// Separable variables (row i of H zero off the diagonal, row i of E zero: a joint that no
+// task sees) are a 1-D QP each, x_i = clip(g_i / H_ii), set once and left out of the
+// iterations: the compliance problems of a humanoid have many (arms, head on a task of
+// the feet), and the LLTs' cost is cubic in what is left.
 // Pitfalls the doc found, handled here: steps below a tolerance are zero; the working set
 // starts empty (from a feasible x_start); a bound is added only when the step moves its
 // variable (p_i != 0), which is exactly when it is independent of E and of W, so the
@@ -50,10 +54,10 @@ public:
 private:
   int n_;
   int iterations_ = 0;
-  std::vector<int> active_;
-  Eigen::MatrixXd Ht_, Et_, W_, S_;
-  Eigen::VectorXd c_, p_, t_, nu_, z_;
-  Eigen::LLT<Eigen::MatrixXd> llt_H_, llt_S_;
+  std::vector<int> active_, free_;
+  std::vector<char> separable_;
+  Eigen::MatrixXd Hf_, Ef_, W_, S_;
+  Eigen::VectorXd c_, p_, t_, nu_, z_, pf_;
 };
 
 }  // namespace sotvsa::compliance
