@@ -8,6 +8,7 @@ sotvsa_add_library(sotvsa_compliance_math
     math/box_qp.cpp
     math/bounded_cascade.cpp
     math/hyperstatic_lm.cpp
+    math/hyperstatic_newton.cpp
     math/compliance_solver.cpp
   LIBS Eigen3::Eigen
   INCLUDE ${PROJECT_SOURCE_DIR}/entities)

@@ -16,10 +16,19 @@ namespace {
 using namespace compliance_test;
 using namespace sotvsa::compliance;
 
-// 0: the settings as on main (Levenberg-Marquardt in double support).
-ComplianceSettings settings_of_variant(int) { return {}; }
+// method 0: double support as before (Levenberg-Marquardt from two cold starts each
+// solve); 1: the default (Newton with the exact Hessian, warm-started). For A/B runs in
+// one binary (--benchmark_enable_random_interleaving).
+ComplianceSettings settings_of_variant(int method) {
+  ComplianceSettings s;
+  if (method == 0) {
+    s.hyperstatic = HyperstaticMethod::levenberg_marquardt;
+    s.warm_start = false;
+  }
+  return s;
+}
 
-void solve(benchmark::State& state, int ns, bool bounded) {
+void solve(benchmark::State& state, int ns, bool bounded, HyperstaticMethod method = HyperstaticMethod::newton) {
   constexpr int na = 30, nv = 36;
   std::mt19937 rng(51);
   const MatrixXd JS = random_matrix(ns, nv, rng);
@@ -30,6 +39,8 @@ void solve(benchmark::State& state, int ns, bool bounded) {
   }
   ComplianceSettings s;
   s.bounded = bounded;
+  s.hyperstatic = method;
+  s.warm_start = false;  // the same problem each iteration: a warm start would find it solved
   ComplianceSolver solver(nv, na, ns, {TaskVech(6, six_d_scaling(0.2), MatrixXd::Ones(6, 6)), TaskVech(6), TaskVech(3)}, s);
   solver.set_bounds(VectorXd::Constant(na, 1e-4), VectorXd::Constant(na, 1e-1));
   const std::vector<const MatrixXd*> Jp = {&J[0], &J[1], &J[2]}, gp = {&targets[0], &targets[1], &targets[2]};
@@ -43,9 +54,12 @@ void solve(benchmark::State& state, int ns, bool bounded) {
 void BM_OneFootBounded(benchmark::State& s) { solve(s, 6, true); }
 void BM_OneFootUnbounded(benchmark::State& s) { solve(s, 6, false); }
 void BM_TwoFeetBounded(benchmark::State& s) { solve(s, 12, true); }
+// the same with the method before (LM)
+void BM_TwoFeetBoundedLm(benchmark::State& s) { solve(s, 12, true, HyperstaticMethod::levenberg_marquardt); }
 BENCHMARK(BM_OneFootBounded)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_OneFootUnbounded)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TwoFeetBounded)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TwoFeetBoundedLm)->Unit(benchmark::kMillisecond);
 
 
 // The two HRP-2 scenarios (hrp2_scenarios.hpp), each solve timed in thread CPU time (the
@@ -94,7 +108,7 @@ const Hrp2Scenario& landing() {
 }
 void BM_Hrp2BalanceDoubleSupport(benchmark::State& s) { scenario(s, balance()); }
 void BM_Hrp2JumpLanding(benchmark::State& s) { scenario(s, landing()); }
-BENCHMARK(BM_Hrp2BalanceDoubleSupport)->ArgName("method")->Arg(0)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Hrp2JumpLanding)->ArgName("method")->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Hrp2BalanceDoubleSupport)->ArgName("method")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Hrp2JumpLanding)->ArgName("method")->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -37,10 +37,9 @@ struct Humanoid {
   std::vector<const MatrixXd*> gammas() const { return {&targets[0], &targets[1], &targets[2]}; }
 };
 
-long allocations_of_a_steady_solve(int ns, bool bounded) {
+long allocations_of_a_steady_solve(int ns, bool bounded, ComplianceSettings s = {}) {
   std::mt19937 rng(41);
   Humanoid robot(ns, rng);
-  ComplianceSettings s;
   s.bounded = bounded;
   ComplianceSolver solver(Humanoid::nv, Humanoid::na, ns, {TaskVech(6, six_d_scaling(0.2), MatrixXd::Ones(6, 6)), TaskVech(6), TaskVech(3)}, s);
   solver.set_bounds(VectorXd::Constant(Humanoid::na, 1e-4), VectorXd::Constant(Humanoid::na, 1e-1));
@@ -60,6 +59,17 @@ long allocations_of_a_steady_solve(int ns, bool bounded) {
 TEST(Allocation, BoundedSolveOnOneFootAllocatesNothing) { EXPECT_EQ(allocations_of_a_steady_solve(6, true), 0); }
 TEST(Allocation, UnboundedSolveOnOneFootAllocatesNothing) { EXPECT_EQ(allocations_of_a_steady_solve(6, false), 0); }
 TEST(Allocation, DoubleSupportSolveAllocatesNothing) { EXPECT_EQ(allocations_of_a_steady_solve(12, true), 0); }
+// the same cold each time (no warm start: one-foot start, two Newton runs), and with LM
+TEST(Allocation, ColdDoubleSupportSolveAllocatesNothing) {
+  ComplianceSettings s;
+  s.warm_start = false;
+  EXPECT_EQ(allocations_of_a_steady_solve(12, true, s), 0);
+}
+TEST(Allocation, DoubleSupportSolveByLevenbergMarquardtAllocatesNothing) {
+  ComplianceSettings s;
+  s.hyperstatic = HyperstaticMethod::levenberg_marquardt;
+  EXPECT_EQ(allocations_of_a_steady_solve(12, true, s), 0);
+}
 
 // A contact made or broken between two solves (the support's rank changes: two feet,
 // hyperstatic, then one foot's rows zeroed, isostatic, and back) allocates nothing, not

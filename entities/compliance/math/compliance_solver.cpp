@@ -33,7 +33,8 @@ std::vector<int> level_rows(const std::vector<TaskVech>& tasks) {
 ComplianceSolver::ComplianceSolver(int nv, int na, int ns, std::vector<TaskVech> tasks, ComplianceSettings settings)
     : nv_(nv), na_(na), ns_(ns), tasks_(std::move(tasks)), settings_(settings), lifting_(nv, na, ns),
       single_support_(nv, na, nv - na), hierarchy_(na, level_rows(tasks_), settings.rank_tolerance),
-      cascade_(na, settings.regularization), lm_(nv, na, tasks_, settings.lm) {
+      cascade_(na, settings.regularization), lm_(nv, na, tasks_, settings.lm),
+      newton_(na, tasks_, settings.newton) {
   if (tasks_.empty()) throw std::invalid_argument("the compliance solver needs at least one task");
   if (!(settings.damping >= 0)) throw std::invalid_argument("damping must be >= 0");
   for (const auto& t : tasks_) {
@@ -103,9 +104,27 @@ bool ComplianceSolver::solve_linear(Eigen::VectorXd& Gamma) noexcept {
   return true;
 }
 
+bool ComplianceSolver::run_hyperstatic(const std::vector<const Eigen::MatrixXd*>& J, const Eigen::VectorXd& lo,
+                                       const Eigen::VectorXd& hi, Eigen::VectorXd& Gamma, HyperstaticMethod method) noexcept {
+  bool converged;
+  if (method == HyperstaticMethod::newton) {
+    converged = newton_.solve(lifting_, J, v_, lo, hi, Gamma);
+    hyperstatic_iterations_ = newton_.iterations();
+    hyperstatic_cost_ = newton_.cost();
+  } else {
+    converged = lm_.solve(lifting_, J, v_, lo, hi, Gamma);
+    hyperstatic_iterations_ = lm_.iterations();
+    hyperstatic_cost_ = lm_.cost();
+  }
+  return converged;
+}
+
 ComplianceStatus ComplianceSolver::solve(const Eigen::MatrixXd& JS, const std::vector<const Eigen::MatrixXd*>& J,
                                          const std::vector<const Eigen::MatrixXd*>& gamma_ref) noexcept {
   status_ = ComplianceStatus::ok;
+  const bool warm = warm_;
+  warm_ = false;  // set again below by a good hyperstatic solve
+  warm_started_ = false;
   if (J.size() != tasks_.size() || gamma_ref.size() != tasks_.size()) return fail(ComplianceStatus::not_finite_input);
   for (std::size_t k = 0; k < tasks_.size(); ++k)
     if (!J[k]->allFinite() || !gamma_ref[k]->allFinite()) return fail(ComplianceStatus::not_finite_input);
@@ -117,7 +136,15 @@ ComplianceStatus ComplianceSolver::solve(const Eigen::MatrixXd& JS, const std::v
     for (std::size_t k = 0; k < tasks_.size(); ++k) lifting_.lift(*J[k], lifted_[k]);
     build_levels(gamma_ref);
     if (!solve_linear(candidate_)) return fail(ComplianceStatus::solver_failed);
-  } else {  // hyperstatic: LM from the solution on the first foot alone
+  } else if (settings_.warm_start && warm) {  // hyperstatic, from the previous solve
+    warm_started_ = true;
+    for (std::size_t k = 0; k < tasks_.size(); ++k) tasks_[k].build_target(*gamma_ref[k], v_[k]);
+    candidate_ = Gamma_;
+    const Eigen::VectorXd& lo = settings_.bounded ? lo_ : zeros_;
+    const Eigen::VectorXd& hi = settings_.bounded ? hi_ : infinite_;
+    lm_converged_ = run_hyperstatic(J, lo, hi, candidate_, settings_.hyperstatic);
+    for (std::size_t k = 0; k < tasks_.size(); ++k) lifting_.lift(*J[k], lifted_[k]);  // C(Gamma)
+  } else {  // hyperstatic, cold: from the solution on the first foot alone
     const int nb = nv_ - na_;
     bool started = false;
     if (nb > 0) {
@@ -132,24 +159,37 @@ ComplianceStatus ComplianceSolver::solve(const Eigen::MatrixXd& JS, const std::v
       candidate_ = Gamma_ref_.cwiseMax(lo_).cwiseMin(hi_);
       for (std::size_t k = 0; k < tasks_.size(); ++k) tasks_[k].build_target(*gamma_ref[k], v_[k]);
     }
+    // Cold, far from a solution, LM's Gauss-Newton model is the robust one (it finds the
+    // global fit of an achievable target from these starts, where Newton alone can end
+    // on another first-order point); Newton then finishes from the better end.
     const Eigen::VectorXd& lo = settings_.bounded ? lo_ : zeros_;
     const Eigen::VectorXd& hi = settings_.bounded ? hi_ : infinite_;
-    lm_converged_ = lm_.solve(lifting_, J, v_, lo, hi, candidate_);
+    const HyperstaticMethod lm = HyperstaticMethod::levenberg_marquardt;
+    lm_converged_ = run_hyperstatic(J, lo, hi, candidate_, lm);
     if (settings_.second_start && started) {
-      const double first_cost = lm_.cost();
+      const double first_cost = hyperstatic_cost_;
+      const int first_iterations = hyperstatic_iterations_;
       second_ = Gamma_ref_.cwiseMax(lo_).cwiseMin(hi_);
-      const bool converged = lm_.solve(lifting_, J, v_, lo, hi, second_);
-      if (lm_.cost() < first_cost) {
+      const bool converged = run_hyperstatic(J, lo, hi, second_, lm);
+      if (hyperstatic_cost_ < first_cost) {
         candidate_ = second_;
         lm_converged_ = converged;
       } else {
         lifting_.set_hyperstatic_compliance(candidate_);
+        hyperstatic_cost_ = first_cost;
+        hyperstatic_iterations_ = first_iterations;
       }
+    }
+    if (settings_.hyperstatic == HyperstaticMethod::newton) {
+      const int lm_iterations = hyperstatic_iterations_;
+      lm_converged_ = run_hyperstatic(J, lo, hi, candidate_, HyperstaticMethod::newton);
+      hyperstatic_iterations_ += lm_iterations;
     }
     for (std::size_t k = 0; k < tasks_.size(); ++k) lifting_.lift(*J[k], lifted_[k]);  // C(Gamma)
   }
   if (!candidate_.allFinite()) return fail(ComplianceStatus::not_finite_result);
   Gamma_ = candidate_;
+  warm_ = kind == SupportKind::hyperstatic;
   for (std::size_t k = 0; k < tasks_.size(); ++k) {
     weighted_[k] = lifted_[k] * Gamma_.asDiagonal();
     achieved_[k].noalias() = weighted_[k] * lifted_[k].transpose();

@@ -8,8 +8,11 @@
 //   2. each task's rows Cv_k and target v_k = vech_w(T_k gamma_k* T_k) (task_vech.hpp);
 //   3. isostatic: the strict hierarchy, with the box [1/K_max, 1/K_min] as a cascade of
 //      QPs (bounded_cascade.hpp) or without bounds in the null-space form
-//      (null_space_hierarchy.hpp); hyperstatic (two feet): Levenberg-Marquardt on the
-//      stacked levels (hyperstatic_lm.hpp) started from the one-foot solution;
+//      (null_space_hierarchy.hpp); hyperstatic (two feet): Newton with the exact Hessian
+//      on the stacked levels (hyperstatic_newton.hpp) from the previous solve; cold (the
+//      first solve, or after one that was not hyperstatic), Levenberg-Marquardt
+//      (hyperstatic_lm.hpp) from the one-foot solution and from Gamma_ref, then Newton
+//      from the better;
 //   4. the achieved gamma_k = J_{k|S} D_Gamma J_{k|S}^T (or C D C^T), for logging and the
 //      MPC references.
 //
@@ -23,6 +26,7 @@
 
 #include "compliance/math/bounded_cascade.hpp"
 #include "compliance/math/hyperstatic_lm.hpp"
+#include "compliance/math/hyperstatic_newton.hpp"
 #include "compliance/math/null_space_hierarchy.hpp"
 #include "compliance/math/support_lifting.hpp"
 #include "compliance/math/task_vech.hpp"
@@ -33,15 +37,25 @@
 
 namespace sotvsa::compliance {
 
+enum class HyperstaticMethod {
+  newton,              // exact Hessian, fit for the large residual of unreachable references
+  levenberg_marquardt  // Gauss-Newton's model: the method before; kept as a reference
+};
+
 struct ComplianceSettings {
   bool bounded = true;           // the box [Gamma_min, Gamma_max]; false: plain hierarchy
   double damping = 0;            // unbounded hierarchy only: lambda on every level's step
   double rank_tolerance = 1e-8;  // absolute, times ||Cv_k||_2 (sec. 10, step 4)
   double regularization = 1e-8;  // bounded: eps_k = regularization ||Cv_k||_2^2
-  LmSettings lm;                 // hyperstatic support
-  // Hyperstatic: also run LM from Gamma_ref (clipped) and keep the lower cost; the
+  HyperstaticMethod hyperstatic = HyperstaticMethod::newton;
+  LmSettings lm;                 // hyperstatic support, levenberg_marquardt
+  NewtonSettings newton;         // hyperstatic support, newton
+  // Hyperstatic, cold: also run from Gamma_ref (clipped) and keep the lower cost; the
   // problem is not convex and one start can end in a local minimum on a bound.
   bool second_start = true;
+  // Hyperstatic: start from the previous solve's Gamma when it was also hyperstatic and
+  // succeeded (one start: the references and the posture move little per tick).
+  bool warm_start = true;
 };
 
 enum class ComplianceStatus {
@@ -90,7 +104,10 @@ public:
   ComplianceStatus status() const { return status_; }
   const NullSpaceHierarchy& hierarchy() const { return hierarchy_; }
   bool hyperstatic_converged() const { return lm_converged_; }
-  int hyperstatic_iterations() const { return lm_.iterations(); }
+  // Of the last hyperstatic solve (LM's and Newton's together when cold).
+  int hyperstatic_iterations() const { return hyperstatic_iterations_; }
+  double hyperstatic_cost() const { return hyperstatic_cost_; }  // 1/2 ||r||^2 of the Gamma kept
+  bool hyperstatic_warm_started() const { return warm_started_; }
 
 private:
   ComplianceStatus fail(ComplianceStatus s) noexcept { return status_ = s; }
@@ -104,12 +121,19 @@ private:
   NullSpaceHierarchy hierarchy_;
   BoundedCascade cascade_;
   HyperstaticLm lm_;
+  HyperstaticNewton newton_;
   Eigen::VectorXd lo_, hi_, Gamma_ref_, Gamma_, candidate_, second_, zeros_, infinite_;
   std::vector<Eigen::MatrixXd> lifted_, Cv_, achieved_, weighted_;
   std::vector<Eigen::VectorXd> v_;
   Eigen::MatrixXd single_support_jacobian_;
   ComplianceStatus status_ = ComplianceStatus::ok;
   bool lm_converged_ = true;
+  bool warm_ = false;          // the last solve was hyperstatic and good: Gamma_ can start the next
+  bool warm_started_ = false;
+  int hyperstatic_iterations_ = 0;
+  double hyperstatic_cost_ = 0;
+  bool run_hyperstatic(const std::vector<const Eigen::MatrixXd*>& J, const Eigen::VectorXd& lo,
+                       const Eigen::VectorXd& hi, Eigen::VectorXd& Gamma, HyperstaticMethod method) noexcept;
   bool reference_is_default_ = true;  // Gamma_ref = mid-range of the bounds, until set
 };
 

@@ -62,6 +62,10 @@ public:
   const Eigen::MatrixXd& lifting() const { return L_; }
   // Hyperstatic: L(Gamma) = Z (H^T K H)^{-1} H^T K, K = D_Gamma^{-1}, Gamma > 0.
   void set_hyperstatic_compliance(const Eigen::VectorXd& Gamma) noexcept;
+  // After set_hyperstatic_compliance(Gamma): (H^T K H)^{-1} H^T K (nz x na), the lifting
+  // without its Z (L = Z times it); K H times it is the coupling W of the second
+  // derivatives of gamma(Gamma) (hyperstatic_newton.hpp).
+  Eigen::Ref<const Eigen::MatrixXd> hyperstatic_gain() const { return HtK_store_.topRows(nz_); }
   // J_{|S} = J L (J: m x nv, lifted: m x na, sized by the caller): the isostatic lifted
   // Jacobian, or C(Gamma) in hyperstatic support.
   void lift(const Eigen::MatrixXd& J, Eigen::MatrixXd& lifted) const noexcept { lifted.noalias() = J * L_; }

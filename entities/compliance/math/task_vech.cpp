@@ -45,6 +45,20 @@ void TaskVech::build_target(const Eigen::MatrixXd& g, Eigen::VectorXd& v) const 
   }
 }
 
+void TaskVech::dual_matrix(const Eigen::Ref<const Eigen::VectorXd>& r, Eigen::MatrixXd& R) const noexcept {
+  R.setZero();
+  for (std::size_t k = 0; k < row_a_.size(); ++k) {
+    const int a = row_a_[k], b = row_b_[k];
+    const double x = row_weight_[k] * r[static_cast<Eigen::Index>(k)];
+    if (a == b) {
+      R(a, a) += x;
+    } else {
+      R(a, b) += 0.5 * x;
+      R(b, a) += 0.5 * x;
+    }
+  }
+}
+
 int task_size_of_vech(Eigen::Index n) {
   for (int m = 1; m * (m + 1) / 2 <= n; ++m)
     if (m * (m + 1) / 2 == n) return m;

@@ -40,6 +40,10 @@ public:
   void build_rows(const Eigen::MatrixXd& lifted_jacobian, Eigen::MatrixXd& cv) const noexcept;
   // v = vech_w(T g T) for a symmetric (or symmetrised here) m x m matrix g. v must be sized.
   void build_target(const Eigen::MatrixXd& g, Eigen::VectorXd& v) const noexcept;
+  // The symmetric m x m matrix R such that r^T vech_w(X) = tr(R X) for every symmetric X
+  // (r: rows entries, e.g. a residual): R_aa = w_aa r_aa, R_ab = R_ba = w_ab r_ab / 2 with
+  // w the row's factor. It turns second derivatives of gamma into those of r^T r / 2.
+  void dual_matrix(const Eigen::Ref<const Eigen::VectorXd>& r, Eigen::MatrixXd& R) const noexcept;
 
 private:
   int m_;

@@ -1,0 +1,199 @@
+#include "compliance/math/hyperstatic_newton.hpp"
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <cmath>
+
+namespace sotvsa::compliance {
+
+const char* describe(NewtonStop stop) {
+  switch (stop) {
+    case NewtonStop::stationary: return "a first-order point of the box problem (the best residual nearby)";
+    case NewtonStop::exact_fit: return "the reference is reached";
+    case NewtonStop::rounding: return "no decrease left above rounding";
+    case NewtonStop::iteration_limit: return "iteration limit (the best iterate is used)";
+  }
+  return "?";
+}
+
+namespace {
+// Compliances stay above this in double support (K finite): rad/(N m), as in LM.
+constexpr double kComplianceFloor = 1e-12;
+// The damping's floor and ceiling, relative to the largest diagonal of Jr^T Jr: the floor
+// keeps the model's Hessian definite on joints no task sees (their rows are zero), far
+// below what would slow Newton's convergence; beyond the ceiling no step decreases the
+// cost: a stationary point to rounding.
+constexpr double kDampingFloor = 1e-10, kDampingCeiling = 1e16;
+}  // namespace
+
+HyperstaticNewton::HyperstaticNewton(int na, const std::vector<TaskVech>& tasks, NewtonSettings settings)
+    : na_(na), settings_(settings), tasks_(tasks), qp_(na) {
+  int rows = 0;
+  for (const auto& t : tasks_) {
+    C_.emplace_back(Eigen::MatrixXd::Zero(t.m(), na));
+    Cv_.emplace_back(Eigen::MatrixXd::Zero(t.rows(), na));
+    R_.emplace_back(Eigen::MatrixXd::Zero(t.m(), t.m()));
+    RC_.emplace_back(Eigen::MatrixXd::Zero(t.m(), na));
+    rows += t.rows();
+  }
+  Jr_.setZero(rows, na);
+  r_.setZero(rows);
+  for (Eigen::MatrixXd* m : {&A_, &B_, &Q_, &W_, &Hqp_, &check_}) m->setZero(na, na);
+  no_equalities_.resize(na, 0);
+  for (Eigen::VectorXd* x : {&g_, &gqp_, &trial_, &floor_lo_, &K_, &d_}) x->setZero(na);
+}
+
+double HyperstaticNewton::evaluate(SupportLifting& lifting, const std::vector<const Eigen::MatrixXd*>& J,
+                                   const std::vector<Eigen::VectorXd>& v, const Eigen::VectorXd& Gamma) noexcept {
+  lifting.set_hyperstatic_compliance(Gamma);
+  Eigen::Index row = 0;
+  for (std::size_t k = 0; k < tasks_.size(); ++k) {
+    lifting.lift(*J[k], C_[k]);
+    tasks_[k].build_rows(C_[k], Cv_[k]);
+    const Eigen::Index n = Cv_[k].rows();
+    Jr_.middleRows(row, n) = Cv_[k];
+    r_.segment(row, n).noalias() = Cv_[k] * Gamma;
+    r_.segment(row, n) -= v[k];
+    row += n;
+  }
+  return 0.5 * r_.squaredNorm();
+}
+
+// The gradient Jr^T r and the exact Hessian at Gamma, from what evaluate(Gamma) left.
+void HyperstaticNewton::build_model(const SupportLifting& lifting, const Eigen::VectorXd& Gamma) noexcept {
+  A_.noalias() = Jr_.transpose() * Jr_;
+  scale_ = A_.diagonal().maxCoeff() + 1e-300;
+  B_ = A_;
+  g_.noalias() = Jr_.transpose() * r_;
+  // W = K H (H^T K H)^{-1} H^T K
+  K_ = Gamma.cwiseInverse();
+  W_.noalias() = lifting.H() * lifting.hyperstatic_gain();
+  W_.array().colwise() *= K_.array();
+  Q_.setZero();
+  Eigen::Index row = 0;
+  for (std::size_t k = 0; k < tasks_.size(); ++k) {
+    const Eigen::Index n = Cv_[k].rows();
+    tasks_[k].dual_matrix(r_.segment(row, n), R_[k]);
+    RC_[k].noalias() = R_[k] * C_[k];
+    Q_.noalias() += C_[k].transpose() * RC_[k];
+    row += n;
+  }
+  B_.array() += 2 * W_.array() * Q_.array();
+  B_.diagonal().array() -= 2 * K_.array() * Q_.diagonal().array();
+}
+
+double HyperstaticNewton::derivatives(SupportLifting& lifting, const std::vector<const Eigen::MatrixXd*>& J,
+                                      const std::vector<Eigen::VectorXd>& v, const Eigen::VectorXd& Gamma) noexcept {
+  cost_ = evaluate(lifting, J, v, Gamma);
+  build_model(lifting, Gamma);
+  return cost_;
+}
+
+bool HyperstaticNewton::solve(SupportLifting& lifting, const std::vector<const Eigen::MatrixXd*>& J,
+                              const std::vector<Eigen::VectorXd>& v, const Eigen::VectorXd& lo,
+                              const Eigen::VectorXd& hi, Eigen::VectorXd& Gamma) noexcept {
+  floor_lo_ = lo.cwiseMax(kComplianceFloor);
+  Gamma = Gamma.cwiseMax(floor_lo_).cwiseMin(hi);
+  double f0 = 0;  // the cost of Gamma = 0: the scale of an exact fit
+  for (const auto& x : v) f0 += 0.5 * x.squaredNorm();
+  cost_ = evaluate(lifting, J, v, Gamma);
+  build_model(lifting, Gamma);
+  double mu = settings_.initial_damping * scale_;
+  // Which model the step comes from: Gauss-Newton's (Jr^T Jr, convex, right far from a
+  // solution or with a small residual) or the full Hessian's; after each trial the one
+  // whose predicted decrease was nearer the actual one (NL2SOL's adaptive choice).
+  bool full = false;
+  stop_ = NewtonStop::iteration_limit;
+  bool done = false;
+  for (iterations_ = 0; iterations_ < settings_.max_iterations && !done; ++iterations_) {
+    // The stopping rule, at the current (best) iterate.
+    if (cost_ <= settings_.exact_fit * f0) {
+      stop_ = NewtonStop::exact_fit;
+      break;
+    }
+    double stationarity = 0;  // max_j |Gamma_j (projected gradient)_j|: units of the cost
+    for (int j = 0; j < na_; ++j) {
+      const double gj = g_[j];
+      if ((Gamma[j] <= floor_lo_[j] && gj > 0) || (Gamma[j] >= hi[j] && gj < 0)) continue;
+      stationarity = std::max(stationarity, std::abs(Gamma[j] * gj));
+    }
+    if (stationarity <= settings_.stationarity_tolerance * cost_) {
+      stop_ = NewtonStop::stationary;
+      break;
+    }
+    for (;;) {  // a step the cost accepts, or none left
+      // The model on the free variables (projected Newton, Bertsekas 1982): a variable on
+      // a bound that its gradient presses against stays there, decoupled, so that the
+      // curvature toward the bounds (often negative with a large residual) asks no
+      // damping of the free ones; if the gradient changes sign it is free next time.
+      Hqp_ = full ? B_ : A_;
+      for (int j = 0; full && j < na_; ++j) {
+        if (!((Gamma[j] <= floor_lo_[j] && g_[j] > 0) || (Gamma[j] >= hi[j] && g_[j] < 0))) continue;
+        const double bjj = std::max(Hqp_(j, j), 0.0) + scale_;
+        Hqp_.row(j).setZero();
+        Hqp_.col(j).setZero();
+        Hqp_(j, j) = bjj;
+      }
+      Hqp_.diagonal().array() += mu;
+      check_ = Hqp_;
+      Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(check_);  // is the damped model convex?
+      if (llt.info() != Eigen::Success) {
+        mu = std::max(4 * mu, 1e-6 * scale_);
+        if (mu > kDampingCeiling * scale_) {
+          stop_ = NewtonStop::rounding;
+          done = true;
+          break;
+        }
+        continue;
+      }
+      // min g^T d + 1/2 d^T (B + mu I) d over the box, in x = Gamma + d
+      gqp_.noalias() = Hqp_ * Gamma;
+      gqp_ -= g_;
+      trial_ = Gamma;
+      qp_.solve(Hqp_, gqp_, floor_lo_, hi, no_equalities_, trial_, iterations_ > 0);
+      d_ = trial_ - Gamma;
+      if (d_.cwiseAbs().maxCoeff() <= 1e-13 * Gamma.cwiseAbs().maxCoeff()) {
+        stop_ = NewtonStop::rounding;
+        done = true;
+        break;
+      }
+      gqp_.noalias() = B_ * d_;  // (the QP's g is used up)
+      const double gd = g_.dot(d_), dBd = d_.dot(gqp_);
+      gqp_.noalias() = A_ * d_;
+      const double dAd = d_.dot(gqp_);
+      const double predicted_full = -(gd + 0.5 * dBd), predicted_gn = -(gd + 0.5 * dAd);
+      const double predicted = full ? predicted_full : predicted_gn;
+      const double trial_cost = evaluate(lifting, J, v, trial_);
+      const double actual = cost_ - trial_cost;
+      const double rho = predicted > 0 ? actual / predicted : -1;
+      full = std::abs(actual - predicted_full) < std::abs(actual - predicted_gn);
+      if (actual > 0 && rho > 1e-4) {
+        const bool negligible = actual <= 1e-15 * cost_;
+        Gamma = trial_;
+        cost_ = trial_cost;
+        build_model(lifting, Gamma);
+        // the damping as a trust region's radius (Nocedal & Wright, Alg. 4.1): smaller
+        // after a step the model predicted well, larger after a poor one
+        if (rho > 0.75) mu = std::max(mu / 10, kDampingFloor * scale_);
+        else if (rho < 0.25) mu = std::max(2 * mu, 1e-8 * scale_);
+        if (negligible) {
+          stop_ = NewtonStop::rounding;
+          done = true;
+        }
+        break;
+      }
+      mu = std::max(4 * mu, 1e-8 * scale_);
+      if (mu > kDampingCeiling * scale_) {  // no descent left: a (box-)stationary point
+        stop_ = NewtonStop::rounding;
+        done = true;
+        break;
+      }
+    }
+  }
+  // Leave the lifting (and the caller's view of C) at the solution.
+  cost_ = evaluate(lifting, J, v, Gamma);
+  return stop_ != NewtonStop::iteration_limit;
+}
+
+}  // namespace sotvsa::compliance
