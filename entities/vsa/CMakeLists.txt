@@ -13,6 +13,7 @@ sotvsa_add_library(sotvsa_vsa_math
     math/vsa_mpc_bank.cpp
     math/joint_loop.cpp
     math/tracking_metrics.cpp
+    math/tracking_record.cpp
   LIBS Eigen3::Eigen
   INCLUDE ${PROJECT_SOURCE_DIR}/entities)
 # The MPC's knot functions call each other across files of this library; without this,

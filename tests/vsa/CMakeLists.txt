@@ -34,3 +34,5 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(vsa.LuaShell.HumanoidStandsOnVsas PROPERTIES LABELS vsa TIMEOUT 300)
 endif()
+# TorqueMetrics' bounded record (vsa/math/tracking_record) against every sample kept.
+sotvsa_add_test(test_tracking_record SOURCES test_tracking_record.cpp LIBS sotvsa_vsa_math LABELS vsa)
