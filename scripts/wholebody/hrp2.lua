@@ -161,7 +161,10 @@ end
 -- VsaActuatorArray on the robot's joints (its springs put at rest at the reference's
 -- current torques, so the switch is an equilibrium), a VsaMpcBank (the 30 joints' MPCs,
 -- solved four at a time in lockstep) tracking tau_ref through the stacked signals, and a
--- TorqueMetrics per joint sized for `seconds`. Replaces whatever drove robot.tau.
+-- TorqueMetrics per joint. Replaces whatever drove robot.tau. The metrics answer
+-- whole-run questions (hrp2.tracking over the run) for any length and window questions
+-- (errors over a phase) over the last options.metrics_window seconds (default: `seconds`,
+-- at most 10 s: 2.4 MB per joint); a question outside them is an error that says so.
 -- Stiffness references go to stage.bank.K_ref (30; NaN, the default: free stiffness).
 --
 --   tau_ref --> bank.tau_ref;  vsa.x, robot.joint_v, vsa.ddq --> bank.x, dq, ddq
@@ -171,11 +174,16 @@ end
 -- options.max_rate bounds its slope, default none): the MPCs then track the reference
 -- extrapolated with the slope of its last two samples, that slope previewed
 -- (bank.tau_ref_rate), instead of the held samples ("zero_order", the default).
+-- options.metrics_window: seconds of samples the metrics keep (see above).
 function hrp2.joint_stage(robot, tau_ref, seconds, options)
   options = options or {}
   local hold = options.hold or "zero_order"
   if hold ~= "zero_order" and hold ~= "first_order" then
     error("hrp2.joint_stage: hold must be 'zero_order' or 'first_order', got '" .. tostring(hold) .. "'", 2)
+  end
+  local metrics_window = options.metrics_window or math.min(seconds, 10.0)
+  if not (type(metrics_window) == "number" and metrics_window > 0 and metrics_window < math.huge) then
+    error("hrp2.joint_stage: metrics_window must be a positive number of seconds, got " .. tostring(metrics_window), 2)
   end
   local n = #joints
   local models = {}
@@ -207,7 +215,7 @@ function hrp2.joint_stage(robot, tau_ref, seconds, options)
     local sel_tau = new("Selection", "tau_" .. i, {start = i, length = 1})
     plug(tau_ref, sel_ref.u)
     plug(vsa.tau, sel_tau.u)
-    local m = new("TorqueMetrics", "metrics_" .. i, {capacity = math.floor(seconds / dt()) + 10})
+    local m = new("TorqueMetrics", "metrics_" .. i, {capacity = math.floor(metrics_window / dt()) + 10})
     plug(sel_ref.out, m.ref)
     plug(sel_tau.out, m.out)
     plug(bank["iterations_" .. i], m.iterations)

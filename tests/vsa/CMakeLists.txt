@@ -34,5 +34,11 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(vsa.LuaShell.HumanoidStandsOnVsas PROPERTIES LABELS vsa TIMEOUT 300)
 endif()
-# TorqueMetrics' bounded record (vsa/math/tracking_record) against every sample kept.
+# TorqueMetrics' bounded record (vsa/math/tracking_record) against every sample kept, and
+# the entity's steady tick (no allocation, no page fault).
 sotvsa_add_test(test_tracking_record SOURCES test_tracking_record.cpp LIBS sotvsa_vsa_math LABELS vsa)
+sotvsa_add_test(test_torque_metrics_entity SOURCES test_torque_metrics_entity.cpp
+  LIBS sotvsa_kernel sotvsa_vsa_math sotvsa_test_support LABELS vsa)
+if(TARGET test_torque_metrics_entity)
+  add_dependencies(test_torque_metrics_entity sotvsa_plugin_std sotvsa_plugin_vsa)
+endif()
