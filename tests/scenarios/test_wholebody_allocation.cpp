@@ -2,8 +2,9 @@
 // the shipped script (scripts/wholebody/balance.lua: robot dynamics, task features, the
 // SOT torque solver at 1 kHz, optionally the compliance solver at 200 Hz, the 30-joint
 // MPC bank, the VSA array and the whole-body simulator at 10 kHz) allocates nothing on
-// the ticking thread once warm. The script runs its own scenario through the in-process
-// Lua shell; the graph it leaves is then stepped under the allocation counter. And the
+// the ticking thread once warm, and takes no page fault. The script runs its own scenario
+// through the in-process Lua shell; the graph it leaves is then stepped under the
+// allocation counter. And the
 // whole jump (scripts/wholebody/jump.lua on the VSAs with the landing compliance: crouch,
 // thrust, contacts released, flight, touchdown, contacts and the compliance stage back)
 // is counted tick by tick through the graph's tick hooks, while the script runs it.
@@ -15,6 +16,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -24,10 +27,17 @@
 namespace {
 
 struct Counted {
-  long allocations = -1;
+  long allocations = -1, minor_faults = -1;
   std::int64_t sot_solves = 0, compliance_solves = 0;
   bool sot_fault = true, compliance_fault = false, robot_diverged = true;
 };
+
+// Minor page faults of the calling thread so far (the tick's: the tracer writes on its own).
+long minor_faults_of_this_thread() {
+  rusage usage{};
+  getrusage(RUSAGE_THREAD, &usage);
+  return usage.ru_minflt;
+}
 
 template <class T>
 T read(sotvsa::Graph& graph, const std::string& signal) {
@@ -54,9 +64,11 @@ Counted balance_then_count(const std::vector<std::string>& extra_args) {
   const std::int64_t sot_before = read<std::int64_t>(graph, "sot.solve");
   const std::int64_t compliance_before = with_compliance ? read<std::int64_t>(graph, "compliance.solves") : 0;
   // 2000 ticks = 0.2 s: 200 whole-body solves, 40 compliance solves, 2000 MPC ticks.
+  const long faults_before = minor_faults_of_this_thread();
   c.allocations = sotvsa::test::allocations_during([&] {
     for (int i = 0; i < 2000; ++i) graph.step();
   });
+  c.minor_faults = minor_faults_of_this_thread() - faults_before;
   c.sot_solves = read<std::int64_t>(graph, "sot.solve") - sot_before;
   c.sot_fault = read<bool>(graph, "sot.fault");
   if (with_compliance) {
@@ -70,6 +82,7 @@ Counted balance_then_count(const std::vector<std::string>& extra_args) {
 TEST(WholeBodyGraph, TheBalanceControllerTicksWithoutAllocating) {
   const Counted c = balance_then_count({});
   EXPECT_EQ(c.allocations, 0) << "heap allocations in 2000 ticks (rerun with SOTVSA_TRACE_ALLOCATIONS=1)";
+  EXPECT_EQ(c.minor_faults, 0) << "minor page faults in 2000 ticks: something fills memory it did not touch first";
   EXPECT_EQ(c.sot_solves, 200);  // the whole-body stage did run, at 1 kHz, and did not fail
   EXPECT_FALSE(c.sot_fault);
   EXPECT_FALSE(c.robot_diverged);
@@ -78,6 +91,7 @@ TEST(WholeBodyGraph, TheBalanceControllerTicksWithoutAllocating) {
 TEST(WholeBodyGraph, WithTheComplianceStageTooItTicksWithoutAllocating) {
   const Counted c = balance_then_count({"compliance"});
   EXPECT_EQ(c.allocations, 0) << "heap allocations in 2000 ticks (rerun with SOTVSA_TRACE_ALLOCATIONS=1)";
+  EXPECT_EQ(c.minor_faults, 0) << "minor page faults in 2000 ticks: something fills memory it did not touch first";
   EXPECT_EQ(c.sot_solves, 200);
   EXPECT_FALSE(c.sot_fault);
   EXPECT_EQ(c.compliance_solves, 40);  // at 200 Hz, and it did not fail
@@ -102,6 +116,8 @@ struct TickAllocations {
   std::optional<sotvsa::test::AllocationCounter> counter;
   long allocations = 0, counted_ticks = 0;
   sotvsa::Tick first_allocating_tick = -1;
+  long faults_before = 0, minor_faults = 0;
+  sotvsa::Tick first_faulting_tick = -1;
 
   static void before(void* self, sotvsa::Tick t) noexcept {
     auto& c = *static_cast<TickAllocations*>(self);
@@ -118,6 +134,7 @@ struct TickAllocations {
       c.solves_before = c.sot_solve->cached();
       if (c.solves_when_counting_began < 0) c.solves_when_counting_began = c.solves_before;
     }
+    c.faults_before = minor_faults_of_this_thread();
     c.counter.emplace();
   }
   static void after(void* self, sotvsa::Tick t) noexcept {
@@ -125,6 +142,9 @@ struct TickAllocations {
     if (!c.counter) return;
     const long n = c.counter->count();
     c.counter.reset();
+    const long faults = minor_faults_of_this_thread() - c.faults_before;
+    c.minor_faults += faults;
+    if (faults > 0 && c.first_faulting_tick < 0) c.first_faulting_tick = t;
     c.allocations += n;
     ++c.counted_ticks;
     if (n > 0 && c.first_allocating_tick < 0) c.first_allocating_tick = t;
@@ -151,6 +171,14 @@ TEST(WholeBodyGraph, TheJumpOnVsasWithLandingComplianceAllocatesInNoTickAfterIts
               static_cast<long>(count.solves_in_counted_ticks), static_cast<long>(solves), count.warm_ups);
   EXPECT_EQ(count.allocations, 0) << "first at tick " << count.first_allocating_tick
                                   << " (rerun with SOTVSA_TRACE_ALLOCATIONS=1)";
+  // Nor does a tick fill memory page by page: the TorqueMetrics' records are written
+  // through when sized (before, each of their 6 buffers faulted a page in every 512
+  // samples on each of the 30 joints: 8372 faults over these ticks). What is left is 2
+  // faults at one tick of the thrust (2.48 s), pages first touched there, mapped but not
+  // yet resident (code or data; they go with mlockall, as a paced run would use).
+  std::printf("[measured] %ld minor page faults in the counted ticks (first at tick %ld)\n", count.minor_faults,
+              static_cast<long>(count.first_faulting_tick));
+  EXPECT_LE(count.minor_faults, 4) << "first at tick " << count.first_faulting_tick;
   // The script creates its entities twice (the settling stage, then the two stages): only
   // those two warm-ups are exempt. The jump (stand, crouch, thrust, flight, landing,
   // stand: > 3 s at 1 kHz) ran its solves inside counted ticks.
