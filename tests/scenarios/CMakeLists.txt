@@ -30,3 +30,14 @@ if(TARGET sotvsa_lua AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_compl
       sotvsa_plugin_sot sotvsa_plugin_compliance sotvsa_plugin_vsa)
   endif()
 endif()
+
+# The soak (scripts/wholebody/soak.lua): balance with its compliance stage for one simulated
+# minute, VmRSS sampled every 10 s, which must not grow more than 4 MB after the first sample
+# (~1.5 min here). The hour: sotvsa scripts/wholebody/soak.lua out 60 (README).
+if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_vsa
+   AND TARGET sotvsa_plugin_simulation AND TARGET sotvsa_plugin_compliance AND TARGET sotvsa_plugin_dynamics)
+  add_test(NAME scenarios.SoakBalanceOneMinuteHoldsItsMemoryFlat
+    COMMAND $<TARGET_FILE:sotvsa> scripts/wholebody/soak.lua ${PROJECT_BINARY_DIR}/test-out-soak 1 10 4
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(scenarios.SoakBalanceOneMinuteHoldsItsMemoryFlat PROPERTIES LABELS soak TIMEOUT 600)
+endif()
