@@ -63,63 +63,12 @@ load_plugin("vsa")
 local hrp2 = dofile("scripts/wholebody/hrp2.lua")
 local joints, n = hrp2.joints, #hrp2.joints
 
--- Settle: a joint PD on torque sources lands and settles the robot (hrp2.settle).
-local robot, model, q_ref = hrp2.settle{"r_sole", "l_sole", "chest", "waist"}
+-- Settle on torque sources (hrp2.settle), then the two stages on the VSAs, with the
+-- compliance stage if asked (hrp2.balance_controller).
+local c = hrp2.balance_controller{seconds = seconds, hold = hold, compliance = with_compliance, k_z = k_z}
+local robot, model, sot, com = c.robot, c.model, c.sot, c.com
+local stage, vsa, compliance, t_switch = c.stage, c.vsa, c.compliance, c.t_switch
 print(string.format("settled on torque sources: waist z %.5f m", robot.q(now())[3]))
-
--- The whole-body stage: the model follows the simulator; both soles are rigid supports.
-local sot = hrp2.whole_body_stage(robot, model)
--- 1: the centre of mass held where it settled.
-local com = hrp2.feature(robot, "com", "vector", 100, 20)
-plug(model.Jcom, com.J)
-plug(model.com_drift, com.drift)
-plug(model.com, com.p)
-com.p_ref = model.com(now())
-hrp2.add_task(sot, com, "com", 3)
--- 2: the chest upright as it settled.
-local chest = hrp2.feature(robot, "chest", "orientation", 100, 20)
-plug(model.chest_J, chest.J)
-plug(model.chest_dJv, chest.drift)
-plug(model.chest_placement, chest.placement)
-chest.placement_ref = model.chest_placement(now())
-hrp2.add_task(sot, chest, "chest", 3)
--- 3: half-sitting, in what the higher tasks leave free.
-hrp2.posture_task(robot, model, sot, q_ref)
-period(sot, 10)  -- the whole-body stage at 1 kHz, held in between
-
--- Phase 2: the VSAs between the whole-body stage and the robot.
-local t_switch = now()
-local stage = hrp2.joint_stage(robot, sot.tau, seconds, {hold = hold})
-local vsa, models = stage.vsa, stage.models
-sink(sot.fault)
-
--- The inverse-compliance stage: joint stiffnesses for a waist soft along z.
-local compliance
-if with_compliance then
-  -- Stiffness ranges at zero deflection (docs/actuators.md): AwAS 80-2000, MACCEPA 23-470 N m/rad.
-  local k_min, k_max = {}, {}
-  for a = 1, n do
-    local maccepa = models[a] == "MACCEPA"
-    k_min[a], k_max[a] = maccepa and 23 or 80, maccepa and 470 or 2000
-  end
-  compliance = new("ComplianceSolver", "compliance", {na = n, ns = 12, bounded = true, K_min = k_min, K_max = k_max})
-  local support = new("RowStack", "support_J")
-  plug(model.r_sole_J, support.a)
-  plug(model.l_sole_J, support.b)
-  plug(support.out, compliance.support_J)
-  compliance:add_task("waist", 6)
-  plug(model.waist_J, compliance.waist_J)
-  local gamma = {}
-  for i = 1, 6 do
-    gamma[i] = {}
-    for j = 1, 6 do gamma[i][j] = 0 end
-  end
-  gamma[3][3] = 1 / k_z
-  compliance.waist_gamma_ref = gamma
-  period(compliance, 50)
-  plug(compliance.K, stage.bank.K_ref)
-  sink(compliance.fault)
-end
 
 local csv, png = out .. "/balance.csv", out .. "/balance.png"
 local traced = {name = "trace_balance", file = csv, decimation = 10, robot.com, com.error, sot.tau, vsa.tau,

@@ -243,4 +243,72 @@ function hrp2.tracking(stage, t0, t1)
   return math.sqrt(sum_sq / n), worst, worst_rms, iterations, faults
 end
 
+
+-- The balance controller of balance.lua (and soak.lua), built on a settled robot: the
+-- whole-body stage at 1 kHz (CoM held where it settled, chest upright, half-sitting
+-- posture, both soles rigid supports), the joint stage (hrp2.joint_stage) and, with
+-- options.compliance, the inverse-compliance stage at 200 Hz (both soles as support, the
+-- waist soft along z with 1 / options.k_z, stiff otherwise, each joint bounded by its
+-- actuator's stiffness range at zero deflection, docs/actuators.md), its K* to the MPCs.
+--   options: seconds (the joint stage's run), compliance (false), k_z (20000 N/m), and
+--   hold, metrics_window as hrp2.joint_stage's
+-- Returns {robot, model, q_ref, sot, com, chest, stage, vsa, models, compliance, t_switch}.
+function hrp2.balance_controller(options)
+  local c = {}
+  c.robot, c.model, c.q_ref = hrp2.settle{"r_sole", "l_sole", "chest", "waist"}
+  local robot, model = c.robot, c.model
+  c.sot = hrp2.whole_body_stage(robot, model)
+  -- 1: the centre of mass held where it settled.
+  c.com = hrp2.feature(robot, "com", "vector", 100, 20)
+  plug(model.Jcom, c.com.J)
+  plug(model.com_drift, c.com.drift)
+  plug(model.com, c.com.p)
+  c.com.p_ref = model.com(now())
+  hrp2.add_task(c.sot, c.com, "com", 3)
+  -- 2: the chest upright as it settled.
+  c.chest = hrp2.feature(robot, "chest", "orientation", 100, 20)
+  plug(model.chest_J, c.chest.J)
+  plug(model.chest_dJv, c.chest.drift)
+  plug(model.chest_placement, c.chest.placement)
+  c.chest.placement_ref = model.chest_placement(now())
+  hrp2.add_task(c.sot, c.chest, "chest", 3)
+  -- 3: half-sitting, in what the higher tasks leave free.
+  hrp2.posture_task(robot, model, c.sot, c.q_ref)
+  period(c.sot, 10)  -- the whole-body stage at 1 kHz, held in between
+
+  -- The VSAs between the whole-body stage and the robot.
+  c.t_switch = now()
+  c.stage = hrp2.joint_stage(robot, c.sot.tau, options.seconds,
+                             {hold = options.hold, metrics_window = options.metrics_window})
+  c.vsa, c.models = c.stage.vsa, c.stage.models
+  sink(c.sot.fault)
+  if not options.compliance then return c end
+
+  local n = #joints
+  local k_min, k_max = {}, {}
+  for a = 1, n do
+    local maccepa = c.models[a] == "MACCEPA"
+    k_min[a], k_max[a] = maccepa and 23 or 80, maccepa and 470 or 2000
+  end
+  local compliance = new("ComplianceSolver", "compliance", {na = n, ns = 12, bounded = true, K_min = k_min, K_max = k_max})
+  local support = new("RowStack", "support_J")
+  plug(model.r_sole_J, support.a)
+  plug(model.l_sole_J, support.b)
+  plug(support.out, compliance.support_J)
+  compliance:add_task("waist", 6)
+  plug(model.waist_J, compliance.waist_J)
+  local gamma = {}
+  for i = 1, 6 do
+    gamma[i] = {}
+    for j = 1, 6 do gamma[i][j] = 0 end
+  end
+  gamma[3][3] = 1 / (options.k_z or 20000.0)
+  compliance.waist_gamma_ref = gamma
+  period(compliance, 50)
+  plug(compliance.K, c.stage.bank.K_ref)
+  sink(compliance.fault)
+  c.compliance = compliance
+  return c
+end
+
 return hrp2

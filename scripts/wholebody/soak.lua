@@ -64,57 +64,12 @@ load_plugin("compliance")
 load_plugin("vsa")
 
 local hrp2 = dofile("scripts/wholebody/hrp2.lua")
-local joints, n = hrp2.joints, #hrp2.joints
-local robot, model, q_ref = hrp2.settle{"r_sole", "l_sole", "chest", "waist"}
-
--- The whole-body stage, as balance.lua: CoM held, chest upright, half-sitting posture.
-local sot = hrp2.whole_body_stage(robot, model)
-local com = hrp2.feature(robot, "com", "vector", 100, 20)
-plug(model.Jcom, com.J)
-plug(model.com_drift, com.drift)
-plug(model.com, com.p)
-com.p_ref = model.com(now())
-hrp2.add_task(sot, com, "com", 3)
-local chest = hrp2.feature(robot, "chest", "orientation", 100, 20)
-plug(model.chest_J, chest.J)
-plug(model.chest_dJv, chest.drift)
-plug(model.chest_placement, chest.placement)
-chest.placement_ref = model.chest_placement(now())
-hrp2.add_task(sot, chest, "chest", 3)
-hrp2.posture_task(robot, model, sot, q_ref)
-period(sot, 10)
-
-local t_switch = now()
 local seconds = periods * every
--- The metrics keep 1 s of samples: the soak asks only whole-run questions (hrp2.tracking
--- over the run), which their running totals answer for any length.
-local stage = hrp2.joint_stage(robot, sot.tau, seconds, {metrics_window = 1.0})
-local vsa, models = stage.vsa, stage.models
-sink(sot.fault)
-
--- The inverse-compliance stage, as balance.lua's `compliance`.
-local k_min, k_max = {}, {}
-for a = 1, n do
-  local maccepa = models[a] == "MACCEPA"
-  k_min[a], k_max[a] = maccepa and 23 or 80, maccepa and 470 or 2000
-end
-local compliance = new("ComplianceSolver", "compliance", {na = n, ns = 12, bounded = true, K_min = k_min, K_max = k_max})
-local support = new("RowStack", "support_J")
-plug(model.r_sole_J, support.a)
-plug(model.l_sole_J, support.b)
-plug(support.out, compliance.support_J)
-compliance:add_task("waist", 6)
-plug(model.waist_J, compliance.waist_J)
-local gamma = {}
-for i = 1, 6 do
-  gamma[i] = {}
-  for j = 1, 6 do gamma[i][j] = 0 end
-end
-gamma[3][3] = 1 / k_z
-compliance.waist_gamma_ref = gamma
-period(compliance, 50)
-plug(compliance.K, stage.bank.K_ref)
-sink(compliance.fault)
+-- balance.lua's controller with its compliance stage. The metrics keep 1 s of samples:
+-- the soak asks only whole-run questions (hrp2.tracking over the run), which their
+-- running totals answer for any length.
+local c = hrp2.balance_controller{seconds = seconds, compliance = true, k_z = k_z, metrics_window = 1.0}
+local robot, sot, com, stage, vsa, compliance, t_switch = c.robot, c.sot, c.com, c.stage, c.vsa, c.compliance, c.t_switch
 
 -- balance.lua's trace, decimated to 100 Hz: the tracer's ring and writer thread run the
 -- whole soak too (a CSV of about 10 MB per simulated minute).
