@@ -165,10 +165,13 @@ TEST(ComplianceSolverEntity, ANonPositiveComplianceGivesNoStiffnessAndRaisesFaul
   EXPECT_NE(diagnosis.find("joint 0 (0-based) has Gamma <= 0"), std::string::npos) << diagnosis;
 }
 
-// Double support on a random system whose references are not reachable: the
-// Levenberg-Marquardt stops at its iteration cap (as bench_compliance shows), and
-// diagnosis() says so (Gamma is its best iterate, not a fault); the math layer agrees.
-TEST(ComplianceSolverEntity, TheDiagnosisSaysWhenDoubleSupportStoppedAtItsCap) {
+// Double support on a random system whose references are not reachable together. The
+// Levenberg-Marquardt alone stopped at its iteration cap here; the Newton step that now
+// follows it ends at a first-order point of the bounded problem (its stopping rule), so
+// the solve converges, and diagnosis() must say what the math layer says: no cap
+// reached, no fault. (No known case reaches the Newton solve's guard cap of 50, so the
+// capped branch of the diagnosis is not exercised by a test.)
+TEST(ComplianceSolverEntity, TheDiagnosisSaysWhetherDoubleSupportReachedItsCap) {
   using namespace sotvsa::compliance;
   constexpr int na = 30, nv = 36, ns = 12;
   std::mt19937 rng(51);
@@ -199,8 +202,8 @@ TEST(ComplianceSolverEntity, TheDiagnosisSaysWhenDoubleSupportStoppedAtItsCap) {
   math.set_bounds(VectorXd::Constant(na, 1e-4), VectorXd::Constant(na, 1e-1));
   math.solve(JS, {&J[0], &J[1], &J[2]}, {&target[0], &target[1], &target[2]});
   const std::string diagnosis = std::get<std::string>(*e.call("diagnosis", {}));
-  const bool says_cap = diagnosis.find("Levenberg-Marquardt stopped at its iteration cap") != std::string::npos;
-  EXPECT_FALSE(math.hyperstatic_converged()) << "this case is meant to reach the cap";
+  const bool says_cap = diagnosis.find("stopped at its iteration cap") != std::string::npos;
+  EXPECT_TRUE(math.hyperstatic_converged()) << "the Newton step should end this unreachable case at its best point";
   EXPECT_EQ(says_cap, !math.hyperstatic_converged()) << diagnosis;
   EXPECT_FALSE(std::get<bool>(g.signal("c.fault").value_at(0))) << "a best iterate is no fault";
 }

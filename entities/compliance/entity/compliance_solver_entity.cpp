@@ -108,8 +108,8 @@ public:
                   if (!solver_) return Value(std::string("not configured: set na, add tasks"));
                   std::string text = describe(solver_->status());
                   if (!solver_->hyperstatic_converged()) {
-                    text += "; double support: Levenberg-Marquardt stopped at its iteration cap (the reference is "
-                            "not reachable, or converges slowly): Gamma is its best iterate";
+                    text += "; double support: the solve stopped at its iteration cap before a first-order point "
+                            "(the reference converges slowly): Gamma is its best iterate";
                   }
                   if (unphysical_joint_ >= 0) {
                     text += "; joint " + std::to_string(unphysical_joint_) +
