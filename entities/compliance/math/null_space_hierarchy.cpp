@@ -14,14 +14,17 @@ NullSpaceHierarchy::NullSpaceHierarchy(int na, const std::vector<int>& level_row
     throw std::invalid_argument("rank tolerance must be in (0, 1), got " + std::to_string(rank_tolerance));
   identity_.setIdentity(na, na);
   row_space_.setZero(na, na);
-  levels_.resize(level_rows.size());
+  // Each level is built in place (reserve, then emplace: never moved), its eigen solver
+  // constructed at its size: a size-constructed SelfAdjointEigenSolver leaves its
+  // ComputationInfo unset until compute(), so assigning or moving one reads an
+  // indeterminate enum, which is undefined behaviour.
+  levels_.reserve(level_rows.size());
   for (std::size_t k = 0; k < level_rows.size(); ++k) {
     const int r = level_rows[k];
     if (r < 1) throw std::invalid_argument("level " + std::to_string(k) + " has " + std::to_string(r) + " rows");
-    Level& l = levels_[k];
+    Level& l = levels_.emplace_back(r);
     l.rows = r;
     l.gram.setZero(r, r);
-    l.gram_eigen = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(r);
     l.X_of_freedom.resize(static_cast<std::size_t>(na) + 1);  // [0] unused: no freedom, no SVD
     l.svd_of_freedom.resize(static_cast<std::size_t>(na) + 1);
     for (int n = 1; n <= na; ++n) {

@@ -67,6 +67,7 @@ public:
 
 private:
   struct Level {
+    explicit Level(int rows) : gram_eigen(rows) {}
     // ||Cv_k||_2 = sqrt(lambda_max(Cv_k Cv_k^T)): the largest eigenvalue is accurate to
     // rounding even though the small ones of the Gram matrix are not (only it is used)
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> gram_eigen;

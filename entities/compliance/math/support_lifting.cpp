@@ -30,7 +30,11 @@ constexpr double kSupportRankTolerance = 1e-10;
 constexpr double kLiftRankTolerance = 1e-6;
 }  // namespace
 
-SupportLifting::SupportLifting(int nv, int na, int ns) : nv_(nv), na_(na), ns_(ns) {
+// The eigen solver is constructed at its size in place: a size-constructed
+// SelfAdjointEigenSolver leaves its ComputationInfo unset until compute(), so assigning
+// one (a copy of that member) reads an indeterminate enum, which is undefined behaviour.
+SupportLifting::SupportLifting(int nv, int na, int ns)
+    : nv_(nv), na_(na), ns_(ns), eig_Zb_gram_(std::max(nv - na, 0)) {
   if (na < 1) throw std::invalid_argument("na (actuated joints) must be >= 1, got " + std::to_string(na));
   if (nv < na)
     throw std::invalid_argument("nv (" + std::to_string(nv) + ") must be >= na (" + std::to_string(na) + ")");
@@ -42,7 +46,6 @@ SupportLifting::SupportLifting(int nv, int na, int ns) : nv_(nv), na_(na), ns_(n
   L_.setZero(nv, na);
   lu_H_ = Eigen::PartialPivLU<Eigen::MatrixXd>(na);
   Zb_gram_.setZero(nv - na, nv - na);
-  if (nv > na) eig_Zb_gram_ = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(nv - na);
   HtK_store_.setZero(nv, na);
   M_store_.setZero(nv, nv);
 }
