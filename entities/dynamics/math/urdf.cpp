@@ -326,11 +326,37 @@ private:
   std::vector<Item> pending_;
 };
 
+// urdfdom's parsed tree owns each link's children through shared pointers (child_links,
+// child_joints, parent_joint), so its destructor recurses once per link of a chain: a few
+// thousand links overflow a small thread stack (256 KiB under ASan). Cutting those links
+// first, while the model's maps still hold every link and joint, leaves each one to be
+// destroyed alone, on a stack of constant depth.
+class ReleaseTreeIteratively {
+public:
+  explicit ReleaseTreeIteratively(urdf::ModelInterfaceSharedPtr& model) : model_(model) {}
+  ~ReleaseTreeIteratively() {
+    if (!model_) return;
+    for (auto& named : model_->links_) {
+      const urdf::LinkSharedPtr& link = named.second;
+      if (!link) continue;
+      link->child_links.clear();
+      link->child_joints.clear();
+      link->parent_joint.reset();
+    }
+  }
+  ReleaseTreeIteratively(const ReleaseTreeIteratively&) = delete;
+  ReleaseTreeIteratively& operator=(const ReleaseTreeIteratively&) = delete;
+
+private:
+  urdf::ModelInterfaceSharedPtr& model_;
+};
+
 }  // namespace
 
 Model load_urdf_string(const std::string& xml, RootJoint root, const std::string& source) {
   const Structure s = read_structure(xml, source);
   urdf::ModelInterfaceSharedPtr u;
+  const ReleaseTreeIteratively release(u);  // before u, on every way out
   {
     MessageCollector messages;
     u = urdf::parseURDF(xml);
