@@ -19,6 +19,9 @@ option(SOTVSA_NATIVE "Compile with -march=native (fast, but binaries only run on
 option(SOTVSA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SOTVSA_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(SOTVSA_WITH_LCM "Build the LCM streaming plugin" ON)
+set(SOTVSA_SANITIZE "" CACHE STRING
+  "Sanitizers for every target, plugins included: address,undefined or thread (empty: none)")
+option(SOTVSA_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -27,6 +30,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
+include(SotvsaSanitize)
 include(SotvsaHelpers)
 include(SotvsaPlugin)
 
@@ -57,7 +61,11 @@ if(SOTVSA_BUILD_BENCHMARKS)
 endif()
 
 add_subdirectory(kernel)
-foreach(family IN ITEMS std dynamics vsa tasks sot compliance simulation)
+# The entity families to build (all by default; the TSan build takes std only: its threaded
+# parts are the kernel, the shell and LCM).
+set(SOTVSA_ENTITY_FAMILIES "std;dynamics;vsa;tasks;sot;compliance;simulation" CACHE STRING
+  "entity families to build (a ;-list of folders under entities/)")
+foreach(family IN LISTS SOTVSA_ENTITY_FAMILIES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/entities/${family}/CMakeLists.txt)
     add_subdirectory(entities/${family})
   endif()
@@ -67,6 +75,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/CMakeLists.txt)
 endif()
 if(SOTVSA_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(SOTVSA_FUZZ AND NOT SOTVSA_BUILD_TESTS)  # else tests/ adds it, fuzzers and replays
+  add_subdirectory(tests/fuzz)
 endif()
 
 include(SotvsaPackage)

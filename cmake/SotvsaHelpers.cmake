@@ -3,8 +3,11 @@
 
 # Warnings for the project's own code (not for third-party headers, which are SYSTEM).
 function(sotvsa_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
-    -Wnon-virtual-dtor)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+  else()  # clang has no -Wshadow=local
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wnon-virtual-dtor)
+  endif()
   # g++ 12 reports false -Wrestrict warnings inside <string> for "literal" + std::string
   # (GCC bug 105651, fixed in 13); they are not about our code.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <dlfcn.h>
 #include <pthread.h>
 
 #include <atomic>
@@ -34,26 +35,38 @@ struct Counter {
 }  // namespace
 
 // Locks: the executable's definitions win over libc's for every caller in the process
-// (std::mutex's inline code, libstdc++, glib); they count and forward to glibc's
-// internal names (compatibility symbols, bound by version since they are not default).
+// (std::mutex's inline code, libstdc++, glib); they count and forward to the next
+// definition in lookup order: glibc's, or under a sanitizer its interceptor (which must
+// still see every lock: TSan's lock tracking, ASan's own bookkeeping). Binding glibc's
+// internal names instead would bypass TSan, and under ASan binds __pthread_mutex_lock to
+// an interceptor the runtime never initialised (a call through null).
+namespace {
+template <class Fn>
+Fn next_definition(Fn, const char* name) {
+  void* f = ::dlsym(RTLD_NEXT, name);
+  if (!f) {
+    std::fprintf(stderr, "test_lcm_realtime: no next definition of %s: %s\n", name, ::dlerror());
+    std::abort();
+  }
+  return reinterpret_cast<Fn>(f);
+}
+}  // namespace
+
 extern "C" {
-int real_mutex_lock(pthread_mutex_t* m);
-int real_rwlock_rdlock(pthread_rwlock_t* l);
-int real_rwlock_wrlock(pthread_rwlock_t* l);
-__asm__(".symver real_mutex_lock, __pthread_mutex_lock@GLIBC_2.2.5");
-__asm__(".symver real_rwlock_rdlock, __pthread_rwlock_rdlock@GLIBC_2.2.5");
-__asm__(".symver real_rwlock_wrlock, __pthread_rwlock_wrlock@GLIBC_2.2.5");
 int pthread_mutex_lock(pthread_mutex_t* m) {
+  static const auto real = next_definition(&pthread_mutex_lock, "pthread_mutex_lock");
   if (t_counting) g_locks.fetch_add(1, std::memory_order_relaxed);
-  return real_mutex_lock(m);
+  return real(m);
 }
 int pthread_rwlock_rdlock(pthread_rwlock_t* l) {
+  static const auto real = next_definition(&pthread_rwlock_rdlock, "pthread_rwlock_rdlock");
   if (t_counting) g_locks.fetch_add(1, std::memory_order_relaxed);
-  return real_rwlock_rdlock(l);
+  return real(l);
 }
 int pthread_rwlock_wrlock(pthread_rwlock_t* l) {
+  static const auto real = next_definition(&pthread_rwlock_wrlock, "pthread_rwlock_wrlock");
   if (t_counting) g_locks.fetch_add(1, std::memory_order_relaxed);
-  return real_rwlock_wrlock(l);
+  return real(l);
 }
 }
 

@@ -2,3 +2,6 @@
 add_library(sotvsa_test_support STATIC allocation_counter.cpp)
 sotvsa_warnings(sotvsa_test_support)
 target_include_directories(sotvsa_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+# The counter counts: what every allocation test relies on, in plain and sanitized builds.
+sotvsa_add_test(test_allocation_counter SOURCES test_allocation_counter.cpp LIBS sotvsa_test_support Eigen3::Eigen)

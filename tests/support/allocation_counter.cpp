@@ -9,10 +9,37 @@
 #include <new>
 
 // Counted where the heap is reached, not only at operator new: Eigen (and C code) take
-// their memory from malloc directly. The C allocation functions of the process are
-// replaced by forwarders to glibc's own (an executable's definitions take precedence
-// over libc's for every library, plugins loaded later included); operator new goes
-// through malloc, so each allocation is counted once.
+// their memory from malloc directly.
+//
+// In a plain build the C allocation functions of the process are replaced by forwarders
+// to glibc's own (an executable's definitions take precedence over libc's for every
+// library, plugins loaded later included); operator new goes through malloc, so each
+// allocation is counted once.
+//
+// Under ASan or TSan the sanitizer owns the heap: replacing malloc would bypass it (and
+// crashes during its start-up, before glibc's allocator is usable). The sanitizer's
+// allocator calls a hook on every allocation instead (malloc family and operator new
+// alike), which is where it is counted.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define SOTVSA_COUNT_THROUGH_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define SOTVSA_COUNT_THROUGH_SANITIZER 1
+#endif
+#endif
+
+#ifdef SOTVSA_COUNT_THROUGH_SANITIZER
+#if __has_include(<sanitizer/allocator_interface.h>)
+#include <sanitizer/allocator_interface.h>
+#else
+// GCC's libasan and libtsan export the hook but GCC installs no header declaring it
+// (clang's allocator_interface.h does): the declaration, as compiler-rt has it.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                          void (*free_hook)(const volatile void*));
+#endif
+#endif
+
+#ifndef SOTVSA_COUNT_THROUGH_SANITIZER
 extern "C" {
 void* __libc_malloc(std::size_t n);
 void* __libc_calloc(std::size_t count, std::size_t n);
@@ -22,6 +49,7 @@ void* __libc_valloc(std::size_t n);
 void* __libc_pvalloc(std::size_t n);
 void __libc_free(void* p);
 }
+#endif
 
 namespace {
 thread_local long t_allocations = 0;  // malloc and friends: every heap allocation
@@ -58,6 +86,23 @@ inline void count_one() {
     if (tracing_requested()) trace_one();
   }
 }
+
+#ifdef SOTVSA_COUNT_THROUGH_SANITIZER
+// Called by the sanitizer's allocator, on the allocating thread, for every allocation.
+void on_sanitizer_malloc(const volatile void*, std::size_t) { count_one(); }
+void on_sanitizer_free(const volatile void*) {}
+
+void install_hooks_once() {
+  static const bool installed = __sanitizer_install_malloc_and_free_hooks(on_sanitizer_malloc, on_sanitizer_free);
+  if (!installed) {
+    static const char msg[] = "allocation_counter: the sanitizer refused its allocation hooks (too many installed)\n";
+    [[maybe_unused]] ssize_t w = write(2, msg, sizeof msg - 1);
+    std::abort();  // a counter that counts nothing would pass every allocation test
+  }
+}
+}  // namespace
+#else
+void install_hooks_once() {}
 
 // operator new goes through the counted malloc family.
 void* allocate(std::size_t n, std::size_t align) {
@@ -119,10 +164,12 @@ void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#endif
 
 namespace sotvsa::test {
 
 AllocationCounter::AllocationCounter() : start_(t_allocations) {
+  install_hooks_once();
   // Read the environment here, not first inside malloc, and make backtrace()'s first,
   // allocating call (it loads libgcc_s) before counting starts.
   if (tracing_requested()) {

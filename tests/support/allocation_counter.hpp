@@ -3,7 +3,8 @@
 // Linking sotvsa_test_support replaces the process's malloc family (forwarders to glibc's
 // own) and the global operator new/delete of the test program (plugins loaded at run time
 // resolve to them too), so every heap allocation is seen, Eigen's (which take malloc
-// directly) included. Only allocations made by the thread that holds an
+// directly) included. Under ASan or TSan, which own the heap, it counts through the
+// sanitizer's allocation hook instead, with the same effect. Only allocations made by the thread that holds an
 // AllocationCounter, while it is counting, are counted: writer threads (tracer, LCM) may
 // allocate outside the tick without spoiling the count.
 //
