@@ -17,6 +17,11 @@ install(FILES ${PROJECT_BINARY_DIR}/include/sotvsa/kernel/version.hpp
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sotvsa/kernel)
 
 install(EXPORT sotvsaTargets NAMESPACE sotvsa:: DESTINATION ${SOTVSA_CMAKE_INSTALL_DIR})
+# What plugins built against the installed package must share with the kernel.
+set(SOTVSA_KERNEL_FLAGS ${SOTVSA_SANITIZE_FLAGS})
+if(SOTVSA_NATIVE)
+  list(APPEND SOTVSA_KERNEL_FLAGS -march=native)
+endif()
 configure_package_config_file(cmake/sotvsaConfig.cmake.in
   ${PROJECT_BINARY_DIR}/sotvsaConfig.cmake
   INSTALL_DESTINATION ${SOTVSA_CMAKE_INSTALL_DIR}

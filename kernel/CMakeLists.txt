@@ -13,6 +13,7 @@ add_library(sotvsa_kernel SHARED
   src/introspection.cpp
   src/factory.cpp
   src/plugin.cpp
+  src/build_config.cpp
   src/tracer.cpp)
 add_library(sotvsa::kernel ALIAS sotvsa_kernel)
 sotvsa_warnings(sotvsa_kernel)

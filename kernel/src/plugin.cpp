@@ -93,6 +93,12 @@ const LoadedPlugin& PluginLoader::load(const std::string& name_or_path) {
                     "), this kernel has ABI " + std::to_string(SOTVSA_KERNEL_ABI) + " (sotvsa " +
                     SOTVSA_VERSION_STRING + ")",
                 "load_plugin", "rebuild the plugin against this version of sotvsa");
+  if (!eigen_compatible(info->build, this_build_config))
+    throw Error("plugin '" + path + "' was built with another Eigen configuration than this kernel; plugin: " +
+                    describe(info->build) + "; kernel: " + describe(this_build_config),
+                "load_plugin",
+                "Eigen values cross between them and each would free what the other allocated: rebuild the "
+                "plugin with the kernel's compiler flags (the same -march, -fsanitize and EIGEN_* definitions)");
   for (const auto& p : loaded_)
     if (p.name == info->name) return p;  // same plugin through another path
   EntityFactory& factory = EntityFactory::instance();

@@ -18,6 +18,10 @@ kt_test_module(kt_badabi plugins/kt_badabi.cpp)
 # Built against a kernel ABI that does not exist: the loader must refuse it, naming both.
 target_compile_definitions(kt_badabi PRIVATE SOTVSA_KERNEL_ABI=999)
 kt_test_module(kt_notplugin plugins/kt_notplugin.cpp)
+# Built with an Eigen heap alignment no default has (16, 32 or 64 B): the loader must
+# refuse it, naming both configurations.
+kt_test_module(kt_eigen_align plugins/kt_eigen_align.cpp)
+target_compile_definitions(kt_eigen_align PRIVATE EIGEN_MAX_ALIGN_BYTES=128)
 
 # kt_test(name source [std]) : one test program; `std` when it loads the std plugin.
 function(kt_test name source)
@@ -41,7 +45,7 @@ kt_test(test_kernel_tracer test_kernel_tracer.cpp)
 kt_test(test_kernel_scheduler test_kernel_scheduler.cpp)
 kt_test(test_kernel_alloc test_kernel_alloc.cpp std)
 if(TARGET test_kernel_plugins)
-  add_dependencies(test_kernel_plugins kt_good kt_badabi kt_notplugin)
+  add_dependencies(test_kernel_plugins kt_good kt_badabi kt_notplugin kt_eigen_align)
 endif()
 
 sotvsa_add_benchmark(bench_kernel SOURCES bench_kernel.cpp LIBS sotvsa_kernel)

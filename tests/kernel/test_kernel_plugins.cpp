@@ -90,6 +90,41 @@ TEST(Plugins, PluginBuiltAgainstAnotherKernelAbiIsRefusedNamingBoth) {
   for (const auto& p : PluginLoader::instance().loaded()) EXPECT_NE(p.name, "kt_badabi");
 }
 
+TEST(Plugins, PluginBuiltWithAnotherEigenConfigurationIsRefusedNamingBoth) {
+  PluginPath env(kTestDir);
+  const std::string msg = error_of([] { PluginLoader::instance().load("kt_eigen_align"); });
+  EXPECT_THAT(msg, HasSubstr("kt_eigen_align.so' was built with another Eigen configuration than this kernel"));
+  EXPECT_THAT(msg, HasSubstr("plugin: Eigen 3."));
+  EXPECT_THAT(msg, HasSubstr("heap alignment 128 B"));
+  EXPECT_THAT(msg, HasSubstr("kernel: " + describe(this_build_config)));
+  EXPECT_THAT(msg, HasSubstr("rebuild the plugin with the kernel's compiler flags"));
+  for (const auto& p : PluginLoader::instance().loaded()) EXPECT_NE(p.name, "kt_eigen_align");
+}
+
+TEST(BuildConfig, EveryLayoutSettingDecidesCompatibilityAndTheRestOnlyExplains) {
+  const BuildConfig here = this_build_config;
+  EXPECT_TRUE(eigen_compatible(here, here));
+  const auto differs = [&](auto change) {
+    BuildConfig other = here;
+    change(other);
+    return !eigen_compatible(here, other);
+  };
+  EXPECT_TRUE(differs([](BuildConfig& c) { c.eigen_version += 1; }));
+  EXPECT_TRUE(differs([](BuildConfig& c) { c.max_align_bytes *= 2; }));
+  EXPECT_TRUE(differs([](BuildConfig& c) { c.max_static_align_bytes *= 2; }));
+  EXPECT_TRUE(differs([](BuildConfig& c) { c.malloc_already_aligned = !c.malloc_already_aligned; }));
+  EXPECT_TRUE(differs([](BuildConfig& c) { c.index_bytes = 4; }));
+  // -msse4.2 against SSE2, or an uninstrumented plugin in a TSan process, allocate alike.
+  EXPECT_FALSE(differs([](BuildConfig& c) { c.vectorization = "SSE4.2"; }));
+  EXPECT_FALSE(differs([](BuildConfig& c) { c.sanitizer = "thread"; }));
+}
+
+TEST(BuildConfig, DescriptionNamesEverySetting) {
+  const BuildConfig c{30400, 32, 16, 0, 8, "AVX", "address"};
+  EXPECT_EQ(describe(c), "Eigen 3.4.0, heap alignment 32 B, fixed-size alignment 16 B, blocks by Eigen's own aligned "
+                         "scheme, 8-byte indices, vectorization AVX, sanitizer address");
+}
+
 TEST(Plugins, SotvsaPluginPathIsHonoured) {
   {
     PluginPath env("/nonexistent:" + kTestDir);

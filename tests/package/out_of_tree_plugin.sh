@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
-# usage: out_of_tree_plugin.sh <build dir> <source dir>
+# usage: out_of_tree_plugin.sh <build dir> <source dir> [C++ compiler]
+# The plugin is built with the compiler of the parent build; the installed package gives it
+# the kernel's -fsanitize / -march flags (sotvsaConfig.cmake: SOTVSA_KERNEL_FLAGS).
 set -euo pipefail
-build="$1"; src="$2"
+build="$1"; src="$2"; cxx="${3:-}"
 scratch="$(mktemp -d)"
 trap 'rm -rf "$scratch"' EXIT
 cmake --install "$build" --prefix "$scratch/prefix" > "$scratch/install.log"
 cmake -S "$src/plugins/example" -B "$scratch/example" -DCMAKE_BUILD_TYPE=Release \
-  -Dsotvsa_DIR="$scratch/prefix/lib/cmake/sotvsa" > "$scratch/configure.log"
-cmake --build "$scratch/example" > "$scratch/build.log"
+  ${cxx:+-DCMAKE_CXX_COMPILER="$cxx"} -Dsotvsa_DIR="$scratch/prefix/lib/cmake/sotvsa" > "$scratch/configure.log" \
+  || { cat "$scratch/configure.log"; exit 1; }
+cmake --build "$scratch/example" > "$scratch/build.log" || { cat "$scratch/build.log"; exit 1; }
 test -f "$scratch/example/example.so"
 # The installed shell finds its installed std plugin and, through SOTVSA_PLUGIN_PATH, ours.
 out="$(SOTVSA_PLUGIN_PATH="$scratch/example" "$scratch/prefix/bin/sotvsa" -e '

@@ -4,7 +4,8 @@
 // `sotvsa_plugin_info`. The loader finds `<name>.so` on the search path
 // (SOTVSA_PLUGIN_PATH, then <libdir>/sotvsa/plugins next to the installed kernel library,
 // then the build tree's plugins/ folder), checks that the
-// plugin was built against this kernel's ABI and registers its classes. Plugins are
+// plugin was built against this kernel's ABI and with the same Eigen configuration
+// (build_config.hpp: Eigen values cross the boundary) and registers its classes. Plugins are
 // never unloaded: entity code must outlive every entity.
 //
 //   SOTVSA_PLUGIN("myplugin", "what it provides") {
@@ -12,6 +13,7 @@
 //   }
 #pragma once
 
+#include "sotvsa/kernel/build_config.hpp"
 #include "sotvsa/kernel/factory.hpp"
 #include "sotvsa/kernel/version.hpp"
 
@@ -21,12 +23,14 @@
 
 namespace sotvsa {
 
+// `abi` first, in every ABI: the loader reads it before anything else of the layout.
 struct PluginInfo {
   int abi;                     // SOTVSA_KERNEL_ABI the plugin was built against
   const char* kernel_version;  // SOTVSA_VERSION_STRING the plugin was built against
   const char* name;
   const char* description;
   void (*register_classes)(EntityFactory& factory);
+  BuildConfig build;           // the plugin's Eigen configuration, seen by its compiler
 };
 
 struct LoadedPlugin {
@@ -57,7 +61,7 @@ private:
   extern "C" __attribute__((visibility("default"))) const ::sotvsa::PluginInfo*                \
   sotvsa_plugin_info() {                                                                        \
     static const ::sotvsa::PluginInfo info{SOTVSA_KERNEL_ABI, SOTVSA_VERSION_STRING, NAME, DESCRIPTION, \
-                                           &sotvsa_plugin_register_};                           \
+                                           &sotvsa_plugin_register_, ::sotvsa::this_build_config}; \
     return &info;                                                                               \
   }                                                                                             \
   static void sotvsa_plugin_register_([[maybe_unused]] ::sotvsa::EntityFactory& factory)
