@@ -52,7 +52,11 @@ Value to_value(lua_State* L, int index, const char* what) {
       if (lua_isinteger(L, index)) return Value(static_cast<std::int64_t>(lua_tointeger(L, index)));
       return Value(lua_tonumber(L, index));
     case LUA_TBOOLEAN: return Value(static_cast<bool>(lua_toboolean(L, index)));
-    case LUA_TSTRING: return Value(std::string(lua_tostring(L, index)));
+    case LUA_TSTRING: {  // with its length: a Lua string may hold NUL bytes
+      std::size_t length = 0;
+      const char* s = lua_tolstring(L, index, &length);
+      return Value(std::string(s, length));
+    }
     case LUA_TTABLE: {
       const lua_Integer n = static_cast<lua_Integer>(lua_rawlen(L, index));
       if (n == 0) return Value(Eigen::VectorXd(0));
@@ -90,7 +94,11 @@ void push_value(lua_State* L, const Value& value) {
     case ValueType::Double: lua_pushnumber(L, std::get<double>(value)); break;
     case ValueType::Int: lua_pushinteger(L, static_cast<lua_Integer>(std::get<std::int64_t>(value))); break;
     case ValueType::Bool: lua_pushboolean(L, std::get<bool>(value)); break;
-    case ValueType::String: lua_pushstring(L, std::get<std::string>(value).c_str()); break;
+    case ValueType::String: {
+      const auto& s = std::get<std::string>(value);
+      lua_pushlstring(L, s.data(), s.size());
+      break;
+    }
     case ValueType::Vector: {
       const auto& v = std::get<Eigen::VectorXd>(value);
       lua_createtable(L, static_cast<int>(v.size()), 0);

@@ -27,3 +27,6 @@ add_test(NAME shell.scripts_take_an_output_path_starting_with_a_dash
 add_test(NAME shell.os_util_reports_failed_commands_and_plots
   COMMAND $<TARGET_FILE:sotvsa> tests/shell/test_os_util.lua ${PROJECT_BINARY_DIR}/test-out/os_util
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# The Lua <-> Value conversion on a bare lua_State (the fuzz_lua_values findings).
+sotvsa_add_test(test_lua_values SOURCES test_lua_values.cpp LIBS sotvsa_lua PkgConfig::LUA)
