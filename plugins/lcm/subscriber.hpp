@@ -39,6 +39,12 @@ public:
 
   void prepare() override;
 
+  // One raw message, as the receive thread hands it over: classified, checked, decoded
+  // and, if accepted, made the newest values; otherwise counted by reason. Public so that
+  // a fuzzer can feed bytes directly, after subscribe() sized the buffers (never while
+  // messages arrive on the subscribed channel: the receive thread calls it too).
+  void on_message(const void* data, std::uint32_t size, const char* channel);
+
 protected:
   SubscriberBase(Graph& g, std::string name, std::string class_name, std::string doc, MessageKind kind);
 
@@ -67,7 +73,6 @@ protected:
   void configuration_changed();
 
 private:
-  void on_message(const void* data, std::uint32_t size, const char* channel);
   void reject(std::atomic<std::uint64_t>& counter, std::string why);
 
   const MessageKind kind_;
