@@ -3,7 +3,14 @@
 #   scripts/bootstrap.sh demo   install what is missing, build, run the main job (plots in out/)
 #   scripts/bootstrap.sh test   install what is missing, build, run the whole test suite
 #   scripts/bootstrap.sh build  install what is missing and build
-# Environment: BUILD_DIR (default build), JOBS (default nproc), CMAKE_ARGS (extra options).
+#   scripts/bootstrap.sh sanitize [quick]  the whole suite under ASan+UBSan (build-asan),
+#                               then the threaded parts (kernel, LCM, shell) under TSan
+#                               (build-tsan); quick: the threaded parts under ASan+UBSan
+#                               only (build-asan-quick, what CI runs)
+#   scripts/bootstrap.sh fuzz [seconds]  build the libFuzzer targets (build-fuzz, clang) and
+#                               run each for that long (default 60) on its corpus
+# Environment: BUILD_DIR (default build), JOBS (default nproc), CMAKE_ARGS (extra options);
+# ASAN_BUILD_DIR, TSAN_BUILD_DIR, FUZZ_BUILD_DIR.
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -20,10 +27,13 @@ packages=(
   liblcm-dev liblcm-java liblcm-bin libglib2.0-dev default-jdk-headless openjdk-17-jre libjchart2d-java
   graphviz python3-matplotlib xvfb xauth imagemagick xdotool iproute2
 )
+# Only for `fuzz`: libFuzzer is clang's (its runtime is in libclang-rt-14-dev). The
+# sanitizer runtimes `sanitize` uses come with g++ (build-essential).
+fuzz_packages=(clang-14 libclang-rt-14-dev)
 
 install_missing() {
   local missing=()
-  for p in "${packages[@]}"; do
+  for p in "${packages[@]}" "$@"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   [ ${#missing[@]} -eq 0 ] && return 0
@@ -41,12 +51,80 @@ install_missing() {
 # of earlier builds of the same sources.
 export CCACHE_BASEDIR="$here" CCACHE_NOHASHDIR=true
 
-build() {
-  echo "== configuring and building in $build_dir ($jobs jobs)"
+# configure_and_build <dir> <cmake options...> [-- targets...]
+configure_and_build() {
+  local dir="$1"; shift
+  local options=() targets=()
+  while [ $# -gt 0 ] && [ "$1" != "--" ]; do options+=("$1"); shift; done
+  [ $# -gt 0 ] && shift && targets=("$@")
+  echo "== configuring and building in $dir ($jobs jobs)"
   # shellcheck disable=SC2086
-  cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release ${CMAKE_ARGS:-} > "$build_dir.configure.log" 2>&1 \
-    || { cat "$build_dir.configure.log"; exit 1; }
-  cmake --build "$build_dir" -j "$jobs"
+  cmake -S . -B "$dir" "${options[@]}" ${CMAKE_ARGS:-} > "$dir.configure.log" 2>&1 \
+    || { cat "$dir.configure.log"; exit 1; }
+  if [ ${#targets[@]} -eq 0 ]; then
+    cmake --build "$dir" -j "$jobs"
+  else
+    cmake --build "$dir" -j "$jobs" --target "${targets[@]}"
+  fi
+}
+
+build() {
+  configure_and_build "$build_dir" -DCMAKE_BUILD_TYPE=Release
+}
+
+# The build of the threaded parts only: the kernel (tracer writer, background runs, paced
+# scheduler), LCM (receive, writer and player threads) and the shell, with std, the only
+# entity family their tests load.
+threaded_parts=(-DSOTVSA_ENTITY_FAMILIES=std
+  "-DSOTVSA_SKIP_TEST_MODULES=package;std;plugins;dynamics;vsa;tasks;sot;compliance;simulation;scenarios;fuzz")
+threaded_tests=(-L '^(kernel|lcm|shell|support)$' -E 'two_process|lcm_spy')
+# CI's ASan+UBSan run: the same parts, with the out-of-tree plugin (the Eigen check across
+# the plugin boundary) and the fuzz corpus replays of the LCM and Lua targets.
+quick_parts=(-DSOTVSA_ENTITY_FAMILIES=std
+  "-DSOTVSA_SKIP_TEST_MODULES=std;plugins;dynamics;vsa;tasks;sot;compliance;simulation;scenarios")
+quick_tests=(-L '^(kernel|lcm|shell|support|package|fuzz)$' -E 'two_process|lcm_spy')
+
+# sanitize [all|quick]: all = the whole suite under ASan+UBSan, then the threaded parts
+# under TSan; quick (CI) = the threaded parts (and the package and fuzz-replay tests) under
+# ASan+UBSan. The multicast tests
+# (network namespaces, lcm-spy under Xvfb) are left to the plain and full ASan runs.
+sanitize() {
+  local scope="${1:-all}" asan_dir="${ASAN_BUILD_DIR:-build-asan}" tsan_dir="${TSAN_BUILD_DIR:-build-tsan}"
+  local t0 t1 t2 t3 t4 asan_scope=() asan_tests=()
+  # A report fails the test (UB stops the program, -fno-sanitize-recover; ASan, LSan and
+  # TSan exit non-zero), with a stack to read.
+  export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
+  export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}"
+  export TSAN_OPTIONS="${TSAN_OPTIONS:-second_deadlock_stack=1}"
+  case "$scope" in
+    all) ;;
+    quick) asan_dir="${ASAN_BUILD_DIR:-build-asan-quick}"; asan_scope=("${quick_parts[@]}"); asan_tests=("${quick_tests[@]}") ;;
+    *) echo "usage: $0 sanitize [all|quick]" >&2; exit 2 ;;
+  esac
+  t0=$(date +%s)
+  configure_and_build "$asan_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSOTVSA_SANITIZE=address,undefined \
+    -DSOTVSA_BUILD_BENCHMARKS=OFF "${asan_scope[@]}"
+  t1=$(date +%s)
+  echo "== ASan+UBSan: tests ($scope)"
+  ctest --test-dir "$asan_dir" --output-on-failure -j "$jobs" --timeout 1800 "${asan_tests[@]}"
+  t2=$(date +%s)
+  echo "== sanitize: ASan+UBSan build $((t1 - t0)) s, tests $((t2 - t1)) s"
+  [ "$scope" = quick ] && return 0
+  configure_and_build "$tsan_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSOTVSA_SANITIZE=thread \
+    -DSOTVSA_BUILD_BENCHMARKS=OFF "${threaded_parts[@]}"
+  t3=$(date +%s)
+  echo "== TSan: kernel, LCM and shell tests"
+  ctest --test-dir "$tsan_dir" --output-on-failure -j "$jobs" --timeout 1800 "${threaded_tests[@]}"
+  t4=$(date +%s)
+  echo "== sanitize: TSan build $((t3 - t2)) s, tests $((t4 - t3)) s"
+}
+
+fuzz() {
+  local fuzz_dir="${FUZZ_BUILD_DIR:-build-fuzz}" seconds="${1:-60}"
+  configure_and_build "$fuzz_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
+    -DSOTVSA_FUZZ=ON -DSOTVSA_BUILD_TESTS=OFF -DSOTVSA_BUILD_BENCHMARKS=OFF "-DSOTVSA_ENTITY_FAMILIES=std;dynamics" \
+    -- sotvsa_fuzz_targets
+  "$here/tests/fuzz/run.sh" "$fuzz_dir/fuzz" "$seconds"
 }
 
 case "$what" in
@@ -66,8 +144,16 @@ case "$what" in
     install_missing
     build
     ;;
+  sanitize)
+    install_missing
+    sanitize "${2:-all}"
+    ;;
+  fuzz)
+    install_missing "${fuzz_packages[@]}"
+    fuzz "${2:-60}"
+    ;;
   *)
-    echo "usage: $0 demo|test|build" >&2
+    echo "usage: $0 demo|test|build|sanitize|fuzz [seconds]" >&2
     exit 2
     ;;
 esac
