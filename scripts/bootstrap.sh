@@ -77,12 +77,15 @@ build() {
 # entity family their tests load.
 threaded_parts=(-DSOTVSA_ENTITY_FAMILIES=std
   "-DSOTVSA_SKIP_TEST_MODULES=package;std;plugins;dynamics;vsa;tasks;sot;compliance;simulation;scenarios;fuzz")
-threaded_tests=(-L '^(kernel|lcm|shell|support)$' -E 'two_process|lcm_spy')
+# Under TSan (5-15 times slower) a run paced at 10 kHz cannot keep its pace, so the test
+# that checks the measured rate of one (lcm.RoundTrip.GraphStatusOfARealTimeRunDecodes,
+# > 2 kHz) is left to the plain and ASan runs; it is about speed, not about threads.
+threaded_tests=(-L '^(kernel|lcm|shell|support)$' -E 'TwoProcess|lcm_spy|GraphStatusOfARealTimeRun')
 # CI's ASan+UBSan run: the same parts, with the out-of-tree plugin (the Eigen check across
 # the plugin boundary) and the fuzz corpus replays of the LCM and Lua targets.
 quick_parts=(-DSOTVSA_ENTITY_FAMILIES=std
   "-DSOTVSA_SKIP_TEST_MODULES=std;plugins;dynamics;vsa;tasks;sot;compliance;simulation;scenarios")
-quick_tests=(-L '^(kernel|lcm|shell|support|package|fuzz)$' -E 'two_process|lcm_spy')
+quick_tests=(-L '^(kernel|lcm|shell|support|package|fuzz)$' -E 'TwoProcess|lcm_spy')
 
 # sanitize [all|quick]: all = the whole suite under ASan+UBSan, then the threaded parts
 # under TSan; quick (CI) = the threaded parts (and the package and fuzz-replay tests) under

@@ -71,9 +71,19 @@ private:
   }
 };
 
-// Poll `done` until it holds or `seconds` pass; true if it held.
+// How much longer to wait for something to happen under a sanitizer: TSan runs the
+// receive threads 5-15 times slower. Only the patience changes, never what is checked.
+#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
+inline constexpr double kSanitizerPatience = 10.0;
+#else
+inline constexpr double kSanitizerPatience = 1.0;
+#endif
+
+// Poll `done` until it holds or `seconds` pass (times the sanitizer patience); true if it
+// held.
 inline bool wait_for(const std::function<bool()>& done, double seconds = 5.0) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  const auto until =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds * kSanitizerPatience);
   while (!done()) {
     if (std::chrono::steady_clock::now() > until) return false;
     std::this_thread::sleep_for(std::chrono::microseconds(200));
