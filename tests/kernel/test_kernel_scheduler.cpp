@@ -247,8 +247,8 @@ TEST(Scheduler, RealTimeRunCountsDeadlineMisses) {
 }
 
 TEST(Scheduler, AStallCountsEveryDeadlineItMissed) {
-  // One tick of fifty stalls 30.5 ms at a 1 ms period: the deadlines of that tick and of
-  // the thirty that could not start are missed (the old count said 1), and the stall is
+  // One tick of fifty stalls 30.5 ms at a 1 ms period: its own deadline (1 ms after its
+  // start) and the 29 that fall before it ends are missed (the old count said 1), and the stall is
   // the worst tick, at the graph tick where it happened (a 30 ms preemption of another
   // tick would be needed to take its place).
   Graph g(1e-3);
@@ -263,7 +263,7 @@ TEST(Scheduler, AStallCountsEveryDeadlineItMissed) {
   opt.progress = [&](Tick done, Tick) { stall.spin_us = done == 20 ? 30500.0 : 0.0; };
   const Tick start = g.now();
   const RunStats st = g.run(50, opt);
-  EXPECT_GE(st.deadline_misses, 31u);
+  EXPECT_GE(st.deadline_misses, 30u);
   EXPECT_GE(st.late_ticks, 1u);
   EXPECT_GE(st.compute_overruns, 1u);
   EXPECT_EQ(st.worst_tick, start + 20);
