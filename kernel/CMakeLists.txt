@@ -10,6 +10,7 @@ add_library(sotvsa_kernel SHARED
   src/entity.cpp
   src/graph.cpp
   src/scheduler.cpp
+  src/rate_groups.cpp
   src/introspection.cpp
   src/factory.cpp
   src/plugin.cpp

@@ -48,7 +48,7 @@ std::string differing_fields(Entity& e, Entity& fresh) {
 
 std::string trace_call(const Tracer& t) {
   std::string s = "trace{";
-  for (const SignalBase* sig : t.recorded()) s += quoted(sig->path()) + ", ";
+  for (const std::string& label : t.labels()) s += quoted(label) + ", ";  // a slow signal: as recorded
   s += "file = " + quoted(t.path()) + ", name = " + quoted(t.name()) +
        ", decimation = " + lua_literal(t.get_parameter("decimation")) + "}";
   return s;
@@ -65,8 +65,30 @@ GraphScript graph_script(const Graph& g) {
   for (const LoadedPlugin& p : PluginLoader::instance().loaded()) s += "load_plugin(" + quoted(p.name) + ")\n";
   s += "dt(" + lua_literal(Value(g.dt())) + ")\n";
   Graph scratch(g.dt());
-  std::string tracers, periods, plugs, sinks;
+  std::string tracers, periods, plugs, sinks, groups, boundaries;
+  // Rate groups, who is in them, and the boundaries between them (which plug themselves).
+  for (const RateGroup* grp : g.groups()) {
+    if (grp->is_base()) continue;
+    const GroupOptions& o = grp->options();
+    s += "group(" + quoted(grp->name()) + ", {period = " + std::to_string(o.period) +
+         ", latency = " + std::to_string(o.latency) + ", cpu = " + std::to_string(o.cpu) +
+         ", priority = " + std::to_string(o.priority) + ", max_overruns = " + std::to_string(o.max_overruns) + "})\n";
+  }
   for (Entity* e : g.entities()) {
+    if (const auto* b = dynamic_cast<const BoundaryBase*>(e)) {
+      const OutputBase* from = b->input().source();
+      for (Entity* r : g.entities())
+        for (const auto& sig : r->signals())
+          if (sig->is_input() && static_cast<const InputBase&>(*sig).source() == &b->output()) {
+            if (from) boundaries += "boundary(" + quoted(from->path()) + ", " + quoted(sig->path()) + ", " + quoted(b->name()) + ")\n";
+            from = nullptr;  // one boundary: later readers are plugs from its output
+          }
+      continue;
+    }
+    if (!e->group().is_base()) groups += "assign(" + quoted(e->name()) + ", " + quoted(e->group().name()) + ")\n";
+  }
+  for (Entity* e : g.entities()) {
+    if (dynamic_cast<const BoundaryBase*>(e)) continue;
     if (const auto* t = dynamic_cast<const Tracer*>(e)) {
       if (t->recording()) tracers += trace_call(*t) + "\n";
       else tracers += "-- tracer " + t->name() + " was not recording: not rebuilt\n";
@@ -82,7 +104,9 @@ GraphScript graph_script(const Graph& g) {
         if (const Tick n = static_cast<const OutputBase&>(*sig).period(); n > 1)
           periods += "period(" + quoted(sig->path()) + ", " + std::to_string(n) + ")\n";
       } else if (const OutputBase* src = static_cast<const InputBase&>(*sig).source()) {
-        plugs += "plug(" + quoted(src->path()) + ", " + quoted(sig->path()) + ")\n";
+        const auto* via = dynamic_cast<const BoundaryBase*>(&src->entity());
+        if (!via || boundaries.find(quoted(sig->path()) + ", " + quoted(via->name())) == std::string::npos)
+          plugs += "plug(" + quoted(src->path()) + ", " + quoted(sig->path()) + ")\n";
       }
     }
     if (!made_by_commands.empty()) {
@@ -92,7 +116,7 @@ GraphScript graph_script(const Graph& g) {
     }
   }
   for (const SignalBase* sink : g.sinks()) sinks += "sink(" + quoted(sink->path()) + ")\n";
-  s += tracers + periods + plugs + sinks;
+  s += groups + periods + boundaries + plugs + tracers + sinks;
   return out;
 }
 

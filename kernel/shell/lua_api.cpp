@@ -460,6 +460,125 @@ bool bool_field(lua_State* L, int table, const char* key, bool fallback) {
   return v;
 }
 
+// ---- rate groups -------------------------------------------------------------------------
+
+int l_group_tostring(lua_State* L) {
+  luaL_checktype(L, 1, LUA_TTABLE);  // a plain C function: the Lua error is safe here
+  raw_field(L, 1, "name");
+  raw_field(L, 1, "period");
+  raw_field(L, 1, "latency");
+  lua_pushfstring(L, "group %s: every %s ticks, latency %s", lua_tostring(L, -3), lua_tostring(L, -2),
+                  lua_tostring(L, -1));
+  return 1;
+}
+
+// A group as a table: {name, period, latency, cpu, priority, max_overruns}; prints as
+// "group wholebody: every 10 ticks, latency 10".
+void push_group(lua_State* L, const RateGroup& grp) {
+  lua_createtable(L, 0, 6);
+  lua_pushstring(L, grp.name().c_str());
+  lua_setfield(L, -2, "name");
+  const std::pair<const char*, long long> fields[] = {{"period", grp.period()},
+                                                      {"latency", grp.latency()},
+                                                      {"cpu", grp.options().cpu},
+                                                      {"priority", grp.options().priority},
+                                                      {"max_overruns", grp.options().max_overruns}};
+  for (const auto& [k, v] : fields) {
+    lua_pushinteger(L, static_cast<lua_Integer>(v));
+    lua_setfield(L, -2, k);
+  }
+  if (luaL_newmetatable(L, "sotvsa.group")) {
+    lua_pushcfunction(L, guarded<l_group_tostring>);
+    lua_setfield(L, -2, "__tostring");
+  }
+  lua_setmetatable(L, -2);
+}
+
+// group(name, {period = 10, latency = 10, cpu = 1, priority = 80, max_overruns = 0}):
+// a rate group (rate_group.hpp); group(name) describes an existing one.
+int l_group(lua_State* L) {
+  Graph& g = graph_of(L);
+  const std::string name = arg_string(L, 1, "group", "group name");
+  if (lua_isnoneornil(L, 2)) {
+    push_group(L, g.group(name));
+    return 1;
+  }
+  if (lua_type(L, 2) != LUA_TTABLE)
+    throw Error("group: the options must be a table, e.g. group(\"wholebody\", {period = 10})");
+  GroupOptions o;
+  bool has_period = false;
+  o.period = ticks_of_number(number_field(L, 2, "period", 0, &has_period), "group", "period");
+  if (!has_period) throw Error("group: give the period in base ticks, e.g. group(\"" + name + "\", {period = 10})");
+  o.latency = ticks_of_number(number_field(L, 2, "latency", 0), "group", "latency");
+  o.cpu = static_cast<int>(ticks_of_number(number_field(L, 2, "cpu", -1), "group", "cpu"));
+  o.priority = static_cast<int>(ticks_of_number(number_field(L, 2, "priority", 0), "group", "priority"));
+  o.max_overruns = static_cast<int>(ticks_of_number(number_field(L, 2, "max_overruns", 0), "group", "max_overruns"));
+  const RateGroup* made = nullptr;
+  graph_job(g, [&] { made = &g.add_group(name, o); });
+  push_group(L, *made);
+  return 1;
+}
+
+// groups(): the group names, base first.
+int l_groups(lua_State* L) {
+  std::vector<std::string> names;
+  for (const RateGroup* grp : graph_of(L).groups()) names.push_back(grp->name());
+  push_names(L, names);
+  return 1;
+}
+
+// assign(entity or {entities}, "group" [, {boundaries = true}]): tick them in that group;
+// with boundaries, every plug that then crosses groups becomes a boundary (returned).
+int l_assign(lua_State* L) {
+  Graph& g = graph_of(L);
+  const std::string group = arg_string(L, 2, "assign", "group name");
+  std::vector<std::string> names;
+  if (lua_type(L, 1) == LUA_TTABLE && !as_entity(L, 1)) {
+    const lua_Integer n = static_cast<lua_Integer>(lua_rawlen(L, 1));
+    for (lua_Integer i = 1; i <= n; ++i) {
+      lua_rawgeti(L, 1, i);
+      names.push_back(entity_name_arg(L, lua_gettop(L), "assign"));
+      lua_pop(L, 1);
+    }
+  } else {
+    names.push_back(entity_name_arg(L, 1, "assign"));
+  }
+  bool cut = false;
+  if (!lua_isnoneornil(L, 3)) {
+    if (lua_type(L, 3) != LUA_TTABLE) throw Error("assign: the options must be a table, e.g. {boundaries = true}");
+    cut = bool_field(L, 3, "boundaries", false);
+  }
+  std::vector<std::string> made;
+  graph_job(g, [&] {
+    RateGroup& grp = g.group(group);
+    std::vector<Entity*> es;
+    for (const auto& n : names) es.push_back(&g.entity(n));
+    if (!cut) {
+      for (Entity* e : es) g.assign(*e, grp);
+      return;
+    }
+    for (BoundaryBase* b : g.assign_with_boundaries(es, grp)) made.push_back(b->name());
+  });
+  lua_createtable(L, static_cast<int>(made.size()), 0);
+  for (std::size_t i = 0; i < made.size(); ++i) {
+    push_entity(L, made[i]);
+    lua_rawseti(L, -2, static_cast<lua_Integer>(i + 1));
+  }
+  return 1;
+}
+
+// boundary(from, to [, name]): carry an output of one group into an input of another.
+int l_boundary(lua_State* L) {
+  Graph& g = graph_of(L);
+  const std::string from = signal_path_arg(L, 1, "boundary");
+  const std::string to = signal_path_arg(L, 2, "boundary");
+  const std::string name = lua_isnoneornil(L, 3) ? "" : arg_string(L, 3, "boundary", "boundary name");
+  std::string made;
+  graph_job(g, [&] { made = g.add_boundary(g.signal(from), g.signal(to), name).name(); });
+  push_entity(L, made);
+  return 1;
+}
+
 RunRequest run_request(lua_State* L, const char* fn, Graph& g) {
   RunRequest r;
   if (lua_type(L, 1) == LUA_TNUMBER) {  // run(n)
@@ -478,6 +597,16 @@ RunRequest run_request(lua_State* L, const char* fn, Graph& g) {
   if (r.ticks < 0) throw Error(std::string(fn) + ": cannot run a negative number of ticks (" + std::to_string(r.ticks) + ")");
   r.options.realtime = bool_field(L, 1, "realtime", false);
   r.options.spin_us = number_field(L, 1, "spin_us", r.options.spin_us);
+  raw_field(L, 1, "threads");  // rate groups on their own threads (default: when paced)
+  if (!lua_isnil(L, -1)) {
+    const bool on = lua_toboolean(L, -1);
+    if (!lua_isboolean(L, -1)) {
+      lua_pop(L, 1);
+      throw Error(std::string(fn) + ": threads must be true or false (the rate groups on their own threads)");
+    }
+    r.options.group_threads = on ? RunOptions::GroupThreads::threads : RunOptions::GroupThreads::inline_;
+  }
+  lua_pop(L, 1);
   r.progress = bool_field(L, 1, "progress", true) && isatty(STDERR_FILENO) && r.ticks >= 20000;
   return r;
 }
@@ -536,6 +665,36 @@ void push_stats(lua_State* L, const RunStats& s) {
     count("late_ticks", s.late_ticks);
     count("compute_overruns", s.compute_overruns);
   }
+  // The rate groups: stats.groups.wholebody = {ticks, overruns, skipped, compute_*, ...}.
+  lua_createtable(L, 0, static_cast<int>(s.groups.size()));
+  for (const GroupStats& gs : s.groups) {
+    lua_createtable(L, 0, 14);
+    lua_pushinteger(L, static_cast<lua_Integer>(gs.period));
+    lua_setfield(L, -2, "period");
+    lua_pushinteger(L, static_cast<lua_Integer>(gs.latency));
+    lua_setfield(L, -2, "latency");
+    count("ticks", gs.ticks);
+    count("overruns", gs.overruns);
+    count("skipped", gs.skipped);
+    count("waits", gs.waits);
+    count("safe_mode_entries", gs.safe_mode_entries);
+    set("compute_mean_us", gs.compute.mean());
+    set("compute_p99_us", gs.compute.percentile(99));
+    set("compute_max_us", gs.compute.max_us);
+    histogram("compute_histogram", gs.compute);
+    lua_pushinteger(L, static_cast<lua_Integer>(gs.worst_tick));
+    lua_setfield(L, -2, "worst_tick");
+    lua_pushinteger(L, static_cast<lua_Integer>(gs.first_overrun_tick));
+    lua_setfield(L, -2, "first_overrun_tick");
+    lua_pushinteger(L, static_cast<lua_Integer>(gs.last_overrun_tick));
+    lua_setfield(L, -2, "last_overrun_tick");
+    lua_pushboolean(L, gs.threaded);
+    lua_setfield(L, -2, "threaded");
+    lua_setfield(L, -2, gs.name.c_str());
+  }
+  lua_setfield(L, -2, "groups");
+  lua_pushboolean(L, s.reproducible);
+  lua_setfield(L, -2, "reproducible");
   lua_pushstring(L, s.summary().c_str());
   lua_setfield(L, -2, "summary");
   if (luaL_newmetatable(L, "sotvsa.stats")) {  // prints as its summary
@@ -719,7 +878,21 @@ int l_trace(lua_State* L) {
     Tracer* tracer = &g.add<Tracer>(name);
     try {
       tracer->set_parameter("decimation", Value(std::int64_t{decimation}));
-      for (const auto& p : paths) tracer->record(g.signal(p));
+      // A signal another rate group computes is recorded as the tracer's group sees it,
+      // through a boundary (one per signal), in a column named after the signal.
+      for (const auto& p : paths) {
+        SignalBase& sig = g.signal(p);
+        RateGroup& here = tracer->group();
+        if (&g.group_of(sig) == &here) {
+          tracer->record(sig);
+          continue;
+        }
+        SignalBase* carried = sig.is_input() ? static_cast<InputBase&>(sig).source() : &sig;
+        if (!carried)
+          throw Error("trace: " + p + " is a constant input of rate group '" + g.group_of(sig).name() + "'", "trace",
+                      "record the constant's entity's outputs instead");
+        tracer->record(g.add_boundary(*carried, here).output(), p);
+      }
       tracer->open(file);
     } catch (...) {
       g.remove(name);  // no half-built tracer left behind
@@ -739,7 +912,7 @@ int l_records(lua_State* L) {
     const auto* t = dynamic_cast<const Tracer*>(&g.entity(name));
     if (!t) throw Error("records: " + name + " is a " + g.entity(name).class_name() + ", not a tracer", "records",
                         "give a tracer, e.g. the entity trace{} returned");
-    for (const SignalBase* sig : t->recorded()) paths.push_back(sig->path());
+    paths = t->labels();
   });
   push_names(L, paths);
   return 1;
@@ -1081,6 +1254,8 @@ const luaL_Reg kApi[] = {
     {"sinks", guarded<l_sinks>},             {"records", guarded<l_records>},
     {"save", guarded<l_save>},
     {"period", guarded<l_period>},
+    {"group", guarded<l_group>},             {"groups", guarded<l_groups>},
+    {"assign", guarded<l_assign>},           {"boundary", guarded<l_boundary>},
     {"run", guarded<l_run>},                 {"start", guarded<l_start>},
     {"stop", guarded<l_stop>},               {"wait", guarded<l_wait>},
     {"running", guarded<l_running>},         {"now", guarded<l_now>},

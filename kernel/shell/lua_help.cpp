@@ -29,7 +29,15 @@ const std::map<std::string, std::string>& function_docs() {
       {"save", "save(\"graph.lua\")  write a script that rebuilds the graph: plugins, entities with their "
                "parameters and constants, tracers, periods, plugs, sinks (dofile it in a fresh shell)"},
       {"period", "period(entity or output, n)  update every n base ticks and hold in between (zero-order hold)"},
-      {"run", "run{seconds = s | ticks = n [, realtime = true]}  run here and return statistics"},
+      {"group", "group(name, {period = 10, latency = 10, cpu = 1, priority = 80, max_overruns = 0})  a rate group: "
+                "its entities tick every `period` ticks (on their own thread when paced); a result is seen "
+                "`latency` ticks later"},
+      {"groups", "groups()  the rate groups, base first"},
+      {"assign", "assign(entity or {entities}, group)  tick it in that rate group"},
+      {"boundary", "boundary(from, to [, name])  carry an output into an input of another rate group (held, "
+                   "with the writer group's latency); returns the Boundary entity (b:set_safe(v), b:set_initial(v))"},
+      {"run", "run{seconds = s | ticks = n [, realtime = true] [, threads = true]}  run here and return statistics "
+              "(threads: the rate groups on their own threads; the values are the same)"},
       {"start", "start{seconds = s | ticks = n [, realtime = false]}  run in the background (real time by "
                 "default); the shell stays usable and its changes apply between ticks"},
       {"stop", "stop()  stop a background run; returns its statistics"},

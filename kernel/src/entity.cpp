@@ -14,7 +14,7 @@ std::string list_names(const Items& items, Name name) {
 }  // namespace
 
 Entity::Entity(Graph& graph, std::string name, std::string class_name, std::string doc)
-    : graph_(&graph), name_(std::move(name)), class_name_(std::move(class_name)), doc_(std::move(doc)) {}
+    : graph_(&graph), serial_counter_(graph.serial_counter()), name_(std::move(name)), class_name_(std::move(class_name)), doc_(std::move(doc)) {}
 
 Entity::~Entity() = default;
 

@@ -20,7 +20,12 @@ std::string entity_names(const std::vector<std::unique_ptr<Entity>>& entities) {
 }
 }  // namespace
 
-Graph::Graph(double dt) { set_dt(dt); }
+thread_local std::int64_t Graph::profile_child_ns_ = 0;
+
+Graph::Graph(double dt) {
+  groups_.push_back(std::make_unique<RateGroup>("base", GroupOptions{}, 0));
+  set_dt(dt);
+}
 
 Graph::~Graph() {
   stop();
@@ -73,9 +78,11 @@ Entity& Graph::create(const std::string& class_name, const std::string& name) {
 }
 
 void Graph::adopt(std::unique_ptr<Entity> entity) {
+  entity->group_ = groups_.front().get();
   by_name_[entity->name()] = entity.get();
   if (entity->stateful()) stateful_.push_back(entity.get());
   entities_.push_back(std::move(entity));
+  layout_changed();
   touch();
 }
 
@@ -104,6 +111,7 @@ void Graph::remove(const std::string& name) {
   stateful_.erase(std::remove(stateful_.begin(), stateful_.end(), &victim), stateful_.end());
   by_name_.erase(name);
   entities_.erase(std::find_if(entities_.begin(), entities_.end(), [&](auto& e) { return e.get() == &victim; }));
+  layout_changed();
   touch();
 }
 
@@ -155,8 +163,10 @@ void Graph::plug(SignalBase& from, SignalBase& to) {
   auto& out = static_cast<OutputBase&>(from);
   auto& in = static_cast<InputBase&>(to);
   check_no_cycle(out, in);
+  check_plug_groups(out, in);
   in.source_ = &out;
   in.has_constant_ = false;
+  layout_changed();
   touch();
 }
 
@@ -187,6 +197,7 @@ void Graph::check_no_cycle(OutputBase& from, InputBase& to) const {
 void Graph::unplug(SignalBase& input) {
   if (!input.is_input()) throw Error("cannot unplug " + input.path() + ": it is an output", input.path());
   disconnect(static_cast<InputBase&>(input));
+  layout_changed();
   touch();
 }
 
@@ -201,10 +212,12 @@ void Graph::set_constant(SignalBase& input, const Value& value) {
 
 void Graph::add_sink(SignalBase& signal) {
   if (std::find(sinks_.begin(), sinks_.end(), &signal) == sinks_.end()) sinks_.push_back(&signal);
+  layout_changed();
 }
 
 void Graph::remove_sink(SignalBase& signal) {
   sinks_.erase(std::remove(sinks_.begin(), sinks_.end(), &signal), sinks_.end());
+  layout_changed();
 }
 
 void Graph::prepare() {
@@ -232,41 +245,58 @@ void Graph::prepare() {
     for (auto& s : e->signals_)
       if (s->is_input()) check_input(static_cast<InputBase&>(*s), e->name() + " (its state update)");
   for (auto& e : entities_) e->prepare();
+  prepare_groups();
 }
 
 // A stateful entity's sample() reads inputs no output depends on, so refresh_slow does
 // not check their sizes: the inputs plug() could not check are listed once per epoch
-// (the list is rebuilt after a rewiring, within its capacity) and checked here.
-void Graph::check_stateful_input_sizes(Tick t) {
-  if (stateful_size_checks_epoch_ != epoch_) {
-    stateful_size_checks_.clear();
-    for (Entity* e : stateful_)
+// (the list is rebuilt after a rewiring, within its capacity) and checked here. Per
+// group, on the thread that ticks it.
+void Graph::check_stateful_input_sizes(RateGroup& group, Tick t) {
+  const std::uint64_t epoch = epoch_.load(std::memory_order_relaxed);
+  if (group.size_checks_epoch_ != epoch) {
+    group.size_checks_.clear();
+    for (Entity* e : group.stateful_)
       for (auto& s : e->signals_)
         if (s->is_input() && static_cast<InputBase&>(*s).size_checked_at_run_time())
-          stateful_size_checks_.push_back(static_cast<InputBase*>(s.get()));
-    stateful_size_checks_epoch_ = epoch_;
+          group.size_checks_.push_back(static_cast<InputBase*>(s.get()));
+    group.size_checks_epoch_ = epoch;
   }
-  for (InputBase* in : stateful_size_checks_) {
+  for (InputBase* in : group.size_checks_) {
     in->source_->refresh(t);
     in->check_read_shape(in->source_->value_shape());
   }
 }
 
+// The base group's tick t (rate_group.hpp has the order and why).
 void Graph::tick_once() {
   const Tick t = now_;
+  drain_us_ = 0.0;
+  if (layout_prepared_ != layout_serial_) prepare_groups();
+  if (!slow_groups_.empty()) apply_due(t);
+  // Shell changes (a background run) apply here, while no group computes; their time is
+  // not the tick's compute (run_loop takes drain_us_ out).
+  if (pending_.load(std::memory_order_acquire) && groups_idle()) {
+    const auto d0 = std::chrono::steady_clock::now();
+    drain_between_ticks();
+    if (layout_prepared_ != layout_serial_) prepare_groups();
+    drain_us_ = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - d0).count();
+  }
   if (tick_hooks_.before) tick_hooks_.before(tick_hooks_.context, t);
   try {
-    for (SignalBase* s : sinks_) {
+    RateGroup& base = *groups_.front();
+    for (SignalBase* s : base.sinks_) {
       if (s->is_input()) static_cast<InputBase*>(s)->refresh(t);
       else static_cast<OutputBase*>(s)->refresh(t);
     }
-    check_stateful_input_sizes(t);
+    check_stateful_input_sizes(base, t);
+    if (!slow_groups_.empty()) dispatch(t);
     if (profiling_) {
-      for (Entity* e : stateful_) profile_state_call(*e, t, &Entity::sample);
-      for (Entity* e : stateful_) profile_state_call(*e, t, &Entity::commit);
+      for (Entity* e : base.stateful_) profile_state_call(*e, t, &Entity::sample);
+      for (Entity* e : base.stateful_) profile_state_call(*e, t, &Entity::commit);
     } else {
-      for (Entity* e : stateful_) e->sample(t);
-      for (Entity* e : stateful_) e->commit(t);
+      for (Entity* e : base.stateful_) e->sample(t);
+      for (Entity* e : base.stateful_) e->commit(t);
     }
   } catch (...) {
     if (tick_hooks_.after) tick_hooks_.after(tick_hooks_.context, t);

@@ -19,21 +19,34 @@ std::string node_id(const SignalBase& s) {
 std::string Graph::to_dot() const {
   std::ostringstream os;
   os << "digraph sotvsa {\n  rankdir=LR;\n  node [shape=box, fontsize=10];\n";
-  for (const auto& e : entities_) {
-    os << "  subgraph \"cluster_" << e->name() << "\" {\n    label=\"" << e->name() << " : " << e->class_name()
-       << "\";\n";
-    for (const auto& s : e->signals()) {
+  auto entity_cluster = [&](const Entity& e, const std::string& indent) {
+    const bool boundary = dynamic_cast<const BoundaryBase*>(&e) != nullptr;
+    os << indent << "subgraph \"cluster_" << e.name() << "\" {\n" << indent << "  label=\"" << e.name() << " : "
+       << e.class_name() << "\";\n";
+    if (boundary) os << indent << "  style=filled; fillcolor=\"#fff2cc\";\n";
+    for (const auto& s : e.signals()) {
       const bool sink = std::find(sinks_.begin(), sinks_.end(), s.get()) != sinks_.end();
-      os << "    " << node_id(*s) << " [label=\"" << s->name() << "\\n" << s->describe_type() << "\""
+      os << indent << "  " << node_id(*s) << " [label=\"" << s->name() << "\\n" << s->describe_type() << "\""
          << (s->is_input() ? ", shape=ellipse" : "") << (sink ? ", style=bold" : "") << "];\n";
     }
     // dependencies inside the entity
-    for (const auto& s : e->signals()) {
+    for (const auto& s : e.signals()) {
       if (s->is_input()) continue;
       for (const InputBase* in : static_cast<const OutputBase&>(*s).dependencies())
-        os << "    " << node_id(*in) << " -> " << node_id(*s) << " [style=dashed, arrowsize=0.5];\n";
+        os << indent << "  " << node_id(*in) << " -> " << node_id(*s) << " [style=dashed, arrowsize=0.5];\n";
     }
-    os << "  }\n";
+    os << indent << "}\n";
+  };
+  // Rate groups other than the base one are clusters around their entities; boundaries
+  // stand between them (filled).
+  for (const auto& grp : groups_) {
+    const bool outer = !grp->is_base();
+    if (outer)
+      os << "  subgraph \"cluster_group_" << grp->name() << "\" {\n    label=\"group " << grp->name() << " (every "
+         << grp->period() << " ticks, latency " << grp->latency() << ")\";\n    style=dashed; color=blue;\n";
+    for (const auto& e : entities_)
+      if (e->group_ == grp.get()) entity_cluster(*e, outer ? "    " : "  ");
+    if (outer) os << "  }\n";
   }
   for (const auto& e : entities_)
     for (const auto& s : e->signals()) {

@@ -66,7 +66,19 @@ std::string RunStats::summary() const {
                   jitter.mean(), us_text(jitter.percentile(99)).c_str(), jitter.max_us,
                   static_cast<unsigned long long>(deadline_misses), static_cast<unsigned long long>(late_ticks),
                   static_cast<unsigned long long>(compute_overruns));
-  return buf;
+  std::string out = buf;
+  for (const GroupStats& g : groups) {
+    std::snprintf(buf, sizeof buf,
+                  "\n  group %s (every %lld ticks, latency %lld, %s): %llu ticks, compute mean %.2f us, p99 %s, max %.1f "
+                  "us; %llu overruns, %llu skipped",
+                  g.name.c_str(), static_cast<long long>(g.period), static_cast<long long>(g.latency),
+                  g.threaded ? "own thread" : "inline", static_cast<unsigned long long>(g.ticks), g.compute.mean(),
+                  us_text(g.compute.percentile(99)).c_str(), g.compute.max_us,
+                  static_cast<unsigned long long>(g.overruns), static_cast<unsigned long long>(g.skipped));
+    out += buf;
+  }
+  if (!reproducible) out += "\n  not reproducible: a rate group was late (its values depended on timing)";
+  return out;
 }
 
 namespace {
@@ -137,6 +149,13 @@ void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>*
       }
     }
   } finish_run{entities_};
+  // The rate groups' threads for this run (none when they tick inline); stopped however
+  // the run ends, before the entities finish it.
+  start_group_threads(options, stats);
+  struct StopGroups {
+    Graph& g;
+    ~StopGroups() { g.stop_group_threads(); }
+  } stop_groups{*this};
   const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(dt_ * 1e9)));
   const auto start = Clock::now();
   auto deadline = start;
@@ -158,7 +177,7 @@ void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>*
                   "an entity threw while computing; the graph stopped before this tick's state update");
     }
     const auto t1 = Clock::now();
-    const double compute_us = micros(t1 - t0);
+    const double compute_us = micros(t1 - t0) - drain_us_;
     if (compute_us > stats.compute.max_us) stats.worst_tick = now_ - 1;
     stats.compute.add(compute_us);
     ++stats.ticks;
@@ -176,11 +195,11 @@ void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>*
         if (t1 - deadline > period) deadline = t1;
       }
     }
-    if (pending_.load(std::memory_order_acquire)) drain_between_ticks();
     if (options.progress && options.progress_every > 0 && (i + 1) % options.progress_every == 0)
       options.progress(i + 1, n);
   }
   stats.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  stop_groups.g.stop_group_threads();
   if (const std::exception_ptr e = finish_run.finish()) std::rethrow_exception(e);
 }
 

@@ -97,7 +97,7 @@ void OutputBase::resolve_sources() {
 // hot path of a tick where time-dependent sources changed.
 void OutputBase::refresh_slow(Tick t) {
   if (evaluating_) throw_evaluation_loop();
-  const std::uint64_t epoch = *epoch_;
+  const std::uint64_t epoch = epoch_->load(std::memory_order_relaxed);
   const bool same_epoch = checked_epoch_ == epoch;
   if (same_epoch && !time_sensitive_ && serial_valid_) {
     checked_tick_ = t;
@@ -160,7 +160,7 @@ void OutputBase::refresh_slow(Tick t) {
       else run_compute(te);
       seen_param_serial_ = *param_serial_;
       computed_tick_ = te;
-      serial_ = ++*serial_counter_;
+      serial_ = (*serial_counter_ += Graph::kSerialStride);
       serial_valid_ = true;
     }
   } catch (...) {
@@ -176,16 +176,15 @@ void OutputBase::refresh_slow(Tick t) {
 // Exclusive time: what the nested computes (charged to their own entities) took is
 // taken out of this one. Out of line, so the unprofiled path keeps a small frame.
 void OutputBase::compute_profiled(Tick t) {
-  Graph& g = owner_->graph();
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
-  const std::int64_t saved_child = g.profile_child_ns_;
-  g.profile_child_ns_ = 0;
+  const std::int64_t saved_child = Graph::profile_child_ns_;
+  Graph::profile_child_ns_ = 0;
   run_compute(t);
   const std::int64_t elapsed = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count();
-  owner_->profile_ns_ += elapsed - g.profile_child_ns_;
+  owner_->profile_ns_ += elapsed - Graph::profile_child_ns_;
   owner_->profile_computes_ += 1;
-  g.profile_child_ns_ = saved_child + elapsed;
+  Graph::profile_child_ns_ = saved_child + elapsed;
 }
 
 void OutputBase::throw_evaluation_loop() const {
@@ -208,7 +207,7 @@ void InputBase::throw_unplugged() const {
 void InputBase::bump_constant() {
   source_ = nullptr;
   has_constant_ = true;
-  constant_serial_ = ++*owner_->graph().serial_counter();
+  constant_serial_ = (*owner_->serial_counter_ += Graph::kSerialStride);
   owner_->graph().touch();
 }
 

@@ -79,13 +79,20 @@ std::vector<const SignalBase*> Tracer::recorded() const {
   return out;
 }
 
-void Tracer::record(SignalBase& signal) {
+std::vector<std::string> Tracer::labels() const {
+  std::vector<std::string> out;
+  for (const auto& c : columns_)
+    if (c.signal) out.push_back(c.label.empty() ? c.signal->path() : c.label);
+  return out;
+}
+
+void Tracer::record(SignalBase& signal, const std::string& label) {
   if (ring_ready_)
     throw Error("cannot add " + signal.path() + " to tracer " + name() + " after recording started", name(),
                 "close() it, record() the signals, then open() a new file");
   for (const auto& c : columns_)
     if (c.signal == &signal) return;
-  columns_.push_back({&signal, -1});
+  columns_.push_back({&signal, label, -1});
 }
 
 void Tracer::open(const std::string& path) {
@@ -157,7 +164,7 @@ void Tracer::allocate_ring(Tick t) {
 void Tracer::write_header() {
   std::string header = "tick,time";
   for (const auto& c : columns_) {
-    const std::string p = c.signal->path();
+    const std::string p = c.label.empty() ? c.signal->path() : c.label;
     if (c.width == 1 && c.signal->type() != ValueType::Vector) header += "," + p;
     else
       for (Eigen::Index i = 0; i < c.width; ++i) header += "," + p + "[" + std::to_string(i) + "]";

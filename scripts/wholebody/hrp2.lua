@@ -195,8 +195,9 @@ function hrp2.joint_stage(robot, tau_ref, seconds, options)
   unplug(robot.tau)
   plug(vsa.tau, robot.tau)
   local bank = new("VsaMpcBank", "bank", {models = table.concat(models, " ")})
+  local foh
   if hold == "first_order" then
-    local foh = new("FirstOrderHold", "tau_hold", {period = options.period or 0, max_rate = options.max_rate or math.huge})
+    foh = new("FirstOrderHold", "tau_hold", {period = options.period or 0, max_rate = options.max_rate or math.huge})
     plug(tau_ref, foh.u)
     plug(foh.y, bank.tau_ref)
     plug(foh.rate, bank.tau_ref_rate)
@@ -208,7 +209,7 @@ function hrp2.joint_stage(robot, tau_ref, seconds, options)
   plug(vsa.ddq, bank.ddq)
   plug(bank.motor_accel, vsa.motor_accel)
   sink(bank.motor_accel)
-  local stage = {vsa = vsa, bank = bank, models = models, metrics = {}, references = {}}
+  local stage = {vsa = vsa, bank = bank, models = models, metrics = {}, references = {}, hold = foh}
   for a = 1, n do
     local i = a - 1  -- the array's joints are 0-based, as Selection's start
     local sel_ref = new("Selection", "tau_ref_" .. i, {start = i, length = 1})
@@ -250,7 +251,8 @@ end
 -- options.compliance, the inverse-compliance stage at 200 Hz (both soles as support, the
 -- waist soft along z with 1 / options.k_z, stiff otherwise, each joint bounded by its
 -- actuator's stiffness range at zero deflection, docs/actuators.md), its K* to the MPCs.
---   options: seconds (the joint stage's run), compliance (false), k_z (20000 N/m), and
+--   options: seconds (the joint stage's run), compliance (false), k_z (20000 N/m),
+--   rate_groups (false: every stage in the 10 kHz tick; true: hrp2.rate_groups), and
 --   hold, metrics_window as hrp2.joint_stage's
 -- Returns {robot, model, q_ref, sot, com, chest, stage, vsa, models, compliance, t_switch}.
 function hrp2.balance_controller(options)
@@ -273,7 +275,7 @@ function hrp2.balance_controller(options)
   c.chest.placement_ref = model.chest_placement(now())
   hrp2.add_task(c.sot, c.chest, "chest", 3)
   -- 3: half-sitting, in what the higher tasks leave free.
-  hrp2.posture_task(robot, model, c.sot, c.q_ref)
+  c.posture = hrp2.posture_task(robot, model, c.sot, c.q_ref)
   period(c.sot, 10)  -- the whole-body stage at 1 kHz, held in between
 
   -- The VSAs between the whole-body stage and the robot.
@@ -282,7 +284,10 @@ function hrp2.balance_controller(options)
                              {hold = options.hold, metrics_window = options.metrics_window})
   c.vsa, c.models = c.stage.vsa, c.stage.models
   sink(c.sot.fault)
-  if not options.compliance then return c end
+  if not options.compliance then
+    if options.rate_groups then hrp2.rate_groups(c) end
+    return c
+  end
 
   local n = #joints
   local k_min, k_max = {}, {}
@@ -295,6 +300,7 @@ function hrp2.balance_controller(options)
   plug(model.r_sole_J, support.a)
   plug(model.l_sole_J, support.b)
   plug(support.out, compliance.support_J)
+  c.support = support
   compliance:add_task("waist", 6)
   plug(model.waist_J, compliance.waist_J)
   local gamma = {}
@@ -308,7 +314,30 @@ function hrp2.balance_controller(options)
   plug(compliance.K, c.stage.bank.K_ref)
   sink(compliance.fault)
   c.compliance = compliance
+  if options.rate_groups then hrp2.rate_groups(c) end
   return c
+end
+
+-- The live layout (docs/realtime.md): the whole-body stage (model, tasks, SOT) in the
+-- rate group "wholebody", every 10 ticks (1 kHz), its torques reaching the joint stage
+-- 10 ticks (1 ms) after the state they come from; the compliance stage in "compliance",
+-- every 50 ticks (200 Hz), its K* reaching the MPCs 5 ms later. The joint stage, the
+-- simulator and the metrics stay in the 10 kHz base group. Paced, both groups run on
+-- their own threads on CPU `cpu` (default 1), the base group on the run's thread.
+-- Returns the boundaries made.
+function hrp2.rate_groups(c, options)
+  options = options or {}
+  local cpu = options.cpu or 1
+  group("wholebody", {period = 10, latency = 10, cpu = cpu, priority = options.priority or 0})
+  local made = assign({c.model, c.sot, c.com, c.chest, c.posture}, "wholebody", {boundaries = true})
+  -- the torques now change at the multiples of 10 through their boundary (period 1): the
+  -- first-order hold is told the period its source no longer carries
+  if c.stage.hold then c.stage.hold.period = 10 end
+  if c.compliance then
+    group("compliance", {period = 50, latency = 50, cpu = cpu, priority = math.max(0, (options.priority or 0) - 1)})
+    for _, b in ipairs(assign({c.compliance, c.support}, "compliance", {boundaries = true})) do made[#made + 1] = b end
+  end
+  return made
 end
 
 return hrp2

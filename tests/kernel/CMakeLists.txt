@@ -37,6 +37,7 @@ endfunction()
 
 kt_test(test_kernel_signals test_kernel_signals.cpp)
 kt_test(test_kernel_rates test_kernel_rates.cpp)
+kt_test(test_kernel_groups test_kernel_groups.cpp)
 kt_test(test_kernel_wiring test_kernel_wiring.cpp)
 kt_test(test_kernel_state test_kernel_state.cpp std)
 kt_test(test_kernel_entities test_kernel_entities.cpp std)

@@ -41,3 +41,15 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET 
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(scenarios.SoakBalanceOneMinuteHoldsItsMemoryFlat PROPERTIES LABELS soak TIMEOUT 600)
 endif()
+
+# The balance controller with its rate groups (hrp2.rate_groups, docs/realtime.md): the
+# same 1 kHz trace inline, threaded and paced (1 s simulated; the paced comparison only
+# when that run had no overrun).
+if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_vsa
+   AND TARGET sotvsa_plugin_simulation AND TARGET sotvsa_plugin_compliance AND TARGET sotvsa_plugin_dynamics)
+  add_test(NAME scenarios.LiveBalanceIsTheSameInlineThreadedAndPaced
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_identical.sh $<TARGET_FILE:sotvsa> ${PROJECT_BINARY_DIR}/test-out-live 1
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(scenarios.LiveBalanceIsTheSameInlineThreadedAndPaced PROPERTIES LABELS "scenarios;realtime"
+    TIMEOUT 600)
+endif()

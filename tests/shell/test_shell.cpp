@@ -288,6 +288,48 @@ TEST(Shell, ASavedGraphLoadedInAFreshShellIsTheSameGraph) {
   EXPECT_EQ(second.status, 0);
 }
 
+// Rate groups from Lua: assign with boundaries, a tracer that records a slow signal as
+// the base group sees it, the run's statistics per group, a refused cross-group plug,
+// and a saved graph that rebuilds its groups and boundaries.
+TEST(Shell, RateGroupsAreBuiltRunAndSavedFromLua) {
+  const std::string dir = scratch_dir("groups");
+  const std::string saved = dir + "/groups.lua";
+  const std::string describe =
+      "st = run{ticks = 300, threads = true}\n"
+      "print('ticks', st.groups.slow.ticks, st.groups.slow.threaded, st.reproducible)\n"
+      "print('groups', groups(), group('slow').period, group('slow').latency)\n"
+      "y = E.k_out_to_base.out()\n"
+      "print(string.format('value %.17g', y[1]))\n";
+  const Result first = run_shell("", "load_plugin('std')\n"
+                                     "s = new('Sine', 's', {frequency = 3}); k = new('Gain', 'k', {matrix = {{2}}})\n"
+                                     "i = new('Integrator', 'i'); plug(s.out, k.u); plug(k.out, i.u)\n"
+                                     "group('slow', {period = 10, latency = 5})\n"
+                                     "b = assign({k}, 'slow', {boundaries = true})\n"
+                                     "print('made', #b, b[1], b[2])\n"
+                                     "ok, err = pcall(plug, s.out, k.u)\n"
+                                     "print('refused', ok, err:find('only through a boundary', 1, true) ~= nil)\n"
+                                     "sink(i.x)\n"
+                                     "t = trace{k.out, i.x, file = '" + dir + "/g.csv'}\n"
+                                     "print('records', records(t))\n"
+                                     "save('" + saved + "')\n" + describe);
+  EXPECT_NE(first.out.find("made\t2\tBoundary 's_out_to_slow'\tBoundary 'k_out_to_base'"), std::string::npos)
+      << first.out;
+  EXPECT_NE(first.out.find("group slow: every 10 ticks, latency 5"), std::string::npos) << first.out;
+  EXPECT_NE(first.out.find("refused\tfalse\ttrue"), std::string::npos) << first.out;
+  EXPECT_NE(first.out.find("records\tk.out, i.x"), std::string::npos) << first.out;
+  // ticks 0..290 computed, 0..290 applied by tick 295: 30 results
+  EXPECT_NE(first.out.find("ticks\t30\ttrue\ttrue"), std::string::npos) << first.out;
+  EXPECT_NE(first.out.find("groups\tbase, slow\t10\t5"), std::string::npos) << first.out;
+  const Result second = run_shell("", "dofile('" + saved + "')\n" + describe);
+  const std::string from = first.out.substr(first.out.find('\n', first.out.find("save: wrote")) + 1);
+  EXPECT_EQ(second.out, from) << "saved script:\n" << slurp(saved);
+  // the CSV's column is named after the slow signal
+  std::ifstream csv(dir + "/g.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "tick,time,k.out[0],i.x[0]");
+}
+
 TEST(Shell, ReadingAnUnpluggedInputSaysWhatToDo) {
   const Result r = run_shell("", "load_plugin('std')\ng = new('Gain', 'g')\ng.out(0)\n");
   EXPECT_NE(r.out.find("input g.u (vector) is neither plugged nor set to a constant"), std::string::npos) << r.out;

@@ -34,6 +34,8 @@
 
 namespace sotvsa {
 
+class RateGroup;
+
 class Entity {
 public:
   Entity(Graph& graph, std::string name, std::string class_name, std::string doc = {});
@@ -45,6 +47,8 @@ public:
   const std::string& class_name() const { return class_name_; }
   const std::string& doc() const { return doc_; }
   Graph& graph() const { return *graph_; }
+  // The rate group that ticks it (the graph's base group unless assigned).
+  RateGroup& group() const { return *group_; }
 
   // Signals, parameters and commands, in declaration order.
   const std::vector<std::unique_ptr<SignalBase>>& signals() const { return signals_; }
@@ -112,12 +116,15 @@ protected:
 
 private:
   friend class OutputBase;
+  friend class InputBase;
   friend class Graph;
   std::string checked_new_name(const std::string& name) const;
   void register_signal(std::unique_ptr<SignalBase> signal);
   void add_parameter_erased(Parameter parameter);
 
   Graph* graph_;
+  RateGroup* group_ = nullptr;          // set when the graph adopts it
+  std::uint64_t* serial_counter_;       // its group's (constants' serials)
   std::string name_, class_name_, doc_;
   std::vector<std::unique_ptr<SignalBase>> signals_;
   std::vector<Parameter> parameters_;

@@ -11,9 +11,14 @@
 // Threading: a graph is used by one thread at a time. While a background run is going
 // (start()/stop(), for the shell in real time), other threads go through
 // between_ticks(fn), which runs fn on the ticking thread between two ticks and waits.
+// Rate groups (rate_group.hpp) may tick on threads of their own during a run; a
+// between-ticks job then runs only when every group is idle (at the start of a tick
+// that is a multiple of their periods, once their results are applied), so what it
+// changes applies at each group's next tick.
 #pragma once
 
 #include "sotvsa/kernel/entity.hpp"
+#include "sotvsa/kernel/rate_group.hpp"
 #include "sotvsa/kernel/scheduler.hpp"
 
 #include <atomic>
@@ -72,10 +77,39 @@ public:
   // one, else it is unset and reading it is an error until plugged or set.
   void unplug(SignalBase& input);
   void set_constant(SignalBase& input, const Value& value);
-  // Any change that can invalidate cached "up to date" answers.
-  void touch() { ++epoch_; }
-  const std::uint64_t& epoch() const { return epoch_; }
-  std::uint64_t* serial_counter() { return &serial_counter_; }
+  // Any change that can invalidate cached "up to date" answers. Atomic: an entity of a
+  // group ticking on its own thread may touch it (a spurious new epoch only makes the
+  // next reads check again, it never changes a value).
+  void touch() { epoch_.fetch_add(1, std::memory_order_relaxed); }
+  const std::atomic<std::uint64_t>& epoch() const { return epoch_; }
+  // The base group's change-serial counter (each group has its own; see RateGroup).
+  std::uint64_t* serial_counter() { return &groups_.front()->serial_counter_; }
+  // Serials advance by this step; group i draws the residue i, so they never collide.
+  static constexpr std::uint64_t kSerialStride = 64;
+
+  // ---- rate groups (rate_group.hpp) ------------------------------------------------------
+  // The base group ("base", period 1) holds every entity not assigned to another one.
+  RateGroup& add_group(const std::string& name, const GroupOptions& options);
+  RateGroup& group(const std::string& name) const;  // throws, listing the groups
+  RateGroup* find_group(const std::string& name) const;
+  RateGroup& base_group() const { return *groups_.front(); }
+  std::vector<RateGroup*> groups() const;  // base first, then in creation order
+  // The group whose thread evaluates a signal (a boundary's output: its reading group;
+  // its input: its writer's).
+  RateGroup& group_of(const SignalBase& signal) const;
+  // Move an entity into a group (not while running). Refused, naming the plug, if one of
+  // its plugs would then cross groups without a boundary.
+  void assign(Entity& entity, RateGroup& group);
+  // A boundary entity (name: "<from entity>_<from signal>_to_<group>" unless given)
+  // between an output and an input of two different groups, plugged in between. One
+  // boundary per source and reading group: a second input of that group reading the
+  // same source is plugged to the existing boundary.
+  BoundaryBase& add_boundary(SignalBase& from, SignalBase& to, const std::string& name = "");
+  // The same into a group without an input yet (a tracer of that group records it).
+  BoundaryBase& add_boundary(SignalBase& from, RateGroup& reader, const std::string& name = "");
+  // Assign entities to a group and replace every plug that then crosses groups by a
+  // boundary (one per source and reading group); returns the boundaries it made.
+  std::vector<BoundaryBase*> assign_with_boundaries(const std::vector<Entity*>& entities, RateGroup& group);
 
   // ---- ticking ----------------------------------------------------------------------
   void add_sink(SignalBase& signal);
@@ -135,28 +169,45 @@ private:
   void check_no_cycle(OutputBase& from, InputBase& to) const;
   void tick_once();
   void profile_state_call(Entity& e, Tick t, void (Entity::*call)(Tick));
-  void check_stateful_input_sizes(Tick t);
+  void check_stateful_input_sizes(RateGroup& group, Tick t);
+
+  // rate groups (rate_groups.cpp)
+  void layout_changed() { ++layout_serial_; }
+  void prepare_groups();  // partition the sinks and stateful entities, check, prime
+  void check_plug_groups(const OutputBase& from, const InputBase& to) const;
+  RateGroup& group_of_source(const OutputBase& out) const;  // a boundary: its reader
+  RateGroup& group_of_input(const InputBase& in) const;     // a boundary: its writer
+  void apply_due(Tick t);
+  void dispatch(Tick t);
+  void run_group_tick(RateGroup& group) noexcept;
+  void group_thread(RateGroup& group) noexcept;
+  void start_group_threads(const RunOptions& options, RunStats& stats);
+  void stop_group_threads() noexcept;
+  bool groups_idle() const;
   void drain_between_ticks();
   void run_loop(Tick n, const RunOptions& options, const std::atomic<bool>* stop_flag, RunStats& stats);
 
   double dt_;
   Tick now_ = 0;
-  std::uint64_t epoch_ = 1;
-  std::uint64_t serial_counter_ = 0;
+  std::atomic<std::uint64_t> epoch_{1};
+  std::vector<std::unique_ptr<RateGroup>> groups_;  // [0]: the base group
+  std::vector<RateGroup*> slow_groups_;              // the others, by increasing period
+  std::uint64_t layout_serial_ = 1, layout_prepared_ = 0;
+  bool groups_threaded_ = false;  // this run ticks the groups on their threads
+  bool groups_wait_ = true;       // as fast as possible: wait for late results
+  RunStats* run_stats_ = nullptr; // the running run's statistics (groups, reproducible)
+  double drain_us_ = 0.0;         // between-ticks jobs run inside this tick (not compute)
   std::vector<std::unique_ptr<Entity>> entities_;
   std::map<std::string, Entity*> by_name_;
   std::vector<SignalBase*> sinks_;
   std::vector<Entity*> stateful_;
-  // The stateful entities' inputs whose sizes plug() could not check
-  // (InputBase::size_checked_at_run_time), checked before sample(); per epoch.
-  std::vector<InputBase*> stateful_size_checks_;
-  std::uint64_t stateful_size_checks_epoch_ = 0;
   TickHooks tick_hooks_;
 
   bool realtime_run_ = false;
   std::uint64_t run_deadline_misses_ = 0;
   bool profiling_ = false;
-  std::int64_t profile_child_ns_ = 0;  // exclusive-time bookkeeping while profiling
+  // Exclusive-time bookkeeping while profiling, per thread (groups profile in parallel).
+  static thread_local std::int64_t profile_child_ns_;
 
   // background run
   std::thread runner_;

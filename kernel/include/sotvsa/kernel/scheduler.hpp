@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace sotvsa {
 
@@ -20,6 +21,10 @@ struct RunOptions {
   // Called every progress_every ticks from the ticking thread (e.g. a progress bar).
   std::function<void(Tick done, Tick total)> progress;
   Tick progress_every = 0;
+  // Rate groups (rate_group.hpp): run each on its own thread, or inline on the run's
+  // thread (same values either way). Automatic: threads when paced, inline otherwise.
+  enum class GroupThreads { automatic, inline_, threads };
+  GroupThreads group_threads = GroupThreads::automatic;
 };
 
 // Microsecond histogram: 0.1 µs bins up to 1 ms, then bins 1 % wide up to 10 s (a stall
@@ -43,6 +48,23 @@ struct LatencyHistogram {
   static double lower_edge(int i);
 };
 
+// One rate group's share of a run (not the base group, which RunStats itself describes).
+struct GroupStats {
+  std::string name;
+  Tick period = 1, latency = 1;
+  std::uint64_t ticks = 0;     // its ticks computed and applied
+  // Paced: results not there at k + latency (the boundaries held their last values),
+  // and ticks not started because the previous one was still computing.
+  std::uint64_t overruns = 0, skipped = 0;
+  Tick first_overrun_tick = -1, last_overrun_tick = -1;  // base ticks where it happened
+  std::uint64_t safe_mode_entries = 0;  // max_overruns late results in a row
+  // As fast as possible, threaded: base ticks that waited for this group's result.
+  std::uint64_t waits = 0;
+  LatencyHistogram compute;    // time of each of its ticks, on the thread that ran it
+  Tick worst_tick = -1;        // the group tick that took compute.max_us
+  bool threaded = false;
+};
+
 struct RunStats {
   Tick ticks = 0;
   double wall_s = 0.0;
@@ -59,6 +81,11 @@ struct RunStats {
   std::uint64_t compute_overruns = 0;
   Tick worst_tick = -1;  // the graph's tick whose compute took compute.max_us
   bool realtime = false;
+  // The rate groups other than the base group (which the fields above describe).
+  std::vector<GroupStats> groups;
+  // False when a group was late (an overrun, a skipped tick): the values then depend on
+  // timing, and a rerun may differ.
+  bool reproducible = true;
   std::string summary() const;
 };
 }  // namespace sotvsa

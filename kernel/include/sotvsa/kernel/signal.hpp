@@ -21,6 +21,7 @@
 
 #include "sotvsa/kernel/value.hpp"
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -98,7 +99,7 @@ public:
 
   // Bring the cached value up to date for tick t. The fast path is the cache hit.
   void refresh(Tick t) {
-    if (checked_tick_ == t && checked_epoch_ == *epoch_) return;
+    if (checked_tick_ == t && checked_epoch_ == epoch_->load(std::memory_order_relaxed)) return;
     refresh_slow(t);
   }
   // A fresh graph-wide number each time the value is recomputed (drawn from one counter,
@@ -165,7 +166,7 @@ private:
   // check reads the next ones (cache lines are the cost of a tick, not instructions).
   Tick checked_tick_ = kNever;
   std::uint64_t checked_epoch_ = 0;
-  const std::uint64_t* epoch_;  // the graph's wiring/parameter epoch
+  const std::atomic<std::uint64_t>* epoch_;  // the graph's wiring/parameter epoch
   std::uint64_t serial_ = 0;
   bool time_sensitive_ = true;  // until the first check proves otherwise
   bool serial_valid_ = false;   // false: never computed or invalidated
@@ -174,7 +175,7 @@ private:
   Tick period_ = 1;
   Tick computed_tick_ = kNever;
   std::vector<Dependency> deps_;
-  std::uint64_t* serial_counter_;      // the graph's serial counter
+  std::uint64_t* serial_counter_;      // its group's serial counter (Graph::kSerialStride)
   const std::uint64_t* param_serial_;  // the entity's parameter serial
   const bool* profiling_;              // the graph's profiling switch
   std::uint64_t seen_param_serial_ = 0;

@@ -24,7 +24,9 @@ public:
   Tracer(Graph& graph, std::string name);
   ~Tracer() override;
 
-  void record(SignalBase& signal);
+  // `label` names its columns instead of the signal's path (a boundary's output recorded
+  // as the signal it carries).
+  void record(SignalBase& signal, const std::string& label = "");
   void open(const std::string& path);  // starts the writer thread
   // Both throw an Error if writing the file failed (disk full, quota, I/O error): what
   // failed, after how many rows, and errno's reason; the rows after it are lost.
@@ -34,8 +36,10 @@ public:
   std::uint64_t rows_written() const { return rows_written_.load(); }
   std::uint64_t dropped() const { return dropped_.load(); }
   const std::string& path() const { return path_; }
-  // The recorded signals, in column order (a deleted one is gone from the list).
+  // The recorded signals, in column order (a deleted one is gone from the list), and the
+  // names of their columns.
   std::vector<const SignalBase*> recorded() const;
+  std::vector<std::string> labels() const;
   bool recording() const { return file_ != nullptr; }  // open() and not yet close()d
 
   void prepare() override;
@@ -53,6 +57,7 @@ private:
 
   struct Column {
     SignalBase* signal;
+    std::string label;   // column name; empty: the signal's path
     Eigen::Index width;  // doubles it flattens to, fixed at the first sample
   };
   std::vector<Column> columns_;

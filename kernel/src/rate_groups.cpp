@@ -1,0 +1,573 @@
+// Rate groups: their registry, the wiring rule across groups, and how the base tick
+// applies and dispatches the other groups' ticks (inline or on their threads).
+#include "sotvsa/kernel/graph.hpp"
+#include "sotvsa/kernel/tracer.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+
+namespace sotvsa {
+
+// ---- groups and boundaries --------------------------------------------------------------
+
+RateGroup::RateGroup(std::string name, const GroupOptions& options, int index)
+    : name_(std::move(name)), options_(options), index_(index), serial_counter_(static_cast<std::uint64_t>(index)) {}
+
+RateGroup::~RateGroup() {
+  if (thread_.joinable()) {  // only if a run could not stop it (it always does)
+    state_.store(kQuit, std::memory_order_release);
+    state_.notify_all();
+    thread_.join();
+  }
+}
+
+BoundaryBase::BoundaryBase(Graph& graph, std::string name, std::string doc)
+    : Entity(graph, std::move(name), "Boundary", std::move(doc)) {}
+
+namespace detail {
+void throw_boundary_priming_loop(const BoundaryBase& b) {
+  throw Error("boundary " + b.name() + " needs its own value to start: its writer's value depends on what it carries",
+              b.name(), "give the loop a unit delay (a stateful entity) on one side");
+}
+void throw_boundary_safe_type(const BoundaryBase& b, const Value& v) {
+  throw Error("boundary " + b.name() + " carries " + a_type(b.output().type()) + ", its safe value cannot be " +
+                  a_type(type_of(v)),
+              b.name() + ":set_safe", "give a value of the carried type");
+}
+}  // namespace detail
+
+RateGroup& Graph::add_group(const std::string& name, const GroupOptions& options) {
+  if (running()) throw Error("cannot add a rate group while the graph runs", "graph", "stop() first");
+  if (find_group(name)) throw Error("a rate group named '" + name + "' already exists", "graph", "choose another name");
+  if (name.empty()) throw Error("a rate group needs a name", "graph");
+  if (groups_.size() >= kSerialStride)
+    throw Error("too many rate groups (" + std::to_string(groups_.size()) + ")", "graph", "a graph has at most 63");
+  if (options.period < 1)
+    throw Error("rate group '" + name + "': the period must be at least 1 tick, got " + std::to_string(options.period),
+                "graph", "the period is in base ticks, e.g. 10 for 1 kHz at dt = 1e-4");
+  GroupOptions o = options;
+  if (o.latency == 0) o.latency = o.period;
+  if (o.latency < 1 || o.latency > o.period)
+    throw Error("rate group '" + name + "': the latency must be within [1, period = " + std::to_string(o.period) +
+                    "] ticks, got " + std::to_string(o.latency),
+                "graph", "a tick's result is used from tick + latency on, and before the group's next tick");
+  if (o.max_overruns < 0)
+    throw Error("rate group '" + name + "': max_overruns must be >= 0, got " + std::to_string(o.max_overruns), "graph",
+                "0 never enters safe mode");
+  groups_.push_back(std::make_unique<RateGroup>(name, o, static_cast<int>(groups_.size())));
+  layout_changed();
+  return *groups_.back();
+}
+
+RateGroup* Graph::find_group(const std::string& name) const {
+  for (const auto& g : groups_)
+    if (g->name() == name) return g.get();
+  return nullptr;
+}
+
+RateGroup& Graph::group(const std::string& name) const {
+  if (RateGroup* g = find_group(name)) return *g;
+  std::string known;
+  for (const auto& g : groups_) known += (known.empty() ? "" : ", ") + g->name();
+  throw Error("no rate group named '" + name + "'", "graph", "the groups are: " + known + "; add one with group()");
+}
+
+std::vector<RateGroup*> Graph::groups() const {
+  std::vector<RateGroup*> out;
+  for (const auto& g : groups_) out.push_back(g.get());
+  return out;
+}
+
+void Graph::assign(Entity& entity, RateGroup& group) {
+  if (running()) throw Error("cannot move " + entity.name() + " to another group while the graph runs", entity.name(),
+                             "stop() first");
+  if (auto* b = dynamic_cast<BoundaryBase*>(&entity); b)
+    throw Error("boundary " + entity.name() + " belongs to the groups it joins", entity.name(),
+                "assign the entities on either side instead");
+  RateGroup* old = entity.group_;
+  entity.group_ = &group;
+  try {  // every plug into and out of it must still hold
+    for (const auto& s : entity.signals_) {
+      if (s->is_input()) {
+        const auto& in = static_cast<const InputBase&>(*s);
+        if (in.source_) check_plug_groups(*in.source_, in);
+      }
+    }
+    for (const auto& e : entities_)
+      for (const auto& s : e->signals_)
+        if (s->is_input()) {
+          const auto& in = static_cast<const InputBase&>(*s);
+          if (in.source_ && &in.source_->entity() == &entity) check_plug_groups(*in.source_, in);
+        }
+  } catch (...) {
+    entity.group_ = old;
+    throw;
+  }
+  entity.serial_counter_ = &group.serial_counter_;
+  for (const auto& s : entity.signals_)
+    if (!s->is_input()) static_cast<OutputBase&>(*s).serial_counter_ = &group.serial_counter_;
+  layout_changed();
+  touch();
+}
+
+namespace {
+template <class T>
+BoundaryBase& make_boundary(Graph& g, const std::string& name) {
+  return g.add<Boundary<T>>(name);
+}
+}  // namespace
+
+BoundaryBase& Graph::add_boundary(SignalBase& from, SignalBase& to, const std::string& name) {
+  if (!to.is_input())
+    throw Error("a boundary goes from an output to an input, not into " + to.path(), to.path(),
+                "boundary(writer_group_output, reader_group_input)");
+  if (from.type() != to.type())
+    throw Error("cannot join " + from.path() + " (" + from.describe_type() + ") to " + to.path() + " (" +
+                    to.describe_type() + "): the types differ",
+                to.path(), "a boundary carries one type");
+  BoundaryBase& b = add_boundary(from, to.entity().group(), name);
+  plug(b.output(), to);
+  return b;
+}
+
+BoundaryBase& Graph::add_boundary(SignalBase& from, RateGroup& reader, const std::string& name) {
+  if (from.is_input())
+    throw Error("a boundary carries an output, not the input " + from.path(), from.path(),
+                "boundary(writer_group_output, reader_group_input)");
+  if (&from.entity().group() == &reader)
+    throw Error("a boundary from " + from.path() + " into rate group '" + reader.name() + "' would stay inside it",
+                from.path(), "assign the two entities to their groups first, or plug them directly");
+  for (const auto& e : entities_)  // one per source and reading group
+    if (auto* b = dynamic_cast<BoundaryBase*>(e.get()); b && b->input().source_ == &from && b->reading_group_ == &reader)
+      return *b;
+  std::string n = name;
+  if (n.empty()) {
+    n = from.entity().name() + "_" + from.name() + "_to_" + reader.name();
+    for (int i = 2; find(n); ++i) n = from.entity().name() + "_" + from.name() + "_to_" + reader.name() + std::to_string(i);
+  }
+  BoundaryBase* b = nullptr;
+  switch (from.type()) {
+    case ValueType::Double: b = &make_boundary<double>(*this, n); break;
+    case ValueType::Int: b = &make_boundary<std::int64_t>(*this, n); break;
+    case ValueType::Bool: b = &make_boundary<bool>(*this, n); break;
+    case ValueType::Vector: b = &make_boundary<Eigen::VectorXd>(*this, n); break;
+    case ValueType::Matrix: b = &make_boundary<Eigen::MatrixXd>(*this, n); break;
+    default:
+      throw Error("a boundary cannot carry " + a_type(from.type()) + " (" + from.path() + ")", from.path(),
+                  "boundaries carry numbers, vectors and matrices");
+  }
+  b->reading_group_ = &reader;
+  b->input().set_shape(from.shape());
+  b->output().set_shape(from.shape());
+  try {
+    plug(from, b->input());
+  } catch (...) {
+    remove(b->name());
+    throw;
+  }
+  return *b;
+}
+
+std::vector<BoundaryBase*> Graph::assign_with_boundaries(const std::vector<Entity*>& entities, RateGroup& group) {
+  if (running()) throw Error("cannot move entities to another group while the graph runs", "graph", "stop() first");
+  auto target = [&](const Entity& e) -> RateGroup* {
+    for (const Entity* m : entities)
+      if (m == &e) return &group;
+    return e.group_;
+  };
+  // The plugs that will cross: (source, input). An input read through a boundary into
+  // another group than its entity's new one is re-routed from the boundary's source.
+  std::vector<std::pair<OutputBase*, InputBase*>> crossing;
+  std::vector<BoundaryBase*> rerouted;
+  for (const auto& e : entities_) {
+    if (dynamic_cast<BoundaryBase*>(e.get())) continue;
+    for (const auto& s : e->signals_) {
+      if (!s->is_input()) continue;
+      auto* in = static_cast<InputBase*>(s.get());
+      if (!in->source_) continue;
+      if (auto* b = dynamic_cast<BoundaryBase*>(&in->source_->entity())) {
+        if (b->reading_group_ != target(*e) && b->input().source_) {
+          crossing.emplace_back(b->input().source_, in);
+          rerouted.push_back(b);
+        }
+        continue;
+      }
+      if (target(in->source_->entity()) != target(*e)) crossing.emplace_back(in->source_, in);
+    }
+  }
+  for (auto& [from, in] : crossing) {
+    in->source_ = nullptr;  // replugged below; no default restored in between
+    in->has_constant_ = false;
+  }
+  std::vector<BoundaryBase*> made;
+  std::vector<RateGroup*> old;
+  for (Entity* e : entities) old.push_back(e->group_);
+  auto move = [](Entity& e, RateGroup& to) {
+    e.group_ = &to;
+    e.serial_counter_ = &to.serial_counter_;
+    for (const auto& s : e.signals_)
+      if (!s->is_input()) static_cast<OutputBase&>(*s).serial_counter_ = &to.serial_counter_;
+  };
+  try {
+    for (Entity* e : entities) {
+      if (dynamic_cast<BoundaryBase*>(e))
+        throw Error("boundary " + e->name() + " belongs to the groups it joins", e->name(),
+                    "assign the entities on either side instead");
+      move(*e, group);
+    }
+    // What still crosses goes through boundaries already (checked), the rest was cut.
+    for (const auto& e : entities_)
+      for (const auto& s : e->signals_)
+        if (s->is_input()) {
+          const auto& in = static_cast<const InputBase&>(*s);
+          if (in.source_) check_plug_groups(*in.source_, in);
+        }
+    for (auto& [from, in] : crossing) {
+      if (from->entity().group_ == in->entity().group_) {  // re-routed back into its group
+        plug(*from, *in);
+        continue;
+      }
+      BoundaryBase& b = add_boundary(*from, in->entity().group(), "");
+      plug(b.output(), *in);
+      if (std::find(made.begin(), made.end(), &b) == made.end()) made.push_back(&b);
+    }
+    // A boundary re-routed away from that nothing reads any more goes.
+    for (BoundaryBase* b : rerouted) {
+      bool read = false;
+      for (const auto& e : entities_) {
+        for (const auto& s : e->signals_)
+          if (s->is_input() && static_cast<const InputBase&>(*s).source_ == &b->output()) read = true;
+        if (const auto* t = dynamic_cast<const Tracer*>(e.get()))
+          for (const SignalBase* r : t->recorded()) read = read || r == &b->output();
+      }
+      if (!read && find(b->name())) remove(b->name());
+    }
+  } catch (...) {  // back as it was: the old groups, the direct plugs
+    for (std::size_t i = 0; i < entities.size(); ++i) move(*entities[i], *old[i]);
+    for (auto& [from, in] : crossing) in->source_ = from;
+    layout_changed();
+    touch();
+    throw;
+  }
+  layout_changed();
+  touch();
+  return made;
+}
+
+// ---- the wiring rule ----------------------------------------------------------------------
+
+// The group whose thread reads this output: its entity's, or a boundary's reader (the
+// group of what its output feeds; null while it feeds nothing).
+RateGroup& Graph::group_of_source(const OutputBase& out) const {
+  if (auto* b = dynamic_cast<const BoundaryBase*>(&out.entity()); b && &out == &b->output()) return *b->reading_group_;
+  return *out.entity().group_;
+}
+
+RateGroup& Graph::group_of(const SignalBase& s) const {
+  return s.is_input() ? group_of_input(static_cast<const InputBase&>(s)) : group_of_source(static_cast<const OutputBase&>(s));
+}
+
+// The group whose thread reads this input: its entity's, or a boundary's writer.
+RateGroup& Graph::group_of_input(const InputBase& in) const {
+  if (auto* b = dynamic_cast<const BoundaryBase*>(&in.entity()); b) {
+    if (in.source_) return *in.source_->entity().group_;
+    return *groups_.front();
+  }
+  return *in.entity().group_;
+}
+
+// `from` -> `to` within one group, or into / out of a boundary between two groups.
+void Graph::check_plug_groups(const OutputBase& from, const InputBase& to) const {
+  if (const auto* b = dynamic_cast<const BoundaryBase*>(&to.entity())) {
+    // Its writer side: any group but the one it reads into.
+    if (from.entity().group_ == b->reading_group_)
+      throw Error("boundary " + b->name() + " would join rate group '" + b->reading_group_->name() + "' to itself",
+                  to.path(), "plug " + from.path() + " directly");
+    return;
+  }
+  const RateGroup& reader = *to.entity().group_;
+  if (const auto* b = dynamic_cast<const BoundaryBase*>(&from.entity())) {
+    if (b->reading_group_ != &reader)
+      throw Error("boundary " + b->name() + " carries " + (b->input().source_ ? b->input().source_->path() : "a value") +
+                      " into rate group '" + b->reading_group_->name() + "', not into '" + reader.name() + "' (" +
+                      to.path() + ")",
+                  to.path(), "add a boundary into '" + reader.name() + "' for " + to.path());
+    return;
+  }
+  const RateGroup& writer = *from.entity().group_;
+  if (&writer == &reader) return;
+  throw Error("cannot plug " + from.path() + " (rate group '" + writer.name() + "') into " + to.path() +
+                  " (rate group '" + reader.name() + "'): a value crosses groups only through a boundary",
+              to.path(), "boundary(" + from.path() + ", " + to.path() + ") holds it with the group's latency");
+}
+
+// Partition what a run ticks by group, check the wiring and the tracers, prime the
+// boundaries. Between ticks, on the run's thread (the groups idle).
+void Graph::prepare_groups() {
+  for (auto& g : groups_) {
+    g->sinks_.clear();
+    g->stateful_.clear();
+    g->incoming_.clear();
+    g->outgoing_.clear();
+    g->size_checks_epoch_ = 0;
+  }
+  for (SignalBase* s : sinks_) s->entity().group_->sinks_.push_back(s);
+  for (Entity* e : stateful_) e->group_->stateful_.push_back(e);
+  for (const auto& e : entities_) {
+    if (auto* b = dynamic_cast<BoundaryBase*>(e.get())) {
+      b->writer_ = b->reader_ = nullptr;
+      if (!b->input().source_) continue;  // unplugged: carries nothing
+      RateGroup& w = *b->input().source_->entity().group_;
+      if (&w == b->reading_group_)
+        throw Error("boundary " + b->name() + " joins rate group '" + w.name() + "' to itself", b->name(),
+                    "plug its source directly, or assign the entities to their groups");
+      b->writer_ = &w;
+      b->reader_ = b->reading_group_;
+      w.outgoing_.push_back(b);
+      b->reader_->incoming_.push_back(b);
+      continue;
+    }
+    for (const auto& s : e->signals_)
+      if (s->is_input()) {
+        const auto& in = static_cast<const InputBase&>(*s);
+        if (in.source_) check_plug_groups(*in.source_, in);
+      }
+    if (auto* tracer = dynamic_cast<const Tracer*>(e.get()))
+      for (const SignalBase* s : tracer->recorded()) {
+        const RateGroup& g = group_of(*s);
+        if (&g != e->group_)
+          throw Error("tracer " + e->name() + " (rate group '" + e->group_->name() + "') records " + s->path() +
+                          " of rate group '" + g.name() + "'",
+                      e->name(), "record a boundary's output in the tracer's group, or a tracer per group");
+      }
+  }
+  slow_groups_.clear();
+  for (std::size_t i = 1; i < groups_.size(); ++i) slow_groups_.push_back(groups_[i].get());
+  std::stable_sort(slow_groups_.begin(), slow_groups_.end(),
+                   [](const RateGroup* a, const RateGroup* b) { return a->period() < b->period(); });
+  layout_prepared_ = layout_serial_;
+  // Prime: a boundary first holds its writer's value now (one thread: nothing runs yet).
+  for (const auto& g : groups_)
+    for (BoundaryBase* b : g->outgoing_)
+      if (!b->primed_) b->prime(now_);  // not through its output: a loop back to it is named
+}
+
+// ---- ticking -------------------------------------------------------------------------------
+
+bool Graph::groups_idle() const {
+  for (const RateGroup* g : slow_groups_)
+    if (g->state_.load(std::memory_order_acquire) != RateGroup::kIdle) return false;
+  return true;
+}
+
+// Step 1 of the base tick: the results due at t reach their boundaries.
+void Graph::apply_due(Tick t) {
+  for (RateGroup* gp : slow_groups_) {
+    RateGroup& g = *gp;
+    int s = g.state_.load(std::memory_order_acquire);
+    if (s == RateGroup::kIdle || t < g.job_tick_ + g.latency()) continue;
+    GroupStats* st = g.stats_;
+    if (s == RateGroup::kRequested) {
+      if (groups_wait_) {  // as fast as possible: the result is worth the wait
+        if (st) ++st->waits;
+        while ((s = g.state_.load(std::memory_order_acquire)) == RateGroup::kRequested)
+          g.state_.wait(RateGroup::kRequested, std::memory_order_acquire);
+      } else {  // paced: never stall the base group; hold, count, maybe go safe
+        if (!g.job_late_) {
+          g.job_late_ = true;
+          if (st) {
+            ++st->overruns;
+            if (st->first_overrun_tick < 0) st->first_overrun_tick = t;
+            st->last_overrun_tick = t;
+          }
+          if (run_stats_) run_stats_->reproducible = false;
+          ++g.late_in_a_row_;
+          if (g.options().max_overruns > 0 && g.late_in_a_row_ >= g.options().max_overruns && !g.safe_mode_) {
+            g.safe_mode_ = true;
+            if (st) ++st->safe_mode_entries;
+            for (BoundaryBase* b : g.outgoing_)
+              if (b->reader_->is_base() && b->has_safe()) b->receive(true);
+          }
+        }
+        continue;
+      }
+    }
+    // Done: its result, on time or late.
+    if (g.job_error_) {
+      std::exception_ptr e = g.job_error_;
+      g.job_error_ = nullptr;
+      g.state_.store(RateGroup::kIdle, std::memory_order_release);
+      const std::string where = "rate group '" + g.name() + "', its tick " + std::to_string(g.job_tick_);
+      try {
+        std::rethrow_exception(e);
+      } catch (const Error& err) {
+        throw Error(err.what_part() + " (in " + where + ")", err.where_part(), err.hint_part());
+      } catch (const std::exception& err) {
+        throw Error(std::string(err.what()) + " (in " + where + ")", g.name(),
+                    "an entity of the group threw while computing");
+      }
+    }
+    if (st) {
+      if (g.job_us_ > st->compute.max_us) st->worst_tick = g.job_tick_;
+      st->compute.add(g.job_us_);
+      ++st->ticks;
+    }
+    if (!g.job_late_) {
+      g.late_in_a_row_ = 0;
+      g.safe_mode_ = false;
+    }
+    for (BoundaryBase* b : g.outgoing_) {
+      b->relay();
+      if (b->reader_->is_base()) b->receive(g.safe_mode_);
+    }
+    g.state_.store(RateGroup::kIdle, std::memory_order_release);
+  }
+}
+
+// Step 3 of the base tick: the groups whose tick t is receive their inputs and compute.
+void Graph::dispatch(Tick t) {
+  for (RateGroup* gp : slow_groups_) {
+    RateGroup& g = *gp;
+    if (t % g.period() != 0) continue;
+    if (g.state_.load(std::memory_order_acquire) != RateGroup::kIdle) {  // paced: still busy
+      if (g.stats_) {
+        ++g.stats_->skipped;
+        if (g.stats_->first_overrun_tick < 0) g.stats_->first_overrun_tick = t;
+        g.stats_->last_overrun_tick = t;
+      }
+      if (run_stats_) run_stats_->reproducible = false;
+      continue;
+    }
+    for (BoundaryBase* b : g.incoming_) {
+      if (b->writer_->is_base()) {
+        b->capture(t);
+        b->relay();
+      }
+      b->receive(false);
+    }
+    g.job_tick_ = t;
+    g.job_late_ = false;
+    if (groups_threaded_) {
+      g.state_.store(RateGroup::kRequested, std::memory_order_release);
+      g.state_.notify_all();
+    } else {
+      run_group_tick(g);
+      g.state_.store(RateGroup::kDone, std::memory_order_release);
+    }
+  }
+}
+
+// A group's tick k: its sinks, its outgoing boundaries' values, its state update. Errors
+// are kept for the base thread, which raises them when the result is due.
+void Graph::run_group_tick(RateGroup& g) noexcept {
+  using Clock = std::chrono::steady_clock;
+  const Tick k = g.job_tick_;
+  const auto start = Clock::now();
+  try {
+    for (SignalBase* s : g.sinks_) {
+      if (s->is_input()) static_cast<InputBase*>(s)->refresh(k);
+      else static_cast<OutputBase*>(s)->refresh(k);
+    }
+    check_stateful_input_sizes(g, k);
+    for (BoundaryBase* b : g.outgoing_) b->capture(k);
+    if (profiling_) {
+      for (Entity* e : g.stateful_) profile_state_call(*e, k, &Entity::sample);
+      for (Entity* e : g.stateful_) profile_state_call(*e, k, &Entity::commit);
+    } else {
+      for (Entity* e : g.stateful_) e->sample(k);
+      for (Entity* e : g.stateful_) e->commit(k);
+    }
+  } catch (...) {
+    g.job_error_ = std::current_exception();
+  }
+  g.job_us_ = std::chrono::duration<double, std::micro>(Clock::now() - start).count();
+}
+
+void Graph::group_thread(RateGroup& g) noexcept {
+  for (;;) {
+    const int s = g.state_.load(std::memory_order_acquire);
+    if (s == RateGroup::kRequested) {
+      run_group_tick(g);
+      g.state_.store(RateGroup::kDone, std::memory_order_release);
+      g.state_.notify_all();
+      continue;
+    }
+    if (s == RateGroup::kQuit) return;
+    g.state_.wait(s, std::memory_order_acquire);
+  }
+}
+
+namespace {
+// Pin and prioritise a thread as asked; say once per run what the process may not do.
+void place_thread(pthread_t thread, int cpu, int priority, const std::string& who) {
+  if (cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(cpu, &set);
+    if (const int err = pthread_setaffinity_np(thread, sizeof set, &set))
+      std::fprintf(stderr, "note: %s cannot run on CPU %d (%s); it runs on any CPU\n", who.c_str(), cpu,
+                   std::strerror(err));
+  }
+  if (priority > 0) {
+    sched_param p{};
+    p.sched_priority = priority;
+    if (const int err = pthread_setschedparam(thread, SCHED_FIFO, &p))
+      std::fprintf(stderr,
+                   "note: %s cannot take SCHED_FIFO priority %d (%s: run as root or with CAP_SYS_NICE); it runs at "
+                   "normal priority\n",
+                   who.c_str(), priority, std::strerror(err));
+  }
+}
+}  // namespace
+
+void Graph::start_group_threads(const RunOptions& options, RunStats& stats) {
+  stats.groups.clear();
+  stats.groups.reserve(slow_groups_.size());
+  using GT = RunOptions::GroupThreads;
+  groups_threaded_ = !slow_groups_.empty() &&
+                     (options.group_threads == GT::threads || (options.group_threads == GT::automatic && options.realtime));
+  groups_wait_ = !options.realtime;
+  for (RateGroup* g : slow_groups_) {
+    GroupStats& s = stats.groups.emplace_back();
+    s.name = g->name();
+    s.period = g->period();
+    s.latency = g->latency();
+    s.threaded = groups_threaded_;
+    g->stats_ = &s;
+  }
+  run_stats_ = &stats;
+  if (!groups_threaded_) return;
+  for (RateGroup* g : slow_groups_) {
+    g->thread_ = std::thread([this, g] { group_thread(*g); });
+    if (options.realtime)
+      place_thread(g->thread_.native_handle(), g->options().cpu, g->options().priority, "rate group '" + g->name() + "'");
+  }
+}
+
+// The run ends: every group finishes the tick it computes (its result stays to be
+// applied when the next run reaches its due tick), and its thread stops.
+void Graph::stop_group_threads() noexcept {
+  for (RateGroup* g : slow_groups_) {
+    if (g->thread_.joinable()) {
+      int s;
+      while ((s = g->state_.load(std::memory_order_acquire)) == RateGroup::kRequested)
+        g->state_.wait(RateGroup::kRequested, std::memory_order_acquire);
+      g->state_before_quit_ = static_cast<RateGroup::State>(s);
+      g->state_.store(RateGroup::kQuit, std::memory_order_release);
+      g->state_.notify_all();
+      g->thread_.join();
+      g->state_.store(g->state_before_quit_, std::memory_order_release);
+    }
+    g->stats_ = nullptr;
+  }
+  groups_threaded_ = false;
+  groups_wait_ = true;
+  run_stats_ = nullptr;
+}
+
+}  // namespace sotvsa

@@ -1,0 +1,119 @@
+-- The two-stage balance controller run live: paced in real time at 10 kHz, the whole-body
+-- stage (1 kHz) and the compliance stage (200 Hz) in rate groups on their own threads
+-- (hrp2.rate_groups), the joint stage (30 MPCs, 30 VSAs) and the simulator in the base
+-- group on the run's thread. The robot settles (1 s, as fast as possible), then the
+-- controller runs `seconds` in real time with a 40 N push at 0.3 s. Prints what the paced
+-- run measured per group (compute, jitter, deadline misses, overruns) and the page faults
+-- of its steady state, and writes <out_dir>/live.csv (1 kHz trace) and live.metrics.csv.
+--
+--   sotvsa scripts/wholebody/live.lua [out_dir] [seconds=20] [compliance] [fast] [inline] [lcm]
+--     fast: as fast as possible instead of paced (the same values, bit for bit, when the
+--     paced run had no overrun); inline: the groups on the run's thread; lcm: publish the
+--     joint torques and their references (VSA_TAU, TAU_REF) and the CoM (COM) at 100 Hz on
+--     $LCM_DEFAULT_URL (scripts/lcm-spy shows them)
+--   For real time: run as root (or with CAP_SYS_NICE) for SCHED_FIFO, e.g.
+--     sudo chrt -f 80 build/bin/sotvsa scripts/wholebody/live.lua out 20 compliance
+-- Exits non-zero if the robot falls or an MPC faults.
+local out = arg and arg[1] or "out"
+local seconds = tonumber(arg and arg[2] or "20")
+if not seconds or seconds < 0.5 then error("seconds must be a number >= 0.5, got " .. tostring(arg and arg[2]), 0) end
+local with_compliance, realtime, threads, publish = false, true, true, false
+for i = 3, (arg and #arg or 0) do
+  if arg[i] == "compliance" then with_compliance = true
+  elseif arg[i] == "fast" then realtime = false
+  elseif arg[i] == "inline" then threads = false
+  elseif arg[i] == "lcm" then publish = true
+  else error("unknown argument '" .. arg[i] .. "' (compliance, fast, inline, lcm)", 0) end
+end
+local os_util = dofile("scripts/os_util.lua")
+local metrics = dofile("scripts/metrics.lua")
+os_util.mkdir(out)
+dt(1e-4)
+for _, p in ipairs{"std", "simulation", "dynamics", "sot", "compliance", "vsa"} do load_plugin(p) end
+local hrp2 = dofile("scripts/wholebody/hrp2.lua")
+
+local c = hrp2.balance_controller{seconds = seconds, compliance = with_compliance, rate_groups = true,
+                                  metrics_window = math.min(seconds, 10)}
+local robot = c.robot
+if publish then  -- base-group signals: the publisher ticks at 10 kHz (divisor 100: 100 Hz)
+  load_plugin("lcm")
+  local lcm = dofile("scripts/lcm/lcm.lua")
+  lcm.publish(c.vsa.tau, "VSA_TAU", {divisor = 100})
+  lcm.publish(E.sot_tau_to_base.out, "TAU_REF", {divisor = 100})  -- sot.tau as the base group sees it
+  lcm.publish(robot.com, "COM", {divisor = 100})
+end
+
+-- /proc/self/stat: minor and major page faults so far (fields 10 and 12).
+local function page_faults()
+  local f = io.open("/proc/self/stat")
+  if not f then return 0, 0 end
+  local line = f:read("l")
+  f:close()
+  local fields = {}
+  for x in line:sub(line:find(")") + 2):gmatch("%S+") do fields[#fields + 1] = x end
+  return tonumber(fields[8]), tonumber(fields[10])  -- after "pid (comm)": state is field 3
+end
+local function first_line(path)
+  local f = io.open(path)
+  if not f then return "?" end
+  local l = f:read("l")
+  f:close()
+  return l
+end
+local function cpu_model()
+  local f = io.open("/proc/cpuinfo")
+  if not f then return "?" end
+  for l in f:lines() do
+    local m = l:match("^model name%s*:%s*(.+)$")
+    if m then f:close() return m end
+  end
+  f:close()
+  return "?"
+end
+
+-- A 1 kHz trace: the same file, bit for bit, from a fast and a paced run without overrun.
+local tracer = trace{name = "trace_live", file = out .. "/live.csv", decimation = 10, robot.com, c.sot.tau, c.vsa.tau,
+                     c.vsa.stiffness}
+local opts = {realtime = realtime, threads = threads}
+local function run_for(s) opts.seconds = s return run(opts) end
+-- Warm-up: the first 0.3 s (every path taken once: solver workspaces, the tracer's ring).
+local stats = {run_for(0.3)}
+set(robot.wrench, {0, 40, 0, 0, 0, 0})
+stats[#stats + 1] = run_for(0.1)
+set(robot.wrench, {0, 0, 0, 0, 0, 0})
+local minflt0, majflt0 = page_faults()
+stats[#stats + 1] = run_for(seconds - 0.4)
+local minflt1, majflt1 = page_faults()
+local steady = stats[#stats]
+tracer:close()
+
+local load = first_line("/proc/loadavg")
+print(string.format("machine: %s, load %s", cpu_model(), load))
+print(string.format("%s run of %.1f s (%s); the steady state (the last %.1f s):", realtime and "paced" or "fast",
+                    seconds, threads and "groups on their threads" or "groups inline", seconds - 0.4))
+print(tostring(steady))
+print(string.format("page faults in the steady state: %d minor, %d major", minflt1 - minflt0, majflt1 - majflt0))
+local window_start = math.max(c.t_switch * dt(), now() * dt() - math.min(seconds, 10) + 0.01)
+local rms, _, _, iterations, faults = hrp2.tracking(c.stage, window_start, now() * dt())
+print(string.format("torque tracking RMS %.4f N m, MPC iterations %.2f, faults %d; reproducible: %s", rms, iterations,
+                    faults, tostring(steady.reproducible)))
+
+local record = metrics.new(out, "live")
+record:result("torque_rms", rms, "N m", "joint torque tracking over the last 10 s")
+record:result("mpc_faults", faults, "", "MPC faults")
+record:timing("base_compute_max_us", steady.compute_max_us, "us", "10 kHz group: worst compute per tick")
+record:timing("base_compute_p99_us", steady.compute_p99_us, "us", "10 kHz group: p99 compute per tick")
+if realtime then
+  record:timing("deadline_misses", steady.deadline_misses, "", "10 kHz deadlines missed")
+  record:timing("compute_overruns", steady.compute_overruns, "", "10 kHz ticks whose compute took > 100 us")
+  record:timing("jitter_max_us", steady.jitter_max_us, "us", "worst wake-up lateness")
+end
+for name, g in pairs(steady.groups) do
+  record:timing(name .. "_compute_max_us", g.compute_max_us, "us", name .. ": worst compute per tick")
+  record:timing(name .. "_overruns", g.overruns + g.skipped, "", name .. ": late or skipped ticks")
+end
+record:timing("page_faults", (minflt1 - minflt0) + (majflt1 - majflt0), "", "page faults in the steady state")
+record:write()
+
+assert(not robot.diverged(now()), "the simulation diverged")
+assert(faults == 0, faults .. " MPC faults")

@@ -1,0 +1,341 @@
+// Rate groups: a slow group's tick k, computed from what its boundaries received at k, is
+// seen by the base group from k + latency on; inline, threaded and paced runs give the
+// same values bit for bit; a late group never stalls the base group and is counted.
+#include "allocation_counter.hpp"
+#include "test_entities.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+#include <vector>
+
+using namespace sotvsa;
+using namespace sotvsa::test;
+using ::testing::HasSubstr;
+
+namespace {
+
+// A damped double integrator, the plant: (x, v) next from (x, v, u) now.
+class Plant final : public Entity {
+public:
+  Plant(Graph& g, std::string name) : Entity(g, std::move(name), "Plant", "x'' = u - 0.3 x'") {
+    set_stateful();
+    x.depends_on({});
+    x.set_time_dependent(true);
+  }
+  Input<double>& u = add_input<double>("u", "force");
+  Output<double>& x = add_output<double>("x", "position", [this](double& y, Tick) { y = x_; });
+  void sample(Tick t) override {
+    const double f = u(t);
+    nx_ = x_ + 1e-3 * v_;
+    nv_ = v_ + 1e-3 * (f - 0.3 * v_);
+  }
+  void commit(Tick) override {
+    x_ = nx_;
+    v_ = nv_;
+  }
+
+private:
+  double x_ = 0.3, v_ = 0.0, nx_ = 0.0, nv_ = 0.0;
+};
+
+// A nonlinear controller (so that any reordering of the arithmetic would show).
+class Controller final : public Entity {
+public:
+  Controller(Graph& g, std::string name) : Entity(g, std::move(name), "Controller", "u = -k sin(x - ref)") {}
+  Input<double>& x = add_input<double>("x", "position");
+  Output<double>& u = add_output<double>("u", "force", [this](double& y, Tick t) {
+    ++computes;
+    y = -40.0 * std::sin(x(t) - 1.0) + 0.01 * std::cos(3.0 * static_cast<double>(t) * 1e-3);
+  });
+  int computes = 0;
+};
+
+// out = u, sleeping `sleep_ms` in its compute at tick `sleep_at` (a stalled solver).
+class Sleeper final : public Entity {
+public:
+  Sleeper(Graph& g, std::string name) : Entity(g, std::move(name), "Sleeper", "out = u, slow once") {}
+  Tick sleep_at = -1;
+  int sleep_ms = 0;
+  Input<double>& u = add_input<double>("u", "in");
+  Output<double>& out = add_output<double>("out", "u", [this](double& y, Tick t) {
+    if (t == sleep_at) std::this_thread::sleep_for(std::chrono::milliseconds(sleep_ms));
+    y = u(t);
+  });
+};
+
+// out = u, throwing at tick `throw_at` (an entity's own check).
+class Thrower final : public Entity {
+public:
+  Thrower(Graph& g, std::string name) : Entity(g, std::move(name), "Thrower", "out = u, throws once") {}
+  Tick throw_at = -1;
+  Input<double>& u = add_input<double>("u", "in");
+  Output<double>& out = add_output<double>("out", "u", [this](double& y, Tick t) {
+    if (t == throw_at) throw Error("the solver failed", name() + ".out", "check its inputs");
+    y = u(t);
+  });
+};
+
+// Records a base-group signal every tick (what the joint stage would see).
+class Recorder final : public Entity {
+public:
+  Recorder(Graph& g, std::string name) : Entity(g, std::move(name), "Recorder", "keeps u per tick") {
+    set_stateful();
+    values.reserve(100000);
+  }
+  Input<double>& u = add_input<double>("u", "recorded");
+  void sample(Tick t) override { values.push_back(u(t)); }
+  std::vector<double> values;
+};
+
+// The closed loop: plant (base) -> boundary -> controller (group "slow") -> boundary -> plant.
+struct Loop {
+  explicit Loop(Tick period, Tick latency, double dt = 1e-4) : g(dt) {
+    slow = &g.add_group("slow", {.period = period, .latency = latency});
+    plant = &g.add<Plant>("plant");
+    ctrl = &g.add<Controller>("ctrl");
+    rec = &g.add<Recorder>("rec");
+    g.assign(*ctrl, *slow);
+    g.add_boundary(plant->x, ctrl->x);
+    back = &g.add_boundary(ctrl->u, plant->u);
+    g.plug(back->output(), rec->u);
+  }
+  Graph g;
+  RateGroup* slow;
+  Plant* plant;
+  Controller* ctrl;
+  Recorder* rec;
+  BoundaryBase* back;
+};
+
+RunOptions threads(bool on) {
+  RunOptions o;
+  o.group_threads = on ? RunOptions::GroupThreads::threads : RunOptions::GroupThreads::inline_;
+  return o;
+}
+
+}  // namespace
+
+TEST(Groups, ASlowResultIsSeenFromItsTickPlusLatencyAndHeldUntilTheNext) {
+  for (bool threaded : {false, true}) {
+    Graph g;
+    auto& slow = g.add_group("slow", {.period = 10, .latency = 4});
+    auto& src = g.add<TickSource>("src");
+    auto& twice = g.add<Scale>("twice");
+    twice.gain = 2.0;
+    auto& rec = g.add<Recorder>("rec");
+    g.assign(twice, slow);
+    g.add_boundary(src.out, twice.u);
+    auto& b = g.add_boundary(twice.out, rec.u);
+    g.add_sink(b.output());
+    g.run(200, threads(threaded));
+    ASSERT_EQ(rec.values.size(), 200u);
+    for (Tick t = 0; t < 200; ++t) {
+      // the slow tick k = the last multiple of 10 at or before t - 4; before the first
+      // result (t < 4) the boundary holds its writer's value when the run was prepared
+      const Tick k = t < 4 ? 0 : (t - 4) / 10 * 10;
+      ASSERT_EQ(rec.values[static_cast<std::size_t>(t)], 2.0 * static_cast<double>(k))
+          << "tick " << t << (threaded ? " threaded" : " inline");
+    }
+    // once per slow tick 0, 10, ..., 190: priming computed tick 0 before the run
+    EXPECT_EQ(twice.computes, 20);
+  }
+}
+
+TEST(Groups, RunStatisticsCountEachGroupsTicks) {
+  Loop loop(10, 10);
+  const RunStats s = loop.g.run(1000, threads(true));
+  ASSERT_EQ(s.groups.size(), 1u);
+  EXPECT_EQ(s.groups[0].name, "slow");
+  EXPECT_TRUE(s.groups[0].threaded);
+  // ticks 0, 10, ..., 990 dispatched; the last result (990) is due at 1000, next run
+  EXPECT_EQ(s.groups[0].ticks, 99u);
+  EXPECT_EQ(s.groups[0].compute.count, 99u);
+  EXPECT_EQ(s.groups[0].overruns, 0u);
+  EXPECT_TRUE(s.reproducible);
+}
+
+TEST(Groups, InlineAndThreadedRunsAreBitIdenticalAndSplitRunsEqualOneRun) {
+  Loop a(10, 10), b(10, 10), c(10, 7);
+  a.g.run(3000, threads(false));
+  b.g.run(1000, threads(true));
+  b.g.run(1, threads(false));  // a run may end anywhere, also between a tick and its result
+  b.g.run(1999, threads(true));
+  ASSERT_EQ(a.rec->values.size(), 3000u);
+  ASSERT_EQ(b.rec->values.size(), 3000u);
+  for (std::size_t i = 0; i < 3000; ++i) ASSERT_EQ(a.rec->values[i], b.rec->values[i]) << "tick " << i;
+  // The loop is not trivial: the controller moves the plant, and the latency matters.
+  c.g.run(3000, threads(false));
+  EXPECT_NE(a.rec->values[2999], c.rec->values[2999]);
+  EXPECT_GT(std::abs(a.rec->values[2999] - a.rec->values[0]), 1.0);
+}
+
+TEST(Groups, APacedRunWithoutOverrunEqualsTheFastRun) {
+  Loop fast(5, 5, 1e-3), paced(5, 5, 1e-3);
+  fast.g.run(400, threads(false));
+  RunOptions o;
+  o.realtime = true;
+  const RunStats s = paced.g.run(400, o);
+  ASSERT_EQ(s.groups.size(), 1u);
+  EXPECT_TRUE(s.groups[0].threaded);
+  if (!s.reproducible)
+    GTEST_SKIP() << "the machine delayed the slow thread past its 5 ms latency (" << s.groups[0].overruns
+                 << " overruns): no equality to check; " << s.summary();
+  ASSERT_EQ(paced.rec->values.size(), 400u);
+  for (std::size_t i = 0; i < 400; ++i) ASSERT_EQ(fast.rec->values[i], paced.rec->values[i]) << "tick " << i;
+}
+
+TEST(Groups, ALateGroupLeavesTheBaseGroupOnTimeHoldsItsValueAndIsCounted) {
+  // 1 kHz base; the slow group (period 5) stalls 40 ms at its tick 100.
+  Graph g(1e-3);
+  auto& slow = g.add_group("slow", {.period = 5, .latency = 5});
+  auto& src = g.add<TickSource>("src");
+  auto& sleeper = g.add<Sleeper>("sleeper");
+  sleeper.sleep_at = 100;
+  sleeper.sleep_ms = 40;
+  auto& rec = g.add<Recorder>("rec");
+  g.assign(sleeper, slow);
+  g.add_boundary(src.out, sleeper.u);
+  g.add_boundary(sleeper.out, rec.u);
+  RunOptions o;
+  o.realtime = true;
+  const RunStats s = g.run(300, o);
+  ASSERT_EQ(s.groups.size(), 1u);
+  const GroupStats& gs = s.groups[0];
+  EXPECT_FALSE(s.reproducible);
+  EXPECT_EQ(gs.overruns, 1u) << "one late result";
+  EXPECT_GE(gs.skipped, 6u) << "its ticks 105..135 could not start while it slept";
+  EXPECT_EQ(gs.first_overrun_tick, 105) << "the result of tick 100 was due at 105";
+  // The base group kept its clock: every tick ran, none of them computed for long.
+  EXPECT_EQ(s.ticks, 300);
+  EXPECT_EQ(s.compute_overruns, 0u) << s.summary();
+  EXPECT_LT(s.compute.max_us, 1000.0) << s.summary();
+  // While it slept the base saw the last value it had (tick 95's), not a torn or zero one.
+  ASSERT_EQ(rec.values.size(), 300u);
+  for (Tick t = 105; t < 130; ++t) EXPECT_EQ(rec.values[static_cast<std::size_t>(t)], 95.0) << "tick " << t;
+}
+
+TEST(Groups, AfterMaxOverrunsInARowTheBaseGroupGetsTheSafeValue) {
+  Graph g(1e-3);
+  auto& slow = g.add_group("slow", {.period = 5, .latency = 5, .max_overruns = 1});
+  auto& src = g.add<TickSource>("src");
+  auto& sleeper = g.add<Sleeper>("sleeper");
+  sleeper.sleep_at = 100;
+  sleeper.sleep_ms = 40;
+  auto& rec = g.add<Recorder>("rec");
+  g.assign(sleeper, slow);
+  g.add_boundary(src.out, sleeper.u);
+  auto& b = g.add_boundary(sleeper.out, rec.u);
+  b.set_safe(Value(-7.0));
+  RunOptions o;
+  o.realtime = true;
+  const RunStats s = g.run(300, o);
+  EXPECT_EQ(s.groups[0].safe_mode_entries, 1u);
+  ASSERT_EQ(rec.values.size(), 300u);
+  EXPECT_EQ(rec.values[104], 95.0);
+  EXPECT_EQ(rec.values[105], -7.0) << "the result due at 105 is late: safe value";
+  EXPECT_EQ(rec.values.back(), 290.0) << "on time again: back to the results";
+}
+
+TEST(Groups, PluggingAcrossGroupsWithoutABoundaryIsRefused) {
+  Graph g;
+  auto& slow = g.add_group("slow", {.period = 10});
+  auto& src = g.add<TickSource>("src");
+  auto& s = g.add<Scale>("s");
+  g.assign(s, slow);
+  try {
+    g.plug(src.out, s.u);
+    FAIL() << "plugged across groups";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("cannot plug src.out (rate group 'base') into s.u (rate group 'slow')"));
+    EXPECT_THAT(e.what(), HasSubstr("boundary(src.out, s.u)"));
+  }
+  // and moving an entity whose plugs would then cross is refused, leaving it where it was
+  auto& t = g.add<Scale>("t");
+  g.plug(src.out, t.u);
+  EXPECT_THROW(g.assign(t, slow), Error);
+  EXPECT_EQ(&t.group(), &g.base_group());
+}
+
+TEST(Groups, AnAlgebraicLoopThroughABoundaryIsLegalLikeAUnitDelay) {
+  // sum(t) = t + 0.5 sum(t - 1): the half computed in the slow group, seen one tick late.
+  Graph g;
+  auto& slow = g.add_group("slow", {.period = 1, .latency = 1});
+  auto& src = g.add<TickSource>("src");
+  auto& sum = g.add<Add>("sum");
+  auto& half = g.add<Scale>("half");
+  auto& rec = g.add<Recorder>("rec");
+  half.gain = 0.5;
+  g.assign(half, slow);
+  g.plug(src.out, sum.a);
+  g.plug(sum.out, rec.u);
+  g.add_boundary(sum.out, half.u);
+  auto& back = g.add_boundary(half.out, sum.b);
+  // Its value before the first result cannot come from its writer (which reads it).
+  try {
+    g.run(1, threads(false));
+    FAIL() << "primed an algebraic loop";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("needs its own value to start"));
+  }
+  back.set_initial(Value(0.0));
+  g.run(10, threads(false));
+  double expect = 0.0;
+  ASSERT_EQ(rec.values.size(), 10u);
+  for (Tick t = 0; t < 10; ++t) {
+    expect = static_cast<double>(t) + 0.5 * (t == 0 ? 0.0 : expect);
+    EXPECT_EQ(rec.values[static_cast<std::size_t>(t)], expect) << "tick " << t;
+  }
+}
+
+TEST(Groups, AnErrorInAGroupsTickNamesTheGroupAndEndsTheRun) {
+  for (bool threaded : {false, true}) {
+    Graph g;
+    auto& slow = g.add_group("slow", {.period = 10});
+    auto& src = g.add<TickSource>("src");
+    auto& bad = g.add<Thrower>("bad");
+    bad.throw_at = 50;
+    auto& rec = g.add<Recorder>("rec");
+    g.assign(bad, slow);
+    g.add_boundary(src.out, bad.u);
+    g.add_boundary(bad.out, rec.u);
+    try {
+      g.run(100, threads(threaded));
+      FAIL() << "no error";
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("the solver failed (in rate group 'slow', its tick 50)"));
+      EXPECT_THAT(e.what(), HasSubstr("at tick 60"));
+    }
+    // the graph stays usable: the next run goes on from there
+    bad.throw_at = -1;
+    EXPECT_NO_THROW(g.run(20, threads(threaded)));
+  }
+}
+
+TEST(Groups, GroupAndLatencyOptionsAreChecked) {
+  Graph g;
+  EXPECT_THROW(g.add_group("a", {.period = 0}), Error);
+  EXPECT_THROW(g.add_group("a", {.period = 10, .latency = 11}), Error);
+  g.add_group("a", {.period = 10});
+  EXPECT_EQ(g.group("a").latency(), 10) << "latency 0 means a period";
+  EXPECT_THROW(g.add_group("a", {.period = 5}), Error);
+  try {
+    g.group("b");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("base, a"));
+  }
+}
+
+TEST(Groups, ASteadyStateTickWithGroupsAllocatesNothing) {
+  // Inline, the groups' ticks run inside the base tick, so the count covers them.
+  Loop loop(10, 10);
+  loop.g.run(100, threads(false));  // warm-up: the partition, the boundaries' buffers
+  EXPECT_EQ(allocations_during([&] {
+              for (int i = 0; i < 1000; ++i) loop.g.step();
+            }),
+            0);
+  EXPECT_EQ(loop.rec->values.size(), 1100u);
+}
