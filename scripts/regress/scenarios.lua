@@ -76,6 +76,9 @@ local balance_signals = {"robot.com[1]", "robot.com[2]", "sot.tau[2]", "sot.tau[
                          "vsa.tau[22]", "vsa.stiffness[2]", "vsa.stiffness[3]", "robot.foot_wrenches[2]",
                          "robot.foot_wrenches[8]"}
 local wholebody_layout = "one thread at the base rate (10 kHz); sot every 10 ticks (1 kHz), compliance every 50 (200 Hz)"
+-- hrp2.rate_groups: the groups tick inline in a fast run (the same values as on threads)
+local groups_layout = "rate groups: base every tick (joint stage, simulator); wholebody every 10 ticks, " ..
+                      "latency 10; compliance every 50, latency 50 (hrp2.rate_groups; inline when fast)"
 
 local function balance(s)
   local command = {"scripts/wholebody/balance.lua", "$out", "1.0", "40"}
@@ -87,7 +90,7 @@ local function balance(s)
     trace = {file = "balance.csv", every = 100, warp = 10, signals = signals},
     metric_tolerances = wholebody_metric_tolerances,
     signal_tolerances = wholebody_signal_tolerances,
-    layout = wholebody_layout,
+    layout = groups_layout,
   }
 end
 

@@ -285,7 +285,7 @@ function hrp2.balance_controller(options)
   c.vsa, c.models = c.stage.vsa, c.stage.models
   sink(c.sot.fault)
   if not options.compliance then
-    if options.rate_groups then hrp2.rate_groups(c) end
+    if options.rate_groups ~= false then hrp2.rate_groups(c) end
     return c
   end
 
@@ -314,7 +314,7 @@ function hrp2.balance_controller(options)
   plug(compliance.K, c.stage.bank.K_ref)
   sink(compliance.fault)
   c.compliance = compliance
-  if options.rate_groups then hrp2.rate_groups(c) end
+  if options.rate_groups ~= false then hrp2.rate_groups(c) end
   return c
 end
 
