@@ -162,6 +162,8 @@ BoundaryBase& Graph::add_boundary(SignalBase& from, RateGroup& reader, const std
                   "boundaries carry numbers, vectors and matrices");
   }
   b->reading_group_ = &reader;
+  // Its output is computed by the reading group's thread: that group's serials.
+  b->output().serial_counter_ = &reader.serial_counter_;
   b->input().set_shape(from.shape());
   b->output().set_shape(from.shape());
   try {
