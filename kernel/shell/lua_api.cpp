@@ -597,6 +597,10 @@ RunRequest run_request(lua_State* L, const char* fn, Graph& g) {
   if (r.ticks < 0) throw Error(std::string(fn) + ": cannot run a negative number of ticks (" + std::to_string(r.ticks) + ")");
   r.options.realtime = bool_field(L, 1, "realtime", false);
   r.options.spin_us = number_field(L, 1, "spin_us", r.options.spin_us);
+  // a paced run's thread: cpu = 0, priority = 90 (SCHED_FIFO), lock_memory = true
+  r.options.cpu = static_cast<int>(ticks_of_number(number_field(L, 1, "cpu", -1), fn, "cpu"));
+  r.options.priority = static_cast<int>(ticks_of_number(number_field(L, 1, "priority", 0), fn, "priority"));
+  r.options.lock_memory = bool_field(L, 1, "lock_memory", false);
   raw_field(L, 1, "threads");  // rate groups on their own threads (default: when paced)
   if (!lua_isnil(L, -1)) {
     const bool on = lua_toboolean(L, -1);
@@ -682,6 +686,12 @@ void push_stats(lua_State* L, const RunStats& s) {
     set("compute_p99_us", gs.compute.percentile(99));
     set("compute_max_us", gs.compute.max_us);
     histogram("compute_histogram", gs.compute);
+    if (gs.threaded) {
+      set("jitter_mean_us", gs.jitter.mean());
+      set("jitter_p99_us", gs.jitter.percentile(99));
+      set("jitter_max_us", gs.jitter.max_us);
+      histogram("jitter_histogram", gs.jitter);
+    }
     lua_pushinteger(L, static_cast<lua_Integer>(gs.worst_tick));
     lua_setfield(L, -2, "worst_tick");
     lua_pushinteger(L, static_cast<lua_Integer>(gs.first_overrun_tick));

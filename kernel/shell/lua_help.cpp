@@ -36,8 +36,9 @@ const std::map<std::string, std::string>& function_docs() {
       {"assign", "assign(entity or {entities}, group)  tick it in that rate group"},
       {"boundary", "boundary(from, to [, name])  carry an output into an input of another rate group (held, "
                    "with the writer group's latency); returns the Boundary entity (b:set_safe(v), b:set_initial(v))"},
-      {"run", "run{seconds = s | ticks = n [, realtime = true] [, threads = true]}  run here and return statistics "
-              "(threads: the rate groups on their own threads; the values are the same)"},
+      {"run", "run{seconds = s | ticks = n [, realtime = true] [, threads = true] [, cpu = 0, priority = 90, "
+              "lock_memory = true]}  run here and return statistics (threads: the rate groups on their own threads, "
+              "the values are the same; cpu, priority (SCHED_FIFO), lock_memory: a paced run's thread and memory)"},
       {"start", "start{seconds = s | ticks = n [, realtime = false]}  run in the background (real time by "
                 "default); the shell stays usable and its changes apply between ticks"},
       {"stop", "stop()  stop a background run; returns its statistics"},

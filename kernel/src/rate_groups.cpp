@@ -2,9 +2,7 @@
 // applies and dispatches the other groups' ticks (inline or on their threads).
 #include "sotvsa/kernel/graph.hpp"
 #include "sotvsa/kernel/tracer.hpp"
-
-#include <pthread.h>
-#include <sched.h>
+#include "thread_placement.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -417,6 +415,7 @@ void Graph::apply_due(Tick t) {
     if (st) {
       if (g.job_us_ > st->compute.max_us) st->worst_tick = g.job_tick_;
       st->compute.add(g.job_us_);
+      if (g.wake_us_ >= 0.0) st->jitter.add(g.wake_us_);
       ++st->ticks;
     }
     if (!g.job_late_) {
@@ -455,6 +454,9 @@ void Graph::dispatch(Tick t) {
     g.job_tick_ = t;
     g.job_late_ = false;
     if (groups_threaded_) {
+      g.dispatched_ns_ = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                             std::chrono::steady_clock::now().time_since_epoch())
+                             .count();
       g.state_.store(RateGroup::kRequested, std::memory_order_release);
       g.state_.notify_all();
     } else {
@@ -494,6 +496,10 @@ void Graph::group_thread(RateGroup& g) noexcept {
   for (;;) {
     const int s = g.state_.load(std::memory_order_acquire);
     if (s == RateGroup::kRequested) {
+      const std::int64_t now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                      std::chrono::steady_clock::now().time_since_epoch())
+                                      .count();
+      g.wake_us_ = static_cast<double>(now_ns - g.dispatched_ns_) * 1e-3;
       run_group_tick(g);
       g.state_.store(RateGroup::kDone, std::memory_order_release);
       g.state_.notify_all();
@@ -504,30 +510,9 @@ void Graph::group_thread(RateGroup& g) noexcept {
   }
 }
 
-namespace {
-// Pin and prioritise a thread as asked; say once per run what the process may not do.
-void place_thread(pthread_t thread, int cpu, int priority, const std::string& who) {
-  if (cpu >= 0) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(cpu, &set);
-    if (const int err = pthread_setaffinity_np(thread, sizeof set, &set))
-      std::fprintf(stderr, "note: %s cannot run on CPU %d (%s); it runs on any CPU\n", who.c_str(), cpu,
-                   std::strerror(err));
-  }
-  if (priority > 0) {
-    sched_param p{};
-    p.sched_priority = priority;
-    if (const int err = pthread_setschedparam(thread, SCHED_FIFO, &p))
-      std::fprintf(stderr,
-                   "note: %s cannot take SCHED_FIFO priority %d (%s: run as root or with CAP_SYS_NICE); it runs at "
-                   "normal priority\n",
-                   who.c_str(), priority, std::strerror(err));
-  }
-}
-}  // namespace
 
 void Graph::start_group_threads(const RunOptions& options, RunStats& stats) {
+  for (RateGroup* g : slow_groups_) g->wake_us_ = -1.0;
   stats.groups.clear();
   stats.groups.reserve(slow_groups_.size());
   using GT = RunOptions::GroupThreads;
@@ -547,7 +532,8 @@ void Graph::start_group_threads(const RunOptions& options, RunStats& stats) {
   for (RateGroup* g : slow_groups_) {
     g->thread_ = std::thread([this, g] { group_thread(*g); });
     if (options.realtime)
-      place_thread(g->thread_.native_handle(), g->options().cpu, g->options().priority, "rate group '" + g->name() + "'");
+      detail::place_thread(g->thread_.native_handle(), g->options().cpu, g->options().priority,
+                           "rate group '" + g->name() + "'");
   }
 }
 

@@ -2,7 +2,12 @@
 // allocate nothing; and the background run with its between-ticks job queue.
 #include "sotvsa/kernel/graph.hpp"
 
+#include "thread_placement.hpp"
+
+#include <sys/mman.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -70,11 +75,12 @@ std::string RunStats::summary() const {
   for (const GroupStats& g : groups) {
     std::snprintf(buf, sizeof buf,
                   "\n  group %s (every %lld ticks, latency %lld, %s): %llu ticks, compute mean %.2f us, p99 %s, max %.1f "
-                  "us; %llu overruns, %llu skipped",
+                  "us; %llu overruns, %llu skipped; wake-up p99 %s",
                   g.name.c_str(), static_cast<long long>(g.period), static_cast<long long>(g.latency),
                   g.threaded ? "own thread" : "inline", static_cast<unsigned long long>(g.ticks), g.compute.mean(),
                   us_text(g.compute.percentile(99)).c_str(), g.compute.max_us,
-                  static_cast<unsigned long long>(g.overruns), static_cast<unsigned long long>(g.skipped));
+                  static_cast<unsigned long long>(g.overruns), static_cast<unsigned long long>(g.skipped),
+                  g.threaded ? us_text(g.jitter.percentile(99)).c_str() : "-");
     out += buf;
   }
   if (!reproducible) out += "\n  not reproducible: a rate group was late (its values depended on timing)";
@@ -151,6 +157,17 @@ void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>*
   } finish_run{entities_};
   // The rate groups' threads for this run (none when they tick inline); stopped however
   // the run ends, before the entities finish it.
+  // The run's own thread, as asked for a paced run; restored when it ends.
+  detail::ThreadPlacement placed;
+  if (options.realtime && (options.cpu >= 0 || options.priority > 0))
+    placed = detail::place_thread(pthread_self(), options.cpu, options.priority, "the run's thread");
+  struct RestorePlacement {
+    const detail::ThreadPlacement& before;
+    ~RestorePlacement() { detail::restore_thread(pthread_self(), before); }
+  } restore_placement{placed};
+  if (options.realtime && options.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+    std::fprintf(stderr, "note: cannot lock the process's memory (%s: run as root, or raise ulimit -l); pages may "
+                 "be paged out\n", std::strerror(errno));
   start_group_threads(options, stats);
   struct StopGroups {
     Graph& g;

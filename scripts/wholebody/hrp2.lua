@@ -252,7 +252,8 @@ end
 -- waist soft along z with 1 / options.k_z, stiff otherwise, each joint bounded by its
 -- actuator's stiffness range at zero deflection, docs/actuators.md), its K* to the MPCs.
 --   options: seconds (the joint stage's run), compliance (false), k_z (20000 N/m),
---   rate_groups (false: every stage in the 10 kHz tick; true: hrp2.rate_groups), and
+--   rate_groups (default: hrp2.rate_groups, a table: its options; false: every stage in
+--   the 10 kHz tick), and
 --   hold, metrics_window as hrp2.joint_stage's
 -- Returns {robot, model, q_ref, sot, com, chest, stage, vsa, models, compliance, t_switch}.
 function hrp2.balance_controller(options)
@@ -285,7 +286,7 @@ function hrp2.balance_controller(options)
   c.vsa, c.models = c.stage.vsa, c.stage.models
   sink(c.sot.fault)
   if not options.compliance then
-    if options.rate_groups ~= false then hrp2.rate_groups(c) end
+    if options.rate_groups ~= false then hrp2.rate_groups(c, options.rate_groups) end
     return c
   end
 
@@ -314,7 +315,7 @@ function hrp2.balance_controller(options)
   plug(compliance.K, c.stage.bank.K_ref)
   sink(compliance.fault)
   c.compliance = compliance
-  if options.rate_groups ~= false then hrp2.rate_groups(c) end
+  if options.rate_groups ~= false then hrp2.rate_groups(c, options.rate_groups) end
   return c
 end
 
@@ -326,7 +327,7 @@ end
 -- their own threads on CPU `cpu` (default 1), the base group on the run's thread.
 -- Returns the boundaries made.
 function hrp2.rate_groups(c, options)
-  options = options or {}
+  options = type(options) == "table" and options or {}
   local cpu = options.cpu or 1
   group("wholebody", {period = 10, latency = 10, cpu = cpu, priority = options.priority or 0})
   local made = assign({c.model, c.sot, c.com, c.chest, c.posture}, "wholebody", {boundaries = true})

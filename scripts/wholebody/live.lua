@@ -11,8 +11,8 @@
 --     paced run had no overrun); inline: the groups on the run's thread; lcm: publish the
 --     joint torques and their references (VSA_TAU, TAU_REF) and the CoM (COM) at 100 Hz on
 --     $LCM_DEFAULT_URL (scripts/lcm-spy shows them)
---   For real time: run as root (or with CAP_SYS_NICE) for SCHED_FIFO, e.g.
---     sudo chrt -f 80 build/bin/sotvsa scripts/wholebody/live.lua out 20 compliance
+--   Paced, it asks for SCHED_FIFO (base 80 on CPU 0, groups 70 on CPU 1) and mlockall:
+--   run it as root (or with CAP_SYS_NICE and a large ulimit -l) to get them.
 -- Exits non-zero if the robot falls or an MPC faults.
 local out = arg and arg[1] or "out"
 local seconds = tonumber(arg and arg[2] or "20")
@@ -32,7 +32,9 @@ dt(1e-4)
 for _, p in ipairs{"std", "simulation", "dynamics", "sot", "compliance", "vsa"} do load_plugin(p) end
 local hrp2 = dofile("scripts/wholebody/hrp2.lua")
 
-local c = hrp2.balance_controller{seconds = seconds, compliance = with_compliance, rate_groups = true,
+-- Paced: the base group on CPU 0 at SCHED_FIFO 80, the groups' threads on CPU 1 at 70
+-- (where the process may: otherwise it says so and runs at normal priority).
+local c = hrp2.balance_controller{seconds = seconds, compliance = with_compliance, rate_groups = {cpu = 1, priority = 70},
                                   metrics_window = math.min(seconds, 10)}
 local robot = c.robot
 if publish then  -- base-group signals: the publisher ticks at 10 kHz (divisor 100: 100 Hz)
@@ -75,6 +77,7 @@ end
 local tracer = trace{name = "trace_live", file = out .. "/live.csv", decimation = 10, robot.com, c.sot.tau, c.vsa.tau,
                      c.vsa.stiffness}
 local opts = {realtime = realtime, threads = threads}
+if realtime then opts.cpu, opts.priority, opts.lock_memory = 0, 80, true end
 local function run_for(s) opts.seconds = s return run(opts) end
 -- Warm-up: the first 0.3 s (every path taken once: solver workspaces, the tracer's ring).
 local stats = {run_for(0.3)}

@@ -91,6 +91,8 @@ private:
   bool job_late_ = false;        // its result was not there at job_tick_ + latency
   std::exception_ptr job_error_;
   double job_us_ = 0.0;          // the job's compute, written by whoever ran it
+  double wake_us_ = -1.0;        // threaded: dispatch to start (-1: inline)
+  std::int64_t dispatched_ns_ = 0;  // steady clock at dispatch (threaded)
   int late_in_a_row_ = 0;
   bool safe_mode_ = false;
   std::thread thread_;

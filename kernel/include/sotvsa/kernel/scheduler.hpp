@@ -18,6 +18,13 @@ using Tick = std::int64_t;
 struct RunOptions {
   bool realtime = false;       // pace ticks at dt seconds of wall time
   double spin_us = 30.0;       // real time: busy-wait this long before each deadline
+  // Real time: the run's thread pinned to this CPU (-1: as it is), at this SCHED_FIFO
+  // priority (0: as it is), and the process's memory locked (mlockall) so that no page
+  // of it is paged out. Where the process may not, the run says so once and goes on;
+  // affinity and priority are restored when it ends, the memory stays locked.
+  int cpu = -1;
+  int priority = 0;
+  bool lock_memory = false;
   // Called every progress_every ticks from the ticking thread (e.g. a progress bar).
   std::function<void(Tick done, Tick total)> progress;
   Tick progress_every = 0;
@@ -61,6 +68,8 @@ struct GroupStats {
   // As fast as possible, threaded: base ticks that waited for this group's result.
   std::uint64_t waits = 0;
   LatencyHistogram compute;    // time of each of its ticks, on the thread that ran it
+  // Threaded: from the dispatch of its tick to its thread starting on it (the wake-up).
+  LatencyHistogram jitter;
   Tick worst_tick = -1;        // the group tick that took compute.max_us
   bool threaded = false;
 };
