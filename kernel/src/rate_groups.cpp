@@ -17,7 +17,7 @@ RateGroup::RateGroup(std::string name, const GroupOptions& options, int index)
     : name_(std::move(name)), options_(options), index_(index), serial_counter_(static_cast<std::uint64_t>(index)) {}
 
 RateGroup::~RateGroup() {
-  if (thread_.joinable()) {  // only if a run could not stop it (it always does)
+  if (thread_.joinable()) {  // parked (no run is going: the graph is being destroyed)
     state_.store(kQuit, std::memory_order_release);
     state_.notify_all();
     thread_.join();
@@ -529,8 +529,10 @@ void Graph::start_group_threads(const RunOptions& options, RunStats& stats) {
   }
   run_stats_ = &stats;
   if (!groups_threaded_) return;
+  // A group's thread starts with the first run that needs it and waits, parked, between
+  // runs (no thread to make, no fresh stack to fault in at each run).
   for (RateGroup* g : slow_groups_) {
-    g->thread_ = std::thread([this, g] { group_thread(*g); });
+    if (!g->thread_.joinable()) g->thread_ = std::thread([this, g] { group_thread(*g); });
     if (options.realtime)
       detail::place_thread(g->thread_.native_handle(), g->options().cpu, g->options().priority,
                            "rate group '" + g->name() + "'");
@@ -538,19 +540,11 @@ void Graph::start_group_threads(const RunOptions& options, RunStats& stats) {
 }
 
 // The run ends: every group finishes the tick it computes (its result stays to be
-// applied when the next run reaches its due tick), and its thread stops.
+// applied when the next run reaches its due tick); its thread waits for the next run.
 void Graph::stop_group_threads() noexcept {
   for (RateGroup* g : slow_groups_) {
-    if (g->thread_.joinable()) {
-      int s;
-      while ((s = g->state_.load(std::memory_order_acquire)) == RateGroup::kRequested)
-        g->state_.wait(RateGroup::kRequested, std::memory_order_acquire);
-      g->state_before_quit_ = static_cast<RateGroup::State>(s);
-      g->state_.store(RateGroup::kQuit, std::memory_order_release);
-      g->state_.notify_all();
-      g->thread_.join();
-      g->state_.store(g->state_before_quit_, std::memory_order_release);
-    }
+    while (g->state_.load(std::memory_order_acquire) == RateGroup::kRequested)
+      g->state_.wait(RateGroup::kRequested, std::memory_order_acquire);
     g->stats_ = nullptr;
   }
   groups_threaded_ = false;

@@ -95,8 +95,7 @@ private:
   std::int64_t dispatched_ns_ = 0;  // steady clock at dispatch (threaded)
   int late_in_a_row_ = 0;
   bool safe_mode_ = false;
-  std::thread thread_;
-  State state_before_quit_ = kIdle;
+  std::thread thread_;  // started by the first threaded run, parked between runs
   GroupStats* stats_ = nullptr;  // the running run's entry
 };
 
