@@ -268,6 +268,26 @@ void Graph::check_stateful_input_sizes(RateGroup& group, Tick t) {
   }
 }
 
+// A group's sinks at t, then the sizes of its stateful entities' inputs.
+void Graph::refresh_sinks(RateGroup& group, Tick t) {
+  for (SignalBase* s : group.sinks_) {
+    if (s->is_input()) static_cast<InputBase*>(s)->refresh(t);
+    else static_cast<OutputBase*>(s)->refresh(t);
+  }
+  check_stateful_input_sizes(group, t);
+}
+
+// A group's stateful entities: every sample(t), then every commit(t).
+void Graph::update_state(RateGroup& group, Tick t) {
+  if (profiling_) {
+    for (Entity* e : group.stateful_) profile_state_call(*e, t, &Entity::sample);
+    for (Entity* e : group.stateful_) profile_state_call(*e, t, &Entity::commit);
+  } else {
+    for (Entity* e : group.stateful_) e->sample(t);
+    for (Entity* e : group.stateful_) e->commit(t);
+  }
+}
+
 // The base group's tick t (rate_group.hpp has the order and why).
 void Graph::tick_once() {
   const Tick t = now_;
@@ -285,19 +305,9 @@ void Graph::tick_once() {
   if (tick_hooks_.before) tick_hooks_.before(tick_hooks_.context, t);
   try {
     RateGroup& base = *groups_.front();
-    for (SignalBase* s : base.sinks_) {
-      if (s->is_input()) static_cast<InputBase*>(s)->refresh(t);
-      else static_cast<OutputBase*>(s)->refresh(t);
-    }
-    check_stateful_input_sizes(base, t);
+    refresh_sinks(base, t);
     if (!slow_groups_.empty()) dispatch(t);
-    if (profiling_) {
-      for (Entity* e : base.stateful_) profile_state_call(*e, t, &Entity::sample);
-      for (Entity* e : base.stateful_) profile_state_call(*e, t, &Entity::commit);
-    } else {
-      for (Entity* e : base.stateful_) e->sample(t);
-      for (Entity* e : base.stateful_) e->commit(t);
-    }
+    update_state(base, t);
   } catch (...) {
     if (tick_hooks_.after) tick_hooks_.after(tick_hooks_.context, t);
     throw;

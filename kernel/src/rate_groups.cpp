@@ -473,19 +473,9 @@ void Graph::run_group_tick(RateGroup& g) noexcept {
   const Tick k = g.job_tick_;
   const auto start = Clock::now();
   try {
-    for (SignalBase* s : g.sinks_) {
-      if (s->is_input()) static_cast<InputBase*>(s)->refresh(k);
-      else static_cast<OutputBase*>(s)->refresh(k);
-    }
-    check_stateful_input_sizes(g, k);
+    refresh_sinks(g, k);
     for (BoundaryBase* b : g.outgoing_) b->capture(k);
-    if (profiling_) {
-      for (Entity* e : g.stateful_) profile_state_call(*e, k, &Entity::sample);
-      for (Entity* e : g.stateful_) profile_state_call(*e, k, &Entity::commit);
-    } else {
-      for (Entity* e : g.stateful_) e->sample(k);
-      for (Entity* e : g.stateful_) e->commit(k);
-    }
+    update_state(g, k);
   } catch (...) {
     g.job_error_ = std::current_exception();
   }

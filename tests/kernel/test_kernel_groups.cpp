@@ -187,21 +187,32 @@ TEST(Groups, APacedRunWithoutOverrunEqualsTheFastRun) {
   for (std::size_t i = 0; i < 400; ++i) ASSERT_EQ(fast.rec->values[i], paced.rec->values[i]) << "tick " << i;
 }
 
+// 1 kHz base; the slow group (period 5) stalls 40 ms at its tick 100; paced.
+struct LateGroup {
+  explicit LateGroup(int max_overruns = 0) : g(1e-3) {
+    auto& slow = g.add_group("slow", {.period = 5, .latency = 5, .max_overruns = max_overruns});
+    auto& src = g.add<TickSource>("src");
+    auto& sleeper = g.add<Sleeper>("sleeper");
+    sleeper.sleep_at = 100;
+    sleeper.sleep_ms = 40;
+    rec = &g.add<Recorder>("rec");
+    g.assign(sleeper, slow);
+    g.add_boundary(src.out, sleeper.u);
+    back = &g.add_boundary(sleeper.out, rec->u);
+  }
+  RunStats run() {
+    RunOptions o;
+    o.realtime = true;
+    return g.run(300, o);
+  }
+  Graph g;
+  Recorder* rec;
+  BoundaryBase* back;
+};
+
 TEST(Groups, ALateGroupLeavesTheBaseGroupOnTimeHoldsItsValueAndIsCounted) {
-  // 1 kHz base; the slow group (period 5) stalls 40 ms at its tick 100.
-  Graph g(1e-3);
-  auto& slow = g.add_group("slow", {.period = 5, .latency = 5});
-  auto& src = g.add<TickSource>("src");
-  auto& sleeper = g.add<Sleeper>("sleeper");
-  sleeper.sleep_at = 100;
-  sleeper.sleep_ms = 40;
-  auto& rec = g.add<Recorder>("rec");
-  g.assign(sleeper, slow);
-  g.add_boundary(src.out, sleeper.u);
-  g.add_boundary(sleeper.out, rec.u);
-  RunOptions o;
-  o.realtime = true;
-  const RunStats s = g.run(300, o);
+  LateGroup late;
+  const RunStats s = late.run();
   ASSERT_EQ(s.groups.size(), 1u);
   const GroupStats& gs = s.groups[0];
   EXPECT_FALSE(s.reproducible);
@@ -213,30 +224,21 @@ TEST(Groups, ALateGroupLeavesTheBaseGroupOnTimeHoldsItsValueAndIsCounted) {
   EXPECT_EQ(s.compute_overruns, 0u) << s.summary();
   EXPECT_LT(s.compute.max_us, 1000.0) << s.summary();
   // While it slept the base saw the last value it had (tick 95's), not a torn or zero one.
-  ASSERT_EQ(rec.values.size(), 300u);
-  for (Tick t = 105; t < 130; ++t) EXPECT_EQ(rec.values[static_cast<std::size_t>(t)], 95.0) << "tick " << t;
+  const auto& v = late.rec->values;
+  ASSERT_EQ(v.size(), 300u);
+  for (Tick t = 105; t < 130; ++t) EXPECT_EQ(v[static_cast<std::size_t>(t)], 95.0) << "tick " << t;
 }
 
 TEST(Groups, AfterMaxOverrunsInARowTheBaseGroupGetsTheSafeValue) {
-  Graph g(1e-3);
-  auto& slow = g.add_group("slow", {.period = 5, .latency = 5, .max_overruns = 1});
-  auto& src = g.add<TickSource>("src");
-  auto& sleeper = g.add<Sleeper>("sleeper");
-  sleeper.sleep_at = 100;
-  sleeper.sleep_ms = 40;
-  auto& rec = g.add<Recorder>("rec");
-  g.assign(sleeper, slow);
-  g.add_boundary(src.out, sleeper.u);
-  auto& b = g.add_boundary(sleeper.out, rec.u);
-  b.set_safe(Value(-7.0));
-  RunOptions o;
-  o.realtime = true;
-  const RunStats s = g.run(300, o);
+  LateGroup late(1);
+  late.back->set_safe(Value(-7.0));
+  const RunStats s = late.run();
   EXPECT_EQ(s.groups[0].safe_mode_entries, 1u);
-  ASSERT_EQ(rec.values.size(), 300u);
-  EXPECT_EQ(rec.values[104], 95.0);
-  EXPECT_EQ(rec.values[105], -7.0) << "the result due at 105 is late: safe value";
-  EXPECT_EQ(rec.values.back(), 290.0) << "on time again: back to the results";
+  const auto& v = late.rec->values;
+  ASSERT_EQ(v.size(), 300u);
+  EXPECT_EQ(v[104], 95.0);
+  EXPECT_EQ(v[105], -7.0) << "the result due at 105 is late: safe value";
+  EXPECT_EQ(v.back(), 290.0) << "on time again: back to the results";
 }
 
 TEST(Groups, PluggingAcrossGroupsWithoutABoundaryIsRefused) {

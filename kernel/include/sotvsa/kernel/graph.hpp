@@ -170,6 +170,8 @@ private:
   void tick_once();
   void profile_state_call(Entity& e, Tick t, void (Entity::*call)(Tick));
   void check_stateful_input_sizes(RateGroup& group, Tick t);
+  void refresh_sinks(RateGroup& group, Tick t);
+  void update_state(RateGroup& group, Tick t);
 
   // rate groups (rate_groups.cpp)
   void layout_changed() { ++layout_serial_; }
