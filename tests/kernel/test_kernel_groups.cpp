@@ -341,3 +341,16 @@ TEST(Groups, ASteadyStateTickWithGroupsAllocatesNothing) {
             0);
   EXPECT_EQ(loop.rec->values.size(), 1100u);
 }
+
+TEST(Groups, GraphvizShowsTheGroupsAsClustersAndTheBoundaries) {
+  Loop loop(10, 10);
+  const std::string dot = loop.g.to_dot();
+  EXPECT_THAT(dot, HasSubstr("subgraph \"cluster_group_slow\""));
+  EXPECT_THAT(dot, HasSubstr("label=\"group slow (every 10 ticks, latency 10)\""));
+  EXPECT_THAT(dot, HasSubstr("label=\"ctrl_u_to_base : Boundary\";\n    style=filled"));
+  // the controller is drawn inside its group's cluster, the plant outside it
+  const auto group_at = dot.find("cluster_group_slow"), group_end = dot.find("\n  }\n", group_at);
+  const auto ctrl_at = dot.find("cluster_ctrl\""), plant_at = dot.find("cluster_plant\"");
+  EXPECT_TRUE(ctrl_at > group_at && ctrl_at < group_end);
+  EXPECT_TRUE(plant_at < group_at || plant_at > group_end);
+}
