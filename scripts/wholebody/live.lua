@@ -76,11 +76,12 @@ end
 -- A 1 kHz trace: the same file, bit for bit, from a fast and a paced run without overrun.
 local tracer = trace{name = "trace_live", file = out .. "/live.csv", decimation = 10, robot.com, c.sot.tau, c.vsa.tau,
                      c.vsa.stiffness}
+run{ticks = 1}  -- the tracer's writer starts here, on this thread's CPU, not the run's
 local opts = {realtime = realtime, threads = threads}
 if realtime then opts.cpu, opts.priority, opts.lock_memory = 0, 80, true end
 local function run_for(s) opts.seconds = s return run(opts) end
 -- Warm-up: the first 0.3 s (every path taken once: solver workspaces, the tracer's ring).
-local stats = {run_for(0.3)}
+local stats = {run_for(0.3 - dt())}
 set(robot.wrench, {0, 40, 0, 0, 0, 0})
 stats[#stats + 1] = run_for(0.1)
 set(robot.wrench, {0, 0, 0, 0, 0, 0})
