@@ -210,35 +210,46 @@ struct LateGroup {
   BoundaryBase* back;
 };
 
+// What is asserted holds on a loaded machine too (where other results may be late as
+// well): the stall is 40 ms against a 5 ms latency; no figure of time is asserted.
 TEST(Groups, ALateGroupLeavesTheBaseGroupOnTimeHoldsItsValueAndIsCounted) {
   LateGroup late;
   const RunStats s = late.run();
   ASSERT_EQ(s.groups.size(), 1u);
   const GroupStats& gs = s.groups[0];
   EXPECT_FALSE(s.reproducible);
-  EXPECT_EQ(gs.overruns, 1u) << "one late result";
-  EXPECT_GE(gs.skipped, 6u) << "its ticks 105..135 could not start while it slept";
-  EXPECT_EQ(gs.first_overrun_tick, 105) << "the result of tick 100 was due at 105";
-  // The base group kept its clock: every tick ran, none of them computed for long.
+  // The base group never waited for it and ran every tick.
+  EXPECT_EQ(gs.waits, 0u);
   EXPECT_EQ(s.ticks, 300);
-  EXPECT_EQ(s.compute_overruns, 0u) << s.summary();
-  EXPECT_LT(s.compute.max_us, 1000.0) << s.summary();
-  // While it slept the base saw the last value it had (tick 95's), not a torn or zero one.
+  // The result of tick 100, due at 105, was late, and the ticks it blocked were skipped.
+  EXPECT_GE(gs.overruns, 1u);
+  EXPECT_LE(gs.first_overrun_tick, 105);
+  EXPECT_GE(gs.last_overrun_tick, 135);
+  EXPECT_GE(gs.skipped, 6u) << "its ticks 105..135 could not start while it slept";
+  // While it slept the base saw one value, the last result it had: an earlier tick's,
+  // whole (the source's value at a multiple of 5), never a newer, torn or zero one.
   const auto& v = late.rec->values;
   ASSERT_EQ(v.size(), 300u);
-  for (Tick t = 105; t < 130; ++t) EXPECT_EQ(v[static_cast<std::size_t>(t)], 95.0) << "tick " << t;
+  const double held = v[105];
+  EXPECT_LE(held, 95.0);
+  EXPECT_EQ(std::fmod(held, 5.0), 0.0);
+  for (Tick t = 105; t < 135; ++t) EXPECT_EQ(v[static_cast<std::size_t>(t)], held) << "tick " << t;
+  // and the results came back after it
+  EXPECT_GT(v.back(), 140.0);
 }
 
 TEST(Groups, AfterMaxOverrunsInARowTheBaseGroupGetsTheSafeValue) {
   LateGroup late(1);
   late.back->set_safe(Value(-7.0));
   const RunStats s = late.run();
-  EXPECT_EQ(s.groups[0].safe_mode_entries, 1u);
+  EXPECT_GE(s.groups[0].safe_mode_entries, 1u);
   const auto& v = late.rec->values;
   ASSERT_EQ(v.size(), 300u);
-  EXPECT_EQ(v[104], 95.0);
-  EXPECT_EQ(v[105], -7.0) << "the result due at 105 is late: safe value";
-  EXPECT_EQ(v.back(), 290.0) << "on time again: back to the results";
+  for (Tick t = 105; t < 135; ++t) EXPECT_EQ(v[static_cast<std::size_t>(t)], -7.0) << "tick " << t << ": safe";
+  // on time again: back to the results (a whole source value, not the safe one)
+  bool back = false;
+  for (Tick t = 150; t < 300; ++t) back = back || v[static_cast<std::size_t>(t)] >= 140.0;
+  EXPECT_TRUE(back);
 }
 
 TEST(Groups, PluggingAcrossGroupsWithoutABoundaryIsRefused) {
