@@ -175,6 +175,7 @@ end
 -- extrapolated with the slope of its last two samples, that slope previewed
 -- (bank.tau_ref_rate), instead of the held samples ("zero_order", the default).
 -- options.metrics_window: seconds of samples the metrics keep (see above).
+-- options.max_passes: VsaMpcBank.max_passes, a bounded fast tick (default: no cap).
 function hrp2.joint_stage(robot, tau_ref, seconds, options)
   options = options or {}
   local hold = options.hold or "zero_order"
@@ -195,6 +196,14 @@ function hrp2.joint_stage(robot, tau_ref, seconds, options)
   unplug(robot.tau)
   plug(vsa.tau, robot.tau)
   local bank = new("VsaMpcBank", "bank", {models = table.concat(models, " ")})
+  -- max_passes: the cap on each lane group's DDP backward passes per tick (a bounded
+  -- fast tick; VsaMpcBank.max_passes); nil or 0: no cap (the regression goldens' setting)
+  if options.max_passes ~= nil then
+    if math.type(options.max_passes) ~= "integer" or options.max_passes < 0 then
+      error("hrp2.joint_stage: max_passes must be an integer >= 0 (0: no cap), got " .. tostring(options.max_passes), 2)
+    end
+    bank.max_passes = options.max_passes
+  end
   local foh
   if hold == "first_order" then
     foh = new("FirstOrderHold", "tau_hold", {period = options.period or 0, max_rate = options.max_rate or math.huge})

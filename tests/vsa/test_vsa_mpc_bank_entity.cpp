@@ -16,6 +16,7 @@
 
 #include "allocation_counter.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -314,6 +315,51 @@ TEST(VsaMpcBankEntity, ASteadyTickAllocatesNothing) {
     g.add_sink(g.signal(s));
   g.run(200);  // warm-up: first computations size the outputs
   EXPECT_EQ(sotvsa::test::allocations_during([&] { for (int i = 0; i < 200; ++i) g.step(); }), 0);
+}
+
+// The bounded tick from the graph: max_passes caps each lane group's backward passes per
+// tick (group_passes sums them over the groups), on the bank and on a VsaMpc alike; a
+// value out of range is refused, naming the parameter, and the old value stays.
+TEST(VsaMpcBankEntity, MaxPassesCapsTheBanksPassesPerTickAndRefusesABadValue) {
+  const auto worst_passes = [](int cap) {
+    BankLoop loop;
+    Graph& g = loop.g;
+    if (cap > 0) g.find("bank")->set_parameter("max_passes", Value(std::int64_t{cap}));
+    g.add_sink(g.signal("bank.group_passes"));
+    double worst = 0.0;
+    bool faulted = false;
+    for (int i = 0; i < 1500; ++i) {
+      g.step();
+      worst = std::max(worst, std::get<VectorXd>(g.signal("bank.group_passes").value_at(g.now() - 1))[0]);
+      faulted = faulted || std::get<bool>(g.signal("bank.fault").value_at(g.now() - 1));
+    }
+    EXPECT_FALSE(faulted) << "cap " << cap;
+    return worst;
+  };
+  const double free = worst_passes(0), capped = worst_passes(1);
+  const int groups = 2;  // 3 AwAS, 2 MACCEPA: one group each
+  std::printf("    the bank's passes per tick at most: %.0f uncapped, %.0f with max_passes = 1\n", free, capped);
+  EXPECT_GT(free, groups);
+  EXPECT_LE(capped, groups * 1);
+
+  BankLoop loop;
+  Entity& bank = *loop.g.find("bank");
+  for (const std::int64_t bad : {std::int64_t{-1}, std::int64_t{2000000}}) {
+    try {
+      bank.set_parameter("max_passes", Value(bad));
+      ADD_FAILURE() << "max_passes = " << bad << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("max_passes must be in [0, 1000000] (0: no cap), got " + std::to_string(bad)),
+                std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("(at bank.max_passes)"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(std::get<std::int64_t>(bank.get_parameter("max_passes")), 0);
+  PluginLoader::instance().load("vsa");
+  Entity& mpc = loop.g.create("VsaMpc", "knee");
+  mpc.set_parameter("max_passes", Value(std::int64_t{4}));
+  EXPECT_EQ(std::get<std::int64_t>(mpc.get_parameter("max_passes")), 4);
+  EXPECT_THROW(mpc.set_parameter("max_passes", Value(std::int64_t{-3})), Error);
 }
 
 }  // namespace

@@ -18,9 +18,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <memory>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 using namespace sotvsa::vsa;
@@ -59,6 +61,7 @@ struct Scenario {
   int reset_tick = -1;              // VsaMpcLanes::reset() and the scalar MPCs' reset()
   int stiffness_weights_tick = -1;  // lane 0 gets stiffness weights at this tick
   int max_iterations = 50, horizon = 25;
+  int max_backward_passes = 0;      // the bounded tick's cap (0: none)
   bool linearise_at_shifted_trajectory = true;
   bool x1_rate_weight_on_lane2 = false;  // a weight the defaults leave at 0
   double stiffness_weight_scale = 1.0;   // of lane 0's weights at stiffness_weights_tick
@@ -104,6 +107,7 @@ Comparison compare(const std::vector<const ActuatorModel*>& models, LaneInstruct
   for (int j = 0; j < n; ++j) {
     settings[j].weights = default_weights(*models[j]);
     settings[j].max_iterations = sc.max_iterations;
+    settings[j].max_backward_passes = sc.max_backward_passes;
     settings[j].horizon = sc.horizon;
     settings[j].linearise_at_shifted_trajectory = sc.linearise_at_shifted_trajectory;
     if (sc.x1_rate_weight_on_lane2 && j == 2) {
@@ -546,4 +550,137 @@ TEST(VsaMpcBank, GroupsJointsByLawAndEachJointIsItsScalarMpc) {
     }
   }
   EXPECT_LT(worst, 1e-9);
+}
+
+// ---- The bounded tick: max_backward_passes ----
+
+// A lane group of one joint under the pass cap counts the passes its scalar MPC counts
+// (one per backward pass, the retries with more regularisation and a refused shifted
+// step included), so it stops where the scalar MPC stops: it is that MPC, capped.
+TEST(VsaMpcLanes, AOneJointGroupUnderThePassCapIsTheScalarMpcUnderIt) {
+  Models m;
+  Scenario sc;
+  sc.ticks = 1500;
+  sc.amplitude = 30.0;           // steps that take several passes
+  sc.max_backward_passes = 2;    // ... and are cut at 2
+  for (const ActuatorModel* model : {static_cast<const ActuatorModel*>(&m.awas[1]),
+                                     static_cast<const ActuatorModel*>(&m.maccepa[1])}) {
+    const Comparison c = compare({model}, LaneInstructionSet::kBaseline, sc);
+    expect_scalar_to_rounding(c);
+    EXPECT_GT(c.capped, 0) << model->name() << ": the cap never bound, the test shows nothing";
+    EXPECT_EQ(c.faults, 0);
+    const Comparison best = compare({model}, LaneInstructionSet::kBest, sc);
+    EXPECT_LT(best.max_control_error, 1e-6);
+    EXPECT_LE(best.discrete_mismatches, best.lane_ticks / 1000);
+  }
+}
+
+namespace {
+
+// A bank of AwAS and MACCEPA joints (two lane groups and a partial one), each closing
+// the loop with its own plant on pulses: what each tick commanded, and the passes.
+struct BankRun {
+  std::vector<double> commands;       // motor_accel of every joint, tick after tick
+  int max_group_passes = 0;           // the most one group (or scalar joint) took in a tick
+  int max_bank_passes = 0;            // the most VsaMpcBank::group_work took in a tick
+  int capped = 0, faults = 0;         // joint-ticks stopped by a cap, faulted
+  int groups = 0;
+};
+
+BankRun run_bank(LaneInstructionSet isa, int max_backward_passes, int ticks = 1200) {
+  static const AwasModel awas;
+  static const MaccepaModel maccepa;
+  std::vector<const ActuatorModel*> models;
+  for (int j = 0; j < 11; ++j) models.push_back(j % 3 == 1 ? static_cast<const ActuatorModel*>(&maccepa) : &awas);
+  const int n = static_cast<int>(models.size());
+  std::vector<VsaMpcSettings> settings(n);
+  std::vector<std::unique_ptr<ActuatorPlant>> plants;
+  for (int j = 0; j < n; ++j) {
+    settings[j].weights = default_weights(*models[j]);
+    settings[j].max_backward_passes = max_backward_passes;
+    plants.push_back(std::make_unique<ActuatorPlant>(*models[j], 1e-4));
+    const ActuatorLimits& l = models[j]->limits();
+    plants[j]->reset(0.0, 0.5 * (l.x2_min + l.x2_max));
+  }
+  VsaMpcBank bank(models, settings, isa);
+  BankRun r;
+  r.groups = bank.lane_groups();
+  std::vector<VsaMpcInput> inputs(n);
+  for (int tick = 0; tick < ticks; ++tick) {
+    for (int j = 0; j < n; ++j) {
+      const PlantOutput& y = plants[j]->output();
+      inputs[j].state = y.spring_state;
+      inputs[j].link_rate = y.q_rate;
+      inputs[j].link_accel = y.q_accel;
+      inputs[j].torque_ref = ((tick + 23 * j) % 300 < 150 ? 25.0 : -8.0) * (1.0 - 0.05 * j);
+    }
+    bank.step(inputs);
+    r.max_bank_passes = std::max(r.max_bank_passes, bank.group_work().backward_passes);
+    for (int j = 0; j < n; ++j) {
+      const VsaMpcOutput& o = bank.output(j);
+      r.max_group_passes = std::max(r.max_group_passes, o.stats.backward_passes);
+      r.capped += o.stats.status == DdpStatus::kIterationCap;
+      r.faults += o.fault;
+      r.commands.push_back(o.motor_accel[0]);
+      r.commands.push_back(o.motor_accel[1]);
+      plants[j]->step(o.motor_accel, 0.0);
+    }
+  }
+  return r;
+}
+
+const char* name_of(LaneInstructionSet isa) {
+  return isa == LaneInstructionSet::kBest ? "best" : isa == LaneInstructionSet::kBaseline ? "baseline" : "scalar";
+}
+
+}  // namespace
+
+TEST(VsaMpcBank, APassCapIsHonouredInEveryTickAndOnEveryPath) {
+  for (const LaneInstructionSet isa : {LaneInstructionSet::kBest, LaneInstructionSet::kBaseline,
+                                       LaneInstructionSet::kScalar}) {
+    const BankRun free = run_bank(isa, 0);
+    const BankRun capped = run_bank(isa, 2);
+    std::printf("    %s: uncapped at most %d passes per group, %d per bank tick; capped at 2: %d, %d (%d "
+                "joint-ticks capped)\n", name_of(isa), free.max_group_passes, free.max_bank_passes,
+                capped.max_group_passes, capped.max_bank_passes, capped.capped);
+    EXPECT_GT(free.max_group_passes, 2) << name_of(isa) << ": the scenario never needs more than the cap";
+    EXPECT_LE(capped.max_group_passes, 2) << name_of(isa);
+    EXPECT_LE(capped.max_bank_passes, 2 * capped.groups) << name_of(isa);
+    EXPECT_GT(capped.capped, 0) << name_of(isa);
+    EXPECT_EQ(capped.faults, 0) << name_of(isa) << ": a capped solve keeps a usable plan";
+  }
+}
+
+TEST(VsaMpcBank, ACapAboveWhatEveryTickTookGivesTheUncappedRunBitForBit) {
+  for (const LaneInstructionSet isa : {LaneInstructionSet::kBest, LaneInstructionSet::kBaseline,
+                                       LaneInstructionSet::kScalar}) {
+    const BankRun free = run_bank(isa, 0);
+    const BankRun at = run_bank(isa, free.max_group_passes);
+    ASSERT_EQ(at.commands.size(), free.commands.size());
+    EXPECT_EQ(at.capped, free.capped) << name_of(isa);  // max_iterations' only
+    long differing = 0;
+    for (std::size_t i = 0; i < free.commands.size(); ++i)
+      differing += std::memcmp(&at.commands[i], &free.commands[i], sizeof(double)) != 0;
+    EXPECT_EQ(differing, 0) << name_of(isa) << ": commands differ from the uncapped run";
+    // A cap that binds does change the run (so the comparison above can fail). (One pass
+    // below the maximum need not: the last pass of the longest tick may be a retry that
+    // changes nothing.)
+    const BankRun below = run_bank(isa, 3);
+    EXPECT_GT(below.capped, free.capped) << name_of(isa);
+    EXPECT_NE(std::memcmp(below.commands.data(), free.commands.data(), free.commands.size() * sizeof(double)), 0)
+        << name_of(isa);
+  }
+}
+
+TEST(VsaMpc, APassCapOutsideItsRangeIsRefused) {
+  AwasModel awas;
+  VsaMpcSettings s;
+  s.weights = default_weights(awas);
+  s.max_backward_passes = -1;
+  try {
+    VsaMpc mpc(awas, s);
+    ADD_FAILURE() << "a negative max_backward_passes was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_backward_passes must be >= 0"), std::string::npos) << e.what();
+  }
 }

@@ -1,5 +1,5 @@
 // The tuning every MPC entity shares (VsaMpc, VsaMpcBank): the horizon, the iteration
-// cap, the bandwidth the default weights are sized for, the stiffness weight used where
+// cap, the cap on backward passes per tick (a bounded tick), the bandwidth the default weights are sized for, the stiffness weight used where
 // K_ref is given, the stiffness motor's acceleration-barrier curvature, and the
 // link-acceleration feed-forward. One place for their names,
 // checks and meaning; each entity rebuilds its solvers in configure().
@@ -42,7 +42,7 @@ protected:
   // What diagnosis() says about the last solve's input sizes: "" when they fitted.
   std::string size_fault() const;
 
-  std::int64_t horizon_ = 25, max_iterations_ = 50;
+  std::int64_t horizon_ = 25, max_iterations_ = 50, max_passes_ = 0;
   double bandwidth_ = 1000.0;
   double stiffness_weight_ = std::numeric_limits<double>::quiet_NaN();
   double accel_curvature_ = VsaCostWeights{}.accel_barrier_curvature[1];

@@ -8,6 +8,13 @@ namespace sotvsa::vsa {
 
 struct DdpSettings {
   int max_iterations = 50;          // the paper's cap
+  // A cap on the work of one solve, for a bounded real-time tick: at most this many
+  // backward passes (each followed by at most max_line_search_steps rollouts; a pass
+  // retried with more regularisation counts again), 0 = no cap. Unlike max_iterations
+  // it bounds the retries too, and it counts the lockstep kernel's passes per group of
+  // lanes (vsa_lane_kernel.hpp). A solve stopped by it keeps its last accepted plan
+  // (status kIterationCap). A count, not a time: the result does not depend on timing.
+  int max_backward_passes = 0;
   // Converged when the expected decrease of a full step is below
   // expected_decrease_tolerance + relative_tolerance * cost [cost units].
   double expected_decrease_tolerance = 1e-9;
@@ -37,7 +44,7 @@ struct DdpSettings {
 
 enum class DdpStatus {
   kConverged,          // expected decrease below tolerance
-  kIterationCap,       // stopped at max_iterations, still improving
+  kIterationCap,       // stopped at max_iterations or max_backward_passes, still improving
   kNoDescent,          // line search and regularisation found no better point; the
                        // returned trajectory is the last accepted one (feasible)
   kInfeasibleStart,    // even the initial rollout was infinite: nothing usable
@@ -54,6 +61,7 @@ struct DdpStatistics {
   double regularisation = 0.0;
   double last_step = 0.0;          // line-search step alpha of the last accepted iteration
   int line_search_trials = 0;      // rollouts tried by all line searches of the solve
+  int backward_passes = 0;         // run by the solve (the lockstep kernel: its group's)
   bool from_shifted = false;       // the first step was taken from the shifted plan
   double predicted_cost = std::numeric_limits<double>::quiet_NaN();  // ... and the cost its
                                    // quadratic model predicted for it (NaN: no prediction)

@@ -137,15 +137,22 @@ class DdpSolver {
     mu_ = 0.0;
     const bool from_shifted = shifted_ && settings_.linearise_at_shifted_trajectory;
     shifted_ = false;
-    if ((from_shifted && solve_from_shifted(x0)) || start_solve(x0)) {
+    passes_ = 0;
+    capped_ = false;
+    if ((from_shifted && solve_from_shifted(x0)) || start_rollout(x0)) {
       while (stats_.iterations < settings_.max_iterations && !converged_) {
+        if (!pass_allowed()) {
+          capped_ = true;
+          break;
+        }
         if (!iterate()) break;
       }
-      if (stats_.status == DdpStatus::kConverged && stats_.iterations >= settings_.max_iterations &&
-          !converged_) {
+      if (stats_.status == DdpStatus::kConverged && !converged_ &&
+          (stats_.iterations >= settings_.max_iterations || capped_)) {
         stats_.status = DdpStatus::kIterationCap;
       }
     }
+    stats_.backward_passes = passes_;
     stats_.cost = cost_;
     stats_.regularisation = mu_;
     stats_.solve_time_us =
@@ -158,6 +165,13 @@ class DdpSolver {
   // backward pass and one line search and returns false when the solve should stop
   // (converged, or no descent found).
   bool start_solve(const State& x0) {
+    passes_ = 0;
+    capped_ = false;
+    return start_rollout(x0);
+  }
+  // start_solve() without resetting the pass count: solve() counts the pass of a shifted
+  // step it did not keep.
+  bool start_rollout(const State& x0) {
     converged_ = false;
     stats_ = DdpStatistics{};
     recorded_costs_ = 0;
@@ -268,10 +282,15 @@ class DdpSolver {
   bool iterate() {
     problem_->terminal_cost_derivatives(current().xs[horizon_], current().data[horizon_], derivatives_[horizon_]);
     running_derivatives_ready_ = false;
-    // Backward pass, with Levenberg-Marquardt increases until Quu is positive definite.
+    // Backward pass, with Levenberg-Marquardt increases until Quu is positive definite
+    // (each retry a pass under max_backward_passes).
     while (!backward_pass()) {
       if (!increase_regularisation()) {
         stats_.status = DdpStatus::kNoDescent;
+        return false;
+      }
+      if (!pass_allowed()) {
+        capped_ = true;
         return false;
       }
     }
@@ -491,6 +510,7 @@ class DdpSolver {
   // no second-order dynamics terms). Returns false if some Quu + mu I is not positive
   // definite.
   bool backward_pass() {
+    ++passes_;
     Eigen::Matrix<double, nx, 1> vx = derivatives_[horizon_].lx;
     StateMatrix vxx = derivatives_[horizon_].lxx;
     dv1_ = 0.0;
@@ -690,6 +710,11 @@ class DdpSolver {
   Eigen::Matrix<double, nx, 1> vx0_ = Eigen::Matrix<double, nx, 1>::Zero();
   StateMatrix vxx0_ = StateMatrix::Zero();
   bool converged_ = false;
+  // Backward passes of this solve (the failed shifted step's included), and whether
+  // max_backward_passes stopped it.
+  int passes_ = 0;
+  bool capped_ = false;
+  bool pass_allowed() const { return settings_.max_backward_passes <= 0 || passes_ < settings_.max_backward_passes; }
   DdpStatistics stats_;
   std::array<double, kMaxRecordedCosts> costs_{};
   int recorded_costs_ = 0;

@@ -202,6 +202,7 @@ class Impl final : public Kernel {
     }
     int running = 0;
     int accepted = 0;
+    capped_ = 0;
     const int from_shifted = s.linearise_at_shifted_trajectory ? shifted : 0;
     if (from_shifted != 0) {
       accepted = solve_from_shifted(from_shifted);
@@ -216,6 +217,10 @@ class Impl final : public Kernel {
         if ((running >> l & 1) && stats_[l].iterations >= s.max_iterations) running &= ~(1 << l);
       }
       if (running == 0) break;
+      if (!pass_allowed()) {  // max_backward_passes: the group's work this tick is done
+        capped_ |= running;
+        break;
+      }
       running = iterate(running);
     }
     timespec end;
@@ -224,9 +229,11 @@ class Impl final : public Kernel {
     for (int l = 0; l < kLanes; ++l) {
       if (!(active >> l & 1)) continue;
       DdpStatistics& st = stats_[l];
-      if (st.status == DdpStatus::kConverged && st.iterations >= s.max_iterations && !converged_[l]) {
+      if (st.status == DdpStatus::kConverged && !converged_[l] &&
+          (st.iterations >= s.max_iterations || (capped_ >> l & 1))) {
         st.status = DdpStatus::kIterationCap;
       }
+      st.backward_passes = work_.backward_passes;
       st.cost = cost_[l];
       st.regularisation = mu_[l];
       st.solve_time_us = us;
@@ -1108,6 +1115,10 @@ class Impl final : public Kernel {
           pending &= ~(1 << l);
         }
       }
+      if (pending != 0 && !pass_allowed()) {  // no pass left for the retry
+        capped_ |= pending;
+        pending = 0;
+      }
     }
     int search = 0;
     const Lanes expected_full = -(dv1_ + dv2_);
@@ -1181,6 +1192,11 @@ class Impl final : public Kernel {
   Lanes cost_{}, dv1_{}, dv2_{}, gradient_{}, step_{};
   Lanes vx0_[4]{}, vxx0_[4][4]{};
   int valid_ = 0;
+  int capped_ = 0;  // lanes max_backward_passes stopped in the last solve
+  // DdpSolver::pass_allowed: the group's passes this tick against max_backward_passes.
+  bool pass_allowed() const {
+    return config_.settings.max_backward_passes <= 0 || work_.backward_passes < config_.settings.max_backward_passes;
+  }
   bool stiffness_tracked_ = true;  // some lane has a stiffness weight (load())
   bool x1_rate_weighted_ = true;   // some lane penalises x1' (load())
   bool smooth_[2] = {true, true};  // some lane has a smooth part on that control's barrier (load())
