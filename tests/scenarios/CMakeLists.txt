@@ -29,6 +29,13 @@ if(TARGET sotvsa_lua AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_compl
     add_dependencies(test_wholebody_allocation sotvsa_plugin_std sotvsa_plugin_simulation sotvsa_plugin_dynamics
       sotvsa_plugin_sot sotvsa_plugin_compliance sotvsa_plugin_vsa)
   endif()
+  # The same controller paced in real time: no page fault, no allocation in its steady state.
+  sotvsa_add_test(test_wholebody_paced_faults SOURCES test_wholebody_paced_faults.cpp
+    LIBS sotvsa_lua sotvsa_test_support)
+  if(TARGET test_wholebody_paced_faults)
+    add_dependencies(test_wholebody_paced_faults sotvsa_plugin_std sotvsa_plugin_simulation sotvsa_plugin_dynamics
+      sotvsa_plugin_sot sotvsa_plugin_compliance sotvsa_plugin_vsa)
+  endif()
 endif()
 
 # The soak (scripts/wholebody/soak.lua): balance with its compliance stage for one simulated
@@ -52,4 +59,14 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET 
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(scenarios.LiveBalanceIsTheSameInlineThreadedAndPaced PROPERTIES LABELS "scenarios;realtime"
     TIMEOUT 600)
+endif()
+
+# The 10 kHz group's compute per tick over the jump, with and without the bank's pass cap:
+# the jump recorded through the shell, its joint stage replayed alone (bench_jump_fast_tick.cpp).
+if(TARGET sotvsa_lua AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_vsa)
+  sotvsa_add_benchmark(bench_jump_fast_tick SOURCES bench_jump_fast_tick.cpp LIBS sotvsa_lua sotvsa_kernel)
+  if(TARGET bench_jump_fast_tick)
+    add_dependencies(bench_jump_fast_tick sotvsa_plugin_std sotvsa_plugin_simulation sotvsa_plugin_dynamics
+      sotvsa_plugin_sot sotvsa_plugin_compliance sotvsa_plugin_vsa)
+  endif()
 endif()

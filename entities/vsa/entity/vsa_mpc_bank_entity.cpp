@@ -291,6 +291,12 @@ private:
         solved(t);
         v.setConstant(1, static_cast<double>(bank_->group_work().backward_passes));
       });
+  Output<VectorXd>& group_rollouts_ = add_output<VectorXd>(
+      "group_rollouts", "rollouts of the lockstep groups this tick, summed (1); with group_passes, what max_passes "
+      "caps per group", [this](VectorXd& v, Tick t) {
+        solved(t);
+        v.setConstant(1, static_cast<double>(bank_->group_work().rollouts));
+      });
   Output<VectorXd>& faults_ = add_output<VectorXd>("faults", "1 where the joint's MPC holds a safe command (non-finite "
                                                    "input or failed solve), else 0 (N)", [this](VectorXd& v, Tick t) {
     per_joint(v, t, [](const VsaMpcOutput& o) { return o.fault ? 1.0 : 0.0; });

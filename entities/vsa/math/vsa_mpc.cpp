@@ -81,8 +81,8 @@ void VsaMpc::configure(const VsaMpcSettings& s) {
   }
   if (!(s.dt > 0)) throw std::invalid_argument("VsaMpc: dt must be > 0");
   if (s.max_iterations < 1) throw std::invalid_argument("VsaMpc: max_iterations must be >= 1");
-  if (s.max_backward_passes < 0)
-    throw std::invalid_argument("VsaMpc: max_backward_passes must be >= 0 (0: no cap)");
+  if (s.max_passes < 0)
+    throw std::invalid_argument("VsaMpc: max_passes must be >= 0 (0: no cap)");
   const VsaCostWeights& w = s.weights;
   if (!(w.torque >= 0 && w.terminal_torque >= 0 && w.stiffness >= 0 && w.terminal_stiffness >= 0 &&
         w.control.minCoeff() > 0 && w.velocity.minCoeff() >= 0 && w.torque_rate >= 0 && w.nominal_x2 >= 0 && w.barrier >= 0 &&
@@ -101,7 +101,7 @@ void VsaMpc::configure(const VsaMpcSettings& s) {
   problem_.set_nominal_x2(nominal);
   solver_.set_horizon(s.horizon);
   solver_.settings().max_iterations = s.max_iterations;
-  solver_.settings().max_backward_passes = s.max_backward_passes;
+  solver_.settings().max_passes = s.max_passes;
   solver_.settings().expected_decrease_tolerance = s.expected_decrease_tolerance;
   solver_.settings().relative_tolerance = s.relative_tolerance;
   solver_.settings().step_tolerance = s.step_tolerance;

@@ -11,6 +11,12 @@
 // a 4-wide vector as two SSE2 halves with twice the register pressure and is slower
 // than the scalar MPC, so kBest on an older CPU gives every joint a scalar VsaMpc;
 // kBaseline forces it (tests), kScalar forces scalar MPCs (comparisons).
+//
+// A bounded tick: VsaMpcSettings::max_passes caps each group's passes over the horizon
+// (backward passes and rollouts) per tick, so a tick costs at most lane_groups() x
+// max(max_passes, 5) passes (and as many per scalar joint), a count that keeps runs
+// bit-identical whatever the timing. A group of one joint under the cap is its scalar
+// MPC under it; in a group of four the lanes share the group's count.
 #pragma once
 
 #include "vsa/math/vsa_mpc_lanes.hpp"
@@ -39,7 +45,7 @@ class VsaMpcBank {
   void step(std::span<const VsaMpcInput> inputs);
   const VsaMpcOutput& output(int joint) const;
   // What the lockstep groups did in the last tick, summed over them (backward passes and
-  // rollouts of whole groups: a group runs until its last lane stops).
+  // rollouts of whole groups: a group runs until its last lane stops, or max_passes).
   lane_kernel::KernelWork group_work() const;
 
   void reset();

@@ -67,7 +67,7 @@ bool cpu_has_avx2_fma() {
 
 bool same_solver_settings(const VsaMpcSettings& a, const VsaMpcSettings& b) {
   return a.horizon == b.horizon && a.dt == b.dt && a.max_iterations == b.max_iterations &&
-         a.max_backward_passes == b.max_backward_passes &&
+         a.max_passes == b.max_passes &&
          a.step_tolerance == b.step_tolerance && a.expected_decrease_tolerance == b.expected_decrease_tolerance &&
          a.relative_tolerance == b.relative_tolerance && a.model_agreement_tolerance == b.model_agreement_tolerance &&
          a.linearise_at_shifted_trajectory == b.linearise_at_shifted_trajectory;

@@ -1,0 +1,320 @@
+// The 10 kHz group's compute per tick over the whole jump on VSAs, with and without the
+// MPC bank's pass cap (VsaMpcBank.max_passes): the bounded fast tick of issue 14.
+//
+// One idea: the joint stage (VsaMpcBank, VsaActuatorArray, the WholeBodySimulator, the
+// TorqueMetrics and their Selections, as hrp2.joint_stage builds it) has one input from
+// the slow stages, the 1 kHz torque references. So the jump is run once as the script
+// runs it (scripts/wholebody/jump.lua actuators=vsa, through the in-process shell, the
+// cap passed to hrp2.joint_stage), recording those references tick by tick; then a graph
+// of the joint stage alone, settled as the jump settles (hrp2.settle), is fed the
+// recording and ticked: the same run bit for bit (checked on every tick's 30 actuator
+// torques), without the whole-body solves that run inside today's single-rate tick.
+// Each tick is timed from the graph's tick hooks (its sinks, sample and commit); the
+// bank's own share is its solve_us.
+//
+//   build/bench/bench_jump_fast_tick --benchmark_repetitions=5
+//     --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true
+//
+// Counters (per repetition; the aggregates give their median): worst_us, p99_us,
+// p999_us, median_us (the tick's wall time), cpu_worst_us, cpu_p99_us, cpu_p999_us,
+// cpu_median_us (the ticking thread's CPU time: on a loaded machine, the compute without
+// the time other processes took the core), bank_worst_us, bank_p99_us (the bank's
+// solve_us, wall), worst_at_s (the simulated time of the tick with the worst wall time), identical (1: the replay was the jump bit for bit);
+// floor_worst_us, floor_p99_us, floor_p999_us, floor_worst_at_s (over the ticks, of each
+// tick's least wall time over the floor_of repetitions run so far: the last repetition's
+// is the estimate of the compute per tick on a loaded machine; its median is not);
+// from the recorded jump with that cap: torque_rms [N m], v_lift [m/s], flight_ms,
+// max_group_passes (the most passes, backward and rollouts, of one bank tick), load1 (the load average).
+#include "lua_shell.hpp"
+
+#include <sotvsa/kernel/entity.hpp>
+#include <sotvsa/kernel/factory.hpp>
+#include <sotvsa/kernel/graph.hpp>
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace {
+
+using Eigen::VectorXd;
+constexpr int kJoints = 30;
+constexpr long kWarmUp = 100;  // ticks (10 ms) after the joint stage is built
+
+struct Recording {
+  sotvsa::Tick start = -1;                // the first tick the joint stage ran
+  std::vector<VectorXd> tau_ref, tau;     // per tick: sot.tau (what the bank read), vsa.tau
+  std::map<std::string, double> figures;  // jump.metrics.csv
+  double max_group_passes = 0;
+  bool ok = false;  // the script ran to its end (it checks the flight, the landing, faults)
+};
+
+// The Lua wrapper that hands `max_passes` to hrp2.joint_stage (jump.lua has no option
+// for it): dofile of hrp2.lua returns the module with joint_stage wrapped.
+std::string cap_wrapper(int cap) {
+  return "local cap = " + std::to_string(cap) + R"(
+local real_dofile = dofile
+dofile = function(path, ...)
+  local m = real_dofile(path, ...)
+  if type(path) == "string" and path:match("wholebody/hrp2%.lua$") then
+    local joint_stage = m.joint_stage
+    m.joint_stage = function(robot, tau_ref, seconds, options)
+      options = options or {}
+      options.max_passes = cap
+      return joint_stage(robot, tau_ref, seconds, options)
+    end
+  end
+  return m
+end)";
+}
+
+const VectorXd& cached(sotvsa::Graph& g, const char* entity, const char* signal) {
+  return static_cast<const sotvsa::Output<VectorXd>*>(g.find(entity)->find_signal(signal))->cached();
+}
+
+struct RecordHooks {
+  sotvsa::Graph* graph = nullptr;
+  Recording* rec = nullptr;
+  static void before(void*, sotvsa::Tick) noexcept {}
+  static void after(void* self, sotvsa::Tick t) noexcept {
+    auto& h = *static_cast<RecordHooks*>(self);
+    if (h.rec->start < 0) {
+      if (!h.graph->find("bank")) return;
+      h.rec->start = t;
+    }
+    h.rec->tau_ref.push_back(cached(*h.graph, "sot", "tau"));
+    h.rec->tau.push_back(cached(*h.graph, "vsa", "tau"));
+    // Not read by the jump's graph: computed here (the tick's solve is done, cached).
+    const auto passes = std::get<VectorXd>(h.graph->signal("bank.group_passes").value_at(t));
+    const auto rollouts = std::get<VectorXd>(h.graph->signal("bank.group_rollouts").value_at(t));
+    h.rec->max_group_passes = std::max(h.rec->max_group_passes, passes[0] + rollouts[0]);
+  }
+};
+
+std::map<std::string, double> read_figures(const std::string& path) {
+  std::map<std::string, double> figures;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::string name, value;
+    std::getline(row, name, ',');
+    std::getline(row, value, ',');
+    if (!value.empty()) figures[name] = std::strtod(value.c_str(), nullptr);
+  }
+  return figures;
+}
+
+const Recording& recording(int cap) {
+  static std::map<int, Recording> recordings;
+  if (auto it = recordings.find(cap); it != recordings.end()) return it->second;
+  std::filesystem::current_path(SOTVSA_SOURCE_DIR);
+  Recording rec;
+  sotvsa::Graph graph;
+  sotvsa::LuaShell shell(graph);
+  RecordHooks hooks{&graph, &rec};
+  graph.set_tick_hooks({&RecordHooks::before, &RecordHooks::after, &hooks});
+  const std::string out = (std::filesystem::temp_directory_path() / ("bench_jump_fast_tick_" + std::to_string(cap))).string();
+  rec.ok = shell.run_chunk(cap_wrapper(cap)) && shell.run_file("scripts/wholebody/jump.lua", {out, "actuators=vsa"});
+  graph.set_tick_hooks({});
+  rec.figures = read_figures(out + "/jump.metrics.csv");
+  return recordings[cap] = std::move(rec);
+}
+
+// The recorded references, from the recording's first tick on (held past its end).
+const Recording* g_replaying = nullptr;
+// Per cap: each tick's least wall time over the repetitions so far, and their count.
+std::map<int, std::vector<double>> g_floor;
+std::map<int, int> g_repetitions;
+
+class TorqueReplay final : public sotvsa::Entity {
+ public:
+  TorqueReplay(sotvsa::Graph& g, std::string name)
+      : Entity(g, std::move(name), "TorqueReplay", "the recorded torque references of a jump, tick by tick") {
+    out_.set_time_dependent(true);
+    out_.set_shape({kJoints, 1});
+  }
+
+ private:
+  sotvsa::Output<VectorXd>& out_ = add_output<VectorXd>("out", "tau_ref (30) recorded at this tick", [](VectorXd& v, sotvsa::Tick t) {
+    const Recording& r = *g_replaying;
+    const auto i = static_cast<std::size_t>(std::clamp<sotvsa::Tick>(t - r.start, 0, static_cast<sotvsa::Tick>(r.tau_ref.size()) - 1));
+    v = r.tau_ref[i];
+  });
+};
+
+double now_us(clockid_t clock = CLOCK_MONOTONIC) {
+  timespec ts;
+  clock_gettime(clock, &ts);
+  return 1e6 * static_cast<double>(ts.tv_sec) + 1e-3 * static_cast<double>(ts.tv_nsec);
+}
+
+struct ReplayHooks {
+  sotvsa::Graph* graph = nullptr;
+  const Recording* rec = nullptr;
+  std::vector<double> tick_us, cpu_us, bank_us;  // reserved for the whole replay
+  long mismatches = 0;
+  double t0 = 0, c0 = 0;
+  static void before(void* self, sotvsa::Tick) noexcept {
+    auto& h = *static_cast<ReplayHooks*>(self);
+    h.c0 = now_us(CLOCK_THREAD_CPUTIME_ID);
+    h.t0 = now_us();
+  }
+  static void after(void* self, sotvsa::Tick t) noexcept {
+    auto& h = *static_cast<ReplayHooks*>(self);
+    const double us = now_us() - h.t0;
+    h.cpu_us.push_back(now_us(CLOCK_THREAD_CPUTIME_ID) - h.c0);
+    h.tick_us.push_back(us);
+    const VectorXd& solve_us = cached(*h.graph, "bank", "solve_us");  // read by the TorqueMetrics
+    h.bank_us.push_back(solve_us.size() == 1 ? solve_us[0] : -1.0);
+    const VectorXd& tau = cached(*h.graph, "vsa", "tau");
+    const VectorXd& want = h.rec->tau[static_cast<std::size_t>(t - h.rec->start)];
+    const bool differs = std::memcmp(tau.data(), want.data(), sizeof(double) * kJoints) != 0;
+    if (differs && h.mismatches == 0 && std::getenv("BENCH_DEBUG"))
+      std::fprintf(stderr, "first mismatch at tick %ld (%ld after start): %.17g vs %.17g\n", static_cast<long>(t),
+                   static_cast<long>(t - h.rec->start), tau[0], want[0]);
+    h.mismatches += differs;
+  }
+};
+
+double percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
+  return v[std::min(i, v.size() - 1)];
+}
+
+void BM_JumpJointStageTick(benchmark::State& state) {
+  static const bool registered = [] {
+    sotvsa::EntityFactory::instance().add<TorqueReplay>("TorqueReplay", "a jump's recorded torque references");
+    return true;
+  }();
+  (void)registered;
+  const int cap = static_cast<int>(state.range(0));
+  const Recording& rec = recording(cap);
+  if (!rec.ok) {
+    state.SkipWithError(("the jump with max_passes = " + std::to_string(cap) + " failed (its error is above)").c_str());
+    for (auto _ : state) {
+    }
+    return;
+  }
+  g_replaying = &rec;
+  const auto ticks = static_cast<sotvsa::Tick>(rec.tau.size());
+  double worst = 0, p99 = 0, p999 = 0, median = 0, bank_worst = 0, bank_p99 = 0, worst_at = 0;
+  double cpu_worst = 0, cpu_p99 = 0, cpu_p999 = 0, cpu_median = 0;
+  double floor_worst = 0, floor_p99 = 0, floor_p999 = 0, floor_worst_at = 0;
+  long mismatches = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto graph = std::make_unique<sotvsa::Graph>();
+    {
+      sotvsa::LuaShell shell(*graph);
+      const std::string build = R"(
+dt(1e-4)
+for _, p in ipairs{"std", "simulation", "dynamics", "sot", "compliance", "vsa"} do load_plugin(p) end
+local hrp2 = dofile("scripts/wholebody/hrp2.lua")
+local robot = hrp2.settle{"r_sole", "l_sole", "chest", "waist"}
+local replay = new("TorqueReplay", "replay")  -- no period: jump.lua's phases switch mid-period
+hrp2.joint_stage(robot, replay.out, 6.0, {max_passes = )" + std::to_string(cap) + "})";
+      if (!shell.run_chunk(build)) {
+        state.SkipWithError("building the replay failed (its error is above)");
+        return;
+      }
+      if (graph->now() != rec.start) {
+        state.SkipWithError("the replay's joint stage starts at another tick than the jump's");
+        return;
+      }
+      ReplayHooks hooks;
+      hooks.graph = graph.get();
+      hooks.rec = &rec;
+      hooks.tick_us.reserve(static_cast<std::size_t>(ticks));
+      hooks.cpu_us.reserve(static_cast<std::size_t>(ticks));
+      hooks.bank_us.reserve(static_cast<std::size_t>(ticks));
+      graph->set_tick_hooks({&ReplayHooks::before, &ReplayHooks::after, &hooks});
+      state.ResumeTiming();
+      graph->run(ticks);
+      state.PauseTiming();
+      graph->set_tick_hooks({});
+      // The first ticks after the stage was built size its outputs (first computes):
+      // left out, as the real-time tests leave them out.
+      for (auto* v : {&hooks.tick_us, &hooks.cpu_us, &hooks.bank_us}) v->erase(v->begin(), v->begin() + kWarmUp);
+      const sotvsa::Tick first = rec.start + kWarmUp;
+      const auto at = std::max_element(hooks.tick_us.begin(), hooks.tick_us.end());
+      worst = *at;
+      worst_at = static_cast<double>(first + (at - hooks.tick_us.begin())) * 1e-4;
+      p99 = percentile(hooks.tick_us, 0.99);
+      p999 = percentile(hooks.tick_us, 0.999);
+      median = percentile(hooks.tick_us, 0.5);
+      bank_worst = *std::max_element(hooks.bank_us.begin(), hooks.bank_us.end());
+      bank_p99 = percentile(hooks.bank_us, 0.99);
+      mismatches = hooks.mismatches;
+      cpu_worst = *std::max_element(hooks.cpu_us.begin(), hooks.cpu_us.end());
+      cpu_p99 = percentile(hooks.cpu_us, 0.99);
+      cpu_p999 = percentile(hooks.cpu_us, 0.999);
+      cpu_median = percentile(hooks.cpu_us, 0.5);
+      // Every repetition does the same work tick by tick (the replay is the same run),
+      // so what one tick took at least over the repetitions is its compute, without the
+      // preemptions, interrupts and hypervisor steals of a loaded machine.
+      std::vector<double>& floor = g_floor[cap];
+      if (floor.empty()) floor.assign(hooks.tick_us.size(), 1e300);
+      for (std::size_t i = 0; i < floor.size() && i < hooks.tick_us.size(); ++i)
+        floor[i] = std::min(floor[i], hooks.tick_us[i]);
+      const auto floor_at = std::max_element(floor.begin(), floor.end());
+      floor_worst = *floor_at;
+      floor_worst_at = static_cast<double>(first + (floor_at - floor.begin())) * 1e-4;
+      floor_p99 = percentile(floor, 0.99);
+      floor_p999 = percentile(floor, 0.999);
+      ++g_repetitions[cap];
+      if (const char* dump = std::getenv("BENCH_DUMP")) {  // per-tick times, for a look at where
+        std::ofstream f(std::string(dump) + "_" + std::to_string(cap) + ".csv");
+        f << "time,wall_us,cpu_us,bank_us,floor_us\n";
+        for (std::size_t i = 0; i < hooks.tick_us.size(); ++i)
+          f << static_cast<double>(first + static_cast<sotvsa::Tick>(i)) * 1e-4 << ',' << hooks.tick_us[i] << ','
+            << hooks.cpu_us[i] << ',' << hooks.bank_us[i] << ',' << floor[i] << '\n';
+      }
+    }
+    graph.reset();
+    state.ResumeTiming();
+  }
+  double load[1] = {0};
+  getloadavg(load, 1);
+  state.counters["worst_us"] = worst;
+  state.counters["p99_us"] = p99;
+  state.counters["p999_us"] = p999;
+  state.counters["median_us"] = median;
+  state.counters["floor_worst_us"] = floor_worst;
+  state.counters["floor_p99_us"] = floor_p99;
+  state.counters["floor_p999_us"] = floor_p999;
+  state.counters["floor_worst_at_s"] = floor_worst_at;
+  state.counters["floor_of"] = g_repetitions[cap];
+  state.counters["cpu_worst_us"] = cpu_worst;
+  state.counters["cpu_p99_us"] = cpu_p99;
+  state.counters["cpu_p999_us"] = cpu_p999;
+  state.counters["cpu_median_us"] = cpu_median;
+  state.counters["bank_worst_us"] = bank_worst;
+  state.counters["bank_p99_us"] = bank_p99;
+  state.counters["worst_at_s"] = worst_at;
+  state.counters["identical"] = mismatches == 0 ? 1.0 : 0.0;
+  state.counters["torque_rms"] = rec.figures.count("torque_rms") ? rec.figures.at("torque_rms") : -1;
+  state.counters["v_lift"] = rec.figures.count("v_lift") ? rec.figures.at("v_lift") : -1;
+  state.counters["flight_ms"] = rec.figures.count("flight_time") ? 1e3 * rec.figures.at("flight_time") : -1;
+  state.counters["max_group_passes"] = rec.max_group_passes;
+  state.counters["load1"] = load[0];
+  state.SetLabel("max_passes " + std::to_string(cap) + (mismatches ? ": REPLAY DIFFERS" : ""));
+}
+BENCHMARK(BM_JumpJointStageTick)->ArgName("max_passes")->Arg(0)->Arg(3)->Arg(4)->Arg(6)->Arg(8)->Arg(12)
+    ->Iterations(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
