@@ -196,8 +196,8 @@ function hrp2.joint_stage(robot, tau_ref, seconds, options)
   unplug(robot.tau)
   plug(vsa.tau, robot.tau)
   local bank = new("VsaMpcBank", "bank", {models = table.concat(models, " ")})
-  -- max_passes: the cap on each lane group's DDP passes (backward passes and rollouts)
-  -- per tick, a bounded fast tick (VsaMpcBank.max_passes); nil or 0: no cap (the goldens')
+  -- max_passes: the cap on each lane group's DDP backward passes per tick, a bounded
+  -- fast tick (VsaMpcBank.max_passes); nil or 0: no cap (the regression goldens' setting)
   if options.max_passes ~= nil then
     if math.type(options.max_passes) ~= "integer" or options.max_passes < 0 then
       error("hrp2.joint_stage: max_passes must be an integer >= 0 (0: no cap), got " .. tostring(options.max_passes), 2)

@@ -24,7 +24,8 @@
 // tick's least wall time over the floor_of repetitions run so far: the last repetition's
 // is the estimate of the compute per tick on a loaded machine; its median is not);
 // from the recorded jump with that cap: torque_rms [N m], v_lift [m/s], flight_ms,
-// max_group_passes (the most passes, backward and rollouts, of one bank tick), load1 (the load average).
+// max_group_passes, max_group_rollouts (the most backward passes, rollouts of one bank
+// tick), load1 (the load average).
 #include "lua_shell.hpp"
 
 #include <sotvsa/kernel/entity.hpp>
@@ -57,7 +58,7 @@ struct Recording {
   sotvsa::Tick start = -1;                // the first tick the joint stage ran
   std::vector<VectorXd> tau_ref, tau;     // per tick: sot.tau (what the bank read), vsa.tau
   std::map<std::string, double> figures;  // jump.metrics.csv
-  double max_group_passes = 0;
+  double max_group_passes = 0, max_group_rollouts = 0;
   bool ok = false;  // the script ran to its end (it checks the flight, the landing, faults)
 };
 
@@ -99,7 +100,8 @@ struct RecordHooks {
     // Not read by the jump's graph: computed here (the tick's solve is done, cached).
     const auto passes = std::get<VectorXd>(h.graph->signal("bank.group_passes").value_at(t));
     const auto rollouts = std::get<VectorXd>(h.graph->signal("bank.group_rollouts").value_at(t));
-    h.rec->max_group_passes = std::max(h.rec->max_group_passes, passes[0] + rollouts[0]);
+    h.rec->max_group_passes = std::max(h.rec->max_group_passes, passes[0]);
+    h.rec->max_group_rollouts = std::max(h.rec->max_group_rollouts, rollouts[0]);
   }
 };
 
@@ -311,10 +313,11 @@ hrp2.joint_stage(robot, replay.out, 6.0, {max_passes = )" + std::to_string(cap) 
   state.counters["v_lift"] = rec.figures.count("v_lift") ? rec.figures.at("v_lift") : -1;
   state.counters["flight_ms"] = rec.figures.count("flight_time") ? 1e3 * rec.figures.at("flight_time") : -1;
   state.counters["max_group_passes"] = rec.max_group_passes;
+  state.counters["max_group_rollouts"] = rec.max_group_rollouts;
   state.counters["load1"] = load[0];
   state.SetLabel("max_passes " + std::to_string(cap) + (mismatches ? ": REPLAY DIFFERS" : ""));
 }
-BENCHMARK(BM_JumpJointStageTick)->ArgName("max_passes")->Arg(0)->Arg(3)->Arg(4)->Arg(6)->Arg(8)->Arg(12)
+BENCHMARK(BM_JumpJointStageTick)->ArgName("max_passes")->Arg(0)->Arg(2)->Arg(3)->Arg(4)->Arg(6)
     ->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace

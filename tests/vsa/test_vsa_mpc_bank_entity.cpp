@@ -317,8 +317,8 @@ TEST(VsaMpcBankEntity, ASteadyTickAllocatesNothing) {
   EXPECT_EQ(sotvsa::test::allocations_during([&] { for (int i = 0; i < 200; ++i) g.step(); }), 0);
 }
 
-// The bounded tick from the graph: max_passes caps each lane group's passes per tick
-// (group_passes + group_rollouts sum them over the groups), on the bank and on a VsaMpc; a
+// The bounded tick from the graph: max_passes caps each lane group's backward passes per
+// tick (group_passes sums them over the groups), on the bank and on a VsaMpc alike; a
 // value out of range is refused, naming the parameter, and the old value stays.
 TEST(VsaMpcBankEntity, MaxPassesCapsTheBanksPassesPerTickAndRefusesABadValue) {
   const auto worst_passes = [](int cap) {
@@ -326,23 +326,21 @@ TEST(VsaMpcBankEntity, MaxPassesCapsTheBanksPassesPerTickAndRefusesABadValue) {
     Graph& g = loop.g;
     if (cap > 0) g.find("bank")->set_parameter("max_passes", Value(std::int64_t{cap}));
     g.add_sink(g.signal("bank.group_passes"));
-    g.add_sink(g.signal("bank.group_rollouts"));
     double worst = 0.0;
     bool faulted = false;
     for (int i = 0; i < 1500; ++i) {
       g.step();
-      worst = std::max(worst, std::get<VectorXd>(g.signal("bank.group_passes").value_at(g.now() - 1))[0] +
-                                  std::get<VectorXd>(g.signal("bank.group_rollouts").value_at(g.now() - 1))[0]);
+      worst = std::max(worst, std::get<VectorXd>(g.signal("bank.group_passes").value_at(g.now() - 1))[0]);
       faulted = faulted || std::get<bool>(g.signal("bank.fault").value_at(g.now() - 1));
     }
     EXPECT_FALSE(faulted) << "cap " << cap;
     return worst;
   };
-  const double free = worst_passes(0), capped = worst_passes(6);
+  const double free = worst_passes(0), capped = worst_passes(1);
   const int groups = 2;  // 3 AwAS, 2 MACCEPA: one group each
-  std::printf("    the bank's passes per tick at most: %.0f uncapped, %.0f with max_passes = 6\n", free, capped);
-  EXPECT_GT(free, groups * 6);
-  EXPECT_LE(capped, groups * 6);
+  std::printf("    the bank's passes per tick at most: %.0f uncapped, %.0f with max_passes = 1\n", free, capped);
+  EXPECT_GT(free, groups);
+  EXPECT_LE(capped, groups * 1);
 
   BankLoop loop;
   Entity& bank = *loop.g.find("bank");

@@ -555,15 +555,14 @@ TEST(VsaMpcBank, GroupsJointsByLawAndEachJointIsItsScalarMpc) {
 // ---- The bounded tick: max_passes ----
 
 // A lane group of one joint under the pass cap counts the passes its scalar MPC counts
-// (backward passes, the retries with more regularisation and a refused shifted step's
-// included, and rollouts), so it stops where the scalar MPC stops: it is that MPC,
-// capped.
+// (one per backward pass, the retries with more regularisation and a refused shifted
+// step included), so it stops where the scalar MPC stops: it is that MPC, capped.
 TEST(VsaMpcLanes, AOneJointGroupUnderThePassCapIsTheScalarMpcUnderIt) {
   Models m;
   Scenario sc;
   sc.ticks = 1500;
-  sc.amplitude = 30.0;   // steps that take many passes
-  sc.max_passes = 6;     // ... cut at 6
+  sc.amplitude = 30.0;           // steps that take several passes
+  sc.max_passes = 2;    // ... and are cut at 2
   for (const ActuatorModel* model : {static_cast<const ActuatorModel*>(&m.awas[1]),
                                      static_cast<const ActuatorModel*>(&m.maccepa[1])}) {
     const Comparison c = compare({model}, LaneInstructionSet::kBaseline, sc);
@@ -583,7 +582,7 @@ namespace {
 struct BankRun {
   std::vector<double> commands;       // motor_accel of every joint, tick after tick
   int max_group_passes = 0;           // the most one group (or scalar joint) took in a tick
-  int max_bank_passes = 0;            // the most of VsaMpcBank::group_work in a tick
+  int max_bank_passes = 0;            // the most VsaMpcBank::group_work took in a tick
   int capped = 0, faults = 0;         // joint-ticks stopped by a cap, faulted
   int groups = 0;
 };
@@ -616,10 +615,10 @@ BankRun run_bank(LaneInstructionSet isa, int max_passes, int ticks = 1200) {
       inputs[j].torque_ref = ((tick + 23 * j) % 300 < 150 ? 25.0 : -8.0) * (1.0 - 0.05 * j);
     }
     bank.step(inputs);
-    r.max_bank_passes = std::max(r.max_bank_passes, bank.group_work().backward_passes + bank.group_work().rollouts);
+    r.max_bank_passes = std::max(r.max_bank_passes, bank.group_work().backward_passes);
     for (int j = 0; j < n; ++j) {
       const VsaMpcOutput& o = bank.output(j);
-      r.max_group_passes = std::max(r.max_group_passes, o.stats.passes);
+      r.max_group_passes = std::max(r.max_group_passes, o.stats.backward_passes);
       r.capped += o.stats.status == DdpStatus::kIterationCap;
       r.faults += o.fault;
       r.commands.push_back(o.motor_accel[0]);
@@ -636,24 +635,19 @@ const char* name_of(LaneInstructionSet isa) {
 
 }  // namespace
 
-// At most max_passes passes per group and tick; below 5 the first step (a shifted step,
-// and if it is refused a fresh start's rollouts: up to 5 passes) is still taken.
 TEST(VsaMpcBank, APassCapIsHonouredInEveryTickAndOnEveryPath) {
   for (const LaneInstructionSet isa : {LaneInstructionSet::kBest, LaneInstructionSet::kBaseline,
                                        LaneInstructionSet::kScalar}) {
     const BankRun free = run_bank(isa, 0);
-    EXPECT_GT(free.max_group_passes, 8) << name_of(isa) << ": the scenario never needs more than the caps";
-    for (const int cap : {2, 8}) {
-      const BankRun capped = run_bank(isa, cap);
-      const int bound = std::max(cap, 5);
-      std::printf("    %s: uncapped at most %d passes per group, %d per bank tick; capped at %d: %d, %d (%d "
-                  "joint-ticks capped)\n", name_of(isa), free.max_group_passes, free.max_bank_passes, cap,
-                  capped.max_group_passes, capped.max_bank_passes, capped.capped);
-      EXPECT_LE(capped.max_group_passes, bound) << name_of(isa) << " cap " << cap;
-      EXPECT_LE(capped.max_bank_passes, bound * capped.groups) << name_of(isa) << " cap " << cap;
-      EXPECT_GT(capped.capped, 0) << name_of(isa) << " cap " << cap;
-      EXPECT_EQ(capped.faults, 0) << name_of(isa) << " cap " << cap << ": a capped solve keeps a usable plan";
-    }
+    const BankRun capped = run_bank(isa, 2);
+    std::printf("    %s: uncapped at most %d passes per group, %d per bank tick; capped at 2: %d, %d (%d "
+                "joint-ticks capped)\n", name_of(isa), free.max_group_passes, free.max_bank_passes,
+                capped.max_group_passes, capped.max_bank_passes, capped.capped);
+    EXPECT_GT(free.max_group_passes, 2) << name_of(isa) << ": the scenario never needs more than the cap";
+    EXPECT_LE(capped.max_group_passes, 2) << name_of(isa);
+    EXPECT_LE(capped.max_bank_passes, 2 * capped.groups) << name_of(isa);
+    EXPECT_GT(capped.capped, 0) << name_of(isa);
+    EXPECT_EQ(capped.faults, 0) << name_of(isa) << ": a capped solve keeps a usable plan";
   }
 }
 
@@ -668,8 +662,10 @@ TEST(VsaMpcBank, ACapAboveWhatEveryTickTookGivesTheUncappedRunBitForBit) {
     for (std::size_t i = 0; i < free.commands.size(); ++i)
       differing += std::memcmp(&at.commands[i], &free.commands[i], sizeof(double)) != 0;
     EXPECT_EQ(differing, 0) << name_of(isa) << ": commands differ from the uncapped run";
-    // A cap that binds does change the run (so the comparison above can fail).
-    const BankRun below = run_bank(isa, 6);
+    // A cap that binds does change the run (so the comparison above can fail). (One pass
+    // below the maximum need not: the last pass of the longest tick may be a retry that
+    // changes nothing.)
+    const BankRun below = run_bank(isa, 3);
     EXPECT_GT(below.capped, free.capped) << name_of(isa);
     EXPECT_NE(std::memcmp(below.commands.data(), free.commands.data(), free.commands.size() * sizeof(double)), 0)
         << name_of(isa);

@@ -20,16 +20,16 @@ MpcTuningEntity::MpcTuningEntity(Graph& g, std::string name, std::string class_n
                   if (n < 1) throw Error("max_iterations must be >= 1", where + "max_iterations");
                 }, [this] { configure(); });
   add_parameter("max_passes", max_passes_,
-                "DDP passes over the horizon (backward passes and rollouts) per tick at most, 0: no cap (the "
-                "default); the first step is always taken (up to 5 passes). A count, not a time, so a run's result "
-                "does not depend on timing. In VsaMpcBank it caps each lane group: see group_passes and "
-                "group_rollouts. A capped solve keeps its last accepted plan",
+                "DDP backward passes per tick at most (each with its line search), 0: no cap (the default). A "
+                "count, not a time, so a run's result does not depend on timing. In VsaMpcBank it caps each lane "
+                "group: the bank's tick runs at most lane groups x max_passes passes (see group_passes); a capped "
+                "solve keeps its last accepted plan",
                 [where](const std::int64_t& n) {
                   if (n < 0 || n > 1000000)
                     throw Error("max_passes must be in [0, 1000000] (0: no cap), got " + std::to_string(n),
                                 where + "max_passes",
-                                "give the passes a tick may take, e.g. 8 (scripts/wholebody/hrp2.lua: joint_stage's "
-                                "max_passes)");
+                                "give the backward passes a tick may take, e.g. 2 (scripts/wholebody/hrp2.lua: "
+                                "joint_stage's max_passes)");
                 }, [this] { configure(); });
   add_parameter("bandwidth", bandwidth_, "closed-loop bandwidth the default weights are sized for [rad/s]",
                 [where](const double& b) {

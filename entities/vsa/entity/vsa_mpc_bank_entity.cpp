@@ -292,8 +292,8 @@ private:
         v.setConstant(1, static_cast<double>(bank_->group_work().backward_passes));
       });
   Output<VectorXd>& group_rollouts_ = add_output<VectorXd>(
-      "group_rollouts", "rollouts of the lockstep groups this tick, summed (1); with group_passes, what max_passes "
-      "caps per group", [this](VectorXd& v, Tick t) {
+      "group_rollouts", "rollouts of the lockstep groups this tick, summed (1): the line searches' trials, at most "
+      "max_line_search_steps per backward pass, so max_passes bounds them too", [this](VectorXd& v, Tick t) {
         solved(t);
         v.setConstant(1, static_cast<double>(bank_->group_work().rollouts));
       });

@@ -9,14 +9,14 @@ namespace sotvsa::vsa {
 struct DdpSettings {
   int max_iterations = 50;          // the paper's cap
   // A cap on the work of one solve, for a bounded real-time tick: at most this many
-  // passes over the horizon, backward passes and rollouts counted alike (a backward pass
-  // retried with more regularisation, each line-search trial), 0 = no cap. The first
-  // step is always taken, whatever the cap: from the shifted plan a backward pass and a
-  // rollout, and if that step is refused the rollouts of a fresh start (1 to 3), so a
-  // solve takes at most max(cap, 5) passes; after it, the solve stops before a pass past
-  // the cap and keeps its last accepted plan (status kIterationCap). The lockstep kernel
-  // counts its group's passes (vsa_lane_kernel.hpp). A count, not a time: the result
-  // does not depend on timing.
+  // backward passes (each followed by at most max_line_search_steps rollouts; a pass
+  // retried with more regularisation counts again), 0 = no cap. Unlike max_iterations
+  // it bounds the retries too, and it counts the lockstep kernel's passes per group of
+  // lanes (vsa_lane_kernel.hpp). A solve stopped by it keeps its last accepted plan
+  // (status kIterationCap). A count, not a time: the result does not depend on timing.
+  // (Counting the rollouts too cut line searches short: on the jump, a cap of 12 such
+  // passes per group cost as much time per tick as 2 backward passes, and tracked worse:
+  // 3.10 against 2.15 N m RMS; 8 and less made the robot fall.)
   int max_passes = 0;
   // Converged when the expected decrease of a full step is below
   // expected_decrease_tolerance + relative_tolerance * cost [cost units].
@@ -64,8 +64,7 @@ struct DdpStatistics {
   double regularisation = 0.0;
   double last_step = 0.0;          // line-search step alpha of the last accepted iteration
   int line_search_trials = 0;      // rollouts tried by all line searches of the solve
-  int passes = 0;                  // backward passes and rollouts of the solve (the
-                                   // lockstep kernel: its group's), max_passes' count
+  int backward_passes = 0;         // run by the solve (the lockstep kernel: its group's)
   bool from_shifted = false;       // the first step was taken from the shifted plan
   double predicted_cost = std::numeric_limits<double>::quiet_NaN();  // ... and the cost its
                                    // quadratic model predicted for it (NaN: no prediction)

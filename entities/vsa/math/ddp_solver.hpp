@@ -152,7 +152,7 @@ class DdpSolver {
         stats_.status = DdpStatus::kIterationCap;
       }
     }
-    stats_.passes = passes_;
+    stats_.backward_passes = passes_;
     stats_.cost = cost_;
     stats_.regularisation = mu_;
     stats_.solve_time_us =
@@ -304,10 +304,6 @@ class DdpSolver {
     }
     double alpha = 1.0;
     for (int step = 0; step < settings_.max_line_search_steps; ++step, alpha *= 0.5) {
-      if (!pass_allowed()) {  // no rollout left: no step this iteration, the plan stays
-        capped_ = true;
-        return false;
-      }
       const double trial_cost = rollout_closed_loop(alpha);
       ++stats_.line_search_trials;
       const double expected = -(alpha * dv1_ + alpha * alpha * dv2_);
@@ -361,7 +357,6 @@ class DdpSolver {
   };
 
   double rollout_open_loop(Trajectory& traj) const {
-    ++passes_;
     auto& xs = traj.xs;
     auto& us = traj.us;
     auto& data = traj.data;
@@ -375,7 +370,6 @@ class DdpSolver {
   }
 
   double rollout_fallback(Trajectory& traj) const {
-    ++passes_;
     double total = 0.0;
     for (int t = 0; t < horizon_; ++t) {
       traj.us[t] = problem_->fallback_control(t, traj.xs[t]);
@@ -390,7 +384,6 @@ class DdpSolver {
   // infinite (or NaN) cost: the rest of the rollout cannot save it.
   double rollout_closed_loop(double alpha) { return rollout_closed_loop(alpha, current().xs[0]); }
   double rollout_closed_loop(double alpha, const State& x0) {
-    ++passes_;
     const Trajectory& cur = current();
     Trajectory& tr = trial();
     double total = 0.0;
@@ -717,9 +710,9 @@ class DdpSolver {
   Eigen::Matrix<double, nx, 1> vx0_ = Eigen::Matrix<double, nx, 1>::Zero();
   StateMatrix vxx0_ = StateMatrix::Zero();
   bool converged_ = false;
-  // Passes over the horizon (backward passes, rollouts) of this solve, a refused shifted
-  // step's included, and whether max_passes stopped it.
-  mutable int passes_ = 0;
+  // Backward passes of this solve (the failed shifted step's included), and whether
+  // max_passes stopped it.
+  int passes_ = 0;
   bool capped_ = false;
   bool pass_allowed() const { return settings_.max_passes <= 0 || passes_ < settings_.max_passes; }
   DdpStatistics stats_;

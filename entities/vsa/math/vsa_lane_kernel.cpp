@@ -233,7 +233,7 @@ class Impl final : public Kernel {
           (st.iterations >= s.max_iterations || (capped_ >> l & 1))) {
         st.status = DdpStatus::kIterationCap;
       }
-      st.passes = work_.backward_passes + work_.rollouts;
+      st.backward_passes = work_.backward_passes;
       st.cost = cost_[l];
       st.regularisation = mu_[l];
       st.solve_time_us = us;
@@ -1140,12 +1140,6 @@ class Impl final : public Kernel {
     int go_on = search;
     double alpha = 1.0;
     for (int step = 0; step < s.max_line_search_steps && search != 0; ++step, alpha *= 0.5) {
-      if (!pass_allowed()) {  // no rollout left: these lanes take no step, their plans stay
-        capped_ |= search;
-        go_on &= ~search;
-        search = 0;
-        break;
-      }
       const Lanes trial = rollout_closed(alpha);
       const Lanes expected = -(alpha * dv1_ + alpha * alpha * dv2_);
       const Lanes gained = cost_ - trial;
@@ -1201,7 +1195,7 @@ class Impl final : public Kernel {
   int capped_ = 0;  // lanes max_passes stopped in the last solve
   // DdpSolver::pass_allowed: the group's passes this tick against max_passes.
   bool pass_allowed() const {
-    return config_.settings.max_passes <= 0 || work_.backward_passes + work_.rollouts < config_.settings.max_passes;
+    return config_.settings.max_passes <= 0 || work_.backward_passes < config_.settings.max_passes;
   }
   bool stiffness_tracked_ = true;  // some lane has a stiffness weight (load())
   bool x1_rate_weighted_ = true;   // some lane penalises x1' (load())

@@ -41,9 +41,8 @@ namespace sotvsa::vsa {
 struct VsaMpcSettings {
   int horizon = 25;                 // samples (2.5 ms at 10 kHz)
   int max_iterations = 50;          // DDP cap per tick (paper)
-  // DDP passes over the horizon (backward passes, rollouts) per tick at most, 0 = no
-  // cap (DdpSettings::max_passes): a bounded tick. In VsaMpcLanes / VsaMpcBank it caps
-  // each lane group's passes.
+  // DDP backward passes per tick at most, 0 = no cap (DdpSettings::max_passes): a
+  // bounded tick. In VsaMpcLanes / VsaMpcBank it caps each lane group's passes.
   int max_passes = 0;
   double dt = 1e-4;                 // [s]
   // Stop when the Newton step is below 1e-2 of the acceleration limits (20 rad/s^2 on

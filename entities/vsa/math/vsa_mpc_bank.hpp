@@ -12,11 +12,11 @@
 // than the scalar MPC, so kBest on an older CPU gives every joint a scalar VsaMpc;
 // kBaseline forces it (tests), kScalar forces scalar MPCs (comparisons).
 //
-// A bounded tick: VsaMpcSettings::max_passes caps each group's passes over the horizon
-// (backward passes and rollouts) per tick, so a tick costs at most lane_groups() x
-// max(max_passes, 5) passes (and as many per scalar joint), a count that keeps runs
-// bit-identical whatever the timing. A group of one joint under the cap is its scalar
-// MPC under it; in a group of four the lanes share the group's count.
+// A bounded tick: VsaMpcSettings::max_passes caps each group's backward passes per tick
+// (each followed by at most max_line_search_steps rollouts), so a tick costs at most
+// lane_groups() x max_passes of them (and as many per scalar joint), a count that keeps
+// runs bit-identical whatever the timing. A group of one joint under the cap is its
+// scalar MPC under it; in a group of four the lanes share the group's count.
 #pragma once
 
 #include "vsa/math/vsa_mpc_lanes.hpp"
