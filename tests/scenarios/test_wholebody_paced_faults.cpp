@@ -1,12 +1,14 @@
 // A paced run's steady state takes no page fault and allocates nothing (issue 14): the
 // two-stage controller on the humanoid as scripts/wholebody/balance.lua builds it (with
-// the compliance stage: dynamics, tasks, the SOT at 1 kHz, compliance at 200 Hz, the
-// 30-joint MPC bank, the VSAs and the whole-body simulator at 10 kHz), run paced in real
-// time (RunOptions{realtime = true}: the scheduler sleeps to each deadline, measures
-// jitter, counts misses) after the script's own run. Counted from the ticking thread,
+// the compliance stage: dynamics, tasks, the SOT at 1 kHz, compliance at 200 Hz, in their
+// rate groups; the 30-joint MPC bank, the VSAs and the whole-body simulator at 10 kHz),
+// run paced in real time (RunOptions{realtime = true}: the scheduler sleeps to each
+// deadline, measures jitter, counts misses; the slow groups on their own threads) after
+// the script's own run. Counted from the ticking thread (the 10 kHz group),
 // between two calls of the run's progress callback (which the scheduler makes on that
 // thread, between ticks): the heap allocations (tests/support/allocation_counter.hpp) and
-// the minor and major page faults (getrusage(RUSAGE_THREAD)), after a warm-up within
+// the minor and major page faults (getrusage: RUSAGE_THREAD, and RUSAGE_SELF for every
+// thread of the process), after a warm-up within
 // the same run. A fault in the tick is a page first touched there: on a live robot a
 // stall of microseconds to milliseconds (issue 14 measured 0.8-2 ms spikes) that
 // mlockall does not prevent for memory mapped later, so the stages preallocate and
@@ -119,8 +121,19 @@ TEST(WholeBodyPacedRun, TheSteadyStateTakesNoPageFaultAndAllocatesNothing) {
   EXPECT_EQ(minor, 0) << "minor page faults in the paced steady state, first in the ticks from "
                       << w.first_faulting_window << " of the run: memory first touched in the tick";
   EXPECT_EQ(major, 0) << "major page faults in the paced steady state";
-  // The controller did run: 1 kHz whole-body solves, 200 Hz compliance, no fault, standing.
-  EXPECT_EQ(read<std::int64_t>(graph, "sot.solve") - sot_before, kTicks / 10);
+  // The process too: the slow groups' threads (balance runs on hrp2.rate_groups; paced,
+  // each group on its own thread) take none either.
+  EXPECT_EQ(w.process_after.minor - w.process_before.minor, 0) << "minor page faults of the process";
+  EXPECT_EQ(w.process_after.major - w.process_before.major, 0) << "major page faults of the process";
+  // The controller did run: whole-body solves (at 1 kHz, fewer if a loaded machine made
+  // the group overrun), no fault, standing.
+  const std::int64_t solves = read<std::int64_t>(graph, "sot.solve") - sot_before;
+  for (const sotvsa::GroupStats& g : stats.groups)
+    std::printf("[measured] group %s: %lu ticks, %lu overruns, %lu skipped\n", g.name.c_str(),
+                static_cast<unsigned long>(g.ticks), static_cast<unsigned long>(g.overruns),
+                static_cast<unsigned long>(g.skipped));
+  EXPECT_GT(solves, 0);
+  EXPECT_LE(solves, kTicks / 10);
   EXPECT_FALSE(read<bool>(graph, "sot.fault"));
   EXPECT_FALSE(read<bool>(graph, "compliance.fault"));
   EXPECT_FALSE(read<bool>(graph, "robot.diverged"));
