@@ -321,26 +321,43 @@ TEST(VsaMpcBankEntity, ASteadyTickAllocatesNothing) {
 // tick (group_passes sums them over the groups), on the bank and on a VsaMpc alike; a
 // value out of range is refused, naming the parameter, and the old value stays.
 TEST(VsaMpcBankEntity, MaxPassesCapsTheBanksPassesPerTickAndRefusesABadValue) {
-  const auto worst_passes = [](int cap) {
+  struct Worst {
+    double group_passes = 0, iterations = 0;
+    int groups = 0;
+  };
+  const auto worst_of = [](int cap) {
     BankLoop loop;
     Graph& g = loop.g;
     if (cap > 0) g.find("bank")->set_parameter("max_passes", Value(std::int64_t{cap}));
     g.add_sink(g.signal("bank.group_passes"));
-    double worst = 0.0;
+    g.add_sink(g.signal("bank.iterations"));
+    Worst w;
     bool faulted = false;
     for (int i = 0; i < 1500; ++i) {
       g.step();
-      worst = std::max(worst, std::get<VectorXd>(g.signal("bank.group_passes").value_at(g.now() - 1))[0]);
-      faulted = faulted || std::get<bool>(g.signal("bank.fault").value_at(g.now() - 1));
+      const Tick t = g.now() - 1;
+      w.group_passes = std::max(w.group_passes, std::get<VectorXd>(g.signal("bank.group_passes").value_at(t))[0]);
+      w.iterations = std::max(w.iterations, std::get<VectorXd>(g.signal("bank.iterations").value_at(t)).maxCoeff());
+      faulted = faulted || std::get<bool>(g.signal("bank.fault").value_at(t));
     }
+    // "5 joints: 2 lane groups (avx2+fma), 0 scalar", or with SOTVSA_SIMD=baseline
+    // "... 0 lane groups (scalar), 5 scalar": the cap holds on both.
+    const std::string layout = std::get<std::string>(*g.find("bank")->call("layout", {}));
+    w.groups = std::stoi(layout.substr(layout.find(": ") + 2));
     EXPECT_FALSE(faulted) << "cap " << cap;
-    return worst;
+    return w;
   };
-  const double free = worst_passes(0), capped = worst_passes(1);
-  const int groups = 2;  // 3 AwAS, 2 MACCEPA: one group each
-  std::printf("    the bank's passes per tick at most: %.0f uncapped, %.0f with max_passes = 1\n", free, capped);
-  EXPECT_GT(free, groups);
-  EXPECT_LE(capped, groups * 1);
+  const Worst free = worst_of(0), capped = worst_of(1);
+  std::printf("    at most per tick: %.0f group passes and %.0f iterations of a joint uncapped, %.0f and %.0f with "
+              "max_passes = 1 (%d lane groups)\n", free.group_passes, free.iterations, capped.group_passes,
+              capped.iterations, capped.groups);
+  EXPECT_GT(free.iterations, 1);  // a joint's iterations take a pass each at least
+  EXPECT_LE(capped.iterations, 1);
+  EXPECT_GE(free.group_passes, free.groups);
+  if (free.groups > 0) {
+    EXPECT_GT(free.group_passes, free.groups);
+  }
+  EXPECT_LE(capped.group_passes, capped.groups * 1);
 
   BankLoop loop;
   Entity& bank = *loop.g.find("bank");
