@@ -566,7 +566,16 @@ TEST(VsaMpcLanes, AOneJointGroupUnderThePassCapIsTheScalarMpcUnderIt) {
   for (const ActuatorModel* model : {static_cast<const ActuatorModel*>(&m.awas[1]),
                                      static_cast<const ActuatorModel*>(&m.maccepa[1])}) {
     const Comparison c = compare({model}, LaneInstructionSet::kBaseline, sc);
+#ifdef __FMA__
+    // A -march=native build (SOTVSA_NATIVE: AVX-512 here) fuses multiply-adds in the
+    // baseline copy too, differently from the scalar code: the AVX2 kernel's tolerance
+    // (this scenario's steps, capped and backtracking at every edge, amplify rounding
+    // to 9e-8 of the limits there).
+    EXPECT_LT(c.max_control_error, 1e-6);
+    EXPECT_LE(c.discrete_mismatches, c.lane_ticks / 1000);
+#else
     expect_scalar_to_rounding(c);
+#endif
     EXPECT_GT(c.capped, 0) << model->name() << ": the cap never bound, the test shows nothing";
     EXPECT_EQ(c.faults, 0);
     const Comparison best = compare({model}, LaneInstructionSet::kBest, sc);
