@@ -77,6 +77,15 @@ public:
   // one, else it is unset and reading it is an error until plugged or set.
   void unplug(SignalBase& input);
   void set_constant(SignalBase& input, const Value& value);
+  // plug() without its checks and without allocating, for an entity that made the checks
+  // (types, sizes, no cycle, one rate group, not into a boundary: the groups' layout is
+  // not prepared again) when the plug was declared and applies it inside a tick (a
+  // Sequencer's entry action). Anything else calls plug().
+  void plug_prechecked(OutputBase& from, InputBase& to) noexcept {
+    to.source_ = &from;
+    to.has_constant_ = false;
+    touch();
+  }
   // Any change that can invalidate cached "up to date" answers. Atomic: an entity of a
   // group ticking on its own thread may touch it (a spurious new epoch only makes the
   // next reads check again, it never changes a value).
