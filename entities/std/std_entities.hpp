@@ -8,4 +8,5 @@ void register_vector_math(EntityFactory& factory);
 void register_delays(EntityFactory& factory);
 void register_generators(EntityFactory& factory);
 void register_holds(EntityFactory& factory);
+void register_sequencer(EntityFactory& factory);
 }  // namespace sotvsa::std_entities
