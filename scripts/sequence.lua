@@ -19,9 +19,11 @@
 --   sequence.entered(seq)     --> {stand = tick, flight = tick, rest = tick} (ticks each phase was entered)
 --
 -- Call arguments: a number, boolean, string or vector as given; sequence.read(s) the value
--- of signal s (sequence.read(s, i): its element i, 0-based) and sequence.time(offset) the
--- time plus offset, both at the tick a transition is decided (the previous phase's last);
--- sequence.fill(v, {i, s, j}, ...) the vector v with element i from element j of s.
+-- of signal s (sequence.read(s, i): its element i, 0-based) at the tick the transition is
+-- decided (the previous phase's last); sequence.time(offset) the time of the phase's first
+-- tick plus offset (one tick after the reads: time(-dt()) is theirs); sequence.fill(v,
+-- {i, s, j}, ...) the vector v with element i from element j of s, read as above.
+-- Sample and hold: {set_from = {target_entity, "input_or_parameter", signal}}.
 -- Thresholds: element = i (0-based) or sum = true; op > >= < <= (levels), rises, falls
 -- (crossings since the previous tick); min: seconds in the phase before it counts.
 local sequence = {}
@@ -75,6 +77,9 @@ local function add_action(seq, phase, action, where)
     seq:plug(phase, path_of(action.plug[1], where), path_of(action.plug[2], where))
   elseif action.unplug then
     seq:unplug(phase, path_of(action.unplug, where))
+  elseif action.set_from then
+    local f = action.set_from
+    seq:set_from(phase, entity_of(f[1], where) .. "." .. tostring(f[2]), path_of(f[3], where))
   elseif action.call then
     local c = action.call
     seq:call(phase, entity_of(c[1], where), c[2])

@@ -140,7 +140,8 @@ private:
 // ends at the take-off velocity). Outside [t0, t1] it continues at its end velocity,
 // (p0 + v0 (t - t0), v0, 0) before and (p1 + v1 (t - t1), v1, 0) after, so that v stays
 // dp/dt (a held p with v1 != 0 would make a PD on (p, v) fight itself); with zero end
-// velocities the ends are simply held. Segments chain by re-setting them between runs.
+// velocities the ends are simply held. Segments chain by re-setting them (segment(), or
+// segment_from() for a move by dp from a start read at a phase's entry by a Sequencer).
 // With s = (t - t0) / T, T = t1 - t0:
 //   p = h00 p0 + h10 T v0 + h01 p1 + h11 T v1,
 //   h00 = 2s^3 - 3s^2 + 1, h10 = s^3 - 2s^2 + s, h01 = -2s^3 + 3s^2, h11 = s^3 - s^2.
@@ -169,6 +170,35 @@ public:
                   p0_ = std::get<VectorXd>(a[0]);
                   v0_ = std::get<VectorXd>(a[1]);
                   p1_ = std::get<VectorXd>(a[2]);
+                  v1_ = std::get<VectorXd>(a[3]);
+                  t0_ = std::get<double>(a[4]);
+                  t1_ = std::get<double>(a[5]);
+                  touch_parameters();
+                  return std::nullopt;
+                });
+    // A move by dp from wherever it starts: a Sequencer reads p0 (and v0) from signals at a
+    // transition (the crouch from the standing CoM, the thrust from the crouch's end).
+    add_command("segment_from", "the segment from (p0, v0) at t0 to (p0 + dp, v1) at t1 (v empty = 0)",
+                {{"p0", ValueType::Vector, "start point"},
+                 {"v0", ValueType::Vector, "start velocity"},
+                 {"dp", ValueType::Vector, "the move: the end point is p0 + dp"},
+                 {"v1", ValueType::Vector, "end velocity"},
+                 {"t0", ValueType::Double, "start [s]"},
+                 {"t1", ValueType::Double, "end [s], > t0"}},
+                [this](const std::vector<Value>& a) -> std::optional<Value> {
+                  const auto& p0 = std::get<VectorXd>(a[0]);
+                  const auto& dp = std::get<VectorXd>(a[2]);
+                  if (dp.size() != p0.size())
+                    throw Error("sizes differ: p0 " + std::to_string(p0.size()) + ", dp " + std::to_string(dp.size()),
+                                this->name(), "give dp the size of p0");
+                  if (!dp.allFinite()) throw Error("the move dp must be finite numbers", this->name());
+                  // p0 stands in for the end point in the check (same size, finite).
+                  check(p0, std::get<VectorXd>(a[1]), p0, std::get<VectorXd>(a[3]), std::get<double>(a[4]),
+                        std::get<double>(a[5]));
+                  p0_ = p0;  // copies into buffers of the same size allocate nothing
+                  v0_ = std::get<VectorXd>(a[1]);
+                  p1_ = p0;
+                  p1_ += dp;
                   v1_ = std::get<VectorXd>(a[3]);
                   t0_ = std::get<double>(a[4]);
                   t1_ = std::get<double>(a[5]);

@@ -16,9 +16,9 @@
 //
 // Timing, the one rule: the current phase's exit conditions are evaluated in the sample
 // phase of tick t on the signals' values at t; the first that holds (in declaration
-// order) decides, the arguments the new phase reads from signals are read then (at t),
-// and its entry actions apply in the commit phase of t, so that tick t + 1, the new
-// phase's first tick, is the first to see them. A phase entered at tick e has lasted
+// order) decides, the values the new phase reads from signals are read then (at t, before
+// any state advances), and its entry actions apply in the commit phase of t, so that tick
+// t + 1, the new phase's first tick, is the first to see them (arg_time: its time). A phase entered at tick e has lasted
 // t - e + 1 ticks after tick t: exit_after(T) makes it last exactly round(T / dt) ticks.
 // The first phase is entered before the first run's first tick (arguments read at that
 // tick). A phase without exit conditions is final (`done`). At most one transition a tick.
@@ -87,7 +87,7 @@ struct ArgumentSource {
   std::size_t arg = 0;       // which argument
   Eigen::Index into = -1;    // Element: the element of a vector argument it overwrites (-1: a double argument)
   Eigen::Index element = 0;  // Element: which element of the signal
-  double offset = 0.0;       // Time: seconds added to the reading tick's time
+  double offset = 0.0;       // Time: seconds added to the time of the phase's first tick
   Probe probe;
 };
 
@@ -120,6 +120,11 @@ const char* op_text(Op op) {
     case Op::Falls: return "falls below";
   }
   return "?";
+}
+
+// "a double", "an int", "a vector[3]": for messages.
+std::string a_described(const Value& v) {
+  return (type_of(v) == ValueType::Int ? "an " : "a ") + sotvsa::describe(type_of(v), shape_of(v));
 }
 
 std::string number_text(double x) {
@@ -173,7 +178,7 @@ public:
     if (pending_args_) check_complete(*pending_args_);
     if (current_ < 0) {  // the first phase, before the first tick of this run
       const Tick t = graph().now();
-      read_arguments(0, t);
+      read_arguments(0, t, t);
       enter(0, t);
     }
   }
@@ -186,7 +191,7 @@ public:
     for (Condition& c : p.exits) {
       if (holds(c, t, lasted) && next_ < 0) next_ = c.target;
     }
-    if (next_ >= 0) read_arguments(next_, t);
+    if (next_ >= 0) read_arguments(next_, t, t + 1);
   }
 
   void commit(Tick t) override {
@@ -253,6 +258,14 @@ private:
                   add_set(str(a[0]), str(a[1]), a[2]);
                   return none;
                 });
+    add_command("set_from", "on entering `phase`, set a number or vector parameter or input constant 'entity.name' "
+                            "to the value of a signal at the deciding tick (a sample and hold)",
+                {{"phase", VT::String, "phase name"}, {"target", VT::String, "entity.parameter or entity.input"},
+                 {"signal", VT::String, "entity.signal (same type and size)"}},
+                [this, none](const std::vector<Value>& a) {
+                  add_set_from(str(a[0]), str(a[1]), str(a[2]));
+                  return none;
+                });
     add_command("plug", "on entering `phase`, plug output `from` into input `to` (checked now and before each run)",
                 {{"phase", VT::String, "phase name"}, {"from", VT::String, "entity.output"},
                  {"to", VT::String, "entity.input"}},
@@ -293,8 +306,8 @@ private:
                   add_fixed_arg(a[0]);
                   return none;
                 });
-    add_command("arg_time", "next argument of the last call: the time [s] of the tick the arguments are read at, plus "
-                            "offset (a transition's deciding tick)",
+    add_command("arg_time", "next argument of the last call: the time [s] of the phase's first tick plus offset (the "
+                            "signals were read one tick before: -dt for the time they were read at)",
                 {{"offset", VT::Double, "seconds added"}}, [this, none](const std::vector<Value>& a) {
                   add_time_arg(std::get<double>(a[0]));
                   return none;
@@ -460,7 +473,7 @@ private:
           param->type != ValueType::Vector)
         throw Error(target + " is " + a_type(param->type) + " parameter", where, "a Sequencer sets bool, number and vector parameters");
       if (!detail::convert_value(value, param->type, a.value))
-        throw Error("parameter " + target + " is " + a_type(param->type) + ", got " + sotvsa::describe(type_of(value), shape_of(value)),
+        throw Error("parameter " + target + " is " + a_type(param->type) + ", got " + a_described(value),
                     where, "give " + a_type(param->type) + " (set_bool, set_number or set_vector)");
       if (param->type == ValueType::Vector) {
         const Value now = param->get();
@@ -478,8 +491,7 @@ private:
           in.type() != ValueType::Vector)
         throw Error(target + " is " + a_type(in.type()) + " input", where, "a Sequencer sets bool, number and vector inputs");
       if (!detail::convert_value(value, in.type(), a.value))
-        throw Error("input " + target + " (" + in.describe_type() + ") cannot take " +
-                        sotvsa::describe(type_of(value), shape_of(value)),
+        throw Error("input " + target + " (" + in.describe_type() + ") cannot take " + a_described(value),
                     where, "give " + a_type(in.type()) + " (set_bool, set_number or set_vector)");
       detail::check_shape_for_constant(in, shape_of(a.value));
       a.kind = Action::Kind::Constant;
@@ -493,6 +505,35 @@ private:
                   "its parameters and inputs are: " + names);
     }
     p.actions.push_back(std::move(a));
+  }
+
+  void add_set_from(const std::string& phase, const std::string& target, const std::string& path) {
+    SignalBase& s = find_signal(path, "set_from");
+    const std::string where = name() + ":set_from (phase '" + phase + "', " + target + ")";
+    auto [e, key] = split_target(target, "set_from");
+    const Parameter* param = e->find_parameter(key);
+    const SignalBase* in = param ? nullptr : e->find_signal(key);
+    const ValueType want = param ? param->type : in ? in->type() : ValueType::String;
+    if (s.type() == ValueType::String || s.type() == ValueType::Matrix)
+      throw Error(path + " is " + a_type(s.type()), where, "set_from copies a number, bool or vector signal");
+    const Eigen::Index n = flat_size_of(s, "set_from");
+    if (want == ValueType::Double && n != 1)
+      throw Error(target + " is a number, " + path + " gives " + s.describe_type(), where,
+                  "copy a signal of one element into a number");
+    if (want != ValueType::Double && want != ValueType::Vector && (param || in))
+      throw Error(target + " is " + a_type(want), where, "set_from sets a number or a vector");
+    // Declared as a set of a value of the target's type and the signal's size: the same checks.
+    const Value initial = want == ValueType::Double ? Value(0.0) : Value(VectorXd(VectorXd::Zero(n)));
+    add_set(phase, target, initial);
+    Action& a = phase_named(phase, "set_from").actions.back();
+    ArgumentSource src;
+    src.kind = ArgumentSource::Kind::Whole;
+    src.probe.signal = &s;
+    src.probe.path = path;
+    src.probe.whole = true;
+    src.probe.buffer.setZero(n);
+    a.sources.push_back(std::move(src));
+    a.text = "set " + target + " = " + path + " (read at the deciding tick)";
   }
 
   // A plug is refused as Graph::plug refuses it: an input, an output, the types, the
@@ -837,14 +878,15 @@ private:
     return false;
   }
 
-  // The arguments phase `p` reads from signals, at tick t (before any commit of t).
-  void read_arguments(int p, Tick t) {
+  // The arguments phase `p` reads from signals, at tick t (before any commit of t), for
+  // its entry at tick `entry`.
+  void read_arguments(int p, Tick t, Tick entry) {
     for (Action& a : phases_[static_cast<std::size_t>(p)].actions) {
       for (ArgumentSource& src : a.sources) {
-        Value& arg = a.args[src.arg];
+        Value& arg = a.kind == Action::Kind::Call ? a.args[src.arg] : a.value;
         switch (src.kind) {
           case ArgumentSource::Kind::Time:
-            std::get<double>(arg) = static_cast<double>(t) * graph().dt() + src.offset;
+            std::get<double>(arg) = static_cast<double>(entry) * graph().dt() + src.offset;
             break;
           case ArgumentSource::Kind::Element: {
             const double x = src.probe.read(t, src.element + 1, a.text)[src.element];

@@ -397,6 +397,30 @@ TEST_F(Entities, HermiteSegmentMeetsItsEndsAndItsOutputsAreDerivatives) {
   EXPECT_EQ(count(5001), before + 1);
 }
 
+TEST_F(Entities, HermiteSegmentFromMovesByDpFromItsStart) {
+  Graph g;  // dt 1e-4
+  Entity& h = g.create("HermiteSegment", "h");
+  const Eigen::Vector3d p0(0.01, 0.02, 0.8), v0(0, 0, -1.3), dp(0, 0, -0.15), v1(0, 0, 0);
+  h.call("segment_from", {Value(VectorXd(p0)), Value(VectorXd(v0)), Value(VectorXd(dp)), Value(VectorXd(v1)),
+                          Value(0.1), Value(0.7)});
+  EXPECT_EQ(std::get<VectorXd>(h.get_parameter("p1")), VectorXd(p0 + dp));
+  EXPECT_LT((vec(g, "h.p", 1000) - p0).norm(), 1e-12);
+  EXPECT_LT((vec(g, "h.v", 1000) - v0).norm(), 1e-12);
+  EXPECT_LT((vec(g, "h.p", 7000) - (p0 + dp)).norm(), 1e-12);
+  EXPECT_LT(vec(g, "h.v", 7000).norm(), 1e-12);
+  EXPECT_THAT(error_of([&] {
+                h.call("segment_from", {Value(VectorXd(p0)), Value(VectorXd()), Value(VectorXd(Eigen::Vector2d::Zero())),
+                                        Value(VectorXd()), Value(0.0), Value(1.0)});
+              }),
+              HasSubstr("sizes differ: p0 3, dp 2"));
+  EXPECT_THAT(error_of([&] {
+                h.call("segment_from", {Value(VectorXd(p0)), Value(VectorXd()), Value(VectorXd(dp)), Value(VectorXd()),
+                                        Value(1.0), Value(0.5)});
+              }),
+              HasSubstr("t1 must be greater than t0"));
+  EXPECT_EQ(std::get<VectorXd>(h.get_parameter("p1")), VectorXd(p0 + dp));  // the refused ones changed nothing
+}
+
 TEST_F(Entities, ConstantHoldsItsValueAndItsShape) {
   Graph g;
   Entity& c = g.create("Constant", "c");

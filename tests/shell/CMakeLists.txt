@@ -28,5 +28,10 @@ add_test(NAME shell.os_util_reports_failed_commands_and_plots
   COMMAND $<TARGET_FILE:sotvsa> tests/shell/test_os_util.lua ${PROJECT_BINARY_DIR}/test-out/os_util
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
+# scripts/sequence.lua: a table of phases run by a Sequencer, at exact ticks, with clear errors.
+add_test(NAME shell.sequence_runs_phases_at_exact_ticks
+  COMMAND $<TARGET_FILE:sotvsa> tests/shell/test_sequence.lua
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
 # The Lua <-> Value conversion on a bare lua_State (the fuzz_lua_values findings).
 sotvsa_add_test(test_lua_values SOURCES test_lua_values.cpp LIBS sotvsa_lua PkgConfig::LUA)
