@@ -95,14 +95,15 @@ local function balance(s)
 end
 
 -- The jump: take-off and touchdown are read on the 10 kHz force trace (two ticks
--- allowed), the phases switch on the script's 1 ms polls, the impact's delay is searched
--- in 1 ms steps (one step allowed); the landing's 10 kHz force peak is one sample of an
--- impact on the stiff ground (2 %); the end's offset and speed are near zero (absolute).
--- The traces get a 2 ms warp: an event a tick or a poll later still passes.
+-- allowed), the phases switch at exact ticks (a Sequencer; the landing one tick after the
+-- touchdown: two ticks allowed, as for it), the impact's delay is searched in 1 ms steps
+-- (one step allowed); the landing's 10 kHz force peak is one sample of an impact on the
+-- stiff ground (2 %); the end's offset and speed are near zero (absolute). The traces get
+-- a 2 ms warp: an event a few ticks later still passes.
 local jump_metric_tolerances = {
   default = {abs = 1e-9, rel = 1e-3},
   {"t_lift", abs = 2e-4, rel = 0}, {"t_land", abs = 2e-4, rel = 0}, {"flight_time", abs = 2e-4, rel = 0},
-  {"phase_.*", abs = 1e-3, rel = 0},
+  {"phase_.*", abs = 2e-4, rel = 0},
   {"impact_delay_.*", abs = 1e-3, rel = 0},
   {"peak_landing_force", abs = 0, rel = 0.02},
   {"end_offset", abs = 1e-5, rel = 0},

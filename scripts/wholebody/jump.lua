@@ -8,12 +8,15 @@
 --   flight   both supports released (SotTorqueSolver's <contact>_active) and the CoM task
 --            dropped (no torque moves the CoM in flight); the feet kept flat (orientation
 --            tasks), the legs brought to the landing posture (half-sitting) by the posture
---            task; ends at the first ground contact (robot.contacts)
+--            task; ends at the first ground contact after 0.05 s (robot.contacts), at most 0.8 s
 --   landing  supports back; the CoM from its touchdown state (position, velocity) to
 --            standing at rest by a HermiteSegment; with `compliance`, the inverse-compliance
 --            stage makes the soles soft (the paper's gamma*_foot, docs/compliance.md sec. 7)
 --            and its K* goes to the MPCs' K_ref
---   stand    the robot at rest.
+--   stand    the robot at rest (the end figures 0.6 s into it).
+-- The phases are data: a table run by a Sequencer inside the tick (scripts/sequence.lua),
+-- each switch at an exact tick, in one run{} as long as the longest jump (a 0.8 s flight);
+-- the figures come from the traces after the run.
 --
 --   simulator q, v --> RobotDynamics --> TaskFeatures --> SotTorqueSolver (1 kHz) --> tau (30)
 --   tau --> robot.tau directly (actuators=ideal), or --> VsaMpcBank (30 MPCs, 10 kHz) --> VsaActuatorArray
@@ -86,7 +89,7 @@ plug(model.com_drift, com.drift)
 plug(model.com, com.p)
 local com_path = new("HermiteSegment", "com_path")
 local com_stand = model.com(now())
-com_path:segment(com_stand, {}, com_stand, {}, 0, 1)
+com_path:segment(com_stand, {0, 0, 0}, com_stand, {0, 0, 0}, 0, 1)  -- held (v sized: later segments copy in place)
 plug(com_path.p, com.p_ref)
 plug(com_path.v, com.v_ref)
 plug(com_path.a, com.a_ref)
@@ -178,146 +181,122 @@ if opt.compliance then
   sink(compliance.fault)
 end
 
--- Traces: 1 kHz for the plot, 10 kHz for the ground force.
+-- Traces: 1 kHz for the plot, 10 kHz for the ground force and what the figures read at
+-- exact ticks (the CoM, the thrust's link rates, the knee's spring stiffness).
 local csv, force_csv, png = out .. "/jump.csv", out .. "/jump_force.csv", out .. "/jump.png"
 local traced = {name = "trace_jump", file = csv, decimation = 10, robot.com, robot.com_velocity, com_path.p,
                 sot.tau, tau_actual, robot.foot_wrenches, robot.contacts, robot.joint_q, robot.momentum,
-                model.chest_placement, model.r_sole_placement}
+                model.chest_placement, model.r_sole_placement, model.l_sole_placement, sot.fault}
 if vsa then traced[#traced + 1] = vsa.stiffness end
-if compliance then traced[#traced + 1] = compliance.K end
+if compliance then
+  traced[#traced + 1] = compliance.K
+  traced[#traced + 1] = compliance.r_sole_gamma
+end
 local tracer = trace(traced)
-local force_tracer = trace{name = "trace_force", file = force_csv, decimation = 1, robot.foot_wrenches, robot.contacts}
-
--- Running a phase in 1 ms steps, keeping what the metrics need.
-local phase_at = {}
-local m = {com_max = -1e9, com_min = 1e9, clear = -1e9, airborne_max = 0, airborne_from = nil, sot_faults = 0}
-local function sole_z()
-  local r, l = model.r_sole_placement(now()), model.l_sole_placement(now())
-  return math.min(r[3][4], l[3][4])
+local rate_joints = {"r_hip_pitch", "r_knee", "r_ankle_pitch"}  -- consecutive in hrp2.joints
+local rates = new("Selection", "thrust_rates", {start = index_of(rate_joints[1]) - 1, length = #rate_joints})
+plug(robot.joint_v, rates.u)
+local force_traced = {name = "trace_force", file = force_csv, decimation = 1, robot.foot_wrenches, robot.contacts,
+                      robot.com, robot.com_velocity, rates.out}
+if vsa then
+  local knee_k = new("Selection", "knee_stiffness", {start = index_of("r_knee") - 1, length = 1})
+  plug(vsa.stiffness, knee_k.u)
+  force_traced[#force_traced + 1] = knee_k.out
 end
-local sole0 = sole_z()
-local function step(seconds, stop)
-  local ticks = math.floor(seconds / dt() + 0.5)
-  local done = 0
-  while done < ticks do
-    local k = math.min(10, ticks - done)
-    run{ticks = k}
-    done = done + k
-    local t = now() * dt()
-    local c = robot.com(now())[3]
-    m.com_max, m.com_min = math.max(m.com_max, c), math.min(m.com_min, c)
-    local contacts = 0
-    for _, x in ipairs(robot.contacts(now())) do contacts = contacts + x end
-    if contacts == 0 then
-      m.airborne_from = m.airborne_from or t
-      m.airborne_max = math.max(m.airborne_max, t - m.airborne_from)
-      m.clear = math.max(m.clear, sole_z() - sole0)
-    else
-      m.airborne_from = nil
-    end
-    -- The last tick run (now() - 1): reading now() would run the next tick's whole-body
-    -- solve here, between ticks, instead of inside its tick.
-    if sot.fault(now() - 1) then m.sot_faults = m.sot_faults + 1 end
-    if m.track_rates then
-      local v = robot.joint_v(now())
-      for _, name in ipairs(m.rate_joints) do
-        m.rates[name] = math.max(m.rates[name] or 0, math.abs(v[index_of(name)]))
-      end
-    end
-    if m.track_k then m.k_land_min = math.min(m.k_land_min or 1e9, vsa.stiffness(now())[index_of("r_knee")]) end
-    if robot.diverged(now()) then return "diverged" end
-    if stop and stop(contacts) then return "stopped" end
-  end
-  return "done"
-end
-local function phase(name) phase_at[#phase_at + 1] = {name, now() * dt()} end
+local force_tracer = trace(force_traced)
 
--- Stand on the whole-body stage.
-phase("stand")
-step(0.3)
-com_stand = robot.com(now())
-local z_stand = com_stand[3]
-
--- Crouch: the CoM down to where the thrust starts.
+-- The phases, as data: a Sequencer switches them inside the tick (scripts/sequence.lua:
+-- exits tested on tick t's signals, the next phase's actions seen from tick t + 1).
+local sequence = dofile("scripts/sequence.lua")
 local v_to = math.sqrt(2 * g0 * opt.height)
-local z_low = z_stand + opt.rise - opt.stroke
-local function at(z) return {com_stand[1], com_stand[2], z} end
-local t = now() * dt()
-phase("crouch")
-com_path:segment(at(z_stand), {}, at(z_low), {}, t, t + 0.8)
-step(1.0)
-
+local zero = {0, 0, 0}
+-- The standing CoM, held from the crouch's start on (the landing's target).
+local stand_com = new("Gain", "stand_com")
+stand_com.u = com_stand
+local T_thrust = 2 * opt.stroke / v_to  -- the whole thrust, its onset included
+local phases = {
+  -- Stand on the whole-body stage.
+  {"stand", after = 0.3},
+  -- Crouch: the CoM down by stroke - rise from where it stood.
+  {"crouch", after = 1.0,
+   entry = {{set_from = {stand_com, "u", robot.com}},
+            {call = {com_path, "segment_from", sequence.read(robot.com), zero, {0, 0, opt.rise - opt.stroke}, zero,
+                     sequence.time(0), sequence.time(0.8)}}}},
+}
 -- Thrust: from rest to (z_stand + rise, v_to) at constant acceleration v_to^2 / (2 stroke).
-local T_thrust = 2 * opt.stroke / v_to
-t = now() * dt()
-phase("thrust")
-m.track_rates, m.rate_joints, m.rates = true, {"r_hip_pitch", "r_knee", "r_ankle_pitch"}, {}
+local thrust_dz, v_on = opt.stroke, 0
 if opt.onset > 0 then
   -- the acceleration ramped from 0 to a = v_to^2 / (2 stroke) over `onset` s (a cubic from
   -- rest with d = v T / 3 and v = a T / 2 starts at zero acceleration and ends at a), so the
   -- springs are not asked for a torque step; then the constant-acceleration thrust
   local a = v_to ^ 2 / (2 * opt.stroke)
-  local v_on = a * opt.onset / 2
-  local z_on = z_low + v_on * opt.onset / 3
-  com_path:segment(at(z_low), {}, at(z_on), {0, 0, v_on}, t, t + opt.onset)
-  step(opt.onset)
-  t = now() * dt()
-  T_thrust = 2 * (z_stand + opt.rise - z_on) / (v_on + v_to)
-  com_path:segment(at(z_on), {0, 0, v_on}, at(z_stand + opt.rise), {0, 0, v_to}, t, t + T_thrust)
-  T_thrust = T_thrust + opt.onset
-  step(T_thrust - opt.onset)
-else
-  com_path:segment(at(z_low), {}, at(z_stand + opt.rise), {0, 0, v_to}, t, t + T_thrust)
-  step(T_thrust)
+  v_on = a * opt.onset / 2
+  local dz_on = v_on * opt.onset / 3
+  phases[#phases + 1] = {"onset", after = opt.onset,
+                         entry = {{call = {com_path, "segment_from", sequence.read(com_path.p), sequence.read(com_path.v),
+                                           {0, 0, dz_on}, {0, 0, v_on}, sequence.time(0), sequence.time(opt.onset)}}}}
+  thrust_dz = opt.stroke - dz_on
 end
-local v_takeoff_cmd = robot.com_velocity(now())[3]
-m.track_rates = false
-
--- Flight: no supports, no CoM task; feet flat, legs to the landing posture.
-phase("flight")
-local t_flight = now() * dt()
-sot.r_sole_active, sot.l_sole_active, sot.com_active, sot.momentum_active = false, false, false, false
-sot.chest_active = opt.flight_chest == 1
-for _, f in ipairs(flat) do sot[f .. "_active"] = opt.flight_feet == 1 end
-posture.kp, posture.kd = 400, 40
+local T_main = 2 * thrust_dz / (v_on + v_to)
+T_thrust = T_main + opt.onset
+phases[#phases + 1] = {"thrust", after = T_main,
+                       entry = {{call = {com_path, "segment_from", sequence.read(com_path.p), sequence.read(com_path.v),
+                                         {0, 0, thrust_dz}, {0, 0, v_to}, sequence.time(0), sequence.time(T_main)}}}}
+-- Flight: no supports, no CoM task; feet flat, legs to the landing posture; it ends at
+-- the first ground contact after 0.05 s (the feet leave the ground after the thrust), or
+-- after 0.8 s.
+local flight = {{sot, "r_sole_active", false}, {sot, "l_sole_active", false}, {sot, "com_active", false},
+                {sot, "momentum_active", false}, {sot, "chest_active", opt.flight_chest == 1},
+                {posture, "kp", 400}, {posture, "kd", 40}}
+for _, f in ipairs(flat) do flight[#flight + 1] = {sot, f .. "_active", opt.flight_feet == 1} end
 if compliance and with_vsa then
   -- the legs made soft for the landing: the joint stiffnesses of soft soles (K*) go to the
   -- MPCs from the flight on, so the springs are soft when the feet touch down
-  plug(compliance.K, joint_stage.bank.K_ref)
+  flight[#flight + 1] = {plug = {compliance.K, joint_stage.bank.K_ref}}
 end
-local touchdown = step(0.8, function(contacts) return contacts > 0 and now() * dt() - t_flight > 0.05 end)
-local t_touch = now() * dt()
-if vsa then
-  m.k_touch = vsa.stiffness(now())[index_of("r_knee")]
-  m.track_k = true
-end
-
--- Landing: supports back, the CoM from its touchdown state to standing at rest.
-phase("landing")
-sot.r_sole_active, sot.l_sole_active, sot.com_active, sot.chest_active = true, true, true, true
-sot.momentum_active = true
-for _, f in ipairs(flat) do sot[f .. "_active"] = false end
-posture.kp, posture.kd = 100, 20
-local c_td, v_td = robot.com(now()), robot.com_velocity(now())
-t = now() * dt()
-com_path:segment({com_stand[1], com_stand[2], c_td[3]}, {0, 0, v_td[3]}, at(z_stand), {}, t, t + opt.land)
-local landing_min = 1e9
-m.com_min = 1e9
-step(opt.land + 0.2)
-landing_min = m.com_min
-m.track_k = false
+phases[#phases + 1] = {"flight", entry = flight,
+                       exits = {{when = robot.contacts, sum = true, op = ">", value = 0, min = 0.05}, {after = 0.8}}}
+-- Landing: supports back, the CoM from its touchdown state (read at the flight's last
+-- tick, one tick before the landing's first: time -dt) to standing at rest.
+local landing = {{sot, "r_sole_active", true}, {sot, "l_sole_active", true}, {sot, "com_active", true},
+                 {sot, "chest_active", true}, {sot, "momentum_active", true}, {posture, "kp", 100}, {posture, "kd", 20}}
+for _, f in ipairs(flat) do landing[#landing + 1] = {sot, f .. "_active", false} end
+landing[#landing + 1] = {call = {com_path, "segment",
+                                 sequence.fill({0, 0, 0}, {0, stand_com.out, 0}, {1, stand_com.out, 1}, {2, robot.com, 2}),
+                                 sequence.fill({0, 0, 0}, {2, robot.com_velocity, 2}), sequence.read(stand_com.out), zero,
+                                 sequence.time(-dt()), sequence.time(opt.land - dt())}}
+phases[#phases + 1] = {"landing", entry = landing, after = opt.land + 0.2}
+-- Stand (the final phase), the figures taken 0.6 s into it.
+local rest = {}
 if compliance and with_vsa then
-  local free = {}  -- standing: the stiffness free again (K_ref NaN, the MPCs' default)
-  for a = 1, n do free[a] = 0 / 0 end
-  unplug(joint_stage.bank.K_ref)
-  set(joint_stage.bank.K_ref, free)
+  -- standing: the stiffness free again (unplugged, K_ref is its default NaN: free)
+  rest[1] = {unplug = joint_stage.bank.K_ref}
 end
-phase("stand")
-step(0.6)
+phases[#phases + 1] = {"rest", entry = rest}
+local seq = sequence.new("phases", phases)
+local t_rest = 0.6
+
+-- One run: every phase at its longest (a flight of 0.8 s), and the rest's 0.6 s after it.
+local sole0 = math.min(model.r_sole_placement(now())[3][4], model.l_sole_placement(now())[3][4])
+local longest = 0.3 + 1.0 + T_thrust + 0.8 + opt.land + 0.2 + t_rest
+run{seconds = longest + 1e-3}
 tracer:close()
 force_tracer:close()
 
--- Metrics from the 10 kHz force trace: vertical ground force, the take-off and touchdown.
+-- The phases' entry ticks, and the figures' phase starts (the onset belongs to the thrust).
+local entered = sequence.entered(seq)
+for _, name in ipairs{"stand", "crouch", "thrust", "flight", "landing", "rest"} do
+  assert(entered[name], "the sequence did not reach phase " .. name .. " (now in " .. seq:current() .. ")")
+end
+local phase_at = {}
+for _, p in ipairs{{"stand", "stand"}, {"crouch", "crouch"}, {"thrust", opt.onset > 0 and "onset" or "thrust"},
+                   {"flight", "flight"}, {"landing", "landing"}, {"stand", "rest"}} do
+  phase_at[#phase_at + 1] = {p[1], entered[p[2]] * dt()}
+end
+local end_tick = entered.rest + math.floor(t_rest / dt() + 0.5)  -- the end of the old run
+local t_end = end_tick * dt()
+
+-- Metrics from the traces: read each file once.
 local function read_csv(path)
   local f = assert(io.open(path))
   local header = {}
@@ -334,7 +313,42 @@ local function read_csv(path)
   return col, rows
 end
 local col, rows = read_csv(force_csv)
-local fz_r, fz_l, tc = col["robot.foot_wrenches[2]"], col["robot.foot_wrenches[8]"], col["time"]
+local fz_r, fz_l, tc, kc = col["robot.foot_wrenches[2]"], col["robot.foot_wrenches[8]"], col["time"], col["tick"]
+-- At 10 kHz: the CoM's highest point (up to the end) and its lowest in the landing, the
+-- link rates in the thrust (its end state included), the knee's spring at touchdown and
+-- in the landing, and the state at the end.
+local m = {com_max = -1e9, landing_min = 1e9, rates = {}, k_land_min = nil, k_touch = nil}
+local thrust0 = entered[opt.onset > 0 and "onset" or "thrust"]
+local cz, kk = col["robot.com[2]"], col["knee_stiffness.out[0]"]
+local com_end, v_end, w_end
+for _, r in ipairs(rows) do
+  local tk = r[kc]
+  if tk <= end_tick then m.com_max = math.max(m.com_max, r[cz]) end
+  if tk >= entered.landing and tk < entered.rest then
+    m.landing_min = math.min(m.landing_min, r[cz])
+    if kk then m.k_land_min = math.min(m.k_land_min or 1e9, r[kk]) end
+  end
+  if tk >= thrust0 and tk <= entered.flight then
+    for i, name in ipairs(rate_joints) do
+      m.rates[name] = math.max(m.rates[name] or 0, math.abs(r[col[string.format("thrust_rates.out[%d]", i - 1)]]))
+    end
+  end
+  if tk == entered.flight then m.v_takeoff_cmd = r[col["robot.com_velocity[2]"]] end
+  if tk == entered.landing and kk then m.k_touch = r[kk] end
+  if tk == end_tick then
+    com_end, v_end = {}, {}
+    for i = 1, 3 do
+      com_end[i], v_end[i] = r[col[string.format("robot.com[%d]", i - 1)]], r[col[string.format("robot.com_velocity[%d]", i - 1)]]
+    end
+    w_end = r[fz_r] + r[fz_l]
+  end
+end
+assert(com_end, "the force trace has no row at the end tick " .. end_tick)
+local v_takeoff_cmd = m.v_takeoff_cmd
+local z_stand = stand_com.out(now())[3]
+local z_low = z_stand + opt.rise - opt.stroke
+
+-- Metrics from the 10 kHz force trace: vertical ground force, the take-off and touchdown.
 local peak_thrust, peak_land, t_lift, t_land = 0, 0, nil, nil
 local t_thrust0 = phase_at[3][2]
 -- the flight: the longest stretch after the thrust starts with every corner off the ground
@@ -350,6 +364,7 @@ for _, r in ipairs(rows) do
     run_from = nil
   end
 end
+m.airborne_max = best
 -- the landing's force also as its 20 ms moving average: the 10 kHz peak is the impact of
 -- the feet (the mass below the ankle springs on the ground's 2e5 N/m corners), the
 -- average what decelerates the body
@@ -366,6 +381,7 @@ for _, r in ipairs(rows) do
   end
 end
 local flight_time = (t_lift and t_land) and (t_land - t_lift) or 0
+rows = nil
 
 -- The CoM at take-off, its highest point, the drop at landing, the end.
 local col1, rows1 = read_csv(csv)
@@ -375,6 +391,28 @@ for _, r in ipairs(rows1) do
     v_lift, z_lift = r[col1["robot.com_velocity[2]"]], r[col1["robot.com[2]"]]
   end
 end
+-- At 1 kHz (up to the end): whole-body stage faults (its 1 kHz ticks), the soles'
+-- clearance while every corner is off the ground, and the compliance stage's K* and
+-- achieved compliance at the end (held for its 50 ticks: the row of its last update).
+m.sot_faults, m.clear = 0, -1e9
+local k_tick = end_tick - end_tick % 50
+local K_end, gamma_end = {}, {}
+for _, r in ipairs(rows1) do
+  local tk = r[col1["tick"]]
+  if tk <= end_tick then
+    if r[col1["sot.fault"]] ~= 0 then m.sot_faults = m.sot_faults + 1 end
+    local off = true
+    for c = 0, 7 do if r[col1["robot.contacts[" .. c .. "]"]] ~= 0 then off = false end end
+    if off then
+      m.clear = math.max(m.clear, math.min(r[col1["model.r_sole_placement[14]"]], r[col1["model.l_sole_placement[14]"]]) - sole0)
+    end
+  end
+  if compliance and tk == k_tick then
+    for a = 1, n do K_end[a] = r[col1[string.format("compliance.K[%d]", a - 1)]] end
+    for i = 1, 6 do gamma_end[i] = r[col1[string.format("compliance.r_sole_gamma[%d]", (i - 1) * 7)]] end
+  end
+end
+
 -- The torques at the impact (the paper's Fig. 6): the largest reference and output in the
 -- 50 ms after touchdown, and the output's delay (the lag, in 1 ms steps up to 40 ms, that
 -- best aligns the output with the reference over the landing's first 0.2 s).
@@ -402,9 +440,6 @@ local function impact(a)
   end
   return peak_ref, peak_out, best_lag * 10 * dt()
 end
-local com_end = robot.com(now())
-local v_end = robot.com_velocity(now())
-local w = robot.foot_wrenches(now())
 
 -- The figures, printed and recorded (scripts/metrics.lua) for the regression runs and
 -- docs/results.md.
@@ -415,7 +450,7 @@ result("t_lift", t_lift, "s", "take-off time")
 result("z_lift", z_lift, "m", "CoM height at take-off")
 result("v_lift", v_lift, "m/s", "CoM vertical speed at take-off")
 result("v_thrust_end", v_takeoff_cmd, "m/s", "CoM vertical speed at the end of the thrust")
-for _, name in ipairs(m.rate_joints) do result("rate_" .. name, m.rates[name], "rad/s", "highest link rate in the thrust") end
+for _, name in ipairs(rate_joints) do result("rate_" .. name, m.rates[name], "rad/s", "highest link rate in the thrust") end
 result("height_above_standing", m.com_max - z_stand, "m", "CoM max above standing")
 result("height_above_takeoff", m.com_max - z_lift, "m", "CoM max above take-off")
 result("foot_clearance", m.clear, "m", "highest sole above the ground")
@@ -424,10 +459,10 @@ result("t_land", t_land, "s", "touchdown time")
 result("peak_thrust_force", peak_thrust, "N", "vertical ground force, peak in the thrust")
 result("peak_landing_force", peak_land, "N", "vertical ground force, peak at landing (10 kHz)")
 result("peak_landing_force_20ms", peak_land_avg, "N", "the same averaged over 20 ms")
-result("landing_drop", z_stand - landing_min, "m", "CoM below standing at landing")
+result("landing_drop", z_stand - m.landing_min, "m", "CoM below standing at landing")
 result("end_offset", com_end[3] - z_stand, "m", "CoM height at the end from standing")
 result("end_speed", math.sqrt(v_end[1] ^ 2 + v_end[2] ^ 2 + v_end[3] ^ 2), "m/s", "CoM speed at the end")
-result("end_feet_force", w[3] + w[9], "N", "vertical force on the feet at the end")
+result("end_feet_force", w_end, "N", "vertical force on the feet at the end")
 result("sot_faults", m.sot_faults, "", "whole-body stage faults")
 for i, p in ipairs(phase_at) do result(string.format("phase_%d_%s", i, p[1]), p[2], "s", "phase start") end
 
@@ -437,7 +472,7 @@ print(string.format("  standing CoM %.4f m; crouched to %.4f m", z_stand, z_low)
 print(string.format("  take-off at %.3f s: CoM %.4f m rising %.3f m/s (%.3f m/s at the end of the thrust)",
                     t_lift or -1, z_lift, v_lift, v_takeoff_cmd))
 local rate_text = {}
-for _, name in ipairs(m.rate_joints) do rate_text[#rate_text + 1] = string.format("%s %.1f", name, m.rates[name]) end
+for _, name in ipairs(rate_joints) do rate_text[#rate_text + 1] = string.format("%s %.1f", name, m.rates[name]) end
 print(string.format("  thrust: highest link rates %s rad/s (the VSA motors' limit: 6 rad/s, docs/actuators.md)",
                     table.concat(rate_text, ", ")))
 print(string.format("  jump height: CoM max %.4f m above standing (%.4f m above take-off; ballistic from take-off " ..
@@ -449,8 +484,8 @@ print(string.format("  ground force: peak %.0f N in the thrust (%.2f m g), %.0f 
                     "averaged over 20 ms)", peak_thrust, peak_thrust / (mass * g0), peak_land, peak_land / (mass * g0),
                     peak_land_avg, peak_land_avg / (mass * g0)))
 print(string.format("  landing: CoM down to %.4f m, %.4f m below standing; end CoM %.4f m (%.4f from standing), " ..
-                    "|v| %.4f m/s, feet carry %.1f N (m g %.1f N)", landing_min, z_stand - landing_min, com_end[3],
-                    com_end[3] - z_stand, math.sqrt(v_end[1] ^ 2 + v_end[2] ^ 2 + v_end[3] ^ 2), w[3] + w[9], mass * g0))
+                    "|v| %.4f m/s, feet carry %.1f N (m g %.1f N)", m.landing_min, z_stand - m.landing_min, com_end[3],
+                    com_end[3] - z_stand, math.sqrt(v_end[1] ^ 2 + v_end[2] ^ 2 + v_end[3] ^ 2), w_end, mass * g0))
 for _, name in ipairs{"r_hip_pitch", "r_knee"} do
   local r_peak, o_peak, delay = impact(index_of(name))
   result("impact_ref_" .. name, r_peak, "N m", "largest torque reference in the 50 ms after touchdown")
@@ -460,12 +495,12 @@ for _, name in ipairs{"r_hip_pitch", "r_knee"} do
                       o_peak, 100 * o_peak / r_peak, 1000 * delay))
 end
 local standing = not robot.diverged(now()) and math.abs(com_end[3] - z_stand) < 0.02 and
-                 math.abs(w[3] + w[9] - mass * g0) < 0.05 * mass * g0
+                 math.abs(w_end - mass * g0) < 0.05 * mass * g0
 print(string.format("  ends standing: %s", standing and "yes" or "no"))
 result("ends_standing", standing, "", "standing at the end")
 local faults = 0
 if with_vsa then
-  local t0, t1 = t_switch * dt(), now() * dt()
+  local t0, t1 = t_switch * dt(), t_end  -- the tracking over the old run's span
   local rms, worst, worst_rms, iterations
   rms, worst, worst_rms, iterations, faults = hrp2.tracking(joint_stage, t0, t1)
   print(string.format("  torque tracking: RMS %.3f N m over all joints; worst %s %.3f N m; MPC iterations %.2f per " ..
@@ -485,8 +520,9 @@ if with_vsa then
   end
 end
 if compliance then
-  local K = compliance.K(now())
-  local g = compliance.r_sole_gamma(now())
+  local K = K_end
+  local g = {{}, {}, {}, {}, {}}
+  for i = 1, 5 do g[i][i] = gamma_end[i] end
   local parts = {}
   for _, name in ipairs{"r_hip_pitch", "r_knee", "r_ankle_pitch", "r_hip_roll", "r_ankle_roll"} do
     parts[#parts + 1] = string.format("%s %.0f", name, K[index_of(name)])
@@ -531,5 +567,5 @@ assert(m.airborne_max > 0.1, string.format("no flight phase: every corner off th
                                             m.airborne_max))
 assert(math.abs(com_end[3] - z_stand) < 0.02, string.format("the robot did not end standing (CoM %.4f m from standing)",
                                                             com_end[3] - z_stand))
-assert(math.abs(w[3] + w[9] - mass * g0) < 0.05 * mass * g0, "the feet do not carry the robot at the end")
+assert(math.abs(w_end - mass * g0) < 0.05 * mass * g0, "the feet do not carry the robot at the end")
 assert(faults == 0, faults .. " MPC faults")

@@ -6,8 +6,9 @@
 // through the in-process Lua shell; the graph it leaves is then stepped under the
 // allocation counter. And the
 // whole jump (scripts/wholebody/jump.lua on the VSAs with the landing compliance: crouch,
-// thrust, contacts released, flight, touchdown, contacts and the compliance stage back)
-// is counted tick by tick through the graph's tick hooks, while the script runs it.
+// thrust, contacts released, flight, touchdown, contacts and the compliance stage back,
+// each switched inside a tick by the script's Sequencer) is counted tick by tick through
+// the graph's tick hooks, while the script runs it.
 #include "allocation_counter.hpp"
 
 #include <sotvsa/kernel/graph.hpp>
@@ -100,9 +101,10 @@ TEST(WholeBodyGraph, WithTheComplianceStageTooItTicksWithoutAllocating) {
 }
 
 // Every tick of the jump is counted, except the first ticks after the script creates
-// entities (their outputs are sized by their first computes): the contact and task
-// switches and the compliance stage's stiffnesses plugged into the MPCs at take-off are
-// counted. So that no work escapes the count, the whole-body solves that ran inside the
+// entities (their outputs are sized by their first computes): the Sequencer's
+// transitions (the contact and task switches, the CoM segments set from the touchdown
+// state, the compliance stage's stiffnesses plugged into the MPCs at take-off and
+// unplugged at the end) run inside counted ticks. So that no work escapes the count, the whole-body solves that ran inside the
 // counted ticks are counted too (a script reading a signal at now() would run the next
 // tick's solve between ticks, outside the hooks).
 struct TickAllocations {
