@@ -75,15 +75,35 @@ local traced = {name = "trace_balance", file = csv, decimation = 10, robot.com, 
                 vsa.stiffness, robot.foot_wrenches, robot.wrench}
 if compliance then traced[#traced + 1] = compliance.K end
 local tracer = trace(traced)
+-- The push as phases switched inside the tick (scripts/sequence.lua), in one run: the
+-- wrench on the waist from push_at s after the switch, for 0.1 s.
+local sequence = dofile("scripts/sequence.lua")
+local seq = sequence.new("phases", {
+  {"stand", after = push_at},
+  {"push", entry = {{robot, "wrench", {0, force, 0, 0, 0, 0}}}, after = 0.1},
+  {"recover", entry = {{robot, "wrench", {0, 0, 0, 0, 0, 0}}}},
+})
 local com0 = robot.com(now())
-local function run_for(s) return run{seconds = s} end
-local stats = {run_for(push_at)}
-set(robot.wrench, {0, force, 0, 0, 0, 0})
-stats[#stats + 1] = run_for(0.1)
-set(robot.wrench, {0, 0, 0, 0, 0, 0})
-local com_pushed = robot.com(now())
-stats[#stats + 1] = run_for(seconds - push_at - 0.1)
+local stats = {run{seconds = seconds}}
 tracer:close()
+-- The CoM at the push's end (the recovery's first tick), from the trace.
+local recover_tick = sequence.entered(seq).recover
+local com_pushed
+do
+  local f = assert(io.open(csv))
+  local col, i = {}, 0
+  for name in f:read("l"):gmatch("[^,]+") do
+    i = i + 1
+    col[name] = i
+  end
+  for line in f:lines() do
+    local r = {}
+    for x in line:gmatch("[^,]+") do r[#r + 1] = tonumber(x) end
+    if r[col["tick"]] == recover_tick then com_pushed = {r[col["robot.com[0]"]], r[col["robot.com[1]"]], r[col["robot.com[2]"]]} end
+  end
+  f:close()
+end
+assert(com_pushed, "the trace has no row at the push's end (tick " .. tostring(recover_tick) .. ")")
 
 -- What happened: the CoM's excursion and return, the stance, the torque tracking.
 local t0, t1 = t_switch * dt(), now() * dt()
