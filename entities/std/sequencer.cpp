@@ -157,13 +157,13 @@ public:
     std::vector<Entity*> out;
     for (const Phase& p : phases_)
       for (const Action& a : p.actions)
-        if (std::find(out.begin(), out.end(), a.entity) == out.end()) out.push_back(a.entity);
+        if (a.entity && std::find(out.begin(), out.end(), a.entity) == out.end()) out.push_back(a.entity);
     return out;
   }
 
   void prepare() override {
     if (!broken_.empty())
-      throw Error(name() + ": " + broken_, name(), "declare the Sequencer again (restart() and its phases)");
+      throw Error(name() + ": " + broken_, name(), "delete this Sequencer and declare a new one");
     if (phases_.empty()) return;
     for (std::size_t i = 0; i < phases_.size(); ++i) {
       for (Condition& c : phases_[i].exits) {
@@ -185,7 +185,9 @@ public:
 
   void sample(Tick t) override {
     next_ = -1;
-    if (current_ < 0) return;
+    // Not started, or an entity it reads or acts on was deleted during a run (forced):
+    // it stops switching (the next run refuses to start, saying why).
+    if (current_ < 0 || !broken_.empty()) return;
     Phase& p = phases_[static_cast<std::size_t>(current_)];
     const Tick lasted = t - entered_at_ + 1;
     for (Condition& c : p.exits) {
