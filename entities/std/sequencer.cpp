@@ -32,6 +32,7 @@
 #include "sotvsa/kernel/entity.hpp"
 #include "sotvsa/kernel/error.hpp"
 #include "sotvsa/kernel/graph.hpp"
+#include "sotvsa/kernel/rate_group.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -152,7 +153,8 @@ public:
   }
 
   // The entities its actions act on (parameters, constants, plugs' inputs, commands), in
-  // the order first declared: they must run on the thread that evaluates the Sequencer.
+  // the order first declared: they must tick on the thread that evaluates the Sequencer
+  // (prepare() refuses targets, and signals read, of another rate group).
   std::vector<Entity*> targets() const {
     std::vector<Entity*> out;
     for (const Phase& p : phases_)
@@ -176,6 +178,7 @@ public:
       }
     }
     if (pending_args_) check_complete(*pending_args_);
+    check_groups();
     if (current_ < 0) {  // the first phase, before the first tick of this run
       const Tick t = graph().now();
       read_arguments(0, t, t);
@@ -576,6 +579,9 @@ private:
     if (!t.is_input()) throw Error("cannot plug into " + to + ": it is an output", where, "plug(phase, output, input)");
     auto& out = static_cast<OutputBase&>(f);
     auto& in = static_cast<InputBase&>(t);
+    if (dynamic_cast<const BoundaryBase*>(&in.entity()))
+      throw Error("cannot plug into " + to + ": it is a rate-group boundary (plugging it changes the groups' layout)",
+                  where, "plug into the input the boundary feeds, inside one group");
     check_plug(out, in, where);
     Action a;
     a.kind = Action::Kind::Plug;
@@ -845,6 +851,29 @@ private:
       }
     }
     return s.empty() ? "(no phases)\n" : s;
+  }
+
+  // Its actions run, and its exits and arguments are read, on the thread that ticks its
+  // rate group: what it acts on or reads must be in that group.
+  void check_groups() const {
+    const RateGroup& mine = group();
+    auto refuse = [&](const std::string& what, const RateGroup& theirs, const std::string& text) {
+      throw Error(name() + " (rate group '" + mine.name() + "') " + what + " (rate group '" + theirs.name() + "'): " + text,
+                  name(), "assign " + name() + " to '" + theirs.name() + "', or act through a boundary into '" +
+                              mine.name() + "'");
+    };
+    for (const Phase& p : phases_) {
+      for (const Action& a : p.actions) {
+        if (a.entity && &a.entity->group() != &mine) refuse("acts on " + a.entity->name(), a.entity->group(), a.text);
+        if (a.source && &graph().group_of(*a.source) != &mine) refuse("plugs " + a.source->path(), graph().group_of(*a.source), a.text);
+        for (const ArgumentSource& src : a.sources)
+          if (src.probe.signal && &graph().group_of(*src.probe.signal) != &mine)
+            refuse("reads " + src.probe.path, graph().group_of(*src.probe.signal), a.text);
+      }
+      for (const Condition& c : p.exits)
+        if (c.probe.signal && &graph().group_of(*c.probe.signal) != &mine)
+          refuse("reads " + c.probe.path, graph().group_of(*c.probe.signal), "exit " + c.text);
+    }
   }
 
   void note_broken(const std::string& why) {

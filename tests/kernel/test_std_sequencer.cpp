@@ -4,6 +4,8 @@
 #include "allocation_counter.hpp"
 #include "test_entities.hpp"
 
+#include "sotvsa/kernel/rate_group.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -432,6 +434,24 @@ TEST_F(SequencerTest, ADeletedTargetStopsTheNextRunWithAMessage) {
   seq().call("set_bool", {text("a"), text("sw.on"), Value(true)});
   g.remove("sw");
   EXPECT_THAT(error_of([&] { g.run(1); }), HasSubstr("acts on an entity that was deleted"));
+}
+
+TEST_F(SequencerTest, WhatItActsOnAndReadsMustBeInItsRateGroup) {
+  auto& sw = g.add<Switch>("sw");
+  g.create("Step", "step");
+  make();
+  phases({"a", "b"});
+  seq().call("exit_when", {text("a"), text("step.out"), integer(0), text(">"), Value(0.5), Value(0.0), text("")});
+  seq().call("set_bool", {text("b"), text("sw.on"), Value(true)});
+  g.run(1);
+  RateGroup& slow = g.add_group("slow", {.period = 10});
+  g.assign(sw, slow);
+  const std::string msg = error_of([&] { g.run(1); });
+  EXPECT_THAT(msg, HasSubstr("seq (rate group 'base') acts on sw (rate group 'slow')"));
+  EXPECT_THAT(msg, HasSubstr("assign seq to 'slow'"));
+  g.assign(sw, g.base_group());
+  g.assign(g.entity("step"), slow);
+  EXPECT_THAT(error_of([&] { g.run(1); }), HasSubstr("reads step.out (rate group 'slow')"));
 }
 
 // ---- real time -----------------------------------------------------------------------------
