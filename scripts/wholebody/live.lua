@@ -45,9 +45,10 @@ if publish then  -- base-group signals: the publisher ticks at 10 kHz (divisor 1
   lcm.publish(robot.com, "COM", {divisor = 100})
 end
 
--- /proc/self/stat: minor and major page faults so far (fields 10 and 12).
-local function page_faults()
-  local f = io.open("/proc/self/stat")
+-- /proc/self/stat (the process) or /proc/self/task/<tid>/stat (the run's thread, the
+-- main one): minor and major page faults so far (fields 10 and 12).
+local function page_faults(path)
+  local f = io.open(path or "/proc/self/stat")
   if not f then return 0, 0 end
   local line = f:read("l")
   f:close()
@@ -85,9 +86,18 @@ local stats = {run_for(0.3 - dt())}
 set(robot.wrench, {0, 40, 0, 0, 0, 0})
 stats[#stats + 1] = run_for(0.1)
 set(robot.wrench, {0, 0, 0, 0, 0, 0})
+local function main_thread_stat()
+  local f = io.open("/proc/self/stat")
+  local pid = f and f:read("l"):match("^(%d+)")
+  if f then f:close() end
+  return pid and ("/proc/self/task/" .. pid .. "/stat")
+end
+local thread_stat = main_thread_stat()
 local minflt0, majflt0 = page_faults()
+local tmin0, tmaj0 = page_faults(thread_stat)
 stats[#stats + 1] = run_for(seconds - 0.4)
 local minflt1, majflt1 = page_faults()
+local tmin1, tmaj1 = page_faults(thread_stat)
 local steady = stats[#stats]
 tracer:close()
 
@@ -96,7 +106,16 @@ print(string.format("machine: %s, load %s", cpu_model(), load))
 print(string.format("%s run of %.1f s (%s); the steady state (the last %.1f s):", realtime and "paced" or "fast",
                     seconds, threads and "groups on their threads" or "groups inline", seconds - 0.4))
 print(tostring(steady))
-print(string.format("page faults in the steady state: %d minor, %d major", minflt1 - minflt0, majflt1 - majflt0))
+print(string.format("page faults in the steady state: %d minor, %d major (the run's thread: %d, %d)",
+                    minflt1 - minflt0, majflt1 - majflt0, tmin1 - tmin0, tmaj1 - tmaj0))
+-- The base group's ticks over 70 us and over a period, from its compute histogram.
+local function ticks_over(h, us)
+  local n = h.overflow or 0
+  for _, bin in ipairs(h) do if bin[1] >= us then n = n + bin[3] end end
+  return n
+end
+print(string.format("base group: %d ticks computed over 70 us, %d over 100 us, of %d", ticks_over(steady.compute_histogram, 70),
+                    ticks_over(steady.compute_histogram, 100), steady.ticks))
 local window_start = math.max(c.t_switch * dt(), now() * dt() - math.min(seconds, 10) + 0.01)
 local rms, _, _, iterations, faults = hrp2.tracking(c.stage, window_start, now() * dt())
 print(string.format("torque tracking RMS %.4f N m, MPC iterations %.2f, faults %d; reproducible: %s", rms, iterations,
@@ -117,6 +136,8 @@ for name, g in pairs(steady.groups) do
   record:timing(name .. "_overruns", g.overruns + g.skipped, "", name .. ": late or skipped ticks")
 end
 record:timing("page_faults", (minflt1 - minflt0) + (majflt1 - majflt0), "", "page faults in the steady state")
+record:timing("page_faults_run_thread", (tmin1 - tmin0) + (tmaj1 - tmaj0), "", "of the run's thread")
+record:timing("base_ticks_over_70us", ticks_over(steady.compute_histogram, 70), "", "10 kHz ticks computed over 70 us")
 record:write()
 
 assert(not robot.diverged(now()), "the simulation diverged")
