@@ -660,6 +660,7 @@ void push_stats(lua_State* L, const RunStats& s) {
   histogram("compute_histogram", s.compute);
   lua_pushinteger(L, static_cast<lua_Integer>(s.worst_tick));
   lua_setfield(L, -2, "worst_tick");
+  count("page_faults", s.page_faults);
   if (s.realtime) {
     set("jitter_mean_us", s.jitter.mean());
     set("jitter_p99_us", s.jitter.percentile(99));

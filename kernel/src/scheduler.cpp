@@ -5,6 +5,7 @@
 #include "thread_placement.hpp"
 
 #include <sys/mman.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -174,6 +175,13 @@ void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>*
     ~StopGroups() { g.stop_group_threads(); }
   } stop_groups{*this};
   const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(dt_ * 1e9)));
+  // The run thread's page faults over its ticks (not the run's set-up before them).
+  auto thread_faults = [] {
+    rusage u{};
+    getrusage(RUSAGE_THREAD, &u);
+    return static_cast<std::uint64_t>(u.ru_minflt + u.ru_majflt);
+  };
+  const std::uint64_t faults_before = thread_faults();
   const auto start = Clock::now();
   auto deadline = start;
   for (Tick i = 0; i < n; ++i) {
@@ -216,6 +224,7 @@ void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>*
       options.progress(i + 1, n);
   }
   stats.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  stats.page_faults = thread_faults() - faults_before;
   stop_groups.g.stop_group_threads();
   if (const std::exception_ptr e = finish_run.finish()) std::rethrow_exception(e);
 }

@@ -106,8 +106,8 @@ print(string.format("machine: %s, load %s", cpu_model(), load))
 print(string.format("%s run of %.1f s (%s); the steady state (the last %.1f s):", realtime and "paced" or "fast",
                     seconds, threads and "groups on their threads" or "groups inline", seconds - 0.4))
 print(tostring(steady))
-print(string.format("page faults in the steady state: %d minor, %d major (the run's thread: %d, %d)",
-                    minflt1 - minflt0, majflt1 - majflt0, tmin1 - tmin0, tmaj1 - tmaj0))
+print(string.format("page faults in the steady state: %d minor, %d major (the run's thread: %d, %d; in its ticks: %d)",
+                    minflt1 - minflt0, majflt1 - majflt0, tmin1 - tmin0, tmaj1 - tmaj0, steady.page_faults))
 -- The base group's ticks over 70 us and over a period, from its compute histogram.
 local function ticks_over(h, us)
   local n = h.overflow or 0
@@ -137,6 +137,7 @@ for name, g in pairs(steady.groups) do
 end
 record:timing("page_faults", (minflt1 - minflt0) + (majflt1 - majflt0), "", "page faults in the steady state")
 record:timing("page_faults_run_thread", (tmin1 - tmin0) + (tmaj1 - tmaj0), "", "of the run's thread")
+record:timing("page_faults_ticks", steady.page_faults, "", "of the run's thread during its ticks")
 record:timing("base_ticks_over_70us", ticks_over(steady.compute_histogram, 70), "", "10 kHz ticks computed over 70 us")
 record:write()
 

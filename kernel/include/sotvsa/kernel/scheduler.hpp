@@ -89,6 +89,9 @@ struct RunStats {
   std::uint64_t late_ticks = 0;
   std::uint64_t compute_overruns = 0;
   Tick worst_tick = -1;  // the graph's tick whose compute took compute.max_us
+  // Minor and major page faults the run's thread took during its ticks (getrusage),
+  // not counting what the run did before the first one.
+  std::uint64_t page_faults = 0;
   bool realtime = false;
   // The rate groups other than the base group (which the fields above describe).
   std::vector<GroupStats> groups;
