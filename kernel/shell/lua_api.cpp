@@ -657,15 +657,19 @@ void push_stats(lua_State* L, const RunStats& s) {
     lua_setfield(L, -2, "overflow");
     lua_setfield(L, -2, k);
   };
+  // <what>_mean_us, _p99_us, _max_us and _histogram of a histogram
+  auto latency = [&](const std::string& what, const LatencyHistogram& h) {
+    set((what + "_mean_us").c_str(), h.mean());
+    set((what + "_p99_us").c_str(), h.percentile(99));
+    set((what + "_max_us").c_str(), h.max_us);
+    histogram((what + "_histogram").c_str(), h);
+  };
   histogram("compute_histogram", s.compute);
   lua_pushinteger(L, static_cast<lua_Integer>(s.worst_tick));
   lua_setfield(L, -2, "worst_tick");
   count("page_faults", s.page_faults);
   if (s.realtime) {
-    set("jitter_mean_us", s.jitter.mean());
-    set("jitter_p99_us", s.jitter.percentile(99));
-    set("jitter_max_us", s.jitter.max_us);
-    histogram("jitter_histogram", s.jitter);
+    latency("jitter", s.jitter);
     count("deadline_misses", s.deadline_misses);
     count("late_ticks", s.late_ticks);
     count("compute_overruns", s.compute_overruns);
@@ -683,16 +687,8 @@ void push_stats(lua_State* L, const RunStats& s) {
     count("skipped", gs.skipped);
     count("waits", gs.waits);
     count("safe_mode_entries", gs.safe_mode_entries);
-    set("compute_mean_us", gs.compute.mean());
-    set("compute_p99_us", gs.compute.percentile(99));
-    set("compute_max_us", gs.compute.max_us);
-    histogram("compute_histogram", gs.compute);
-    if (gs.threaded) {
-      set("jitter_mean_us", gs.jitter.mean());
-      set("jitter_p99_us", gs.jitter.percentile(99));
-      set("jitter_max_us", gs.jitter.max_us);
-      histogram("jitter_histogram", gs.jitter);
-    }
+    latency("compute", gs.compute);
+    if (gs.threaded) latency("jitter", gs.jitter);
     lua_pushinteger(L, static_cast<lua_Integer>(gs.worst_tick));
     lua_setfield(L, -2, "worst_tick");
     lua_pushinteger(L, static_cast<lua_Integer>(gs.first_overrun_tick));
