@@ -93,7 +93,7 @@ quick_tests=(-L '^(kernel|lcm|shell|support|package|fuzz)$' -E 'TwoProcess|lcm_s
 # (network namespaces, lcm-spy under Xvfb) are left to the plain and full ASan runs.
 sanitize() {
   local scope="${1:-all}" asan_dir="${ASAN_BUILD_DIR:-build-asan}" tsan_dir="${TSAN_BUILD_DIR:-build-tsan}"
-  local t0 t1 t2 t3 t4 asan_scope=() asan_tests=()
+  local t0 t1 t2 t3 t4 asan_scope=() asan_tests=() asan_rc=0 tsan_rc=0
   # A report fails the test (UB stops the program, -fno-sanitize-recover; ASan, LSan and
   # TSan exit non-zero), with a stack to read.
   export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
@@ -109,17 +109,19 @@ sanitize() {
     -DSOTVSA_BUILD_BENCHMARKS=OFF "${asan_scope[@]}"
   t1=$(date +%s)
   echo "== ASan+UBSan: tests ($scope)"
-  ctest --test-dir "$asan_dir" --output-on-failure -j "$jobs" --timeout 1800 "${asan_tests[@]}"
+  # A failure here still runs TSan (the long run reports both); the status says either.
+  ctest --test-dir "$asan_dir" --output-on-failure -j "$jobs" --timeout 1800 "${asan_tests[@]}" || asan_rc=$?
   t2=$(date +%s)
-  echo "== sanitize: ASan+UBSan build $((t1 - t0)) s, tests $((t2 - t1)) s"
-  [ "$scope" = quick ] && return 0
+  echo "== sanitize: ASan+UBSan build $((t1 - t0)) s, tests $((t2 - t1)) s$([ $asan_rc -eq 0 ] || echo ', FAILED')"
+  [ "$scope" = quick ] && return $asan_rc
   configure_and_build "$tsan_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSOTVSA_SANITIZE=thread \
     -DSOTVSA_BUILD_BENCHMARKS=OFF "${threaded_parts[@]}"
   t3=$(date +%s)
   echo "== TSan: kernel, LCM and shell tests"
-  ctest --test-dir "$tsan_dir" --output-on-failure -j "$jobs" --timeout 1800 "${threaded_tests[@]}"
+  ctest --test-dir "$tsan_dir" --output-on-failure -j "$jobs" --timeout 1800 "${threaded_tests[@]}" || tsan_rc=$?
   t4=$(date +%s)
-  echo "== sanitize: TSan build $((t3 - t2)) s, tests $((t4 - t3)) s"
+  echo "== sanitize: TSan build $((t3 - t2)) s, tests $((t4 - t3)) s$([ $tsan_rc -eq 0 ] || echo ', FAILED')"
+  [ $asan_rc -eq 0 ] && [ $tsan_rc -eq 0 ]
 }
 
 fuzz() {
