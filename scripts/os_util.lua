@@ -1,9 +1,11 @@
 -- Shell commands from the scenario scripts, with every argument quoted for /bin/sh: an
 -- output directory may contain spaces, quotes or '$' (a path pasted into os.execute
 -- unquoted ran as several words). A failed command is reported with the command itself.
+-- And the one way the scripts read a whole file.
 --
 --   local os_util = dofile("scripts/os_util.lua")
 --   os_util.mkdir(out)                                  -- raises if it cannot
+--   local text = os_util.read_file(path)                -- nil (and why) if it cannot
 --   if not os_util.plot(csv, png, title, {"a[0],b[0]=label"}) then ... end
 --                                      -- false (and why) if the PNG was not made
 local os_util = {}
@@ -33,6 +35,15 @@ function os_util.run(words, suffix)
   -- /bin/sh reports a child killed by signal n as exit status 128 + n
   if how == "exit" and code > 128 then how, code = "signal", code - 128 end
   return false, how == "signal" and ("killed by signal " .. tostring(code)) or ("exit status " .. tostring(code))
+end
+
+-- The whole content of a file (bytes as they are), or nil and io.open's reason.
+function os_util.read_file(path)
+  local f, why = io.open(path, "rb")
+  if not f then return nil, why end
+  local text = f:read("a")
+  f:close()
+  return text
 end
 
 -- Create a directory and its parents; an error that names it if that fails.

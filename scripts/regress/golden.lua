@@ -85,14 +85,6 @@ function golden.read(s)
   return g
 end
 
-local function read_file(path)
-  local f = io.open(path, "rb")
-  if not f then return nil end
-  local text = f:read("a")
-  f:close()
-  return text
-end
-
 local function write_file(path, text)
   local f, why = io.open(path, "wb")
   if not f then error("cannot write " .. path .. ": " .. tostring(why), 0) end
@@ -141,15 +133,15 @@ function golden.write(s, dir, provenance)
   local list, why = metrics.read(dir .. "/" .. s.metrics)
   if not list then return nil, "the run wrote no readable metrics: " .. tostring(why) end
   local gdir = golden.dir(s.name)
-  local metrics_text = read_file(dir .. "/" .. s.metrics)
+  local metrics_text = os_util.read_file(dir .. "/" .. s.metrics)
   local trace
   if s.trace then
     local err
     trace, err = trace_text(s, dir)
     if not trace then return nil, err end
   end
-  if results_only(read_file(gdir .. "/metrics.csv")) == results_only(metrics_text) and
-     read_file(golden.trace_path(s.name)) == trace then
+  if results_only(os_util.read_file(gdir .. "/metrics.csv")) == results_only(metrics_text) and
+     os_util.read_file(golden.trace_path(s.name)) == trace then
     return "unchanged"
   end
   os_util.mkdir(gdir)

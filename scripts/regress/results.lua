@@ -8,20 +8,13 @@
 --   sotvsa scripts/regress/results.lua --check    fail if docs/results.md is not what
 --                                                 the goldens render (ctest)
 local metrics = dofile("scripts/metrics.lua")
+local os_util = dofile("scripts/os_util.lua")
 
 local template_path, page_path = "docs/results.md.in", "docs/results.md"
 local check = arg and arg[1] == "--check"
 if arg and arg[1] and not check then error("usage: sotvsa scripts/regress/results.lua [--check]", 0) end
 
-local function read(path)
-  local f = io.open(path, "rb")
-  if not f then return nil end
-  local text = f:read("a")
-  f:close()
-  return text
-end
-
-local template = read(template_path) or error("cannot read " .. template_path, 0)
+local template = os_util.read_file(template_path) or error("cannot read " .. template_path, 0)
 local goldens, problems = {}, {}
 local function golden(scenario)
   if goldens[scenario] == nil then
@@ -72,7 +65,7 @@ if #problems > 0 then error(table.concat(problems, "\n"), 0) end
 local header = "<!-- Generated from docs/results.md.in and the goldens by scripts/regress/results.lua: edit the template. -->\n"
 page = header .. page
 if check then
-  if read(page_path) ~= page then
+  if os_util.read_file(page_path) ~= page then
     error(page_path .. " is not what the goldens and " .. template_path .. " render: run " ..
           "`build/bin/sotvsa scripts/regress/results.lua` and commit it", 0)
   end
