@@ -25,16 +25,11 @@
 --   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order]
 -- writes <out_dir>/balance.csv and balance.png, prints the stance, the CoM excursion and
 -- the torque tracking, and fails (non-zero exit) if the robot falls or an MPC faults.
-local usage = "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order]"
-local function number_arg(i, default, what)
-  if not (arg and arg[i]) then return default end
-  local v = tonumber(arg[i])
-  if not v then error(string.format("%s must be a number, got '%s'. %s", what, arg[i], usage), 0) end
-  return v
-end
-local out = arg and arg[1] or "out"
-local seconds = number_arg(2, 1.0, "seconds")
-local force = number_arg(3, 40.0, "force [N]")
+local args = dofile("scripts/args.lua").of(arg,
+  "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order]")
+local out = args.string(1, "out")
+local seconds = args.number(2, 1.0, "seconds")
+local force = args.number(3, 40.0, "force [N]")
 local with_compliance, hold = false, "zero_order"
 for i = 4, (arg and #arg or 0) do
   if arg[i] == "compliance" then
@@ -42,7 +37,7 @@ for i = 4, (arg and #arg or 0) do
   elseif arg[i] == "first_order" then
     hold = "first_order"
   else
-    error(string.format("arguments after the 3rd can only be 'compliance' or 'first_order', got '%s'. %s", arg[i], usage), 0)
+    args.fail("arguments after the 3rd can only be 'compliance' or 'first_order', got '%s'.", arg[i])
   end
 end
 if seconds < 0.5 then error(string.format("seconds must be >= 0.5 (the push is at 0.3 s for 0.1 s), got %g", seconds), 0) end

@@ -14,23 +14,18 @@
 -- and wall time, VmRSS, its growth since the first sample, minor page faults, compute per
 -- tick, torque tracking over the run so far) and fails (non-zero exit) if VmRSS grew more
 -- than bound_mb after the first sample, the robot fell, or an MPC faulted.
-local usage = "usage: sotvsa scripts/wholebody/soak.lua [out_dir] [minutes] [every] [bound_mb] [force]"
-local function number_arg(i, default, what)
-  if not (arg and arg[i]) then return default end
-  local v = tonumber(arg[i])
-  if not v then error(string.format("%s must be a number, got '%s'. %s", what, arg[i], usage), 0) end
-  return v
-end
-local out = arg and arg[1] or "out"
-local minutes = number_arg(2, 60, "minutes")
-local every = number_arg(3, 60, "every [s]")
-local bound_mb = number_arg(4, 4, "bound_mb")
-local force = number_arg(5, 40.0, "force [N]")
-if not (every >= 1) then error(string.format("every must be >= 1 s (a push of 0.1 s opens each period), got %g. %s", every, usage), 0) end
+local args = dofile("scripts/args.lua").of(arg,
+  "usage: sotvsa scripts/wholebody/soak.lua [out_dir] [minutes] [every] [bound_mb] [force]")
+local out = args.string(1, "out")
+local minutes = args.number(2, 60, "minutes")
+local every = args.number(3, 60, "every [s]")
+local bound_mb = args.number(4, 4, "bound_mb")
+local force = args.number(5, 40.0, "force [N]")
+if not (every >= 1) then args.fail("every must be >= 1 s (a push of 0.1 s opens each period), got %g.", every) end
 local periods = math.floor(minutes * 60 / every + 0.5)
 if periods < 2 then
-  error(string.format("minutes * 60 / every must give at least 2 samples (the first is the reference), got %g. %s",
-                      minutes * 60 / every, usage), 0)
+  args.fail("minutes * 60 / every must give at least 2 samples (the first is the reference), got %g.",
+            minutes * 60 / every)
 end
 local k_z = 20000.0  -- the waist's vertical stiffness reference [N/m], as balance.lua
 local os_util = dofile("scripts/os_util.lua")
@@ -38,12 +33,7 @@ os_util.mkdir(out)
 dt(1e-4)
 
 -- What the kernel reports of this process: VmRSS [kB] and the minor page faults so far.
-local function read_file(path)
-  local f = assert(io.open(path, "r"))
-  local s = f:read("a")
-  f:close()
-  return s
-end
+local function read_file(path) return assert(os_util.read_file(path)) end
 local function rss_kb()
   return tonumber(read_file("/proc/self/status"):match("VmRSS:%s*(%d+)"))
 end
