@@ -36,7 +36,12 @@ endfunction()
 
 # sotvsa_add_test(name SOURCES ... [LIBS ...]) : one GoogleTest program, registered
 # with CTest test by test. Working directory is the source root so tests find
-# ../shared and scripts/ the same way from any build dir.
+# ../shared and scripts/ the same way from any build dir. Each test's
+# ::testing::TempDir() is the build's own test-tmp/ (TEST_TMPDIR), not the machine's
+# /tmp: two builds (worktrees, a plain and a sanitizer build) testing at once on one
+# machine wrote the same /tmp/wholebody_allocation_jump/ trace and one read the other's.
+set(SOTVSA_TEST_TMPDIR ${PROJECT_BINARY_DIR}/test-tmp)
+file(MAKE_DIRECTORY ${SOTVSA_TEST_TMPDIR})
 function(sotvsa_add_test name)
   if(NOT SOTVSA_BUILD_TESTS)
     return()
@@ -55,7 +60,7 @@ function(sotvsa_add_test name)
   get_filename_component(module ${CMAKE_CURRENT_SOURCE_DIR} NAME)
   include(GoogleTest)
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TEST_PREFIX "${module}."
-    DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${module};${A_LABELS}")
+    DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${module};${A_LABELS}" ENVIRONMENT "TEST_TMPDIR=${SOTVSA_TEST_TMPDIR}")
 endfunction()
 
 # sotvsa_add_benchmark(name SOURCES ... [LIBS ...]) : one Google Benchmark program
