@@ -47,6 +47,22 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET 
     COMMAND $<TARGET_FILE:sotvsa> scripts/wholebody/soak.lua ${PROJECT_BINARY_DIR}/test-out-soak 1 10 4
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(scenarios.SoakBalanceOneMinuteHoldsItsMemoryFlat PROPERTIES LABELS soak TIMEOUT 600)
+  # Under ASan, a freed block waits in the allocator's quarantine (256 MB by default)
+  # before it is reused, so what Lua allocates and frees between the runs takes fresh
+  # pages each period and VmRSS grows with the quarantine, not with the run: +6.9 MB over
+  # this test's minute, 1.2 MB a period; +1.1 MB with the quarantine off, +0.7 MB in a
+  # plain build (measured: docs/regression.md, Sanitizers). With the quarantine off, ASan reuses freed memory as
+  # malloc does, so the same 4 MB bound applies and still catches a growth; every other
+  # test keeps the quarantine for use after free. Appended, so it wins over the caller's
+  # ASAN_OPTIONS (detect_leaks and the rest are kept). A sanitizer also runs the minute
+  # 10 to 20 times slower (3 ms per tick on a loaded machine, 0.15 ms plain): 3600 s.
+  if(SOTVSA_SANITIZE MATCHES "address")
+    set_tests_properties(scenarios.SoakBalanceOneMinuteHoldsItsMemoryFlat PROPERTIES
+      ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=string_append::quarantine_size_mb=0")
+  endif()
+  if(NOT SOTVSA_SANITIZE STREQUAL "")
+    set_tests_properties(scenarios.SoakBalanceOneMinuteHoldsItsMemoryFlat PROPERTIES TIMEOUT 3600)
+  endif()
 endif()
 
 # The balance controller with its rate groups (hrp2.rate_groups, docs/realtime.md): the
