@@ -80,7 +80,12 @@ threaded_parts=(-DSOTVSA_ENTITY_FAMILIES=std
 # Under TSan (5-15 times slower) a run paced at 10 kHz cannot keep its pace, so the test
 # that checks the measured rate of one (lcm.RoundTrip.GraphStatusOfARealTimeRunDecodes,
 # > 2 kHz) is left to the plain and ASan runs; it is about speed, not about threads.
-threaded_tests=(-L '^(kernel|lcm|shell|support)$' -E 'TwoProcess|lcm_spy|GraphStatusOfARealTimeRun')
+# The shell's two Ctrl-C-at-the-prompt tests are left out too: the shell takes SIGINT only
+# inside pselect(), which GCC 12's libtsan does not intercept, so TSan defers the signal
+# to a point where the shell blocks it and never delivers it (the Ctrl-C is lost, in the
+# TSan build only); the plain and ASan runs test them.
+threaded_tests=(-L '^(kernel|lcm|shell|support)$'
+  -E 'TwoProcess|lcm_spy|GraphStatusOfARealTimeRun|Shell.CompletionOffersOnlyNamesThatWorkAndThePlugins|Shell.CtrlCAtThePrompt')
 # CI's ASan+UBSan run: the same parts, with the out-of-tree plugin (the Eigen check across
 # the plugin boundary) and the fuzz corpus replays of the LCM and Lua targets.
 quick_parts=(-DSOTVSA_ENTITY_FAMILIES=std

@@ -27,9 +27,13 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa)
   add_test(NAME lcm_lua_helpers COMMAND $<TARGET_FILE:sotvsa> tests/lcm/test_lcm_lua.lua
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(lcm_lua_helpers PROPERTIES LABELS lcm TIMEOUT 120)
-  add_test(NAME lcm_deployment_subscribers_have_bounds COMMAND $<TARGET_FILE:sotvsa> tests/lcm/test_lcm_deployment_bounds.lua
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(lcm_deployment_subscribers_have_bounds PROPERTIES LABELS lcm TIMEOUT 120)
+  # The deployment's scripts build the joint stage (the vsa plugin): not in a build of the
+  # threaded parts only (SOTVSA_ENTITY_FAMILIES=std, the TSan run), where it could only fail.
+  if(TARGET sotvsa_plugin_vsa)
+    add_test(NAME lcm_deployment_subscribers_have_bounds COMMAND $<TARGET_FILE:sotvsa> tests/lcm/test_lcm_deployment_bounds.lua
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(lcm_deployment_subscribers_have_bounds PROPERTIES LABELS lcm TIMEOUT 120)
+  endif()
 endif()
 
 sotvsa_add_benchmark(bench_lcm SOURCES bench_lcm.cpp LIBS sotvsa_lcm_core)
