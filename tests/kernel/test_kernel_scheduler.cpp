@@ -487,7 +487,9 @@ TEST(Introspection, ProfilingChargesSampleAndCommitToTheirEntity) {
   Graph g;
   auto& src = g.add<TickSource>("src");
   auto& up = g.add<Scale>("up");
-  up.spin_us = 1000;
+  // 3 ms per compute against the state's 0.5 ms: a loaded machine's preemption (which
+  // lengthens any spin) cannot turn the comparison below around.
+  up.spin_us = 3000;
   g.plug(src.out, up.u);
   auto& state = g.add<SlowState>("state");
   g.plug(up.out, state.u);
@@ -497,7 +499,7 @@ TEST(Introspection, ProfilingChargesSampleAndCommitToTheirEntity) {
   EXPECT_EQ(state.profile_state_calls(), 20);  // a sample and a commit per tick
   EXPECT_EQ(state.profile_computes(), 0);
   EXPECT_GE(state.profile_ns(), 10 * 500'000);
-  EXPECT_LT(state.profile_ns(), up.profile_ns());  // up's 1 ms computes are not charged to state
+  EXPECT_LT(state.profile_ns(), up.profile_ns());  // up's 3 ms computes are not charged to state
   EXPECT_EQ(up.profile_computes(), 10);
   EXPECT_THAT(g.profile_report(), HasSubstr("sample/commit"));
 }
