@@ -81,37 +81,7 @@ std::vector<RateGroup*> Graph::groups() const {
   return out;
 }
 
-void Graph::assign(Entity& entity, RateGroup& group) {
-  if (running()) throw Error("cannot move " + entity.name() + " to another group while the graph runs", entity.name(),
-                             "stop() first");
-  if (auto* b = dynamic_cast<BoundaryBase*>(&entity); b)
-    throw Error("boundary " + entity.name() + " belongs to the groups it joins", entity.name(),
-                "assign the entities on either side instead");
-  RateGroup* old = entity.group_;
-  entity.group_ = &group;
-  try {  // every plug into and out of it must still hold
-    for (const auto& s : entity.signals_) {
-      if (s->is_input()) {
-        const auto& in = static_cast<const InputBase&>(*s);
-        if (in.source_) check_plug_groups(*in.source_, in);
-      }
-    }
-    for (const auto& e : entities_)
-      for (const auto& s : e->signals_)
-        if (s->is_input()) {
-          const auto& in = static_cast<const InputBase&>(*s);
-          if (in.source_ && &in.source_->entity() == &entity) check_plug_groups(*in.source_, in);
-        }
-  } catch (...) {
-    entity.group_ = old;
-    throw;
-  }
-  entity.serial_counter_ = &group.serial_counter_;
-  for (const auto& s : entity.signals_)
-    if (!s->is_input()) static_cast<OutputBase&>(*s).serial_counter_ = &group.serial_counter_;
-  layout_changed();
-  touch();
-}
+void Graph::assign(Entity& entity, RateGroup& group) { move_to_group({&entity}, group, false); }
 
 namespace {
 template <class T>
@@ -174,32 +144,45 @@ BoundaryBase& Graph::add_boundary(SignalBase& from, RateGroup& reader, const std
 }
 
 std::vector<BoundaryBase*> Graph::assign_with_boundaries(const std::vector<Entity*>& entities, RateGroup& group) {
-  if (running()) throw Error("cannot move entities to another group while the graph runs", "graph", "stop() first");
+  return move_to_group(entities, group, true);
+}
+
+// Move entities into a group. With `cut`, every plug that would then cross groups is
+// replaced by a boundary (an input read through a boundary into another group than its
+// entity's new one is re-routed from the boundary's source); without, such a plug is
+// refused. Either way every plug is checked, and a refusal leaves the graph as it was.
+std::vector<BoundaryBase*> Graph::move_to_group(const std::vector<Entity*>& entities, RateGroup& group, bool cut) {
+  for (Entity* e : entities) {
+    if (running())
+      throw Error("cannot move " + e->name() + " to another group while the graph runs", e->name(), "stop() first");
+    if (dynamic_cast<BoundaryBase*>(e))
+      throw Error("boundary " + e->name() + " belongs to the groups it joins", e->name(),
+                  "assign the entities on either side instead");
+  }
   auto target = [&](const Entity& e) -> RateGroup* {
     for (const Entity* m : entities)
       if (m == &e) return &group;
     return e.group_;
   };
-  // The plugs that will cross: (source, input). An input read through a boundary into
-  // another group than its entity's new one is re-routed from the boundary's source.
-  std::vector<std::pair<OutputBase*, InputBase*>> crossing;
+  std::vector<std::pair<OutputBase*, InputBase*>> crossing;  // (source, input) to cut
   std::vector<BoundaryBase*> rerouted;
-  for (const auto& e : entities_) {
-    if (dynamic_cast<BoundaryBase*>(e.get())) continue;
-    for (const auto& s : e->signals_) {
-      if (!s->is_input()) continue;
-      auto* in = static_cast<InputBase*>(s.get());
-      if (!in->source_) continue;
-      if (auto* b = dynamic_cast<BoundaryBase*>(&in->source_->entity())) {
-        if (b->reading_group_ != target(*e) && b->input().source_) {
-          crossing.emplace_back(b->input().source_, in);
-          rerouted.push_back(b);
+  if (cut)
+    for (const auto& e : entities_) {
+      if (dynamic_cast<BoundaryBase*>(e.get())) continue;
+      for (const auto& s : e->signals_) {
+        if (!s->is_input()) continue;
+        auto* in = static_cast<InputBase*>(s.get());
+        if (!in->source_) continue;
+        if (auto* b = dynamic_cast<BoundaryBase*>(&in->source_->entity())) {
+          if (b->reading_group_ != target(*e) && b->input().source_) {
+            crossing.emplace_back(b->input().source_, in);
+            rerouted.push_back(b);
+          }
+          continue;
         }
-        continue;
+        if (target(in->source_->entity()) != target(*e)) crossing.emplace_back(in->source_, in);
       }
-      if (target(in->source_->entity()) != target(*e)) crossing.emplace_back(in->source_, in);
     }
-  }
   for (auto& [from, in] : crossing) {
     in->source_ = nullptr;  // replugged below; no default restored in between
     in->has_constant_ = false;
@@ -207,26 +190,15 @@ std::vector<BoundaryBase*> Graph::assign_with_boundaries(const std::vector<Entit
   std::vector<BoundaryBase*> made;
   std::vector<RateGroup*> old;
   for (Entity* e : entities) old.push_back(e->group_);
-  auto move = [](Entity& e, RateGroup& to) {
+  auto move = [](Entity& e, RateGroup& to) {  // its group, and the serials its signals draw
     e.group_ = &to;
     e.serial_counter_ = &to.serial_counter_;
     for (const auto& s : e.signals_)
       if (!s->is_input()) static_cast<OutputBase&>(*s).serial_counter_ = &to.serial_counter_;
   };
   try {
-    for (Entity* e : entities) {
-      if (dynamic_cast<BoundaryBase*>(e))
-        throw Error("boundary " + e->name() + " belongs to the groups it joins", e->name(),
-                    "assign the entities on either side instead");
-      move(*e, group);
-    }
-    // What still crosses goes through boundaries already (checked), the rest was cut.
-    for (const auto& e : entities_)
-      for (const auto& s : e->signals_)
-        if (s->is_input()) {
-          const auto& in = static_cast<const InputBase&>(*s);
-          if (in.source_) check_plug_groups(*in.source_, in);
-        }
+    for (Entity* e : entities) move(*e, group);
+    check_group_wiring();  // what still crosses goes through boundaries already
     for (auto& [from, in] : crossing) {
       if (from->entity().group_ == in->entity().group_) {  // re-routed back into its group
         plug(*from, *in);
@@ -259,10 +231,21 @@ std::vector<BoundaryBase*> Graph::assign_with_boundaries(const std::vector<Entit
   return made;
 }
 
+// Every plug between two entities (neither a boundary's end) stays inside one group.
+void Graph::check_group_wiring() const {
+  for (const auto& e : entities_) {
+    if (dynamic_cast<const BoundaryBase*>(e.get())) continue;
+    for (const auto& s : e->signals_)
+      if (s->is_input()) {
+        const auto& in = static_cast<const InputBase&>(*s);
+        if (in.source_) check_plug_groups(*in.source_, in);
+      }
+  }
+}
+
 // ---- the wiring rule ----------------------------------------------------------------------
 
-// The group whose thread reads this output: its entity's, or a boundary's reader (the
-// group of what its output feeds; null while it feeds nothing).
+// The group whose thread reads this output: its entity's, or a boundary's reading group.
 RateGroup& Graph::group_of_source(const OutputBase& out) const {
   if (auto* b = dynamic_cast<const BoundaryBase*>(&out.entity()); b && &out == &b->output()) return *b->reading_group_;
   return *out.entity().group_;
@@ -332,11 +315,6 @@ void Graph::prepare_groups() {
       b->reader_->incoming_.push_back(b);
       continue;
     }
-    for (const auto& s : e->signals_)
-      if (s->is_input()) {
-        const auto& in = static_cast<const InputBase&>(*s);
-        if (in.source_) check_plug_groups(*in.source_, in);
-      }
     if (auto* tracer = dynamic_cast<const Tracer*>(e.get()))
       for (const SignalBase* s : tracer->recorded()) {
         const RateGroup& g = group_of(*s);
@@ -346,6 +324,7 @@ void Graph::prepare_groups() {
                       e->name(), "record a boundary's output in the tracer's group, or a tracer per group");
       }
   }
+  check_group_wiring();
   slow_groups_.clear();
   for (std::size_t i = 1; i < groups_.size(); ++i) slow_groups_.push_back(groups_[i].get());
   std::stable_sort(slow_groups_.begin(), slow_groups_.end(),

@@ -186,6 +186,8 @@ private:
   void layout_changed() { ++layout_serial_; }
   void prepare_groups();  // partition the sinks and stateful entities, check, prime
   void check_plug_groups(const OutputBase& from, const InputBase& to) const;
+  void check_group_wiring() const;  // every plug, as check_plug_groups
+  std::vector<BoundaryBase*> move_to_group(const std::vector<Entity*>& entities, RateGroup& group, bool cut);
   RateGroup& group_of_source(const OutputBase& out) const;  // a boundary: its reader
   RateGroup& group_of_input(const InputBase& in) const;     // a boundary: its writer
   void apply_due(Tick t);
