@@ -144,7 +144,7 @@ public:
     set_stateful();
     add_parameter("history", history_capacity_, "rows kept by entries() (preallocated)", [](const std::int64_t& n) {
       if (n < 1 || n > 1000000) throw Error("history must be within [1, 1e6]");
-    }, [this] { history_.reserve(static_cast<std::size_t>(history_capacity_)); });
+    }, [this] { size_history(); });
     declare_commands();
     for (OutputBase* o : std::initializer_list<OutputBase*>{&phase_out_, &time_out_, &done_out_, &entered_out_}) {
       o->depends_on({});
@@ -363,7 +363,7 @@ private:
                   current_ = -1;
                   next_ = -1;
                   entered_.setConstant(kNotEntered);
-                  history_.clear();
+                  history_size_ = 0;
                   history_dropped_ = 0;
                   touch_parameters();
                   return none;
@@ -384,8 +384,8 @@ private:
                 });
     add_command("entries", "the phases entered, in order, as rows {phase index, tick} (at most `history` rows)", {},
                 [this](const std::vector<Value>&) -> std::optional<Value> {
-                  Eigen::MatrixXd m(static_cast<Eigen::Index>(history_.size()), 2);
-                  for (std::size_t i = 0; i < history_.size(); ++i) {
+                  Eigen::MatrixXd m(static_cast<Eigen::Index>(history_size_), 2);
+                  for (std::size_t i = 0; i < history_size_; ++i) {
                     m(static_cast<Eigen::Index>(i), 0) = history_[i].first;
                     m(static_cast<Eigen::Index>(i), 1) = static_cast<double>(history_[i].second);
                   }
@@ -435,7 +435,7 @@ private:
       if (p.name == phase) throw Error("phase '" + phase + "' is declared twice", name() + ":add_phase", "give each phase its own name");
     phases_.push_back(Phase{phase, {}, {}});
     entered_ = VectorXd::Constant(static_cast<Eigen::Index>(phases_.size()), kNotEntered);
-    history_.reserve(static_cast<std::size_t>(history_capacity_));
+    size_history();
     touch_parameters();
   }
 
@@ -972,7 +972,7 @@ private:
     current_ = p;
     entered_at_ = t;
     entered_[p] = static_cast<double>(t);
-    if (history_.size() < history_.capacity()) history_.emplace_back(p, t);
+    if (history_size_ < history_.size()) history_[history_size_++] = {p, t};
     else ++history_dropped_;
     touch_parameters();
   }
@@ -985,8 +985,15 @@ private:
   int current_ = -1, next_ = -1;
   Tick entered_at_ = 0;
   VectorXd entered_;
+  // Rows written through when sized (not only reserved): a transition in the tick writes a
+  // page already touched, so it takes no page fault.
   std::vector<std::pair<int, Tick>> history_;
+  std::size_t history_size_ = 0;
   std::int64_t history_dropped_ = 0;
+  void size_history() {
+    history_.resize(static_cast<std::size_t>(history_capacity_), {-1, kNever});
+    history_size_ = std::min(history_size_, history_.size());
+  }
 
   Output<std::int64_t>& phase_out_ = add_output<std::int64_t>(
       "phase", "index of the current phase (0-based; -1 before the first run; phase_name(i) names it)",
