@@ -87,6 +87,11 @@ TEST(WholeBodyPacedRun, TheSteadyStateTakesNoPageFaultAndAllocatesNothing) {
   } w;
   sotvsa::RunOptions options;
   options.realtime = true;
+  // As a live run is configured (live.lua): the process's memory locked. Without it the
+  // kernel may reclaim or migrate a resident page at any time, and the next touch of it
+  // faults, at a random tick (1 fault in ~40 % of the runs here); the run goes on if the
+  // process may not lock (it says so).
+  options.lock_memory = true;
   options.progress_every = kEvery;
   options.progress = [&w](sotvsa::Tick done, sotvsa::Tick total) {
     const Faults now = faults(RUSAGE_THREAD);
