@@ -6,6 +6,7 @@
 --   local os_util = dofile("scripts/os_util.lua")
 --   os_util.mkdir(out)                                  -- raises if it cannot
 --   local text = os_util.read_file(path)                -- nil (and why) if it cannot
+--   local minor, major = os_util.page_faults()          -- this process's so far (Linux)
 --   if not os_util.plot(csv, png, title, {"a[0],b[0]=label"}) then ... end
 --                                      -- false (and why) if the PNG was not made
 local os_util = {}
@@ -44,6 +45,17 @@ function os_util.read_file(path)
   local text = f:read("a")
   f:close()
   return text
+end
+
+-- Minor and major page faults so far, from /proc/self/stat (the process) or a
+-- /proc/self/task/<tid>/stat (one thread): fields 10 and 12, counted after the
+-- parenthesised command name. nil where /proc cannot be read.
+function os_util.page_faults(stat_path)
+  local text = os_util.read_file(stat_path or "/proc/self/stat")
+  if not text then return nil end
+  local fields = {}
+  for w in text:match("%) (.*)"):gmatch("%S+") do fields[#fields + 1] = w end
+  return tonumber(fields[8]), tonumber(fields[10])  -- state is field 3
 end
 
 -- Create a directory and its parents; an error that names it if that fails.

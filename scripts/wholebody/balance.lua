@@ -48,14 +48,9 @@ local metrics = dofile("scripts/metrics.lua")
 os_util.mkdir(out)
 dt(1e-4)
 
-load_plugin("std")
-load_plugin("simulation")
-load_plugin("dynamics")
-load_plugin("sot")
-load_plugin("compliance")
-load_plugin("vsa")
 
 local hrp2 = dofile("scripts/wholebody/hrp2.lua")
+hrp2.load_plugins()
 local joints, n = hrp2.joints, #hrp2.joints
 
 -- Settle on torque sources (hrp2.settle), then the two stages on the VSAs, with the

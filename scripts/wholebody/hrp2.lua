@@ -2,7 +2,7 @@
 -- it: its actuated joints in the URDF's order, which actuator drives each, and joint PD
 -- gains sized from the joint-space inertia at half-sitting.
 --
---   local hrp2 = dofile("scripts/wholebody/hrp2.lua")
+--   local hrp2 = dofile("scripts/wholebody/hrp2.lua"); hrp2.load_plugins()
 --   hrp2.joints[a], hrp2.actuator(name), hrp2.gains(M, dt) -> kp, kd_settle, kd_vsa
 --   hrp2.joint_pd(robot, q_ref, kp, kd) -> pd (pd.out: tau = Kp (q_ref - q) - Kd q'; pd.kd)
 --   hrp2.settle(frames) -> robot, model, q_ref, pd (the robot landed on a joint PD, 1 s)
@@ -13,6 +13,11 @@
 --   hrp2.joint_stage(robot, tau_ref, seconds[, {hold = "first_order"}]) -> stage (a VsaMpcBank + a VsaActuatorArray)
 --   hrp2.tracking(stage, t0, t1) -> RMS, worst joint and its RMS, iterations, faults
 local hrp2 = {urdf = "scripts/models/hrp2_vsa.urdf"}
+
+-- The plugins the whole-body scripts build their graphs from.
+function hrp2.load_plugins()
+  for _, p in ipairs{"std", "simulation", "dynamics", "sot", "compliance", "vsa"} do load_plugin(p) end
+end
 
 -- Actuated joints in order (legs, chest, head, arms), as the URDF and robot.md list them.
 local joints = {}

@@ -61,14 +61,9 @@ os_util.mkdir(out)
 dt(1e-4)
 local g0 = 9.81
 
-load_plugin("std")
-load_plugin("simulation")
-load_plugin("dynamics")
-load_plugin("sot")
-load_plugin("compliance")
-load_plugin("vsa")
 
 local hrp2 = dofile("scripts/wholebody/hrp2.lua")
+hrp2.load_plugins()
 local joints, n = hrp2.joints, #hrp2.joints
 local function index_of(name)
   for a, j in ipairs(joints) do if j == name then return a end end

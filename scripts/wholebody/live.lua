@@ -29,8 +29,8 @@ local os_util = dofile("scripts/os_util.lua")
 local metrics = dofile("scripts/metrics.lua")
 os_util.mkdir(out)
 dt(1e-4)
-for _, p in ipairs{"std", "simulation", "dynamics", "sot", "compliance", "vsa"} do load_plugin(p) end
 local hrp2 = dofile("scripts/wholebody/hrp2.lua")
+hrp2.load_plugins()
 
 -- Paced: the base group on CPU 0 at SCHED_FIFO 80, the groups' threads on CPU 1 at 70
 -- (where the process may: otherwise it says so and runs at normal priority).
@@ -45,34 +45,8 @@ if publish then  -- base-group signals: the publisher ticks at 10 kHz (divisor 1
   lcm.publish(robot.com, "COM", {divisor = 100})
 end
 
--- /proc/self/stat (the process) or /proc/self/task/<tid>/stat (the run's thread, the
--- main one): minor and major page faults so far (fields 10 and 12).
-local function page_faults(path)
-  local f = io.open(path or "/proc/self/stat")
-  if not f then return 0, 0 end
-  local line = f:read("l")
-  f:close()
-  local fields = {}
-  for x in line:sub(line:find(")") + 2):gmatch("%S+") do fields[#fields + 1] = x end
-  return tonumber(fields[8]), tonumber(fields[10])  -- after "pid (comm)": state is field 3
-end
-local function first_line(path)
-  local f = io.open(path)
-  if not f then return "?" end
-  local l = f:read("l")
-  f:close()
-  return l
-end
-local function cpu_model()
-  local f = io.open("/proc/cpuinfo")
-  if not f then return "?" end
-  for l in f:lines() do
-    local m = l:match("^model name%s*:%s*(.+)$")
-    if m then f:close() return m end
-  end
-  f:close()
-  return "?"
-end
+local function first_line(path) return (os_util.read_file(path) or "?"):match("[^\n]*") end
+local function cpu_model() return (os_util.read_file("/proc/cpuinfo") or ""):match("model name%s*:%s*([^\n]+)") or "?" end
 
 -- A 1 kHz trace: the same file, bit for bit, from a fast and a paced run without overrun.
 local tracer = trace{name = "trace_live", file = out .. "/live.csv", decimation = 10, robot.com, c.sot.tau, c.vsa.tau,
@@ -86,18 +60,14 @@ local stats = {run_for(0.3 - dt())}
 set(robot.wrench, {0, 40, 0, 0, 0, 0})
 stats[#stats + 1] = run_for(0.1)
 set(robot.wrench, {0, 0, 0, 0, 0, 0})
-local function main_thread_stat()
-  local f = io.open("/proc/self/stat")
-  local pid = f and f:read("l"):match("^(%d+)")
-  if f then f:close() end
-  return pid and ("/proc/self/task/" .. pid .. "/stat")
-end
-local thread_stat = main_thread_stat()
-local minflt0, majflt0 = page_faults()
-local tmin0, tmaj0 = page_faults(thread_stat)
+-- The process's page faults, and the run thread's (the main thread's: its tid is the pid).
+local pid = (os_util.read_file("/proc/self/stat") or ""):match("^(%d+)")
+local thread_stat = pid and ("/proc/self/task/" .. pid .. "/stat")
+local minflt0, majflt0 = os_util.page_faults()
+local tmin0, tmaj0 = os_util.page_faults(thread_stat)
 stats[#stats + 1] = run_for(seconds - 0.4)
-local minflt1, majflt1 = page_faults()
-local tmin1, tmaj1 = page_faults(thread_stat)
+local minflt1, majflt1 = os_util.page_faults()
+local tmin1, tmaj1 = os_util.page_faults(thread_stat)
 local steady = stats[#stats]
 tracer:close()
 

@@ -37,23 +37,13 @@ local function read_file(path) return assert(os_util.read_file(path)) end
 local function rss_kb()
   return tonumber(read_file("/proc/self/status"):match("VmRSS:%s*(%d+)"))
 end
-local function minor_faults()
-  -- /proc/self/stat: the 10th field, counted after the parenthesised command name.
-  local after_name = read_file("/proc/self/stat"):match("%) (.*)")
-  local fields = {}
-  for w in after_name:gmatch("%S+") do fields[#fields + 1] = w end
-  return tonumber(fields[8])  -- state ppid pgrp session tty tpgid flags minflt
-end
+local function minor_faults() return assert(os_util.page_faults()) end
 local function uptime_s() return tonumber(read_file("/proc/uptime"):match("^(%S+)")) end
 
-load_plugin("std")
-load_plugin("simulation")
-load_plugin("dynamics")
-load_plugin("sot")
-load_plugin("compliance")
-load_plugin("vsa")
+
 
 local hrp2 = dofile("scripts/wholebody/hrp2.lua")
+hrp2.load_plugins()
 local seconds = periods * every
 -- balance.lua's controller with its compliance stage. The metrics keep 1 s of samples:
 -- the soak asks only whole-run questions (hrp2.tracking over the run), which their
