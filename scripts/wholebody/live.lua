@@ -88,8 +88,17 @@ print(string.format("base group: %d ticks computed over 70 us, %d over 100 us, o
                     ticks_over(steady.compute_histogram, 100), steady.ticks))
 local window_start = math.max(c.t_switch * dt(), now() * dt() - math.min(seconds, 10) + 0.01)
 local rms, _, _, iterations, faults = hrp2.tracking(c.stage, window_start, now() * dt())
-print(string.format("torque tracking RMS %.4f N m, MPC iterations %.2f, faults %d; reproducible: %s", rms, iterations,
-                    faults, tostring(steady.reproducible)))
+-- Reproducible only if every run of it was (a late group in the warm-up or the push moves
+-- the trace as much as one in the steady state).
+local reproducible, late_runs = true, {}
+for i, s in ipairs(stats) do
+  if not s.reproducible then
+    reproducible = false
+    late_runs[#late_runs + 1] = string.format("run %d of %d", i, #stats)
+  end
+end
+print(string.format("torque tracking RMS %.4f N m, MPC iterations %.2f, faults %d; reproducible: %s%s", rms, iterations,
+                    faults, tostring(reproducible), reproducible and "" or " (late groups in " .. table.concat(late_runs, ", ") .. ")"))
 
 local record = metrics.new(out, "live")
 record:result("torque_rms", rms, "N m", "joint torque tracking over the last 10 s")
