@@ -17,11 +17,28 @@ RateGroup::RateGroup(std::string name, const GroupOptions& options, int index)
     : name_(std::move(name)), options_(options), index_(index), serial_counter_(static_cast<std::uint64_t>(index)) {}
 
 RateGroup::~RateGroup() {
+  while (posted_first_) withdraw(*posted_first_);
   if (thread_.joinable()) {  // parked (no run is going: the graph is being destroyed)
     state_.store(kQuit, std::memory_order_release);
     state_.notify_all();
     thread_.join();
   }
+}
+
+void RateGroup::withdraw(PostedWork& work) {
+  PostedWork* before = nullptr;
+  for (PostedWork* w = posted_first_; w; before = w, w = w->next_) {
+    if (w != &work) continue;
+    (before ? before->next_ : posted_first_) = w->next_;
+    if (posted_last_ == w) posted_last_ = before;
+    break;
+  }
+  work.next_ = nullptr;
+  work.group_ = nullptr;
+}
+
+PostedWork::~PostedWork() {
+  if (group_) group_->withdraw(*this);
 }
 
 BoundaryBase::BoundaryBase(Graph& graph, std::string name, std::string doc)
@@ -159,6 +176,9 @@ std::vector<BoundaryBase*> Graph::move_to_group(const std::vector<Entity*>& enti
       throw Error("boundary " + e->name() + " belongs to the groups it joins", e->name(),
                   "assign the entities on either side instead");
   }
+  // Work posted for a group's next tick was meant for the entities it holds now: it
+  // applies before they move (the groups are idle between runs).
+  for (const auto& g : groups_) apply_posted(*g, now_);
   auto target = [&](const Entity& e) -> RateGroup* {
     for (const Entity* m : entities)
       if (m == &e) return &group;
@@ -409,6 +429,27 @@ void Graph::apply_due(Tick t) {
   }
 }
 
+bool Graph::post(RateGroup& group, PostedWork& work) {
+  if (group.is_base())
+    throw Error("work is posted to a slower rate group, not to the base group", group.name(),
+                "apply it at once: the base group ticks on the thread that posts");
+  if (work.group_ == &group) return false;
+  if (work.group_) work.group_->withdraw(work);  // pending for another group: it moves
+  work.group_ = &group;
+  work.next_ = nullptr;
+  (group.posted_last_ ? group.posted_last_->next_ : group.posted_first_) = &work;
+  group.posted_last_ = &work;
+  return true;
+}
+
+// The work posted for a group, in posting order, at its tick k (the group idle).
+void Graph::apply_posted(RateGroup& g, Tick k) {
+  while (PostedWork* w = g.posted_first_) {
+    g.withdraw(*w);
+    w->apply(k);
+  }
+}
+
 // Step 3 of the base tick: the groups whose tick t is receive their inputs and compute.
 void Graph::dispatch(Tick t) {
   for (RateGroup* gp : slow_groups_) {
@@ -430,6 +471,7 @@ void Graph::dispatch(Tick t) {
       }
       b->receive(false);
     }
+    apply_posted(g, t);
     g.job_tick_ = t;
     g.job_late_ = false;
     if (groups_threaded_) {

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <thread>
 #include <vector>
 
@@ -108,6 +109,63 @@ struct Loop {
   Controller* ctrl;
   Recorder* rec;
   BoundaryBase* back;
+};
+
+// A base-group entity that, at the commit of its planned ticks, posts work setting a slow
+// group's Scale gain (what a Sequencer does to the whole-body stage at a phase change).
+class GainPoster final : public Entity {
+public:
+  GainPoster(Graph& g, std::string name, RateGroup& group, Scale& target)
+      : Entity(g, std::move(name), "GainPoster", "posts gain changes to a slow group"), group_(group) {
+    set_stateful();
+    work.target = &target;
+  }
+  struct SetGain final : PostedWork {
+    Scale* target = nullptr;
+    double gain = 0.0;
+    bool refuse = false;
+    std::vector<Tick> applied;  // the ticks it was applied at
+    void apply(Tick k) override {
+      if (refuse) throw Error("the gain was refused", "poster", "post another");
+      target->gain = gain;
+      applied.push_back(k);
+    }
+  };
+  std::vector<std::pair<Tick, double>> plan;  // (tick, gain)
+  std::vector<bool> queued;                   // what post() returned, in order
+  SetGain work;
+  void sample(Tick) override {}
+  void commit(Tick t) override {
+    for (const auto& [at, gain] : plan)
+      if (at == t) {
+        work.gain = gain;
+        queued.push_back(graph().post(group_, work));
+      }
+  }
+
+private:
+  RateGroup& group_;
+};
+
+// src (base) -> twice (group "slow", period 10, latency 4, gain 2) -> rec (base), with a
+// poster in the base group.
+struct Posting {
+  explicit Posting(double dt = 1e-4) : g(dt) {
+    slow = &g.add_group("slow", {.period = 10, .latency = 4});
+    auto& src = g.add<TickSource>("src");
+    twice = &g.add<Scale>("twice");
+    twice->gain = 2.0;
+    rec = &g.add<Recorder>("rec");
+    g.assign(*twice, *slow);
+    g.add_boundary(src.out, twice->u);
+    g.add_boundary(twice->out, rec->u);
+    poster = &g.add<GainPoster>("poster", *slow, *twice);
+  }
+  Graph g;
+  RateGroup* slow;
+  Scale* twice;
+  Recorder* rec;
+  GainPoster* poster;
 };
 
 RunOptions threads(bool on) {
@@ -324,6 +382,103 @@ TEST(Groups, AnErrorInAGroupsTickNamesTheGroupAndEndsTheRun) {
     // the graph stays usable: the next run goes on from there
     bad.throw_at = -1;
     EXPECT_NO_THROW(g.run(20, threads(threaded)));
+  }
+}
+
+TEST(Groups, WorkPostedAtTickTAppliesAtTheGroupsNextTickInEveryKindOfRun) {
+  // posted at the commit of 23: the group's tick 30 is the first to compute with gain 3,
+  // and the base sees it from 34 on
+  auto expected = [](Tick t) {
+    const Tick k = t < 4 ? 0 : (t - 4) / 10 * 10;
+    return (k >= 30 ? 3.0 : 2.0) * static_cast<double>(k);
+  };
+  for (int kind = 0; kind < 3; ++kind) {  // inline, threaded, paced
+    Posting p(1e-3);
+    p.poster->plan = {{23, 3.0}};
+    RunOptions o = threads(kind == 1);
+    o.realtime = kind == 2;
+    const RunStats s = p.g.run(100, o);
+    if (kind == 2 && !s.reproducible) {
+      std::printf("the paced run was late (loaded machine): not compared; %s\n", s.summary().c_str());
+      continue;
+    }
+    EXPECT_EQ(p.poster->work.applied, std::vector<Tick>{30}) << "run kind " << kind;
+    ASSERT_EQ(p.rec->values.size(), 100u);
+    for (Tick t = 0; t < 100; ++t)
+      ASSERT_EQ(p.rec->values[static_cast<std::size_t>(t)], expected(t)) << "tick " << t << ", run kind " << kind;
+  }
+}
+
+TEST(Groups, WorkPostedAtAGroupsOwnTickWaitsForItsNextTick) {
+  // posted at the commit of 30 (after the group's tick 30 was dispatched): tick 40
+  Posting p;
+  p.poster->plan = {{30, 3.0}};
+  p.g.run(60, threads(true));
+  EXPECT_EQ(p.poster->work.applied, std::vector<Tick>{40});
+  EXPECT_EQ(p.rec->values[43], 2.0 * 30);
+  EXPECT_EQ(p.rec->values[44], 3.0 * 40);
+}
+
+TEST(Groups, PendingWorkPostedAgainKeepsItsPlaceAndAppliesOnceWithItsLatestState) {
+  Posting p;
+  p.poster->plan = {{21, 3.0}, {25, 5.0}};
+  p.g.run(50, threads(false));
+  EXPECT_EQ(p.poster->queued, (std::vector<bool>{true, false}));
+  EXPECT_EQ(p.poster->work.applied, std::vector<Tick>{30});
+  EXPECT_EQ(p.twice->gain, 5.0);
+}
+
+TEST(Groups, PendingWorkCrossesTheEndOfARunAndIsWithdrawnWhenDestroyed) {
+  Posting p;
+  p.poster->plan = {{23, 3.0}};
+  p.g.run(25, threads(true));  // ends at 24: posted, not applied
+  EXPECT_TRUE(p.poster->work.pending());
+  p.g.run(10, threads(true));  // ticks 25..34: the group's tick 30 takes it
+  EXPECT_EQ(p.poster->work.applied, std::vector<Tick>{30});
+  EXPECT_FALSE(p.poster->work.pending());
+  {
+    GainPoster::SetGain gone;
+    gone.target = p.twice;
+    gone.gain = 7.0;
+    EXPECT_TRUE(p.g.post(*p.slow, gone));
+  }  // destroyed while pending: withdrawn
+  p.g.run(20, threads(true));
+  EXPECT_EQ(p.twice->gain, 3.0);
+}
+
+TEST(Groups, AnErrorInPostedWorkEndsTheRunAndTheGraphGoesOn) {
+  for (bool threaded : {false, true}) {
+    Posting p;
+    p.poster->plan = {{23, 3.0}};
+    p.poster->work.refuse = true;
+    try {
+      p.g.run(100, threads(threaded));
+      FAIL() << "no error";
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("the gain was refused"));
+    }
+    EXPECT_FALSE(p.poster->work.pending()) << "the refused work is not retried";
+    EXPECT_EQ(p.twice->gain, 2.0);
+    EXPECT_NO_THROW(p.g.run(20, threads(threaded)));
+  }
+}
+
+TEST(Groups, AssigningAppliesThePendingWorkFirstAndTheBaseGroupTakesNoPost) {
+  Posting p;
+  p.poster->plan = {{3, 3.0}};
+  p.g.run(5, threads(false));
+  ASSERT_TRUE(p.poster->work.pending());
+  auto& other = p.g.add_group("other", {.period = 5});
+  p.g.assign_with_boundaries({p.twice}, other);
+  EXPECT_FALSE(p.poster->work.pending());
+  EXPECT_EQ(p.twice->gain, 3.0);
+  GainPoster::SetGain w;
+  w.target = p.twice;
+  try {
+    p.g.post(p.g.base_group(), w);
+    FAIL() << "posted to the base group";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("not to the base group"));
   }
 }
 

@@ -119,6 +119,11 @@ public:
   // Assign entities to a group and replace every plug that then crosses groups by a
   // boundary (one per source and reading group); returns the boundaries it made.
   std::vector<BoundaryBase*> assign_with_boundaries(const std::vector<Entity*>& entities, RateGroup& group);
+  // Hand work to a slow group's next tick (PostedWork, rate_group.hpp). From the run's
+  // thread only: a base-group entity's sample() or commit(), or between runs. Work
+  // already pending keeps its place and applies once (returns false then). Changing the
+  // layout (assign) applies the pending work first.
+  bool post(RateGroup& group, PostedWork& work);
 
   // ---- ticking ----------------------------------------------------------------------
   void add_sink(SignalBase& signal);
@@ -192,6 +197,7 @@ private:
   RateGroup& group_of_input(const InputBase& in) const;     // a boundary: its writer
   void apply_due(Tick t);
   void dispatch(Tick t);
+  void apply_posted(RateGroup& group, Tick k);
   void run_group_tick(RateGroup& group) noexcept;
   void group_thread(RateGroup& group) noexcept;
   void start_group_threads(const RunOptions& options, RunStats& stats);

@@ -9,8 +9,9 @@
 //   1. apply: the results of the groups due at t (k + D <= t) reach their boundaries;
 //   2. the base group's sinks at t;
 //   3. dispatch: each group whose tick t is (t % P == 0) receives its inputs (base values
-//      at t, other groups' applied results) and computes its tick, either at once on this
-//      thread (inline) or on its own thread while the base goes on;
+//      at t, other groups' applied results), takes the work posted for it (PostedWork),
+//      and computes its tick, either at once on this thread (inline) or on its own thread
+//      while the base goes on;
 //   4. the base group's stateful entities sample(t) and commit(t).
 // A group's tick reads only its own entities and its boundaries' received values, so
 // inline and threaded runs give the same values bit for bit. As fast as possible, the
@@ -39,6 +40,35 @@
 namespace sotvsa {
 
 class BoundaryBase;
+class RateGroup;
+
+// Work a base-group entity hands to a slower group's entities: a Sequencer's entry
+// actions on the whole-body stage (a parameter, a command, a plug). Posted at base tick t
+// (Graph::post), it is applied on the run's thread at the group's first tick k >= t that
+// follows the post (step 3 above: after the group's inputs are received, before it
+// computes), while the group is idle. So a group sees the change at the same tick in a
+// fast, a threaded and a paced run: the rule that keeps the boundaries' determinism for
+// parameters and commands too. (A paced group still busy at k skips it: the work waits
+// for the next tick it computes, and the run is already marked not reproducible.)
+class PostedWork {
+public:
+  PostedWork() = default;
+  PostedWork(const PostedWork&) = delete;
+  PostedWork& operator=(const PostedWork&) = delete;
+  virtual ~PostedWork();  // withdrawn if still pending
+  bool pending() const { return group_ != nullptr; }
+
+protected:
+  friend class Graph;
+  // At the group's tick k, on the run's thread, the group idle. An error ends the run;
+  // the works posted after it stay pending.
+  virtual void apply(Tick k) = 0;
+
+private:
+  friend class RateGroup;
+  RateGroup* group_ = nullptr;
+  PostedWork* next_ = nullptr;
+};
 
 struct GroupOptions {
   Tick period = 1;    // in base ticks; its ticks are the multiples of it
@@ -67,6 +97,7 @@ public:
 
 private:
   friend class Graph;
+  friend class PostedWork;
   enum State : int { kIdle = 0, kRequested = 1, kDone = 2, kQuit = 3 };
 
   std::string name_;
@@ -97,6 +128,11 @@ private:
   bool safe_mode_ = false;
   std::thread thread_;  // started by the first threaded run, parked between runs
   GroupStats* stats_ = nullptr;  // the running run's entry
+
+  // Work posted for its next tick, in posting order (an intrusive list: no allocation).
+  PostedWork* posted_first_ = nullptr;
+  PostedWork* posted_last_ = nullptr;
+  void withdraw(PostedWork& work);
 };
 
 // A typed boundary: its input belongs to the writing group, its output to the reading one.
