@@ -141,7 +141,9 @@ private:
 // (p0 + v0 (t - t0), v0, 0) before and (p1 + v1 (t - t1), v1, 0) after, so that v stays
 // dp/dt (a held p with v1 != 0 would make a PD on (p, v) fight itself); with zero end
 // velocities the ends are simply held. Segments chain by re-setting them (segment(), or
-// segment_from() for a move by dp from a start read at a phase's entry by a Sequencer).
+// segment_from() for a move by dp from a start read at a phase's entry by a Sequencer, or
+// chain() for a move by dp from where this segment is at the new one's start: p and v
+// stay continuous, and nothing is read from a signal).
 // With s = (t - t0) / T, T = t1 - t0:
 //   p = h00 p0 + h10 T v0 + h01 p1 + h11 T v1,
 //   h00 = 2s^3 - 3s^2 + 1, h10 = s^3 - 2s^2 + s, h01 = -2s^3 + 3s^2, h11 = s^3 - s^2.
@@ -205,6 +207,45 @@ public:
                   touch_parameters();
                   return std::nullopt;
                 });
+    // The next segment from this one's state at t0: what a Sequencer posts to a slower
+    // rate group (a thrust after the crouch), with no signal of that group to read.
+    add_command("chain", "the next segment: from (p, v) of this one at t0 to p(t0) + dp with v1 at t1 (v1 empty = 0)",
+                {{"dp", ValueType::Vector, "the move from p(t0)"},
+                 {"v1", ValueType::Vector, "end velocity"},
+                 {"t0", ValueType::Double, "start [s]"},
+                 {"t1", ValueType::Double, "end [s], > t0"}},
+                [this](const std::vector<Value>& a) -> std::optional<Value> {
+                  const auto& dp = std::get<VectorXd>(a[0]);
+                  const auto& v1 = std::get<VectorXd>(a[1]);
+                  const double t0 = std::get<double>(a[2]), t1 = std::get<double>(a[3]);
+                  check();
+                  const Eigen::Index n = p0_.size();
+                  if (dp.size() != n || (v1.size() != 0 && v1.size() != n))
+                    throw Error("sizes differ: the segment " + std::to_string(n) + ", dp " + std::to_string(dp.size()) +
+                                    ", v1 " + std::to_string(v1.size()),
+                                this->name(), "give dp the segment's size, and v1 that size or empty");
+                  if (!(t1 > t0)) throw Error("t1 must be greater than t0", this->name());
+                  if (!(dp.allFinite() && v1.allFinite() && std::isfinite(t0) && std::isfinite(t1)))
+                    throw Error("the segment must be finite numbers", this->name(), "give finite moves and times");
+                  // Element by element in place: element i of the new segment needs only
+                  // element i of the old one (no scratch vector). v0 and v1 are sized
+                  // already when they were given (empty ones allocate, once).
+                  const HermiteBasis b(t0, t0_, t1_);
+                  if (v0_.size() != n) v0_ = VectorXd::Zero(n);
+                  if (v1_.size() != n) v1_ = VectorXd::Zero(n);
+                  for (Eigen::Index i = 0; i < n; ++i) {
+                    double p, v, acc;
+                    b.point(p0_[i], v0_[i], p1_[i], v1_[i], p, v, acc);
+                    p0_[i] = p;
+                    v0_[i] = v;
+                    p1_[i] = p + dp[i];
+                    v1_[i] = v1.size() ? v1[i] : 0.0;
+                  }
+                  t0_ = t0;
+                  t1_ = t1;
+                  touch_parameters();
+                  return std::nullopt;
+                });
     // All four depend on time only; p, v and a take eval_'s result of the same tick.
     eval_.depends_on({});
     eval_.set_time_dependent(true);
@@ -230,29 +271,38 @@ private:
       throw Error("the segment must be finite numbers", name(), "give finite points, velocities and times");
   }
   void check() const { check(p0_, v0_, p1_, v1_, t0_, t1_); }
+  // The Hermite basis and its derivatives at one time, for a segment [t0, t1]; point()
+  // gives one element's (p, v, a) from its end points and velocities.
+  struct HermiteBasis {
+    HermiteBasis(double time, double t0, double t1) : time(time), t0(t0), T(t1 - t0) {
+      const double s = std::clamp((time - t0) / T, 0.0, 1.0);
+      // Beyond an end: the time past it, at which the end velocity carries p on.
+      beyond = time < t0 ? time - t0 : (time > t1 ? time - t1 : 0.0);
+      inside = time >= t0 && time <= t1;
+      const double s2 = s * s, s3 = s2 * s;
+      h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
+      d00 = (6 * s2 - 6 * s) / T, d10 = 3 * s2 - 4 * s + 1, d01 = (-6 * s2 + 6 * s) / T, d11 = 3 * s2 - 2 * s;
+      e00 = (12 * s - 6) / (T * T), e10 = (6 * s - 4) / T, e01 = (-12 * s + 6) / (T * T), e11 = (6 * s - 2) / T;
+    }
+    void point(double p0, double v0, double p1, double v1, double& p, double& v, double& acc) const {
+      p = h00 * p0 + h10 * T * v0 + h01 * p1 + h11 * T * v1 + beyond * (time < t0 ? v0 : v1);
+      v = d00 * p0 + d10 * v0 + d01 * p1 + d11 * v1;
+      acc = inside ? e00 * p0 + e10 * v0 + e01 * p1 + e11 * v1 : 0.0;
+    }
+    double time, t0, T, beyond;
+    bool inside;
+    double h00, h10, h01, h11, d00, d10, d01, d11, e00, e10, e01, e11;
+  };
   // Writes p, v, a at tick t (all three outputs are computed together).
   void evaluate(Tick t, VectorXd& p, VectorXd& v, VectorXd& acc) const {
     check();
     const Eigen::Index n = p0_.size();
-    const double T = t1_ - t0_;
-    const double time = static_cast<double>(t) * graph().dt();
-    const double s = std::clamp((time - t0_) / T, 0.0, 1.0);
-    // Beyond an end: the time past it, at which the end velocity carries p on.
-    const double beyond = time < t0_ ? time - t0_ : (time > t1_ ? time - t1_ : 0.0);
-    const bool inside = time >= t0_ && time <= t1_;
-    const double s2 = s * s, s3 = s2 * s;
-    const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
-    const double d00 = (6 * s2 - 6 * s) / T, d10 = 3 * s2 - 4 * s + 1, d01 = (-6 * s2 + 6 * s) / T, d11 = 3 * s2 - 2 * s;
-    const double e00 = (12 * s - 6) / (T * T), e10 = (6 * s - 4) / T, e01 = (-12 * s + 6) / (T * T), e11 = (6 * s - 2) / T;
+    const HermiteBasis b(static_cast<double>(t) * graph().dt(), t0_, t1_);
     p.resize(n);  // no-op once the size is settled
     v.resize(n);
     acc.resize(n);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double v0 = v0_.size() ? v0_[i] : 0.0, v1 = v1_.size() ? v1_[i] : 0.0;
-      p[i] = h00 * p0_[i] + h10 * T * v0 + h01 * p1_[i] + h11 * T * v1 + beyond * (time < t0_ ? v0 : v1);
-      v[i] = d00 * p0_[i] + d10 * v0 + d01 * p1_[i] + d11 * v1;
-      acc[i] = inside ? e00 * p0_[i] + e10 * v0 + e01 * p1_[i] + e11 * v1 : 0.0;
-    }
+    for (Eigen::Index i = 0; i < n; ++i)
+      b.point(p0_[i], v0_.size() ? v0_[i] : 0.0, p1_[i], v1_.size() ? v1_[i] : 0.0, p[i], v[i], acc[i]);
   }
   VectorXd p0_ = VectorXd::Zero(1), v0_, p1_ = VectorXd::Zero(1), v1_;
   double t0_ = 0.0, t1_ = 1.0;

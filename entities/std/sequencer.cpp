@@ -23,6 +23,14 @@
 // The first phase is entered before the first run's first tick (arguments read at that
 // tick). A phase without exit conditions is final (`done`). At most one transition a tick.
 //
+// Rate groups: the Sequencer reads (exits, arguments) only signals of its own group. It
+// acts on entities of its group at the commit of t, as above; from the base group it may
+// also act on a slower group's entities (the whole-body stage's tasks and contacts): those
+// actions are posted to that group (Graph::post) and apply at its first tick after t, in
+// declaration order, the same tick in every kind of run. Their arguments are read at t
+// like the others (arg_time is still the phase's time: a segment starts when the phase
+// does, and the group sees it from its next tick on).
+//
 // Real time: conditions read signals through write_flat into preallocated buffers;
 // parameters (bool, number), constants, plugs (Graph::plug_prechecked) and command
 // arguments are prepared when declared, so a transition allocates nothing of its own;
@@ -38,6 +46,7 @@
 #include <cctype>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <set>
 
@@ -95,6 +104,7 @@ struct ArgumentSource {
 struct Action {
   enum class Kind { Parameter, Constant, Plug, Unplug, Call } kind = Kind::Parameter;
   Entity* entity = nullptr;  // the entity acted on
+  RateGroup* route = nullptr;  // a slower group it is posted to (nullptr: applied at once)
   std::string name;          // parameter or command
   Value value;               // Parameter, Constant: the value (converted to the target's type)
   InputBase* input = nullptr;
@@ -105,10 +115,24 @@ struct Action {
   std::string text;
 };
 
+class Sequencer;
+
+// A phase's actions on one slower group, posted at the phase's entry, applied at that
+// group's next tick.
+struct PhasePost final : PostedWork {
+  Sequencer* owner = nullptr;
+  std::size_t phase = 0;
+  RateGroup* group = nullptr;
+  std::vector<std::size_t> actions;  // indices in the phase's actions, in declaration order
+  Tick entry = 0;                    // the phase's first tick (for messages)
+  void apply(Tick k) override;
+};
+
 struct Phase {
   std::string name;
   std::vector<Action> actions;
   std::vector<Condition> exits;
+  std::vector<std::unique_ptr<PhasePost>> posts;  // one per slower group it acts on
 };
 
 const char* op_text(Op op) {
@@ -153,8 +177,8 @@ public:
   }
 
   // The entities its actions act on (parameters, constants, plugs' inputs, commands), in
-  // the order first declared: they must tick on the thread that evaluates the Sequencer
-  // (prepare() refuses targets, and signals read, of another rate group).
+  // the order first declared: in its rate group or, from the base group, in a slower one
+  // (prepare() refuses any other, and signals read of another group).
   std::vector<Entity*> targets() const {
     std::vector<Entity*> out;
     for (const Phase& p : phases_)
@@ -178,7 +202,7 @@ public:
       }
     }
     if (pending_args_) check_complete(*pending_args_);
-    check_groups();
+    route_actions();
     if (current_ < 0) {  // the first phase, before the first tick of this run
       const Tick t = graph().now();
       read_arguments(0, t, t);
@@ -204,6 +228,23 @@ public:
     const int next = next_;
     next_ = -1;
     enter(next, t + 1);
+  }
+
+  // A phase's actions on a slower group, at that group's tick k (PhasePost::apply).
+  void apply_posted(PhasePost& post, Tick k) {
+    if (!broken_.empty()) return;  // an entity it acts on was deleted: nothing to apply
+    Phase& phase = phases_[post.phase];
+    for (std::size_t i : post.actions) {
+      Action& a = phase.actions[i];
+      try {
+        apply(a);
+      } catch (const Error& e) {
+        throw Error(name() + " entering phase '" + phase.name + "' at tick " + std::to_string(post.entry) + ": " +
+                        a.text + " was refused (in rate group '" + post.group->name() + "', its tick " +
+                        std::to_string(k) + "): " + e.what_part(),
+                    name() + " (phase " + phase.name + ")", e.hint_part().empty() ? "fix the declaration" : e.hint_part());
+      }
+    }
   }
 
   void forget_signal(const SignalBase& s) override {
@@ -391,7 +432,8 @@ private:
                   }
                   return Value(m);
                 });
-    add_command("targets", "the entities its actions act on (they must tick on its thread), separated by spaces", {},
+    add_command("targets", "the entities its actions act on (in its rate group, or from the base group in a slower "
+                           "one: those actions apply at that group's next tick), separated by spaces", {},
                 [this](const std::vector<Value>&) -> std::optional<Value> {
                   std::string s;
                   for (const Entity* e : targets()) s += (s.empty() ? "" : " ") + e->name();
@@ -433,7 +475,7 @@ private:
                   name() + ":add_phase", "e.g. \"flight\"");
     for (const Phase& p : phases_)
       if (p.name == phase) throw Error("phase '" + phase + "' is declared twice", name() + ":add_phase", "give each phase its own name");
-    phases_.push_back(Phase{phase, {}, {}});
+    phases_.push_back(Phase{phase, {}, {}, {}});
     entered_ = VectorXd::Constant(static_cast<Eigen::Index>(phases_.size()), kNotEntered);
     size_history();
     touch_parameters();
@@ -850,30 +892,69 @@ private:
         s += "    exit: " + c.text + " -> " + to + "\n";
       }
     }
+    if (posts_merged_ > 0)
+      s += "posted actions merged (a phase entered again before its group's next tick): " +
+           std::to_string(posts_merged_) + "\n";
     return s.empty() ? "(no phases)\n" : s;
   }
 
-  // Its actions run, and its exits and arguments are read, on the thread that ticks its
-  // rate group: what it acts on or reads must be in that group.
-  void check_groups() const {
+  // Its exits and arguments are read on the thread that ticks its rate group: they must
+  // be of that group. Its actions apply at once on entities of that group; from the base
+  // group, actions on a slower group's entity are posted to it (PhasePost). Each action's
+  // route is settled before a run; the posts are rebuilt only when a route changed (work
+  // pending across runs is kept; assign() applies pending work before it moves anything).
+  void route_actions() {
     const RateGroup& mine = group();
-    auto refuse = [&](const std::string& what, const RateGroup& theirs, const std::string& text) {
+    auto refuse = [&](const std::string& what, const RateGroup& theirs, const std::string& text, const std::string& hint) {
       throw Error(name() + " (rate group '" + mine.name() + "') " + what + " (rate group '" + theirs.name() + "'): " + text,
-                  name(), "assign " + name() + " to '" + theirs.name() + "', or act through a boundary into '" +
-                              mine.name() + "'");
+                  name(), hint);
     };
-    for (const Phase& p : phases_) {
-      for (const Action& a : p.actions) {
-        if (a.entity && &a.entity->group() != &mine) refuse("acts on " + a.entity->name(), a.entity->group(), a.text);
-        if (a.source && &graph().group_of(*a.source) != &mine) refuse("plugs " + a.source->path(), graph().group_of(*a.source), a.text);
+    const std::string read_hint = "read it through a boundary into '" + mine.name() + "' (boundary(signal, group))";
+    bool changed = false;
+    for (Phase& p : phases_) {
+      for (Action& a : p.actions) {
+        RateGroup* route = nullptr;
+        if (a.entity && &a.entity->group() != &mine) {
+          RateGroup& theirs = a.entity->group();
+          if (!mine.is_base() || theirs.is_base())
+            refuse("acts on " + a.entity->name(), theirs, a.text,
+                   "assign " + name() + " to '" + theirs.name() + "', or to the base group (from which it may act on "
+                   "slower groups)");
+          route = &theirs;
+        }
+        if (a.source && &graph().group_of(*a.source) != &a.entity->group())
+          refuse("plugs " + a.source->path(), graph().group_of(*a.source), a.text,
+                 "plug a boundary's output in '" + a.entity->group().name() + "' (boundary(source, group))");
         for (const ArgumentSource& src : a.sources)
           if (src.probe.signal && &graph().group_of(*src.probe.signal) != &mine)
-            refuse("reads " + src.probe.path, graph().group_of(*src.probe.signal), a.text);
+            refuse("reads " + src.probe.path, graph().group_of(*src.probe.signal), a.text, read_hint);
+        changed = changed || route != a.route;
+        a.route = route;
       }
       for (const Condition& c : p.exits)
         if (c.probe.signal && &graph().group_of(*c.probe.signal) != &mine)
-          refuse("reads " + c.probe.path, graph().group_of(*c.probe.signal), "exit " + c.text);
+          refuse("reads " + c.probe.path, graph().group_of(*c.probe.signal), "exit " + c.text, read_hint);
     }
+    if (!changed && posts_built_) return;
+    for (std::size_t i = 0; i < phases_.size(); ++i) {
+      Phase& p = phases_[i];
+      p.posts.clear();
+      for (std::size_t j = 0; j < p.actions.size(); ++j) {
+        RateGroup* g = p.actions[j].route;
+        if (!g) continue;
+        auto it = std::find_if(p.posts.begin(), p.posts.end(), [g](const auto& post) { return post->group == g; });
+        if (it == p.posts.end()) {
+          auto post = std::make_unique<PhasePost>();
+          post->owner = this;
+          post->phase = i;
+          post->group = g;
+          p.posts.push_back(std::move(post));
+          it = p.posts.end() - 1;
+        }
+        (*it)->actions.push_back(j);
+      }
+    }
+    posts_built_ = true;
   }
 
   void note_broken(const std::string& why) {
@@ -960,6 +1041,7 @@ private:
   void enter(int p, Tick t) {
     Phase& phase = phases_[static_cast<std::size_t>(p)];
     for (Action& a : phase.actions) {
+      if (a.route) continue;  // posted below
       try {
         apply(a);
       } catch (const Error& e) {
@@ -967,6 +1049,12 @@ private:
                         " was refused: " + e.what_part(),
                     name() + " (phase " + phase.name + ")", e.hint_part().empty() ? "fix the declaration" : e.hint_part());
       }
+    }
+    for (auto& post : phase.posts) {
+      post->entry = t;
+      // Still pending (the phase entered again before the group's next tick): it applies
+      // once, with the arguments read last.
+      if (!graph().post(*post->group, *post)) ++posts_merged_;
     }
     for (Condition& c : phase.exits) c.has_previous = false;
     current_ = p;
@@ -977,6 +1065,8 @@ private:
     touch_parameters();
   }
 
+  bool posts_built_ = false;
+  std::int64_t posts_merged_ = 0;
   std::int64_t history_capacity_ = 64;
   std::vector<Phase> phases_;
   Action* pending_args_ = nullptr;  // the call whose arguments are being given
@@ -1009,6 +1099,8 @@ private:
       "entered", "the tick each phase was last entered at (NaN: not yet), in declaration order",
       [this](VectorXd& out, Tick) { out = entered_; });
 };
+
+void PhasePost::apply(Tick k) { owner->apply_posted(*this, k); }
 
 }  // namespace
 

@@ -567,14 +567,20 @@ int l_assign(lua_State* L) {
   return 1;
 }
 
-// boundary(from, to [, name]): carry an output of one group into an input of another.
+// boundary(from, to [, name]): carry an output of one group into an input of another;
+// boundary(from, "group" [, name]): into that group, its output plugged later (a
+// Sequencer's plug, a tracer).
 int l_boundary(lua_State* L) {
   Graph& g = graph_of(L);
   const std::string from = signal_path_arg(L, 1, "boundary");
-  const std::string to = signal_path_arg(L, 2, "boundary");
+  const bool into_group = lua_type(L, 2) == LUA_TSTRING && std::string(lua_tostring(L, 2)).find('.') == std::string::npos;
+  const std::string to = into_group ? std::string(lua_tostring(L, 2)) : signal_path_arg(L, 2, "boundary");
   const std::string name = lua_isnoneornil(L, 3) ? "" : arg_string(L, 3, "boundary", "boundary name");
   std::string made;
-  graph_job(g, [&] { made = g.add_boundary(g.signal(from), g.signal(to), name).name(); });
+  graph_job(g, [&] {
+    made = into_group ? g.add_boundary(g.signal(from), g.group(to), name).name()
+                      : g.add_boundary(g.signal(from), g.signal(to), name).name();
+  });
   push_entity(L, made);
   return 1;
 }

@@ -35,7 +35,8 @@ const std::map<std::string, std::string>& function_docs() {
       {"groups", "groups()  the rate groups, base first"},
       {"assign", "assign(entity or {entities}, group)  tick it in that rate group"},
       {"boundary", "boundary(from, to [, name])  carry an output into an input of another rate group (held, "
-                   "with the writer group's latency); returns the Boundary entity (b:set_safe(v), b:set_initial(v))"},
+                   "with the writer group's latency), or into a group: boundary(from, \"base\") (plug its out later); "
+                   "returns the Boundary entity (b:set_safe(v), b:set_initial(v))"},
       {"run", "run{seconds = s | ticks = n [, realtime = true] [, threads = true] [, cpu = 0, priority = 90, "
               "lock_memory = true]}  run here and return statistics (threads: the rate groups on their own threads, "
               "the values are the same; cpu, priority (SCHED_FIFO), lock_memory: a paced run's thread and memory)"},

@@ -1,5 +1,6 @@
 // Entities: commands and parameters (typed, checked, documented), the std plugin's
 // generators against closed forms, and its vector math.
+#include "allocation_counter.hpp"
 #include "test_entities.hpp"
 
 #include <gmock/gmock.h>
@@ -395,6 +396,34 @@ TEST_F(Entities, HermiteSegmentMeetsItsEndsAndItsOutputsAreDerivatives) {
   v(5001);
   a(5001);
   EXPECT_EQ(count(5001), before + 1);
+}
+
+TEST_F(Entities, HermiteSegmentChainGoesOnFromWhereItIsWithoutAStepInPositionOrVelocity) {
+  Graph g;  // dt 1e-4
+  Entity& h = g.create("HermiteSegment", "h");
+  const Eigen::Vector3d p0(0.01, 0.02, 0.8), zero(0, 0, 0), p1(0.01, 0.02, 0.65), dp(0, 0, 0.15), v1(0, 0, 1.4);
+  h.call("segment", {Value(VectorXd(p0)), Value(VectorXd(zero)), Value(VectorXd(p1)), Value(VectorXd(zero)), Value(0.0),
+                     Value(0.8)});
+  // chained at 0.5 s, inside the crouch: (p, v) there, by the cubic's closed form
+  const double s = 0.5 / 0.8;
+  const VectorXd p_at = p0 + (3 * s * s - 2 * s * s * s) * (p1 - p0);
+  const VectorXd v_at = (6 * s - 6 * s * s) / 0.8 * (p1 - p0);
+  h.call("chain", {Value(VectorXd(dp)), Value(VectorXd(v1)), Value(0.5), Value(0.7)});
+  EXPECT_LT((vec(g, "h.p", 5000) - p_at).norm(), 1e-12);
+  EXPECT_LT((vec(g, "h.v", 5000) - v_at).norm(), 1e-12);
+  EXPECT_LT((vec(g, "h.p", 7000) - (p_at + dp)).norm(), 1e-12);
+  EXPECT_LT((vec(g, "h.v", 7000) - v1).norm(), 1e-12);
+  const VectorXd after(vec(g, "h.p", 6001)), before(vec(g, "h.p", 5999)), mid(vec(g, "h.v", 6000));
+  EXPECT_LT(((after - before) / 2e-4 - mid).norm(), 1e-6);
+  // the command itself (as a Sequencer calls it, arguments prepared), its vectors sized:
+  // no allocation
+  const std::vector<Value> args{Value(VectorXd(dp)), Value(VectorXd(v1)), Value(0.7), Value(0.9)};
+  const Command& chain = *h.find_command("chain");
+  EXPECT_EQ(allocations_during([&] { chain.fn(args); }), 0);
+  EXPECT_THAT(error_of([&] { h.call("chain", {Value(VectorXd(Eigen::Vector2d::Zero())), Value(VectorXd()), Value(1.0), Value(2.0)}); }),
+              HasSubstr("sizes differ: the segment 3, dp 2"));
+  EXPECT_THAT(error_of([&] { h.call("chain", {Value(VectorXd(dp)), Value(VectorXd()), Value(1.0), Value(1.0)}); }),
+              HasSubstr("t1 must be greater than t0"));
 }
 
 TEST_F(Entities, HermiteSegmentFromMovesByDpFromItsStart) {

@@ -436,8 +436,37 @@ TEST_F(SequencerTest, ADeletedTargetStopsTheNextRunWithAMessage) {
   EXPECT_THAT(error_of([&] { g.run(1); }), HasSubstr("acts on an entity that was deleted"));
 }
 
-TEST_F(SequencerTest, WhatItActsOnAndReadsMustBeInItsRateGroup) {
-  auto& sw = g.add<Switch>("sw");
+TEST_F(SequencerTest, FromTheBaseGroupItActsOnASlowerGroupAtThatGroupsNextTick) {
+  for (bool threaded : {false, true}) {
+    Graph g2{1e-3};
+    auto& sw = g2.add<Switch>("sw");
+    auto& slow = g2.add_group("slow", {.period = 10, .latency = 10});
+    g2.assign(sw, slow);
+    auto& seq = g2.create("Sequencer", "seq");
+    for (const char* n : {"a", "b"}) seq.call("add_phase", {text(n)});
+    seq.call("exit_after", {text("a"), Value(0.013), text("")});  // b entered at tick 13
+    seq.call("set_bool", {text("b"), text("sw.on"), Value(true)});
+    seq.call("set_number", {text("b"), text("sw.level"), Value(5.0)});
+    BoundaryBase& seen = g2.add_boundary(sw.out, g2.base_group());
+    g2.add_sink(seen.output());
+    RunOptions o;
+    o.group_threads = threaded ? RunOptions::GroupThreads::threads : RunOptions::GroupThreads::inline_;
+    std::vector<double> first;  // sw.out[0] as the base group sees it, per tick
+    g2.prepare();
+    for (Tick t = 0; t < 50; ++t) {
+      g2.run(1, o);
+      first.push_back(output<VectorXd>(g2, seen.name() + ".out").cached()[0]);
+    }
+    EXPECT_EQ(vec(g2, "seq.entered", g2.now())[1], 13.0);
+    // the group's tick 20 is the first after the entry's commit (tick 12): computed with
+    // the switch on, seen by the base from 20 + 10 on
+    for (Tick t = 0; t < 50; ++t)
+      EXPECT_EQ(first[static_cast<std::size_t>(t)], t >= 30 ? 5.0 : -1.0) << "tick " << t << (threaded ? " threaded" : "");
+  }
+}
+
+TEST_F(SequencerTest, WhatItReadsMustBeInItsGroupAndItActsOnlyDownwardFromTheBase) {
+  g.add<Switch>("sw");
   g.create("Step", "step");
   make();
   phases({"a", "b"});
@@ -445,13 +474,36 @@ TEST_F(SequencerTest, WhatItActsOnAndReadsMustBeInItsRateGroup) {
   seq().call("set_bool", {text("b"), text("sw.on"), Value(true)});
   g.run(1);
   RateGroup& slow = g.add_group("slow", {.period = 10});
+  g.assign(g.entity("step"), slow);
+  std::string msg = error_of([&] { g.run(1); });
+  EXPECT_THAT(msg, HasSubstr("seq (rate group 'base') reads step.out (rate group 'slow')"));
+  EXPECT_THAT(msg, HasSubstr("through a boundary into 'base'"));
+  // in a slow group, it may not act on the base group (nor read it)
+  g.assign(g.entity("step"), g.base_group());
+  g.assign(seq(), slow);
+  g.assign(g.entity("step"), slow);
+  msg = error_of([&] { g.run(1); });
+  EXPECT_THAT(msg, HasSubstr("seq (rate group 'slow') acts on sw (rate group 'base')"));
+  EXPECT_THAT(msg, HasSubstr("assign seq to 'base'"));
+}
+
+TEST_F(SequencerTest, APlugItPostsToASlowerGroupMustStayInsideThatGroup) {
+  auto& sw = g.add<Switch>("sw");
+  auto& src = g.add<TickSource>("src");
+  make();
+  phases({"a", "b"});
+  seq().call("exit_after", {text("a"), Value(0.002), text("")});
+  seq().call("plug", {text("b"), text("src.out"), text("sw.level")});
+  RateGroup& slow = g.add_group("slow", {.period = 10});
   g.assign(sw, slow);
   const std::string msg = error_of([&] { g.run(1); });
-  EXPECT_THAT(msg, HasSubstr("seq (rate group 'base') acts on sw (rate group 'slow')"));
-  EXPECT_THAT(msg, HasSubstr("assign seq to 'slow'"));
-  g.assign(sw, g.base_group());
-  g.assign(g.entity("step"), slow);
-  EXPECT_THAT(error_of([&] { g.run(1); }), HasSubstr("reads step.out (rate group 'slow')"));
+  EXPECT_THAT(msg, HasSubstr("plugs src.out (rate group 'base')"));
+  EXPECT_THAT(msg, HasSubstr("plug a boundary's output in 'slow'"));
+  g.assign(src, slow);
+  g.run(5);
+  EXPECT_EQ(sw.level.source(), nullptr) << "posted at the commit of tick 1, applied at the group's tick 10";
+  g.run(6);
+  EXPECT_EQ(sw.level.source(), &src.out);
 }
 
 // ---- real time -----------------------------------------------------------------------------
