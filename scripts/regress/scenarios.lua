@@ -75,7 +75,6 @@ local wholebody_signal_tolerances = {default = {abs = 1e-9, rel = 1e-3}}
 local balance_signals = {"robot.com[1]", "robot.com[2]", "sot.tau[2]", "sot.tau[3]", "vsa.tau[2]", "vsa.tau[3]",
                          "vsa.tau[22]", "vsa.stiffness[2]", "vsa.stiffness[3]", "robot.foot_wrenches[2]",
                          "robot.foot_wrenches[8]"}
-local wholebody_layout = "one thread at the base rate (10 kHz); sot every 10 ticks (1 kHz), compliance every 50 (200 Hz)"
 -- hrp2.rate_groups: the groups tick inline in a fast run (the same values as on threads)
 local groups_layout = "rate groups: base every tick (joint stage, simulator); wholebody every 10 ticks, " ..
                       "latency 10; compliance every 50, latency 50 (hrp2.rate_groups; inline when fast)"
@@ -127,7 +126,7 @@ local function jump(s)
     trace = {file = "jump.csv", every = 100, warp = 20, signals = signals},
     metric_tolerances = jump_metric_tolerances,
     signal_tolerances = jump_signal_tolerances,
-    layout = wholebody_layout,
+    layout = groups_layout,
   }
 end
 

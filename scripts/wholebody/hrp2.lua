@@ -339,15 +339,17 @@ end
 -- every 50 ticks (200 Hz), its K* reaching the MPCs 5 ms later. The joint stage, the
 -- simulator and the metrics stay in the 10 kHz base group. Paced, both groups run on
 -- their own threads on CPU `cpu` (default 1), the base group on the run's thread.
+-- c.wholebody lists the whole-body stage's entities (default: the balance's model, sot,
+-- com, chest, posture); c.stage (the joint stage) may be nil (ideal actuators).
 -- Returns the boundaries made.
 function hrp2.rate_groups(c, options)
   options = type(options) == "table" and options or {}
   local cpu = options.cpu or 1
   group("wholebody", {period = 10, latency = 10, cpu = cpu, priority = options.priority or 0})
-  local made = assign({c.model, c.sot, c.com, c.chest, c.posture}, "wholebody", {boundaries = true})
+  local made = assign(c.wholebody or {c.model, c.sot, c.com, c.chest, c.posture}, "wholebody", {boundaries = true})
   -- the torques now change at the multiples of 10 through their boundary (period 1): the
   -- first-order hold is told the period its source no longer carries
-  if c.stage.hold then c.stage.hold.period = 10 end
+  if c.stage and c.stage.hold then c.stage.hold.period = 10 end
   if c.compliance then
     group("compliance", {period = 50, latency = 50, cpu = cpu, priority = math.max(0, (options.priority or 0) - 1)})
     for _, b in ipairs(assign({c.compliance, c.support}, "compliance", {boundaries = true})) do made[#made + 1] = b end

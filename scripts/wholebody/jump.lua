@@ -34,12 +34,18 @@
 --     hold=zero_order|first_order (with vsa: how the MPCs see the 1 kHz torques, held or
 --     extrapolated with their last slope; hrp2.joint_stage)  hold_max_rate=inf (N m/s: bound
 --     on that slope)
+--     groups=1 (the live layout, hrp2.rate_groups: the whole-body stage in its 1 kHz rate
+--     group with 1 ms latency, the compliance stage at 200 Hz with 5 ms; 0: every stage in
+--     the 10 kHz tick, no latency)
+--     live=1 (paced in real time at 10 kHz: SCHED_FIFO 80 on CPU 0, the groups' threads 70
+--     on CPU 1, memory locked, as root; the first 0.25 s, standing, warm up; prints what
+--     the paced run measured; the same traces as a fast run when it had no overrun)
 -- writes <out_dir>/jump.csv (1 kHz), jump_force.csv (10 kHz: ground force, contacts) and
 -- jump.png; prints the metrics; exits non-zero if there was no flight (every corner off
 -- the ground for > 0.1 s), if the robot does not end standing, or on an MPC fault.
 local out = arg and arg[1] or "out"
 local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6, onset = 0,
-             flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge}
+             flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
   if k then
@@ -106,7 +112,7 @@ plug(model.chest_placement, chest.placement)
 chest.placement_ref = model.chest_placement(now())
 add_task(chest, "chest", 3)
 -- 4, 5: the feet flat as they stand (flight only: on the ground the supports hold them).
-local flat = {}
+local flat, foot_tasks = {}, {}
 for _, f in ipairs{"r_sole", "l_sole"} do
   local name = f:sub(1, 1) .. "_foot"
   local t = feature(name, "orientation", 400, 40)
@@ -117,6 +123,7 @@ for _, f in ipairs{"r_sole", "l_sole"} do
   add_task(t, name, 3)
   sot[name .. "_active"] = false
   flat[#flat + 1] = name
+  foot_tasks[#foot_tasks + 1] = t
 end
 -- 6: half-sitting, in what the higher tasks leave free.
 local posture = hrp2.posture_task(robot, model, sot, q_ref)
@@ -176,6 +183,20 @@ if opt.compliance then
   sink(compliance.fault)
 end
 
+-- The live layout: the whole-body stage in its rate group (every 10 ticks, its torques
+-- seen 1 ms later), the compliance stage in its own (every 50, 5 ms). The Sequencer stays
+-- in the base group: its actions on the whole-body stage apply at that group's next tick.
+local compliance_K = compliance and compliance.K  -- K* as the joint stage sees it
+if opt.groups == 1 then
+  local wholebody = {model, sot, com, com_path, momentum, chest, posture}
+  for _, t in ipairs(foot_tasks) do wholebody[#wholebody + 1] = t end
+  hrp2.rate_groups({wholebody = wholebody, stage = joint_stage, compliance = compliance},
+                   opt.live == 1 and {cpu = 1, priority = 70} or nil)
+  if compliance and with_vsa then compliance_K = boundary(compliance.K, "base").out end
+elseif opt.groups ~= 0 then
+  error("groups must be 0 or 1, got " .. tostring(opt.groups))
+end
+
 -- Traces: 1 kHz for the plot, 10 kHz for the ground force and what the figures read at
 -- exact ticks (the CoM, the thrust's link rates, the knee's spring stiffness).
 local csv, force_csv, png = out .. "/jump.csv", out .. "/jump_force.csv", out .. "/jump.png"
@@ -228,15 +249,15 @@ if opt.onset > 0 then
   v_on = a * opt.onset / 2
   local dz_on = v_on * opt.onset / 3
   phases[#phases + 1] = {"onset", after = opt.onset,
-                         entry = {{call = {com_path, "segment_from", sequence.read(com_path.p), sequence.read(com_path.v),
-                                           {0, 0, dz_on}, {0, 0, v_on}, sequence.time(0), sequence.time(opt.onset)}}}}
+                         entry = {{call = {com_path, "chain", {0, 0, dz_on}, {0, 0, v_on}, sequence.time(0),
+                                           sequence.time(opt.onset)}}}}
   thrust_dz = opt.stroke - dz_on
 end
 local T_main = 2 * thrust_dz / (v_on + v_to)
 T_thrust = T_main + opt.onset
 phases[#phases + 1] = {"thrust", after = T_main,
-                       entry = {{call = {com_path, "segment_from", sequence.read(com_path.p), sequence.read(com_path.v),
-                                         {0, 0, thrust_dz}, {0, 0, v_to}, sequence.time(0), sequence.time(T_main)}}}}
+                       entry = {{call = {com_path, "chain", {0, 0, thrust_dz}, {0, 0, v_to}, sequence.time(0),
+                                         sequence.time(T_main)}}}}
 -- Flight: no supports, no CoM task; feet flat, legs to the landing posture; it ends at
 -- the first ground contact after 0.05 s (the feet leave the ground after the thrust), or
 -- after 0.8 s.
@@ -247,7 +268,7 @@ for _, f in ipairs(flat) do flight[#flight + 1] = {sot, f .. "_active", opt.flig
 if compliance and with_vsa then
   -- the legs made soft for the landing: the joint stiffnesses of soft soles (K*) go to the
   -- MPCs from the flight on, so the springs are soft when the feet touch down
-  flight[#flight + 1] = {plug = {compliance.K, joint_stage.bank.K_ref}}
+  flight[#flight + 1] = {plug = {compliance_K, joint_stage.bank.K_ref}}
 end
 phases[#phases + 1] = {"flight", entry = flight,
                        exits = {{when = robot.contacts, sum = true, op = ">", value = 0, min = 0.05}, {after = 0.8}}}
@@ -274,7 +295,17 @@ local t_rest = 0.6
 -- One run: every phase at its longest (a flight of 0.8 s), and the rest's 0.6 s after it.
 local sole0 = math.min(model.r_sole_placement(now())[3][4], model.l_sole_placement(now())[3][4])
 local longest = 0.3 + 1.0 + T_thrust + 0.8 + opt.land + 0.2 + t_rest
-run{seconds = longest + 1e-3}
+local total_ticks = math.floor((longest + 1e-3) / dt() + 0.5)
+local live_run  -- paced: split at 0.25 s (a split run gives the values of one run)
+if opt.live == 1 then
+  live_run = dofile("scripts/wholebody/live_run.lua").new{realtime = true, threads = true}
+  live_run:run(2500)
+  live_run:steady(total_ticks - 2500)
+elseif opt.live == 0 then
+  run{ticks = total_ticks}
+else
+  error("live must be 0 or 1, got " .. tostring(opt.live))
+end
 tracer:close()
 force_tracer:close()
 
@@ -552,6 +583,12 @@ local panels = {"robot.com[2],com_path.p[2]=CoM z [m]",
 if vsa then
   panels[#panels + 1] = string.format("vsa.stiffness[%d],vsa.stiffness[%d]%s=stiffness r_hip_pitch, r_knee [N m/rad]",
                                       rh, rk, compliance and string.format(",compliance.K[%d],compliance.K[%d]", rh, rk) or "")
+end
+if live_run then
+  local live_figures = live_run:report(string.format("the jump (%s actuators%s)", opt.actuators,
+                                                     compliance and ", landing compliance" or ""))
+  print("reproducible: " .. live_figures.reproducible_text)
+  live_run:record(record, live_figures)
 end
 record:write()
 local plotted = os_util.plot(csv, png, string.format("Vertical jump (%s actuators)", opt.actuators), panels)
