@@ -504,6 +504,7 @@ void Graph::run_group_tick(RateGroup& g) noexcept {
 }
 
 void Graph::group_thread(RateGroup& g) noexcept {
+  detail::prefault_stack();  // its ticks' stack, touched before the first
   for (;;) {
     const int s = g.state_.load(std::memory_order_acquire);
     if (s == RateGroup::kRequested) {

@@ -169,6 +169,7 @@ void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>*
   if (options.realtime && options.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
     std::fprintf(stderr, "note: cannot lock the process's memory (%s: run as root, or raise ulimit -l); pages may "
                  "be paged out\n", std::strerror(errno));
+  if (options.realtime) detail::prefault_stack();
   start_group_threads(options, stats);
   struct StopGroups {
     Graph& g;

@@ -11,6 +11,15 @@
 
 namespace sotvsa::detail {
 
+// Touches the stack a tick may grow into, once, so that its growth is not a page fault
+// inside a tick (with mlockall the touched pages stay). 256 KiB: far deeper than any
+// tick's calls; the default thread stack is 8 MiB.
+[[gnu::noinline]] inline void prefault_stack() {
+  constexpr std::size_t kBytes = 256 * 1024, kPage = 4096;
+  [[maybe_unused]] volatile unsigned char stack[kBytes];
+  for (std::size_t i = 0; i < kBytes; i += kPage) stack[i] = 0;
+}
+
 // What a thread had before place_thread, to restore it.
 struct ThreadPlacement {
   cpu_set_t cpus;

@@ -75,6 +75,10 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET 
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(scenarios.LiveBalanceIsTheSameInlineThreadedAndPaced PROPERTIES LABELS "scenarios;realtime"
     TIMEOUT 600)
+  add_test(NAME scenarios.LiveJumpIsTheSameFastAndPaced
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/jump_live_identical.sh $<TARGET_FILE:sotvsa> ${PROJECT_BINARY_DIR}/test-out-live-jump
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(scenarios.LiveJumpIsTheSameFastAndPaced PROPERTIES LABELS "scenarios;realtime" TIMEOUT 600)
 endif()
 
 # The 10 kHz group's compute per tick over the jump, with and without the bank's pass cap:
