@@ -77,12 +77,16 @@ GraphScript graph_script(const Graph& g) {
   for (Entity* e : g.entities()) {
     if (const auto* b = dynamic_cast<const BoundaryBase*>(e)) {
       const OutputBase* from = b->input().source();
+      bool made = false;
       for (Entity* r : g.entities())
         for (const auto& sig : r->signals())
           if (sig->is_input() && static_cast<const InputBase&>(*sig).source() == &b->output()) {
             if (from) boundaries += "boundary(" + quoted(from->path()) + ", " + quoted(sig->path()) + ", " + quoted(b->name()) + ")\n";
+            made = made || from;
             from = nullptr;  // one boundary: later readers are plugs from its output
           }
+      if (const OutputBase* fallback = b->fallback().source(); fallback && made)
+        plugs += "plug(" + quoted(fallback->path()) + ", " + quoted(b->fallback().path()) + ")\n";
       continue;
     }
     if (!e->group().is_base()) groups += "assign(" + quoted(e->name()) + ", " + quoted(e->group().name()) + ")\n";

@@ -254,7 +254,10 @@ std::vector<BoundaryBase*> Graph::move_to_group(const std::vector<Entity*>& enti
 // Every plug between two entities (neither a boundary's end) stays inside one group.
 void Graph::check_group_wiring() const {
   for (const auto& e : entities_) {
-    if (dynamic_cast<const BoundaryBase*>(e.get())) continue;
+    if (const auto* b = dynamic_cast<const BoundaryBase*>(e.get())) {
+      if (b->fallback().source_) check_plug_groups(*b->fallback().source_, b->fallback());
+      continue;
+    }
     for (const auto& s : e->signals_)
       if (s->is_input()) {
         const auto& in = static_cast<const InputBase&>(*s);
@@ -278,6 +281,7 @@ RateGroup& Graph::group_of(const SignalBase& s) const {
 // The group whose thread reads this input: its entity's, or a boundary's writer.
 RateGroup& Graph::group_of_input(const InputBase& in) const {
   if (auto* b = dynamic_cast<const BoundaryBase*>(&in.entity()); b) {
+    if (&in == b->fallback_) return *b->reading_group_;
     if (in.source_) return *in.source_->entity().group_;
     return *groups_.front();
   }
@@ -286,14 +290,14 @@ RateGroup& Graph::group_of_input(const InputBase& in) const {
 
 // `from` -> `to` within one group, or into / out of a boundary between two groups.
 void Graph::check_plug_groups(const OutputBase& from, const InputBase& to) const {
-  if (const auto* b = dynamic_cast<const BoundaryBase*>(&to.entity())) {
+  if (const auto* b = dynamic_cast<const BoundaryBase*>(&to.entity()); b && &to != b->fallback_) {
     // Its writer side: any group but the one it reads into.
     if (from.entity().group_ == b->reading_group_)
       throw Error("boundary " + b->name() + " would join rate group '" + b->reading_group_->name() + "' to itself",
                   to.path(), "plug " + from.path() + " directly");
     return;
   }
-  const RateGroup& reader = *to.entity().group_;
+  const RateGroup& reader = group_of_input(to);  // a boundary's fallback: its reading group
   if (const auto* b = dynamic_cast<const BoundaryBase*>(&from.entity())) {
     if (b->reading_group_ != &reader)
       throw Error("boundary " + b->name() + " carries " + (b->input().source_ ? b->input().source_->path() : "a value") +

@@ -272,7 +272,7 @@ end
 -- Returns {robot, model, q_ref, sot, com, chest, stage, vsa, models, compliance, t_switch}.
 function hrp2.balance_controller(options)
   local c = {}
-  c.robot, c.model, c.q_ref = hrp2.settle{"r_sole", "l_sole", "chest", "waist"}
+  c.robot, c.model, c.q_ref, c.fallback = hrp2.settle{"r_sole", "l_sole", "chest", "waist"}
   local robot, model = c.robot, c.model
   c.sot = hrp2.whole_body_stage(robot, model)
   -- 1: the centre of mass held where it settled.
@@ -341,12 +341,17 @@ end
 -- their own threads on CPU `cpu` (default 1), the base group on the run's thread.
 -- c.wholebody lists the whole-body stage's entities (default: the balance's model, sot,
 -- com, chest, posture); c.stage (the joint stage) may be nil (ideal actuators).
+-- Safe mode: after `max_overruns` (default 3) whole-body results late in a row (paced),
+-- the torques the base group sees come from c.fallback (the settling joint PD,
+-- hrp2.settle) until a result is on time again; without a fallback they are held.
 -- Returns the boundaries made.
 function hrp2.rate_groups(c, options)
   options = type(options) == "table" and options or {}
   local cpu = options.cpu or 1
-  group("wholebody", {period = 10, latency = 10, cpu = cpu, priority = options.priority or 0})
+  group("wholebody", {period = 10, latency = 10, cpu = cpu, priority = options.priority or 0,
+                      max_overruns = options.max_overruns or 3})
   local made = assign(c.wholebody or {c.model, c.sot, c.com, c.chest, c.posture}, "wholebody", {boundaries = true})
+  if c.fallback then plug(c.fallback.out, E.sot_tau_to_base.fallback) end
   -- the torques now change at the multiples of 10 through their boundary (period 1): the
   -- first-order hold is told the period its source no longer carries
   if c.stage and c.stage.hold then c.stage.hold.period = 10 end

@@ -76,7 +76,7 @@ local function index_of(name)
 end
 
 -- Settle: a joint PD on torque sources lands and settles the robot (hrp2.settle).
-local robot, model, q_ref = hrp2.settle{"r_sole", "l_sole", "chest", "waist"}
+local robot, model, q_ref, settle_pd = hrp2.settle{"r_sole", "l_sole", "chest", "waist"}
 
 -- The whole-body stage: contacts r_sole, l_sole; tasks com > momentum > chest > r_foot > l_foot > posture.
 local mass = model:mass()
@@ -190,7 +190,7 @@ local compliance_K = compliance and compliance.K  -- K* as the joint stage sees 
 if opt.groups == 1 then
   local wholebody = {model, sot, com, com_path, momentum, chest, posture}
   for _, t in ipairs(foot_tasks) do wholebody[#wholebody + 1] = t end
-  hrp2.rate_groups({wholebody = wholebody, stage = joint_stage, compliance = compliance},
+  hrp2.rate_groups({wholebody = wholebody, stage = joint_stage, compliance = compliance, fallback = settle_pd},
                    opt.live == 1 and {cpu = 1, priority = 70} or nil)
   if compliance and with_vsa then compliance_K = boundary(compliance.K, "base").out end
 elseif opt.groups ~= 0 then

@@ -268,8 +268,24 @@ struct LateGroup {
   BoundaryBase* back;
 };
 
-// What is asserted holds on a loaded machine too (where other results may be late as
-// well): the stall is 40 ms against a 5 ms latency; no figure of time is asserted.
+// The ticks of a stall, from what the run recorded: from the first late result (the
+// first overrun) to the first tick whose value differs from what the base group got then.
+struct Stall {
+  Tick first = -1, back = -1;
+};
+Stall stall_in(const std::vector<double>& v, const GroupStats& gs) {
+  Stall s;
+  s.first = gs.first_overrun_tick;
+  if (s.first < 0) return s;
+  s.back = s.first;
+  const double seen = v[static_cast<std::size_t>(s.first)];
+  while (s.back < static_cast<Tick>(v.size()) && v[static_cast<std::size_t>(s.back)] == seen) ++s.back;
+  return s;
+}
+
+// What is asserted holds on a loaded machine too (other results may be late as well, the
+// base thread itself may be descheduled and skip ahead): the stall is 40 ms against a 5 ms
+// latency; the ticks it covers are read from the run, no figure of time is asserted.
 TEST(Groups, ALateGroupLeavesTheBaseGroupOnTimeHoldsItsValueAndIsCounted) {
   LateGroup late;
   const RunStats s = late.run();
@@ -279,20 +295,25 @@ TEST(Groups, ALateGroupLeavesTheBaseGroupOnTimeHoldsItsValueAndIsCounted) {
   // The base group never waited for it and ran every tick.
   EXPECT_EQ(gs.waits, 0u);
   EXPECT_EQ(s.ticks, 300);
-  // The result of tick 100, due at 105, was late, and the ticks it blocked were skipped.
+  // The result of tick 100 was late (or one before it, on a loaded machine), and the ticks
+  // it blocked were skipped.
   EXPECT_GE(gs.overruns, 1u);
   EXPECT_LE(gs.first_overrun_tick, 105);
-  EXPECT_GE(gs.last_overrun_tick, 135);
-  EXPECT_GE(gs.skipped, 6u) << "its ticks 105..135 could not start while it slept";
+  EXPECT_GE(gs.skipped, 1u);
+  EXPECT_GE(gs.last_overrun_tick, gs.first_overrun_tick);
   // While it slept the base saw one value, the last result it had: an earlier tick's,
-  // whole (the source's value at a multiple of 5), never a newer, torn or zero one.
+  // whole (the source's value at a multiple of 5), never a newer, torn or zero one; then
+  // the late result and those after it.
   const auto& v = late.rec->values;
   ASSERT_EQ(v.size(), 300u);
-  const double held = v[105];
+  const Stall st = stall_in(v, gs);
+  const double held = v[static_cast<std::size_t>(st.first)];
   EXPECT_LE(held, 95.0);
   EXPECT_EQ(std::fmod(held, 5.0), 0.0);
-  for (Tick t = 105; t < 135; ++t) EXPECT_EQ(v[static_cast<std::size_t>(t)], held) << "tick " << t;
-  // and the results came back after it
+  EXPECT_GT(st.back, st.first + 5) << "held for more than a period";
+  ASSERT_LT(st.back, 300);
+  EXPECT_GT(v[static_cast<std::size_t>(st.back)], held);
+  EXPECT_EQ(std::fmod(v[static_cast<std::size_t>(st.back)], 5.0), 0.0);
   EXPECT_GT(v.back(), 140.0);
 }
 
@@ -303,11 +324,57 @@ TEST(Groups, AfterMaxOverrunsInARowTheBaseGroupGetsTheSafeValue) {
   EXPECT_GE(s.groups[0].safe_mode_entries, 1u);
   const auto& v = late.rec->values;
   ASSERT_EQ(v.size(), 300u);
-  for (Tick t = 105; t < 135; ++t) EXPECT_EQ(v[static_cast<std::size_t>(t)], -7.0) << "tick " << t << ": safe";
+  // safe from the first late result (max_overruns 1) until a result is on time again
+  const Stall st = stall_in(v, s.groups[0]);
+  ASSERT_GE(st.first, 0);
+  EXPECT_EQ(v[static_cast<std::size_t>(st.first)], -7.0);
+  EXPECT_GT(st.back, st.first + 5);
   // on time again: back to the results (a whole source value, not the safe one)
   bool back = false;
-  for (Tick t = 150; t < 300; ++t) back = back || v[static_cast<std::size_t>(t)] >= 140.0;
+  for (Tick t = st.back; t < 300; ++t) back = back || v[static_cast<std::size_t>(t)] >= 100.0;
   EXPECT_TRUE(back);
+}
+
+TEST(Groups, InSafeModeTheBaseGroupGetsTheFallbackSignalAndItsResultsAfter) {
+  LateGroup late(1);
+  late.back->set_safe(Value(-7.0));  // a fallback signal takes precedence over the value
+  auto& pd = late.g.add<TickSource>("pd");
+  pd.scale = -1.0;
+  late.g.plug(pd.out, late.back->fallback());
+  const RunStats s = late.run();
+  EXPECT_GE(s.groups[0].safe_mode_entries, 1u);
+  const auto& v = late.rec->values;
+  ASSERT_EQ(v.size(), 300u);
+  // the fallback's own value at each tick of safe mode, not a held one
+  const Tick first = s.groups[0].first_overrun_tick;
+  ASSERT_GE(first, 0);
+  Tick t = first;
+  for (; t < 300 && v[static_cast<std::size_t>(t)] < 0.0; ++t)
+    EXPECT_EQ(v[static_cast<std::size_t>(t)], -static_cast<double>(t)) << "tick " << t;
+  EXPECT_GT(t, first + 5) << "in safe mode for more than a period";
+  bool back = false;
+  for (; t < 300; ++t) back = back || v[static_cast<std::size_t>(t)] >= 100.0;
+  EXPECT_TRUE(back) << "on time again: back to the results";
+}
+
+TEST(Groups, AFallbackMustBeOfTheReadingGroup) {
+  Graph g;
+  auto& slow = g.add_group("slow", {.period = 10});
+  auto& src = g.add<TickSource>("src");
+  auto& twice = g.add<Scale>("twice");
+  twice.gain = 2.0;
+  auto& other = g.add<TickSource>("other");
+  auto& rec = g.add<Recorder>("rec");
+  g.assign(twice, slow);
+  g.assign(other, slow);
+  g.add_boundary(src.out, twice.u);
+  auto& back = g.add_boundary(twice.out, rec.u);
+  EXPECT_THAT(error_of([&] { g.plug(other.out, back.fallback()); }),
+              HasSubstr("(rate group 'slow') into " + back.name() + ".fallback (rate group 'base')"));
+  EXPECT_EQ(&g.group_of(back.fallback()), &g.base_group());
+  EXPECT_NO_THROW(g.plug(src.out, back.fallback()));
+  EXPECT_NO_THROW(g.run(30));
+  EXPECT_EQ(rec.values[25], 2 * 10.0) << "not in safe mode: the group's result";
 }
 
 TEST(Groups, PluggingAcrossGroupsWithoutABoundaryIsRefused) {

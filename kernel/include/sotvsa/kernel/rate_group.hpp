@@ -146,9 +146,12 @@ public:
   // The groups it joins, known once a run was prepared.
   RateGroup* writer() const { return writer_; }
   RateGroup* reader() const { return reader_; }
-  // A safe value for the reading group's safe mode: set_safe(value); unset: hold.
+  // What the reading group gets in safe mode: the signal plugged into its input
+  // `fallback` (of the reading group: a joint PD in the base group), else the value given
+  // to set_safe(value), else the last value held.
   virtual void set_safe(const Value& value) = 0;
   virtual bool has_safe() const = 0;
+  InputBase& fallback() const { return *fallback_; }
   // Its value until the first result: by default its writer's value when a run is first
   // prepared; an algebraic loop through boundaries needs one given here.
   virtual void set_initial(const Value& value) = 0;
@@ -167,6 +170,7 @@ protected:
   virtual void prime(Tick t) = 0;
   InputBase* input_ = nullptr;    // set by Boundary<T>
   OutputBase* output_ = nullptr;
+  InputBase* fallback_ = nullptr;
   RateGroup* reading_group_ = nullptr;  // given when made (Graph::add_boundary)
   bool primed_ = false;
   bool priming_ = false;
@@ -181,7 +185,12 @@ public:
       : BoundaryBase(graph, std::move(name), "carries a value from one rate group into another") {
     input_ = &in_;
     output_ = &out_;
-    out_.depends_on({});  // a source in the reader's group: never reads across
+    fallback_ = &fallback_in_;
+    // Its output reads no input of the writer's group (it is a source in the reader's);
+    // the fallback, of the reader's group, is computed with it every tick, so that it is
+    // ready (and its state warm) the tick safe mode begins.
+    fallback_in_.set_default(T{});  // unplugged: not read
+    out_.depends_on({&fallback_in_});
     out_.set_time_dependent(true);
     add_command("set_safe", "the value the reading group gets in safe mode (group option max_overruns)",
                 {{"value", TypeOf<T>::value, "the safe value, of the carried type and size"}},
@@ -197,23 +206,30 @@ public:
                 });
   }
   void set_safe(const Value& value) override;
-  bool has_safe() const override { return has_safe_; }
+  bool has_safe() const override { return has_safe_ || fallback_in_.source(); }
   void set_initial(const Value& value) override;
 
 private:
   void capture(Tick t) override { staged_ = in_(t); }
   void relay() override { relay_ = staged_; }
-  void receive(bool safe) override { held_ = safe && has_safe_ ? safe_ : relay_; }
+  void receive(bool safe) override {
+    falling_back_ = safe && fallback_in_.source();
+    held_ = safe && has_safe_ && !falling_back_ ? safe_ : relay_;
+  }
   void prime(Tick t) override;
 
   Input<T>& in_ = add_input<T>("in", "the writer group's value");
+  Input<T>& fallback_in_ = add_input<T>("fallback", "what the reader gets in safe mode, of the reader's group "
+                                                    "(unplugged: the set_safe value, else the last value held)");
   Output<T>& out_ = add_output<T>("out", "the value as the reader group sees it (held between results)",
                                   [this](T& y, Tick t) {
                                     if (!primed_) prime(t);
-                                    y = held_;
+                                    if (falling_back_) y = fallback_in_(t);
+                                    else y = held_;
                                   });
   T staged_{}, relay_{}, held_{}, safe_{};
   bool has_safe_ = false;
+  bool falling_back_ = false;  // safe mode on the fallback signal
 };
 
 namespace detail {
