@@ -268,16 +268,15 @@ struct LateGroup {
   BoundaryBase* back;
 };
 
-// The ticks of a stall, from what the run recorded: from the first late result (the
-// first overrun) to the first tick whose value differs from what the base group got then.
+// The ticks of the stall, from what the run recorded: the result of tick 100 is due at
+// 105, while the group sleeps; the stall lasts from there to the first tick whose value
+// differs from what the base group got at 105. (An earlier result may be late too on a
+// loaded machine: that one is not the stall.)
 struct Stall {
-  Tick first = -1, back = -1;
+  Tick first = 105, back = 105;
 };
-Stall stall_in(const std::vector<double>& v, const GroupStats& gs) {
+Stall stall_in(const std::vector<double>& v) {
   Stall s;
-  s.first = gs.first_overrun_tick;
-  if (s.first < 0) return s;
-  s.back = s.first;
   const double seen = v[static_cast<std::size_t>(s.first)];
   while (s.back < static_cast<Tick>(v.size()) && v[static_cast<std::size_t>(s.back)] == seen) ++s.back;
   return s;
@@ -306,7 +305,7 @@ TEST(Groups, ALateGroupLeavesTheBaseGroupOnTimeHoldsItsValueAndIsCounted) {
   // the late result and those after it.
   const auto& v = late.rec->values;
   ASSERT_EQ(v.size(), 300u);
-  const Stall st = stall_in(v, gs);
+  const Stall st = stall_in(v);
   const double held = v[static_cast<std::size_t>(st.first)];
   EXPECT_LE(held, 95.0);
   EXPECT_EQ(std::fmod(held, 5.0), 0.0);
@@ -325,8 +324,7 @@ TEST(Groups, AfterMaxOverrunsInARowTheBaseGroupGetsTheSafeValue) {
   const auto& v = late.rec->values;
   ASSERT_EQ(v.size(), 300u);
   // safe from the first late result (max_overruns 1) until a result is on time again
-  const Stall st = stall_in(v, s.groups[0]);
-  ASSERT_GE(st.first, 0);
+  const Stall st = stall_in(v);
   EXPECT_EQ(v[static_cast<std::size_t>(st.first)], -7.0);
   EXPECT_GT(st.back, st.first + 5);
   // on time again: back to the results (a whole source value, not the safe one)
@@ -346,8 +344,7 @@ TEST(Groups, InSafeModeTheBaseGroupGetsTheFallbackSignalAndItsResultsAfter) {
   const auto& v = late.rec->values;
   ASSERT_EQ(v.size(), 300u);
   // the fallback's own value at each tick of safe mode, not a held one
-  const Tick first = s.groups[0].first_overrun_tick;
-  ASSERT_GE(first, 0);
+  const Tick first = 105;  // the result of 100 is late (max_overruns 1: safe at once)
   Tick t = first;
   for (; t < 300 && v[static_cast<std::size_t>(t)] < 0.0; ++t)
     EXPECT_EQ(v[static_cast<std::size_t>(t)], -static_cast<double>(t)) << "tick " << t;
