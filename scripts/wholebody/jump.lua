@@ -37,6 +37,8 @@
 --     groups=1 (the live layout, hrp2.rate_groups: the whole-body stage in its 1 kHz rate
 --     group with 1 ms latency, the compliance stage at 200 Hz with 5 ms; 0: every stage in
 --     the 10 kHz tick, no latency)
+--     jumps=1 (jumps=N: N jumps, each after 1 s of standing; the figures are the first's,
+--     but for the MPC iterations, counted over the whole run)
 --     live=1 (paced in real time at 10 kHz: SCHED_FIFO 80 on CPU 0, the groups' threads 70
 --     on CPU 1, memory locked, as root; the first 0.25 s, standing, warm up; prints what
 --     the paced run measured; the same traces as a fast run when it had no overrun)
@@ -45,7 +47,7 @@
 -- the ground for > 0.1 s), if the robot does not end standing, or on an MPC fault.
 local out = arg and arg[1] or "out"
 local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6, onset = 0,
-             flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0}
+             flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0, jumps = 1}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
   if k then
@@ -135,7 +137,8 @@ local models, metrics, vsa, joint_stage = {}, {}, nil, nil
 local t_switch = now()
 local tau_actual
 if with_vsa then
-  local stage = hrp2.joint_stage(robot, sot.tau, 6.0, {hold = opt.hold, max_rate = opt.hold_max_rate})
+  -- its metrics keep the whole run: 6 s for one jump, at most 4 s for each further one
+  local stage = hrp2.joint_stage(robot, sot.tau, 6.0 + 4.0 * (opt.jumps - 1), {hold = opt.hold, max_rate = opt.hold_max_rate})
   models, metrics, vsa = stage.models, stage.metrics, stage.vsa
   joint_stage = stage
   tau_actual = vsa.tau
@@ -289,12 +292,30 @@ if compliance and with_vsa then
   rest[1] = {unplug = joint_stage.bank.K_ref}
 end
 phases[#phases + 1] = {"rest", entry = rest}
+-- More jumps: the phases after the first stand again, named crouch2, thrust2, ..., each
+-- rest but the last lasting `gap` before the next crouch.
+local gap = 1.0
+if opt.jumps ~= math.floor(opt.jumps) or opt.jumps < 1 then error("jumps must be a whole number >= 1, got " .. opt.jumps) end
+local function renamed(p, name)
+  local copy = {}
+  for k, v in pairs(p) do copy[k] = v end
+  copy[1] = name
+  return copy
+end
+local one_jump = {}
+for i = 2, #phases do one_jump[#one_jump + 1] = renamed(phases[i], phases[i][1]) end
+for j = 2, opt.jumps do
+  phases[#phases] = renamed(phases[#phases], phases[#phases][1])
+  phases[#phases].after = gap
+  for _, p in ipairs(one_jump) do phases[#phases + 1] = renamed(p, p[1] .. j) end
+end
 local seq = sequence.new("phases", phases)
 local t_rest = 0.6
 
 -- One run: every phase at its longest (a flight of 0.8 s), and the rest's 0.6 s after it.
 local sole0 = math.min(model.r_sole_placement(now())[3][4], model.l_sole_placement(now())[3][4])
-local longest = 0.3 + 1.0 + T_thrust + 0.8 + opt.land + 0.2 + t_rest
+local one_longest = 1.0 + T_thrust + 0.8 + opt.land + 0.2
+local longest = 0.3 + opt.jumps * one_longest + (opt.jumps - 1) * gap + t_rest
 local total_ticks = math.floor((longest + 1e-3) / dt() + 0.5)
 local live_run  -- paced: split at 0.25 s (a split run gives the values of one run)
 if opt.live == 1 then
@@ -322,7 +343,7 @@ end
 local end_tick = entered.rest + math.floor(t_rest / dt() + 0.5)  -- the end of the old run
 local t_end = end_tick * dt()
 
--- Metrics from the traces: read each file once.
+-- Metrics from the traces: read each file once, up to the figures' end (the first jump's).
 local function read_csv(path)
   local f = assert(io.open(path))
   local header = {}
@@ -333,6 +354,7 @@ local function read_csv(path)
   for line in f:lines() do
     local r = {}
     for x in line:gmatch("[^,]+") do r[#r + 1] = tonumber(x) end
+    if r[col.tick] > end_tick then break end
     rows[#rows + 1] = r
   end
   f:close()
@@ -346,7 +368,7 @@ local fz_r, fz_l, tc, kc = col["robot.foot_wrenches[2]"], col["robot.foot_wrench
 local m = {com_max = -1e9, landing_min = 1e9, rates = {}, k_land_min = nil, k_touch = nil}
 local thrust0 = entered[opt.onset > 0 and "onset" or "thrust"]
 local cz, kk = col["robot.com[2]"], col["knee_stiffness.out[0]"]
-local com_end, v_end, w_end
+local com_end, v_end, w_end, z_crouch_start
 for _, r in ipairs(rows) do
   local tk = r[kc]
   if tk <= end_tick then m.com_max = math.max(m.com_max, r[cz]) end
@@ -361,6 +383,7 @@ for _, r in ipairs(rows) do
   end
   if tk == entered.flight then m.v_takeoff_cmd = r[col["robot.com_velocity[2]"]] end
   if tk == entered.landing and kk then m.k_touch = r[kk] end
+  if tk == entered.crouch - 1 then z_crouch_start = r[cz] end  -- what stand_com sampled
   if tk == end_tick then
     com_end, v_end = {}, {}
     for i = 1, 3 do
@@ -371,7 +394,9 @@ for _, r in ipairs(rows) do
 end
 assert(com_end, "the force trace has no row at the end tick " .. end_tick)
 local v_takeoff_cmd = m.v_takeoff_cmd
-local z_stand = stand_com.out(now())[3]
+-- The standing CoM: stand_com's sample at the first crouch (a later jump samples again).
+assert(z_crouch_start, "the force trace has no row at the crouch's deciding tick " .. (entered.crouch - 1))
+local z_stand = z_crouch_start
 local z_low = z_stand + opt.rise - opt.stroke
 
 -- Metrics from the 10 kHz force trace: vertical ground force, the take-off and touchdown.
