@@ -38,7 +38,7 @@
 --     group with 1 ms latency, the compliance stage at 200 Hz with 5 ms; 0: every stage in
 --     the 10 kHz tick, no latency)
 --     jumps=1 (jumps=N: N jumps, each after 1 s of standing; the figures are the first's,
---     but for the MPC iterations, counted over the whole run)
+--     the torque tracking the last 10 s', the MPC iterations the whole run's)
 --     live=1 (paced in real time at 10 kHz: SCHED_FIFO 80 on CPU 0, the groups' threads 70
 --     on CPU 1, memory locked, as root; the first 0.25 s, standing, warm up; prints what
 --     the paced run measured; the same traces as a fast run when it had no overrun)
@@ -137,8 +137,8 @@ local models, metrics, vsa, joint_stage = {}, {}, nil, nil
 local t_switch = now()
 local tau_actual
 if with_vsa then
-  -- its metrics keep the whole run: 6 s for one jump, at most 4 s for each further one
-  local stage = hrp2.joint_stage(robot, sot.tau, 6.0 + 4.0 * (opt.jumps - 1), {hold = opt.hold, max_rate = opt.hold_max_rate})
+  -- its metrics keep 6 s (the whole run of one jump; of more, the last 10 s)
+  local stage = hrp2.joint_stage(robot, sot.tau, opt.jumps > 1 and 10.0 or 6.0, {hold = opt.hold, max_rate = opt.hold_max_rate})
   models, metrics, vsa = stage.models, stage.metrics, stage.vsa
   joint_stage = stage
   tau_actual = vsa.tau
@@ -551,19 +551,26 @@ print(string.format("  ends standing: %s", standing and "yes" or "no"))
 result("ends_standing", standing, "", "standing at the end")
 local faults = 0
 if with_vsa then
-  local t0, t1 = t_switch * dt(), t_end  -- the tracking over the old run's span
+  -- the tracking over the first jump's span; with more jumps over the last 10 s kept
+  -- (the metrics keep 10 s: the first jump's samples are gone by the end)
+  local t0, t1 = t_switch * dt(), t_end
+  if opt.jumps > 1 then t0, t1 = now() * dt() - 10 + 0.01, now() * dt() end
   local rms, worst, worst_rms, iterations
   rms, worst, worst_rms, iterations, faults = hrp2.tracking(joint_stage, t0, t1)
-  print(string.format("  torque tracking: RMS %.3f N m over all joints; worst %s %.3f N m; MPC iterations %.2f per " ..
-                      "tick, faults %d", rms, joints[worst], worst_rms, iterations, faults))
+  print(string.format("  torque tracking%s: RMS %.3f N m over all joints; worst %s %.3f N m; MPC iterations %.2f per " ..
+                      "tick, faults %d", opt.jumps > 1 and " (the last 10 s)" or "", rms, joints[worst], worst_rms,
+                      iterations, faults))
   result("torque_rms", rms, "N m", "joint torque tracking: RMS over the joints")
   result("torque_worst_joint", worst, "", "the joint that tracks worst (1-based, hrp2.joints)")
   result("torque_worst_rms", worst_rms, "N m", "its RMS")
   result("mpc_iterations", iterations, "", "MPC iterations per joint and tick")
   result("mpc_faults", faults, "", "MPC faults")
+  -- the thrust: the first jump's, or with more jumps the last one's (in the 10 s kept)
+  local thrust_at = phase_at[3][2]
+  if opt.jumps > 1 then thrust_at = entered[(opt.onset > 0 and "onset" or "thrust") .. opt.jumps] * dt() end
   for _, name in ipairs{"r_hip_pitch", "r_knee", "r_ankle_pitch"} do
     local a = index_of(name)
-    local e = metrics[a]:errors(phase_at[3][2], phase_at[3][2] + T_thrust)
+    local e = metrics[a]:errors(thrust_at, thrust_at + T_thrust)
     print(string.format("    %s: RMS %.3f N m over the whole run, %.3f N m in the thrust", name,
                         metrics[a]:errors(t0, t1)[1], e[1]))
     result("torque_rms_" .. name, metrics[a]:errors(t0, t1)[1], "N m", "RMS torque error over the run")
