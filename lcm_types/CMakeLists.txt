@@ -9,7 +9,7 @@ if(NOT LCM_GEN)
   message(FATAL_ERROR "lcm-gen not found: install liblcm-bin (or configure with -DSOTVSA_WITH_LCM=OFF)")
 endif()
 
-set(SOTVSA_LCM_TYPES vector_t matrix_t joint_references_t joint_state_t graph_status_t)
+set(SOTVSA_LCM_TYPES vector_t matrix_t joint_references_t joint_state_t robot_state_t graph_status_t)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
 
 set(lcm_files "")

@@ -84,6 +84,22 @@ StreamEntity::StreamEntity(Graph& g, std::string name, std::string class_name, s
                     std::get<std::string>(a[4])));
                 return none();
               });
+  add_command(verb + "_robot_state",
+              "a whole-body robot state (q, v, contact points, foot wrenches: vectors of any sizes) as "
+              "sotvsa.robot_state_t",
+              {{"q", ValueType::String, "entity.signal (configuration, nq)"},
+               {"v", ValueType::String, "entity.signal (velocity, nv)"},
+               {"contact", ValueType::String, "entity.signal (1 where a contact point touches, nc)"},
+               {"foot_wrench", ValueType::String, "entity.signal (6 per foot, nw)"},
+               {"channel", ValueType::String, "LCM channel"}},
+              [this](const std::vector<Value>& a) {
+                Graph& gr = graph();
+                add_stream(make_robot_state_stream(
+                    gr.signal(std::get<std::string>(a[0])), gr.signal(std::get<std::string>(a[1])),
+                    gr.signal(std::get<std::string>(a[2])), gr.signal(std::get<std::string>(a[3])),
+                    std::get<std::string>(a[4])));
+                return none();
+              });
   add_command(verb + "_status",
               "the graph status (measured tick rate, deadline misses, drops, errors) as sotvsa.graph_status_t, "
               "every `status_divisor` ticks",

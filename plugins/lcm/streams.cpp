@@ -6,6 +6,7 @@
 #include "sotvsa/joint_references_t.hpp"
 #include "sotvsa/joint_state_t.hpp"
 #include "sotvsa/matrix_t.hpp"
+#include "sotvsa/robot_state_t.hpp"
 #include "sotvsa/vector_t.hpp"
 
 #include <algorithm>
@@ -147,7 +148,45 @@ private:
   sotvsa::joint_state_t msg_{};
 };
 
+// The robot's state for a whole-body stage: four vectors, each of its own size (fixed by
+// layout(), like every stream's).
+class RobotStateStream final : public Stream {
+public:
+  using Stream::Stream;
+  void layout(Tick t) override {
+    Stream::layout(t);
+    for (std::size_t i = 0; i < signals_.size(); ++i)
+      if (signals_[i] && signals_[i]->type() != ValueType::Vector)
+        throw Error("channel " + channel_ + ": " + signals_[i]->path() + " is " + signals_[i]->describe_type() +
+                        " but sotvsa.robot_state_t is made of vectors (q, v, contact, foot_wrench)",
+                    signals_[i]->path(), "publish vector signals");
+  }
+  const std::vector<std::uint8_t>& encode(const double* row, Tick tick, std::int64_t utime) override {
+    const auto nq = static_cast<std::size_t>(widths_[0]), nv = static_cast<std::size_t>(widths_[1]);
+    const auto nc = static_cast<std::size_t>(widths_[2]), nw = static_cast<std::size_t>(widths_[3]);
+    msg_.utime = utime;
+    msg_.tick = tick;
+    msg_.nq = static_cast<std::int32_t>(nq);
+    msg_.nv = static_cast<std::int32_t>(nv);
+    msg_.nc = static_cast<std::int32_t>(nc);
+    msg_.nw = static_cast<std::int32_t>(nw);
+    copy_doubles(row, nq, msg_.q);
+    copy_doubles(row + nq, nv, msg_.v);
+    copy_doubles(row + nq + nv, nc, msg_.contact);
+    copy_doubles(row + nq + nv + nc, nw, msg_.foot_wrench);
+    return encoded(msg_);
+  }
+
+private:
+  sotvsa::robot_state_t msg_{};
+};
+
 }  // namespace
+
+std::unique_ptr<Stream> make_robot_state_stream(SignalBase& q, SignalBase& v, SignalBase& contact,
+                                                SignalBase& foot_wrench, std::string channel) {
+  return std::make_unique<RobotStateStream>(std::move(channel), std::vector<SignalBase*>{&q, &v, &contact, &foot_wrench});
+}
 
 std::unique_ptr<Stream> make_value_stream(SignalBase& signal, std::string channel) {
   switch (signal.type()) {

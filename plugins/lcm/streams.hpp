@@ -58,5 +58,8 @@ std::unique_ptr<Stream> make_joint_references_stream(SignalBase& tau_ref, Signal
 // Four vectors of the same size -> sotvsa.joint_state_t.
 std::unique_ptr<Stream> make_joint_state_stream(SignalBase& q, SignalBase& dq, SignalBase& tau,
                                                 SignalBase& stiffness, std::string channel);
+// Four vectors of any sizes (q, v, contact points, foot wrenches) -> sotvsa.robot_state_t.
+std::unique_ptr<Stream> make_robot_state_stream(SignalBase& q, SignalBase& v, SignalBase& contact,
+                                                SignalBase& foot_wrench, std::string channel);
 
 }  // namespace sotvsa::lcm

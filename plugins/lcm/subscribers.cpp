@@ -9,9 +9,11 @@
 #include "sotvsa/joint_references_t.hpp"
 #include "sotvsa/joint_state_t.hpp"
 #include "sotvsa/matrix_t.hpp"
+#include "sotvsa/robot_state_t.hpp"
 #include "sotvsa/vector_t.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace sotvsa::lcm {
 namespace {
@@ -202,6 +204,95 @@ private:
   Output<VectorXd>& stiffness_ = field_output("stiffness", "current stiffnesses [N m/rad]", 3);
 };
 
+// The robot's state for a whole-body stage: q (nq), v (nv), contact (nc), foot_wrench
+// (nw), back to back in the payload. A free-floating robot (nq = nv + 1) has its root's
+// orientation as a quaternion in q[3..6]: a message whose quaternion is not of unit norm
+// (within 1e-6) is rejected, as a value out of bounds is.
+class LcmRobotStateSubscriber final : public SubscriberBase {
+public:
+  LcmRobotStateSubscriber(Graph& g, std::string name)
+      : SubscriberBase(g, std::move(name), "LcmRobotStateSubscriber",
+                       "feeds sotvsa.robot_state_t into q, v, contact and foot_wrench (safe, bounds: q, v, contact, "
+                       "foot_wrench back to back); a free-floating robot's quaternion must be of unit norm",
+                       MessageKind::RobotState) {
+    auto at_least = [](std::int64_t min, const char* what) {
+      return [min, what](const std::int64_t& n) {
+        if (n < min) throw Error(std::string("LcmRobotStateSubscriber.") + what + " must be >= " + std::to_string(min),
+                                 std::string("LcmRobotStateSubscriber.") + what);
+      };
+    };
+    auto changed = [this] { configuration_changed(); };
+    add_parameter("nq", nq_, "configuration size (a free-floating robot: 7 + joints)", at_least(1, "nq"), changed);
+    add_parameter("nv", nv_, "velocity size (a free-floating robot: 6 + joints)", at_least(1, "nv"), changed);
+    add_parameter("contacts", nc_, "ground contact points in `contact`", at_least(0, "contacts"), changed);
+    add_parameter("wrenches", nw_, "values in `foot_wrench` (6 per foot)", at_least(0, "wrenches"), changed);
+    for (OutputBase* o : {static_cast<OutputBase*>(&q_), static_cast<OutputBase*>(&v_),
+                          static_cast<OutputBase*>(&contact_), static_cast<OutputBase*>(&foot_wrench_)})
+      make_source(*o);
+    configuration_changed();
+  }
+
+  ~LcmRobotStateSubscriber() override { stop_receiving(); }
+
+private:
+  std::size_t payload_width() const override { return static_cast<std::size_t>(nq_ + nv_ + nc_ + nw_); }
+  void update_shapes() override {
+    q_.set_shape({nq_, 1});
+    v_.set_shape({nv_, 1});
+    contact_.set_shape({nc_, 1});
+    foot_wrench_.set_shape({nw_, 1});
+  }
+  bool decode(const void* data, std::uint32_t size, double* out, std::int64_t& tick, std::string& why) override {
+    if (!decode_into(msg_, data, size, why)) return false;
+    if (msg_.nq != nq_ || msg_.nv != nv_) {
+      why = "a state of nq = " + std::to_string(msg_.nq) + ", nv = " + std::to_string(msg_.nv) + " where nq = " +
+            std::to_string(nq_) + ", nv = " + std::to_string(nv_) + " is declared";
+      return false;
+    }
+    if (msg_.nc != nc_) {
+      why = size_mismatch("a state with", msg_.nc, nc_) + " contact points";
+      return false;
+    }
+    if (msg_.nw != nw_) {
+      why = size_mismatch("a state with", msg_.nw, nw_) + " foot wrench values";
+      return false;
+    }
+    if (nq_ == nv_ + 1 && nq_ >= 7) {  // free flyer: x y z qx qy qz qw, joints
+      const double norm = std::sqrt(msg_.q[3] * msg_.q[3] + msg_.q[4] * msg_.q[4] + msg_.q[5] * msg_.q[5] +
+                                    msg_.q[6] * msg_.q[6]);
+      if (!(std::abs(norm - 1.0) <= 1e-6)) {
+        why = "the root's quaternion q[3..6] has norm " + std::to_string(norm) + ", not 1";
+        return false;
+      }
+    }
+    out = std::copy(msg_.q.begin(), msg_.q.end(), out);
+    out = std::copy(msg_.v.begin(), msg_.v.end(), out);
+    out = std::copy(msg_.contact.begin(), msg_.contact.end(), out);
+    std::copy(msg_.foot_wrench.begin(), msg_.foot_wrench.end(), out);
+    tick = msg_.tick;
+    return true;
+  }
+  // An output that is `n` payload values from `offset` on (both read at the call: they
+  // follow the parameters).
+  template <class Offset, class Size>
+  Output<VectorXd>& slice(const std::string& name, const std::string& doc, Offset offset, Size n) {
+    return add_output<VectorXd>(name, doc, [this, offset, n](VectorXd& v, Tick t) {
+      v = Eigen::Map<const VectorXd>(payload(t) + offset(), n());
+    });
+  }
+
+  std::int64_t nq_ = 1, nv_ = 1, nc_ = 0, nw_ = 0;
+  sotvsa::robot_state_t msg_{};
+  Output<VectorXd>& q_ = slice("q", "configuration (a free-floating robot: x y z qx qy qz qw, joints)",
+                               [] { return std::int64_t{0}; }, [this] { return nq_; });
+  Output<VectorXd>& v_ = slice("v", "velocity (a free-floating robot: root linear, angular in root axes, joints)",
+                               [this] { return nq_; }, [this] { return nv_; });
+  Output<VectorXd>& contact_ = slice("contact", "1 where a ground contact point touches, else 0",
+                                     [this] { return nq_ + nv_; }, [this] { return nc_; });
+  Output<VectorXd>& foot_wrench_ = slice("foot_wrench", "ground wrench on each foot (6 each: force, moment)",
+                                         [this] { return nq_ + nv_ + nc_; }, [this] { return nw_; });
+};
+
 }  // namespace
 
 void register_subscribers(EntityFactory& factory) {
@@ -210,6 +301,8 @@ void register_subscribers(EntityFactory& factory) {
   factory.add<LcmJointReferencesSubscriber>("LcmJointReferencesSubscriber",
                                             "joint references (tau_ref, stiffness_ref) from LCM");
   factory.add<LcmJointStateSubscriber>("LcmJointStateSubscriber", "joint state (q, dq, tau, stiffness) from LCM");
+  factory.add<LcmRobotStateSubscriber>("LcmRobotStateSubscriber",
+                                       "a whole-body robot state (q, v, contact, foot_wrench) from LCM");
 }
 
 }  // namespace sotvsa::lcm

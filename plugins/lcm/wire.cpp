@@ -4,6 +4,7 @@
 #include "sotvsa/joint_references_t.hpp"
 #include "sotvsa/joint_state_t.hpp"
 #include "sotvsa/matrix_t.hpp"
+#include "sotvsa/robot_state_t.hpp"
 #include "sotvsa/vector_t.hpp"
 
 #include <cstring>
@@ -73,6 +74,7 @@ MessageKind kind_of(const void* data, std::uint32_t size) {
   if (hash == sotvsa::matrix_t::getHash()) return MessageKind::Matrix;
   if (hash == sotvsa::joint_references_t::getHash()) return MessageKind::JointReferences;
   if (hash == sotvsa::joint_state_t::getHash()) return MessageKind::JointState;
+  if (hash == sotvsa::robot_state_t::getHash()) return MessageKind::RobotState;
   if (hash == sotvsa::graph_status_t::getHash()) return MessageKind::GraphStatus;
   return MessageKind::Unknown;
 }
@@ -83,6 +85,7 @@ const char* kind_name(MessageKind kind) {
     case MessageKind::Matrix: return "sotvsa.matrix_t";
     case MessageKind::JointReferences: return "sotvsa.joint_references_t";
     case MessageKind::JointState: return "sotvsa.joint_state_t";
+    case MessageKind::RobotState: return "sotvsa.robot_state_t";
     case MessageKind::GraphStatus: return "sotvsa.graph_status_t";
     case MessageKind::Unknown: break;
   }
@@ -107,6 +110,14 @@ bool well_formed(MessageKind kind, const void* data, std::uint32_t size) {
     }
     case MessageKind::JointReferences: r.doubles(2 * std::int64_t{r.i32()}); break;
     case MessageKind::JointState: r.doubles(4 * std::int64_t{r.i32()}); break;
+    case MessageKind::RobotState: {
+      const std::int64_t nq = r.i32(), nv = r.i32();
+      r.doubles(nq);
+      r.doubles(nv);
+      r.doubles(r.i32());  // nc, contact
+      r.doubles(r.i32());  // nw, foot_wrench
+      break;
+    }
     case MessageKind::GraphStatus:
       r.string();
       r.skip(4 * 8);

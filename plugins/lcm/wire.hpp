@@ -12,7 +12,7 @@
 
 namespace sotvsa::lcm {
 
-enum class MessageKind { Vector, Matrix, JointReferences, JointState, GraphStatus, Unknown };
+enum class MessageKind { Vector, Matrix, JointReferences, JointState, RobotState, GraphStatus, Unknown };
 
 // By the 8-byte fingerprint that starts every LCM message; Unknown when it is shorter
 // or not one of ours (a foreign type on the channel).

@@ -81,6 +81,13 @@ function lcm.publish_joint_state(q, dq, tau, stiffness, channel, opts)
   return pub
 end
 
+-- A whole-body robot state (sotvsa.robot_state_t): q, v, contact points, foot wrenches.
+function lcm.publish_robot_state(q, v, contact, foot_wrench, channel, opts)
+  local pub = lcm.publisher(opts)
+  pub:publish_robot_state(path_of(q), path_of(v), path_of(contact), path_of(foot_wrench), channel)
+  return pub
+end
+
 -- The graph status (rate, deadline misses, drops, errors) every `status_divisor` ticks.
 function lcm.status(channel, opts)
   local pub = lcm.publisher(opts)
@@ -93,16 +100,18 @@ local subscriber_classes = {
   matrix = "LcmMatrixSubscriber",
   joint_references = "LcmJointReferencesSubscriber",
   joint_state = "LcmJointStateSubscriber",
+  robot_state = "LcmRobotStateSubscriber",
 }
 
 -- A subscriber entity for a channel. opts.type: "vector" (default), "matrix",
--- "joint_references" or "joint_state"; the other options are its parameters (size,
--- rows, cols, joints, timeout, safe, lower, upper, url).
+-- "joint_references", "joint_state" or "robot_state"; the other options are its
+-- parameters (size, rows, cols, joints, nq, nv, contacts, wrenches, timeout, safe, lower,
+-- upper, url).
 function lcm.subscribe(channel, opts)
   opts = opts or {}
   local class = subscriber_classes[opts.type or "vector"]
   if class == nil then
-    error("lcm.subscribe: type must be vector, matrix, joint_references or joint_state, not '" ..
+    error("lcm.subscribe: type must be vector, matrix, joint_references, joint_state or robot_state, not '" ..
           tostring(opts.type) .. "'", 2)
   end
   local params = with_url(opts)

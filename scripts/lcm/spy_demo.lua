@@ -1,6 +1,7 @@
 -- Publishes one channel of each sotvsa message type at 100 Hz for lcm-spy to decode: a
 -- vector (a sine), a matrix (the humanoid's 3 x 36 centre-of-mass Jacobian), the joint
--- references and joint state of the two-process deployment's graph, and the status.
+-- references and joint state of the two-process deployment's graph, the humanoid's
+-- robot state (the whole-body deployment's) and the status.
 --   LCM_DEFAULT_URL=... sotvsa scripts/lcm/spy_demo.lua [seconds]
 load_plugin("std")
 local lcm = dofile("scripts/lcm/lcm.lua")
@@ -17,6 +18,15 @@ lcm.publish(sine.out, "SOTVSA_SINE", opts)
 lcm.publish(robot.Jcom, "SOTVSA_JCOM", opts)
 lcm.publish_joint_references(tau_ref, stiffness_ref, d.channels.references, opts)
 lcm.publish_joint_state(st.q, st.dq, st.tau, st.stiffness, d.channels.state, opts)
+-- The humanoid's state as the two-process whole-body deployment sends it (robot_state_t),
+-- held at its initial posture (a simulator's first values, as constants).
+load_plugin("simulation")
+local probe = new("WholeBodySimulator", "probe")
+probe.urdf = "scripts/models/hrp2_vsa.urdf"
+local held = {}
+for _, s in ipairs{"q", "v", "contacts", "foot_wrenches"} do held[s] = new("Constant", "robot_" .. s, {value = probe[s](now())}).out end
+delete(probe)
+lcm.publish_robot_state(held.q, held.v, held.contacts, held.foot_wrenches, "SOTVSA_ROBOT_STATE", opts)
 lcm.status("SOTVSA_STATUS", opts)
 sink(st.tau)
 print("publishing for " .. seconds .. " s")

@@ -4,7 +4,7 @@
 // - the wire checks are what make lcm-gen's decoders safe (they trust the lengths in the
 //   message): whatever well_formed() accepts, the decoder of that type reads exactly, to
 //   the last byte;
-// - each subscriber (vector, matrix, joint references, joint state) accounts for every
+// - each subscriber (vector, matrix, joint references, joint state, robot state) accounts for every
 //   message exactly once: accepted, or rejected for one reason.
 // A violation prints what was seen and aborts, which libFuzzer records as a crash.
 #include "subscriber.hpp"
@@ -16,6 +16,7 @@
 #include "sotvsa/joint_references_t.hpp"
 #include "sotvsa/joint_state_t.hpp"
 #include "sotvsa/matrix_t.hpp"
+#include "sotvsa/robot_state_t.hpp"
 #include "sotvsa/vector_t.hpp"
 
 #include "sotvsa/kernel/factory.hpp"
@@ -43,6 +44,7 @@ int decode_as(MessageKind kind, const std::uint8_t* data, std::uint32_t size) {
     case MessageKind::Matrix: return decoded_bytes<sotvsa::matrix_t>(data, size);
     case MessageKind::JointReferences: return decoded_bytes<sotvsa::joint_references_t>(data, size);
     case MessageKind::JointState: return decoded_bytes<sotvsa::joint_state_t>(data, size);
+    case MessageKind::RobotState: return decoded_bytes<sotvsa::robot_state_t>(data, size);
     case MessageKind::GraphStatus: return decoded_bytes<sotvsa::graph_status_t>(data, size);
     case MessageKind::Unknown: break;
   }
@@ -64,6 +66,7 @@ struct Subscribers {
     add("LcmMatrixSubscriber", "mat", {{"rows", 2}, {"cols", 3}}, 0);
     add("LcmJointReferencesSubscriber", "ref", {{"joints", 4}}, 8);
     add("LcmJointStateSubscriber", "st", {{"joints", 4}}, 0);
+    add("LcmRobotStateSubscriber", "rs", {{"nq", 10}, {"nv", 9}, {"contacts", 2}, {"wrenches", 6}}, 27);
   }
   void add(const char* cls, const char* name, std::vector<std::pair<const char*, std::int64_t>> sizes,
            Eigen::Index bounded) {

@@ -6,6 +6,7 @@
 #include "sotvsa/joint_references_t.hpp"
 #include "sotvsa/joint_state_t.hpp"
 #include "sotvsa/matrix_t.hpp"
+#include "sotvsa/robot_state_t.hpp"
 #include "sotvsa/vector_t.hpp"
 
 #include <cmath>
@@ -90,6 +91,22 @@ int main(int argc, char** argv) {
   s.tau = {1, 1, 1, 1};
   s.stiffness = {100, 100, 100, 100};
   write("joint_state_ok", encode(s));
+
+  // A free-floating robot with 3 joints (the fuzzer's subscriber: nq 10, nv 9, 2 contact
+  // points, one foot's wrench), and the same with a quaternion of norm 2.
+  sotvsa::robot_state_t rs{};
+  rs.tick = 13;
+  rs.nq = 10;
+  rs.nv = 9;
+  rs.q = {0.1, 0.2, 0.6, 0, 0, 0.6, 0.8, 0.1, -0.2, 0.3};
+  rs.v = {0, 0, 0, 0, 0, 0, 1, 2, 3};
+  rs.nc = 2;
+  rs.contact = {1, 0};
+  rs.nw = 6;
+  rs.foot_wrench = {1, 2, 50, 0.1, 0.2, 0.3};
+  write("robot_state_ok", encode(rs));
+  rs.q = {0.1, 0.2, 0.6, 0, 0, 1.2, 1.6, 0.1, -0.2, 0.3};
+  write("robot_state_bad_quaternion", encode(rs));
 
   sotvsa::graph_status_t g{};
   g.tick = 5;

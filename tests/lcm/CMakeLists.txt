@@ -17,6 +17,7 @@ lcm_test(test_lcm_roundtrip)
 lcm_test(test_lcm_publisher_rate)
 lcm_test(test_lcm_subscriber_validation)
 lcm_test(test_lcm_watchdog)
+lcm_test(test_lcm_robot_state)
 lcm_test(test_lcm_realtime)
 if(TARGET test_lcm_realtime)
   target_link_libraries(test_lcm_realtime PRIVATE sotvsa_test_support)
@@ -52,10 +53,10 @@ if(TARGET test_lcm_two_process)
 endif()
 
 # lcm-spy through scripts/lcm-spy, in a namespace under Xvfb: it must find the project's
-# 5 types and take the screenshots (skipped, code 77, without namespaces or X tools).
+# 6 types and take the screenshots (skipped, code 77, without namespaces or X tools).
 if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_lcm_types_jar)
   add_test(NAME lcm_spy_decodes_the_project_channels
-    COMMAND bash -c "out=$(mktemp -d) && SOTVSA=$<TARGET_FILE:sotvsa> BUILD_DIR=${PROJECT_BINARY_DIR} scripts/lcm/spy_screenshot.sh \"$out\"; rc=$?; [ $rc -eq 77 ] && exit 77; [ $rc -eq 0 ] && grep -q 'Found 5 LCM types' \"$out/lcm_spy.log\" && test -s \"$out/lcm_spy_joint_state.png\"; rc=$?; rm -rf \"$out\"; exit $rc"
+    COMMAND bash -c "out=$(mktemp -d) && SOTVSA=$<TARGET_FILE:sotvsa> BUILD_DIR=${PROJECT_BINARY_DIR} scripts/lcm/spy_screenshot.sh \"$out\"; rc=$?; [ $rc -eq 77 ] && exit 77; [ $rc -eq 0 ] && grep -q 'Found 6 LCM types' \"$out/lcm_spy.log\" && test -s \"$out/lcm_spy_joint_state.png\"; rc=$?; rm -rf \"$out\"; exit $rc"
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(lcm_spy_decodes_the_project_channels PROPERTIES LABELS lcm SKIP_RETURN_CODE 77 TIMEOUT 180)
 endif()

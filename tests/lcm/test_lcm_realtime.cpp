@@ -92,6 +92,8 @@ void streams(Entity& e, const std::string& verb, const std::string& prefix) {
   e.call(verb + "_joint_references", {Value(std::string("src.a")), Value(std::string("src.b")), Value(prefix + "REF")});
   e.call(verb + "_joint_state", {Value(std::string("src.a")), Value(std::string("src.b")), Value(std::string("src.c")),
                                  Value(std::string("src.d")), Value(prefix + "STATE")});
+  e.call(verb + "_robot_state", {Value(std::string("src.a")), Value(std::string("src.b")), Value(std::string("src.c")),
+                                 Value(std::string("src.d")), Value(prefix + "ROBOT")});
   e.call(verb + "_status", {Value(prefix + "STATUS")});
 }
 }  // namespace
@@ -134,6 +136,8 @@ TEST(RealTime, TenThousandTicksOfEveryLcmEntityAllocateAndLockNothing) {
       {"LcmMatrixSubscriber", "mat", "RTL_MAT", {{"rows", 2}, {"cols", 3}}, {"out"}},
       {"LcmJointReferencesSubscriber", "ref", "RTL_REF", {{"joints", 4}}, {"tau_ref", "stiffness_ref"}},
       {"LcmJointStateSubscriber", "st", "RTL_STATE", {{"joints", 4}}, {"q", "dq", "tau", "stiffness"}},
+      {"LcmRobotStateSubscriber", "robot", "RTL_ROBOT", {{"nq", 4}, {"nv", 4}, {"contacts", 4}, {"wrenches", 4}},
+       {"q", "v", "contact", "foot_wrench"}},
       {"LcmJointStateSubscriber", "replayed", "RTP_STATE", {{"joints", 4}}, {"q"}}};
   for (const Sub& s : subs) {
     Entity& e = g.create(s.cls, s.name);
@@ -174,11 +178,11 @@ TEST(RealTime, TenThousandTicksOfEveryLcmEntityAllocateAndLockNothing) {
   EXPECT_EQ(allocations, 0);
   EXPECT_EQ(locks, 0);
   g.run(0);  // flush
-  EXPECT_EQ(command_int(pub, "sent"), 4 * 10100 + 101);
-  EXPECT_EQ(command_int(logger, "sent"), 4 * 10100 + 11);  // its status every 1000 ticks
-  // Every logged event due by the last tick was replayed (4 streams every tick, status
+  EXPECT_EQ(command_int(pub, "sent"), 5 * 10100 + 101);
+  EXPECT_EQ(command_int(logger, "sent"), 5 * 10100 + 11);  // its status every 1000 ticks
+  // Every logged event due by the last tick was replayed (5 streams every tick, status
   // every 1000 ticks, over the 10,100 ticks of this graph).
-  EXPECT_EQ(command_int(player, "played"), 4 * 10100 + 11);
+  EXPECT_EQ(command_int(player, "played"), 5 * 10100 + 11);
   // The subscribers took a fresh value in every block of counted ticks (the waits above).
   for (std::size_t k = 0; k < subs.size(); ++k)
     EXPECT_GE(command_int(g.entity(subs[k].name), "accepted") - accepted_before[k], 100) << subs[k].name;
