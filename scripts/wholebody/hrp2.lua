@@ -273,6 +273,9 @@ end
 function hrp2.balance_controller(options)
   local c = {}
   c.robot, c.model, c.q_ref, c.fallback = hrp2.settle{"r_sole", "l_sole", "chest", "waist"}
+  -- options.settle_ticks: that many more ticks on the joint PD before the switch (the
+  -- two-process run's reference: its robot side holds on the PD until the controller is up)
+  if (options.settle_ticks or 0) > 0 then run{ticks = options.settle_ticks} end
   local robot, model = c.robot, c.model
   c.sot = hrp2.whole_body_stage(robot, model)
   -- 1: the centre of mass held where it settled.
@@ -331,6 +334,73 @@ function hrp2.balance_controller(options)
   c.compliance = compliance
   if options.rate_groups ~= false then hrp2.rate_groups(c, options.rate_groups) end
   return c
+end
+
+-- The stiffness range of each joint's actuator at zero deflection (docs/actuators.md),
+-- the compliance stage's bounds: k_min, k_max (Lua arrays, hrp2.joints' order).
+function hrp2.stiffness_range()
+  local k_min, k_max = {}, {}
+  for a, name in ipairs(joints) do
+    local maccepa = hrp2.actuator(name) == "MACCEPA"
+    k_min[a], k_max[a] = maccepa and 23 or 80, maccepa and 470 or 2000
+  end
+  return k_min, k_max
+end
+
+-- The whole-body stages of hrp2.balance_controller on their own, for a process that has
+-- no simulator (scripts/wholebody/two_process.lua): `robot` is any table of signals q, v
+-- and joint_q (an LCM subscriber's, a simulator's), `model` a RobotDynamics with the
+-- frames r_sole, l_sole, chest and waist. The tasks' references are taken from the model
+-- now (the CoM and the chest where they are), the posture's is q_ref. The same tasks,
+-- gains and compliance stage as hrp2.balance_controller (keep them in step: the
+-- two-process test compares the two); no period is set (the caller's rate).
+-- options: compliance (false), k_z (20000 N/m).
+-- Returns {sot, com, chest, posture, compliance, support}.
+function hrp2.whole_body_controller(robot, model, q_ref, options)
+  options = options or {}
+  local c = {}
+  c.sot = hrp2.whole_body_stage(robot, model)
+  c.com = hrp2.feature(robot, "com", "vector", 100, 20)
+  plug(model.Jcom, c.com.J)
+  plug(model.com_drift, c.com.drift)
+  plug(model.com, c.com.p)
+  c.com.p_ref = model.com(now())
+  hrp2.add_task(c.sot, c.com, "com", 3)
+  c.chest = hrp2.feature(robot, "chest", "orientation", 100, 20)
+  plug(model.chest_J, c.chest.J)
+  plug(model.chest_dJv, c.chest.drift)
+  plug(model.chest_placement, c.chest.placement)
+  c.chest.placement_ref = model.chest_placement(now())
+  hrp2.add_task(c.sot, c.chest, "chest", 3)
+  c.posture = hrp2.posture_task(robot, model, c.sot, q_ref)
+  sink(c.sot.fault)
+  if not options.compliance then return c end
+  local k_min, k_max = hrp2.stiffness_range()
+  local compliance = new("ComplianceSolver", "compliance", {na = #joints, ns = 12, bounded = true, K_min = k_min,
+                                                            K_max = k_max})
+  local support = new("RowStack", "support_J")
+  plug(model.r_sole_J, support.a)
+  plug(model.l_sole_J, support.b)
+  plug(support.out, compliance.support_J)
+  compliance:add_task("waist", 6)
+  plug(model.waist_J, compliance.waist_J)
+  local gamma = {}
+  for i = 1, 6 do
+    gamma[i] = {}
+    for j = 1, 6 do gamma[i][j] = 0 end
+  end
+  gamma[3][3] = 1 / (options.k_z or 20000.0)
+  compliance.waist_gamma_ref = gamma
+  sink(compliance.fault)
+  c.compliance, c.support = compliance, support
+  return c
+end
+
+-- Re-aim the tasks of hrp2.whole_body_controller at where the model is now (the CoM and
+-- the chest), e.g. once a remote robot's state has arrived.
+function hrp2.hold_here(c, model)
+  c.com.p_ref = model.com(now())
+  c.chest.placement_ref = model.chest_placement(now())
 end
 
 -- The live layout (docs/realtime.md): the whole-body stage (model, tasks, SOT) in the

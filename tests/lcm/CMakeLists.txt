@@ -60,3 +60,17 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_lcm_types_jar)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(lcm_spy_decodes_the_project_channels PROPERTIES LABELS lcm SKIP_RETURN_CODE 77 TIMEOUT 180)
 endif()
+
+# The balance controller as two processes (scripts/wholebody/two_process.sh): the robot
+# (simulator + joint stage, 10 kHz) and the controller (whole-body and compliance stages,
+# 1 kHz) over multicast inside a private network namespace it creates and deletes
+# (skipped, code 77, where one cannot be made), then the same balance in one process and
+# the comparison within its stated tolerances (two_process.lua compare ... check).
+if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_vsa AND TARGET sotvsa_plugin_sot
+   AND TARGET sotvsa_plugin_compliance AND TARGET sotvsa_plugin_simulation AND TARGET sotvsa_plugin_dynamics)
+  add_test(NAME lcm_wholebody_two_process_matches_one_process
+    COMMAND bash -c "out=$(mktemp -d) && SOTVSA=$<TARGET_FILE:sotvsa> scripts/wholebody/two_process.sh \"$out\" 1.0 compliance check; rc=$?; rm -rf \"$out\"; exit $rc"
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(lcm_wholebody_two_process_matches_one_process PROPERTIES LABELS "lcm;scenarios"
+    SKIP_RETURN_CODE 77 TIMEOUT 180)
+endif()
