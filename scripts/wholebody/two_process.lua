@@ -282,6 +282,15 @@ elseif role == "controller" then
     end
   until state.source_tick(now() - 1) >= T
   local stats = run{seconds = 1.5 * seconds + 0.2, realtime = true}
+  -- A robot slower than real time (an overloaded machine, a sanitizer's build) is still
+  -- running: on, in steps of 0.1 s, until its states stop (the watchdog, 50 ms).
+  local extra = 0
+  while not state.timed_out(now() - 1) do
+    run{seconds = 0.1, realtime = true}
+    extra = extra + 0.1
+    if extra > 600 then error("controller: the robot still runs 10 minutes after its time", 0) end
+  end
+  if extra > 0 then print(string.format("controller: ran %.1f s more, until the robot's states stopped", extra)) end
   tracer:close()
   print(string.format("controller: the robot's switch at its tick %d; %s", T, stats.summary))
   print(string.format("controller: states accepted %d, rejected %d; references sent %d, dropped %d", state:accepted(),
