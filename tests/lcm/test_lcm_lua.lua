@@ -37,4 +37,23 @@ lcm.replay(log)
 run{ticks = 100, realtime = true}
 assert(replayed:accepted() > 0, "nothing was replayed")
 os.remove(log)
+
+-- A robot state (q with a free-floating root and 2 joints, v, contact points, a foot's
+-- wrench) through lcm.publish_robot_state and subscribe{type = "robot_state"}.
+local rq = new("Constant", "rq", {value = {0.1, 0.2, 0.7, 0, 0, 0.6, 0.8, 0.3, -0.4}})
+local rv = new("Constant", "rv", {value = {1, 2, 3, 4, 5, 6, 7, 8}})
+local rc = new("Constant", "rc", {value = {1, 0, 1, 1}})
+local rw = new("Constant", "rw", {value = {0, 0, 300, 1, 2, 3}})
+lcm.publish_robot_state(rq.out, rv.out, rc.out, rw.out, "LUA_ROBOT")
+local rs = lcm.subscribe("LUA_ROBOT", {type = "robot_state", nq = 9, nv = 8, contacts = 4, wrenches = 6})
+sink(rs.q)
+run{ticks = 200, realtime = true}
+assert(rs:accepted() > 100 and rs.rejected(now() - 1) == 0, "robot state: accepted " .. rs:accepted() .. ", " ..
+       rs:last_rejection())
+for name, c in pairs{q = rq, v = rv, contact = rc, foot_wrench = rw} do
+  local got, want = rs[name](now() - 1), c.out(now() - 1)
+  for i = 1, #want do assert(got[i] == want[i], "robot state: " .. name .. " differs") end
+end
+local ok, why = pcall(lcm.subscribe, "LUA_X", {type = "robot"})
+assert(not ok and tostring(why):find("robot_state"), "the type error lists robot_state: " .. tostring(why))
 print("lcm.lua helpers: ok (" .. sub:accepted() .. " messages received, " .. replayed:accepted() .. " replayed)")
