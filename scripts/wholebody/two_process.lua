@@ -444,7 +444,10 @@ else  -- compare
     -- CoM's excursion along the push by about omega D of itself (the CoM task's PD, kp = 100,
     -- kd = 20: omega = 10 rad/s, so 5 %). The joint stage's tracking of its references,
     -- a property of the MPCs, moves within 10 % (the issue's tolerance for torque RMS when
-    -- a latency changes). Structural: the loop ran (at least half of the controller's
+    -- a latency changes) while the references come about every millisecond of the robot's
+    -- time: both processes on time (two_process.sh gives them SCHED_FIFO and skips the
+    -- check where it cannot; without, a late robot's catch-up bunches them and moved it
+    -- up to +15 %). Structural: the loop ran (at least half of the controller's
     -- 1 kHz references reached the robot), no reference preceded its state, and the
     -- robot's watchdog never tripped once the references came.
     local D = 5 * ms

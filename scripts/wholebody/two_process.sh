@@ -9,7 +9,8 @@
 #
 # Writes OUT_DIR/robot.csv, controller.csv, reference.csv, their logs and metrics, and
 # OUT_DIR/two_process.metrics.csv (the comparison). `check` makes the comparison assert its
-# tolerances. Exits 77 (skipped) when a namespace cannot be made here.
+# tolerances. Exits 77 (skipped) when a namespace cannot be made here, or with `check`
+# when real-time priority is refused.
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 cd "$here"
@@ -29,14 +30,26 @@ url="udpm://239.255.76.67:7667?ttl=0"
 mkdir -p "$out"
 rm -f "$out/switch_tick"
 
+# Real-time priority (SCHED_FIFO), as a deployment would run them. `check` needs it: its
+# tolerances assume both processes on time (references every ~1 ms in the robot's time);
+# without it, on a loaded machine, the robot's late ticks and their catch-up bunch the
+# references in its time and its torque tracking RMS moved +6 to +15 % (docs/realtime.md).
+# It skips where SCHED_FIFO is refused, unless RT_PRIO= (empty) asks to run without.
+rt_prio="${RT_PRIO-20}"
+rt=()
+if [ -n "$rt_prio" ]; then
+  if chrt -f "$rt_prio" true 2> /dev/null; then
+    rt=(chrt -f "$rt_prio")
+  elif [ ${#check[@]} -gt 0 ]; then
+    echo "skipped: SCHED_FIFO $rt_prio is refused here (no CAP_SYS_NICE); the comparison's tolerances assume" \
+         "both processes on time (RT_PRIO= runs and checks without it)" >&2
+    exit 77
+  fi
+fi
+
 source "$here/scripts/lcm/netns.sh"
 netns_create || exit 77
 trap netns_delete EXIT
-
-# Real-time priority (SCHED_FIFO) where allowed, as a deployment would run them.
-rt_prio="${RT_PRIO-20}"
-rt=()
-if [ -n "$rt_prio" ] && chrt -f "$rt_prio" true 2> /dev/null; then rt=(chrt -f "$rt_prio"); fi
 
 run_in_ns() { ip netns exec "$NETNS" env LCM_DEFAULT_URL="$url" "${rt[@]}" "$sotvsa" "$@"; }
 # The controller first: it waits for the robot's state; the robot holds on its joint PD

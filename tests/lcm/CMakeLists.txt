@@ -64,8 +64,9 @@ endif()
 # The balance controller as two processes (scripts/wholebody/two_process.sh): the robot
 # (simulator + joint stage, 10 kHz) and the controller (whole-body and compliance stages,
 # 1 kHz) over multicast inside a private network namespace it creates and deletes
-# (skipped, code 77, where one cannot be made), then the same balance in one process and
-# the comparison within its stated tolerances (two_process.lua compare ... check).
+# (skipped, code 77, where one cannot be made or SCHED_FIFO is refused), then the same
+# balance in one process and the comparison within its stated tolerances
+# (two_process.lua compare ... check).
 if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_vsa AND TARGET sotvsa_plugin_sot
    AND TARGET sotvsa_plugin_compliance AND TARGET sotvsa_plugin_simulation AND TARGET sotvsa_plugin_dynamics)
   add_test(NAME lcm_wholebody_two_process_matches_one_process
