@@ -11,6 +11,7 @@
 --   hrp2.add_task(sot, feature, name, rows) (J, drift, ddx_ref plugged into sot's task)
 --   hrp2.posture_task(robot, model, sot, q_ref) -> the joints toward q_ref, lowest level
 --   hrp2.joint_stage(robot, tau_ref, seconds[, {hold = "first_order"}]) -> stage (a VsaMpcBank + a VsaActuatorArray)
+--   hrp2.joint_metrics(metrics_bank, i) -> joint i's figures (stage.metrics[i + 1]: errors, solver, ...)
 --   hrp2.tracking(stage, t0, t1) -> RMS, worst joint and its RMS, iterations, faults
 local hrp2 = {urdf = "scripts/models/hrp2_vsa.urdf"}
 
@@ -166,10 +167,11 @@ end
 -- VsaActuatorArray on the robot's joints (its springs put at rest at the reference's
 -- current torques, so the switch is an equilibrium), a VsaMpcBank (the 30 joints' MPCs,
 -- solved four at a time in lockstep) tracking tau_ref through the stacked signals, and a
--- TorqueMetrics per joint. Replaces whatever drove robot.tau. The metrics answer
--- whole-run questions (hrp2.tracking over the run) for any length and window questions
--- (errors over a phase) over the last options.metrics_window seconds (default: `seconds`,
--- at most 10 s: 2.4 MB per joint); a question outside them is an error that says so.
+-- TorqueMetricsBank (every joint's tracking, stage.metrics[a] per joint). Replaces whatever
+-- drove robot.tau. The metrics answer whole-run questions (hrp2.tracking over the run) for
+-- any length and window questions (errors over a phase) over the last
+-- options.metrics_window seconds (default: `seconds`, at most 10 s: 1.6 MB per joint); a
+-- question outside them is an error that says so.
 -- Stiffness references go to stage.bank.K_ref (30; NaN, the default: free stiffness).
 --
 --   tau_ref --> bank.tau_ref;  vsa.x, robot.joint_v, vsa.ddq --> bank.x, dq, ddq
@@ -223,22 +225,35 @@ function hrp2.joint_stage(robot, tau_ref, seconds, options)
   plug(vsa.ddq, bank.ddq)
   plug(bank.motor_accel, vsa.motor_accel)
   sink(bank.motor_accel)
-  local stage = {vsa = vsa, bank = bank, models = models, metrics = {}, references = {}, hold = foh}
-  for a = 1, n do
-    local i = a - 1  -- the array's joints are 0-based, as Selection's start
-    local sel_ref = new("Selection", "tau_ref_" .. i, {start = i, length = 1})
-    local sel_tau = new("Selection", "tau_" .. i, {start = i, length = 1})
-    plug(tau_ref, sel_ref.u)
-    plug(vsa.tau, sel_tau.u)
-    local m = new("TorqueMetrics", "metrics_" .. i, {capacity = math.floor(metrics_window / dt()) + 10})
-    plug(sel_ref.out, m.ref)
-    plug(sel_tau.out, m.out)
-    plug(bank["iterations_" .. i], m.iterations)
-    plug(bank.solve_us, m.solve_us)  -- the whole bank's time: the MPCs are solved together
-    plug(bank["fault_" .. i], m.fault)
-    stage.metrics[a], stage.references[a] = m, sel_ref
-  end
+  local stage = {vsa = vsa, bank = bank, models = models, metrics = {}, hold = foh}
+  -- The joints' tracking in one TorqueMetricsBank on the stacked signals (stage.metrics_bank,
+  -- its queries take the joint, 0-based); stage.metrics[a] asks it about joint a as a
+  -- TorqueMetrics on that joint would be asked (stage.metrics[a]:errors(t0, t1), ...).
+  local m = new("TorqueMetricsBank", "metrics")
+  m.capacity = math.floor(metrics_window / dt()) + 10  -- before size: the ring is sized for both
+  m.size = n
+  plug(tau_ref, m.ref)
+  plug(vsa.tau, m.out)
+  plug(bank.iterations, m.iterations)
+  plug(bank.solve_us, m.solve_us)  -- the whole bank's time: the MPCs are solved together
+  plug(bank.faults, m.faults)
+  stage.metrics_bank = m
+  for a = 1, n do stage.metrics[a] = hrp2.joint_metrics(m, a - 1) end
   return stage
+end
+
+-- Joint i's (0-based) figures of a TorqueMetricsBank `m`, asked as of a TorqueMetrics:
+-- view:errors(t0, t1), view:solver(), view:steps(threshold), view:recovery(t_event, band);
+-- samples(), kept() and clear() are the bank's (every joint is sampled at the same ticks).
+function hrp2.joint_metrics(m, i)
+  local view = {bank = m, joint = i}
+  for _, query in ipairs{"errors", "solver", "steps", "recovery"} do
+    view[query] = function(_, ...) return m[query](i, ...) end
+  end
+  for _, query in ipairs{"samples", "kept", "clear"} do
+    view[query] = function(_, ...) return m[query](...) end
+  end
+  return view
 end
 
 -- Torque tracking of the joint stage over [t0, t1] s: RMS over the joints of each

@@ -90,3 +90,14 @@ if(TARGET sotvsa_lua AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_vsa)
       sotvsa_plugin_sot sotvsa_plugin_compliance sotvsa_plugin_vsa)
   endif()
 endif()
+
+# The 10 kHz base group's compute per tick in the live balance controller, the metrics as
+# one TorqueMetricsBank or as the 30 TorqueMetrics and 60 Selections it replaced: balance
+# recorded through the shell, its base group replayed alone (bench_balance_base_tick.cpp).
+if(TARGET sotvsa_lua AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_vsa)
+  sotvsa_add_benchmark(bench_balance_base_tick SOURCES bench_balance_base_tick.cpp LIBS sotvsa_lua sotvsa_kernel)
+  if(TARGET bench_balance_base_tick)
+    add_dependencies(bench_balance_base_tick sotvsa_plugin_std sotvsa_plugin_simulation sotvsa_plugin_dynamics
+      sotvsa_plugin_sot sotvsa_plugin_compliance sotvsa_plugin_vsa)
+  endif()
+endif()

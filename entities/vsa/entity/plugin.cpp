@@ -4,7 +4,7 @@
 
 SOTVSA_PLUGIN("vsa", "variable-stiffness joints: VsaMpc (per-joint DDP MPC), VsaMpcBank (a robot's MPCs in SIMD "
                      "lockstep), VsaSimulator (AwAS, MACCEPA, SEA with a link), VsaActuatorArray (the VSAs of a "
-                     "whole-body robot), TorqueMetrics") {
+                     "whole-body robot), TorqueMetrics, TorqueMetricsBank") {
   sotvsa::vsa::register_simulator(factory);
   sotvsa::vsa::register_mpc(factory);
   sotvsa::vsa::register_mpc_bank(factory);

@@ -1,12 +1,18 @@
-// TorqueMetrics: records a reference and an output (and, if plugged, the MPC's iterations,
-// solve time and fault flag) at every tick, and reports the paper's figures of merit
-// through commands after the run (vsa/math/tracking_metrics).
+// TorqueMetrics and TorqueMetricsBank: record a reference and an output (and, if plugged,
+// the MPC's iterations, solve time and fault flag) at every tick, and report the paper's
+// figures of merit through commands after the run (vsa/math/tracking_metrics).
+// TorqueMetrics records one joint (scalar signals of size 1); TorqueMetricsBank records a
+// robot's N joints from stacked vectors (VsaMpcBank's and VsaActuatorArray's layout), one
+// entity instead of N TorqueMetrics and their 2N Selections, its queries taking the joint
+// first. Both are thin adapters over one vsa::TrackingRecord (one channel, or N): the same
+// statistics code, so joint j of a bank answers what a TorqueMetrics on joint j answers,
+// bit for bit.
 //
-// Its memory does not grow with the run (vsa/math/tracking_record): whole-run figures
+// Their memory does not grow with the run (vsa/math/tracking_record): whole-run figures
 // (errors over the whole run, solver) come from running totals, window figures from the
 // last `capacity` samples; a query that needs a forgotten sample is an error that says so.
-// The ring is sized, and its pages faulted in, when capacity is set (and at construction),
-// so a tick allocates nothing and takes no page fault.
+// The ring is sized, and its pages faulted in, when capacity (or size) is set and at
+// construction, so a tick allocates nothing and takes no page fault.
 #include "vsa_entities.hpp"
 
 #include "vsa/math/tracking_record.hpp"
@@ -15,29 +21,27 @@
 #include "sotvsa/kernel/graph.hpp"
 
 #include <cmath>
+#include <string>
 
 namespace sotvsa::vsa {
 namespace {
 
 using Eigen::VectorXd;
 
-class TorqueMetrics final : public Entity {
-public:
-  TorqueMetrics(Graph& g, std::string name)
-      : Entity(g, std::move(name), "TorqueMetrics",
-               "records ref and out each tick; reports rise time, overshoot, errors, recovery, solver load") {
+// What both share: the record, its capacity and the commands. `per_joint`: each query on
+// one joint's figures takes the joint (0-based) as its first argument.
+class MetricsEntity : public Entity {
+protected:
+  MetricsEntity(Graph& g, std::string name, std::string class_name, std::string doc, bool per_joint)
+      : Entity(g, std::move(name), std::move(class_name), std::move(doc)), per_joint_(per_joint) {
     set_stateful();
     add_parameter("capacity", capacity_,
                   "samples kept for the queries on part of a run (the last ones; sized before the run); "
                   "whole-run errors and solver figures cover every sample",
                   [](const std::int64_t& c) {
-                    if (c < 1) throw Error("capacity must be >= 1", "TorqueMetrics.capacity");
+                    if (c < 1) throw Error("capacity must be >= 1", "capacity");
                   },
                   [this] { record_.set_window(static_cast<std::size_t>(capacity_)); });
-    for (auto* in : {&ref_in_, &out_in_, &iterations_, &solve_us_}) in->set_shape({1, 1});
-    iterations_.set_default(VectorXd::Zero(1));
-    solve_us_.set_default(VectorXd::Zero(1));
-    fault_.set_default(false);
     add_command("clear", "forget what was recorded", {}, [this](const std::vector<Value>&) {
       record_.clear();
       return std::optional<Value>{};
@@ -52,47 +56,68 @@ public:
                       record_.kept() > 0 ? record_.last_time() : std::nan("");
                   return Value(v);
                 });
-    add_command("steps", "one row per reference step: time, from, to, rise time (-1: never), overshoot, settle error",
-                {{"threshold", ValueType::Double, "a jump of the reference larger than this is a step"}},
-                [this](const std::vector<Value>& a) -> std::optional<Value> {
-                  const auto steps = answer("steps", [&] { return record_.steps(std::get<double>(a[0])); });
-                  Eigen::MatrixXd m(static_cast<Eigen::Index>(steps.size()), 6);
-                  for (std::size_t i = 0; i < steps.size(); ++i)
-                    m.row(static_cast<Eigen::Index>(i)) << steps[i].time, steps[i].from, steps[i].to,
-                        steps[i].rise_time, steps[i].overshoot, steps[i].settle_error;
-                  return Value(m);
-                });
-    add_command("errors", "RMS and peak |out - ref| over [t0, t1]",
-                {{"t0", ValueType::Double, "from [s]"}, {"t1", ValueType::Double, "to [s]"}},
-                [this](const std::vector<Value>& a) -> std::optional<Value> {
-                  const auto e = answer("errors",
-                                        [&] { return record_.errors(std::get<double>(a[0]), std::get<double>(a[1])); });
-                  Eigen::VectorXd v(2);
-                  v << e.rms, e.peak;
-                  return Value(v);
-                });
-    add_command("recovery", "time after t_event until |out - ref| stays within band (-1: never)",
-                {{"t_event", ValueType::Double, "[s]"}, {"band", ValueType::Double, "[N m]"}},
-                [this](const std::vector<Value>& a) -> std::optional<Value> {
-                  return Value(answer(
-                      "recovery", [&] { return record_.recovery(std::get<double>(a[0]), std::get<double>(a[1])); }));
-                });
-    add_command("solver", "mean and max iterations, mean and max solve time [us], faults", {},
-                [this](const std::vector<Value>&) -> std::optional<Value> {
-                  const auto s = record_.solver();
-                  Eigen::VectorXd v(5);
-                  v << s.mean_iterations, s.max_iterations, s.mean_solve_us, s.max_solve_us, s.faults;
-                  return Value(v);
-                });
+    add_joint_command("steps",
+                      "one row per reference step: time, from, to, rise time (-1: never), overshoot, settle error",
+                      {{"threshold", ValueType::Double, "a jump of the reference larger than this is a step"}},
+                      [this](std::size_t j, const std::vector<Value>& a) -> std::optional<Value> {
+                        const auto steps = answer("steps", [&] { return record_.steps(j, std::get<double>(a[0])); });
+                        Eigen::MatrixXd m(static_cast<Eigen::Index>(steps.size()), 6);
+                        for (std::size_t i = 0; i < steps.size(); ++i)
+                          m.row(static_cast<Eigen::Index>(i)) << steps[i].time, steps[i].from, steps[i].to,
+                              steps[i].rise_time, steps[i].overshoot, steps[i].settle_error;
+                        return Value(m);
+                      });
+    add_joint_command("errors", "RMS and peak |out - ref| over [t0, t1]",
+                      {{"t0", ValueType::Double, "from [s]"}, {"t1", ValueType::Double, "to [s]"}},
+                      [this](std::size_t j, const std::vector<Value>& a) -> std::optional<Value> {
+                        const auto e = answer("errors", [&] {
+                          return record_.errors(j, std::get<double>(a[0]), std::get<double>(a[1]));
+                        });
+                        VectorXd v(2);
+                        v << e.rms, e.peak;
+                        return Value(v);
+                      });
+    add_joint_command("recovery", "time after t_event until |out - ref| stays within band (-1: never)",
+                      {{"t_event", ValueType::Double, "[s]"}, {"band", ValueType::Double, "[N m]"}},
+                      [this](std::size_t j, const std::vector<Value>& a) -> std::optional<Value> {
+                        return Value(answer("recovery", [&] {
+                          return record_.recovery(j, std::get<double>(a[0]), std::get<double>(a[1]));
+                        }));
+                      });
+    add_joint_command("solver", "mean and max iterations, mean and max solve time [us], faults", {},
+                      [this](std::size_t j, const std::vector<Value>&) -> std::optional<Value> {
+                        const auto s = record_.solver(j);
+                        VectorXd v(5);
+                        v << s.mean_iterations, s.max_iterations, s.mean_solve_us, s.max_solve_us, s.faults;
+                        return Value(v);
+                      });
   }
 
   void prepare() override { record_.set_window(static_cast<std::size_t>(capacity_)); }  // sized when set already
-  void sample(Tick t) override {
-    record_.add(static_cast<double>(t) * graph().dt(), ref_in_(t)[0], out_in_(t)[0],
-                static_cast<int>(iterations_(t)[0]), solve_us_(t)[0], fault_(t));
-  }
+
+  TrackingRecord record_{static_cast<std::size_t>(kDefaultCapacity)};
 
 private:
+  static constexpr std::int64_t kDefaultCapacity = 200'000;  // 20 s at 10 kHz, 2.4 MB per joint
+
+  // A command on one joint's figures: with per_joint_, its first argument is the joint.
+  template <class Fn>
+  void add_joint_command(const std::string& name, std::string doc, std::vector<Argument> args, Fn fn) {
+    if (!per_joint_) {
+      add_command(name, std::move(doc), std::move(args), [fn](const std::vector<Value>& a) { return fn(0, a); });
+      return;
+    }
+    args.insert(args.begin(), Argument{"joint", ValueType::Int, "the joint (0-based, the stacked signals' order)"});
+    add_command(name, std::move(doc) + ", of one joint", std::move(args),
+                [this, name, fn](const std::vector<Value>& a) {
+                  const std::int64_t j = std::get<std::int64_t>(a[0]);
+                  if (j < 0 || static_cast<std::size_t>(j) >= record_.channels())
+                    throw Error("no joint " + std::to_string(j), this->name() + ":" + name,
+                                "give an index in [0, " + std::to_string(record_.channels() - 1) + "]");
+                  return fn(static_cast<std::size_t>(j), std::vector<Value>(a.begin() + 1, a.end()));
+                });
+  }
+
   // A query the record cannot answer exactly becomes an error that says what to change.
   template <class Query>
   auto answer(const char* command, Query&& query) const -> decltype(query()) {
@@ -105,8 +130,28 @@ private:
     }
   }
 
-  std::int64_t capacity_ = 200'000;  // 20 s at 10 kHz, 4.8 MB
-  TrackingRecord record_{static_cast<std::size_t>(capacity_)};
+  bool per_joint_;
+  std::int64_t capacity_ = kDefaultCapacity;
+};
+
+class TorqueMetrics final : public MetricsEntity {
+public:
+  TorqueMetrics(Graph& g, std::string name)
+      : MetricsEntity(g, std::move(name), "TorqueMetrics",
+                      "records ref and out each tick; reports rise time, overshoot, errors, recovery, solver load",
+                      false) {
+    for (auto* in : {&ref_in_, &out_in_, &iterations_, &solve_us_}) in->set_shape({1, 1});
+    iterations_.set_default(VectorXd::Zero(1));
+    solve_us_.set_default(VectorXd::Zero(1));
+    fault_.set_default(false);
+  }
+
+  void sample(Tick t) override {
+    record_.add(static_cast<double>(t) * graph().dt(), ref_in_(t)[0], out_in_(t)[0],
+                static_cast<int>(iterations_(t)[0]), solve_us_(t)[0], fault_(t));
+  }
+
+private:
   Input<VectorXd>& ref_in_ = add_input<VectorXd>("ref", "reference [N m]");
   Input<VectorXd>& out_in_ = add_input<VectorXd>("out", "measured output [N m]");
   Input<VectorXd>& iterations_ = add_input<VectorXd>("iterations", "solver iterations (optional)");
@@ -114,10 +159,61 @@ private:
   Input<bool>& fault_ = add_input<bool>("fault", "solver fault flag (optional)");
 };
 
+class TorqueMetricsBank final : public MetricsEntity {
+public:
+  TorqueMetricsBank(Graph& g, std::string name)
+      : MetricsEntity(g, std::move(name), "TorqueMetricsBank",
+                      "TorqueMetrics of N joints from stacked signals (ref, out, iterations, faults: N each); "
+                      "the queries take the joint first",
+                      true) {
+    // The ring is sized for N joints when size is set: set capacity first when it is
+    // smaller than the default (20 s: 98 MB for 30 joints).
+    add_parameter("size", size_,
+                  "the number of joints N (sizes the inputs and the record, for capacity samples: set capacity "
+                  "first; a new size forgets the record)",
+                  [](const std::int64_t& n) {
+                    if (n < 1) throw Error("size must be >= 1", "size");
+                  },
+                  [this] { resize(); });
+    solve_us_.set_shape({1, 1});
+    solve_us_.set_default(VectorXd::Zero(1));
+    resize();
+  }
+
+  void sample(Tick t) override {
+    const VectorXd& ref = ref_in_(t);
+    const VectorXd& out = out_in_(t);
+    const VectorXd& iterations = iterations_(t);
+    const VectorXd& faults = faults_(t);
+    record_.add(static_cast<double>(t) * graph().dt(), ref.data(), out.data(), iterations.data(), solve_us_(t)[0],
+                faults.data());
+  }
+
+private:
+  void resize() {
+    const auto n = static_cast<Eigen::Index>(size_);
+    for (auto* in : {&ref_in_, &out_in_, &iterations_, &faults_}) in->set_shape({n, 1});
+    iterations_.set_default(VectorXd::Zero(n));
+    faults_.set_default(VectorXd::Zero(n));
+    record_.set_channels(static_cast<std::size_t>(size_));
+  }
+
+  std::int64_t size_ = 1;
+  Input<VectorXd>& ref_in_ = add_input<VectorXd>("ref", "references (N) [N m], e.g. the torque references");
+  Input<VectorXd>& out_in_ = add_input<VectorXd>("out", "measured outputs (N) [N m], e.g. VsaActuatorArray.tau");
+  Input<VectorXd>& iterations_ = add_input<VectorXd>("iterations", "solver iterations (N), e.g. VsaMpcBank.iterations "
+                                                     "(optional)");
+  Input<VectorXd>& solve_us_ = add_input<VectorXd>("solve_us", "solve time [us] (1), e.g. VsaMpcBank.solve_us "
+                                                   "(optional)");
+  Input<VectorXd>& faults_ = add_input<VectorXd>("faults", "non-zero where the joint's solver faulted (N), e.g. "
+                                                 "VsaMpcBank.faults (optional)");
+};
+
 }  // namespace
 
 void register_metrics(EntityFactory& factory) {
   factory.add<TorqueMetrics>("TorqueMetrics", "torque-tracking figures of merit of a run");
+  factory.add<TorqueMetricsBank>("TorqueMetricsBank", "torque-tracking figures of merit of a robot's joints (stacked)");
 }
 
 }  // namespace sotvsa::vsa

@@ -11,48 +11,87 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }
 
-TrackingRecord::TrackingRecord(std::size_t window) { set_window(window); }
+TrackingRecord::TrackingRecord(std::size_t window, std::size_t channels) {
+  if (channels < 1) throw std::invalid_argument("TrackingRecord: at least 1 channel");
+  if (window < 1) throw std::invalid_argument("TrackingRecord: the window must keep at least 1 sample");
+  channels_ = channels;
+  totals_.assign(channels, ChannelTotals{});
+  allocate(window, channels);
+}
 
-void TrackingRecord::set_window(std::size_t samples) {
-  if (samples < 1) throw std::invalid_argument("TrackingRecord: the window must keep at least 1 sample");
-  if (samples == window()) return;
-  std::vector<double> time, reference, output;
-  kept_series(time, reference, output);
-  const std::size_t retained = std::min(kept_, samples);
-  const std::size_t skipped = kept_ - retained;
-  if (skipped > 0) last_forgotten_time_ = time[skipped - 1];
-  // Written through, not only reserved: every page of the ring is faulted in here, so the
-  // first lap of add() takes no page fault (a reserved vector's pages fault as it fills).
-  time_.assign(samples, kNaN);
-  reference_.assign(samples, kNaN);
-  output_.assign(samples, kNaN);
-  std::copy(time.begin() + static_cast<std::ptrdiff_t>(skipped), time.end(), time_.begin());
-  std::copy(reference.begin() + static_cast<std::ptrdiff_t>(skipped), reference.end(), reference_.begin());
-  std::copy(output.begin() + static_cast<std::ptrdiff_t>(skipped), output.end(), output_.begin());
+// A ring of `samples` slots of `channels`, written through, not only reserved: every page
+// is faulted in here, so the first lap of add() takes no page fault (a reserved vector's
+// pages fault as it fills). Keeps the newest kept samples that fit (channels unchanged).
+void TrackingRecord::allocate(std::size_t samples, std::size_t channels) {
+  std::vector<double> time(samples, kNaN), reference(samples * channels, kNaN), output(samples * channels, kNaN);
+  const bool keep = channels == channels_ && !time_.empty();
+  const std::size_t retained = keep ? std::min(kept_, samples) : 0;
+  if (keep) {
+    const std::size_t skipped = kept_ - retained;
+    if (skipped > 0) last_forgotten_time_ = time_[kept_index(skipped - 1)];
+    for (std::size_t i = 0; i < retained; ++i) {
+      const std::size_t from = kept_index(skipped + i);
+      time[i] = time_[from];
+      std::copy_n(reference_.begin() + static_cast<std::ptrdiff_t>(from * channels), channels,
+                  reference.begin() + static_cast<std::ptrdiff_t>(i * channels));
+      std::copy_n(output_.begin() + static_cast<std::ptrdiff_t>(from * channels), channels,
+                  output.begin() + static_cast<std::ptrdiff_t>(i * channels));
+    }
+  }
+  time_.swap(time);
+  reference_.swap(reference);
+  output_.swap(output);
   kept_ = retained;
   next_ = retained % samples;
 }
 
+void TrackingRecord::set_window(std::size_t samples) {
+  if (samples < 1) throw std::invalid_argument("TrackingRecord: the window must keep at least 1 sample");
+  if (samples == window()) return;
+  allocate(samples, channels_);
+}
+
+void TrackingRecord::set_channels(std::size_t n) {
+  if (n < 1) throw std::invalid_argument("TrackingRecord: at least 1 channel");
+  if (n == channels_) return;
+  clear();
+  channels_ = n;  // allocate() keeps nothing: no sample is kept after clear()
+  totals_.assign(n, ChannelTotals{});
+  allocate(window(), n);
+}
+
 void TrackingRecord::add(double time, double reference, double output, int iterations, double solve_us,
                          bool fault) noexcept {
+  const double it = iterations, f = fault ? 1.0 : 0.0;
+  add(time, &reference, &output, &it, solve_us, &f);
+}
+
+void TrackingRecord::add(double time, const double* reference, const double* output, const double* iterations,
+                         double solve_us, const double* faults) noexcept {
   if (count_ == 0) first_time_ = time;
   last_time_ = time;
   ++count_;
-  // The same operations, in the same order, as error_metrics() and solver_metrics().
-  const double e = output - reference;
-  squared_error_sum_ += e * e;
-  peak_error_ = std::max(peak_error_, std::abs(e));
-  iteration_sum_ += iterations;
-  max_iterations_ = std::max(max_iterations_, iterations);
+  // The same operations, in the same order, as error_metrics() and solver_metrics(), per
+  // channel.
   solve_us_sum_ += solve_us;
   max_solve_us_ = std::max(max_solve_us_, solve_us);
-  if (fault) ++faults_;
-
   if (kept_ == window()) last_forgotten_time_ = time_[next_];  // overwriting the oldest
   else ++kept_;
   time_[next_] = time;
-  reference_[next_] = reference;
-  output_[next_] = output;
+  double* ref = reference_.data() + next_ * channels_;
+  double* out = output_.data() + next_ * channels_;
+  for (std::size_t c = 0; c < channels_; ++c) {
+    ChannelTotals& s = totals_[c];
+    const double e = output[c] - reference[c];
+    s.squared_error_sum += e * e;
+    s.peak_error = std::max(s.peak_error, std::abs(e));
+    const int it = iterations ? static_cast<int>(iterations[c]) : 0;
+    s.iteration_sum += it;
+    s.max_iterations = std::max(s.max_iterations, it);
+    if (faults && faults[c] != 0.0) ++s.faults;
+    ref[c] = reference[c];
+    out[c] = output[c];
+  }
   next_ = next_ + 1 == window() ? 0 : next_ + 1;
 }
 
@@ -60,9 +99,8 @@ void TrackingRecord::clear() noexcept {
   next_ = kept_ = 0;
   count_ = 0;
   first_time_ = last_time_ = last_forgotten_time_ = 0.0;
-  squared_error_sum_ = peak_error_ = 0.0;
-  iteration_sum_ = solve_us_sum_ = max_solve_us_ = 0.0;
-  max_iterations_ = faults_ = 0;
+  solve_us_sum_ = max_solve_us_ = 0.0;
+  for (ChannelTotals& s : totals_) s = ChannelTotals{};
 }
 
 double TrackingRecord::oldest_kept_time() const { return kept_ > 0 ? time_[kept_index(0)] : kNaN; }
@@ -72,7 +110,15 @@ std::size_t TrackingRecord::kept_index(std::size_t i) const {
   return (next_ + n - kept_ + i) % n;
 }
 
-void TrackingRecord::kept_series(std::vector<double>& time, std::vector<double>& reference,
+void TrackingRecord::check_channel(std::size_t channel) const {
+  if (channel >= channels_) {
+    std::ostringstream m;
+    m << "TrackingRecord: no channel " << channel << " (the record has " << channels_ << ")";
+    throw std::out_of_range(m.str());
+  }
+}
+
+void TrackingRecord::kept_series(std::size_t channel, std::vector<double>& time, std::vector<double>& reference,
                                  std::vector<double>& output) const {
   time.resize(kept_);
   reference.resize(kept_);
@@ -80,8 +126,8 @@ void TrackingRecord::kept_series(std::vector<double>& time, std::vector<double>&
   for (std::size_t i = 0; i < kept_; ++i) {
     const std::size_t k = kept_index(i);
     time[i] = time_[k];
-    reference[i] = reference_[k];
-    output[i] = output_[k];
+    reference[i] = reference_[k * channels_ + channel];
+    output[i] = output_[k * channels_ + channel];
   }
 }
 
@@ -94,19 +140,21 @@ void TrackingRecord::refuse(const std::string& query, const std::string& needs) 
   throw OutsideRecordWindow(m.str());
 }
 
-ErrorMetrics TrackingRecord::errors(double t0, double t1) const {
+ErrorMetrics TrackingRecord::errors(std::size_t channel, double t0, double t1) const {
+  check_channel(channel);
   if (count_ == 0) return {};
   if (t0 <= first_time_ && t1 >= last_time_) {
+    const ChannelTotals& s = totals_[channel];
     ErrorMetrics m;
-    m.rms = std::sqrt(squared_error_sum_ / static_cast<double>(count_));
-    m.peak = peak_error_;
+    m.rms = std::sqrt(s.squared_error_sum / static_cast<double>(count_));
+    m.peak = s.peak_error;
     return m;
   }
   // Forgotten samples are those with times in [first_time_, last_forgotten_time_]; an
   // empty window (t0 > t1) holds none.
   if (forgotten() == 0 || t0 > t1 || t1 < first_time_ || t0 > last_forgotten_time_) {
     std::vector<double> time, reference, output;
-    kept_series(time, reference, output);
+    kept_series(channel, time, reference, output);
     return error_metrics(time, reference, output, t0, t1);
   }
   std::ostringstream q, needs;
@@ -115,23 +163,25 @@ ErrorMetrics TrackingRecord::errors(double t0, double t1) const {
   refuse(q.str(), needs.str());
 }
 
-std::vector<StepMetrics> TrackingRecord::steps(double step_threshold) const {
+std::vector<StepMetrics> TrackingRecord::steps(std::size_t channel, double step_threshold) const {
+  check_channel(channel);
   if (forgotten() > 0) {
     std::ostringstream q;
     q << "steps(" << step_threshold << ")";
     refuse(q.str(), "every sample of the run (a step's settle error is over the last 20 % of its segment)");
   }
   std::vector<double> time, reference, output;
-  kept_series(time, reference, output);
+  kept_series(channel, time, reference, output);
   return step_metrics(time, reference, output, step_threshold);
 }
 
-double TrackingRecord::recovery(double t_event, double band) const {
+double TrackingRecord::recovery(std::size_t channel, double t_event, double band) const {
+  check_channel(channel);
   // recovery_time()'s walk back from the end, over the kept samples.
   for (std::size_t i = kept_; i-- > 0;) {
     const std::size_t k = kept_index(i);
     if (time_[k] < t_event) return 0.0;  // never left the band after t_event
-    if (std::abs(output_[k] - reference_[k]) > band) {
+    if (std::abs(output_[k * channels_ + channel] - reference_[k * channels_ + channel]) > band) {
       if (i + 1 == kept_) return -1.0;  // still outside at the end
       return time_[kept_index(i + 1)] - t_event;
     }
@@ -143,16 +193,18 @@ double TrackingRecord::recovery(double t_event, double band) const {
   refuse(q.str(), needs.str());
 }
 
-SolverMetrics TrackingRecord::solver() const {
+SolverMetrics TrackingRecord::solver(std::size_t channel) const {
+  check_channel(channel);
   SolverMetrics m;
   if (count_ == 0) return m;
+  const ChannelTotals& s = totals_[channel];
   const auto n = static_cast<double>(count_);
-  m.mean_iterations = iteration_sum_ / n;
-  m.max_iterations = max_iterations_;
+  m.mean_iterations = s.iteration_sum / n;
+  m.max_iterations = s.max_iterations;
   m.mean_solve_us = solve_us_sum_ / n;
   m.median_solve_us = kNaN;
   m.max_solve_us = max_solve_us_;
-  m.faults = faults_;
+  m.faults = s.faults;
   return m;
 }
 
