@@ -5,10 +5,11 @@
 // TorqueMetrics and their Selections, as hrp2.joint_stage builds it) has one input from
 // the slow stages, the 1 kHz torque references. So the jump is run once as the script
 // runs it (scripts/wholebody/jump.lua actuators=vsa, through the in-process shell, the
-// cap passed to hrp2.joint_stage), recording those references tick by tick; then a graph
-// of the joint stage alone, settled as the jump settles (hrp2.settle), is fed the
+// cap passed to hrp2.joint_stage), recording those references tick by tick as the bank
+// read them (through their boundary: the whole-body stage has its rate group); then a
+// graph of the joint stage alone, settled as the jump settles (hrp2.settle), is fed the
 // recording and ticked: the same run bit for bit (checked on every tick's 30 actuator
-// torques), without the whole-body solves that run inside today's single-rate tick.
+// torques), without the whole-body solves.
 // Each tick is timed from the graph's tick hooks (its sinks, sample and commit); the
 // bank's own share is its solve_us.
 //
@@ -95,7 +96,10 @@ struct RecordHooks {
       if (!h.graph->find("bank")) return;
       h.rec->start = t;
     }
-    h.rec->tau_ref.push_back(cached(*h.graph, "sot", "tau"));
+    // What the bank read: the whole-body torques through their boundary when the
+    // whole-body stage has its rate group (jump.lua's default layout, groups=1), else sot.tau.
+    const bool grouped = h.graph->find("sot_tau_to_base") != nullptr;
+    h.rec->tau_ref.push_back(grouped ? cached(*h.graph, "sot_tau_to_base", "out") : cached(*h.graph, "sot", "tau"));
     h.rec->tau.push_back(cached(*h.graph, "vsa", "tau"));
     // Not read by the jump's graph: computed here (the tick's solve is done, cached).
     const auto passes = std::get<VectorXd>(h.graph->signal("bank.group_passes").value_at(t));
