@@ -2,7 +2,7 @@
 // MPC bank's pass cap (VsaMpcBank.max_passes): the bounded fast tick of issue 14.
 //
 // One idea: the joint stage (VsaMpcBank, VsaActuatorArray, the WholeBodySimulator, the
-// TorqueMetrics and their Selections, as hrp2.joint_stage builds it) has one input from
+// metrics, as hrp2.joint_stage builds it) has one input from
 // the slow stages, the 1 kHz torque references. So the jump is run once as the script
 // runs it (scripts/wholebody/jump.lua actuators=vsa, through the in-process shell, the
 // cap passed to hrp2.joint_stage), recording those references tick by tick as the bank
@@ -184,7 +184,7 @@ struct ReplayHooks {
     const double us = now_us() - h.t0;
     h.cpu_us.push_back(now_us(CLOCK_THREAD_CPUTIME_ID) - h.c0);
     h.tick_us.push_back(us);
-    const VectorXd& solve_us = cached(*h.graph, "bank", "solve_us");  // read by the TorqueMetrics
+    const VectorXd& solve_us = cached(*h.graph, "bank", "solve_us");  // read by the metrics
     h.bank_us.push_back(solve_us.size() == 1 ? solve_us[0] : -1.0);
     const VectorXd& tau = cached(*h.graph, "vsa", "tau");
     const VectorXd& want = h.rec->tau[static_cast<std::size_t>(t - h.rec->start)];

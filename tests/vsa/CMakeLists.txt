@@ -34,8 +34,10 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(vsa.LuaShell.HumanoidStandsOnVsas PROPERTIES LABELS vsa TIMEOUT 300)
 endif()
-# TorqueMetrics' bounded record (vsa/math/tracking_record) against every sample kept, and
-# the entity's steady tick (no allocation, no page fault).
+# TorqueMetrics' bounded record (vsa/math/tracking_record) against every sample kept (one
+# channel, and N against N one-channel records and exhaustive small runs), and the
+# TorqueMetrics and TorqueMetricsBank entities' answers and steady tick (no allocation, no
+# page fault).
 sotvsa_add_test(test_tracking_record SOURCES test_tracking_record.cpp LIBS sotvsa_vsa_math LABELS vsa)
 sotvsa_add_test(test_torque_metrics_entity SOURCES test_torque_metrics_entity.cpp
   LIBS sotvsa_kernel sotvsa_vsa_math sotvsa_test_support LABELS vsa)
