@@ -4,6 +4,7 @@
 
 #include "thread_placement.hpp"
 
+#include <malloc.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
 
@@ -166,9 +167,15 @@ void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>*
     const detail::ThreadPlacement& before;
     ~RestorePlacement() { detail::restore_thread(pthread_self(), before); }
   } restore_placement{placed};
-  if (options.realtime && options.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-    std::fprintf(stderr, "note: cannot lock the process's memory (%s: run as root, or raise ulimit -l); pages may "
-                 "be paged out\n", std::strerror(errno));
+  if (options.realtime && options.lock_memory) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+      std::fprintf(stderr, "note: cannot lock the process's memory (%s: run as root, or raise ulimit -l); pages "
+                   "may be paged out\n", std::strerror(errno));
+    // Memory freed stays in the heap (never trimmed, never its own mapping): otherwise what
+    // one run frees goes back to the system and the next run's set-up faults it in again.
+    mallopt(M_TRIM_THRESHOLD, -1);
+    mallopt(M_MMAP_MAX, 0);
+  }
   if (options.realtime) detail::prefault_stack();
   start_group_threads(options, stats);
   struct StopGroups {
