@@ -37,6 +37,8 @@
 --     groups=1 (the live layout, hrp2.rate_groups: the whole-body stage in its 1 kHz rate
 --     group with 1 ms latency, the compliance stage at 200 Hz with 5 ms; 0: every stage in
 --     the 10 kHz tick, no latency)
+--     max_passes=0 (with vsa: the MPC bank's DDP passes per tick, a bounded fast tick for a
+--     live run; 0: no cap, the goldens' setting; hrp2.joint_stage)
 --     jumps=1 (jumps=N: N jumps, each after 1 s of standing; the figures are the first's,
 --     the torque tracking the last 10 s', the MPC iterations the whole run's)
 --     live=1 (paced in real time at 10 kHz: SCHED_FIFO 80 on CPU 0, the groups' threads 70
@@ -47,7 +49,7 @@
 -- the ground for > 0.1 s), if the robot does not end standing, or on an MPC fault.
 local out = arg and arg[1] or "out"
 local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6, onset = 0,
-             flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0, jumps = 1}
+             flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0, jumps = 1, max_passes = 0}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
   if k then
@@ -138,7 +140,8 @@ local t_switch = now()
 local tau_actual
 if with_vsa then
   -- its metrics keep 6 s (the whole run of one jump; of more, the last 10 s)
-  local stage = hrp2.joint_stage(robot, sot.tau, opt.jumps > 1 and 10.0 or 6.0, {hold = opt.hold, max_rate = opt.hold_max_rate})
+  local stage = hrp2.joint_stage(robot, sot.tau, opt.jumps > 1 and 10.0 or 6.0, {hold = opt.hold, max_rate = opt.hold_max_rate,
+                                                                                   max_passes = math.tointeger(opt.max_passes)})
   models, metrics, vsa = stage.models, stage.metrics, stage.vsa
   joint_stage = stage
   tau_actual = vsa.tau

@@ -1,5 +1,6 @@
 #!/bin/sh
-# The jump on 30 VSAs with its landing compliance, on its rate groups, gives the same
+# The jump on 30 VSAs with its landing compliance, on its rate groups, its fast tick bounded
+# (max_passes=2, as live), gives the same
 # traces bit for bit run as fast as possible (groups inline) and paced in real time (groups
 # on their threads), when the paced run had no overrun (on a loaded machine it says
 # "reproducible: false", and then there is nothing to compare); and its ticks take no
@@ -8,10 +9,10 @@
 set -eu
 sotvsa="$1"; dir="$2"
 rm -rf "$dir"; mkdir -p "$dir/fast" "$dir/paced"
-"$sotvsa" scripts/wholebody/jump.lua "$dir/fast" actuators=vsa compliance > "$dir/fast.log" 2>&1 \
+"$sotvsa" scripts/wholebody/jump.lua "$dir/fast" actuators=vsa compliance max_passes=2 > "$dir/fast.log" 2>&1 \
   || { cat "$dir/fast.log"; exit 1; }
 paced_status=0
-"$sotvsa" scripts/wholebody/jump.lua "$dir/paced" actuators=vsa compliance live=1 > "$dir/paced.log" 2>&1 || paced_status=$?
+"$sotvsa" scripts/wholebody/jump.lua "$dir/paced" actuators=vsa compliance live=1 max_passes=2 > "$dir/paced.log" 2>&1 || paced_status=$?
 cat "$dir/paced.log"
 grep -q "^reproducible: " "$dir/paced.log" || { echo "the paced run printed no reproducibility line"; exit 1; }
 # Memory locked (root), its stack touched before the first tick: no page fault in a tick,
