@@ -143,7 +143,7 @@ void register_robot(const std::string& robot, const std::string& path, const std
 
 const int registered = [] {
   register_robot("hrp2_vsa", SOTVSA_SOURCE_DIR "/scripts/models/hrp2_vsa.urdf", "r_sole");
-  register_robot("icub", SOTVSA_SOURCE_DIR "/../shared/models/icub.urdf", "r_sole");
+  register_robot("icub", SOTVSA_SOURCE_DIR "/tests/dynamics/models/icub.urdf", "r_sole");
   return 0;
 }();
 

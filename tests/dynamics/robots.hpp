@@ -1,6 +1,6 @@
 // Shared test fixtures: the two robots every property is checked on (the project's
-// HRP-2-sized humanoid, always present, and iCub from ../shared/models, skipped when
-// absent), and random states.
+// HRP-2-sized humanoid and iCub, both in the repository: iCub is tests/dynamics/models/,
+// with its licence), and random states.
 #pragma once
 
 #include <filesystem>
@@ -18,7 +18,7 @@
 namespace sotvsa::dynamics::test {
 
 inline std::string humanoid_path() { return SOTVSA_SOURCE_DIR "/scripts/models/hrp2_vsa.urdf"; }
-inline std::string icub_path() { return SOTVSA_SOURCE_DIR "/../shared/models/icub.urdf"; }
+inline std::string icub_path() { return SOTVSA_SOURCE_DIR "/tests/dynamics/models/icub.urdf"; }
 
 inline std::string robot_path(const std::string& robot) {
   return robot == "icub" ? icub_path() : humanoid_path();
@@ -29,9 +29,6 @@ class RobotTest : public ::testing::TestWithParam<std::string> {
 protected:
   void SetUp() override {
     const std::string path = robot_path(GetParam());
-    if (!std::filesystem::exists(path))
-      GTEST_SKIP() << "robot model " << path
-                   << " not found (../shared is absent in a user's clone): skipped";
     model = std::make_unique<Model>(load_urdf(path, root_joint()));
     data = std::make_unique<Data>(*model);
     q = Eigen::VectorXd(model->nq);

@@ -309,7 +309,6 @@ TEST(UrdfModel, AddedFrameIsPlacedRelativeToItsParentFrame) {
 }
 
 TEST(UrdfModel, IcubHasAFreeFlyerAnd32JointsAndItsPlaceholderBaseInertiaIsDropped) {
-  if (!std::filesystem::exists(icub_path())) GTEST_SKIP() << icub_path() << " absent: skipped";
   const Model m = load_urdf(icub_path());
   EXPECT_EQ(m.nq, 39);
   EXPECT_EQ(m.nv, 38);
@@ -323,7 +322,6 @@ TEST(UrdfModel, IcubHasAFreeFlyerAnd32JointsAndItsPlaceholderBaseInertiaIsDroppe
 }
 
 TEST(UrdfModel, IcubWithFixedBaseHas32Dofs) {
-  if (!std::filesystem::exists(icub_path())) GTEST_SKIP() << icub_path() << " absent: skipped";
   const Model m = load_urdf(icub_path(), RootJoint::fixed);
   EXPECT_EQ(m.nq, 32);
   EXPECT_EQ(m.nv, 32);
