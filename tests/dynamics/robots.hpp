@@ -3,7 +3,6 @@
 // with its licence), and random states.
 #pragma once
 
-#include <filesystem>
 #include <memory>
 #include <random>
 #include <string>
@@ -29,7 +28,10 @@ class RobotTest : public ::testing::TestWithParam<std::string> {
 protected:
   void SetUp() override {
     const std::string path = robot_path(GetParam());
-    model = std::make_unique<Model>(load_urdf(path, root_joint()));
+    UrdfOptions options;
+    options.root = root_joint();
+    options.warn = [](const std::string&) {};  // iCub's placeholder warning: tested in urdf
+    model = std::make_unique<Model>(load_urdf(path, options));
     data = std::make_unique<Data>(*model);
     q = Eigen::VectorXd(model->nq);
     v = Eigen::VectorXd(model->nv);

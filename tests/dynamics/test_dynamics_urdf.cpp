@@ -2,14 +2,18 @@
 // error each kind of bad file gets.
 #include <pthread.h>
 
-#include <filesystem>
+#include <random>
+
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "dynamics/math/aba.hpp"
 #include "dynamics/math/configuration.hpp"
+#include "dynamics/math/crba.hpp"
 #include "dynamics/math/kinematics.hpp"
+#include "dynamics/math/rnea.hpp"
 #include "dynamics/math/urdf.hpp"
 #include "robots.hpp"
 
@@ -135,11 +139,24 @@ TEST(UrdfErrors, InertiaNotPositiveSemiDefiniteNamesTheLink) {
                {"link 'arm'", "not positive semi-definite"});
 }
 
-TEST(UrdfErrors, InertiaViolatingTheTriangleInequalityNamesTheLink) {
-  // Principal moments 0.1, 0.1, 0.5: 0.1 + 0.1 < 0.5, no mass distribution has them.
-  expect_error(robot(link("root") + inertial_link("arm", "1", "0.1", "0.1", "0.5") +
-                     joint("j", "root", "arm", "revolute")),
-               {"link 'arm'", "triangle inequality"});
+// With strict_inertia, a violation of the triangle inequality is refused, and the message
+// names every such link, not only the first.
+TEST(UrdfErrors, StrictInertiaRefusesTriangleInequalityViolationsNamingEveryLink) {
+  UrdfOptions strict;
+  strict.strict_inertia = true;
+  // Principal moments 0.1, 0.1, 0.5 and 0.1, 0.2, 0.4: no mass distribution has them.
+  const std::string xml = robot(link("root") + inertial_link("arm", "1", "0.1", "0.1", "0.5") +
+                                inertial_link("hand", "1", "0.1", "0.2", "0.4") + joint("j", "root", "arm", "revolute") +
+                                joint("k", "arm", "hand", "revolute"));
+  try {
+    load_urdf_string(xml, strict, "<test>");
+    FAIL() << "strict_inertia loaded a triangle-inequality violation";
+  } catch (const UrdfError& e) {
+    const std::string msg = e.what();
+    for (const char* w : {"2 links", "'arm'", "'hand'", "triangle inequality", "strict_inertia"})
+      EXPECT_NE(msg.find(w), std::string::npos) << "'" << w << "' missing in: " << msg;
+  }
+  EXPECT_NO_THROW(load_urdf_string(xml, RootJoint::free_flyer, "<test>"));
 }
 
 TEST(UrdfErrors, UnsupportedJointTypeIsNamed) {
@@ -155,13 +172,80 @@ TEST(UrdfErrors, ZeroJointAxisIsRejected) {
 
 // --- what a good file becomes ---
 
-TEST(UrdfModel, PlaceholderInertiaWithNegligibleMassIsDroppedAndRecorded) {
+// The talos- and romeo-like cases: two links whose principal moments violate the
+// triangle inequality, one by 2.5 % (I1 + I2 = 0.039 < I3 = 0.04, a gripper motor link)
+// and one by 80 % (0.01 < 0.05, a shoulder link, given rotated so that the tensor is not
+// diagonal). The file loads, with ONE warning naming both and by how much, and the
+// inertias are the file's: each joint's axis passes through its link's CoM, so M at q = 0
+// is diagonal with the links' moments about the axes.
+TEST(UrdfModel, TriangleInequalityViolationsOnTwoLinksLoadWithOneWarningNamingBoth) {
+  // Shoulder: diag(0.004, 0.006, 0.05) rotated by 90 deg about x: (0.004, 0.05, 0.006),
+  // then by 45 deg about z: ixx = iyy = (0.004 + 0.05) / 2 = 0.027, ixy = (0.004 - 0.05) / 2
+  // = -0.023 (cos 45 sin 45 (Ixx - Iyy)), izz = 0.006.
+  const std::string xml = robot(
+      inertial_link("torso", "10", "0.3", "0.3", "0.3") + inertial_link("gripper_motor", "0.2", "0.014", "0.025", "0.04") +
+      inertial_link("shoulder", "1.5", "0.027", "0.027", "0.006", "-0.023") + joint("grip", "torso", "gripper_motor", "revolute") +
+      joint("shoulder_pitch", "torso", "shoulder", "revolute"));
+  std::vector<std::string> warnings;
+  UrdfOptions options;
+  options.root = RootJoint::fixed;
+  options.warn = [&](const std::string& w) { warnings.push_back(w); };
+  const Model m = load_urdf_string(xml, options, "<talos-romeo>");
+  ASSERT_EQ(warnings.size(), 1u);
+  const std::string& w = warnings[0];
+  for (const char* word : {"<talos-romeo>", "2 links", "'gripper_motor'", "2.5 %", "'shoulder'", "80 %", "triangle inequality",
+                           "loaded as given", "strict_inertia"})
+    EXPECT_NE(w.find(word), std::string::npos) << "'" << word << "' missing in: " << w;
+  EXPECT_EQ(m.load_warnings, warnings);
+  ASSERT_EQ(m.nonphysical_inertias.size(), 2u);
+  EXPECT_EQ(m.nonphysical_inertias[0].link, "gripper_motor");
+  EXPECT_NEAR(m.nonphysical_inertias[0].shortfall, 0.025, 1e-12);
+  EXPECT_EQ(m.nonphysical_inertias[1].link, "shoulder");
+  EXPECT_NEAR(m.nonphysical_inertias[1].shortfall, 0.8, 1e-12);
+  EXPECT_LT((m.nonphysical_inertias[1].principal_moments - Vector3(0.004, 0.006, 0.05)).norm(), 1e-15);
+  Data d(m);
+  const Eigen::MatrixXd M = crba(m, d, Eigen::VectorXd::Zero(2));
+  EXPECT_NEAR(M(0, 0), 0.04, 1e-16);   // gripper motor about z: izz
+  EXPECT_NEAR(M(1, 1), 0.006, 1e-16);  // shoulder about z
+  EXPECT_EQ(M(0, 1), 0.0);
+  EXPECT_DOUBLE_EQ(m.total_mass, 1.7);
+}
+
+// A placeholder inertia (1e-6 kg, every entry 1e-6: principal moments 3e-6, 0, 0) is kept
+// as the file says, as Pinocchio keeps it. On the free-flying root it adds its 1e-6 kg; on
+// a moving leaf it is all that the leaf's joint moves, so M there is its moment about the
+// axis, 1e-6 (not 0: M stays regular) and ABA gives tau / 1e-6 for that joint.
+TEST(UrdfModel, APlaceholderInertiaIsKeptAsTheFileGivesIt) {
+  const auto placeholder_link = [](const std::string& name) {
+    return "<link name=\"" + name + "\"><inertial><mass value=\"1e-6\"/><inertia ixx=\"1e-6\" ixy=\"1e-6\" ixz=\"1e-6\" "
+           "iyy=\"1e-6\" iyz=\"1e-6\" izz=\"1e-6\"/></inertial></link>";
+  };
+  std::vector<std::string> warnings;
+  UrdfOptions options;
+  options.warn = [&](const std::string& w) { warnings.push_back(w); };
   const Model m = load_urdf_string(
-      robot(inertial_link("base", "1e-6", "1e-6", "1e-6", "1e-6", "1e-6") +
-            inertial_link("a", "1", "0.1", "0.1", "0.1") + joint("j", "base", "a", "revolute")));
-  ASSERT_EQ(m.dropped_inertias.size(), 1u);
-  EXPECT_EQ(m.dropped_inertias[0], "base");
-  EXPECT_DOUBLE_EQ(m.total_mass, 1.0);
+      robot(placeholder_link("base") +
+            inertial_link("a", "1", "0.1", "0.1", "0.1") + joint("f", "base", "a", "fixed") +
+            placeholder_link("tip") +
+            joint("j", "a", "tip", "revolute")),
+      options, "<placeholder>");
+  EXPECT_TRUE(m.dropped_inertias.empty());
+  EXPECT_DOUBLE_EQ(m.total_mass, 1.0 + 2e-6);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("'base'"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("'tip'"), std::string::npos) << warnings[0];
+  ASSERT_EQ(m.nonphysical_inertias.size(), 2u);
+  EXPECT_NEAR(m.nonphysical_inertias[0].shortfall, 1.0, 1e-9);
+  Data d(m);
+  const Eigen::VectorXd q = neutral(m), v = Eigen::VectorXd::Zero(m.nv);
+  const Eigen::MatrixXd M = crba(m, d, q);
+  EXPECT_DOUBLE_EQ(M(0, 0), 1.0 + 2e-6);  // the free flyer's x: the whole mass
+  EXPECT_DOUBLE_EQ(M(6, 6), 1e-6);        // the tip's izz about its own origin
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(m.nv);
+  tau[6] = 3e-7;
+  const Eigen::VectorXd ddq = aba(m, d, q, v, tau);
+  ASSERT_TRUE(ddq.allFinite());
+  EXPECT_LT((rnea(m, d, q, v, ddq) - tau).cwiseAbs().maxCoeff(), 1e-15);
 }
 
 TEST(UrdfModel, PointMassWithZeroRotationalInertiaIsAccepted) {
@@ -308,17 +392,90 @@ TEST(UrdfModel, AddedFrameIsPlacedRelativeToItsParentFrame) {
   EXPECT_THROW(m.add_frame("x", "no_such_frame", offset), std::out_of_range);
 }
 
-TEST(UrdfModel, IcubHasAFreeFlyerAnd32JointsAndItsPlaceholderBaseInertiaIsDropped) {
-  const Model m = load_urdf(icub_path());
+TEST(UrdfModel, IcubHasAFreeFlyerAnd32JointsAndKeepsItsPlaceholderBaseInertiaWithAWarning) {
+  std::vector<std::string> warnings;
+  UrdfOptions options;
+  options.warn = [&](const std::string& w) { warnings.push_back(w); };
+  const Model m = load_urdf(icub_path(), options);
   EXPECT_EQ(m.nq, 39);
   EXPECT_EQ(m.nv, 38);
   EXPECT_EQ(m.nbodies(), 1 + 1 + 32);
-  ASSERT_EQ(m.dropped_inertias.size(), 1u);
-  EXPECT_EQ(m.dropped_inertias[0], "base_link");
-  // Sum of the URDF's link masses without the 1e-6 kg placeholder.
-  EXPECT_NEAR(m.total_mass, 28.34687, 1e-5);
+  EXPECT_TRUE(m.dropped_inertias.empty());
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("1 link has"), std::string::npos) << warnings[0];
+  ASSERT_EQ(m.nonphysical_inertias.size(), 1u);
+  EXPECT_EQ(m.nonphysical_inertias[0].link, "base_link");
+  // Sum of the URDF's 56 link masses (python's math.fsum of the file's values), the
+  // 1e-6 kg placeholder included.
+  EXPECT_NEAR(m.total_mass, 28.346871, 1e-12);
   // Feet soles are frames of the ankle-roll bodies (l_foot is fixed to l_ankle_2).
   EXPECT_EQ(m.frames[m.frame_id("l_sole")].body, m.body_id("l_ankle_2"));
+}
+
+// Sibling subtrees: a root with the joints "zeta" (chain zeta -> zeta2) then "alpha" in
+// the file. In file order the bodies are zeta, zeta2, alpha; by joint name (Pinocchio's
+// order, urdfdom's tree) alpha, zeta, zeta2. A subtree is numbered before its sibling.
+TEST(UrdfModel, SiblingSubtreesAreNumberedInFileOrderOrByJointName) {
+  const std::string xml = robot(inertial_link("root", "1", "0.1", "0.1", "0.1") + inertial_link("z1", "1", "0.1", "0.1", "0.1") +
+                                inertial_link("z2", "1", "0.1", "0.1", "0.1") + inertial_link("a1", "1", "0.1", "0.1", "0.1") +
+                                joint("zeta", "root", "z1", "revolute") + joint("zeta2", "z1", "z2", "revolute") +
+                                joint("alpha", "root", "a1", "revolute"));
+  UrdfOptions by_name;
+  by_name.root = RootJoint::fixed;
+  by_name.sibling_order = SiblingOrder::joint_name;
+  const Model file = load_urdf_string(xml, RootJoint::fixed);
+  const Model named = load_urdf_string(xml, by_name);
+  EXPECT_EQ(file.joint_names(), (std::vector<std::string>{"zeta", "zeta2", "alpha"}));
+  EXPECT_EQ(named.joint_names(), (std::vector<std::string>{"alpha", "zeta", "zeta2"}));
+  EXPECT_EQ(file.joint_index("alpha").idx_v, 2);
+  EXPECT_EQ(named.joint_index("alpha").idx_v, 0);
+  EXPECT_EQ(named.joint_index("zeta2").idx_q, 2);
+  EXPECT_EQ(named.bodies[named.joint_index("zeta2").body].parent, named.joint_index("zeta").body);
+}
+
+// The name -> index map exchanges data between the two numberings: on the HRP-2 model
+// (right leg, left leg, chest in the file; chest, left, right by name) M and RNEA in one
+// order are those of the other, permuted through joint_index. (iCub's file is already in
+// name order: the two numberings are the same there.)
+TEST(UrdfModel, TheJointIndexMapPermutesTheDynamicsBetweenSiblingOrders) {
+  UrdfOptions by_name;
+  by_name.sibling_order = SiblingOrder::joint_name;
+  by_name.warn = [](const std::string&) {};
+  UrdfOptions by_file = by_name;
+  by_file.sibling_order = SiblingOrder::file;
+  const Model a = load_urdf(humanoid_path(), by_file), b = load_urdf(humanoid_path(), by_name);
+  ASSERT_EQ(a.nv, b.nv);
+  EXPECT_EQ(b.joint_names()[1], "chest_yaw");
+  EXPECT_EQ(a.joint_names()[1], "r_hip_yaw");
+  EXPECT_EQ(load_urdf(icub_path(), by_name).joint_names(), load_urdf(icub_path(), by_file).joint_names());
+  // P maps a's v index to b's, through the names.
+  std::vector<int> to_b(static_cast<std::size_t>(a.nv));
+  Eigen::VectorXd qa(a.nq), va(a.nv), aa(a.nv), qb(b.nq), vb(b.nv), ab(b.nv);
+  std::mt19937 rng(7);
+  random_configuration(a, rng, qa);
+  va.setRandom();
+  aa.setRandom();
+  for (const JointIndex& ja : a.joint_indices()) {
+    const JointIndex jb = b.joint_index(ja.name);
+    ASSERT_EQ(ja.nq, jb.nq);
+    ASSERT_EQ(ja.nv, jb.nv);
+    qb.segment(jb.idx_q, jb.nq) = qa.segment(ja.idx_q, ja.nq);
+    vb.segment(jb.idx_v, jb.nv) = va.segment(ja.idx_v, ja.nv);
+    ab.segment(jb.idx_v, jb.nv) = aa.segment(ja.idx_v, ja.nv);
+    for (int k = 0; k < ja.nv; ++k) to_b[static_cast<std::size_t>(ja.idx_v + k)] = jb.idx_v + k;
+  }
+  Data da(a), db(b);
+  const Eigen::MatrixXd Ma = crba(a, da, qa), Mb = crba(b, db, qb);
+  const Eigen::VectorXd ta = rnea(a, da, qa, va, aa), tb = rnea(b, db, qb, vb, ab);
+  double worst = 0.0;
+  for (int j = 0; j < a.nv; ++j) {
+    worst = std::max(worst, std::abs(ta[j] - tb[to_b[j]]) / std::max(1.0, ta.cwiseAbs().maxCoeff()));
+    for (int k = 0; k < a.nv; ++k) worst = std::max(worst, std::abs(Ma(j, k) - Mb(to_b[j], to_b[k])) / Ma.cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-13);
+  EXPECT_THROW(a.joint_index("no_such_joint"), std::out_of_range);
+  EXPECT_TRUE(a.has_joint("r_knee"));
+  EXPECT_FALSE(a.has_joint("r_sole"));  // a frame, not a joint
 }
 
 TEST(UrdfModel, IcubWithFixedBaseHas32Dofs) {

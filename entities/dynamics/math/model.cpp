@@ -1,6 +1,7 @@
 #include "dynamics/math/model.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 
@@ -90,6 +91,7 @@ int Model::add_body(int parent, JointType type, const Transform& placement,
   }
   append(velocity_limit, b.nv, kInf);
   append(effort_limit, b.nv, kInf);
+  append(armature, b.nv, 0.0);
   bodies.push_back(b);
   frames.push_back(Frame{body_name, nbodies() - 1, Transform::identity()});
   if (refresh) finalize();
@@ -100,6 +102,52 @@ std::vector<std::string> Model::joint_names() const {
   std::vector<std::string> names;
   for (int i = 1; i < nbodies(); ++i) names.push_back(bodies[i].joint_name);
   return names;
+}
+
+std::vector<JointIndex> Model::joint_indices() const {
+  std::vector<JointIndex> out;
+  out.reserve(static_cast<std::size_t>(nbodies() - 1));
+  for (int i = 1; i < nbodies(); ++i) {
+    const Body& b = bodies[i];
+    out.push_back(JointIndex{b.joint_name, i, b.idx_q, b.nq, b.idx_v, b.nv});
+  }
+  return out;
+}
+
+bool Model::has_joint(const std::string& joint_name) const {
+  for (int i = 1; i < nbodies(); ++i)
+    if (bodies[i].joint_name == joint_name) return true;
+  return false;
+}
+
+JointIndex Model::joint_index(const std::string& joint_name) const {
+  for (int i = 1; i < nbodies(); ++i) {
+    const Body& b = bodies[i];
+    if (b.joint_name == joint_name) return JointIndex{b.joint_name, i, b.idx_q, b.nq, b.idx_v, b.nv};
+  }
+  throw std::out_of_range("model '" + name + "' has no joint named '" + joint_name + "'");
+}
+
+namespace {
+void check_armature(const Model& m, const std::string& where, double value) {
+  if (!std::isfinite(value) || value < 0.0)
+    throw std::invalid_argument("model '" + m.name + "': armature of " + where + " must be finite and >= 0, not " +
+                                std::to_string(value));
+}
+}  // namespace
+
+void Model::set_armature(const std::string& joint_name, double value) {
+  const JointIndex j = joint_index(joint_name);
+  check_armature(*this, "joint '" + joint_name + "'", value);
+  armature.segment(j.idx_v, j.nv).setConstant(value);
+}
+
+void Model::set_armature(const Eigen::VectorXd& per_dof) {
+  if (per_dof.size() != nv)
+    throw std::invalid_argument("model '" + name + "': armature needs " + std::to_string(nv) + " values (one per dof), not " +
+                                std::to_string(per_dof.size()));
+  for (int k = 0; k < nv; ++k) check_armature(*this, "dof " + std::to_string(k), per_dof[k]);
+  armature = per_dof;
 }
 
 std::vector<std::string> Model::joints_moving_no_inertia() const {
@@ -122,8 +170,10 @@ std::vector<std::string> Model::joints_moving_no_inertia() const {
   for (int i = 1; i < nb; ++i) {
     const Inertia& c = composite[i];
     // Relative to the subtree's own scale (mass times a metre squared, and its tensor).
-    const double scale = c.m + c.I.cwiseAbs().maxCoeff();
-    const double moved = bodies[i].type == JointType::revolute ? c.I(2, 2) : c.m;
+    // The armature counts on every dof of the joint (the free flyer's smallest of six).
+    const double rotor = armature.segment(bodies[i].idx_v, bodies[i].nv).minCoeff();
+    const double scale = c.m + c.I.cwiseAbs().maxCoeff() + rotor;
+    const double moved = (bodies[i].type == JointType::revolute ? c.I(2, 2) : c.m) + rotor;
     if (!(moved > 1e-12 * scale)) names.push_back(bodies[i].joint_name);
   }
   return names;

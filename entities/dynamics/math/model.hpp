@@ -21,7 +21,11 @@
 //    the root's spatial velocity in the root frame (linear first, then angular), i.e. the
 //    linear velocity of the root origin and the angular velocity, both in root axes.
 //  - Velocities, accelerations and torques are ordered as the bodies; the free flyer, if
-//    any, is first (q[0..7), v[0..6)).
+//    any, is first (q[0..7), v[0..6)). A URDF's bodies are numbered depth first with
+//    sibling subtrees in file order (or by joint name, as Pinocchio: see urdf.hpp);
+//    joint_indices() maps each joint's name to its q and v slices.
+//  - Armature (rotor inertia reflected to a dof): M(q) + diag(armature) is the inertia
+//    every dynamics algorithm uses (see `armature` below).
 #pragma once
 
 #include <string>
@@ -54,6 +58,22 @@ struct Frame {
   std::string name;
   int body = 0;
   Transform placement;  // bodyMframe
+};
+
+// A link whose principal moments of inertia violate the triangle inequality (I1 + I2 <
+// I3: no rigid body has them), loaded as the file gives it (see urdf.hpp).
+struct NonPhysicalInertia {
+  std::string link;
+  Vector3 principal_moments = Vector3::Zero();  // ascending, kg m^2, about the CoM
+  double shortfall = 0.0;  // (I3 - I1 - I2) / I3: how far I1 + I2 falls short of I3
+};
+
+// Where one joint's coordinates are in q and in v (0-based).
+struct JointIndex {
+  std::string name;  // the URDF joint's (or "root_joint" for the free flyer)
+  int body = 0;      // the body it moves
+  int idx_q = 0, nq = 0;
+  int idx_v = 0, nv = 0;
 };
 
 enum class ReferenceFrame {
@@ -94,7 +114,22 @@ public:
   Vector3 gravity{0.0, 0.0, -9.81};
   double total_mass = 0.0;  // of the moving bodies
 
-  // Links whose inertia the loader treated as a placeholder and set to zero (see urdf.hpp).
+  // Rotor inertia reflected to each dof (nv; kg m^2 for a revolute dof, kg for a prismatic
+  // one), zero unless set: a geared motor of inertia Ir behind a ratio n adds n^2 Ir to
+  // its dof. The dynamics use M(q) + diag(armature): crba (M), rnea (+ armature .* a), aba,
+  // forward_dynamics_cholesky and kinetic_energy (+ 1/2 sum armature v^2); nle and g do
+  // not change. This is the reflected-inertia model of Pinocchio (Model::armature) and
+  // Drake (rotor_inertia * gear_ratio^2): the rotor's gyroscopic coupling to the link that
+  // carries it is neglected, and the centre of mass and the centroidal momentum (bodies
+  // only) do not include it. Set it with set_armature (checked) or write it directly.
+  Eigen::VectorXd armature;
+
+  // Links whose principal moments violate the triangle inequality, loaded as given (in
+  // the order the loader met them), and the warnings of the load (urdf.hpp).
+  std::vector<NonPhysicalInertia> nonphysical_inertias;
+  std::vector<std::string> load_warnings;
+  // No longer filled: the loader keeps every inertia as the file gives it (urdf.hpp). Kept
+  // so that code reading it still compiles; it is always empty.
   std::vector<std::string> dropped_inertias;
 
   int nbodies() const { return static_cast<int>(bodies.size()); }
@@ -122,11 +157,24 @@ public:
 
   // Names of the moving joints in velocity order, one per body >= 1.
   std::vector<std::string> joint_names() const;
+  // The joints' names with their q and v slices, in velocity order (the name -> index map
+  // for exchanging q, v or tau with a tool that numbers the joints otherwise).
+  std::vector<JointIndex> joint_indices() const;
+  // One joint's; throws std::out_of_range naming it and the model.
+  JointIndex joint_index(const std::string& joint_name) const;
+  bool has_joint(const std::string& joint_name) const;
+
+  // Armature of every dof of the named joint (value >= 0, finite; the free flyer's six
+  // dofs alike), or of all dofs at once (size nv). Throw std::out_of_range (unknown joint)
+  // or std::invalid_argument (a negative or non-finite value, a wrong size) and leave the
+  // armature unchanged. Configuration time; a Data needs no rebuild.
+  void set_armature(const std::string& joint_name, double value);
+  void set_armature(const Eigen::VectorXd& per_dof);
   // The joints that move no inertia at the neutral configuration: a prismatic joint or
   // free flyer whose subtree has no mass, a revolute joint whose subtree has no inertia
-  // about its axis (massless links, placeholders the loader dropped, point masses on the
-  // axis). Each gives M a zero column: fine for kinematics, singular for dynamics (a
-  // simulator refuses such a model).
+  // about its axis (massless links, point masses on the axis), and no armature. Each gives
+  // M a zero column: fine for kinematics, singular for dynamics (a simulator refuses such
+  // a model). An armature on the joint makes its column regular.
   std::vector<std::string> joints_moving_no_inertia() const;
 
   // Recomputes the derived index tables (subtree_end, parent_dof, support_dofs, masses)

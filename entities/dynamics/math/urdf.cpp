@@ -1,6 +1,8 @@
 #include "dynamics/math/urdf.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <limits>
@@ -19,7 +21,6 @@ namespace sotvsa::dynamics {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kPlaceholderMass = 1e-4;   // kg
 constexpr double kInertiaRelTol = 1e-6;
 
 // Collects urdfdom's console_bridge messages instead of printing them, so that its
@@ -59,7 +60,7 @@ struct Structure {
   std::vector<std::string> links;
   std::vector<XmlJoint> joints;
   std::string root;
-  std::map<std::string, std::vector<int>> children;  // link -> joint indices, file order
+  std::map<std::string, std::vector<int>> children;  // link -> joint indices, sibling order
 };
 
 // urdfdom turns a mass or inertia it cannot parse ("nan", "inf", "1e400") into no
@@ -82,7 +83,7 @@ void check_inertial_numbers(const TiXmlElement& link, const char* name, const st
   for (const char* a : {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}) check(inertia, "inertia", a);
 }
 
-Structure read_structure(const std::string& xml, const std::string& source) {
+Structure read_structure(const std::string& xml, const std::string& source, SiblingOrder order) {
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error())
@@ -151,6 +152,10 @@ Structure read_structure(const std::string& xml, const std::string& source) {
                      "): a URDF must be one tree");
   }
   s.root = roots.front();
+  if (order == SiblingOrder::joint_name)
+    for (auto& [link, joints] : s.children)
+      std::stable_sort(joints.begin(), joints.end(),
+                       [&](int a, int b) { return s.joints[a].name < s.joints[b].name; });
   // With one root and one parent per link, a link not reached from the root lies on a loop.
   // (An explicit stack: a recursive walk overflows on a long chain.)
   std::map<std::string, bool> reached;
@@ -175,10 +180,11 @@ Transform to_transform(const urdf::Pose& pose) {
           Vector3(pose.position.x, pose.position.y, pose.position.z)};
 }
 
-// The link's inertia in its own frame, checked; zero for a link without <inertial> or a
-// placeholder (recorded in dropped).
+// The link's inertia in its own frame, checked (zero for a link without <inertial>). A
+// link whose principal moments violate the triangle inequality is kept as given and noted
+// in `nonphysical` (the caller warns or refuses, once for the file).
 Inertia link_inertia(const urdf::Link& link, const std::string& source,
-                     std::vector<std::string>& dropped) {
+                     std::vector<NonPhysicalInertia>& nonphysical) {
   if (!link.inertial) return Inertia::zero();
   const urdf::Inertial& in = *link.inertial;
   const std::string where = "link " + quoted(link.name);
@@ -194,27 +200,34 @@ Inertia link_inertia(const urdf::Link& link, const std::string& source,
   const Eigen::SelfAdjointEigenSolver<Matrix3> eig(Ii);
   const Vector3 pm = eig.eigenvalues();  // ascending
   const double tol = kInertiaRelTol * std::max(Ii.trace(), 0.0) + 1e-15;
-  std::string problem;
-  {
+  if (pm[0] < -tol) {
     std::ostringstream os;
-    if (pm[0] < -tol)
-      os << "has a rotational inertia that is not positive semi-definite (principal moments "
-         << pm[0] << ", " << pm[1] << ", " << pm[2] << " kg m^2)";
-    else if (pm[0] + pm[1] < pm[2] - tol)
-      os << "has principal moments of inertia that violate the triangle inequality ("
-         << pm[0] << " + " << pm[1] << " < " << pm[2] << " kg m^2): no rigid body has them";
-    problem = os.str();
+    os << where << " has a rotational inertia that is not positive semi-definite (principal moments "
+       << pm[0] << ", " << pm[1] << ", " << pm[2] << " kg m^2): the mass matrix would be indefinite";
+    fail(source, os.str());
   }
-  if (!problem.empty()) {
-    if (in.mass < kPlaceholderMass) {
-      dropped.push_back(link.name);
-      return Inertia::zero();
-    }
-    fail(source, where + " " + problem);
-  }
+  if (pm[0] + pm[1] < pm[2] - tol)
+    nonphysical.push_back(NonPhysicalInertia{link.name, pm, (pm[2] - pm[0] - pm[1]) / pm[2]});
   const Transform X = to_transform(in.origin);
   // Inertia in the link frame: rotate the inertial frame's tensor, place its CoM.
   return Inertia::from_com(in.mass, X.p, X.R * Ii * X.R.transpose());
+}
+
+// "2 links have ...: 'a' (I1 + I2 = ... < I3 = ... kg m^2, short by 2.5 %), 'b' (...)".
+std::string describe_nonphysical(const std::vector<NonPhysicalInertia>& links) {
+  std::ostringstream os;
+  os << links.size() << (links.size() == 1 ? " link has" : " links have")
+     << " principal moments of inertia that violate the triangle inequality I1 + I2 >= I3 (no rigid "
+        "body has them): ";
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    const NonPhysicalInertia& l = links[i];
+    std::ostringstream pct;
+    pct.precision(l.shortfall < 0.1 ? 2 : 3);
+    pct << 100.0 * l.shortfall;
+    os << (i ? ", " : "") << quoted(l.link) << " (I1 + I2 = " << l.principal_moments[0] + l.principal_moments[1]
+       << " < I3 = " << l.principal_moments[2] << " kg m^2, short by " << pct.str() << " % of I3)";
+  }
+  return os.str();
 }
 
 // A rotation taking z onto the unit axis a.
@@ -237,7 +250,8 @@ public:
       body = m_.add_body(0, JointType::free_flyer, Transform::identity(), Inertia::zero(),
                          s_.root, "root_joint", /*refresh=*/false);
     }
-    // Depth first, children in file order, with an explicit stack rather than recursion:
+    // Depth first, children in the order of s_.children (file order, or by joint name),
+    // with an explicit stack rather than recursion:
     // a long chain (a 20 000-joint URDF) overflowed the call stack. A joint's item, when
     // taken, pushes its child link's, which is taken next: a subtree is finished before
     // the next sibling joint, so bodies are numbered as a recursive walk numbers them.
@@ -268,11 +282,11 @@ private:
   void visit_link(const std::string& link_name, int body, const Transform& bMl, bool is_body_link) {
     const auto link = u_.getLink(link_name);
     if (!is_body_link) m_.frames.push_back(Frame{link_name, body, bMl});
-    const Inertia I = link_inertia(*link, source_, m_.dropped_inertias);
+    const Inertia I = link_inertia(*link, source_, m_.nonphysical_inertias);
     if (body != 0) m_.bodies[body].inertia += I.transformed(bMl);
     const auto it = s_.children.find(link_name);
     if (it == s_.children.end()) return;
-    // Reversed onto the stack, so that they are taken in file order.
+    // Reversed onto the stack, so that they are taken in s_.children's order.
     for (auto j = it->second.rbegin(); j != it->second.rend(); ++j) pending_.push_back(Item{*j, {}, body, bMl, false});
   }
 
@@ -353,8 +367,8 @@ private:
 
 }  // namespace
 
-Model load_urdf_string(const std::string& xml, RootJoint root, const std::string& source) {
-  const Structure s = read_structure(xml, source);
+Model load_urdf_string(const std::string& xml, const UrdfOptions& options, const std::string& source) {
+  const Structure s = read_structure(xml, source, options.sibling_order);
   urdf::ModelInterfaceSharedPtr u;
   const ReleaseTreeIteratively release(u);  // before u, on every way out
   {
@@ -364,16 +378,41 @@ Model load_urdf_string(const std::string& xml, RootJoint root, const std::string
   }
   Model m;
   m.name = u->getName();
-  Builder(s, *u, source, m).build(root);
+  Builder(s, *u, source, m).build(options.root);
+  if (!m.nonphysical_inertias.empty()) {
+    const std::string what = describe_nonphysical(m.nonphysical_inertias);
+    if (options.strict_inertia)
+      fail(source, what + "; refused because strict_inertia is set (unset it to load them as given, as Pinocchio "
+                          "and urdfdom do)");
+    m.load_warnings.push_back("URDF " + source + ": " + what +
+                              "; loaded as given (the dynamics only need a positive semi-definite inertia; "
+                              "strict_inertia refuses such files)");
+  }
+  for (const std::string& w : m.load_warnings) {
+    if (options.warn) options.warn(w);
+    else std::fprintf(stderr, "warning: %s\n", w.c_str());
+  }
   return m;
 }
 
-Model load_urdf(const std::string& path, RootJoint root) {
+Model load_urdf_string(const std::string& xml, RootJoint root, const std::string& source) {
+  UrdfOptions options;
+  options.root = root;
+  return load_urdf_string(xml, options, source);
+}
+
+Model load_urdf(const std::string& path, const UrdfOptions& options) {
   std::ifstream in(path);
   if (!in) fail(quoted(path), "cannot be opened (missing file or no read permission)");
   std::stringstream buf;
   buf << in.rdbuf();
-  return load_urdf_string(buf.str(), root, quoted(path));
+  return load_urdf_string(buf.str(), options, quoted(path));
+}
+
+Model load_urdf(const std::string& path, RootJoint root) {
+  UrdfOptions options;
+  options.root = root;
+  return load_urdf(path, options);
 }
 
 Eigen::VectorXd load_urdf_posture(const std::string& path, const Model& model,
