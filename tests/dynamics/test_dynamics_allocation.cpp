@@ -79,5 +79,22 @@ TEST_P(AllocationOn, NoAlgorithmAllocatesAfterTheModelIsLoaded) {
   EXPECT_EQ(counter.count(), 0);
 }
 
+// With armature on every dof (the free flyer's too, ABA's other root solve), the
+// dynamics still allocate nothing.
+TEST_P(AllocationOn, NoDynamicsAlgorithmAllocatesWithArmature) {
+  randomize();
+  model->set_armature(Eigen::VectorXd::Constant(model->nv, 0.1));
+  const Model& m = *model;
+  Data& d = *data;
+  sotvsa::test::AllocationCounter counter;
+  rnea(m, d, q, v, a);
+  crba(m, d, q);
+  factorize_mass_matrix(m, d);
+  aba(m, d, q, v, a);
+  forward_dynamics_cholesky(m, d, q, v, a);
+  kinetic_energy(m, d, q, v);
+  EXPECT_EQ(counter.count(), 0);
+}
+
 }  // namespace
 }  // namespace sotvsa::dynamics::test

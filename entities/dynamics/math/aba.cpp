@@ -38,7 +38,8 @@ const Eigen::VectorXd& aba(const Model& model, Data& data, const ConstVec& q,
     Matrix6& Ia = data.Yaba[i];
     const int ax = detail::joint_axis_index(b);
     data.U[i] = Ia.col(ax);
-    const double Dinv = 1.0 / data.U[i][ax];
+    // D = S' IA S plus the rotor's inertia, which only this dof's acceleration moves.
+    const double Dinv = 1.0 / (data.U[i][ax] + model.armature[b.idx_v]);
     data.Dinv[i] = Dinv;
     const Force& p = data.pa[i];
     data.u[i] = tau[b.idx_v] - (ax == 5 ? p.ang.z() : p.lin.z());
@@ -63,11 +64,20 @@ const Eigen::VectorXd& aba(const Model& model, Data& data, const ConstVec& q,
       else a.lin.z() += qdd;
       data.a_gf[i] = a;
     } else {
-      // Free flyer: IA (a' + qdd) + pA = tau.
+      // Free flyer: IA (a' + qdd) + pA + diag(armature) qdd = tau.
       const Vector6 rhs = tau.segment<6>(b.idx_v) - data.pa[i].vector();
-      const Vector6 abs_acc = data.Yaba[i].llt().solve(rhs);
-      data.ddq.segment<6>(b.idx_v) = abs_acc - ap.vector();
-      data.a_gf[i] = Motion::from(abs_acc);
+      const auto rotor = model.armature.segment<6>(b.idx_v);
+      if ((rotor.array() == 0.0).all()) [[likely]] {
+        const Vector6 abs_acc = data.Yaba[i].llt().solve(rhs);
+        data.ddq.segment<6>(b.idx_v) = abs_acc - ap.vector();
+        data.a_gf[i] = Motion::from(abs_acc);
+      } else {
+        Matrix6 A = data.Yaba[i];
+        A.diagonal() += rotor;
+        const Vector6 qdd = A.llt().solve(rhs - data.Yaba[i] * ap.vector());
+        data.ddq.segment<6>(b.idx_v) = qdd;
+        data.a_gf[i] = Motion::from(ap.vector() + qdd);
+      }
     }
   }
   return data.ddq;

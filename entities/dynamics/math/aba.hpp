@@ -1,4 +1,4 @@
-// Forward dynamics: the accelerations qdd = M(q)^-1 (tau - b(q, v)).
+// Forward dynamics: the accelerations qdd = M(q)^-1 (tau - b(q, v)), M with the armature.
 //
 // Two ways, same result:
 //  - aba: the articulated-body algorithm (Featherstone 2008, Table 7.1), O(n). One idea:
@@ -10,6 +10,9 @@
 //                     IA_p += pXi* (IA - U D^-1 U') iXp,  pA_p += pXi* (pA + IA' c + U D^-1 u)
 //      pass 3 (down): a' = iXp a_p + c_i (a_0 = -g),  qdd_i = D^-1 (u - U'a'),  a_i = a' + S qdd_i
 //    The free-flyer root (S = identity) solves its 6x6 system IA a = tau - pA directly.
+//    The armature (rotor inertia, model.hpp) adds to D: D = S'U + armature, the rotor being
+//    accelerated by its own dof alone; with it, a model whose fingers move no inertia
+//    (D = 0 without it) has finite accelerations.
 //  - forward_dynamics_cholesky: crba + nonlinear_effects + the sparse LTDL solve
 //    (cholesky.hpp); it leaves M and its factor in data for reuse (operational-space
 //    quantities need M^-1 J' anyway).

@@ -32,7 +32,7 @@ const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q) {
       const Vector3 sl(s[0], s[1], s[2]), sa(s[3], s[4], s[5]);
       const Vector3 Fl = Ic.m * sl - Ic.h.cross(sa);
       const Vector3 Fa = Ic.I * sa + Ic.h.cross(sl);
-      data.M(k, k) = sl.dot(Fl) + sa.dot(Fa);
+      data.M(k, k) = sl.dot(Fl) + sa.dot(Fa) + model.armature[k];  // the rotor spins with dof k alone
       int first = begin[k];
       if (ff && i > 1 && begin[k + 1] - first >= 6 && anc_all[first] == 0) {
         const Vector3 fl = oM1.R.transpose() * Fl;

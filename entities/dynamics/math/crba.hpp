@@ -8,7 +8,8 @@
 //   oI_i   = oMi I_i                                  (body inertia in world)
 //   oIc_i  = oI_i + sum over children c of oIc_c      (backward pass)
 //   F_k    = oIc_k oS_k,     M_jk = M_kj = oS_j' F_k  for every dof j supporting k
-// Entries between dofs of different branches are zero and never written.
+// Entries between dofs of different branches are zero and never written. The armature
+// (rotor inertia, model.hpp) adds to the diagonal: M_kk += armature_k.
 #pragma once
 
 #include "dynamics/math/data.hpp"
@@ -17,7 +18,7 @@
 
 namespace sotvsa::dynamics {
 
-// M(q) into data.M (both triangles). Also writes data.liMi, data.oMi, data.J (world motion
+// M(q) + diag(model.armature) into data.M (both triangles). Also writes data.liMi, data.oMi, data.J (world motion
 // subspaces), data.oYcrb (composite inertias, world). Returns data.M.
 const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q);
 

@@ -6,6 +6,7 @@ double kinetic_energy(const Model& model, Data& data, const ConstVec& q, const C
   forward_kinematics(model, data, q, v);
   double T = 0.0;
   for (int i = 1; i < model.nbodies(); ++i) T += model.bodies[i].inertia.kinetic_energy(data.v[i]);
+  T += 0.5 * (model.armature.array() * v.array().square()).sum();  // the rotors
   return data.kinetic_energy = T;
 }
 

@@ -1,5 +1,6 @@
-// Kinetic and potential energy of the moving bodies.
-//   T = 1/2 sum_i v_i' I_i v_i  (= 1/2 v' M(q) v),   U = - sum_i m_i g . c_i
+// Kinetic and potential energy of the moving bodies and the rotors.
+//   T = 1/2 sum_i v_i' I_i v_i + 1/2 sum_k armature_k v_k^2  (= 1/2 v' M(q) v, crba's M),
+//   U = - sum_i m_i g . c_i
 // (U is zero when every CoM is at the world origin's height for g along -z.)
 #pragma once
 

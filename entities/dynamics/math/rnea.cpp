@@ -55,6 +55,7 @@ const Eigen::VectorXd& rnea(const Model& model, Data& data, const ConstVec& q,
                             const ConstVec& v, const ConstVec& a) {
   forward_pass<true>(model, data, q, v, a.data());
   backward_pass(model, data, data.tau);
+  data.tau.array() += model.armature.array() * a.array();  // the rotors' own inertia
   return data.tau;
 }
 

@@ -9,8 +9,9 @@
 //     f_i = I_i a_i + v_i x* (I_i v_i)                      (net force on body i)
 //   backward, leaves to root:
 //     tau_i = S_i' f_i,      f_p += pXi* f_i                (f_i becomes the joint force)
-// nonlinear_effects is the same with qdd = 0; generalized_gravity with v = qdd = 0, which
-// skips the velocity products.
+// The armature (rotor inertia, model.hpp) adds armature_k qdd_k to tau_k, so that tau =
+// M qdd + b with crba's M. nonlinear_effects is the same with qdd = 0 (no armature term);
+// generalized_gravity with v = qdd = 0, which skips the velocity products.
 #pragma once
 
 #include "dynamics/math/data.hpp"
@@ -19,7 +20,7 @@
 
 namespace sotvsa::dynamics {
 
-// tau = M(q) a + b(q, v). Writes data.liMi, data.v, data.a_gf, data.f, data.tau; returns
+// tau = M(q) a + b(q, v) (M with the armature). Writes data.liMi, data.v, data.a_gf, data.f, data.tau; returns
 // data.tau. (data.oMi is not updated.)
 const Eigen::VectorXd& rnea(const Model& model, Data& data, const ConstVec& q,
                             const ConstVec& v, const ConstVec& a);
