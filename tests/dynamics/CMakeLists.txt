@@ -7,3 +7,16 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_dynamics.cpp)
   sotvsa_add_benchmark(bench_dynamics SOURCES bench_dynamics.cpp LIBS sotvsa_dynamics_math)
 endif()
+# The RobotDynamics entity's model options (inertia policy, armature, joint indices),
+# in C++ and from the shell.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_dynamics_entity.cpp AND TARGET sotvsa_plugin_dynamics)
+  sotvsa_add_test(test_dynamics_entity SOURCES test_dynamics_entity.cpp LIBS sotvsa_kernel sotvsa_dynamics_math)
+  if(TARGET test_dynamics_entity)
+    add_dependencies(test_dynamics_entity sotvsa_plugin_dynamics)
+  endif()
+endif()
+if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_dynamics)
+  add_test(NAME dynamics.Lua.ModelOptionsFromTheShell COMMAND $<TARGET_FILE:sotvsa> tests/dynamics/dynamics_from_lua.lua
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(dynamics.Lua.ModelOptionsFromTheShell PROPERTIES LABELS dynamics TIMEOUT 60)
+endif()

@@ -10,6 +10,14 @@
 //
 // Two Data workspaces: one for the frame kinematics pass, one for the algorithms that run
 // their own passes, so the lazy order in which signals are read never mixes them.
+//
+// Loading (urdf.hpp): inertias that violate the triangle inequality load with one warning
+// (printed, and kept for `warnings()`); `strict_inertia = true` refuses them. Bodies are
+// numbered depth first, sibling subtrees in file order: `joints()` lists the joints in v
+// order, `idx_q(name)` and `idx_v(name)` give their 0-based slices. `armature` (nv values,
+// v order; or `set_armature(joint, value)`) is the rotor inertia each dof adds to M, b's
+// companions and the energy (model.hpp); a file has none, so a reload starts from zero but
+// keeps the value of every joint of the same name.
 #include "dynamics_entities.hpp"
 
 #include "dynamics/math/center_of_mass.hpp"
@@ -27,6 +35,7 @@
 #include "sotvsa/kernel/entity.hpp"
 #include "sotvsa/kernel/graph.hpp"
 
+#include <cstdio>
 #include <memory>
 
 namespace sotvsa::dynamics {
@@ -44,8 +53,58 @@ public:
                   {}, [this] {
                     if (!urdf_.empty()) load(urdf_);  // the same robot with the other root
                   });
+    add_parameter("strict_inertia", strict_inertia_,
+                  "refuse URDF inertias that violate the triangle inequality (default: load them with a warning)", {},
+                  [this] {
+                    if (!urdf_.empty()) load(urdf_);  // the same file under the other policy
+                  });
     add_parameter("urdf", urdf_, "URDF file to load (setting it loads the model; a bad file keeps the old one)",
                   [this](const std::string& path) { load(path); });
+    add_parameter(
+        "armature", armature_,
+        "rotor inertia of each dof (nv values, v order; >= 0), added to M's diagonal, RNEA and the kinetic energy",
+        [this](const VectorXd& value) {
+          Model& m = model_for_edit();
+          try {
+            m.set_armature(value);  // checked: a refused value leaves the model's as it was
+          } catch (const std::exception& e) {
+            throw Error(e.what(), this->name() + ".armature",
+                        "give " + std::to_string(m.nv) + " values >= 0, in v order (see " + this->name() + ":joints())");
+          }
+        });
+    add_command("set_armature", "set the rotor inertia of one joint's dofs (>= 0)",
+                {{"joint", ValueType::String, "a joint name (see joints())"}, {"value", ValueType::Double, "kg m^2 (kg if prismatic)"}},
+                [this](const std::vector<Value>& a) -> std::optional<Value> {
+                  const std::string& joint = std::get<std::string>(a[0]);
+                  try {
+                    model_for_edit().set_armature(joint, std::get<double>(a[1]));
+                  } catch (const std::exception& e) {
+                    throw Error(e.what(), this->name() + ":set_armature", "see " + this->name() + ":joints() for the names");
+                  }
+                  armature_ = model_->armature;
+                  touch_parameters();
+                  return std::nullopt;
+                });
+    add_command("joints", "names of the moving joints in v order (the free flyer is root_joint)", {},
+                [this](const std::vector<Value>&) -> std::optional<Value> {
+                  std::string all;
+                  for (const auto& j : model().joint_indices()) all += (all.empty() ? "" : " ") + j.name;
+                  return Value(all);
+                });
+    add_command("idx_q", "index (0-based) of a joint's first coordinate in q", {{"joint", ValueType::String, "a joint name"}},
+                [this](const std::vector<Value>& a) -> std::optional<Value> {
+                  return Value(static_cast<std::int64_t>(joint(std::get<std::string>(a[0]), "idx_q").idx_q));
+                });
+    add_command("idx_v", "index (0-based) of a joint's first velocity in v (and in tau, M's rows)",
+                {{"joint", ValueType::String, "a joint name"}}, [this](const std::vector<Value>& a) -> std::optional<Value> {
+                  return Value(static_cast<std::int64_t>(joint(std::get<std::string>(a[0]), "idx_v").idx_v));
+                });
+    add_command("warnings", "the warnings of the last model load, one per line (\"\" if none)", {},
+                [this](const std::vector<Value>&) -> std::optional<Value> {
+                  std::string all;
+                  for (const auto& w : model().load_warnings) all += (all.empty() ? "" : "\n") + w;
+                  return Value(all);
+                });
     add_command("add_frame", "add <frame>_placement, <frame>_J and <frame>_dJv signals for a frame of the model",
                 {{"frame", ValueType::String, "a URDF link or frame name"}},
                 [this](const std::vector<Value>& a) -> std::optional<Value> {
@@ -87,23 +146,47 @@ private:
     if (!model_) throw Error("no robot model loaded", name(), "set " + name() + ".urdf = \"path/to/robot.urdf\" first");
     return *model_;
   }
+  Model& model_for_edit() {
+    model();
+    return *model_;
+  }
   Data& dyn() {
     model();
     return *data_;
   }
+  JointIndex joint(const std::string& joint_name, const char* command) const {
+    try {
+      return model().joint_index(joint_name);
+    } catch (const std::out_of_range& e) {
+      throw Error(e.what(), name() + ":" + command, "see " + name() + ":joints() for the names");
+    }
+  }
 
   void load(const std::string& path) {
     Model m = [&] {
+      UrdfOptions options;
+      options.root = free_flyer_ ? RootJoint::free_flyer : RootJoint::fixed;
+      options.strict_inertia = strict_inertia_;
+      options.warn = [this](const std::string& w) { std::fprintf(stderr, "warning: %s.urdf: %s\n", name().c_str(), w.c_str()); };
       try {
-        return load_urdf(path, free_flyer_ ? RootJoint::free_flyer : RootJoint::fixed);
+        return load_urdf(path, options);
       } catch (const std::exception& e) {
         throw Error(e.what(), name() + ".urdf", "check the file; the previous model (if any) is kept");
       }
     }();
+    // A file has no armature: keep the one of each joint of the same name (a reload, or
+    // the same robot with the other root).
+    if (model_)
+      for (const JointIndex& j : m.joint_indices())
+        if (model_->has_joint(j.name)) {
+          const JointIndex old = model_->joint_index(j.name);
+          if (old.nv == j.nv) m.armature.segment(j.idx_v, j.nv) = model_->armature.segment(old.idx_v, old.nv);
+        }
     if (model_ && (m.nq != model_->nq || m.nv != model_->nv) && !frame_outputs_.empty())
       throw Error("the new model has other sizes than the one the frame signals were made for", name() + ".urdf",
                   "create a new RobotDynamics entity for another robot");
     model_ = std::make_unique<Model>(std::move(m));
+    armature_ = model_->armature;
     data_ = std::make_unique<Data>(*model_);
     kin_ = std::make_unique<Data>(*model_);
     zero_v_ = VectorXd::Zero(model_->nv);
@@ -175,6 +258,8 @@ private:
 
   std::string urdf_;
   bool free_flyer_ = true;
+  bool strict_inertia_ = false;
+  VectorXd armature_;  // mirrors model_->armature
   std::unique_ptr<Model> model_;
   std::unique_ptr<Data> data_, kin_;
   VectorXd zero_v_;  // nv zeros, for algorithms whose result does not depend on v
