@@ -21,10 +21,15 @@
 //   jacobian_center_of_mass(model, data, q);     // data.com, data.Jcom
 //   centroidal_momentum_matrix(model, data, q, v);   // data.Ag, data.hg
 //
+// Numbering, the loader's policy for odd inertias and the armature are summarised in
+// entities/dynamics/README.md.
+//
 // Where things are (one algorithm per file, its equations in the header):
 //   spatial.hpp         Motion, Force, Transform, Inertia: the spatial algebra
-//   model.hpp, data.hpp conventions (frames, free-flyer q and v), the two structures
-//   urdf.hpp            load_urdf, load_urdf_string, load_urdf_posture; what is checked
+//   model.hpp, data.hpp conventions (frames, free-flyer q and v, joint index map,
+//                       armature), the two structures
+//   urdf.hpp            load_urdf, load_urdf_string (UrdfOptions), load_urdf_posture;
+//                       what is checked, kept, warned about
 //   configuration.hpp   integrate, difference, neutral, random_configuration, clamp
 //   kinematics.hpp      forward_kinematics, frame placements, velocities, accelerations
 //   jacobian.hpp        compute_joint_jacobians, frame_jacobian, frame_jacobian_drift
