@@ -2,9 +2,9 @@
 // M(q) + diag(armature). Checked on closed forms (a pendulum with a rotor, the two-link arm,
 // a palm with massless fingers) and, on both robots with and without armature, against
 // references that do not come from the code under test: finite differences of the kinetic
-// energy summed body by body (M v = dT/dv), the power balance dT/dt = v . (tau - g) along
-// the motion ABA gives, a dense solve of M qdd = tau - nle, and energy conservation along
-// an RK4 run.
+// energy summed body by body (M v = dT/dv), Lagrange's equations of the energies for
+// RNEA, the power balance dT/dt = v . (tau - g) along the motion ABA gives, a dense solve
+// of M qdd = tau - nle, and energy conservation along an RK4 run.
 #include <cmath>
 #include <string>
 
@@ -349,6 +349,50 @@ TEST_P(ArmatureOn, EnergyIsConservedInFreeMotionWithoutGravity) {
   }
   std::printf("    relative energy drift with armature (dt 1 ms, 0.2 s): %.2e\n", worst);
   EXPECT_LT(worst, 1e-8);
+}
+
+// Lagrange's equations from the energies alone, on the fixed-base robots (q a vector
+// space): tau = d/dt (dT/dv) - dT/dq + dU/dq, every derivative by central differences of
+// kinetic_energy and potential_energy (dT/dv exactly, T being quadratic in v; d/dt along
+// q(t) = q + t v + t^2/2 a, v(t) = v + t a). RNEA must agree, with the rotors and
+// without: an independent derivation of the inverse dynamics.
+TEST_P(ArmatureOn, RneaSatisfiesLagrangesEquationsOfTheEnergies) {
+  UrdfOptions fixed;
+  fixed.root = RootJoint::fixed;
+  fixed.warn = [](const std::string&) {};
+  Model with = load_urdf(robot_path(GetParam()), fixed), without = with;
+  with.set_armature(model->armature.tail(with.nv));
+  const int n = with.nv;
+  Eigen::VectorXd qq(n), vv = Eigen::VectorXd::Random(n), aa = Eigen::VectorXd::Random(n) * 2.0;
+  random_configuration(with, rng, qq);
+  Eigen::VectorXd lagrange_with;
+  for (const Model* m : {&with, &without}) {
+    Data d(*m);
+    const double dv = 1e-2, h = 1e-4;
+    auto T = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& y) { return kinetic_energy(*m, d, x, y); };
+    auto momentum = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& y, int k) {  // dT/dv_k
+      Eigen::VectorXd yp = y, ym = y;
+      yp[k] += dv;
+      ym[k] -= dv;
+      return (T(x, yp) - T(x, ym)) / (2 * dv);
+    };
+    Eigen::VectorXd lagrange(n);
+    const Eigen::VectorXd qf = qq + h * vv + 0.5 * h * h * aa, qb = qq - h * vv + 0.5 * h * h * aa;
+    for (int k = 0; k < n; ++k) {
+      const double dpdt = (momentum(qf, vv + h * aa, k) - momentum(qb, vv - h * aa, k)) / (2 * h);
+      Eigen::VectorXd qp = qq, qm = qq;
+      qp[k] += h;
+      qm[k] -= h;
+      const double dTdq = (T(qp, vv) - T(qm, vv)) / (2 * h);
+      const double dUdq = (potential_energy(*m, d, qp) - potential_energy(*m, d, qm)) / (2 * h);
+      lagrange[k] = dpdt - dTdq + dUdq;
+    }
+    const Eigen::VectorXd tau = rnea(*m, d, qq, vv, aa);
+    std::printf("    Lagrange vs RNEA (%s armature): %.1e relative\n", m == &with ? "with" : "without", rel(lagrange, tau));
+    EXPECT_LT(rel(lagrange, tau), 1e-7) << (m == &with ? "with" : "without") << " armature";
+    if (m == &with) lagrange_with = lagrange;
+    else EXPECT_GT(rel(lagrange_with, tau), 1e3 * 1e-7) << "the rotors' torques are visible";
+  }
 }
 
 // An armature on the free flyer's dofs (meaningless for a robot, but the algorithms take
