@@ -1,6 +1,7 @@
 -- The RobotDynamics model options from the shell, as a user would: the joint name ->
 -- index map built from joints(), idx_q and idx_v; the armature by joint name and as a
--- table reaching M; the load's warnings. Run by ctest from the source root.
+-- table reaching M; the load's warnings and strict_inertia. Run by ctest from the source
+-- root.
 load_plugin("dynamics")
 local robot = new("RobotDynamics", "robot", {urdf = "scripts/models/hrp2_vsa.urdf"})
 local nv = robot:nv()
@@ -29,4 +30,24 @@ robot.armature = rotors
 assert(math.abs(robot.M(2)[k][k] - before - 0.1) < 1e-12, "the table sets every dof")
 assert(not pcall(function() robot.armature = {1, 2, 3} end), "a wrong size is refused")
 assert(robot.armature[k] == 0.1, "and the armature kept")
-print("dynamics from Lua: index map, armature and warnings as documented")
+
+-- A talos/romeo-like file (two links short of the triangle inequality, by 2.5 % and 80 %):
+-- loaded with one warning naming both; refused with strict_inertia.
+local path = os.tmpname()
+local f = assert(io.open(path, "w"))
+f:write([[<robot name="r">
+  <link name="torso"><inertial><mass value="10"/><inertia ixx="0.3" ixy="0" ixz="0" iyy="0.3" iyz="0" izz="0.3"/></inertial></link>
+  <link name="gripper_motor"><inertial><mass value="0.2"/><inertia ixx="0.014" ixy="0" ixz="0" iyy="0.025" iyz="0" izz="0.04"/></inertial></link>
+  <link name="shoulder"><inertial><mass value="1.5"/><inertia ixx="0.004" ixy="0" ixz="0" iyy="0.006" iyz="0" izz="0.05"/></inertial></link>
+  <joint name="grip" type="continuous"><parent link="torso"/><child link="gripper_motor"/><axis xyz="0 0 1"/></joint>
+  <joint name="shoulder_pitch" type="continuous"><parent link="torso"/><child link="shoulder"/><axis xyz="0 0 1"/></joint>
+</robot>]])
+f:close()
+local lenient = new("RobotDynamics", "lenient", {urdf = path})
+local w = lenient:warnings()
+assert(not w:find("\n") and w:find("'gripper_motor'", 1, true) and w:find("'shoulder'", 1, true), "one warning naming both: " .. w)
+local ok, err = pcall(new, "RobotDynamics", "strict", {strict_inertia = true, urdf = path})
+os.remove(path)
+assert(not ok and tostring(err):find("'gripper_motor'", 1, true) and tostring(err):find("'shoulder'", 1, true),
+       "strict_inertia refuses the file naming both links: " .. tostring(err))
+print("dynamics from Lua: index map, armature, warnings and strict_inertia as documented")
