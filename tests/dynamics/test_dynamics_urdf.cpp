@@ -2,12 +2,15 @@
 // error each kind of bad file gets.
 #include <pthread.h>
 
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <urdf_parser/urdf_parser.h>
 
 #include "dynamics/math/aba.hpp"
 #include "dynamics/math/configuration.hpp"
@@ -431,6 +434,33 @@ TEST(UrdfModel, SiblingSubtreesAreNumberedInFileOrderOrByJointName) {
   EXPECT_EQ(named.joint_index("alpha").idx_v, 0);
   EXPECT_EQ(named.joint_index("zeta2").idx_q, 2);
   EXPECT_EQ(named.bodies[named.joint_index("zeta2").body].parent, named.joint_index("zeta").body);
+}
+
+// SiblingOrder::joint_name is the order of urdfdom's parsed tree, which Pinocchio's URDF
+// parser walks (child_joints, filled from a map keyed by joint name): a depth-first walk
+// of that tree, movable joints only, gives the same joint list, on both robots.
+TEST(UrdfModel, JointNameOrderIsTheOrderOfUrdfdomsTree) {
+  for (const std::string& path : {humanoid_path(), icub_path()}) {
+    std::ifstream in(path);
+    std::stringstream buf;
+    buf << in.rdbuf();
+    const urdf::ModelInterfaceSharedPtr u = urdf::parseURDF(buf.str());
+    ASSERT_TRUE(u) << path;
+    std::vector<std::string> walked;
+    std::vector<urdf::LinkConstSharedPtr> stack{u->getRoot()};
+    while (!stack.empty()) {
+      const urdf::LinkConstSharedPtr link = stack.back();
+      stack.pop_back();
+      if (link->parent_joint && link->parent_joint->type != urdf::Joint::FIXED) walked.push_back(link->parent_joint->name);
+      for (auto j = link->child_joints.rbegin(); j != link->child_joints.rend(); ++j) stack.push_back(u->getLink((*j)->child_link_name));
+    }
+    UrdfOptions by_name;
+    by_name.root = RootJoint::fixed;
+    by_name.sibling_order = SiblingOrder::joint_name;
+    by_name.warn = [](const std::string&) {};
+    EXPECT_EQ(load_urdf(path, by_name).joint_names(), walked) << path;
+    EXPECT_EQ(walked.size(), path == icub_path() ? 32u : 30u);
+  }
 }
 
 // The name -> index map exchanges data between the two numberings: on the HRP-2 model
