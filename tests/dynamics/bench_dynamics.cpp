@@ -1,5 +1,5 @@
 // Timings of each algorithm on the project's humanoid and on iCub (free flyer, nq 39,
-// nv 38; skipped when ../shared is absent). Each iteration uses the next of 256
+// nv 38; tests/dynamics/models/icub.urdf). Each iteration uses the next of 256
 // precomputed random states, as Pinocchio's timings do, so branch predictors and caches see
 // varied inputs. Compare with the Pinocchio 3.7 figures of issue 4 (iCub, -O3
 // -march=native): FK 1.46 us, RNEA 4.54, NLE 4.54, CRBA 2.75, all joint Jacobians 1.73,
