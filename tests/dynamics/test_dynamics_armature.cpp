@@ -98,6 +98,50 @@ TEST(PendulumWithRotor, KineticEnergyCountsTheSpinningRotor) {
   EXPECT_NEAR(potential_energy(m, d, q), -kM * kG * kL * std::cos(q[0]), 1e-13);
 }
 
+// The same rotor given in the file, in Drake's <transmission> extension: a rotor of
+// 7e-4 kg m^2 behind a 10:1 gear reflects 7e-4 * 10^2 = 0.07 to the pivot.
+std::string with_transmission(const std::string& joint, const std::string& inertia, const std::string& ratio) {
+  std::string xml = kPendulum;
+  xml.insert(xml.rfind("</robot>"), "<transmission name=\"t\"><type>transmission_interface/SimpleTransmission</type><joint name=\"" +
+                                        joint + "\"/><actuator name=\"m\"><drake:rotor_inertia value=\"" + inertia +
+                                        "\"/><drake:gear_ratio value=\"" + ratio + "\"/></actuator></transmission>");
+  return xml;
+}
+
+TEST(PendulumWithRotor, ADrakeTransmissionInTheFileGivesTheReflectedRotorInertia) {
+  const Model m = load_urdf_string(with_transmission("pivot", "7e-4", "10"), RootJoint::fixed);
+  EXPECT_NEAR(m.armature[0], kIr, 1e-15);
+  Data d(m);
+  Eigen::VectorXd q(1), v(1), tau(1);
+  q << 1.1;
+  v << -2.0;
+  tau << 0.4;
+  EXPECT_NEAR(aba(m, d, q, v, tau)[0], (tau[0] - kM * kG * kL * std::sin(q[0])) / (kIc + kM * kL * kL + kIr), 1e-13);
+  // A ROS control transmission (no rotor inertia) changes nothing.
+  std::string ros = kPendulum;
+  ros.insert(ros.rfind("</robot>"), "<transmission name=\"r\"><joint name=\"pivot\"/><actuator name=\"m\">"
+                                    "<mechanicalReduction>50</mechanicalReduction></actuator></transmission>");
+  EXPECT_EQ(load_urdf_string(ros, RootJoint::fixed).armature[0], 0.0);
+}
+
+TEST(PendulumWithRotor, ABadTransmissionIsRefusedByName) {
+  auto error = [](const std::string& xml) {
+    try {
+      load_urdf_string(xml, RootJoint::fixed, "<t>");
+    } catch (const UrdfError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error(with_transmission("elbow", "1e-4", "10")).find("drives joint 'elbow'"), std::string::npos);
+  EXPECT_NE(error(with_transmission("pivot", "-1e-4", "10")).find("<drake:rotor_inertia value=\"-1e-4\">"),
+            std::string::npos);
+  std::string twice = with_transmission("pivot", "1e-4", "10");
+  twice.insert(twice.rfind("</robot>"), twice.substr(twice.find("<transmission"), twice.find("</transmission>") + 15 -
+                                                                                     twice.find("<transmission")));
+  EXPECT_NE(error(twice).find("two transmissions"), std::string::npos) << error(twice);
+}
+
 // The planar elbow arm of test_dynamics_hand_computed (Spong, sec. 7.4) with rotors of
 // 0.3 and 0.1 kg m^2: M = M_links + diag(r1, r2); forward dynamics M^-1 (tau - b - g)
 // in closed form.

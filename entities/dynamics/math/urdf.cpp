@@ -61,7 +61,48 @@ struct Structure {
   std::vector<XmlJoint> joints;
   std::string root;
   std::map<std::string, std::vector<int>> children;  // link -> joint indices, sibling order
+  // Rotor inertias from <transmission> elements (Drake's extension), joint -> armature.
+  std::vector<std::pair<std::string, double>> rotors;
 };
+
+// A finite number >= 0 in <element value="...">, or `fallback` if the element is absent.
+double nonnegative_value(const TiXmlElement* parent, const char* element, double fallback, const std::string& where,
+                         const std::string& source) {
+  const TiXmlElement* e = parent->FirstChildElement(element);
+  if (!e) return fallback;
+  const char* text = e->Attribute("value");
+  char* end = nullptr;
+  const double v = text ? std::strtod(text, &end) : 0.0;
+  if (!text || end == text || !std::isfinite(v) || v < 0.0)
+    fail(source, where + ": <" + element + " value=\"" + (text ? text : "") + "\"> is not a finite number >= 0");
+  return v;
+}
+
+// <transmission><joint name="j"/><actuator><drake:rotor_inertia value="Ir"/>
+// <drake:gear_ratio value="n"/></actuator></transmission> gives joint j the armature
+// Ir n^2 (Drake's reflected inertia; n defaults to 1). Transmissions without a rotor
+// inertia (ROS control's) are ignored.
+void read_rotors(const TiXmlElement& robot, Structure& s, const std::string& source) {
+  std::set<std::string> movable;
+  for (const XmlJoint& j : s.joints)
+    if (j.type == "revolute" || j.type == "continuous" || j.type == "prismatic") movable.insert(j.name);
+  std::set<std::string> driven;
+  for (const TiXmlElement* t = robot.FirstChildElement("transmission"); t; t = t->NextSiblingElement("transmission")) {
+    const char* tn = t->Attribute("name");
+    const std::string where = "transmission " + quoted(tn ? tn : "");
+    const TiXmlElement* actuator = t->FirstChildElement("actuator");
+    if (!actuator || !actuator->FirstChildElement("drake:rotor_inertia")) continue;
+    const TiXmlElement* joint = t->FirstChildElement("joint");
+    const char* jn = joint ? joint->Attribute("name") : nullptr;
+    if (!jn) fail(source, where + " has a rotor inertia but no <joint name=...>");
+    if (!movable.count(jn))
+      fail(source, where + " drives joint " + quoted(jn) + ", which is not a revolute, continuous or prismatic joint of the file");
+    if (!driven.insert(jn).second) fail(source, "joint " + quoted(jn) + " has the rotor inertias of two transmissions");
+    const double inertia = nonnegative_value(actuator, "drake:rotor_inertia", 0.0, where, source);
+    const double ratio = nonnegative_value(actuator, "drake:gear_ratio", 1.0, where, source);
+    s.rotors.emplace_back(jn, inertia * ratio * ratio);
+  }
+}
 
 // urdfdom turns a mass or inertia it cannot parse ("nan", "inf", "1e400") into no
 // inertia at all, silently; so the numbers of <inertial> are read here first.
@@ -151,6 +192,7 @@ Structure read_structure(const std::string& xml, const std::string& source, Sibl
     fail(source, "has " + std::to_string(roots.size()) + " root links (" + names +
                      "): a URDF must be one tree");
   }
+  read_rotors(*robot, s, source);
   s.root = roots.front();
   if (order == SiblingOrder::joint_name)
     for (auto& [link, joints] : s.children)
@@ -379,6 +421,7 @@ Model load_urdf_string(const std::string& xml, const UrdfOptions& options, const
   Model m;
   m.name = u->getName();
   Builder(s, *u, source, m).build(options.root);
+  for (const auto& [joint, armature] : s.rotors) m.set_armature(joint, armature);
   if (!m.nonphysical_inertias.empty()) {
     const std::string what = describe_nonphysical(m.nonphysical_inertias);
     if (options.strict_inertia)

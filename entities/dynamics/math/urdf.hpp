@@ -37,8 +37,14 @@
 // Continuous joints are revolute joints with q the angle (nq = 1) and no position limits.
 // For a fixed root, the root link and the links fixed to it are merged into the world
 // (body 0): they do not move, so their inertia does not count in the model's mass.
-// URDF has no rotor inertia: every joint loads with armature 0 (set it with
-// Model::set_armature, see model.hpp).
+// Rotor inertia (armature, model.hpp): plain URDF has none, so joints load with armature 0
+// unless a <transmission> gives one in Drake's extension,
+//   <transmission name="t"><joint name="elbow"/><actuator name="m">
+//     <drake:rotor_inertia value="1e-4"/><drake:gear_ratio value="100"/></actuator></transmission>
+// which sets the joint's armature to rotor_inertia * gear_ratio^2 (the ratio defaults to 1;
+// checked: a known movable joint, one such transmission per joint, values >= 0).
+// Transmissions without drake:rotor_inertia (ROS control's) are ignored. After the load,
+// Model::set_armature changes it.
 #pragma once
 
 #include <functional>
