@@ -251,6 +251,27 @@ TEST(UrdfModel, APlaceholderInertiaIsKeptAsTheFileGivesIt) {
   EXPECT_LT((rnea(m, d, q, v, ddq) - tau).cwiseAbs().maxCoeff(), 1e-15);
 }
 
+// A placeholder whose inertia is not even positive semi-definite (1e-6 kg, izz = -1e-6)
+// would make M indefinite: it is set to zero, named in the warning and in
+// dropped_inertias; strict_inertia refuses it. (1 kg with that inertia is an error:
+// InertiaNotPositiveSemiDefiniteNamesTheLink.)
+TEST(UrdfModel, ANonPsdPlaceholderIsDroppedWithAWarningAndRefusedWhenStrict) {
+  const std::string xml = robot(inertial_link("root", "1", "0.1", "0.1", "0.1") + inertial_link("dummy", "1e-6", "1e-6", "1e-6", "-1e-6") +
+                                joint("j", "root", "dummy", "revolute"));
+  std::vector<std::string> warnings;
+  UrdfOptions options;
+  options.root = RootJoint::fixed;
+  options.warn = [&](const std::string& w) { warnings.push_back(w); };
+  const Model m = load_urdf_string(xml, options, "<dummy>");
+  EXPECT_EQ(m.dropped_inertias, std::vector<std::string>{"dummy"});
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("'dummy'"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("set to zero"), std::string::npos) << warnings[0];
+  EXPECT_EQ(m.total_mass, 0.0);
+  options.strict_inertia = true;
+  EXPECT_THROW(load_urdf_string(xml, options, "<dummy>"), UrdfError);
+}
+
 TEST(UrdfModel, PointMassWithZeroRotationalInertiaIsAccepted) {
   const Model m = load_urdf_string(robot(link("root") + inertial_link("bob", "1.3", "0", "0", "0") +
                                          joint("j", "root", "bob", "revolute")));

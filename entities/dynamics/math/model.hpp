@@ -128,8 +128,9 @@ public:
   // the order the loader met them), and the warnings of the load (urdf.hpp).
   std::vector<NonPhysicalInertia> nonphysical_inertias;
   std::vector<std::string> load_warnings;
-  // No longer filled: the loader keeps every inertia as the file gives it (urdf.hpp). Kept
-  // so that code reading it still compiles; it is always empty.
+  // Links of negligible mass (< 1e-4 kg) whose rotational inertia is not positive
+  // semi-definite: their inertia is set to zero, and the load's warning names them
+  // (urdf.hpp). Every other inertia is kept as the file gives it.
   std::vector<std::string> dropped_inertias;
 
   int nbodies() const { return static_cast<int>(bodies.size()); }

@@ -22,6 +22,7 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kInertiaRelTol = 1e-6;
+constexpr double kPlaceholderMass = 1e-4;  // kg: below it, a non-PSD inertia is dropped
 
 // Collects urdfdom's console_bridge messages instead of printing them, so that its
 // complaints end up in our exception text.
@@ -224,9 +225,10 @@ Transform to_transform(const urdf::Pose& pose) {
 
 // The link's inertia in its own frame, checked (zero for a link without <inertial>). A
 // link whose principal moments violate the triangle inequality is kept as given and noted
-// in `nonphysical` (the caller warns or refuses, once for the file).
+// in `nonphysical`; one of negligible mass whose inertia is not positive semi-definite is
+// set to zero and noted in `dropped` (the caller warns or refuses, once for the file).
 Inertia link_inertia(const urdf::Link& link, const std::string& source,
-                     std::vector<NonPhysicalInertia>& nonphysical) {
+                     std::vector<NonPhysicalInertia>& nonphysical, std::vector<std::string>& dropped) {
   if (!link.inertial) return Inertia::zero();
   const urdf::Inertial& in = *link.inertial;
   const std::string where = "link " + quoted(link.name);
@@ -243,6 +245,10 @@ Inertia link_inertia(const urdf::Link& link, const std::string& source,
   const Vector3 pm = eig.eigenvalues();  // ascending
   const double tol = kInertiaRelTol * std::max(Ii.trace(), 0.0) + 1e-15;
   if (pm[0] < -tol) {
+    if (in.mass < kPlaceholderMass) {
+      dropped.push_back(link.name);
+      return Inertia::zero();
+    }
     std::ostringstream os;
     os << where << " has a rotational inertia that is not positive semi-definite (principal moments "
        << pm[0] << ", " << pm[1] << ", " << pm[2] << " kg m^2): the mass matrix would be indefinite";
@@ -324,7 +330,7 @@ private:
   void visit_link(const std::string& link_name, int body, const Transform& bMl, bool is_body_link) {
     const auto link = u_.getLink(link_name);
     if (!is_body_link) m_.frames.push_back(Frame{link_name, body, bMl});
-    const Inertia I = link_inertia(*link, source_, m_.nonphysical_inertias);
+    const Inertia I = link_inertia(*link, source_, m_.nonphysical_inertias, m_.dropped_inertias);
     if (body != 0) m_.bodies[body].inertia += I.transformed(bMl);
     const auto it = s_.children.find(link_name);
     if (it == s_.children.end()) return;
@@ -430,6 +436,17 @@ Model load_urdf_string(const std::string& xml, const UrdfOptions& options, const
     m.load_warnings.push_back("URDF " + source + ": " + what +
                               "; loaded as given (the dynamics only need a positive semi-definite inertia; "
                               "strict_inertia refuses such files)");
+  }
+  if (!m.dropped_inertias.empty()) {
+    std::string names;
+    for (const std::string& l : m.dropped_inertias) names += (names.empty() ? "" : ", ") + quoted(l);
+    const std::string what = std::to_string(m.dropped_inertias.size()) +
+                             (m.dropped_inertias.size() == 1 ? " link" : " links") +
+                             " of negligible mass (< 1e-4 kg) with a rotational inertia that is not positive "
+                             "semi-definite: " + names;
+    if (options.strict_inertia) fail(source, what + "; refused because strict_inertia is set");
+    m.load_warnings.push_back("URDF " + source + ": " + what +
+                              "; their inertias are set to zero (kept, they would make the mass matrix indefinite)");
   }
   for (const std::string& w : m.load_warnings) {
     if (options.warn) options.warn(w);

@@ -22,7 +22,10 @@
 //    a zero joint axis;
 //  - inertias (each message names the link): a non-finite or negative mass, a rotational
 //    inertia that is not positive semi-definite (relative tolerance 1e-6 of the trace).
-//    These would make M indefinite: no algorithm is well-defined on them.
+//    These would make M indefinite: no algorithm is well-defined on them. (Exception: a
+//    link of negligible mass, < 1e-4 kg, with a non-PSD inertia is a broken placeholder:
+//    its inertia is set to zero, recorded in Model::dropped_inertias and named in a
+//    warning; strict_inertia refuses it.)
 // Inertias are otherwise kept exactly as the file gives them (as Pinocchio and urdfdom do):
 //  - principal moments that violate the triangle inequality (I1 + I2 < I3 beyond the same
 //    tolerance; no rigid body has them, but every algorithm only needs a positive
