@@ -147,6 +147,31 @@ TEST(RobotDynamicsEntity, AReloadKeepsTheArmatureOfEachJointByName) {
   EXPECT_EQ(a.sum(), 0.3);
 }
 
+// A file's rotor inertias (Drake's transmission extension) load with it; a reload takes
+// the new file's, except where the armature was set here, which is kept.
+TEST(RobotDynamicsEntity, AReloadTakesTheFilesArmatureUnlessItWasSetHere) {
+  const std::string dir = ::testing::TempDir();
+  const std::string pendulum = R"(<robot name="p"><link name="base"/>
+  <link name="bob"><inertial><mass value="2"/><origin xyz="0 0 -0.5"/><inertia ixx="0.03" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="pivot" type="continuous"><parent link="base"/><child link="bob"/><axis xyz="0 1 0"/></joint>)";
+  const std::string geared = dir + "/dynamics_entity_geared.urdf", plain = dir + "/dynamics_entity_plain.urdf";
+  std::ofstream(geared) << pendulum
+                        << R"(<transmission name="t"><joint name="pivot"/><actuator name="m"><drake:rotor_inertia value="7e-4"/>
+    <drake:gear_ratio value="10"/></actuator></transmission></robot>)";
+  std::ofstream(plain) << pendulum << "</robot>";
+  Robot r;
+  r.e->set_parameter("free_flyer", Value(false));
+  auto armature = [&] { return std::get<VectorXd>(r.e->get_parameter("armature"))[0]; };
+  r.e->set_parameter("urdf", Value(geared));
+  EXPECT_NEAR(armature(), 0.07, 1e-15);
+  r.e->set_parameter("urdf", Value(plain));
+  EXPECT_EQ(armature(), 0.0) << "the plain file has no rotor, and none was set here";
+  r.e->call("set_armature", {Value(std::string("pivot")), Value(0.3)});
+  r.e->set_parameter("urdf", Value(geared));
+  EXPECT_EQ(armature(), 0.3) << "set here, kept over the file's";
+  EXPECT_NEAR(r.read<MatrixXd>("M", 0)(0, 0), 0.03 + 2 * 0.25 + 0.3, 1e-14);
+}
+
 TEST(RobotDynamicsEntity, JointNamesMapToTheirQAndVIndices) {
   Robot r;
   r.e->set_parameter("urdf", Value(kHrp2));

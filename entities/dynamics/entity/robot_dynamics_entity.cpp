@@ -15,9 +15,10 @@
 // (printed, and kept for `warnings()`); `strict_inertia = true` refuses them. Bodies are
 // numbered depth first, sibling subtrees in file order: `joints()` lists the joints in v
 // order, `idx_q(name)` and `idx_v(name)` give their 0-based slices. `armature` (nv values,
-// v order; or `set_armature(joint, value)`) is the rotor inertia each dof adds to M, b's
-// companions and the energy (model.hpp); a file has none, so a reload starts from zero but
-// keeps the value of every joint of the same name.
+// v order; or `set_armature(joint, value)`) is the rotor inertia each dof adds to M, tau
+// and the kinetic energy (model.hpp; b and g do not change); a reload takes the file's
+// (Drake's transmission extension, else zero) and then keeps the value of every joint of
+// the same name that was set here.
 #include "dynamics_entities.hpp"
 
 #include "dynamics/math/center_of_mass.hpp"
@@ -174,19 +175,24 @@ private:
         throw Error(e.what(), name() + ".urdf", "check the file; the previous model (if any) is kept");
       }
     }();
-    // A file has no armature: keep the one of each joint of the same name (a reload, or
-    // the same robot with the other root).
+    // The armature set here (where it differs from what the previous file gave) is kept for
+    // each joint of the same name (a reload, or the same robot with the other root); other
+    // joints take the new file's.
+    const VectorXd file_armature = m.armature;
     if (model_)
       for (const JointIndex& j : m.joint_indices())
         if (model_->has_joint(j.name)) {
           const JointIndex old = model_->joint_index(j.name);
-          if (old.nv == j.nv) m.armature.segment(j.idx_v, j.nv) = model_->armature.segment(old.idx_v, old.nv);
+          const auto set_here = model_->armature.segment(old.idx_v, old.nv);
+          if (old.nv == j.nv && set_here != file_armature_.segment(old.idx_v, old.nv))
+            m.armature.segment(j.idx_v, j.nv) = set_here;
         }
     if (model_ && (m.nq != model_->nq || m.nv != model_->nv) && !frame_outputs_.empty())
       throw Error("the new model has other sizes than the one the frame signals were made for", name() + ".urdf",
                   "create a new RobotDynamics entity for another robot");
     model_ = std::make_unique<Model>(std::move(m));
     armature_ = model_->armature;
+    file_armature_ = file_armature;
     data_ = std::make_unique<Data>(*model_);
     kin_ = std::make_unique<Data>(*model_);
     zero_v_ = VectorXd::Zero(model_->nv);
@@ -259,7 +265,8 @@ private:
   std::string urdf_;
   bool free_flyer_ = true;
   bool strict_inertia_ = false;
-  VectorXd armature_;  // mirrors model_->armature
+  VectorXd armature_;       // mirrors model_->armature
+  VectorXd file_armature_;  // what the loaded file gave (Drake's transmissions, else 0)
   std::unique_ptr<Model> model_;
   std::unique_ptr<Data> data_, kin_;
   VectorXd zero_v_;  // nv zeros, for algorithms whose result does not depend on v
