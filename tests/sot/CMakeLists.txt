@@ -23,6 +23,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_sot_entity.cpp AND TARGET sotvsa_plug
     add_dependencies(test_sot_entity sotvsa_plugin_sot sotvsa_plugin_dynamics sotvsa_plugin_std)
   endif()
 endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_hqp.cpp)
+  sotvsa_add_test(test_hqp SOURCES test_hqp.cpp LIBS sotvsa_sot_math sotvsa_test_support)
+endif()
 sotvsa_add_benchmark(bench_sot SOURCES bench_sot.cpp LIBS sotvsa_sot_math sotvsa_dynamics_math)
 
 # The same stage assembled from Lua through the real shell and the real plugins.

@@ -1,0 +1,597 @@
+#include "sot/math/hierarchical_qp.hpp"
+
+#include <Eigen/Householder>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace sotvsa::sot {
+
+const char* to_string(HqpStatus s) {
+  switch (s) {
+    case HqpStatus::optimal: return "optimal";
+    case HqpStatus::infeasible: return "infeasible hard level";
+    case HqpStatus::iteration_limit: return "iteration limit";
+    case HqpStatus::invalid_input: return "invalid input";
+  }
+  return "?";
+}
+
+HqpProblem::HqpProblem(int n, const std::vector<int>& level_rows) : n_(n) {
+  if (n < 1) throw std::invalid_argument("HqpProblem: n (unknowns) must be >= 1, got " + std::to_string(n));
+  if (level_rows.empty()) throw std::invalid_argument("HqpProblem: at least one level is needed");
+  const double inf = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < level_rows.size(); ++k) {
+    const int m = level_rows[k];
+    if (m < 1)
+      throw std::invalid_argument("HqpProblem: level " + std::to_string(k) + " must have >= 1 row, got " +
+                                  std::to_string(m));
+    HqpLevel level;
+    level.A.setZero(m, n);
+    level.lower.setConstant(m, -inf);
+    level.upper.setConstant(m, inf);
+    levels_.push_back(std::move(level));
+    total_rows_ += m;
+  }
+}
+
+HqpWorkspace::HqpWorkspace(const HqpProblem& problem, HqpSettings s)
+    : settings(s), n_(problem.variables()), rows_(problem.total_rows()) {
+  int m_max = 1;
+  offset_.push_back(0);
+  for (int k = 0; k < problem.levels(); ++k) {
+    m_max = std::max(m_max, problem.rows(k));
+    for (int i = 0; i < problem.rows(k); ++i) level_of_.push_back(k);
+    offset_.push_back(offset_.back() + problem.rows(k));
+  }
+  const auto rows = static_cast<std::size_t>(rows_);
+  x.setZero(n_);
+  x_last_good.setZero(n_);
+  violation.setZero(problem.levels());
+  active_set.assign(rows, HqpRowState::free);
+  role_.assign(rows, Role::pending);
+  state_.assign(rows, HqpRowState::free);
+  in_hard_.assign(rows, 0);
+  mask_.assign(rows, 0);
+  prev_mask_.assign(rows, 0);
+  side_.assign(rows, HqpRowState::free);
+  prev_side_.assign(rows, HqpRowState::free);
+  own_.assign(rows, HqpRowState::free);
+  prev_own_.assign(rows, HqpRowState::free);
+  scratch_.assign(rows, 0);
+  scratch_side_.assign(rows, HqpRowState::free);
+  lo_.setZero(rows_);
+  up_.setZero(rows_);
+  row_norm_.setZero(rows_);
+  value_.setZero(rows_);
+  slope_.setZero(rows_);
+  hard_.assign(static_cast<std::size_t>(n_), 0);
+  hard_side_.assign(static_cast<std::size_t>(n_), HqpRowState::free);
+  QR_.setZero(n_, n_);
+  hc_.setZero(n_);
+  obj_.assign(static_cast<std::size_t>(m_max), 0);
+  M_.setZero(m_max, n_);
+  T_.setZero(n_, m_max);
+  K_.setZero(m_max, m_max);
+  target_.setZero(m_max);
+  r_.setZero(m_max);
+  hc2_.setZero(m_max);
+  hc3_.setZero(m_max);
+  colnorm_.setZero(m_max);
+  s_.setZero(m_max);
+  perm_.assign(static_cast<std::size_t>(m_max), 0);
+  p_.setZero(n_);
+  g_.setZero(n_);
+  nu_.setZero(n_);
+  v_.setZero(n_);
+  work_.setZero(std::max(n_, m_max));
+}
+
+int HqpWorkspace::active_rows() const {
+  return static_cast<int>(std::count_if(active_set.begin(), active_set.end(),
+                                        [](HqpRowState s) { return s != HqpRowState::free; }));
+}
+
+void HqpWorkspace::reset() {
+  std::fill(active_set.begin(), active_set.end(), HqpRowState::free);
+  x.setZero();
+  have_previous_ = false;
+}
+
+// The solver: one object per solve over the workspace's buffers (no state of its own).
+struct HqpSolver {
+  using Role = HqpWorkspace::Role;
+  const HqpProblem& P;
+  HqpWorkspace& W;
+  const int n;
+  const double feas, dual;
+  int level = 0;          // the level being solved
+  int n_obj = 0;          // objective rows of this level
+  double rank_thr = 0.0;  // absolute pivot threshold of this level
+
+  bool warm = false;
+
+  HqpSolver(const HqpProblem& p, HqpWorkspace& w)
+      : P(p), W(w), n(p.variables()), feas(w.settings.feasibility_tolerance), dual(w.settings.dual_tolerance) {}
+
+  auto row(int r) const {
+    const int k = W.level_of_[static_cast<std::size_t>(r)];
+    return P.level(k).A.row(r - W.offset_[static_cast<std::size_t>(k)]);
+  }
+  double raw_lower(int r) const {
+    const int k = W.level_of_[static_cast<std::size_t>(r)];
+    return P.level(k).lower(r - W.offset_[static_cast<std::size_t>(k)]);
+  }
+  double raw_upper(int r) const {
+    const int k = W.level_of_[static_cast<std::size_t>(r)];
+    return P.level(k).upper(r - W.offset_[static_cast<std::size_t>(k)]);
+  }
+  std::int8_t& in_hard(int r) { return W.in_hard_[static_cast<std::size_t>(r)]; }
+  Role& role(int r) { return W.role_[static_cast<std::size_t>(r)]; }
+  HqpRowState& state(int r) { return W.state_[static_cast<std::size_t>(r)]; }
+
+  // --- the hard working set: Householder QR of the transposed rows, column by column ---
+
+  // Reflects column j of QR_ by the reflectors 0..j-1 and makes reflector j from it.
+  // Returns false (nothing stored) if the row is dependent on the columns before it.
+  bool factor_column(int j, int r) {
+    auto col = W.QR_.col(j);
+    col = row(r).transpose();
+    for (int i = 0; i < j; ++i)
+      col.tail(n - i).applyHouseholderOnTheLeft(W.QR_.col(i).tail(n - i - 1), W.hc_(i), W.work_.data());
+    if (!(col.tail(n - j).norm() > W.settings.rank_threshold * std::max(W.row_norm_(r), 1e-300))) return false;
+    double tau = 0, beta = 0;
+    col.tail(n - j).makeHouseholderInPlace(tau, beta);
+    W.QR_(j, j) = beta;
+    W.hc_(j) = tau;
+    return true;
+  }
+  bool append_hard(int r, HqpRowState side) {
+    if (W.n_hard_ >= n || !factor_column(W.n_hard_, r)) return false;
+    W.hard_[static_cast<std::size_t>(W.n_hard_)] = r;
+    W.hard_side_[static_cast<std::size_t>(W.n_hard_)] = side;
+    ++W.n_hard_;
+    in_hard(r) = 1;
+    state(r) = side;
+    return true;
+  }
+  // Removes working-set entry j and refactors the columns after it (those before are
+  // unchanged: reflector i depends only on columns 0..i).
+  void remove_hard(int j) {
+    const int r = W.hard_[static_cast<std::size_t>(j)];
+    in_hard(r) = 0;
+    state(r) = HqpRowState::free;
+    int out = j;
+    for (int i = j + 1; i < W.n_hard_; ++i) {
+      const int ri = W.hard_[static_cast<std::size_t>(i)];
+      if (factor_column(out, ri)) {
+        W.hard_[static_cast<std::size_t>(out)] = ri;
+        W.hard_side_[static_cast<std::size_t>(out)] = W.hard_side_[static_cast<std::size_t>(i)];
+        ++out;
+      } else {  // numerically dependent once the other row left: leave the working set
+        in_hard(ri) = 0;
+        state(ri) = HqpRowState::free;
+      }
+    }
+    W.n_hard_ = out;
+  }
+
+  // --- values ---
+  void update_values(int last_level) {
+    const int end = W.offset_[static_cast<std::size_t>(last_level) + 1];
+    for (int r = 0; r < end; ++r) W.value_(r) = row(r).dot(W.x);
+  }
+  double bound_of(int r, HqpRowState side) const { return side == HqpRowState::upper ? W.up_(r) : W.lo_(r); }
+
+  // --- one level ---
+  void set_objective_rows() {
+    n_obj = 0;
+    const int begin = W.offset_[static_cast<std::size_t>(level)], end = W.offset_[static_cast<std::size_t>(level) + 1];
+    for (int r = begin; r < end; ++r)
+      if (state(r) != HqpRowState::free) {
+        W.obj_[static_cast<std::size_t>(n_obj)] = r;
+        W.target_(n_obj) = bound_of(r, state(r));
+        ++n_obj;
+      }
+  }
+
+  // The minimum-norm step p of the working-set least squares, in the null space of the
+  // hard rows: min |M p - r|, C p = 0, M = objective rows, r = targets - M x.
+  void compute_step() {
+    W.p_.setZero();
+    const int nh = W.n_hard_, nz = n - nh, m = n_obj;
+    if (m == 0 || nz == 0) return;
+    auto M = W.M_.topRows(m);
+    for (int a = 0; a < m; ++a) {
+      const int r = W.obj_[static_cast<std::size_t>(a)];
+      M.row(a) = row(r);
+      W.r_(a) = W.target_(a) - W.value_(r);
+    }
+    for (int i = 0; i < nh; ++i)  // M Q = M H_0 H_1 ... H_{nh-1}
+      M.rightCols(n - i).applyHouseholderOnTheRight(W.QR_.col(i).tail(n - i - 1), W.hc_(i), W.work_.data());
+    // Column-pivoted Householder QR of (M Q2)^T (nz x m): (M Q2)^T P = Q' [R'; 0].
+    auto T = W.T_.topLeftCorner(nz, m);
+    T = M.rightCols(nz).transpose();
+    for (int a = 0; a < m; ++a) W.perm_[static_cast<std::size_t>(a)] = a;
+    int rho = 0;
+    const int kmax = std::min(nz, m);
+    for (int k = 0; k < kmax; ++k) {
+      int best = k;
+      double best_norm = -1;
+      for (int c = k; c < m; ++c) {
+        const double nc = T.col(c).tail(nz - k).squaredNorm();
+        if (nc > best_norm) {
+          best_norm = nc;
+          best = c;
+        }
+      }
+      if (!(std::sqrt(best_norm) > rank_thr)) break;
+      if (best != k) {
+        T.col(k).swap(T.col(best));
+        std::swap(W.perm_[static_cast<std::size_t>(k)], W.perm_[static_cast<std::size_t>(best)]);
+      }
+      double tau = 0, beta = 0;
+      T.col(k).tail(nz - k).makeHouseholderInPlace(tau, beta);
+      T(k, k) = beta;
+      W.hc2_(k) = tau;
+      if (k + 1 < m)
+        T.block(k, k + 1, nz - k, m - k - 1)
+            .applyHouseholderOnTheLeft(T.col(k).tail(nz - k - 1), tau, W.work_.data());
+      rho = k + 1;
+    }
+    if (rho == 0) return;
+    // (P' r) and the least squares [R11 R12]^T y1 = P' r.
+    auto s = W.s_.head(m);
+    for (int a = 0; a < m; ++a) s(a) = W.r_(W.perm_[static_cast<std::size_t>(a)]);
+    auto y1 = W.v_.head(rho);
+    if (rho == m) {
+      y1 = s;
+      T.topLeftCorner(rho, rho).triangularView<Eigen::Upper>().transpose().solveInPlace(y1);
+    } else {
+      auto K = W.K_.topLeftCorner(m, rho);
+      K.setZero();
+      for (int i = 0; i < rho; ++i)
+        for (int c = i; c < m; ++c) K(c, i) = T(i, c);
+      for (int i = 0; i < rho; ++i) {
+        double tau = 0, beta = 0;
+        K.col(i).tail(m - i).makeHouseholderInPlace(tau, beta);
+        K(i, i) = beta;
+        W.hc3_(i) = tau;
+        if (i + 1 < rho)
+          K.block(i, i + 1, m - i, rho - i - 1).applyHouseholderOnTheLeft(K.col(i).tail(m - i - 1), tau, W.work_.data());
+        s.tail(m - i).applyHouseholderOnTheLeft(K.col(i).tail(m - i - 1), tau, W.work_.data());
+      }
+      y1 = s.head(rho);
+      K.topLeftCorner(rho, rho).triangularView<Eigen::Upper>().solveInPlace(y1);
+    }
+    // w = Q' [y1; 0] (nz), then p = Q [0; w].
+    Eigen::VectorXd& p = W.p_;
+    p.tail(nz).head(rho) = y1;
+    p.tail(nz).tail(nz - rho).setZero();
+    auto w = p.tail(nz);
+    for (int k = rho - 1; k >= 0; --k)
+      w.tail(nz - k).applyHouseholderOnTheLeft(T.col(k).tail(nz - k - 1), W.hc2_(k), W.work_.data());
+    for (int i = nh - 1; i >= 0; --i)
+      p.tail(n - i).applyHouseholderOnTheLeft(W.QR_.col(i).tail(n - i - 1), W.hc_(i), W.work_.data());
+  }
+
+  // The longest step along p (<= 1) that keeps every bound row and every free row of this
+  // level inside its bounds; the row that blocks it (-1: none).
+  double ratio_test(int& block, HqpRowState& side) {
+    block = -1;
+    double alpha = 1.0;
+    const double pnorm = W.p_.norm();
+    const int end = W.offset_[static_cast<std::size_t>(level) + 1];
+    for (int r = 0; r < end; ++r) {
+      const bool candidate = (role(r) == Role::bound && !in_hard(r)) ||
+                             (role(r) == Role::pending && state(r) == HqpRowState::free);
+      if (!candidate) continue;
+      const double d = row(r).dot(W.p_);
+      if (!(std::abs(d) > 1e-13 * W.row_norm_(r) * pnorm)) continue;
+      double a;
+      HqpRowState s;
+      if (d > 0) {
+        if (!std::isfinite(W.up_(r))) continue;
+        a = (W.up_(r) - W.value_(r)) / d;
+        s = HqpRowState::upper;
+      } else {
+        if (!std::isfinite(W.lo_(r))) continue;
+        a = (W.lo_(r) - W.value_(r)) / d;
+        s = HqpRowState::lower;
+      }
+      a = std::max(a, 0.0);
+      if (a < alpha) {
+        alpha = a;
+        block = r;
+        side = s;
+      }
+    }
+    return alpha;
+  }
+
+  // At a working-set optimum: the row whose multiplier has the wrong sign the most
+  // (-1: none, the level is solved). hard = true for a hard working-set entry (index j).
+  int worst_multiplier(bool& hard) {
+    const int nh = W.n_hard_;
+    W.g_.setZero();
+    double scale = 1.0;
+    for (int a = 0; a < n_obj; ++a) {
+      const int r = W.obj_[static_cast<std::size_t>(a)];
+      const double w = W.value_(r) - W.target_(a);
+      W.g_ += w * row(r).transpose();
+      scale += std::abs(w) * W.row_norm_(r);
+    }
+    const double thr = dual * scale;
+    double worst = thr;
+    int which = -1;
+    for (int a = 0; a < n_obj; ++a) {  // objective rows: the slack's sign (-w is the multiplier)
+      const int r = W.obj_[static_cast<std::size_t>(a)];
+      if (raw_lower(r) == raw_upper(r)) continue;  // an equality stays
+      const double w = W.value_(r) - W.target_(a);
+      const double v = (state(r) == HqpRowState::lower ? w : -w) * W.row_norm_(r);
+      if (v > worst) {
+        worst = v;
+        which = a;
+        hard = false;
+      }
+    }
+    if (nh > W.n_frozen_) {  // g = C' nu: Q' g = [R nu; 0]
+      Eigen::VectorXd& v = W.v_;
+      v = W.g_;
+      for (int i = 0; i < nh; ++i)
+        v.tail(n - i).applyHouseholderOnTheLeft(W.QR_.col(i).tail(n - i - 1), W.hc_(i), W.work_.data());
+      W.QR_.topLeftCorner(nh, nh).triangularView<Eigen::Upper>().solveInPlace(v.head(nh));
+      for (int j = W.n_frozen_; j < nh; ++j) {
+        const int r = W.hard_[static_cast<std::size_t>(j)];
+        const double nu = v(j) * W.row_norm_(r);
+        const double bad = W.hard_side_[static_cast<std::size_t>(j)] == HqpRowState::lower ? -nu : nu;
+        if (bad > worst) {
+          worst = bad;
+          which = j;
+          hard = true;
+        }
+      }
+    }
+    return which;
+  }
+
+  void drop_objective_row(int a) {
+    const int r = W.obj_[static_cast<std::size_t>(a)];
+    if (state(r) == HqpRowState::lower && W.value_(r) > W.up_(r) + feas) {
+      state(r) = HqpRowState::upper;
+      W.target_(a) = W.up_(r);
+      return;
+    }
+    if (state(r) == HqpRowState::upper && W.value_(r) < W.lo_(r) - feas) {
+      state(r) = HqpRowState::lower;
+      W.target_(a) = W.lo_(r);
+      return;
+    }
+    state(r) = HqpRowState::free;
+    --n_obj;
+    W.obj_[static_cast<std::size_t>(a)] = W.obj_[static_cast<std::size_t>(n_obj)];
+    W.target_(a) = W.target_(n_obj);
+  }
+
+  // Level start: its rows' objective states (violated rows in, others from the warm
+  // start), and the bound rows of the previous solve's active set that are tight now.
+  void start_level() {
+    const HqpLevel& L = P.level(level);
+    rank_thr = W.settings.rank_threshold * std::max(L.A.norm(), 1e-300);
+    if (warm && level > 0 && level < 64) {
+      // The bounds of the working set are those that ended this level in the previous
+      // solve, where they are tight now (any tight, independent subset is a valid
+      // working set at a feasible point; the rest will block a step if they must).
+      for (int j = W.n_frozen_; j < W.n_hard_; ++j) {
+        const int r = W.hard_[static_cast<std::size_t>(j)];
+        in_hard(r) = 0;
+        state(r) = HqpRowState::free;
+      }
+      W.n_hard_ = W.n_frozen_;
+      const std::uint64_t bit = std::uint64_t{1} << level;
+      for (int r = 0; r < W.offset_[static_cast<std::size_t>(level)]; ++r) {
+        if (role(r) != Role::bound || !(W.prev_mask_[static_cast<std::size_t>(r)] & bit)) continue;
+        const HqpRowState s = W.prev_side_[static_cast<std::size_t>(r)];
+        if (s != HqpRowState::free && std::abs(W.value_(r) - bound_of(r, s)) <= feas) append_hard(r, s);
+      }
+    }
+    const int begin = W.offset_[static_cast<std::size_t>(level)], end = W.offset_[static_cast<std::size_t>(level) + 1];
+    for (int r = begin; r < end; ++r) {
+      const double val = W.value_(r), lo = W.lo_(r), up = W.up_(r);
+      const HqpRowState warm = W.prev_own_[static_cast<std::size_t>(r)];
+      if (lo == up || val < lo - feas)
+        state(r) = HqpRowState::lower;
+      else if (val > up + feas)
+        state(r) = HqpRowState::upper;
+      else if (warm == HqpRowState::lower && std::isfinite(lo))
+        state(r) = HqpRowState::lower;
+      else if (warm == HqpRowState::upper && std::isfinite(up))
+        state(r) = HqpRowState::upper;
+      else
+        state(r) = HqpRowState::free;
+    }
+    set_objective_rows();
+  }
+
+  // Level end: its slack, then its rows frozen (nonzero slack, equalities: their value is
+  // kept) or turned into bounds for the levels below (zero slack).
+  void finish_level() {
+    const int begin = W.offset_[static_cast<std::size_t>(level)], end = W.offset_[static_cast<std::size_t>(level) + 1];
+    double sum = 0;
+    int n_new = 0;
+    const int nh = W.n_hard_;
+    // the bound rows in the working set, to re-append after the new frozen rows
+    int n_bounds = 0;
+    for (int j = W.n_frozen_; j < nh; ++j) {
+      W.scratch_[static_cast<std::size_t>(n_bounds)] = W.hard_[static_cast<std::size_t>(j)];
+      W.scratch_side_[static_cast<std::size_t>(n_bounds)] = W.hard_side_[static_cast<std::size_t>(j)];
+      in_hard(W.hard_[static_cast<std::size_t>(j)]) = 0;
+      ++n_bounds;
+    }
+    W.n_hard_ = W.n_frozen_;
+    for (int r = begin; r < end; ++r) {
+      const double val = W.value_(r), lo = W.lo_(r), up = W.up_(r);
+      const double w = val < lo ? val - lo : (val > up ? val - up : 0.0);
+      sum += w * w;
+      W.own_[static_cast<std::size_t>(r)] = state(r);
+      if (lo == up || std::abs(w) > feas) {
+        role(r) = Role::frozen;
+        state(r) = val < lo ? HqpRowState::lower : (val > up ? HqpRowState::upper : HqpRowState::lower);
+        W.lo_(r) = W.up_(r) = val;
+        if (append_hard(r, state(r))) ++n_new;
+      } else {
+        role(r) = Role::bound;
+        W.lo_(r) = std::min(lo, val);
+        W.up_(r) = std::max(up, val);
+        if (state(r) != HqpRowState::free && std::abs(val - bound_of(r, state(r))) <= feas) {
+          W.scratch_[static_cast<std::size_t>(n_bounds)] = r;
+          W.scratch_side_[static_cast<std::size_t>(n_bounds)] = state(r);
+          ++n_bounds;
+        }
+        state(r) = HqpRowState::free;
+      }
+    }
+    W.n_frozen_ = W.n_hard_;
+    for (int b = 0; b < n_bounds; ++b) {
+      const int r = W.scratch_[static_cast<std::size_t>(b)];
+      if (!append_hard(r, W.scratch_side_[static_cast<std::size_t>(b)])) state(r) = HqpRowState::free;
+    }
+    W.violation(level) = std::sqrt(sum);
+  }
+
+  // The working set's bounds at the end of a level (before the next one starts).
+  void record_level_end() {
+    if (level >= 64) return;
+    const std::uint64_t bit = std::uint64_t{1} << level;
+    for (int j = W.n_frozen_; j < W.n_hard_; ++j) {
+      const auto r = static_cast<std::size_t>(W.hard_[static_cast<std::size_t>(j)]);
+      W.mask_[r] |= bit;
+      W.side_[r] = W.hard_side_[static_cast<std::size_t>(j)];
+    }
+  }
+
+  HqpStatus solve() {
+    W.iterations = 0;
+    W.failed_level = -1;
+    const double inf = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < P.levels(); ++k) {
+      const HqpLevel& L = P.level(k);
+      bool ok = L.A.allFinite();
+      for (int i = 0; ok && i < L.lower.size(); ++i)
+        ok = !std::isnan(L.lower(i)) && !std::isnan(L.upper(i)) && L.lower(i) <= L.upper(i) && L.lower(i) < inf &&
+             L.upper(i) > -inf;
+      if (!ok) {
+        W.failed_level = k;
+        W.status = HqpStatus::invalid_input;
+        W.x = W.x_last_good;
+        return W.status;
+      }
+    }
+    warm = W.settings.warm_start && W.have_previous_ && W.x.allFinite();
+    if (!warm) W.x.setZero();
+    for (int r = 0; r < W.rows_; ++r) {
+      const auto ru = static_cast<std::size_t>(r);
+      if (!warm) {
+        W.prev_mask_[ru] = 0;
+        W.prev_own_[ru] = HqpRowState::free;
+      }
+      W.mask_[ru] = 0;
+      role(r) = Role::pending;
+      in_hard(r) = 0;
+      state(r) = HqpRowState::free;
+      W.lo_(r) = raw_lower(r);
+      W.up_(r) = raw_upper(r);
+      W.row_norm_(r) = row(r).norm();
+    }
+    W.n_hard_ = W.n_frozen_ = 0;
+    HqpStatus status = HqpStatus::optimal;
+    for (level = 0; level < P.levels(); ++level) {
+      update_values(level);
+      start_level();
+      for (;;) {
+        if (W.iterations >= W.settings.max_iterations) {
+          status = HqpStatus::iteration_limit;
+          W.failed_level = level;
+          break;
+        }
+        ++W.iterations;
+        compute_step();
+        int block = -1;
+        HqpRowState side = HqpRowState::free;
+        // a step below rounding (the working set is already optimal) is no step: taking
+        // it would let rows that sit on their bounds block it for nothing
+        const bool moves = W.p_.norm() > 1e-12 * (1.0 + W.x.norm());
+        const double alpha = moves ? ratio_test(block, side) : 1.0;
+        if (moves) {
+          W.x += alpha * W.p_;
+          update_values(level);
+        }
+        if (block >= 0) {  // a bound or a free row of this level stops the step
+          if (role(block) == Role::bound) {
+            append_hard(block, side);
+          } else {
+            state(block) = side;
+            W.obj_[static_cast<std::size_t>(n_obj)] = block;
+            W.target_(n_obj) = bound_of(block, side);
+            ++n_obj;
+          }
+          continue;
+        }
+        bool hard = false;
+        const int which = worst_multiplier(hard);
+        if (which < 0) break;
+        if (hard)
+          remove_hard(which);
+        else
+          drop_objective_row(which);
+      }
+      if (status == HqpStatus::iteration_limit) break;
+      record_level_end();
+      finish_level();
+      if (P.level(level).hard && W.violation(level) > 0 && status == HqpStatus::optimal) {
+        // nonzero only if some |w_i| > feas (smaller slacks are rounding, not violation)
+        const int begin = W.offset_[static_cast<std::size_t>(level)], end = W.offset_[static_cast<std::size_t>(level) + 1];
+        bool violated = false;
+        for (int r = begin; r < end; ++r) {
+          const double val = W.value_(r), lo = raw_lower(r), up = raw_upper(r);
+          violated = violated || val < lo - feas || val > up + feas;
+        }
+        if (violated) {
+          status = HqpStatus::infeasible;
+          W.failed_level = level;
+        }
+      }
+    }
+    // Violations of every level at x and the active set (also after a cap).
+    update_values(P.levels() - 1);
+    for (int k = 0; k < P.levels(); ++k) {
+      double sum = 0;
+      for (int r = W.offset_[static_cast<std::size_t>(k)]; r < W.offset_[static_cast<std::size_t>(k) + 1]; ++r) {
+        const double val = W.value_(r), lo = raw_lower(r), up = raw_upper(r);
+        const double w = val < lo ? val - lo : (val > up ? val - up : 0.0);
+        sum += w * w;
+      }
+      W.violation(k) = std::sqrt(sum);
+    }
+    for (int r = 0; r < W.rows_; ++r) W.active_set[static_cast<std::size_t>(r)] = state(r);
+    if (status != HqpStatus::iteration_limit) {
+      std::copy(W.mask_.begin(), W.mask_.end(), W.prev_mask_.begin());
+      std::copy(W.side_.begin(), W.side_.end(), W.prev_side_.begin());
+      std::copy(W.own_.begin(), W.own_.end(), W.prev_own_.begin());
+    }
+    W.have_previous_ = true;
+    W.status = status;
+    if (status == HqpStatus::optimal) W.x_last_good = W.x;
+    return status;
+  }
+};
+
+HqpStatus solve_hqp(const HqpProblem& problem, HqpWorkspace& ws) {
+  HqpSolver solver(problem, ws);
+  return solver.solve();
+}
+
+}  // namespace sotvsa::sot
