@@ -26,7 +26,7 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_hqp.cpp)
   sotvsa_add_test(test_hqp SOURCES test_hqp.cpp LIBS sotvsa_sot_math sotvsa_test_support)
 endif()
-sotvsa_add_benchmark(bench_sot SOURCES bench_sot.cpp LIBS sotvsa_sot_math sotvsa_dynamics_math)
+sotvsa_add_benchmark(bench_sot SOURCES bench_sot.cpp bench_hqp.cpp LIBS sotvsa_sot_math sotvsa_dynamics_math)
 
 # The same stage assembled from Lua through the real shell and the real plugins.
 if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot)

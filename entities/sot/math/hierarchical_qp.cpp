@@ -51,6 +51,7 @@ HqpWorkspace::HqpWorkspace(const HqpProblem& problem, HqpSettings s)
   x.setZero(n_);
   x_last_good.setZero(n_);
   violation.setZero(problem.levels());
+  level_iterations.setZero(problem.levels());
   active_set.assign(rows, HqpRowState::free);
   role_.assign(rows, Role::pending);
   state_.assign(rows, HqpRowState::free);
@@ -93,6 +94,14 @@ HqpWorkspace::HqpWorkspace(const HqpProblem& problem, HqpSettings s)
 int HqpWorkspace::active_rows() const {
   return static_cast<int>(std::count_if(active_set.begin(), active_set.end(),
                                         [](HqpRowState s) { return s != HqpRowState::free; }));
+}
+
+int HqpWorkspace::active_inequalities(const HqpProblem& problem) const {
+  int count = 0;
+  for (int k = 0; k < problem.levels(); ++k)
+    for (int i = 0; i < problem.rows(k); ++i)
+      count += (problem.level(k).lower(i) < problem.level(k).upper(i) && state(k, i) != HqpRowState::free) ? 1 : 0;
+  return count;
 }
 
 void HqpWorkspace::reset() {
@@ -475,6 +484,7 @@ struct HqpSolver {
 
   HqpStatus solve() {
     W.iterations = 0;
+    W.level_iterations.setZero();
     W.failed_level = -1;
     const double inf = std::numeric_limits<double>::infinity();
     for (int k = 0; k < P.levels(); ++k) {
@@ -518,6 +528,7 @@ struct HqpSolver {
           break;
         }
         ++W.iterations;
+        ++W.level_iterations(level);
         compute_step();
         int block = -1;
         HqpRowState side = HqpRowState::free;
@@ -576,7 +587,17 @@ struct HqpSolver {
       }
       W.violation(k) = std::sqrt(sum);
     }
-    for (int r = 0; r < W.rows_; ++r) W.active_set[static_cast<std::size_t>(r)] = state(r);
+    // The active set at x: equalities and violated rows, and the rows held at a bound.
+    for (int r = 0; r < W.rows_; ++r) {
+      const double val = W.value_(r), lo = raw_lower(r), up = raw_upper(r);
+      HqpRowState s = HqpRowState::free;
+      if (lo == up || val <= lo + feas)
+        s = HqpRowState::lower;
+      else if (val >= up - feas)
+        s = HqpRowState::upper;
+      if (role(r) == Role::pending) s = state(r);  // a level the cap stopped before
+      W.active_set[static_cast<std::size_t>(r)] = s;
+    }
     if (status != HqpStatus::iteration_limit) {
       std::copy(W.mask_.begin(), W.mask_.end(), W.prev_mask_.begin());
       std::copy(W.side_.begin(), W.side_.end(), W.prev_side_.begin());

@@ -91,12 +91,14 @@ public:
   HqpStatus status = HqpStatus::optimal;
   int failed_level = -1;  // the first infeasible hard level, or the capped / invalid one
   int iterations = 0;     // active-set steps of the last solve, all levels
+  Eigen::VectorXi level_iterations;  // per level
   Eigen::VectorXd x;      // the solution (least-violating when infeasible)
   Eigen::VectorXd x_last_good;  // x of the last solve that returned optimal
   Eigen::VectorXd violation;    // per level: |w_k|, the norm of the slack at x
   // The active set at x, row by row (level 0's rows first): what the next solve starts from.
   std::vector<HqpRowState> active_set;
   int active_rows() const;  // rows not free (equalities included)
+  int active_inequalities(const HqpProblem& problem) const;  // rows with l < u not free
   int level_offset(int k) const { return offset_[static_cast<std::size_t>(k)]; }
   HqpRowState state(int k, int i) const { return active_set[static_cast<std::size_t>(offset_[static_cast<std::size_t>(k)] + i)]; }
   // Forget the active set and x: the next solve is cold.
