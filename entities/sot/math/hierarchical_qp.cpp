@@ -75,6 +75,7 @@ HqpWorkspace::HqpWorkspace(const HqpProblem& problem, HqpSettings s)
   hc_.setZero(n_);
   obj_.assign(static_cast<std::size_t>(m_max), 0);
   M_.setZero(m_max, n_);
+  AQ_.setZero(m_max, n_);
   T_.setZero(n_, m_max);
   K_.setZero(m_max, m_max);
   target_.setZero(m_max);
@@ -214,12 +215,13 @@ struct HqpSolver {
     const int nh = W.n_hard_, nz = n - nh, m = n_obj;
     if (m == 0 || nz == 0) return;
     auto M = W.M_.topRows(m);
+    const int begin = W.offset_[static_cast<std::size_t>(level)];
     for (int a = 0; a < m; ++a) {
       const int r = W.obj_[static_cast<std::size_t>(a)];
-      M.row(a) = row(r);
+      M.row(a) = W.AQ_.row(r - begin);  // already times the frozen reflectors
       W.r_(a) = W.target_(a) - W.value_(r);
     }
-    for (int i = 0; i < nh; ++i)  // M Q = M H_0 H_1 ... H_{nh-1}
+    for (int i = W.n_frozen_; i < nh; ++i)  // M Q = M H_0 H_1 ... H_{nh-1}
       M.rightCols(n - i).applyHouseholderOnTheRight(W.QR_.col(i).tail(n - i - 1), W.hc_(i), W.work_.data());
     // Column-pivoted Householder QR of (M Q2)^T (nz x m): (M Q2)^T P = Q' [R'; 0].
     auto T = W.T_.topLeftCorner(nz, m);
@@ -390,6 +392,12 @@ struct HqpSolver {
   void start_level() {
     const HqpLevel& L = P.level(level);
     rank_thr = W.settings.rank_threshold * std::max(L.A.norm(), 1e-300);
+    // The level's rows times the frozen rows' reflectors, once: those do not change
+    // within the level (only the bounds' reflectors after them do).
+    auto AQ = W.AQ_.topRows(L.A.rows());
+    AQ = L.A;
+    for (int i = 0; i < W.n_frozen_; ++i)
+      AQ.rightCols(n - i).applyHouseholderOnTheRight(W.QR_.col(i).tail(n - i - 1), W.hc_(i), W.work_.data());
     if (warm && level > 0 && level < 64) {
       // The bounds of the working set are those that ended this level in the previous
       // solve, where they are tight now (any tight, independent subset is a valid
@@ -441,11 +449,16 @@ struct HqpSolver {
       ++n_bounds;
     }
     W.n_hard_ = W.n_frozen_;
+    const bool last = level + 1 == P.levels();  // no level below needs the frozen rows' QR
     for (int r = begin; r < end; ++r) {
       const double val = W.value_(r), lo = W.lo_(r), up = W.up_(r);
       const double w = val < lo ? val - lo : (val > up ? val - up : 0.0);
       sum += w * w;
       W.own_[static_cast<std::size_t>(r)] = state(r);
+      if (last) {
+        role(r) = (lo == up || std::abs(w) > feas) ? Role::frozen : Role::bound;
+        continue;
+      }
       if (lo == up || std::abs(w) > feas) {
         role(r) = Role::frozen;
         state(r) = val < lo ? HqpRowState::lower : (val > up ? HqpRowState::upper : HqpRowState::lower);
@@ -464,7 +477,7 @@ struct HqpSolver {
       }
     }
     W.n_frozen_ = W.n_hard_;
-    for (int b = 0; b < n_bounds; ++b) {
+    for (int b = 0; b < (last ? 0 : n_bounds); ++b) {
       const int r = W.scratch_[static_cast<std::size_t>(b)];
       if (!append_hard(r, W.scratch_side_[static_cast<std::size_t>(b)])) state(r) = HqpRowState::free;
     }

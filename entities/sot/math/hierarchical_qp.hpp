@@ -133,6 +133,7 @@ private:
   Eigen::VectorXd hc_;
   // The objective rows of the current level, their targets, and the projected least squares.
   std::vector<int> obj_;
+  Eigen::MatrixXd AQ_;    // m_max x n: the level's rows times the frozen rows' reflectors
   Eigen::MatrixXd M_;     // m_max x n: objective rows, then times Q
   Eigen::MatrixXd T_;     // n x m_max: (M Q2)^T, then its pivoted QR
   Eigen::MatrixXd K_;     // m_max x m_max: second QR when rank deficient
