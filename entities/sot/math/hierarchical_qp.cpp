@@ -190,9 +190,15 @@ struct HqpSolver {
   }
 
   // --- values ---
+  // A x for the rows of levels 0..last_level, a level at a time (column-major products).
   void update_values(int last_level) {
-    const int end = W.offset_[static_cast<std::size_t>(last_level) + 1];
-    for (int r = 0; r < end; ++r) W.value_(r) = row(r).dot(W.x);
+    for (int k = 0; k <= last_level; ++k)
+      W.value_.segment(W.offset_[static_cast<std::size_t>(k)], P.rows(k)).noalias() = P.level(k).A * W.x;
+  }
+  // A p likewise.
+  void update_slopes(int last_level) {
+    for (int k = 0; k <= last_level; ++k)
+      W.slope_.segment(W.offset_[static_cast<std::size_t>(k)], P.rows(k)).noalias() = P.level(k).A * W.p_;
   }
   double bound_of(int r, HqpRowState side) const { return side == HqpRowState::upper ? W.up_(r) : W.lo_(r); }
 
@@ -296,11 +302,12 @@ struct HqpSolver {
     double alpha = 1.0;
     const double pnorm = W.p_.norm();
     const int end = W.offset_[static_cast<std::size_t>(level) + 1];
+    update_slopes(level);
     for (int r = 0; r < end; ++r) {
       const bool candidate = (role(r) == Role::bound && !in_hard(r)) ||
                              (role(r) == Role::pending && state(r) == HqpRowState::free);
       if (!candidate) continue;
-      const double d = row(r).dot(W.p_);
+      const double d = W.slope_(r);
       if (!(std::abs(d) > 1e-13 * W.row_norm_(r) * pnorm)) continue;
       double a;
       HqpRowState s;
@@ -551,7 +558,7 @@ struct HqpSolver {
         const double alpha = moves ? ratio_test(block, side) : 1.0;
         if (moves) {
           W.x += alpha * W.p_;
-          update_values(level);
+          W.value_.head(W.offset_[static_cast<std::size_t>(level) + 1]) += alpha * W.slope_.head(W.offset_[static_cast<std::size_t>(level) + 1]);
         }
         if (block >= 0) {  // a bound or a free row of this level stops the step
           if (role(block) == Role::bound) {
