@@ -64,6 +64,9 @@ HqpWorkspace::HqpWorkspace(const HqpProblem& problem, HqpSettings s)
   prev_own_.assign(rows, HqpRowState::free);
   scratch_.assign(rows, 0);
   scratch_side_.assign(rows, HqpRowState::free);
+  scratch2_.assign(rows, 0);
+  scratch2_side_.assign(rows, HqpRowState::free);
+  cand_.assign(static_cast<std::size_t>(n_), 0);
   lo_.setZero(rows_);
   up_.setZero(rows_);
   row_norm_.setZero(rows_);
@@ -168,25 +171,73 @@ struct HqpSolver {
     state(r) = side;
     return true;
   }
+  // Appends rows[0..m) (sides[]) at once: the existing reflectors applied to all of them as
+  // one block, then each factored in turn, the dependent ones skipped (a skipped row's
+  // state becomes free unless it is frozen). Returns how many entered.
+  int append_batch(const int* rows, const HqpRowState* sides, int m) {
+    const int j0 = W.n_hard_;
+    const int mm = std::min(m, n - j0);
+    if (mm <= 0) {
+      for (int c = 0; c < m; ++c)
+        if (role(rows[c]) != Role::frozen) state(rows[c]) = HqpRowState::free;
+      return 0;
+    }
+    for (int c = 0; c < mm; ++c) {
+      W.QR_.col(j0 + c) = row(rows[c]).transpose();
+      W.cand_[static_cast<std::size_t>(j0 + c)] = c;
+    }
+    for (int i = 0; i < j0; ++i)
+      W.QR_.block(i, j0, n - i, mm).applyHouseholderOnTheLeft(W.QR_.col(i).tail(n - i - 1), W.hc_(i), W.work_.data());
+    int j = j0, end = j0 + mm;
+    while (j < end) {
+      const int c = W.cand_[static_cast<std::size_t>(j)], r = rows[c];
+      auto col = W.QR_.col(j);
+      if (!(col.tail(n - j).norm() > W.settings.rank_threshold * std::max(W.row_norm_(r), 1e-300))) {
+        if (role(r) != Role::frozen) state(r) = HqpRowState::free;
+        --end;  // the last candidate takes its place
+        if (end > j) {
+          W.QR_.col(j) = W.QR_.col(end);
+          W.cand_[static_cast<std::size_t>(j)] = W.cand_[static_cast<std::size_t>(end)];
+        }
+        continue;
+      }
+      double tau = 0, beta = 0;
+      col.tail(n - j).makeHouseholderInPlace(tau, beta);
+      W.QR_(j, j) = beta;
+      W.hc_(j) = tau;
+      if (j + 1 < end)
+        W.QR_.block(j, j + 1, n - j, end - j - 1).applyHouseholderOnTheLeft(W.QR_.col(j).tail(n - j - 1), tau, W.work_.data());
+      W.hard_[static_cast<std::size_t>(j)] = r;
+      W.hard_side_[static_cast<std::size_t>(j)] = sides[c];
+      in_hard(r) = 1;
+      state(r) = sides[c];
+      ++j;
+    }
+    W.n_hard_ = j;
+    int added = j - j0;
+    for (int c = mm; c < m; ++c) {  // no room left in the block: one at a time
+      if (append_hard(rows[c], sides[c]))
+        ++added;
+      else if (role(rows[c]) != Role::frozen)
+        state(rows[c]) = HqpRowState::free;
+    }
+    return added;
+  }
+
   // Removes working-set entry j and refactors the columns after it (those before are
   // unchanged: reflector i depends only on columns 0..i).
   void remove_hard(int j) {
     const int r = W.hard_[static_cast<std::size_t>(j)];
     in_hard(r) = 0;
     state(r) = HqpRowState::free;
-    int out = j;
-    for (int i = j + 1; i < W.n_hard_; ++i) {
-      const int ri = W.hard_[static_cast<std::size_t>(i)];
-      if (factor_column(out, ri)) {
-        W.hard_[static_cast<std::size_t>(out)] = ri;
-        W.hard_side_[static_cast<std::size_t>(out)] = W.hard_side_[static_cast<std::size_t>(i)];
-        ++out;
-      } else {  // numerically dependent once the other row left: leave the working set
-        in_hard(ri) = 0;
-        state(ri) = HqpRowState::free;
-      }
+    int m = 0;
+    for (int i = j + 1; i < W.n_hard_; ++i, ++m) {
+      W.scratch_[static_cast<std::size_t>(m)] = W.hard_[static_cast<std::size_t>(i)];
+      W.scratch_side_[static_cast<std::size_t>(m)] = W.hard_side_[static_cast<std::size_t>(i)];
+      in_hard(W.hard_[static_cast<std::size_t>(i)]) = 0;
     }
-    W.n_hard_ = out;
+    W.n_hard_ = j;
+    append_batch(W.scratch_.data(), W.scratch_side_.data(), m);
   }
 
   // --- values ---
@@ -416,11 +467,17 @@ struct HqpSolver {
       }
       W.n_hard_ = W.n_frozen_;
       const std::uint64_t bit = std::uint64_t{1} << level;
+      int m = 0;
       for (int r = 0; r < W.offset_[static_cast<std::size_t>(level)]; ++r) {
         if (role(r) != Role::bound || !(W.prev_mask_[static_cast<std::size_t>(r)] & bit)) continue;
         const HqpRowState s = W.prev_side_[static_cast<std::size_t>(r)];
-        if (s != HqpRowState::free && std::abs(W.value_(r) - bound_of(r, s)) <= feas) append_hard(r, s);
+        if (s != HqpRowState::free && std::abs(W.value_(r) - bound_of(r, s)) <= feas) {
+          W.scratch_[static_cast<std::size_t>(m)] = r;
+          W.scratch_side_[static_cast<std::size_t>(m)] = s;
+          ++m;
+        }
       }
+      append_batch(W.scratch_.data(), W.scratch_side_.data(), m);
     }
     const int begin = W.offset_[static_cast<std::size_t>(level)], end = W.offset_[static_cast<std::size_t>(level) + 1];
     for (int r = begin; r < end; ++r) {
@@ -470,7 +527,9 @@ struct HqpSolver {
         role(r) = Role::frozen;
         state(r) = val < lo ? HqpRowState::lower : (val > up ? HqpRowState::upper : HqpRowState::lower);
         W.lo_(r) = W.up_(r) = val;
-        if (append_hard(r, state(r))) ++n_new;
+        W.scratch2_[static_cast<std::size_t>(n_new)] = r;
+        W.scratch2_side_[static_cast<std::size_t>(n_new)] = state(r);
+        ++n_new;
       } else {
         role(r) = Role::bound;
         W.lo_(r) = std::min(lo, val);
@@ -483,10 +542,10 @@ struct HqpSolver {
         state(r) = HqpRowState::free;
       }
     }
-    W.n_frozen_ = W.n_hard_;
-    for (int b = 0; b < (last ? 0 : n_bounds); ++b) {
-      const int r = W.scratch_[static_cast<std::size_t>(b)];
-      if (!append_hard(r, W.scratch_side_[static_cast<std::size_t>(b)])) state(r) = HqpRowState::free;
+    if (!last) {
+      append_batch(W.scratch2_.data(), W.scratch2_side_.data(), n_new);
+      W.n_frozen_ = W.n_hard_;
+      append_batch(W.scratch_.data(), W.scratch_side_.data(), n_bounds);
     }
     W.violation(level) = std::sqrt(sum);
   }

@@ -119,8 +119,8 @@ private:
   // and the previous one's.
   std::vector<std::uint64_t> mask_, prev_mask_;
   std::vector<HqpRowState> side_, prev_side_, own_, prev_own_;
-  std::vector<int> scratch_;
-  std::vector<HqpRowState> scratch_side_;
+  std::vector<int> scratch_, scratch2_, cand_;
+  std::vector<HqpRowState> scratch_side_, scratch2_side_;
   bool have_previous_ = false;
   Eigen::VectorXd lo_, up_;     // bounds of the bound rows (frozen ones: their value)
   Eigen::VectorXd row_norm_, value_, slope_;
