@@ -79,6 +79,10 @@ HqpWorkspace::HqpWorkspace(const HqpProblem& problem, HqpSettings s)
   obj_.assign(static_cast<std::size_t>(m_max), 0);
   M_.setZero(m_max, n_);
   AQ_.setZero(m_max, n_);
+  Zf_.setIdentity(n_, n_);
+  Z2_.setZero(n_, n_);
+  N_.setZero(n_, n_);
+  pz_.setZero(n_);
   T_.setZero(n_, m_max);
   K_.setZero(m_max, m_max);
   target_.setZero(m_max);
@@ -124,11 +128,15 @@ struct HqpSolver {
   int level = 0;          // the level being solved
   int n_obj = 0;          // objective rows of this level
   double rank_thr = 0.0;  // absolute pivot threshold of this level
+  int nr = 0;             // reduced dimension: columns of Z (the freedom the frozen rows leave)
+  bool z_identity = true; // nothing frozen yet: Z = I, no products
 
   bool warm = false;
 
   HqpSolver(const HqpProblem& p, HqpWorkspace& w)
-      : P(p), W(w), n(p.variables()), feas(w.settings.feasibility_tolerance), dual(w.settings.dual_tolerance) {}
+      : P(p), W(w), n(p.variables()), feas(w.settings.feasibility_tolerance), dual(w.settings.dual_tolerance), nr(n) {}
+
+  auto Z() { return W.Zf_.leftCols(nr); }
 
   auto row(int r) const {
     const int k = W.level_of_[static_cast<std::size_t>(r)];
@@ -150,20 +158,25 @@ struct HqpSolver {
 
   // Reflects column j of QR_ by the reflectors 0..j-1 and makes reflector j from it.
   // Returns false (nothing stored) if the row is dependent on the columns before it.
+  // The hard rows are factored in the reduced coordinates: column = Z' a_r (n_r).
+  auto essential(int i) { return W.QR_.col(i).head(nr).tail(nr - i - 1); }
   bool factor_column(int j, int r) {
-    auto col = W.QR_.col(j);
-    col = row(r).transpose();
+    auto col = W.QR_.col(j).head(nr);
+    if (z_identity)
+      col = row(r).transpose();
+    else
+      col.noalias() = Z().transpose() * row(r).transpose();
     for (int i = 0; i < j; ++i)
-      col.tail(n - i).applyHouseholderOnTheLeft(W.QR_.col(i).tail(n - i - 1), W.hc_(i), W.work_.data());
-    if (!(col.tail(n - j).norm() > W.settings.rank_threshold * std::max(W.row_norm_(r), 1e-300))) return false;
+      col.tail(nr - i).applyHouseholderOnTheLeft(essential(i), W.hc_(i), W.work_.data());
+    if (!(col.tail(nr - j).norm() > W.settings.rank_threshold * std::max(W.row_norm_(r), 1e-300))) return false;
     double tau = 0, beta = 0;
-    col.tail(n - j).makeHouseholderInPlace(tau, beta);
+    col.tail(nr - j).makeHouseholderInPlace(tau, beta);
     W.QR_(j, j) = beta;
     W.hc_(j) = tau;
     return true;
   }
   bool append_hard(int r, HqpRowState side) {
-    if (W.n_hard_ >= n || !factor_column(W.n_hard_, r)) return false;
+    if (W.n_hard_ >= nr || !factor_column(W.n_hard_, r)) return false;
     W.hard_[static_cast<std::size_t>(W.n_hard_)] = r;
     W.hard_side_[static_cast<std::size_t>(W.n_hard_)] = side;
     ++W.n_hard_;
@@ -176,23 +189,26 @@ struct HqpSolver {
   // state becomes free unless it is frozen). Returns how many entered.
   int append_batch(const int* rows, const HqpRowState* sides, int m) {
     const int j0 = W.n_hard_;
-    const int mm = std::min(m, n - j0);
+    const int mm = std::min(m, nr - j0);
     if (mm <= 0) {
       for (int c = 0; c < m; ++c)
         if (role(rows[c]) != Role::frozen) state(rows[c]) = HqpRowState::free;
       return 0;
     }
     for (int c = 0; c < mm; ++c) {
-      W.QR_.col(j0 + c) = row(rows[c]).transpose();
+      if (z_identity)
+        W.QR_.col(j0 + c).head(nr) = row(rows[c]).transpose();
+      else
+        W.QR_.col(j0 + c).head(nr).noalias() = Z().transpose() * row(rows[c]).transpose();
       W.cand_[static_cast<std::size_t>(j0 + c)] = c;
     }
     for (int i = 0; i < j0; ++i)
-      W.QR_.block(i, j0, n - i, mm).applyHouseholderOnTheLeft(W.QR_.col(i).tail(n - i - 1), W.hc_(i), W.work_.data());
+      W.QR_.block(i, j0, nr - i, mm).applyHouseholderOnTheLeft(essential(i), W.hc_(i), W.work_.data());
     int j = j0, end = j0 + mm;
     while (j < end) {
       const int c = W.cand_[static_cast<std::size_t>(j)], r = rows[c];
-      auto col = W.QR_.col(j);
-      if (!(col.tail(n - j).norm() > W.settings.rank_threshold * std::max(W.row_norm_(r), 1e-300))) {
+      auto col = W.QR_.col(j).head(nr);
+      if (!(col.tail(nr - j).norm() > W.settings.rank_threshold * std::max(W.row_norm_(r), 1e-300))) {
         if (role(r) != Role::frozen) state(r) = HqpRowState::free;
         --end;  // the last candidate takes its place
         if (end > j) {
@@ -202,11 +218,11 @@ struct HqpSolver {
         continue;
       }
       double tau = 0, beta = 0;
-      col.tail(n - j).makeHouseholderInPlace(tau, beta);
+      col.tail(nr - j).makeHouseholderInPlace(tau, beta);
       W.QR_(j, j) = beta;
       W.hc_(j) = tau;
       if (j + 1 < end)
-        W.QR_.block(j, j + 1, n - j, end - j - 1).applyHouseholderOnTheLeft(W.QR_.col(j).tail(n - j - 1), tau, W.work_.data());
+        W.QR_.block(j, j + 1, nr - j, end - j - 1).applyHouseholderOnTheLeft(essential(j), tau, W.work_.data());
       W.hard_[static_cast<std::size_t>(j)] = r;
       W.hard_side_[static_cast<std::size_t>(j)] = sides[c];
       in_hard(r) = 1;
@@ -269,17 +285,17 @@ struct HqpSolver {
   // hard rows: min |M p - r|, C p = 0, M = objective rows, r = targets - M x.
   void compute_step() {
     W.p_.setZero();
-    const int nh = W.n_hard_, nz = n - nh, m = n_obj;
-    if (m == 0 || nz == 0) return;
-    auto M = W.M_.topRows(m);
+    const int nh = W.n_hard_, nz = nr - nh, m = n_obj;
+    if (m == 0 || nz <= 0) return;
+    auto M = W.M_.topLeftCorner(m, nr);
     const int begin = W.offset_[static_cast<std::size_t>(level)];
     for (int a = 0; a < m; ++a) {
       const int r = W.obj_[static_cast<std::size_t>(a)];
-      M.row(a) = W.AQ_.row(r - begin);  // already times the frozen reflectors
+      M.row(a) = W.AQ_.row(r - begin).head(nr);  // A Z
       W.r_(a) = W.target_(a) - W.value_(r);
     }
-    for (int i = W.n_frozen_; i < nh; ++i)  // M Q = M H_0 H_1 ... H_{nh-1}
-      M.rightCols(n - i).applyHouseholderOnTheRight(W.QR_.col(i).tail(n - i - 1), W.hc_(i), W.work_.data());
+    for (int i = 0; i < nh; ++i)  // M Q = M H_0 H_1 ... H_{nh-1}
+      M.rightCols(nr - i).applyHouseholderOnTheRight(essential(i), W.hc_(i), W.work_.data());
     // Column-pivoted Householder QR of (M Q2)^T (nz x m): (M Q2)^T P = Q' [R'; 0].
     auto T = W.T_.topLeftCorner(nz, m);
     T = M.rightCols(nz).transpose();
@@ -335,15 +351,20 @@ struct HqpSolver {
       y1 = s.head(rho);
       K.topLeftCorner(rho, rho).triangularView<Eigen::Upper>().solveInPlace(y1);
     }
-    // w = Q' [y1; 0] (nz), then p = Q [0; w].
-    Eigen::VectorXd& p = W.p_;
+    // w = Q' [y1; 0] (nz), then p_r = Q [0; w] and p = Z p_r.
+    auto p = W.pz_.head(nr);
+    p.head(nh).setZero();
     p.tail(nz).head(rho) = y1;
     p.tail(nz).tail(nz - rho).setZero();
     auto w = p.tail(nz);
     for (int k = rho - 1; k >= 0; --k)
       w.tail(nz - k).applyHouseholderOnTheLeft(T.col(k).tail(nz - k - 1), W.hc2_(k), W.work_.data());
     for (int i = nh - 1; i >= 0; --i)
-      p.tail(n - i).applyHouseholderOnTheLeft(W.QR_.col(i).tail(n - i - 1), W.hc_(i), W.work_.data());
+      p.tail(nr - i).applyHouseholderOnTheLeft(essential(i), W.hc_(i), W.work_.data());
+    if (z_identity)
+      W.p_ = p;
+    else
+      W.p_.noalias() = Z() * p;
   }
 
   // The longest step along p (<= 1) that keeps every bound row and every free row of this
@@ -408,10 +429,13 @@ struct HqpSolver {
       }
     }
     if (nh > W.n_frozen_) {  // g = C' nu: Q' g = [R nu; 0]
-      Eigen::VectorXd& v = W.v_;
-      v = W.g_;
+      auto v = W.v_.head(nr);
+      if (z_identity)
+        v = W.g_;
+      else
+        v.noalias() = Z().transpose() * W.g_;
       for (int i = 0; i < nh; ++i)
-        v.tail(n - i).applyHouseholderOnTheLeft(W.QR_.col(i).tail(n - i - 1), W.hc_(i), W.work_.data());
+        v.tail(nr - i).applyHouseholderOnTheLeft(essential(i), W.hc_(i), W.work_.data());
       W.QR_.topLeftCorner(nh, nh).triangularView<Eigen::Upper>().solveInPlace(v.head(nh));
       for (int j = W.n_frozen_; j < nh; ++j) {
         const int r = W.hard_[static_cast<std::size_t>(j)];
@@ -450,12 +474,11 @@ struct HqpSolver {
   void start_level() {
     const HqpLevel& L = P.level(level);
     rank_thr = W.settings.rank_threshold * std::max(L.A.norm(), 1e-300);
-    // The level's rows times the frozen rows' reflectors, once: those do not change
-    // within the level (only the bounds' reflectors after them do).
-    auto AQ = W.AQ_.topRows(L.A.rows());
-    AQ = L.A;
-    for (int i = 0; i < W.n_frozen_; ++i)
-      AQ.rightCols(n - i).applyHouseholderOnTheRight(W.QR_.col(i).tail(n - i - 1), W.hc_(i), W.work_.data());
+    // The level's rows in the reduced coordinates, once.
+    if (z_identity)
+      W.AQ_.topRows(L.A.rows()) = L.A;
+    else
+      W.AQ_.topLeftCorner(L.A.rows(), nr).noalias() = L.A * Z();
     if (warm && level > 0 && level < 64) {
       // The bounds of the working set are those that ended this level in the previous
       // solve, where they are tight now (any tight, independent subset is a valid
@@ -543,8 +566,27 @@ struct HqpSolver {
       }
     }
     if (!last) {
+      // The frozen rows in the reduced coordinates, (F Z)' = Q' [R; 0]: the new basis is
+      // Z Q'[:, r:] (r = their rank), and the bounds are factored again in it.
       append_batch(W.scratch2_.data(), W.scratch2_side_.data(), n_new);
-      W.n_frozen_ = W.n_hard_;
+      const int rank = W.n_hard_, left = nr - rank;
+      for (int j = 0; j < rank; ++j) in_hard(W.hard_[static_cast<std::size_t>(j)]) = 0;
+      if (rank > 0) {
+        auto N = W.N_.topLeftCorner(nr, left);
+        N.topRows(rank).setZero();
+        N.bottomRows(left).setIdentity();
+        for (int i = rank - 1; i >= 0; --i)
+          N.bottomRows(nr - i).applyHouseholderOnTheLeft(essential(i), W.hc_(i), W.work_.data());
+        if (z_identity) {
+          W.Z2_.leftCols(left) = N;
+        } else {
+          W.Z2_.leftCols(left).noalias() = Z() * N;
+        }
+        W.Zf_.swap(W.Z2_);
+        nr = left;
+        z_identity = false;
+      }
+      W.n_hard_ = 0;
       append_batch(W.scratch_.data(), W.scratch_side_.data(), n_bounds);
     }
     W.violation(level) = std::sqrt(sum);
@@ -596,6 +638,8 @@ struct HqpSolver {
       W.row_norm_(r) = row(r).norm();
     }
     W.n_hard_ = W.n_frozen_ = 0;
+    nr = n;
+    z_identity = true;
     HqpStatus status = HqpStatus::optimal;
     for (level = 0; level < P.levels(); ++level) {
       update_values(level);

@@ -133,7 +133,11 @@ private:
   Eigen::VectorXd hc_;
   // The objective rows of the current level, their targets, and the projected least squares.
   std::vector<int> obj_;
-  Eigen::MatrixXd AQ_;    // m_max x n: the level's rows times the frozen rows' reflectors
+  Eigen::MatrixXd AQ_;    // m_max x n: the level's rows in the reduced coordinates, A_k Z
+  // Z (n x n_r): an orthonormal basis of the null space of the frozen rows; the levels are
+  // solved in x = x_0 + Z x_r. Z2_, N_: its update when a level freezes rows.
+  Eigen::MatrixXd Zf_, Z2_, N_;
+  Eigen::VectorXd pz_;
   Eigen::MatrixXd M_;     // m_max x n: objective rows, then times Q
   Eigen::MatrixXd T_;     // n x m_max: (M Q2)^T, then its pivoted QR
   Eigen::MatrixXd K_;     // m_max x m_max: second QR when rank deficient
