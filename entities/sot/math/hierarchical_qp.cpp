@@ -187,7 +187,8 @@ struct HqpSolver {
   // Appends rows[0..m) (sides[]) at once: the existing reflectors applied to all of them as
   // one block, then each factored in turn, the dependent ones skipped (a skipped row's
   // state becomes free unless it is frozen). Returns how many entered.
-  int append_batch(const int* rows, const HqpRowState* sides, int m) {
+  // level_rows: the rows are the current level's, whose Z' a_r is in AQ_ already.
+  int append_batch(const int* rows, const HqpRowState* sides, int m, bool level_rows = false) {
     const int j0 = W.n_hard_;
     const int mm = std::min(m, nr - j0);
     if (mm <= 0) {
@@ -198,6 +199,8 @@ struct HqpSolver {
     for (int c = 0; c < mm; ++c) {
       if (z_identity)
         W.QR_.col(j0 + c).head(nr) = row(rows[c]).transpose();
+      else if (level_rows)
+        W.QR_.col(j0 + c).head(nr) = W.AQ_.row(rows[c] - W.offset_[static_cast<std::size_t>(level)]).head(nr).transpose();
       else
         W.QR_.col(j0 + c).head(nr).noalias() = Z().transpose() * row(rows[c]).transpose();
       W.cand_[static_cast<std::size_t>(j0 + c)] = c;
@@ -568,7 +571,7 @@ struct HqpSolver {
     if (!last) {
       // The frozen rows in the reduced coordinates, (F Z)' = Q' [R; 0]: the new basis is
       // Z Q'[:, r:] (r = their rank), and the bounds are factored again in it.
-      append_batch(W.scratch2_.data(), W.scratch2_side_.data(), n_new);
+      append_batch(W.scratch2_.data(), W.scratch2_side_.data(), n_new, true);
       const int rank = W.n_hard_, left = nr - rank;
       for (int j = 0; j < rank; ++j) in_hard(W.hard_[static_cast<std::size_t>(j)]) = 0;
       if (rank > 0) {
