@@ -14,14 +14,15 @@
 //
 // Each level is a primal active-set method on its slack problem (Nocedal-Wright alg.
 // 16.3; Escande et al. alg. 1, one level at a time, i.e. the cascade of Kanoun et al.
-// with Escande's frozen slacks, not the full HQP's single sweep): the working set holds
-// the frozen rows, the hard bounds that are active and, in the objective, the rows of the
-// level that are violated or held at a bound. Each step is the minimum-norm solution of the
-// working-set least squares in the null space of the hard rows (a Householder QR of the
-// hard rows, appended to when a row blocks a step; a column-pivoted QR of the projected
-// objective for the rank), then a ratio test; at a step's end the multipliers (of the
-// hard rows, and the slacks of the objective rows) decide which row leaves. The working set
-// of the previous solve starts the next one (warm start).
+// with Escande's frozen slacks, not the full HQP's single sweep), in the coordinates
+// x = x0 + Z x_r of the freedom the frozen rows leave (Z orthonormal, updated when a level
+// ends). The working set holds the active hard bounds and, in the objective, the rows of
+// the level that are violated or held at a bound. Each step is the minimum-norm solution of
+// the working-set least squares in the null space of the active bounds (a Householder QR
+// of their rows Z' c, appended to when a row blocks a step; a column-pivoted QR of the
+// projected objective for the rank), then a ratio test; at a step's end the multipliers (of
+// the bounds, and the slacks of the objective rows) decide which row leaves. Each level
+// starts from the working set it ended with in the previous solve (warm start).
 //
 // Model/Data: HqpProblem fixes the sizes once and the caller fills A, l, u each tick;
 // HqpWorkspace preallocates everything; solve_hqp() allocates nothing and throws nothing.
@@ -124,8 +125,9 @@ private:
   bool have_previous_ = false;
   Eigen::VectorXd lo_, up_;     // bounds of the bound rows (frozen ones: their value)
   Eigen::VectorXd row_norm_, value_, slope_;
-  // Hard working set: rows (frozen first, then active bounds) and the Householder QR of
-  // their transposes, column j = row hard_[j]: QR_ (n x n), hc_ (coefficients).
+  // Hard working set: the active bounds and the Householder QR of their rows in the
+  // reduced coordinates, column j = Z' a_r for r = hard_[j]: QR_ (n_r x ...), hc_. (At a
+  // level's end the new frozen rows pass through it to update Z; n_frozen_ stays 0.)
   std::vector<int> hard_;
   std::vector<HqpRowState> hard_side_;
   int n_hard_ = 0, n_frozen_ = 0;
