@@ -590,7 +590,12 @@ struct HqpSolver {
         z_identity = false;
       }
       W.n_hard_ = 0;
-      append_batch(W.scratch_.data(), W.scratch_side_.data(), n_bounds);
+      if (warm && level + 1 < 64) {
+        // the next level starts from its own working set of the previous solve
+        for (int b = 0; b < n_bounds; ++b) state(W.scratch_[static_cast<std::size_t>(b)]) = HqpRowState::free;
+      } else {
+        append_batch(W.scratch_.data(), W.scratch_side_.data(), n_bounds);
+      }
     }
     W.violation(level) = std::sqrt(sum);
   }
