@@ -64,6 +64,32 @@ TEST(Hqp, SmallProblemsEqualTheExhaustiveEnumerationOfActiveSets) {
   EXPECT_GT(with_active_bounds, 40);
 }
 
+TEST(Hqp, DegenerateProblemsEqualTheEnumerationToo) {
+  // rows repeated within and across levels (a bound repeated below, a task that repeats
+  // a constraint with other bounds, two parallel rows in one level): dependent working
+  // sets, ties in the ratio test and zero steps
+  std::mt19937 rng(8);
+  for (int trial = 0; trial < 60; ++trial) {
+    HqpProblem p = small_problem(rng);
+    p.level(1).A.row(0) = p.level(0).A.row(1);
+    p.level(1).lower(0) = p.level(0).lower(1) + 0.1;
+    p.level(1).upper(0) = kInf;
+    p.level(2).A.row(0) = p.level(0).A.row(2);
+    p.level(2).A.row(1) = -2.0 * p.level(2).A.row(0);
+    p.level(2).lower(1) = -kInf;
+    p.level(2).upper(1) = 0.5;
+    HqpWorkspace ws(p);
+    ASSERT_EQ(solve_hqp(p, ws), HqpStatus::optimal) << "trial " << trial;
+    const EnumerationResult ref = enumerate_active_sets(p);
+    for (int k = 0; k < p.levels(); ++k)
+      EXPECT_NEAR(ws.violation(k), std::sqrt(ref.objectives[static_cast<std::size_t>(k)]), 1e-8)
+          << "trial " << trial << " level " << k;
+    EXPECT_LT((ws.x - ref.x).norm(), 1e-8) << "trial " << trial;
+    ASSERT_EQ(solve_hqp(p, ws), HqpStatus::optimal);  // and warm
+    EXPECT_LT((ws.x - ref.x).norm(), 1e-8) << "trial " << trial << " warm";
+  }
+}
+
 // KKT of level k at x: its gradient g_k = sum_i w_i a_i (w: signed distance to the box)
 // lies in the cone of the rows the levels above hold: frozen rows (nonzero slack or an
 // equality: any sign), rows with zero slack at a bound (>= 0 at a lower one, <= 0 at an
