@@ -316,6 +316,9 @@ TEST(Hqp, InvalidInputIsReported) {
   EXPECT_EQ(solve_hqp(p, ws), HqpStatus::invalid_input);
   p.level(0).upper << 2, 3;
   EXPECT_EQ(solve_hqp(p, ws), HqpStatus::optimal);
+  HqpProblem other(3, {2});  // a workspace made for other sizes
+  EXPECT_EQ(solve_hqp(other, ws), HqpStatus::invalid_input);
+  EXPECT_EQ(ws.failed_level, -1);
 }
 
 TEST(Hqp, ASolveAllocatesNothing) {

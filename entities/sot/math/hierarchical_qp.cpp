@@ -16,6 +16,7 @@ const char* to_string(HqpStatus s) {
     case HqpStatus::infeasible: return "infeasible hard level";
     case HqpStatus::iteration_limit: return "iteration limit";
     case HqpStatus::invalid_input: return "invalid input";
+    case HqpStatus::numerical_failure: return "numerical failure";
   }
   return "?";
 }
@@ -616,6 +617,12 @@ struct HqpSolver {
     W.level_iterations.setZero();
     W.failed_level = -1;
     const double inf = std::numeric_limits<double>::infinity();
+    if (P.variables() != W.n_ || P.total_rows() != W.rows_ ||
+        P.levels() + 1 != static_cast<int>(W.offset_.size())) {
+      W.status = HqpStatus::invalid_input;
+      W.x = W.x_last_good;
+      return W.status;
+    }
     for (int k = 0; k < P.levels(); ++k) {
       const HqpLevel& L = P.level(k);
       bool ok = L.A.allFinite();
@@ -734,7 +741,13 @@ struct HqpSolver {
       std::copy(W.side_.begin(), W.side_.end(), W.prev_side_.begin());
       std::copy(W.own_.begin(), W.own_.end(), W.prev_own_.begin());
     }
-    W.have_previous_ = true;
+    if (!W.x.allFinite()) {
+      status = HqpStatus::numerical_failure;
+      W.x = W.x_last_good;
+      W.have_previous_ = false;
+    } else {
+      W.have_previous_ = true;
+    }
     W.status = status;
     if (status == HqpStatus::optimal) W.x_last_good = W.x;
     return status;

@@ -74,7 +74,9 @@ enum class HqpStatus {
   optimal,          // every level solved; every hard level satisfied
   infeasible,       // a hard level could not be satisfied: x is the least-violating one
   iteration_limit,  // the cap was hit in failed_level: x is feasible for the levels above it
-  invalid_input,    // non-finite or crossed bounds (l > u) in failed_level: x not computed
+  invalid_input,    // non-finite or crossed bounds (l > u) in failed_level (-1: the
+                    // workspace was made for other sizes): x = x_last_good
+  numerical_failure,  // a non-finite result (never seen; a guard): x = x_last_good
 };
 const char* to_string(HqpStatus s);
 
