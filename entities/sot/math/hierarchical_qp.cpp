@@ -432,7 +432,7 @@ struct HqpSolver {
         hard = false;
       }
     }
-    if (nh > W.n_frozen_) {  // g = C' nu: Q' g = [R nu; 0]
+    if (nh > 0) {  // g = C' nu: Q' g = [R nu; 0]
       auto v = W.v_.head(nr);
       if (z_identity)
         v = W.g_;
@@ -441,7 +441,7 @@ struct HqpSolver {
       for (int i = 0; i < nh; ++i)
         v.tail(nr - i).applyHouseholderOnTheLeft(essential(i), W.hc_(i), W.work_.data());
       W.QR_.topLeftCorner(nh, nh).triangularView<Eigen::Upper>().solveInPlace(v.head(nh));
-      for (int j = W.n_frozen_; j < nh; ++j) {
+      for (int j = 0; j < nh; ++j) {
         const int r = W.hard_[static_cast<std::size_t>(j)];
         const double nu = v(j) * W.row_norm_(r);
         const double bad = W.hard_side_[static_cast<std::size_t>(j)] == HqpRowState::lower ? -nu : nu;
@@ -487,12 +487,12 @@ struct HqpSolver {
       // The bounds of the working set are those that ended this level in the previous
       // solve, where they are tight now (any tight, independent subset is a valid
       // working set at a feasible point; the rest will block a step if they must).
-      for (int j = W.n_frozen_; j < W.n_hard_; ++j) {
+      for (int j = 0; j < W.n_hard_; ++j) {
         const int r = W.hard_[static_cast<std::size_t>(j)];
         in_hard(r) = 0;
         state(r) = HqpRowState::free;
       }
-      W.n_hard_ = W.n_frozen_;
+      W.n_hard_ = 0;
       const std::uint64_t bit = std::uint64_t{1} << level;
       int m = 0;
       for (int r = 0; r < W.offset_[static_cast<std::size_t>(level)]; ++r) {
@@ -533,13 +533,13 @@ struct HqpSolver {
     const int nh = W.n_hard_;
     // the bound rows in the working set, to re-append after the new frozen rows
     int n_bounds = 0;
-    for (int j = W.n_frozen_; j < nh; ++j) {
+    for (int j = 0; j < nh; ++j) {
       W.scratch_[static_cast<std::size_t>(n_bounds)] = W.hard_[static_cast<std::size_t>(j)];
       W.scratch_side_[static_cast<std::size_t>(n_bounds)] = W.hard_side_[static_cast<std::size_t>(j)];
       in_hard(W.hard_[static_cast<std::size_t>(j)]) = 0;
       ++n_bounds;
     }
-    W.n_hard_ = W.n_frozen_;
+    W.n_hard_ = 0;
     const bool last = level + 1 == P.levels();  // no level below needs the frozen rows' QR
     for (int r = begin; r < end; ++r) {
       const double val = W.value_(r), lo = W.lo_(r), up = W.up_(r);
@@ -605,7 +605,7 @@ struct HqpSolver {
   void record_level_end() {
     if (level >= 64) return;
     const std::uint64_t bit = std::uint64_t{1} << level;
-    for (int j = W.n_frozen_; j < W.n_hard_; ++j) {
+    for (int j = 0; j < W.n_hard_; ++j) {
       const auto r = static_cast<std::size_t>(W.hard_[static_cast<std::size_t>(j)]);
       W.mask_[r] |= bit;
       W.side_[r] = W.hard_side_[static_cast<std::size_t>(j)];
@@ -652,7 +652,7 @@ struct HqpSolver {
       W.up_(r) = raw_upper(r);
       W.row_norm_(r) = row(r).norm();
     }
-    W.n_hard_ = W.n_frozen_ = 0;
+    W.n_hard_ = 0;
     nr = n;
     z_identity = true;
     HqpStatus status = HqpStatus::optimal;

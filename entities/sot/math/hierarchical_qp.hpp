@@ -129,10 +129,10 @@ private:
   Eigen::VectorXd row_norm_, value_, slope_;
   // Hard working set: the active bounds and the Householder QR of their rows in the
   // reduced coordinates, column j = Z' a_r for r = hard_[j]: QR_ (n_r x ...), hc_. (At a
-  // level's end the new frozen rows pass through it to update Z; n_frozen_ stays 0.)
+  // level's end the new frozen rows pass through it to update Z.)
   std::vector<int> hard_;
   std::vector<HqpRowState> hard_side_;
-  int n_hard_ = 0, n_frozen_ = 0;
+  int n_hard_ = 0;
   Eigen::MatrixXd QR_;
   Eigen::VectorXd hc_;
   // The objective rows of the current level, their targets, and the projected least squares.
