@@ -59,8 +59,10 @@ configure_and_build() {
   [ $# -gt 0 ] && shift && targets=("$@")
   echo "== configuring and building in $dir ($jobs jobs)"
   # shellcheck disable=SC2086
-  cmake -S . -B "$dir" "${options[@]}" ${CMAKE_ARGS:-} > "$dir.configure.log" 2>&1 \
-    || { cat "$dir.configure.log"; exit 1; }
+  # the configure log inside the build folder: nothing written into the checkout's root
+  mkdir -p "$dir"
+  cmake -S . -B "$dir" "${options[@]}" ${CMAKE_ARGS:-} > "$dir/configure.log" 2>&1 \
+    || { cat "$dir/configure.log"; exit 1; }
   if [ ${#targets[@]} -eq 0 ]; then
     cmake --build "$dir" -j "$jobs"
   else
