@@ -66,6 +66,30 @@ private:
   });
 };
 
+// out = b while `use_b`, else a: a fallback chosen by a flag. Both are read every tick,
+// so that a size mismatch is an error at the first tick, not when the fallback is needed.
+class Select final : public SizedEntity {
+public:
+  Select(Graph& g, std::string name) : SizedEntity(g, std::move(name), "Select", "out = use_b ? b : a") {
+    use_b_.set_default(false);
+  }
+
+private:
+  void apply_size() override {  // the vectors only, not the flag
+    for (SignalBase* v : std::initializer_list<SignalBase*>{&a_, &b_, &out_})
+      v->set_shape({size_ < 0 ? -1 : size_, size_ < 0 ? -1 : 1});
+  }
+  Input<bool>& use_b_ = add_input<bool>("use_b", "true: out = b (default false)");
+  Input<VectorXd>& a_ = add_input<VectorXd>("a", "the value while use_b is false");
+  Input<VectorXd>& b_ = add_input<VectorXd>("b", "the value while use_b is true (the fallback)");
+  Output<VectorXd>& out_ = add_output<VectorXd>("out", "use_b ? b : a", [this](VectorXd& out, Tick t) {
+    const VectorXd& a = a_(t);
+    const VectorXd& b = b_(t);
+    if (a.size() != b.size()) size_mismatch(a_, a.size(), b_, b.size());
+    out = use_b_(t) ? b : a;
+  });
+};
+
 class Gain final : public Entity {
 public:
   Gain(Graph& g, std::string name) : Entity(g, std::move(name), "Gain", "out = k * u, or matrix * u when a matrix is set") {
@@ -164,6 +188,7 @@ private:
 void register_vector_math(EntityFactory& factory) {
   factory.add<Constant>("Constant", "a constant vector (parameter value)");
   factory.add<Sum>("Sum", "out = a + sign * b");
+  factory.add<Select>("Select", "out = use_b ? b : a");
   factory.add<Gain>("Gain", "out = k * u or matrix * u");
   factory.add<Selection>("Selection", "out = a segment of u");
   factory.add<Concatenation>("Concatenation", "out = [a; b]");

@@ -294,6 +294,23 @@ TEST_F(Entities, SumAddsOrSubtracts) {
   EXPECT_EQ(vec(g, "s.out", 0), Eigen::Vector2d(-9, -18));
 }
 
+TEST_F(Entities, SelectGivesBWhileItsFlagIsSetAndChecksBothSizes) {
+  Graph g;
+  Entity& sel = g.create("Select", "sel");
+  g.set_constant(g.signal("sel.a"), Value(VectorXd(Eigen::Vector2d(1, 2))));
+  g.set_constant(g.signal("sel.b"), Value(VectorXd(Eigen::Vector2d(-5, 7))));
+  EXPECT_EQ(vec(g, "sel.out", 0), Eigen::Vector2d(1, 2)) << "use_b defaults to false";
+  g.set_constant(g.signal("sel.use_b"), Value(true));
+  EXPECT_EQ(vec(g, "sel.out", 1), Eigen::Vector2d(-5, 7));
+  g.set_constant(g.signal("sel.b"), Value(VectorXd(Eigen::Vector3d(0, 0, 0))));
+  g.set_constant(g.signal("sel.use_b"), Value(false));
+  EXPECT_THAT(error_of([&] { vec(g, "sel.out", 2); }), HasSubstr("sel.b"))
+      << "a size mismatch is an error even while b is not used";
+  sel.set_parameter("size", Value(std::int64_t{2}));
+  EXPECT_EQ(g.signal("sel.a").shape().rows, 2);
+  EXPECT_EQ(g.signal("sel.use_b").shape().rows, 1) << "the flag stays a scalar";
+}
+
 TEST_F(Entities, SumOfDifferentSizesNamesBothInputs) {
   Graph g;
   g.create("Sum", "s");
