@@ -37,6 +37,8 @@
 --     groups=1 (the live layout, hrp2.rate_groups: the whole-body stage in its 1 kHz rate
 --     group with 1 ms latency, the compliance stage at 200 Hz with 5 ms; 0: every stage in
 --     the 10 kHz tick, no latency)
+--     threads=1 (live: the rate groups on their threads; 0: inline on the run's thread, never
+--     late, so always reproducible, at the cost of the base group's deadlines)
 --     max_passes=0 (with vsa: the MPC bank's DDP passes per tick, a bounded fast tick for a
 --     live run; 0: no cap, the goldens' setting; hrp2.joint_stage)
 --     jumps=1 (jumps=N: N jumps, each after 1 s of standing; the figures are the first's,
@@ -49,7 +51,7 @@
 -- the ground for > 0.1 s), if the robot does not end standing, or on an MPC fault.
 local out = arg and arg[1] or "out"
 local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6, onset = 0,
-             flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0, jumps = 1, max_passes = 0}
+             flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0, jumps = 1, max_passes = 0, threads = 1}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
   if k then
@@ -322,7 +324,7 @@ local longest = 0.3 + opt.jumps * one_longest + (opt.jumps - 1) * gap + t_rest
 local total_ticks = math.floor((longest + 1e-3) / dt() + 0.5)
 local live_run  -- paced: split at 0.25 s (a split run gives the values of one run)
 if opt.live == 1 then
-  live_run = dofile("scripts/wholebody/live_run.lua").new{realtime = true, threads = true}
+  live_run = dofile("scripts/wholebody/live_run.lua").new{realtime = true, threads = opt.threads ~= 0}
   live_run:run(2500)
   live_run:steady(total_ticks - 2500)
 elseif opt.live == 0 then
