@@ -3,6 +3,7 @@
 #include "sotvsa/kernel/error.hpp"
 #include "sotvsa/kernel/graph.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sotvsa::lcm {
@@ -19,7 +20,7 @@ SubscriberBase::SubscriberBase(Graph& g, std::string name, std::string class_nam
                   if (n < 1) throw Error("timeout must be >= 1 tick", cls + ".timeout");
                 });
   add_parameter("safe", safe_, "the values held while timed out, flattened like the message (empty: zeros)", {},
-                changed);
+                [this] { safe_changed(); });
   add_parameter("lower", lower_, "optional lower bounds, flattened like the message (empty: none)", {}, changed);
   add_parameter("upper", upper_, "optional upper bounds, flattened like the message (empty: none)", {}, changed);
   auto counter = [](const std::atomic<std::uint64_t>& c) {
@@ -57,6 +58,16 @@ std::string SubscriberBase::last_rejection() const {
 }
 
 void SubscriberBase::prepare() { subscribe(); }
+
+void SubscriberBase::safe_changed() {
+  const bool finite = safe_.allFinite();
+  if (!subscription_ || !finite || (safe_.size() != 0 && static_cast<std::size_t>(safe_.size()) != safe_flat_.size())) {
+    configuration_changed();  // checked (and refused) when the next run subscribes
+    return;
+  }
+  std::fill(safe_flat_.begin(), safe_flat_.end(), 0.0);
+  for (Eigen::Index i = 0; i < safe_.size(); ++i) safe_flat_[static_cast<std::size_t>(i)] = safe_[i];
+}
 
 void SubscriberBase::configuration_changed() {
   subscription_.reset();  // the next run (or subscribe()) checks and subscribes again

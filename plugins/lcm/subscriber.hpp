@@ -73,6 +73,10 @@ protected:
   void configuration_changed();
 
 private:
+  // A new `safe` of the payload's width changes only what a timeout holds: the
+  // subscription, its data and its watchdog go on (a script sets the safe values from the
+  // first references it received); any other width reconfigures.
+  void safe_changed();
   void reject(std::atomic<std::uint64_t>& counter, std::string why);
 
   const MessageKind kind_;

@@ -2,7 +2,7 @@
 --
 --   robot    (process A, 10 kHz): the humanoid (WholeBodySimulator) and the joint stage
 --            (30 VSAs, their 30 MPCs in a VsaMpcBank); receives joint_references_t
---            (watchdog: 50 ms, then the standing references it switched on), publishes
+--            (watchdog: 50 ms, then the settling joint PD's torques), publishes
 --            robot_state_t (q, v, contacts, foot wrenches) and joint_state_t at 1 kHz
 --   controller (process B, 1 kHz): the whole-body stage (RobotDynamics, the CoM, chest
 --            and posture tasks, SotTorqueSolver) and, with `compliance`, the compliance
@@ -107,7 +107,7 @@ if role == "robot" then
   hrp2.load_plugins()
   local lcm = dofile("scripts/lcm/lcm.lua")
   local n = #hrp2.joints
-  local robot = hrp2.settle{"r_sole", "l_sole", "chest", "waist"}
+  local robot, _, _, settle_pd = hrp2.settle{"r_sole", "l_sole", "chest", "waist"}
   assert(now() == settle_end, "hrp2.settle no longer ends at tick " .. settle_end)
   local k_min, k_max = hrp2.stiffness_range()
   local refs = lcm.subscribe(channels.references, {type = "joint_references", name = "references", joints = n,
@@ -156,10 +156,15 @@ if role == "robot" then
   write_switch(out .. "/switch_tick", T)
   sleep(0.02)  -- the newest of them: all computed from the state of T - 1
   local tau0, K0 = refs.tau_ref(now()), refs.stiffness_ref(now())
-  -- 4. The joint stage on the references; the watchdog's safe values are these first ones
-  -- (the standing torques and stiffnesses).
+  -- 4. The joint stage on the references. The watchdog (50 ms without one): the torques
+  -- come from the settling joint PD, which holds half-sitting on the robot's own state,
+  -- until references come again; the stiffnesses are the first ones (its safe values).
   refs.safe = concat(tau0, K0)
-  local stage = hrp2.joint_stage(robot, refs.tau_ref, seconds, {metrics_window = seconds})
+  local tau_ref = new("Select", "tau_or_pd")
+  plug(refs.tau_ref, tau_ref.a)
+  plug(settle_pd.out, tau_ref.b)
+  plug(refs.timed_out, tau_ref.use_b)
+  local stage = hrp2.joint_stage(robot, tau_ref.out, seconds, {metrics_window = seconds})
   if with_compliance then plug(refs.stiffness_ref, stage.bank.K_ref) end
   sink(refs.timed_out)
   lcm.publish_joint_state(robot.joint_q, robot.joint_v, stage.vsa.tau, stage.vsa.stiffness, channels.joint_state, opts)

@@ -127,3 +127,36 @@ TEST(Watchdog, JointReferencesFallBackToTheirSafeTorqueAndStiffness) {
   EXPECT_EQ(std::get<Eigen::VectorXd>(g.signal("ref.tau_ref").value_at(t1)), Eigen::Vector2d(0, 0));
   EXPECT_EQ(std::get<Eigen::VectorXd>(g.signal("ref.stiffness_ref").value_at(t1)), Eigen::Vector2d(100, 100));
 }
+
+// A script sets the safe values from the first message it received (the two-process
+// robot: the standing references): the subscription, its data and its watchdog go on,
+// and only a later timeout holds the new values.
+TEST(Watchdog, ANewSafeValueOfTheSameSizeKeepsTheDataAndTheWatchdog) {
+  register_classes();
+  Graph g;
+  Entity& wd = g.create("LcmSubscriber", "wd");
+  wd.set_parameter("url", Value(std::string("memq://")));
+  wd.set_parameter("channel", Value(std::string("WD_SAFE")));
+  wd.set_parameter("size", Value(std::int64_t{2}));
+  wd.set_parameter("timeout", Value(std::int64_t{20}));
+  g.add_sink(g.signal("wd.out"));
+  g.add_sink(g.signal("wd.timed_out"));
+  g.prepare();
+  auto bus = LcmBus::open("memq://");
+  Probe p{g};
+  send(*bus, "WD_SAFE", vec(1, 2));
+  ASSERT_TRUE(wait_for([&] { return command_int(wd, "accepted") == 1; }));
+  p.step();
+  ASSERT_FALSE(p.timed_out());
+  wd.set_parameter("safe", Value(Eigen::VectorXd(Eigen::Vector2d(5, 6))));
+  g.prepare();
+  p.step();
+  EXPECT_FALSE(p.timed_out()) << "the watchdog went on";
+  EXPECT_EQ(p.out(), Eigen::Vector2d(1, 2)) << "the data went on";
+  for (int i = 0; i < 25; ++i) p.step();
+  EXPECT_TRUE(p.timed_out());
+  EXPECT_EQ(p.out(), Eigen::Vector2d(5, 6)) << "a timeout holds the new safe values";
+  // a safe value of another size is still refused when the next run subscribes
+  wd.set_parameter("safe", Value(Eigen::VectorXd(Eigen::Vector3d(1, 2, 3))));
+  EXPECT_THROW(g.prepare(), Error);
+}
