@@ -292,23 +292,12 @@ function hrp2.balance_controller(options)
   -- two-process run's reference: its robot side holds on the PD until the controller is up)
   if (options.settle_ticks or 0) > 0 then run{ticks = options.settle_ticks} end
   local robot, model = c.robot, c.model
-  c.sot = hrp2.whole_body_stage(robot, model)
-  -- 1: the centre of mass held where it settled.
-  c.com = hrp2.feature(robot, "com", "vector", 100, 20)
-  plug(model.Jcom, c.com.J)
-  plug(model.com_drift, c.com.drift)
-  plug(model.com, c.com.p)
-  c.com.p_ref = model.com(now())
-  hrp2.add_task(c.sot, c.com, "com", 3)
-  -- 2: the chest upright as it settled.
-  c.chest = hrp2.feature(robot, "chest", "orientation", 100, 20)
-  plug(model.chest_J, c.chest.J)
-  plug(model.chest_dJv, c.chest.drift)
-  plug(model.chest_placement, c.chest.placement)
-  c.chest.placement_ref = model.chest_placement(now())
-  hrp2.add_task(c.sot, c.chest, "chest", 3)
-  -- 3: half-sitting, in what the higher tasks leave free.
-  c.posture = hrp2.posture_task(robot, model, c.sot, c.q_ref)
+  -- The whole-body stages: 1 the CoM held where it settled, 2 the chest upright as it
+  -- settled, 3 half-sitting in what they leave free; with compliance, the waist soft
+  -- along z (hrp2.whole_body_controller).
+  local wb = hrp2.whole_body_controller(robot, model, c.q_ref, {compliance = options.compliance, k_z = options.k_z})
+  c.sot, c.com, c.chest, c.posture, c.compliance, c.support = wb.sot, wb.com, wb.chest, wb.posture, wb.compliance,
+                                                               wb.support
   period(c.sot, 10)  -- the whole-body stage at 1 kHz, held in between
 
   -- The VSAs between the whole-body stage and the robot.
@@ -316,37 +305,10 @@ function hrp2.balance_controller(options)
   c.stage = hrp2.joint_stage(robot, c.sot.tau, options.seconds,
                              {hold = options.hold, metrics_window = options.metrics_window})
   c.vsa, c.models = c.stage.vsa, c.stage.models
-  sink(c.sot.fault)
-  if not options.compliance then
-    if options.rate_groups ~= false then hrp2.rate_groups(c, options.rate_groups) end
-    return c
+  if c.compliance then
+    period(c.compliance, 50)
+    plug(c.compliance.K, c.stage.bank.K_ref)
   end
-
-  local n = #joints
-  local k_min, k_max = {}, {}
-  for a = 1, n do
-    local maccepa = c.models[a] == "MACCEPA"
-    k_min[a], k_max[a] = maccepa and 23 or 80, maccepa and 470 or 2000
-  end
-  local compliance = new("ComplianceSolver", "compliance", {na = n, ns = 12, bounded = true, K_min = k_min, K_max = k_max})
-  local support = new("RowStack", "support_J")
-  plug(model.r_sole_J, support.a)
-  plug(model.l_sole_J, support.b)
-  plug(support.out, compliance.support_J)
-  c.support = support
-  compliance:add_task("waist", 6)
-  plug(model.waist_J, compliance.waist_J)
-  local gamma = {}
-  for i = 1, 6 do
-    gamma[i] = {}
-    for j = 1, 6 do gamma[i][j] = 0 end
-  end
-  gamma[3][3] = 1 / (options.k_z or 20000.0)
-  compliance.waist_gamma_ref = gamma
-  period(compliance, 50)
-  plug(compliance.K, c.stage.bank.K_ref)
-  sink(compliance.fault)
-  c.compliance = compliance
   if options.rate_groups ~= false then hrp2.rate_groups(c, options.rate_groups) end
   return c
 end
@@ -363,12 +325,11 @@ function hrp2.stiffness_range()
 end
 
 -- The whole-body stages of hrp2.balance_controller on their own, for a process that has
--- no simulator (scripts/wholebody/two_process.lua): `robot` is any table of signals q, v
--- and joint_q (an LCM subscriber's, a simulator's), `model` a RobotDynamics with the
--- frames r_sole, l_sole, chest and waist. The tasks' references are taken from the model
--- now (the CoM and the chest where they are), the posture's is q_ref. The same tasks,
--- gains and compliance stage as hrp2.balance_controller (keep them in step: the
--- two-process test compares the two); no period is set (the caller's rate).
+-- no simulator (scripts/wholebody/two_process.lua), and balance_controller's own: `robot`
+-- is any table of signals q, v and joint_q (an LCM subscriber's, a simulator's), `model` a
+-- RobotDynamics with the frames r_sole, l_sole, chest and waist. The tasks' references are
+-- taken from the model now (the CoM and the chest where they are), the posture's is q_ref;
+-- no period is set (the caller's rate).
 -- options: compliance (false), k_z (20000 N/m).
 -- Returns {sot, com, chest, posture, compliance, support}.
 function hrp2.whole_body_controller(robot, model, q_ref, options)

@@ -156,11 +156,7 @@ end
 -- The inverse-compliance stage (landing): soft soles, K* to the MPCs.
 local compliance
 if opt.compliance then
-  local k_min, k_max = {}, {}
-  for a = 1, n do
-    local maccepa = hrp2.actuator(joints[a]) == "MACCEPA"
-    k_min[a], k_max[a] = maccepa and 23 or 80, maccepa and 470 or 2000
-  end
+  local k_min, k_max = hrp2.stiffness_range()
   compliance = new("ComplianceSolver", "compliance", {na = n, ns = 6, bounded = true, K_min = k_min, K_max = k_max,
                                                      length_scale = 0.2})
   -- gamma*_foot at the sole centre (docs/compliance.md sec. 7; world axes = the foot's up to
