@@ -32,6 +32,8 @@
 #include <sotvsa/kernel/factory.hpp>
 #include <sotvsa/kernel/graph.hpp>
 
+#include "replay_bench.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -48,6 +50,11 @@
 
 namespace {
 
+using sotvsa::bench::cached;
+using sotvsa::bench::now_us;
+using sotvsa::bench::percentile;
+using sotvsa::bench::same_bits;
+
 using Eigen::VectorXd;
 constexpr int kJoints = 30;
 constexpr long kWarmUp = 100;  // ticks (10 ms) after the joint stage is built
@@ -57,10 +64,6 @@ struct Recording {
   std::vector<VectorXd> tau_ref, K_ref, wrench, tau;  // per tick: what the base group read; vsa.tau
   bool ok = false;
 };
-
-const VectorXd& cached(sotvsa::Graph& g, const char* entity, const char* signal) {
-  return static_cast<const sotvsa::Output<VectorXd>*>(g.find(entity)->find_signal(signal))->cached();
-}
 
 struct RecordHooks {
   sotvsa::Graph* graph = nullptr;
@@ -126,12 +129,6 @@ class BalanceReplay final : public sotvsa::Entity {
       [](VectorXd& v, sotvsa::Tick t) { v = g_replaying->wrench[at(t)]; });
 };
 
-double now_us() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return 1e6 * static_cast<double>(ts.tv_sec) + 1e-3 * static_cast<double>(ts.tv_nsec);
-}
-
 struct ReplayHooks {
   sotvsa::Graph* graph = nullptr;
   const Recording* rec = nullptr;
@@ -144,7 +141,7 @@ struct ReplayHooks {
     h.tick_us.push_back(now_us() - h.t0);
     const VectorXd& tau = cached(*h.graph, "vsa", "tau");
     const VectorXd& want = h.rec->tau[static_cast<std::size_t>(t - h.rec->start)];
-    const bool differs = std::memcmp(tau.data(), want.data(), sizeof(double) * kJoints) != 0;
+    const bool differs = !same_bits(tau, want);
     if (differs && h.mismatches == 0 && std::getenv("BENCH_DEBUG"))
       std::fprintf(stderr, "first mismatch at tick %ld (%ld after start): %.17g vs %.17g\n", static_cast<long>(t),
                    static_cast<long>(t - h.rec->start), tau[0], want[0]);
@@ -152,11 +149,6 @@ struct ReplayHooks {
   }
 };
 
-double percentile(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
-  return v[std::min(i, v.size() - 1)];
-}
 double mean(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size()); }
 
 // The metrics as hrp2.joint_stage wired them before TorqueMetricsBank (its code then).

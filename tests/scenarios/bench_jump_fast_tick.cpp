@@ -33,6 +33,8 @@
 #include <sotvsa/kernel/factory.hpp>
 #include <sotvsa/kernel/graph.hpp>
 
+#include "replay_bench.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -50,6 +52,11 @@
 #include <vector>
 
 namespace {
+
+using sotvsa::bench::cached;
+using sotvsa::bench::now_us;
+using sotvsa::bench::percentile;
+using sotvsa::bench::same_bits;
 
 using Eigen::VectorXd;
 constexpr int kJoints = 30;
@@ -80,10 +87,6 @@ dofile = function(path, ...)
   end
   return m
 end)";
-}
-
-const VectorXd& cached(sotvsa::Graph& g, const char* entity, const char* signal) {
-  return static_cast<const sotvsa::Output<VectorXd>*>(g.find(entity)->find_signal(signal))->cached();
 }
 
 struct RecordHooks {
@@ -162,12 +165,6 @@ class TorqueReplay final : public sotvsa::Entity {
   });
 };
 
-double now_us(clockid_t clock = CLOCK_MONOTONIC) {
-  timespec ts;
-  clock_gettime(clock, &ts);
-  return 1e6 * static_cast<double>(ts.tv_sec) + 1e-3 * static_cast<double>(ts.tv_nsec);
-}
-
 struct ReplayHooks {
   sotvsa::Graph* graph = nullptr;
   const Recording* rec = nullptr;
@@ -188,7 +185,7 @@ struct ReplayHooks {
     h.bank_us.push_back(solve_us.size() == 1 ? solve_us[0] : -1.0);
     const VectorXd& tau = cached(*h.graph, "vsa", "tau");
     const VectorXd& want = h.rec->tau[static_cast<std::size_t>(t - h.rec->start)];
-    const bool differs = std::memcmp(tau.data(), want.data(), sizeof(double) * kJoints) != 0;
+    const bool differs = !same_bits(tau, want);
     if (differs && h.mismatches == 0 && std::getenv("BENCH_DEBUG"))
       std::fprintf(stderr, "first mismatch at tick %ld (%ld after start): %.17g vs %.17g\n", static_cast<long>(t),
                    static_cast<long>(t - h.rec->start), tau[0], want[0]);
@@ -196,11 +193,6 @@ struct ReplayHooks {
   }
 };
 
-double percentile(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
-  return v[std::min(i, v.size() - 1)];
-}
 
 void BM_JumpJointStageTick(benchmark::State& state) {
   static const bool registered = [] {
