@@ -15,7 +15,8 @@ add_library(sotvsa_kernel SHARED
   src/factory.cpp
   src/plugin.cpp
   src/build_config.cpp
-  src/tracer.cpp)
+  src/tracer.cpp
+  src/work_share.cpp)
 add_library(sotvsa::kernel ALIAS sotvsa_kernel)
 sotvsa_warnings(sotvsa_kernel)
 target_include_directories(sotvsa_kernel PUBLIC

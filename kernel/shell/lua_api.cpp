@@ -607,6 +607,9 @@ RunRequest run_request(lua_State* L, const char* fn, Graph& g) {
   r.options.cpu = static_cast<int>(ticks_of_number(number_field(L, 1, "cpu", -1), fn, "cpu"));
   r.options.priority = static_cast<int>(ticks_of_number(number_field(L, 1, "priority", 0), fn, "priority"));
   r.options.lock_memory = bool_field(L, 1, "lock_memory", false);
+  // helper threads for work shared inside a tick (the MPC bank), helper_cpu: the first's CPU
+  r.options.helpers = static_cast<int>(ticks_of_number(number_field(L, 1, "helpers", 0), fn, "helpers"));
+  r.options.helper_cpu = static_cast<int>(ticks_of_number(number_field(L, 1, "helper_cpu", -1), fn, "helper_cpu"));
   raw_field(L, 1, "threads");  // rate groups on their own threads (default: when paced)
   if (!lua_isnil(L, -1)) {
     const bool on = lua_toboolean(L, -1);
@@ -680,6 +683,14 @@ void push_stats(lua_State* L, const RunStats& s) {
     count("late_ticks", s.late_ticks);
     count("compute_overruns", s.compute_overruns);
   }
+  // Work shared with the run's helpers: stats.work_share = {jobs, items, helper_items, waits, wait_max_us}.
+  lua_createtable(L, 0, 5);
+  count("jobs", s.work_share.jobs);
+  count("items", s.work_share.items);
+  count("helper_items", s.work_share.helper_items);
+  count("waits", s.work_share.waits);
+  set("wait_max_us", s.work_share.wait_max_us);
+  lua_setfield(L, -2, "work_share");
   // The rate groups: stats.groups.wholebody = {ticks, overruns, skipped, compute_*, ...}.
   lua_createtable(L, 0, static_cast<int>(s.groups.size()));
   for (const GroupStats& gs : s.groups) {

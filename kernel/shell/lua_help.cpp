@@ -38,8 +38,9 @@ const std::map<std::string, std::string>& function_docs() {
                    "with the writer group's latency), or into a group: boundary(from, \"base\") (plug its out later); "
                    "returns the Boundary entity (b:set_safe(v), b:set_initial(v))"},
       {"run", "run{seconds = s | ticks = n [, realtime = true] [, threads = true] [, cpu = 0, priority = 90, "
-              "lock_memory = true]}  run here and return statistics (threads: the rate groups on their own threads, "
-              "the values are the same; cpu, priority (SCHED_FIFO), lock_memory: a paced run's thread and memory)"},
+              "lock_memory = true] [, helpers = 1, helper_cpu = 1]}  run here and return statistics (threads: the rate "
+              "groups on their own threads, the values are the same; cpu, priority (SCHED_FIFO), lock_memory: a paced "
+              "run's thread and memory; helpers: threads that share the MPC bank's solve inside a tick, same values)"},
       {"start", "start{seconds = s | ticks = n [, realtime = false]}  run in the background (real time by "
                 "default); the shell stays usable and its changes apply between ticks"},
       {"stop", "stop()  stop a background run; returns its statistics"},

@@ -368,6 +368,12 @@ bool Graph::groups_idle() const {
   return true;
 }
 
+bool Graph::result_due(Tick t) const {
+  for (const RateGroup* g : slow_groups_)
+    if (g->state_.load(std::memory_order_acquire) != RateGroup::kIdle && g->job_tick_ + g->latency() == t) return true;
+  return false;
+}
+
 // Step 1 of the base tick: the results due at t reach their boundaries.
 void Graph::apply_due(Tick t) {
   for (RateGroup* gp : slow_groups_) {

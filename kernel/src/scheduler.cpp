@@ -86,6 +86,15 @@ std::string RunStats::summary() const {
                   g.threaded ? us_text(g.jitter.max_us).c_str() : "-");
     out += buf;
   }
+  if (work_share.jobs > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "\n  work shared in %llu jobs: helpers did %llu of %llu items; the run's thread waited for a "
+                  "helper's item %llu times, at most %.1f us",
+                  static_cast<unsigned long long>(work_share.jobs), static_cast<unsigned long long>(work_share.helper_items),
+                  static_cast<unsigned long long>(work_share.items), static_cast<unsigned long long>(work_share.waits),
+                  work_share.wait_max_us);
+    out += buf;
+  }
   if (!reproducible) out += "\n  not reproducible: a rate group was late (its values depended on timing)";
   return out;
 }
@@ -94,15 +103,22 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double micros(Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); }
 
-void sleep_until(Clock::time_point deadline, double spin_us) {
+std::int64_t ns_of(Clock::time_point t) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+}
+
+// Sleeps to spin_us before the deadline, then spins to it. With `helpers`, wakes them
+// when it wakes (they spin for the tick's shared job until `helpers_until`).
+void sleep_until(Clock::time_point deadline, double spin_us, WorkShare* helpers, Clock::time_point helpers_until) {
   const auto spin_from = deadline - std::chrono::nanoseconds(static_cast<std::int64_t>(spin_us * 1e3));
   if (Clock::now() < spin_from) {
-    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(spin_from.time_since_epoch()).count();
+    const std::int64_t ns = ns_of(spin_from);
     timespec ts{static_cast<time_t>(ns / 1000000000), static_cast<long>(ns % 1000000000)};
     // steady_clock is CLOCK_MONOTONIC on Linux with libstdc++.
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
     }
   }
+  if (helpers) helpers->wake_ahead(ns_of(helpers_until));
   while (Clock::now() < deadline) {
   }
 }
@@ -119,6 +135,9 @@ RunStats Graph::run(Tick n, const RunOptions& options) {
 
 void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>* stop_flag, RunStats& stats) {
   stats = RunStats{};
+  if (options.helpers < 0 || options.helpers > 64)
+    throw Error("a run's helpers must be between 0 and 64, got " + std::to_string(options.helpers), "graph",
+                "helpers = 1 shares the MPC bank's solve with one more CPU; 0 runs it on the run's thread");
   stats.realtime = options.realtime;
   run_deadline_misses_ = 0;
   realtime_run_ = options.realtime;
@@ -183,6 +202,14 @@ void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>*
     Graph& g;
     ~StopGroups() { g.stop_group_threads(); }
   } stop_groups{*this};
+  // The helpers of work shared inside a tick: at the run's priority when paced.
+  work_share_.begin_run(options.helpers, options.realtime ? options.helper_cpu : -1,
+                        options.realtime ? options.priority : 0);
+  struct EndShare {
+    WorkShare& w;
+    RunStats& stats;
+    ~EndShare() { stats.work_share = w.end_run(); }
+  } end_share{work_share_, stats};
   const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(dt_ * 1e9)));
   // The run thread's page faults over its ticks (not the run's set-up before them).
   auto thread_faults = [] {
@@ -196,7 +223,9 @@ void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>*
   for (Tick i = 0; i < n; ++i) {
     if (stop_flag && stop_flag->load(std::memory_order_relaxed)) break;
     if (options.realtime) {
-      sleep_until(deadline, options.spin_us);
+      // The helpers, woken ahead where the tick's shared job likely pays for them.
+      const bool ahead = work_share_.active_helpers() > 0 && (work_share_.wants_ahead() || result_due(now_));
+      sleep_until(deadline, options.spin_us, ahead ? &work_share_ : nullptr, deadline + period);
       stats.jitter.add(micros(Clock::now() - deadline));
     }
     const auto t0 = Clock::now();

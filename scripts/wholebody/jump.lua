@@ -44,6 +44,8 @@
 --     live run; 0: no cap, the goldens' setting; hrp2.joint_stage)
 --     jumps=1 (jumps=N: N jumps, each after 1 s of standing; the figures are the first's,
 --     the torque tracking the last 10 s', the MPC iterations the whole run's)
+--     helpers=0 (helpers=1: the MPC bank's lane groups shared with a helper thread, on
+--     CPU 1 when live; the same values, a shorter tick)
 --     live=1 (paced in real time at 10 kHz: SCHED_FIFO 80 on CPU 0, the groups' threads 70
 --     on CPU 1, memory locked, as root; the first 0.25 s, standing, warm up; prints what
 --     the paced run measured; the same traces as a fast run when it had no overrun)
@@ -53,7 +55,7 @@
 local out = arg and arg[1] or "out"
 local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6, onset = 0,
              flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0, jumps = 1, max_passes = 0, threads = 1,
-             wholebody_hz = 1000}
+             wholebody_hz = 1000, helpers = 0}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
   if k then
@@ -324,11 +326,12 @@ local longest = 0.3 + opt.jumps * one_longest + (opt.jumps - 1) * gap + t_rest
 local total_ticks = math.floor((longest + 1e-3) / dt() + 0.5)
 local live_run  -- paced: split at 0.25 s (a split run gives the values of one run)
 if opt.live == 1 then
-  live_run = dofile("scripts/wholebody/live_run.lua").new{realtime = true, threads = opt.threads ~= 0}
+  live_run = dofile("scripts/wholebody/live_run.lua").new{realtime = true, threads = opt.threads ~= 0,
+                                                          helpers = math.tointeger(opt.helpers)}
   live_run:run(2500)
   live_run:steady(total_ticks - 2500)
 elseif opt.live == 0 then
-  run{ticks = total_ticks}
+  run{ticks = total_ticks, helpers = math.tointeger(opt.helpers)}
 else
   error("live must be 0 or 1, got " .. tostring(opt.live))
 end

@@ -6,24 +6,26 @@
 -- run measured per group (compute, jitter, deadline misses, overruns) and the page faults
 -- of its steady state, and writes <out_dir>/live.csv (1 kHz trace) and live.metrics.csv.
 --
---   sotvsa scripts/wholebody/live.lua [out_dir] [seconds=20] [compliance] [fast] [inline] [lcm]
+--   sotvsa scripts/wholebody/live.lua [out_dir] [seconds=20] [compliance] [fast] [inline] [lcm] [helpers]
 --     fast: as fast as possible instead of paced (the same values, bit for bit, when the
 --     paced run had no overrun); inline: the groups on the run's thread; lcm: publish the
 --     joint torques and their references (VSA_TAU, TAU_REF) and the CoM (COM) at 100 Hz on
---     $LCM_DEFAULT_URL (scripts/lcm-spy shows them)
+--     $LCM_DEFAULT_URL (scripts/lcm-spy shows them); helpers: a helper thread (CPU 1 when
+--     paced) shares the MPC bank's lane groups inside the tick (the same values)
 --   Paced, it asks for SCHED_FIFO (base 80 on CPU 0, groups 70 on CPU 1) and mlockall:
 --   run it as root (or with CAP_SYS_NICE and a large ulimit -l) to get them.
 -- Exits non-zero if the robot falls or an MPC faults.
 local out = arg and arg[1] or "out"
 local seconds = tonumber(arg and arg[2] or "20")
 if not seconds or seconds < 0.5 then error("seconds must be a number >= 0.5, got " .. tostring(arg and arg[2]), 0) end
-local with_compliance, realtime, threads, publish = false, true, true, false
+local with_compliance, realtime, threads, publish, helpers = false, true, true, false, 0
 for i = 3, (arg and #arg or 0) do
   if arg[i] == "compliance" then with_compliance = true
   elseif arg[i] == "fast" then realtime = false
   elseif arg[i] == "inline" then threads = false
   elseif arg[i] == "lcm" then publish = true
-  else error("unknown argument '" .. arg[i] .. "' (compliance, fast, inline, lcm)", 0) end
+  elseif arg[i] == "helpers" then helpers = 1
+  else error("unknown argument '" .. arg[i] .. "' (compliance, fast, inline, lcm, helpers)", 0) end
 end
 local os_util = dofile("scripts/os_util.lua")
 local metrics = dofile("scripts/metrics.lua")
@@ -50,7 +52,7 @@ end
 local tracer = trace{name = "trace_live", file = out .. "/live.csv", decimation = 10, robot.com, c.sot.tau, c.vsa.tau,
                      c.vsa.stiffness}
 run{ticks = 1}  -- the tracer's writer starts here, on this thread's CPU, not the run's
-local r = live.new{realtime = realtime, threads = threads}
+local r = live.new{realtime = realtime, threads = threads, helpers = helpers}
 local function ticks(s) return math.floor(s / dt() + 0.5) end
 -- Warm-up: the first 0.3 s (every path taken once: solver workspaces, the tracer's ring).
 r:run(ticks(0.3) - 1)

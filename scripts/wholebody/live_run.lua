@@ -3,6 +3,7 @@
 --
 --   local live = dofile("scripts/wholebody/live_run.lua")
 --   local r = live.new{realtime = true, threads = true}   -- paced: SCHED_FIFO 80 on CPU 0, memory locked
+--   (helpers = 1: a helper thread shares the MPC bank's solve, on CPU 1 at the same priority)
 --   r:run(ticks)                  -- a run whose statistics only count for reproducibility (a warm-up)
 --   r:steady(ticks)               -- the run measured: its statistics and its page faults
 --   r:report()                    -- prints them; returns the figures (a table)
@@ -17,8 +18,9 @@ function live.new(o)
   local self = setmetatable({runs = {}}, live)
   self.realtime = o.realtime ~= false
   self.threads = o.threads ~= false
-  self.options = {realtime = self.realtime, threads = self.threads}
+  self.options = {realtime = self.realtime, threads = self.threads, helpers = o.helpers or 0}
   if self.realtime then self.options.cpu, self.options.priority, self.options.lock_memory = 0, 80, true end
+  if self.realtime and self.options.helpers > 0 then self.options.helper_cpu = 1 end
   return self
 end
 

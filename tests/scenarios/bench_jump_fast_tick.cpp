@@ -150,6 +150,22 @@ const Recording& recording(int cap) {
   return recordings[cap] = std::move(rec);
 }
 
+// BENCH_HELPERS=N: the replay shares the bank's lane groups with N helper threads, paced
+// in real time at 10 kHz (the helpers are then woken ahead of the long ticks, as live):
+// run thread on CPU 0 and helpers from CPU 1 at SCHED_FIFO 80 where the process may.
+sotvsa::RunOptions replay_options() {
+  sotvsa::RunOptions o;
+  if (const char* h = std::getenv("BENCH_HELPERS")) {
+    o.helpers = std::atoi(h);
+    o.realtime = true;
+    o.cpu = 0;
+    o.priority = 80;
+    o.helper_cpu = 1;
+    o.lock_memory = true;
+  }
+  return o;
+}
+
 // The recorded references, from the recording's first tick on (held past its end).
 const Recording* g_replaying = nullptr;
 // Per cap: each tick's least wall time over the repetitions so far, and their count.
@@ -249,7 +265,7 @@ hrp2.joint_stage(robot, replay.out, 6.0, {max_passes = )" + std::to_string(cap) 
       hooks.bank_us.reserve(static_cast<std::size_t>(ticks));
       graph->set_tick_hooks({&ReplayHooks::before, &ReplayHooks::after, &hooks});
       state.ResumeTiming();
-      graph->run(ticks);
+      graph->run(ticks, replay_options());
       state.PauseTiming();
       graph->set_tick_hooks({});
       // The first ticks after the stage was built size its outputs (first computes):

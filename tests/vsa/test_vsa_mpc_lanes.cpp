@@ -23,6 +23,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 using namespace sotvsa::vsa;
@@ -596,7 +597,11 @@ struct BankRun {
   int groups = 0;
 };
 
-BankRun run_bank(LaneInstructionSet isa, int max_passes, int ticks = 1200) {
+// How a tick's items are stepped: step() itself, its items in reverse order, or its
+// odd items on a second thread while this one does the even ones (work_share.hpp).
+enum class Stepping { whole, reversed, two_threads };
+
+BankRun run_bank(LaneInstructionSet isa, int max_passes, int ticks = 1200, Stepping stepping = Stepping::whole) {
   static const AwasModel awas;
   static const MaccepaModel maccepa;
   std::vector<const ActuatorModel*> models;
@@ -623,7 +628,21 @@ BankRun run_bank(LaneInstructionSet isa, int max_passes, int ticks = 1200) {
       inputs[j].link_accel = y.q_accel;
       inputs[j].torque_ref = ((tick + 23 * j) % 300 < 150 ? 25.0 : -8.0) * (1.0 - 0.05 * j);
     }
-    bank.step(inputs);
+    const int items = bank.work_items();
+    switch (stepping) {
+      case Stepping::whole: bank.step(inputs); break;
+      case Stepping::reversed:
+        for (int i = items - 1; i >= 0; --i) bank.step_item(i, inputs);
+        break;
+      case Stepping::two_threads: {
+        std::thread odd([&] {
+          for (int i = 1; i < items; i += 2) bank.step_item(i, inputs);
+        });
+        for (int i = 0; i < items; i += 2) bank.step_item(i, inputs);
+        odd.join();
+        break;
+      }
+    }
     r.max_bank_passes = std::max(r.max_bank_passes, bank.group_work().backward_passes);
     for (int j = 0; j < n; ++j) {
       const VsaMpcOutput& o = bank.output(j);
@@ -643,6 +662,17 @@ const char* name_of(LaneInstructionSet isa) {
 }
 
 }  // namespace
+
+// The bank's items are independent: in any order, on two threads at once, every command
+// is the one step() gives, bit for bit (what lets a run share them with helper threads).
+TEST(VsaMpcBank, ItsItemsGiveTheSameCommandsInAnyOrderAndOnTwoThreads) {
+  for (LaneInstructionSet isa : {LaneInstructionSet::kBest, LaneInstructionSet::kBaseline, LaneInstructionSet::kScalar}) {
+    const BankRun whole = run_bank(isa, 0, 600);
+    ASSERT_GE(whole.groups + (isa == LaneInstructionSet::kScalar ? 11 : 0), 2) << name_of(isa);
+    EXPECT_EQ(run_bank(isa, 0, 600, Stepping::reversed).commands, whole.commands) << name_of(isa);
+    EXPECT_EQ(run_bank(isa, 0, 600, Stepping::two_threads).commands, whole.commands) << name_of(isa);
+  }
+}
 
 TEST(VsaMpcBank, APassCapIsHonouredInEveryTickAndOnEveryPath) {
   for (const LaneInstructionSet isa : {LaneInstructionSet::kBest, LaneInstructionSet::kBaseline,

@@ -13,7 +13,8 @@
 // dq, ddq (feed-forward, `feedforward`), tau_ref_rate (0 by default). Outputs: stacked
 // motor_accel (theta1'', x2'' per joint), tau_pred, K_pred, iterations, cost, faults
 // (1 where the joint's MPC holds a safe command), fault (any), solve_us (wall time of the
-// whole bank's tick); per joint i (0-based), created with the joints, iterations_<i> and
+// whole bank's tick, its lane groups shared with the run's helpers if it has some:
+// RunOptions::helpers); per joint i (0-based), created with the joints, iterations_<i> and
 // fault_<i>, for a per-joint TorqueMetrics.
 //
 // As VsaMpc: one solve per tick, forward in time only, run by motor_accel; every other
@@ -212,7 +213,14 @@ private:
       }
     }
     const auto start = std::chrono::steady_clock::now();
-    bank.step(inputs_);
+    // The lane groups are independent: the run's helper threads may take some (the same
+    // values whoever solves which).
+    struct Items {
+      VsaMpcBank& bank;
+      std::span<const VsaMpcInput> inputs;
+      void operator()(int i) noexcept { bank.step_item(i, inputs); }
+    } items{bank, inputs_};
+    graph().work_share().run(bank.work_items(), items);
     solve_us_value_ = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   }
   // Runs this tick's solve once (through motor_accel's cache), for the other outputs.

@@ -59,19 +59,24 @@ const char* VsaMpcBank::instruction_set() const {
 }
 
 void VsaMpcBank::step(std::span<const VsaMpcInput> inputs) {
+  for (int i = 0; i < work_items(); ++i) step_item(i, inputs);
+}
+
+void VsaMpcBank::step_item(int item, std::span<const VsaMpcInput> inputs) {
   const int n = static_cast<int>(inputs.size());
-  for (Group& g : groups_) {
+  if (item < lane_groups()) {
+    Group& g = groups_[static_cast<std::size_t>(item)];
     int count = 0;
     for (int j : g.joints) {
       if (j >= n) break;
       g.inputs[count++] = inputs[j];
     }
     g.lanes->step(std::span<const VsaMpcInput>(g.inputs.data(), count));  // none: it says it solved nothing
+    return;
   }
-  for (int s = 0; s < static_cast<int>(scalar_.size()); ++s) {
-    const int j = scalar_joints_[s];
-    if (j < n) scalar_[s]->step(inputs[j]);
-  }
+  const int s = item - lane_groups();
+  const int j = scalar_joints_[static_cast<std::size_t>(s)];
+  if (j < n) scalar_[static_cast<std::size_t>(s)]->step(inputs[j]);
 }
 
 lane_kernel::KernelWork VsaMpcBank::group_work() const {

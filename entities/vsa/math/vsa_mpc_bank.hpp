@@ -43,6 +43,11 @@ class VsaMpcBank {
   // One tick of every joint: inputs.size() == size() (a shorter span ticks the joints it
   // covers). Allocation-free, exception-free.
   void step(std::span<const VsaMpcInput> inputs);
+  // The same tick as independent items, for threads to share: step() is step_item(i) for
+  // every i < work_items(), in any order and on any thread (item i writes only its lane
+  // group's or scalar joint's memory, and reads `inputs` and the models).
+  int work_items() const { return lane_groups() + scalar_joints(); }
+  void step_item(int item, std::span<const VsaMpcInput> inputs);
   const VsaMpcOutput& output(int joint) const;
   // What the lockstep groups did in the last tick, summed over them (backward passes and
   // rollouts of whole groups: a group runs until its last lane stops, or max_passes).

@@ -124,6 +124,9 @@ public:
   // already pending keeps its place and applies once (returns false then). Changing the
   // layout (assign) applies the pending work first.
   bool post(RateGroup& group, PostedWork& work);
+  // Independent items of one entity's compute, shared with the run's helper threads
+  // (work_share.hpp; RunOptions::helpers): the same values with or without them.
+  WorkShare& work_share() { return work_share_; }
 
   // ---- ticking ----------------------------------------------------------------------
   void add_sink(SignalBase& signal);
@@ -203,6 +206,7 @@ private:
   void start_group_threads(const RunOptions& options, RunStats& stats);
   void stop_group_threads() noexcept;
   bool groups_idle() const;
+  bool result_due(Tick t) const;  // a slow group's result reaches the base group at t
   void drain_between_ticks();
   void run_loop(Tick n, const RunOptions& options, const std::atomic<bool>* stop_flag, RunStats& stats);
 
@@ -238,6 +242,7 @@ private:
   std::vector<BetweenTicksJob*> jobs_;
   RunStats last_stats_;
   std::string last_error_;
+  WorkShare work_share_;  // last: its helpers stop before anything they could touch goes
 };
 
 }  // namespace sotvsa

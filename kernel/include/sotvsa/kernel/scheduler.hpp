@@ -5,6 +5,8 @@
 // Jitter and compute time go into fixed histograms: measuring allocates nothing.
 #pragma once
 
+#include "sotvsa/kernel/work_share.hpp"
+
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -32,6 +34,11 @@ struct RunOptions {
   // thread (same values either way). Automatic: threads when paced, inline otherwise.
   enum class GroupThreads { automatic, inline_, threads };
   GroupThreads group_threads = GroupThreads::automatic;
+  // Helper threads for work shared inside a tick (work_share.hpp: the MPC bank's lane
+  // groups); paced, helper i runs on CPU helper_cpu + i (-1: any) at the run's priority.
+  // The values are the same with any number of helpers.
+  int helpers = 0;
+  int helper_cpu = -1;
 };
 
 // Microsecond histogram: 0.1 µs bins up to 1 ms, then bins 1 % wide up to 10 s (a stall
@@ -95,6 +102,7 @@ struct RunStats {
   bool realtime = false;
   // The rate groups other than the base group (which the fields above describe).
   std::vector<GroupStats> groups;
+  WorkShareStats work_share;  // what the helpers did (RunOptions::helpers)
   // False when a group was late (an overrun, a skipped tick): the values then depend on
   // timing, and a rerun may differ.
   bool reproducible = true;

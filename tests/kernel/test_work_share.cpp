@@ -1,0 +1,221 @@
+// Work shared inside a tick (work_share.hpp): every item runs exactly once per job,
+// whichever thread takes it; the caller never waits for a helper to start; a graph's
+// values are the same with and without helpers, fast or paced; nothing allocates.
+#include "allocation_counter.hpp"
+
+#include "sotvsa/kernel/graph.hpp"
+#include "sotvsa/kernel/work_share.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <thread>
+#include <vector>
+
+using namespace sotvsa;
+using testing::HasSubstr;
+
+namespace {
+
+constexpr int kMaxItems = 64;
+
+// One job's record: how often each item ran and on which thread.
+struct Hits {
+  std::array<std::atomic<int>, kMaxItems> count{};
+  std::array<std::atomic<std::thread::id>, kMaxItems> by{};
+  void clear() {
+    for (auto& c : count) c.store(0, std::memory_order_relaxed);
+  }
+  void operator()(int i) noexcept {
+    count[static_cast<std::size_t>(i)].fetch_add(1, std::memory_order_relaxed);
+    by[static_cast<std::size_t>(i)].store(std::this_thread::get_id(), std::memory_order_relaxed);
+  }
+};
+
+TEST(WorkShare, OutsideARunTheCallerDoesEveryItem) {
+  WorkShare share;
+  Hits hits;
+  share.run(10, hits);
+  for (int i = 0; i < 10; ++i) {
+    EXPECT_EQ(hits.count[static_cast<std::size_t>(i)].load(), 1) << "item " << i;
+    EXPECT_EQ(hits.by[static_cast<std::size_t>(i)].load(), std::this_thread::get_id()) << "item " << i;
+  }
+  EXPECT_EQ(hits.count[10].load(), 0);
+}
+
+// 20 000 jobs of 1 to 37 items with two helpers: each item once, none beyond the count.
+TEST(WorkShare, EveryItemRunsOncePerJob) {
+  WorkShare share;
+  share.begin_run(2, -1, 0);
+  Hits hits;
+  std::uint64_t shared_items = 0;
+  int failures = 0;
+  for (int job = 0; job < 20000 && failures < 5; ++job) {
+    const int count = 1 + job % 37;
+    hits.clear();
+    share.run(count, hits);
+    if (count > 1) shared_items += static_cast<std::uint64_t>(count);
+    for (int i = 0; i < kMaxItems; ++i) {
+      const int expected = i < count ? 1 : 0;
+      if (hits.count[static_cast<std::size_t>(i)].load() != expected) {
+        ADD_FAILURE() << "job " << job << " (" << count << " items): item " << i << " ran "
+                      << hits.count[static_cast<std::size_t>(i)].load() << " times";
+        ++failures;
+      }
+    }
+  }
+  const WorkShareStats stats = share.end_run();
+  EXPECT_EQ(stats.items, shared_items);  // a job of one item is not shared
+  EXPECT_LE(stats.helper_items, stats.items);
+}
+
+// The caller takes from the front, a helper from the back: item 0 is the caller's, and it
+// holds until another thread has taken an item, which must then be the last one.
+TEST(WorkShare, AHelperTakesItemsFromTheBack) {
+  WorkShare share;
+  share.begin_run(1, -1, 0);
+  constexpr int kCount = 8;
+  std::array<std::atomic<std::thread::id>, kCount> by{};
+  std::atomic<int> first_other{-1};
+  std::atomic<bool> timed_out{false};
+  const std::thread::id caller = std::this_thread::get_id();
+  auto item = [&](int i) noexcept {
+    by[static_cast<std::size_t>(i)].store(std::this_thread::get_id());
+    if (std::this_thread::get_id() != caller) {
+      int none = -1;
+      first_other.compare_exchange_strong(none, i);
+      return;
+    }
+    if (i != 0) return;
+    // A liveness bound, not a speed check: a helper that never runs fails here.
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (first_other.load() < 0)
+      if (std::chrono::steady_clock::now() > give_up) {
+        timed_out = true;
+        break;
+      }
+  };
+  share.run(kCount, item);
+  const WorkShareStats stats = share.end_run();
+  ASSERT_FALSE(timed_out) << "the helper never took an item in 30 s";
+  EXPECT_EQ(by[0].load(), caller);
+  EXPECT_EQ(first_other.load(), kCount - 1);
+  EXPECT_GE(stats.helper_items, 1u);
+}
+
+// Two threads sharing at once: the second runs its job itself; both complete.
+TEST(WorkShare, ASecondCallerMeanwhileRunsItsJobItself) {
+  WorkShare share;
+  share.begin_run(1, -1, 0);
+  Hits a, b;
+  std::atomic<int> bad{0};
+  auto jobs = [&](Hits& hits, int count) {
+    for (int job = 0; job < 3000; ++job) {
+      hits.clear();
+      share.run(count, hits);
+      for (int i = 0; i < count; ++i)
+        if (hits.count[static_cast<std::size_t>(i)].load() != 1) bad.fetch_add(1);
+    }
+  };
+  std::thread other([&] { jobs(b, 9); });
+  jobs(a, 13);
+  other.join();
+  share.end_run();
+  EXPECT_EQ(bad.load(), 0);
+}
+
+TEST(WorkShare, AJobAllocatesNothing) {
+  WorkShare share;
+  share.begin_run(1, -1, 0);
+  Hits hits;
+  share.run(16, hits);  // warm
+  const long allocations = test::allocations_during([&] {
+    for (int job = 0; job < 2000; ++job) share.run(16, hits);
+  });
+  share.end_run();
+  EXPECT_EQ(allocations, 0);
+}
+
+// Woken ahead of a job that never comes, the helpers spin until the time given, then
+// sleep; the next job still runs in full.
+TEST(WorkShare, WokenAheadWithoutAJobTheHelpersGoBackToSleep) {
+  WorkShare share;
+  share.begin_run(1, -1, 0);
+  const auto soon = std::chrono::steady_clock::now() + std::chrono::milliseconds(2);
+  share.wake_ahead(std::chrono::duration_cast<std::chrono::nanoseconds>(soon.time_since_epoch()).count());
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  Hits hits;
+  share.run(12, hits);
+  for (int i = 0; i < 12; ++i) EXPECT_EQ(hits.count[static_cast<std::size_t>(i)].load(), 1) << "item " << i;
+  EXPECT_EQ(share.end_run().woken_ahead, 1u);
+}
+
+// An entity whose output is the sum of 24 items, each a chain of arithmetic (a stand-in
+// for the MPC bank's lane groups) on its own slot: the values must not depend on who ran
+// which item. It keeps every tick's value.
+class Lanes final : public Entity {
+public:
+  Lanes(Graph& g, std::string name) : Entity(g, std::move(name), "Lanes") {
+    history_.reserve(1000);
+    y_.set_time_dependent(true);
+  }
+  static constexpr int kItems = 24;
+  std::array<double, kItems> slot_{};
+  std::vector<double> history_;
+  Output<double>& y_ = add_output<double>("y", "the items' sum", [this](double& y, Tick t) {
+    struct Items {
+      Lanes& self;
+      Tick t;
+      void operator()(int i) noexcept {
+        double x = 0.1 * static_cast<double>(i);
+        for (int k = 0; k < 2000; ++k) x = std::sin(x + 1e-3 * static_cast<double>(t + i)) * 1.7 + 0.1;
+        self.slot_[static_cast<std::size_t>(i)] = x;
+      }
+    } items{*this, t};
+    graph().work_share().run(kItems, items);
+    y = 0;
+    for (double s : slot_) y += s;
+    history_.push_back(y);
+  });
+};
+
+std::vector<double> run_lanes(const RunOptions& options, Tick ticks, WorkShareStats* stats = nullptr) {
+  Graph g;
+  auto& lanes = g.add<Lanes>("lanes");
+  g.add_sink(lanes.y_);
+  const RunStats s = g.run(ticks, options);
+  if (stats) *stats = s.work_share;
+  return lanes.history_;
+}
+
+TEST(WorkShare, AGraphGivesTheSameValuesWithHelpersFastAndPaced) {
+  const std::vector<double> alone = run_lanes({}, 300);
+  RunOptions fast;
+  fast.helpers = 1;
+  WorkShareStats fast_stats;
+  EXPECT_EQ(run_lanes(fast, 300, &fast_stats), alone);
+  EXPECT_EQ(fast_stats.jobs, 300u);
+  RunOptions paced = fast;
+  paced.realtime = true;  // woken ahead: each job is long (24 x 2000 sines)
+  EXPECT_EQ(run_lanes(paced, 300), alone);
+}
+
+TEST(WorkShare, ANegativeHelperCountIsRefusedWithTheFix) {
+  Graph g;
+  RunOptions o;
+  o.helpers = -1;
+  try {
+    g.run(1, o);
+    FAIL() << "helpers = -1 was accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("helpers must be between 0 and 64"));
+    EXPECT_THAT(e.what(), HasSubstr("helpers = 1"));
+  }
+}
+
+}  // namespace
