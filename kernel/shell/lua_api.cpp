@@ -701,6 +701,7 @@ void push_stats(lua_State* L, const RunStats& s) {
     lua_setfield(L, -2, "latency");
     count("ticks", gs.ticks);
     count("overruns", gs.overruns);
+    count("compute_overruns", gs.compute_overruns);
     count("skipped", gs.skipped);
     count("waits", gs.waits);
     count("safe_mode_entries", gs.safe_mode_entries);

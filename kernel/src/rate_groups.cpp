@@ -422,6 +422,7 @@ void Graph::apply_due(Tick t) {
       }
     }
     if (st) {
+      if (g.job_late_ && g.job_us_ > static_cast<double>(g.latency()) * dt_ * 1e6) ++st->compute_overruns;
       if (g.job_us_ > st->compute.max_us) st->worst_tick = g.job_tick_;
       st->compute.add(g.job_us_);
       if (g.wake_us_ >= 0.0) st->jitter.add(g.wake_us_);

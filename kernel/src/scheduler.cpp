@@ -77,11 +77,12 @@ std::string RunStats::summary() const {
   for (const GroupStats& g : groups) {
     std::snprintf(buf, sizeof buf,
                   "\n  group %s (every %lld ticks, latency %lld, %s): %llu ticks, compute mean %.2f us, p99 %s, max %.1f "
-                  "us; %llu overruns, %llu skipped; wake-up p99 %s, max %s",
+                  "us; %llu overruns (%llu by their compute), %llu skipped; wake-up p99 %s, max %s",
                   g.name.c_str(), static_cast<long long>(g.period), static_cast<long long>(g.latency),
                   g.threaded ? "own thread" : "inline", static_cast<unsigned long long>(g.ticks), g.compute.mean(),
                   us_text(g.compute.percentile(99)).c_str(), g.compute.max_us,
-                  static_cast<unsigned long long>(g.overruns), static_cast<unsigned long long>(g.skipped),
+                  static_cast<unsigned long long>(g.overruns), static_cast<unsigned long long>(g.compute_overruns),
+                  static_cast<unsigned long long>(g.skipped),
                   g.threaded ? us_text(g.jitter.percentile(99)).c_str() : "-",
                   g.threaded ? us_text(g.jitter.max_us).c_str() : "-");
     out += buf;

@@ -94,6 +94,7 @@ function live:record(record, figures)
   for name, g in pairs(s.groups) do
     record:timing(name .. "_compute_max_us", g.compute_max_us, "us", name .. ": worst compute per tick")
     record:timing(name .. "_overruns", g.overruns + g.skipped, "", name .. ": late or skipped ticks")
+    record:timing(name .. "_compute_overruns", g.compute_overruns, "", name .. ": late by its own compute")
   end
   record:timing("page_faults", f.minor + f.major, "", "page faults in the steady state")
   record:timing("page_faults_run_thread", f.thread_minor + f.thread_major, "", "of the run's thread")

@@ -300,6 +300,10 @@ TEST(Groups, ALateGroupLeavesTheBaseGroupOnTimeHoldsItsValueAndIsCounted) {
   EXPECT_LE(gs.first_overrun_tick, 105);
   EXPECT_GE(gs.skipped, 1u);
   EXPECT_GE(gs.last_overrun_tick, gs.first_overrun_tick);
+  // The stall is in its compute (a 40 ms sleep against a 5 ms latency): counted as late by
+  // its own compute, which other overruns on a loaded machine need not be.
+  EXPECT_GE(gs.compute_overruns, 1u);
+  EXPECT_LE(gs.compute_overruns, gs.overruns);
   // While it slept the base saw one value, the last result it had: an earlier tick's,
   // whole (the source's value at a multiple of 5), never a newer, torn or zero one; then
   // the late result and those after it.

@@ -70,6 +70,10 @@ struct GroupStats {
   // Paced: results not there at k + latency (the boundaries held their last values),
   // and ticks not started because the previous one was still computing.
   std::uint64_t overruns = 0, skipped = 0;
+  // Of the overruns, those whose own compute (start to end, wall time) took longer than
+  // the latency: the others were late because the thread started late or was stopped
+  // (a wake-up, another thread, the hypervisor), not because of what it computes.
+  std::uint64_t compute_overruns = 0;
   Tick first_overrun_tick = -1, last_overrun_tick = -1;  // base ticks where it happened
   std::uint64_t safe_mode_entries = 0;  // max_overruns late results in a row
   // As fast as possible, threaded: base ticks that waited for this group's result.
