@@ -11,6 +11,8 @@ sotvsa_add_library(sotvsa_sot_math
     math/task_reference.cpp
     math/hierarchical_qp.cpp
     math/constrained_inverse_dynamics.cpp
+    math/linear_inverted_pendulum.cpp
+    math/capture_point_law.cpp
   LIBS Eigen3::Eigen
   INCLUDE ${PROJECT_SOURCE_DIR}/entities)
 

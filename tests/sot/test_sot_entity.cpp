@@ -4,7 +4,9 @@
 // named; a failing solve holds a finite torque and raises `fault`; a running graph whose
 // references change every tick allocates nothing.
 #include "hrp2_standing.hpp"
+#include "sot/math/capture_point_law.hpp"
 #include "sot/math/constrained_inverse_dynamics.hpp"
+#include "sot/math/linear_inverted_pendulum.hpp"
 #include "random_systems.hpp"
 
 #include "allocation_counter.hpp"
@@ -381,6 +383,60 @@ TEST(TaskFeatureEntity, APositionFeatureUsesTheLinearRowsAndThePlacements) {
   EXPECT_LT((std::get<Eigen::VectorXd>(g.signal("f.ddx_ref").value_at(0)) - expected).norm(), 1e-12 * (1 + expected.norm()));
   EXPECT_EQ(std::get<Eigen::MatrixXd>(g.signal("f.task_J").value_at(0)), Eigen::MatrixXd(J.topRows(3)));
   EXPECT_EQ(std::get<Eigen::VectorXd>(g.signal("f.task_drift").value_at(0)), Eigen::VectorXd(drift.head(3)));
+}
+
+
+// CapturePointCom: the CoM acceleration through the signals is the math layer's
+// (capture_point_com_acceleration) for c' = J dq, its push_bound command is the LIP's, and
+// a running graph whose state moves every tick allocates nothing.
+TEST(CapturePointComEntity, TheAccelerationIsTheMathLayersAndARunningGraphAllocatesNothing) {
+  sotvsa::PluginLoader::instance().load("sot");
+  sotvsa::PluginLoader::instance().load("std");
+  sotvsa::Graph g;
+  auto& cp = g.create("CapturePointCom", "cp");
+  cp.set_parameter("com_height", Value(0.817));
+  cp.set_parameter("gain", Value(8.0));
+  cp.set_parameter("support", Value(Eigen::VectorXd((Eigen::VectorXd(4) << -0.07, 0.12, -0.09, 0.09).finished())));
+  std::mt19937 rng(5);
+  const Eigen::MatrixXd J = random_matrix(3, 8, rng);
+  const Eigen::Vector3d c(0.02, 0.01, 0.81), c_ref(0.02, 0.0, 0.817);
+  g.set_constant(g.signal("cp.J"), Value(J));
+  g.set_constant(g.signal("cp.com_ref"), Value(Eigen::VectorXd(c_ref)));
+  CapturePointLaw law;
+  law.omega = std::sqrt(9.81 / 0.817);
+  law.gain = 8.0;
+  law.support_min = Eigen::Vector2d(-0.07, -0.09);
+  law.support_max = Eigen::Vector2d(0.12, 0.09);
+  for (double speed : {0.0, 0.05, 1.0}) {  // inside, and clamped onto the edge
+    const Eigen::VectorXd dq = speed * random_vector(8, rng);
+    g.set_constant(g.signal("cp.com"), Value(Eigen::VectorXd(c)));
+    g.set_constant(g.signal("cp.dq"), Value(dq));
+    CapturePointCommand expected;
+    capture_point_com_acceleration(law, c, J * dq, c_ref, expected);
+    const auto ddx = std::get<Eigen::VectorXd>(g.signal("cp.ddx_ref").value_at(0));
+    EXPECT_LT((ddx - expected.ddc).norm(), 1e-12 * (1 + expected.ddc.norm())) << "speed " << speed;
+    EXPECT_EQ(std::get<bool>(g.signal("cp.saturated").value_at(0)), expected.saturated);
+    EXPECT_LT((std::get<Eigen::VectorXd>(g.signal("cp.cop").value_at(0)) - expected.cop).norm(), 1e-15);
+  }
+  EXPECT_NEAR(std::get<double>(*cp.call("push_bound", {Value(58.0), Value(0.128), Value(0.1)})),
+              lip_push_bound(LinearInvertedPendulum{58.0, 0.817}, 0.128, 0.1), 1e-9);
+  EXPECT_NE(error_of([&] { cp.set_parameter("support", Value(Eigen::VectorXd(Eigen::Vector2d(0, 1)))); })
+                .find("x_min, x_max, y_min, y_max"),
+            std::string::npos);
+  // the CoM moves every tick (a Sine on y into a Concatenation): no allocation
+  auto& wave = g.create("Sine", "wave");
+  wave.set_parameter("frequency", Value(3.0));
+  wave.set_parameter("amplitude", Value(0.05));
+  g.create("Concatenation", "com");
+  g.set_constant(g.signal("com.a"), Value(Eigen::VectorXd(Eigen::VectorXd::Constant(1, 0.02))));  // x
+  g.plug("wave.out", "com.b");                                                                       // y
+  g.create("Concatenation", "com3");
+  g.plug("com.out", "com3.a");
+  g.set_constant(g.signal("com3.b"), Value(Eigen::VectorXd(Eigen::VectorXd::Constant(1, 0.81))));
+  g.plug("com3.out", "cp.com");
+  g.add_sink(g.signal("cp.ddx_ref"));
+  g.run(20);
+  EXPECT_EQ(sotvsa::test::allocations_during([&] { for (int i = 0; i < 200; ++i) g.step(); }), 0);
 }
 
 }  // namespace

@@ -1,2 +1,3 @@
 # The sot plugin: thin entities over the math layer (../math).
-sotvsa_add_plugin(sot SOURCES plugin.cpp sot_torque_solver_entity.cpp task_feature_entity.cpp LIBS sotvsa_sot_math)
+sotvsa_add_plugin(sot SOURCES plugin.cpp sot_torque_solver_entity.cpp task_feature_entity.cpp capture_point_com_entity.cpp
+  LIBS sotvsa_sot_math)

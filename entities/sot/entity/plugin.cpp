@@ -3,7 +3,8 @@
 #include "sotvsa/kernel/plugin.hpp"
 
 SOTVSA_PLUGIN("sot", "whole-body torque stage: SotTorqueSolver (contact-consistent inverse dynamics, strict task "
-                     "hierarchy), TaskFeature (PD desired task accelerations)") {
+                     "hierarchy), TaskFeature (PD desired task accelerations), CapturePointCom (a capture-point CoM law)") {
   sotvsa::sot::register_torque_solver(factory);
   sotvsa::sot::register_task_feature(factory);
+  sotvsa::sot::register_capture_point_com(factory);
 }

@@ -6,4 +6,5 @@
 namespace sotvsa::sot {
 void register_torque_solver(EntityFactory& factory);
 void register_task_feature(EntityFactory& factory);
+void register_capture_point_com(EntityFactory& factory);
 }  // namespace sotvsa::sot
