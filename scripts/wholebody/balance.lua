@@ -25,19 +25,52 @@
 -- With `constrained`, the whole-body stage is SotTorqueSolver's constrained mode (the
 -- hierarchical QP with a wrench cone per sole: friction 0.5, inside the simulator's 0.8
 -- circular cone; HRP-2's sole; docs/hqp.md sec. 6); sot.f and sot.status are traced.
+-- min_normal_force=N sets its f_z >= N on each sole (default 0); sole_margin=m keeps its CoP
+-- bound m inside every edge of the sole (the rectangle shrunk by 2 m; default 0);
+-- sole_margin_x=m sets the front and back edges' apart (default: sole_margin);
+-- regularisation=wrench makes its last level w = 0 instead of tau = 0.
+-- With `capture_point` (or capture_point=k, the capture point's rate k in 1/s, default
+-- 10), the CoM task's reference acceleration comes from a CapturePointCom (the capture
+-- point driven back inside the support, the CoP it asks for clamped to the soles' box less
+-- cp_margin=m metres, default 0.02; docs/hqp.md sec. 6.9) instead of the CoM's PD.
+-- With `contact_check`, the simulator's contact data (corner forces and contacts, each
+-- sole's tangential displacement) are traced to <out_dir>/contacts.csv and judged
+-- (scripts/wholebody/push_contact.lua: tipping, slipping): extra figures in the metrics,
+-- which scripts/wholebody/push_sweep.lua reads. Both default off (the goldens' runs).
 --
---   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained]
+--   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench] [contact_check]
 -- writes <out_dir>/balance.csv and balance.png, prints the stance, the CoM excursion and
 -- the torque tracking, and fails (non-zero exit) if the robot falls or an MPC faults.
 local args = dofile("scripts/args.lua").of(arg,
-  "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained]")
+  "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench] [contact_check]")
 local out = args.string(1, "out")
 local seconds = args.number(2, 1.0, "seconds")
 local force = args.number(3, 40.0, "force [N]")
 local with_compliance, hold, wholebody_hz, constrained = false, "zero_order", 1000, nil
+local cp_gain, cp_margin, min_normal_force, sole_margin, contact_check = nil, 0.02, nil, nil, false
+local am_gain, sole_margin_x, regularisation = nil, nil, nil
 for i = 4, (arg and #arg or 0) do
   local hz = arg[i]:match("^wholebody_hz=(.+)$")
-  if arg[i] == "compliance" then
+  local key, value = arg[i]:match("^([%w_]+)=(.+)$")
+  if arg[i] == "capture_point" then
+    cp_gain = 10.0
+  elseif key == "capture_point" and tonumber(value) and tonumber(value) > 0 then
+    cp_gain = tonumber(value)
+  elseif key == "cp_margin" and tonumber(value) and tonumber(value) >= 0 then
+    cp_margin = tonumber(value)
+  elseif key == "min_normal_force" and tonumber(value) and tonumber(value) >= 0 then
+    min_normal_force = tonumber(value)
+  elseif key == "sole_margin" and tonumber(value) and tonumber(value) >= 0 and tonumber(value) < 0.068 then
+    sole_margin = tonumber(value)
+  elseif key == "angular_momentum" and tonumber(value) and tonumber(value) > 0 then
+    am_gain = tonumber(value)
+  elseif key == "sole_margin_x" and tonumber(value) and tonumber(value) >= 0 and tonumber(value) < 0.115 then
+    sole_margin_x = tonumber(value)
+  elseif key == "regularisation" and (value == "wrench" or value == "torque") then
+    regularisation = value
+  elseif arg[i] == "contact_check" then
+    contact_check = true
+  elseif arg[i] == "compliance" then
     with_compliance = true
   elseif arg[i] == "first_order" then
     hold = "first_order"
@@ -46,9 +79,21 @@ for i = 4, (arg and #arg or 0) do
   elseif arg[i] == "constrained" then
     constrained = {friction = 0.5}
   else
-    args.fail("arguments after the 3rd can only be 'compliance', 'first_order', 'wholebody_hz=<Hz>' or " ..
-              "'constrained', got '%s'.", arg[i])
+    args.fail("arguments after the 3rd can only be 'compliance', 'first_order', 'wholebody_hz=<Hz>', " ..
+              "'constrained', 'capture_point[=k > 0]', 'cp_margin=<m >= 0>', 'min_normal_force=<N >= 0>', " ..
+              "'sole_margin=<m in [0, 0.068)>', 'sole_margin_x=<m in [0, 0.115)>', 'regularisation=wrench|torque', " ..
+              "'angular_momentum=<k > 0>' or " ..
+              "'contact_check', got '%s'.", arg[i])
   end
+end
+if (min_normal_force or sole_margin or sole_margin_x or regularisation) and not constrained then
+  args.fail("min_normal_force=, sole_margin=, sole_margin_x= and regularisation= need 'constrained' (before them or after)")
+end
+if regularisation then constrained.regularisation = regularisation end
+if min_normal_force then constrained.min_normal_force = min_normal_force end
+if sole_margin or sole_margin_x then  -- HRP-2's sole, 0.23 x 0.136 m (SotTorqueSolver's defaults), shrunk
+  constrained.sole_length = 0.23 - 2 * (sole_margin_x or sole_margin)
+  constrained.sole_width = 0.136 - 2 * (sole_margin or 0)
 end
 if seconds < 0.5 then error(string.format("seconds must be >= 0.5 (the push is at 0.3 s for 0.1 s), got %g", seconds), 0) end
 local k_z = 20000.0  -- the waist's vertical stiffness reference [N/m]
@@ -65,9 +110,25 @@ local joints, n = hrp2.joints, #hrp2.joints
 
 -- Settle on torque sources (hrp2.settle), then the two stages on the VSAs, with the
 -- compliance stage if asked (hrp2.balance_controller).
+-- With capture_point, the rate groups are made here, once the law is in the whole-body stage.
+local wholebody_period = hrp2.wholebody_period(wholebody_hz)
+local groups_here = nil  -- nil: balance_controller makes them
+if cp_gain then groups_here = false end
 local c = hrp2.balance_controller{seconds = seconds, hold = hold, compliance = with_compliance, k_z = k_z,
-                                  wholebody_period = hrp2.wholebody_period(wholebody_hz), constrained = constrained}
+                                  wholebody_period = wholebody_period, constrained = constrained,
+                                  rate_groups = groups_here}
 local robot, model, sot, com = c.robot, c.model, c.sot, c.com
+local cp
+if cp_gain then
+  local capture = dofile("scripts/wholebody/capture_point.lua")
+  cp = capture.com_law(c, {gain = cp_gain, margin = cp_margin, angular_momentum = am_gain})
+  c.wholebody = {c.model, c.sot, c.com, c.chest, c.posture, cp, c.angular_momentum}
+  hrp2.rate_groups(c, {wholebody_period = wholebody_period})
+  print(string.format("capture-point CoM law: k %.3g 1/s, omega %.4f 1/s, CoP box x [%.4f, %.4f] y [%.4f, %.4f] m",
+                      cp_gain, math.sqrt(cp.gravity / cp.com_height), cp.support[1], cp.support[2], cp.support[3],
+                      cp.support[4]))
+end
+local contacts = contact_check and dofile("scripts/wholebody/push_contact.lua").watch(robot, out) or nil
 local stage, vsa, compliance, t_switch = c.stage, c.vsa, c.compliance, c.t_switch
 print(string.format("settled on torque sources: waist z %.5f m", robot.q(now())[3]))
 
@@ -78,6 +139,10 @@ if compliance then traced[#traced + 1] = compliance.K end
 if constrained then
   traced[#traced + 1] = sot.f
   traced[#traced + 1] = sot.status
+end
+if cp then
+  traced[#traced + 1] = cp.capture_point
+  traced[#traced + 1] = cp.cop
 end
 local tracer = trace(traced)
 -- The push as phases switched inside the tick (scripts/sequence.lua), in one run: the
@@ -91,6 +156,7 @@ local seq = sequence.new("phases", {
 local com0 = robot.com(now())
 local stats = {run{seconds = seconds}}
 tracer:close()
+if contacts then contacts.tracer:close() end
 -- The CoM at the push's end (the recovery's first tick), from the trace.
 local recover_tick = sequence.entered(seq).recover
 local com_pushed
@@ -156,6 +222,12 @@ if compliance then
   record:result("K_worst_error_pct", 100 * worst_k, "%", "springs against K* at the end, worst joint")
   record:result("compliance_fault", compliance.fault(now()), "", "the compliance stage's fault flag")
 end
+if contacts then
+  -- the feet over the push and after it, from the simulator's contact data
+  local verdict = contacts.judge(t_switch + math.floor(push_at / dt() + 0.5), robot)
+  for _, f in ipairs(verdict.figures) do record:result(f[1], f[2], f[3], f[4]) end
+  print(verdict.summary)
+end
 record:write()
 
 local stiffness_plot = compliance and "compliance.K[2],vsa.stiffness[2],compliance.K[3],vsa.stiffness[3]=K* and K [N m/rad]"
@@ -174,7 +246,8 @@ assert(faults == 0, faults .. " MPC faults")
 -- for the posture task (lower priority, the same gains in what is left free) and the
 -- actuators' lag.
 if force ~= 0 and seconds - push_at - 0.1 >= 0.5 then
-  assert(math.abs(com_pushed[2] - com0[2]) > 1e-3, "the push did not move the CoM")
+  -- (a sweep's small pushes move it less: push_sweep.lua asks only that it come back)
+  assert(contact_check or math.abs(com_pushed[2] - com0[2]) > 1e-3, "the push did not move the CoM")
   for i = 1, 3 do
     assert(math.abs(com1[i] - com0[i]) < 0.25 * math.abs(com_pushed[2] - com0[2]),
            string.format("the CoM did not return (axis %d: %.4f m)", i, com1[i] - com0[i]))

@@ -5,6 +5,8 @@
 // gives.
 #include "sot/math/capture_point_law.hpp"
 
+#include <Eigen/Geometry>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -99,6 +101,33 @@ TEST(CapturePointLaw, ACopOutsideTheSupportIsClampedOntoItsEdge) {
   capture_point_com_acceleration(law, c, -v, c_ref, out);
   EXPECT_EQ(out.cop(1), -0.10);
   EXPECT_NEAR(out.ddc(1), 3.5 * 3.5 * (0.01 + 0.10), 1e-12);
+}
+
+TEST(CapturePointLaw, WithAnAngularMomentumRateTheGroundWrenchHasItsCopWhereTheLawPutsIt) {
+  // Newton-Euler on the whole robot: the ground force f = m (c'' + g) at the CoP p (on the
+  // ground, the pendulum's height below the CoM) has the moment (p - c) x f about the CoM,
+  // which must be the angular momentum's rate asked; the law's CoP must be that p.
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int k = 0; k < 100; ++k) {
+    CapturePointLaw law;
+    law.omega = 3.465;
+    law.gain = 10;
+    law.mass = 58;
+    law.support_min = Vector2d(-0.07, -0.09);
+    law.support_max = Vector2d(0.12, 0.09);
+    const double z = law.gravity / (law.omega * law.omega);
+    const Vector3d c_ref(0.02, 0.0, z), c(0.02 + 0.02 * u(rng), 0.02 * u(rng), z), v(0.3 * u(rng), 0.3 * u(rng), 0),
+        L_dot(20 * u(rng), 20 * u(rng), 5 * u(rng));
+    CapturePointCommand out;
+    capture_point_com_acceleration(law, c, v, c_ref, out, L_dot);
+    ASSERT_NEAR(out.ddc(2), 0.0, 1e-12);  // at its height, at rest vertically: f_z = m g
+    const Vector3d f = law.mass * (out.ddc + Vector3d(0, 0, law.gravity));
+    const Vector3d p(out.cop(0), out.cop(1), c(2) - z);
+    const Vector3d moment = (p - c).cross(f);
+    EXPECT_NEAR(moment(0), L_dot(0), 1e-9 * (1 + L_dot.norm()));
+    EXPECT_NEAR(moment(1), L_dot(1), 1e-9 * (1 + L_dot.norm()));
+  }
 }
 
 TEST(CapturePointLaw, BadParametersAreNamed) {

@@ -8,6 +8,7 @@
 //   cp.support = {x_min, x_max, y_min, y_max}       -- world [m], margins included
 //   plug(model.com, cp.com); plug(model.Jcom, cp.J); plug(robot.v, cp.dq); cp.com_ref = c0
 //   plug(cp.ddx_ref, sot.com_ddx_ref)
+//   cp.mass = 58; plug(am.ddx_ref, cp.angular_momentum_rate)  -- with an angular-momentum task
 //   cp:push_bound(mass, edge_distance, duration)    -- the LIP's bound at com_height [N]
 #include "sot_entities.hpp"
 
@@ -42,6 +43,7 @@ public:
     checked("com_height", com_height_, "the pendulum's height z above the ground: omega = sqrt(gravity / z) [m]",
             positive);
     checked("gravity", gravity_, "g [m/s^2]", positive);
+    checked("mass", law_.mass, "the robot's mass, for the angular momentum's term (0: off) [kg]", non_negative);
     checked("gain", law_.gain, "k: the capture point converges as e^{-k t} while the CoP is inside [1/s]", positive);
     checked("kp_z", law_.kp_z, "the height's PD stiffness [1/s^2]", non_negative);
     checked("kd_z", law_.kd_z, "the height's PD damping [1/s]", non_negative);
@@ -67,6 +69,7 @@ public:
                         }
                       });
     com_ref_.set_constant(VectorXd());
+    L_dot_ref_.set_default(VectorXd());
     com_.set_shape({3, 1});
     update_law();
   }
@@ -74,6 +77,7 @@ public:
 private:
   void update_law() {
     law_.omega = std::sqrt(gravity_ / com_height_);
+    law_.gravity = gravity_;
     law_.support_min = Eigen::Vector2d(support_(0), support_(2));
     law_.support_max = Eigen::Vector2d(support_(1), support_(3));
     law_.validate();  // the parameters' own checks make this hold
@@ -91,9 +95,12 @@ private:
     if (c_ref.size() != 3) size_error(com_ref_, c_ref.size(), 3, t);
     if (J.rows() != 3) size_error(J_, J.rows(), 3, t);
     if (dq.size() != J.cols()) size_error(dq_, dq.size(), J.cols(), t);
+    const VectorXd& L_dot = L_dot_ref_(t);
+    if (L_dot.size() != 0 && L_dot.size() != 3) size_error(L_dot_ref_, L_dot.size(), 3, t);
     Eigen::Vector3d c_dot;
     c_dot.noalias() = J * dq;  // into fixed-size storage: no allocation
-    capture_point_com_acceleration(law_, c, c_dot, c_ref, command_);
+    const Eigen::Vector3d L_dot_ref = L_dot.size() == 3 ? Eigen::Vector3d(L_dot) : Eigen::Vector3d::Zero();
+    capture_point_com_acceleration(law_, c, c_dot, c_ref, command_, L_dot_ref);
   }
 
   double com_height_ = 0.8, gravity_ = 9.81;
@@ -105,6 +112,9 @@ private:
   Input<MatrixXd>& J_ = add_input<MatrixXd>("J", "3 x nv CoM Jacobian (c' = J dq)");
   Input<VectorXd>& dq_ = add_input<VectorXd>("dq", "robot velocity (nv)");
   Input<VectorXd>& com_ref_ = add_input<VectorXd>("com_ref", "the CoM's rest reference (3): xi_ref = its x, y");
+  Input<VectorXd>& L_dot_ref_ = add_input<VectorXd>(
+      "angular_momentum_rate", "the angular momentum's rate about the CoM asked of the stage (3, world) [N m]; with "
+                               "mass > 0 the CoM's acceleration keeps the CoP put while it is made (empty: 0)");
   Output<std::int64_t>& eval_ = add_output<std::int64_t>("evaluate", "computes the outputs (count)",
                                                          [this](std::int64_t& n, Tick t) {
                                                            compute(t);

@@ -15,6 +15,10 @@ void CapturePointLaw::validate() const {
   };
   positive(omega, "omega");
   positive(gain, "gain");
+  positive(gravity, "gravity");
+  if (!(mass >= 0) || !std::isfinite(mass))
+    throw std::invalid_argument("capture-point law: mass must be >= 0 and finite (0: no angular momentum term), got " +
+                                std::to_string(mass));
   if (!(kp_z >= 0) || !(kd_z >= 0) || !std::isfinite(kp_z) || !std::isfinite(kd_z))
     throw std::invalid_argument("capture-point law: kp_z and kd_z must be >= 0 and finite, got " +
                                 std::to_string(kp_z) + ", " + std::to_string(kd_z));
@@ -26,8 +30,12 @@ void CapturePointLaw::validate() const {
 }
 
 void capture_point_com_acceleration(const CapturePointLaw& law, const Eigen::Vector3d& c, const Eigen::Vector3d& c_dot,
-                                    const Eigen::Vector3d& c_ref, CapturePointCommand& out) {
+                                    const Eigen::Vector3d& c_ref, CapturePointCommand& out,
+                                    const Eigen::Vector3d& L_dot_ref) {
   const double w = law.omega;
+  // L' / (m z) = L' omega^2 / (m g): the acceleration that keeps the CoP put while L' is made
+  const double per_moment = law.mass > 0 ? w * w / (law.mass * law.gravity) : 0.0;
+  const double momentum_term[2] = {-per_moment * L_dot_ref(1), per_moment * L_dot_ref(0)};
   out.saturated = false;
   for (int i = 0; i < 2; ++i) {
     const double xi = c(i) + c_dot(i) / w;
@@ -37,7 +45,7 @@ void capture_point_com_acceleration(const CapturePointLaw& law, const Eigen::Vec
     out.saturated = out.saturated || p != p_star;
     out.capture_point(i) = xi;
     out.cop(i) = p;
-    out.ddc(i) = w * w * (c(i) - p);
+    out.ddc(i) = w * w * (c(i) - p) + momentum_term[i];
   }
   out.ddc(2) = law.kp_z * (c_ref(2) - c(2)) - law.kd_z * c_dot(2);
 }
