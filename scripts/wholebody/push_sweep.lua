@@ -10,7 +10,8 @@
 -- the CoM comes back). Each run is its own process: balance.lua <dir>/<stage>/<force> 2.5 <force> ...
 --
 --   sotvsa scripts/wholebody/push_sweep.lua [out_dir] [stage ...] [resolution=N]
--- stages (all by default): equality, constrained, constrained_margins, capture_point, capture_point_am.
+-- stages (all by default): equality, constrained, constrained_margins, capture_point, capture_point_am,
+-- capture_point_am_2khz.
 -- Writes <out_dir>/push_sweep.csv (every run) and push_sweep.md (the table), prints both.
 local os_util = dofile("scripts/os_util.lua")
 local metrics = dofile("scripts/metrics.lua")
@@ -35,9 +36,10 @@ local stages = {
   {name = "capture_point_am", what = "constrained + capture-point law + angular momentum (L' = -3 L)",
    options = {"constrained", "min_normal_force=80", "sole_margin=0.025", "sole_margin_x=0.09", "capture_point",
               "cp_margin=0.042", "angular_momentum=3"}},
-  {name = "capture_point_am_k7", what = "the same, the capture point's rate k = 7 1/s",
-   options = {"constrained", "min_normal_force=80", "sole_margin=0.025", "sole_margin_x=0.09", "capture_point=7",
-              "cp_margin=0.042", "angular_momentum=3"}},
+  -- the same with the whole-body stage at 2 kHz (0.5 ms from the state to the torques)
+  {name = "capture_point_am_2khz", what = "the same, whole-body stage at 2 kHz",
+   options = {"constrained", "min_normal_force=80", "sole_margin=0.025", "sole_margin_x=0.09", "capture_point",
+              "cp_margin=0.042", "angular_momentum=3", "wholebody_hz=2000"}},
 }
 local by_name = {}
 for _, s in ipairs(stages) do by_name[s.name] = s end
@@ -52,7 +54,7 @@ for i = 1, (arg and #arg or 0) do
   elseif i == 1 then
     out = arg[i]
   else
-    error("unknown stage '" .. arg[i] .. "' (equality, constrained, constrained_margins, capture_point, capture_point_am). " .. usage, 0)
+    error("unknown stage '" .. arg[i] .. "' (equality, constrained, constrained_margins, capture_point, capture_point_am, capture_point_am_2khz). " .. usage, 0)
   end
 end
 if #chosen == 0 then chosen = stages end
@@ -122,7 +124,17 @@ for _, stage in ipairs(chosen) do
       hi = mid
     end
   end
-  summary[#summary + 1] = {stage = stage, held = lo, lost = hi, best = best}
+  -- the boundary need not be sharp (a corner lifting for a few ms after an active-set
+  -- switch decides it): probe above it, and name what still holds
+  local above = {}
+  if hi > lo then
+    for _, factor in ipairs{1.1, 1.2, 1.35} do
+      local r = run(stage, lo * factor)
+      rows[#rows + 1] = {stage = stage.name, r = r}
+      if r.held then above[#above + 1] = string.format("%.0f", r.force) end
+    end
+  end
+  summary[#summary + 1] = {stage = stage, held = lo, lost = hi, best = best, above = above}
 end
 
 -- Every run, and the table.
@@ -139,15 +151,16 @@ local lines = {
   string.format("LIP bound: %.1f N (m %.2f kg, CoM height %.4f m, CoM %.4f m from the support's edge, 0.1 s push)",
                 bound, lip.mass, lip.com_height, lip.edge_distance),
   "",
-  "| stage | largest push held | first lost | / LIP bound | at the largest held: least sole force, corner off, slip |",
-  "|---|---|---|---|---|",
+  "| stage | largest push held | first lost | / LIP bound | at the largest held: least sole force r / l, corner off, slip | held above it (probes at 1.1, 1.2, 1.35 x) |",
+  "|---|---|---|---|---|---|",
 }
 for _, s in ipairs(summary) do
   local b = s.best
-  lines[#lines + 1] = string.format("| %s | %.0f N | %s | **%.0f %%** | %s |", s.stage.what, s.held,
+  lines[#lines + 1] = string.format("| %s | %.0f N | %s | **%.0f %%** | %s | %s |", s.stage.what, s.held,
                                     s.lost > s.held and string.format("%.0f N", s.lost) or "-", 100 * s.held / bound,
                                     b and b.min_r and string.format("%.0f / %.0f N, %.0f ms, %.2f mm", b.min_r, b.min_l,
-                                                                    b.lift_ms, b.slip_mm) or "-")
+                                                                    b.lift_ms, b.slip_mm) or "-",
+                                    #s.above > 0 and (table.concat(s.above, ", ") .. " N") or "none")
 end
 local md = table.concat(lines, "\n") .. "\n"
 local g = assert(io.open(out .. "/push_sweep.md", "w"))
