@@ -12,6 +12,9 @@
 // per sole (48), 18 equalities, 2 x 17 wrench-cone rows (mu = 0.3, HRP-2's sole), 30
 // two-sided torque limits at 0.9 |tau| of the solve without them (>= 10 N m), levels CoM +
 // chest, posture, tau = 0; each iteration fills the rows (the formulation) and solves.
+// BM_ConstrainedAngularMomentum{Warm,Cold}: the same with the task set, CoM +
+// angular momentum (L' = -10 L, the rows of the centroidal momentum matrix Ag) + chest in
+// the first task level (9 rows), then posture, tau = 0 (docs/hqp.md sec. 6.5).
 #include "hrp2_hqp.hpp"
 
 #include "sot/math/constrained_inverse_dynamics.hpp"
@@ -74,8 +77,19 @@ BENCHMARK(BM_HqpWholeBodyWarm)->Unit(benchmark::kMicrosecond);
 
 struct ConstrainedSetup {
   WholeBodyHqp& s = setup();  // the same robot state and task rows
-  ConstrainedInverseDynamics id{s.nv, s.na, 2, {6, s.na}};
-  ConstrainedSetup() {
+  bool with_momentum;
+  ConstrainedInverseDynamics id;
+  Eigen::MatrixXd Ag_angular;
+  Eigen::Vector3d momentum_drift, momentum_rate_ref;
+  explicit ConstrainedSetup(bool angular_momentum = false)
+      : with_momentum(angular_momentum), id(s.nv, s.na, 2, {angular_momentum ? 9 : 6, s.na}) {
+    if (with_momentum) {  // L = Ag_ang v about the CoM; the task Ag_ang qdd + dAg_ang v = -10 L
+      sotvsa::sot::test::Hrp2Standing& r = s.robot;
+      Ag_angular = sotvsa::dynamics::centroidal_momentum_matrix(r.model, r.data, r.q, r.v).bottomRows(3);
+      const Eigen::Vector3d L = r.data.hg.ang;
+      momentum_drift = sotvsa::dynamics::centroidal_momentum_drift(r.model, r.data, r.q, r.v).ang;
+      momentum_rate_ref = -10.0 * L;
+    }
     for (int k = 0; k < 2; ++k) {
       id.sole(k).J = s.robot.Js.middleRows(6 * k, 6);
       id.sole(k).drift = s.robot.as.segment<6>(6 * k);
@@ -87,23 +101,29 @@ struct ConstrainedSetup {
     id.torque_lower() = -id.torque_upper();
     id.workspace().reset();
   }
-  void fill_tasks() {  // CoM and chest in one level, as in hrp2_hqp.hpp
+  void fill_tasks() {  // CoM (and angular momentum) and chest in one level, as in hrp2_hqp.hpp
     BoundedTask& t = id.task(0);
+    const int c = with_momentum ? 6 : 3;  // the chest's first row
     t.J.topRows(3) = s.tasks.task(0).J;
-    t.J.bottomRows(3) = s.tasks.task(1).J;
+    t.J.middleRows(c, 3) = s.tasks.task(1).J;
     t.drift.head(3) = s.tasks.task(0).drift;
-    t.drift.tail(3) = s.tasks.task(1).drift;
+    t.drift.segment(c, 3) = s.tasks.task(1).drift;
     t.lower.head(3) = s.tasks.task(0).ddx_ref;
-    t.lower.tail(3) = s.tasks.task(1).ddx_ref;
+    t.lower.segment(c, 3) = s.tasks.task(1).ddx_ref;
+    if (with_momentum) {
+      t.J.middleRows(3, 3) = Ag_angular;
+      t.drift.segment(3, 3) = momentum_drift;
+      t.lower.segment(3, 3) = momentum_rate_ref;
+    }
     t.upper = t.lower;
     id.task(1).J = s.tasks.task(2).J;
     id.task(1).drift = s.tasks.task(2).drift;
     id.task(1).set_reference(s.tasks.task(2).ddx_ref);
   }
 };
-ConstrainedSetup& constrained_setup() {
-  static ConstrainedSetup c;
-  return c;
+ConstrainedSetup& constrained_setup(bool angular_momentum = false) {
+  static ConstrainedSetup plain(false), with_momentum(true);
+  return angular_momentum ? with_momentum : plain;
 }
 
 void label_constrained(benchmark::State& state, const ConstrainedInverseDynamics& id) {
@@ -113,8 +133,8 @@ void label_constrained(benchmark::State& state, const ConstrainedInverseDynamics
   state.SetLabel(to_string(id.status()));
 }
 
-void BM_ConstrainedCold(benchmark::State& state) {
-  auto& c = constrained_setup();
+void constrained_cold(benchmark::State& state, bool angular_momentum) {
+  auto& c = constrained_setup(angular_momentum);
   for (auto _ : state) {
     c.id.workspace().reset();
     c.id.solve(c.s.robot.M, c.s.robot.b);
@@ -123,10 +143,9 @@ void BM_ConstrainedCold(benchmark::State& state) {
   state.counters["iterations"] = c.id.workspace().iterations;
   label_constrained(state, c.id);
 }
-BENCHMARK(BM_ConstrainedCold)->Unit(benchmark::kMicrosecond);
 
-void BM_ConstrainedWarm(benchmark::State& state) {
-  auto& c = constrained_setup();
+void constrained_warm(benchmark::State& state, bool angular_momentum) {
+  auto& c = constrained_setup(angular_momentum);
   c.id.solve(c.s.robot.M, c.s.robot.b);
   long k = 0, iterations = 0;
   for (auto _ : state) {
@@ -138,6 +157,14 @@ void BM_ConstrainedWarm(benchmark::State& state) {
   state.counters["iterations"] = static_cast<double>(iterations) / static_cast<double>(std::max(1L, k));
   label_constrained(state, c.id);
 }
+
+void BM_ConstrainedCold(benchmark::State& state) { constrained_cold(state, false); }
+BENCHMARK(BM_ConstrainedCold)->Unit(benchmark::kMicrosecond);
+void BM_ConstrainedWarm(benchmark::State& state) { constrained_warm(state, false); }
 BENCHMARK(BM_ConstrainedWarm)->Unit(benchmark::kMicrosecond);
+void BM_ConstrainedAngularMomentumCold(benchmark::State& state) { constrained_cold(state, true); }
+BENCHMARK(BM_ConstrainedAngularMomentumCold)->Unit(benchmark::kMicrosecond);
+void BM_ConstrainedAngularMomentumWarm(benchmark::State& state) { constrained_warm(state, true); }
+BENCHMARK(BM_ConstrainedAngularMomentumWarm)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
