@@ -32,17 +32,19 @@
 -- With `capture_point` (or capture_point=k, the capture point's rate k in 1/s, default
 -- 10), the CoM task's reference acceleration comes from a CapturePointCom (the capture
 -- point driven back inside the support, the CoP it asks for clamped to the soles' box less
--- cp_margin=m metres, default 0.02; docs/hqp.md sec. 6.9) instead of the CoM's PD.
+-- cp_margin=m metres, default 0.02; docs/hqp.md sec. 6.9) instead of the CoM's PD; with
+-- angular_momentum=k as well, the chest's level holds the angular momentum (L' = -k L) and
+-- the law keeps the CoP put while it is damped.
 -- With `contact_check`, the simulator's contact data (corner forces and contacts, each
 -- sole's tangential displacement) are traced to <out_dir>/contacts.csv and judged
 -- (scripts/wholebody/push_contact.lua: tipping, slipping): extra figures in the metrics,
 -- which scripts/wholebody/push_sweep.lua reads. Both default off (the goldens' runs).
 --
---   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench] [contact_check]
+--   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench] [angular_momentum=k] [contact_check]
 -- writes <out_dir>/balance.csv and balance.png, prints the stance, the CoM excursion and
 -- the torque tracking, and fails (non-zero exit) if the robot falls or an MPC faults.
 local args = dofile("scripts/args.lua").of(arg,
-  "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench] [contact_check]")
+  "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench] [angular_momentum=k] [contact_check]")
 local out = args.string(1, "out")
 local seconds = args.number(2, 1.0, "seconds")
 local force = args.number(3, 40.0, "force [N]")
@@ -89,6 +91,7 @@ end
 if (min_normal_force or sole_margin or sole_margin_x or regularisation) and not constrained then
   args.fail("min_normal_force=, sole_margin=, sole_margin_x= and regularisation= need 'constrained' (before them or after)")
 end
+if am_gain and not cp_gain then args.fail("angular_momentum=%g needs 'capture_point' (it replaces the chest's level)", am_gain) end
 if regularisation then constrained.regularisation = regularisation end
 if min_normal_force then constrained.min_normal_force = min_normal_force end
 if sole_margin or sole_margin_x then  -- HRP-2's sole, 0.23 x 0.136 m (SotTorqueSolver's defaults), shrunk
@@ -224,7 +227,7 @@ if compliance then
 end
 if contacts then
   -- the feet over the push and after it, from the simulator's contact data
-  local verdict = contacts.judge(t_switch + math.floor(push_at / dt() + 0.5), robot)
+  local verdict = contacts.judge(sequence.entered(seq).push, robot)
   for _, f in ipairs(verdict.figures) do record:result(f[1], f[2], f[3], f[4]) end
   print(verdict.summary)
 end
