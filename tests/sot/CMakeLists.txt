@@ -49,6 +49,9 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot)
   add_test(NAME sot.Lua.ConstrainedStageFromTheShell COMMAND $<TARGET_FILE:sotvsa> tests/sot/test_sot_constrained_lua.lua
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(sot.Lua.ConstrainedStageFromTheShell PROPERTIES LABELS sot TIMEOUT 120)
+  add_test(NAME sot.Lua.CapturePointLawFromTheShell COMMAND $<TARGET_FILE:sotvsa> tests/sot/test_capture_point_lua.lua
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(sot.Lua.CapturePointLawFromTheShell PROPERTIES LABELS sot TIMEOUT 120)
 endif()
 
 # The whole-body scenarios (jump.lua on ideal torque sources, on VSAs, with landing
