@@ -21,25 +21,25 @@ local usage = "usage: sotvsa scripts/wholebody/push_sweep.lua [out_dir] [stage .
 local stages = {
   {name = "equality", what = "equality-only stage", options = {}},
   {name = "constrained", what = "constrained stage (wrench cones)", options = {"constrained"}},
-  -- the solver's margins of the capture-point stages alone: the sole rectangle 25 mm inside
-  -- its side edges and 90 mm inside its front and back ones (a foot on 4 compliant corners
+  -- the solver's margins of the capture-point stages alone: the sole rectangle 20 mm inside
+  -- its side edges and 100 mm inside its front and back ones (a foot on 4 compliant corners
   -- keeps them all down only while |c_x| / X + |c_y| / Y < 1), 80 N at least per sole
   {name = "constrained_margins", what = "constrained stage, soles with margins",
-   options = {"constrained", "min_normal_force=80", "sole_margin=0.025", "sole_margin_x=0.09"}},
-  -- the capture-point law on it, its CoP box 42 mm inside the soles' hull (what those
+   options = {"constrained", "min_normal_force=80", "sole_margin=0.02", "sole_margin_x=0.1"}},
+  -- the capture-point law on it, its CoP box 37 mm inside the soles' hull (what those
   -- margins let the two soles' CoP reach: docs/hqp.md sec. 6.9)
   {name = "capture_point", what = "constrained + capture-point CoM law",
-   options = {"constrained", "min_normal_force=80", "sole_margin=0.025", "sole_margin_x=0.09", "capture_point",
-              "cp_margin=0.042"}},
+   options = {"constrained", "min_normal_force=80", "sole_margin=0.02", "sole_margin_x=0.1", "capture_point",
+              "cp_margin=0.037"}},
   -- and the angular momentum damped in the chest's level, L' = -3 L, the law's CoM
   -- acceleration keeping the CoP put while it is
   {name = "capture_point_am", what = "constrained + capture-point law + angular momentum (L' = -3 L)",
-   options = {"constrained", "min_normal_force=80", "sole_margin=0.025", "sole_margin_x=0.09", "capture_point",
-              "cp_margin=0.042", "angular_momentum=3"}},
+   options = {"constrained", "min_normal_force=80", "sole_margin=0.02", "sole_margin_x=0.1", "capture_point",
+              "cp_margin=0.037", "angular_momentum=3"}},
   -- the same with the whole-body stage at 2 kHz (0.5 ms from the state to the torques)
   {name = "capture_point_am_2khz", what = "the same, whole-body stage at 2 kHz",
-   options = {"constrained", "min_normal_force=80", "sole_margin=0.025", "sole_margin_x=0.09", "capture_point",
-              "cp_margin=0.042", "angular_momentum=3", "wholebody_hz=2000"}},
+   options = {"constrained", "min_normal_force=80", "sole_margin=0.02", "sole_margin_x=0.1", "capture_point",
+              "cp_margin=0.037", "angular_momentum=3", "wholebody_hz=2000"}},
 }
 local by_name = {}
 for _, s in ipairs(stages) do by_name[s.name] = s end
