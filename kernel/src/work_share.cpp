@@ -56,7 +56,11 @@ void WorkShare::run(int count, Item item, void* context) noexcept {
     ++stats_.waits;
     if (us > stats_.wait_max_us) stats_.wait_max_us = us;
   }
-  last_job_us_ = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - started).count();
+  // What the job would have taken alone (this thread's pace over all the items): the
+  // estimate that decides whether the next tick wakes the helpers ahead, the same with
+  // and without their help (no ticking between on and off).
+  const double wall_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - started).count();
+  last_job_us_ = wall_us * static_cast<double>(count) / static_cast<double>(own > 0 ? own : 1);
   ++stats_.jobs;
   stats_.items += static_cast<std::uint64_t>(count);
   stats_.helper_items += static_cast<std::uint64_t>(theirs);

@@ -22,7 +22,8 @@
 // A sleeping helper takes ~10 us to wake on another CPU (a VM's vCPU: p50 10, p99 33 us),
 // as long as a light tick's whole job. So a paced run wakes them ahead, with its own
 // thread (wake_ahead, before the deadline), for the ticks where help pays: those that
-// apply a slow group's result (a reference step) and those after a long job; they then
+// apply a slow group's result (a reference step) and those after a long job (>= 40 us
+// alone: the MPC bank's re-planning after a contact switch); they then
 // spin until the job comes or the time given passes, and sleep again.
 #pragma once
 
@@ -64,12 +65,14 @@ public:
   // as they are); the statistics count from begin_run.
   void begin_run(int count, int cpu, int priority);
   WorkShareStats end_run() noexcept;
-  // Paced runs, from the run's thread before a tick: the last job took long enough to be
-  // worth a helper (>= kAheadAfterUs), so the next likely does too.
+  // Paced runs, from the run's thread before a tick: the last job would have taken this
+  // thread alone long enough to be worth a helper (>= kAheadAfterUs), so the next likely
+  // does too. Below it a tick fits its period without help (the MPC bank's light ticks:
+  // ~20 us), and waking the helpers would take their CPU from the slow groups for nothing.
   bool wants_ahead() const { return last_job_us_ >= kAheadAfterUs; }
   // Wake the helpers now and let them spin for a job until `until_ns` (steady clock).
   void wake_ahead(std::int64_t until_ns) noexcept;
-  static constexpr double kAheadAfterUs = 20.0;
+  static constexpr double kAheadAfterUs = 40.0;
 
 private:
   void helper_main(int index) noexcept;
