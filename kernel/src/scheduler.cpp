@@ -139,6 +139,13 @@ void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>*
   if (options.helpers < 0 || options.helpers > 64)
     throw Error("a run's helpers must be between 0 and 64, got " + std::to_string(options.helpers), "graph",
                 "helpers = 1 shares the MPC bank's solve with one more CPU; 0 runs it on the run's thread");
+  // At one SCHED_FIFO priority on one CPU, a helper spinning for a job would keep the run's
+  // thread from waking until it gives up: refused rather than slow.
+  if (options.realtime && options.helpers > 0 && options.cpu >= 0 && options.helper_cpu >= 0 &&
+      options.cpu >= options.helper_cpu && options.cpu < options.helper_cpu + options.helpers)
+    throw Error("a helper would run on the run's own CPU " + std::to_string(options.cpu) + " (helper_cpu = " +
+                    std::to_string(options.helper_cpu) + ", helpers = " + std::to_string(options.helpers) + ")",
+                "graph", "give the helpers other CPUs, e.g. cpu = 0, helper_cpu = 1");
   stats.realtime = options.realtime;
   run_deadline_misses_ = 0;
   realtime_run_ = options.realtime;

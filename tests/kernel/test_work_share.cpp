@@ -218,4 +218,20 @@ TEST(WorkShare, ANegativeHelperCountIsRefusedWithTheFix) {
   }
 }
 
+TEST(WorkShare, AHelperOnTheRunsOwnCpuIsRefusedWithTheFix) {
+  Graph g;
+  RunOptions o;
+  o.realtime = true;
+  o.cpu = 0;
+  o.helpers = 1;
+  o.helper_cpu = 0;
+  try {
+    g.run(1, o);
+    FAIL() << "a helper on the run's CPU was accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("a helper would run on the run's own CPU 0"));
+    EXPECT_THAT(e.what(), HasSubstr("helper_cpu = 1"));
+  }
+}
+
 }  // namespace
