@@ -80,7 +80,7 @@ local groups_layout = "rate groups: base every tick (joint stage, simulator); wh
                       "latency 10; compliance every 50, latency 50 (hrp2.rate_groups; inline when fast)"
 
 local function balance(s)
-  local command = {"scripts/wholebody/balance.lua", "$out", "1.0", "40"}
+  local command = {"scripts/wholebody/balance.lua", "$out", s.seconds or "1.0", s.force or "40"}
   for _, a in ipairs(s.args) do command[#command + 1] = a end
   local signals = {table.unpack(balance_signals)}
   for _, extra in ipairs(s.extra_signals or {}) do signals[#signals + 1] = extra end
@@ -145,6 +145,11 @@ return {
   balance{name = "balance", args = {}},
   balance{name = "balance_compliance", args = {"compliance"}, extra_signals = {"compliance.K[2]", "compliance.K[3]"}},
   balance{name = "balance_first_order", args = {"first_order"}},
+  -- The constrained stage with the capture-point law (docs/hqp.md 6.8-6.9): a 150 N push,
+  -- below the 171 N the push sweep found it holds, three times what the others hold.
+  balance{name = "balance_capture_point", seconds = "1.5", force = "150",
+          args = {"constrained", "min_normal_force=80", "sole_margin=0.02", "sole_margin_x=0.1", "capture_point",
+                  "cp_margin=0.037", "angular_momentum=3"}},
   jump{name = "jump_ideal", args = {}, vsa = false},
   jump{name = "jump_vsa", args = {"actuators=vsa"}, vsa = true},
   jump{name = "jump_vsa_compliance", args = {"actuators=vsa", "compliance"}, vsa = true},
