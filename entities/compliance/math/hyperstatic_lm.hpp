@@ -19,6 +19,7 @@
 #pragma once
 
 #include "compliance/math/box_qp.hpp"
+#include "compliance/math/hyperstatic_residual.hpp"
 #include "compliance/math/support_lifting.hpp"
 #include "compliance/math/task_vech.hpp"
 
@@ -52,20 +53,14 @@ public:
 
   int iterations() const { return iterations_; }
   double cost() const { return cost_; }  // 1/2 ||r||^2 at the solution
-  const Eigen::MatrixXd& lifted(int k) const { return C_[static_cast<std::size_t>(k)]; }  // C_k(Gamma)
+  Eigen::Block<const Eigen::MatrixXd> lifted(int k) const { return residual_.lifted(static_cast<std::size_t>(k)); }  // C_k(Gamma)
 
 private:
-  void prepare(const SupportLifting& lifting, const std::vector<const Eigen::MatrixXd*>& J) noexcept;
-  double evaluate(SupportLifting& lifting, const std::vector<Eigen::VectorXd>& v, const Eigen::VectorXd& Gamma) noexcept;
-
   int na_;
   LmSettings settings_;
-  std::vector<TaskVech> tasks_;
-  Eigen::MatrixXd P_, X_, Call_;  // J Z stacked (sum m x nv storage), its workspace, C stacked
-  Eigen::Index nz_ = 0;
-  std::vector<Eigen::MatrixXd> C_, Cv_;
-  Eigen::MatrixXd Jr_, A_, JtJ_, no_equalities_;
-  Eigen::VectorXd r_, step_, trial_, floor_lo_;
+  HyperstaticResidual residual_;  // r(Gamma) and Jr = Cv(C(Gamma))
+  Eigen::MatrixXd A_, JtJ_, no_equalities_;
+  Eigen::VectorXd step_, trial_, floor_lo_;
   BoxQp qp_;
   Eigen::VectorXd g_;
   int iterations_ = 0;

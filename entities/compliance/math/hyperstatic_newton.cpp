@@ -18,8 +18,6 @@ const char* describe(NewtonStop stop) {
 }
 
 namespace {
-// Compliances stay above this in double support (K finite): rad/(N m), as in LM.
-constexpr double kComplianceFloor = 1e-12;
 // The damping's floor and ceiling, relative to the largest diagonal of Jr^T Jr: the floor
 // keeps the model's Hessian definite on joints no task sees (their rows are zero), far
 // below what would slow Newton's convergence; beyond the ceiling no step decreases the
@@ -30,74 +28,35 @@ constexpr int kMaxExtrapolations = 8;
 }  // namespace
 
 HyperstaticNewton::HyperstaticNewton(int na, const std::vector<TaskVech>& tasks, NewtonSettings settings)
-    : na_(na), settings_(settings), tasks_(tasks), qp_(na) {
-  int rows = 0, task_rows = 0;
-  for (const auto& t : tasks_) {
-    task_rows += t.m();
-    C_.emplace_back(Eigen::MatrixXd::Zero(t.m(), na));
-    Cv_.emplace_back(Eigen::MatrixXd::Zero(t.rows(), na));
+    : na_(na), settings_(settings), residual_(na, tasks), qp_(na) {
+  for (const auto& t : tasks) {
     R_.emplace_back(Eigen::MatrixXd::Zero(t.m(), t.m()));
     RC_.emplace_back(Eigen::MatrixXd::Zero(t.m(), na));
-    rows += t.rows();
   }
-  Jr_.setZero(rows, na);
-  P_.setZero(task_rows, na);  // nz < na on a hyperstatic support
-  X_.setZero(task_rows, na);
-  Call_.setZero(task_rows, na);
-  r_.setZero(rows);
   for (Eigen::MatrixXd* m : {&A_, &B_, &Q_, &W_, &Hqp_, &check_}) m->setZero(na, na);
   no_equalities_.resize(na, 0);
   for (Eigen::VectorXd* x : {&g_, &gqp_, &trial_, &floor_lo_, &K_, &d_}) x->setZero(na);
 }
 
-// P = [J_1; J_2; ...] Z (rows: the tasks' sizes), constant over a solve.
-void HyperstaticNewton::prepare(const SupportLifting& lifting, const std::vector<const Eigen::MatrixXd*>& J) noexcept {
-  nz_ = lifting.nz();
-  Eigen::Index row = 0;
-  for (std::size_t k = 0; k < tasks_.size(); ++k) {
-    const Eigen::Index m = tasks_[k].m();
-    P_.block(row, 0, m, nz_).noalias() = *J[k] * lifting.Z();
-    row += m;
-  }
-}
-
-double HyperstaticNewton::evaluate(SupportLifting& lifting, const std::vector<Eigen::VectorXd>& v,
-                                  const Eigen::VectorXd& Gamma) noexcept {
-  ++evaluations_;
-  lifting.factor_hyperstatic(Gamma);
-  auto X = X_.leftCols(nz_);
-  X = P_.leftCols(nz_);
-  lifting.lift_reduced(X, Call_);  // C(Gamma) of every task, stacked
-  Eigen::Index row = 0, task_row = 0;
-  for (std::size_t k = 0; k < tasks_.size(); ++k) {
-    C_[k] = Call_.middleRows(task_row, tasks_[k].m());
-    task_row += tasks_[k].m();
-    tasks_[k].build_rows(C_[k], Cv_[k]);
-    const Eigen::Index n = Cv_[k].rows();
-    Jr_.middleRows(row, n) = Cv_[k];
-    r_.segment(row, n).noalias() = Cv_[k] * Gamma;
-    r_.segment(row, n) -= v[k];
-    row += n;
-  }
-  return 0.5 * r_.squaredNorm();
-}
-
 // The gradient Jr^T r and the exact Hessian at Gamma, from what evaluate(Gamma) left.
 void HyperstaticNewton::build_model(SupportLifting& lifting, const Eigen::VectorXd& Gamma) noexcept {
-  A_.noalias() = Jr_.transpose() * Jr_;
+  const Eigen::MatrixXd& Jr = residual_.jacobian();
+  const Eigen::VectorXd& r = residual_.residual();
+  A_.noalias() = Jr.transpose() * Jr;
   scale_ = A_.diagonal().maxCoeff() + 1e-300;
   B_ = A_;
-  g_.noalias() = Jr_.transpose() * r_;
+  g_.noalias() = Jr.transpose() * r;
   // W = K H (H^T K H)^{-1} H^T K
   K_ = Gamma.cwiseInverse();
   lifting.hyperstatic_coupling(W_);
   Q_.setZero();
   Eigen::Index row = 0;
-  for (std::size_t k = 0; k < tasks_.size(); ++k) {
-    const Eigen::Index n = Cv_[k].rows();
-    tasks_[k].dual_matrix(r_.segment(row, n), R_[k]);
-    RC_[k].noalias() = R_[k] * C_[k];
-    Q_.noalias() += C_[k].transpose() * RC_[k];
+  for (std::size_t k = 0; k < R_.size(); ++k) {
+    const Eigen::Index n = residual_.rows(k).rows();
+    const auto C = residual_.lifted(k);
+    residual_.task(k).dual_matrix(r.segment(row, n), R_[k]);
+    RC_[k].noalias() = R_[k] * C;
+    Q_.noalias() += C.transpose() * RC_[k];
     row += n;
   }
   B_.array() += 2 * W_.array() * Q_.array();
@@ -106,7 +65,7 @@ void HyperstaticNewton::build_model(SupportLifting& lifting, const Eigen::Vector
 
 double HyperstaticNewton::derivatives(SupportLifting& lifting, const std::vector<const Eigen::MatrixXd*>& J,
                                       const std::vector<Eigen::VectorXd>& v, const Eigen::VectorXd& Gamma) noexcept {
-  prepare(lifting, J);
+  residual_.prepare(lifting, J);
   cost_ = evaluate(lifting, v, Gamma);
   build_model(lifting, Gamma);
   return cost_;
@@ -136,8 +95,8 @@ void HyperstaticNewton::extrapolate(SupportLifting& lifting, const std::vector<E
 bool HyperstaticNewton::solve(SupportLifting& lifting, const std::vector<const Eigen::MatrixXd*>& J,
                               const std::vector<Eigen::VectorXd>& v, const Eigen::VectorXd& lo,
                               const Eigen::VectorXd& hi, Eigen::VectorXd& Gamma) noexcept {
-  prepare(lifting, J);
-  floor_lo_ = lo.cwiseMax(kComplianceFloor);
+  residual_.prepare(lifting, J);
+  floor_lo_ = lo.cwiseMax(kHyperstaticComplianceFloor);
   Gamma = Gamma.cwiseMax(floor_lo_).cwiseMin(hi);
   evaluations_ = 0;
   double f0 = 0;  // the cost of Gamma = 0: the scale of an exact fit

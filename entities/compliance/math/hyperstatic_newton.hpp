@@ -36,6 +36,7 @@
 #pragma once
 
 #include "compliance/math/box_qp.hpp"
+#include "compliance/math/hyperstatic_residual.hpp"
 #include "compliance/math/support_lifting.hpp"
 #include "compliance/math/task_vech.hpp"
 
@@ -72,7 +73,7 @@ public:
   int iterations() const { return iterations_; }
   int evaluations() const { return evaluations_; }  // of the cost, with the extrapolations
   double cost() const { return cost_; }  // 1/2 ||r||^2 at the solution
-  const Eigen::MatrixXd& lifted(int k) const { return C_[static_cast<std::size_t>(k)]; }  // C_k(Gamma)
+  Eigen::Block<const Eigen::MatrixXd> lifted(int k) const { return residual_.lifted(static_cast<std::size_t>(k)); }  // C_k(Gamma)
   NewtonStop stop() const { return stop_; }
   // After solve() (or hessian()): the gradient and the exact Hessian of the cost at Gamma.
   const Eigen::VectorXd& gradient() const { return g_; }
@@ -82,19 +83,19 @@ public:
                      const std::vector<Eigen::VectorXd>& v, const Eigen::VectorXd& Gamma) noexcept;
 
 private:
-  void prepare(const SupportLifting& lifting, const std::vector<const Eigen::MatrixXd*>& J) noexcept;
-  double evaluate(SupportLifting& lifting, const std::vector<Eigen::VectorXd>& v, const Eigen::VectorXd& Gamma) noexcept;
+  double evaluate(SupportLifting& lifting, const std::vector<Eigen::VectorXd>& v, const Eigen::VectorXd& Gamma) noexcept {
+    ++evaluations_;
+    return residual_.evaluate(lifting, v, Gamma);
+  }
   void extrapolate(SupportLifting& lifting, const std::vector<Eigen::VectorXd>& v, const Eigen::VectorXd& hi, Eigen::VectorXd& Gamma) noexcept;
   void build_model(SupportLifting& lifting, const Eigen::VectorXd& Gamma) noexcept;
 
   int na_;
   NewtonSettings settings_;
-  std::vector<TaskVech> tasks_;
-  Eigen::MatrixXd P_, X_, Call_;  // J Z stacked (sum m x nv storage), its workspace, C stacked
-  Eigen::Index nz_ = 0;
-  std::vector<Eigen::MatrixXd> C_, Cv_, R_, RC_;
-  Eigen::MatrixXd Jr_, A_, B_, Q_, W_, Hqp_, check_, no_equalities_;
-  Eigen::VectorXd r_, g_, gqp_, trial_, floor_lo_, K_, d_;
+  HyperstaticResidual residual_;  // r(Gamma) and Jr = Cv(C(Gamma))
+  std::vector<Eigen::MatrixXd> R_, RC_;
+  Eigen::MatrixXd A_, B_, Q_, W_, Hqp_, check_, no_equalities_;
+  Eigen::VectorXd g_, gqp_, trial_, floor_lo_, K_, d_;
   BoxQp qp_;
   int iterations_ = 0, evaluations_ = 0;
   double cost_ = 0, scale_ = 1;

@@ -32,7 +32,7 @@ TaskVech::TaskVech(int m, const Eigen::VectorXd& scale, const Eigen::MatrixXd& w
     }
 }
 
-void TaskVech::build_rows(const Eigen::Ref<const Eigen::MatrixXd>& J, Eigen::MatrixXd& cv) const noexcept {
+void TaskVech::build_rows(const Eigen::Ref<const Eigen::MatrixXd>& J, Eigen::Ref<Eigen::MatrixXd> cv) const noexcept {
   for (Eigen::Index j = 0; j < J.cols(); ++j)
     for (std::size_t r = 0; r < row_a_.size(); ++r)
       cv(static_cast<Eigen::Index>(r), j) = row_weight_[r] * J(row_a_[r], j) * J(row_b_[r], j);

@@ -37,7 +37,7 @@ public:
   const Eigen::VectorXd& scale() const { return scale_; }
 
   // Cv (rows x na) from the lifted task Jacobian J_{|S} (m x na). Cv must be sized.
-  void build_rows(const Eigen::Ref<const Eigen::MatrixXd>& lifted_jacobian, Eigen::MatrixXd& cv) const noexcept;
+  void build_rows(const Eigen::Ref<const Eigen::MatrixXd>& lifted_jacobian, Eigen::Ref<Eigen::MatrixXd> cv) const noexcept;
   // v = vech_w(T g T) for a symmetric (or symmetrised here) m x m matrix g. v must be sized.
   void build_target(const Eigen::MatrixXd& g, Eigen::VectorXd& v) const noexcept;
   // The symmetric m x m matrix R such that r^T vech_w(X) = tr(R X) for every symmetric X
