@@ -10,6 +10,7 @@ sotvsa_add_library(sotvsa_compliance_math
     math/hyperstatic_residual.cpp
     math/hyperstatic_lm.cpp
     math/hyperstatic_newton.cpp
+    math/compliance_misses.cpp
     math/compliance_solver.cpp
   LIBS Eigen3::Eigen
   INCLUDE ${PROJECT_SOURCE_DIR}/entities)

@@ -36,7 +36,12 @@ for j = 1, #K do
   assert(K[j] >= 20 * (1 - 1e-12) and K[j] <= 2e4 * (1 + 1e-12), "K[" .. j .. "] = " .. K[j] .. " is outside [20, 2e4]")
 end
 assert(c.fault(1) == false, "no fault")
-assert(c:diagnosis() == "ok", c:diagnosis())
+-- The solve is ok; the axes it misses are counted and named (the rotations, out of reach).
+local diagnosis = c:diagnosis()
+assert(diagnosis:sub(1, 4) == "ok; ", diagnosis)
+assert(c.misses(1) > 0 and diagnosis:find("foot.rx: achieved", 1, true), diagnosis)
+local error = c.foot_error(1)
+assert(#error == 6 and math.abs(error[4] - (c.foot_gamma(1)[4][4] - 2.5e-5)) <= 1e-15, "foot_error is gamma - gamma* per axis")
 local ok = pcall(function() c.foot_gamma_ref = {1, 2, 3} end)
 assert(not ok or not pcall(function() return c.K(2) end), "a reference of the wrong size is refused")
 print("compliance from Lua: ok")

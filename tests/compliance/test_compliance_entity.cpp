@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace {
@@ -63,6 +65,48 @@ TEST(ComplianceSolverEntity, OutputsEqualTheMathLayer) {
   EXPECT_LT((leg.read<MatrixXd>("trunk_gamma", 0) - math.achieved(1)).norm(), 1e-15);
   EXPECT_NEAR(leg.read<MatrixXd>("z_gamma", 0)(0, 0), 5e-4, 1e-13);
   EXPECT_FALSE(leg.read<bool>("fault", 0));
+  // "ok", then the trunk's missed axes (MissedAxesAreOutputsAndInTheDiagnosis)
+  const std::string diagnosis = std::get<std::string>(*leg.e->call("diagnosis", {}));
+  EXPECT_EQ(diagnosis.substr(0, diagnosis.find(';')), "ok") << diagnosis;
+  for (int a = 0; a < 3; ++a)
+    EXPECT_EQ(leg.read<VectorXd>("trunk_error", 0)[a], math.misses().error(1)[a]) << "axis " << a;
+}
+
+// The worked example's trunk reference asks the rotation 1/40000 with the knee soft for
+// the z level: out of reach. The per-axis errors are the KKT statics' (an independent
+// reference) minus the reference, `misses` counts the axes off by more than
+// miss_tolerance, and diagnosis() names them with the joints at their bounds.
+TEST(ComplianceSolverEntity, MissedAxesAreOutputsAndInTheDiagnosis) {
+  Leg leg;
+  using namespace sotvsa::compliance;
+  const VectorXd Gamma = leg.read<VectorXd>("Gamma", 0);
+  const MatrixXd statics = kkt_task_compliance(leg.J, leg.JS, Gamma);
+  const VectorXd error = leg.read<VectorXd>("trunk_error", 0), relative = leg.read<VectorXd>("trunk_relative_error", 0);
+  ASSERT_EQ(error.size(), 3);
+  std::int64_t expected_misses = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double asked = leg.gamma_star(a, a);
+    EXPECT_NEAR(error[a], statics(a, a) - asked, 1e-12 * statics.norm()) << "axis " << a;
+    if (asked > 0) {
+      EXPECT_NEAR(relative[a], (statics(a, a) - asked) / asked, 1e-9) << "axis " << a;
+      if (std::abs(statics(a, a) - asked) > 0.1 * asked) ++expected_misses;
+    } else {
+      EXPECT_TRUE(std::isinf(relative[a])) << "axis " << a << ": a 0 reference has no relative error";
+    }
+  }
+  EXPECT_NEAR(leg.read<VectorXd>("z_error", 0)[0], 0.0, 1e-13) << "level 1 is met";
+  const std::int64_t misses = leg.read<std::int64_t>("misses", 0);
+  EXPECT_GE(misses, expected_misses);
+  const std::string diagnosis = std::get<std::string>(*leg.e->call("diagnosis", {}));
+  std::printf("[measured] entity diagnosis: %s\n", diagnosis.c_str());
+  EXPECT_EQ(diagnosis.rfind("ok; ", 0), 0u) << diagnosis;
+  EXPECT_NE(diagnosis.find(std::to_string(misses) + " task axes missed"), std::string::npos) << diagnosis;
+  EXPECT_NE(diagnosis.find("trunk.2: achieved"), std::string::npos) << diagnosis;
+  // the soft knee of level 1 (Gamma 2.06e-2, the worked example) is what makes the trunk soft
+  EXPECT_NE(diagnosis.find("most of it from joint 1 ("), std::string::npos) << diagnosis;
+  // a looser tolerance: fewer misses (the parameter reaches the math layer)
+  leg.e->set_parameter("miss_tolerance", Value(1e9));
+  EXPECT_EQ(leg.read<std::int64_t>("misses", 1), 0);
   EXPECT_EQ(std::get<std::string>(*leg.e->call("diagnosis", {})), "ok");
 }
 

@@ -7,9 +7,13 @@
 //   <name>_J          task Jacobian (size x nv), the same point and axes as the reference
 //   <name>_gamma_ref  task compliance reference: size x size, or its vech (upper triangle
 //                     column by column) as a column of size (size+1)/2 entries
-// and the output <name>_gamma (the compliance achieved, size x size). Inputs support_J
-// (ns x nv) and the outputs Gamma (na), K = 1/Gamma (na: what the joint MPCs' K_ref take)
-// and fault. One solve per tick, run by whichever output is read first.
+// and the outputs <name>_gamma (the compliance achieved, size x size), <name>_error (per
+// axis, the diagonal of gamma - gamma*) and <name>_relative_error (the same over gamma*).
+// Inputs support_J (ns x nv) and the outputs Gamma (na), K = 1/Gamma (na: what the joint
+// MPCs' K_ref take), misses (how many task axes are off their reference by more than
+// miss_tolerance) and fault. diagnosis() says, for each missed axis, by how much, whether
+// it is out of the actuators' reach, and which joints at their bounds limit it
+// (../math/compliance_misses.hpp). One solve per tick, run by whichever output is read first.
 //
 // A 6-D task is scaled by T = diag(I3, L I3), L = length_scale, so that its entries are
 // commensurable (compliance.md sec. 7); set_task_weights(name, W) sets element-wise weights
@@ -78,6 +82,11 @@ public:
     add_parameter("Gamma_ref", Gamma_ref_,
                   "compliance the free directions stay near [rad/(N m)]: one value, na values, or none (mid-range)", {},
                   [this] { configure(); });
+    add_parameter("miss_tolerance", miss_tolerance_,
+                  "relative: a task axis further than this from its reference is a miss (misses, diagnosis())",
+                  [](const double& t) {
+                    if (!(t >= 0 && std::isfinite(t))) throw Error("miss_tolerance must be finite and >= 0");
+                  }, [this] { configure(); });
     add_typed_command("add_task", "add a task (lowest priority so far): inputs <name>_J, <name>_gamma_ref; output <name>_gamma",
                       {{"name", "task name"}, {"size", "task dimension m (6 for a foot)"}},
                       [this](const std::string& task_name, std::int64_t size) { add_task(task_name, size); });
@@ -98,23 +107,35 @@ public:
                     throw;
                   }
                 });
-    add_typed_command("diagnosis", "what the last solve said (ok, or why Gamma is held)", [this] {
-                  if (!solver_) return std::string("not configured: set na, add tasks");
-                  std::string text = describe(solver_->status());
-                  if (!solver_->hyperstatic_converged()) {
-                    text += "; double support: the solve stopped at its iteration cap before a first-order point "
-                            "(the reference converges slowly): Gamma is its best iterate";
-                  }
-                  if (unphysical_joint_ >= 0) {
-                    text += "; joint " + std::to_string(unphysical_joint_) +
-                            " (0-based) has Gamma <= 0, no stiffness: K is NaN there (free); use bounded = true";
-                  }
-                  return text;
-                });
+    add_typed_command("diagnosis", "what the last solve said (ok, or why Gamma is held) and each task axis it missed",
+                      [this] { return diagnosis(); });
     Gamma_.set_shape({-1, 1});
   }
 
 private:
+  // Out of line: inlined into the command's lambda, GCC 12 warns (falsely) -Wfree-nonheap-object
+  // on the Value it returns.
+  [[gnu::noinline]] std::string diagnosis() const {
+    if (!solver_) return "not configured: set na, add tasks";
+    std::string text = describe(solver_->status());
+    if (!solver_->hyperstatic_converged()) {
+      text += "; double support: the solve stopped at its iteration cap before a first-order point "
+              "(the reference converges slowly): Gamma is its best iterate";
+    }
+    if (unphysical_joint_ >= 0) {
+      text += "; joint " + std::to_string(unphysical_joint_) +
+              " (0-based) has Gamma <= 0, no stiffness: K is NaN there (free); use bounded = true";
+    }
+    const ComplianceMisses& m = solver_->misses();
+    if (m.misses() > 0) {
+      std::vector<std::string> names;
+      for (const auto& t : tasks_) names.push_back(t->name);
+      text += "; " + std::to_string(m.misses()) + " task axes missed (beyond " +
+              std::to_string(static_cast<int>(100 * miss_tolerance_ + 0.5)) + " %; joints 0-based):\n" + m.describe(names);
+    }
+    return text;
+  }
+
   struct Task {
     std::string name;
     std::int64_t m;
@@ -122,6 +143,8 @@ private:
     Input<MatrixXd>* J = nullptr;
     Input<MatrixXd>* gamma_ref = nullptr;
     Output<MatrixXd>* gamma = nullptr;
+    Output<VectorXd>* error = nullptr;
+    Output<VectorXd>* relative_error = nullptr;
     MatrixXd reference;  // m x m, the input as a matrix
   };
 
@@ -154,6 +177,20 @@ private:
                                        out = solver_->achieved(static_cast<int>(index));
                                      });
     t->gamma->set_shape({m, m});
+    t->error = &add_output<VectorXd>(name + "_error", "per axis, achieved - reference compliance of task " + name +
+                                                          " (the diagonal of gamma - gamma*, m)",
+                                     [this, index](VectorXd& out, Tick tick) {
+                                       Gamma_(tick);
+                                       out = solver_->misses().error(index);
+                                     });
+    t->error->set_shape({m, 1});
+    t->relative_error = &add_output<VectorXd>(
+        name + "_relative_error", "per axis, (achieved - reference) / reference of task " + name + " (m; +-inf: reference 0)",
+        [this, index](VectorXd& out, Tick tick) {
+          Gamma_(tick);
+          out = solver_->misses().relative_error(index);
+        });
+    t->relative_error->set_shape({m, 1});
     tasks_.push_back(std::move(t));
     configure();  // the bounds and reference are already valid, so this does not throw
   }
@@ -188,6 +225,7 @@ private:
       ComplianceSettings s;
       s.bounded = bounded_;
       s.damping = damping_;
+      s.misses.tolerance = miss_tolerance_;
       auto solver = std::make_unique<ComplianceSolver>(static_cast<int>(nvv), static_cast<int>(na_), static_cast<int>(ns_),
                                                        std::move(vech), s);
       solver->set_stiffness_range(per_joint(K_min_, "K_min"), per_joint(K_max_, "K_max"));
@@ -243,7 +281,7 @@ private:
 
   std::int64_t na_ = 0, nv_ = 0, ns_ = 6;
   bool bounded_ = true;
-  double damping_ = 0, length_scale_ = 0.2;
+  double damping_ = 0, length_scale_ = 0.2, miss_tolerance_ = 0.1;
   VectorXd K_min_ = VectorXd::Constant(1, 1.0), K_max_ = VectorXd::Constant(1, 1e6), Gamma_ref_;
   std::vector<std::unique_ptr<Task>> tasks_;
   std::unique_ptr<ComplianceSolver> solver_;
@@ -275,6 +313,12 @@ private:
       [this](bool& out, Tick t) {
         K_(t);
         out = fault_value_ || unphysical_joint_ >= 0;
+      });
+  Output<std::int64_t>& misses_ = add_output<std::int64_t>(
+      "misses", "task axes off their reference by more than miss_tolerance in the last good solve (diagnosis())",
+      [this](std::int64_t& n, Tick t) {
+        Gamma_(t);
+        n = solver_->misses().misses();
       });
   Eigen::Index unphysical_joint_ = -1;  // the first joint whose Gamma is no stiffness, or -1
   std::int64_t solves_ = 0;

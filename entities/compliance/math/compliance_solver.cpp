@@ -35,7 +35,7 @@ ComplianceSolver::ComplianceSolver(int nv, int na, int ns, std::vector<TaskVech>
     : nv_(nv), na_(na), ns_(ns), tasks_(std::move(tasks)), settings_(settings), lifting_(nv, na, ns),
       single_support_(nv, na, nv - na), hierarchy_(na, level_rows(tasks_), settings.rank_tolerance),
       cascade_(na, settings.regularization), lm_(nv, na, tasks_, settings.lm),
-      newton_(na, tasks_, settings.newton) {
+      newton_(na, tasks_, settings.newton), misses_(na, tasks_, settings.misses) {
   if (tasks_.empty()) throw std::invalid_argument("the compliance solver needs at least one task");
   if (!(settings.damping >= 0)) throw std::invalid_argument("damping must be >= 0");
   for (const auto& t : tasks_) {
@@ -237,6 +237,8 @@ ComplianceStatus ComplianceSolver::solve(const Eigen::MatrixXd& JS, const std::v
     weighted_[k] = lifted_[k] * Gamma_.asDiagonal();
     achieved_[k].noalias() = weighted_[k] * lifted_[k].transpose();
   }
+  misses_.evaluate(lifted_, achieved_, gamma_ref, Gamma_, settings_.bounded ? lo_ : zeros_,
+                   settings_.bounded ? hi_ : infinite_);
   return status_;
 }
 

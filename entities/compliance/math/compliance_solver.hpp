@@ -25,6 +25,7 @@
 #pragma once
 
 #include "compliance/math/bounded_cascade.hpp"
+#include "compliance/math/compliance_misses.hpp"
 #include "compliance/math/hyperstatic_lm.hpp"
 #include "compliance/math/hyperstatic_newton.hpp"
 #include "compliance/math/null_space_hierarchy.hpp"
@@ -70,6 +71,7 @@ struct ComplianceSettings {
   // Hyperstatic: start from the previous solve's Gamma when it was also hyperstatic and
   // succeeded (one start: the references and the posture move little per tick).
   bool warm_start = true;
+  MissSettings misses;  // when an axis counts as missed (misses())
 };
 
 enum class ComplianceStatus {
@@ -122,6 +124,10 @@ public:
   int hyperstatic_iterations() const { return hyperstatic_iterations_; }
   double hyperstatic_cost() const { return hyperstatic_cost_; }  // 1/2 ||r||^2 of the Gamma kept
   bool hyperstatic_warm_started() const { return warm_started_; }
+  // Per task and axis: the achieved compliance against the reference, the error, and for
+  // an axis missed, whether it was out of reach and which joints at their bounds limit it
+  // (compliance_misses.hpp). Those of the last good solve.
+  const ComplianceMisses& misses() const { return misses_; }
 
 private:
   ComplianceStatus fail(ComplianceStatus s) noexcept { return status_ = s; }
@@ -136,6 +142,7 @@ private:
   BoundedCascade cascade_;
   HyperstaticLm lm_;
   HyperstaticNewton newton_;
+  ComplianceMisses misses_;
   Eigen::VectorXd lo_, hi_, Gamma_ref_, Gamma_, candidate_, second_, zeros_, infinite_;
   std::vector<Eigen::MatrixXd> lifted_, Cv_, achieved_, weighted_;
   std::vector<Eigen::VectorXd> v_;

@@ -20,6 +20,7 @@ TaskVech::TaskVech(int m, const Eigen::VectorXd& scale, const Eigen::MatrixXd& w
   for (int a = 0; a < m; ++a)
     if (!(scale[a] > 0) || !std::isfinite(scale[a]))
       throw std::invalid_argument("task scaling entries must be finite and > 0 (entry " + std::to_string(a) + ")");
+  axis_weight_ = weight.diagonal();
   for (int b = 0; b < m; ++b)
     for (int a = 0; a <= b; ++a) {
       const double w = weight(a, b);

@@ -35,6 +35,8 @@ public:
   int m() const { return m_; }
   int rows() const { return static_cast<int>(row_a_.size()); }  // m(m+1)/2
   const Eigen::VectorXd& scale() const { return scale_; }
+  // w_aa, the weight of axis a's own entry (0: the axis is "don't care").
+  double axis_weight(int a) const { return axis_weight_[a]; }
 
   // Cv (rows x na) from the lifted task Jacobian J_{|S} (m x na). Cv must be sized.
   void build_rows(const Eigen::Ref<const Eigen::MatrixXd>& lifted_jacobian, Eigen::Ref<Eigen::MatrixXd> cv) const noexcept;
@@ -47,7 +49,7 @@ public:
 
 private:
   int m_;
-  Eigen::VectorXd scale_;
+  Eigen::VectorXd scale_, axis_weight_;
   std::vector<int> row_a_, row_b_;
   std::vector<double> row_weight_;  // sqrt(w_ab) (sqrt 2 off the diagonal) t_a t_b
 };
