@@ -28,6 +28,7 @@
 --     knees still bent, the legs extend slower for the same CoM speed: knee 9.8 rad/s at
 --     take-off instead of 15.2 for rise=0.02, against the motors' 6 rad/s)
 --     compliance (landing compliance; with vsa its K* drives the MPCs' K_ref)
+--     reach=0|1 (with compliance: K held inside the MPCs' barrier, K >= |tau*| / deflection limit, 0)
 --     flight_chest=0|1 (chest orientation task in flight, 0)  flight_feet=0|1 (feet flat, 1)
 --     land=0.6 (duration of the landing's CoM segment, s)
 --     onset=0 (s: > 0 ramps the thrust's acceleration up from 0 over that time first)
@@ -55,7 +56,7 @@
 local out = arg and arg[1] or "out"
 local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6, onset = 0,
              flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0, jumps = 1, max_passes = 0, threads = 1,
-             wholebody_hz = 1000, helpers = 0}
+             wholebody_hz = 1000, helpers = 0, reach = 0}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
   if k then
@@ -187,6 +188,15 @@ if opt.compliance then
       compliance[f .. level .. "_gamma_ref"] = gamma
       if level == "_soft" then compliance:set_task_weights(f .. level, W) end
     end
+  end
+  if opt.reach == 1 then
+    -- reachable references (issue 16 item 2): K where each MPC's barrier lets its spring
+    -- hold it, and K >= |tau*| / deflection limit so the springs carry the torques
+    assert(opt.groups == 1, "reach=1 needs groups=1 (sot.tau feeds the compliance stage)")
+    local models = {}
+    for a, name in ipairs(hrp2.joints) do models[a] = hrp2.actuator(name) end
+    compliance.actuators = table.concat(models, " ")
+    plug(sot.tau, compliance.tau_ref)
   end
   period(compliance, 50)
   sink(compliance.fault)

@@ -24,3 +24,10 @@ if(TARGET sotvsa)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(compliance.lua_from_the_shell PROPERTIES LABELS compliance)
 endif()
+# The reachable bounds: the torque bound in the math layer and the stiffness each VSA holds
+# inside its MPC's barrier (compiled from the plugin's source, over the vsa math).
+if(TARGET sotvsa_vsa_math)
+  sotvsa_add_test(test_compliance_reach SOURCES test_compliance_reach.cpp
+    ${PROJECT_SOURCE_DIR}/entities/compliance/entity/held_stiffness.cpp
+    LIBS sotvsa_compliance_math sotvsa_vsa_math sotvsa_test_support)
+endif()

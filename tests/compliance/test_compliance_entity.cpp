@@ -110,6 +110,30 @@ TEST(ComplianceSolverEntity, MissedAxesAreOutputsAndInTheDiagnosis) {
   EXPECT_EQ(std::get<std::string>(*leg.e->call("diagnosis", {})), "ok");
 }
 
+// With actuators, K stays where each spring holds it inside its MPC's barrier (AwAS:
+// 2 k r^2, k = 1e5 N/m, r in [0.02, 0.10] less 5 % of the range at each end), and a torque
+// on tau_ref raises K to |tau| / deflection_max (MACCEPA's free zone: 0.6 - 0.06 rad).
+TEST(ComplianceSolverEntity, ActuatorsAndTorquesBoundTheStiffness) {
+  Leg leg;
+  leg.e->set_parameter("actuators", Value(std::string("AwAS MACCEPA AwAS")));
+  const VectorXd K = leg.read<VectorXd>("K", 0);
+  const double awas_min = 2e5 * 0.024 * 0.024, awas_max = 2e5 * 0.096 * 0.096;
+  for (int j : {0, 2}) {
+    EXPECT_GE(K[j], awas_min * (1 - 1e-12)) << "joint " << j;
+    EXPECT_LE(K[j], awas_max * (1 + 1e-12)) << "joint " << j;
+  }
+  EXPECT_LT(K[1], 471.0) << "MACCEPA's mechanical top";
+  leg.set("tau_ref", Eigen::Vector3d(0.0, 200.0, 0.0));
+  const VectorXd K2 = leg.read<VectorXd>("K", 1);
+  EXPECT_GE(K2[1], 200.0 / 0.54 * (1 - 1e-9)) << "the knee carries 200 N m within 0.54 rad";
+  try {
+    leg.e->set_parameter("actuators", Value(std::string("AwAS")));
+    ADD_FAILURE() << "one model for three joints was accepted";
+  } catch (const sotvsa::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("actuators gives 1 models, the solver has na = 3"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ComplianceSolverEntity, StiffnessFeedsAnotherEntityThroughAPlug) {
   Leg leg;
   sotvsa::PluginLoader::instance().load("std");

@@ -87,7 +87,7 @@ TEST(ComplianceMisses, TooStiffOutOfReachNamesTheJointsAtKmin) {
     EXPECT_EQ(m.limits(0, 0, j), axis.J(0, j) != 0) << "joint " << j;
     EXPECT_EQ(m.at_soft_bound(j), axis.J(0, j) != 0) << "joint " << j;
   }
-  EXPECT_NE(m.describe({"foot"}).find("at K_min, moving it: joint 3"), std::string::npos) << m.describe({"foot"});
+  EXPECT_NE(m.describe({"foot"}).find("at their soft bound (K_min, or |tau|/delta_max), moving it: joint 3"), std::string::npos) << m.describe({"foot"});
 }
 
 TEST(ComplianceMisses, AReachableReferenceIsMet) {

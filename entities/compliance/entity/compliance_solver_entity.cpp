@@ -24,12 +24,15 @@
 
 #include "compliance/math/compliance_solver.hpp"
 #include "compliance/math/task_vech.hpp"
+#include "held_stiffness.hpp"
 
 #include "sotvsa/kernel/entity.hpp"
 #include "sotvsa/kernel/graph.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <cstdint>
+#include <stdexcept>
 #include <limits>
 #include <memory>
 #include <string>
@@ -82,6 +85,17 @@ public:
     add_parameter("Gamma_ref", Gamma_ref_,
                   "compliance the free directions stay near [rad/(N m)]: one value, na values, or none (mid-range)", {},
                   [this] { configure(); });
+    add_parameter("actuators", actuators_,
+                  "one actuator per joint, space separated (\"AwAS\", \"MACCEPA\", \"SEA\", default parameters), or \"\": "
+                  "K is then also kept where the MPC's barrier lets each spring hold it, and deflection_max defaults to "
+                  "the deflection's free zone",
+                  {}, [this] { configure(); });
+    add_parameter("barrier_margin", barrier_margin_,
+                  "with actuators: the MPC's barrier margin, a fraction of each spring range (< 0: the MPC's default)", {},
+                  [this] { configure(); });
+    add_parameter("deflection_max", deflection_max_,
+                  "the springs' deflection limit [rad], one value or na (inf: none): K >= |tau_ref| / deflection_max",
+                  {}, [this] { configure(); });
     add_parameter("miss_tolerance", miss_tolerance_,
                   "relative: a task axis further than this from its reference is a miss (misses, diagnosis())",
                   [](const double& t) {
@@ -228,13 +242,19 @@ private:
       s.misses.tolerance = miss_tolerance_;
       auto solver = std::make_unique<ComplianceSolver>(static_cast<int>(nvv), static_cast<int>(na_), static_cast<int>(ns_),
                                                        std::move(vech), s);
-      solver->set_stiffness_range(per_joint(K_min_, "K_min"), per_joint(K_max_, "K_max"));
+      VectorXd K_min = per_joint(K_min_, "K_min"), K_max = per_joint(K_max_, "K_max");
+      VectorXd deflection = per_joint(deflection_max_, "deflection_max");
+      hold_in_barrier(K_min, K_max, deflection);
+      solver->set_stiffness_range(K_min, K_max);
+      solver->set_deflection_limit(deflection);
       if (Gamma_ref_.size() == 0) solver->set_reference(0.5 * (solver->lower_bound() + solver->upper_bound()));
       else solver->set_reference(per_joint(Gamma_ref_, "Gamma_ref"));
       solver_ = std::move(solver);
     } catch (const std::invalid_argument& e) {
       throw Error(e.what(), name(), "check the parameters");
     }
+    tau_ref_.set_shape({na_, 1});
+    tau_ref_.set_default(VectorXd(VectorXd::Zero(na_)));
     J_ptrs_.assign(tasks_.size(), nullptr);
     ref_ptrs_.assign(tasks_.size(), nullptr);
     Gamma_.set_shape({na_, 1});
@@ -274,14 +294,50 @@ private:
       J_ptrs_[k] = &J;
       ref_ptrs_[k] = &task.reference;
     }
-    const ComplianceStatus s = solver_->solve(JS, J_ptrs_, ref_ptrs_);
+    const VectorXd& tau = tau_ref_(t);
+    const ComplianceStatus s = solver_->solve(JS, J_ptrs_, ref_ptrs_, &tau);
     fault_value_ = !(s == ComplianceStatus::ok || s == ComplianceStatus::not_optimal);
     out = solver_->compliance();  // the last good one when the solve failed
   }
 
+  // With actuators: [K_min, K_max] narrowed to what each spring holds inside the MPC's
+  // barrier, the deflection limit to its free zone (held_stiffness.hpp).
+  void hold_in_barrier(VectorXd& K_min, VectorXd& K_max, VectorXd& deflection) const {
+    if (actuators_.empty()) return;
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < actuators_.size();) {
+      const std::size_t b = actuators_.find_first_not_of(' ', i);
+      if (b == std::string::npos) break;
+      const std::size_t e = std::min(actuators_.find(' ', b), actuators_.size());
+      names.push_back(actuators_.substr(b, e - b));
+      i = e;
+    }
+    if (static_cast<std::int64_t>(names.size()) != na_)
+      throw Error("actuators gives " + std::to_string(names.size()) + " models, the solver has na = " + std::to_string(na_),
+                  name() + ".actuators", "give one model per joint, space separated");
+    for (std::int64_t j = 0; j < na_; ++j) {
+      std::unique_ptr<vsa::ActuatorModel> model;
+      try {
+        model = default_actuator_model(names[static_cast<std::size_t>(j)]);
+      } catch (const std::invalid_argument& e) {
+        throw Error(std::string(e.what()) + " for joint " + std::to_string(j), name() + ".actuators", "fix the name");
+      }
+      const HeldStiffness h = held_stiffness(*model, barrier_margin_);
+      K_min[j] = std::max(K_min[j], h.K_min);
+      K_max[j] = std::min(K_max[j], h.K_max);
+      if (!(K_min[j] <= K_max[j]))
+        throw Error("joint " + std::to_string(j) + " (" + names[static_cast<std::size_t>(j)] + ") holds K in [" +
+                        std::to_string(h.K_min) + ", " + std::to_string(h.K_max) + "] inside its barrier, outside K_min..K_max",
+                    name() + ".actuators", "widen K_min / K_max or lower barrier_margin");
+      deflection[j] = std::min(deflection[j], h.deflection_max);
+    }
+  }
+
   std::int64_t na_ = 0, nv_ = 0, ns_ = 6;
   bool bounded_ = true;
-  double damping_ = 0, length_scale_ = 0.2, miss_tolerance_ = 0.1;
+  double damping_ = 0, length_scale_ = 0.2, miss_tolerance_ = 0.1, barrier_margin_ = -1;
+  std::string actuators_;
+  VectorXd deflection_max_ = VectorXd::Constant(1, std::numeric_limits<double>::infinity());
   VectorXd K_min_ = VectorXd::Constant(1, 1.0), K_max_ = VectorXd::Constant(1, 1e6), Gamma_ref_;
   std::vector<std::unique_ptr<Task>> tasks_;
   std::unique_ptr<ComplianceSolver> solver_;
@@ -289,6 +345,8 @@ private:
   bool fault_value_ = false;
 
   Input<MatrixXd>& support_J_ = add_input<MatrixXd>("support_J", "stacked support Jacobian J_S (ns x nv)");
+  Input<VectorXd>& tau_ref_ = add_input<VectorXd>(
+      "tau_ref", "joint torques the springs carry [N m] (na; default 0): K >= |tau_ref| / deflection_max");
   Output<VectorXd>& Gamma_ = add_output<VectorXd>("Gamma", "joint compliances [rad/(N m)] (na)",
                                                   [this](VectorXd& out, Tick t) { solve(out, t); });
   // K = 1/Gamma where that is a stiffness. An unbounded solve can return Gamma <= 0 (no

@@ -141,9 +141,9 @@ std::string ComplianceMisses::describe(const std::vector<std::string>& task_name
         }
       std::sort(joints.begin(), joints.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
       if (joints.empty()) {
-        line += soft ? "; no joint that carries it is at K_max" : "; no joint that moves it is at K_min";
+        line += soft ? "; no joint that carries it is at K_max" : "; no joint that moves it is at its soft bound";
       } else {
-        line += soft ? "; at K_max, carrying it: " : "; at K_min, moving it: ";
+        line += soft ? "; at K_max, carrying it: " : "; at their soft bound (K_min, or |tau|/delta_max), moving it: ";
         for (std::size_t i = 0; i < joints.size(); ++i) {
           const int j = joints[i].second;
           if (i) line += ", ";

@@ -48,6 +48,8 @@ ComplianceSolver::ComplianceSolver(int nv, int na, int ns, std::vector<TaskVech>
   single_support_jacobian_.setZero(nv - na, nv);
   zeros_.setZero(na);
   infinite_.setConstant(na, std::numeric_limits<double>::infinity());
+  deflection_max_ = infinite_;
+  over_deflected_.setConstant(na, false);
   set_stiffness_range(Eigen::VectorXd::Constant(na, 1.0), Eigen::VectorXd::Constant(na, 1e6));
   Gamma_ = Gamma_ref_;
   candidate_ = Gamma_ref_;
@@ -64,6 +66,7 @@ void ComplianceSolver::set_bounds(const Eigen::VectorXd& lo, const Eigen::Vector
                                   std::to_string(lo[j]) + ", " + std::to_string(hi[j]) + "]");
   lo_ = lo;
   hi_ = hi;
+  hi_solve_ = hi;
   if (reference_is_default_) Gamma_ref_ = 0.5 * (lo_ + hi_);  // mid-range follows the bounds until set
 }
 
@@ -76,6 +79,17 @@ void ComplianceSolver::set_stiffness_range(const Eigen::VectorXd& K_min, const E
       throw std::invalid_argument("stiffness range of joint " + std::to_string(j) + " must satisfy 0 < K_min <= K_max, got [" +
                                   std::to_string(K_min[j]) + ", " + std::to_string(K_max[j]) + "]");
   set_bounds(K_max.cwiseInverse(), K_min.cwiseInverse());  // K_max = inf: a joint that can lock
+}
+
+void ComplianceSolver::set_deflection_limit(const Eigen::VectorXd& deflection_max) {
+  if (deflection_max.size() != na_)
+    throw std::invalid_argument("the deflection limit needs " + std::to_string(na_) + " entries, got " +
+                                std::to_string(deflection_max.size()));
+  for (int j = 0; j < na_; ++j)
+    if (!(deflection_max[j] > 0))
+      throw std::invalid_argument("the deflection limit of joint " + std::to_string(j) + " must be > 0 (+inf: none), got " +
+                                  std::to_string(deflection_max[j]));
+  deflection_max_ = deflection_max;
 }
 
 void ComplianceSolver::set_reference(const Eigen::VectorXd& Gamma_ref) {
@@ -99,7 +113,7 @@ bool ComplianceSolver::solve_linear(Eigen::VectorXd& Gamma) noexcept {
     hierarchy_.solve(Cv_, v_, Gamma_ref_, settings_.damping, Gamma);
     return true;
   }
-  const QpStatus s = cascade_.solve(hierarchy_, Cv_, v_, lo_, hi_, Gamma_ref_, Gamma);
+  const QpStatus s = cascade_.solve(hierarchy_, Cv_, v_, lo_, hi_solve_, Gamma_ref_, Gamma);
   if (s == QpStatus::not_positive_definite) return false;
   if (s == QpStatus::iteration_limit) status_ = ComplianceStatus::not_optimal;
   return true;
@@ -146,7 +160,7 @@ void ComplianceSolver::solve_cold(const std::vector<const Eigen::MatrixXd*>& J, 
     if (!(settings_.second_start && started)) return;
     const double first_cost = hyperstatic_cost_;
     const int first_iterations = hyperstatic_iterations_;
-    second_ = Gamma_ref_.cwiseMax(lo_).cwiseMin(hi_);
+    second_ = Gamma_ref_.cwiseMax(lo_).cwiseMin(hi_solve_);
     run_hyperstatic(J, lo, hi, second_, lm, n_lm, handoff);
     lm_iterations = hyperstatic_iterations_;
     const bool converged = run_hyperstatic(J, lo, hi, second_, HyperstaticMethod::newton);
@@ -167,7 +181,7 @@ void ComplianceSolver::solve_cold(const std::vector<const Eigen::MatrixXd*>& J, 
   if (settings_.second_start && started) {
     const double first_cost = hyperstatic_cost_;
     const int first_iterations = hyperstatic_iterations_;
-    second_ = Gamma_ref_.cwiseMax(lo_).cwiseMin(hi_);
+    second_ = Gamma_ref_.cwiseMax(lo_).cwiseMin(hi_solve_);
     const bool converged = run_hyperstatic(J, lo, hi, second_, lm);
     if (hyperstatic_cost_ < first_cost) {
       candidate_ = second_;
@@ -185,7 +199,8 @@ void ComplianceSolver::solve_cold(const std::vector<const Eigen::MatrixXd*>& J, 
 }
 
 ComplianceStatus ComplianceSolver::solve(const Eigen::MatrixXd& JS, const std::vector<const Eigen::MatrixXd*>& J,
-                                         const std::vector<const Eigen::MatrixXd*>& gamma_ref) noexcept {
+                                         const std::vector<const Eigen::MatrixXd*>& gamma_ref,
+                                         const Eigen::VectorXd* torque) noexcept {
   status_ = ComplianceStatus::ok;
   const bool warm = warm_;
   warm_ = false;  // set again below by a good hyperstatic solve
@@ -193,6 +208,22 @@ ComplianceStatus ComplianceSolver::solve(const Eigen::MatrixXd& JS, const std::v
   if (J.size() != tasks_.size() || gamma_ref.size() != tasks_.size()) return fail(ComplianceStatus::not_finite_input);
   for (std::size_t k = 0; k < tasks_.size(); ++k)
     if (!J[k]->allFinite() || !gamma_ref[k]->allFinite()) return fail(ComplianceStatus::not_finite_input);
+  // The torque bound: K_j >= |tau_j| / delta_max_j, i.e. Gamma_j <= delta_max_j / |tau_j|.
+  hi_solve_ = hi_;
+  over_deflected_.setConstant(false);
+  torque_bounded_ = 0;
+  if (torque) {
+    if (torque->size() != na_ || !torque->allFinite()) return fail(ComplianceStatus::not_finite_input);
+    for (int j = 0; j < na_; ++j) {
+      const double t = std::abs((*torque)[j]);
+      if (!(t > 0) || !std::isfinite(deflection_max_[j])) continue;
+      const double cap = deflection_max_[j] / t;
+      if (cap >= hi_[j]) continue;
+      ++torque_bounded_;
+      over_deflected_[j] = cap < lo_[j];
+      hi_solve_[j] = std::max(cap, lo_[j]);
+    }
+  }
   const SupportKind kind = lifting_.compute(JS);
   if (kind == SupportKind::not_finite) return fail(ComplianceStatus::not_finite_input);
   if (kind == SupportKind::under_constrained) return fail(ComplianceStatus::under_constrained_support);
@@ -206,7 +237,7 @@ ComplianceStatus ComplianceSolver::solve(const Eigen::MatrixXd& JS, const std::v
     for (std::size_t k = 0; k < tasks_.size(); ++k) tasks_[k].build_target(*gamma_ref[k], v_[k]);
     candidate_ = Gamma_;
     const Eigen::VectorXd& lo = settings_.bounded ? lo_ : zeros_;
-    const Eigen::VectorXd& hi = settings_.bounded ? hi_ : infinite_;
+    const Eigen::VectorXd& hi = settings_.bounded ? hi_solve_ : infinite_;
     lm_converged_ = run_hyperstatic(J, lo, hi, candidate_, settings_.hyperstatic);
     for (std::size_t k = 0; k < tasks_.size(); ++k)  // C(Gamma), as the solver left it
       lifted_[k] = settings_.hyperstatic == HyperstaticMethod::newton ? newton_.lifted(static_cast<int>(k))
@@ -223,10 +254,10 @@ ComplianceStatus ComplianceSolver::solve(const Eigen::MatrixXd& JS, const std::v
       }
     }
     if (!started) {
-      candidate_ = Gamma_ref_.cwiseMax(lo_).cwiseMin(hi_);
+      candidate_ = Gamma_ref_.cwiseMax(lo_).cwiseMin(hi_solve_);
       for (std::size_t k = 0; k < tasks_.size(); ++k) tasks_[k].build_target(*gamma_ref[k], v_[k]);
     }
-    solve_cold(J, settings_.bounded ? lo_ : zeros_, settings_.bounded ? hi_ : infinite_, started);
+    solve_cold(J, settings_.bounded ? lo_ : zeros_, settings_.bounded ? hi_solve_ : infinite_, started);
     lifting_.set_hyperstatic_compliance(candidate_);
     for (std::size_t k = 0; k < tasks_.size(); ++k) lifting_.lift(*J[k], lifted_[k]);  // C(Gamma)
   }
@@ -238,7 +269,7 @@ ComplianceStatus ComplianceSolver::solve(const Eigen::MatrixXd& JS, const std::v
     achieved_[k].noalias() = weighted_[k] * lifted_[k].transpose();
   }
   misses_.evaluate(lifted_, achieved_, gamma_ref, Gamma_, settings_.bounded ? lo_ : zeros_,
-                   settings_.bounded ? hi_ : infinite_);
+                   settings_.bounded ? hi_solve_ : infinite_);
   return status_;
 }
 

@@ -104,14 +104,27 @@ public:
   void set_reference(const Eigen::VectorXd& Gamma_ref);
   // The stiffness range of the VSAs: Gamma in [1/K_max, 1/K_min].
   void set_stiffness_range(const Eigen::VectorXd& K_min, const Eigen::VectorXd& K_max);
+  // The spring's deflection limit delta_max (rad, > 0; +inf: none) of each joint: a solve
+  // given the joint torques tau keeps K_j >= |tau_j| / delta_max_j (Gamma_j <= delta_max_j /
+  // |tau_j|), so that the spring carries tau_j within its deflection limit.
+  void set_deflection_limit(const Eigen::VectorXd& deflection_max);
+  const Eigen::VectorXd& deflection_limit() const { return deflection_max_; }
   const Eigen::VectorXd& lower_bound() const { return lo_; }
   const Eigen::VectorXd& upper_bound() const { return hi_; }
+  // The upper bound the last solve used: upper_bound() lowered to delta_max / |tau| by the
+  // torques, never below lower_bound() (a torque that even K_max carries beyond delta_max
+  // leaves that joint at K_max: torque_beyond_stiffest(j)).
+  const Eigen::VectorXd& solve_upper_bound() const { return hi_solve_; }
+  bool torque_beyond_stiffest(int j) const { return over_deflected_[j]; }
+  int torque_bounded_joints() const { return torque_bounded_; }  // joints whose bound the torque lowered
   const Eigen::VectorXd& reference() const { return Gamma_ref_; }
 
   // J_S: ns x nv; J[k]: m_k x nv; gamma_ref[k]: m_k x m_k (symmetrised). Allocates
   // nothing in steady state (see null_space_hierarchy.hpp for the one exception).
+  // torque: the joint torques tau* (na) the springs must carry, or null (no torque bound).
   ComplianceStatus solve(const Eigen::MatrixXd& support_jacobian, const std::vector<const Eigen::MatrixXd*>& J,
-                         const std::vector<const Eigen::MatrixXd*>& gamma_ref) noexcept;
+                         const std::vector<const Eigen::MatrixXd*>& gamma_ref,
+                         const Eigen::VectorXd* torque = nullptr) noexcept;
 
   const Eigen::VectorXd& compliance() const { return Gamma_; }  // the last good Gamma
   const Eigen::MatrixXd& achieved(int k) const { return achieved_[static_cast<std::size_t>(k)]; }
@@ -143,7 +156,9 @@ private:
   HyperstaticLm lm_;
   HyperstaticNewton newton_;
   ComplianceMisses misses_;
-  Eigen::VectorXd lo_, hi_, Gamma_ref_, Gamma_, candidate_, second_, zeros_, infinite_;
+  Eigen::VectorXd lo_, hi_, Gamma_ref_, Gamma_, candidate_, second_, zeros_, infinite_, deflection_max_, hi_solve_;
+  Eigen::Array<bool, Eigen::Dynamic, 1> over_deflected_;
+  int torque_bounded_ = 0;
   std::vector<Eigen::MatrixXd> lifted_, Cv_, achieved_, weighted_;
   std::vector<Eigen::VectorXd> v_;
   Eigen::MatrixXd single_support_jacobian_;
