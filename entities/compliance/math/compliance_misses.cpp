@@ -5,19 +5,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <limits>
 #include <utility>
 
 namespace sotvsa::compliance {
 
 const char* describe(AxisVerdict verdict) {
-  switch (verdict) {
-    case AxisVerdict::met: return "met";
-    case AxisVerdict::dont_care: return "don't care (weight 0)";
-    case AxisVerdict::too_soft: return "too soft";
-    case AxisVerdict::too_stiff: return "too stiff";
-  }
-  return "?";
+  static const char* const text[] = {"met", "don't care (weight 0)", "too soft", "too stiff"};  // AxisVerdict's order
+  const auto i = static_cast<std::size_t>(verdict);
+  return i < std::size(text) ? text[i] : "?";
 }
 
 namespace {
