@@ -41,18 +41,15 @@ public:
     add_parameter("relative", relative_, "timestamps are wall-clock (lcm-logger): the first event is due at `offset`",
                   {}, [this] { loaded_file_.clear(); });
     add_parameter("offset", offset_, "ticks added to every event's due tick", {}, [this] { loaded_file_.clear(); });
-    add_command("events", "events in the loaded log", {}, [this](const std::vector<Value>&) {
-      return std::optional<Value>(static_cast<std::int64_t>(events_.size()));
-    });
-    add_command("played", "events published so far", {}, [this](const std::vector<Value>&) {
-      return std::optional<Value>(static_cast<std::int64_t>(played_.load()));
-    });
-    add_command("rewind", "start the log again from its first event", {}, [this](const std::vector<Value>&) {
+    add_typed_command("events", "events in the loaded log",
+                      [this] { return static_cast<std::int64_t>(events_.size()); });
+    add_typed_command("played", "events published so far",
+                      [this] { return static_cast<std::int64_t>(played_.load()); });
+    add_typed_command("rewind", "start the log again from its first event", [this] {
       stop_player();
       next_ = 0;
       played_ = 0;
       released_.store(kNever);
-      return std::optional<Value>{};
     });
   }
   ~LcmLogPlayer() override { stop_player(); }

@@ -24,15 +24,9 @@ public:
                      "records signals into an LCM log file (lcm-logplayer, lcm-spy, LcmLogPlayer read it); event "
                      "timestamps are graph time",
                      "record") {
-    add_command("open", "start a new log file (overwrites it)", {{"path", ValueType::String, "file to write"}},
-                [this](const std::vector<Value>& a) {
-                  open(std::get<std::string>(a[0]));
-                  return std::optional<Value>{};
-                });
-    add_command("close", "write what is pending and close the file", {}, [this](const std::vector<Value>&) {
-      close();
-      return std::optional<Value>{};
-    });
+    add_typed_command("open", "start a new log file (overwrites it)", {{"path", "file to write"}},
+                      [this](const std::string& path) { open(path); });
+    add_typed_command("close", "write what is pending and close the file", [this] { close(); });
   }
   ~LcmLogger() override { close(); }
 

@@ -24,10 +24,8 @@ public:
                     stop_writer();
                     bus_.reset();
                   });
-    add_command("url_in_use", "the URL the publisher sends to (after resolving the default)", {},
-                [this](const std::vector<Value>&) {
-                  return std::optional<Value>(Value(bus_ ? bus_->url() : resolve_url(url_)));
-                });
+    add_typed_command("url_in_use", "the URL the publisher sends to (after resolving the default)",
+                      [this] { return bus_ ? bus_->url() : resolve_url(url_); });
   }
   ~LcmPublisher() override { stop_writer(); }  // before bus_ goes: the writer uses it
 

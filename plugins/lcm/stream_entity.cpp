@@ -19,8 +19,8 @@ std::int64_t monotonic_ns() {
   return std::int64_t{ts.tv_sec} * 1000000000 + ts.tv_nsec;
 }
 
-std::optional<Value> none() { return std::nullopt; }
-std::optional<Value> count(std::uint64_t n) { return Value(static_cast<std::int64_t>(n)); }
+// A counter as a command's result (an int).
+std::int64_t count(std::uint64_t n) { return static_cast<std::int64_t>(n); }
 }  // namespace
 
 StreamEntity::StreamEntity(Graph& g, std::string name, std::string class_name, std::string doc, const std::string& verb)
@@ -53,79 +53,65 @@ StreamEntity::StreamEntity(Graph& g, std::string name, std::string class_name, s
                 },
                 [this] { writer_sleep_.store(writer_sleep_us_); });
 
-  add_command(verb, verb + " a signal on a channel (double/int/bool/vector: sotvsa.vector_t, matrix: sotvsa.matrix_t)",
-              {{"signal", ValueType::String, "entity.signal"}, {"channel", ValueType::String, "LCM channel"}},
-              [this](const std::vector<Value>& a) {
-                add_stream(make_value_stream(graph().signal(std::get<std::string>(a[0])), std::get<std::string>(a[1])));
-                return none();
-              });
-  add_command(verb + "_joint_references", "per-joint torque and stiffness references as sotvsa.joint_references_t",
-              {{"tau_ref", ValueType::String, "entity.signal (vector, one element per joint)"},
-               {"stiffness_ref", ValueType::String, "entity.signal (vector, same size)"},
-               {"channel", ValueType::String, "LCM channel"}},
-              [this](const std::vector<Value>& a) {
-                Graph& gr = graph();
-                add_stream(make_joint_references_stream(gr.signal(std::get<std::string>(a[0])),
-                                                        gr.signal(std::get<std::string>(a[1])),
-                                                        std::get<std::string>(a[2])));
-                return none();
-              });
-  add_command(verb + "_joint_state", "per-joint measured state (q, dq, tau, stiffness) as sotvsa.joint_state_t",
-              {{"q", ValueType::String, "entity.signal"},
-               {"dq", ValueType::String, "entity.signal"},
-               {"tau", ValueType::String, "entity.signal"},
-               {"stiffness", ValueType::String, "entity.signal"},
-               {"channel", ValueType::String, "LCM channel"}},
-              [this](const std::vector<Value>& a) {
-                Graph& gr = graph();
-                add_stream(make_joint_state_stream(
-                    gr.signal(std::get<std::string>(a[0])), gr.signal(std::get<std::string>(a[1])),
-                    gr.signal(std::get<std::string>(a[2])), gr.signal(std::get<std::string>(a[3])),
-                    std::get<std::string>(a[4])));
-                return none();
-              });
-  add_command(verb + "_robot_state",
-              "a whole-body robot state (q, v, contact points, foot wrenches: vectors of any sizes) as "
-              "sotvsa.robot_state_t",
-              {{"q", ValueType::String, "entity.signal (configuration, nq)"},
-               {"v", ValueType::String, "entity.signal (velocity, nv)"},
-               {"contact", ValueType::String, "entity.signal (1 where a contact point touches, nc)"},
-               {"foot_wrench", ValueType::String, "entity.signal (6 per foot, nw)"},
-               {"channel", ValueType::String, "LCM channel"}},
-              [this](const std::vector<Value>& a) {
-                Graph& gr = graph();
-                add_stream(make_robot_state_stream(
-                    gr.signal(std::get<std::string>(a[0])), gr.signal(std::get<std::string>(a[1])),
-                    gr.signal(std::get<std::string>(a[2])), gr.signal(std::get<std::string>(a[3])),
-                    std::get<std::string>(a[4])));
-                return none();
-              });
-  add_command(verb + "_status",
-              "the graph status (measured tick rate, deadline misses, drops, errors) as sotvsa.graph_status_t, "
-              "every `status_divisor` ticks",
-              {{"channel", ValueType::String, "LCM channel"}}, [this](const std::vector<Value>& a) {
-                stop_writer();
-                status_channel_ = std::get<std::string>(a[0]);
-                reconfigured();
-                return none();
-              });
-  add_command("sent", "messages handed to the sink so far", {}, [this](const std::vector<Value>&) { return count(sent()); });
-  add_command("dropped", "rows dropped because the ring was full", {},
-              [this](const std::vector<Value>&) { return count(dropped()); });
-  add_command("errors", "messages the sink refused (LCM send or file write failed)", {},
-              [this](const std::vector<Value>&) { return count(errors()); });
-  add_command("waits", "ticks that waited for the writer (fast runs with overflow = \"auto\")", {},
-              [this](const std::vector<Value>&) { return count(waits()); });
-  add_command("flush", "wait until every sampled row went through the sink", {}, [this](const std::vector<Value>&) {
-    flush();
-    return none();
+  add_typed_command(verb,
+                    verb + " a signal on a channel (double/int/bool/vector: sotvsa.vector_t, matrix: sotvsa.matrix_t)",
+                    {{"signal", "entity.signal"}, {"channel", "LCM channel"}},
+                    [this](const std::string& signal_path, const std::string& channel) {
+                      add_stream(make_value_stream(graph().signal(signal_path), channel));
+                    });
+  add_typed_command(verb + "_joint_references",
+                    "per-joint torque and stiffness references as sotvsa.joint_references_t",
+                    {{"tau_ref", "entity.signal (vector, one element per joint)"},
+                     {"stiffness_ref", "entity.signal (vector, same size)"},
+                     {"channel", "LCM channel"}},
+                    [this](const std::string& tau_ref, const std::string& stiffness_ref, const std::string& channel) {
+                      Graph& gr = graph();
+                      add_stream(make_joint_references_stream(gr.signal(tau_ref), gr.signal(stiffness_ref), channel));
+                    });
+  add_typed_command(verb + "_joint_state", "per-joint measured state (q, dq, tau, stiffness) as sotvsa.joint_state_t",
+                    {{"q", "entity.signal"},
+                     {"dq", "entity.signal"},
+                     {"tau", "entity.signal"},
+                     {"stiffness", "entity.signal"},
+                     {"channel", "LCM channel"}},
+                    [this](const std::string& q, const std::string& dq, const std::string& tau,
+                           const std::string& stiffness, const std::string& channel) {
+                      Graph& gr = graph();
+                      add_stream(make_joint_state_stream(gr.signal(q), gr.signal(dq), gr.signal(tau),
+                                                         gr.signal(stiffness), channel));
+                    });
+  add_typed_command(verb + "_robot_state",
+                    "a whole-body robot state (q, v, contact points, foot wrenches: vectors of any sizes) as "
+                    "sotvsa.robot_state_t",
+                    {{"q", "entity.signal (configuration, nq)"},
+                     {"v", "entity.signal (velocity, nv)"},
+                     {"contact", "entity.signal (1 where a contact point touches, nc)"},
+                     {"foot_wrench", "entity.signal (6 per foot, nw)"},
+                     {"channel", "LCM channel"}},
+                    [this](const std::string& q, const std::string& v, const std::string& contact,
+                           const std::string& foot_wrench, const std::string& channel) {
+                      Graph& gr = graph();
+                      add_stream(make_robot_state_stream(gr.signal(q), gr.signal(v), gr.signal(contact),
+                                                         gr.signal(foot_wrench), channel));
+                    });
+  add_typed_command(verb + "_status",
+                    "the graph status (measured tick rate, deadline misses, drops, errors) as sotvsa.graph_status_t, "
+                    "every `status_divisor` ticks",
+                    {{"channel", "LCM channel"}}, [this](const std::string& channel) {
+                      stop_writer();
+                      status_channel_ = channel;
+                      reconfigured();
+                    });
+  add_typed_command("sent", "messages handed to the sink so far", [this] { return count(sent()); });
+  add_typed_command("dropped", "rows dropped because the ring was full", [this] { return count(dropped()); });
+  add_typed_command("errors", "messages the sink refused (LCM send or file write failed)",
+                    [this] { return count(errors()); });
+  add_typed_command("waits", "ticks that waited for the writer (fast runs with overflow = \"auto\")",
+                    [this] { return count(waits()); });
+  add_typed_command("flush", "wait until every sampled row went through the sink", [this] { flush(); });
+  add_state_output<std::int64_t>("drops", "rows dropped so far (the ring was full)", [this](std::int64_t& out, Tick) {
+    out = static_cast<std::int64_t>(dropped_.load(std::memory_order_relaxed));
   });
-  auto& dropped_out = add_output<std::int64_t>("drops", "rows dropped so far (the ring was full)",
-                                               [this](std::int64_t& out, Tick) {
-                                                 out = static_cast<std::int64_t>(dropped_.load(std::memory_order_relaxed));
-                                               });
-  dropped_out.depends_on({});
-  dropped_out.set_time_dependent(true);
 }
 
 StreamEntity::~StreamEntity() { stop_writer(); }

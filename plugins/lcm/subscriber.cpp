@@ -24,22 +24,19 @@ SubscriberBase::SubscriberBase(Graph& g, std::string name, std::string class_nam
   add_parameter("lower", lower_, "optional lower bounds, flattened like the message (empty: none)", {}, changed);
   add_parameter("upper", upper_, "optional upper bounds, flattened like the message (empty: none)", {}, changed);
   auto counter = [](const std::atomic<std::uint64_t>& c) {
-    return [&c](const std::vector<Value>&) { return std::optional<Value>(static_cast<std::int64_t>(c.load())); };
+    return [&c] { return static_cast<std::int64_t>(c.load()); };
   };
-  add_command("accepted", "messages accepted so far", {}, counter(accepted_));
-  add_command("rejected_type", "messages of another type on the channel (fingerprint), ignored", {},
-              counter(rejected_type_));
-  add_command("rejected_malformed", "truncated or corrupt messages of the right type, ignored", {},
-              counter(rejected_malformed_));
-  add_command("rejected_values", "messages of the wrong size, with non-finite values or out of bounds, ignored", {},
-              counter(rejected_values_));
-  add_command("last_rejection", "why the last message was rejected (\"\" if none was)", {},
-              [this](const std::vector<Value>&) { return std::optional<Value>(Value(last_rejection())); });
-  add_command("subscribe", "subscribe now with the current parameters (a run does it before starting)", {},
-              [this](const std::vector<Value>&) {
-                subscribe();
-                return std::optional<Value>{};
-              });
+  add_typed_command("accepted", "messages accepted so far", counter(accepted_));
+  add_typed_command("rejected_type", "messages of another type on the channel (fingerprint), ignored",
+                    counter(rejected_type_));
+  add_typed_command("rejected_malformed", "truncated or corrupt messages of the right type, ignored",
+                    counter(rejected_malformed_));
+  add_typed_command("rejected_values", "messages of the wrong size, with non-finite values or out of bounds, ignored",
+                    counter(rejected_values_));
+  add_typed_command("last_rejection", "why the last message was rejected (\"\" if none was)",
+                    [this] { return last_rejection(); });
+  add_typed_command("subscribe", "subscribe now with the current parameters (a run does it before starting)",
+                    [this] { subscribe(); });
   for (OutputBase* o : {static_cast<OutputBase*>(&timed_out_out_), static_cast<OutputBase*>(&age_out_),
                         static_cast<OutputBase*>(&source_tick_out_), static_cast<OutputBase*>(&rejected_out_)})
     make_source(*o);
