@@ -20,6 +20,7 @@
 #include "sotvsa/kernel/entity.hpp"
 #include "sotvsa/kernel/graph.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -42,55 +43,43 @@ protected:
                     if (c < 1) throw Error("capacity must be >= 1", "capacity");
                   },
                   [this] { record_.set_window(static_cast<std::size_t>(capacity_)); });
-    add_command("clear", "forget what was recorded", {}, [this](const std::vector<Value>&) {
-      record_.clear();
-      return std::optional<Value>{};
-    });
-    add_command("samples", "number of samples recorded", {}, [this](const std::vector<Value>&) {
-      return std::optional<Value>(record_.samples());
-    });
-    add_command("kept", "the samples kept for window queries: count, first and last time [s] (NaN: none)", {},
-                [this](const std::vector<Value>&) -> std::optional<Value> {
-                  VectorXd v(3);
-                  v << static_cast<double>(record_.kept()), record_.oldest_kept_time(),
-                      record_.kept() > 0 ? record_.last_time() : std::nan("");
-                  return Value(v);
-                });
+    add_typed_command("clear", "forget what was recorded", [this] { record_.clear(); });
+    add_typed_command("samples", "number of samples recorded", [this] { return record_.samples(); });
+    add_typed_command("kept", "the samples kept for window queries: count, first and last time [s] (NaN: none)",
+                      [this] {
+                        VectorXd v(3);
+                        v << static_cast<double>(record_.kept()), record_.oldest_kept_time(),
+                            record_.kept() > 0 ? record_.last_time() : std::nan("");
+                        return v;
+                      });
     add_joint_command("steps",
                       "one row per reference step: time, from, to, rise time (-1: never), overshoot, settle error",
-                      {{"threshold", ValueType::Double, "a jump of the reference larger than this is a step"}},
-                      [this](std::size_t j, const std::vector<Value>& a) -> std::optional<Value> {
-                        const auto steps = answer("steps", [&] { return record_.steps(j, std::get<double>(a[0])); });
+                      {{"threshold", "a jump of the reference larger than this is a step"}},
+                      [this](std::size_t j, double threshold) {
+                        const auto steps = answer("steps", [&] { return record_.steps(j, threshold); });
                         Eigen::MatrixXd m(static_cast<Eigen::Index>(steps.size()), 6);
                         for (std::size_t i = 0; i < steps.size(); ++i)
                           m.row(static_cast<Eigen::Index>(i)) << steps[i].time, steps[i].from, steps[i].to,
                               steps[i].rise_time, steps[i].overshoot, steps[i].settle_error;
-                        return Value(m);
+                        return m;
                       });
-    add_joint_command("errors", "RMS and peak |out - ref| over [t0, t1]",
-                      {{"t0", ValueType::Double, "from [s]"}, {"t1", ValueType::Double, "to [s]"}},
-                      [this](std::size_t j, const std::vector<Value>& a) -> std::optional<Value> {
-                        const auto e = answer("errors", [&] {
-                          return record_.errors(j, std::get<double>(a[0]), std::get<double>(a[1]));
-                        });
+    add_joint_command("errors", "RMS and peak |out - ref| over [t0, t1]", {{"t0", "from [s]"}, {"t1", "to [s]"}},
+                      [this](std::size_t j, double t0, double t1) {
+                        const auto e = answer("errors", [&] { return record_.errors(j, t0, t1); });
                         VectorXd v(2);
                         v << e.rms, e.peak;
-                        return Value(v);
+                        return v;
                       });
     add_joint_command("recovery", "time after t_event until |out - ref| stays within band (-1: never)",
-                      {{"t_event", ValueType::Double, "[s]"}, {"band", ValueType::Double, "[N m]"}},
-                      [this](std::size_t j, const std::vector<Value>& a) -> std::optional<Value> {
-                        return Value(answer("recovery", [&] {
-                          return record_.recovery(j, std::get<double>(a[0]), std::get<double>(a[1]));
-                        }));
+                      {{"t_event", "[s]"}, {"band", "[N m]"}}, [this](std::size_t j, double t_event, double band) {
+                        return answer("recovery", [&] { return record_.recovery(j, t_event, band); });
                       });
-    add_joint_command("solver", "mean and max iterations, mean and max solve time [us], faults", {},
-                      [this](std::size_t j, const std::vector<Value>&) -> std::optional<Value> {
-                        const auto s = record_.solver(j);
-                        VectorXd v(5);
-                        v << s.mean_iterations, s.max_iterations, s.mean_solve_us, s.max_solve_us, s.faults;
-                        return Value(v);
-                      });
+    add_joint_command("solver", "mean and max iterations, mean and max solve time [us], faults", [this](std::size_t j) {
+      const auto s = record_.solver(j);
+      VectorXd v(5);
+      v << s.mean_iterations, s.max_iterations, s.mean_solve_us, s.max_solve_us, s.faults;
+      return v;
+    });
   }
 
   void prepare() override { record_.set_window(static_cast<std::size_t>(capacity_)); }  // sized when set already
@@ -100,22 +89,42 @@ protected:
 private:
   static constexpr std::int64_t kDefaultCapacity = 200'000;  // 20 s at 10 kHz, 2.4 MB per joint
 
-  // A command on one joint's figures: with per_joint_, its first argument is the joint.
+  // A command on one joint's figures, fn(joint, arguments...), typed as add_typed_command's
+  // (one ArgumentDoc per argument after the joint): with per_joint_ the joint (0-based) is
+  // the command's first argument, else it is 0.
+  template <std::size_t N, class Fn>
+  void add_joint_command(const std::string& name, std::string doc, const ArgumentDoc (&args)[N], Fn fn) {
+    bind_joint_command<N>(name, std::move(doc), args, std::move(fn), &Fn::operator());
+  }
   template <class Fn>
-  void add_joint_command(const std::string& name, std::string doc, std::vector<Argument> args, Fn fn) {
+  void add_joint_command(const std::string& name, std::string doc, Fn fn) {  // no argument but the joint
+    bind_joint_command<0>(name, std::move(doc), nullptr, std::move(fn), &Fn::operator());
+  }
+  // The arguments' types A... are those of fn's operator() after the joint.
+  template <std::size_t N, class Fn, class R, class... A>
+  void bind_joint_command(const std::string& name, std::string doc, const ArgumentDoc* args, Fn fn,
+                          R (Fn::*)(std::size_t, A...) const) {
+    static_assert(sizeof...(A) == N, "add_joint_command: give one ArgumentDoc per argument after the joint");
     if (!per_joint_) {
-      add_command(name, std::move(doc), std::move(args), [fn](const std::vector<Value>& a) { return fn(0, a); });
+      if constexpr (N == 0) {
+        add_typed_command(name, std::move(doc), [fn] { return fn(0); });
+      } else {
+        ArgumentDoc docs[N];
+        std::copy(args, args + N, docs);
+        add_typed_command(name, std::move(doc), docs, [fn](A... a) { return fn(0, a...); });
+      }
       return;
     }
-    args.insert(args.begin(), Argument{"joint", ValueType::Int, "the joint (0-based, the stacked signals' order)"});
-    add_command(name, std::move(doc) + ", of one joint", std::move(args),
-                [this, name, fn](const std::vector<Value>& a) {
-                  const std::int64_t j = std::get<std::int64_t>(a[0]);
-                  if (j < 0 || static_cast<std::size_t>(j) >= record_.channels())
-                    throw Error("no joint " + std::to_string(j), this->name() + ":" + name,
-                                "give an index in [0, " + std::to_string(record_.channels() - 1) + "]");
-                  return fn(static_cast<std::size_t>(j), std::vector<Value>(a.begin() + 1, a.end()));
-                });
+    ArgumentDoc docs[N + 1] = {{"joint", "the joint (0-based, the stacked signals' order)"}};
+    std::copy(args, args + N, docs + 1);
+    add_typed_command(name, std::move(doc) + ", of one joint", docs,
+                      [this, name, fn](std::int64_t j, A... a) { return fn(joint(j, name), a...); });
+  }
+  std::size_t joint(std::int64_t j, const std::string& command) const {
+    if (j < 0 || static_cast<std::size_t>(j) >= record_.channels())
+      throw Error("no joint " + std::to_string(j), name() + ":" + command,
+                  "give an index in [0, " + std::to_string(record_.channels() - 1) + "]");
+    return static_cast<std::size_t>(j);
   }
 
   // A query the record cannot answer exactly becomes an error that says what to change.

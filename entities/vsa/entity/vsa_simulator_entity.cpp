@@ -56,19 +56,13 @@ public:
                         set_model_parameter(*model_, this->name(), parameter, value);
                         reset();
                       });
-    add_command("rest_at_torque", "choose the initial x1 so that the spring gives `torque` at the initial x2, then reset",
-                {{"torque", ValueType::Double, "[N m], within what x1's range can give"}},
-                [this](const std::vector<Value>& a) -> std::optional<Value> {
-                  x1_0_ = deflection_for(std::get<double>(a[0]));
-                  reset();
-                  return Value(x1_0_);
-                });
-    for (SignalBase* s : std::initializer_list<SignalBase*>{&x_, &tau_, &K_, &q_, &dq_, &ddq_, &motors_,
-                                                             &saturated_, &limit_violated_}) {
-      auto* out = static_cast<OutputBase*>(s);
-      out->depends_on({});
-      out->set_time_dependent(true);
-    }
+    add_typed_command("rest_at_torque",
+                      "choose the initial x1 so that the spring gives `torque` at the initial x2, then reset",
+                      {{"torque", "[N m], within what x1's range can give"}}, [this](double torque) {
+                        x1_0_ = deflection_for(torque);
+                        reset();
+                        return x1_0_;
+                      });
     x_.set_shape({4, 1});
     motors_.set_shape({4, 1});
     for (auto* s : {&tau_, &K_, &q_, &dq_, &ddq_}) s->set_shape({1, 1});
@@ -142,40 +136,50 @@ private:
 
   Input<VectorXd>& motor_accel_ = add_input<VectorXd>("motor_accel", "motor acceleration references (theta1'', x2'')");
   Input<VectorXd>& tau_ext_ = add_input<VectorXd>("tau_ext", "external torque on the link [N m] (default 0)");
-  Output<VectorXd>& x_ = add_output<VectorXd>("x", "spring state (x1, x2, x1', x2')", [this](VectorXd& v, Tick t) {
+  // Its state: the plant after tick now() - 1 (see the header comment).
+  Output<VectorXd>& x_ =
+      add_state_output<VectorXd>("x", "spring state (x1, x2, x1', x2')", [this](VectorXd& v, Tick t) {
+        check_not_ahead(t);
+        v = out().spring_state;
+      });
+  Output<VectorXd>& tau_ = add_state_output<VectorXd>("tau", "output torque [N m]", [this](VectorXd& v, Tick t) {
     check_not_ahead(t);
-    v = out().spring_state;
+    set_scalar(v, out().torque);
   });
-  Output<VectorXd>& tau_ = add_output<VectorXd>("tau", "output torque [N m]",
-                                                [this](VectorXd& v, Tick t) {
-    check_not_ahead(t); set_scalar(v, out().torque); });
-  Output<VectorXd>& K_ = add_output<VectorXd>("K", "output stiffness [N m/rad]",
-                                              [this](VectorXd& v, Tick t) {
-    check_not_ahead(t); set_scalar(v, out().stiffness); });
-  Output<VectorXd>& q_ = add_output<VectorXd>("q", "link position [rad]", [this](VectorXd& v, Tick t) {
-    check_not_ahead(t); set_scalar(v, out().q); });
-  Output<VectorXd>& dq_ = add_output<VectorXd>("dq", "link velocity [rad/s]",
-                                               [this](VectorXd& v, Tick t) {
-    check_not_ahead(t); set_scalar(v, out().q_rate); });
-  Output<VectorXd>& ddq_ = add_output<VectorXd>("ddq", "link acceleration [rad/s^2]",
-                                                [this](VectorXd& v, Tick t) {
-    check_not_ahead(t); set_scalar(v, out().q_accel); });
-  Output<VectorXd>& motors_ = add_output<VectorXd>("motors", "(theta1, theta1', x2, x2') of the motors", [this](VectorXd& v, Tick t) {
+  Output<VectorXd>& K_ = add_state_output<VectorXd>("K", "output stiffness [N m/rad]", [this](VectorXd& v, Tick t) {
     check_not_ahead(t);
-    const PlantState& s = plant_->state();
-    v.resize(4);
-    v << s.theta1, s.theta1_rate, s.x2, s.x2_rate;
+    set_scalar(v, out().stiffness);
   });
-  Output<bool>& saturated_ = add_output<bool>("saturated", "a motor limit clipped the command last tick",
-                                              [this](bool& b, Tick t) {
+  Output<VectorXd>& q_ = add_state_output<VectorXd>("q", "link position [rad]", [this](VectorXd& v, Tick t) {
     check_not_ahead(t);
-    b = out().motor_saturated;
+    set_scalar(v, out().q);
   });
-  Output<bool>& limit_violated_ = add_output<bool>("limit_violated", "x1 outside its limits or x2 on an end stop",
-                                                   [this](bool& b, Tick t) {
+  Output<VectorXd>& dq_ = add_state_output<VectorXd>("dq", "link velocity [rad/s]", [this](VectorXd& v, Tick t) {
     check_not_ahead(t);
-    b = out().limit_violated;
+    set_scalar(v, out().q_rate);
   });
+  Output<VectorXd>& ddq_ =
+      add_state_output<VectorXd>("ddq", "link acceleration [rad/s^2]", [this](VectorXd& v, Tick t) {
+        check_not_ahead(t);
+        set_scalar(v, out().q_accel);
+      });
+  Output<VectorXd>& motors_ =
+      add_state_output<VectorXd>("motors", "(theta1, theta1', x2, x2') of the motors", [this](VectorXd& v, Tick t) {
+        check_not_ahead(t);
+        const PlantState& s = plant_->state();
+        v.resize(4);
+        v << s.theta1, s.theta1_rate, s.x2, s.x2_rate;
+      });
+  Output<bool>& saturated_ =
+      add_state_output<bool>("saturated", "a motor limit clipped the command last tick", [this](bool& b, Tick t) {
+        check_not_ahead(t);
+        b = out().motor_saturated;
+      });
+  Output<bool>& limit_violated_ =
+      add_state_output<bool>("limit_violated", "x1 outside its limits or x2 on an end stop", [this](bool& b, Tick t) {
+        check_not_ahead(t);
+        b = out().limit_violated;
+      });
 };
 
 }  // namespace
