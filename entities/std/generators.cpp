@@ -283,11 +283,9 @@ private:
   double t0_ = 0.0, t1_ = 1.0;
   VectorXd p_value_, v_value_, a_value_;
   // One evaluation per tick computes all three outputs (a task reads p, v and a).
-  Output<std::int64_t>& eval_ = add_output<std::int64_t>("evaluate", "computes the outputs (count)",
-                                                         [this](std::int64_t& n, Tick t) {
-                                                           evaluate(t, p_value_, v_value_, a_value_);
-                                                           ++n;
-                                                         });
+  Output<std::int64_t>& eval_ = add_shared_computation("evaluate", "computes the outputs (count)", [this](Tick t) {
+    evaluate(t, p_value_, v_value_, a_value_);
+  });
   Output<VectorXd>& p_ = add_output<VectorXd>("p", "position", [this](VectorXd& out, Tick t) {
     eval_(t);
     out = p_value_;

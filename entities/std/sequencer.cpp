@@ -170,10 +170,6 @@ public:
       if (n < 1 || n > 1000000) throw Error("history must be within [1, 1e6]");
     }, [this] { size_history(); });
     declare_commands();
-    for (OutputBase* o : std::initializer_list<OutputBase*>{&phase_out_, &time_out_, &done_out_, &entered_out_}) {
-      o->depends_on({});
-      o->set_time_dependent(true);
-    }
   }
 
   // The entities its actions act on (parameters, constants, plugs' inputs, commands), in
@@ -1027,17 +1023,16 @@ private:
     history_size_ = std::min(history_size_, history_.size());
   }
 
-  Output<std::int64_t>& phase_out_ = add_output<std::int64_t>(
+  Output<std::int64_t>& phase_out_ = add_state_output<std::int64_t>(
       "phase", "index of the current phase (0-based; -1 before the first run; phase_name(i) names it)",
       [this](std::int64_t& out, Tick) { out = current_; });
-  Output<double>& time_out_ = add_output<double>("time", "time in the current phase at tick t [s] (0 at its first tick)",
-                                                 [this](double& out, Tick t) {
-                                                   out = current_ < 0 ? 0.0 : static_cast<double>(t - entered_at_) * graph().dt();
-                                                 });
-  Output<bool>& done_out_ = add_output<bool>("done", "the current phase is final (it has no exit)", [this](bool& out, Tick) {
-    out = current_ >= 0 && phases_[static_cast<std::size_t>(current_)].exits.empty();
-  });
-  Output<VectorXd>& entered_out_ = add_output<VectorXd>(
+  Output<double>& time_out_ = add_state_output<double>(
+      "time", "time in the current phase at tick t [s] (0 at its first tick)",
+      [this](double& out, Tick t) { out = current_ < 0 ? 0.0 : static_cast<double>(t - entered_at_) * graph().dt(); });
+  Output<bool>& done_out_ = add_state_output<bool>(
+      "done", "the current phase is final (it has no exit)",
+      [this](bool& out, Tick) { out = current_ >= 0 && phases_[static_cast<std::size_t>(current_)].exits.empty(); });
+  Output<VectorXd>& entered_out_ = add_state_output<VectorXd>(
       "entered", "the tick each phase was last entered at (NaN: not yet), in declaration order",
       [this](VectorXd& out, Tick) { out = entered_; });
 };
