@@ -212,7 +212,8 @@ void Graph::run_loop(Tick n, const RunOptions& options, const std::atomic<bool>*
   } stop_groups{*this};
   // The helpers of work shared inside a tick: at the run's priority when paced.
   work_share_.begin_run(options.helpers, options.realtime ? options.helper_cpu : -1,
-                        options.realtime ? options.priority : 0);
+                        options.realtime ? options.priority : 0,
+                        options.realtime ? WorkShare::Sharing::paced : WorkShare::Sharing::fast);
   struct EndShare {
     WorkShare& w;
     RunStats& stats;

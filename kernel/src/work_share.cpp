@@ -24,11 +24,21 @@ WorkShare::~WorkShare() {
 
 void WorkShare::run(int count, Item item, void* context) noexcept {
   if (count <= 0) return;
-  if (count == 1 || count > static_cast<int>(kCountMask) || active_.load(std::memory_order_relaxed) == 0 || busy_.exchange(true, std::memory_order_acquire)) {
+  if (active_.load(std::memory_order_relaxed) == 0 || count > static_cast<int>(kCountMask) ||
+      busy_.exchange(true, std::memory_order_acquire)) {
     for (int i = 0; i < count; ++i) item(context, i);
     return;
   }
   const auto started = std::chrono::steady_clock::now();
+  const bool share = count > 1 && (sharing_ == Sharing::always || (sharing_ == Sharing::paced && armed_) ||
+                                   (sharing_ == Sharing::fast && last_job_us_ >= kAheadAfterUs));
+  armed_ = false;
+  if (!share) {  // alone, timed: a long job arms the next tick
+    for (int i = 0; i < count; ++i) item(context, i);
+    last_job_us_ = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - started).count();
+    busy_.store(false, std::memory_order_release);
+    return;
+  }
   // Publish the job: its fields, then the claim counter that names it (release), then
   // wake whoever sleeps (no system call when no helper does).
   item_.store(item, std::memory_order_relaxed);
@@ -128,12 +138,15 @@ void WorkShare::wake_ahead(std::int64_t until_ns) noexcept {
   ahead_epoch_.store(epoch_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
   epoch_.fetch_add(1, std::memory_order_release);
   epoch_.notify_all();
+  armed_ = true;
   ++stats_.woken_ahead;
 }
 
-void WorkShare::begin_run(int count, int cpu, int priority) {
+void WorkShare::begin_run(int count, int cpu, int priority, Sharing sharing) {
   stats_ = {};
   last_job_us_ = 0.0;
+  sharing_ = sharing;
+  armed_ = false;
   spin_until_ns_.store(0, std::memory_order_relaxed);
   while (static_cast<int>(threads_.size()) < count) {
     const int index = static_cast<int>(threads_.size());

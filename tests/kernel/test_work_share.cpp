@@ -51,7 +51,7 @@ TEST(WorkShare, OutsideARunTheCallerDoesEveryItem) {
 // 20 000 jobs of 1 to 37 items with two helpers: each item once, none beyond the count.
 TEST(WorkShare, EveryItemRunsOncePerJob) {
   WorkShare share;
-  share.begin_run(2, -1, 0);
+  share.begin_run(2, -1, 0, WorkShare::Sharing::always);
   Hits hits;
   std::uint64_t shared_items = 0;
   int failures = 0;
@@ -78,7 +78,7 @@ TEST(WorkShare, EveryItemRunsOncePerJob) {
 // holds until another thread has taken an item, which must then be the last one.
 TEST(WorkShare, AHelperTakesItemsFromTheBack) {
   WorkShare share;
-  share.begin_run(1, -1, 0);
+  share.begin_run(1, -1, 0, WorkShare::Sharing::always);
   constexpr int kCount = 8;
   std::array<std::atomic<std::thread::id>, kCount> by{};
   std::atomic<int> first_other{-1};
@@ -111,7 +111,7 @@ TEST(WorkShare, AHelperTakesItemsFromTheBack) {
 // Two threads sharing at once: the second runs its job itself; both complete.
 TEST(WorkShare, ASecondCallerMeanwhileRunsItsJobItself) {
   WorkShare share;
-  share.begin_run(1, -1, 0);
+  share.begin_run(1, -1, 0, WorkShare::Sharing::always);
   Hits a, b;
   std::atomic<int> bad{0};
   auto jobs = [&](Hits& hits, int count) {
@@ -131,7 +131,7 @@ TEST(WorkShare, ASecondCallerMeanwhileRunsItsJobItself) {
 
 TEST(WorkShare, AJobAllocatesNothing) {
   WorkShare share;
-  share.begin_run(1, -1, 0);
+  share.begin_run(1, -1, 0, WorkShare::Sharing::always);
   Hits hits;
   share.run(16, hits);  // warm
   const long allocations = test::allocations_during([&] {
@@ -145,7 +145,7 @@ TEST(WorkShare, AJobAllocatesNothing) {
 // sleep; the next job still runs in full.
 TEST(WorkShare, WokenAheadWithoutAJobTheHelpersGoBackToSleep) {
   WorkShare share;
-  share.begin_run(1, -1, 0);
+  share.begin_run(1, -1, 0, WorkShare::Sharing::always);
   const auto soon = std::chrono::steady_clock::now() + std::chrono::milliseconds(2);
   share.wake_ahead(std::chrono::duration_cast<std::chrono::nanoseconds>(soon.time_since_epoch()).count());
   std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -153,6 +153,43 @@ TEST(WorkShare, WokenAheadWithoutAJobTheHelpersGoBackToSleep) {
   share.run(12, hits);
   for (int i = 0; i < 12; ++i) EXPECT_EQ(hits.count[static_cast<std::size_t>(i)].load(), 1) << "item " << i;
   EXPECT_EQ(share.end_run().woken_ahead, 1u);
+}
+
+// Items that each busy-wait `us` microseconds: a job of 16 of 5 us is >= 80 us alone.
+struct Busy {
+  double us;
+  void operator()(int) noexcept {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double, std::micro>(us);
+    while (std::chrono::steady_clock::now() < until) {
+    }
+  }
+};
+
+// Fast runs share the job after a long one; paced runs those woken ahead; the others
+// run alone (nothing shared, no helper woken: a light tick is as without helpers).
+TEST(WorkShare, OnlyTheJobsWorthAHelperAreShared) {
+  WorkShare fast;
+  fast.begin_run(1, -1, 0, WorkShare::Sharing::fast);
+  Hits light;
+  fast.run(16, light);  // short: alone
+  Busy heavy{5.0};
+  fast.run(16, heavy);  // after a short one: alone, but >= 40 us
+  EXPECT_EQ(fast.end_run().jobs, 0u);
+  fast.begin_run(1, -1, 0, WorkShare::Sharing::fast);
+  fast.run(16, heavy);
+  fast.run(16, light);  // after a long one: shared
+  EXPECT_EQ(fast.end_run().jobs, 1u);
+
+  WorkShare paced;
+  paced.begin_run(1, -1, 0, WorkShare::Sharing::paced);
+  paced.run(16, heavy);  // not woken ahead: alone
+  const auto soon = std::chrono::steady_clock::now() + std::chrono::milliseconds(1);
+  paced.wake_ahead(std::chrono::duration_cast<std::chrono::nanoseconds>(soon.time_since_epoch()).count());
+  paced.run(16, light);  // woken ahead: shared
+  paced.run(16, light);  // the arming was for one job
+  const WorkShareStats s = paced.end_run();
+  EXPECT_EQ(s.jobs, 1u);
+  EXPECT_EQ(s.woken_ahead, 1u);
 }
 
 // An entity whose output is the sum of 24 items, each a chain of arithmetic (a stand-in
@@ -199,7 +236,7 @@ TEST(WorkShare, AGraphGivesTheSameValuesWithHelpersFastAndPaced) {
   fast.helpers = 1;
   WorkShareStats fast_stats;
   EXPECT_EQ(run_lanes(fast, 300, &fast_stats), alone);
-  EXPECT_EQ(fast_stats.jobs, 300u);
+  EXPECT_EQ(fast_stats.jobs, 299u);  // every tick's but the first (no long job before it)
   RunOptions paced = fast;
   paced.realtime = true;  // woken ahead: each job is long (24 x 2000 sines)
   EXPECT_EQ(run_lanes(paced, 300), alone);

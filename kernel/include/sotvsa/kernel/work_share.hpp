@@ -19,12 +19,13 @@
 // runs; outside a run, or while another thread's job is going, run() does every item
 // itself. No allocation, no lock: a job is an atomic claim counter and a futex wake.
 //
-// A sleeping helper takes ~10 us to wake on another CPU (a VM's vCPU: p50 10, p99 33 us),
-// as long as a light tick's whole job. So a paced run wakes them ahead, with its own
-// thread (wake_ahead, before the deadline), for the ticks where help pays: those that
-// apply a slow group's result (a reference step) and those after a long job (>= 40 us
-// alone: the MPC bank's re-planning after a contact switch); they then
-// spin until the job comes or the time given passes, and sleep again.
+// A sleeping helper takes ~10 us to wake on another CPU (a VM's vCPU: p50 10, p99 24 us),
+// as long as a light tick's whole job, and an item moved to another CPU finds its data
+// in the other cache. So a paced run shares only the jobs it woke the helpers ahead for,
+// with its own thread (wake_ahead, before the deadline): the ticks that apply a slow
+// group's result (a reference step) and those after a long job (>= 40 us alone: the MPC
+// bank's re-planning after a contact switch). The helpers spin until the job comes or the
+// time given passes, and sleep again; the light ticks run alone, as without helpers.
 #pragma once
 
 #include <atomic>
@@ -62,8 +63,12 @@ public:
 
   // The run's side (Graph::run_loop): `count` helpers take part until end_run, started
   // the first time, placed on CPU cpu + i (cpu < 0: any) at SCHED_FIFO `priority` (0:
-  // as they are); the statistics count from begin_run.
-  void begin_run(int count, int cpu, int priority);
+  // as they are); the statistics count from begin_run. Which jobs are shared:
+  //   paced    those the run woke the helpers ahead for (wake_ahead), the others alone;
+  //   fast     those after a job that took this thread kAheadAfterUs or more;
+  //   always   every job of two items or more (tests).
+  enum class Sharing { paced, fast, always };
+  void begin_run(int count, int cpu, int priority, Sharing sharing);
   WorkShareStats end_run() noexcept;
   // Paced runs, from the run's thread before a tick: the last job would have taken this
   // thread alone long enough to be worth a helper (>= kAheadAfterUs), so the next likely
@@ -101,6 +106,8 @@ private:
   std::atomic<std::uint32_t> ahead_epoch_{0};    // the epoch a wake_ahead set
   std::uint64_t job_ = 0;
   double last_job_us_ = 0.0;
+  Sharing sharing_ = Sharing::fast;
+  bool armed_ = false;  // woken ahead for the next job (the run's thread only)
   WorkShareStats stats_;
   std::vector<std::thread> threads_;
 };
