@@ -152,7 +152,11 @@ const Recording& recording(int cap) {
 
 // BENCH_HELPERS=N: the replay shares the bank's lane groups with N helper threads, paced
 // in real time at 10 kHz (the helpers are then woken ahead of the long ticks, as live):
-// run thread on CPU 0 and helpers from CPU 1 at SCHED_FIFO 80 where the process may.
+// run thread on CPU 0 and helpers from CPU 1 at SCHED_FIFO 80 where the process may. The
+// references then come through a boundary from a 1 kHz group, as the whole-body torques
+// do live (so the ticks that apply a result are known): the replay computes each value
+// g_replay_lead ticks ahead, at the group's tick, and it is seen 10 ticks later.
+int g_replay_lead = 0;
 sotvsa::RunOptions replay_options() {
   sotvsa::RunOptions o;
   if (const char* h = std::getenv("BENCH_HELPERS")) {
@@ -162,6 +166,8 @@ sotvsa::RunOptions replay_options() {
     o.priority = 80;
     o.helper_cpu = 1;
     o.lock_memory = true;
+    // The replay's group (a copy per tick) inline: never late, so the replay is exact.
+    o.group_threads = sotvsa::RunOptions::GroupThreads::inline_;
   }
   return o;
 }
@@ -183,7 +189,8 @@ class TorqueReplay final : public sotvsa::Entity {
  private:
   sotvsa::Output<VectorXd>& out_ = add_output<VectorXd>("out", "tau_ref (30) recorded at this tick", [](VectorXd& v, sotvsa::Tick t) {
     const Recording& r = *g_replaying;
-    const auto i = static_cast<std::size_t>(std::clamp<sotvsa::Tick>(t - r.start, 0, static_cast<sotvsa::Tick>(r.tau_ref.size()) - 1));
+    const auto i = static_cast<std::size_t>(
+        std::clamp<sotvsa::Tick>(t + g_replay_lead - r.start, 0, static_cast<sotvsa::Tick>(r.tau_ref.size()) - 1));
     v = r.tau_ref[i];
   });
 };
@@ -224,6 +231,7 @@ void BM_JumpJointStageTick(benchmark::State& state) {
   }();
   (void)registered;
   const int cap = static_cast<int>(state.range(0));
+  g_replay_lead = std::getenv("BENCH_HELPERS") ? 10 : 0;
   const Recording& rec = recording(cap);
   if (!rec.ok) {
     state.SkipWithError(("the jump with max_passes = " + std::to_string(cap) + " failed (its error is above)").c_str());
@@ -248,7 +256,8 @@ for _, p in ipairs{"std", "simulation", "dynamics", "sot", "compliance", "vsa"} 
 local hrp2 = dofile("scripts/wholebody/hrp2.lua")
 local robot = hrp2.settle{"r_sole", "l_sole", "chest", "waist"}
 local replay = new("TorqueReplay", "replay")  -- no period: jump.lua's phases switch mid-period
-hrp2.joint_stage(robot, replay.out, 6.0, {max_passes = )" + std::to_string(cap) + "})";
+hrp2.joint_stage(robot, replay.out, 6.0, {max_passes = )" + std::to_string(cap) + "})" +
+                                (g_replay_lead > 0 ? "\ngroup('wholebody', {period = 10, latency = 10}); assign(replay, 'wholebody', {boundaries = true})" : "");
       if (!shell.run_chunk(build)) {
         state.SkipWithError("building the replay failed (its error is above)");
         return;
@@ -257,6 +266,10 @@ hrp2.joint_stage(robot, replay.out, 6.0, {max_passes = )" + std::to_string(cap) 
         state.SkipWithError("the replay's joint stage starts at another tick than the jump's");
         return;
       }
+      // Through a boundary, as live: it holds the first recorded value until the group's
+      // first result (the value 10 ticks ahead, computed at a group tick) arrives.
+      for (sotvsa::Entity* e : graph->entities())
+        if (auto* b = dynamic_cast<sotvsa::BoundaryBase*>(e)) b->set_initial(sotvsa::Value(rec.tau_ref[0]));
       ReplayHooks hooks;
       hooks.graph = graph.get();
       hooks.rec = &rec;
