@@ -63,11 +63,12 @@ function(sotvsa_add_test name)
   add_executable(${name} ${A_SOURCES})
   sotvsa_warnings(${name})
   target_link_libraries(${name} PRIVATE ${A_LIBS} GTest::gtest GTest::gtest_main)
-  # REALTIME: its tests pace runs at real-time priority and compare what depends on being
-  # on time; two of them at once (ctest -j) would take each other's CPU.
+  # REALTIME: its tests pace runs and check what depends on being on time; each runs alone
+  # (RUN_SERIAL): with another test at once (ctest -j) on 2 cores a paced run at normal
+  # priority got 1 ms ticks, its groups overran and the balance it runs fell.
   set(lock "")
   if(A_REALTIME)
-    set(lock RESOURCE_LOCK realtime)
+    set(lock RUN_SERIAL TRUE)
   endif()
   target_compile_definitions(${name} PRIVATE
     SOTVSA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -73,5 +73,5 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_vsa AND TARGET 
     COMMAND bash -c "out=$(mktemp -d) && SOTVSA=$<TARGET_FILE:sotvsa> scripts/wholebody/two_process.sh \"$out\" 1.0 compliance check; rc=$?; rm -rf \"$out\"; exit $rc"
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(lcm_wholebody_two_process_matches_one_process PROPERTIES LABELS "lcm;scenarios"
-    SKIP_RETURN_CODE 77 TIMEOUT 180 RESOURCE_LOCK realtime)
+    SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE)
 endif()

@@ -74,12 +74,12 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET 
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_identical.sh $<TARGET_FILE:sotvsa> ${PROJECT_BINARY_DIR}/test-out-live 1
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(scenarios.LiveBalanceIsTheSameInlineThreadedAndPaced PROPERTIES LABELS "scenarios;realtime"
-    TIMEOUT 600 RESOURCE_LOCK realtime)
+    TIMEOUT 600 RUN_SERIAL TRUE)
   add_test(NAME scenarios.LiveJumpIsTheSameFastAndPaced
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/jump_live_identical.sh $<TARGET_FILE:sotvsa> ${PROJECT_BINARY_DIR}/test-out-live-jump
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(scenarios.LiveJumpIsTheSameFastAndPaced PROPERTIES LABELS "scenarios;realtime" TIMEOUT 600
-    RESOURCE_LOCK realtime)
+    RUN_SERIAL TRUE)
 endif()
 
 # The 10 kHz group's compute per tick over the jump, with and without the bank's pass cap:
