@@ -23,29 +23,15 @@ Tracer::Tracer(Graph& graph, std::string name)
                 [](const std::int64_t& c) {
                   if (c < 16) throw Error("capacity must be >= 16 rows", "Tracer.capacity");
                 });
-  add_command("record", "record a signal, given as 'entity.signal'", {{"signal", ValueType::String, "entity.signal"}},
-              [this](const std::vector<Value>& a) -> std::optional<Value> {
-                record(this->graph().signal(std::get<std::string>(a[0])));
-                return std::nullopt;
-              });
-  add_command("open", "start writing to a CSV file (columns: tick, time, then the recorded signals)",
-              {{"path", ValueType::String, "file to write"}}, [this](const std::vector<Value>& a) -> std::optional<Value> {
-                open(std::get<std::string>(a[0]));
-                return std::nullopt;
-              });
-  add_command("close", "write what is pending and close the file", {}, [this](const std::vector<Value>&) {
-    close();
-    return std::optional<Value>{};
-  });
-  add_command("flush", "wait until every recorded row is in the file", {}, [this](const std::vector<Value>&) {
-    flush();
-    return std::optional<Value>{};
-  });
-  add_command("dropped", "rows dropped because the writer fell behind (real-time runs only)", {},
-              [this](const std::vector<Value>&) { return std::optional<Value>(static_cast<std::int64_t>(dropped())); });
-  add_command("rows", "rows written so far", {}, [this](const std::vector<Value>&) {
-    return std::optional<Value>(static_cast<std::int64_t>(rows_written()));
-  });
+  add_typed_command("record", "record a signal, given as 'entity.signal'", {{"signal", "entity.signal"}},
+                    [this](const std::string& path) { record(this->graph().signal(path)); });
+  add_typed_command("open", "start writing to a CSV file (columns: tick, time, then the recorded signals)",
+                    {{"path", "file to write"}}, [this](const std::string& path) { open(path); });
+  add_typed_command("close", "write what is pending and close the file", [this] { close(); });
+  add_typed_command("flush", "wait until every recorded row is in the file", [this] { flush(); });
+  add_typed_command("dropped", "rows dropped because the writer fell behind (real-time runs only)",
+                    [this] { return static_cast<std::int64_t>(dropped()); });
+  add_typed_command("rows", "rows written so far", [this] { return static_cast<std::int64_t>(rows_written()); });
 }
 
 Tracer::~Tracer() {
