@@ -25,7 +25,7 @@ WorkShare::~WorkShare() {
 void WorkShare::run(int count, Item item, void* context) noexcept {
   if (count <= 0) return;
   if (active_.load(std::memory_order_relaxed) == 0 || count > static_cast<int>(kCountMask) ||
-      busy_.exchange(true, std::memory_order_acquire)) {
+      std::this_thread::get_id() != owner_ || busy_.exchange(true, std::memory_order_acquire)) {
     for (int i = 0; i < count; ++i) item(context, i);
     return;
   }
@@ -147,6 +147,7 @@ void WorkShare::begin_run(int count, int cpu, int priority, Sharing sharing) {
   last_job_us_ = 0.0;
   sharing_ = sharing;
   armed_ = false;
+  owner_ = std::this_thread::get_id();
   spin_until_ns_.store(0, std::memory_order_relaxed);
   while (static_cast<int>(threads_.size()) < count) {
     const int index = static_cast<int>(threads_.size());

@@ -108,8 +108,9 @@ TEST(WorkShare, AHelperTakesItemsFromTheBack) {
   EXPECT_GE(stats.helper_items, 1u);
 }
 
-// Two threads sharing at once: the second runs its job itself; both complete.
-TEST(WorkShare, ASecondCallerMeanwhileRunsItsJobItself) {
+// Another thread than the run's (a slow group's) runs its job itself, while the run's
+// thread shares its own; both complete.
+TEST(WorkShare, AnotherThreadRunsItsJobItself) {
   WorkShare share;
   share.begin_run(1, -1, 0, WorkShare::Sharing::always);
   Hits a, b;
@@ -122,11 +123,17 @@ TEST(WorkShare, ASecondCallerMeanwhileRunsItsJobItself) {
         if (hits.count[static_cast<std::size_t>(i)].load() != 1) bad.fetch_add(1);
     }
   };
-  std::thread other([&] { jobs(b, 9); });
+  std::thread::id other_id;
+  std::thread other([&] {
+    other_id = std::this_thread::get_id();
+    jobs(b, 9);
+  });
   jobs(a, 13);
   other.join();
-  share.end_run();
+  const WorkShareStats stats = share.end_run();
   EXPECT_EQ(bad.load(), 0);
+  for (int i = 0; i < 9; ++i) EXPECT_EQ(b.by[static_cast<std::size_t>(i)].load(), other_id) << "item " << i;
+  EXPECT_EQ(stats.jobs, 3000u);  // the run's thread's, every one shared
 }
 
 TEST(WorkShare, AJobAllocatesNothing) {

@@ -16,8 +16,8 @@
 //   graph.work_share().run(bank.work_items(), solve);
 //
 // Helpers exist during a run that asks for them (RunOptions::helpers), parked between
-// runs; outside a run, or while another thread's job is going, run() does every item
-// itself. No allocation, no lock: a job is an atomic claim counter and a futex wake.
+// runs. Only the run's own thread shares (the base group's entities); outside a run, on
+// another thread (a slow group's) or inside an item, run() does every item itself. No allocation, no lock: a job is an atomic claim counter and a futex wake.
 //
 // A sleeping helper takes ~10 us to wake on another CPU (a VM's vCPU: p50 10, p99 24 us),
 // as long as a light tick's whole job, and an item moved to another CPU finds its data
@@ -99,7 +99,8 @@ private:
   std::atomic<int> count_{0};
   std::atomic<int> helper_done_{0};   // items of this job finished by helpers
   std::atomic<std::uint32_t> epoch_{0};  // +1 per job: what sleeping helpers wait on
-  std::atomic<bool> busy_{false};     // a job is going (a second caller runs inline)
+  std::atomic<bool> busy_{false};     // a job is going (an item's own run() runs inline)
+  std::thread::id owner_;             // the run's thread, the only one that shares
   std::atomic<int> active_{0};        // helpers taking part in this run
   std::atomic<bool> quit_{false};
   std::atomic<std::int64_t> spin_until_ns_{0};  // woken ahead: spin for a job until then
