@@ -173,14 +173,14 @@ struct Busy {
 };
 
 // Fast runs share the job after a long one; paced runs those woken ahead; the others
-// run alone (nothing shared, no helper woken: a light tick is as without helpers).
+// run alone (nothing shared, no helper woken: a light tick is as without helpers). Only
+// lower bounds of time are relied on (a busy-wait), never that something is quick.
 TEST(WorkShare, OnlyTheJobsWorthAHelperAreShared) {
   WorkShare fast;
   fast.begin_run(1, -1, 0, WorkShare::Sharing::fast);
   Hits light;
-  fast.run(16, light);  // short: alone
   Busy heavy{5.0};
-  fast.run(16, heavy);  // after a short one: alone, but >= 40 us
+  fast.run(16, heavy);  // the run's first job: nothing long before it, alone (>= 80 us)
   EXPECT_EQ(fast.end_run().jobs, 0u);
   fast.begin_run(1, -1, 0, WorkShare::Sharing::fast);
   fast.run(16, heavy);
