@@ -145,52 +145,44 @@ void ComplianceSolver::solve_cold(const std::vector<const Eigen::MatrixXd*>& J, 
   // there the basin LM ends in depends on its whole path to the floor (a hand-off after
   // fewer steps ended higher on 11 % of random problems, README): run it as before.
   const bool can_lock = (lo.array() <= 0).any();
+  // `descend` from candidate_, and with second_start from Gamma_ref too: two starts, two
+  // first-order points, the lower cost kept in candidate_ (with its convergence, cost and
+  // iterations).
+  auto keep_the_better_start = [&](auto descend) {
+    lm_converged_ = descend(candidate_);
+    if (!(settings_.second_start && started)) return;
+    const double first_cost = hyperstatic_cost_;
+    const int first_iterations = hyperstatic_iterations_;
+    second_ = Gamma_ref_.cwiseMax(lo_).cwiseMin(hi_solve_);
+    const bool converged = descend(second_);
+    if (hyperstatic_cost_ < first_cost) {
+      candidate_ = second_;
+      lm_converged_ = converged;
+    } else {
+      hyperstatic_cost_ = first_cost;
+      hyperstatic_iterations_ = first_iterations;
+    }
+  };
   if (settings_.hyperstatic == HyperstaticMethod::newton && settings_.cold == ColdStart::newton_from_each_start &&
       !can_lock) {
     // Far from a solution LM's convex Gauss-Newton model is the robust one (Newton alone
     // from these starts can end on another first-order point of an achievable target);
     // after a few of its steps, the start's basin is found and Newton converges there.
-    // Two starts, two first-order points: the lower cost is kept.
     const int n_lm = std::max(settings_.cold_lm_iterations, 0);
     const double handoff = std::max(settings_.cold_lm_handoff, 0.0);
-    run_hyperstatic(J, lo, hi, candidate_, lm, n_lm, handoff);
-    int lm_iterations = hyperstatic_iterations_;
-    lm_converged_ = run_hyperstatic(J, lo, hi, candidate_, HyperstaticMethod::newton);
-    hyperstatic_iterations_ += lm_iterations;
-    if (!(settings_.second_start && started)) return;
-    const double first_cost = hyperstatic_cost_;
-    const int first_iterations = hyperstatic_iterations_;
-    second_ = Gamma_ref_.cwiseMax(lo_).cwiseMin(hi_solve_);
-    run_hyperstatic(J, lo, hi, second_, lm, n_lm, handoff);
-    lm_iterations = hyperstatic_iterations_;
-    const bool converged = run_hyperstatic(J, lo, hi, second_, HyperstaticMethod::newton);
-    hyperstatic_iterations_ += lm_iterations;
-    if (hyperstatic_cost_ < first_cost) {
-      candidate_ = second_;
-      lm_converged_ = converged;
-    } else {
-      hyperstatic_cost_ = first_cost;
-      hyperstatic_iterations_ = first_iterations;
-    }
+    keep_the_better_start([&](Eigen::VectorXd& Gamma) {
+      run_hyperstatic(J, lo, hi, Gamma, lm, n_lm, handoff);
+      const int lm_iterations = hyperstatic_iterations_;
+      const bool converged = run_hyperstatic(J, lo, hi, Gamma, HyperstaticMethod::newton);
+      hyperstatic_iterations_ += lm_iterations;
+      return converged;
+    });
     return;
   }
   // Cold, far from a solution, LM's Gauss-Newton model is the robust one (it finds the
   // global fit of an achievable target from these starts, where Newton alone can end
   // on another first-order point); Newton then finishes from the better end.
-  lm_converged_ = run_hyperstatic(J, lo, hi, candidate_, lm);
-  if (settings_.second_start && started) {
-    const double first_cost = hyperstatic_cost_;
-    const int first_iterations = hyperstatic_iterations_;
-    second_ = Gamma_ref_.cwiseMax(lo_).cwiseMin(hi_solve_);
-    const bool converged = run_hyperstatic(J, lo, hi, second_, lm);
-    if (hyperstatic_cost_ < first_cost) {
-      candidate_ = second_;
-      lm_converged_ = converged;
-    } else {
-      hyperstatic_cost_ = first_cost;
-      hyperstatic_iterations_ = first_iterations;
-    }
-  }
+  keep_the_better_start([&](Eigen::VectorXd& Gamma) { return run_hyperstatic(J, lo, hi, Gamma, lm); });
   if (settings_.hyperstatic == HyperstaticMethod::newton) {
     const int lm_iterations = hyperstatic_iterations_;
     lm_converged_ = run_hyperstatic(J, lo, hi, candidate_, HyperstaticMethod::newton);

@@ -115,11 +115,8 @@ private:
   Input<VectorXd>& L_dot_ref_ = add_input<VectorXd>(
       "angular_momentum_rate", "the angular momentum's rate about the CoM asked of the stage (3, world) [N m]; with "
                                "mass > 0 the CoM's acceleration keeps the CoP put while it is made (empty: 0)");
-  Output<std::int64_t>& eval_ = add_output<std::int64_t>("evaluate", "computes the outputs (count)",
-                                                         [this](std::int64_t& n, Tick t) {
-                                                           compute(t);
-                                                           ++n;
-                                                         });
+  Output<std::int64_t>& eval_ = add_shared_computation("evaluate", "computes the outputs (count)",
+                                                        [this](Tick t) { compute(t); });
   Output<VectorXd>& ddx_ref_ = add_output<VectorXd>("ddx_ref", "the CoM's reference acceleration (3)",
                                                     [this](VectorXd& out, Tick t) {
                                                       eval_(t);

@@ -246,6 +246,16 @@ private:
     configure();
   }
 
+  // The outputs' sizes for this robot and support, whichever stage solves (both modes).
+  void declare_output_shapes() {
+    M_.set_shape({nv_, nv_});
+    b_.set_shape({nv_, 1});
+    tau_.set_shape({na(), 1});
+    qdd_.set_shape({nv_, 1});
+    f_.set_shape({contact_rows_, 1});
+    touch_parameters();
+  }
+
   // Builds the math layer for the current sizes (configuration: may allocate and throw).
   void configure() {
     if (nv_ < 1 || na() < 1) {
@@ -270,12 +280,7 @@ private:
     }
     Js_.setZero(contact_rows_, nv_);
     as_.setZero(contact_rows_);
-    M_.set_shape({nv_, nv_});
-    b_.set_shape({nv_, 1});
-    tau_.set_shape({na(), 1});
-    qdd_.set_shape({nv_, 1});
-    f_.set_shape({contact_rows_, 1});
-    touch_parameters();
+    declare_output_shapes();
   }
 
   // A size that does not fit is a wiring error (a source whose size is not known when
@@ -437,12 +442,7 @@ private:
     }
     for (std::size_t i = 0; i < tasks_.size(); ++i)
       if (!tasks_[i].lower) cmath_->task(static_cast<int>(i)).set_reference(VectorXd::Zero(tasks_[i].rows));
-    M_.set_shape({nv_, nv_});
-    b_.set_shape({nv_, 1});
-    tau_.set_shape({na(), 1});
-    qdd_.set_shape({nv_, 1});
-    f_.set_shape({contact_rows_, 1});
-    touch_parameters();
+    declare_output_shapes();
   }
 
   void solve_constrained(Tick t) {
