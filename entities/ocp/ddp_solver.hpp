@@ -493,7 +493,7 @@ class DdpSolver {
     Block quu;
     Gain qux;
     if constexpr (kDoubleIntegrator && nu == 2) {
-      if (mu_ == 0.0 && !force_generic_) {
+      if (!force_generic_) {
         compute_running_derivatives();
         vx0_ = vx;  // in: the terminal cost's expansion; out: V at the first knot
         vxx0_ = vxx;
@@ -540,11 +540,11 @@ class DdpSolver {
     return true;
   }
 
-  // The backward pass of the 4 x 2 double integrator (the VSA problem) without
-  // regularisation: double_integrator_pass.hpp, the equations of propagate() and of the
-  // mu = 0 value update above on 2 x 2 blocks (the lockstep kernel runs the same code on
-  // lanes). This pass is the largest part of an MPC iteration: Eigen's 2 x 2 blocks
-  // spent most of their time shuffling transposes.
+  // The backward pass of the 4 x 2 double integrator (the VSA problem), plain or
+  // regularised: double_integrator_pass.hpp, the equations of propagate() and of the value
+  // updates above on 2 x 2 blocks (the lockstep kernel runs the same code on lanes). This
+  // pass is the largest part of an MPC iteration: Eigen's 2 x 2 blocks spent most of their
+  // time shuffling transposes.
   struct KnotView {  // a knot's derivatives as double_integrator_pass reads them
     static constexpr bool kCoupled = true;
     const Derivatives* d;
@@ -575,12 +575,15 @@ class DdpSolver {
       K_[t] << K00, K01, K02, K03, K10, K11, K12, K13;
     };
     PassValue<double> v;
-    if (!double_integrator_pass<double>(horizon_, fu(0)(2, 0), fu(0)(0, 0), vx_in, vxx_in, knot,
-                                        inverse_control_scale_.data(), store, v)) {
-      return false;
-    }
+    const double h = fu(0)(2, 0), c = fu(0)(0, 0);
+    const double* scale = inverse_control_scale_.data();
+    const bool ok = mu_ == 0.0
+                        ? double_integrator_pass<double>(horizon_, h, c, vx_in, vxx_in, knot, scale, store, v)
+                        : regularised_double_integrator_pass<double>(mu_, horizon_, h, c, vx_in, vxx_in, knot,
+                                                                     scale, store, v);
+    if (!ok) return false;
     dv1_ = v.dv1;
-    dv2_ = -0.5 * v.dv1;  // k^T Quu k = -k.qu, summed over the knots
+    dv2_ = v.dv2;
     for (int i = 0; i < 4; ++i) {
       vx[i] = v.vx[i];
       for (int j = 0; j < 4; ++j) vxx(i, j) = v.vxx[i][j];
@@ -592,8 +595,10 @@ class DdpSolver {
 
  public:
   // For tests: force the generic (Eigen block) backward pass even where the scalar one
-  // applies, to check that both give the same gains.
+  // applies, to check that both give the same gains; and the Levenberg-Marquardt mu of
+  // the next iterate() (start_solve() resets it to 0).
   void set_generic_backward_pass(bool on) { force_generic_ = on; }
+  void set_regularisation(double mu) { mu_ = mu; }
 
  private:
   bool force_generic_ = false;

@@ -310,6 +310,53 @@ TEST(DdpSolver, ScalarDoubleIntegratorPassEqualsTheGenericPass) {
               1e-10 * std::abs(generic.statistics().expected_decrease));
 }
 
+// With Levenberg-Marquardt regularisation the double-integrator pass takes its gains from
+// Quu + mu I and its value from the unregularised Quu (as the generic pass does, after
+// Tassa, Erez, Todorov 2012): the same gains at every knot (the value update is what
+// carries one knot's gains into the earlier ones) and the same expected decrease.
+TEST(DdpSolver, RegularisedDoubleIntegratorPassEqualsTheGenericPass) {
+  AwasModel model;
+  VsaProblem problem(model, 1e-4);
+  VsaCostWeights w;
+  w.velocity << 0.01, 0.1;
+  w.torque_rate = 1e-7;
+  w.nominal_x2 = 100.0;
+  problem.set_weights(w);
+  problem.set_reference(12.0, 0.0, 500.0, 25);
+  const Eigen::Vector4d x0(0.01, 0.05, 0.3, 0.01);
+  for (const double mu : {1e-6, 1e-2, 10.0, 1e4}) {
+    VsaDdpSolver fast(problem, 25), generic(problem, 25);
+    generic.set_generic_backward_pass(true);
+    for (auto* s : {&fast, &generic}) {
+      s->set_controls(Eigen::Vector2d(100.0, 1.0));
+      ASSERT_TRUE(s->start_solve(x0));
+      s->set_regularisation(mu);
+      s->iterate();
+    }
+    double gain_change = 0.0;  // how far mu moved the gains from the plain pass's
+    VsaDdpSolver plain(problem, 25);
+    plain.set_controls(Eigen::Vector2d(100.0, 1.0));
+    ASSERT_TRUE(plain.start_solve(x0));
+    plain.iterate();
+    for (int t = 0; t < 25; ++t) {
+      const double scale = generic.feedback_gain(t).cwiseAbs().maxCoeff();
+      EXPECT_LT((fast.feedback_gain(t) - generic.feedback_gain(t)).cwiseAbs().maxCoeff(), 1e-10 * scale)
+          << "mu " << mu << ", knot " << t;
+      EXPECT_LT((fast.feedforward(t) - generic.feedforward(t)).cwiseAbs().maxCoeff(),
+                1e-10 * (generic.feedforward(t).cwiseAbs().maxCoeff() + 1e-12))
+          << "mu " << mu << ", knot " << t;
+      gain_change = std::max(gain_change, (plain.feedback_gain(t) - generic.feedback_gain(t)).cwiseAbs().maxCoeff() /
+                                              plain.feedback_gain(t).cwiseAbs().maxCoeff());
+    }
+    EXPECT_NEAR(fast.statistics().expected_decrease, generic.statistics().expected_decrease,
+                1e-10 * std::abs(generic.statistics().expected_decrease)) << "mu " << mu;
+    // The comparison means something only where mu changed the gains.
+    if (mu >= 10.0) {
+      EXPECT_GT(gain_change, 1e-3) << "mu " << mu;
+    }
+  }
+}
+
 // Warm start from the shifted plan (the MPC's tick): the first step is taken at the
 // previous solution, shifted, from a new x0 that it did not start from.
 namespace {

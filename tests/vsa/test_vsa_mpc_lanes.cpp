@@ -178,15 +178,23 @@ Comparison compare(const std::vector<const ActuatorModel*>& models, LaneInstruct
   return c;
 }
 
-// The baseline kernel does the scalar code's arithmetic, but for the regularised pass,
-// whose sums associate differently (Eigen's products there): after a Levenberg-Marquardt
-// step the gains differ by rounding amplified by Quu's conditioning (measured up to 2e-11
-// of the limits). Every discrete outcome must be the scalar MPC's.
+// The baseline kernel runs the scalar solver's own templates (the problem, both backward
+// passes), so without fused multiply-adds (the default build) it does the scalar code's
+// arithmetic exactly: every command, prediction and cost bit for bit, Levenberg-Marquardt
+// steps included. A build that may contract (-march=native: FMA) can fuse the scalar
+// and the lane code differently, so there the values agree to rounding (amplified by
+// Quu's conditioning after a regularised step) and every discrete outcome exactly.
 void expect_scalar_to_rounding(const Comparison& c) {
   EXPECT_EQ(c.discrete_mismatches, 0);
+#if defined(__FMA__)
   EXPECT_LT(c.max_control_error, 1e-9);
   EXPECT_LT(c.max_torque_error, 1e-9);
   EXPECT_LT(c.max_cost_error, 1e-10);
+#else
+  EXPECT_EQ(c.max_control_error, 0.0);
+  EXPECT_EQ(c.max_torque_error, 0.0);
+  EXPECT_EQ(c.max_cost_error, 0.0);
+#endif
 }
 
 // Pulses on every lane, a stiffness reference on lane 1, a previewed ramp on lane 3.

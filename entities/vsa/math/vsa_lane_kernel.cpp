@@ -2,12 +2,12 @@
 //
 // Compiled once per instruction set: SOTVSA_LANE_ISA (baseline or avx2) names this
 // copy's namespace and factory. The problem's per-knot functions (vsa_knot.hpp), the
-// spring laws (spring_laws.hpp) and the unregularised backward pass
+// spring laws (spring_laws.hpp) and the backward pass, plain and regularised
 // (ocp/double_integrator_pass.hpp) are the scalar solver's own templates, on lanes. What is
 // here is the solver's per-lane control: each function below mirrors the scalar one
 // named in its comment, where a per-joint branch becomes a mask and work is skipped
 // only when no lane needs it (any()/all()); the plan's storage (a sliding window); the
-// rollouts (in two passes); the regularised backward pass (rare, written plainly).
+// rollouts (in two passes).
 // The AVX2 copy is compiled without -mavx2: the headers shared with the rest of the
 // library come first, compiled for the baseline, so that any of their inline functions
 // this file emits out of line (at -O0, say) is baseline code; only what follows the
@@ -474,6 +474,30 @@ class Impl final : public Kernel {
     }
   }
 
+  // Where the passes put their gains, and what they leave for the next iteration.
+  SOTVSA_INLINE auto store_gains() {
+    return [this](int t, Lanes k0, Lanes k1, Lanes K00, Lanes K01, Lanes K02, Lanes K03, Lanes K10, Lanes K11,
+                  Lanes K12, Lanes K13) {
+      ff_[t][0] = k0;
+      ff_[t][1] = k1;
+      Lanes* K0 = gain_[t][0];
+      Lanes* K1 = gain_[t][1];
+      K0[0] = K00, K0[1] = K01, K0[2] = K02, K0[3] = K03;
+      K1[0] = K10, K1[1] = K11, K1[2] = K12, K1[3] = K13;
+    };
+  }
+  SOTVSA_INLINE void keep_first_knot_value(const ocp::PassValue<Lanes>& v) {
+    dv1_ = v.dv1;
+    dv2_ = v.dv2;
+    for (int i = 0; i < 4; ++i) {
+      vx0_[i] = v.vx[i];
+      for (int j = 0; j < 4; ++j) vxx0_[i][j] = v.vxx[i][j];
+    }
+    gradient_ = v.gradient;
+    step_ = v.step;
+  }
+
+
   // DdpSolver::backward_pass_double_integrator_2 (mu = 0): ocp/double_integrator_pass.hpp,
   // with the running knots' zeros (lux, luu off-diagonal, lxx position-velocity block)
   // skipped. Returns the lanes whose Quu stayed positive definite and whose pass stayed
@@ -498,191 +522,38 @@ class Impl final : public Kernel {
   int backward_fast() {
     ++work_.backward_passes;
     const auto view = [this](int t) { return KnotView{&running_[t]}; };
-    const auto store = [this](int t, Lanes k0, Lanes k1, Lanes K00, Lanes K01, Lanes K02, Lanes K03, Lanes K10,
-                              Lanes K11, Lanes K12, Lanes K13) {
-      ff_[t][0] = k0;
-      ff_[t][1] = k1;
-      Lanes* K0 = gain_[t][0];
-      Lanes* K1 = gain_[t][1];
-      K0[0] = K00, K0[1] = K01, K0[2] = K02, K0[3] = K03;
-      K1[0] = K10, K1[1] = K11, K1[2] = K12, K1[3] = K13;
-    };
     ocp::PassValue<Lanes> v;
     const Mask ok = ocp::double_integrator_pass<Lanes>(config_.horizon, h_, c_, terminal_.lx, terminal_.lxx, view,
-                                                  p_.inv_scale, store, v);
-    dv1_ = v.dv1;
-    dv2_ = -0.5 * v.dv1;  // k^T Quu k = -k.qu, summed over the knots
-    for (int i = 0; i < 4; ++i) {
-      vx0_[i] = v.vx[i];
-      for (int j = 0; j < 4; ++j) vxx0_[i][j] = v.vxx[i][j];
-    }
-    gradient_ = v.gradient;
-    step_ = v.step;
+                                                  p_.inv_scale, store_gains(), v);
+    keep_first_knot_value(v);
     return lanes::bits(ok);
   }
-
-  // DdpSolver::backward_pass's generic branch (mu > 0 on some lane): Quu + mu I for the
-  // gains, the unregularised Quu in the value update (Tassa, Erez, Todorov 2012). Rare
-  // (a failed line search or an indefinite Quu), so written plainly with A and B.
+  // DdpSolver::backward_pass_double_integrator_2 with mu > 0 on some lane: the same
+  // template, each lane with its own mu.
   int backward_regularised() {
     ++work_.backward_passes;
-    const int H = config_.horizon;
-    const double h = h_, c = c_;
-    // A = [I hI; 0 I], B = [cI; hI].
-    double A[4][4] = {{1, 0, h, 0}, {0, 1, 0, h}, {0, 0, 1, 0}, {0, 0, 0, 1}};
-    double B[4][2] = {{c, 0}, {0, c}, {h, 0}, {0, h}};
     Lanes mu;
     for (int l = 0; l < kLanes; ++l) mu[l] = mu_[l];
-    Lanes vx[4], vxx[4][4];
-    for (int i = 0; i < 4; ++i) {
-      vx[i] = terminal_.lx[i];
-      for (int j = 0; j < 4; ++j) vxx[i][j] = terminal_.lxx[i][j];
-    }
-    Lanes dv1{}, dv2{}, gradient{}, step{};
-    Mask ok = ~no_lanes();
-    for (int t = H - 1; t >= 0; --t) {
-      const Running& d = running_[t];
-      const Lanes lxx[4][4] = {{d.l00, d.l01, Lanes{}, Lanes{}},
-                               {d.l01, d.l11, Lanes{}, Lanes{}},
-                               {Lanes{}, Lanes{}, d.l22, d.l23},
-                               {Lanes{}, Lanes{}, d.l23, d.l33}};
-      // VA = V A, VB = V B.
-      Lanes va[4][4], vb[4][2];
-      for (int i = 0; i < 4; ++i) {
-        for (int j = 0; j < 4; ++j) {
-          Lanes sum{};
-          for (int r = 0; r < 4; ++r) if (A[r][j] != 0.0) sum += vxx[i][r] * A[r][j];
-          va[i][j] = sum;
-        }
-        for (int j = 0; j < 2; ++j) {
-          Lanes sum{};
-          for (int r = 0; r < 4; ++r) if (B[r][j] != 0.0) sum += vxx[i][r] * B[r][j];
-          vb[i][j] = sum;
-        }
-      }
-      Lanes qx[4], qu[2], qxx[4][4], quu[2][2], qux[2][4];
-      for (int i = 0; i < 4; ++i) {
-        Lanes sum = d.lx[i];
-        for (int r = 0; r < 4; ++r) if (A[r][i] != 0.0) sum += A[r][i] * vx[r];
-        qx[i] = sum;
-        for (int j = 0; j < 4; ++j) {
-          Lanes s = lxx[i][j];
-          for (int r = 0; r < 4; ++r) if (A[r][i] != 0.0) s += A[r][i] * va[r][j];
-          qxx[i][j] = s;
-        }
-      }
-      for (int a = 0; a < 2; ++a) {
-        Lanes sum = d.lu[a];
-        for (int r = 0; r < 4; ++r) if (B[r][a] != 0.0) sum += B[r][a] * vx[r];
-        qu[a] = sum;
-        for (int b = 0; b < 2; ++b) {
-          Lanes s = a == b ? d.luu[a] : Lanes{};
-          for (int r = 0; r < 4; ++r) if (B[r][a] != 0.0) s += B[r][a] * vb[r][b];
-          quu[a][b] = s;
-        }
-        for (int j = 0; j < 4; ++j) {
-          Lanes s{};
-          for (int r = 0; r < 4; ++r) if (B[r][a] != 0.0) s += B[r][a] * va[r][j];
-          qux[a][j] = s;
-        }
-      }
-      const Lanes m00 = quu[0][0] + mu, m11 = quu[1][1] + mu, m01 = quu[0][1], m10 = quu[1][0];
-      const Lanes det = m00 * m11 - m01 * m10;
-      ok &= (m00 > 0.0) & (det > 1e-300);
-      const Lanes inv_det = 1.0 / det;
-      const Lanes i00 = m11 * inv_det, i01 = -m01 * inv_det, i10 = -m10 * inv_det, i11 = m00 * inv_det;
-      Lanes k[2], K[2][4];
-      k[0] = -(i00 * qu[0] + i01 * qu[1]);
-      k[1] = -(i10 * qu[0] + i11 * qu[1]);
-      for (int j = 0; j < 4; ++j) {
-        K[0][j] = -(i00 * qux[0][j] + i01 * qux[1][j]);
-        K[1][j] = -(i10 * qux[0][j] + i11 * qux[1][j]);
-      }
-      ff_[t][0] = k[0];
-      ff_[t][1] = k[1];
-      for (int a = 0; a < 2; ++a) for (int j = 0; j < 4; ++j) gain_[t][a][j] = K[a][j];
-      // vx = qx + K^T (Quu k + qu) + Qux^T k; vxx = Qxx + K^T Quu K + K^T Qux + Qux^T K.
-      Lanes g[2], quu_k[2][4];
-      for (int a = 0; a < 2; ++a) {
-        g[a] = quu[a][0] * k[0] + quu[a][1] * k[1] + qu[a];
-        for (int j = 0; j < 4; ++j) quu_k[a][j] = quu[a][0] * K[0][j] + quu[a][1] * K[1][j];
-      }
-      for (int i = 0; i < 4; ++i) {
-        vx[i] = qx[i] + K[0][i] * g[0] + K[1][i] * g[1] + qux[0][i] * k[0] + qux[1][i] * k[1];
-      }
-      for (int i = 0; i < 4; ++i) {
-        for (int j = 0; j < 4; ++j) {
-          Lanes s = qxx[i][j];
-          for (int a = 0; a < 2; ++a) s += K[a][i] * quu_k[a][j] + K[a][i] * qux[a][j] + qux[a][i] * K[a][j];
-          vxx[i][j] = s;
-        }
-      }
-      for (int i = 0; i < 4; ++i) {
-        for (int j = i + 1; j < 4; ++j) {
-          const Lanes sym = 0.5 * (vxx[i][j] + vxx[j][i]);
-          vxx[i][j] = vxx[j][i] = sym;
-        }
-      }
-      dv1 += k[0] * qu[0] + k[1] * qu[1];
-      dv2 += 0.5 * (k[0] * (quu[0][0] * k[0] + quu[0][1] * k[1]) + k[1] * (quu[1][0] * k[0] + quu[1][1] * k[1]));
-      gradient = lanes::max(gradient, lanes::max(lanes::abs(qu[0]), lanes::abs(qu[1])));
-      step = lanes::max(step, lanes::max(lanes::abs(k[0]) * p_.inv_scale[0], lanes::abs(k[1]) * p_.inv_scale[1]));
-      for (int j = 0; j < 4; ++j) ok &= lanes::finite(K[0][j] + K[1][j]);
-      ok &= lanes::finite(k[0] + k[1]);
-    }
-    dv1_ = dv1;
-    dv2_ = dv2;
-    for (int i = 0; i < 4; ++i) {
-      vx0_[i] = vx[i];
-      for (int j = 0; j < 4; ++j) vxx0_[i][j] = vxx[i][j];
-    }
-    gradient_ = gradient;
-    step_ = step;
+    const auto view = [this](int t) { return KnotView{&running_[t]}; };
+    ocp::PassValue<Lanes> v;
+    const Mask ok = ocp::regularised_double_integrator_pass<Lanes>(mu, config_.horizon, h_, c_, terminal_.lx,
+                                                                   terminal_.lxx, view, p_.inv_scale,
+                                                                   store_gains(), v);
+    keep_first_knot_value(v);
     return lanes::bits(ok);
   }
 
-  // DdpSolver::backward_pass: the fast pass where mu = 0, the regularised one where a
-  // lane of interest has mu > 0; when both occur, each lane takes its own (the scalar
-  // solver's choice, so the lanes stay its exact transcription).
+  // DdpSolver::backward_pass: the plain pass where every lane of interest has mu = 0, the
+  // regularised one otherwise, on every lane (a lane with mu = 0 gets the plain pass's
+  // values bit for bit: mu enters as + 0 and - 0 * x), so each lane stays the scalar
+  // solver's exact transcription.
   int backward_pass(int lanes_of_interest) {
     int regularised = 0;
     for (int l = 0; l < kLanes; ++l) {
       if (mu_[l] != 0.0) regularised |= 1 << l;
     }
     if ((regularised & lanes_of_interest) == 0) return backward_fast();
-    const int ok_regularised = backward_regularised();
-    if ((~regularised & lanes_of_interest & lanes::kAllLanes) == 0) return ok_regularised;
-    // Keep the regularised lanes' results aside, run the fast pass, merge.
-    const int H = config_.horizon;
-    for (int t = 0; t < H; ++t) {
-      for (int a = 0; a < 2; ++a) {
-        ff_aside_[t][a] = ff_[t][a];
-        for (int j = 0; j < 4; ++j) gain_aside_[t][a][j] = gain_[t][a][j];
-      }
-    }
-    const Lanes dv1 = dv1_, dv2 = dv2_, gradient = gradient_, step = step_;
-    Lanes vx0[4], vxx0[4][4];
-    for (int i = 0; i < 4; ++i) {
-      vx0[i] = vx0_[i];
-      for (int j = 0; j < 4; ++j) vxx0[i][j] = vxx0_[i][j];
-    }
-    const int ok_fast = backward_fast();
-    const Mask m = lanes::mask_of_bits(regularised);
-    for (int t = 0; t < H; ++t) {
-      for (int a = 0; a < 2; ++a) {
-        ff_[t][a] = m ? ff_aside_[t][a] : ff_[t][a];
-        for (int j = 0; j < 4; ++j) gain_[t][a][j] = m ? gain_aside_[t][a][j] : gain_[t][a][j];
-      }
-    }
-    dv1_ = m ? dv1 : dv1_;
-    dv2_ = m ? dv2 : dv2_;
-    gradient_ = m ? gradient : gradient_;
-    step_ = m ? step : step_;
-    for (int i = 0; i < 4; ++i) {
-      vx0_[i] = m ? vx0[i] : vx0_[i];
-      for (int j = 0; j < 4; ++j) vxx0_[i][j] = m ? vxx0[i][j] : vxx0_[i][j];
-    }
-    return (ok_regularised & regularised) | (ok_fast & ~regularised);
+    return backward_regularised();
   }
 
   bool increase_regularisation(int l) { return ocp::increase_regularisation(mu_[l], config_.settings); }
@@ -861,8 +732,6 @@ class Impl final : public Kernel {
   Terminal terminal_{};
   Lanes ff_[kMaxHorizon][2]{};
   Lanes gain_[kMaxHorizon][2][4]{};
-  Lanes ff_aside_[kMaxHorizon][2]{};
-  Lanes gain_aside_[kMaxHorizon][2][4]{};
   Lanes cost_{}, dv1_{}, dv2_{}, gradient_{}, step_{};
   Lanes vx0_[4]{}, vxx0_[4][4]{};
   int valid_ = 0;
