@@ -6,6 +6,7 @@
 // conditions by finite differences of a cost built from KKT statics (no code of the
 // solver's). Also: the reduced lifting of the iterations equals the full one.
 #include "compliance_references.hpp"
+#include "hyperstatic_cases.hpp"
 
 #include "compliance/math/compliance_solver.hpp"
 #include "compliance/math/support_lifting.hpp"
@@ -92,10 +93,7 @@ TEST(ColdDoubleSupport, NoWorseOnOneTaskProblemsReachableOrNot) {
       const VectorXd truth = random_uniform(na, 0.02, 0.5, rng);
       SupportLifting lifting(nv, na, 12);
       ASSERT_EQ(lifting.compute(JS), SupportKind::hyperstatic);
-      lifting.set_hyperstatic_compliance(truth);
-      MatrixXd C(6, na);
-      lifting.lift(J, C);
-      target = C * truth.asDiagonal() * C.transpose();
+      target = hyperstatic_gamma(lifting, J, truth);
     }
     double cost[2];
     for (int method = 0; method < 2; ++method) {

@@ -2,6 +2,7 @@
 // derivative c_j c_j^T by finite differences, and Levenberg-Marquardt recovering an
 // achievable target from the one-foot start.
 #include "compliance_references.hpp"
+#include "hyperstatic_cases.hpp"
 
 #include "compliance/math/compliance_solver.hpp"
 #include "compliance/math/support_lifting.hpp"
@@ -19,13 +20,6 @@ using namespace sotvsa::compliance;
 void report(const char* what, double worst) { std::printf("[measured] %s: %.3g\n", what, worst); }
 
 constexpr int kNa = 12, kNv = 18;
-
-MatrixXd hyperstatic_gamma(SupportLifting& lifting, const MatrixXd& J, const VectorXd& Gamma) {
-  lifting.set_hyperstatic_compliance(Gamma);
-  MatrixXd C(J.rows(), Gamma.size());
-  lifting.lift(J, C);
-  return C * Gamma.asDiagonal() * C.transpose();
-}
 
 TEST(Hyperstatic, TwoFeetAreHyperstatic) {
   std::mt19937 rng(31);

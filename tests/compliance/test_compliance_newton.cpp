@@ -4,6 +4,7 @@
 // finite differences, no worse than LM at its end), the warm start over a scenario, and
 // the bounds.
 #include "compliance_references.hpp"
+#include "hyperstatic_cases.hpp"
 #include "hrp2_scenarios.hpp"
 
 #include "compliance/math/compliance_solver.hpp"
@@ -24,11 +25,8 @@ constexpr int kNa = 12, kNv = 18;
 
 // f(Gamma) = 1/2 ||vech_w(C D C^T) - v||^2 from the lifting alone (no code of the solver's).
 double cost_of(SupportLifting& lifting, const TaskVech& task, const MatrixXd& J, const VectorXd& v, const VectorXd& Gamma) {
-  lifting.set_hyperstatic_compliance(Gamma);
-  MatrixXd C(J.rows(), Gamma.size());
-  lifting.lift(J, C);
   VectorXd r(task.rows());
-  task.build_target(C * Gamma.asDiagonal() * C.transpose(), r);
+  task.build_target(hyperstatic_gamma(lifting, J, Gamma), r);
   return 0.5 * (r - v).squaredNorm();
 }
 
@@ -84,10 +82,7 @@ TEST(HyperstaticNewton, SameOptimumAsLevenbergMarquardtWhereItConverges) {
     const VectorXd truth = random_uniform(kNa, 0.02, 0.5, rng);
     SupportLifting lifting(kNv, kNa, 12);
     ASSERT_EQ(lifting.compute(JS), SupportKind::hyperstatic);
-    lifting.set_hyperstatic_compliance(truth);
-    MatrixXd C(6, kNa);
-    lifting.lift(J, C);
-    const MatrixXd target = C * truth.asDiagonal() * C.transpose();
+    const MatrixXd target = hyperstatic_gamma(lifting, J, truth);
     ComplianceSettings s;
     s.hyperstatic = HyperstaticMethod::levenberg_marquardt;
     ComplianceSolver lm(kNv, kNa, 12, {TaskVech(6)}, s);
