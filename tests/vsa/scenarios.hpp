@@ -18,7 +18,8 @@ struct Scenario {
   double duration = 0.1;                        // [s]
   std::function<double(double)> torque_ref;     // tau*(t)
   std::function<double(double)> torque_rate;    // d tau*/dt, or empty (= 0, the paper)
-  std::function<double(double)> external;       // tau_ext(t), or empty
+  std::function<double(double)> external;       // tau_ext(t) on the link, or empty
+  std::function<double(double)> output;         // tau_out(t) at the actuator's output, or empty
   std::function<double(double, double)> environment;  // tau_env(q, q'), or empty
   double stiffness_ref = std::numeric_limits<double>::quiet_NaN();  // NaN: free
   double initial_x1 = 0.0;                      // spring deflection at t = 0 (at rest)
@@ -61,13 +62,15 @@ inline Scenario pulse_scenario(double duration = 0.125) {
   return s;
 }
 
-// Scenario A.3: constant 5 N m from rest at that torque, +5 N m on the link from 30 ms.
-inline Scenario disturbance_scenario(const ActuatorModel& model, double x2) {
+// Scenario A.3: constant 5 N m from rest at that torque, +5 N m from 30 ms on the link
+// (at_output false: the spring feels it through the link's motion only) or at the
+// actuator's output (true, as the paper: in the measured torque, not in the spring law).
+inline Scenario disturbance_scenario(const ActuatorModel& model, double x2, bool at_output = false) {
   Scenario s;
-  s.name = "A.3 disturbance";
+  s.name = at_output ? "A.3 disturbance at the output" : "A.3 disturbance";
   s.duration = 0.08;
   s.torque_ref = [](double) { return 5.0; };
-  s.external = [](double t) { return t >= 0.03 ? 5.0 : 0.0; };
+  (at_output ? s.output : s.external) = [](double t) { return t >= 0.03 ? 5.0 : 0.0; };
   // Deflection giving 5 N m at x2 (bisection on the monotone tau(x1) near 0).
   double lo = 0.0, hi = model.limits().x1_max;
   for (int i = 0; i < 100; ++i) {
@@ -101,7 +104,7 @@ inline Trace run_scenario(JointLoop& loop, const Scenario& s, double x2_start) {
     const double rate = s.torque_rate ? s.torque_rate(t) : 0.0;
     double ext = s.external ? s.external(t) : 0.0;
     if (s.environment) ext += s.environment(loop.plant().output().q, loop.plant().output().q_rate);
-    const JointSample& out = loop.step(ref, s.stiffness_ref, ext, rate);
+    const JointSample& out = loop.step(ref, s.stiffness_ref, ext, rate, s.output ? s.output(t) : 0.0);
     tr.time.push_back(t + dt);
     tr.reference.push_back(s.torque_ref(t + dt));
     tr.torque.push_back(out.torque);

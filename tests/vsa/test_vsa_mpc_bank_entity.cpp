@@ -310,6 +310,9 @@ TEST(VsaMpcBankEntity, UnpluggingTheStackedCommandsReturnsTheArrayToItsPerJointI
 TEST(VsaMpcBankEntity, ASteadyTickAllocatesNothing) {
   BankLoop loop;
   Graph& g = loop.g;
+  // With the torque-offset observer on its measured torques too.
+  g.find("bank")->set_parameter("observer_rate", Value(1000.0));
+  g.plug("vsa.tau", "bank.tau");
   for (const char* s : {"bank.tau_pred", "bank.K_pred", "bank.iterations", "bank.cost", "bank.solve_us", "bank.faults",
                         "bank.fault", "bank.iterations_3", "bank.fault_3", "bank.group_passes", "vsa.tau"})
     g.add_sink(g.signal(s));

@@ -48,6 +48,7 @@ struct Comparison {
   int regularised = 0, backtracked = 0, relaxed = 0, shifted_refused = 0, capped = 0;
   bool shifted_at_weights_tick = false;  // lane 0's scalar MPC took the shifted step then
   double max_control_ratio = 0.0;        // max |lane control| / its acceleration limit
+  double max_estimate_error = 0.0;       // of the torque-offset estimates [N m]
 };
 
 // The inputs of one comparison run: a pulse train per lane (different amplitudes and
@@ -67,6 +68,9 @@ struct Scenario {
   bool x1_rate_weight_on_lane2 = false;  // a weight the defaults leave at 0
   double stiffness_weight_scale = 1.0;   // of lane 0's weights at stiffness_weights_tick
   bool terminal_stiffness_only = false;  // ... the running one left at 0
+  // The torque-offset observer on every lane at this rate, with a different offset at the
+  // actuator's output of each lane from tick 300 (0: observer off, no offset).
+  double observer_rate = 0.0;
   std::function<void(int tick)> before_tick;  // e.g. a model parameter changed mid-run
 };
 
@@ -76,6 +80,7 @@ void account(Comparison& c, const VsaMpcOutput& s, const VsaMpcOutput& v, const 
                                   (s.control - v.control).cwiseQuotient(scale).lpNorm<Eigen::Infinity>(),
                                   (s.motor_accel - v.motor_accel).cwiseQuotient(scale).lpNorm<Eigen::Infinity>()});
   c.max_control_ratio = std::max(c.max_control_ratio, v.control.cwiseQuotient(scale).lpNorm<Eigen::Infinity>());
+  c.max_estimate_error = std::max(c.max_estimate_error, std::abs(s.disturbance_estimate - v.disturbance_estimate));
   c.max_torque_error = std::max({c.max_torque_error, std::abs(s.predicted_torque - v.predicted_torque),
                                  std::abs(s.predicted_stiffness - v.predicted_stiffness)});
   if (!s.fault && !v.fault) {
@@ -111,6 +116,7 @@ Comparison compare(const std::vector<const ActuatorModel*>& models, LaneInstruct
     settings[j].max_passes = sc.max_passes;
     settings[j].horizon = sc.horizon;
     settings[j].linearise_at_shifted_trajectory = sc.linearise_at_shifted_trajectory;
+    settings[j].disturbance_observer_rate = sc.observer_rate;
     if (sc.x1_rate_weight_on_lane2 && j == 2) {
       const ActuatorLimits& l = models[j]->limits();
       settings[j].weights.velocity[0] = 1e-3 / (l.x1_rate_max * l.x1_rate_max);
@@ -145,6 +151,7 @@ Comparison compare(const std::vector<const ActuatorModel*>& models, LaneInstruct
       in.state = y.spring_state;
       in.link_rate = y.q_rate;
       in.link_accel = y.q_accel;
+      in.measured_torque = y.torque;
       // 10 ms pulses, lane-dependent sign, size and phase: steps every few ms somewhere.
       const int phase = (tick + 37 * j) % 200;
       in.torque_ref = (phase < 100 ? 1.0 : -0.3) * sc.amplitude * (1.0 - 0.15 * j);
@@ -166,7 +173,8 @@ Comparison compare(const std::vector<const ActuatorModel*>& models, LaneInstruct
       account(c, s, v, models[j]->limits(), tick);
       if (j == 0 && tick == sc.stiffness_weights_tick) c.shifted_at_weights_tick = s.stats.from_shifted;
       EXPECT_TRUE(v.control.allFinite() && v.motor_accel.allFinite());
-      plants[j]->step(s.motor_accel, 0.0);
+      const double offset = sc.observer_rate > 0.0 && tick >= 300 ? 2.0 - 1.5 * j : 0.0;
+      plants[j]->step(s.motor_accel, 0.0, offset);
     }
   }
   std::printf("    %s, %d lanes, %d ticks: max |du|/limit %.2e, max predicted-torque error %.2e, cost %.1e; "
@@ -324,6 +332,20 @@ TEST(VsaMpcLanes, ResetStiffnessWeightsIterationCapAndOtherSettingsAsTheScalarMp
   sc.linearise_at_shifted_trajectory = false;
   sc.x1_rate_weight_on_lane2 = true;
   expect_scalar_to_rounding(compare(m.maccepa_lanes(), LaneInstructionSet::kBaseline, sc));
+}
+
+TEST(VsaMpcLanes, TheTorqueOffsetObserverAsTheScalarMpc) {
+  // Per-lane offsets at the output from tick 300, each lane's observer in its VsaMpc's
+  // prepare(): the estimates are the scalar MPCs' bit for bit, and the solves as always.
+  Models m;
+  Scenario sc;
+  sc.ticks = 1000;
+  sc.observer_rate = 1000.0;
+  for (const auto& models : {m.awas_lanes(), m.maccepa_lanes()}) {
+    const Comparison c = compare(models, LaneInstructionSet::kBaseline, sc);
+    expect_scalar_to_rounding(c);
+    EXPECT_EQ(c.max_estimate_error, 0.0);
+  }
 }
 
 TEST(VsaMpcLanes, TheShortestAndLongestHorizonsAsTheScalarMpc) {
@@ -527,6 +549,8 @@ TEST(VsaMpcBank, GroupsJointsByLawAndEachJointIsItsScalarMpc) {
   std::vector<VsaMpcSettings> settings(n);
   for (int j = 0; j < n; ++j) settings[j].weights = default_weights(*models[j]);
   settings[10].weights.gauss_newton = false;
+  // The torque-offset observer on some joints of each group (and on the scalar one).
+  for (int j : {1, 2, 3, 5, 10}) settings[j].disturbance_observer_rate = 500.0 + 100.0 * j;
   VsaMpcBank bank(models, settings, LaneInstructionSet::kBaseline);
   EXPECT_EQ(bank.lane_groups(), 4);
   EXPECT_EQ(bank.scalar_joints(), 1);
@@ -546,6 +570,7 @@ TEST(VsaMpcBank, GroupsJointsByLawAndEachJointIsItsScalarMpc) {
       inputs[j].state = y.spring_state;
       inputs[j].link_rate = y.q_rate;
       inputs[j].link_accel = y.q_accel;
+      inputs[j].measured_torque = y.torque;
       inputs[j].torque_ref = ((tick + 29 * j) % 200 < 100 ? 6.0 : -2.0) * (models[j] == &m.sea[0] ? 0.5 : 1.0);
     }
     bank.step(inputs);
@@ -555,7 +580,9 @@ TEST(VsaMpcBank, GroupsJointsByLawAndEachJointIsItsScalarMpc) {
       worst = std::max(worst, (s.control - bank.output(j).control).cwiseQuotient(
                                   Eigen::Vector2d(l.x1_accel_max, l.x2_accel_max)).lpNorm<Eigen::Infinity>());
       ASSERT_EQ(s.fault, bank.output(j).fault) << "joint " << j << " tick " << tick;
-      plants[j]->step(s.motor_accel, 0.0);
+      ASSERT_EQ(s.disturbance_estimate, bank.output(j).disturbance_estimate) << "joint " << j << " tick " << tick;
+      // An offset at every joint's output from tick 300, which only the observing joints see.
+      plants[j]->step(s.motor_accel, 0.0, tick >= 300 ? 1.0 + 0.25 * j : 0.0);
     }
   }
   EXPECT_LT(worst, 1e-9);

@@ -172,3 +172,28 @@ TEST(ActuatorPlant, AModelParameterChangedBetweenTicksIsSeenAtTheNextTick) {
   EXPECT_EQ(plant.output().q_rate, fresh.output().q_rate);
   EXPECT_EQ(plant.output().torque, fresh.output().torque);
 }
+
+TEST(ActuatorPlant, AnOutputTorqueMovesTheLinkAsAnExternalOneAndIsInTheMeasuredTorqueOnly) {
+  // tau_out acts on the link as tau_ext does (the same motion, bit for bit), but the
+  // measured torque is the spring's plus tau_out: the spring's own is unchanged.
+  AwasModel model;
+  ActuatorPlant at_output(model, 1e-4), on_link(model, 1e-4);
+  at_output.reset(0.01, 0.06);
+  on_link.reset(0.01, 0.06);
+  const Eigen::Vector2d u(50.0, 0.0);
+  for (int i = 0; i < 200; ++i) {
+    const double d = i < 50 ? 0.0 : 4.0;
+    const PlantOutput& a = at_output.step(u, 0.0, d);
+    const PlantOutput& b = on_link.step(u, d);
+    ASSERT_EQ(a.q, b.q);
+    ASSERT_EQ(a.q_rate, b.q_rate);
+    ASSERT_EQ(a.q_accel, b.q_accel);
+    ASSERT_EQ(a.spring_torque, b.spring_torque);
+    ASSERT_EQ(a.spring_torque, b.torque);
+    ASSERT_EQ(a.torque, a.spring_torque + d);
+  }
+  // A non-finite output torque counts as 0.
+  const PlantState before = at_output.state();
+  on_link.set_state(before);
+  EXPECT_EQ(at_output.step(u, 0.0, std::nan("")).torque, on_link.step(u, 0.0).torque);
+}

@@ -30,6 +30,7 @@ TEST(RealTime, ClosedLoopTicksAllocateNothing) {
   VsaMpcSettings sa, sm;
   sa.weights = default_weights(awas);
   sm.weights = default_weights(maccepa);
+  sm.disturbance_observer_rate = 1000.0;  // and the torque-offset observer
   JointLoop a(awas, sa), m(maccepa, sm);  // configuration may allocate
   a.reset(0.0, 0.06);
   m.reset(0.0, 0.1);
@@ -39,7 +40,7 @@ TEST(RealTime, ClosedLoopTicksAllocateNothing) {
     const double ref = (std::fmod(t, 0.02) < 0.01) ? 10.0 : -5.0;
     const double k_ref = i < 1500 ? std::nan("") : 700.0;
     a.step(ref, k_ref, t > 0.15 ? 5.0 : 0.0);
-    m.step(i == 2000 ? std::nan("") : ref);  // a fault path too
+    m.step(i == 2000 ? std::nan("") : ref, std::nan(""), 0.0, 0.0, t > 0.1 ? 3.0 : 0.0);  // a fault path too
   }
   EXPECT_EQ(counter.count(), 0) << "heap allocations during 6000 MPC ticks";
 }
@@ -54,6 +55,7 @@ TEST(RealTime, BankTicksAllocateNothing) {
   std::vector<VsaMpcSettings> settings(models.size());
   for (std::size_t j = 0; j < models.size(); ++j) settings[j].weights = default_weights(*models[j]);
   settings[5].weights.gauss_newton = false;
+  settings[2].disturbance_observer_rate = settings[3].disturbance_observer_rate = 1000.0;
   // The baseline kernel, so that lanes are used on any CPU (kBest falls back to scalar
   // MPCs without AVX2); the AVX2 kernel's path is the same code.
   VsaMpcBank bank(models, settings, LaneInstructionSet::kBaseline);
@@ -70,6 +72,7 @@ TEST(RealTime, BankTicksAllocateNothing) {
       inputs[j].state = y.spring_state;
       inputs[j].link_rate = y.q_rate;
       inputs[j].link_accel = y.q_accel;
+      inputs[j].measured_torque = y.torque;
       inputs[j].torque_ref = (j == 2 && i == 1000) ? std::nan("") : ref;
       inputs[j].stiffness_ref = (j == 1 && i > 1000) ? 700.0 : std::nan("");
     }

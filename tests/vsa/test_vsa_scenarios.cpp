@@ -191,6 +191,37 @@ TEST_P(ScenarioA3, StaticDisturbanceIsRejected) {
   EXPECT_LT(before.peak, 0.1);
 }
 
+// A.3 as the paper sets it up: the 5 N m at the actuator's output, in the measured torque
+// (a 5 N m deviation at once). The MPC with its torque-offset observer (1 ms) is back
+// within 2 % within a pulse's rise time (10 ms) and holds the reference; without it (the
+// paper's cost, no integral action) the 5 N m offset stays.
+class ScenarioA3AtTheOutput : public ::testing::TestWithParam<int> {};
+
+TEST_P(ScenarioA3AtTheOutput, TheObserverRecoversWhereThePlainMpcKeepsTheOffset) {
+  AwasModel awas;
+  MaccepaModel maccepa;
+  const ActuatorModel& model = GetParam() == 0 ? static_cast<const ActuatorModel&>(awas) : maccepa;
+  const Scenario s = disturbance_scenario(model, nominal_x2(model), true);
+  VsaMpcSettings observing = default_settings(model);
+  observing.disturbance_observer_rate = 1000.0;
+  JointLoop loop(model, observing), plain(model, default_settings(model));
+  const Trace tr = run_scenario(loop, s, nominal_x2(model));
+  const Trace tp = run_scenario(plain, s, nominal_x2(model));
+  const double recovery = recovery_time(tr.time, tr.reference, tr.torque, 0.03, 0.1);
+  print_metrics("A.3 at the output (observer)", model, tr, 0, 0, recovery);
+  ASSERT_FALSE(tr.non_finite);
+  EXPECT_FALSE(tr.limit_violated);
+  EXPECT_GT(error_metrics(tr.time, tr.reference, tr.torque, 0.03, 1.0).peak, 4.9);  // the torque sees it
+  EXPECT_GE(recovery, 0.0) << "never recovered";
+  EXPECT_LT(recovery, 0.010);
+  EXPECT_LT(error_metrics(tr.time, tr.reference, tr.torque, 0.07, 1.0).peak, 1e-3);
+  EXPECT_NEAR(tp.torque.back() - tp.reference.back(), 5.0, 1e-3);
+  EXPECT_LT(recovery_time(tp.time, tp.reference, tp.torque, 0.03, 0.1), 0.0);  // never back
+}
+
+INSTANTIATE_TEST_SUITE_P(BothActuators, ScenarioA3AtTheOutput, ::testing::Values(0, 1),
+                         [](const auto& param_info) { return param_info.param == 0 ? "AwAS" : "MACCEPA"; });
+
 INSTANTIATE_TEST_SUITE_P(BothActuators, ScenarioA3,
                          ::testing::Combine(::testing::Values(0, 1), ::testing::Bool()),
                          [](const auto& param_info) {

@@ -49,6 +49,15 @@ MpcTuningEntity::MpcTuningEntity(Graph& g, std::string name, std::string class_n
                     throw Error("accel_curvature must be finite and >= 0", where + "accel_curvature");
                 }, [this] { configure(); });
   add_parameter("feedforward", feedforward_, "add the ddq input to the motor-1 commands (link motion)");
+  add_parameter("observer_rate", observer_rate_,
+                "bandwidth L [1/s] of the torque-offset observer (0: off, the default): the offset between the "
+                "measured torque (input tau) and the spring model's at the measured state, filtered at L, is "
+                "subtracted from tau_ref, so a constant torque disturbance leaves no steady error",
+                [where](const double& r) {
+                  if (!(r >= 0 && std::isfinite(r)))
+                    throw Error("observer_rate must be finite and >= 0 [1/s] (0: off), got " + std::to_string(r),
+                                where + "observer_rate", "give e.g. 1000 (a time constant of 1 ms)");
+                }, [this] { configure(); });
 }
 
 bool MpcTuningEntity::inputs_sized(std::initializer_list<InputSize> inputs) {
@@ -79,6 +88,7 @@ VsaMpcSettings MpcTuningEntity::settings_for(const ActuatorModel& model) const {
   s.dt = graph().dt();
   s.weights = default_weights(model, bandwidth_);
   s.weights.accel_barrier_curvature[1] = accel_curvature_;
+  s.disturbance_observer_rate = observer_rate_;
   return s;
 }
 

@@ -1,7 +1,7 @@
 // The tuning every MPC entity shares (VsaMpc, VsaMpcBank): the horizon, the iteration
 // cap, the cap on backward passes per tick (a bounded tick), the bandwidth the default weights are sized for, the stiffness weight used where
 // K_ref is given, the stiffness motor's acceleration-barrier curvature, and the
-// link-acceleration feed-forward. One place for their names,
+// link-acceleration feed-forward, the torque-offset observer's rate. One place for their names,
 // checks and meaning; each entity rebuilds its solvers in configure().
 #pragma once
 
@@ -47,6 +47,7 @@ protected:
   double stiffness_weight_ = std::numeric_limits<double>::quiet_NaN();
   double accel_curvature_ = VsaCostWeights{}.accel_barrier_curvature[1];
   bool feedforward_ = true;
+  double observer_rate_ = 0.0;
 
 private:
   const InputBase* wrong_input_ = nullptr;

@@ -10,7 +10,8 @@
 //
 // Inputs: x (x1, x2, x1', x2' per joint), tau_ref, K_ref (default NaN: free stiffness;
 // a finite element tracks that joint's stiffness, switched per joint as VsaMpc does),
-// dq, ddq (feed-forward, `feedforward`), tau_ref_rate (0 by default). Outputs: stacked
+// dq, ddq (feed-forward, `feedforward`), tau_ref_rate (0 by default), tau (measured
+// torques for the torque-offset observer, `observer_rate`; NaN by default). Outputs: stacked
 // motor_accel (theta1'', x2'' per joint), tau_pred, K_pred, iterations, cost, faults
 // (1 where the joint's MPC holds a safe command), fault (any), solve_us (wall time of the
 // whole bank's tick, its lane groups shared with the run's helpers if it has some:
@@ -140,9 +141,9 @@ private:
 
   void create_joint_signals(int n) {
     x_.set_shape({4 * n, 1});
-    for (auto* in : {&tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_}) in->set_shape({n, 1});
+    for (auto* in : {&tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_, &tau_}) in->set_shape({n, 1});
     // A value of another size faults every joint (solve()); the graph keeps running.
-    for (auto* in : {&x_, &tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_}) in->set_entity_checks_size(true);
+    for (auto* in : {&x_, &tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_, &tau_}) in->set_entity_checks_size(true);
     // Defaults of the optional inputs (back on unplug); the measured link rate dq is a
     // placeholder until plugged.
     K_ref_.set_default(VectorXd::Constant(n, std::nan("")));
@@ -154,6 +155,7 @@ private:
     if (!dq_.plugged()) dq_.set_constant(VectorXd::Zero(n));
     ddq_.set_default(VectorXd::Zero(n));
     tau_ref_rate_.set_default(VectorXd::Zero(n));
+    tau_.set_default(VectorXd::Constant(n, std::nan("")));
     motor_accel_.set_shape({2 * n, 1});
     for (auto* o : {&tau_pred_, &K_pred_, &iterations_, &cost_, &faults_}) o->set_shape({n, 1});
     for (int i = 0; i < n; ++i) {
@@ -188,8 +190,10 @@ private:
     const VectorXd& dq = dq_(t);
     const VectorXd& ddq = ddq_(t);
     const VectorXd& rate = tau_ref_rate_(t);
+    const VectorXd& measured = tau_(t);
     const bool sized = inputs_sized({{x_, x.size(), 4 * n}, {tau_ref_, tau.size(), n}, {K_ref_, K.size(), n},
-                                     {dq_, dq.size(), n}, {ddq_, ddq.size(), n}, {tau_ref_rate_, rate.size(), n}});
+                                     {dq_, dq.size(), n}, {ddq_, ddq.size(), n}, {tau_ref_rate_, rate.size(), n},
+                                     {tau_, measured.size(), n}});
     for (int j = 0; j < n; ++j) {
       VsaMpcInput& in = inputs_[static_cast<std::size_t>(j)];
       if (!sized) {  // reported by every joint's MPC as a non-finite input
@@ -203,6 +207,7 @@ private:
       in.stiffness_ref = K[j];
       in.link_rate = dq[j];
       in.link_accel = feedforward_ ? ddq[j] : 0.0;
+      in.measured_torque = measured[j];
       // Stiffness weights follow whether K_ref is given for the joint at this tick; the
       // switch keeps its warm start (VsaMpc::set_stiffness_weights).
       const bool with_stiffness = std::isfinite(in.stiffness_ref);
@@ -257,6 +262,8 @@ private:
                                               "VsaActuatorArray.ddq; default 0");
   Input<VectorXd>& tau_ref_rate_ = add_input<VectorXd>("tau_ref_rate", "d tau*/dt previewed over the horizon (N) "
                                                        "[N m/s]; default 0");
+  Input<VectorXd>& tau_ = add_input<VectorXd>("tau", "measured joint torques (N) [N m] for the torque-offset observer "
+                                              "(observer_rate), e.g. VsaActuatorArray.tau; default NaN (none)");
   Output<VectorXd>& motor_accel_ = add_output<VectorXd>(
       "motor_accel", "motor acceleration commands, (theta1'', x2'') per joint (2N), for VsaActuatorArray.motor_accel",
       [this](VectorXd& v, Tick t) {

@@ -5,7 +5,8 @@
 // Inputs: the measured spring state x (from the simulator or the robot), the torque
 // reference tau_ref, optionally a stiffness reference K_ref (NaN, the default, means
 // "free stiffness": w_K = 0), the link rate dq and a link-acceleration feed-forward ddq
-// (0 by default). A non-finite input or a failed solve holds a safe command and raises
+// (0 by default), and the measured joint torque tau for the torque-offset observer
+// (`observer_rate`, off by default; NaN, the default, holds its estimate). A non-finite input or a failed solve holds a safe command and raises
 // `fault`; the outputs are never NaN.
 #include "vsa_entities.hpp"
 
@@ -51,17 +52,18 @@ public:
                         configure();
                       });
     x_.set_shape({4, 1});
-    for (auto* in : {&tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_}) in->set_shape({1, 1});
+    for (auto* in : {&tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_, &tau_}) in->set_shape({1, 1});
     // A value of another size is a non-finite input to the MPC (a fault); the graph keeps running.
-    for (auto* in : {&x_, &tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_}) in->set_entity_checks_size(true);
+    for (auto* in : {&x_, &tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_, &tau_}) in->set_entity_checks_size(true);
     K_ref_.set_default(VectorXd::Constant(1, std::nan("")));
     K_ref_.check_constants([this](const VectorXd& K) { check_stiffness_references(K, {model_.get()}, K_ref_.path()); });
     dq_.set_constant(VectorXd::Zero(1));  // a measurement: a placeholder, not a default
     ddq_.set_default(VectorXd::Zero(1));
     tau_ref_rate_.set_default(VectorXd::Zero(1));
+    tau_.set_default(VectorXd::Constant(1, std::nan("")));
     motor_accel_.set_shape({2, 1});
     control_.set_shape({2, 1});
-    for (auto* o : {&tau_pred_, &K_pred_, &iterations_, &cost_, &solve_us_}) o->set_shape({1, 1});
+    for (auto* o : {&tau_pred_, &K_pred_, &iterations_, &cost_, &solve_us_, &tau_offset_}) o->set_shape({1, 1});
     rebuild();
   }
 
@@ -108,8 +110,10 @@ private:
     const VectorXd& K = K_ref_(t);
     const VectorXd& dq = dq_(t);
     const VectorXd& ddq = ddq_(t);
+    const VectorXd& measured = tau_(t);
     if (!inputs_sized({{x_, x.size(), 4}, {tau_ref_, tau.size(), 1}, {tau_ref_rate_, rate.size(), 1},
-                       {K_ref_, K.size(), 1}, {dq_, dq.size(), 1}, {ddq_, ddq.size(), 1}})) {
+                       {K_ref_, K.size(), 1}, {dq_, dq.size(), 1}, {ddq_, ddq.size(), 1},
+                       {tau_, measured.size(), 1}})) {
       in.state.setConstant(std::nan(""));  // a non-finite input to the MPC: it faults
       in.torque_ref = std::nan("");
     } else {
@@ -119,6 +123,7 @@ private:
       in.stiffness_ref = K[0];
       in.link_rate = dq[0];
       in.link_accel = feedforward_ ? ddq[0] : 0.0;
+      in.measured_torque = measured[0];
     }
     const bool with_stiffness = std::isfinite(in.stiffness_ref);
     if (with_stiffness != stiffness_mode_) apply_stiffness_mode(with_stiffness);
@@ -142,6 +147,8 @@ private:
   Input<VectorXd>& dq_ = add_input<VectorXd>("dq", "link velocity q' [rad/s] (shifts the motor-rate bounds)");
   Input<VectorXd>& ddq_ = add_input<VectorXd>("ddq", "link acceleration feed-forward q'' [rad/s^2]");
   Input<VectorXd>& tau_ref_rate_ = add_input<VectorXd>("tau_ref_rate", "d tau*/dt previewed over the horizon [N m/s]");
+  Input<VectorXd>& tau_ = add_input<VectorXd>("tau", "measured joint torque [N m] for the torque-offset observer "
+                                              "(observer_rate); default NaN (none)");
   Output<VectorXd>& motor_accel_ = add_output<VectorXd>("motor_accel", "motor acceleration commands (theta1'', x2'')",
                                                         [this](VectorXd& v, Tick t) {
                                                           solve(t);
@@ -161,6 +168,9 @@ private:
   Output<VectorXd>& solve_us_ = add_output<VectorXd>("solve_us", "solve time this tick [us]", [this](VectorXd& v, Tick t) {
     set_scalar(v, result(t).stats.solve_time_us);
   });
+  Output<VectorXd>& tau_offset_ =
+      add_output<VectorXd>("tau_offset", "torque-offset estimate the spring compensates [N m] (0 without observer)",
+                           [this](VectorXd& v, Tick t) { set_scalar(v, result(t).disturbance_estimate); });
   Output<bool>& fault_ = add_output<bool>("fault", "true: non-finite input or failed solve, a safe command is held",
                                           [this](bool& b, Tick t) { b = result(t).fault; });
 };

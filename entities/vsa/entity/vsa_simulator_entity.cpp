@@ -31,7 +31,7 @@ public:
   VsaSimulator(Graph& g, std::string name)
       : Entity(g, std::move(name), "VsaSimulator",
                "a simulated VSA joint: motors (acceleration commands through rate and acceleration limits), "
-               "spring, and a link I q'' = tau - b q' + tau_ext") {
+               "spring, and a link I q'' = tau - b q' + tau_ext; tau = the spring's + tau_out") {
     set_stateful();
     add_parameter("model", model_name_, "actuator: \"AwAS\", \"MACCEPA\" or \"SEA\"", {}, [this] { rebuild(); });
     add_parameter("inertia", link_.inertia, "link inertia I [kg m^2]", [](const double& v) {
@@ -63,12 +63,27 @@ public:
                         reset();
                         return x1_0_;
                       });
+    add_typed_command(
+        "torque_rates",
+        "the torque rate each motor gives at its rate limit where the spring holds `torque` at the initial x2: "
+        "(K |x1'|max, |d tau/d x2| |x2'|max) [N m/s] (what the stiffness motor can add to a torque's rise)",
+        {{"torque", "[N m], within what x1's range can give"}}, [this](double torque) {
+          const auto& l = model_->limits();
+          const double x2 = std::isnan(x2_0_) ? 0.5 * (l.x2_min + l.x2_max) : x2_0_;
+          SpringMaps maps;
+          model_->evaluate(deflection_for(torque), x2, maps, MapOrder::kGradient);
+          VectorXd rates(2);
+          rates << std::abs(maps.stiffness) * l.x1_rate_max, std::abs(maps.torque_gradient[1]) * l.x2_rate_max;
+          return rates;
+        });
     x_.set_shape({4, 1});
     motors_.set_shape({4, 1});
     for (auto* s : {&tau_, &K_, &q_, &dq_, &ddq_}) s->set_shape({1, 1});
     motor_accel_.set_shape({2, 1});
-    tau_ext_.set_shape({1, 1});
-    tau_ext_.set_default(scalar(0.0));
+    for (auto* in : {&tau_ext_, &tau_out_}) {
+      in->set_shape({1, 1});
+      in->set_default(scalar(0.0));
+    }
     rebuild();
   }
 
@@ -77,8 +92,10 @@ public:
     command_ = u.size() == 2 ? Eigen::Vector2d(u[0], u[1]) : Eigen::Vector2d::Zero();
     const VectorXd& e = tau_ext_(t);
     external_ = e.size() >= 1 ? e[0] : 0.0;
+    const VectorXd& o = tau_out_(t);
+    output_torque_ = o.size() >= 1 ? o[0] : 0.0;
   }
-  void commit(Tick) override { plant_->step(command_, external_); }
+  void commit(Tick) override { plant_->step(command_, external_, output_torque_); }
 
 private:
   // Both built before either replaces the old pair: a failure keeps the old joint whole.
@@ -132,17 +149,20 @@ private:
   std::int64_t substeps_ = 1;
   double x1_0_ = 0.0, x2_0_ = std::nan("");
   Eigen::Vector2d command_ = Eigen::Vector2d::Zero();
-  double external_ = 0.0;
+  double external_ = 0.0, output_torque_ = 0.0;
 
   Input<VectorXd>& motor_accel_ = add_input<VectorXd>("motor_accel", "motor acceleration references (theta1'', x2'')");
   Input<VectorXd>& tau_ext_ = add_input<VectorXd>("tau_ext", "external torque on the link [N m] (default 0)");
+  Input<VectorXd>& tau_out_ = add_input<VectorXd>(
+      "tau_out", "torque at the actuator's output, in parallel with the spring [N m] (default 0): it acts on the "
+                 "link and is in the measured torque tau, but not in the spring law (paper A.3's disturbance)");
   // Its state: the plant after tick now() - 1 (see the header comment).
   Output<VectorXd>& x_ =
       add_state_output<VectorXd>("x", "spring state (x1, x2, x1', x2')", [this](VectorXd& v, Tick t) {
         check_not_ahead(t);
         v = out().spring_state;
       });
-  Output<VectorXd>& tau_ = add_state_output<VectorXd>("tau", "output torque [N m]", [this](VectorXd& v, Tick t) {
+  Output<VectorXd>& tau_ = add_state_output<VectorXd>("tau", "measured joint torque: the spring's + tau_out [N m]", [this](VectorXd& v, Tick t) {
     check_not_ahead(t);
     set_scalar(v, out().torque);
   });

@@ -43,12 +43,16 @@ void ActuatorPlant::set_state(const PlantState& state) {
   refresh_output(0.0);
 }
 
-const PlantOutput& ActuatorPlant::step(const Eigen::Vector2d& motor_accel, double external_torque) {
+const PlantOutput& ActuatorPlant::step(const Eigen::Vector2d& motor_accel, double external_torque,
+                                       double output_torque) {
   const ActuatorLimits& lim = model_->limits();
   bool saturated = false;
   double a1 = std::isfinite(motor_accel[0]) ? motor_accel[0] : 0.0;
   double a2 = std::isfinite(motor_accel[1]) ? motor_accel[1] : 0.0;
   if (!std::isfinite(external_torque)) external_torque = 0.0;
+  if (!std::isfinite(output_torque)) output_torque = 0.0;
+  // Both act on the link; only the spring's part is the spring's state.
+  const double link_torque = external_torque + output_torque;
   if (std::abs(a1) > lim.x1_accel_max) { a1 = std::clamp(a1, -lim.x1_accel_max, lim.x1_accel_max); saturated = true; }
   if (std::abs(a2) > lim.x2_accel_max) { a2 = std::clamp(a2, -lim.x2_accel_max, lim.x2_accel_max); saturated = true; }
 
@@ -61,13 +65,13 @@ const PlantOutput& ActuatorPlant::step(const Eigen::Vector2d& motor_accel, doubl
   // parameters changed since.
   if (model_->revision() != output_revision_) refresh_output(external_torque);
   SpringMaps maps;
-  maps.torque = output_.torque;
+  maps.torque = output_.spring_torque;
   maps.stiffness = output_.stiffness;
   for (int i = 0; i < substeps_; ++i) {
     // Velocity Verlet: the link moves under the acceleration at the start of the
     // sub-step, the motors move exactly, and the velocity takes the mean of the
     // accelerations at both ends. One spring evaluation per sub-step, second order.
-    const double q_accel = (maps.torque - link_.damping * state_.q_rate + external_torque) * inv_inertia;
+    const double q_accel = (maps.torque - link_.damping * state_.q_rate + link_torque) * inv_inertia;
     state_.q += h * state_.q_rate + 0.5 * h * h * q_accel;
     saturated |= integrate_motor(state_.theta1, state_.theta1_rate, a1, h, lim.x1_rate_max);
     saturated |= integrate_motor(state_.x2, state_.x2_rate, a2, h, lim.x2_rate_max);
@@ -77,10 +81,10 @@ const PlantOutput& ActuatorPlant::step(const Eigen::Vector2d& motor_accel, doubl
       end_stop = true;
     }
     model_->evaluate(state_.theta1 - state_.q, state_.x2, maps, MapOrder::kValue);
-    state_.q_rate = (state_.q_rate + 0.5 * h * (q_accel + (maps.torque + external_torque) * inv_inertia)) *
+    state_.q_rate = (state_.q_rate + 0.5 * h * (q_accel + (maps.torque + link_torque) * inv_inertia)) *
                     damping_factor;
   }
-  set_output(maps, external_torque);
+  set_output(maps, external_torque, output_torque);
   output_.motor_saturated = saturated;
   output_.limit_violated = output_.limit_violated || end_stop;
   return output_;
@@ -92,16 +96,17 @@ void ActuatorPlant::refresh_output(double external_torque) {
   set_output(maps, external_torque);
 }
 
-void ActuatorPlant::set_output(const SpringMaps& maps, double external_torque) {
+void ActuatorPlant::set_output(const SpringMaps& maps, double external_torque, double output_torque) {
   output_revision_ = model_->revision();
   const ActuatorLimits& lim = model_->limits();
   const double x1 = state_.theta1 - state_.q;
   output_.spring_state << x1, state_.x2, state_.theta1_rate - state_.q_rate, state_.x2_rate;
-  output_.torque = maps.torque;
+  output_.spring_torque = maps.torque;
+  output_.torque = maps.torque + output_torque;
   output_.stiffness = maps.stiffness;
   output_.q = state_.q;
   output_.q_rate = state_.q_rate;
-  output_.q_accel = (maps.torque - link_.damping * state_.q_rate + external_torque) / link_.inertia;
+  output_.q_accel = (maps.torque - link_.damping * state_.q_rate + (external_torque + output_torque)) / link_.inertia;
   output_.motor_saturated = false;
   output_.limit_violated = x1 < lim.x1_min || x1 > lim.x1_max;
 }

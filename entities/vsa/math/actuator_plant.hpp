@@ -6,7 +6,10 @@
 // exact switching instant), so that while no limit is active the spring coordinates move
 // exactly as the MPC's double-integrator model predicts, except for the link's own
 // motion x1 = theta1 - q. The link
-//     I_L q'' = tau(theta1 - q, x2) - b_L q' + tau_ext
+//     I_L q'' = tau(theta1 - q, x2) + tau_out - b_L q' + tau_ext
+// (tau_out a torque at the actuator's output, in parallel with the spring: a load or
+// friction the spring law does not know; the joint's torque sensor measures
+// tau + tau_out, tau_ext acts on the link beyond it)
 // is integrated by velocity Verlet over `substeps` sub-steps per tick (default 1, the
 // base rate): the link moves under the acceleration at the start of the sub-step, the
 // motors move exactly, the spring is evaluated once at the new state, and the velocity
@@ -45,7 +48,8 @@ struct PlantState {
 
 struct PlantOutput {
   Eigen::Vector4d spring_state = Eigen::Vector4d::Zero();  // (x1, x2, x1', x2')
-  double torque = 0.0;
+  double torque = 0.0;            // the joint's torque: spring + output disturbance
+  double spring_torque = 0.0;     // the spring's alone
   double stiffness = 0.0;
   double q = 0.0, q_rate = 0.0;
   double q_accel = 0.0;          // link acceleration at the end of the tick
@@ -63,8 +67,9 @@ class ActuatorPlant {
   void set_state(const PlantState& state);
 
   // Advance one tick of dt. motor_accel = (theta1'', x2'') references; external torque on
-  // the link. Allocates nothing, throws nothing; non-finite commands are treated as 0.
-  const PlantOutput& step(const Eigen::Vector2d& motor_accel, double external_torque);
+  // the link; output_torque at the actuator's output (in the measured torque, not in the
+  // spring's). Allocates nothing, throws nothing; non-finite inputs are treated as 0.
+  const PlantOutput& step(const Eigen::Vector2d& motor_accel, double external_torque, double output_torque = 0.0);
 
   const PlantState& state() const { return state_; }
   const PlantOutput& output() const { return output_; }
@@ -78,7 +83,7 @@ class ActuatorPlant {
   // The outputs at the current state: evaluating the spring, or from an evaluation
   // already made there.
   void refresh_output(double external_torque);
-  void set_output(const SpringMaps& maps, double external_torque);
+  void set_output(const SpringMaps& maps, double external_torque, double output_torque = 0.0);
 
   const ActuatorModel* model_;
   double dt_;

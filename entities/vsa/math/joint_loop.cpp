@@ -13,7 +13,7 @@ void JointLoop::reset(double x1, double x2) {
 }
 
 const JointSample& JointLoop::step(double torque_ref, double stiffness_ref, double external_torque,
-                                  double torque_ref_rate) {
+                                  double torque_ref_rate, double output_torque) {
   const PlantOutput& measured = plant_.output();
   VsaMpcInput in;
   in.state = measured.spring_state;
@@ -22,8 +22,9 @@ const JointSample& JointLoop::step(double torque_ref, double stiffness_ref, doub
   in.stiffness_ref = stiffness_ref;
   in.link_rate = measured.q_rate;
   in.link_accel = feedforward_ ? measured.q_accel : 0.0;
+  in.measured_torque = measured.torque;
   const VsaMpcOutput& out = mpc_.step(in);
-  const PlantOutput& after = plant_.step(out.motor_accel, external_torque);
+  const PlantOutput& after = plant_.step(out.motor_accel, external_torque, output_torque);
   sample_.torque = after.torque;
   sample_.stiffness = after.stiffness;
   sample_.spring_state = after.spring_state;

@@ -38,10 +38,14 @@ class JointLoop {
   void reset(double x1, double x2);
   void set_link_feedforward(bool on) { feedforward_ = on; }
 
-  // One tick: the MPC solves from the plant's current output, the plant integrates.
+  // One tick: the MPC solves from the plant's current output (its measured torque goes to
+  // the MPC's torque-offset observer, used if the settings enable it), the plant
+  // integrates. external_torque acts on the link, output_torque at the actuator's output
+  // (ActuatorPlant::step).
   const JointSample& step(double torque_ref,
                           double stiffness_ref = std::numeric_limits<double>::quiet_NaN(),
-                          double external_torque = 0.0, double torque_ref_rate = 0.0);
+                          double external_torque = 0.0, double torque_ref_rate = 0.0,
+                          double output_torque = 0.0);
 
   VsaMpc& mpc() { return mpc_; }
   const VsaMpc& mpc() const { return mpc_; }

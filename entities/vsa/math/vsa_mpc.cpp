@@ -83,6 +83,9 @@ void VsaMpc::configure(const VsaMpcSettings& s) {
   if (s.max_iterations < 1) throw std::invalid_argument("VsaMpc: max_iterations must be >= 1");
   if (s.max_passes < 0)
     throw std::invalid_argument("VsaMpc: max_passes must be >= 0 (0: no cap)");
+  if (!(s.disturbance_observer_rate >= 0 && std::isfinite(s.disturbance_observer_rate)))
+    throw std::invalid_argument("VsaMpc: disturbance_observer_rate must be finite and >= 0 [1/s] (0: no observer), not " +
+                                std::to_string(s.disturbance_observer_rate));
   const VsaCostWeights& w = s.weights;
   if (!(w.torque >= 0 && w.terminal_torque >= 0 && w.stiffness >= 0 && w.terminal_stiffness >= 0 &&
         w.control.minCoeff() > 0 && w.velocity.minCoeff() >= 0 && w.torque_rate >= 0 && w.nominal_x2 >= 0 && w.barrier >= 0 &&
@@ -93,6 +96,7 @@ void VsaMpc::configure(const VsaMpcSettings& s) {
         "barrier's curvature finite and >= 0");
   }
   settings_ = s;
+  observer_gain_ = -std::expm1(-s.disturbance_observer_rate * s.dt);
   problem_.set_dt(s.dt);
   problem_.set_weights(s.weights);
   const ActuatorLimits& l = model_->limits();
@@ -123,6 +127,7 @@ void VsaMpc::reset() {
   stop_relaxation_ = {};
   safe_plan_length_ = 0;
   safe_plan_next_ = 0;
+  disturbance_ = 0.0;
   output_ = VsaMpcOutput{};
 }
 
@@ -222,13 +227,22 @@ bool VsaMpc::prepare(const VsaMpcInput& in) {
     w.terminal_stiffness = w_kt;
     problem_.set_weights(w);
   }
-  problem_.set_reference(in.torque_ref, free_stiffness ? 0.0 : in.stiffness_ref, in.torque_ref_rate,
+  update_disturbance(in);
+  problem_.set_reference(in.torque_ref - disturbance_, free_stiffness ? 0.0 : in.stiffness_ref, in.torque_ref_rate,
                          settings_.horizon);
   // The step tolerance is relative to the acceleration limits, which a parameter change
   // between ticks may have moved (as it moves the barriers: set_bounds_for).
   if (model_->revision() != scale_revision_) set_control_scale();
   set_bounds_for(in);
   return true;
+}
+
+void VsaMpc::update_disturbance(const VsaMpcInput& in) {
+  if (observer_gain_ > 0.0 && std::isfinite(in.measured_torque)) {
+    const double innovation = in.measured_torque - model_->torque(in.state[0], in.state[1]);
+    if (std::isfinite(innovation)) disturbance_ += observer_gain_ * (innovation - disturbance_);
+  }
+  output_.disturbance_estimate = disturbance_;
 }
 
 bool VsaMpc::finish(const VsaMpcInput& in, const DdpStatistics& stats, const Eigen::Vector2d* plan,

@@ -23,6 +23,13 @@
 //   infinite: that bound is relaxed to just beyond the state's reach (braking at the
 //   fallback deceleration) for this solve and `bounds_relaxed` is set; while relaxed it
 //   only moves back, never outward, unless the state overruns it.
+// * Torque-offset observer (off by default, `disturbance_observer_rate`): the model has
+//   no integral action, so a torque the spring model does not explain (a load at the
+//   actuator's output, a spring-law error) would leave an offset. With a measured torque
+//   in the input, the offset d = tau_measured - tau_model(x_measured) is low-pass filtered,
+//   d_k = d_{k-1} + a (innovation - d_{k-1}), a = 1 - exp(-L dt), and the spring is asked
+//   for tau* - d. A constant offset is then removed as (1 - a)^k; a ramp of slope r
+//   leaves the estimate (1 - a) r dt / a behind (docs: entities/vsa/README.md).
 #pragma once
 
 #include "vsa/math/actuator_model.hpp"
@@ -64,6 +71,9 @@ struct VsaMpcSettings {
   bool linearise_at_shifted_trajectory = true;
   VsaCostWeights weights;           // see default_weights()
   double nominal_x2 = std::numeric_limits<double>::quiet_NaN();  // NaN: mid-range
+  // Torque-offset observer bandwidth L [1/s]; 0 = off (the estimate stays 0). Needs
+  // VsaMpcInput::measured_torque.
+  double disturbance_observer_rate = 0.0;
 };
 
 // Weights scaled to the actuator: the torque term's curvature along x1 is w_tau K0^2
@@ -80,6 +90,9 @@ struct VsaMpcInput {
   double stiffness_ref = std::numeric_limits<double>::quiet_NaN();  // K*; NaN = free
   double link_rate = 0.0;                           // q' [rad/s]
   double link_accel = 0.0;                          // q''_ff [rad/s^2], 0 = none
+  // The torque the joint delivers, measured at the same instant as `state` [N m], for the
+  // torque-offset observer; NaN (no measurement): the estimate is held.
+  double measured_torque = std::numeric_limits<double>::quiet_NaN();
 };
 
 enum class MpcFault : std::uint8_t {
@@ -98,6 +111,7 @@ struct VsaMpcOutput {
   MpcFault reason = MpcFault::kNone;
   int consecutive_faults = 0;
   bool bounds_relaxed = false;
+  double disturbance_estimate = 0.0;  // torque offset d the spring is compensating [N m]
 };
 
 // Why an output is a fault, in words ("" when it is not): for the entities' diagnosis().
@@ -115,7 +129,8 @@ class VsaMpc {
   void configure(const VsaMpcSettings& settings);
   const VsaMpcSettings& settings() const { return settings_; }
 
-  // Forget the warm start (next solve starts from zero controls).
+  // Forget the warm start (next solve starts from zero controls) and the torque-offset
+  // estimate.
   void reset();
   // Forget the warm start and start the next solve from `plan` instead of zero controls
   // (e.g. a planner's guess; the benchmarks time DDP iterations from a fixed guess).
@@ -171,6 +186,11 @@ class VsaMpc {
   std::array<Relaxation, 4> relaxation_{};
   std::array<Relaxation, 2> stop_relaxation_{};
   std::uint64_t scale_revision_ = 0;  // model revision of the solver's control scale
+  // Torque-offset observer: the estimate and its per-tick gain a = 1 - exp(-L dt).
+  double disturbance_ = 0.0;
+  double observer_gain_ = 0.0;
+  // Filter the offset between the measured torque and the model's at the measured state.
+  void update_disturbance(const VsaMpcInput& input);
 };
 
 }  // namespace sotvsa::vsa
