@@ -35,12 +35,13 @@ local single_actuator_signals = function(joints)
 end
 
 -- Figures of a single-actuator run: torque errors relative to their size; the iteration
--- counts and the worst pulse's rise (0.1 ms ticks) are discrete.
+-- counts, the worst pulse's rise and A.3's recovery (0.1 ms ticks) are discrete.
 local vsa_metric_tolerances = {
   default = {abs = 1e-9, rel = 1e-3},
   {"[%w_]+%.iterations_max", abs = 1, rel = 0},
   {"[%w_]+%.iterations_mean", abs = 0.005, rel = 0},
   {"[%w_]+%.rise_97_worst_ms", abs = 0.1, rel = 0},
+  {"[%w_]+%.recovery_ms", abs = 0.1, rel = 0},
   {"[%w_]+%.overshoot_max_pct", abs = 0.01, rel = 1e-3},
   {"[%w_]+%.faults", abs = 0, rel = 0},
 }
@@ -140,7 +141,7 @@ return {
    layout = "one thread at the base rate (10 kHz)"},
   single_actuator{name = "vsa_A1", run = "A1", joints = {"awas", "maccepa"}},
   single_actuator{name = "vsa_A2", run = "A2", joints = {"awas", "maccepa"}},
-  single_actuator{name = "vsa_A3", run = "A3", joints = {"awas", "awas_noff", "maccepa", "maccepa_noff"}},
+  single_actuator{name = "vsa_A3", run = "A3", joints = {"awas", "awas_noobs", "maccepa", "maccepa_noobs", "awas_link"}},
   single_actuator{name = "vsa_Fig8", run = "Fig8", joints = {"awas_free", "awas_const", "maccepa_free", "maccepa_const"}},
   balance{name = "balance", args = {}},
   balance{name = "balance_compliance", args = {"compliance"}, extra_signals = {"compliance.K[2]", "compliance.K[3]"}},

@@ -1,7 +1,7 @@
 -- One VSA joint in closed loop, built from the vsa plugin's entities:
 --
---   reference --tau_ref--> VsaMpc --motor_accel--> VsaSimulator --x, dq, ddq--> VsaMpc
---                                                      ^ tau_ext (disturbance)
+--   reference --tau_ref--> VsaMpc --motor_accel--> VsaSimulator --x, dq, ddq, tau--> VsaMpc
+--                                                      ^ tau_ext (on the link), tau_out (at the output)
 --
 -- The simulator's outputs are its state (the plant after the previous tick), which is
 -- the unit delay that makes the loop legal. A TorqueMetrics entity and a tracer record
@@ -14,7 +14,8 @@ load_plugin("std")
 load_plugin("vsa")
 
 -- Build the loop. opts: name (prefix), model ("AwAS" | "MACCEPA" | "SEA"), K_ref (nil:
--- free stiffness), w_K, horizon, max_iterations.
+-- free stiffness), w_K, horizon, max_iterations, observer_rate (the MPC's torque-offset
+-- observer [1/s], 0 / nil: off; the measured torque is plugged in either way).
 function joint.build(opts)
   local n = opts.name
   local sim = new("VsaSimulator", n .. "_sim", {model = opts.model})
@@ -23,7 +24,9 @@ function joint.build(opts)
   if opts.max_iterations then mpc.max_iterations = opts.max_iterations end
   if opts.w_K then mpc.w_K = opts.w_K end
   if opts.K_ref then mpc.K_ref = opts.K_ref end
+  if opts.observer_rate then mpc.observer_rate = opts.observer_rate end
   plug(sim.x, mpc.x)
+  plug(sim.tau, mpc.tau)
   plug(sim.dq, mpc.dq)
   plug(sim.ddq, mpc.ddq)
   plug(mpc.motor_accel, sim.motor_accel)
