@@ -13,6 +13,7 @@ sotvsa_add_library(sotvsa_sot_math
     math/constrained_inverse_dynamics.cpp
     math/linear_inverted_pendulum.cpp
     math/capture_point_law.cpp
+    math/joint_limit_bounds.cpp
   LIBS Eigen3::Eigen
   INCLUDE ${PROJECT_SOURCE_DIR}/entities)
 

@@ -151,6 +151,11 @@ return {
   balance{name = "balance_capture_point", seconds = "1.5", force = "150",
           args = {"constrained", "min_normal_force=80", "sole_margin=0.02", "sole_margin_x=0.1", "capture_point",
                   "cp_margin=0.037", "angular_momentum=3"}},
+  -- Joint-limit bounds (docs/hqp.md 6.10): the posture asks r_shoulder_roll 0.3 rad down,
+  -- its limits are tightened to 0.05 rad either side of where it stands.
+  balance{name = "balance_joint_limits", force = "0",
+          args = {"constrained", "joint_limits", "tight_limit=r_shoulder_roll:0.05", "posture_step=r_shoulder_roll:-0.3"},
+          extra_signals = {"robot.joint_q[17]"}},
   jump{name = "jump_ideal", args = {}, vsa = false},
   jump{name = "jump_vsa", args = {"actuators=vsa"}, vsa = true},
   jump{name = "jump_vsa_compliance", args = {"actuators=vsa", "compliance"}, vsa = true},

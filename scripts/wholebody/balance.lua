@@ -39,18 +39,26 @@
 -- sole's tangential displacement) are traced to <out_dir>/contacts.csv and judged
 -- (scripts/wholebody/push_contact.lua: tipping, slipping): extra figures in the metrics,
 -- which scripts/wholebody/push_sweep.lua reads. Both default off (the goldens' runs).
+-- With `joint_limits` (or joint_limits=a_max, the braking each joint counts on, default
+-- 40 rad/s^2; needs constrained), the joints' position limits are acceleration bounds
+-- above every task (hrp2.joint_limit_task, docs/hqp.md sec. 6.10), each acceleration taken
+-- as held limit_horizon=s (default 0.01: the joint stage's lag). tight_limit=joint:rad sets
+-- that joint's limits rad either side of where it stands at the switch, and
+-- posture_step=joint:rad moves its posture reference by rad with the push: the closest
+-- approach to those limits, on the simulator's angles, is in the metrics.
 --
---   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench] [angular_momentum=k] [contact_check]
+--   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench] [angular_momentum=k] [contact_check] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad]
 -- writes <out_dir>/balance.csv and balance.png, prints the stance, the CoM excursion and
 -- the torque tracking, and fails (non-zero exit) if the robot falls or an MPC faults.
 local args = dofile("scripts/args.lua").of(arg,
-  "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench] [angular_momentum=k] [contact_check]")
+  "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench] [angular_momentum=k] [contact_check] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad]")
 local out = args.string(1, "out")
 local seconds = args.number(2, 1.0, "seconds")
 local force = args.number(3, 40.0, "force [N]")
 local with_compliance, hold, wholebody_hz, constrained = false, "zero_order", 1000, nil
 local cp_gain, cp_margin, min_normal_force, sole_margin, contact_check = nil, 0.02, nil, nil, false
 local am_gain, sole_margin_x, regularisation = nil, nil, nil
+local joint_limits, tight_joint, tight_rad, step_joint, step_rad, limit_horizon = nil, nil, nil, nil, nil, nil
 for i = 4, (arg and #arg or 0) do
   local hz = arg[i]:match("^wholebody_hz=(.+)$")
   local key, value = arg[i]:match("^([%w_]+)=(.+)$")
@@ -70,6 +78,18 @@ for i = 4, (arg and #arg or 0) do
     sole_margin_x = tonumber(value)
   elseif key == "regularisation" and (value == "wrench" or value == "torque") then
     regularisation = value
+  elseif arg[i] == "joint_limits" then
+    joint_limits = {a_max = 40}
+  elseif key == "joint_limits" and tonumber(value) and tonumber(value) > 0 then
+    joint_limits = {a_max = tonumber(value)}
+  elseif key == "limit_horizon" and tonumber(value) and tonumber(value) > 0 then
+    limit_horizon = tonumber(value)
+  elseif key == "posture_step" and value:match("^[%w_]+:[%d.eE+-]+$") and tonumber(value:match(":(.+)$")) then
+    step_joint, step_rad = value:match("^([%w_]+):(.+)$")
+    step_rad = tonumber(step_rad)
+  elseif key == "tight_limit" and value:match("^[%w_]+:[%d.eE+-]+$") and tonumber(value:match(":(.+)$")) > 0 then
+    tight_joint, tight_rad = value:match("^([%w_]+):(.+)$")
+    tight_rad = tonumber(tight_rad)
   elseif arg[i] == "contact_check" then
     contact_check = true
   elseif arg[i] == "compliance" then
@@ -84,12 +104,20 @@ for i = 4, (arg and #arg or 0) do
     args.fail("arguments after the 3rd can only be 'compliance', 'first_order', 'wholebody_hz=<Hz>', " ..
               "'constrained', 'capture_point[=k > 0]', 'cp_margin=<m >= 0>', 'min_normal_force=<N >= 0>', " ..
               "'sole_margin=<m in [0, 0.068)>', 'sole_margin_x=<m in [0, 0.115)>', 'regularisation=wrench|torque', " ..
-              "'angular_momentum=<k > 0>' or " ..
+              "'angular_momentum=<k > 0>', 'joint_limits[=<a_max > 0>]', 'limit_horizon=<s > 0>', " ..
+              "'tight_limit=<joint>:<rad > 0>', 'posture_step=<joint>:<rad>' or " ..
               "'contact_check', got '%s'.", arg[i])
   end
 end
 if (min_normal_force or sole_margin or sole_margin_x or regularisation) and not constrained then
   args.fail("min_normal_force=, sole_margin=, sole_margin_x= and regularisation= need 'constrained' (before them or after)")
+end
+if joint_limits and not constrained then args.fail("joint_limits are bounds: they need 'constrained'") end
+if joint_limits then
+  joint_limits.tight = tight_joint and {tight_joint, tight_rad} or nil
+  -- how long the bound assumes an acceleration is held: the joint stage's lag, not only the
+  -- stage's period, decides it (docs/hqp.md sec. 6.10)
+  joint_limits.dt = limit_horizon or 0.01
 end
 if am_gain and not cp_gain then args.fail("angular_momentum=%g needs 'capture_point' (it replaces the chest's level)", am_gain) end
 if regularisation then constrained.regularisation = regularisation end
@@ -119,7 +147,7 @@ local groups_here = nil  -- nil: balance_controller makes them
 if cp_gain then groups_here = false end
 local c = hrp2.balance_controller{seconds = seconds, hold = hold, compliance = with_compliance, k_z = k_z,
                                   wholebody_period = wholebody_period, constrained = constrained,
-                                  rate_groups = groups_here}
+                                  joint_limits = joint_limits, rate_groups = groups_here}
 local robot, model, sot, com = c.robot, c.model, c.sot, c.com
 local cp
 if cp_gain then
@@ -143,6 +171,14 @@ if constrained then
   traced[#traced + 1] = sot.f
   traced[#traced + 1] = sot.status
 end
+-- tight_limit: the joint's limits at tight_rad either side of where it stands now (what
+-- JointLimitBounds is given with joint_limits), checked on the simulator's joint angles.
+local tight_index, tight_q0
+if tight_joint then
+  tight_index = hrp2.joint_index(tight_joint)
+  tight_q0 = robot.joint_q(now())[tight_index]
+  traced[#traced + 1] = robot.joint_q
+end
 if cp then
   traced[#traced + 1] = cp.capture_point
   traced[#traced + 1] = cp.cop
@@ -150,10 +186,17 @@ end
 local tracer = trace(traced)
 -- The push as phases switched inside the tick (scripts/sequence.lua), in one run: the
 -- wrench on the waist from push_at s after the switch, for 0.1 s.
+-- posture_step: with the push, the posture task's reference of one joint moves by step_rad.
+local push_entry = {{robot, "wrench", {0, force, 0, 0, 0, 0}}}
+if step_joint then
+  local q_ref = {table.unpack(c.q_ref)}
+  q_ref[hrp2.joint_index(step_joint)] = q_ref[hrp2.joint_index(step_joint)] + step_rad
+  push_entry[#push_entry + 1] = {c.posture, "p_ref", q_ref}
+end
 local sequence = dofile("scripts/sequence.lua")
 local seq = sequence.new("phases", {
   {"stand", after = push_at},
-  {"push", entry = {{robot, "wrench", {0, force, 0, 0, 0, 0}}}, after = 0.1},
+  {"push", entry = push_entry, after = 0.1},
   {"recover", entry = {{robot, "wrench", {0, 0, 0, 0, 0, 0}}}},
 })
 local com0 = robot.com(now())
@@ -162,7 +205,7 @@ tracer:close()
 if contacts then contacts.tracer:close() end
 -- The CoM at the push's end (the recovery's first tick), from the trace.
 local recover_tick = sequence.entered(seq).recover
-local com_pushed
+local com_pushed, tight_travel
 do
   local f = assert(io.open(csv))
   local col, i = {}, 0
@@ -174,6 +217,10 @@ do
     local r = {}
     for x in line:gmatch("[^,]+") do r[#r + 1] = tonumber(x) end
     if r[col["tick"]] == recover_tick then com_pushed = {r[col["robot.com[0]"]], r[col["robot.com[1]"]], r[col["robot.com[2]"]]} end
+    if tight_index then
+      local travel = r[col[string.format("robot.joint_q[%d]", tight_index - 1)]] - tight_q0
+      tight_travel = math.max(tight_travel or 0, math.abs(travel))
+    end
   end
   f:close()
 end
@@ -225,6 +272,14 @@ if compliance then
   record:result("K_worst_error_pct", 100 * worst_k, "%", "springs against K* at the end, worst joint")
   record:result("compliance_fault", compliance.fault(now()), "", "the compliance stage's fault flag")
 end
+if tight_index then
+  record:result("tight_limit_travel_mrad", 1e3 * tight_travel, "mrad",
+                "largest excursion of " .. tight_joint .. " from where it stood (1 kHz trace)")
+  record:result("tight_limit_margin_mrad", 1e3 * (tight_rad - tight_travel), "mrad",
+                "its closest approach to the limits at tight_rad (negative: crossed)")
+  print(string.format("%s: moved up to %.2f mrad from where it stood, its limits at %.2f mrad (%s)", tight_joint,
+                      1e3 * tight_travel, 1e3 * tight_rad, joint_limits and "bounded" or "not bounded"))
+end
 if contacts then
   -- the feet over the push and after it, from the simulator's contact data
   local verdict = contacts.judge(sequence.entered(seq).push, robot)
@@ -243,6 +298,12 @@ print("wrote " .. csv .. (plotted and (" and " .. png) or " (no plot)"))
 assert(not robot.diverged(now()), "the simulation diverged")
 assert(math.abs(com1[3] - com0[3]) < 0.01, string.format("the CoM dropped %.4f m: the robot did not stand", com0[3] - com1[3]))
 assert(faults == 0, faults .. " MPC faults")
+-- The bounds hold the joint at its limit, but through the joint stage (a torque reaches
+-- the link 5-10 ms late through its spring) it can pass it a little: 1 mrad allowed.
+if tight_index and joint_limits then
+  assert(tight_travel <= tight_rad + 1e-3, string.format("%s passed its limit by %.2f mrad with the bounds on",
+                                                         tight_joint, 1e3 * (tight_travel - tight_rad)))
+end
 -- The push moved the robot (a 4 N s impulse on 58 kg is 7 cm/s: millimetres in 0.1 s),
 -- and the CoM task brought it back: kp = 100, kd = 20 is critically damped at 10 rad/s,
 -- which alone leaves under 2 % of the excursion 0.6 s later; the bound, 25 %, leaves room

@@ -34,6 +34,11 @@ for _, side in ipairs({"r", "l"}) do
   end
 end
 hrp2.joints = joints
+-- A joint's index (1-based) in hrp2.joints, or an error naming the joints.
+function hrp2.joint_index(name)
+  for j, n in ipairs(joints) do if n == name then return j end end
+  error("no joint '" .. tostring(name) .. "'; the joints: " .. table.concat(joints, " "), 2)
+end
 
 -- The paper's assignment (§V-B): AwAS on the hips, MACCEPA on the knees; AwAS elsewhere.
 function hrp2.actuator(name) return name:find("knee") and "MACCEPA" or "AwAS" end
@@ -132,6 +137,35 @@ function hrp2.whole_body_stage(robot, model, constrained)
     if constrained then plug(model[f .. "_placement"], sot[f .. "_placement"]) end
   end
   return sot
+end
+
+-- Joint-limit avoidance on the constrained stage: a JointLimitBounds entity's acceleration
+-- bounds as SotTorqueSolver's first task below the supports, above every other task
+-- (docs/hqp.md sec. 6.10). o: a_max (the braking each joint counts on, 40 rad/s^2), dt (how
+-- long the stage holds an acceleration: its period, 1e-3 s), margin (inside the file's
+-- limits, 0 rad), tight = {joint name, rad}: that joint's limits at rad either side of
+-- where it is now (to see the bounds work where a push would cross them). Returns the entity.
+function hrp2.joint_limit_task(robot, model, sot, o)
+  local lo, hi = model:lower_position_limit(), model:upper_position_limit()
+  local na, margin = #joints, o.margin or 0
+  local first = #lo - na  -- the joints are the last na coordinates of q
+  local q_min, q_max = {}, {}
+  for j = 1, na do
+    q_min[j] = lo[first + j] + margin
+    q_max[j] = hi[first + j] - margin
+  end
+  if o.tight then
+    local j = hrp2.joint_index(o.tight[1])
+    local q = robot.q(now())[first + j]
+    q_min[j], q_max[j] = q - o.tight[2], q + o.tight[2]
+  end
+  local jl = new("JointLimitBounds", "joint_limits", {q_min = q_min, q_max = q_max, a_max = {o.a_max or 40},
+                                                      dt = o.dt or 1e-3})
+  plug(robot.q, jl.q)
+  plug(robot.v, jl.v)
+  sot:add_inequality("joint_limits", na)
+  for _, s in ipairs{"J", "drift", "lower", "upper"} do plug(jl[s], sot["joint_limits_" .. s]) end
+  return jl
 end
 
 -- A TaskFeature named `name` (kind "vector" or "orientation", PD gains kp, kd) reading
@@ -311,9 +345,11 @@ function hrp2.balance_controller(options)
   -- settled, 3 half-sitting in what they leave free; with compliance, the waist soft
   -- along z (hrp2.whole_body_controller).
   local wb = hrp2.whole_body_controller(robot, model, c.q_ref, {compliance = options.compliance, k_z = options.k_z,
-                                                                constrained = options.constrained})
+                                                                constrained = options.constrained,
+                                                                joint_limits = options.joint_limits})
   c.sot, c.com, c.chest, c.posture, c.compliance, c.support = wb.sot, wb.com, wb.chest, wb.posture, wb.compliance,
                                                                wb.support
+  c.joint_limits = wb.joint_limits
   local wb_period = options.wholebody_period or 10
   period(c.sot, wb_period)  -- the whole-body stage at 1 kHz (by default), held in between
 
@@ -362,12 +398,17 @@ end
 -- RobotDynamics with the frames r_sole, l_sole, chest and waist. The tasks' references are
 -- taken from the model now (the CoM and the chest where they are), the posture's is q_ref;
 -- no period is set (the caller's rate).
--- options: compliance (false), k_z (20000 N/m), constrained (nil: see whole_body_stage).
+-- options: compliance (false), k_z (20000 N/m), constrained (nil: see whole_body_stage),
+-- joint_limits (nil; with constrained: the options of hrp2.joint_limit_task).
 -- Returns {sot, com, chest, posture, compliance, support}.
 function hrp2.whole_body_controller(robot, model, q_ref, options)
   options = options or {}
   local c = {}
   c.sot = hrp2.whole_body_stage(robot, model, options.constrained)
+  if options.joint_limits then
+    assert(options.constrained, "joint limits are bounds: they need the constrained stage")
+    c.joint_limits = hrp2.joint_limit_task(robot, model, c.sot, options.joint_limits)
+  end
   c.com = hrp2.feature(robot, "com", "vector", 100, 20)
   plug(model.Jcom, c.com.J)
   plug(model.com_drift, c.com.drift)
@@ -418,7 +459,7 @@ end
 -- simulator and the metrics stay in the 10 kHz base group. Paced, both groups run on
 -- their own threads on CPU `cpu` (default 1), the base group on the run's thread.
 -- c.wholebody lists the whole-body stage's entities (default: the balance's model, sot,
--- com, chest, posture); c.stage (the joint stage) may be nil (ideal actuators).
+-- com, chest, posture, joint_limits); c.stage (the joint stage) may be nil (ideal actuators).
 -- options.wholebody_period: its period and latency in base ticks (default 10: 1 kHz and
 -- 1 ms; hrp2.wholebody_period(hz) gives it from a rate, 50 for the paper's 200 Hz).
 -- Safe mode: after `max_overruns` (default 3) whole-body results late in a row (paced),
@@ -431,7 +472,8 @@ function hrp2.rate_groups(c, options)
   local p = options.wholebody_period or 10  -- 50: the paper's 200 Hz
   group("wholebody", {period = p, latency = p, cpu = cpu, priority = options.priority or 0,
                       max_overruns = options.max_overruns or 3})
-  local made = assign(c.wholebody or {c.model, c.sot, c.com, c.chest, c.posture}, "wholebody", {boundaries = true})
+  local made = assign(c.wholebody or {c.model, c.sot, c.com, c.chest, c.posture, c.joint_limits}, "wholebody",
+                      {boundaries = true})
   if c.fallback then plug(c.fallback.out, E.sot_tau_to_base.fallback) end
   -- the torques now change at the multiples of p through their boundary (period 1): the
   -- first-order hold is told the period its source no longer carries

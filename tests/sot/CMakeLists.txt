@@ -5,8 +5,9 @@ foreach(t contact_dynamics hierarchy task_reference)
     sotvsa_add_test(test_sot_${t} SOURCES test_sot_${t}.cpp LIBS sotvsa_sot_math)
   endif()
 endforeach()
-# The linear inverted pendulum's push bound and the capture-point CoM law (docs/hqp.md 6.8-6.9).
-foreach(t linear_inverted_pendulum capture_point_law)
+# The linear inverted pendulum's push bound, the capture-point CoM law and the joint-limit
+# bounds (docs/hqp.md 6.8-6.10).
+foreach(t linear_inverted_pendulum capture_point_law joint_limit_bounds)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.cpp)
     sotvsa_add_test(test_${t} SOURCES test_${t}.cpp LIBS sotvsa_sot_math)
   endif()

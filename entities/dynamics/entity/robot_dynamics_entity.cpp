@@ -110,6 +110,11 @@ public:
     });
     add_typed_command("nq", "size of q", [this] { return static_cast<std::int64_t>(model().nq); });
     add_typed_command("nv", "size of v", [this] { return static_cast<std::int64_t>(model().nv); });
+    add_typed_command("lower_position_limit", "the joints' lower position limits as the file gives them (nq, q order; "
+                                              "-inf where none, the free flyer's too)",
+                      [this] { return Eigen::VectorXd(model().lower_position); });
+    add_typed_command("upper_position_limit", "the joints' upper position limits (nq, q order; +inf where none)",
+                      [this] { return Eigen::VectorXd(model().upper_position); });
     add_typed_command("mass", "total mass [kg]", [this] {
       double m = 0;
       for (const auto& b : model().bodies) m += b.inertia.m;

@@ -7,4 +7,5 @@ namespace sotvsa::sot {
 void register_torque_solver(EntityFactory& factory);
 void register_task_feature(EntityFactory& factory);
 void register_capture_point_com(EntityFactory& factory);
+void register_joint_limit_bounds(EntityFactory& factory);
 }  // namespace sotvsa::sot
