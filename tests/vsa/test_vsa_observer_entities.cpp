@@ -28,7 +28,7 @@ TEST(ObserverEntities, TheGraphsA3LoopIsTheJointLoopWithTheSameObserver) {
   Graph g;
   auto& ref = g.create("Constant", "ref");
   ref.set_parameter("value", Value(VectorXd(VectorXd::Constant(1, 5.0))));
-  auto& sim = g.create("VsaSimulator", "sim");
+  g.create("VsaSimulator", "sim");
   auto& mpc = g.create("VsaMpc", "mpc");
   mpc.set_parameter("observer_rate", 1000.0);
   auto& dist = g.create("Step", "dist");
@@ -112,7 +112,9 @@ TEST(ObserverEntities, ABanksJointObservesAsTheVsaMpcEntity) {
     const VectorXd blind = std::get<VectorXd>(g.signal("plain.motor_accel").value_at(t));
     EXPECT_NEAR((observing.segment<2>(2) - single).norm(), 0.0, 1e-9 * model.limits().x1_accel_max);
     EXPECT_NEAR((observing.head<2>() - observing.segment<2>(2)).norm(), 0.0, 1e-9 * model.limits().x1_accel_max);
-    if (i > 0) EXPECT_GT(std::abs(observing[0] - blind[0]), 1.0) << "the observer changed nothing at tick " << t;
+    if (i > 0) {
+      EXPECT_GT(std::abs(observing[0] - blind[0]), 1.0) << "the observer changed nothing at tick " << t;
+    }
   }
   const double a = -std::expm1(-500.0 * g.dt());
   EXPECT_NEAR(scalar(g, "mpc.tau_offset", g.now() - 1), offset * (1.0 - std::pow(1.0 - a, 20)), 1e-12);
