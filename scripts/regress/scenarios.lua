@@ -110,7 +110,8 @@ local jump_metric_tolerances = {
   {"end_speed", abs = 1e-5, rel = 0},
   {"torque_worst_joint", abs = 0, rel = 0},
   {"mpc_faults", abs = 0, rel = 0}, {"sot_faults", abs = 0, rel = 0},
-  {"compliance_fault", abs = 0, rel = 0}, {"ends_standing", abs = 0, rel = 0},
+  {"compliance_fault", abs = 0, rel = 0}, {"ends_standing", abs = 0, rel = 0}, {"cone_held", abs = 0, rel = 0},
+  {"takeoff_.*_joint", abs = 0, rel = 0},
   {"mpc_iterations", abs = 0.005, rel = 0},
 }
 local jump_signal_tolerances = {default = {abs = 1e-9, rel = 1e-3}}

@@ -50,13 +50,22 @@
 --     live=1 (paced in real time at 10 kHz: SCHED_FIFO 80 on CPU 0, the groups' threads 70
 --     on CPU 1, memory locked, as root; the first 0.25 s, standing, warm up; prints what
 --     the paced run measured; the same traces as a fast run when it had no overrun)
+--     constrained=1|0 (1: the whole-body stage on the hierarchical QP, a wrench cone per sole,
+--     friction 0.5 inside the simulator's 0.8, docs/hqp.md sec. 6; 0: the equality-only stage)
+--     takeoff=ramp|switch (ramp: the thrust ends with an `unload` phase in which the CoM's
+--     acceleration goes linearly from the thrust's to -g and, on the constrained stage, each
+--     sole's normal-force bound from unload_margin times its share of the planned force to 0,
+--     so the soles carry nothing at the release; there the stage's torque blends from the
+--     unloaded stance's into the flight tasks' over `blend` s (SotTorqueSolver:blend): no
+--     torque step (docs/hqp.md sec. 6.11). switch: the soles released at the thrust's end in
+--     one tick, the old take-off)  unload=0.03 (s)  blend=0.06 (s)  unload_margin=1.2
 -- writes <out_dir>/jump.csv (1 kHz), jump_force.csv (10 kHz: ground force, contacts) and
 -- jump.png; prints the metrics; exits non-zero if there was no flight (every corner off
 -- the ground for > 0.1 s), if the robot does not end standing, or on an MPC fault.
 local out = arg and arg[1] or "out"
 local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6, onset = 0,
              flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0, jumps = 1, max_passes = 0, threads = 1,
-             wholebody_hz = 1000, helpers = 0, reach = 0}
+             wholebody_hz = 1000, helpers = 0, reach = 0, constrained = 1, takeoff = "ramp", unload = 0.03, blend = 0.06, unload_margin = 1.2}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
   if k then
@@ -68,6 +77,14 @@ for i = 2, (arg and #arg or 0) do
     error("unknown argument " .. arg[i] .. " (give key=value or compliance)")
   end
 end
+if opt.takeoff ~= "ramp" and opt.takeoff ~= "switch" then
+  error("takeoff must be ramp or switch, got " .. tostring(opt.takeoff))
+end
+if opt.constrained ~= 0 and opt.constrained ~= 1 then error("constrained must be 0 or 1, got " .. tostring(opt.constrained)) end
+for _, k in ipairs{"unload", "unload_margin"} do
+  if not (type(opt[k]) == "number" and opt[k] > 0) then error(k .. " must be > 0, got " .. tostring(opt[k])) end
+end
+if not (type(opt.blend) == "number" and opt.blend >= 0) then error("blend must be >= 0 s, got " .. tostring(opt.blend)) end
 if opt.hold ~= "zero_order" and opt.hold ~= "first_order" then
   error("hold must be zero_order or first_order, got " .. tostring(opt.hold))
 end
@@ -91,7 +108,10 @@ local robot, model, q_ref, settle_pd = hrp2.settle{"r_sole", "l_sole", "chest", 
 
 -- The whole-body stage: contacts r_sole, l_sole; tasks com > momentum > chest > r_foot > l_foot > posture.
 local mass = model:mass()
-local sot = hrp2.whole_body_stage(robot, model)
+-- constrained=1: the hierarchical QP with the soles' wrench cones (friction 0.5: the pyramid
+-- inside the simulator's mu = 0.8 at every corner; HRP-2's sole rectangle).
+local constrained = opt.constrained == 1 and {friction = 0.5} or nil
+local sot = hrp2.whole_body_stage(robot, model, constrained)
 local function feature(name, kind, k, d) return hrp2.feature(robot, name, kind, k, d) end
 local function add_task(t, name, rows) hrp2.add_task(sot, t, name, rows) end
 -- 1: the CoM along a HermiteSegment (p, v, a into p_ref, v_ref, a_ref).
@@ -106,6 +126,13 @@ plug(com_path.p, com.p_ref)
 plug(com_path.v, com.v_ref)
 plug(com_path.a, com.a_ref)
 add_task(com, "com", 3)
+-- takeoff=ramp on the constrained stage: the soles' normal-force bound in the unload (a
+-- HermiteSegment of one value, plugged into <sole>_max_normal_force then; set below)
+local takeoff_bound
+if opt.takeoff == "ramp" and constrained then
+  takeoff_bound = new("HermiteSegment", "takeoff_bound")
+  takeoff_bound:segment({0}, {0}, {0}, {0}, 0, 1)  -- sized; the unload sets its segment
+end
 -- 2: the centroidal momentum: its angular part held at zero (de Lasa et al.), a damping
 -- ddx_ref = -kd h of h = Ag v; its linear rows (m Jcom) are already fixed by the CoM task,
 -- so their projection is rounding noise below the rank threshold and they add nothing.
@@ -207,7 +234,7 @@ end
 -- in the base group: its actions on the whole-body stage apply at that group's next tick.
 local compliance_K = compliance and compliance.K  -- K* as the joint stage sees it
 if opt.groups == 1 then
-  local wholebody = {model, sot, com, com_path, momentum, chest, posture}
+  local wholebody = {model, sot, com, com_path, momentum, chest, posture, takeoff_bound}
   for _, t in ipairs(foot_tasks) do wholebody[#wholebody + 1] = t end
   local groups = {wholebody_period = wb_period}
   if opt.live == 1 then groups.cpu, groups.priority = 1, 70 end
@@ -222,7 +249,8 @@ end
 local csv, force_csv, png = out .. "/jump.csv", out .. "/jump_force.csv", out .. "/jump.png"
 local traced = {name = "trace_jump", file = csv, decimation = 10, robot.com, robot.com_velocity, com_path.p,
                 sot.tau, tau_actual, robot.foot_wrenches, robot.contacts, robot.joint_q, robot.momentum,
-                model.chest_placement, model.r_sole_placement, model.l_sole_placement, sot.fault}
+                model.chest_placement, model.r_sole_placement, model.l_sole_placement, sot.fault, com_path.a}
+if takeoff_bound then traced[#traced + 1] = takeoff_bound.p end
 if vsa then traced[#traced + 1] = vsa.stiffness end
 if compliance then
   traced[#traced + 1] = compliance.K
@@ -233,6 +261,7 @@ local rate_joints = {"r_hip_pitch", "r_knee", "r_ankle_pitch"}  -- consecutive i
 local rates = new("Selection", "thrust_rates", {start = index_of(rate_joints[1]) - 1, length = #rate_joints})
 plug(robot.joint_v, rates.u)
 local force_traced = {name = "trace_force", file = force_csv, decimation = 1, robot.foot_wrenches, robot.contacts,
+                      robot.point_forces,
                       robot.com, robot.com_velocity, rates.out}
 if vsa then
   local knee_k = new("Selection", "knee_stiffness", {start = index_of("r_knee") - 1, length = 1})
@@ -274,10 +303,62 @@ if opt.onset > 0 then
   thrust_dz = opt.stroke - dz_on
 end
 local T_main = 2 * thrust_dz / (v_on + v_to)
-T_thrust = T_main + opt.onset
-phases[#phases + 1] = {"thrust", after = T_main,
-                       entry = {{call = {com_path, "chain", {0, 0, thrust_dz}, {0, 0, v_to}, sequence.time(0),
-                                         sequence.time(T_main)}}}}
+local thrust_a, unload_f0 = v_to ^ 2 / (2 * opt.stroke), nil  -- the thrust's acceleration; the bound's start
+if opt.takeoff == "switch" then
+  T_thrust = T_main + opt.onset
+  phases[#phases + 1] = {"thrust", after = T_main,
+                         entry = {{call = {com_path, "chain", {0, 0, thrust_dz}, {0, 0, v_to}, sequence.time(0),
+                                           sequence.time(T_main)}}}}
+else
+  -- The thrust at constant acceleration a, then the unload: over T_u the acceleration goes
+  -- linearly from a to -g (a cubic: the next HermiteSegment chained), so the ground force
+  -- m (c'' + g) goes linearly to zero, and the CoM leaves at v_to at the same height (the
+  -- same stroke) as the switch's. a is what makes the stroke (onset included) add up:
+  --   v_1 = v_to + T_u (g - a) / 2,  dz_u = v_1 T_u + T_u^2 (2 a - g) / 6  (the unload)
+  --   dz_main = (v_1^2 - v_on^2) / (2 a)                                     (the thrust)
+  local T_u = opt.unload
+  local function parts(a)
+    local von = a * opt.onset / 2
+    local v1 = v_to + T_u * (g0 - a) / 2
+    local dz_u = v1 * T_u + T_u ^ 2 * (2 * a - g0) / 6
+    local dz_main = (v1 ^ 2 - von ^ 2) / (2 * a)
+    return von, von * opt.onset / 3, v1, dz_main, dz_u
+  end
+  local lo, hi = 0.1, 100
+  for _ = 1, 200 do  -- the stroke falls as a grows
+    local a = 0.5 * (lo + hi)
+    local _, dz_on, _, dz_main, dz_u = parts(a)
+    if dz_on + dz_main + dz_u > opt.stroke then lo = a else hi = a end
+  end
+  local a = 0.5 * (lo + hi)
+  thrust_a = a
+  local von, dz_on, v1, dz_main, dz_u = parts(a)
+  assert(v1 > von and dz_main > 0, "unload=" .. opt.unload .. " is too long for this stroke and height")
+  if opt.onset > 0 then  -- the onset's cubic for this a (replaces the one above)
+    phases[#phases].entry = {{call = {com_path, "chain", {0, 0, dz_on}, {0, 0, von}, sequence.time(0),
+                                      sequence.time(opt.onset)}}}
+  end
+  T_main = (v1 - von) / a
+  T_thrust = opt.onset + T_main + T_u
+  phases[#phases + 1] = {"thrust", after = T_main,
+                         entry = {{call = {com_path, "chain", {0, 0, dz_main}, {0, 0, v1}, sequence.time(0),
+                                           sequence.time(T_main)}}}}
+  local unload = {{call = {com_path, "chain", {0, 0, dz_u}, {0, 0, v_to}, sequence.time(0), sequence.time(T_u)}}}
+  if constrained then
+    -- each sole's f_z <= a line from unload_margin times its share of the planned force at
+    -- the unload's start to 0 at its end: above the plan until the end, where it makes the
+    -- soles carry nothing whatever the CoM's feedback asks (a bound that binds while the CoM
+    -- task still asks for more, unload_margin=1, makes the active set jump: docs/hqp.md 6.11)
+    local f0 = opt.unload_margin * mass * (a + g0) / 2
+    unload_f0 = f0
+    unload[#unload + 1] = {call = {takeoff_bound, "segment", {f0}, {-f0 / T_u}, {0}, {-f0 / T_u}, sequence.time(0),
+                                   sequence.time(T_u)}}
+    for _, f in ipairs{"r_sole", "l_sole"} do
+      unload[#unload + 1] = {plug = {takeoff_bound.p, sot[f .. "_max_normal_force"]}}
+    end
+  end
+  phases[#phases + 1] = {"unload", after = T_u, entry = unload}
+end
 -- Flight: no supports, no CoM task; feet flat, legs to the landing posture; it ends at
 -- the first ground contact after 0.05 s (the feet leave the ground after the thrust), or
 -- after 0.8 s.
@@ -285,6 +366,10 @@ local flight = {{sot, "r_sole_active", false}, {sot, "l_sole_active", false}, {s
                 {sot, "momentum_active", false}, {sot, "chest_active", opt.flight_chest == 1},
                 {posture, "kp", 400}, {posture, "kd", 40}}
 for _, f in ipairs(flat) do flight[#flight + 1] = {sot, f .. "_active", opt.flight_feet == 1} end
+if opt.takeoff == "ramp" then
+  -- the flight's tasks take over from the unloaded stance's torque over `blend` s
+  flight[#flight + 1] = {call = {sot, "blend", opt.blend}}
+end
 if compliance and with_vsa then
   -- the legs made soft for the landing: the joint stiffnesses of soft soles (K*) go to the
   -- MPCs from the flight on, so the springs are soft when the feet touch down
@@ -297,6 +382,9 @@ phases[#phases + 1] = {"flight", entry = flight,
 local landing = {{sot, "r_sole_active", true}, {sot, "l_sole_active", true}, {sot, "com_active", true},
                  {sot, "chest_active", true}, {sot, "momentum_active", true}, {posture, "kp", 100}, {posture, "kd", 20}}
 for _, f in ipairs(flat) do landing[#landing + 1] = {sot, f .. "_active", false} end
+if takeoff_bound then  -- the soles' force unbounded again (the input's default, +inf)
+  for _, f in ipairs{"r_sole", "l_sole"} do landing[#landing + 1] = {unplug = sot[f .. "_max_normal_force"]} end
+end
 landing[#landing + 1] = {call = {com_path, "segment",
                                  sequence.fill({0, 0, 0}, {0, stand_com.out, 0}, {1, stand_com.out, 1}, {2, robot.com, 2}),
                                  sequence.fill({0, 0, 0}, {2, robot.com_velocity, 2}), sequence.read(stand_com.out), zero,
@@ -450,6 +538,74 @@ for _, r in ipairs(rows) do
   end
 end
 local flight_time = (t_lift and t_land) and (t_land - t_lift) or 0
+
+-- The ground forces against their cones, from the simulator's own contact forces (its
+-- corners' point_forces, world axes, 10 kHz; not the whole-body stage's wrenches), from the
+-- crouch's start to the end, on every sole that carries more than 2 % of the weight (below
+-- it the ratios are noise, and the sole is landing or leaving):
+--   friction  each corner's |f_t| / f_n (corners above 5 N), against the stage's pyramid
+--             (0.5 on each axis with constrained=1) and the floor's mu (0.8: a corner at it
+--             slips), and each sole's |f_t| / f_z;
+--   CoP       each sole's centre of pressure, from its corners' normal forces at their
+--             places in the sole (0.13 / -0.1 m along x, +-0.068 m along y; the rectangle
+--             the stage's cone uses), and its least distance to the rectangle's edges.
+--             Corner forces push only, so the CoP is inside the corners in contact, and on
+--             an edge when a corner has lifted: the margin says how far the sole is from
+--             tipping;
+--   lifted    the time a loaded sole has a corner off the ground.
+-- Two moments are apart, their corners' largest |f_t| / f_n in cone_edge_friction: the
+-- touchdown's impact (its first 5 ms: the feet's momentum on the stiff corners, before the
+-- whole-body stage's first solve with the soles back acts, 1 ms after the contact and 1 ms
+-- later at the joints; its corners slip at the floor's mu) and the lift-off (from the
+-- first corner off the ground after the thrust starts to the flight: the soles' last
+-- newtons leaving; on the VSAs, whose torques follow the stage's ~10 ms late, the heels
+-- leave first and the toes bounce off with 10-20 N for ~2 ms, sliding).
+local corner_x, corner_y = {0.13, 0.13, -0.1, -0.1}, {0.068, -0.068, 0.068, -0.068}  -- front_left, _right, back_...
+local half_x, half_y, centre_x = 0.115, 0.068, 0.015
+local cone = {friction = 0, sole_friction = 0, cop_margin = math.huge, lifted = 0, rows = 0, edge_friction = 0}
+local weight = mass * g0
+local t_first_off  -- the lift-off's start
+for _, r in ipairs(rows) do
+  if t_lift and r[tc] >= t_thrust0 and r[tc] < t_lift then
+    for c = 0, 7 do if r[col["robot.contacts[" .. c .. "]"]] == 0 then t_first_off = t_first_off or r[tc] end end
+  end
+end
+cone.liftoff = t_lift and t_first_off and (t_lift - t_first_off) or 0
+for _, r in ipairs(rows) do
+  local tt = r[tc]
+  local impact = t_land and tt >= t_land - 1e-9 and tt < t_land + 0.005 - 1e-9
+  local liftoff = t_first_off and tt >= t_first_off - 1e-9 and tt < t_lift - 1e-9
+  if impact or liftoff then
+    for k = 0, 7 do
+      local fx, fy, fn = r[col[string.format("robot.point_forces[%d]", 3 * k)]],
+                         r[col[string.format("robot.point_forces[%d]", 3 * k + 1)]],
+                         r[col[string.format("robot.point_forces[%d]", 3 * k + 2)]]
+      if fn > 5 then cone.edge_friction = math.max(cone.edge_friction, math.sqrt(fx * fx + fy * fy) / fn) end
+    end
+  elseif r[kc] >= entered.crouch then
+    for s = 0, 1 do
+      local fz, mx, my, ft_x, ft_y, lifted, corner = 0, 0, 0, 0, 0, false, 0
+      for c = 1, 4 do
+        local k = 4 * s + c - 1
+        local fx, fy, fn = r[col[string.format("robot.point_forces[%d]", 3 * k)]],
+                           r[col[string.format("robot.point_forces[%d]", 3 * k + 1)]],
+                           r[col[string.format("robot.point_forces[%d]", 3 * k + 2)]]
+        fz, ft_x, ft_y = fz + fn, ft_x + fx, ft_y + fy
+        mx, my = mx + fn * corner_x[c], my + fn * corner_y[c]
+        if r[col["robot.contacts[" .. k .. "]"]] == 0 then lifted = true end
+        if fn > 5 then corner = math.max(corner, math.sqrt(fx * fx + fy * fy) / fn) end
+      end
+      if fz > 0.02 * weight then
+        cone.friction = math.max(cone.friction, corner)
+        cone.rows = cone.rows + 1
+        cone.sole_friction = math.max(cone.sole_friction, math.sqrt(ft_x * ft_x + ft_y * ft_y) / fz)
+        local px, py = mx / fz - centre_x, my / fz
+        cone.cop_margin = math.min(cone.cop_margin, half_x - math.abs(px), half_y - math.abs(py))
+        if lifted then cone.lifted = cone.lifted + 1 end
+      end
+    end
+  end
+end
 rows = nil
 
 -- The CoM at take-off, its highest point, the drop at landing, the end.
@@ -479,6 +635,54 @@ for _, r in ipairs(rows1) do
   if compliance and tk == k_tick then
     for a = 1, n do K_end[a] = r[col1[string.format("compliance.K[%d]", a - 1)]] end
     for i = 1, 6 do gamma_end[i] = r[col1[string.format("compliance.r_sole_gamma[%d]", (i - 1) * 7)]] end
+  end
+end
+
+-- The take-off's torques (issue 16 item 6), on each leg joint, at 1 kHz (the whole-body
+-- stage's rate). W: from 20 ms before the take-off starts (the unload with takeoff=ramp,
+-- else the release) to 50 ms after the release; A: the 50 ms after the release, from two
+-- whole-body periods after it (the first reference the flight's solve gives, through the
+-- rate group's latency); S: the joint's largest |reference| in W (at least 1 N m), its
+-- torque scale at take-off.
+--   ref_ratio   the reference's peak |.| in A over its |.| at the last row before the
+--               take-off starts (at least 1 N m): the reference's overshoot (1.1: 10 %)
+--   ref_step    the reference's largest change between two rows of W [N m per ms]; over S
+--               (step_share), the step's share of the joint's torque
+--   overshoot   the actuators' (issue 16's 129 % and 133 % are 1 + this): how far the output
+--               goes beyond the reference's range in A, over the reference's largest |.| in A
+--               (at least 1 N m); over S: overshoot_share. 0 with ideal actuators
+local takeoff = {}
+do
+  local t_start = (entered.unload or entered.flight) * dt()
+  local t_release = entered.flight * dt()
+  local a_from = t_release + 2 * wb_period * dt()
+  local tau_col = with_vsa and "vsa.tau" or "robot.tau"
+  local tcol = col1["time"]
+  for a = 1, 12 do  -- the legs, r then l (hrp2.joints)
+    local rc, oc = col1[string.format("sot.tau[%d]", a - 1)], col1[string.format("%s[%d]", tau_col, a - 1)]
+    local j = {before = 0, scale = 1, step = 0, r_star = 0}
+    local prev, ref_hi, ref_lo, out_hi, out_lo = nil, -math.huge, math.huge, -math.huge, math.huge
+    for _, r in ipairs(rows1) do
+      local tt = r[tcol]
+      if tt < t_start - 1e-9 then j.before = r[rc] end
+      if tt >= t_start - 0.02 - 1e-9 and tt <= t_release + 0.05 + 1e-9 then
+        j.scale = math.max(j.scale, math.abs(r[rc]))
+        if prev then j.step = math.max(j.step, math.abs(r[rc] - prev)) end
+        prev = r[rc]
+        if tt >= a_from - 1e-9 then
+          if math.abs(r[rc]) > math.abs(j.r_star) then j.r_star = r[rc] end
+          ref_hi, ref_lo = math.max(ref_hi, r[rc]), math.min(ref_lo, r[rc])
+          out_hi, out_lo = math.max(out_hi, r[oc]), math.min(out_lo, r[oc])
+          if math.abs(r[oc]) > math.abs(j.out_star or 0) then j.out_star = r[oc] end
+        end
+      end
+    end
+    j.ref_ratio = math.abs(j.r_star) / math.max(math.abs(j.before), 1)
+    j.step_share = j.step / j.scale
+    j.excess = math.max(out_hi - ref_hi, ref_lo - out_lo, 0)
+    j.overshoot = j.excess / math.max(math.abs(j.r_star), 1)
+    j.overshoot_share = j.excess / j.scale
+    takeoff[a] = j
   end
 end
 
@@ -533,7 +737,47 @@ result("end_offset", com_end[3] - z_stand, "m", "CoM height at the end from stan
 result("end_speed", math.sqrt(v_end[1] ^ 2 + v_end[2] ^ 2 + v_end[3] ^ 2), "m/s", "CoM speed at the end")
 result("end_feet_force", w_end, "N", "vertical force on the feet at the end")
 result("sot_faults", m.sot_faults, "", "whole-body stage faults")
+do
+  local worst = {overshoot = 1, ref_ratio = 1, step_share = 1, overshoot_share = 1}
+  for a = 1, 12 do
+    for k in pairs(worst) do if takeoff[a][k] > takeoff[worst[k]][k] then worst[k] = a end end
+  end
+  result("takeoff_ref_ratio", takeoff[worst.ref_ratio].ref_ratio, "",
+         "take-off: the reference's peak after the release over its value before, worst leg joint")
+  result("takeoff_ref_ratio_joint", worst.ref_ratio, "", "that joint (1-based, hrp2.joints)")
+  result("takeoff_ref_step_share", takeoff[worst.step_share].step_share, "",
+         "take-off: the reference's largest 1 ms change over the joint's torque scale, worst leg joint")
+  result("takeoff_overshoot", takeoff[worst.overshoot].overshoot, "",
+         "take-off: the output beyond the reference's range after the release over its peak, worst leg joint (0: none)")
+  result("takeoff_overshoot_joint", worst.overshoot, "", "that joint (1-based, hrp2.joints)")
+  result("takeoff_overshoot_share", takeoff[worst.overshoot_share].overshoot_share, "",
+         "take-off: the same beyond-the-reference excess over the joint's torque scale, worst leg joint")
+  for _, name in ipairs{"r_hip_pitch", "r_knee", "r_ankle_pitch"} do
+    local t = takeoff[index_of(name)]
+    result("takeoff_ref_ratio_" .. name, t.ref_ratio, "", "take-off: the reference's peak after the release over before")
+    result("takeoff_ref_step_" .. name, t.step, "N m", "take-off: the reference's largest 1 ms change")
+    result("takeoff_overshoot_" .. name, t.overshoot, "", "take-off: the output beyond the reference, over its peak")
+    result("takeoff_overshoot_Nm_" .. name, t.excess, "N m", "take-off: the output beyond the reference's range")
+  end
+end
+result("cone_friction_corner", cone.friction, "", "simulator: largest |f_t| / f_n of a loaded corner (floor mu 0.8)")
+result("cone_friction_sole", cone.sole_friction, "", "simulator: largest |f_t| / f_z of a loaded sole")
+result("cone_cop_margin", cone.cop_margin, "m", "simulator: least distance of a loaded sole's CoP to its edges")
+result("cone_corner_lifted", cone.lifted * dt(), "s", "simulator: time a loaded sole had a corner off (summed over soles)")
+result("cone_edge_friction", cone.edge_friction, "",
+       "simulator: largest corner |f_t| / f_n in the touchdown's first 5 ms and the lift-off")
+result("cone_liftoff", cone.liftoff, "s", "simulator: the lift-off, from the first corner off to the flight")
+-- the verdict: no loaded corner at the floor's friction (slipping), no loaded sole tipping
+local cone_held = cone.rows > 0 and cone.friction < 0.8 - 1e-3 and cone.cop_margin > 0 and cone.lifted == 0
+result("cone_held", cone_held, "", "simulator: the loaded soles' forces inside the floor's cone, CoP inside, none tipping")
 for i, p in ipairs(phase_at) do result(string.format("phase_%d_%s", i, p[1]), p[2], "s", "phase start") end
+result("takeoff_start", (entered.unload or entered.flight) * dt(), "s", "the take-off's start: the unload (ramp) or the release")
+result("thrust_acceleration", thrust_a, "m/s^2", "the thrust's constant CoM acceleration (before the unload)")
+if opt.takeoff == "ramp" then
+  result("unload_duration", opt.unload, "s", "the unload: the CoM's acceleration from the thrust's to -g")
+  if unload_f0 then result("unload_bound_start", unload_f0, "N", "each sole's f_z bound at the unload's start (to 0)") end
+  result("takeoff_blend", opt.blend, "s", "the whole-body torque's blend into the flight's tasks")
+end
 
 print(string.format("jump (%s actuators%s): target %.3f m (take-off %.2f m/s over a %.3f m stroke in %.3f s)",
                     opt.actuators, compliance and ", landing compliance" or "", opt.height, v_to, opt.stroke, T_thrust))
@@ -566,6 +810,7 @@ end
 local standing = not robot.diverged(now()) and math.abs(com_end[3] - z_stand) < 0.02 and
                  math.abs(w_end - mass * g0) < 0.05 * mass * g0
 print(string.format("  ends standing: %s", standing and "yes" or "no"))
+print(string.format("  ground forces inside their cones (the simulator's, loaded soles): %s", cone_held and "yes" or "no"))
 result("ends_standing", standing, "", "standing at the end")
 local faults = 0
 if with_vsa then
@@ -620,6 +865,22 @@ if compliance then
   end
 end
 print(string.format("  whole-body stage faults: %d", m.sot_faults))
+do
+  local parts = {}
+  for _, name in ipairs{"r_hip_pitch", "r_knee", "r_ankle_pitch"} do
+    local t = takeoff[index_of(name)]
+    parts[#parts + 1] = string.format("%s %.1f -> %.1f N m (%.0f %%; largest 1 ms change %.1f N m, %.0f %% of %.1f), " ..
+                                      "output peak %.1f, %.1f N m beyond (%.0f %%, %.0f %% of %.1f)", name, t.before,
+                                      t.r_star, 100 * t.ref_ratio, t.step, 100 * t.step_share, t.scale, t.out_star or 0,
+                                      t.excess, 100 * t.overshoot, 100 * t.overshoot_share, t.scale)
+  end
+  print(string.format("  take-off (%s): reference before -> peak after the release %s", opt.takeoff, table.concat(parts, "; ")))
+  print(string.format("  ground forces (simulator, loaded soles from the crouch on; the impact's first 5 ms and the " ..
+                      "lift-off's %.1f ms apart): corner |f_t|/f_n <= %.3f (floor mu 0.8), sole <= %.3f; CoP >= " ..
+                      "%.1f mm inside the sole; a corner off a loaded sole %.1f ms; apart, corners up to %.3f",
+                      1e3 * cone.liftoff, cone.friction, cone.sole_friction, 1e3 * cone.cop_margin,
+                      1e3 * cone.lifted * dt(), cone.edge_friction))
+end
 local phases = {}
 for _, p in ipairs(phase_at) do phases[#phases + 1] = string.format("%s %.3f", p[1], p[2]) end
 print("  phases (s): " .. table.concat(phases, ", "))

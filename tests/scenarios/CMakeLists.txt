@@ -65,6 +65,19 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET 
   endif()
 endif()
 
+# The jump's take-off (jump.lua's default: the unload, the soles' force bound ramped to 0,
+# the blended release) against the old switch, on ideal torque sources: the torque
+# reference's largest 1 ms change, the ramp against its closed form, the ground forces in
+# their cones (tests/scenarios/test_jump_takeoff.lua; two jumps, ~30 s).
+if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_vsa
+   AND TARGET sotvsa_plugin_simulation AND TARGET sotvsa_plugin_compliance AND TARGET sotvsa_plugin_dynamics)
+  add_test(NAME scenarios.JumpTakesOffWithoutATorqueStep
+    COMMAND $<TARGET_FILE:sotvsa> tests/scenarios/test_jump_takeoff.lua $<TARGET_FILE:sotvsa>
+            ${PROJECT_BINARY_DIR}/test-out-takeoff
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(scenarios.JumpTakesOffWithoutATorqueStep PROPERTIES LABELS scenarios TIMEOUT 600)
+endif()
+
 # The balance controller with its rate groups (hrp2.rate_groups, docs/realtime.md): the
 # same 1 kHz trace inline, threaded and paced (1 s simulated; the paced comparison only
 # when that run had no overrun).

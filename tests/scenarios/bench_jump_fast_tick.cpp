@@ -16,6 +16,8 @@
 //   build/bench/bench_jump_fast_tick --benchmark_repetitions=5
 //     --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true
 //
+// Second argument `takeoff`: 0 the script's default take-off, 1 the old switch (takeoff=switch
+// constrained=0), recorded and replayed alike (issue 16 item 6's before and after).
 // Counters (per repetition; the aggregates give their median): worst_us, p99_us,
 // p999_us, median_us (the tick's wall time), cpu_worst_us, cpu_p99_us, cpu_p999_us,
 // cpu_median_us (the ticking thread's CPU time: on a loaded machine, the compute without
@@ -127,27 +129,36 @@ std::map<std::string, double> read_figures(const std::string& path) {
   return figures;
 }
 
-const Recording& recording(int cap) {
+// takeoff: 0 the script's default take-off (the unload and the blended release on the
+// constrained stage), 1 the old switch (takeoff=switch constrained=0: the soles released
+// in one tick on the equality-only stage), for the before/after of issue 16 item 6.
+int key_of(int cap, int takeoff) { return 2 * cap + takeoff; }
+const char* const kTakeoffArgs[2] = {"", "takeoff=switch constrained=0"};
+
+const Recording& recording(int cap, int takeoff) {
   static std::map<int, Recording> recordings;
-  if (auto it = recordings.find(cap); it != recordings.end()) return it->second;
+  const int key = key_of(cap, takeoff);
+  if (auto it = recordings.find(key); it != recordings.end()) return it->second;
   std::filesystem::current_path(SOTVSA_SOURCE_DIR);
   Recording rec;
   sotvsa::Graph graph;
   sotvsa::LuaShell shell(graph);
   RecordHooks hooks{&graph, &rec};
   graph.set_tick_hooks({&RecordHooks::before, &RecordHooks::after, &hooks});
-  const std::string out = (std::filesystem::temp_directory_path() / ("bench_jump_fast_tick_" + std::to_string(cap))).string();
+  const std::string out = (std::filesystem::temp_directory_path() /
+                           ("bench_jump_fast_tick_" + std::to_string(cap) + "_" + std::to_string(takeoff))).string();
   // BENCH_JUMP_ARGS: more jump.lua options, space-separated (e.g. "hold=first_order"),
   // to measure what a variant of the jump costs per tick.
   std::vector<std::string> args{out, "actuators=vsa"};
-  if (const char* more = std::getenv("BENCH_JUMP_ARGS")) {
+  for (const char* more : {kTakeoffArgs[takeoff], static_cast<const char*>(std::getenv("BENCH_JUMP_ARGS"))}) {
+    if (!more) continue;
     std::istringstream words(more);
     for (std::string w; words >> w;) args.push_back(w);
   }
   rec.ok = shell.run_chunk(cap_wrapper(cap)) && shell.run_file("scripts/wholebody/jump.lua", args);
   graph.set_tick_hooks({});
   rec.figures = read_figures(out + "/jump.metrics.csv");
-  return recordings[cap] = std::move(rec);
+  return recordings[key] = std::move(rec);
 }
 
 // BENCH_HELPERS=N: the replay shares the bank's lane groups with N helper threads, paced
@@ -230,9 +241,10 @@ void BM_JumpJointStageTick(benchmark::State& state) {
     return true;
   }();
   (void)registered;
-  const int cap = static_cast<int>(state.range(0));
+  const int cap = static_cast<int>(state.range(0)), takeoff = static_cast<int>(state.range(1));
+  const int key = key_of(cap, takeoff);
   g_replay_lead = std::getenv("BENCH_HELPERS") ? 10 : 0;
-  const Recording& rec = recording(cap);
+  const Recording& rec = recording(cap, takeoff);
   if (!rec.ok) {
     state.SkipWithError(("the jump with max_passes = " + std::to_string(cap) + " failed (its error is above)").c_str());
     for (auto _ : state) {
@@ -301,7 +313,7 @@ hrp2.joint_stage(robot, replay.out, 6.0, {max_passes = )" + std::to_string(cap) 
       // Every repetition does the same work tick by tick (the replay is the same run),
       // so what one tick took at least over the repetitions is its compute, without the
       // preemptions, interrupts and hypervisor steals of a loaded machine.
-      std::vector<double>& floor = g_floor[cap];
+      std::vector<double>& floor = g_floor[key];
       if (floor.empty()) floor.assign(hooks.tick_us.size(), 1e300);
       for (std::size_t i = 0; i < floor.size() && i < hooks.tick_us.size(); ++i)
         floor[i] = std::min(floor[i], hooks.tick_us[i]);
@@ -310,9 +322,9 @@ hrp2.joint_stage(robot, replay.out, 6.0, {max_passes = )" + std::to_string(cap) 
       floor_worst_at = static_cast<double>(first + (floor_at - floor.begin())) * 1e-4;
       floor_p99 = percentile(floor, 0.99);
       floor_p999 = percentile(floor, 0.999);
-      ++g_repetitions[cap];
+      ++g_repetitions[key];
       if (const char* dump = std::getenv("BENCH_DUMP")) {  // per-tick times, for a look at where
-        std::ofstream f(std::string(dump) + "_" + std::to_string(cap) + ".csv");
+        std::ofstream f(std::string(dump) + "_" + std::to_string(cap) + "_" + std::to_string(takeoff) + ".csv");
         f << "time,wall_us,cpu_us,bank_us,floor_us\n";
         for (std::size_t i = 0; i < hooks.tick_us.size(); ++i)
           f << static_cast<double>(first + static_cast<sotvsa::Tick>(i)) * 1e-4 << ',' << hooks.tick_us[i] << ','
@@ -332,7 +344,7 @@ hrp2.joint_stage(robot, replay.out, 6.0, {max_passes = )" + std::to_string(cap) 
   state.counters["floor_p99_us"] = floor_p99;
   state.counters["floor_p999_us"] = floor_p999;
   state.counters["floor_worst_at_s"] = floor_worst_at;
-  state.counters["floor_of"] = g_repetitions[cap];
+  state.counters["floor_of"] = g_repetitions[key];
   state.counters["cpu_worst_us"] = cpu_worst;
   state.counters["cpu_p99_us"] = cpu_p99;
   state.counters["cpu_p999_us"] = cpu_p999;
@@ -347,9 +359,15 @@ hrp2.joint_stage(robot, replay.out, 6.0, {max_passes = )" + std::to_string(cap) 
   state.counters["max_group_passes"] = rec.max_group_passes;
   state.counters["max_group_rollouts"] = rec.max_group_rollouts;
   state.counters["load1"] = load[0];
-  state.SetLabel("max_passes " + std::to_string(cap) + (mismatches ? ": REPLAY DIFFERS" : ""));
+  state.counters["takeoff_ref_step"] = rec.figures.count("takeoff_ref_step_share") ? rec.figures.at("takeoff_ref_step_share") : -1;
+  state.SetLabel("max_passes " + std::to_string(cap) + (takeoff ? ", the old switch" : "") +
+                 (mismatches ? ": REPLAY DIFFERS" : ""));
 }
-BENCHMARK(BM_JumpJointStageTick)->ArgName("max_passes")->Arg(0)->Arg(2)->Arg(3)->Arg(4)->Arg(6)
+// takeoff 1 (the old switch) beside 0 (the default) for the cap of the goldens (0) and the
+// live one (2): with --benchmark_enable_random_interleaving=true, before and after
+// interleaved in one run.
+BENCHMARK(BM_JumpJointStageTick)->ArgNames({"max_passes", "takeoff"})
+    ->Args({0, 0})->Args({0, 1})->Args({2, 0})->Args({2, 1})->Args({3, 0})->Args({4, 0})->Args({6, 0})
     ->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -480,3 +480,86 @@ TEST(ConstrainedHrp2, ABoundOpenedFarAwayLeavesTheLevelsAboveExact) {
 }
 }  // namespace
 }  // namespace sotvsa::sot::test
+namespace sotvsa::sot::test {
+namespace {
+// The take-off's unload (scripts/wholebody/jump.lua takeoff=ramp, docs/hqp.md sec. 6.11):
+// each sole's normal force bounded by a line from above its share of a 6.5 m/s^2 thrust
+// down to 0. At every step of the ramp: the bound holds on f_z computed directly from the
+// wrench (R' f), the physics of expect_physical hold (dynamics, still soles, corner forces,
+// CoP, the torque through the KKT forward dynamics), every level meets its KKT conditions,
+// and Newton on the whole robot (m (c''_z + g) = the soles' vertical force, c'' from the
+// CoM's Jacobian, not the solver's levels) gives the CoM's acceleration the bound leaves;
+// once the bound binds the CoM task gives way (its residual grows as the bound falls); at
+// 0 the soles carry nothing, as released soles do.
+TEST(ConstrainedHrp2, ANormalForceBoundRampedToZeroUnloadsTheSoles) {
+  const Eigen::Vector3d thrust(0.0, 0.0, 6.5);
+  Hrp2Constrained s(thrust);
+  ASSERT_TRUE(s.solve());
+  const double mass = s.robot.M(0, 0), g = 9.81;
+  const double share = 0.5 * mass * (thrust.z() + g);
+  const double f0 = 1.2 * share;
+  const int steps = 12;
+  double last_residual = -1.0;
+  int binding = 0;
+  for (int i = 0; i <= steps; ++i) {
+    const double f_max = f0 * (1.0 - static_cast<double>(i) / steps);
+    for (int k = 0; k < 2; ++k) s.id.sole(k).geometry.max_normal_force = f_max;
+    ASSERT_TRUE(s.solve()) << "step " << i;
+    const std::string what = "f_max " + std::to_string(f_max);
+    ASSERT_EQ(s.id.status(), HqpStatus::optimal) << what;
+    double fz_total = 0.0;
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector3d f = s.id.sole(k).R.transpose() * s.id.wrench().segment<3>(6 * k);
+      EXPECT_LE(f.z(), f_max + 1e-9 * s.scale()) << what << " sole " << k;
+      fz_total += s.id.wrench()(6 * k + 2);  // world z
+      if (s.id.cone_active(k, 0)) ++binding;  // row 0: f_z at a bound (f_min = 0 is not reached here)
+    }
+    // the two bounds together below what the thrust needs: the CoM cannot have it
+    const bool short_of_thrust = 2.0 * f_max < 0.98 * mass * (thrust.z() + g);
+    expect_physical(s, what.c_str());
+    expect_kkt_every_level(s.id, what.c_str());
+    const Eigen::Vector3d com_dd = s.tasks.task(0).J * s.id.qdd() + s.tasks.task(0).drift;
+    EXPECT_NEAR(mass * (com_dd.z() + g), fz_total, 1e-8 * s.scale()) << what << ": Newton";
+    if (short_of_thrust) {
+      EXPECT_GT(s.id.residual_norm(0), last_residual) << what << ": the CoM gives way as the bound falls";
+      EXPECT_LT(com_dd.z(), thrust.z() - 1e-3) << what << ": the CoM gets only what the bound leaves";
+    }
+    last_residual = s.id.residual_norm(0);
+  }
+  EXPECT_GT(binding, steps);  // sole-steps at the bound (of 2 (steps + 1))
+  EXPECT_LT(s.id.wrench().norm(), 1e-9 * s.scale()) << "at f_max = 0 the soles carry nothing";
+  // the same soles released: no force either, and at f_max = 0 the solver gives it already
+  const VectorXd tau_bound0 = s.id.tau();
+  for (int k = 0; k < 2; ++k) s.id.sole(k).active = false;
+  ASSERT_TRUE(s.solve());
+  EXPECT_LT(s.id.wrench().norm(), 1e-12);
+  std::printf("unload: a sole at the bound on %d of %d sole-steps; at 0 the CoM task's residual %.2f m/s^2 "
+              "(c''_z = -g); torque at the bound 0 vs released: %.2f N m apart (the released soles' rows "
+              "then leave the legs to the tasks)\n", binding, 2 * (steps + 1), last_residual,
+              (tau_bound0 - s.id.tau()).norm());
+}
+
+// A bound below min_normal_force wins (f_min is taken as min(f_min, f_max): no crossed
+// bounds), and a cold start under a bound of 0 solves.
+TEST(ConstrainedHrp2, ANormalForceBoundBelowTheMinimumWins) {
+  Hrp2Constrained s;
+  for (int k = 0; k < 2; ++k) {
+    s.id.sole(k).geometry.min_normal_force = 100.0;
+    s.id.sole(k).geometry.max_normal_force = 50.0;
+  }
+  ASSERT_TRUE(s.solve());
+  EXPECT_EQ(s.id.status(), HqpStatus::optimal);
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Vector3d f = s.id.sole(k).R.transpose() * s.id.wrench().segment<3>(6 * k);
+    EXPECT_LE(f.z(), 50.0 + 1e-9 * s.scale());
+  }
+  expect_physical(s, "f_max < f_min");
+  for (int k = 0; k < 2; ++k) s.id.sole(k).geometry.max_normal_force = 0.0;
+  s.id.workspace().reset();
+  ASSERT_TRUE(s.solve());
+  EXPECT_EQ(s.id.status(), HqpStatus::optimal);
+  EXPECT_LT(s.id.wrench().norm(), 1e-9 * s.scale());
+  expect_physical(s, "f_max = 0, cold");
+}
+}  // namespace
+}  // namespace sotvsa::sot::test

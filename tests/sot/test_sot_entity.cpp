@@ -154,6 +154,74 @@ TEST(SotTorqueSolverEntity, ConstrainedARunningGraphAllocatesNothing) {
   EXPECT_GT(gr.read<std::int64_t>("sot.active_constraints", gr.g.now() - 1), 0);
 }
 
+// The take-off's two pieces (docs/hqp.md sec. 6.11). <sole>_max_normal_force bounds the
+// sole's f_z in the solve (checked on the entity's f: R' f, R from the sole's placement);
+// below 0 it is 0 (the sole carries nothing); NaN is an invalid input (fault, named).
+TEST(SotTorqueSolverEntity, ConstrainedASolesNormalForceBoundHolds) {
+  Graph gr(true);
+  const Eigen::VectorXd f_free = gr.read<Eigen::VectorXd>("sot.f", 1);
+  const Eigen::Matrix3d R = gr.robot.data.oMf[static_cast<std::size_t>(gr.robot.r_sole)].R;
+  const double fz_free = (R.transpose() * f_free.head<3>()).z();
+  ASSERT_GT(fz_free, 100.0);
+  for (const double bound : {0.5 * fz_free, -10.0}) {
+    gr.g.set_constant(gr.g.signal("sot.r_sole_max_normal_force"), Value(Eigen::VectorXd(Eigen::VectorXd::Constant(1, bound))));
+    const Eigen::VectorXd f = gr.read<Eigen::VectorXd>("sot.f", 2);
+    EXPECT_FALSE(gr.read<bool>("sot.fault", 2));
+    EXPECT_EQ(gr.read<std::int64_t>("sot.status", 2), 0);
+    const double fz = (R.transpose() * f.head<3>()).z();
+    EXPECT_LE(fz, std::max(bound, 0.0) + 1e-6) << "bound " << bound;
+    if (bound < 0) EXPECT_LT(f.head<6>().norm(), 1e-6) << "a bound below 0 is 0: the sole carries nothing";
+    else EXPECT_NEAR(fz, bound, 1e-6) << "the bound binds";
+  }
+  gr.g.set_constant(gr.g.signal("sot.r_sole_max_normal_force"),
+                    Value(Eigen::VectorXd(Eigen::VectorXd::Constant(1, std::numeric_limits<double>::quiet_NaN()))));
+  EXPECT_TRUE(gr.read<bool>("sot.fault", 3));
+  const std::string d = std::get<std::string>(*gr.sot->call("diagnosis", {}));
+  EXPECT_NE(d.find("sot.r_sole_max_normal_force has a NaN value"), std::string::npos) << d;
+}
+
+// blend(T): from the call on, tau goes from its value then (tau_0) to the solve's (tau_1,
+// here the released soles' solve without the CoM task, constant for a constant state) as the closed form
+// tau_0 + s (tau_1 - tau_0), s = 3 u^2 - 2 u^3, u = (t - t_b) dt / T from the first solve
+// after the call (t_b); qdd stays the solve's; after T, tau is the solve's. In both modes,
+// and a running graph in a blend allocates nothing.
+TEST(SotTorqueSolverEntity, ABlendGoesFromTheTorqueBeforeToTheSolvesAsASmoothstep) {
+  for (const bool constrained : {false, true}) {
+    Graph gr(constrained);
+    const Eigen::VectorXd tau0 = gr.read<Eigen::VectorXd>("sot.tau", 1);
+    const double T = 0.002, dt = gr.g.dt();  // 20 ticks
+    gr.sot->call("blend", {Value(T)});
+    gr.sot->set_parameter("r_sole_active", Value(false));
+    gr.sot->set_parameter("l_sole_active", Value(false));
+    gr.sot->set_parameter("com_active", Value(false));  // as in a flight: no torque moves the CoM
+    const sotvsa::Tick t_b = 2;
+    std::vector<Eigen::VectorXd> blended;
+    for (sotvsa::Tick t = t_b; t <= t_b + 30; ++t) blended.push_back(gr.read<Eigen::VectorXd>("sot.tau", t));
+    const Eigen::VectorXd tau1 = blended.back();
+    EXPECT_GT((tau1 - tau0).norm(), 10.0) << "the release changes the torque (else the test shows nothing)";
+    double largest_step = 0.0;
+    for (std::size_t k = 0; k < blended.size(); ++k) {
+      const double u = std::min(1.0, static_cast<double>(k) * dt / T);
+      const double s = u * u * (3.0 - 2.0 * u);
+      const Eigen::VectorXd expected = tau0 + s * (tau1 - tau0);
+      EXPECT_LT((blended[k] - expected).norm(), 1e-9 * (1.0 + tau1.norm())) << "tick " << k << " of the blend";
+      if (k > 0) largest_step = std::max(largest_step, (blended[k] - blended[k - 1]).norm());
+    }
+    // the smoothstep's steepest tick: 1.5 dt / T of the whole change
+    EXPECT_LT(largest_step, 1.5 * dt / T * (tau1 - tau0).norm() * (1.0 + 1e-9));
+    EXPECT_EQ(gr.read<bool>("sot.fault", t_b + 30), false);
+    std::printf("%s: blend over %d ticks, largest tick change %.2f N m of a %.2f N m switch\n",
+                constrained ? "constrained" : "equality", static_cast<int>(T / dt + 0.5), largest_step,
+                (tau1 - tau0).norm());
+    EXPECT_THROW(gr.sot->call("blend", {Value(-1.0)}), std::exception);
+    // running, inside a blend: no allocation
+    gr.g.add_sink(gr.g.signal("sot.tau"));
+    gr.g.run(5);
+    gr.sot->call("blend", {Value(0.01)});
+    EXPECT_EQ(sotvsa::test::allocations_during([&] { for (int i = 0; i < 50; ++i) gr.g.step(); }), 0);
+  }
+}
+
 std::string error_of(const std::function<void()>& f) {
   try {
     f();

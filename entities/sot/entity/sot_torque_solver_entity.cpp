@@ -23,7 +23,8 @@
 // and then nothing of it exists): the stage is ConstrainedInverseDynamics on the
 // hierarchical QP (docs/hqp.md sec. 6): every contact is a 6-D sole with a wrench cone
 // (parameters friction, sole_length, sole_width, sole_center_x, sole_center_y,
-// min_normal_force; input <contact>_placement for its orientation, default identity),
+// min_normal_force; input <contact>_placement for its orientation, default identity, and
+// <contact>_max_normal_force, f_z's upper bound, default +inf: ramped to 0 before a release),
 // `torque_limit` (na values, |tau_j| <= limit_j), add_inequality(name, rows) for a task
 // given as bounds (inputs <name>_J, _drift, _lower, _upper), outputs `status` (0 optimal,
 // 1 infeasible: the least-violating torque, 2 iteration cap) and `active_constraints`;
@@ -112,6 +113,19 @@ public:
                                       "set " + this->name() + ".constrained = true before adding contacts and tasks");
                         add_task(task, rows, true);
                       });
+    add_typed_command("blend", "the torque output goes from its current value to the solves' over the next seconds "
+                               "(a smoothstep; qdd and f stay the solves'): a switch of contacts or tasks made with it "
+                               "has no torque step (0: end a blend)",
+                      {{"seconds", "the blend's duration [s], >= 0"}},
+                      [this](double seconds) {
+                        if (!(seconds >= 0 && std::isfinite(seconds)))
+                          throw Error("blend needs a finite duration >= 0 s", this->name() + ":blend");
+                        blend_seconds_ = seconds;
+                        blend_from_ = last_tau_;  // same size: no allocation
+                        blend_start_ = -1;        // the next solve's tick
+                        tau_.set_time_dependent(true);  // the blend moves with time (left on: cheap)
+                        touch_parameters();
+                      });
     add_typed_command("diagnosis", "why the last solve failed (\"ok\" if it did not)", [this] { return diagnosis(); });
     add_typed_command("tasks", "the task names in priority order", [this] {
       std::string all;
@@ -129,6 +143,7 @@ private:
     Input<VectorXd>* drift;
     bool active = true;
     Input<MatrixXd>* placement = nullptr;  // constrained mode: the sole's pose (its rotation)
+    Input<VectorXd>* max_force = nullptr;   // constrained mode: the bound f_z <= this (1 value)
   };
   struct Task {
     std::string name;
@@ -175,6 +190,12 @@ private:
                                                            "cone; default identity: a sole flat on level ground)");
       c.placement->set_shape({4, 4});
       c.placement->set_default(MatrixXd(MatrixXd::Identity(4, 4)));
+      c.max_force = &add_input<VectorXd>(n + "_max_normal_force",
+                                         "upper bound on sole " + n + "'s normal force f_z [N] (1 value; below 0: 0; "
+                                         "default +inf: none). Ramped to 0 before " + n + "_active = false, the "
+                                         "release changes no force (a take-off without a torque step)");
+      c.max_force->set_shape({1, 1});
+      c.max_force->set_default(VectorXd(VectorXd::Constant(1, std::numeric_limits<double>::infinity())));
     }
     contacts_.push_back(c);
     add_parameter(n + "_active", contacts_.back().active,
@@ -251,6 +272,9 @@ private:
     M_.set_shape({nv_, nv_});
     b_.set_shape({nv_, 1});
     tau_.set_shape({na(), 1});
+    last_tau_.setZero(na());
+    blend_from_.setZero(na());
+    blend_seconds_ = 0.0;
     qdd_.set_shape({nv_, 1});
     f_.set_shape({contact_rows_, 1});
     touch_parameters();
@@ -345,6 +369,7 @@ private:
         check(*c.J);
         check(*c.drift);
         if (c.placement) check(*c.placement);
+        if (c.max_force && !bad_input_ && std::isnan((*c.max_force)(t)(0))) bad_input_ = c.max_force;
       }
     for (const auto& task : tasks_)
       if (task.active) {
@@ -456,6 +481,10 @@ private:
       sole.drift = checked(*c.drift, t, 6, 1);
       sole.R = checked(*c.placement, t, 4, 4).topLeftCorner<3, 3>();
       sole.geometry = geometry_;
+      // below 0: 0 (a ramp past its end holds the sole at 0); NaN stays NaN, an invalid input
+      // (fault, the last good outputs held)
+      const double f_max = checked(*c.max_force, t, 1, 1)(0);
+      sole.geometry.max_normal_force = f_max < 0 ? 0.0 : f_max;
       sole.active = c.active;
     }
     for (std::size_t i = 0; i < tasks_.size(); ++i) {
@@ -483,12 +512,19 @@ private:
     else bad_input_ = nullptr;
   }
 
+  bool is_force_bound(const InputBase* in) const {
+    for (const auto& c : contacts_)
+      if (in == c.max_force) return true;
+    return false;
+  }
+
   std::string constrained_diagnosis() const {
     if (!cmath_) return "ok";
     const ConstrainedInverseDynamics& c = *cmath_;
     std::string out;
     if (fault_value_) {
-      out = bad_input_ ? "the last solve failed: " + bad_input_->path() + " has a non-finite value"
+      out = bad_input_ ? "the last solve failed: " + bad_input_->path() + " has a " +
+                             (is_force_bound(bad_input_) ? "NaN" : "non-finite") + " value"
                        : std::string("the last solve failed: ") + to_string(c.status()) +
                              " (crossed bounds lower > upper in a task, or a non-finite result); check the bounds";
       return out + "; outputs hold the last good solve";
@@ -542,6 +578,11 @@ private:
   VectorXd as_;
   bool fault_value_ = false;
   const InputBase* bad_input_ = nullptr;  // after a failed solve: the first non-finite input
+  // blend(): the torque output from blend_from_ (the output when it was called) to the
+  // solves' over blend_seconds_ from the first solve after it (blend_start_)
+  VectorXd last_tau_, blend_from_;
+  double blend_seconds_ = 0.0;
+  Tick blend_start_ = -1;
 
   Input<MatrixXd>& M_ = add_input<MatrixXd>("M", "joint-space inertia matrix (nv x nv, RobotDynamics.M)");
   Input<VectorXd>& b_ = add_input<VectorXd>("b", "nonlinear effects C(q, v) v + g(q) (nv, RobotDynamics.b)");
@@ -551,10 +592,22 @@ private:
                                                             solve(t);
                                                             ++n;
                                                           });
-  Output<VectorXd>& tau_ = add_output<VectorXd>("tau", "joint torques (na)", [this](VectorXd& out, Tick t) {
+  Output<VectorXd>& tau_ = add_output<VectorXd>("tau", "joint torques (na; during a blend(), the blend)",
+                                                [this](VectorXd& out, Tick t) {
     solve_(t);
     if (cmath_) out = cmath_->tau();
     else out = math_->tau();
+    if (blend_seconds_ > 0) {  // from blend_from_ to the solve's, s = 3 u^2 - 2 u^3
+      if (blend_start_ < 0) blend_start_ = t;
+      const double u = static_cast<double>(t - blend_start_) * graph().dt() / blend_seconds_;
+      if (u >= 1.0) {
+        blend_seconds_ = 0.0;
+      } else {
+        const double s = u * u * (3.0 - 2.0 * u);
+        out = blend_from_ + s * (out - blend_from_);  // sized alike: no allocation
+      }
+    }
+    last_tau_ = out;
   });
   Output<VectorXd>& qdd_ = add_output<VectorXd>("qdd", "predicted acceleration (nv)", [this](VectorXd& out, Tick t) {
     solve_(t);

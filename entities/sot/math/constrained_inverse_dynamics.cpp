@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -165,8 +166,9 @@ void ConstrainedInverseDynamics::fill(const Eigen::Ref<const Eigen::MatrixXd>& A
         sole_wrench_map(sole.geometry, sole.R, T_);
         L.A.block<kWrenchConeRows, 6>(r, nv_ + 6 * s).noalias() = U_ * T_;
         L.lower.segment<kWrenchConeRows>(r).setZero();
-        L.lower(r) = sole.geometry.min_normal_force;
         L.upper.segment<kWrenchConeRows>(r).setConstant(kInf);
+        L.upper(r) = sole.geometry.max_normal_force;
+        L.lower(r) = std::min(sole.geometry.min_normal_force, sole.geometry.max_normal_force);
       } else {
         L.A.block<kWrenchConeRows, 6>(r, nv_ + 6 * s).setZero();
         L.lower.segment<kWrenchConeRows>(r).setConstant(-kInf);
@@ -217,7 +219,11 @@ void ConstrainedInverseDynamics::set_cold_start(const Eigen::Ref<const Eigen::Ma
   for (int k = 0; k < soles(); ++k) {
     const ConstrainedSole& s = soles_[static_cast<std::size_t>(k)];
     if (!s.active) continue;
-    const Eigen::Vector3d f(0.0, 0.0, std::max(weight / active, s.geometry.min_normal_force));
+    // inside [f_min, f_max]: at the middle of a bound below the share (0 when f_max = 0)
+    double fz = std::max(weight / active, s.geometry.min_normal_force);
+    if (fz > s.geometry.max_normal_force) fz = 0.5 * (std::min(s.geometry.min_normal_force, s.geometry.max_normal_force) +
+                                                      s.geometry.max_normal_force);
+    const Eigen::Vector3d f(0.0, 0.0, fz);
     const Eigen::Vector3d c(s.geometry.center_x, s.geometry.center_y, 0.0);
     x0.segment<3>(nv_ + 6 * k).noalias() = s.R * f;
     x0.segment<3>(nv_ + 6 * k + 3).noalias() = s.R * c.cross(f);

@@ -31,6 +31,7 @@
 
 #include <Eigen/Core>
 
+#include <limits>
 #include <vector>
 
 namespace sotvsa::sot {
@@ -43,13 +44,18 @@ struct SoleGeometry {
   double center_y = 0.0;
   double friction = 0.3;     // mu of the pyramid |f_x|, |f_y| <= mu f_z at every corner
   double min_normal_force = 0.0;  // f_z >= this [N]
+  // f_z <= this [N] (+inf: no bound). Ramped to 0 before a release, the sole then carries
+  // nothing (every row of the cone holds only w_c = 0) and letting it go changes no force
+  // (the take-off of scripts/wholebody/jump.lua, docs/hqp.md sec. 6.11). Below
+  // min_normal_force it wins: f_min is taken as min(f_min, f_max).
+  double max_normal_force = std::numeric_limits<double>::infinity();
 };
 
 // The linearised contact wrench cone of a rectangular sole (Caron, Pham, Nakamura, ICRA
 // 2015, "Stability of surface contacts for humanoid robots"): the wrenches that 4 corner
 // forces, each in its friction pyramid, can make. Rows U, U w_c >= (f_min, 0, ..., 0), on
 // w_c = (f, n) at the rectangle's centre in the sole's axes (X, Y its half length, width):
-//   0      f_z >= f_min                                        unilateral
+//   0      f_min <= f_z (<= f_max)                             unilateral (and the upper bound)
 //   1-4    mu f_z -+ f_x >= 0, mu f_z -+ f_y >= 0              friction
 //   5-8    Y f_z -+ n_x >= 0, X f_z -+ n_y >= 0                centre of pressure
 //   9-16   mu (X + Y) f_z -+ (Y f_x +- mu n_x) -+ (X f_y +- mu n_y) -+ n_z >= 0   yaw
