@@ -20,7 +20,7 @@
 // definite, a non-finite input) keeps the last good outputs and raises `fault`.
 // blend(T) (both modes): from the next solve on, tau goes from its value at the call to the
 // solves' over T seconds (a smoothstep), so that a switch of contacts or tasks made with it
-// has no torque step (the jump's take-off, docs/hqp.md sec. 6.10).
+// has no torque step (the jump's take-off, docs/hqp.md sec. 6.11).
 //
 // Constrained mode (`constrained = true`, set before any contact or task; off by default,
 // and then nothing of it exists): the stage is ConstrainedInverseDynamics on the
