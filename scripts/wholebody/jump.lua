@@ -711,7 +711,43 @@ local function impact(a)
     for i = 1, math.min(200, #ref_v - lag) do e = e + (out_v[i + lag] - ref_v[i]) ^ 2 end
     if e < best_err then best_lag, best_err = lag, e end
   end
-  return peak_ref, peak_out, best_lag * 10 * dt()
+  -- the RMS error over the 50 ms, and the delay between the 50 % crossings of the change
+  -- from the touchdown's value to the reference's peak (linear between 1 ms samples)
+  local n, sum = math.min(50, #ref_v), 0
+  for i = 1, n do sum = sum + (out_v[i] - ref_v[i]) ^ 2 end
+  local function crossing(v)
+    local level = v[1] + 0.5 * (peak_ref - ref_v[1])
+    local up = peak_ref > ref_v[1]
+    for i = 2, n do
+      if (up and v[i] >= level) or (not up and v[i] <= level) then
+        return (i - 2 + (level - v[i - 1]) / (v[i] - v[i - 1])) * 1e-3
+      end
+    end
+    return nil
+  end
+  local c_ref, c_out = crossing(ref_v), crossing(out_v)
+  local delay50 = (c_ref and c_out) and (c_out - c_ref) or -1
+  return peak_ref, peak_out, best_lag * 10 * dt(), math.sqrt(sum / math.max(n, 1)), delay50
+end
+
+-- The springs against K* at the touchdown (the paper's Fig. 7), one leg's six joints: the
+-- relative error there, and the time after it until 90 % of that error is closed (-1: not
+-- within the trace).
+local function stiffness_at_touchdown(a)
+  local K_col, ref_col = col1[string.format("vsa.stiffness[%d]", a - 1)], col1[string.format("compliance.K[%d]", a - 1)]
+  local e0, t90
+  for _, r in ipairs(rows1) do
+    local tt = r[col1["time"]]
+    if t_land and tt >= t_land - 1e-9 then
+      local e = r[K_col] - r[ref_col]
+      if not e0 then e0 = {e, r[ref_col]} elseif math.abs(e) <= 0.1 * math.abs(e0[1]) then
+        t90 = tt - t_land
+        break
+      end
+    end
+  end
+  if not e0 then return 0, -1 end
+  return e0[1] / e0[2], t90 or -1
 end
 
 -- The figures, printed and recorded (scripts/metrics.lua) for the regression runs and
@@ -800,12 +836,15 @@ print(string.format("  landing: CoM down to %.4f m, %.4f m below standing; end C
                     "|v| %.4f m/s, feet carry %.1f N (m g %.1f N)", m.landing_min, z_stand - m.landing_min, com_end[3],
                     com_end[3] - z_stand, math.sqrt(v_end[1] ^ 2 + v_end[2] ^ 2 + v_end[3] ^ 2), w_end, mass * g0))
 for _, name in ipairs{"r_hip_pitch", "r_knee"} do
-  local r_peak, o_peak, delay = impact(index_of(name))
+  local r_peak, o_peak, delay, rms50, delay50 = impact(index_of(name))
   result("impact_ref_" .. name, r_peak, "N m", "largest torque reference in the 50 ms after touchdown")
   result("impact_out_" .. name, o_peak, "N m", "largest torque output in the 50 ms after touchdown")
   result("impact_delay_" .. name, delay, "s", "the output's lag behind the reference at landing")
-  print(string.format("  impact torque %s: reference %.1f N m, output %.1f N m (%.0f %%), delay %.0f ms", name, r_peak,
-                      o_peak, 100 * o_peak / r_peak, 1000 * delay))
+  result("impact_rms_" .. name, rms50, "N m", "RMS torque error over the 50 ms after touchdown")
+  result("impact_delay50_" .. name, delay50, "s", "delay between the 50 % crossings of the impact's rise (-1: none)")
+  print(string.format("  impact torque %s: reference %.1f N m, output %.1f N m (%.0f %%), delay %.0f ms (50 %% " ..
+                      "crossings: %.1f ms), RMS %.2f N m over 50 ms", name, r_peak, o_peak, 100 * o_peak / r_peak,
+                      1000 * delay, 1000 * delay50, rms50))
 end
 local standing = not robot.diverged(now()) and math.abs(com_end[3] - z_stand) < 0.02 and
                  math.abs(w_end - mass * g0) < 0.05 * mass * g0
@@ -862,6 +901,15 @@ if compliance then
                         m.k_touch or -1, K[kn], m.k_land_min or -1))
     result("K_touchdown_r_knee", m.k_touch, "N m/rad", "r_knee spring stiffness at touchdown")
     result("K_landing_min_r_knee", m.k_land_min, "N m/rad", "lowest r_knee spring stiffness in the landing")
+    local leg = {}
+    for j = 1, 6 do
+      local e, t90 = stiffness_at_touchdown(j)
+      result("K_error_touchdown_" .. joints[j], 100 * e, "%", "spring stiffness against K* at touchdown")
+      result("K_time90_" .. joints[j], t90, "s", "time after touchdown to close 90 % of that error (-1: not in the run)")
+      leg[#leg + 1] = string.format("%s %+.0f %% (%s)", joints[j], 100 * e, t90 >= 0 and string.format("%.0f ms", 1e3 * t90)
+                                    or "not closed")
+    end
+    print("  springs against K* at touchdown (90 % closed after): " .. table.concat(leg, ", "))
   end
 end
 print(string.format("  whole-body stage faults: %d", m.sot_faults))

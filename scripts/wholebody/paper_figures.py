@@ -6,7 +6,7 @@ usage: paper_figures.py <jump output dir> [out prefix]
   actuators=vsa compliance (the regression run's out/regress/jump_vsa_compliance too);
   writes <prefix>_fig6.png (hip and knee torque, reference and achieved, +-50 ms around
   the touchdown), <prefix>_fig7.png (the six right-leg stiffnesses against the compliance
-  stage's K*), and prints the comparison with the paper as a Markdown table.
+  stage's K*), and prints jump.lua's figures beside the paper's as a Markdown table.
 Uses Debian's python3-matplotlib and python3-numpy (run with /usr/bin/python3).
 """
 import csv
@@ -38,49 +38,14 @@ def read_metrics(path):
         return {r["metric"]: float(r["value"]) for r in csv.DictReader(f)}
 
 
-def crossing(t, x, level, rising):
-    """First time x crosses level (linear interpolation), or nan."""
-    above = x >= level if rising else x <= level
-    idx = np.flatnonzero(above)
-    if idx.size == 0 or idx[0] == 0:
-        return float("nan")
-    i = idx[0]
-    return t[i - 1] + (level - x[i - 1]) / (x[i] - x[i - 1]) * (t[i] - t[i - 1])
-
-
-def impact_figures(t, ref, out):
-    """The paper's error at the peak, the RMS error, and the delay two ways."""
-    peak = np.argmax(np.abs(ref))
-    peak_error = abs(out[np.argmax(np.abs(out))] - ref[peak]) / abs(ref[peak])
-    rms = float(np.sqrt(np.mean((out - ref) ** 2)))
-    # cross-correlation lag of the changes (1 ms steps up to 30 ms)
-    r, o = ref - ref[0], out - out[0]
-    lags = range(0, 31)
-    best = min(lags, key=lambda k: np.sum((o[k:] - r[:len(r) - k]) ** 2) / max(1, len(r) - k))
-    # between the 50 % crossings of the change from the touchdown value to the peak
-    rising = ref[peak] > ref[0]
-    level_ref = ref[0] + 0.5 * (ref[peak] - ref[0])
-    level_out = out[0] + 0.5 * (ref[peak] - ref[0])
-    delay50 = crossing(t, out, level_out, rising) - crossing(t, ref, level_ref, rising)
-    return peak_error, rms, best * (t[1] - t[0]), delay50
-
-
-def stiffness_figures(t, t_land, K, K_ref):
-    """Relative error at the touchdown, and the time after it to close 90 % of that error."""
-    i = np.searchsorted(t, t_land)
-    e0 = (K[i] - K_ref[i]) / K_ref[i]
-    after = np.abs(K[i:] - K_ref[i:]) <= 0.1 * abs(K[i] - K_ref[i])
-    idx = np.flatnonzero(after)
-    return e0, (t[i + idx[0]] - t_land) if idx.size else float("nan")
-
-
 def main(argv):
     if len(argv) < 2:
         print(__doc__, file=sys.stderr)
         return 2
     folder, prefix = argv[1], argv[2] if len(argv) > 2 else argv[1] + "/paper"
     tr = read_trace(folder + "/jump.csv")
-    t_land = read_metrics(folder + "/jump.metrics.csv")["t_land"]
+    metrics = read_metrics(folder + "/jump.metrics.csv")
+    t_land = metrics["t_land"]
     t = tr["time"]
     if "compliance.K[0]" not in tr:
         print("no compliance.K in the trace: run jump.lua with actuators=vsa compliance", file=sys.stderr)
@@ -88,9 +53,7 @@ def main(argv):
 
     # Fig. 6: +-50 ms around the touchdown, hip pitch and knee
     near = (t >= t_land - WINDOW) & (t <= t_land + WINDOW)
-    after = (t >= t_land) & (t <= t_land + WINDOW)
     fig, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 5.2))
-    rows = []
     for ax, name in zip(axes, ["r_hip_pitch", "r_knee"]):
         j = LEG.index(name)
         ref, out = tr["sot.tau[%d]" % j], tr["vsa.tau[%d]" % j]
@@ -100,7 +63,6 @@ def main(argv):
         ax.set_ylabel(WORDS[name] + " [N m]")
         ax.grid(alpha=0.3)
         ax.legend(loc="best", fontsize=8)
-        rows.append((name,) + impact_figures(t[after], ref[after], out[after]))
     axes[-1].set_xlabel("time from touchdown [ms]")
     fig.suptitle("Landing: joint torque tracking around the impact (cf. the paper's Fig. 6)")
     fig.tight_layout()
@@ -109,7 +71,6 @@ def main(argv):
     # Fig. 7: the six right-leg joints, stiffness against K*
     span = (t >= t_land - 0.4) & (t <= t_land + 0.3)
     fig, axes = plt.subplots(3, 2, sharex=True, figsize=(9, 7))
-    stiff = []
     for ax, name in zip(axes.T.flat, LEG):
         j = LEG.index(name)
         K, K_ref = tr["vsa.stiffness[%d]" % j], tr["compliance.K[%d]" % j]
@@ -119,7 +80,6 @@ def main(argv):
         ax.set_title(WORDS[name], fontsize=9)
         ax.set_ylabel("N m/rad")
         ax.grid(alpha=0.3)
-        stiff.append((name,) + stiffness_figures(t, t_land, K, K_ref))
     axes[0, 0].legend(loc="best", fontsize=8)
     for ax in axes[-1, :]:
         ax.set_xlabel("time from touchdown [s]")
@@ -127,16 +87,21 @@ def main(argv):
     fig.tight_layout()
     fig.savefig(prefix + "_fig7.png", dpi=110)
 
+    # the comparison, from jump.lua's own figures (jump.metrics.csv)
     print("| joint | impact torque error at the peak (paper) | RMS error, 50 ms after touchdown | delay: cross-correlation | delay: 50 % crossings |")
     print("|---|---|---|---|---|")
-    for name, peak, rms, lag, d50 in rows:
-        print("| %s | %.1f %% (%s) | %.2f N m | %.0f ms | %.1f ms |" % (WORDS[name], 100 * peak, PAPER.get(name, "-"), rms,
-                                                                   1e3 * lag, 1e3 * d50))
+    for name in ["r_hip_pitch", "r_knee"]:
+        ref, out = metrics["impact_ref_" + name], metrics["impact_out_" + name]
+        print("| %s | %.1f %% (%s) | %.2f N m | %.0f ms | %.1f ms |" % (
+            WORDS[name], 100 * abs(out - ref) / abs(ref), PAPER.get(name, "-"), metrics["impact_rms_" + name],
+            1e3 * metrics["impact_delay_" + name], 1e3 * metrics["impact_delay50_" + name]))
     print()
     print("| joint | stiffness error at touchdown | time to close 90 % of it |")
     print("|---|---|---|")
-    for name, e0, t90 in stiff:
-        print("| %s | %+.0f %% | %s |" % (WORDS[name], 100 * e0, "%.0f ms" % (1e3 * t90) if t90 == t90 else "not in 0.3 s"))
+    for name in LEG:
+        t90 = metrics["K_time90_" + name]
+        print("| %s | %+.0f %% | %s |" % (WORDS[name], metrics["K_error_touchdown_" + name],
+                                         "%.0f ms" % (1e3 * t90) if t90 >= 0 else "not within the run"))
     print("wrote %s_fig6.png and %s_fig7.png" % (prefix, prefix))
     return 0
 
