@@ -14,7 +14,7 @@ const Matrix6x& centroidal_momentum_matrix(const Model& model, Data& data, const
   for (int i = 1; i < nb; ++i) {
     const Body& b = model.bodies[i];
     detail::world_motion_subspace(b, data.oMi[i], data.J);
-    data.oYcrb[i] = b.inertia.transformed(data.oMi[i]);
+    data.oYcrb[i] = b.inertia.transformed_proper(data.oMi[i]);
   }
   Vector3 h_total = Vector3::Zero();
   for (int i = nb - 1; i >= 1; --i) {

@@ -13,7 +13,14 @@ const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q) {
   for (int i = 1; i < nb; ++i) {
     const Body& b = model.bodies[i];
     detail::world_motion_subspace(b, data.oMi[i], data.J);
-    data.oYcrb[i] = b.inertia.transformed(data.oMi[i]);
+    data.oYcrb[i] = b.inertia.transformed_proper(data.oMi[i]);
+  }
+  // The composite inertias first, in a loop of their own: the adds form a chain up the
+  // tree, and the columns below (independent per body) then overlap instead of waiting
+  // on it.
+  for (int i = nb - 1; i >= 1; --i) {
+    const int p = model.bodies[i].parent;
+    if (p != 0) data.oYcrb[p] += data.oYcrb[i];
   }
   const int* anc_all = model.dof_ancestors.data();
   const int* begin = model.dof_ancestors_begin.data();
@@ -54,7 +61,6 @@ const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q) {
         data.M(k, j) = mjk;
       }
     }
-    if (b.parent != 0) data.oYcrb[b.parent] += Ic;
   }
   return data.M;
 }

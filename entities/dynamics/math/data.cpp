@@ -7,6 +7,7 @@ Data::Data(const Model& model) {
   const int nv = model.nv;
   sin_q.assign(nb, 0.0);
   cos_q.assign(nb, 1.0);
+  joint_angle.assign(nb, 0.0);
   liMi.assign(nb, Transform::identity());
   oMi.assign(nb, Transform::identity());
   v.assign(nb, Motion::zero());

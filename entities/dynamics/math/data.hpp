@@ -29,6 +29,7 @@ struct Data {
 
   // --- per body (index as Model::bodies) ---
   std::vector<double> sin_q, cos_q;  // of each revolute joint's angle
+  std::vector<double> joint_angle;   // scratch of joint_sincos: q of each revolute joint, else 0
   std::vector<Transform> liMi;  // parentMbody(q)
   std::vector<Transform> oMi;   // worldMbody(q)
   std::vector<Motion> v;        // spatial velocity, body frame

@@ -20,13 +20,16 @@ namespace sotvsa::dynamics::detail {
 
 // sin and cos of every revolute joint angle, into data.sin_q / cos_q (per body). Done in
 // a pass of its own, before the kinematic chain, because these evaluations are independent
-// of one another and overlap in the CPU, while inside the chain each would wait on the
-// previous body's placement.
+// of one another: the angles are gathered per body (0 for the other joints, whose sin and
+// cos nobody reads) and evaluated in one vectorized batch.
 inline void joint_sincos(const Model& model, const double* q, Data& data) {
-  for (int i = 1; i < model.nbodies(); ++i) {
+  const int nb = model.nbodies();
+  double* angle = data.joint_angle.data();
+  for (int i = 1; i < nb; ++i) {
     const Body& b = model.bodies[i];
-    if (b.type == JointType::revolute) sincos_fast(q[b.idx_q], data.sin_q[i], data.cos_q[i]);
+    angle[i] = b.type == JointType::revolute ? q[b.idx_q] : 0.0;
   }
+  sincos_fast_batch(angle + 1, data.sin_q.data() + 1, data.cos_q.data() + 1, nb - 1);
 }
 
 // Writes X = parentMbody(q) for body i (after joint_sincos), reading b.nq values from q.

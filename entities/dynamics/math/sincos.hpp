@@ -10,6 +10,7 @@
 // The quadrant n mod 4 then picks (sin, cos) = (s, c), (c, -s), (-s, -c) or (-c, s).
 
 // Beyond |x| = 1e5 (where the reduction would lose digits) it falls back on std::sin/cos.
+// sincos_fast_batch does many angles at once, vectorized.
 #pragma once
 
 #include <bit>
@@ -18,12 +19,11 @@
 
 namespace sotvsa::dynamics {
 
-inline void sincos_fast(double x, double& s, double& c) {
-  if (!(std::abs(x) < 1e5)) {  // also catches NaN
-    s = std::sin(x);
-    c = std::cos(x);
-    return;
-  }
+namespace detail {
+
+// The reduction and the polynomials alone, branch-free (|x| < 1e5 is the caller's), so
+// that a loop over many angles vectorizes.
+inline void sincos_reduced(double x, double& s, double& c) {
   // pi/2 = P1 + P2 + P3 (to 1e-37), P1 and P2 with 32-bit mantissas so that n * P1 and
   // n * P2 are exact for |n| < 2^21.
   constexpr double kTwoOverPi = 0.63661977236758134308;
@@ -58,6 +58,30 @@ inline void sincos_fast(double x, double& s, double& c) {
   const std::uint64_t c_bits = ((bc & ~swap) | (bs & swap)) ^ (((k + 1) & 2) << 62);
   s = std::bit_cast<double>(s_bits);
   c = std::bit_cast<double>(c_bits);
+}
+
+}  // namespace detail
+
+inline void sincos_fast(double x, double& s, double& c) {
+  if (!(std::abs(x) < 1e5)) {  // also catches NaN
+    s = std::sin(x);
+    c = std::cos(x);
+    return;
+  }
+  detail::sincos_reduced(x, s, c);
+}
+
+// s[i], c[i] = sin x[i], cos x[i] for i < n, the same values as sincos_fast. The main loop
+// has no branch and vectorizes (2 angles per instruction by default, 8 with AVX-512);
+// the rare angles beyond 1e5 (or NaN) are redone after it.
+inline void sincos_fast_batch(const double* __restrict x, double* __restrict s,
+                              double* __restrict c, int n) {
+  for (int i = 0; i < n; ++i) detail::sincos_reduced(x[i], s[i], c[i]);
+  for (int i = 0; i < n; ++i)
+    if (!(std::abs(x[i]) < 1e5)) [[unlikely]] {
+      s[i] = std::sin(x[i]);
+      c[i] = std::cos(x[i]);
+    }
 }
 
 }  // namespace sotvsa::dynamics

@@ -212,6 +212,48 @@ struct Inertia {
     return r;
   }
 
+  // The same for a proper rotation X.R (R'R = Id, det R = 1, as every placement the
+  // algorithms compose is, to rounding), with fewer products: 28 multiplications for R I R'
+  // instead of 45, for the per-body world inertias of crba and the centroidal matrix.
+  // Equal to transformed() to a few ulps of |I|. Derivation: with s = I_zz,
+  //   I = s Id + L E' + [v]x,  L = [[Ixx - s, Ixy], [Ixy, Iyy - s], [2 Ixz, 2 Iyz]],
+  //   E = the first two columns of Id, v = (-Iyz, Ixz, 0), so
+  //   R I R' = s Id + (R L)(R E)' + [R v]x:
+  // rows 1 and 2 of R L give five entries of (R L)(R E)', the antisymmetric [R v]x comes
+  // in through the off-diagonal entries only, and the trace (invariant) gives entry (0, 0).
+  Inertia transformed_proper(const Transform& X) const {
+    const Matrix3& R = X.R;
+    const Vector3& p = X.p;
+    const Vector3 Rh = R * h;
+    Inertia r;
+    r.m = m;
+    r.h = Rh + m * p;
+    const Vector3 w = Rh + 0.5 * m * p;  // as in transformed()
+    const double d = 2.0 * Rh.dot(p) + m * p.squaredNorm();
+    const double s = I(2, 2), a = I(0, 0) - s, e = I(1, 1) - s, b = I(0, 1);
+    const double c2 = 2.0 * I(0, 2), f2 = 2.0 * I(1, 2);
+    // Rows 1 and 2 of R L.
+    const double l10 = R(1, 0) * a + R(1, 1) * b + R(1, 2) * c2;
+    const double l11 = R(1, 0) * b + R(1, 1) * e + R(1, 2) * f2;
+    const double l20 = R(2, 0) * a + R(2, 1) * b + R(2, 2) * c2;
+    const double l21 = R(2, 0) * b + R(2, 1) * e + R(2, 2) * f2;
+    const double t11 = l10 * R(1, 0) + l11 * R(1, 1);
+    const double t22 = l20 * R(2, 0) + l21 * R(2, 1);
+    const Vector3 u = I(0, 2) * R.col(1) - I(1, 2) * R.col(0);  // R v
+    const double t10 = l10 * R(0, 0) + l11 * R(0, 1) + u[2];
+    const double t20 = l20 * R(0, 0) + l21 * R(0, 1) - u[1];
+    const double t21 = l20 * R(1, 0) + l21 * R(1, 1) + u[0];
+    const double t00 = (a + e) - t11 - t22;
+    const double sd = s + d;
+    r.I(0, 0) = t00 + sd - 2.0 * p[0] * w[0];
+    r.I(1, 1) = t11 + sd - 2.0 * p[1] * w[1];
+    r.I(2, 2) = t22 + sd - 2.0 * p[2] * w[2];
+    r.I(1, 0) = r.I(0, 1) = t10 - (p[1] * w[0] + w[1] * p[0]);
+    r.I(2, 0) = r.I(0, 2) = t20 - (p[2] * w[0] + w[2] * p[0]);
+    r.I(2, 1) = r.I(1, 2) = t21 - (p[2] * w[1] + w[2] * p[1]);
+    return r;
+  }
+
   // The 6x6 matrix mapping a motion (lin, ang) to the momentum (lin, ang).
   Matrix6 matrix() const {
     Matrix6 M;
