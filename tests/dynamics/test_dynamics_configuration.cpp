@@ -1,14 +1,17 @@
 // Configuration space: integrate / difference on the free flyer's SE(3), neutral, random
-// and clamped configurations; and the fast sincos used by every joint transform.
+// and clamped configurations; the fast sincos used by every joint transform (one angle or
+// a batch); the proper-rotation inertia transform of crba.
 #include <cmath>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "dynamics/math/configuration.hpp"
 #include "dynamics/math/kinematics.hpp"
 #include "dynamics/math/sincos.hpp"
+#include "dynamics/math/spatial.hpp"
 #include "robots.hpp"
 
 namespace sotvsa::dynamics::test {
@@ -138,6 +141,57 @@ TEST(FastSincos, IsExactAtZeroAndFallsBackForHugeOrNonFiniteAngles) {
   EXPECT_EQ(c, std::cos(1e7));
   sincos_fast(std::nan(""), s, c);
   EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+}
+
+// The batch (vectorized) form gives the scalar form's values bit for bit, the fallback
+// angles included, wherever they sit in the batch; and the library's to two ulps.
+TEST(FastSincos, TheBatchGivesTheScalarValuesAndTheFallbacks) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-50.0, 50.0);
+  std::vector<double> x(37);
+  for (double& xi : x) xi = u(rng);
+  x[0] = 0.0;
+  x[3] = 1e7;
+  x[10] = -1e5;
+  x[17] = std::nan("");
+  x[36] = std::numeric_limits<double>::infinity();
+  std::vector<double> s(x.size()), c(x.size());
+  sincos_fast_batch(x.data(), s.data(), c.data(), static_cast<int>(x.size()));
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    double si, ci;
+    sincos_fast(x[i], si, ci);
+    if (std::isnan(si)) {
+      EXPECT_TRUE(std::isnan(s[i]) && std::isnan(c[i])) << "angle " << x[i];
+      continue;
+    }
+    EXPECT_EQ(s[i], si) << "angle " << x[i];
+    EXPECT_EQ(c[i], ci) << "angle " << x[i];
+    EXPECT_LE(std::abs(s[i] - std::sin(x[i])), 2 * std::numeric_limits<double>::epsilon());
+    EXPECT_LE(std::abs(c[i] - std::cos(x[i])), 2 * std::numeric_limits<double>::epsilon());
+  }
+}
+
+// Inertia::transformed_proper (orthogonality identities) against the 6x6 closed form
+// X^-T Y X^-1 (A = the motion action matrix of X), on random placements and inertias.
+TEST(Spatial, ProperTransformOfAnInertiaMatchesTheSixBySixCongruence) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    Transform X;
+    X.R = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+    X.p = 2.0 * Vector3(u(rng), u(rng), u(rng));
+    const Matrix3 Q = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+    const Vector3 d(0.1 + std::abs(u(rng)), 0.1 + std::abs(u(rng)), 0.05);  // principal moments
+    const Inertia Y = Inertia::from_com(1.0 + 5.0 * std::abs(u(rng)), Vector3(u(rng), u(rng), u(rng)),
+                                        Q * d.asDiagonal() * Q.transpose());
+    const Matrix6 Ainv = X.action_matrix().inverse();
+    const Matrix6 expected = Ainv.transpose() * Y.matrix() * Ainv;
+    const Matrix6 got = Y.transformed_proper(X).matrix();
+    worst = std::max(worst, (got - expected).cwiseAbs().maxCoeff() / expected.cwiseAbs().maxCoeff());
+    EXPECT_EQ(got, got.transpose());
+  }
+  EXPECT_LT(worst, 1e-14);
 }
 
 }  // namespace
