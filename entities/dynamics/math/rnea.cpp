@@ -33,17 +33,31 @@ void forward_pass(const Model& model, Data& data, const ConstVec& q, const Const
     const Body& b = model.bodies[i];
     detail::update_local_placement(model, data, i, q.data());
     const Transform& X = data.liMi[i];
-    const Motion vj = joint_motion(b, v.data() + b.idx_v);
     Motion& vi = data.v[i];
     Motion& ai = data.a_gf[i];
-    if (b.parent == 0) {
-      vi = vj;
-      ai = X.act_inv(minus_g);
+    if (b.type == JointType::revolute && b.parent != 0) [[likely]] {
+      // S qd = (0, w e_z): the joint's terms written out, so that no temporary 6-vector
+      // is stored in halves and loaded back whole (a stalled store forward per body).
+      const double w = v[b.idx_v];
+      vi = X.act_inv(data.v[b.parent]);
+      vi.ang.z() += w;
+      ai = X.act_inv(data.a_gf[b.parent]);
+      ai.lin.x() += vi.lin.y() * w;
+      ai.lin.y() -= vi.lin.x() * w;
+      ai.ang.x() += vi.ang.y() * w;
+      ai.ang.y() -= vi.ang.x() * w;
+      if constexpr (with_acc) ai.ang.z() += a[b.idx_v];
     } else {
-      vi = X.act_inv(data.v[b.parent]) + vj;
-      ai = X.act_inv(data.a_gf[b.parent]) + vi.cross(vj);
+      const Motion vj = joint_motion(b, v.data() + b.idx_v);
+      if (b.parent == 0) {
+        vi = vj;
+        ai = X.act_inv(minus_g);
+      } else {
+        vi = X.act_inv(data.v[b.parent]) + vj;
+        ai = X.act_inv(data.a_gf[b.parent]) + vi.cross(vj);
+      }
+      if constexpr (with_acc) ai += joint_motion(b, a + b.idx_v);
     }
-    if constexpr (with_acc) ai += joint_motion(b, a + b.idx_v);
     const Inertia& I = b.inertia;
     data.f[i] = I * ai + cross_force(vi, I * vi);
   }
