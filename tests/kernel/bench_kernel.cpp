@@ -1,5 +1,6 @@
-// Kernel benchmarks: a cached read, the 40-node lattice (changed / unchanged), and the
-// scheduler's per-tick overhead. Targets and the dynamic-graph anchors are in the
+// Kernel benchmarks: a cached read, the 40-node lattice (changed / unchanged), the same
+// lattice 10 to 80 layers deep (time per node: flat if a tick's cost is linear in the
+// nodes, growing if it is bound by cache misses), and the scheduler's per-tick overhead. Targets and the dynamic-graph anchors are in the
 // kernel issue; the figures go in the report.
 //
 // Lattice nodes come in two flavours: `Add` (test entity, Input<double>/Output<double>)
@@ -31,13 +32,13 @@ void BM_CachedReadThroughAnInput(benchmark::State& state) {
 }
 BENCHMARK(BM_CachedReadThroughAnInput);
 
-// 20 layers x 2 nodes; each node sums both nodes of the layer before; layer 0 sums the
-// source with itself. `changing`: the source is time-dependent (a new value each tick);
+// `layers` layers x 2 nodes (20 by default: the 40-node lattice); each node sums both
+// nodes of the layer before; layer 0 sums the source with itself. `changing`: the source is time-dependent (a new value each tick);
 // otherwise it is pure with a constant input (nothing changes from tick to tick).
 struct DoubleLattice {
   Graph g;
   Output<double>* top = nullptr;
-  explicit DoubleLattice(bool changing) {
+  explicit DoubleLattice(bool changing, int layers = 20) {
     OutputBase* src;
     if (changing) {
       src = &g.add<TickSource>("src").out;
@@ -47,7 +48,7 @@ struct DoubleLattice {
       src = &c.out;
     }
     OutputBase* prev[2] = {src, src};
-    for (int l = 0; l < 20; ++l) {
+    for (int l = 0; l < layers; ++l) {
       Add* cur[2];
       for (int k = 0; k < 2; ++k) {
         cur[k] = &g.add<Add>("n" + std::to_string(l) + "_" + std::to_string(k));
@@ -78,6 +79,28 @@ void BM_LatticeDoubleChanged(benchmark::State& s) { lattice_double(s, true); }
 void BM_LatticeDoubleUnchanged(benchmark::State& s) { lattice_double(s, false); }
 BENCHMARK(BM_LatticeDoubleChanged);
 BENCHMARK(BM_LatticeDoubleUnchanged);
+
+// The depth sweep: range(0) layers, 2 nodes each. `per_node` is the time of a tick
+// divided by its nodes (what should stay flat with depth).
+void lattice_depth(benchmark::State& state, bool changing) {
+  const int layers = static_cast<int>(state.range(0));
+  DoubleLattice lat(changing, layers);
+  Tick t = 0;
+  lat.top->operator()(t);
+  for (auto _ : state) {
+    ++t;
+    benchmark::DoNotOptimize((*lat.top)(t));
+    benchmark::DoNotOptimize((*lat.other_top)(t));
+  }
+  const double nodes = 2.0 * layers;
+  state.counters["nodes"] = nodes;
+  state.counters["per_node"] = benchmark::Counter(nodes, benchmark::Counter::kIsIterationInvariantRate |
+                                                             benchmark::Counter::kInvert);
+}
+void BM_LatticeDepthChanged(benchmark::State& s) { lattice_depth(s, true); }
+void BM_LatticeDepthUnchanged(benchmark::State& s) { lattice_depth(s, false); }
+BENCHMARK(BM_LatticeDepthChanged)->Arg(10)->Arg(20)->Arg(40)->Arg(80);
+BENCHMARK(BM_LatticeDepthUnchanged)->Arg(10)->Arg(20)->Arg(40)->Arg(80);
 
 struct SumLattice {
   Graph g;
