@@ -7,6 +7,7 @@ add_library(sotvsa_kernel SHARED
   src/error.cpp
   src/value.cpp
   src/signal.cpp
+  src/evaluation_plan.cpp
   src/entity.cpp
   src/graph.cpp
   src/scheduler.cpp

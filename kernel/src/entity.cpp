@@ -104,7 +104,7 @@ void Entity::register_signal(std::unique_ptr<SignalBase> signal) {
     for (auto& s : signals_)
       if (!s->is_input()) {
         auto* out = static_cast<OutputBase*>(s.get());
-        if (!out->deps_declared_) out->deps_.push_back({in, 0});
+        if (!out->deps_declared_) out->deps_.push_back({.input = in});
       }
   }
   signals_.push_back(std::move(signal));

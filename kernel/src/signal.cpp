@@ -21,8 +21,8 @@ OutputBase::OutputBase(Entity& owner, std::string name, ValueType type, std::str
     : SignalBase(owner, std::move(name), type, std::move(doc)),
       epoch_(&owner.graph().epoch()),
       serial_counter_(owner.graph().serial_counter()),
-      param_serial_(&owner.parameter_serial()),
-      profiling_(&owner.graph().profiling_) {}
+      profiling_(&owner.graph().profiling_),
+      param_serial_(&owner.parameter_serial()) {}
 
 void SignalBase::set_shape(Shape shape) {
   if (shape == shape_) return;
@@ -35,6 +35,7 @@ void OutputBase::set_period(Tick period) {
     throw Error("period must be at least 1 tick, got " + std::to_string(period), path(),
                 "a period is the number of base ticks between two updates");
   period_ = period;
+  rated_ = period > 1;
   invalidate();
 }
 
@@ -43,7 +44,7 @@ void OutputBase::depends_on(std::vector<InputBase*> inputs) {
   for (InputBase* in : inputs) {
     if (&in->entity() != owner_)
       throw Error("an output can depend only on inputs of its own entity, not on " + in->path(), path());
-    deps_.push_back({in, 0});
+    deps_.push_back({.input = in});
   }
   deps_declared_ = true;
   invalidate();
@@ -60,7 +61,7 @@ void OutputBase::resolve_default_dependencies() {
   if (deps_declared_) return;
   deps_.clear();
   for (const auto& s : owner_->signals())
-    if (s->is_input()) deps_.push_back({static_cast<InputBase*>(s.get()), 0});
+    if (s->is_input()) deps_.push_back({.input = static_cast<InputBase*>(s.get())});
 }
 
 void OutputBase::invalidate() {
@@ -70,14 +71,16 @@ void OutputBase::invalidate() {
 }
 
 void OutputBase::resolve_sources() {
+  dep_ = deps_.data();
+  n_deps_ = static_cast<std::uint32_t>(deps_.size());
   for (auto& d : deps_) {
     InputBase* in = d.input;
     if (in->source_) {
       d.source = in->source_;
       d.serial = &in->source_->serial_;
-      d.check_shape = in->size_checked_at_run_time();
+      in->size_check_ = in->size_checked_at_run_time();
     } else if (in->has_constant_) {
-      d.check_shape = false;
+      in->size_check_ = false;
       d.source = nullptr;
       d.serial = &in->constant_serial_;
     } else {
@@ -86,7 +89,8 @@ void OutputBase::resolve_sources() {
   }
 }
 
-// The slow path of refresh(t), taken once per signal per tick (or per epoch). In order:
+// The recursive check of refresh(t) (evaluation_plan.cpp walks a plan instead when it
+// can), taken once per signal per tick (or per epoch). In order:
 //  1. nothing upstream depends on time and nothing was rewired, set or invalidated since
 //     this signal was last checked (same epoch): the value cannot have changed, and the
 //     check is O(1), without visiting the dependencies (the "unchanged" tick);
@@ -103,12 +107,12 @@ void OutputBase::refresh_slow(Tick t) {
     checked_tick_ = t;
     return;
   }
-  const Tick te = period_ > 1 ? t - ((t % period_) + period_) % period_ : t;
+  const Tick te = rated_ ? t - ((t % period_) + period_) % period_ : t;
   // Entity::touch_parameters() advances the epoch too: parameters only move with it.
   const bool params_moved = !same_epoch && seen_param_serial_ != *param_serial_;
 
   // Zero-order hold: inside a period that was already computed, keep the value.
-  if (period_ > 1 && serial_valid_ && computed_tick_ == te && !params_moved) {
+  if (rated_ && serial_valid_ && computed_tick_ == te && !params_moved) {
     time_sensitive_ = true;
     checked_tick_ = t;
     // After a rewiring the held value stands until the period ends, but the sources are
@@ -127,32 +131,26 @@ void OutputBase::refresh_slow(Tick t) {
     // size plug() could not check has been checked wherever its value moved (and once per
     // epoch, when the input's declared shape may be what changed); and, in a new epoch,
     // time_sensitive_ says whether anything upstream depends on time.
-    bool sensitive = time_dependent_ || period_ > 1;
-    for (auto& d : deps_) {
+    bool sensitive = time_dependent_ || rated_;
+    for (Dependency* d = dep_, *end = dep_ + n_deps_; d != end; ++d) {
       // refresh(te) inlined with the epoch in hand: a source is in the same graph
       // (Graph::plug checks it), so it shares this epoch.
-      if (OutputBase* src = d.source) {
+      if (OutputBase* src = d->source) {
         if (src->checked_tick_ != te || src->checked_epoch_ != epoch) src->refresh_slow(te);
         sensitive |= src->time_sensitive_;
       }
-      const std::uint64_t serial = *d.serial;
-      const bool moved = serial != d.seen_serial;
+      const std::uint64_t serial = *d->serial;
+      const bool moved = serial != d->seen_serial;
       // Before the compute reads it: no entity reads past a too-short vector.
-      if (d.check_shape && (moved || !same_epoch)) [[unlikely]] d.input->check_read_shape(d.source->value_shape());
+      if ((moved || !same_epoch) && d->input->size_check_) [[unlikely]]
+        d->input->check_read_shape(d->source->value_shape());
       if (moved) {
         need = true;
-        d.seen_serial = serial;  // if the compute throws, the catch below invalidates
+        d->seen_serial = serial;  // if the compute throws, the catch below invalidates
       }
     }
     if (!same_epoch) time_sensitive_ = sensitive;  // trusted only once checked_epoch_ is this epoch
-    if (need) {
-      if (*profiling_) compute_profiled(te);
-      else run_compute(te);
-      seen_param_serial_ = *param_serial_;
-      computed_tick_ = te;
-      serial_ = (*serial_counter_ += Graph::kSerialStride);
-      serial_valid_ = true;
-    }
+    if (need) compute_at(te);
   } catch (...) {
     evaluating_ = false;
     serial_valid_ = false;  // the seen serials may be ahead of the value: recompute next time

@@ -82,9 +82,10 @@ BENCHMARK(BM_LatticeDoubleUnchanged);
 
 // The depth sweep: range(0) layers, 2 nodes each. `per_node` is the time of a tick
 // divided by its nodes (what should stay flat with depth).
-void lattice_depth(benchmark::State& state, bool changing) {
+void lattice_depth(benchmark::State& state, bool changing, bool plans = true) {
   const int layers = static_cast<int>(state.range(0));
   DoubleLattice lat(changing, layers);
+  lat.g.set_evaluation_plans(plans);
   Tick t = 0;
   lat.top->operator()(t);
   for (auto _ : state) {
@@ -101,6 +102,10 @@ void BM_LatticeDepthChanged(benchmark::State& s) { lattice_depth(s, true); }
 void BM_LatticeDepthUnchanged(benchmark::State& s) { lattice_depth(s, false); }
 BENCHMARK(BM_LatticeDepthChanged)->Arg(10)->Arg(20)->Arg(40)->Arg(80);
 BENCHMARK(BM_LatticeDepthUnchanged)->Arg(10)->Arg(20)->Arg(40)->Arg(80);
+// The same without evaluation plans (Graph::set_evaluation_plans): the recursive check
+// alone, on the packed signal layout.
+void BM_LatticeDepthChangedRecursive(benchmark::State& s) { lattice_depth(s, true, false); }
+BENCHMARK(BM_LatticeDepthChangedRecursive)->Arg(10)->Arg(20)->Arg(40)->Arg(80);
 
 struct SumLattice {
   Graph g;

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <optional>
 #include <cstdio>
 #include <cstdlib>
@@ -150,4 +151,47 @@ TEST(Allocation, TheTicksOfARunAllocateNothing) {
   ASSERT_TRUE(counter.has_value());
   EXPECT_EQ(counter->count(), 0);
   EXPECT_EQ(st.ticks, 10001);
+}
+
+// Evaluation plans (evaluation_plan.cpp) are built at the first read of an epoch: a tick
+// that moves the epoch (a constant set, as a Sequencer's entry action may, or a plug
+// inside a tick) rebuilds them within the capacity of the last ones, so after the first
+// such tick nothing is allocated, plans or not.
+TEST(Allocation, TicksThatMoveTheEpochRebuildThePlansWithoutAllocating) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  auto& bias = g.add<Scale>("bias");
+  bias.u.set_constant(0.0);
+  OutputBase* prev[2] = {&src.out, &bias.out};
+  Add* top = nullptr;
+  for (int l = 0; l < 20; ++l) {
+    Add* cur[2];
+    for (int k = 0; k < 2; ++k) {
+      cur[k] = &g.add<Add>("n" + std::to_string(l) + "_" + std::to_string(k));
+      g.plug(*prev[0], cur[k]->a);
+      g.plug(*prev[1], cur[k]->b);
+    }
+    prev[0] = &cur[0]->out;
+    prev[1] = &cur[1]->out;
+    top = cur[0];
+  }
+  g.add_sink(top->out);
+  auto tick = [&](int i) {
+    if (i % 3 == 0) bias.u.set_constant(static_cast<double>(i));  // a new epoch
+    g.step();
+    g.step();  // a second tick in the epoch: walks the plan
+  };
+  for (int i = 0; i < 10; ++i) tick(i);  // warm-up: the first plan
+  ASSERT_TRUE(top->out.has_plan());
+  long n;
+  {
+    AllocationCounter counter;
+    for (int i = 0; i < 3000; ++i) tick(i);
+    n = counter.count();
+  }
+  EXPECT_EQ(n, 0);
+  EXPECT_TRUE(top->out.has_plan());
+  const double t = static_cast<double>(g.now() - 1);
+  // Each layer doubles: 2^19 (t + bias), the bias last set at i = 2997.
+  EXPECT_EQ(top->out(g.now() - 1), std::pow(2.0, 19) * (t + 2997.0));
 }

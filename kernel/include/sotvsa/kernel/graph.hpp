@@ -94,7 +94,7 @@ public:
   // The base group's change-serial counter (each group has its own; see RateGroup).
   std::uint64_t* serial_counter() { return &groups_.front()->serial_counter_; }
   // Serials advance by this step; group i draws the residue i, so they never collide.
-  static constexpr std::uint64_t kSerialStride = 64;
+  static constexpr std::uint64_t kSerialStride = sotvsa::kSerialStride;
 
   // ---- rate groups (rate_group.hpp) ------------------------------------------------------
   // The base group ("base", period 1) holds every entity not assigned to another one.
@@ -171,6 +171,16 @@ public:
   // Applied between two ticks (through between_ticks while a background run ticks).
   void set_tick_hooks(const TickHooks& hooks);
 
+  // Evaluation plans (evaluation_plan.cpp), on by default: within an epoch, a read walks
+  // the list of outputs it checks instead of recursing. Off, every read goes through the
+  // recursive check (the reference the kernel tests compare with; the benchmarks' A/B).
+  // Not while the graph runs.
+  void set_evaluation_plans(bool on) {
+    plans_ = on;
+    touch();
+  }
+  bool evaluation_plans() const { return plans_; }
+
   // ---- introspection ----------------------------------------------------------------
   std::string to_dot() const;  // Graphviz: entities, plugs, dependencies inside entities
   void set_profiling(bool on) { profiling_ = on; }
@@ -229,6 +239,7 @@ private:
   bool realtime_run_ = false;
   std::uint64_t run_deadline_misses_ = 0;
   bool profiling_ = false;
+  bool plans_ = true;
   // Exclusive-time bookkeeping while profiling, per thread (groups profile in parallel).
   static thread_local std::int64_t profile_child_ns_;
 

@@ -9,7 +9,9 @@
 //    of its entity's parameters changed, if it was never computed, or if it is
 //    time-dependent and t is a new tick (or a new period, for a rate-limited signal).
 // Each signal is thus checked at most once per tick: the cost of a tick is linear in the
-// number of signals, never a re-walk of every path.
+// number of signals, never a re-walk of every path. Within an epoch, a read walks the
+// list of the checks its first read made (an evaluation plan, evaluation_plan.cpp)
+// instead of recursing: the same computes, in the same order.
 //
 // A compute function writes into the existing value (`void(T& out, Tick t)`), so a
 // steady-state tick allocates nothing. It reads only its entity's inputs, which is why
@@ -25,6 +27,8 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <memory>
+#include <new>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -34,6 +38,7 @@ namespace sotvsa {
 class Entity;
 class Graph;
 class InputBase;
+struct EvaluationPlan;  // signal.cpp
 
 // Flatten a value into doubles; returns its full flat size (writes at most max).
 inline Eigen::Index flatten_into(double v, double* out, Eigen::Index max) {
@@ -54,6 +59,8 @@ Eigen::Index flatten_into(const Eigen::DenseBase<Derived>& m, double* out, Eigen
 inline Eigen::Index flatten_into(const std::string&, double*, Eigen::Index) { return 0; }
 
 inline constexpr Tick kNever = std::numeric_limits<Tick>::min();
+// Serials advance by this step; rate group i draws the residue i, so they never collide.
+inline constexpr std::uint64_t kSerialStride = 64;
 
 class SignalBase {
 public:
@@ -100,7 +107,7 @@ public:
   // Bring the cached value up to date for tick t. The fast path is the cache hit.
   void refresh(Tick t) {
     if (checked_tick_ == t && checked_epoch_ == epoch_->load(std::memory_order_relaxed)) return;
-    refresh_slow(t);
+    refresh_read(t);
   }
   // A fresh graph-wide number each time the value is recomputed (drawn from one counter,
   // so two different values never share a serial); readers compare it with what they saw.
@@ -133,6 +140,9 @@ public:
   // constant or parameter change: it is time-dependent or rated, or something upstream
   // is. Known for the current epoch once the signal has been read in it.
   bool time_sensitive() const { return time_sensitive_; }
+  // Whether a read of it in the current epoch walks an evaluation plan
+  // (evaluation_plan.cpp) rather than the recursion: for tests and introspection.
+  bool has_plan() const;
 
 protected:
   virtual void compute(Tick t) = 0;
@@ -140,19 +150,34 @@ protected:
 private:
   friend class Entity;
   friend class Graph;
+  friend struct EvaluationPlan;
+  void refresh_read(Tick t);
   void refresh_slow(Tick t);
+  void run_plan(Tick t, std::uint64_t epoch);
+  void build_plan(std::uint64_t epoch);
   void compute_profiled(Tick t);
   [[noreturn]] void throw_evaluation_loop() const;
   void resolve_default_dependencies();
 
   struct Dependency {
-    InputBase* input;
-    std::uint64_t seen_serial;
-    bool check_shape = false;  // InputBase::size_checked_at_run_time, resolved per epoch
-    // Resolved once per epoch (wiring only changes with the epoch): the input's source
-    // (null for a constant) and the serial to compare, one load instead of a walk.
-    OutputBase* source = nullptr;
+    // Resolved once per epoch (wiring only changes with the epoch): the serial to compare
+    // (the input's source's, or its constant's), one load instead of a walk, and the
+    // source (null for a constant). 32 bytes: two per cache line.
     const std::uint64_t* serial = nullptr;
+    OutputBase* source = nullptr;
+    std::uint64_t seen_serial = 0;
+    InputBase* input = nullptr;
+  };
+  // The dependencies' array starts a cache line (it is read at every check).
+  template <class T>
+  struct LineAllocator {
+    using value_type = T;
+    LineAllocator() = default;
+    template <class U>
+    LineAllocator(const LineAllocator<U>&) {}
+    T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{64})); }
+    void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t{64}); }
+    friend bool operator==(const LineAllocator&, const LineAllocator&) { return true; }
   };
   void resolve_sources();
   // The compute, called directly when the Output was built from a callable of known type
@@ -161,32 +186,53 @@ private:
     if (invoke_) invoke_(*this, t);
     else compute(t);
   }
+  // A compute and its bookkeeping (a new serial), at the tick te it computes for.
+  void compute_at(Tick te) {
+    if (*profiling_) compute_profiled(te);
+    else run_compute(te);
+    seen_param_serial_ = *param_serial_;
+    computed_tick_ = te;
+    serial_ = (*serial_counter_ += kSerialStride);
+    serial_valid_ = true;
+  }
 
-  // Hot fields first, together: refresh(t) reads the first three at every read, and a
-  // check reads the next ones (cache lines are the cost of a tick, not instructions).
-  Tick checked_tick_ = kNever;
+  // Cold: read when the wiring changed (a new epoch) or never in a tick.
+  Tick period_ = 1;
+  std::vector<Dependency, LineAllocator<Dependency>> deps_;
+  struct PlanDeleter {
+    void operator()(EvaluationPlan* plan) const;  // evaluation_plan.cpp
+  };
+  std::unique_ptr<EvaluationPlan, PlanDeleter> plan_;  // its plan, when it is read as a root
+  std::uint64_t plan_mark_ = 0;           // plan building: visited in build plan_mark_
+  std::uint32_t plan_index_ = 0;          // plan building: its place in the plan
+  bool deps_declared_ = false;
+
+  // Hot: one cache line, what a check reads (refresh(t) reads the first three; cache
+  // lines are the cost of a tick, not instructions).
+  alignas(64) Tick checked_tick_ = kNever;
   std::uint64_t checked_epoch_ = 0;
   const std::atomic<std::uint64_t>* epoch_;  // the graph's wiring/parameter epoch
   std::uint64_t serial_ = 0;
+  Tick computed_tick_ = kNever;
+  Dependency* dep_ = nullptr;  // deps_.data(), valid within an epoch checked (resolve_sources)
+  std::uint32_t n_deps_ = 0;
   bool time_sensitive_ = true;  // until the first check proves otherwise
   bool serial_valid_ = false;   // false: never computed or invalidated
   bool evaluating_ = false;
   bool time_dependent_ = false;
-  Tick period_ = 1;
-  Tick computed_tick_ = kNever;
-  std::vector<Dependency> deps_;
-  std::uint64_t* serial_counter_;      // its group's serial counter (Graph::kSerialStride)
-  const std::uint64_t* param_serial_;  // the entity's parameter serial
+  bool rated_ = false;  // period_ > 1
+
+  // What a compute reads and writes besides the value (the next cache line, with the
+  // value of an Output<T> and its callable right after it).
+  using Invoker = void (*)(OutputBase&, Tick);
+  alignas(64) Invoker invoke_ = nullptr;
+  std::uint64_t* serial_counter_;      // its group's serial counter (kSerialStride)
   const bool* profiling_;              // the graph's profiling switch
+  const std::uint64_t* param_serial_;  // the entity's parameter serial
   std::uint64_t seen_param_serial_ = 0;
-  bool deps_declared_ = false;
 
 protected:
-  using Invoker = void (*)(OutputBase&, Tick);
   void set_invoker(Invoker invoke) { invoke_ = invoke; }
-
-private:
-  Invoker invoke_ = nullptr;
 };
 
 template <class T>
@@ -228,9 +274,11 @@ private:
     auto& self = static_cast<Output&>(base);
     (*static_cast<F*>(self.direct_))(self.value_, t);
   }
-  T value_{};  // first: next to the hot fields of OutputBase
-  ComputeFn fn_;
+  // On the compute line of OutputBase: the callable, the value, then the function
+  // (whose small buffer holds a lambda's captures).
   void* direct_ = nullptr;  // the callable inside fn_, when its type was known
+  T value_{};
+  ComputeFn fn_;
 };
 
 class InputBase : public SignalBase {
@@ -281,6 +329,9 @@ protected:
   virtual void restore_default() = 0;
   OutputBase* source_ = nullptr;
   bool has_constant_ = false;
+  // size_checked_at_run_time(), resolved once per epoch by the outputs that depend on it
+  // (next to source_: a check reads it where the compute reads the source anyway).
+  bool size_check_ = false;
   bool has_default_ = false;
   bool entity_checks_size_ = false;
   std::uint64_t constant_serial_ = 0;

@@ -1,0 +1,176 @@
+// Evaluation plans: the outputs a read checks, listed once per epoch and walked as an array.
+//
+// The idea: within one graph epoch the wiring, the parameters and every signal's time
+// sensitivity are fixed, so the outputs that OutputBase::refresh_slow visits from a read
+// root, and their order, are fixed too. The first read of a root in an epoch goes through
+// the recursion (which resolves the sources and learns the time sensitivities), then
+// lists that order: the depth-first post-order of the dependencies, each step with its
+// resolved dependencies and the step that reached it (its caller in the recursion). The
+// next reads in the epoch walk the list: check each output's dependencies' serials and
+// compute where one moved. No recursion and no chain of dependent loads (the addresses of
+// the outputs come from the array). Software prefetching of the steps ahead was measured
+// and did not pay (docs/kernel.md).
+//
+// Same semantics as the recursion, step by step:
+//  - an output already checked at t, or that nothing time-sensitive reaches (and valid),
+//    is not computed (the recursion would not visit it, or would stop there);
+//  - an output is computed, at t, iff it is invalid, time-dependent at a new tick, or one
+//    of its dependencies' serials moved; the order of computes is the recursion's;
+//  - an exception invalidates the output it came from and the steps that reached it (the
+//    recursion's stack), so they recompute at the next read;
+//  - an output read again while it is being computed is an evaluation loop (the root is
+//    marked for the whole walk; an output in between is found one step later, when the
+//    loop reaches the output being computed);
+//  - a compute that moves the epoch (a Sequencer's plug inside a tick) makes the rest of
+//    the walk go through the recursion, which resolves the new wiring.
+// A plan is used only where every output it lists has period 1: the zero-order hold of a
+// rated output skips its dependencies for a period, which the recursion keeps doing.
+// Building a plan allocates (once per epoch, within the capacity of the last one after).
+#include "sotvsa/kernel/entity.hpp"
+#include "sotvsa/kernel/graph.hpp"
+#include "sotvsa/kernel/signal.hpp"
+
+#include <atomic>
+#include <cstdint>
+#include <vector>
+
+namespace sotvsa {
+
+struct EvaluationPlan {
+  struct Step {
+    OutputBase* output;
+    OutputBase::Dependency* deps;  // its resolved dependencies (valid within the epoch)
+    std::uint32_t n_deps;
+    std::int32_t parent;  // the step that reached it first (the recursion's caller); -1: the root
+  };
+  std::uint64_t epoch = 0;  // built for this epoch (0: never)
+  bool usable = false;      // false: the recursion evaluates the root in this epoch
+  std::vector<Step> steps;  // dependencies first, the root last
+  std::vector<OutputBase*> parents;  // while building: each step's parent output
+};
+
+void OutputBase::PlanDeleter::operator()(EvaluationPlan* plan) const { delete plan; }
+
+namespace {
+// Marks of the plan being built (a visited set without allocating), unique across graphs
+// and threads.
+std::atomic<std::uint64_t> plan_builds{0};
+}  // namespace
+
+// A read from outside a check (a sink, a compute reading an input, the shell).
+void OutputBase::refresh_read(Tick t) {
+  const std::uint64_t epoch = epoch_->load(std::memory_order_relaxed);
+  if (checked_epoch_ == epoch && !evaluating_) {
+    if (!time_sensitive_ && serial_valid_) {  // the unchanged tick: O(1)
+      checked_tick_ = t;
+      return;
+    }
+    if (plan_ && plan_->epoch == epoch && plan_->usable) {
+      run_plan(t, epoch);
+      return;
+    }
+  }
+  refresh_slow(t);
+  // The first check in this epoch: list its order for the next ones.
+  if (checked_epoch_ == epoch && time_sensitive_ && !rated_ && (!plan_ || plan_->epoch != epoch) &&
+      epoch_->load(std::memory_order_relaxed) == epoch)
+    build_plan(epoch);
+}
+
+bool OutputBase::has_plan() const {
+  return plan_ && plan_->usable && plan_->epoch == epoch_->load(std::memory_order_relaxed);
+}
+
+void OutputBase::build_plan(std::uint64_t epoch) {
+  if (!plan_) plan_.reset(new EvaluationPlan);
+  EvaluationPlan& p = *plan_;
+  p.epoch = epoch;
+  p.usable = false;
+  p.steps.clear();
+  p.parents.clear();
+  if (!owner_->graph().evaluation_plans()) return;
+  const std::uint64_t mark = plan_builds.fetch_add(1, std::memory_order_relaxed) + 1;
+  bool ok = true;
+  // The recursion's visiting order: dependencies in order, each output once.
+  auto visit = [&](auto& self, OutputBase& o, OutputBase* parent) -> void {
+    o.plan_mark_ = mark;
+    // Not checked in this epoch (its dependencies not resolved), or rated: not listable.
+    if (o.checked_epoch_ != epoch || o.rated_) {
+      ok = false;
+      return;
+    }
+    for (Dependency* d = o.dep_, *end = o.dep_ + o.n_deps_; d != end && ok; ++d)
+      if (OutputBase* src = d->source; src && src->plan_mark_ != mark) self(self, *src, &o);
+    o.plan_index_ = static_cast<std::uint32_t>(p.steps.size());
+    p.steps.push_back({&o, o.dep_, o.n_deps_, -1});
+    p.parents.push_back(parent);
+  };
+  visit(visit, *this, nullptr);
+  if (!ok) return;
+  for (std::size_t i = 0; i < p.steps.size(); ++i)
+    if (p.parents[i]) p.steps[i].parent = static_cast<std::int32_t>(p.parents[i]->plan_index_);
+  p.usable = true;
+}
+
+void OutputBase::run_plan(Tick t, std::uint64_t epoch) {
+  EvaluationPlan::Step* const steps = plan_->steps.data();
+  const std::size_t n = plan_->steps.size();
+  std::size_t i = 0;
+  bool rewired = false;  // the epoch moved during the walk: the rest by recursion
+  evaluating_ = true;    // the root, for the whole walk (as in refresh_slow)
+  try {
+    for (; i < n; ++i) {
+      const EvaluationPlan::Step& s = steps[i];
+      OutputBase& o = *s.output;
+      if (rewired) [[unlikely]] {
+        if (&o == this) evaluating_ = false;  // refresh_slow marks it again
+        if (o.checked_tick_ != t || o.checked_epoch_ != epoch) o.refresh_slow(t);
+        continue;
+      }
+      if (o.checked_tick_ == t && o.checked_epoch_ == epoch) continue;
+      if (o.evaluating_ && &o != this) [[unlikely]] {
+        // o's own check, further up the stack, invalidates o: unwind from its caller
+        // (o is not the root, so it has one).
+        i = static_cast<std::size_t>(s.parent);
+        o.throw_evaluation_loop();
+      }
+      if (!o.time_sensitive_ && o.serial_valid_) {
+        o.checked_tick_ = t;
+        continue;
+      }
+      bool need = !o.serial_valid_ || (o.time_dependent_ && o.computed_tick_ != t);
+      for (Dependency* d = s.deps, *end = s.deps + s.n_deps; d != end; ++d) {
+        const std::uint64_t serial = *d->serial;
+        if (serial != d->seen_serial) {
+          if (d->input->size_check_) [[unlikely]] d->input->check_read_shape(d->source->value_shape());
+          need = true;
+          d->seen_serial = serial;  // if the compute throws, the catch below invalidates
+        }
+      }
+      if (need) {
+        // compute_at without the parameter serial: within an epoch it is the one seen
+        // (parameters move the epoch, and the epoch's first check recorded it).
+        o.evaluating_ = true;
+        if (*profiling_) [[unlikely]] o.compute_profiled(t);
+        else o.run_compute(t);
+        if (&o != this) o.evaluating_ = false;
+        o.computed_tick_ = t;
+        o.serial_ = (*o.serial_counter_ += kSerialStride);
+        o.serial_valid_ = true;
+        if (epoch_->load(std::memory_order_relaxed) != epoch) [[unlikely]] rewired = true;
+      }
+      o.checked_tick_ = t;
+    }
+  } catch (...) {
+    // The recursion's stack at step i: the steps that reached it, up to the root.
+    for (std::int64_t k = static_cast<std::int64_t>(i); k >= 0; k = steps[k].parent) {
+      steps[k].output->evaluating_ = false;
+      steps[k].output->serial_valid_ = false;  // the seen serials may be ahead of the value
+    }
+    evaluating_ = false;
+    throw;
+  }
+  evaluating_ = false;
+}
+
+}  // namespace sotvsa
