@@ -142,7 +142,7 @@ void OutputBase::run_plan(Tick t, std::uint64_t epoch) {
       for (Dependency* d = s.deps, *end = s.deps + s.n_deps; d != end; ++d) {
         const std::uint64_t serial = *d->serial;
         if (serial != d->seen_serial) {
-          if (d->input->size_check_) [[unlikely]] d->input->check_read_shape(d->source->value_shape());
+          if (d->check_shape) [[unlikely]] d->input->check_read_shape(d->source->value_shape());
           need = true;
           d->seen_serial = serial;  // if the compute throws, the catch below invalidates
         }

@@ -78,9 +78,9 @@ void OutputBase::resolve_sources() {
     if (in->source_) {
       d.source = in->source_;
       d.serial = &in->source_->serial_;
-      in->size_check_ = in->size_checked_at_run_time();
+      d.check_shape = in->size_checked_at_run_time();
     } else if (in->has_constant_) {
-      in->size_check_ = false;
+      d.check_shape = false;
       d.source = nullptr;
       d.serial = &in->constant_serial_;
     } else {
@@ -142,8 +142,7 @@ void OutputBase::refresh_slow(Tick t) {
       const std::uint64_t serial = *d->serial;
       const bool moved = serial != d->seen_serial;
       // Before the compute reads it: no entity reads past a too-short vector.
-      if ((moved || !same_epoch) && d->input->size_check_) [[unlikely]]
-        d->input->check_read_shape(d->source->value_shape());
+      if (d->check_shape && (moved || !same_epoch)) [[unlikely]] d->input->check_read_shape(d->source->value_shape());
       if (moved) {
         need = true;
         d->seen_serial = serial;  // if the compute throws, the catch below invalidates

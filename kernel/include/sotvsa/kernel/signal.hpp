@@ -28,7 +28,6 @@
 #include <functional>
 #include <limits>
 #include <memory>
-#include <new>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -162,22 +161,12 @@ private:
   struct Dependency {
     // Resolved once per epoch (wiring only changes with the epoch): the serial to compare
     // (the input's source's, or its constant's), one load instead of a walk, and the
-    // source (null for a constant). 32 bytes: two per cache line.
+    // source (null for a constant).
     const std::uint64_t* serial = nullptr;
     OutputBase* source = nullptr;
     std::uint64_t seen_serial = 0;
     InputBase* input = nullptr;
-  };
-  // The dependencies' array starts a cache line (it is read at every check).
-  template <class T>
-  struct LineAllocator {
-    using value_type = T;
-    LineAllocator() = default;
-    template <class U>
-    LineAllocator(const LineAllocator<U>&) {}
-    T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{64})); }
-    void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t{64}); }
-    friend bool operator==(const LineAllocator&, const LineAllocator&) { return true; }
+    bool check_shape = false;  // InputBase::size_checked_at_run_time, resolved per epoch
   };
   void resolve_sources();
   // The compute, called directly when the Output was built from a callable of known type
@@ -198,7 +187,7 @@ private:
 
   // Cold: read when the wiring changed (a new epoch) or never in a tick.
   Tick period_ = 1;
-  std::vector<Dependency, LineAllocator<Dependency>> deps_;
+  std::vector<Dependency> deps_;
   struct PlanDeleter {
     void operator()(EvaluationPlan* plan) const;  // evaluation_plan.cpp
   };
@@ -329,9 +318,6 @@ protected:
   virtual void restore_default() = 0;
   OutputBase* source_ = nullptr;
   bool has_constant_ = false;
-  // size_checked_at_run_time(), resolved once per epoch by the outputs that depend on it
-  // (next to source_: a check reads it where the compute reads the source anyway).
-  bool size_check_ = false;
   bool has_default_ = false;
   bool entity_checks_size_ = false;
   std::uint64_t constant_serial_ = 0;
