@@ -282,8 +282,9 @@ TEST(DdpSolver, ANanInitialStateIsReportedNotPropagated) {
 #include "vsa/math/awas_model.hpp"
 #include "vsa/math/vsa_problem.hpp"
 
-TEST(DdpSolver, ScalarDoubleIntegratorPassEqualsTheGenericPass) {
-  AwasModel model;
+namespace {
+// An AwAS problem whose barrier and costs are all active (the passes' comparisons).
+VsaProblem pass_test_problem(const AwasModel& model) {
   VsaProblem problem(model, 1e-4);
   VsaCostWeights w;
   w.velocity << 0.01, 0.1;
@@ -291,6 +292,13 @@ TEST(DdpSolver, ScalarDoubleIntegratorPassEqualsTheGenericPass) {
   w.nominal_x2 = 100.0;
   problem.set_weights(w);
   problem.set_reference(12.0, 0.0, 500.0, 25);
+  return problem;
+}
+}  // namespace
+
+TEST(DdpSolver, ScalarDoubleIntegratorPassEqualsTheGenericPass) {
+  AwasModel model;
+  const VsaProblem problem = pass_test_problem(model);
   VsaDdpSolver fast(problem, 25), generic(problem, 25);
   generic.set_generic_backward_pass(true);
   for (auto* s : {&fast, &generic}) {
@@ -316,13 +324,7 @@ TEST(DdpSolver, ScalarDoubleIntegratorPassEqualsTheGenericPass) {
 // carries one knot's gains into the earlier ones) and the same expected decrease.
 TEST(DdpSolver, RegularisedDoubleIntegratorPassEqualsTheGenericPass) {
   AwasModel model;
-  VsaProblem problem(model, 1e-4);
-  VsaCostWeights w;
-  w.velocity << 0.01, 0.1;
-  w.torque_rate = 1e-7;
-  w.nominal_x2 = 100.0;
-  problem.set_weights(w);
-  problem.set_reference(12.0, 0.0, 500.0, 25);
+  const VsaProblem problem = pass_test_problem(model);
   const Eigen::Vector4d x0(0.01, 0.05, 0.3, 0.01);
   for (const double mu : {1e-6, 1e-2, 10.0, 1e4}) {
     VsaDdpSolver fast(problem, 25), generic(problem, 25);
