@@ -20,28 +20,17 @@ local function check(ok, text)
   if ok then passed = passed + 1 else failures = failures + 1 end
 end
 
+-- The traces and figures, read by the project's own readers (the regression runs').
+local compare = dofile("scripts/regress/compare.lua")
+local figures = dofile("scripts/metrics.lua")
 local function csv(path)
-  local f = assert(io.open(path), "cannot read " .. path)
-  local col, i = {}, 0
-  for name in f:read("l"):gmatch("[^,]+") do
-    i = i + 1
-    col[name] = i
-  end
-  local rows = {}
-  for line in f:lines() do
-    local r = {}
-    for x in line:gmatch("[^,]+") do r[#r + 1] = tonumber(x) end
-    rows[#rows + 1] = r
-  end
-  f:close()
-  return col, rows
+  local t = assert(compare.read_csv(path))
+  return t.index, t.rows
 end
 local function metrics(dir)
+  local _, by_name = assert(figures.read(dir .. "/jump.metrics.csv"))
   local m = {}
-  for line in io.lines(dir .. "/jump.metrics.csv") do
-    local name, value = line:match("^([%w_]+),([^,]+)")
-    if name then m[name] = tonumber(value) or value end
-  end
+  for name, e in pairs(by_name) do m[name] = e.value end
   return m
 end
 local function jump(name, options)
