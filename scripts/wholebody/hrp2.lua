@@ -499,6 +499,67 @@ function hrp2.stiffness_lead(name, K_from, K_to)
   return 2 * math.sqrt(d / a), d
 end
 
+-- The landing's torques predicted from the standing ones (jump.lua landing_torque=1), a
+-- model of the touchdown: the ground carries n m g (n the landing's load factor) while the
+-- CoM stops over `drop` m; every joint carries n times its standing torque, and the knees,
+-- whose lever grows as the leg folds, the same at the folded leg. A planar leg (thigh a,
+-- shank b, hrp2.leg; knee flexion q, 0 straight) pushed along the hip-ankle line of length
+-- h = sqrt(a^2 + b^2 + 2 a b cos q) carries at the knee F a b sin q / h: folded by `drop`
+-- (h' = h - drop) the knee carries (sin q' / h') / (sin q / h) times more.
+-- tau_stand, q_stand: the standing joint torques and angles (Lua arrays, hrp2.joints' order).
+-- Returns {tau = the torques, n = n, knee_factor = that ratio, knee_q = q'}.
+hrp2.leg = {thigh = 0.3, shank = 0.3}  -- scripts/models/hrp2_vsa.urdf: knee and ankle 0.3 m below
+function hrp2.landing_torque(tau_stand, q_stand, n, drop)
+  local a_, b_ = hrp2.leg.thigh, hrp2.leg.shank
+  local function lever(q) return math.sin(q) / math.sqrt(a_ ^ 2 + b_ ^ 2 + 2 * a_ * b_ * math.cos(q)) end
+  local tau, knee_factor, knee_q = {}, 1, nil
+  for j, name in ipairs(joints) do
+    local f = 1
+    if name:find("knee") then
+      local q = q_stand[j]
+      local h = math.sqrt(a_ ^ 2 + b_ ^ 2 + 2 * a_ * b_ * math.cos(q)) - drop
+      if not (h > math.abs(a_ - b_)) then error(string.format("a drop of %.3f m folds the %s beyond its range", drop, name), 2) end
+      local q_folded = math.acos((h * h - a_ ^ 2 - b_ ^ 2) / (2 * a_ * b_))
+      f = lever(q_folded) / lever(q)
+      knee_factor, knee_q = f, q_folded
+    end
+    tau[j] = n * f * math.abs(tau_stand[j])
+  end
+  return {tau = tau, n = n, knee_factor = knee_factor, knee_q = knee_q}
+end
+
+-- The deflection limit of joint `name`'s spring: the free zone the MPC's barrier leaves it,
+-- x1 in [x1_min + m, x1_max - m], m = barrier_margin (x1_max - x1_min) (0.225 rad on AwAS,
+-- 0.54 on MACCEPA; what the compliance stage's deflection_max defaults to).
+function hrp2.deflection_limit(name)
+  local p = hrp2.actuator(name).parameters
+  local m = hrp2.barrier_margin * (p.x1_max - p.x1_min)
+  return math.min(p.x1_max - m, -(p.x1_min + m))
+end
+
+-- The deflection at which joint `name`'s spring, its stiffness coordinate where K at zero
+-- deflection is K0, carries the torque |tau|: the model's torque map (docs/actuators.md:
+-- AwAS k r^2 sin 2 phi, MACCEPA k B C sin a (1 + (P - (C - B)) / L(a))), inverted by
+-- bisection on [0, x1_max] where it rises. inf if it cannot carry it within x1_max.
+function hrp2.spring_deflection(name, K0, tau)
+  local act = hrp2.actuator(name)
+  local p = act.parameters
+  local x2 = x2_of(act, K0)
+  local function torque(a)
+    if act.model == "AwAS" then return p.k * x2 * x2 * math.sin(2 * a) end
+    local L = math.sqrt(p.B ^ 2 + p.C ^ 2 - 2 * p.B * p.C * math.cos(a))
+    return p.k * p.B * p.C * math.sin(a) * (1 + (x2 - (p.C - p.B)) / L)
+  end
+  local target = math.abs(tau)
+  if torque(p.x1_max) < target then return math.huge end
+  local lo, hi = 0, p.x1_max
+  for _ = 1, 60 do
+    local mid = 0.5 * (lo + hi)
+    if torque(mid) < target then lo = mid else hi = mid end
+  end
+  return 0.5 * (lo + hi)
+end
+
 -- The whole-body stages of hrp2.balance_controller on their own, for a process that has
 -- no simulator (scripts/wholebody/two_process.lua), and balance_controller's own: `robot`
 -- is any table of signals q, v and joint_q (an LCM subscriber's, a simulator's), `model` a

@@ -29,6 +29,10 @@
 --     take-off instead of 15.2 for rise=0.02, against the motors' 6 rad/s)
 --     compliance (landing compliance; with vsa its K* drives the MPCs' K_ref)
 --     reach=0|1 (with compliance: K held inside the MPCs' barrier, K >= |tau*| / deflection limit, 0)
+--     landing_torque=0|1 (with reach=1: the torque bound on the landing's predicted torque instead of
+--     the stage's current one, which is ~0 in the flight: n |tau_stand|, n = 1 + a_land / g from the
+--     landing segment's first deceleration at the ballistic touchdown speed, the knees' at the leg
+--     folded by the CoM's stopping distance, hrp2.landing_torque; 0)
 --     x1_rate=6 (rad/s: every VSA's motor-1 rate limit, plant and MPCs; docs/actuators.md proposes 13)
 --     knee_down_rate=0.1 (m/s: the MACCEPA knees' pretension lowering K, plant and MPCs; the model's 0.7, hrp2.lua)
 --     lead_in_thrust=0|1 (a stiffness lead longer than the flight: 0 commands K* at the release, 1 before it)
@@ -74,7 +78,7 @@ local out = arg and arg[1] or "out"
 local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6, onset = 0,
              flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0, jumps = 1, max_passes = 0, threads = 1,
              wholebody_hz = 1000, helpers = 0, reach = 0, constrained = 1, takeoff = "ramp", unload = 0.03, blend = 0.06, unload_margin = 1.2,
-             x1_rate = 6, knee_down_rate = 0.1, lead_in_thrust = 0,
+             x1_rate = 6, knee_down_rate = 0.1, lead_in_thrust = 0, landing_torque = 0,
              rate_torque_limits = 0, rate_horizon = 0, rate_yield = 0}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
@@ -214,6 +218,17 @@ end
 
 -- The inverse-compliance stage (landing): soft soles, K* to the MPCs.
 local compliance
+-- The landing's load factor (landing_torque=1): the ground carries m (g + a) at the
+-- touchdown, a the landing segment's first deceleration. That segment (a cubic, below) goes
+-- from the touchdown at the ballistic speed v_to, the CoM `-rise` below standing, to
+-- standing at rest in `land` s: a(0) = 6 d / T^2 + 4 v_to / T with d = -rise, T = land.
+-- The CoM stops from v_to over v_to^2 / (2 a) at that deceleration: the landing's drop.
+-- Returns n = 1 + a / g and that drop [m].
+local function landing_load_factor(v_to)
+  local a = 6 * -opt.rise / opt.land ^ 2 + 4 * v_to / opt.land
+  return 1 + a / g0, v_to ^ 2 / (2 * a)
+end
+local landing_torque  -- {tau, n}: the predicted landing torques and load factor
 if opt.compliance then
   local k_min, k_max = hrp2.stiffness_range()
   compliance = new("ComplianceSolver", "compliance", {na = n, ns = 6, bounded = true, K_min = k_min, K_max = k_max,
@@ -247,7 +262,19 @@ if opt.compliance then
     -- hold it, and K >= |tau*| / deflection limit so the springs carry the torques
     assert(opt.groups == 1, "reach=1 needs groups=1 (sot.tau feeds the compliance stage)")
     compliance.actuators = hrp2.actuator_models()
-    plug(sot.tau, compliance.tau_ref)
+    if opt.landing_torque == 1 then
+      local n_land, drop = landing_load_factor(math.sqrt(2 * g0 * opt.height))
+      landing_torque = hrp2.landing_torque(sot.tau(now()), robot.joint_q(now()), n_land, drop)
+      landing_torque.drop = drop
+      compliance.tau_ref = landing_torque.tau
+    else
+      plug(sot.tau, compliance.tau_ref)
+    end
+  elseif opt.landing_torque == 1 then
+    error("landing_torque=1 needs reach=1 (the torque bound it feeds)")
+  end
+  if opt.landing_torque ~= 0 and opt.landing_torque ~= 1 then
+    error("landing_torque must be 0 or 1, got " .. tostring(opt.landing_torque))
   end
   period(compliance, 50)
   sink(compliance.fault)
@@ -1025,6 +1052,39 @@ if compliance then
     end
     print("  springs against K* at touchdown (90 % closed after): " .. table.concat(leg, ", "))
   end
+end
+if landing_torque then
+  -- the prediction against what the landing asked (the reference's largest |tau| in the
+  -- 0.2 s after the touchdown), and what the springs do with it: K* at touchdown against
+  -- the bound tau / delta_max, and the deflection at which the spring at that K* carries
+  -- the predicted torque (the model's torque map, hrp2.spring_deflection) against delta_max
+  result("landing_load_factor", landing_torque.n, "", "predicted landing ground force over m g")
+  result("landing_drop_predicted", landing_torque.drop, "m", "predicted CoM stopping distance after touchdown")
+  result("landing_knee_factor", landing_torque.knee_factor, "", "the knees' lever, folded over standing")
+  local parts = {}
+  for _, name in ipairs{"r_hip_pitch", "r_knee", "r_ankle_pitch"} do
+    local a = index_of(name)
+    local tcol, rcol, kcol = col1["time"], col1[string.format("sot.tau[%d]", a - 1)], col1[string.format("compliance.K[%d]", a - 1)]
+    local asked, K_td = 0, nil
+    for _, r in ipairs(rows1) do
+      local tt = r[tcol]
+      if t_land and tt >= t_land - 1e-9 and tt <= t_land + 0.2 + 1e-9 then
+        asked = math.max(asked, math.abs(r[rcol]))
+        K_td = K_td or r[kcol]
+      end
+    end
+    local pred, delta = landing_torque.tau[a], hrp2.deflection_limit(name)
+    local deflection = hrp2.spring_deflection(name, K_td or 0, pred)
+    result("landing_torque_pred_" .. name, pred, "N m", "predicted landing torque (n |tau_stand|)")
+    result("landing_torque_asked_" .. name, asked, "N m", "largest |reference| in the 0.2 s after touchdown")
+    result("landing_K_bound_" .. name, pred / delta, "N m/rad", "the torque bound: predicted torque / deflection limit")
+    result("landing_deflection_" .. name, deflection, "rad", "deflection carrying the predicted torque at K* (touchdown)")
+    parts[#parts + 1] = string.format("%s %.1f (asked %.1f) N m, K* %.0f >= %.0f, carried at %.3f rad (limit %.3f)",
+                                      name, pred, asked, K_td or -1, pred / delta, deflection, delta)
+  end
+  print(string.format("  landing torque predicted (load factor %.2f, drop %.3f m, knee lever x%.2f at %.2f rad): %s",
+                      landing_torque.n, landing_torque.drop, landing_torque.knee_factor, landing_torque.knee_q or 0,
+                      table.concat(parts, "; ")))
 end
 if compliance and with_vsa then
   local name = joints[lead_joint]

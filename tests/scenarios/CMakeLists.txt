@@ -65,6 +65,16 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET 
   endif()
 endif()
 
+# The landing's torque bound (jump.lua landing_torque=1): the springs' deflection limits,
+# the deflection carrying a torque against the actuators' inverse maps, where the linear
+# bound K >= |tau| / delta_max holds, the prediction (tests/scenarios/test_jump_landing_torque.lua).
+if(SOTVSA_BUILD_TESTS AND TARGET sotvsa)
+  add_test(NAME scenarios.JumpLandingTorqueBoundMeetsTheSpringMaps
+    COMMAND $<TARGET_FILE:sotvsa> tests/scenarios/test_jump_landing_torque.lua
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(scenarios.JumpLandingTorqueBoundMeetsTheSpringMaps PROPERTIES LABELS scenarios TIMEOUT 60)
+endif()
+
 # The jump's take-off (jump.lua's default: the unload, the soles' force bound ramped to 0,
 # the blended release) against the old switch, on ideal torque sources: the torque
 # reference's largest 1 ms change, the ramp against its closed form, the ground forces in
