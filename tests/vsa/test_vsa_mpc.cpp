@@ -442,10 +442,10 @@ TEST(VsaMpc, MaccepaLowersItsStiffnessAtTheFastRateAndRaisesItWithinTheSlowOne) 
               down_min, l.x2_rate_down_max, up_max, l.x2_rate_max, k_low, k_down_end, k_up_end);
   EXPECT_LT(down_min, -3.0 * l.x2_rate_max) << "the way down did not use the fast side";
   EXPECT_GT(up_max, 0.5 * l.x2_rate_max) << "the way up did not move";
-  // Down by 300 of the 340 N m/rad asked within 0.4 s: P fell 0.13 m, which at the slow
-  // side's 0.1 m/s would take 1.3 s (K 306 after 0.4 s). It settles above K* (75 for 60):
-  // the pull toward mid-range x2 the MPC keeps while tracking a stiffness.
-  EXPECT_LT(k_down_end, 100.0);
+  // Down by 340 N m/rad within 0.4 s: P fell 0.145 m, which at the slow side's 0.1 m/s
+  // would take 1.45 s (K 306 after 0.4 s). It settles at K*: the pull toward mid-range x2
+  // is off while a stiffness is tracked (with it, 75 for 60).
+  EXPECT_NEAR(k_down_end, 60.0, 0.05 * 60.0);
   EXPECT_GT(k_low, 0.0);                // it overshoots (the 35 ms braking at 20 m/s^2 is past the
                                         // 2.5 ms horizon), not to the end stop
   // 0.4 s at 0.1 m/s raises P by at most 0.04 m, K by 94 N m/rad: the slow side binds

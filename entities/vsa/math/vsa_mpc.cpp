@@ -84,10 +84,12 @@ VsaCostWeights VsaMpc::problem_weights(bool free_stiffness) const {
   if (free_stiffness) {
     w.stiffness = w.terminal_stiffness = 0.0;
   }
-  // A tracked stiffness keeps the pull toward mid-range x2 (it biases K: MACCEPA settles
-  // 25 % above a K* of 60 N m/rad). Without it the jump's landing reached its K* (the knee
-  // down to ~20 N m/rad at touchdown) and, with the bank's passes capped at 2 (live), the
-  // robot fell: the soft knee cannot carry the impact (entities/vsa/README.md).
+  // The pull toward mid-range x2 makes the free-stiffness equilibrium unique; a tracked
+  // stiffness does that itself, and the pull biases it (MACCEPA settled at 75 for a K* of
+  // 60 N m/rad, AwAS at 188 for 115): off while K* is tracked. (It was kept as a crutch for
+  // a knee asked too soft to carry the jump's impact; the compliance stage's torque bound
+  // now keeps K* carriable, scripts/wholebody/jump.lua landing_torque.)
+  if (!free_stiffness && (w.stiffness > 0 || w.terminal_stiffness > 0)) w.nominal_x2 = 0.0;
   return w;
 }
 
