@@ -49,15 +49,15 @@ end
 -- every joint (its rule A, k proportional to the joint's torque, is not applied). Motor 1
 -- stays at 6 rad/s (the proposal's 13 breaks the MPC's deflection limit, docs/actuators.md);
 -- a script may change hrp2.actuator_sizes before it builds its stages (jump.lua x1_rate=,
--- knee_down_rate=). The knees' pretension lowers at 0.1 m/s here, not the model's 0.7: at
--- 0.7 the jump's knees reach the compliance stage's K* (~30 N m/rad) by the touchdown and
--- cannot carry the impact (their output 35-46 % of the reference), and with the bank's
--- passes capped at 2 (live, tests/scenarios/jump_live_identical.sh) the robot falls.
+-- knee_down_rate=). The knees' pretension lowers at the model's 0.7 m/s. (It was held at
+-- 0.1 while the jump's compliance stage asked the knees ~30 N m/rad, which they reached at
+-- 0.7 and could not land with; its torque bound on the landing's predicted torque,
+-- jump.lua landing_torque, now keeps K* at what they carry.)
 local actuator_sizes = {
   AwAS = {k = 1e5, x1_min = -0.25, x1_max = 0.25, x2_min = 0.02, x2_max = 0.10,
           x1_rate_max = 6, x2_rate_max = 0.4, x2_rate_down_max = 0.4, x1_accel_max = 2000, x2_accel_max = 40},
   MACCEPA = {k = 2e4, B = 0.08, C = 0.25, x1_min = -0.6, x1_max = 0.6, x2_min = 0.0, x2_max = 0.20,
-             x1_rate_max = 6, x2_rate_max = 0.1, x2_rate_down_max = 0.1, x1_accel_max = 2000, x2_accel_max = 20},
+             x1_rate_max = 6, x2_rate_max = 0.1, x2_rate_down_max = 0.7, x1_accel_max = 2000, x2_accel_max = 20},
 }
 hrp2.actuator_sizes = actuator_sizes
 -- The order model_parameter sets them in (the limits keep min < max at every step).

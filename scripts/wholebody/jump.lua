@@ -28,14 +28,16 @@
 --     knees still bent, the legs extend slower for the same CoM speed: knee 9.8 rad/s at
 --     take-off instead of 15.2 for rise=0.02, against the motors' 6 rad/s)
 --     compliance (landing compliance; with vsa its K* drives the MPCs' K_ref)
---     reach=0|1 (with compliance: K held inside the MPCs' barrier, K >= |tau*| / deflection limit, 0)
+--     reach=0|1 (with compliance: K held inside the MPCs' barrier, K >= |tau*| / deflection limit;
+--     1 with groups=1, else 0)
 --     landing_torque=0|1 (with reach=1: the torque bound on the landing's predicted torque instead of
 --     the stage's current one, which is ~0 in the flight: n |tau_stand|, n = 1 + a_land / g from the
 --     landing segment's first deceleration at the ballistic touchdown speed, the knees' at the leg
---     folded by the CoM's stopping distance, hrp2.landing_torque; 0)
+--     folded by the CoM's stopping distance, hrp2.landing_torque; default: reach's)
 --     x1_rate=6 (rad/s: every VSA's motor-1 rate limit, plant and MPCs; docs/actuators.md proposes 13)
---     knee_down_rate=0.1 (m/s: the MACCEPA knees' pretension lowering K, plant and MPCs; the model's 0.7, hrp2.lua)
---     lead_in_thrust=0|1 (a stiffness lead longer than the flight: 0 commands K* at the release, 1 before it)
+--     knee_down_rate=0.7 (m/s: the MACCEPA knees' pretension lowering K, plant and MPCs; the model's, hrp2.lua)
+--     lead_in_thrust=0|1 (0: the landing's K* commanded at the release; 1: a stiffness lead longer than the
+--     flight commands it before, in the thrust)
 --     flight_chest=0|1 (chest orientation task in flight, 0)  flight_feet=0|1 (feet flat, 1)
 --     land=0.6 (duration of the landing's CoM segment, s)
 --     onset=0 (s: > 0 ramps the thrust's acceleration up from 0 over that time first)
@@ -77,8 +79,8 @@
 local out = arg and arg[1] or "out"
 local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6, onset = 0,
              flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0, jumps = 1, max_passes = 0, threads = 1,
-             wholebody_hz = 1000, helpers = 0, reach = 0, constrained = 1, takeoff = "ramp", unload = 0.03, blend = 0.06, unload_margin = 1.2,
-             x1_rate = 6, knee_down_rate = 0.1, lead_in_thrust = 0, landing_torque = 0,
+             wholebody_hz = 1000, helpers = 0, reach = -1, constrained = 1, takeoff = "ramp", unload = 0.03, blend = 0.06, unload_margin = 1.2,
+             x1_rate = 6, knee_down_rate = 0.7, lead_in_thrust = 0, landing_torque = -1,
              rate_torque_limits = 0, rate_horizon = 0, rate_yield = 0}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
@@ -91,6 +93,10 @@ for i = 2, (arg and #arg or 0) do
     error("unknown argument " .. arg[i] .. " (give key=value or compliance)")
   end
 end
+-- reach and landing_torque default to 1 on the rate groups (sot.tau reaches the compliance
+-- stage through them), 0 without
+if opt.reach == -1 then opt.reach = opt.groups == 1 and 1 or 0 end
+if opt.landing_torque == -1 then opt.landing_torque = opt.reach end
 if opt.takeoff ~= "ramp" and opt.takeoff ~= "switch" then
   error("takeoff must be ramp or switch, got " .. tostring(opt.takeoff))
 end
@@ -429,9 +435,9 @@ end
 -- spring's stiffness at its free-stiffness rest (x2 mid-range, the MPCs' nominal) to the K*
 -- the compliance stage gives at the standing posture (the landing's, before the run), at
 -- the motor's rate and acceleration limits. The touchdown is predicted ballistic: a flight
--- of 2 v_to / g. K* is plugged at (touchdown - lead): in the flight (split at that time,
--- "flight_K"), or, if the lead exceeds the flight, in the unload or the thrust before it
--- (split the same way, "<phase>_K"), which then tracks K* too.
+-- of 2 v_to / g. K* is plugged at the release (lead_in_thrust=0), or, with lead_in_thrust=1
+-- and a lead longer than the flight, at (touchdown - lead) in the unload or the thrust
+-- before it (that phase split at that time, "<phase>_K", which then tracks K* too).
 local stiffness_lead, lead_joint, flight_predicted, lead_wait = 0, nil, 2 * v_to / g0, nil
 local K_start = {}  -- K* at the standing posture, and the springs' free-stiffness rest
 if compliance and with_vsa then
@@ -444,24 +450,22 @@ if compliance and with_vsa then
     if t > stiffness_lead then stiffness_lead, lead_joint = t, a end
   end
   lead_wait = flight_predicted - stiffness_lead  -- < 0: the command starts before the flight
-  -- lead_in_thrust=0: not before the release. Commanded from the crouch (the knee's 0.88 s
-  -- at 0.1 m/s) the knee's MPC trades its thrust torque for the stiffness (its thrust RMS
-  -- 49.8 N m against 22.9) and a paced run with overruns did not take off.
-  if opt.lead_in_thrust ~= 1 then lead_wait = math.max(lead_wait, 0) end
+  -- lead_in_thrust=0: at the release, not before. Commanded from the crouch (the knee's
+  -- 0.88 s at 0.1 m/s) the knee's MPC trades its thrust torque for the stiffness (its thrust
+  -- RMS 49.8 N m against 22.9) and a paced run with overruns did not take off. Not later
+  -- either, when the lead fits in the flight: the closed-form lead has no margin for the
+  -- compliance stage's 5 ms, the MPCs' slower-than-rate approach and the touchdown's
+  -- earlier arrival (0.277 s against 0.286): plugged at (touchdown - lead), the AwAS legs
+  -- took their 0.100 s lead's 720 -> 115 N m/rad and touched down 47 % above K*.
+  if opt.lead_in_thrust ~= 1 then lead_wait = 0 end
 end
 local plug_K = compliance and with_vsa and {plug = {compliance_K, joint_stage.bank.K_ref}} or nil
 local flight_exits = {{when = robot.contacts, sum = true, op = ">", value = 0, min = 0.05, to = "landing"},
                       {after = 0.8, to = "landing"}}
-if plug_K and lead_wait < dt() and lead_wait >= 0 then
-  -- at the release (the lead is the flight or longer, lead_in_thrust=0)
+if plug_K and lead_wait >= 0 then
+  -- at the release (lead_in_thrust=0, or a lead within the flight)
   flight[#flight + 1] = plug_K
   phases[#phases + 1] = {"flight", entry = flight, exits = flight_exits}
-elseif plug_K and lead_wait >= 0 then
-  phases[#phases + 1] = {"flight", entry = flight,
-                         exits = {flight_exits[1], {after = lead_wait, to = "flight_K"}}}
-  phases[#phases + 1] = {"flight_K", entry = {plug_K},
-                         exits = {{when = robot.contacts, sum = true, op = ">", value = 0, min = math.max(0.05 - lead_wait, 0),
-                                   to = "landing"}, {after = math.max(0.8 - lead_wait, dt()), to = "landing"}}}
 else
   if plug_K then
     -- before the flight: split the phase the lead reaches into (walking back from the
