@@ -8,7 +8,7 @@
 --      then carries |tau| within delta_max up to K0 = c / (d - s) (~252 N m/rad, 136 N m: its
 --      torque at the limit is affine in K0), not beyond; the AwAS spring never does
 --      (sin(2 delta) / 2 < delta: it needs asin(2 delta) / 2, 3.7 % beyond 0.225 rad);
---   4. hrp2.landing_torque: n |tau_stand| element by element.
+--   4. hrp2.landing_torque: n |tau_stand| element by element, the knees' lever folded (closed form).
 -- Run by ctest as: sotvsa tests/scenarios/test_jump_landing_torque.lua
 local hrp2 = dofile("scripts/wholebody/hrp2.lua")
 local passed, failures = 0, 0
@@ -76,13 +76,28 @@ do
                                                          100 * (a / d - 1)))
 end
 
--- 4. the prediction
-local stand = {}
-for a = 1, #hrp2.joints do stand[a] = (a % 2 == 0 and -1 or 1) * 0.5 * a end
-local lt = hrp2.landing_torque(stand, 2.0)
-local ok = lt.n == 2.0
-for a = 1, #hrp2.joints do ok = ok and lt.tau[a] == 2.0 * math.abs(stand[a]) end
-check(ok, "landing_torque: n |tau_stand| for every joint")
+-- 4. the prediction: n |tau_stand| on every joint, the knees times their folded lever. For
+-- a thigh equal to the shank (a) the hip-ankle line is h = 2 a cos(q / 2) and the knee's
+-- lever a sin(q / 2): folded by `drop`, q' = 2 acos((h - drop) / (2 a)), the factor
+-- sin(q' / 2) / sin(q / 2) (another form than hrp2's sin q / h).
+do
+  local stand, q = {}, {}
+  for a = 1, #hrp2.joints do stand[a], q[a] = (a % 2 == 0 and -1 or 1) * 0.5 * a, 0.8727 end
+  local drop, n = 0.0997, 2.0
+  local lt = hrp2.landing_torque(stand, q, n, drop)
+  local a_ = hrp2.leg.thigh
+  local q_folded = 2 * math.acos((2 * a_ * math.cos(0.8727 / 2) - drop) / (2 * a_))
+  local factor = math.sin(q_folded / 2) / math.sin(0.8727 / 2)
+  local ok, worst = lt.n == n, 0
+  for j, name in ipairs(hrp2.joints) do
+    local expected = n * math.abs(stand[j]) * (name:find("knee") and factor or 1)
+    worst = math.max(worst, math.abs(lt.tau[j] - expected) / expected)
+  end
+  check(ok and worst < 1e-12 and math.abs(lt.knee_factor - factor) < 1e-12 and math.abs(lt.knee_q - q_folded) < 1e-12,
+        string.format("landing_torque: n |tau_stand|, the knees x%.6f (closed form %.6f, q' %.4f rad); worst %.1e",
+                      lt.knee_factor, factor, q_folded, worst))
+  check(not pcall(hrp2.landing_torque, stand, q, n, 0.7), "a drop that folds the knee beyond its range is refused")
+end
 
 print(string.format("%d passed, %d failed", passed, failures))
 if failures > 0 then error(failures .. " checks failed") end

@@ -51,12 +51,12 @@ near("AwAS lead", t, 0.036 / 0.4 + 0.4 / 40, 1e-12)
 near("AwAS travel", d, 0.036, 1e-12)
 local k_mid = 2e4 * 0.08 * 0.25 * 0.1 / 0.17
 local p_low = 50 * 0.17 / (2e4 * 0.08 * 0.25)
-local knee_down = hrp2.actuator_sizes.MACCEPA.x2_rate_down_max  -- the HRP-2 knees' (0.1)
-hrp2.actuator_sizes.MACCEPA.x2_rate_down_max = 0.7  -- the model's
-near("MACCEPA lead down at 0.7 m/s", hrp2.stiffness_lead("r_knee", k_mid, 50), (0.1 - p_low) / 0.7 + 0.7 / 20, 1e-12)
+near("MACCEPA lead down at the knees' 0.7 m/s (the model's)", hrp2.stiffness_lead("r_knee", k_mid, 50),
+     (0.1 - p_low) / 0.7 + 0.7 / 20, 1e-12)
+local knee_down = hrp2.actuator_sizes.MACCEPA.x2_rate_down_max
+hrp2.actuator_sizes.MACCEPA.x2_rate_down_max = 0.1  -- jump.lua knee_down_rate=0.1 (session 13's)
+near("MACCEPA lead down at 0.1 m/s", hrp2.stiffness_lead("r_knee", k_mid, 50), (0.1 - p_low) / 0.1 + 0.1 / 20, 1e-12)
 hrp2.actuator_sizes.MACCEPA.x2_rate_down_max = knee_down
-near("MACCEPA lead down at the knees' 0.1 m/s", hrp2.stiffness_lead("r_knee", k_mid, 50), (0.1 - p_low) / 0.1 + 0.1 / 20,
-     1e-12)
 near("MACCEPA lead up", hrp2.stiffness_lead("r_knee", 50, k_mid), (0.1 - p_low) / 0.1 + 0.1 / 20, 1e-12)
 local r1 = math.sqrt(720 / 2e5) + 1e-3
 near("AwAS short lead", hrp2.stiffness_lead("r_hip_pitch", 720, 2e5 * r1 * r1), 2 * math.sqrt(1e-3 / 40), 1e-12)
