@@ -28,7 +28,12 @@
 -- min_normal_force=N sets its f_z >= N on each sole (default 0); sole_margin=m keeps its CoP
 -- bound m inside every edge of the sole (the rectangle shrunk by 2 m; default 0);
 -- sole_margin_x=m sets the front and back edges' apart (default: sole_margin);
--- regularisation=wrench makes its last level w = 0 instead of tau = 0.
+-- regularisation=wrench makes its last level w = 0 instead of tau = 0;
+-- regularisation=torque_and_moments adds each sole's moments at its centre, weighted by
+-- moment_weight=w (default 0.1), to tau = 0. cop_region=diamond keeps each sole's CoP in
+-- the diamond |p_x|/X + |p_y|/Y <= 1 instead of the rectangle (every corner of a rigid
+-- foot on 4 springs down), and min_corner_force=N keeps each of those corner forces >= N
+-- (docs/hqp.md sec. 6.13).
 -- With `capture_point` (or capture_point=k, the capture point's rate k in 1/s, default
 -- 10), the CoM task's reference acceleration comes from a CapturePointCom (the capture
 -- point driven back inside the support, the CoP it asks for clamped to the soles' box less
@@ -54,11 +59,11 @@
 -- stage's period + latency (2 ms at 1 kHz). rate_yield (implies rate_torque_limits): where the
 -- bounds and the cones cannot both hold the cones win (SotTorqueSolver.torque_bounds_yield).
 --
---   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench] [angular_momentum=k] [contact_check] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_steps]
+--   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond] [min_corner_force=N] [angular_momentum=k] [contact_check] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_steps]
 -- writes <out_dir>/balance.csv and balance.png, prints the stance, the CoM excursion and
 -- the torque tracking, and fails (non-zero exit) if the robot falls or an MPC faults.
 local args = dofile("scripts/args.lua").of(arg,
-  "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench] [angular_momentum=k] [contact_check] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_steps]")
+  "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond] [min_corner_force=N] [angular_momentum=k] [contact_check] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_steps]")
 local out = args.string(1, "out")
 local seconds = args.number(2, 1.0, "seconds")
 local force = args.number(3, 40.0, "force [N]")
@@ -66,6 +71,7 @@ local with_compliance, hold, wholebody_hz, constrained = false, "zero_order", 10
 local cp_gain, cp_margin, min_normal_force, sole_margin, contact_check = nil, 0.02, nil, nil, false
 local am_gain, sole_margin_x, regularisation, rate_torque_limits, torque_steps = nil, nil, nil, false, false
 local rate_horizon, rate_yield = nil, false
+local moment_weight, cop_region, min_corner_force = nil, nil, nil
 local joint_limits, tight_joint, tight_rad, step_joint, step_rad, limit_horizon = nil, nil, nil, nil, nil, nil
 for i = 4, (arg and #arg or 0) do
   local hz = arg[i]:match("^wholebody_hz=(.+)$")
@@ -84,8 +90,14 @@ for i = 4, (arg and #arg or 0) do
     am_gain = tonumber(value)
   elseif key == "sole_margin_x" and tonumber(value) and tonumber(value) >= 0 and tonumber(value) < 0.115 then
     sole_margin_x = tonumber(value)
-  elseif key == "regularisation" and (value == "wrench" or value == "torque") then
+  elseif key == "regularisation" and (value == "wrench" or value == "torque" or value == "torque_and_moments") then
     regularisation = value
+  elseif key == "moment_weight" and tonumber(value) and tonumber(value) >= 0 then
+    moment_weight = tonumber(value)
+  elseif key == "cop_region" and (value == "diamond" or value == "rectangle") then
+    cop_region = value
+  elseif key == "min_corner_force" and tonumber(value) and tonumber(value) >= 0 then
+    min_corner_force = tonumber(value)
   elseif arg[i] == "joint_limits" then
     joint_limits = {a_max = 40}
   elseif key == "joint_limits" and tonumber(value) and tonumber(value) > 0 then
@@ -119,14 +131,23 @@ for i = 4, (arg and #arg or 0) do
   else
     args.fail("arguments after the 3rd can only be 'compliance', 'first_order', 'wholebody_hz=<Hz>', " ..
               "'constrained', 'capture_point[=k > 0]', 'cp_margin=<m >= 0>', 'min_normal_force=<N >= 0>', " ..
-              "'sole_margin=<m in [0, 0.068)>', 'sole_margin_x=<m in [0, 0.115)>', 'regularisation=wrench|torque', " ..
+              "'sole_margin=<m in [0, 0.068)>', 'sole_margin_x=<m in [0, 0.115)>', 'regularisation=wrench|torque|torque_and_moments', " ..
+              "'moment_weight=<w >= 0>', 'cop_region=diamond|rectangle', 'min_corner_force=<N >= 0>', " ..
               "'angular_momentum=<k > 0>', 'joint_limits[=<a_max > 0>]', 'limit_horizon=<s > 0>', " ..
               "'tight_limit=<joint>:<rad > 0>', 'posture_step=<joint>:<rad>', 'rate_torque_limits', 'rate_horizon=<s > 0>', 'rate_yield', 'torque_steps' or " ..
               "'contact_check', got '%s'.", arg[i])
   end
 end
-if (min_normal_force or sole_margin or sole_margin_x or regularisation) and not constrained then
-  args.fail("min_normal_force=, sole_margin=, sole_margin_x= and regularisation= need 'constrained' (before them or after)")
+if (min_normal_force or sole_margin or sole_margin_x or regularisation or moment_weight or cop_region or min_corner_force)
+    and not constrained then
+  args.fail("min_normal_force=, sole_margin=, sole_margin_x=, regularisation=, moment_weight=, cop_region= and " ..
+            "min_corner_force= need 'constrained' (before them or after)")
+end
+if moment_weight and regularisation ~= "torque_and_moments" then
+  args.fail("moment_weight=%g weighs the soles' moments of regularisation=torque_and_moments: give that too", moment_weight)
+end
+if min_corner_force and cop_region ~= "diamond" then
+  args.fail("min_corner_force=%g bounds the corner forces of cop_region=diamond: give that too", min_corner_force)
 end
 if joint_limits and not constrained then args.fail("joint_limits are bounds: they need 'constrained'") end
 if rate_torque_limits and not constrained then args.fail("rate_torque_limits are bounds: they need 'constrained'") end
@@ -138,6 +159,9 @@ if joint_limits then
 end
 if am_gain and not cp_gain then args.fail("angular_momentum=%g needs 'capture_point' (it replaces the chest's level)", am_gain) end
 if regularisation then constrained.regularisation = regularisation end
+if moment_weight then constrained.moment_weight = moment_weight end
+if cop_region then constrained.cop_region = cop_region end
+if min_corner_force then constrained.min_corner_force = min_corner_force end
 if min_normal_force then constrained.min_normal_force = min_normal_force end
 if sole_margin or sole_margin_x then  -- HRP-2's sole, 0.23 x 0.136 m (SotTorqueSolver's defaults), shrunk
   constrained.sole_length = 0.23 - 2 * (sole_margin_x or sole_margin)

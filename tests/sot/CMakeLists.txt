@@ -40,6 +40,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_constrained_id.cpp)
   sotvsa_add_test(test_constrained_id SOURCES test_constrained_id.cpp LIBS sotvsa_sot_math sotvsa_dynamics_math
     sotvsa_test_support)
 endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_wrench_regularisation.cpp)
+  sotvsa_add_test(test_wrench_regularisation SOURCES test_wrench_regularisation.cpp LIBS sotvsa_sot_math
+    sotvsa_test_support)
+endif()
 sotvsa_add_benchmark(bench_sot SOURCES bench_sot.cpp bench_hqp.cpp LIBS sotvsa_sot_math sotvsa_dynamics_math)
 
 # The same stage assembled from Lua through the real shell and the real plugins.

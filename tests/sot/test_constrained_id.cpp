@@ -605,5 +605,145 @@ TEST(ConstrainedHrp2, ANormalForceBoundBelowTheMinimumWins) {
   EXPECT_LT(s.id.wrench().norm(), 1e-9 * s.scale());
   expect_physical(s, "f_max = 0, cold");
 }
+
+// --- The diamond CoP region (docs/hqp.md sec. 6.13) ---
+
+// The corner forces of a rigid foot standing on 4 equal springs at its rectangle's corners,
+// for the wrench w (at the sole frame's origin, world axes): the springs' compressions are
+// those of a rigid plane, d_i = delta + alpha y_i - beta x_i, and their forces k d_i must make
+// the wrench's normal force and its two tilting moments about the rectangle's centre. Solved
+// as that 3 x 3 linear system, in the order front-left, front-right, back-left, back-right.
+Eigen::Vector4d spring_foot_corner_forces(const SoleGeometry& g, const Eigen::Matrix3d& R, const Wrench& w,
+                                          double k = 1.0) {
+  // the moment about the rectangle's centre, transported in world axes, then in sole axes
+  const Eigen::Vector3d centre_world = R * Eigen::Vector3d(g.center_x, g.center_y, 0.0);
+  const Eigen::Vector3d f = R.transpose() * w.head<3>();
+  const Eigen::Vector3d n = R.transpose() * (w.tail<3>() - centre_world.cross(w.head<3>()));
+  const double X = 0.5 * g.length, Y = 0.5 * g.width;
+  const double xs[4] = {X, X, -X, -X}, ys[4] = {Y, -Y, Y, -Y};
+  Eigen::Matrix3d K = Eigen::Matrix3d::Zero();  // (f_z, n_x, n_y) = K (delta, alpha, beta)
+  for (int i = 0; i < 4; ++i) {
+    // d_i = a . (delta, alpha, beta), and the spring's force k d_i makes (f_z, n_x, n_y) = a k d_i
+    // (n_x = y f, n_y = -x f)
+    const Eigen::Vector3d a(1.0, ys[i], -xs[i]);
+    K += k * a * a.transpose();
+  }
+  const Eigen::Vector3d q = K.fullPivLu().solve(Eigen::Vector3d(f.z(), n.x(), n.y()));
+  Eigen::Vector4d out;
+  for (int i = 0; i < 4; ++i) out(i) = k * (q(0) + q(1) * ys[i] - q(2) * xs[i]);
+  return out;
+}
+
+TEST(WrenchCone, TheDiamondsRowsAreTheCornerForcesOfARigidFootOnFourSprings) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  int inside = 0, outside = 0, in_span = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    SoleGeometry g;
+    g.length = 0.1 + 0.2 * u(rng);
+    g.width = 0.05 + 0.1 * u(rng);
+    g.center_x = 0.05 * (u(rng) - 0.5);
+    g.center_y = 0.05 * (u(rng) - 0.5);
+    g.friction = 0.2 + 0.8 * u(rng);
+    g.cop_region = CopRegion::diamond;
+    const Eigen::Matrix3d R = random_rotation(rng, 0.5 * u(rng));
+    WrenchCone U, U_rect;
+    Eigen::Matrix<double, 6, 6> T;
+    wrench_cone(g, U);
+    SoleGeometry rect = g;
+    rect.cop_region = CopRegion::rectangle;
+    wrench_cone(rect, U_rect);
+    sole_wrench_map(g, R, T);
+    const Eigen::Matrix<double, kWrenchConeRows, 6> UT = U * T;
+    // the other 13 rows are the rectangle's
+    for (int r = 0; r < kWrenchConeRows; ++r)
+      if (r < 5 || r > 8) EXPECT_EQ((U.row(r) - U_rect.row(r)).norm(), 0.0) << "row " << r;
+    for (int k = 0; k < 200; ++k) {
+      // a wrench pushing on the ground with its CoP anywhere up to 1.5 times the rectangle
+      const double fz = 10.0 + 500.0 * u(rng);
+      const double px = 1.5 * (2 * u(rng) - 1) * 0.5 * g.length, py = 1.5 * (2 * u(rng) - 1) * 0.5 * g.width;
+      Wrench wc;  // at the centre, sole axes: p = (-n_y, n_x) / f_z
+      wc << 0.3 * g.friction * fz * nd(rng), 0.3 * g.friction * fz * nd(rng), fz, py * fz, -px * fz,
+          0.01 * fz * nd(rng);
+      const Wrench w = T.inverse() * wc;  // at the frame's origin, world axes
+      const Eigen::Vector4d corners = spring_foot_corner_forces(g, R, w, 1.0 + 1e5 * u(rng));
+      const Eigen::Matrix<double, kWrenchConeRows, 1> rows = UT * w;
+      for (int c = 0; c < 4; ++c)
+        EXPECT_NEAR(rows(5 + c), corners(c), 1e-9 * fz) << "trial " << trial << ": " << wrench_cone_row_name(5 + c, g.cop_region);
+      const double diamond = std::abs(px) / (0.5 * g.length) + std::abs(py) / (0.5 * g.width);
+      if (std::abs(diamond - 1.0) < 1e-6) continue;
+      const bool down = corners.minCoeff() >= 0.0;
+      EXPECT_EQ(down, diamond < 1.0) << "trial " << trial << ": every corner down exactly inside the diamond";
+      (diamond < 1.0 ? inside : outside) += 1;
+      // the diamond's cone lies inside the rectangle's: a wrench its rows admit is corner forces
+      if (rows.minCoeff() >= 0.0) {
+        ++in_span;
+        EXPECT_LT(distance_to_corner_span(g, R, w), 1e-9 * (1.0 + w.norm())) << "trial " << trial;
+      }
+    }
+  }
+  EXPECT_GT(inside, 1000);
+  EXPECT_GT(outside, 1000);
+  EXPECT_GT(in_span, 100);
+  std::printf("diamond vs spring foot: %d CoPs inside, %d outside; %d wrenches in the cone, all corner forces\n",
+              inside, outside, in_span);
+}
+
+TEST(WrenchCone, TheDiamondsCornerFloorYieldsToTheNormalForceBound) {
+  SoleGeometry g;
+  g.cop_region = CopRegion::diamond;
+  g.min_corner_force = 20.0;
+  EXPECT_EQ(corner_force_floor(g), 20.0);
+  g.max_normal_force = 40.0;  // a sole being unloaded: 4 corners of 20 N would need 80 N
+  EXPECT_EQ(corner_force_floor(g), 10.0);
+  g.max_normal_force = 0.0;
+  EXPECT_EQ(corner_force_floor(g), 0.0);
+  g.cop_region = CopRegion::rectangle;
+  g.max_normal_force = kInf;
+  EXPECT_EQ(corner_force_floor(g), 0.0);  // the rectangle has no corner rows
+  EXPECT_STREQ(wrench_cone_row_name(5, CopRegion::diamond), "corner_front_left");
+  EXPECT_STREQ(wrench_cone_row_name(5), "cop_y+");
+}
+
+// A forward CoM acceleration puts the rectangle's CoP on the soles' front edge (test above),
+// where the spring foot's back corners carry nothing. The diamond with a corner floor keeps
+// every corner of both soles at >= the floor, and the physics of expect_physical hold.
+TEST(ConstrainedHrp2, TheDiamondKeepsEveryCornerOfTheSpringFootLoaded) {
+  const double floor = 20.0;
+  Hrp2Constrained rect(Eigen::Vector3d(2.0, 0.0, 0.0));
+  ASSERT_TRUE(rect.solve());
+  double rect_least = kInf;
+  for (int k = 0; k < 2; ++k)
+    rect_least = std::min(rect_least, spring_foot_corner_forces(rect.id.sole(k).geometry, rect.id.sole(k).R,
+                                                                rect.id.wrench().segment<6>(6 * k)).minCoeff());
+  EXPECT_LT(rect_least, floor) << "the rectangle's answer must leave a corner below the floor, or this test binds nothing";
+  Hrp2Constrained s(Eigen::Vector3d(2.0, 0.0, 0.0));
+  for (int k = 0; k < 2; ++k) {
+    s.id.sole(k).geometry.cop_region = CopRegion::diamond;
+    s.id.sole(k).geometry.min_corner_force = floor;
+  }
+  ASSERT_TRUE(s.solve());
+  EXPECT_EQ(s.id.status(), HqpStatus::optimal);
+  double least = kInf;
+  int at_floor = 0;
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Vector4d c = spring_foot_corner_forces(s.id.sole(k).geometry, s.id.sole(k).R, s.id.wrench().segment<6>(6 * k));
+    least = std::min(least, c.minCoeff());
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_GE(c(i), floor - 1e-9 * s.scale()) << "sole " << k << " " << wrench_cone_row_name(5 + i, CopRegion::diamond);
+      if (s.id.cone_active(k, 5 + i)) {
+        ++at_floor;
+        EXPECT_NEAR(c(i), floor, 1e-8 * s.scale()) << "an active corner row is at the floor";
+      }
+    }
+  }
+  EXPECT_GT(at_floor, 0);
+  expect_physical(s, "diamond");
+  expect_kkt_every_level(s.id, "diamond");
+  std::printf("diamond, CoM forward 2 m/s^2: least spring-foot corner force %.2f N (rectangle: %.2f N), %d corner rows "
+              "at the %.0f N floor, CoM residual %.3f (rectangle %.3f) m/s^2\n",
+              least, rect_least, at_floor, floor, s.id.residual_norm(0), rect.id.residual_norm(0));
+}
 }  // namespace
 }  // namespace sotvsa::sot::test

@@ -436,11 +436,34 @@ private:
                         throw Error("torque_limit[" + std::to_string(j + 1) + "] must be > 0 (inf: no limit)",
                                     "SotTorqueSolver.torque_limit");
                   });
+    add_parameter("cop_region", cop_region_,
+                  "where each sole's centre of pressure is kept: \"rectangle\" (the sole) or \"diamond\" "
+                  "(|p_x|/X + |p_y|/Y <= 1: every corner of a rigid foot on 4 equal springs stays down)",
+                  [](const std::string& r) {
+                    if (r != "rectangle" && r != "diamond")
+                      throw Error("cop_region must be \"rectangle\" or \"diamond\", got \"" + r + "\"",
+                                  "SotTorqueSolver.cop_region");
+                  },
+                  [this] { geometry_.cop_region = cop_region_ == "diamond" ? CopRegion::diamond : CopRegion::rectangle; });
+    add_parameter("min_corner_force", geometry_.min_corner_force,
+                  "with cop_region = \"diamond\": each corner force of the 4-spring foot >= this [N] (0: the diamond "
+                  "itself; a sole keeps at least 4 times it)",
+                  [](const double& v) {
+                    if (!(v >= 0 && std::isfinite(v))) throw Error("min_corner_force must be finite and >= 0", "SotTorqueSolver");
+                  });
+    add_parameter("moment_weight", moment_weight_,
+                  "with regularisation = \"torque_and_moments\": the weight of each sole's moments at its centre "
+                  "against the torques in the last level (>= 0)",
+                  [](const double& v) {
+                    if (!(v >= 0 && std::isfinite(v))) throw Error("moment_weight must be finite and >= 0", "SotTorqueSolver");
+                  });
     add_parameter("regularisation", regularisation_,
-                  "the last level: \"torque\" (tau = 0: the internal forces of today's solver) or \"wrench\" (w = 0)",
+                  "the last level: \"torque\" (tau = 0: the internal forces of today's solver), \"wrench\" (w = 0) "
+                  "or \"torque_and_moments\" (tau = 0 and moment_weight times each sole's moments at its centre = 0)",
                   [this](const std::string& r) {
-                    if (r != "torque" && r != "wrench")
-                      throw Error("regularisation must be \"torque\" or \"wrench\"", "SotTorqueSolver.regularisation");
+                    if (r != "torque" && r != "wrench" && r != "torque_and_moments")
+                      throw Error("regularisation must be \"torque\", \"wrench\" or \"torque_and_moments\", got \"" + r + "\"",
+                                  "SotTorqueSolver.regularisation");
                     if (!tasks_.empty()) throw Error("regularisation cannot change once tasks exist", "SotTorqueSolver.regularisation");
                   },
                   [this] { configure(); });
@@ -485,7 +508,9 @@ private:
     try {
       cmath_ = std::make_unique<ConstrainedInverseDynamics>(
           static_cast<int>(nv_), static_cast<int>(na()), static_cast<int>(contacts_.size()), sizes,
-          regularisation_ == "wrench" ? Regularisation::wrench : Regularisation::torque);
+          regularisation_ == "wrench"               ? Regularisation::wrench
+          : regularisation_ == "torque_and_moments" ? Regularisation::torque_and_moments
+                                                    : Regularisation::torque);
     } catch (const std::invalid_argument& e) {
       throw Error(e.what(), name());
     }
@@ -524,6 +549,7 @@ private:
       }
       m.active = task.active;
     }
+    cmath_->moment_weight() = moment_weight_;
     const bool rate_bounded = set_torque_bounds(t);
     fault_value_ = !cmath_->solve(M, b);
     // The time-varying bounds share the cones' hard level: where the two cannot both hold
@@ -633,7 +659,8 @@ private:
     for (std::size_t k = 0; k < contacts_.size(); ++k)
       for (int r = 0; r < kWrenchConeRows; ++r)
         if (contacts_[k].active && c.cone_active(static_cast<int>(k), r))
-          add(contacts_[k].name + "." + wrench_cone_row_name(r) + (r >= 9 ? std::to_string((r - 9) % 4 + 1) : ""));
+          add(contacts_[k].name + "." + wrench_cone_row_name(r, geometry_.cop_region) +
+              (r >= 9 ? std::to_string((r - 9) % 4 + 1) : ""));
     for (int j = 0; j < c.na(); ++j)
       if (const int side = c.torque_at_limit(j); side != 0)
         add("tau[" + std::to_string(j + 1) + "]" + (side > 0 ? " at +limit" : " at -limit"));
@@ -654,6 +681,8 @@ private:
   Input<VectorXd>* torque_upper_ = nullptr;
   bool torque_bounds_yield_ = false, bounds_dropped_ = false;
   std::string regularisation_ = "torque";
+  std::string cop_region_ = "rectangle";
+  double moment_weight_ = 0.1;
   std::unique_ptr<ConstrainedInverseDynamics> cmath_;
   std::string metric_ = "moore_penrose";
   double rank_threshold_ = HierarchySettings{}.rank_threshold;

@@ -25,11 +25,20 @@ void wrench_cone(const SoleGeometry& g, WrenchCone& U) {
   U.row(2) << 1, 0, mu, 0, 0, 0;
   U.row(3) << 0, -1, mu, 0, 0, 0;
   U.row(4) << 0, 1, mu, 0, 0, 0;
-  // centre of pressure (p_x, p_y) = (-n_y, n_x) / f_z inside [-X, X] x [-Y, Y]
-  U.row(5) << 0, 0, Y, -1, 0, 0;  // p_y <= Y
-  U.row(6) << 0, 0, Y, 1, 0, 0;   // p_y >= -Y
-  U.row(7) << 0, 0, X, 0, 1, 0;   // p_x <= X
-  U.row(8) << 0, 0, X, 0, -1, 0;  // p_x >= -X
+  // centre of pressure (p_x, p_y) = (-n_y, n_x) / f_z
+  if (g.cop_region == CopRegion::diamond) {
+    // the corner forces of a rigid foot on 4 equal springs, f_z/4 (1 + s_x p_x/X + s_y p_y/Y)
+    // at corner (s_x X, s_y Y): all >= 0 iff |p_x|/X + |p_y|/Y <= 1 (docs/hqp.md sec. 6.13)
+    int r = 5;
+    for (int sx = 1; sx >= -1; sx -= 2)    // front, back
+      for (int sy = 1; sy >= -1; sy -= 2)  // left, right
+        U.row(r++) << 0, 0, 0.25, 0.25 * sy / Y, -0.25 * sx / X, 0;
+  } else {  // inside [-X, X] x [-Y, Y]
+    U.row(5) << 0, 0, Y, -1, 0, 0;  // p_y <= Y
+    U.row(6) << 0, 0, Y, 1, 0, 0;   // p_y >= -Y
+    U.row(7) << 0, 0, X, 0, 1, 0;   // p_x <= X
+    U.row(8) << 0, 0, X, 0, -1, 0;  // p_x >= -X
+  }
   // yaw: n_z <= mu (X + Y) f_z - |Y f_x + mu n_x| - |X f_y + mu n_y| (rows 9-12) and
   //      n_z >= -mu (X + Y) f_z + |Y f_x - mu n_x| + |X f_y - mu n_y| (rows 13-16)
   int r = 9;
@@ -41,12 +50,19 @@ void wrench_cone(const SoleGeometry& g, WrenchCone& U) {
     }
 }
 
-const char* wrench_cone_row_name(int r) {
+const char* wrench_cone_row_name(int r, CopRegion region) {
   static const char* names[kWrenchConeRows] = {
       "unilateral", "friction_x+", "friction_x-", "friction_y+", "friction_y-", "cop_y+",
       "cop_y-",     "cop_x+",      "cop_x-",      "yaw_max",     "yaw_max",     "yaw_max",
       "yaw_max",    "yaw_min",     "yaw_min",     "yaw_min",     "yaw_min"};
+  static const char* corners[4] = {"corner_front_left", "corner_front_right", "corner_back_left", "corner_back_right"};
+  if (region == CopRegion::diamond && r >= 5 && r <= 8) return corners[r - 5];
   return r >= 0 && r < kWrenchConeRows ? names[r] : "?";
+}
+
+double corner_force_floor(const SoleGeometry& g) {
+  if (g.cop_region != CopRegion::diamond) return 0.0;
+  return std::max(0.0, std::min(g.min_corner_force, 0.25 * g.max_normal_force));
 }
 
 void sole_wrench_map(const SoleGeometry& g, const Eigen::Matrix3d& R, Eigen::Matrix<double, 6, 6>& T) {
@@ -87,6 +103,7 @@ ConstrainedInverseDynamics::ConstrainedInverseDynamics(int nv, int na, int soles
       problem_(nv + 6 * soles, [&] {
         std::vector<int> rows = level_rows(nv, na, soles, task_rows);
         if (regularisation == Regularisation::wrench) rows.back() = soles > 0 ? 6 * soles : na;
+        if (regularisation == Regularisation::torque_and_moments) rows.back() = na + 3 * soles;
         return rows;
       }()),
       ws_(problem_, settings) {
@@ -94,7 +111,7 @@ ConstrainedInverseDynamics::ConstrainedInverseDynamics(int nv, int na, int soles
   bounds_level_ = dynamics_level_ + 1;
   first_task_level_ = bounds_level_ + 1;
   regularisation_level_ = first_task_level_ + static_cast<int>(task_rows.size());
-  if (regularisation_ == Regularisation::wrench && soles == 0) regularisation_ = Regularisation::torque;
+  if (regularisation_ != Regularisation::torque && soles == 0) regularisation_ = Regularisation::torque;
   soles_.resize(static_cast<std::size_t>(soles));
   for (auto& s : soles_) {
     s.J.setZero(6, nv);
@@ -169,6 +186,7 @@ void ConstrainedInverseDynamics::fill(const Eigen::Ref<const Eigen::MatrixXd>& A
         L.upper.segment<kWrenchConeRows>(r).setConstant(kInf);
         L.upper(r) = sole.geometry.max_normal_force;
         L.lower(r) = std::min(sole.geometry.min_normal_force, sole.geometry.max_normal_force);
+        L.lower.segment<4>(r + 5).setConstant(corner_force_floor(sole.geometry));  // 0 but for the diamond
       } else {
         L.A.block<kWrenchConeRows, 6>(r, nv_ + 6 * s).setZero();
         L.lower.segment<kWrenchConeRows>(r).setConstant(-kInf);
@@ -195,12 +213,24 @@ void ConstrainedInverseDynamics::fill(const Eigen::Ref<const Eigen::MatrixXd>& A
       L.upper.setConstant(kInf);
     }
   }
-  if (regularisation_ == Regularisation::torque) {  // tau = 0
+  if (regularisation_ != Regularisation::wrench) {  // tau = 0
     HqpLevel& L = problem_.level(regularisation_level_);
-    L.A.leftCols(nv_) = A.bottomRows(na_);
+    auto tau_rows = L.A.topRows(na_);
+    tau_rows.leftCols(nv_) = A.bottomRows(na_);
     for (int s = 0; s < S; ++s)
-      L.A.block(0, nv_ + 6 * s, na_, 6) = -soles_[static_cast<std::size_t>(s)].J.rightCols(na_).transpose();
-    L.lower = -b.tail(na_);
+      tau_rows.block(0, nv_ + 6 * s, na_, 6) = -soles_[static_cast<std::size_t>(s)].J.rightCols(na_).transpose();
+    L.lower.head(na_) = -b.tail(na_);
+    if (regularisation_ == Regularisation::torque_and_moments)
+      for (int s = 0; s < S; ++s) {  // moment_weight n_c = 0: the moments at the rectangle's centre, sole axes
+        const ConstrainedSole& sole = soles_[static_cast<std::size_t>(s)];
+        auto rows = L.A.middleRows(na_ + 3 * s, 3);
+        rows.setZero();
+        if (sole.active) {
+          sole_wrench_map(sole.geometry, sole.R, T_);
+          rows.block<3, 6>(0, nv_ + 6 * s) = moment_weight_ * T_.bottomRows<3>();
+        }
+        L.lower.segment<3>(na_ + 3 * s).setZero();
+      }
     L.upper = L.lower;
   }
 }
@@ -220,7 +250,7 @@ void ConstrainedInverseDynamics::set_cold_start(const Eigen::Ref<const Eigen::Ma
     const ConstrainedSole& s = soles_[static_cast<std::size_t>(k)];
     if (!s.active) continue;
     // inside [f_min, f_max]: at the middle of a bound below the share (0 when f_max = 0)
-    double fz = std::max(weight / active, s.geometry.min_normal_force);
+    double fz = std::max({weight / active, s.geometry.min_normal_force, 8.0 * corner_force_floor(s.geometry)});
     if (fz > s.geometry.max_normal_force) fz = 0.5 * (std::min(s.geometry.min_normal_force, s.geometry.max_normal_force) +
                                                       s.geometry.max_normal_force);
     const Eigen::Vector3d f(0.0, 0.0, fz);
@@ -234,6 +264,7 @@ bool ConstrainedInverseDynamics::finite_inputs(const Eigen::Ref<const Eigen::Mat
                                                const Eigen::Ref<const Eigen::VectorXd>& b) const {
   if (A.rows() != nv_ || A.cols() != nv_ || b.size() != nv_) return false;
   if (tau_lower_.size() != na_ || tau_upper_.size() != na_) return false;
+  if (!(moment_weight_ >= 0.0) || !std::isfinite(moment_weight_)) return false;
   for (const auto& s : soles_)
     if (s.J.rows() != 6 || s.J.cols() != nv_ || s.drift.size() != 6) return false;
   for (const auto& t : tasks_) {

@@ -36,6 +36,14 @@
 
 namespace sotvsa::sot {
 
+// Where the cone keeps a sole's centre of pressure (p_x, p_y), about the rectangle's centre:
+//   rectangle  |p_x| <= X, |p_y| <= Y: right for a rigid contact with unilateral corners
+//   diamond    |p_x| / X + |p_y| / Y <= 1: every corner of a rigid foot on 4 equal corner
+//              springs stays down (its corner forces are f_z/4 (1 +- p_x/X +- p_y/Y), the
+//              simulator's feet; docs/hqp.md sec. 6.13). Inside the rectangle, so it
+//              replaces the rectangle's 4 rows (the cone keeps 17 rows).
+enum class CopRegion { rectangle, diamond };
+
 // A rectangular sole in its frame's xy plane (z: the ground normal, out of the ground).
 struct SoleGeometry {
   double length = 0.23;      // along x [m] (HRP-2's sole, scripts/models/hrp2_vsa.urdf)
@@ -49,6 +57,11 @@ struct SoleGeometry {
   // (the take-off of scripts/wholebody/jump.lua, docs/hqp.md sec. 6.11). Below
   // min_normal_force it wins: f_min is taken as min(f_min, f_max).
   double max_normal_force = std::numeric_limits<double>::infinity();
+  CopRegion cop_region = CopRegion::rectangle;
+  // diamond only: each corner force of the 4-spring foot >= this [N] (0: the diamond itself;
+  // > 0 a diamond that shrinks as the sole unloads, |p_x|/X + |p_y|/Y <= 1 - 4 f_c / f_z).
+  // Capped at max_normal_force / 4, so that a sole ramped to 0 still has a feasible cone.
+  double min_corner_force = 0.0;
 };
 
 // The linearised contact wrench cone of a rectangular sole (Caron, Pham, Nakamura, ICRA
@@ -57,14 +70,20 @@ struct SoleGeometry {
 // w_c = (f, n) at the rectangle's centre in the sole's axes (X, Y its half length, width):
 //   0      f_min <= f_z (<= f_max)                             unilateral (and the upper bound)
 //   1-4    mu f_z -+ f_x >= 0, mu f_z -+ f_y >= 0              friction
-//   5-8    Y f_z -+ n_x >= 0, X f_z -+ n_y >= 0                centre of pressure
+//   5-8    Y f_z -+ n_x >= 0, X f_z -+ n_y >= 0                centre of pressure (rectangle)
+//          or (f_z +- n_x / Y -+ n_y / X) / 4 >= f_c            (diamond: the corner forces
+//                                                               of a rigid foot on 4 springs)
 //   9-16   mu (X + Y) f_z -+ (Y f_x +- mu n_x) -+ (X f_y +- mu n_y) -+ n_z >= 0   yaw
-// (docs/hqp.md sec. 6.1).
+// (docs/hqp.md sec. 6.2, 6.13).
 constexpr int kWrenchConeRows = 17;
 using WrenchCone = Eigen::Matrix<double, kWrenchConeRows, 6>;
 void wrench_cone(const SoleGeometry& g, WrenchCone& U);
-// What row r of the cone bounds ("unilateral", "friction_x-", "cop_y+", "yaw_max", ...).
-const char* wrench_cone_row_name(int r);
+// What row r of the cone bounds ("unilateral", "friction_x-", "cop_y+", "yaw_max", ...;
+// the diamond's rows: "corner_front_left", ...).
+const char* wrench_cone_row_name(int r, CopRegion region = CopRegion::rectangle);
+// The lower bound of rows 5-8: min(min_corner_force, max_normal_force / 4) for the
+// diamond (>= 0), 0 for the rectangle.
+double corner_force_floor(const SoleGeometry& g);
 // The map from the wrench at the sole frame's origin in world axes to w_c: R (3 x 3) is the
 // sole's orientation in the world.
 void sole_wrench_map(const SoleGeometry& g, const Eigen::Matrix3d& R, Eigen::Matrix<double, 6, 6>& T);
@@ -89,7 +108,12 @@ struct BoundedTask {
   }
 };
 
-enum class Regularisation { torque, wrench };
+// The last level: tau = 0, w = 0, or tau = 0 with each active sole's moments at its
+// rectangle's centre (sole axes) weighted by moment_weight() (= 0: its CoP at the centre,
+// no yaw moment). The weighted rows make the wrenches unique where tau = 0 leaves a sole's
+// moment loosely determined, so the active set has no free direction to jump along
+// (docs/hqp.md sec. 6.13).
+enum class Regularisation { torque, wrench, torque_and_moments };
 
 class ConstrainedInverseDynamics {
 public:
@@ -110,6 +134,10 @@ public:
   Eigen::VectorXd& torque_upper() { return tau_upper_; }  // na, default +inf
   const Eigen::VectorXd& torque_lower() const { return tau_lower_; }
   const Eigen::VectorXd& torque_upper() const { return tau_upper_; }
+  // torque_and_moments: the weight of the soles' moments against the torques (N m per N m;
+  // read at every solve, >= 0).
+  double& moment_weight() { return moment_weight_; }
+  Regularisation regularisation() const { return regularisation_; }
 
   // One tick: M (A, nv x nv) and b (nv). Returns true with a torque (status() optimal, or
   // infeasible / iteration_limit: the least-violating one); false, keeping the last good
@@ -161,6 +189,7 @@ private:
   std::vector<double> held_residual_;
   WrenchCone U_;
   Eigen::Matrix<double, 6, 6> T_;
+  double moment_weight_ = 0.1;
   bool invalid_sizes_ = false;
 };
 
