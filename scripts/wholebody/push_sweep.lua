@@ -11,7 +11,9 @@
 --
 --   sotvsa scripts/wholebody/push_sweep.lua [out_dir] [stage ...] [resolution=N]
 -- stages (all by default): equality, constrained, constrained_margins, capture_point, capture_point_am,
--- capture_point_am_rate, capture_point_am_yield, capture_point_am_rate10, capture_point_am_2khz.
+-- capture_point_am_rate, capture_point_am_yield, capture_point_am_rate10, capture_point_am_2khz,
+-- capture_point_am_moments, capture_point_am_diamond, capture_point_am_diamond_light,
+-- capture_point_am_diamond_moments.
 -- Writes <out_dir>/push_sweep.csv (every run) and push_sweep.md (the table), prints both.
 local os_util = dofile("scripts/os_util.lua")
 local metrics = dofile("scripts/metrics.lua")
@@ -25,6 +27,8 @@ local function with(options, extra)  -- a copy of options with extra appended
   o[#o + 1] = extra
   return o
 end
+local cp_am_diamond = {"constrained", "min_normal_force=80", "cop_region=diamond", "min_corner_force=10", "capture_point",
+                       "cp_margin=0.033", "angular_momentum=3"}
 local stages = {
   {name = "equality", what = "equality-only stage", options = {}},
   {name = "constrained", what = "constrained stage (wrench cones)", options = {"constrained"}},
@@ -53,6 +57,23 @@ local stages = {
    options = with(cp_am, "rate_horizon=0.01")},
   -- the same with the whole-body stage at 2 kHz (0.5 ms from the state to the torques)
   {name = "capture_point_am_2khz", what = "the same, whole-body stage at 2 kHz", options = with(cp_am, "wholebody_hz=2000")},
+  -- the same with each sole's moments at its centre weighted into the last level
+  -- (docs/hqp.md sec. 6.13: it leaves the margins' jumps as they were, they come from the
+  -- angular-momentum level)
+  {name = "capture_point_am_moments", what = "capture-point law + AM, each sole's moments in the regularisation (moment_weight 1)",
+   options = with(with(cp_am, "regularisation=torque_and_moments"), "moment_weight=1")},
+  -- the whole soles with the diamond CoP region instead of the margins: every corner of the
+  -- 4-spring foot >= 10 N; the law's box 33 mm inside the hull, 7 mm inside what the soles
+  -- reach with 80 N on the near one (docs/hqp.md sec. 6.13)
+  {name = "capture_point_am_diamond", what = "constrained + capture-point law + AM, diamond CoP rows (corners >= 10 N)",
+   options = cp_am_diamond},
+  -- the same with the near sole let down to 40 N, each corner >= 7.5 N: the soles reach
+  -- 15.6 mm inside the hull, the law's box 22 mm inside (6.4 mm of slack, as above)
+  {name = "capture_point_am_diamond_light", what = "the diamond stage, 40 N per sole, corners >= 7.5 N, the box 22 mm inside",
+   options = {"constrained", "min_normal_force=40", "cop_region=diamond", "min_corner_force=7.5", "capture_point",
+              "cp_margin=0.022", "angular_momentum=3"}},
+  {name = "capture_point_am_diamond_moments", what = "the diamond stage, each sole's moments in the regularisation (moment_weight 1)",
+   options = with(with(cp_am_diamond, "regularisation=torque_and_moments"), "moment_weight=1")},
 }
 local by_name = {}
 for _, s in ipairs(stages) do by_name[s.name] = s end
@@ -67,7 +88,7 @@ for i = 1, (arg and #arg or 0) do
   elseif i == 1 then
     out = arg[i]
   else
-    error("unknown stage '" .. arg[i] .. "' (equality, constrained, constrained_margins, capture_point, capture_point_am, capture_point_am_rate, capture_point_am_yield, capture_point_am_rate10, capture_point_am_2khz). " .. usage, 0)
+    error("unknown stage '" .. arg[i] .. "' (equality, constrained, constrained_margins, capture_point, capture_point_am, capture_point_am_rate, capture_point_am_yield, capture_point_am_rate10, capture_point_am_2khz, capture_point_am_moments, capture_point_am_diamond, capture_point_am_diamond_light, capture_point_am_diamond_moments). " .. usage, 0)
   end
 end
 if #chosen == 0 then chosen = stages end

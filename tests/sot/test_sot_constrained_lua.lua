@@ -158,6 +158,34 @@ end
 assert(d < 1e-8 * (1 + n), "constrained and equality-only torques differ by " .. d .. " N m")
 assert(c:diagnosis() == "optimal; active constraints: none", c:diagnosis())
 
+-- 6b. the diamond CoP region with a corner floor: a forward CoM acceleration that puts the
+-- rectangle's CoPs on the front edges; every corner of a rigid foot on 4 springs,
+-- f_z/4 (1 +- p_x/X +- p_y/Y) (docs/hqp.md sec. 6.13), keeps >= 20 N
+sot.com_ddx_ref = {2, 0, 0}
+local function least_corner(s)
+  local f, least = s.f(0), math.huge
+  local X, Y = 0.5 * s.sole_length, 0.5 * s.sole_width
+  for k = 0, 1 do
+    local z, nx, ny = f[6 * k + 3], f[6 * k + 4], f[6 * k + 5]
+    local px, py = -ny / z - s.sole_center_x, nx / z  -- about the rectangle's centre (flat soles: world axes)
+    for _, sx in ipairs{-1, 1} do
+      for _, sy in ipairs{-1, 1} do least = math.min(least, z / 4 * (1 + sx * px / X + sy * py / Y)) end
+    end
+  end
+  return least
+end
+local rect_least = least_corner(sot)
+sot.cop_region = "diamond"
+sot.min_corner_force = 20
+assert(sot.status(0) == 0, "diamond: " .. sot:diagnosis())
+check_physics(sot, "diamond")
+local diamond_least = least_corner(sot)
+assert(rect_least < 20 and diamond_least > 20 - 1e-6,
+       string.format("the diamond's least corner force %.3f N (rectangle %.3f N), expected >= 20", diamond_least, rect_least))
+assert(sot:diagnosis():find("corner_", 1, true), "diagnosis does not name a corner row: " .. sot:diagnosis())
+sot.cop_region, sot.min_corner_force = "rectangle", 0
+sot.com_ddx_ref = {0, 0, 0}
+
 -- 7. errors that say what to do
 expect_error(function() eq:add_inequality("x", 1) end, "needs the constrained mode", "add_inequality on the equality solver")
 local plain = new("SotTorqueSolver", "plain", {nv = nv})
@@ -167,9 +195,18 @@ local c2 = new("SotTorqueSolver", "c2", {nv = nv, constrained = true})
 expect_error(function() c2:add_contact("foot", 12) end, "needs 6-row soles", "a 12-row contact")
 expect_error(function() c2.torque_limit = {1, 2, 3} end, "expected na = 30", "torque_limit of the wrong size")
 expect_error(function() c2.friction = -1 end, "friction must be", "a negative friction")
+expect_error(function() c2.cop_region = "circle" end, "cop_region must be \"rectangle\" or \"diamond\"", "an unknown region")
+expect_error(function() c2.min_corner_force = -1 end, "min_corner_force must be", "a negative corner floor")
+expect_error(function() c2.moment_weight = -1 end, "moment_weight must be", "a negative moment weight")
+expect_error(function() c2.regularisation = "moments" end, "torque_and_moments", "an unknown regularisation")
+c2.regularisation = "torque_and_moments"
+assert(c2.regularisation == "torque_and_moments", "the regularisation was not taken")
+expect_error(function() sot.regularisation = "torque_and_moments" end, "cannot change once tasks exist",
+             "the regularisation with tasks")
 
 -- it runs: a few ticks
 sink(sot.tau)
 run{ticks = 10}
 print(string.format("constrained sot from Lua: f_z %.1f N standing; knee bound, friction, torque limits and the " ..
-                    "infeasible case as asked; equality-only torques equal to %.1e N m", fz, d))
+                    "infeasible case as asked; equality-only torques equal to %.1e N m; diamond: least corner " ..
+                    "%.1f N (rectangle %.1f N)", fz, d, diamond_least, rect_least))
