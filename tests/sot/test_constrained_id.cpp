@@ -67,19 +67,28 @@ Eigen::Matrix3d random_rotation(std::mt19937& rng, double angle) {
   return Eigen::AngleAxisd(angle, axis).toRotationMatrix();
 }
 
+// A sole of random size, centre and friction (0.1-0.3 x 0.05-0.15 m, mu 0.2-1), tilted up
+// to 0.5 rad (R).
+SoleGeometry random_sole(std::mt19937& rng, Eigen::Matrix3d& R) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  SoleGeometry g;
+  g.length = 0.1 + 0.2 * u(rng);
+  g.width = 0.05 + 0.1 * u(rng);
+  g.center_x = 0.05 * (u(rng) - 0.5);
+  g.center_y = 0.05 * (u(rng) - 0.5);
+  g.friction = 0.2 + 0.8 * u(rng);
+  R = random_rotation(rng, 0.5 * u(rng));
+  return g;
+}
+
 TEST(WrenchCone, ItsRowsAreExactlyTheSpanOfTheCornerPyramids) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::normal_distribution<double> nd(0.0, 1.0);
   int inside = 0, outside = 0, skipped = 0;
   for (int trial = 0; trial < 40; ++trial) {
-    SoleGeometry g;
-    g.length = 0.1 + 0.2 * u(rng);
-    g.width = 0.05 + 0.1 * u(rng);
-    g.center_x = 0.05 * (u(rng) - 0.5);
-    g.center_y = 0.05 * (u(rng) - 0.5);
-    g.friction = 0.2 + 0.8 * u(rng);
-    const Eigen::Matrix3d R = random_rotation(rng, 0.5 * u(rng));
+    Eigen::Matrix3d R;
+    const SoleGeometry g = random_sole(rng, R);
     WrenchCone U;
     Eigen::Matrix<double, 6, 6> T;
     wrench_cone(g, U);
@@ -640,14 +649,9 @@ TEST(WrenchCone, TheDiamondsRowsAreTheCornerForcesOfARigidFootOnFourSprings) {
   std::normal_distribution<double> nd(0.0, 1.0);
   int inside = 0, outside = 0, in_span = 0;
   for (int trial = 0; trial < 40; ++trial) {
-    SoleGeometry g;
-    g.length = 0.1 + 0.2 * u(rng);
-    g.width = 0.05 + 0.1 * u(rng);
-    g.center_x = 0.05 * (u(rng) - 0.5);
-    g.center_y = 0.05 * (u(rng) - 0.5);
-    g.friction = 0.2 + 0.8 * u(rng);
+    Eigen::Matrix3d R;
+    SoleGeometry g = random_sole(rng, R);
     g.cop_region = CopRegion::diamond;
-    const Eigen::Matrix3d R = random_rotation(rng, 0.5 * u(rng));
     WrenchCone U, U_rect;
     Eigen::Matrix<double, 6, 6> T;
     wrench_cone(g, U);
