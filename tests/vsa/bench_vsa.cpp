@@ -36,13 +36,22 @@ VsaMpcSettings settings_for(const ActuatorModel& model) {
 
 double mid_x2(const ActuatorModel& m) { return 0.5 * (m.limits().x2_min + m.limits().x2_max); }
 
+// What the DDP benchmarks solve: a 10 N m step from rest at the middle stiffness, over 25
+// knots of 0.1 ms.
+struct StepProblem {
+  explicit StepProblem(const ActuatorModel& model)
+      : problem(model, 1e-4), solver(problem, 25), x0(0.0, mid_x2(model), 0.0, 0.0) {
+    problem.set_weights(default_weights(model));
+    problem.set_reference(10.0, 0.0);
+  }
+  VsaProblem problem;
+  VsaDdpSolver solver;
+  Eigen::Vector4d x0;
+};
+
 void BM_SolveColdRolloutOnly(benchmark::State& state) {
-  const ActuatorModel& model = model_for(static_cast<int>(state.range(0)));
-  VsaProblem problem(model, 1e-4);
-  problem.set_weights(default_weights(model));
-  problem.set_reference(10.0, 0.0);
-  VsaDdpSolver solver(problem, 25);
-  const Eigen::Vector4d x0(0.0, mid_x2(model), 0.0, 0.0);
+  StepProblem step(model_for(static_cast<int>(state.range(0))));
+  auto& [problem, solver, x0] = step;
   for (auto _ : state) {
     solver.set_controls(Eigen::Vector2d::Zero());
     benchmark::DoNotOptimize(solver.start_solve(x0));
@@ -50,12 +59,8 @@ void BM_SolveColdRolloutOnly(benchmark::State& state) {
 }
 
 void BM_SolveColdOneIteration(benchmark::State& state) {
-  const ActuatorModel& model = model_for(static_cast<int>(state.range(0)));
-  VsaProblem problem(model, 1e-4);
-  problem.set_weights(default_weights(model));
-  problem.set_reference(10.0, 0.0);
-  VsaDdpSolver solver(problem, 25);
-  const Eigen::Vector4d x0(0.0, mid_x2(model), 0.0, 0.0);
+  StepProblem step(model_for(static_cast<int>(state.range(0))));
+  auto& [problem, solver, x0] = step;
   for (auto _ : state) {
     solver.set_controls(Eigen::Vector2d::Zero());
     solver.start_solve(x0);
@@ -71,14 +76,10 @@ void BM_SolveColdOneIteration(benchmark::State& state) {
 // slope between caps 1, 2 and 3 (each: derivatives, backward pass, one rollout for
 // alpha = 1, which is accepted here); the intercept is the initial rollout.
 void BM_DdpIterationsWarm(benchmark::State& state) {
-  const ActuatorModel& model = model_for(static_cast<int>(state.range(0)));
-  VsaProblem problem(model, 1e-4);
-  problem.set_weights(default_weights(model));
-  problem.set_reference(10.0, 0.0);
-  VsaDdpSolver solver(problem, 25);
+  StepProblem step(model_for(static_cast<int>(state.range(0))));
+  auto& [problem, solver, x0] = step;
   solver.settings().max_iterations = 200;
   solver.settings().expected_decrease_tolerance = 1e-14;
-  const Eigen::Vector4d x0(0.0, mid_x2(model), 0.0, 0.0);
   solver.solve(x0);
   std::array<Eigen::Vector2d, 25> guess;
   for (int t = 0; t < 25; ++t) guess[t] = solver.control(t);

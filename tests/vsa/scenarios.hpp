@@ -91,6 +91,19 @@ inline VsaMpcSettings default_settings(const ActuatorModel& model) {
   return s;
 }
 
+// The default MPC solved to convergence: up to max_iterations, stopping only when the
+// expected decrease falls below `tolerance`, never on a small step or an exact model (the
+// defaults stop where the applied control no longer changes: the per-tick budget).
+inline VsaMpcSettings converged_settings(const ActuatorModel& model, int max_iterations, double tolerance) {
+  VsaMpcSettings s = default_settings(model);
+  s.max_iterations = max_iterations;
+  s.expected_decrease_tolerance = tolerance;
+  s.relative_tolerance = 0.0;
+  s.step_tolerance = 0.0;
+  s.model_agreement_tolerance = 0.0;
+  return s;
+}
+
 // Tick the loop for the scenario's duration. Sample i is the plant after tick i, at time
 // (i + 1) dt, compared with the reference at that same time.
 inline Trace run_scenario(JointLoop& loop, const Scenario& s, double x2_start) {

@@ -250,6 +250,18 @@ std::string actuator_for(const std::string& joint) {
   return "AwAS";
 }
 
+// A VsaActuatorArray "vsa" of `models` between the WholeBodySimulator "robot" and its
+// torques, every actuator at rest holding tau_rest.
+sotvsa::Entity& add_actuators(sotvsa::Graph& g, const std::string& models, const VectorXd& tau_rest) {
+  auto& array = g.create("VsaActuatorArray", "vsa");
+  array.set_parameter("models", Value(models));
+  g.plug("robot.joint_q", "vsa.joint_q");
+  g.plug("robot.joint_v", "vsa.joint_v");
+  g.plug("vsa.tau", "robot.tau");
+  array.call("rest_at_torque", {Value(tau_rest)});
+  return array;
+}
+
 struct VsaStandingGraph {
   sotvsa::Graph g;
   int na = 0;
@@ -281,12 +293,7 @@ struct VsaStandingGraph {
     const dynamics::Model& m = model_sim.model();
     for (int a = 0; a < na; ++a)
       models += actuator_for(m.bodies[m.dof_body[model_sim.actuated_dofs()[a]]].joint_name) + " ";
-    auto& array = g.create("VsaActuatorArray", "vsa");
-    array.set_parameter("models", Value(models));
-    g.plug("robot.joint_q", "vsa.joint_q");
-    g.plug("robot.joint_v", "vsa.joint_v");
-    g.plug("vsa.tau", "robot.tau");
-    array.call("rest_at_torque", {Value(tau_rest)});
+    add_actuators(g, models, tau_rest);
     std::istringstream names(models);
     for (int i = 0; i < na; ++i) {
       const std::string s = std::to_string(i);
@@ -470,12 +477,7 @@ TEST(VsaActuatorArrayEntity, TheGraphIsTheMathLoopSpringThenRobotThenMotors) {
   sotvsa::PluginLoader::instance().load("vsa");
   sotvsa::Graph g;
   g.create("WholeBodySimulator", "robot").set_parameter("urdf", Value(simulation::test::humanoid_path()));
-  auto& vsa = g.create("VsaActuatorArray", "vsa");
-  vsa.set_parameter("models", Value(models));
-  g.plug("robot.joint_q", "vsa.joint_q");
-  g.plug("robot.joint_v", "vsa.joint_v");
-  g.plug("vsa.tau", "robot.tau");
-  vsa.call("rest_at_torque", {Value(tau_rest)});
+  auto& vsa = add_actuators(g, models, tau_rest);
   for (int a = 0; a < na; ++a)
     g.set_constant(g.signal("vsa.motor_accel_" + std::to_string(a)), Value(VectorXd(u.segment<2>(2 * a))));
   g.add_sink(g.signal("robot.q"));

@@ -105,6 +105,16 @@ Eigen::VectorXd dense_optimum(const LqProblem& p, const Eigen::Vector3d& x0, int
   return -H.ldlt().solve(g);
 }
 
+// The solver's controls from x0 are the dense optimum's, to 1e-9.
+template <class Solver>
+void expect_dense_optimum(const Solver& solver, const LqProblem& problem, const Eigen::Vector3d& x0, int T) {
+  const Eigen::VectorXd expected = dense_optimum(problem, x0, T);
+  for (int t = 0; t < T; ++t) {
+    EXPECT_NEAR(solver.control(t)[0], expected[2 * t], 1e-9) << "t=" << t;
+    EXPECT_NEAR(solver.control(t)[1], expected[2 * t + 1], 1e-9) << "t=" << t;
+  }
+}
+
 // Textbook finite-horizon Riccati recursion for the feedback gains (no offsets).
 std::vector<Eigen::Matrix<double, 2, 3>> riccati_gains(const LqProblem& p, int T) {
   std::vector<Eigen::Matrix<double, 2, 3>> gains(T);
@@ -129,11 +139,7 @@ TEST(DdpSolver, OnALinearQuadraticProblemEqualsTheDenseOptimumInOneIteration) {
   const DdpStatistics& stats = solver.solve(x0);
   ASSERT_EQ(stats.status, DdpStatus::kConverged);
   EXPECT_LE(stats.iterations, 2);  // one step, one backward pass to see it is done
-  const Eigen::VectorXd expected = dense_optimum(problem, x0, T);
-  for (int t = 0; t < T; ++t) {
-    EXPECT_NEAR(solver.control(t)[0], expected[2 * t], 1e-9) << "t=" << t;
-    EXPECT_NEAR(solver.control(t)[1], expected[2 * t + 1], 1e-9) << "t=" << t;
-  }
+  expect_dense_optimum(solver, problem, x0, T);
 }
 
 TEST(DdpSolver, FeedbackGainsAreTheRiccatiGains) {
@@ -394,11 +400,7 @@ TEST(DdpSolver, FromAShiftedPlanOneStepIsExactOnALinearQuadraticProblem) {
   EXPECT_NEAR(stats.predicted_cost, stats.cost, 1e-10 * std::abs(stats.cost));
   // So the full step lands on the optimum and is recognised as converged at once.
   EXPECT_EQ(stats.iterations, 1);
-  const Eigen::VectorXd expected = dense_optimum(problem, x0, T);
-  for (int t = 0; t < T; ++t) {
-    EXPECT_NEAR(solver.control(t)[0], expected[2 * t], 1e-9) << "t=" << t;
-    EXPECT_NEAR(solver.control(t)[1], expected[2 * t + 1], 1e-9) << "t=" << t;
-  }
+  expect_dense_optimum(solver, problem, x0, T);
 }
 
 TEST(DdpSolver, FromAShiftedPlanANonlinearSolveReachesTheSameOptimumAsAFreshOne) {

@@ -1,6 +1,7 @@
 // VsaMpc as a component: faults never give NaN, limits hold under aggressive references,
 // free stiffness stays bounded over a long run, and the per-tick budget does not cost
 // tracking quality.
+#include "both_actuators.hpp"
 #include "scenarios.hpp"
 
 #include "vsa/math/awas_model.hpp"
@@ -133,12 +134,10 @@ TEST(VsaMpc, ConfigurationRejectsBadSettingsWithAClearMessage) {
 // Both references exceed what the actuator can give within the stiffness motor's rate,
 // so the MPC is driven into its deflection and rate limits: the barrier must keep every
 // limit, the loop must stay finite, and no tick may fault.
-class AggressiveReferences : public ::testing::TestWithParam<int> {};
+class AggressiveReferences : public BothActuators {};
 
 TEST_P(AggressiveReferences, LimitsAreNeverCrossed) {
-  AwasModel awas;
-  MaccepaModel maccepa;
-  const ActuatorModel& model = GetParam() == 0 ? static_cast<const ActuatorModel&>(awas) : maccepa;
+  const ActuatorModel& model = actuator();
   const double amplitude = GetParam() == 0 ? 300.0 : 200.0;
   JointLoop loop(model, default_settings(model));
   Scenario s;
@@ -167,19 +166,16 @@ TEST_P(AggressiveReferences, LimitsAreNeverCrossed) {
   EXPECT_GT(worst_x1, 0.5) << "the references were not aggressive enough to test the barrier";
 }
 
-INSTANTIATE_TEST_SUITE_P(BothActuators, AggressiveReferences, ::testing::Values(0, 1),
-                         [](const auto& param_info) { return param_info.param == 0 ? "AwAS" : "MACCEPA"; });
+SOTVSA_FOR_BOTH_ACTUATORS(AggressiveReferences);
 
 // The iso-torque trap (docs/actuators.md): with free stiffness, torque-only tracking has
 // a curve of equally good states. Over 1 s of zero-mean pulses (+-10 N m, so the link
 // does not run away) the stiffness coordinate must stay out of the barrier zones and end
 // near its nominal value.
-class FreeStiffness : public ::testing::TestWithParam<int> {};
+class FreeStiffness : public BothActuators {};
 
 TEST_P(FreeStiffness, StaysBoundedOverALongRun) {
-  AwasModel awas;
-  MaccepaModel maccepa;
-  const ActuatorModel& model = GetParam() == 0 ? static_cast<const ActuatorModel&>(awas) : maccepa;
+  const ActuatorModel& model = actuator();
   JointLoop loop(model, default_settings(model));
   Scenario s;
   s.duration = 1.0;
@@ -199,8 +195,7 @@ TEST_P(FreeStiffness, StaysBoundedOverALongRun) {
   EXPECT_FALSE(tr.limit_violated);
 }
 
-INSTANTIATE_TEST_SUITE_P(BothActuators, FreeStiffness, ::testing::Values(0, 1),
-                         [](const auto& param_info) { return param_info.param == 0 ? "AwAS" : "MACCEPA"; });
+SOTVSA_FOR_BOTH_ACTUATORS(FreeStiffness);
 
 // Without the regularisation (no x2 velocity penalty, no nominal pull) the same run
 // drifts: the test above is not passing by accident.
@@ -220,18 +215,11 @@ TEST(FreeStiffness, WithoutRegularisationAwasDriftsAlongTheIsoTorqueCurve) {
 // The per-tick budget (defaults: stop when the Newton step is below 1e-3 of the
 // acceleration limits, cap 50) tracks as well as an unconstrained solve (cap 1000, cost
 // tolerance 1e-14, no step tolerance) on the pulse train, the hardest case.
-class Budget : public ::testing::TestWithParam<int> {};
+class Budget : public BothActuators {};
 
 TEST_P(Budget, TrackingEqualsTheUnconstrainedBudgetSolve) {
-  AwasModel awas;
-  MaccepaModel maccepa;
-  const ActuatorModel& model = GetParam() == 0 ? static_cast<const ActuatorModel&>(awas) : maccepa;
-  VsaMpcSettings tight = default_settings(model);
-  tight.max_iterations = 1000;
-  tight.expected_decrease_tolerance = 1e-14;
-  tight.relative_tolerance = 0.0;
-  tight.step_tolerance = 0.0;
-  tight.model_agreement_tolerance = 0.0;
+  const ActuatorModel& model = actuator();
+  const VsaMpcSettings tight = converged_settings(model, 1000, 1e-14);
   JointLoop fast_loop(model, default_settings(model)), tight_loop(model, tight);
   const Trace fast = run_scenario(fast_loop, pulse_scenario(), nominal_x2(model));
   const Trace slow = run_scenario(tight_loop, pulse_scenario(), nominal_x2(model));
@@ -249,8 +237,7 @@ TEST_P(Budget, TrackingEqualsTheUnconstrainedBudgetSolve) {
   EXPECT_LT(worst, 0.1);                                // and sample by sample within 1 % of a pulse
 }
 
-INSTANTIATE_TEST_SUITE_P(BothActuators, Budget, ::testing::Values(0, 1),
-                         [](const auto& param_info) { return param_info.param == 0 ? "AwAS" : "MACCEPA"; });
+SOTVSA_FOR_BOTH_ACTUATORS(Budget);
 
 TEST(VsaMpc, ASeriesElasticActuatorWorksThroughTheSameInterface) {
   SeaModel model;

@@ -71,7 +71,7 @@ struct Scenario {
   // The torque-offset observer on every lane at this rate, with a different offset at the
   // actuator's output of each lane from tick 300 (0: observer off, no offset).
   double observer_rate = 0.0;
-  std::function<void(int tick)> before_tick;  // e.g. a model parameter changed mid-run
+  std::function<void(int tick)> before_tick = {};  // e.g. a model parameter changed mid-run
 };
 
 void account(Comparison& c, const VsaMpcOutput& s, const VsaMpcOutput& v, const ActuatorLimits& l, int tick) {
@@ -209,11 +209,7 @@ void expect_scalar_to_rounding(const Comparison& c) {
 
 // Pulses on every lane, a stiffness reference on lane 1, a previewed ramp on lane 3.
 Scenario mixed_scenario() {
-  Scenario sc;
-  sc.ticks = 2000;
-  sc.stiffness_on_lane1 = true;
-  sc.ramp_on_lane3 = true;
-  return sc;
+  return Scenario{.ticks = 2000, .stiffness_on_lane1 = true, .ramp_on_lane3 = true};
 }
 
 // Each model's default settings (default_weights).
@@ -269,8 +265,7 @@ TEST(VsaMpcLanes, BestKernelAgreesWithTheScalarMpc) {
 
 TEST(VsaMpcLanes, AModelWithoutAVectorLawGoesThroughItsOwnEvaluate) {
   Models m;
-  Scenario sc;
-  sc.amplitude = 5.0;
+  const Scenario sc{.amplitude = 5.0};
   expect_scalar_to_rounding(compare({&m.sea[0], &m.sea[1], &m.sea[2]}, LaneInstructionSet::kBaseline, sc));
 }
 
@@ -278,9 +273,7 @@ TEST(VsaMpcLanes, ANonFiniteInputFaultsOnlyItsLane) {
   Models m;
   // Lane 2 gets a NaN reference at tick 300: it faults there, as its scalar twin does,
   // and the other lanes' commands stay the scalar ones.
-  Scenario sc;
-  sc.ticks = 600;
-  sc.nan_tick = 300;
+  const Scenario sc{.ticks = 600, .nan_tick = 300};
   const Comparison c = compare(m.awas_lanes(), LaneInstructionSet::kBaseline, sc);
   EXPECT_EQ(c.faults, 1);
   expect_scalar_to_rounding(c);
@@ -290,10 +283,7 @@ TEST(VsaMpcLanes, ANonFiniteInputOnTheFirstLaneAtTheFirstTick) {
   // The start-up case (no valid sensor yet) on lane 0, for a vector law and for a model
   // evaluated through its callback (whose lanes must all hold a model from the start).
   Models m;
-  Scenario sc;
-  sc.ticks = 300;
-  sc.nan_lane = 0;
-  sc.nan_tick = 0;
+  const Scenario sc{.ticks = 300, .nan_lane = 0, .nan_tick = 0};
   for (const auto& lanes : {m.awas_lanes(), std::vector<const ActuatorModel*>{&m.sea[0], &m.sea[1], &m.sea[2]}}) {
     const Comparison c = compare(lanes, LaneInstructionSet::kBaseline, sc);
     EXPECT_EQ(c.faults, 1);
@@ -306,10 +296,7 @@ TEST(VsaMpcLanes, ATooHardReferenceHitsTheLimitsAsTheScalarMpcDoes) {
   // line search's backtracking and Levenberg-Marquardt; lane 3 starts at its position
   // limits, so its first solves need relaxed bounds.
   Models m;
-  Scenario sc;
-  sc.ticks = 1500;
-  sc.amplitude = 40.0;
-  sc.lane3_starts_at_limits = true;
+  const Scenario sc{.ticks = 1500, .amplitude = 40.0, .lane3_starts_at_limits = true};
   const Comparison c = compare(m.maccepa_lanes(), LaneInstructionSet::kBaseline, sc);
   expect_scalar_to_rounding(c);
   // The paths this test is for did run.
@@ -340,9 +327,7 @@ TEST(VsaMpcLanes, TheTorqueOffsetObserverAsTheScalarMpc) {
   // Per-lane offsets at the output from tick 300, each lane's observer in its VsaMpc's
   // prepare(): the estimates are the scalar MPCs' bit for bit, and the solves as always.
   Models m;
-  Scenario sc;
-  sc.ticks = 1000;
-  sc.observer_rate = 1000.0;
+  const Scenario sc{.ticks = 1000, .observer_rate = 1000.0};
   for (const auto& models : {m.awas_lanes(), m.maccepa_lanes()}) {
     const Comparison c = compare(models, LaneInstructionSet::kBaseline, sc);
     expect_scalar_to_rounding(c);
@@ -357,11 +342,7 @@ TEST(VsaMpcLanes, TheShortestAndLongestHorizonsAsTheScalarMpc) {
   // take the per-lane shift in between.
   Models m;
   for (int horizon : {1, 32}) {
-    Scenario sc;
-    sc.ticks = 300;
-    sc.horizon = horizon;
-    sc.nan_lane = 1;
-    sc.nan_tick = 130;
+    const Scenario sc{.ticks = 300, .nan_lane = 1, .nan_tick = 130, .horizon = horizon};
     const Comparison c = compare(m.awas_lanes(), LaneInstructionSet::kBaseline, sc);
     SCOPED_TRACE(horizon);
     expect_scalar_to_rounding(c);
@@ -376,11 +357,8 @@ TEST(VsaMpcLanes, AStiffnessWeightSwitchedOnMidRunAsTheScalarMpc) {
   // which must be there, as in the scalar solver's knots.
   Models m;
   for (bool terminal_only : {false, true}) {
-    Scenario sc;
-    sc.ticks = 400;
-    sc.stiffness_weights_tick = 150;
-    sc.stiffness_weight_scale = 1e-3;
-    sc.terminal_stiffness_only = terminal_only;
+    const Scenario sc{.ticks = 400, .stiffness_weights_tick = 150, .stiffness_weight_scale = 1e-3,
+                      .terminal_stiffness_only = terminal_only};
     SCOPED_TRACE(terminal_only ? "terminal weight only" : "running and terminal weights");
     const Comparison c = compare(m.awas_lanes(), LaneInstructionSet::kBaseline, sc);
     expect_scalar_to_rounding(c);
@@ -597,10 +575,7 @@ TEST(VsaMpcBank, GroupsJointsByLawAndEachJointIsItsScalarMpc) {
 // step included), so it stops where the scalar MPC stops: it is that MPC, capped.
 TEST(VsaMpcLanes, AOneJointGroupUnderThePassCapIsTheScalarMpcUnderIt) {
   Models m;
-  Scenario sc;
-  sc.ticks = 1500;
-  sc.amplitude = 30.0;           // steps that take several passes
-  sc.max_passes = 2;    // ... and are cut at 2
+  const Scenario sc{.ticks = 1500, .amplitude = 30.0, .max_passes = 2};  // several passes a step, cut at 2
   for (const ActuatorModel* model : {static_cast<const ActuatorModel*>(&m.awas[1]),
                                      static_cast<const ActuatorModel*>(&m.maccepa[1])}) {
     const Comparison c = compare({model}, LaneInstructionSet::kBaseline, sc);

@@ -11,6 +11,7 @@
 //   rest-to-rest 9.3 ms; the torque curve bends (tau/x1 falls 4 % by 0.043 rad).
 // * A linear 2nd-order loop with the LQR's damping 1/sqrt(2) overshoots 4.3 %; the short
 //   horizon and the saturations may add some: 10 % is the bound of "stable and damped".
+#include "both_actuators.hpp"
 #include "scenarios.hpp"
 
 #include "vsa/math/awas_model.hpp"
@@ -70,18 +71,38 @@ double worst_overshoot(const std::vector<StepMetrics>& steps) {
   return w;
 }
 
+// Scenario A.2 with the default MPC, its metrics printed.
+PulseResult run_pulse_train(const ActuatorModel& model) {
+  const PulseResult r = run_pulses(model, default_settings(model));
+  print_metrics("A.2 pulse train", model, r.trace, worst_rise(r.steps), worst_overshoot(r.steps), 0, worst_settle(r.steps));
+  return r;
+}
+
+// What every actuator's pulse train must be before its steps are judged: six steps (three
+// pulses, up and down), finite, inside the limits.
+::testing::AssertionResult six_steps_within_the_limits(const PulseResult& r) {
+  if (r.steps.size() != 6u) return ::testing::AssertionFailure() << r.steps.size() << " steps, not 6";
+  if (r.trace.non_finite) return ::testing::AssertionFailure() << "a non-finite torque or control";
+  if (r.trace.limit_violated) return ::testing::AssertionFailure() << "a limit was crossed";
+  return ::testing::AssertionSuccess();
+}
+
+// The least time motor 1 takes from rest to rest to deflect the spring for 10 N m at the
+// nominal stiffness.
+double rest_to_rest_for_10_nm(const ActuatorModel& model) {
+  const double dx1 = 10.0 / model.stiffness(0.0, nominal_x2(model));
+  return min_move_time(dx1, model.limits().x1_accel_max, model.limits().x1_rate_max);
+}
+
 }  // namespace
 
 TEST(ScenarioA2, AwasReaches97PercentOfEachPulseNearTheMotorLimitAndSettles) {
   AwasModel model;
-  const PulseResult r = run_pulses(model, default_settings(model));
-  print_metrics("A.2 pulse train", model, r.trace, worst_rise(r.steps), worst_overshoot(r.steps), 0, worst_settle(r.steps));
-  ASSERT_EQ(r.steps.size(), 6u);
-  ASSERT_FALSE(r.trace.non_finite);
-  EXPECT_FALSE(r.trace.limit_violated);
+  const PulseResult r = run_pulse_train(model);
+  ASSERT_TRUE(six_steps_within_the_limits(r));
   const double dx1 = 10.0 / model.stiffness(0.0, nominal_x2(model));
   const double floor = std::sqrt(2 * 0.97 * dx1 / model.limits().x1_accel_max);
-  const double rest_to_rest = min_move_time(dx1, model.limits().x1_accel_max, model.limits().x1_rate_max);
+  const double rest_to_rest = rest_to_rest_for_10_nm(model);
   for (const StepMetrics& st : r.steps) {
     EXPECT_GT(st.rise_time, floor) << "faster than the motor allows: the plant ignores its limits";
     EXPECT_LT(st.rise_time, 2.0 * rest_to_rest) << "step at " << st.time;
@@ -93,13 +114,9 @@ TEST(ScenarioA2, AwasReaches97PercentOfEachPulseNearTheMotorLimitAndSettles) {
 
 TEST(ScenarioA2, MaccepaConvergesToEachPulse) {
   MaccepaModel model;
-  const PulseResult r = run_pulses(model, default_settings(model));
-  print_metrics("A.2 pulse train", model, r.trace, worst_rise(r.steps), worst_overshoot(r.steps), 0, worst_settle(r.steps));
-  ASSERT_EQ(r.steps.size(), 6u);
-  ASSERT_FALSE(r.trace.non_finite);
-  EXPECT_FALSE(r.trace.limit_violated);
-  const double dx1 = 10.0 / model.stiffness(0.0, nominal_x2(model));
-  const double rest_to_rest = min_move_time(dx1, model.limits().x1_accel_max, model.limits().x1_rate_max);
+  const PulseResult r = run_pulse_train(model);
+  ASSERT_TRUE(six_steps_within_the_limits(r));
+  const double rest_to_rest = rest_to_rest_for_10_nm(model);
   for (const StepMetrics& st : r.steps) {
     // The paper: "slower convergence": reached within a pulse (20 ms), settled to 3 %.
     EXPECT_GT(st.rise_time, 0.0) << "never reached 97 % in the pulse at " << st.time;
@@ -121,12 +138,10 @@ TEST(ScenarioA2, MaccepaConvergesToEachPulse) {
 // (~1.5 ms). The tracking bound applies after 10 ms; the start-up peak is bounded by
 // 1.5 x that lag. The paper's constant-horizon reference (no preview) lags by about the
 // loop's time constant times the slope: checked separately, to show what preview buys.
-class ScenarioA1 : public ::testing::TestWithParam<int> {};
+class ScenarioA1 : public BothActuators {};
 
 TEST_P(ScenarioA1, PolynomialIsTrackedWithinATickOfItsSlope) {
-  AwasModel awas;
-  MaccepaModel maccepa;
-  const ActuatorModel& model = GetParam() == 0 ? static_cast<const ActuatorModel&>(awas) : maccepa;
+  const ActuatorModel& model = actuator();
   JointLoop loop(model, default_settings(model));
   const Trace tr = run_scenario(loop, polynomial_scenario(true), nominal_x2(model));
   const ErrorMetrics after_start = error_metrics(tr.time, tr.reference, tr.torque, 0.010, 1.0);
@@ -143,9 +158,7 @@ TEST_P(ScenarioA1, PolynomialIsTrackedWithinATickOfItsSlope) {
 }
 
 TEST_P(ScenarioA1, WithoutPreviewThePolynomialLagsByAboutTheLoopTimeConstant) {
-  AwasModel awas;
-  MaccepaModel maccepa;
-  const ActuatorModel& model = GetParam() == 0 ? static_cast<const ActuatorModel&>(awas) : maccepa;
+  const ActuatorModel& model = actuator();
   JointLoop loop(model, default_settings(model));
   const Trace tr = run_scenario(loop, polynomial_scenario(false), nominal_x2(model));
   const ErrorMetrics e = error_metrics(tr.time, tr.reference, tr.torque, 0.005, 1.0);
@@ -157,8 +170,7 @@ TEST_P(ScenarioA1, WithoutPreviewThePolynomialLagsByAboutTheLoopTimeConstant) {
   EXPECT_GT(e.peak, 0.1);
 }
 
-INSTANTIATE_TEST_SUITE_P(BothActuators, ScenarioA1, ::testing::Values(0, 1),
-                         [](const auto& param_info) { return param_info.param == 0 ? "AwAS" : "MACCEPA"; });
+SOTVSA_FOR_BOTH_ACTUATORS(ScenarioA1);
 
 // A.3: a 5 N m static torque on the link at 30 ms. The torque is measured at the spring,
 // so the disturbance reaches it only through the link's acceleration (5 / 0.45 =
@@ -195,12 +207,10 @@ TEST_P(ScenarioA3, StaticDisturbanceIsRejected) {
 // (a 5 N m deviation at once). The MPC with its torque-offset observer (1 ms) is back
 // within 2 % within a pulse's rise time (10 ms) and holds the reference; without it (the
 // paper's cost, no integral action) the 5 N m offset stays.
-class ScenarioA3AtTheOutput : public ::testing::TestWithParam<int> {};
+class ScenarioA3AtTheOutput : public BothActuators {};
 
 TEST_P(ScenarioA3AtTheOutput, TheObserverRecoversWhereThePlainMpcKeepsTheOffset) {
-  AwasModel awas;
-  MaccepaModel maccepa;
-  const ActuatorModel& model = GetParam() == 0 ? static_cast<const ActuatorModel&>(awas) : maccepa;
+  const ActuatorModel& model = actuator();
   const Scenario s = disturbance_scenario(model, nominal_x2(model), true);
   VsaMpcSettings observing = default_settings(model);
   observing.disturbance_observer_rate = 1000.0;
@@ -219,8 +229,7 @@ TEST_P(ScenarioA3AtTheOutput, TheObserverRecoversWhereThePlainMpcKeepsTheOffset)
   EXPECT_LT(recovery_time(tp.time, tp.reference, tp.torque, 0.03, 0.1), 0.0);  // never back
 }
 
-INSTANTIATE_TEST_SUITE_P(BothActuators, ScenarioA3AtTheOutput, ::testing::Values(0, 1),
-                         [](const auto& param_info) { return param_info.param == 0 ? "AwAS" : "MACCEPA"; });
+SOTVSA_FOR_BOTH_ACTUATORS(ScenarioA3AtTheOutput);
 
 INSTANTIATE_TEST_SUITE_P(BothActuators, ScenarioA3,
                          ::testing::Combine(::testing::Values(0, 1), ::testing::Bool()),

@@ -78,18 +78,9 @@ double spectral_radius(const Mat5& A) {
   return Eigen::EigenSolver<Mat5>(A).eigenvalues().cwiseAbs().maxCoeff();
 }
 
-VsaMpcSettings converged_settings(const ActuatorModel& model) {
-  VsaMpcSettings s = default_settings(model);
-  s.max_iterations = 500;
-  s.expected_decrease_tolerance = 1e-16;
-  s.relative_tolerance = 0.0;
-  // Converged means converged here: no early stop on a small step or an exact model
-  // (the MPC's defaults stop where the applied control no longer changes, which is too
-  // coarse for finite differences of the policy).
-  s.step_tolerance = 0.0;
-  s.model_agreement_tolerance = 0.0;
-  return s;
-}
+// Converged means converged here: the MPC's defaults stop where the applied control no
+// longer changes, which is too coarse for finite differences of the policy.
+VsaMpcSettings converged_settings(const ActuatorModel& model) { return test::converged_settings(model, 500, 1e-16); }
 
 // Classical single-loop margins with the loop broken at motor 1's input (motor 2's loop
 // closed): L(z) = -K1 (zI - A2)^-1 B1 on the unit circle, negative-feedback convention.
