@@ -11,8 +11,7 @@
 #include "dynamics/math/crba.hpp"
 #include "dynamics/math/data.hpp"
 #include "dynamics/math/urdf.hpp"
-#include "sotvsa/kernel/graph.hpp"
-#include "sotvsa/kernel/plugin.hpp"
+#include "robot_dynamics_graph.hpp"
 
 namespace {
 
@@ -21,19 +20,10 @@ using Eigen::VectorXd;
 using sotvsa::Value;
 namespace dyn = sotvsa::dynamics;
 
-const std::string kHrp2 = std::string(SOTVSA_SOURCE_DIR) + "/scripts/models/hrp2_vsa.urdf";
+const std::string& kHrp2 = dyn::test::kHrp2Urdf;
 
-struct Robot {
-  sotvsa::Graph g;
-  sotvsa::Entity* e = nullptr;
-  Robot() {
-    sotvsa::PluginLoader::instance().load("dynamics");
-    e = &g.create("RobotDynamics", "robot");
-  }
-  template <class T>
-  T read(const std::string& s, sotvsa::Tick t) {
-    return std::get<T>(g.signal("robot." + s).value_at(t));
-  }
+// No model loaded: each test sets the options that come before the urdf.
+struct Robot : dyn::test::RobotDynamicsGraph {
   std::string call(const std::string& command, const std::string& arg = "") {
     const auto r = arg.empty() ? e->call(command, {}) : e->call(command, {Value(arg)});
     return std::get<std::string>(*r);

@@ -1,7 +1,6 @@
 // The RobotDynamics entity against the math it wraps, and its laziness: only what is
 // read is computed, and a signal recomputes only when the inputs it declares change.
-#include "sotvsa/kernel/graph.hpp"
-#include "sotvsa/kernel/plugin.hpp"
+#include "../dynamics/robot_dynamics_graph.hpp"
 
 #include "dynamics/math/centroidal.hpp"
 #include "dynamics/math/crba.hpp"
@@ -19,20 +18,10 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using sotvsa::Value;
 
-const std::string kUrdf = std::string(SOTVSA_SOURCE_DIR) + "/scripts/models/hrp2_vsa.urdf";
+const std::string& kUrdf = sotvsa::dynamics::test::kHrp2Urdf;
 
-struct Robot {
-  sotvsa::Graph g;
-  sotvsa::Entity* e = nullptr;
-  Robot() {
-    sotvsa::PluginLoader::instance().load("dynamics");
-    e = &g.create("RobotDynamics", "robot");
-    e->set_parameter("urdf", Value(kUrdf));
-  }
-  template <class T>
-  T read(const std::string& s, sotvsa::Tick t) {
-    return std::get<T>(g.signal("robot." + s).value_at(t));
-  }
+struct Robot : sotvsa::dynamics::test::RobotDynamicsGraph {
+  Robot() : RobotDynamicsGraph(kUrdf) {}
   std::uint64_t serial(const std::string& s) { return static_cast<sotvsa::OutputBase&>(g.signal("robot." + s)).serial(); }
 };
 
