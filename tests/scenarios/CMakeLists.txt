@@ -105,23 +105,16 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET 
     RUN_SERIAL TRUE)
 endif()
 
-# The 10 kHz group's compute per tick over the jump, with and without the bank's pass cap:
-# the jump recorded through the shell, its joint stage replayed alone (bench_jump_fast_tick.cpp).
+# The replay benchmarks (replay_bench.hpp): a run recorded through the shell, its 10 kHz
+# group replayed alone. bench_jump_fast_tick: the jump's joint stage, with and without the
+# bank's pass cap. bench_balance_base_tick: the live balance controller's base group, the
+# metrics as one TorqueMetricsBank or as the 30 TorqueMetrics and 60 Selections it replaced.
 if(TARGET sotvsa_lua AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_vsa)
-  sotvsa_add_benchmark(bench_jump_fast_tick SOURCES bench_jump_fast_tick.cpp LIBS sotvsa_lua sotvsa_kernel)
-  if(TARGET bench_jump_fast_tick)
-    add_dependencies(bench_jump_fast_tick sotvsa_plugin_std sotvsa_plugin_simulation sotvsa_plugin_dynamics
-      sotvsa_plugin_sot sotvsa_plugin_compliance sotvsa_plugin_vsa)
-  endif()
-endif()
-
-# The 10 kHz base group's compute per tick in the live balance controller, the metrics as
-# one TorqueMetricsBank or as the 30 TorqueMetrics and 60 Selections it replaced: balance
-# recorded through the shell, its base group replayed alone (bench_balance_base_tick.cpp).
-if(TARGET sotvsa_lua AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_vsa)
-  sotvsa_add_benchmark(bench_balance_base_tick SOURCES bench_balance_base_tick.cpp LIBS sotvsa_lua sotvsa_kernel)
-  if(TARGET bench_balance_base_tick)
-    add_dependencies(bench_balance_base_tick sotvsa_plugin_std sotvsa_plugin_simulation sotvsa_plugin_dynamics
-      sotvsa_plugin_sot sotvsa_plugin_compliance sotvsa_plugin_vsa)
-  endif()
+  foreach(bench bench_jump_fast_tick bench_balance_base_tick)
+    sotvsa_add_benchmark(${bench} SOURCES ${bench}.cpp LIBS sotvsa_lua sotvsa_kernel)
+    if(TARGET ${bench})
+      add_dependencies(${bench} sotvsa_plugin_std sotvsa_plugin_simulation sotvsa_plugin_dynamics
+        sotvsa_plugin_sot sotvsa_plugin_compliance sotvsa_plugin_vsa)
+    endif()
+  endforeach()
 endif()

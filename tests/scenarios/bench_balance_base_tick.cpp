@@ -20,12 +20,12 @@
 //   build/bench/bench_balance_base_tick --benchmark_repetitions=9
 //     --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true
 //
-// Counters (per repetition; the aggregates give their median): mean_us, median_us, p99_us,
-// p999_us, worst_us (the tick's wall time over the steady ticks, the first 10 ms left
-// out), worst_at_s (the simulated time of the worst); floor_mean_us, floor_p99_us, floor_worst_us (of each tick's least wall time over
-// the repetitions of that argument so far: on a loaded machine, the estimate of the
-// compute without what other processes took); identical (1: the replay was the recorded
-// run bit for bit); load1.
+// Counters (per repetition; the aggregates give their median), each a spread over the
+// steady ticks (the first 10 ms left out: mean_us, median_us, p99_us, p999_us, worst_us,
+// worst_at_s, the simulated time of the worst; see replay_bench.hpp): of the tick's wall
+// time, and with the prefix floor_ of each tick's least wall time over the repetitions of
+// that argument so far (on a loaded machine, the estimate of the compute without what
+// other processes took); identical (1: the replay was the recorded run bit for bit); load1.
 #include "lua_shell.hpp"
 
 #include <sotvsa/kernel/entity.hpp>
@@ -50,14 +50,9 @@
 
 namespace {
 
-using sotvsa::bench::cached;
-using sotvsa::bench::now_us;
-using sotvsa::bench::percentile;
-using sotvsa::bench::same_bits;
+using namespace sotvsa::bench;
 
 using Eigen::VectorXd;
-constexpr int kJoints = 30;
-constexpr long kWarmUp = 100;  // ticks (10 ms) after the joint stage is built
 
 struct Recording {
   sotvsa::Tick start = -1;                          // the first tick the joint stage ran
@@ -141,15 +136,9 @@ struct ReplayHooks {
     h.tick_us.push_back(now_us() - h.t0);
     const VectorXd& tau = cached(*h.graph, "vsa", "tau");
     const VectorXd& want = h.rec->tau[static_cast<std::size_t>(t - h.rec->start)];
-    const bool differs = !same_bits(tau, want);
-    if (differs && h.mismatches == 0 && std::getenv("BENCH_DEBUG"))
-      std::fprintf(stderr, "first mismatch at tick %ld (%ld after start): %.17g vs %.17g\n", static_cast<long>(t),
-                   static_cast<long>(t - h.rec->start), tau[0], want[0]);
-    h.mismatches += differs;
+    count_mismatch(tau, want, t, h.rec->start, h.mismatches);
   }
 };
-
-double mean(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size()); }
 
 // The metrics as hrp2.joint_stage wired them before TorqueMetricsBank (its code then).
 const char* kPerJointMetrics = R"(
@@ -187,7 +176,7 @@ void BM_BalanceBaseTick(benchmark::State& state) {
   }
   g_replaying = &rec;
   const auto ticks = static_cast<sotvsa::Tick>(rec.tau.size());
-  double worst_at = 0, mean_us = 0, median = 0, p99 = 0, p999 = 0, worst = 0, floor_mean = 0, floor_p99 = 0, floor_worst = 0;
+  TickSpread wall, floor_spread;
   long mismatches = 0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -205,14 +194,7 @@ plug(replay.K, stage.bank.K_ref)
 plug(replay.wrench, robot.wrench)
 )";
       if (!bank_metrics) build += kPerJointMetrics;
-      if (!shell.run_chunk(build)) {
-        state.SkipWithError("building the replay failed (its error is above)");
-        return;
-      }
-      if (graph->now() != rec.start) {
-        state.SkipWithError("the replay's joint stage starts at another tick than balance's");
-        return;
-      }
+      if (!build_replay(state, shell, *graph, build, rec.start, "balance's")) return;
       ReplayHooks hooks;
       hooks.graph = graph.get();
       hooks.rec = &rec;
@@ -223,38 +205,18 @@ plug(replay.wrench, robot.wrench)
       state.PauseTiming();
       graph->set_tick_hooks({});
       hooks.tick_us.erase(hooks.tick_us.begin(), hooks.tick_us.begin() + kWarmUp);
-      mean_us = mean(hooks.tick_us);
-      median = percentile(hooks.tick_us, 0.5);
-      p99 = percentile(hooks.tick_us, 0.99);
-      p999 = percentile(hooks.tick_us, 0.999);
-      const auto at = std::max_element(hooks.tick_us.begin(), hooks.tick_us.end());
-      worst = *at;
-      worst_at = static_cast<double>(rec.start + kWarmUp + (at - hooks.tick_us.begin())) * 1e-4;
+      wall = spread_of(hooks.tick_us, rec.start + kWarmUp);
       mismatches = hooks.mismatches;
       std::vector<double>& floor = g_floor[bank_metrics];
-      if (floor.empty()) floor.assign(hooks.tick_us.size(), 1e300);
-      for (std::size_t i = 0; i < floor.size() && i < hooks.tick_us.size(); ++i)
-        floor[i] = std::min(floor[i], hooks.tick_us[i]);
-      floor_mean = mean(floor);
-      floor_p99 = percentile(floor, 0.99);
-      floor_worst = *std::max_element(floor.begin(), floor.end());
+      lower_floor(floor, hooks.tick_us);
+      floor_spread = spread_of(floor, rec.start + kWarmUp);
     }
     graph.reset();
     state.ResumeTiming();
   }
-  double load[1] = {0};
-  getloadavg(load, 1);
-  state.counters["mean_us"] = mean_us;
-  state.counters["median_us"] = median;
-  state.counters["p99_us"] = p99;
-  state.counters["p999_us"] = p999;
-  state.counters["worst_us"] = worst;
-  state.counters["worst_at_s"] = worst_at;
-  state.counters["floor_mean_us"] = floor_mean;
-  state.counters["floor_p99_us"] = floor_p99;
-  state.counters["floor_worst_us"] = floor_worst;
-  state.counters["identical"] = mismatches == 0 ? 1.0 : 0.0;
-  state.counters["load1"] = load[0];
+  set_run_counters(state, mismatches);
+  set_counters(state, "", wall);
+  set_counters(state, "floor_", floor_spread);
   state.SetLabel(std::string(bank_metrics ? "TorqueMetricsBank" : "30 TorqueMetrics + 60 Selections") +
                  (mismatches ? ": REPLAY DIFFERS" : ""));
 }

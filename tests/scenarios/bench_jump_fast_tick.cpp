@@ -18,14 +18,14 @@
 //
 // Second argument `takeoff`: 0 the script's default take-off, 1 the old switch (takeoff=switch
 // constrained=0), recorded and replayed alike (issue 16 item 6's before and after).
-// Counters (per repetition; the aggregates give their median): worst_us, p99_us,
-// p999_us, median_us (the tick's wall time), cpu_worst_us, cpu_p99_us, cpu_p999_us,
-// cpu_median_us (the ticking thread's CPU time: on a loaded machine, the compute without
-// the time other processes took the core), bank_worst_us, bank_p99_us (the bank's
-// solve_us, wall), worst_at_s (the simulated time of the tick with the worst wall time), identical (1: the replay was the jump bit for bit);
-// floor_worst_us, floor_p99_us, floor_p999_us, floor_worst_at_s (over the ticks, of each
-// tick's least wall time over the floor_of repetitions run so far: the last repetition's
-// is the estimate of the compute per tick on a loaded machine; its median is not);
+// Counters (per repetition; the aggregates give their median), each a spread (mean_us,
+// median_us, p99_us, p999_us, worst_us, worst_at_s: the simulated time of the worst; see
+// replay_bench.hpp) with a prefix: "" the tick's wall time, cpu_ the ticking thread's CPU
+// time (on a loaded machine, the compute without the time other processes took the core),
+// bank_ the bank's solve_us (wall), floor_ each tick's least wall time over the floor_of
+// repetitions run so far (the last repetition's is the estimate of the compute per tick
+// on a loaded machine; its median is not); identical (1: the replay was the jump bit for
+// bit);
 // from the recorded jump with that cap: torque_rms [N m], v_lift [m/s], flight_ms,
 // max_group_passes, max_group_rollouts (the most backward passes, rollouts of one bank
 // tick), load1 (the load average).
@@ -55,14 +55,9 @@
 
 namespace {
 
-using sotvsa::bench::cached;
-using sotvsa::bench::now_us;
-using sotvsa::bench::percentile;
-using sotvsa::bench::same_bits;
+using namespace sotvsa::bench;
 
 using Eigen::VectorXd;
-constexpr int kJoints = 30;
-constexpr long kWarmUp = 100;  // ticks (10 ms) after the joint stage is built
 
 struct Recording {
   sotvsa::Tick start = -1;                // the first tick the joint stage ran
@@ -226,11 +221,7 @@ struct ReplayHooks {
     h.bank_us.push_back(solve_us.size() == 1 ? solve_us[0] : -1.0);
     const VectorXd& tau = cached(*h.graph, "vsa", "tau");
     const VectorXd& want = h.rec->tau[static_cast<std::size_t>(t - h.rec->start)];
-    const bool differs = !same_bits(tau, want);
-    if (differs && h.mismatches == 0 && std::getenv("BENCH_DEBUG"))
-      std::fprintf(stderr, "first mismatch at tick %ld (%ld after start): %.17g vs %.17g\n", static_cast<long>(t),
-                   static_cast<long>(t - h.rec->start), tau[0], want[0]);
-    h.mismatches += differs;
+    count_mismatch(tau, want, t, h.rec->start, h.mismatches);
   }
 };
 
@@ -253,9 +244,7 @@ void BM_JumpJointStageTick(benchmark::State& state) {
   }
   g_replaying = &rec;
   const auto ticks = static_cast<sotvsa::Tick>(rec.tau.size());
-  double worst = 0, p99 = 0, p999 = 0, median = 0, bank_worst = 0, bank_p99 = 0, worst_at = 0;
-  double cpu_worst = 0, cpu_p99 = 0, cpu_p999 = 0, cpu_median = 0;
-  double floor_worst = 0, floor_p99 = 0, floor_p999 = 0, floor_worst_at = 0;
+  TickSpread wall, cpu, bank, floor_spread;
   long mismatches = 0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -270,14 +259,7 @@ local robot = hrp2.settle{"r_sole", "l_sole", "chest", "waist"}
 local replay = new("TorqueReplay", "replay")  -- no period: jump.lua's phases switch mid-period
 hrp2.joint_stage(robot, replay.out, 6.0, {max_passes = )" + std::to_string(cap) + "})" +
                                 (g_replay_lead > 0 ? "\ngroup('wholebody', {period = 10, latency = 10}); assign(replay, 'wholebody', {boundaries = true})" : "");
-      if (!shell.run_chunk(build)) {
-        state.SkipWithError("building the replay failed (its error is above)");
-        return;
-      }
-      if (graph->now() != rec.start) {
-        state.SkipWithError("the replay's joint stage starts at another tick than the jump's");
-        return;
-      }
+      if (!build_replay(state, shell, *graph, build, rec.start, "the jump's")) return;
       // Through a boundary, as live: it holds the first recorded value until the group's
       // first result (the value 10 ticks ahead, computed at a group tick) arrives.
       for (sotvsa::Entity* e : graph->entities())
@@ -297,31 +279,13 @@ hrp2.joint_stage(robot, replay.out, 6.0, {max_passes = )" + std::to_string(cap) 
       // left out, as the real-time tests leave them out.
       for (auto* v : {&hooks.tick_us, &hooks.cpu_us, &hooks.bank_us}) v->erase(v->begin(), v->begin() + kWarmUp);
       const sotvsa::Tick first = rec.start + kWarmUp;
-      const auto at = std::max_element(hooks.tick_us.begin(), hooks.tick_us.end());
-      worst = *at;
-      worst_at = static_cast<double>(first + (at - hooks.tick_us.begin())) * 1e-4;
-      p99 = percentile(hooks.tick_us, 0.99);
-      p999 = percentile(hooks.tick_us, 0.999);
-      median = percentile(hooks.tick_us, 0.5);
-      bank_worst = *std::max_element(hooks.bank_us.begin(), hooks.bank_us.end());
-      bank_p99 = percentile(hooks.bank_us, 0.99);
+      wall = spread_of(hooks.tick_us, first);
+      cpu = spread_of(hooks.cpu_us, first);
+      bank = spread_of(hooks.bank_us, first);
       mismatches = hooks.mismatches;
-      cpu_worst = *std::max_element(hooks.cpu_us.begin(), hooks.cpu_us.end());
-      cpu_p99 = percentile(hooks.cpu_us, 0.99);
-      cpu_p999 = percentile(hooks.cpu_us, 0.999);
-      cpu_median = percentile(hooks.cpu_us, 0.5);
-      // Every repetition does the same work tick by tick (the replay is the same run),
-      // so what one tick took at least over the repetitions is its compute, without the
-      // preemptions, interrupts and hypervisor steals of a loaded machine.
       std::vector<double>& floor = g_floor[key];
-      if (floor.empty()) floor.assign(hooks.tick_us.size(), 1e300);
-      for (std::size_t i = 0; i < floor.size() && i < hooks.tick_us.size(); ++i)
-        floor[i] = std::min(floor[i], hooks.tick_us[i]);
-      const auto floor_at = std::max_element(floor.begin(), floor.end());
-      floor_worst = *floor_at;
-      floor_worst_at = static_cast<double>(first + (floor_at - floor.begin())) * 1e-4;
-      floor_p99 = percentile(floor, 0.99);
-      floor_p999 = percentile(floor, 0.999);
+      lower_floor(floor, hooks.tick_us);
+      floor_spread = spread_of(floor, first);
       ++g_repetitions[key];
       if (const char* dump = std::getenv("BENCH_DUMP")) {  // per-tick times, for a look at where
         std::ofstream f(std::string(dump) + "_" + std::to_string(cap) + "_" + std::to_string(takeoff) + ".csv");
@@ -334,31 +298,17 @@ hrp2.joint_stage(robot, replay.out, 6.0, {max_passes = )" + std::to_string(cap) 
     graph.reset();
     state.ResumeTiming();
   }
-  double load[1] = {0};
-  getloadavg(load, 1);
-  state.counters["worst_us"] = worst;
-  state.counters["p99_us"] = p99;
-  state.counters["p999_us"] = p999;
-  state.counters["median_us"] = median;
-  state.counters["floor_worst_us"] = floor_worst;
-  state.counters["floor_p99_us"] = floor_p99;
-  state.counters["floor_p999_us"] = floor_p999;
-  state.counters["floor_worst_at_s"] = floor_worst_at;
+  set_run_counters(state, mismatches);
+  set_counters(state, "", wall);
+  set_counters(state, "floor_", floor_spread);
   state.counters["floor_of"] = g_repetitions[key];
-  state.counters["cpu_worst_us"] = cpu_worst;
-  state.counters["cpu_p99_us"] = cpu_p99;
-  state.counters["cpu_p999_us"] = cpu_p999;
-  state.counters["cpu_median_us"] = cpu_median;
-  state.counters["bank_worst_us"] = bank_worst;
-  state.counters["bank_p99_us"] = bank_p99;
-  state.counters["worst_at_s"] = worst_at;
-  state.counters["identical"] = mismatches == 0 ? 1.0 : 0.0;
+  set_counters(state, "cpu_", cpu);
+  set_counters(state, "bank_", bank);
   state.counters["torque_rms"] = rec.figures.count("torque_rms") ? rec.figures.at("torque_rms") : -1;
   state.counters["v_lift"] = rec.figures.count("v_lift") ? rec.figures.at("v_lift") : -1;
   state.counters["flight_ms"] = rec.figures.count("flight_time") ? 1e3 * rec.figures.at("flight_time") : -1;
   state.counters["max_group_passes"] = rec.max_group_passes;
   state.counters["max_group_rollouts"] = rec.max_group_rollouts;
-  state.counters["load1"] = load[0];
   state.counters["takeoff_ref_step"] = rec.figures.count("takeoff_ref_step_share") ? rec.figures.at("takeoff_ref_step_share") : -1;
   state.SetLabel("max_passes " + std::to_string(cap) + (takeoff ? ", the old switch" : "") +
                  (mismatches ? ": REPLAY DIFFERS" : ""));
