@@ -6,15 +6,7 @@ namespace sotvsa::dynamics {
 
 const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q) {
   const int nb = model.nbodies();
-  detail::joint_sincos(model, q.data(), data);
-  // The placements form a chain; what follows from them is independent per body and
-  // runs in a loop of its own, where the CPU overlaps the bodies.
-  for (int i = 1; i < nb; ++i) detail::update_placement(model, data, i, q.data());
-  for (int i = 1; i < nb; ++i) {
-    const Body& b = model.bodies[i];
-    detail::world_motion_subspace(b, data.oMi[i], data.J);
-    data.oYcrb[i] = b.inertia.transformed_proper(data.oMi[i]);
-  }
+  detail::world_subspaces_and_inertias(model, data, q.data());
   // The composite inertias first, in a loop of their own: the adds form a chain up the
   // tree, and the columns below (independent per body) then overlap instead of waiting
   // on it.

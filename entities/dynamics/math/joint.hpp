@@ -139,4 +139,20 @@ inline void world_motion_subspace(const Body& b, const Transform& oMi, MatrixTyp
   }
 }
 
+// The first pass of CRBA and of the centroidal momentum matrix at q: every body's world
+// placement (data.oMi), its motion subspace in the world (data.J) and its inertia in the
+// world (data.oYcrb, before the composite sums). The placements form a chain; what follows
+// from them is independent per body and runs in a loop of its own, where the CPU overlaps
+// the bodies.
+inline void world_subspaces_and_inertias(const Model& model, Data& data, const double* q) {
+  const int nb = model.nbodies();
+  joint_sincos(model, q, data);
+  for (int i = 1; i < nb; ++i) update_placement(model, data, i, q);
+  for (int i = 1; i < nb; ++i) {
+    const Body& b = model.bodies[i];
+    world_motion_subspace(b, data.oMi[i], data.J);
+    data.oYcrb[i] = b.inertia.transformed_proper(data.oMi[i]);
+  }
+}
+
 }  // namespace sotvsa::dynamics::detail
