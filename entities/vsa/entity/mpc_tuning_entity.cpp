@@ -72,6 +72,53 @@ bool MpcTuningEntity::inputs_sized(std::initializer_list<InputSize> inputs) {
   return true;
 }
 
+void MpcTuningEntity::size_mpc_inputs(const MpcInputs& in, Eigen::Index n) {
+  in.x.set_shape({4 * n, 1});
+  for (auto* i : {&in.tau_ref, &in.K_ref, &in.dq, &in.ddq, &in.tau_ref_rate, &in.K_ref_rate, &in.tau})
+    i->set_shape({n, 1});
+  for (auto* i : {&in.x, &in.tau_ref, &in.K_ref, &in.dq, &in.ddq, &in.tau_ref_rate, &in.K_ref_rate, &in.tau})
+    i->set_entity_checks_size(true);
+  in.K_ref.set_default(Eigen::VectorXd::Constant(n, std::nan("")));
+  if (!in.dq.plugged()) in.dq.set_constant(Eigen::VectorXd::Zero(n));
+  in.ddq.set_default(Eigen::VectorXd::Zero(n));
+  in.tau_ref_rate.set_default(Eigen::VectorXd::Zero(n));
+  in.K_ref_rate.set_default(Eigen::VectorXd::Zero(n));
+  in.tau.set_default(Eigen::VectorXd::Constant(n, std::nan("")));
+}
+
+bool MpcTuningEntity::read_mpc_inputs(const MpcInputs& in, Tick t, std::span<VsaMpcInput> joints) {
+  const auto n = static_cast<Eigen::Index>(joints.size());
+  const Eigen::VectorXd& x = in.x(t);
+  const Eigen::VectorXd& tau = in.tau_ref(t);
+  const Eigen::VectorXd& K = in.K_ref(t);
+  const Eigen::VectorXd& dq = in.dq(t);
+  const Eigen::VectorXd& ddq = in.ddq(t);
+  const Eigen::VectorXd& rate = in.tau_ref_rate(t);
+  const Eigen::VectorXd& K_rate = in.K_ref_rate(t);
+  const Eigen::VectorXd& measured = in.tau(t);
+  const bool sized = inputs_sized({{in.x, x.size(), 4 * n}, {in.tau_ref, tau.size(), n}, {in.K_ref, K.size(), n},
+                                   {in.dq, dq.size(), n}, {in.ddq, ddq.size(), n},
+                                   {in.tau_ref_rate, rate.size(), n}, {in.K_ref_rate, K_rate.size(), n},
+                                   {in.tau, measured.size(), n}});
+  for (Eigen::Index j = 0; j < n; ++j) {
+    VsaMpcInput& m = joints[static_cast<std::size_t>(j)];
+    if (!sized) {
+      m.state.setConstant(std::nan(""));
+      m.torque_ref = std::nan("");
+      continue;
+    }
+    m.state = x.segment<4>(4 * j);
+    m.torque_ref = tau[j];
+    m.torque_ref_rate = rate[j];
+    m.stiffness_ref = K[j];
+    m.stiffness_ref_rate = K_rate[j];
+    m.link_rate = dq[j];
+    m.link_accel = feedforward_ ? ddq[j] : 0.0;
+    m.measured_torque = measured[j];
+  }
+  return sized;
+}
+
 std::string MpcTuningEntity::size_fault() const {
   if (!wrong_input_) return "";
   const std::string source = wrong_input_->source() ? wrong_input_->source()->path() : "its constant";

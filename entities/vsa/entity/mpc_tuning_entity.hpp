@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <initializer_list>
 #include <limits>
+#include <span>
 #include <string>
 
 namespace sotvsa::vsa {
@@ -41,6 +42,29 @@ protected:
   bool inputs_sized(std::initializer_list<InputSize> inputs);
   // What diagnosis() says about the last solve's input sizes: "" when they fitted.
   std::string size_fault() const;
+
+  // The inputs of the MPCs, one value per joint each but x (four per joint: x1, x2, x1',
+  // x2'), as every MPC entity declares them (with its own help texts).
+  struct MpcInputs {
+    Input<Eigen::VectorXd>& x;
+    Input<Eigen::VectorXd>& tau_ref;
+    Input<Eigen::VectorXd>& K_ref;
+    Input<Eigen::VectorXd>& dq;
+    Input<Eigen::VectorXd>& ddq;
+    Input<Eigen::VectorXd>& tau_ref_rate;
+    Input<Eigen::VectorXd>& K_ref_rate;
+    Input<Eigen::VectorXd>& tau;
+  };
+  // Their shapes for n joints, the entity checking the sizes (a value of another size is a
+  // fault that keeps the graph running), and the defaults of the optional ones (back on
+  // unplug): K_ref NaN (free stiffness), ddq and the rates 0, tau NaN (no measurement).
+  // The measured link rate dq is a zero placeholder until plugged.
+  void size_mpc_inputs(const MpcInputs& in, Eigen::Index n);
+  // Reads them at tick t into the solvers' inputs, one per joint (the link-acceleration
+  // feed-forward only with `feedforward`). Where a size is wrong every joint's state and
+  // torque reference are NaN (a non-finite input: each MPC faults) and false is returned.
+  // Allocates nothing.
+  bool read_mpc_inputs(const MpcInputs& in, Tick t, std::span<VsaMpcInput> joints);
 
   std::int64_t horizon_ = 25, max_iterations_ = 50, max_passes_ = 0;
   double bandwidth_ = 1000.0;

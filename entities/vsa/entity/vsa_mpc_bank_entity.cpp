@@ -140,24 +140,12 @@ private:
   }
 
   void create_joint_signals(int n) {
-    x_.set_shape({4 * n, 1});
-    for (auto* in : {&tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_, &K_ref_rate_, &tau_}) in->set_shape({n, 1});
-    // A value of another size faults every joint (solve()); the graph keeps running.
-    for (auto* in : {&x_, &tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_, &K_ref_rate_, &tau_})
-      in->set_entity_checks_size(true);
-    // Defaults of the optional inputs (back on unplug); the measured link rate dq is a
-    // placeholder until plugged.
-    K_ref_.set_default(VectorXd::Constant(n, std::nan("")));
+    size_mpc_inputs(mpc_inputs_, n);  // a value of another size faults every joint (solve())
     K_ref_.check_constants([this](const VectorXd& K) {
       std::vector<const ActuatorModel*> models;
       for (const auto& m : models_owned_) models.push_back(m.get());
       check_stiffness_references(K, models, K_ref_.path());
     });
-    if (!dq_.plugged()) dq_.set_constant(VectorXd::Zero(n));
-    ddq_.set_default(VectorXd::Zero(n));
-    tau_ref_rate_.set_default(VectorXd::Zero(n));
-    K_ref_rate_.set_default(VectorXd::Zero(n));
-    tau_.set_default(VectorXd::Constant(n, std::nan("")));
     motor_accel_.set_shape({2 * n, 1});
     for (auto* o : {&tau_pred_, &K_pred_, &iterations_, &cost_, &faults_}) o->set_shape({n, 1});
     for (int i = 0; i < n; ++i) {
@@ -186,33 +174,10 @@ private:
     if (t <= last_solved_) return;
     last_solved_ = t;
     const int n = size();
-    const VectorXd& x = x_(t);
-    const VectorXd& tau = tau_ref_(t);
-    const VectorXd& K = K_ref_(t);
-    const VectorXd& dq = dq_(t);
-    const VectorXd& ddq = ddq_(t);
-    const VectorXd& rate = tau_ref_rate_(t);
-    const VectorXd& K_rate = K_ref_rate_(t);
-    const VectorXd& measured = tau_(t);
-    const bool sized = inputs_sized({{x_, x.size(), 4 * n}, {tau_ref_, tau.size(), n}, {K_ref_, K.size(), n},
-                                     {dq_, dq.size(), n}, {ddq_, ddq.size(), n}, {tau_ref_rate_, rate.size(), n},
-                                     {K_ref_rate_, K_rate.size(), n},
-                                     {tau_, measured.size(), n}});
-    for (int j = 0; j < n; ++j) {
-      VsaMpcInput& in = inputs_[static_cast<std::size_t>(j)];
-      if (!sized) {  // reported by every joint's MPC as a non-finite input
-        in.state.setConstant(std::nan(""));
-        in.torque_ref = std::nan("");
-        continue;
-      }
-      in.state = x.segment<4>(4 * j);
-      in.torque_ref = tau[j];
-      in.torque_ref_rate = rate[j];
-      in.stiffness_ref = K[j];
-      in.stiffness_ref_rate = K_rate[j];
-      in.link_rate = dq[j];
-      in.link_accel = feedforward_ ? ddq[j] : 0.0;
-      in.measured_torque = measured[j];
+    // A wrong size: reported by every joint's MPC as a non-finite input.
+    const bool sized = read_mpc_inputs(mpc_inputs_, t, inputs_);
+    for (int j = 0; sized && j < n; ++j) {
+      const VsaMpcInput& in = inputs_[static_cast<std::size_t>(j)];
       // Stiffness weights follow whether K_ref is given for the joint at this tick; the
       // switch keeps its warm start (VsaMpc::set_stiffness_weights).
       const bool with_stiffness = std::isfinite(in.stiffness_ref);
@@ -271,6 +236,7 @@ private:
                                                      "[N m/rad/s], as tau_ref_rate; default 0");
   Input<VectorXd>& tau_ = add_input<VectorXd>("tau", "measured joint torques (N) [N m] for the torque-offset observer "
                                               "(observer_rate), e.g. VsaActuatorArray.tau; default NaN (none)");
+  const MpcInputs mpc_inputs_{x_, tau_ref_, K_ref_, dq_, ddq_, tau_ref_rate_, K_ref_rate_, tau_};
   Output<VectorXd>& motor_accel_ = add_output<VectorXd>(
       "motor_accel", "motor acceleration commands, (theta1'', x2'') per joint (2N), for VsaActuatorArray.motor_accel",
       [this](VectorXd& v, Tick t) {

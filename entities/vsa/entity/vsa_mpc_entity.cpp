@@ -51,18 +51,8 @@ public:
                         set_model_parameter(*model_, this->name(), parameter, value);
                         configure();
                       });
-    x_.set_shape({4, 1});
-    for (auto* in : {&tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_, &K_ref_rate_, &tau_}) in->set_shape({1, 1});
-    // A value of another size is a non-finite input to the MPC (a fault); the graph keeps running.
-    for (auto* in : {&x_, &tau_ref_, &K_ref_, &dq_, &ddq_, &tau_ref_rate_, &K_ref_rate_, &tau_})
-      in->set_entity_checks_size(true);
-    K_ref_.set_default(VectorXd::Constant(1, std::nan("")));
+    size_mpc_inputs(mpc_inputs_, 1);  // a value of another size is a non-finite input to the MPC (a fault)
     K_ref_.check_constants([this](const VectorXd& K) { check_stiffness_references(K, {model_.get()}, K_ref_.path()); });
-    dq_.set_constant(VectorXd::Zero(1));  // a measurement: a placeholder, not a default
-    ddq_.set_default(VectorXd::Zero(1));
-    tau_ref_rate_.set_default(VectorXd::Zero(1));
-    K_ref_rate_.set_default(VectorXd::Zero(1));
-    tau_.set_default(VectorXd::Constant(1, std::nan("")));
     motor_accel_.set_shape({2, 1});
     control_.set_shape({2, 1});
     for (auto* o : {&tau_pred_, &K_pred_, &iterations_, &cost_, &solve_us_, &tau_offset_}) o->set_shape({1, 1});
@@ -106,30 +96,7 @@ private:
     if (t <= last_solved_) return;
     last_solved_ = t;
     VsaMpcInput in;
-    const VectorXd& x = x_(t);
-    const VectorXd& tau = tau_ref_(t);
-    const VectorXd& rate = tau_ref_rate_(t);
-    const VectorXd& K_rate = K_ref_rate_(t);
-    const VectorXd& K = K_ref_(t);
-    const VectorXd& dq = dq_(t);
-    const VectorXd& ddq = ddq_(t);
-    const VectorXd& measured = tau_(t);
-    if (!inputs_sized({{x_, x.size(), 4}, {tau_ref_, tau.size(), 1}, {tau_ref_rate_, rate.size(), 1},
-                       {K_ref_rate_, K_rate.size(), 1},
-                       {K_ref_, K.size(), 1}, {dq_, dq.size(), 1}, {ddq_, ddq.size(), 1},
-                       {tau_, measured.size(), 1}})) {
-      in.state.setConstant(std::nan(""));  // a non-finite input to the MPC: it faults
-      in.torque_ref = std::nan("");
-    } else {
-      in.state = x;
-      in.torque_ref = tau[0];
-      in.torque_ref_rate = rate[0];
-      in.stiffness_ref = K[0];
-      in.stiffness_ref_rate = K_rate[0];
-      in.link_rate = dq[0];
-      in.link_accel = feedforward_ ? ddq[0] : 0.0;
-      in.measured_torque = measured[0];
-    }
+    read_mpc_inputs(mpc_inputs_, t, {&in, 1});  // a wrong size: a non-finite input, the MPC faults
     const bool with_stiffness = std::isfinite(in.stiffness_ref);
     if (with_stiffness != stiffness_mode_) apply_stiffness_mode(with_stiffness);
     mpc_->step(in);
@@ -155,6 +122,7 @@ private:
   Input<VectorXd>& K_ref_rate_ = add_input<VectorXd>("K_ref_rate", "d K*/dt previewed over the horizon [N m/rad/s]");
   Input<VectorXd>& tau_ = add_input<VectorXd>("tau", "measured joint torque [N m] for the torque-offset observer "
                                               "(observer_rate); default NaN (none)");
+  const MpcInputs mpc_inputs_{x_, tau_ref_, K_ref_, dq_, ddq_, tau_ref_rate_, K_ref_rate_, tau_};
   Output<VectorXd>& motor_accel_ = add_output<VectorXd>("motor_accel", "motor acceleration commands (theta1'', x2'')",
                                                         [this](VectorXd& v, Tick t) {
                                                           solve(t);

@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <memory>
+#include <type_traits>
 
 namespace sotvsa::vsa {
 namespace {
@@ -141,6 +142,18 @@ private:
                       std::to_string(t) + " is not computed yet",
                   name(), "run to that tick first, e.g. run{ticks = " + std::to_string(t - graph().now()) + "}");
   }
+  // A state output of one field of the plant's output: a flag, or a scalar as a 1-vector.
+  template <class Field>
+  Output<std::conditional_t<std::is_same_v<Field, bool>, bool, VectorXd>>& plant_output(const std::string& name,
+                                                                                       const std::string& doc,
+                                                                                       Field PlantOutput::*field) {
+    using Value = std::conditional_t<std::is_same_v<Field, bool>, bool, VectorXd>;
+    return add_state_output<Value>(name, doc, [this, field](Value& v, Tick t) {
+      check_not_ahead(t);
+      if constexpr (std::is_same_v<Field, bool>) v = out().*field;
+      else set_scalar(v, out().*field);
+    });
+  }
 
   std::string model_name_ = "AwAS";
   std::unique_ptr<ActuatorModel> model_;
@@ -162,27 +175,12 @@ private:
         check_not_ahead(t);
         v = out().spring_state;
       });
-  Output<VectorXd>& tau_ = add_state_output<VectorXd>("tau", "measured joint torque: the spring's + tau_out [N m]", [this](VectorXd& v, Tick t) {
-    check_not_ahead(t);
-    set_scalar(v, out().torque);
-  });
-  Output<VectorXd>& K_ = add_state_output<VectorXd>("K", "output stiffness [N m/rad]", [this](VectorXd& v, Tick t) {
-    check_not_ahead(t);
-    set_scalar(v, out().stiffness);
-  });
-  Output<VectorXd>& q_ = add_state_output<VectorXd>("q", "link position [rad]", [this](VectorXd& v, Tick t) {
-    check_not_ahead(t);
-    set_scalar(v, out().q);
-  });
-  Output<VectorXd>& dq_ = add_state_output<VectorXd>("dq", "link velocity [rad/s]", [this](VectorXd& v, Tick t) {
-    check_not_ahead(t);
-    set_scalar(v, out().q_rate);
-  });
-  Output<VectorXd>& ddq_ =
-      add_state_output<VectorXd>("ddq", "link acceleration [rad/s^2]", [this](VectorXd& v, Tick t) {
-        check_not_ahead(t);
-        set_scalar(v, out().q_accel);
-      });
+  Output<VectorXd>& tau_ =
+      plant_output("tau", "measured joint torque: the spring's + tau_out [N m]", &PlantOutput::torque);
+  Output<VectorXd>& K_ = plant_output("K", "output stiffness [N m/rad]", &PlantOutput::stiffness);
+  Output<VectorXd>& q_ = plant_output("q", "link position [rad]", &PlantOutput::q);
+  Output<VectorXd>& dq_ = plant_output("dq", "link velocity [rad/s]", &PlantOutput::q_rate);
+  Output<VectorXd>& ddq_ = plant_output("ddq", "link acceleration [rad/s^2]", &PlantOutput::q_accel);
   Output<VectorXd>& motors_ =
       add_state_output<VectorXd>("motors", "(theta1, theta1', x2, x2') of the motors", [this](VectorXd& v, Tick t) {
         check_not_ahead(t);
@@ -191,15 +189,9 @@ private:
         v << s.theta1, s.theta1_rate, s.x2, s.x2_rate;
       });
   Output<bool>& saturated_ =
-      add_state_output<bool>("saturated", "a motor limit clipped the command last tick", [this](bool& b, Tick t) {
-        check_not_ahead(t);
-        b = out().motor_saturated;
-      });
+      plant_output("saturated", "a motor limit clipped the command last tick", &PlantOutput::motor_saturated);
   Output<bool>& limit_violated_ =
-      add_state_output<bool>("limit_violated", "x1 outside its limits or x2 on an end stop", [this](bool& b, Tick t) {
-        check_not_ahead(t);
-        b = out().limit_violated;
-      });
+      plant_output("limit_violated", "x1 outside its limits or x2 on an end stop", &PlantOutput::limit_violated);
 };
 
 }  // namespace

@@ -189,6 +189,20 @@ void VsaMpc::set_bounds_for(const VsaMpcInput& in) {
     relaxed = true;
     return excess;
   };
+  // The bounds [lo, hi] of one coordinate and its reach [down, up]: a bound the reach got
+  // to moves beyond it; one it did not forgets its last move.
+  const auto keep_outside = [&](double& lo, double& hi, double down, double up, double tiny, Relaxation& r) {
+    if (down <= lo) {
+      lo -= relax(lo - down, tiny, r.below);
+    } else {
+      r.below = 0.0;
+    }
+    if (up >= hi) {
+      hi += relax(up - hi, tiny, r.above);
+    } else {
+      r.above = 0.0;
+    }
+  };
   for (int i = 0; i < 4; ++i) {
     const double range = nominal.state_max[i] - nominal.state_min[i];
     if (!std::isfinite(range)) continue;
@@ -196,31 +210,11 @@ void VsaMpc::set_bounds_for(const VsaMpcInput& in) {
     // State barrier: past (or at) a bound even when braking as hard as the fallback law.
     double up, down;
     reach(i, problem_.fallback_accel(), up, down);
-    Relaxation& r = relaxation_[i];
-    if (down <= b.state_min[i]) {
-      b.state_min[i] -= relax(b.state_min[i] - down, tiny, r.below);
-    } else {
-      r.below = 0.0;
-    }
-    if (up >= b.state_max[i]) {
-      b.state_max[i] += relax(up - b.state_max[i], tiny, r.above);
-    } else {
-      r.above = 0.0;
-    }
+    keep_outside(b.state_min[i], b.state_max[i], down, up, tiny, relaxation_[i]);
     // Terminal braking barrier: the same at its own (gentler) deceleration.
     if (i < 2) {
       reach(i, problem_.braking_accel(), up, down);
-      Relaxation& s = stop_relaxation_[i];
-      if (down <= b.stop_min[i]) {
-        b.stop_min[i] -= relax(b.stop_min[i] - down, tiny, s.below);
-      } else {
-        s.below = 0.0;
-      }
-      if (up >= b.stop_max[i]) {
-        b.stop_max[i] += relax(up - b.stop_max[i], tiny, s.above);
-      } else {
-        s.above = 0.0;
-      }
+      keep_outside(b.stop_min[i], b.stop_max[i], down, up, tiny, stop_relaxation_[i]);
     }
   }
   problem_.set_bounds(b);
