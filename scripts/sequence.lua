@@ -32,18 +32,16 @@ local function field(x, key)
   local ok, v = pcall(function() return x[key] end)
   if ok then return v end
 end
-local function path_of(s, what)
-  if type(s) == "string" then return s end
-  local p = type(s) == "userdata" and field(s, "path")
-  if type(p) == "string" then return p end
-  error(what .. ": expected a signal (or its 'entity.signal' path), got " .. tostring(s), 3)
-end
-local function entity_of(e, what)
-  if type(e) == "string" then return e end
-  local n = type(e) == "userdata" and field(e, "name")
+-- A signal or an entity given as itself or by its name: the string that names it (the
+-- object's `key` field, "path" or "name"). `expected` says what else was wanted.
+local function name_of(x, key, what, expected)
+  if type(x) == "string" then return x end
+  local n = type(x) == "userdata" and field(x, key)
   if type(n) == "string" then return n end
-  error(what .. ": expected an entity (or its name), got " .. tostring(e), 3)
+  error(what .. ": expected " .. expected .. ", got " .. tostring(x), 3)  -- path_of, entity_of: tail calls
 end
+local function path_of(s, what) return name_of(s, "path", what, "a signal (or its 'entity.signal' path)") end
+local function entity_of(e, what) return name_of(e, "name", what, "an entity (or its name)") end
 
 local marker = {}
 function sequence.read(signal, index) return {[marker] = "read", signal = signal, index = index} end

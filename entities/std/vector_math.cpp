@@ -8,15 +8,22 @@
 #include "sotvsa/kernel/entity.hpp"
 #include "sotvsa/kernel/error.hpp"
 
+#include <utility>
+
 namespace sotvsa::std_entities {
 namespace {
 
 using Eigen::VectorXd;
 
-[[noreturn]] void size_mismatch(const SignalBase& a, Eigen::Index na, const SignalBase& b, Eigen::Index nb) {
-  throw Error("sizes differ: " + a.path() + " has " + std::to_string(na) + " elements, " + b.path() + " has " +
-                  std::to_string(nb),
-              a.entity().name(), "plug vectors of the same size (set the entity's size parameter to catch it when plugging)");
+// The values of inputs a and b at tick t, which must have the same size.
+std::pair<const VectorXd&, const VectorXd&> same_size(Input<VectorXd>& a, Input<VectorXd>& b, Tick t) {
+  const VectorXd& va = a(t);
+  const VectorXd& vb = b(t);
+  if (va.size() != vb.size())
+    throw Error("sizes differ: " + a.path() + " has " + std::to_string(va.size()) + " elements, " + b.path() +
+                    " has " + std::to_string(vb.size()),
+                a.entity().name(), "plug vectors of the same size (set the entity's size parameter to catch it when plugging)");
+  return {va, vb};
 }
 
 // Entities whose signals share one vector size: `size` (-1: any) is checked when plugging.
@@ -59,9 +66,7 @@ private:
   Input<VectorXd>& a_ = add_input<VectorXd>("a", "first term");
   Input<VectorXd>& b_ = add_input<VectorXd>("b", "second term");
   Output<VectorXd>& out_ = add_output<VectorXd>("out", "a + sign * b", [this](VectorXd& out, Tick t) {
-    const VectorXd& a = a_(t);
-    const VectorXd& b = b_(t);
-    if (a.size() != b.size()) size_mismatch(a_, a.size(), b_, b.size());
+    const auto [a, b] = same_size(a_, b_, t);
     out = a + sign_ * b;
   });
 };
@@ -83,9 +88,7 @@ private:
   Input<VectorXd>& a_ = add_input<VectorXd>("a", "the value while use_b is false");
   Input<VectorXd>& b_ = add_input<VectorXd>("b", "the value while use_b is true (the fallback)");
   Output<VectorXd>& out_ = add_output<VectorXd>("out", "use_b ? b : a", [this](VectorXd& out, Tick t) {
-    const VectorXd& a = a_(t);
-    const VectorXd& b = b_(t);
-    if (a.size() != b.size()) size_mismatch(a_, a.size(), b_, b.size());
+    const auto [a, b] = same_size(a_, b_, t);
     out = use_b_(t) ? b : a;
   });
 };
