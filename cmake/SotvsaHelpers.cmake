@@ -47,6 +47,21 @@ function(sotvsa_add_library name)
   endif()
 endfunction()
 
+# sotvsa_add_program(name folder sources libs): what a test and a benchmark program share:
+# its sources built with the warnings and linked with libs (each a list), told where the
+# sources, the build and the plugins are (SOTVSA_SOURCE_DIR, SOTVSA_BINARY_DIR,
+# SOTVSA_PLUGIN_BUILD_DIR), written to <build>/<folder>/.
+function(sotvsa_add_program name folder sources libs)
+  add_executable(${name} ${sources})
+  sotvsa_warnings(${name})
+  target_link_libraries(${name} PRIVATE ${libs})
+  target_compile_definitions(${name} PRIVATE
+    SOTVSA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SOTVSA_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    SOTVSA_PLUGIN_BUILD_DIR="${SOTVSA_PLUGIN_BUILD_DIR}")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/${folder})
+endfunction()
+
 # sotvsa_add_test(name SOURCES ... [LIBS ...] [REALTIME]) : one GoogleTest program, registered
 # with CTest test by test. Working directory is the source root so tests find
 # ../shared and scripts/ the same way from any build dir. Each test's
@@ -60,9 +75,7 @@ function(sotvsa_add_test name)
     return()
   endif()
   cmake_parse_arguments(A "REALTIME" "" "SOURCES;LIBS;LABELS" ${ARGN})
-  add_executable(${name} ${A_SOURCES})
-  sotvsa_warnings(${name})
-  target_link_libraries(${name} PRIVATE ${A_LIBS} GTest::gtest GTest::gtest_main)
+  sotvsa_add_program(${name} tests "${A_SOURCES}" "${A_LIBS};GTest::gtest;GTest::gtest_main")
   # REALTIME: its tests pace runs and check what depends on being on time; each runs alone
   # (RUN_SERIAL): with another test at once (ctest -j) on 2 cores a paced run at normal
   # priority got 1 ms ticks, its groups overran and the balance it runs fell.
@@ -70,11 +83,6 @@ function(sotvsa_add_test name)
   if(A_REALTIME)
     set(lock RUN_SERIAL TRUE)
   endif()
-  target_compile_definitions(${name} PRIVATE
-    SOTVSA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    SOTVSA_BINARY_DIR="${PROJECT_BINARY_DIR}"
-    SOTVSA_PLUGIN_BUILD_DIR="${SOTVSA_PLUGIN_BUILD_DIR}")
-  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   # Tests are named <module>.<Suite>.<Test> and labelled <module> (the folder under
   # tests/), so `ctest -R vsa` and `ctest -L vsa` both select a module.
   get_filename_component(module ${CMAKE_CURRENT_SOURCE_DIR} NAME)
@@ -86,14 +94,8 @@ endfunction()
 # sotvsa_add_benchmark(name SOURCES ... [LIBS ...]) : one Google Benchmark program
 # (not a test: speed is measured, not asserted).
 function(sotvsa_add_benchmark name)
-  if(NOT SOTVSA_BUILD_BENCHMARKS)
-    return()
-  endif()
   cmake_parse_arguments(A "" "" "SOURCES;LIBS" ${ARGN})
-  add_executable(${name} ${A_SOURCES})
-  sotvsa_warnings(${name})
-  target_link_libraries(${name} PRIVATE ${A_LIBS} benchmark::benchmark benchmark::benchmark_main)
-  target_compile_definitions(${name} PRIVATE SOTVSA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    SOTVSA_PLUGIN_BUILD_DIR="${SOTVSA_PLUGIN_BUILD_DIR}")
-  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+  if(SOTVSA_BUILD_BENCHMARKS)
+    sotvsa_add_program(${name} bench "${A_SOURCES}" "${A_LIBS};benchmark::benchmark;benchmark::benchmark_main")
+  endif()
 endfunction()

@@ -94,13 +94,30 @@ quick_parts=(-DSOTVSA_ENTITY_FAMILIES=std
   "-DSOTVSA_SKIP_TEST_MODULES=std;plugins;dynamics;vsa;tasks;sot;compliance;simulation;scenarios")
 quick_tests=(-L '^(kernel|lcm|shell|support|package|fuzz)$' -E 'TwoProcess|lcm_spy')
 
+# sanitized_run <label> <build dir> <sanitizers> <options array> <tests array>: builds the
+# tree with the sanitizers and those CMake options, runs the tests the ctest arguments
+# select, prints how long each took; its status is ctest's.
+sanitized_run() {
+  local label="$1" dir="$2" sanitizers="$3" t0 t1 t2 rc=0
+  local -n run_options="$4" run_tests="$5"
+  t0=$(date +%s)
+  configure_and_build "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSOTVSA_SANITIZE="$sanitizers" \
+    -DSOTVSA_BUILD_BENCHMARKS=OFF "${run_options[@]}"
+  t1=$(date +%s)
+  echo "== $label: tests"
+  ctest --test-dir "$dir" --output-on-failure -j "$jobs" --timeout 1800 "${run_tests[@]}" || rc=$?
+  t2=$(date +%s)
+  echo "== sanitize: $label build $((t1 - t0)) s, tests $((t2 - t1)) s$([ $rc -eq 0 ] || echo ', FAILED')"
+  return $rc
+}
+
 # sanitize [all|quick]: all = the whole suite under ASan+UBSan, then the threaded parts
 # under TSan; quick (CI) = the threaded parts (and the package and fuzz-replay tests) under
 # ASan+UBSan. The multicast tests
 # (network namespaces, lcm-spy under Xvfb) are left to the plain and full ASan runs.
 sanitize() {
   local scope="${1:-all}" asan_dir="${ASAN_BUILD_DIR:-build-asan}" tsan_dir="${TSAN_BUILD_DIR:-build-tsan}"
-  local t0 t1 t2 t3 t4 asan_scope=() asan_tests=() asan_rc=0 tsan_rc=0
+  local asan_scope=() asan_tests=() asan_rc=0 tsan_rc=0
   # A report fails the test (UB stops the program, -fno-sanitize-recover; ASan, LSan and
   # TSan exit non-zero), with a stack to read.
   export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
@@ -111,23 +128,10 @@ sanitize() {
     quick) asan_dir="${ASAN_BUILD_DIR:-build-asan-quick}"; asan_scope=("${quick_parts[@]}"); asan_tests=("${quick_tests[@]}") ;;
     *) echo "usage: $0 sanitize [all|quick]" >&2; exit 2 ;;
   esac
-  t0=$(date +%s)
-  configure_and_build "$asan_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSOTVSA_SANITIZE=address,undefined \
-    -DSOTVSA_BUILD_BENCHMARKS=OFF "${asan_scope[@]}"
-  t1=$(date +%s)
-  echo "== ASan+UBSan: tests ($scope)"
   # A failure here still runs TSan (the long run reports both); the status says either.
-  ctest --test-dir "$asan_dir" --output-on-failure -j "$jobs" --timeout 1800 "${asan_tests[@]}" || asan_rc=$?
-  t2=$(date +%s)
-  echo "== sanitize: ASan+UBSan build $((t1 - t0)) s, tests $((t2 - t1)) s$([ $asan_rc -eq 0 ] || echo ', FAILED')"
+  sanitized_run "ASan+UBSan ($scope)" "$asan_dir" address,undefined asan_scope asan_tests || asan_rc=$?
   [ "$scope" = quick ] && return $asan_rc
-  configure_and_build "$tsan_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSOTVSA_SANITIZE=thread \
-    -DSOTVSA_BUILD_BENCHMARKS=OFF "${threaded_parts[@]}"
-  t3=$(date +%s)
-  echo "== TSan: kernel, LCM and shell tests"
-  ctest --test-dir "$tsan_dir" --output-on-failure -j "$jobs" --timeout 1800 "${threaded_tests[@]}" || tsan_rc=$?
-  t4=$(date +%s)
-  echo "== sanitize: TSan build $((t3 - t2)) s, tests $((t4 - t3)) s$([ $tsan_rc -eq 0 ] || echo ', FAILED')"
+  sanitized_run "TSan (kernel, LCM and shell)" "$tsan_dir" thread threaded_parts threaded_tests || tsan_rc=$?
   [ $asan_rc -eq 0 ] && [ $tsan_rc -eq 0 ]
 }
 
