@@ -65,14 +65,19 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET 
   endif()
 endif()
 
+# scenario_test(name labels timeout command...): a test running `command` from the source
+# root.
+function(scenario_test name labels timeout)
+  add_test(NAME ${name} COMMAND ${ARGN} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT ${timeout})
+endfunction()
+
 # The landing's torque bound (jump.lua landing_torque=1): the springs' deflection limits,
 # the deflection carrying a torque against the actuators' inverse maps, where the linear
 # bound K >= |tau| / delta_max holds, the prediction (tests/scenarios/test_jump_landing_torque.lua).
 if(SOTVSA_BUILD_TESTS AND TARGET sotvsa)
-  add_test(NAME scenarios.JumpLandingTorqueBoundMeetsTheSpringMaps
-    COMMAND $<TARGET_FILE:sotvsa> tests/scenarios/test_jump_landing_torque.lua
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(scenarios.JumpLandingTorqueBoundMeetsTheSpringMaps PROPERTIES LABELS scenarios TIMEOUT 60)
+  scenario_test(scenarios.JumpLandingTorqueBoundMeetsTheSpringMaps scenarios 60
+    $<TARGET_FILE:sotvsa> tests/scenarios/test_jump_landing_torque.lua)
 endif()
 
 # The jump's take-off (jump.lua's default: the unload, the soles' force bound ramped to 0,
@@ -81,11 +86,8 @@ endif()
 # their cones (tests/scenarios/test_jump_takeoff.lua; two jumps, ~30 s).
 if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_vsa
    AND TARGET sotvsa_plugin_simulation AND TARGET sotvsa_plugin_compliance AND TARGET sotvsa_plugin_dynamics)
-  add_test(NAME scenarios.JumpTakesOffWithoutATorqueStep
-    COMMAND $<TARGET_FILE:sotvsa> tests/scenarios/test_jump_takeoff.lua $<TARGET_FILE:sotvsa>
-            ${PROJECT_BINARY_DIR}/test-out-takeoff
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(scenarios.JumpTakesOffWithoutATorqueStep PROPERTIES LABELS scenarios TIMEOUT 600)
+  scenario_test(scenarios.JumpTakesOffWithoutATorqueStep scenarios 600
+    $<TARGET_FILE:sotvsa> tests/scenarios/test_jump_takeoff.lua $<TARGET_FILE:sotvsa> ${PROJECT_BINARY_DIR}/test-out-takeoff)
 endif()
 
 # The balance controller with its rate groups (hrp2.rate_groups, docs/realtime.md): the
