@@ -661,8 +661,10 @@ TEST(WrenchCone, TheDiamondsRowsAreTheCornerForcesOfARigidFootOnFourSprings) {
     sole_wrench_map(g, R, T);
     const Eigen::Matrix<double, kWrenchConeRows, 6> UT = U * T;
     // the other 13 rows are the rectangle's
-    for (int r = 0; r < kWrenchConeRows; ++r)
-      if (r < 5 || r > 8) EXPECT_EQ((U.row(r) - U_rect.row(r)).norm(), 0.0) << "row " << r;
+    for (int r = 0; r < kWrenchConeRows; ++r) {
+      if (r >= 5 && r <= 8) continue;
+      EXPECT_EQ((U.row(r) - U_rect.row(r)).norm(), 0.0) << "row " << r;
+    }
     for (int k = 0; k < 200; ++k) {
       // a wrench pushing on the ground with its CoP anywhere up to 1.5 times the rectangle
       const double fz = 10.0 + 500.0 * u(rng);

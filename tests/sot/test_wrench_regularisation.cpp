@@ -130,8 +130,9 @@ TEST(WrenchRegularisation, TheWeightedMomentsMakeTheWrenchesUniqueWhereTauZeroLe
       toy.fill(id);
       ASSERT_TRUE(id.solve(toy.A, toy.b));
       ASSERT_EQ(id.status(), HqpStatus::optimal) << "trial " << trial;
-      if (reg == Regularisation::torque_and_moments)  // so that the dense reference is the optimum
+      if (reg == Regularisation::torque_and_moments) {  // so that the dense reference is the optimum
         ASSERT_EQ(id.workspace().active_inequalities(id.problem()), 0) << "trial " << trial << ": a bound binds";
+      }
       EXPECT_LT((id.qdd() - toy.qdd0).norm(), 1e-9 * (1.0 + toy.qdd0.norm()));
       const VectorXd w1 = id.wrench();
       // the same problem from a perturbed warm start
