@@ -7,6 +7,7 @@ sotvsa_add_library(sotvsa_compliance_math
     math/null_space_hierarchy.cpp
     math/box_qp.cpp
     math/bounded_cascade.cpp
+    math/weak_joints.cpp
     math/hyperstatic_residual.cpp
     math/hyperstatic_lm.cpp
     math/hyperstatic_newton.cpp

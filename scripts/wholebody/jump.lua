@@ -34,6 +34,9 @@
 --     the stage's current one, which is ~0 in the flight: n |tau_stand|, n = 1 + a_land / g from the
 --     landing segment's first deceleration at the ballistic touchdown speed, the knees' at the leg
 --     folded by the CoM's stopping distance, hrp2.landing_torque; default: reach's)
+--     weak_joints=1e-8 (with compliance: a joint whose reach on a sole's task is below this fraction of
+--     the strongest joint's takes no part in it, the stage's weak_joint_threshold; 0: every joint, and
+--     the roll joints' K*, seen through levers of microns, flipped between their bounds)
 --     x1_rate=6 (rad/s: every VSA's motor-1 rate limit, plant and MPCs; docs/actuators.md proposes 13)
 --     knee_down_rate=0.7 (m/s: the MACCEPA knees' pretension lowering K, plant and MPCs; the model's, hrp2.lua)
 --     lead_in_thrust=0|1 (0: the landing's K* commanded at the release; 1: a stiffness lead longer than the
@@ -80,7 +83,7 @@ local out = arg and arg[1] or "out"
 local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6, onset = 0,
              flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0, jumps = 1, max_passes = 0, threads = 1,
              wholebody_hz = 1000, helpers = 0, reach = -1, constrained = 1, takeoff = "ramp", unload = 0.03, blend = 0.06, unload_margin = 1.2,
-             x1_rate = 6, knee_down_rate = 0.7, lead_in_thrust = 0, landing_torque = -1,
+             x1_rate = 6, knee_down_rate = 0.7, lead_in_thrust = 0, landing_torque = -1, weak_joints = 1e-8,
              rate_torque_limits = 0, rate_horizon = 0, rate_yield = 0}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
@@ -238,7 +241,7 @@ local landing_torque  -- {tau, n}: the predicted landing torques and load factor
 if opt.compliance then
   local k_min, k_max = hrp2.stiffness_range()
   compliance = new("ComplianceSolver", "compliance", {na = n, ns = 6, bounded = true, K_min = k_min, K_max = k_max,
-                                                     length_scale = 0.2})
+                                                     length_scale = 0.2, weak_joint_threshold = opt.weak_joints})
   -- gamma*_foot at the sole centre (docs/compliance.md sec. 7; world axes = the foot's up to
   -- the yaw, the soles are level): 1/2000 m/N along z, 1/40000 rad/(N m) in the two lateral
   -- rotations, stiff (0) otherwise. Each sole's compliance is taken relative to the waist

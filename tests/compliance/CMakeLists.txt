@@ -1,12 +1,12 @@
 # Tests of the compliance family: the math layer against independent references
 # (compliance_references.hpp) and the ComplianceSolver entity in a graph.
-set(COMPLIANCE_MATH_TESTS worked_example random bounded hyperstatic allocation setup hrp2 newton cold misses)
+set(COMPLIANCE_MATH_TESTS weak_joints worked_example random bounded hyperstatic allocation setup hrp2 newton cold misses)
 foreach(t ${COMPLIANCE_MATH_TESTS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_compliance_${t}.cpp)
     sotvsa_add_test(test_compliance_${t} SOURCES test_compliance_${t}.cpp LIBS sotvsa_compliance_math sotvsa_test_support)
   endif()
 endforeach()
-foreach(t hrp2 newton misses)
+foreach(t hrp2 newton misses weak_joints)
   if(TARGET test_compliance_${t})
     target_link_libraries(test_compliance_${t} PRIVATE sotvsa_dynamics_math)
   endif()

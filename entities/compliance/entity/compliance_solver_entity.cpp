@@ -101,6 +101,12 @@ public:
                   [](const double& t) {
                     if (!(t >= 0 && std::isfinite(t))) throw Error("miss_tolerance must be finite and >= 0");
                   }, [this] { configure(); });
+    add_parameter("weak_joint_threshold", weak_joint_threshold_,
+                  "one support: a joint whose reach on a task is below this fraction of the task's strongest "
+                  "joint's does not take part in it (0: every joint; docs/compliance.md sec. 13)",
+                  [](const double& t) {
+                    if (!(t >= 0 && t < 1)) throw Error("weak_joint_threshold must be in [0, 1), got " + std::to_string(t));
+                  }, [this] { configure(); });
     add_typed_command("add_task", "add a task (lowest priority so far): inputs <name>_J, <name>_gamma_ref; output <name>_gamma",
                       {{"name", "task name"}, {"size", "task dimension m (6 for a foot)"}},
                       [this](const std::string& task_name, std::int64_t size) { add_task(task_name, size); });
@@ -240,6 +246,7 @@ private:
       s.bounded = bounded_;
       s.damping = damping_;
       s.misses.tolerance = miss_tolerance_;
+      s.weak_joint_threshold = weak_joint_threshold_;
       auto solver = std::make_unique<ComplianceSolver>(static_cast<int>(nvv), static_cast<int>(na_), static_cast<int>(ns_),
                                                        std::move(vech), s);
       VectorXd K_min = per_joint(K_min_, "K_min"), K_max = per_joint(K_max_, "K_max");
@@ -335,7 +342,7 @@ private:
 
   std::int64_t na_ = 0, nv_ = 0, ns_ = 6;
   bool bounded_ = true;
-  double damping_ = 0, length_scale_ = 0.2, miss_tolerance_ = 0.1, barrier_margin_ = -1;
+  double damping_ = 0, length_scale_ = 0.2, miss_tolerance_ = 0.1, barrier_margin_ = -1, weak_joint_threshold_ = 0;
   std::string actuators_;
   VectorXd deflection_max_ = VectorXd::Constant(1, std::numeric_limits<double>::infinity());
   VectorXd K_min_ = VectorXd::Constant(1, 1.0), K_max_ = VectorXd::Constant(1, 1e6), Gamma_ref_;

@@ -1,5 +1,7 @@
 #include "compliance/math/compliance_solver.hpp"
 
+#include "compliance/math/weak_joints.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -38,6 +40,9 @@ ComplianceSolver::ComplianceSolver(int nv, int na, int ns, std::vector<TaskVech>
       newton_(na, tasks_, settings.newton), misses_(na, tasks_, settings.misses) {
   if (tasks_.empty()) throw std::invalid_argument("the compliance solver needs at least one task");
   if (!(settings.damping >= 0)) throw std::invalid_argument("damping must be >= 0");
+  if (!(settings.weak_joint_threshold >= 0 && settings.weak_joint_threshold < 1))
+    throw std::invalid_argument("weak_joint_threshold must be in [0, 1) (a fraction of a level's strongest joint's reach), got " +
+                                std::to_string(settings.weak_joint_threshold));
   for (const auto& t : tasks_) {
     lifted_.emplace_back(Eigen::MatrixXd::Zero(t.m(), na));
     weighted_.emplace_back(Eigen::MatrixXd::Zero(t.m(), na));
@@ -101,9 +106,14 @@ void ComplianceSolver::set_reference(const Eigen::VectorXd& Gamma_ref) {
 }
 
 void ComplianceSolver::build_levels(const std::vector<const Eigen::MatrixXd*>& gamma_ref) noexcept {
+  weak_joints_dropped_ = 0;
   for (std::size_t k = 0; k < tasks_.size(); ++k) {
     tasks_[k].build_rows(lifted_[k], Cv_[k]);
     tasks_[k].build_target(*gamma_ref[k], v_[k]);
+    // before the analysis: a dropped joint is outside the level's row space too
+    weak_joints_dropped_ += drop_weak_joints(Cv_[k], settings_.bounded ? lo_ : zeros_,
+                                             settings_.bounded ? hi_solve_ : infinite_,
+                                             settings_.weak_joint_threshold);
   }
 }
 

@@ -57,6 +57,10 @@ struct ComplianceSettings {
   double damping = 0;            // unbounded hierarchy only: lambda on every level's step
   double rank_tolerance = 1e-8;  // absolute, times ||Cv_k||_2 (sec. 10, step 4)
   double regularization = 1e-8;  // bounded: eps_k = regularization ||Cv_k||_2^2
+  // One support (and a cold two-feet start): a joint whose reach on a level is below this
+  // fraction of the level's strongest joint's does not take part in it (weak_joints.hpp);
+  // 0: every joint counts, and one whose effect is zero up to rounding is decided by rounding
+  double weak_joint_threshold = 0;
   HyperstaticMethod hyperstatic = HyperstaticMethod::newton;
   LmSettings lm;                 // hyperstatic support, levenberg_marquardt
   NewtonSettings newton;         // hyperstatic support, newton
@@ -141,6 +145,9 @@ public:
   // an axis missed, whether it was out of reach and which joints at their bounds limit it
   // (compliance_misses.hpp). Those of the last good solve.
   const ComplianceMisses& misses() const { return misses_; }
+  // Joints left out of a level as too weak for it (weak_joint_threshold), summed over the
+  // levels, in the last linear solve.
+  int weak_joints_dropped() const { return weak_joints_dropped_; }
 
 private:
   ComplianceStatus fail(ComplianceStatus s) noexcept { return status_ = s; }
@@ -159,6 +166,7 @@ private:
   Eigen::VectorXd lo_, hi_, Gamma_ref_, Gamma_, candidate_, second_, zeros_, infinite_, deflection_max_, hi_solve_;
   Eigen::Array<bool, Eigen::Dynamic, 1> over_deflected_;
   int torque_bounded_ = 0;
+  int weak_joints_dropped_ = 0;
   std::vector<Eigen::MatrixXd> lifted_, Cv_, achieved_, weighted_;
   std::vector<Eigen::VectorXd> v_;
   Eigen::MatrixXd single_support_jacobian_;
