@@ -58,6 +58,12 @@ long allocations_of_a_steady_solve(int ns, bool bounded, ComplianceSettings s = 
 
 TEST(Allocation, BoundedSolveOnOneFootAllocatesNothing) { EXPECT_EQ(allocations_of_a_steady_solve(6, true), 0); }
 TEST(Allocation, UnboundedSolveOnOneFootAllocatesNothing) { EXPECT_EQ(allocations_of_a_steady_solve(6, false), 0); }
+// weak joints dropped from the levels (a threshold large enough that random columns fall below it)
+TEST(Allocation, BoundedSolveDroppingWeakJointsAllocatesNothing) {
+  ComplianceSettings s;
+  s.weak_joint_threshold = 0.5;
+  EXPECT_EQ(allocations_of_a_steady_solve(6, true, s), 0);
+}
 TEST(Allocation, DoubleSupportSolveAllocatesNothing) { EXPECT_EQ(allocations_of_a_steady_solve(12, true), 0); }
 // the same cold each time (no warm start: one-foot start, two Newton runs), and with LM
 TEST(Allocation, ColdDoubleSupportSolveAllocatesNothing) {
