@@ -51,6 +51,15 @@ struct EvaluationPlan {
   bool usable = false;      // false: the recursion evaluates the root in this epoch
   std::vector<Step> steps;  // dependencies first, the root last
   std::vector<OutputBase*> parents;  // while building: each step's parent output
+
+  // The walk (OutputBase::run_plan).
+  struct Walk {
+    const std::atomic<std::uint64_t>* epoch;  // the graph's
+    const bool* profiling;                    // the graph's profiling switch
+  };
+  enum class StepResult { checked, loop, rewired };  // rewired: a compute moved the epoch
+  template <bool kRoot>
+  static StepResult check_step(const Step& s, Tick t, std::uint64_t epoch, const Walk& w);
 };
 
 void OutputBase::PlanDeleter::operator()(EvaluationPlan* plan) const { delete plan; }
@@ -118,21 +127,57 @@ void OutputBase::build_plan(std::uint64_t epoch) {
   p.usable = true;
 }
 
+// Checks one output of the plan (its dependencies' serials, then a compute if one moved).
+// kRoot: the root, marked as being evaluated for the whole walk.
+template <bool kRoot>
+inline EvaluationPlan::StepResult EvaluationPlan::check_step(const Step& s, Tick t, std::uint64_t epoch,
+                                                             const Walk& w) {
+  OutputBase& o = *s.output;
+  if (o.checked_tick_ == t && o.checked_epoch_ == epoch) return StepResult::checked;
+  if (!kRoot && o.evaluating_) [[unlikely]] return StepResult::loop;
+  if (!o.time_sensitive_ && o.serial_valid_) {
+    o.checked_tick_ = t;
+    return StepResult::checked;
+  }
+  bool need = !o.serial_valid_ || (o.time_dependent_ && o.computed_tick_ != t);
+  for (OutputBase::Dependency* d = s.deps, *end = s.deps + s.n_deps; d != end; ++d) {
+    const std::uint64_t serial = *d->serial;
+    if (serial != d->seen_serial) {
+      if (d->check_shape) [[unlikely]] d->input->check_read_shape(d->source->value_shape());
+      need = true;
+      d->seen_serial = serial;  // if the compute throws, run_plan's catch invalidates
+    }
+  }
+  if (need) {
+    // compute_at without the parameter serial: within an epoch it is the one seen
+    // (parameters move the epoch, and the epoch's first check recorded it).
+    if (!kRoot) o.evaluating_ = true;
+    if (*w.profiling) [[unlikely]] o.compute_profiled(t);
+    else o.run_compute(t);
+    if (!kRoot) o.evaluating_ = false;
+    o.computed_tick_ = t;
+    o.serial_ = (*o.serial_counter_ += kSerialStride);
+    o.serial_valid_ = true;
+    if (w.epoch->load(std::memory_order_relaxed) != epoch) [[unlikely]] {
+      o.checked_tick_ = t;
+      return StepResult::rewired;
+    }
+  }
+  o.checked_tick_ = t;
+  return StepResult::checked;
+}
+
 void OutputBase::run_plan(Tick t, std::uint64_t epoch) {
   EvaluationPlan::Step* const steps = plan_->steps.data();
-  const std::size_t n = plan_->steps.size();
+  const std::size_t root = plan_->steps.size() - 1;  // the root is the last step
   std::size_t i = 0;
-  bool rewired = false;  // the epoch moved during the walk: the rest by recursion
-  evaluating_ = true;    // the root, for the whole walk (as in refresh_slow)
+  // What the walk reads on every step, loaded once (the graph's: every step is of it).
+  const EvaluationPlan::Walk w{epoch_, profiling_};
+  evaluating_ = true;  // the root, for the whole walk (as in refresh_slow)
   try {
-    for (; i < n; ++i) {
+    bool same_epoch = true;
+    for (; i < root; ++i) {
       const EvaluationPlan::Step& s = steps[i];
-      OutputBase& o = *s.output;
-      if (rewired) [[unlikely]] {
-        if (&o == this) evaluating_ = false;  // refresh_slow marks it again
-        if (o.checked_tick_ != t || o.checked_epoch_ != epoch) o.refresh_slow(t);
-        continue;
-      }
       if (s.covered_by >= 0) {
         // Checked at t means its whole dependency closure was checked at t (or is valid and
         // time-insensitive, which a check only stamps): the steps up to it would all pass.
@@ -142,39 +187,28 @@ void OutputBase::run_plan(Tick t, std::uint64_t epoch) {
           continue;
         }
       }
-      if (o.checked_tick_ == t && o.checked_epoch_ == epoch) continue;
-      if (o.evaluating_ && &o != this) [[unlikely]] {
-        // o's own check, further up the stack, invalidates o: unwind from its caller
-        // (o is not the root, so it has one).
+      const auto result = EvaluationPlan::check_step<false>(s, t, epoch, w);
+      if (result == EvaluationPlan::StepResult::checked) [[likely]] continue;
+      if (result == EvaluationPlan::StepResult::loop) {
+        // The output's own check, further up the stack, invalidates it: unwind from its
+        // caller (it is not the root, so it has one).
         i = static_cast<std::size_t>(s.parent);
-        o.throw_evaluation_loop();
+        s.output->throw_evaluation_loop();
       }
-      if (!o.time_sensitive_ && o.serial_valid_) {
-        o.checked_tick_ = t;
-        continue;
+      same_epoch = false;
+      ++i;
+      break;
+    }
+    if (same_epoch) {
+      EvaluationPlan::check_step<true>(steps[root], t, epoch, w);
+    } else {
+      // A compute moved the epoch (a rewiring inside the tick): the rest by recursion,
+      // which resolves the new wiring.
+      for (; i <= root; ++i) {
+        OutputBase& o = *steps[i].output;
+        if (&o == this) evaluating_ = false;  // refresh_slow marks it again
+        if (o.checked_tick_ != t || o.checked_epoch_ != epoch) o.refresh_slow(t);
       }
-      bool need = !o.serial_valid_ || (o.time_dependent_ && o.computed_tick_ != t);
-      for (Dependency* d = s.deps, *end = s.deps + s.n_deps; d != end; ++d) {
-        const std::uint64_t serial = *d->serial;
-        if (serial != d->seen_serial) {
-          if (d->check_shape) [[unlikely]] d->input->check_read_shape(d->source->value_shape());
-          need = true;
-          d->seen_serial = serial;  // if the compute throws, the catch below invalidates
-        }
-      }
-      if (need) {
-        // compute_at without the parameter serial: within an epoch it is the one seen
-        // (parameters move the epoch, and the epoch's first check recorded it).
-        o.evaluating_ = true;
-        if (*profiling_) [[unlikely]] o.compute_profiled(t);
-        else o.run_compute(t);
-        if (&o != this) o.evaluating_ = false;
-        o.computed_tick_ = t;
-        o.serial_ = (*o.serial_counter_ += kSerialStride);
-        o.serial_valid_ = true;
-        if (epoch_->load(std::memory_order_relaxed) != epoch) [[unlikely]] rewired = true;
-      }
-      o.checked_tick_ = t;
     }
   } catch (...) {
     // The recursion's stack at step i: the steps that reached it, up to the root.

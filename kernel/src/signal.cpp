@@ -183,7 +183,7 @@ void OutputBase::throw_evaluation_loop() const {
 // ---- inputs -----------------------------------------------------------------------------
 
 InputBase::InputBase(Entity& owner, std::string name, ValueType type, std::string doc)
-    : SignalBase(owner, std::move(name), type, std::move(doc)) {}
+    : SignalBase(owner, std::move(name), type, std::move(doc)), epoch_(&owner.graph().epoch()) {}
 
 void InputBase::throw_unplugged() const {
   throw Error("input " + path() + " (" + describe_type() + ") is neither plugged nor set to a constant", path(),

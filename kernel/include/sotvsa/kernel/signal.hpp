@@ -24,10 +24,13 @@
 #include "sotvsa/kernel/value.hpp"
 
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <memory>
+#include <new>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -104,8 +107,11 @@ public:
   bool is_input() const final { return false; }
 
   // Bring the cached value up to date for tick t. The fast path is the cache hit.
-  void refresh(Tick t) {
-    if (checked_tick_ == t && checked_epoch_ == epoch_->load(std::memory_order_relaxed)) return;
+  void refresh(Tick t) { refresh(t, epoch_->load(std::memory_order_relaxed)); }
+  // The same with the graph's epoch in hand (an input of the same graph loads it without
+  // going through this output first: one dependent load fewer on a compute's read).
+  void refresh(Tick t, std::uint64_t epoch) {
+    if (checked_tick_ == t && checked_epoch_ == epoch) return;
     refresh_read(t);
   }
   // A fresh graph-wide number each time the value is recomputed (drawn from one counter,
@@ -170,11 +176,10 @@ private:
   };
   void resolve_sources();
   // The compute, called directly when the Output was built from a callable of known type
-  // (one indirect call instead of a virtual call plus std::function's).
-  void run_compute(Tick t) {
-    if (invoke_) invoke_(*this, t);
-    else compute(t);
-  }
+  // (one indirect call instead of a virtual call plus std::function's), else through the
+  // virtual compute (invoke_virtual): one indirect call, no test.
+  void run_compute(Tick t) { invoke_(*this, t); }
+  static void invoke_virtual(OutputBase& self, Tick t) { self.compute(t); }
   // A compute and its bookkeeping (a new serial), at the tick te it computes for.
   void compute_at(Tick te) {
     if (*profiling_) compute_profiled(te);
@@ -195,6 +200,7 @@ private:
   std::uint64_t plan_mark_ = 0;           // plan building: visited in build plan_mark_
   std::uint32_t plan_index_ = 0;          // plan building: its place in the plan
   bool deps_declared_ = false;
+  std::uint64_t seen_param_serial_ = 0;   // the entity's parameter serial at the last compute
 
   // Hot: one cache line, what a check reads (refresh(t) reads the first three; cache
   // lines are the cost of a tick, not instructions).
@@ -212,13 +218,12 @@ private:
   bool rated_ = false;  // period_ > 1
 
   // What a compute reads and writes besides the value (the next cache line, with the
-  // value of an Output<T> and its callable right after it).
+  // callable of an Output<T> and its value right after it).
   using Invoker = void (*)(OutputBase&, Tick);
-  alignas(64) Invoker invoke_ = nullptr;
+  alignas(64) Invoker invoke_ = &OutputBase::invoke_virtual;
   std::uint64_t* serial_counter_;      // its group's serial counter (kSerialStride)
   const bool* profiling_;              // the graph's profiling switch
   const std::uint64_t* param_serial_;  // the entity's parameter serial
-  std::uint64_t seen_param_serial_ = 0;
 
 protected:
   void set_invoker(Invoker invoke) { invoke_ = invoke; }
@@ -231,15 +236,25 @@ public:
 
   Output(Entity& owner, std::string name, std::string doc, ComputeFn fn)
       : OutputBase(owner, std::move(name), TypeOf<T>::value, std::move(doc)), fn_(std::move(fn)) {}
-  // A callable of known type (a lambda, as add_output passes): kept in the same
-  // std::function, but called directly through a pointer to it.
+  // A callable of known type (a lambda, as add_output passes) is called directly: a small
+  // trivially copyable one (a lambda capturing `this`) lives in the Output itself, next to
+  // the value, so that a compute reaches its entity in one load; another is kept in the
+  // std::function and called through a pointer to it.
   template <class Fn>
     requires(!std::is_same_v<std::decay_t<Fn>, ComputeFn> && std::is_invocable_v<std::decay_t<Fn>&, T&, Tick>)
   Output(Entity& owner, std::string name, std::string doc, Fn&& fn)
-      : OutputBase(owner, std::move(name), TypeOf<T>::value, std::move(doc)), fn_(std::forward<Fn>(fn)) {
+      : OutputBase(owner, std::move(name), TypeOf<T>::value, std::move(doc)) {
     using F = std::decay_t<Fn>;
-    direct_ = fn_.template target<F>();  // fn_ never moves: Outputs are not copyable or movable
-    if (direct_) set_invoker(&Output::invoke_direct<F>);
+    if constexpr (kInline<F>) {
+      ::new (static_cast<void*>(callable_)) F(std::forward<Fn>(fn));  // trivially destructible
+      set_invoker(&Output::invoke_inline<F>);
+    } else {
+      fn_ = std::forward<Fn>(fn);
+      // fn_ never moves: Outputs are not copyable or movable.
+      void* target = fn_.template target<F>();
+      std::memcpy(callable_, &target, sizeof target);
+      if (target) set_invoker(&Output::invoke_direct<F>);
+    }
   }
 
   const T& operator()(Tick t) {
@@ -255,17 +270,29 @@ public:
   }
 
 protected:
+  // Only without an invoker (a ComputeFn given as such): an inline callable has one.
   void compute(Tick t) override { fn_(value_, t); }
 
 private:
+  static constexpr std::size_t kCallableBytes = 16;
+  template <class F>
+  static constexpr bool kInline = std::is_trivially_copyable_v<F> && sizeof(F) <= kCallableBytes &&
+                                  alignof(F) <= alignof(std::max_align_t);
+  template <class F>
+  static void invoke_inline(OutputBase& base, Tick t) {
+    auto& self = static_cast<Output&>(base);
+    (*std::launder(reinterpret_cast<F*>(self.callable_)))(self.value_, t);
+  }
   template <class F>
   static void invoke_direct(OutputBase& base, Tick t) {
     auto& self = static_cast<Output&>(base);
-    (*static_cast<F*>(self.direct_))(self.value_, t);
+    void* target;
+    std::memcpy(&target, self.callable_, sizeof target);
+    (*static_cast<F*>(target))(self.value_, t);
   }
-  // On the compute line of OutputBase: the callable, the value, then the function
-  // (whose small buffer holds a lambda's captures).
-  void* direct_ = nullptr;  // the callable inside fn_, when its type was known
+  // On the compute line of OutputBase: the callable (inline, or a pointer to the one in
+  // fn_), the value, then the function.
+  alignas(std::max_align_t) unsigned char callable_[kCallableBytes] = {};
   T value_{};
   ComputeFn fn_;
 };
@@ -286,7 +313,7 @@ public:
   // What a dependent output compares: the source's serial, or the constant's.
   std::uint64_t serial() const { return source_ ? source_->serial() : constant_serial_; }
   void refresh(Tick t) {
-    if (source_) source_->refresh(t);
+    if (source_) source_->refresh(t, epoch_->load(std::memory_order_relaxed));
     else if (!has_constant_) throw_unplugged();
   }
 
@@ -317,6 +344,7 @@ protected:
   // Graph::unplug: back to the default constant if the entity gave one, else unset.
   virtual void restore_default() = 0;
   OutputBase* source_ = nullptr;
+  const std::atomic<std::uint64_t>* epoch_;  // the graph's (its source's, one load nearer)
   bool has_constant_ = false;
   bool has_default_ = false;
   bool entity_checks_size_ = false;
@@ -331,7 +359,11 @@ public:
       : InputBase(owner, std::move(name), TypeOf<T>::value, std::move(doc)) {}
 
   const T& operator()(Tick t) {
-    if (source_) return static_cast<Output<T>*>(source_)->operator()(t);
+    if (source_) {
+      auto* src = static_cast<Output<T>*>(source_);
+      src->refresh(t, epoch_->load(std::memory_order_relaxed));
+      return src->cached();
+    }
     if (!has_constant_) throw_unplugged();
     return constant_;
   }
