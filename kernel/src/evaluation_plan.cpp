@@ -39,17 +39,18 @@ namespace sotvsa {
 struct EvaluationPlan {
   struct Step {
     OutputBase* output;
-    OutputBase::Dependency* deps;  // its resolved dependencies (valid within the epoch)
-    std::uint32_t n_deps;
+    OutputBase::Dependency* deps;      // its resolved dependencies (valid within the epoch)
+    OutputBase::Dependency* deps_end;
     std::int32_t parent;  // the step that reached it first (the recursion's caller); -1: the root
-    // Where a dependency of the root begins the steps first reached through it: that
-    // dependency's step (else -1). A read after another root's in the same tick finds it
-    // checked and jumps over its steps, which its check covered (two sinks sharing a graph).
-    std::int32_t covered_by;
   };
   std::uint64_t epoch = 0;  // built for this epoch (0: never)
   bool usable = false;      // false: the recursion evaluates the root in this epoch
   std::vector<Step> steps;  // dependencies first, the root last
+  // The steps before the root in runs, one per dependency of the root first reached there:
+  // the run ends with that dependency's step. A read after another root's in the same
+  // tick finds that dependency checked and jumps over its run, which its check covered
+  // (two sinks sharing a graph).
+  std::vector<std::uint32_t> run_ends;
   std::vector<OutputBase*> parents;  // while building: each step's parent output
 
   // The walk (OutputBase::run_plan).
@@ -100,6 +101,7 @@ void OutputBase::build_plan(std::uint64_t epoch) {
   p.epoch = epoch;
   p.usable = false;
   p.steps.clear();
+  p.run_ends.clear();
   p.parents.clear();
   if (!owner_->graph().evaluation_plans()) return;
   const std::uint64_t mark = plan_builds.fetch_add(1, std::memory_order_relaxed) + 1;
@@ -107,7 +109,6 @@ void OutputBase::build_plan(std::uint64_t epoch) {
   // The recursion's visiting order: dependencies in order, each output once.
   auto visit = [&](auto& self, OutputBase& o, OutputBase* parent) -> void {
     o.plan_mark_ = mark;
-    const std::size_t first = p.steps.size();
     // Not checked in this epoch (its dependencies not resolved), or rated: not listable.
     if (o.checked_epoch_ != epoch || o.rated_) {
       ok = false;
@@ -116,9 +117,9 @@ void OutputBase::build_plan(std::uint64_t epoch) {
     for (Dependency* d = o.dep_, *end = o.dep_ + o.n_deps_; d != end && ok; ++d)
       if (OutputBase* src = d->source; src && src->plan_mark_ != mark) self(self, *src, &o);
     o.plan_index_ = static_cast<std::uint32_t>(p.steps.size());
-    p.steps.push_back({&o, o.dep_, o.n_deps_, -1, -1});
+    p.steps.push_back({&o, o.dep_, o.dep_ + o.n_deps_, -1});
     p.parents.push_back(parent);
-    if (parent == this) p.steps[first].covered_by = static_cast<std::int32_t>(o.plan_index_);
+    if (parent == this) p.run_ends.push_back(o.plan_index_);
   };
   visit(visit, *this, nullptr);
   if (!ok) return;
@@ -140,7 +141,7 @@ inline EvaluationPlan::StepResult EvaluationPlan::check_step(const Step& s, Tick
     return StepResult::checked;
   }
   bool need = !o.serial_valid_ || (o.time_dependent_ && o.computed_tick_ != t);
-  for (OutputBase::Dependency* d = s.deps, *end = s.deps + s.n_deps; d != end; ++d) {
+  for (OutputBase::Dependency* d = s.deps; d != s.deps_end; ++d) {
     const std::uint64_t serial = *d->serial;
     if (serial != d->seen_serial) {
       if (d->check_shape) [[unlikely]] d->input->check_read_shape(d->source->value_shape());
@@ -176,28 +177,29 @@ void OutputBase::run_plan(Tick t, std::uint64_t epoch) {
   evaluating_ = true;  // the root, for the whole walk (as in refresh_slow)
   try {
     bool same_epoch = true;
-    for (; i < root; ++i) {
-      const EvaluationPlan::Step& s = steps[i];
-      if (s.covered_by >= 0) {
-        // Checked at t means its whole dependency closure was checked at t (or is valid and
-        // time-insensitive, which a check only stamps): the steps up to it would all pass.
-        const OutputBase& dep = *steps[s.covered_by].output;
-        if (dep.checked_tick_ == t && dep.checked_epoch_ == epoch) {
-          i = static_cast<std::size_t>(s.covered_by);
-          continue;
+    for (const std::uint32_t run_end : plan_->run_ends) {
+      // Checked at t means its whole dependency closure was checked at t (or is valid and
+      // time-insensitive, which a check only stamps): the steps of its run would all pass.
+      const OutputBase& dep = *steps[run_end].output;
+      if (dep.checked_tick_ == t && dep.checked_epoch_ == epoch) {
+        i = run_end + 1;
+        continue;
+      }
+      for (; i <= run_end; ++i) {
+        const EvaluationPlan::Step& s = steps[i];
+        const auto result = EvaluationPlan::check_step<false>(s, t, epoch, w);
+        if (result == EvaluationPlan::StepResult::checked) [[likely]] continue;
+        if (result == EvaluationPlan::StepResult::loop) {
+          // The output's own check, further up the stack, invalidates it: unwind from its
+          // caller (it is not the root, so it has one).
+          i = static_cast<std::size_t>(s.parent);
+          s.output->throw_evaluation_loop();
         }
+        same_epoch = false;
+        ++i;
+        break;
       }
-      const auto result = EvaluationPlan::check_step<false>(s, t, epoch, w);
-      if (result == EvaluationPlan::StepResult::checked) [[likely]] continue;
-      if (result == EvaluationPlan::StepResult::loop) {
-        // The output's own check, further up the stack, invalidates it: unwind from its
-        // caller (it is not the root, so it has one).
-        i = static_cast<std::size_t>(s.parent);
-        s.output->throw_evaluation_loop();
-      }
-      same_epoch = false;
-      ++i;
-      break;
+      if (!same_epoch) break;
     }
     if (same_epoch) {
       EvaluationPlan::check_step<true>(steps[root], t, epoch, w);

@@ -6,6 +6,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <string>
 
 using namespace sotvsa;
 using namespace sotvsa::test;
@@ -299,4 +301,45 @@ TEST(UnchangedTick, ErrorInAComputeDoesNotLeaveAStaleValueBehind) {
   EXPECT_THROW(b.out(1), Error);
   a.u.set_constant(6.0);
   EXPECT_EQ(b.out(2), 6.0);
+}
+
+// The three ways an Output holds its compute (signal.hpp): a small trivially copyable
+// callable inline, any other callable in the std::function (called through a pointer to
+// it), a ComputeFn given as such (through the virtual compute). Each must compute, keep
+// its own state between computes (one copy of the callable, not two) and follow its input.
+class ThreeCallables final : public Entity {
+public:
+  explicit ThreeCallables(Graph& g, std::string name) : Entity(g, std::move(name), "ThreeCallables", "three ways") {}
+  Input<double>& u = add_input<double>("u", "input");
+  // Inline: captures `this` and a counter by value (mutable): 16 bytes, trivially copyable.
+  Output<double>& counted = add_output<double>(
+      "counted", "u + the number of computes", [this, n = std::int64_t{0}](double& y, Tick t) mutable {
+        ++n;
+        y = u(t) + static_cast<double>(n);
+      });
+  // In the std::function: a captured string is not trivially copyable.
+  Output<double>& named = add_output<double>(
+      "named", "u * the length of a name", [this, word = std::string("sixteen chars...")](double& y, Tick t) {
+        y = u(t) * static_cast<double>(word.size());
+      });
+  // A ComputeFn: the virtual compute.
+  Output<double>& given =
+      add_output<double>("given", "2 u", Output<double>::ComputeFn([this](double& y, Tick t) { y = 2.0 * u(t); }));
+};
+
+TEST(Outputs, EachWayOfHoldingTheComputeComputesKeepsItsStateAndFollowsItsInput) {
+  for (bool plans : {true, false}) {
+    Graph g;
+    g.set_evaluation_plans(plans);
+    auto& src = g.add<TickSource>("src");
+    auto& e = g.add<ThreeCallables>("e");
+    g.plug(src.out, e.u);
+    for (Tick t = 0; t < 5; ++t)
+      for (int read = 0; read < 2; ++read) {  // the second read of a tick computes nothing
+        EXPECT_EQ(e.counted(t), static_cast<double>(t) + static_cast<double>(t + 1)) << "plans " << plans;
+        EXPECT_EQ(e.named(t), 16.0 * static_cast<double>(t)) << "plans " << plans;
+        EXPECT_EQ(e.given(t), 2.0 * static_cast<double>(t)) << "plans " << plans;
+      }
+    EXPECT_EQ(e.counted.has_plan(), plans);
+  }
 }
