@@ -169,52 +169,54 @@ inline EvaluationPlan::StepResult EvaluationPlan::check_step(const Step& s, Tick
 }
 
 void OutputBase::run_plan(Tick t, std::uint64_t epoch) {
-  EvaluationPlan::Step* const steps = plan_->steps.data();
-  const std::size_t root = plan_->steps.size() - 1;  // the root is the last step
-  std::size_t i = 0;
+  using Step = EvaluationPlan::Step;
+  using Result = EvaluationPlan::StepResult;
+  Step* const steps = plan_->steps.data();
+  Step* const root = steps + (plan_->steps.size() - 1);  // the root is the last step
+  Step* s = steps;  // the step being checked: where an exception unwinds from
   // What the walk reads on every step, loaded once (the graph's: every step is of it).
   const EvaluationPlan::Walk w{epoch_, profiling_};
   evaluating_ = true;  // the root, for the whole walk (as in refresh_slow)
   try {
     bool same_epoch = true;
     for (const std::uint32_t run_end : plan_->run_ends) {
+      Step* const last = steps + run_end;
       // Checked at t means its whole dependency closure was checked at t (or is valid and
       // time-insensitive, which a check only stamps): the steps of its run would all pass.
-      const OutputBase& dep = *steps[run_end].output;
-      if (dep.checked_tick_ == t && dep.checked_epoch_ == epoch) {
-        i = run_end + 1;
+      if (last->output->checked_tick_ == t && last->output->checked_epoch_ == epoch) {
+        s = last + 1;
         continue;
       }
-      for (; i <= run_end; ++i) {
-        const EvaluationPlan::Step& s = steps[i];
-        const auto result = EvaluationPlan::check_step<false>(s, t, epoch, w);
-        if (result == EvaluationPlan::StepResult::checked) [[likely]] continue;
-        if (result == EvaluationPlan::StepResult::loop) {
+      for (; s <= last; ++s) {
+        const Result result = EvaluationPlan::check_step<false>(*s, t, epoch, w);
+        if (result == Result::checked) [[likely]] continue;
+        if (result == Result::loop) {
           // The output's own check, further up the stack, invalidates it: unwind from its
           // caller (it is not the root, so it has one).
-          i = static_cast<std::size_t>(s.parent);
-          s.output->throw_evaluation_loop();
+          const OutputBase& looped = *s->output;
+          s = steps + s->parent;
+          looped.throw_evaluation_loop();
         }
         same_epoch = false;
-        ++i;
+        ++s;
         break;
       }
       if (!same_epoch) break;
     }
     if (same_epoch) {
-      EvaluationPlan::check_step<true>(steps[root], t, epoch, w);
+      EvaluationPlan::check_step<true>(*root, t, epoch, w);
     } else {
       // A compute moved the epoch (a rewiring inside the tick): the rest by recursion,
       // which resolves the new wiring.
-      for (; i <= root; ++i) {
-        OutputBase& o = *steps[i].output;
+      for (; s <= root; ++s) {
+        OutputBase& o = *s->output;
         if (&o == this) evaluating_ = false;  // refresh_slow marks it again
         if (o.checked_tick_ != t || o.checked_epoch_ != epoch) o.refresh_slow(t);
       }
     }
   } catch (...) {
-    // The recursion's stack at step i: the steps that reached it, up to the root.
-    for (std::int64_t k = static_cast<std::int64_t>(i); k >= 0; k = steps[k].parent) {
+    // The recursion's stack at step s: the steps that reached it, up to the root.
+    for (std::int64_t k = s - steps; k >= 0; k = steps[k].parent) {
       steps[k].output->evaluating_ = false;
       steps[k].output->serial_valid_ = false;  // the seen serials may be ahead of the value
     }
