@@ -198,7 +198,9 @@ std::optional<Value> call_typed(Fn& fn, const std::vector<Value>& a, std::index_
   } else if constexpr (std::is_same_v<std::remove_cvref_t<R>, std::optional<Value>>) {
     return fn(std::get<std::tuple_element_t<I, Args>>(a[I])...);
   } else {
-    return Value(fn(std::get<std::tuple_element_t<I, Args>>(a[I])...));
+    // Built in place: a Value temporary moved into the optional made GCC 12 warn of a
+    // free of a non-heap Eigen object on the path that destroys it (-Wfree-nonheap-object).
+    return std::optional<Value>(std::in_place, fn(std::get<std::tuple_element_t<I, Args>>(a[I])...));
   }
 }
 bool convert_value(const Value& from, ValueType to, Value& out);
