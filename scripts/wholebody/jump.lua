@@ -76,6 +76,12 @@
 --     docs/hqp.md sec. 6.12; its figures: the reference's largest 1 ms steps at take-off and landing)
 --     rate_horizon=0 (s: the reach's horizon; 0: the stage's period + latency)
 --     rate_yield=0|1 (1: where the bounds and the cones cannot both hold, the cones win)
+--     land_blend=-1 (s: at the landing the stage's torque blends from the flight's into the stance
+--     solves' over that time, SotTorqueSolver:blend; -1: two of the stage's periods, at least 5 ms;
+--     0: the stance torque at once. The first stance solve sees the impact itself, the soles
+--     still turning flat, and its torque is off: hip pitch 9.7 N m for 1 ms, then -1.9;
+--     the blend starts from the flight's torque and gives that solve no weight,
+--     docs/compliance.md sec. 14)
 -- writes <out_dir>/jump.csv (1 kHz), jump_force.csv (10 kHz: ground force, contacts) and
 -- jump.png; prints the metrics; exits non-zero if there was no flight (every corner off
 -- the ground for > 0.1 s), if the robot does not end standing, or on an MPC fault.
@@ -84,7 +90,7 @@ local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, co
              flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0, jumps = 1, max_passes = 0, threads = 1,
              wholebody_hz = 1000, helpers = 0, reach = -1, constrained = 1, takeoff = "ramp", unload = 0.03, blend = 0.06, unload_margin = 1.2,
              x1_rate = 6, knee_down_rate = 0.7, lead_in_thrust = 0, landing_torque = -1, weak_joints = 1e-8,
-             rate_torque_limits = 0, rate_horizon = 0, rate_yield = 0}
+             rate_torque_limits = 0, rate_horizon = 0, rate_yield = 0, land_blend = -1}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
   if k then
@@ -108,6 +114,9 @@ for _, k in ipairs{"unload", "unload_margin"} do
   if not (type(opt[k]) == "number" and opt[k] > 0) then error(k .. " must be > 0, got " .. tostring(opt[k])) end
 end
 if not (type(opt.blend) == "number" and opt.blend >= 0) then error("blend must be >= 0 s, got " .. tostring(opt.blend)) end
+if not (type(opt.land_blend) == "number" and (opt.land_blend >= 0 or opt.land_blend == -1)) then
+  error("land_blend must be >= 0 s (or -1: two of the whole-body stage's periods, at least 5 ms), got " .. tostring(opt.land_blend))
+end
 if opt.hold ~= "zero_order" and opt.hold ~= "first_order" then
   error("hold must be zero_order or first_order, got " .. tostring(opt.hold))
 end
@@ -196,6 +205,7 @@ end
 local posture = hrp2.posture_task(robot, model, sot, q_ref)
 local wb_period = hrp2.wholebody_period(opt.wholebody_hz)
 period(sot, wb_period)  -- the whole-body stage at 1 kHz (by default), held in between
+if opt.land_blend == -1 then opt.land_blend = math.max(0.005, 2 * wb_period * dt()) end
 sink(sot.fault)
 
 -- The actuators: the torques straight into the robot, or 30 VSAs through their MPCs.
@@ -493,6 +503,9 @@ for _, f in ipairs(flat) do landing[#landing + 1] = {sot, f .. "_active", false}
 if takeoff_bound then  -- the soles' force unbounded again (the input's default, +inf)
   for _, f in ipairs{"r_sole", "l_sole"} do landing[#landing + 1] = {unplug = sot[f .. "_max_normal_force"]} end
 end
+-- The stance's torque blended in from the flight's (land_blend; no weight on the first
+-- stance solve, made on the impact's state: the soles still turning flat, heels down)
+if opt.land_blend > 0 then landing[#landing + 1] = {call = {sot, "blend", opt.land_blend}} end
 landing[#landing + 1] = {call = {com_path, "segment",
                                  sequence.fill({0, 0, 0}, {0, stand_com.out, 0}, {1, stand_com.out, 1}, {2, robot.com, 2}),
                                  sequence.fill({0, 0, 0}, {2, robot.com_velocity, 2}), sequence.read(stand_com.out), zero,
@@ -959,6 +972,7 @@ if opt.takeoff == "ramp" then
   if unload_f0 then result("unload_bound_start", unload_f0, "N", "each sole's f_z bound at the unload's start (to 0)") end
   result("takeoff_blend", opt.blend, "s", "the whole-body torque's blend into the flight's tasks")
 end
+result("landing_blend", opt.land_blend, "s", "the whole-body torque's blend from the flight's into the stance's at landing")
 
 print(string.format("jump (%s actuators%s): target %.3f m (take-off %.2f m/s over a %.3f m stroke in %.3f s)",
                     opt.actuators, compliance and ", landing compliance" or "", opt.height, v_to, opt.stroke, T_thrust))
@@ -980,7 +994,7 @@ print(string.format("  ground force: peak %.0f N in the thrust (%.2f m g), %.0f 
 print(string.format("  landing: CoM down to %.4f m, %.4f m below standing; end CoM %.4f m (%.4f from standing), " ..
                     "|v| %.4f m/s, feet carry %.1f N (m g %.1f N)", m.landing_min, z_stand - m.landing_min, com_end[3],
                     com_end[3] - z_stand, math.sqrt(v_end[1] ^ 2 + v_end[2] ^ 2 + v_end[3] ^ 2), w_end, mass * g0))
-for _, name in ipairs{"r_hip_pitch", "r_knee"} do
+for _, name in ipairs{"r_hip_pitch", "r_knee", "l_hip_pitch", "l_knee"} do  -- the right leg (the paper's), and the left
   local r_peak, o_peak, delay, rms50, delay50 = impact(index_of(name))
   result("impact_ref_" .. name, r_peak, "N m", "largest torque reference in the 50 ms after touchdown")
   result("impact_out_" .. name, o_peak, "N m", "largest torque output in the 50 ms after touchdown")
