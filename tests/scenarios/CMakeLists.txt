@@ -90,6 +90,17 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET 
     $<TARGET_FILE:sotvsa> tests/scenarios/test_jump_takeoff.lua $<TARGET_FILE:sotvsa> ${PROJECT_BINARY_DIR}/test-out-takeoff)
 endif()
 
+# The jump's landing on the VSAs with the compliance stage (jump.lua's default: the stance
+# torque blended in from the flight's over 5 ms) against the stance torque at once: the
+# reference's largest 1 ms change, the impact figures of both legs within the paper's, Newton
+# on the simulator's ground force, the cones, K* at the touchdown
+# (tests/scenarios/test_jump_landing.lua; two jumps, ~30 s).
+if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_vsa
+   AND TARGET sotvsa_plugin_simulation AND TARGET sotvsa_plugin_compliance AND TARGET sotvsa_plugin_dynamics)
+  scenario_test(scenarios.JumpLandsWithoutATorqueSpike scenarios 600
+    $<TARGET_FILE:sotvsa> tests/scenarios/test_jump_landing.lua $<TARGET_FILE:sotvsa> ${PROJECT_BINARY_DIR}/test-out-landing)
+endif()
+
 # The balance controller with its rate groups (hrp2.rate_groups, docs/realtime.md): the
 # same 1 kHz trace inline, threaded and paced (1 s simulated; the paced comparison only
 # when that run had no overrun).
