@@ -954,6 +954,7 @@ if opt.rate_torque_limits == 1 then
   result("ref_step_landing", ref_steps.landing, "N m", "landing: the reference's largest 1 ms change, every joint")
   result("ref_step_landing_joint", ref_steps.landing_joint, "", "that joint (1-based, hrp2.joints)")
 end
+result("landing_ref_step", ref_steps.landing, "N m", "landing: the reference's largest 1 ms change, every joint")
 result("cone_friction_corner", cone.friction, "", "simulator: largest |f_t| / f_n of a loaded corner (floor mu 0.8)")
 result("cone_friction_sole", cone.sole_friction, "", "simulator: largest |f_t| / f_z of a loaded sole")
 result("cone_cop_margin", cone.cop_margin, "m", "simulator: least distance of a loaded sole's CoP to its edges")
