@@ -26,11 +26,8 @@
 -- Not timed. Run by ctest as: sotvsa tests/scenarios/test_jump_landing.lua <sotvsa> <out_dir>
 local sotvsa, out = arg[1], arg[2]
 assert(sotvsa and out, "usage: sotvsa tests/scenarios/test_jump_landing.lua <sotvsa binary> <out_dir>")
-local passed, failures = 0, 0
-local function check(ok, text)
-  print((ok and "ok   " or "FAIL ") .. text)
-  if ok then passed = passed + 1 else failures = failures + 1 end
-end
+local checks = dofile("tests/scenarios/jump_checks.lua")
+local check, finish = checks.tally()
 
 local compare = dofile("scripts/regress/compare.lua")
 local figures = dofile("scripts/metrics.lua")
@@ -188,30 +185,8 @@ do
   -- 4. the cones, from 5 ms after the touchdown to the end, on every sole carrying more
   -- than 2 % of the weight: every corner above 5 N inside mu = 0.8, every corner down, the
   -- CoP (from the corners' normal forces at their places) inside the sole's rectangle
-  local cx, cy = {0.13, 0.13, -0.1, -0.1}, {0.068, -0.068, 0.068, -0.068}
-  local worst_ratio, least_margin, tipped, loaded = 0, math.huge, 0, 0
-  for _, r in ipairs(frows) do
-    if r[fcol.time] >= t_land + 0.005 - 1e-9 then
-      for s = 0, 1 do
-        local fz, mx, my, ratio, down = 0, 0, 0, 0, true
-        for c = 1, 4 do
-          local k = 4 * s + c - 1
-          local fx = r[fcol[string.format("robot.point_forces[%d]", 3 * k)]]
-          local fy = r[fcol[string.format("robot.point_forces[%d]", 3 * k + 1)]]
-          local fn = r[fcol[string.format("robot.point_forces[%d]", 3 * k + 2)]]
-          fz, mx, my = fz + fn, mx + fn * cx[c], my + fn * cy[c]
-          if fn > 5 then ratio = math.max(ratio, math.sqrt(fx * fx + fy * fy) / fn) end
-          down = down and r[fcol["robot.contacts[" .. k .. "]"]] ~= 0
-        end
-        if fz > 0.02 * mass * g then
-          loaded = loaded + 1
-          worst_ratio = math.max(worst_ratio, ratio)
-          least_margin = math.min(least_margin, 0.115 - math.abs(mx / fz - 0.015), 0.068 - math.abs(my / fz))
-          if not down then tipped = tipped + 1 end
-        end
-      end
-    end
-  end
+  local seen = checks.cones(fcol, frows, mass * g, function(t) return t >= t_land + 0.005 - 1e-9 end)
+  local loaded, worst_ratio, least_margin, tipped = seen.loaded, seen.ratio, seen.margin, seen.tipped
   check(loaded > 20000, string.format("%d loaded sole samples from 5 ms after the touchdown on", loaded))
   check(worst_ratio < 0.8 - 1e-3, string.format("every loaded corner's |f_t| / f_n at most %.3f (< 0.8, the floor's mu)",
                                                 worst_ratio))
@@ -238,5 +213,4 @@ end
 check(blended.m.mpc_faults == 0 and blended.m.sot_faults == 0, "0 MPC faults, 0 whole-body stage faults")
 check(blended.m.ends_standing == 1 or blended.m.ends_standing == "true", "it lands and ends standing")
 
-print(string.format("%d passed, %d failed", passed, failures))
-os.exit(failures == 0 and 0 or 1)
+finish()

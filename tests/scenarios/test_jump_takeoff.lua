@@ -14,11 +14,8 @@
 -- Not timed. Run by ctest as: sotvsa tests/scenarios/test_jump_takeoff.lua <sotvsa> <out_dir>
 local sotvsa, out = arg[1], arg[2]
 assert(sotvsa and out, "usage: sotvsa tests/scenarios/test_jump_takeoff.lua <sotvsa binary> <out_dir>")
-local passed, failures = 0, 0
-local function check(ok, text)
-  print((ok and "ok   " or "FAIL ") .. text)
-  if ok then passed = passed + 1 else failures = failures + 1 end
-end
+local checks = dofile("tests/scenarios/jump_checks.lua")
+local check, finish = checks.tally()
 
 -- The traces and figures, read by the project's own readers (the regression runs').
 local compare = dofile("scripts/regress/compare.lua")
@@ -132,7 +129,6 @@ check(z_thrust0 and math.abs(rise - 0.15) < v_to * 1e-4,
 do
   local fcol, frows = csv(ramp_dir .. "/jump_force.csv")
   local weight = 58.0 * g  -- HRP-2's model: 57.99 kg
-  local cx, cy = {0.13, 0.13, -0.1, -0.1}, {0.068, -0.068, 0.068, -0.068}
   local t_lift, t_land, t_crouch = ramp.t_lift, ramp.t_land, ramp.phase_2_crouch
   local first_off
   for _, r in ipairs(frows) do
@@ -142,31 +138,11 @@ do
     end
   end
   first_off = first_off or t_lift
-  local worst_ratio, least_margin, tipped, loaded = 0, math.huge, 0, 0
-  for _, r in ipairs(frows) do
-    local t = r[fcol.time]
+  local seen = checks.cones(fcol, frows, weight, function(t)
     local apart = (t >= first_off - 1e-9 and t < t_lift - 1e-9) or (t >= t_land - 1e-9 and t < t_land + 0.005 - 1e-9)
-    if t >= t_crouch and not apart then
-      for s = 0, 1 do
-        local fz, mx, my, ratio, down = 0, 0, 0, 0, true
-        for c = 1, 4 do
-          local k = 4 * s + c - 1
-          local fx = r[fcol[string.format("robot.point_forces[%d]", 3 * k)]]
-          local fy = r[fcol[string.format("robot.point_forces[%d]", 3 * k + 1)]]
-          local fn = r[fcol[string.format("robot.point_forces[%d]", 3 * k + 2)]]
-          fz, mx, my = fz + fn, mx + fn * cx[c], my + fn * cy[c]
-          if fn > 5 then ratio = math.max(ratio, math.sqrt(fx * fx + fy * fy) / fn) end
-          down = down and r[fcol["robot.contacts[" .. k .. "]"]] ~= 0
-        end
-        if fz > 0.02 * weight then
-          loaded = loaded + 1
-          worst_ratio = math.max(worst_ratio, ratio)
-          least_margin = math.min(least_margin, 0.115 - math.abs(mx / fz - 0.015), 0.068 - math.abs(my / fz))
-          if not down then tipped = tipped + 1 end
-        end
-      end
-    end
-  end
+    return t >= t_crouch and not apart
+  end)
+  local worst_ratio, least_margin, tipped, loaded = seen.ratio, seen.margin, seen.tipped, seen.loaded
   check(loaded > 20000, string.format("%d loaded sole samples from the crouch on (lift-off apart: %.1f ms)", loaded,
                                       1e3 * (t_lift - first_off)))
   check(worst_ratio < 0.8 - 1e-3, string.format("every loaded corner's |f_t| / f_n at most %.3f (< 0.8, the floor's mu)",
@@ -178,5 +154,4 @@ do
 end
 check(ramp.ends_standing == "true" or ramp.ends_standing == 1, "it lands and ends standing")
 
-print(string.format("%d passed, %d failed", passed, failures))
-os.exit(failures == 0 and 0 or 1)
+finish()

@@ -1,0 +1,55 @@
+-- What the jump's scenario tests share (test_jump_takeoff.lua, test_jump_landing.lua):
+-- the pass/fail tally and the simulator's ground forces against the floor's cone.
+local checks = {}
+
+-- A tally: checks.tally() -> check(ok, text), finish() (prints the count, exits non-zero on a failure).
+function checks.tally()
+  local passed, failures = 0, 0
+  local function check(ok, text)
+    print((ok and "ok   " or "FAIL ") .. text)
+    if ok then passed = passed + 1 else failures = failures + 1 end
+  end
+  local function finish()
+    print(string.format("%d passed, %d failed", passed, failures))
+    os.exit(failures == 0 and 0 or 1)
+  end
+  return check, finish
+end
+
+-- The simulator's ground forces (its corners' point_forces and contacts at 10 kHz,
+-- jump_force.csv's columns `col`, rows `rows`) on every sole carrying more than 2 % of
+-- `weight` [N], at the rows whose time `counted(t)` accepts: every corner above 5 N inside
+-- the floor's friction cone (|f_t| / f_n, not slipping), every corner of the sole down, and
+-- its CoP (from the corners' normal forces at their places, HRP-2's sole: x 0.13 / -0.10 m,
+-- y +-0.068 m about the ankle) inside the sole's rectangle.
+-- Returns {ratio = the largest corner |f_t| / f_n, margin = the least CoP distance to an
+-- edge [m], tipped = loaded samples with a corner off, loaded = loaded sole samples}.
+function checks.cones(col, rows, weight, counted)
+  local cx, cy = {0.13, 0.13, -0.1, -0.1}, {0.068, -0.068, 0.068, -0.068}
+  local seen = {ratio = 0, margin = math.huge, tipped = 0, loaded = 0}
+  for _, r in ipairs(rows) do
+    if counted(r[col.time]) then
+      for s = 0, 1 do
+        local fz, mx, my, ratio, down = 0, 0, 0, 0, true
+        for c = 1, 4 do
+          local k = 4 * s + c - 1
+          local fx = r[col[string.format("robot.point_forces[%d]", 3 * k)]]
+          local fy = r[col[string.format("robot.point_forces[%d]", 3 * k + 1)]]
+          local fn = r[col[string.format("robot.point_forces[%d]", 3 * k + 2)]]
+          fz, mx, my = fz + fn, mx + fn * cx[c], my + fn * cy[c]
+          if fn > 5 then ratio = math.max(ratio, math.sqrt(fx * fx + fy * fy) / fn) end
+          down = down and r[col["robot.contacts[" .. k .. "]"]] ~= 0
+        end
+        if fz > 0.02 * weight then
+          seen.loaded = seen.loaded + 1
+          seen.ratio = math.max(seen.ratio, ratio)
+          seen.margin = math.min(seen.margin, 0.115 - math.abs(mx / fz - 0.015), 0.068 - math.abs(my / fz))
+          if not down then seen.tipped = seen.tipped + 1 end
+        end
+      end
+    end
+  end
+  return seen
+end
+
+return checks
