@@ -1,6 +1,23 @@
 -- What the jump's scenario tests share (test_jump_takeoff.lua, test_jump_landing.lua):
--- the pass/fail tally and the simulator's ground forces against the floor's cone.
+-- the traces' readers, the pass/fail tally and the simulator's ground forces against the
+-- floor's cone.
 local checks = {}
+
+-- The traces and figures, read by the project's own readers (the regression runs').
+local compare = dofile("scripts/regress/compare.lua")
+local figures = dofile("scripts/metrics.lua")
+-- checks.csv(path) -> the columns' indices by name, the rows
+function checks.csv(path)
+  local t = assert(compare.read_csv(path))
+  return t.index, t.rows
+end
+-- checks.metrics(dir) -> jump.lua's figures in dir/jump.metrics.csv by name
+function checks.metrics(dir)
+  local _, by_name = assert(figures.read(dir .. "/jump.metrics.csv"))
+  local m = {}
+  for name, e in pairs(by_name) do m[name] = e.value end
+  return m
+end
 
 -- A tally: checks.tally() -> check(ok, text), finish() (prints the count, exits non-zero on a failure).
 function checks.tally()

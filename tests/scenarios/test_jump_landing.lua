@@ -29,23 +29,15 @@ assert(sotvsa and out, "usage: sotvsa tests/scenarios/test_jump_landing.lua <sot
 local checks = dofile("tests/scenarios/jump_checks.lua")
 local check, finish = checks.tally()
 
-local compare = dofile("scripts/regress/compare.lua")
-local figures = dofile("scripts/metrics.lua")
-local function csv(path)
-  local t = assert(compare.read_csv(path))
-  return t.index, t.rows
-end
+local csv = checks.csv
 local function jump(name, options)
   local dir = out .. "/" .. name
   os.execute("mkdir -p " .. out)
   local ok = os.execute(string.format("%s scripts/wholebody/jump.lua %s actuators=vsa compliance %s > %s.log 2>&1",
                                       sotvsa, dir, options, dir))
   check(ok == true, "jump.lua actuators=vsa compliance " .. options .. " ran to its end (" .. dir .. ".log)")
-  local _, by_name = assert(figures.read(dir .. "/jump.metrics.csv"))
-  local m = {}
-  for k, e in pairs(by_name) do m[k] = e.value end
   local col, rows = csv(dir .. "/jump.csv")
-  return {dir = dir, m = m, col = col, rows = rows}
+  return {dir = dir, m = checks.metrics(dir), col = col, rows = rows}
 end
 local leg = {"r_hip_yaw", "r_hip_roll", "r_hip_pitch", "r_knee", "r_ankle_pitch", "r_ankle_roll",
              "l_hip_yaw", "l_hip_roll", "l_hip_pitch", "l_knee", "l_ankle_pitch", "l_ankle_roll"}  -- hrp2.joints 1-12

@@ -17,19 +17,7 @@ assert(sotvsa and out, "usage: sotvsa tests/scenarios/test_jump_takeoff.lua <sot
 local checks = dofile("tests/scenarios/jump_checks.lua")
 local check, finish = checks.tally()
 
--- The traces and figures, read by the project's own readers (the regression runs').
-local compare = dofile("scripts/regress/compare.lua")
-local figures = dofile("scripts/metrics.lua")
-local function csv(path)
-  local t = assert(compare.read_csv(path))
-  return t.index, t.rows
-end
-local function metrics(dir)
-  local _, by_name = assert(figures.read(dir .. "/jump.metrics.csv"))
-  local m = {}
-  for name, e in pairs(by_name) do m[name] = e.value end
-  return m
-end
+local csv, metrics = checks.csv, checks.metrics
 local function jump(name, options)
   local dir = out .. "/" .. name
   local command = string.format("%s scripts/wholebody/jump.lua %s %s > %s.log 2>&1", sotvsa, dir, options, dir)
