@@ -9,8 +9,9 @@
 --            dropped (no torque moves the CoM in flight); the feet kept flat (orientation
 --            tasks), the legs brought to the landing posture (half-sitting) by the posture
 --            task; ends at the first ground contact after 0.05 s (robot.contacts), at most 0.8 s
---   landing  supports back; the CoM from its touchdown state (position, velocity) to
---            standing at rest by a HermiteSegment; with `compliance`, the inverse-compliance
+--   landing  supports back, the stage's torque blended in from the flight's (land_blend); the
+--            CoM from its touchdown state (position, velocity) to standing at rest by a
+--            HermiteSegment; with `compliance`, the inverse-compliance
 --            stage makes the soles soft (the paper's gamma*_foot, docs/compliance.md sec. 7)
 --            and its K* goes to the MPCs' K_ref
 --   stand    the robot at rest (the end figures 0.6 s into it).
