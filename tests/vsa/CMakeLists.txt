@@ -7,6 +7,7 @@ sotvsa_add_test(test_vsa_scenarios SOURCES test_vsa_scenarios.cpp LIBS sotvsa_vs
 sotvsa_add_test(test_vsa_stability SOURCES test_vsa_stability.cpp LIBS sotvsa_vsa_math LABELS vsa)
 sotvsa_add_test(test_vsa_realtime SOURCES test_vsa_realtime.cpp LIBS sotvsa_vsa_math sotvsa_test_support LABELS vsa)
 sotvsa_add_test(test_vsa_mpc SOURCES test_vsa_mpc.cpp LIBS sotvsa_vsa_math LABELS vsa)
+sotvsa_add_test(test_vsa_braking_barrier SOURCES test_vsa_braking_barrier.cpp LIBS sotvsa_vsa_math LABELS vsa)
 sotvsa_add_test(test_vsa_disturbance_observer SOURCES test_vsa_disturbance_observer.cpp LIBS sotvsa_vsa_math LABELS vsa)
 sotvsa_add_test(test_vsa_mpc_lanes SOURCES test_vsa_mpc_lanes.cpp LIBS sotvsa_vsa_math LABELS vsa)
 if(SOTVSA_BUILD_TESTS)

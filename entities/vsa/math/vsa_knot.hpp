@@ -34,6 +34,7 @@ struct KnotParams {
   T sie2[4], cie2[2];             // 1 / eps^2 (complete())
   T csm[2], cmid[2], cih[2];      // the acceleration barriers' smooth parts
   T brake[2], fallback[2];        // braking barrier's and fallback law's accelerations
+  T ib2[2];                       // 1 / (2 brake) (complete(); 0 where brake is 0)
   // Whether some lane has a stiffness weight, an x1' penalty, a smooth part on control
   // j's barrier (complete()): where none has, the term adds exact zeros and is skipped.
   bool stiffness_tracked, x1_rate_weighted, smooth[2];
@@ -72,6 +73,7 @@ inline void complete(KnotParams<T>& p) {
   using Ops = ocp::MaskOps<T>;
   for (int i = 0; i < 4; ++i) p.sie2[i] = 1.0 / (p.seps[i] * p.seps[i]);
   for (int j = 0; j < 2; ++j) p.cie2[j] = 1.0 / (p.ceps[j] * p.ceps[j]);
+  for (int j = 0; j < 2; ++j) p.ib2[j] = p.brake[j] > 0.0 ? 1.0 / (2.0 * p.brake[j]) : T{};
   p.tw_tau = 2.0 * p.w_tau;
   p.tw_T = 2.0 * p.w_T;
   p.tw_k = 2.0 * p.w_k;
@@ -129,13 +131,75 @@ template <class T>
   return smooth_barrier_part(u[j], p.cmid[j], p.cih[j], p.csm[j]);
 }
 
-// The barrier of the state bounds (unweighted); 0 inside every free zone (the common case).
+// Where coordinate i (x1 or x2) stops if braked now at p.brake[i]: `up` moving up, `down`
+// moving down (the position itself on the other side).
+template <class T>
+[[gnu::always_inline]] inline void stop_points(const KnotParams<T>& p, const T* x, int i, T& up, T& down) {
+  const T v = x[2 + i];
+  const T v_up = v > 0.0 ? v : T{};
+  const T v_down = v < 0.0 ? -v : T{};
+  up = x[i] + v_up * v_up * p.ib2[i];
+  down = x[i] - v_down * v_down * p.ib2[i];
+}
+// Whether both stopping points are inside their free zones (or no braking is assumed).
+template <class T>
+[[gnu::always_inline]] inline auto stops_inside(const KnotParams<T>& p, const T* x) {
+  T up, down;
+  stop_points(p, x, 0, up, down);
+  auto in = (p.brake[0] <= 0.0) | ((up < p.stop_max[0] - p.seps[0]) & (down > p.stop_min[0] + p.seps[0]));
+  stop_points(p, x, 1, up, down);
+  return in & ((p.brake[1] <= 0.0) | ((up < p.stop_max[1] - p.seps[1]) & (down > p.stop_min[1] + p.seps[1])));
+}
+
+// The braking barrier, at every knot: the barrier of the points where x1 and x2 stop if
+// braked now at p.brake. Its value (unweighted); with lx and diag given, its gradient
+// and the diagonal of its Gauss-Newton Hessian, weighted by p.w_b, are added to them, and
+// with cross given the (x_i, v_i) entries of that Hessian (the terminal's full lxx; the
+// running terms keep no position-velocity coupling).
+template <class T>
+[[gnu::always_inline]] inline T braking_barrier(const KnotParams<T>& p, const T* x, T* lx = nullptr,
+                                                T* diag = nullptr, T* cross = nullptr) {
+  using Ops = ocp::MaskOps<T>;
+  T total{};
+  for (int i = 0; i < 2; ++i) {
+    const auto braking = p.brake[i] > 0.0;
+    if (!Ops::any(braking)) continue;
+    T stop_up, stop_down;
+    stop_points(p, x, i, stop_up, stop_down);
+    const T v = x[2 + i];
+    for (int side = 0; side < 2; ++side) {
+      const bool up = side == 0;
+      const T stop = up ? stop_up : stop_down;
+      const auto near = braking & (up ? !(stop < p.stop_max[i] - p.seps[i]) : !(stop > p.stop_min[i] + p.seps[i]));
+      if (!Ops::any(near)) continue;
+      const BarrierTerms<T> b = barrier_terms(up ? p.stop_max[i] - stop : stop - p.stop_min[i], p.seps[i], p.sie2[i]);
+      total += near ? b.value : T{};
+      if (lx == nullptr) continue;
+      // d stop / d (x_i, v_i) = (1, |v| / a) on the moving side (0 on the other): the stop
+      // moves the way the rate pushes it on both sides (stop_down = x - v^2 / 2a, v < 0).
+      const auto use = near & Ops::finite(b.value);
+      const T slope = p.w_b * (up ? -b.first : b.first);
+      const T speed = up ? (v > 0.0 ? v : T{}) : (v < 0.0 ? -v : T{});
+      const T jv = 2.0 * speed * p.ib2[i];
+      const T second = p.w_b * b.second;
+      lx[i] += use ? slope : T{};
+      lx[2 + i] += use ? slope * jv : T{};
+      diag[i] += use ? second : T{};
+      diag[2 + i] += use ? second * jv * jv : T{};
+      if (cross != nullptr) cross[i] += use ? second * jv : T{};
+    }
+  }
+  return total;
+}
+
+// The barrier of the state bounds and of the braking points (unweighted); 0 inside every
+// free zone (the common case).
 template <class T>
 [[gnu::always_inline]] inline T state_barrier(const KnotParams<T>& p, const T* x) {
-  if (ocp::MaskOps<T>::all(state_inside(p, x))) [[likely]] return T{};
+  if (ocp::MaskOps<T>::all(state_inside(p, x) & stops_inside(p, x))) [[likely]] return T{};
   T total{};
   for (int i = 0; i < 4; ++i) total += state_box_barrier(p, x, i).value;
-  return total;
+  return total + braking_barrier(p, x);
 }
 
 // The state terms of the cost at knot t from the model's maps there, +inf where the
@@ -173,50 +237,11 @@ template <class T>
   return p.q[0] * u[0] * u[0] + p.q[1] * u[1] * u[1] + p.w_b * barrier;
 }
 
-// The terminal braking barrier: the barrier of the points where x1 and x2 stop if braked
-// now at p.brake; value, and (unweighted) gradient and Gauss-Newton Hessian added to d
-// if given.
-template <class T>
-[[gnu::always_inline]] inline T braking_barrier(const KnotParams<T>& p, const T* x, KnotTerminal<T>* d) {
-  using Ops = ocp::MaskOps<T>;
-  T total{};
-  for (int i = 0; i < 2; ++i) {
-    const T a = p.brake[i];
-    const auto braking = a > 0.0;
-    if (!Ops::any(braking)) continue;
-    const T v = x[2 + i];
-    const T v_up = v > 0.0 ? v : T{};
-    const T v_down = v < 0.0 ? -v : T{};
-    for (int side = 0; side < 2; ++side) {
-      const bool up = side == 0;
-      const T stop = up ? x[i] + v_up * v_up / (2.0 * a) : x[i] - v_down * v_down / (2.0 * a);
-      const auto near = braking & (up ? !(stop < p.stop_max[i] - p.seps[i]) : !(stop > p.stop_min[i] + p.seps[i]));
-      if (!Ops::any(near)) continue;
-      const BarrierTerms<T> b = barrier_terms(up ? p.stop_max[i] - stop : stop - p.stop_min[i], p.seps[i], p.sie2[i]);
-      total += near ? b.value : T{};
-      if (d == nullptr) continue;
-      // d stop / d (x_i, v_i) = (1, |v| / a) on the moving side.
-      const auto use = near & Ops::finite(b.value);
-      const T slope = up ? -b.first : b.first;
-      const T jv = (up ? v_up : -v_down) / a;
-      d->lx[i] += use ? slope : T{};
-      d->lx[2 + i] += use ? slope * jv : T{};
-      d->lxx[i][i] += use ? b.second : T{};
-      d->lxx[i][2 + i] += use ? b.second * jv : T{};
-      d->lxx[2 + i][i] += use ? b.second * jv : T{};
-      d->lxx[2 + i][2 + i] += use ? b.second * jv * jv : T{};
-    }
-  }
-  return total;
-}
-
 // The terminal cost at knot t (the horizon) from the maps there, given its state barrier.
 template <class T>
 [[gnu::always_inline]] inline T terminal_cost_from_maps(const KnotParams<T>& p, int t, const T* x,
                                                         const KnotMaps<T>& m, T barrier) {
-  const T cost = state_cost_from_maps(p, t, x, m, barrier, p.w_T, p.w_kT);
-  const T braking = braking_barrier(p, x, static_cast<KnotTerminal<T>*>(nullptr));
-  return ((cost < kInf) & (braking < kInf)) ? cost + p.w_b * braking : T{} + kInf;
+  return state_cost_from_maps(p, t, x, m, barrier, p.w_T, p.w_kT);
 }
 
 // No second-order term of the model (Gauss-Newton).
@@ -232,7 +257,8 @@ struct NoModelHessian {
 template <class T, class Newton = NoModelHessian>
 [[gnu::always_inline]] inline void state_derivatives(const KnotParams<T>& p, int t, const T* x, const KnotMaps<T>& m,
                                                      T tw_tau, T tw_k, T* lx, T& h11, T& h12, T& h22, T& l22,
-                                                     T& l23, T& l33, T* diag, Newton newton = {}) {
+                                                     T& l23, T& l33, T* diag, Newton newton = {},
+                                                     T* cross = nullptr) {
   const T g_tau = tw_tau * (m.torque - (p.tau_ref + p.tau_step * static_cast<double>(t)));
   const T gx1 = m.gt0, gx2 = m.gt1;
   // Gauss-Newton: 2 w grad tau grad tau^T (+ the same for K).
@@ -265,12 +291,13 @@ template <class T, class Newton = NoModelHessian>
   l23 = tw * gx1 * gx2;
   l33 += tw * gx2 * gx2;
   for (int i = 0; i < 4; ++i) diag[i] = T{};
-  if (!ocp::MaskOps<T>::all(state_inside(p, x))) [[unlikely]] {
+  if (!ocp::MaskOps<T>::all(state_inside(p, x) & stops_inside(p, x))) [[unlikely]] {
     for (int i = 0; i < 4; ++i) {
       const BarrierTerms<T> b = state_box_barrier(p, x, i);
       lx[i] += p.w_b * b.first;
       diag[i] = p.w_b * b.second;
     }
+    braking_barrier(p, x, lx, diag, cross);
   }
 }
 
@@ -303,12 +330,13 @@ template <class T, class Newton = NoModelHessian>
   }
 }
 
-// The terminal cost's derivatives at knot t (the horizon), braking barrier included.
+// The terminal cost's derivatives at knot t (the horizon), the braking barrier's
+// position-velocity coupling included.
 template <class T, class Newton = NoModelHessian>
 [[gnu::always_inline]] inline void terminal_derivatives(const KnotParams<T>& p, int t, const T* x,
                                                         const KnotMaps<T>& m, KnotTerminal<T>& d, Newton newton = {}) {
-  T h11, h12, h22, l22, l23, l33, diag[4];
-  state_derivatives(p, t, x, m, p.tw_T, p.tw_kT, d.lx, h11, h12, h22, l22, l23, l33, diag, newton);
+  T h11, h12, h22, l22, l23, l33, diag[4], cross[2] = {T{}, T{}};
+  state_derivatives(p, t, x, m, p.tw_T, p.tw_kT, d.lx, h11, h12, h22, l22, l23, l33, diag, newton, cross);
   for (auto& row : d.lxx) for (auto& e : row) e = T{};
   d.lxx[0][0] = h11 + diag[0];
   d.lxx[0][1] = d.lxx[1][0] = h12;
@@ -316,14 +344,7 @@ template <class T, class Newton = NoModelHessian>
   d.lxx[2][2] = l22 + diag[2];
   d.lxx[2][3] = d.lxx[3][2] = l23;
   d.lxx[3][3] = l33 + diag[3];
-  KnotTerminal<T> braking;
-  for (auto& g : braking.lx) g = T{};
-  for (auto& row : braking.lxx) for (auto& e : row) e = T{};
-  braking_barrier(p, x, &braking);
-  for (int i = 0; i < 4; ++i) {
-    d.lx[i] += p.w_b * braking.lx[i];
-    for (int j = 0; j < 4; ++j) d.lxx[i][j] += p.w_b * braking.lxx[i][j];
-  }
+  for (int i = 0; i < 2; ++i) d.lxx[i][2 + i] = d.lxx[2 + i][i] = cross[i];
 }
 
 }  // namespace

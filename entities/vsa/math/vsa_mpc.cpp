@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -203,6 +204,11 @@ void VsaMpc::set_bounds_for(const VsaMpcInput& in) {
       r.above = 0.0;
     }
   };
+  // A link faster than motor 1's rate limit drives the deflection whatever the motor
+  // does: x1' keeps the sign of -q' (its bounds exclude 0), so x1 cannot stop on that
+  // side, and a braking barrier there would leave no feasible plan. That side has no
+  // braking point for this solve (the state barrier, relaxed if need be, still holds x1).
+  const bool x1_cannot_stop_down = b.state_max[2] <= 0.0, x1_cannot_stop_up = b.state_min[2] >= 0.0;
   for (int i = 0; i < 4; ++i) {
     const double range = nominal.state_max[i] - nominal.state_min[i];
     if (!std::isfinite(range)) continue;
@@ -215,6 +221,8 @@ void VsaMpc::set_bounds_for(const VsaMpcInput& in) {
     if (i < 2) {
       reach(i, problem_.braking_accel(), up, down);
       keep_outside(b.stop_min[i], b.stop_max[i], down, up, tiny, stop_relaxation_[i]);
+      if (i == 0 && x1_cannot_stop_down) b.stop_min[0] = -std::numeric_limits<double>::infinity();
+      if (i == 0 && x1_cannot_stop_up) b.stop_max[0] = std::numeric_limits<double>::infinity();
     }
   }
   problem_.set_bounds(b);

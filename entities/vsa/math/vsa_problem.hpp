@@ -8,19 +8,21 @@
 // once, and each knot costs one model evaluation, whose values and gradients are cached
 // in KnotData by the rollout and reused by the derivatives (no second evaluation).
 //
-// Running cost (terminal: the same state terms with terminal weights, no control, plus
-// the braking barrier below):
+// Running cost (terminal: the same state terms with terminal weights, no control):
 //   w_tau (tau - tau*)^2 + w_K (K - K*)^2                       tracking (w_K = 0: free)
 //   + q1 u1^2 + q2 u2^2                                         control effort
 //   + w_r (grad tau . (x1', x2') - dtau*/dt)^2                  torque-rate error (damping)
 //   + v1 x1'^2 + v2 x2'^2 + n (x2 - x2_nominal)^2               regularisation (see mpc)
 //   + w_b sum_i b(x_i; limits) + w_b sum_j b(u_j; accel limits) barrier (barrier.hpp)
+//   + w_b sum_i b(stop_i; limits)                               braking barrier (below)
 //   + w_b sum_j s(u_j; accel limits)                            its smooth part (ditto)
-// Braking barrier (terminal only): the barrier of the point where x1 (and x2) would stop
-// if braked from the terminal state at the acceleration limit less the acceleration
-// barrier's margin (1200 rad/s^2 for motor 1 by default). The horizon (2.5 ms) is shorter than the motor's
-// stopping time at full speed (6 rad/s / 2000 rad/s^2 = 3 ms): without this, a plan can
-// end at full speed just inside a limit that it can no longer avoid.
+// Braking barrier (every knot): the barrier of the point where x1 (and x2) would stop if
+// braked from the knot's state at the acceleration limit less the acceleration barrier's
+// margin (1200 rad/s^2 for motor 1 by default). The horizon (2.5 ms) is shorter than the
+// motor's stopping time at full speed (13 rad/s / 1200 rad/s^2 = 11 ms): without it, a
+// plan can end at full speed just inside a limit that it can no longer avoid; at the
+// terminal knot only, a plan could brake harder than 1200 inside its horizon and postpone
+// the braking tick after tick (x1 at 1.40 times its limit at 13 rad/s).
 // Hessians are Gauss-Newton by default (2 w grad tau grad tau^T, always PSD); the full
 // Newton Hessian (adding the residual times the model's second derivatives) is an option.
 // The torque-rate residual's Jacobian keeps only its velocity part (grad tau); the
