@@ -27,7 +27,7 @@
 --     actuators=ideal|vsa (ideal)   height=0.10 (jump height target, m: v_to = sqrt(2 g h))
 --     stroke=0.15 (thrust stroke, m)  rise=-0.03 (take-off CoM above standing, m: below it, with the
 --     knees still bent, the legs extend slower for the same CoM speed: knee 9.8 rad/s at
---     take-off instead of 15.2 for rise=0.02, against the motors' 6 rad/s)
+--     take-off instead of 15.2 for rise=0.02, against the motors' x1_rate)
 --     compliance (landing compliance; with vsa its K* drives the MPCs' K_ref)
 --     reach=0|1 (with compliance: K held inside the MPCs' barrier, K >= |tau*| / deflection limit;
 --     1 with groups=1, else 0)
@@ -38,7 +38,7 @@
 --     weak_joints=1e-8 (with compliance: a joint whose reach on a sole's task is below this fraction of
 --     the strongest joint's takes no part in it, the stage's weak_joint_threshold; 0: every joint, and
 --     the roll joints' K*, seen through levers of microns, flipped between their bounds)
---     x1_rate=6 (rad/s: every VSA's motor-1 rate limit, plant and MPCs; docs/actuators.md proposes 13)
+--     x1_rate=13 (rad/s: every VSA's motor-1 rate limit, plant and MPCs; docs/actuators.md; 6 before session 15)
 --     knee_down_rate=0.7 (m/s: the MACCEPA knees' pretension lowering K, plant and MPCs; the model's, hrp2.lua)
 --     lead_in_thrust=0|1 (0: the landing's K* commanded at the release; 1: a stiffness lead longer than the
 --     flight commands it before, in the thrust)
@@ -90,7 +90,7 @@ local out = arg and arg[1] or "out"
 local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6, onset = 0,
              flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0, jumps = 1, max_passes = 0, threads = 1,
              wholebody_hz = 1000, helpers = 0, reach = -1, constrained = 1, takeoff = "ramp", unload = 0.03, blend = 0.06, unload_margin = 1.2,
-             x1_rate = 6, knee_down_rate = 0.7, lead_in_thrust = 0, landing_torque = -1, weak_joints = 1e-8,
+             x1_rate = 13, knee_down_rate = 0.7, lead_in_thrust = 0, landing_torque = -1, weak_joints = 1e-8,
              rate_torque_limits = 0, rate_horizon = 0, rate_yield = 0, land_blend = -1}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
@@ -983,8 +983,8 @@ print(string.format("  take-off at %.3f s: CoM %.4f m rising %.3f m/s (%.3f m/s 
                     t_lift or -1, z_lift, v_lift, v_takeoff_cmd))
 local rate_text = {}
 for _, name in ipairs(rate_joints) do rate_text[#rate_text + 1] = string.format("%s %.1f", name, m.rates[name]) end
-print(string.format("  thrust: highest link rates %s rad/s (the VSA motors' limit: 6 rad/s, docs/actuators.md)",
-                    table.concat(rate_text, ", ")))
+print(string.format("  thrust: highest link rates %s rad/s (the VSA motors' limit: %g rad/s, docs/actuators.md)",
+                    table.concat(rate_text, ", "), opt.x1_rate))
 print(string.format("  jump height: CoM max %.4f m above standing (%.4f m above take-off; ballistic from take-off " ..
                     "%.4f m); foot clearance %.4f m", m.com_max - z_stand, m.com_max - z_lift, v_lift ^ 2 / (2 * g0),
                     m.clear))
