@@ -36,6 +36,7 @@ double stop_free_max(const VsaProblem& p) { return p.bounds().stop_max[0] - p.ma
 
 TEST(BrakingBarrier, StartsAndBecomesInfiniteAtTheClosedFormStoppingPoint) {
   AwasModel model;
+  model.set_parameter("x1_rate_max", 13.0);  // the HRP-2 joints' (hrp2.actuator_sizes)
   VsaProblem problem = barrier_only_problem(model);
   const double a = problem.braking_accel()[0];
   ASSERT_GT(a, 0.0);
@@ -70,6 +71,8 @@ TEST(BrakingBarrier, StartsAndBecomesInfiniteAtTheClosedFormStoppingPoint) {
 TEST(BrakingBarrier, GradientIsTheFiniteDifferenceOnBothSidesRunningAndTerminal) {
   AwasModel awas;
   MaccepaModel maccepa;
+  awas.set_parameter("x1_rate_max", 13.0);  // the HRP-2 joints' (hrp2.actuator_sizes)
+  maccepa.set_parameter("x1_rate_max", 13.0);
   for (const ActuatorModel* model : {static_cast<const ActuatorModel*>(&awas), static_cast<const ActuatorModel*>(&maccepa)}) {
     VsaProblem problem = barrier_only_problem(*model);
     const double a1 = problem.braking_accel()[0], a2 = problem.braking_accel()[1];

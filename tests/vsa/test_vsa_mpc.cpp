@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <string>
 
 using namespace sotvsa::vsa;
 using namespace sotvsa::vsa::test;
@@ -137,33 +138,43 @@ TEST(VsaMpc, ConfigurationRejectsBadSettingsWithAClearMessage) {
 class AggressiveReferences : public BothActuators {};
 
 TEST_P(AggressiveReferences, LimitsAreNeverCrossed) {
-  const ActuatorModel& model = actuator();
-  const double amplitude = GetParam() == 0 ? 300.0 : 200.0;
-  JointLoop loop(model, default_settings(model));
-  Scenario s;
-  s.duration = 0.3;
-  s.torque_ref = [&](double t) { return std::fmod(t, 0.2) < 0.1 ? amplitude : -amplitude; };
-  s.environment = [](double q, double q_rate) { return -2000.0 * q - 300.0 * q_rate; };
-  s.external = [](double t) { return 20.0 * std::sin(300 * t); };
-  const Trace tr = run_scenario(loop, s, nominal_x2(model));
-  const ActuatorLimits& l = model.limits();
-  double worst_x1 = 0, worst_x2_margin = 1, worst_rate = 0;
-  for (std::size_t i = 0; i < tr.x1.size(); ++i) {
-    worst_x1 = std::max(worst_x1, std::abs(tr.x1[i]) / l.x1_max);
-    worst_x2_margin = std::min({worst_x2_margin, tr.x2[i] - l.x2_min, l.x2_max - tr.x2[i]});
-    // each side against its own limit (MACCEPA lowers its pretension faster than it raises it)
-    worst_rate = std::max({worst_rate, tr.x2_rate[i] / l.x2_rate_max, -tr.x2_rate[i] / l.x2_rate_down_max});
+  // At the model's motor-1 rate (6 rad/s) and at the HRP-2 joints' 13 (hrp2.actuator_sizes,
+  // docs/actuators.md), whose stopping distance at the braking barrier's 1200 rad/s^2 is
+  // 0.070 rad, three times the AwAS barrier's margin.
+  for (const double rate : {0.0, 13.0}) {
+    AwasModel awas;
+    MaccepaModel maccepa;
+    ActuatorModel& model = GetParam() == 0 ? static_cast<ActuatorModel&>(awas) : maccepa;
+    if (rate > 0.0) model.set_parameter("x1_rate_max", rate);
+    SCOPED_TRACE("motor 1 at " + std::to_string(model.limits().x1_rate_max) + " rad/s");
+    const double amplitude = GetParam() == 0 ? 300.0 : 200.0;
+    JointLoop loop(model, default_settings(model));
+    Scenario s;
+    s.duration = 0.3;
+    s.torque_ref = [&](double t) { return std::fmod(t, 0.2) < 0.1 ? amplitude : -amplitude; };
+    s.environment = [](double q, double q_rate) { return -2000.0 * q - 300.0 * q_rate; };
+    s.external = [](double t) { return 20.0 * std::sin(300 * t); };
+    const Trace tr = run_scenario(loop, s, nominal_x2(model));
+    const ActuatorLimits& l = model.limits();
+    double worst_x1 = 0, worst_x2_margin = 1, worst_rate = 0;
+    for (std::size_t i = 0; i < tr.x1.size(); ++i) {
+      worst_x1 = std::max(worst_x1, std::abs(tr.x1[i]) / l.x1_max);
+      worst_x2_margin = std::min({worst_x2_margin, tr.x2[i] - l.x2_min, l.x2_max - tr.x2[i]});
+      // each side against its own limit (MACCEPA lowers its pretension faster than it raises it)
+      worst_rate = std::max({worst_rate, tr.x2_rate[i] / l.x2_rate_max, -tr.x2_rate[i] / l.x2_rate_down_max});
+    }
+    std::printf("         %s, motor 1 at %.0f rad/s: max |x1|/limit %.3f, min x2 margin %.4f m, max |x2'|/limit %.3f, "
+                "faults %ld\n",
+                std::string(model.name()).c_str(), l.x1_rate_max, worst_x1, worst_x2_margin, worst_rate,
+                std::count(tr.faults.begin(), tr.faults.end(), true));
+    EXPECT_FALSE(tr.non_finite);
+    EXPECT_FALSE(tr.limit_violated);
+    EXPECT_LT(worst_x1, 1.0);
+    EXPECT_GT(worst_x2_margin, 0.0);
+    EXPECT_LE(worst_rate, 1.0);
+    EXPECT_EQ(std::count(tr.faults.begin(), tr.faults.end(), true), 0);
+    EXPECT_GT(worst_x1, 0.5) << "the references were not aggressive enough to test the barrier";
   }
-  std::printf("         %s: max |x1|/limit %.3f, min x2 margin %.4f m, max |x2'|/limit %.3f, faults %ld\n",
-              std::string(model.name()).c_str(), worst_x1, worst_x2_margin, worst_rate,
-              std::count(tr.faults.begin(), tr.faults.end(), true));
-  EXPECT_FALSE(tr.non_finite);
-  EXPECT_FALSE(tr.limit_violated);
-  EXPECT_LT(worst_x1, 1.0);
-  EXPECT_GT(worst_x2_margin, 0.0);
-  EXPECT_LE(worst_rate, 1.0);
-  EXPECT_EQ(std::count(tr.faults.begin(), tr.faults.end(), true), 0);
-  EXPECT_GT(worst_x1, 0.5) << "the references were not aggressive enough to test the barrier";
 }
 
 SOTVSA_FOR_BOTH_ACTUATORS(AggressiveReferences);
@@ -353,18 +364,29 @@ TEST(DefaultSettings, TheDeployedLoopRecoversFromASpringPerturbation) {
 // solve were given the slack again, the bound would ratchet outward tick after tick
 // (found with AwAS driven into its deflection limit: x1 reached 1.41 times its limit).
 // Property: on consecutive relaxed solves, a bound whose previous value the new reach
-// stays within does not move outward. The aggressive AwAS scenario relaxes x1's upper
-// bound and braking bound on many ticks.
+// stays within does not move outward. The aggressive AwAS scenario holds x1 near its
+// upper limit; once x1 is past 92 % of it, the limit is lowered by 10 % (a parameter set
+// between two ticks) with the state beyond it, so x1's upper bound and braking bound are relaxed on many
+// ticks while the 300 N m reference pulls outward. (Until session 15 the scenario alone
+// relaxed them: with the braking barrier on the terminal knot only, the MPC's own plans
+// ran past their braking points. At every knot they no longer do.)
 TEST(VsaMpc, ARelaxedBoundNeverMovesOutwardWhileTheStateStaysWithinIt) {
   AwasModel model;
   JointLoop loop(model, default_settings(model), 1);
   loop.reset(0.0, nominal_x2(model));
-  const double x1_max = model.limits().x1_max;
-  double last_state_max = x1_max, last_stop_max = x1_max;
+  const double x1_max_start = model.limits().x1_max;
+  double last_state_max = x1_max_start, last_stop_max = x1_max_start;
   int relaxed_ticks = 0, checked = 0;
   double worst_x1 = 0.0;
+  bool lowered = false;
   for (int i = 0; i < 3000; ++i) {
     const double t = i * 1e-4;
+    if (!lowered && loop.plant().output().spring_state[0] > 0.92 * x1_max_start) {
+      lowered = true;
+      model.set_parameter("x1_max", 0.9 * x1_max_start);
+      last_state_max = last_stop_max = model.limits().x1_max;  // the last solve was not relaxed
+    }
+    const double x1_max = model.limits().x1_max;
     const PlantOutput& y = loop.plant().output();
     const double ext = 20.0 * std::sin(300 * t) - 2000.0 * y.q - 300.0 * y.q_rate;
     const Eigen::Vector4d x = y.spring_state;
@@ -386,10 +408,11 @@ TEST(VsaMpc, ARelaxedBoundNeverMovesOutwardWhileTheStateStaysWithinIt) {
     last_stop_max = b.stop_max[0];
     worst_x1 = std::max(worst_x1, std::abs(loop.plant().output().spring_state[0]));
   }
-  std::printf("         relaxed on %d ticks, %d checked, max |x1| %.4f rad (limit %.2f)\n", relaxed_ticks, checked,
-              worst_x1, x1_max);
+  std::printf("         relaxed on %d ticks, %d checked, max |x1| %.4f rad (limit %.3f, then %.3f)\n", relaxed_ticks,
+              checked, worst_x1, x1_max_start, model.limits().x1_max);
+  ASSERT_TRUE(lowered) << "x1 never came near its limit";
   EXPECT_GT(checked, 10) << "the scenario no longer exercises the relaxation";
-  EXPECT_LT(worst_x1, x1_max);
+  EXPECT_LT(worst_x1, x1_max_start);
 }
 
 // MACCEPA's pretension rate is asymmetric (0.1 m/s raising K, 0.7 m/s lowering it): the

@@ -22,10 +22,10 @@ AwasModel::AwasModel() {
   limits_.x2_max = 0.10;
   // [proposal] rates (docs/actuators.md, "The limits in the model"): the lever 0.4 m/s both
   // ways, min -> max stiffness in 0.08 / 0.4 + 0.4 / 40 = 0.21 s (MOD-AwAS: < 0.2 s [pub]).
-  // Motor 1 at the proposed 13 rad/s (docs/actuators.md: the link's 6 plus 7 to step 10 N m
-  // within 15 ms; the jump's knee extends at 10 at the release). The MPC's braking
-  // barrier at every knot keeps the deflection limit at that speed (entities/vsa/README.md).
-  limits_.x1_rate_max = 13.0;
+  // Motor 1 at 6 rad/s for the paper's single-actuator experiments; the HRP-2 joints take
+  // the proposed 13 (hrp2.actuator_sizes, docs/actuators.md), where the MPC holds the
+  // deflection limit too (test_vsa_mpc AggressiveReferences runs both).
+  limits_.x1_rate_max = 6.0;
   limits_.x2_rate_max = 0.4;
   limits_.x2_rate_down_max = 0.4;
   // [proposal] acceleration loop bandwidth of the motors (not in the publications).

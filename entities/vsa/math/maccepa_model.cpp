@@ -25,8 +25,10 @@ MaccepaModel::MaccepaModel() {
   // [proposal] rates (docs/actuators.md, "The limits in the model"): the pretension
   // asymmetric, 0.1 m/s raising K (against the spring, 400 W at full pretension), 0.7 m/s
   // lowering it (the spring drives, the motor brakes): min -> max 0.2 / 0.1 + 0.1 / 20 =
-  // 2.0 s, max -> min 0.2 / 0.7 + 0.7 / 20 = 0.32 s. Motor 1 at 13 rad/s, as AwAS's.
-  limits_.x1_rate_max = 13.0;
+  // 2.0 s, max -> min 0.2 / 0.7 + 0.7 / 20 = 0.32 s. Motor 1 at 6 rad/s, as AwAS's (13 on
+  // HRP-2: at 13 its free stiffness drifts to the soft end on the pulses of test_vsa_mpc
+  // FreeStiffness, docs/actuators.md).
+  limits_.x1_rate_max = 6.0;
   limits_.x2_rate_max = 0.1;
   limits_.x2_rate_down_max = 0.7;
   // [proposal] acceleration loop bandwidth of the motors (not in the publications).
