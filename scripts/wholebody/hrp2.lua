@@ -47,7 +47,8 @@ end
 -- hrp2.stiffness_range and hrp2.stiffness_lead compute from. Sizing and rates: [proposal]
 -- of docs/actuators.md ("Proposed limits and their scaling to HRP-2 joints"), one size for
 -- every joint (its rule A, k proportional to the joint's torque, is not applied). Motor 1
--- at the proposal's 13 rad/s (session 15; 6 before: the knee's link outran it at take-off);
+-- stays at 6 rad/s (the proposal's 13, jump.lua x1_rate=13, cuts the take-off overshoot
+-- from 12 to 1 % but lands the knees 15 % above their impact reference, docs/actuators.md);
 -- a script may change hrp2.actuator_sizes before it builds its stages (jump.lua x1_rate=,
 -- knee_down_rate=). The knees' pretension lowers at the model's 0.7 m/s. (It was held at
 -- 0.1 while the jump's compliance stage asked the knees ~30 N m/rad, which they reached at
@@ -55,9 +56,9 @@ end
 -- jump.lua landing_torque, now keeps K* at what they carry.)
 local actuator_sizes = {
   AwAS = {k = 1e5, x1_min = -0.25, x1_max = 0.25, x2_min = 0.02, x2_max = 0.10,
-          x1_rate_max = 13, x2_rate_max = 0.4, x2_rate_down_max = 0.4, x1_accel_max = 2000, x2_accel_max = 40},
+          x1_rate_max = 6, x2_rate_max = 0.4, x2_rate_down_max = 0.4, x1_accel_max = 2000, x2_accel_max = 40},
   MACCEPA = {k = 2e4, B = 0.08, C = 0.25, x1_min = -0.6, x1_max = 0.6, x2_min = 0.0, x2_max = 0.20,
-             x1_rate_max = 13, x2_rate_max = 0.1, x2_rate_down_max = 0.7, x1_accel_max = 2000, x2_accel_max = 20},
+             x1_rate_max = 6, x2_rate_max = 0.1, x2_rate_down_max = 0.7, x1_accel_max = 2000, x2_accel_max = 20},
 }
 hrp2.actuator_sizes = actuator_sizes
 -- The order model_parameter sets them in (the limits keep min < max at every step).

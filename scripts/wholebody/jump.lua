@@ -38,7 +38,8 @@
 --     weak_joints=1e-8 (with compliance: a joint whose reach on a sole's task is below this fraction of
 --     the strongest joint's takes no part in it, the stage's weak_joint_threshold; 0: every joint, and
 --     the roll joints' K*, seen through levers of microns, flipped between their bounds)
---     x1_rate=13 (rad/s: every VSA's motor-1 rate limit, plant and MPCs; docs/actuators.md; 6 before session 15)
+--     x1_rate=6 (rad/s: every VSA's motor-1 rate limit, plant and MPCs; 13, docs/actuators.md's proposal: take-off
+--     overshoot 12 -> 1 %, knee impact output 5 -> 15 % above its reference)
 --     knee_down_rate=0.7 (m/s: the MACCEPA knees' pretension lowering K, plant and MPCs; the model's, hrp2.lua)
 --     lead_in_thrust=0|1 (0: the landing's K* commanded at the release; 1: a stiffness lead longer than the
 --     flight commands it before, in the thrust)
@@ -90,7 +91,7 @@ local out = arg and arg[1] or "out"
 local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6, onset = 0,
              flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0, jumps = 1, max_passes = 0, threads = 1,
              wholebody_hz = 1000, helpers = 0, reach = -1, constrained = 1, takeoff = "ramp", unload = 0.03, blend = 0.06, unload_margin = 1.2,
-             x1_rate = 13, knee_down_rate = 0.7, lead_in_thrust = 0, landing_torque = -1, weak_joints = 1e-8,
+             x1_rate = 6, knee_down_rate = 0.7, lead_in_thrust = 0, landing_torque = -1, weak_joints = 1e-8,
              rate_torque_limits = 0, rate_horizon = 0, rate_yield = 0, land_blend = -1}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
