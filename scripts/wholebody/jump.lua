@@ -40,6 +40,8 @@
 --     the roll joints' K*, seen through levers of microns, flipped between their bounds)
 --     x1_rate=6 (rad/s: every VSA's motor-1 rate limit, plant and MPCs; 13, docs/actuators.md's proposal: take-off
 --     overshoot 12 -> 1 %, knee impact output 5 -> 15 % above its reference)
+--     x1_accel=2000 (rad/s^2: every VSA's motor-1 acceleration limit, plant and MPCs; with x1_rate=13, 4333 keeps
+--     6 / 2000's 3 ms stop from full rate: knee impact output 0.4 % off its reference, docs/actuators.md)
 --     knee_down_rate=0.7 (m/s: the MACCEPA knees' pretension lowering K, plant and MPCs; the model's, hrp2.lua)
 --     lead_in_thrust=0|1 (0: the landing's K* commanded at the release; 1: a stiffness lead longer than the
 --     flight commands it before, in the thrust)
@@ -91,7 +93,7 @@ local out = arg and arg[1] or "out"
 local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6, onset = 0,
              flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0, jumps = 1, max_passes = 0, threads = 1,
              wholebody_hz = 1000, helpers = 0, reach = -1, constrained = 1, takeoff = "ramp", unload = 0.03, blend = 0.06, unload_margin = 1.2,
-             x1_rate = 6, knee_down_rate = 0.7, lead_in_thrust = 0, landing_torque = -1, weak_joints = 1e-8,
+             x1_rate = 6, x1_accel = 2000, knee_down_rate = 0.7, lead_in_thrust = 0, landing_torque = -1, weak_joints = 1e-8,
              rate_torque_limits = 0, rate_horizon = 0, rate_yield = 0, land_blend = -1}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
@@ -134,6 +136,10 @@ local hrp2 = dofile("scripts/wholebody/hrp2.lua")
 hrp2.load_plugins()
 if not (type(opt.x1_rate) == "number" and opt.x1_rate > 0) then error("x1_rate must be > 0 rad/s, got " .. tostring(opt.x1_rate)) end
 for _, size in pairs(hrp2.actuator_sizes) do size.x1_rate_max = opt.x1_rate end
+if not (type(opt.x1_accel) == "number" and opt.x1_accel > 0) then
+  error("x1_accel must be > 0 rad/s^2, got " .. tostring(opt.x1_accel))
+end
+for _, size in pairs(hrp2.actuator_sizes) do size.x1_accel_max = opt.x1_accel end
 if not (type(opt.knee_down_rate) == "number" and opt.knee_down_rate > 0) then
   error("knee_down_rate must be > 0 m/s, got " .. tostring(opt.knee_down_rate))
 end
