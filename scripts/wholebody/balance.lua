@@ -59,18 +59,18 @@
 -- stage's period + latency (2 ms at 1 kHz). rate_yield (implies rate_torque_limits): where the
 -- bounds and the cones cannot both hold the cones win (SotTorqueSolver.torque_bounds_yield).
 --
---   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond] [min_corner_force=N] [angular_momentum=k] [contact_check] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_steps]
+--   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond] [min_corner_force=N] [angular_momentum=k] [contact_check] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_rate=N m/s|actuators|off] [torque_steps]
 -- writes <out_dir>/balance.csv and balance.png, prints the stance, the CoM excursion and
 -- the torque tracking, and fails (non-zero exit) if the robot falls or an MPC faults.
 local args = dofile("scripts/args.lua").of(arg,
-  "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond] [min_corner_force=N] [angular_momentum=k] [contact_check] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_steps]")
+  "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond] [min_corner_force=N] [angular_momentum=k] [contact_check] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_rate=N m/s|actuators|off] [torque_steps]")
 local out = args.string(1, "out")
 local seconds = args.number(2, 1.0, "seconds")
 local force = args.number(3, 40.0, "force [N]")
 local with_compliance, hold, wholebody_hz, constrained = false, "zero_order", 1000, nil
 local cp_gain, cp_margin, min_normal_force, sole_margin, contact_check = nil, 0.02, nil, nil, false
 local am_gain, sole_margin_x, regularisation, rate_torque_limits, torque_steps = nil, nil, nil, false, false
-local rate_horizon, rate_yield = nil, false
+local rate_horizon, rate_yield, torque_rate = nil, false, nil
 local moment_weight, cop_region, min_corner_force = nil, nil, nil
 local joint_limits, tight_joint, tight_rad, step_joint, step_rad, limit_horizon = nil, nil, nil, nil, nil, nil
 for i = 4, (arg and #arg or 0) do
@@ -120,6 +120,8 @@ for i = 4, (arg and #arg or 0) do
     rate_torque_limits, torque_steps, rate_yield = true, true, true
   elseif arg[i] == "torque_steps" then
     torque_steps = true
+  elseif key == "torque_rate" and (value == "off" or value == "actuators" or (tonumber(value) and tonumber(value) > 0)) then
+    torque_rate = tonumber(value) or value
   elseif arg[i] == "compliance" then
     with_compliance = true
   elseif arg[i] == "first_order" then
@@ -134,7 +136,7 @@ for i = 4, (arg and #arg or 0) do
               "'sole_margin=<m in [0, 0.068)>', 'sole_margin_x=<m in [0, 0.115)>', 'regularisation=wrench|torque|torque_and_moments', " ..
               "'moment_weight=<w >= 0>', 'cop_region=diamond|rectangle', 'min_corner_force=<N >= 0>', " ..
               "'angular_momentum=<k > 0>', 'joint_limits[=<a_max > 0>]', 'limit_horizon=<s > 0>', " ..
-              "'tight_limit=<joint>:<rad > 0>', 'posture_step=<joint>:<rad>', 'rate_torque_limits', 'rate_horizon=<s > 0>', 'rate_yield', 'torque_steps' or " ..
+              "'tight_limit=<joint>:<rad > 0>', 'posture_step=<joint>:<rad>', 'rate_torque_limits', 'rate_horizon=<s > 0>', 'rate_yield', 'torque_rate=<N m/s > 0>|actuators|off', 'torque_steps' or " ..
               "'contact_check', got '%s'.", arg[i])
   end
 end
@@ -151,6 +153,7 @@ if min_corner_force and cop_region ~= "diamond" then
 end
 if joint_limits and not constrained then args.fail("joint_limits are bounds: they need 'constrained'") end
 if rate_torque_limits and not constrained then args.fail("rate_torque_limits are bounds: they need 'constrained'") end
+if torque_rate and not constrained then args.fail("torque_rate=%s is the constrained stage's level: it needs 'constrained'", tostring(torque_rate)) end
 if joint_limits then
   joint_limits.tight = tight_joint and {tight_joint, tight_rad} or nil
   -- how long the bound assumes an acceleration is held: the joint stage's lag, not only the
@@ -178,6 +181,11 @@ dt(1e-4)
 
 local hrp2 = dofile("scripts/wholebody/hrp2.lua")
 hrp2.load_plugins()
+-- the torque-rate level (docs/hqp.md sec. 6.14): on by default in the constrained stage;
+-- off gives the exact lexicographic optimum, actuators each joint's rate from its actuator
+if torque_rate == "off" then constrained.torque_rate = {}
+elseif torque_rate == "actuators" then constrained.torque_rate = hrp2.actuator_torque_rates(1 / wholebody_hz)
+elseif torque_rate then constrained.torque_rate = {torque_rate} end
 local joints, n = hrp2.joints, #hrp2.joints
 
 -- Settle on torque sources (hrp2.settle), then the two stages on the VSAs, with the
@@ -214,6 +222,8 @@ if compliance then traced[#traced + 1] = compliance.K end
 if constrained then
   traced[#traced + 1] = sot.f
   traced[#traced + 1] = sot.status
+  traced[#traced + 1] = sot.active_set_changes
+  traced[#traced + 1] = sot.torque_rate_binding
 end
 -- tight_limit: the joint's limits at tight_rad either side of where it stands now (what
 -- JointLimitBounds is given with joint_limits), checked on the simulator's joint angles.
@@ -259,7 +269,8 @@ local com_pushed, tight_travel
 -- (the stage's period), over the run after the switch and over the push and the 0.2 s after
 -- it; and how many rows the constrained stage reported infeasible (status 1)
 local push_tick = sequence.entered(seq).push
-local steps = {all = 0, all_joint = 0, push = 0, push_joint = 0, infeasible = 0, dropped = 0}
+local steps = {all = 0, all_joint = 0, push = 0, push_joint = 0, infeasible = 0, dropped = 0,
+               changed = 0, unchanged = 0, changed_rows = 0, rate_rows = 0, big = {}}
 do
   local f = assert(io.open(csv))
   local col, i = {}, 0
@@ -267,22 +278,37 @@ do
     i = i + 1
     col[name] = i
   end
-  local previous
+  local previous, previous_changes
   for line in f:lines() do
     local r = {}
     for x in line:gmatch("[^,]+") do r[#r + 1] = tonumber(x) end
     if torque_steps and r[col["tick"]] > t_switch then
       local tau = {}
       for a = 1, n do tau[a] = r[col[string.format("sot.tau[%d]", a - 1)]] end
+      -- whether the solver's active set changed since the last row (1 ms: one solve at 1 kHz)
+      local changes = col["sot.active_set_changes"] and r[col["sot.active_set_changes"]]
+      local changed = changes and previous_changes and changes > previous_changes
       if previous then
         local in_push = r[col["tick"]] > push_tick and r[col["tick"]] <= push_tick + math.floor(0.3 / dt() + 0.5)
+        local row_max, row_joint = 0, 0
         for a = 1, n do
           local d = math.abs(tau[a] - previous[a])
           if d > steps.all then steps.all, steps.all_joint = d, a end
           if in_push and d > steps.push then steps.push, steps.push_joint = d, a end
+          if d > row_max then row_max, row_joint = d, a end
+        end
+        if changed then
+          steps.changed_rows = steps.changed_rows + 1
+          steps.changed = math.max(steps.changed, row_max)
+        else
+          steps.unchanged = math.max(steps.unchanged, row_max)
+        end
+        if row_max > 3.0 then
+          steps.big[#steps.big + 1] = {t = r[col["tick"]] * dt(), d = row_max, joint = row_joint, changed = changed}
         end
       end
-      previous = tau
+      if col["sot.torque_rate_binding"] and r[col["sot.torque_rate_binding"]] > 0 then steps.rate_rows = steps.rate_rows + 1 end
+      previous, previous_changes = tau, changes
       if col["sot.status"] and r[col["sot.status"]] == 1 then steps.infeasible = steps.infeasible + 1 end
       if col["sot.torque_bounds_dropped"] and r[col["sot.torque_bounds_dropped"]] == 1 then
         steps.dropped = steps.dropped + 1
@@ -358,6 +384,21 @@ if torque_steps then
   record:result("torque_step_push", steps.push, "N m", "the same over the push and the 0.2 s after it")
   record:result("torque_step_push_joint", steps.push_joint, "", "its joint")
   record:result("sot_infeasible_ms", steps.infeasible, "", "1 ms rows where the constrained stage was infeasible")
+  if constrained then
+    record:result("torque_step_active_set", steps.changed, "N m", "the largest 1 ms change at a row whose active set changed")
+    record:result("torque_step_same_set", steps.unchanged, "N m", "the largest 1 ms change at a row whose active set did not")
+    record:result("active_set_change_ms", steps.changed_rows, "", "1 ms rows where the solver's active set changed")
+    record:result("torque_rate_binding_ms", steps.rate_rows, "", "1 ms rows where the torque-rate level bound a joint")
+    print(string.format("active set changed in %d rows: largest step there %.3f N m, elsewhere %.3f N m; the torque " ..
+                        "rate bound in %d rows; steps > 3 N m: %d", steps.changed_rows, steps.changed, steps.unchanged,
+                        steps.rate_rows, #steps.big))
+    table.sort(steps.big, function(a, b) return a.d > b.d end)
+    for k = 1, math.min(8, #steps.big) do
+      local b = steps.big[k]
+      print(string.format("  step %.3f N m %s at %.4f s (%s)", b.d, joints[b.joint], b.t,
+                          b.changed and "active set changed" or "same active set"))
+    end
+  end
   if rate_yield then
     record:result("torque_bounds_dropped_ms", steps.dropped, "", "1 ms rows solved again without the rate bounds")
   end

@@ -244,6 +244,23 @@ function hrp2.rate_torque_limits(sot, vsa, horizon_ticks, yield)
   plug(vsa.torque_upper, sot.torque_upper)
 end
 
+-- Each joint's torque rate [N m/s] for the constrained stage's torque-rate level
+-- (SotTorqueSolver.torque_rate, docs/hqp.md sec. 6.14): the step its actuator follows in
+-- one period p from rest, K A1 (L^2 + (L + p)^2) / 2 over p with L = 2 p (sec. 6.12's step
+-- bound; K at mid stiffness: AwAS 720, the MACCEPA knee 235 N m/rad; A1 its motor 1's
+-- acceleration limit): 9.4 and 3.1 N m per 1 ms. period: the stage's [s] (default 1e-3).
+function hrp2.actuator_torque_rates(period)
+  local p = period or 1e-3
+  local L = 2 * p
+  local K_mid = {AwAS = 720, MACCEPA = 235}
+  local rates = {}
+  for a, name in ipairs(joints) do
+    local act = hrp2.actuator(name)
+    rates[a] = K_mid[act.model] * act.parameters.x1_accel_max * (L * L + (L + p) * (L + p)) / 2 / p
+  end
+  return rates
+end
+
 -- A TaskFeature named `name` (kind "vector" or "orientation", PD gains kp, kd) reading
 -- the robot's velocity; the caller plugs its J, drift and measurement.
 function hrp2.feature(robot, name, kind, kp, kd)

@@ -40,6 +40,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_constrained_id.cpp)
   sotvsa_add_test(test_constrained_id SOURCES test_constrained_id.cpp LIBS sotvsa_sot_math sotvsa_dynamics_math
     sotvsa_test_support)
 endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_torque_rate_level.cpp)
+  sotvsa_add_test(test_torque_rate_level SOURCES test_torque_rate_level.cpp LIBS sotvsa_sot_math sotvsa_test_support)
+endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_wrench_regularisation.cpp)
   sotvsa_add_test(test_wrench_regularisation SOURCES test_wrench_regularisation.cpp LIBS sotvsa_sot_math
     sotvsa_test_support)

@@ -23,6 +23,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <random>
@@ -464,10 +465,74 @@ TEST(ConstrainedHrp2, InvalidInputKeepsTheLastGoodTorque) {
   EXPECT_THROW(ConstrainedInverseDynamics(36, 37, 2, {3}), std::invalid_argument);
 }
 
+// The torque-rate level (docs/hqp.md sec. 6.14) where a bound activates: a 6.5 m/s^2 upward
+// CoM acceleration (the jump's thrust), then each sole's f_z bounded at 0.6 of its share in
+// one solve (6.11's case: the bound binds while the CoM task wants more, the exact optimum
+// jumps). The cones are above the rate level: in the first solve the dynamics with the new
+// wrench force part of the step (the rate level's least violation, its KKT checked), after
+// it every joint moves at most s a solve. At every solve the physics of expect_physical
+// (cones, the dynamics, the KKT forward dynamics) and the new f_z bound hold, and KKT of
+// every level; it reaches the exact optimum (an unbounded twin's) and is it from then on.
+TEST(ConstrainedHrp2, TheRateLevelFollowsAJumpOfTheOptimumWithTheConesHeld) {
+  const Eigen::Vector3d thrust(0.0, 0.0, 6.5);
+  Hrp2Constrained rated(thrust), exact(thrust);
+  const double s = 9.4;
+  rated.id.torque_step().setConstant(s);
+  ASSERT_TRUE(rated.solve());
+  ASSERT_TRUE(exact.solve());
+  EXPECT_LT((rated.id.tau() - exact.id.tau()).norm(), 1e-9 * rated.scale());
+  const double share = 0.5 * (rated.robot.M.topLeftCorner<3, 3>().trace() / 3.0) * (9.81 + 6.5);
+  for (Hrp2Constrained* h : {&rated, &exact})
+    for (int k = 0; k < 2; ++k) h->id.sole(k).geometry.max_normal_force = 0.6 * share;
+  const VectorXd before = rated.id.tau();
+  ASSERT_TRUE(exact.solve());
+  const double jump = (exact.id.tau() - before).cwiseAbs().maxCoeff();
+  ASSERT_GT(jump, 3.0 * s) << "the exact optimum should jump (6.11: 100-150 N m on the hips)";
+  VectorXd previous = before;
+  int engaged = 0, forced = 0;
+  for (int k = 0; k < 40 && (k == 0 || rated.id.rate_engaged()); ++k) {
+    ASSERT_TRUE(rated.solve());
+    ASSERT_EQ(rated.id.status(), HqpStatus::optimal);
+    const VectorXd step = (rated.id.tau() - previous).cwiseAbs();
+    expect_physical(rated, "rate-bounded");
+    for (int sole = 0; sole < 2; ++sole)
+      EXPECT_LE((rated.id.sole(sole).R.transpose() * rated.id.wrench().segment<3>(6 * sole)).z(),
+                0.6 * share + 1e-9 * rated.scale()) << "solve " << k;
+    expect_kkt_every_level(rated.id, "rate-bounded");
+    if (rated.id.rate_engaged()) {
+      ++engaged;
+      EXPECT_LT((rated.id.exact_tau() - exact.id.tau()).norm(), 1e-9 * rated.scale()) << "solve " << k;
+      // the violation the hard levels forced, from the steps themselves
+      double beyond2 = 0.0;
+      for (Eigen::Index j = 0; j < step.size(); ++j)
+        if (step(j) - s > 1e-9) beyond2 += std::pow(step(j) - s, 2);
+      EXPECT_NEAR(rated.id.torque_rate_violation(), std::sqrt(beyond2), 1e-9) << "solve " << k;
+      if (rated.id.torque_rate_violation() > 0) {
+        ++forced;
+      } else {
+        EXPECT_LE(step.maxCoeff(), s + 1e-9) << "solve " << k;
+        EXPECT_NEAR(step.maxCoeff(), s, 1e-9) << "solve " << k << ": a bounded solve moves some joint by the whole step";
+      }
+    } else {
+      EXPECT_LE(step.maxCoeff(), s + 1e-9) << "solve " << k;
+      EXPECT_LT((rated.id.tau() - exact.id.tau()).norm(), 1e-9 * rated.scale()) << "solve " << k;
+    }
+    previous = rated.id.tau();
+  }
+  std::printf("rate level over the jump of %.1f N m: %d bounded solves, %d with a step the cones forced\n", jump,
+              engaged, forced);
+  EXPECT_EQ(forced, 1);  // only the first: the new wrench through the dynamics
+  EXPECT_GE(engaged, 2);
+  EXPECT_FALSE(rated.id.rate_engaged());
+  ASSERT_TRUE(rated.solve());
+  EXPECT_LT((rated.id.tau() - exact.id.tau()).norm(), 1e-9 * rated.scale());
+}
+
 TEST(ConstrainedHrp2, ASolveAllocatesNothing) {
   Hrp2Constrained s(Eigen::Vector3d(2.0, 0.0, 0.0));
   ASSERT_TRUE(s.solve());  // warm from here
   long allocations = 0;
+  bool engaged = false;
   {
     sotvsa::test::AllocationCounter counter;
     s.set_com(Eigen::Vector3d(2.1, 0.0, 0.0));
@@ -483,8 +548,15 @@ TEST(ConstrainedHrp2, ASolveAllocatesNothing) {
     s.id.torque_lower().setConstant(-kInf);
     s.id.sole(1).active = false;
     s.solve();  // a released sole
+    s.id.sole(1).active = true;
+    s.solve();  // landed
+    s.id.torque_step().setConstant(1.0);
+    s.id.sole(1).active = false;
+    s.solve();  // released again with the rate level: its bounded second solve
+    engaged = s.id.rate_engaged();
     allocations = counter.count();
   }
+  EXPECT_TRUE(engaged);
   EXPECT_EQ(allocations, 0);
 }
 

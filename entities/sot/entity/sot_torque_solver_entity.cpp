@@ -34,6 +34,13 @@
 // torque_limit), add_inequality(name, rows) for a task
 // given as bounds (inputs <name>_J, _drift, _lower, _upper), outputs `status` (0 optimal,
 // 1 infeasible: the least-violating torque, 2 iteration cap) and `active_constraints`;
+// `torque_rate` (N m/s; one value for every joint or na values; default kDefaultTorqueRate,
+// {} or inf: off): a level of its own below the cones and above every task keeps each
+// joint's torque within rate x (time since the last solve) of the last solve's, so a bound
+// that activates makes no step (`torque_rate_trigger`: "on_change", from an active-set
+// change or a sole's release until the exact optimum is one step away, or "always";
+// docs/hqp.md sec. 6.14); outputs `torque_rate_binding` (joints at that bound) and
+// `active_set_changes` (solves whose exact optimum's active set changed);
 // diagnosis() names the active constraints and the failing level.
 #include "sot_entities.hpp"
 
@@ -53,6 +60,11 @@ namespace {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
+
+// The torque-rate level's default [N m/s]: 9.4 N m per 1 kHz tick, the step an AwAS at mid
+// stiffness follows from rest (docs/hqp.md sec. 6.12's step bound; the MACCEPA knee's 3.1
+// N m, as the default for every joint, tips the 152 N push: sec. 6.14).
+constexpr double kDefaultTorqueRate = 9400.0;
 
 std::string size_text(Eigen::Index rows, Eigen::Index cols) { return std::to_string(rows) + " x " + std::to_string(cols); }
 
@@ -472,6 +484,30 @@ private:
     torque_upper_ = &add_input<VectorXd>("torque_upper", "time-varying upper torque bounds (na values [N m], +inf: none; "
                                                          "default empty: none), intersected with torque_limit");
     for (Input<VectorXd>* in : {torque_lower_, torque_upper_}) in->set_default(VectorXd());
+    torque_rate_ = VectorXd::Constant(1, kDefaultTorqueRate);
+    add_parameter("torque_rate", torque_rate_,
+                  "the torque-rate level: |tau_j - tau_j(last solve)| <= torque_rate[j] x the time since it [N m/s] "
+                  "(one value: every joint; na values; {} or inf: off, the exact lexicographic optimum). Below the "
+                  "cones (they never yield to it), above every task (no task makes the torque step)",
+                  [this](const VectorXd& v) {
+                    if (v.size() != 0 && v.size() != 1 && v.size() != na())
+                      throw Error("torque_rate has " + std::to_string(v.size()) + " values, expected 1 or na = " +
+                                      std::to_string(na()) + " (or none)",
+                                  "SotTorqueSolver.torque_rate", "give one rate for every joint, or one per actuated joint");
+                    for (Eigen::Index j = 0; j < v.size(); ++j)
+                      if (!(v(j) > 0))
+                        throw Error("torque_rate[" + std::to_string(j + 1) + "] must be > 0 [N m/s] (inf: no bound)",
+                                    "SotTorqueSolver.torque_rate", "set torque_rate = {} to switch the level off");
+                  });
+    add_parameter("torque_rate_trigger", torque_rate_trigger_,
+                  "when the torque-rate level binds: \"on_change\" (from a solve whose exact optimum's active set changed or a sole was "
+                  "released, until the exact optimum is one step away; elsewhere the exact optimum) or "
+                  "\"always\" (every solve: fast references are rate-limited too)",
+                  [](const std::string& r) {
+                    if (r != "on_change" && r != "always")
+                      throw Error("torque_rate_trigger must be \"on_change\" or \"always\", got \"" + r + "\"",
+                                  "SotTorqueSolver.torque_rate_trigger");
+                  });
     add_parameter("torque_bounds_yield", torque_bounds_yield_,
                   "where torque_lower/upper and the cones cannot both hold (or the search hits its cap), solve "
                   "again with torque_limit alone: the cones win (false: the least-violating torque of both)");
@@ -497,8 +533,55 @@ private:
                                               solve_(t);
                                               out = cmath_ ? cmath_->workspace().active_inequalities(cmath_->problem()) : 0;
                                             });
+    auto& binding = add_output<std::int64_t>("torque_rate_binding",
+                                             "constrained mode: joints whose torque is at the torque_rate bound in the "
+                                             "last solve (the tasks took what was left)",
+                                             [this](std::int64_t& out, Tick t) {
+                                               solve_(t);
+                                               out = 0;
+                                               if (cmath_)
+                                                 for (int j = 0; j < cmath_->na(); ++j) out += cmath_->torque_rate_binding(j) != 0;
+                                             });
+    auto& changes = add_output<std::int64_t>("active_set_changes",
+                                             "constrained mode: the solves so far whose active set differed from "
+                                             "the one before (where the exact optimum can jump)",
+                                             [this](std::int64_t& out, Tick t) {
+                                               solve_(t);
+                                               out = active_set_changes_;
+                                             });
     (void)status;
     (void)active;
+    auto& engaged = add_output<bool>("torque_rate_engaged",
+                                     "constrained mode: the last solve was the rate-bounded one (torque_rate_trigger "
+                                     "on_change: from an active-set change or a release until the exact optimum is one "
+                                     "step away)",
+                                     [this](bool& out, Tick t) {
+                                       solve_(t);
+                                       out = cmath_ && cmath_->rate_engaged();
+                                     });
+    (void)binding;
+    (void)changes;
+    (void)engaged;
+  }
+
+  // The torque-rate level's per-solve step: torque_rate x the time since the last solve.
+  void set_torque_step(Tick t) {
+    VectorXd& step = cmath_->torque_step();
+    const double elapsed = last_solve_tick_ < 0 ? 0.0 : static_cast<double>(t - last_solve_tick_) * graph().dt();
+    last_solve_tick_ = t;
+    if (torque_rate_.size() == 0 || elapsed <= 0.0) {
+      step.setConstant(std::numeric_limits<double>::infinity());
+      return;
+    }
+    if (torque_rate_.size() == 1) {
+      step.setConstant(torque_rate_(0) * elapsed);
+    } else if (torque_rate_.size() == step.size()) {
+      step = torque_rate_ * elapsed;  // sized alike: no allocation
+    } else {
+      throw Error("torque_rate has " + std::to_string(torque_rate_.size()) + " values, expected 1 or na = " +
+                      std::to_string(step.size()),
+                  name() + ".torque_rate at tick " + std::to_string(t), "set it again after changing nv");
+    }
   }
 
   void configure_constrained() {
@@ -514,6 +597,7 @@ private:
     } catch (const std::invalid_argument& e) {
       throw Error(e.what(), name());
     }
+    last_solve_tick_ = -1;
     for (std::size_t i = 0; i < tasks_.size(); ++i)
       if (!tasks_[i].lower) cmath_->task(static_cast<int>(i)).set_reference(VectorXd::Zero(tasks_[i].rows));
     declare_output_shapes();
@@ -550,6 +634,8 @@ private:
       m.active = task.active;
     }
     cmath_->moment_weight() = moment_weight_;
+    cmath_->rate_trigger() = torque_rate_trigger_ == "always" ? RateTrigger::always : RateTrigger::on_change;
+    set_torque_step(t);
     const bool rate_bounded = set_torque_bounds(t);
     fault_value_ = !cmath_->solve(M, b);
     // The time-varying bounds share the cones' hard level: where the two cannot both hold
@@ -562,6 +648,7 @@ private:
       fault_value_ = !cmath_->solve(M, b);
       bounds_dropped_ = true;
     }
+    if (!fault_value_ && cmath_->active_set_changed()) ++active_set_changes_;
     if (fault_value_) [[unlikely]] diagnose(t);
     else bad_input_ = nullptr;
   }
@@ -649,6 +736,9 @@ private:
                "one: raise torque_limit or friction, or ask less of the tasks; with torque_lower/upper plugged, "
                "the actuators cannot reach a torque the cones allow within their horizon)";
         break;
+      case ConstrainedInverseDynamics::LevelKind::torque_rate:
+        out += "; failing level: the torque rate";
+        break;
       case ConstrainedInverseDynamics::LevelKind::task:
         out += "; failing level: task '" + tasks_[static_cast<std::size_t>(c.failed_task())].name + "'";
         break;
@@ -664,6 +754,12 @@ private:
     for (int j = 0; j < c.na(); ++j)
       if (const int side = c.torque_at_limit(j); side != 0)
         add("tau[" + std::to_string(j + 1) + "]" + (side > 0 ? " at +limit" : " at -limit"));
+    for (int j = 0; j < c.na(); ++j)
+      if (const int side = c.torque_rate_binding(j); side != 0)
+        add("tau[" + std::to_string(j + 1) + "]" + (side > 0 ? " at +torque_rate" : " at -torque_rate"));
+    if (c.torque_rate_violation() > 0)
+      out += "; the cones forced a torque step beyond torque_rate (" + std::to_string(c.torque_rate_violation()) +
+             " N m over the joints)";
     for (std::size_t i = 0; i < tasks_.size(); ++i)
       if (tasks_[i].lower)
         for (Eigen::Index r = 0; r < tasks_[i].rows; ++r)
@@ -680,6 +776,10 @@ private:
   Input<VectorXd>* torque_lower_ = nullptr;  // constrained mode: time-varying torque bounds
   Input<VectorXd>* torque_upper_ = nullptr;
   bool torque_bounds_yield_ = false, bounds_dropped_ = false;
+  std::string torque_rate_trigger_ = "on_change";
+  VectorXd torque_rate_;  // the torque-rate level [N m/s] (add_constrained_interface sets its default)
+  Tick last_solve_tick_ = -1;
+  std::int64_t active_set_changes_ = 0;
   std::string regularisation_ = "torque";
   std::string cop_region_ = "rectangle";
   double moment_weight_ = 0.1;

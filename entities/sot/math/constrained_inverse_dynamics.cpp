@@ -84,6 +84,7 @@ std::vector<int> ConstrainedInverseDynamics::level_rows(int nv, int na, int sole
   const int dynamics = (nv - na) + 6 * soles;
   if (dynamics > 0) rows.push_back(dynamics);
   rows.push_back(kWrenchConeRows * soles + na);
+  rows.push_back(na);  // the torque rate
   for (std::size_t i = 0; i < task_rows.size(); ++i) {
     if (task_rows[i] < 1)
       throw std::invalid_argument("ConstrainedInverseDynamics: task " + std::to_string(i) + " needs >= 1 row, got " +
@@ -109,7 +110,8 @@ ConstrainedInverseDynamics::ConstrainedInverseDynamics(int nv, int na, int soles
       ws_(problem_, settings) {
   dynamics_level_ = (nv - na) + 6 * soles > 0 ? 0 : -1;
   bounds_level_ = dynamics_level_ + 1;
-  first_task_level_ = bounds_level_ + 1;
+  rate_level_ = bounds_level_ + 1;
+  first_task_level_ = rate_level_ + 1;
   regularisation_level_ = first_task_level_ + static_cast<int>(task_rows.size());
   if (regularisation_ != Regularisation::torque && soles == 0) regularisation_ = Regularisation::torque;
   soles_.resize(static_cast<std::size_t>(soles));
@@ -129,6 +131,11 @@ ConstrainedInverseDynamics::ConstrainedInverseDynamics(int nv, int na, int soles
   }
   tau_lower_.setConstant(na, -kInf);
   tau_upper_.setConstant(na, kInf);
+  tau_step_.setConstant(na, kInf);
+  tau_prev_.setZero(na);
+  exact_tau_.setZero(na);
+  previous_active_.assign(static_cast<std::size_t>(soles), 1);
+  previous_active_set_.assign(ws_.active_set.size(), HqpRowState::free);
   tau_.setZero(na);
   tau_try_.setZero(na);
   qdd_.setZero(nv);
@@ -200,6 +207,11 @@ void ConstrainedInverseDynamics::fill(const Eigen::Ref<const Eigen::MatrixXd>& A
     L.lower.segment(r, na_) = tau_lower_ - b.tail(na_);
     L.upper.segment(r, na_) = tau_upper_ - b.tail(na_);
   }
+  {  // the torque rate's rows (their bounds: set_rate_bounds)
+    HqpLevel& L = problem_.level(rate_level_);
+    L.A.leftCols(nv_) = A.bottomRows(na_);
+    for (int s = 0; s < S; ++s) L.A.middleCols(nv_ + 6 * s, 6) = -soles_[static_cast<std::size_t>(s)].J.rightCols(na_).transpose();
+  }
   for (int i = 0; i < tasks(); ++i) {
     const BoundedTask& t = tasks_[static_cast<std::size_t>(i)];
     HqpLevel& L = problem_.level(first_task_level_ + i);
@@ -235,6 +247,42 @@ void ConstrainedInverseDynamics::fill(const Eigen::Ref<const Eigen::MatrixXd>& A
   }
 }
 
+// tau_prev - step - b_a <= A_a qdd - J_a' w <= tau_prev + step - b_a, or free (+-inf).
+void ConstrainedInverseDynamics::set_rate_bounds(bool bounded, const Eigen::Ref<const Eigen::VectorXd>& b) {
+  HqpLevel& L = problem_.level(rate_level_);
+  const int nb = nv_ - na_;
+  for (int j = 0; j < na_; ++j) {
+    const bool on = bounded && std::isfinite(tau_step_(j));
+    L.lower(j) = on ? tau_(j) - tau_step_(j) - b(nb + j) : -kInf;
+    L.upper(j) = on ? tau_(j) + tau_step_(j) - b(nb + j) : kInf;
+  }
+}
+
+// tau = A_a qdd + b_a - J_a' w of the workspace's x, into tau_try_ (false: not finite).
+bool ConstrainedInverseDynamics::torque_of_solution(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                                    const Eigen::Ref<const Eigen::VectorXd>& b) {
+  const Eigen::VectorXd& x = ws_.x;
+  tau_try_.noalias() = A.bottomRows(na_) * x.head(nv_);
+  tau_try_ += b.tail(na_);
+  for (int s = 0; s < soles(); ++s)
+    tau_try_.noalias() -= soles_[static_cast<std::size_t>(s)].J.rightCols(na_).transpose() * x.segment<6>(nv_ + 6 * s);
+  return tau_try_.allFinite();
+}
+
+// Which soles were switched since the last solve: released (the optimum jumps: the
+// take-off's 40 N m) or landed on. A landing is not a trigger of the rate level, nor the
+// active-set change it makes (its cone's rows enter): the impact needs its torque at once
+// (rate-limited there, the measured landing tipped a sole: docs/hqp.md sec. 6.14).
+void ConstrainedInverseDynamics::sole_switches(bool& released, bool& landed) {
+  released = landed = false;
+  std::size_t k = 0;
+  for (const auto& s : soles_) {
+    released = released || (previous_active_[k] && !s.active);
+    landed = landed || (!previous_active_[k] && s.active);
+    previous_active_[k++] = static_cast<char>(s.active);
+  }
+}
+
 // Where a cold solve starts: no acceleration, the weight shared by the active soles, each
 // pushing along its normal at the rectangle's centre, strictly inside every cone row (from
 // x = 0, the cones' apex, every row is tight and the active set is built one row per step).
@@ -263,7 +311,9 @@ void ConstrainedInverseDynamics::set_cold_start(const Eigen::Ref<const Eigen::Ma
 bool ConstrainedInverseDynamics::finite_inputs(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                                const Eigen::Ref<const Eigen::VectorXd>& b) const {
   if (A.rows() != nv_ || A.cols() != nv_ || b.size() != nv_) return false;
-  if (tau_lower_.size() != na_ || tau_upper_.size() != na_) return false;
+  if (tau_lower_.size() != na_ || tau_upper_.size() != na_ || tau_step_.size() != na_) return false;
+  for (Eigen::Index j = 0; j < na_; ++j)
+    if (!(tau_step_(j) >= 0.0)) return false;  // NaN or negative
   if (!(moment_weight_ >= 0.0) || !std::isfinite(moment_weight_)) return false;
   for (const auto& s : soles_)
     if (s.J.rows() != 6 || s.J.cols() != nv_ || s.drift.size() != 6) return false;
@@ -285,19 +335,48 @@ bool ConstrainedInverseDynamics::solve(const Eigen::Ref<const Eigen::MatrixXd>& 
   }
   fill(A, b);
   set_cold_start(A);
-  const HqpStatus st = solve_hqp(problem_, ws_);
+  bool released = false, landed = false;
+  sole_switches(released, landed);
+  const bool previous = have_previous_tau_ && !std::isinf(tau_step_.minCoeff());
+  // always: one solve with the rate level bounded. on_change: the exact optimum first; the
+  // rate level is bounded (a second solve) from a tick where its active set changed (not
+  // by a landing) or a sole was released until the exact optimum is within one step again
+  // (docs/hqp.md sec. 6.14).
+  const bool always = rate_trigger_ == RateTrigger::always;
+  set_rate_bounds(always && previous, b);
+  HqpStatus st = solve_hqp(problem_, ws_);
   if (st == HqpStatus::invalid_input || st == HqpStatus::numerical_failure) return false;
-  const Eigen::VectorXd& x = ws_.x;
-  // tau = A_a qdd + b_a - J_a' w
-  tau_try_.noalias() = A.bottomRows(na_) * x.head(nv_);
-  tau_try_ += b.tail(na_);
-  for (int s = 0; s < soles(); ++s)
-    tau_try_.noalias() -= soles_[static_cast<std::size_t>(s)].J.rightCols(na_).transpose() * x.segment<6>(nv_ + 6 * s);
-  if (!tau_try_.allFinite()) {
+  active_set_changed_ = have_previous_tau_ &&
+                        !std::equal(ws_.active_set.begin(), ws_.active_set.end(), previous_active_set_.begin());
+  std::copy(ws_.active_set.begin(), ws_.active_set.end(), previous_active_set_.begin());  // same size: no allocation
+  if (!torque_of_solution(A, b)) {
     ws_.status = HqpStatus::numerical_failure;
     return false;
   }
+  rate_bounded_ = always && previous;
+  if (!always) {
+    rate_engaged_ = previous && (rate_engaged_ || (active_set_changed_ && !landed) || released);
+    bool within = true;  // (within the feasibility tolerance: the last bounded step ends on the bound)
+    const double feas = ws_.settings.feasibility_tolerance;
+    for (int j = 0; rate_engaged_ && j < na_; ++j)
+      within = within && std::abs(tau_try_(j) - tau_(j)) <= tau_step_(j) + feas;
+    if (rate_engaged_ && within) rate_engaged_ = false;  // the exact optimum is one step away: it is the torque
+    if (rate_engaged_) {
+      exact_tau_ = tau_try_;
+      set_rate_bounds(true, b);
+      st = solve_hqp(problem_, ws_);  // warm from the exact solve
+      if (st == HqpStatus::invalid_input || st == HqpStatus::numerical_failure) return false;
+      if (!torque_of_solution(A, b)) {
+        ws_.status = HqpStatus::numerical_failure;
+        return false;
+      }
+      rate_bounded_ = true;
+    }
+  }
+  const Eigen::VectorXd& x = ws_.x;
+  tau_prev_ = tau_;
   tau_ = tau_try_;
+  have_previous_tau_ = true;
   qdd_ = x.head(nv_);
   w_ = x.tail(nw_);
   for (int i = 0; i < tasks(); ++i) {
@@ -317,6 +396,7 @@ ConstrainedInverseDynamics::LevelKind ConstrainedInverseDynamics::failed_level_k
   if (k < 0 || ws_.status == HqpStatus::optimal) return LevelKind::none;
   if (k == dynamics_level_) return LevelKind::dynamics;
   if (k == bounds_level_) return LevelKind::bounds;
+  if (k == rate_level_) return LevelKind::torque_rate;
   if (k == regularisation_level_) return LevelKind::regularisation;
   return LevelKind::task;
 }
@@ -332,6 +412,25 @@ bool ConstrainedInverseDynamics::cone_active(int s, int r) const {
 int ConstrainedInverseDynamics::torque_at_limit(int j) const {
   const HqpRowState st = ws_.state(bounds_level_, kWrenchConeRows * soles() + j);
   return st == HqpRowState::lower ? -1 : (st == HqpRowState::upper ? 1 : 0);
+}
+
+int ConstrainedInverseDynamics::torque_rate_binding(int j) const {
+  const HqpLevel& L = problem_.level(rate_level_);
+  if (!rate_bounded_ || !std::isfinite(L.lower(j))) return 0;
+  const HqpRowState st = ws_.state(rate_level_, j);
+  return st == HqpRowState::lower ? -1 : (st == HqpRowState::upper ? 1 : 0);
+}
+
+double ConstrainedInverseDynamics::torque_rate_violation() const {
+  // beyond the feasibility tolerance only: a row held at its bound is off it by rounding
+  if (!rate_bounded_) return 0.0;
+  const double feas = ws_.settings.feasibility_tolerance;
+  double sum = 0.0;
+  for (int j = 0; j < na_; ++j) {
+    const double beyond = std::abs(tau_(j) - tau_prev_(j)) - tau_step_(j);
+    if (beyond > feas) sum += beyond * beyond;
+  }
+  return std::sqrt(sum);
 }
 
 int ConstrainedInverseDynamics::task_bound_active(int i, int r) const {

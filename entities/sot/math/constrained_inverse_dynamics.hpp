@@ -10,6 +10,13 @@
 //           soles  J_s qdd + a_s = 0  (6 per sole; a released sole: w_s = 0 instead)
 //   1 hard  one wrench cone per sole (17 rows, wrench_cone()) and the torque limits
 //           tau_lower <= tau <= tau_upper (na rows)
+//   2       the torque rate: |tau - tau_prev| <= torque_step (na rows; tau_prev the last good
+//           solve's torque; +inf: off). Below the hard levels, so the cones never yield to
+//           it (where they force a bigger step it is the least one); above every task, so
+//           no task makes the torque step when a bound activates: the tasks take what is
+//           left. By default (RateTrigger::on_change) it binds only from a solve whose
+//           active set changed (or a sole was released) until the exact optimum is one
+//           step away again; elsewhere the torque is the exact optimum (docs/hqp.md 6.14).
 //   2..     the tasks, one level each: lower <= J qdd + drift <= upper (an equality when
 //           lower == upper, i.e. a desired acceleration)
 //   last    the regularisation: tau = 0 (default; after the tasks it chooses the internal
@@ -115,6 +122,13 @@ struct BoundedTask {
 // (docs/hqp.md sec. 6.13).
 enum class Regularisation { torque, wrench, torque_and_moments };
 
+// When the torque-rate level binds: on_change, from a solve whose exact optimum's active set
+// changed (or where a sole was released; not where a sole lands or a task is switched:
+// the impact needs its torque at once) until the exact optimum is within one step
+// (then the exact optimum; a second solve in those ticks); always, at every solve (one
+// solve: fast references are rate-limited too, which measured worse: docs/hqp.md sec. 6.14).
+enum class RateTrigger { on_change, always };
+
 class ConstrainedInverseDynamics {
 public:
   // nv velocities, na actuated (the last na; nv - na base rows), `soles` 6-D soles,
@@ -134,6 +148,17 @@ public:
   Eigen::VectorXd& torque_upper() { return tau_upper_; }  // na, default +inf
   const Eigen::VectorXd& torque_lower() const { return tau_lower_; }
   const Eigen::VectorXd& torque_upper() const { return tau_upper_; }
+  // The torque-rate level: joint j's torque moves at most torque_step()[j] [N m] from the last
+  // good solve's (na, default +inf: off, the exact lexicographic optimum). Read at every
+  // solve; the first solve (and the one after forget_previous_torque()) has no bound.
+  Eigen::VectorXd& torque_step() { return tau_step_; }
+  const Eigen::VectorXd& torque_step() const { return tau_step_; }
+  void forget_previous_torque() { have_previous_tau_ = false; rate_engaged_ = false; }
+  RateTrigger& rate_trigger() { return rate_trigger_; }
+  // on_change: whether the last solve was the rate-bounded one, and the exact optimum's
+  // torque it was made from (valid when it was).
+  bool rate_engaged() const { return rate_engaged_; }
+  const Eigen::VectorXd& exact_tau() const { return exact_tau_; }
   // torque_and_moments: the weight of the soles' moments against the torques (N m per N m;
   // read at every solve, >= 0).
   double& moment_weight() { return moment_weight_; }
@@ -147,7 +172,7 @@ public:
 
   HqpStatus status() const { return ws_.status; }
   // The level the status is about (-1: none); what it holds:
-  enum class LevelKind { none, dynamics, bounds, task, regularisation };
+  enum class LevelKind { none, dynamics, bounds, torque_rate, task, regularisation };
   LevelKind failed_level_kind() const;
   int failed_task() const;  // the task index when failed_level_kind() is task, else -1
 
@@ -164,6 +189,15 @@ public:
   bool cone_active(int s, int r) const;
   int torque_at_limit(int j) const;
   int task_bound_active(int i, int r) const;
+  // Joint j's torque at the torque-rate level's bound in the last solve: at tau_prev -
+  // torque_step (-1), + torque_step (+1), 0 inside (or no bound). torque_rate_violation():
+  // how far (N m, 2-norm over the joints) the hard levels forced the torque beyond it (0
+  // where the level holds).
+  int torque_rate_binding(int j) const;
+  double torque_rate_violation() const;
+  // Whether the last exact solve's active set (every level's rows at a bound) differs from
+  // the one before it (false for the first solve): the ticks where the exact optimum may jump.
+  bool active_set_changed() const { return active_set_changed_; }
 
   const HqpProblem& problem() const { return problem_; }
   const HqpWorkspace& workspace() const { return ws_; }
@@ -173,15 +207,26 @@ private:
   static std::vector<int> level_rows(int nv, int na, int soles, const std::vector<int>& task_rows);
   void fill(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b);
   void set_cold_start(const Eigen::Ref<const Eigen::MatrixXd>& A);
+  void set_rate_bounds(bool bounded, const Eigen::Ref<const Eigen::VectorXd>& b);
+  bool torque_of_solution(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b);
+  void sole_switches(bool& released, bool& landed);
   bool finite_inputs(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b) const;
 
   int nv_, na_, nw_;
   int dynamics_level_;  // -1 for a fixed base without soles
-  int bounds_level_, first_task_level_, regularisation_level_;
+  int bounds_level_, rate_level_, first_task_level_, regularisation_level_;
   Regularisation regularisation_;
   std::vector<ConstrainedSole> soles_;
   std::vector<BoundedTask> tasks_;
-  Eigen::VectorXd tau_lower_, tau_upper_;
+  Eigen::VectorXd tau_lower_, tau_upper_, tau_step_;
+  bool have_previous_tau_ = false, rate_bounded_ = false;
+  Eigen::VectorXd tau_prev_;  // the torque the last solve's rate level was about
+  Eigen::VectorXd exact_tau_;
+  RateTrigger rate_trigger_ = RateTrigger::on_change;
+  bool rate_engaged_ = false;
+  std::vector<char> previous_active_;  // the soles' active flags at the last solve
+  std::vector<HqpRowState> previous_active_set_;
+  bool active_set_changed_ = false;
   HqpProblem problem_;
   HqpWorkspace ws_;
   Eigen::VectorXd tau_, qdd_, w_, tau_try_;
