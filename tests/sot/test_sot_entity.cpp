@@ -31,7 +31,10 @@ struct Graph {
   sotvsa::Entity *dyn = nullptr, *sot = nullptr, *chest = nullptr;
   Eigen::Matrix3d R_ref;
 
-  explicit Graph(bool constrained = false) {
+  // constrained: the torque-rate level (docs/hqp.md sec. 6.14, on by default) only with
+  // rate_level; off, the torque is the exact optimum of each tick's problem, which most
+  // tests compare with the math layer (the level has its own tests below).
+  explicit Graph(bool constrained = false, bool rate_level = false) {
     sotvsa::PluginLoader::instance().load("dynamics");
     sotvsa::PluginLoader::instance().load("sot");
     std::mt19937 rng(7);
@@ -48,6 +51,7 @@ struct Graph {
     sot = &g.create("SotTorqueSolver", "sot");
     sot->set_parameter("nv", Value(std::int64_t{robot.nv}));
     if (constrained) sot->set_parameter("constrained", Value(true));
+    if (constrained && !rate_level) sot->set_parameter("torque_rate", Value(Eigen::VectorXd()));
     for (const char* f : {"r_sole", "l_sole"}) {
       sot->call("add_contact", {Value(std::string(f)), Value(std::int64_t{6})});
       if (constrained) g.plug(std::string("robot.") + f + "_placement", std::string("sot.") + f + "_placement");
@@ -364,6 +368,77 @@ std::string error_of(const std::function<void()>& f) {
     return e.what();
   }
   return "";
+}
+
+// The torque-rate level is the constrained mode's default (torque_rate 9400 N m/s): torque
+// limits switched on in one tick change the active set, and the torque is the math layer's
+// with torque_step = 9400 dt from the last tick's (its second, rate-bounded solve), each
+// joint within that step or beyond it only where the limits force it (the limits hold);
+// the outputs and the diagnosis say so; off ({}) is the exact optimum; the parameters'
+// errors name the value; a running graph whose active set keeps changing allocates nothing.
+TEST(SotTorqueSolverEntity, ConstrainedTheTorqueRateLevelIsOnByDefault) {
+  Graph gr(true, true);
+  EXPECT_NEAR(std::get<Eigen::VectorXd>(gr.sot->get_parameter("torque_rate"))(0), 9400.0, 0.0);
+  const double step = 9400.0 * gr.g.dt();
+  const Eigen::VectorXd free_tau = gr.read<Eigen::VectorXd>("sot.tau", 1);
+  const Eigen::VectorXd limit = binding_limits(gr);
+  gr.sot->set_parameter("torque_limit", Value(limit));
+  const Eigen::VectorXd tau = gr.read<Eigen::VectorXd>("sot.tau", 2);
+  EXPECT_TRUE(gr.read<bool>("sot.torque_rate_engaged", 2));
+  EXPECT_GT(gr.read<std::int64_t>("sot.torque_rate_binding", 2), 0);
+  EXPECT_EQ(gr.read<std::int64_t>("sot.active_set_changes", 2), 1);
+  ConstrainedInverseDynamics id(gr.robot.nv, gr.robot.na, 2, {3, 3, gr.robot.na});
+  set_math_layer(id, gr, 1, SoleGeometry{}.friction);
+  id.torque_step().setConstant(step);
+  ASSERT_TRUE(id.solve(gr.robot.M, gr.robot.b));
+  EXPECT_LT((id.tau() - free_tau).norm(), 1e-9 * (1.0 + free_tau.norm()));
+  id.torque_upper() = limit;
+  id.torque_lower() = -limit;
+  ASSERT_TRUE(id.solve(gr.robot.M, gr.robot.b));
+  ASSERT_TRUE(id.rate_engaged());
+  EXPECT_LT((tau - id.tau()).norm(), 1e-9 * (1.0 + id.tau().norm()));
+  for (Eigen::Index j = 0; j < tau.size(); ++j) {
+    EXPECT_LE(std::abs(tau(j)), limit(j) + 1e-9) << "joint " << j;
+    if (std::abs(std::abs(tau(j)) - limit(j)) > 1e-6) {  // not held at its limit: within the step
+      EXPECT_LE(std::abs(tau(j) - free_tau(j)), step + 1e-9) << "joint " << j;
+    }
+  }
+  const std::string d = std::get<std::string>(*gr.sot->call("diagnosis", {}));
+  EXPECT_NE(d.find("at +torque_rate"), std::string::npos) << d;
+  // off: the exact optimum of the tick's problem
+  gr.sot->set_parameter("torque_rate", Value(Eigen::VectorXd()));
+  ConstrainedInverseDynamics exact(gr.robot.nv, gr.robot.na, 2, {3, 3, gr.robot.na});
+  set_math_layer(exact, gr, 3, SoleGeometry{}.friction);
+  exact.torque_upper() = limit;
+  exact.torque_lower() = -limit;
+  ASSERT_TRUE(exact.solve(gr.robot.M, gr.robot.b));
+  EXPECT_LT((gr.read<Eigen::VectorXd>("sot.tau", 3) - exact.tau()).norm(), 1e-9 * (1.0 + exact.tau().norm()));
+  EXPECT_FALSE(gr.read<bool>("sot.torque_rate_engaged", 3));
+  // errors: what, where, what to do
+  EXPECT_NE(error_of([&] { gr.sot->set_parameter("torque_rate", Value(Eigen::VectorXd(Eigen::Vector2d(1.0, 2.0)))); })
+                .find("torque_rate has 2 values, expected 1 or na = " + std::to_string(gr.robot.na)),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { gr.sot->set_parameter("torque_rate", Value(Eigen::VectorXd(Eigen::VectorXd::Zero(1)))); })
+                .find("torque_rate[1] must be > 0"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { gr.sot->set_parameter("torque_rate_trigger", Value(std::string("sometimes"))); })
+                .find("torque_rate_trigger must be \"on_change\" or \"always\", got \"sometimes\""),
+            std::string::npos);
+  // running with the level on, both triggers: a moving CoM reference against binding limits
+  gr.sot->set_parameter("torque_rate", Value(Eigen::VectorXd(Eigen::VectorXd::Constant(1, 2000.0))));
+  moving_com_reference(gr);
+  gr.g.entity("wave").set_parameter("amplitude", Value(4.0));  // limits enter and leave the active set
+  gr.g.entity("wave").set_parameter("frequency", Value(20.0));
+  gr.g.add_sink(gr.g.signal("sot.tau"));
+  gr.g.add_sink(gr.g.signal("sot.torque_rate_engaged"));
+  for (const char* trigger : {"on_change", "always"}) {
+    gr.sot->set_parameter("torque_rate_trigger", Value(std::string(trigger)));
+    gr.g.run(20);
+    const std::int64_t changes = gr.read<std::int64_t>("sot.active_set_changes", gr.g.now() - 1);
+    EXPECT_EQ(sotvsa::test::allocations_during([&] { for (int i = 0; i < 200; ++i) gr.g.step(); }), 0) << trigger;
+    EXPECT_GT(gr.read<std::int64_t>("sot.active_set_changes", gr.g.now() - 1), changes) << trigger;
+    EXPECT_FALSE(gr.read<bool>("sot.fault", gr.g.now() - 1)) << trigger;
+  }
 }
 
 TEST(SotTorqueSolverEntity, TheTorqueEqualsTheMathLayerForTheSameState) {
