@@ -199,6 +199,16 @@ expect_error(function() c2.cop_region = "circle" end, "cop_region must be \"rect
 expect_error(function() c2.min_corner_force = -1 end, "min_corner_force must be", "a negative corner floor")
 expect_error(function() c2.moment_weight = -1 end, "moment_weight must be", "a negative moment weight")
 expect_error(function() c2.regularisation = "moments" end, "torque_and_moments", "an unknown regularisation")
+-- the torque-rate level (docs/hqp.md sec. 6.14): on by default, set from Lua, its errors
+assert(c2.torque_rate[1] == 9400 and #c2.torque_rate == 1, "torque_rate's default is not {9400}")
+c2.torque_rate = {}
+assert(#c2.torque_rate == 0, "torque_rate = {} (off) was not taken")
+c2.torque_rate = {3000}
+c2.torque_rate_trigger = "always"
+assert(c2.torque_rate_trigger == "always", "torque_rate_trigger was not taken")
+expect_error(function() c2.torque_rate = {1, 2} end, "expected 1 or na = 30", "torque_rate of the wrong size")
+expect_error(function() c2.torque_rate = {-1} end, "torque_rate[1] must be > 0", "a negative torque rate")
+expect_error(function() c2.torque_rate_trigger = "never" end, "on_change", "an unknown trigger")
 c2.regularisation = "torque_and_moments"
 assert(c2.regularisation == "torque_and_moments", "the regularisation was not taken")
 expect_error(function() sot.regularisation = "torque_and_moments" end, "cannot change once tasks exist",
