@@ -4,8 +4,8 @@
 //   tau = M qdd + b, M = diag(2, 3), b = (1, -1); task 0 (a bound) qdd_0 <= u, task 1 qdd = r.
 //   Exact optimum: qdd = (min(r_0, u), r_1), so tau_0 = 2 min(r_0, u) + 1, tau_1 = 3 r_1 - 1.
 // With u switched from +inf to 1 at solve k0 (r = (4, 1)), tau_0 jumps 9 -> 3: rate-bounded,
-// it goes 9 - s, 9 - 2 s, ... (each step exactly s, the task below giving way) and is the
-// exact optimum again once within one step. A hard torque limit switched on instead is met
+// it goes 9 - s, 9 - 2 s, ... (each step exactly s, the task below giving way; tau_1, which
+// the exact optimum does not move, held) and is the exact optimum again once within one step. A hard torque limit switched on instead is met
 // at once (the rate level yields: its violation is the closed-form excess). A reference that
 // steps with the same active set is the exact optimum under on_change and rate-limited under
 // always. KKT of every level at every solve (hqp_reference.hpp), and no allocation.
@@ -81,7 +81,8 @@ TEST(TorqueRateLevel, AnActivatedBoundIsFollowedAtTheRateThenTheExactOptimum) {
     if (rated.id.rate_engaged()) {
       ++engaged;
       EXPECT_EQ(rated.id.torque_rate_binding(0), -1) << "solve " << k;
-      EXPECT_EQ(rated.id.torque_rate_binding(1), 0) << "solve " << k;
+      // the other joint, which the exact optimum does not move, is held where it is
+      EXPECT_EQ(rated.id.torque_rate_binding(1), -1) << "solve " << k;
       EXPECT_NEAR(rated.id.residual_norm(0), (rated.id.tau()(0) - 3.0) / 2.0, 1e-12) << "solve " << k;
       EXPECT_LT((rated.id.exact_tau() - reference).norm(), 1e-12) << "solve " << k;
       EXPECT_EQ(rated.id.torque_rate_violation(), 0.0);

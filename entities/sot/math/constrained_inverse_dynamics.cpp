@@ -247,14 +247,27 @@ void ConstrainedInverseDynamics::fill(const Eigen::Ref<const Eigen::MatrixXd>& A
   }
 }
 
-// tau_prev - step - b_a <= A_a qdd - J_a' w <= tau_prev + step - b_a, or free (+-inf).
-void ConstrainedInverseDynamics::set_rate_bounds(bool bounded, const Eigen::Ref<const Eigen::VectorXd>& b) {
+// tau_prev - step - b_a <= A_a qdd - J_a' w <= tau_prev + step - b_a, or free (+-inf). With
+// toward (the exact optimum's torque, on_change), each joint's box is also kept between
+// tau_prev and toward: a joint the exact optimum does not move stays where it is, so the
+// tasks cannot take the freedom the bound joints leave out on the others (measured: without
+// it the CoM and momentum tasks swing the arms and chest at their bound, docs/hqp.md 6.14).
+void ConstrainedInverseDynamics::set_rate_bounds(bool bounded, const Eigen::Ref<const Eigen::VectorXd>& b,
+                                                 const Eigen::VectorXd* toward) {
   HqpLevel& L = problem_.level(rate_level_);
   const int nb = nv_ - na_;
   for (int j = 0; j < na_; ++j) {
     const bool on = bounded && std::isfinite(tau_step_(j));
-    L.lower(j) = on ? tau_(j) - tau_step_(j) - b(nb + j) : -kInf;
-    L.upper(j) = on ? tau_(j) + tau_step_(j) - b(nb + j) : kInf;
+    double lo = tau_(j) - tau_step_(j), up = tau_(j) + tau_step_(j);
+    if (on && toward) {
+      lo = std::max(lo, std::min(tau_(j), (*toward)(j)));
+      up = std::min(up, std::max(tau_(j), (*toward)(j)));
+      // a box narrower than a micro-N m is the point it is about: an equality, not two
+      // bounds a rounding apart (which the levels below would hold only to the tolerance)
+      if (up - lo < 1e-6) lo = up = tau_(j);
+    }
+    L.lower(j) = on ? lo - b(nb + j) : -kInf;
+    L.upper(j) = on ? up - b(nb + j) : kInf;
   }
 }
 
@@ -363,7 +376,7 @@ bool ConstrainedInverseDynamics::solve(const Eigen::Ref<const Eigen::MatrixXd>& 
     if (rate_engaged_ && within) rate_engaged_ = false;  // the exact optimum is one step away: it is the torque
     if (rate_engaged_) {
       exact_tau_ = tau_try_;
-      set_rate_bounds(true, b);
+      set_rate_bounds(true, b, toward_exact_ ? &exact_tau_ : nullptr);
       st = solve_hqp(problem_, ws_);  // warm from the exact solve
       if (st == HqpStatus::invalid_input || st == HqpStatus::numerical_failure) return false;
       if (!torque_of_solution(A, b)) {

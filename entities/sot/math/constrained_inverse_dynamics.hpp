@@ -155,6 +155,9 @@ public:
   const Eigen::VectorXd& torque_step() const { return tau_step_; }
   void forget_previous_torque() { have_previous_tau_ = false; rate_engaged_ = false; }
   RateTrigger& rate_trigger() { return rate_trigger_; }
+  // on_change: each joint's bound also kept between its last torque and the exact optimum's
+  // (default true; false: only |tau - tau_prev| <= step).
+  bool& rate_toward_exact() { return toward_exact_; }
   // on_change: whether the last solve was the rate-bounded one, and the exact optimum's
   // torque it was made from (valid when it was).
   bool rate_engaged() const { return rate_engaged_; }
@@ -207,7 +210,7 @@ private:
   static std::vector<int> level_rows(int nv, int na, int soles, const std::vector<int>& task_rows);
   void fill(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b);
   void set_cold_start(const Eigen::Ref<const Eigen::MatrixXd>& A);
-  void set_rate_bounds(bool bounded, const Eigen::Ref<const Eigen::VectorXd>& b);
+  void set_rate_bounds(bool bounded, const Eigen::Ref<const Eigen::VectorXd>& b, const Eigen::VectorXd* toward = nullptr);
   bool torque_of_solution(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b);
   void sole_switches(bool& released, bool& landed);
   bool finite_inputs(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b) const;
@@ -224,6 +227,7 @@ private:
   Eigen::VectorXd exact_tau_;
   RateTrigger rate_trigger_ = RateTrigger::on_change;
   bool rate_engaged_ = false;
+  bool toward_exact_ = true;
   std::vector<char> previous_active_;  // the soles' active flags at the last solve
   std::vector<HqpRowState> previous_active_set_;
   bool active_set_changed_ = false;
