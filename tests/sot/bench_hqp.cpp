@@ -175,22 +175,23 @@ BENCHMARK(BM_ConstrainedAngularMomentumWarm)->Unit(benchmark::kMicrosecond);
 
 // The torque-rate level (docs/hqp.md sec. 6.14) on, as SotTorqueSolver's default (9.4 N m a
 // 1 kHz solve, on_change): the steady warm tick, where it does not engage (one solve and its
-// free rows); and a transition at every tick, each solve changing the active set (joint 0's
-// upper limit in and out at 0.5 times its torque) so that each is the exact solve and the
-// rate-bounded second one: the cost of a tick in a transition.
+// free rows); and a transition at every tick, each solve changing the active set (the
+// largest torque's joint limited 20 N m below it, in and out) so that each is the exact
+// solve and the rate-bounded second one: the cost of a tick in a transition.
 void constrained_rate(benchmark::State& state, bool transition) {
   auto& c = constrained_setup(true);
   c.id.torque_step().setConstant(9.4);
   c.id.solve(c.s.robot.M, c.s.robot.b);
-  const double upper = c.id.torque_upper()(0), lower = c.id.torque_lower()(0);
-  const double cut = 0.5 * c.id.tau()(0);
+  Eigen::Index j = 0;
+  c.id.tau().cwiseAbs().maxCoeff(&j);
+  const double upper = c.id.torque_upper()(j), lower = c.id.torque_lower()(j), tau_j = c.id.tau()(j);
   long k = 0, iterations = 0, engaged = 0;
   for (auto _ : state) {
     const bool odd = (k++ & 1) != 0;
     c.id.task(0).lower(0) = c.id.task(0).upper(0) = odd ? 0.11 : 0.1;  // the CoM reference moves
     if (transition) {
-      if (cut >= 0) c.id.torque_upper()(0) = odd ? cut : upper;
-      else c.id.torque_lower()(0) = odd ? cut : lower;
+      if (tau_j >= 0) c.id.torque_upper()(j) = odd ? tau_j - 20.0 : upper;
+      else c.id.torque_lower()(j) = odd ? tau_j + 20.0 : lower;
     }
     c.id.solve(c.s.robot.M, c.s.robot.b);
     iterations += c.id.workspace().iterations;
@@ -200,8 +201,8 @@ void constrained_rate(benchmark::State& state, bool transition) {
   state.counters["iterations"] = static_cast<double>(iterations) / static_cast<double>(std::max(1L, k));
   state.counters["engaged"] = static_cast<double>(engaged) / static_cast<double>(std::max(1L, k));
   label_constrained(state, c.id);
-  c.id.torque_upper()(0) = upper;
-  c.id.torque_lower()(0) = lower;
+  c.id.torque_upper()(j) = upper;
+  c.id.torque_lower()(j) = lower;
   c.id.torque_step().setConstant(std::numeric_limits<double>::infinity());
   c.id.forget_previous_torque();
   c.id.task(0).lower(0) = c.id.task(0).upper(0) = 0.1;
