@@ -179,7 +179,10 @@ BENCHMARK(BM_ConstrainedAngularMomentumWarm)->Unit(benchmark::kMicrosecond);
 // largest torque's joint limited 20 N m below it, in and out) so that each is the exact
 // solve and the rate-bounded second one: the cost of a tick in a transition.
 void constrained_rate(benchmark::State& state, bool transition) {
-  auto& c = constrained_setup(true);
+  // the steady tick on the momentum benchmarks' setup; the transitions on their own, so
+  // that they leave the others' warm starts alone
+  static ConstrainedSetup transitions(true);
+  auto& c = transition ? transitions : constrained_setup(true);
   c.id.torque_step().setConstant(9.4);
   c.id.solve(c.s.robot.M, c.s.robot.b);
   Eigen::Index j = 0;
