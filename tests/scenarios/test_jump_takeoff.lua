@@ -51,7 +51,9 @@ end
 
 local g = 9.81
 local ramp_dir, ramp = jump("ramp", "")
-local switch_dir, switch = jump("switch", "takeoff=switch")
+-- the old take-off on the equality stage (docs/hqp.md 6.11): on the constrained stage the
+-- torque-rate level (6.14) bounds the switch's step too, at 9.4 N m a ms
+local switch_dir, switch = jump("switch", "takeoff=switch constrained=0")
 
 -- 1. continuity
 local step, share, col, rows = steps(ramp_dir, ramp)
