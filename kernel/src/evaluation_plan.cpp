@@ -39,8 +39,8 @@ namespace sotvsa {
 struct EvaluationPlan {
   struct Step {
     OutputBase* output;
-    OutputBase::Dependency* deps;      // its resolved dependencies (valid within the epoch)
-    OutputBase::Dependency* deps_end;
+    OutputBase::DependencyCheck* deps;  // its dependencies' checks (valid within the epoch)
+    OutputBase::DependencyCheck* deps_end;
     std::int32_t parent;  // the step that reached it first (the recursion's caller); -1: the root
   };
   std::uint64_t epoch = 0;  // built for this epoch (0: never)
@@ -84,7 +84,7 @@ void OutputBase::refresh_read(Tick t) {
       return;
     }
   }
-  refresh_slow(t);
+  refresh_slow(t, *epoch_);
   // The first check in this epoch: list its order for the next ones.
   if (checked_epoch_ == epoch && time_sensitive_ && !rated_ && (!plan_ || plan_->epoch != epoch) &&
       epoch_->load(std::memory_order_relaxed) == epoch)
@@ -114,10 +114,10 @@ void OutputBase::build_plan(std::uint64_t epoch) {
       ok = false;
       return;
     }
-    for (Dependency* d = o.dep_, *end = o.dep_ + o.n_deps_; d != end && ok; ++d)
-      if (OutputBase* src = d->source; src && src->plan_mark_ != mark) self(self, *src, &o);
+    for (std::uint32_t i = 0; i < o.n_deps_ && ok; ++i)
+      if (OutputBase* src = source_of(o.checks()[i]); src && src->plan_mark_ != mark) self(self, *src, &o);
     o.plan_index_ = static_cast<std::uint32_t>(p.steps.size());
-    p.steps.push_back({&o, o.dep_, o.dep_ + o.n_deps_, -1});
+    p.steps.push_back({&o, o.checks(), o.checks() + o.n_deps_, -1});
     p.parents.push_back(parent);
     if (parent == this) p.run_ends.push_back(o.plan_index_);
   };
@@ -141,10 +141,10 @@ inline EvaluationPlan::StepResult EvaluationPlan::check_step(const Step& s, Tick
     return StepResult::checked;
   }
   bool need = !o.serial_valid_ || (o.time_dependent_ && o.computed_tick_ != t);
-  for (OutputBase::Dependency* d = s.deps; d != s.deps_end; ++d) {
-    const std::uint64_t serial = *d->serial;
+  for (OutputBase::DependencyCheck* d = s.deps; d != s.deps_end; ++d) {
+    const std::uint64_t serial = d->serial();
     if (serial != d->seen_serial) {
-      if (d->check_shape) [[unlikely]] d->input->check_read_shape(d->source->value_shape());
+      if (o.shape_checks_) [[unlikely]] o.check_read_shape(*d);
       need = true;
       d->seen_serial = serial;  // if the compute throws, run_plan's catch invalidates
     }
@@ -211,7 +211,7 @@ void OutputBase::run_plan(Tick t, std::uint64_t epoch) {
       for (; s <= root; ++s) {
         OutputBase& o = *s->output;
         if (&o == this) evaluating_ = false;  // refresh_slow marks it again
-        if (o.checked_tick_ != t || o.checked_epoch_ != epoch) o.refresh_slow(t);
+        if (o.checked_tick_ != t || o.checked_epoch_ != epoch) o.refresh_slow(t, *w.epoch);
       }
     }
   } catch (...) {

@@ -9,20 +9,29 @@
 namespace sotvsa {
 
 SignalBase::SignalBase(Entity& owner, std::string name, ValueType type, std::string doc)
-    : owner_(&owner), name_(std::move(name)), type_(type), doc_(std::move(doc)) {
+    : owner_(&owner), text_(new Text{std::move(name), std::move(doc)}), type_(type) {
   if (type_ == ValueType::Double || type_ == ValueType::Int || type_ == ValueType::Bool) shape_ = {1, 1};
 }
 
-std::string SignalBase::path() const { return owner_->name() + "." + name_; }
+std::string SignalBase::path() const { return owner_->name() + "." + text_->name; }
 
 // ---- outputs ----------------------------------------------------------------------------
 
 OutputBase::OutputBase(Entity& owner, std::string name, ValueType type, std::string doc)
     : SignalBase(owner, std::move(name), type, std::move(doc)),
       epoch_(&owner.graph().epoch()),
-      serial_counter_(owner.graph().serial_counter()),
       profiling_(&owner.graph().profiling_),
-      param_serial_(&owner.parameter_serial()) {}
+      param_serial_(&owner.parameter_serial()),
+      serial_counter_(owner.graph().serial_counter()) {
+  // The layout a tick relies on (signal.hpp): a check reads one line, its dependencies'
+  // checks and (Output<T>) the callable and value the next one.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Winvalid-offsetof"
+  static_assert(offsetof(OutputBase, checked_tick_) % 64 == 0);
+  static_assert(offsetof(OutputBase, shape_checks_) < offsetof(OutputBase, checked_tick_) + 64);
+  static_assert(offsetof(OutputBase, inline_checks_) == offsetof(OutputBase, checked_tick_) + 64);
+#pragma GCC diagnostic pop
+}
 
 void SignalBase::set_shape(Shape shape) {
   if (shape == shape_) return;
@@ -71,22 +80,39 @@ void OutputBase::invalidate() {
 }
 
 void OutputBase::resolve_sources() {
-  dep_ = deps_.data();
-  n_deps_ = static_cast<std::uint32_t>(deps_.size());
-  for (auto& d : deps_) {
+  const auto n = static_cast<std::uint32_t>(deps_.size());
+  if (n != n_deps_) {
+    // The dependencies were declared again (configuration): new checks, and a compute
+    // at the next check (the seen serials are of the old list).
+    if (n > kInlineChecks) spilled_checks_.assign(n, DependencyCheck{});
+    else spilled_checks_.clear();
+    for (auto& c : inline_checks_) c = DependencyCheck{};
+    n_deps_ = n;
+    serial_valid_ = false;
+  }
+  DependencyCheck* const checks = this->checks();
+  shape_checks_ = false;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    Dependency& d = deps_[i];
     InputBase* in = d.input;
     if (in->source_) {
       d.source = in->source_;
-      d.serial = &in->source_->serial_;
+      checks[i].serial_link = reinterpret_cast<std::uintptr_t>(&in->source_->serial_);
       d.check_shape = in->size_checked_at_run_time();
     } else if (in->has_constant_) {
       d.check_shape = false;
       d.source = nullptr;
-      d.serial = &in->constant_serial_;
+      checks[i].serial_link = reinterpret_cast<std::uintptr_t>(&in->constant_serial_) | 1;
     } else {
       in->throw_unplugged();
     }
+    shape_checks_ |= d.check_shape;
   }
+}
+
+void OutputBase::check_read_shape(const DependencyCheck& c) const {
+  const Dependency& d = deps_[static_cast<std::size_t>(&c - checks())];
+  if (d.check_shape) d.input->check_read_shape(d.source->value_shape());
 }
 
 // The recursive check of refresh(t) (evaluation_plan.cpp walks a plan instead when it
@@ -98,10 +124,11 @@ void OutputBase::resolve_sources() {
 //  3. otherwise refresh the dependencies at te and recompute if a serial moved.
 // Within one epoch the wiring, the parameters and every signal's time sensitivity are
 // fixed, so a check in the same epoch as the last one skips re-deriving them: that is the
-// hot path of a tick where time-dependent sources changed.
-void OutputBase::refresh_slow(Tick t) {
+// hot path of a tick where time-dependent sources changed. `graph_epoch` is the graph's
+// (the caller's, which saves a load from this output's cold part); a compute may move it.
+void OutputBase::refresh_slow(Tick t, const std::atomic<std::uint64_t>& graph_epoch) {
   if (evaluating_) throw_evaluation_loop();
-  const std::uint64_t epoch = epoch_->load(std::memory_order_relaxed);
+  const std::uint64_t epoch = graph_epoch.load(std::memory_order_relaxed);
   const bool same_epoch = checked_epoch_ == epoch;
   if (same_epoch && !time_sensitive_ && serial_valid_) {
     checked_tick_ = t;
@@ -127,25 +154,27 @@ void OutputBase::refresh_slow(Tick t) {
   bool need = !serial_valid_ || params_moved || (time_dependent_ && computed_tick_ != te);
   try {
     // One pass over the dependencies. Invariants: after it, every source has been checked
-    // at te in this epoch; d.seen_serial is the serial this compute reads; a source whose
-    // size plug() could not check has been checked wherever its value moved (and once per
-    // epoch, when the input's declared shape may be what changed); and, in a new epoch,
-    // time_sensitive_ says whether anything upstream depends on time.
+    // at te in this epoch; a check's seen_serial is the serial this compute reads; a
+    // source whose size plug() could not check has been checked wherever its value moved
+    // (and once per epoch, when the input's declared shape may be what changed); and, in
+    // a new epoch, time_sensitive_ says whether anything upstream depends on time.
     bool sensitive = time_dependent_ || rated_;
-    for (Dependency* d = dep_, *end = dep_ + n_deps_; d != end; ++d) {
+    // Held in registers across the sources' checks (which the compiler cannot see through).
+    const bool shape_checks = shape_checks_;
+    for (DependencyCheck *c = checks(), *end = c + n_deps_; c != end; ++c) {
       // refresh(te) inlined with the epoch in hand: a source is in the same graph
       // (Graph::plug checks it), so it shares this epoch.
-      if (OutputBase* src = d->source) {
-        if (src->checked_tick_ != te || src->checked_epoch_ != epoch) src->refresh_slow(te);
+      if (OutputBase* src = source_of(*c)) {
+        if (src->checked_tick_ != te || src->checked_epoch_ != epoch) src->refresh_slow(te, graph_epoch);
         sensitive |= src->time_sensitive_;
       }
-      const std::uint64_t serial = *d->serial;
-      const bool moved = serial != d->seen_serial;
+      const std::uint64_t serial = c->serial();
+      const bool moved = serial != c->seen_serial;
       // Before the compute reads it: no entity reads past a too-short vector.
-      if (d->check_shape && (moved || !same_epoch)) [[unlikely]] d->input->check_read_shape(d->source->value_shape());
+      if (shape_checks && (moved || !same_epoch)) [[unlikely]] check_read_shape(*c);
       if (moved) {
         need = true;
-        d->seen_serial = serial;  // if the compute throws, the catch below invalidates
+        c->seen_serial = serial;  // if the compute throws, the catch below invalidates
       }
     }
     if (!same_epoch) time_sensitive_ = sensitive;  // trusted only once checked_epoch_ is this epoch
@@ -183,7 +212,13 @@ void OutputBase::throw_evaluation_loop() const {
 // ---- inputs -----------------------------------------------------------------------------
 
 InputBase::InputBase(Entity& owner, std::string name, ValueType type, std::string doc)
-    : SignalBase(owner, std::move(name), type, std::move(doc)), epoch_(&owner.graph().epoch()) {}
+    : SignalBase(owner, std::move(name), type, std::move(doc)), epoch_(&owner.graph().epoch()) {
+  // What a compute's read loads (Input<T>::operator()) is on the input's first line.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Winvalid-offsetof"
+  static_assert(offsetof(InputBase, epoch_) + sizeof(epoch_) <= 64 && offsetof(InputBase, source_) < 64);
+#pragma GCC diagnostic pop
+}
 
 void InputBase::throw_unplugged() const {
   throw Error("input " + path() + " (" + describe_type() + ") is neither plugged nor set to a constant", path(),

@@ -37,6 +37,7 @@ endfunction()
 
 kt_test(test_kernel_signals test_kernel_signals.cpp)
 kt_test(test_kernel_plan test_kernel_plan.cpp)
+kt_test(test_kernel_dependencies test_kernel_dependencies.cpp)
 kt_test(test_kernel_rates test_kernel_rates.cpp)
 kt_test(test_kernel_groups test_kernel_groups.cpp)
 kt_test(test_kernel_wiring test_kernel_wiring.cpp)

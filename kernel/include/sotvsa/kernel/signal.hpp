@@ -71,11 +71,11 @@ public:
   SignalBase& operator=(const SignalBase&) = delete;
   virtual ~SignalBase() = default;
 
-  const std::string& name() const { return name_; }
+  const std::string& name() const { return text_->name; }
   Entity& entity() const { return *owner_; }
   std::string path() const;  // "entity.signal"
   ValueType type() const { return type_; }
-  const std::string& doc() const { return doc_; }
+  const std::string& doc() const { return text_->doc; }
 
   // The shape promised at wiring time (-1: not fixed); plug() compares shapes.
   Shape shape() const { return shape_; }
@@ -91,10 +91,14 @@ public:
   virtual Eigen::Index write_flat(Tick t, double* out, Eigen::Index max) = 0;
 
 protected:
+  // Small, so that what a derived signal reads in a tick (an input's source) starts on
+  // the object's first cache line; the name and doc, read only at the edges, elsewhere.
+  struct Text {
+    std::string name, doc;
+  };
   Entity* owner_;
-  std::string name_;
+  std::unique_ptr<const Text> text_;
   ValueType type_;
-  std::string doc_;
   Shape shape_;
 };
 
@@ -157,24 +161,41 @@ private:
   friend class Graph;
   friend struct EvaluationPlan;
   void refresh_read(Tick t);
-  void refresh_slow(Tick t);
+  void refresh_slow(Tick t, const std::atomic<std::uint64_t>& graph_epoch);
   void run_plan(Tick t, std::uint64_t epoch);
   void build_plan(std::uint64_t epoch);
   void compute_profiled(Tick t);
   [[noreturn]] void throw_evaluation_loop() const;
   void resolve_default_dependencies();
 
+  // A dependency in two parts: what a check compares (hot, with the output's own state)
+  // and the wiring it came from (cold, read when the epoch moves or a size is checked).
+  struct DependencyCheck {
+    // Resolved once per epoch (wiring only changes with the epoch): where the serial to
+    // compare is, one load instead of a walk. A source's serial_, or a constant's with
+    // bit 0 set: the recursion finds the source from it (source_of), so that a check of
+    // the dependencies reads this array only.
+    std::uintptr_t serial_link = 0;
+    std::uint64_t seen_serial = 0;  // the serial the last compute read
+    std::uint64_t serial() const {
+      return *reinterpret_cast<const std::uint64_t*>(serial_link & ~std::uintptr_t{1});
+    }
+  };
+  static OutputBase* source_of(const DependencyCheck& check);  // null: a constant
+  // The checks in dependency order: inline up to kInlineChecks (no load of the cold part).
+  DependencyCheck* checks() { return n_deps_ <= kInlineChecks ? inline_checks_ : spilled_checks_.data(); }
+  const DependencyCheck* checks() const {
+    return n_deps_ <= kInlineChecks ? inline_checks_ : spilled_checks_.data();
+  }
   struct Dependency {
-    // Resolved once per epoch (wiring only changes with the epoch): the serial to compare
-    // (the input's source's, or its constant's), one load instead of a walk, and the
-    // source (null for a constant).
-    const std::uint64_t* serial = nullptr;
-    OutputBase* source = nullptr;
-    std::uint64_t seen_serial = 0;
     InputBase* input = nullptr;
-    bool check_shape = false;  // InputBase::size_checked_at_run_time, resolved per epoch
+    OutputBase* source = nullptr;  // resolved per epoch; null for a constant
+    bool check_shape = false;      // InputBase::size_checked_at_run_time, resolved per epoch
   };
   void resolve_sources();
+  // Checks whose serial moved, before the compute reads them: no entity reads past a
+  // too-short vector (only where shape_checks_, i.e. some dependency needs it).
+  void check_read_shape(const DependencyCheck& d) const;
   // The compute, called directly when the Output was built from a callable of known type
   // (one indirect call instead of a virtual call plus std::function's), else through the
   // virtual compute (invoke_virtual): one indirect call, no test.
@@ -190,9 +211,13 @@ private:
     serial_valid_ = true;
   }
 
-  // Cold: read when the wiring changed (a new epoch) or never in a tick.
+  // Cold: read when the wiring changed (a new epoch), by a read from outside a check, or
+  // never in a tick.
   Tick period_ = 1;
   std::vector<Dependency> deps_;
+  // The checks of more than kInlineChecks dependencies (sized when their count changed,
+  // in resolve_sources: never in a tick after the first epoch).
+  std::vector<DependencyCheck> spilled_checks_;
   struct PlanDeleter {
     void operator()(EvaluationPlan* plan) const;  // evaluation_plan.cpp
   };
@@ -201,33 +226,45 @@ private:
   std::uint32_t plan_index_ = 0;          // plan building: its place in the plan
   bool deps_declared_ = false;
   std::uint64_t seen_param_serial_ = 0;   // the entity's parameter serial at the last compute
+  const std::atomic<std::uint64_t>* epoch_;  // the graph's wiring/parameter epoch
+  const bool* profiling_;                    // the graph's profiling switch
+  const std::uint64_t* param_serial_;        // the entity's parameter serial
 
-  // Hot: one cache line, what a check reads (refresh(t) reads the first three; cache
-  // lines are the cost of a tick, not instructions).
+  // Hot: what a check and its compute's bookkeeping read and write, one cache line
+  // (cache lines are the cost of a tick at depth, not instructions: docs/kernel.md).
+  using Invoker = void (*)(OutputBase&, Tick);
   alignas(64) Tick checked_tick_ = kNever;
   std::uint64_t checked_epoch_ = 0;
-  const std::atomic<std::uint64_t>* epoch_;  // the graph's wiring/parameter epoch
   std::uint64_t serial_ = 0;
   Tick computed_tick_ = kNever;
-  Dependency* dep_ = nullptr;  // deps_.data(), valid within an epoch checked (resolve_sources)
+  Invoker invoke_ = &OutputBase::invoke_virtual;
+  std::uint64_t* serial_counter_;  // its group's serial counter (kSerialStride)
   std::uint32_t n_deps_ = 0;
   bool time_sensitive_ = true;  // until the first check proves otherwise
   bool serial_valid_ = false;   // false: never computed or invalidated
   bool evaluating_ = false;
   bool time_dependent_ = false;
-  bool rated_ = false;  // period_ > 1
+  bool rated_ = false;          // period_ > 1
+  bool shape_checks_ = false;   // a dependency's size is checked at run time (per epoch)
 
-  // What a compute reads and writes besides the value (the next cache line, with the
-  // callable of an Output<T> and its value right after it).
-  using Invoker = void (*)(OutputBase&, Tick);
-  alignas(64) Invoker invoke_ = &OutputBase::invoke_virtual;
-  std::uint64_t* serial_counter_;      // its group's serial counter (kSerialStride)
-  const bool* profiling_;              // the graph's profiling switch
-  const std::uint64_t* param_serial_;  // the entity's parameter serial
+  // The next line: the checks of up to kInlineChecks dependencies, then (Output<T>) the
+  // callable and the value, which a compute and its readers touch.
+  static constexpr std::uint32_t kInlineChecks = 2;
+  alignas(64) DependencyCheck inline_checks_[kInlineChecks];
 
 protected:
   void set_invoker(Invoker invoke) { invoke_ = invoke; }
 };
+
+// The output whose serial_ a check links to (container_of: OutputBase is not standard
+// layout, but GCC and Clang lay out its members at fixed offsets, which offsetof gives).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Winvalid-offsetof"
+inline OutputBase* OutputBase::source_of(const DependencyCheck& check) {
+  if (check.serial_link & 1) return nullptr;
+  return reinterpret_cast<OutputBase*>(check.serial_link - offsetof(OutputBase, serial_));
+}
+#pragma GCC diagnostic pop
 
 template <class T>
 class Output final : public OutputBase {
@@ -290,14 +327,16 @@ private:
     std::memcpy(&target, self.callable_, sizeof target);
     (*static_cast<F*>(target))(self.value_, t);
   }
-  // On the compute line of OutputBase: the callable (inline, or a pointer to the one in
-  // fn_), the value, then the function.
+  // On the line of OutputBase's inline checks: the callable (inline, or a pointer to the
+  // one in fn_), the value, then the function.
   alignas(std::max_align_t) unsigned char callable_[kCallableBytes] = {};
   T value_{};
   ComputeFn fn_;
 };
 
-class InputBase : public SignalBase {
+// Aligned to a cache line: a compute's read touches one line of it (source_ and epoch_,
+// right after SignalBase's few words).
+class alignas(64) InputBase : public SignalBase {
 public:
   InputBase(Entity& owner, std::string name, ValueType type, std::string doc);
 

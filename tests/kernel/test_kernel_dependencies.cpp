@@ -1,0 +1,169 @@
+// What an output's check compares: the serials of its dependencies, kept with the
+// output's own state (inline for up to two dependencies, in a second array beyond), and
+// the layout that makes a tick touch few cache lines (docs/kernel.md).
+//
+// Each behaviour is checked with and without evaluation plans (the plan walk and the
+// recursion read the same checks), crossing the inline/spilled boundary both ways.
+#include "test_entities.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdint>
+
+using namespace sotvsa;
+using namespace sotvsa::test;
+using ::testing::HasSubstr;
+
+namespace {
+
+// out = a + 10 b + 100 c, whatever it declares it depends on (so that a test can see
+// which inputs trigger a compute); `add_d()` adds a fourth input after construction.
+class Weighted final : public Entity {
+public:
+  Weighted(Graph& g, std::string name) : Entity(g, std::move(name), "Weighted", "a + 10 b + 100 c (+ 1000 d)") {}
+  int computes = 0;
+  Input<double>& a = add_input<double>("a", "ones");
+  Input<double>& b = add_input<double>("b", "tens");
+  Input<double>& c = add_input<double>("c", "hundreds");
+  Input<double>* d = nullptr;
+  Output<double>& out = add_output<double>("out", "weighted sum", [this](double& y, Tick t) {
+    ++computes;
+    y = a(t) + 10 * b(t) + 100 * c(t) + (d ? 1000 * (*d)(t) : 0.0);
+  });
+  void add_d() { d = &add_input<double>("d", "thousands"); }
+};
+
+// out = a + b + c on vectors of the declared size 2 (reads past a shorter vector if the
+// kernel let one through).
+class VecSum3 final : public Entity {
+public:
+  VecSum3(Graph& g, std::string name) : Entity(g, std::move(name), "VecSum3", "a + b + c") {
+    for (Input<Eigen::VectorXd>* in : {&a, &b, &c}) in->set_shape({2, 1});
+    out.set_shape({2, 1});
+  }
+  Input<Eigen::VectorXd>& a = add_input<Eigen::VectorXd>("a", "term");
+  Input<Eigen::VectorXd>& b = add_input<Eigen::VectorXd>("b", "term");
+  Input<Eigen::VectorXd>& c = add_input<Eigen::VectorXd>("c", "term");
+  Output<Eigen::VectorXd>& out = add_output<Eigen::VectorXd>("out", "a + b + c", [this](Eigen::VectorXd& y, Tick t) {
+    y = a(t) + b(t) + c(t);
+  });
+};
+
+class Dependencies : public ::testing::TestWithParam<bool> {
+protected:
+  Graph g;
+  void SetUp() override { g.set_evaluation_plans(GetParam()); }
+};
+
+}  // namespace
+
+// Two declared dependencies (inline), then three (spilled), then one (inline again): at
+// each step, exactly the declared inputs trigger a compute, and the value is the sum of
+// what the inputs hold.
+TEST_P(Dependencies, DeclaringThemAgainChangesWhatTriggersACompute) {
+  auto& src = g.add<TickSource>("src");
+  auto& w = g.add<Weighted>("w");
+  g.plug(src.out, w.a);
+  w.b.set_constant(2.0);
+  w.c.set_constant(3.0);
+  w.out.depends_on({&w.a, &w.b});
+  EXPECT_EQ(w.out(1), 1 + 20 + 300);
+  EXPECT_EQ(w.out(2), 2 + 20 + 300);  // a moved (time-dependent source)
+  const int before_c = w.computes;
+  w.c.set_constant(4.0);  // not a dependency: the value stands
+  EXPECT_EQ(w.out(2), 2 + 20 + 300);
+  EXPECT_EQ(w.computes, before_c);
+
+  w.out.depends_on({&w.a, &w.b, &w.c});  // spilled
+  EXPECT_EQ(w.out(2), 2 + 20 + 400);      // declared again: recomputed
+  const int before = w.computes;
+  EXPECT_EQ(w.out(2), 2 + 20 + 400);
+  EXPECT_EQ(w.computes, before);
+  w.c.set_constant(5.0);
+  EXPECT_EQ(w.out(2), 2 + 20 + 500);
+  EXPECT_EQ(w.out(3), 3 + 20 + 500);
+  EXPECT_EQ(w.out(3), 3 + 20 + 500);
+  EXPECT_EQ(w.computes, before + 2);
+
+  w.out.depends_on({&w.b});  // inline again, no time-dependent source left
+  EXPECT_EQ(w.out(4), 4 + 20 + 500);
+  const int settled = w.computes;
+  EXPECT_EQ(w.out(5), 4 + 20 + 500);  // a moves, but is no dependency: held
+  EXPECT_EQ(w.computes, settled);
+  w.b.set_constant(7.0);
+  EXPECT_EQ(w.out(6), 6 + 70 + 500);
+  EXPECT_EQ(w.computes, settled + 1);
+}
+
+// An input added after the output was read (the default: every input) is a dependency
+// from then on: unset it is an error naming it, set it is read and triggers computes.
+TEST_P(Dependencies, AnInputAddedAfterAReadIsADependency) {
+  auto& w = g.add<Weighted>("w");
+  w.a.set_constant(1.0);
+  w.b.set_constant(2.0);
+  w.c.set_constant(3.0);
+  EXPECT_EQ(w.out(0), 321);
+  w.add_d();
+  EXPECT_THAT(error_of([&] { w.out(1); }), HasSubstr("input w.d (double) is neither plugged nor set"));
+  w.d->set_constant(4.0);
+  EXPECT_EQ(w.out(1), 4321);
+  const int before = w.computes;
+  EXPECT_EQ(w.out(2), 4321);
+  EXPECT_EQ(w.computes, before);
+  w.d->set_constant(5.0);
+  EXPECT_EQ(w.out(3), 5321);
+  EXPECT_EQ(w.computes, before + 1);
+}
+
+// The third of three dependencies (a spilled check) fed by a source whose size plug()
+// could not check: a wrong size is caught before the compute reads it, as for the first.
+TEST_P(Dependencies, ASpilledDependencyOfUnknownSizeIsCheckedWhenRead) {
+  auto& clock2 = g.add<VecClock>("two", 2);
+  auto& clock3 = g.add<VecClock>("three", 3);
+  auto& p = g.add<VecPass>("p");  // its size is not known when it is plugged
+  auto& s = g.add<VecSum3>("s");
+  g.plug(clock2.out, s.a);
+  g.plug(clock2.out, s.b);
+  g.plug(p.out, s.c);
+  g.plug(clock2.out, p.u);
+  EXPECT_EQ(s.out(1), Eigen::Vector2d(3, 6));
+  EXPECT_EQ(s.out(2), Eigen::Vector2d(6, 12));
+  g.plug(clock3.out, p.u);
+  EXPECT_THAT(error_of([&] { s.out(3); }), HasSubstr("p.out gives a vector[3] but s.c needs a vector[2]"));
+  g.plug(clock2.out, p.u);  // fixed: the graph works again
+  EXPECT_EQ(s.out(4), Eigen::Vector2d(12, 24));
+}
+
+INSTANTIATE_TEST_SUITE_P(PlansAndRecursion, Dependencies, ::testing::Values(true, false),
+                         [](const auto& p) { return p.param ? "plans" : "recursion"; });
+
+// What a tick reads of an output after its check's line (the checks of two dependencies,
+// the inline callable, the value) ends within the output's last cache line: a value of
+// type double and a vector both sit on the line of the checks.
+template <class T>
+void expect_value_on_the_checks_line() {
+  struct Holder final : Entity {
+    Holder(Graph& graph, std::string name) : Entity(graph, std::move(name), "Holder") {}
+    Output<T>& out = add_output<T>("out", "a value", [](T&, Tick) {});
+  };
+  Graph g;
+  auto& h = g.add<Holder>("h");
+  const auto value_offset = reinterpret_cast<const char*>(&h.out.cached()) - reinterpret_cast<const char*>(&h.out);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(&h.out) % 64, 0u);
+  EXPECT_EQ(sizeof(OutputBase) % 64, 0u);
+  EXPECT_GE(value_offset, static_cast<std::ptrdiff_t>(sizeof(OutputBase) - 64));
+  EXPECT_LE(value_offset + static_cast<std::ptrdiff_t>(sizeof(T)), static_cast<std::ptrdiff_t>(sizeof(OutputBase)));
+}
+
+TEST(DependencyLayout, ADoubleValueSharesTheLineOfTheChecks) { expect_value_on_the_checks_line<double>(); }
+TEST(DependencyLayout, AVectorValueSharesTheLineOfTheChecks) { expect_value_on_the_checks_line<Eigen::VectorXd>(); }
+
+// An input's first cache line holds its source (what a compute's read loads first).
+TEST(DependencyLayout, AnInputIsAlignedToACacheLine) {
+  Graph g;
+  auto& w = g.add<Weighted>("w");
+  for (const InputBase* in : {static_cast<InputBase*>(&w.a), static_cast<InputBase*>(&w.b)})
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(in) % 64, 0u);
+  EXPECT_EQ(alignof(InputBase), 64u);
+}
