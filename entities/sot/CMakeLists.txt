@@ -14,6 +14,7 @@ sotvsa_add_library(sotvsa_sot_math
     math/linear_inverted_pendulum.cpp
     math/capture_point_law.cpp
     math/joint_limit_bounds.cpp
+    math/com_viability_bounds.cpp
   LIBS Eigen3::Eigen
   INCLUDE ${PROJECT_SOURCE_DIR}/entities)
 

@@ -44,6 +44,10 @@
 -- sole's tangential displacement) are traced to <out_dir>/contacts.csv and judged
 -- (scripts/wholebody/push_contact.lua: tipping, slipping): extra figures in the metrics,
 -- which scripts/wholebody/push_sweep.lua reads. Both default off (the goldens' runs).
+-- With `com_viability` (or com_viability=h, the horizon in s, default 1e-3; needs constrained),
+-- the CoM's x, y acceleration is bounded so that, held h, the capture point stays cp_margin
+-- inside the soles' box (hrp2.com_viability_task, docs/hqp.md sec. 6.14), below the joint
+-- limits and above the CoM task.
 -- With `joint_limits` (or joint_limits=a_max, the braking each joint counts on, default
 -- 40 rad/s^2; needs constrained), the joints' position limits are acceleration bounds
 -- above every task (hrp2.joint_limit_task, docs/hqp.md sec. 6.10), each acceleration taken
@@ -59,11 +63,11 @@
 -- stage's period + latency (2 ms at 1 kHz). rate_yield (implies rate_torque_limits): where the
 -- bounds and the cones cannot both hold the cones win (SotTorqueSolver.torque_bounds_yield).
 --
---   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond] [min_corner_force=N] [angular_momentum=k] [contact_check] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_rate=N m/s|actuators|off] [torque_steps]
+--   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond] [min_corner_force=N] [angular_momentum=k] [contact_check] [com_viability[=h]] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_rate=N m/s|actuators|off] [torque_steps]
 -- writes <out_dir>/balance.csv and balance.png, prints the stance, the CoM excursion and
 -- the torque tracking, and fails (non-zero exit) if the robot falls or an MPC faults.
 local args = dofile("scripts/args.lua").of(arg,
-  "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond] [min_corner_force=N] [angular_momentum=k] [contact_check] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_rate=N m/s|actuators|off] [torque_steps]")
+  "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond] [min_corner_force=N] [angular_momentum=k] [contact_check] [com_viability[=h]] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_rate=N m/s|actuators|off] [torque_steps]")
 local out = args.string(1, "out")
 local seconds = args.number(2, 1.0, "seconds")
 local force = args.number(3, 40.0, "force [N]")
@@ -73,6 +77,7 @@ local am_gain, sole_margin_x, regularisation, rate_torque_limits, torque_steps =
 local rate_horizon, rate_yield, torque_rate = nil, false, nil
 local moment_weight, cop_region, min_corner_force = nil, nil, nil
 local joint_limits, tight_joint, tight_rad, step_joint, step_rad, limit_horizon = nil, nil, nil, nil, nil, nil
+local com_viability = nil
 for i = 4, (arg and #arg or 0) do
   local hz = arg[i]:match("^wholebody_hz=(.+)$")
   local key, value = arg[i]:match("^([%w_]+)=(.+)$")
@@ -98,6 +103,10 @@ for i = 4, (arg and #arg or 0) do
     cop_region = value
   elseif key == "min_corner_force" and tonumber(value) and tonumber(value) >= 0 then
     min_corner_force = tonumber(value)
+  elseif arg[i] == "com_viability" then
+    com_viability = {horizon = 1e-3}
+  elseif key == "com_viability" and tonumber(value) and tonumber(value) > 0 then
+    com_viability = {horizon = tonumber(value)}
   elseif arg[i] == "joint_limits" then
     joint_limits = {a_max = 40}
   elseif key == "joint_limits" and tonumber(value) and tonumber(value) > 0 then
@@ -135,7 +144,7 @@ for i = 4, (arg and #arg or 0) do
               "'constrained', 'capture_point[=k > 0]', 'cp_margin=<m >= 0>', 'min_normal_force=<N >= 0>', " ..
               "'sole_margin=<m in [0, 0.068)>', 'sole_margin_x=<m in [0, 0.115)>', 'regularisation=wrench|torque|torque_and_moments', " ..
               "'moment_weight=<w >= 0>', 'cop_region=diamond|rectangle', 'min_corner_force=<N >= 0>', " ..
-              "'angular_momentum=<k > 0>', 'joint_limits[=<a_max > 0>]', 'limit_horizon=<s > 0>', " ..
+              "'angular_momentum=<k > 0>', 'com_viability[=<h > 0>]', 'joint_limits[=<a_max > 0>]', 'limit_horizon=<s > 0>', " ..
               "'tight_limit=<joint>:<rad > 0>', 'posture_step=<joint>:<rad>', 'rate_torque_limits', 'rate_horizon=<s > 0>', 'rate_yield', 'torque_rate=<N m/s > 0>|actuators|off', 'torque_steps' or " ..
               "'contact_check', got '%s'.", arg[i])
   end
@@ -152,6 +161,8 @@ if min_corner_force and cop_region ~= "diamond" then
   args.fail("min_corner_force=%g bounds the corner forces of cop_region=diamond: give that too", min_corner_force)
 end
 if joint_limits and not constrained then args.fail("joint_limits are bounds: they need 'constrained'") end
+if com_viability and not constrained then args.fail("com_viability is bounds: it needs 'constrained'") end
+if com_viability then com_viability.margin = cp_margin end  -- the capture point's box: the law's
 if rate_torque_limits and not constrained then args.fail("rate_torque_limits are bounds: they need 'constrained'") end
 if torque_rate and not constrained then args.fail("torque_rate=%s is the constrained stage's level: it needs 'constrained'", tostring(torque_rate)) end
 if joint_limits then
@@ -196,7 +207,7 @@ local groups_here = nil  -- nil: balance_controller makes them
 if cp_gain then groups_here = false end
 local c = hrp2.balance_controller{seconds = seconds, hold = hold, compliance = with_compliance, k_z = k_z,
                                   wholebody_period = wholebody_period, constrained = constrained,
-                                  joint_limits = joint_limits, rate_groups = groups_here,
+                                  joint_limits = joint_limits, rate_groups = groups_here, com_viability = com_viability,
                                   rate_torque_limits = rate_torque_limits and
                                     (rate_horizon and math.floor(rate_horizon / 1e-4 + 0.5) or 2 * wholebody_period) or nil,
                                   rate_yield = rate_yield}
@@ -205,7 +216,7 @@ local cp
 if cp_gain then
   local capture = dofile("scripts/wholebody/capture_point.lua")
   cp = capture.com_law(c, {gain = cp_gain, margin = cp_margin, angular_momentum = am_gain})
-  c.wholebody = {c.model, c.sot, c.com, c.chest, c.posture, cp, c.angular_momentum}
+  c.wholebody = {c.model, c.sot, c.com, c.chest, c.posture, cp, c.com_viability, c.angular_momentum}
   hrp2.rate_groups(c, {wholebody_period = wholebody_period})
   print(string.format("capture-point CoM law: k %.3g 1/s, omega %.4f 1/s, CoP box x [%.4f, %.4f] y [%.4f, %.4f] m",
                       cp_gain, math.sqrt(cp.gravity / cp.com_height), cp.support[1], cp.support[2], cp.support[3],

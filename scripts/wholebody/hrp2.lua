@@ -228,6 +228,30 @@ function hrp2.joint_limit_task(robot, model, sot, o)
   return jl
 end
 
+-- The CoM kept viable on the constrained stage: a ComViabilityBounds entity's bounds on the
+-- CoM's x, y acceleration (held `horizon` s, the capture point stays `margin` inside the
+-- soles' box: docs/hqp.md sec. 6.14) as SotTorqueSolver's task below the supports and the
+-- joint limits, above the CoM task (call it before that task is added). o: horizon (1e-3 s),
+-- margin (0.02 m). The box and the pendulum's height are the model's now (the soles side by
+-- side on level ground: scripts/wholebody/capture_point.lua's support_box). Returns the entity.
+function hrp2.com_viability_task(robot, model, sot, o)
+  assert(sot.constrained, "com_viability is bounds: it needs the constrained stage")
+  o = o or {}
+  local box = dofile("scripts/wholebody/capture_point.lua").support_box(model)
+  local ground = 0.5 * (model.r_sole_placement(now())[3][4] + model.l_sole_placement(now())[3][4])
+  local vb = new("ComViabilityBounds", "com_viability", {com_height = model.com(now())[3] - ground,
+                                                         horizon = o.horizon or 1e-3, margin = o.margin or 0.02,
+                                                         support = box})
+  plug(model.com, vb.com)
+  plug(model.Jcom, vb.Jcom)
+  plug(model.com_drift, vb.com_drift)
+  plug(robot.v, vb.dq)
+  sot:add_inequality("com_viability", 2)
+  for _, s in ipairs{"J", "drift", "lower", "upper"} do plug(vb[s], sot["com_viability_" .. s]) end
+  sink(vb.viable)
+  return vb
+end
+
 -- Torque bounds from the actuators' rates on the constrained stage (docs/hqp.md sec. 6.12):
 -- each joint's torque kept within what its VSA can reach, at its motor rate and acceleration
 -- limits, by the time the stage's torque stops applying: its period plus its latency
@@ -443,10 +467,12 @@ function hrp2.balance_controller(options)
   -- along z (hrp2.whole_body_controller).
   local wb = hrp2.whole_body_controller(robot, model, c.q_ref, {compliance = options.compliance, k_z = options.k_z,
                                                                 constrained = options.constrained,
-                                                                joint_limits = options.joint_limits})
+                                                                joint_limits = options.joint_limits,
+                                                                com_viability = options.com_viability})
   c.sot, c.com, c.chest, c.posture, c.compliance, c.support = wb.sot, wb.com, wb.chest, wb.posture, wb.compliance,
                                                                wb.support
   c.joint_limits = wb.joint_limits
+  c.com_viability = wb.com_viability
   local wb_period = options.wholebody_period or 10
   period(c.sot, wb_period)  -- the whole-body stage at 1 kHz (by default), held in between
 
@@ -463,6 +489,10 @@ function hrp2.balance_controller(options)
   -- horizon (its period and latency: 2 wb_period with the rate groups)
   if options.rate_torque_limits then
     hrp2.rate_torque_limits(c.sot, c.vsa, options.rate_torque_limits, options.rate_yield)
+  end
+  -- the viability bounds run with the whole-body stage (in its group)
+  if c.com_viability and not c.wholebody then
+    c.wholebody = {c.model, c.sot, c.com, c.chest, c.posture, c.com_viability, c.joint_limits}
   end
   if options.rate_groups ~= false then
     local groups = {wholebody_period = wb_period}
@@ -585,7 +615,8 @@ end
 -- taken from the model now (the CoM and the chest where they are), the posture's is q_ref;
 -- no period is set (the caller's rate).
 -- options: compliance (false), k_z (20000 N/m), constrained (nil: see whole_body_stage),
--- joint_limits (nil; with constrained: the options of hrp2.joint_limit_task).
+-- joint_limits (nil; with constrained: the options of hrp2.joint_limit_task),
+-- com_viability (nil; with constrained: the options of hrp2.com_viability_task).
 -- Returns {sot, com, chest, posture, compliance, support}.
 function hrp2.whole_body_controller(robot, model, q_ref, options)
   options = options or {}
@@ -594,6 +625,9 @@ function hrp2.whole_body_controller(robot, model, q_ref, options)
   if options.joint_limits then
     assert(options.constrained, "joint limits are bounds: they need the constrained stage")
     c.joint_limits = hrp2.joint_limit_task(robot, model, c.sot, options.joint_limits)
+  end
+  if options.com_viability then  -- below the joint limits, above the CoM task
+    c.com_viability = hrp2.com_viability_task(robot, model, c.sot, options.com_viability)
   end
   c.com = hrp2.feature(robot, "com", "vector", 100, 20)
   plug(model.Jcom, c.com.J)

@@ -30,6 +30,14 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_sot_entity.cpp AND TARGET sotvsa_plug
     add_dependencies(test_sot_entity sotvsa_plugin_sot sotvsa_plugin_dynamics sotvsa_plugin_std)
   endif()
 endif()
+# The CoM kept viable as acceleration bounds (docs/hqp.md 6.14): the math and its entity.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_com_viability_bounds.cpp AND TARGET sotvsa_plugin_sot)
+  sotvsa_add_test(test_com_viability_bounds SOURCES test_com_viability_bounds.cpp
+    LIBS sotvsa_kernel sotvsa_sot_math sotvsa_test_support)
+  if(TARGET test_com_viability_bounds)
+    add_dependencies(test_com_viability_bounds sotvsa_plugin_sot sotvsa_plugin_std)
+  endif()
+endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_hqp.cpp)
   sotvsa_add_test(test_hqp SOURCES test_hqp.cpp LIBS sotvsa_sot_math sotvsa_test_support)
 endif()

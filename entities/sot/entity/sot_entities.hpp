@@ -8,4 +8,5 @@ void register_torque_solver(EntityFactory& factory);
 void register_task_feature(EntityFactory& factory);
 void register_capture_point_com(EntityFactory& factory);
 void register_joint_limit_bounds(EntityFactory& factory);
+void register_com_viability_bounds(EntityFactory& factory);
 }  // namespace sotvsa::sot
