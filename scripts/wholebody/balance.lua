@@ -253,6 +253,10 @@ if cp then
   traced[#traced + 1] = cp.capture_point
   traced[#traced + 1] = cp.cop
 end
+if c.com_viability then  -- the bounds, whether the state is viable, how far the stage missed them
+  for _, s in ipairs{"lower", "upper", "viable"} do traced[#traced + 1] = c.com_viability[s] end
+  traced[#traced + 1] = sot.com_viability_residual
+end
 local tracer = trace(traced)
 -- The push as phases switched inside the tick (scripts/sequence.lua), in one run: the
 -- wrench on the waist from push_at s after the switch, for 0.1 s.

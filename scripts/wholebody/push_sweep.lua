@@ -13,6 +13,7 @@
 -- stages (all by default): equality, constrained, constrained_margins, capture_point, capture_point_am,
 -- capture_point_am_rate, capture_point_am_yield, capture_point_am_rate10, capture_point_am_2khz,
 -- capture_point_am_moments, capture_point_am_diamond, capture_point_am_diamond_light,
+-- capture_point_am_diamond_light_viability,
 -- capture_point_am_diamond_moments.
 -- Writes <out_dir>/push_sweep.csv (every run) and push_sweep.md (the table), prints both.
 local os_util = dofile("scripts/os_util.lua")
@@ -72,6 +73,11 @@ local stages = {
   {name = "capture_point_am_diamond_light", what = "the diamond stage, 40 N per sole, corners >= 7.5 N, the box 22 mm inside",
    options = {"constrained", "min_normal_force=40", "cop_region=diamond", "min_corner_force=7.5", "capture_point",
               "cp_margin=0.022", "angular_momentum=3"}},
+  -- the light diamond stage with the CoM kept viable: its x, y acceleration bounded so that,
+  -- held 1 ms, the capture point stays in the law's box (docs/hqp.md sec. 6.14)
+  {name = "capture_point_am_diamond_light_viability", what = "the light diamond stage + the CoM kept viable (com_viability, h = 1 ms)",
+   options = {"constrained", "min_normal_force=40", "cop_region=diamond", "min_corner_force=7.5", "capture_point",
+              "cp_margin=0.022", "angular_momentum=3", "com_viability"}},
   {name = "capture_point_am_diamond_moments", what = "the diamond stage, each sole's moments in the regularisation (moment_weight 1)",
    options = with(with(cp_am_diamond, "regularisation=torque_and_moments"), "moment_weight=1")},
 }
