@@ -4,7 +4,7 @@
 // formula); a linear inverted pendulum integrated exactly (closed form with its CoP held
 // each period) that takes any acceleration inside the bounds a CoP in the box can give
 // never leaves its viability kernel in 10 s, and the bounds never become empty; a state
-// past saving gets the one-sided bound; and the entity: its outputs are the math layer's,
+// past saving gets the one-sided bound of its fastest return (the CoP on the far edge); and the entity: its outputs are the math layer's,
 // a NaN input is a named fault that holds the last bounds, a running graph allocates
 // nothing.
 #include "sot/math/com_viability_bounds.hpp"
@@ -144,7 +144,7 @@ TEST(ComViabilityBounds, APendulumTakingAnyAccelerationInsideTheBoundsStaysViabl
               near_the_edge);
 }
 
-TEST(ComViabilityBounds, AStatePastSavingGetsTheOneSidedHardestBrake) {
+TEST(ComViabilityBounds, AStatePastSavingIsToldItsFastestReturnOneSided) {
   Uniform u(17);
   int checked = 0;
   for (int trial = 0; trial < 2000; ++trial) {
@@ -164,15 +164,18 @@ TEST(ComViabilityBounds, AStatePastSavingGetsTheOneSidedHardestBrake) {
     const double hi = b.support_max[k] - b.margin, lo = b.support_min[k] + b.margin;
     const double K = 0.5 * b.horizon * b.horizon + b.horizon / b.omega;
     const double drift = c[k] + (b.horizon + 1 / b.omega) * v[k];
+    // no acceleration a CoP in the box gives brings xi_h inside (checked by integration) ...
+    const double hardest = w2 * (c[k] - (side > 0 ? b.support_max[k] : b.support_min[k]));
+    const double xi_h = capture_point_after(c[k], v[k], hardest, b.horizon, b.omega);
+    EXPECT_TRUE(side > 0 ? xi_h > hi : xi_h < lo) << "trial " << trial;
+    EXPECT_TRUE(side > 0 ? (hi - drift) / K < hardest : (lo - drift) / K > hardest);
+    // ... so the bound is that fastest return, one-sided
     if (side > 0) {
       EXPECT_EQ(out.lower[k], -std::numeric_limits<double>::infinity());
-      EXPECT_NEAR(out.upper[k], (hi - drift) / K, 1e-9 * (1 + std::abs(out.upper[k])));
-      // it asks more than the CoP on the far edge gives: the level yields to the hardest brake
-      EXPECT_LT(out.upper[k], w2 * (c[k] - b.support_max[k]));
+      EXPECT_EQ(out.upper[k], hardest);
     } else {
       EXPECT_EQ(out.upper[k], std::numeric_limits<double>::infinity());
-      EXPECT_NEAR(out.lower[k], (lo - drift) / K, 1e-9 * (1 + std::abs(out.lower[k])));
-      EXPECT_GT(out.lower[k], w2 * (c[k] - b.support_min[k]));
+      EXPECT_EQ(out.lower[k], hardest);
     }
     // the other axis, at rest in the middle, keeps both ends
     EXPECT_TRUE(std::isfinite(out.lower[1 - k]) && std::isfinite(out.upper[1 - k]));

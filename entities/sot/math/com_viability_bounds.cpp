@@ -37,10 +37,14 @@ void ComViabilityBounds::compute(const Eigen::Ref<const Eigen::VectorXd>& c, con
     double lower = (lo - drift) / K, upper = (hi - drift) / K;
     // The hardest accelerations a CoP inside the box gives: omega^2 (c - p), p at an edge.
     const double hardest_down = w2 * (c[k] - support_max[k]), hardest_up = w2 * (c[k] - support_min[k]);
-    if (upper < hardest_down) {  // past saving toward hi: brake, whatever it costs below
+    // Past saving toward hi: the fastest return a CoP in the box gives (the far edge), and
+    // no lower end; continuous where the state stops being viable (there upper = hardest).
+    if (upper < hardest_down) {
+      upper = hardest_down;
       lower = -inf;
       out.viable = false;
     } else if (lower > hardest_up) {  // past saving toward lo
+      lower = hardest_up;
       upper = inf;
       out.viable = false;
     }

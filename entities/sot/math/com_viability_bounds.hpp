@@ -9,9 +9,10 @@
 // linear in a with slope K = h^2/2 + h/omega > 0:
 //   (lo' - xi0_h) / K <= a <= (hi' - xi0_h) / K,   xi0_h = c + (h + 1/omega) c'.
 // The ends never cross (lo' <= hi', K > 0). A state already past saving on one side (even
-// the CoP at the far edge, a = omega^2 (c - hi), leaves xi_h beyond hi') keeps only that
-// side's bound, which then asks more than the feet can give: the stage's level yields
-// and brakes as hard as its cones let it (the bound on the other side is dropped: one-sided).
+// the CoP at the far edge, a = omega^2 (c - hi), leaves xi_h beyond hi') is told that
+// fastest return, a <= omega^2 (c - hi), and nothing on the other side (one-sided): never
+// more than a CoP in the box gives; where the stage's cones cannot give it either, its
+// level yields (the least violation: the hardest brake they allow) and the stage says so.
 //   ComViabilityBounds b;  b.omega = std::sqrt(9.81 / 0.8);  b.horizon = 1e-3;  b.margin = 0.01;
 //   b.support_min = {-0.1, -0.13};  b.support_max = {0.13, 0.13};     // world x, y [m]
 //   ComViability out;  b.compute(c, c_dot, out);                     // out.lower, out.upper
