@@ -216,7 +216,8 @@ local cp
 if cp_gain then
   local capture = dofile("scripts/wholebody/capture_point.lua")
   cp = capture.com_law(c, {gain = cp_gain, margin = cp_margin, angular_momentum = am_gain})
-  c.wholebody = {c.model, c.sot, c.com, c.chest, c.posture, cp, c.com_viability, c.angular_momentum}
+  c.wholebody = {c.model, c.sot, c.com, c.chest, c.posture, cp, c.angular_momentum}
+  if c.com_viability then c.wholebody[#c.wholebody + 1] = c.com_viability end
   hrp2.rate_groups(c, {wholebody_period = wholebody_period})
   print(string.format("capture-point CoM law: k %.3g 1/s, omega %.4f 1/s, CoP box x [%.4f, %.4f] y [%.4f, %.4f] m",
                       cp_gain, math.sqrt(cp.gravity / cp.com_height), cp.support[1], cp.support[2], cp.support[3],

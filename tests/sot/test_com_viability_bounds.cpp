@@ -269,22 +269,22 @@ TEST(ComViabilityBoundsEntity, TheBoundsAreTheMathLayersANanIsANamedFaultAndATic
 
   // parameters: named errors
   EXPECT_NE(error_of([&] { vb.set_parameter("margin", Value(0.2)); }).find("leaves no box"), std::string::npos);
+  EXPECT_EQ(std::get<double>(vb.get_parameter("margin")), 0.02);  // refused: the margin stays
+  EXPECT_NE(error_of([&] { vb.set_parameter("support", Value(Eigen::VectorXd(
+                                                            (Eigen::VectorXd(4) << 0, 0.03, -0.1, 0.1).finished()))); })
+                .find("vb.support"),
+            std::string::npos);
   EXPECT_NE(error_of([&] { vb.set_parameter("horizon", Value(0.0)); }).find("vb.horizon"), std::string::npos);
   EXPECT_NE(error_of([&] { vb.set_parameter("support", Value(Eigen::VectorXd(Eigen::Vector2d(0, 1)))); })
                 .find("x_min, x_max, y_min, y_max"),
             std::string::npos);
 
-  // the CoM moves every tick (a Sine on y): no allocation
+  // the CoM moves every tick (a Sine on its 3 coordinates): no allocation
   auto& wave = g.create("Sine", "wave");
+  wave.set_parameter("size", Value(std::int64_t{3}));
   wave.set_parameter("frequency", Value(3.0));
   wave.set_parameter("amplitude", Value(0.05));
-  g.create("Concatenation", "com");
-  g.set_constant(g.signal("com.a"), Value(Eigen::VectorXd(Eigen::VectorXd::Constant(1, 0.02))));  // x
-  g.plug("wave.out", "com.b");                                                                       // y
-  g.create("Concatenation", "com3");
-  g.plug("com.out", "com3.a");
-  g.set_constant(g.signal("com3.b"), Value(Eigen::VectorXd(Eigen::VectorXd::Constant(1, 0.81))));
-  g.plug("com3.out", "vb.com");
+  g.plug("wave.out", "vb.com");
   g.set_constant(g.signal("vb.dq"), Value(Eigen::VectorXd(0.05 * dq / 2.0)));
   for (const char* s : {"vb.lower", "vb.upper", "vb.J", "vb.drift", "vb.viable", "vb.fault"}) g.add_sink(g.signal(s));
   g.run(20);

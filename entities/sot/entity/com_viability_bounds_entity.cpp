@@ -45,12 +45,21 @@ public:
     checked("gravity", gravity_, "g [m/s^2]", false);
     checked("horizon", bounds_.horizon, "h: how long an asked acceleration is taken to be held, >= the stage's period [s]",
             false);
-    checked("margin", bounds_.margin, "the capture point kept this far inside the support on every side [m]", true);
+    // the margin and the support are checked together before either is set: lo' <= hi'
+    // holds whenever the bounds are computed (they can never cross)
+    add_parameter("margin", bounds_.margin, "the capture point kept this far inside the support on every side [m]",
+                  [this](const double& m) {
+                    if (!(m >= 0) || !std::isfinite(m))
+                      throw Error("margin is " + std::to_string(m), this->name() + ".margin", "give a finite value >= 0");
+                    check_box(m, support_, "margin");
+                  },
+                  [this] { update_bounds(); });
     add_parameter("support", support_, "the CoP's box {x_min, x_max, y_min, y_max}, world [m] (the soles' hull)",
                   [this](const VectorXd& s) {
                     if (s.size() != 4 || !(s(0) <= s(1)) || !(s(2) <= s(3)) || !s.allFinite())
                       throw Error("support must be 4 finite values {x_min, x_max, y_min, y_max} with min <= max",
                                   this->name() + ".support", "give the soles' box, e.g. {-0.1, 0.13, -0.13, 0.13}");
+                    check_box(bounds_.margin, s, "support");
                   },
                   [this] { update_bounds(); });
     add_typed_command("diagnosis", "why the last bounds were not computed (\"ok\" if they were)", [this] {
@@ -71,10 +80,14 @@ private:
     bounds_.omega = std::sqrt(gravity_ / com_height_);
     bounds_.support_min = Eigen::Vector2d(support_(0), support_(2));
     bounds_.support_max = Eigen::Vector2d(support_(1), support_(3));
-    try {
-      bounds_.validate();
-    } catch (const std::invalid_argument& e) {
-      throw Error(e.what(), name() + ".margin", "give a margin smaller than half the support's width and length");
+    bounds_.validate();  // the parameters' own checks make this hold
+  }
+  void check_box(double margin, const VectorXd& support, const char* which) const {
+    for (int k = 0; k < 2; ++k) {
+      if (!(support(2 * k) + margin <= support(2 * k + 1) - margin))
+        throw Error("a margin of " + std::to_string(margin) + " m leaves no box along " + (k == 0 ? "x" : "y") +
+                        " (support [" + std::to_string(support(2 * k)) + ", " + std::to_string(support(2 * k + 1)) + "])",
+                    name() + "." + which, "give a margin below half the support's width and length");
     }
   }
   [[noreturn]] void size_error(const SignalBase& s, Eigen::Index got, const std::string& want, Tick t) const {
