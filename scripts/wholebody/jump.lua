@@ -80,6 +80,9 @@
 --     docs/hqp.md sec. 6.12; its figures: the reference's largest 1 ms steps at take-off and landing)
 --     rate_horizon=0 (s: the reach's horizon; 0: the stage's period + latency)
 --     rate_yield=0|1 (1: where the bounds and the cones cannot both hold, the cones win)
+--     torque_rate=0 (N m/s: the constrained stage's torque-rate level, docs/hqp.md sec. 6.14; 0: off,
+--     the jump's default: its release is already continuous (unload + blend), and there the level's
+--     second solve takes ~2.6 ms, beyond the 1 kHz stage's tick; 9400: the entity's default)
 --     land_blend=-1 (s: at the landing the stage's torque blends from the flight's into the stance
 --     solves' over that time, SotTorqueSolver:blend; -1: two of the stage's periods, at least 5 ms;
 --     0: the stance torque at once. The first stance solve sees the impact itself, the soles
@@ -94,7 +97,7 @@ local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, co
              flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0, jumps = 1, max_passes = 0, threads = 1,
              wholebody_hz = 1000, helpers = 0, reach = -1, constrained = 1, takeoff = "ramp", unload = 0.03, blend = 0.06, unload_margin = 1.2,
              x1_rate = 6, x1_accel = 2000, knee_down_rate = 0.7, lead_in_thrust = 0, landing_torque = -1, weak_joints = 1e-8,
-             rate_torque_limits = 0, rate_horizon = 0, rate_yield = 0, land_blend = -1}
+             rate_torque_limits = 0, rate_horizon = 0, rate_yield = 0, land_blend = -1, torque_rate = 0}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
   if k then
@@ -157,6 +160,10 @@ local mass = model:mass()
 -- constrained=1: the hierarchical QP with the soles' wrench cones (friction 0.5: the pyramid
 -- inside the simulator's mu = 0.8 at every corner; HRP-2's sole rectangle).
 local constrained = opt.constrained == 1 and {friction = 0.5} or nil
+if type(opt.torque_rate) ~= "number" or opt.torque_rate < 0 then
+  error("torque_rate must be a number >= 0 (N m/s; 0: off), got " .. tostring(opt.torque_rate))
+end
+if constrained then constrained.torque_rate = opt.torque_rate > 0 and {opt.torque_rate} or {} end
 local sot = hrp2.whole_body_stage(robot, model, constrained)
 local function feature(name, kind, k, d) return hrp2.feature(robot, name, kind, k, d) end
 local function add_task(t, name, rows) hrp2.add_task(sot, t, name, rows) end
