@@ -56,6 +56,6 @@ endif()
 
 sotvsa_add_benchmark(bench_kernel SOURCES bench_kernel.cpp LIBS sotvsa_kernel)
 if(TARGET bench_kernel)
-  target_include_directories(bench_kernel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(bench_kernel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/../support)  # headers only: the allocation counter stays out of the benchmark
   add_dependencies(bench_kernel sotvsa_plugin_std)
 endif()

@@ -7,6 +7,8 @@
 #include "sotvsa/kernel/graph.hpp"
 #include "sotvsa/kernel/plugin.hpp"
 
+#include "error_of.hpp"  // error_of: the message of the Error a call throws
+
 #include <gtest/gtest.h>
 
 #include <array>
@@ -167,17 +169,5 @@ inline Entity& create_configured(Graph& g, const std::string& cls, const std::st
 }
 
 inline void load_std() { PluginLoader::instance().load("std"); }
-
-// The message of the Error that fn throws ("" and a test failure if it throws none).
-template <class Fn>
-std::string error_of(Fn&& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no sotvsa::Error thrown";
-  return "";
-}
 
 }  // namespace sotvsa::test

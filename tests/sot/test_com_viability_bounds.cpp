@@ -10,6 +10,7 @@
 #include "sot/math/com_viability_bounds.hpp"
 
 #include "allocation_counter.hpp"
+#include "error_of.hpp"
 
 #include "sotvsa/kernel/graph.hpp"
 #include "sotvsa/kernel/plugin.hpp"
@@ -198,14 +199,7 @@ TEST(ComViabilityBounds, AMarginThatLeavesNoBoxIsRefusedByName) {
   }
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using sotvsa::test::error_of;
 
 // The entity in a graph: its bounds are the math layer's for c' = Jcom dq, its J and drift
 // the CoM's x, y rows; a NaN CoM is a named fault that holds the last bounds; a running graph

@@ -10,6 +10,7 @@
 #include "random_systems.hpp"
 
 #include "allocation_counter.hpp"
+#include "error_of.hpp"
 
 #include "sotvsa/kernel/graph.hpp"
 #include "sotvsa/kernel/plugin.hpp"
@@ -361,14 +362,7 @@ TEST(SotTorqueSolverEntity, ABlendGoesFromTheTorqueBeforeToTheSolvesAsASmoothste
   }
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using sotvsa::test::error_of;
 
 // The torque-rate level is the constrained mode's default (torque_rate 9400 N m/s): torque
 // limits switched on in one tick change the active set, and the torque is the math layer's
