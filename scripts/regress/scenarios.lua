@@ -144,9 +144,13 @@ return {
   single_actuator{name = "vsa_A2", run = "A2", joints = {"awas", "maccepa"}},
   single_actuator{name = "vsa_A3", run = "A3", joints = {"awas", "awas_noobs", "maccepa", "maccepa_noobs", "awas_link"}},
   single_actuator{name = "vsa_Fig8", run = "Fig8", joints = {"awas_free", "awas_const", "maccepa_free", "maccepa_const"}},
-  balance{name = "balance", args = {}},
-  balance{name = "balance_compliance", args = {"compliance"}, extra_signals = {"compliance.K[2]", "compliance.K[3]"}},
-  balance{name = "balance_first_order", args = {"first_order"}},
+  -- The paper's two stages (its equality-only stack of tasks, balance.lua's default before
+  -- session 16) under the 40 N push: kept on stage=equality (docs/hqp.md 6.16: the default
+  -- holds a 40 N push too, with a CoM that returns at omega, not at the PD's 10 rad/s).
+  balance{name = "balance", args = {"stage=equality"}},
+  balance{name = "balance_compliance", args = {"stage=equality", "compliance"},
+          extra_signals = {"compliance.K[2]", "compliance.K[3]"}},
+  balance{name = "balance_first_order", args = {"stage=equality", "first_order"}},
   -- The constrained stage with the capture-point law (docs/hqp.md 6.8-6.9): a 150 N push,
   -- below the 171 N the push sweep found it holds, three times what the others hold.
   balance{name = "balance_capture_point", seconds = "1.5", force = "150",

@@ -10,6 +10,25 @@
 --        |                                                   v
 --   VsaActuatorArray.tau <-- VsaMpcBank (30 MPCs, 10 kHz) <-- tau
 --
+-- The whole-body stage (`stage=`):
+--   best (the default)  the stage that holds the largest push (docs/hqp.md sec. 6.16): the
+--                       constrained stage below with the diamond CoP region
+--                       (cop_region=diamond, min_corner_force=7.5), 40 N at least per sole
+--                       (min_normal_force=40), the capture-point CoM law with the angular
+--                       momentum damped (capture_point, cp_margin=0.022, angular_momentum=3)
+--                       and the CoM kept viable (com_viability): the push sweep's
+--                       capture_point_am_diamond_light_viability. Each piece off by an
+--                       option: capture_point=0 (the CoM's PD; the angular momentum off with
+--                       it), angular_momentum=0 (the chest's level back), diamond=0 (the
+--                       sole rectangle's CoP rows; cop_region=rectangle likewise),
+--                       com_viability=0, min_normal_force=0; any of the options below sets
+--                       that piece instead.
+--   constrained         the constrained stage alone, its wrench cones (`constrained` is
+--                       the same): each piece above only where asked.
+--   equality            the equality-only hierarchy, balance.lua's default before session
+--                       16 (it topples under the 80 N push; the compliance, first_order and
+--                       wholebody_hz options are the only ones it takes).
+--
 -- Phases: 1 s settling on ideal torque sources (the joint PD of stand_vsa.lua); the VSAs
 -- take over at rest at the whole-body stage's torques (rest_at_torque); `push` seconds
 -- later a `force` N push along y on the waist for 0.1 s; the run ends `seconds` after the
@@ -22,7 +41,7 @@
 -- With `first_order`, the MPCs see the 1 kHz torques extrapolated with their last slope
 -- instead of held (hrp2.joint_stage's hold option). With `wholebody_hz=200`, the whole-body
 -- stage runs at the paper's 200 Hz (5 ms latency) instead of 1 kHz.
--- With `constrained`, the whole-body stage is SotTorqueSolver's constrained mode (the
+-- With `constrained` (or stage=constrained, or by default), the whole-body stage is SotTorqueSolver's constrained mode (the
 -- hierarchical QP with a wrench cone per sole: friction 0.5, inside the simulator's 0.8
 -- circular cone; HRP-2's sole; docs/hqp.md sec. 6); sot.f and sot.status are traced.
 -- min_normal_force=N sets its f_z >= N on each sole (default 0); sole_margin=m keeps its CoP
@@ -63,16 +82,18 @@
 -- stage's period + latency (2 ms at 1 kHz). rate_yield (implies rate_torque_limits): where the
 -- bounds and the cones cannot both hold the cones win (SotTorqueSolver.torque_bounds_yield).
 --
---   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond] [min_corner_force=N] [angular_momentum=k] [contact_check] [com_viability[=h]] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_rate=N m/s|actuators|off] [torque_steps]
+--   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [stage=best|constrained|equality] [constrained] [diamond=0] [capture_point[=k|0]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond|rectangle] [min_corner_force=N] [angular_momentum=k|0] [contact_check] [com_viability[=h|0]] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_rate=N m/s|actuators|off] [torque_steps]
 -- writes <out_dir>/balance.csv and balance.png, prints the stance, the CoM excursion and
 -- the torque tracking, and fails (non-zero exit) if the robot falls or an MPC faults.
 local args = dofile("scripts/args.lua").of(arg,
-  "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [constrained] [capture_point[=k]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond] [min_corner_force=N] [angular_momentum=k] [contact_check] [com_viability[=h]] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_rate=N m/s|actuators|off] [torque_steps]")
+  "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [stage=best|constrained|equality] [constrained] [diamond=0] [capture_point[=k|0]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond|rectangle] [min_corner_force=N] [angular_momentum=k|0] [contact_check] [com_viability[=h|0]] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_rate=N m/s|actuators|off] [torque_steps]")
 local out = args.string(1, "out")
 local seconds = args.number(2, 1.0, "seconds")
 local force = args.number(3, 40.0, "force [N]")
 local with_compliance, hold, wholebody_hz, constrained = false, "zero_order", 1000, nil
-local cp_gain, cp_margin, min_normal_force, sole_margin, contact_check = nil, 0.02, nil, nil, false
+-- nil: not given (stage=best fills it in), false: given as off (=0)
+local stage = nil
+local cp_gain, cp_margin, min_normal_force, sole_margin, contact_check = nil, nil, nil, nil, false
 local am_gain, sole_margin_x, regularisation, rate_torque_limits, torque_steps = nil, nil, nil, false, false
 local rate_horizon, rate_yield, torque_rate = nil, false, nil
 local moment_weight, cop_region, min_corner_force = nil, nil, nil
@@ -81,8 +102,21 @@ local com_viability = nil
 for i = 4, (arg and #arg or 0) do
   local hz = arg[i]:match("^wholebody_hz=(.+)$")
   local key, value = arg[i]:match("^([%w_]+)=(.+)$")
-  if arg[i] == "capture_point" then
+  if key == "stage" and (value == "best" or value == "constrained" or value == "equality") then
+    if stage and stage ~= value then args.fail("stage=%s after stage %s: give one stage", value, stage) end
+    stage = value
+  elseif arg[i] == "capture_point" then
     cp_gain = 10.0
+  elseif arg[i] == "capture_point=0" then
+    cp_gain = false
+  elseif arg[i] == "angular_momentum=0" then
+    am_gain = false
+  elseif arg[i] == "com_viability=0" then
+    com_viability = false
+  elseif arg[i] == "diamond=0" then
+    cop_region = "rectangle"
+  elseif arg[i] == "diamond=1" or arg[i] == "diamond" then
+    cop_region = "diamond"
   elseif key == "capture_point" and tonumber(value) and tonumber(value) > 0 then
     cp_gain = tonumber(value)
   elseif key == "cp_margin" and tonumber(value) and tonumber(value) >= 0 then
@@ -138,21 +172,38 @@ for i = 4, (arg and #arg or 0) do
   elseif hz and tonumber(hz) then
     wholebody_hz = tonumber(hz)
   elseif arg[i] == "constrained" then
-    constrained = {friction = 0.5}
+    if stage and stage ~= "constrained" then args.fail("'constrained' after stage=%s: give one stage", stage) end
+    stage = "constrained"
   else
     args.fail("arguments after the 3rd can only be 'compliance', 'first_order', 'wholebody_hz=<Hz>', " ..
-              "'constrained', 'capture_point[=k > 0]', 'cp_margin=<m >= 0>', 'min_normal_force=<N >= 0>', " ..
+              "'stage=best|constrained|equality', 'constrained', 'diamond=0|1', 'capture_point[=k > 0 | 0]', " ..
+              "'cp_margin=<m >= 0>', 'min_normal_force=<N >= 0>', " ..
               "'sole_margin=<m in [0, 0.068)>', 'sole_margin_x=<m in [0, 0.115)>', 'regularisation=wrench|torque|torque_and_moments', " ..
               "'moment_weight=<w >= 0>', 'cop_region=diamond|rectangle', 'min_corner_force=<N >= 0>', " ..
-              "'angular_momentum=<k > 0>', 'com_viability[=<h > 0>]', 'joint_limits[=<a_max > 0>]', 'limit_horizon=<s > 0>', " ..
+              "'angular_momentum=<k > 0 | 0>', 'com_viability[=<h > 0 | 0>]', 'joint_limits[=<a_max > 0>]', 'limit_horizon=<s > 0>', " ..
               "'tight_limit=<joint>:<rad > 0>', 'posture_step=<joint>:<rad>', 'rate_torque_limits', 'rate_horizon=<s > 0>', 'rate_yield', 'torque_rate=<N m/s > 0>|actuators|off', 'torque_steps' or " ..
               "'contact_check', got '%s'.", arg[i])
   end
 end
+-- The default stage: the push sweep's best (docs/hqp.md sec. 6.16), each piece not given
+-- set as there; what was given, on or off, stays.
+stage = stage or "best"
+if stage == "best" then
+  if cp_gain == nil then cp_gain = 10.0 end
+  if am_gain == nil and cp_gain then am_gain = 3.0 end
+  if cp_margin == nil then cp_margin = 0.022 end
+  if cop_region == nil then cop_region = "diamond" end
+  if min_corner_force == nil and cop_region == "diamond" then min_corner_force = 7.5 end
+  if min_normal_force == nil then min_normal_force = 40 end
+  if com_viability == nil then com_viability = {horizon = 1e-3} end
+end
+cp_gain, am_gain, com_viability = cp_gain or nil, am_gain or nil, com_viability or nil  -- off: as not given
+cp_margin = cp_margin or 0.02
+if stage ~= "equality" then constrained = {friction = 0.5} end
 if (min_normal_force or sole_margin or sole_margin_x or regularisation or moment_weight or cop_region or min_corner_force)
     and not constrained then
-  args.fail("min_normal_force=, sole_margin=, sole_margin_x=, regularisation=, moment_weight=, cop_region= and " ..
-            "min_corner_force= need 'constrained' (before them or after)")
+  args.fail("min_normal_force=, sole_margin=, sole_margin_x=, regularisation=, moment_weight=, cop_region=, diamond= and " ..
+            "min_corner_force= are the constrained stage's: not with stage=equality")
 end
 if moment_weight and regularisation ~= "torque_and_moments" then
   args.fail("moment_weight=%g weighs the soles' moments of regularisation=torque_and_moments: give that too", moment_weight)
@@ -160,11 +211,11 @@ end
 if min_corner_force and cop_region ~= "diamond" then
   args.fail("min_corner_force=%g bounds the corner forces of cop_region=diamond: give that too", min_corner_force)
 end
-if joint_limits and not constrained then args.fail("joint_limits are bounds: they need 'constrained'") end
-if com_viability and not constrained then args.fail("com_viability is bounds: it needs 'constrained'") end
+if joint_limits and not constrained then args.fail("joint_limits are bounds: they need the constrained stage, not stage=equality") end
+if com_viability and not constrained then args.fail("com_viability is bounds: it needs the constrained stage, not stage=equality") end
 if com_viability then com_viability.margin = cp_margin end  -- the capture point's box: the law's
-if rate_torque_limits and not constrained then args.fail("rate_torque_limits are bounds: they need 'constrained'") end
-if torque_rate and not constrained then args.fail("torque_rate=%s is the constrained stage's level: it needs 'constrained'", tostring(torque_rate)) end
+if rate_torque_limits and not constrained then args.fail("rate_torque_limits are bounds: they need the constrained stage, not stage=equality") end
+if torque_rate and not constrained then args.fail("torque_rate=%s is the constrained stage's level: not with stage=equality", tostring(torque_rate)) end
 if joint_limits then
   joint_limits.tight = tight_joint and {tight_joint, tight_rad} or nil
   -- how long the bound assumes an acceleration is held: the joint stage's lag, not only the
@@ -180,6 +231,18 @@ if min_normal_force then constrained.min_normal_force = min_normal_force end
 if sole_margin or sole_margin_x then  -- HRP-2's sole, 0.23 x 0.136 m (SotTorqueSolver's defaults), shrunk
   constrained.sole_length = 0.23 - 2 * (sole_margin_x or sole_margin)
   constrained.sole_width = 0.136 - 2 * (sole_margin or 0)
+end
+do  -- what the stage is, in one line
+  local pieces = {}
+  if constrained then
+    pieces[#pieces + 1] = (cop_region == "diamond" and string.format("diamond CoP rows (corners >= %g N)", min_corner_force or 0)
+                           or "rectangle CoP rows")
+    if min_normal_force then pieces[#pieces + 1] = string.format("f_z >= %g N per sole", min_normal_force) end
+  end
+  if cp_gain then pieces[#pieces + 1] = string.format("capture-point law (box %g m inside)", cp_margin) end
+  if am_gain then pieces[#pieces + 1] = string.format("angular momentum L' = -%g L", am_gain) end
+  if com_viability then pieces[#pieces + 1] = string.format("CoM viability (h %g s)", com_viability.horizon) end
+  print(string.format("whole-body stage: %s%s", stage, #pieces > 0 and (": " .. table.concat(pieces, ", ")) or ""))
 end
 if seconds < 0.5 then error(string.format("seconds must be >= 0.5 (the push is at 0.3 s for 0.1 s), got %g", seconds), 0) end
 local k_z = 20000.0  -- the waist's vertical stiffness reference [N/m]
@@ -287,6 +350,10 @@ local com_pushed, tight_travel
 local push_tick = sequence.entered(seq).push
 local steps = {all = 0, all_joint = 0, push = 0, push_joint = 0, infeasible = 0, dropped = 0,
                changed = 0, unchanged = 0, changed_rows = 0, rate_rows = 0, big = {}}
+-- contact_check: the CoM's horizontal distance from where it stood, from the push's onset:
+-- its RMS, and the last row it was more than settle_band away (the settling time)
+local settle_band = 1e-3
+local away = {sum_sq = 0, rows = 0, last_out = nil, last_row = nil}
 do
   local f = assert(io.open(csv))
   local col, i = {}, 0
@@ -329,6 +396,13 @@ do
       if col["sot.torque_bounds_dropped"] and r[col["sot.torque_bounds_dropped"]] == 1 then
         steps.dropped = steps.dropped + 1
       end
+    end
+    if contact_check and r[col["tick"]] >= push_tick then
+      local dx, dy = r[col["robot.com[0]"]] - com0[1], r[col["robot.com[1]"]] - com0[2]
+      local d2 = dx * dx + dy * dy
+      away.sum_sq, away.rows = away.sum_sq + d2, away.rows + 1
+      if d2 > settle_band * settle_band then away.last_out = r[col["tick"]] end
+      away.last_row = r[col["tick"]]
     end
     if r[col["tick"]] == recover_tick then com_pushed = {r[col["robot.com[0]"]], r[col["robot.com[1]"]], r[col["robot.com[2]"]]} end
     if tight_index then
@@ -423,6 +497,17 @@ if torque_steps then
                       joints[steps.push_joint] or "-", steps.infeasible, steps.dropped))
 end
 if contacts then
+  -- the CoM from the push on: how far, and when it came back for good
+  -- (the rows are 10 ticks apart: it came back at the row after the last one away)
+  local settle_ms = away.last_out and 1e3 * (away.last_out + 10 - recover_tick) * dt() or 0
+  if away.last_out and away.last_out == away.last_row then settle_ms = -1 end
+  record:result("com_rms_mm", 1e3 * math.sqrt(away.sum_sq / math.max(1, away.rows)), "mm",
+                "RMS of the CoM's horizontal distance from where it stood, from the push's onset (1 ms rows)")
+  record:result("settle_ms", settle_ms, "ms",
+                "from the push's end until the CoM stays within 1 mm (horizontal) of where it stood; -1: not in the run")
+  print(string.format("CoM from the push on: RMS %.3f mm from where it stood; %s", 1e3 * math.sqrt(away.sum_sq /
+                      math.max(1, away.rows)), settle_ms >= 0 and string.format("within 1 mm for good %.0f ms after the push",
+                      settle_ms) or "not back within 1 mm at the end"))
   -- the feet over the push and after it, from the simulator's contact data
   local verdict = contacts.judge(sequence.entered(seq).push, robot)
   for _, f in ipairs(verdict.figures) do record:result(f[1], f[2], f[3], f[4]) end
@@ -451,11 +536,25 @@ end
 -- which alone leaves under 2 % of the excursion 0.6 s later; the bound, 25 %, leaves room
 -- for the posture task (lower priority, the same gains in what is left free) and the
 -- actuators' lag.
+-- The capture-point law (the default stage) is not that PD: inside its box the capture
+-- point's error decays at k (xi' = -k (xi - xi_ref)) and the CoM follows it at omega
+-- (c' = omega (xi - c)), so from rest d away the CoM is d (k e^{-omega t} - omega e^{-k t}) /
+-- (k - omega) away t later: 19 % of d 0.6 s after the push (omega 3.47 1/s, k 10 1/s), where
+-- the PD leaves 2 %; 0.1 % 2.1 s after it (the push sweep's runs). That share is added to
+-- the same 25 %.
+local function law_share(t)
+  if not cp then return 0 end
+  local w, k = math.sqrt(cp.gravity / cp.com_height), cp_gain
+  if math.abs(k - w) < 1e-9 * w then return (1 + w * t) * math.exp(-w * t) end
+  return (k * math.exp(-w * t) - w * math.exp(-k * t)) / (k - w)
+end
 if force ~= 0 and seconds - push_at - 0.1 >= 0.5 then
   -- (a sweep's small pushes move it less: push_sweep.lua asks only that it come back)
   assert(contact_check or math.abs(com_pushed[2] - com0[2]) > 1e-3, "the push did not move the CoM")
+  local share = 0.25 + law_share(seconds - push_at - 0.1)
   for i = 1, 3 do
-    assert(math.abs(com1[i] - com0[i]) < 0.25 * math.abs(com_pushed[2] - com0[2]),
-           string.format("the CoM did not return (axis %d: %.4f m)", i, com1[i] - com0[i]))
+    assert(math.abs(com1[i] - com0[i]) < share * math.abs(com_pushed[2] - com0[2]),
+           string.format("the CoM did not return (axis %d: %.4f m, more than %.0f %% of the %.4f m the push moved it)",
+                         i, com1[i] - com0[i], 100 * share, com_pushed[2] - com0[2]))
   end
 end

@@ -5,7 +5,8 @@
 --
 --   local capture = dofile("scripts/wholebody/capture_point.lua")
 --   local cp = capture.com_law(c, {gain = 10, margin = 0.02})  -- c: hrp2.balance_controller's
---   capture.support_box(model, geometry) -> {x_min, x_max, y_min, y_max} of both soles [m]
+--   capture.support_box(model, geometry[, frames]) -> {x_min, x_max, y_min, y_max} of both soles
+--   (or of the soles named in frames, e.g. {"r_sole"}) [m]
 -- Call it before the rate groups are made (hrp2.rate_groups, with cp in c.wholebody): the
 -- law then runs in the whole-body group.
 local capture = {}
@@ -17,10 +18,10 @@ capture.sole = {length = 0.23, width = 0.136, center_x = 0.015}
 -- The box around both soles' rectangles, world x, y, from the model's placements now
 -- (the soles flat on the ground and side by side, as they stand in balance.lua: the box
 -- is then their convex hull).
-function capture.support_box(model, sole)
+function capture.support_box(model, sole, frames)
   sole = sole or capture.sole
   local box = {math.huge, -math.huge, math.huge, -math.huge}
-  for _, f in ipairs{"r_sole", "l_sole"} do
+  for _, f in ipairs(frames or {"r_sole", "l_sole"}) do
     local P = model[f .. "_placement"](now())
     for _, sx in ipairs{-1, 1} do
       for _, sy in ipairs{-1, 1} do

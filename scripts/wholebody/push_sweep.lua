@@ -10,7 +10,7 @@
 -- the CoM comes back). Each run is its own process: balance.lua <dir>/<stage>/<force> 2.5 <force> ...
 --
 --   sotvsa scripts/wholebody/push_sweep.lua [out_dir] [stage ...] [resolution=N]
--- stages (all by default): equality, constrained, constrained_margins, capture_point, capture_point_am,
+-- stages (all by default): default, equality, constrained, constrained_margins, capture_point, capture_point_am,
 -- capture_point_am_rate, capture_point_am_yield, capture_point_am_rate10, capture_point_am_2khz,
 -- capture_point_am_moments, capture_point_am_diamond, capture_point_am_diamond_light,
 -- capture_point_am_diamond_light_viability,
@@ -31,7 +31,11 @@ end
 local cp_am_diamond = {"constrained", "min_normal_force=80", "cop_region=diamond", "min_corner_force=10", "capture_point",
                        "cp_margin=0.033", "angular_momentum=3"}
 local stages = {
-  {name = "equality", what = "equality-only stage", options = {}},
+  -- balance.lua's default (stage=best, since session 16): the same options as
+  -- capture_point_am_diamond_light_viability below, given by no option at all
+  {name = "default", what = "balance.lua's default (stage=best: the light diamond stage + com_viability)", options = {}},
+  -- balance.lua's default before session 16
+  {name = "equality", what = "equality-only stage (stage=equality)", options = {"stage=equality"}},
   {name = "constrained", what = "constrained stage (wrench cones)", options = {"constrained"}},
   -- the solver's margins of the capture-point stages alone: the sole rectangle 20 mm inside
   -- its side edges and 100 mm inside its front and back ones (a foot on 4 compliant corners
@@ -94,7 +98,7 @@ for i = 1, (arg and #arg or 0) do
   elseif i == 1 then
     out = arg[i]
   else
-    error("unknown stage '" .. arg[i] .. "' (equality, constrained, constrained_margins, capture_point, capture_point_am, capture_point_am_rate, capture_point_am_yield, capture_point_am_rate10, capture_point_am_2khz, capture_point_am_moments, capture_point_am_diamond, capture_point_am_diamond_light, capture_point_am_diamond_moments). " .. usage, 0)
+    error("unknown stage '" .. arg[i] .. "' (default, equality, constrained, constrained_margins, capture_point, capture_point_am, capture_point_am_rate, capture_point_am_yield, capture_point_am_rate10, capture_point_am_2khz, capture_point_am_moments, capture_point_am_diamond, capture_point_am_diamond_light, capture_point_am_diamond_light_viability, capture_point_am_diamond_moments). " .. usage, 0)
   end
 end
 if #chosen == 0 then chosen = stages end
