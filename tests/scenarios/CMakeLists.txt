@@ -131,3 +131,13 @@ if(TARGET sotvsa_lua AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_vsa)
     endif()
   endforeach()
 endif()
+
+# balance.lua's default stage (stage=best) holds the issue's 80 N push that the old default
+# (stage=equality) tips under, judged on the simulator's contact data
+# (tests/scenarios/test_balance_default_push.lua; two balance runs, ~1-2 min).
+if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_vsa
+   AND TARGET sotvsa_plugin_simulation AND TARGET sotvsa_plugin_dynamics)
+  scenario_test(scenarios.BalanceDefaultHoldsThePushTheOldDefaultTipsUnder scenarios 900
+    $<TARGET_FILE:sotvsa> tests/scenarios/test_balance_default_push.lua $<TARGET_FILE:sotvsa>
+    ${PROJECT_BINARY_DIR}/test-out-balance-default)
+endif()
