@@ -151,6 +151,11 @@ return {
   balance{name = "balance_compliance", args = {"stage=equality", "compliance"},
           extra_signals = {"compliance.K[2]", "compliance.K[3]"}},
   balance{name = "balance_first_order", args = {"stage=equality", "first_order"}},
+  -- balance.lua's default stage (stage=best, docs/hqp.md 6.16) under the issue's 80 N push,
+  -- which the equality-only stage tips under: the simulator's contact figures (contact_check)
+  -- and the torque steps are figures of the golden too.
+  balance{name = "balance_default", seconds = "1.5", force = "80", args = {"contact_check", "torque_steps"},
+          extra_signals = {"cp.capture_point[1]", "cp.cop[1]"}},
   -- The constrained stage with the capture-point law (docs/hqp.md 6.8-6.9): a 150 N push,
   -- below the 171 N the push sweep found it holds, three times what the others hold.
   balance{name = "balance_capture_point", seconds = "1.5", force = "150",
