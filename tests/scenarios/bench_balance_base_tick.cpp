@@ -93,7 +93,8 @@ const Recording& recording() {
   RecordHooks hooks{&graph, &rec};
   graph.set_tick_hooks({&RecordHooks::before, &RecordHooks::after, &hooks});
   const std::string out = (std::filesystem::temp_directory_path() / "bench_balance_base_tick").string();
-  rec.ok = shell.run_file("scripts/wholebody/balance.lua", {out, "1.0", "40", "compliance"});
+  // live.lua's controller is hrp2.balance_controller's equality stage: balance.lua's old default
+  rec.ok = shell.run_file("scripts/wholebody/balance.lua", {out, "1.0", "40", "stage=equality", "compliance"});
   graph.set_tick_hooks({});
   return rec;
 }
