@@ -47,18 +47,20 @@ end
 -- hrp2.stiffness_range and hrp2.stiffness_lead compute from. Sizing and rates: [proposal]
 -- of docs/actuators.md ("Proposed limits and their scaling to HRP-2 joints"), one size for
 -- every joint (its rule A, k proportional to the joint's torque, is not applied). Motor 1
--- stays at 6 rad/s (the proposal's 13, jump.lua x1_rate=13, cuts the take-off overshoot
--- from 12 to 1 % but lands the knees 15 % above their impact reference, docs/actuators.md);
--- a script may change hrp2.actuator_sizes before it builds its stages (jump.lua x1_rate=,
--- knee_down_rate=). The knees' pretension lowers at the model's 0.7 m/s. (It was held at
+-- at 13 rad/s and 4333 rad/s^2 at the link (issue 16, the lead's sizing [derived]: the
+-- link's 6 rad/s plus 7 to step 10 N m in 15 ms, and the 3 ms stop from full rate of the
+-- former 6 rad/s / 2000 rad/s^2; take-off overshoot 12 -> 0 %, docs/actuators.md); the
+-- model classes keep 6 / 2000, the paper's single-actuator size (vsa_A*).
+-- A script may change hrp2.actuator_sizes before it builds its stages (jump.lua x1_rate=,
+-- x1_accel=, knee_down_rate=). The knees' pretension lowers at the model's 0.7 m/s. (It was held at
 -- 0.1 while the jump's compliance stage asked the knees ~30 N m/rad, which they reached at
 -- 0.7 and could not land with; its torque bound on the landing's predicted torque,
 -- jump.lua landing_torque, now keeps K* at what they carry.)
 local actuator_sizes = {
   AwAS = {k = 1e5, x1_min = -0.25, x1_max = 0.25, x2_min = 0.02, x2_max = 0.10,
-          x1_rate_max = 6, x2_rate_max = 0.4, x2_rate_down_max = 0.4, x1_accel_max = 2000, x2_accel_max = 40},
+          x1_rate_max = 13, x2_rate_max = 0.4, x2_rate_down_max = 0.4, x1_accel_max = 4333, x2_accel_max = 40},
   MACCEPA = {k = 2e4, B = 0.08, C = 0.25, x1_min = -0.6, x1_max = 0.6, x2_min = 0.0, x2_max = 0.20,
-             x1_rate_max = 6, x2_rate_max = 0.1, x2_rate_down_max = 0.7, x1_accel_max = 2000, x2_accel_max = 20},
+             x1_rate_max = 13, x2_rate_max = 0.1, x2_rate_down_max = 0.7, x1_accel_max = 4333, x2_accel_max = 20},
 }
 hrp2.actuator_sizes = actuator_sizes
 -- The order model_parameter sets them in (the limits keep min < max at every step).
@@ -272,7 +274,8 @@ end
 -- (SotTorqueSolver.torque_rate, docs/hqp.md sec. 6.14): the step its actuator follows in
 -- one period p from rest, K A1 (L^2 + (L + p)^2) / 2 over p with L = 2 p (sec. 6.12's step
 -- bound; K at mid stiffness: AwAS 720, the MACCEPA knee 235 N m/rad; A1 its motor 1's
--- acceleration limit): 9.4 and 3.1 N m per 1 ms. period: the stage's [s] (default 1e-3).
+-- acceleration limit): 20.3 and 6.6 N m per 1 ms at 4333 rad/s^2 (9.4 and 3.1 at the former
+-- 2000, the SotTorqueSolver default's 9400 N m/s). period: the stage's [s] (default 1e-3).
 function hrp2.actuator_torque_rates(period)
   local p = period or 1e-3
   local L = 2 * p

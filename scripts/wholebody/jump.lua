@@ -38,10 +38,11 @@
 --     weak_joints=1e-8 (with compliance: a joint whose reach on a sole's task is below this fraction of
 --     the strongest joint's takes no part in it, the stage's weak_joint_threshold; 0: every joint, and
 --     the roll joints' K*, seen through levers of microns, flipped between their bounds)
---     x1_rate=6 (rad/s: every VSA's motor-1 rate limit, plant and MPCs; 13, docs/actuators.md's proposal: take-off
---     overshoot 12 -> 1 %, knee impact output 5 -> 15 % above its reference)
---     x1_accel=2000 (rad/s^2: every VSA's motor-1 acceleration limit, plant and MPCs; with x1_rate=13, 4333 keeps
---     6 / 2000's 3 ms stop from full rate: knee impact output 0.4 % off its reference, docs/actuators.md)
+--     x1_rate=13 (rad/s: every VSA's motor-1 rate limit, plant and MPCs; default: hrp2.actuator_sizes', 13;
+--     6, the size before issue 16: take-off overshoot 0 -> 12 %, docs/actuators.md)
+--     x1_accel=4333 (rad/s^2: every VSA's motor-1 acceleration limit, plant and MPCs; default:
+--     hrp2.actuator_sizes', 4333, the 3 ms stop from full rate of the former 6 / 2000; x1_rate=13
+--     x1_accel=2000 lands the knees 15 % above their impact reference, docs/actuators.md)
 --     knee_down_rate=0.7 (m/s: the MACCEPA knees' pretension lowering K, plant and MPCs; the model's, hrp2.lua)
 --     lead_in_thrust=0|1 (0: the landing's K* commanded at the release; 1: a stiffness lead longer than the
 --     flight commands it before, in the thrust)
@@ -96,7 +97,7 @@ local out = arg and arg[1] or "out"
 local opt = {actuators = "ideal", height = 0.10, stroke = 0.15, rise = -0.03, compliance = false, land = 0.6, onset = 0,
              flight_chest = 0, flight_feet = 1, hold = "zero_order", hold_max_rate = math.huge, groups = 1, live = 0, jumps = 1, max_passes = 0, threads = 1,
              wholebody_hz = 1000, helpers = 0, reach = -1, constrained = 1, takeoff = "ramp", unload = 0.03, blend = 0.06, unload_margin = 1.2,
-             x1_rate = 6, x1_accel = 2000, knee_down_rate = 0.7, lead_in_thrust = 0, landing_torque = -1, weak_joints = 1e-8,
+             x1_rate = false, x1_accel = false, knee_down_rate = 0.7, lead_in_thrust = 0, landing_torque = -1, weak_joints = 1e-8,
              rate_torque_limits = 0, rate_horizon = 0, rate_yield = 0, land_blend = -1, torque_rate = 0}
 for i = 2, (arg and #arg or 0) do
   local k, v = arg[i]:match("^([%w_]+)=(.+)$")
@@ -137,12 +138,17 @@ local g0 = 9.81
 
 local hrp2 = dofile("scripts/wholebody/hrp2.lua")
 hrp2.load_plugins()
-if not (type(opt.x1_rate) == "number" and opt.x1_rate > 0) then error("x1_rate must be > 0 rad/s, got " .. tostring(opt.x1_rate)) end
-for _, size in pairs(hrp2.actuator_sizes) do size.x1_rate_max = opt.x1_rate end
-if not (type(opt.x1_accel) == "number" and opt.x1_accel > 0) then
-  error("x1_accel must be > 0 rad/s^2, got " .. tostring(opt.x1_accel))
+-- x1_rate, x1_accel: false (not given) keeps hrp2's size; a number overrides it on every VSA
+if opt.x1_rate ~= false then
+  if not (type(opt.x1_rate) == "number" and opt.x1_rate > 0) then error("x1_rate must be > 0 rad/s, got " .. tostring(opt.x1_rate)) end
+  for _, size in pairs(hrp2.actuator_sizes) do size.x1_rate_max = opt.x1_rate end
 end
-for _, size in pairs(hrp2.actuator_sizes) do size.x1_accel_max = opt.x1_accel end
+if opt.x1_accel ~= false then
+  if not (type(opt.x1_accel) == "number" and opt.x1_accel > 0) then
+    error("x1_accel must be > 0 rad/s^2, got " .. tostring(opt.x1_accel))
+  end
+  for _, size in pairs(hrp2.actuator_sizes) do size.x1_accel_max = opt.x1_accel end
+end
 if not (type(opt.knee_down_rate) == "number" and opt.knee_down_rate > 0) then
   error("knee_down_rate must be > 0 m/s, got " .. tostring(opt.knee_down_rate))
 end
@@ -997,8 +1003,8 @@ print(string.format("  take-off at %.3f s: CoM %.4f m rising %.3f m/s (%.3f m/s 
                     t_lift or -1, z_lift, v_lift, v_takeoff_cmd))
 local rate_text = {}
 for _, name in ipairs(rate_joints) do rate_text[#rate_text + 1] = string.format("%s %.1f", name, m.rates[name]) end
-print(string.format("  thrust: highest link rates %s rad/s (the VSA motors' limit: %g rad/s, docs/actuators.md)",
-                    table.concat(rate_text, ", "), opt.x1_rate))
+print(string.format("  thrust: highest link rates %s rad/s (the VSA motors' limit: AwAS %g, MACCEPA %g rad/s, docs/actuators.md)",
+                    table.concat(rate_text, ", "), hrp2.actuator_sizes.AwAS.x1_rate_max, hrp2.actuator_sizes.MACCEPA.x1_rate_max))
 print(string.format("  jump height: CoM max %.4f m above standing (%.4f m above take-off; ballistic from take-off " ..
                     "%.4f m); foot clearance %.4f m", m.com_max - z_stand, m.com_max - z_lift, v_lift ^ 2 / (2 * g0),
                     m.clear))
