@@ -7,12 +7,14 @@
 --      the smoothstep's largest 1 ms step (s = 3u^2 - 2u^3 sampled every 1 ms of 5: 0.296) of
 --      that joint's largest |reference| there; the old landing (land_blend=0: the stance
 --      torque at once, its first solve made on the impact's state) is caught by the same
---      check (hip pitch 97 %, knee 74 %), so the check can fail;
+--      check (hip pitch 82 % at motor 1's 13 rad/s; 97 % at the former 6), so the check can fail;
 --   2. the impact as the paper measures it (the largest torque reference and output in the
 --      50 ms after the touchdown, the output's lag by cross-correlation over 0.2 s), both
 --      legs: hip pitch output within 10 % of its reference, knee within 8 %, lag <= 15 ms
---      (the paper's figures; the old landing's hip fails: 49 %), and jump.lua's figures say
---      the same;
+--      (the paper's figures), and jump.lua's figures say the same; the old landing's hip
+--      spike is in its reference, which the hip follows at motor 1's 13 rad/s (the output
+--      check failed it at 6 rad/s: 49 %), so its witness is that hip pitch reference's largest
+--      1 ms change against the smoothstep's closed form (as in 1), on both legs;
 --   3. the simulator's vertical ground force is m (g + c''_z) over the landing (Newton,
 --      c''_z by central differences of the CoM velocity at 10 kHz, m from the forces at rest
 --      at the end); the knee's reference reaches 90 % of its peak before the ground force
@@ -50,22 +52,27 @@ local function smoothstep_step(T)
   return worst
 end
 
--- 1. continuity: the largest 1 ms change of each leg joint's reference around the touchdown,
--- as a share of that joint's largest |reference| there (at least 1 N m)
-local function worst_step(run)
-  local t_land, worst, joint = run.m.t_land, 0, nil
-  for a = 0, 11 do
-    local c = run.col[string.format("sot.tau[%d]", a)]
-    local prev, step, scale = nil, 0, 1
-    for _, r in ipairs(run.rows) do
-      local t = r[run.col.time]
-      if t >= t_land - 0.02 - 1e-9 and t <= t_land + 0.05 + 1e-9 then
-        if prev then step = math.max(step, math.abs(r[c] - prev)) end
-        scale = math.max(scale, math.abs(r[c]))
-        prev = r[c]
-      end
+-- 1. continuity: the largest 1 ms change of a leg joint's reference around the touchdown,
+-- as a share of that joint's largest |reference| there (at least 1 N m); worst_step: the
+-- worst leg joint's
+local function joint_step(run, a)
+  local t_land, c = run.m.t_land, run.col[string.format("sot.tau[%d]", a - 1)]
+  local prev, step, scale = nil, 0, 1
+  for _, r in ipairs(run.rows) do
+    local t = r[run.col.time]
+    if t >= t_land - 0.02 - 1e-9 and t <= t_land + 0.05 + 1e-9 then
+      if prev then step = math.max(step, math.abs(r[c] - prev)) end
+      scale = math.max(scale, math.abs(r[c]))
+      prev = r[c]
     end
-    if step / scale > worst then worst, joint = step / scale, leg[a + 1] end
+  end
+  return step / scale
+end
+local function worst_step(run)
+  local worst, joint = 0, nil
+  for a, name in ipairs(leg) do
+    local share = joint_step(run, a)
+    if share > worst then worst, joint = share, name end
   end
   return worst, joint
 end
@@ -118,10 +125,19 @@ for _, side in ipairs{"r", "l"} do
           math.abs(m["impact_delay_" .. name] - lag) < 1e-9, "jump.lua's impact figures for " .. name .. " say the same")
   end
 end
-do
-  local pr, po = impact(old, "r_hip_pitch")
-  check(math.abs(po - pr) / math.abs(pr) > 0.10,
-        string.format("land_blend=0: the hip's check sees the spike (output %.2f against %.2f N m)", po, pr))
+-- The old landing's hip spike is in its reference (the first stance solve, made on the
+-- impact's state): the output check above cannot witness it at motor 1's 13 rad/s and
+-- 4333 rad/s^2, whose hip follows the spike (it could at 6 rad/s: 49 %). The witness is the
+-- hip pitch reference itself, each leg's, against the smoothstep's closed form.
+for a, name in ipairs(leg) do
+  if name:find("hip_pitch") then
+    local hip_share = joint_step(old, a)
+    local pr, po = impact(old, name)
+    check(hip_share > bound and joint_step(blended, a) <= bound,
+          string.format("land_blend=0: %s's reference jumps %.1f %% of its peak in 1 ms (> %.1f %%, the smoothstep's, " ..
+                        "which the default landing's keeps; its output %.2f against %.2f N m, %.1f %% off)", name,
+                        100 * hip_share, 100 * bound, po, pr, 100 * math.abs(po - pr) / math.abs(pr)))
+  end
 end
 
 -- 3. the plan's deceleration against its closed form, and Newton on the simulator's force
