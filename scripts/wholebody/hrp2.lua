@@ -611,6 +611,25 @@ function hrp2.spring_deflection(name, K0, tau)
   return 0.5 * (lo + hi)
 end
 
+-- The exact torque bound of joint `name` (docs/compliance.md sec. 12, the compliance stage's
+-- with actuators): the least stiffness at zero deflection K0 whose spring carries |tau| at
+-- exactly its deflection limit d (hrp2.deflection_limit). The torque at d is affine in K0 on
+-- both models, c + s K0 (AwAS: 0 + sin(2 d) / 2 K0; MACCEPA: k B C sin d (1 - (C - B) / L(d))
+-- + (C - B) sin d / L(d) K0): K0 = (|tau| - c) / s, 0 for |tau| <= c. The linear |tau| / d is
+-- too soft on AwAS and, on MACCEPA, above K0 = c / (d - s). Returns K0, c, s.
+function hrp2.torque_bound(name, tau)
+  local act = hrp2.actuator(name)
+  local p, d = act.parameters, hrp2.deflection_limit(name)
+  local c, s
+  if act.model == "AwAS" then
+    c, s = 0, math.sin(2 * d) / 2
+  else
+    local L = math.sqrt(p.B ^ 2 + p.C ^ 2 - 2 * p.B * p.C * math.cos(d))
+    c, s = p.k * p.B * p.C * math.sin(d) * (1 - (p.C - p.B) / L), (p.C - p.B) * math.sin(d) / L
+  end
+  return math.max(math.abs(tau) - c, 0) / s, c, s
+end
+
 -- The whole-body stages of hrp2.balance_controller on their own, for a process that has
 -- no simulator (scripts/wholebody/two_process.lua), and balance_controller's own: `robot`
 -- is any table of signals q, v and joint_q (an LCM subscriber's, a simulator's), `model` a

@@ -29,7 +29,8 @@
 --     knees still bent, the legs extend slower for the same CoM speed: knee 9.8 rad/s at
 --     take-off instead of 15.2 for rise=0.02, against the motors' x1_rate)
 --     compliance (landing compliance; with vsa its K* drives the MPCs' K_ref)
---     reach=0|1 (with compliance: K held inside the MPCs' barrier, K >= |tau*| / deflection limit;
+--     reach=0|1 (with compliance: K held inside the MPCs' barrier, and stiff enough that each spring
+--     carries |tau*| within its deflection limit, the models' exact bound, hrp2.torque_bound;
 --     1 with groups=1, else 0)
 --     landing_torque=0|1 (with reach=1: the torque bound on the landing's predicted torque instead of
 --     the stage's current one, which is ~0 in the flight: n |tau_stand|, n = 1 + a_land / g from the
@@ -299,7 +300,8 @@ if opt.compliance then
   end
   if opt.reach == 1 then
     -- reachable references (issue 16 item 2): K where each MPC's barrier lets its spring
-    -- hold it, and K >= |tau*| / deflection limit so the springs carry the torques
+    -- hold it, and K at least the exact torque bound so the springs carry the torques
+    -- within their deflection limits (docs/compliance.md sec. 12)
     assert(opt.groups == 1, "reach=1 needs groups=1 (sot.tau feeds the compliance stage)")
     compliance.actuators = hrp2.actuator_models()
     if opt.landing_torque == 1 then
@@ -1099,8 +1101,9 @@ end
 if landing_torque then
   -- the prediction against what the landing asked (the reference's largest |tau| in the
   -- 0.2 s after the touchdown), and what the springs do with it: K* at touchdown against
-  -- the bound tau / delta_max, and the deflection at which the spring at that K* carries
-  -- the predicted torque (the model's torque map, hrp2.spring_deflection) against delta_max
+  -- the exact bound (hrp2.torque_bound: the spring carries tau at delta_max), and the
+  -- deflection at which the spring at that K* carries the predicted torque (the model's
+  -- torque map, hrp2.spring_deflection) against delta_max
   result("landing_load_factor", landing_torque.n, "", "predicted landing ground force over m g")
   result("landing_drop_predicted", landing_torque.drop, "m", "predicted CoM stopping distance after touchdown")
   result("landing_knee_factor", landing_torque.knee_factor, "", "the knees' lever, folded over standing")
@@ -1120,10 +1123,11 @@ if landing_torque then
     local deflection = hrp2.spring_deflection(name, K_td or 0, pred)
     result("landing_torque_pred_" .. name, pred, "N m", "predicted landing torque (n |tau_stand|)")
     result("landing_torque_asked_" .. name, asked, "N m", "largest |reference| in the 0.2 s after touchdown")
-    result("landing_K_bound_" .. name, pred / delta, "N m/rad", "the torque bound: predicted torque / deflection limit")
+    result("landing_K_bound_" .. name, hrp2.torque_bound(name, pred), "N m/rad",
+           "the torque bound: the least K whose spring carries the predicted torque at its deflection limit")
     result("landing_deflection_" .. name, deflection, "rad", "deflection carrying the predicted torque at K* (touchdown)")
     parts[#parts + 1] = string.format("%s %.1f (asked %.1f) N m, K* %.0f >= %.0f, carried at %.3f rad (limit %.3f)",
-                                      name, pred, asked, K_td or -1, pred / delta, deflection, delta)
+                                      name, pred, asked, K_td or -1, hrp2.torque_bound(name, pred), deflection, delta)
   end
   print(string.format("  landing torque predicted (load factor %.2f, drop %.3f m, knee lever x%.2f at %.2f rad): %s",
                       landing_torque.n, landing_torque.drop, landing_torque.knee_factor, landing_torque.knee_q or 0,

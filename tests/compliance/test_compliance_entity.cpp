@@ -112,7 +112,9 @@ TEST(ComplianceSolverEntity, MissedAxesAreOutputsAndInTheDiagnosis) {
 
 // With actuators, K stays where each spring holds it inside its MPC's barrier (AwAS:
 // 2 k r^2, k = 1e5 N/m, r in [0.02, 0.10] less 5 % of the range at each end), and a torque
-// on tau_ref raises K to |tau| / deflection_max (MACCEPA's free zone: 0.6 - 0.06 rad).
+// on tau_ref raises K to the model's exact bound (|tau| - c) / s at its deflection limit
+// (MACCEPA's free zone d = 0.6 - 0.06 rad; c, s the closed forms of docs/compliance.md
+// sec. 12 with k = 2e4 N/m, B = 0.08, C = 0.25 m), above the linear |tau| / d at 200 N m.
 TEST(ComplianceSolverEntity, ActuatorsAndTorquesBoundTheStiffness) {
   Leg leg;
   leg.e->set_parameter("actuators", Value(std::string("AwAS MACCEPA AwAS")));
@@ -125,7 +127,10 @@ TEST(ComplianceSolverEntity, ActuatorsAndTorquesBoundTheStiffness) {
   EXPECT_LT(K[1], 471.0) << "MACCEPA's mechanical top";
   leg.set("tau_ref", Eigen::Vector3d(0.0, 200.0, 0.0));
   const VectorXd K2 = leg.read<VectorXd>("K", 1);
-  EXPECT_GE(K2[1], 200.0 / 0.54 * (1 - 1e-9)) << "the knee carries 200 N m within 0.54 rad";
+  const double d = 0.54, L = std::sqrt(0.08 * 0.08 + 0.25 * 0.25 - 2 * 0.08 * 0.25 * std::cos(d));
+  const double c = 2e4 * 0.08 * 0.25 * std::sin(d) * (1 - 0.17 / L), s = 0.17 * std::sin(d) / L;
+  EXPECT_NEAR(K2[1], (200.0 - c) / s, 1e-9 * K2[1]) << "the knee carries 200 N m at exactly 0.54 rad";
+  EXPECT_GT(K2[1], 200.0 / d) << "the linear bound is too soft at 200 N m";
   try {
     leg.e->set_parameter("actuators", Value(std::string("AwAS")));
     ADD_FAILURE() << "one model for three joints was accepted";

@@ -1,7 +1,9 @@
 // Reachable stiffness references (issue 16 item 2): the torque bound K >= |tau| / delta_max
 // (closed forms on a fixed base, the springs' deflection at the solution, one and two
-// feet, no allocation), and the stiffness each VSA holds inside its MPC's barrier margins
-// (closed form for AwAS, central differences of the torque map for MACCEPA).
+// feet, no allocation), its exact form for a nonlinear spring K >= (|tau| - c) / s (closed
+// form on a fixed base; against the models' own torque maps: at the bound the spring
+// carries |tau| at exactly its limit), and the stiffness each VSA holds inside its MPC's
+// barrier margins (closed form for AwAS, central differences of the torque map for MACCEPA).
 #include "compliance_references.hpp"
 
 #include "compliance/entity/held_stiffness.hpp"
@@ -14,8 +16,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <limits>
+#include <random>
 
 namespace {
 
@@ -70,6 +74,92 @@ TEST(ComplianceReach, ATorqueBeyondWhatKmaxCarriesLeavesTheJointAtKmax) {
   EXPECT_NEAR(1 / s.solver.compliance()[0], 1000.0, 1e-9);
   EXPECT_TRUE(s.solver.torque_beyond_stiffest(0));
   EXPECT_FALSE(s.solver.torque_beyond_stiffest(1));
+}
+
+// The exact bound on a fixed base: joint j's spring carries c_j + s_j K at its limit, so
+// K_j = (|tau_j| - c_j) / s_j; a torque within c_j bounds nothing (K_min).
+TEST(ComplianceReach, TheExactBoundIsTheTorqueAtTheLimitOverItsSlope) {
+  SoftAxis s;
+  s.solver.set_torque_at_deflection_limit(Eigen::Vector3d(2.0, 10.0, 3.0), Eigen::Vector3d(0.05, 0.1, 0.1));
+  const VectorXd tau = Eigen::Vector3d(5.0, -50.0, 2.5);  // (5 - 2) / 0.05 = 60, (50 - 10) / 0.1 = 400; 2.5 < 3
+  ASSERT_EQ(s.solver.solve(MatrixXd(0, 3), {&s.J}, {&s.asked}, &tau), ComplianceStatus::ok);
+  const VectorXd K = s.solver.compliance().cwiseInverse();
+  EXPECT_NEAR(K[0], 60.0, 1e-9);
+  EXPECT_NEAR(K[1], 400.0, 1e-9);
+  EXPECT_NEAR(K[2], 10.0, 1e-9);
+  EXPECT_EQ(s.solver.torque_bounded_joints(), 2);
+  // the linear spring is the offset-0 case: set_deflection_limit(0.1) is 0 + 0.1 K
+  s.solver.set_deflection_limit(VectorXd::Constant(3, 0.1));
+  EXPECT_EQ(s.solver.torque_at_limit_offset(), VectorXd::Zero(3));
+  EXPECT_EQ(s.solver.torque_at_limit_slope(), VectorXd::Constant(3, 0.1));
+  EXPECT_THROW(s.solver.set_torque_at_deflection_limit(VectorXd::Zero(3), Eigen::Vector3d(0.1, 0.0, 0.1)),
+               std::invalid_argument);
+}
+
+// x2 where the model's stiffness at zero deflection is K0, by bisection on its own map
+// (monotonic in x2 on both models), independent of the fit under test.
+double x2_of_stiffness(const sotvsa::vsa::ActuatorModel& m, double K0) {
+  double lo = m.limits().x2_min, hi = m.limits().x2_max;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (m.stiffness(0.0, mid) < K0 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// Against the models' own torque maps: at K0 = (|tau| - c) / s, random |tau| that the
+// stiffness range can carry, the spring carries |tau| at exactly the deflection limit, on
+// AwAS and MACCEPA; c and s are the closed forms of docs/compliance.md sec. 12 (AwAS 0 and
+// sin(2 d) / 2; MACCEPA k B C sin d (1 - (C - B) / L(d)) and (C - B) sin d / L(d)). The
+// linear bound |tau| / d against the same maps: AwAS always too soft; MACCEPA too stiff
+// below K0 = c / (d - s) and too soft above it.
+TEST(ComplianceReach, TheExactBoundCarriesTheTorqueAtExactlyTheDeflectionLimit) {
+  const sotvsa::vsa::AwasModel awas;
+  const sotvsa::vsa::MaccepaModel maccepa;
+  std::mt19937 rng(173);
+  for (const sotvsa::vsa::ActuatorModel* m : std::initializer_list<const sotvsa::vsa::ActuatorModel*>{&awas, &maccepa}) {
+    const double d = held_stiffness(*m).deflection_max;
+    const TorqueAtDeflection c = torque_at_deflection(*m, d);
+    const bool is_awas = m == &awas;
+    if (is_awas) {
+      EXPECT_NEAR(c.offset, 0.0, 1e-9);
+      EXPECT_NEAR(c.slope, std::sin(2 * d) / 2, 1e-12);
+    } else {
+      const double k = m->parameter("k"), B = m->parameter("B"), C = m->parameter("C");
+      const double L = std::sqrt(B * B + C * C - 2 * B * C * std::cos(d));
+      EXPECT_NEAR(c.offset, k * B * C * std::sin(d) * (1 - (C - B) / L), 1e-9);
+      EXPECT_NEAR(c.slope, (C - B) * std::sin(d) / L, 1e-12);
+    }
+    const double K_lo = m->stiffness(0.0, m->limits().x2_min), K_hi = m->stiffness(0.0, m->limits().x2_max);
+    std::uniform_real_distribution<double> carried(c.offset + c.slope * (K_lo + 1e-3 * (K_hi - K_lo)),
+                                                   c.offset + c.slope * K_hi);
+    double worst = 0, linear_short = 0, linear_over = 0;
+    for (int i = 0; i < 200; ++i) {
+      const double tau = carried(rng) * (i % 2 ? -1 : 1);
+      const double K0 = (std::abs(tau) - c.offset) / c.slope;
+      const double at_limit = m->torque(d, x2_of_stiffness(*m, K0));
+      worst = std::max(worst, std::abs(at_limit - std::abs(tau)) / std::abs(tau));
+      const double K_linear = std::abs(tau) / d;
+      if (K_linear > K_hi) continue;
+      const double linear_at_limit = m->torque(d, x2_of_stiffness(*m, K_linear));  // carried by the linear bound's spring
+      if (linear_at_limit < std::abs(tau)) linear_short = std::max(linear_short, K_linear);
+      else linear_over = std::max(linear_over, K_linear);
+    }
+    EXPECT_LT(worst, 1e-9) << m->name();
+    if (is_awas) {
+      EXPECT_EQ(linear_over, 0.0) << "the linear bound is too soft at every AwAS stiffness";
+      EXPECT_GT(linear_short, 0.0);
+    } else {  // the crossing K0 = c / (d - s): below it the linear bound is stiffer than needed
+      const double K_cross = c.offset / (d - c.slope);
+      EXPECT_LE(linear_over, K_cross * (1 + 1e-9));
+      EXPECT_GT(linear_short, K_cross);
+      std::printf("[measured] MACCEPA: the linear bound |tau| / %.2f is too stiff below K0 = %.1f N m/rad "
+                  "(|tau| = %.1f N m) and too soft above it\n", d, K_cross, K_cross * d);
+    }
+    std::printf("[measured] %s at d = %.3f rad: torque at the limit %.4f + %.6f K0; at the exact bound the spring "
+                "carries |tau| there to %.1e (200 random torques)\n", std::string(m->name()).c_str(), d, c.offset,
+                c.slope, worst);
+  }
 }
 
 TEST(ComplianceReach, TwoFeetKeepTheTorqueBoundToo) {

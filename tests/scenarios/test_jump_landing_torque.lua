@@ -8,7 +8,10 @@
 --      then carries |tau| within delta_max up to K0 = c / (d - s) (~252 N m/rad, 136 N m: its
 --      torque at the limit is affine in K0), not beyond; the AwAS spring never does
 --      (sin(2 delta) / 2 < delta: it needs asin(2 delta) / 2, 3.7 % beyond 0.225 rad);
---   4. hrp2.landing_torque: n |tau_stand| element by element, the knees' lever folded (closed form).
+--   4. hrp2.landing_torque: n |tau_stand| element by element, the knees' lever folded (closed form);
+--   5. hrp2.torque_bound, the exact bound K0 = (|tau| - c) / s (the compliance stage's with
+--      actuators): on both models, random |tau|, the spring at it carries |tau| at exactly
+--      delta_max (hrp2.spring_deflection, the models' torque maps inverted by bisection).
 -- Run by ctest as: sotvsa tests/scenarios/test_jump_landing_torque.lua
 local hrp2 = dofile("scripts/wholebody/hrp2.lua")
 local passed, failures = 0, 0
@@ -97,6 +100,27 @@ do
         string.format("landing_torque: n |tau_stand|, the knees x%.6f (closed form %.6f, q' %.4f rad); worst %.1e",
                       lt.knee_factor, factor, q_folded, worst))
   check(not pcall(hrp2.landing_torque, stand, q, n, 0.7), "a drop that folds the knee beyond its range is refused")
+end
+
+-- 5. the exact bound against the torque maps: at K0 = hrp2.torque_bound(name, tau) the
+-- spring's deflection carrying tau is delta_max, for random torques the range can carry
+do
+  math.randomseed(16)
+  for _, name in ipairs{awas, maccepa} do
+    local d = hrp2.deflection_limit(name)
+    local _, c, s_ = hrp2.torque_bound(name, 1)
+    local act = hrp2.actuator(name)
+    local K_hi = hrp2.stiffness_at_x2(act, act.parameters.x2_max)
+    local worst, n = 0, 0
+    for _ = 1, 50 do
+      local tau = (c + s_ * K_hi * (0.02 + 0.98 * math.random())) * (math.random() < 0.5 and -1 or 1)
+      local K0 = hrp2.torque_bound(name, tau)
+      worst, n = math.max(worst, math.abs(hrp2.spring_deflection(name, K0, tau) - d) / d), n + 1
+    end
+    check(worst < 1e-9, string.format("%s: at the exact bound the spring carries |tau| at %.3f rad to %.1e " ..
+                                      "(%d random torques; c %.3f N m, s %.6f)", name, d, worst, n, c, s_))
+  end
+  check(hrp2.torque_bound(maccepa, 10) == 0, "MACCEPA: a torque within its offset bounds nothing")
 end
 
 print(string.format("%d passed, %d failed", passed, failures))

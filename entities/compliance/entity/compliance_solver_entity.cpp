@@ -94,7 +94,8 @@ public:
                   "with actuators: the MPC's barrier margin, a fraction of each spring range (< 0: the MPC's default)", {},
                   [this] { configure(); });
     add_parameter("deflection_max", deflection_max_,
-                  "the springs' deflection limit [rad], one value or na (inf: none): K >= |tau_ref| / deflection_max",
+                  "the springs' deflection limit [rad], one value or na (inf: none): K >= |tau_ref| / deflection_max; with "
+                  "actuators, the model's exact K >= (|tau_ref| - c) / s, its torque at the limit c + s K",
                   {}, [this] { configure(); });
     add_parameter("miss_tolerance", miss_tolerance_,
                   "relative: a task axis further than this from its reference is a miss (misses, diagnosis())",
@@ -251,9 +252,10 @@ private:
                                                        std::move(vech), s);
       VectorXd K_min = per_joint(K_min_, "K_min"), K_max = per_joint(K_max_, "K_max");
       VectorXd deflection = per_joint(deflection_max_, "deflection_max");
-      hold_in_barrier(K_min, K_max, deflection);
+      VectorXd limit_offset = VectorXd::Zero(na_), limit_slope = deflection;
+      hold_in_barrier(K_min, K_max, deflection, limit_offset, limit_slope);
       solver->set_stiffness_range(K_min, K_max);
-      solver->set_deflection_limit(deflection);
+      solver->set_torque_at_deflection_limit(limit_offset, limit_slope);
       if (Gamma_ref_.size() == 0) solver->set_reference(0.5 * (solver->lower_bound() + solver->upper_bound()));
       else solver->set_reference(per_joint(Gamma_ref_, "Gamma_ref"));
       solver_ = std::move(solver);
@@ -308,8 +310,11 @@ private:
   }
 
   // With actuators: [K_min, K_max] narrowed to what each spring holds inside the MPC's
-  // barrier, the deflection limit to its free zone (held_stiffness.hpp).
-  void hold_in_barrier(VectorXd& K_min, VectorXd& K_max, VectorXd& deflection) const {
+  // barrier, the deflection limit to its free zone, and the torque bound the model's exact
+  // one, its torque at that limit offset + slope K (held_stiffness.hpp; without actuators
+  // the linear spring's 0 + deflection K).
+  void hold_in_barrier(VectorXd& K_min, VectorXd& K_max, VectorXd& deflection, VectorXd& limit_offset,
+                       VectorXd& limit_slope) const {
     if (actuators_.empty()) return;
     std::vector<std::string> names;
     for (std::size_t i = 0; i < actuators_.size();) {
@@ -337,6 +342,13 @@ private:
                         std::to_string(h.K_min) + ", " + std::to_string(h.K_max) + "] inside its barrier, outside K_min..K_max",
                     name() + ".actuators", "widen K_min / K_max or lower barrier_margin");
       deflection[j] = std::min(deflection[j], h.deflection_max);
+      try {
+        const TorqueAtDeflection c = torque_at_deflection(*model, deflection[j]);
+        limit_offset[j] = c.offset;
+        limit_slope[j] = c.slope;
+      } catch (const std::invalid_argument& e) {
+        throw Error(std::string(e.what()) + " (joint " + std::to_string(j) + ")", name() + ".actuators", "fix the model");
+      }
     }
   }
 
@@ -353,7 +365,8 @@ private:
 
   Input<MatrixXd>& support_J_ = add_input<MatrixXd>("support_J", "stacked support Jacobian J_S (ns x nv)");
   Input<VectorXd>& tau_ref_ = add_input<VectorXd>(
-      "tau_ref", "joint torques the springs carry [N m] (na; default 0): K >= |tau_ref| / deflection_max");
+      "tau_ref", "joint torques the springs carry [N m] (na; default 0): K >= |tau_ref| / deflection_max (with actuators "
+      "the model's exact bound, deflection_max)");
   Output<VectorXd>& Gamma_ = add_output<VectorXd>("Gamma", "joint compliances [rad/(N m)] (na)",
                                                   [this](VectorXd& out, Tick t) { solve(out, t); });
   // K = 1/Gamma where that is a stiffness. An unbounded solve can return Gamma <= 0 (no

@@ -29,6 +29,20 @@ struct HeldStiffness {
 // barrier_margin < 0: the MPC's default (vsa::VsaCostWeights::barrier_margin).
 HeldStiffness held_stiffness(const vsa::ActuatorModel& model, double barrier_margin = -1);
 
+// The torque the spring carries at deflection d > 0 as a function of its stiffness at zero
+// deflection K0 = K(0, x2): offset + slope K0 over the stiffness coordinate's range. The
+// compliance stage's exact torque bound K0 >= (|tau| - offset) / slope (docs/compliance.md
+// sec. 12): at it the spring carries |tau| at exactly d, where the linear K0 >= |tau| / d
+// is too soft on AwAS (offset 0, slope sin(2 d) / 2 < d) and on MACCEPA above
+// K0 = offset / (d - slope). Fitted through the ends of x2's range and checked at its
+// middle: the AwAS, MACCEPA and SEA maps are affine in K0 there (throws
+// std::invalid_argument naming the model for one that is not). A K0 that x2 does not move
+// (SEA) gives offset 0, slope tau(d) / K0.
+struct TorqueAtDeflection {
+  double offset, slope;  // [N m], [N m / (N m/rad)]
+};
+TorqueAtDeflection torque_at_deflection(const vsa::ActuatorModel& model, double d);
+
 // "AwAS", "MACCEPA" or "SEA" with their default parameters; throws std::invalid_argument
 // naming the valid ones.
 std::unique_ptr<vsa::ActuatorModel> default_actuator_model(const std::string& name);

@@ -53,7 +53,8 @@ ComplianceSolver::ComplianceSolver(int nv, int na, int ns, std::vector<TaskVech>
   single_support_jacobian_.setZero(nv - na, nv);
   zeros_.setZero(na);
   infinite_.setConstant(na, std::numeric_limits<double>::infinity());
-  deflection_max_ = infinite_;
+  limit_offset_ = zeros_;
+  limit_slope_ = infinite_;
   over_deflected_.setConstant(na, false);
   set_stiffness_range(Eigen::VectorXd::Constant(na, 1.0), Eigen::VectorXd::Constant(na, 1e6));
   Gamma_ = Gamma_ref_;
@@ -94,7 +95,22 @@ void ComplianceSolver::set_deflection_limit(const Eigen::VectorXd& deflection_ma
     if (!(deflection_max[j] > 0))
       throw std::invalid_argument("the deflection limit of joint " + std::to_string(j) + " must be > 0 (+inf: none), got " +
                                   std::to_string(deflection_max[j]));
-  deflection_max_ = deflection_max;
+  limit_offset_ = zeros_;
+  limit_slope_ = deflection_max;
+}
+
+void ComplianceSolver::set_torque_at_deflection_limit(const Eigen::VectorXd& offset, const Eigen::VectorXd& slope) {
+  if (offset.size() != na_ || slope.size() != na_)
+    throw std::invalid_argument("the torque at the deflection limit needs " + std::to_string(na_) +
+                                " offsets and slopes, got " + std::to_string(offset.size()) + " and " +
+                                std::to_string(slope.size()));
+  for (int j = 0; j < na_; ++j)
+    if (!(slope[j] > 0) || !std::isfinite(offset[j]))
+      throw std::invalid_argument("the torque at joint " + std::to_string(j) +
+                                  "'s deflection limit needs a finite offset and a slope > 0 (+inf: no limit), got " +
+                                  std::to_string(offset[j]) + " + " + std::to_string(slope[j]) + " K");
+  limit_offset_ = offset;
+  limit_slope_ = slope;
 }
 
 void ComplianceSolver::set_reference(const Eigen::VectorXd& Gamma_ref) {
@@ -210,16 +226,17 @@ ComplianceStatus ComplianceSolver::solve(const Eigen::MatrixXd& JS, const std::v
   if (J.size() != tasks_.size() || gamma_ref.size() != tasks_.size()) return fail(ComplianceStatus::not_finite_input);
   for (std::size_t k = 0; k < tasks_.size(); ++k)
     if (!J[k]->allFinite() || !gamma_ref[k]->allFinite()) return fail(ComplianceStatus::not_finite_input);
-  // The torque bound: K_j >= |tau_j| / delta_max_j, i.e. Gamma_j <= delta_max_j / |tau_j|.
+  // The torque bound: K_j >= (|tau_j| - c_j) / s_j, i.e. Gamma_j <= s_j / (|tau_j| - c_j), the
+  // spring's torque at its deflection limit c_j + s_j K_j (c = 0, s = delta_max: linear).
   hi_solve_ = hi_;
   over_deflected_.setConstant(false);
   torque_bounded_ = 0;
   if (torque) {
     if (torque->size() != na_ || !torque->allFinite()) return fail(ComplianceStatus::not_finite_input);
     for (int j = 0; j < na_; ++j) {
-      const double t = std::abs((*torque)[j]);
-      if (!(t > 0) || !std::isfinite(deflection_max_[j])) continue;
-      const double cap = deflection_max_[j] / t;
+      const double t = std::abs((*torque)[j]) - limit_offset_[j];
+      if (!(t > 0) || !std::isfinite(limit_slope_[j])) continue;
+      const double cap = limit_slope_[j] / t;
       if (cap >= hi_[j]) continue;
       ++torque_bounded_;
       over_deflected_[j] = cap < lo_[j];

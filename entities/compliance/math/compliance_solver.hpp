@@ -108,15 +108,23 @@ public:
   void set_reference(const Eigen::VectorXd& Gamma_ref);
   // The stiffness range of the VSAs: Gamma in [1/K_max, 1/K_min].
   void set_stiffness_range(const Eigen::VectorXd& K_min, const Eigen::VectorXd& K_max);
-  // The spring's deflection limit delta_max (rad, > 0; +inf: none) of each joint: a solve
-  // given the joint torques tau keeps K_j >= |tau_j| / delta_max_j (Gamma_j <= delta_max_j /
-  // |tau_j|), so that the spring carries tau_j within its deflection limit.
+  // The spring's deflection limit delta_max (rad, > 0; +inf: none) of each joint, for a
+  // linear spring: a solve given the joint torques tau keeps K_j >= |tau_j| / delta_max_j
+  // (Gamma_j <= delta_max_j / |tau_j|), so that the spring carries tau_j within its
+  // deflection limit. The same as set_torque_at_deflection_limit(0, delta_max).
   void set_deflection_limit(const Eigen::VectorXd& deflection_max);
-  const Eigen::VectorXd& deflection_limit() const { return deflection_max_; }
+  // The exact bound for a nonlinear spring (docs/compliance.md sec. 12): the torque joint j's
+  // spring carries at its deflection limit, affine in its stiffness at zero deflection,
+  // offset_j + slope_j K_j (slope > 0, +inf: no limit). A solve given tau keeps
+  // K_j >= (|tau_j| - offset_j) / slope_j (Gamma_j <= slope_j / (|tau_j| - offset_j)): at the
+  // bound the spring carries |tau_j| at exactly its limit. A torque within offset_j bounds nothing.
+  void set_torque_at_deflection_limit(const Eigen::VectorXd& offset, const Eigen::VectorXd& slope);
+  const Eigen::VectorXd& torque_at_limit_offset() const { return limit_offset_; }
+  const Eigen::VectorXd& torque_at_limit_slope() const { return limit_slope_; }
   const Eigen::VectorXd& lower_bound() const { return lo_; }
   const Eigen::VectorXd& upper_bound() const { return hi_; }
-  // The upper bound the last solve used: upper_bound() lowered to delta_max / |tau| by the
-  // torques, never below lower_bound() (a torque that even K_max carries beyond delta_max
+  // The upper bound the last solve used: upper_bound() lowered to slope / (|tau| - offset) by
+  // the torques, never below lower_bound() (a torque that even K_max carries beyond delta_max
   // leaves that joint at K_max: torque_beyond_stiffest(j)).
   const Eigen::VectorXd& solve_upper_bound() const { return hi_solve_; }
   bool torque_beyond_stiffest(int j) const { return over_deflected_[j]; }
@@ -163,7 +171,7 @@ private:
   HyperstaticLm lm_;
   HyperstaticNewton newton_;
   ComplianceMisses misses_;
-  Eigen::VectorXd lo_, hi_, Gamma_ref_, Gamma_, candidate_, second_, zeros_, infinite_, deflection_max_, hi_solve_;
+  Eigen::VectorXd lo_, hi_, Gamma_ref_, Gamma_, candidate_, second_, zeros_, infinite_, limit_offset_, limit_slope_, hi_solve_;
   Eigen::Array<bool, Eigen::Dynamic, 1> over_deflected_;
   int torque_bounded_ = 0;
   int weak_joints_dropped_ = 0;
