@@ -7,7 +7,7 @@
 --      the smoothstep's largest 1 ms step (s = 3u^2 - 2u^3 sampled every 1 ms of 5: 0.296) of
 --      that joint's largest |reference| there; the old landing (land_blend=0: the stance
 --      torque at once, its first solve made on the impact's state) is caught by the same
---      check (hip pitch 82 % at motor 1's 13 rad/s; 97 % at the former 6), so the check can fail;
+--      check (hip pitch 81 % at motor 1's 13 rad/s; 97 % at the former 6), so the check can fail;
 --   2. the impact as the paper measures it (the largest torque reference and output in the
 --      50 ms after the touchdown, the output's lag by cross-correlation over 0.2 s), both
 --      legs: hip pitch output within 10 % of its reference, knee within 8 %, lag <= 15 ms
