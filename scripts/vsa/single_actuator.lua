@@ -229,7 +229,10 @@ end, nil, both)
 -- comes back; without it (no integral action) a 5 N m offset stays. `awas_link` is the
 -- former setup for comparison: the same 5 N m on the link (tau_ext), which the spring
 -- feels only through the link's acceleration, and the feed-forward cancels.
-local observer_rate = 1000  -- [1/s]: a 1 ms time constant, 3.9 ms to 2 % of a step
+-- [1/s]: 0.83 ms, 3.3 ms to 2 % of a step alone. The fastest AwAS recovery of a sweep
+-- over 700-1500 (docs/results.md, A.3): slower, the estimate lags; faster, the spring
+-- overshoots its return.
+local observer_rate = 1200
 scenario("A3", 0.08, function() return new("Constant", "ref", {value = {5}}) end, function(j, t0)
   j.sim:rest_at_torque(5)
   local d = new("Step", j.name .. "_dist", {amplitude = 5, start = t0 + 0.03})
