@@ -10,6 +10,7 @@ sotvsa_add_library(sotvsa_sot_math
     math/whole_body_inverse_dynamics.cpp
     math/task_reference.cpp
     math/hierarchical_qp.cpp
+    math/hqp_warm_start.cpp
     math/constrained_inverse_dynamics.cpp
     math/linear_inverted_pendulum.cpp
     math/capture_point_law.cpp

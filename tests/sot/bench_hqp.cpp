@@ -188,7 +188,7 @@ void constrained_rate(benchmark::State& state, bool transition) {
   Eigen::Index j = 0;
   c.id.tau().cwiseAbs().maxCoeff(&j);
   const double upper = c.id.torque_upper()(j), lower = c.id.torque_lower()(j), tau_j = c.id.tau()(j);
-  long k = 0, iterations = 0, engaged = 0;
+  long k = 0, iterations = 0, engaged = 0, exact_steps = 0;
   for (auto _ : state) {
     const bool odd = (k++ & 1) != 0;
     c.id.task(0).lower(0) = c.id.task(0).upper(0) = odd ? 0.11 : 0.1;  // the CoM reference moves
@@ -198,11 +198,13 @@ void constrained_rate(benchmark::State& state, bool transition) {
     }
     c.id.solve(c.s.robot.M, c.s.robot.b);
     iterations += c.id.workspace().iterations;
+    exact_steps += c.id.first_solve_iterations();
     engaged += c.id.rate_engaged() ? 1 : 0;
     benchmark::DoNotOptimize(c.id.tau().data());
   }
   state.counters["iterations"] = static_cast<double>(iterations) / static_cast<double>(std::max(1L, k));
   state.counters["engaged"] = static_cast<double>(engaged) / static_cast<double>(std::max(1L, k));
+  state.counters["it_exact"] = static_cast<double>(exact_steps) / static_cast<double>(std::max(1L, k));
   label_constrained(state, c.id);
   c.id.torque_upper()(j) = upper;
   c.id.torque_lower()(j) = lower;
@@ -214,5 +216,52 @@ void BM_ConstrainedAngularMomentumWarmRateLevel(benchmark::State& state) { const
 BENCHMARK(BM_ConstrainedAngularMomentumWarmRateLevel)->Unit(benchmark::kMicrosecond);
 void BM_ConstrainedAngularMomentumRateTransition(benchmark::State& state) { constrained_rate(state, true); }
 BENCHMARK(BM_ConstrainedAngularMomentumRateTransition)->Unit(benchmark::kMicrosecond);
+
+// A transition as the stage meets it (docs/hqp.md sec. 6.16): the largest torque's joint
+// limited 20 N m below it in one tick and held there, the torque following at 9.4 N m a
+// tick with the exact solve's active set unchanged after the first; once the level lets
+// go (the exact optimum one step away), the limit released, the same back. One benchmark
+// iteration is both transitions; per_tick: the CPU time per tick over them (every tick of a
+// transition, each the exact solve and, but for the last, the bounded one), ticks: ticks
+// per iteration, it_exact / it_bounded: the active-set steps of the two solves per tick.
+void BM_ConstrainedAngularMomentumRateRamp(benchmark::State& state) {
+  static ConstrainedSetup ramps(true);
+  auto& c = ramps;
+  c.id.torque_step().setConstant(9.4);
+  c.id.solve(c.s.robot.M, c.s.robot.b);
+  Eigen::Index j = 0;
+  c.id.tau().cwiseAbs().maxCoeff(&j);
+  const double upper = c.id.torque_upper()(j), lower = c.id.torque_lower()(j), tau_j = c.id.tau()(j);
+  long ticks = 0, exact_steps = 0, bounded_steps = 0, engaged = 0, k = 0;
+  for (auto _ : state) {
+    for (const bool limited : {true, false}) {
+      if (tau_j >= 0) c.id.torque_upper()(j) = limited ? tau_j - 20.0 : upper;
+      else c.id.torque_lower()(j) = limited ? tau_j + 20.0 : lower;
+      for (int tick = 0; tick < 20; ++tick) {  // (3 ticks: 20 N m at 9.4 a tick)
+        c.id.task(0).lower(0) = c.id.task(0).upper(0) = (k++ & 1) ? 0.11 : 0.1;  // the CoM reference moves
+        c.id.solve(c.s.robot.M, c.s.robot.b);
+        ++ticks;
+        exact_steps += c.id.first_solve_iterations();
+        if (!c.id.rate_engaged()) break;
+        ++engaged;
+        bounded_steps += c.id.workspace().iterations;
+      }
+    }
+    benchmark::DoNotOptimize(c.id.tau().data());
+  }
+  const double n = static_cast<double>(std::max(1L, ticks));
+  state.counters["per_tick"] = benchmark::Counter(n, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ticks"] = n / static_cast<double>(std::max<benchmark::IterationCount>(1, state.iterations()));
+  state.counters["engaged"] = static_cast<double>(engaged) / n;
+  state.counters["it_exact"] = static_cast<double>(exact_steps) / n;
+  state.counters["it_bounded"] = static_cast<double>(bounded_steps) / std::max(1.0, static_cast<double>(engaged));
+  state.SetLabel(to_string(c.id.status()));
+  c.id.torque_upper()(j) = upper;
+  c.id.torque_lower()(j) = lower;
+  c.id.torque_step().setConstant(std::numeric_limits<double>::infinity());
+  c.id.forget_previous_torque();
+  c.id.task(0).lower(0) = c.id.task(0).upper(0) = 0.1;
+}
+BENCHMARK(BM_ConstrainedAngularMomentumRateRamp)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -528,6 +528,50 @@ TEST(ConstrainedHrp2, TheRateLevelFollowsAJumpOfTheOptimumWithTheConesHeld) {
   EXPECT_LT((rated.id.tau() - exact.id.tau()).norm(), 1e-9 * rated.scale());
 }
 
+// The exact and the rate-bounded solves keep their own warm starts (docs/hqp.md sec.
+// 6.16): over the transition of the test above, the rated solver's exact solve takes the
+// same steps as the unbounded twin's at every solve (it starts from the last exact solve,
+// as the twin does, not from the bounded one its workspace held), and each bounded solve
+// (warm from the last bounded one while engaged) is the optimum of its problem solved cold
+// in a fresh workspace.
+TEST(ConstrainedHrp2, TheExactAndTheBoundedSolvesStartFromTheirOwnLastSolves) {
+  const Eigen::Vector3d thrust(0.0, 0.0, 6.5);
+  Hrp2Constrained rated(thrust), exact(thrust);
+  const double s = 9.4;
+  rated.id.torque_step().setConstant(s);
+  ASSERT_TRUE(rated.solve());
+  ASSERT_TRUE(exact.solve());
+  const double share = 0.5 * (rated.robot.M.topLeftCorner<3, 3>().trace() / 3.0) * (9.81 + 6.5);
+  for (Hrp2Constrained* h : {&rated, &exact})
+    for (int k = 0; k < 2; ++k) h->id.sole(k).geometry.max_normal_force = 0.6 * share;
+  int engaged = 0, continued = 0;
+  bool was_engaged = false;
+  for (int k = 0; k < 12; ++k) {
+    // the CoM reference moves a little each solve, so that no warm start is already optimal
+    const Eigen::Vector3d com = thrust + Eigen::Vector3d(0.0, 0.01 * k, 0.0);
+    rated.set_com(com);
+    exact.set_com(com);
+    ASSERT_TRUE(rated.solve());
+    ASSERT_TRUE(exact.solve());
+    EXPECT_EQ(rated.id.first_solve_iterations(), exact.id.workspace().iterations) << "solve " << k;
+    if (!rated.id.rate_engaged()) {
+      EXPECT_LT((rated.id.tau() - exact.id.tau()).norm(), 1e-9 * rated.scale()) << "solve " << k;
+      was_engaged = false;
+      continue;
+    }
+    ++engaged;
+    continued += was_engaged ? 1 : 0;
+    was_engaged = true;
+    EXPECT_LT((rated.id.exact_tau() - exact.id.tau()).norm(), 1e-9 * rated.scale()) << "solve " << k;
+    HqpWorkspace cold(rated.id.problem());
+    cold.settings.warm_start = false;
+    ASSERT_EQ(solve_hqp(rated.id.problem(), cold), rated.id.status()) << "solve " << k;
+    EXPECT_LT((cold.x - rated.id.workspace().x).norm(), 1e-9 * rated.scale()) << "solve " << k;
+  }
+  EXPECT_GE(engaged, 2);
+  EXPECT_GE(continued, 1);  // a bounded solve warm from the one before
+}
+
 TEST(ConstrainedHrp2, ASolveAllocatesNothing) {
   Hrp2Constrained s(Eigen::Vector3d(2.0, 0.0, 0.0));
   ASSERT_TRUE(s.solve());  // warm from here

@@ -332,6 +332,35 @@ TEST(Hqp, TheIterationCapIsReportedAndTheLastGoodSolutionKept) {
   EXPECT_GT((ws.x - good).norm(), 1e-6);  // what it reached is not the optimum
 }
 
+// A hard bound whose row is dependent on the frozen rows within the rank threshold:
+// x_0 = 0 (an equality) and x_0 + 1e-11 x_1 >= 0, then x_1 = -1. At the rank threshold
+// (1e-10 of the row's norm) the bound is x_0 >= 0, which the equality holds: the closed
+// form is x = (0, -1), the bound off by 1e-11, inside the feasibility tolerance. Its slope
+// along the step (-1e-11) still passed the ratio test, and a bound that cannot enter the
+// working set stopped every step at alpha = 0, to the iteration cap (the jump's release
+// with the torque-rate level, docs/hqp.md sec. 6.16).
+TEST(Hqp, ABoundDependentWithinTheRankThresholdStopsNoStep) {
+  HqpProblem p(2, {2, 1});
+  HqpLevel& hard = p.level(0);
+  hard.hard = true;
+  hard.A << 1.0, 0.0, 1.0, 1e-11;
+  hard.lower << 0.0, 0.0;
+  hard.upper << 0.0, kInf;
+  p.level(1).A << 0.0, 1.0;
+  p.level(1).lower << -1.0;
+  p.level(1).upper << -1.0;
+  for (const bool warm : {false, true}) {
+    HqpWorkspace ws(p);
+    if (warm) {
+      ASSERT_EQ(solve_hqp(p, ws), HqpStatus::optimal);
+    }
+    ASSERT_EQ(solve_hqp(p, ws), HqpStatus::optimal) << (warm ? "warm" : "cold");
+    EXPECT_LT((ws.x - Eigen::Vector2d(0.0, -1.0)).norm(), 1e-12);
+    EXPECT_LE(ws.iterations, 4);
+    EXPECT_GE(hard.A.row(1).dot(ws.x), -ws.settings.feasibility_tolerance);
+  }
+}
+
 TEST(Hqp, InvalidInputIsReported) {
   HqpProblem p(2, {2});
   p.level(0).A.setIdentity();

@@ -107,7 +107,9 @@ ConstrainedInverseDynamics::ConstrainedInverseDynamics(int nv, int na, int soles
         if (regularisation == Regularisation::torque_and_moments) rows.back() = na + 3 * soles;
         return rows;
       }()),
-      ws_(problem_, settings) {
+      ws_(problem_, settings),
+      exact_warm_(ws_),
+      rate_warm_(ws_) {
   dynamics_level_ = (nv - na) + 6 * soles > 0 ? 0 : -1;
   bounds_level_ = dynamics_level_ + 1;
   rate_level_ = bounds_level_ + 1;
@@ -357,7 +359,18 @@ bool ConstrainedInverseDynamics::solve(const Eigen::Ref<const Eigen::MatrixXd>& 
   // (docs/hqp.md sec. 6.14).
   const bool always = rate_trigger_ == RateTrigger::always;
   set_rate_bounds(always && previous, b);
+  if (ws_holds_rate_) {  // the exact solve starts from the last exact one, not from the bounded one
+    if (ws_.has_warm_start() && !always) {
+      rate_warm_.save(ws_);
+      exact_warm_.restore(ws_);
+    } else {  // after a reset() both are cold; under always, one solve from its own last one
+      rate_warm_.clear();
+      exact_warm_.clear();
+    }
+    ws_holds_rate_ = false;
+  }
   HqpStatus st = solve_hqp(problem_, ws_);
+  first_solve_iterations_ = ws_.iterations;
   if (st == HqpStatus::invalid_input || st == HqpStatus::numerical_failure) return false;
   active_set_changed_ = have_previous_tau_ &&
                         !std::equal(ws_.active_set.begin(), ws_.active_set.end(), previous_active_set_.begin());
@@ -368,6 +381,7 @@ bool ConstrainedInverseDynamics::solve(const Eigen::Ref<const Eigen::MatrixXd>& 
   }
   rate_bounded_ = always && previous;
   if (!always) {
+    const bool was_engaged = rate_engaged_;
     rate_engaged_ = previous && (rate_engaged_ || (active_set_changed_ && !landed) || released);
     bool within = true;  // (within the feasibility tolerance: the last bounded step ends on the bound)
     const double feas = ws_.settings.feasibility_tolerance;
@@ -377,7 +391,11 @@ bool ConstrainedInverseDynamics::solve(const Eigen::Ref<const Eigen::MatrixXd>& 
     if (rate_engaged_) {
       exact_tau_ = tau_try_;
       set_rate_bounds(true, b, toward_exact_ ? &exact_tau_ : nullptr);
-      st = solve_hqp(problem_, ws_);  // warm from the exact solve
+      // from the last bounded solve while the level stays engaged, else from the exact one
+      exact_warm_.save(ws_);
+      if (was_engaged) rate_warm_.restore(ws_);
+      ws_holds_rate_ = true;
+      st = solve_hqp(problem_, ws_);
       if (st == HqpStatus::invalid_input || st == HqpStatus::numerical_failure) return false;
       if (!torque_of_solution(A, b)) {
         ws_.status = HqpStatus::numerical_failure;

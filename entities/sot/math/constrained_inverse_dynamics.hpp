@@ -35,6 +35,7 @@
 #pragma once
 
 #include "sot/math/hierarchical_qp.hpp"
+#include "sot/math/hqp_warm_start.hpp"
 
 #include <Eigen/Core>
 
@@ -161,6 +162,9 @@ public:
   // on_change: whether the last solve was the rate-bounded one, and the exact optimum's
   // torque it was made from (valid when it was).
   bool rate_engaged() const { return rate_engaged_; }
+  // The active-set steps of the last tick's first solve (the exact one under on_change; the
+  // tick's only one unless rate_engaged(): then the second's are workspace().iterations).
+  int first_solve_iterations() const { return first_solve_iterations_; }
   const Eigen::VectorXd& exact_tau() const { return exact_tau_; }
   // torque_and_moments: the weight of the soles' moments against the torques (N m per N m;
   // read at every solve, >= 0).
@@ -233,6 +237,12 @@ private:
   bool active_set_changed_ = false;
   HqpProblem problem_;
   HqpWorkspace ws_;
+  // The exact and the rate-bounded solves share ws_, but each starts from its own last
+  // solve (docs/hqp.md sec. 6.16): the warm start of the one ws_ does not hold is kept
+  // here; ws_holds_rate_: ws_ holds the rate-bounded one's.
+  HqpWarmStart exact_warm_, rate_warm_;
+  bool ws_holds_rate_ = false;
+  int first_solve_iterations_ = 0;
   Eigen::VectorXd tau_, qdd_, w_, tau_try_;
   std::vector<Eigen::VectorXd> held_ddx_;
   std::vector<double> held_residual_;

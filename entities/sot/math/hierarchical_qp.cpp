@@ -64,6 +64,7 @@ HqpWorkspace::HqpWorkspace(const HqpProblem& problem, HqpSettings s)
   prev_side_.assign(rows, HqpRowState::free);
   own_.assign(rows, HqpRowState::free);
   prev_own_.assign(rows, HqpRowState::free);
+  dependent_.assign(rows, 0);
   scratch_.assign(rows, 0);
   scratch_side_.assign(rows, HqpRowState::free);
   scratch2_.assign(rows, 0);
@@ -265,6 +266,8 @@ struct HqpSolver {
   // unchanged: reflector i depends only on columns 0..i).
   void remove_hard(int j) {
     mq_valid = false;
+    // a smaller working set: a row dependent on it before may not be now
+    std::fill(W.dependent_.begin(), W.dependent_.end(), std::int8_t{0});
     const int r = W.hard_[static_cast<std::size_t>(j)];
     in_hard(r) = 0;
     state(r) = HqpRowState::free;
@@ -416,7 +419,7 @@ struct HqpSolver {
     const int end = W.offset_[static_cast<std::size_t>(level) + 1];
     update_slopes(level);
     for (int r = 0; r < end; ++r) {
-      const bool candidate = (role(r) == Role::bound && !in_hard(r)) ||
+      const bool candidate = (role(r) == Role::bound && !in_hard(r) && !W.dependent_[static_cast<std::size_t>(r)]) ||
                              (role(r) == Role::pending && state(r) == HqpRowState::free);
       if (!candidate) continue;
       const double d = W.slope_(r);
@@ -511,9 +514,17 @@ struct HqpSolver {
   }
 
   // A bound that blocked a step enters the working set; the kept M Q takes its reflector.
+  // One that cannot enter (its row dependent on the working set's within the rank
+  // threshold, so its slope along any step in their null space is rounding) blocks no
+  // step until the working set shrinks: else it stops every step at alpha = 0 without
+  // entering, to the iteration cap (the jump's release, docs/hqp.md sec. 6.16).
   void add_blocking_bound(int r, HqpRowState side) {
     const int j = W.n_hard_;
-    if (!append_hard(r, side) || !mq_valid || mq_nh != j) return;
+    if (!append_hard(r, side)) {
+      W.dependent_[static_cast<std::size_t>(r)] = 1;
+      return;
+    }
+    if (!mq_valid || mq_nh != j) return;
     W.M_.topLeftCorner(n_obj, nr).rightCols(nr - j).applyHouseholderOnTheRight(essential(j), W.hc_(j), W.work_.data());
     mq_nh = j + 1;
   }
@@ -534,6 +545,7 @@ struct HqpSolver {
   // start), and the bound rows of the previous solve's active set that are tight now.
   void start_level() {
     const HqpLevel& L = P.level(level);
+    std::fill(W.dependent_.begin(), W.dependent_.end(), std::int8_t{0});
     rank_thr = W.settings.rank_threshold * std::max(L.A.norm(), 1e-300);
     if (warm && level > 0 && level < 64) {
       // The bounds of the working set are those that ended this level in the previous

@@ -116,9 +116,12 @@ public:
   HqpRowState state(int k, int i) const { return active_set[static_cast<std::size_t>(offset_[static_cast<std::size_t>(k)] + i)]; }
   // Forget the active set and x: the next solve is cold.
   void reset();
+  // Whether the next solve starts warm (a solve since the last reset(), not a failed one).
+  bool has_warm_start() const { return have_previous_; }
 
 private:
   friend struct HqpSolver;
+  friend class HqpWarmStart;  // hqp_warm_start.hpp
   enum class Role : std::int8_t { pending, bound, frozen };
 
   int n_, rows_;
@@ -134,6 +137,7 @@ private:
   std::vector<HqpRowState> side_, prev_side_, own_, prev_own_;
   std::vector<int> scratch_, scratch2_, cand_;
   std::vector<HqpRowState> scratch_side_, scratch2_side_;
+  std::vector<std::int8_t> dependent_;  // bound rows that cannot enter this level's working set
   bool have_previous_ = false;
   Eigen::VectorXd lo_, up_;     // bounds of the bound rows (frozen ones: their value)
   Eigen::VectorXd row_norm_, value_, slope_;
