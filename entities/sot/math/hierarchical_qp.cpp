@@ -623,9 +623,12 @@ struct HqpSolver {
       const double w = val < lo ? val - lo : (val > up ? val - up : 0.0);
       sum += w * w;
       W.own_[static_cast<std::size_t>(r)] = state(r);
+      // a row without a finite bound (the torque-rate level off) can never block a step:
+      // its level need not be kept live for it (A x and A p of its rows at every step)
+      const bool bounded = std::isfinite(lo) || std::isfinite(up);
       if (last) {
         role(r) = (lo == up || std::abs(w) > feas) ? Role::frozen : Role::bound;
-        if (role(r) == Role::bound) W.level_bounds_[static_cast<std::size_t>(level)] = 1;
+        if (role(r) == Role::bound && bounded) W.level_bounds_[static_cast<std::size_t>(level)] = 1;
         continue;
       }
       if (lo == up || std::abs(w) > feas) {
@@ -637,7 +640,7 @@ struct HqpSolver {
         ++n_new;
       } else {
         role(r) = Role::bound;
-        W.level_bounds_[static_cast<std::size_t>(level)] = 1;
+        if (bounded) W.level_bounds_[static_cast<std::size_t>(level)] = 1;
         W.lo_(r) = std::min(lo, val);
         W.up_(r) = std::max(up, val);
         if (state(r) != HqpRowState::free && std::abs(val - bound_of(r, state(r))) <= feas) {
