@@ -473,6 +473,14 @@ TEST(ConstrainedHrp2, InvalidInputKeepsTheLastGoodTorque) {
 // it every joint moves at most s a solve. At every solve the physics of expect_physical
 // (cones, the dynamics, the KKT forward dynamics) and the new f_z bound hold, and KKT of
 // every level; it reaches the exact optimum (an unbounded twin's) and is it from then on.
+// Each sole's f_z bounded at 0.6 of its share of the thrust, in both twins; the share.
+double bound_the_soles_normal_force(Hrp2Constrained& rated, Hrp2Constrained& exact, double thrust_z) {
+  const double share = 0.5 * (rated.robot.M.topLeftCorner<3, 3>().trace() / 3.0) * (9.81 + thrust_z);
+  for (Hrp2Constrained* h : {&rated, &exact})
+    for (int k = 0; k < 2; ++k) h->id.sole(k).geometry.max_normal_force = 0.6 * share;
+  return share;
+}
+
 TEST(ConstrainedHrp2, TheRateLevelFollowsAJumpOfTheOptimumWithTheConesHeld) {
   const Eigen::Vector3d thrust(0.0, 0.0, 6.5);
   Hrp2Constrained rated(thrust), exact(thrust);
@@ -481,9 +489,7 @@ TEST(ConstrainedHrp2, TheRateLevelFollowsAJumpOfTheOptimumWithTheConesHeld) {
   ASSERT_TRUE(rated.solve());
   ASSERT_TRUE(exact.solve());
   EXPECT_LT((rated.id.tau() - exact.id.tau()).norm(), 1e-9 * rated.scale());
-  const double share = 0.5 * (rated.robot.M.topLeftCorner<3, 3>().trace() / 3.0) * (9.81 + 6.5);
-  for (Hrp2Constrained* h : {&rated, &exact})
-    for (int k = 0; k < 2; ++k) h->id.sole(k).geometry.max_normal_force = 0.6 * share;
+  const double share = bound_the_soles_normal_force(rated, exact, thrust.z());
   const VectorXd before = rated.id.tau();
   ASSERT_TRUE(exact.solve());
   const double jump = (exact.id.tau() - before).cwiseAbs().maxCoeff();
@@ -537,13 +543,9 @@ TEST(ConstrainedHrp2, TheRateLevelFollowsAJumpOfTheOptimumWithTheConesHeld) {
 TEST(ConstrainedHrp2, TheExactAndTheBoundedSolvesStartFromTheirOwnLastSolves) {
   const Eigen::Vector3d thrust(0.0, 0.0, 6.5);
   Hrp2Constrained rated(thrust), exact(thrust);
-  const double s = 9.4;
-  rated.id.torque_step().setConstant(s);
-  ASSERT_TRUE(rated.solve());
-  ASSERT_TRUE(exact.solve());
-  const double share = 0.5 * (rated.robot.M.topLeftCorner<3, 3>().trace() / 3.0) * (9.81 + 6.5);
-  for (Hrp2Constrained* h : {&rated, &exact})
-    for (int k = 0; k < 2; ++k) h->id.sole(k).geometry.max_normal_force = 0.6 * share;
+  rated.id.torque_step().setConstant(9.4);
+  for (Hrp2Constrained* h : {&rated, &exact}) ASSERT_TRUE(h->solve());
+  bound_the_soles_normal_force(rated, exact, thrust.z());
   int engaged = 0, continued = 0;
   bool was_engaged = false;
   for (int k = 0; k < 12; ++k) {
