@@ -217,7 +217,7 @@ BENCHMARK(BM_ConstrainedAngularMomentumWarmRateLevel)->Unit(benchmark::kMicrosec
 void BM_ConstrainedAngularMomentumRateTransition(benchmark::State& state) { constrained_rate(state, true); }
 BENCHMARK(BM_ConstrainedAngularMomentumRateTransition)->Unit(benchmark::kMicrosecond);
 
-// A transition as the stage meets it (docs/hqp.md sec. 6.16): the largest torque's joint
+// A transition as the stage meets it (docs/hqp.md sec. 6.17): the largest torque's joint
 // limited 20 N m below it in one tick and held there, the torque following at 9.4 N m a
 // tick with the exact solve's active set unchanged after the first; once the level lets
 // go (the exact optimum one step away), the limit released, the same back. One benchmark

@@ -535,7 +535,7 @@ TEST(ConstrainedHrp2, TheRateLevelFollowsAJumpOfTheOptimumWithTheConesHeld) {
 }
 
 // The exact and the rate-bounded solves keep their own warm starts (docs/hqp.md sec.
-// 6.16): over the transition of the test above, the rated solver's exact solve takes the
+// 6.17): over the transition of the test above, the rated solver's exact solve takes the
 // same steps as the unbounded twin's at every solve (it starts from the last exact solve,
 // as the twin does, not from the bounded one its workspace held), and each bounded solve
 // (warm from the last bounded one while engaged) is the optimum of its problem solved cold

@@ -338,7 +338,7 @@ TEST(Hqp, TheIterationCapIsReportedAndTheLastGoodSolutionKept) {
 // form is x = (0, -1), the bound off by 1e-11, inside the feasibility tolerance. Its slope
 // along the step (-1e-11) still passed the ratio test, and a bound that cannot enter the
 // working set stopped every step at alpha = 0, to the iteration cap (the jump's release
-// with the torque-rate level, docs/hqp.md sec. 6.16).
+// with the torque-rate level, docs/hqp.md sec. 6.17).
 TEST(Hqp, ABoundDependentWithinTheRankThresholdStopsNoStep) {
   HqpProblem p(2, {2, 1});
   HqpLevel& hard = p.level(0);

@@ -238,7 +238,7 @@ private:
   HqpProblem problem_;
   HqpWorkspace ws_;
   // The exact and the rate-bounded solves share ws_, but each starts from its own last
-  // solve (docs/hqp.md sec. 6.16): the warm start of the one ws_ does not hold is kept
+  // solve (docs/hqp.md sec. 6.17): the warm start of the one ws_ does not hold is kept
   // here; ws_holds_rate_: ws_ holds the rate-bounded one's.
   HqpWarmStart exact_warm_, rate_warm_;
   bool ws_holds_rate_ = false;

@@ -517,7 +517,7 @@ struct HqpSolver {
   // One that cannot enter (its row dependent on the working set's within the rank
   // threshold, so its slope along any step in their null space is rounding) blocks no
   // step until the working set shrinks: else it stops every step at alpha = 0 without
-  // entering, to the iteration cap (the jump's release, docs/hqp.md sec. 6.16).
+  // entering, to the iteration cap (the jump's release, docs/hqp.md sec. 6.17).
   void add_blocking_bound(int r, HqpRowState side) {
     const int j = W.n_hard_;
     if (!append_hard(r, side)) {

@@ -4,7 +4,7 @@
 //
 // The one idea: two problems that alternate on one workspace each keep their own warm
 // start. ConstrainedInverseDynamics solves the exact optimum and, in a transition, the
-// rate-bounded one after it in the same tick (docs/hqp.md sec. 6.16): from one workspace
+// rate-bounded one after it in the same tick (docs/hqp.md sec. 6.17): from one workspace
 // each would start from the other's active set, which differs exactly in the rows that
 // make the transition (the rate rows, the bound that moved the optimum), and rebuild them
 // one active-set step each. Saved and restored around the other's solve, each starts from
