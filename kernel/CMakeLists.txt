@@ -8,6 +8,7 @@ add_library(sotvsa_kernel SHARED
   src/value.cpp
   src/signal.cpp
   src/evaluation_plan.cpp
+  src/input_slab.cpp
   src/entity.cpp
   src/graph.cpp
   src/scheduler.cpp

@@ -37,15 +37,19 @@
 namespace sotvsa {
 
 struct EvaluationPlan {
+  // Two to a cache line: what a walk reads per step (the count of the checks is on the
+  // output's line that the step's check reads first).
   struct Step {
     OutputBase* output;
     OutputBase::DependencyCheck* deps;  // its dependencies' checks (valid within the epoch)
-    OutputBase::DependencyCheck* deps_end;
-    std::int32_t parent;  // the step that reached it first (the recursion's caller); -1: the root
   };
+  static_assert(sizeof(Step) == 16);
   std::uint64_t epoch = 0;  // built for this epoch (0: never)
   bool usable = false;      // false: the recursion evaluates the root in this epoch
   std::vector<Step> steps;  // dependencies first, the root last
+  // Per step, the step that reached it first (the recursion's caller); -1: the root. Read
+  // only when an exception unwinds, so apart from the steps.
+  std::vector<std::int32_t> parent;
   // The steps before the root in runs, one per dependency of the root first reached there:
   // the run ends with that dependency's step. A read after another root's in the same
   // tick finds that dependency checked and jumps over its run, which its check covered
@@ -101,9 +105,10 @@ void OutputBase::build_plan(std::uint64_t epoch) {
   p.epoch = epoch;
   p.usable = false;
   p.steps.clear();
+  p.parent.clear();
   p.run_ends.clear();
   p.parents.clear();
-  if (!owner_->graph().evaluation_plans()) return;
+  if (!entity().graph().evaluation_plans()) return;
   const std::uint64_t mark = plan_builds.fetch_add(1, std::memory_order_relaxed) + 1;
   bool ok = true;
   // The recursion's visiting order: dependencies in order, each output once.
@@ -117,14 +122,15 @@ void OutputBase::build_plan(std::uint64_t epoch) {
     for (std::uint32_t i = 0; i < o.n_deps_ && ok; ++i)
       if (OutputBase* src = source_of(o.checks()[i]); src && src->plan_mark_ != mark) self(self, *src, &o);
     o.plan_index_ = static_cast<std::uint32_t>(p.steps.size());
-    p.steps.push_back({&o, o.checks(), o.checks() + o.n_deps_, -1});
+    p.steps.push_back({&o, o.checks()});
+    p.parent.push_back(-1);
     p.parents.push_back(parent);
     if (parent == this) p.run_ends.push_back(o.plan_index_);
   };
   visit(visit, *this, nullptr);
   if (!ok) return;
   for (std::size_t i = 0; i < p.steps.size(); ++i)
-    if (p.parents[i]) p.steps[i].parent = static_cast<std::int32_t>(p.parents[i]->plan_index_);
+    if (p.parents[i]) p.parent[i] = static_cast<std::int32_t>(p.parents[i]->plan_index_);
   p.usable = true;
 }
 
@@ -141,7 +147,7 @@ inline EvaluationPlan::StepResult EvaluationPlan::check_step(const Step& s, Tick
     return StepResult::checked;
   }
   bool need = !o.serial_valid_ || (o.time_dependent_ && o.computed_tick_ != t);
-  for (OutputBase::DependencyCheck* d = s.deps; d != s.deps_end; ++d) {
+  for (OutputBase::DependencyCheck *d = s.deps, *end = d + o.n_deps_; d != end; ++d) {
     const std::uint64_t serial = d->serial();
     if (serial != d->seen_serial) {
       if (o.shape_checks_) [[unlikely]] o.check_read_shape(*d);
@@ -194,7 +200,7 @@ void OutputBase::run_plan(Tick t, std::uint64_t epoch) {
           // The output's own check, further up the stack, invalidates it: unwind from its
           // caller (it is not the root, so it has one).
           const OutputBase& looped = *s->output;
-          s = steps + s->parent;
+          s = steps + plan_->parent[static_cast<std::size_t>(s - steps)];
           looped.throw_evaluation_loop();
         }
         same_epoch = false;
@@ -216,7 +222,8 @@ void OutputBase::run_plan(Tick t, std::uint64_t epoch) {
     }
   } catch (...) {
     // The recursion's stack at step s: the steps that reached it, up to the root.
-    for (std::int64_t k = s - steps; k >= 0; k = steps[k].parent) {
+    const std::int32_t* const parent = plan_->parent.data();
+    for (std::int64_t k = s - steps; k >= 0; k = parent[k]) {
       steps[k].output->evaluating_ = false;
       steps[k].output->serial_valid_ = false;  // the seen serials may be ahead of the value
     }

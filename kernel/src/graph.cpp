@@ -1,6 +1,8 @@
 // Graph structure: entities, names and wiring checks (types, sizes, cycles).
 #include "sotvsa/kernel/graph.hpp"
 
+#include "input_slab.hpp"
+
 #include "sotvsa/kernel/factory.hpp"
 
 #include <algorithm>
@@ -22,7 +24,7 @@ std::string entity_names(const std::vector<std::unique_ptr<Entity>>& entities) {
 
 thread_local std::int64_t Graph::profile_child_ns_ = 0;
 
-Graph::Graph(double dt) {
+Graph::Graph(double dt) : input_slab_(std::make_unique<InputSlab>()) {
   groups_.push_back(std::make_unique<RateGroup>("base", GroupOptions{}, 0));
   set_dt(dt);
 }
@@ -90,8 +92,8 @@ void Graph::adopt(std::unique_ptr<Entity> entity) {
 // entity's default value if it has one, else unset.
 void Graph::disconnect(InputBase& in) {
   in.source_ = nullptr;
-  in.has_constant_ = false;
-  if (in.has_default_) in.restore_default();
+  in.state().has_constant = false;
+  if (in.state().has_default) in.restore_default();
 }
 
 void Graph::remove(const std::string& name) {
@@ -165,7 +167,7 @@ void Graph::plug(SignalBase& from, SignalBase& to) {
   check_no_cycle(out, in);
   check_plug_groups(out, in);
   in.source_ = &out;
-  in.has_constant_ = false;
+  in.state().has_constant = false;
   layout_changed();
   touch();
 }

@@ -205,7 +205,7 @@ std::vector<BoundaryBase*> Graph::move_to_group(const std::vector<Entity*>& enti
     }
   for (auto& [from, in] : crossing) {
     in->source_ = nullptr;  // replugged below; no default restored in between
-    in->has_constant_ = false;
+    in->state().has_constant = false;
   }
   std::vector<BoundaryBase*> made;
   std::vector<RateGroup*> old;

@@ -4,21 +4,23 @@
 #include "sotvsa/kernel/error.hpp"
 #include "sotvsa/kernel/graph.hpp"
 
+#include "input_slab.hpp"
+
 #include <chrono>
 
 namespace sotvsa {
 
-SignalBase::SignalBase(Entity& owner, std::string name, ValueType type, std::string doc)
-    : owner_(&owner), text_(new Text{std::move(name), std::move(doc)}), type_(type) {
-  if (type_ == ValueType::Double || type_ == ValueType::Int || type_ == ValueType::Bool) shape_ = {1, 1};
+SignalBase::Meta::Meta(Entity& owner, std::string name, ValueType type, std::string doc)
+    : owner(&owner), text(new Text{std::move(name), std::move(doc)}), type(type) {
+  if (type == ValueType::Double || type == ValueType::Int || type == ValueType::Bool) shape = {1, 1};
 }
 
-std::string SignalBase::path() const { return owner_->name() + "." + text_->name; }
+std::string SignalBase::path() const { return meta_->owner->name() + "." + meta_->text->name; }
 
 // ---- outputs ----------------------------------------------------------------------------
 
 OutputBase::OutputBase(Entity& owner, std::string name, ValueType type, std::string doc)
-    : SignalBase(owner, std::move(name), type, std::move(doc)),
+    : SignalBase(new Meta(owner, std::move(name), type, std::move(doc))),
       epoch_(&owner.graph().epoch()),
       profiling_(&owner.graph().profiling_),
       param_serial_(&owner.parameter_serial()),
@@ -33,10 +35,12 @@ OutputBase::OutputBase(Entity& owner, std::string name, ValueType type, std::str
 #pragma GCC diagnostic pop
 }
 
+OutputBase::~OutputBase() { delete meta_; }
+
 void SignalBase::set_shape(Shape shape) {
-  if (shape == shape_) return;
-  shape_ = shape;
-  owner_->graph().touch();
+  if (shape == meta_->shape) return;
+  meta_->shape = shape;
+  entity().graph().touch();
 }
 
 void OutputBase::set_period(Tick period) {
@@ -51,7 +55,7 @@ void OutputBase::set_period(Tick period) {
 void OutputBase::depends_on(std::vector<InputBase*> inputs) {
   deps_.clear();
   for (InputBase* in : inputs) {
-    if (&in->entity() != owner_)
+    if (&in->entity() != &entity())
       throw Error("an output can depend only on inputs of its own entity, not on " + in->path(), path());
     deps_.push_back({.input = in});
   }
@@ -69,14 +73,14 @@ std::vector<InputBase*> OutputBase::dependencies() const {
 void OutputBase::resolve_default_dependencies() {
   if (deps_declared_) return;
   deps_.clear();
-  for (const auto& s : owner_->signals())
+  for (const auto& s : entity().signals())
     if (s->is_input()) deps_.push_back({.input = static_cast<InputBase*>(s.get())});
 }
 
 void OutputBase::invalidate() {
   serial_valid_ = false;
   checked_tick_ = kNever;
-  owner_->graph().touch();
+  entity().graph().touch();
 }
 
 void OutputBase::resolve_sources() {
@@ -99,10 +103,10 @@ void OutputBase::resolve_sources() {
       d.source = in->source_;
       checks[i].serial_link = reinterpret_cast<std::uintptr_t>(&in->source_->serial_);
       d.check_shape = in->size_checked_at_run_time();
-    } else if (in->has_constant_) {
+    } else if (in->state().has_constant) {
       d.check_shape = false;
       d.source = nullptr;
-      checks[i].serial_link = reinterpret_cast<std::uintptr_t>(&in->constant_serial_) | 1;
+      checks[i].serial_link = reinterpret_cast<std::uintptr_t>(&in->state().constant_serial) | 1;
     } else {
       in->throw_unplugged();
     }
@@ -198,8 +202,8 @@ void OutputBase::compute_profiled(Tick t) {
   Graph::profile_child_ns_ = 0;
   run_compute(t);
   const std::int64_t elapsed = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count();
-  owner_->profile_ns_ += elapsed - Graph::profile_child_ns_;
-  owner_->profile_computes_ += 1;
+  entity().profile_ns_ += elapsed - Graph::profile_child_ns_;
+  entity().profile_computes_ += 1;
   Graph::profile_child_ns_ = saved_child + elapsed;
 }
 
@@ -211,14 +215,14 @@ void OutputBase::throw_evaluation_loop() const {
 
 // ---- inputs -----------------------------------------------------------------------------
 
-InputBase::InputBase(Entity& owner, std::string name, ValueType type, std::string doc)
-    : SignalBase(owner, std::move(name), type, std::move(doc)), epoch_(&owner.graph().epoch()) {
-  // What a compute's read loads (Input<T>::operator()) is on the input's first line.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Winvalid-offsetof"
-  static_assert(offsetof(InputBase, epoch_) + sizeof(epoch_) <= 64 && offsetof(InputBase, source_) < 64);
-#pragma GCC diagnostic pop
+InputBase::InputBase(State* state) : SignalBase(state), epoch_(&state->owner->graph().epoch()) {
+  // Four words, two to a cache line in the graph's block of inputs (input_slab.hpp).
+  static_assert(sizeof(InputBase) == InputSlab::kSlotBytes && alignof(InputBase) == InputSlab::kSlotBytes);
 }
+
+void* InputBase::operator new(std::size_t size, Graph& graph) { return graph.input_slab_->allocate(size); }
+void InputBase::operator delete(void* p, Graph&) noexcept { InputSlab::release(p); }
+void InputBase::operator delete(void* p) noexcept { InputSlab::release(p); }
 
 void InputBase::throw_unplugged() const {
   throw Error("input " + path() + " (" + describe_type() + ") is neither plugged nor set to a constant", path(),
@@ -228,9 +232,10 @@ void InputBase::throw_unplugged() const {
 
 void InputBase::bump_constant() {
   source_ = nullptr;
-  has_constant_ = true;
-  constant_serial_ = (*owner_->serial_counter_ += Graph::kSerialStride);
-  owner_->graph().touch();
+  State& s = state();
+  s.has_constant = true;
+  s.constant_serial = (*entity().serial_counter_ += Graph::kSerialStride);
+  entity().graph().touch();
 }
 
 void InputBase::check_read_shape(Shape given) const {

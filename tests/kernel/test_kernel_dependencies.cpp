@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <memory>
 
 using namespace sotvsa;
 using namespace sotvsa::test;
@@ -159,11 +160,97 @@ void expect_value_on_the_checks_line() {
 TEST(DependencyLayout, ADoubleValueSharesTheLineOfTheChecks) { expect_value_on_the_checks_line<double>(); }
 TEST(DependencyLayout, AVectorValueSharesTheLineOfTheChecks) { expect_value_on_the_checks_line<Eigen::VectorXd>(); }
 
-// An input's first cache line holds its source (what a compute's read loads first).
-TEST(DependencyLayout, AnInputIsAlignedToACacheLine) {
+// An input is four words (its source and the graph's epoch among them) and a graph lays
+// its inputs out in creation order, 32 bytes apart: two share a cache line, so that a
+// compute reading two inputs touches one line (docs/kernel.md).
+std::uintptr_t address(const InputBase& in) { return reinterpret_cast<std::uintptr_t>(&in); }
+
+TEST(InputLayout, AnInputIsHalfACacheLine) {
+  EXPECT_EQ(sizeof(InputBase), 32u);
+  EXPECT_EQ(sizeof(Input<double>), 32u);
+  EXPECT_EQ(sizeof(Input<Eigen::MatrixXd>), 32u);
+  EXPECT_EQ(sizeof(Input<std::string>), 32u);
+}
+
+TEST(InputLayout, AnEntitysInputsAreAdjacentInCreationOrder) {
   Graph g;
   auto& w = g.add<Weighted>("w");
-  for (const InputBase* in : {static_cast<InputBase*>(&w.a), static_cast<InputBase*>(&w.b)})
-    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(in) % 64, 0u);
-  EXPECT_EQ(alignof(InputBase), 64u);
+  EXPECT_EQ(address(w.a) % 64, 0u);  // the graph's first input starts a line
+  EXPECT_EQ(address(w.b), address(w.a) + 32);
+  EXPECT_EQ(address(w.c), address(w.a) + 64);
+  // The next entity's inputs follow (c and the next's first share a line), across the
+  // entities and outputs created in between.
+  auto& n = g.add<Add>("n");
+  EXPECT_EQ(address(n.a), address(w.c) + 32);
+  EXPECT_EQ(address(n.b), address(w.c) + 64);
+  // An input added after the graph was read goes on after the others.
+  w.a.set_constant(1.0);
+  w.b.set_constant(2.0);
+  w.c.set_constant(3.0);
+  EXPECT_EQ(w.out(0), 321);
+  w.add_d();
+  EXPECT_EQ(address(*w.d), address(n.b) + 32);
+}
+
+// The inputs of a deleted entity leave slots that the next inputs take (a shell session
+// that deletes and creates does not grow the graph's block); their values are theirs.
+TEST(InputLayout, ADeletedEntitysSlotsAreReused) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  auto& first = g.add<Add>("first");
+  const std::uintptr_t slots[2] = {address(first.a), address(first.b)};
+  auto& keep = g.add<Scale>("keep");
+  g.plug(src.out, keep.u);
+  g.remove("first");
+  auto& again = g.add<Add>("again");
+  const std::uintptr_t reused[2] = {address(again.a), address(again.b)};
+  EXPECT_TRUE((reused[0] == slots[0] && reused[1] == slots[1]) || (reused[0] == slots[1] && reused[1] == slots[0]));
+  EXPECT_THAT(error_of([&] { again.out(1); }), HasSubstr("input again.a (double) is neither plugged nor set"));
+  g.plug(src.out, again.a);
+  again.b.set_constant(0.5);
+  EXPECT_EQ(again.out(7), 7.5);
+  EXPECT_EQ(keep.out(7), 7.0);
+}
+
+// Each graph has its own block: two graphs built side by side keep their inputs apart and
+// can go in either order.
+TEST(InputLayout, GraphsSideBySideHaveTheirOwnInputs) {
+  auto first = std::make_unique<Graph>();
+  auto second = std::make_unique<Graph>();
+  auto& a = first->add<Add>("n");
+  auto& b = second->add<Add>("n");
+  auto& a2 = first->add<Add>("m");
+  EXPECT_EQ(address(a2.a), address(a.b) + 32);  // the other graph's input is not in between
+  a.a.set_constant(1.0);
+  a.b.set_constant(2.0);
+  b.a.set_constant(10.0);
+  b.b.set_constant(20.0);
+  first.reset();
+  EXPECT_EQ(b.out(0), 30.0);
+  second.reset();
+}
+
+// Many entities (more than one block of slots), deleted and created in turns, with a
+// plan read each time: every input keeps its own source or constant.
+TEST(InputLayout, InputsOverManyBlocksKeepTheirWiring) {
+  Graph g;
+  auto& src = g.add<TickSource>("src");
+  std::vector<Add*> nodes;
+  for (int i = 0; i < 300; ++i) {
+    auto& n = g.add<Add>("n" + std::to_string(i));
+    g.plug(i == 0 ? src.out : nodes.back()->out, n.a);
+    n.b.set_constant(static_cast<double>(i));
+    nodes.push_back(&n);
+  }
+  // out_i = t + sum_{k <= i} k
+  for (Tick t = 1; t <= 3; ++t) EXPECT_EQ((nodes.back()->out)(t), static_cast<double>(t) + 299.0 * 300.0 / 2);
+  for (int i = 299; i >= 150; --i) g.remove("n" + std::to_string(i));
+  nodes.resize(150);
+  for (int i = 150; i < 300; ++i) {
+    auto& n = g.add<Add>("m" + std::to_string(i));
+    g.plug(nodes.back()->out, n.a);
+    n.b.set_constant(static_cast<double>(i));
+    nodes.push_back(&n);
+  }
+  for (Tick t = 4; t <= 6; ++t) EXPECT_EQ((nodes.back()->out)(t), static_cast<double>(t) + 299.0 * 300.0 / 2);
 }

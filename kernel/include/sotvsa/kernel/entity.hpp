@@ -97,7 +97,9 @@ protected:
   }
   template <class T>
   Input<T>& add_input(std::string name, std::string doc) {
-    auto s = std::make_unique<Input<T>>(*this, checked_new_name(name), std::move(doc));
+    std::string checked = checked_new_name(name);
+    // From the graph's block of inputs (two to a cache line, signal.hpp).
+    std::unique_ptr<Input<T>> s(new (graph()) Input<T>(*this, std::move(checked), std::move(doc)));
     auto& ref = *s;
     register_signal(std::move(s));
     return ref;

@@ -34,6 +34,7 @@
 namespace sotvsa {
 
 struct BetweenTicksJob;
+class InputSlab;  // input_slab.hpp
 
 class Graph {
 public:
@@ -83,7 +84,7 @@ public:
   // Sequencer's entry action). Anything else calls plug().
   void plug_prechecked(OutputBase& from, InputBase& to) noexcept {
     to.source_ = &from;
-    to.has_constant_ = false;
+    to.state().has_constant = false;
     touch();
   }
   // Any change that can invalidate cached "up to date" answers. Atomic: an entity of a
@@ -191,6 +192,7 @@ public:
 private:
   static void disconnect(InputBase& input);
   friend class OutputBase;
+  friend class InputBase;  // allocated from input_slab_
   void check_new_entity_name(const std::string& name) const;
   void adopt(std::unique_ptr<Entity> entity);
   void check_no_cycle(OutputBase& from, InputBase& to) const;
@@ -230,6 +232,8 @@ private:
   bool groups_wait_ = true;       // as fast as possible: wait for late results
   RunStats* run_stats_ = nullptr; // the running run's statistics (groups, reproducible)
   double drain_us_ = 0.0;         // between-ticks jobs run inside this tick (not compute)
+  // Before the entities: their inputs live in it, so it goes after them.
+  std::unique_ptr<InputSlab> input_slab_;
   std::vector<std::unique_ptr<Entity>> entities_;
   std::map<std::string, Entity*> by_name_;
   std::vector<SignalBase*> sinks_;

@@ -66,22 +66,21 @@ inline constexpr std::uint64_t kSerialStride = 64;
 
 class SignalBase {
 public:
-  SignalBase(Entity& owner, std::string name, ValueType type, std::string doc);
   SignalBase(const SignalBase&) = delete;
   SignalBase& operator=(const SignalBase&) = delete;
   virtual ~SignalBase() = default;
 
-  const std::string& name() const { return text_->name; }
-  Entity& entity() const { return *owner_; }
+  const std::string& name() const { return meta_->text->name; }
+  Entity& entity() const { return *meta_->owner; }
   std::string path() const;  // "entity.signal"
-  ValueType type() const { return type_; }
-  const std::string& doc() const { return text_->doc; }
+  ValueType type() const { return meta_->type; }
+  const std::string& doc() const { return meta_->text->doc; }
 
   // The shape promised at wiring time (-1: not fixed); plug() compares shapes.
-  Shape shape() const { return shape_; }
+  Shape shape() const { return meta_->shape; }
   // A new shape advances the graph's epoch (the run-time size checks are decided per epoch).
   void set_shape(Shape shape);
-  std::string describe_type() const { return describe(type_, shape_); }  // "vector[36]"
+  std::string describe_type() const { return describe(meta_->type, meta_->shape); }  // "vector[36]"
 
   virtual bool is_input() const = 0;
   // The value at tick t, for the edges of the kernel (shell, commands). Allocates.
@@ -91,15 +90,23 @@ public:
   virtual Eigen::Index write_flat(Tick t, double* out, Eigen::Index max) = 0;
 
 protected:
-  // Small, so that what a derived signal reads in a tick (an input's source) starts on
-  // the object's first cache line; the name and doc, read only at the edges, elsewhere.
+  // What a signal is, read at the edges and when the wiring changes, never by a check: in
+  // a block of its own, so that an Input is four words and two share a cache line
+  // (InputBase). An input's block carries its constant too (InputBase::State).
   struct Text {
     std::string name, doc;
   };
-  Entity* owner_;
-  std::unique_ptr<const Text> text_;
-  ValueType type_;
-  Shape shape_;
+  struct Meta {
+    Meta(Entity& owner, std::string name, ValueType type, std::string doc);
+    Entity* owner;
+    std::unique_ptr<const Text> text;
+    Shape shape;
+    ValueType type;
+  };
+  // Owns nothing: the derived class that made the block (with its own extensions)
+  // deletes it (OutputBase, Input<T>).
+  explicit SignalBase(Meta* meta) : meta_(meta) {}
+  Meta* meta_;
 };
 
 class OutputBase : public SignalBase {
@@ -107,6 +114,7 @@ public:
   // The shape of the value last computed (a run-time size check compares it).
   virtual Shape value_shape() const = 0;
   OutputBase(Entity& owner, std::string name, ValueType type, std::string doc);
+  ~OutputBase() override;
 
   bool is_input() const final { return false; }
 
@@ -334,26 +342,27 @@ private:
   ComputeFn fn_;
 };
 
-// Aligned to a cache line: a compute's read touches one line of it (source_ and epoch_,
-// right after SignalBase's few words).
-class alignas(64) InputBase : public SignalBase {
+// Four words (the vtable, its block, the source and the graph's epoch), allocated from its
+// graph's block of inputs (InputSlab) in creation order: two inputs share a cache line, so
+// that a compute reading its entity's inputs touches half a line per input (a tick's lines
+// at depth are its cost: docs/kernel.md). Everything else, the constant included, is in
+// its block (State). An input is made only by Entity::add_input (new (graph) Input<T>).
+class alignas(32) InputBase : public SignalBase {
 public:
-  InputBase(Entity& owner, std::string name, ValueType type, std::string doc);
-
   bool is_input() const final { return true; }
 
   OutputBase* source() const { return source_; }
   bool plugged() const { return source_ != nullptr; }
-  bool has_constant() const { return has_constant_; }
+  bool has_constant() const { return state().has_constant; }
   // An entity's default for this input (set_default): what unplugging restores.
-  bool has_default() const { return has_default_; }
-  bool ready() const { return source_ != nullptr || has_constant_; }
+  bool has_default() const { return state().has_default; }
+  bool ready() const { return source_ != nullptr || state().has_constant; }
 
   // What a dependent output compares: the source's serial, or the constant's.
-  std::uint64_t serial() const { return source_ ? source_->serial() : constant_serial_; }
+  std::uint64_t serial() const { return source_ ? source_->serial() : state().constant_serial; }
   void refresh(Tick t) {
     if (source_) source_->refresh(t, epoch_->load(std::memory_order_relaxed));
-    else if (!has_constant_) throw_unplugged();
+    else if (!state().has_constant) throw_unplugged();
   }
 
   // Set a constant from a dynamic value (type and size checked). Unplugs if plugged.
@@ -368,26 +377,38 @@ public:
   // For an entity that copes with a value of another size itself (e.g. as a fault that
   // keeps the graph running): the kernel then checks the declared shape only at plug
   // time, not when the value is read.
-  void set_entity_checks_size(bool on) { entity_checks_size_ = on; }
+  void set_entity_checks_size(bool on) { state().entity_checks_size = on; }
   // Whether the source's values must be checked against the declared shape: plug()
   // could not (the source's size was not known), and the entity does not check itself.
   // The check runs where the source's value changes (OutputBase::refresh_slow for an
   // output's dependencies, Graph::tick_once for a stateful entity's inputs), not on reads.
   bool size_checked_at_run_time() const {
-    return source_ && shape().known() && !entity_checks_size_ && !(source_->shape() == shape());
+    return source_ && shape().known() && !state().entity_checks_size && !(source_->shape() == shape());
   }
+
+  // From the graph's block of inputs only (Entity::add_input): a plain new does not compile.
+  static void* operator new(std::size_t size, Graph& graph);
+  static void operator delete(void* p, Graph& graph) noexcept;  // a constructor threw
+  static void operator delete(void* p) noexcept;                // back to its graph's block
 
 protected:
   friend class Graph;
   friend class OutputBase;  // resolves its dependencies' sources once per epoch
+  // The cold part: what plugging, unplugging and constants change. Read by a compute only
+  // for a constant (Input<T>::Typed follows it on the same line for small types).
+  struct State : Meta {
+    using Meta::Meta;
+    bool has_constant = false;
+    bool has_default = false;
+    bool entity_checks_size = false;
+    std::uint64_t constant_serial = 0;
+  };
+  explicit InputBase(State* state);
+  State& state() const { return *static_cast<State*>(meta_); }
   // Graph::unplug: back to the default constant if the entity gave one, else unset.
   virtual void restore_default() = 0;
   OutputBase* source_ = nullptr;
   const std::atomic<std::uint64_t>* epoch_;  // the graph's (its source's, one load nearer)
-  bool has_constant_ = false;
-  bool has_default_ = false;
-  bool entity_checks_size_ = false;
-  std::uint64_t constant_serial_ = 0;
   void bump_constant();
 };
 
@@ -395,7 +416,10 @@ template <class T>
 class Input final : public InputBase {
 public:
   Input(Entity& owner, std::string name, std::string doc)
-      : InputBase(owner, std::move(name), TypeOf<T>::value, std::move(doc)) {}
+      : InputBase(new Typed(owner, std::move(name), TypeOf<T>::value, std::move(doc))) {
+    static_assert(sizeof(Input) == sizeof(InputBase), "an Input is its base's four words (the slab's slot)");
+  }
+  ~Input() override { delete &typed(); }
 
   const T& operator()(Tick t) {
     if (source_) {
@@ -403,30 +427,32 @@ public:
       src->refresh(t, epoch_->load(std::memory_order_relaxed));
       return src->cached();
     }
-    if (!has_constant_) throw_unplugged();
-    return constant_;
+    const Typed& s = typed();
+    if (!s.has_constant) throw_unplugged();
+    return s.constant;
   }
 
   void set_constant(const T& value) {
     check_constant_shape(shape_of_value(value));
-    if (constant_check_) constant_check_(value);
-    constant_ = value;
+    if (typed().constant_check) typed().constant_check(value);
+    typed().constant = value;
     bump_constant();
   }
   // An entity's check of the constants a user sets (a stiffness within its actuator's
   // range): it throws an Error naming the input, the element, the value and the range.
   // Plugged values are the entity's to check when it reads them.
-  void check_constants(std::function<void(const T&)> check) { constant_check_ = std::move(check); }
+  void check_constants(std::function<void(const T&)> check) { typed().constant_check = std::move(check); }
   void set_constant(const Value& value) override;
   // The entity's default value for an optional input: the constant now unless the
   // input is plugged, and again whenever it is unplugged (an input without a default is
   // unset then and reads as an error). An entity that resizes the input sets it again.
   void set_default(const T& value) {
     check_constant_shape(shape_of_value(value));
-    default_ = value;
-    has_default_ = true;
+    Typed& s = typed();
+    s.default_value = value;
+    s.has_default = true;
     if (!source_) {
-      constant_ = value;
+      s.constant = value;
       bump_constant();
     }
   }
@@ -436,16 +462,21 @@ public:
   }
 
 private:
+  // The constant right after the flags a read tests (one line for a scalar or a vector).
+  struct Typed : State {
+    using State::State;
+    T constant{};
+    T default_value{};
+    std::function<void(const T&)> constant_check;
+  };
+  Typed& typed() const { return *static_cast<Typed*>(meta_); }
   void check_constant_shape(Shape shape) const;
   void restore_default() override {
     if (!default_fits()) return;  // resized since (a stale default): unset rather than wrong
-    constant_ = default_;
+    typed().constant = typed().default_value;
     bump_constant();
   }
   bool default_fits() const;
-  T constant_{};
-  T default_{};
-  std::function<void(const T&)> constant_check_;
 };
 
 // ---- implementation of the templates ------------------------------------------------
@@ -466,11 +497,12 @@ template <class T>
 bool Input<T>::default_fits() const {
   // An empty vector or matrix is how an entity says "not given" (e.g. before its size is
   // known): it fits any declared size.
+  const T& fallback = typed().default_value;
   if constexpr (requires(const T& v) { v.size(); }) {
-    if (default_.size() == 0) return true;
+    if (fallback.size() == 0) return true;
   }
   try {
-    check_constant_shape(shape_of_value(default_));
+    check_constant_shape(shape_of_value(fallback));
     return true;
   } catch (const std::exception&) {
     return false;
