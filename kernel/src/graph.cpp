@@ -1,9 +1,9 @@
 // Graph structure: entities, names and wiring checks (types, sizes, cycles).
 #include "sotvsa/kernel/graph.hpp"
 
-#include "input_slab.hpp"
-
 #include "sotvsa/kernel/factory.hpp"
+
+#include "input_slab.hpp"
 
 #include <algorithm>
 #include <chrono>
