@@ -395,7 +395,7 @@ protected:
   friend class Graph;
   friend class OutputBase;  // resolves its dependencies' sources once per epoch
   // The cold part: what plugging, unplugging and constants change. Read by a compute only
-  // for a constant (Input<T>::Typed follows it on the same line for small types).
+  // for a constant (Input<T>::Typed's constant follows the flags).
   struct State : Meta {
     using Meta::Meta;
     bool has_constant = false;
@@ -462,7 +462,8 @@ public:
   }
 
 private:
-  // The constant right after the flags a read tests (one line for a scalar or a vector).
+  // The constant after the flags a read tests (bytes 48 and 36 of the block). Aligning
+  // the block to a line was measured and left out (docs/kernel.md).
   struct Typed : State {
     using State::State;
     T constant{};
