@@ -171,8 +171,9 @@ TEST(FastSincos, TheBatchGivesTheScalarValuesAndTheFallbacks) {
   }
 }
 
-// Inertia::transformed_proper (orthogonality identities) against the 6x6 closed form
-// X^-T Y X^-1 (A = the motion action matrix of X), on random placements and inertias.
+// Inertia::transformed_proper and transform_proper_into (orthogonality identities)
+// against the 6x6 closed form X^-T Y X^-1 (A = the motion action matrix of X), on random
+// placements and inertias.
 TEST(Spatial, ProperTransformOfAnInertiaMatchesTheSixBySixCongruence) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -188,8 +189,16 @@ TEST(Spatial, ProperTransformOfAnInertiaMatchesTheSixBySixCongruence) {
     const Matrix6 Ainv = X.action_matrix().inverse();
     const Matrix6 expected = Ainv.transpose() * Y.matrix() * Ainv;
     const Matrix6 got = Y.transformed_proper(X).matrix();
-    worst = std::max(worst, (got - expected).cwiseAbs().maxCoeff() / expected.cwiseAbs().maxCoeff());
+    // The in-place form the per-body loops use, into an inertia holding garbage: it must
+    // write every member.
+    Inertia into{-7.0, Vector3::Constant(-7.0), Matrix3::Constant(-7.0)};
+    Y.transform_proper_into(X, into);
+    const Matrix6 got_into = into.matrix();
+    const double scale = expected.cwiseAbs().maxCoeff();
+    worst = std::max(worst, (got - expected).cwiseAbs().maxCoeff() / scale);
+    worst = std::max(worst, (got_into - expected).cwiseAbs().maxCoeff() / scale);
     EXPECT_EQ(got, got.transpose());
+    EXPECT_EQ(got_into, got_into.transpose());
   }
   EXPECT_LT(worst, 1e-14);
 }

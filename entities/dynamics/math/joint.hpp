@@ -151,7 +151,7 @@ inline void world_subspaces_and_inertias(const Model& model, Data& data, const d
   for (int i = 1; i < nb; ++i) {
     const Body& b = model.bodies[i];
     world_motion_subspace(b, data.oMi[i], data.J);
-    data.oYcrb[i] = b.inertia.transformed_proper(data.oMi[i]);
+    b.inertia.transform_proper_into(data.oMi[i], data.oYcrb[i]);
   }
 }
 
