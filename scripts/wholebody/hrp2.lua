@@ -588,19 +588,24 @@ function hrp2.deflection_limit(name)
   return math.min(p.x1_max - m, -(p.x1_min + m))
 end
 
+-- The torque of actuator `act`'s spring at deflection a, its stiffness coordinate at x2: the
+-- model's torque map (docs/actuators.md: AwAS k r^2 sin 2 phi, MACCEPA
+-- k B C sin a (1 + (P - (C - B)) / L(a))).
+local function spring_torque(act, x2, a)
+  local p = act.parameters
+  if act.model == "AwAS" then return p.k * x2 * x2 * math.sin(2 * a) end
+  local L = math.sqrt(p.B ^ 2 + p.C ^ 2 - 2 * p.B * p.C * math.cos(a))
+  return p.k * p.B * p.C * math.sin(a) * (1 + (x2 - (p.C - p.B)) / L)
+end
+
 -- The deflection at which joint `name`'s spring, its stiffness coordinate where K at zero
--- deflection is K0, carries the torque |tau|: the model's torque map (docs/actuators.md:
--- AwAS k r^2 sin 2 phi, MACCEPA k B C sin a (1 + (P - (C - B)) / L(a))), inverted by
--- bisection on [0, x1_max] where it rises. inf if it cannot carry it within x1_max.
+-- deflection is K0, carries the torque |tau|: spring_torque inverted by bisection on
+-- [0, x1_max] where it rises. inf if it cannot carry it within x1_max.
 function hrp2.spring_deflection(name, K0, tau)
   local act = hrp2.actuator(name)
   local p = act.parameters
   local x2 = x2_of(act, K0)
-  local function torque(a)
-    if act.model == "AwAS" then return p.k * x2 * x2 * math.sin(2 * a) end
-    local L = math.sqrt(p.B ^ 2 + p.C ^ 2 - 2 * p.B * p.C * math.cos(a))
-    return p.k * p.B * p.C * math.sin(a) * (1 + (x2 - (p.C - p.B)) / L)
-  end
+  local function torque(a) return spring_torque(act, x2, a) end
   local target = math.abs(tau)
   if torque(p.x1_max) < target then return math.huge end
   local lo, hi = 0, p.x1_max
@@ -619,14 +624,10 @@ end
 -- too soft on AwAS and, on MACCEPA, above K0 = c / (d - s). Returns K0, c, s.
 function hrp2.torque_bound(name, tau)
   local act = hrp2.actuator(name)
-  local p, d = act.parameters, hrp2.deflection_limit(name)
-  local c, s
-  if act.model == "AwAS" then
-    c, s = 0, math.sin(2 * d) / 2
-  else
-    local L = math.sqrt(p.B ^ 2 + p.C ^ 2 - 2 * p.B * p.C * math.cos(d))
-    c, s = p.k * p.B * p.C * math.sin(d) * (1 - (p.C - p.B) / L), (p.C - p.B) * math.sin(d) / L
-  end
+  local d = hrp2.deflection_limit(name)
+  -- affine in K0: its value at K0 = 0 and its slope from K0 = 1, on the torque map itself
+  local c = spring_torque(act, x2_of(act, 0), d)
+  local s = spring_torque(act, x2_of(act, 1), d) - c
   return math.max(math.abs(tau) - c, 0) / s, c, s
 end
 
