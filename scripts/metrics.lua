@@ -62,6 +62,14 @@ end
 function metrics:result(name, value, unit, description) add(self, "result", name, value, unit, description) end
 function metrics:timing(name, value, unit, description) add(self, "timing", name, value, unit, description) end
 
+-- A paced run's deadline and compute figures (what `run{realtime = true}` returns), for a
+-- loop at `rate` (e.g. "1 kHz"): timings, reported, never compared.
+function metrics:run_timing(stats, rate)
+  self:timing("deadline_misses", stats.deadline_misses, "", rate .. " deadlines missed")
+  self:timing("compute_mean_us", stats.compute_mean_us, "us", "compute per " .. rate .. " tick")
+  self:timing("compute_max_us", stats.compute_max_us, "us", "worst compute per " .. rate .. " tick")
+end
+
 function metrics:write()
   local f, why = io.open(self.path, "w")
   if not f then error("cannot write the metrics file " .. self.path .. ": " .. tostring(why), 2) end

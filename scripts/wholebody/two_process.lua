@@ -190,9 +190,7 @@ if role == "robot" then
   m:result("diverged", robot.diverged(now()), "", "the simulation diverged")
   m:timing("references_accepted", refs:accepted(), "", "references accepted")
   m:timing("references_rejected", refs.rejected(now() - 1), "", "references rejected")
-  m:timing("deadline_misses", stats.deadline_misses, "", "10 kHz deadlines missed")
-  m:timing("compute_mean_us", stats.compute_mean_us, "us", "compute per 10 kHz tick")
-  m:timing("compute_max_us", stats.compute_max_us, "us", "worst compute per 10 kHz tick")
+  m:run_timing(stats, "10 kHz")
   m:write()
   assert(not robot.diverged(now()), "robot: the simulation diverged")
   assert(faults == 0, "robot: " .. faults .. " MPC faults")
@@ -308,9 +306,7 @@ elseif role == "controller" then
   local m = metrics.new(out, "controller")
   m:timing("states_accepted", state:accepted(), "", "robot states accepted")
   m:timing("states_rejected", state.rejected(now() - 1), "", "robot states rejected")
-  m:timing("deadline_misses", stats.deadline_misses, "", "1 kHz deadlines missed")
-  m:timing("compute_mean_us", stats.compute_mean_us, "us", "compute per 1 kHz tick")
-  m:timing("compute_max_us", stats.compute_max_us, "us", "worst compute per 1 kHz tick")
+  m:run_timing(stats, "1 kHz")
   m:write()
 
 ---------------------------------------------------------------------------------------
