@@ -58,7 +58,11 @@
 -- point driven back inside the support, the CoP it asks for clamped to the soles' box less
 -- cp_margin=m metres, default 0.02; docs/hqp.md sec. 6.9) instead of the CoM's PD; with
 -- angular_momentum=k as well, the chest's level holds the angular momentum (L' = -k L) and
--- the law keeps the CoP put while it is damped.
+-- the law keeps the CoP put while it is damped. On the constrained stage the law's box is
+-- also kept cp_reach_margin=m (default 0.002; 0: not) inside the CoP the soles' cones can
+-- give (capture.cop_reach, docs/hqp.md sec. 6.19): a CoP asked on that edge leaves the
+-- angular momentum's level infeasible by rounding, and its least-squares answer swings the
+-- soles' internal forces (a 2 ms, 18 N m pulse on both hip pitches at 150 N).
 -- With `contact_check`, the simulator's contact data (corner forces and contacts, each
 -- sole's tangential displacement) are traced to <out_dir>/contacts.csv and judged
 -- (scripts/wholebody/push_contact.lua: tipping, slipping): extra figures in the metrics,
@@ -82,11 +86,11 @@
 -- stage's period + latency (2 ms at 1 kHz). rate_yield (implies rate_torque_limits): where the
 -- bounds and the cones cannot both hold the cones win (SotTorqueSolver.torque_bounds_yield).
 --
---   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [stage=best|constrained|equality] [constrained] [diamond=0] [capture_point[=k|0]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond|rectangle] [min_corner_force=N] [angular_momentum=k|0] [contact_check] [com_viability[=h|0]] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_rate=N m/s|actuators|off] [torque_steps]
+--   sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [stage=best|constrained|equality] [constrained] [diamond=0] [capture_point[=k|0]] [cp_margin=m] [cp_reach_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond|rectangle] [min_corner_force=N] [angular_momentum=k|0] [contact_check] [com_viability[=h|0]] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_rate=N m/s|actuators|off] [torque_steps]
 -- writes <out_dir>/balance.csv and balance.png, prints the stance, the CoM excursion and
 -- the torque tracking, and fails (non-zero exit) if the robot falls or an MPC faults.
 local args = dofile("scripts/args.lua").of(arg,
-  "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [stage=best|constrained|equality] [constrained] [diamond=0] [capture_point[=k|0]] [cp_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond|rectangle] [min_corner_force=N] [angular_momentum=k|0] [contact_check] [com_viability[=h|0]] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_rate=N m/s|actuators|off] [torque_steps]")
+  "usage: sotvsa scripts/wholebody/balance.lua [out_dir] [seconds] [force] [compliance] [first_order] [wholebody_hz=Hz] [stage=best|constrained|equality] [constrained] [diamond=0] [capture_point[=k|0]] [cp_margin=m] [cp_reach_margin=m] [min_normal_force=N] [sole_margin=m] [sole_margin_x=m] [regularisation=wrench|torque_and_moments] [moment_weight=w] [cop_region=diamond|rectangle] [min_corner_force=N] [angular_momentum=k|0] [contact_check] [com_viability[=h|0]] [joint_limits[=a_max]] [limit_horizon=s] [tight_limit=joint:rad] [posture_step=joint:rad] [rate_torque_limits] [rate_horizon=s] [rate_yield] [torque_rate=N m/s|actuators|off] [torque_steps]")
 local out = args.string(1, "out")
 local seconds = args.number(2, 1.0, "seconds")
 local force = args.number(3, 40.0, "force [N]")
@@ -99,6 +103,7 @@ local rate_horizon, rate_yield, torque_rate = nil, false, nil
 local moment_weight, cop_region, min_corner_force = nil, nil, nil
 local joint_limits, tight_joint, tight_rad, step_joint, step_rad, limit_horizon = nil, nil, nil, nil, nil, nil
 local com_viability = nil
+local cp_reach_margin = nil
 for i = 4, (arg and #arg or 0) do
   local hz = arg[i]:match("^wholebody_hz=(.+)$")
   local key, value = arg[i]:match("^([%w_]+)=(.+)$")
@@ -121,6 +126,8 @@ for i = 4, (arg and #arg or 0) do
     cp_gain = tonumber(value)
   elseif key == "cp_margin" and tonumber(value) and tonumber(value) >= 0 then
     cp_margin = tonumber(value)
+  elseif key == "cp_reach_margin" and tonumber(value) and tonumber(value) >= 0 then
+    cp_reach_margin = tonumber(value)
   elseif key == "min_normal_force" and tonumber(value) and tonumber(value) >= 0 then
     min_normal_force = tonumber(value)
   elseif key == "sole_margin" and tonumber(value) and tonumber(value) >= 0 and tonumber(value) < 0.068 then
@@ -177,7 +184,7 @@ for i = 4, (arg and #arg or 0) do
   else
     args.fail("arguments after the 3rd can only be 'compliance', 'first_order', 'wholebody_hz=<Hz>', " ..
               "'stage=best|constrained|equality', 'constrained', 'diamond=0|1', 'capture_point[=k > 0 | 0]', " ..
-              "'cp_margin=<m >= 0>', 'min_normal_force=<N >= 0>', " ..
+              "'cp_margin=<m >= 0>', 'cp_reach_margin=<m >= 0>', 'min_normal_force=<N >= 0>', " ..
               "'sole_margin=<m in [0, 0.068)>', 'sole_margin_x=<m in [0, 0.115)>', 'regularisation=wrench|torque|torque_and_moments', " ..
               "'moment_weight=<w >= 0>', 'cop_region=diamond|rectangle', 'min_corner_force=<N >= 0>', " ..
               "'angular_momentum=<k > 0 | 0>', 'com_viability[=<h > 0 | 0>]', 'joint_limits[=<a_max > 0>]', 'limit_horizon=<s > 0>', " ..
@@ -223,6 +230,10 @@ if joint_limits then
   joint_limits.dt = limit_horizon or 0.01
 end
 if am_gain and not cp_gain then args.fail("angular_momentum=%g needs 'capture_point' (it replaces the chest's level)", am_gain) end
+if cp_reach_margin and not (cp_gain and constrained) then
+  args.fail("cp_reach_margin=%g keeps the capture-point law's box inside the constrained stage's CoP reach: it needs " ..
+            "'capture_point' and the constrained stage", cp_reach_margin)
+end
 if regularisation then constrained.regularisation = regularisation end
 if moment_weight then constrained.moment_weight = moment_weight end
 if cop_region then constrained.cop_region = cop_region end
@@ -278,13 +289,21 @@ local robot, model, sot, com = c.robot, c.model, c.sot, c.com
 local cp
 if cp_gain then
   local capture = dofile("scripts/wholebody/capture_point.lua")
-  cp = capture.com_law(c, {gain = cp_gain, margin = cp_margin, angular_momentum = am_gain})
+  local boxes
+  cp, boxes = capture.com_law(c, {gain = cp_gain, margin = cp_margin, angular_momentum = am_gain,
+                                  reach_margin = cp_reach_margin})
   c.wholebody = {c.model, c.sot, c.com, c.chest, c.posture, cp, c.angular_momentum}
   if c.com_viability then c.wholebody[#c.wholebody + 1] = c.com_viability end
   hrp2.rate_groups(c, {wholebody_period = wholebody_period})
   print(string.format("capture-point CoM law: k %.3g 1/s, omega %.4f 1/s, CoP box x [%.4f, %.4f] y [%.4f, %.4f] m",
                       cp_gain, math.sqrt(cp.gravity / cp.com_height), cp.support[1], cp.support[2], cp.support[3],
                       cp.support[4]))
+  local h, r = boxes.hull, boxes.reach
+  print(string.format("  the soles' hull x [%.4f, %.4f] y [%.4f, %.4f] m%s", h[1], h[2], h[3], h[4],
+                      r and string.format("; the stage's CoP reach x [%.4f, %.4f] y [%.4f, %.4f] m (%s)", r[1], r[2],
+                                          r[3], r[4], (cp_reach_margin or 0.002) > 0 and string.format(
+                                            "the law's box kept %g m inside it", cp_reach_margin or 0.002) or
+                                            "cp_reach_margin=0: not applied") or ""))
 end
 local contacts = contact_check and dofile("scripts/wholebody/push_contact.lua").watch(robot, out) or nil
 local stage, vsa, compliance, t_switch = c.stage, c.vsa, c.compliance, c.t_switch
@@ -299,6 +318,7 @@ if constrained then
   traced[#traced + 1] = sot.status
   traced[#traced + 1] = sot.active_set_changes
   traced[#traced + 1] = sot.torque_rate_binding
+  traced[#traced + 1] = sot.chest_residual  -- the chest's level, or the angular momentum's in its place
 end
 -- tight_limit: the joint's limits at tight_rad either side of where it stands now (what
 -- JointLimitBounds is given with joint_limits), checked on the simulator's joint angles.
