@@ -300,8 +300,8 @@ if cp_gain then
                       cp.support[4]))
   local h, r = boxes.hull, boxes.reach
   print(string.format("  the soles' hull x [%.4f, %.4f] y [%.4f, %.4f] m%s", h[1], h[2], h[3], h[4],
-                      r and string.format("; the stage's CoP reach x [%.4f, %.4f] y [%.4f, %.4f] m (%s)", r[1], r[2],
-                                          r[3], r[4], (cp_reach_margin or 0.002) > 0 and string.format(
+                      r and string.format("; the stage's CoP reach for m g = %.2f N x [%.4f, %.4f] y [%.4f, %.4f] m (%s)",
+                                          model:mass() * 9.81, r[1], r[2], r[3], r[4], (cp_reach_margin or 0.002) > 0 and string.format(
                                             "the law's box kept %g m inside it", cp_reach_margin or 0.002) or
                                             "cp_reach_margin=0: not applied") or ""))
 end

@@ -141,3 +141,15 @@ if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET 
     $<TARGET_FILE:sotvsa> tests/scenarios/test_balance_default_push.lua $<TARGET_FILE:sotvsa>
     ${PROJECT_BINARY_DIR}/test-out-balance-default)
 endif()
+
+# The capture-point law's box inside the CoP the constrained stage's cones reach
+# (capture.cop_reach against an enumeration of the soles' corner forces), and the 150 N
+# push of balance_capture_point with and without it: the angular momentum's level exact,
+# no torque step beyond a knee's from rest, every corner down (docs/hqp.md sec. 6.19;
+# tests/scenarios/test_capture_point_reach.lua; two balance runs, ~10-30 s).
+if(SOTVSA_BUILD_TESTS AND TARGET sotvsa AND TARGET sotvsa_plugin_sot AND TARGET sotvsa_plugin_vsa
+   AND TARGET sotvsa_plugin_simulation AND TARGET sotvsa_plugin_dynamics)
+  scenario_test(scenarios.CapturePointBoxInsideTheReachHasNoPulse scenarios 600
+    $<TARGET_FILE:sotvsa> tests/scenarios/test_capture_point_reach.lua $<TARGET_FILE:sotvsa>
+    ${PROJECT_BINARY_DIR}/test-out-capture-point-reach)
+endif()
