@@ -115,8 +115,8 @@ function capture.com_law(c, options)
   end
   if support[1] > support[2] or support[3] > support[4] then
     error(string.format("capture.com_law: a margin of %g m (%g m inside the stage's CoP reach) leaves no support " ..
-                        "(box x [%g, %g], y [%g, %g])", margin, reach and reach_margin or 0, box[1], box[2], box[3],
-                        box[4]), 2)
+                        "(box x [%g, %g], y [%g, %g]): give a smaller margin or reach_margin", margin,
+                        reach and reach_margin or 0, box[1], box[2], box[3], box[4]), 2)
   end
   local c0 = model.com(now())
   local cp = new("CapturePointCom", "cp", {com_height = c0[3] - ground_height(model), gain = options.gain or 10.0,
