@@ -157,7 +157,8 @@ return {
   balance{name = "balance_default", seconds = "1.5", force = "80", args = {"contact_check", "torque_steps"},
           extra_signals = {"cp.capture_point[1]", "cp.cop[1]"}},
   -- The constrained stage with the capture-point law (docs/hqp.md 6.8-6.9): a 150 N push,
-  -- below the 171 N the push sweep found it holds, three times what the others hold.
+  -- below the 204 N the push sweep finds it holds with the law's box inside the stage's
+  -- CoP reach (6.19; 119 N with the box on the reach's edge), three times what the others hold.
   balance{name = "balance_capture_point", seconds = "1.5", force = "150",
           args = {"constrained", "min_normal_force=80", "sole_margin=0.02", "sole_margin_x=0.1", "capture_point",
                   "cp_margin=0.037", "angular_momentum=3"}},
