@@ -1,5 +1,5 @@
 # Helpers shared by the test programs of several modules.
-add_library(sotvsa_test_support STATIC allocation_counter.cpp)
+add_library(sotvsa_test_support STATIC allocation_counter.cpp realtime_memory.cpp)
 sotvsa_warnings(sotvsa_test_support)
 target_include_directories(sotvsa_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 

@@ -5,7 +5,8 @@
 // TorqueMetricsBank (N joints from stacked signals): each joint's answers are the
 // statistics computed here from the samples it read, and those of a TorqueMetrics on that
 // joint fed through Selections (the wiring it replaces), bit for bit; the same refusals;
-// and its steady tick neither allocates nor takes a page fault.
+// and its steady tick neither allocates nor takes a page fault. The faults are counted after
+// the code and stack are brought in, as a real-time run brings them in (mlockall).
 #include <gtest/gtest.h>
 
 #include "vsa/math/tracking_metrics.hpp"
@@ -15,6 +16,7 @@
 #include "sotvsa/kernel/plugin.hpp"
 
 #include "allocation_counter.hpp"
+#include "realtime_memory.hpp"
 
 #include <sys/resource.h>
 
@@ -100,6 +102,7 @@ TEST(TorqueMetricsEntity, AnswersAsEverySampleKeptAndRefusesWhatItForgot) {
 TEST(TorqueMetricsEntity, ASteadyTickAllocatesNothingAndTakesNoPageFault) {
   MetricsGraph m(200'000);  // 20 s, the default: far more than this run fills
   m.g.run(100);             // warm-up: sizes the signals, runs prepare()
+  sotvsa::test::map_like_a_realtime_run();  // the code and stack, as a paced run's mlockall
   long faults = minor_faults_of_this_thread();
   const long allocations = sotvsa::test::allocations_during([&] {
     for (int k = 0; k < 50'000; ++k) m.g.step();  // 5 s: fills 50 000 samples, 1.2 MB
@@ -350,6 +353,11 @@ TEST(TorqueMetricsBankEntity, StepsWithEverySampleKeptAreEachJointsOwn) {
 TEST(TorqueMetricsBankEntity, ASteadyTickAllocatesNothingAndTakesNoPageFault) {
   BankGraph m(200'000, false);  // 20 s: far more than this run fills
   m.g.run(100);                 // warm-up: sizes the signals, runs prepare()
+  // The code and the stack brought in, as a paced run's mlockall and stack prefault do:
+  // without it, the counted loop's first return (to a page of this function not run
+  // before) faulted whenever fault-around had not mapped that page (a test binary whose
+  // page cache was dropped: 3 of 10 runs; tests/support/realtime_memory.hpp).
+  sotvsa::test::map_like_a_realtime_run();
   long faults = minor_faults_of_this_thread();
   const long allocations = sotvsa::test::allocations_during([&] {
     for (int k = 0; k < 50'000; ++k) m.g.step();  // 5 s: fills 50 000 samples of 3 joints
