@@ -64,10 +64,27 @@ if #problems > 0 then error(table.concat(problems, "\n"), 0) end
 
 local header = "<!-- Generated from docs/results.md.in and the goldens by scripts/regress/results.lua: edit the template. -->\n"
 page = header .. page
+-- Where two texts first differ: the line number and each one's line there.
+local function first_difference(a, b)
+  local function lines(s)
+    local t = {}
+    for l in (s .. "\n"):gmatch("(.-)\n") do t[#t + 1] = l end
+    return t
+  end
+  local la, lb = lines(a), lines(b)
+  for i = 1, math.max(#la, #lb) do
+    if la[i] ~= lb[i] then return i, la[i] or "(end of file)", lb[i] or "(end of file)" end
+  end
+end
+
 if check then
-  if os_util.read_file(page_path) ~= page then
-    error(page_path .. " is not what the goldens and " .. template_path .. " render: run " ..
-          "`build/bin/sotvsa scripts/regress/results.lua` and commit it", 0)
+  local on_disk, why = os_util.read_file(page_path)
+  if not on_disk then error("cannot read " .. page_path .. " (" .. tostring(why) .. ")", 0) end
+  if on_disk ~= page then
+    local line, has, renders = first_difference(on_disk, page)
+    error(string.format("%s is not what the goldens and %s render: first at line %d, it has\n  %s\nwhere the " ..
+                        "goldens give\n  %s\nrun `build/bin/sotvsa scripts/regress/results.lua` and commit it",
+                        page_path, template_path, line, has, renders), 0)
   end
   print(page_path .. " shows the goldens' figures")
 else
