@@ -355,8 +355,8 @@ TEST(TorqueMetricsBankEntity, ASteadyTickAllocatesNothingAndTakesNoPageFault) {
   m.g.run(100);                 // warm-up: sizes the signals, runs prepare()
   // The code and the stack brought in, as a paced run's mlockall and stack prefault do:
   // without it, the counted loop's first return (to a page of this function not run
-  // before) faulted whenever fault-around had not mapped that page (a test binary whose
-  // page cache was dropped: 3 of 10 runs; tests/support/realtime_memory.hpp).
+  // before) faulted whenever fault-around had not mapped that page (docs/realtime.md,
+  // "Page faults").
   sotvsa::test::map_like_a_realtime_run();
   long faults = minor_faults_of_this_thread();
   const long allocations = sotvsa::test::allocations_during([&] {
