@@ -10,6 +10,7 @@
 // each switched inside a tick by the script's Sequencer) is counted tick by tick through
 // the graph's tick hooks, while the script runs it.
 #include "allocation_counter.hpp"
+#include "realtime_memory.hpp"
 
 #include <sotvsa/kernel/graph.hpp>
 
@@ -23,7 +24,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -68,6 +68,7 @@ Counted balance_then_count(const std::vector<std::string>& extra_args) {
   const std::int64_t sot_before = read<std::int64_t>(graph, "sot.solve");
   const std::int64_t compliance_before = with_compliance ? read<std::int64_t>(graph, "compliance.solves") : 0;
   // 2000 ticks = 0.2 s: 200 whole-body solves, 40 compliance solves, 2000 MPC ticks.
+  sotvsa::test::map_like_a_realtime_run();
   const long faults_before = minor_faults_of_this_thread();
   c.allocations = sotvsa::test::allocations_during([&] {
     for (int i = 0; i < 2000; ++i) graph.step();
@@ -103,30 +104,6 @@ TEST(WholeBodyGraph, WithTheComplianceStageTooItTicksWithoutAllocating) {
   EXPECT_FALSE(c.robot_diverged);
 }
 
-// Brings every page of the process's code in (one read per page of each executable
-// mapping), as mlockall does for a paced run: a code path first run in a counted tick then
-// costs no fault, and what the count sees is memory a tick fills. Outside the counted ticks.
-void fault_in_code_pages() {
-  std::ifstream maps("/proc/self/maps");
-  std::string line;
-  const long page = sysconf(_SC_PAGESIZE);
-  while (std::getline(maps, line)) {
-    unsigned long begin = 0, end = 0;
-    char perms[5] = {};
-    if (std::sscanf(line.c_str(), "%lx-%lx %4s", &begin, &end, perms) != 3 || perms[0] != 'r' || perms[2] != 'x') continue;
-    for (unsigned long a = begin; a < end; a += static_cast<unsigned long>(page))
-      (void)*reinterpret_cast<const volatile char*>(a);
-  }
-}
-
-// The stack a tick may grow into, touched once, as a paced run does (the kernel's
-// prefault_stack, kernel/src/thread_placement.hpp).
-[[gnu::noinline]] void fault_in_stack() {
-  constexpr std::size_t kBytes = 256 * 1024, kPage = 4096;
-  [[maybe_unused]] volatile unsigned char stack[kBytes];
-  for (std::size_t i = 0; i < kBytes; i += kPage) stack[i] = 0;
-}
-
 // Every tick of the jump is counted, except the first ticks after the script creates
 // entities (their outputs are sized by their first computes): the Sequencer's
 // transitions (the contact and task switches, the CoM segments set from the touchdown
@@ -160,8 +137,7 @@ struct TickAllocations {
     }
     if (t - c.created_at < kWarmUpTicks) return;
     if (t - c.created_at == kWarmUpTicks) {  // the plugins are loaded by now
-      fault_in_code_pages();
-      fault_in_stack();
+      sotvsa::test::map_like_a_realtime_run();
     }
     if (c.sot_solve) {
       c.solves_before = c.sot_solve->cached();
@@ -206,13 +182,13 @@ TEST(WholeBodyGraph, TheJumpOnVsasWithLandingComplianceAllocatesInNoTickAfterIts
                                   << " (rerun with SOTVSA_TRACE_ALLOCATIONS=1)";
   // Nor does a tick fill memory page by page: the TorqueMetrics' records are written
   // through when sized (before, each of their 6 buffers faulted a page in every 512
-  // samples on each of the 30 joints: 8372 faults over these ticks). The code and the
-  // stack are brought in when counting begins, as mlockall and the kernel's stack prefault
-  // do for a paced run (before that, a code path or a deeper Eigen temporary first used in
-  // the thrust faulted 2-6 pages). What is left is 1 fault at one tick of the thrust.
+  // samples on each of the 30 joints: 8372 faults over these ticks). The code, the
+  // read-only data and the stack are brought in when counting begins, as mlockall and the
+  // kernel's stack prefault do for a paced run (docs/realtime.md, "Page faults"; with the
+  // executable pages alone, 1 fault was left at one tick of the thrust).
   std::printf("[measured] %ld minor page faults in the counted ticks (first at tick %ld)\n", count.minor_faults,
               static_cast<long>(count.first_faulting_tick));
-  EXPECT_LE(count.minor_faults, 2) << "first at tick " << count.first_faulting_tick;
+  EXPECT_EQ(count.minor_faults, 0) << "first at tick " << count.first_faulting_tick;
   // The script creates its entities twice (the settling stage, then the two stages): only
   // those two warm-ups are exempt. The jump (stand, crouch, thrust, flight, landing,
   // stand: > 3 s at 1 kHz) ran its solves inside counted ticks.
