@@ -37,16 +37,21 @@
 namespace sotvsa {
 
 struct EvaluationPlan {
-  // Two to a cache line: what a walk reads per step (the count of the checks is on the
+  // Four to a cache line: what a walk reads per step (the count of the links is on the
   // output's line that the step's check reads first).
   struct Step {
     OutputBase* output;
-    OutputBase::DependencyCheck* deps;  // its dependencies' checks (valid within the epoch)
+    const OutputBase::SerialLink* links;  // its dependencies' links, in `links` below
   };
   static_assert(sizeof(Step) == 16);
   std::uint64_t epoch = 0;  // built for this epoch (0: never)
   bool usable = false;      // false: the recursion evaluates the root in this epoch
   std::vector<Step> steps;  // dependencies first, the root last
+  // The steps' links in step order (copies: the links only change with the epoch), so
+  // that a walk reads them in sequence and not from the outputs' cold parts.
+  std::vector<OutputBase::SerialLink> links;
+  // Every step's serial counter: the root's group's (a plan listing another is not used).
+  std::uint64_t* serial_counter = nullptr;
   // Per step, the step that reached it first (the recursion's caller); -1: the root. Read
   // only when an exception unwinds, so apart from the steps.
   std::vector<std::int32_t> parent;
@@ -61,6 +66,7 @@ struct EvaluationPlan {
   struct Walk {
     const std::atomic<std::uint64_t>* epoch;  // the graph's
     const bool* profiling;                    // the graph's profiling switch
+    std::uint64_t* serial_counter;            // the plan's
   };
   enum class StepResult { checked, loop, rewired };  // rewired: a compute moved the epoch
   template <bool kRoot>
@@ -108,29 +114,36 @@ void OutputBase::build_plan(std::uint64_t epoch) {
   p.parent.clear();
   p.run_ends.clear();
   p.parents.clear();
+  p.links.clear();
+  p.serial_counter = serial_counter_;
   if (!entity().graph().evaluation_plans()) return;
   const std::uint64_t mark = plan_builds.fetch_add(1, std::memory_order_relaxed) + 1;
   bool ok = true;
   // The recursion's visiting order: dependencies in order, each output once.
   auto visit = [&](auto& self, OutputBase& o, OutputBase* parent) -> void {
     o.plan_mark_ = mark;
-    // Not checked in this epoch (its dependencies not resolved), or rated: not listable.
-    if (o.checked_epoch_ != epoch || o.rated_) {
+    // Not checked in this epoch (its dependencies not resolved), rated, or drawing its
+    // serials from another counter than the root's: not listable.
+    if (o.checked_epoch_ != epoch || o.rated_ || o.serial_counter_ != p.serial_counter) {
       ok = false;
       return;
     }
     for (std::uint32_t i = 0; i < o.n_deps_ && ok; ++i)
-      if (OutputBase* src = source_of(o.checks()[i]); src && src->plan_mark_ != mark) self(self, *src, &o);
+      if (OutputBase* src = source_of(o.links()[i]); src && src->plan_mark_ != mark) self(self, *src, &o);
     o.plan_index_ = static_cast<std::uint32_t>(p.steps.size());
-    p.steps.push_back({&o, o.checks()});
+    // Its links' offset for now (p.links may move while it grows), their address below.
+    p.steps.push_back({&o, reinterpret_cast<const SerialLink*>(p.links.size())});
+    p.links.insert(p.links.end(), o.links(), o.links() + o.n_deps_);
     p.parent.push_back(-1);
     p.parents.push_back(parent);
     if (parent == this) p.run_ends.push_back(o.plan_index_);
   };
   visit(visit, *this, nullptr);
   if (!ok) return;
-  for (std::size_t i = 0; i < p.steps.size(); ++i)
+  for (std::size_t i = 0; i < p.steps.size(); ++i) {
+    p.steps[i].links = p.links.data() + reinterpret_cast<std::uintptr_t>(p.steps[i].links);
     if (p.parents[i]) p.parent[i] = static_cast<std::int32_t>(p.parents[i]->plan_index_);
+  }
   p.usable = true;
 }
 
@@ -146,13 +159,13 @@ inline EvaluationPlan::StepResult EvaluationPlan::check_step(const Step& s, Tick
     o.checked_tick_ = t;
     return StepResult::checked;
   }
-  bool need = !o.serial_valid_ || (o.time_dependent_ && o.computed_tick_ != t);
-  for (OutputBase::DependencyCheck *d = s.deps, *end = d + o.n_deps_; d != end; ++d) {
-    const std::uint64_t serial = d->serial();
-    if (serial != d->seen_serial) {
-      if (o.shape_checks_) [[unlikely]] o.check_read_shape(*d);
+  bool need = !o.serial_valid_ || o.compute_every_check_ || (o.time_dependent_ && o.computed_tick_ != t);
+  // A dependency moved iff its serial is newer than this output's (signal.hpp).
+  const std::uint64_t own = o.serial_;
+  for (std::size_t i = 0, n = o.n_deps_; i < n; ++i) {
+    if (OutputBase::serial_at(s.links[i]) > own) {
+      if (o.shape_checks_) [[unlikely]] o.check_read_shape(i);
       need = true;
-      d->seen_serial = serial;  // if the compute throws, run_plan's catch invalidates
     }
   }
   if (need) {
@@ -163,7 +176,7 @@ inline EvaluationPlan::StepResult EvaluationPlan::check_step(const Step& s, Tick
     else o.run_compute(t);
     if (!kRoot) o.evaluating_ = false;
     o.computed_tick_ = t;
-    o.serial_ = (*o.serial_counter_ += kSerialStride);
+    o.serial_ = (*w.serial_counter += kSerialStride);
     o.serial_valid_ = true;
     if (w.epoch->load(std::memory_order_relaxed) != epoch) [[unlikely]] {
       o.checked_tick_ = t;
@@ -181,7 +194,7 @@ void OutputBase::run_plan(Tick t, std::uint64_t epoch) {
   Step* const root = steps + (plan_->steps.size() - 1);  // the root is the last step
   Step* s = steps;  // the step being checked: where an exception unwinds from
   // What the walk reads on every step, loaded once (the graph's: every step is of it).
-  const EvaluationPlan::Walk w{epoch_, profiling_};
+  const EvaluationPlan::Walk w{epoch_, profiling_, plan_->serial_counter};
   evaluating_ = true;  // the root, for the whole walk (as in refresh_slow)
   try {
     bool same_epoch = true;

@@ -210,11 +210,21 @@ std::vector<BoundaryBase*> Graph::move_to_group(const std::vector<Entity*>& enti
   std::vector<BoundaryBase*> made;
   std::vector<RateGroup*> old;
   for (Entity* e : entities) old.push_back(e->group_);
-  auto move = [](Entity& e, RateGroup& to) {  // its group, and the serials its signals draw
+  // Its group, and the serials its signals draw. A check compares serials of one counter
+  // (signal.hpp): the entity's outputs compute again and its constants draw anew, so that
+  // no serial of the old counter is compared with the new one's.
+  auto move = [](Entity& e, RateGroup& to) {
     e.group_ = &to;
     e.serial_counter_ = &to.serial_counter_;
-    for (const auto& s : e.signals_)
-      if (!s->is_input()) static_cast<OutputBase&>(*s).serial_counter_ = &to.serial_counter_;
+    for (const auto& s : e.signals_) {
+      if (!s->is_input()) {
+        auto& o = static_cast<OutputBase&>(*s);
+        o.serial_counter_ = &to.serial_counter_;
+        o.invalidate();
+      } else if (auto& in = static_cast<InputBase&>(*s); !in.source_ && in.state().has_constant) {
+        in.bump_constant();
+      }
+    }
   };
   try {
     for (Entity* e : entities) move(*e, group);

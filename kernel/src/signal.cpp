@@ -25,13 +25,12 @@ OutputBase::OutputBase(Entity& owner, std::string name, ValueType type, std::str
       profiling_(&owner.graph().profiling_),
       param_serial_(&owner.parameter_serial()),
       serial_counter_(owner.graph().serial_counter()) {
-  // The layout a tick relies on (signal.hpp): a check reads one line, its dependencies'
-  // checks and (Output<T>) the callable and value the next one.
+  // The layout a tick relies on (signal.hpp): a check, its compute and a reader touch
+  // one line, the first kHotBytes of it here and (Output<T>) the callable and value after.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Winvalid-offsetof"
   static_assert(offsetof(OutputBase, checked_tick_) % 64 == 0);
-  static_assert(offsetof(OutputBase, shape_checks_) < offsetof(OutputBase, checked_tick_) + 64);
-  static_assert(offsetof(OutputBase, inline_checks_) == offsetof(OutputBase, checked_tick_) + 64);
+  static_assert(offsetof(OutputBase, compute_every_check_) < offsetof(OutputBase, checked_tick_) + kHotBytes);
 #pragma GCC diagnostic pop
 }
 
@@ -84,38 +83,54 @@ void OutputBase::invalidate() {
 }
 
 void OutputBase::resolve_sources() {
-  const auto n = static_cast<std::uint32_t>(deps_.size());
+  if (deps_.size() > std::numeric_limits<decltype(n_deps_)>::max())
+    throw Error("an output can depend on at most 65535 inputs, " + path() + " depends on " +
+                    std::to_string(deps_.size()),
+                path(), "group the inputs into vectors");
+  const auto n = static_cast<decltype(n_deps_)>(deps_.size());
   if (n != n_deps_) {
-    // The dependencies were declared again (configuration): new checks, and a compute
-    // at the next check (the seen serials are of the old list).
-    if (n > kInlineChecks) spilled_checks_.assign(n, DependencyCheck{});
-    else spilled_checks_.clear();
-    for (auto& c : inline_checks_) c = DependencyCheck{};
+    // The dependencies were declared again (configuration): new links, and a compute at
+    // the next check.
+    if (n > kInlineLinks) spilled_links_.assign(n, 0);
+    else spilled_links_.clear();
+    for (auto& l : inline_links_) l = 0;
     n_deps_ = n;
     serial_valid_ = false;
   }
-  DependencyCheck* const checks = this->checks();
+  SerialLink* const links = this->links();
   shape_checks_ = false;
-  for (std::uint32_t i = 0; i < n; ++i) {
+  compute_every_check_ = false;
+  for (std::size_t i = 0; i < n; ++i) {
     Dependency& d = deps_[i];
     InputBase* in = d.input;
+    SerialLink link;
+    const std::uint64_t* counter;
     if (in->source_) {
       d.source = in->source_;
-      checks[i].serial_link = reinterpret_cast<std::uintptr_t>(&in->source_->serial_);
+      link = reinterpret_cast<SerialLink>(&in->source_->serial_);
+      counter = in->source_->serial_counter_;
       d.check_shape = in->size_checked_at_run_time();
     } else if (in->state().has_constant) {
       d.check_shape = false;
       d.source = nullptr;
-      checks[i].serial_link = reinterpret_cast<std::uintptr_t>(&in->state().constant_serial) | 1;
+      link = reinterpret_cast<SerialLink>(&in->state().constant_serial) | 1;
+      counter = in->entity().serial_counter_;
     } else {
       in->throw_unplugged();
     }
+    // Another source may have computed before this output did (a serial older than its
+    // own, which the check would not see as moved): compute at the next check.
+    if (links[i] != link) {
+      links[i] = link;
+      serial_valid_ = false;
+    }
+    compute_every_check_ |= counter != serial_counter_;
     shape_checks_ |= d.check_shape;
   }
 }
 
-void OutputBase::check_read_shape(const DependencyCheck& c) const {
-  const Dependency& d = deps_[static_cast<std::size_t>(&c - checks())];
+void OutputBase::check_read_shape(std::size_t i) const {
+  const Dependency& d = deps_[i];
   if (d.check_shape) d.input->check_read_shape(d.source->value_shape());
 }
 
@@ -158,34 +173,34 @@ void OutputBase::refresh_slow(Tick t, const std::atomic<std::uint64_t>& graph_ep
   bool need = !serial_valid_ || params_moved || (time_dependent_ && computed_tick_ != te);
   try {
     // One pass over the dependencies. Invariants: after it, every source has been checked
-    // at te in this epoch; a check's seen_serial is the serial this compute reads; a
+    // at te in this epoch; need says whether one moved since this output's compute; a
     // source whose size plug() could not check has been checked wherever its value moved
     // (and once per epoch, when the input's declared shape may be what changed); and, in
     // a new epoch, time_sensitive_ says whether anything upstream depends on time.
     bool sensitive = time_dependent_ || rated_;
+    need |= compute_every_check_;
     // Held in registers across the sources' checks (which the compiler cannot see through).
     const bool shape_checks = shape_checks_;
-    for (DependencyCheck *c = checks(), *end = c + n_deps_; c != end; ++c) {
+    const std::uint64_t own = serial_;
+    const SerialLink* const links = this->links();
+    for (std::size_t i = 0, n = n_deps_; i < n; ++i) {
       // refresh(te) inlined with the epoch in hand: a source is in the same graph
       // (Graph::plug checks it), so it shares this epoch.
-      if (OutputBase* src = source_of(*c)) {
+      if (OutputBase* src = source_of(links[i])) {
         if (src->checked_tick_ != te || src->checked_epoch_ != epoch) src->refresh_slow(te, graph_epoch);
         sensitive |= src->time_sensitive_;
       }
-      const std::uint64_t serial = c->serial();
-      const bool moved = serial != c->seen_serial;
+      // Newer than this output's serial: computed (or set) after this output's compute.
+      const bool moved = serial_at(links[i]) > own;
       // Before the compute reads it: no entity reads past a too-short vector.
-      if (shape_checks && (moved || !same_epoch)) [[unlikely]] check_read_shape(*c);
-      if (moved) {
-        need = true;
-        c->seen_serial = serial;  // if the compute throws, the catch below invalidates
-      }
+      if (shape_checks && (moved || !same_epoch)) [[unlikely]] check_read_shape(i);
+      need |= moved;
     }
     if (!same_epoch) time_sensitive_ = sensitive;  // trusted only once checked_epoch_ is this epoch
     if (need) compute_at(te);
   } catch (...) {
     evaluating_ = false;
-    serial_valid_ = false;  // the seen serials may be ahead of the value: recompute next time
+    serial_valid_ = false;  // the value may be of older dependencies: recompute next time
     throw;
   }
   evaluating_ = false;

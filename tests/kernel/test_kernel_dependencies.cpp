@@ -1,6 +1,6 @@
-// What an output's check compares: the serials of its dependencies, kept with the
-// output's own state (inline for up to two dependencies, in a second array beyond), and
-// the layout that makes a tick touch few cache lines (docs/kernel.md).
+// What an output's check compares: its dependencies' serials against its own (linked
+// inline for up to two dependencies, in a second array beyond), and the layout that
+// makes a tick touch few cache lines (docs/kernel.md).
 //
 // Each behaviour is checked with and without evaluation plans (the plan walk and the
 // recursion read the same checks), crossing the inline/spilled boundary both ways.
@@ -136,14 +136,65 @@ TEST_P(Dependencies, ASpilledDependencyOfUnknownSizeIsCheckedWhenRead) {
   EXPECT_EQ(s.out(4), Eigen::Vector2d(12, 24));
 }
 
+// A check sees a dependency as moved when its serial is newer than the output's own. A
+// source plugged in that computed before the output did (an older serial) is still a
+// change: the output computes again, inline and spilled.
+TEST_P(Dependencies, ASourceComputedBeforeItsReaderIsSeenWhenPluggedIn) {
+  auto& early = g.add<Scale>("early");
+  early.u.set_constant(5.0);
+  EXPECT_EQ(early.out(0), 5.0);  // the oldest serial of the graph
+  auto& other = g.add<Scale>("other");
+  other.u.set_constant(1.0);
+  auto& r = g.add<Scale>("r");
+  g.plug(other.out, r.u);
+  EXPECT_EQ(r.out(0), 1.0);
+  EXPECT_EQ(r.out(1), 1.0);
+  const int before = r.computes;
+  g.plug(early.out, r.u);
+  EXPECT_EQ(r.out(2), 5.0);
+  EXPECT_EQ(r.computes, before + 1);
+  EXPECT_EQ(r.out(3), 5.0);
+  EXPECT_EQ(r.computes, before + 1) << "nothing moved since";
+
+  auto& w = g.add<Weighted>("w");  // three dependencies: spilled links
+  g.plug(other.out, w.a);
+  g.plug(other.out, w.b);
+  g.plug(other.out, w.c);
+  EXPECT_EQ(w.out(4), 111.0);
+  g.plug(early.out, w.c);
+  EXPECT_EQ(w.out(5), 511.0);
+  g.plug(early.out, w.a);
+  EXPECT_EQ(w.out(6), 515.0);
+}
+
+// Serials of a rate group come from its own counter. An entity moved into another group
+// computes again and draws its constants anew there, so that a change after the move is
+// seen even where the old group's counter was far ahead of the new one's.
+TEST_P(Dependencies, AChangeAfterAMoveToAnotherGroupIsSeen) {
+  auto& slow = g.add_group("slow", {.period = 10});
+  auto& busy = g.add<TickSource>("busy");
+  for (Tick t = 0; t < 1000; ++t) busy.out(t);  // the base group's counter far ahead
+  auto& c = g.add<Scale>("c");
+  c.u.set_constant(1.0);
+  auto& s = g.add<Scale>("s");
+  g.plug(c.out, s.u);
+  EXPECT_EQ(s.out(0), 1.0);
+  g.assign_with_boundaries({&c, &s}, slow);
+  EXPECT_EQ(s.out(1), 1.0);
+  c.u.set_constant(3.0);
+  EXPECT_EQ(s.out(2), 3.0);
+  c.set_parameter("gain", Value(2.0));
+  EXPECT_EQ(s.out(3), 6.0);
+}
+
 INSTANTIATE_TEST_SUITE_P(PlansAndRecursion, Dependencies, ::testing::Values(true, false),
                          [](const auto& p) { return p.param ? "plans" : "recursion"; });
 
-// What a tick reads of an output after its check's line (the checks of two dependencies,
-// the inline callable, the value) ends within the output's last cache line: a value of
-// type double and a vector both sit on the line of the checks.
+// What a tick reads and writes of an output (its check's stamps, its serial, the count of
+// its dependencies, the inline callable, the value) is one cache line, the output's last:
+// a value of type double and a vector both sit on it.
 template <class T>
-void expect_value_on_the_checks_line() {
+void expect_value_on_the_hot_line() {
   struct Holder final : Entity {
     Holder(Graph& graph, std::string name) : Entity(graph, std::move(name), "Holder") {}
     Output<T>& out = add_output<T>("out", "a value", [](T&, Tick) {});
@@ -157,8 +208,16 @@ void expect_value_on_the_checks_line() {
   EXPECT_LE(value_offset + static_cast<std::ptrdiff_t>(sizeof(T)), static_cast<std::ptrdiff_t>(sizeof(OutputBase)));
 }
 
-TEST(DependencyLayout, ADoubleValueSharesTheLineOfTheChecks) { expect_value_on_the_checks_line<double>(); }
-TEST(DependencyLayout, AVectorValueSharesTheLineOfTheChecks) { expect_value_on_the_checks_line<Eigen::VectorXd>(); }
+TEST(OutputLayout, ADoubleValueIsOnTheHotLine) { expect_value_on_the_hot_line<double>(); }
+TEST(OutputLayout, AVectorValueIsOnTheHotLine) { expect_value_on_the_hot_line<Eigen::VectorXd>(); }
+// A double's value ends the hot line, after the callable (a vector's, 16 bytes, ends it
+// before the callable).
+TEST(OutputLayout, ADoubleValueEndsTheHotLine) {
+  Graph g;
+  auto& n = g.add<Add>("n");
+  const auto value_offset = reinterpret_cast<const char*>(&n.out.cached()) - reinterpret_cast<const char*>(&n.out);
+  EXPECT_EQ(static_cast<std::size_t>(value_offset), sizeof(OutputBase) - sizeof(double));
+}
 
 // An input is four words (its source and the graph's epoch among them) and a graph lays
 // its inputs out in creation order, 32 bytes apart: two share a cache line, so that a

@@ -176,34 +176,31 @@ private:
   [[noreturn]] void throw_evaluation_loop() const;
   void resolve_default_dependencies();
 
-  // A dependency in two parts: what a check compares (hot, with the output's own state)
-  // and the wiring it came from (cold, read when the epoch moves or a size is checked).
-  struct DependencyCheck {
-    // Resolved once per epoch (wiring only changes with the epoch): where the serial to
-    // compare is, one load instead of a walk. A source's serial_, or a constant's with
-    // bit 0 set: the recursion finds the source from it (source_of), so that a check of
-    // the dependencies reads this array only.
-    std::uintptr_t serial_link = 0;
-    std::uint64_t seen_serial = 0;  // the serial the last compute read
-    std::uint64_t serial() const {
-      return *reinterpret_cast<const std::uint64_t*>(serial_link & ~std::uintptr_t{1});
-    }
-  };
-  static OutputBase* source_of(const DependencyCheck& check);  // null: a constant
-  // The checks in dependency order: inline up to kInlineChecks (no load of the cold part).
-  DependencyCheck* checks() { return n_deps_ <= kInlineChecks ? inline_checks_ : spilled_checks_.data(); }
-  const DependencyCheck* checks() const {
-    return n_deps_ <= kInlineChecks ? inline_checks_ : spilled_checks_.data();
+  // What a check compares for a dependency, resolved once per epoch (wiring only changes
+  // with the epoch): where its serial is, one load instead of a walk. A source's serial_,
+  // or a constant's with bit 0 set: the recursion finds the source from it (source_of).
+  // A dependency moved iff its serial is newer than this output's own: serials of a group
+  // come from one increasing counter, and this output's was drawn after it read its
+  // dependencies, so no serial seen is kept per dependency (which keeps the checks off
+  // the hot line: docs/kernel.md). Where that cannot hold (a dependency of another
+  // group's counter) every check computes (compute_every_check_).
+  using SerialLink = std::uintptr_t;
+  static std::uint64_t serial_at(SerialLink link) {
+    return *reinterpret_cast<const std::uint64_t*>(link & ~SerialLink{1});
   }
+  static OutputBase* source_of(SerialLink link);  // null: a constant
+  // The links in dependency order: inline up to kInlineLinks.
+  SerialLink* links() { return n_deps_ <= kInlineLinks ? inline_links_ : spilled_links_.data(); }
+  const SerialLink* links() const { return n_deps_ <= kInlineLinks ? inline_links_ : spilled_links_.data(); }
   struct Dependency {
     InputBase* input = nullptr;
     OutputBase* source = nullptr;  // resolved per epoch; null for a constant
     bool check_shape = false;      // InputBase::size_checked_at_run_time, resolved per epoch
   };
   void resolve_sources();
-  // Checks whose serial moved, before the compute reads them: no entity reads past a
+  // Dependency i, whose serial moved, before the compute reads it: no entity reads past a
   // too-short vector (only where shape_checks_, i.e. some dependency needs it).
-  void check_read_shape(const DependencyCheck& d) const;
+  void check_read_shape(std::size_t i) const;
   // The compute, called directly when the Output was built from a callable of known type
   // (one indirect call instead of a virtual call plus std::function's), else through the
   // virtual compute (invoke_virtual): one indirect call, no test.
@@ -219,13 +216,14 @@ private:
     serial_valid_ = true;
   }
 
-  // Cold: read when the wiring changed (a new epoch), by a read from outside a check, or
-  // never in a tick.
+  // Cold: read when the wiring changed (a new epoch), by the recursion, by a read from
+  // outside a check, or never in a tick. A plan's walk reads none of it (it has its own
+  // copy of the links and of the serial counter).
   Tick period_ = 1;
   std::vector<Dependency> deps_;
-  // The checks of more than kInlineChecks dependencies (sized when their count changed,
+  // The links of more than kInlineLinks dependencies (sized when their count changed,
   // in resolve_sources: never in a tick after the first epoch).
-  std::vector<DependencyCheck> spilled_checks_;
+  std::vector<SerialLink> spilled_links_;
   struct PlanDeleter {
     void operator()(EvaluationPlan* plan) const;  // evaluation_plan.cpp
   };
@@ -233,46 +231,65 @@ private:
   std::uint64_t plan_mark_ = 0;           // plan building: visited in build plan_mark_
   std::uint32_t plan_index_ = 0;          // plan building: its place in the plan
   bool deps_declared_ = false;
-  std::uint64_t seen_param_serial_ = 0;   // the entity's parameter serial at the last compute
-  const std::atomic<std::uint64_t>* epoch_;  // the graph's wiring/parameter epoch
+  // What the recursion (and a read from outside a check) reads besides the hot line, on
+  // the line before it.
+  alignas(64) const std::atomic<std::uint64_t>* epoch_;  // the graph's wiring/parameter epoch
   const bool* profiling_;                    // the graph's profiling switch
   const std::uint64_t* param_serial_;        // the entity's parameter serial
+  std::uint64_t* serial_counter_;            // its group's serial counter (kSerialStride)
+  std::uint64_t seen_param_serial_ = 0;      // the entity's parameter serial at the last compute
+  static constexpr std::uint32_t kInlineLinks = 2;
+  SerialLink inline_links_[kInlineLinks] = {};
+  bool rated_ = false;                       // period_ > 1
 
-  // Hot: what a check and its compute's bookkeeping read and write, one cache line
-  // (cache lines are the cost of a tick at depth, not instructions: docs/kernel.md).
+  // Hot: what a check, its compute's bookkeeping and a reader touch, one cache line with
+  // (Output<T>) the callable and a small value (cache lines are the cost of a tick at
+  // depth, not instructions: docs/kernel.md).
   using Invoker = void (*)(OutputBase&, Tick);
   alignas(64) Tick checked_tick_ = kNever;
   std::uint64_t checked_epoch_ = 0;
   std::uint64_t serial_ = 0;
   Tick computed_tick_ = kNever;
   Invoker invoke_ = &OutputBase::invoke_virtual;
-  std::uint64_t* serial_counter_;  // its group's serial counter (kSerialStride)
-  std::uint32_t n_deps_ = 0;
+  std::uint16_t n_deps_ = 0;    // at most 65535 (resolve_sources)
   bool time_sensitive_ = true;  // until the first check proves otherwise
-  bool serial_valid_ = false;   // false: never computed or invalidated
+  bool serial_valid_ = false;   // false: never computed, invalidated or rewired
   bool evaluating_ = false;
   bool time_dependent_ = false;
-  bool rated_ = false;          // period_ > 1
   bool shape_checks_ = false;   // a dependency's size is checked at run time (per epoch)
-
-  // The next line: the checks of up to kInlineChecks dependencies, then (Output<T>) the
-  // callable and the value, which a compute and its readers touch.
-  static constexpr std::uint32_t kInlineChecks = 2;
-  alignas(64) DependencyCheck inline_checks_[kInlineChecks];
+  bool compute_every_check_ = false;  // a dependency's serials are of another counter (per epoch)
 
 protected:
+  // Where Output<T> puts its callable, then its value: the hot line's last 16 bytes.
+  static constexpr std::size_t kHotBytes = 48;
   void set_invoker(Invoker invoke) { invoke_ = invoke; }
+  static constexpr std::size_t hot_offset();
 };
 
 // The output whose serial_ a check links to (container_of: OutputBase is not standard
 // layout, but GCC and Clang lay out its members at fixed offsets, which offsetof gives).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Winvalid-offsetof"
-inline OutputBase* OutputBase::source_of(const DependencyCheck& check) {
-  if (check.serial_link & 1) return nullptr;
-  return reinterpret_cast<OutputBase*>(check.serial_link - offsetof(OutputBase, serial_));
+inline OutputBase* OutputBase::source_of(SerialLink link) {
+  if (link & 1) return nullptr;
+  return reinterpret_cast<OutputBase*>(link - offsetof(OutputBase, serial_));
 }
+constexpr std::size_t OutputBase::hot_offset() { return offsetof(OutputBase, checked_tick_); }
 #pragma GCC diagnostic pop
+
+namespace detail {
+// Output<T>'s members on the hot line (Output::tail_).
+template <class T, std::size_t kCallableBytes, bool kCallableFirst>
+struct OutputTail {
+  alignas(void*) unsigned char callable[kCallableBytes] = {};
+  T value{};
+};
+template <class T, std::size_t kCallableBytes>
+struct OutputTail<T, kCallableBytes, false> {
+  T value{};
+  alignas(void*) unsigned char callable[kCallableBytes] = {};
+};
+}  // namespace detail
 
 template <class T>
 class Output final : public OutputBase {
@@ -280,7 +297,9 @@ public:
   using ComputeFn = std::function<void(T&, Tick)>;
 
   Output(Entity& owner, std::string name, std::string doc, ComputeFn fn)
-      : OutputBase(owner, std::move(name), TypeOf<T>::value, std::move(doc)), fn_(std::move(fn)) {}
+      : OutputBase(owner, std::move(name), TypeOf<T>::value, std::move(doc)), fn_(std::move(fn)) {
+    check_layout();
+  }
   // A callable of known type (a lambda, as add_output passes) is called directly: a small
   // trivially copyable one (a lambda capturing `this`) lives in the Output itself, next to
   // the value, so that a compute reaches its entity in one load; another is kept in the
@@ -289,26 +308,27 @@ public:
     requires(!std::is_same_v<std::decay_t<Fn>, ComputeFn> && std::is_invocable_v<std::decay_t<Fn>&, T&, Tick>)
   Output(Entity& owner, std::string name, std::string doc, Fn&& fn)
       : OutputBase(owner, std::move(name), TypeOf<T>::value, std::move(doc)) {
+    check_layout();
     using F = std::decay_t<Fn>;
     if constexpr (kInline<F>) {
-      ::new (static_cast<void*>(callable_)) F(std::forward<Fn>(fn));  // trivially destructible
+      ::new (static_cast<void*>(tail_.callable)) F(std::forward<Fn>(fn));  // trivially destructible
       set_invoker(&Output::invoke_inline<F>);
     } else {
       fn_ = std::forward<Fn>(fn);
       // fn_ never moves: Outputs are not copyable or movable.
       void* target = fn_.template target<F>();
-      std::memcpy(callable_, &target, sizeof target);
+      std::memcpy(tail_.callable, &target, sizeof target);
       if (target) set_invoker(&Output::invoke_direct<F>);
     }
   }
 
   const T& operator()(Tick t) {
     refresh(t);
-    return value_;
+    return tail_.value;
   }
   // The cached value without any check (for the entity that owns it).
-  const T& cached() const { return value_; }
-  Shape value_shape() const override { return shape_of_value(value_); }
+  const T& cached() const { return tail_.value; }
+  Shape value_shape() const override { return shape_of_value(tail_.value); }
   Value value_at(Tick t) override { return Value((*this)(t)); }
   Eigen::Index write_flat(Tick t, double* out, Eigen::Index max) override {
     return flatten_into((*this)(t), out, max);
@@ -316,30 +336,36 @@ public:
 
 protected:
   // Only without an invoker (a ComputeFn given as such): an inline callable has one.
-  void compute(Tick t) override { fn_(value_, t); }
+  void compute(Tick t) override { fn_(tail_.value, t); }
 
 private:
-  static constexpr std::size_t kCallableBytes = 16;
+  static constexpr std::size_t kCallableBytes = 8;
   template <class F>
   static constexpr bool kInline = std::is_trivially_copyable_v<F> && sizeof(F) <= kCallableBytes &&
-                                  alignof(F) <= alignof(std::max_align_t);
+                                  alignof(F) <= alignof(void*);
   template <class F>
   static void invoke_inline(OutputBase& base, Tick t) {
     auto& self = static_cast<Output&>(base);
-    (*std::launder(reinterpret_cast<F*>(self.callable_)))(self.value_, t);
+    (*std::launder(reinterpret_cast<F*>(self.tail_.callable)))(self.tail_.value, t);
   }
   template <class F>
   static void invoke_direct(OutputBase& base, Tick t) {
     auto& self = static_cast<Output&>(base);
     void* target;
-    std::memcpy(&target, self.callable_, sizeof target);
-    (*static_cast<F*>(target))(self.value_, t);
+    std::memcpy(&target, self.tail_.callable, sizeof target);
+    (*static_cast<F*>(target))(self.tail_.value, t);
   }
-  // On the line of OutputBase's inline checks: the callable (inline, or a pointer to the
-  // one in fn_), the value, then the function.
-  alignas(std::max_align_t) unsigned char callable_[kCallableBytes] = {};
-  T value_{};
+  // The rest of OutputBase's hot line (16 bytes): the callable (inline, or a pointer to
+  // the one in fn_) and a value of 8 bytes; a value of 16 (a vector) first, then the
+  // callable on the next line: a value has more readers than computes.
+  detail::OutputTail<T, kCallableBytes, (sizeof(T) <= 8)> tail_;
   ComputeFn fn_;
+  static void check_layout() {
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Winvalid-offsetof"
+    static_assert(offsetof(Output, tail_) == hot_offset() + kHotBytes, "the callable and value on the hot line");
+#pragma GCC diagnostic pop
+  }
 };
 
 // Four words (the vtable, its block, the source and the graph's epoch), allocated from its
