@@ -30,6 +30,7 @@
 #include "sotvsa/kernel/graph.hpp"
 #include "sotvsa/kernel/signal.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <vector>
@@ -37,19 +38,24 @@
 namespace sotvsa {
 
 struct EvaluationPlan {
-  // Four to a cache line: what a walk reads per step (the count of the links is on the
-  // output's line that the step's check reads first).
+  // What a walk reads per step, in sequence: the output and copies of its dependencies'
+  // links (they only change with the epoch), not read from the output's cold part. Up to
+  // kInlineLinks in the step (the count is on the output's line that the step's check
+  // reads first), beyond that in `spilled` (the first word points there).
+  using SerialLink = OutputBase::SerialLink;
+  static constexpr std::uint32_t kInlineLinks = 2;
   struct Step {
     OutputBase* output;
-    const OutputBase::SerialLink* links;  // its dependencies' links, in `links` below
+    SerialLink link[kInlineLinks];
+    const SerialLink* links(std::uint32_t n) const {
+      return n <= kInlineLinks ? link : reinterpret_cast<const SerialLink*>(link[0]);
+    }
   };
-  static_assert(sizeof(Step) == 16);
+  static_assert(sizeof(Step) == 24);
   std::uint64_t epoch = 0;  // built for this epoch (0: never)
   bool usable = false;      // false: the recursion evaluates the root in this epoch
   std::vector<Step> steps;  // dependencies first, the root last
-  // The steps' links in step order (copies: the links only change with the epoch), so
-  // that a walk reads them in sequence and not from the outputs' cold parts.
-  std::vector<OutputBase::SerialLink> links;
+  std::vector<SerialLink> spilled;  // the links of steps with more than kInlineLinks
   // Every step's serial counter: the root's group's (a plan listing another is not used).
   std::uint64_t* serial_counter = nullptr;
   // Per step, the step that reached it first (the recursion's caller); -1: the root. Read
@@ -114,7 +120,7 @@ void OutputBase::build_plan(std::uint64_t epoch) {
   p.parent.clear();
   p.run_ends.clear();
   p.parents.clear();
-  p.links.clear();
+  p.spilled.clear();
   p.serial_counter = serial_counter_;
   if (!entity().graph().evaluation_plans()) return;
   const std::uint64_t mark = plan_builds.fetch_add(1, std::memory_order_relaxed) + 1;
@@ -131,9 +137,14 @@ void OutputBase::build_plan(std::uint64_t epoch) {
     for (std::uint32_t i = 0; i < o.n_deps_ && ok; ++i)
       if (OutputBase* src = source_of(o.links()[i]); src && src->plan_mark_ != mark) self(self, *src, &o);
     o.plan_index_ = static_cast<std::uint32_t>(p.steps.size());
-    // Its links' offset for now (p.links may move while it grows), their address below.
-    p.steps.push_back({&o, reinterpret_cast<const SerialLink*>(p.links.size())});
-    p.links.insert(p.links.end(), o.links(), o.links() + o.n_deps_);
+    EvaluationPlan::Step step{&o, {}};
+    if (o.n_deps_ <= EvaluationPlan::kInlineLinks) {
+      std::copy(o.links(), o.links() + o.n_deps_, step.link);
+    } else {  // the offset for now (spilled may move while it grows), the address below
+      step.link[0] = p.spilled.size();
+      p.spilled.insert(p.spilled.end(), o.links(), o.links() + o.n_deps_);
+    }
+    p.steps.push_back(step);
     p.parent.push_back(-1);
     p.parents.push_back(parent);
     if (parent == this) p.run_ends.push_back(o.plan_index_);
@@ -141,7 +152,8 @@ void OutputBase::build_plan(std::uint64_t epoch) {
   visit(visit, *this, nullptr);
   if (!ok) return;
   for (std::size_t i = 0; i < p.steps.size(); ++i) {
-    p.steps[i].links = p.links.data() + reinterpret_cast<std::uintptr_t>(p.steps[i].links);
+    if (p.steps[i].output->n_deps_ > EvaluationPlan::kInlineLinks)
+      p.steps[i].link[0] = reinterpret_cast<SerialLink>(p.spilled.data() + p.steps[i].link[0]);
     if (p.parents[i]) p.parent[i] = static_cast<std::int32_t>(p.parents[i]->plan_index_);
   }
   p.usable = true;
@@ -162,9 +174,11 @@ inline EvaluationPlan::StepResult EvaluationPlan::check_step(const Step& s, Tick
   bool need = !o.serial_valid_ || o.compute_every_check_ || (o.time_dependent_ && o.computed_tick_ != t);
   // A dependency moved iff its serial is newer than this output's (signal.hpp).
   const std::uint64_t own = o.serial_;
-  for (std::size_t i = 0, n = o.n_deps_; i < n; ++i) {
-    if (OutputBase::serial_at(s.links[i]) > own) {
-      if (o.shape_checks_) [[unlikely]] o.check_read_shape(i);
+  const std::uint32_t n = o.n_deps_;
+  const SerialLink* const links = s.links(n);
+  for (const SerialLink *l = links, *end = l + n; l != end; ++l) {
+    if (OutputBase::serial_at(*l) > own) {
+      if (o.shape_checks_) [[unlikely]] o.check_read_shape(static_cast<std::size_t>(l - links));
       need = true;
     }
   }
