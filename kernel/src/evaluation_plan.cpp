@@ -252,7 +252,7 @@ void OutputBase::run_plan(Tick t, std::uint64_t epoch) {
     const std::int32_t* const parent = plan_->parent.data();
     for (std::int64_t k = s - steps; k >= 0; k = parent[k]) {
       steps[k].output->evaluating_ = false;
-      steps[k].output->serial_valid_ = false;  // the seen serials may be ahead of the value
+      steps[k].output->serial_valid_ = false;  // as the recursion: recompute next time
     }
     evaluating_ = false;
     throw;
