@@ -210,21 +210,11 @@ std::vector<BoundaryBase*> Graph::move_to_group(const std::vector<Entity*>& enti
   std::vector<BoundaryBase*> made;
   std::vector<RateGroup*> old;
   for (Entity* e : entities) old.push_back(e->group_);
-  // Its group, and the serials its signals draw. A check compares serials of one counter
-  // (signal.hpp): the entity's outputs compute again and its constants draw anew, so that
-  // no serial of the old counter is compared with the new one's.
-  auto move = [](Entity& e, RateGroup& to) {
+  auto move = [](Entity& e, RateGroup& to) {  // its group, and the counter its signals draw from
     e.group_ = &to;
     e.serial_counter_ = &to.serial_counter_;
-    for (const auto& s : e.signals_) {
-      if (!s->is_input()) {
-        auto& o = static_cast<OutputBase&>(*s);
-        o.serial_counter_ = &to.serial_counter_;
-        o.invalidate();
-      } else if (auto& in = static_cast<InputBase&>(*s); !in.source_ && in.state().has_constant) {
-        in.bump_constant();
-      }
-    }
+    for (const auto& s : e.signals_)
+      if (!s->is_input()) static_cast<OutputBase&>(*s).serial_counter_ = &to.serial_counter_;
   };
   try {
     for (Entity* e : entities) move(*e, group);
@@ -256,6 +246,17 @@ std::vector<BoundaryBase*> Graph::move_to_group(const std::vector<Entity*>& enti
     touch();
     throw;
   }
+  // A check compares serials of one counter (signal.hpp): the moved entities' serials
+  // (outputs and constants) are drawn anew from the group's counter in the order they
+  // had, so that what was older stays older and nothing computes again for the move.
+  std::vector<std::uint64_t*> serials;
+  for (Entity* e : entities)
+    for (const auto& s : e->signals_) {
+      if (!s->is_input()) serials.push_back(&static_cast<OutputBase&>(*s).serial_);
+      else serials.push_back(&static_cast<InputBase&>(*s).state().constant_serial);
+    }
+  std::sort(serials.begin(), serials.end(), [](const std::uint64_t* a, const std::uint64_t* b) { return *a < *b; });
+  for (std::uint64_t* serial : serials) *serial = (group.serial_counter_ += kSerialStride);
   layout_changed();
   touch();
   return made;
