@@ -102,6 +102,7 @@ HqpWorkspace::HqpWorkspace(const HqpProblem& problem, HqpSettings s)
   nu_.setZero(n_);
   v_.setZero(n_);
   work_.setZero(std::max(n_, m_max));
+  slack_.setZero(m_max);
 }
 
 int HqpWorkspace::active_rows() const {
@@ -121,6 +122,23 @@ void HqpWorkspace::reset() {
   std::fill(active_set.begin(), active_set.end(), HqpRowState::free);
   x.setZero();
   have_previous_ = false;
+}
+
+// The reflector H = I - tau v v', v = [1; essential], applied to every column of X (rows:
+// 1 + essential.size()), one column at a time: its dot and its update while the column is in
+// L1, in one pass, where Eigen's applyHouseholderOnTheLeft makes two (a generic
+// matrix-vector product, then a rank-1 update) through kernels sized at run time. The same
+// arithmetic but for the order of the sums (docs/hqp.md sec. 6.20).
+template <typename Target, typename Essential>
+void reflect_columns(Target&& X, const Essential& essential, double tau) {
+  if (tau == 0.0) return;
+  const Eigen::Index m = essential.size();
+  for (Eigen::Index c = 0; c < X.cols(); ++c) {
+    auto col = X.col(c);
+    const double s = tau * (col(0) + essential.dot(col.tail(m)));
+    col(0) -= s;
+    col.tail(m) -= s * essential;
+  }
 }
 
 // The solver: one object per solve over the workspace's buffers (no state of its own).
@@ -191,7 +209,7 @@ struct HqpSolver {
     auto col = W.QR_.col(j).head(nr);
     col = projected(r);
     for (int i = 0; i < j; ++i)
-      col.tail(nr - i).applyHouseholderOnTheLeft(essential(i), W.hc_(i), W.work_.data());
+      reflect_columns(col.tail(nr - i), essential(i), W.hc_(i));
     if (!(col.tail(nr - j).norm() > W.settings.rank_threshold * std::max(W.row_norm_(r), 1e-300))) return false;
     double tau = 0, beta = 0;
     col.tail(nr - j).makeHouseholderInPlace(tau, beta);
@@ -225,7 +243,7 @@ struct HqpSolver {
       W.cand_[static_cast<std::size_t>(j0 + c)] = c;
     }
     for (int i = 0; i < j0; ++i)
-      W.QR_.block(i, j0, nr - i, mm).applyHouseholderOnTheLeft(essential(i), W.hc_(i), W.work_.data());
+      reflect_columns(W.QR_.block(i, j0, nr - i, mm), essential(i), W.hc_(i));
     int j = j0, end = j0 + mm;
     while (j < end) {
       const int c = W.cand_[static_cast<std::size_t>(j)], r = rows[c];
@@ -244,7 +262,7 @@ struct HqpSolver {
       W.QR_(j, j) = beta;
       W.hc_(j) = tau;
       if (j + 1 < end)
-        W.QR_.block(j, j + 1, nr - j, end - j - 1).applyHouseholderOnTheLeft(essential(j), tau, W.work_.data());
+        reflect_columns(W.QR_.block(j, j + 1, nr - j, end - j - 1), essential(j), tau);
       W.hard_[static_cast<std::size_t>(j)] = r;
       W.hard_side_[static_cast<std::size_t>(j)] = sides[c];
       in_hard(r) = 1;
@@ -365,8 +383,7 @@ struct HqpSolver {
       T(k, k) = beta;
       W.hc2_(k) = tau;
       if (k + 1 < m)
-        T.block(k, k + 1, nz - k, m - k - 1)
-            .applyHouseholderOnTheLeft(T.col(k).tail(nz - k - 1), tau, W.work_.data());
+        reflect_columns(T.block(k, k + 1, nz - k, m - k - 1), T.col(k).tail(nz - k - 1), tau);
       rho = k + 1;
     }
     if (rho == 0) return;
@@ -388,8 +405,8 @@ struct HqpSolver {
         K(i, i) = beta;
         W.hc3_(i) = tau;
         if (i + 1 < rho)
-          K.block(i, i + 1, m - i, rho - i - 1).applyHouseholderOnTheLeft(K.col(i).tail(m - i - 1), tau, W.work_.data());
-        s.tail(m - i).applyHouseholderOnTheLeft(K.col(i).tail(m - i - 1), tau, W.work_.data());
+          reflect_columns(K.block(i, i + 1, m - i, rho - i - 1), K.col(i).tail(m - i - 1), tau);
+        reflect_columns(s.tail(m - i), K.col(i).tail(m - i - 1), tau);
       }
       y1 = s.head(rho);
       K.topLeftCorner(rho, rho).triangularView<Eigen::Upper>().solveInPlace(y1);
@@ -401,9 +418,9 @@ struct HqpSolver {
     p.tail(nz).tail(nz - rho).setZero();
     auto w = p.tail(nz);
     for (int k = rho - 1; k >= 0; --k)
-      w.tail(nz - k).applyHouseholderOnTheLeft(T.col(k).tail(nz - k - 1), W.hc2_(k), W.work_.data());
+      reflect_columns(w.tail(nz - k), T.col(k).tail(nz - k - 1), W.hc2_(k));
     for (int i = nh - 1; i >= 0; --i)
-      p.tail(nr - i).applyHouseholderOnTheLeft(essential(i), W.hc_(i), W.work_.data());
+      reflect_columns(p.tail(nr - i), essential(i), W.hc_(i));
     if (z_identity)
       W.p_ = p;
     else
@@ -449,14 +466,19 @@ struct HqpSolver {
   // (-1: none, the level is solved). hard = true for a hard working-set entry (index j).
   int worst_multiplier(bool& hard) {
     const int nh = W.n_hard_;
-    W.g_.setZero();
+    // g = A_k' e, e the objective rows' slacks (0 elsewhere): one column-major product
+    // over the level, not a strided row at a time
+    const int begin = W.offset_[static_cast<std::size_t>(level)];
+    auto e = W.slack_.head(P.rows(level));
+    e.setZero();
     double scale = 1.0;
     for (int a = 0; a < n_obj; ++a) {
       const int r = W.obj_[static_cast<std::size_t>(a)];
       const double w = W.value_(r) - W.target_(a);
-      W.g_ += w * row(r).transpose();
+      e(r - begin) = w;
       scale += std::abs(w) * W.row_norm_(r);
     }
+    W.g_.noalias() = P.level(level).A.transpose() * e;
     const double thr = dual * scale;
     double worst = thr;
     int which = -1;
@@ -478,7 +500,7 @@ struct HqpSolver {
       else
         v.noalias() = Z().transpose() * W.g_;
       for (int i = 0; i < nh; ++i)
-        v.tail(nr - i).applyHouseholderOnTheLeft(essential(i), W.hc_(i), W.work_.data());
+        reflect_columns(v.tail(nr - i), essential(i), W.hc_(i));
       W.QR_.topLeftCorner(nh, nh).triangularView<Eigen::Upper>().solveInPlace(v.head(nh));
       for (int j = 0; j < nh; ++j) {
         const int r = W.hard_[static_cast<std::size_t>(j)];
@@ -662,7 +684,7 @@ struct HqpSolver {
         N.topRows(rank).setZero();
         N.bottomRows(left).setIdentity();
         for (int i = rank - 1; i >= 0; --i)
-          N.bottomRows(nr - i).applyHouseholderOnTheLeft(essential(i), W.hc_(i), W.work_.data());
+          reflect_columns(N.bottomRows(nr - i), essential(i), W.hc_(i));
         if (z_identity) {
           W.Z2_.leftCols(left) = N;
         } else {
@@ -736,7 +758,14 @@ struct HqpSolver {
       state(r) = HqpRowState::free;
       W.lo_(r) = raw_lower(r);
       W.up_(r) = raw_upper(r);
-      W.row_norm_(r) = row(r).norm();
+    }
+    // the rows' norms a level at a time, column by column (contiguous, not strided rows)
+    for (int k = 0; k < P.levels(); ++k) {
+      const Eigen::MatrixXd& A = P.level(k).A;
+      auto norms = W.row_norm_.segment(W.offset_[static_cast<std::size_t>(k)], A.rows());
+      norms.setZero();
+      for (Eigen::Index c = 0; c < A.cols(); ++c) norms += A.col(c).cwiseAbs2();
+      norms = norms.cwiseSqrt();
     }
     W.n_hard_ = 0;
     nr = n;

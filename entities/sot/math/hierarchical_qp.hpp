@@ -168,6 +168,7 @@ private:
   Eigen::VectorXd target_, r_, hc2_, hc3_, colnorm_, s_;
   std::vector<int> perm_;
   Eigen::VectorXd p_, g_, nu_, v_, work_;
+  Eigen::VectorXd slack_;  // m_max: a level's objective slacks (0 for its other rows)
 };
 
 // Solves problem into ws (x, status, violation, active set). Allocates nothing.
