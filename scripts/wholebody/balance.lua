@@ -301,8 +301,8 @@ if cp_gain then
   local h, r = boxes.hull, boxes.reach
   print(string.format("  the soles' hull x [%.4f, %.4f] y [%.4f, %.4f] m%s", h[1], h[2], h[3], h[4],
                       r and string.format("; the stage's CoP reach for m g = %.2f N x [%.4f, %.4f] y [%.4f, %.4f] m (%s)",
-                                          model:mass() * 9.81, r[1], r[2], r[3], r[4], (cp_reach_margin or 0.002) > 0 and string.format(
-                                            "the law's box kept %g m inside it", cp_reach_margin or 0.002) or
+                                          model:mass() * 9.81, r[1], r[2], r[3], r[4], boxes.reach_margin > 0 and
+                                            string.format("the law's box kept %g m inside it", boxes.reach_margin) or
                                             "cp_reach_margin=0: not applied") or ""))
 end
 local contacts = contact_check and dofile("scripts/wholebody/push_contact.lua").watch(robot, out) or nil

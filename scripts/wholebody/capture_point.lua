@@ -94,8 +94,8 @@ local function stage_reach(model, sot)
 end
 
 -- Puts the law in place of the CoM feature's ddx_ref on c.sot; returns the entity and
--- {hull =, reach =, support =} (world boxes: the soles' hull, the stage's CoP reach or nil,
--- the law's box).
+-- {hull =, reach =, support =, reach_margin =} (world boxes: the soles' hull, the stage's
+-- CoP reach or nil, the law's box; the margin kept inside the reach, 0: none).
 -- options: gain (k, 1/s; default 10), margin (m, the box shrunk on every side; default 0.02),
 -- reach_margin (m, on the constrained stage the box is kept this far inside the CoP its
 -- cones reach; default 0.002; 0: the hull less margin alone, as before session 17).
@@ -133,7 +133,7 @@ function capture.com_law(c, options)
     cp.mass = model:mass()
     plug(am.ddx_ref, cp.angular_momentum_rate)
   end
-  return cp, {hull = box, reach = reach, support = support}
+  return cp, {hull = box, reach = reach, support = support, reach_margin = reach and reach_margin or 0}
 end
 
 -- The chest's level holds the centroidal angular momentum L instead: L' = -k L (a

@@ -1,7 +1,19 @@
--- What the jump's scenario tests share (test_jump_takeoff.lua, test_jump_landing.lua):
--- the traces' readers, the pass/fail tally and the simulator's ground forces against the
--- floor's cone.
+-- What the scenario tests that run a whole-body script share (test_jump_takeoff.lua,
+-- test_jump_landing.lua, test_balance_default_push.lua, test_capture_point_reach.lua): the
+-- script's run, the traces' readers, the pass/fail tally and the simulator's ground forces
+-- against the floor's cone.
 local checks = {}
+local os_util = dofile("scripts/os_util.lua")
+
+-- checks.run(sotvsa, script, dir, options) -> true if `sotvsa <script> <dir> <options>`
+-- (options: words separated by spaces) exited 0, else false and how it ended; run from the
+-- checkout's root, every word quoted, its output into <dir>.log.
+function checks.run(sotvsa, script, dir, options)
+  os_util.mkdir(dir:match("^(.*)/[^/]+$") or ".")
+  local words = {sotvsa, script, dir}
+  for w in options:gmatch("%S+") do words[#words + 1] = w end
+  return os_util.run(words, " > " .. os_util.quote(dir .. ".log") .. " 2>&1")
+end
 
 -- The traces and figures, read by the project's own readers (the regression runs').
 local compare = dofile("scripts/regress/compare.lua")

@@ -24,10 +24,8 @@ local force, mu_stage = 80, 0.5
 
 local function balance(name, seconds, options)
   local dir = out .. "/" .. name
-  os.execute("mkdir -p " .. out)
-  local command = string.format("%s scripts/wholebody/balance.lua %s %g %g contact_check %s > %s.log 2>&1", sotvsa, dir,
-                                seconds, force, options, dir)
-  return dir, os.execute(command) == true
+  return dir, checks.run(sotvsa, "scripts/wholebody/balance.lua", dir,
+                         string.format("%g %g contact_check %s", seconds, force, options))
 end
 
 -- The push's onset, from the trace's own record of the applied wrench.

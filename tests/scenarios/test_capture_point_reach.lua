@@ -131,10 +131,7 @@ local options = "constrained min_normal_force=80 sole_margin=0.02 sole_margin_x=
                 "angular_momentum=3 contact_check torque_steps"
 local function balance(name, extra)
   local dir = out .. "/" .. name
-  os.execute("mkdir -p " .. out)
-  local command = string.format("%s scripts/wholebody/balance.lua %s 1.5 150 %s %s > %s.log 2>&1", sotvsa, dir, options,
-                                extra, dir)
-  return dir, os.execute(command) == true
+  return dir, checks.run(sotvsa, "scripts/wholebody/balance.lua", dir, "1.5 150 " .. options .. " " .. extra)
 end
 -- the soles' centres from the run's hull line (HRP-2's sole: 0.23 x 0.136 m)
 local function sole_centres(dir)

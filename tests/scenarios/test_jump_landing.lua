@@ -34,10 +34,8 @@ local check, finish = checks.tally()
 local csv = checks.csv
 local function jump(name, options)
   local dir = out .. "/" .. name
-  os.execute("mkdir -p " .. out)
-  local ok = os.execute(string.format("%s scripts/wholebody/jump.lua %s actuators=vsa compliance %s > %s.log 2>&1",
-                                      sotvsa, dir, options, dir))
-  check(ok == true, "jump.lua actuators=vsa compliance " .. options .. " ran to its end (" .. dir .. ".log)")
+  local ok = checks.run(sotvsa, "scripts/wholebody/jump.lua", dir, "actuators=vsa compliance " .. options)
+  check(ok, "jump.lua actuators=vsa compliance " .. options .. " ran to its end (" .. dir .. ".log)")
   local col, rows = csv(dir .. "/jump.csv")
   return {dir = dir, m = checks.metrics(dir), col = col, rows = rows}
 end

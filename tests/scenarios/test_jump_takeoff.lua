@@ -20,10 +20,8 @@ local check, finish = checks.tally()
 local csv, metrics = checks.csv, checks.metrics
 local function jump(name, options)
   local dir = out .. "/" .. name
-  local command = string.format("%s scripts/wholebody/jump.lua %s %s > %s.log 2>&1", sotvsa, dir, options, dir)
-  os.execute("mkdir -p " .. out)
-  local ok = os.execute(command)
-  check(ok == true, "jump.lua " .. options .. " ran to its end (" .. dir .. ".log)")
+  local ok = checks.run(sotvsa, "scripts/wholebody/jump.lua", dir, options)
+  check(ok, "jump.lua " .. options .. " ran to its end (" .. dir .. ".log)")
   return dir, metrics(dir)
 end
 
