@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <utility>
 
 namespace sotvsa::lcm {
 
@@ -22,6 +23,19 @@ std::int64_t monotonic_ns() {
 // A counter as a command's result (an int).
 std::int64_t count(std::uint64_t n) { return static_cast<std::int64_t>(n); }
 }  // namespace
+
+// One command per message type, all alike: the signals' paths, then the channel. The
+// paths are resolved in the order given (the first unknown one is the one reported).
+template <std::size_t N, class Make>
+void StreamEntity::add_stream_command(std::string name, std::string doc, const ArgumentDoc (&args)[N], Make make) {
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    add_typed_command(std::move(name), std::move(doc), args,
+                      [this, make](signal_path_t<I>... paths, const std::string& channel) {
+                        SignalBase* signals[] = {&graph().signal(paths)...};
+                        add_stream(make(*signals[I]..., channel));
+                      });
+  }(std::make_index_sequence<N - 1>{});
+}
 
 StreamEntity::StreamEntity(Graph& g, std::string name, std::string class_name, std::string doc, const std::string& verb)
     : Entity(g, std::move(name), std::move(class_name), std::move(doc)) {
@@ -53,47 +67,31 @@ StreamEntity::StreamEntity(Graph& g, std::string name, std::string class_name, s
                 },
                 [this] { writer_sleep_.store(writer_sleep_us_); });
 
-  add_typed_command(verb,
-                    verb + " a signal on a channel (double/int/bool/vector: sotvsa.vector_t, matrix: sotvsa.matrix_t)",
-                    {{"signal", "entity.signal"}, {"channel", "LCM channel"}},
-                    [this](const std::string& signal_path, const std::string& channel) {
-                      add_stream(make_value_stream(graph().signal(signal_path), channel));
-                    });
-  add_typed_command(verb + "_joint_references",
-                    "per-joint torque and stiffness references as sotvsa.joint_references_t",
-                    {{"tau_ref", "entity.signal (vector, one element per joint)"},
-                     {"stiffness_ref", "entity.signal (vector, same size)"},
-                     {"channel", "LCM channel"}},
-                    [this](const std::string& tau_ref, const std::string& stiffness_ref, const std::string& channel) {
-                      Graph& gr = graph();
-                      add_stream(make_joint_references_stream(gr.signal(tau_ref), gr.signal(stiffness_ref), channel));
-                    });
-  add_typed_command(verb + "_joint_state", "per-joint measured state (q, dq, tau, stiffness) as sotvsa.joint_state_t",
-                    {{"q", "entity.signal"},
-                     {"dq", "entity.signal"},
-                     {"tau", "entity.signal"},
-                     {"stiffness", "entity.signal"},
-                     {"channel", "LCM channel"}},
-                    [this](const std::string& q, const std::string& dq, const std::string& tau,
-                           const std::string& stiffness, const std::string& channel) {
-                      Graph& gr = graph();
-                      add_stream(make_joint_state_stream(gr.signal(q), gr.signal(dq), gr.signal(tau),
-                                                         gr.signal(stiffness), channel));
-                    });
-  add_typed_command(verb + "_robot_state",
-                    "a whole-body robot state (q, v, contact points, foot wrenches: vectors of any sizes) as "
-                    "sotvsa.robot_state_t",
-                    {{"q", "entity.signal (configuration, nq)"},
-                     {"v", "entity.signal (velocity, nv)"},
-                     {"contact", "entity.signal (1 where a contact point touches, nc)"},
-                     {"foot_wrench", "entity.signal (6 per foot, nw)"},
-                     {"channel", "LCM channel"}},
-                    [this](const std::string& q, const std::string& v, const std::string& contact,
-                           const std::string& foot_wrench, const std::string& channel) {
-                      Graph& gr = graph();
-                      add_stream(make_robot_state_stream(gr.signal(q), gr.signal(v), gr.signal(contact),
-                                                         gr.signal(foot_wrench), channel));
-                    });
+  add_stream_command(verb,
+                     verb + " a signal on a channel (double/int/bool/vector: sotvsa.vector_t, matrix: sotvsa.matrix_t)",
+                     {{"signal", "entity.signal"}, {"channel", "LCM channel"}}, make_value_stream);
+  add_stream_command(verb + "_joint_references",
+                     "per-joint torque and stiffness references as sotvsa.joint_references_t",
+                     {{"tau_ref", "entity.signal (vector, one element per joint)"},
+                      {"stiffness_ref", "entity.signal (vector, same size)"},
+                      {"channel", "LCM channel"}},
+                     make_joint_references_stream);
+  add_stream_command(verb + "_joint_state", "per-joint measured state (q, dq, tau, stiffness) as sotvsa.joint_state_t",
+                     {{"q", "entity.signal"},
+                      {"dq", "entity.signal"},
+                      {"tau", "entity.signal"},
+                      {"stiffness", "entity.signal"},
+                      {"channel", "LCM channel"}},
+                     make_joint_state_stream);
+  add_stream_command(verb + "_robot_state",
+                     "a whole-body robot state (q, v, contact points, foot wrenches: vectors of any sizes) as "
+                     "sotvsa.robot_state_t",
+                     {{"q", "entity.signal (configuration, nq)"},
+                      {"v", "entity.signal (velocity, nv)"},
+                      {"contact", "entity.signal (1 where a contact point touches, nc)"},
+                      {"foot_wrench", "entity.signal (6 per foot, nw)"},
+                      {"channel", "LCM channel"}},
+                     make_robot_state_stream);
   add_typed_command(verb + "_status",
                     "the graph status (measured tick rate, deadline misses, drops, errors) as sotvsa.graph_status_t, "
                     "every `status_divisor` ticks",

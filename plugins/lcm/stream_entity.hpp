@@ -58,6 +58,12 @@ protected:
   void reconfigured();
 
 private:
+  // A command `name(signal, ..., channel)` adding the stream `make(signal..., channel)`:
+  // args documents the N - 1 signals, then the channel.
+  template <std::size_t N, class Make>
+  void add_stream_command(std::string name, std::string doc, const ArgumentDoc (&args)[N], Make make);
+  template <std::size_t>
+  using signal_path_t = const std::string&;  // one per signal of a stream command
   void add_stream(std::unique_ptr<Stream> stream);
   void relayout(Tick t);
   void start_writer();
