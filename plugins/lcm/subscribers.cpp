@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 namespace sotvsa::lcm {
 namespace {
@@ -39,10 +40,11 @@ std::string size_mismatch(const char* what, std::int64_t got, std::int64_t want)
   return std::string(what) + " " + std::to_string(got) + " where " + std::to_string(want) + " is declared";
 }
 
-// A message's arrays into the payload, back to back in the order given.
+// A message's arrays into the payload, back to back in the order given; returns the end.
 template <class... Arrays>
-void copy_back_to_back(double* out, const Arrays&... arrays) {
+double* copy_back_to_back(double* out, const Arrays&... arrays) {
   ((out = std::copy(arrays.begin(), arrays.end(), out)), ...);
+  return out;
 }
 
 class LcmSubscriber final : public SubscriberBase {
@@ -121,28 +123,44 @@ private:
                                                 });
 };
 
-// Per-joint messages: `joints` elements per field, the Fields of Msg back to back in the
-// payload, each one output (field_output, in the order of Fields).
-template <class Msg, std::vector<double> Msg::*... Fields>
-class JointSubscriber : public SubscriberBase {
-protected:
-  JointSubscriber(Graph& g, std::string name, std::string cls, std::string doc, MessageKind kind)
-      : SubscriberBase(g, std::move(name), std::move(cls), std::move(doc), kind) {
+// One field of a per-joint message: the output it feeds and the message's member.
+template <class Msg>
+struct JointField {
+  const char* output;
+  const char* doc;
+  std::vector<double> Msg::*member;
+};
+
+// Per-joint messages, one class for each JointMessage below (Kind): `joints` elements per
+// field, the fields back to back in the payload in the order of Kind.fields, each one output.
+template <const auto& Kind>
+class JointSubscriber final : public SubscriberBase {
+public:
+  JointSubscriber(Graph& g, std::string name)
+      : SubscriberBase(g, std::move(name), Kind.class_name, Kind.doc, Kind.kind) {
     add_parameter("joints", joints_, "number of joints (messages for another number are rejected)",
                   [](const std::int64_t& n) { check_positive("joints", n); }, [this] { configuration_changed(); });
+    for (std::size_t k = 0; k < std::size(Kind.fields); ++k) field_output(Kind.fields[k], k);
+    configuration_changed();
   }
+
+  ~JointSubscriber() override { stop_receiving(); }
+
+private:
+  using Msg = typename std::remove_cvref_t<decltype(Kind)>::Msg;
+
   // An output that is field `k` of the payload.
-  Output<VectorXd>& field_output(const std::string& name, const std::string& doc, int k) {
-    auto& o = add_output<VectorXd>(name, doc, [this, k](VectorXd& v, Tick t) {
-      v = Eigen::Map<const VectorXd>(payload(t) + k * joints_, joints_);
+  void field_output(const JointField<Msg>& field, std::size_t k) {
+    const auto offset = static_cast<std::int64_t>(k);
+    auto& o = add_output<VectorXd>(field.output, field.doc, [this, offset](VectorXd& v, Tick t) {
+      v = Eigen::Map<const VectorXd>(payload(t) + offset * joints_, joints_);
     });
     make_source(o);
     field_outputs_.push_back(&o);
-    return o;
   }
-
-private:
-  std::size_t payload_width() const override { return static_cast<std::size_t>(joints_) * sizeof...(Fields); }
+  std::size_t payload_width() const override {
+    return static_cast<std::size_t>(joints_) * std::size(Kind.fields);
+  }
   void update_shapes() override {
     for (auto* o : field_outputs_) o->set_shape({joints_, 1});
   }
@@ -152,7 +170,7 @@ private:
       why = size_mismatch("a message for", msg_.n, joints_) + " joints";
       return false;
     }
-    copy_back_to_back(out, msg_.*Fields...);
+    for (const auto& field : Kind.fields) out = copy_back_to_back(out, msg_.*field.member);
     tick = msg_.tick;
     return true;
   }
@@ -162,45 +180,32 @@ private:
   std::vector<Output<VectorXd>*> field_outputs_;
 };
 
-class LcmJointReferencesSubscriber final
-    : public JointSubscriber<sotvsa::joint_references_t, &sotvsa::joint_references_t::tau_ref,
-                             &sotvsa::joint_references_t::stiffness_ref> {
-public:
-  LcmJointReferencesSubscriber(Graph& g, std::string name)
-      : JointSubscriber(g, std::move(name), "LcmJointReferencesSubscriber",
-                        "feeds sotvsa.joint_references_t into tau_ref and stiffness_ref (safe, bounds: tau_ref then "
-                        "stiffness_ref)",
-                        MessageKind::JointReferences) {
-    configuration_changed();
-  }
-
-  ~LcmJointReferencesSubscriber() override { stop_receiving(); }
-
-private:
-  Output<VectorXd>& tau_ref_ = field_output("tau_ref", "torque references [N m]", 0);
-  Output<VectorXd>& stiffness_ref_ = field_output("stiffness_ref", "stiffness references [N m/rad]", 1);
+// The per-joint message types, as the JointSubscriber of each reads them.
+template <class M, std::size_t N>
+struct JointMessage {
+  using Msg = M;
+  const char* class_name;
+  const char* doc;
+  MessageKind kind;
+  JointField<M> fields[N];
 };
 
-class LcmJointStateSubscriber final
-    : public JointSubscriber<sotvsa::joint_state_t, &sotvsa::joint_state_t::q, &sotvsa::joint_state_t::dq,
-                             &sotvsa::joint_state_t::tau, &sotvsa::joint_state_t::stiffness> {
-public:
-  LcmJointStateSubscriber(Graph& g, std::string name)
-      : JointSubscriber(g, std::move(name), "LcmJointStateSubscriber",
-                        "feeds sotvsa.joint_state_t into q, dq, tau and stiffness (safe, bounds: q, dq, tau, "
-                        "stiffness back to back)",
-                        MessageKind::JointState) {
-    configuration_changed();
-  }
-
-  ~LcmJointStateSubscriber() override { stop_receiving(); }
-
-private:
-  Output<VectorXd>& q_ = field_output("q", "joint positions [rad]", 0);
-  Output<VectorXd>& dq_ = field_output("dq", "joint velocities [rad/s]", 1);
-  Output<VectorXd>& tau_ = field_output("tau", "delivered torques [N m]", 2);
-  Output<VectorXd>& stiffness_ = field_output("stiffness", "current stiffnesses [N m/rad]", 3);
-};
+using sotvsa::joint_references_t;
+using sotvsa::joint_state_t;
+constexpr JointMessage<joint_references_t, 2> kJointReferences{
+    "LcmJointReferencesSubscriber",
+    "feeds sotvsa.joint_references_t into tau_ref and stiffness_ref (safe, bounds: tau_ref then stiffness_ref)",
+    MessageKind::JointReferences,
+    {{"tau_ref", "torque references [N m]", &joint_references_t::tau_ref},
+     {"stiffness_ref", "stiffness references [N m/rad]", &joint_references_t::stiffness_ref}}};
+constexpr JointMessage<joint_state_t, 4> kJointState{
+    "LcmJointStateSubscriber",
+    "feeds sotvsa.joint_state_t into q, dq, tau and stiffness (safe, bounds: q, dq, tau, stiffness back to back)",
+    MessageKind::JointState,
+    {{"q", "joint positions [rad]", &joint_state_t::q},
+     {"dq", "joint velocities [rad/s]", &joint_state_t::dq},
+     {"tau", "delivered torques [N m]", &joint_state_t::tau},
+     {"stiffness", "current stiffnesses [N m/rad]", &joint_state_t::stiffness}}};
 
 // The robot's state for a whole-body stage: q (nq), v (nv), contact (nc), foot_wrench
 // (nw), back to back in the payload. A free-floating robot (nq = nv + 1) has its root's
@@ -293,9 +298,9 @@ private:
 void register_subscribers(EntityFactory& factory) {
   factory.add<LcmSubscriber>("LcmSubscriber", "an LCM channel of vectors into a signal (validated, watchdog)");
   factory.add<LcmMatrixSubscriber>("LcmMatrixSubscriber", "an LCM channel of matrices into a signal");
-  factory.add<LcmJointReferencesSubscriber>("LcmJointReferencesSubscriber",
-                                            "joint references (tau_ref, stiffness_ref) from LCM");
-  factory.add<LcmJointStateSubscriber>("LcmJointStateSubscriber", "joint state (q, dq, tau, stiffness) from LCM");
+  factory.add<JointSubscriber<kJointReferences>>(kJointReferences.class_name,
+                                                 "joint references (tau_ref, stiffness_ref) from LCM");
+  factory.add<JointSubscriber<kJointState>>(kJointState.class_name, "joint state (q, dq, tau, stiffness) from LCM");
   factory.add<LcmRobotStateSubscriber>("LcmRobotStateSubscriber",
                                        "a whole-body robot state (q, v, contact, foot_wrench) from LCM");
 }
