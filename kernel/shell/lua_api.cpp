@@ -365,10 +365,17 @@ int l_plug(lua_State* L) {
   return 0;
 }
 
-int l_unplug(lua_State* L) {
-  const std::string in = signal_path_arg(L, 1, "unplug");
+// The signal named by argument i (a path or a signal), acted on between two ticks:
+// op(graph, signal).
+template <class Op>
+void on_signal_arg(lua_State* L, int i, const char* fn, Op op) {
+  const std::string path = signal_path_arg(L, i, fn);
   Graph& g = graph_of(L);
-  graph_job(g, [&] { g.unplug(g.signal(in)); });
+  graph_job(g, [&] { op(g, g.signal(path)); });
+}
+
+int l_unplug(lua_State* L) {
+  on_signal_arg(L, 1, "unplug", [](Graph& g, SignalBase& in) { g.unplug(in); });
   return 0;
 }
 
@@ -381,18 +388,13 @@ int l_set(lua_State* L) {
 }
 
 int l_sink(lua_State* L) {
-  Graph& g = graph_of(L);
-  for (int i = 1; i <= lua_gettop(L); ++i) {
-    const std::string path = signal_path_arg(L, i, "sink");
-    graph_job(g, [&] { g.add_sink(g.signal(path)); });
-  }
+  for (int i = 1; i <= lua_gettop(L); ++i)
+    on_signal_arg(L, i, "sink", [](Graph& g, SignalBase& s) { g.add_sink(s); });
   return 0;
 }
 
 int l_unsink(lua_State* L) {
-  const std::string path = signal_path_arg(L, 1, "unsink");
-  Graph& g = graph_of(L);
-  graph_job(g, [&] { g.remove_sink(g.signal(path)); });
+  on_signal_arg(L, 1, "unsink", [](Graph& g, SignalBase& s) { g.remove_sink(s); });
   return 0;
 }
 

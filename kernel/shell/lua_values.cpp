@@ -153,6 +153,14 @@ std::string string_literal(const std::string& text) {
   }
   return s + "\"";
 }
+
+// A table constructor of n items, `{item(0), item(1), ...}`.
+template <class Item>
+std::string table_literal(Eigen::Index n, Item item) {
+  std::string s = "{";
+  for (Eigen::Index i = 0; i < n; ++i) s += (i ? ", " : "") + item(i);
+  return s + "}";
+}
 }  // namespace
 
 std::string lua_literal(const Value& value) {
@@ -163,19 +171,13 @@ std::string lua_literal(const Value& value) {
     case ValueType::String: return string_literal(std::get<std::string>(value));
     case ValueType::Vector: {
       const auto& v = std::get<Eigen::VectorXd>(value);
-      std::string s = "{";
-      for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + number_literal(v[i]);
-      return s + "}";
+      return table_literal(v.size(), [&](Eigen::Index i) { return number_literal(v[i]); });
     }
-    case ValueType::Matrix: {
+    case ValueType::Matrix: {  // row by row, as a Lua script writes a matrix
       const auto& m = std::get<Eigen::MatrixXd>(value);
-      std::string s = "{";
-      for (Eigen::Index i = 0; i < m.rows(); ++i) {
-        s += i ? ", {" : "{";
-        for (Eigen::Index j = 0; j < m.cols(); ++j) s += (j ? ", " : "") + number_literal(m(i, j));
-        s += "}";
-      }
-      return s + "}";
+      return table_literal(m.rows(), [&](Eigen::Index i) {
+        return table_literal(m.cols(), [&](Eigen::Index j) { return number_literal(m(i, j)); });
+      });
     }
   }
   return "nil";
