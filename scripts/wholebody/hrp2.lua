@@ -652,18 +652,19 @@ function hrp2.whole_body_controller(robot, model, q_ref, options)
   if options.com_viability then  -- below the joint limits, above the CoM task
     c.com_viability = hrp2.com_viability_task(robot, model, c.sot, options.com_viability)
   end
-  c.com = hrp2.feature(robot, "com", "vector", 100, 20)
-  plug(model.Jcom, c.com.J)
-  plug(model.com_drift, c.com.drift)
-  plug(model.com, c.com.p)
-  c.com.p_ref = model.com(now())
-  hrp2.add_task(c.sot, c.com, "com", 3)
-  c.chest = hrp2.feature(robot, "chest", "orientation", 100, 20)
-  plug(model.chest_J, c.chest.J)
-  plug(model.chest_dJv, c.chest.drift)
-  plug(model.chest_placement, c.chest.placement)
-  c.chest.placement_ref = model.chest_placement(now())
-  hrp2.add_task(c.sot, c.chest, "chest", 3)
+  -- a 3-row task through a TaskFeature on the model: its Jacobian, drift and measure
+  -- (into the feature's input `measured`), the reference where the model is now
+  local function model_task(name, kind, J, drift, measure, measured)
+    local t = hrp2.feature(robot, name, kind, 100, 20)
+    plug(J, t.J)
+    plug(drift, t.drift)
+    plug(measure, t[measured])
+    t[measured .. "_ref"] = measure(now())
+    hrp2.add_task(c.sot, t, name, 3)
+    return t
+  end
+  c.com = model_task("com", "vector", model.Jcom, model.com_drift, model.com, "p")
+  c.chest = model_task("chest", "orientation", model.chest_J, model.chest_dJv, model.chest_placement, "placement")
   c.posture = hrp2.posture_task(robot, model, c.sot, q_ref)
   sink(c.sot.fault)
   if not options.compliance then return c end
@@ -676,13 +677,7 @@ function hrp2.whole_body_controller(robot, model, q_ref, options)
   plug(support.out, compliance.support_J)
   compliance:add_task("waist", 6)
   plug(model.waist_J, compliance.waist_J)
-  local gamma = {}
-  for i = 1, 6 do
-    gamma[i] = {}
-    for j = 1, 6 do gamma[i][j] = 0 end
-  end
-  gamma[3][3] = 1 / (options.k_z or 20000.0)
-  compliance.waist_gamma_ref = gamma
+  compliance.waist_gamma_ref = hrp2.diagonal{0, 0, 1 / (options.k_z or 20000.0), 0, 0, 0}  -- soft in z only
   sink(compliance.fault)
   c.compliance, c.support = compliance, support
   return c
