@@ -22,6 +22,13 @@ d.joints = {
 }
 d.channels = {references = "SOTVSA_JOINT_REFERENCES", state = "SOTVSA_JOINT_STATE"}
 
+-- A deployment script's arguments, [csv] [seconds] (the script's defaults given), and the
+-- deployment's base rate (10 kHz).
+function d.script_arguments(default_csv, default_seconds)
+  dt(1e-4)
+  return arg and arg[1] or default_csv, tonumber(arg and arg[2]) or default_seconds
+end
+
 -- Bounds of a subscriber, flattened as its message: for each field in order (a function
 -- of the joint giving {lower, upper}), every joint.
 local function bounds(fields)

@@ -7,9 +7,7 @@
 load_plugin("std")
 local lcm = dofile("scripts/lcm/lcm.lua")
 local d = dofile("scripts/lcm/deployment.lua")
-local csv = arg and arg[1] or "out/lcm_joint_stage.csv"
-local seconds = tonumber(arg and arg[2]) or 1.0
-dt(1e-4)
+local csv, seconds = d.script_arguments("out/lcm_joint_stage.csv", 1.0)
 
 local n = #d.joints
 local safe = {}

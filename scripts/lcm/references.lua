@@ -5,9 +5,7 @@
 load_plugin("std")
 local lcm = dofile("scripts/lcm/lcm.lua")
 local d = dofile("scripts/lcm/deployment.lua")
-local csv = arg and arg[1] or "out/lcm_references.csv"
-local seconds = tonumber(arg and arg[2]) or 0.4
-dt(1e-4)
+local csv, seconds = d.script_arguments("out/lcm_references.csv", 0.4)
 
 local tau_ref, stiffness_ref = d.references()
 local pub = lcm.publish_joint_references(tau_ref, stiffness_ref, d.channels.references)

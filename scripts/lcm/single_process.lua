@@ -3,9 +3,7 @@
 --   sotvsa scripts/lcm/single_process.lua [csv] [seconds]
 load_plugin("std")
 local d = dofile("scripts/lcm/deployment.lua")
-local csv = arg and arg[1] or "out/lcm_single_process.csv"
-local seconds = tonumber(arg and arg[2]) or 0.4
-dt(1e-4)
+local csv, seconds = d.script_arguments("out/lcm_single_process.csv", 0.4)
 local tau_ref, stiffness_ref = d.references()
 local st = d.joint_stage(tau_ref, stiffness_ref)
 sink(st.tau)
