@@ -28,6 +28,18 @@ inline const char* name(Support s) {
 }
 inline const std::vector<Support> kSupports{Support::one_foot, Support::two_feet, Support::corner_points};
 
+// The random set a test runs over: for each support, kSeeds seeds (first_seed, first_seed
+// + 1, ...) and kPerSeed draws of each, f(support, make(support, rng), rng) on every draw.
+constexpr int kSeeds = 11, kPerSeed = 10;
+template <class Make, class F>
+void for_each_random(unsigned first_seed, Make&& make, F&& f) {
+  for (Support s : kSupports)
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      std::mt19937 rng(first_seed + static_cast<unsigned>(seed));
+      for (int k = 0; k < kPerSeed; ++k) f(s, make(s, rng), rng);
+    }
+}
+
 struct System {
   int nv = 18, na = 12;
   MatrixXd A;   // SPD

@@ -5,6 +5,8 @@
 // capture point the closed form is built on.
 #include "sot/math/linear_inverted_pendulum.hpp"
 
+#include "message_of.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -95,14 +97,7 @@ TEST(LinearInvertedPendulum, ShortAndLongPushesTendToTheImpulseAndTheStaticLean)
 }
 
 TEST(LinearInvertedPendulum, BadParametersAreNamed) {
-  const auto message = [](auto f) {
-    try {
-      f();
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  const auto message = [](auto&& make) { return ::sotvsa::test::message_of<std::invalid_argument>(make); };
   EXPECT_NE(message([] { lip_push_bound({58, 0.0}, 0.1, 0.1); }).find("com_height"), std::string::npos);
   EXPECT_NE(message([] { lip_push_bound({0, 0.8}, 0.1, 0.1); }).find("mass"), std::string::npos);
   EXPECT_NE(message([] { lip_push_bound({58, 0.8}, -0.1, 0.1); }).find("edge_distance"), std::string::npos);

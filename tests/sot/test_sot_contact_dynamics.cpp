@@ -5,6 +5,7 @@
 // still seven orders below the smallest error a wrong formula gives (>= 1e-2).
 #include "sot/math/contact_dynamics.hpp"
 
+#include "message_of.hpp"
 #include "random_systems.hpp"
 
 #include <gtest/gtest.h>
@@ -15,15 +16,12 @@
 namespace sotvsa::sot::test {
 namespace {
 
-constexpr int kSeeds = 11, kPerSeed = 10;
+using ::sotvsa::test::message_of;
+
 
 template <class F>
 void for_each_system(F&& f) {
-  for (Support s : kSupports)
-    for (int seed = 0; seed < kSeeds; ++seed) {
-      std::mt19937 rng(1000 + seed);
-      for (int k = 0; k < kPerSeed; ++k) f(s, random_system(s, rng), rng);
-    }
+  for_each_random(1000, [](Support s, std::mt19937& rng) { return random_system(s, rng); }, f);
 }
 
 double rel(const MatrixXd& a, const MatrixXd& b) { return (a - b).norm() / (1.0 + b.norm()); }
@@ -146,14 +144,7 @@ TEST(ContactDynamics, ANonPositiveInertiaIsReportedNotUsed) {
 }
 
 TEST(ContactDynamics, BadSizesAtSetupSayWhichAndHowBig) {
-  auto message = [](auto&& make) -> std::string {
-    try {
-      make();
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "";
-  };
+  const auto message = [](auto&& make) { return message_of<std::invalid_argument>(make); };
   EXPECT_NE(message([] { ContactDynamics(0, 0, 0); }).find("nv (velocities) must be >= 1, got 0"), std::string::npos);
   EXPECT_NE(message([] { ContactDynamics(18, 20, 6); }).find("na (actuated joints) must be in [1, nv = 18], got 20"),
             std::string::npos);

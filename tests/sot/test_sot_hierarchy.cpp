@@ -10,6 +10,7 @@
 // errors of order 1.
 #include "sot/math/whole_body_inverse_dynamics.hpp"
 
+#include "message_of.hpp"
 #include "random_systems.hpp"
 
 #include <gtest/gtest.h>
@@ -21,7 +22,8 @@
 namespace sotvsa::sot::test {
 namespace {
 
-constexpr int kSeeds = 11, kPerSeed = 10;
+using ::sotvsa::test::message_of;
+
 
 struct Problem {
   System sys;
@@ -85,11 +87,7 @@ double scale(const WholeBodyInverseDynamics& id, int i) {
 
 template <class F>
 void for_each_problem(F&& f) {
-  for (Support s : kSupports)
-    for (int seed = 0; seed < kSeeds; ++seed) {
-      std::mt19937 rng(2000 + seed);
-      for (int k = 0; k < kPerSeed; ++k) f(s, random_problem(s, rng), rng);
-    }
+  for_each_random(2000, random_problem, f);
 }
 
 TEST(TorqueHierarchy, ForwardDynamicsReproducesTheFirstTaskWithTheSupportsStill) {
@@ -426,14 +424,7 @@ TEST(TorqueHierarchy, ANonFiniteLevelFailsTheSolveEvenWithNoFreedomLeft) {
 }
 
 TEST(TorqueHierarchy, BadSizesAtSetupSayWhichAndHowBig) {
-  auto message = [](auto&& make) -> std::string {
-    try {
-      make();
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "";
-  };
+  const auto message = [](auto&& make) { return message_of<std::invalid_argument>(make); };
   EXPECT_NE(message([] { TorqueHierarchy(0, {3}); }).find("na (torques) must be >= 1, got 0"), std::string::npos);
   EXPECT_NE(message([] { TorqueHierarchy(12, {3, 0}); }).find("task 1 must have >= 1 row, got 0"), std::string::npos);
   EXPECT_NE(message([] { WholeBodyInverseDynamics(18, 12, 6, {3, -2}); }).find("task 1 must have >= 1 row, got -2"),
