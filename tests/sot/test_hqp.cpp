@@ -37,6 +37,17 @@ HqpProblem small_problem(std::mt19937& rng, bool hard0 = false) {
   return p;
 }
 
+// n = 10: level 0 (2 equalities, 6 rows), level 1 (10 rows), level 2 (8 rows), x = 0 last:
+// enough bounds for a solve of several iterations (warm starts, the iteration cap).
+HqpProblem medium_problem(std::mt19937& rng) {
+  HqpProblem p(10, {6, 10, 8, 10});
+  fill_random_level(p.level(0), rng, 2);
+  fill_random_level(p.level(1), rng);
+  fill_random_level(p.level(2), rng);
+  fill_regularisation(p.level(3));
+  return p;
+}
+
 TEST(Hqp, SmallProblemsEqualTheExhaustiveEnumerationOfActiveSets) {
   std::mt19937 rng(7);
   int with_slack = 0, with_active_bounds = 0;
@@ -224,11 +235,7 @@ TEST(Hqp, AWarmStartGivesTheSameSolutionInFewerIterations) {
   std::mt19937 rng(19);
   long cold_total = 0, warm_total = 0;
   for (int trial = 0; trial < 40; ++trial) {
-    HqpProblem p(10, {6, 10, 8, 10});
-    fill_random_level(p.level(0), rng, 2);
-    fill_random_level(p.level(1), rng);
-    fill_random_level(p.level(2), rng);
-    fill_regularisation(p.level(3));
+    HqpProblem p = medium_problem(rng);
     HqpWorkspace warm(p);
     ASSERT_EQ(solve_hqp(p, warm), HqpStatus::optimal);
     const VectorXd x1 = warm.x;
@@ -315,11 +322,7 @@ TEST(Hqp, KeptFactorisationsEqualFreshOnesOverRandomActiveSetSequences) {
 
 TEST(Hqp, TheIterationCapIsReportedAndTheLastGoodSolutionKept) {
   std::mt19937 rng(23);
-  HqpProblem p(10, {6, 10, 8, 10});
-  fill_random_level(p.level(0), rng, 2);
-  fill_random_level(p.level(1), rng);
-  fill_random_level(p.level(2), rng);
-  fill_regularisation(p.level(3));
+  HqpProblem p = medium_problem(rng);
   HqpWorkspace ws(p);
   ASSERT_EQ(solve_hqp(p, ws), HqpStatus::optimal);
   const VectorXd good = ws.x;
@@ -380,11 +383,7 @@ TEST(Hqp, InvalidInputIsReported) {
 
 TEST(Hqp, ASolveAllocatesNothing) {
   std::mt19937 rng(29);
-  HqpProblem p(10, {6, 10, 8, 10});
-  fill_random_level(p.level(0), rng, 2);
-  fill_random_level(p.level(1), rng);
-  fill_random_level(p.level(2), rng);
-  fill_regularisation(p.level(3));
+  HqpProblem p = medium_problem(rng);
   HqpProblem deficient = p;  // rank-deficient objective rows: the second QR
   deficient.level(2).A.row(3) = deficient.level(2).A.row(1);
   deficient.level(2).A.row(4) = deficient.level(2).A.row(1);
