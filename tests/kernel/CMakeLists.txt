@@ -54,8 +54,9 @@ if(TARGET test_kernel_plugins)
   add_dependencies(test_kernel_plugins kt_good kt_badabi kt_notplugin kt_eigen_align)
 endif()
 
-sotvsa_add_benchmark(bench_kernel SOURCES bench_kernel.cpp LIBS sotvsa_kernel)
+# headers only (sotvsa_test_headers): the allocation counter stays out of the benchmark
+sotvsa_add_benchmark(bench_kernel SOURCES bench_kernel.cpp LIBS sotvsa_kernel sotvsa_test_headers)
 if(TARGET bench_kernel)
-  target_include_directories(bench_kernel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/../support)  # headers only: the allocation counter stays out of the benchmark
+  target_include_directories(bench_kernel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_dependencies(bench_kernel sotvsa_plugin_std)
 endif()

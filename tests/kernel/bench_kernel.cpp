@@ -43,8 +43,7 @@ struct DoubleLattice {
     if (changing) {
       src = &g.add<TickSource>("src").out;
     } else {
-      auto& c = g.add<Scale>("src");
-      c.u.set_constant(1.0);
+      auto& c = constant_scale(g, "src", 1.0);
       src = &c.out;
     }
     OutputBase* prev[2] = {src, src};
@@ -149,13 +148,14 @@ void BM_LatticeSumVec1Unchanged(benchmark::State& s) { lattice_sum(s, false); }
 BENCHMARK(BM_LatticeSumVec1Changed);
 BENCHMARK(BM_LatticeSumVec1Unchanged);
 
-// Per-tick overhead of run(n): one trivial sink (a pure signal with a constant input,
-// so the tick is a check). Each iteration is one tick; run() is called per 1000 ticks.
+// The graph of the per-tick overhead: one trivial sink (a pure signal with a constant
+// input, so the tick is a check).
+void add_trivial_sink(Graph& g) { g.add_sink(constant_scale(g, "s", 1.0).out); }
+
+// Per-tick overhead of run(n). Each iteration is one tick; run() is called per 1000 ticks.
 void BM_SchedulerTickOverhead(benchmark::State& state) {
   Graph g;
-  auto& s = g.add<Scale>("s");
-  s.u.set_constant(1.0);
-  g.add_sink(s.out);
+  add_trivial_sink(g);
   while (state.KeepRunningBatch(1000)) g.run(1000);
 }
 BENCHMARK(BM_SchedulerTickOverhead);
@@ -163,9 +163,7 @@ BENCHMARK(BM_SchedulerTickOverhead);
 // The same through step(): the tick without run()'s clock reads and histograms.
 void BM_StepTickOverhead(benchmark::State& state) {
   Graph g;
-  auto& s = g.add<Scale>("s");
-  s.u.set_constant(1.0);
-  g.add_sink(s.out);
+  add_trivial_sink(g);
   for (auto _ : state) g.step();
 }
 BENCHMARK(BM_StepTickOverhead);

@@ -124,6 +124,14 @@ inline TickSource& ticking_source(Graph& g) {
   return src;
 }
 
+// A Scale `name` of a constant input `value`: a pure source (it computes once, then only
+// when told of a change).
+inline Scale& constant_scale(Graph& g, const std::string& name, double value) {
+  auto& stage = g.add<Scale>(name);
+  stage.u.set_constant(value);
+  return stage;
+}
+
 // A Scale `name` fed by `from` (a stage downstream of another).
 inline Scale& fed_scale(Graph& g, const std::string& name, OutputBase& from) {
   auto& stage = g.add<Scale>(name);

@@ -31,8 +31,7 @@ TEST(Laziness, PureSignalRecomputesWhenItsUpstreamSerialAdvances) {
 
 TEST(Laziness, PureSignalDownstreamOfAnUnchangedPureSignalDoesNotRecompute) {
   Graph g;
-  auto& a = g.add<Scale>("a");
-  a.u.set_constant(1.0);
+  auto& a = constant_scale(g, "a", 1.0);
   auto& b = fed_scale(g, "b", a.out);
   const auto serial0 = (b.out(0), b.out.serial());
   for (Tick t = 1; t < 50; ++t) b.out(t);
@@ -105,57 +104,39 @@ TEST(Laziness, UnchangedLatticeCostsNoComputeOnANewTick) {
   EXPECT_EQ(c.computes, 1);
 }
 
-TEST(Laziness, SettingAParameterRecomputesAtTheSameTick) {
+// Every change the kernel is told of, between two reads at the same tick, recomputes the
+// changed entity's output and what reads it downstream. A scale of 2 feeds a reader
+// (gain 1); the change is made, both are read again at tick 3.
+struct SameTickChange {
+  const char* name;
+  void (*apply)(Graph& g, Scale& s);
+  double expected;  // both outputs after the change
+};
+void PrintTo(const SameTickChange& change, std::ostream* os) { *os << change.name; }
+
+class AChangeAtTheSameTick : public ::testing::TestWithParam<SameTickChange> {};
+
+TEST_P(AChangeAtTheSameTick, RecomputesTheEntityAndItsReader) {
   Graph g;
-  auto& s = g.add<Scale>("s");
-  s.u.set_constant(2.0);
-  EXPECT_EQ(s.out(3), 2.0);
-  s.set_parameter("gain", 5.0);
-  EXPECT_EQ(s.out(3), 10.0);
+  auto& s = constant_scale(g, "s", 2.0);
+  auto& reader = fed_scale(g, "reader", s.out);
+  EXPECT_EQ(reader.out(3), 2.0);
+  GetParam().apply(g, s);
+  EXPECT_EQ(s.out(3), GetParam().expected);
+  EXPECT_EQ(reader.out(3), GetParam().expected);
   EXPECT_EQ(s.computes, 2);
+  EXPECT_EQ(reader.computes, 2);
 }
 
-TEST(Laziness, SettingAParameterRecomputesDownstreamToo) {
-  Graph g;
-  auto& a = g.add<Scale>("a");
-  a.u.set_constant(2.0);
-  auto& b = fed_scale(g, "b", a.out);
-  EXPECT_EQ(b.out(3), 2.0);
-  a.set_parameter("gain", 4.0);
-  EXPECT_EQ(b.out(3), 8.0);
-  EXPECT_EQ(b.computes, 2);
-}
-
-TEST(Laziness, SettingAConstantRecomputesAtTheSameTick) {
-  Graph g;
-  auto& s = g.add<Scale>("s");
-  s.u.set_constant(2.0);
-  EXPECT_EQ(s.out(3), 2.0);
-  g.set_constant(s.u, Value(7.0));
-  EXPECT_EQ(s.out(3), 7.0);
-  EXPECT_EQ(s.computes, 2);
-}
-
-TEST(Laziness, SettingAConstantToTheSameValueStillCountsAsAChange) {
-  // Serials count computations, not value changes: the kernel never compares values.
-  Graph g;
-  auto& s = g.add<Scale>("s");
-  s.u.set_constant(2.0);
-  s.out(0);
-  s.u.set_constant(2.0);
-  s.out(0);
-  EXPECT_EQ(s.computes, 2);
-}
-
-TEST(Laziness, InvalidateForcesARecompute) {
-  Graph g;
-  auto& s = g.add<Scale>("s");
-  s.u.set_constant(1.0);
-  s.out(0);
-  s.out.invalidate();
-  s.out(0);
-  EXPECT_EQ(s.computes, 2);
-}
+INSTANTIATE_TEST_SUITE_P(
+    Laziness, AChangeAtTheSameTick,
+    ::testing::Values(
+        SameTickChange{"SettingAParameter", [](Graph&, Scale& s) { s.set_parameter("gain", 5.0); }, 10.0},
+        SameTickChange{"SettingAConstant", [](Graph& g, Scale& s) { g.set_constant(s.u, Value(7.0)); }, 7.0},
+        // Serials count computations, not value changes: the kernel never compares values.
+        SameTickChange{"SettingAConstantToTheSameValue", [](Graph&, Scale& s) { s.u.set_constant(2.0); }, 2.0},
+        SameTickChange{"Invalidating", [](Graph&, Scale& s) { s.out.invalidate(); }, 2.0}),
+    [](const ::testing::TestParamInfo<SameTickChange>& change) { return std::string(change.param.name); });
 
 TEST(Laziness, IntConstantConvertsToADoubleInput) {
   Graph g;
@@ -280,8 +261,7 @@ TEST(UnchangedTick, PluggingATimeDependentSourceInMakesTheChainFollowTime) {
 
 TEST(UnchangedTick, RatedSignalUpstreamStillUpdatesAtItsPeriod) {
   Graph g;
-  auto& c = g.add<Scale>("c");
-  c.u.set_constant(1.0);
+  auto& c = constant_scale(g, "c", 1.0);
   auto& leaf = fed_scale(g, "leaf", c.out);
   auto [src, slow] = clocked_scale(g, "slow", 10);
   g.plug(slow.out, leaf.u);
@@ -293,8 +273,7 @@ TEST(UnchangedTick, ErrorInAComputeDoesNotLeaveAStaleValueBehind) {
   // Reading throws once (unplugged); after replugging, the value is computed, not the
   // cache of before the error.
   Graph g;
-  auto& a = g.add<Scale>("a");
-  a.u.set_constant(1.0);
+  auto& a = constant_scale(g, "a", 1.0);
   auto& b = fed_scale(g, "b", a.out);
   EXPECT_EQ(b.out(0), 1.0);
   g.unplug(a.u);
