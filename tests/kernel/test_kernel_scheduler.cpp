@@ -17,6 +17,9 @@ using namespace sotvsa::test;
 using testing::HasSubstr;
 
 namespace {
+// A run paced at dt seconds of wall time.
+const RunOptions kPaced{.realtime = true};
+
 // Records, at each tick, the value of its input (preallocated: no allocation in the tick).
 class Recorder final : public Entity {
 public:
@@ -71,9 +74,7 @@ TEST(Scheduler, ForegroundRunWhoseTickThrowsPropagatesTheError) {
   auto& bad = g.add<ThrowsAt>("bad");
   bad.at = 3;
   g.add_sink(bad.out);
-  RunOptions opt;
-  opt.realtime = true;
-  EXPECT_THROW(g.run(10, opt), Error);
+  EXPECT_THROW(g.run(10, kPaced), Error);
   EXPECT_EQ(g.now(), 3);
   EXPECT_FALSE(g.realtime_run());  // not left in real-time mode (tracers would drop rows)
 }
@@ -203,10 +204,8 @@ TEST(Scheduler, RealTimeRunTakesAboutTheRightWallTimeAndReportsJitter) {
   // speed, on a shared machine.
   Graph g(1e-3);
   ticking_source(g);
-  RunOptions opt;
-  opt.realtime = true;
   const auto t0 = std::chrono::steady_clock::now();
-  const RunStats st = g.run(2000, opt);
+  const RunStats st = g.run(2000, kPaced);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_GT(wall, 1.5);
   EXPECT_LT(wall, 4.0);
@@ -233,9 +232,7 @@ TEST(Scheduler, RealTimeRunCountsDeadlineMisses) {
   slow.spin_us = 3000;
   g.plug(src.out, slow.u);
   g.add_sink(slow.out);
-  RunOptions opt;
-  opt.realtime = true;
-  const RunStats st = g.run(20, opt);
+  const RunStats st = g.run(20, kPaced);
   EXPECT_EQ(st.late_ticks, 20u);
   EXPECT_EQ(st.compute_overruns, 20u);
   EXPECT_GE(st.deadline_misses, 60u);  // more on a loaded machine, never fewer
@@ -249,8 +246,7 @@ TEST(Scheduler, AStallCountsEveryDeadlineItMissed) {
   Graph g(1e-3);
   auto [src, stall] = clocked_scale(g, "stall");
   g.add_sink(stall.out);
-  RunOptions opt;
-  opt.realtime = true;
+  RunOptions opt = kPaced;
   opt.progress_every = 1;
   // The spin is set between ticks: on for tick 20 only.
   opt.progress = [&](Tick done, Tick) { stall.spin_us = done == 20 ? 30500.0 : 0.0; };
@@ -308,13 +304,10 @@ TEST(Scheduler, LatencyHistogramPercentiles) {
 
 TEST(Scheduler, BackgroundRunAppliesAChangeBetweenTicks) {
   Graph g(1e-4);
-  auto& s = g.add<Scale>("s");
-  s.u.set_constant(1.0);
+  auto& s = constant_scale(g, "s", 1.0);
   auto& rec = g.add<Recorder>("rec");
   g.plug(s.out, rec.u);
-  RunOptions opt;
-  opt.realtime = true;  // 10 kHz for 1 s: long enough to change something mid-run
-  g.start(10000, opt);
+  g.start(10000, kPaced);  // 10 kHz for 1 s: long enough to change something mid-run
   EXPECT_TRUE(g.running());
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   Tick changed_at = -1;
@@ -339,9 +332,7 @@ TEST(Scheduler, StopFromBetweenTicksEndsTheRun) {
   // A shell command run between ticks may stop the run: it must not join its own thread.
   Graph g(1e-4);
   ticking_source(g);
-  RunOptions opt;
-  opt.realtime = true;
-  g.start(100000, opt);
+  g.start(100000, kPaced);
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
   g.between_ticks([&] { g.stop(); });
   for (int i = 0; i < 2000 && g.running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -360,9 +351,7 @@ TEST(Scheduler, BetweenTicksRunsAtOnceWhenNotRunning) {
 TEST(Scheduler, BetweenTicksPassesErrorsBackToTheCaller) {
   Graph g(1e-4);
   ticking_source(g);
-  RunOptions opt;
-  opt.realtime = true;
-  g.start(5000, opt);
+  g.start(5000, kPaced);
   EXPECT_THROW(g.between_ticks([&] { g.entity("nope"); }), Error);
   EXPECT_TRUE(g.running());  // the run goes on
   g.stop();
@@ -381,10 +370,8 @@ TEST(Scheduler, BackgroundRunThatEndsByItselfLeavesTheGraphUsable) {
 TEST(Scheduler, StartingTwiceIsRefused) {
   Graph g(1e-3);
   ticking_source(g);
-  RunOptions opt;
-  opt.realtime = true;
-  g.start(1000, opt);
-  EXPECT_THROW(g.start(10, opt), Error);
+  g.start(1000, kPaced);
+  EXPECT_THROW(g.start(10, kPaced), Error);
   EXPECT_THROW(g.run(10), Error);
   g.stop();
 }
