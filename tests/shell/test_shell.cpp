@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <initializer_list>
 #include <iterator>
 #include <string>
 
@@ -25,10 +26,15 @@ struct Result {
   int status;
 };
 
+// A file of the test's temporary folder, <stem>_<pid><extension>: one per test process,
+// since ctest runs the tests of this program in parallel.
+std::string temp_file(const std::string& stem, const std::string& extension) {
+  return ::testing::TempDir() + stem + "_" + std::to_string(getpid()) + extension;
+}
+
 // Runs the shell with `args`, feeding `input` on stdin.
 Result run_shell(const std::string& args, const std::string& input) {
-  // One file per test process: ctest runs the tests of this program in parallel.
-  const std::string in_path = ::testing::TempDir() + "sotvsa_stdin_" + std::to_string(getpid()) + ".txt";
+  const std::string in_path = temp_file("sotvsa_stdin", ".txt");
   std::ofstream(in_path) << input;
   const std::string cmd = kShell + " " + args + " < " + in_path + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
@@ -39,6 +45,16 @@ Result run_shell(const std::string& args, const std::string& input) {
   return {out, WIFEXITED(status) ? WEXITSTATUS(status) : -1};
 }
 
+// Whether the shell's output shows every one of `pieces`; a failure names those it lacks,
+// then the whole output.
+::testing::AssertionResult shows(const std::string& out, std::initializer_list<std::string> pieces) {
+  std::string lacking;
+  for (const std::string& piece : pieces)
+    if (out.find(piece) == std::string::npos) lacking += "\n  \"" + piece + "\"";
+  if (lacking.empty()) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "the output lacks" << lacking << "\nthe output:\n" << out;
+}
+
 TEST(Shell, EvaluatesExpressionsTypedOnStdin) {
   const Result r = run_shell("", "load_plugin('std')\n"
                                  "c = new('Constant', 'c', {value = {1, 2}})\n"
@@ -46,8 +62,10 @@ TEST(Shell, EvaluatesExpressionsTypedOnStdin) {
                                  "plug(c.out, g.u)\n"
                                  "g.out(0)\n"
                                  "1 + 1\n");
-  EXPECT_NE(r.out.find("[3, 6]"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("\n2\n"), std::string::npos) << r.out;
+  EXPECT_TRUE(shows(r.out, {
+      "[3, 6]",
+      "\n2\n"
+  }));
   EXPECT_EQ(r.status, 0);
 }
 
@@ -60,8 +78,10 @@ TEST(Shell, ARunReturnsItsComputeHistogramAndWorstTick) {
                                  "assert(b[1] < b[2]) end\n"
                                  "print('binned', n + st.compute_histogram.overflow)\n"
                                  "print('worst in run', st.worst_tick >= t0 and st.worst_tick < t0 + 500)\n");
-  EXPECT_NE(r.out.find("binned\t500"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("worst in run\ttrue"), std::string::npos) << r.out;
+  EXPECT_TRUE(shows(r.out, {
+      "binned\t500",
+      "worst in run\ttrue"
+  }));
   EXPECT_EQ(r.status, 0);
 }
 
@@ -71,20 +91,22 @@ TEST(Shell, AnErrorPrintsItsLineAndTheShellGoesOn) {
                                  "g.k = 'fast'\n"
                                  "g.k = 4\n"
                                  "g.k\n");
-  EXPECT_NE(r.out.find("parameter 'k' of g is a double, got a string"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("\n4.0\n"), std::string::npos) << r.out;  // the next commands still ran
+  EXPECT_TRUE(shows(r.out, {
+      "parameter 'k' of g is a double, got a string",
+      "\n4.0\n"  // the next commands still ran
+  }));
 }
 
 TEST(Shell, ContinuesAMultiLineStatement) {
   const Result r = run_shell("", "for i = 1, 3 do\nprint('line', i)\nend\n");
-  EXPECT_NE(r.out.find("line\t3"), std::string::npos) << r.out;
+  EXPECT_TRUE(shows(r.out, {"line\t3"}));
 }
 
 TEST(Shell, ACommandWithAWrongArgumentNamesIt) {
   const Result r = run_shell("", "load_plugin('std')\n"
                                  "p = new('Polynomial', 'p')\n"
                                  "p:cubic(0, 1, 'soon', 1)\n");
-  EXPECT_NE(r.out.find("argument 3 't0' of cubic must be a double, got a string"), std::string::npos) << r.out;
+  EXPECT_TRUE(shows(r.out, {"argument 3 't0' of cubic must be a double, got a string"}));
 }
 
 // Numbers that are not whole tick counts (inf, NaN, fractions, negatives, beyond 2^62) are
@@ -98,18 +120,17 @@ TEST(Shell, TickCountsThatAreNotWholeNumbersAreRefusedWithTheirValue) {
                                  "period(1, 2^70)\n"
                                  "getmetatable(run(1)).__tostring(5)\n"
                                  "now()\n");
-  EXPECT_NE(r.out.find("run: the tick must be a whole number of ticks (|n| <= 2^62), got inf"), std::string::npos)
-      << r.out;
-  EXPECT_NE(r.out.find("run: cannot run a negative number of ticks (-5)"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("run: ticks must be a whole number of ticks (|n| <= 2^62), got 1.7"), std::string::npos) << r.out;
-  // 0/0 prints as nan or -nan (its sign bit is the platform's)
-  EXPECT_NE(r.out.find("run: seconds / dt must be a whole number of ticks (|n| <= 2^62), got "), std::string::npos)
-      << r.out;
-  EXPECT_NE(r.out.find("nan\n"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("period: the tick must be a whole number of ticks (|n| <= 2^62), got 1.18"), std::string::npos)
-      << r.out;
-  EXPECT_NE(r.out.find("bad argument #1 to '__tostring' (table expected, got number)"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("\n1\n"), std::string::npos) << r.out;  // only run(1) ran; the shell went on
+  EXPECT_TRUE(shows(r.out, {
+      "run: the tick must be a whole number of ticks (|n| <= 2^62), got inf",
+      "run: cannot run a negative number of ticks (-5)",
+      "run: ticks must be a whole number of ticks (|n| <= 2^62), got 1.7",
+      // 0/0 prints as nan or -nan (its sign bit is the platform's)
+      "run: seconds / dt must be a whole number of ticks (|n| <= 2^62), got ",
+      "nan\n",
+      "period: the tick must be a whole number of ticks (|n| <= 2^62), got 1.18",
+      "bad argument #1 to '__tostring' (table expected, got number)",
+      "\n1\n"  // only run(1) ran; the shell went on
+  }));
 }
 
 // A proxy's metamethod called on something else is a shell error, not a Lua error raised
@@ -120,16 +141,18 @@ TEST(Shell, AProxysMetamethodCalledOnANumberSaysSo) {
                                  "getmetatable(s).__index(5, 'x')\n"
                                  "getmetatable(s.out).__call(5)\n"
                                  "print('still here')\n");
-  EXPECT_NE(r.out.find("an entity's method was called on number, not an entity"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("a signal's method was called on number, not a signal"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("still here"), std::string::npos) << r.out;
+  EXPECT_TRUE(shows(r.out, {
+      "an entity's method was called on number, not an entity",
+      "a signal's method was called on number, not a signal",
+      "still here"
+  }));
 }
 
 // A trace{} that is refused (an unwritable file, a second tracer on the same file, a
 // fractional decimation) leaves the graph as it was: the existing tracer of that name
 // keeps recording, and no half-built tracer is left behind.
 TEST(Shell, ARefusedTraceKeepsTheExistingTracerAndLeavesNothingBehind) {
-  const std::string csv = ::testing::TempDir() + "shell_trace_kept_" + std::to_string(getpid()) + ".csv";
+  const std::string csv = temp_file("shell_trace_kept", ".csv");
   const Result r = run_shell("", "load_plugin('std')\n"
                                  "s = new('Sine', 's')\n"
                                  "sink(s.out)\n"
@@ -141,10 +164,12 @@ TEST(Shell, ARefusedTraceKeepsTheExistingTracerAndLeavesNothingBehind) {
                                  "run(3)\n"
                                  "tk:close()\n"
                                  "print('entities: ' .. tostring(entities()))\n");
-  EXPECT_NE(r.out.find("trace: cannot write /nonexistent_dir/x.csv"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("tracer tk already writes"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("decimation must be a whole number of ticks"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("entities: s, tk\n"), std::string::npos) << r.out;
+  EXPECT_TRUE(shows(r.out, {
+      "trace: cannot write /nonexistent_dir/x.csv",
+      "tracer tk already writes",
+      "decimation must be a whole number of ticks",
+      "entities: s, tk\n"
+  }));
   std::ifstream in(csv);
   int lines = 0;
   for (std::string line; std::getline(in, line);) ++lines;
@@ -163,11 +188,23 @@ std::string slurp(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+// A graph saved from one shell, loaded in another: what the first printed after save()
+// said it wrote, and what a fresh shell prints running the saved script then `describe`.
+// The two must be the same.
+std::string after_the_save(const Result& first) {
+  const std::size_t said = first.out.find("save: wrote");
+  EXPECT_NE(said, std::string::npos) << first.out;
+  return first.out.substr(first.out.find('\n', said) + 1);
+}
+Result run_saved(const std::string& saved, const std::string& describe) {
+  return run_shell("", "dofile('" + saved + "')\n" + describe);
+}
+
 // A second trace{} on the same file (the same default tracer name) replaced the first
 // without a word, and a column was lost: it is refused, the first tracer keeps
 // recording, and replace = true says the replacement is meant.
 TEST(Shell, ASecondTraceOnTheSameFileIsRefusedUnlessReplaceIsSaid) {
-  const std::string csv = ::testing::TempDir() + "shell_trace_twice_" + std::to_string(getpid()) + ".csv";
+  const std::string csv = temp_file("shell_trace_twice", ".csv");
   const Result r = run_shell("", "load_plugin('std')\n"
                                  "s = new('Sine', 's'); c = new('Constant', 'c')\n"
                                  "first = trace{s.out, file = '" + csv + "'}\n"
@@ -178,10 +215,11 @@ TEST(Shell, ASecondTraceOnTheSameFileIsRefusedUnlessReplaceIsSaid) {
                                  "again = trace{c.out, file = '" + csv + "', replace = true}\n"
                                  "run(2); again:close()\n"
                                  "print('replaced', io.open('" + csv + "'):read('l'))\n");
-  EXPECT_NE(r.out.find("already records s.out into " + csv + "; a second trace{} would replace it and lose its columns"),
-            std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("header\ttick,time,s.out"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("replaced\ttick,time,c.out"), std::string::npos) << r.out;  // when asked
+  EXPECT_TRUE(shows(r.out, {
+      "already records s.out into " + csv + "; a second trace{} would replace it and lose its columns",
+      "header\ttick,time,s.out",
+      "replaced\ttick,time,c.out"  // when asked
+  }));
 }
 
 // Deleting an entity others read from during a background run was accepted without a
@@ -189,7 +227,7 @@ TEST(Shell, ASecondTraceOnTheSameFileIsRefusedUnlessReplaceIsSaid) {
 // readers, the run goes on; forced, or when idle, it is done and said. A traced
 // entity's deletion says its columns are nan from now on.
 TEST(Shell, DeletingAnEntityOthersReadFromSaysWhatHappens) {
-  const std::string csv = ::testing::TempDir() + "shell_delete_traced_" + std::to_string(getpid()) + ".csv";
+  const std::string csv = temp_file("shell_delete_traced", ".csv");
   const Result r = run_shell("", "load_plugin('std')\n"
                                  "c = new('Constant', 'c'); k = new('Gain', 'k'); i = new('Integrator', 'i')\n"
                                  "plug(c.out, k.u); plug(k.out, i.u); sink(i.x)\n"
@@ -200,20 +238,21 @@ TEST(Shell, DeletingAnEntityOthersReadFromSaysWhatHappens) {
                                  "trace{c.out, file = '" + csv + "'}\n"
                                  "delete(c)\n"
                                  "print('entities', entities())\n");
-  EXPECT_NE(r.out.find("delete: cannot delete k while the graph runs: its outputs feed i.u <- k.out"),
-            std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("stop() first, unplug those inputs, or delete(k, true)"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("still running\ttrue"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("delete: c was traced: trace_shell_delete_traced_"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("those columns are nan from now on"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("entities\tk, i, trace_shell_delete_traced_"), std::string::npos) << r.out;
+  EXPECT_TRUE(shows(r.out, {
+      "delete: cannot delete k while the graph runs: its outputs feed i.u <- k.out",
+      "stop() first, unplug those inputs, or delete(k, true)",
+      "still running\ttrue",
+      "delete: c was traced: trace_shell_delete_traced_",
+      "those columns are nan from now on",
+      "entities\tk, i, trace_shell_delete_traced_"
+  }));
 }
 
 // dot("g.jpg") wrote DOT text into a .jpg, and every dot() printed the whole DOT source
 // (2282 lines for balance): it renders a JPEG, says the path, and an unknown extension
 // is refused with the supported ones.
 TEST(Shell, DotRendersTheFormatItsExtensionNamesAndPrintsOnlyThePath) {
-  const std::string jpg = ::testing::TempDir() + "shell_dot_" + std::to_string(getpid()) + ".jpg";
+  const std::string jpg = temp_file("shell_dot", ".jpg");
   const Result r = run_shell("", "load_plugin('std')\n"
                                  "s = new('Sine', 's'); k = new('Gain', 'k'); plug(s.out, k.u)\n"
                                  "dot('" + jpg + "')\n"
@@ -222,17 +261,19 @@ TEST(Shell, DotRendersTheFormatItsExtensionNamesAndPrintsOnlyThePath) {
   const std::string image = slurp(jpg);
   ASSERT_GE(image.size(), 3u) << r.out;
   EXPECT_EQ(image.substr(0, 3), std::string("\xFF\xD8\xFF")) << "not a JPEG";
-  EXPECT_NE(r.out.find("dot: wrote " + jpg + "\n"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("cannot tell what to write from '.xyz'"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find(".png, .svg, .pdf, .jpg"), std::string::npos) << r.out;
+  EXPECT_TRUE(shows(r.out, {
+      "dot: wrote " + jpg + "\n",
+      "cannot tell what to write from '.xyz'",
+      ".png, .svg, .pdf, .jpg"
+  }));
   EXPECT_EQ(r.out.find("digraph"), r.out.rfind("digraph")) << "the text printed only when asked: " << r.out;
-  EXPECT_NE(r.out.find("text\tdigraph"), std::string::npos) << r.out;
+  EXPECT_TRUE(shows(r.out, {"text\tdigraph"}));
 }
 
 // What dynamic-graph users expect: an entity's signals as a table, a signal's time stamp
 // (the tick it was last computed), the sinks, and what a tracer records.
 TEST(Shell, IntrospectionGivesSignalsTicksSinksAndWhatATracerRecords) {
-  const std::string csv = ::testing::TempDir() + "shell_records_" + std::to_string(getpid()) + ".csv";
+  const std::string csv = temp_file("shell_records", ".csv");
   const Result r = run_shell("", "load_plugin('std')\n"
                                  "s = new('Sine', 's'); k = new('Gain', 'k'); plug(s.out, k.u)\n"
                                  "n = 0; for name, sig in pairs(k.signals) do n = n + 1; assert(sig.path == 'k.' .. name) end\n"
@@ -244,11 +285,13 @@ TEST(Shell, IntrospectionGivesSignalsTicksSinksAndWhatATracerRecords) {
                                  "t = trace{s.out, k.out, file = '" + csv + "'}\n"
                                  "print('sinks', sinks())\n"
                                  "print('records', records(t))\n");
-  EXPECT_NE(r.out.find("signals\t2\tin u (vector), out out (vector)"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("before\tnil"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("after\t5\t5\t5"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("sinks\tk.out, s.out"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("records\ts.out, k.out"), std::string::npos) << r.out;
+  EXPECT_TRUE(shows(r.out, {
+      "signals\t2\tin u (vector), out out (vector)",
+      "before\tnil",
+      "after\t5\t5\t5",
+      "sinks\tk.out, s.out",
+      "records\ts.out, k.out"
+  }));
 }
 
 // save("g.lua") writes a script that rebuilds the graph: loaded into a fresh shell it
@@ -277,13 +320,15 @@ TEST(Shell, ASavedGraphLoadedInAFreshShellIsTheSameGraph) {
                                      "sink(i.x); sink(q.out)\n"
                                      "trace{i.x, s.out, file = '" + dir + "/loop.csv'}\n"
                                      "save('" + saved + "')\n" + describe);
-  const Result second = run_shell("", "dofile('" + saved + "')\n" + describe);
-  ASSERT_NE(first.out.find("save: wrote " + saved), std::string::npos) << first.out;
-  const std::string from = first.out.substr(first.out.find('\n', first.out.find("save: wrote")) + 1);
-  EXPECT_NE(from.find("values "), std::string::npos) << first.out;
-  EXPECT_NE(from.find("<- k.out"), std::string::npos) << from;                 // the plugs are described
-  EXPECT_NE(from.find("sinks\ti.x, q.out"), std::string::npos) << from;
-  EXPECT_NE(from.find("held\t250"), std::string::npos) << from;
+  const Result second = run_saved(saved, describe);
+  ASSERT_TRUE(shows(first.out, {"save: wrote " + saved}));
+  const std::string from = after_the_save(first);
+  EXPECT_TRUE(shows(from, {
+      "values ",
+      "<- k.out",  // the plugs are described
+      "sinks\ti.x, q.out",
+      "held\t250"
+  }));
   EXPECT_EQ(second.out, from) << "saved script:\n" << slurp(saved);
   EXPECT_EQ(second.status, 0);
 }
@@ -312,17 +357,16 @@ TEST(Shell, RateGroupsAreBuiltRunAndSavedFromLua) {
                                      "t = trace{k.out, i.x, file = '" + dir + "/g.csv'}\n"
                                      "print('records', records(t))\n"
                                      "save('" + saved + "')\n" + describe);
-  EXPECT_NE(first.out.find("made\t2\tBoundary 's_out_to_slow'\tBoundary 'k_out_to_base'"), std::string::npos)
-      << first.out;
-  EXPECT_NE(first.out.find("group slow: every 10 ticks, latency 5"), std::string::npos) << first.out;
-  EXPECT_NE(first.out.find("refused\tfalse\ttrue"), std::string::npos) << first.out;
-  EXPECT_NE(first.out.find("records\tk.out, i.x"), std::string::npos) << first.out;
-  // ticks 0..290 computed, 0..290 applied by tick 295: 30 results
-  EXPECT_NE(first.out.find("ticks\t30\ttrue\ttrue"), std::string::npos) << first.out;
-  EXPECT_NE(first.out.find("groups\tbase, slow\t10\t5"), std::string::npos) << first.out;
-  const Result second = run_shell("", "dofile('" + saved + "')\n" + describe);
-  const std::string from = first.out.substr(first.out.find('\n', first.out.find("save: wrote")) + 1);
-  EXPECT_EQ(second.out, from) << "saved script:\n" << slurp(saved);
+  EXPECT_TRUE(shows(first.out, {
+      "made\t2\tBoundary 's_out_to_slow'\tBoundary 'k_out_to_base'",
+      "group slow: every 10 ticks, latency 5",
+      "refused\tfalse\ttrue",
+      "records\tk.out, i.x",
+      // ticks 0..290 computed, 0..290 applied by tick 295: 30 results
+      "ticks\t30\ttrue\ttrue",
+      "groups\tbase, slow\t10\t5"
+  }));
+  EXPECT_EQ(run_saved(saved, describe).out, after_the_save(first)) << "saved script:\n" << slurp(saved);
   // the CSV's column is named after the slow signal
   std::ifstream csv(dir + "/g.csv");
   std::string header;
@@ -332,21 +376,23 @@ TEST(Shell, RateGroupsAreBuiltRunAndSavedFromLua) {
 
 TEST(Shell, ReadingAnUnpluggedInputSaysWhatToDo) {
   const Result r = run_shell("", "load_plugin('std')\ng = new('Gain', 'g')\ng.out(0)\n");
-  EXPECT_NE(r.out.find("input g.u (vector) is neither plugged nor set to a constant"), std::string::npos) << r.out;
+  EXPECT_TRUE(shows(r.out, {"input g.u (vector) is neither plugged nor set to a constant"}));
 }
 
 TEST(Shell, RunsAChunkAndAScriptWithArguments) {
-  const std::string script = ::testing::TempDir() + "sotvsa_args_" + std::to_string(getpid()) + ".lua";
+  const std::string script = temp_file("sotvsa_args", ".lua");
   std::ofstream(script) << "print('args', arg[1], arg[2], select('#', ...))\n";
   const Result r = run_shell("-e \"print('chunk first')\" " + script + " a b", "");
-  EXPECT_NE(r.out.find("chunk first"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("args\ta\tb\t2"), std::string::npos) << r.out;
+  EXPECT_TRUE(shows(r.out, {
+      "chunk first",
+      "args\ta\tb\t2"
+  }));
   EXPECT_EQ(r.status, 0);
 }
 
 TEST(Shell, AFailingScriptExitsNonZero) {
   const Result r = run_shell("-e \"error('boom')\"", "");
-  EXPECT_NE(r.out.find("boom"), std::string::npos);
+  EXPECT_TRUE(shows(r.out, {"boom"}));
   EXPECT_EQ(r.status, 1);
 }
 
@@ -364,8 +410,10 @@ TEST(Shell, ChangesDuringABackgroundRunApplyBetweenTicks) {
                                  "i.u = 100\n"
                                  "s = wait()\n"
                                  "print('ticks', s.ticks, 'x', i.x(now())[1] > 1.0)\n");
-  EXPECT_NE(r.out.find("true"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("ticks\t3000\tx\ttrue"), std::string::npos) << r.out;
+  EXPECT_TRUE(shows(r.out, {
+      "true",
+      "ticks\t3000\tx\ttrue"
+  }));
 }
 
 TEST(Shell, APeriodHoldsAnOutputBetweenItsUpdates) {
@@ -374,13 +422,15 @@ TEST(Shell, APeriodHoldsAnOutputBetweenItsUpdates) {
                                  "s = new('Sine', 's', {frequency = 3})\n"
                                  "period(s, 50)\n"
                                  "print('held', s.out(149)[1] == s.out(100)[1], s.out(150)[1] ~= s.out(100)[1])\n");
-  EXPECT_NE(r.out.find("held\ttrue\ttrue"), std::string::npos) << r.out;
+  EXPECT_TRUE(shows(r.out, {"held\ttrue\ttrue"}));
 }
 
 TEST(Shell, HelpDescribesAnEntity) {
   const Result r = run_shell("", "load_plugin('std')\ns = new('Sine', 's')\nhelp(s)\n");
-  EXPECT_NE(r.out.find("Sine 's'"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("frequency (double) = 1"), std::string::npos) << r.out;
+  EXPECT_TRUE(shows(r.out, {
+      "Sine 's'",
+      "frequency (double) = 1"
+  }));
 }
 
 // The interactive shell needs a terminal: run it on a pseudo-terminal and type, as a
@@ -429,6 +479,11 @@ public:
     return out;
   }
   std::string read_a_while(int ms) { return read_until({}, ms); }
+  // Ctrl-C at the prompt, and what the terminal shows until the fresh prompt after it.
+  std::string interrupt() {
+    type("\x03");
+    return read_until("^C\r\n> ");
+  }
   const std::string& seen() const { return seen_; }
   // quit() and the exit status, or -1 if it did not leave within 5 s or was killed.
   int quit() {
@@ -459,8 +514,10 @@ TEST(Shell, TabCompletesEntityMembersOnATerminal) {
   std::string out = term.read_a_while(500);
   term.type("\n");
   out += term.read_until("7.0");
-  EXPECT_NE(out.find("sine.frequency"), std::string::npos) << out;  // the completed word, echoed
-  EXPECT_NE(out.find("7.0"), std::string::npos) << out;             // and its value
+  EXPECT_TRUE(shows(out, {
+      "sine.frequency",  // the completed word, echoed
+      "7.0"             // and its value
+  }));
   EXPECT_EQ(term.quit(), 0) << "the shell did not leave on quit(): " << term.seen();
 }
 
@@ -475,19 +532,16 @@ TEST(Shell, CompletionOffersOnlyNamesThatWorkAndThePlugins) {
   term.read_until("> ");
   term.type("trace_r\t");
   std::string bare = term.read_a_while(500);
-  term.type("\x03");  // Ctrl-C: the line is dropped
-  term.read_until("^C\r\n> ");
+  term.interrupt();  // Ctrl-C: the line is dropped
   term.type("E.trace_r\t");
   std::string through_e = term.read_a_while(500);
-  term.type("\x03");
-  term.read_until("^C\r\n> ");
+  term.interrupt();
   term.type("load_plugin(\"st\t");
   std::string plugin = term.read_a_while(500);
-  term.type("\x03");
-  term.read_until("^C\r\n> ");
+  term.interrupt();
   EXPECT_EQ(bare.find("trace_run"), std::string::npos) << bare;
-  EXPECT_NE(through_e.find("E.trace_run"), std::string::npos) << through_e;
-  EXPECT_NE(plugin.find("load_plugin(\"std"), std::string::npos) << plugin;
+  EXPECT_TRUE(shows(through_e, {"E.trace_run"}));
+  EXPECT_TRUE(shows(plugin, {"load_plugin(\"std"}));
   EXPECT_EQ(term.quit(), 0) << term.seen();
 }
 
@@ -499,12 +553,9 @@ TEST(Shell, CtrlCAtThePromptClearsTheLineAndNeverKillsTheShell) {
   ASSERT_TRUE(term.started()) << term.seen();
   term.type("print('glued");
   term.read_a_while(200);
-  term.type("\x03");
-  EXPECT_NE(term.read_until("^C\r\n> ").find("^C\r\n> "), std::string::npos) << term.seen();  // a fresh prompt
-  term.type("\x03");
-  term.read_until("^C\r\n> ");
-  term.type("\x03");  // a second and a third Ctrl-C at the prompt
-  term.read_until("^C\r\n> ");
+  EXPECT_NE(term.interrupt().find("^C\r\n> "), std::string::npos) << term.seen();  // a fresh prompt
+  term.interrupt();
+  term.interrupt();  // a second and a third Ctrl-C at the prompt
   term.type("print('after')\n");
   const std::string after = term.read_until("after\r\n> ");
   EXPECT_NE(after.find("\r\nafter\r\n"), std::string::npos) << term.seen();
@@ -512,8 +563,7 @@ TEST(Shell, CtrlCAtThePromptClearsTheLineAndNeverKillsTheShell) {
   // In a statement of several lines, Ctrl-C drops the whole statement.
   term.type("for i = 1, 2 do\n");
   term.read_until(">> ");
-  term.type("\x03");
-  term.read_until("^C\r\n> ");
+  term.interrupt();
   term.type("print('fresh')\n");
   const std::string fresh = term.read_until("fresh\r\n> ");
   EXPECT_NE(fresh.find("\r\nfresh\r\n"), std::string::npos) << term.seen();
@@ -532,15 +582,19 @@ TEST(Shell, CtrlCDuringARunStopsItAndKeepsItsStatistics) {
   term.read_a_while(500);
   term.type("\x03");
   const std::string out = term.read_until("> ");
-  EXPECT_NE(out.find("run interrupted at tick "), std::string::npos) << out;
-  EXPECT_NE(out.find(" of 1000000000 ticks: "), std::string::npos) << out;
-  EXPECT_NE(out.find("tick compute mean"), std::string::npos) << out;
+  EXPECT_TRUE(shows(out, {
+      "run interrupted at tick ",
+      " of 1000000000 ticks: ",
+      "tick compute mean"
+  }));
   term.type("start{seconds = 1e5, realtime = false}; wait()\n");  // a background run waited for
   term.read_a_while(300);
   term.type("\x03");
   const std::string waited = term.read_until("> ");
-  EXPECT_NE(waited.find("run interrupted at tick "), std::string::npos) << waited;
-  EXPECT_NE(waited.find("tick compute mean"), std::string::npos) << waited;
+  EXPECT_TRUE(shows(waited, {
+      "run interrupted at tick ",
+      "tick compute mean"
+  }));
   term.type("print('ran', now() > 0)\n");
   EXPECT_NE(term.read_until("ran\ttrue").find("ran\ttrue"), std::string::npos) << term.seen();
   EXPECT_EQ(term.quit(), 0) << term.seen();
