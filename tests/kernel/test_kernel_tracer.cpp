@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <initializer_list>
 #include <sstream>
 #include <unistd.h>
 
@@ -48,6 +49,14 @@ Csv read_csv(const std::string& path) {
   return csv;
 }
 double num(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
+
+// A tracer "tr" recording `signals`, in this order, into the file at `path`.
+Tracer& tracer(Graph& g, std::initializer_list<SignalBase*> signals, const std::string& path) {
+  auto& tr = g.add<Tracer>("tr");
+  for (SignalBase* signal : signals) tr.record(*signal);
+  tr.open(path);
+  return tr;
+}
 }  // namespace
 
 TEST(Tracer, WritesAHeaderAndTheExactValuesOfEachTick) {
@@ -104,9 +113,7 @@ TEST(Tracer, AWriteFailureIsAnErrorThatSaysWhatWasLost) {
   else GTEST_SKIP() << "no /dev/full here";
   Graph g(1e-3);
   auto& src = g.add<TickSource>("src");
-  auto& tr = g.add<Tracer>("tr");
-  tr.record(src.out);
-  tr.open("/dev/full");
+  auto& tr = tracer(g, {&src.out}, "/dev/full");
   const std::string msg = error_of([&] { g.run(20000); });  // more than stdio's buffer
   EXPECT_NE(msg.find("writing /dev/full failed after"), std::string::npos) << msg;
   EXPECT_NE(msg.find(std::strerror(ENOSPC)), std::string::npos) << msg;
@@ -123,11 +130,7 @@ TEST(Tracer, WritesIntBoolAndMatrixSignalsColumnMajor) {
   TempCsv file;
   Graph g;
   auto& e = g.add<Typed>("e");
-  auto& tr = g.add<Tracer>("tr");
-  tr.record(e.i);
-  tr.record(e.b);
-  tr.record(e.m);
-  tr.open(file.path);
+  auto& tr = tracer(g, {&e.i, &e.b, &e.m}, file.path);
   g.run(3);
   tr.close();
   const Csv csv = read_csv(file.path);
@@ -141,9 +144,7 @@ TEST(Tracer, ForcesTheEvaluationOfWhatItRecords) {
   TempCsv file;
   Graph g;
   auto& src = g.add<TickSource>("src");  // not a sink: only the tracer reads it
-  auto& tr = g.add<Tracer>("tr");
-  tr.record(src.out);
-  tr.open(file.path);
+  tracer(g, {&src.out}, file.path);
   g.run(10);
   EXPECT_EQ(src.computes, 10);
 }
@@ -242,9 +243,7 @@ TEST(Tracer, RecordingAfterTheFirstSampleIsRefused) {
   Graph g;
   auto& a = g.add<TickSource>("a");
   auto& b = g.add<TickSource>("b");
-  auto& tr = g.add<Tracer>("tr");
-  tr.record(a.out);
-  tr.open(file.path);
+  auto& tr = tracer(g, {&a.out}, file.path);
   g.run(1);
   EXPECT_THAT(error_of([&] { tr.record(b.out); }),
               HasSubstr("cannot add b.out to tracer tr after recording started"));
@@ -261,9 +260,7 @@ TEST(Tracer, RecordedUnpluggedInputIsAnErrorBeforeTheRun) {
   TempCsv file;
   Graph g;
   auto& s = g.add<Scale>("s");
-  auto& tr = g.add<Tracer>("tr");
-  tr.record(s.u);
-  tr.open(file.path);
+  tracer(g, {&s.u}, file.path);
   EXPECT_THROW(g.run(1), Error);
   EXPECT_EQ(g.now(), 0);
 }
