@@ -18,6 +18,15 @@ using ::testing::HasSubstr;
 
 namespace {
 
+// `stage` assigned to `group` and read and written through boundaries: from -> stage.u,
+// stage.out -> to. The boundary back, whose output `to` reads.
+template <class Stage>
+BoundaryBase& through_boundaries(Graph& g, RateGroup& group, SignalBase& from, Stage& stage, SignalBase& to) {
+  g.assign(stage, group);
+  g.add_boundary(from, stage.u);
+  return g.add_boundary(stage.out, to);
+}
+
 // A damped double integrator, the plant: (x, v) next from (x, v, u) now.
 class Plant final : public Entity {
 public:
@@ -156,9 +165,7 @@ struct Posting {
     twice = &g.add<Scale>("twice");
     twice->gain = 2.0;
     rec = &g.add<Recorder>("rec");
-    g.assign(*twice, *slow);
-    g.add_boundary(src.out, twice->u);
-    g.add_boundary(twice->out, rec->u);
+    through_boundaries(g, *slow, src.out, *twice, rec->u);
     poster = &g.add<GainPoster>("poster", *slow, *twice);
   }
   Graph g;
@@ -184,9 +191,7 @@ TEST(Groups, ASlowResultIsSeenFromItsTickPlusLatencyAndHeldUntilTheNext) {
     auto& twice = g.add<Scale>("twice");
     twice.gain = 2.0;
     auto& rec = g.add<Recorder>("rec");
-    g.assign(twice, slow);
-    g.add_boundary(src.out, twice.u);
-    auto& b = g.add_boundary(twice.out, rec.u);
+    auto& b = through_boundaries(g, slow, src.out, twice, rec.u);
     g.add_sink(b.output());
     g.run(200, threads(threaded));
     ASSERT_EQ(rec.values.size(), 200u);
@@ -254,9 +259,7 @@ struct LateGroup {
     sleeper.sleep_at = 100;
     sleeper.sleep_ms = 40;
     rec = &g.add<Recorder>("rec");
-    g.assign(sleeper, slow);
-    g.add_boundary(src.out, sleeper.u);
-    back = &g.add_boundary(sleeper.out, rec->u);
+    back = &through_boundaries(g, slow, src.out, sleeper, rec->u);
   }
   RunStats run() {
     RunOptions o;
@@ -366,10 +369,8 @@ TEST(Groups, AFallbackMustBeOfTheReadingGroup) {
   twice.gain = 2.0;
   auto& other = g.add<TickSource>("other");
   auto& rec = g.add<Recorder>("rec");
-  g.assign(twice, slow);
   g.assign(other, slow);
-  g.add_boundary(src.out, twice.u);
-  auto& back = g.add_boundary(twice.out, rec.u);
+  auto& back = through_boundaries(g, slow, src.out, twice, rec.u);
   EXPECT_THAT(error_of([&] { g.plug(other.out, back.fallback()); }),
               HasSubstr("(rate group 'slow') into " + back.name() + ".fallback (rate group 'base')"));
   EXPECT_EQ(&g.group_of(back.fallback()), &g.base_group());
@@ -437,9 +438,7 @@ TEST(Groups, AnErrorInAGroupsTickNamesTheGroupAndEndsTheRun) {
     auto& bad = g.add<Thrower>("bad");
     bad.throw_at = 50;
     auto& rec = g.add<Recorder>("rec");
-    g.assign(bad, slow);
-    g.add_boundary(src.out, bad.u);
-    g.add_boundary(bad.out, rec.u);
+    through_boundaries(g, slow, src.out, bad, rec.u);
     try {
       g.run(100, threads(threaded));
       FAIL() << "no error";
