@@ -57,6 +57,10 @@ protected:
   void phases(std::initializer_list<const char*> names) {
     for (const char* n : names) seq().call("add_phase", {text(n)});
   }
+  // What the sequencer says when it refuses `command` with `args`.
+  std::string refusal(const std::string& command, const std::vector<Value>& args) {
+    return error_of([&] { seq().call(command, args); });
+  }
   std::int64_t phase_at(Tick t) { return output<std::int64_t>(g, "seq.phase")(t); }
   double entered(std::size_t i) { return vec(g, "seq.entered", g.now())[static_cast<Eigen::Index>(i)]; }
   // Runs ticks one by one, recording the phase each tick ran in.
@@ -340,26 +344,22 @@ TEST_F(SequencerTest, BadTargetsAreNamedWithWhatExists) {
   g.add<Switch>("sw");
   make();
   phases({"a"});
-  EXPECT_THAT(error_of([&] { seq().call("set_bool", {text("a"), text("sv.on"), Value(true)}); }),
-              HasSubstr("no entity named 'sv'"));
-  const std::string unknown = error_of([&] { seq().call("set_bool", {text("a"), text("sw.of"), Value(true)}); });
+  EXPECT_THAT(refusal("set_bool", {text("a"), text("sv.on"), Value(true)}), HasSubstr("no entity named 'sv'"));
+  const std::string unknown = refusal("set_bool", {text("a"), text("sw.of"), Value(true)});
   EXPECT_THAT(unknown, HasSubstr("has no parameter or input 'of'"));
   EXPECT_THAT(unknown, HasSubstr("on, level, ref"));
-  EXPECT_THAT(error_of([&] { seq().call("set_number", {text("a"), text("sw.on"), Value(2.5)}); }),
+  EXPECT_THAT(refusal("set_number", {text("a"), text("sw.on"), Value(2.5)}),
               HasSubstr("parameter sw.on is a bool, got a double"));
-  EXPECT_THAT(error_of([&] { seq().call("set_vector", {text("a"), text("sw.ref"), vector({1, 2, 3})}); }),
-              HasSubstr("sw.ref"));
-  EXPECT_THAT(error_of([&] { seq().call("set_bool", {text("a"), text("sw.out"), Value(true)}); }),
-              HasSubstr("sw.out is an output"));
-  EXPECT_THAT(error_of([&] { seq().call("set_bool", {text("b"), text("sw.on"), Value(true)}); }),
-              HasSubstr("no phase 'b'"));
-  EXPECT_THAT(error_of([&] { seq().call("exit_when", {text("a"), text("sw.nope"), integer(0), text(">"), Value(0.0),
-                                                      Value(0.0), text("")}); }),
+  EXPECT_THAT(refusal("set_vector", {text("a"), text("sw.ref"), vector({1, 2, 3})}), HasSubstr("sw.ref"));
+  EXPECT_THAT(refusal("set_bool", {text("a"), text("sw.out"), Value(true)}), HasSubstr("sw.out is an output"));
+  EXPECT_THAT(refusal("set_bool", {text("b"), text("sw.on"), Value(true)}), HasSubstr("no phase 'b'"));
+  EXPECT_THAT(refusal("exit_when",
+                      {text("a"), text("sw.nope"), integer(0), text(">"), Value(0.0), Value(0.0), text("")}),
               HasSubstr("has no signal 'nope'"));
-  EXPECT_THAT(error_of([&] { seq().call("exit_when", {text("a"), text("sw.out"), integer(0), text("=="), Value(0.0),
-                                                      Value(0.0), text("")}); }),
+  EXPECT_THAT(refusal("exit_when",
+                      {text("a"), text("sw.out"), integer(0), text("=="), Value(0.0), Value(0.0), text("")}),
               HasSubstr("unknown comparison '=='"));
-  EXPECT_THAT(error_of([&] { seq().call("add_phase", {text("a")}); }), HasSubstr("declared twice"));
+  EXPECT_THAT(refusal("add_phase", {text("a")}), HasSubstr("declared twice"));
 }
 
 TEST_F(SequencerTest, PlugsAreCheckedWhenDeclared) {
@@ -369,14 +369,11 @@ TEST_F(SequencerTest, PlugsAreCheckedWhenDeclared) {
   g.plug("sw.out", "gain.u");
   make();
   phases({"a"});
-  EXPECT_THAT(error_of([&] { seq().call("plug", {text("a"), text("seq.phase"), text("sw.ref")}); }),
-              HasSubstr("the types differ"));
-  EXPECT_THAT(error_of([&] { seq().call("plug", {text("a"), text("three.out"), text("sw.ref")}); }),
+  EXPECT_THAT(refusal("plug", {text("a"), text("seq.phase"), text("sw.ref")}), HasSubstr("the types differ"));
+  EXPECT_THAT(refusal("plug", {text("a"), text("three.out"), text("sw.ref")}),
               HasSubstr("cannot plug three.out (vector[3]) into sw.ref (vector[2]): the sizes differ"));
-  EXPECT_THAT(error_of([&] { seq().call("plug", {text("a"), text("gain.out"), text("sw.ref")}); }),
-              HasSubstr("would close a cycle"));
-  EXPECT_THAT(error_of([&] { seq().call("plug", {text("a"), text("sw.ref"), text("gain.u")}); }),
-              HasSubstr("it is an input"));
+  EXPECT_THAT(refusal("plug", {text("a"), text("gain.out"), text("sw.ref")}), HasSubstr("would close a cycle"));
+  EXPECT_THAT(refusal("plug", {text("a"), text("sw.ref"), text("gain.u")}), HasSubstr("it is an input"));
   (void)sw;
 }
 
@@ -385,15 +382,13 @@ TEST_F(SequencerTest, CallArgumentsAreCheckedAgainstTheCommand) {
   g.create("Constant", "c");
   make();
   phases({"a"});
-  EXPECT_THAT(error_of([&] { seq().call("call", {text("a"), text("h"), text("segmnet")}); }),
-              HasSubstr("has no command 'segmnet'"));
-  EXPECT_THAT(error_of([&] { seq().call("arg_number", {Value(1.0)}); }), HasSubstr("without a call"));
+  EXPECT_THAT(refusal("call", {text("a"), text("h"), text("segmnet")}), HasSubstr("has no command 'segmnet'"));
+  EXPECT_THAT(refusal("arg_number", {Value(1.0)}), HasSubstr("without a call"));
   seq().call("call", {text("a"), text("h"), text("segment")});
-  EXPECT_THAT(error_of([&] { seq().call("arg_bool", {Value(true)}); }),
-              HasSubstr("argument 'p0' must be a vector, got a bool"));
-  EXPECT_THAT(error_of([&] { seq().call("arg_time", {Value(0.0)}); }), HasSubstr("a time is a double"));
+  EXPECT_THAT(refusal("arg_bool", {Value(true)}), HasSubstr("argument 'p0' must be a vector, got a bool"));
+  EXPECT_THAT(refusal("arg_time", {Value(0.0)}), HasSubstr("a time is a double"));
   seq().call("arg_signal", {text("c.out")});
-  EXPECT_THAT(error_of([&] { seq().call("arg_fill", {integer(3), text("c.out"), integer(0)}); }),
+  EXPECT_THAT(refusal("arg_fill", {integer(3), text("c.out"), integer(0)}),
               HasSubstr("past the vector argument's 1 elements"));
   EXPECT_THAT(error_of([&] { g.run(1); }), HasSubstr("has 1 of its 6 arguments: missing v0, p1, v1, t0, t1"));
 }
@@ -571,6 +566,5 @@ TEST_F(SequencerTest, SetFromRefusesASignalOfAnotherType) {
   g.add<Switch>("sw");
   make();
   phases({"a"});
-  EXPECT_THAT(error_of([&] { seq().call("set_from", {text("a"), text("sw.level"), text("sw.out")}); }),
-              HasSubstr("sw.level"));
+  EXPECT_THAT(refusal("set_from", {text("a"), text("sw.level"), text("sw.out")}), HasSubstr("sw.level"));
 }
