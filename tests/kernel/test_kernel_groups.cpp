@@ -18,15 +18,6 @@ using ::testing::HasSubstr;
 
 namespace {
 
-// `stage` assigned to `group` and read and written through boundaries: from -> stage.u,
-// stage.out -> to. The boundary back, whose output `to` reads.
-template <class Stage>
-BoundaryBase& through_boundaries(Graph& g, RateGroup& group, SignalBase& from, Stage& stage, SignalBase& to) {
-  g.assign(stage, group);
-  g.add_boundary(from, stage.u);
-  return g.add_boundary(stage.out, to);
-}
-
 // A damped double integrator, the plant: (x, v) next from (x, v, u) now.
 class Plant final : public Entity {
 public:
@@ -156,22 +147,38 @@ private:
   RateGroup& group_;
 };
 
+// The smallest graph across rate groups: the base group's clock "src" -> boundary -> a
+// Stage `name` in the group "slow" -> boundary `back` -> the base group's recorder "rec".
+template <class Stage>
+struct ThroughTheSlowGroup {
+  ThroughTheSlowGroup(Graph& g, const GroupOptions& options, const std::string& name)
+      : slow(g.add_group("slow", options)),
+        src(g.add<TickSource>("src")),
+        stage(g.add<Stage>(name)),
+        rec(g.add<Recorder>("rec")) {
+    g.assign(stage, slow);
+    g.add_boundary(src.out, stage.u);
+    back = &g.add_boundary(stage.out, rec.u);
+  }
+  RateGroup& slow;
+  TickSource& src;
+  Stage& stage;
+  Recorder& rec;
+  BoundaryBase* back;
+};
+
 // src (base) -> twice (group "slow", period 10, latency 4, gain 2) -> rec (base), with a
 // poster in the base group.
 struct Posting {
   explicit Posting(double dt = 1e-4) : g(dt) {
-    slow = &g.add_group("slow", {.period = 10, .latency = 4});
-    auto& src = g.add<TickSource>("src");
-    twice = &g.add<Scale>("twice");
     twice->gain = 2.0;
-    rec = &g.add<Recorder>("rec");
-    through_boundaries(g, *slow, src.out, *twice, rec->u);
     poster = &g.add<GainPoster>("poster", *slow, *twice);
   }
   Graph g;
-  RateGroup* slow;
-  Scale* twice;
-  Recorder* rec;
+  ThroughTheSlowGroup<Scale> chain{g, {.period = 10, .latency = 4}, "twice"};
+  RateGroup* slow = &chain.slow;
+  Scale* twice = &chain.stage;
+  Recorder* rec = &chain.rec;
   GainPoster* poster;
 };
 
@@ -186,13 +193,9 @@ RunOptions threads(bool on) {
 TEST(Groups, ASlowResultIsSeenFromItsTickPlusLatencyAndHeldUntilTheNext) {
   for (bool threaded : {false, true}) {
     Graph g;
-    auto& slow = g.add_group("slow", {.period = 10, .latency = 4});
-    auto& src = g.add<TickSource>("src");
-    auto& twice = g.add<Scale>("twice");
+    auto [slow, src, twice, rec, b] = ThroughTheSlowGroup<Scale>(g, {.period = 10, .latency = 4}, "twice");
     twice.gain = 2.0;
-    auto& rec = g.add<Recorder>("rec");
-    auto& b = through_boundaries(g, slow, src.out, twice, rec.u);
-    g.add_sink(b.output());
+    g.add_sink(b->output());
     g.run(200, threads(threaded));
     ASSERT_EQ(rec.values.size(), 200u);
     for (Tick t = 0; t < 200; ++t) {
@@ -252,14 +255,10 @@ TEST(Groups, APacedRunWithoutOverrunEqualsTheFastRun) {
 
 // 1 kHz base; the slow group (period 5) stalls 40 ms at its tick 100; paced.
 struct LateGroup {
-  explicit LateGroup(int max_overruns = 0) : g(1e-3) {
-    auto& slow = g.add_group("slow", {.period = 5, .latency = 5, .max_overruns = max_overruns});
-    auto& src = g.add<TickSource>("src");
-    auto& sleeper = g.add<Sleeper>("sleeper");
-    sleeper.sleep_at = 100;
-    sleeper.sleep_ms = 40;
-    rec = &g.add<Recorder>("rec");
-    back = &through_boundaries(g, slow, src.out, sleeper, rec->u);
+  explicit LateGroup(int max_overruns = 0)
+      : g(1e-3), chain(g, {.period = 5, .latency = 5, .max_overruns = max_overruns}, "sleeper") {
+    chain.stage.sleep_at = 100;
+    chain.stage.sleep_ms = 40;
   }
   RunStats run() {
     RunOptions o;
@@ -267,8 +266,9 @@ struct LateGroup {
     return g.run(300, o);
   }
   Graph g;
-  Recorder* rec;
-  BoundaryBase* back;
+  ThroughTheSlowGroup<Sleeper> chain;
+  Recorder* rec = &chain.rec;
+  BoundaryBase* back = chain.back;
 };
 
 // The ticks of the stall, from what the run recorded: the result of tick 100 is due at
@@ -363,14 +363,11 @@ TEST(Groups, InSafeModeTheBaseGroupGetsTheFallbackSignalAndItsResultsAfter) {
 
 TEST(Groups, AFallbackMustBeOfTheReadingGroup) {
   Graph g;
-  auto& slow = g.add_group("slow", {.period = 10});
-  auto& src = g.add<TickSource>("src");
-  auto& twice = g.add<Scale>("twice");
+  auto [slow, src, twice, rec, to_base] = ThroughTheSlowGroup<Scale>(g, {.period = 10}, "twice");
   twice.gain = 2.0;
   auto& other = g.add<TickSource>("other");
-  auto& rec = g.add<Recorder>("rec");
   g.assign(other, slow);
-  auto& back = through_boundaries(g, slow, src.out, twice, rec.u);
+  BoundaryBase& back = *to_base;
   EXPECT_THAT(error_of([&] { g.plug(other.out, back.fallback()); }),
               HasSubstr("(rate group 'slow') into " + back.name() + ".fallback (rate group 'base')"));
   EXPECT_EQ(&g.group_of(back.fallback()), &g.base_group());
@@ -433,12 +430,8 @@ TEST(Groups, AnAlgebraicLoopThroughABoundaryIsLegalLikeAUnitDelay) {
 TEST(Groups, AnErrorInAGroupsTickNamesTheGroupAndEndsTheRun) {
   for (bool threaded : {false, true}) {
     Graph g;
-    auto& slow = g.add_group("slow", {.period = 10});
-    auto& src = g.add<TickSource>("src");
-    auto& bad = g.add<Thrower>("bad");
+    auto [slow, src, bad, rec, back] = ThroughTheSlowGroup<Thrower>(g, {.period = 10}, "bad");
     bad.throw_at = 50;
-    auto& rec = g.add<Recorder>("rec");
-    through_boundaries(g, slow, src.out, bad, rec.u);
     try {
       g.run(100, threads(threaded));
       FAIL() << "no error";
