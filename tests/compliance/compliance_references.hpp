@@ -7,7 +7,6 @@
 #include <Eigen/Dense>
 
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <random>
 #include <vector>
@@ -16,9 +15,6 @@ namespace compliance_test {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-
-// A measured worst case, printed as "[measured] what: worst" (the figures the docs quote).
-inline void report(const char* what, double worst) { std::printf("[measured] %s: %.3g\n", what, worst); }
 
 inline MatrixXd random_matrix(Eigen::Index r, Eigen::Index c, std::mt19937& rng, double scale = 1.0) {
   std::normal_distribution<double> n(0.0, scale);

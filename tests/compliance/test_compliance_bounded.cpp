@@ -1,6 +1,7 @@
 // Bounded compliance: the box QP against exhaustive 3^n enumeration of its faces (with
 // and without equalities), and the bounded cascade keeping the higher levels' optimum.
 #include "compliance_references.hpp"
+#include "measured.hpp"
 
 #include "compliance/math/bounded_cascade.hpp"
 #include "compliance/math/box_qp.hpp"
@@ -54,9 +55,9 @@ TEST(BoxQp, MatchesExhaustiveEnumeration) {
     worst = std::max(worst, std::abs(objective(p.H, p.g, x) - best) / scale);
     EXPECT_LT((x - ref).cwiseAbs().maxCoeff(), 1e-6 * (p.hi - p.lo).maxCoeff()) << "trial " << trial;
   }
-  report("box QP vs enumeration, objective (relative)", worst);
   EXPECT_GT(active_seen, 100) << "the draws must exercise the bounds";
-  EXPECT_LT(worst, 1e-12);  // the same face is found; what is left is the LLT's rounding
+  // the same face is found; what is left is the LLT's rounding
+  EXPECT_TRUE(worst_below("box QP vs enumeration, objective (relative)", worst, 1e-12));
 }
 
 TEST(BoxQp, WithEqualitiesMatchesExhaustiveEnumeration) {
@@ -77,10 +78,8 @@ TEST(BoxQp, WithEqualitiesMatchesExhaustiveEnumeration) {
     worst = std::max(worst, std::abs(objective(p.H, p.g, x) - best) / scale);
     worst_equality = std::max(worst_equality, (E.transpose() * (x - x0)).norm());
   }
-  report("box QP with equalities vs enumeration, objective (relative)", worst);
-  report("equality drift", worst_equality);
-  EXPECT_LT(worst, 1e-12);
-  EXPECT_LT(worst_equality, 1e-14);
+  EXPECT_TRUE(worst_below("box QP with equalities vs enumeration, objective (relative)", worst, 1e-12));
+  EXPECT_TRUE(worst_below("equality drift", worst_equality, 1e-14));
 }
 
 struct Levels {
@@ -127,8 +126,7 @@ TEST(BoundedCascade, PreservesTheHigherLevels) {
     worst = std::max(worst, (l.Cv[1] * (G3 - G2)).norm() / (l.Cv[1] * G2).norm());
     worst = std::max(worst, (l.Cv[0] * (G2 - G1)).norm() / (l.Cv[0] * G1).norm());
   }
-  report("bounded cascade: change of the higher levels (relative)", worst);
-  EXPECT_LT(worst, 1e-13);  // doc: 2e-14
+  EXPECT_TRUE(worst_below("bounded cascade: change of the higher levels (relative)", worst, 1e-13));  // doc: 2e-14
 }
 
 // Level 2 of the cascade is the optimum of its exact (unregularised) problem: min
@@ -164,12 +162,10 @@ TEST(BoundedCascade, EachLevelIsOptimalUnderTheHigherOnes) {
     const double f2 = 0.5 * (l.Cv[1] * G2 - l.v[1]).squaredNorm(), e2 = best2 + 0.5 * l.v[1].squaredNorm();
     worst = std::max(worst, std::abs(f2 - e2) / (0.5 * l.v[1].squaredNorm() + e2));
   }
-  report("cascade level 1 vs enumeration, objective (relative)", worst_level1);
-  report("cascade level 2 vs enumeration, objective (relative)", worst);
   // The proximal passes leave (eps/(sigma^2+eps))^3 of the regularisation bias (below
   // 1e-12 for sigma^2 > 1e-4 ||Cv||^2) and the LLT's rounding: 1e-11 (doc: 3e-9).
-  EXPECT_LT(worst_level1, 1e-11);
-  EXPECT_LT(worst, 1e-11);
+  EXPECT_TRUE(worst_below("cascade level 1 vs enumeration, objective (relative)", worst_level1, 1e-11));
+  EXPECT_TRUE(worst_below("cascade level 2 vs enumeration, objective (relative)", worst, 1e-11));
 }
 
 // Without bounds active, the cascade is the unbounded hierarchy (with the reference as
@@ -192,8 +188,8 @@ TEST(BoundedCascade, EqualsTheHierarchyWhenNoBoundIsActive) {
     worst = std::max(worst, (bounded - free).norm() / free.norm());
   }
   ASSERT_GE(compared, 10);
-  report("cascade vs unbounded hierarchy, no active bound (relative)", worst);
-  EXPECT_LT(worst, 1e-11);  // cond(H_k) <= 1/regularization = 1e8, refined by the proximal passes
+  // cond(H_k) <= 1/regularization = 1e8, refined by the proximal passes
+  EXPECT_TRUE(worst_below("cascade vs unbounded hierarchy, no active bound (relative)", worst, 1e-11));
 }
 
 }  // namespace

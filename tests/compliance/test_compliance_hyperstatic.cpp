@@ -2,6 +2,7 @@
 // derivative c_j c_j^T by finite differences, and Levenberg-Marquardt recovering an
 // achievable target from the one-foot start.
 #include "compliance_references.hpp"
+#include "measured.hpp"
 #include "hyperstatic_cases.hpp"
 
 #include "compliance/math/compliance_solver.hpp"
@@ -35,8 +36,8 @@ TEST(Hyperstatic, ComplianceEqualsKktStatics) {
     const MatrixXd statics = kkt_task_compliance(c.J, c.JS, Gamma);
     worst = std::max(worst, (gamma - statics).norm() / statics.norm());
   });
-  report("hyperstatic C D C' vs KKT statics (relative)", worst);
-  EXPECT_LT(worst, 1e-11);  // doc: 1.2e-14; the KKT solve's conditioning (Gamma spread 100x) dominates
+  // doc: 1.2e-14; the KKT solve's conditioning (Gamma spread 100x) dominates
+  EXPECT_TRUE(worst_below("hyperstatic C D C' vs KKT statics (relative)", worst, 1e-11));
 }
 
 // A fixed lifting (J Z H^+) is not the hyperstatic compliance: the springs share the
@@ -75,12 +76,10 @@ TEST(Hyperstatic, DerivativeIsTheRankOneTermOfEachJoint) {
       worst = std::max(worst, (fd - cc).norm() / std::max(cc.norm(), 1e-12 * gamma.norm()));
     }
   });
-  report("d gamma/d Gamma_j vs c_j c_j' (central differences, relative)", worst);
-  report("homogeneity of degree 1 (relative)", worst_homogeneity);
   // central differences: O(h^2) truncation with h = 1e-5 Gamma_j (~1e-10) plus rounding
   // eps |gamma| / h (~1e-11 relative to gamma); doc: 2e-7.
-  EXPECT_LT(worst, 1e-7);
-  EXPECT_LT(worst_homogeneity, 1e-12);
+  EXPECT_TRUE(worst_below("d gamma/d Gamma_j vs c_j c_j' (central differences, relative)", worst, 1e-7));
+  EXPECT_TRUE(worst_below("homogeneity of degree 1 (relative)", worst_homogeneity, 1e-12));
 }
 
 // A target that some Gamma in the box achieves exactly (6-D task: 21 equations for 12
@@ -104,11 +103,11 @@ TEST(Hyperstatic, LevenbergMarquardtRecoversAnAchievableTarget) {
     const MatrixXd statics = kkt_task_compliance(c.J, c.JS, solver.compliance());
     EXPECT_LT((solver.achieved(0) - statics).norm() / statics.norm(), 1e-11);
   });
-  report("LM: recovered Gamma (relative)", worst_gamma);
-  report("LM: achieved vs target (relative)", worst_target);
   std::printf("[measured] LM: most iterations %d\n", worst_iterations);
-  EXPECT_LT(worst_target, 1e-10);  // doc: 7e-15 on achievable targets
-  EXPECT_LT(worst_gamma, 1e-8);    // Gamma from gamma: amplified by cond(Cv(C)) ~ 1e2
+  // doc: 7e-15 on achievable targets
+  EXPECT_TRUE(worst_below("LM: achieved vs target (relative)", worst_target, 1e-10));
+  // Gamma from gamma: amplified by cond(Cv(C)) ~ 1e2
+  EXPECT_TRUE(worst_below("LM: recovered Gamma (relative)", worst_gamma, 1e-8));
 }
 
 }  // namespace

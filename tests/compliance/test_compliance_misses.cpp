@@ -4,6 +4,7 @@
 // at a known bound), KKT statics on HRP-2 and on two feet, and central differences of the
 // statics for each joint's share of an axis.
 #include "compliance_references.hpp"
+#include "measured.hpp"
 
 #include "compliance/math/compliance_solver.hpp"
 
@@ -195,11 +196,9 @@ TEST(ComplianceMisses, Hrp2FootRotationsOutOfReach) {
     }
     EXPECT_GE(limiting, 2) << "axis " << a << ": the leg's joints at K_max";
   }
-  report("HRP-2 axis error vs KKT statics (relative)", worst_error);
-  report("HRP-2 reach (every joint at K_max) vs KKT statics (relative)", worst_reach);
   std::printf("[measured] HRP-2 diagnosis:\n%s\n", m.describe({"l_sole"}).c_str());
-  EXPECT_LT(worst_error, 1e-9);
-  EXPECT_LT(worst_reach, 1e-9);
+  EXPECT_TRUE(worst_below("HRP-2 axis error vs KKT statics (relative)", worst_error, 1e-9));
+  EXPECT_TRUE(worst_below("HRP-2 reach (every joint at K_max) vs KKT statics (relative)", worst_reach, 1e-9));
 }
 
 // Two feet (hyperstatic): the error per axis against the KKT statics on both feet.
@@ -222,8 +221,7 @@ TEST(ComplianceMisses, TwoFeetErrorEqualsKktStatics) {
       EXPECT_NEAR(solver.misses().achieved(0)[a], statics(a, a), 1e-9 * statics.norm());
     }
   }
-  report("two feet: axis error vs KKT statics (relative to |gamma|)", worst);
-  EXPECT_LT(worst, 1e-9);
+  EXPECT_TRUE(worst_below("two feet: axis error vs KKT statics (relative to |gamma|)", worst, 1e-9));
 }
 
 TEST(ComplianceMisses, AMissedSolveAllocatesNothing) {

@@ -4,6 +4,7 @@
 // finite differences, no worse than LM at its end), the warm start over a scenario, and
 // the bounds.
 #include "compliance_references.hpp"
+#include "measured.hpp"
 #include "hyperstatic_cases.hpp"
 #include "hrp2_scenarios.hpp"
 
@@ -58,10 +59,9 @@ TEST(HyperstaticNewton, GradientAndHessianMatchFiniteDifferences) {
     worst_g = std::max(worst_g, (g - g_fd).norm() / g.norm());
     worst_B = std::max(worst_B, (B - B_fd).norm() / B.norm());
   });
-  report("Newton: gradient vs central differences of the cost (relative)", worst_g);
-  report("Newton: exact Hessian vs central differences of the gradient (relative)", worst_B);
-  EXPECT_LT(worst_g, 1e-7);  // O(h^2) truncation ~1e-10, rounding eps f / h
-  EXPECT_LT(worst_B, 1e-6);
+  // O(h^2) truncation ~1e-10, rounding eps f / h
+  EXPECT_TRUE(worst_below("Newton: gradient vs central differences of the cost (relative)", worst_g, 1e-7));
+  EXPECT_TRUE(worst_below("Newton: exact Hessian vs central differences of the gradient (relative)", worst_B, 1e-6));
 }
 
 // Achievable targets, where LM converges (as ComplianceSolver runs it, cold): Newton alone,
@@ -92,10 +92,10 @@ TEST(HyperstaticNewton, SameOptimumAsLevenbergMarquardtWhereItConverges) {
     most_newton = std::max(most_newton, newton.iterations());
     worst = std::max(worst, (Gamma - lm.compliance()).norm() / lm.compliance().norm());
   });
-  report("Newton (30 % off start) vs LM where LM converges: Gamma (relative)", worst);
   std::printf("[measured] %d trials compared; most Newton iterations %d\n", compared, most_newton);
   EXPECT_GT(compared, 50);
-  EXPECT_LT(worst, 1e-8);  // both at the truth to ~1e-10 (cond(Cv(C)) ~ 1e2)
+  // both at the truth to ~1e-10 (cond(Cv(C)) ~ 1e2)
+  EXPECT_TRUE(worst_below("Newton (30 % off start) vs LM where LM converges: Gamma (relative)", worst, 1e-8));
 }
 
 // HRP-2 balancing on two feet: the waist's reference (stiff in five directions) is out of
@@ -146,9 +146,9 @@ TEST(HyperstaticNewton, UnreachableReferenceEndsAtItsBestResidual) {
       worst_free = std::max(worst_free, std::abs(relative));
     }
   }
-  report("HRP-2 balance: free joints' |d f / d log Gamma_j| / f (central differences)", worst_free);
   std::printf("[measured] HRP-2 balance: %d joints on a bound\n", at_bounds);
-  EXPECT_LT(worst_free, 1e-6);
+  EXPECT_TRUE(worst_below("HRP-2 balance: free joints' |d f / d log Gamma_j| / f (central differences)",
+                          worst_free, 1e-6));
 }
 
 // Over the balance scenario, each solve after the first starts from the previous one and
@@ -173,9 +173,8 @@ TEST(HyperstaticNewton, WarmStartFromThePreviousSolveMatchesColdSolves) {
     if (i > 0) warm_iterations = std::max(warm_iterations, warm->hyperstatic_iterations());
     cold_iterations = std::max(cold_iterations, cold->hyperstatic_iterations());
   }
-  report("warm vs cold solves over the balance (Gamma, relative)", worst);
   std::printf("[measured] most iterations: warm %d, cold %d\n", warm_iterations, cold_iterations);
-  EXPECT_LT(worst, 1e-8);
+  EXPECT_TRUE(worst_below("warm vs cold solves over the balance (Gamma, relative)", worst, 1e-8));
 }
 
 // Bounds, with a box that allows Gamma = 0 (a joint that can lock): Gamma stays > 0 (K

@@ -3,6 +3,7 @@
 // against a lexicographic LS, strict priority (also damped), and the support lifting
 // against a KKT statics solve. Each test prints its measured worst error.
 #include "compliance_references.hpp"
+#include "measured.hpp"
 
 #include "compliance/math/compliance_solver.hpp"
 #include "compliance/math/null_space_hierarchy.hpp"
@@ -48,13 +49,10 @@ TEST(VechRows, NormalMatrixIsTheHadamardSquareAndTheNormIsFrobenius) {
     const VectorXd lhs = explicit_calJ(J).transpose() * vec(g), rhs = (J.transpose() * g * J).diagonal();
     worst_calJ = std::max(worst_calJ, (lhs - rhs).norm() / rhs.norm());
   }
-  report("Cv'Cv vs [[J'J]]", worst_normal);
-  report("weighted residual vs Frobenius sum", worst_norm);
-  report("(4) calJ' vec(g) vs dg(J'gJ)", worst_calJ);
   // Sums of O(na m^2) products of O(1) terms: a few hundred ulps at most.
-  EXPECT_LT(worst_normal, 1e-13);
-  EXPECT_LT(worst_norm, 1e-12);
-  EXPECT_LT(worst_calJ, 1e-12);
+  EXPECT_TRUE(worst_below("Cv'Cv vs [[J'J]]", worst_normal, 1e-13));
+  EXPECT_TRUE(worst_below("weighted residual vs Frobenius sum", worst_norm, 1e-12));
+  EXPECT_TRUE(worst_below("(4) calJ' vec(g) vs dg(J'gJ)", worst_calJ, 1e-12));
 }
 
 ComplianceSettings unbounded(double damping = 0) {
@@ -80,9 +78,8 @@ TEST(SingleLevel, EqualsTheExplicitCalJLeastSquares) {
     const VectorXd reference = min_norm_ls(explicit_calJ(J), vec(target));
     worst = std::max(worst, (solver.compliance() - reference).norm() / reference.norm());
   }
-  report("single level vs calJ lstsq (relative)", worst);
   // cond(calJ) of these draws is below ~1e3: the error bound is cond * 1e-16 * small factors.
-  EXPECT_LT(worst, 1e-10);
+  EXPECT_TRUE(worst_below("single level vs calJ lstsq (relative)", worst, 1e-10));
 }
 
 struct RandomHierarchy {
@@ -138,8 +135,8 @@ TEST(Hierarchy, EqualsTheLexicographicLeastSquares) {
     const VectorXd reference = lexicographic_ls(A, b);
     worst = std::max(worst, (Gamma - reference).norm() / reference.norm());
   }
-  report("hierarchy vs lexicographic calJ LS (relative)", worst);
-  EXPECT_LT(worst, 1e-9);  // doc: 2e-9 over 11 seeds; here cond(calJ_k Z) < ~1e4
+  // doc: 2e-9 over 11 seeds; here cond(calJ_k Z) < ~1e4
+  EXPECT_TRUE(worst_below("hierarchy vs lexicographic calJ LS (relative)", worst, 1e-9));
 }
 
 // Level 1's achieved compliance does not move when levels are added below it, with or
@@ -161,8 +158,7 @@ TEST(Hierarchy, LowerLevelsNeverChangeHigherOnes) {
       worst = std::max(worst, (s->achieved(1) - level2_with_lower).norm() / level2_with_lower.norm());
     }
   }
-  report("strict priority leak (relative)", worst);
-  EXPECT_LT(worst, 1e-12);  // doc: 1e-12 with the Cv / 1e-8 recipe
+  EXPECT_TRUE(worst_below("strict priority leak (relative)", worst, 1e-12));  // doc: 1e-12 with the Cv / 1e-8 recipe
 }
 
 // One 6-D foot on a free-floating robot: gamma = J_{|S} D J_{|S}^T equals the statics of
@@ -184,12 +180,10 @@ TEST(SupportLifting, ConstrainedComplianceEqualsKktStatics) {
     worst = std::max(worst, (gamma - statics).norm() / statics.norm());
     worst_base_block = std::max(worst_base_block, (lift_on_base_block(J, JS, na) - Jl).norm() / Jl.norm());
   }
-  report("J_|S D J_|S' vs KKT statics (relative)", worst);
-  report("Z form vs J_Sb form (relative)", worst_base_block);
   // The KKT system's condition number (random J_S, Gamma in [0, 1]) reaches ~1e6: 1e-9
   // leaves an order of magnitude over the measured worst. Doc: 8e-9.
-  EXPECT_LT(worst, 1e-9);
-  EXPECT_LT(worst_base_block, 1e-10);
+  EXPECT_TRUE(worst_below("J_|S D J_|S' vs KKT statics (relative)", worst, 1e-9));
+  EXPECT_TRUE(worst_below("Z form vs J_Sb form (relative)", worst_base_block, 1e-10));
 }
 
 // The hierarchy's achieved compliance per level (corrected (8)) is the statics' one.
@@ -209,8 +203,7 @@ TEST(SupportLifting, HierarchyOnAFootPredictsTheStatics) {
       worst = std::max(worst, (solver.achieved(k) - statics).norm() / statics.norm());
     }
   }
-  report("(8) achieved vs KKT statics (relative)", worst);
-  EXPECT_LT(worst, 1e-9);
+  EXPECT_TRUE(worst_below("(8) achieved vs KKT statics (relative)", worst, 1e-9));
 }
 
 TEST(SupportLifting, UnderConstrainedSupportIsRefused) {
