@@ -18,6 +18,8 @@
 namespace {
 
 using namespace compliance_test;
+using sotvsa::test::report;
+using sotvsa::test::worst_below;
 using namespace sotvsa::compliance;
 
 double objective(const MatrixXd& H, const VectorXd& g, const VectorXd& x) { return 0.5 * x.dot(H * x) - g.dot(x); }

@@ -23,6 +23,8 @@
 namespace {
 
 using namespace compliance_test;
+using sotvsa::test::report;
+using sotvsa::test::worst_below;
 using namespace sotvsa::compliance;
 namespace dyn = sotvsa::dynamics;
 

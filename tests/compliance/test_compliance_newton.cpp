@@ -18,6 +18,8 @@
 namespace {
 
 using namespace compliance_test;
+using sotvsa::test::report;
+using sotvsa::test::worst_below;
 using namespace sotvsa::compliance;
 
 constexpr int kNa = 12, kNv = 18;

@@ -17,6 +17,8 @@
 namespace {
 
 using namespace compliance_test;
+using sotvsa::test::report;
+using sotvsa::test::worst_below;
 using namespace sotvsa::compliance;
 
 TEST(VechRows, NormalMatrixIsTheHadamardSquareAndTheNormIsFrobenius) {

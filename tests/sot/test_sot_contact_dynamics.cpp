@@ -5,18 +5,20 @@
 // still seven orders below the smallest error a wrong formula gives (>= 1e-2).
 #include "sot/math/contact_dynamics.hpp"
 
+#include "measured.hpp"
 #include "message_of.hpp"
 #include "random_systems.hpp"
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <stdexcept>
 
 namespace sotvsa::sot::test {
 namespace {
 
 using ::sotvsa::test::message_of;
+using ::sotvsa::test::report;
+using ::sotvsa::test::worst_below;
 
 
 template <class F>
@@ -33,8 +35,7 @@ TEST(ContactDynamics, ProjectorIdentitiesHoldWithThePseudoInverse) {
     worst = std::max({worst, rel(d.N * d.N, d.N), (s.Js * d.N).norm() / (1 + s.Js.norm()),
                       rel(d.Ainv * d.N.transpose(), d.N * d.Ainv)});
   });
-  EXPECT_LT(worst, 1e-10);
-  std::printf("projector identities: worst %.2e\n", worst);
+  EXPECT_TRUE(worst_below("projector identities", worst, 1e-10));
 }
 
 TEST(ContactDynamics, ClosedFormsEqualTheDenseDefinitions) {
@@ -49,8 +50,7 @@ TEST(ContactDynamics, ClosedFormsEqualTheDenseDefinitions) {
     // torques cannot accelerate a rigid support
     worst = std::max(worst, (s.Js * cd.B()).norm() / (1 + s.Js.norm() * cd.B().norm()));
   });
-  EXPECT_LT(worst, 1e-9);
-  std::printf("closed forms vs dense: worst relative error %.2e\n", worst);
+  EXPECT_TRUE(worst_below("closed forms vs dense (relative)", worst, 1e-9));
 }
 
 // A qdd + b_S = (S N_S)^T tau with N_S = I - A^-1 J' Lambda J and b_S = N_S' b + J' Lambda a,
@@ -69,9 +69,9 @@ TEST(ContactDynamics, CorrectedEquationTwoHoldsAndThePrintedOneDoesNot) {
     const VectorXd lhs_p = s.A * fd.qdd + bp, rhs_p = (d.S * Np).transpose() * tau;
     best_printed = std::min(best_printed, (lhs_p - rhs_p).norm() / (lhs_p.norm() + rhs_p.norm()));
   });
-  EXPECT_LT(worst, 1e-10);
+  EXPECT_TRUE(worst_below("eq. (2) corrected", worst, 1e-10));
+  report("eq. (2) as printed: smallest relative error", best_printed);
   EXPECT_GT(best_printed, 1e-2);
-  std::printf("eq. (2) corrected: worst %.2e; as printed: smallest relative error %.3f\n", worst, best_printed);
 }
 
 // f and qdd from tau split into the tau = 0 part and the torque map, and match the KKT
@@ -92,8 +92,7 @@ TEST(ContactDynamics, ForcesAndAccelerationsFromTorqueMatchTheKktForwardDynamics
     const VectorXd eom = s.A * qdd + s.b - selection(s.nv, s.na).transpose() * tau - s.Js.transpose() * f;
     worst = std::max({worst, eom.norm() / (1 + s.A.norm() * scale), (s.Js * qdd + s.as).norm() / (1 + s.Js.norm() * scale)});
   });
-  EXPECT_LT(worst, 1e-10);
-  std::printf("f, qdd vs KKT: worst %.2e\n", worst);
+  EXPECT_TRUE(worst_below("f, qdd vs KKT", worst, 1e-10));
 }
 
 TEST(ContactDynamics, TaskAccelerationIsAffineInTheTorque) {
@@ -109,8 +108,7 @@ TEST(ContactDynamics, TaskAccelerationIsAffineInTheTorque) {
     const Kkt fd = kkt_forward_dynamics(s.A, s.b, s.Js, s.as, tau);
     worst = std::max(worst, (J * fd.qdd + a - (G * tau + mu)).norm() / (1 + G.norm() * tau.norm()));
   });
-  EXPECT_LT(worst, 1e-10);
-  std::printf("e_dd = G tau + mu: worst %.2e\n", worst);
+  EXPECT_TRUE(worst_below("e_dd = G tau + mu", worst, 1e-10));
 }
 
 TEST(ContactDynamics, DoubleSupportLeavesSixInternalTorquesThatAccelerateNothing) {

@@ -10,12 +10,12 @@
 // errors of order 1.
 #include "sot/math/whole_body_inverse_dynamics.hpp"
 
+#include "measured.hpp"
 #include "message_of.hpp"
 #include "random_systems.hpp"
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <memory>
 #include <stdexcept>
 
@@ -23,6 +23,8 @@ namespace sotvsa::sot::test {
 namespace {
 
 using ::sotvsa::test::message_of;
+using ::sotvsa::test::report;
+using ::sotvsa::test::worst_below;
 
 
 struct Problem {
@@ -104,9 +106,8 @@ TEST(TorqueHierarchy, ForwardDynamicsReproducesTheFirstTaskWithTheSupportsStill)
       worst_contact = std::max(worst_contact, (id->qdd() - fd.qdd).norm() / scale(*id, 0));
     });
   }
-  EXPECT_LT(worst_task, 1e-10);
-  EXPECT_LT(worst_contact, 1e-10);
-  std::printf("forward dynamics: task 1 worst %.2e, support acceleration worst %.2e\n", worst_task, worst_contact);
+  EXPECT_TRUE(worst_below("forward dynamics: task 1", worst_task, 1e-10));
+  EXPECT_TRUE(worst_below("forward dynamics: support acceleration", worst_contact, 1e-10));
 }
 
 TEST(TorqueHierarchy, ALowerTaskNeverChangesTheResidualOfAHigherOne) {
@@ -124,8 +125,7 @@ TEST(TorqueHierarchy, ALowerTaskNeverChangesTheResidualOfAHigherOne) {
       }
     }
   });
-  EXPECT_LT(worst, 1e-10);
-  std::printf("strict priority: worst change of a higher level %.2e\n", worst);
+  EXPECT_TRUE(worst_below("strict priority: change of a higher level", worst, 1e-10));
 }
 
 TEST(TorqueHierarchy, EqualsTheLexicographicMinimumNormLeastSquaresSolution) {
@@ -144,9 +144,8 @@ TEST(TorqueHierarchy, EqualsTheLexicographicMinimumNormLeastSquaresSolution) {
       worst_res = std::max(worst_res, std::abs(id->residual_norm(i) - (G[static_cast<std::size_t>(i)] * ref - r[static_cast<std::size_t>(i)]).norm()) / scale(*id, i));
   });
   // tau itself: its error is eps times the condition of the levels (<= ~1e3 here)
-  EXPECT_LT(worst, 1e-10);
-  EXPECT_LT(worst_res, 1e-10);
-  std::printf("vs lexicographic LS: tau worst %.2e relative, residuals worst %.2e\n", worst, worst_res);
+  EXPECT_TRUE(worst_below("vs lexicographic LS: tau (relative)", worst, 1e-10));
+  EXPECT_TRUE(worst_below("vs lexicographic LS: residuals", worst_res, 1e-10));
 }
 
 TEST(TorqueHierarchy, LevelsWhoseFreedomIsUsedUpOnlyReportTheirResidual) {
@@ -223,8 +222,7 @@ TEST(TorqueHierarchy, FixedBaseWithTheSupportConsistentMetricIsKhatibsOperationa
     const VectorXd khatib = J.transpose() * Lambda * (e - a + J * Ainv * b);
     worst = std::max(worst, (id.tau() - khatib).norm() / (1 + khatib.norm()));
   }
-  EXPECT_LT(worst, 1e-10);
-  std::printf("Khatib special case: worst %.2e\n", worst);
+  EXPECT_TRUE(worst_below("Khatib special case", worst, 1e-10));
 }
 
 // A level-2 row within 1e-7 of a level-1 row (the doc's example, with its threshold 1e-10
@@ -268,11 +266,10 @@ TEST(TorqueHierarchy, ADampedLevelIsBoundedAndLeavesTheHigherLevelExact) {
       worst_ref = std::max(worst_ref, (id->tau() - expected).norm() / (1 + expected.norm()));
     }
   }
+  report("damped level: smallest |tau undamped| / |tau damped|", smallest_ratio);
   EXPECT_GT(smallest_ratio, 1e3);
-  EXPECT_LT(worst_top, 1e-10);
-  EXPECT_LT(worst_ref, 1e-9);
-  std::printf("damped level: |tau undamped| / |tau damped| >= %.2e, level 1 change %.2e, vs damped LS %.2e\n",
-              smallest_ratio, worst_top, worst_ref);
+  EXPECT_TRUE(worst_below("damped level: level 1 change", worst_top, 1e-10));
+  EXPECT_TRUE(worst_below("damped level: vs damped LS", worst_ref, 1e-9));
 }
 
 // Variable damping (doc sec. 6): nothing away from singularities; near one, the damped
@@ -317,9 +314,8 @@ TEST(TorqueHierarchy, VariableDampingActsOnlyNearASingularity) {
       worst_near = std::max(worst_near, (near->tau() - expected).norm() / (1 + expected.norm()));
     }
   }
-  EXPECT_LT(worst_far, 1e-14);
-  EXPECT_LT(worst_near, 1e-9);
-  std::printf("variable damping: away from singularities %.1e, near one vs damped LS %.1e\n", worst_far, worst_near);
+  EXPECT_TRUE(worst_below("variable damping: away from singularities", worst_far, 1e-14));
+  EXPECT_TRUE(worst_below("variable damping: near one vs damped LS", worst_near, 1e-9));
 }
 
 // Levels 2 and 3 damped (and rank deficient): level 1 is exactly what it is alone, and
@@ -339,8 +335,7 @@ TEST(TorqueHierarchy, DampedLowerLevelsDoNotLeakIntoHigherOnes) {
     worst = std::max(worst, (all->task_acceleration(0) - first->task_acceleration(0)).norm() / scale(*all, 0));
     worst = std::max(worst, (all->task_acceleration(1) - two->task_acceleration(1)).norm() / scale(*all, 1));
   });
-  EXPECT_LT(worst, 1e-10);
-  std::printf("damped levels 2-3: worst leak %.2e\n", worst);
+  EXPECT_TRUE(worst_below("damped levels 2-3: leak", worst, 1e-10));
 }
 
 // The metric picks which torque; the accelerations of every level are the same for
@@ -363,8 +358,7 @@ TEST(TorqueHierarchy, TaskAccelerationsDoNotDependOnTheMetric) {
                         (mp->task_acceleration(i) - wt->task_acceleration(i)).norm() / s});
     }
   });
-  EXPECT_LT(worst, 1e-9);
-  std::printf("metric independence: worst %.2e\n", worst);
+  EXPECT_TRUE(worst_below("metric independence", worst, 1e-9));
 }
 
 // The support-consistent torque minimises tau' Phi tau and has no component in ker Phi.

@@ -1,6 +1,6 @@
-// The figures the compliance tests measure: each worst case printed as "[measured] what:
-// worst" (the figures the docs quote) and, where the test bounds it, required below its
-// bound in the same call:
+// The figures a test measures against an independent reference: each worst case printed
+// as "[measured] what: worst" (the figures the docs quote) and, where the test bounds it,
+// required below its bound in the same call:
 //   EXPECT_TRUE(worst_below("level 1 vs enumeration (relative)", worst, 1e-11));
 #pragma once
 
@@ -8,7 +8,7 @@
 
 #include <cstdio>
 
-namespace compliance_test {
+namespace sotvsa::test {
 
 inline void report(const char* what, double worst) { std::printf("[measured] %s: %.3g\n", what, worst); }
 
@@ -19,4 +19,4 @@ inline ::testing::AssertionResult worst_below(const char* what, double worst, do
   return ::testing::AssertionFailure() << what << ": worst " << worst << ", not below " << bound;
 }
 
-}  // namespace compliance_test
+}  // namespace sotvsa::test
