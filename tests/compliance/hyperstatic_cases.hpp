@@ -13,6 +13,9 @@
 
 namespace compliance_test {
 
+// The size of the random double supports: a floating base and two legs of 6 joints.
+constexpr int kNa = 12, kNv = 18;
+
 // C D_Gamma C^T with C = J lifted on the (already computed) support.
 inline MatrixXd hyperstatic_gamma(sotvsa::compliance::SupportLifting& lifting, const MatrixXd& J,
                                   const VectorXd& Gamma) {

@@ -20,8 +20,6 @@ using sotvsa::test::report;
 using sotvsa::test::worst_below;
 using namespace sotvsa::compliance;
 
-constexpr int kNa = 12, kNv = 18;
-
 TEST(Hyperstatic, TwoFeetAreHyperstatic) {
   std::mt19937 rng(31);
   SupportLifting lifting(kNv, kNa, 12);

@@ -22,8 +22,6 @@ using sotvsa::test::report;
 using sotvsa::test::worst_below;
 using namespace sotvsa::compliance;
 
-constexpr int kNa = 12, kNv = 18;
-
 // f(Gamma) = 1/2 ||vech_w(C D C^T) - v||^2 from the lifting alone (no code of the solver's).
 double cost_of(SupportLifting& lifting, const TaskVech& task, const MatrixXd& J, const VectorXd& v, const VectorXd& Gamma) {
   VectorXd r(task.rows());
