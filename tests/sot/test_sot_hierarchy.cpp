@@ -82,6 +82,29 @@ std::unique_ptr<WholeBodyInverseDynamics> solve(const Problem& p, const Options&
   return id;
 }
 
+// A random problem cut to its first two levels (level 2 then shaped by the test).
+Problem two_level_problem(Support s, std::mt19937& rng) {
+  Problem p = random_problem(s, rng);
+  p.J.resize(2);
+  p.a.resize(2);
+  p.e.resize(2);
+  return p;
+}
+
+// An orthonormal basis of ker G, from an SVD (not the solver's decomposition).
+MatrixXd kernel_basis(const MatrixXd& G) {
+  Eigen::JacobiSVD<MatrixXd> svd(G, Eigen::ComputeFullV);
+  return svd.matrixV().rightCols(G.cols() - svd.rank());
+}
+
+// Level 2's damped least-squares step inside ker G_1 (basis N): N y with
+// y = argmin |X y - r|^2 + lambda^2 |y|^2, X = G_2 N (the step N y is independent of
+// which orthonormal basis).
+VectorXd damped_step(const MatrixXd& N, const MatrixXd& G2, const VectorXd& r, double lambda2) {
+  const MatrixXd X = G2 * N;
+  return N * (X.transpose() * X + lambda2 * MatrixXd::Identity(X.cols(), X.cols())).ldlt().solve(X.transpose() * r);
+}
+
 // 1 + |G_i| |tau|, the scale of level i's acceleration balance.
 double scale(const WholeBodyInverseDynamics& id, int i) {
   return 1.0 + id.hierarchy().level(i).G.norm() * id.tau().norm();
@@ -234,10 +257,7 @@ TEST(TorqueHierarchy, ADampedLevelIsBoundedAndLeavesTheHigherLevelExact) {
   for (Support sup : kSupports) {
     for (int seed = 0; seed < kSeeds; ++seed) {
       std::mt19937 rng(4000 + seed);
-      Problem p = random_problem(sup, rng);
-      p.J.resize(2);
-      p.a.resize(2);
-      p.e.resize(2);
+      Problem p = two_level_problem(sup, rng);
       p.J[1].row(0) = p.J[0].row(0) + 1e-7 * random_matrix(1, p.sys.nv, rng);
       Options undamped;
       undamped.rank_threshold = 1e-10;
@@ -254,15 +274,8 @@ TEST(TorqueHierarchy, ADampedLevelIsBoundedAndLeavesTheHigherLevelExact) {
       const VectorXd r2 = p.e[1] - (l2.mu + l2.G * first->tau());
       EXPECT_LE((id->tau() - first->tau()).norm(), r2.norm() / (2 * 1e-2) * (1 + 1e-12));
       worst_top = std::max(worst_top, (id->task_acceleration(0) - first->task_acceleration(0)).norm() / scale(*id, 0));
-      // damped least squares in an orthonormal basis N of ker G_1 (the step N y is
-      // independent of which orthonormal basis)
-      const MatrixXd G1 = id->hierarchy().level(0).G;
-      Eigen::JacobiSVD<MatrixXd> svd(G1, Eigen::ComputeFullV);
-      const int rank = static_cast<int>(svd.rank());
-      const MatrixXd N = svd.matrixV().rightCols(G1.cols() - rank);
-      const MatrixXd X = l2.G * N;
-      const VectorXd y = (X.transpose() * X + 1e-4 * MatrixXd::Identity(X.cols(), X.cols())).ldlt().solve(X.transpose() * r2);
-      const VectorXd expected = first->tau() + N * y;
+      const MatrixXd N = kernel_basis(id->hierarchy().level(0).G);
+      const VectorXd expected = first->tau() + damped_step(N, l2.G, r2, 1e-4);
       worst_ref = std::max(worst_ref, (id->tau() - expected).norm() / (1 + expected.norm()));
     }
   }
@@ -280,10 +293,7 @@ TEST(TorqueHierarchy, VariableDampingActsOnlyNearASingularity) {
   for (Support sup : kSupports) {
     for (int seed = 0; seed < kSeeds; ++seed) {
       std::mt19937 rng(7000 + seed);
-      Problem p = random_problem(sup, rng);
-      p.J.resize(2);
-      p.a.resize(2);
-      p.e.resize(2);
+      Problem p = two_level_problem(sup, rng);
       p.J[1].row(0) = random_matrix(1, p.sys.nv, rng);  // well conditioned
       Options plain;
       const auto raw = solve(p, plain);
@@ -300,17 +310,13 @@ TEST(TorqueHierarchy, VariableDampingActsOnlyNearASingularity) {
       top.levels = 1;
       const auto first = solve(p, top);
       const TaskLevel& l2 = near->hierarchy().level(1);
-      const MatrixXd G1 = near->hierarchy().level(0).G;
-      Eigen::JacobiSVD<MatrixXd> svd1(G1, Eigen::ComputeFullV);
-      const MatrixXd N = svd1.matrixV().rightCols(G1.cols() - svd1.rank());
-      const MatrixXd X = l2.G * N;
-      const double smin = Eigen::JacobiSVD<MatrixXd>(X).singularValues().minCoeff();
+      const MatrixXd N = kernel_basis(near->hierarchy().level(0).G);
+      const double smin = Eigen::JacobiSVD<MatrixXd>(l2.G * N).singularValues().minCoeff();
       ASSERT_LT(smin, 1e-4);
       const double lambda2 = (1 - (smin / 1e-4) * (smin / 1e-4)) * 1e-4;
       EXPECT_NEAR(l2.applied_damping, std::sqrt(lambda2), 1e-6 * std::sqrt(lambda2));
       const VectorXd r2 = p.e[1] - (l2.mu + l2.G * first->tau());
-      const VectorXd y = (X.transpose() * X + lambda2 * MatrixXd::Identity(X.cols(), X.cols())).ldlt().solve(X.transpose() * r2);
-      const VectorXd expected = first->tau() + N * y;
+      const VectorXd expected = first->tau() + damped_step(N, l2.G, r2, lambda2);
       worst_near = std::max(worst_near, (near->tau() - expected).norm() / (1 + expected.norm()));
     }
   }
