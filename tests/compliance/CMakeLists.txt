@@ -12,11 +12,13 @@ foreach(t hrp2 newton misses weak_joints)
   endif()
 endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_compliance_entity.cpp)
-  sotvsa_add_test(test_compliance_entity SOURCES test_compliance_entity.cpp LIBS sotvsa_kernel sotvsa_compliance_math)
+  sotvsa_add_test(test_compliance_entity SOURCES test_compliance_entity.cpp LIBS sotvsa_kernel sotvsa_compliance_math
+    sotvsa_test_headers)
   add_dependencies(test_compliance_entity sotvsa_plugin_compliance sotvsa_plugin_std)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_compliance.cpp)
-  sotvsa_add_benchmark(bench_compliance SOURCES bench_compliance.cpp LIBS sotvsa_compliance_math sotvsa_dynamics_math)
+  sotvsa_add_benchmark(bench_compliance SOURCES bench_compliance.cpp LIBS sotvsa_compliance_math sotvsa_dynamics_math
+    sotvsa_test_headers)
 endif()
 # The README's Lua use, through the shell (needs the dynamics and compliance plugins).
 if(TARGET sotvsa)

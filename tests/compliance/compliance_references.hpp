@@ -4,6 +4,8 @@
 // other decompositions (COD, FullPivLU) so that a common mistake cannot hide.
 #pragma once
 
+#include "measured.hpp"
+
 #include <Eigen/Dense>
 
 #include <cmath>
@@ -15,6 +17,11 @@ namespace compliance_test {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
+
+// The compliance tests report and bound their measured figures with these
+// (tests/support/measured.hpp).
+using sotvsa::test::report;
+using sotvsa::test::worst_below;
 
 inline MatrixXd random_matrix(Eigen::Index r, Eigen::Index c, std::mt19937& rng, double scale = 1.0) {
   std::normal_distribution<double> n(0.0, scale);

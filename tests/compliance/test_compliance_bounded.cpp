@@ -1,7 +1,6 @@
 // Bounded compliance: the box QP against exhaustive 3^n enumeration of its faces (with
 // and without equalities), and the bounded cascade keeping the higher levels' optimum.
 #include "compliance_references.hpp"
-#include "measured.hpp"
 
 #include "compliance/math/bounded_cascade.hpp"
 #include "compliance/math/box_qp.hpp"
@@ -18,8 +17,6 @@
 namespace {
 
 using namespace compliance_test;
-using sotvsa::test::report;
-using sotvsa::test::worst_below;
 using namespace sotvsa::compliance;
 
 double objective(const MatrixXd& H, const VectorXd& g, const VectorXd& x) { return 0.5 * x.dot(H * x) - g.dot(x); }

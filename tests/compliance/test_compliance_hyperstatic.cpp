@@ -2,7 +2,6 @@
 // derivative c_j c_j^T by finite differences, and Levenberg-Marquardt recovering an
 // achievable target from the one-foot start.
 #include "compliance_references.hpp"
-#include "measured.hpp"
 #include "hyperstatic_cases.hpp"
 
 #include "compliance/math/compliance_solver.hpp"
@@ -16,8 +15,6 @@
 namespace {
 
 using namespace compliance_test;
-using sotvsa::test::report;
-using sotvsa::test::worst_below;
 using namespace sotvsa::compliance;
 
 TEST(Hyperstatic, TwoFeetAreHyperstatic) {

@@ -4,7 +4,6 @@
 // at a known bound), KKT statics on HRP-2 and on two feet, and central differences of the
 // statics for each joint's share of an axis.
 #include "compliance_references.hpp"
-#include "measured.hpp"
 
 #include "compliance/math/compliance_solver.hpp"
 
@@ -23,8 +22,6 @@
 namespace {
 
 using namespace compliance_test;
-using sotvsa::test::report;
-using sotvsa::test::worst_below;
 using namespace sotvsa::compliance;
 namespace dyn = sotvsa::dynamics;
 

@@ -4,7 +4,6 @@
 // finite differences, no worse than LM at its end), the warm start over a scenario, and
 // the bounds.
 #include "compliance_references.hpp"
-#include "measured.hpp"
 #include "hyperstatic_cases.hpp"
 #include "hrp2_scenarios.hpp"
 
@@ -18,8 +17,6 @@
 namespace {
 
 using namespace compliance_test;
-using sotvsa::test::report;
-using sotvsa::test::worst_below;
 using namespace sotvsa::compliance;
 
 // f(Gamma) = 1/2 ||vech_w(C D C^T) - v||^2 from the lifting alone (no code of the solver's).

@@ -3,7 +3,6 @@
 // against a lexicographic LS, strict priority (also damped), and the support lifting
 // against a KKT statics solve. Each test prints its measured worst error.
 #include "compliance_references.hpp"
-#include "measured.hpp"
 
 #include "compliance/math/compliance_solver.hpp"
 #include "compliance/math/null_space_hierarchy.hpp"
@@ -17,8 +16,6 @@
 namespace {
 
 using namespace compliance_test;
-using sotvsa::test::report;
-using sotvsa::test::worst_below;
 using namespace sotvsa::compliance;
 
 TEST(VechRows, NormalMatrixIsTheHadamardSquareAndTheNormIsFrobenius) {
