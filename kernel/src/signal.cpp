@@ -51,7 +51,15 @@ void OutputBase::set_period(Tick period) {
   invalidate();
 }
 
+void OutputBase::set_time_dependent(bool yes) {
+  if (shared_) refuse_own_declaration("time dependence");
+  time_dependent_ = yes;
+  invalidate();
+  update_followers();
+}
+
 void OutputBase::depends_on(std::vector<InputBase*> inputs) {
+  if (shared_) refuse_own_declaration("dependencies");
   deps_.clear();
   for (InputBase* in : inputs) {
     if (&in->entity() != &entity())
@@ -60,6 +68,39 @@ void OutputBase::depends_on(std::vector<InputBase*> inputs) {
   }
   deps_declared_ = true;
   invalidate();
+  update_followers();
+}
+
+void OutputBase::follow(OutputBase& shared) {
+  if (&shared.entity() != &entity())
+    throw Error("an output can copy a result only of its own entity's shared computation, not of " + shared.path(),
+                path(), "add the shared computation to this entity");
+  shared_ = &shared;
+  take_declarations_of(shared);
+}
+
+// What the output's value is a function of is what its shared computation's is: the
+// same inputs (unlike a default output, not every input of the entity) and the same time
+// dependence, so that it recomputes exactly when the computation may have.
+void OutputBase::take_declarations_of(const OutputBase& shared) {
+  deps_.clear();  // capacity kept: a later declaration of as many allocates nothing
+  for (const auto& d : shared.deps_) deps_.push_back({.input = d.input});
+  deps_declared_ = shared.deps_declared_;
+  time_dependent_ = shared.time_dependent_;
+  invalidate();
+}
+
+void OutputBase::update_followers() {
+  for (const auto& s : entity().signals()) {
+    if (s->is_input()) continue;
+    auto& out = static_cast<OutputBase&>(*s);
+    if (out.shared_ == this) out.take_declarations_of(*this);
+  }
+}
+
+void OutputBase::refuse_own_declaration(const char* what) const {
+  throw Error(path() + " copies a result of " + shared_->path() + " and takes its " + what, path(),
+              "declare them on " + shared_->path());
 }
 
 std::vector<InputBase*> OutputBase::dependencies() const {

@@ -39,6 +39,22 @@ namespace sotvsa {
 
 class RateGroup;
 
+namespace detail {
+// The signal type that carries a member of type M (Entity::add_output_of): a fixed-size
+// Eigen vector or matrix as the dynamic one the signals use, anything else as itself.
+template <class M>
+struct SignalType {
+  using type = M;
+};
+template <class M>
+  requires std::is_base_of_v<Eigen::MatrixBase<M>, M>
+struct SignalType<M> {
+  using type = std::conditional_t<M::ColsAtCompileTime == 1, Eigen::VectorXd, Eigen::MatrixXd>;
+};
+template <class M>
+using SignalTypeOf = typename SignalType<M>::type;
+}  // namespace detail
+
 class Entity {
 public:
   Entity(Graph& graph, std::string name, std::string class_name, std::string doc = {});
@@ -141,8 +157,8 @@ protected:
   // tick and only when what it reads changed, like a cache entry: `compute(t)` fills the
   // entity's own members; each output that reads them calls the returned signal first,
   // `shared(t)`, which runs it if needed (its value counts the runs, for tests and
-  // profiles). Its dependencies are those of a plain output (every input, unless
-  // depends_on() says otherwise).
+  // profiles), or is made by add_output_of. Its dependencies are those of a plain output
+  // (every input, unless depends_on() says otherwise).
   template <class Fn>
   Output<std::int64_t>& add_shared_computation(std::string name, std::string doc, Fn compute) {
     return add_output<std::int64_t>(std::move(name), std::move(doc),
@@ -150,6 +166,24 @@ protected:
                                       compute(t);
                                       ++runs;
                                     });
+  }
+
+  // An output whose value is a member that a shared computation fills: each compute runs
+  // `shared(t)` (if due) and copies `member`, so it reads this tick's result. Its
+  // dependencies and time dependence are shared's (declare them on shared, before or after
+  // this call). A fixed-size Eigen member (an Eigen::Vector3d) makes a vector or matrix
+  // signal.
+  //   add_output_of(solve_, "lower", "the lower bounds", lower_);
+  // `shared` is usually add_shared_computation's signal, or any output of this entity
+  // whose compute fills the member as it computes.
+  template <class M>
+  Output<detail::SignalTypeOf<M>>& add_output_of(OutputBase& shared, std::string name, std::string doc,
+                                                 const M& member) {
+    auto s = std::make_unique<Output<detail::SignalTypeOf<M>>>(*this, checked_new_name(name), std::move(doc),
+                                                               CopyOf<M>{shared, member});
+    auto& ref = *s;
+    register_signal(std::move(s));
+    return ref;
   }
 
   // Mark this entity as having discrete state (sample/commit are then called each tick).

@@ -135,10 +135,7 @@ public:
   // A time-dependent signal recomputes at every new tick (generators, states, clocks).
   // Changing it invalidates the cache (downstream signals memoise whether they depend on
   // time, see refresh_slow).
-  void set_time_dependent(bool yes) {
-    time_dependent_ = yes;
-    invalidate();
-  }
+  void set_time_dependent(bool yes);
   bool time_dependent() const { return time_dependent_; }
   // Period in ticks: the value is held between multiples of it (zero-order hold).
   void set_period(Tick period);
@@ -147,6 +144,8 @@ public:
   // Narrow the dependencies to these inputs of the same entity (default: all inputs).
   // An empty list makes a source: a generator, or a state output read through a unit
   // delay (its value at t comes from inputs at t-1), which is how feedback is wired.
+  // An output of a shared computation (Entity::add_output_of) takes the computation's
+  // dependencies and time dependence: declaring its own is an error.
   void depends_on(std::vector<InputBase*> inputs);
   std::vector<InputBase*> dependencies() const;
 
@@ -231,6 +230,9 @@ private:
   std::uint64_t plan_mark_ = 0;           // plan building: visited in build plan_mark_
   std::uint32_t plan_index_ = 0;          // plan building: its place in the plan
   bool deps_declared_ = false;
+  // The shared computation this output copies a result of (Entity::add_output_of), whose
+  // dependencies and time dependence it keeps (follow): null for any other output.
+  OutputBase* shared_ = nullptr;
   // What the recursion (and a read from outside a check) reads besides the hot line, on
   // the line before it.
   alignas(64) const std::atomic<std::uint64_t>* epoch_;  // the graph's wiring/parameter epoch
@@ -264,6 +266,15 @@ protected:
   static constexpr std::size_t kHotBytes = 48;
   void set_invoker(Invoker invoke) { invoke_ = invoke; }
   static constexpr std::size_t hot_offset();
+  // Make this output one of `shared`'s (same entity): its dependencies and time dependence
+  // become shared's, now and whenever shared declares them again.
+  void follow(OutputBase& shared);
+  OutputBase& shared_computation() const { return *shared_; }
+
+private:
+  void take_declarations_of(const OutputBase& shared);
+  void update_followers();
+  void refuse_own_declaration(const char* what) const;
 };
 
 // The output whose serial_ a check links to (container_of: OutputBase is not standard
@@ -290,6 +301,14 @@ struct OutputTail<T, kCallableBytes, false> {
   alignas(void*) unsigned char callable[kCallableBytes] = {};
 };
 }  // namespace detail
+
+// What Entity::add_output_of builds an output from: a copy of `member`, which the shared
+// computation `shared` fills, taken after `shared` ran for the tick.
+template <class M>
+struct CopyOf {
+  OutputBase& shared;
+  const M& member;
+};
 
 template <class T>
 class Output final : public OutputBase {
@@ -322,6 +341,19 @@ public:
     }
   }
 
+  // An output of a shared computation (Entity::add_output_of): the pointer to the member
+  // lives where an inline callable would, so its compute is as direct as a lambda's.
+  template <class M>
+    requires std::is_assignable_v<T&, const M&>
+  Output(Entity& owner, std::string name, std::string doc, CopyOf<M> copy)
+      : OutputBase(owner, std::move(name), TypeOf<T>::value, std::move(doc)) {
+    check_layout();
+    const M* member = &copy.member;
+    std::memcpy(tail_.callable, &member, sizeof member);
+    follow(copy.shared);
+    set_invoker(&Output::invoke_copy<M>);
+  }
+
   const T& operator()(Tick t) {
     refresh(t);
     return tail_.value;
@@ -347,6 +379,14 @@ private:
   static void invoke_inline(OutputBase& base, Tick t) {
     auto& self = static_cast<Output&>(base);
     (*std::launder(reinterpret_cast<F*>(self.tail_.callable)))(self.tail_.value, t);
+  }
+  template <class M>
+  static void invoke_copy(OutputBase& base, Tick t) {
+    auto& self = static_cast<Output&>(base);
+    const M* member;
+    std::memcpy(&member, self.tail_.callable, sizeof member);
+    self.shared_computation().refresh(t);
+    self.tail_.value = *member;
   }
   template <class F>
   static void invoke_direct(OutputBase& base, Tick t) {
