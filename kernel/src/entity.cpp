@@ -2,15 +2,17 @@
 
 #include "sotvsa/kernel/graph.hpp"
 
+#include "named.hpp"
+
 namespace sotvsa {
 
+using detail::find_named;
+using detail::list_names;
+
 namespace {
-template <class Items, class Name>
-std::string list_names(const Items& items, Name name) {
-  std::string s;
-  for (const auto& item : items) s += (s.empty() ? "" : ", ") + name(item);
-  return s.empty() ? "(none)" : s;
-}
+// The names of the entity's lists' items (named.hpp).
+const std::string& signal_name(const std::unique_ptr<SignalBase>& s) { return s->name(); }
+constexpr auto item_name = [](const auto& item) -> const std::string& { return item.name; };
 }  // namespace
 
 Entity::Entity(Graph& graph, std::string name, std::string class_name, std::string doc)
@@ -19,43 +21,35 @@ Entity::Entity(Graph& graph, std::string name, std::string class_name, std::stri
 Entity::~Entity() = default;
 
 SignalBase* Entity::find_signal(const std::string& name) const {
-  for (const auto& s : signals_)
-    if (s->name() == name) return s.get();
-  return nullptr;
+  return find_named(signals_, name, signal_name);
 }
 
 SignalBase& Entity::signal(const std::string& name) const {
   if (SignalBase* s = find_signal(name)) return *s;
   throw Error(class_name_ + " '" + name_ + "' has no signal '" + name + "'", name_ + "." + name,
-              "its signals are: " + list_names(signals_, [](const auto& s) { return s->name(); }));
+              "its signals are: " + list_names(signals_, signal_name));
 }
 
 const Parameter* Entity::find_parameter(const std::string& name) const {
-  for (const auto& p : parameters_)
-    if (p.name == name) return &p;
-  return nullptr;
+  return find_named(parameters_, name, item_name);
 }
 
 const Command* Entity::find_command(const std::string& name) const {
-  for (const auto& c : commands_)
-    if (c.name == name) return &c;
-  return nullptr;
+  return find_named(commands_, name, item_name);
 }
 
-Value Entity::get_parameter(const std::string& name) const {
-  const Parameter* p = find_parameter(name);
-  if (!p)
-    throw Error(class_name_ + " '" + name_ + "' has no parameter '" + name + "'", name_,
-                "its parameters are: " + list_names(parameters_, [](const auto& q) { return q.name; }));
-  return p->get();
+namespace {
+const Parameter& existing_parameter(const Entity& e, const std::string& name) {
+  if (const Parameter* p = e.find_parameter(name)) return *p;
+  throw Error(e.class_name() + " '" + e.name() + "' has no parameter '" + name + "'", e.name(),
+              "its parameters are: " + list_names(e.parameters(), item_name));
 }
+}  // namespace
+
+Value Entity::get_parameter(const std::string& name) const { return existing_parameter(*this, name).get(); }
 
 void Entity::set_parameter(const std::string& name, const Value& value) {
-  const Parameter* p = find_parameter(name);
-  if (!p)
-    throw Error(class_name_ + " '" + name_ + "' has no parameter '" + name + "'", name_,
-                "its parameters are: " + list_names(parameters_, [](const auto& q) { return q.name; }));
-  p->set(value);
+  existing_parameter(*this, name).set(value);
   touch_parameters();
 }
 
@@ -68,7 +62,7 @@ std::optional<Value> Entity::call(const std::string& command, const std::vector<
   const Command* c = find_command(command);
   if (!c)
     throw Error(class_name_ + " '" + name_ + "' has no command '" + command + "'", name_,
-                "its commands are: " + list_names(commands_, [](const auto& k) { return k.name; }));
+                "its commands are: " + list_names(commands_, item_name));
   const std::string where = name_ + ":" + c->signature();
   if (args.size() != c->args.size()) {
     // Name the arguments, so the message says what to add or remove, not only a count.

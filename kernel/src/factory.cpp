@@ -3,7 +3,13 @@
 #include "sotvsa/kernel/error.hpp"
 #include "sotvsa/kernel/tracer.hpp"
 
+#include "named.hpp"
+
 namespace sotvsa {
+
+namespace {
+const std::string& class_name(const EntityClass& c) { return c.name; }
+}  // namespace
 
 EntityFactory& EntityFactory::instance() {
   static EntityFactory factory;
@@ -22,17 +28,14 @@ void EntityFactory::add(EntityClass entity_class) {
 }
 
 const EntityClass* EntityFactory::find(const std::string& name) const {
-  for (const auto& c : classes_)
-    if (c.name == name) return &c;
-  return nullptr;
+  return detail::find_named(classes_, name, class_name);
 }
 
 const EntityClass& EntityFactory::get(const std::string& name) const {
   if (const EntityClass* c = find(name)) return *c;
-  std::string known;
-  for (const auto& c : classes_) known += (known.empty() ? "" : ", ") + c.name;
   throw Error("unknown entity class '" + name + "'", "factory",
-              "known classes: " + known + "; load the plugin that provides it first, e.g. load_plugin(\"std\")");
+              "known classes: " + detail::list_names(classes_, class_name) +
+                  "; load the plugin that provides it first, e.g. load_plugin(\"std\")");
 }
 
 std::vector<const EntityClass*> EntityFactory::classes() const {

@@ -2,6 +2,7 @@
 // applies and dispatches the other groups' ticks (inline or on their threads).
 #include "sotvsa/kernel/graph.hpp"
 #include "sotvsa/kernel/tracer.hpp"
+#include "named.hpp"
 #include "thread_placement.hpp"
 
 #include <algorithm>
@@ -12,6 +13,10 @@
 namespace sotvsa {
 
 // ---- groups and boundaries --------------------------------------------------------------
+
+namespace {
+const std::string& group_name(const std::unique_ptr<RateGroup>& g) { return g->name(); }
+}  // namespace
 
 RateGroup::RateGroup(std::string name, const GroupOptions& options, int index)
     : name_(std::move(name)), options_(options), index_(index), serial_counter_(static_cast<std::uint64_t>(index)) {}
@@ -80,16 +85,13 @@ RateGroup& Graph::add_group(const std::string& name, const GroupOptions& options
 }
 
 RateGroup* Graph::find_group(const std::string& name) const {
-  for (const auto& g : groups_)
-    if (g->name() == name) return g.get();
-  return nullptr;
+  return detail::find_named(groups_, name, group_name);
 }
 
 RateGroup& Graph::group(const std::string& name) const {
   if (RateGroup* g = find_group(name)) return *g;
-  std::string known;
-  for (const auto& g : groups_) known += (known.empty() ? "" : ", ") + g->name();
-  throw Error("no rate group named '" + name + "'", "graph", "the groups are: " + known + "; add one with group()");
+  throw Error("no rate group named '" + name + "'", "graph",
+              "the groups are: " + detail::list_names(groups_, group_name) + "; add one with group()");
 }
 
 std::vector<RateGroup*> Graph::groups() const {
