@@ -221,13 +221,9 @@ public:
                   t1_ = t1;
                   touch_parameters();
                 });
-    // All four depend on time only; p, v and a take eval_'s result of the same tick.
+    // Time only (p, v and a, its outputs, take this too).
     eval_.depends_on({});
     eval_.set_time_dependent(true);
-    for (Output<VectorXd>* o : {&p_, &v_, &a_}) {
-      o->depends_on({});
-      o->set_time_dependent(true);
-    }
   }
 
 private:
@@ -286,16 +282,9 @@ private:
   Output<std::int64_t>& eval_ = add_shared_computation("evaluate", "computes the outputs (count)", [this](Tick t) {
     evaluate(t, p_value_, v_value_, a_value_);
   });
-  // An output that copies `value` once the evaluation of tick t ran.
-  Output<VectorXd>& evaluated_output(std::string name, std::string doc, const VectorXd& value) {
-    return add_output<VectorXd>(std::move(name), std::move(doc), [this, &value](VectorXd& out, Tick t) {
-      eval_(t);
-      out = value;
-    });
-  }
-  Output<VectorXd>& p_ = evaluated_output("p", "position", p_value_);
-  Output<VectorXd>& v_ = evaluated_output("v", "velocity dp/dt", v_value_);
-  Output<VectorXd>& a_ = evaluated_output("a", "acceleration dv/dt (0 outside the segment)", a_value_);
+  Output<VectorXd>& p_ = add_output_of(eval_, "p", "position", p_value_);
+  Output<VectorXd>& v_ = add_output_of(eval_, "v", "velocity dp/dt", v_value_);
+  Output<VectorXd>& a_ = add_output_of(eval_, "a", "acceleration dv/dt (0 outside the segment)", a_value_);
 };
 
 }  // namespace

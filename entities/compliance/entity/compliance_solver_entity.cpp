@@ -400,12 +400,8 @@ private:
       });
   Eigen::Index unphysical_joint_ = -1;  // the first joint whose Gamma is no stiffness, or -1
   std::int64_t solves_ = 0;
-  Output<std::int64_t>& solve_count_ = add_output<std::int64_t>(
-      "solves", "how many solves ran (each update of Gamma is one; at the entity's period)",
-      [this](std::int64_t& n, Tick t) {
-        Gamma_(t);
-        n = solves_;
-      });
+  Output<std::int64_t>& solve_count_ = add_output_of(
+      Gamma_, "solves", "how many solves ran (each update of Gamma is one; at the entity's period)", solves_);
 };
 
 }  // namespace

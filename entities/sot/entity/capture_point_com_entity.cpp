@@ -117,26 +117,12 @@ private:
                                "mass > 0 the CoM's acceleration keeps the CoP put while it is made (empty: 0)");
   Output<std::int64_t>& eval_ = add_shared_computation("evaluate", "computes the outputs (count)",
                                                         [this](Tick t) { compute(t); });
-  Output<VectorXd>& ddx_ref_ = add_output<VectorXd>("ddx_ref", "the CoM's reference acceleration (3)",
-                                                    [this](VectorXd& out, Tick t) {
-                                                      eval_(t);
-                                                      out = command_.ddc;
-                                                    });
-  Output<VectorXd>& capture_point_ = add_output<VectorXd>("capture_point", "xi = c + c'/omega (x, y)",
-                                                          [this](VectorXd& out, Tick t) {
-                                                            eval_(t);
-                                                            out = command_.capture_point;
-                                                          });
-  Output<VectorXd>& cop_ = add_output<VectorXd>("cop", "the CoP the law asks for (x, y), inside the box",
-                                                [this](VectorXd& out, Tick t) {
-                                                  eval_(t);
-                                                  out = command_.cop;
-                                                });
-  Output<bool>& saturated_ = add_output<bool>("saturated", "the CoP the law wanted was outside the box (clamped)",
-                                              [this](bool& out, Tick t) {
-                                                eval_(t);
-                                                out = command_.saturated;
-                                              });
+  Output<VectorXd>& ddx_ref_ = add_output_of(eval_, "ddx_ref", "the CoM's reference acceleration (3)", command_.ddc);
+  Output<VectorXd>& capture_point_ =
+      add_output_of(eval_, "capture_point", "xi = c + c'/omega (x, y)", command_.capture_point);
+  Output<VectorXd>& cop_ = add_output_of(eval_, "cop", "the CoP the law asks for (x, y), inside the box", command_.cop);
+  Output<bool>& saturated_ =
+      add_output_of(eval_, "saturated", "the CoP the law wanted was outside the box (clamped)", command_.saturated);
 };
 
 }  // namespace

@@ -130,33 +130,20 @@ private:
                                               [this](MatrixXd& out, Tick t) { out = Jcom_(t).topRows(2); });
   Output<VectorXd>& drift_ = add_output<VectorXd>("drift", "the CoM drift's x, y (2)",
                                                   [this](VectorXd& out, Tick t) { out = com_drift_(t).head(2); });
-  Output<VectorXd>& lower_ = add_output<VectorXd>("lower", "the smallest c''_x, c''_y (2) [m/s^2] (-inf: none)",
-                                                  [this](VectorXd& out, Tick t) {
-                                                    eval_(t);
-                                                    out = result_.lower;
-                                                  });
-  Output<VectorXd>& upper_ = add_output<VectorXd>("upper", "the largest c''_x, c''_y (2) [m/s^2] (+inf: none)",
-                                                  [this](VectorXd& out, Tick t) {
-                                                    eval_(t);
-                                                    out = result_.upper;
-                                                  });
-  Output<VectorXd>& capture_point_ = add_output<VectorXd>("capture_point", "xi = c + c'/omega (x, y) [m]",
-                                                          [this](VectorXd& out, Tick t) {
-                                                            eval_(t);
-                                                            out = result_.capture_point;
-                                                          });
-  Output<bool>& viable_ = add_output<bool>("viable", "a CoP in the box keeps the capture point inside (false: "
-                                                     "the bounds are one-sided, the hardest braking)",
-                                           [this](bool& out, Tick t) {
-                                             eval_(t);
-                                             out = result_.viable;
-                                           });
-  Output<bool>& fault_ = add_output<bool>("fault", "an input was not finite: the bounds hold their last good values "
-                                                   "(diagnosis() names it)",
-                                          [this](bool& out, Tick t) {
-                                            eval_(t);
-                                            out = fault_value_;
-                                          });
+  Output<VectorXd>& lower_ =
+      add_output_of(eval_, "lower", "the smallest c''_x, c''_y (2) [m/s^2] (-inf: none)", result_.lower);
+  Output<VectorXd>& upper_ =
+      add_output_of(eval_, "upper", "the largest c''_x, c''_y (2) [m/s^2] (+inf: none)", result_.upper);
+  Output<VectorXd>& capture_point_ =
+      add_output_of(eval_, "capture_point", "xi = c + c'/omega (x, y) [m]", result_.capture_point);
+  Output<bool>& viable_ = add_output_of(eval_, "viable",
+                                        "a CoP in the box keeps the capture point inside (false: the bounds are "
+                                        "one-sided, the hardest braking)",
+                                        result_.viable);
+  Output<bool>& fault_ = add_output_of(eval_, "fault",
+                                       "an input was not finite: the bounds hold their last good values "
+                                       "(diagnosis() names it)",
+                                       fault_value_);
 };
 
 }  // namespace

@@ -99,16 +99,10 @@ private:
                                               });
   Output<VectorXd>& drift_ = add_output<VectorXd>("drift", "na zeros (a selection has no drift)",
                                                   [this](VectorXd& out, Tick) { out.setZero(na()); });
-  Output<VectorXd>& lower_ = add_output<VectorXd>("lower", "the smallest acceleration of each joint [rad/s^2]",
-                                                  [this](VectorXd& out, Tick t) {
-                                                    eval_(t);
-                                                    out = lower_value_;
-                                                  });
-  Output<VectorXd>& upper_ = add_output<VectorXd>("upper", "the largest acceleration of each joint [rad/s^2]",
-                                                  [this](VectorXd& out, Tick t) {
-                                                    eval_(t);
-                                                    out = upper_value_;
-                                                  });
+  Output<VectorXd>& lower_ =
+      add_output_of(eval_, "lower", "the smallest acceleration of each joint [rad/s^2]", lower_value_);
+  Output<VectorXd>& upper_ =
+      add_output_of(eval_, "upper", "the largest acceleration of each joint [rad/s^2]", upper_value_);
 };
 
 }  // namespace

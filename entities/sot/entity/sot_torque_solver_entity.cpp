@@ -511,14 +511,10 @@ private:
     add_parameter("torque_bounds_yield", torque_bounds_yield_,
                   "where torque_lower/upper and the cones cannot both hold (or the search hits its cap), solve "
                   "again with torque_limit alone: the cones win (false: the least-violating torque of both)");
-    auto& dropped = add_output<bool>("torque_bounds_dropped",
-                                     "the last solve dropped torque_lower/upper (torque_bounds_yield: they and the "
-                                     "cones could not both hold)",
-                                     [this](bool& out, Tick t) {
-                                       solve_(t);
-                                       out = bounds_dropped_;
-                                     });
-    (void)dropped;
+    add_output_of(solve_, "torque_bounds_dropped",
+                  "the last solve dropped torque_lower/upper (torque_bounds_yield: they and the cones could not both "
+                  "hold)",
+                  bounds_dropped_);
     auto& status = add_output<std::int64_t>("status", "constrained mode: 0 optimal, 1 infeasible (the bounds cannot "
                                                       "all hold: least-violating torque), 2 iteration cap, 3 invalid "
                                                       "input, 4 numerical failure (3, 4: fault, last good outputs held)",
@@ -542,13 +538,10 @@ private:
                                                if (cmath_)
                                                  for (int j = 0; j < cmath_->na(); ++j) out += cmath_->torque_rate_binding(j) != 0;
                                              });
-    auto& changes = add_output<std::int64_t>("active_set_changes",
-                                             "constrained mode: the solves so far whose active set differed from "
-                                             "the one before (where the exact optimum can jump)",
-                                             [this](std::int64_t& out, Tick t) {
-                                               solve_(t);
-                                               out = active_set_changes_;
-                                             });
+    add_output_of(solve_, "active_set_changes",
+                  "constrained mode: the solves so far whose active set differed from the one before (where the "
+                  "exact optimum can jump)",
+                  active_set_changes_);
     (void)status;
     (void)active;
     auto& engaged = add_output<bool>("torque_rate_engaged",
@@ -560,7 +553,6 @@ private:
                                        out = cmath_ && cmath_->rate_engaged();
                                      });
     (void)binding;
-    (void)changes;
     (void)engaged;
   }
 
@@ -803,11 +795,8 @@ private:
   Input<MatrixXd>& M_ = add_input<MatrixXd>("M", "joint-space inertia matrix (nv x nv, RobotDynamics.M)");
   Input<VectorXd>& b_ = add_input<VectorXd>("b", "nonlinear effects C(q, v) v + g(q) (nv, RobotDynamics.b)");
   // The one solve of a tick (its value: how many solves ran); every output reads it.
-  Output<std::int64_t>& solve_ = add_output<std::int64_t>("solve", "runs the solve (count of solves)",
-                                                          [this](std::int64_t& n, Tick t) {
-                                                            solve(t);
-                                                            ++n;
-                                                          });
+  Output<std::int64_t>& solve_ =
+      add_shared_computation("solve", "runs the solve (count of solves)", [this](Tick t) { solve(t); });
   Output<VectorXd>& tau_ = add_output<VectorXd>("tau", "joint torques (na; during a blend(), the blend)",
                                                 [this](VectorXd& out, Tick t) {
     solve_(t);
@@ -836,11 +825,10 @@ private:
                                                 if (cmath_) out = cmath_->wrench();
                                                 else out = math_->contact_force();
                                               });
-  Output<bool>& fault_ = add_output<bool>("fault", "the last solve failed (outputs hold the last good values, zeros before the first; diagnosis() says why)",
-                                          [this](bool& out, Tick t) {
-                                            solve_(t);
-                                            out = fault_value_;
-                                          });
+  Output<bool>& fault_ = add_output_of(solve_, "fault",
+                                       "the last solve failed (outputs hold the last good values, zeros before the "
+                                       "first; diagnosis() says why)",
+                                       fault_value_);
 };
 
 }  // namespace

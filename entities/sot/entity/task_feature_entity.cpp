@@ -117,27 +117,12 @@ private:
   Input<VectorXd>& v_ref_ = add_input<VectorXd>("v_ref", "reference task velocity (empty: 0)");
   Input<VectorXd>& a_ref_ = add_input<VectorXd>("a_ref", "feed-forward task acceleration (empty: 0)");
   // One evaluation per tick computes all four outputs.
-  Output<std::int64_t>& eval_ = add_output<std::int64_t>("evaluate", "computes the outputs (count)",
-                                                         [this](std::int64_t& n, Tick t) {
-                                                           compute(t);
-                                                           ++n;
-                                                         });
-  Output<MatrixXd>& J_out_ = add_output<MatrixXd>("task_J", "the task's rows of J", [this](MatrixXd& out, Tick t) {
-    eval_(t);
-    out = Jtask_;
-  });
-  Output<VectorXd>& drift_out_ = add_output<VectorXd>("task_drift", "the task's rows of the drift", [this](VectorXd& out, Tick t) {
-    eval_(t);
-    out = drift_task_;
-  });
-  Output<VectorXd>& ddx_out_ = add_output<VectorXd>("ddx_ref", "desired task acceleration", [this](VectorXd& out, Tick t) {
-    eval_(t);
-    out = ddx_;
-  });
-  Output<VectorXd>& error_out_ = add_output<VectorXd>("error", "task error e", [this](VectorXd& out, Tick t) {
-    eval_(t);
-    out = error_;
-  });
+  Output<std::int64_t>& eval_ =
+      add_shared_computation("evaluate", "computes the outputs (count)", [this](Tick t) { compute(t); });
+  Output<MatrixXd>& J_out_ = add_output_of(eval_, "task_J", "the task's rows of J", Jtask_);
+  Output<VectorXd>& drift_out_ = add_output_of(eval_, "task_drift", "the task's rows of the drift", drift_task_);
+  Output<VectorXd>& ddx_out_ = add_output_of(eval_, "ddx_ref", "desired task acceleration", ddx_);
+  Output<VectorXd>& error_out_ = add_output_of(eval_, "error", "task error e", error_);
 };
 
 }  // namespace

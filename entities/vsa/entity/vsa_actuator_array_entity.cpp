@@ -101,8 +101,8 @@ public:
                       throw Error("reach_horizon must be finite and >= 0 s, got " + std::to_string(h),
                                   this->name() + ".reach_horizon", "give the stage's period + latency in seconds");
                   });
-    for (Output<VectorXd>* o : {&tau_, &stiffness_, &x_, &ddq_, &torque_lower_, &torque_upper_}) declare_state_output(*o);
-    declare_state_output(reach_);
+    for (Output<VectorXd>* o : {&tau_, &stiffness_, &x_, &ddq_}) declare_state_output(*o);
+    declare_state_output(reach_);  // and so torque_lower, torque_upper
     stacked_motor_accel_.set_default(VectorXd());  // empty: not given (set before its size is declared)
     for (OutputBase* o : std::initializer_list<OutputBase*>{&fault_, &limit_violated_}) {
       o->depends_on({&joint_q_, &joint_v_});
@@ -327,18 +327,12 @@ private:
           reach_upper_[i] = r.upper;
         }
       });
-  Output<VectorXd>& torque_lower_ = add_output<VectorXd>(
-      "torque_lower", "the least torque each joint can reach within reach_horizon at its motor limits (N) [N m]",
-      [this](VectorXd& v, Tick t) {
-        reach_(t);
-        v = reach_lower_;
-      });
-  Output<VectorXd>& torque_upper_ = add_output<VectorXd>(
-      "torque_upper", "the largest torque each joint can reach within reach_horizon at its motor limits (N) [N m]",
-      [this](VectorXd& v, Tick t) {
-        reach_(t);
-        v = reach_upper_;
-      });
+  Output<VectorXd>& torque_lower_ = add_output_of(
+      reach_, "torque_lower", "the least torque each joint can reach within reach_horizon at its motor limits (N) [N m]",
+      reach_lower_);
+  Output<VectorXd>& torque_upper_ = add_output_of(
+      reach_, "torque_upper",
+      "the largest torque each joint can reach within reach_horizon at its motor limits (N) [N m]", reach_upper_);
   Output<bool>& fault_ = add_output<bool>("fault", "a non-finite command or joint state at the last tick (taken as 0 / "
                                           "the last outputs kept)", [this](bool& b, Tick t) {
     refresh(t);
