@@ -190,16 +190,23 @@ private:
       if (t.name == n) throw Error("'" + n + "' is already a task", name() + ":" + where);
   }
 
+  // The inputs of a block of rows of J qdd + drift (a support's or a task's): J (rows x
+  // nv) and the drift (rows, default 0), named n_J and n_drift.
+  void add_row_inputs(const std::string& n, const std::string& what, Eigen::Index rows, Input<MatrixXd>*& J,
+                      Input<VectorXd>*& drift) {
+    J = &add_input<MatrixXd>(n + "_J", "Jacobian of " + what + " " + n + " (" + size_text(rows, nv_) + ")");
+    drift = &add_input<VectorXd>(n + "_drift", "Jdot qd of " + what + " " + n + " (default 0)");
+    J->set_shape({rows, nv_});
+    drift->set_shape({rows, 1});
+    drift->set_default(VectorXd(VectorXd::Zero(rows)));
+  }
+
   void add_contact(const std::string& n, std::int64_t rows) {
     require_nv("add_contact");
     check_new_name(n, "add_contact");
     if (rows < 1) throw Error("a contact needs >= 1 row, got " + std::to_string(rows), name() + ":add_contact");
     Contact c{n, rows, contact_rows_, nullptr, nullptr};
-    c.J = &add_input<MatrixXd>(n + "_J", "Jacobian of support " + n + " (" + size_text(rows, nv_) + ")");
-    c.drift = &add_input<VectorXd>(n + "_drift", "Jdot qd of support " + n + " (default 0)");
-    c.J->set_shape({rows, nv_});
-    c.drift->set_shape({rows, 1});
-    c.drift->set_default(VectorXd(VectorXd::Zero(rows)));
+    add_row_inputs(n, "support", rows, c.J, c.drift);
     if (constrained_) {
       if (rows != 6)
         throw Error("contact '" + n + "' has " + std::to_string(rows) + " rows; the constrained mode needs 6-row soles "
@@ -229,11 +236,7 @@ private:
     if (rows < 1) throw Error("a task needs >= 1 row, got " + std::to_string(rows), name() + ":" + where);
     tasks_.push_back(Task{n, rows, nullptr, nullptr, nullptr});
     Task& t = tasks_.back();  // a deque: references stay valid as tasks are added
-    t.J = &add_input<MatrixXd>(n + "_J", "Jacobian of task " + n + " (" + size_text(rows, nv_) + ")");
-    t.drift = &add_input<VectorXd>(n + "_drift", "Jdot qd of task " + n + " (default 0)");
-    t.J->set_shape({rows, nv_});
-    t.drift->set_shape({rows, 1});
-    t.drift->set_default(VectorXd(VectorXd::Zero(rows)));
+    add_row_inputs(n, "task", rows, t.J, t.drift);
     if (bounds) {
       const double inf = std::numeric_limits<double>::infinity();
       t.lower = &add_input<VectorXd>(n + "_lower", "lower bound of J qdd + drift of task " + n + " (default -inf)");
