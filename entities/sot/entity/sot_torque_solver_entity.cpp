@@ -43,6 +43,7 @@
 // `active_set_changes` (solves whose exact optimum's active set changed);
 // diagnosis() names the active constraints and the failing level.
 #include "sot_entities.hpp"
+#include "word_parameter.hpp"
 
 #include "sot/math/constrained_inverse_dynamics.hpp"
 #include "sot/math/whole_body_inverse_dynamics.hpp"
@@ -90,11 +91,7 @@ public:
     add_parameter("metric", metric_,
                   "which torque realises the task accelerations: \"moore_penrose\" (min |tau|) or "
                   "\"support_consistent\" (min tau' Phi tau: no internal torques)",
-                  [](const std::string& m) {
-                    if (m != "moore_penrose" && m != "support_consistent")
-                      throw Error("metric must be \"moore_penrose\" or \"support_consistent\"", "SotTorqueSolver.metric");
-                  },
-                  [this] { configure(); });
+                  one_of("SotTorqueSolver.metric", {"moore_penrose", "support_consistent"}), [this] { configure(); });
     add_parameter("rank_threshold", rank_threshold_,
                   "singular values of a projected task below this times |G_i| count as zero (absolute per task)",
                   [](const double& e) {
@@ -454,11 +451,7 @@ private:
     add_parameter("cop_region", cop_region_,
                   "where each sole's centre of pressure is kept: \"rectangle\" (the sole) or \"diamond\" "
                   "(|p_x|/X + |p_y|/Y <= 1: every corner of a rigid foot on 4 equal springs stays down)",
-                  [](const std::string& r) {
-                    if (r != "rectangle" && r != "diamond")
-                      throw Error("cop_region must be \"rectangle\" or \"diamond\", got \"" + r + "\"",
-                                  "SotTorqueSolver.cop_region");
-                  },
+                  one_of("SotTorqueSolver.cop_region", {"rectangle", "diamond"}),
                   [this] { geometry_.cop_region = cop_region_ == "diamond" ? CopRegion::diamond : CopRegion::rectangle; });
     add_parameter("min_corner_force", geometry_.min_corner_force,
                   "with cop_region = \"diamond\": each corner force of the 4-spring foot >= this [N] (0: the diamond "
@@ -475,10 +468,9 @@ private:
     add_parameter("regularisation", regularisation_,
                   "the last level: \"torque\" (tau = 0: the internal forces of today's solver), \"wrench\" (w = 0) "
                   "or \"torque_and_moments\" (tau = 0 and moment_weight times each sole's moments at its centre = 0)",
-                  [this](const std::string& r) {
-                    if (r != "torque" && r != "wrench" && r != "torque_and_moments")
-                      throw Error("regularisation must be \"torque\", \"wrench\" or \"torque_and_moments\", got \"" + r + "\"",
-                                  "SotTorqueSolver.regularisation");
+                  [this, is_word = one_of("SotTorqueSolver.regularisation", {"torque", "wrench", "torque_and_moments"})](
+                      const std::string& r) {
+                    is_word(r);
                     if (!tasks_.empty()) throw Error("regularisation cannot change once tasks exist", "SotTorqueSolver.regularisation");
                   },
                   [this] { configure(); });
@@ -506,11 +498,7 @@ private:
                   "when the torque-rate level binds: \"on_change\" (from a solve whose exact optimum's active set changed or a sole was "
                   "released, until the exact optimum is one step away; elsewhere the exact optimum) or "
                   "\"always\" (every solve: fast references are rate-limited too)",
-                  [](const std::string& r) {
-                    if (r != "on_change" && r != "always")
-                      throw Error("torque_rate_trigger must be \"on_change\" or \"always\", got \"" + r + "\"",
-                                  "SotTorqueSolver.torque_rate_trigger");
-                  });
+                  one_of("SotTorqueSolver.torque_rate_trigger", {"on_change", "always"}));
     add_parameter("torque_bounds_yield", torque_bounds_yield_,
                   "where torque_lower/upper and the cones cannot both hold (or the search hits its cap), solve "
                   "again with torque_limit alone: the cones win (false: the least-violating torque of both)");

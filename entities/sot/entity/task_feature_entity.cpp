@@ -13,6 +13,7 @@
 // "vector", placement and placement_ref (4x4) otherwise. v_ref and a_ref are optional
 // (an empty vector, the default, means zero).
 #include "sot_entities.hpp"
+#include "word_parameter.hpp"
 
 #include "sot/math/task_reference.hpp"
 
@@ -29,10 +30,8 @@ class TaskFeature final : public Entity {
 public:
   TaskFeature(Graph& g, std::string name)
       : Entity(g, std::move(name), "TaskFeature", "PD desired acceleration of a task (vector, frame position/orientation)") {
-    add_parameter("kind", kind_, "\"vector\", \"position\", \"orientation\" or \"frame\"", [](const std::string& k) {
-      if (k != "vector" && k != "position" && k != "orientation" && k != "frame")
-        throw Error("kind must be \"vector\", \"position\", \"orientation\" or \"frame\"", "TaskFeature.kind");
-    });
+    add_parameter("kind", kind_, "\"vector\", \"position\", \"orientation\" or \"frame\"",
+                  one_of("TaskFeature.kind", {"vector", "position", "orientation", "frame"}));
     add_parameter("kp", kp_, "stiffness gain [1/s^2]", [](const double& k) {
       if (!(k >= 0)) throw Error("kp must be >= 0", "TaskFeature.kp");
     });
