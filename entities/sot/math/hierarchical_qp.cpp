@@ -141,6 +141,19 @@ void reflect_columns(Target&& X, const Essential& essential, double tau) {
   }
 }
 
+// Step k of a Householder QR of A in place: A's column k from row k on becomes reflector
+// k (beta on the diagonal, its essential part below it), applied then to the columns
+// after k. Returns its tau (H = I - tau v v').
+template <typename Matrix>
+double householder_step(Matrix&& A, Eigen::Index k) {
+  const Eigen::Index rows = A.rows(), cols = A.cols();
+  double tau = 0, beta = 0;
+  A.col(k).tail(rows - k).makeHouseholderInPlace(tau, beta);
+  A(k, k) = beta;
+  if (k + 1 < cols) reflect_columns(A.block(k, k + 1, rows - k, cols - k - 1), A.col(k).tail(rows - k - 1), tau);
+  return tau;
+}
+
 // The solver: one object per solve over the workspace's buffers (no state of its own).
 struct HqpSolver {
   using Role = HqpWorkspace::Role;
@@ -211,10 +224,7 @@ struct HqpSolver {
     for (int i = 0; i < j; ++i)
       reflect_columns(col.tail(nr - i), essential(i), W.hc_(i));
     if (!(col.tail(nr - j).norm() > W.settings.rank_threshold * std::max(W.row_norm_(r), 1e-300))) return false;
-    double tau = 0, beta = 0;
-    col.tail(nr - j).makeHouseholderInPlace(tau, beta);
-    W.QR_(j, j) = beta;
-    W.hc_(j) = tau;
+    W.hc_(j) = householder_step(W.QR_.topLeftCorner(nr, j + 1), j);
     return true;
   }
   bool append_hard(int r, HqpRowState side) {
@@ -257,12 +267,7 @@ struct HqpSolver {
         }
         continue;
       }
-      double tau = 0, beta = 0;
-      col.tail(nr - j).makeHouseholderInPlace(tau, beta);
-      W.QR_(j, j) = beta;
-      W.hc_(j) = tau;
-      if (j + 1 < end)
-        reflect_columns(W.QR_.block(j, j + 1, nr - j, end - j - 1), essential(j), tau);
+      W.hc_(j) = householder_step(W.QR_.topLeftCorner(nr, end), j);
       W.hard_[static_cast<std::size_t>(j)] = r;
       W.hard_side_[static_cast<std::size_t>(j)] = sides[c];
       in_hard(r) = 1;
@@ -378,12 +383,7 @@ struct HqpSolver {
         T.col(k).swap(T.col(best));
         std::swap(W.perm_[static_cast<std::size_t>(k)], W.perm_[static_cast<std::size_t>(best)]);
       }
-      double tau = 0, beta = 0;
-      T.col(k).tail(nz - k).makeHouseholderInPlace(tau, beta);
-      T(k, k) = beta;
-      W.hc2_(k) = tau;
-      if (k + 1 < m)
-        reflect_columns(T.block(k, k + 1, nz - k, m - k - 1), T.col(k).tail(nz - k - 1), tau);
+      W.hc2_(k) = householder_step(T, k);
       rho = k + 1;
     }
     if (rho == 0) return;
@@ -400,13 +400,8 @@ struct HqpSolver {
       for (int i = 0; i < rho; ++i)
         for (int c = i; c < m; ++c) K(c, i) = T(i, c);
       for (int i = 0; i < rho; ++i) {
-        double tau = 0, beta = 0;
-        K.col(i).tail(m - i).makeHouseholderInPlace(tau, beta);
-        K(i, i) = beta;
-        W.hc3_(i) = tau;
-        if (i + 1 < rho)
-          reflect_columns(K.block(i, i + 1, m - i, rho - i - 1), K.col(i).tail(m - i - 1), tau);
-        reflect_columns(s.tail(m - i), K.col(i).tail(m - i - 1), tau);
+        W.hc3_(i) = householder_step(K, i);
+        reflect_columns(s.tail(m - i), K.col(i).tail(m - i - 1), W.hc3_(i));
       }
       y1 = s.head(rho);
       K.topLeftCorner(rho, rho).triangularView<Eigen::Upper>().solveInPlace(y1);
