@@ -19,6 +19,5 @@ sotvsa_add_library(sotvsa_sot_math
   LIBS Eigen3::Eigen
   INCLUDE ${PROJECT_SOURCE_DIR}/entities)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/entity/CMakeLists.txt)
-  add_subdirectory(entity)
-endif()
+# The kernel entities (the sot plugin) over the math layer.
+add_subdirectory(entity)
