@@ -32,19 +32,12 @@ inline void joint_sincos(const Model& model, const double* q, Data& data) {
   sincos_fast_batch(angle + 1, data.sin_q.data() + 1, data.cos_q.data() + 1, nb - 1);
 }
 
-// Writes X = parentMbody(q) for body i (after joint_sincos), reading b.nq values from q.
-inline void joint_transform(const Model& model, const Data& data, int i, const double* q,
-                            Transform& X) {
-  const Body& b = model.bodies[i];
+// X = parentMbody(q) for the prismatic joint, the free flyer and the root (after
+// joint_sincos), reading b.nq values from q. Out of line: rare next to the revolute case,
+// which joint_transform does inline.
+[[gnu::noinline]] inline void joint_transform_other(const Body& b, const double* q,
+                                                    Transform& X) {
   const Matrix3& R = b.placement.R;
-  if (b.type == JointType::revolute) [[likely]] {
-    const double c = data.cos_q[i], s = data.sin_q[i];
-    X.R.col(0) = c * R.col(0) + s * R.col(1);
-    X.R.col(1) = c * R.col(1) - s * R.col(0);
-    X.R.col(2) = R.col(2);
-    X.p = b.placement.p;
-    return;
-  }
   const double* qi = q + b.idx_q;
   if (b.type == JointType::prismatic) {
     X.R = R;
@@ -61,6 +54,22 @@ inline void joint_transform(const Model& model, const Data& data, int i, const d
   }
 }
 
+// Writes X = parentMbody(q) for body i (after joint_sincos), reading b.nq values from q.
+inline void joint_transform(const Model& model, const Data& data, int i, const double* q,
+                            Transform& X) {
+  const Body& b = model.bodies[i];
+  if (b.type != JointType::revolute) [[unlikely]] {
+    joint_transform_other(b, q, X);
+    return;
+  }
+  const Matrix3& R = b.placement.R;
+  const double c = data.cos_q[i], s = data.sin_q[i];
+  X.R.col(0) = c * R.col(0) + s * R.col(1);
+  X.R.col(1) = c * R.col(1) - s * R.col(0);
+  X.R.col(2) = R.col(2);
+  X.p = b.placement.p;
+}
+
 // liMi and oMi of body i (after joint_sincos; the parent's oMi must be up to date).
 inline void update_placement(const Model& model, Data& data, int i, const double* q) {
   Transform& X = data.liMi[i];
@@ -70,10 +79,13 @@ inline void update_placement(const Model& model, Data& data, int i, const double
   if (p == 0) {
     oM = X;
   } else {
+    // Into locals first: for the compiler a store into oM could change oMp, which it
+    // would then load again for every column of the product.
     const Transform& oMp = data.oMi[p];
-    oM.R.noalias() = oMp.R * X.R;
-    oM.p.noalias() = oMp.R * X.p;
-    oM.p += oMp.p;
+    const Matrix3 R = oMp.R * X.R;
+    const Vector3 t = oMp.R * X.p + oMp.p;
+    oM.R = R;
+    oM.p = t;
   }
 }
 
