@@ -1,5 +1,7 @@
 #include "dynamics/math/crba.hpp"
 
+#include <cstddef>
+
 #include "dynamics/math/joint.hpp"
 
 namespace sotvsa::dynamics {
@@ -8,27 +10,64 @@ namespace {
 using Pair = Eigen::Vector2d;
 using AlignedPair = Eigen::Map<const Pair, Eigen::Aligned16>;
 
-// R' v for the root's placement (R, p), R held by rows in locals (which the stores into M
-// cannot alias: read through data, R would be loaded again for every column), the first
-// two entries as one pair: R' v = sum over c of R.row(c)' v_c.
-struct RootTransposed {
-  Pair row01[3] = {Pair::Zero(), Pair::Zero(), Pair::Zero()};  // R(c, 0), R(c, 1)
-  double row2[3] = {0.0, 0.0, 0.0};                             // R(c, 2)
-  Vector3 p = Vector3::Zero();
-
-  RootTransposed() = default;
-  explicit RootTransposed(const Transform& X) : p(X.p) {
-    for (int c = 0; c < 3; ++c) {
-      row01[c] = Pair(X.R(c, 0), X.R(c, 1));
-      row2[c] = X.R(c, 2);
+// The free flyer's block: its 6 dofs support every dof k of its subtree, [6, end), and
+// their entries of column k are F_k expressed in the root frame,
+//   M_{0:6,k} = (R'F_lin, R'(F_ang - p x F_lin))   for oM1 = (R, p),
+// cheaper than six dot products. Done after the columns, from the forces they left in
+// F (6 x nv), two columns k, k + 1 at a time: each statement then works on a pair of
+// entries (one SSE2 instruction where the column-by-column form needs two), whose halves
+// go to M's rows 0..5 and which is stored whole into M's columns 0..5 (rows k, k + 1).
+struct FreeFlyerBlock {
+  Pair r[3][3];  // R(a, b) in both lanes
+  Pair p[3];
+  explicit FreeFlyerBlock(const Transform& oM1) {
+    for (int a = 0; a < 3; ++a) {
+      p[a] = Pair::Constant(oM1.p[a]);
+      for (int b = 0; b < 3; ++b) r[a][b] = Pair::Constant(oM1.R(a, b));
     }
   }
-  // (R' v)_{0,1} into xy, (R' v)_2 into z.
-  void apply(const Vector3& v, Pair& xy, double& z) const {
-    xy = row01[0] * v[0] + row01[1] * v[1] + row01[2] * v[2];
-    z = row2[0] * v[0] + row2[1] * v[1] + row2[2] * v[2];
+  // The six entries for the dofs k, k + 1 (M_{j,k} and M_{j,k+1} of row j = lanes 0, 1),
+  // from F's columns k and k + 1 (F_lin, F_ang, 16-byte aligned), regrouped by entry.
+  void columns(const double* F, Eigen::Index k, Pair out[6]) const {
+    using Map = Eigen::Map<const Pair, Eigen::Aligned16>;
+    const double* a = F + 6 * k;
+    const double* b = a + 6;
+    const Pair a01 = Map(a), a23 = Map(a + 2), a45 = Map(a + 4);
+    const Pair b01 = Map(b), b23 = Map(b + 2), b45 = Map(b + 4);
+    const Pair l0(a01[0], b01[0]), l1(a01[1], b01[1]), l2(a23[0], b23[0]);
+    const Pair n0(a23[1], b23[1]), n1(a45[0], b45[0]), n2(a45[1], b45[1]);
+    const Pair g0 = n0 - (p[1].cwiseProduct(l2) - p[2].cwiseProduct(l1));
+    const Pair g1 = n1 - (p[2].cwiseProduct(l0) - p[0].cwiseProduct(l2));
+    const Pair g2 = n2 - (p[0].cwiseProduct(l1) - p[1].cwiseProduct(l0));
+    for (int c = 0; c < 3; ++c) {
+      out[c] = (r[0][c].cwiseProduct(l0) + r[1][c].cwiseProduct(l1)) + r[2][c].cwiseProduct(l2);
+      out[c + 3] =
+          (r[0][c].cwiseProduct(g0) + r[1][c].cwiseProduct(g1)) + r[2][c].cwiseProduct(g2);
+    }
   }
 };
+
+void free_flyer_block(const Transform& oM1, const Matrix6x& F, int end, Eigen::MatrixXd& Mat) {
+  const FreeFlyerBlock X(oM1);
+  const Eigen::Index ld = Mat.outerStride();
+  double* M = Mat.data();
+  Pair out[6];
+  Eigen::Index k = 6;
+  for (; k + 1 < end; k += 2) {
+    X.columns(F.data(), k, out);
+    double* Mk = M + ld * k;
+    for (int j = 0; j < 6; ++j) {
+      Eigen::Map<Pair>(M + ld * j + k) = out[j];
+      Mk[j] = out[j][0];
+      Mk[ld + j] = out[j][1];
+    }
+  }
+  if (k < end) {  // an odd count: the last column alone (its pair's first lane unused)
+    X.columns(F.data(), k - 1, out);
+    double* Mk = M + ld * k;
+    for (int j = 0; j < 6; ++j) Mk[j] = M[ld * j + k] = out[j][1];
+  }
+}
 }  // namespace
 
 const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q) {
@@ -48,16 +87,13 @@ const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q) {
   const double* J = data.J.data();
   double* M = data.M.data();
   const Eigen::Index ld = data.M.outerStride();
-  // With a free flyer, its 6 dofs support every dof of its subtree [6, ff_end) and their 6
-  // entries of a column are the column's force expressed in the root frame,
-  // M_{0:6,k} = (R'F_lin, R'(F_ang - p x F_lin)) for oM1 = (R, p): cheaper than six dot
-  // products.
+  double* F = data.Fcrb.data();
+  // The free flyer's dofs 0..5 support the dofs [6, ff_end) of its subtree; their entries
+  // come after the columns (free_flyer_block).
   int ff_end = 0;
-  RootTransposed root;
   if (model.has_free_flyer) {
     const int after = model.subtree_end[1];
     ff_end = after < nb ? model.bodies[after].idx_v : model.nv;
-    root = RootTransposed(data.oMi[1]);
   }
   for (int k = 0; k < model.nv; ++k) {
     const Inertia& Ic = data.oYcrb[dof_body[k]];
@@ -70,25 +106,18 @@ const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q) {
     double* Mk = M + ld * k;  // column k
     Mk[k] = sl.dot(Fl) + sa.dot(Fa) + armature[k];  // the rotor spins with dof k alone
     int first = begin[k];
+    const Pair f0(Fl[0], Fl[1]), f1(Fl[2], Fa[0]), f2(Fa[1], Fa[2]);
     if (k >= 6 && k < ff_end) {
-      Pair xy;
-      double z;
-      root.apply(Fl, xy, z);
-      Mk[0] = M[k] = xy[0];
-      Mk[1] = M[ld + k] = xy[1];
-      Mk[2] = M[ld * 2 + k] = z;
-      root.apply(Fa - root.p.cross(Fl), xy, z);
-      Mk[3] = M[ld * 3 + k] = xy[0];
-      Mk[4] = M[ld * 4 + k] = xy[1];
-      Mk[5] = M[ld * 5 + k] = z;
+      Eigen::Map<Pair, Eigen::Aligned16>(F + 6 * k) = f0;
+      Eigen::Map<Pair, Eigen::Aligned16>(F + 6 * k + 2) = f1;
+      Eigen::Map<Pair, Eigen::Aligned16>(F + 6 * k + 4) = f2;
       first += 6;
     }
     // Every other dof supporting k (its ancestors): M_jk = oS_j' F_k, as three products of
     // pairs (J's columns are 16-byte aligned: 6 doubles each from an aligned start), one
     // SSE2 multiply each where six scalar ones would be needed.
-    const Pair f0(Fl[0], Fl[1]), f1(Fl[2], Fa[0]), f2(Fa[1], Fa[2]);
     for (int m = first; m < begin[k + 1]; ++m) {
-      const int j = anc_all[m];
+      const std::ptrdiff_t j = anc_all[m];  // widened once: the address arithmetic is 64-bit
       const double* sj = J + 6 * j;
       const Pair t = AlignedPair(sj).cwiseProduct(f0) + AlignedPair(sj + 2).cwiseProduct(f1) +
                      AlignedPair(sj + 4).cwiseProduct(f2);
@@ -97,6 +126,7 @@ const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q) {
       M[ld * j + k] = mjk;
     }
   }
+  if (ff_end > 6) free_flyer_block(data.oMi[1], data.Fcrb, ff_end, data.M);
   return data.M;
 }
 

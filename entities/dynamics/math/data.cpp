@@ -27,6 +27,7 @@ Data::Data(const Model& model) {
   J = Matrix6x::Zero(6, nv);
   dJ = Matrix6x::Zero(6, nv);
   M = Eigen::MatrixXd::Zero(nv, nv);
+  Fcrb = Matrix6x::Zero(6, nv);
   L.setZero(nv, nv);
   D = Eigen::VectorXd::Zero(nv);
   tau = Eigen::VectorXd::Zero(nv);

@@ -53,6 +53,7 @@ struct Data {
   Matrix6x J;                   // world-frame motion subspace, column per dof
   Matrix6x dJ;                  // its time derivative (frame drift helpers)
   Eigen::MatrixXd M;            // joint-space inertia, symmetric (both triangles filled)
+  Matrix6x Fcrb;                // CRBA's scratch: F_k = oIc_k oS_k (world), column per dof
   // LTDL factor of M: unit lower, below-diagonal entries (row-major: the factorisation
   // walks rows along ancestor chains, mostly consecutive indices).
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> L;
