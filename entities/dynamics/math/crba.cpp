@@ -10,6 +10,15 @@ namespace {
 using Pair = Eigen::Vector2d;
 using AlignedPair = Eigen::Map<const Pair, Eigen::Aligned16>;
 
+// s' F for a column s of J (16-byte aligned: J's columns are 6 doubles each from an
+// aligned start) and F = (f0, f1, f2) by pairs: three SSE2 multiplies where six scalar
+// ones would be needed.
+inline double pair_dot(const double* s, const Pair& f0, const Pair& f1, const Pair& f2) {
+  const Pair t = AlignedPair(s).cwiseProduct(f0) + AlignedPair(s + 2).cwiseProduct(f1) +
+                 AlignedPair(s + 4).cwiseProduct(f2);
+  return t[0] + t[1];
+}
+
 // The free flyer's block: its 6 dofs support every dof k of its subtree, [6, end), and
 // their entries of column k are F_k expressed in the root frame,
 //   M_{0:6,k} = (R'F_lin, R'(F_ang - p x F_lin))   for oM1 = (R, p),
@@ -76,9 +85,11 @@ const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q) {
   // The composite inertias first, in a loop of their own: the adds form a chain up the
   // tree, and the columns below (independent per body) then overlap instead of waiting
   // on it.
+  const Body* bodies = model.bodies.data();
+  Inertia* Y = data.oYcrb.data();
   for (int i = nb - 1; i >= 1; --i) {
-    const int p = model.bodies[i].parent;
-    if (p != 0) data.oYcrb[p] += data.oYcrb[i];
+    const int p = bodies[i].parent;
+    if (p != 0) Y[p] += Y[i];
   }
   const int* anc_all = model.dof_ancestors.data();
   const int* begin = model.dof_ancestors_begin.data();
@@ -95,8 +106,9 @@ const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q) {
     const int after = model.subtree_end[1];
     ff_end = after < nb ? model.bodies[after].idx_v : model.nv;
   }
-  for (int k = 0; k < model.nv; ++k) {
-    const Inertia& Ic = data.oYcrb[dof_body[k]];
+  const int nv = model.nv;
+  for (int k = 0; k < nv; ++k) {
+    const Inertia& Ic = Y[dof_body[k]];
     // F_k = oIc_k oS_k, kept as two 3-vectors (a 6-vector assembled from two halves on the
     // stack stalls the loads that read it back).
     const double* s = J + 6 * k;
@@ -104,24 +116,19 @@ const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q) {
     const Vector3 Fl = Ic.m * sl - Ic.h.cross(sa);
     const Vector3 Fa = Ic.I * sa + Ic.h.cross(sl);
     double* Mk = M + ld * k;  // column k
-    Mk[k] = sl.dot(Fl) + sa.dot(Fa) + armature[k];  // the rotor spins with dof k alone
-    int first = begin[k];
     const Pair f0(Fl[0], Fl[1]), f1(Fl[2], Fa[0]), f2(Fa[1], Fa[2]);
+    Mk[k] = pair_dot(s, f0, f1, f2) + armature[k];  // the rotor spins with dof k alone
+    int first = begin[k];
     if (k >= 6 && k < ff_end) {
       Eigen::Map<Pair, Eigen::Aligned16>(F + 6 * k) = f0;
       Eigen::Map<Pair, Eigen::Aligned16>(F + 6 * k + 2) = f1;
       Eigen::Map<Pair, Eigen::Aligned16>(F + 6 * k + 4) = f2;
       first += 6;
     }
-    // Every other dof supporting k (its ancestors): M_jk = oS_j' F_k, as three products of
-    // pairs (J's columns are 16-byte aligned: 6 doubles each from an aligned start), one
-    // SSE2 multiply each where six scalar ones would be needed.
+    // Every other dof supporting k (its ancestors): M_jk = oS_j' F_k.
     for (int m = first; m < begin[k + 1]; ++m) {
       const std::ptrdiff_t j = anc_all[m];  // widened once: the address arithmetic is 64-bit
-      const double* sj = J + 6 * j;
-      const Pair t = AlignedPair(sj).cwiseProduct(f0) + AlignedPair(sj + 2).cwiseProduct(f1) +
-                     AlignedPair(sj + 4).cwiseProduct(f2);
-      const double mjk = t[0] + t[1];
+      const double mjk = pair_dot(J + 6 * j, f0, f1, f2);
       Mk[j] = mjk;
       M[ld * j + k] = mjk;
     }
