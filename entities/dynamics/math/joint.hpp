@@ -160,10 +160,15 @@ inline void world_subspaces_and_inertias(const Model& model, Data& data, const d
   const int nb = model.nbodies();
   joint_sincos(model, q, data);
   for (int i = 1; i < nb; ++i) update_placement(model, data, i, q);
+  // Pointers in locals (a map is one): read through data they are loaded again after
+  // every store.
+  const Body* bodies = model.bodies.data();
+  const Transform* oMi = data.oMi.data();
+  Inertia* Y = data.oYcrb.data();
+  Eigen::Map<Matrix6x> J(data.J.data(), 6, data.J.cols());
   for (int i = 1; i < nb; ++i) {
-    const Body& b = model.bodies[i];
-    world_motion_subspace(b, data.oMi[i], data.J);
-    b.inertia.transform_proper_into(data.oMi[i], data.oYcrb[i]);
+    world_motion_subspace(bodies[i], oMi[i], J);
+    bodies[i].inertia.transform_proper_into(oMi[i], Y[i]);
   }
 }
 
