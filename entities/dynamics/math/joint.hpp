@@ -72,16 +72,18 @@ inline void joint_transform(const Model& model, const Data& data, int i, const d
 
 // liMi and oMi of body i (after joint_sincos; the parent's oMi must be up to date).
 inline void update_placement(const Model& model, Data& data, int i, const double* q) {
-  Transform& X = data.liMi[i];
-  joint_transform(model, data, i, q, X);
+  // Everything read through model and data is looked up before the first store (after
+  // it, the compiler would load it again).
   const int p = model.bodies[i].parent;
+  Transform& X = data.liMi[i];
   Transform& oM = data.oMi[i];
+  const Transform& oMp = data.oMi[p];
+  joint_transform(model, data, i, q, X);
   if (p == 0) {
     oM = X;
   } else {
     // Into locals first: for the compiler a store into oM could change oMp, which it
     // would then load again for every column of the product.
-    const Transform& oMp = data.oMi[p];
     const Matrix3 R = oMp.R * X.R;
     const Vector3 t = oMp.R * X.p + oMp.p;
     oM.R = R;
