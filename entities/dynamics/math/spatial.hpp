@@ -34,28 +34,45 @@ inline Matrix3 skew(const Vector3& a) {
   return s;
 }
 
-// A spatial motion vector (twist, spatial velocity or acceleration).
-struct Motion {
+// What a motion and a force share: a pair of 3-vectors (linear, angular) and the vector
+// space operations on them. Derived (Motion or Force, below) adds what is its own; the
+// operations return Derived, so a motion never adds to a force.
+template <class Derived>
+struct SpatialPair {
   Vector3 lin = Vector3::Zero();
   Vector3 ang = Vector3::Zero();
 
-  static Motion zero() { return {}; }
-  Vector6 vector() const {
-    Vector6 m;
-    m.head<3>() = lin;
-    m.tail<3>() = ang;
-    return m;
-  }
-  static Motion from(const Vector6& m) { return {m.head<3>(), m.tail<3>()}; }
+  SpatialPair() = default;
+  SpatialPair(const Vector3& linear, const Vector3& angular) : lin(linear), ang(angular) {}
 
-  Motion operator+(const Motion& o) const { return {lin + o.lin, ang + o.ang}; }
-  Motion operator-(const Motion& o) const { return {lin - o.lin, ang - o.ang}; }
-  Motion operator*(double s) const { return {lin * s, ang * s}; }
-  Motion& operator+=(const Motion& o) {
+  static Derived zero() { return Derived(); }
+  Vector6 vector() const {
+    Vector6 v;
+    v.head<3>() = lin;
+    v.tail<3>() = ang;
+    return v;
+  }
+  static Derived from(const Vector6& v) { return {v.head<3>(), v.tail<3>()}; }
+
+  Derived operator+(const Derived& o) const { return {lin + o.lin, ang + o.ang}; }
+  Derived operator-(const Derived& o) const { return {lin - o.lin, ang - o.ang}; }
+  Derived& operator+=(const Derived& o) {
     lin += o.lin;
     ang += o.ang;
-    return *this;
+    return static_cast<Derived&>(*this);
   }
+  Derived& operator-=(const Derived& o) {
+    lin -= o.lin;
+    ang -= o.ang;
+    return static_cast<Derived&>(*this);
+  }
+};
+
+// A spatial motion vector (twist, spatial velocity or acceleration).
+struct Motion : SpatialPair<Motion> {
+  using SpatialPair::SpatialPair;
+
+  Motion operator*(double s) const { return {lin * s, ang * s}; }
   // Motion cross motion: (this) x m, the derivative of m carried by a frame moving with
   // velocity (this).
   Motion cross(const Motion& m) const {
@@ -64,31 +81,9 @@ struct Motion {
 };
 
 // A spatial force vector (wrench or momentum).
-struct Force {
-  Vector3 lin = Vector3::Zero();
-  Vector3 ang = Vector3::Zero();
+struct Force : SpatialPair<Force> {
+  using SpatialPair::SpatialPair;
 
-  static Force zero() { return {}; }
-  Vector6 vector() const {
-    Vector6 f;
-    f.head<3>() = lin;
-    f.tail<3>() = ang;
-    return f;
-  }
-  static Force from(const Vector6& f) { return {f.head<3>(), f.tail<3>()}; }
-
-  Force operator+(const Force& o) const { return {lin + o.lin, ang + o.ang}; }
-  Force operator-(const Force& o) const { return {lin - o.lin, ang - o.ang}; }
-  Force& operator+=(const Force& o) {
-    lin += o.lin;
-    ang += o.ang;
-    return *this;
-  }
-  Force& operator-=(const Force& o) {
-    lin -= o.lin;
-    ang -= o.ang;
-    return *this;
-  }
   // Power: the dual pairing <f, m>.
   double dot(const Motion& m) const { return lin.dot(m.lin) + ang.dot(m.ang); }
 };
