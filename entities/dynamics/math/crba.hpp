@@ -19,7 +19,7 @@
 namespace sotvsa::dynamics {
 
 // M(q) + diag(model.armature) into data.M (both triangles). Also writes data.liMi, data.oMi, data.J (world motion
-// subspaces), data.oYcrb (composite inertias, world). Returns data.M.
+// subspaces), data.oYcrb (composite inertias, world) and its scratch data.Fcrb. Returns data.M.
 const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVec& q);
 
 }  // namespace sotvsa::dynamics
