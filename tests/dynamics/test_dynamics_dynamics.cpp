@@ -1,6 +1,9 @@
 // Dynamics: RNEA, CRBA, the LTDL factorisation and forward dynamics, checked against one
 // another through identities that any correct implementation satisfies, and against the
 // potential and kinetic energies computed body by body.
+#include <random>
+#include <string>
+
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
@@ -173,6 +176,41 @@ TEST_P(DynamicsOn, MassMatrixIsZeroBetweenDofsOfDifferentBranches) {
         ++zeros;
       }
   EXPECT_GT(zeros, model->nv);  // a branched tree
+}
+
+// CRBA forms the free flyer's rows two columns at a time, the last one alone when the dofs
+// under the free flyer are odd in number: both paths, on hand-built trees of 1 to 5
+// revolute joints (the third starts a second branch), against RNEA's unit responses.
+TEST(DynamicsOnHandBuiltTrees, MassMatrixColumnsAreRneaResponsesForAnyCountUnderAFreeFlyer) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto random_vector = [&] { return Vector3(u(rng), u(rng), u(rng)); };
+  auto inertia = [&] {
+    const Matrix3 A = Matrix3::Identity() + 0.5 * skew(random_vector());
+    return Inertia::from_com(1.0 + 0.5 * u(rng), random_vector(), A * A.transpose());
+  };
+  for (int joints = 1; joints <= 5; ++joints) {
+    Model tree;
+    const int root = tree.add_body(0, JointType::free_flyer, Transform::identity(), inertia(),
+                                   "base", "root_joint");
+    int parent = root;
+    for (int j = 0; j < joints; ++j) {
+      const Transform X{Eigen::AngleAxisd(3.0 * u(rng), random_vector().normalized()).matrix(),
+                        random_vector()};
+      parent = tree.add_body(j == 2 ? root : parent, JointType::revolute, X, inertia(),
+                             "link" + std::to_string(j), "joint" + std::to_string(j));
+    }
+    Data d(tree);
+    Eigen::VectorXd qt(tree.nq);
+    random_configuration(tree, rng, qt);
+    const Eigen::MatrixXd M = crba(tree, d, qt);
+    const Eigen::VectorXd none = Eigen::VectorXd::Zero(tree.nv);
+    const Eigen::VectorXd g = rnea(tree, d, qt, none, none);
+    for (int k = 0; k < tree.nv; ++k) {
+      const Eigen::VectorXd response = rnea(tree, d, qt, none, Eigen::VectorXd::Unit(tree.nv, k)) - g;
+      EXPECT_LT(rel(M.col(k), response), 1e-12) << joints << " joints, column " << k;
+    }
+  }
 }
 
 }  // namespace
