@@ -212,20 +212,8 @@ void Tracer::write_row(const double* row) {
 }
 
 void Tracer::writer_loop() {
-  for (;;) {
-    bool wrote = false;
-    while (const double* row = ring_.front()) {
-      write_row(row);
-      ring_.release();
-      rows_written_.fetch_add(1, std::memory_order_release);
-      wrote = true;
-    }
-    if (stop_writer_.load()) {
-      if (!ring_.front()) break;
-      continue;
-    }
-    if (!wrote) std::this_thread::sleep_for(std::chrono::microseconds(500));
-  }
+  ring_.drain_until(stop_writer_, rows_written_, [] { return 500; },
+                    [this](const double* row) { write_row(row); });
   if (std::fflush(file_) != 0) note_write_error();
 }
 

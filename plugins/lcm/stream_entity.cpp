@@ -216,20 +216,8 @@ void StreamEntity::stop_writer() {
 }
 
 void StreamEntity::writer_loop() {
-  for (;;) {
-    bool wrote = false;
-    while (const double* row = ring_.front()) {
-      write_row(row);
-      ring_.release();
-      rows_done_.fetch_add(1, std::memory_order_release);
-      wrote = true;
-    }
-    if (stop_writer_.load()) {
-      if (!ring_.front()) break;
-      continue;
-    }
-    if (!wrote) std::this_thread::sleep_for(std::chrono::microseconds(writer_sleep_.load(std::memory_order_relaxed)));
-  }
+  ring_.drain_until(stop_writer_, rows_done_, [this] { return writer_sleep_.load(std::memory_order_relaxed); },
+                    [this](const double* row) { write_row(row); });
 }
 
 void StreamEntity::write_row(const double* row) {

@@ -5,8 +5,11 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
+#include <thread>
 #include <vector>
 
 namespace sotvsa {
@@ -42,6 +45,29 @@ public:
     return &data_[(tail % rows_) * width_];
   }
   void release() { tail_.fetch_add(1, std::memory_order_release); }
+
+  // The consumer thread's whole loop: each row, oldest first, to `consume`, then freed and
+  // counted in `done` (release order: who reads `done` sees what consume did); a sleep of
+  // `idle_us()` microseconds when the ring is empty; back once `stop` is set and every row
+  // pushed before it is consumed.
+  template <class IdleMicros, class Consume>
+  void drain_until(const std::atomic<bool>& stop, std::atomic<std::uint64_t>& done, IdleMicros idle_us,
+                   Consume consume) {
+    for (;;) {
+      bool consumed = false;
+      while (const double* row = front()) {
+        consume(row);
+        release();
+        done.fetch_add(1, std::memory_order_release);
+        consumed = true;
+      }
+      if (stop.load()) {
+        if (!front()) return;
+        continue;
+      }
+      if (!consumed) std::this_thread::sleep_for(std::chrono::microseconds(idle_us()));
+    }
+  }
 
 private:
   std::vector<double> data_;
