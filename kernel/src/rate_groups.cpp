@@ -250,7 +250,9 @@ std::vector<BoundaryBase*> Graph::move_to_group(const std::vector<Entity*>& enti
   }
   // A check compares serials of one counter (signal.hpp): the moved entities' serials
   // (outputs and constants) are drawn anew from the group's counter in the order they
-  // had, so that what was older stays older and nothing computes again for the move.
+  // had, so that what was older stays older and the moved outputs do not compute again.
+  // (Being newer than every serial already in the group, they make the group's outputs
+  // that read them compute once.)
   std::vector<std::uint64_t*> serials;
   for (Entity* e : entities)
     for (const auto& s : e->signals_) {

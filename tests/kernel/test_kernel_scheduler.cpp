@@ -18,7 +18,11 @@ using testing::HasSubstr;
 
 namespace {
 // A run paced at dt seconds of wall time.
-const RunOptions kPaced{.realtime = true};
+const RunOptions kPaced = [] {  // (not designated: g++ 12 warns of the unnamed std::function)
+  RunOptions o;
+  o.realtime = true;
+  return o;
+}();
 
 // Records, at each tick, the value of its input (preallocated: no allocation in the tick).
 class Recorder final : public Entity {

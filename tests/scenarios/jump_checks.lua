@@ -7,9 +7,12 @@ local os_util = dofile("scripts/os_util.lua")
 
 -- checks.run(sotvsa, script, dir, options) -> true if `sotvsa <script> <dir> <options>`
 -- (options: words separated by spaces) exited 0, else false and how it ended; run from the
--- checkout's root, every word quoted, its output into <dir>.log.
+-- checkout's root, every word quoted, its output into <dir>.log. What an earlier run left
+-- in <dir> and <dir>.log is removed first, so that a run that dies early is not graded on
+-- its predecessor's files.
 function checks.run(sotvsa, script, dir, options)
   os_util.mkdir(dir:match("^(.*)/[^/]+$") or ".")
+  os_util.run({"rm", "-rf", dir, dir .. ".log"}, "")
   local words = {sotvsa, script, dir}
   for w in options:gmatch("%S+") do words[#words + 1] = w end
   return os_util.run(words, " > " .. os_util.quote(dir .. ".log") .. " 2>&1")

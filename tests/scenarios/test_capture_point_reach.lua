@@ -188,12 +188,21 @@ check(now.step <= knee_step, string.format("largest 1 ms torque step %.3f N m (j
                                            "at 2000 rad/s^2, %.3f N m", now.step, now.step_joint, knee_step))
 do  -- the simulator's corners from the push's onset (1.3 s: 0.3 s after the switch)
   local col, rows = checks.csv(dir .. "/contacts.csv")
-  local seen = checks.cones(col, rows, 568.98, function(t) return t >= 1.3 - 1e-9 end)
-  check(seen.loaded > 0 and seen.tipped == 0, string.format("every corner of both soles down from the push on (%d of %d " ..
-                                                            "sole rows with one off)", seen.tipped, seen.loaded))
+  local _, weight = sole_centres(dir)
+  local function from_the_push(t) return t >= 1.3 - 1e-9 end
+  local seen = checks.cones(col, rows, weight, from_the_push)
+  local counted = 0
+  for _, r in ipairs(rows) do
+    if from_the_push(r[col.time]) then counted = counted + 1 end
+  end
+  check(counted > 0 and seen.loaded == 2 * counted, string.format("both soles loaded in every row from the push on " ..
+                                                                  "(%d of %d)", seen.loaded, 2 * counted))
+  check(seen.tipped == 0, string.format("every corner of both soles down from the push on (%d of %d sole rows with " ..
+                                        "one off)", seen.tipped, seen.loaded))
 end
 
-local old_dir = balance("at_the_reach", "cp_reach_margin=0")
+local old_dir, old_ran = balance("at_the_reach", "cp_reach_margin=0")
+check(old_ran, "balance.lua at 150 N with cp_reach_margin=0 ran to its end (" .. old_dir .. ".log)")
 local old = judged(old_dir)
 check(old.cop_beyond > -1.5e-3, string.format("cp_reach_margin=0: the law's CoP within 1.5 mm of the reach (closest " ..
                                               "%.2f mm)", -1e3 * old.cop_beyond))

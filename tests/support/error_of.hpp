@@ -6,6 +6,7 @@
 #include "sotvsa/kernel/error.hpp"
 
 #include <string>
+#include <utility>
 
 namespace sotvsa::test {
 

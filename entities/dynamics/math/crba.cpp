@@ -22,7 +22,8 @@ inline double pair_dot(const double* s, const Pair& f0, const Pair& f1, const Pa
 // The free flyer's block: its 6 dofs support every dof k of its subtree, [6, end), and
 // their entries of column k are F_k expressed in the root frame,
 //   M_{0:6,k} = (R'F_lin, R'(F_ang - p x F_lin))   for oM1 = (R, p),
-// cheaper than six dot products. Done after the columns, from the forces they left in
+// i.e. oM1.act_inv(F_k) (spatial.hpp), written out here because it is cheaper than six
+// dot products and pairs across columns. Done after the columns, from the forces they left in
 // F (6 x nv), two columns k, k + 1 at a time: each statement then works on a pair of
 // entries (one SSE2 instruction where the column-by-column form needs two), whose halves
 // go to M's rows 0..5 and which is stored whole into M's columns 0..5 (rows k, k + 1).
